@@ -1,0 +1,59 @@
+#pragma once
+// The paper's three-level sliding-mode cascade (model-reference §5):
+//   layer 1  body heave, pitch, roll  -> desired load pressures P_d   (paper eqs. 2-4)
+//   layer 2  pressure P_d             -> desired spool position z_v,d (Alleyne-Hedrick)
+//   layer 3  spool position z_v,d     -> servo-valve input u
+// The reference is P_d = [z, theta, phi]_d = 0. Every value here is [suggested] by the
+// reference and configurable.
+#include "suspftc/control/controller.hpp"
+
+namespace suspftc {
+
+struct SmcGains {
+  enum class Layer1Law {
+    kPaper,  // A_d = G1+ [Pdd_d - K1 sat(s1/sigma1)]  (paper eq. 3, the default)
+    kFull,   // A_d = G1+ [Pdd_d - f_P(x) - lambda de1 - K1 sat(s1/sigma1)]  (with equivalent control)
+  };
+  Layer1Law layer1_law = Layer1Law::kPaper;
+  Vector3 lambda_per_s{5.0, 5.0, 5.0};        // s1 = de1 + lambda e1
+  Vector3 k1{4.0, 4.0, 4.0};                  // switching gains [m/s^2, rad/s^2, rad/s^2]
+  Vector3 sigma1{0.05, 0.05, 0.05};           // boundary layers [m/s, rad/s, rad/s]
+  double pressure_limit_fraction = 1.0;       // |P_d| <= fraction * Ps
+  double k2_pa_s = 5e8;                       // layer-2 switching gain
+  double sigma2_pa = 2e5;                     // layer-2 boundary layer
+  double pressure_filter_s = 2e-3;            // dynamic-surface filter giving dP_d
+  double sqrt_floor_pa = 1e3;                 // floor of Ps - sgn(N) P in the valve inversion
+  double k3_m_s = 2.0;                        // layer-3 switching gain
+  // Layer-3 boundary layer. The reference suggests 1e-4 m; sampled at Ts the loop inside the
+  // layer has gain Ts k3 / sigma3, which must stay below 1 or z_v chatters at Nyquist
+  // (at 10 kHz, 1e-4 m gives exactly 2). 2e-4 m keeps it at 1 at the default rate.
+  double sigma3_m = 2e-4;
+  double spool_filter_s = 1e-3;               // filter giving dz_v,d
+};
+
+// Throws std::invalid_argument naming the bad gain (non-positive, non-finite).
+void validate(const SmcGains& gains);
+
+class SmcCascade final : public Controller {
+ public:
+  SmcCascade(const Plant& plant, const SmcGains& gains);  // keeps a reference to plant
+
+  void activate(const State& y) override;
+  ControlOutput step(const State& y, double dt_s) override;
+  ControllerMode mode() const override { return ControllerMode::kSmc; }
+
+  const SmcGains& gains() const { return gains_; }
+
+  // Layer 1 alone: desired load pressures from the body states in y (exposed for tests).
+  Vector4 desired_pressures_pa(const State& y, bool* clipped = nullptr) const;
+
+ private:
+  const Plant& plant_;
+  SmcGains gains_;
+  // Dynamic-surface filter states: filtered P_d and z_v,d, whose difference to the raw
+  // demand over the filter constant is the demand's derivative.
+  Vector4 pressure_filter_pa_ = Vector4::Zero();
+  Vector4 spool_filter_m_ = Vector4::Zero();
+};
+
+}  // namespace suspftc

@@ -1,0 +1,43 @@
+#pragma once
+// CVODE (SUNDIALS 6.4), BDF with Newton iteration and a dense direct linear solver, owned by
+// one RAII object: context, vectors, matrix, linear solver and solver memory are created in
+// the constructor and released in reverse order. Every SUNDIALS return code is checked.
+#include <memory>
+
+#include "suspftc/sim/integrator.hpp"
+
+namespace suspftc {
+
+class CvodeIntegrator final : public Integrator {
+ public:
+  CvodeIntegrator(const OdeRhs& rhs, const SolverOptions& options);
+  ~CvodeIntegrator() override;
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  void reset(double t0_s, const State& x0) override;
+  AdvanceResult advance_to(double t_end_s, State& x) override;
+  IntegratorStats stats() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Classic fixed-step fourth-order Runge-Kutta, the cross-check for CVODE in tests.
+class Rk4Integrator final : public Integrator {
+ public:
+  Rk4Integrator(const OdeRhs& rhs, double step_s);
+  void reset(double t0_s, const State& x0) override;
+  AdvanceResult advance_to(double t_end_s, State& x) override;
+  IntegratorStats stats() const override { return stats_; }
+
+ private:
+  const OdeRhs& rhs_;
+  double step_s_;
+  double t_s_ = 0.0;
+  State x_ = State::Zero();
+  IntegratorStats stats_;
+};
+
+}  // namespace suspftc

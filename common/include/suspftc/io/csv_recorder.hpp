@@ -1,0 +1,35 @@
+#pragma once
+// Writes samples as CSV, one row per recorded sample. Columns (documented in the README):
+//   step, t, x1..x22 (true), y1..y22 (measured), zdd, thetadd, phidd,
+//   f_fr..f_rl (S*P), fd_fr..fd_rl (S*P_d), u_fr..u_rl (servo inputs), zr_fr..zr_rl (road),
+//   mode
+// Numbers are written in shortest round-trip form, so a CSV reproduces doubles exactly.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+
+std::vector<std::string> csv_columns();
+
+class CsvRecorder {
+ public:
+  explicit CsvRecorder(const std::string& path);  // throws std::runtime_error naming the path
+  ~CsvRecorder();
+  CsvRecorder(const CsvRecorder&) = delete;
+  CsvRecorder& operator=(const CsvRecorder&) = delete;
+
+  void write(const Sample& s);
+  void flush();
+  std::uint64_t rows() const { return rows_; }
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::uint64_t rows_ = 0;
+  std::vector<char> line_;  // reused row buffer: no allocation per row after the first
+};
+
+}  // namespace suspftc

@@ -1,0 +1,76 @@
+#pragma once
+// The nonlinear 22-state full-vehicle model with four electro-hydraulic actuators
+// (model-reference §1-4), in input-affine form  xdot = f(x) + G u + F d,  y = C x, C = I.
+//
+// Plant is a constant description: it holds parameters and precomputed geometry and
+// nothing that changes during a run; every method is a pure function of its arguments.
+// It knows nothing of integrators or transport.
+#include "suspftc/model/parameters.hpp"
+#include "suspftc/model/state.hpp"
+
+namespace suspftc {
+
+// What the plant receives from the controller, held between samples (zero-order hold).
+struct PlantInput {
+  Vector4 servo_input_m = Vector4::Zero();  // u_ij, the spool position command [m]
+  // false: passive suspension. The actuators are bypassed: no actuator force
+  // (S*P == 0) and the load pressure relaxes to zero. A closed valve is *not* passive.
+  bool actuators_engaged = true;
+};
+
+// Body pose and rates: the six body states in the paper's order.
+struct BodyPose {
+  double z_m, dz_m_s, theta_rad, dtheta_rad_s, phi_rad, dphi_rad_s;
+  static BodyPose from_state(const State& x);
+};
+
+// Per-corner suspension quantities at a state.
+struct CornerKinematics {
+  Vector4 body_height_m;    // z_s,ij = z + lx sin(theta) + ly sin(phi)
+  Vector4 body_velocity_m_s;  // dz_s,ij
+};
+
+class Plant {
+ public:
+  explicit Plant(const PlantParams& params);  // validates; throws std::invalid_argument
+
+  const PlantParams& params() const { return params_; }
+  const Vector4& lever_x_m() const { return lever_x_m_; }  // +a front, -b rear
+  const Vector4& lever_y_m() const { return lever_y_m_; }  // -c right, +d left
+
+  CornerKinematics corner_kinematics(const BodyPose& body) const;
+
+  // Upward force on the body at each corner [N]:
+  //   F_ij = -k_s (z_s - z_u) - c_s (dz_s - dz_u) + S P_ij   (the S P term only when engaged).
+  Vector4 body_forces_n(const BodyPose& body, const Vector4& unsprung_height_m,
+                        const Vector4& unsprung_velocity_m_s, const Vector4& load_pressure_pa,
+                        bool actuators_engaged) const;
+
+  // Body accelerations produced by a set of corner forces (the rigid-body part of §2.3).
+  BodyAcceleration body_acceleration(const BodyPose& body, const Vector4& body_forces_n) const;
+
+  // Full right-hand side: xdot = f(x) + G u + F d, with the actuator mode of `input`.
+  void derivatives(const State& x, const PlantInput& input, const Vector4& road_height_m,
+                   State& xdot) const;
+
+  // Outputs the paper plots, at any state.
+  BodyAcceleration body_acceleration(const State& x, const PlantInput& input) const;
+  Vector4 actuator_forces_n(const State& x, bool actuators_engaged) const;  // S*P_ij
+
+  // Input-affine pieces. f(x) includes the road-free part only (d = 0, u = 0).
+  using InputMatrix = Eigen::Matrix<double, kNumStates, kNumCorners>;
+  InputMatrix input_matrix() const;        // G: 1/tau in rows 4, 8, 12, 16 (1-based)
+  InputMatrix disturbance_matrix() const;  // F: k_u/m_u in rows 2, 6, 10, 14
+
+ private:
+  PlantParams params_;
+  Vector4 lever_x_m_;
+  Vector4 lever_y_m_;
+  Vector4 ks_, cs_, mu_, ku_;
+};
+
+// sign(a) * sqrt(|a|): the valve orifice law evaluated without NaN when |P| briefly exceeds Ps
+// through piston pumping (model-reference §4).
+double signed_sqrt(double a);
+
+}  // namespace suspftc

@@ -1,0 +1,70 @@
+#pragma once
+// The integrator seam: the sampled loop advances the plant through this interface and does
+// not know which numerical method sits behind it (CVODE, or a fixed-step RK4 cross-check).
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "suspftc/model/state.hpp"
+
+namespace suspftc {
+
+// The continuous-time system between two sample instants (inputs held). Implementations
+// must not throw: they return false when the derivative cannot be evaluated (non-finite).
+class OdeRhs {
+ public:
+  virtual ~OdeRhs() = default;
+  virtual bool evaluate(double t_s, const State& x, State& xdot) const noexcept = 0;
+};
+
+struct IntegratorStats {
+  std::int64_t steps = 0;
+  std::int64_t rhs_evals = 0;
+  std::int64_t jacobian_evals = 0;
+  std::int64_t error_test_failures = 0;
+  std::int64_t nonlinear_failures = 0;
+  std::int64_t restarts = 0;
+};
+
+struct AdvanceResult {
+  bool ok = true;
+  int code = 0;                       // solver's own return code (0 on success)
+  std::array<char, 256> message{};    // what went wrong, NUL-terminated; empty on success
+};
+
+enum class IntegratorKind { kCvode, kRk4 };
+
+struct SolverOptions {
+  IntegratorKind kind = IntegratorKind::kCvode;
+  double relative_tolerance = 1e-6;
+  // Absolute tolerance of each state = relative_tolerance * its nominal scale. The scales
+  // respect what each state is: pressures ~1e6 Pa, spools ~1e-4 m, positions ~1e-2 m.
+  double position_scale_m = 1e-2;
+  double velocity_scale_m_s = 1e-1;
+  double pressure_scale_pa = 1e6;
+  double spool_scale_m = 1e-4;
+  double angle_scale_rad = 1e-2;
+  double rate_scale_rad_s = 1e-1;
+  long max_steps_per_sample = 100000;
+  // CVODE's first step after each restart, as a fraction of the segment; 0 lets CVODE guess.
+  double initial_step_fraction = 0.5;
+  double rk4_step_s = 1e-5;  // fixed step of the RK4 cross-check integrator
+};
+
+void validate(const SolverOptions& options);  // throws std::invalid_argument naming the field
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  // (Re)start from (t0, x0). Called at t = 0 and after every input jump, so that multistep
+  // history never straddles a discontinuity of the held input.
+  virtual void reset(double t0_s, const State& x0) = 0;
+  // Integrate from the current time to exactly t_end_s, writing the state there into x.
+  virtual AdvanceResult advance_to(double t_end_s, State& x) = 0;
+  virtual IntegratorStats stats() const = 0;
+};
+
+// Builds the integrator the options name; it refers to rhs, which must outlive it.
+std::unique_ptr<Integrator> make_integrator(const OdeRhs& rhs, const SolverOptions& options);
+
+}  // namespace suspftc

@@ -1,0 +1,43 @@
+#pragma once
+// A scenario: everything one run needs, as plain data with defaults. Loaded and validated
+// from a YAML file in one place (config/scenario_loader.hpp); the loop only reads it.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "suspftc/control/controller.hpp"
+#include "suspftc/control/smc_cascade.hpp"
+#include "suspftc/model/parameters.hpp"
+#include "suspftc/model/road.hpp"
+#include "suspftc/sim/integrator.hpp"
+
+namespace suspftc {
+
+// One entry of the timeline. It takes effect at the first sample instant at or after at_s.
+struct TimelineEvent {
+  double at_s = 0.0;
+  std::optional<ControllerMode> mode;  // switch the controller
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  PlantParams plant;
+  RoadSpec road = SineRoad{};
+  ControllerMode initial_mode = ControllerMode::kPassive;
+  SmcGains smc;
+  double sample_period_s = 1e-4;
+  double duration_s = 4.0;
+  int record_every = 1;  // output decimation: record one sample in this many
+  State initial_state = State::Zero();  // static equilibrium unless set
+  // Start each unsprung mass on its road height z_r,ij(0) instead of at zero, so that a
+  // road that does not start at zero (the paper's advanced rear input is 0.098 m at t = 0)
+  // does not launch the wheels with a tyre step (model-reference §7.1).
+  bool wheels_on_road = false;
+  std::vector<TimelineEvent> events;   // sorted by at_s
+  SolverOptions solver;
+  std::uint64_t seed = 1;
+};
+
+}  // namespace suspftc

@@ -1,0 +1,97 @@
+#pragma once
+// The sampled-data loop that ties plant, road, controllers and integrator together.
+//
+// At each sample instant t_k = k * Ts (computed from k, never accumulated):
+//   1. measure y_k from the true state x_k (C = I; sensor faults corrupt y in a later issue),
+//   2. apply timeline events due at k (they take effect exactly at sample instants),
+//   3. run the active controller on y_k; its output is held on [t_k, t_k+1),
+//   4. integrate the plant to exactly t_k+1, restarting the integrator because u jumps.
+// begin_step() does 1-3 and returns the sample of instant k; finish_step() does 4.
+#include <cstdint>
+#include <memory>
+
+#include "suspftc/control/controller.hpp"
+#include "suspftc/control/smc_cascade.hpp"
+#include "suspftc/model/plant.hpp"
+#include "suspftc/model/road.hpp"
+#include "suspftc/sim/integrator.hpp"
+#include "suspftc/sim/scenario.hpp"
+
+namespace suspftc {
+
+struct Sample {
+  std::uint64_t step = 0;
+  double t_s = 0.0;
+  State x = State::Zero();  // true state
+  State y = State::Zero();  // measured outputs, what the controller saw
+  BodyAcceleration accel;   // at x_k with the held input
+  Vector4 actuator_force_n = Vector4::Zero();  // S * P_ij (0 when bypassed)
+  Vector4 desired_force_n = Vector4::Zero();   // S * P_d,ij
+  Vector4 servo_input_m = Vector4::Zero();
+  Vector4 road_height_m = Vector4::Zero();
+  ControllerMode mode = ControllerMode::kPassive;
+};
+
+// Peaks and saturation counters over a run, so a run can say whether it saturated.
+struct RunStats {
+  double max_abs_pressure_pa = 0.0;
+  double max_abs_spool_m = 0.0;
+  double max_abs_servo_input_m = 0.0;
+  std::int64_t pressure_clip_samples = 0;  // samples where layer 1 clipped some |P_d|
+  std::int64_t spool_clip_samples = 0;     // samples where layer 2 clipped some |z_v,d|
+  std::int64_t pressure_over_supply_samples = 0;  // samples where some |P| > Ps
+};
+
+// Checks every value a scenario holds (timing, plant, gains, solver, road, events); throws
+// std::invalid_argument whose message starts with the dotted key of the bad value.
+void validate(const Scenario& scenario);
+
+class Simulation {
+ public:
+  // Validates everything the scenario holds; throws std::invalid_argument on bad values.
+  explicit Simulation(const Scenario& scenario);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  const Sample& begin_step();
+  // Integrates to the next sample instant. On solver failure returns the result and leaves
+  // the step index where it was.
+  AdvanceResult finish_step();
+
+  std::uint64_t step_index() const { return step_; }
+  double time_s() const { return static_cast<double>(step_) * scenario_.sample_period_s; }
+  std::uint64_t steps_for(double duration_s) const;  // number of sample periods in a span
+  const Scenario& scenario() const { return scenario_; }
+  const Plant& plant() const { return plant_; }
+  ControllerMode mode() const { return active_->mode(); }
+  const State& state() const { return x_; }
+  const RunStats& run_stats() const { return stats_; }
+  IntegratorStats integrator_stats() const { return integrator_->stats(); }
+
+  void set_mode(ControllerMode mode);  // takes effect at the next begin_step
+
+ private:
+  class Rhs;
+  Controller& controller_for(ControllerMode mode);
+
+  Scenario scenario_;
+  Plant plant_;
+  Road road_;
+  PassiveController passive_;
+  SmcCascade smc_;
+  Controller* active_ = nullptr;
+  ControllerMode pending_mode_;
+  bool mode_change_pending_ = false;
+  std::unique_ptr<Rhs> rhs_;
+  std::unique_ptr<Integrator> integrator_;
+  std::size_t next_event_ = 0;
+  std::uint64_t step_ = 0;
+  State x_;
+  PlantInput held_input_;
+  bool input_jumped_ = true;  // the integrator starts fresh at t = 0 anyway
+  Sample sample_;
+  RunStats stats_;
+};
+
+}  // namespace suspftc

@@ -1,0 +1,70 @@
+#include "suspftc/io/csv_recorder.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace suspftc {
+
+std::vector<std::string> csv_columns() {
+  std::vector<std::string> c = {"step", "t"};
+  for (int i = 1; i <= kNumStates; ++i) c.push_back(fmt::format("x{}", i));
+  for (int i = 1; i <= kNumStates; ++i) c.push_back(fmt::format("y{}", i));
+  c.insert(c.end(), {"zdd", "thetadd", "phidd"});
+  for (const char* prefix : {"f_", "fd_", "u_", "zr_"}) {
+    for (auto corner : kCornerNames) c.push_back(fmt::format("{}{}", prefix, corner));
+  }
+  c.push_back("mode");
+  return c;
+}
+
+CsvRecorder::CsvRecorder(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) {
+    throw std::runtime_error(fmt::format("cannot open record file {}: {}", path, std::strerror(errno)));
+  }
+  std::string header;
+  for (const auto& c : csv_columns()) header += (header.empty() ? "" : ",") + c;
+  header += '\n';
+  std::fputs(header.c_str(), file_);
+  line_.resize(64 * 1024);
+}
+
+CsvRecorder::~CsvRecorder() {
+  if (file_) std::fclose(file_);
+}
+
+void CsvRecorder::write(const Sample& s) {
+  char* p = line_.data();
+  char* const end = line_.data() + line_.size() - 2;
+  auto put = [&](double v) {
+    p = std::to_chars(p, end, v).ptr;
+    *p++ = ',';
+  };
+  p = std::to_chars(p, end, s.step).ptr;
+  *p++ = ',';
+  put(s.t_s);
+  for (int i = 0; i < kNumStates; ++i) put(s.x[i]);
+  for (int i = 0; i < kNumStates; ++i) put(s.y[i]);
+  put(s.accel.heave_m_s2);
+  put(s.accel.pitch_rad_s2);
+  put(s.accel.roll_rad_s2);
+  for (const Vector4* v : {&s.actuator_force_n, &s.desired_force_n, &s.servo_input_m, &s.road_height_m}) {
+    for (int i = 0; i < kNumCorners; ++i) put((*v)[i]);
+  }
+  const std::string_view mode = to_string(s.mode);
+  std::memcpy(p, mode.data(), mode.size());
+  p += mode.size();
+  *p++ = '\n';
+  if (std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_) !=
+      static_cast<std::size_t>(p - line_.data())) {
+    throw std::runtime_error(fmt::format("write to record file {} failed: {}", path_, std::strerror(errno)));
+  }
+  ++rows_;
+}
+
+void CsvRecorder::flush() { std::fflush(file_); }
+
+}  // namespace suspftc

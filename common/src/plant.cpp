@@ -1,0 +1,136 @@
+#include "suspftc/model/plant.hpp"
+
+#include <cmath>
+
+namespace suspftc {
+
+double signed_sqrt(double a) { return a >= 0.0 ? std::sqrt(a) : -std::sqrt(-a); }
+
+BodyPose BodyPose::from_state(const State& x) {
+  return BodyPose{x[idx::kHeave], x[idx::kHeaveVelocity], x[idx::kPitch],
+                  x[idx::kPitchRate], x[idx::kRoll], x[idx::kRollRate]};
+}
+
+Plant::Plant(const PlantParams& params) : params_(params) {
+  validate(params_);
+  const VehicleParams& v = params_.vehicle;
+  const double a = v.cg_to_front_axle_m, b = v.cg_to_rear_axle_m;
+  const double c = v.cg_to_right_wheels_m, d = v.cg_to_left_wheels_m;
+  lever_x_m_ << a, a, -b, -b;
+  lever_y_m_ << -c, d, -c, d;
+  for (int i = 0; i < kNumCorners; ++i) {
+    ks_[i] = v.suspension_stiffness_n_m[i];
+    cs_[i] = v.suspension_damping_n_s_m[i];
+    mu_[i] = v.unsprung_mass_kg[i];
+    ku_[i] = v.tyre_stiffness_n_m[i];
+  }
+}
+
+CornerKinematics Plant::corner_kinematics(const BodyPose& body) const {
+  const double s_th = std::sin(body.theta_rad), c_th = std::cos(body.theta_rad);
+  const double s_ph = std::sin(body.phi_rad), c_ph = std::cos(body.phi_rad);
+  CornerKinematics k;
+  k.body_height_m = Vector4::Constant(body.z_m) + lever_x_m_ * s_th + lever_y_m_ * s_ph;
+  k.body_velocity_m_s = Vector4::Constant(body.dz_m_s) + lever_x_m_ * (c_th * body.dtheta_rad_s) +
+                        lever_y_m_ * (c_ph * body.dphi_rad_s);
+  return k;
+}
+
+Vector4 Plant::body_forces_n(const BodyPose& body, const Vector4& zu, const Vector4& dzu,
+                             const Vector4& pressure, bool engaged) const {
+  const CornerKinematics k = corner_kinematics(body);
+  Vector4 f = -ks_.cwiseProduct(k.body_height_m - zu) - cs_.cwiseProduct(k.body_velocity_m_s - dzu);
+  if (engaged) f += params_.hydraulic.piston_area_m2 * pressure;
+  return f;
+}
+
+BodyAcceleration Plant::body_acceleration(const BodyPose& body, const Vector4& forces) const {
+  const VehicleParams& v = params_.vehicle;
+  BodyAcceleration acc;
+  acc.heave_m_s2 = forces.sum() / v.sprung_mass_kg;
+  acc.pitch_rad_s2 = std::cos(body.theta_rad) * lever_x_m_.dot(forces) / v.pitch_inertia_kg_m2;
+  acc.roll_rad_s2 = std::cos(body.phi_rad) * lever_y_m_.dot(forces) / v.roll_inertia_kg_m2;
+  return acc;
+}
+
+void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& road,
+                        State& xdot) const {
+  const HydraulicParams& h = params_.hydraulic;
+  const BodyPose body = BodyPose::from_state(x);
+  const CornerKinematics k = corner_kinematics(body);
+
+  Vector4 zu, dzu, pressure, spool;
+  for (int i = 0; i < kNumCorners; ++i) {
+    zu[i] = x[idx::unsprung_height(i)];
+    dzu[i] = x[idx::unsprung_velocity(i)];
+    pressure[i] = x[idx::load_pressure(i)];
+    spool[i] = x[idx::spool_position(i)];
+  }
+  const bool engaged = input.actuators_engaged;
+  Vector4 forces =
+      -ks_.cwiseProduct(k.body_height_m - zu) - cs_.cwiseProduct(k.body_velocity_m_s - dzu);
+  if (engaged) forces += h.piston_area_m2 * pressure;
+
+  const double inv_tau = 1.0 / h.spool_time_constant_s;
+  for (int i = 0; i < kNumCorners; ++i) {
+    xdot[idx::unsprung_height(i)] = dzu[i];
+    // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring.
+    xdot[idx::unsprung_velocity(i)] = (-forces[i] - ku_[i] * (zu[i] - road[i])) / mu_[i];
+    if (engaged) {
+      // Extension (dz_s > dz_u) enlarges the chamber and lowers the pressure.
+      const double zv = spool[i];
+      const double sgn = zv > 0.0 ? 1.0 : (zv < 0.0 ? -1.0 : 0.0);
+      xdot[idx::load_pressure(i)] =
+          -h.leakage_beta_per_s * pressure[i] -
+          h.alpha_n_m5 * h.piston_area_m2 * (k.body_velocity_m_s[i] - dzu[i]) +
+          h.flow_gamma * zv * signed_sqrt(h.supply_pressure_pa - sgn * pressure[i]);
+    } else {
+      xdot[idx::load_pressure(i)] = -pressure[i] / h.bypass_time_constant_s;
+    }
+    xdot[idx::spool_position(i)] = (input.servo_input_m[i] - spool[i]) * inv_tau;
+  }
+
+  const BodyAcceleration acc = body_acceleration(body, forces);
+  xdot[idx::kHeave] = body.dz_m_s;
+  xdot[idx::kHeaveVelocity] = acc.heave_m_s2;
+  xdot[idx::kPitch] = body.dtheta_rad_s;
+  xdot[idx::kPitchRate] = acc.pitch_rad_s2;
+  xdot[idx::kRoll] = body.dphi_rad_s;
+  xdot[idx::kRollRate] = acc.roll_rad_s2;
+}
+
+BodyAcceleration Plant::body_acceleration(const State& x, const PlantInput& input) const {
+  const BodyPose body = BodyPose::from_state(x);
+  Vector4 zu, dzu, pressure;
+  for (int i = 0; i < kNumCorners; ++i) {
+    zu[i] = x[idx::unsprung_height(i)];
+    dzu[i] = x[idx::unsprung_velocity(i)];
+    pressure[i] = x[idx::load_pressure(i)];
+  }
+  return body_acceleration(body, body_forces_n(body, zu, dzu, pressure, input.actuators_engaged));
+}
+
+Vector4 Plant::actuator_forces_n(const State& x, bool engaged) const {
+  Vector4 f = Vector4::Zero();
+  if (!engaged) return f;
+  for (int i = 0; i < kNumCorners; ++i) {
+    f[i] = params_.hydraulic.piston_area_m2 * x[idx::load_pressure(i)];
+  }
+  return f;
+}
+
+Plant::InputMatrix Plant::input_matrix() const {
+  InputMatrix g = InputMatrix::Zero();
+  for (int i = 0; i < kNumCorners; ++i) {
+    g(idx::spool_position(i), i) = 1.0 / params_.hydraulic.spool_time_constant_s;
+  }
+  return g;
+}
+
+Plant::InputMatrix Plant::disturbance_matrix() const {
+  InputMatrix f = InputMatrix::Zero();
+  for (int i = 0; i < kNumCorners; ++i) f(idx::unsprung_velocity(i), i) = ku_[i] / mu_[i];
+  return f;
+}
+
+}  // namespace suspftc

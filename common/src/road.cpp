@@ -1,0 +1,104 @@
+#include "suspftc/model/road.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace suspftc {
+namespace {
+
+bool is_front(int corner) { return corner < 2; }
+
+double bump_profile(const BumpRoad& b, double t_since_edge_s) {
+  if (t_since_edge_s < 0.0) return 0.0;
+  if (b.shape == BumpRoad::Shape::kStep) return 1.0;
+  const double distance_m = t_since_edge_s * b.speed_m_s;
+  if (distance_m > b.length_m) return 0.0;
+  return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * distance_m / b.length_m));
+}
+
+}  // namespace
+
+Road::Road(RoadSpec spec, double wheelbase_m) : spec_(std::move(spec)), wheelbase_m_(wheelbase_m) {
+  if (const auto* s = std::get_if<SineRoad>(&spec_); s && !(s->speed_m_s > 0.0)) {
+    throw std::invalid_argument(fmt::format("road.speed_m_s = {}: expected a value > 0", s->speed_m_s));
+  }
+  if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
+    if (!(b->speed_m_s > 0.0)) {
+      throw std::invalid_argument(fmt::format("road.speed_m_s = {}: expected a value > 0", b->speed_m_s));
+    }
+    if (b->shape == BumpRoad::Shape::kCosine && !(b->length_m > 0.0)) {
+      throw std::invalid_argument(fmt::format("road.length_m = {}: expected a value > 0", b->length_m));
+    }
+  }
+  if (const auto* t = std::get_if<TableRoad>(&spec_); t && t->time_s.empty()) {
+    throw std::invalid_argument("road table: expected at least one sample");
+  }
+}
+
+Vector4 Road::height_m(double t) const {
+  Vector4 z;
+  if (const auto* s = std::get_if<SineRoad>(&spec_)) {
+    const double tau_d = wheelbase_m_ / s->speed_m_s;
+    for (int i = 0; i < kNumCorners; ++i) {
+      double ti = t;
+      if (!is_front(i)) ti = s->rear_delay == RearDelay::kAdvance ? t + tau_d : t - tau_d;
+      z[i] = (ti < 0.0) ? 0.0 : s->amplitude_m[i] * std::sin(s->frequency_rad_s * ti);
+    }
+  } else if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
+    const double tau_d = wheelbase_m_ / b->speed_m_s;
+    for (int i = 0; i < kNumCorners; ++i) {
+      const double edge = b->start_s + (is_front(i) ? 0.0 : tau_d);
+      z[i] = b->height_m[i] * bump_profile(*b, t - edge);
+    }
+  } else {
+    const auto& tab = std::get<TableRoad>(spec_);
+    const auto& ts = tab.time_s;
+    if (t <= ts.front()) return tab.height_m.front();
+    if (t >= ts.back()) return tab.height_m.back();
+    const auto hi = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+    const std::size_t lo = hi - 1;
+    const double w = (t - ts[lo]) / (ts[hi] - ts[lo]);
+    z = (1.0 - w) * tab.height_m[lo] + w * tab.height_m[hi];
+  }
+  return z;
+}
+
+TableRoad load_road_table(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("road file {}: cannot open", path));
+  TableRoad tab;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    double t;
+    Vector4 z;
+    if (!(ss >> t >> z[0] >> z[1] >> z[2] >> z[3])) {
+      if (tab.time_s.empty() && line_no == 1) continue;  // a header row
+      throw std::runtime_error(fmt::format(
+          "road file {} line {}: expected 5 numbers 't,fr,fl,rr,rl', got '{}'", path, line_no, line));
+    }
+    if (!std::isfinite(t) || !z.allFinite()) {
+      throw std::runtime_error(fmt::format("road file {} line {}: non-finite value", path, line_no));
+    }
+    if (!tab.time_s.empty() && !(t > tab.time_s.back())) {
+      throw std::runtime_error(fmt::format(
+          "road file {} line {}: time {} is not after the previous sample {}", path, line_no, t,
+          tab.time_s.back()));
+    }
+    tab.time_s.push_back(t);
+    tab.height_m.push_back(z);
+  }
+  if (tab.time_s.empty()) throw std::runtime_error(fmt::format("road file {}: no samples", path));
+  return tab;
+}
+
+}  // namespace suspftc

@@ -1,0 +1,408 @@
+#include "suspftc/config/scenario_loader.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+namespace {
+
+// Reads one YAML document against the schema, remembering where each key stood so that a
+// later range check can point at its line.
+class Reader {
+ public:
+  Reader(std::string origin, std::set<std::string> overridden)
+      : origin_(std::move(origin)), overridden_(std::move(overridden)) {}
+
+  [[noreturn]] void fail(const std::string& path, const YAML::Node& node, const std::string& what) const {
+    throw ScenarioError(fmt::format("{}: {}: {}", where(path, node), path.empty() ? "document" : path, what));
+  }
+
+  std::string where(const std::string& path, const YAML::Node& node) const {
+    for (const auto& o : overridden_) {
+      if (path == o || path.rfind(o + ".", 0) == 0) return fmt::format("{} (--set {})", origin_, o);
+    }
+    if (node.IsDefined() && node.Mark().line >= 0) return fmt::format("{} line {}", origin_, node.Mark().line + 1);
+    return origin_;
+  }
+
+  // Checks that `node` is a map whose keys are all in `allowed`; records their lines.
+  void expect_map(const YAML::Node& node, const std::string& path, std::initializer_list<const char*> allowed) {
+    if (!node.IsMap()) fail(path, node, "expected a mapping of keys");
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>();
+      bool known = false;
+      for (const char* a : allowed) known = known || key == a;
+      const std::string child = path.empty() ? key : path + "." + key;
+      if (!known) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(child, kv.first, fmt::format("unknown key; expected one of: {}", list));
+      }
+      lines_[child] = where(child, kv.first);
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(path, n, "expected a number");
+    try {
+      const std::string s = n.Scalar();
+      if (s == ".nan" || s == ".NaN" || s == "nan") fail(path, n, "NaN given; expected a finite number");
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(path, n, fmt::format("'{}' is not a number", n.Scalar()));
+    }
+  }
+
+  long integer(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(path, n, "expected an integer");
+    try {
+      return n.as<long>();
+    } catch (const YAML::Exception&) {
+      fail(path, n, fmt::format("'{}' is not an integer", n.Scalar()));
+    }
+  }
+
+  std::string text(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(path, n, "expected a string");
+    return n.Scalar();
+  }
+
+  template <typename Enum>
+  Enum choice(const YAML::Node& n, const std::string& path,
+              std::initializer_list<std::pair<const char*, Enum>> options) const {
+    const std::string s = text(n, path);
+    std::string list;
+    for (const auto& [name, value] : options) {
+      if (s == name) return value;
+      list += (list.empty() ? "" : ", ") + std::string(name);
+    }
+    fail(path, n, fmt::format("'{}' is not allowed; expected one of: {}", s, list));
+  }
+
+  // Per-corner values: a scalar (all four), a list [fr, fl, rr, rl] or a map {fr:, fl:, rr:, rl:}.
+  CornerArray corners(const YAML::Node& n, const std::string& path, const CornerArray& defaults) {
+    CornerArray out = defaults;
+    if (n.IsScalar()) {
+      out.fill(number(n, path));
+    } else if (n.IsSequence()) {
+      if (n.size() != 4) fail(path, n, fmt::format("expected 4 values [fr, fl, rr, rl], got {}", n.size()));
+      for (std::size_t i = 0; i < 4; ++i) out[i] = number(n[i], fmt::format("{}[{}]", path, i));
+    } else {
+      expect_map(n, path, {"fr", "fl", "rr", "rl"});
+      for (int i = 0; i < 4; ++i) {
+        const std::string c(kCornerNames[i]);
+        if (n[c]) out[i] = number(n[c], path + "." + c);
+      }
+    }
+    return out;
+  }
+
+  // Per-axis values: a scalar, a list [heave, pitch, roll] or a map.
+  Vector3 axes(const YAML::Node& n, const std::string& path, const Vector3& defaults) {
+    static constexpr const char* kAxes[3] = {"heave", "pitch", "roll"};
+    Vector3 out = defaults;
+    if (n.IsScalar()) {
+      out.setConstant(number(n, path));
+    } else if (n.IsSequence()) {
+      if (n.size() != 3) fail(path, n, fmt::format("expected 3 values [heave, pitch, roll], got {}", n.size()));
+      for (std::size_t i = 0; i < 3; ++i) out[static_cast<int>(i)] = number(n[i], fmt::format("{}[{}]", path, i));
+    } else {
+      expect_map(n, path, {"heave", "pitch", "roll"});
+      for (int i = 0; i < 3; ++i) {
+        if (n[kAxes[i]]) out[i] = number(n[kAxes[i]], path + "." + kAxes[i]);
+      }
+    }
+    return out;
+  }
+
+  // Where a dotted key stood, for range errors found after reading.
+  std::string locate(const std::string& key) const {
+    std::string best;
+    std::string best_where = origin_;
+    for (const auto& [path, w] : lines_) {
+      if ((key == path || key.rfind(path + ".", 0) == 0 || key.rfind(path + "[", 0) == 0) &&
+          path.size() > best.size()) {
+        best = path;
+        best_where = w;
+      }
+    }
+    return best_where;
+  }
+
+ private:
+  std::string origin_;
+  std::set<std::string> overridden_;
+  std::map<std::string, std::string> lines_;
+};
+
+#define SUSP_NUM(node, key, path, target)                   \
+  if (node[key]) target = r.number(node[key], path "." key)
+
+void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
+  r.expect_map(n, "vehicle",
+               {"sprung_mass_kg", "pitch_inertia_kg_m2", "roll_inertia_kg_m2", "cg_to_front_axle_m",
+                "cg_to_rear_axle_m", "cg_to_right_wheels_m", "cg_to_left_wheels_m",
+                "suspension_stiffness_n_m", "suspension_damping_n_s_m", "unsprung_mass_kg",
+                "tyre_stiffness_n_m"});
+  SUSP_NUM(n, "sprung_mass_kg", "vehicle", v.sprung_mass_kg);
+  SUSP_NUM(n, "pitch_inertia_kg_m2", "vehicle", v.pitch_inertia_kg_m2);
+  SUSP_NUM(n, "roll_inertia_kg_m2", "vehicle", v.roll_inertia_kg_m2);
+  SUSP_NUM(n, "cg_to_front_axle_m", "vehicle", v.cg_to_front_axle_m);
+  SUSP_NUM(n, "cg_to_rear_axle_m", "vehicle", v.cg_to_rear_axle_m);
+  SUSP_NUM(n, "cg_to_right_wheels_m", "vehicle", v.cg_to_right_wheels_m);
+  SUSP_NUM(n, "cg_to_left_wheels_m", "vehicle", v.cg_to_left_wheels_m);
+  for (auto [key, target] : {std::pair{"suspension_stiffness_n_m", &v.suspension_stiffness_n_m},
+                             std::pair{"suspension_damping_n_s_m", &v.suspension_damping_n_s_m},
+                             std::pair{"unsprung_mass_kg", &v.unsprung_mass_kg},
+                             std::pair{"tyre_stiffness_n_m", &v.tyre_stiffness_n_m}}) {
+    if (n[key]) *target = r.corners(n[key], std::string("vehicle.") + key, *target);
+  }
+}
+
+void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
+  r.expect_map(n, "hydraulics",
+               {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2", "supply_pressure_pa",
+                "spool_time_constant_s", "spool_travel_limit_m", "bypass_time_constant_s"});
+  SUSP_NUM(n, "alpha_n_m5", "hydraulics", h.alpha_n_m5);
+  SUSP_NUM(n, "leakage_beta_per_s", "hydraulics", h.leakage_beta_per_s);
+  SUSP_NUM(n, "flow_gamma", "hydraulics", h.flow_gamma);
+  SUSP_NUM(n, "piston_area_m2", "hydraulics", h.piston_area_m2);
+  SUSP_NUM(n, "supply_pressure_pa", "hydraulics", h.supply_pressure_pa);
+  SUSP_NUM(n, "spool_time_constant_s", "hydraulics", h.spool_time_constant_s);
+  SUSP_NUM(n, "spool_travel_limit_m", "hydraulics", h.spool_travel_limit_m);
+  SUSP_NUM(n, "bypass_time_constant_s", "hydraulics", h.bypass_time_constant_s);
+}
+
+RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) {
+  if (!n.IsMap()) r.fail("road", n, "expected a mapping with a 'kind'");
+  if (!n["kind"]) r.fail("road.kind", n, "missing; expected one of: sine, bump, file");
+  enum class Kind { kSine, kBump, kFile };
+  const Kind kind = r.choice<Kind>(n["kind"], "road.kind",
+                                   {{"sine", Kind::kSine}, {"bump", Kind::kBump}, {"file", Kind::kFile}});
+  if (kind == Kind::kSine) {
+    r.expect_map(n, "road", {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay"});
+    SineRoad s;
+    if (n["amplitude_m"]) s.amplitude_m = r.corners(n["amplitude_m"], "road.amplitude_m", s.amplitude_m);
+    SUSP_NUM(n, "frequency_rad_s", "road", s.frequency_rad_s);
+    SUSP_NUM(n, "speed_m_s", "road", s.speed_m_s);
+    if (n["rear_delay"]) {
+      s.rear_delay = r.choice<RearDelay>(n["rear_delay"], "road.rear_delay",
+                                         {{"advance", RearDelay::kAdvance}, {"lag", RearDelay::kLag}});
+    }
+    return s;
+  }
+  if (kind == Kind::kBump) {
+    r.expect_map(n, "road", {"kind", "shape", "height_m", "start_s", "length_m", "speed_m_s"});
+    BumpRoad b;
+    if (n["shape"]) {
+      b.shape = r.choice<BumpRoad::Shape>(n["shape"], "road.shape",
+                                          {{"cosine", BumpRoad::Shape::kCosine}, {"step", BumpRoad::Shape::kStep}});
+    }
+    if (n["height_m"]) b.height_m = r.corners(n["height_m"], "road.height_m", b.height_m);
+    SUSP_NUM(n, "start_s", "road", b.start_s);
+    SUSP_NUM(n, "length_m", "road", b.length_m);
+    SUSP_NUM(n, "speed_m_s", "road", b.speed_m_s);
+    return b;
+  }
+  r.expect_map(n, "road", {"kind", "path"});
+  if (!n["path"]) r.fail("road.path", n, "missing; expected a CSV file of t,fr,fl,rr,rl");
+  std::filesystem::path p = r.text(n["path"], "road.path");
+  if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
+  try {
+    return load_road_table(p.string());
+  } catch (const std::runtime_error& e) {
+    r.fail("road.path", n["path"], e.what());
+  }
+}
+
+void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
+  const std::string p = "controller.smc";
+  r.expect_map(n, p,
+               {"layer1_law", "lambda_per_s", "k1", "sigma1", "pressure_limit_fraction", "k2_pa_s", "sigma2_pa",
+                "pressure_filter_s", "sqrt_floor_pa", "k3_m_s", "sigma3_m", "spool_filter_s"});
+  if (n["layer1_law"]) {
+    g.layer1_law = r.choice<SmcGains::Layer1Law>(
+        n["layer1_law"], p + ".layer1_law",
+        {{"paper", SmcGains::Layer1Law::kPaper}, {"full", SmcGains::Layer1Law::kFull}});
+  }
+  if (n["lambda_per_s"]) g.lambda_per_s = r.axes(n["lambda_per_s"], p + ".lambda_per_s", g.lambda_per_s);
+  if (n["k1"]) g.k1 = r.axes(n["k1"], p + ".k1", g.k1);
+  if (n["sigma1"]) g.sigma1 = r.axes(n["sigma1"], p + ".sigma1", g.sigma1);
+  SUSP_NUM(n, "pressure_limit_fraction", "controller.smc", g.pressure_limit_fraction);
+  SUSP_NUM(n, "k2_pa_s", "controller.smc", g.k2_pa_s);
+  SUSP_NUM(n, "sigma2_pa", "controller.smc", g.sigma2_pa);
+  SUSP_NUM(n, "pressure_filter_s", "controller.smc", g.pressure_filter_s);
+  SUSP_NUM(n, "sqrt_floor_pa", "controller.smc", g.sqrt_floor_pa);
+  SUSP_NUM(n, "k3_m_s", "controller.smc", g.k3_m_s);
+  SUSP_NUM(n, "sigma3_m", "controller.smc", g.sigma3_m);
+  SUSP_NUM(n, "spool_filter_s", "controller.smc", g.spool_filter_s);
+}
+
+ControllerMode read_mode(Reader& r, const YAML::Node& n, const std::string& path) {
+  return r.choice<ControllerMode>(n, path, {{"passive", ControllerMode::kPassive}, {"smc", ControllerMode::kSmc}});
+}
+
+void read_solver(Reader& r, const YAML::Node& n, SolverOptions& o) {
+  r.expect_map(n, "solver",
+               {"kind", "relative_tolerance", "position_scale_m", "velocity_scale_m_s", "pressure_scale_pa",
+                "spool_scale_m", "angle_scale_rad", "rate_scale_rad_s", "max_steps_per_sample", "rk4_step_s",
+                "initial_step_fraction"});
+  if (n["kind"]) {
+    o.kind = r.choice<IntegratorKind>(n["kind"], "solver.kind",
+                                      {{"cvode", IntegratorKind::kCvode}, {"rk4", IntegratorKind::kRk4}});
+  }
+  SUSP_NUM(n, "relative_tolerance", "solver", o.relative_tolerance);
+  SUSP_NUM(n, "position_scale_m", "solver", o.position_scale_m);
+  SUSP_NUM(n, "velocity_scale_m_s", "solver", o.velocity_scale_m_s);
+  SUSP_NUM(n, "pressure_scale_pa", "solver", o.pressure_scale_pa);
+  SUSP_NUM(n, "spool_scale_m", "solver", o.spool_scale_m);
+  SUSP_NUM(n, "angle_scale_rad", "solver", o.angle_scale_rad);
+  SUSP_NUM(n, "rate_scale_rad_s", "solver", o.rate_scale_rad_s);
+  if (n["max_steps_per_sample"]) o.max_steps_per_sample = r.integer(n["max_steps_per_sample"], "solver.max_steps_per_sample");
+  SUSP_NUM(n, "rk4_step_s", "solver", o.rk4_step_s);
+  SUSP_NUM(n, "initial_step_fraction", "solver", o.initial_step_fraction);
+}
+
+#undef SUSP_NUM
+
+// Applies "a.b.c=value" to the tree, creating maps on the way.
+void apply_override(YAML::Node root, const Override& o) {
+  std::vector<std::string> parts;
+  std::stringstream ss(o.key);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw ScenarioError(fmt::format("--set {}={}: empty key segment", o.key, o.value));
+    parts.push_back(part);
+  }
+  if (parts.empty()) throw ScenarioError(fmt::format("--set ={}: missing key", o.value));
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(fmt::format("--set {}={}: value is not valid YAML: {}", o.key, o.value, e.msg));
+  }
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = chain.back()[parts[i]];
+    if (next.IsDefined() && !next.IsMap() && !next.IsNull()) {
+      throw ScenarioError(fmt::format("--set {}: '{}' is not a mapping", o.key, parts[i]));
+    }
+    chain.push_back(next);
+  }
+  chain.back()[parts.back()] = value;
+}
+
+}  // namespace
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ScenarioError(fmt::format("--set '{}': expected key=value, e.g. --set controller.mode=smc", text));
+  }
+  return Override{text.substr(0, eq), text.substr(eq + 1)};
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
+                        const std::vector<Override>& overrides, const std::string& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(fmt::format("{} line {}: not valid YAML: {}", origin, e.mark.line + 1, e.msg));
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  std::set<std::string> overridden;
+  for (const auto& o : overrides) {
+    apply_override(root, o);
+    overridden.insert(o.key);
+  }
+
+  Reader r(origin, overridden);
+  r.expect_map(root, "",
+               {"name", "description", "duration_s", "sample_period_s", "record_every", "seed", "vehicle",
+                "hydraulics", "road", "controller", "solver", "initial_state", "events"});
+  Scenario s;
+  if (root["name"]) s.name = r.text(root["name"], "name");
+  if (root["description"]) s.description = r.text(root["description"], "description");
+  if (root["duration_s"]) s.duration_s = r.number(root["duration_s"], "duration_s");
+  if (root["sample_period_s"]) s.sample_period_s = r.number(root["sample_period_s"], "sample_period_s");
+  if (root["record_every"]) {
+    const long v = r.integer(root["record_every"], "record_every");
+    if (v < 1 || v > 1000000) r.fail("record_every", root["record_every"], fmt::format("{}: expected an integer in [1, 1000000]", v));
+    s.record_every = static_cast<int>(v);
+  }
+  if (root["seed"]) {
+    const long v = r.integer(root["seed"], "seed");
+    if (v < 0) r.fail("seed", root["seed"], fmt::format("{}: expected an integer >= 0", v));
+    s.seed = static_cast<std::uint64_t>(v);
+  }
+  if (root["vehicle"]) read_vehicle(r, root["vehicle"], s.plant.vehicle);
+  if (root["hydraulics"]) read_hydraulics(r, root["hydraulics"], s.plant.hydraulic);
+  if (root["road"]) s.road = read_road(r, root["road"], base_dir);
+  if (const YAML::Node c = root["controller"]) {
+    r.expect_map(c, "controller", {"mode", "smc"});
+    if (c["mode"]) s.initial_mode = read_mode(r, c["mode"], "controller.mode");
+    if (c["smc"]) read_smc(r, c["smc"], s.smc);
+  }
+  if (root["solver"]) read_solver(r, root["solver"], s.solver);
+  if (const YAML::Node init = root["initial_state"]) {
+    if (!init.IsMap()) r.fail("initial_state", init, "expected a mapping x1..x22 -> value");
+    for (const auto& kv : init) {
+      const std::string key = kv.first.as<std::string>();
+      if (key == "wheels_on_road") {
+        const YAML::Node& v = kv.second;
+        if (!v.IsScalar() || (v.Scalar() != "true" && v.Scalar() != "false")) {
+          r.fail("initial_state.wheels_on_road", v, "expected true or false");
+        }
+        s.wheels_on_road = v.Scalar() == "true";
+        continue;
+      }
+      int i = 0;
+      if (key.size() < 2 || key[0] != 'x' || (i = std::atoi(key.c_str() + 1)) < 1 || i > kNumStates ||
+          fmt::format("x{}", i) != key) {
+        r.fail("initial_state." + key, kv.first, "unknown state; expected x1 .. x22 (the paper's order) or wheels_on_road");
+      }
+      s.initial_state[i - 1] = r.number(kv.second, "initial_state." + key);
+    }
+  }
+  if (const YAML::Node ev = root["events"]) {
+    if (!ev.IsSequence()) r.fail("events", ev, "expected a list of {at_s, mode}");
+    for (std::size_t i = 0; i < ev.size(); ++i) {
+      const std::string p = fmt::format("events[{}]", i);
+      r.expect_map(ev[i], p, {"at_s", "mode"});
+      TimelineEvent e;
+      if (!ev[i]["at_s"]) r.fail(p + ".at_s", ev[i], "missing; expected the time of the event in seconds");
+      e.at_s = r.number(ev[i]["at_s"], p + ".at_s");
+      if (ev[i]["mode"]) e.mode = read_mode(r, ev[i]["mode"], p + ".mode");
+      s.events.push_back(e);
+    }
+  }
+
+  // Range checks of the assembled values, reported at the key's line.
+  try {
+    validate(s);
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    const std::string key = msg.substr(0, msg.find(' '));
+    throw ScenarioError(fmt::format("{}: {}", r.locate(key), msg));
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(fmt::format("scenario {}: cannot open", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  return parse_scenario(ss.str(), path, overrides, base.empty() ? "." : base);
+}
+
+}  // namespace suspftc

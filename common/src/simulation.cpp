@@ -1,0 +1,165 @@
+#include "suspftc/sim/simulation.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace suspftc {
+
+// The plant between two samples: road varies with t, the controller's output is held.
+class Simulation::Rhs final : public OdeRhs {
+ public:
+  Rhs(const Plant& plant, const Road& road, const PlantInput& held)
+      : plant_(plant), road_(road), held_(held) {}
+  bool evaluate(double t_s, const State& x, State& xdot) const noexcept override {
+    plant_.derivatives(x, held_, road_.height_m(t_s), xdot);
+    return xdot.allFinite();
+  }
+
+ private:
+  const Plant& plant_;
+  const Road& road_;
+  const PlantInput& held_;
+};
+
+void validate(const Scenario& s) {
+  if (!std::isfinite(s.sample_period_s) || !(s.sample_period_s > 0.0)) {
+    throw std::invalid_argument(fmt::format("sample_period_s = {}: expected a finite value > 0", s.sample_period_s));
+  }
+  if (!std::isfinite(s.duration_s) || s.duration_s < 0.0) {
+    throw std::invalid_argument(fmt::format("duration_s = {}: expected a finite value >= 0", s.duration_s));
+  }
+  if (s.record_every < 1) {
+    throw std::invalid_argument(fmt::format("record_every = {}: expected an integer >= 1", s.record_every));
+  }
+  if (!s.initial_state.allFinite()) throw std::invalid_argument("initial_state: expected finite values");
+  if (s.initial_mode == ControllerMode::kExternal) {
+    throw std::invalid_argument("controller.mode = external: needs the DDS service; expected passive or smc");
+  }
+  for (std::size_t i = 0; i < s.events.size(); ++i) {
+    const TimelineEvent& e = s.events[i];
+    if (!std::isfinite(e.at_s) || e.at_s < 0.0) {
+      throw std::invalid_argument(fmt::format("events[{}].at_s = {}: expected a finite time >= 0", i, e.at_s));
+    }
+    if (i > 0 && e.at_s < s.events[i - 1].at_s) {
+      throw std::invalid_argument(fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));
+    }
+    if (e.mode == ControllerMode::kExternal) {
+      throw std::invalid_argument(fmt::format("events[{}].mode = external: expected passive or smc", i));
+    }
+  }
+  validate(s.solver);
+  validate(s.plant);
+  validate(s.smc);
+  Road(s.road, s.plant.vehicle.wheelbase_m());  // checks the road's own values
+}
+
+namespace {
+const Scenario& validated(const Scenario& s) {
+  validate(s);
+  return s;
+}
+}  // namespace
+
+Simulation::Simulation(const Scenario& scenario)
+    : scenario_(validated(scenario)),
+      plant_(scenario_.plant),
+      road_(scenario_.road, scenario_.plant.vehicle.wheelbase_m()),
+      smc_(plant_, scenario_.smc),
+      pending_mode_(scenario_.initial_mode),
+      x_(scenario_.initial_state) {
+  if (scenario_.wheels_on_road) {
+    const Vector4 zr = road_.height_m(0.0);
+    for (int i = 0; i < kNumCorners; ++i) x_[idx::unsprung_height(i)] = zr[i];
+  }
+  rhs_ = std::make_unique<Rhs>(plant_, road_, held_input_);
+  integrator_ = make_integrator(*rhs_, scenario_.solver);
+  active_ = &controller_for(scenario_.initial_mode);
+  active_->activate(x_);
+  integrator_->reset(0.0, x_);
+}
+
+Simulation::~Simulation() = default;
+
+Controller& Simulation::controller_for(ControllerMode mode) {
+  if (mode == ControllerMode::kSmc) return smc_;
+  return passive_;
+}
+
+std::uint64_t Simulation::steps_for(double duration_s) const {
+  return static_cast<std::uint64_t>(std::llround(duration_s / scenario_.sample_period_s));
+}
+
+void Simulation::set_mode(ControllerMode mode) {
+  pending_mode_ = mode;
+  mode_change_pending_ = true;
+}
+
+const Sample& Simulation::begin_step() {
+  const double t = time_s();
+  const State y = x_;  // C = I, no sensor faults yet
+
+  // Timeline events due at this instant (quantised to the first sample at or after at_s).
+  const auto& events = scenario_.events;
+  while (next_event_ < events.size() &&
+         events[next_event_].at_s <= t + 1e-9 * scenario_.sample_period_s) {
+    if (events[next_event_].mode) set_mode(*events[next_event_].mode);
+    ++next_event_;
+  }
+  if (mode_change_pending_) {
+    mode_change_pending_ = false;
+    if (pending_mode_ != active_->mode()) {
+      active_ = &controller_for(pending_mode_);
+      active_->activate(y);
+    }
+  }
+
+  const ControlOutput out = active_->step(y, scenario_.sample_period_s);
+  input_jumped_ = input_jumped_ || out.input.actuators_engaged != held_input_.actuators_engaged ||
+                  out.input.servo_input_m != held_input_.servo_input_m;
+  held_input_ = out.input;
+
+  Sample& s = sample_;
+  s.step = step_;
+  s.t_s = t;
+  s.x = x_;
+  s.y = y;
+  s.accel = plant_.body_acceleration(x_, held_input_);
+  s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_.actuators_engaged);
+  s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * out.desired_pressure_pa;
+  s.servo_input_m = held_input_.servo_input_m;
+  s.road_height_m = road_.height_m(t);
+  s.mode = active_->mode();
+
+  const double ps = plant_.params().hydraulic.supply_pressure_pa;
+  bool over_supply = false;
+  for (int i = 0; i < kNumCorners; ++i) {
+    const double p = std::abs(x_[idx::load_pressure(i)]);
+    stats_.max_abs_pressure_pa = std::max(stats_.max_abs_pressure_pa, p);
+    stats_.max_abs_spool_m = std::max(stats_.max_abs_spool_m, std::abs(x_[idx::spool_position(i)]));
+    stats_.max_abs_servo_input_m = std::max(stats_.max_abs_servo_input_m, std::abs(held_input_.servo_input_m[i]));
+    over_supply = over_supply || p > ps;
+  }
+  stats_.pressure_clip_samples += out.pressure_demand_clipped ? 1 : 0;
+  stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
+  stats_.pressure_over_supply_samples += over_supply ? 1 : 0;
+  return s;
+}
+
+AdvanceResult Simulation::finish_step() {
+  const double t0 = time_s();
+  const double t1 = static_cast<double>(step_ + 1) * scenario_.sample_period_s;
+  // When the held input jumped at t0, restart the multistep history there: a BDF history
+  // that straddles the jump is wrong. A constant input (passive) needs no restart.
+  if (input_jumped_) integrator_->reset(t0, x_);
+  input_jumped_ = false;
+  State x_next;
+  AdvanceResult r = integrator_->advance_to(t1, x_next);
+  if (r.ok) {
+    x_ = x_next;
+    ++step_;
+  }
+  return r;
+}
+
+}  // namespace suspftc

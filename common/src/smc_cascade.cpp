@@ -1,0 +1,161 @@
+#include "suspftc/control/smc_cascade.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace suspftc {
+namespace {
+
+void require_positive(std::string_view name, double v) {
+  if (!std::isfinite(v) || !(v > 0.0)) {
+    throw std::invalid_argument(fmt::format("controller.smc.{} = {}: expected a finite value > 0", name, v));
+  }
+}
+void require_non_negative(std::string_view name, double v) {
+  if (!std::isfinite(v) || v < 0.0) {
+    throw std::invalid_argument(fmt::format("controller.smc.{} = {}: expected a finite value >= 0", name, v));
+  }
+}
+
+Vector4 corner_values(const State& y, int (*index)(int)) {
+  Vector4 v;
+  for (int i = 0; i < kNumCorners; ++i) v[i] = y[index(i)];
+  return v;
+}
+
+// Exact discretisation of a first-order lag over dt: the filter stays stable for any dt.
+double lag_weight(double dt_s, double time_constant_s) { return -std::expm1(-dt_s / time_constant_s); }
+
+}  // namespace
+
+void validate(const SmcGains& g) {
+  static constexpr const char* kAxes[3] = {"heave", "pitch", "roll"};
+  for (int i = 0; i < 3; ++i) {
+    require_non_negative(fmt::format("lambda_per_s.{}", kAxes[i]), g.lambda_per_s[i]);
+    require_non_negative(fmt::format("k1.{}", kAxes[i]), g.k1[i]);
+    require_positive(fmt::format("sigma1.{}", kAxes[i]), g.sigma1[i]);
+  }
+  require_positive("pressure_limit_fraction", g.pressure_limit_fraction);
+  if (g.pressure_limit_fraction > 1.0) {
+    throw std::invalid_argument(fmt::format(
+        "controller.smc.pressure_limit_fraction = {}: expected a value in (0, 1]", g.pressure_limit_fraction));
+  }
+  require_non_negative("k2_pa_s", g.k2_pa_s);
+  require_positive("sigma2_pa", g.sigma2_pa);
+  require_positive("pressure_filter_s", g.pressure_filter_s);
+  require_positive("sqrt_floor_pa", g.sqrt_floor_pa);
+  require_non_negative("k3_m_s", g.k3_m_s);
+  require_positive("sigma3_m", g.sigma3_m);
+  require_positive("spool_filter_s", g.spool_filter_s);
+}
+
+SmcCascade::SmcCascade(const Plant& plant, const SmcGains& gains) : plant_(plant), gains_(gains) {
+  validate(gains_);
+}
+
+Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
+  const VehicleParams& v = plant_.params().vehicle;
+  const HydraulicParams& h = plant_.params().hydraulic;
+  const BodyPose body = BodyPose::from_state(y);
+
+  // e1 = P - P_d with P_d = 0, so e1 = (z, theta, phi) and de1 their rates.
+  const Vector3 e1(body.z_m, body.theta_rad, body.phi_rad);
+  const Vector3 de1(body.dz_m_s, body.dtheta_rad_s, body.dphi_rad_s);
+  const Vector3 s1 = de1 + gains_.lambda_per_s.cwiseProduct(e1);
+
+  Vector3 accel_demand;  // desired body accelerations [m/s^2, rad/s^2, rad/s^2]
+  for (int i = 0; i < 3; ++i) accel_demand[i] = -gains_.k1[i] * sat(s1[i] / gains_.sigma1[i]);
+  if (gains_.layer1_law == SmcGains::Layer1Law::kFull) {
+    // Cancel the passive drift f_P(x) (springs and dampers, no actuator force) and -lambda de1.
+    Vector4 zu = corner_values(y, idx::unsprung_height);
+    Vector4 dzu = corner_values(y, idx::unsprung_velocity);
+    const Vector4 passive = plant_.body_forces_n(body, zu, dzu, Vector4::Zero(), false);
+    const BodyAcceleration fp = plant_.body_acceleration(body, passive);
+    accel_demand -= Vector3(fp.heave_m_s2, fp.pitch_rad_s2, fp.roll_rad_s2);
+    accel_demand -= gains_.lambda_per_s.cwiseProduct(de1);
+  }
+
+  // G1 maps the four pressures (fr, fl, rr, rl) to the three body accelerations.
+  const double S = h.piston_area_m2;
+  const double cth = std::cos(body.theta_rad), cph = std::cos(body.phi_rad);
+  Eigen::Matrix<double, 3, 4> g1;
+  g1.row(0).setConstant(S / v.sprung_mass_kg);
+  g1.row(1) = (S * cth / v.pitch_inertia_kg_m2) * plant_.lever_x_m().transpose();
+  g1.row(2) = (S * cph / v.roll_inertia_kg_m2) * plant_.lever_y_m().transpose();
+  // Minimum-norm right inverse G1+ = G1^T (G1 G1^T)^-1: the warp mode is left free.
+  const Eigen::Matrix3d gram = g1 * g1.transpose();
+  Vector4 pd = g1.transpose() * gram.ldlt().solve(accel_demand);
+
+  const double limit = gains_.pressure_limit_fraction * h.supply_pressure_pa;
+  bool any_clipped = false;
+  for (int i = 0; i < kNumCorners; ++i) {
+    if (std::abs(pd[i]) > limit) {
+      pd[i] = std::copysign(limit, pd[i]);
+      any_clipped = true;
+    }
+  }
+  if (clipped) *clipped = any_clipped;
+  return pd;
+}
+
+void SmcCascade::activate(const State& y) {
+  // Start both dynamic-surface filters on the present demand, so their derivative
+  // estimates start at zero instead of kicking the loop.
+  pressure_filter_pa_ = desired_pressures_pa(y);
+  const HydraulicParams& h = plant_.params().hydraulic;
+  const CornerKinematics k = plant_.corner_kinematics(BodyPose::from_state(y));
+  for (int i = 0; i < kNumCorners; ++i) {
+    const double p = y[idx::load_pressure(i)];
+    const double rel_v = k.body_velocity_m_s[i] - y[idx::unsprung_velocity(i)];
+    const double n = h.leakage_beta_per_s * p + h.alpha_n_m5 * h.piston_area_m2 * rel_v -
+                     gains_.k2_pa_s * sat((p - pressure_filter_pa_[i]) / gains_.sigma2_pa);
+    const double arg = std::max(h.supply_pressure_pa - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
+    spool_filter_m_[i] = std::clamp(n / (h.flow_gamma * std::sqrt(arg)), -h.spool_travel_limit_m,
+                                    h.spool_travel_limit_m);
+  }
+}
+
+ControlOutput SmcCascade::step(const State& y, double dt_s) {
+  const HydraulicParams& h = plant_.params().hydraulic;
+  ControlOutput out;
+  out.input.actuators_engaged = true;
+
+  // Layer 1.
+  const Vector4 pd = desired_pressures_pa(y, &out.pressure_demand_clipped);
+  out.desired_pressure_pa = pd;
+  const Vector4 dpd = (pd - pressure_filter_pa_) / gains_.pressure_filter_s;
+  pressure_filter_pa_ += lag_weight(dt_s, gains_.pressure_filter_s) * (pd - pressure_filter_pa_);
+
+  // Layer 2: make dP = dP_d - k2 sat(s2/sigma2), s2 = P - P_d, through the valve law
+  // dP = -beta P - alpha S (dz_s - dz_u) + gamma z_v sqrt(Ps - sgn(z_v) P).
+  const CornerKinematics k = plant_.corner_kinematics(BodyPose::from_state(y));
+  Vector4 zvd;
+  for (int i = 0; i < kNumCorners; ++i) {
+    const double p = y[idx::load_pressure(i)];
+    const double rel_v = k.body_velocity_m_s[i] - y[idx::unsprung_velocity(i)];
+    const double n = h.leakage_beta_per_s * p + h.alpha_n_m5 * h.piston_area_m2 * rel_v + dpd[i] -
+                     gains_.k2_pa_s * sat((p - pd[i]) / gains_.sigma2_pa);
+    // sgn(z_v,d) = sgn(N): the implicit sign of the orifice law resolves itself.
+    const double arg = std::max(h.supply_pressure_pa - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
+    zvd[i] = n / (h.flow_gamma * std::sqrt(arg));
+    if (std::abs(zvd[i]) > h.spool_travel_limit_m) {
+      zvd[i] = std::copysign(h.spool_travel_limit_m, zvd[i]);
+      out.spool_demand_clipped = true;
+    }
+  }
+  const Vector4 dzvd = (zvd - spool_filter_m_) / gains_.spool_filter_s;
+  spool_filter_m_ += lag_weight(dt_s, gains_.spool_filter_s) * (zvd - spool_filter_m_);
+
+  // Layer 3: dz_v = (u - z_v)/tau, so u = z_v + tau [dz_v,d - k3 sat(s3/sigma3)].
+  for (int i = 0; i < kNumCorners; ++i) {
+    const double zv = y[idx::spool_position(i)];
+    out.input.servo_input_m[i] =
+        zv + h.spool_time_constant_s * (dzvd[i] - gains_.k3_m_s * sat((zv - zvd[i]) / gains_.sigma3_m));
+  }
+  return out;
+}
+
+}  // namespace suspftc

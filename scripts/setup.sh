@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs whatever of suspftc's build and run dependencies is missing, from Debian 12's
+# own registry. Idempotent: packages already present are not touched, so running it twice
+# costs one dpkg query. Needs root (or sudo) only when something is missing.
+set -euo pipefail
+
+# Everything the project builds against or runs, by Debian package name.
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libeigen3-dev            # linear algebra for the plant, controllers, observers
+  libsundials-dev          # CVODE (BDF/Newton), the plant integrator
+  cyclonedds-dev cyclonedds-tools   # DDS C API, idlc, ddsperf
+  libyaml-cpp-dev          # scenario files
+  libcli11-dev             # command-line parsing
+  libspdlog-dev libfmt-dev # logging
+  libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

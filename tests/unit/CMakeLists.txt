@@ -1,0 +1,8 @@
+include(GoogleTest)
+set(SUSPFTC_SOURCE_DIR ${PROJECT_SOURCE_DIR})
+function(suspftc_unit_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE suspftc_common GTest::gtest_main suspftc_warnings)
+  target_compile_definitions(${name} PRIVATE SUSPFTC_SOURCE_DIR="${SUSPFTC_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
