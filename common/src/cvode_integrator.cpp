@@ -6,7 +6,9 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fmt/format.h>
 #include <stdexcept>
@@ -62,6 +64,7 @@ struct CvodeIntegrator::Impl {
   bool fresh = false;  // reset since the last advance: the next step starts BDF order 1
   double t0 = 0.0;
   std::int64_t restarts = 0;
+  std::int64_t jacobian_evals = 0;
   IntegratorStats before_restart;  // CVodeReInit zeroes CVODE's counters: keep the totals
   char last_error[200] = {0};  // filled by the error handler; no allocation in the loop
 
@@ -87,6 +90,35 @@ struct CvodeIntegrator::Impl {
       State xs = x, xds;
       if (!self->rhs.evaluate(t, xs, xds)) return 1;
       xd = xds;
+      return 0;
+    } catch (...) {
+      return -1;
+    }
+  }
+
+  // Dense difference-quotient Jacobian into the preallocated SUNMatrix. CVODE's own
+  // difference quotient clones an N_Vector on every call (a heap allocation in the step
+  // loop); this one works in fixed-size Eigen buffers.
+  static int jacobian_callback(realtype t, N_Vector yv, N_Vector fy, SUNMatrix jac, void* user,
+                               N_Vector, N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      State x = Eigen::Map<const State>(N_VGetArrayPointer(yv));
+      const Eigen::Map<const State> f0(N_VGetArrayPointer(fy));
+      const double* ewt = N_VGetArrayPointer(self->abstol);
+      const double srur = std::sqrt(std::numeric_limits<double>::epsilon());
+      State f1;
+      for (int j = 0; j < kNumStates; ++j) {
+        const double xj = x[j];
+        // Increment scaled by the state's own tolerance scale (as CVODE's DQ does).
+        const double inc = std::max(srur * std::abs(xj), ewt[j] / self->options.relative_tolerance * srur);
+        x[j] = xj + inc;
+        if (!self->rhs.evaluate(t, x, f1)) return 1;
+        x[j] = xj;
+        double* col = SUNDenseMatrix_Column(jac, j);
+        for (int i = 0; i < kNumStates; ++i) col[i] = (f1[i] - f0[i]) / inc;
+      }
+      ++self->jacobian_evals;
       return 0;
     } catch (...) {
       return -1;
@@ -131,6 +163,7 @@ CvodeIntegrator::CvodeIntegrator(const OdeRhs& rhs, const SolverOptions& options
   m.jac = check_ptr(SUNDenseMatrix(kNumStates, kNumStates, m.ctx), "SUNDenseMatrix");
   m.ls = check_ptr(SUNLinSol_Dense(m.y, m.jac, m.ctx), "SUNLinSol_Dense");
   check_flag(CVodeSetLinearSolver(m.mem, m.ls, m.jac), "CVodeSetLinearSolver");
+  check_flag(CVodeSetJacFn(m.mem, &Impl::jacobian_callback), "CVodeSetJacFn");
   check_flag(CVodeSetMaxNumSteps(m.mem, options.max_steps_per_sample), "CVodeSetMaxNumSteps");
   m.initialised = true;
 }
@@ -177,10 +210,10 @@ IntegratorStats CvodeIntegrator::stats() const {
   long v = 0;
   if (CVodeGetNumSteps(m.mem, &v) == CV_SUCCESS) s.steps += v;
   if (CVodeGetNumRhsEvals(m.mem, &v) == CV_SUCCESS) s.rhs_evals += v;
-  if (CVodeGetNumJacEvals(m.mem, &v) == CV_SUCCESS) s.jacobian_evals += v;
   if (CVodeGetNumErrTestFails(m.mem, &v) == CV_SUCCESS) s.error_test_failures += v;
   if (CVodeGetNumNonlinSolvConvFails(m.mem, &v) == CV_SUCCESS) s.nonlinear_failures += v;
   s.restarts = m.restarts;
+  s.jacobian_evals = m.jacobian_evals;
   return s;
 }
 

@@ -6,6 +6,16 @@ namespace suspftc {
 
 double signed_sqrt(double a) { return a >= 0.0 ? std::sqrt(a) : -std::sqrt(-a); }
 
+HeavePitchConstants heave_pitch_constants(const VehicleParams& v) {
+  const auto& k = v.suspension_stiffness_n_m;
+  const auto& c = v.suspension_damping_n_s_m;
+  const double a = v.cg_to_front_axle_m, b = v.cg_to_rear_axle_m;
+  const double kf = k[0] + k[1], kr = k[2] + k[3], cf = c[0] + c[1], cr = c[2] + c[3];
+  return HeavePitchConstants{(kf + kr) / v.sprung_mass_kg, (cf + cr) / v.sprung_mass_kg,
+                             (b * kr - a * kf) / v.pitch_inertia_kg_m2,
+                             (b * cr - a * cf) / v.pitch_inertia_kg_m2};
+}
+
 BodyPose BodyPose::from_state(const State& x) {
   return BodyPose{x[idx::kHeave], x[idx::kHeaveVelocity], x[idx::kPitch],
                   x[idx::kPitchRate], x[idx::kRoll], x[idx::kRollRate]};

@@ -227,7 +227,8 @@ void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
   const std::string p = "controller.smc";
   r.expect_map(n, p,
                {"layer1_law", "lambda_per_s", "k1", "sigma1", "pressure_limit_fraction", "k2_pa_s", "sigma2_pa",
-                "pressure_filter_s", "sqrt_floor_pa", "k3_m_s", "sigma3_m", "spool_filter_s"});
+                "pressure_filter_s", "sqrt_floor_pa", "k3_m_s", "sigma3_m", "spool_filter_s", "engage_delay_s",
+                "engage_ramp_s"});
   if (n["layer1_law"]) {
     g.layer1_law = r.choice<SmcGains::Layer1Law>(
         n["layer1_law"], p + ".layer1_law",
@@ -244,6 +245,8 @@ void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
   SUSP_NUM(n, "k3_m_s", "controller.smc", g.k3_m_s);
   SUSP_NUM(n, "sigma3_m", "controller.smc", g.sigma3_m);
   SUSP_NUM(n, "spool_filter_s", "controller.smc", g.spool_filter_s);
+  SUSP_NUM(n, "engage_delay_s", "controller.smc", g.engage_delay_s);
+  SUSP_NUM(n, "engage_ramp_s", "controller.smc", g.engage_ramp_s);
 }
 
 ControllerMode read_mode(Reader& r, const YAML::Node& n, const std::string& path) {

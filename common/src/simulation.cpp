@@ -75,7 +75,7 @@ Simulation::Simulation(const Scenario& scenario)
   rhs_ = std::make_unique<Rhs>(plant_, road_, held_input_);
   integrator_ = make_integrator(*rhs_, scenario_.solver);
   active_ = &controller_for(scenario_.initial_mode);
-  active_->activate(x_);
+  active_->activate(x_, /*actuators_engaged=*/true);
   integrator_->reset(0.0, x_);
 }
 
@@ -110,7 +110,7 @@ const Sample& Simulation::begin_step() {
     mode_change_pending_ = false;
     if (pending_mode_ != active_->mode()) {
       active_ = &controller_for(pending_mode_);
-      active_->activate(y);
+      active_->activate(y, held_input_.actuators_engaged);
     }
   }
 

@@ -50,6 +50,8 @@ void validate(const SmcGains& g) {
   require_non_negative("k3_m_s", g.k3_m_s);
   require_positive("sigma3_m", g.sigma3_m);
   require_positive("spool_filter_s", g.spool_filter_s);
+  require_non_negative("engage_delay_s", g.engage_delay_s);
+  require_positive("engage_ramp_s", g.engage_ramp_s);
 }
 
 SmcCascade::SmcCascade(const Plant& plant, const SmcGains& gains) : plant_(plant), gains_(gains) {
@@ -101,36 +103,11 @@ Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
   return pd;
 }
 
-void SmcCascade::activate(const State& y) {
-  // Start both dynamic-surface filters on the present demand, so their derivative
-  // estimates start at zero instead of kicking the loop.
-  pressure_filter_pa_ = desired_pressures_pa(y);
-  const HydraulicParams& h = plant_.params().hydraulic;
-  const CornerKinematics k = plant_.corner_kinematics(BodyPose::from_state(y));
-  for (int i = 0; i < kNumCorners; ++i) {
-    const double p = y[idx::load_pressure(i)];
-    const double rel_v = k.body_velocity_m_s[i] - y[idx::unsprung_velocity(i)];
-    const double n = h.leakage_beta_per_s * p + h.alpha_n_m5 * h.piston_area_m2 * rel_v -
-                     gains_.k2_pa_s * sat((p - pressure_filter_pa_[i]) / gains_.sigma2_pa);
-    const double arg = std::max(h.supply_pressure_pa - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
-    spool_filter_m_[i] = std::clamp(n / (h.flow_gamma * std::sqrt(arg)), -h.spool_travel_limit_m,
-                                    h.spool_travel_limit_m);
-  }
-}
-
-ControlOutput SmcCascade::step(const State& y, double dt_s) {
-  const HydraulicParams& h = plant_.params().hydraulic;
-  ControlOutput out;
-  out.input.actuators_engaged = true;
-
-  // Layer 1.
-  const Vector4 pd = desired_pressures_pa(y, &out.pressure_demand_clipped);
-  out.desired_pressure_pa = pd;
-  const Vector4 dpd = (pd - pressure_filter_pa_) / gains_.pressure_filter_s;
-  pressure_filter_pa_ += lag_weight(dt_s, gains_.pressure_filter_s) * (pd - pressure_filter_pa_);
-
+Vector4 SmcCascade::spool_demand_m(const State& y, const Vector4& pd, const Vector4& dpd,
+                                   bool* clipped) const {
   // Layer 2: make dP = dP_d - k2 sat(s2/sigma2), s2 = P - P_d, through the valve law
   // dP = -beta P - alpha S (dz_s - dz_u) + gamma z_v sqrt(Ps - sgn(z_v) P).
+  const HydraulicParams& h = plant_.params().hydraulic;
   const CornerKinematics k = plant_.corner_kinematics(BodyPose::from_state(y));
   Vector4 zvd;
   for (int i = 0; i < kNumCorners; ++i) {
@@ -143,9 +120,43 @@ ControlOutput SmcCascade::step(const State& y, double dt_s) {
     zvd[i] = n / (h.flow_gamma * std::sqrt(arg));
     if (std::abs(zvd[i]) > h.spool_travel_limit_m) {
       zvd[i] = std::copysign(h.spool_travel_limit_m, zvd[i]);
-      out.spool_demand_clipped = true;
+      if (clipped) *clipped = true;
     }
   }
+  return zvd;
+}
+
+void SmcCascade::activate(const State& y, bool actuators_engaged) {
+  sequencing_ = !actuators_engaged;
+  engage_elapsed_s_ = 0.0;
+  // Start both dynamic-surface filters on the present demand, so their derivative
+  // estimates start at zero instead of kicking the loop.
+  pressure_filter_pa_ = sequencing_ ? Vector4::Zero() : desired_pressures_pa(y);
+  spool_filter_m_ = spool_demand_m(y, pressure_filter_pa_, Vector4::Zero(), nullptr);
+}
+
+ControlOutput SmcCascade::step(const State& y, double dt_s) {
+  const HydraulicParams& h = plant_.params().hydraulic;
+  ControlOutput out;
+
+  // Layer 1, scaled by the engagement sequence (1 once engaged).
+  double demand_scale = 1.0;
+  out.input.actuators_engaged = true;
+  if (sequencing_) {
+    const double t = engage_elapsed_s_;
+    out.input.actuators_engaged = t >= gains_.engage_delay_s;
+    demand_scale = std::clamp((t - gains_.engage_delay_s) / gains_.engage_ramp_s, 0.0, 1.0);
+    engage_elapsed_s_ += dt_s;
+    sequencing_ = t < gains_.engage_delay_s + gains_.engage_ramp_s;
+  }
+  const Vector4 pd = demand_scale * desired_pressures_pa(y, &out.pressure_demand_clipped);
+  out.desired_pressure_pa = pd;
+  const Vector4 dpd = (pd - pressure_filter_pa_) / gains_.pressure_filter_s;
+  pressure_filter_pa_ += lag_weight(dt_s, gains_.pressure_filter_s) * (pd - pressure_filter_pa_);
+
+  // Layer 2 (while the bypass is open the pressure reads ~0 and this steers the spool to
+  // the flow that follows the piston).
+  const Vector4 zvd = spool_demand_m(y, pd, dpd, &out.spool_demand_clipped);
   const Vector4 dzvd = (zvd - spool_filter_m_) / gains_.spool_filter_s;
   spool_filter_m_ += lag_weight(dt_s, gains_.spool_filter_s) * (zvd - spool_filter_m_);
 

@@ -24,7 +24,9 @@ class Controller {
   virtual ~Controller() = default;
   // Called when the controller takes over the loop, with the current measurement, so that
   // its internal filters start from the present operating point (bump-free hand-over).
-  virtual void activate(const State& y) = 0;
+  // actuators_engaged says whether the previous controller had the actuators engaged (the
+  // run's first controller counts as already in charge).
+  virtual void activate(const State& y, bool actuators_engaged) = 0;
   // One sample: measurement y (22 outputs), sample period dt. Allocates nothing, never throws.
   virtual ControlOutput step(const State& y, double dt_s) = 0;
   virtual ControllerMode mode() const = 0;
@@ -33,7 +35,7 @@ class Controller {
 // Passive suspension: the actuators are bypassed (S*P == 0), the spools held at zero.
 class PassiveController final : public Controller {
  public:
-  void activate(const State&) override {}
+  void activate(const State&, bool) override {}
   ControlOutput step(const State&, double) override {
     ControlOutput out;
     out.input.actuators_engaged = false;

@@ -29,6 +29,13 @@ struct SmcGains {
   // (at 10 kHz, 1e-4 m gives exactly 2). 2e-4 m keeps it at 1 at the default rate.
   double sigma3_m = 2e-4;
   double spool_filter_s = 1e-3;               // filter giving dz_v,d
+  // Bump-free engagement after passive (bypassed) operation. Closing the bypass on a moving
+  // piston with the spool at rest would lock a ~5 MN/m oil column and spike the pressure.
+  // So the cascade first keeps the bypass open for engage_delay_s while layers 2-3 steer the
+  // spool to the flow that follows the piston (P_d = 0), then closes it and ramps the
+  // layer-1 demand in over engage_ramp_s. Both [suggested].
+  double engage_delay_s = 0.05;
+  double engage_ramp_s = 0.2;
 };
 
 // Throws std::invalid_argument naming the bad gain (non-positive, non-finite).
@@ -38,7 +45,7 @@ class SmcCascade final : public Controller {
  public:
   SmcCascade(const Plant& plant, const SmcGains& gains);  // keeps a reference to plant
 
-  void activate(const State& y) override;
+  void activate(const State& y, bool actuators_engaged) override;
   ControlOutput step(const State& y, double dt_s) override;
   ControllerMode mode() const override { return ControllerMode::kSmc; }
 
@@ -54,6 +61,11 @@ class SmcCascade final : public Controller {
   // demand over the filter constant is the demand's derivative.
   Vector4 pressure_filter_pa_ = Vector4::Zero();
   Vector4 spool_filter_m_ = Vector4::Zero();
+  // Engagement sequence clock [s since activation]; >= delay + ramp once fully engaged.
+  double engage_elapsed_s_ = 0.0;
+  bool sequencing_ = false;
+
+  Vector4 spool_demand_m(const State& y, const Vector4& pd, const Vector4& dpd, bool* clipped) const;
 };
 
 }  // namespace suspftc

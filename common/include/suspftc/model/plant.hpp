@@ -69,6 +69,17 @@ class Plant {
   Vector4 ks_, cs_, mu_, ku_;
 };
 
+// The four constants of the heave/pitch observer error dynamics (paper eqs. 7-12), from the
+// parameters: sum K / M, sum C / M, (b K_r - a K_f) / Iyy and (b C_r - a C_f) / Iyy, with
+// K_f = k_fr + k_fl, K_r = k_rr + k_rl and likewise for the damping.
+struct HeavePitchConstants {
+  double stiffness_over_mass_per_s2;       // 97.3 with the reference set
+  double damping_over_mass_per_s;          // 2.8
+  double pitch_stiffness_coupling_per_m_s2;  // 14.44 [1/(m s^2)] (rad/s^2 per m)
+  double pitch_damping_coupling_per_m_s;     // 0.4352
+};
+HeavePitchConstants heave_pitch_constants(const VehicleParams& v);
+
 // sign(a) * sqrt(|a|): the valve orifice law evaluated without NaN when |P| briefly exceeds Ps
 // through piston pumping (model-reference §4).
 double signed_sqrt(double a);

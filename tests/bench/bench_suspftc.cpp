@@ -1,0 +1,112 @@
+// Benchmarks (figures in the README):
+//   ./build/tests/bench/bench_suspftc
+// - one right-hand-side evaluation of the 22-state plant,
+// - one controller step (three layers, four corners),
+// - the 4 s paper scenarios headless: wall time, real-time factor, and for the active run
+//   the RMS heave acceleration's relative difference to a tight-tolerance run.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+namespace {
+
+Scenario paper(const char* name) {
+  return load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/" + name);
+}
+
+State typical_state() {
+  State x = State::Zero();
+  for (int i = 0; i < 4; ++i) {
+    x[idx::unsprung_height(i)] = 0.01 * (i + 1);
+    x[idx::unsprung_velocity(i)] = 0.1 * (i - 1.5);
+    x[idx::load_pressure(i)] = 2e6 * (i - 1.5);
+    x[idx::spool_position(i)] = 1e-4 * (i - 1.5);
+  }
+  x[idx::kHeave] = 0.02;
+  x[idx::kHeaveVelocity] = -0.1;
+  x[idx::kPitch] = 0.01;
+  x[idx::kPitchRate] = 0.05;
+  x[idx::kRoll] = -0.01;
+  x[idx::kRollRate] = 0.03;
+  return x;
+}
+
+void BM_PlantRhs(benchmark::State& state) {
+  const Plant plant(PlantParams{});
+  State x = typical_state();
+  State xd;
+  PlantInput in;
+  in.servo_input_m = Vector4(1e-4, -1e-4, 2e-4, 0.0);
+  const Vector4 road(0.05, 0.02, -0.03, 0.01);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(x);
+    plant.derivatives(x, in, road, xd);
+    benchmark::DoNotOptimize(xd);
+  }
+}
+BENCHMARK(BM_PlantRhs);
+
+void BM_SmcStep(benchmark::State& state) {
+  const Plant plant(PlantParams{});
+  SmcCascade smc(plant, SmcGains{});
+  State y = typical_state();
+  smc.activate(y, true);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y);
+    ControlOutput out = smc.step(y, 1e-4);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_SmcStep);
+
+double run_rms_zdd(const Scenario& s) {
+  Simulation sim(s);
+  const std::uint64_t n = sim.steps_for(s.duration_s);
+  double acc = 0;
+  for (std::uint64_t k = 0; k <= n; ++k) {
+    const double z = sim.begin_step().accel.heave_m_s2;
+    acc += z * z;
+    if (k < n && !sim.finish_step().ok) return NAN;
+  }
+  return std::sqrt(acc / static_cast<double>(n + 1));
+}
+
+// arg 0: scenario (0 passive, 1 active); arg 1: integrator (0 CVODE defaults, 1 RK4, one step per sample)
+void BM_PaperScenario4s(benchmark::State& state) {
+  Scenario s = paper(state.range(0) == 0 ? "passive.yaml" : "active.yaml");
+  if (state.range(1) == 1) {
+    s.solver.kind = IntegratorKind::kRk4;
+    s.solver.rk4_step_s = s.sample_period_s;
+  }
+  double rms = 0;
+  for (auto _ : state) rms = run_rms_zdd(s);
+  state.counters["sim_s"] = s.duration_s;
+  state.counters["sample_rate_hz"] = 1.0 / s.sample_period_s;
+  state.counters["rtf"] = benchmark::Counter(s.duration_s, benchmark::Counter::kIsIterationInvariantRate);
+  // Accuracy against a tight run (CVODE rtol 1e-9).
+  static std::map<int, double> tight;
+  if (!tight.count(static_cast<int>(state.range(0)))) {
+    Scenario t = paper(state.range(0) == 0 ? "passive.yaml" : "active.yaml");
+    t.solver.relative_tolerance = 1e-9;
+    tight[static_cast<int>(state.range(0))] = run_rms_zdd(t);
+  }
+  const double ref = tight[static_cast<int>(state.range(0))];
+  state.counters["rms_zdd"] = rms;
+  state.counters["rms_zdd_rel_diff_vs_tight"] = std::abs(rms - ref) / ref;
+}
+BENCHMARK(BM_PaperScenario4s)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"active", "rk4"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
+}  // namespace
+}  // namespace suspftc
+
+BENCHMARK_MAIN();

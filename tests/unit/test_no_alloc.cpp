@@ -1,0 +1,87 @@
+// The step loop allocates nothing after set-up. malloc/calloc/realloc and operator new are
+// interposed for the whole process (CVODE, Eigen and our code all go through them) and
+// counted while the loop runs.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+void note() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  note();
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t m) {
+  note();
+  return __libc_calloc(n, m);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  note();
+  return __libc_realloc(p, n);
+}
+
+namespace suspftc {
+namespace {
+
+long allocations_during_steps(Scenario s, int steps) {
+  Simulation sim(s);
+  for (int k = 0; k < 10; ++k) {  // warm-up outside the counted window
+    sim.begin_step();
+    sim.finish_step();
+  }
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < steps; ++k) {
+    sim.begin_step();
+    if (!sim.finish_step().ok) break;
+  }
+  g_counting = false;
+  return g_allocations.load();
+}
+
+TEST(NoAllocation, CountingWorks) {
+  g_allocations = 0;
+  g_counting = true;
+  void* volatile p = std::malloc(64);
+  auto* q = new int[8];
+  g_counting = false;
+  std::free(p);
+  delete[] q;
+  EXPECT_GE(g_allocations.load(), 2);
+}
+
+TEST(NoAllocation, ActiveStepLoopWithCvode) {
+  Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/active.yaml");
+  EXPECT_EQ(allocations_during_steps(s, 2000), 0);
+}
+
+TEST(NoAllocation, PassiveStepLoopWithRk4) {
+  Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml");
+  s.solver.kind = IntegratorKind::kRk4;
+  EXPECT_EQ(allocations_during_steps(s, 2000), 0);
+}
+
+TEST(NoAllocation, ModeSwitchInsideTheLoop) {
+  Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml");
+  s.events.push_back(TimelineEvent{0.05, ControllerMode::kSmc});
+  s.events.push_back(TimelineEvent{0.15, ControllerMode::kPassive});
+  EXPECT_EQ(allocations_during_steps(s, 2000), 0);
+}
+
+}  // namespace
+}  // namespace suspftc

@@ -1,0 +1,191 @@
+// The paper's fault-free claims (Figs. 4-5) for the sliding-mode cascade, and the
+// controller's own behaviour: saturation limits and a bump-free passive -> active switch.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <vector>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+namespace {
+
+struct Trace {
+  std::vector<double> t, zdd, thdd, phdd;
+  std::vector<Vector4> force, desired, spool;
+  RunStats stats;
+  double spool_limit_m = 0.0, supply_pa = 0.0;
+};
+
+Trace run(const Scenario& s) {
+  Simulation sim(s);
+  Trace tr;
+  tr.spool_limit_m = s.plant.hydraulic.spool_travel_limit_m;
+  tr.supply_pa = s.plant.hydraulic.supply_pressure_pa;
+  const std::uint64_t n = sim.steps_for(s.duration_s);
+  for (std::uint64_t k = 0; k <= n; ++k) {
+    const Sample& x = sim.begin_step();
+    tr.t.push_back(x.t_s);
+    tr.zdd.push_back(x.accel.heave_m_s2);
+    tr.thdd.push_back(x.accel.pitch_rad_s2);
+    tr.phdd.push_back(x.accel.roll_rad_s2);
+    tr.force.push_back(x.actuator_force_n);
+    tr.desired.push_back(x.desired_force_n);
+    Vector4 zv;
+    for (int i = 0; i < 4; ++i) zv[i] = x.x[idx::spool_position(i)];
+    tr.spool.push_back(zv);
+    if (k < n) {
+      const AdvanceResult r = sim.finish_step();
+      if (!r.ok) {
+        ADD_FAILURE() << r.message.data();
+        break;
+      }
+    }
+  }
+  tr.stats = sim.run_stats();
+  return tr;
+}
+
+double rms(const std::vector<double>& v, const std::vector<double>& t, double t0 = 0, double t1 = 1e9) {
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (t[i] >= t0 && t[i] <= t1) {
+      s += v[i] * v[i];
+      ++n;
+    }
+  }
+  return std::sqrt(s / n);
+}
+double peak(const std::vector<double>& v, const std::vector<double>& t, double t0 = 0, double t1 = 1e9) {
+  double p = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (t[i] >= t0 && t[i] <= t1) p = std::max(p, std::abs(v[i]));
+  }
+  return p;
+}
+
+Scenario paper(const char* name) {
+  return load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/" + name);
+}
+
+class PaperFaultFree : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    passive_ = new Trace(run(paper("passive.yaml")));
+    active_ = new Trace(run(paper("active.yaml")));
+  }
+  static void TearDownTestSuite() {
+    delete passive_;
+    delete active_;
+  }
+  static Trace* passive_;
+  static Trace* active_;
+};
+Trace* PaperFaultFree::passive_ = nullptr;
+Trace* PaperFaultFree::active_ = nullptr;
+
+TEST_F(PaperFaultFree, Fig4ActiveBeatsPassiveInRmsAndPeakOnAllThreeAxes) {
+  const Trace& p = *passive_;
+  const Trace& a = *active_;
+  const std::map<std::string, std::pair<const std::vector<double>*, const std::vector<double>*>> axes = {
+      {"heave", {&p.zdd, &a.zdd}}, {"pitch", {&p.thdd, &a.thdd}}, {"roll", {&p.phdd, &a.phdd}}};
+  for (const auto& [name, pv] : axes) {
+    const double rms_ratio = rms(*pv.second, a.t) / rms(*pv.first, p.t);
+    const double peak_ratio = peak(*pv.second, a.t) / peak(*pv.first, p.t);
+    RecordProperty(name + "_rms_ratio", std::to_string(rms_ratio));
+    RecordProperty(name + "_peak_ratio", std::to_string(peak_ratio));
+    EXPECT_LT(rms_ratio, 1.0) << name;
+    EXPECT_LT(peak_ratio, 1.0) << name;
+  }
+  // The paper's figure suggests a several-fold reduction in heave.
+  EXPECT_LT(rms(a.zdd, a.t) / rms(p.zdd, p.t), 1.0 / 3.0);
+}
+
+TEST_F(PaperFaultFree, Fig5EachActuatorTracksItsDesiredForceWithin5Percent) {
+  const Trace& a = *active_;
+  for (int c = 0; c < 4; ++c) {
+    double max_err = 0, max_fd = 0;
+    for (std::size_t i = 0; i < a.t.size(); ++i) {
+      if (a.t[i] < 0.5) continue;  // after the initial transient
+      max_err = std::max(max_err, std::abs(a.force[i][c] - a.desired[i][c]));
+      max_fd = std::max(max_fd, std::abs(a.desired[i][c]));
+    }
+    ASSERT_GT(max_fd, 500.0) << "corner " << c << " demanded almost nothing";
+    EXPECT_LT(max_err, 0.05 * max_fd) << "corner " << c;
+    RecordProperty(std::string("tracking_error_pct_") + std::string(kCornerNames[c]),
+                   std::to_string(100 * max_err / max_fd));
+  }
+}
+
+TEST_F(PaperFaultFree, SpoolsStayWithinTravelAndPressureOverrunsAreReported) {
+  const Trace& a = *active_;
+  double max_spool = 0;
+  for (const auto& zv : a.spool) max_spool = std::max(max_spool, zv.cwiseAbs().maxCoeff());
+  EXPECT_LE(max_spool, a.spool_limit_m);
+  // Piston pumping may push |P| a little past Ps; when it does, the run must say so.
+  EXPECT_LT(a.stats.max_abs_pressure_pa, 1.05 * a.supply_pa);
+  EXPECT_EQ(a.stats.max_abs_pressure_pa > a.supply_pa, a.stats.pressure_over_supply_samples > 0);
+  // The passive run never engages the actuators.
+  EXPECT_EQ(passive_->stats.max_abs_pressure_pa, 0.0);
+}
+
+TEST(SmcSaturation, DemandsAreClippedToSupplyPressureAndReported) {
+  Scenario s = paper("active.yaml");
+  s.duration_s = 0.5;
+  s.smc.k1 = Vector3(40, 40, 40);  // far beyond what the actuators can give
+  const Trace tr = run(s);
+  EXPECT_GT(tr.stats.pressure_clip_samples, 0);
+  for (const auto& fd : tr.desired) {
+    EXPECT_LE(fd.cwiseAbs().maxCoeff(), s.plant.hydraulic.piston_area_m2 * s.plant.hydraulic.supply_pressure_pa * (1 + 1e-12));
+  }
+}
+
+TEST_F(PaperFaultFree, PassiveToActiveSwitchIsBumpFree) {
+  // Passive until 2 s, then the cascade. A bump would show as acceleration beyond what
+  // either pure mode shows at the same instant; that excess must stay below the active
+  // steady state's peak.
+  Scenario s = paper("passive.yaml");
+  s.events.push_back(TimelineEvent{2.0, ControllerMode::kSmc});
+  const Trace sw = run(s);
+  const Trace& p = *passive_;
+  const Trace& a = *active_;
+  const std::vector<double>* sw_axes[3] = {&sw.zdd, &sw.thdd, &sw.phdd};
+  const std::vector<double>* p_axes[3] = {&p.zdd, &p.thdd, &p.phdd};
+  const std::vector<double>* a_axes[3] = {&a.zdd, &a.thdd, &a.phdd};
+  for (int ax = 0; ax < 3; ++ax) {
+    const double steady_peak = peak(*a_axes[ax], a.t, 1.0, 4.0);
+    double excess = -1e9;
+    for (std::size_t i = 0; i < sw.t.size(); ++i) {
+      if (sw.t[i] < 2.0 || sw.t[i] > 2.5) continue;
+      const double envelope = std::max(std::abs((*p_axes[ax])[i]), std::abs((*a_axes[ax])[i]));
+      excess = std::max(excess, std::abs((*sw_axes[ax])[i]) - envelope);
+    }
+    EXPECT_LT(excess, steady_peak) << "axis " << ax;
+    // Before the switch the run is exactly the passive one.
+    EXPECT_DOUBLE_EQ((*sw_axes[ax])[19999], (*p_axes[ax])[19999]);
+  }
+  // And the car does come down to the active behaviour afterwards.
+  EXPECT_LT(rms(sw.zdd, sw.t, 3.5, 4.0), 0.5 * rms(p.zdd, p.t, 3.5, 4.0));
+}
+
+TEST(SmcLayer1, FullLawOptionDiffersFromPaperLaw) {
+  Scenario s = paper("active.yaml");
+  const Plant plant(s.plant);
+  SmcGains full = s.smc;
+  full.layer1_law = SmcGains::Layer1Law::kFull;
+  SmcCascade paper_law(plant, s.smc), full_law(plant, full);
+  State y = State::Zero();
+  y[idx::kHeave] = 0.01;
+  y[idx::unsprung_height(0)] = 0.02;
+  // Paper law: only the switching term; heave error up gives a downward demand.
+  const Vector4 pd = paper_law.desired_pressures_pa(y);
+  EXPECT_LT(pd.sum(), 0.0);
+  EXPECT_GT((full_law.desired_pressures_pa(y) - pd).norm(), 1e3);
+}
+
+}  // namespace
+}  // namespace suspftc
