@@ -4,9 +4,12 @@ namespace suspftc {
 
 std::string_view to_string(ControllerMode mode) {
   switch (mode) {
-    case ControllerMode::kPassive: return "passive";
-    case ControllerMode::kSmc: return "smc";
-    case ControllerMode::kExternal: return "external";
+    case ControllerMode::kPassive:
+      return "passive";
+    case ControllerMode::kSmc:
+      return "smc";
+    case ControllerMode::kExternal:
+      return "external";
   }
   return "unknown";
 }

@@ -1,9 +1,10 @@
 #include "suspftc/io/csv_recorder.hpp"
 
+#include <fmt/format.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cstring>
-#include <fmt/format.h>
 #include <stdexcept>
 
 namespace suspftc {
@@ -23,7 +24,8 @@ std::vector<std::string> csv_columns() {
 CsvRecorder::CsvRecorder(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) {
-    throw std::runtime_error(fmt::format("cannot open record file {}: {}", path, std::strerror(errno)));
+    throw std::runtime_error(
+        fmt::format("cannot open record file {}: {}", path, std::strerror(errno)));
   }
   std::string header;
   for (const auto& c : csv_columns()) header += (header.empty() ? "" : ",") + c;
@@ -51,7 +53,8 @@ void CsvRecorder::write(const Sample& s) {
   put(s.accel.heave_m_s2);
   put(s.accel.pitch_rad_s2);
   put(s.accel.roll_rad_s2);
-  for (const Vector4* v : {&s.actuator_force_n, &s.desired_force_n, &s.servo_input_m, &s.road_height_m}) {
+  for (const Vector4* v :
+       {&s.actuator_force_n, &s.desired_force_n, &s.servo_input_m, &s.road_height_m}) {
     for (int i = 0; i < kNumCorners; ++i) put((*v)[i]);
   }
   const std::string_view mode = to_string(s.mode);
@@ -60,11 +63,14 @@ void CsvRecorder::write(const Sample& s) {
   *p++ = '\n';
   if (std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_) !=
       static_cast<std::size_t>(p - line_.data())) {
-    throw std::runtime_error(fmt::format("write to record file {} failed: {}", path_, std::strerror(errno)));
+    throw std::runtime_error(
+        fmt::format("write to record file {} failed: {}", path_, std::strerror(errno)));
   }
   ++rows_;
 }
 
-void CsvRecorder::flush() { std::fflush(file_); }
+void CsvRecorder::flush() {
+  std::fflush(file_);
+}
 
 }  // namespace suspftc

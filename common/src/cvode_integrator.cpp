@@ -1,6 +1,7 @@
 #include "suspftc/integrate/cvode_integrator.hpp"
 
 #include <cvode/cvode.h>
+#include <fmt/format.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -8,9 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
-#include <fmt/format.h>
+#include <limits>
 #include <stdexcept>
 
 namespace suspftc {
@@ -30,7 +30,8 @@ T* check_ptr(T* p, const char* call) {
 void validate(const SolverOptions& o) {
   auto positive = [](const char* name, double v) {
     if (!std::isfinite(v) || !(v > 0.0)) {
-      throw std::invalid_argument(fmt::format("solver.{} = {}: expected a finite value > 0", name, v));
+      throw std::invalid_argument(
+          fmt::format("solver.{} = {}: expected a finite value > 0", name, v));
     }
   };
   positive("relative_tolerance", o.relative_tolerance);
@@ -41,13 +42,14 @@ void validate(const SolverOptions& o) {
   positive("angle_scale_rad", o.angle_scale_rad);
   positive("rate_scale_rad_s", o.rate_scale_rad_s);
   positive("rk4_step_s", o.rk4_step_s);
-  if (!std::isfinite(o.initial_step_fraction) || o.initial_step_fraction < 0.0 || o.initial_step_fraction > 1.0) {
-    throw std::invalid_argument(fmt::format("solver.initial_step_fraction = {}: expected a value in [0, 1]",
-                                            o.initial_step_fraction));
+  if (!std::isfinite(o.initial_step_fraction) || o.initial_step_fraction < 0.0 ||
+      o.initial_step_fraction > 1.0) {
+    throw std::invalid_argument(fmt::format(
+        "solver.initial_step_fraction = {}: expected a value in [0, 1]", o.initial_step_fraction));
   }
   if (o.max_steps_per_sample <= 0) {
-    throw std::invalid_argument(
-        fmt::format("solver.max_steps_per_sample = {}: expected a value > 0", o.max_steps_per_sample));
+    throw std::invalid_argument(fmt::format(
+        "solver.max_steps_per_sample = {}: expected a value > 0", o.max_steps_per_sample));
   }
 }
 
@@ -66,7 +68,7 @@ struct CvodeIntegrator::Impl {
   std::int64_t restarts = 0;
   std::int64_t jacobian_evals = 0;
   IntegratorStats before_restart;  // CVodeReInit zeroes CVODE's counters: keep the totals
-  char last_error[200] = {0};  // filled by the error handler; no allocation in the loop
+  char last_error[200] = {0};      // filled by the error handler; no allocation in the loop
 
   Impl(const OdeRhs& r, const SolverOptions& o) : rhs(r), options(o) {}
 
@@ -111,7 +113,8 @@ struct CvodeIntegrator::Impl {
       for (int j = 0; j < kNumStates; ++j) {
         const double xj = x[j];
         // Increment scaled by the state's own tolerance scale (as CVODE's DQ does).
-        const double inc = std::max(srur * std::abs(xj), ewt[j] / self->options.relative_tolerance * srur);
+        const double inc =
+            std::max(srur * std::abs(xj), ewt[j] / self->options.relative_tolerance * srur);
         x[j] = xj + inc;
         if (!self->rhs.evaluate(t, x, f1)) return 1;
         x[j] = xj;
@@ -199,7 +202,8 @@ AdvanceResult CvodeIntegrator::advance_to(double t_end_s, State& x) {
     result.ok = false;
     result.code = flag;
     std::snprintf(result.message.data(), result.message.size(), "CVODE failed at t = %.9g s: %s",
-                  static_cast<double>(t_reached), m.last_error[0] ? m.last_error : CVodeGetReturnFlagName(flag));
+                  static_cast<double>(t_reached),
+                  m.last_error[0] ? m.last_error : CVodeGetReturnFlagName(flag));
   }
   return result;
 }
@@ -219,7 +223,8 @@ IntegratorStats CvodeIntegrator::stats() const {
 
 Rk4Integrator::Rk4Integrator(const OdeRhs& rhs, double step_s) : rhs_(rhs), step_s_(step_s) {
   if (!std::isfinite(step_s) || !(step_s > 0.0)) {
-    throw std::invalid_argument(fmt::format("solver.rk4_step_s = {}: expected a finite value > 0", step_s));
+    throw std::invalid_argument(
+        fmt::format("solver.rk4_step_s = {}: expected a finite value > 0", step_s));
   }
 }
 
@@ -263,7 +268,8 @@ AdvanceResult Rk4Integrator::advance_to(double t_end_s, State& x) {
 
 std::unique_ptr<Integrator> make_integrator(const OdeRhs& rhs, const SolverOptions& options) {
   validate(options);
-  if (options.kind == IntegratorKind::kRk4) return std::make_unique<Rk4Integrator>(rhs, options.rk4_step_s);
+  if (options.kind == IntegratorKind::kRk4)
+    return std::make_unique<Rk4Integrator>(rhs, options.rk4_step_s);
   return std::make_unique<CvodeIntegrator>(rhs, options);
 }
 

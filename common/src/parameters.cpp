@@ -1,7 +1,8 @@
 #include "suspftc/model/parameters.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 #include <string_view>
 
@@ -41,9 +42,10 @@ void validate(const PlantParams& p) {
   check("vehicle.cg_to_right_wheels_m", v.cg_to_right_wheels_m, Bound::kNonNegative);
   check("vehicle.cg_to_left_wheels_m", v.cg_to_left_wheels_m, Bound::kNonNegative);
   if (!(v.wheelbase_m() > 0.0)) {
-    throw std::invalid_argument(fmt::format(
-        "vehicle.cg_to_front_axle_m + vehicle.cg_to_rear_axle_m = {}: expected a "
-        "wheelbase > 0", v.wheelbase_m()));
+    throw std::invalid_argument(
+        fmt::format("vehicle.cg_to_front_axle_m + vehicle.cg_to_rear_axle_m = {}: expected a "
+                    "wheelbase > 0",
+                    v.wheelbase_m()));
   }
   check("vehicle.suspension_stiffness_n_m", v.suspension_stiffness_n_m, Bound::kPositive);
   check("vehicle.suspension_damping_n_s_m", v.suspension_damping_n_s_m, Bound::kNonNegative);

@@ -4,7 +4,9 @@
 
 namespace suspftc {
 
-double signed_sqrt(double a) { return a >= 0.0 ? std::sqrt(a) : -std::sqrt(-a); }
+double signed_sqrt(double a) {
+  return a >= 0.0 ? std::sqrt(a) : -std::sqrt(-a);
+}
 
 HeavePitchConstants heave_pitch_constants(const VehicleParams& v) {
   const auto& k = v.suspension_stiffness_n_m;
@@ -17,8 +19,8 @@ HeavePitchConstants heave_pitch_constants(const VehicleParams& v) {
 }
 
 BodyPose BodyPose::from_state(const State& x) {
-  return BodyPose{x[idx::kHeave], x[idx::kHeaveVelocity], x[idx::kPitch],
-                  x[idx::kPitchRate], x[idx::kRoll], x[idx::kRollRate]};
+  return BodyPose{x[idx::kHeave],     x[idx::kHeaveVelocity], x[idx::kPitch],
+                  x[idx::kPitchRate], x[idx::kRoll],          x[idx::kRollRate]};
 }
 
 Plant::Plant(const PlantParams& params) : params_(params) {

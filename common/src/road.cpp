@@ -1,8 +1,9 @@
 #include "suspftc/model/road.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -11,7 +12,9 @@
 namespace suspftc {
 namespace {
 
-bool is_front(int corner) { return corner < 2; }
+bool is_front(int corner) {
+  return corner < 2;
+}
 
 double bump_profile(const BumpRoad& b, double t_since_edge_s) {
   if (t_since_edge_s < 0.0) return 0.0;
@@ -23,16 +26,42 @@ double bump_profile(const BumpRoad& b, double t_since_edge_s) {
 
 }  // namespace
 
+namespace {
+void require_finite(const char* key, double v) {
+  if (!std::isfinite(v))
+    throw std::invalid_argument(fmt::format("road.{} = {}: expected a finite value", key, v));
+}
+void require_finite(const char* key, const CornerArray& v) {
+  for (int i = 0; i < kNumCorners; ++i) {
+    if (!std::isfinite(v[i])) {
+      throw std::invalid_argument(
+          fmt::format("road.{}.{} = {}: expected a finite value", key, kCornerNames[i], v[i]));
+    }
+  }
+}
+}  // namespace
+
 Road::Road(RoadSpec spec, double wheelbase_m) : spec_(std::move(spec)), wheelbase_m_(wheelbase_m) {
+  if (const auto* s = std::get_if<SineRoad>(&spec_)) {
+    require_finite("amplitude_m", s->amplitude_m);
+    require_finite("frequency_rad_s", s->frequency_rad_s);
+  }
+  if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
+    require_finite("height_m", b->height_m);
+    require_finite("start_s", b->start_s);
+  }
   if (const auto* s = std::get_if<SineRoad>(&spec_); s && !(s->speed_m_s > 0.0)) {
-    throw std::invalid_argument(fmt::format("road.speed_m_s = {}: expected a value > 0", s->speed_m_s));
+    throw std::invalid_argument(
+        fmt::format("road.speed_m_s = {}: expected a value > 0", s->speed_m_s));
   }
   if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
     if (!(b->speed_m_s > 0.0)) {
-      throw std::invalid_argument(fmt::format("road.speed_m_s = {}: expected a value > 0", b->speed_m_s));
+      throw std::invalid_argument(
+          fmt::format("road.speed_m_s = {}: expected a value > 0", b->speed_m_s));
     }
     if (b->shape == BumpRoad::Shape::kCosine && !(b->length_m > 0.0)) {
-      throw std::invalid_argument(fmt::format("road.length_m = {}: expected a value > 0", b->length_m));
+      throw std::invalid_argument(
+          fmt::format("road.length_m = {}: expected a value > 0", b->length_m));
     }
   }
   if (const auto* t = std::get_if<TableRoad>(&spec_); t && t->time_s.empty()) {
@@ -60,7 +89,8 @@ Vector4 Road::height_m(double t) const {
     const auto& ts = tab.time_s;
     if (t <= ts.front()) return tab.height_m.front();
     if (t >= ts.back()) return tab.height_m.back();
-    const auto hi = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+    const auto hi =
+        static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
     const std::size_t lo = hi - 1;
     const double w = (t - ts[lo]) / (ts[hi] - ts[lo]);
     z = (1.0 - w) * tab.height_m[lo] + w * tab.height_m[hi];
@@ -81,18 +111,21 @@ TableRoad load_road_table(const std::string& path) {
     std::istringstream ss(line);
     double t;
     Vector4 z;
-    if (!(ss >> t >> z[0] >> z[1] >> z[2] >> z[3])) {
+    std::string rest;
+    if (!(ss >> t >> z[0] >> z[1] >> z[2] >> z[3]) || (ss >> rest)) {
       if (tab.time_s.empty() && line_no == 1) continue;  // a header row
-      throw std::runtime_error(fmt::format(
-          "road file {} line {}: expected 5 numbers 't,fr,fl,rr,rl', got '{}'", path, line_no, line));
+      throw std::runtime_error(
+          fmt::format("road file {} line {}: expected 5 numbers 't,fr,fl,rr,rl', got '{}'", path,
+                      line_no, line));
     }
     if (!std::isfinite(t) || !z.allFinite()) {
-      throw std::runtime_error(fmt::format("road file {} line {}: non-finite value", path, line_no));
+      throw std::runtime_error(
+          fmt::format("road file {} line {}: non-finite value", path, line_no));
     }
     if (!tab.time_s.empty() && !(t > tab.time_s.back())) {
-      throw std::runtime_error(fmt::format(
-          "road file {} line {}: time {} is not after the previous sample {}", path, line_no, t,
-          tab.time_s.back()));
+      throw std::runtime_error(
+          fmt::format("road file {} line {}: time {} is not after the previous sample {}", path,
+                      line_no, t, tab.time_s.back()));
     }
     tab.time_s.push_back(t);
     tab.height_m.push_back(z);

@@ -1,9 +1,10 @@
 #include "suspftc/config/scenario_loader.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <set>
@@ -21,20 +22,25 @@ class Reader {
   Reader(std::string origin, std::set<std::string> overridden)
       : origin_(std::move(origin)), overridden_(std::move(overridden)) {}
 
-  [[noreturn]] void fail(const std::string& path, const YAML::Node& node, const std::string& what) const {
-    throw ScenarioError(fmt::format("{}: {}: {}", where(path, node), path.empty() ? "document" : path, what));
+  [[noreturn]] void fail(const std::string& path, const YAML::Node& node,
+                         const std::string& what) const {
+    throw ScenarioError(
+        fmt::format("{}: {}: {}", where(path, node), path.empty() ? "document" : path, what));
   }
 
   std::string where(const std::string& path, const YAML::Node& node) const {
     for (const auto& o : overridden_) {
-      if (path == o || path.rfind(o + ".", 0) == 0) return fmt::format("{} (--set {})", origin_, o);
+      if (path == o || path.rfind(o + ".", 0) == 0 || path.rfind(o + "[", 0) == 0)
+        return fmt::format("{} (--set {})", origin_, o);
     }
-    if (node.IsDefined() && node.Mark().line >= 0) return fmt::format("{} line {}", origin_, node.Mark().line + 1);
+    if (node.IsDefined() && node.Mark().line >= 0)
+      return fmt::format("{} line {}", origin_, node.Mark().line + 1);
     return origin_;
   }
 
   // Checks that `node` is a map whose keys are all in `allowed`; records their lines.
-  void expect_map(const YAML::Node& node, const std::string& path, std::initializer_list<const char*> allowed) {
+  void expect_map(const YAML::Node& node, const std::string& path,
+                  std::initializer_list<const char*> allowed) {
     if (!node.IsMap()) fail(path, node, "expected a mapping of keys");
     for (const auto& kv : node) {
       const std::string key = kv.first.as<std::string>();
@@ -52,13 +58,19 @@ class Reader {
 
   double number(const YAML::Node& n, const std::string& path) const {
     if (!n.IsScalar()) fail(path, n, "expected a number");
+    double v = 0.0;
     try {
-      const std::string s = n.Scalar();
-      if (s == ".nan" || s == ".NaN" || s == "nan") fail(path, n, "NaN given; expected a finite number");
-      return n.as<double>();
+      v = n.as<double>();
     } catch (const YAML::Exception&) {
       fail(path, n, fmt::format("'{}' is not a number", n.Scalar()));
     }
+    // Every spelling yaml-cpp accepts for NaN or infinity is refused here, once for all keys.
+    if (!std::isfinite(v)) {
+      fail(path, n,
+           fmt::format("'{}' is {}; expected a finite number", n.Scalar(),
+                       std::isnan(v) ? "NaN" : "infinite"));
+    }
+    return v;
   }
 
   long integer(const YAML::Node& n, const std::string& path) const {
@@ -93,7 +105,8 @@ class Reader {
     if (n.IsScalar()) {
       out.fill(number(n, path));
     } else if (n.IsSequence()) {
-      if (n.size() != 4) fail(path, n, fmt::format("expected 4 values [fr, fl, rr, rl], got {}", n.size()));
+      if (n.size() != 4)
+        fail(path, n, fmt::format("expected 4 values [fr, fl, rr, rl], got {}", n.size()));
       for (std::size_t i = 0; i < 4; ++i) out[i] = number(n[i], fmt::format("{}[{}]", path, i));
     } else {
       expect_map(n, path, {"fr", "fl", "rr", "rl"});
@@ -112,8 +125,10 @@ class Reader {
     if (n.IsScalar()) {
       out.setConstant(number(n, path));
     } else if (n.IsSequence()) {
-      if (n.size() != 3) fail(path, n, fmt::format("expected 3 values [heave, pitch, roll], got {}", n.size()));
-      for (std::size_t i = 0; i < 3; ++i) out[static_cast<int>(i)] = number(n[i], fmt::format("{}[{}]", path, i));
+      if (n.size() != 3)
+        fail(path, n, fmt::format("expected 3 values [heave, pitch, roll], got {}", n.size()));
+      for (std::size_t i = 0; i < 3; ++i)
+        out[static_cast<int>(i)] = number(n[i], fmt::format("{}[{}]", path, i));
     } else {
       expect_map(n, path, {"heave", "pitch", "roll"});
       for (int i = 0; i < 3; ++i) {
@@ -143,7 +158,7 @@ class Reader {
   std::map<std::string, std::string> lines_;
 };
 
-#define SUSP_NUM(node, key, path, target)                   \
+#define SUSP_NUM(node, key, path, target) \
   if (node[key]) target = r.number(node[key], path "." key)
 
 void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
@@ -168,9 +183,10 @@ void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
 }
 
 void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
-  r.expect_map(n, "hydraulics",
-               {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2", "supply_pressure_pa",
-                "spool_time_constant_s", "spool_travel_limit_m", "bypass_time_constant_s"});
+  r.expect_map(
+      n, "hydraulics",
+      {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2", "supply_pressure_pa",
+       "spool_time_constant_s", "spool_travel_limit_m", "bypass_time_constant_s"});
   SUSP_NUM(n, "alpha_n_m5", "hydraulics", h.alpha_n_m5);
   SUSP_NUM(n, "leakage_beta_per_s", "hydraulics", h.leakage_beta_per_s);
   SUSP_NUM(n, "flow_gamma", "hydraulics", h.flow_gamma);
@@ -185,17 +201,20 @@ RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) 
   if (!n.IsMap()) r.fail("road", n, "expected a mapping with a 'kind'");
   if (!n["kind"]) r.fail("road.kind", n, "missing; expected one of: sine, bump, file");
   enum class Kind { kSine, kBump, kFile };
-  const Kind kind = r.choice<Kind>(n["kind"], "road.kind",
-                                   {{"sine", Kind::kSine}, {"bump", Kind::kBump}, {"file", Kind::kFile}});
+  const Kind kind =
+      r.choice<Kind>(n["kind"], "road.kind",
+                     {{"sine", Kind::kSine}, {"bump", Kind::kBump}, {"file", Kind::kFile}});
   if (kind == Kind::kSine) {
     r.expect_map(n, "road", {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay"});
     SineRoad s;
-    if (n["amplitude_m"]) s.amplitude_m = r.corners(n["amplitude_m"], "road.amplitude_m", s.amplitude_m);
+    if (n["amplitude_m"])
+      s.amplitude_m = r.corners(n["amplitude_m"], "road.amplitude_m", s.amplitude_m);
     SUSP_NUM(n, "frequency_rad_s", "road", s.frequency_rad_s);
     SUSP_NUM(n, "speed_m_s", "road", s.speed_m_s);
     if (n["rear_delay"]) {
-      s.rear_delay = r.choice<RearDelay>(n["rear_delay"], "road.rear_delay",
-                                         {{"advance", RearDelay::kAdvance}, {"lag", RearDelay::kLag}});
+      s.rear_delay =
+          r.choice<RearDelay>(n["rear_delay"], "road.rear_delay",
+                              {{"advance", RearDelay::kAdvance}, {"lag", RearDelay::kLag}});
     }
     return s;
   }
@@ -203,8 +222,9 @@ RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) 
     r.expect_map(n, "road", {"kind", "shape", "height_m", "start_s", "length_m", "speed_m_s"});
     BumpRoad b;
     if (n["shape"]) {
-      b.shape = r.choice<BumpRoad::Shape>(n["shape"], "road.shape",
-                                          {{"cosine", BumpRoad::Shape::kCosine}, {"step", BumpRoad::Shape::kStep}});
+      b.shape = r.choice<BumpRoad::Shape>(
+          n["shape"], "road.shape",
+          {{"cosine", BumpRoad::Shape::kCosine}, {"step", BumpRoad::Shape::kStep}});
     }
     if (n["height_m"]) b.height_m = r.corners(n["height_m"], "road.height_m", b.height_m);
     SUSP_NUM(n, "start_s", "road", b.start_s);
@@ -226,15 +246,16 @@ RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) 
 void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
   const std::string p = "controller.smc";
   r.expect_map(n, p,
-               {"layer1_law", "lambda_per_s", "k1", "sigma1", "pressure_limit_fraction", "k2_pa_s", "sigma2_pa",
-                "pressure_filter_s", "sqrt_floor_pa", "k3_m_s", "sigma3_m", "spool_filter_s", "engage_delay_s",
-                "engage_ramp_s"});
+               {"layer1_law", "lambda_per_s", "k1", "sigma1", "pressure_limit_fraction", "k2_pa_s",
+                "sigma2_pa", "pressure_filter_s", "sqrt_floor_pa", "k3_m_s", "sigma3_m",
+                "spool_filter_s", "engage_delay_s", "engage_ramp_s"});
   if (n["layer1_law"]) {
     g.layer1_law = r.choice<SmcGains::Layer1Law>(
         n["layer1_law"], p + ".layer1_law",
         {{"paper", SmcGains::Layer1Law::kPaper}, {"full", SmcGains::Layer1Law::kFull}});
   }
-  if (n["lambda_per_s"]) g.lambda_per_s = r.axes(n["lambda_per_s"], p + ".lambda_per_s", g.lambda_per_s);
+  if (n["lambda_per_s"])
+    g.lambda_per_s = r.axes(n["lambda_per_s"], p + ".lambda_per_s", g.lambda_per_s);
   if (n["k1"]) g.k1 = r.axes(n["k1"], p + ".k1", g.k1);
   if (n["sigma1"]) g.sigma1 = r.axes(n["sigma1"], p + ".sigma1", g.sigma1);
   SUSP_NUM(n, "pressure_limit_fraction", "controller.smc", g.pressure_limit_fraction);
@@ -250,17 +271,19 @@ void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
 }
 
 ControllerMode read_mode(Reader& r, const YAML::Node& n, const std::string& path) {
-  return r.choice<ControllerMode>(n, path, {{"passive", ControllerMode::kPassive}, {"smc", ControllerMode::kSmc}});
+  return r.choice<ControllerMode>(
+      n, path, {{"passive", ControllerMode::kPassive}, {"smc", ControllerMode::kSmc}});
 }
 
 void read_solver(Reader& r, const YAML::Node& n, SolverOptions& o) {
   r.expect_map(n, "solver",
-               {"kind", "relative_tolerance", "position_scale_m", "velocity_scale_m_s", "pressure_scale_pa",
-                "spool_scale_m", "angle_scale_rad", "rate_scale_rad_s", "max_steps_per_sample", "rk4_step_s",
-                "initial_step_fraction"});
+               {"kind", "relative_tolerance", "position_scale_m", "velocity_scale_m_s",
+                "pressure_scale_pa", "spool_scale_m", "angle_scale_rad", "rate_scale_rad_s",
+                "max_steps_per_sample", "rk4_step_s", "initial_step_fraction"});
   if (n["kind"]) {
-    o.kind = r.choice<IntegratorKind>(n["kind"], "solver.kind",
-                                      {{"cvode", IntegratorKind::kCvode}, {"rk4", IntegratorKind::kRk4}});
+    o.kind = r.choice<IntegratorKind>(
+        n["kind"], "solver.kind",
+        {{"cvode", IntegratorKind::kCvode}, {"rk4", IntegratorKind::kRk4}});
   }
   SUSP_NUM(n, "relative_tolerance", "solver", o.relative_tolerance);
   SUSP_NUM(n, "position_scale_m", "solver", o.position_scale_m);
@@ -269,7 +292,8 @@ void read_solver(Reader& r, const YAML::Node& n, SolverOptions& o) {
   SUSP_NUM(n, "spool_scale_m", "solver", o.spool_scale_m);
   SUSP_NUM(n, "angle_scale_rad", "solver", o.angle_scale_rad);
   SUSP_NUM(n, "rate_scale_rad_s", "solver", o.rate_scale_rad_s);
-  if (n["max_steps_per_sample"]) o.max_steps_per_sample = r.integer(n["max_steps_per_sample"], "solver.max_steps_per_sample");
+  if (n["max_steps_per_sample"])
+    o.max_steps_per_sample = r.integer(n["max_steps_per_sample"], "solver.max_steps_per_sample");
   SUSP_NUM(n, "rk4_step_s", "solver", o.rk4_step_s);
   SUSP_NUM(n, "initial_step_fraction", "solver", o.initial_step_fraction);
 }
@@ -281,7 +305,8 @@ void apply_override(YAML::Node root, const Override& o) {
   std::vector<std::string> parts;
   std::stringstream ss(o.key);
   for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw ScenarioError(fmt::format("--set {}={}: empty key segment", o.key, o.value));
+    if (part.empty())
+      throw ScenarioError(fmt::format("--set {}={}: empty key segment", o.key, o.value));
     parts.push_back(part);
   }
   if (parts.empty()) throw ScenarioError(fmt::format("--set ={}: missing key", o.value));
@@ -289,7 +314,8 @@ void apply_override(YAML::Node root, const Override& o) {
   try {
     value = YAML::Load(o.value);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(fmt::format("--set {}={}: value is not valid YAML: {}", o.key, o.value, e.msg));
+    throw ScenarioError(
+        fmt::format("--set {}={}: value is not valid YAML: {}", o.key, o.value, e.msg));
   }
   std::vector<YAML::Node> chain{root};
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
@@ -307,7 +333,8 @@ void apply_override(YAML::Node root, const Override& o) {
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw ScenarioError(fmt::format("--set '{}': expected key=value, e.g. --set controller.mode=smc", text));
+    throw ScenarioError(
+        fmt::format("--set '{}': expected key=value, e.g. --set controller.mode=smc", text));
   }
   return Override{text.substr(0, eq), text.substr(eq + 1)};
 }
@@ -318,7 +345,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
-    throw ScenarioError(fmt::format("{} line {}: not valid YAML: {}", origin, e.mark.line + 1, e.msg));
+    throw ScenarioError(
+        fmt::format("{} line {}: not valid YAML: {}", origin, e.mark.line + 1, e.msg));
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   std::set<std::string> overridden;
@@ -328,17 +356,21 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
   }
 
   Reader r(origin, overridden);
-  r.expect_map(root, "",
-               {"name", "description", "duration_s", "sample_period_s", "record_every", "seed", "vehicle",
-                "hydraulics", "road", "controller", "solver", "initial_state", "events"});
+  r.expect_map(
+      root, "",
+      {"name", "description", "duration_s", "sample_period_s", "record_every", "seed", "vehicle",
+       "hydraulics", "road", "controller", "solver", "initial_state", "events"});
   Scenario s;
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["description"]) s.description = r.text(root["description"], "description");
   if (root["duration_s"]) s.duration_s = r.number(root["duration_s"], "duration_s");
-  if (root["sample_period_s"]) s.sample_period_s = r.number(root["sample_period_s"], "sample_period_s");
+  if (root["sample_period_s"])
+    s.sample_period_s = r.number(root["sample_period_s"], "sample_period_s");
   if (root["record_every"]) {
     const long v = r.integer(root["record_every"], "record_every");
-    if (v < 1 || v > 1000000) r.fail("record_every", root["record_every"], fmt::format("{}: expected an integer in [1, 1000000]", v));
+    if (v < 1 || v > 1000000)
+      r.fail("record_every", root["record_every"],
+             fmt::format("{}: expected an integer in [1, 1000000]", v));
     s.record_every = static_cast<int>(v);
   }
   if (root["seed"]) {
@@ -368,9 +400,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
         continue;
       }
       int i = 0;
-      if (key.size() < 2 || key[0] != 'x' || (i = std::atoi(key.c_str() + 1)) < 1 || i > kNumStates ||
-          fmt::format("x{}", i) != key) {
-        r.fail("initial_state." + key, kv.first, "unknown state; expected x1 .. x22 (the paper's order) or wheels_on_road");
+      if (key.size() < 2 || key[0] != 'x' || (i = std::atoi(key.c_str() + 1)) < 1 ||
+          i > kNumStates || fmt::format("x{}", i) != key) {
+        r.fail("initial_state." + key, kv.first,
+               "unknown state; expected x1 .. x22 (the paper's order) or wheels_on_road");
       }
       s.initial_state[i - 1] = r.number(kv.second, "initial_state." + key);
     }
@@ -381,7 +414,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
       const std::string p = fmt::format("events[{}]", i);
       r.expect_map(ev[i], p, {"at_s", "mode"});
       TimelineEvent e;
-      if (!ev[i]["at_s"]) r.fail(p + ".at_s", ev[i], "missing; expected the time of the event in seconds");
+      if (!ev[i]["at_s"])
+        r.fail(p + ".at_s", ev[i], "missing; expected the time of the event in seconds");
       e.at_s = r.number(ev[i]["at_s"], p + ".at_s");
       if (ev[i]["mode"]) e.mode = read_mode(r, ev[i]["mode"], p + ".mode");
       s.events.push_back(e);

@@ -1,7 +1,8 @@
 #include "suspftc/sim/simulation.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 
 namespace suspftc {
@@ -24,28 +25,36 @@ class Simulation::Rhs final : public OdeRhs {
 
 void validate(const Scenario& s) {
   if (!std::isfinite(s.sample_period_s) || !(s.sample_period_s > 0.0)) {
-    throw std::invalid_argument(fmt::format("sample_period_s = {}: expected a finite value > 0", s.sample_period_s));
+    throw std::invalid_argument(
+        fmt::format("sample_period_s = {}: expected a finite value > 0", s.sample_period_s));
   }
   if (!std::isfinite(s.duration_s) || s.duration_s < 0.0) {
-    throw std::invalid_argument(fmt::format("duration_s = {}: expected a finite value >= 0", s.duration_s));
+    throw std::invalid_argument(
+        fmt::format("duration_s = {}: expected a finite value >= 0", s.duration_s));
   }
   if (s.record_every < 1) {
-    throw std::invalid_argument(fmt::format("record_every = {}: expected an integer >= 1", s.record_every));
+    throw std::invalid_argument(
+        fmt::format("record_every = {}: expected an integer >= 1", s.record_every));
   }
-  if (!s.initial_state.allFinite()) throw std::invalid_argument("initial_state: expected finite values");
+  if (!s.initial_state.allFinite())
+    throw std::invalid_argument("initial_state: expected finite values");
   if (s.initial_mode == ControllerMode::kExternal) {
-    throw std::invalid_argument("controller.mode = external: needs the DDS service; expected passive or smc");
+    throw std::invalid_argument(
+        "controller.mode = external: needs the DDS service; expected passive or smc");
   }
   for (std::size_t i = 0; i < s.events.size(); ++i) {
     const TimelineEvent& e = s.events[i];
     if (!std::isfinite(e.at_s) || e.at_s < 0.0) {
-      throw std::invalid_argument(fmt::format("events[{}].at_s = {}: expected a finite time >= 0", i, e.at_s));
+      throw std::invalid_argument(
+          fmt::format("events[{}].at_s = {}: expected a finite time >= 0", i, e.at_s));
     }
     if (i > 0 && e.at_s < s.events[i - 1].at_s) {
-      throw std::invalid_argument(fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));
+      throw std::invalid_argument(
+          fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));
     }
     if (e.mode == ControllerMode::kExternal) {
-      throw std::invalid_argument(fmt::format("events[{}].mode = external: expected passive or smc", i));
+      throw std::invalid_argument(
+          fmt::format("events[{}].mode = external: expected passive or smc", i));
     }
   }
   validate(s.solver);
@@ -137,12 +146,17 @@ const Sample& Simulation::begin_step() {
     const double p = std::abs(x_[idx::load_pressure(i)]);
     stats_.max_abs_pressure_pa = std::max(stats_.max_abs_pressure_pa, p);
     stats_.max_abs_spool_m = std::max(stats_.max_abs_spool_m, std::abs(x_[idx::spool_position(i)]));
-    stats_.max_abs_servo_input_m = std::max(stats_.max_abs_servo_input_m, std::abs(held_input_.servo_input_m[i]));
+    stats_.max_abs_servo_input_m =
+        std::max(stats_.max_abs_servo_input_m, std::abs(held_input_.servo_input_m[i]));
     over_supply = over_supply || p > ps;
   }
   stats_.pressure_clip_samples += out.pressure_demand_clipped ? 1 : 0;
   stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
   stats_.pressure_over_supply_samples += over_supply ? 1 : 0;
+  const Vector3 acc(s.accel.heave_m_s2, s.accel.pitch_rad_s2, s.accel.roll_rad_s2);
+  ++stats_.samples;
+  stats_.accel_sum_sq += acc.cwiseAbs2();
+  stats_.accel_peak = stats_.accel_peak.cwiseMax(acc.cwiseAbs());
   return s;
 }
 

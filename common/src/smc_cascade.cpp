@@ -1,9 +1,10 @@
 #include "suspftc/control/smc_cascade.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <stdexcept>
 
 namespace suspftc {
@@ -11,12 +12,14 @@ namespace {
 
 void require_positive(std::string_view name, double v) {
   if (!std::isfinite(v) || !(v > 0.0)) {
-    throw std::invalid_argument(fmt::format("controller.smc.{} = {}: expected a finite value > 0", name, v));
+    throw std::invalid_argument(
+        fmt::format("controller.smc.{} = {}: expected a finite value > 0", name, v));
   }
 }
 void require_non_negative(std::string_view name, double v) {
   if (!std::isfinite(v) || v < 0.0) {
-    throw std::invalid_argument(fmt::format("controller.smc.{} = {}: expected a finite value >= 0", name, v));
+    throw std::invalid_argument(
+        fmt::format("controller.smc.{} = {}: expected a finite value >= 0", name, v));
   }
 }
 
@@ -27,7 +30,9 @@ Vector4 corner_values(const State& y, int (*index)(int)) {
 }
 
 // Exact discretisation of a first-order lag over dt: the filter stays stable for any dt.
-double lag_weight(double dt_s, double time_constant_s) { return -std::expm1(-dt_s / time_constant_s); }
+double lag_weight(double dt_s, double time_constant_s) {
+  return -std::expm1(-dt_s / time_constant_s);
+}
 
 }  // namespace
 
@@ -40,8 +45,9 @@ void validate(const SmcGains& g) {
   }
   require_positive("pressure_limit_fraction", g.pressure_limit_fraction);
   if (g.pressure_limit_fraction > 1.0) {
-    throw std::invalid_argument(fmt::format(
-        "controller.smc.pressure_limit_fraction = {}: expected a value in (0, 1]", g.pressure_limit_fraction));
+    throw std::invalid_argument(
+        fmt::format("controller.smc.pressure_limit_fraction = {}: expected a value in (0, 1]",
+                    g.pressure_limit_fraction));
   }
   require_non_negative("k2_pa_s", g.k2_pa_s);
   require_positive("sigma2_pa", g.sigma2_pa);
@@ -116,7 +122,8 @@ Vector4 SmcCascade::spool_demand_m(const State& y, const Vector4& pd, const Vect
     const double n = h.leakage_beta_per_s * p + h.alpha_n_m5 * h.piston_area_m2 * rel_v + dpd[i] -
                      gains_.k2_pa_s * sat((p - pd[i]) / gains_.sigma2_pa);
     // sgn(z_v,d) = sgn(N): the implicit sign of the orifice law resolves itself.
-    const double arg = std::max(h.supply_pressure_pa - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
+    const double arg =
+        std::max(h.supply_pressure_pa - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
     zvd[i] = n / (h.flow_gamma * std::sqrt(arg));
     if (std::abs(zvd[i]) > h.spool_travel_limit_m) {
       zvd[i] = std::copysign(h.spool_travel_limit_m, zvd[i]);
@@ -164,7 +171,8 @@ ControlOutput SmcCascade::step(const State& y, double dt_s) {
   for (int i = 0; i < kNumCorners; ++i) {
     const double zv = y[idx::spool_position(i)];
     out.input.servo_input_m[i] =
-        zv + h.spool_time_constant_s * (dzvd[i] - gains_.k3_m_s * sat((zv - zvd[i]) / gains_.sigma3_m));
+        zv +
+        h.spool_time_constant_s * (dzvd[i] - gains_.k3_m_s * sat((zv - zvd[i]) / gains_.sigma3_m));
   }
   return out;
 }

@@ -77,7 +77,8 @@ double run_rms_zdd(const Scenario& s) {
   return std::sqrt(acc / static_cast<double>(n + 1));
 }
 
-// arg 0: scenario (0 passive, 1 active); arg 1: integrator (0 CVODE defaults, 1 RK4, one step per sample)
+// arg 0: scenario (0 passive, 1 active); arg 1: integrator (0 CVODE defaults, 1 RK4, one step per
+// sample)
 void BM_PaperScenario4s(benchmark::State& state) {
   Scenario s = paper(state.range(0) == 0 ? "passive.yaml" : "active.yaml");
   if (state.range(1) == 1) {
@@ -88,7 +89,8 @@ void BM_PaperScenario4s(benchmark::State& state) {
   for (auto _ : state) rms = run_rms_zdd(s);
   state.counters["sim_s"] = s.duration_s;
   state.counters["sample_rate_hz"] = 1.0 / s.sample_period_s;
-  state.counters["rtf"] = benchmark::Counter(s.duration_s, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rtf"] =
+      benchmark::Counter(s.duration_s, benchmark::Counter::kIsIterationInvariantRate);
   // Accuracy against a tight run (CVODE rtol 1e-9).
   static std::map<int, double> tight;
   if (!tight.count(static_cast<int>(state.range(0)))) {

@@ -115,7 +115,8 @@ double mechanical_energy_j(const Plant& plant, const State& x) {
   for (int i = 0; i < 4; ++i) {
     const double zu = x[idx::unsprung_height(i)], dzu = x[idx::unsprung_velocity(i)];
     const double defl = k.body_height_m[i] - zu;
-    e += 0.5 * v.unsprung_mass_kg[i] * dzu * dzu + 0.5 * v.suspension_stiffness_n_m[i] * defl * defl +
+    e += 0.5 * v.unsprung_mass_kg[i] * dzu * dzu +
+         0.5 * v.suspension_stiffness_n_m[i] * defl * defl +
          0.5 * v.tyre_stiffness_n_m[i] * zu * zu;
   }
   return e;
@@ -214,8 +215,8 @@ TEST(Passive, BypassGivesNoActuatorForce) {
   EXPECT_EQ(plant.actuator_forces_n(x, false), Vector4::Zero());
   State xd;
   plant.derivatives(x, bypass, Vector4::Zero(), xd);
-  EXPECT_DOUBLE_EQ(xd[idx::kHeaveVelocity], 0.0);           // no force on the body
-  EXPECT_LT(xd[idx::load_pressure(2)], 0.0);                 // pressure relaxes
+  EXPECT_DOUBLE_EQ(xd[idx::kHeaveVelocity], 0.0);  // no force on the body
+  EXPECT_LT(xd[idx::load_pressure(2)], 0.0);       // pressure relaxes
   EXPECT_NEAR(plant.actuator_forces_n(x, true)[2], 3e6 * 3.35e-4, 1e-9);
 }
 

@@ -49,7 +49,8 @@ Trace run(const Scenario& s) {
   return tr;
 }
 
-double rms(const std::vector<double>& v, const std::vector<double>& t, double t0 = 0, double t1 = 1e9) {
+double rms(const std::vector<double>& v, const std::vector<double>& t, double t0 = 0,
+           double t1 = 1e9) {
   double s = 0;
   int n = 0;
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -60,7 +61,8 @@ double rms(const std::vector<double>& v, const std::vector<double>& t, double t0
   }
   return std::sqrt(s / n);
 }
-double peak(const std::vector<double>& v, const std::vector<double>& t, double t0 = 0, double t1 = 1e9) {
+double peak(const std::vector<double>& v, const std::vector<double>& t, double t0 = 0,
+            double t1 = 1e9) {
   double p = 0;
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (t[i] >= t0 && t[i] <= t1) p = std::max(p, std::abs(v[i]));
@@ -91,8 +93,9 @@ Trace* PaperFaultFree::active_ = nullptr;
 TEST_F(PaperFaultFree, Fig4ActiveBeatsPassiveInRmsAndPeakOnAllThreeAxes) {
   const Trace& p = *passive_;
   const Trace& a = *active_;
-  const std::map<std::string, std::pair<const std::vector<double>*, const std::vector<double>*>> axes = {
-      {"heave", {&p.zdd, &a.zdd}}, {"pitch", {&p.thdd, &a.thdd}}, {"roll", {&p.phdd, &a.phdd}}};
+  const std::map<std::string, std::pair<const std::vector<double>*, const std::vector<double>*>>
+      axes = {
+          {"heave", {&p.zdd, &a.zdd}}, {"pitch", {&p.thdd, &a.thdd}}, {"roll", {&p.phdd, &a.phdd}}};
   for (const auto& [name, pv] : axes) {
     const double rms_ratio = rms(*pv.second, a.t) / rms(*pv.first, p.t);
     const double peak_ratio = peak(*pv.second, a.t) / peak(*pv.first, p.t);
@@ -140,7 +143,8 @@ TEST(SmcSaturation, DemandsAreClippedToSupplyPressureAndReported) {
   const Trace tr = run(s);
   EXPECT_GT(tr.stats.pressure_clip_samples, 0);
   for (const auto& fd : tr.desired) {
-    EXPECT_LE(fd.cwiseAbs().maxCoeff(), s.plant.hydraulic.piston_area_m2 * s.plant.hydraulic.supply_pressure_pa * (1 + 1e-12));
+    EXPECT_LE(fd.cwiseAbs().maxCoeff(), s.plant.hydraulic.piston_area_m2 *
+                                            s.plant.hydraulic.supply_pressure_pa * (1 + 1e-12));
   }
 }
 

@@ -29,6 +29,7 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
 
 // The same from YAML text; `origin` names it in messages, `base_dir` resolves paths.
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
-                        const std::vector<Override>& overrides = {}, const std::string& base_dir = ".");
+                        const std::vector<Override>& overrides = {},
+                        const std::string& base_dir = ".");
 
 }  // namespace suspftc

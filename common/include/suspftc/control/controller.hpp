@@ -13,10 +13,10 @@ enum class ControllerMode : std::uint8_t { kPassive = 0, kSmc = 1, kExternal = 2
 std::string_view to_string(ControllerMode mode);
 
 struct ControlOutput {
-  PlantInput input;                                // held on [t_k, t_k+1)
-  Vector4 desired_pressure_pa = Vector4::Zero();   // layer-1 demand P_d (0 when passive)
-  bool pressure_demand_clipped = false;            // some |P_d| was clipped to the limit
-  bool spool_demand_clipped = false;               // some |z_v,d| was clipped to the travel
+  PlantInput input;                               // held on [t_k, t_k+1)
+  Vector4 desired_pressure_pa = Vector4::Zero();  // layer-1 demand P_d (0 when passive)
+  bool pressure_demand_clipped = false;           // some |P_d| was clipped to the limit
+  bool spool_demand_clipped = false;              // some |z_v,d| was clipped to the travel
 };
 
 class Controller {
@@ -46,6 +46,8 @@ class PassiveController final : public Controller {
 
 // Boundary-layer saturation of the paper's eq. (4): sign(s) outside |s| <= 1, s inside.
 // Callers pass s / sigma.
-inline double sat(double s) { return s > 1.0 ? 1.0 : (s < -1.0 ? -1.0 : s); }
+inline double sat(double s) {
+  return s > 1.0 ? 1.0 : (s < -1.0 ? -1.0 : s);
+}
 
 }  // namespace suspftc

@@ -12,23 +12,24 @@ namespace suspftc {
 struct SmcGains {
   enum class Layer1Law {
     kPaper,  // A_d = G1+ [Pdd_d - K1 sat(s1/sigma1)]  (paper eq. 3, the default)
-    kFull,   // A_d = G1+ [Pdd_d - f_P(x) - lambda de1 - K1 sat(s1/sigma1)]  (with equivalent control)
+    kFull,   // A_d = G1+ [Pdd_d - f_P(x) - lambda de1 - K1 sat(s1/sigma1)]  (with equivalent
+             // control)
   };
   Layer1Law layer1_law = Layer1Law::kPaper;
-  Vector3 lambda_per_s{5.0, 5.0, 5.0};        // s1 = de1 + lambda e1
-  Vector3 k1{4.0, 4.0, 4.0};                  // switching gains [m/s^2, rad/s^2, rad/s^2]
-  Vector3 sigma1{0.05, 0.05, 0.05};           // boundary layers [m/s, rad/s, rad/s]
-  double pressure_limit_fraction = 1.0;       // |P_d| <= fraction * Ps
-  double k2_pa_s = 5e8;                       // layer-2 switching gain
-  double sigma2_pa = 2e5;                     // layer-2 boundary layer
-  double pressure_filter_s = 2e-3;            // dynamic-surface filter giving dP_d
-  double sqrt_floor_pa = 1e3;                 // floor of Ps - sgn(N) P in the valve inversion
-  double k3_m_s = 2.0;                        // layer-3 switching gain
+  Vector3 lambda_per_s{5.0, 5.0, 5.0};   // s1 = de1 + lambda e1
+  Vector3 k1{4.0, 4.0, 4.0};             // switching gains [m/s^2, rad/s^2, rad/s^2]
+  Vector3 sigma1{0.05, 0.05, 0.05};      // boundary layers [m/s, rad/s, rad/s]
+  double pressure_limit_fraction = 1.0;  // |P_d| <= fraction * Ps
+  double k2_pa_s = 5e8;                  // layer-2 switching gain
+  double sigma2_pa = 2e5;                // layer-2 boundary layer
+  double pressure_filter_s = 2e-3;       // dynamic-surface filter giving dP_d
+  double sqrt_floor_pa = 1e3;            // floor of Ps - sgn(N) P in the valve inversion
+  double k3_m_s = 2.0;                   // layer-3 switching gain
   // Layer-3 boundary layer. The reference suggests 1e-4 m; sampled at Ts the loop inside the
   // layer has gain Ts k3 / sigma3, which must stay below 1 or z_v chatters at Nyquist
   // (at 10 kHz, 1e-4 m gives exactly 2). 2e-4 m keeps it at 1 at the default rate.
   double sigma3_m = 2e-4;
-  double spool_filter_s = 1e-3;               // filter giving dz_v,d
+  double spool_filter_s = 1e-3;  // filter giving dz_v,d
   // Bump-free engagement after passive (bypassed) operation. Closing the bypass on a moving
   // piston with the spool at rest would lock a ~5 MN/m oil column and spike the pressure.
   // So the cascade first keeps the bypass open for engage_delay_s while layers 2-3 steer the
@@ -65,7 +66,8 @@ class SmcCascade final : public Controller {
   double engage_elapsed_s_ = 0.0;
   bool sequencing_ = false;
 
-  Vector4 spool_demand_m(const State& y, const Vector4& pd, const Vector4& dpd, bool* clipped) const;
+  Vector4 spool_demand_m(const State& y, const Vector4& pd, const Vector4& dpd,
+                         bool* clipped) const;
 };
 
 }  // namespace suspftc

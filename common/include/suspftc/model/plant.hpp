@@ -26,7 +26,7 @@ struct BodyPose {
 
 // Per-corner suspension quantities at a state.
 struct CornerKinematics {
-  Vector4 body_height_m;    // z_s,ij = z + lx sin(theta) + ly sin(phi)
+  Vector4 body_height_m;      // z_s,ij = z + lx sin(theta) + ly sin(phi)
   Vector4 body_velocity_m_s;  // dz_s,ij
 };
 
@@ -73,8 +73,8 @@ class Plant {
 // parameters: sum K / M, sum C / M, (b K_r - a K_f) / Iyy and (b C_r - a C_f) / Iyy, with
 // K_f = k_fr + k_fl, K_r = k_rr + k_rl and likewise for the damping.
 struct HeavePitchConstants {
-  double stiffness_over_mass_per_s2;       // 97.3 with the reference set
-  double damping_over_mass_per_s;          // 2.8
+  double stiffness_over_mass_per_s2;         // 97.3 with the reference set
+  double damping_over_mass_per_s;            // 2.8
   double pitch_stiffness_coupling_per_m_s2;  // 14.44 [1/(m s^2)] (rad/s^2 per m)
   double pitch_damping_coupling_per_m_s;     // 0.4352
 };

@@ -28,10 +28,18 @@ inline constexpr std::array<std::string_view, kNumCorners> kCornerNames = {"fr",
 
 // Zero-based indices into State. Per corner i (0..3): four consecutive states.
 namespace idx {
-constexpr int unsprung_height(int corner) { return 4 * corner + 0; }    // z_u,ij [m]
-constexpr int unsprung_velocity(int corner) { return 4 * corner + 1; }  // dz_u,ij [m/s]
-constexpr int load_pressure(int corner) { return 4 * corner + 2; }      // P_ij [Pa]
-constexpr int spool_position(int corner) { return 4 * corner + 3; }     // z_v,ij [m]
+constexpr int unsprung_height(int corner) {
+  return 4 * corner + 0;
+}  // z_u,ij [m]
+constexpr int unsprung_velocity(int corner) {
+  return 4 * corner + 1;
+}  // dz_u,ij [m/s]
+constexpr int load_pressure(int corner) {
+  return 4 * corner + 2;
+}  // P_ij [Pa]
+constexpr int spool_position(int corner) {
+  return 4 * corner + 3;
+}  // z_v,ij [m]
 inline constexpr int kHeave = 16;          // x17, z [m]
 inline constexpr int kHeaveVelocity = 17;  // x18, dz [m/s]
 inline constexpr int kPitch = 18;          // x19, theta [rad]
@@ -42,9 +50,9 @@ inline constexpr int kRollRate = 21;       // x22, dphi [rad/s]
 
 // Body accelerations, the quantities the paper's figures plot.
 struct BodyAcceleration {
-  double heave_m_s2 = 0.0;      // zdd
-  double pitch_rad_s2 = 0.0;    // thetadd
-  double roll_rad_s2 = 0.0;     // phidd
+  double heave_m_s2 = 0.0;    // zdd
+  double pitch_rad_s2 = 0.0;  // thetadd
+  double roll_rad_s2 = 0.0;   // phidd
 };
 
 }  // namespace suspftc

@@ -28,8 +28,8 @@ struct IntegratorStats {
 
 struct AdvanceResult {
   bool ok = true;
-  int code = 0;                       // solver's own return code (0 on success)
-  std::array<char, 256> message{};    // what went wrong, NUL-terminated; empty on success
+  int code = 0;                     // solver's own return code (0 on success)
+  std::array<char, 256> message{};  // what went wrong, NUL-terminated; empty on success
 };
 
 enum class IntegratorKind { kCvode, kRk4 };

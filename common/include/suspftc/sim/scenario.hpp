@@ -29,13 +29,13 @@ struct Scenario {
   SmcGains smc;
   double sample_period_s = 1e-4;
   double duration_s = 4.0;
-  int record_every = 1;  // output decimation: record one sample in this many
+  int record_every = 1;                 // output decimation: record one sample in this many
   State initial_state = State::Zero();  // static equilibrium unless set
   // Start each unsprung mass on its road height z_r,ij(0) instead of at zero, so that a
   // road that does not start at zero (the paper's advanced rear input is 0.098 m at t = 0)
   // does not launch the wheels with a tyre step (model-reference §7.1).
   bool wheels_on_road = false;
-  std::vector<TimelineEvent> events;   // sorted by at_s
+  std::vector<TimelineEvent> events;  // sorted by at_s
   SolverOptions solver;
   std::uint64_t seed = 1;
 };

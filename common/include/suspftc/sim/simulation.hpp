@@ -22,9 +22,9 @@ namespace suspftc {
 struct Sample {
   std::uint64_t step = 0;
   double t_s = 0.0;
-  State x = State::Zero();  // true state
-  State y = State::Zero();  // measured outputs, what the controller saw
-  BodyAcceleration accel;   // at x_k with the held input
+  State x = State::Zero();                     // true state
+  State y = State::Zero();                     // measured outputs, what the controller saw
+  BodyAcceleration accel;                      // at x_k with the held input
   Vector4 actuator_force_n = Vector4::Zero();  // S * P_ij (0 when bypassed)
   Vector4 desired_force_n = Vector4::Zero();   // S * P_d,ij
   Vector4 servo_input_m = Vector4::Zero();
@@ -37,9 +37,17 @@ struct RunStats {
   double max_abs_pressure_pa = 0.0;
   double max_abs_spool_m = 0.0;
   double max_abs_servo_input_m = 0.0;
-  std::int64_t pressure_clip_samples = 0;  // samples where layer 1 clipped some |P_d|
-  std::int64_t spool_clip_samples = 0;     // samples where layer 2 clipped some |z_v,d|
+  std::int64_t pressure_clip_samples = 0;         // samples where layer 1 clipped some |P_d|
+  std::int64_t spool_clip_samples = 0;            // samples where layer 2 clipped some |z_v,d|
   std::int64_t pressure_over_supply_samples = 0;  // samples where some |P| > Ps
+  // Sums of squares and peaks of the body accelerations over the samples taken so far.
+  std::int64_t samples = 0;
+  Vector3 accel_sum_sq = Vector3::Zero();
+  Vector3 accel_peak = Vector3::Zero();  // |zdd| [m/s^2], |thetadd|, |phidd| [rad/s^2]
+  Vector3 accel_rms() const {
+    return samples > 0 ? Vector3((accel_sum_sq / static_cast<double>(samples)).cwiseSqrt())
+                       : Vector3::Zero();
+  }
 };
 
 // Checks every value a scenario holds (timing, plant, gains, solver, road, events); throws

@@ -1,0 +1,397 @@
+// Road profiles: the paper's sine (both rear-delay conventions), the bump, and the CSV table.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <regex>
+#include <stdexcept>
+#include <string>
+
+#include "suspftc/model/parameters.hpp"
+#include "suspftc/model/road.hpp"
+
+namespace suspftc {
+namespace {
+
+constexpr double kTol = 1e-12;
+constexpr int kFr = 0, kFl = 1, kRr = 2, kRl = 3;
+
+double wheelbase() {
+  return VehicleParams{}.wheelbase_m();
+}
+
+::testing::AssertionResult Contains(const std::string& haystack, const std::string& needle) {
+  if (haystack.find(needle) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << needle << "' not found in: " << haystack;
+}
+
+std::optional<int> reported_line(const std::string& message) {
+  static const std::regex kLine(R"(\bline (\d+)\b)");
+  std::smatch m;
+  if (!std::regex_search(message, m, kLine)) return std::nullopt;
+  return std::stoi(m[1].str());
+}
+
+TEST(RoadDefaults, WheelbaseIs3_1m) {
+  EXPECT_NEAR(wheelbase(), 3.1, 1e-12);
+}
+
+// ---------------------------------------------------------------------------------------
+// Sine road, eq. (5)
+
+class SineRoadTest : public ::testing::Test {
+ protected:
+  SineRoad spec(RearDelay delay) const {
+    SineRoad s;  // defaults: a = {0.1, 0.05, 0.1, 0.05}, w = 9 rad/s, v = 20 m/s
+    s.rear_delay = delay;
+    return s;
+  }
+  const double a_[4] = {0.1, 0.05, 0.1, 0.05};
+  const double w_ = 9.0;
+  const double tau_ = 3.1 / 20.0;  // L / v
+};
+
+TEST_F(SineRoadTest, DefaultsAreThePapers) {
+  const SineRoad s;
+  EXPECT_EQ(s.amplitude_m, (CornerArray{0.1, 0.05, 0.1, 0.05}));
+  EXPECT_EQ(s.frequency_rad_s, 9.0);
+  EXPECT_EQ(s.speed_m_s, 20.0);
+  EXPECT_EQ(s.rear_delay, RearDelay::kAdvance);
+}
+
+TEST_F(SineRoadTest, AdvanceFrontIsSinWtRearIsAdvancedByLOverV) {
+  const Road road(spec(RearDelay::kAdvance), wheelbase());
+  for (double t : {0.0, 0.01, 0.1, 0.154, 0.155, 0.2, 0.5, 1.234, 3.9}) {
+    const Vector4 z = road.height_m(t);
+    EXPECT_NEAR(z[kFr], a_[0] * std::sin(w_ * t), kTol) << "t = " << t;
+    EXPECT_NEAR(z[kFl], a_[1] * std::sin(w_ * t), kTol) << "t = " << t;
+    EXPECT_NEAR(z[kRr], a_[2] * std::sin(w_ * (t + tau_)), kTol) << "t = " << t;
+    EXPECT_NEAR(z[kRl], a_[3] * std::sin(w_ * (t + tau_)), kTol) << "t = " << t;
+  }
+}
+
+TEST_F(SineRoadTest, AdvanceRearStartsAbove0_098m) {
+  const Vector4 z = Road(spec(RearDelay::kAdvance), wheelbase()).height_m(0.0);
+  EXPECT_EQ(z[kFr], 0.0);
+  EXPECT_EQ(z[kFl], 0.0);
+  EXPECT_NEAR(z[kRr], 0.1 * std::sin(9.0 * 0.155), kTol);
+  EXPECT_NEAR(z[kRr], 0.0984588, 1e-6);
+  EXPECT_NEAR(z[kRl], 0.0492294, 1e-6);
+}
+
+TEST_F(SineRoadTest, LagRearIsDelayedByLOverV) {
+  const Road road(spec(RearDelay::kLag), wheelbase());
+  for (double t : {0.155 + 1e-9, 0.16, 0.2, 0.5, 1.234, 3.9}) {
+    const Vector4 z = road.height_m(t);
+    EXPECT_NEAR(z[kFr], a_[0] * std::sin(w_ * t), kTol) << "t = " << t;
+    EXPECT_NEAR(z[kFl], a_[1] * std::sin(w_ * t), kTol) << "t = " << t;
+    EXPECT_NEAR(z[kRr], a_[2] * std::sin(w_ * (t - tau_)), kTol) << "t = " << t;
+    EXPECT_NEAR(z[kRl], a_[3] * std::sin(w_ * (t - tau_)), kTol) << "t = " << t;
+  }
+}
+
+TEST_F(SineRoadTest, LagRearIsExactlyZeroBeforeLOverV) {
+  const Road road(spec(RearDelay::kLag), wheelbase());
+  for (double t : {0.0, 1e-6, 0.05, 0.1, 0.15, 0.154999}) {
+    const Vector4 z = road.height_m(t);
+    EXPECT_EQ(z[kRr], 0.0) << "t = " << t;
+    EXPECT_EQ(z[kRl], 0.0) << "t = " << t;
+    EXPECT_NEAR(z[kFr], a_[0] * std::sin(w_ * t), kTol) << "t = " << t;  // the front already moves
+  }
+  EXPECT_GT(road.height_m(0.05)[kFr], 0.0);
+}
+
+TEST_F(SineRoadTest, LagRearRepeatsTheFrontLOverVLater) {
+  const Road road(spec(RearDelay::kLag), wheelbase());
+  for (double t : {0.3, 0.77, 2.0}) {
+    EXPECT_NEAR(road.height_m(t + tau_)[kRr], road.height_m(t)[kFr], 1e-12) << "t = " << t;
+    EXPECT_NEAR(road.height_m(t + tau_)[kRl], road.height_m(t)[kFl], 1e-12) << "t = " << t;
+  }
+}
+
+TEST_F(SineRoadTest, DelayScalesWithWheelbaseAndSpeed) {
+  SineRoad s = spec(RearDelay::kAdvance);
+  s.speed_m_s = 10.0;
+  s.frequency_rad_s = 2.0;
+  s.amplitude_m = {0.01, 0.02, 0.03, 0.04};
+  const Road road(s, 2.0);  // tau = 0.2 s
+  const Vector4 z = road.height_m(0.7);
+  EXPECT_NEAR(z[kFr], 0.01 * std::sin(2.0 * 0.7), kTol);
+  EXPECT_NEAR(z[kFl], 0.02 * std::sin(2.0 * 0.7), kTol);
+  EXPECT_NEAR(z[kRr], 0.03 * std::sin(2.0 * 0.9), kTol);
+  EXPECT_NEAR(z[kRl], 0.04 * std::sin(2.0 * 0.9), kTol);
+}
+
+TEST_F(SineRoadTest, NonPositiveSpeedIsRejected) {
+  for (double v : {0.0, -20.0, std::nan("")}) {
+    SineRoad s;
+    s.speed_m_s = v;
+    EXPECT_THROW(Road(s, wheelbase()), std::invalid_argument) << "v = " << v;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Bump road
+
+BumpRoad bump(BumpRoad::Shape shape) {
+  BumpRoad b;
+  b.shape = shape;
+  b.height_m = {0.01, 0.02, 0.03, 0.04};
+  b.start_s = 0.5;
+  b.length_m = 2.0;
+  b.speed_m_s = 20.0;  // the bump lasts 0.1 s under a wheel; rear edge at 0.5 + 0.155
+  return b;
+}
+
+TEST(BumpRoadTest, StepIsZeroBeforeTheEdgeAndHeightAfter) {
+  const Road road(bump(BumpRoad::Shape::kStep), wheelbase());
+  const double rear_edge = 0.5 + wheelbase() / 20.0;
+  for (double t : {0.0, 0.2, 0.4999}) EXPECT_EQ(road.height_m(t), Vector4::Zero()) << "t = " << t;
+  for (double t : {0.5, 0.5001, 0.6, rear_edge - 1e-6}) {
+    const Vector4 z = road.height_m(t);
+    EXPECT_DOUBLE_EQ(z[kFr], 0.01) << "t = " << t;
+    EXPECT_DOUBLE_EQ(z[kFl], 0.02) << "t = " << t;
+    EXPECT_EQ(z[kRr], 0.0) << "t = " << t;
+    EXPECT_EQ(z[kRl], 0.0) << "t = " << t;
+  }
+  for (double t : {rear_edge + 1e-9, 0.7, 1.0, 10.0}) {  // a step is held: every wheel is up
+    const Vector4 z = road.height_m(t);
+    EXPECT_DOUBLE_EQ(z[kFr], 0.01) << "t = " << t;
+    EXPECT_DOUBLE_EQ(z[kFl], 0.02) << "t = " << t;
+    EXPECT_DOUBLE_EQ(z[kRr], 0.03) << "t = " << t;
+    EXPECT_DOUBLE_EQ(z[kRl], 0.04) << "t = " << t;
+  }
+}
+
+TEST(BumpRoadTest, CosineIsZeroBeforeStart) {
+  const Road road(bump(BumpRoad::Shape::kCosine), wheelbase());
+  for (double t : {0.0, 0.3, 0.4999999})
+    EXPECT_EQ(road.height_m(t), Vector4::Zero()) << "t = " << t;
+  EXPECT_EQ(road.height_m(0.5), Vector4::Zero());  // 1 - cos(0) = 0 at the edge itself
+}
+
+TEST(BumpRoadTest, CosinePeaksAtHalfLength) {
+  const Road road(bump(BumpRoad::Shape::kCosine), wheelbase());
+  const double tau = wheelbase() / 20.0;
+  const double front_peak = 0.5 + 1.0 / 20.0;  // half of 2 m at 20 m/s
+  const Vector4 zf = road.height_m(front_peak);
+  EXPECT_NEAR(zf[kFr], 0.01, kTol);
+  EXPECT_NEAR(zf[kFl], 0.02, kTol);
+  EXPECT_EQ(zf[kRr], 0.0);
+  EXPECT_EQ(zf[kRl], 0.0);
+  const Vector4 zr = road.height_m(front_peak + tau);
+  EXPECT_NEAR(zr[kRr], 0.03, kTol);
+  EXPECT_NEAR(zr[kRl], 0.04, kTol);
+  EXPECT_EQ(zr[kFr], 0.0);  // the front is past its bump by then
+  EXPECT_EQ(zr[kFl], 0.0);
+  // Nowhere higher than the peak.
+  for (double t = 0.0; t < 1.0; t += 1e-3) {
+    const Vector4 z = road.height_m(t);
+    EXPECT_LE(z[kFr], 0.01 + kTol);
+    EXPECT_LE(z[kRl], 0.04 + kTol);
+    EXPECT_GE(z.minCoeff(), 0.0);
+  }
+}
+
+TEST(BumpRoadTest, CosineShapeIsHalfOneMinusCos) {
+  const Road road(bump(BumpRoad::Shape::kCosine), wheelbase());
+  const double tau = wheelbase() / 20.0;
+  for (double s : {0.1, 0.25, 0.4, 0.75, 0.9}) {  // fraction of the bump length
+    const double t = 0.5 + s * 0.1;
+    const double shape = 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * s));
+    EXPECT_NEAR(road.height_m(t)[kFr], 0.01 * shape, kTol) << "s = " << s;
+    EXPECT_NEAR(road.height_m(t + tau)[kRl], 0.04 * shape, kTol) << "s = " << s;
+  }
+  EXPECT_NEAR(road.height_m(0.525)[kFl], 0.5 * 0.02, kTol);  // a quarter in: half height
+}
+
+TEST(BumpRoadTest, CosineIsBackToZeroAfterTheBump) {
+  const Road road(bump(BumpRoad::Shape::kCosine), wheelbase());
+  const double tau = wheelbase() / 20.0;
+  for (double t : {0.6 + 1e-9, 0.61, 0.65}) {
+    EXPECT_EQ(road.height_m(t)[kFr], 0.0) << "t = " << t;
+    EXPECT_EQ(road.height_m(t)[kFl], 0.0) << "t = " << t;
+  }
+  for (double t : {0.6 + tau + 1e-9, 0.8, 1.0, 4.0, 100.0}) {
+    EXPECT_EQ(road.height_m(t), Vector4::Zero()) << "t = " << t;
+  }
+  EXPECT_NEAR(road.height_m(0.6)[kFr], 0.0, kTol);  // continuous at the end
+}
+
+TEST(BumpRoadTest, BadSpeedOrLengthIsRejected) {
+  BumpRoad b = bump(BumpRoad::Shape::kCosine);
+  b.speed_m_s = 0.0;
+  EXPECT_THROW(Road(b, wheelbase()), std::invalid_argument);
+  b = bump(BumpRoad::Shape::kCosine);
+  b.length_m = 0.0;
+  EXPECT_THROW(Road(b, wheelbase()), std::invalid_argument);
+  b.shape = BumpRoad::Shape::kStep;  // a step has no length
+  EXPECT_NO_THROW(Road(b, wheelbase()));
+}
+
+// ---------------------------------------------------------------------------------------
+// Table road from a CSV file
+
+class TableRoadTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("suspftc_road_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    const auto p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  // The message load_road_table throws for `text`; a failure if it does not throw.
+  std::string error_of(const std::string& text, std::string* path_out = nullptr) const {
+    const std::string path = write("bad.csv", text);
+    if (path_out) *path_out = path;
+    try {
+      load_road_table(path);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "expected a std::runtime_error for:\n" << text;
+    return {};
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(TableRoadTest, ReadsRowsWithAHeader) {
+  const TableRoad t = load_road_table(write("road.csv",
+                                            "t,fr,fl,rr,rl\n"
+                                            "0.0,0,0,0,0\n"
+                                            "1.0,0.1,0.2,0.3,0.4\n"
+                                            "3.0,0.3,0.0,-0.1,0.4\n"));
+  ASSERT_EQ(t.time_s.size(), 3u);
+  ASSERT_EQ(t.height_m.size(), 3u);
+  EXPECT_EQ(t.time_s[0], 0.0);
+  EXPECT_EQ(t.time_s[2], 3.0);
+  EXPECT_EQ(t.height_m[1], Vector4(0.1, 0.2, 0.3, 0.4));
+  EXPECT_EQ(t.height_m[2], Vector4(0.3, 0.0, -0.1, 0.4));
+}
+
+TEST_F(TableRoadTest, HeaderIsOptionalAndCommentsAndBlankLinesAreSkipped) {
+  const TableRoad t = load_road_table(write("road.csv",
+                                            "0,0,0,0,0\n"
+                                            "# a comment\n"
+                                            "\n"
+                                            "0.5, 1, 2, 3, 4\n"));
+  ASSERT_EQ(t.time_s.size(), 2u);
+  EXPECT_EQ(t.time_s[1], 0.5);
+  EXPECT_EQ(t.height_m[1], Vector4(1, 2, 3, 4));
+}
+
+TEST_F(TableRoadTest, InterpolatesLinearlyAndHoldsTheEnds) {
+  const Road road(load_road_table(write("road.csv",
+                                        "t,fr,fl,rr,rl\n"
+                                        "1.0,0,0,0,0\n"
+                                        "2.0,0.1,0.2,0.3,0.4\n"
+                                        "4.0,0.3,0.0,-0.1,0.4\n")),
+                  wheelbase());
+  auto expect_near = [](const Vector4& a, const Vector4& e, double t) {
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(a[i], e[i], kTol) << "t = " << t << ", corner " << i;
+  };
+  expect_near(road.height_m(1.5), Vector4(0.05, 0.1, 0.15, 0.2), 1.5);
+  expect_near(road.height_m(1.25), Vector4(0.025, 0.05, 0.075, 0.1), 1.25);
+  expect_near(road.height_m(2.0), Vector4(0.1, 0.2, 0.3, 0.4), 2.0);  // a knot
+  expect_near(road.height_m(3.0), Vector4(0.2, 0.1, 0.1, 0.4), 3.0);
+  expect_near(road.height_m(3.5), Vector4(0.25, 0.05, 0.0, 0.4), 3.5);
+  // Held at the ends; no rear delay is added to a table.
+  expect_near(road.height_m(0.0), Vector4::Zero(), 0.0);
+  expect_near(road.height_m(-5.0), Vector4::Zero(), -5.0);
+  expect_near(road.height_m(4.0), Vector4(0.3, 0.0, -0.1, 0.4), 4.0);
+  expect_near(road.height_m(100.0), Vector4(0.3, 0.0, -0.1, 0.4), 100.0);
+}
+
+TEST_F(TableRoadTest, SingleSampleIsHeldEverywhere) {
+  const Road road(load_road_table(write("one.csv", "0.5,1,2,3,4\n")), wheelbase());
+  for (double t : {0.0, 0.5, 7.0}) EXPECT_EQ(road.height_m(t), Vector4(1, 2, 3, 4)) << "t = " << t;
+}
+
+TEST_F(TableRoadTest, RepeatedTimeNamesFileAndLine) {
+  std::string path;
+  const std::string msg = error_of(
+      "t,fr,fl,rr,rl\n"
+      "0,0,0,0,0\n"
+      "1,0,0,0,0\n"
+      "1,0.1,0,0,0\n",
+      &path);
+  EXPECT_TRUE(Contains(msg, path));
+  EXPECT_EQ(reported_line(msg), 4) << msg;
+}
+
+TEST_F(TableRoadTest, DecreasingTimeNamesFileAndLine) {
+  std::string path;
+  const std::string msg = error_of(
+      "t,fr,fl,rr,rl\n"
+      "0,0,0,0,0\n"
+      "# comment lines count\n"
+      "1,0,0,0,0\n"
+      "0.5,0,0,0,0\n",
+      &path);
+  EXPECT_TRUE(Contains(msg, path));
+  EXPECT_EQ(reported_line(msg), 5) << msg;
+}
+
+TEST_F(TableRoadTest, MalformedRowNamesFileAndLine) {
+  for (const char* row : {"2,0.1,abc,0,0", "2,0.1,0.2", "2;0.1;0.2;0.3;0.4", "fr,fl"}) {
+    std::string path;
+    const std::string msg =
+        error_of(std::string("t,fr,fl,rr,rl\n0,0,0,0,0\n1,0,0,0,0\n") + row + "\n", &path);
+    EXPECT_TRUE(Contains(msg, path)) << "row '" << row << "'";
+    EXPECT_EQ(reported_line(msg), 4) << "row '" << row << "'";
+  }
+}
+
+// A row with more than five values, or trailing junk, is not a "t,fr,fl,rr,rl" row either.
+TEST_F(TableRoadTest, RowWithExtraValuesIsMalformed) {
+  for (const char* row : {"2,0.1,0.2,0.3,0.4,0.5", "2,0.1,0.2,0.3,0.4x"}) {
+    std::string path;
+    const std::string msg = error_of(std::string("t,fr,fl,rr,rl\n0,0,0,0,0\n") + row + "\n", &path);
+    EXPECT_TRUE(Contains(msg, path)) << "row '" << row << "'";
+    EXPECT_EQ(reported_line(msg), 3) << "row '" << row << "'";
+  }
+}
+
+TEST_F(TableRoadTest, NonFiniteValueNamesFileAndLine) {
+  std::string path;
+  const std::string msg = error_of("0,0,0,0,0\n1,inf,0,0,0\n", &path);
+  EXPECT_TRUE(Contains(msg, path));
+  EXPECT_EQ(reported_line(msg), 2) << msg;
+}
+
+TEST_F(TableRoadTest, EmptyOrHeaderOnlyFileIsAnError) {
+  std::string path;
+  EXPECT_TRUE(Contains(error_of("", &path), path));
+  EXPECT_TRUE(Contains(error_of("t,fr,fl,rr,rl\n", &path), path));
+}
+
+TEST_F(TableRoadTest, MissingFileIsAnErrorNamingIt) {
+  const std::string path = (dir_ / "nowhere.csv").string();
+  try {
+    load_road_table(path);
+    FAIL() << "expected a std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_TRUE(Contains(e.what(), path));
+  }
+}
+
+TEST_F(TableRoadTest, EmptyTableIsRejectedByTheRoad) {
+  EXPECT_THROW(Road(TableRoad{}, wheelbase()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace suspftc

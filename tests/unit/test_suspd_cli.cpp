@@ -1,0 +1,224 @@
+// The suspd command line, run as the real built binary (SUSPD_PATH): a short batch run that
+// records a CSV, and bad scenarios that must fail with a precise message and no record file.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#ifndef SUSPD_PATH
+#error "SUSPD_PATH must name the suspd binary"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+
+::testing::AssertionResult Contains(const std::string& haystack, const std::string& needle) {
+  if (haystack.find(needle) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << needle << "' not found in: [" << haystack << "]";
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream ss(line);
+  while (std::getline(ss, field, sep)) out.push_back(field);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+struct RunResult {
+  int exit_code = -1;  // -1: did not exit normally
+  std::string out;
+  std::string err;
+};
+
+class SuspdCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = "suspftc_cli_";
+    name += info->name();
+    name += "_";
+    name += std::to_string(::getpid());
+    dir_ = fs::temp_directory_path() / name;
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  RunResult run(const std::vector<std::string>& args) const {
+    std::string cmd = quote(SUSPD_PATH);
+    for (const auto& a : args) cmd.append(" ").append(quote(a));
+    const fs::path out = dir_ / "stdout.txt";
+    const fs::path err = dir_ / "stderr.txt";
+    cmd.append(" >")
+        .append(quote(out.string()))
+        .append(" 2>")
+        .append(quote(err.string()))
+        .append(" </dev/null");
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+    r.out = read_all(out);
+    r.err = read_all(err);
+    return r;
+  }
+
+  static std::string paper(const std::string& file) {
+    return std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/" + file;
+  }
+
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+
+  fs::path dir_;
+};
+
+std::vector<std::string> expected_leading_columns() {
+  std::vector<std::string> c = {"step", "t"};
+  for (const char* prefix : {"x", "y"}) {
+    for (int i = 1; i <= 22; ++i) c.push_back(std::string(prefix).append(std::to_string(i)));
+  }
+  for (const char* a : {"zdd", "thetadd", "phidd"}) c.emplace_back(a);
+  for (const char* prefix : {"f_", "fd_", "u_"}) {
+    for (const char* corner : {"fr", "fl", "rr", "rl"}) c.push_back(std::string(prefix) + corner);
+  }
+  return c;
+}
+
+TEST_F(SuspdCli, PassiveRunRecordsEverySample) {
+  const fs::path csv = dir_ / "out.csv";
+  const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.5",
+                           "--record", csv.string()});
+  ASSERT_EQ(r.exit_code, 0) << "stdout:\n" << r.out << "\nstderr:\n" << r.err;
+  ASSERT_TRUE(fs::exists(csv));
+
+  std::ifstream in(csv);
+  std::string header_line;
+  ASSERT_TRUE(std::getline(in, header_line));
+  const std::vector<std::string> header = split(header_line, ',');
+  const std::vector<std::string> expected = expected_leading_columns();
+  ASSERT_GE(header.size(), expected.size()) << header_line;
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    EXPECT_EQ(header[i], expected[i]) << "column " << i;
+
+  std::uint64_t rows = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = split(line, ',');
+    ASSERT_EQ(f.size(), header.size()) << "row " << rows << ": " << line;
+    const std::uint64_t step = std::stoull(f[0]);
+    const double t = std::stod(f[1]);
+    ASSERT_EQ(step, rows) << "row " << rows << ": " << line;
+    ASSERT_NEAR(t, static_cast<double>(step) * 1e-4, 1e-12) << "row " << rows;
+    // Every state and output is a finite number.
+    for (std::size_t i = 2; i < expected.size(); ++i) {
+      ASSERT_TRUE(std::isfinite(std::stod(f[i]))) << "row " << rows << ", column " << header[i];
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 5001u);  // samples 0 .. 5000 at Ts = 1e-4 s over 0.5 s
+}
+
+TEST_F(SuspdCli, UnknownKeyFailsNamingKeyAndLineWithoutRecording) {
+  const std::string scenario = write("bad.yaml",
+                                     "name: bad\n"
+                                     "duration_s: 1.0\n"
+                                     "road:\n"
+                                     "  kind: sine\n"
+                                     "  bogus_key: 3\n");
+  const fs::path csv = dir_ / "bad.csv";
+  const RunResult r =
+      run({"--scenario", scenario, "--pace", "fast", "--until", "0.1", "--record", csv.string()});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(csv)) << "a bad scenario must not leave a record file";
+  // The message is printed somewhere...
+  EXPECT_TRUE(Contains(r.out + r.err, "road.bogus_key"));
+  EXPECT_TRUE(Contains(r.out + r.err, "line 5"));
+  // ... and, being an error, on stderr.
+  EXPECT_TRUE(Contains(r.err, "road.bogus_key"));
+  EXPECT_TRUE(Contains(r.err, "line 5"));
+  EXPECT_TRUE(Contains(r.err, scenario));
+}
+
+TEST_F(SuspdCli, BadOverrideFailsNamingKeyAndSetWithoutRecording) {
+  const fs::path csv = dir_ / "c.csv";
+  const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.1",
+                           "--record", csv.string(), "--set", "vehicle.sprung_mass_kg=-1"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(csv)) << "a bad override must not leave a record file";
+  EXPECT_TRUE(Contains(r.out + r.err, "vehicle.sprung_mass_kg"));
+  EXPECT_TRUE(Contains(r.out + r.err, "--set"));
+  EXPECT_TRUE(Contains(r.err, "vehicle.sprung_mass_kg"));
+  EXPECT_TRUE(Contains(r.err, "--set"));
+}
+
+TEST_F(SuspdCli, GoodOverrideIsApplied) {
+  const fs::path csv = dir_ / "d.csv";
+  const RunResult r =
+      run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.01", "--record",
+           csv.string(), "--set", "controller.mode=smc", "--set", "record_every=10"});
+  ASSERT_EQ(r.exit_code, 0) << "stdout:\n" << r.out << "\nstderr:\n" << r.err;
+  std::ifstream in(csv);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const std::vector<std::string> header = split(line, ',');
+  std::size_t mode_column = header.size();
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "mode") mode_column = i;
+  }
+  ASSERT_LT(mode_column, header.size()) << "no mode column in: " << line;
+  std::vector<std::uint64_t> steps;
+  while (std::getline(in, line)) {
+    const auto f = split(line, ',');
+    ASSERT_EQ(f.size(), header.size()) << line;
+    steps.push_back(std::stoull(f[0]));
+    EXPECT_EQ(f[mode_column], "smc") << line;
+  }
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100}));
+}
+
+TEST_F(SuspdCli, MissingScenarioFileFails) {
+  const fs::path csv = dir_ / "e.csv";
+  const RunResult r = run(
+      {"--scenario", (dir_ / "nowhere.yaml").string(), "--until", "0.1", "--record", csv.string()});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(csv));
+  EXPECT_TRUE(Contains(r.err, "nowhere.yaml"));
+}
+
+}  // namespace
