@@ -48,12 +48,16 @@ CornerKinematics Plant::corner_kinematics(const BodyPose& body) const {
   return k;
 }
 
-Vector4 Plant::body_forces_n(const BodyPose& body, const Vector4& zu, const Vector4& dzu,
-                             const Vector4& pressure, bool engaged) const {
-  const CornerKinematics k = corner_kinematics(body);
+Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
+                         const Vector4& pressure, bool engaged) const {
   Vector4 f = -ks_.cwiseProduct(k.body_height_m - zu) - cs_.cwiseProduct(k.body_velocity_m_s - dzu);
   if (engaged) f += params_.hydraulic.piston_area_m2 * pressure;
   return f;
+}
+
+Vector4 Plant::body_forces_n(const BodyPose& body, const Vector4& zu, const Vector4& dzu,
+                             const Vector4& pressure, bool engaged) const {
+  return forces_at(corner_kinematics(body), zu, dzu, pressure, engaged);
 }
 
 BodyAcceleration Plant::body_acceleration(const BodyPose& body, const Vector4& forces) const {
@@ -79,9 +83,7 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     spool[i] = x[idx::spool_position(i)];
   }
   const bool engaged = input.actuators_engaged;
-  Vector4 forces =
-      -ks_.cwiseProduct(k.body_height_m - zu) - cs_.cwiseProduct(k.body_velocity_m_s - dzu);
-  if (engaged) forces += h.piston_area_m2 * pressure;
+  const Vector4 forces = forces_at(k, zu, dzu, pressure, engaged);
 
   const double inv_tau = 1.0 / h.spool_time_constant_s;
   for (int i = 0; i < kNumCorners; ++i) {

@@ -63,6 +63,9 @@ class Plant {
   InputMatrix disturbance_matrix() const;  // F: k_u/m_u in rows 2, 6, 10, 14
 
  private:
+  Vector4 forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
+                    const Vector4& pressure, bool engaged) const;
+
   PlantParams params_;
   Vector4 lever_x_m_;
   Vector4 lever_y_m_;
