@@ -10,6 +10,10 @@ add_library(suspftc_common STATIC
   src/cvode_integrator.cpp
   src/csv_recorder.cpp
   src/scenario_loader.cpp
+  src/sensors.cpp
+  src/fault_model.cpp
+  src/heave_observer.cpp
+  src/ftc_supervisor.cpp
 )
 target_include_directories(suspftc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(suspftc_common

@@ -56,7 +56,6 @@ int run(const Options& opt) {
   const auto wall_start = Clock::now();
   const auto period = std::chrono::duration<double>(scenario.sample_period_s / opt.rtf);
   std::int64_t overruns = 0;
-  ControllerMode last_mode = sim.mode();
   int exit_code = 0;
   for (std::uint64_t k = 0; k <= last_step; ++k) {
     if (g_stop.load()) {
@@ -64,10 +63,8 @@ int run(const Options& opt) {
       break;
     }
     const Sample& s = sim.begin_step();
-    if (s.mode != last_mode) {
-      spdlog::info("t = {:.4f} s (step {}): mode {} -> {}", s.t_s, s.step, to_string(last_mode),
-                   to_string(s.mode));
-      last_mode = s.mode;
+    for (const SimEvent& e : sim.events()) {
+      spdlog::info("t = {:.4f} s (step {}): {}", e.t_s, e.step, describe(e));
     }
     if (recorder && k % static_cast<std::uint64_t>(scenario.record_every) == 0) recorder->write(s);
     if (k == last_step) break;

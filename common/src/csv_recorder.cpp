@@ -17,7 +17,7 @@ std::vector<std::string> csv_columns() {
   for (const char* prefix : {"f_", "fd_", "u_", "zr_"}) {
     for (auto corner : kCornerNames) c.push_back(fmt::format("{}{}", prefix, corner));
   }
-  c.push_back("mode");
+  c.insert(c.end(), {"mode", "zhat", "zdhat", "faults", "ftc"});
   return c;
 }
 
@@ -57,10 +57,26 @@ void CsvRecorder::write(const Sample& s) {
        {&s.actuator_force_n, &s.desired_force_n, &s.servo_input_m, &s.road_height_m}) {
     for (int i = 0; i < kNumCorners; ++i) put((*v)[i]);
   }
-  const std::string_view mode = to_string(s.mode);
-  std::memcpy(p, mode.data(), mode.size());
-  p += mode.size();
-  *p++ = '\n';
+  auto put_text = [&](std::string_view text) {
+    std::memcpy(p, text.data(), text.size());
+    p += text.size();
+    *p++ = ',';
+  };
+  put_text(to_string(s.mode));
+  put(s.estimate.z_m);
+  put(s.estimate.zd_m_s);
+  // Fault and supervisor columns change rarely: their text is rebuilt only on change.
+  if (s.faults != last_faults_ || rows_ == 0) {
+    last_faults_ = s.faults;
+    faults_text_ = describe(s.faults);
+  }
+  if (!(s.ftc == last_ftc_) || rows_ == 0) {
+    last_ftc_ = s.ftc;
+    ftc_text_ = describe(s.ftc);
+  }
+  put_text(faults_text_);
+  put_text(ftc_text_);
+  p[-1] = '\n';
   if (std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_) !=
       static_cast<std::size_t>(p - line_.data())) {
     throw std::runtime_error(

@@ -298,6 +298,67 @@ void read_solver(Reader& r, const YAML::Node& n, SolverOptions& o) {
   SUSP_NUM(n, "initial_step_fraction", "solver", o.initial_step_fraction);
 }
 
+FaultSpec read_fault(Reader& r, const YAML::Node& n, const std::string& p) {
+  r.expect_map(n, p,
+               {"sensor", "kind", "value", "sigma", "amplitude", "rate_hz", "duration_s", "seed"});
+  FaultSpec f;
+  if (!n["sensor"]) r.fail(p + ".sensor", n, "missing; expected one of the 15 sensor names");
+  if (!n["kind"]) r.fail(p + ".kind", n, "missing; expected a fault kind");
+  const std::string sensor = r.text(n["sensor"], p + ".sensor");
+  if (const auto id = sensor_from_string(sensor)) {
+    f.sensor = *id;
+  } else {
+    std::string list;
+    for (auto name : kSensorNames) list += (list.empty() ? "" : ", ") + std::string(name);
+    r.fail(p + ".sensor", n["sensor"],
+           fmt::format("'{}' is not a sensor; expected one of: {}", sensor, list));
+  }
+  const std::string kind = r.text(n["kind"], p + ".kind");
+  if (const auto k = fault_kind_from_string(kind)) {
+    f.kind = *k;
+  } else {
+    std::string list;
+    for (auto name : kFaultKindNames) list += (list.empty() ? "" : ", ") + std::string(name);
+    r.fail(p + ".kind", n["kind"],
+           fmt::format("'{}' is not a fault kind; expected one of: {}", kind, list));
+  }
+  if (n["value"]) f.value = r.number(n["value"], p + ".value");
+  if (n["sigma"]) f.sigma = r.number(n["sigma"], p + ".sigma");
+  if (n["amplitude"]) f.amplitude = r.number(n["amplitude"], p + ".amplitude");
+  if (n["rate_hz"]) f.rate_hz = r.number(n["rate_hz"], p + ".rate_hz");
+  if (n["duration_s"]) f.duration_s = r.number(n["duration_s"], p + ".duration_s");
+  if (n["seed"]) {
+    const long v = r.integer(n["seed"], p + ".seed");
+    if (v < 0) r.fail(p + ".seed", n["seed"], fmt::format("{}: expected an integer >= 0", v));
+    f.seed = static_cast<std::uint64_t>(v);
+  }
+  return f;
+}
+
+bool read_bool(Reader& r, const YAML::Node& n, const std::string& path) {
+  const std::string v = r.text(n, path);
+  if (v == "true" || v == "on") return true;
+  if (v == "false" || v == "off") return false;
+  r.fail(path, n, fmt::format("'{}' is not allowed; expected true or false", v));
+}
+
+void read_observer(Reader& r, const YAML::Node& n, ObserverConfig& o) {
+  r.expect_map(
+      n, "observer",
+      {"poles_per_s", "h20_rad_s2", "sigma_rad_s", "initial_z_hat_m", "initial_zd_hat_m_s"});
+  if (const YAML::Node poles = n["poles_per_s"]) {
+    if (!poles.IsSequence() || poles.size() != 2) {
+      r.fail("observer.poles_per_s", poles, "expected two real poles, e.g. [-20, -20]");
+    }
+    for (std::size_t i = 0; i < 2; ++i)
+      o.poles_per_s[i] = r.number(poles[i], fmt::format("observer.poles_per_s[{}]", i));
+  }
+  SUSP_NUM(n, "h20_rad_s2", "observer", o.h20_rad_s2);
+  SUSP_NUM(n, "sigma_rad_s", "observer", o.sigma_rad_s);
+  SUSP_NUM(n, "initial_z_hat_m", "observer", o.initial_z_hat_m);
+  SUSP_NUM(n, "initial_zd_hat_m_s", "observer", o.initial_zd_hat_m_s);
+}
+
 #undef SUSP_NUM
 
 // Applies "a.b.c=value" to the tree, creating maps on the way.
@@ -359,7 +420,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
   r.expect_map(
       root, "",
       {"name", "description", "duration_s", "sample_period_s", "record_every", "seed", "vehicle",
-       "hydraulics", "road", "controller", "solver", "initial_state", "events"});
+       "hydraulics", "road", "controller", "observer", "ftc", "solver", "initial_state", "events"});
   Scenario s;
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["description"]) s.description = r.text(root["description"], "description");
@@ -386,6 +447,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
     if (c["mode"]) s.initial_mode = read_mode(r, c["mode"], "controller.mode");
     if (c["smc"]) read_smc(r, c["smc"], s.smc);
   }
+  if (root["observer"]) read_observer(r, root["observer"], s.observer);
+  if (const YAML::Node f = root["ftc"]) {
+    r.expect_map(f, "ftc", {"enabled", "detection_delay_s"});
+    if (f["enabled"]) s.ftc.enabled = read_bool(r, f["enabled"], "ftc.enabled");
+    if (f["detection_delay_s"])
+      s.ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
+  }
   if (root["solver"]) read_solver(r, root["solver"], s.solver);
   if (const YAML::Node init = root["initial_state"]) {
     if (!init.IsMap()) r.fail("initial_state", init, "expected a mapping x1..x22 -> value");
@@ -409,15 +477,33 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
     }
   }
   if (const YAML::Node ev = root["events"]) {
-    if (!ev.IsSequence()) r.fail("events", ev, "expected a list of {at_s, mode}");
+    if (!ev.IsSequence())
+      r.fail("events", ev, "expected a list of {at_s, mode | clear | fault | ftc}");
     for (std::size_t i = 0; i < ev.size(); ++i) {
       const std::string p = fmt::format("events[{}]", i);
-      r.expect_map(ev[i], p, {"at_s", "mode"});
+      r.expect_map(ev[i], p, {"at_s", "mode", "clear", "fault", "ftc"});
       TimelineEvent e;
       if (!ev[i]["at_s"])
         r.fail(p + ".at_s", ev[i], "missing; expected the time of the event in seconds");
       e.at_s = r.number(ev[i]["at_s"], p + ".at_s");
       if (ev[i]["mode"]) e.mode = read_mode(r, ev[i]["mode"], p + ".mode");
+      if (const YAML::Node c = ev[i]["clear"]) {
+        const std::string name = r.text(c, p + ".clear");
+        ClearFaults clear;
+        if (name != "all") {
+          const auto id = sensor_from_string(name);
+          if (!id)
+            r.fail(p + ".clear", c,
+                   fmt::format("'{}' is not a sensor; expected a sensor name or all", name));
+          clear.sensor = *id;
+        }
+        e.clear = clear;
+      }
+      if (ev[i]["fault"]) {
+        e.fault = read_fault(r, ev[i]["fault"], p + ".fault");
+        e.fault->start_s = e.at_s;
+      }
+      if (ev[i]["ftc"]) e.ftc = read_bool(r, ev[i]["ftc"], p + ".ftc");
       s.events.push_back(e);
     }
   }

@@ -75,6 +75,9 @@ Simulation::Simulation(const Scenario& scenario)
       plant_(scenario_.plant),
       road_(scenario_.road, scenario_.plant.vehicle.wheelbase_m()),
       smc_(plant_, scenario_.smc),
+      faults_(scenario_.seed),
+      observer_(plant_, scenario_.observer),
+      supervisor_(scenario_.ftc),
       pending_mode_(scenario_.initial_mode),
       x_(scenario_.initial_state) {
   if (scenario_.wheels_on_road) {
@@ -85,6 +88,7 @@ Simulation::Simulation(const Scenario& scenario)
   integrator_ = make_integrator(*rhs_, scenario_.solver);
   active_ = &controller_for(scenario_.initial_mode);
   active_->activate(x_, /*actuators_engaged=*/true);
+  observer_.reset(x_);
   integrator_->reset(0.0, x_);
 }
 
@@ -106,27 +110,64 @@ void Simulation::set_mode(ControllerMode mode) {
 
 const Sample& Simulation::begin_step() {
   const double t = time_s();
-  const State y = x_;  // C = I, no sensor faults yet
+  const double ts = scenario_.sample_period_s;
+  num_events_ = 0;
 
   // Timeline events due at this instant (quantised to the first sample at or after at_s).
   const auto& events = scenario_.events;
-  while (next_event_ < events.size() &&
-         events[next_event_].at_s <= t + 1e-9 * scenario_.sample_period_s) {
-    if (events[next_event_].mode) set_mode(*events[next_event_].mode);
+  while (next_event_ < events.size() && events[next_event_].at_s <= t + 1e-9 * ts) {
+    const TimelineEvent& e = events[next_event_];
+    if (e.mode) set_mode(*e.mode);
+    if (e.clear) faults_.clear(e.clear->sensor, t);
+    if (e.fault) {
+      FaultSpec f = *e.fault;
+      f.start_s = e.at_s;
+      faults_.add(f);
+    }
+    if (e.ftc) supervisor_.set_enabled(*e.ftc);
     ++next_event_;
   }
+
+  // Sensors: y = C x with C = I, then the faults.
+  State y = x_;
+  faults_.apply(t, ts, y);
+  const FaultMask& active = faults_.active();
+  for (int i = 0; i < kNumSensors; ++i) {
+    const auto started = static_cast<std::uint8_t>(active[i] & ~last_faults_[i]);
+    const auto ended = static_cast<std::uint8_t>(last_faults_[i] & ~active[i]);
+    if (started)
+      note({SimEvent::Type::kFaultStarted, step_, t, {}, static_cast<SensorId>(i), started, {}});
+    if (ended)
+      note({SimEvent::Type::kFaultEnded, step_, t, {}, static_cast<SensorId>(i), ended, {}});
+  }
+  last_faults_ = active;
+
+  // Fault tolerance: the supervisor decides, the controller sees the substituted input.
+  const HeaveEstimate est = observer_.estimate();
+  const FtcStatus ftc = supervisor_.update(t, active);
+  if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});
+  last_ftc_ = ftc;
+  State y_ctrl = y;
+  if (ftc.heave_substituted) {
+    y_ctrl[idx::kHeave] = est.z_m;
+    y_ctrl[idx::kHeaveVelocity] = est.zd_m_s;
+  }
+
   if (mode_change_pending_) {
     mode_change_pending_ = false;
     if (pending_mode_ != active_->mode()) {
       active_ = &controller_for(pending_mode_);
-      active_->activate(y, held_input_.actuators_engaged);
+      active_->activate(y_ctrl, held_input_.actuators_engaged);
+      note({SimEvent::Type::kModeChanged, step_, t, pending_mode_, {}, 0, {}});
     }
   }
 
-  const ControlOutput out = active_->step(y, scenario_.sample_period_s);
+  const ControlOutput out = active_->step(y_ctrl, ts);
   input_jumped_ = input_jumped_ || out.input.actuators_engaged != held_input_.actuators_engaged ||
                   out.input.servo_input_m != held_input_.servo_input_m;
   held_input_ = out.input;
+  // The observer advances over [t_k, t_k+1) with the force that will act there.
+  observer_.step(y, held_input_.actuators_engaged, ts);
 
   Sample& s = sample_;
   s.step = step_;
@@ -139,6 +180,9 @@ const Sample& Simulation::begin_step() {
   s.servo_input_m = held_input_.servo_input_m;
   s.road_height_m = road_.height_m(t);
   s.mode = active_->mode();
+  s.estimate = est;
+  s.faults = active;
+  s.ftc = ftc;
 
   const double ps = plant_.params().hydraulic.supply_pressure_pa;
   bool over_supply = false;
@@ -174,6 +218,24 @@ AdvanceResult Simulation::finish_step() {
     ++step_;
   }
   return r;
+}
+
+std::string describe(const SimEvent& e) {
+  std::string kinds;
+  for (int k = 0; k < kNumFaultKinds; ++k) {
+    if (e.kinds & (1u << k)) kinds += (kinds.empty() ? "" : "+") + std::string(kFaultKindNames[k]);
+  }
+  switch (e.type) {
+    case SimEvent::Type::kModeChanged:
+      return fmt::format("mode -> {}", to_string(e.mode));
+    case SimEvent::Type::kFaultStarted:
+      return fmt::format("fault started: {} {}", to_string(e.sensor), kinds);
+    case SimEvent::Type::kFaultEnded:
+      return fmt::format("fault ended: {} {}", to_string(e.sensor), kinds);
+    case SimEvent::Type::kFtcChanged:
+      return fmt::format("ftc -> {}", describe(e.ftc));
+  }
+  return "unknown event";
 }
 
 }  // namespace suspftc

@@ -2,7 +2,8 @@
 // Writes samples as CSV, one row per recorded sample. Columns (documented in the README):
 //   step, t, x1..x22 (true), y1..y22 (measured), zdd, thetadd, phidd,
 //   f_fr..f_rl (S*P), fd_fr..fd_rl (S*P_d), u_fr..u_rl (servo inputs), zr_fr..zr_rl (road),
-//   mode
+//   mode, zhat, zdhat (observer estimate), faults ("heave:breakdown;..." or "none"),
+//   ftc ("off", "nominal", "heave->observer", "critical:force_fr")
 // Numbers are written in shortest round-trip form, so a CSV reproduces doubles exactly.
 #include <cstdio>
 #include <string>
@@ -30,6 +31,9 @@ class CsvRecorder {
   std::string path_;
   std::uint64_t rows_ = 0;
   std::vector<char> line_;  // reused row buffer: no allocation per row after the first
+  FaultMask last_faults_{};
+  FtcStatus last_ftc_;
+  std::string faults_text_, ftc_text_;
 };
 
 }  // namespace suspftc

@@ -8,16 +8,28 @@
 
 #include "suspftc/control/controller.hpp"
 #include "suspftc/control/smc_cascade.hpp"
+#include "suspftc/estimation/ftc_supervisor.hpp"
+#include "suspftc/estimation/heave_observer.hpp"
+#include "suspftc/faults/fault_model.hpp"
 #include "suspftc/model/parameters.hpp"
 #include "suspftc/model/road.hpp"
 #include "suspftc/sim/integrator.hpp"
 
 namespace suspftc {
 
-// One entry of the timeline. It takes effect at the first sample instant at or after at_s.
+// Ends faults: on one sensor, or on all when sensor is empty.
+struct ClearFaults {
+  std::optional<SensorId> sensor;
+};
+
+// One entry of the timeline. It takes effect at the first sample instant at or after at_s;
+// an entry may carry several actions, applied in the order mode, clear, fault, ftc.
 struct TimelineEvent {
   double at_s = 0.0;
   std::optional<ControllerMode> mode;  // switch the controller
+  std::optional<ClearFaults> clear;    // end faults
+  std::optional<FaultSpec> fault;      // start a fault (its start_s is at_s)
+  std::optional<bool> ftc;             // fault tolerance on / off
 };
 
 struct Scenario {
@@ -27,6 +39,8 @@ struct Scenario {
   RoadSpec road = SineRoad{};
   ControllerMode initial_mode = ControllerMode::kPassive;
   SmcGains smc;
+  ObserverConfig observer;
+  FtcConfig ftc;
   double sample_period_s = 1e-4;
   double duration_s = 4.0;
   int record_every = 1;                 // output decimation: record one sample in this many

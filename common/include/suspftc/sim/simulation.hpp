@@ -7,11 +7,17 @@
 //   3. run the active controller on y_k; its output is held on [t_k, t_k+1),
 //   4. integrate the plant to exactly t_k+1, restarting the integrator because u jumps.
 // begin_step() does 1-3 and returns the sample of instant k; finish_step() does 4.
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
+#include <string>
 
 #include "suspftc/control/controller.hpp"
 #include "suspftc/control/smc_cascade.hpp"
+#include "suspftc/estimation/ftc_supervisor.hpp"
+#include "suspftc/estimation/heave_observer.hpp"
+#include "suspftc/faults/fault_model.hpp"
 #include "suspftc/model/plant.hpp"
 #include "suspftc/model/road.hpp"
 #include "suspftc/sim/integrator.hpp"
@@ -30,7 +36,23 @@ struct Sample {
   Vector4 servo_input_m = Vector4::Zero();
   Vector4 road_height_m = Vector4::Zero();
   ControllerMode mode = ControllerMode::kPassive;
+  HeaveEstimate estimate;  // the observer's zhat, zdhat at t_k
+  FaultMask faults{};      // faults acting on the sensors at t_k
+  FtcStatus ftc;           // what the supervisor did at t_k
 };
+
+// Something that changed at a sample instant, for logs and event streams.
+struct SimEvent {
+  enum class Type : std::uint8_t { kModeChanged, kFaultStarted, kFaultEnded, kFtcChanged };
+  Type type;
+  std::uint64_t step;
+  double t_s;
+  ControllerMode mode;  // kModeChanged: the new mode
+  SensorId sensor;      // kFault*: which sensor
+  std::uint8_t kinds;   // kFault*: FaultKind bits that started / ended
+  FtcStatus ftc;        // kFtcChanged: the new status
+};
+std::string describe(const SimEvent& event);
 
 // Peaks and saturation counters over a run, so a run can say whether it saturated.
 struct RunStats {
@@ -78,6 +100,13 @@ class Simulation {
   IntegratorStats integrator_stats() const { return integrator_->stats(); }
 
   void set_mode(ControllerMode mode);  // takes effect at the next begin_step
+  // Faults and fault tolerance, through the same mechanism as the scenario's timeline.
+  void add_fault(const FaultSpec& spec) { faults_.add(spec); }
+  void clear_faults(std::optional<SensorId> sensor) { faults_.clear(sensor, time_s()); }
+  void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
+
+  // What changed at the last begin_step (mode, faults, supervisor), in order.
+  std::span<const SimEvent> events() const { return {events_.data(), num_events_}; }
 
  private:
   class Rhs;
@@ -88,6 +117,16 @@ class Simulation {
   Road road_;
   PassiveController passive_;
   SmcCascade smc_;
+  FaultModel faults_;
+  HeaveObserver observer_;
+  FtcSupervisor supervisor_;
+  FaultMask last_faults_{};
+  FtcStatus last_ftc_;
+  std::array<SimEvent, 48> events_{};
+  std::size_t num_events_ = 0;
+  void note(const SimEvent& e) {
+    if (num_events_ < events_.size()) events_[num_events_++] = e;
+  }
   Controller* active_ = nullptr;
   ControllerMode pending_mode_;
   bool mode_change_pending_ = false;

@@ -1,0 +1,56 @@
+#pragma once
+// The fault-tolerance supervisor (paper §V). The paper assumes an FDI module that has isolated
+// the fault after "a sufficient delay"; here the supervisor is told which sensors are faulty
+// (the fault model's ground truth) and acts detection_delay_s after each fault began:
+//   - a heave-sensor fault is compensated: z, dz in the controller's input are replaced by the
+//     sliding-mode observer's estimate, as long as every sensor the observer reads is healthy;
+//   - any other sensor fault has no observer and is declared critical (the paper's front-right
+//     load cell): the controller keeps the faulty reading and the status says so.
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "suspftc/faults/fault_model.hpp"
+
+namespace suspftc {
+
+struct FtcConfig {
+  bool enabled = false;
+  double detection_delay_s = 0.0;  // [suggested]: the paper leaves it unspecified
+};
+
+void validate(const FtcConfig& config);
+
+enum class FtcAction : std::uint8_t {
+  kOff = 0,        // supervisor disabled
+  kNominal,        // no isolated fault
+  kHeaveObserver,  // z, dz replaced by the estimate
+  kCritical,       // an isolated fault that no observer covers
+};
+
+struct FtcStatus {
+  FtcAction action = FtcAction::kOff;
+  bool heave_substituted = false;
+  std::uint16_t critical_sensors = 0;  // bit s = SensorId s is isolated and uncompensated
+  bool operator==(const FtcStatus&) const = default;
+};
+std::string describe(
+    const FtcStatus& status);  // "off", "nominal", "heave->observer", "critical:force_fr"
+
+class FtcSupervisor {
+ public:
+  explicit FtcSupervisor(const FtcConfig& config);
+
+  void set_enabled(bool enabled) { config_.enabled = enabled; }
+  void set_detection_delay(double delay_s) { config_.detection_delay_s = delay_s; }
+  void reset();
+
+  // One sample: `active` are the faults acting on the sensors now. Returns what to do.
+  FtcStatus update(double t_s, const FaultMask& active);
+
+ private:
+  FtcConfig config_;
+  std::array<double, kNumSensors> faulty_since_s_{};  // < 0: healthy
+};
+
+}  // namespace suspftc

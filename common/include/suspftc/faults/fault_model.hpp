@@ -1,0 +1,96 @@
+#pragma once
+// Sensor faults: what a broken sensor does to the measurement y = C x (C = I) that the
+// controller sees. The true state is never touched.
+//
+// Each fault acts on every state its sensor provides; `value` applies to each of them in
+// that state's own unit (for the heave sensor an offset of 0.01 adds 0.01 m to z and
+// 0.01 m/s to dz). Faults on one sensor compose in the order they were added:
+//   breakdown  y = 0                                   (the paper's case)
+//   stuck      y = value if given, else the last good reading before the fault started
+//   offset     y += value
+//   gain       y *= value
+//   drift      y += value * (t - start)                 (value is a rate, unit per second)
+//   noise      y += N(0, sigma^2)                       (independent each sample and state)
+//   outliers   y += +/- amplitude with probability rate_hz * Ts each sample
+// A fault is active on [start_s, start_s + duration_s); no duration means until cleared.
+// Random kinds draw from their own generator seeded by (scenario seed, fault seed), so a
+// scenario plus a seed reproduces a run bit for bit, whatever other faults do.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "suspftc/faults/sensors.hpp"
+
+namespace suspftc {
+
+enum class FaultKind : std::uint8_t {
+  kBreakdown = 0,
+  kStuck,
+  kOffset,
+  kGain,
+  kDrift,
+  kNoise,
+  kOutliers
+};
+inline constexpr int kNumFaultKinds = 7;
+inline constexpr std::array<std::string_view, kNumFaultKinds> kFaultKindNames = {
+    "breakdown", "stuck", "offset", "gain", "drift", "noise", "outliers"};
+inline std::string_view to_string(FaultKind k) {
+  return kFaultKindNames[static_cast<int>(k)];
+}
+std::optional<FaultKind> fault_kind_from_string(std::string_view name);
+
+struct FaultSpec {
+  SensorId sensor = SensorId::kHeave;
+  FaultKind kind = FaultKind::kBreakdown;
+  double start_s = 0.0;
+  std::optional<double> duration_s;   // none: until cleared
+  std::optional<double> value;        // stuck (optional), offset, gain, drift (required)
+  double sigma = 0.0;                 // noise: standard deviation (> 0)
+  double amplitude = 0.0;             // outliers: spike size (> 0)
+  double rate_hz = 0.0;               // outliers: mean spikes per second (> 0)
+  std::optional<std::uint64_t> seed;  // random kinds: default derives from the fault's ordinal
+};
+
+// Throws std::invalid_argument naming the field ("fault.sigma = -1: expected ...").
+void validate(const FaultSpec& spec);
+
+// Active faults per sensor, as bit masks of FaultKind (bit k = kind k): what the recorder
+// and the supervisor read. Fixed size: no allocation.
+using FaultMask = std::array<std::uint8_t, kNumSensors>;
+std::string describe(const FaultMask& mask);  // "heave:breakdown;force_fr:offset" or "none"
+
+class FaultModel {
+ public:
+  explicit FaultModel(std::uint64_t scenario_seed, std::size_t capacity = 64);
+
+  // Adds a fault (validated; throws std::invalid_argument). Allocation-free up to capacity.
+  void add(const FaultSpec& spec);
+  // Ends faults at t_s: on one sensor, or all of them when sensor is empty.
+  void clear(std::optional<SensorId> sensor, double t_s);
+  void reset();  // forget every fault
+
+  // Applies the faults active at t_s to y (which holds the fault-free measurement).
+  // dt_s is the sample period (for outlier rates). Allocates nothing, never throws.
+  void apply(double t_s, double dt_s, State& y);
+
+  const FaultMask& active() const { return active_; }  // as of the last apply()
+
+ private:
+  struct Entry {
+    FaultSpec spec;
+    double end_s;                       // +inf when open-ended
+    std::array<double, 2> last_good{};  // stuck without a value: captured at the start
+    bool started = false;
+    std::uint64_t rng_state;  // splitmix64 state of this fault's generator
+  };
+  std::uint64_t scenario_seed_;
+  std::uint64_t added_ = 0;
+  std::vector<Entry> faults_;
+  FaultMask active_{};
+};
+
+}  // namespace suspftc

@@ -1,0 +1,171 @@
+#include "suspftc/faults/fault_model.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+namespace suspftc {
+namespace {
+
+// splitmix64: tiny, fast, and the same sequence on every platform and standard library.
+std::uint64_t next_u64(std::uint64_t& s) {
+  std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+double uniform01(std::uint64_t& s) {  // in (0, 1]
+  return (static_cast<double>(next_u64(s) >> 11) + 1.0) * 0x1.0p-53;
+}
+double gaussian(std::uint64_t& s) {  // Box-Muller, one draw of two uniforms per number
+  const double u1 = uniform01(s), u2 = uniform01(s);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+void require(bool ok, std::string_view field, double v, std::string_view expected) {
+  if (!ok)
+    throw std::invalid_argument(fmt::format("fault.{} = {}: expected {}", field, v, expected));
+}
+
+}  // namespace
+
+std::optional<FaultKind> fault_kind_from_string(std::string_view name) {
+  for (int i = 0; i < kNumFaultKinds; ++i) {
+    if (kFaultKindNames[i] == name) return static_cast<FaultKind>(i);
+  }
+  return std::nullopt;
+}
+
+void validate(const FaultSpec& f) {
+  require(std::isfinite(f.start_s) && f.start_s >= 0.0, "start_s", f.start_s,
+          "a finite time >= 0 s");
+  if (f.duration_s) {
+    require(std::isfinite(*f.duration_s) && *f.duration_s > 0.0, "duration_s", *f.duration_s,
+            "a finite duration > 0 s (omit it for a fault that lasts until cleared)");
+  }
+  if (f.value) require(std::isfinite(*f.value), "value", *f.value, "a finite number");
+  switch (f.kind) {
+    case FaultKind::kOffset:
+    case FaultKind::kGain:
+    case FaultKind::kDrift:
+      if (!f.value) {
+        throw std::invalid_argument(
+            fmt::format("fault.value: required for kind {}", to_string(f.kind)));
+      }
+      break;
+    case FaultKind::kNoise:
+      require(std::isfinite(f.sigma) && f.sigma > 0.0, "sigma", f.sigma,
+              "a finite standard deviation > 0");
+      break;
+    case FaultKind::kOutliers:
+      require(std::isfinite(f.amplitude) && f.amplitude > 0.0, "amplitude", f.amplitude,
+              "a finite spike size > 0");
+      require(std::isfinite(f.rate_hz) && f.rate_hz > 0.0, "rate_hz", f.rate_hz,
+              "a finite rate > 0 per second");
+      break;
+    case FaultKind::kBreakdown:
+    case FaultKind::kStuck:
+      break;
+  }
+}
+
+std::string describe(const FaultMask& mask) {
+  std::string out;
+  for (int s = 0; s < kNumSensors; ++s) {
+    for (int k = 0; k < kNumFaultKinds; ++k) {
+      if (mask[s] & (1u << k)) {
+        if (!out.empty()) out += ';';
+        out += fmt::format("{}:{}", kSensorNames[s], kFaultKindNames[k]);
+      }
+    }
+  }
+  return out.empty() ? "none" : out;
+}
+
+FaultModel::FaultModel(std::uint64_t scenario_seed, std::size_t capacity)
+    : scenario_seed_(scenario_seed) {
+  faults_.reserve(capacity);
+}
+
+void FaultModel::add(const FaultSpec& spec) {
+  validate(spec);
+  // Forget faults that are over, so a long live session does not grow the list.
+  std::erase_if(faults_, [&](const Entry& e) { return e.end_s <= spec.start_s && e.started; });
+  Entry e{
+      spec,
+      spec.duration_s ? spec.start_s + *spec.duration_s : std::numeric_limits<double>::infinity(),
+      {},
+      false,
+      0};
+  // Each fault's own stream: from its explicit seed, or from the scenario seed and ordinal.
+  std::uint64_t s =
+      scenario_seed_ ^ (0xA0761D6478BD642Full * (spec.seed ? *spec.seed + 1 : ++added_));
+  e.rng_state = next_u64(s);
+  faults_.push_back(e);
+}
+
+void FaultModel::clear(std::optional<SensorId> sensor, double t_s) {
+  for (Entry& e : faults_) {
+    if (!sensor || e.spec.sensor == *sensor)
+      e.end_s = std::min(e.end_s, std::max(t_s, e.spec.start_s));
+  }
+}
+
+void FaultModel::reset() {
+  faults_.clear();
+  active_.fill(0);
+  added_ = 0;
+}
+
+void FaultModel::apply(double t_s, double dt_s, State& y) {
+  active_.fill(0);
+  // A half-sample tolerance makes "start at 0.5 s" take effect at the sample t = 0.5 exactly.
+  const double eps = 1e-9 * dt_s;
+  for (Entry& e : faults_) {
+    if (t_s + eps < e.spec.start_s || t_s + eps >= e.end_s) continue;
+    const SensorStates st = states_of(e.spec.sensor);
+    if (!e.started) {
+      for (int j = 0; j < st.count; ++j) e.last_good[j] = y[st.index[j]];
+      e.started = true;
+    }
+    active_[static_cast<int>(e.spec.sensor)] |=
+        static_cast<std::uint8_t>(1u << static_cast<int>(e.spec.kind));
+    const double v = e.spec.value.value_or(0.0);
+    // One outlier decision per sample for the whole sensor (a spike hits the sensor).
+    const bool spike =
+        e.spec.kind == FaultKind::kOutliers && uniform01(e.rng_state) <= e.spec.rate_hz * dt_s;
+    const double spike_sign = spike && (next_u64(e.rng_state) & 1u) ? -1.0 : 1.0;
+    for (int j = 0; j < st.count; ++j) {
+      double& m = y[st.index[j]];
+      switch (e.spec.kind) {
+        case FaultKind::kBreakdown:
+          m = 0.0;
+          break;
+        case FaultKind::kStuck:
+          m = e.spec.value ? v : e.last_good[j];
+          break;
+        case FaultKind::kOffset:
+          m += v;
+          break;
+        case FaultKind::kGain:
+          m *= v;
+          break;
+        case FaultKind::kDrift:
+          m += v * (t_s - e.spec.start_s);
+          break;
+        case FaultKind::kNoise:
+          m += e.spec.sigma * gaussian(e.rng_state);
+          break;
+        case FaultKind::kOutliers:
+          if (spike) m += spike_sign * e.spec.amplitude;
+          break;
+      }
+    }
+  }
+}
+
+}  // namespace suspftc

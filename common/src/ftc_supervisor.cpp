@@ -1,0 +1,84 @@
+#include "suspftc/estimation/ftc_supervisor.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace suspftc {
+namespace {
+
+// The sensors whose readings the heave observer uses: all but the heave sensor and the
+// spool LVDTs (the spools do not enter the heave and pitch equations).
+bool observer_input(int sensor) {
+  const auto s = static_cast<SensorId>(sensor);
+  return s != SensorId::kHeave && !(s >= SensorId::kSpoolFr && s <= SensorId::kSpoolRl);
+}
+
+}  // namespace
+
+void validate(const FtcConfig& c) {
+  if (!std::isfinite(c.detection_delay_s) || c.detection_delay_s < 0.0) {
+    throw std::invalid_argument(fmt::format(
+        "ftc.detection_delay_s = {}: expected a finite delay >= 0 s", c.detection_delay_s));
+  }
+}
+
+std::string describe(const FtcStatus& s) {
+  switch (s.action) {
+    case FtcAction::kOff:
+      return "off";
+    case FtcAction::kNominal:
+      return "nominal";
+    case FtcAction::kHeaveObserver:
+    case FtcAction::kCritical:
+      break;
+  }
+  std::string out = s.heave_substituted ? "heave->observer" : "";
+  for (int i = 0; i < kNumSensors; ++i) {
+    if (s.critical_sensors & (1u << i))
+      out += fmt::format("{}critical:{}", out.empty() ? "" : ";", kSensorNames[i]);
+  }
+  return out;
+}
+
+FtcSupervisor::FtcSupervisor(const FtcConfig& config) : config_(config) {
+  validate(config_);
+  reset();
+}
+
+void FtcSupervisor::reset() {
+  faulty_since_s_.fill(-1.0);
+}
+
+FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active) {
+  std::array<bool, kNumSensors> isolated{};
+  for (int s = 0; s < kNumSensors; ++s) {
+    if (active[s] == 0) {
+      faulty_since_s_[s] = -1.0;
+    } else if (faulty_since_s_[s] < 0.0) {
+      faulty_since_s_[s] = t_s;
+    }
+    isolated[s] =
+        faulty_since_s_[s] >= 0.0 && t_s - faulty_since_s_[s] >= config_.detection_delay_s - 1e-12;
+  }
+  FtcStatus st;
+  if (!config_.enabled) return st;
+  bool observer_healthy = true;
+  for (int s = 0; s < kNumSensors; ++s)
+    observer_healthy = observer_healthy && !(observer_input(s) && active[s]);
+  for (int s = 0; s < kNumSensors; ++s) {
+    if (!isolated[s]) continue;
+    if (static_cast<SensorId>(s) == SensorId::kHeave && observer_healthy) {
+      st.heave_substituted = true;
+    } else {
+      st.critical_sensors = static_cast<std::uint16_t>(st.critical_sensors | (1u << s));
+    }
+  }
+  st.action = st.critical_sensors
+                  ? FtcAction::kCritical
+                  : (st.heave_substituted ? FtcAction::kHeaveObserver : FtcAction::kNominal);
+  return st;
+}
+
+}  // namespace suspftc

@@ -1,0 +1,20 @@
+# Fig. 8: the sliding-mode observer started from a non-zero estimation error (the true heave
+# starts at 0; the estimate at 0.05 m and 0.5 m/s) on the active car; it must converge.
+name: paper-observer
+duration_s: 4.0
+road:
+  kind: sine
+  amplitude_m: {fr: 0.1, fl: 0.05, rr: 0.1, rl: 0.05}
+  frequency_rad_s: 9.0
+  speed_m_s: 20.0
+  rear_delay: advance
+controller:
+  mode: smc
+initial_state:
+  wheels_on_road: true
+observer:
+  poles_per_s: [-20, -20]
+  h20_rad_s2: 5.0
+  sigma_rad_s: 1.0e-3
+  initial_z_hat_m: 0.05
+  initial_zd_hat_m_s: 0.5
