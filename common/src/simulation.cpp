@@ -223,7 +223,10 @@ AdvanceResult Simulation::finish_step() {
 std::string describe(const SimEvent& e) {
   std::string kinds;
   for (int k = 0; k < kNumFaultKinds; ++k) {
-    if (e.kinds & (1u << k)) kinds += (kinds.empty() ? "" : "+") + std::string(kFaultKindNames[k]);
+    if (e.kinds & (1u << k)) {
+      if (!kinds.empty()) kinds += '+';
+      kinds += kFaultKindNames[k];
+    }
   }
   switch (e.type) {
     case SimEvent::Type::kModeChanged:

@@ -12,6 +12,13 @@ road:
   rear_delay: advance
 controller:
   mode: smc
+  smc:
+    # The reference suggests K1 = 4; with it the road's disturbance exceeds the switching
+    # gain, the body never reaches the sliding regime, and neither sensor fault of Figs. 6-7
+    # shows the paper's effect (heave improves under a heave fault; roll stays at 0.63x
+    # passive under the load-cell fault). K1 = 7 reaches sliding and meets every claim of
+    # Figs. 4-9 (README, "Results"); P_d is clipped to Ps in ~4 % of samples, reported.
+    k1: [7, 7, 7]
 initial_state:
   # The printed eq. (5) puts the rear road at 0.098 m / 0.049 m at t = 0; the wheels start
   # there, not 0.1 m below it, so the run does not open with a tyre step (reference §7.1).

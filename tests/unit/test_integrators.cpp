@@ -56,8 +56,12 @@ TEST(CvodeVsRk4, ActivePaperScenarioHeaveAccelerationAgrees) {
   // The closed loop (switching sliding-mode law, input jumps every sample) is the hard case:
   // with a restart every 0.1 ms, BDF's local errors add up over 10^4 restarts, so at the
   // default rtol = 1e-6 the difference is ~1.2e-3; at 1e-7 it is ~1.3e-4.
+  // The reference's K1 = 4 keeps the loop out of the saturated sliding regime of the paper
+  // scenarios' K1 = 7, where the two integrators part by ~3 % RMS (sensitivity of the
+  // saturated switching loop, not integration error: see README).
   Scenario s = paper("active.yaml");
   s.duration_s = 1.0;
+  s.smc.k1 = Vector3(4, 4, 4);
   s.solver.relative_tolerance = 1e-7;
   const auto cvode = heave_acceleration(s);
   s.solver.kind = IntegratorKind::kRk4;

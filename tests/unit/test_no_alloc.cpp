@@ -79,8 +79,8 @@ TEST(NoAllocation, PassiveStepLoopWithRk4) {
 
 TEST(NoAllocation, ModeSwitchInsideTheLoop) {
   Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml");
-  s.events.push_back(TimelineEvent{0.05, ControllerMode::kSmc});
-  s.events.push_back(TimelineEvent{0.15, ControllerMode::kPassive});
+  s.events.push_back(TimelineEvent::switch_mode(0.05, ControllerMode::kSmc));
+  s.events.push_back(TimelineEvent::switch_mode(0.15, ControllerMode::kPassive));
   EXPECT_EQ(allocations_during_steps(s, 2000), 0);
 }
 

@@ -30,6 +30,20 @@ struct TimelineEvent {
   std::optional<ClearFaults> clear;    // end faults
   std::optional<FaultSpec> fault;      // start a fault (its start_s is at_s)
   std::optional<bool> ftc;             // fault tolerance on / off
+
+  static TimelineEvent switch_mode(double at_s, ControllerMode mode) {
+    TimelineEvent e;
+    e.at_s = at_s;
+    e.mode = mode;
+    return e;
+  }
+  static TimelineEvent start_fault(double at_s, const FaultSpec& fault) {
+    TimelineEvent e;
+    e.at_s = at_s;
+    e.fault = fault;
+    e.fault->start_s = at_s;
+    return e;
+  }
 };
 
 struct Scenario {
