@@ -3,7 +3,9 @@
 // - one right-hand-side evaluation of the 22-state plant,
 // - one controller step (three layers, four corners),
 // - the 4 s paper scenarios headless: wall time, real-time factor, and for the active run
-//   the RMS heave acceleration's relative difference to a tight-tolerance run.
+//   the RMS heave acceleration's relative difference to a tight-tolerance run
+//   (scenario 0 passive, 1 active, 2 heave-fault-ftc),
+// - one observer step and one fault-model application.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -65,6 +67,42 @@ void BM_SmcStep(benchmark::State& state) {
 }
 BENCHMARK(BM_SmcStep);
 
+void BM_ObserverStep(benchmark::State& state) {
+  const Plant plant(PlantParams{});
+  HeaveObserver obs(plant, ObserverConfig{});
+  State y = typical_state();
+  obs.reset(y);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y);
+    obs.step(y, true, 1e-4);
+    benchmark::DoNotOptimize(obs);
+  }
+}
+BENCHMARK(BM_ObserverStep);
+
+void BM_FaultModelApply(benchmark::State& state) {
+  FaultModel faults(1);
+  FaultSpec noise;
+  noise.sensor = SensorId::kHeave;
+  noise.kind = FaultKind::kNoise;
+  noise.sigma = 0.01;
+  faults.add(noise);
+  FaultSpec off;
+  off.sensor = SensorId::kForceFr;
+  off.kind = FaultKind::kOffset;
+  off.value = 1e5;
+  faults.add(off);
+  State y = typical_state();
+  double t = 0;
+  for (auto _ : state) {
+    State m = y;
+    faults.apply(t, 1e-4, m);
+    t += 1e-4;
+    benchmark::DoNotOptimize(m);
+  }
+}
+BENCHMARK(BM_FaultModelApply);
+
 double run_rms_zdd(const Scenario& s) {
   Simulation sim(s);
   const std::uint64_t n = sim.steps_for(s.duration_s);
@@ -77,10 +115,12 @@ double run_rms_zdd(const Scenario& s) {
   return std::sqrt(acc / static_cast<double>(n + 1));
 }
 
-// arg 0: scenario (0 passive, 1 active); arg 1: integrator (0 CVODE defaults, 1 RK4, one step per
-// sample)
+const char* kScenarios[] = {"passive.yaml", "active.yaml", "heave-fault-ftc.yaml"};
+
+// arg 0: scenario (0 passive, 1 active, 2 heave-fault-ftc); arg 1: integrator (0 CVODE
+// defaults, 1 RK4 at one step per sample)
 void BM_PaperScenario4s(benchmark::State& state) {
-  Scenario s = paper(state.range(0) == 0 ? "passive.yaml" : "active.yaml");
+  Scenario s = paper(kScenarios[state.range(0)]);
   if (state.range(1) == 1) {
     s.solver.kind = IntegratorKind::kRk4;
     s.solver.rk4_step_s = s.sample_period_s;
@@ -94,7 +134,7 @@ void BM_PaperScenario4s(benchmark::State& state) {
   // Accuracy against a tight run (CVODE rtol 1e-9).
   static std::map<int, double> tight;
   if (!tight.count(static_cast<int>(state.range(0)))) {
-    Scenario t = paper(state.range(0) == 0 ? "passive.yaml" : "active.yaml");
+    Scenario t = paper(kScenarios[state.range(0)]);
     t.solver.relative_tolerance = 1e-9;
     tight[static_cast<int>(state.range(0))] = run_rms_zdd(t);
   }
@@ -103,8 +143,8 @@ void BM_PaperScenario4s(benchmark::State& state) {
   state.counters["rms_zdd_rel_diff_vs_tight"] = std::abs(rms - ref) / ref;
 }
 BENCHMARK(BM_PaperScenario4s)
-    ->ArgsProduct({{0, 1}, {0, 1}})
-    ->ArgNames({"active", "rk4"})
+    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->ArgNames({"scenario", "rk4"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 

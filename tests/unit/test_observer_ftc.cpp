@@ -1,0 +1,234 @@
+// The sliding-mode heave observer, the fault-tolerance supervisor and the paper's claims
+// for Figs. 6-9, on the paper's scenarios.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <vector>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+namespace {
+
+Scenario paper(const char* name) {
+  return load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/" + name);
+}
+
+TEST(ObserverGains, PolePlacementMatchesTheReferenceTable) {
+  // model-reference §6: poles -> (p, q), computed from the parameter struct.
+  const HeavePitchConstants c = heave_pitch_constants(VehicleParams{});
+  struct Row {
+    double pole, p, q;
+  };
+  for (const Row& r : {Row{-10, 1.181, 0.343}, Row{-20, 1.937, 21.22}, Row{-30, 2.277, 55.89},
+                       Row{-50, 1.710, 166.6}}) {
+    ObserverConfig cfg;
+    cfg.poles_per_s = {r.pole, r.pole};
+    const ObserverGains g = place_observer_poles(c, cfg);
+    EXPECT_NEAR(g.p, r.p, 2e-3) << "pole " << r.pole;
+    EXPECT_NEAR(g.q, r.q, 0.01 * std::abs(r.q) + 2e-3) << "pole " << r.pole;
+  }
+  ObserverConfig cfg;  // defaults: poles at -20, h20 = 5
+  const ObserverGains g = place_observer_poles(c, cfg);
+  EXPECT_NEAR(g.h17_m_s, 9.68, 0.01);
+  EXPECT_NEAR(g.h18_m_s2, 106.1, 0.2);
+}
+
+TEST(ObserverGains, ReducedErrorDynamicsHaveThePlacedPoles) {
+  // Independent check: build the reduced error matrix of eqs. (13)-(14) and take its
+  // eigenvalues, for unequal poles too.
+  const HeavePitchConstants c = heave_pitch_constants(VehicleParams{});
+  ObserverConfig cfg;
+  cfg.poles_per_s = {-15.0, -35.0};
+  const ObserverGains g = place_observer_poles(c, cfg);
+  Eigen::Matrix2d a;
+  a << -c.pitch_stiffness_coupling_per_m_s2 * g.p, 1.0 - c.pitch_damping_coupling_per_m_s * g.p,
+      -(c.stiffness_over_mass_per_s2 + c.pitch_stiffness_coupling_per_m_s2 * g.q),
+      -(c.damping_over_mass_per_s + c.pitch_damping_coupling_per_m_s * g.q);
+  const double tr = a.trace(), det = a.determinant();
+  EXPECT_NEAR(tr, -50.0, 1e-9);
+  EXPECT_NEAR(det, 525.0, 1e-9);
+}
+
+TEST(ObserverGains, BadConfigurationIsRefusedNamingTheField) {
+  const HeavePitchConstants c = heave_pitch_constants(VehicleParams{});
+  ObserverConfig cfg;
+  cfg.poles_per_s = {-20.0, 5.0};
+  try {
+    place_observer_poles(c, cfg);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("observer.poles_per_s[1]"), std::string::npos) << e.what();
+  }
+  cfg = {};
+  cfg.sigma_rad_s = std::nan("");
+  EXPECT_THROW(place_observer_poles(c, cfg), std::invalid_argument);
+}
+
+struct Recording {
+  std::vector<double> t, zdd, phdd, z, zd, zhat, zdhat;
+  std::vector<FtcStatus> ftc;
+  std::vector<SimEvent> events;
+};
+
+Recording run(const Scenario& s) {
+  Simulation sim(s);
+  Recording r;
+  const std::uint64_t n = sim.steps_for(s.duration_s);
+  for (std::uint64_t k = 0; k <= n; ++k) {
+    const Sample& x = sim.begin_step();
+    for (const SimEvent& e : sim.events()) r.events.push_back(e);
+    r.t.push_back(x.t_s);
+    r.zdd.push_back(x.accel.heave_m_s2);
+    r.phdd.push_back(x.accel.roll_rad_s2);
+    r.z.push_back(x.x[idx::kHeave]);
+    r.zd.push_back(x.x[idx::kHeaveVelocity]);
+    r.zhat.push_back(x.estimate.z_m);
+    r.zdhat.push_back(x.estimate.zd_m_s);
+    r.ftc.push_back(x.ftc);
+    if (k < n && !sim.finish_step().ok) {
+      ADD_FAILURE() << "integration failed at t = " << x.t_s;
+      break;
+    }
+  }
+  return r;
+}
+
+double rms(const std::vector<double>& v, const std::vector<double>& t, double t0, double t1) {
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (t[i] >= t0 && t[i] <= t1) {
+      s += v[i] * v[i];
+      ++n;
+    }
+  }
+  return std::sqrt(s / n);
+}
+
+// The paper's runs, computed once for the suite.
+class PaperFaults : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    passive_ = new Recording(run(paper("passive.yaml")));
+    active_ = new Recording(run(paper("active.yaml")));
+  }
+  static void TearDownTestSuite() {
+    delete passive_;
+    delete active_;
+  }
+  static Recording* passive_;
+  static Recording* active_;
+};
+Recording* PaperFaults::passive_ = nullptr;
+Recording* PaperFaults::active_ = nullptr;
+
+TEST_F(PaperFaults, Fig6HeaveSensorBreakdownAtLeastDoublesHeaveAcceleration) {
+  const Recording f = run(paper("heave-fault.yaml"));
+  const double ratio = rms(f.zdd, f.t, 0.5, 4.0) / rms(active_->zdd, active_->t, 0.5, 4.0);
+  RecordProperty("heave_rms_ratio_fault_over_fault_free", std::to_string(ratio));
+  EXPECT_GE(ratio, 2.0);
+  // Before the fault the two runs are the same car.
+  EXPECT_DOUBLE_EQ(f.zdd[4999], active_->zdd[4999]);
+}
+
+TEST_F(PaperFaults, Fig7ForceSensorBreakdownMakesRollAtLeast0p8OfPassive) {
+  const Recording f = run(paper("force-fault.yaml"));
+  const double ratio = rms(f.phdd, f.t, 0.5, 4.0) / rms(passive_->phdd, passive_->t, 0.5, 4.0);
+  const double vs_fault_free =
+      rms(f.phdd, f.t, 0.5, 4.0) / rms(active_->phdd, active_->t, 0.5, 4.0);
+  RecordProperty("roll_rms_ratio_fault_over_passive", std::to_string(ratio));
+  EXPECT_GE(ratio, 0.8);
+  EXPECT_GT(vs_fault_free, 5.0);  // "hardly damaged": far from the fault-free roll
+}
+
+TEST(PaperObserver, Fig8EstimateConvergesFromANonZeroInitialError) {
+  const Scenario s = paper("observer.yaml");
+  ASSERT_NE(s.observer.initial_z_hat_m, 0.0);
+  ASSERT_NE(s.observer.initial_zd_hat_m_s, 0.0);
+  const Recording r = run(s);
+  // A real initial error that the observer must remove.
+  EXPECT_GT(std::abs(r.zhat[0] - r.z[0]), 0.04);
+  double ez = 0, ezd = 0;
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    if (r.t[i] < 0.5) continue;  // "after 0.5 s, and staying there"
+    ez = std::max(ez, std::abs(r.zhat[i] - r.z[i]));
+    ezd = std::max(ezd, std::abs(r.zdhat[i] - r.zd[i]));
+  }
+  RecordProperty("max_z_error_after_0p5_m", std::to_string(ez));
+  RecordProperty("max_zd_error_after_0p5_m_s", std::to_string(ezd));
+  EXPECT_LT(ez, 1e-3);
+  EXPECT_LT(ezd, 1e-2);
+}
+
+TEST_F(PaperFaults, Fig9CompensationReturnsHeaveToWithin10PercentOfFaultFree) {
+  const Recording c = run(paper("heave-fault-ftc.yaml"));
+  const double ratio = rms(c.zdd, c.t, 1.0, 4.0) / rms(active_->zdd, active_->t, 1.0, 4.0);
+  RecordProperty("heave_rms_ratio_compensated_over_fault_free", std::to_string(ratio));
+  EXPECT_NEAR(ratio, 1.0, 0.10);
+  // The switch to the estimate is an event at the fault instant (zero detection delay).
+  bool switched = false;
+  for (const SimEvent& e : c.events) {
+    if (e.type == SimEvent::Type::kFtcChanged && e.ftc.heave_substituted) {
+      EXPECT_EQ(e.step, 5000u);
+      switched = true;
+    }
+  }
+  EXPECT_TRUE(switched);
+}
+
+TEST(Supervisor, DetectionDelayPostponesTheSubstitution) {
+  Scenario s = paper("heave-fault-ftc.yaml");
+  s.duration_s = 0.7;
+  s.ftc.detection_delay_s = 0.05;
+  const Recording r = run(s);
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    const bool expected = r.t[i] >= 0.55 - 1e-9;
+    ASSERT_EQ(r.ftc[i].heave_substituted, expected) << "t = " << r.t[i];
+  }
+}
+
+TEST(Supervisor, ForceSensorFaultIsCriticalAndNotCompensated) {
+  Scenario s = paper("force-fault.yaml");
+  s.duration_s = 0.6;
+  s.ftc.enabled = true;
+  const Recording r = run(s);
+  const FtcStatus& last = r.ftc.back();
+  EXPECT_EQ(last.action, FtcAction::kCritical);
+  EXPECT_FALSE(last.heave_substituted);
+  EXPECT_EQ(last.critical_sensors, 1u << static_cast<int>(SensorId::kForceFr));
+  EXPECT_EQ(describe(last), "critical:force_fr");
+}
+
+TEST(Supervisor, HeaveFaultIsCriticalWhenAnObserverInputIsFaultyToo) {
+  FtcSupervisor sup(FtcConfig{true, 0.0});
+  FaultMask m{};
+  m[static_cast<int>(SensorId::kHeave)] = 1;
+  EXPECT_EQ(sup.update(0.0, m).action, FtcAction::kHeaveObserver);
+  m[static_cast<int>(SensorId::kPitch)] = 1;  // the observer reads the pitch rate
+  const FtcStatus st = sup.update(0.1, m);
+  EXPECT_FALSE(st.heave_substituted);
+  EXPECT_EQ(st.action, FtcAction::kCritical);
+  m[static_cast<int>(SensorId::kPitch)] = 0;
+  m[static_cast<int>(SensorId::kSpoolFr)] = 1;  // spools do not enter the observer
+  EXPECT_TRUE(sup.update(0.2, m).heave_substituted);
+  FtcSupervisor off(FtcConfig{false, 0.0});
+  EXPECT_EQ(off.update(0.0, m).action, FtcAction::kOff);
+}
+
+TEST(Supervisor, FtcCanBeSwitchedOnByATimelineEvent) {
+  Scenario s = paper("heave-fault.yaml");
+  s.duration_s = 1.0;
+  TimelineEvent on;
+  on.at_s = 0.8;
+  on.ftc = true;
+  s.events.push_back(on);
+  const Recording r = run(s);
+  EXPECT_FALSE(r.ftc[7999].heave_substituted);
+  EXPECT_TRUE(r.ftc[8000].heave_substituted);
+}
+
+}  // namespace
+}  // namespace suspftc
