@@ -54,7 +54,7 @@ void validate(const FaultSpec& f) {
     case FaultKind::kDrift:
       if (!f.value) {
         throw std::invalid_argument(
-            fmt::format("fault.value: required for kind {}", to_string(f.kind)));
+            fmt::format("fault.value = (none): required for kind {}", to_string(f.kind)));
       }
       break;
     case FaultKind::kNoise:
@@ -102,9 +102,12 @@ void FaultModel::add(const FaultSpec& spec) {
       false,
       0};
   // Each fault's own stream: from its explicit seed, or from the scenario seed and ordinal.
-  std::uint64_t s =
-      scenario_seed_ ^ (0xA0761D6478BD642Full * (spec.seed ? *spec.seed + 1 : ++added_));
-  e.rng_state = next_u64(s);
+  // Explicit seeds and ordinals are hashed with different tags, so
+  // "seed: k" never repeats the stream of the k-th unseeded fault.
+  std::uint64_t s = scenario_seed_;
+  s ^= next_u64(s) ^ (spec.seed ? 0x5EEDull : 0x0BD1ull);
+  std::uint64_t mix = s ^ (spec.seed ? *spec.seed : ++added_);
+  e.rng_state = next_u64(mix) ^ next_u64(s);
   faults_.push_back(e);
 }
 

@@ -56,7 +56,17 @@ void validate(const Scenario& s) {
       throw std::invalid_argument(
           fmt::format("events[{}].mode = external: expected passive or smc", i));
     }
+    if (e.fault) {
+      try {
+        validate(*e.fault);
+      } catch (const std::invalid_argument& err) {
+        // The fault's own message starts with "fault.<field>": prefix the event's key.
+        throw std::invalid_argument(fmt::format("events[{}].{}", i, err.what()));
+      }
+    }
   }
+  validate(s.observer);
+  validate(s.ftc);
   validate(s.solver);
   validate(s.plant);
   validate(s.smc);
