@@ -14,9 +14,16 @@ add_library(suspftc_common STATIC
   src/fault_model.cpp
   src/heave_observer.cpp
   src/ftc_supervisor.cpp
+  src/world.cpp
 )
 target_include_directories(suspftc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(suspftc_common
   PUBLIC Eigen3::Eigen fmt::fmt
   PRIVATE suspftc_warnings yaml-cpp SUNDIALS::cvode SUNDIALS::nvecserial
           SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+
+# The DDS layer: RAII owners of Cyclone entities, QoS, and the message <-> domain conversion.
+# Only this library sees the generated types.
+add_library(suspftc_dds STATIC src/dds_endpoints.cpp src/dds_messages.cpp src/dds_client.cpp)
+target_include_directories(suspftc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(suspftc_dds PUBLIC suspftc_common suspftc_idl CycloneDDS::ddsc PRIVATE suspftc_warnings)

@@ -9,6 +9,8 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=${OUT_DIR:-$root/out/paper}
 mkdir -p "$out"
 suspd="${BUILD_DIR:-$root/build}/server/suspd"
+# Loopback-only DDS unless the user has their own Cyclone configuration.
+export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$root/scripts/dds-loopback.xml}
 for name in passive active; do
   echo "== scenarios/paper/$name.yaml"
   "$suspd" --scenario "$root/scenarios/paper/$name.yaml" --pace fast --until 4 --record "$out/$name.csv"

@@ -1,20 +1,17 @@
-// suspd: the suspftc simulation server. This stage runs a scenario headless (batch mode):
+// suspd: the suspftc simulation server. It runs one vehicle's scenario and serves it over
+// Cyclone DDS: the state stream, status, events and acknowledgements out; fault, mode and
+// world-control commands in. Batch use is the same binary with --until:
 //   suspd --scenario FILE --pace fast --until SECONDS --record OUT.csv [--set key=value]...
-// DDS publishing arrives with the service issue; this command line stays valid then.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
-#include <chrono>
 #include <csignal>
-#include <cstdio>
 #include <optional>
-#include <thread>
 
 #include "suspftc/config/scenario_loader.hpp"
-#include "suspftc/io/csv_recorder.hpp"
-#include "suspftc/sim/simulation.hpp"
+#include "vehicle_node.hpp"
 
 namespace {
 
@@ -23,78 +20,70 @@ extern "C" void on_signal(int) {
   g_stop.store(true);
 }
 
-enum class Pace { kFast, kRealtime };
-
 struct Options {
   std::string scenario;
-  std::string pace = "fast";
+  std::string pace = "realtime";
   double rtf = 1.0;
+  int domain = 0;
+  std::string vehicle = "car1";
+  std::optional<double> publish_rate_hz;
   std::optional<double> until_s;
   std::string record;
   std::vector<std::string> sets;
   bool quiet = false;
+  bool paused = false;
 };
+
+// With no scenario file: the paper's active car (K1 = 7) on the paper's endless sine road.
+suspftc::Scenario built_in_scenario(const std::vector<suspftc::Override>& overrides) {
+  const char* yaml = R"(name: paper-active (built in)
+road: {kind: sine, amplitude_m: {fr: 0.1, fl: 0.05, rr: 0.1, rl: 0.05}, frequency_rad_s: 9.0, speed_m_s: 20.0}
+controller: {mode: smc, smc: {k1: [7, 7, 7]}}
+initial_state: {wheels_on_road: true}
+)";
+  return suspftc::parse_scenario(yaml, "built-in scenario", overrides);
+}
 
 int run(const Options& opt) {
   using namespace suspftc;
-  using Clock = std::chrono::steady_clock;
-
   std::vector<Override> overrides;
   for (const auto& s : opt.sets) overrides.push_back(parse_override(s));
-  const Scenario scenario = load_scenario(opt.scenario, overrides);
-  const Pace pace = opt.pace == "realtime" ? Pace::kRealtime : Pace::kFast;
+  const Scenario scenario =
+      opt.scenario.empty() ? built_in_scenario(overrides) : load_scenario(opt.scenario, overrides);
 
-  Simulation sim(scenario);
-  const double until_s = opt.until_s.value_or(scenario.duration_s);
-  const std::uint64_t last_step = sim.steps_for(until_s);
-  std::optional<CsvRecorder> recorder;
-  if (!opt.record.empty()) recorder.emplace(opt.record);
-
-  spdlog::info("scenario '{}': {} s at Ts = {} s ({} steps), mode {}, pace {}", scenario.name,
-               until_s, scenario.sample_period_s, last_step, to_string(sim.mode()), opt.pace);
-
-  const auto wall_start = Clock::now();
-  const auto period = std::chrono::duration<double>(scenario.sample_period_s / opt.rtf);
-  std::int64_t overruns = 0;
-  int exit_code = 0;
-  for (std::uint64_t k = 0; k <= last_step; ++k) {
-    if (g_stop.load()) {
-      spdlog::warn("signal received at step {} (t = {} s): stopping cleanly", k, sim.time_s());
-      break;
-    }
-    const Sample& s = sim.begin_step();
-    for (const SimEvent& e : sim.events()) {
-      spdlog::info("t = {:.4f} s (step {}): {}", e.t_s, e.step, describe(e));
-    }
-    if (recorder && k % static_cast<std::uint64_t>(scenario.record_every) == 0) recorder->write(s);
-    if (k == last_step) break;
-    const AdvanceResult r = sim.finish_step();
-    if (!r.ok) {
-      spdlog::error("step {} (t = {} s): integration failed: {}", k, s.t_s, r.message.data());
-      exit_code = 5;
-      break;
-    }
-    if (pace == Pace::kRealtime) {
-      // Absolute deadlines: a late step does not push every later one back.
-      const auto deadline = wall_start + std::chrono::duration_cast<Clock::duration>(
-                                             period * static_cast<double>(k + 1));
-      if (Clock::now() > deadline) {
-        ++overruns;
-      } else {
-        std::this_thread::sleep_until(deadline);
-      }
-    }
+  NodeOptions no;
+  no.domain = opt.domain;
+  no.vehicle_id = opt.vehicle;
+  no.pace = *pace_from_string(opt.pace);
+  no.rtf = opt.rtf;
+  no.publish_rate_hz = opt.publish_rate_hz;
+  no.until_s = opt.until_s;
+  no.record_path = opt.record;
+  no.start_paused = opt.paused;
+  if (no.pace == Pace::kLockstep) {
+    spdlog::error(
+        "--pace lockstep: the external-controller lockstep is not available yet; expected realtime "
+        "or fast");
+    return 2;
   }
-  if (recorder) recorder->flush();
+  VehicleNode node(scenario, no);
+  spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
+               opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
+               no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "",
+               opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
 
-  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const NodeSummary sum = node.run(g_stop);
+  if (g_stop.load()) spdlog::warn("signal received at t = {} s: stopped cleanly", sum.sim_time_s);
+  spdlog::info(
+      "done: t = {} s in {:.3f} s wall, real-time factor {:.1f}, overruns {}, {} states published",
+      sum.sim_time_s, sum.wall_s, sum.wall_s > 0 ? sum.sim_time_s / sum.wall_s : 0.0, sum.overruns,
+      sum.published);
+  const Simulation& sim = node.world().sim();
   const RunStats& st = sim.run_stats();
   const IntegratorStats is = sim.integrator_stats();
   const double ps = scenario.plant.hydraulic.supply_pressure_pa;
   const bool saturated = st.pressure_clip_samples > 0 || st.spool_clip_samples > 0 ||
                          st.pressure_over_supply_samples > 0;
-  spdlog::info("done: t = {} s in {:.3f} s wall, real-time factor {:.1f}, overruns {}",
-               sim.time_s(), wall_s, wall_s > 0 ? sim.time_s() / wall_s : 0.0, overruns);
   spdlog::info("solver: {} steps, {} rhs evals, {} jacobians, {} error-test failures", is.steps,
                is.rhs_evals, is.jacobian_evals, is.error_test_failures);
   spdlog::info(
@@ -108,28 +97,36 @@ int run(const Options& opt) {
       "body accelerations: RMS zdd {:.3f} m/s^2, thetadd {:.3f} rad/s^2, phidd {:.3f} rad/s^2; "
       "peaks {:.3f}, {:.3f}, {:.3f}",
       rms[0], rms[1], rms[2], st.accel_peak[0], st.accel_peak[1], st.accel_peak[2]);
-  if (recorder) spdlog::info("recorded {} rows to {}", recorder->rows(), opt.record);
-  return exit_code;
+  if (!opt.record.empty()) spdlog::info("recorded to {}", opt.record);
+  spdlog::info("commands: {} accepted, {} rejected", node.world().counters().commands_accepted,
+               node.world().counters().commands_rejected);
+  return sum.solver_failed ? 5 : 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server"};
+  CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)"};
   Options opt;
-  app.add_option("--scenario", opt.scenario, "scenario file (YAML)")
-      ->required()
+  app.add_option("--scenario", opt.scenario,
+                 "scenario file (YAML); default: the paper's active car, endless road")
       ->check(CLI::ExistingFile);
-  app.add_option("--pace", opt.pace, "pacing: fast (as fast as possible) or realtime")
-      ->check(CLI::IsMember({"fast", "realtime"}));
+  app.add_option("--pace", opt.pace, "pacing: realtime (default), fast, lockstep")
+      ->check(CLI::IsMember({"realtime", "fast", "lockstep"}));
   app.add_option("--rtf", opt.rtf, "real-time factor for realtime pacing")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-3, 1000.0));
+  app.add_option("--domain", opt.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--vehicle", opt.vehicle, "vehicle id (the key of every topic)");
+  app.add_option("--publish-rate", opt.publish_rate_hz,
+                 "state samples per second (default: every sample)");
   app.add_option("--until", opt.until_s,
-                 "simulate until this sim time [s] (default: the scenario's duration_s)")
+                 "stop after the sample at this sim time [s] (default: run until a signal)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--record", opt.record, "write every recorded sample to this CSV file");
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
+  app.add_flag("--paused", opt.paused,
+               "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");
   CLI11_PARSE(app, argc, argv);
 

@@ -1,4 +1,5 @@
 add_subdirectory(unit)
+add_subdirectory(integration)
 if(SUSPFTC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

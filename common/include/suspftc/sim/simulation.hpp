@@ -97,6 +97,7 @@ class Simulation {
   ControllerMode mode() const { return active_->mode(); }
   const State& state() const { return x_; }
   const RunStats& run_stats() const { return stats_; }
+  const Sample& last_sample() const { return sample_; }  // of the last begin_step
   IntegratorStats integrator_stats() const { return integrator_->stats(); }
 
   void set_mode(ControllerMode mode);  // takes effect at the next begin_step
@@ -104,6 +105,7 @@ class Simulation {
   void add_fault(const FaultSpec& spec) { faults_.add(spec); }
   void clear_faults(std::optional<SensorId> sensor) { faults_.clear(sensor, time_s()); }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
+  void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
 
   // What changed at the last begin_step (mode, faults, supervisor), in order.
   std::span<const SimEvent> events() const { return {events_.data(), num_events_}; }

@@ -1,0 +1,67 @@
+#pragma once
+// A client's end of the service for one vehicle: the state, status, event and ack readers,
+// and the command writers. Every wait has a timeout; the caller declares the fallback
+// (std::nullopt / false means "no server answered in time").
+#include <chrono>
+#include <optional>
+#include <string>
+
+#include "suspftc/dds/endpoints.hpp"
+#include "suspftc/dds/messages.hpp"
+
+namespace suspftc::dds {
+
+struct ClientOptions {
+  int domain = 0;
+  std::string vehicle_id = "car1";
+  std::string client_id = "client";
+  bool subscribe_state = true;
+  bool best_effort_state = false;  // dashboards: latest sample only
+  int state_depth = 100000;        // recorders: deep enough to lose nothing at the nominal rate
+};
+
+class ServiceClient {
+ public:
+  explicit ServiceClient(const ClientOptions& options);
+
+  // Waits for the vehicle's status (transient-local: immediate when a server is up).
+  std::optional<suspftc_msg_ServerStatus> wait_for_status(std::chrono::milliseconds timeout);
+  // The newest status received so far, if any (non-blocking).
+  std::optional<suspftc_msg_ServerStatus> poll_status();
+
+  // Sends a command (vehicle, client and a fresh command id are filled in) and waits for
+  // its acknowledgement. nullopt: no server matched or answered within the timeout.
+  std::optional<suspftc_msg_CommandAck> send(suspftc_msg_FaultCommand command,
+                                             std::chrono::milliseconds timeout);
+  std::optional<suspftc_msg_CommandAck> send(suspftc_msg_ControlCommand command,
+                                             std::chrono::milliseconds timeout);
+  // Convenience for control verbs.
+  std::optional<suspftc_msg_CommandAck> control(std::string_view verb, double number,
+                                                std::string_view text,
+                                                std::chrono::milliseconds timeout);
+
+  bool take_state(suspftc_msg_VehicleState& out);  // false: none waiting
+  bool wait_state(suspftc_msg_VehicleState& out, std::chrono::milliseconds timeout);
+  bool take_event(suspftc_msg_SimEventMsg& out);
+
+  const ClientOptions& options() const { return options_; }
+
+ private:
+  std::optional<suspftc_msg_CommandAck> await_ack(std::uint64_t command_id,
+                                                  std::chrono::milliseconds timeout);
+
+  ClientOptions options_;
+  Participant participant_;
+  Topic state_topic_, fault_topic_, control_topic_, ack_topic_, event_topic_, status_topic_;
+  std::optional<Reader<suspftc_msg_VehicleState>> state_reader_;
+  Reader<suspftc_msg_CommandAck> ack_reader_;
+  Reader<suspftc_msg_SimEventMsg> event_reader_;
+  Reader<suspftc_msg_ServerStatus> status_reader_;
+  Writer<suspftc_msg_FaultCommand> fault_writer_;
+  Writer<suspftc_msg_ControlCommand> control_writer_;
+  WaitSet state_ws_;
+  std::uint64_t next_command_id_;
+  std::optional<suspftc_msg_ServerStatus> status_;
+};
+
+}  // namespace suspftc::dds

@@ -1,0 +1,123 @@
+#pragma once
+// Typed topics, writers and readers over the generated C types, and the QoS of each topic.
+//
+// QoS plan (docs: README, "DDS topics"):
+//   state        writer reliable keep-all (back-pressure instead of silent loss, bounded by
+//                a 100 ms blocking time); readers reliable keep-last `depth` (recorders,
+//                lockstep) or best-effort keep-last 1 (dashboards); volatile
+//   actuator     reliable, keep-last 1, volatile (stale answers dropped by step)
+//   fault, control  reliable, keep-all bounded by resource limits, volatile
+//   ack          reliable, keep-last 64, volatile (transport acks prove delivery only; the
+//                ack topic is the application's answer)
+//   event        reliable, keep-last 256, volatile
+//   status       reliable, keep-last 1, transient-local (late joiners see it at once)
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "suspftc/dds/entity.hpp"
+
+namespace suspftc::dds {
+
+enum class TopicKind { kState, kStateBestEffort, kActuator, kCommand, kAck, kEvent, kStatus };
+
+// Fills qos for a topic kind; `depth` is the keep-last depth of state readers/writers.
+void apply_qos(dds_qos_t* qos, TopicKind kind, int depth = 1000);
+
+class Participant {
+ public:
+  explicit Participant(dds_domainid_t domain);
+  dds_entity_t get() const { return entity_.get(); }
+
+ private:
+  Entity entity_;
+};
+
+class Topic {
+ public:
+  Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
+        TopicKind kind);
+  dds_entity_t get() const { return entity_.get(); }
+  TopicKind kind() const { return kind_; }
+
+ private:
+  Entity entity_;
+  TopicKind kind_;
+};
+
+// Waits until at least `count` matches (readers for a writer, writers for a reader), or the
+// timeout: returns false on timeout (the declared fallback is the caller's).
+bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::milliseconds timeout,
+                    int count = 1);
+
+template <typename Msg>
+class Writer {
+ public:
+  Writer(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000) {
+    Qos qos;
+    apply_qos(qos.get(), kind, depth);
+    entity_ =
+        Entity(check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
+  }
+  void write(const Msg& m) const { check(dds_write(entity_.get(), &m), "dds_write"); }
+  // For the real-time loop: returns the code instead of throwing (a reader that stalls the
+  // reliable stream makes a write time out; the loop counts it and goes on).
+  dds_return_t try_write(const Msg& m) const { return dds_write(entity_.get(), &m); }
+  // Ends the instance cleanly for readers (NOT_ALIVE_DISPOSED) on shutdown.
+  void dispose(const Msg& key_holder) const { dds_writedispose(entity_.get(), &key_holder); }
+  dds_entity_t get() const { return entity_.get(); }
+  bool wait_for_readers(std::chrono::milliseconds timeout, int count = 1) const {
+    return wait_for_match(entity_.get(), true, timeout, count);
+  }
+
+ private:
+  Entity entity_;
+};
+
+template <typename Msg>
+class Reader {
+ public:
+  Reader(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000) {
+    Qos qos;
+    apply_qos(qos.get(), kind, depth);
+    entity_ =
+        Entity(check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
+  }
+  // Takes up to one valid sample; returns false when none is waiting. Invalid samples
+  // (instance state changes only) are consumed and skipped; `alive` tells the caller
+  // whether the last writer of an instance went away.
+  bool take(Msg& out, bool* writer_gone = nullptr) const {
+    void* buf[1] = {&out};
+    dds_sample_info_t info;
+    for (;;) {
+      const dds_return_t n = dds_take(entity_.get(), buf, &info, 1, 1);
+      if (n <= 0) return false;
+      if (writer_gone && info.instance_state != DDS_IST_ALIVE) *writer_gone = true;
+      if (info.valid_data) return true;
+    }
+  }
+  dds_entity_t get() const { return entity_.get(); }
+  bool wait_for_writers(std::chrono::milliseconds timeout, int count = 1) const {
+    return wait_for_match(entity_.get(), false, timeout, count);
+  }
+
+ private:
+  Entity entity_;
+};
+
+// A waitset that wakes on data for any attached reader, or on a guard condition (shutdown).
+class WaitSet {
+ public:
+  explicit WaitSet(const Participant& p);
+  void attach_reader(dds_entity_t reader);  // wakes on any new sample
+  void trigger();                           // wakes a wait from another thread / signal handler
+  // Waits up to timeout; returns true when something triggered.
+  bool wait(std::chrono::nanoseconds timeout);
+
+ private:
+  Entity ws_;
+  Entity guard_;
+  std::vector<Entity> conditions_;
+};
+
+}  // namespace suspftc::dds

@@ -1,0 +1,62 @@
+#pragma once
+// One simulated vehicle as a service sees it: the simulation plus world control (pause,
+// resume, step N, run until t, reset), pacing, controller mode, fault tolerance and live
+// faults. Every command is checked here and answered with a CommandResult; a bad command
+// changes nothing. Transport-free (no DDS) and integrator-agnostic (through Simulation).
+#include <memory>
+#include <optional>
+
+#include "suspftc/service/commands.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+
+struct WorldCounters {
+  std::uint64_t commands_accepted = 0;
+  std::uint64_t commands_rejected = 0;
+  std::uint64_t solver_failures = 0;
+};
+
+class World {
+ public:
+  World(const Scenario& scenario, Pace pace, double rtf);
+
+  // Applies a command at the current sample boundary (before the next begin_step).
+  CommandResult apply(const Command& command);
+  // Answers a command that could not even be parsed: counted as rejected, changes nothing.
+  CommandResult refuse(std::string reason) { return reject(std::move(reason)); }
+
+  // Whether the loop may advance one sample now (not paused, or a step budget remains, or
+  // a run-until target lies ahead). When the end of a budget is reached the world pauses.
+  bool may_advance() const;
+  void start_paused() { paused_ = true; }  // before any command: wait for resume / step
+  const Sample& begin_step();
+  AdvanceResult finish_step();  // counts the step against any budget
+
+  Simulation& sim() { return *sim_; }
+  const Simulation& sim() const { return *sim_; }
+  Pace pace() const { return pace_; }
+  double rtf() const { return rtf_; }
+  bool paused() const { return paused_; }
+  bool ftc_enabled() const { return ftc_enabled_; }
+  double detection_delay_s() const { return detection_delay_s_; }
+  const WorldCounters& counters() const { return counters_; }
+  const Scenario& scenario() const { return scenario_; }
+
+ private:
+  CommandResult reject(std::string reason);
+  CommandResult accept(std::string what);
+
+  Scenario scenario_;
+  std::unique_ptr<Simulation> sim_;
+  Pace pace_;
+  double rtf_;
+  bool paused_ = false;
+  std::optional<std::uint64_t> step_budget_;
+  std::optional<std::uint64_t> run_until_step_;
+  bool ftc_enabled_;
+  double detection_delay_s_;
+  WorldCounters counters_;
+};
+
+}  // namespace suspftc

@@ -1,0 +1,137 @@
+#include <random>
+#include <thread>
+
+#include "suspftc/dds/client.hpp"
+
+namespace suspftc::dds {
+namespace {
+using Clock = std::chrono::steady_clock;
+}
+
+ServiceClient::ServiceClient(const ClientOptions& o)
+    : options_(o),
+      participant_(o.domain),
+      state_topic_(participant_, &suspftc_msg_VehicleState_desc, "suspftc/state",
+                   TopicKind::kState),
+      fault_topic_(participant_, &suspftc_msg_FaultCommand_desc, "suspftc/fault_command",
+                   TopicKind::kCommand),
+      control_topic_(participant_, &suspftc_msg_ControlCommand_desc, "suspftc/control_command",
+                     TopicKind::kCommand),
+      ack_topic_(participant_, &suspftc_msg_CommandAck_desc, "suspftc/ack", TopicKind::kAck),
+      event_topic_(participant_, &suspftc_msg_SimEventMsg_desc, "suspftc/event", TopicKind::kEvent),
+      status_topic_(participant_, &suspftc_msg_ServerStatus_desc, "suspftc/status",
+                    TopicKind::kStatus),
+      ack_reader_(participant_, ack_topic_, TopicKind::kAck),
+      event_reader_(participant_, event_topic_, TopicKind::kEvent),
+      status_reader_(participant_, status_topic_, TopicKind::kStatus),
+      fault_writer_(participant_, fault_topic_, TopicKind::kCommand),
+      control_writer_(participant_, control_topic_, TopicKind::kCommand),
+      state_ws_(participant_),
+      // Command ids start at a random point so two runs of a client never confuse acks.
+      next_command_id_(std::random_device{}() * 1000003ull + 1) {
+  if (o.subscribe_state) {
+    state_reader_.emplace(participant_, state_topic_,
+                          o.best_effort_state ? TopicKind::kStateBestEffort : TopicKind::kState,
+                          o.state_depth);
+    state_ws_.attach_reader(state_reader_->get());
+  }
+}
+
+std::optional<suspftc_msg_ServerStatus> ServiceClient::poll_status() {
+  suspftc_msg_ServerStatus st;
+  while (status_reader_.take(st)) {
+    if (get_string(st.vehicle_id) == options_.vehicle_id) status_ = st;
+  }
+  return status_;
+}
+
+std::optional<suspftc_msg_ServerStatus> ServiceClient::wait_for_status(
+    std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  status_.reset();
+  for (;;) {
+    if (auto st = poll_status()) return st;
+    if (Clock::now() >= deadline) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+std::optional<suspftc_msg_CommandAck> ServiceClient::await_ack(std::uint64_t id,
+                                                               std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  suspftc_msg_CommandAck ack;
+  for (;;) {
+    while (ack_reader_.take(ack)) {
+      if (ack.command_id == id && get_string(ack.client_id) == options_.client_id &&
+          get_string(ack.vehicle_id) == options_.vehicle_id) {
+        return ack;
+      }
+    }
+    if (Clock::now() >= deadline) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
+std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_FaultCommand c,
+                                                          std::chrono::milliseconds timeout) {
+  const auto start = Clock::now();
+  // A volatile command written before the server's reader matches would be lost.
+  if (!fault_writer_.wait_for_readers(timeout)) return std::nullopt;
+  put_string(c.vehicle_id, options_.vehicle_id);
+  put_string(c.client_id, options_.client_id);
+  c.command_id = next_command_id_++;
+  fault_writer_.write(c);
+  const auto left =
+      std::chrono::duration_cast<std::chrono::milliseconds>(timeout - (Clock::now() - start));
+  return await_ack(c.command_id, std::max(left, std::chrono::milliseconds(0)));
+}
+
+std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_ControlCommand c,
+                                                          std::chrono::milliseconds timeout) {
+  const auto start = Clock::now();
+  if (!control_writer_.wait_for_readers(timeout)) return std::nullopt;
+  put_string(c.vehicle_id, options_.vehicle_id);
+  put_string(c.client_id, options_.client_id);
+  c.command_id = next_command_id_++;
+  control_writer_.write(c);
+  const auto left =
+      std::chrono::duration_cast<std::chrono::milliseconds>(timeout - (Clock::now() - start));
+  return await_ack(c.command_id, std::max(left, std::chrono::milliseconds(0)));
+}
+
+std::optional<suspftc_msg_CommandAck> ServiceClient::control(std::string_view verb, double number,
+                                                             std::string_view text,
+                                                             std::chrono::milliseconds timeout) {
+  suspftc_msg_ControlCommand c{};
+  put_string(c.verb, verb);
+  c.number = number;
+  put_string(c.text, text);
+  return send(c, timeout);
+}
+
+bool ServiceClient::take_state(suspftc_msg_VehicleState& out) {
+  if (!state_reader_) return false;
+  while (state_reader_->take(out)) {
+    if (get_string(out.vehicle_id) == options_.vehicle_id) return true;
+  }
+  return false;
+}
+
+bool ServiceClient::wait_state(suspftc_msg_VehicleState& out, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    if (take_state(out)) return true;
+    const auto now = Clock::now();
+    if (now >= deadline) return false;
+    state_ws_.wait(deadline - now);
+  }
+}
+
+bool ServiceClient::take_event(suspftc_msg_SimEventMsg& out) {
+  while (event_reader_.take(out)) {
+    if (get_string(out.vehicle_id) == options_.vehicle_id) return true;
+  }
+  return false;
+}
+
+}  // namespace suspftc::dds

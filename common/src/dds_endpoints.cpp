@@ -1,0 +1,121 @@
+#include <fmt/format.h>
+
+#include <thread>
+
+#include "suspftc/dds/endpoints.hpp"
+#include "suspftc/dds/entity.hpp"
+
+namespace suspftc::dds {
+
+DdsError::DdsError(const std::string& what, dds_return_t rc)
+    : std::runtime_error(what), code_(rc) {}
+
+dds_return_t check(dds_return_t rc, const char* call) {
+  if (rc < 0) throw DdsError(fmt::format("{}: {}", call, dds_strretcode(-rc)), rc);
+  return rc;
+}
+
+void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
+  switch (kind) {
+    case TopicKind::kState:
+      // depth > 0: a reader's keep-last depth; depth == 0: the server's keep-all writer.
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      if (depth > 0) {
+        dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+      } else {
+        dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+      }
+      break;
+    case TopicKind::kStateBestEffort:
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      break;
+    case TopicKind::kActuator:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      break;
+    case TopicKind::kCommand:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+      // Bounded "keep all": a flood of commands blocks the writer, not the server's memory.
+      dds_qset_resource_limits(q, 4096, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+      break;
+    case TopicKind::kAck:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 64);
+      break;
+    case TopicKind::kEvent:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 256);
+      break;
+    case TopicKind::kStatus:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+      break;
+  }
+}
+
+Participant::Participant(dds_domainid_t domain)
+    : entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
+
+Topic::Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
+             TopicKind kind)
+    : kind_(kind) {
+  // The topic's QoS must be compatible with both best-effort and reliable endpoints: the
+  // endpoints carry the real policies.
+  Qos qos;
+  apply_qos(qos.get(), kind == TopicKind::kStateBestEffort ? TopicKind::kState : kind);
+  entity_ = Entity(
+      check(dds_create_topic(p.get(), desc, name.c_str(), qos.get(), nullptr), "dds_create_topic"));
+}
+
+bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::milliseconds timeout,
+                    int count) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    std::uint32_t current = 0;
+    if (is_writer) {
+      dds_publication_matched_status_t st;
+      check(dds_get_publication_matched_status(endpoint, &st),
+            "dds_get_publication_matched_status");
+      current = st.current_count;
+    } else {
+      dds_subscription_matched_status_t st;
+      check(dds_get_subscription_matched_status(endpoint, &st),
+            "dds_get_subscription_matched_status");
+      current = st.current_count;
+    }
+    if (current >= static_cast<std::uint32_t>(count)) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+WaitSet::WaitSet(const Participant& p)
+    : ws_(check(dds_create_waitset(p.get()), "dds_create_waitset")),
+      guard_(check(dds_create_guardcondition(p.get()), "dds_create_guardcondition")) {
+  check(dds_waitset_attach(ws_.get(), guard_.get(), guard_.get()), "dds_waitset_attach");
+}
+
+void WaitSet::attach_reader(dds_entity_t reader) {
+  Entity cond(check(dds_create_readcondition(reader, DDS_ANY_STATE), "dds_create_readcondition"));
+  check(dds_waitset_attach(ws_.get(), cond.get(), reader), "dds_waitset_attach");
+  conditions_.push_back(std::move(cond));
+}
+
+void WaitSet::trigger() {
+  dds_set_guardcondition(guard_.get(), true);
+}
+
+bool WaitSet::wait(std::chrono::nanoseconds timeout) {
+  dds_attach_t xs[8];
+  const dds_return_t n = dds_waitset_wait(ws_.get(), xs, 8, timeout.count());
+  if (n < 0) throw DdsError(fmt::format("dds_waitset_wait: {}", dds_strretcode(-n)), n);
+  bool guard = false;
+  dds_read_guardcondition(guard_.get(), &guard);
+  if (guard) dds_take_guardcondition(guard_.get(), &guard);
+  return n > 0;
+}
+
+}  // namespace suspftc::dds

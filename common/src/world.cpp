@@ -1,0 +1,211 @@
+#include "suspftc/service/world.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace suspftc {
+namespace {
+
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+Scenario with_seed(Scenario s, std::optional<std::uint64_t> seed) {
+  if (seed) s.seed = *seed;
+  return s;
+}
+
+}  // namespace
+
+std::string_view to_string(Pace pace) {
+  switch (pace) {
+    case Pace::kRealtime:
+      return "realtime";
+    case Pace::kFast:
+      return "fast";
+    case Pace::kLockstep:
+      return "lockstep";
+  }
+  return "unknown";
+}
+
+std::optional<Pace> pace_from_string(std::string_view name) {
+  if (name == "realtime") return Pace::kRealtime;
+  if (name == "fast") return Pace::kFast;
+  if (name == "lockstep") return Pace::kLockstep;
+  return std::nullopt;
+}
+
+World::World(const Scenario& scenario, Pace pace, double rtf)
+    : scenario_(scenario),
+      sim_(std::make_unique<Simulation>(scenario_)),
+      pace_(pace),
+      rtf_(rtf),
+      ftc_enabled_(scenario.ftc.enabled),
+      detection_delay_s_(scenario.ftc.detection_delay_s) {}
+
+CommandResult World::reject(std::string reason) {
+  ++counters_.commands_rejected;
+  CommandResult r;
+  r.accepted = false;
+  r.reason = std::move(reason);
+  r.effect_step = sim_->step_index();
+  r.effect_time_s = sim_->time_s();
+  return r;
+}
+
+CommandResult World::accept(std::string what) {
+  ++counters_.commands_accepted;
+  CommandResult r;
+  r.accepted = true;
+  r.reason = std::move(what);
+  r.effect_step = sim_->step_index();
+  r.effect_time_s = sim_->time_s();
+  return r;
+}
+
+CommandResult World::apply(const Command& command) {
+  const double now = sim_->time_s();
+  const double ts = scenario_.sample_period_s;
+  return std::visit(
+      Overloaded{
+          [&](const InjectFault& c) -> CommandResult {
+            FaultSpec spec = c.spec;
+            if (c.start_now) {
+              spec.start_s = now;
+            } else if (!std::isfinite(spec.start_s) || spec.start_s < now - 1e-9 * ts) {
+              return reject(
+                  fmt::format("fault.start_s = {}: in the past (sim time is {} s); expected a time "
+                              ">= {} s or 'now'",
+                              spec.start_s, now, now));
+            }
+            try {
+              sim_->add_fault(spec);
+            } catch (const std::exception& e) {
+              return reject(e.what());
+            }
+            CommandResult r =
+                accept(fmt::format("fault {} {} from t = {} s", to_string(spec.sensor),
+                                   to_string(spec.kind), spec.start_s));
+            r.effect_step = sim_->steps_for(spec.start_s);
+            if (static_cast<double>(r.effect_step) * ts < spec.start_s - 1e-9 * ts) ++r.effect_step;
+            r.effect_time_s = static_cast<double>(r.effect_step) * ts;
+            return r;
+          },
+          [&](const ClearFault& c) -> CommandResult {
+            sim_->clear_faults(c.sensor);
+            return accept(c.sensor ? fmt::format("cleared faults on {}", to_string(*c.sensor))
+                                   : "cleared all faults");
+          },
+          [&](const Pause&) -> CommandResult {
+            paused_ = true;
+            step_budget_.reset();
+            run_until_step_.reset();
+            return accept("paused");
+          },
+          [&](const Resume&) -> CommandResult {
+            paused_ = false;
+            step_budget_.reset();
+            run_until_step_.reset();
+            return accept("resumed");
+          },
+          [&](const StepN& c) -> CommandResult {
+            if (c.steps < 1 || c.steps > 1'000'000'000ull) {
+              return reject(
+                  fmt::format("step {}: expected a number of steps in [1, 1e9]", c.steps));
+            }
+            step_budget_ = c.steps;
+            run_until_step_.reset();
+            paused_ = true;  // paused again once the budget is spent
+            return accept(fmt::format("stepping {} samples", c.steps));
+          },
+          [&](const RunUntil& c) -> CommandResult {
+            if (!std::isfinite(c.t_s) || c.t_s <= now) {
+              return reject(fmt::format(
+                  "run_until {}: expected a finite sim time after the current {} s", c.t_s, now));
+            }
+            run_until_step_ = sim_->steps_for(c.t_s);
+            step_budget_.reset();
+            paused_ = true;
+            return accept(fmt::format("running until t = {} s", c.t_s));
+          },
+          [&](const Reset& c) -> CommandResult {
+            try {
+              sim_ = std::make_unique<Simulation>(with_seed(scenario_, c.seed));
+            } catch (const std::exception& e) {
+              return reject(e.what());
+            }
+            sim_->set_ftc(ftc_enabled_);
+            sim_->set_detection_delay(detection_delay_s_);
+            step_budget_.reset();
+            run_until_step_.reset();
+            return accept(c.seed ? fmt::format("reset to the initial state, seed {}", *c.seed)
+                                 : "reset to the initial state");
+          },
+          [&](const SetMode& c) -> CommandResult {
+            if (c.mode == ControllerMode::kExternal) {
+              return reject(
+                  "mode external: needs lockstep pacing and an external controller, not available "
+                  "yet; expected passive or smc");
+            }
+            sim_->set_mode(c.mode);
+            return accept(fmt::format("mode {}", to_string(c.mode)));
+          },
+          [&](const SetFtc& c) -> CommandResult {
+            if (c.detection_delay_s &&
+                (!std::isfinite(*c.detection_delay_s) || *c.detection_delay_s < 0.0)) {
+              return reject(fmt::format("ftc delay = {}: expected a finite delay >= 0 s",
+                                        *c.detection_delay_s));
+            }
+            ftc_enabled_ = c.enabled;
+            sim_->set_ftc(c.enabled);
+            if (c.detection_delay_s) {
+              detection_delay_s_ = *c.detection_delay_s;
+              sim_->set_detection_delay(detection_delay_s_);
+            }
+            return accept(fmt::format("ftc {} (detection delay {} s)", c.enabled ? "on" : "off",
+                                      detection_delay_s_));
+          },
+          [&](const SetPace& c) -> CommandResult {
+            if (c.pace == Pace::kLockstep) {
+              return reject("pace lockstep: not available yet; expected realtime or fast");
+            }
+            if (c.rtf && (!std::isfinite(*c.rtf) || *c.rtf <= 0.0 || *c.rtf > 1000.0)) {
+              return reject(
+                  fmt::format("rtf = {}: expected a real-time factor in (0, 1000]", *c.rtf));
+            }
+            pace_ = c.pace;
+            if (c.rtf) rtf_ = *c.rtf;
+            return accept(fmt::format("pace {} (rtf {})", to_string(pace_), rtf_));
+          },
+      },
+      command);
+}
+
+bool World::may_advance() const {
+  if (step_budget_) return *step_budget_ > 0;
+  if (run_until_step_) return sim_->step_index() < *run_until_step_;
+  return !paused_;
+}
+
+const Sample& World::begin_step() {
+  return sim_->begin_step();
+}
+
+AdvanceResult World::finish_step() {
+  AdvanceResult r = sim_->finish_step();
+  if (!r.ok) {
+    ++counters_.solver_failures;
+    return r;
+  }
+  if (step_budget_ && *step_budget_ > 0) --*step_budget_;
+  if (step_budget_ && *step_budget_ == 0) step_budget_.reset();  // paused_ is already true
+  if (run_until_step_ && sim_->step_index() >= *run_until_step_) run_until_step_.reset();
+  return r;
+}
+
+}  // namespace suspftc

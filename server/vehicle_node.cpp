@@ -1,0 +1,234 @@
+#include "vehicle_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <thread>
+
+namespace suspftc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::uint64_t publish_every(const NodeOptions& o, double ts) {
+  if (!o.publish_rate_hz) return 1;
+  const double r = *o.publish_rate_hz;
+  const double ratio = 1.0 / (ts * r);
+  const double n = std::round(ratio);
+  if (!std::isfinite(r) || r <= 0.0 || n < 1.0 || std::abs(ratio - n) > 1e-6 * n) {
+    throw std::invalid_argument(fmt::format(
+        "--publish-rate {} Hz: expected the sample rate {} Hz divided by a whole number", r,
+        1.0 / ts));
+  }
+  return static_cast<std::uint64_t>(n);
+}
+
+}  // namespace
+
+VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
+    : options_(options),
+      world_(scenario, options.pace, options.rtf),
+      publish_every_(publish_every(options, scenario.sample_period_s)),
+      participant_(options.domain),
+      state_topic_(participant_, &suspftc_msg_VehicleState_desc, "suspftc/state",
+                   dds::TopicKind::kState),
+      fault_topic_(participant_, &suspftc_msg_FaultCommand_desc, "suspftc/fault_command",
+                   dds::TopicKind::kCommand),
+      control_topic_(participant_, &suspftc_msg_ControlCommand_desc, "suspftc/control_command",
+                     dds::TopicKind::kCommand),
+      ack_topic_(participant_, &suspftc_msg_CommandAck_desc, "suspftc/ack", dds::TopicKind::kAck),
+      event_topic_(participant_, &suspftc_msg_SimEventMsg_desc, "suspftc/event",
+                   dds::TopicKind::kEvent),
+      status_topic_(participant_, &suspftc_msg_ServerStatus_desc, "suspftc/status",
+                    dds::TopicKind::kStatus),
+      state_writer_(participant_, state_topic_, dds::TopicKind::kState, /*keep-all*/ 0),
+      ack_writer_(participant_, ack_topic_, dds::TopicKind::kAck),
+      event_writer_(participant_, event_topic_, dds::TopicKind::kEvent),
+      status_writer_(participant_, status_topic_, dds::TopicKind::kStatus),
+      fault_reader_(participant_, fault_topic_, dds::TopicKind::kCommand),
+      control_reader_(participant_, control_topic_, dds::TopicKind::kCommand),
+      waitset_(participant_),
+      clock_pace_(options.pace),
+      clock_rtf_(options.rtf) {
+  waitset_.attach_reader(fault_reader_.get());
+  waitset_.attach_reader(control_reader_.get());
+  if (!options_.record_path.empty()) recorder_.emplace(options_.record_path);
+  if (options_.start_paused) world_.start_paused();
+}
+
+VehicleNode::~VehicleNode() {
+  // Clean shutdown: readers see the vehicle's instances disposed, not just gone.
+  dds::put_string(state_msg_.vehicle_id, options_.vehicle_id);
+  state_writer_.dispose(state_msg_);
+  suspftc_msg_ServerStatus st{};
+  dds::put_string(st.vehicle_id, options_.vehicle_id);
+  status_writer_.dispose(st);
+}
+
+void VehicleNode::rebase_clock() {
+  base_time_ = Clock::now();
+  base_step_ = world_.sim().step_index();
+  clock_pace_ = world_.pace();
+  clock_rtf_ = world_.rtf();
+}
+
+Clock::time_point VehicleNode::deadline(std::uint64_t step) const {
+  const double period_s = world_.scenario().sample_period_s / clock_rtf_;
+  return base_time_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                          period_s * static_cast<double>(step - base_step_)));
+}
+
+void VehicleNode::process_commands() {
+  suspftc_msg_FaultCommand fc;
+  while (fault_reader_.take(fc)) {
+    const std::string_view vid = dds::get_string(fc.vehicle_id);
+    if (vid != options_.vehicle_id) continue;  // another vehicle's server answers that
+    const dds::Parsed parsed = dds::from_msg(fc);
+    const auto* why = std::get_if<std::string>(&parsed);
+    const CommandResult r = why ? world_.refuse(*why) : world_.apply(std::get<Command>(parsed));
+    if (!r.accepted)
+      spdlog::warn("fault command {} from '{}' rejected: {}", fc.command_id,
+                   dds::get_string(fc.client_id), r.reason);
+    suspftc_msg_CommandAck ack{};
+    dds::to_msg(r, options_.vehicle_id, fc.command_id, dds::get_string(fc.client_id), ack);
+    ack_writer_.write(ack);
+  }
+  suspftc_msg_ControlCommand cc;
+  while (control_reader_.take(cc)) {
+    if (dds::get_string(cc.vehicle_id) != options_.vehicle_id) continue;
+    const dds::Parsed parsed = dds::from_msg(cc);
+    const bool was_paused = world_.paused();
+    const Pace was_pace = world_.pace();
+    const double was_rtf = world_.rtf();
+    const auto* why = std::get_if<std::string>(&parsed);
+    const CommandResult r = why ? world_.refuse(*why) : world_.apply(std::get<Command>(parsed));
+    if (r.accepted) {
+      spdlog::info("t = {:.4f} s: {} ({})", r.effect_time_s, r.reason,
+                   dds::get_string(cc.client_id));
+    } else {
+      spdlog::warn("control command {} from '{}' rejected: {}", cc.command_id,
+                   dds::get_string(cc.client_id), r.reason);
+    }
+    if (world_.paused() != was_paused || world_.pace() != was_pace || world_.rtf() != was_rtf)
+      rebase_clock();
+    suspftc_msg_CommandAck ack{};
+    dds::to_msg(r, options_.vehicle_id, cc.command_id, dds::get_string(cc.client_id), ack);
+    ack_writer_.write(ack);
+    publish_status(true);
+  }
+}
+
+void VehicleNode::publish_events() {
+  for (const SimEvent& e : world_.sim().events()) {
+    spdlog::info("t = {:.4f} s (step {}): {}", e.t_s, e.step, describe(e));
+    suspftc_msg_SimEventMsg m{};
+    dds::to_msg(e, options_.vehicle_id, m);
+    event_writer_.write(m);
+  }
+}
+
+void VehicleNode::publish_status(bool force) {
+  const auto now = Clock::now();
+  if (!force && now - last_status_ < std::chrono::duration<double>(options_.status_period_s))
+    return;
+  const double wall = std::chrono::duration<double>(now - rtf_wall_mark_).count();
+  if (wall > 0.0 && !force) {
+    rtf_measured_ = (world_.sim().time_s() - rtf_sim_mark_) / wall;
+    rtf_wall_mark_ = now;
+    rtf_sim_mark_ = world_.sim().time_s();
+  }
+  last_status_ = now;
+  const Simulation& sim = world_.sim();
+  suspftc_msg_ServerStatus st{};
+  dds::put_string(st.vehicle_id, options_.vehicle_id);
+  dds::put_string(st.pace, to_string(world_.pace()));
+  st.rtf_target = world_.pace() == Pace::kRealtime ? world_.rtf() : 0.0;
+  st.rtf_measured = world_.paused() && !world_.may_advance() ? 0.0 : rtf_measured_;
+  st.paused = !world_.may_advance();
+  st.step = sim.step_index();
+  st.sim_time_s = sim.time_s();
+  st.sample_period_s = world_.scenario().sample_period_s;
+  st.controller_mode = static_cast<std::uint8_t>(sim.mode());
+  st.ftc_enabled = world_.ftc_enabled();
+  st.detection_delay_s = world_.detection_delay_s();
+  const Sample& last = sim.last_sample();
+  for (int i = 0; i < kNumSensors; ++i) st.faults[i] = last.faults[i];
+  st.ftc_action = static_cast<std::uint8_t>(last.ftc.action);
+  st.overruns = overruns_;
+  const IntegratorStats is = sim.integrator_stats();
+  st.solver_steps = static_cast<std::uint64_t>(is.steps);
+  st.solver_failures = world_.counters().solver_failures;
+  st.commands_accepted = world_.counters().commands_accepted;
+  st.commands_rejected = world_.counters().commands_rejected;
+  status_writer_.write(st);
+}
+
+NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
+  NodeSummary summary;
+  const auto wall_start = Clock::now();
+  rtf_wall_mark_ = wall_start;
+  rebase_clock();
+  publish_status(true);
+  const double ts = world_.scenario().sample_period_s;
+  const std::optional<std::uint64_t> last_step =
+      options_.until_s ? std::optional<std::uint64_t>(world_.sim().steps_for(*options_.until_s))
+                       : std::nullopt;
+
+  while (!stop.load()) {
+    process_commands();
+    if (!world_.may_advance()) {
+      publish_status(false);
+      waitset_.wait(std::chrono::milliseconds(50));  // commands wake it
+      continue;
+    }
+    if (world_.pace() != clock_pace_ || world_.rtf() != clock_rtf_) rebase_clock();
+
+    const Sample& s = world_.begin_step();
+    publish_events();
+    if (s.step % publish_every_ == 0) {
+      dds::to_msg(s, options_.vehicle_id, ts, state_msg_);
+      const dds_return_t rc = state_writer_.try_write(state_msg_);
+      if (rc == DDS_RETCODE_OK) {
+        ++summary.published;
+      } else {
+        if (publish_failures_++ == 0) {
+          spdlog::warn(
+              "state publish at step {} failed ({}): a reader is not keeping up; counting, not "
+              "stopping",
+              s.step, dds_strretcode(-rc));
+        }
+      }
+    }
+    if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)
+      recorder_->write(s);
+    if (last_step && s.step >= *last_step) break;
+
+    const AdvanceResult r = world_.finish_step();
+    if (!r.ok) {
+      spdlog::error("step {} (t = {} s): integration failed: {}", s.step, s.t_s, r.message.data());
+      summary.solver_failed = true;
+      break;
+    }
+    if (world_.pace() == Pace::kRealtime) {
+      const auto due = deadline(world_.sim().step_index());
+      const auto now = Clock::now();
+      if (now > due) {
+        ++overruns_;
+        // Far behind (a debugger, a stalled machine): re-base instead of racing to catch up.
+        if (now - due > std::chrono::milliseconds(100)) rebase_clock();
+      } else {
+        std::this_thread::sleep_until(due);
+      }
+    }
+    publish_status(false);
+  }
+  if (recorder_) recorder_->flush();
+  publish_status(true);
+  summary.steps = world_.sim().step_index();
+  summary.sim_time_s = world_.sim().time_s();
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary.overruns = overruns_;
+  return summary;
+}
+
+}  // namespace suspftc

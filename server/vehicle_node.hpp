@@ -1,0 +1,86 @@
+#pragma once
+// The daemon's DDS face for one vehicle: it owns the World (simulation + world control), the
+// participant, topics, readers and writers, and runs the paced loop. Thin: every decision
+// about a command is the World's; every message conversion is common/dds's.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "suspftc/dds/endpoints.hpp"
+#include "suspftc/dds/messages.hpp"
+#include "suspftc/io/csv_recorder.hpp"
+#include "suspftc/service/world.hpp"
+
+namespace suspftc {
+
+struct NodeOptions {
+  int domain = 0;
+  std::string vehicle_id = "car1";
+  Pace pace = Pace::kRealtime;
+  double rtf = 1.0;
+  std::optional<double> publish_rate_hz;  // default: every sample
+  std::optional<double> until_s;          // stop after the sample at this sim time
+  std::string record_path;
+  bool start_paused = false;     // wait for resume / step / run_until
+  double status_period_s = 0.1;  // wall-clock period of the status topic
+};
+
+struct NodeSummary {
+  std::uint64_t steps = 0;
+  double sim_time_s = 0.0;
+  double wall_s = 0.0;
+  std::uint64_t overruns = 0;
+  std::uint64_t published = 0;
+  bool solver_failed = false;
+};
+
+class VehicleNode {
+ public:
+  VehicleNode(const Scenario& scenario, const NodeOptions& options);
+  ~VehicleNode();
+  // Runs until stop becomes true, --until is reached, or the solver fails.
+  NodeSummary run(const std::atomic<bool>& stop);
+  // Wakes a waiting loop (from a signal handler's thread).
+  void wake() { waitset_.trigger(); }
+  const World& world() const { return world_; }
+
+ private:
+  void process_commands();
+  void publish_status(bool force);
+  void publish_events();
+  std::chrono::steady_clock::time_point deadline(std::uint64_t step) const;
+  void rebase_clock();
+
+  NodeOptions options_;
+  World world_;
+  std::uint64_t publish_every_ = 1;
+  // DDS entities: participant first, so it outlives (and deletes) its children.
+  dds::Participant participant_;
+  dds::Topic state_topic_, fault_topic_, control_topic_, ack_topic_, event_topic_, status_topic_;
+  dds::Writer<suspftc_msg_VehicleState> state_writer_;
+  dds::Writer<suspftc_msg_CommandAck> ack_writer_;
+  dds::Writer<suspftc_msg_SimEventMsg> event_writer_;
+  dds::Writer<suspftc_msg_ServerStatus> status_writer_;
+  dds::Reader<suspftc_msg_FaultCommand> fault_reader_;
+  dds::Reader<suspftc_msg_ControlCommand> control_reader_;
+  dds::WaitSet waitset_;
+  std::optional<CsvRecorder> recorder_;
+
+  // Pacing: realtime deadlines are absolute, measured from a base that moves only when the
+  // pace, the rate or the pause state changes.
+  std::chrono::steady_clock::time_point base_time_;
+  std::uint64_t base_step_ = 0;
+  Pace clock_pace_;
+  double clock_rtf_;
+  std::uint64_t overruns_ = 0;
+  std::uint64_t publish_failures_ = 0;
+  std::chrono::steady_clock::time_point last_status_;
+  std::chrono::steady_clock::time_point rtf_wall_mark_;
+  double rtf_sim_mark_ = 0.0;
+  double rtf_measured_ = 0.0;
+  suspftc_msg_VehicleState state_msg_{};
+};
+
+}  // namespace suspftc

@@ -1,0 +1,286 @@
+// The DDS service end to end: the real suspd as a separate process, real Cyclone DDS over
+// loopback, a real client (common/dds/client.hpp). One domain per test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "process.hpp"
+#include "suspftc/dds/client.hpp"
+
+namespace suspftc {
+namespace {
+
+using namespace std::chrono_literals;
+using suspftc::testing::ChildProcess;
+
+const std::string kScenarios = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/";
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto p = std::filesystem::temp_directory_path() /
+           ("suspftc_it_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+std::vector<std::string> read_lines(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+dds::ServiceClient make_client(int domain, const std::string& id = "test") {
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = id;
+  return dds::ServiceClient(o);
+}
+
+suspftc_msg_FaultCommand fault(const char* sensor, const char* kind) {
+  suspftc_msg_FaultCommand c{};
+  dds::put_string(c.sensor, sensor);
+  dds::put_string(c.kind, kind);
+  c.start_now = true;
+  return c;
+}
+
+// Polls the status until pred holds or the timeout passes.
+template <typename Pred>
+std::optional<suspftc_msg_ServerStatus> status_until(dds::ServiceClient& c, Pred pred,
+                                                     std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (auto st = c.poll_status(); st && pred(*st)) return st;
+    std::this_thread::sleep_for(5ms);
+  }
+  return std::nullopt;
+}
+
+TEST(Service, StateStreamHasConsecutiveStepsAndSimTimeFromTheStepIndex) {
+  const int domain = 110;
+  const auto dir = temp_dir("stream");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--until",
+                       "0.3", "--paused", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto client = make_client(domain);
+  ASSERT_TRUE(client.wait_for_status(10s)) << slurp(dir / "server.log");
+  const auto ack = client.control("resume", 0, "", 5s);
+  ASSERT_TRUE(ack && ack->accepted);
+  std::uint64_t expected = 0;
+  suspftc_msg_VehicleState st;
+  while (expected <= 3000 && client.wait_state(st, 10s)) {
+    ASSERT_EQ(st.step, expected) << "gap or reorder in the state stream";
+    ASSERT_EQ(st.sim_time_s, static_cast<double>(st.step) * 1e-4);
+    ASSERT_EQ(st.sample_period_s, 1e-4);
+    ++expected;
+  }
+  EXPECT_EQ(expected, 3001u);
+  EXPECT_EQ(server.wait(20s), 0) << slurp(dir / "server.log");
+}
+
+TEST(Service, LiveFaultGivesTheSameTrajectoryAsTheScenarioFault) {
+  const int domain = 111;
+  const auto dir = temp_dir("live_fault");
+  {
+    ChildProcess file_run(
+        SUSPD_PATH,
+        {"--scenario", kScenarios + "heave-fault.yaml", "--pace", "fast", "--until", "0.7",
+         "--record", (dir / "scenario.csv").string(), "--domain", std::to_string(domain)});
+    ASSERT_EQ(file_run.wait(60s), 0);
+  }
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--pace", "fast", "--until", "0.7", "--record",
+       (dir / "live.csv").string(), "--paused", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  auto client = make_client(domain);
+  ASSERT_TRUE(client.wait_for_status(10s));
+  auto f = fault("heave", "breakdown");
+  f.start_now = false;
+  f.start_s = 0.5;
+  const auto ack = client.send(f, 5s);
+  ASSERT_TRUE(ack);
+  EXPECT_TRUE(ack->accepted) << ack->reason;
+  EXPECT_EQ(ack->effect_step, 5000u);
+  EXPECT_DOUBLE_EQ(ack->effect_time_s, 0.5);
+  ASSERT_TRUE(client.control("resume", 0, "", 5s));
+  ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
+  const std::string a = slurp(dir / "scenario.csv"), b = slurp(dir / "live.csv");
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "live injection differs from the scenario's fault";
+}
+
+TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
+  const int domain = 112;
+  const auto dir = temp_dir("malformed");
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--until", "0.6",
+       "--paused", "--publish-rate", "1000", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  auto client = make_client(domain);
+  ASSERT_TRUE(client.wait_for_status(10s));
+  ASSERT_TRUE(client.control("resume", 0, "", 5s));
+
+  struct Bad {
+    suspftc_msg_FaultCommand cmd;
+    const char* expect_in_reason;
+  };
+  std::vector<Bad> bad_faults;
+  bad_faults.push_back({fault("heavy", "breakdown"), "heavy"});
+  bad_faults.push_back({fault("heave", "broken"), "broken"});
+  auto nan_offset = fault("heave", "offset");
+  nan_offset.has_value = true;
+  nan_offset.value = std::nan("");
+  bad_faults.push_back({nan_offset, "value"});
+  auto neg_sigma = fault("pitch", "noise");
+  neg_sigma.sigma = -1.0;
+  bad_faults.push_back({neg_sigma, "sigma"});
+  auto no_value = fault("roll", "gain");
+  bad_faults.push_back({no_value, "value"});
+  auto past = fault("heave", "breakdown");
+  past.start_now = false;
+  past.start_s = 0.0;
+  std::this_thread::sleep_for(50ms);
+  bad_faults.push_back({past, "past"});
+  auto empty = fault("", "");
+  bad_faults.push_back({empty, "sensor"});
+  for (const Bad& b : bad_faults) {
+    const auto ack = client.send(b.cmd, 5s);
+    ASSERT_TRUE(ack);
+    EXPECT_FALSE(ack->accepted);
+    EXPECT_NE(std::string(ack->reason).find(b.expect_in_reason), std::string::npos) << ack->reason;
+  }
+  struct BadControl {
+    const char* verb;
+    double number;
+    const char* text;
+    const char* expect;
+  };
+  const BadControl bad_controls[] = {
+      {"jump", 0, "", "jump"},           {"mode", 0, "turbo", "turbo"},
+      {"step", 0, "", "step"},           {"run_until", NAN, "", "run_until"},
+      {"pace", 1, "warp", "warp"},       {"pace", -5, "realtime", "rtf"},
+      {"ftc", 0, "maybe", "maybe"},      {"ftc", -0.0, "on", ""},
+      {"reset", 1.5, "", "whole number"}};
+  int rejected = static_cast<int>(bad_faults.size());
+  for (const BadControl& b : bad_controls) {
+    const auto ack = client.control(b.verb, b.number, b.text, 5s);
+    ASSERT_TRUE(ack);
+    if (std::string(b.expect).empty()) continue;  // a valid one in the mix ("ftc on")
+    EXPECT_FALSE(ack->accepted) << b.verb << " " << b.text;
+    EXPECT_NE(std::string(ack->reason).find(b.expect), std::string::npos) << ack->reason;
+    ++rejected;
+  }
+  // Counted in the status (published at every control command).
+  const auto counted = status_until(
+      client,
+      [&](const auto& st) { return st.commands_rejected == static_cast<std::uint64_t>(rejected); },
+      2s);
+  EXPECT_TRUE(counted) << "status never showed " << rejected << " rejected commands";
+  // The stream went on through all of it: every published step, in order.
+  std::uint64_t expected = 0;
+  suspftc_msg_VehicleState st;
+  while (expected <= 6000 && client.wait_state(st, 5s)) {
+    ASSERT_EQ(st.step, expected);
+    expected += 10;
+  }
+  EXPECT_EQ(expected, 6010u);
+  EXPECT_EQ(server.wait(20s), 0) << slurp(dir / "server.log");
+}
+
+TEST(Service, PauseStepRunUntilResumeAndReset) {
+  const int domain = 113;
+  const auto dir = temp_dir("world");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--paused",
+                       "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto client = make_client(domain);
+  const auto first = client.wait_for_status(10s);
+  ASSERT_TRUE(first);
+  EXPECT_TRUE(first->paused);
+  EXPECT_EQ(first->step, 0u);
+
+  auto ack = client.control("step", 250, "", 5s);
+  ASSERT_TRUE(ack && ack->accepted) << (ack ? ack->reason : "no ack");
+  auto st = status_until(
+      client, [](const auto& s) { return s.step == 250 && s.paused; }, 5s);
+  ASSERT_TRUE(st) << "step 250 did not end paused at step 250";
+
+  ack = client.control("run_until", 0.05, "", 5s);
+  ASSERT_TRUE(ack && ack->accepted);
+  st = status_until(
+      client, [](const auto& s) { return s.step == 500 && s.paused; }, 5s);
+  ASSERT_TRUE(st) << "run_until 0.05 did not stop at step 500";
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(client.poll_status()->step, 500u);  // and stays there
+
+  ASSERT_TRUE(client.control("resume", 0, "", 5s));
+  st = status_until(
+      client, [](const auto& s) { return s.step > 1500; }, 5s);
+  ASSERT_TRUE(st) << "resume did not advance";
+  ack = client.control("pause", 0, "", 5s);
+  ASSERT_TRUE(ack && ack->accepted);
+  std::this_thread::sleep_for(150ms);
+  const auto held = client.poll_status()->step;
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(client.poll_status()->step, held);
+
+  ack = client.control("reset", 7, "", 5s);
+  ASSERT_TRUE(ack && ack->accepted);
+  EXPECT_EQ(ack->effect_step, 0u);
+  st = status_until(
+      client, [](const auto& s) { return s.step == 0; }, 5s);
+  ASSERT_TRUE(st);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+TEST(Service, SigtermMidRunExitsCleanlyWithACompleteRecord) {
+  const int domain = 114;
+  const auto dir = temp_dir("sigterm");
+  const auto csv = dir / "run.csv";
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--record",
+                       csv.string(), "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto client = make_client(domain);
+  ASSERT_TRUE(client.wait_for_status(10s));
+  std::this_thread::sleep_for(300ms);
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
+  const std::string text = slurp(csv);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  const auto lines = read_lines(csv);
+  ASSERT_GT(lines.size(), 100u);
+  const auto commas = std::count(lines[0].begin(), lines[0].end(), ',');
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), commas) << "line " << i;
+    ASSERT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(i - 1)) << "line " << i;
+  }
+}
+
+TEST(Service, AClientWithNoServerTimesOut) {
+  auto client = make_client(115);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(client.wait_for_status(300ms));
+  EXPECT_FALSE(client.control("pause", 0, "", 300ms));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 2s);
+}
+
+}  // namespace
+}  // namespace suspftc
