@@ -32,6 +32,7 @@ struct Options {
   std::vector<std::string> sets;
   bool quiet = false;
   bool paused = false;
+  double lockstep_timeout_s = 1.0;
 };
 
 // With no scenario file: the paper's active car (K1 = 7) on the paper's endless sine road.
@@ -60,12 +61,7 @@ int run(const Options& opt) {
   no.until_s = opt.until_s;
   no.record_path = opt.record;
   no.start_paused = opt.paused;
-  if (no.pace == Pace::kLockstep) {
-    spdlog::error(
-        "--pace lockstep: the external-controller lockstep is not available yet; expected realtime "
-        "or fast");
-    return 2;
-  }
+  no.lockstep_timeout_s = opt.lockstep_timeout_s;
   VehicleNode node(scenario, no);
   spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
                opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
@@ -125,6 +121,10 @@ int main(int argc, char** argv) {
   app.add_option("--record", opt.record, "write every recorded sample to this CSV file");
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
+  app.add_option("--lockstep-timeout", opt.lockstep_timeout_s,
+                 "seconds to wait for the external controller's command before falling back to the "
+                 "internal smc")
+      ->check(CLI::Range(1e-3, 3600.0));
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");

@@ -47,11 +47,16 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       status_writer_(participant_, status_topic_, dds::TopicKind::kStatus),
       fault_reader_(participant_, fault_topic_, dds::TopicKind::kCommand),
       control_reader_(participant_, control_topic_, dds::TopicKind::kCommand),
+      actuator_topic_(participant_, &suspftc_msg_ActuatorCommand_desc, "suspftc/actuator_command",
+                      dds::TopicKind::kActuator),
+      actuator_reader_(participant_, actuator_topic_, dds::TopicKind::kActuator, 16),
       waitset_(participant_),
+      actuator_waitset_(participant_),
       clock_pace_(options.pace),
       clock_rtf_(options.rtf) {
   waitset_.attach_reader(fault_reader_.get());
   waitset_.attach_reader(control_reader_.get());
+  actuator_waitset_.attach_reader(actuator_reader_.get());
   if (!options_.record_path.empty()) recorder_.emplace(options_.record_path);
   if (options_.start_paused) world_.start_paused();
 }
@@ -118,6 +123,78 @@ void VehicleNode::process_commands() {
   }
 }
 
+void VehicleNode::refuse_controller(const suspftc_msg_ActuatorCommand& c,
+                                    const std::string& reason) {
+  CommandResult r = world_.refuse(reason);
+  suspftc_msg_CommandAck ack{};
+  dds::to_msg(r, options_.vehicle_id, c.step, dds::get_string(c.controller_id), ack);
+  ack_writer_.write(ack);
+}
+
+void VehicleNode::await_external(Clock::time_point realtime_deadline) {
+  Simulation& sim = world_.sim();
+  const std::uint64_t k = sim.step_index();
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.lockstep_timeout_s));
+  if (owner_.empty() && last_command_wall_ == Clock::time_point{})
+    last_command_wall_ = Clock::now();
+  const auto give_up = std::min(last_command_wall_ + timeout, realtime_deadline);
+  suspftc_msg_ActuatorCommand c;
+  for (;;) {
+    while (actuator_reader_.take(c)) {
+      if (dds::get_string(c.vehicle_id) != options_.vehicle_id) continue;
+      const std::string id(dds::get_string(c.controller_id));
+      if (owner_.empty()) {
+        owner_ = id;
+        spdlog::info("t = {:.4f} s: external controller '{}' drives vehicle '{}'", sim.time_s(), id,
+                     options_.vehicle_id);
+      }
+      if (id != owner_) {
+        refuse_controller(
+            c, fmt::format(
+                   "vehicle '{}' is driven by controller '{}'; one external controller at a time",
+                   options_.vehicle_id, owner_));
+        continue;
+      }
+      if (c.step < k) {
+        ++stale_commands_;  // an answer to a sample already past: dropped, counted
+        continue;
+      }
+      if (c.step > k || c.level > 1) {
+        refuse_controller(c, c.level > 1
+                                 ? fmt::format("level {}: expected 0 (valve) or 1 (force)", c.level)
+                                 : fmt::format("step {}: the current sample is {}", c.step, k));
+        continue;
+      }
+      ExternalCommand cmd;
+      cmd.level = c.level == 0 ? CommandLevel::kValve : CommandLevel::kForce;
+      for (int i = 0; i < kNumCorners; ++i) cmd.value[i] = c.value[i];
+      if (!sim.apply_external(cmd)) {
+        refuse_controller(c, "values: expected four finite numbers");
+        continue;
+      }
+      last_command_wall_ = Clock::now();
+      return;
+    }
+    const auto now = Clock::now();
+    if (now >= give_up) break;
+    actuator_waitset_.wait(
+        std::min<Clock::duration>(give_up - now, std::chrono::milliseconds(100)));
+  }
+  if (Clock::now() - last_command_wall_ >= timeout) {
+    ++lockstep_fallbacks_;
+    spdlog::warn(
+        "t = {:.4f} s: no command from external controller '{}' for {} s: falling back to the "
+        "internal smc",
+        sim.time_s(), owner_.empty() ? std::string("(none)") : owner_, options_.lockstep_timeout_s);
+    sim.fallback_to_internal();
+    owner_.clear();
+    last_command_wall_ = {};
+    publish_status(true);
+  }
+  // Otherwise (realtime, this sample's deadline passed): the previous input stays held.
+}
+
 void VehicleNode::publish_events() {
   for (const SimEvent& e : world_.sim().events()) {
     spdlog::info("t = {:.4f} s (step {}): {}", e.t_s, e.step, describe(e));
@@ -160,6 +237,8 @@ void VehicleNode::publish_status(bool force) {
   st.solver_failures = world_.counters().solver_failures;
   st.commands_accepted = world_.counters().commands_accepted;
   st.commands_rejected = world_.counters().commands_rejected;
+  st.lockstep_fallbacks = lockstep_fallbacks_;
+  dds::put_string(st.external_controller, owner_);
   status_writer_.write(st);
 }
 
@@ -198,6 +277,11 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
               s.step, dds_strretcode(-rc));
         }
       }
+    }
+    if (world_.sim().external_pending()) {
+      await_external(world_.pace() == Pace::kRealtime ? deadline(world_.sim().step_index() + 1)
+                                                      : Clock::time_point::max());
+      publish_events();  // a fallback is an event
     }
     if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)
       recorder_->write(s);

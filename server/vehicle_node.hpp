@@ -23,8 +23,9 @@ struct NodeOptions {
   std::optional<double> publish_rate_hz;  // default: every sample
   std::optional<double> until_s;          // stop after the sample at this sim time
   std::string record_path;
-  bool start_paused = false;     // wait for resume / step / run_until
-  double status_period_s = 0.1;  // wall-clock period of the status topic
+  bool start_paused = false;        // wait for resume / step / run_until
+  double lockstep_timeout_s = 1.0;  // external controller silent this long: fall back
+  double status_period_s = 0.1;     // wall-clock period of the status topic
 };
 
 struct NodeSummary {
@@ -52,6 +53,13 @@ class VehicleNode {
   void publish_events();
   std::chrono::steady_clock::time_point deadline(std::uint64_t step) const;
   void rebase_clock();
+  // External control: wait for the owner's command answering the current sample.
+  void await_external(std::chrono::steady_clock::time_point realtime_deadline);
+  void refuse_controller(const suspftc_msg_ActuatorCommand& c, const std::string& reason);
+  std::string owner_;  // the external controller driving this vehicle, if any
+  std::chrono::steady_clock::time_point last_command_wall_;
+  std::uint64_t lockstep_fallbacks_ = 0;
+  std::uint64_t stale_commands_ = 0;
 
   NodeOptions options_;
   World world_;
@@ -65,7 +73,10 @@ class VehicleNode {
   dds::Writer<suspftc_msg_ServerStatus> status_writer_;
   dds::Reader<suspftc_msg_FaultCommand> fault_reader_;
   dds::Reader<suspftc_msg_ControlCommand> control_reader_;
+  dds::Topic actuator_topic_;
+  dds::Reader<suspftc_msg_ActuatorCommand> actuator_reader_;
   dds::WaitSet waitset_;
+  dds::WaitSet actuator_waitset_;
   std::optional<CsvRecorder> recorder_;
 
   // Pacing: realtime deadlines are absolute, measured from a base that moves only when the

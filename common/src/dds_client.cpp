@@ -21,11 +21,14 @@ ServiceClient::ServiceClient(const ClientOptions& o)
       event_topic_(participant_, &suspftc_msg_SimEventMsg_desc, "suspftc/event", TopicKind::kEvent),
       status_topic_(participant_, &suspftc_msg_ServerStatus_desc, "suspftc/status",
                     TopicKind::kStatus),
+      actuator_topic_(participant_, &suspftc_msg_ActuatorCommand_desc, "suspftc/actuator_command",
+                      TopicKind::kActuator),
       ack_reader_(participant_, ack_topic_, TopicKind::kAck),
       event_reader_(participant_, event_topic_, TopicKind::kEvent),
       status_reader_(participant_, status_topic_, TopicKind::kStatus),
       fault_writer_(participant_, fault_topic_, TopicKind::kCommand),
       control_writer_(participant_, control_topic_, TopicKind::kCommand),
+      actuator_writer_(participant_, actuator_topic_, TopicKind::kActuator),
       state_ws_(participant_),
       // Command ids start at a random point so two runs of a client never confuse acks.
       next_command_id_(std::random_device{}() * 1000003ull + 1) {
@@ -107,6 +110,17 @@ std::optional<suspftc_msg_CommandAck> ServiceClient::control(std::string_view ve
   c.number = number;
   put_string(c.text, text);
   return send(c, timeout);
+}
+
+void ServiceClient::send_actuator(std::uint64_t step, std::uint8_t level,
+                                  const double (&value)[4]) {
+  suspftc_msg_ActuatorCommand c{};
+  put_string(c.vehicle_id, options_.vehicle_id);
+  put_string(c.controller_id, options_.client_id);
+  c.step = step;
+  c.level = level;
+  for (int i = 0; i < 4; ++i) c.value[i] = value[i];
+  actuator_writer_.write(c);
 }
 
 bool ServiceClient::take_state(suspftc_msg_VehicleState& out) {

@@ -271,8 +271,10 @@ void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
 }
 
 ControllerMode read_mode(Reader& r, const YAML::Node& n, const std::string& path) {
-  return r.choice<ControllerMode>(
-      n, path, {{"passive", ControllerMode::kPassive}, {"smc", ControllerMode::kSmc}});
+  return r.choice<ControllerMode>(n, path,
+                                  {{"passive", ControllerMode::kPassive},
+                                   {"smc", ControllerMode::kSmc},
+                                   {"external", ControllerMode::kExternal}});
 }
 
 void read_solver(Reader& r, const YAML::Node& n, SolverOptions& o) {

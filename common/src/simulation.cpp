@@ -38,10 +38,7 @@ void validate(const Scenario& s) {
   }
   if (!s.initial_state.allFinite())
     throw std::invalid_argument("initial_state: expected finite values");
-  if (s.initial_mode == ControllerMode::kExternal) {
-    throw std::invalid_argument(
-        "controller.mode = external: needs the DDS service; expected passive or smc");
-  }
+
   for (std::size_t i = 0; i < s.events.size(); ++i) {
     const TimelineEvent& e = s.events[i];
     if (!std::isfinite(e.at_s) || e.at_s < 0.0) {
@@ -51,10 +48,6 @@ void validate(const Scenario& s) {
     if (i > 0 && e.at_s < s.events[i - 1].at_s) {
       throw std::invalid_argument(
           fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));
-    }
-    if (e.mode == ControllerMode::kExternal) {
-      throw std::invalid_argument(
-          fmt::format("events[{}].mode = external: expected passive or smc", i));
     }
     if (e.fault) {
       try {
@@ -85,6 +78,7 @@ Simulation::Simulation(const Scenario& scenario)
       plant_(scenario_.plant),
       road_(scenario_.road, scenario_.plant.vehicle.wheelbase_m()),
       smc_(plant_, scenario_.smc),
+      external_(plant_, scenario_.smc),
       faults_(scenario_.seed),
       observer_(plant_, scenario_.observer),
       supervisor_(scenario_.ftc),
@@ -106,6 +100,7 @@ Simulation::~Simulation() = default;
 
 Controller& Simulation::controller_for(ControllerMode mode) {
   if (mode == ControllerMode::kSmc) return smc_;
+  if (mode == ControllerMode::kExternal) return external_;
   return passive_;
 }
 
@@ -172,10 +167,18 @@ const Sample& Simulation::begin_step() {
     }
   }
 
-  const ControlOutput out = active_->step(y_ctrl, ts);
-  input_jumped_ = input_jumped_ || out.input.actuators_engaged != held_input_.actuators_engaged ||
-                  out.input.servo_input_m != held_input_.servo_input_m;
-  held_input_ = out.input;
+  // An external controller answers this sample later (apply_external, or a fallback); until
+  // then the previous input stays held.
+  y_ctrl_ = y_ctrl;
+  external_pending_ = active_->mode() == ControllerMode::kExternal;
+  ControlOutput out;
+  if (external_pending_) {
+    out.input = held_input_;
+    out.desired_pressure_pa = desired_pressure_pa_;
+  } else {
+    out = active_->step(y_ctrl, ts);
+  }
+  commit(out);
   // The observer advances over [t_k, t_k+1) with the force that will act there.
   observer_.step(y, held_input_.actuators_engaged, ts);
 
@@ -186,7 +189,7 @@ const Sample& Simulation::begin_step() {
   s.y = y;
   s.accel = plant_.body_acceleration(x_, held_input_);
   s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_.actuators_engaged);
-  s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * out.desired_pressure_pa;
+  s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
   s.servo_input_m = held_input_.servo_input_m;
   s.road_height_m = road_.height_m(t);
   s.mode = active_->mode();
@@ -212,6 +215,40 @@ const Sample& Simulation::begin_step() {
   stats_.accel_sum_sq += acc.cwiseAbs2();
   stats_.accel_peak = stats_.accel_peak.cwiseMax(acc.cwiseAbs());
   return s;
+}
+
+void Simulation::commit(const ControlOutput& out) {
+  input_jumped_ = input_jumped_ || out.input.actuators_engaged != held_input_.actuators_engaged ||
+                  out.input.servo_input_m != held_input_.servo_input_m;
+  held_input_ = out.input;
+  desired_pressure_pa_ = out.desired_pressure_pa;
+}
+
+void Simulation::commit_late(const ControlOutput& out) {
+  commit(out);
+  sample_.servo_input_m = held_input_.servo_input_m;
+  sample_.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
+  sample_.mode = active_->mode();
+  stats_.pressure_clip_samples += out.pressure_demand_clipped ? 1 : 0;
+  stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
+  stats_.max_abs_servo_input_m =
+      std::max(stats_.max_abs_servo_input_m, held_input_.servo_input_m.cwiseAbs().maxCoeff());
+  external_pending_ = false;
+}
+
+bool Simulation::apply_external(const ExternalCommand& command) {
+  if (!external_pending_ || !command.value.allFinite()) return false;
+  external_.set_command(command);
+  commit_late(external_.step(y_ctrl_, scenario_.sample_period_s));
+  return true;
+}
+
+void Simulation::fallback_to_internal() {
+  if (active_->mode() != ControllerMode::kExternal) return;
+  active_ = &smc_;
+  smc_.activate(y_ctrl_, held_input_.actuators_engaged);
+  note({SimEvent::Type::kFallback, step_, time_s(), ControllerMode::kSmc, {}, 0, {}});
+  if (external_pending_) commit_late(smc_.step(y_ctrl_, scenario_.sample_period_s));
 }
 
 AdvanceResult Simulation::finish_step() {
@@ -243,6 +280,8 @@ std::string describe(const SimEvent& e) {
       return fmt::format("mode -> {}", to_string(e.mode));
     case SimEvent::Type::kFaultStarted:
       return fmt::format("fault started: {} {}", to_string(e.sensor), kinds);
+    case SimEvent::Type::kFallback:
+      return "external controller silent: fell back to the internal smc";
     case SimEvent::Type::kFaultEnded:
       return fmt::format("fault ended: {} {}", to_string(e.sensor), kinds);
     case SimEvent::Type::kFtcChanged:

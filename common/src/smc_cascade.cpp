@@ -143,20 +143,28 @@ void SmcCascade::activate(const State& y, bool actuators_engaged) {
 }
 
 ControlOutput SmcCascade::step(const State& y, double dt_s) {
-  const HydraulicParams& h = plant_.params().hydraulic;
-  ControlOutput out;
-
   // Layer 1, scaled by the engagement sequence (1 once engaged).
   double demand_scale = 1.0;
-  out.input.actuators_engaged = true;
+  bool engaged = true;
   if (sequencing_) {
     const double t = engage_elapsed_s_;
-    out.input.actuators_engaged = t >= gains_.engage_delay_s;
+    engaged = t >= gains_.engage_delay_s;
     demand_scale = std::clamp((t - gains_.engage_delay_s) / gains_.engage_ramp_s, 0.0, 1.0);
     engage_elapsed_s_ += dt_s;
     sequencing_ = t < gains_.engage_delay_s + gains_.engage_ramp_s;
   }
-  const Vector4 pd = demand_scale * desired_pressures_pa(y, &out.pressure_demand_clipped);
+  bool clipped = false;
+  const Vector4 pd = demand_scale * desired_pressures_pa(y, &clipped);
+  ControlOutput out = track_pressures(y, pd, dt_s);
+  out.input.actuators_engaged = engaged;
+  out.pressure_demand_clipped = clipped;
+  return out;
+}
+
+ControlOutput SmcCascade::track_pressures(const State& y, const Vector4& pd, double dt_s) {
+  const HydraulicParams& h = plant_.params().hydraulic;
+  ControlOutput out;
+  out.input.actuators_engaged = true;
   out.desired_pressure_pa = pd;
   const Vector4 dpd = (pd - pressure_filter_pa_) / gains_.pressure_filter_s;
   pressure_filter_pa_ += lag_weight(dt_s, gains_.pressure_filter_s) * (pd - pressure_filter_pa_);

@@ -147,11 +147,6 @@ CommandResult World::apply(const Command& command) {
                                  : "reset to the initial state");
           },
           [&](const SetMode& c) -> CommandResult {
-            if (c.mode == ControllerMode::kExternal) {
-              return reject(
-                  "mode external: needs lockstep pacing and an external controller, not available "
-                  "yet; expected passive or smc");
-            }
             sim_->set_mode(c.mode);
             return accept(fmt::format("mode {}", to_string(c.mode)));
           },
@@ -171,9 +166,6 @@ CommandResult World::apply(const Command& command) {
                                       detection_delay_s_));
           },
           [&](const SetPace& c) -> CommandResult {
-            if (c.pace == Pace::kLockstep) {
-              return reject("pace lockstep: not available yet; expected realtime or fast");
-            }
             if (c.rtf && (!std::isfinite(*c.rtf) || *c.rtf <= 0.0 || *c.rtf > 1000.0)) {
               return reject(
                   fmt::format("rtf = {}: expected a real-time factor in (0, 1000]", *c.rtf));

@@ -1,11 +1,15 @@
 include(GoogleTest)
 # Integration tests: the real suspd as a separate process, real Cyclone DDS over loopback
 # (scripts/dds-loopback.xml), one DDS domain per test so that ctest -j runs them side by side.
+add_executable(test_controller test_controller.cpp)
+target_link_libraries(test_controller PRIVATE suspftc_dds suspftc_warnings)
+
 add_executable(test_service test_service.cpp)
 target_link_libraries(test_service PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
 target_compile_definitions(test_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
+                                                CONTROLLER_PATH="$<TARGET_FILE:test_controller>"
                                                 SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_service suspd)
+add_dependencies(test_service suspd test_controller)
 gtest_discover_tests(test_service DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120
              ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")

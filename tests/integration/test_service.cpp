@@ -274,6 +274,150 @@ TEST(Service, SigtermMidRunExitsCleanlyWithACompleteRecord) {
   }
 }
 
+// A CSV without the columns that name who controlled (mode) and the layer-1 demand (fd_*),
+// which a valve-level external controller does not report; everything else must match.
+std::string without_controller_columns(const std::string& csv) {
+  std::istringstream in(csv);
+  std::vector<bool> keep;
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    if (keep.empty()) {
+      for (const auto& name : f) keep.push_back(name != "mode" && name.rfind("fd_", 0) != 0);
+    }
+    for (std::size_t i = 0; i < f.size() && i < keep.size(); ++i) {
+      if (keep[i]) out += f[i] + ',';
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string lockstep_run(int domain, const std::filesystem::path& csv,
+                         const std::vector<std::string>& controller_args,
+                         const std::filesystem::path& dir, int* exit_code) {
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--until", "0.3", "--record", csv.string(),
+                       "--paused", "--lockstep-timeout", "10", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  std::vector<std::string> args = {"--domain",   std::to_string(domain),
+                                   "--scenario", kScenarios + "active.yaml",
+                                   "--resume",   "1"};
+  args.insert(args.end(), controller_args.begin(), controller_args.end());
+  ChildProcess controller(CONTROLLER_PATH, args, (dir / "controller.log").string());
+  const auto rc = server.wait(120s);
+  *exit_code = rc ? *rc : -1;
+  controller.wait(10s);
+  return slurp(csv);
+}
+
+TEST(Lockstep, SmcOverDdsEqualsTheInternalControllerAndIsDeterministic) {
+  const int domain = 116;
+  const auto dir = temp_dir("lockstep");
+  {
+    ChildProcess internal(
+        SUSPD_PATH,
+        {"--scenario", kScenarios + "active.yaml", "--pace", "fast", "--until", "0.3", "--record",
+         (dir / "internal.csv").string(), "--domain", std::to_string(domain)});
+    ASSERT_EQ(internal.wait(60s), 0);
+  }
+  int rc1 = -1, rc2 = -1;
+  const std::string run1 = lockstep_run(domain, dir / "external1.csv", {"--law", "smc"}, dir, &rc1);
+  ASSERT_EQ(rc1, 0) << slurp(dir / "server.log");
+  const std::string run2 = lockstep_run(domain, dir / "external2.csv", {"--law", "smc"}, dir, &rc2);
+  ASSERT_EQ(rc2, 0) << slurp(dir / "server.log");
+  ASSERT_GT(run1.size(), 10000u);
+  EXPECT_TRUE(run1 == run2) << "two lockstep runs differ";
+  const std::string internal = slurp(dir / "internal.csv");
+  EXPECT_NE(run1.find(",external,"), std::string::npos);
+  EXPECT_TRUE(without_controller_columns(run1) == without_controller_columns(internal))
+      << "the external cascade does not reproduce the internal one";
+}
+
+TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
+  const int domain = 117;
+  const auto dir = temp_dir("fallback");
+  const auto csv = dir / "run.csv";
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--until", "0.2", "--record", csv.string(),
+                       "--paused", "--lockstep-timeout", "0.2", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto client = make_client(domain, "observer");
+  ASSERT_TRUE(client.wait_for_status(10s));
+  ChildProcess controller(CONTROLLER_PATH,
+                          {"--domain", std::to_string(domain), "--scenario",
+                           kScenarios + "active.yaml", "--resume", "1", "--silent-after", "1000"},
+                          (dir / "controller.log").string());
+  // Watch the stream: the wall-clock gap at the silent step is the fallback timeout.
+  suspftc_msg_VehicleState st;
+  std::chrono::steady_clock::time_point at_999, at_1000;
+  while (client.wait_state(st, 10s)) {
+    if (st.step == 999) at_999 = std::chrono::steady_clock::now();
+    if (st.step == 1001) {
+      at_1000 = std::chrono::steady_clock::now();
+      break;
+    }
+  }
+  ASSERT_NE(at_1000.time_since_epoch().count(), 0) << slurp(dir / "server.log");
+  const double gap_s = std::chrono::duration<double>(at_1000 - at_999).count();
+  EXPECT_GE(gap_s, 0.18);
+  EXPECT_LT(gap_s, 0.6);
+  ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
+  bool announced = false;
+  suspftc_msg_SimEventMsg ev;
+  while (client.take_event(ev)) {
+    if (std::string(dds::get_string(ev.text)).find("fell back") != std::string::npos) {
+      announced = true;
+      EXPECT_EQ(ev.step, 1000u);
+    }
+  }
+  EXPECT_TRUE(announced);
+  const auto lines = read_lines(csv);
+  ASSERT_GT(lines.size(), 1002u);
+  EXPECT_NE(lines[1000].find(",external,"), std::string::npos);  // step 999
+  EXPECT_NE(lines[1001].find(",smc,"), std::string::npos);       // step 1000: the fallback
+}
+
+TEST(Lockstep, ASecondControllerIsRefusedAndToldWhy) {
+  const int domain = 118;
+  const auto dir = temp_dir("second");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--until", "2", "--paused", "--lockstep-timeout",
+                       "5", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto intruder = make_client(domain, "intruder");
+  ASSERT_TRUE(intruder.wait_for_status(10s));
+  ChildProcess controller(CONTROLLER_PATH,
+                          {"--domain", std::to_string(domain), "--scenario",
+                           kScenarios + "active.yaml", "--resume", "1", "--id", "first"},
+                          (dir / "controller.log").string());
+  suspftc_msg_VehicleState st;
+  ASSERT_TRUE(intruder.wait_state(st, 10s));
+  while (st.step < 100 && intruder.wait_state(st, 5s)) {
+  }
+  ASSERT_TRUE(intruder.wait_for_actuator_reader(5s));
+  std::optional<suspftc_msg_CommandAck> ack;
+  for (int attempt = 0; attempt < 20 && !ack; ++attempt) {
+    while (intruder.take_state(st)) {
+    }
+    const double u[4] = {0, 0, 0, 0};
+    intruder.send_actuator(st.step + 1, 0, u);
+    ack = intruder.await_ack(st.step + 1, 500ms);
+  }
+  ASSERT_TRUE(ack) << "the intruder was never answered";
+  EXPECT_FALSE(ack->accepted);
+  EXPECT_NE(std::string(dds::get_string(ack->reason)).find("driven by controller 'first'"),
+            std::string::npos)
+      << dds::get_string(ack->reason);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
 TEST(Service, AClientWithNoServerTimesOut) {
   auto client = make_client(115);
   const auto start = std::chrono::steady_clock::now();

@@ -52,6 +52,10 @@ class SmcCascade final : public Controller {
 
   const SmcGains& gains() const { return gains_; }
 
+  // Layers 2-3 alone: make the load pressures track pd (clipped by the caller). The server's
+  // inner hydraulic loops when an external controller commands forces.
+  ControlOutput track_pressures(const State& y, const Vector4& pd, double dt_s);
+
   // Layer 1 alone: desired load pressures from the body states in y (exposed for tests).
   Vector4 desired_pressures_pa(const State& y, bool* clipped = nullptr) const;
 

@@ -40,6 +40,17 @@ class ServiceClient {
                                                 std::string_view text,
                                                 std::chrono::milliseconds timeout);
 
+  // External control: answer state `step` with four servo inputs [m] (level 0) or desired
+  // forces [N] (level 1). The server refuses it (an ack with command_id = step) when another
+  // controller drives the vehicle. wait_for_server_reader: the server's actuator reader matched.
+  void send_actuator(std::uint64_t step, std::uint8_t level, const double (&value)[4]);
+  bool wait_for_actuator_reader(std::chrono::milliseconds timeout) {
+    return actuator_writer_.wait_for_readers(timeout);
+  }
+  // The acknowledgement of one of this client's commands (or actuator step), if it comes in time.
+  std::optional<suspftc_msg_CommandAck> await_ack(std::uint64_t command_id,
+                                                  std::chrono::milliseconds timeout);
+
   bool take_state(suspftc_msg_VehicleState& out);  // false: none waiting
   bool wait_state(suspftc_msg_VehicleState& out, std::chrono::milliseconds timeout);
   bool take_event(suspftc_msg_SimEventMsg& out);
@@ -47,18 +58,17 @@ class ServiceClient {
   const ClientOptions& options() const { return options_; }
 
  private:
-  std::optional<suspftc_msg_CommandAck> await_ack(std::uint64_t command_id,
-                                                  std::chrono::milliseconds timeout);
-
   ClientOptions options_;
   Participant participant_;
-  Topic state_topic_, fault_topic_, control_topic_, ack_topic_, event_topic_, status_topic_;
+  Topic state_topic_, fault_topic_, control_topic_, ack_topic_, event_topic_, status_topic_,
+      actuator_topic_;
   std::optional<Reader<suspftc_msg_VehicleState>> state_reader_;
   Reader<suspftc_msg_CommandAck> ack_reader_;
   Reader<suspftc_msg_SimEventMsg> event_reader_;
   Reader<suspftc_msg_ServerStatus> status_reader_;
   Writer<suspftc_msg_FaultCommand> fault_writer_;
   Writer<suspftc_msg_ControlCommand> control_writer_;
+  Writer<suspftc_msg_ActuatorCommand> actuator_writer_;
   WaitSet state_ws_;
   std::uint64_t next_command_id_;
   std::optional<suspftc_msg_ServerStatus> status_;

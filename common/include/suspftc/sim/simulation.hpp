@@ -14,6 +14,7 @@
 #include <string>
 
 #include "suspftc/control/controller.hpp"
+#include "suspftc/control/external.hpp"
 #include "suspftc/control/smc_cascade.hpp"
 #include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/estimation/heave_observer.hpp"
@@ -43,7 +44,13 @@ struct Sample {
 
 // Something that changed at a sample instant, for logs and event streams.
 struct SimEvent {
-  enum class Type : std::uint8_t { kModeChanged, kFaultStarted, kFaultEnded, kFtcChanged };
+  enum class Type : std::uint8_t {
+    kModeChanged,
+    kFaultStarted,
+    kFaultEnded,
+    kFtcChanged,
+    kFallback
+  };
   Type type;
   std::uint64_t step;
   double t_s;
@@ -107,6 +114,14 @@ class Simulation {
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
 
+  // External control. In external mode begin_step leaves the sample's input open: the
+  // external controller's answer for this sample is applied with apply_external (false when
+  // nothing is pending or the values are not finite), or the loop gives up waiting and
+  // falls back to the internal cascade (an event). Either comes before finish_step.
+  bool external_pending() const { return external_pending_; }
+  bool apply_external(const ExternalCommand& command);
+  void fallback_to_internal();
+
   // What changed at the last begin_step (mode, faults, supervisor), in order.
   std::span<const SimEvent> events() const { return {events_.data(), num_events_}; }
 
@@ -119,6 +134,7 @@ class Simulation {
   Road road_;
   PassiveController passive_;
   SmcCascade smc_;
+  ExternalController external_;
   FaultModel faults_;
   HeaveObserver observer_;
   FtcSupervisor supervisor_;
@@ -138,6 +154,11 @@ class Simulation {
   std::uint64_t step_ = 0;
   State x_;
   PlantInput held_input_;
+  Vector4 desired_pressure_pa_ = Vector4::Zero();
+  State y_ctrl_ = State::Zero();  // what the controller sees at the current sample
+  bool external_pending_ = false;
+  void commit(const ControlOutput& out);
+  void commit_late(const ControlOutput& out);
   bool input_jumped_ = true;  // the integrator starts fresh at t = 0 anyway
   Sample sample_;
   RunStats stats_;
