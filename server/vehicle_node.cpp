@@ -91,9 +91,7 @@ void VehicleNode::process_commands() {
     const dds::Parsed parsed = dds::from_msg(fc);
     const auto* why = std::get_if<std::string>(&parsed);
     const CommandResult r = why ? world_.refuse(*why) : world_.apply(std::get<Command>(parsed));
-    if (!r.accepted)
-      spdlog::warn("fault command {} from '{}' rejected: {}", fc.command_id,
-                   dds::get_string(fc.client_id), r.reason);
+    if (!r.accepted) log_rejection("fault", fc.command_id, dds::get_string(fc.client_id), r.reason);
     suspftc_msg_CommandAck ack{};
     dds::to_msg(r, options_.vehicle_id, fc.command_id, dds::get_string(fc.client_id), ack);
     ack_writer_.write(ack);
@@ -111,8 +109,7 @@ void VehicleNode::process_commands() {
       spdlog::info("t = {:.4f} s: {} ({})", r.effect_time_s, r.reason,
                    dds::get_string(cc.client_id));
     } else {
-      spdlog::warn("control command {} from '{}' rejected: {}", cc.command_id,
-                   dds::get_string(cc.client_id), r.reason);
+      log_rejection("control", cc.command_id, dds::get_string(cc.client_id), r.reason);
     }
     if (world_.paused() != was_paused || world_.pace() != was_pace || world_.rtf() != was_rtf)
       rebase_clock();
@@ -123,9 +120,22 @@ void VehicleNode::process_commands() {
   }
 }
 
+void VehicleNode::log_rejection(const char* what, std::uint64_t id, std::string_view client,
+                                const std::string& reason) {
+  // Each distinct reason is logged once (then only counted, in the status), so a flood of
+  // bad commands cannot flood the log. The set is bounded.
+  if (logged_reasons_.size() < 1000 && logged_reasons_.insert(reason).second) {
+    spdlog::warn(
+        "{} command {} from '{}' rejected: {} (further rejections for this reason are only "
+        "counted)",
+        what, id, client, reason);
+  }
+}
+
 void VehicleNode::refuse_controller(const suspftc_msg_ActuatorCommand& c,
                                     const std::string& reason) {
   CommandResult r = world_.refuse(reason);
+  log_rejection("actuator", c.step, dds::get_string(c.controller_id), reason);
   suspftc_msg_CommandAck ack{};
   dds::to_msg(r, options_.vehicle_id, c.step, dds::get_string(c.controller_id), ack);
   ack_writer_.write(ack);
@@ -232,6 +242,7 @@ void VehicleNode::publish_status(bool force) {
   for (int i = 0; i < kNumSensors; ++i) st.faults[i] = last.faults[i];
   st.ftc_action = static_cast<std::uint8_t>(last.ftc.action);
   st.overruns = overruns_;
+  st.late_samples = late_samples_;
   const IntegratorStats is = sim.integrator_stats();
   st.solver_steps = static_cast<std::uint64_t>(is.steps);
   st.solver_failures = world_.counters().solver_failures;
@@ -297,7 +308,12 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       const auto due = deadline(world_.sim().step_index());
       const auto now = Clock::now();
       if (now > due) {
-        ++overruns_;
+        // Late at all is counted; an overrun is a whole sample period lost (the tolerated-
+        // overrun policy: absolute deadlines absorb small lateness at the next sample).
+        ++late_samples_;
+        if (now - due >
+            std::chrono::duration<double>(world_.scenario().sample_period_s / clock_rtf_))
+          ++overruns_;
         // Far behind (a debugger, a stalled machine): re-base instead of racing to catch up.
         if (now - due > std::chrono::milliseconds(100)) rebase_clock();
       } else {

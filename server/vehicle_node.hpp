@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <unordered_set>
 
 #include "suspftc/dds/endpoints.hpp"
 #include "suspftc/dds/messages.hpp"
@@ -56,6 +58,9 @@ class VehicleNode {
   // External control: wait for the owner's command answering the current sample.
   void await_external(std::chrono::steady_clock::time_point realtime_deadline);
   void refuse_controller(const suspftc_msg_ActuatorCommand& c, const std::string& reason);
+  void log_rejection(const char* what, std::uint64_t id, std::string_view client,
+                     const std::string& reason);
+  std::unordered_set<std::string> logged_reasons_;
   std::string owner_;  // the external controller driving this vehicle, if any
   std::chrono::steady_clock::time_point last_command_wall_;
   std::uint64_t lockstep_fallbacks_ = 0;
@@ -86,6 +91,7 @@ class VehicleNode {
   Pace clock_pace_;
   double clock_rtf_;
   std::uint64_t overruns_ = 0;
+  std::uint64_t late_samples_ = 0;
   std::uint64_t publish_failures_ = 0;
   std::chrono::steady_clock::time_point last_status_;
   std::chrono::steady_clock::time_point rtf_wall_mark_;

@@ -2,3 +2,10 @@ find_package(benchmark REQUIRED)
 add_executable(bench_suspftc bench_suspftc.cpp)
 target_link_libraries(bench_suspftc PRIVATE suspftc_common benchmark::benchmark suspftc_warnings)
 target_compile_definitions(bench_suspftc PRIVATE SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The service benchmark: the real daemon over loopback DDS (figures in the README).
+add_executable(bench_service bench_service.cpp)
+target_link_libraries(bench_service PRIVATE suspftc_dds suspftc_warnings)
+target_compile_definitions(bench_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
+                                                 SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_service suspd)

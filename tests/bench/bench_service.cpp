@@ -1,0 +1,166 @@
+// Service benchmarks over loopback DDS, with the real daemon as a separate process:
+//   ./build/tests/bench/bench_service [--seconds 60]
+// Prints:
+//   1. realtime pacing, state published at 1 kHz for N s: overruns, and p50/p99/max of the
+//      sample period a subscriber sees (target: p99 within 200 us of the period, no overrun);
+//   2. lockstep round trip (state out, command back) with a trivial controller: steps/s
+//      (target >= 10,000, i.e. within ~3x of ddsperf's round trip);
+//   3. the daemon's resident memory for one vehicle;
+//   4. ddsperf ping/pong on the same machine and config, for comparison.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../integration/process.hpp"
+#include "suspftc/dds/client.hpp"
+
+using namespace suspftc;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using suspftc::testing::ChildProcess;
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+}
+
+long rss_kib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  }
+  return -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 60.0;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) == "--seconds") seconds = std::atof(argv[i + 1]);
+  }
+  if (!std::getenv("CYCLONEDDS_URI")) {
+    setenv("CYCLONEDDS_URI", "file://" SUSPFTC_SOURCE_DIR "/scripts/dds-loopback.xml", 1);
+  }
+  const std::string scenarios = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/";
+  const std::string log_dir = std::filesystem::temp_directory_path() / "suspftc_bench";
+  std::filesystem::create_directories(log_dir);
+
+  // 1. Realtime at 1 kHz publishing (10 kHz simulation, every 10th sample published).
+  {
+    const int domain = 150;
+    ChildProcess server(SUSPD_PATH,
+                        {"--scenario", scenarios + "active.yaml", "--pace", "realtime",
+                         "--publish-rate", "1000", "--paused", "--domain", std::to_string(domain)},
+                        log_dir + "/realtime.log");
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.client_id = "bench";
+    dds::ServiceClient client(o);
+    if (!client.wait_for_status(10s) || !client.control("resume", 0, "", 5s)) {
+      std::cerr << "no server\n";
+      return 4;
+    }
+    std::vector<double> gaps_us;
+    std::uint64_t last_step = 0, gaps_in_steps = 0, received = 0;
+    Clock::time_point last;
+    suspftc_msg_VehicleState st;
+    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    long rss_early = -1;
+    while (Clock::now() < end && client.wait_state(st, 2s)) {
+      const auto now = Clock::now();
+      if (received > 0) {
+        gaps_us.push_back(std::chrono::duration<double, std::micro>(now - last).count());
+        if (st.step != last_step + 10) ++gaps_in_steps;
+      }
+      if (received == 1000) rss_early = rss_kib(server.pid());
+      last = now;
+      last_step = st.step;
+      ++received;
+    }
+    const auto status = client.poll_status();
+    const long rss = rss_kib(server.pid());
+    server.signal(SIGTERM);
+    server.wait(10s);
+    std::printf(
+        "realtime, publish 1 kHz, %.0f s: %llu samples, step gaps %llu, overruns %llu (> 1 period "
+        "late), "
+        "late samples %llu of %llu\n",
+        seconds, static_cast<unsigned long long>(received),
+        static_cast<unsigned long long>(gaps_in_steps),
+        static_cast<unsigned long long>(status ? status->overruns : 0),
+        static_cast<unsigned long long>(status ? status->late_samples : 0),
+        static_cast<unsigned long long>(status ? status->step : 0));
+    std::printf(
+        "  period seen by the subscriber: p50 %.1f us, p99 %.1f us, max %.1f us (nominal 1000 "
+        "us)\n",
+        percentile(gaps_us, 0.5), percentile(gaps_us, 0.99), percentile(gaps_us, 1.0));
+    std::printf("  daemon resident memory: %ld KiB after 1 s, %ld KiB at the end\n", rss_early,
+                rss);
+  }
+
+  // 2. Lockstep round trip with a trivial controller (constant zero valve inputs).
+  {
+    const int domain = 151;
+    ChildProcess server(SUSPD_PATH,
+                        {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                         "controller.mode=external", "--paused", "--lockstep-timeout", "5",
+                         "--domain", std::to_string(domain)},
+                        log_dir + "/lockstep.log");
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.client_id = "bench-controller";
+    dds::ServiceClient client(o);
+    if (!client.wait_for_status(10s) || !client.wait_for_actuator_reader(5s) ||
+        !client.control("resume", 0, "", 5s)) {
+      std::cerr << "no server\n";
+      return 4;
+    }
+    const double u[4] = {0, 0, 0, 0};
+    suspftc_msg_VehicleState st;
+    std::uint64_t steps = 0;
+    const auto start = Clock::now();
+    const auto end = start + std::chrono::duration<double>(std::min(seconds, 10.0));
+    while (Clock::now() < end && client.wait_state(st, 2s)) {
+      client.send_actuator(st.step, 0, u);
+      ++steps;
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    const auto status = client.poll_status();
+    server.signal(SIGTERM);
+    server.wait(10s);
+    std::printf(
+        "lockstep, trivial controller: %llu steps in %.2f s = %.0f steps/s (%.1f us per round "
+        "trip), "
+        "fallbacks %llu\n",
+        static_cast<unsigned long long>(steps), wall, static_cast<double>(steps) / wall,
+        1e6 * wall / static_cast<double>(steps),
+        static_cast<unsigned long long>(status ? status->lockstep_fallbacks : 0));
+  }
+
+  // 3. ddsperf ping/pong beside them, same config.
+  {
+    const std::string pong_log = log_dir + "/pong.txt", ping_log = log_dir + "/ping.txt";
+    ChildProcess pong("/usr/bin/ddsperf", {"-D", "6", "-i", "152", "pong"}, pong_log);
+    std::this_thread::sleep_for(300ms);
+    ChildProcess ping("/usr/bin/ddsperf", {"-D", "5", "-i", "152", "ping"}, ping_log);
+    ping.wait(20s);
+    pong.wait(20s);
+    std::ifstream in(ping_log);
+    std::string last;
+    for (std::string line; std::getline(in, line);) {
+      if (line.find(" mean ") != std::string::npos) last = line;
+    }
+    std::printf("ddsperf ping/pong (reliable, one-way latency, last 1 s): %s\n", last.c_str());
+  }
+  return 0;
+}
