@@ -1,2 +1,3 @@
-# The thin DDS clients (susp: inject, mode, status, record, dash, control) arrive with the
-# client issue; they build on common/ and idl/ like the server.
+# susp: the thin DDS clients, one subcommand each, built on common/ (suspftc_dds).
+add_executable(susp susp_main.cpp record.cpp control.cpp dash.cpp)
+target_link_libraries(susp PRIVATE suspftc_dds suspftc_common CLI11::CLI11 fmt::fmt suspftc_warnings)

@@ -14,6 +14,7 @@ PACKAGES=(
   libcli11-dev             # command-line parsing
   libspdlog-dev libfmt-dev # logging
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
+  tmux                     # the dashboard test drives susp dash in a real terminal
 )
 
 missing=()

@@ -85,6 +85,10 @@ void CsvRecorder::write(const Sample& s) {
   ++rows_;
 }
 
+void CsvRecorder::comment(std::string_view text) {
+  std::fprintf(file_, "# %.*s\n", static_cast<int>(text.size()), text.data());
+}
+
 void CsvRecorder::flush() {
   std::fflush(file_);
 }

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <random>
 #include <thread>
 
@@ -46,6 +47,26 @@ std::optional<suspftc_msg_ServerStatus> ServiceClient::poll_status() {
     if (get_string(st.vehicle_id) == options_.vehicle_id) status_ = st;
   }
   return status_;
+}
+
+std::vector<suspftc_msg_ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds wait) {
+  std::vector<suspftc_msg_ServerStatus> out;
+  const auto deadline = Clock::now() + wait;
+  suspftc_msg_ServerStatus st;
+  while (Clock::now() < deadline) {
+    while (status_reader_.take(st)) {
+      const auto id = get_string(st.vehicle_id);
+      auto it = std::find_if(out.begin(), out.end(),
+                             [&](const auto& s) { return get_string(s.vehicle_id) == id; });
+      if (it == out.end()) {
+        out.push_back(st);
+      } else {
+        *it = st;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return out;
 }
 
 std::optional<suspftc_msg_ServerStatus> ServiceClient::wait_for_status(
@@ -121,6 +142,16 @@ void ServiceClient::send_actuator(std::uint64_t step, std::uint8_t level,
   c.level = level;
   for (int i = 0; i < 4; ++i) c.value[i] = value[i];
   actuator_writer_.write(c);
+}
+
+std::optional<suspftc_msg_CommandAck> ServiceClient::poll_ack() {
+  suspftc_msg_CommandAck ack;
+  while (ack_reader_.take(ack)) {
+    if (get_string(ack.client_id) == options_.client_id &&
+        get_string(ack.vehicle_id) == options_.vehicle_id)
+      return ack;
+  }
+  return std::nullopt;
 }
 
 bool ServiceClient::take_state(suspftc_msg_VehicleState& out) {

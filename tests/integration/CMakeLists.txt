@@ -13,3 +13,12 @@ add_dependencies(test_service suspd test_controller)
 gtest_discover_tests(test_service DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120
              ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+
+add_executable(test_clients test_clients.cpp)
+target_link_libraries(test_clients PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
+target_compile_definitions(test_clients PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
+                                                SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_clients suspd susp)
+gtest_discover_tests(test_clients DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS integration TIMEOUT 120
+             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")

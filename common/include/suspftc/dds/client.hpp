@@ -5,6 +5,7 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "suspftc/dds/endpoints.hpp"
 #include "suspftc/dds/messages.hpp"
@@ -26,6 +27,9 @@ class ServiceClient {
 
   // Waits for the vehicle's status (transient-local: immediate when a server is up).
   std::optional<suspftc_msg_ServerStatus> wait_for_status(std::chrono::milliseconds timeout);
+  // Every vehicle's status on the domain, collected for up to `wait` (servers' transient-local
+  // statuses arrive at once after matching).
+  std::vector<suspftc_msg_ServerStatus> all_statuses(std::chrono::milliseconds wait);
   // The newest status received so far, if any (non-blocking).
   std::optional<suspftc_msg_ServerStatus> poll_status();
 
@@ -50,6 +54,9 @@ class ServiceClient {
   // The acknowledgement of one of this client's commands (or actuator step), if it comes in time.
   std::optional<suspftc_msg_CommandAck> await_ack(std::uint64_t command_id,
                                                   std::chrono::milliseconds timeout);
+
+  // The next acknowledgement addressed to this client, if one is waiting (non-blocking).
+  std::optional<suspftc_msg_CommandAck> poll_ack();
 
   bool take_state(suspftc_msg_VehicleState& out);  // false: none waiting
   bool wait_state(suspftc_msg_VehicleState& out, std::chrono::milliseconds timeout);

@@ -23,6 +23,7 @@ class CsvRecorder {
   CsvRecorder& operator=(const CsvRecorder&) = delete;
 
   void write(const Sample& s);
+  void comment(std::string_view text);  // a line "# text" (readers: comment='#')
   void flush();
   std::uint64_t rows() const { return rows_; }
 

@@ -1,0 +1,91 @@
+// susp control: an external controller that closes the loop over DDS. It takes the measured
+// outputs from the state stream (with the supervisor's substitution), runs a law from common/
+// and answers every sample. Laws: smc (the server's own cascade) and skyhook (a classic
+// law, to show the interface is not tied to one design). Level valve sends servo inputs
+// (the law's own inner loops run here); level force sends desired forces that the server's
+// inner hydraulic loops track.
+#include <fmt/format.h>
+
+#include <atomic>
+#include <csignal>
+#include <iostream>
+
+#include "susp.hpp"
+#include "suspftc/config/scenario_loader.hpp"
+
+namespace suspftc::cli {
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_control_signal(int) {
+  g_stop.store(true);
+}
+
+Scenario default_scenario() {
+  // The paper's car and gains, as suspd runs them without a scenario file.
+  return parse_scenario("controller: {mode: smc, smc: {k1: [7, 7, 7]}}\n", "built-in scenario");
+}
+}  // namespace
+
+int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
+                const std::string& path, double skyhook_n_s_m) {
+  const Scenario scenario = path.empty() ? default_scenario() : load_scenario(path);
+  const Plant plant(scenario.plant);
+  SmcCascade smc(plant, scenario.smc);
+  const double area = scenario.plant.hydraulic.piston_area_m2;
+  const double ps = scenario.plant.hydraulic.supply_pressure_pa;
+  auto client = make_client(o, "control", true);
+  if (!client.wait_for_status(o.timeout()) || !client.wait_for_actuator_reader(o.timeout())) {
+    std::cerr << fmt::format("susp: no server answered for vehicle '{}' on domain {} within {} s\n",
+                             o.vehicle, o.domain, o.timeout_s);
+    return kNoServer;
+  }
+  std::signal(SIGINT, on_control_signal);
+  std::signal(SIGTERM, on_control_signal);
+  const std::uint8_t lvl = level == "force" ? 1 : 0;
+  std::uint64_t answered = 0;
+  bool first = true;
+  suspftc_msg_VehicleState st;
+  while (!g_stop.load()) {
+    if (!client.wait_state(st, o.timeout())) {
+      if (client.wait_for_status(std::chrono::milliseconds(200))) continue;  // paused server
+      break;                                                                 // the server is gone
+    }
+    State y;
+    for (int i = 0; i < kNumStates; ++i) y[i] = st.y[i];
+    if (st.heave_substituted) {
+      y[idx::kHeave] = st.z_hat_m;
+      y[idx::kHeaveVelocity] = st.zd_hat_m_s;
+    }
+    if (first) smc.activate(y, true);  // as the server's cascade is at the start of a run
+    Vector4 pd;
+    if (law == "smc") {
+      pd = smc.desired_pressures_pa(y);
+    } else {
+      // Skyhook: each corner pushes against its own absolute body velocity.
+      const CornerKinematics k = plant.corner_kinematics(BodyPose::from_state(y));
+      pd = (-skyhook_n_s_m / area * k.body_velocity_m_s).cwiseMax(-ps).cwiseMin(ps);
+    }
+    double value[4];
+    if (lvl == 1) {
+      for (int i = 0; i < 4; ++i) value[i] = area * pd[i];
+    } else {
+      const ControlOutput out = law == "smc" ? smc.step(y, st.sample_period_s)
+                                             : smc.track_pressures(y, pd, st.sample_period_s);
+      for (int i = 0; i < 4; ++i) value[i] = out.input.servo_input_m[i];
+    }
+    client.send_actuator(st.step, lvl, value);
+    // The server answers only refusals (another controller drives, a bad value): checked
+    // without blocking, so the loop never makes the server wait.
+    if (const auto ack = client.poll_ack(); ack && !ack->accepted) {
+      std::cerr << "susp control: refused: " << dds::get_string(ack->reason) << "\n";
+      return kRejected;
+    }
+    first = false;
+    ++answered;
+  }
+  std::cerr << fmt::format("susp control: answered {} samples ({} law, {} level)\n", answered, law,
+                           level);
+  return kOk;
+}
+
+}  // namespace suspftc::cli

@@ -1,0 +1,319 @@
+// susp: the thin command-line client of the suspftc service.
+//   susp [--domain N] [--vehicle ID] [--timeout S] [--json] SUBCOMMAND ...
+// Exit codes: 0 done/accepted, 2 usage error, 3 rejected by the server (reason on stderr),
+// 4 no server answered within the timeout.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <iostream>
+#include <optional>
+
+#include "susp.hpp"
+
+namespace suspftc::cli {
+
+dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
+                               bool subscribe_state, bool best_effort_state) {
+  dds::ClientOptions c;
+  c.domain = o.domain;
+  c.vehicle_id = o.vehicle;
+  c.client_id = fmt::format("susp-{}-{}", role, getpid());
+  c.subscribe_state = subscribe_state;
+  c.best_effort_state = best_effort_state;
+  return dds::ServiceClient(c);
+}
+
+namespace {
+
+int no_server(const CommonOptions& o) {
+  std::cerr << fmt::format("susp: no server answered for vehicle '{}' on domain {} within {} s\n",
+                           o.vehicle, o.domain, o.timeout_s);
+  return kNoServer;
+}
+
+int report(const CommonOptions& o, const std::optional<suspftc_msg_CommandAck>& ack) {
+  if (!ack) return no_server(o);
+  const std::string reason(dds::get_string(ack->reason));
+  if (o.json) {
+    std::cout
+        << fmt::format(
+               R"({{"accepted": {}, "reason": "{}", "effect_step": {}, "effect_time_s": {}}})",
+               ack->accepted ? "true" : "false", reason, ack->effect_step, ack->effect_time_s)
+        << "\n";
+  }
+  if (!ack->accepted) {
+    std::cerr << "susp: rejected: " << reason << "\n";
+    return kRejected;
+  }
+  if (!o.json) {
+    std::cout << fmt::format("accepted: {} (takes effect at t = {} s, step {})\n", reason,
+                             ack->effect_time_s, ack->effect_step);
+  }
+  return kOk;
+}
+
+std::string faults_text(const std::uint8_t (&faults)[15]) {
+  FaultMask m{};
+  for (int i = 0; i < kNumSensors; ++i) m[i] = faults[i];
+  return describe(m);
+}
+
+std::string status_text(const suspftc_msg_ServerStatus& s, bool json) {
+  const char* modes[] = {"passive", "smc", "external"};
+  const char* ftc[] = {"off", "nominal", "heave->observer", "critical"};
+  const std::string mode = s.controller_mode < 3 ? modes[s.controller_mode] : "unknown";
+  const std::string action = s.ftc_action < 4 ? ftc[s.ftc_action] : "unknown";
+  if (json) {
+    return fmt::format(
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "lockstep_fallbacks": {}, "external_controller": "{}"}})",
+        dds::get_string(s.vehicle_id), dds::get_string(s.pace), s.rtf_target, s.rtf_measured,
+        s.paused ? "true" : "false", s.step, s.sim_time_s, s.sample_period_s, mode,
+        s.ftc_enabled ? "true" : "false", s.detection_delay_s, action, faults_text(s.faults),
+        s.overruns, s.late_samples, s.solver_steps, s.solver_failures, s.commands_accepted,
+        s.commands_rejected, s.lockstep_fallbacks, dds::get_string(s.external_controller));
+  }
+  return fmt::format(
+      "vehicle {}: {} at t = {:.4f} s (step {}, Ts = {} s)\n"
+      "  pace {}{}, measured RTF {:.2f}; overruns {}, late samples {}\n"
+      "  mode {}{}; ftc {} (delay {} s): {}\n"
+      "  faults: {}\n"
+      "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; lockstep fallbacks "
+      "{}\n",
+      dds::get_string(s.vehicle_id), s.paused ? "paused" : "running", s.sim_time_s, s.step,
+      s.sample_period_s, dds::get_string(s.pace),
+      s.rtf_target > 0 ? fmt::format(" x{}", s.rtf_target) : "", s.rtf_measured, s.overruns,
+      s.late_samples, mode,
+      dds::get_string(s.external_controller).empty()
+          ? ""
+          : fmt::format(" (driven by '{}')", dds::get_string(s.external_controller)),
+      s.ftc_enabled ? "on" : "off", s.detection_delay_s, action, faults_text(s.faults),
+      s.solver_steps, s.solver_failures, s.commands_accepted, s.commands_rejected,
+      s.lockstep_fallbacks);
+}
+
+}  // namespace
+}  // namespace suspftc::cli
+
+int main(int argc, char** argv) {
+  using namespace suspftc;
+  using namespace suspftc::cli;
+  CLI::App app{"susp: drive a suspftc simulation server over DDS"};
+  app.fallthrough();  // common options are accepted before or after the subcommand
+  app.require_subcommand(1);
+  CommonOptions o;
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--vehicle", o.vehicle, "vehicle id");
+  app.add_option("--timeout", o.timeout_s, "seconds to wait for a server")
+      ->check(CLI::Range(0.01, 3600.0));
+  app.add_flag("--json", o.json, "data as JSON");
+
+  bool all = false;
+  auto* status = app.add_subcommand(
+      "status", "the server's status: pacing, mode, RTF, overruns, faults, counters");
+  status->add_flag("--all", all, "every vehicle on the domain");
+
+  std::string sensor, kind, at = "now";
+  std::optional<double> value, duration;
+  double sigma = 0, rate = 0, amplitude = 0;
+  std::optional<std::uint64_t> seed;
+  auto* inject = app.add_subcommand("inject", "inject a sensor fault");
+  inject
+      ->add_option("--sensor", sensor,
+                   "heave, pitch, roll, wheel_fr..wheel_rl, spool_fr..spool_rl, force_fr..force_rl")
+      ->required();
+  inject->add_option("--kind", kind, "breakdown, stuck, offset, gain, drift, noise, outliers")
+      ->required();
+  inject->add_option("--value", value, "stuck value, offset, gain, or drift rate (per second)");
+  inject->add_option("--sigma", sigma, "noise standard deviation");
+  inject->add_option("--rate", rate, "outliers per second");
+  inject->add_option("--amplitude", amplitude, "outlier size");
+  inject->add_option("--at", at, "sim time of the start [s], or 'now'");
+  inject->add_option("--for", duration, "duration [s] (default: until cleared)");
+  inject->add_option("--seed", seed, "seed of the fault's random stream");
+
+  auto* clear = app.add_subcommand("clear", "clear faults");
+  std::string clear_sensor;
+  clear->add_option("--sensor", clear_sensor, "the sensor whose faults end");
+  bool clear_all = false;
+  clear->add_flag("--all", clear_all, "every sensor");
+
+  std::string mode_name;
+  auto* mode = app.add_subcommand("mode", "controller mode");
+  mode->add_option("mode", mode_name, "passive | smc | external")
+      ->required()
+      ->check(CLI::IsMember({"passive", "smc", "external"}));
+  std::string ftc_state;
+  std::optional<double> delay;
+  auto* ftc = app.add_subcommand("ftc", "fault tolerance on or off");
+  ftc->add_option("state", ftc_state, "on | off")->required()->check(CLI::IsMember({"on", "off"}));
+  ftc->add_option("--delay", delay, "detection delay [s]")->check(CLI::NonNegativeNumber);
+  std::string pace_name;
+  std::optional<double> rtf;
+  auto* pace = app.add_subcommand("pace", "pacing");
+  pace->add_option("pace", pace_name, "realtime | fast | lockstep")
+      ->required()
+      ->check(CLI::IsMember({"realtime", "fast", "lockstep"}));
+  pace->add_option("--rtf", rtf, "real-time factor (realtime)")->check(CLI::PositiveNumber);
+  auto* pause = app.add_subcommand("pause", "pause the simulation");
+  auto* resume = app.add_subcommand("resume", "resume the simulation");
+  std::uint64_t steps = 1;
+  auto* step = app.add_subcommand("step", "advance N samples, then pause");
+  step->add_option("N", steps, "number of samples")
+      ->required()
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return (v.find_first_not_of("0123456789") == std::string::npos && !v.empty() &&
+                    std::stoull(v) >= 1 && v.size() < 12)
+                       ? std::string()
+                       : "step " + v + ": expected a whole number of samples >= 1";
+          },
+          "N >= 1"));
+  double until = 0;
+  auto* run_until = app.add_subcommand("run-until", "advance until sim time T, then pause");
+  run_until->add_option("T", until, "sim time [s]")->required();
+  std::optional<std::uint64_t> reset_seed;
+  auto* reset = app.add_subcommand("reset", "back to the scenario's initial state");
+  reset->add_option("--seed", reset_seed, "a new scenario seed");
+
+  std::string out;
+  double for_s = 0;
+  auto* record =
+      app.add_subcommand("record", "record the state stream to CSV, every sample, none lost");
+  record->add_option("--out", out, "CSV file")->required();
+  record
+      ->add_option("--for", for_s,
+                   "sim seconds to record (default: until the server stops or Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+
+  double refresh_hz = 10;
+  auto* dash = app.add_subcommand("dash", "live terminal dashboard (q quits)");
+  dash->add_option("--refresh", refresh_hz, "redraws per second")->check(CLI::Range(1.0, 60.0));
+
+  std::string law = "smc", level = "valve", scenario;
+  double skyhook = 2500;
+  auto* control = app.add_subcommand("control", "an external controller closing the loop over DDS");
+  control->add_option("--law", law, "smc (the server's cascade) | skyhook")
+      ->check(CLI::IsMember({"smc", "skyhook"}));
+  control
+      ->add_option("--level", level,
+                   "valve (servo inputs) | force (the server's inner loops track)")
+      ->check(CLI::IsMember({"valve", "force"}));
+  control->add_option("--scenario", scenario,
+                      "scenario whose vehicle and gains the law uses (default: the paper's)");
+  control->add_option("--skyhook-damping", skyhook, "skyhook damping per corner [N s/m]")
+      ->check(CLI::PositiveNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kUsage;
+  }
+
+  try {
+    if (status->parsed()) {
+      auto c = make_client(o, "status", false);
+      if (all) {
+        const auto statuses = c.all_statuses(o.timeout() < std::chrono::milliseconds(1500)
+                                                 ? o.timeout()
+                                                 : std::chrono::milliseconds(1500));
+        if (statuses.empty()) {
+          std::cerr << fmt::format("susp: no server answered on domain {} within {} s\n", o.domain,
+                                   o.timeout_s);
+          return kNoServer;
+        }
+        for (const auto& s : statuses) std::cout << status_text(s, o.json) << (o.json ? "\n" : "");
+        return kOk;
+      }
+      const auto s = c.wait_for_status(o.timeout());
+      if (!s) return no_server(o);
+      std::cout << status_text(*s, o.json) << (o.json ? "\n" : "");
+      return kOk;
+    }
+    if (inject->parsed()) {
+      // Checked here first, so the user hears of a typo without a round trip.
+      if (!sensor_from_string(sensor)) {
+        std::cerr << fmt::format(
+            "susp: --sensor {}: unknown; expected one of: heave, pitch, roll, wheel_fr, wheel_fl, "
+            "wheel_rr, wheel_rl, spool_fr, spool_fl, spool_rr, spool_rl, force_fr, force_fl, "
+            "force_rr, force_rl\n",
+            sensor);
+        return kUsage;
+      }
+      if (!fault_kind_from_string(kind)) {
+        std::cerr << fmt::format(
+            "susp: --kind {}: unknown; expected one of: breakdown, stuck, offset, gain, drift, "
+            "noise, outliers\n",
+            kind);
+        return kUsage;
+      }
+      suspftc_msg_FaultCommand f{};
+      dds::put_string(f.sensor, sensor);
+      dds::put_string(f.kind, kind);
+      if (value) {
+        f.has_value = true;
+        f.value = *value;
+      }
+      f.sigma = sigma;
+      f.rate_hz = rate;
+      f.amplitude = amplitude;
+      if (at == "now") {
+        f.start_now = true;
+      } else {
+        try {
+          std::size_t used = 0;
+          f.start_s = std::stod(at, &used);
+          if (used != at.size() || !std::isfinite(f.start_s)) throw std::invalid_argument(at);
+        } catch (const std::exception&) {
+          std::cerr << fmt::format("susp: --at {}: expected a sim time in seconds or 'now'\n", at);
+          return kUsage;
+        }
+      }
+      if (duration) {
+        f.has_duration = true;
+        f.duration_s = *duration;
+      }
+      if (seed) {
+        f.has_seed = true;
+        f.seed = *seed;
+      }
+      auto c = make_client(o, "inject", false);
+      return report(o, c.send(f, o.timeout()));
+    }
+    if (clear->parsed()) {
+      if (clear_all == !clear_sensor.empty()) {
+        std::cerr << "susp: clear: give either --sensor NAME or --all\n";
+        return kUsage;
+      }
+      suspftc_msg_FaultCommand f{};
+      f.clear = true;
+      dds::put_string(f.sensor, clear_all ? "all" : clear_sensor);
+      auto c = make_client(o, "clear", false);
+      return report(o, c.send(f, o.timeout()));
+    }
+    auto verb = [&](const char* v, double number, const std::string& text) {
+      auto c = make_client(o, v, false);
+      return report(o, c.control(v, number, text, o.timeout()));
+    };
+    if (mode->parsed()) return verb("mode", 0, mode_name);
+    if (ftc->parsed()) return verb("ftc", delay.value_or(-1.0), ftc_state);
+    if (pace->parsed()) return verb("pace", rtf.value_or(0.0), pace_name);
+    if (pause->parsed()) return verb("pause", 0, "");
+    if (resume->parsed()) return verb("resume", 0, "");
+    if (step->parsed()) return verb("step", static_cast<double>(steps), "");
+    if (run_until->parsed()) return verb("run_until", until, "");
+    if (reset->parsed())
+      return verb("reset", reset_seed ? static_cast<double>(*reset_seed) : -1.0, "");
+    if (record->parsed()) return run_record(o, out, for_s);
+    if (dash->parsed()) return run_dash(o, refresh_hz);
+    if (control->parsed()) return run_control(o, law, level, scenario, skyhook);
+  } catch (const std::exception& e) {
+    std::cerr << "susp: " << e.what() << "\n";
+    return kUsage;
+  }
+  return kUsage;
+}

@@ -1,0 +1,279 @@
+// The susp clients end to end: the real daemon and the real susp processes over loopback DDS.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "process.hpp"
+#include "suspftc/dds/client.hpp"
+
+namespace suspftc {
+namespace {
+
+using namespace std::chrono_literals;
+using suspftc::testing::ChildProcess;
+
+const std::string kScenarios = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/";
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto p = std::filesystem::temp_directory_path() /
+           ("suspftc_cl_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::create_directories(p);
+  return p;
+}
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+std::vector<std::string> lines_of(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+// Runs susp to completion; returns its exit code and its output (stdout + stderr).
+std::pair<int, std::string> susp(const std::vector<std::string>& args,
+                                 const std::filesystem::path& dir,
+                                 std::chrono::milliseconds timeout = 20s) {
+  static int n = 0;
+  const auto log = dir / ("susp" + std::to_string(n++) + ".log");
+  ChildProcess p(SUSP_PATH, args, log.string());
+  const auto rc = p.wait(timeout);
+  return {rc ? *rc : -1, slurp(log)};
+}
+
+std::vector<std::string> on(int domain, std::vector<std::string> args) {
+  args.insert(args.end(), {"--domain", std::to_string(domain)});
+  return args;
+}
+
+TEST(Susp, InjectIsAcknowledgedAndVisibleInTheStreamAtTheAcknowledgedTimeThenClearRemovesIt) {
+  const int domain = 130;
+  const auto dir = temp_dir("inject");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--domain",
+                       std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  dds::ServiceClient watcher(o);
+  ASSERT_TRUE(watcher.wait_for_status(10s));
+  const auto [rc, text] =
+      susp(on(domain, {"inject", "--sensor", "heave", "--kind", "offset", "--value", "0.25"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  // "accepted: ... (takes effect at t = T s, step K)"
+  const auto at = text.find("step ");
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::uint64_t k = std::stoull(text.substr(at + 5));
+  suspftc_msg_VehicleState st;
+  bool before = false, after = false;
+  while (watcher.wait_state(st, 5s) && st.step <= k + 5) {
+    if (st.step == k - 1) before = st.faults[0] == 0 && st.y[16] == st.x[16];
+    if (st.step == k) after = st.faults[0] != 0 && std::abs(st.y[16] - st.x[16] - 0.25) < 1e-12;
+  }
+  EXPECT_TRUE(before) << "the fault acted before its acknowledged step";
+  EXPECT_TRUE(after) << "the fault was not in the stream at the acknowledged step " << k;
+
+  const auto [rc2, text2] = susp(on(domain, {"clear", "--sensor", "heave"}), dir);
+  ASSERT_EQ(rc2, 0) << text2;
+  const std::uint64_t k2 = std::stoull(text2.substr(text2.find("step ") + 5));
+  while (watcher.wait_state(st, 5s) && st.step < k2) {
+  }
+  ASSERT_GE(st.step, k2);
+  EXPECT_EQ(st.faults[0], 0);
+  EXPECT_EQ(st.y[16], st.x[16]);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+TEST(Susp, RejectionsAndUsageErrorsTellTheUserWhatToFix) {
+  const int domain = 131;
+  const auto dir = temp_dir("reject");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--domain",
+                       std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  dds::ServiceClient probe(o);
+  ASSERT_TRUE(probe.wait_for_status(10s));
+  struct Case {
+    std::vector<std::string> args;
+    int code;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"inject", "--sensor", "heavy", "--kind", "breakdown"},
+       2,
+       "--sensor heavy: unknown; expected one of: heave"},
+      {{"inject", "--sensor", "heave", "--kind", "broken"}, 2, "--kind broken: unknown"},
+      {{"inject", "--sensor", "pitch", "--kind", "noise", "--sigma", "-1"}, 3, "fault.sigma = -1"},
+      {{"inject", "--sensor", "roll", "--kind", "gain"}, 3, "fault.value"},
+      {{"inject", "--sensor", "heave", "--kind", "breakdown", "--at", "0"}, 3, "in the past"},
+      {{"inject", "--sensor", "heave", "--kind", "breakdown", "--at", "soon"}, 2, "--at soon"},
+      {{"clear"}, 2, "either --sensor NAME or --all"},
+      {{"mode", "turbo"}, 2, "turbo"},
+      {{"step", "0"}, 2, "step"},
+      {{"run-until", "0"}, 3, "run_until"},
+      {{"nonsense"}, 2, ""},
+  };
+  for (const Case& c : cases) {
+    const auto [rc, text] = susp(on(domain, c.args), dir);
+    EXPECT_EQ(rc, c.code) << c.args[0] << ": " << text;
+    EXPECT_NE(text.find(c.says), std::string::npos) << text;
+  }
+  // No server on a domain: exit 4 within the timeout, saying so.
+  const auto start = std::chrono::steady_clock::now();
+  const auto [rc, text] = susp({"--timeout", "0.5", "--domain", "132", "pause"}, dir);
+  EXPECT_EQ(rc, 4);
+  EXPECT_NE(text.find("no server answered for vehicle 'car1' on domain 132 within 0.5 s"),
+            std::string::npos)
+      << text;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+TEST(Susp, RecordTenSecondsAt1kHzHasExactlyTheExpectedRows) {
+  const int domain = 133;
+  const auto dir = temp_dir("record");
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--publish-rate", "1000",
+       "--paused", "--until", "12", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  const auto csv = dir / "rec.csv";
+  ChildProcess recorder(SUSP_PATH, on(domain, {"record", "--out", csv.string(), "--for", "10"}),
+                        (dir / "record.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.subscribe_state = false;
+  dds::ServiceClient ctl(o);
+  ASSERT_TRUE(ctl.wait_for_status(10s));
+  std::this_thread::sleep_for(500ms);  // the recorder subscribes before the run starts
+  ASSERT_TRUE(ctl.control("resume", 0, "", 5s));
+  ASSERT_EQ(recorder.wait(60s), 0) << slurp(dir / "record.log");
+  const auto lines = lines_of(csv);
+  ASSERT_EQ(lines.size(), 1u + 10000u + 1u) << "header + 10 s x 1 kHz rows + the gap line";
+  EXPECT_EQ(lines.back(), "# gaps: none");
+  for (std::size_t i = 1; i <= 10000; ++i) {
+    ASSERT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(10 * (i - 1))) << "row " << i;
+  }
+  // The same columns as the server's own record.
+  EXPECT_EQ(lines[0].substr(0, 12), "step,t,x1,x2");
+  server.signal(SIGTERM);
+  server.wait(10s);
+}
+
+TEST(Susp, ControlSmcInLockstepGivesTheInternalControllersCsvAndAKilledControllerFallsBack) {
+  const int domain = 134;
+  const auto dir = temp_dir("control");
+  {
+    ChildProcess internal(
+        SUSPD_PATH,
+        {"--scenario", kScenarios + "active.yaml", "--pace", "fast", "--until", "0.3", "--record",
+         (dir / "internal.csv").string(), "--domain", std::to_string(domain)});
+    ASSERT_EQ(internal.wait(60s), 0);
+  }
+  const auto run_external = [&](const std::filesystem::path& csv, bool kill_mid_run) {
+    ChildProcess server(
+        SUSPD_PATH,
+        {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+         "controller.mode=external", "--until", "0.3", "--record", csv.string(), "--paused",
+         "--lockstep-timeout", "0.3", "--domain", std::to_string(domain)},
+        (dir / "server.log").string());
+    ChildProcess controller(
+        SUSP_PATH,
+        on(domain, {"control", "--law", "smc", "--scenario", kScenarios + "active.yaml"}),
+        (dir / "control.log").string());
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.client_id = "starter";
+    dds::ServiceClient ctl(o);
+    EXPECT_TRUE(ctl.wait_for_status(10s));
+    std::this_thread::sleep_for(500ms);
+    EXPECT_TRUE(ctl.control("resume", 0, "", 5s));
+    if (kill_mid_run) {
+      suspftc_msg_VehicleState st;
+      while (ctl.wait_state(st, 5s) && st.step < 1000) {
+      }
+      controller.signal(SIGKILL);
+    }
+    EXPECT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
+    return slurp(dir / "server.log");
+  };
+  run_external(dir / "external.csv", false);
+  // Same trajectory; only `mode` and the layer-1 demand columns (fd_*) may differ.
+  const auto a = lines_of(dir / "internal.csv"), b = lines_of(dir / "external.csv");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    // x1..x22 are fields 2..23: compare the prefix up to the y columns exactly.
+    auto prefix = [](const std::string& l) {
+      std::size_t pos = 0;
+      for (int f = 0; f < 24; ++f) pos = l.find(',', pos) + 1;
+      return l.substr(0, pos);
+    };
+    ASSERT_EQ(prefix(a[i]), prefix(b[i])) << "row " << i;
+  }
+  const std::string log = run_external(dir / "killed.csv", true);
+  EXPECT_NE(log.find("falling back to the internal smc"), std::string::npos) << log;
+  const auto k = lines_of(dir / "killed.csv");
+  EXPECT_NE(k.back().find(",smc,"), std::string::npos)
+      << "the run did not end on the internal controller";
+}
+
+TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
+  const int domain = 135;
+  const auto dir = temp_dir("dash");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--domain",
+                       std::to_string(domain)},
+                      (dir / "server.log").string());
+  const std::string session = "suspdash" + std::to_string(getpid());
+  const std::string cmd = "tmux new-session -d -s " + session + " -x 150 -y 60 'CYCLONEDDS_URI=" +
+                          std::string(std::getenv("CYCLONEDDS_URI")) + " " + SUSP_PATH +
+                          " dash --domain " + std::to_string(domain) + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::string screen;
+  for (int i = 0; i < 50 && screen.find("ACTUATOR FORCE") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(100ms);
+    const std::string cap =
+        "tmux capture-pane -p -t " + session + " > " + (dir / "screen.txt").string();
+    std::system(cap.c_str());
+    screen = slurp(dir / "screen.txt");
+  }
+  EXPECT_NE(screen.find("vehicle car1"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("mode smc"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("BODY"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("dtheta"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("ACTUATOR FORCE"), std::string::npos) << screen;
+  EXPECT_EQ(screen.find("no server"), std::string::npos) << screen;
+  // Server gone: the dashboard says so and keeps running.
+  server.signal(SIGTERM);
+  server.wait(10s);
+  for (int i = 0; i < 40 && screen.find("no server") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(100ms);
+    std::system(
+        ("tmux capture-pane -p -t " + session + " > " + (dir / "screen.txt").string()).c_str());
+    screen = slurp(dir / "screen.txt");
+  }
+  EXPECT_NE(screen.find("no server"), std::string::npos) << screen;
+  std::system(("tmux send-keys -t " + session + " q").c_str());
+  bool gone = false;
+  for (int i = 0; i < 40 && !gone; ++i) {
+    std::this_thread::sleep_for(100ms);
+    gone = std::system(("tmux has-session -t " + session + " 2>/dev/null").c_str()) != 0;
+  }
+  EXPECT_TRUE(gone) << "susp dash did not quit on q";
+  if (!gone) std::system(("tmux kill-session -t " + session).c_str());
+}
+
+}  // namespace
+}  // namespace suspftc
