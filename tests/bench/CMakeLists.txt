@@ -6,6 +6,6 @@ target_compile_definitions(bench_suspftc PRIVATE SUSPFTC_SOURCE_DIR="${PROJECT_S
 # The service benchmark: the real daemon over loopback DDS (figures in the README).
 add_executable(bench_service bench_service.cpp)
 target_link_libraries(bench_service PRIVATE suspftc_dds suspftc_warnings)
-target_compile_definitions(bench_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
+target_compile_definitions(bench_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
                                                  SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(bench_service suspd)
+add_dependencies(bench_service suspd susp)

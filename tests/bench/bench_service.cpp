@@ -147,6 +147,35 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(status ? status->lockstep_fallbacks : 0));
   }
 
+  // 2b. susp control --law smc in lockstep on the active car (the cascade runs in the client,
+  // the server integrates with CVODE at every sample).
+  {
+    const int domain = 153;
+    ChildProcess server(SUSPD_PATH, {"--scenario", scenarios + "active.yaml", "--pace", "lockstep", "--set",
+                                     "controller.mode=external", "--paused", "--until", "2", "--lockstep-timeout", "5",
+                                     "--domain", std::to_string(domain)},
+                        log_dir + "/control.log");
+    ChildProcess controller(SUSP_PATH, {"--domain", std::to_string(domain), "control", "--law", "smc", "--scenario",
+                                        scenarios + "active.yaml"},
+                            log_dir + "/susp_control.log");
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.client_id = "bench-starter";
+    o.subscribe_state = false;
+    dds::ServiceClient client(o);
+    if (!client.wait_for_status(10s)) {
+      std::cerr << "no server\n";
+      return 4;
+    }
+    std::this_thread::sleep_for(500ms);  // the controller subscribes
+    client.control("resume", 0, "", 5s);
+    const auto start = Clock::now();
+    server.wait(120s);
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    std::printf("lockstep, susp control --law smc on the active car: 20000 steps in %.2f s = %.0f steps/s\n", wall,
+                20000.0 / wall);
+  }
+
   // 3. ddsperf ping/pong beside them, same config.
   {
     const std::string pong_log = log_dir + "/pong.txt", ping_log = log_dir + "/ping.txt";
