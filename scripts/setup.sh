@@ -15,6 +15,7 @@ PACKAGES=(
   libspdlog-dev libfmt-dev # logging
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   tmux                     # the dashboard test drives susp dash in a real terminal
+  python3-matplotlib python3-numpy   # the paper report: figures and tables (system Python)
 )
 
 missing=()

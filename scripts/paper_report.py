@@ -1,0 +1,265 @@
+#!/usr/bin/python3
+"""The paper's figures (Figs. 4-9), tables and claims, computed from the CSVs that
+`susp record` wrote during scripts/paper_demo.sh. Uses the system Python's matplotlib and
+numpy (Debian packages). Writes DIR/fig4.png .. fig9.png, DIR/report.md, DIR/claims.json.
+
+  paper_report.py --csv CSV_DIR --out DIR [--require-claims]
+    --require-claims  exit 1 when a claim is not met (the test uses it)
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+RUNS = ["passive", "active", "heave-fault", "force-fault", "observer", "heave-fault-ftc"]
+
+
+TEXT_COLUMNS = {"mode", "faults", "ftc"}
+
+
+def load(path):
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    numeric = [i for i, name in enumerate(header) if name not in TEXT_COLUMNS]
+    data = np.genfromtxt(path, delimiter=",", skip_header=1, comments="#", dtype=float, usecols=numeric)
+    return {header[i]: data[:, k] for k, i in enumerate(numeric)}
+
+
+def window(run, col, t0, t1):
+    t = run["t"]
+    m = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    return run[col][m]
+
+
+def rms(v):
+    return float(np.sqrt(np.mean(np.square(v)))) if len(v) else float("nan")
+
+
+def peak(v):
+    return float(np.max(np.abs(v))) if len(v) else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--csv", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--require-claims", action="store_true")
+    a = ap.parse_args()
+    runs = {}
+    for name in RUNS:
+        path = os.path.join(a.csv, name + ".csv")
+        if not os.path.exists(path):
+            sys.exit(f"paper_report: {path}: missing; run scripts/paper_demo.sh first")
+        runs[name] = load(path)
+        with open(path) as f:
+            gap_lines = [l.strip() for l in f if l.startswith("# gap")]
+        if gap_lines != ["# gaps: none"]:
+            sys.exit(f"paper_report: {path}: the recording has gaps: {gap_lines}")
+    P, A, H, F, O, C = (runs[n] for n in RUNS)
+    os.makedirs(a.out, exist_ok=True)
+    claims, tables = [], []
+
+    def claim(fig, text, value, bound, met):
+        claims.append({"figure": fig, "claim": text, "measured": value, "bound": bound, "met": bool(met)})
+
+    # Fig. 4: passive vs active accelerations.
+    axes = [("zdd", "heave z'' (m/s²)", 40), ("thetadd", "pitch θ'' (rad/s²)", 10), ("phidd", "roll φ'' (rad/s²)", 10)]
+    rows = []
+    for col, label, _ in axes:
+        rp, ra, pp, pa = rms(P[col]), rms(A[col]), peak(P[col]), peak(A[col])
+        rows.append((label, pp, rp, pa, ra, ra / rp, pa / pp))
+        claim("Fig. 4", f"active RMS {label} below passive", ra / rp, "< 1", ra < rp)
+        claim("Fig. 4", f"active peak {label} below passive", pa / pp, "< 1", pa < pp)
+    tables.append(("Fig. 4: passive vs active, 0-4 s",
+                   ["axis", "passive peak", "passive RMS", "active peak", "active RMS", "RMS ratio", "peak ratio"], rows))
+    fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    for k, (col, label, lim) in enumerate(axes):
+        ax[k].plot(P["t"], P[col], ":", label="Passive suspension")
+        ax[k].plot(A["t"], A[col], "-", label="Active suspension")
+        ax[k].set_ylabel(label)
+        ax[k].set_ylim(-lim, lim)
+        ax[k].grid(alpha=0.3)
+    ax[0].legend(loc="upper right")
+    ax[2].set_xlabel("Time (s)")
+    ax[2].set_xlim(0, 4)
+    fig.suptitle("Fig. 4: passive and active suspension")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig4.png"), dpi=110)
+    plt.close(fig)
+
+    # Fig. 5: force tracking (all corners in the table, front right in the figure).
+    rows = []
+    worst = 0.0
+    for c in ["fr", "fl", "rr", "rl"]:
+        f, fd = window(A, "f_" + c, 0.5, 4), window(A, "fd_" + c, 0.5, 4)
+        err = peak(f - fd)
+        rel = err / peak(fd)
+        worst = max(worst, rel)
+        rows.append((c, peak(fd), err, 100 * rel))
+    tables.append(("Fig. 5: force tracking after 0.5 s", ["corner", "peak desired (N)", "max error (N)", "error (% of peak)"], rows))
+    claim("Fig. 5", "force tracking error within 5 % of the peak desired force (every corner, after 0.5 s)",
+          100 * worst, "< 5 %", worst < 0.05)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(A["t"], A["fd_fr"], "--", label="Desired force")
+    ax.plot(A["t"], A["f_fr"], "-", alpha=0.8, label="Generated force")
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel("Front right force f_fr (N)")
+    ax.set_xlim(0, 4)
+    ax.set_ylim(-4000, 3000)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Fig. 5: actuator force tracking")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig5.png"), dpi=110)
+    plt.close(fig)
+
+    def before_after(run, col):
+        return peak(window(run, col, 0, 0.5)), rms(window(run, col, 0, 0.5)), peak(window(run, col, 0.5, 4)), rms(window(run, col, 0.5, 4))
+
+    # Fig. 6: heave sensor breakdown.
+    rows = []
+    for name, run in [("passive", P), ("active, fault-free", A), ("active, heave sensor broken", H)]:
+        pb, rb, pa_, ra_ = before_after(run, "zdd")
+        rows.append((name, pb, rb, pa_, ra_, ra_ / rms(window(P, "zdd", 0.5, 4)), ra_ / rms(window(A, "zdd", 0.5, 4))))
+    tables.append(("Fig. 6: heave acceleration (m/s²), heave sensor breakdown at 0.5 s",
+                   ["run", "peak 0-0.5 s", "RMS 0-0.5 s", "peak 0.5-4 s", "RMS 0.5-4 s", "RMS / passive", "RMS / fault-free"], rows))
+    r6 = rms(window(H, "zdd", 0.5, 4)) / rms(window(A, "zdd", 0.5, 4))
+    claim("Fig. 6", "the heave fault at least doubles RMS heave acceleration (0.5-4 s) over fault-free", r6, ">= 2", r6 >= 2)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(P["t"], P["zdd"], "--", label="Passive suspension")
+    ax.plot(A["t"], A["zdd"], "-", label="Active suspension")
+    ax.plot(H["t"], H["zdd"], ":", label="Active suspension with sensor fault")
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel("Acceleration in the heave direction z'' (m/s²)")
+    ax.set_xlim(0, 4)
+    ax.set_ylim(-25, 25)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    ax.set_title("Fig. 6: heave position sensor breakdown at 0.5 s")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig6.png"), dpi=110)
+    plt.close(fig)
+
+    # Fig. 7: front-right force sensor breakdown.
+    rows = []
+    for name, run in [("passive", P), ("active, fault-free", A), ("active, fr load cell broken", F)]:
+        pb, rb, pa_, ra_ = before_after(run, "phidd")
+        rows.append((name, pb, rb, pa_, ra_, ra_ / rms(window(P, "phidd", 0.5, 4)), ra_ / rms(window(A, "phidd", 0.5, 4))))
+    tables.append(("Fig. 7: roll acceleration (rad/s²), front-right force sensor breakdown at 0.5 s",
+                   ["run", "peak 0-0.5 s", "RMS 0-0.5 s", "peak 0.5-4 s", "RMS 0.5-4 s", "RMS / passive", "RMS / fault-free"], rows))
+    r7 = rms(window(F, "phidd", 0.5, 4)) / rms(window(P, "phidd", 0.5, 4))
+    claim("Fig. 7", "with the force fault, RMS roll acceleration (0.5-4 s) is at least 0.8x passive", r7, ">= 0.8", r7 >= 0.8)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(P["t"], P["phidd"], "--", label="Passive suspension")
+    ax.plot(A["t"], A["phidd"], "-", label="Active suspension")
+    ax.plot(F["t"], F["phidd"], ":", label="Active suspension with fault")
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel("Acceleration in the roll direction φ'' (rad/s²)")
+    ax.set_xlim(0, 4)
+    ax.set_ylim(-20, 20)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    ax.set_title("Fig. 7: front right force sensor breakdown at 0.5 s")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig7.png"), dpi=110)
+    plt.close(fig)
+
+    # Fig. 8: observer convergence.
+    ez, ezd = O["zhat"] - O["x17"], O["zdhat"] - O["x18"]
+    late = O["t"] >= 0.5
+    mz, mzd = peak(ez[late]), peak(ezd[late])
+    tables.append(("Fig. 8: observer estimation error", ["quantity", "initial error", "max error after 0.5 s", "bound"],
+                   [("z (m)", float(ez[0]), mz, 1e-3), ("z' (m/s)", float(ezd[0]), mzd, 1e-2)]))
+    claim("Fig. 8", "observer converged within 0.5 s: z error below 1e-3 m in magnitude after 0.5 s", mz, "< 1e-3 m", mz < 1e-3)
+    claim("Fig. 8", "observer converged within 0.5 s: z' error below 1e-2 m/s in magnitude after 0.5 s", mzd, "< 1e-2 m/s", mzd < 1e-2)
+    fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    ax[0, 0].plot(O["t"], O["x17"], "-", label="True heave position")
+    ax[0, 0].plot(O["t"], O["zhat"], "--", label="Estimated heave position")
+    ax[0, 0].set_ylabel("Heave position z (m)")
+    ax[0, 0].set_ylim(-0.04, 0.06)
+    ax[0, 0].legend(fontsize=8)
+    ax[0, 1].plot(O["t"], O["x18"], "-", label="True heave velocity")
+    ax[0, 1].plot(O["t"], O["zdhat"], "--", label="Estimated heave velocity")
+    ax[0, 1].set_ylabel("Heave velocity z' (m/s)")
+    ax[0, 1].set_ylim(-0.6, 0.6)
+    ax[0, 1].legend(fontsize=8)
+    ax[1, 0].plot(O["t"], O["x17"] - O["zhat"])
+    ax[1, 0].set_ylabel("Estimation error of z (m)")
+    ax[1, 1].plot(O["t"], O["x18"] - O["zdhat"])
+    ax[1, 1].set_ylabel("Estimation error of z' (m/s)")
+    for x in ax.flat:
+        x.set_xlim(0, 1)
+        x.grid(alpha=0.3)
+    ax[1, 0].set_xlabel("Time (s)")
+    ax[1, 1].set_xlabel("Time (s)")
+    fig.suptitle("Fig. 8: estimation of the heave position z and velocity z'")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig8.png"), dpi=110)
+    plt.close(fig)
+
+    # Fig. 9: compensation.
+    rows = []
+    ff = rms(window(A, "zdd", 1, 4))
+    for name, run in [("fault-free active", A), ("fault, no FTC", H), ("fault, with FTC", C)]:
+        rows.append((name, peak(window(run, "zdd", 1, 4)), rms(window(run, "zdd", 1, 4)), rms(window(run, "zdd", 1, 4)) / ff))
+    tables.append(("Fig. 9: heave acceleration (m/s²), 1-4 s", ["run", "peak", "RMS", "RMS / fault-free"], rows))
+    r9 = rms(window(C, "zdd", 1, 4)) / ff
+    claim("Fig. 9", "with FTC, RMS heave acceleration (1-4 s) within 10 % of fault-free", r9, "0.9 .. 1.1", abs(r9 - 1) <= 0.1)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(A["t"], A["zdd"], "--", label="Fault free active suspension")
+    ax.plot(H["t"], H["zdd"], ":", label="Active suspension with fault without FTCS")
+    ax.plot(C["t"], C["zdd"], "-", alpha=0.8, label="Active suspension with fault with FTCS")
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel("Heave acceleration (m/s²)")
+    ax.set_xlim(0, 4)
+    ax.set_ylim(-15, 15)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    ax.set_title("Fig. 9: sensor fault compensation")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig9.png"), dpi=110)
+    plt.close(fig)
+
+    # The report.
+    def fmt(v):
+        if isinstance(v, str):
+            return v
+        if v == 0 or (1e-3 <= abs(v) < 1e5):
+            return f"{v:.4g}"
+        return f"{v:.3e}"
+
+    lines = ["# suspftc: the paper's experiments, reproduced", "",
+             "Chamseddine, Noura, Ouladsine, *Sensor fault-tolerant control for active suspension using sliding mode "
+             "techniques*. Each run below went through the real service: `suspd` on loopback DDS, recorded by "
+             "`susp record` at 1 kHz, faults injected by `susp inject` at t = 0.5 s, fault tolerance switched on by "
+             "`susp ftc on`. Every number is computed from those CSVs (`csv/`) by `scripts/paper_report.py`; "
+             "regenerate everything with `scripts/demo.sh --out docs/paper`.", "",
+             "## Claims", "", "| figure | claim | measured | bound | |", "|---|---|---|---|---|"]
+    for c in claims:
+        lines.append(f"| {c['figure']} | {c['claim']} | {fmt(c['measured'])} | {c['bound']} | {'met' if c['met'] else '**not met**'} |")
+    for title, header, rows in tables:
+        lines += ["", f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for r in rows:
+            lines.append("| " + " | ".join(fmt(x) for x in r) + " |")
+    lines += ["", "## Figures", ""]
+    for k in range(4, 10):
+        lines += [f"![Fig. {k}](fig{k}.png)", ""]
+    with open(os.path.join(a.out, "report.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    with open(os.path.join(a.out, "claims.json"), "w") as f:
+        json.dump(claims, f, indent=1)
+    met = sum(c["met"] for c in claims)
+    print(f"paper_report: {met} of {len(claims)} claims met; figures fig4.png .. fig9.png")
+    if a.require_claims and met != len(claims):
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
