@@ -39,6 +39,20 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
                              o.vehicle, o.domain, o.timeout_s);
     return kNoServer;
   }
+  // Take over: ask for external mode unless the vehicle is in it already (a controller that
+  // restarts after a fallback gets the vehicle back this way).
+  if (const auto st = client.poll_status();
+      st && st->controller_mode != static_cast<std::uint8_t>(ControllerMode::kExternal)) {
+    const auto ack = client.control("mode", 0, "external", o.timeout());
+    if (!ack) {
+      std::cerr << "susp control: no answer to 'mode external'\n";
+      return kNoServer;
+    }
+    if (!ack->accepted) {
+      std::cerr << "susp control: refused: " << dds::get_string(ack->reason) << "\n";
+      return kRejected;
+    }
+  }
   std::signal(SIGINT, on_control_signal);
   std::signal(SIGTERM, on_control_signal);
   const std::uint8_t lvl = level == "force" ? 1 : 0;

@@ -44,7 +44,12 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
     }
     if (rows == 0) end_t = st.sim_time_s + for_s;
     if (for_s > 0 && st.sim_time_s >= end_t - 1e-9 * st.sample_period_s) break;
-    if (rows >= 2 && increment > 0 && st.step != prev + increment) {
+    if (rows >= 1 && st.step <= prev) {
+      // A new server (its steps start again): not a loss inside one stream, but marked.
+      gaps.push_back(fmt::format(
+          "gap: server restarted after step {}; recording resumed at its step {}", prev, st.step));
+      std::cerr << "susp record: " << gaps.back() << "\n";
+    } else if (rows >= 2 && increment > 0 && st.step != prev + increment) {
       gaps.push_back(fmt::format("gap: after step {} came step {} (expected {})", prev, st.step,
                                  prev + increment));
       std::cerr << "susp record: " << gaps.back() << "\n";

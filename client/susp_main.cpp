@@ -67,12 +67,13 @@ std::string status_text(const suspftc_msg_ServerStatus& s, bool json) {
   const std::string action = s.ftc_action < 4 ? ftc[s.ftc_action] : "unknown";
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "lockstep_fallbacks": {}, "external_controller": "{}"}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "lockstep_fallbacks": {}, "external_controller": "{}"}})",
         dds::get_string(s.vehicle_id), dds::get_string(s.pace), s.rtf_target, s.rtf_measured,
-        s.paused ? "true" : "false", s.step, s.sim_time_s, s.sample_period_s, mode,
-        s.ftc_enabled ? "true" : "false", s.detection_delay_s, action, faults_text(s.faults),
-        s.overruns, s.late_samples, s.solver_steps, s.solver_failures, s.commands_accepted,
-        s.commands_rejected, s.lockstep_fallbacks, dds::get_string(s.external_controller));
+        s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, s.sim_time_s,
+        s.sample_period_s, mode, s.ftc_enabled ? "true" : "false", s.detection_delay_s, action,
+        faults_text(s.faults), s.overruns, s.late_samples, s.solver_steps, s.solver_failures,
+        s.commands_accepted, s.commands_rejected, s.lockstep_fallbacks,
+        dds::get_string(s.external_controller));
   }
   return fmt::format(
       "vehicle {}: {} at t = {:.4f} s (step {}, Ts = {} s)\n"
@@ -81,8 +82,9 @@ std::string status_text(const suspftc_msg_ServerStatus& s, bool json) {
       "  faults: {}\n"
       "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; lockstep fallbacks "
       "{}\n",
-      dds::get_string(s.vehicle_id), s.paused ? "paused" : "running", s.sim_time_s, s.step,
-      s.sample_period_s, dds::get_string(s.pace),
+      dds::get_string(s.vehicle_id),
+      s.halted ? "HALTED (solver failure; reset to continue)" : (s.paused ? "paused" : "running"),
+      s.sim_time_s, s.step, s.sample_period_s, dds::get_string(s.pace),
       s.rtf_target > 0 ? fmt::format(" x{}", s.rtf_target) : "", s.rtf_measured, s.overruns,
       s.late_samples, mode,
       dds::get_string(s.external_controller).empty()

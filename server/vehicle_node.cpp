@@ -41,7 +41,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
                    dds::TopicKind::kEvent),
       status_topic_(participant_, &suspftc_msg_ServerStatus_desc, "suspftc/status",
                     dds::TopicKind::kStatus),
-      state_writer_(participant_, state_topic_, dds::TopicKind::kState, /*keep-all*/ 0),
+      state_writer_(participant_, state_topic_, dds::TopicKind::kState, 20000),
       ack_writer_(participant_, ack_topic_, dds::TopicKind::kAck),
       event_writer_(participant_, event_topic_, dds::TopicKind::kEvent),
       status_writer_(participant_, status_topic_, dds::TopicKind::kStatus),
@@ -232,6 +232,7 @@ void VehicleNode::publish_status(bool force) {
   st.rtf_target = world_.pace() == Pace::kRealtime ? world_.rtf() : 0.0;
   st.rtf_measured = world_.paused() && !world_.may_advance() ? 0.0 : rtf_measured_;
   st.paused = !world_.may_advance();
+  st.halted = world_.halted();
   st.step = sim.step_index();
   st.sim_time_s = sim.time_s();
   st.sample_period_s = world_.scenario().sample_period_s;
@@ -300,9 +301,22 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
 
     const AdvanceResult r = world_.finish_step();
     if (!r.ok) {
-      spdlog::error("step {} (t = {} s): integration failed: {}", s.step, s.t_s, r.message.data());
-      summary.solver_failed = true;
-      break;
+      // The daemon stays up: the vehicle halts, says why, and waits for a reset. A batch run
+      // (--until) ends with exit code 5 instead.
+      spdlog::error("{}: vehicle '{}' halted; send reset to continue", world_.halt_reason(),
+                    options_.vehicle_id);
+      suspftc_msg_SimEventMsg m{};
+      dds::put_string(m.vehicle_id, options_.vehicle_id);
+      m.step = s.step;
+      m.sim_time_s = s.t_s;
+      dds::put_string(m.text, "halted: " + world_.halt_reason());
+      event_writer_.write(m);
+      publish_status(true);
+      if (last_step) {
+        summary.solver_failed = true;
+        break;
+      }
+      continue;
     }
     if (world_.pace() == Pace::kRealtime) {
       const auto due = deadline(world_.sim().step_index());

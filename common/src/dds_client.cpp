@@ -43,7 +43,12 @@ ServiceClient::ServiceClient(const ClientOptions& o)
 
 std::optional<suspftc_msg_ServerStatus> ServiceClient::poll_status() {
   suspftc_msg_ServerStatus st;
-  while (status_reader_.take(st)) {
+  for (;;) {
+    bool gone = false;
+    const bool got = status_reader_.take(st, &gone);
+    // A server that exits disposes its status: the cached one no longer stands.
+    if (gone) status_.reset();
+    if (!got) break;
     if (get_string(st.vehicle_id) == options_.vehicle_id) status_ = st;
   }
   return status_;

@@ -70,6 +70,12 @@ CommandResult World::accept(std::string what) {
 
 CommandResult World::apply(const Command& command) {
   const double now = sim_->time_s();
+  const bool advancing = std::holds_alternative<Resume>(command) ||
+                         std::holds_alternative<StepN>(command) ||
+                         std::holds_alternative<RunUntil>(command);
+  if (halted() && advancing) {
+    return reject(fmt::format("vehicle halted: {}; expected a reset first", halt_reason_));
+  }
   const double ts = scenario_.sample_period_s;
   return std::visit(
       Overloaded{
@@ -141,6 +147,7 @@ CommandResult World::apply(const Command& command) {
             }
             sim_->set_ftc(ftc_enabled_);
             sim_->set_detection_delay(detection_delay_s_);
+            halt_reason_.clear();
             step_budget_.reset();
             run_until_step_.reset();
             return accept(c.seed ? fmt::format("reset to the initial state, seed {}", *c.seed)
@@ -179,6 +186,7 @@ CommandResult World::apply(const Command& command) {
 }
 
 bool World::may_advance() const {
+  if (halted()) return false;
   if (step_budget_) return *step_budget_ > 0;
   if (run_until_step_) return sim_->step_index() < *run_until_step_;
   return !paused_;
@@ -192,6 +200,11 @@ AdvanceResult World::finish_step() {
   AdvanceResult r = sim_->finish_step();
   if (!r.ok) {
     ++counters_.solver_failures;
+    halt_reason_ = fmt::format("solver failure at t = {} s (step {}): {}", sim_->time_s(),
+                               sim_->step_index(), r.message.data());
+    paused_ = true;
+    step_budget_.reset();
+    run_until_step_.reset();
     return r;
   }
   if (step_budget_ && *step_budget_ > 0) --*step_budget_;

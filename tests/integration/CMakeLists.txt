@@ -23,6 +23,15 @@ gtest_discover_tests(test_clients DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120
              ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 
+add_executable(test_robustness test_robustness.cpp)
+target_link_libraries(test_robustness PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
+target_compile_definitions(test_robustness PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
+                                                   SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_robustness suspd susp)
+gtest_discover_tests(test_robustness DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS integration TIMEOUT 120
+             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+
 # The paper demo's --fast variant through the real service: every figure and table is
 # produced and every claim is met (paper_report.py --require-claims fails otherwise).
 add_test(NAME paper_demo_fast

@@ -2,9 +2,11 @@
 // Typed topics, writers and readers over the generated C types, and the QoS of each topic.
 //
 // QoS plan (docs: README, "DDS topics"):
-//   state        writer reliable keep-all (back-pressure instead of silent loss, bounded by
-//                a 100 ms blocking time); readers reliable keep-last `depth` (recorders,
-//                lockstep) or best-effort keep-last 1 (dashboards); volatile
+//   state        writer reliable keep-last `depth` (the server uses 20000, 2 s at 10 kHz: a
+//                reader that died unseen never blocks the stream, as keep-all would until
+//                its lease expired; a live reader > depth behind loses the oldest); readers
+//                reliable keep-last `depth` (recorders, lockstep) or best-effort keep-last 1
+//                (dashboards); volatile
 //   actuator     reliable, keep-last 1, volatile (stale answers dropped by step)
 //   fault, control  reliable, keep-all bounded by resource limits, volatile
 //   ack          reliable, keep-last 64, volatile (transport acks prove delivery only; the

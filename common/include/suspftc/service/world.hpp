@@ -29,6 +29,10 @@ class World {
   // Whether the loop may advance one sample now (not paused, or a step budget remains, or
   // a run-until target lies ahead). When the end of a budget is reached the world pauses.
   bool may_advance() const;
+  // After a solver failure the vehicle is halted: it serves status and commands, refuses to
+  // advance, and a reset brings it back to the scenario's initial state.
+  bool halted() const { return !halt_reason_.empty(); }
+  const std::string& halt_reason() const { return halt_reason_; }
   void start_paused() { paused_ = true; }  // before any command: wait for resume / step
   const Sample& begin_step();
   AdvanceResult finish_step();  // counts the step against any budget
@@ -57,6 +61,7 @@ class World {
   bool ftc_enabled_;
   double detection_delay_s_;
   WorldCounters counters_;
+  std::string halt_reason_;
 };
 
 }  // namespace suspftc
