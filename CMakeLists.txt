@@ -12,6 +12,12 @@ endif()
 
 option(SUSPFTC_BUILD_TESTS "Build unit/integration tests" ON)
 option(SUSPFTC_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(SUSPFTC_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SUSPFTC_SANITIZE)
+  # Whole-program, so that the plant, the integrator callbacks and the DDS layer are all checked.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
