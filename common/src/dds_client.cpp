@@ -104,8 +104,10 @@ std::optional<suspftc_msg_CommandAck> ServiceClient::await_ack(std::uint64_t id,
 std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_FaultCommand c,
                                                           std::chrono::milliseconds timeout) {
   const auto start = Clock::now();
-  // A volatile command written before the server's reader matches would be lost.
-  if (!fault_writer_.wait_for_readers(timeout)) return std::nullopt;
+  // A volatile command written before the server's reader matches would be lost; and the
+  // answer needs the server's ack writer matched to our reader.
+  if (!fault_writer_.wait_for_readers(timeout) || !ack_reader_.wait_for_writers(timeout))
+    return std::nullopt;
   put_string(c.vehicle_id, options_.vehicle_id);
   put_string(c.client_id, options_.client_id);
   c.command_id = next_command_id_++;
@@ -118,7 +120,8 @@ std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_FaultComma
 std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_ControlCommand c,
                                                           std::chrono::milliseconds timeout) {
   const auto start = Clock::now();
-  if (!control_writer_.wait_for_readers(timeout)) return std::nullopt;
+  if (!control_writer_.wait_for_readers(timeout) || !ack_reader_.wait_for_writers(timeout))
+    return std::nullopt;
   put_string(c.vehicle_id, options_.vehicle_id);
   put_string(c.client_id, options_.client_id);
   c.command_id = next_command_id_++;
@@ -126,6 +129,22 @@ std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_ControlCom
   const auto left =
       std::chrono::duration_cast<std::chrono::milliseconds>(timeout - (Clock::now() - start));
   return await_ack(c.command_id, std::max(left, std::chrono::milliseconds(0)));
+}
+
+std::uint64_t ServiceClient::post(suspftc_msg_FaultCommand c) {
+  put_string(c.vehicle_id, options_.vehicle_id);
+  put_string(c.client_id, options_.client_id);
+  c.command_id = next_command_id_++;
+  fault_writer_.write(c);
+  return c.command_id;
+}
+
+std::uint64_t ServiceClient::post(suspftc_msg_ControlCommand c) {
+  put_string(c.vehicle_id, options_.vehicle_id);
+  put_string(c.client_id, options_.client_id);
+  c.command_id = next_command_id_++;
+  control_writer_.write(c);
+  return c.command_id;
 }
 
 std::optional<suspftc_msg_CommandAck> ServiceClient::control(std::string_view verb, double number,

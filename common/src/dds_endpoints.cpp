@@ -41,8 +41,11 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
       dds_qset_resource_limits(q, 4096, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
       break;
     case TopicKind::kAck:
+      // Transient-local: an ack published before the client's ack reader matched the
+      // server's writer (discovery is not symmetric in time) still reaches the client.
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 64);
+      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       break;
     case TopicKind::kEvent:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));

@@ -95,6 +95,14 @@ void FaultModel::add(const FaultSpec& spec) {
   validate(spec);
   // Forget faults that are over, so a long live session does not grow the list.
   std::erase_if(faults_, [&](const Entry& e) { return e.end_s <= spec.start_s && e.started; });
+  // A bounded list: the loop stays allocation-free and its cost per sample bounded, however
+  // many faults a client sends.
+  if (faults_.size() >= faults_.capacity()) {
+    throw std::invalid_argument(
+        fmt::format("fault.sensor = {}: {} faults are already active or pending; expected a clear "
+                    "before adding more",
+                    to_string(spec.sensor), faults_.capacity()));
+  }
   Entry e{
       spec,
       spec.duration_s ? spec.start_s + *spec.duration_s : std::numeric_limits<double>::infinity(),

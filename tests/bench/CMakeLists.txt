@@ -9,3 +9,4 @@ target_link_libraries(bench_service PRIVATE suspftc_dds suspftc_warnings)
 target_compile_definitions(bench_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
                                                  SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_service suspd susp)
+

@@ -39,3 +39,13 @@ add_test(NAME paper_demo_fast
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(paper_demo_fast PROPERTIES LABELS integration TIMEOUT 300
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=200;PAPER_REPORT_ARGS=--require-claims")
+
+# The command-fuzzing campaign (figures in the README); a bounded run is a test.
+add_executable(fuzz_commands fuzz_commands.cpp)
+target_link_libraries(fuzz_commands PRIVATE suspftc_dds suspftc_warnings)
+target_compile_definitions(fuzz_commands PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
+                                                 SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(fuzz_commands suspd)
+add_test(NAME fuzz_commands_bounded COMMAND fuzz_commands --commands 5000 --seed 7 --domain 161)
+set_tests_properties(fuzz_commands_bounded PROPERTIES LABELS integration TIMEOUT 300
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")

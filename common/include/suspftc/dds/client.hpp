@@ -39,6 +39,9 @@ class ServiceClient {
                                              std::chrono::milliseconds timeout);
   std::optional<suspftc_msg_CommandAck> send(suspftc_msg_ControlCommand command,
                                              std::chrono::milliseconds timeout);
+  // Fire and forget (floods, fuzzing): fills vehicle, client and a fresh id, returns the id.
+  std::uint64_t post(suspftc_msg_FaultCommand command);
+  std::uint64_t post(suspftc_msg_ControlCommand command);
   // Convenience for control verbs.
   std::optional<suspftc_msg_CommandAck> control(std::string_view verb, double number,
                                                 std::string_view text,

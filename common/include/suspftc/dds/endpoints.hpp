@@ -9,8 +9,9 @@
 //                (dashboards); volatile
 //   actuator     reliable, keep-last 1, volatile (stale answers dropped by step)
 //   fault, control  reliable, keep-all bounded by resource limits, volatile
-//   ack          reliable, keep-last 64, volatile (transport acks prove delivery only; the
-//                ack topic is the application's answer)
+//   ack          reliable, keep-last 64, transient-local (an ack is not lost when the client's
+//                reader matched late; transport acks prove delivery only, this topic is the
+//                application's answer)
 //   event        reliable, keep-last 256, volatile
 //   status       reliable, keep-last 1, transient-local (late joiners see it at once)
 #include <chrono>

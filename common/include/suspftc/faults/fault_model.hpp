@@ -67,7 +67,8 @@ class FaultModel {
  public:
   explicit FaultModel(std::uint64_t scenario_seed, std::size_t capacity = 64);
 
-  // Adds a fault (validated; throws std::invalid_argument). Allocation-free up to capacity.
+  // Adds a fault (validated; throws std::invalid_argument). At most `capacity` faults are
+  // active or pending at once; one more is refused (the caller clears first).
   void add(const FaultSpec& spec);
   // Ends faults at t_s: on one sensor, or all of them when sensor is empty.
   void clear(std::optional<SensorId> sensor, double t_s);

@@ -1,0 +1,242 @@
+// A seeded command-fuzzing campaign against the real daemon over loopback DDS:
+//   ./build/tests/bench/fuzz_commands [--commands 100000] [--seed 1] [--domain 160]
+// Random and malformed fault, control and actuator commands (unknown enums, NaN and inf,
+// huge and negative values, empty and over-long strings, unknown vehicles, unknown steps and
+// levels), sent in floods of 32. Prints: commands sent, acknowledged accepted / rejected with
+// a reason, unanswered by design (other vehicles, actuator commands outside external mode);
+// daemon crashes; state-stream gaps; the daemon's resident memory before and after.
+// Exits 1 if the daemon died, the stream had a gap, a command to this vehicle went
+// unanswered, or memory grew by more than 8 MiB.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "process.hpp"
+#include "suspftc/dds/client.hpp"
+
+using namespace suspftc;
+using namespace std::chrono_literals;
+using suspftc::testing::ChildProcess;
+
+namespace {
+
+long rss_kib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  }
+  return -1;
+}
+
+class Fuzzer {
+ public:
+  explicit Fuzzer(std::uint64_t seed) : rng_(seed) {}
+
+  double number() {
+    switch (pick(10)) {
+      case 0:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 1:
+        return std::numeric_limits<double>::infinity();
+      case 2:
+        return -std::numeric_limits<double>::infinity();
+      case 3:
+        return 1e300;
+      case 4:
+        return -1e300;
+      case 5:
+        return -std::uniform_real_distribution<double>(0, 10)(rng_);
+      case 6:
+        return 0.0;
+      case 7:
+        return std::numeric_limits<double>::denorm_min();
+      default:
+        return std::uniform_real_distribution<double>(0, 5)(rng_);
+    }
+  }
+  std::string text(std::initializer_list<const char*> valid) {
+    switch (pick(6)) {
+      case 0:
+        return "";
+      case 1:
+        return std::string(200,
+                           static_cast<char>('a' + pick(26)));  // over-long: truncated by the type
+      case 2: {
+        std::string s;
+        for (int i = 0, n = 1 + pick(20); i < n; ++i) s += static_cast<char>(1 + pick(126));
+        return s;
+      }
+      default: {
+        auto it = valid.begin();
+        std::advance(it, pick(static_cast<int>(valid.size())));
+        return *it;
+      }
+    }
+  }
+  int pick(int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng_); }
+  bool coin() { return pick(2) == 0; }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long commands = 100000;
+  std::uint64_t seed = 1;
+  int domain = 160;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--commands") commands = std::atol(argv[i + 1]);
+    if (k == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
+    if (k == "--domain") domain = std::atoi(argv[i + 1]);
+  }
+  if (!std::getenv("CYCLONEDDS_URI"))
+    setenv("CYCLONEDDS_URI", "file://" SUSPFTC_SOURCE_DIR "/scripts/dds-loopback.xml", 1);
+  // Passive car: faults corrupt only measurements, which the passive suspension ignores, so
+  // valid-but-wild faults cannot legitimately blow the simulation up during the campaign.
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml", "--pace",
+       "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain), "--quiet"},
+      "/tmp/suspftc_fuzz_server.log");
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "fuzzer";
+  dds::ServiceClient car(o);
+  o.vehicle_id = "ghost";
+  o.subscribe_state = false;
+  dds::ServiceClient ghost(o);
+  if (!car.wait_for_status(10s) || !car.wait_for_actuator_reader(5s)) {
+    std::cerr << "fuzz: no server\n";
+    return 4;
+  }
+  std::this_thread::sleep_for(1s);
+  const long rss_before = rss_kib(server.pid());
+  Fuzzer f(seed);
+  long sent = 0, accepted = 0, rejected = 0, unanswered_by_design = 0, missing_acks = 0, gaps = 0,
+       states = 0;
+  std::uint64_t prev_step = 0;
+  bool have_prev = false;
+  const char* sensors = "heave";
+  (void)sensors;
+  auto drain_states = [&] {
+    suspftc_msg_VehicleState st;
+    while (car.take_state(st)) {
+      if (have_prev && st.step != prev_step + 10) ++gaps;
+      prev_step = st.step;
+      have_prev = true;
+      ++states;
+    }
+  };
+  const auto start = std::chrono::steady_clock::now();
+  while (sent < commands) {
+    std::vector<std::uint64_t> pending;
+    for (int b = 0; b < 32 && sent < commands; ++b, ++sent) {
+      const int what = f.pick(10);
+      if (what < 4) {
+        suspftc_msg_FaultCommand c{};
+        c.clear = f.pick(5) == 0;
+        dds::put_string(c.sensor, f.text({"heave", "pitch", "roll", "wheel_fr", "spool_rl",
+                                          "force_fr", "all"}));
+        dds::put_string(
+            c.kind, f.text({"breakdown", "stuck", "offset", "gain", "drift", "noise", "outliers"}));
+        c.has_value = f.coin();
+        c.value = f.number();
+        c.sigma = f.number();
+        c.amplitude = f.number();
+        c.rate_hz = f.number();
+        c.start_now = f.coin();
+        c.start_s = f.number();
+        c.has_duration = f.coin();
+        c.duration_s = f.number();
+        c.has_seed = f.coin();
+        c.seed = static_cast<std::uint64_t>(f.pick(1 << 30));
+        if (f.pick(10) == 0) {
+          ghost.post(c);
+          ++unanswered_by_design;
+        } else {
+          pending.push_back(car.post(c));
+        }
+      } else if (what < 8) {
+        suspftc_msg_ControlCommand c{};
+        // Verbs that would legitimately stop or restart the stream get malformed arguments.
+        dds::put_string(
+            c.verb, f.text({"mode", "ftc", "ftc", "step", "reset", "pace", "run_until", "jump"}));
+        const std::string verb(dds::get_string(c.verb));
+        c.number = f.number();
+        dds::put_string(c.text, f.text({"on", "off", "passive", "turbo", "warp", "lockstep-ish"}));
+        if (verb == "step" || verb == "run_until")
+          c.number = std::numeric_limits<double>::quiet_NaN();
+        if (verb == "reset") c.number = 0.5;
+        if (verb == "pace") dds::put_string(c.text, "warp");
+        if (verb == "mode" && dds::get_string(c.text) != "passive")
+          dds::put_string(c.text, "turbo");
+        if (f.pick(10) == 0) {
+          ghost.post(c);
+          ++unanswered_by_design;
+        } else {
+          pending.push_back(car.post(c));
+        }
+      } else {
+        const double v[4] = {f.number(), f.number(), f.number(), f.number()};
+        car.send_actuator(static_cast<std::uint64_t>(f.pick(1 << 30)),
+                          static_cast<std::uint8_t>(f.pick(256)), v);
+        ++unanswered_by_design;  // outside external mode the server does not read them
+      }
+    }
+    // Every command to this vehicle is answered: collect the burst's acknowledgements.
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    std::size_t got = 0;
+    while (got < pending.size() && std::chrono::steady_clock::now() < deadline) {
+      if (const auto ack = car.poll_ack()) {
+        ++got;
+        if (ack->accepted) {
+          ++accepted;
+        } else if (!std::string(dds::get_string(ack->reason)).empty()) {
+          ++rejected;
+        }
+      } else {
+        std::this_thread::sleep_for(50us);
+      }
+      drain_states();
+    }
+    missing_acks += static_cast<long>(pending.size() - got);
+    drain_states();
+    if (server.wait(0ms)) break;  // the daemon died
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::this_thread::sleep_for(200ms);
+  drain_states();
+  const bool alive = !server.wait(0ms).has_value();
+  const long rss_after = alive ? rss_kib(server.pid()) : -1;
+  const auto status = car.poll_status();
+  server.signal(SIGTERM);
+  const auto rc = server.wait(10s);
+  std::printf("fuzz campaign, seed %llu: %ld commands in %.1f s (%.0f/s)\n",
+              static_cast<unsigned long long>(seed), sent, wall, static_cast<double>(sent) / wall);
+  std::printf(
+      "  acknowledged: %ld accepted, %ld rejected with a reason; %ld unanswered by design; %ld "
+      "acks missing\n",
+      accepted, rejected, unanswered_by_design, missing_acks);
+  std::printf("  daemon crashes: %d (exit code on SIGTERM: %d); state samples %ld, gaps %ld\n",
+              alive ? 0 : 1, rc ? *rc : -1, states, gaps);
+  std::printf("  daemon resident memory: %ld KiB before, %ld KiB after (%+ld KiB)\n", rss_before,
+              rss_after, rss_after - rss_before);
+  if (status) {
+    std::printf("  server counters: %llu accepted, %llu rejected\n",
+                static_cast<unsigned long long>(status->commands_accepted),
+                static_cast<unsigned long long>(status->commands_rejected));
+  }
+  const bool ok =
+      alive && rc == 0 && gaps == 0 && missing_acks == 0 && rss_after - rss_before < 8 * 1024;
+  std::printf("  verdict: %s\n", ok ? "pass" : "FAIL");
+  return ok ? 0 : 1;
+}
