@@ -10,6 +10,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The state writer's keep-last depth: 0.5 s at 10 kHz, 5 s at 1 kHz. Cyclone keeps that many
+// samples per writer (~1.7 KB each, so ~8.5 MB at most); a reader further behind loses the
+// oldest, which susp record marks. Keep-all would instead let a reader that died unseen
+// stall every write until its lease expired.
+constexpr int kStateWriterDepth = 5000;
+
 std::uint64_t publish_every(const NodeOptions& o, double ts) {
   if (!o.publish_rate_hz) return 1;
   const double r = *o.publish_rate_hz;
@@ -41,7 +47,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
                    dds::TopicKind::kEvent),
       status_topic_(participant_, &suspftc_msg_ServerStatus_desc, "suspftc/status",
                     dds::TopicKind::kStatus),
-      state_writer_(participant_, state_topic_, dds::TopicKind::kState, 20000),
+      state_writer_(participant_, state_topic_, dds::TopicKind::kState, kStateWriterDepth),
       ack_writer_(participant_, ack_topic_, dds::TopicKind::kAck),
       event_writer_(participant_, event_topic_, dds::TopicKind::kEvent),
       status_writer_(participant_, status_topic_, dds::TopicKind::kStatus),

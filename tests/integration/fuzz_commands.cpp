@@ -91,18 +91,20 @@ int main(int argc, char** argv) {
   long commands = 100000;
   std::uint64_t seed = 1;
   int domain = 160;
+  const char* server_path = SUSPD_PATH;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--commands") commands = std::atol(argv[i + 1]);
     if (k == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
     if (k == "--domain") domain = std::atoi(argv[i + 1]);
+    if (k == "--suspd") server_path = argv[i + 1];  // e.g. a wrapper that runs it under heaptrack
   }
   if (!std::getenv("CYCLONEDDS_URI"))
     setenv("CYCLONEDDS_URI", "file://" SUSPFTC_SOURCE_DIR "/scripts/dds-loopback.xml", 1);
   // Passive car: faults corrupt only measurements, which the passive suspension ignores, so
   // valid-but-wild faults cannot legitimately blow the simulation up during the campaign.
   ChildProcess server(
-      SUSPD_PATH,
+      server_path,
       {"--scenario", std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml", "--pace",
        "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain), "--quiet"},
       "/tmp/suspftc_fuzz_server.log");
@@ -117,7 +119,9 @@ int main(int argc, char** argv) {
     std::cerr << "fuzz: no server\n";
     return 4;
   }
-  std::this_thread::sleep_for(1s);
+  // Warm up until the state writer's history is full (5000 samples at 1 kHz), so that what
+  // grows afterwards is what the commands cost.
+  std::this_thread::sleep_for(6s);
   const long rss_before = rss_kib(server.pid());
   Fuzzer f(seed);
   long sent = 0, accepted = 0, rejected = 0, unanswered_by_design = 0, missing_acks = 0, gaps = 0,
