@@ -66,7 +66,7 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
     }
     State y;
     for (int i = 0; i < kNumStates; ++i) y[i] = st.y[i];
-    if (st.heave_substituted) {
+    if (dds::flag(st.heave_substituted)) {
       y[idx::kHeave] = st.z_hat_m;
       y[idx::kHeaveVelocity] = st.zd_hat_m_s;
     }

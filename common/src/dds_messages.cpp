@@ -54,7 +54,7 @@ Sample from_msg(const suspftc_msg_VehicleState& m) {
   for (int i = 0; i < kNumSensors; ++i) s.faults[i] = m.faults[i];
   s.ftc.action = m.ftc_action <= 3 ? static_cast<FtcAction>(m.ftc_action) : FtcAction::kOff;
   s.ftc.critical_sensors = m.ftc_critical;
-  s.ftc.heave_substituted = m.heave_substituted;
+  s.ftc.heave_substituted = flag(m.heave_substituted);
   return s;
 }
 
@@ -74,7 +74,7 @@ std::string non_finite(const char* field, double v) {
 
 Parsed from_msg(const suspftc_msg_FaultCommand& m) {
   const std::string_view sensor_name = get_string(m.sensor);
-  if (m.clear) {
+  if (flag(m.clear)) {
     if (sensor_name == "all" || sensor_name.empty()) return Command{ClearFault{}};
     const auto sensor = sensor_from_string(sensor_name);
     if (!sensor) {
@@ -95,18 +95,18 @@ Parsed from_msg(const suspftc_msg_FaultCommand& m) {
   InjectFault c;
   c.spec.sensor = *sensor;
   c.spec.kind = *kind;
-  if (m.has_value) {
+  if (flag(m.has_value)) {
     if (!std::isfinite(m.value)) return non_finite("value", m.value);
     c.spec.value = m.value;
   }
   c.spec.sigma = m.sigma;
   c.spec.amplitude = m.amplitude;
   c.spec.rate_hz = m.rate_hz;
-  c.start_now = m.start_now;
-  c.spec.start_s = m.start_now ? 0.0 : m.start_s;
-  if (!m.start_now && !std::isfinite(m.start_s)) return non_finite("start_s", m.start_s);
-  if (m.has_duration) c.spec.duration_s = m.duration_s;
-  if (m.has_seed) c.spec.seed = m.seed;
+  c.start_now = flag(m.start_now);
+  c.spec.start_s = flag(m.start_now) ? 0.0 : m.start_s;
+  if (!flag(m.start_now) && !std::isfinite(m.start_s)) return non_finite("start_s", m.start_s);
+  if (flag(m.has_duration)) c.spec.duration_s = m.duration_s;
+  if (flag(m.has_seed)) c.spec.seed = m.seed;
   try {
     FaultSpec probe = c.spec;
     probe.start_s = 0.0;  // the start is checked against sim time by the server

@@ -43,7 +43,9 @@ class Reader {
                   std::initializer_list<const char*> allowed) {
     if (!node.IsMap()) fail(path, node, "expected a mapping of keys");
     for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())
+        fail(path, kv.first, "expected a plain key (a word), not a list or mapping");
+      const std::string key = kv.first.Scalar();
       bool known = false;
       for (const char* a : allowed) known = known || key == a;
       const std::string child = path.empty() ? key : path + "." + key;
@@ -402,8 +404,23 @@ Override parse_override(const std::string& text) {
   return Override{text.substr(0, eq), text.substr(eq + 1)};
 }
 
+Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::string& origin,
+                                  const std::vector<Override>& overrides,
+                                  const std::string& base_dir);
+
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
                         const std::vector<Override>& overrides, const std::string& base_dir) {
+  try {
+    return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir);
+  } catch (const YAML::Exception& e) {
+    // A shape the reader did not expect (found by fuzz_scenario): still a ScenarioError.
+    throw ScenarioError(fmt::format("{} line {}: {}", origin, e.mark.line + 1, e.msg));
+  }
+}
+
+Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::string& origin,
+                                  const std::vector<Override>& overrides,
+                                  const std::string& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -460,7 +477,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
   if (const YAML::Node init = root["initial_state"]) {
     if (!init.IsMap()) r.fail("initial_state", init, "expected a mapping x1..x22 -> value");
     for (const auto& kv : init) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) r.fail("initial_state", kv.first, "expected a plain key x1 .. x22");
+      const std::string key = kv.first.Scalar();
       if (key == "wheels_on_road") {
         const YAML::Node& v = kv.second;
         if (!v.IsScalar() || (v.Scalar() != "true" && v.Scalar() != "false")) {

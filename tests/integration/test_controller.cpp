@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
     if (silent_after && st.step >= *silent_after) continue;
     State y;
     for (int i = 0; i < kNumStates; ++i) y[i] = st.y[i];
-    if (st.heave_substituted) {
+    if (dds::flag(st.heave_substituted)) {
       y[idx::kHeave] = st.z_hat_m;
       y[idx::kHeaveVelocity] = st.zd_hat_m_s;
     }

@@ -4,6 +4,7 @@
 // Incoming commands are validated here as far as the message alone allows: a bad enum
 // string, a NaN or a missing field becomes a reason string, never an exception.
 #include <algorithm>
+#include <cstring>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -29,6 +30,14 @@ std::string_view get_string(const char (&src)[N]) {
   std::size_t n = 0;
   while (n < N && src[n] != '\0') ++n;
   return {src, n};
+}
+
+// Reads a wire boolean as its byte: a hostile or buggy writer may put any value there, and
+// loading a bool that is neither 0 nor 1 is undefined behaviour (found by fuzz_messages).
+inline bool flag(const bool& b) {
+  unsigned char raw;
+  std::memcpy(&raw, &b, 1);
+  return raw != 0;
 }
 
 void to_msg(const Sample& s, std::string_view vehicle_id, double sample_period_s,

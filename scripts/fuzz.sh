@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# libFuzzer (clang 14 from Debian) on the scenario parser and the message conversion, with
+# AddressSanitizer and UBSan, for a bounded, reproducible number of runs each (fixed seed):
+#   scripts/fuzz.sh [RUNS_SCENARIO] [RUNS_MESSAGES]    (default 20000 and 200000)
+# Builds into build-fuzz/ (needs build/idl/suspftc.h from the main build). Exits non-zero on
+# any finding; the crashing input is left in build-fuzz/.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+runs_scenario=${1:-20000}
+runs_messages=${2:-200000}
+out="$root/build-fuzz"
+mkdir -p "$out"
+gen="${BUILD_DIR:-$root/build}/idl"
+[[ -f "$gen/suspftc.h" ]] || { echo "fuzz: $gen/suspftc.h missing: build the project first" >&2; exit 2; }
+cxx=${CXX_FUZZ:-clang++-14}
+flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+       -I"$root/common/include" -I/usr/include/eigen3 -I"$gen")
+common=(parameters plant road controller smc_cascade simulation cvode_integrator scenario_loader sensors
+        fault_model heave_observer ftc_supervisor world)
+srcs=()
+for s in "${common[@]}"; do srcs+=("$root/common/src/$s.cpp"); done
+libs=(-lyaml-cpp -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense -lfmt)
+echo "fuzz: building the targets with $cxx"
+"$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_scenario.cpp" "${srcs[@]}" "${libs[@]}" -o "$out/fuzz_scenario" &
+first=$!
+"$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_messages.cpp" "$root/common/src/dds_messages.cpp" "${srcs[@]}" "${libs[@]}" \
+  -o "$out/fuzz_messages"
+wait "$first"
+mkdir -p "$out/corpus_scenario" "$out/corpus_messages"
+cp "$root"/scenarios/paper/*.yaml "$out/corpus_scenario/"
+for t in scenario messages; do
+  runs=$runs_scenario
+  [[ $t == messages ]] && runs=$runs_messages
+  echo "fuzz: $t, $runs runs (seed 1)"
+  rm -rf "$out/work_$t" && cp -r "$out/corpus_$t" "$out/work_$t"
+  (cd "$out" && ASAN_OPTIONS=detect_leaks=1 "./fuzz_$t" -seed=1 -runs="$runs" -max_len=4096 -rss_limit_mb=2048 \
+    "work_$t" >"fuzz_$t.log" 2>&1) || { tail -n 30 "$out/fuzz_$t.log"; echo "fuzz: FINDING in $t" >&2; exit 1; }
+  tail -n 1 "$out/fuzz_$t.log"
+done
+echo "fuzz: no findings"
