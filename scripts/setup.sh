@@ -16,6 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   tmux                     # the dashboard test drives susp dash in a real terminal
   python3-matplotlib python3-numpy   # the paper report: figures and tables (system Python)
+  clang-14 libclang-rt-14-dev        # libFuzzer targets (scripts/fuzz.sh)
 )
 
 missing=()
