@@ -17,6 +17,9 @@ if(SUSPFTC_SANITIZE)
   # Whole-program, so that the plant, the integrator callbacks and the DDS layer are all checked.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12's -Wmaybe-uninitialized misfires inside libstdc++ (std::regex, std::function) under
+  # ASan instrumentation; the Release build keeps the warning.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
