@@ -8,6 +8,7 @@
 //   3. the daemon's resident memory for one vehicle;
 //   4. ddsperf ping/pong on the same machine and config, for comparison.
 #include <algorithm>
+#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -174,6 +175,55 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     std::printf("lockstep, susp control --law smc on the active car: 20000 steps in %.2f s = %.0f steps/s\n", wall,
                 20000.0 / wall);
+  }
+
+  // 4. Load: 20 reliable recorders (susp record, separate processes) on one daemon publishing
+  // at 1 kHz for 10 s of realtime: the daemon's pacing and the recorders' completeness.
+  {
+    const int domain = 154, n = 20;
+    ChildProcess server(SUSPD_PATH, {"--scenario", scenarios + "active.yaml", "--pace", "realtime", "--publish-rate",
+                                     "1000", "--paused", "--until", "11", "--domain", std::to_string(domain)},
+                        log_dir + "/load.log");
+    std::vector<std::unique_ptr<ChildProcess>> recorders;
+    for (int i = 0; i < n; ++i) {
+      recorders.push_back(std::make_unique<ChildProcess>(
+          SUSP_PATH,
+          std::vector<std::string>{"--domain", std::to_string(domain), "--timeout", "20", "record", "--out",
+                                   log_dir + "/load" + std::to_string(i) + ".csv", "--for", "10"},
+          log_dir + "/load" + std::to_string(i) + ".log"));
+    }
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.client_id = "bench-load";
+    o.subscribe_state = false;
+    dds::ServiceClient client(o);
+    if (!client.wait_for_status(20s)) {
+      std::cerr << "no server\n";
+      return 4;
+    }
+    std::this_thread::sleep_for(3s);  // every recorder subscribed
+    client.control("resume", 0, "", 5s);
+    int complete = 0;
+    long rows_min = 1L << 40, rows_max = 0;
+    for (int i = 0; i < n; ++i) {
+      recorders[static_cast<std::size_t>(i)]->wait(60s);
+      std::ifstream in(log_dir + "/load" + std::to_string(i) + ".csv");
+      long rows = 0;
+      bool no_gap = false;
+      for (std::string line; std::getline(in, line);) {
+        if (line == "# gaps: none") no_gap = true;
+        if (!line.empty() && line[0] != '#' && line[0] != 's') ++rows;
+      }
+      rows_min = std::min(rows_min, rows);
+      rows_max = std::max(rows_max, rows);
+      if (no_gap && rows == 10000) ++complete;
+    }
+    const auto status = client.poll_status();
+    server.wait(30s);
+    std::printf("load, %d reliable recorders at 1 kHz for 10 s: %d complete (10000 rows, no gap), rows %ld..%ld; "
+                "daemon overruns %llu, late samples %llu\n",
+                n, complete, rows_min, rows_max, static_cast<unsigned long long>(status ? status->overruns : 0),
+                static_cast<unsigned long long>(status ? status->late_samples : 0));
   }
 
   // 3. ddsperf ping/pong beside them, same config.
