@@ -8,12 +8,12 @@
 //   3. the daemon's resident memory for one vehicle;
 //   4. ddsperf ping/pong on the same machine and config, for comparison.
 #include <algorithm>
-#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -152,12 +152,14 @@ int main(int argc, char** argv) {
   // the server integrates with CVODE at every sample).
   {
     const int domain = 153;
-    ChildProcess server(SUSPD_PATH, {"--scenario", scenarios + "active.yaml", "--pace", "lockstep", "--set",
-                                     "controller.mode=external", "--paused", "--until", "2", "--lockstep-timeout", "5",
-                                     "--domain", std::to_string(domain)},
+    ChildProcess server(SUSPD_PATH,
+                        {"--scenario", scenarios + "active.yaml", "--pace", "lockstep", "--set",
+                         "controller.mode=external", "--paused", "--until", "2",
+                         "--lockstep-timeout", "5", "--domain", std::to_string(domain)},
                         log_dir + "/control.log");
-    ChildProcess controller(SUSP_PATH, {"--domain", std::to_string(domain), "control", "--law", "smc", "--scenario",
-                                        scenarios + "active.yaml"},
+    ChildProcess controller(SUSP_PATH,
+                            {"--domain", std::to_string(domain), "control", "--law", "smc",
+                             "--scenario", scenarios + "active.yaml"},
                             log_dir + "/susp_control.log");
     dds::ClientOptions o;
     o.domain = domain;
@@ -173,23 +175,28 @@ int main(int argc, char** argv) {
     const auto start = Clock::now();
     server.wait(120s);
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-    std::printf("lockstep, susp control --law smc on the active car: 20000 steps in %.2f s = %.0f steps/s\n", wall,
-                20000.0 / wall);
+    std::printf(
+        "lockstep, susp control --law smc on the active car: 20000 steps in %.2f s = %.0f "
+        "steps/s\n",
+        wall, 20000.0 / wall);
   }
 
   // 4. Load: 20 reliable recorders (susp record, separate processes) on one daemon publishing
   // at 1 kHz for 10 s of realtime: the daemon's pacing and the recorders' completeness.
   {
     const int domain = 154, n = 20;
-    ChildProcess server(SUSPD_PATH, {"--scenario", scenarios + "active.yaml", "--pace", "realtime", "--publish-rate",
-                                     "1000", "--paused", "--until", "11", "--domain", std::to_string(domain)},
-                        log_dir + "/load.log");
+    ChildProcess server(
+        SUSPD_PATH,
+        {"--scenario", scenarios + "active.yaml", "--pace", "realtime", "--publish-rate", "1000",
+         "--paused", "--until", "11", "--domain", std::to_string(domain)},
+        log_dir + "/load.log");
     std::vector<std::unique_ptr<ChildProcess>> recorders;
     for (int i = 0; i < n; ++i) {
       recorders.push_back(std::make_unique<ChildProcess>(
           SUSP_PATH,
-          std::vector<std::string>{"--domain", std::to_string(domain), "--timeout", "20", "record", "--out",
-                                   log_dir + "/load" + std::to_string(i) + ".csv", "--for", "10"},
+          std::vector<std::string>{"--domain", std::to_string(domain), "--timeout", "20", "record",
+                                   "--out", log_dir + "/load" + std::to_string(i) + ".csv", "--for",
+                                   "10"},
           log_dir + "/load" + std::to_string(i) + ".log"));
     }
     dds::ClientOptions o;
@@ -220,10 +227,13 @@ int main(int argc, char** argv) {
     }
     const auto status = client.poll_status();
     server.wait(30s);
-    std::printf("load, %d reliable recorders at 1 kHz for 10 s: %d complete (10000 rows, no gap), rows %ld..%ld; "
-                "daemon overruns %llu, late samples %llu\n",
-                n, complete, rows_min, rows_max, static_cast<unsigned long long>(status ? status->overruns : 0),
-                static_cast<unsigned long long>(status ? status->late_samples : 0));
+    std::printf(
+        "load, %d reliable recorders at 1 kHz for 10 s: %d complete (10000 rows, no gap), rows "
+        "%ld..%ld; "
+        "daemon overruns %llu, late samples %llu\n",
+        n, complete, rows_min, rows_max,
+        static_cast<unsigned long long>(status ? status->overruns : 0),
+        static_cast<unsigned long long>(status ? status->late_samples : 0));
   }
 
   // 3. ddsperf ping/pong beside them, same config.

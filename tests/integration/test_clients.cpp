@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "helpers.hpp"
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
 
@@ -15,26 +16,12 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
-
-const std::string kScenarios = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/";
-
+using suspftc::testing::kScenarios;
+using suspftc::testing::lines_of;
+using suspftc::testing::slurp;
+using suspftc::testing::status_until;
 std::filesystem::path temp_dir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() /
-           ("suspftc_cl_" + name + "_" + std::to_string(getpid()));
-  std::filesystem::create_directories(p);
-  return p;
-}
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-std::vector<std::string> lines_of(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::vector<std::string> out;
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
+  return suspftc::testing::temp_dir("suspftc_cl", name);
 }
 
 // Runs susp to completion; returns its exit code and its output (stdout + stderr).

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "helpers.hpp"
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
 
@@ -16,36 +17,12 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
-
-const std::string kScenarios = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/";
-
+using suspftc::testing::kScenarios;
+using suspftc::testing::lines_of;
+using suspftc::testing::slurp;
+using suspftc::testing::status_until;
 std::filesystem::path temp_dir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() /
-           ("suspftc_rb_" + name + "_" + std::to_string(getpid()));
-  std::filesystem::create_directories(p);
-  return p;
-}
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-std::vector<std::string> lines_of(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::vector<std::string> out;
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
-template <typename Pred>
-std::optional<suspftc_msg_ServerStatus> status_until(dds::ServiceClient& c, Pred pred,
-                                                     std::chrono::milliseconds t) {
-  const auto deadline = std::chrono::steady_clock::now() + t;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (auto st = c.poll_status(); st && pred(*st)) return st;
-    std::this_thread::sleep_for(5ms);
-  }
-  return std::nullopt;
+  return suspftc::testing::temp_dir("suspftc_rb", name);
 }
 
 TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {

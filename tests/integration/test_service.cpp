@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "helpers.hpp"
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
 
@@ -16,28 +17,12 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
-
-const std::string kScenarios = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/";
-
+using suspftc::testing::kScenarios;
+using suspftc::testing::lines_of;
+using suspftc::testing::slurp;
+using suspftc::testing::status_until;
 std::filesystem::path temp_dir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() /
-           ("suspftc_it_" + name + "_" + std::to_string(getpid()));
-  std::filesystem::create_directories(p);
-  return p;
-}
-
-std::vector<std::string> read_lines(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return lines;
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return suspftc::testing::temp_dir("suspftc_it", name);
 }
 
 dds::ServiceClient make_client(int domain, const std::string& id = "test") {
@@ -53,18 +38,6 @@ suspftc_msg_FaultCommand fault(const char* sensor, const char* kind) {
   dds::put_string(c.kind, kind);
   c.start_now = true;
   return c;
-}
-
-// Polls the status until pred holds or the timeout passes.
-template <typename Pred>
-std::optional<suspftc_msg_ServerStatus> status_until(dds::ServiceClient& c, Pred pred,
-                                                     std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (auto st = c.poll_status(); st && pred(*st)) return st;
-    std::this_thread::sleep_for(5ms);
-  }
-  return std::nullopt;
 }
 
 TEST(Service, StateStreamHasConsecutiveStepsAndSimTimeFromTheStepIndex) {
@@ -265,7 +238,7 @@ TEST(Service, SigtermMidRunExitsCleanlyWithACompleteRecord) {
   const std::string text = slurp(csv);
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n');
-  const auto lines = read_lines(csv);
+  const auto lines = lines_of(csv);
   ASSERT_GT(lines.size(), 100u);
   const auto commas = std::count(lines[0].begin(), lines[0].end(), ',');
   for (std::size_t i = 1; i < lines.size(); ++i) {
@@ -376,7 +349,7 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
     }
   }
   EXPECT_TRUE(announced);
-  const auto lines = read_lines(csv);
+  const auto lines = lines_of(csv);
   ASSERT_GT(lines.size(), 1002u);
   EXPECT_NE(lines[1000].find(",external,"), std::string::npos);  // step 999
   EXPECT_NE(lines[1001].find(",smc,"), std::string::npos);       // step 1000: the fallback
