@@ -239,8 +239,16 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(status->commands_accepted),
                 static_cast<unsigned long long>(status->commands_rejected));
   }
-  const bool ok =
-      alive && rc == 0 && gaps == 0 && missing_acks == 0 && rss_after - rss_before < 8 * 1024;
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer keeps freed memory in its quarantine (hundreds of MB by design): the RSS
+  // says nothing about leaks there (LeakSanitizer checks those at exit), so the bound is only
+  // enforced on normal builds.
+  const bool memory_ok = true;
+  std::printf("  (AddressSanitizer build: the memory bound is not enforced)\n");
+#else
+  const bool memory_ok = rss_after - rss_before < 8 * 1024;
+#endif
+  const bool ok = alive && rc == 0 && gaps == 0 && missing_acks == 0 && memory_ok;
   std::printf("  verdict: %s\n", ok ? "pass" : "FAIL");
   return ok ? 0 : 1;
 }
