@@ -43,13 +43,13 @@ ServiceClient::ServiceClient(const ClientOptions& o)
 
 std::optional<suspftc_msg_ServerStatus> ServiceClient::poll_status() {
   suspftc_msg_ServerStatus st;
-  for (;;) {
-    bool gone = false;
-    const bool got = status_reader_.take(st, &gone);
-    // A server that exits disposes its status: the cached one no longer stands.
-    if (gone) status_.reset();
-    if (!got) break;
-    if (get_string(st.vehicle_id) == options_.vehicle_id) status_ = st;
+  bool valid = false, alive = true;
+  while (status_reader_.take_any(st, valid, alive)) {
+    if (get_string(st.vehicle_id) != options_.vehicle_id) continue;  // another vehicle's
+    if (valid) status_ = st;
+    // A server that exits disposes its status (its last sample comes already disposed), and
+    // one that died loses its writer: the cached status no longer stands.
+    if (!alive) status_.reset();
   }
   return status_;
 }

@@ -87,17 +87,24 @@ class Reader {
         Entity(check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
   }
   // Takes up to one valid sample; returns false when none is waiting. Invalid samples
-  // (instance state changes only) are consumed and skipped; `alive` tells the caller
-  // whether the last writer of an instance went away.
-  bool take(Msg& out, bool* writer_gone = nullptr) const {
+  // (instance state changes only) are consumed and skipped.
+  bool take(Msg& out) const {
+    for (;;) {
+      bool valid = false, alive = true;
+      if (!take_any(out, valid, alive)) return false;
+      if (valid) return true;
+    }
+  }
+  // Takes one sample, valid or not; returns false when none is waiting. `valid`: out holds
+  // data (otherwise only its key fields); `alive`: the instance still has a live writer that
+  // has not disposed it. A writer's last sample before it disposes comes valid and not alive.
+  bool take_any(Msg& out, bool& valid, bool& alive) const {
     void* buf[1] = {&out};
     dds_sample_info_t info;
-    for (;;) {
-      const dds_return_t n = dds_take(entity_.get(), buf, &info, 1, 1);
-      if (n <= 0) return false;
-      if (writer_gone && info.instance_state != DDS_IST_ALIVE) *writer_gone = true;
-      if (info.valid_data) return true;
-    }
+    if (dds_take(entity_.get(), buf, &info, 1, 1) <= 0) return false;
+    valid = info.valid_data;
+    alive = info.instance_state == DDS_IST_ALIVE;
+    return true;
   }
   dds_entity_t get() const { return entity_.get(); }
   bool wait_for_writers(std::chrono::milliseconds timeout, int count = 1) const {
