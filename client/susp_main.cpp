@@ -67,12 +67,12 @@ std::string status_text(const suspftc_msg_ServerStatus& s, bool json) {
   const std::string action = s.ftc_action < 4 ? ftc[s.ftc_action] : "unknown";
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "lockstep_fallbacks": {}, "external_controller": "{}"}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "external_controller": "{}"}})",
         dds::get_string(s.vehicle_id), dds::get_string(s.pace), s.rtf_target, s.rtf_measured,
         s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, s.sim_time_s,
         s.sample_period_s, mode, s.ftc_enabled ? "true" : "false", s.detection_delay_s, action,
         faults_text(s.faults), s.overruns, s.late_samples, s.solver_steps, s.solver_failures,
-        s.commands_accepted, s.commands_rejected, s.lockstep_fallbacks,
+        s.commands_accepted, s.commands_rejected, s.controller_fallbacks,
         dds::get_string(s.external_controller));
   }
   return fmt::format(
@@ -92,7 +92,7 @@ std::string status_text(const suspftc_msg_ServerStatus& s, bool json) {
           : fmt::format(" (driven by '{}')", dds::get_string(s.external_controller)),
       s.ftc_enabled ? "on" : "off", s.detection_delay_s, action, faults_text(s.faults),
       s.solver_steps, s.solver_failures, s.commands_accepted, s.commands_rejected,
-      s.lockstep_fallbacks);
+      s.controller_fallbacks);
 }
 
 }  // namespace

@@ -33,7 +33,7 @@ struct Options {
   std::vector<std::string> sets;
   bool quiet = false;
   bool paused = false;
-  double lockstep_timeout_s = 1.0;
+  double controller_timeout_s = 1.0;
 };
 
 // With no scenario file: the paper's active car (K1 = 7) on the paper's endless sine road.
@@ -62,7 +62,7 @@ int run(const Options& opt) {
   no.until_s = opt.until_s;
   no.record_path = opt.record;
   no.start_paused = opt.paused;
-  no.lockstep_timeout_s = opt.lockstep_timeout_s;
+  no.controller_timeout_s = opt.controller_timeout_s;
   VehicleNode node(scenario, no);
   spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
                opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   app.add_option("--record", opt.record, "write every recorded sample to this CSV file");
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
-  app.add_option("--lockstep-timeout", opt.lockstep_timeout_s,
+  app.add_option("--controller-timeout", opt.controller_timeout_s,
                  "seconds to wait for the external controller's command before falling back to the "
                  "internal smc")
       ->check(CLI::Range(1e-3, 3600.0));

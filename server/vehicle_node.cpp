@@ -89,6 +89,32 @@ Clock::time_point VehicleNode::deadline(std::uint64_t step) const {
                           period_s * static_cast<double>(step - base_step_)));
 }
 
+Clock::duration VehicleNode::publish_period() const {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+      world_.scenario().sample_period_s * static_cast<double>(publish_every_) / clock_rtf_));
+}
+
+Clock::duration VehicleNode::answer_budget() const {
+  // Half a publish period from the moment the state went out: the other half is for the
+  // samples up to the next exchange point, so that a late answer does not make it late too.
+  return publish_period() / 2;
+}
+
+void VehicleNode::pace_to(std::uint64_t step) {
+  const auto due = deadline(step);
+  const auto now = Clock::now();
+  if (now <= due) {
+    std::this_thread::sleep_until(due);
+    return;
+  }
+  // Late at all is counted; an overrun is a whole publish period lost (absolute deadlines
+  // absorb smaller lateness: the samples up to the next exchange point run without sleeping).
+  ++late_samples_;
+  if (now - due > publish_period()) ++overruns_;
+  // Far behind (a debugger, a stalled machine): re-base instead of racing to catch up.
+  if (now - due > std::chrono::milliseconds(100)) rebase_clock();
+}
+
 void VehicleNode::process_commands() {
   suspftc_msg_FaultCommand fc;
   while (fault_reader_.take(fc)) {
@@ -147,14 +173,14 @@ void VehicleNode::refuse_controller(const suspftc_msg_ActuatorCommand& c,
   ack_writer_.write(ack);
 }
 
-void VehicleNode::await_external(Clock::time_point realtime_deadline) {
+void VehicleNode::await_external(Clock::time_point answer_by) {
   Simulation& sim = world_.sim();
   const std::uint64_t k = sim.step_index();
   const auto timeout = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(options_.lockstep_timeout_s));
+      std::chrono::duration<double>(options_.controller_timeout_s));
   if (owner_.empty() && last_command_wall_ == Clock::time_point{})
     last_command_wall_ = Clock::now();
-  const auto give_up = std::min(last_command_wall_ + timeout, realtime_deadline);
+  const auto give_up = std::min(last_command_wall_ + timeout, answer_by);
   suspftc_msg_ActuatorCommand c;
   for (;;) {
     while (actuator_reader_.take(c)) {
@@ -198,17 +224,17 @@ void VehicleNode::await_external(Clock::time_point realtime_deadline) {
         std::min<Clock::duration>(give_up - now, std::chrono::milliseconds(100)));
   }
   if (Clock::now() - last_command_wall_ >= timeout) {
-    ++lockstep_fallbacks_;
+    ++controller_fallbacks_;
     spdlog::warn(
         "t = {:.4f} s: no command from external controller '{}' for {} s: falling back to the "
         "internal smc",
-        sim.time_s(), owner_.empty() ? std::string("(none)") : owner_, options_.lockstep_timeout_s);
+        sim.time_s(), owner_.empty() ? std::string("(none)") : owner_, options_.controller_timeout_s);
     sim.fallback_to_internal();
     owner_.clear();
     last_command_wall_ = {};
     publish_status(true);
   }
-  // Otherwise (realtime, this sample's deadline passed): the previous input stays held.
+  // Otherwise (realtime, no answer within the budget): the caller holds the last command.
 }
 
 void VehicleNode::publish_events() {
@@ -255,7 +281,7 @@ void VehicleNode::publish_status(bool force) {
   st.solver_failures = world_.counters().solver_failures;
   st.commands_accepted = world_.counters().commands_accepted;
   st.commands_rejected = world_.counters().commands_rejected;
-  st.lockstep_fallbacks = lockstep_fallbacks_;
+  st.controller_fallbacks = controller_fallbacks_;
   dds::put_string(st.external_controller, owner_);
   status_writer_.write(st);
 }
@@ -282,7 +308,11 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
 
     const Sample& s = world_.begin_step();
     publish_events();
-    if (s.step % publish_every_ == 0) {
+    // Exchange points: the samples that are published. Only they are seen from outside, so
+    // only they are paced against the wall clock and only they wait for an external
+    // controller's answer; the samples between them run back to back.
+    const bool exchange = s.step % publish_every_ == 0;
+    if (exchange) {
       dds::to_msg(s, options_.vehicle_id, ts, state_msg_);
       const dds_return_t rc = state_writer_.try_write(state_msg_);
       if (rc == DDS_RETCODE_OK) {
@@ -297,9 +327,12 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       }
     }
     if (world_.sim().external_pending()) {
-      await_external(world_.pace() == Pace::kRealtime ? deadline(world_.sim().step_index() + 1)
-                                                      : Clock::time_point::max());
-      publish_events();  // a fallback is an event
+      if (exchange) {
+        await_external(world_.pace() == Pace::kRealtime ? Clock::now() + answer_budget()
+                                                        : Clock::time_point::max());
+        publish_events();  // a fallback is an event
+      }
+      world_.sim().hold_external();  // not answered (or not asked): the last command acts on
     }
     if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)
       recorder_->write(s);
@@ -324,22 +357,8 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       }
       continue;
     }
-    if (world_.pace() == Pace::kRealtime) {
-      const auto due = deadline(world_.sim().step_index());
-      const auto now = Clock::now();
-      if (now > due) {
-        // Late at all is counted; an overrun is a whole sample period lost (the tolerated-
-        // overrun policy: absolute deadlines absorb small lateness at the next sample).
-        ++late_samples_;
-        if (now - due >
-            std::chrono::duration<double>(world_.scenario().sample_period_s / clock_rtf_))
-          ++overruns_;
-        // Far behind (a debugger, a stalled machine): re-base instead of racing to catch up.
-        if (now - due > std::chrono::milliseconds(100)) rebase_clock();
-      } else {
-        std::this_thread::sleep_until(due);
-      }
-    }
+    const std::uint64_t next = world_.sim().step_index();
+    if (world_.pace() == Pace::kRealtime && next % publish_every_ == 0) pace_to(next);
     publish_status(false);
   }
   if (recorder_) recorder_->flush();

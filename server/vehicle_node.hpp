@@ -26,7 +26,7 @@ struct NodeOptions {
   std::optional<double> until_s;          // stop after the sample at this sim time
   std::string record_path;
   bool start_paused = false;        // wait for resume / step / run_until
-  double lockstep_timeout_s = 1.0;  // external controller silent this long: fall back
+  double controller_timeout_s = 1.0;  // external controller silent this long: fall back
   double status_period_s = 0.1;     // wall-clock period of the status topic
 };
 
@@ -53,17 +53,23 @@ class VehicleNode {
   void process_commands();
   void publish_status(bool force);
   void publish_events();
+  // Realtime pacing. deadline(k) is sample k's wall-clock instant; pace_to(k) sleeps until it
+  // or, when already past it, counts the lateness.
   std::chrono::steady_clock::time_point deadline(std::uint64_t step) const;
+  std::chrono::steady_clock::duration publish_period() const;
+  std::chrono::steady_clock::duration answer_budget() const;
+  void pace_to(std::uint64_t step);
   void rebase_clock();
-  // External control: wait for the owner's command answering the current sample.
-  void await_external(std::chrono::steady_clock::time_point realtime_deadline);
+  // External control: wait until answer_by for the owner's command answering the current
+  // (published) sample; fall back when the owner has been silent for controller_timeout_s.
+  void await_external(std::chrono::steady_clock::time_point answer_by);
   void refuse_controller(const suspftc_msg_ActuatorCommand& c, const std::string& reason);
   void log_rejection(const char* what, std::uint64_t id, std::string_view client,
                      const std::string& reason);
   std::unordered_set<std::string> logged_reasons_;
   std::string owner_;  // the external controller driving this vehicle, if any
   std::chrono::steady_clock::time_point last_command_wall_;
-  std::uint64_t lockstep_fallbacks_ = 0;
+  std::uint64_t controller_fallbacks_ = 0;
   std::uint64_t stale_commands_ = 0;
 
   NodeOptions options_;

@@ -243,6 +243,15 @@ bool Simulation::apply_external(const ExternalCommand& command) {
   return true;
 }
 
+void Simulation::hold_external() {
+  if (!external_pending_) return;
+  if (external_.has_command()) {
+    commit_late(external_.step(y_ctrl_, scenario_.sample_period_s));
+  } else {
+    external_pending_ = false;  // begin_step already holds the previous input
+  }
+}
+
 void Simulation::fallback_to_internal() {
   if (active_->mode() != ControllerMode::kExternal) return;
   active_ = &smc_;

@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
     const int domain = 151;
     ChildProcess server(SUSPD_PATH,
                         {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                         "controller.mode=external", "--paused", "--lockstep-timeout", "5",
+                         "controller.mode=external", "--paused", "--controller-timeout", "5",
                          "--domain", std::to_string(domain)},
                         log_dir + "/lockstep.log");
     dds::ClientOptions o;
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
         "fallbacks %llu\n",
         static_cast<unsigned long long>(steps), wall, static_cast<double>(steps) / wall,
         1e6 * wall / static_cast<double>(steps),
-        static_cast<unsigned long long>(status ? status->lockstep_fallbacks : 0));
+        static_cast<unsigned long long>(status ? status->controller_fallbacks : 0));
   }
 
   // 2b. susp control --law smc in lockstep on the active car (the cascade runs in the client,
@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
     ChildProcess server(SUSPD_PATH,
                         {"--scenario", scenarios + "active.yaml", "--pace", "lockstep", "--set",
                          "controller.mode=external", "--paused", "--until", "2",
-                         "--lockstep-timeout", "5", "--domain", std::to_string(domain)},
+                         "--controller-timeout", "5", "--domain", std::to_string(domain)},
                         log_dir + "/control.log");
     ChildProcess controller(SUSP_PATH,
                             {"--domain", std::to_string(domain), "control", "--law", "smc",

@@ -174,7 +174,7 @@ TEST(Susp, ControlSmcInLockstepGivesTheInternalControllersCsvAndAKilledControlle
         SUSPD_PATH,
         {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
          "controller.mode=external", "--until", "0.3", "--record", csv.string(), "--paused",
-         "--lockstep-timeout", "0.3", "--domain", std::to_string(domain)},
+         "--controller-timeout", "0.3", "--domain", std::to_string(domain)},
         (dir / "server.log").string());
     ChildProcess controller(
         SUSP_PATH,

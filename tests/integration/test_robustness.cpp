@@ -30,7 +30,7 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   const auto dir = temp_dir("solver");
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--paused", "--lockstep-timeout", "5",
+                       "controller.mode=external", "--paused", "--controller-timeout", "5",
                        "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
@@ -118,6 +118,34 @@ TEST(Robustness, ARecorderSurvivesAServerRestartAndMarksItExactly) {
   EXPECT_EQ(restarts, 1) << slurp(csv).substr(0, 0) << lines.back();
 }
 
+TEST(Robustness, ARecorderOfAPausedServerEndsWithinItsTimeoutWhenTheServerExits) {
+  // No state flows from a paused server, so only its status says it is there: a server that
+  // exits disposes its status, and the recorder must not go on trusting the cached one.
+  const int domain = 143;
+  const auto dir = temp_dir("paused_exit");
+  const auto csv = dir / "rec.csv";
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain",
+                       std::to_string(domain)},
+                      (dir / "server.log").string());
+  ChildProcess recorder(SUSP_PATH,
+                        {"--domain", std::to_string(domain), "--timeout", "2", "record", "--out",
+                         csv.string(), "--for", "10"},
+                        (dir / "record.log").string());
+  std::this_thread::sleep_for(1500ms);  // the recorder found the server and waits for data
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait(10s), 0);
+  const auto started = std::chrono::steady_clock::now();
+  const auto rc = recorder.wait(15s);
+  ASSERT_TRUE(rc) << "the recorder still waits for a server that exited";
+  EXPECT_EQ(*rc, 0) << slurp(dir / "record.log");
+  // Its own timeout (2 s) after the server's goodbye, not much later.
+  EXPECT_LT(std::chrono::steady_clock::now() - started, 6s);
+  const auto lines = lines_of(csv);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back(), "# gaps: none");
+}
+
 TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   const int domain = 142;
   const auto dir = temp_dir("takeover");
@@ -125,7 +153,7 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
                        "controller.mode=external", "--until", "0.6", "--record", csv.string(),
-                       "--paused", "--lockstep-timeout", "0.2", "--domain", std::to_string(domain)},
+                       "--paused", "--controller-timeout", "0.2", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
@@ -145,7 +173,7 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   first->signal(SIGKILL);
   first->wait(5s);
   ASSERT_TRUE(status_until(
-      c, [](const auto& s) { return s.lockstep_fallbacks == 1; }, 5s))
+      c, [](const auto& s) { return s.controller_fallbacks == 1; }, 5s))
       << slurp(dir / "server.log");
   ChildProcess second(
       SUSP_PATH,

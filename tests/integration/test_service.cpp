@@ -274,7 +274,7 @@ std::string lockstep_run(int domain, const std::filesystem::path& csv,
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
                        "controller.mode=external", "--until", "0.3", "--record", csv.string(),
-                       "--paused", "--lockstep-timeout", "10", "--domain", std::to_string(domain)},
+                       "--paused", "--controller-timeout", "10", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   std::vector<std::string> args = {"--domain",   std::to_string(domain),
                                    "--scenario", kScenarios + "active.yaml",
@@ -317,7 +317,7 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
                        "controller.mode=external", "--until", "0.2", "--record", csv.string(),
-                       "--paused", "--lockstep-timeout", "0.2", "--domain", std::to_string(domain)},
+                       "--paused", "--controller-timeout", "0.2", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto client = make_client(domain, "observer");
   ASSERT_TRUE(client.wait_for_status(10s));
@@ -360,7 +360,7 @@ TEST(Lockstep, ASecondControllerIsRefusedAndToldWhy) {
   const auto dir = temp_dir("second");
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--until", "2", "--paused", "--lockstep-timeout",
+                       "controller.mode=external", "--until", "2", "--paused", "--controller-timeout",
                        "5", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto intruder = make_client(domain, "intruder");

@@ -21,9 +21,16 @@ class ExternalController final : public Controller {
   ExternalController(const Plant& plant, const SmcGains& inner_gains)
       : plant_(plant), inner_(plant, inner_gains) {}
 
-  void set_command(const ExternalCommand& c) { command_ = c; }
+  void set_command(const ExternalCommand& c) {
+    command_ = c;
+    has_command_ = true;
+  }
+  // False from activation until the first command: until then the caller holds the input
+  // the previous controller left.
+  bool has_command() const { return has_command_; }
   void activate(const State& y, bool actuators_engaged) override {
     inner_.activate(y, actuators_engaged);
+    has_command_ = false;
   }
   ControlOutput step(const State& y, double dt_s) override {
     if (command_.level == CommandLevel::kValve) {
@@ -50,6 +57,7 @@ class ExternalController final : public Controller {
   const Plant& plant_;
   SmcCascade inner_;
   ExternalCommand command_;
+  bool has_command_ = false;
 };
 
 }  // namespace suspftc

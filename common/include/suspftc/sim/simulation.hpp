@@ -114,12 +114,19 @@ class Simulation {
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
 
-  // External control. In external mode begin_step leaves the sample's input open: the
-  // external controller's answer for this sample is applied with apply_external (false when
-  // nothing is pending or the values are not finite), or the loop gives up waiting and
-  // falls back to the internal cascade (an event). Either comes before finish_step.
+  // External control. In external mode begin_step leaves the sample's input open, and one of
+  // these closes it before finish_step:
+  //   apply_external: the controller's answer for this sample (false when nothing is pending
+  //     or the values are not finite);
+  //   hold_external: no answer for this sample (the controller did not see it, or answered
+  //     too late): its last command goes on acting, a zero-order hold at the rate it answers.
+  //     Valve inputs stay as they were; force demands are still tracked by the inner loops at
+  //     every sample. Before its first command, the previous controller's input stays held;
+  //   fallback_to_internal: the controller went silent; the internal cascade takes over (an
+  //     event).
   bool external_pending() const { return external_pending_; }
   bool apply_external(const ExternalCommand& command);
+  void hold_external();
   void fallback_to_internal();
 
   // What changed at the last begin_step (mode, faults, supervisor), in order.
