@@ -71,10 +71,12 @@ int run(const Options& opt) {
 
   const NodeSummary sum = node.run(g_stop);
   if (g_stop.load()) spdlog::warn("signal received at t = {} s: stopped cleanly", sum.sim_time_s);
+  const double running_s = sum.wall_s - sum.paused_wall_s;
   spdlog::info(
-      "done: t = {} s in {:.3f} s wall, real-time factor {:.1f}, overruns {}, {} states published",
-      sum.sim_time_s, sum.wall_s, sum.wall_s > 0 ? sum.sim_time_s / sum.wall_s : 0.0, sum.overruns,
-      sum.published);
+      "done: t = {} s in {:.3f} s wall ({:.3f} s paused), real-time factor {:.2f} while running, "
+      "overruns {}, {} states published ({} failed writes, {} waits for the writer thread)",
+      sum.sim_time_s, sum.wall_s, sum.paused_wall_s, running_s > 0 ? sum.sim_time_s / running_s : 0.0,
+      sum.overruns, sum.published, sum.publish_failures, sum.publish_waits);
   const Simulation& sim = node.world().sim();
   const RunStats& st = sim.run_stats();
   const IntegratorStats is = sim.integrator_stats();

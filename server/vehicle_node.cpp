@@ -15,6 +15,9 @@ using Clock = std::chrono::steady_clock;
 // oldest, which susp record marks. Keep-all would instead let a reader that died unseen
 // stall every write until its lease expired.
 constexpr int kStateWriterDepth = 5000;
+// The hand-off ring between the paced loop and the state writer's thread (~0.6 KB a sample):
+// 0.4 s at 10 kHz, 4 s at 1 kHz before the loop has to wait for the writes.
+constexpr std::size_t kStateQueueDepth = 4096;
 
 std::uint64_t publish_every(const NodeOptions& o, double ts) {
   if (!o.publish_rate_hz) return 1;
@@ -60,6 +63,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       actuator_waitset_(participant_),
       clock_pace_(options.pace),
       clock_rtf_(options.rtf) {
+  state_publisher_.emplace(state_writer_, kStateQueueDepth);
   waitset_.attach_reader(fault_reader_.get());
   waitset_.attach_reader(control_reader_.get());
   actuator_waitset_.attach_reader(actuator_reader_.get());
@@ -68,7 +72,9 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
 }
 
 VehicleNode::~VehicleNode() {
-  // Clean shutdown: readers see the vehicle's instances disposed, not just gone.
+  // Clean shutdown: every queued state goes out, then readers see the vehicle's instances
+  // disposed, not just gone.
+  state_publisher_.reset();
   dds::put_string(state_msg_.vehicle_id, options_.vehicle_id);
   state_writer_.dispose(state_msg_);
   suspftc_msg_ServerStatus st{};
@@ -257,6 +263,14 @@ void VehicleNode::publish_status(bool force) {
     rtf_sim_mark_ = world_.sim().time_s();
   }
   last_status_ = now;
+  const StatePublisher::Counters pc = state_publisher_->counters();
+  if (pc.failures > 0 && !publish_failure_logged_) {
+    publish_failure_logged_ = true;
+    spdlog::warn(
+        "state publish at step {} failed ({}): a reader is not keeping up; counting, not "
+        "stopping",
+        pc.first_failure_step, dds_strretcode(-pc.first_failure));
+  }
   const Simulation& sim = world_.sim();
   suspftc_msg_ServerStatus st{};
   dds::put_string(st.vehicle_id, options_.vehicle_id);
@@ -301,7 +315,9 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     process_commands();
     if (!world_.may_advance()) {
       publish_status(false);
+      const auto paused_from = Clock::now();
       waitset_.wait(std::chrono::milliseconds(50));  // commands wake it
+      summary.paused_wall_s += std::chrono::duration<double>(Clock::now() - paused_from).count();
       continue;
     }
     if (world_.pace() != clock_pace_ || world_.rtf() != clock_rtf_) rebase_clock();
@@ -314,17 +330,14 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     const bool exchange = s.step % publish_every_ == 0;
     if (exchange) {
       dds::to_msg(s, options_.vehicle_id, ts, state_msg_);
-      const dds_return_t rc = state_writer_.try_write(state_msg_);
-      if (rc == DDS_RETCODE_OK) {
-        ++summary.published;
+      // Lockstep writes on this thread (the loop waits for the answer anyway; a hand-off
+      // would only add latency); the other pacings leave the sends to the writer thread.
+      if (world_.pace() == Pace::kLockstep) {
+        state_publisher_->write_now(state_msg_);
       } else {
-        if (publish_failures_++ == 0) {
-          spdlog::warn(
-              "state publish at step {} failed ({}): a reader is not keeping up; counting, not "
-              "stopping",
-              s.step, dds_strretcode(-rc));
-        }
+        state_publisher_->push(state_msg_);
       }
+      ++summary.published;
     }
     if (world_.sim().external_pending()) {
       if (exchange) {
@@ -362,11 +375,15 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     publish_status(false);
   }
   if (recorder_) recorder_->flush();
+  state_publisher_->drain();  // the final status follows the last state
   publish_status(true);
   summary.steps = world_.sim().step_index();
   summary.sim_time_s = world_.sim().time_s();
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   summary.overruns = overruns_;
+  const StatePublisher::Counters pc = state_publisher_->counters();
+  summary.publish_failures = pc.failures;
+  summary.publish_waits = pc.full_waits;
   return summary;
 }
 

@@ -13,6 +13,7 @@
 #include "suspftc/dds/endpoints.hpp"
 #include "suspftc/dds/messages.hpp"
 #include "suspftc/io/csv_recorder.hpp"
+#include "state_publisher.hpp"
 #include "suspftc/service/world.hpp"
 
 namespace suspftc {
@@ -33,9 +34,12 @@ struct NodeOptions {
 struct NodeSummary {
   std::uint64_t steps = 0;
   double sim_time_s = 0.0;
-  double wall_s = 0.0;
+  double wall_s = 0.0;         // from run() to its end, paused time included
+  double paused_wall_s = 0.0;  // of which paused (or halted)
   std::uint64_t overruns = 0;
-  std::uint64_t published = 0;
+  std::uint64_t published = 0;        // state samples queued for the writer
+  std::uint64_t publish_failures = 0; // dds_write failed (a reliable reader stalled)
+  std::uint64_t publish_waits = 0;    // the loop waited for the writer thread (ring full)
   bool solver_failed = false;
 };
 
@@ -79,6 +83,7 @@ class VehicleNode {
   dds::Participant participant_;
   dds::Topic state_topic_, fault_topic_, control_topic_, ack_topic_, event_topic_, status_topic_;
   dds::Writer<suspftc_msg_VehicleState> state_writer_;
+  std::optional<StatePublisher> state_publisher_;  // after the writer: it stops first
   dds::Writer<suspftc_msg_CommandAck> ack_writer_;
   dds::Writer<suspftc_msg_SimEventMsg> event_writer_;
   dds::Writer<suspftc_msg_ServerStatus> status_writer_;
@@ -98,7 +103,7 @@ class VehicleNode {
   double clock_rtf_;
   std::uint64_t overruns_ = 0;
   std::uint64_t late_samples_ = 0;
-  std::uint64_t publish_failures_ = 0;
+  bool publish_failure_logged_ = false;
   std::chrono::steady_clock::time_point last_status_;
   std::chrono::steady_clock::time_point rtf_wall_mark_;
   double rtf_sim_mark_ = 0.0;

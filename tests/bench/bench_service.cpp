@@ -1,12 +1,15 @@
 // Service benchmarks over loopback DDS, with the real daemon as a separate process:
-//   ./build/tests/bench/bench_service [--seconds 60]
+//   ./build/tests/bench/bench_service [--seconds 60] [--only realtime|lockstep|control|load|ddsperf]
 // Prints:
-//   1. realtime pacing, state published at 1 kHz for N s: overruns, and p50/p99/max of the
-//      sample period a subscriber sees (target: p99 within 200 us of the period, no overrun);
-//   2. lockstep round trip (state out, command back) with a trivial controller: steps/s
+//   realtime: pacing with the state published at 1 kHz for N s: overruns, and p50/p99/max of
+//      the period a subscriber sees (target: p99 within 200 us of the period, no overrun),
+//      and the daemon's resident memory;
+//   lockstep: round trip (state out, command back) with a trivial controller: steps/s
 //      (target >= 10,000, i.e. within ~3x of ddsperf's round trip);
-//   3. the daemon's resident memory for one vehicle;
-//   4. ddsperf ping/pong on the same machine and config, for comparison.
+//   control: susp control --law smc in lockstep on the active car: steps/s;
+//   load: 20 reliable recorders (susp record processes) on one daemon at 1 kHz for 10 s: the
+//      recorders' completeness, the daemon's overruns and the period a 21st subscriber sees;
+//   ddsperf: ping/pong on the same machine and config, for comparison.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -46,9 +49,12 @@ long rss_kib(pid_t pid) {
 
 int main(int argc, char** argv) {
   double seconds = 60.0;
+  std::string only;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--seconds") seconds = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--only") only = argv[i + 1];
   }
+  auto want = [&](const char* section) { return only.empty() || only == section; };
   if (!std::getenv("CYCLONEDDS_URI")) {
     setenv("CYCLONEDDS_URI", "file://" SUSPFTC_SOURCE_DIR "/scripts/dds-loopback.xml", 1);
   }
@@ -56,8 +62,8 @@ int main(int argc, char** argv) {
   const std::string log_dir = std::filesystem::temp_directory_path() / "suspftc_bench";
   std::filesystem::create_directories(log_dir);
 
-  // 1. Realtime at 1 kHz publishing (10 kHz simulation, every 10th sample published).
-  {
+  // Realtime at 1 kHz publishing (10 kHz simulation, every 10th sample published).
+  if (want("realtime")) {
     const int domain = 150;
     ChildProcess server(SUSPD_PATH,
                         {"--scenario", scenarios + "active.yaml", "--pace", "realtime",
@@ -93,14 +99,13 @@ int main(int argc, char** argv) {
     server.signal(SIGTERM);
     server.wait(10s);
     std::printf(
-        "realtime, publish 1 kHz, %.0f s: %llu samples, step gaps %llu, overruns %llu (> 1 period "
-        "late), "
-        "late samples %llu of %llu\n",
+        "realtime, publish 1 kHz, %.0f s: %llu samples, step gaps %llu, overruns %llu (> 1 publish "
+        "period late), late samples %llu of %llu published\n",
         seconds, static_cast<unsigned long long>(received),
         static_cast<unsigned long long>(gaps_in_steps),
         static_cast<unsigned long long>(status ? status->overruns : 0),
         static_cast<unsigned long long>(status ? status->late_samples : 0),
-        static_cast<unsigned long long>(status ? status->step : 0));
+        static_cast<unsigned long long>(status ? status->step / 10 : 0));
     std::printf(
         "  period seen by the subscriber: p50 %.1f us, p99 %.1f us, max %.1f us (nominal 1000 "
         "us)\n",
@@ -109,8 +114,8 @@ int main(int argc, char** argv) {
                 rss);
   }
 
-  // 2. Lockstep round trip with a trivial controller (constant zero valve inputs).
-  {
+  // Lockstep round trip with a trivial controller (constant zero valve inputs).
+  if (want("lockstep")) {
     const int domain = 151;
     ChildProcess server(SUSPD_PATH,
                         {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
@@ -148,9 +153,9 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(status ? status->controller_fallbacks : 0));
   }
 
-  // 2b. susp control --law smc in lockstep on the active car (the cascade runs in the client,
+  // susp control --law smc in lockstep on the active car (the cascade runs in the client,
   // the server integrates with CVODE at every sample).
-  {
+  if (want("control")) {
     const int domain = 153;
     ChildProcess server(SUSPD_PATH,
                         {"--scenario", scenarios + "active.yaml", "--pace", "lockstep", "--set",
@@ -181,9 +186,9 @@ int main(int argc, char** argv) {
         wall, 20000.0 / wall);
   }
 
-  // 4. Load: 20 reliable recorders (susp record, separate processes) on one daemon publishing
+  // Load: 20 reliable recorders (susp record, separate processes) on one daemon publishing
   // at 1 kHz for 10 s of realtime: the daemon's pacing and the recorders' completeness.
-  {
+  if (want("load")) {
     const int domain = 154, n = 20;
     ChildProcess server(
         SUSPD_PATH,
@@ -199,10 +204,10 @@ int main(int argc, char** argv) {
                                    "10"},
           log_dir + "/load" + std::to_string(i) + ".log"));
     }
+    // This client is a 21st reliable subscriber: it measures the period it sees.
     dds::ClientOptions o;
     o.domain = domain;
     o.client_id = "bench-load";
-    o.subscribe_state = false;
     dds::ServiceClient client(o);
     if (!client.wait_for_status(20s)) {
       std::cerr << "no server\n";
@@ -210,6 +215,22 @@ int main(int argc, char** argv) {
     }
     std::this_thread::sleep_for(3s);  // every recorder subscribed
     client.control("resume", 0, "", 5s);
+    std::vector<double> gaps_us;
+    std::uint64_t received = 0, step_gaps = 0, last_step = 0;
+    Clock::time_point last;
+    suspftc_msg_VehicleState st;
+    while (client.wait_state(st, 3s)) {
+      const auto now = Clock::now();
+      if (received > 0) {
+        gaps_us.push_back(std::chrono::duration<double, std::micro>(now - last).count());
+        if (st.step != last_step + 10) ++step_gaps;
+      }
+      last = now;
+      last_step = st.step;
+      ++received;
+      if (st.sim_time_s >= 10.0) break;
+    }
+    const auto status = client.poll_status();
     int complete = 0;
     long rows_min = 1L << 40, rows_max = 0;
     for (int i = 0; i < n; ++i) {
@@ -225,19 +246,23 @@ int main(int argc, char** argv) {
       rows_max = std::max(rows_max, rows);
       if (no_gap && rows == 10000) ++complete;
     }
-    const auto status = client.poll_status();
     server.wait(30s);
     std::printf(
         "load, %d reliable recorders at 1 kHz for 10 s: %d complete (10000 rows, no gap), rows "
-        "%ld..%ld; "
-        "daemon overruns %llu, late samples %llu\n",
-        n, complete, rows_min, rows_max,
+        "%ld..%ld\n",
+        n, complete, rows_min, rows_max);
+    std::printf(
+        "  daemon: overruns %llu, late samples %llu of %llu published; a 21st subscriber saw "
+        "%llu samples, step gaps %llu, period p50 %.1f us, p99 %.1f us, max %.1f us\n",
         static_cast<unsigned long long>(status ? status->overruns : 0),
-        static_cast<unsigned long long>(status ? status->late_samples : 0));
+        static_cast<unsigned long long>(status ? status->late_samples : 0),
+        static_cast<unsigned long long>(status ? status->step / 10 : 0),
+        static_cast<unsigned long long>(received), static_cast<unsigned long long>(step_gaps),
+        percentile(gaps_us, 0.5), percentile(gaps_us, 0.99), percentile(gaps_us, 1.0));
   }
 
-  // 3. ddsperf ping/pong beside them, same config.
-  {
+  // ddsperf ping/pong beside them, same config.
+  if (want("ddsperf")) {
     const std::string pong_log = log_dir + "/pong.txt", ping_log = log_dir + "/ping.txt";
     ChildProcess pong("/usr/bin/ddsperf", {"-D", "6", "-i", "152", "pong"}, pong_log);
     std::this_thread::sleep_for(300ms);
