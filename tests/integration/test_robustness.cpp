@@ -192,5 +192,93 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
       << "the restarted controller did not take over";
 }
 
+TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplacedCleanly) {
+  // Realtime pacing, the state at 1 kHz, a controller at force level (the server's inner
+  // loops track its demand at every 0.1 ms sample). It is SIGKILLed mid-run: the server must
+  // fall back within its declared timeout, announce it and keep publishing without a gap;
+  // a new controller must then take the vehicle over.
+  const int domain = 144;
+  const double timeout_s = 0.2;
+  const auto dir = temp_dir("rt_takeover");
+  const auto csv = dir / "run.csv";
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
+                       "--publish-rate", "1000", "--set", "controller.mode=external", "--until",
+                       "3", "--record", csv.string(), "--paused", "--controller-timeout",
+                       std::to_string(timeout_s), "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(10s));
+  auto controller = [&](const char* log) {
+    return std::make_unique<ChildProcess>(
+        SUSP_PATH,
+        std::vector<std::string>{"--domain", std::to_string(domain), "control", "--level",
+                                 "force", "--scenario", kScenarios + "active.yaml"},
+        (dir / log).string());
+  };
+  auto first = controller("control1.log");
+  ASSERT_TRUE(status_until(
+      c, [](const auto&) { return true; }, 5s));
+  std::this_thread::sleep_for(1s);  // the controller matched the state and command topics
+  ASSERT_TRUE(c.control("resume", 0, "", 5s));
+
+  std::unique_ptr<ChildProcess> second;
+  double killed_at_s = -1.0, fell_back_at_s = -1.0;
+  std::uint64_t received = 0, step_gaps = 0, prev = 0;
+  suspftc_msg_VehicleState st;
+  suspftc_msg_SimEventMsg ev;
+  while (c.wait_state(st, 5s)) {
+    if (received > 0 && st.step != prev + 10) ++step_gaps;
+    prev = st.step;
+    ++received;
+    if (killed_at_s < 0 && st.sim_time_s >= 0.8) {
+      ASSERT_EQ(st.controller_mode, static_cast<std::uint8_t>(ControllerMode::kExternal))
+          << "the first controller never drove the vehicle: " << slurp(dir / "control1.log");
+      first->signal(SIGKILL);
+      killed_at_s = st.sim_time_s;
+    }
+    while (c.take_event(ev)) {
+      if (std::string(dds::get_string(ev.text)).find("fell back") != std::string::npos &&
+          fell_back_at_s < 0) {
+        fell_back_at_s = ev.sim_time_s;
+        second = controller("control2.log");
+      }
+    }
+    if (st.sim_time_s >= 2.999) break;
+  }
+  ASSERT_EQ(server.wait(30s), 0) << slurp(dir / "server.log");
+  ASSERT_GT(killed_at_s, 0.0);
+  ASSERT_GT(fell_back_at_s, 0.0) << "no fallback announced: " << slurp(dir / "server.log");
+  // Within the declared timeout of the last answer (realtime: sim time runs no faster than
+  // the wall clock), plus the state this watcher had not seen yet when it pulled the trigger.
+  std::printf("killed at t = %.4f s, fell back at t = %.4f s (%.0f ms later; timeout %.0f ms)\n",
+              killed_at_s, fell_back_at_s, 1e3 * (fell_back_at_s - killed_at_s), 1e3 * timeout_s);
+  EXPECT_LT(fell_back_at_s - killed_at_s, timeout_s + 0.1);
+  EXPECT_GT(fell_back_at_s, killed_at_s);
+  EXPECT_EQ(step_gaps, 0u) << "the state stream had gaps";
+  EXPECT_GE(received, 2900u);
+
+  // The recording: external, the internal smc from the fallback, then external again.
+  const auto lines = lines_of(csv);
+  ASSERT_GT(lines.size(), 29000u);
+  std::size_t first_smc = 0, back_to_external = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const bool smc = lines[i].find(",smc,") != std::string::npos;
+    if (smc && first_smc == 0) first_smc = i;
+    if (first_smc && !smc && back_to_external == 0 &&
+        lines[i].find(",external,") != std::string::npos)
+      back_to_external = i;
+  }
+  EXPECT_NE(lines[5000].find(",external,"), std::string::npos);
+  ASSERT_GT(first_smc, 0u);
+  EXPECT_NEAR(static_cast<double>(first_smc - 1) * 1e-4, fell_back_at_s, 2e-4);
+  EXPECT_GT(back_to_external, first_smc) << "the restarted controller did not take over: "
+                                         << slurp(dir / "control2.log");
+  EXPECT_NE(lines.back().find(",external,"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace suspftc
