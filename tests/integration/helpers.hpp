@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -50,5 +51,53 @@ std::optional<suspftc_msg_ServerStatus> status_until(dds::ServiceClient& c, Pred
   }
   return std::nullopt;
 }
+
+// A terminal program (susp dash) in a detached tmux session: what a user would see, read
+// with capture-pane. The destructor kills the session if the program did not end.
+class TmuxSession {
+ public:
+  TmuxSession(const std::string& name, const std::string& command,
+              const std::filesystem::path& scratch)
+      : name_(name + std::to_string(getpid())), screen_file_(scratch / (name + "_screen.txt")) {
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    const std::string cmd = "tmux new-session -d -s " + name_ + " -x 150 -y 60 '" +
+                            (uri ? "CYCLONEDDS_URI=" + std::string(uri) + " " : "") + command +
+                            "'";
+    started_ = std::system(cmd.c_str()) == 0;
+  }
+  ~TmuxSession() {
+    if (running()) std::system(("tmux kill-session -t " + name_ + " 2>/dev/null").c_str());
+  }
+  TmuxSession(const TmuxSession&) = delete;
+  TmuxSession& operator=(const TmuxSession&) = delete;
+
+  bool started() const { return started_; }
+  bool running() const {
+    return std::system(("tmux has-session -t " + name_ + " 2>/dev/null").c_str()) == 0;
+  }
+  std::string screen() const {
+    std::system(("tmux capture-pane -p -t " + name_ + " > " + screen_file_.string()).c_str());
+    return slurp(screen_file_);
+  }
+  // Polls the screen until pred(screen) holds or the timeout passes; returns the last screen.
+  template <typename Pred>
+  std::string wait_for(Pred pred, std::chrono::milliseconds timeout) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::string s = screen();
+    while (!pred(s) && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      s = screen();
+    }
+    return s;
+  }
+  void send_keys(const std::string& keys) const {
+    std::system(("tmux send-keys -t " + name_ + " " + keys).c_str());
+  }
+
+ private:
+  std::string name_;
+  std::filesystem::path screen_file_;
+  bool started_ = false;
+};
 
 }  // namespace suspftc::testing

@@ -16,6 +16,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::TmuxSession;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
@@ -223,19 +224,13 @@ TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
                       {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--domain",
                        std::to_string(domain)},
                       (dir / "server.log").string());
-  const std::string session = "suspdash" + std::to_string(getpid());
-  const std::string cmd = "tmux new-session -d -s " + session + " -x 150 -y 60 'CYCLONEDDS_URI=" +
-                          std::string(std::getenv("CYCLONEDDS_URI")) + " " + SUSP_PATH +
-                          " dash --domain " + std::to_string(domain) + "'";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  std::string screen;
-  for (int i = 0; i < 50 && screen.find("ACTUATOR FORCE") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(100ms);
-    const std::string cap =
-        "tmux capture-pane -p -t " + session + " > " + (dir / "screen.txt").string();
-    std::system(cap.c_str());
-    screen = slurp(dir / "screen.txt");
-  }
+  TmuxSession dash("suspdash", std::string(SUSP_PATH) + " dash --domain " + std::to_string(domain),
+                   dir);
+  ASSERT_TRUE(dash.started());
+  auto has = [](const char* text) {
+    return [text](const std::string& s) { return s.find(text) != std::string::npos; };
+  };
+  std::string screen = dash.wait_for(has("ACTUATOR FORCE"), 5s);
   EXPECT_NE(screen.find("vehicle car1"), std::string::npos) << screen;
   EXPECT_NE(screen.find("mode smc"), std::string::npos) << screen;
   EXPECT_NE(screen.find("BODY"), std::string::npos) << screen;
@@ -245,21 +240,15 @@ TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
   // Server gone: the dashboard says so and keeps running.
   server.signal(SIGTERM);
   server.wait(10s);
-  for (int i = 0; i < 40 && screen.find("no server") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(100ms);
-    std::system(
-        ("tmux capture-pane -p -t " + session + " > " + (dir / "screen.txt").string()).c_str());
-    screen = slurp(dir / "screen.txt");
-  }
+  screen = dash.wait_for(has("no server"), 4s);
   EXPECT_NE(screen.find("no server"), std::string::npos) << screen;
-  std::system(("tmux send-keys -t " + session + " q").c_str());
+  dash.send_keys("q");
   bool gone = false;
   for (int i = 0; i < 40 && !gone; ++i) {
     std::this_thread::sleep_for(100ms);
-    gone = std::system(("tmux has-session -t " + session + " 2>/dev/null").c_str()) != 0;
+    gone = !dash.running();
   }
   EXPECT_TRUE(gone) << "susp dash did not quit on q";
-  if (!gone) std::system(("tmux kill-session -t " + session).c_str());
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::TmuxSession;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
@@ -75,7 +76,7 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   EXPECT_EQ(server.wait(10s), 0);
 }
 
-TEST(Robustness, ARecorderSurvivesAServerRestartAndMarksItExactly) {
+TEST(Robustness, ARecorderAndADashSurviveAServerRestart) {
   const int domain = 141;
   const auto dir = temp_dir("restart");
   const auto csv = dir / "rec.csv";
@@ -89,13 +90,35 @@ TEST(Robustness, ARecorderSurvivesAServerRestartAndMarksItExactly) {
   auto first = start_server("server1.log");
   ChildProcess recorder(
       SUSP_PATH,
-      {"--domain", std::to_string(domain), "record", "--out", csv.string(), "--for", "1.5"},
+      {"--domain", std::to_string(domain), "record", "--out", csv.string(), "--for", "3"},
       (dir / "record.log").string());
-  std::this_thread::sleep_for(1s);
-  first->signal(SIGKILL);  // no clean shutdown: the recorder must notice by itself
+  TmuxSession dash("suspdash_rs",
+                   std::string(SUSP_PATH) + " dash --domain " + std::to_string(domain), dir);
+  ASSERT_TRUE(dash.started());
+  // The time the dash shows ("t = 1.2345 s"), or -1 when it shows none.
+  auto shown_time = [](const std::string& screen) {
+    const auto at = screen.find("   t = ");
+    return at == std::string::npos ? -1.0 : std::stod(screen.substr(at + 7));
+  };
+  std::string screen =
+      dash.wait_for([&](const std::string& s) { return shown_time(s) > 0.5; }, 10s);
+  ASSERT_GT(shown_time(screen), 0.5) << screen;
+  first->signal(SIGKILL);  // no clean shutdown: recorder and dash must notice by themselves
   first->wait(5s);
-  std::this_thread::sleep_for(300ms);
+  screen = dash.wait_for(
+      [](const std::string& s) { return s.find("no server") != std::string::npos; }, 5s);
+  EXPECT_NE(screen.find("no server"), std::string::npos) << screen;
   auto second = start_server("server2.log");
+  // The same dash process follows the new server: its clock starts again from 0.
+  screen = dash.wait_for(
+      [&](const std::string& s) {
+        const double t = shown_time(s);
+        return t > 0.0 && t < 0.5 && s.find("no server") == std::string::npos;
+      },
+      10s);
+  EXPECT_EQ(screen.find("no server"), std::string::npos) << screen;
+  EXPECT_GT(shown_time(screen), 0.0) << screen;
+  EXPECT_TRUE(dash.running());
   ASSERT_EQ(recorder.wait(30s), 0) << slurp(dir / "record.log");
   second->signal(SIGTERM);
   second->wait(10s);
