@@ -32,6 +32,14 @@ gtest_discover_tests(test_robustness DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120
              ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 
+# The daemon's state writer thread, against a real (in-process) Cyclone reader.
+add_executable(test_state_publisher test_state_publisher.cpp ${PROJECT_SOURCE_DIR}/server/state_publisher.cpp)
+target_include_directories(test_state_publisher PRIVATE ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(test_state_publisher PRIVATE suspftc_dds GTest::gtest_main Threads::Threads suspftc_warnings)
+gtest_discover_tests(test_state_publisher DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS integration TIMEOUT 60
+             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+
 # The paper demo's --fast variant through the real service: every figure and table is
 # produced and every claim is met (paper_report.py --require-claims fails otherwise).
 add_test(NAME paper_demo_fast
