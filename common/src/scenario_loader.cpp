@@ -201,6 +201,11 @@ void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
 
 RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) {
   if (!n.IsMap()) r.fail("road", n, "expected a mapping with a 'kind'");
+  // A key no road kind knows (a misspelt 'kind' among them) is named first, at its line;
+  // a key of another kind is refused below, once the kind is known.
+  r.expect_map(n, "road",
+               {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay", "shape",
+                "height_m", "start_s", "length_m", "path"});
   if (!n["kind"]) r.fail("road.kind", n, "missing; expected one of: sine, bump, file");
   enum class Kind { kSine, kBump, kFile };
   const Kind kind =

@@ -1,0 +1,261 @@
+// The malformed-file campaign: every key line of every shipped scenario, and of a fixture that
+// uses every key the loader knows, is broken in three ways. Each broken file must be refused
+// with a ScenarioError that names the file, the key and the line (never another exception,
+// never a silent load):
+//   renamed key    (k: v -> k_typo: v)         names k_typo and the line, lists what is allowed;
+//   wrong shape    (k: v -> k: [1, 2, 3, 4, 5]) names the key and the line (five numbers fit
+//                  no field: corners take 4, axes 3, observer poles 2, the rest 1);
+//   tab indentation (an indented line starting with a tab) names the line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "suspftc/config/scenario_loader.hpp"
+
+namespace suspftc {
+namespace {
+
+// Every section and key of the schema, with valid values.
+const char* kEveryKey = R"(name: every-key
+description: a fixture that sets every key the loader accepts
+duration_s: 0.5
+sample_period_s: 0.0001
+record_every: 10
+seed: 3
+vehicle:
+  sprung_mass_kg: 1500
+  pitch_inertia_kg_m2: 2160
+  roll_inertia_kg_m2: 460
+  cg_to_front_axle_m: 1.4
+  cg_to_rear_axle_m: 1.7
+  cg_to_right_wheels_m: 0.75
+  cg_to_left_wheels_m: 0.75
+  suspension_stiffness_n_m: [35000, 35000, 38000, 38000]
+  suspension_damping_n_s_m: {fr: 1000, fl: 1000, rr: 1100, rl: 1100}
+  unsprung_mass_kg: 59
+  tyre_stiffness_n_m: 190000
+hydraulics:
+  alpha_n_m5: 4.515e13
+  leakage_beta_per_s: 1.0
+  flow_gamma: 1.545e9
+  piston_area_m2: 3.35e-4
+  supply_pressure_pa: 10342500
+  spool_time_constant_s: 0.0333
+  spool_travel_limit_m: 0.01
+  bypass_time_constant_s: 0.001
+road:
+  kind: sine
+  amplitude_m: {fr: 0.1, fl: 0.05, rr: 0.1, rl: 0.05}
+  frequency_rad_s: 9.0
+  speed_m_s: 20.0
+  rear_delay: lag
+controller:
+  mode: smc
+  smc:
+    layer1_law: paper
+    lambda_per_s: 5
+    k1: [7, 7, 7]
+    sigma1: {heave: 0.1, pitch: 0.1, roll: 0.1}
+    pressure_limit_fraction: 1.0
+    k2_pa_s: 5e8
+    sigma2_pa: 2e5
+    pressure_filter_s: 0.002
+    sqrt_floor_pa: 1000
+    k3_m_s: 2.0
+    sigma3_m: 0.0002
+    spool_filter_s: 0.001
+    engage_delay_s: 0.05
+    engage_ramp_s: 0.2
+observer:
+  poles_per_s: [-20, -20]
+  h20_rad_s2: 5.0
+  sigma_rad_s: 0.001
+  initial_z_hat_m: 0.0
+  initial_zd_hat_m_s: 0.0
+ftc:
+  enabled: true
+  detection_delay_s: 0.01
+solver:
+  kind: cvode
+  relative_tolerance: 1e-6
+  position_scale_m: 0.01
+  velocity_scale_m_s: 0.1
+  pressure_scale_pa: 1e6
+  spool_scale_m: 1e-4
+  angle_scale_rad: 0.01
+  rate_scale_rad_s: 0.1
+  max_steps_per_sample: 100000
+  rk4_step_s: 1e-5
+  initial_step_fraction: 0.5
+initial_state:
+  wheels_on_road: false
+  x1: 0.01
+events:
+  - at_s: 0.1
+    fault:
+      sensor: heave
+      kind: noise
+      value: 0.0
+      sigma: 0.001
+      amplitude: 0.0
+      rate_hz: 0.0
+      duration_s: 0.2
+      seed: 9
+  - at_s: 0.2
+    mode: passive
+  - at_s: 0.3
+    clear: all
+  - at_s: 0.4
+    ftc: off
+)";
+
+struct Source {
+  std::string origin;
+  std::string text;
+};
+
+std::vector<Source> sources() {
+  std::vector<Source> out{{"every-key fixture", kEveryKey}};
+  for (const char* dir : {"/scenarios/paper", "/scenarios/examples"}) {
+    for (const auto& f :
+         std::filesystem::directory_iterator(std::string(SUSPFTC_SOURCE_DIR) + dir)) {
+      if (f.path().extension() != ".yaml") continue;
+      std::ifstream in(f.path());
+      std::stringstream ss;
+      ss << in.rdbuf();
+      out.push_back({f.path().string(), ss.str()});
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream ss(text);
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  return lines;
+}
+
+std::string join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += l + "\n";
+  return s;
+}
+
+// The outcome of loading a broken text: the ScenarioError's message, or why there was none.
+struct Outcome {
+  bool scenario_error = false;
+  std::string message;
+};
+
+Outcome load(const std::string& text, const std::string& origin) {
+  try {
+    parse_scenario(text, origin);
+    return {false, "it loaded"};
+  } catch (const ScenarioError& e) {
+    return {true, e.what()};
+  } catch (const std::exception& e) {
+    return {false, std::string("another exception: ") + e.what()};
+  }
+}
+
+bool names_line(const std::string& message, std::size_t line) {
+  return std::regex_search(message, std::regex("\\bline " + std::to_string(line) + "\\b"));
+}
+
+// Every mapping key of the document at the start of its own line ("  key: value"), found by
+// parsing (so lines of a multi-line text that look like keys are not mistaken for keys).
+// Keys inside flow mappings ({fr: 0.1, ...}) and after a list dash are left alone.
+struct KeyLine {
+  std::size_t index;  // 0-based line
+  std::string indent, key, spacing, value;
+};
+
+void collect(const YAML::Node& n, const std::vector<std::string>& lines, std::vector<KeyLine>& out) {
+  static const std::regex kKeyLine(R"(^(\s*)([A-Za-z_][A-Za-z0-9_]*):(\s*)(.*)$)");
+  if (n.IsSequence()) {
+    for (const auto& item : n) collect(item, lines, out);
+  } else if (n.IsMap()) {
+    for (const auto& kv : n) {
+      const auto i = static_cast<std::size_t>(kv.first.Mark().line);
+      std::smatch m;
+      if (i < lines.size() && std::regex_match(lines[i], m, kKeyLine) &&
+          m[2] == kv.first.Scalar())
+        out.push_back({i, m[1], m[2], m[3], m[4]});
+      collect(kv.second, lines, out);
+    }
+  }
+}
+
+TEST(ScenarioCampaign, TheSourcesLoadUnbroken) {
+  for (const auto& s : sources()) {
+    EXPECT_NO_THROW(parse_scenario(s.text, s.origin)) << s.origin;
+  }
+}
+
+TEST(ScenarioCampaign, EveryBrokenKeyLineIsRefusedNamingKeyAndLine) {
+  int broken = 0;
+  for (const auto& src : sources()) {
+    const auto lines = split_lines(src.text);
+    std::vector<KeyLine> keys;
+    collect(YAML::Load(src.text), lines, keys);
+    for (const KeyLine& k : keys) {
+      const std::size_t line = k.index + 1;
+      const std::string where = src.origin + " line " + std::to_string(line) + ": " + lines[k.index];
+
+      auto renamed = lines;
+      renamed[k.index] = k.indent + k.key + "_typo:" + k.spacing + k.value;
+      Outcome o = load(join(renamed), src.origin);
+      ++broken;
+      EXPECT_TRUE(o.scenario_error) << where << " (renamed): " << o.message;
+      EXPECT_NE(o.message.find(k.key + "_typo"), std::string::npos) << where << ": " << o.message;
+      EXPECT_NE(o.message.find("expected"), std::string::npos) << where << ": " << o.message;
+      EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
+      EXPECT_NE(o.message.find(src.origin), std::string::npos) << where << ": " << o.message;
+
+      // Sections and multi-line texts have no value on the key's line to reshape.
+      if (k.value.empty() || k.value[0] == '#' || k.value[0] == '>' || k.value[0] == '|') continue;
+      auto reshaped = lines;
+      reshaped[k.index] = k.indent + k.key + ": [1, 2, 3, 4, 5]";
+      o = load(join(reshaped), src.origin);
+      ++broken;
+      EXPECT_TRUE(o.scenario_error) << where << " (reshaped): " << o.message;
+      EXPECT_NE(o.message.find(k.key), std::string::npos) << where << ": " << o.message;
+      EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
+    }
+  }
+  std::printf("%d broken files, each refused naming its key and line\n", broken);
+  EXPECT_GT(broken, 200);
+}
+
+TEST(ScenarioCampaign, TabIndentationIsRefusedNamingTheLine) {
+  int broken = 0;
+  for (const auto& src : sources()) {
+    const auto lines = split_lines(src.text);
+    std::vector<KeyLine> keys;
+    collect(YAML::Load(src.text), lines, keys);
+    for (const KeyLine& k : keys) {
+      if (k.indent.empty()) continue;
+      auto tabbed = lines;
+      tabbed[k.index] = "\t";
+      tabbed[k.index].append(lines[k.index], k.indent.size());
+      const Outcome o = load(join(tabbed), src.origin);
+      ++broken;
+      const std::string where = src.origin + " line " + std::to_string(k.index + 1);
+      EXPECT_TRUE(o.scenario_error) << where << ": " << o.message;
+      EXPECT_TRUE(names_line(o.message, k.index + 1)) << where << ": " << o.message;
+    }
+  }
+  std::printf("%d tab-indented files, each refused naming the line\n", broken);
+  EXPECT_GT(broken, 50);
+}
+
+}  // namespace
+}  // namespace suspftc
