@@ -1,6 +1,7 @@
 // Robustness over loopback DDS with the real processes: a solver failure halts the vehicle
-// but not the daemon; a recorder survives a server restart and marks it; a controller that
-// was killed takes over again when restarted.
+// but neither the daemon nor another vehicle's server on the domain; a recorder and a dash
+// survive a server restart; a killed controller is replaced (lockstep and realtime); a
+// recorder of a paused server that exits ends; 20 recorders on one daemon lose nothing.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -36,6 +37,16 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
                        "controller.mode=external", "--paused", "--controller-timeout", "5",
                        "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
+  // Another vehicle's server on the same domain, with its own recorder: it must not notice.
+  ChildProcess other(SUSPD_PATH,
+                     {"--scenario", kScenarios + "active.yaml", "--vehicle", "car2", "--pace",
+                      "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain)},
+                     (dir / "other.log").string());
+  const auto other_csv = dir / "car2.csv";
+  ChildProcess other_recorder(SUSP_PATH,
+                              {"--domain", std::to_string(domain), "--vehicle", "car2", "record",
+                               "--out", other_csv.string(), "--for", "2"},
+                              (dir / "car2_record.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "wild-controller";
@@ -76,6 +87,16 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   EXPECT_FALSE(server.wait(100ms)) << "the daemon exited";
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0);
+
+  // car2 ran on through car1's failure: its recording is whole.
+  ASSERT_EQ(other_recorder.wait(30s), 0) << slurp(dir / "car2_record.log");
+  const auto rows = lines_of(other_csv);
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.back(), "# gaps: none");
+  EXPECT_EQ(rows.size(), 2000u + 2u);  // the header, 2 s at 1 kHz, the gap line
+  EXPECT_FALSE(other.wait(100ms)) << "car2's server exited";
+  other.signal(SIGTERM);
+  EXPECT_EQ(other.wait(10s), 0);
 }
 
 TEST(Robustness, ARecorderAndADashSurviveAServerRestart) {
