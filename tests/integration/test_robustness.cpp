@@ -244,7 +244,9 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   // fall back within its declared timeout, announce it and keep publishing without a gap;
   // a new controller must then take the vehicle over.
   const int domain = 144;
-  const double timeout_s = 0.2;
+  // Long enough that a live controller on a loaded machine (ASan, ctest -j) never goes that
+  // long without an answer; short enough to keep the test quick.
+  const double timeout_s = 0.5;
   const auto dir = temp_dir("rt_takeover");
   const auto csv = dir / "run.csv";
   ChildProcess server(SUSPD_PATH,
@@ -273,6 +275,7 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
 
   std::unique_ptr<ChildProcess> second;
   double killed_at_s = -1.0, fell_back_at_s = -1.0;
+  int fallbacks = 0;
   std::uint64_t received = 0, step_gaps = 0, prev = 0;
   suspftc_msg_VehicleState st;
   suspftc_msg_SimEventMsg ev;
@@ -287,8 +290,8 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
       killed_at_s = st.sim_time_s;
     }
     while (c.take_event(ev)) {
-      if (std::string(dds::get_string(ev.text)).find("fell back") != std::string::npos &&
-          fell_back_at_s < 0) {
+      if (std::string(dds::get_string(ev.text)).find("fell back") == std::string::npos) continue;
+      if (++fallbacks == 1) {
         fell_back_at_s = ev.sim_time_s;
         second = controller("control2.log");
       }
@@ -306,6 +309,8 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   EXPECT_GT(fell_back_at_s, killed_at_s);
   EXPECT_EQ(step_gaps, 0u) << "the state stream had gaps";
   EXPECT_GE(received, 2900u);
+  EXPECT_EQ(fallbacks, 1) << "the restarted controller lost the vehicle too: "
+                          << slurp(dir / "server.log");
 
   // The recording: external, the internal smc from the fallback, then external again.
   const auto lines = lines_of(csv);
