@@ -106,17 +106,23 @@ Clock::duration VehicleNode::answer_budget() const {
   return publish_period() / 2;
 }
 
-void VehicleNode::pace_to(std::uint64_t step) {
+void VehicleNode::pace_to(std::uint64_t step, bool exchange) {
+  // Every sample waits for its deadline, not only the published ones: sleeping in bursts
+  // (the samples between two exchange points back to back, then one long sleep) measured a
+  // worse period at the subscriber, p99 2.4 ms against 1.5 ms (bench_service, realtime).
   const auto due = deadline(step);
   const auto now = Clock::now();
   if (now <= due) {
     std::this_thread::sleep_until(due);
     return;
   }
-  // Late at all is counted; an overrun is a whole publish period lost (absolute deadlines
-  // absorb smaller lateness: the samples up to the next exchange point run without sleeping).
-  ++late_samples_;
-  if (now - due > publish_period()) ++overruns_;
+  // Lateness is counted at the exchange points, the only samples seen from outside: late at
+  // all, and an overrun when a whole publish period late (absolute deadlines absorb smaller
+  // lateness: the samples up to the next exchange point run without sleeping).
+  if (exchange) {
+    ++late_samples_;
+    if (now - due > publish_period()) ++overruns_;
+  }
   // Far behind (a debugger, a stalled machine): re-base instead of racing to catch up.
   if (now - due > std::chrono::milliseconds(100)) rebase_clock();
 }
@@ -325,8 +331,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     const Sample& s = world_.begin_step();
     publish_events();
     // Exchange points: the samples that are published. Only they are seen from outside, so
-    // only they are paced against the wall clock and only they wait for an external
-    // controller's answer; the samples between them run back to back.
+    // only their lateness is counted and only they wait for an external controller's answer.
     const bool exchange = s.step % publish_every_ == 0;
     if (exchange) {
       dds::to_msg(s, options_.vehicle_id, ts, state_msg_);
@@ -370,8 +375,10 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       }
       continue;
     }
-    const std::uint64_t next = world_.sim().step_index();
-    if (world_.pace() == Pace::kRealtime && next % publish_every_ == 0) pace_to(next);
+    if (world_.pace() == Pace::kRealtime) {
+      const std::uint64_t next = world_.sim().step_index();
+      pace_to(next, next % publish_every_ == 0);
+    }
     publish_status(false);
   }
   if (recorder_) recorder_->flush();

@@ -58,11 +58,11 @@ class VehicleNode {
   void publish_status(bool force);
   void publish_events();
   // Realtime pacing. deadline(k) is sample k's wall-clock instant; pace_to(k) sleeps until it
-  // or, when already past it, counts the lateness.
+  // or, when already past it at an exchange point (a published sample), counts the lateness.
   std::chrono::steady_clock::time_point deadline(std::uint64_t step) const;
   std::chrono::steady_clock::duration publish_period() const;
   std::chrono::steady_clock::duration answer_budget() const;
-  void pace_to(std::uint64_t step);
+  void pace_to(std::uint64_t step, bool exchange);
   void rebase_clock();
   // External control: wait until answer_by for the owner's command answering the current
   // (published) sample; fall back when the owner has been silent for controller_timeout_s.
