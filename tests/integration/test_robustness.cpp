@@ -193,26 +193,38 @@ TEST(Robustness, ARecorderOfAPausedServerEndsWithinItsTimeoutWhenTheServerExits)
 }
 
 TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
+  // Lockstep. The handshakes use the server's own counters, not sleeps: each controller is
+  // known to be up when its 'mode external' is accepted, and the server is paused between
+  // the fallback and the new controller (the internal smc would otherwise run to the end
+  // before a new process is up, on a loaded machine).
   const int domain = 142;
   const auto dir = temp_dir("takeover");
   const auto csv = dir / "run.csv";
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--until", "0.6", "--record", csv.string(),
-                       "--paused", "--controller-timeout", "0.2", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--until",
+                       "2", "--record", csv.string(), "--paused", "--controller-timeout", "0.5",
+                       "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "starter";
   dds::ServiceClient c(o);
   ASSERT_TRUE(c.wait_for_status(10s));
-  auto first = std::make_unique<ChildProcess>(
-      SUSP_PATH,
-      std::vector<std::string>{"--domain", std::to_string(domain), "control", "--scenario",
-                               kScenarios + "active.yaml"},
-      (dir / "control1.log").string());
-  std::this_thread::sleep_for(500ms);
-  ASSERT_TRUE(c.control("resume", 0, "", 5s));
+  auto controller = [&](const char* log) {
+    return std::make_unique<ChildProcess>(
+        SUSP_PATH,
+        std::vector<std::string>{"--domain", std::to_string(domain), "control", "--scenario",
+                                 kScenarios + "active.yaml"},
+        (dir / log).string());
+  };
+  auto accepted = [&](std::uint64_t n) {
+    return status_until(
+        c, [n](const auto& s) { return s.commands_accepted >= n; }, 20s);
+  };
+  auto first = controller("control1.log");
+  ASSERT_TRUE(accepted(1)) << "the first controller did not ask for external mode: "
+                           << slurp(dir / "control1.log");
+  ASSERT_TRUE(c.control("resume", 0, "", 5s));  // accepted: 2
   suspftc_msg_VehicleState st;
   while (c.wait_state(st, 5s) && st.step < 1000) {
   }
@@ -221,13 +233,15 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   ASSERT_TRUE(status_until(
       c, [](const auto& s) { return s.controller_fallbacks == 1; }, 5s))
       << slurp(dir / "server.log");
-  ChildProcess second(
-      SUSP_PATH,
-      {"--domain", std::to_string(domain), "control", "--scenario", kScenarios + "active.yaml"},
-      (dir / "control2.log").string());
-  ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
+  const auto paused = c.control("pause", 0, "", 5s);  // accepted: 3
+  ASSERT_TRUE(paused && paused->accepted) << "the run ended before the pause";
+  auto second = controller("control2.log");
+  ASSERT_TRUE(accepted(4)) << "the second controller did not ask for external mode: "
+                           << slurp(dir / "control2.log");
+  ASSERT_TRUE(c.control("resume", 0, "", 5s));
+  ASSERT_EQ(server.wait(120s), 0) << slurp(dir / "server.log");
   const auto lines = lines_of(csv);
-  ASSERT_GT(lines.size(), 6000u);
+  ASSERT_GT(lines.size(), 20000u);
   // external, then the internal fallback, then external again until the end.
   EXPECT_NE(lines[900].find(",external,"), std::string::npos);
   bool fell_back = false;
@@ -236,6 +250,12 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   EXPECT_TRUE(fell_back);
   EXPECT_NE(lines.back().find(",external,"), std::string::npos)
       << "the restarted controller did not take over";
+  const std::string log = slurp(dir / "server.log");
+  std::size_t fallbacks = 0;
+  for (auto at = log.find("falling back"); at != std::string::npos;
+       at = log.find("falling back", at + 1))
+    ++fallbacks;
+  EXPECT_EQ(fallbacks, 1u) << log;
 }
 
 TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplacedCleanly) {
