@@ -32,6 +32,16 @@ gtest_discover_tests(test_robustness DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120
              ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 
+# The 20-recorder load test runs alone: its 21 processes would starve a test beside it.
+add_executable(test_load test_load.cpp)
+target_link_libraries(test_load PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
+target_compile_definitions(test_load PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
+                                             SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_load suspd susp)
+gtest_discover_tests(test_load DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE
+             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+
 # The daemon's state writer thread, against a real (in-process) Cyclone reader.
 add_executable(test_state_publisher test_state_publisher.cpp ${PROJECT_SOURCE_DIR}/server/state_publisher.cpp)
 target_include_directories(test_state_publisher PRIVATE ${PROJECT_SOURCE_DIR}/server)

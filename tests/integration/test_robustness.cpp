@@ -1,7 +1,7 @@
 // Robustness over loopback DDS with the real processes: a solver failure halts the vehicle
 // but neither the daemon nor another vehicle's server on the domain; a recorder and a dash
 // survive a server restart; a killed controller is replaced (lockstep and realtime); a
-// recorder of a paused server that exits ends; 20 recorders on one daemon lose nothing.
+// recorder of a paused server that exits ends. (The 20-recorder load test is test_load.)
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -51,9 +51,10 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   o.domain = domain;
   o.client_id = "wild-controller";
   dds::ServiceClient c(o);
-  ASSERT_TRUE(c.wait_for_status(10s));
-  ASSERT_TRUE(c.wait_for_actuator_reader(5s));
-  ASSERT_TRUE(c.control("resume", 0, "", 5s));
+  // Generous waits: three more processes start beside this one (ASan, ctest -j2 in CI).
+  ASSERT_TRUE(c.wait_for_status(20s));
+  ASSERT_TRUE(c.wait_for_actuator_reader(20s));
+  ASSERT_TRUE(c.control("resume", 0, "", 20s));
   suspftc_msg_VehicleState st;
   while (c.wait_state(st, 5s)) {
     // Sane answers first, then a finite but absurd servo input that makes the plant blow up.
@@ -349,55 +350,6 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   EXPECT_GT(back_to_external, first_smc) << "the restarted controller did not take over: "
                                          << slurp(dir / "control2.log");
   EXPECT_NE(lines.back().find(",external,"), std::string::npos);
-}
-
-TEST(Robustness, TwentyReliableRecordersOnOneRealtimeDaemonLoseNothing) {
-  // The load case's correctness half (its timing is bench_service --only load): 20 recorder
-  // processes on one daemon publishing at 1 kHz; every one gets every sample.
-  const int domain = 145, n = 20;
-  const auto dir = temp_dir("load");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--paused", "--until", "2.5", "--domain",
-                       std::to_string(domain)},
-                      (dir / "server.log").string());
-  std::vector<std::unique_ptr<ChildProcess>> recorders;
-  for (int i = 0; i < n; ++i) {
-    const std::string name = "rec" + std::to_string(i);
-    recorders.push_back(std::make_unique<ChildProcess>(
-        SUSP_PATH,
-        std::vector<std::string>{"--domain", std::to_string(domain), "--timeout", "20", "record",
-                                 "--out", (dir / (name + ".csv")).string(), "--for", "2"},
-        (dir / (name + ".log")).string()));
-  }
-  dds::ClientOptions o;
-  o.domain = domain;
-  o.client_id = "load-starter";
-  o.subscribe_state = false;
-  dds::ServiceClient c(o);
-  ASSERT_TRUE(c.wait_for_status(20s));
-  std::this_thread::sleep_for(3s);  // every recorder found the server and subscribed
-  ASSERT_TRUE(c.control("resume", 0, "", 5s));
-  for (int i = 0; i < n; ++i) {
-    const std::string name = "rec" + std::to_string(i);
-    ASSERT_EQ(recorders[static_cast<std::size_t>(i)]->wait(60s), 0) << slurp(dir / (name + ".log"));
-    const auto lines = lines_of(dir / (name + ".csv"));
-    ASSERT_FALSE(lines.empty()) << name;
-    std::size_t rows = 0;
-    std::int64_t prev = -10;
-    bool consecutive = true;
-    for (const auto& l : lines) {
-      if (l.empty() || l[0] == '#' || l[0] == 's') continue;  // comments, the header
-      const std::int64_t step = std::stoll(l.substr(0, l.find(',')));
-      consecutive = consecutive && step == prev + 10;
-      prev = step;
-      ++rows;
-    }
-    EXPECT_EQ(rows, 2000u) << name;
-    EXPECT_TRUE(consecutive) << name << ": a row missing or duplicated";
-    EXPECT_EQ(lines.back(), "# gaps: none") << name;
-  }
-  EXPECT_EQ(server.wait(30s), 0) << slurp(dir / "server.log");
 }
 
 }  // namespace
