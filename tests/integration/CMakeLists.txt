@@ -4,51 +4,32 @@ include(GoogleTest)
 add_executable(test_controller test_controller.cpp)
 target_link_libraries(test_controller PRIVATE suspftc_dds suspftc_warnings)
 
-add_executable(test_service test_service.cpp)
-target_link_libraries(test_service PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
-target_compile_definitions(test_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
-                                                CONTROLLER_PATH="$<TARGET_FILE:test_controller>"
-                                                SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_service suspd test_controller)
-gtest_discover_tests(test_service DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS integration TIMEOUT 120
-             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
-
-add_executable(test_clients test_clients.cpp)
-target_link_libraries(test_clients PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
-target_compile_definitions(test_clients PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
-                                                SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_clients suspd susp)
-gtest_discover_tests(test_clients DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS integration TIMEOUT 120
-             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
-
-add_executable(test_robustness test_robustness.cpp)
-target_link_libraries(test_robustness PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
-target_compile_definitions(test_robustness PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
-                                                   SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_robustness suspd susp)
-gtest_discover_tests(test_robustness DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS integration TIMEOUT 120
-             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
-
-# The 20-recorder load test runs alone: its 21 processes would starve a test beside it.
-add_executable(test_load test_load.cpp)
-target_link_libraries(test_load PRIVATE suspftc_dds GTest::gtest_main suspftc_warnings)
-target_compile_definitions(test_load PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
+# One GoogleTest executable per suite, linked to the DDS layer, told where the real
+# binaries are, discovered with the loopback config. Extra arguments are test properties
+# (e.g. RUN_SERIAL TRUE) after the default TIMEOUT 120.
+function(suspftc_integration_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE suspftc_dds GTest::gtest_main Threads::Threads
+                                        suspftc_warnings)
+  target_compile_definitions(${name} PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
+                                             SUSP_PATH="$<TARGET_FILE:susp>"
+                                             CONTROLLER_PATH="$<TARGET_FILE:test_controller>"
                                              SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_load suspd susp)
-gtest_discover_tests(test_load DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE
-             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+  add_dependencies(${name} suspd susp test_controller)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS integration TIMEOUT 120 ${ARGN}
+               ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+endfunction()
 
+suspftc_integration_test(test_service)
+suspftc_integration_test(test_clients)
+suspftc_integration_test(test_robustness)
+# The 20-recorder load test runs alone: its 21 processes would starve a test beside it.
+suspftc_integration_test(test_load TIMEOUT 180 RUN_SERIAL TRUE)
 # The daemon's state writer thread, against a real (in-process) Cyclone reader.
-add_executable(test_state_publisher test_state_publisher.cpp ${PROJECT_SOURCE_DIR}/server/state_publisher.cpp)
+suspftc_integration_test(test_state_publisher)
+target_sources(test_state_publisher PRIVATE ${PROJECT_SOURCE_DIR}/server/state_publisher.cpp)
 target_include_directories(test_state_publisher PRIVATE ${PROJECT_SOURCE_DIR}/server)
-target_link_libraries(test_state_publisher PRIVATE suspftc_dds GTest::gtest_main Threads::Threads suspftc_warnings)
-gtest_discover_tests(test_state_publisher DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS integration TIMEOUT 60
-             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 
 # The paper demo's --fast variant through the real service: every figure and table is
 # produced and every claim is met (paper_report.py --require-claims fails otherwise).

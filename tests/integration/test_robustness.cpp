@@ -29,6 +29,16 @@ std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_rb", name);
 }
 
+// A `susp control` process on the active car's gains, logging to dir/log.
+std::unique_ptr<ChildProcess> start_controller(int domain, const std::filesystem::path& dir,
+                                               const char* log,
+                                               std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"--domain", std::to_string(domain), "control"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  args.insert(args.end(), {"--scenario", kScenarios + "active.yaml"});
+  return std::make_unique<ChildProcess>(SUSP_PATH, args, (dir / log).string());
+}
+
 TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   const int domain = 140;
   const auto dir = temp_dir("solver");
@@ -211,13 +221,7 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   o.client_id = "starter";
   dds::ServiceClient c(o);
   ASSERT_TRUE(c.wait_for_status(10s));
-  auto controller = [&](const char* log) {
-    return std::make_unique<ChildProcess>(
-        SUSP_PATH,
-        std::vector<std::string>{"--domain", std::to_string(domain), "control", "--scenario",
-                                 kScenarios + "active.yaml"},
-        (dir / log).string());
-  };
+  auto controller = [&](const char* log) { return start_controller(domain, dir, log); };
   auto accepted = [&](std::uint64_t n) {
     return status_until(
         c, [n](const auto& s) { return s.commands_accepted >= n; }, 20s);
@@ -282,11 +286,7 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   dds::ServiceClient c(o);
   ASSERT_TRUE(c.wait_for_status(10s));
   auto controller = [&](const char* log) {
-    return std::make_unique<ChildProcess>(
-        SUSP_PATH,
-        std::vector<std::string>{"--domain", std::to_string(domain), "control", "--level",
-                                 "force", "--scenario", kScenarios + "active.yaml"},
-        (dir / log).string());
+    return start_controller(domain, dir, log, {"--level", "force"});
   };
   auto first = controller("control1.log");
   ASSERT_TRUE(status_until(
