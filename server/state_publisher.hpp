@@ -43,6 +43,8 @@ class StatePublisher {
     std::uint64_t first_failure_step = 0;
   };
   Counters counters() const;
+  // The writer thread, for its scheduling (suspd --realtime-priority).
+  std::thread::native_handle_type native_handle() { return thread_.native_handle(); }
 
  private:
   void run();

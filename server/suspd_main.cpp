@@ -34,7 +34,9 @@ struct Options {
   bool quiet = false;
   bool paused = false;
   double controller_timeout_s = 1.0;
+  int realtime_priority = 0;  // SCHED_FIFO priority of the paced loop; 0: the default scheduler
 };
+
 
 // With no scenario file: the paper's active car (K1 = 7) on the paper's endless sine road.
 suspftc::Scenario built_in_scenario(const std::vector<suspftc::Override>& overrides) {
@@ -63,6 +65,7 @@ int run(const Options& opt) {
   no.record_path = opt.record;
   no.start_paused = opt.paused;
   no.controller_timeout_s = opt.controller_timeout_s;
+  no.realtime_priority = opt.realtime_priority;
   VehicleNode node(scenario, no);
   spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
                opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
@@ -133,6 +136,10 @@ int main(int argc, char** argv) {
                  "seconds to wait for the external controller's command before falling back to the "
                  "internal smc")
       ->check(CLI::Range(1e-3, 3600.0));
+  app.add_option("--realtime-priority", opt.realtime_priority,
+                 "run the paced loop under SCHED_FIFO at this priority (1-99; needs root or "
+                 "CAP_SYS_NICE; default 0: the normal scheduler)")
+      ->check(CLI::Range(0, 99));
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");

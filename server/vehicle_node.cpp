@@ -1,9 +1,13 @@
 #include "vehicle_node.hpp"
 
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
+
+#include "realtime_priority.hpp"
 
 namespace suspftc {
 namespace {
@@ -306,8 +310,27 @@ void VehicleNode::publish_status(bool force) {
   status_writer_.write(st);
 }
 
+void VehicleNode::apply_realtime_priority() {
+  const int prio = options_.realtime_priority;
+  if (prio <= 0) return;
+  // Called on the loop's thread, after every other thread exists: only these two change.
+  const std::string loop_err = set_fifo_priority(pthread_self(), prio);
+  const std::string writer_err =
+      set_fifo_priority(state_publisher_->native_handle(), std::max(1, prio - 1));
+  if (loop_err.empty() && writer_err.empty()) {
+    spdlog::info("paced loop under SCHED_FIFO priority {}, state writer {}", prio,
+                 std::max(1, prio - 1));
+  } else {
+    spdlog::warn(
+        "--realtime-priority {}: SCHED_FIFO refused ({}); running at the default priority "
+        "(it needs root or CAP_SYS_NICE)",
+        prio, loop_err.empty() ? writer_err : loop_err);
+  }
+}
+
 NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   NodeSummary summary;
+  apply_realtime_priority();
   const auto wall_start = Clock::now();
   rtf_wall_mark_ = wall_start;
   rebase_clock();

@@ -1,5 +1,6 @@
 // Service benchmarks over loopback DDS, with the real daemon as a separate process:
 //   ./build/tests/bench/bench_service [--seconds 60] [--only realtime|lockstep|control|load|ddsperf]
+//                                     [--realtime-priority N]  (suspd's, in realtime and load)
 // Prints:
 //   realtime: pacing with the state published at 1 kHz for N s: overruns, and p50/p99/max of
 //      the period a subscriber sees (target: p99 within 200 us of the period, no overrun),
@@ -50,10 +51,20 @@ long rss_kib(pid_t pid) {
 int main(int argc, char** argv) {
   double seconds = 60.0;
   std::string only;
+  std::string rt_priority;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--seconds") seconds = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--only") only = argv[i + 1];
+    if (std::string(argv[i]) == "--realtime-priority") rt_priority = argv[i + 1];
   }
+  // suspd's arguments for a realtime daemon: the pacing, plus the loop's priority if asked.
+  auto realtime_args = [&](std::vector<std::string> args) {
+    if (!rt_priority.empty()) {
+      args.push_back("--realtime-priority");
+      args.push_back(rt_priority);
+    }
+    return args;
+  };
   auto want = [&](const char* section) { return only.empty() || only == section; };
   if (!std::getenv("CYCLONEDDS_URI")) {
     setenv("CYCLONEDDS_URI", "file://" SUSPFTC_SOURCE_DIR "/scripts/dds-loopback.xml", 1);
@@ -66,8 +77,9 @@ int main(int argc, char** argv) {
   if (want("realtime")) {
     const int domain = 150;
     ChildProcess server(SUSPD_PATH,
-                        {"--scenario", scenarios + "active.yaml", "--pace", "realtime",
-                         "--publish-rate", "1000", "--paused", "--domain", std::to_string(domain)},
+                        realtime_args({"--scenario", scenarios + "active.yaml", "--pace",
+                                       "realtime", "--publish-rate", "1000", "--paused",
+                                       "--domain", std::to_string(domain)}),
                         log_dir + "/realtime.log");
     dds::ClientOptions o;
     o.domain = domain;
@@ -192,8 +204,9 @@ int main(int argc, char** argv) {
     const int domain = 154, n = 20;
     ChildProcess server(
         SUSPD_PATH,
-        {"--scenario", scenarios + "active.yaml", "--pace", "realtime", "--publish-rate", "1000",
-         "--paused", "--until", "11", "--domain", std::to_string(domain)},
+        realtime_args({"--scenario", scenarios + "active.yaml", "--pace", "realtime",
+                       "--publish-rate", "1000", "--paused", "--until", "11", "--domain",
+                       std::to_string(domain)}),
         log_dir + "/load.log");
     std::vector<std::unique_ptr<ChildProcess>> recorders;
     for (int i = 0; i < n; ++i) {

@@ -77,8 +77,12 @@ class SuspdCli : public ::testing::Test {
     fs::remove_all(dir_, ec);
   }
 
-  RunResult run(const std::vector<std::string>& args) const {
-    std::string cmd = quote(SUSPD_PATH);
+  // prefix: a command that runs suspd (e.g. setpriv with fewer capabilities), or none.
+  RunResult run(const std::vector<std::string>& args,
+                const std::vector<std::string>& prefix = {}) const {
+    std::string cmd;
+    for (const auto& p : prefix) cmd.append(quote(p)).append(" ");
+    cmd.append(quote(SUSPD_PATH));
     for (const auto& a : args) cmd.append(" ").append(quote(a));
     const fs::path out = dir_ / "stdout.txt";
     const fs::path err = dir_ / "stderr.txt";
@@ -210,6 +214,59 @@ TEST_F(SuspdCli, GoodOverrideIsApplied) {
     EXPECT_EQ(f[mode_column], "smc") << line;
   }
   EXPECT_EQ(steps, (std::vector<std::uint64_t>{0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100}));
+}
+
+// Rows of a recorded CSV (the header and comment lines not counted).
+std::size_t csv_rows(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::size_t rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] != '#' && line.rfind("step,", 0) != 0) ++rows;
+  }
+  return rows;
+}
+
+bool may_use_fifo() {
+  return std::system("chrt -f 1 true >/dev/null 2>&1") == 0;
+}
+
+TEST_F(SuspdCli, RealtimePriorityPutsTheLoopAndTheWriterUnderFifo) {
+  if (!may_use_fifo()) GTEST_SKIP() << "this process may not use SCHED_FIFO (no CAP_SYS_NICE)";
+  const fs::path csv = dir_ / "rt.csv";
+  const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "realtime", "--until",
+                           "0.05", "--realtime-priority", "10", "--record", csv.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "paced loop under SCHED_FIFO priority 10, state writer 9"));
+  EXPECT_EQ(csv_rows(csv), 501u);  // samples 0 .. 500
+}
+
+TEST_F(SuspdCli, RealtimePriorityRefusedFallsBackToTheDefaultSchedulerAndSaysSo) {
+  // Without CAP_SYS_NICE (dropped from the bounding and inheritable sets, so even root loses
+  // it across exec) SCHED_FIFO is refused: the run goes on at the default priority.
+  const std::vector<std::string> no_nice = {"setpriv", "--bounding-set=-sys_nice",
+                                            "--inh-caps=-sys_nice"};
+  if (std::system("setpriv --bounding-set=-sys_nice --inh-caps=-sys_nice true") != 0)
+    GTEST_SKIP() << "setpriv cannot drop CAP_SYS_NICE here";
+  const fs::path csv = dir_ / "rt.csv";
+  const RunResult r =
+      run({"--scenario", paper("passive.yaml"), "--pace", "realtime", "--until", "0.05",
+           "--realtime-priority", "10", "--record", csv.string()},
+          no_nice);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(
+      Contains(r.err, "--realtime-priority 10: SCHED_FIFO refused (Operation not permitted)"));
+  EXPECT_TRUE(Contains(r.err, "running at the default priority"));
+  EXPECT_EQ(csv_rows(csv), 501u);
+}
+
+TEST_F(SuspdCli, RealtimePriorityOutOfRangeIsRefusedBeforeRunning) {
+  const fs::path csv = dir_ / "rt.csv";
+  const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.01",
+                           "--realtime-priority", "100", "--record", csv.string()});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(csv));
+  EXPECT_TRUE(Contains(r.out + r.err, "--realtime-priority"));
+  EXPECT_TRUE(Contains(r.out + r.err, "not in range 0 to 99"));
 }
 
 TEST_F(SuspdCli, MissingScenarioFileFails) {
