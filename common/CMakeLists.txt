@@ -1,6 +1,7 @@
 # The domain library. Physics (model/), control (control/) and configuration know nothing
 # of DDS or SUNDIALS; only integrate/ (CVODE) touches SUNDIALS.
 add_library(suspftc_common STATIC
+  src/require.cpp
   src/parameters.cpp
   src/plant.cpp
   src/road.cpp

@@ -13,6 +13,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "suspftc/util/require.hpp"
+
 namespace suspftc {
 namespace {
 
@@ -28,29 +30,16 @@ T* check_ptr(T* p, const char* call) {
 }  // namespace
 
 void validate(const SolverOptions& o) {
-  auto positive = [](const char* name, double v) {
-    if (!std::isfinite(v) || !(v > 0.0)) {
-      throw std::invalid_argument(
-          fmt::format("solver.{} = {}: expected a finite value > 0", name, v));
-    }
-  };
-  positive("relative_tolerance", o.relative_tolerance);
-  positive("position_scale_m", o.position_scale_m);
-  positive("velocity_scale_m_s", o.velocity_scale_m_s);
-  positive("pressure_scale_pa", o.pressure_scale_pa);
-  positive("spool_scale_m", o.spool_scale_m);
-  positive("angle_scale_rad", o.angle_scale_rad);
-  positive("rate_scale_rad_s", o.rate_scale_rad_s);
-  positive("rk4_step_s", o.rk4_step_s);
-  if (!std::isfinite(o.initial_step_fraction) || o.initial_step_fraction < 0.0 ||
-      o.initial_step_fraction > 1.0) {
-    throw std::invalid_argument(fmt::format(
-        "solver.initial_step_fraction = {}: expected a value in [0, 1]", o.initial_step_fraction));
-  }
-  if (o.max_steps_per_sample <= 0) {
-    throw std::invalid_argument(fmt::format(
-        "solver.max_steps_per_sample = {}: expected a value > 0", o.max_steps_per_sample));
-  }
+  require_positive("solver.relative_tolerance", o.relative_tolerance);
+  require_positive("solver.position_scale_m", o.position_scale_m);
+  require_positive("solver.velocity_scale_m_s", o.velocity_scale_m_s);
+  require_positive("solver.pressure_scale_pa", o.pressure_scale_pa);
+  require_positive("solver.spool_scale_m", o.spool_scale_m);
+  require_positive("solver.angle_scale_rad", o.angle_scale_rad);
+  require_positive("solver.rate_scale_rad_s", o.rate_scale_rad_s);
+  require_positive("solver.rk4_step_s", o.rk4_step_s);
+  require_in_range("solver.initial_step_fraction", o.initial_step_fraction, 0.0, 1.0);
+  require_at_least("solver.max_steps_per_sample", o.max_steps_per_sample, 1);
 }
 
 struct CvodeIntegrator::Impl {
@@ -222,10 +211,7 @@ IntegratorStats CvodeIntegrator::stats() const {
 }
 
 Rk4Integrator::Rk4Integrator(const OdeRhs& rhs, double step_s) : rhs_(rhs), step_s_(step_s) {
-  if (!std::isfinite(step_s) || !(step_s > 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("solver.rk4_step_s = {}: expected a finite value > 0", step_s));
-  }
+  require_positive("solver.rk4_step_s", step_s);
 }
 
 void Rk4Integrator::reset(double t0_s, const State& x0) {

@@ -8,6 +8,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "suspftc/util/require.hpp"
+
 namespace suspftc {
 namespace {
 
@@ -26,10 +28,6 @@ double gaussian(std::uint64_t& s) {  // Box-Muller, one draw of two uniforms per
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
-void require(bool ok, std::string_view field, double v, std::string_view expected) {
-  if (!ok)
-    throw std::invalid_argument(fmt::format("fault.{} = {}: expected {}", field, v, expected));
-}
 
 }  // namespace
 
@@ -41,13 +39,13 @@ std::optional<FaultKind> fault_kind_from_string(std::string_view name) {
 }
 
 void validate(const FaultSpec& f) {
-  require(std::isfinite(f.start_s) && f.start_s >= 0.0, "start_s", f.start_s,
+  require(std::isfinite(f.start_s) && f.start_s >= 0.0, "fault.start_s", f.start_s,
           "a finite time >= 0 s");
   if (f.duration_s) {
-    require(std::isfinite(*f.duration_s) && *f.duration_s > 0.0, "duration_s", *f.duration_s,
+    require(std::isfinite(*f.duration_s) && *f.duration_s > 0.0, "fault.duration_s", *f.duration_s,
             "a finite duration > 0 s (omit it for a fault that lasts until cleared)");
   }
-  if (f.value) require(std::isfinite(*f.value), "value", *f.value, "a finite number");
+  if (f.value) require(std::isfinite(*f.value), "fault.value", *f.value, "a finite number");
   switch (f.kind) {
     case FaultKind::kOffset:
     case FaultKind::kGain:
@@ -58,13 +56,13 @@ void validate(const FaultSpec& f) {
       }
       break;
     case FaultKind::kNoise:
-      require(std::isfinite(f.sigma) && f.sigma > 0.0, "sigma", f.sigma,
+      require(std::isfinite(f.sigma) && f.sigma > 0.0, "fault.sigma", f.sigma,
               "a finite standard deviation > 0");
       break;
     case FaultKind::kOutliers:
-      require(std::isfinite(f.amplitude) && f.amplitude > 0.0, "amplitude", f.amplitude,
+      require(std::isfinite(f.amplitude) && f.amplitude > 0.0, "fault.amplitude", f.amplitude,
               "a finite spike size > 0");
-      require(std::isfinite(f.rate_hz) && f.rate_hz > 0.0, "rate_hz", f.rate_hz,
+      require(std::isfinite(f.rate_hz) && f.rate_hz > 0.0, "fault.rate_hz", f.rate_hz,
               "a finite rate > 0 per second");
       break;
     case FaultKind::kBreakdown:

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "suspftc/util/require.hpp"
+
 namespace suspftc {
 namespace {
 
@@ -18,10 +20,8 @@ bool observer_input(int sensor) {
 }  // namespace
 
 void validate(const FtcConfig& c) {
-  if (!std::isfinite(c.detection_delay_s) || c.detection_delay_s < 0.0) {
-    throw std::invalid_argument(fmt::format(
-        "ftc.detection_delay_s = {}: expected a finite delay >= 0 s", c.detection_delay_s));
-  }
+  require(std::isfinite(c.detection_delay_s) && c.detection_delay_s >= 0.0,
+          "ftc.detection_delay_s", c.detection_delay_s, "a finite delay >= 0 s");
 }
 
 std::string describe(const FtcStatus& s) {

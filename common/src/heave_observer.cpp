@@ -7,33 +7,20 @@
 #include <stdexcept>
 
 #include "suspftc/control/controller.hpp"  // sat()
+#include "suspftc/util/require.hpp"
 
 namespace suspftc {
 
 void validate(const ObserverConfig& c) {
   for (int i = 0; i < 2; ++i) {
-    if (!std::isfinite(c.poles_per_s[i]) || !(c.poles_per_s[i] < 0.0)) {
-      throw std::invalid_argument(
-          fmt::format("observer.poles_per_s[{}] = {}: expected a finite negative real pole", i,
-                      c.poles_per_s[i]));
-    }
+    require(std::isfinite(c.poles_per_s[i]) && c.poles_per_s[i] < 0.0,
+            fmt::format("observer.poles_per_s[{}]", i), c.poles_per_s[i],
+            "a finite negative real pole");
   }
-  if (!std::isfinite(c.h20_rad_s2) || !(c.h20_rad_s2 > 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("observer.h20_rad_s2 = {}: expected a finite value > 0", c.h20_rad_s2));
-  }
-  if (!std::isfinite(c.sigma_rad_s) || !(c.sigma_rad_s > 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("observer.sigma_rad_s = {}: expected a finite value > 0", c.sigma_rad_s));
-  }
-  if (!std::isfinite(c.initial_z_hat_m)) {
-    throw std::invalid_argument(
-        fmt::format("observer.initial_z_hat_m = {}: expected a finite value", c.initial_z_hat_m));
-  }
-  if (!std::isfinite(c.initial_zd_hat_m_s)) {
-    throw std::invalid_argument(fmt::format(
-        "observer.initial_zd_hat_m_s = {}: expected a finite value", c.initial_zd_hat_m_s));
-  }
+  require_positive("observer.h20_rad_s2", c.h20_rad_s2);
+  require_positive("observer.sigma_rad_s", c.sigma_rad_s);
+  require_finite("observer.initial_z_hat_m", c.initial_z_hat_m);
+  require_finite("observer.initial_zd_hat_m_s", c.initial_zd_hat_m_s);
 }
 
 ObserverGains place_observer_poles(const HeavePitchConstants& c, const ObserverConfig& config) {

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "suspftc/util/require.hpp"
+
 namespace suspftc {
 namespace {
 
@@ -27,42 +29,24 @@ double bump_profile(const BumpRoad& b, double t_since_edge_s) {
 }  // namespace
 
 namespace {
-void require_finite(const char* key, double v) {
-  if (!std::isfinite(v))
-    throw std::invalid_argument(fmt::format("road.{} = {}: expected a finite value", key, v));
-}
-void require_finite(const char* key, const CornerArray& v) {
+void require_finite_corners(std::string_view field, const CornerArray& v) {
   for (int i = 0; i < kNumCorners; ++i) {
-    if (!std::isfinite(v[i])) {
-      throw std::invalid_argument(
-          fmt::format("road.{}.{} = {}: expected a finite value", key, kCornerNames[i], v[i]));
-    }
+    require_finite(fmt::format("{}.{}", field, kCornerNames[i]), v[i]);
   }
 }
 }  // namespace
 
 Road::Road(RoadSpec spec, double wheelbase_m) : spec_(std::move(spec)), wheelbase_m_(wheelbase_m) {
   if (const auto* s = std::get_if<SineRoad>(&spec_)) {
-    require_finite("amplitude_m", s->amplitude_m);
-    require_finite("frequency_rad_s", s->frequency_rad_s);
+    require_finite_corners("road.amplitude_m", s->amplitude_m);
+    require_finite("road.frequency_rad_s", s->frequency_rad_s);
+    require_positive("road.speed_m_s", s->speed_m_s);
   }
   if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
-    require_finite("height_m", b->height_m);
-    require_finite("start_s", b->start_s);
-  }
-  if (const auto* s = std::get_if<SineRoad>(&spec_); s && !(s->speed_m_s > 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("road.speed_m_s = {}: expected a value > 0", s->speed_m_s));
-  }
-  if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
-    if (!(b->speed_m_s > 0.0)) {
-      throw std::invalid_argument(
-          fmt::format("road.speed_m_s = {}: expected a value > 0", b->speed_m_s));
-    }
-    if (b->shape == BumpRoad::Shape::kCosine && !(b->length_m > 0.0)) {
-      throw std::invalid_argument(
-          fmt::format("road.length_m = {}: expected a value > 0", b->length_m));
-    }
+    require_finite_corners("road.height_m", b->height_m);
+    require_finite("road.start_s", b->start_s);
+    require_positive("road.speed_m_s", b->speed_m_s);
+    if (b->shape == BumpRoad::Shape::kCosine) require_positive("road.length_m", b->length_m);
   }
   if (const auto* t = std::get_if<TableRoad>(&spec_); t && t->time_s.empty()) {
     throw std::invalid_argument("road table: expected at least one sample");

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "suspftc/util/require.hpp"
+
 namespace suspftc {
 
 // The plant between two samples: road varies with t, the controller's output is held.
@@ -24,27 +26,16 @@ class Simulation::Rhs final : public OdeRhs {
 };
 
 void validate(const Scenario& s) {
-  if (!std::isfinite(s.sample_period_s) || !(s.sample_period_s > 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("sample_period_s = {}: expected a finite value > 0", s.sample_period_s));
-  }
-  if (!std::isfinite(s.duration_s) || s.duration_s < 0.0) {
-    throw std::invalid_argument(
-        fmt::format("duration_s = {}: expected a finite value >= 0", s.duration_s));
-  }
-  if (s.record_every < 1) {
-    throw std::invalid_argument(
-        fmt::format("record_every = {}: expected an integer >= 1", s.record_every));
-  }
+  require_positive("sample_period_s", s.sample_period_s);
+  require_non_negative("duration_s", s.duration_s);
+  require_at_least("record_every", s.record_every, 1);
   if (!s.initial_state.allFinite())
     throw std::invalid_argument("initial_state: expected finite values");
 
   for (std::size_t i = 0; i < s.events.size(); ++i) {
     const TimelineEvent& e = s.events[i];
-    if (!std::isfinite(e.at_s) || e.at_s < 0.0) {
-      throw std::invalid_argument(
-          fmt::format("events[{}].at_s = {}: expected a finite time >= 0", i, e.at_s));
-    }
+    require(std::isfinite(e.at_s) && e.at_s >= 0.0, fmt::format("events[{}].at_s", i), e.at_s,
+            "a finite time >= 0");
     if (i > 0 && e.at_s < s.events[i - 1].at_s) {
       throw std::invalid_argument(
           fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));

@@ -7,21 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "suspftc/util/require.hpp"
+
 namespace suspftc {
 namespace {
-
-void require_positive(std::string_view name, double v) {
-  if (!std::isfinite(v) || !(v > 0.0)) {
-    throw std::invalid_argument(
-        fmt::format("controller.smc.{} = {}: expected a finite value > 0", name, v));
-  }
-}
-void require_non_negative(std::string_view name, double v) {
-  if (!std::isfinite(v) || v < 0.0) {
-    throw std::invalid_argument(
-        fmt::format("controller.smc.{} = {}: expected a finite value >= 0", name, v));
-  }
-}
 
 Vector4 corner_values(const State& y, int (*index)(int)) {
   Vector4 v;
@@ -39,25 +28,23 @@ double lag_weight(double dt_s, double time_constant_s) {
 void validate(const SmcGains& g) {
   static constexpr const char* kAxes[3] = {"heave", "pitch", "roll"};
   for (int i = 0; i < 3; ++i) {
-    require_non_negative(fmt::format("lambda_per_s.{}", kAxes[i]), g.lambda_per_s[i]);
-    require_non_negative(fmt::format("k1.{}", kAxes[i]), g.k1[i]);
-    require_positive(fmt::format("sigma1.{}", kAxes[i]), g.sigma1[i]);
+    require_non_negative(fmt::format("controller.smc.lambda_per_s.{}", kAxes[i]), g.lambda_per_s[i]);
+    require_non_negative(fmt::format("controller.smc.k1.{}", kAxes[i]), g.k1[i]);
+    require_positive(fmt::format("controller.smc.sigma1.{}", kAxes[i]), g.sigma1[i]);
   }
-  require_positive("pressure_limit_fraction", g.pressure_limit_fraction);
-  if (g.pressure_limit_fraction > 1.0) {
-    throw std::invalid_argument(
-        fmt::format("controller.smc.pressure_limit_fraction = {}: expected a value in (0, 1]",
-                    g.pressure_limit_fraction));
-  }
-  require_non_negative("k2_pa_s", g.k2_pa_s);
-  require_positive("sigma2_pa", g.sigma2_pa);
-  require_positive("pressure_filter_s", g.pressure_filter_s);
-  require_positive("sqrt_floor_pa", g.sqrt_floor_pa);
-  require_non_negative("k3_m_s", g.k3_m_s);
-  require_positive("sigma3_m", g.sigma3_m);
-  require_positive("spool_filter_s", g.spool_filter_s);
-  require_non_negative("engage_delay_s", g.engage_delay_s);
-  require_positive("engage_ramp_s", g.engage_ramp_s);
+  require(std::isfinite(g.pressure_limit_fraction) && g.pressure_limit_fraction > 0.0 &&
+              g.pressure_limit_fraction <= 1.0,
+          "controller.smc.pressure_limit_fraction", g.pressure_limit_fraction,
+          "a value in (0, 1]");
+  require_non_negative("controller.smc.k2_pa_s", g.k2_pa_s);
+  require_positive("controller.smc.sigma2_pa", g.sigma2_pa);
+  require_positive("controller.smc.pressure_filter_s", g.pressure_filter_s);
+  require_positive("controller.smc.sqrt_floor_pa", g.sqrt_floor_pa);
+  require_non_negative("controller.smc.k3_m_s", g.k3_m_s);
+  require_positive("controller.smc.sigma3_m", g.sigma3_m);
+  require_positive("controller.smc.spool_filter_s", g.spool_filter_s);
+  require_non_negative("controller.smc.engage_delay_s", g.engage_delay_s);
+  require_positive("controller.smc.engage_ramp_s", g.engage_ramp_s);
 }
 
 SmcCascade::SmcCascade(const Plant& plant, const SmcGains& gains) : plant_(plant), gains_(gains) {
