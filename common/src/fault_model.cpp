@@ -28,7 +28,6 @@ double gaussian(std::uint64_t& s) {  // Box-Muller, one draw of two uniforms per
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
-
 }  // namespace
 
 std::optional<FaultKind> fault_kind_from_string(std::string_view name) {

@@ -20,8 +20,8 @@ bool observer_input(int sensor) {
 }  // namespace
 
 void validate(const FtcConfig& c) {
-  require(std::isfinite(c.detection_delay_s) && c.detection_delay_s >= 0.0,
-          "ftc.detection_delay_s", c.detection_delay_s, "a finite delay >= 0 s");
+  require(std::isfinite(c.detection_delay_s) && c.detection_delay_s >= 0.0, "ftc.detection_delay_s",
+          c.detection_delay_s, "a finite delay >= 0 s");
 }
 
 std::string describe(const FtcStatus& s) {

@@ -33,7 +33,8 @@ void validate(const PlantParams& p) {
   require(v.wheelbase_m() > 0.0, "vehicle.cg_to_front_axle_m + vehicle.cg_to_rear_axle_m",
           v.wheelbase_m(), "a wheelbase > 0");
   require_corners("vehicle.suspension_stiffness_n_m", v.suspension_stiffness_n_m, require_positive);
-  require_corners("vehicle.suspension_damping_n_s_m", v.suspension_damping_n_s_m, require_non_negative);
+  require_corners("vehicle.suspension_damping_n_s_m", v.suspension_damping_n_s_m,
+                  require_non_negative);
   require_corners("vehicle.unsprung_mass_kg", v.unsprung_mass_kg, require_positive);
   require_corners("vehicle.tyre_stiffness_n_m", v.tyre_stiffness_n_m, require_positive);
 

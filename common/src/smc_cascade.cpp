@@ -28,14 +28,14 @@ double lag_weight(double dt_s, double time_constant_s) {
 void validate(const SmcGains& g) {
   static constexpr const char* kAxes[3] = {"heave", "pitch", "roll"};
   for (int i = 0; i < 3; ++i) {
-    require_non_negative(fmt::format("controller.smc.lambda_per_s.{}", kAxes[i]), g.lambda_per_s[i]);
+    require_non_negative(fmt::format("controller.smc.lambda_per_s.{}", kAxes[i]),
+                         g.lambda_per_s[i]);
     require_non_negative(fmt::format("controller.smc.k1.{}", kAxes[i]), g.k1[i]);
     require_positive(fmt::format("controller.smc.sigma1.{}", kAxes[i]), g.sigma1[i]);
   }
   require(std::isfinite(g.pressure_limit_fraction) && g.pressure_limit_fraction > 0.0 &&
               g.pressure_limit_fraction <= 1.0,
-          "controller.smc.pressure_limit_fraction", g.pressure_limit_fraction,
-          "a value in (0, 1]");
+          "controller.smc.pressure_limit_fraction", g.pressure_limit_fraction, "a value in (0, 1]");
   require_non_negative("controller.smc.k2_pa_s", g.k2_pa_s);
   require_positive("controller.smc.sigma2_pa", g.sigma2_pa);
   require_positive("controller.smc.pressure_filter_s", g.pressure_filter_s);

@@ -1,13 +1,13 @@
 // The shared value checks (suspftc/util/require.hpp): what each accepts, what it refuses, and
 // the one message shape every validate() reports with, "<field> = <value>: expected <what>".
-#include "suspftc/util/require.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "suspftc/util/require.hpp"
 
 namespace suspftc {
 namespace {

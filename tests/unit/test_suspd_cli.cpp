@@ -248,10 +248,9 @@ TEST_F(SuspdCli, RealtimePriorityRefusedFallsBackToTheDefaultSchedulerAndSaysSo)
   if (std::system("setpriv --bounding-set=-sys_nice --inh-caps=-sys_nice true") != 0)
     GTEST_SKIP() << "setpriv cannot drop CAP_SYS_NICE here";
   const fs::path csv = dir_ / "rt.csv";
-  const RunResult r =
-      run({"--scenario", paper("passive.yaml"), "--pace", "realtime", "--until", "0.05",
-           "--realtime-priority", "10", "--record", csv.string()},
-          no_nice);
+  const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "realtime", "--until",
+                           "0.05", "--realtime-priority", "10", "--record", csv.string()},
+                          no_nice);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(
       Contains(r.err, "--realtime-priority 10: SCHED_FIFO refused (Operation not permitted)"));
