@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "scenario_errors.hpp"
 #include "suspftc/model/parameters.hpp"
 #include "suspftc/model/road.hpp"
 
@@ -24,17 +25,8 @@ double wheelbase() {
   return VehicleParams{}.wheelbase_m();
 }
 
-::testing::AssertionResult Contains(const std::string& haystack, const std::string& needle) {
-  if (haystack.find(needle) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << needle << "' not found in: " << haystack;
-}
-
-std::optional<int> reported_line(const std::string& message) {
-  static const std::regex kLine(R"(\bline (\d+)\b)");
-  std::smatch m;
-  if (!std::regex_search(message, m, kLine)) return std::nullopt;
-  return std::stoi(m[1].str());
-}
+using suspftc::testing::Contains;
+using suspftc::testing::reported_line;
 
 TEST(RoadDefaults, WheelbaseIs3_1m) {
   EXPECT_NEAR(wheelbase(), 3.1, 1e-12);

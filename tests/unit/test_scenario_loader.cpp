@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "scenario_errors.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 
 namespace suspftc {
@@ -23,32 +24,11 @@ std::string paper(const std::string& file) {
   return std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/" + file;
 }
 
-::testing::AssertionResult Contains(const std::string& haystack, const std::string& needle) {
-  if (haystack.find(needle) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << needle << "' not found in: " << haystack;
-}
+using suspftc::testing::Contains;
+using suspftc::testing::reported_line;
 
-// The line number a message reports ("... line N: ..."), if any.
-std::optional<int> reported_line(const std::string& message) {
-  static const std::regex kLine(R"(\bline (\d+)\b)");
-  std::smatch m;
-  if (!std::regex_search(message, m, kLine)) return std::nullopt;
-  return std::stoi(m[1].str());
-}
-
-// The message of the ScenarioError that parsing `yaml` throws; a test failure if it throws
-// nothing or something else.
 std::string error_of(const std::string& yaml, const std::vector<Override>& overrides = {}) {
-  try {
-    parse_scenario(yaml, kOrigin, overrides);
-  } catch (const ScenarioError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected a ScenarioError, got another exception: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "expected a ScenarioError, but the scenario loaded:\n" << yaml;
-  return {};
+  return suspftc::testing::scenario_error_of(yaml, kOrigin, overrides);
 }
 
 // A unique scratch folder per test (ctest may run tests in parallel).
