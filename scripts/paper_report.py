@@ -46,6 +46,24 @@ def peak(v):
     return float(np.max(np.abs(v))) if len(v) else float("nan")
 
 
+def time_plot(path, title, ylabel, traces, ylim, xlim=(0, 4), legend_loc="best"):
+    """One time-history figure as the paper draws it: traces are (run, column, style, label)
+    or (run, column, style, label, alpha)."""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for run, col, style, label, *alpha in traces:
+        ax.plot(run["t"], run[col], style, label=label, alpha=alpha[0] if alpha else 1.0)
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.grid(alpha=0.3)
+    ax.legend(loc=legend_loc)
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--csv", required=True)
@@ -106,70 +124,38 @@ def main():
     tables.append(("Fig. 5: force tracking after 0.5 s", ["corner", "peak desired (N)", "max error (N)", "error (% of peak)"], rows))
     claim("Fig. 5", "force tracking error within 5 % of the peak desired force (every corner, after 0.5 s)",
           100 * worst, "< 5 %", worst < 0.05)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(A["t"], A["fd_fr"], "--", label="Desired force")
-    ax.plot(A["t"], A["f_fr"], "-", alpha=0.8, label="Generated force")
-    ax.set_xlabel("Time (s)")
-    ax.set_ylabel("Front right force f_fr (N)")
-    ax.set_xlim(0, 4)
-    ax.set_ylim(-4000, 3000)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    ax.set_title("Fig. 5: actuator force tracking")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig5.png"), dpi=110)
-    plt.close(fig)
+    time_plot(os.path.join(a.out, "fig5.png"), "Fig. 5: actuator force tracking", "Front right force f_fr (N)",
+              [(A, "fd_fr", "--", "Desired force"), (A, "f_fr", "-", "Generated force", 0.8)], (-4000, 3000))
 
-    def before_after(run, col):
-        return peak(window(run, col, 0, 0.5)), rms(window(run, col, 0, 0.5)), peak(window(run, col, 0.5, 4)), rms(window(run, col, 0.5, 4))
+    def fault_table(title, col, fault_name, fault_run):
+        """Peak and RMS of col before and after the 0.5 s fault, passive, fault-free and faulty."""
+        rows = []
+        for name, run in [("passive", P), ("active, fault-free", A), (fault_name, fault_run)]:
+            before, after = window(run, col, 0, 0.5), window(run, col, 0.5, 4)
+            rows.append((name, peak(before), rms(before), peak(after), rms(after),
+                         rms(after) / rms(window(P, col, 0.5, 4)), rms(after) / rms(window(A, col, 0.5, 4))))
+        tables.append((title, ["run", "peak 0-0.5 s", "RMS 0-0.5 s", "peak 0.5-4 s", "RMS 0.5-4 s", "RMS / passive",
+                               "RMS / fault-free"], rows))
 
     # Fig. 6: heave sensor breakdown.
-    rows = []
-    for name, run in [("passive", P), ("active, fault-free", A), ("active, heave sensor broken", H)]:
-        pb, rb, pa_, ra_ = before_after(run, "zdd")
-        rows.append((name, pb, rb, pa_, ra_, ra_ / rms(window(P, "zdd", 0.5, 4)), ra_ / rms(window(A, "zdd", 0.5, 4))))
-    tables.append(("Fig. 6: heave acceleration (m/s²), heave sensor breakdown at 0.5 s",
-                   ["run", "peak 0-0.5 s", "RMS 0-0.5 s", "peak 0.5-4 s", "RMS 0.5-4 s", "RMS / passive", "RMS / fault-free"], rows))
+    fault_table("Fig. 6: heave acceleration (m/s²), heave sensor breakdown at 0.5 s", "zdd",
+                "active, heave sensor broken", H)
     r6 = rms(window(H, "zdd", 0.5, 4)) / rms(window(A, "zdd", 0.5, 4))
     claim("Fig. 6", "the heave fault at least doubles RMS heave acceleration (0.5-4 s) over fault-free", r6, ">= 2", r6 >= 2)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(P["t"], P["zdd"], "--", label="Passive suspension")
-    ax.plot(A["t"], A["zdd"], "-", label="Active suspension")
-    ax.plot(H["t"], H["zdd"], ":", label="Active suspension with sensor fault")
-    ax.set_xlabel("Time (s)")
-    ax.set_ylabel("Acceleration in the heave direction z'' (m/s²)")
-    ax.set_xlim(0, 4)
-    ax.set_ylim(-25, 25)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper right")
-    ax.set_title("Fig. 6: heave position sensor breakdown at 0.5 s")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig6.png"), dpi=110)
-    plt.close(fig)
+    time_plot(os.path.join(a.out, "fig6.png"), "Fig. 6: heave position sensor breakdown at 0.5 s",
+              "Acceleration in the heave direction z'' (m/s²)",
+              [(P, "zdd", "--", "Passive suspension"), (A, "zdd", "-", "Active suspension"),
+               (H, "zdd", ":", "Active suspension with sensor fault")], (-25, 25), legend_loc="upper right")
 
     # Fig. 7: front-right force sensor breakdown.
-    rows = []
-    for name, run in [("passive", P), ("active, fault-free", A), ("active, fr load cell broken", F)]:
-        pb, rb, pa_, ra_ = before_after(run, "phidd")
-        rows.append((name, pb, rb, pa_, ra_, ra_ / rms(window(P, "phidd", 0.5, 4)), ra_ / rms(window(A, "phidd", 0.5, 4))))
-    tables.append(("Fig. 7: roll acceleration (rad/s²), front-right force sensor breakdown at 0.5 s",
-                   ["run", "peak 0-0.5 s", "RMS 0-0.5 s", "peak 0.5-4 s", "RMS 0.5-4 s", "RMS / passive", "RMS / fault-free"], rows))
+    fault_table("Fig. 7: roll acceleration (rad/s²), front-right force sensor breakdown at 0.5 s", "phidd",
+                "active, fr load cell broken", F)
     r7 = rms(window(F, "phidd", 0.5, 4)) / rms(window(P, "phidd", 0.5, 4))
     claim("Fig. 7", "with the force fault, RMS roll acceleration (0.5-4 s) is at least 0.8x passive", r7, ">= 0.8", r7 >= 0.8)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(P["t"], P["phidd"], "--", label="Passive suspension")
-    ax.plot(A["t"], A["phidd"], "-", label="Active suspension")
-    ax.plot(F["t"], F["phidd"], ":", label="Active suspension with fault")
-    ax.set_xlabel("Time (s)")
-    ax.set_ylabel("Acceleration in the roll direction φ'' (rad/s²)")
-    ax.set_xlim(0, 4)
-    ax.set_ylim(-20, 20)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper right")
-    ax.set_title("Fig. 7: front right force sensor breakdown at 0.5 s")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig7.png"), dpi=110)
-    plt.close(fig)
+    time_plot(os.path.join(a.out, "fig7.png"), "Fig. 7: front right force sensor breakdown at 0.5 s",
+              "Acceleration in the roll direction φ'' (rad/s²)",
+              [(P, "phidd", "--", "Passive suspension"), (A, "phidd", "-", "Active suspension"),
+               (F, "phidd", ":", "Active suspension with fault")], (-20, 20), legend_loc="upper right")
 
     # Fig. 8: observer convergence.
     ez, ezd = O["zhat"] - O["x17"], O["zdhat"] - O["x18"]
@@ -212,20 +198,9 @@ def main():
     tables.append(("Fig. 9: heave acceleration (m/s²), 1-4 s", ["run", "peak", "RMS", "RMS / fault-free"], rows))
     r9 = rms(window(C, "zdd", 1, 4)) / ff
     claim("Fig. 9", "with FTC, RMS heave acceleration (1-4 s) within 10 % of fault-free", r9, "0.9 .. 1.1", abs(r9 - 1) <= 0.1)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(A["t"], A["zdd"], "--", label="Fault free active suspension")
-    ax.plot(H["t"], H["zdd"], ":", label="Active suspension with fault without FTCS")
-    ax.plot(C["t"], C["zdd"], "-", alpha=0.8, label="Active suspension with fault with FTCS")
-    ax.set_xlabel("Time (s)")
-    ax.set_ylabel("Heave acceleration (m/s²)")
-    ax.set_xlim(0, 4)
-    ax.set_ylim(-15, 15)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper right")
-    ax.set_title("Fig. 9: sensor fault compensation")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig9.png"), dpi=110)
-    plt.close(fig)
+    time_plot(os.path.join(a.out, "fig9.png"), "Fig. 9: sensor fault compensation", "Heave acceleration (m/s²)",
+              [(A, "zdd", "--", "Fault free active suspension"), (H, "zdd", ":", "Active suspension with fault without FTCS"),
+               (C, "zdd", "-", "Active suspension with fault with FTCS", 0.8)], (-15, 15), legend_loc="upper right")
 
     # The report.
     def fmt(v):
