@@ -15,10 +15,10 @@ gen="${BUILD_DIR:-$root/build}/idl"
 cxx=${CXX_FUZZ:-clang++-14}
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
        -I"$root/common/include" -I/usr/include/eigen3 -I"$gen")
-common=(parameters plant road controller smc_cascade simulation cvode_integrator scenario_loader sensors
-        fault_model heave_observer ftc_supervisor world)
+# The domain library's sources, whatever they are (the DDS layer's dds_*.cpp need Cyclone;
+# fuzz_messages adds the one it tests): a new source file cannot leave the targets unlinked.
 srcs=()
-for s in "${common[@]}"; do srcs+=("$root/common/src/$s.cpp"); done
+for s in "$root"/common/src/*.cpp; do [[ $(basename "$s") == dds_* ]] || srcs+=("$s"); done
 libs=(-lyaml-cpp -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense -lfmt)
 echo "fuzz: building the targets with $cxx"
 "$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_scenario.cpp" "${srcs[@]}" "${libs[@]}" -o "$out/fuzz_scenario" &
