@@ -55,6 +55,7 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kServerLease.count()));
       break;
   }
 }

@@ -1,9 +1,11 @@
 // Robustness over loopback DDS with the real processes: a solver failure halts the vehicle
 // but neither the daemon nor another vehicle's server on the domain; a recorder and a dash
 // survive a server restart; a killed controller is replaced (lockstep and realtime); a
-// recorder of a paused server that exits ends. (The 20-recorder load test is test_load.)
+// recorder of a paused server that exits, or is killed, ends; a killed one is seen gone within
+// the status lease. (The 20-recorder load test is test_load.)
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -198,6 +200,54 @@ TEST(Robustness, ARecorderOfAPausedServerEndsWithinItsTimeoutWhenTheServerExits)
   EXPECT_EQ(*rc, 0) << slurp(dir / "record.log");
   // Its own timeout (2 s) after the server's goodbye, not much later.
   EXPECT_LT(std::chrono::steady_clock::now() - started, 6s);
+  const auto lines = lines_of(csv);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back(), "# gaps: none");
+}
+
+TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
+  // SIGKILL: no dispose, no goodbye. A paused server sends only its status, so only the status
+  // writer's liveliness lease (dds::kServerLease) tells its readers; without it they trusted
+  // the cached "paused" status for the participant's 10 s lease (measured: the recorder below
+  // ended 12.0 s after the kill; with the lease, 3.1 s).
+  const int domain = 149;
+  const auto dir = temp_dir("paused_kill");
+  const auto csv = dir / "rec.csv";
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  ChildProcess recorder(SUSP_PATH,
+                        {"--domain", std::to_string(domain), "--timeout", "2", "record", "--out",
+                         csv.string(), "--for", "10"},
+                        (dir / "record.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  o.subscribe_state = false;
+  dds::ServiceClient watcher(o);
+  const auto first = watcher.wait_for_status(10s);
+  ASSERT_TRUE(first);
+  ASSERT_TRUE(first->paused);
+  std::this_thread::sleep_for(1500ms);  // the recorder found the server and waits for data
+  ASSERT_TRUE(watcher.poll_status()) << "a live paused server's status must stand";
+
+  server.signal(SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  while (watcher.poll_status() && std::chrono::steady_clock::now() - killed < 15s)
+    std::this_thread::sleep_for(10ms);
+  const auto seen_gone = std::chrono::steady_clock::now() - killed;
+  std::printf("killed paused server seen gone after %.0f ms (lease %lld ms)\n",
+              std::chrono::duration<double, std::milli>(seen_gone).count(),
+              static_cast<long long>(dds::kServerLease.count()));
+  EXPECT_FALSE(watcher.poll_status());
+  EXPECT_LT(seen_gone, dds::kServerLease + 1s);
+
+  const auto rc = recorder.wait(15s);
+  ASSERT_TRUE(rc) << "the recorder still waits for a server that died";
+  EXPECT_EQ(*rc, 0) << slurp(dir / "record.log");
+  // The lease, then its own --timeout 2 for a server to come back.
+  EXPECT_LT(std::chrono::steady_clock::now() - killed, dds::kServerLease + 2s + 2s);
   const auto lines = lines_of(csv);
   ASSERT_FALSE(lines.empty());
   EXPECT_EQ(lines.back(), "# gaps: none");

@@ -13,7 +13,10 @@
 //                reader matched late; transport acks prove delivery only, this topic is the
 //                application's answer)
 //   event        reliable, keep-last 256, volatile
-//   status       reliable, keep-last 1, transient-local (late joiners see it at once)
+//   status       reliable, keep-last 1, transient-local (late joiners see it at once);
+//                automatic liveliness, lease kServerLease: a server that dies (SIGKILL, a
+//                crash: no dispose) is seen gone within it instead of the participant's
+//                10 s lease; this matters for a paused server, whose status is all it sends
 #include <chrono>
 #include <string>
 #include <vector>
@@ -23,6 +26,11 @@
 namespace suspftc::dds {
 
 enum class TopicKind { kState, kStateBestEffort, kActuator, kCommand, kAck, kEvent, kStatus };
+
+// The status writer's liveliness lease: how long after a server dies its readers see its
+// status instance NOT_ALIVE. Cyclone asserts it for the participant, so a busy server does
+// not lose it; 1 s is 10 status periods.
+constexpr std::chrono::milliseconds kServerLease{1000};
 
 // Fills qos for a topic kind; `depth` is the keep-last depth of state readers/writers.
 void apply_qos(dds_qos_t* qos, TopicKind kind, int depth = 1000);
