@@ -7,10 +7,10 @@
 
 namespace suspftc {
 
-std::string set_fifo_priority(std::thread::native_handle_type thread, int priority) {
+std::string set_scheduler(std::thread::native_handle_type thread, int fifo_priority) {
   sched_param sp{};
-  sp.sched_priority = priority;
-  const int err = pthread_setschedparam(thread, SCHED_FIFO, &sp);
+  sp.sched_priority = fifo_priority;
+  const int err = pthread_setschedparam(thread, fifo_priority > 0 ? SCHED_FIFO : SCHED_OTHER, &sp);
   return err == 0 ? std::string() : std::string(std::strerror(err));
 }
 

@@ -67,6 +67,10 @@ int run(const Options& opt) {
   no.controller_timeout_s = opt.controller_timeout_s;
   no.realtime_priority = opt.realtime_priority;
   VehicleNode node(scenario, no);
+  if (opt.realtime_priority > 0 && no.pace != Pace::kRealtime) {
+    spdlog::info("--realtime-priority {} takes effect while the pacing is realtime",
+                 opt.realtime_priority);
+  }
   spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
                opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
                no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "",

@@ -87,6 +87,7 @@ VehicleNode::~VehicleNode() {
 }
 
 void VehicleNode::rebase_clock() {
+  update_scheduling();  // every change of pace comes through here
   base_time_ = Clock::now();
   base_step_ = world_.sim().step_index();
   clock_pace_ = world_.pace();
@@ -310,27 +311,36 @@ void VehicleNode::publish_status(bool force) {
   status_writer_.write(st);
 }
 
-void VehicleNode::apply_realtime_priority() {
+void VehicleNode::update_scheduling() {
   const int prio = options_.realtime_priority;
-  if (prio <= 0) return;
+  // FIFO only while pacing is realtime: there the loop sleeps most of each sample. Fast and
+  // lockstep pacing run flat out, and at FIFO priority they would starve Cyclone's receive
+  // threads (commands, acks) and every other process on the core.
+  const bool want = prio > 0 && world_.pace() == Pace::kRealtime;
+  if (want == fifo_active_ || (want && fifo_refused_)) return;
+  const int writer_prio = want ? std::max(1, prio - 1) : 0;
   // Called on the loop's thread, after every other thread exists: only these two change.
-  const std::string loop_err = set_fifo_priority(pthread_self(), prio);
-  const std::string writer_err =
-      set_fifo_priority(state_publisher_->native_handle(), std::max(1, prio - 1));
-  if (loop_err.empty() && writer_err.empty()) {
-    spdlog::info("paced loop under SCHED_FIFO priority {}, state writer {}", prio,
-                 std::max(1, prio - 1));
-  } else {
+  const std::string loop_err = set_scheduler(pthread_self(), want ? prio : 0);
+  const std::string writer_err = set_scheduler(state_publisher_->native_handle(), writer_prio);
+  if (!loop_err.empty() || !writer_err.empty()) {
     spdlog::warn(
         "--realtime-priority {}: SCHED_FIFO refused ({}); running at the default priority "
         "(it needs root or CAP_SYS_NICE)",
         prio, loop_err.empty() ? writer_err : loop_err);
+    fifo_refused_ = true;
+    return;
+  }
+  fifo_active_ = want;
+  if (want) {
+    spdlog::info("paced loop under SCHED_FIFO priority {}, state writer {}", prio, writer_prio);
+  } else {
+    spdlog::info("pace {}: paced loop and state writer back on the default scheduler",
+                 to_string(world_.pace()));
   }
 }
 
 NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   NodeSummary summary;
-  apply_realtime_priority();
   const auto wall_start = Clock::now();
   rtf_wall_mark_ = wall_start;
   rebase_clock();

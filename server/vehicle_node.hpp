@@ -29,10 +29,10 @@ struct NodeOptions {
   bool start_paused = false;        // wait for resume / step / run_until
   double controller_timeout_s = 1.0;  // external controller silent this long: fall back
   double status_period_s = 0.1;     // wall-clock period of the status topic
-  // SCHED_FIFO for the paced loop (this priority) and the state writer (one below); 0: the
-  // default scheduler. Cyclone's own threads keep the default: the loop sleeps ~80 % of
-  // each sample and the writer only runs when there is a sample to send, so neither starves
-  // the receive threads that the commands arrive on.
+  // SCHED_FIFO for the paced loop (this priority) and the state writer (one below) while the
+  // pacing is realtime; 0: the default scheduler. Cyclone's own threads keep the default: the
+  // loop sleeps ~80 % of each sample and the writer only runs when there is a sample to send,
+  // so neither starves the receive threads that the commands arrive on.
   int realtime_priority = 0;
 };
 
@@ -59,7 +59,10 @@ class VehicleNode {
   const World& world() const { return world_; }
 
  private:
-  void apply_realtime_priority();
+  // SCHED_FIFO (options_.realtime_priority) for the loop and the writer while realtime.
+  void update_scheduling();
+  bool fifo_active_ = false;
+  bool fifo_refused_ = false;  // refused once (no privilege): not asked again
   void process_commands();
   void publish_status(bool force);
   void publish_events();

@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "helpers.hpp"
 #include "process.hpp"
@@ -249,6 +251,61 @@ TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
     gone = !dash.running();
   }
   EXPECT_TRUE(gone) << "susp dash did not quit on q";
+}
+
+// How many of a process's threads run under SCHED_FIFO: the policy is field 41 of
+// /proc/PID/task/TID/stat (1 = SCHED_FIFO), counted after the ')' that ends the name.
+int fifo_threads(pid_t pid) {
+  int n = 0;
+  const auto dir = std::filesystem::path("/proc") / std::to_string(pid) / "task";
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string stat = slurp(task.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 1));
+    std::string f;
+    for (int field = 3; field <= 41 && fields >> f; ++field) {
+      if (field == 41 && f == "1") ++n;
+    }
+  }
+  return n;
+}
+
+// Waits up to 5 s for the count to become `want`; returns the last count seen.
+int fifo_threads_become(pid_t pid, int want) {
+  int n = -1;
+  for (int i = 0; i < 500 && (n = fifo_threads(pid)) != want; ++i)
+    std::this_thread::sleep_for(10ms);
+  return n;
+}
+
+TEST(Susp, RealtimePriorityHoldsWhileRealtimeAndIsDroppedForFastPacing) {
+  if (std::system("chrt -f 1 true >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "this process may not use SCHED_FIFO (no CAP_SYS_NICE)";
+  const int domain = 136;
+  const auto dir = temp_dir("rtprio");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--realtime-priority", "20", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  // The paced loop and the state writer, and no other thread (Cyclone's keep the default).
+  EXPECT_EQ(fifo_threads_become(server.pid(), 2), 2);
+  auto [rc, text] = susp(on(domain, {"pace", "fast"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  // Flat out at FIFO priority the loop would starve the core: both go back to the default.
+  EXPECT_EQ(fifo_threads_become(server.pid(), 0), 0);
+  std::tie(rc, text) = susp(on(domain, {"pace", "realtime"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_EQ(fifo_threads_become(server.pid(), 2), 2);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+  const std::string log = slurp(dir / "server.log");
+  EXPECT_NE(log.find("paced loop under SCHED_FIFO priority 20, state writer 19"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("pace fast: paced loop and state writer back on the default scheduler"),
+            std::string::npos)
+      << log;
 }
 
 }  // namespace

@@ -258,6 +258,18 @@ TEST_F(SuspdCli, RealtimePriorityRefusedFallsBackToTheDefaultSchedulerAndSaysSo)
   EXPECT_EQ(csv_rows(csv), 501u);
 }
 
+TEST_F(SuspdCli, RealtimePriorityWaitsForRealtimePacing) {
+  // Fast pacing runs flat out: under SCHED_FIFO it would starve the core, so it stays on the
+  // default scheduler and says when the priority would apply.
+  const fs::path csv = dir_ / "rt.csv";
+  const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.05",
+                           "--realtime-priority", "10", "--record", csv.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "--realtime-priority 10 takes effect while the pacing is realtime"));
+  EXPECT_FALSE(Contains(r.err, "SCHED_FIFO priority"));
+  EXPECT_EQ(csv_rows(csv), 501u);
+}
+
 TEST_F(SuspdCli, RealtimePriorityOutOfRangeIsRefusedBeforeRunning) {
   const fs::path csv = dir_ / "rt.csv";
   const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.01",
