@@ -36,10 +36,10 @@ class StatePublisher {
   void drain();
 
   struct Counters {
-    std::uint64_t written = 0;      // dds_write returned OK
-    std::uint64_t failures = 0;     // dds_write failed (a reliable reader that stalls)
-    std::uint64_t full_waits = 0;   // push found the ring full and waited
-    dds_return_t first_failure = 0; // the first failure's code, for the log
+    std::uint64_t written = 0;       // dds_write returned OK
+    std::uint64_t failures = 0;      // dds_write failed (a reliable reader that stalls)
+    std::uint64_t full_waits = 0;    // push found the ring full and waited
+    dds_return_t first_failure = 0;  // the first failure's code, for the log
     std::uint64_t first_failure_step = 0;
   };
   Counters counters() const;

@@ -37,7 +37,6 @@ struct Options {
   int realtime_priority = 0;  // SCHED_FIFO priority of the paced loop; 0: the default scheduler
 };
 
-
 // With no scenario file: the paper's active car (K1 = 7) on the paper's endless sine road.
 suspftc::Scenario built_in_scenario(const std::vector<suspftc::Override>& overrides) {
   const char* yaml = R"(name: paper-active (built in)
@@ -82,8 +81,9 @@ int run(const Options& opt) {
   spdlog::info(
       "done: t = {} s in {:.3f} s wall ({:.3f} s paused), real-time factor {:.2f} while running, "
       "overruns {}, {} states published ({} failed writes, {} waits for the writer thread)",
-      sum.sim_time_s, sum.wall_s, sum.paused_wall_s, running_s > 0 ? sum.sim_time_s / running_s : 0.0,
-      sum.overruns, sum.published, sum.publish_failures, sum.publish_waits);
+      sum.sim_time_s, sum.wall_s, sum.paused_wall_s,
+      running_s > 0 ? sum.sim_time_s / running_s : 0.0, sum.overruns, sum.published,
+      sum.publish_failures, sum.publish_waits);
   const Simulation& sim = node.world().sim();
   const RunStats& st = sim.run_stats();
   const IntegratorStats is = sim.integrator_stats();

@@ -245,7 +245,8 @@ void VehicleNode::await_external(Clock::time_point answer_by) {
     spdlog::warn(
         "t = {:.4f} s: no command from external controller '{}' for {} s: falling back to the "
         "internal smc",
-        sim.time_s(), owner_.empty() ? std::string("(none)") : owner_, options_.controller_timeout_s);
+        sim.time_s(), owner_.empty() ? std::string("(none)") : owner_,
+        options_.controller_timeout_s);
     sim.fallback_to_internal();
     owner_.clear();
     last_command_wall_ = {};

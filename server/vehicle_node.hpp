@@ -10,10 +10,10 @@
 #include <string_view>
 #include <unordered_set>
 
+#include "state_publisher.hpp"
 #include "suspftc/dds/endpoints.hpp"
 #include "suspftc/dds/messages.hpp"
 #include "suspftc/io/csv_recorder.hpp"
-#include "state_publisher.hpp"
 #include "suspftc/service/world.hpp"
 
 namespace suspftc {
@@ -26,9 +26,9 @@ struct NodeOptions {
   std::optional<double> publish_rate_hz;  // default: every sample
   std::optional<double> until_s;          // stop after the sample at this sim time
   std::string record_path;
-  bool start_paused = false;        // wait for resume / step / run_until
+  bool start_paused = false;          // wait for resume / step / run_until
   double controller_timeout_s = 1.0;  // external controller silent this long: fall back
-  double status_period_s = 0.1;     // wall-clock period of the status topic
+  double status_period_s = 0.1;       // wall-clock period of the status topic
   // SCHED_FIFO for the paced loop (this priority) and the state writer (one below) while the
   // pacing is realtime; 0: the default scheduler. Cyclone's own threads keep the default: the
   // loop sleeps ~80 % of each sample and the writer only runs when there is a sample to send,
@@ -42,9 +42,9 @@ struct NodeSummary {
   double wall_s = 0.0;         // from run() to its end, paused time included
   double paused_wall_s = 0.0;  // of which paused (or halted)
   std::uint64_t overruns = 0;
-  std::uint64_t published = 0;        // state samples queued for the writer
-  std::uint64_t publish_failures = 0; // dds_write failed (a reliable reader stalled)
-  std::uint64_t publish_waits = 0;    // the loop waited for the writer thread (ring full)
+  std::uint64_t published = 0;         // state samples queued for the writer
+  std::uint64_t publish_failures = 0;  // dds_write failed (a reliable reader stalled)
+  std::uint64_t publish_waits = 0;     // the loop waited for the writer thread (ring full)
   bool solver_failed = false;
 };
 

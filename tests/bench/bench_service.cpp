@@ -1,5 +1,6 @@
 // Service benchmarks over loopback DDS, with the real daemon as a separate process:
-//   ./build/tests/bench/bench_service [--seconds 60] [--only realtime|lockstep|control|load|ddsperf]
+//   ./build/tests/bench/bench_service [--seconds 60] [--only
+//   realtime|lockstep|control|load|ddsperf]
 //                                     [--realtime-priority N]  (suspd's, in realtime and load)
 // Prints:
 //   realtime: pacing with the state published at 1 kHz for N s: overruns, and p50/p99/max of
@@ -76,11 +77,11 @@ int main(int argc, char** argv) {
   // Realtime at 1 kHz publishing (10 kHz simulation, every 10th sample published).
   if (want("realtime")) {
     const int domain = 150;
-    ChildProcess server(SUSPD_PATH,
-                        realtime_args({"--scenario", scenarios + "active.yaml", "--pace",
-                                       "realtime", "--publish-rate", "1000", "--paused",
-                                       "--domain", std::to_string(domain)}),
-                        log_dir + "/realtime.log");
+    ChildProcess server(
+        SUSPD_PATH,
+        realtime_args({"--scenario", scenarios + "active.yaml", "--pace", "realtime",
+                       "--publish-rate", "1000", "--paused", "--domain", std::to_string(domain)}),
+        log_dir + "/realtime.log");
     dds::ClientOptions o;
     o.domain = domain;
     o.client_id = "bench";
@@ -202,12 +203,11 @@ int main(int argc, char** argv) {
   // at 1 kHz for 10 s of realtime: the daemon's pacing and the recorders' completeness.
   if (want("load")) {
     const int domain = 154, n = 20;
-    ChildProcess server(
-        SUSPD_PATH,
-        realtime_args({"--scenario", scenarios + "active.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--paused", "--until", "11", "--domain",
-                       std::to_string(domain)}),
-        log_dir + "/load.log");
+    ChildProcess server(SUSPD_PATH,
+                        realtime_args({"--scenario", scenarios + "active.yaml", "--pace",
+                                       "realtime", "--publish-rate", "1000", "--paused", "--until",
+                                       "11", "--domain", std::to_string(domain)}),
+                        log_dir + "/load.log");
     std::vector<std::unique_ptr<ChildProcess>> recorders;
     for (int i = 0; i < n; ++i) {
       recorders.push_back(std::make_unique<ChildProcess>(

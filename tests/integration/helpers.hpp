@@ -61,8 +61,7 @@ class TmuxSession {
       : name_(name + std::to_string(getpid())), screen_file_(scratch / (name + "_screen.txt")) {
     const char* uri = std::getenv("CYCLONEDDS_URI");
     const std::string cmd = "tmux new-session -d -s " + name_ + " -x 150 -y 60 '" +
-                            (uri ? "CYCLONEDDS_URI=" + std::string(uri) + " " : "") + command +
-                            "'";
+                            (uri ? "CYCLONEDDS_URI=" + std::string(uri) + " " : "") + command + "'";
     started_ = std::system(cmd.c_str()) == 0;
   }
   ~TmuxSession() {

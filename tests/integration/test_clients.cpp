@@ -18,11 +18,11 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
-using suspftc::testing::TmuxSession;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
 using suspftc::testing::status_until;
+using suspftc::testing::TmuxSession;
 std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_cl", name);
 }

@@ -27,11 +27,11 @@ TEST(Load, TwentyReliableRecordersOnOneRealtimeDaemonLoseNothing) {
   // processes on one daemon publishing at 1 kHz; every one gets every sample.
   const int domain = 145, n = 20;
   const auto dir = suspftc::testing::temp_dir("suspftc_load", "recorders");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--paused", "--until", "2.5", "--domain",
-                       std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--publish-rate", "1000",
+       "--paused", "--until", "2.5", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   std::vector<std::unique_ptr<ChildProcess>> recorders;
   for (int i = 0; i < n; ++i) {
     const std::string name = "rec" + std::to_string(i);

@@ -22,11 +22,11 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
-using suspftc::testing::TmuxSession;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
 using suspftc::testing::status_until;
+using suspftc::testing::TmuxSession;
 std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_rb", name);
 }
@@ -183,10 +183,10 @@ TEST(Robustness, ARecorderOfAPausedServerEndsWithinItsTimeoutWhenTheServerExits)
   const int domain = 143;
   const auto dir = temp_dir("paused_exit");
   const auto csv = dir / "rec.csv";
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain",
-                       std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   ChildProcess recorder(SUSP_PATH,
                         {"--domain", std::to_string(domain), "--timeout", "2", "record", "--out",
                          csv.string(), "--for", "10"},
@@ -261,11 +261,11 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   const int domain = 142;
   const auto dir = temp_dir("takeover");
   const auto csv = dir / "run.csv";
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--until",
-                       "2", "--record", csv.string(), "--paused", "--controller-timeout", "0.5",
-                       "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--until", "2", "--record",
+       csv.string(), "--paused", "--controller-timeout", "0.5", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "starter";
@@ -324,12 +324,12 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   const double timeout_s = 0.5;
   const auto dir = temp_dir("rt_takeover");
   const auto csv = dir / "run.csv";
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--set", "controller.mode=external", "--until",
-                       "3", "--record", csv.string(), "--paused", "--controller-timeout",
-                       std::to_string(timeout_s), "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--publish-rate", "1000",
+       "--set", "controller.mode=external", "--until", "3", "--record", csv.string(), "--paused",
+       "--controller-timeout", std::to_string(timeout_s), "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "watcher";
@@ -397,8 +397,8 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   EXPECT_NE(lines[5000].find(",external,"), std::string::npos);
   ASSERT_GT(first_smc, 0u);
   EXPECT_NEAR(static_cast<double>(first_smc - 1) * 1e-4, fell_back_at_s, 2e-4);
-  EXPECT_GT(back_to_external, first_smc) << "the restarted controller did not take over: "
-                                         << slurp(dir / "control2.log");
+  EXPECT_GT(back_to_external, first_smc)
+      << "the restarted controller did not take over: " << slurp(dir / "control2.log");
   EXPECT_NE(lines.back().find(",external,"), std::string::npos);
 }
 

@@ -271,11 +271,12 @@ std::string without_controller_columns(const std::string& csv) {
 std::string lockstep_run(int domain, const std::filesystem::path& csv,
                          const std::vector<std::string>& controller_args,
                          const std::filesystem::path& dir, int* exit_code) {
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--until", "0.3", "--record", csv.string(),
-                       "--paused", "--controller-timeout", "10", "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+       "controller.mode=external", "--until", "0.3", "--record", csv.string(), "--paused",
+       "--controller-timeout", "10", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   std::vector<std::string> args = {"--domain",   std::to_string(domain),
                                    "--scenario", kScenarios + "active.yaml",
                                    "--resume",   "1"};
@@ -314,11 +315,12 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
   const int domain = 117;
   const auto dir = temp_dir("fallback");
   const auto csv = dir / "run.csv";
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--until", "0.2", "--record", csv.string(),
-                       "--paused", "--controller-timeout", "0.2", "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+       "controller.mode=external", "--until", "0.2", "--record", csv.string(), "--paused",
+       "--controller-timeout", "0.2", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   auto client = make_client(domain, "observer");
   ASSERT_TRUE(client.wait_for_status(10s));
   ChildProcess controller(CONTROLLER_PATH,
@@ -360,8 +362,8 @@ TEST(Lockstep, ASecondControllerIsRefusedAndToldWhy) {
   const auto dir = temp_dir("second");
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--until", "2", "--paused", "--controller-timeout",
-                       "5", "--domain", std::to_string(domain)},
+                       "controller.mode=external", "--until", "2", "--paused",
+                       "--controller-timeout", "5", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto intruder = make_client(domain, "intruder");
   ASSERT_TRUE(intruder.wait_for_status(10s));

@@ -1,13 +1,13 @@
 // The daemon's state writer thread (server/state_publisher): order kept, nothing dropped with
 // a ring far smaller than the burst, write_now ordered after what is queued, the destructor
 // writing what is left. Real Cyclone DDS, a reliable reader in the same process.
-#include "state_publisher.hpp"
-
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <optional>
 #include <vector>
+
+#include "state_publisher.hpp"
 
 namespace suspftc {
 namespace {
@@ -17,8 +17,7 @@ using namespace std::chrono_literals;
 struct Endpoints {
   explicit Endpoints(int domain)
       : participant(domain),
-        topic(participant, &suspftc_msg_VehicleState_desc, "suspftc/state",
-              dds::TopicKind::kState),
+        topic(participant, &suspftc_msg_VehicleState_desc, "suspftc/state", dds::TopicKind::kState),
         writer(participant, topic, dds::TopicKind::kState, 30000),
         reader(participant, topic, dds::TopicKind::kState, 30000) {}
   dds::Participant participant;

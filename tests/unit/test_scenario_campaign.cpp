@@ -7,6 +7,7 @@
 //                  no field: corners take 4, axes 3, observer poles 2, the rest 1);
 //   tab indentation (an indented line starting with a tab) names the line.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,8 +15,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "suspftc/config/scenario_loader.hpp"
 
@@ -178,7 +177,8 @@ struct KeyLine {
   std::string indent, key, spacing, value;
 };
 
-void collect(const YAML::Node& n, const std::vector<std::string>& lines, std::vector<KeyLine>& out) {
+void collect(const YAML::Node& n, const std::vector<std::string>& lines,
+             std::vector<KeyLine>& out) {
   static const std::regex kKeyLine(R"(^(\s*)([A-Za-z_][A-Za-z0-9_]*):(\s*)(.*)$)");
   if (n.IsSequence()) {
     for (const auto& item : n) collect(item, lines, out);
@@ -186,8 +186,7 @@ void collect(const YAML::Node& n, const std::vector<std::string>& lines, std::ve
     for (const auto& kv : n) {
       const auto i = static_cast<std::size_t>(kv.first.Mark().line);
       std::smatch m;
-      if (i < lines.size() && std::regex_match(lines[i], m, kKeyLine) &&
-          m[2] == kv.first.Scalar())
+      if (i < lines.size() && std::regex_match(lines[i], m, kKeyLine) && m[2] == kv.first.Scalar())
         out.push_back({i, m[1], m[2], m[3], m[4]});
       collect(kv.second, lines, out);
     }
@@ -208,7 +207,8 @@ TEST(ScenarioCampaign, EveryBrokenKeyLineIsRefusedNamingKeyAndLine) {
     collect(YAML::Load(src.text), lines, keys);
     for (const KeyLine& k : keys) {
       const std::size_t line = k.index + 1;
-      const std::string where = src.origin + " line " + std::to_string(line) + ": " + lines[k.index];
+      const std::string where =
+          src.origin + " line " + std::to_string(line) + ": " + lines[k.index];
 
       auto renamed = lines;
       renamed[k.index] = k.indent + k.key + "_typo:" + k.spacing + k.value;
