@@ -17,6 +17,7 @@ PACKAGES=(
   tmux                     # the dashboard test drives susp dash in a real terminal
   python3-matplotlib python3-numpy   # the paper report: figures and tables (system Python)
   clang-14 libclang-rt-14-dev        # libFuzzer targets (scripts/fuzz.sh)
+  clang-format-14                    # the clang_format test (scripts/check-format.sh)
 )
 
 missing=()
