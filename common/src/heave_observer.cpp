@@ -13,9 +13,7 @@ namespace suspftc {
 
 void validate(const ObserverConfig& c) {
   for (int i = 0; i < 2; ++i) {
-    require(std::isfinite(c.poles_per_s[i]) && c.poles_per_s[i] < 0.0,
-            fmt::format("observer.poles_per_s[{}]", i), c.poles_per_s[i],
-            "a finite negative real pole");
+    require_negative(fmt::format("observer.poles_per_s[{}]", i), c.poles_per_s[i]);
   }
   require_positive("observer.h20_rad_s2", c.h20_rad_s2);
   require_positive("observer.sigma_rad_s", c.sigma_rad_s);
