@@ -177,50 +177,55 @@ TEST(Robustness, ARecorderAndADashSurviveAServerRestart) {
   EXPECT_EQ(restarts, 1) << slurp(csv).substr(0, 0) << lines.back();
 }
 
+// A paused server (passive car) with `susp record --timeout 2` on it. No state flows from a
+// paused server, so only its status says it is there.
+struct PausedServerUnderRecorder {
+  PausedServerUnderRecorder(int domain, const std::string& name)
+      : dir(temp_dir(name)),
+        csv(dir / "rec.csv"),
+        server(SUSPD_PATH,
+               {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain",
+                std::to_string(domain)},
+               (dir / "server.log").string()),
+        recorder(SUSP_PATH,
+                 {"--domain", std::to_string(domain), "--timeout", "2", "record", "--out",
+                  csv.string(), "--for", "10"},
+                 (dir / "record.log").string()) {}
+
+  // The recorder ends cleanly, within `limit` of `since`, its file closed with no gap.
+  void expect_recorder_ends(std::chrono::steady_clock::time_point since,
+                            std::chrono::steady_clock::duration limit) {
+    const auto rc = recorder.wait(15s);
+    ASSERT_TRUE(rc) << "the recorder still waits for a server that is gone";
+    EXPECT_EQ(*rc, 0) << slurp(dir / "record.log");
+    EXPECT_LT(std::chrono::steady_clock::now() - since, limit);
+    const auto lines = lines_of(csv);
+    ASSERT_FALSE(lines.empty());
+    EXPECT_EQ(lines.back(), "# gaps: none");
+  }
+
+  std::filesystem::path dir, csv;
+  ChildProcess server, recorder;
+};
+
 TEST(Robustness, ARecorderOfAPausedServerEndsWithinItsTimeoutWhenTheServerExits) {
-  // No state flows from a paused server, so only its status says it is there: a server that
-  // exits disposes its status, and the recorder must not go on trusting the cached one.
-  const int domain = 143;
-  const auto dir = temp_dir("paused_exit");
-  const auto csv = dir / "rec.csv";
-  ChildProcess server(
-      SUSPD_PATH,
-      {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain", std::to_string(domain)},
-      (dir / "server.log").string());
-  ChildProcess recorder(SUSP_PATH,
-                        {"--domain", std::to_string(domain), "--timeout", "2", "record", "--out",
-                         csv.string(), "--for", "10"},
-                        (dir / "record.log").string());
+  // A server that exits disposes its status, and the recorder must not go on trusting the
+  // cached one.
+  PausedServerUnderRecorder run(143, "paused_exit");
   std::this_thread::sleep_for(1500ms);  // the recorder found the server and waits for data
-  server.signal(SIGTERM);
-  ASSERT_EQ(server.wait(10s), 0);
-  const auto started = std::chrono::steady_clock::now();
-  const auto rc = recorder.wait(15s);
-  ASSERT_TRUE(rc) << "the recorder still waits for a server that exited";
-  EXPECT_EQ(*rc, 0) << slurp(dir / "record.log");
+  run.server.signal(SIGTERM);
+  ASSERT_EQ(run.server.wait(10s), 0);
   // Its own timeout (2 s) after the server's goodbye, not much later.
-  EXPECT_LT(std::chrono::steady_clock::now() - started, 6s);
-  const auto lines = lines_of(csv);
-  ASSERT_FALSE(lines.empty());
-  EXPECT_EQ(lines.back(), "# gaps: none");
+  run.expect_recorder_ends(std::chrono::steady_clock::now(), 6s);
 }
 
 TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
-  // SIGKILL: no dispose, no goodbye. A paused server sends only its status, so only the status
-  // writer's liveliness lease (dds::kServerLease) tells its readers; without it they trusted
-  // the cached "paused" status for the participant's 10 s lease (measured: the recorder below
-  // ended 12.0 s after the kill; with the lease, 3.1 s).
+  // SIGKILL: no dispose, no goodbye. Only the status writer's liveliness lease
+  // (dds::kServerLease) tells the readers; without it they trusted the cached "paused" status
+  // for the participant's 10 s lease (measured: the recorder ended 12.0 s after the kill;
+  // with the lease, 3.1 s).
   const int domain = 149;
-  const auto dir = temp_dir("paused_kill");
-  const auto csv = dir / "rec.csv";
-  ChildProcess server(
-      SUSPD_PATH,
-      {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain", std::to_string(domain)},
-      (dir / "server.log").string());
-  ChildProcess recorder(SUSP_PATH,
-                        {"--domain", std::to_string(domain), "--timeout", "2", "record", "--out",
-                         csv.string(), "--for", "10"},
-                        (dir / "record.log").string());
+  PausedServerUnderRecorder run(domain, "paused_kill");
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "watcher";
@@ -232,7 +237,7 @@ TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
   std::this_thread::sleep_for(1500ms);  // the recorder found the server and waits for data
   ASSERT_TRUE(watcher.poll_status()) << "a live paused server's status must stand";
 
-  server.signal(SIGKILL);
+  run.server.signal(SIGKILL);
   const auto killed = std::chrono::steady_clock::now();
   while (watcher.poll_status() && std::chrono::steady_clock::now() - killed < 15s)
     std::this_thread::sleep_for(10ms);
@@ -242,15 +247,8 @@ TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
               static_cast<long long>(dds::kServerLease.count()));
   EXPECT_FALSE(watcher.poll_status());
   EXPECT_LT(seen_gone, dds::kServerLease + 1s);
-
-  const auto rc = recorder.wait(15s);
-  ASSERT_TRUE(rc) << "the recorder still waits for a server that died";
-  EXPECT_EQ(*rc, 0) << slurp(dir / "record.log");
   // The lease, then its own --timeout 2 for a server to come back.
-  EXPECT_LT(std::chrono::steady_clock::now() - killed, dds::kServerLease + 2s + 2s);
-  const auto lines = lines_of(csv);
-  ASSERT_FALSE(lines.empty());
-  EXPECT_EQ(lines.back(), "# gaps: none");
+  run.expect_recorder_ends(killed, dds::kServerLease + 2s + 2s);
 }
 
 TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {

@@ -193,6 +193,17 @@ void collect(const YAML::Node& n, const std::vector<std::string>& lines,
   }
 }
 
+// Calls f(source, its lines, key line) for every key line of every source.
+template <typename F>
+void for_each_key_line(F f) {
+  for (const auto& src : sources()) {
+    const auto lines = split_lines(src.text);
+    std::vector<KeyLine> keys;
+    collect(YAML::Load(src.text), lines, keys);
+    for (const KeyLine& k : keys) f(src, lines, k);
+  }
+}
+
 TEST(ScenarioCampaign, TheSourcesLoadUnbroken) {
   for (const auto& s : sources()) {
     EXPECT_NO_THROW(parse_scenario(s.text, s.origin)) << s.origin;
@@ -201,58 +212,49 @@ TEST(ScenarioCampaign, TheSourcesLoadUnbroken) {
 
 TEST(ScenarioCampaign, EveryBrokenKeyLineIsRefusedNamingKeyAndLine) {
   int broken = 0;
-  for (const auto& src : sources()) {
-    const auto lines = split_lines(src.text);
-    std::vector<KeyLine> keys;
-    collect(YAML::Load(src.text), lines, keys);
-    for (const KeyLine& k : keys) {
-      const std::size_t line = k.index + 1;
-      const std::string where =
-          src.origin + " line " + std::to_string(line) + ": " + lines[k.index];
+  for_each_key_line([&](const Source& src, const std::vector<std::string>& lines,
+                        const KeyLine& k) {
+    const std::size_t line = k.index + 1;
+    const std::string where = src.origin + " line " + std::to_string(line) + ": " + lines[k.index];
 
-      auto renamed = lines;
-      renamed[k.index] = k.indent + k.key + "_typo:" + k.spacing + k.value;
-      Outcome o = load(join(renamed), src.origin);
-      ++broken;
-      EXPECT_TRUE(o.scenario_error) << where << " (renamed): " << o.message;
-      EXPECT_NE(o.message.find(k.key + "_typo"), std::string::npos) << where << ": " << o.message;
-      EXPECT_NE(o.message.find("expected"), std::string::npos) << where << ": " << o.message;
-      EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
-      EXPECT_NE(o.message.find(src.origin), std::string::npos) << where << ": " << o.message;
+    auto renamed = lines;
+    renamed[k.index] = k.indent + k.key + "_typo:" + k.spacing + k.value;
+    Outcome o = load(join(renamed), src.origin);
+    ++broken;
+    EXPECT_TRUE(o.scenario_error) << where << " (renamed): " << o.message;
+    EXPECT_NE(o.message.find(k.key + "_typo"), std::string::npos) << where << ": " << o.message;
+    EXPECT_NE(o.message.find("expected"), std::string::npos) << where << ": " << o.message;
+    EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
+    EXPECT_NE(o.message.find(src.origin), std::string::npos) << where << ": " << o.message;
 
-      // Sections and multi-line texts have no value on the key's line to reshape.
-      if (k.value.empty() || k.value[0] == '#' || k.value[0] == '>' || k.value[0] == '|') continue;
-      auto reshaped = lines;
-      reshaped[k.index] = k.indent + k.key + ": [1, 2, 3, 4, 5]";
-      o = load(join(reshaped), src.origin);
-      ++broken;
-      EXPECT_TRUE(o.scenario_error) << where << " (reshaped): " << o.message;
-      EXPECT_NE(o.message.find(k.key), std::string::npos) << where << ": " << o.message;
-      EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
-    }
-  }
+    // Sections and multi-line texts have no value on the key's line to reshape.
+    if (k.value.empty() || k.value[0] == '#' || k.value[0] == '>' || k.value[0] == '|') return;
+    auto reshaped = lines;
+    reshaped[k.index] = k.indent + k.key + ": [1, 2, 3, 4, 5]";
+    o = load(join(reshaped), src.origin);
+    ++broken;
+    EXPECT_TRUE(o.scenario_error) << where << " (reshaped): " << o.message;
+    EXPECT_NE(o.message.find(k.key), std::string::npos) << where << ": " << o.message;
+    EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
+  });
   std::printf("%d broken files, each refused naming its key and line\n", broken);
   EXPECT_GT(broken, 200);
 }
 
 TEST(ScenarioCampaign, TabIndentationIsRefusedNamingTheLine) {
   int broken = 0;
-  for (const auto& src : sources()) {
-    const auto lines = split_lines(src.text);
-    std::vector<KeyLine> keys;
-    collect(YAML::Load(src.text), lines, keys);
-    for (const KeyLine& k : keys) {
-      if (k.indent.empty()) continue;
-      auto tabbed = lines;
-      tabbed[k.index] = "\t";
-      tabbed[k.index].append(lines[k.index], k.indent.size());
-      const Outcome o = load(join(tabbed), src.origin);
-      ++broken;
-      const std::string where = src.origin + " line " + std::to_string(k.index + 1);
-      EXPECT_TRUE(o.scenario_error) << where << ": " << o.message;
-      EXPECT_TRUE(names_line(o.message, k.index + 1)) << where << ": " << o.message;
-    }
-  }
+  for_each_key_line(
+      [&](const Source& src, const std::vector<std::string>& lines, const KeyLine& k) {
+        if (k.indent.empty()) return;
+        auto tabbed = lines;
+        tabbed[k.index] = "\t";
+        tabbed[k.index].append(lines[k.index], k.indent.size());
+        const Outcome o = load(join(tabbed), src.origin);
+        ++broken;
+        const std::string where = src.origin + " line " + std::to_string(k.index + 1);
+        EXPECT_TRUE(o.scenario_error) << where << ": " << o.message;
+        EXPECT_TRUE(names_line(o.message, k.index + 1)) << where << ": " << o.message;
+      });
   std::printf("%d tab-indented files, each refused naming the line\n", broken);
   EXPECT_GT(broken, 50);
 }
