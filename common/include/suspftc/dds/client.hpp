@@ -61,6 +61,15 @@ class ServiceClient {
   // The next acknowledgement addressed to this client, if one is waiting (non-blocking).
   std::optional<suspftc_msg_CommandAck> poll_ack();
 
+  // This client's state (event) reader matched the server's writer: a volatile topic's samples
+  // written before that never reach it. False at the timeout (no state reader: false at once).
+  bool wait_for_state_writer(std::chrono::milliseconds timeout) const {
+    return state_reader_ && state_reader_->wait_for_writers(timeout);
+  }
+  bool wait_for_event_writer(std::chrono::milliseconds timeout) const {
+    return event_reader_.wait_for_writers(timeout);
+  }
+
   bool take_state(suspftc_msg_VehicleState& out);  // false: none waiting
   bool wait_state(suspftc_msg_VehicleState& out, std::chrono::milliseconds timeout);
   bool take_event(suspftc_msg_SimEventMsg& out);
