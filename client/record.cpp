@@ -1,11 +1,15 @@
 // susp record: every state sample at the nominal rate into a CSV with the server's columns.
 // Reliable subscription with a deep history, so nothing is lost at the nominal rate; the
 // file ends with "# gaps: none" or one "# gap: ..." line per gap, so a gap is never silent.
+// A vehicle that halts cannot advance again before a reset: the recording ends there, with
+// the line "# halted at step N (t = T s): REASON" last, and exit code kHalted. A paused one
+// may advance again: the recording waits (and says so once).
 #include <fmt/format.h>
 
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <thread>
 #include <vector>
 
 #include "susp.hpp"
@@ -20,6 +24,7 @@ extern "C" void on_record_signal(int) {
 }  // namespace
 
 int run_record(const CommonOptions& o, const std::string& out, double for_s) {
+  using namespace std::chrono_literals;
   auto client = make_client(o, "record", true);
   const auto status = client.wait_for_status(o.timeout());
   if (!status) {
@@ -27,23 +32,22 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
                              o.vehicle, o.domain, o.timeout_s);
     return kNoServer;
   }
+  // Both topics are volatile: what the server writes before these readers match its writers
+  // never reaches them. A server that is up has both writers, so the waits are short.
+  client.wait_for_state_writer(o.timeout());
+  client.wait_for_event_writer(o.timeout());
   std::signal(SIGINT, on_record_signal);
   std::signal(SIGTERM, on_record_signal);
   CsvRecorder rec(out);
+  std::cerr << fmt::format("susp record: recording vehicle '{}' to {}\n", o.vehicle, out);
+  double ts = status->sample_period_s;
   std::uint64_t rows = 0, prev = 0, increment = 0;
   double end_t = 0.0;
   std::vector<std::string> gaps;
-  suspftc_msg_VehicleState st;
-  while (!g_stop.load()) {
-    if (!client.wait_state(st, std::chrono::milliseconds(200))) {
-      // Nothing for a while: a paused server is still there (its status says so); a server
-      // that is gone ends the recording after the timeout.
-      if (client.poll_status()) continue;
-      if (!client.wait_for_status(o.timeout())) break;
-      continue;
-    }
+  // Writes one sample; false: --for is reached, the recording is complete without it.
+  auto add = [&](const suspftc_msg_VehicleState& st) {
     if (rows == 0) end_t = st.sim_time_s + for_s;
-    if (for_s > 0 && st.sim_time_s >= end_t - 1e-9 * st.sample_period_s) break;
+    if (for_s > 0 && st.sim_time_s >= end_t - 1e-9 * st.sample_period_s) return false;
     if (rows >= 1 && st.step <= prev) {
       // A new server (its steps start again): not a loss inside one stream, but marked.
       gaps.push_back(fmt::format(
@@ -56,17 +60,92 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
     }
     if (rows == 1) increment = st.step - prev;
     prev = st.step;
+    ts = st.sample_period_s;
     rec.write(dds::from_msg(st));
     ++rows;
+    return true;
+  };
+  // The halt: its event (seen even when a reset followed at once), or the status.
+  auto halted = [&]() -> std::optional<Halt> {
+    std::optional<Halt> h;
+    take_halt_events(client, h);
+    if (h) return h;
+    if (const auto s = client.poll_status(); s && s->halted) return Halt{s->step, {}};
+    return std::nullopt;
+  };
+  // Halted before this recorder came: there is nothing to record, nor any event to wait for.
+  std::optional<Halt> halt;
+  if (status->halted) halt = Halt{status->step, {}};
+  const bool halted_before = halt.has_value();
+
+  bool said_paused = false;
+  suspftc_msg_VehicleState st;
+  while (!halt && !g_stop.load()) {
+    if (!client.wait_state(st, 200ms)) {
+      // Nothing for a while. A halted vehicle never advances again: the recording ends. A
+      // paused one may, and its status says it is there: keep waiting. A server that is gone
+      // ends the recording after the timeout.
+      if ((halt = halted())) break;
+      if (const auto s = client.poll_status()) {
+        if (s->paused && !said_paused) {
+          std::cerr << fmt::format("susp record: vehicle '{}' is paused at step {}; waiting\n",
+                                   o.vehicle, s->step);
+          said_paused = true;
+        }
+        continue;
+      }
+      if (!client.wait_for_status(o.timeout())) break;
+      continue;
+    }
+    said_paused = false;
+    // The steps start again: after a halt, a reset's new stream (the recording ended at the
+    // halt); otherwise a new server, followed.
+    if (rows >= 1 && st.step <= prev && (halt = halted())) break;
+    if (!add(st)) break;
   }
+
+  if (halt && !halted_before) {
+    // The status and the event are written by the server's loop, the states by its writer
+    // thread: they may overtake the last states. Every state up to the halt comes first: the
+    // last published one is the halt's sample or the stride's multiple before it.
+    const std::uint64_t last = increment > 0 ? halt->step - halt->step % increment : halt->step;
+    while (!g_stop.load() && (rows == 0 || prev < last)) {
+      if (!client.wait_state(st, o.timeout())) break;
+      if (rows >= 1 && st.step <= prev) break;  // a reset's new stream: the halted one is whole
+      if (!add(st)) {
+        halt.reset();  // --for was reached before the halt: the recording is complete
+        break;
+      }
+    }
+    if (halt && increment > 0 && rows > 0 && prev < last) {
+      gaps.push_back(
+          fmt::format("gap: after step {} none came up to the halt at step {}", prev, halt->step));
+      std::cerr << "susp record: " << gaps.back() << "\n";
+    }
+    // Its reason is in the event, another writer's: it may come after the status.
+    for (auto give_up = std::chrono::steady_clock::now() + 1s;
+         halt && halt->reason.empty() && std::chrono::steady_clock::now() < give_up;) {
+      std::optional<Halt> h;
+      take_halt_events(client, h);
+      if (h) {
+        halt->reason = h->reason;
+      } else {
+        std::this_thread::sleep_for(10ms);
+      }
+    }
+  }
+
   if (gaps.empty()) {
     rec.comment("gaps: none");
   } else {
     for (const auto& g : gaps) rec.comment(g);
   }
+  if (halt) rec.comment(halt_text(*halt, ts));
   rec.flush();
+  if (halt)
+    std::cerr << fmt::format("susp record: vehicle '{}' {}\n", o.vehicle, halt_text(*halt, ts));
   std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rows, out, gaps.size());
-  return kOk;
+  return halt ? kHalted : kOk;
 }
 
 }  // namespace suspftc::cli

@@ -1,6 +1,8 @@
 #pragma once
 // Shared pieces of the susp subcommands.
 #include <chrono>
+#include <cstdint>
+#include <optional>
 #include <string>
 
 #include "suspftc/dds/client.hpp"
@@ -12,6 +14,7 @@ inline constexpr int kOk = 0;
 inline constexpr int kUsage = 2;
 inline constexpr int kRejected = 3;
 inline constexpr int kNoServer = 4;
+inline constexpr int kHalted = 5;  // record: the vehicle halted; it cannot advance before a reset
 
 struct CommonOptions {
   int domain = 0;
@@ -22,6 +25,23 @@ struct CommonOptions {
     return std::chrono::milliseconds(static_cast<long>(timeout_s * 1000.0));
   }
 };
+
+// The sample instant k * Ts with the decimals of the sample period: "0.0123", not the
+// 0.012300000000000002 that the double k * Ts is in shortest round-trip form.
+std::string sample_instant(std::uint64_t step, double sample_period_s);
+
+// A halted vehicle: the sample it stopped at (the status' and the event's step) and why (the
+// text of its event "halted: REASON"; empty when this client did not see that event: the
+// vehicle halted before the client subscribed, and only the status says so).
+struct Halt {
+  std::uint64_t step = 0;
+  std::string reason;
+};
+// "halted at step N (t = T s): REASON", and its part after "halted ".
+std::string halt_text(const Halt& h, double sample_period_s);
+std::string halt_details(const Halt& h, double sample_period_s);
+// Takes the events waiting for this client; `last` becomes the newest halt among them.
+void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last);
 
 dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
                                bool subscribe_state, bool best_effort_state = false);

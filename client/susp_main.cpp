@@ -1,7 +1,7 @@
 // susp: the thin command-line client of the suspftc service.
 //   susp [--domain N] [--vehicle ID] [--timeout S] [--json] SUBCOMMAND ...
 // Exit codes: 0 done/accepted, 2 usage error, 3 rejected by the server (reason on stderr),
-// 4 no server answered within the timeout.
+// 4 no server answered within the timeout, 5 (record) the vehicle halted.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -186,7 +186,8 @@ int main(int argc, char** argv) {
   record->add_option("--out", out, "CSV file")->required();
   record
       ->add_option("--for", for_s,
-                   "sim seconds to record (default: until the server stops or Ctrl-C)")
+                   "sim seconds to record (default: until the server stops, the vehicle halts, or "
+                   "Ctrl-C)")
       ->check(CLI::NonNegativeNumber);
 
   double refresh_hz = 10;
