@@ -1,6 +1,7 @@
 // susp dash: a live terminal dashboard for one vehicle. ANSI escapes on the alternate screen,
 // redrawn at a steady rate, sized to the terminal each frame; q quits. It survives the server
-// going away and coming back ("no server" meanwhile).
+// going away and coming back ("no server" meanwhile), and shows a halted vehicle as HALTED with
+// the step, time and reason until a reset.
 #include <fmt/format.h>
 #include <sys/ioctl.h>
 #include <termios.h>
@@ -91,6 +92,7 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
   RawTerminal term;
   History hist;
   std::optional<suspftc_msg_VehicleState> last;
+  std::optional<Halt> last_halt;  // the newest halt event: the reason the status does not carry
   auto last_seen = std::chrono::steady_clock::time_point{};
   const auto frame = std::chrono::duration<double>(1.0 / refresh_hz);
   auto next = std::chrono::steady_clock::now();
@@ -114,25 +116,37 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
       hist.push(*last, spark);
     }
     const auto status = client.poll_status();
+    take_halt_events(client, last_halt);
+    // Halted: the status says so (until a reset); the reason is the event's, for this halt.
+    std::optional<Halt> halt;
+    if (status && status->halted) {
+      halt = last_halt && last_halt->step == status->step ? *last_halt : Halt{status->step, {}};
+    }
     const bool alive = last && now - last_seen < std::chrono::seconds(1);
     std::string screen = "\x1b[H\x1b[2J";
     screen += fmt::format("suspftc dash  vehicle {}  domain {}", o.vehicle, o.domain);
-    if (!alive && !(status && status->paused)) {
+    if (!alive && !(status && (status->paused || status->halted))) {
       screen += "   \x1b[1;31mno server\x1b[0m (waiting for one to come back; q quits)\n";
     } else {
-      screen += fmt::format("   t = {:.4f} s  step {}\n", last ? last->sim_time_s : 0.0,
-                            last ? last->step : 0);
+      screen += fmt::format("   t = {:.4f} s  step {}{}\n", last ? last->sim_time_s : 0.0,
+                            last ? last->step : 0, halt ? "   \x1b[1;31mHALTED\x1b[0m" : "");
     }
     if (status) {
       screen += fmt::format(
           "pace {}{}  RTF {:.2f}  {}  mode {}  ftc {}: {}  overruns {}  rejected cmds {}\n",
           dds::get_string(status->pace),
           status->rtf_target > 0 ? fmt::format(" x{}", status->rtf_target) : "",
-          status->rtf_measured, status->paused ? "paused" : "running",
+          status->rtf_measured, status->halted ? "halted" : (status->paused ? "paused" : "running"),
           status->controller_mode < 3 ? modes[status->controller_mode] : "?",
           status->ftc_enabled ? "on" : "off",
           status->ftc_action < 4 ? ftc_names[status->ftc_action] : "?", status->overruns,
           status->commands_rejected);
+    }
+    if (halt) {
+      screen += fmt::format(
+          "\x1b[1;31mHALTED\x1b[0m {}\n  it cannot advance again; a reset (susp reset) starts it "
+          "over\n",
+          halt_details(*halt, status->sample_period_s));
     }
     if (last) {
       const auto& s = *last;
@@ -153,14 +167,19 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
           "\nCORNER   z_u [m] true/meas      dz_u [m/s] true/meas    P [MPa] true/meas    z_v [mm] "
           "true/meas\n";
       for (int c = 0; c < 4; ++c) {
-        auto tm = [&](int j, double scale, const char* f) {
-          return fmt::format(fmt::runtime(f), scale * s.x[j], scale * s.y[j]);
+        // Fixed decimals, or an exponent for a value that blew up (a halted vehicle's last
+        // sample), which would otherwise print hundreds of digits.
+        auto num = [](double v, int decimals) {
+          return std::abs(v) < 1e6 ? fmt::format("{:+.{}f}", v, decimals)
+                                   : fmt::format("{:+.{}e}", v, decimals);
         };
-        screen += fmt::format(" {}     {}    {}    {}    {}\n", kCornerNames[c],
-                              tm(idx::unsprung_height(c), 1, "{:+.4f}/{:+.4f}"),
-                              tm(idx::unsprung_velocity(c), 1, "{:+.3f}/{:+.3f}"),
-                              tm(idx::load_pressure(c), 1e-6, "{:+.3f}/{:+.3f}"),
-                              tm(idx::spool_position(c), 1e3, "{:+.3f}/{:+.3f}"));
+        auto tm = [&](int j, double scale, int decimals) {
+          return num(scale * s.x[j], decimals) + "/" + num(scale * s.y[j], decimals);
+        };
+        screen +=
+            fmt::format(" {}     {}    {}    {}    {}\n", kCornerNames[c],
+                        tm(idx::unsprung_height(c), 1, 4), tm(idx::unsprung_velocity(c), 1, 3),
+                        tm(idx::load_pressure(c), 1e-6, 3), tm(idx::spool_position(c), 1e3, 3));
       }
       screen += "\nACCELERATION (rolling)\n";
       const char* acc[] = {"zdd     [m/s2]", "thetadd [rad/s2]", "phidd   [rad/s2]"};
