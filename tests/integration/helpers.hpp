@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +39,23 @@ inline std::vector<std::string> lines_of(const std::filesystem::path& p) {
   std::vector<std::string> out;
   for (std::string l; std::getline(in, l);) out.push_back(l);
   return out;
+}
+
+// A vehicle that halts by itself, at the same sample every run, with no bad input and no
+// sensor fault: suspd arguments on the passive car. Fixed-step RK4 at h = 1e-4 s (one step
+// per sample) and a bypass pressure relaxation of 1e-5 s: the eigenvalue -1e5/s puts h*lambda
+// = -10 outside RK4's stability interval (-2.79, 0), and the load pressure grows 291-fold a
+// step. It needs a seed, 1 Pa in the front-right chamber (x3): an exact 0 stays 0 (-0/tau).
+// The bypassed pressure does not act on the body, so only x3 shows it; it overflows, and the
+// solver fails integrating from sample kHaltStep (t = 0.0123 s).
+inline constexpr std::uint64_t kHaltStep = 123;
+inline std::vector<std::string> halting_vehicle(std::vector<std::string> extra) {
+  std::vector<std::string> args{
+      "--scenario", kScenarios + "passive.yaml", "--set", "solver.kind=rk4",
+      "--set",      "solver.rk4_step_s=1e-4",    "--set", "hydraulics.bypass_time_constant_s=1e-5",
+      "--set",      "initial_state.x3=1"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
 }
 
 // Polls the status until pred holds or the timeout passes.

@@ -22,6 +22,8 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::halting_vehicle;
+using suspftc::testing::kHaltStep;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
@@ -44,11 +46,11 @@ std::unique_ptr<ChildProcess> start_controller(int domain, const std::filesystem
 TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   const int domain = 140;
   const auto dir = temp_dir("solver");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--paused", "--controller-timeout", "5",
-                       "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  // It halts by itself at sample kHaltStep (an unstable fixed-step solver, see helpers.hpp).
+  ChildProcess server(
+      SUSPD_PATH,
+      halting_vehicle({"--pace", "fast", "--paused", "--domain", std::to_string(domain)}),
+      (dir / "server.log").string());
   // Another vehicle's server on the same domain, with its own recorder: it must not notice.
   ChildProcess other(SUSPD_PATH,
                      {"--scenario", kScenarios + "active.yaml", "--vehicle", "car2", "--pace",
@@ -61,24 +63,18 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
                               (dir / "car2_record.log").string());
   dds::ClientOptions o;
   o.domain = domain;
-  o.client_id = "wild-controller";
+  o.client_id = "watcher";
+  o.subscribe_state = false;
   dds::ServiceClient c(o);
   // Generous waits: three more processes start beside this one (ASan, ctest -j2 in CI).
   ASSERT_TRUE(c.wait_for_status(20s));
-  ASSERT_TRUE(c.wait_for_actuator_reader(20s));
+  ASSERT_TRUE(c.wait_for_event_writer(20s));  // the halt's event is not lost to this client
   ASSERT_TRUE(c.control("resume", 0, "", 20s));
-  suspftc_msg_VehicleState st;
-  while (c.wait_state(st, 5s)) {
-    // Sane answers first, then a finite but absurd servo input that makes the plant blow up.
-    const double u = st.step < 100 ? 0.0 : 1e300;
-    const double v[4] = {u, u, u, u};
-    c.send_actuator(st.step, 0, v);
-    if (st.step >= 100) break;
-  }
   const auto halted = status_until(
       c, [](const auto& s) { return s.halted; }, 10s);
   ASSERT_TRUE(halted) << slurp(dir / "server.log");
   EXPECT_EQ(halted->solver_failures, 1u);
+  EXPECT_EQ(halted->step, kHaltStep) << "the halt moved: update kHaltStep and its comment";
   bool announced = false;
   suspftc_msg_SimEventMsg ev;
   for (int i = 0; i < 100 && !announced; ++i) {
