@@ -58,6 +58,24 @@ inline std::vector<std::string> halting_vehicle(std::vector<std::string> extra) 
   return args;
 }
 
+// Polls a file (a process's log) until it contains `text` or the timeout passes.
+inline bool wait_for_text(const std::filesystem::path& p, const std::string& text,
+                          std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    if (slurp(p).find(text) != std::string::npos) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+// How many times `text` occurs in `s`.
+inline std::size_t count_of(const std::string& s, const std::string& text) {
+  std::size_t n = 0;
+  for (auto at = s.find(text); at != std::string::npos; at = s.find(text, at + text.size())) ++n;
+  return n;
+}
+
 // Polls the status until pred holds or the timeout passes.
 template <typename Pred>
 std::optional<suspftc_msg_ServerStatus> status_until(dds::ServiceClient& c, Pred pred,

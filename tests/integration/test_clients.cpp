@@ -18,6 +18,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::halting_vehicle;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
@@ -251,6 +252,64 @@ TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
     gone = !dash.running();
   }
   EXPECT_TRUE(gone) << "susp dash did not quit on q";
+}
+
+TEST(Susp, DashShowsAHaltedVehicleItsStepTimeAndReasonUntilAReset) {
+  const int domain = 137;
+  const auto dir = temp_dir("dash_halt");
+  // It halts by itself at sample kHaltStep (an unstable fixed-step solver, see helpers.hpp).
+  ChildProcess server(
+      SUSPD_PATH,
+      halting_vehicle({"--pace", "realtime", "--paused", "--domain", std::to_string(domain)}),
+      (dir / "server.log").string());
+  TmuxSession dash("suspdash_halt",
+                   std::string(SUSP_PATH) + " dash --domain " + std::to_string(domain), dir);
+  ASSERT_TRUE(dash.started());
+  auto has = [](const char* text) {
+    return [text](const std::string& s) { return s.find(text) != std::string::npos; };
+  };
+  // The dash has the server's status (its readers are up): the vehicle is paused at step 0.
+  std::string screen = dash.wait_for(has("  paused  mode passive"), 10s);
+  ASSERT_NE(screen.find("  paused  mode passive"), std::string::npos) << screen;
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "starter";
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.control("resume", 0, "", 10s));
+  screen = dash.wait_for(has("HALTED at step 123 (t = 0.0123 s): solver failure at t = "), 10s);
+  EXPECT_NE(screen.find("HALTED at step 123 (t = 0.0123 s): solver failure at t = "),
+            std::string::npos)
+      << screen;
+  EXPECT_NE(screen.find("  halted  mode passive"), std::string::npos) << screen;
+  EXPECT_EQ(screen.find("no server"), std::string::npos) << screen;
+  // Still there after the state stream's 1 s of silence: a halted vehicle is not a lost server.
+  const auto halted_at = std::chrono::steady_clock::now();
+  screen = dash.wait_for(
+      [&](const std::string&) { return std::chrono::steady_clock::now() - halted_at > 1500ms; },
+      5s);
+  EXPECT_NE(screen.find("HALTED at step 123"), std::string::npos) << screen;
+  EXPECT_EQ(screen.find("no server"), std::string::npos) << screen;
+  // A reset brings it back (paused at step 0): no longer halted, and the dash still runs.
+  const auto reset = c.control("reset", -1, "", 10s);
+  ASSERT_TRUE(reset && reset->accepted);
+  screen = dash.wait_for(
+      [](const std::string& s) {
+        return s.find("HALTED") == std::string::npos &&
+               s.find("  paused  mode") != std::string::npos;
+      },
+      10s);
+  EXPECT_EQ(screen.find("HALTED"), std::string::npos) << screen;
+  EXPECT_TRUE(dash.running());
+  dash.send_keys("q");
+  bool gone = false;
+  for (int i = 0; i < 40 && !gone; ++i) {
+    std::this_thread::sleep_for(100ms);
+    gone = !dash.running();
+  }
+  EXPECT_TRUE(gone) << "susp dash did not quit on q";
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
 }
 
 // How many of a process's threads run under SCHED_FIFO: the policy is field 41 of

@@ -2,7 +2,8 @@
 // but neither the daemon nor another vehicle's server on the domain; a recorder and a dash
 // survive a server restart; a killed controller is replaced (lockstep and realtime); a
 // recorder of a paused server that exits, or is killed, ends; a killed one is seen gone within
-// the status lease. (The 20-recorder load test is test_load.)
+// the status lease; a recorder of a vehicle that halts ends with the halt, one of a paused
+// vehicle waits for the resume. (The 20-recorder load test is test_load.)
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -22,6 +23,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::count_of;
 using suspftc::testing::halting_vehicle;
 using suspftc::testing::kHaltStep;
 using suspftc::testing::kScenarios;
@@ -29,6 +31,7 @@ using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
 using suspftc::testing::status_until;
 using suspftc::testing::TmuxSession;
+using suspftc::testing::wait_for_text;
 std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_rb", name);
 }
@@ -245,6 +248,104 @@ TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
   EXPECT_LT(seen_gone, dds::kServerLease + 1s);
   // The lease, then its own --timeout 2 for a server to come back.
   run.expect_recorder_ends(killed, dds::kServerLease + 2s + 2s);
+}
+
+TEST(Robustness, ARecorderOfAVehicleThatHaltsEndsWithTheHaltAfterEverySampleBeforeIt) {
+  // A halted vehicle publishes no state again before a reset: `record --for 8` used to wait
+  // for one forever. Fast pacing: the state writer's thread still has states queued when the
+  // loop publishes the halt, so the recorder must drain them before it concludes.
+  const int domain = 155;
+  const auto dir = temp_dir("halt_record");
+  const auto csv = dir / "rec.csv", server_csv = dir / "server.csv";
+  ChildProcess server(SUSPD_PATH,
+                      halting_vehicle({"--pace", "fast", "--paused", "--record",
+                                       server_csv.string(), "--domain", std::to_string(domain)}),
+                      (dir / "server.log").string());
+  ChildProcess recorder(
+      SUSP_PATH,
+      {"--domain", std::to_string(domain), "record", "--out", csv.string(), "--for", "8"},
+      (dir / "record.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "starter";
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(20s));
+  // Said once its state and event readers matched the server's writers.
+  ASSERT_TRUE(wait_for_text(dir / "record.log", "susp record: recording", 20s))
+      << slurp(dir / "record.log");
+  ASSERT_TRUE(c.control("resume", 0, "", 10s));
+  const auto rc = recorder.wait(30s);
+  ASSERT_TRUE(rc) << "the recorder still waits for a vehicle that cannot advance";
+  EXPECT_EQ(*rc, 5) << "expected the halted exit code: " << slurp(dir / "record.log");
+  const auto halted = status_until(
+      c, [](const auto& s) { return s.halted; }, 5s);
+  ASSERT_TRUE(halted) << slurp(dir / "server.log");
+  ASSERT_EQ(halted->step, kHaltStep);
+
+  // Every sample up to the halt's, in order, the same rows as the server's own record.
+  const auto lines = lines_of(csv);
+  ASSERT_EQ(lines.size(), 1u + (kHaltStep + 1) + 2u) << "header, rows 0..N, gaps, halt";
+  for (std::size_t i = 1; i <= kHaltStep + 1; ++i)
+    ASSERT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(i - 1)) << "row " << i;
+  EXPECT_EQ(lines[lines.size() - 2], "# gaps: none");
+  EXPECT_EQ(lines.back().rfind("# halted at step 123 (t = 0.0123 s): solver failure at t = ", 0),
+            0u)
+      << lines.back();
+  EXPECT_NE(slurp(dir / "record.log").find("vehicle 'car1' halted at step 123 (t = 0.0123 s)"),
+            std::string::npos)
+      << slurp(dir / "record.log");
+
+  EXPECT_FALSE(server.wait(100ms)) << "the daemon exited";
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+  const auto own = lines_of(server_csv);
+  ASSERT_EQ(own.size(), kHaltStep + 2) << "the server's record: header, rows 0..N";
+  for (std::size_t i = 0; i < own.size(); ++i) ASSERT_EQ(lines[i], own[i]) << "line " << i;
+}
+
+TEST(Robustness, ARecorderOfAPausedVehicleWaitsSayingSoOnceAndEndsNormallyAfterTheResume) {
+  // Paused is not halted: the vehicle may advance again, so `--for` is still owed.
+  const int domain = 156;
+  const auto dir = temp_dir("pause_record");
+  const auto csv = dir / "rec.csv";
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "1000", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  ChildProcess recorder(SUSP_PATH,
+                        {"--domain", std::to_string(domain), "--timeout", "1", "record", "--out",
+                         csv.string(), "--for", "2"},
+                        (dir / "record.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "pauser";
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(20s));
+  ASSERT_TRUE(wait_for_text(dir / "record.log", "susp record: recording", 20s))
+      << slurp(dir / "record.log");
+  const auto paused = c.control("pause", 0, "", 10s);
+  ASSERT_TRUE(paused && paused->accepted);
+  const std::string says =
+      "vehicle 'car1' is paused at step " + std::to_string(paused->effect_step) + "; waiting";
+  ASSERT_TRUE(wait_for_text(dir / "record.log", says, 10s)) << slurp(dir / "record.log");
+  // Paused for longer than the recorder's --timeout (for a server gone): it still waits.
+  EXPECT_FALSE(recorder.wait(2500ms)) << "the recorder gave up on a paused vehicle";
+  ASSERT_TRUE(c.control("resume", 0, "", 10s));
+  ASSERT_EQ(recorder.wait(30s), 0) << slurp(dir / "record.log");
+  const std::string log = slurp(dir / "record.log");
+  EXPECT_EQ(count_of(log, "paused"), 1u) << log;
+  const auto lines = lines_of(csv);
+  ASSERT_EQ(lines.size(), 1u + 2000u + 1u) << "header, 2 s at 1 kHz, the gap line";
+  EXPECT_EQ(lines.back(), "# gaps: none");
+  const std::uint64_t first = std::stoull(lines[1].substr(0, lines[1].find(',')));
+  for (std::size_t i = 1; i <= 2000; ++i) {
+    ASSERT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(first + 10 * (i - 1)))
+        << "row " << i;
+  }
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
 }
 
 TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
