@@ -16,6 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   tmux                     # the dashboard test drives susp dash in a real terminal
   python3-matplotlib python3-numpy   # the paper report: figures and tables (system Python)
+  python3-scipy                      # the scipy peer of the closed loop (scripts/peer/)
   clang-14 libclang-rt-14-dev        # libFuzzer targets (scripts/fuzz.sh)
   clang-format-14                    # the clang_format test (scripts/check-format.sh)
 )
