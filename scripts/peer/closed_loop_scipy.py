@@ -115,7 +115,7 @@ def rhs(t, x, u, engaged):
 
 # --- Controller: the three-layer sliding-mode cascade (model-reference §5) ----------------
 def sat(s):
-    return np.clip(s, -1.0, 1.0)
+    return np.minimum(np.maximum(s, -1.0), 1.0)  # np.clip costs ~3x as much on 4 values
 
 
 class SmcCascade:
@@ -144,15 +144,15 @@ class SmcCascade:
 
     def desired_pressures(self, y):
         """Paper eq. 3: A_d = G1+ [-K1 sat(s1 / sigma1)], P_d = 0 reference; then |P_d| clip."""
-        e1 = y[[Z, TH, PH]]
-        de1 = y[[DZ, DTH, DPH]]
+        e1 = y[Z:PH + 1:2]  # (z, theta, phi)
+        de1 = y[DZ:DPH + 1:2]  # their rates
         s1 = de1 + self.lam * e1
         demand = -self.k1 * sat(s1 / self.sigma1)
         g1 = np.vstack([np.full(4, S / M), (S * math.cos(y[TH]) / IYY) * LX,
                         (S * math.cos(y[PH]) / IXX) * LY])
         pd = g1.T @ np.linalg.solve(g1 @ g1.T, demand)  # minimum-norm right inverse
         clipped = bool(np.any(np.abs(pd) > self.p_limit))
-        return np.clip(pd, -self.p_limit, self.p_limit), clipped
+        return np.minimum(np.maximum(pd, -self.p_limit), self.p_limit), clipped
 
     def spool_demand(self, y, pd, dpd):
         """Layer 2: dP = dP_d - k2 sat((P - P_d)/sigma2) through the valve law, solved for z_v."""
@@ -162,7 +162,7 @@ class SmcCascade:
         arg = np.maximum(PS - np.copysign(1.0, n) * p, self.sqrt_floor)
         zvd = n / (GAMMA * np.sqrt(arg))
         clipped = bool(np.any(np.abs(zvd) > ZV_MAX))
-        return np.clip(zvd, -ZV_MAX, ZV_MAX), clipped
+        return np.minimum(np.maximum(zvd, -ZV_MAX), ZV_MAX), clipped
 
     def activate(self, y, engaged):
         """Starts the filters on the present demand (zero derivative estimates). From a
