@@ -16,6 +16,9 @@ simulates:
     with the input just computed for [t_k, t_k+1), as suspd's Simulation records them.
 
   closed_loop_scipy.py [--until S] [--pressure-limit-fraction F] [--k1 K] [--rtol R] [--json]
+                       [--trace CSV]
+    --trace  also write every sample (t, zdd, thetadd, phidd, x1..x22, u_fr..u_rl) to CSV, in
+             the column names of suspd's --record, to compare trajectories sample by sample
 
 The solver's absolute tolerances are rtol times the same per-state scales suspd's solver
 options use (positions 1e-2 m, velocities 1e-1 m/s, pressures 1e6 Pa, spools 1e-4 m,
@@ -203,7 +206,7 @@ def atol_vector(rtol):
     return rtol * a
 
 
-def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6):
+def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6, trace=None):
     n_steps = int(round(until_s / ts))
     atol = atol_vector(rtol)
     x = np.zeros(22)
@@ -212,6 +215,7 @@ def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6):
     ctrl.activate(x, engaged=True)  # the scenario starts in smc with the actuators engaged
 
     acc = np.empty((n_steps + 1, 3))
+    rows = np.empty((n_steps + 1, 22 + 4)) if trace else None
     max_p = max_zv = max_u = 0.0
     nfev = nsteps_fail = 0
     t_wall0 = time.perf_counter()
@@ -223,6 +227,8 @@ def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6):
         max_p = max(max_p, float(np.max(np.abs(x[P]))))
         max_zv = max(max_zv, float(np.max(np.abs(x[ZV]))))
         max_u = max(max_u, float(np.max(np.abs(u))))
+        if rows is not None:
+            rows[k, :22], rows[k, 22:] = x, u
         if k == n_steps:
             break
         sol = solve_ivp(rhs, (t0, (k + 1) * ts), x, method="LSODA", rtol=rtol, atol=atol,
@@ -233,6 +239,13 @@ def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6):
         nfev += sol.nfev
         x = sol.y[:, -1]
     wall = time.perf_counter() - t_wall0
+
+    if trace:
+        t = (np.arange(n_steps + 1) * ts)[:, None]
+        header = ",".join(["t", "zdd", "thetadd", "phidd"] + [f"x{i}" for i in range(1, 23)]
+                          + [f"u_{c}" for c in ("fr", "fl", "rr", "rl")])
+        np.savetxt(trace, np.hstack([t, acc, rows]), delimiter=",", header=header, comments="",
+                   fmt="%.17g")
 
     rms = np.sqrt(np.mean(acc**2, axis=0))
     peak = np.max(np.abs(acc), axis=0)
@@ -268,10 +281,12 @@ def main():
     ap.add_argument("--k1", type=float, default=7.0, help="layer-1 switching gain, all axes")
     ap.add_argument("--rtol", type=float, default=1e-6, help="LSODA rtol (default 1e-6)")
     ap.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    ap.add_argument("--trace", metavar="CSV", help="write every sample to this CSV file")
     a = ap.parse_args()
     if not 0.0 < a.pressure_limit_fraction <= 1.0:
         ap.error("--pressure-limit-fraction must be in (0, 1]")
-    r = run(until_s=a.until, k1=a.k1, pressure_limit_fraction=a.pressure_limit_fraction, rtol=a.rtol)
+    r = run(until_s=a.until, k1=a.k1, pressure_limit_fraction=a.pressure_limit_fraction, rtol=a.rtol,
+            trace=a.trace)
     if a.json:
         print(json.dumps(r))
         return
