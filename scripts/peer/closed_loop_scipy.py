@@ -217,7 +217,7 @@ def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6, tr
     acc = np.empty((n_steps + 1, 3))
     rows = np.empty((n_steps + 1, 22 + 4)) if trace else None
     max_p = max_zv = max_u = 0.0
-    nfev = nsteps_fail = 0
+    nfev = njev = 0
     t_wall0 = time.perf_counter()
     for k in range(n_steps + 1):
         t0 = k * ts  # from k, never accumulated
@@ -234,9 +234,9 @@ def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6, tr
         sol = solve_ivp(rhs, (t0, (k + 1) * ts), x, method="LSODA", rtol=rtol, atol=atol,
                         args=(u, engaged))
         if not sol.success:
-            nsteps_fail += 1
             raise RuntimeError(f"LSODA failed at t = {t0:.6g} s: {sol.message}")
-        nfev += sol.nfev
+        nfev += int(sol.nfev)
+        njev += int(sol.njev)
         x = sol.y[:, -1]
     wall = time.perf_counter() - t_wall0
 
@@ -267,7 +267,8 @@ def run(until_s=4.0, ts=1e-4, k1=7.0, pressure_limit_fraction=0.9, rtol=1e-6, tr
         "max_abs_servo_input_m": max_u,
         "pressure_clip_samples": ctrl.clip_samples,
         "spool_clip_samples": ctrl.spool_clip_samples,
-        "rhs_evals": nfev,
+        "rhs_evals": nfev,  # LSODA counts its difference-quotient Jacobians' evals in nfev
+        "jacobian_evals": njev,
         "versions": {"python": sys.version.split()[0], "numpy": np.__version__,
                      "scipy": __import__("scipy").__version__},
     }
