@@ -14,7 +14,8 @@
 #
 # suspd runs with its default solver (CVODE, rtol 1e-6), --pace fast, one state published per
 # second. "wall" is what each program reports for its own loop (suspd's "done: ... s wall",
-# the peer's solve loop); "process" is the whole process, start-up and imports included.
+# the peer's solve loop); "process" is the whole process, start-up and imports included;
+# "cpu" is the process's user + sys time (suspd's DDS threads included).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 n=${1:-3}
@@ -32,29 +33,33 @@ export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$root/scripts/dds-loopback.xml}
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-now() { date +%s%N; }  # ns
-secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", (b - a) / 1e9 }'; }
-
-run_cpp() {  # $1: run index; writes $tmp/cpp.$1.log and prints "wall process"
-  local t0 t1
-  t0=$(now)
-  "$suspd" --scenario "$scenario" --pace fast --until "$until_s" --publish-rate 1 \
-    --vehicle "peer-compare-$$" --set controller.smc.pressure_limit_fraction="$fraction" \
-    >"$tmp/cpp.$1.log" 2>&1 || { cat "$tmp/cpp.$1.log" >&2; exit 1; }
-  t1=$(now)
-  local wall
-  wall=$(sed -n 's/.*done: t = .* s in \([0-9.]*\) s wall.*/\1/p' "$tmp/cpp.$1.log")
-  echo "$wall $(secs "$t0" "$t1")"
+# Runs "$@" with its output to $log; sets pc to "process-wall cpu" [s] (cpu = user + sys, all
+# threads: on a shared machine it moves less with the load than the wall time does). Runs in
+# this shell, not a subshell, so that a failing run ends the script.
+timed() {
+  local TIMEFORMAT='%R %U %S' r u s
+  { time "$@" >"$log" 2>&1; } 2>"$log.time" || { cat "$log" >&2; echo "compare: $1 failed" >&2; exit 1; }
+  read -r r u s <"$log.time"
+  pc=$(awk -v r="$r" -v u="$u" -v s="$s" 'BEGIN { printf "%.3f %.3f", r, u + s }')
 }
 
-run_py() {  # $1: run index; writes $tmp/py.$1.json and prints "wall process"
-  local t0 t1
-  t0=$(now)
-  /usr/bin/python3 "$peer" --until "$until_s" --pressure-limit-fraction "$fraction" --json \
-    >"$tmp/py.$1.json"
-  t1=$(now)
-  echo "$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["wall_s"])' \
-    "$tmp/py.$1.json") $(secs "$t0" "$t1")"
+# One run of each; appends "wall process cpu" to $tmp/<cpp|py>.times and prints it.
+run_cpp() {  # $1: run index
+  local log=$tmp/cpp.$1.log pc wall
+  timed "$suspd" --scenario "$scenario" --pace fast --until "$until_s" --publish-rate 1 \
+    --vehicle "peer-compare-$$" --set controller.smc.pressure_limit_fraction="$fraction"
+  wall=$(sed -n 's/.*done: t = .* s in \([0-9.]*\) s wall.*/\1/p' "$log")
+  [[ -n $wall ]] || { cat "$log" >&2; echo "compare: no 'done:' line from suspd" >&2; exit 1; }
+  echo "$wall $pc" >>"$tmp/cpp.times"
+  printf '  run %d  C++ suspd     wall %8.3f s  process %8.3f s  cpu %8.3f s\n' "$1" $wall $pc
+}
+
+run_py() {  # $1: run index
+  local log=$tmp/py.$1.json pc wall
+  timed /usr/bin/python3 "$peer" --until "$until_s" --pressure-limit-fraction "$fraction" --json
+  wall=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["wall_s"])' "$log")
+  echo "$wall $pc" >>"$tmp/py.times"
+  printf '  run %d  Python scipy  wall %8.3f s  process %8.3f s  cpu %8.3f s\n' "$1" $wall $pc
 }
 
 echo "compare: paper-active, ${until_s} s simulated, P_d limit ${fraction} Ps, ${n} runs each, alternating"
@@ -62,12 +67,8 @@ echo "compare: load average before: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc)
 : >"$tmp/cpp.times"
 : >"$tmp/py.times"
 for ((i = 1; i <= n; i++)); do
-  read -r w p < <(run_cpp "$i")
-  printf '  run %d  C++ suspd     wall %8.3f s  process %8.3f s\n' "$i" "$w" "$p"
-  echo "$w $p" >>"$tmp/cpp.times"
-  read -r w p < <(run_py "$i")
-  printf '  run %d  Python scipy  wall %8.3f s  process %8.3f s\n' "$i" "$w" "$p"
-  echo "$w $p" >>"$tmp/py.times"
+  run_cpp "$i"
+  run_py "$i"
 done
 echo "compare: load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 # suspd's summary prints the RMS to 3 decimals; one more, untimed, run records every sample
@@ -79,16 +80,17 @@ echo "compare: load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 /usr/bin/python3 - "$tmp" "$n" "$until_s" <<'EOF'
 import json, re, statistics, sys
 tmp, n, until = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
-def times(name):
+def medians(name):
     rows = [tuple(map(float, l.split())) for l in open(f"{tmp}/{name}.times")]
-    return [r[0] for r in rows], [r[1] for r in rows]
-cw, cp = times("cpp")
-pw, pp = times("py")
-mcw, mcp, mpw, mpp = (statistics.median(v) for v in (cw, cp, pw, pp))
+    return [statistics.median(col) for col in zip(*rows)]
+mcw, mcp, mcc = medians("cpp")
+mpw, mpp, mpc = medians("py")
 print(f"median wall     C++ {mcw:.3f} s (RTF {until / mcw:.2f})   Python {mpw:.3f} s (RTF {until / mpw:.3f})"
       f"   ratio Python/C++ {mpw / mcw:.1f}x")
 print(f"median process  C++ {mcp:.3f} s               Python {mpp:.3f} s"
       f"               ratio Python/C++ {mpp / mcp:.1f}x")
+print(f"median cpu      C++ {mcc:.3f} s               Python {mpc:.3f} s"
+      f"               ratio Python/C++ {mpc / mcc:.1f}x")
 
 # Accelerations: suspd's summary line, the peer's JSON. Each is deterministic; check it.
 pat = re.compile(r"RMS zdd ([-\d.]+) m/s\^2, thetadd ([-\d.]+) rad/s\^2, phidd ([-\d.]+) rad/s\^2; "
