@@ -3,9 +3,11 @@
 python3-scipy): the paper-active scenario (scenarios/paper/active.yaml) integrated one sample
 interval at a time with scipy.integrate.solve_ivp(method='LSODA').
 
-It is written from docs/model-reference.md (§2-5, §7) and the defaults of the C++ sources
-(common/include/suspftc/model/parameters.hpp, control/smc_cascade.hpp, sim/integrator.hpp),
-not from a translation of the C++ loop, so that it can find bugs in either. What it
+Its equations are written from docs/model-reference.md (§2-5, §7); the C++ sources
+(common/include/suspftc/model/parameters.hpp, control/smc_cascade.hpp, sim/integrator.hpp,
+common/src/simulation.cpp) were read for their defaults and for what a sample is (filter
+discretisation, clipping, the instant the accelerations are taken). Integrator, code and
+arithmetic are independent of suspd's; a misreading the two share would not show. What it
 simulates:
   - the 22-state full car with four electro-hydraulic actuators, corners fr, fl, rr, rl;
   - the paper's sine road (eq. 5 as printed: rear input advanced by L/v), wheels starting
