@@ -8,6 +8,8 @@ add_library(suspftc_common STATIC
   src/controller.cpp
   src/smc_cascade.cpp
   src/simulation.cpp
+  src/integrator.cpp
+  src/explicit_rk.cpp
   src/cvode_integrator.cpp
   src/csv_recorder.cpp
   src/scenario_loader.cpp

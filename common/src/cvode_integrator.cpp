@@ -29,19 +29,6 @@ T* check_ptr(T* p, const char* call) {
 
 }  // namespace
 
-void validate(const SolverOptions& o) {
-  require_positive("solver.relative_tolerance", o.relative_tolerance);
-  require_positive("solver.position_scale_m", o.position_scale_m);
-  require_positive("solver.velocity_scale_m_s", o.velocity_scale_m_s);
-  require_positive("solver.pressure_scale_pa", o.pressure_scale_pa);
-  require_positive("solver.spool_scale_m", o.spool_scale_m);
-  require_positive("solver.angle_scale_rad", o.angle_scale_rad);
-  require_positive("solver.rate_scale_rad_s", o.rate_scale_rad_s);
-  require_positive("solver.rk4_step_s", o.rk4_step_s);
-  require_in_range("solver.initial_step_fraction", o.initial_step_fraction, 0.0, 1.0);
-  require_at_least("solver.max_steps_per_sample", o.max_steps_per_sample, 1);
-}
-
 struct CvodeIntegrator::Impl {
   const OdeRhs& rhs;
   SolverOptions options;
@@ -134,18 +121,8 @@ CvodeIntegrator::CvodeIntegrator(const OdeRhs& rhs, const SolverOptions& options
   m.abstol = check_ptr(N_VNew_Serial(kNumStates, m.ctx), "N_VNew_Serial");
   N_VConst(0.0, m.y);
 
-  double* atol = N_VGetArrayPointer(m.abstol);
+  Eigen::Map<State>(N_VGetArrayPointer(m.abstol)) = absolute_tolerances(options);
   const double rtol = options.relative_tolerance;
-  for (int i = 0; i < kNumCorners; ++i) {
-    atol[idx::unsprung_height(i)] = rtol * options.position_scale_m;
-    atol[idx::unsprung_velocity(i)] = rtol * options.velocity_scale_m_s;
-    atol[idx::load_pressure(i)] = rtol * options.pressure_scale_pa;
-    atol[idx::spool_position(i)] = rtol * options.spool_scale_m;
-  }
-  atol[idx::kHeave] = rtol * options.position_scale_m;
-  atol[idx::kHeaveVelocity] = rtol * options.velocity_scale_m_s;
-  atol[idx::kPitch] = atol[idx::kRoll] = rtol * options.angle_scale_rad;
-  atol[idx::kPitchRate] = atol[idx::kRollRate] = rtol * options.rate_scale_rad_s;
 
   m.mem = check_ptr(CVodeCreate(CV_BDF, m.ctx), "CVodeCreate");
   check_flag(CVodeSetErrHandlerFn(m.mem, &Impl::error_handler, &m), "CVodeSetErrHandlerFn");
@@ -208,55 +185,6 @@ IntegratorStats CvodeIntegrator::stats() const {
   s.restarts = m.restarts;
   s.jacobian_evals = m.jacobian_evals;
   return s;
-}
-
-Rk4Integrator::Rk4Integrator(const OdeRhs& rhs, double step_s) : rhs_(rhs), step_s_(step_s) {
-  require_positive("solver.rk4_step_s", step_s);
-}
-
-void Rk4Integrator::reset(double t0_s, const State& x0) {
-  t_s_ = t0_s;
-  x_ = x0;
-  ++stats_.restarts;
-}
-
-AdvanceResult Rk4Integrator::advance_to(double t_end_s, State& x) {
-  AdvanceResult result;
-  // An integer number of equal substeps lands exactly on t_end.
-  const double span = t_end_s - t_s_;
-  const long n = std::max(1L, static_cast<long>(std::ceil(span / step_s_ - 1e-9)));
-  const double h = span / static_cast<double>(n);
-  State k1, k2, k3, k4, tmp;
-  bool ok = true;
-  for (long i = 0; i < n && ok; ++i) {
-    const double t = t_s_ + static_cast<double>(i) * h;
-    ok = rhs_.evaluate(t, x_, k1);
-    tmp = x_ + 0.5 * h * k1;
-    ok = ok && rhs_.evaluate(t + 0.5 * h, tmp, k2);
-    tmp = x_ + 0.5 * h * k2;
-    ok = ok && rhs_.evaluate(t + 0.5 * h, tmp, k3);
-    tmp = x_ + h * k3;
-    ok = ok && rhs_.evaluate(t + h, tmp, k4);
-    x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    stats_.steps += 1;
-    stats_.rhs_evals += 4;
-  }
-  if (!ok || !x_.allFinite()) {
-    result.ok = false;
-    result.code = -1;
-    std::snprintf(result.message.data(), result.message.size(),
-                  "RK4: non-finite state or derivative near t = %.9g s", t_s_);
-  }
-  t_s_ = t_end_s;
-  x = x_;
-  return result;
-}
-
-std::unique_ptr<Integrator> make_integrator(const OdeRhs& rhs, const SolverOptions& options) {
-  validate(options);
-  if (options.kind == IntegratorKind::kRk4)
-    return std::make_unique<Rk4Integrator>(rhs, options.rk4_step_s);
-  return std::make_unique<CvodeIntegrator>(rhs, options);
 }
 
 }  // namespace suspftc

@@ -290,9 +290,11 @@ void read_solver(Reader& r, const YAML::Node& n, SolverOptions& o) {
                 "pressure_scale_pa", "spool_scale_m", "angle_scale_rad", "rate_scale_rad_s",
                 "max_steps_per_sample", "rk4_step_s", "initial_step_fraction"});
   if (n["kind"]) {
-    o.kind = r.choice<IntegratorKind>(
-        n["kind"], "solver.kind",
-        {{"cvode", IntegratorKind::kCvode}, {"rk4", IntegratorKind::kRk4}});
+    o.kind = r.choice<IntegratorKind>(n["kind"], "solver.kind",
+                                      {{"dopri5", IntegratorKind::kDopri5},
+                                       {"bs32", IntegratorKind::kBs32},
+                                       {"cvode", IntegratorKind::kCvode},
+                                       {"rk4", IntegratorKind::kRk4}});
   }
   SUSP_NUM(n, "relative_tolerance", "solver", o.relative_tolerance);
   SUSP_NUM(n, "position_scale_m", "solver", o.position_scale_m);

@@ -24,20 +24,4 @@ class CvodeIntegrator final : public Integrator {
   std::unique_ptr<Impl> impl_;
 };
 
-// Classic fixed-step fourth-order Runge-Kutta, the cross-check for CVODE in tests.
-class Rk4Integrator final : public Integrator {
- public:
-  Rk4Integrator(const OdeRhs& rhs, double step_s);
-  void reset(double t0_s, const State& x0) override;
-  AdvanceResult advance_to(double t_end_s, State& x) override;
-  IntegratorStats stats() const override { return stats_; }
-
- private:
-  const OdeRhs& rhs_;
-  double step_s_;
-  double t_s_ = 0.0;
-  State x_ = State::Zero();
-  IntegratorStats stats_;
-};
-
 }  // namespace suspftc

@@ -1,6 +1,7 @@
 #pragma once
 // The integrator seam: the sampled loop advances the plant through this interface and does
-// not know which numerical method sits behind it (CVODE, or a fixed-step RK4 cross-check).
+// not know which numerical method sits behind it: an embedded explicit Runge-Kutta pair (the
+// default, integrate/explicit_rk.hpp), CVODE (the tight reference) or a fixed-step RK4.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -32,10 +33,17 @@ struct AdvanceResult {
   std::array<char, 256> message{};  // what went wrong, NUL-terminated; empty on success
 };
 
-enum class IntegratorKind { kCvode, kRk4 };
+enum class IntegratorKind {
+  kDopri5,  // Dormand-Prince 5(4), adaptive, one-step (the default)
+  kBs32,    // Bogacki-Shampine 3(2), adaptive, one-step
+  kCvode,   // CVODE BDF/Newton/dense: the tight reference (restarts at every input jump)
+  kRk4,     // classic RK4 at the fixed step rk4_step_s: a cross-check without error control
+};
 
 struct SolverOptions {
-  IntegratorKind kind = IntegratorKind::kCvode;
+  IntegratorKind kind = IntegratorKind::kDopri5;
+  // The relative tolerance of every adaptive method (dopri5, bs32: the local error test of
+  // explicit_rk.hpp; cvode: CVODE's own). solver.kind: cvode at 1e-10 is the tight reference.
   double relative_tolerance = 1e-6;
   // Absolute tolerance of each state = relative_tolerance * its nominal scale. The scales
   // respect what each state is: pressures ~1e6 Pa, spools ~1e-4 m, positions ~1e-2 m.
@@ -45,13 +53,16 @@ struct SolverOptions {
   double spool_scale_m = 1e-4;
   double angle_scale_rad = 1e-2;
   double rate_scale_rad_s = 1e-1;
-  long max_steps_per_sample = 100000;
+  long max_steps_per_sample = 100000;  // any adaptive method: more is a solver failure
   // CVODE's first step after each restart, as a fraction of the segment; 0 lets CVODE guess.
   double initial_step_fraction = 0.5;
   double rk4_step_s = 1e-5;  // fixed step of the RK4 cross-check integrator
 };
 
 void validate(const SolverOptions& options);  // throws std::invalid_argument naming the field
+
+// The absolute tolerance of each state: relative_tolerance * its scale.
+State absolute_tolerances(const SolverOptions& options);
 
 class Integrator {
  public:
