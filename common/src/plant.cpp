@@ -39,12 +39,15 @@ Plant::Plant(const PlantParams& params) : params_(params) {
 }
 
 CornerKinematics Plant::corner_kinematics(const BodyPose& body) const {
-  const double s_th = std::sin(body.theta_rad), c_th = std::cos(body.theta_rad);
-  const double s_ph = std::sin(body.phi_rad), c_ph = std::cos(body.phi_rad);
+  double s_th, c_th, s_ph, c_ph;
+  body_angle_sincos(body.theta_rad, s_th, c_th);
+  body_angle_sincos(body.phi_rad, s_ph, c_ph);
   CornerKinematics k;
   k.body_height_m = Vector4::Constant(body.z_m) + lever_x_m_ * s_th + lever_y_m_ * s_ph;
   k.body_velocity_m_s = Vector4::Constant(body.dz_m_s) + lever_x_m_ * (c_th * body.dtheta_rad_s) +
                         lever_y_m_ * (c_ph * body.dphi_rad_s);
+  k.cos_theta = c_th;
+  k.cos_phi = c_ph;
   return k;
 }
 
@@ -61,11 +64,19 @@ Vector4 Plant::body_forces_n(const BodyPose& body, const Vector4& zu, const Vect
 }
 
 BodyAcceleration Plant::body_acceleration(const BodyPose& body, const Vector4& forces) const {
+  CornerKinematics k;
+  double unused;
+  body_angle_sincos(body.theta_rad, unused, k.cos_theta);
+  body_angle_sincos(body.phi_rad, unused, k.cos_phi);
+  return acceleration_at(k, forces);
+}
+
+BodyAcceleration Plant::acceleration_at(const CornerKinematics& k, const Vector4& forces) const {
   const VehicleParams& v = params_.vehicle;
   BodyAcceleration acc;
   acc.heave_m_s2 = forces.sum() / v.sprung_mass_kg;
-  acc.pitch_rad_s2 = std::cos(body.theta_rad) * lever_x_m_.dot(forces) / v.pitch_inertia_kg_m2;
-  acc.roll_rad_s2 = std::cos(body.phi_rad) * lever_y_m_.dot(forces) / v.roll_inertia_kg_m2;
+  acc.pitch_rad_s2 = k.cos_theta * lever_x_m_.dot(forces) / v.pitch_inertia_kg_m2;
+  acc.roll_rad_s2 = k.cos_phi * lever_y_m_.dot(forces) / v.roll_inertia_kg_m2;
   return acc;
 }
 
@@ -104,7 +115,7 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     xdot[idx::spool_position(i)] = (input.servo_input_m[i] - spool[i]) * inv_tau;
   }
 
-  const BodyAcceleration acc = body_acceleration(body, forces);
+  const BodyAcceleration acc = acceleration_at(k, forces);
   xdot[idx::kHeave] = body.dz_m_s;
   xdot[idx::kHeaveVelocity] = acc.heave_m_s2;
   xdot[idx::kPitch] = body.dtheta_rad_s;

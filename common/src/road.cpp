@@ -41,6 +41,10 @@ Road::Road(RoadSpec spec, double wheelbase_m) : spec_(std::move(spec)), wheelbas
     require_finite_corners("road.amplitude_m", s->amplitude_m);
     require_finite("road.frequency_rad_s", s->frequency_rad_s);
     require_positive("road.speed_m_s", s->speed_m_s);
+    const double tau_d = wheelbase_m_ / s->speed_m_s;
+    rear_shift_s_ = s->rear_delay == RearDelay::kAdvance ? tau_d : -tau_d;
+    rear_phase_cos_ = std::cos(s->frequency_rad_s * rear_shift_s_);
+    rear_phase_sin_ = std::sin(s->frequency_rad_s * rear_shift_s_);
   }
   if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
     require_finite_corners("road.height_m", b->height_m);
@@ -56,12 +60,13 @@ Road::Road(RoadSpec spec, double wheelbase_m) : spec_(std::move(spec)), wheelbas
 Vector4 Road::height_m(double t) const {
   Vector4 z;
   if (const auto* s = std::get_if<SineRoad>(&spec_)) {
-    const double tau_d = wheelbase_m_ / s->speed_m_s;
-    for (int i = 0; i < kNumCorners; ++i) {
-      double ti = t;
-      if (!is_front(i)) ti = s->rear_delay == RearDelay::kAdvance ? t + tau_d : t - tau_d;
-      z[i] = (ti < 0.0) ? 0.0 : s->amplitude_m[i] * std::sin(s->frequency_rad_s * ti);
-    }
+    // Two phases, front and rear, from one sincos (the RHS evaluates this at every stage):
+    // sin(w (t + d)) = sin(w t) cos(w d) + cos(w t) sin(w d), with d = +/- L/v.
+    const double sin_f = std::sin(s->frequency_rad_s * t), cos_f = std::cos(s->frequency_rad_s * t);
+    const double front = t < 0.0 ? 0.0 : sin_f;
+    const double rear =
+        t + rear_shift_s_ < 0.0 ? 0.0 : sin_f * rear_phase_cos_ + cos_f * rear_phase_sin_;
+    for (int i = 0; i < kNumCorners; ++i) z[i] = s->amplitude_m[i] * (is_front(i) ? front : rear);
   } else if (const auto* b = std::get_if<BumpRoad>(&spec_)) {
     const double tau_d = wheelbase_m_ / b->speed_m_s;
     for (int i = 0; i < kNumCorners; ++i) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "suspftc/util/require.hpp"
@@ -15,14 +16,25 @@ class Simulation::Rhs final : public OdeRhs {
   Rhs(const Plant& plant, const Road& road, const PlantInput& held)
       : plant_(plant), road_(road), held_(held) {}
   bool evaluate(double t_s, const State& x, State& xdot) const noexcept override {
-    plant_.derivatives(x, held_, road_.height_m(t_s), xdot);
+    // The integrators evaluate several stages at one time (an RK step's last stage and the
+    // next step's first, at every sample): the road is computed once per distinct time.
+    plant_.derivatives(x, held_, road_m(t_s), xdot);
     return xdot.allFinite();
+  }
+  const Vector4& road_m(double t_s) const {
+    if (t_s != road_t_s_) {
+      road_t_s_ = t_s;
+      road_m_ = road_.height_m(t_s);
+    }
+    return road_m_;
   }
 
  private:
   const Plant& plant_;
   const Road& road_;
   const PlantInput& held_;
+  mutable double road_t_s_ = std::numeric_limits<double>::quiet_NaN();
+  mutable Vector4 road_m_ = Vector4::Zero();
 };
 
 void validate(const Scenario& s) {
@@ -182,7 +194,7 @@ const Sample& Simulation::begin_step() {
   s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_.actuators_engaged);
   s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
   s.servo_input_m = held_input_.servo_input_m;
-  s.road_height_m = road_.height_m(t);
+  s.road_height_m = rhs_->road_m(t);
   s.mode = active_->mode();
   s.estimate = est;
   s.faults = active;

@@ -5,6 +5,8 @@
 // Plant is a constant description: it holds parameters and precomputed geometry and
 // nothing that changes during a run; every method is a pure function of its arguments.
 // It knows nothing of integrators or transport.
+#include <cmath>
+
 #include "suspftc/model/parameters.hpp"
 #include "suspftc/model/state.hpp"
 
@@ -28,6 +30,7 @@ struct BodyPose {
 struct CornerKinematics {
   Vector4 body_height_m;      // z_s,ij = z + lx sin(theta) + ly sin(phi)
   Vector4 body_velocity_m_s;  // dz_s,ij
+  double cos_theta, cos_phi;  // of the pose they were computed at (the body dynamics use them)
 };
 
 class Plant {
@@ -63,6 +66,7 @@ class Plant {
   InputMatrix disturbance_matrix() const;  // F: k_u/m_u in rows 2, 6, 10, 14
 
  private:
+  BodyAcceleration acceleration_at(const CornerKinematics& k, const Vector4& forces) const;
   Vector4 forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
                     const Vector4& pressure, bool engaged) const;
 
@@ -82,6 +86,29 @@ struct HeavePitchConstants {
   double pitch_damping_coupling_per_m_s;     // 0.4352
 };
 HeavePitchConstants heave_pitch_constants(const VehicleParams& v);
+
+// sin and cos of a body angle (pitch, roll) into s and c. The right-hand side needs them at
+// every integrator stage; for |angle| <= 0.25 rad (a body tilt of 14 degrees: always, on a car)
+// a degree-13/14 Taylor polynomial gives them to within an ulp of libm at a fraction of its
+// cost; larger angles go to libm.
+inline void body_angle_sincos(double x, double& s, double& c) {
+  if (!(std::abs(x) <= 0.25)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  // The first omitted terms, x^15/15! and x^14/14!, are below 1e-19 of the result here.
+  const double x2 = x * x;
+  s = x * (1.0 +
+           x2 * (-1.0 / 6 +
+                 x2 * (1.0 / 120 + x2 * (-1.0 / 5040 +
+                                         x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +
+                                                                    x2 * (1.0 / 6227020800.0)))))));
+  c = 1.0 + x2 * (-1.0 / 2 +
+                  x2 * (1.0 / 24 +
+                        x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
+                                                                     x2 * (1.0 / 479001600.0))))));
+}
 
 // sign(a) * sqrt(|a|): the valve orifice law evaluated without NaN when |P| briefly exceeds Ps
 // through piston pumping (model-reference §4).

@@ -56,6 +56,9 @@ class Road {
  private:
   RoadSpec spec_;
   double wheelbase_m_;
+  // Sine road: the rear wheels' time shift (+L/v advance, -L/v lag) and cos, sin of w times it.
+  double rear_shift_s_ = 0.0;
+  double rear_phase_cos_ = 1.0, rear_phase_sin_ = 0.0;
 };
 
 }  // namespace suspftc
