@@ -49,6 +49,13 @@ void validate(const SmcGains& g) {
 
 SmcCascade::SmcCascade(const Plant& plant, const SmcGains& gains) : plant_(plant), gains_(gains) {
   validate(gains_);
+  Eigen::Matrix<double, 3, 4> geometry;
+  geometry.row(0).setOnes();
+  geometry.row(1) = plant_.lever_x_m().transpose();
+  geometry.row(2) = plant_.lever_y_m().transpose();
+  geometry_right_inverse_ =
+      geometry.transpose() *
+      (geometry * geometry.transpose()).ldlt().solve(Eigen::Matrix3d::Identity());
 }
 
 Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
@@ -73,16 +80,18 @@ Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
     accel_demand -= gains_.lambda_per_s.cwiseProduct(de1);
   }
 
-  // G1 maps the four pressures (fr, fl, rr, rl) to the three body accelerations.
+  // G1 maps the four pressures (fr, fl, rr, rl) to the three body accelerations. It factors
+  // as G1 = D H with D = S diag(1/M, cos(theta)/Iyy, cos(phi)/Ixx) and the constant geometry
+  // H = [1 1 1 1; lx; ly], so its minimum-norm right inverse G1+ = G1^T (G1 G1^T)^-1 is
+  // H+ D^-1 with H+ = H^T (H H^T)^-1 computed once (the warp mode is left free).
+  double unused, cth, cph;
+  body_angle_sincos(body.theta_rad, unused, cth);
+  body_angle_sincos(body.phi_rad, unused, cph);
   const double S = h.piston_area_m2;
-  const double cth = std::cos(body.theta_rad), cph = std::cos(body.phi_rad);
-  Eigen::Matrix<double, 3, 4> g1;
-  g1.row(0).setConstant(S / v.sprung_mass_kg);
-  g1.row(1) = (S * cth / v.pitch_inertia_kg_m2) * plant_.lever_x_m().transpose();
-  g1.row(2) = (S * cph / v.roll_inertia_kg_m2) * plant_.lever_y_m().transpose();
-  // Minimum-norm right inverse G1+ = G1^T (G1 G1^T)^-1: the warp mode is left free.
-  const Eigen::Matrix3d gram = g1 * g1.transpose();
-  Vector4 pd = g1.transpose() * gram.ldlt().solve(accel_demand);
+  const Vector3 scaled(accel_demand[0] * v.sprung_mass_kg / S,
+                       accel_demand[1] * v.pitch_inertia_kg_m2 / (S * cth),
+                       accel_demand[2] * v.roll_inertia_kg_m2 / (S * cph));
+  Vector4 pd = geometry_right_inverse_ * scaled;
 
   const double limit = gains_.pressure_limit_fraction * h.supply_pressure_pa;
   bool any_clipped = false;

@@ -62,6 +62,8 @@ class SmcCascade final : public Controller {
  private:
   const Plant& plant_;
   SmcGains gains_;
+  // H^T (H H^T)^-1 of the corner geometry H = [1 1 1 1; lx; ly] (see desired_pressures_pa).
+  Eigen::Matrix<double, 4, 3> geometry_right_inverse_;
   // Dynamic-surface filter states: filtered P_d and z_v,d, whose difference to the raw
   // demand over the filter constant is the demand's derivative.
   Vector4 pressure_filter_pa_ = Vector4::Zero();
