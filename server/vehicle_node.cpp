@@ -68,6 +68,8 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       clock_pace_(options.pace),
       clock_rtf_(options.rtf) {
   state_publisher_.emplace(state_writer_, kStateQueueDepth);
+  fault_reader_.watch_arrivals();
+  control_reader_.watch_arrivals();
   waitset_.attach_reader(fault_reader_.get());
   waitset_.attach_reader(control_reader_.get());
   actuator_waitset_.attach_reader(actuator_reader_.get());
@@ -134,7 +136,9 @@ void VehicleNode::pace_to(std::uint64_t step, bool exchange) {
 
 void VehicleNode::process_commands() {
   suspftc_msg_FaultCommand fc;
-  while (fault_reader_.take(fc)) {
+  // Each reader is taken only after an arrival (see Reader::watch_arrivals), until empty.
+  const bool faults_waiting = fault_reader_.may_have_data();
+  while (faults_waiting && fault_reader_.take(fc)) {
     const std::string_view vid = dds::get_string(fc.vehicle_id);
     if (vid != options_.vehicle_id) continue;  // another vehicle's server answers that
     const dds::Parsed parsed = dds::from_msg(fc);
@@ -146,7 +150,8 @@ void VehicleNode::process_commands() {
     ack_writer_.write(ack);
   }
   suspftc_msg_ControlCommand cc;
-  while (control_reader_.take(cc)) {
+  const bool controls_waiting = control_reader_.may_have_data();
+  while (controls_waiting && control_reader_.take(cc)) {
     if (dds::get_string(cc.vehicle_id) != options_.vehicle_id) continue;
     const dds::Parsed parsed = dds::from_msg(cc);
     const bool was_paused = world_.paused();

@@ -17,7 +17,9 @@
 //                automatic liveliness, lease kServerLease: a server that dies (SIGKILL, a
 //                crash: no dispose) is seen gone within it instead of the participant's
 //                10 s lease; this matters for a paused server, whose status is all it sends
+#include <atomic>
 #include <chrono>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -119,7 +121,32 @@ class Reader {
     return wait_for_match(entity_.get(), false, timeout, count);
   }
 
+  // For a loop that polls at 10 kHz: dds_take takes the reader's lock even when nothing is
+  // waiting (~0.1 us a call). watch_arrivals() installs a data-available listener that raises
+  // a flag; may_have_data() clears and returns it, so the loop takes only after an arrival.
+  // Clear-then-take leaves no window: a sample arriving after the flag was cleared raises it
+  // again for the next poll.
+  void watch_arrivals() {
+    arrived_ = std::make_unique<std::atomic<bool>>(true);  // anything before the listener
+    Listener listener(dds_create_listener(arrived_.get()));
+    dds_lset_data_available(listener.get(), &on_data_available);
+    check(dds_set_listener(entity_.get(), listener.get()), "dds_set_listener");
+  }
+  bool may_have_data() const { return !arrived_ || arrived_->exchange(false); }
+
  private:
+  static void on_data_available(dds_entity_t, void* arg) {
+    static_cast<std::atomic<bool>*>(arg)->store(true);
+  }
+  struct Listener {
+    explicit Listener(dds_listener_t* l) : l_(l) {}
+    ~Listener() { dds_delete_listener(l_); }
+    dds_listener_t* get() const { return l_; }
+    dds_listener_t* l_;
+  };
+  // Declared before entity_, so the reader (and its listener) is deleted first. On the heap:
+  // the listener's pointer survives a move of the Reader.
+  std::unique_ptr<std::atomic<bool>> arrived_;
   Entity entity_;
 };
 
