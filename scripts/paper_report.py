@@ -116,13 +116,13 @@ def main():
     rows = []
     worst = 0.0
     for c in ["fr", "fl", "rr", "rl"]:
-        f, fd = window(A, "f_" + c, 0.5, 4), window(A, "fd_" + c, 0.5, 4)
+        f, fd = window(A, "f_" + c, 0.25, 4), window(A, "fd_" + c, 0.25, 4)
         err = peak(f - fd)
         rel = err / peak(fd)
         worst = max(worst, rel)
         rows.append((c, peak(fd), err, 100 * rel))
-    tables.append(("Fig. 5: force tracking after 0.5 s", ["corner", "peak desired (N)", "max error (N)", "error (% of peak)"], rows))
-    claim("Fig. 5", "force tracking error within 5 % of the peak desired force (every corner, after 0.5 s)",
+    tables.append(("Fig. 5: force tracking from 0.25 s", ["corner", "peak desired (N)", "max error (N)", "error (% of peak)"], rows))
+    claim("Fig. 5", "force tracking error within 5 % of the peak desired force (every corner, from 0.25 s, the end of the engagement ramp)",
           100 * worst, "< 5 %", worst < 0.05)
     time_plot(os.path.join(a.out, "fig5.png"), "Fig. 5: actuator force tracking", "Front right force f_fr (N)",
               [(A, "fd_fr", "--", "Desired force"), (A, "f_fr", "-", "Generated force", 0.8)], (-4000, 3000))

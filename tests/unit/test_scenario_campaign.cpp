@@ -62,7 +62,7 @@ controller:
     lambda_per_s: 5
     k1: [7, 7, 7]
     sigma1: {heave: 0.1, pitch: 0.1, roll: 0.1}
-    pressure_limit_fraction: 1.0
+    pressure_limit_fraction: 0.9
     k2_pa_s: 5e8
     sigma2_pa: 2e5
     pressure_filter_s: 0.002

@@ -113,7 +113,7 @@ TEST_F(PaperFaultFree, Fig5EachActuatorTracksItsDesiredForceWithin5Percent) {
   for (int c = 0; c < 4; ++c) {
     double max_err = 0, max_fd = 0;
     for (std::size_t i = 0; i < a.t.size(); ++i) {
-      if (a.t[i] < 0.5) continue;  // after the initial transient
+      if (a.t[i] < 0.25) continue;  // from the end of the engagement ramp (engage_ramp_s)
       max_err = std::max(max_err, std::abs(a.force[i][c] - a.desired[i][c]));
       max_fd = std::max(max_fd, std::abs(a.desired[i][c]));
     }

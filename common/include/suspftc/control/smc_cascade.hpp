@@ -16,15 +16,23 @@ struct SmcGains {
              // control)
   };
   Layer1Law layer1_law = Layer1Law::kPaper;
-  Vector3 lambda_per_s{5.0, 5.0, 5.0};   // s1 = de1 + lambda e1
-  Vector3 k1{4.0, 4.0, 4.0};             // switching gains [m/s^2, rad/s^2, rad/s^2]
-  Vector3 sigma1{0.05, 0.05, 0.05};      // boundary layers [m/s, rad/s, rad/s]
-  double pressure_limit_fraction = 1.0;  // |P_d| <= fraction * Ps
-  double k2_pa_s = 5e8;                  // layer-2 switching gain
-  double sigma2_pa = 2e5;                // layer-2 boundary layer
-  double pressure_filter_s = 2e-3;       // dynamic-surface filter giving dP_d
-  double sqrt_floor_pa = 1e3;            // floor of Ps - sgn(N) P in the valve inversion
-  double k3_m_s = 2.0;                   // layer-3 switching gain
+  Vector3 lambda_per_s{5.0, 5.0, 5.0};  // s1 = de1 + lambda e1
+  Vector3 k1{4.0, 4.0, 4.0};            // switching gains [m/s^2, rad/s^2, rad/s^2]
+  Vector3 sigma1{0.05, 0.05, 0.05};     // boundary layers [m/s, rad/s, rad/s]
+  // |P_d| <= fraction * Ps. Chosen from the hydraulics, not 1.0 (the reference's "clip to
+  // +/-Ps"): the valve's flow, and with it the pressure rate it can make, goes as
+  // sqrt(Ps - |P|), so a demand at Ps is one the valve cannot reach. At 0.9 Ps the fully open
+  // valve still makes gamma z_v,max sqrt(0.1 Ps) = 1.57e10 Pa/s, above the piston pumping
+  // alpha S |dz_s - dz_u| = 1.36e10 Pa/s at the paper road's 0.9 m/s peak suspension
+  // velocity (0.925 Ps is where the two meet); and the orifice's stiffness
+  // gamma |z_v| / (2 sqrt(Ps - |P|)) stays below 7 600 /s, where a 1e-4 s explicit step is
+  // stable. At 1.0 the demand sits on the singular edge: tracking errors of 33 % (README).
+  double pressure_limit_fraction = 0.9;
+  double k2_pa_s = 5e8;             // layer-2 switching gain
+  double sigma2_pa = 2e5;           // layer-2 boundary layer
+  double pressure_filter_s = 2e-3;  // dynamic-surface filter giving dP_d
+  double sqrt_floor_pa = 1e3;       // floor of Ps - sgn(N) P in the valve inversion
+  double k3_m_s = 2.0;              // layer-3 switching gain
   // Layer-3 boundary layer. The reference suggests 1e-4 m; sampled at Ts the loop inside the
   // layer has gain Ts k3 / sigma3, which must stay below 1 or z_v chatters at Nyquist
   // (at 10 kHz, 1e-4 m gives exactly 2). 2e-4 m keeps it at 1 at the default rate.
