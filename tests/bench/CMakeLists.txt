@@ -10,3 +10,8 @@ target_compile_definitions(bench_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd
                                                  SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_service suspd susp)
 
+
+# The work-precision study of the integrators (README, Performance; docs/work-precision.png).
+add_executable(work_precision work_precision.cpp)
+target_link_libraries(work_precision PRIVATE suspftc_common suspftc_warnings)
+target_compile_definitions(work_precision PRIVATE SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,11 @@
-// CVODE against a fixed-step RK4 at a tiny step on the paper's scenarios: two independent
-// integrators must produce the same body accelerations.
+// The integrators against each other and against analytic solutions:
+// - CVODE against a fixed-step RK4 at a tiny step on the paper's scenarios: two independent
+//   integrators must produce the same body accelerations;
+// - the embedded pairs (the default bs32, and dopri5) against an exact solution: the error
+//   follows the tolerance, and the fixed-step RK4 converges at order 4;
+// - the default against CVODE at a tight tolerance on the closed loop, including the stiff
+//   case of a demand up to Ps, where only the error control keeps the answer right.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,6 +47,7 @@ Scenario paper(const char* name) {
 
 TEST(CvodeVsRk4, PassivePaperScenarioHeaveAccelerationAgrees) {
   Scenario s = paper("passive.yaml");
+  s.solver.kind = IntegratorKind::kCvode;
   const auto cvode = heave_acceleration(s);  // default tolerances
   s.solver.kind = IntegratorKind::kRk4;
   s.solver.rk4_step_s = 1e-5;
@@ -62,6 +69,7 @@ TEST(CvodeVsRk4, ActivePaperScenarioHeaveAccelerationAgrees) {
   Scenario s = paper("active.yaml");
   s.duration_s = 1.0;
   s.smc.k1 = Vector3(4, 4, 4);
+  s.solver.kind = IntegratorKind::kCvode;
   s.solver.relative_tolerance = 1e-7;
   const auto cvode = heave_acceleration(s);
   s.solver.kind = IntegratorKind::kRk4;
@@ -80,6 +88,157 @@ TEST(CvodeVsRk4, DetectsADifferentModel) {
   s.plant.vehicle.suspension_stiffness_n_m[2] *= 1.05;
   const auto other = heave_acceleration(s);
   EXPECT_GT(relative_rms_difference(other, base), 1e-2);
+}
+
+// x' = A x on the 22 states: eleven decoupled damped oscillators, exact solution known.
+class Oscillators final : public OdeRhs {
+ public:
+  static constexpr double kOmega = 300.0, kZeta = 0.1;  // rad/s, ~ the oil column's frequency
+  bool evaluate(double, const State& x, State& xd) const noexcept override {
+    for (int i = 0; i < kNumStates; i += 2) {
+      xd[i] = x[i + 1];
+      xd[i + 1] = -kOmega * kOmega * x[i] - 2.0 * kZeta * kOmega * x[i + 1];
+    }
+    return true;
+  }
+  static State exact(double t) {
+    const double wd = kOmega * std::sqrt(1 - kZeta * kZeta), decay = std::exp(-kZeta * kOmega * t);
+    State x;
+    for (int i = 0; i < kNumStates; i += 2) {
+      // x(0) = 1e-2 m-like amplitude, x'(0) = 0
+      const double a = 1e-2;
+      x[i] = a * decay * (std::cos(wd * t) + kZeta * kOmega / wd * std::sin(wd * t));
+      x[i + 1] = -a * decay * (kOmega * kOmega / wd) * std::sin(wd * t);
+    }
+    return x;
+  }
+};
+
+// Integrates the oscillators over 0.1 s in spans of span_s, resetting at every span as the
+// sampled loop does; returns the largest error relative to the amplitude.
+double integrate_oscillators(IntegratorKind kind, double rtol, double span_s,
+                             double step_s = 1e-5) {
+  Oscillators rhs;
+  SolverOptions o;
+  o.kind = kind;
+  o.relative_tolerance = rtol;
+  o.rk4_step_s = step_s;
+  // Scales of the problem's own size, so that rtol is the relative accuracy asked for.
+  o.position_scale_m = o.velocity_scale_m_s = o.pressure_scale_pa = o.spool_scale_m =
+      o.angle_scale_rad = o.rate_scale_rad_s = 1e-2;
+  auto integ = make_integrator(rhs, o);
+  State x = Oscillators::exact(0.0);
+  integ->reset(0.0, x);
+  const int n = static_cast<int>(std::lround(0.1 / span_s));
+  for (int k = 1; k <= n; ++k) {
+    const AdvanceResult r = integ->advance_to(k * span_s, x);
+    if (!r.ok) return INFINITY;
+    integ->reset(k * span_s, x);
+  }
+  return (x - Oscillators::exact(0.1)).cwiseAbs().maxCoeff() / 1e-2;
+}
+
+TEST(EmbeddedPairs, GlobalErrorIsProportionalToTheTolerance) {
+  // Spans of 10 ms, so that the tolerance, not the span, limits the steps. Measured: the
+  // error over the 30 periods is ~1.3e3 rtol (bs32) and ~1.8e2 rtol (dopri5) from 1e-4 to 1e-8.
+  for (IntegratorKind kind : {IntegratorKind::kBs32, IntegratorKind::kDopri5}) {
+    double previous = INFINITY;
+    for (double rtol : {1e-4, 1e-6, 1e-8}) {
+      const double err = integrate_oscillators(kind, rtol, 1e-2);
+      RecordProperty(fmt::format("err_kind{}_rtol{:g}", static_cast<int>(kind), rtol),
+                     std::to_string(err));
+      EXPECT_LT(err, 3000 * rtol) << "kind " << static_cast<int>(kind) << " rtol " << rtol;
+      // Tolerance proportionality: 100 times tighter buys at least 30 times less error.
+      EXPECT_LT(err, previous / 30) << "kind " << static_cast<int>(kind) << " rtol " << rtol;
+      previous = err;
+    }
+  }
+}
+
+TEST(FixedStepRk4, ConvergesAtOrderFour) {
+  const double coarse = integrate_oscillators(IntegratorKind::kRk4, 1e-6, 1e-4, 1e-4 / 4);
+  const double fine = integrate_oscillators(IntegratorKind::kRk4, 1e-6, 1e-4, 1e-4 / 8);
+  RecordProperty("observed_order", std::to_string(std::log2(coarse / fine)));
+  EXPECT_NEAR(std::log2(coarse / fine), 4.0, 0.3);
+}
+
+TEST(EmbeddedPairs, ANonFiniteDerivativeIsAFailureWithAMessageNotACrash) {
+  struct Blows final : OdeRhs {
+    bool evaluate(double t, const State& x, State& xd) const noexcept override {
+      xd = x;
+      return t < 5e-5;  // undefined from t = 5e-5 s on, whatever the step
+    }
+  } rhs;
+  SolverOptions o;
+  auto integ = make_integrator(rhs, o);
+  State x = State::Ones();
+  integ->reset(0.0, x);
+  const AdvanceResult r = integ->advance_to(1e-4, x);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(std::string(r.message.data()).find("non-finite"), std::string::npos)
+      << r.message.data();
+}
+
+struct BodyStats {
+  Vector3 rms, peak;
+  IntegratorStats integ;
+};
+BodyStats body_stats(const Scenario& s) {
+  Simulation sim(s);
+  const std::uint64_t n = sim.steps_for(s.duration_s);
+  for (std::uint64_t k = 0; k <= n; ++k) {
+    sim.begin_step();
+    if (k < n) {
+      const AdvanceResult r = sim.finish_step();
+      EXPECT_TRUE(r.ok) << r.message.data();
+      if (!r.ok) break;
+    }
+  }
+  return {sim.run_stats().accel_rms(), sim.run_stats().accel_peak, sim.integrator_stats()};
+}
+
+double worst_relative(const BodyStats& a, const BodyStats& ref) {
+  return std::max(((a.rms - ref.rms).cwiseAbs().cwiseQuotient(ref.rms)).maxCoeff(),
+                  ((a.peak - ref.peak).cwiseAbs().cwiseQuotient(ref.peak)).maxCoeff());
+}
+
+TEST(DefaultIntegrator, AgreesWithATightCvodeOnTheClosedLoopAtOneStepPerSample) {
+  Scenario s = paper("active.yaml");
+  s.duration_s = 1.0;
+  const BodyStats fast = body_stats(s);  // the default: bs32 at rtol 1e-6
+  s.solver.kind = IntegratorKind::kCvode;
+  s.solver.relative_tolerance = 1e-9;
+  const BodyStats tight = body_stats(s);
+  const double d = worst_relative(fast, tight);
+  RecordProperty("worst_relative_difference", std::to_string(d));
+  EXPECT_LT(d, 1e-4);
+  // With the demand at most 0.9 Ps the loop is not stiff: about one step per sample.
+  EXPECT_LT(fast.integ.steps, 10100);
+}
+
+TEST(EmbeddedPairs, TheirErrorControlConvergesAtTheValvesSingularEdgeWhereAFixedStepDoesNot) {
+  // A demand up to Ps drives the valve onto sqrt(Ps - |P|) -> 0, where the pressure equation's
+  // stiffness is unbounded and the saturated loop is sensitive (README, Performance: the
+  // reason the demand is limited to 0.9 Ps). There the error control subdivides samples and,
+  // at a tight tolerance, converges to the tight CVODE answer; RK4 at one step per sample
+  // converges to something else.
+  Scenario s = paper("active.yaml");
+  s.duration_s = 1.0;
+  s.smc.pressure_limit_fraction = 1.0;
+  s.solver.relative_tolerance = 1e-8;
+  const BodyStats adaptive = body_stats(s);
+  s.solver.kind = IntegratorKind::kRk4;
+  s.solver.rk4_step_s = 1e-4;
+  const BodyStats fixed = body_stats(s);
+  s.solver.kind = IntegratorKind::kCvode;
+  s.solver.relative_tolerance = 1e-9;
+  const BodyStats tight = body_stats(s);
+  RecordProperty("adaptive_difference", std::to_string(worst_relative(adaptive, tight)));
+  RecordProperty("fixed_difference", std::to_string(worst_relative(fixed, tight)));
+  RecordProperty("adaptive_steps", std::to_string(adaptive.integ.steps));
+  EXPECT_GT(adaptive.integ.steps, 10000 + 100);  // it did subdivide samples
+  EXPECT_LT(worst_relative(adaptive, tight), 5e-3);
+  EXPECT_GT(worst_relative(fixed, tight), 3e-2);
 }
 
 }  // namespace

@@ -68,7 +68,18 @@ TEST(NoAllocation, CountingWorks) {
 
 TEST(NoAllocation, ActiveStepLoopWithCvode) {
   Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/active.yaml");
+  s.solver.kind = IntegratorKind::kCvode;
   EXPECT_EQ(allocations_during_steps(s, 2000), 0);
+}
+
+TEST(NoAllocation, ActiveStepLoopWithEachEmbeddedPair) {
+  for (IntegratorKind kind : {IntegratorKind::kBs32, IntegratorKind::kDopri5}) {
+    Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/active.yaml");
+    s.solver.kind = kind;
+    // At Ps the error control rejects and retries steps: that path must not allocate either.
+    s.smc.pressure_limit_fraction = 1.0;
+    EXPECT_EQ(allocations_during_steps(s, 5000), 0);
+  }
 }
 
 TEST(NoAllocation, PassiveStepLoopWithRk4) {

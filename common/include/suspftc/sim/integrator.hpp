@@ -34,14 +34,14 @@ struct AdvanceResult {
 };
 
 enum class IntegratorKind {
-  kDopri5,  // Dormand-Prince 5(4), adaptive, one-step (the default)
-  kBs32,    // Bogacki-Shampine 3(2), adaptive, one-step
+  kBs32,    // Bogacki-Shampine 3(2), adaptive, one-step (the default: README, Performance)
+  kDopri5,  // Dormand-Prince 5(4), adaptive, one-step
   kCvode,   // CVODE BDF/Newton/dense: the tight reference (restarts at every input jump)
   kRk4,     // classic RK4 at the fixed step rk4_step_s: a cross-check without error control
 };
 
 struct SolverOptions {
-  IntegratorKind kind = IntegratorKind::kDopri5;
+  IntegratorKind kind = IntegratorKind::kBs32;
   // The relative tolerance of every adaptive method (dopri5, bs32: the local error test of
   // explicit_rk.hpp; cvode: CVODE's own). solver.kind: cvode at 1e-10 is the tight reference.
   double relative_tolerance = 1e-6;
