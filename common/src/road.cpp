@@ -62,7 +62,8 @@ Vector4 Road::height_m(double t) const {
   if (const auto* s = std::get_if<SineRoad>(&spec_)) {
     // Two phases, front and rear, from one sincos (the RHS evaluates this at every stage):
     // sin(w (t + d)) = sin(w t) cos(w d) + cos(w t) sin(w d), with d = +/- L/v.
-    const double sin_f = std::sin(s->frequency_rad_s * t), cos_f = std::cos(s->frequency_rad_s * t);
+    double sin_f, cos_f;
+    sine_phase(s->frequency_rad_s, t, sin_f, cos_f);
     const double front = t < 0.0 ? 0.0 : sin_f;
     const double rear =
         t + rear_shift_s_ < 0.0 ? 0.0 : sin_f * rear_phase_cos_ + cos_f * rear_phase_sin_;
@@ -85,6 +86,27 @@ Vector4 Road::height_m(double t) const {
     z = (1.0 - w) * tab.height_m[lo] + w * tab.height_m[hi];
   }
   return z;
+}
+
+void Road::sine_phase(double w_rad_s, double t_s, double& sin_wt, double& cos_wt) const {
+  // The integrator asks for the road at several stage times inside each sample: rotate the
+  // phase of a nearby reference time by w (t - t_ref) instead of calling libm each time.
+  // |w (t - t_ref)| <= kMaxRotation_rad, where the degree-7/8 Taylor terms are exact to an ulp
+  // (the first omitted, d^9/9!, is below 1e-24); the reference itself comes from libm, so
+  // nothing accumulates.
+  constexpr double kMaxRotation_rad = 0.01;
+  double d = w_rad_s * (t_s - phase_ref_t_s_);
+  if (!(std::abs(d) <= kMaxRotation_rad)) {
+    phase_ref_t_s_ = t_s;
+    phase_ref_sin_ = std::sin(w_rad_s * t_s);
+    phase_ref_cos_ = std::cos(w_rad_s * t_s);
+    d = 0.0;
+  }
+  const double d2 = d * d;
+  const double sd = d * (1.0 - d2 / 6 * (1.0 - d2 / 20 * (1.0 - d2 / 42)));
+  const double cd = 1.0 - d2 / 2 * (1.0 - d2 / 12 * (1.0 - d2 / 30 * (1.0 - d2 / 56)));
+  sin_wt = phase_ref_sin_ * cd + phase_ref_cos_ * sd;
+  cos_wt = phase_ref_cos_ * cd - phase_ref_sin_ * sd;
 }
 
 TableRoad load_road_table(const std::string& path) {

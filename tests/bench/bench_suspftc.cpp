@@ -4,7 +4,8 @@
 // - one controller step (three layers, four corners),
 // - the 4 s paper scenarios headless: wall time, real-time factor, and for the active run
 //   the RMS heave acceleration's relative difference to a tight-tolerance run
-//   (scenario 0 passive, 1 active, 2 heave-fault-ftc),
+//   (scenario 0 passive, 1 active, 2 heave-fault-ftc; the default bs32 and CVODE),
+// - a sample's cost outside the integrator and inside it, and one CSV row,
 // - one observer step and one fault-model application.
 #include <benchmark/benchmark.h>
 
@@ -13,6 +14,7 @@
 #include <map>
 
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/io/csv_recorder.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
@@ -117,14 +119,11 @@ double run_rms_zdd(const Scenario& s) {
 
 const char* kScenarios[] = {"passive.yaml", "active.yaml", "heave-fault-ftc.yaml"};
 
-// arg 0: scenario (0 passive, 1 active, 2 heave-fault-ftc); arg 1: integrator (0 CVODE
-// defaults, 1 RK4 at one step per sample)
+// arg 0: scenario (0 passive, 1 active, 2 heave-fault-ftc); arg 1: integrator (0 the default
+// bs32, 1 CVODE at its default rtol 1e-6, the former default)
 void BM_PaperScenario4s(benchmark::State& state) {
   Scenario s = paper(kScenarios[state.range(0)]);
-  if (state.range(1) == 1) {
-    s.solver.kind = IntegratorKind::kRk4;
-    s.solver.rk4_step_s = s.sample_period_s;
-  }
+  if (state.range(1) == 1) s.solver.kind = IntegratorKind::kCvode;
   double rms = 0;
   for (auto _ : state) rms = run_rms_zdd(s);
   state.counters["sim_s"] = s.duration_s;
@@ -135,6 +134,7 @@ void BM_PaperScenario4s(benchmark::State& state) {
   static std::map<int, double> tight;
   if (!tight.count(static_cast<int>(state.range(0)))) {
     Scenario t = paper(kScenarios[state.range(0)]);
+    t.solver.kind = IntegratorKind::kCvode;
     t.solver.relative_tolerance = 1e-9;
     tight[static_cast<int>(state.range(0))] = run_rms_zdd(t);
   }
@@ -144,9 +144,45 @@ void BM_PaperScenario4s(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperScenario4s)
     ->ArgsProduct({{0, 1, 2}, {0, 1}})
-    ->ArgNames({"scenario", "rk4"})
+    ->ArgNames({"scenario", "cvode"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// The per-sample cost outside the integrator: begin_step (sensors, faults, supervisor,
+// observer, controller, the sample and its statistics) on the active car, and one integration
+// step alone (finish_step, the default bs32), measured apart over the same 4 s run.
+void BM_ActiveSampleParts(benchmark::State& state) {
+  const Scenario s = paper("heave-fault-ftc.yaml");
+  using Clock = std::chrono::steady_clock;
+  Clock::duration begin{}, finish{};
+  std::uint64_t samples = 0;
+  for (auto _ : state) {
+    Simulation sim(s);
+    const std::uint64_t n = sim.steps_for(s.duration_s);
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const auto t0 = Clock::now();
+      benchmark::DoNotOptimize(sim.begin_step());
+      const auto t1 = Clock::now();
+      if (!sim.finish_step().ok) break;
+      finish += Clock::now() - t1;
+      begin += t1 - t0;
+      ++samples;
+    }
+  }
+  const double n = static_cast<double>(samples);
+  state.counters["begin_step_ns"] = std::chrono::duration<double, std::nano>(begin).count() / n;
+  state.counters["finish_step_ns"] = std::chrono::duration<double, std::nano>(finish).count() / n;
+}
+BENCHMARK(BM_ActiveSampleParts)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// One CSV row (suspd --record, at every sample by default).
+void BM_CsvRecorderWrite(benchmark::State& state) {
+  Simulation sim(paper("active.yaml"));
+  const Sample smp = sim.begin_step();
+  CsvRecorder rec("/dev/null");
+  for (auto _ : state) rec.write(smp);
+}
+BENCHMARK(BM_CsvRecorderWrite);
 
 }  // namespace
 }  // namespace suspftc

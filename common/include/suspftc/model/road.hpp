@@ -1,5 +1,6 @@
 #pragma once
 // Road height under each wheel, z_r,ij(t) [m], positive up, corners fr, fl, rr, rl.
+#include <limits>
 #include <string>
 #include <variant>
 #include <vector>
@@ -59,6 +60,11 @@ class Road {
   // Sine road: the rear wheels' time shift (+L/v advance, -L/v lag) and cos, sin of w times it.
   double rear_shift_s_ = 0.0;
   double rear_phase_cos_ = 1.0, rear_phase_sin_ = 0.0;
+  // sin and cos of w t, rotated from a cached reference instant (a Road is used by one
+  // thread: each Simulation owns its own).
+  void sine_phase(double w_rad_s, double t_s, double& sin_wt, double& cos_wt) const;
+  mutable double phase_ref_t_s_ = std::numeric_limits<double>::quiet_NaN();
+  mutable double phase_ref_sin_ = 0.0, phase_ref_cos_ = 1.0;
 };
 
 }  // namespace suspftc
