@@ -12,7 +12,7 @@
 #   FRACTION   |P_d| limit as a fraction of Ps, given to both (default 0.9; suspd's default
 #              was 1.0 before it changed to 0.9, so it is passed explicitly)
 #
-# suspd runs with its default solver (CVODE, rtol 1e-6), --pace fast, one state published per
+# suspd runs with its default solver (bs32, rtol 1e-6), --pace fast, one state published per
 # second. "wall" is what each program reports for its own loop (suspd's "done: ... s wall",
 # the peer's solve loop); "process" is the whole process, start-up and imports included;
 # "cpu" is the process's user + sys time (suspd's DDS threads included).

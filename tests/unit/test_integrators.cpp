@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "suspftc/config/scenario_loader.hpp"
@@ -17,18 +18,26 @@
 namespace suspftc {
 namespace {
 
-std::vector<double> heave_acceleration(const Scenario& s) {
-  Simulation sim(s);
-  std::vector<double> zdd;
-  const std::uint64_t n = sim.steps_for(s.duration_s);
+// Runs the scenario for its duration, calling on_sample at every sample; returns the
+// simulation at the end (for its statistics).
+template <typename OnSample>
+std::unique_ptr<Simulation> run(const Scenario& s, OnSample on_sample) {
+  auto sim = std::make_unique<Simulation>(s);
+  const std::uint64_t n = sim->steps_for(s.duration_s);
   for (std::uint64_t k = 0; k <= n; ++k) {
-    zdd.push_back(sim.begin_step().accel.heave_m_s2);
+    on_sample(sim->begin_step());
     if (k < n) {
-      const AdvanceResult r = sim.finish_step();
+      const AdvanceResult r = sim->finish_step();
       EXPECT_TRUE(r.ok) << r.message.data();
       if (!r.ok) break;
     }
   }
+  return sim;
+}
+
+std::vector<double> heave_acceleration(const Scenario& s) {
+  std::vector<double> zdd;
+  run(s, [&](const Sample& smp) { zdd.push_back(smp.accel.heave_m_s2); });
   return zdd;
 }
 
@@ -184,17 +193,8 @@ struct BodyStats {
   IntegratorStats integ;
 };
 BodyStats body_stats(const Scenario& s) {
-  Simulation sim(s);
-  const std::uint64_t n = sim.steps_for(s.duration_s);
-  for (std::uint64_t k = 0; k <= n; ++k) {
-    sim.begin_step();
-    if (k < n) {
-      const AdvanceResult r = sim.finish_step();
-      EXPECT_TRUE(r.ok) << r.message.data();
-      if (!r.ok) break;
-    }
-  }
-  return {sim.run_stats().accel_rms(), sim.run_stats().accel_peak, sim.integrator_stats()};
+  const auto sim = run(s, [](const Sample&) {});
+  return {sim->run_stats().accel_rms(), sim->run_stats().accel_peak, sim->integrator_stats()};
 }
 
 double worst_relative(const BodyStats& a, const BodyStats& ref) {
