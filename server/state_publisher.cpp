@@ -8,71 +8,94 @@ StatePublisher::StatePublisher(const dds::Writer<Msg>& writer, std::size_t capac
 }
 
 StatePublisher::~StatePublisher() {
-  {
-    std::lock_guard lock(mutex_);
-    stop_ = true;
-  }
-  not_empty_.notify_one();
+  stop_.store(true);
+  wake_writer();
   thread_.join();  // run() writes what is left before it returns
 }
 
-void StatePublisher::push(const Msg& m) {
-  std::unique_lock lock(mutex_);
-  if (size_ == ring_.size()) {
-    ++counters_.full_waits;
-    not_full_.wait(lock, [this] { return size_ < ring_.size(); });
-  }
-  ring_[tail_] = m;
-  tail_ = (tail_ + 1) % ring_.size();
-  ++size_;
-  lock.unlock();
+void StatePublisher::wake_writer() {
+  // Under the mutex: the writer checks its predicate holding it, so the wake cannot fall
+  // between its check and its sleep.
+  std::lock_guard lock(mutex_);
   not_empty_.notify_one();
 }
 
+void StatePublisher::push(const Msg& m, bool urgent) {
+  const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
+  if (tail - head_.load(std::memory_order_acquire) == ring_.size()) {
+    full_waits_.fetch_add(1, std::memory_order_relaxed);
+    waiters_.fetch_add(1);
+    wake_writer();
+    std::unique_lock lock(mutex_);
+    not_full_.wait(lock, [&] { return tail - head_.load() < ring_.size(); });
+    waiters_.fetch_sub(1);
+  }
+  ring_[tail % ring_.size()] = m;
+  // seq_cst store then load, against the writer's seq_cst store of writer_sleeping_ then load
+  // of tail_: one of the two sees the other, so a sleeping writer is never missed.
+  tail_.store(tail + 1);
+  if (writer_sleeping_.load() &&
+      (urgent || tail + 1 - head_.load(std::memory_order_relaxed) >= kWakeBatch)) {
+    wake_writer();
+  }
+}
+
 void StatePublisher::drain() {
+  waiters_.fetch_add(1);
+  wake_writer();
   std::unique_lock lock(mutex_);
-  not_full_.wait(lock, [this] { return size_ == 0 && !busy_; });
+  not_full_.wait(lock, [&] { return head_.load() == tail_.load(); });
+  waiters_.fetch_sub(1);
 }
 
 void StatePublisher::write_now(const Msg& m) {
   drain();
-  const dds_return_t rc = writer_.try_write(m);
-  std::lock_guard lock(mutex_);
-  count(rc, m.step);
+  count(writer_.try_write(m), m.step);
 }
 
 StatePublisher::Counters StatePublisher::counters() const {
-  std::lock_guard lock(mutex_);
-  return counters_;
+  Counters c;
+  c.written = written_.load();
+  c.failures = failures_.load();
+  c.full_waits = full_waits_.load();
+  c.first_failure = first_failure_.load();
+  c.first_failure_step = first_failure_step_.load();
+  return c;
 }
 
 void StatePublisher::count(dds_return_t rc, std::uint64_t step) {
   if (rc == DDS_RETCODE_OK) {
-    ++counters_.written;
+    written_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  if (counters_.failures++ == 0) {
-    counters_.first_failure = rc;
-    counters_.first_failure_step = step;
+  // The writer thread and write_now (after a drain) never count at the same time.
+  if (failures_.fetch_add(1) == 0) {
+    first_failure_.store(rc);
+    first_failure_step_.store(step);
   }
 }
 
 void StatePublisher::run() {
-  std::unique_lock lock(mutex_);
   for (;;) {
-    not_empty_.wait(lock, [this] { return size_ > 0 || stop_; });
-    if (size_ == 0) return;  // stopping, and everything is out
-    // The slot stays ours while busy_: push never overwrites it (size_ still counts it).
-    busy_ = true;
-    const Msg& m = ring_[head_];
-    lock.unlock();
-    const dds_return_t rc = writer_.try_write(m);
-    lock.lock();
-    count(rc, m.step);
-    busy_ = false;
-    head_ = (head_ + 1) % ring_.size();
-    --size_;
-    not_full_.notify_all();  // a waiting push, or drain
+    const std::uint64_t head = head_.load(std::memory_order_relaxed);
+    if (head == tail_.load()) {
+      if (stop_.load()) return;  // stopping, and everything is out
+      std::unique_lock lock(mutex_);
+      writer_sleeping_.store(true);
+      // Woken by an urgent push, a batch, a waiter (drain, a full ring) or stop; otherwise the
+      // timer collects the samples of a fast run.
+      not_empty_.wait_for(lock, kIdleWait, [&] { return head != tail_.load() || stop_.load(); });
+      writer_sleeping_.store(false);
+      continue;
+    }
+    // The slot stays ours until head_ moves: push never overwrites it.
+    const Msg& m = ring_[head % ring_.size()];
+    count(writer_.try_write(m), m.step);
+    head_.store(head + 1);
+    if (waiters_.load() > 0) {
+      std::lock_guard lock(mutex_);
+      not_full_.notify_all();  // a waiting push, or drain
+    }
   }
 }
 

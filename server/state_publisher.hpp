@@ -9,6 +9,15 @@
 // the loop wait, and the wait is counted); the destructor writes what is queued before it
 // returns. write_now() is for lockstep, where the loop waits for the answer anyway and a
 // thread hand-off would only add latency: it drains the ring first, so order still holds.
+//
+// The ring is single-producer, single-consumer, on atomic indices: a push is a copy and a
+// store, with no lock. The writer thread sleeps only when the ring is empty, and a push wakes
+// it (a futex call) only when it sleeps and the push is urgent (realtime pacing: a subscriber
+// waits for this sample) or a batch of kWakeBatch has built up; otherwise the writer's own
+// timer (kIdleWait) picks the samples up. In fast pacing a wake-up per published sample cost
+// a quarter of the run in the kernel (perf, --publish-rate 1000).
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
@@ -28,8 +37,8 @@ class StatePublisher {
   StatePublisher(const StatePublisher&) = delete;
   StatePublisher& operator=(const StatePublisher&) = delete;
 
-  // Queues a copy; waits while the ring is full.
-  void push(const Msg& m);
+  // Queues a copy; waits while the ring is full. urgent: wake the writer now if it sleeps.
+  void push(const Msg& m, bool urgent = true);
   // Drains the ring, then writes m on the caller's thread.
   void write_now(const Msg& m);
   // Waits until every queued sample has been written.
@@ -47,16 +56,24 @@ class StatePublisher {
   std::thread::native_handle_type native_handle() { return thread_.native_handle(); }
 
  private:
+  static constexpr std::size_t kWakeBatch = 64;
+  static constexpr std::chrono::milliseconds kIdleWait{1};
   void run();
-  void count(dds_return_t rc, std::uint64_t step);  // with mutex_ held
+  void count(dds_return_t rc, std::uint64_t step);  // on the thread that wrote
+  void wake_writer();
 
   const dds::Writer<Msg>& writer_;
   std::vector<Msg> ring_;
-  std::size_t head_ = 0, tail_ = 0, size_ = 0;  // head: next to write out; tail: next free
-  bool busy_ = false;                           // the thread is writing ring_[head_]
-  bool stop_ = false;
-  Counters counters_;
-  mutable std::mutex mutex_;
+  // Monotonic counts: head_ samples written out (advanced by the writer after the write),
+  // tail_ samples queued (advanced by push). Slot of count n: n % ring_.size().
+  std::atomic<std::uint64_t> head_{0}, tail_{0};
+  std::atomic<bool> writer_sleeping_{false};
+  std::atomic<int> waiters_{0};  // a push waiting on a full ring, or drain
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> written_{0}, failures_{0}, full_waits_{0};
+  std::atomic<dds_return_t> first_failure_{0};
+  std::atomic<std::uint64_t> first_failure_step_{0};
+  mutable std::mutex mutex_;  // only for the condition variables' sleeps
   std::condition_variable not_empty_, not_full_;
   std::thread thread_;
 };

@@ -379,7 +379,9 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       if (world_.pace() == Pace::kLockstep) {
         state_publisher_->write_now(state_msg_);
       } else {
-        state_publisher_->push(state_msg_);
+        // Realtime: a subscriber waits for this sample, wake the writer now. Fast: let
+        // the writer collect the samples in batches.
+        state_publisher_->push(state_msg_, world_.pace() == Pace::kRealtime);
       }
       ++summary.published;
     }
