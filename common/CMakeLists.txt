@@ -18,10 +18,23 @@ add_library(suspftc_common STATIC
   src/heave_observer.cpp
   src/ftc_supervisor.cpp
   src/world.cpp
+  src/campaign_spec.cpp
+  src/campaign_rows.cpp
+  src/campaign_runner.cpp
+  src/campaign_summary.cpp
 )
 target_include_directories(suspftc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The code version a campaign records (campaign.json): git describe at build time.
+set(SUSPFTC_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/suspftc_version.hpp)
+add_custom_target(suspftc_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${SUSPFTC_VERSION_HEADER}
+          -DFALLBACK=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${SUSPFTC_VERSION_HEADER}
+  VERBATIM)
+add_dependencies(suspftc_common suspftc_version)
+target_include_directories(suspftc_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(suspftc_common
-  PUBLIC Eigen3::Eigen fmt::fmt
+  PUBLIC Eigen3::Eigen fmt::fmt Threads::Threads
   PRIVATE suspftc_warnings yaml-cpp SUNDIALS::cvode SUNDIALS::nvecserial
           SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 

@@ -2,15 +2,26 @@
 // Cyclone DDS: the state stream, status, events and acknowledgements out; fault, mode and
 // world-control commands in. Batch use is the same binary with --until:
 //   suspd --scenario FILE --pace fast --until SECONDS --record OUT.csv [--set key=value]...
+// Fault campaigns run in-process, without DDS (common/include/suspftc/campaign/):
+//   suspd --campaign SPEC --out DIR [--jobs N] [--shard I/N] [--resume] [--no-plot]
+//   suspd --merge DIR... --out DIR [--no-plot]
 #include <malloc.h>
+#include <spawn.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cstdio>
+#include <filesystem>
 #include <optional>
+#include <sstream>
+#include <thread>
 
+#include "suspftc/campaign/campaign.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "vehicle_node.hpp"
 
@@ -35,7 +46,109 @@ struct Options {
   bool paused = false;
   double controller_timeout_s = 1.0;
   int realtime_priority = 0;  // SCHED_FIFO priority of the paced loop; 0: the default scheduler
+  // Campaigns.
+  std::string campaign;
+  std::vector<std::string> merge;
+  std::string out;
+  int jobs = 0;
+  std::string shard;
+  bool resume = false;
+  bool no_plot = false;
 };
+
+// criticality.png: scripts/campaign_plot.py under Debian's Python (matplotlib), when present.
+void plot_campaign(const std::string& dir) {
+  const std::string python = "/usr/bin/python3";
+  const std::string script = std::string(SUSPFTC_SOURCE_DIR) + "/scripts/campaign_plot.py";
+  const std::string how = fmt::format(
+      "to make it: apt-get install python3-matplotlib, then {} scripts/campaign_plot.py {}", python,
+      dir);
+  if (!std::filesystem::exists(python) || !std::filesystem::exists(script)) {
+    spdlog::warn("criticality.png not made: {} or {} is missing; {}", python, script, how);
+    return;
+  }
+  std::vector<std::string> args = {python, script, dir};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  int status = 0;
+  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0 ||
+      waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    spdlog::warn("criticality.png not made: {} failed; {}", script, how);
+    return;
+  }
+  spdlog::info("wrote {}/criticality.png", dir);
+}
+
+int run_campaign(const Options& opt) {
+  using namespace suspftc;
+  campaign::Options co;
+  co.out_dir = opt.out;
+  co.jobs = opt.jobs;
+  co.resume = opt.resume;
+  co.stop = &g_stop;
+  if (!opt.shard.empty()) {
+    char slash = 0;
+    std::istringstream in(opt.shard);
+    if (!(in >> co.shard_index >> slash >> co.shard_count) || slash != '/' || !in.eof() ||
+        co.shard_count < 1 || co.shard_index < 0 || co.shard_index >= co.shard_count) {
+      spdlog::error("--shard {}: expected I/N with 0 <= I < N, e.g. --shard 0/4", opt.shard);
+      return 2;
+    }
+  }
+  const campaign::Plan plan = campaign::load_campaign(opt.campaign);
+  std::size_t owned = 0;
+  for (const auto& r : plan.runs)
+    owned += r.index % static_cast<std::size_t>(co.shard_count) ==
+                     static_cast<std::size_t>(co.shard_index)
+                 ? 1
+                 : 0;
+  spdlog::info("campaign '{}': {} runs ({} fault runs, {} baselines){}, {} jobs, into {}",
+               plan.name, plan.runs.size(), plan.fault_runs(), plan.runs.size() - plan.fault_runs(),
+               co.shard_count > 1 ? fmt::format("; shard {} of them", owned) : "",
+               co.jobs > 0 ? co.jobs : static_cast<int>(std::thread::hardware_concurrency()),
+               opt.out);
+  co.on_progress = [](const campaign::Progress& p) {
+    const double rate = p.wall_s > 0 ? p.sim_s / p.wall_s : 0.0;
+    const double eta =
+        p.done > 0 ? p.wall_s * static_cast<double>(p.total - p.done) / static_cast<double>(p.done)
+                   : 0.0;
+    spdlog::info("campaign: {}/{} runs ({} failed), {:.0f} simulated s per wall s, ETA {:.1f} s",
+                 p.done, p.total, p.failed, rate, eta);
+  };
+  const campaign::Report rep = campaign::run_campaign(plan, co);
+  spdlog::info(
+      "campaign: {} rows in {}/runs.csv ({} resumed, {} runs computed, {} failed) in {:.2f} s "
+      "wall: {:.0f} simulated s per wall s",
+      rep.rows, opt.out, rep.resumed, rep.computed, rep.failed, rep.wall_s,
+      rep.wall_s > 0 ? rep.sim_s / rep.wall_s : 0.0);
+  if (!rep.complete) {
+    spdlog::warn(
+        "campaign stopped before its end: the finished rows are kept; finish it with "
+        "the same command and --resume");
+    return 130;
+  }
+  if (rep.summary) {
+    spdlog::info("wrote {}/summary.md and {}/criticality.csv", opt.out, opt.out);
+    if (!opt.no_plot) plot_campaign(opt.out);
+  } else {
+    spdlog::info("shard {} done: combine the shards with suspd --merge DIR... --out DIR",
+                 opt.shard);
+  }
+  return 0;
+}
+
+int run_merge(const Options& opt) {
+  using namespace suspftc;
+  const campaign::Report rep = campaign::merge_campaigns(opt.merge, opt.out);
+  spdlog::info(
+      "merged {} shards: {} rows ({} failed) into {}/runs.csv, summary.md, "
+      "criticality.csv",
+      opt.merge.size(), rep.rows, rep.failed, opt.out);
+  if (!opt.no_plot) plot_campaign(opt.out);
+  return 0;
+}
 
 // With no scenario file: the paper's active car (K1 = 7) on the paper's endless sine road.
 suspftc::Scenario built_in_scenario(const std::vector<suspftc::Override>& overrides) {
@@ -147,7 +260,28 @@ int main(int argc, char** argv) {
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");
+  auto* campaign =
+      app.add_option("--campaign", opt.campaign,
+                     "run a fault campaign (YAML spec) in-process, without DDS, into --out")
+          ->check(CLI::ExistingFile);
+  auto* merge = app.add_option("--merge", opt.merge,
+                               "combine the --out folders of a campaign's shards into --out")
+                    ->take_all()
+                    ->excludes(campaign);
+  app.add_option("--out", opt.out, "campaign: the folder of runs.csv, summary.md, ...");
+  app.add_option("--jobs", opt.jobs, "campaign: worker threads (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--shard", opt.shard,
+                 "campaign: run only the rows whose index mod N == I, e.g. --shard 0/4");
+  app.add_flag("--resume", opt.resume,
+               "campaign: keep the rows already in --out and run only the others");
+  app.add_flag("--no-plot", opt.no_plot, "campaign: do not make criticality.png");
   CLI11_PARSE(app, argc, argv);
+  if ((!opt.campaign.empty() || !opt.merge.empty()) && opt.out.empty()) {
+    std::fprintf(stderr, "suspd: --campaign and --merge need --out DIR\n");
+    return 2;
+  }
+  (void)merge;
 
   // Logs go to stderr: stdout stays free for data, and errors are where scripts look.
   spdlog::set_default_logger(spdlog::stderr_color_mt("suspd"));
@@ -156,6 +290,8 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
+    if (!opt.campaign.empty()) return run_campaign(opt);
+    if (!opt.merge.empty()) return run_merge(opt);
     return run(opt);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -1,0 +1,116 @@
+#pragma once
+// Fault campaigns: a YAML spec (scenarios/campaigns/) expanded into a plan of independent runs.
+//
+// A spec names a base scenario (plus --set-style overrides) and a grid of axes: sensors, fault
+// kinds with their magnitudes, onsets, durations, seeds, roads, speeds, controller modes,
+// fault tolerance off/on, and any scenario key as a parameter axis; or N random draws from the
+// same axes (`sampling`). Each run is one scenario, built from the base and its own parameters
+// only, so that it is bit-reproducible whatever the order, the thread or the shard it runs on.
+//
+// Every run is compared with two baselines that the plan adds once per (parameter point, road,
+// speed, seed): the fault-free run in the run's controller mode (the "reference": the
+// fault-free active car for smc) and the passive run. The baselines come first in the run
+// index order, then the fault runs in the order of the axes.
+//
+// The spec is read by the scenario loader's schema reader, and every axis value is checked as
+// a --set override of the base scenario is: an unknown key or a bad value is a ScenarioError
+// naming the spec file, its line, the dotted key and what is allowed.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/faults/fault_model.hpp"
+#include "suspftc/sim/scenario.hpp"
+
+namespace suspftc::campaign {
+
+// What a run measures over the spec's window. Travel is z_s - z_u at each corner (the
+// largest corner's RMS and peak); tyre load is the variation k_u (z_u - z_r), RMS over the
+// samples of all four corners and the largest corner peak.
+enum class Metric : int {
+  kZddRms = 0,
+  kZddPeak,
+  kThetaddRms,
+  kThetaddPeak,
+  kPhiddRms,
+  kPhiddPeak,
+  kTravelRms,
+  kTravelPeak,
+  kTyreLoadRms,
+  kTyreLoadPeak,
+};
+inline constexpr int kNumMetrics = 10;
+inline constexpr std::array<std::string_view, kNumMetrics> kMetricNames = {
+    "zdd_rms_m_s2",     "zdd_peak_m_s2",     "thetadd_rms_rad_s2", "thetadd_peak_rad_s2",
+    "phidd_rms_rad_s2", "phidd_peak_rad_s2", "travel_rms_m",       "travel_peak_m",
+    "tyre_load_rms_n",  "tyre_load_peak_n"};
+
+// The verdict of a sensor x kind cell, from its worst runs (README, "Campaigns"):
+//   critical     some run failed, or some degradation metric reached
+//                critical_passive_fraction x the passive run's (the active suspension's benefit
+//                is mostly lost), with fault tolerance on when the campaign runs it;
+//   negligible   degradation (the worst ratio to the fault-free run) <= negligible_ratio
+//                without fault tolerance (or with it, when the campaign runs only that);
+//   compensated  worse than that without fault tolerance, <= compensated_ratio with it;
+//   degraded     anything else.
+struct VerdictThresholds {
+  double negligible_ratio = 1.1;
+  double compensated_ratio = 1.1;
+  double critical_passive_fraction = 0.5;
+};
+
+enum class Role : std::uint8_t { kFaultFree, kPassive, kFault };
+std::string_view to_string(Role role);
+
+// One scenario without the run's fault: the base, its overrides and the run's axis values.
+struct Setting {
+  std::vector<Override> overrides;
+  Scenario scenario;  // loaded and validated when the plan was made
+};
+
+struct Run {
+  std::size_t index = 0;
+  Role role = Role::kFault;
+  std::size_t setting = 0;    // into Plan::settings
+  std::size_t reference = 0;  // the row of the fault-free run in this run's mode
+  std::size_t passive = 0;    // the row of the passive run (same parameters, road, speed, seed)
+  std::optional<FaultSpec> fault;  // its start_s is the onset
+  // Labels for runs.csv: what the axes said for this run ("base" where the base decides).
+  std::string magnitude;  // "value=0.02", "sigma=0.01", "last", "" (breakdown, baselines)
+  std::string ftc, mode, road, speed, seed;
+  std::vector<std::string> parameters;  // per Plan::parameter_keys: the YAML value, or "base"
+};
+
+struct Plan {
+  std::string spec_path;
+  std::string name, description;
+  std::string base_path;  // the base scenario, resolved against the spec's folder
+  std::vector<Override> base_overrides;
+  std::vector<std::string> parameter_keys;
+  double window_start_s = 0.0;
+  std::optional<double> window_end_s;  // none: the end of each run
+  std::vector<Metric> degradation;     // the metrics whose ratios make the degradation
+  VerdictThresholds verdicts;
+  std::string expanded_json;  // the expanded spec, as campaign.json holds it (a JSON object)
+  std::vector<Setting> settings;
+  std::vector<Run> runs;  // runs[i].index == i
+  std::size_t fault_runs() const;
+};
+
+// Loads and expands a spec. Throws ScenarioError naming the file, the line, the key, the value
+// and what is allowed.
+Plan load_campaign(const std::string& spec_path);
+// The same from text: `origin` names it in messages, `base_dir` resolves the base scenario.
+Plan parse_campaign(const std::string& yaml_text, const std::string& origin,
+                    const std::string& base_dir);
+
+// The scenario of one run: its setting plus its fault (validated; throws
+// std::invalid_argument).
+Scenario scenario_of(const Plan& plan, const Run& run);
+
+}  // namespace suspftc::campaign

@@ -1,0 +1,76 @@
+#pragma once
+// Pieces the campaign engine's sources share: runs.csv's columns, a run's outcome, the parsed
+// rows the summary is made from, and the summary's configuration. Private to the library.
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "suspftc/campaign/spec.hpp"
+
+namespace suspftc::campaign::detail {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// What one simulation gave.
+struct Outcome {
+  enum class Status { kOk, kError, kStopped } status = Status::kOk;
+  std::string error;
+  std::int64_t samples = 0;  // samples inside the window
+  double max_abs_pressure_pa = 0.0;
+  std::array<double, kNumMetrics> metric{};
+  double sim_s = 0.0;  // simulated time
+};
+
+// Runs one run's scenario to the end of the window (or of the run), measuring in the window.
+Outcome simulate(const Plan& plan, const Run& run, const std::atomic<bool>* stop);
+
+// --- runs.csv ---
+std::string csv_field(const std::string& s);                  // quoted when it must be
+std::vector<std::string> csv_split(const std::string& line);  // the inverse
+std::string csv_header(const Plan& plan);
+std::size_t parameter_columns(const Plan& plan);           // the columns that only the plan decides
+std::string csv_prefix(const Plan& plan, const Run& run);  // those columns of a run's row
+// A whole row; ref and passive are the baselines' outcomes (null: not available).
+std::string csv_row(const Plan& plan, const Run& run, const Outcome& out, const Outcome* ref,
+                    const Outcome* passive);
+// The outcome a finished row records (for the baselines of a resumed campaign).
+Outcome outcome_of_row(const std::vector<std::string>& header,
+                       const std::vector<std::string>& fields);
+
+// A row as the summary reads it, by column name.
+struct Row {
+  std::size_t index = 0;
+  std::string role, sensor, kind, magnitude, onset, duration, ftc, mode, road, speed, seed;
+  std::vector<std::string> parameters;
+  std::size_t reference = 0, passive = 0;
+  bool ok = false;
+  std::string error;
+  std::array<double, kNumMetrics> metric{}, vs_ref{}, vs_passive{};
+  double degradation = kNaN, passive_fraction = kNaN;
+};
+std::vector<Row> parse_rows(const std::vector<std::string>& header,
+                            const std::vector<std::vector<std::string>>& rows);
+
+// What the summary needs besides the rows, read back from campaign.json (so that a merge of
+// shards and an unsharded run write the same summary).
+struct SummaryConfig {
+  std::string name, description, spec, base_scenario, code_version;
+  std::vector<std::string> base_set, parameter_keys, degradation;
+  double window_start_s = 0.0;
+  std::string window_end;  // a number, or "end"
+  VerdictThresholds verdicts;
+  std::string sampling;  // "" for a grid, else "N draws, seed S"
+};
+SummaryConfig summary_config(const std::string& campaign_json_text,
+                             const std::vector<std::string>& header);
+
+// summary.md and criticality.csv, from the rows in index order.
+void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
+                   const std::string& out_dir);
+
+}  // namespace suspftc::campaign::detail

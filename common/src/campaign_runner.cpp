@@ -1,0 +1,421 @@
+// The campaign engine: worker threads, the journal, resume, shards and their merge.
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "campaign_internal.hpp"
+#include "suspftc/campaign/campaign.hpp"
+#include "suspftc_version.hpp"  // generated at build time: SUSPFTC_CODE_VERSION
+
+namespace suspftc::campaign {
+
+std::string code_version() {
+  return SUSPFTC_CODE_VERSION;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+using detail::Outcome;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kRunsCsv = "runs.csv";
+constexpr const char* kJournal = "runs.partial.csv";
+constexpr const char* kJson = "campaign.json";
+constexpr const char* kTimingsKey = "\"timings\": ";
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw CampaignError(fmt::format("{}: cannot open", p.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> read_lines(const fs::path& p) {
+  std::vector<std::string> lines;
+  std::stringstream ss(read_text(p));
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  return lines;
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  // Written beside and renamed: a reader never sees half a file.
+  const fs::path tmp = p.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw CampaignError(fmt::format("{}: cannot write", tmp.string()));
+    out << text;
+    if (!out.flush()) throw CampaignError(fmt::format("{}: write failed", tmp.string()));
+  }
+  fs::rename(tmp, p);
+}
+
+std::string fingerprint(const Plan& plan) {
+  // FNV-1a over the columns and every run's parameters: two plans with the same fingerprint
+  // make the same rows.
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  const auto feed = [&h](const std::string& s) {
+    for (const char c : s) {
+      h ^= static_cast<unsigned char>(c);
+      h *= 0x100000001b3ULL;
+    }
+    h ^= '\n';
+    h *= 0x100000001b3ULL;
+  };
+  feed(detail::csv_header(plan));
+  for (const Run& r : plan.runs) feed(detail::csv_prefix(plan, r));
+  return fmt::format("{:016x}", h);
+}
+
+// campaign.json up to its timings: the same for every shard of a campaign and for the
+// unsharded run, so that a merge can check the shards belong together and write it back.
+std::string json_head(const Plan& plan, bool complete, const std::string& version) {
+  return fmt::format(
+      "{{\n  \"format\": \"suspftc campaign 1\",\n  \"code_version\": \"{}\",\n"
+      "  \"complete\": {},\n  \"runs\": {},\n  \"fingerprint\": \"{}\",\n  \"expanded\": {},\n  {}",
+      version, complete ? "true" : "false", plan.runs.size(), fingerprint(plan), plan.expanded_json,
+      kTimingsKey);
+}
+
+std::string json_timings(const std::vector<std::string>& shard_entries) {
+  std::string s = "{\n    \"shards\": [\n";
+  for (std::size_t i = 0; i < shard_entries.size(); ++i)
+    s += "      " + shard_entries[i] + (i + 1 < shard_entries.size() ? ",\n" : "\n");
+  return s + "    ]\n  }\n}\n";
+}
+
+std::vector<std::string> shard_entries_of(const std::string& json_text) {
+  std::vector<std::string> out;
+  const auto open = json_text.find("\"shards\": [\n");
+  if (open == std::string::npos) return out;
+  std::stringstream ss(json_text.substr(open + 12));
+  for (std::string l; std::getline(ss, l);) {
+    const auto b = l.find('{');
+    if (b == std::string::npos) break;
+    l = l.substr(b);
+    if (!l.empty() && l.back() == ',') l.pop_back();
+    out.push_back(l);
+  }
+  return out;
+}
+
+void write_outputs(const fs::path& dir, const std::string& header,
+                   const std::map<std::size_t, std::string>& lines, const std::string& json_text,
+                   bool with_summary) {
+  std::string csv = header + "\n";
+  for (const auto& [i, l] : lines) csv += l + "\n";
+  write_text(dir / kRunsCsv, csv);
+  write_text(dir / kJson, json_text);
+  if (!with_summary) return;
+  const std::vector<std::string> head = detail::csv_split(header);
+  std::vector<std::vector<std::string>> fields;
+  fields.reserve(lines.size());
+  for (const auto& [i, l] : lines) fields.push_back(detail::csv_split(l));
+  detail::write_summary(detail::summary_config(json_text, head), detail::parse_rows(head, fields),
+                        dir.string());
+}
+
+bool incomplete_campaign_in(const fs::path& dir) {
+  if (fs::exists(dir / kJournal)) return true;
+  if (!fs::exists(dir / kJson)) return false;
+  return read_text(dir / kJson).find("\"complete\": false") != std::string::npos;
+}
+
+}  // namespace
+
+Report run_campaign(const Plan& plan, const Options& opt) {
+  if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
+    throw CampaignError(
+        fmt::format("shard {}/{}: expected I/N with 0 <= I < N", opt.shard_index, opt.shard_count));
+  }
+  if (opt.jobs < 0) throw CampaignError(fmt::format("jobs = {}: expected >= 1", opt.jobs));
+  if (opt.out_dir.empty()) throw CampaignError("no output folder: expected --out DIR");
+  const auto t_start = Clock::now();
+  const fs::path dir(opt.out_dir);
+  fs::create_directories(dir);
+  const std::string header = detail::csv_header(plan);
+  const std::size_t num_cols = detail::csv_split(header).size();
+  const auto owned = [&](std::size_t i) {
+    return i % static_cast<std::size_t>(opt.shard_count) ==
+           static_cast<std::size_t>(opt.shard_index);
+  };
+
+  Report rep;
+  std::map<std::size_t, std::string> done;  // finished rows of this shard, by index
+  if (opt.resume) {
+    for (const char* name : {kRunsCsv, kJournal}) {
+      const fs::path p = dir / name;
+      if (!fs::exists(p)) continue;
+      const auto lines = read_lines(p);
+      if (lines.empty()) continue;
+      if (lines[0] != header) {
+        throw CampaignError(fmt::format(
+            "{}: its columns are not this campaign's: it was made by another spec; expected a "
+            "folder of {} (or another --out)",
+            p.string(), plan.spec_path));
+      }
+      for (std::size_t l = 1; l < lines.size(); ++l) {
+        const auto fields = detail::csv_split(lines[l]);
+        // A last line cut short by a kill is not a row: that run is simply done again.
+        if (fields.size() != num_cols) continue;
+        std::size_t i = 0;
+        try {
+          i = std::stoull(fields[0]);
+        } catch (const std::exception&) {
+          continue;
+        }
+        if (i >= plan.runs.size() || !owned(i) ||
+            lines[l].rfind(detail::csv_prefix(plan, plan.runs[i]) + ",", 0) != 0) {
+          throw CampaignError(fmt::format(
+              "{} line {}: row {} is not this campaign's run {} (shard {}/{}): the folder was made "
+              "by another spec or shard",
+              p.string(), l + 1, fields[0], fields[0], opt.shard_index, opt.shard_count));
+        }
+        done.emplace(i, lines[l]);
+      }
+    }
+    rep.resumed = done.size();
+  } else {
+    if (incomplete_campaign_in(dir)) {
+      throw CampaignError(fmt::format(
+          "{} holds an unfinished campaign: add --resume to finish it, or choose another --out",
+          dir.string()));
+    }
+    for (const char* name : {kRunsCsv, kJson, "summary.md", "criticality.csv", "criticality.png"})
+      fs::remove(dir / name);
+  }
+
+  // What this invocation computes: its unfinished rows, and the baselines they compare with.
+  std::map<std::size_t, Outcome> baseline;  // by row index
+  std::vector<std::size_t> phase1, phase2;
+  std::set<std::size_t> needed;
+  for (const Run& r : plan.runs) {
+    if (!owned(r.index) || done.count(r.index)) continue;
+    if (r.role == Role::kFault) {
+      phase2.push_back(r.index);
+      needed.insert(r.reference);
+      needed.insert(r.passive);
+    } else {
+      needed.insert(r.index);
+    }
+  }
+  const std::vector<std::string> head_fields = detail::csv_split(header);
+  for (std::size_t i : needed) {
+    if (const auto it = done.find(i); it != done.end()) {
+      baseline[i] = detail::outcome_of_row(head_fields, detail::csv_split(it->second));
+    } else {
+      phase1.push_back(i);
+    }
+  }
+
+  // The journal: every finished row at once, so a kill loses only the runs in progress.
+  std::mutex mu;
+  std::ofstream journal;
+  if (!phase1.empty() || !phase2.empty()) {
+    const bool fresh = !fs::exists(dir / kJournal);
+    journal.open(dir / kJournal, std::ios::app);
+    if (!journal) throw CampaignError(fmt::format("{}: cannot write", (dir / kJournal).string()));
+    if (fresh) journal << header << "\n" << std::flush;
+  }
+  Progress prog;
+  prog.total = phase1.size() + phase2.size();
+  const int jobs =
+      opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const auto stopping = [&] { return opt.stop && opt.stop->load(); };
+  const auto report_progress = [&] {
+    if (!opt.on_progress) return;
+    Progress p;
+    {
+      std::lock_guard lock(mu);
+      p = prog;
+    }
+    p.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+    opt.on_progress(p);
+  };
+
+  // A row compares with its baselines, so it is written once they are known: a fault run at
+  // once (the baselines ran first), a baseline once all of them have run (the fault-free
+  // row's own ratios need the passive run, which may finish after it).
+  const auto write_row = [&](const Run& run, const Outcome& out) {
+    const auto ref = baseline.find(run.reference);
+    const auto pas = baseline.find(run.passive);
+    const std::string line =
+        detail::csv_row(plan, run, out, ref == baseline.end() ? nullptr : &ref->second,
+                        pas == baseline.end() ? nullptr : &pas->second);
+    journal << line << "\n" << std::flush;
+    done.emplace(run.index, line);
+  };
+  const auto record = [&](const Run& run, const Outcome& out) {
+    std::lock_guard lock(mu);
+    ++prog.done;
+    prog.sim_s += out.sim_s;
+    if (out.status == Outcome::Status::kError) ++prog.failed;
+    if (run.role != Role::kFault) {
+      baseline[run.index] = out;
+      return;
+    }
+    if (owned(run.index)) write_row(run, out);
+  };
+
+  // Runs `items` on the workers; the calling thread reports progress meanwhile.
+  const auto run_all = [&](const std::vector<std::size_t>& items) {
+    std::atomic<std::size_t> next{0};
+    std::atomic<int> running{0};
+    const int n = std::min<int>(jobs, static_cast<int>(items.size()));
+    std::vector<std::thread> workers;
+    running = n;
+    for (int w = 0; w < n; ++w) {
+      workers.emplace_back([&] {
+        for (;;) {
+          const std::size_t k = next.fetch_add(1);
+          if (k >= items.size() || stopping()) break;
+          const Run& run = plan.runs[items[k]];
+          const Outcome out = detail::simulate(plan, run, opt.stop);
+          if (out.status == Outcome::Status::kStopped) break;
+          record(run, out);
+        }
+        --running;
+      });
+    }
+    auto last = Clock::now();
+    while (running.load() > 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (Clock::now() - last >= std::chrono::duration<double>(opt.progress_period_s)) {
+        last = Clock::now();
+        report_progress();
+      }
+    }
+    for (auto& t : workers) t.join();
+  };
+  run_all(phase1);
+  if (!stopping()) {
+    for (const std::size_t i : phase1) {
+      if (owned(i) && baseline.count(i)) write_row(plan.runs[i], baseline.at(i));
+    }
+  }
+  run_all(phase2);
+  report_progress();
+  if (journal.is_open()) journal.close();
+
+  rep.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  rep.sim_s = prog.sim_s;
+  rep.computed = prog.done;
+  std::size_t owned_total = 0;
+  for (const Run& r : plan.runs) owned_total += owned(r.index) ? 1 : 0;
+  rep.complete = done.size() == owned_total;
+  rep.rows = done.size();
+  for (const auto& [i, l] : done) rep.failed += l.find(",error,") != std::string::npos ? 1 : 0;
+
+  const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
+  const std::string entry = fmt::format(
+      "{{\"shard\": \"{}/{}\", \"jobs\": {}, \"wall_s\": {:.3f}, \"runs_computed\": {}, "
+      "\"rows_resumed\": {}, \"rows\": {}, \"failed\": {}, \"sim_s\": {:.3f}, "
+      "\"sim_s_per_wall_s\": {:.1f}}}",
+      opt.shard_index, opt.shard_count, jobs, rep.wall_s, rep.computed, rep.resumed, rep.rows,
+      rep.failed, rep.sim_s, rep.wall_s > 0 ? rep.sim_s / rep.wall_s : 0.0);
+  const std::string json = json_head(plan, rep.complete, version) + json_timings({entry});
+  rep.summary = rep.complete && opt.shard_count == 1;
+  write_outputs(dir, header, done, json, rep.summary);
+  fs::remove(dir / kJournal);
+  return rep;
+}
+
+Report merge_campaigns(const std::vector<std::string>& shard_dirs, const std::string& out_dir) {
+  if (shard_dirs.empty()) throw CampaignError("--merge: expected the folders of the shards");
+  if (out_dir.empty()) throw CampaignError("no output folder: expected --out DIR");
+  const auto t_start = Clock::now();
+  std::string head, header;
+  std::size_t runs = 0;
+  int count = 0;
+  std::set<int> seen;
+  std::vector<std::string> entries;
+  std::map<std::size_t, std::string> lines;
+  for (const std::string& d : shard_dirs) {
+    const fs::path dir(d);
+    const std::string text = read_text(dir / kJson);
+    const auto cut = text.find(kTimingsKey);
+    if (cut == std::string::npos)
+      throw CampaignError(fmt::format("{}: not a campaign.json of suspd --campaign", d));
+    const std::string h = text.substr(0, cut + std::string(kTimingsKey).size());
+    YAML::Node j;
+    try {
+      j = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      throw CampaignError(fmt::format("{}/{}: not valid JSON: {}", d, kJson, e.msg));
+    }
+    if (!j["complete"] || !j["complete"].as<bool>()) {
+      throw CampaignError(fmt::format(
+          "{}: the shard is unfinished: finish it with suspd --campaign ... --resume first", d));
+    }
+    if (head.empty()) {
+      head = h;
+      runs = j["runs"].as<std::size_t>();
+    } else if (h != head) {
+      throw CampaignError(fmt::format(
+          "{}: not a shard of the same campaign as {} (its spec, expansion or code version "
+          "differs)",
+          d, shard_dirs[0]));
+    }
+    std::vector<std::pair<int, int>> own;
+    for (const std::string& e : shard_entries_of(text)) {
+      int i = 0, n = 0;
+      if (std::sscanf(e.c_str(), "{\"shard\": \"%d/%d\"", &i, &n) != 2 || n < 1 || i < 0 || i >= n)
+        throw CampaignError(fmt::format("{}: its timings do not say which shard it is", d));
+      if (count == 0) count = n;
+      if (n != count)
+        throw CampaignError(fmt::format("{}: shard {}/{} of a campaign cut in {}", d, i, n, count));
+      if (!seen.insert(i).second)
+        throw CampaignError(fmt::format("{}: shard {}/{} is given twice", d, i, n));
+      own.emplace_back(i, n);
+      entries.push_back(e);
+    }
+    const auto csv = read_lines(dir / kRunsCsv);
+    if (csv.empty()) throw CampaignError(fmt::format("{}/{}: empty", d, kRunsCsv));
+    if (header.empty()) header = csv[0];
+    if (csv[0] != header)
+      throw CampaignError(
+          fmt::format("{}/{}: its columns differ from the other shards'", d, kRunsCsv));
+    for (std::size_t l = 1; l < csv.size(); ++l) {
+      const std::size_t i = std::stoull(csv[l].substr(0, csv[l].find(',')));
+      const bool mine = std::any_of(own.begin(), own.end(), [&](const auto& s) {
+        return i % static_cast<std::size_t>(s.second) == static_cast<std::size_t>(s.first);
+      });
+      if (!mine || !lines.emplace(i, csv[l]).second)
+        throw CampaignError(
+            fmt::format("{}/{} line {}: row {} is not this shard's", d, kRunsCsv, l + 1, i));
+    }
+  }
+  for (int i = 0; i < count; ++i) {
+    if (!seen.count(i))
+      throw CampaignError(fmt::format(
+          "shard {}/{} is missing: expected the folders of all {} shards", i, count, count));
+  }
+  if (lines.size() != runs)
+    throw CampaignError(
+        fmt::format("the shards hold {} rows of the campaign's {}", lines.size(), runs));
+  const fs::path out(out_dir);
+  fs::create_directories(out);
+  for (const char* name : {kJournal, "summary.md", "criticality.csv", "criticality.png"})
+    fs::remove(out / name);
+  write_outputs(out, header, lines, head + json_timings(entries), true);
+  Report rep;
+  rep.complete = true;
+  rep.rows = lines.size();
+  rep.summary = true;
+  for (const auto& [i, l] : lines) rep.failed += l.find(",error,") != std::string::npos ? 1 : 0;
+  rep.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return rep;
+}
+
+}  // namespace suspftc::campaign

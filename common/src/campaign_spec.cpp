@@ -1,0 +1,1095 @@
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "schema_reader.hpp"
+#include "suspftc/campaign/spec.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc::campaign {
+
+std::string_view to_string(Role role) {
+  switch (role) {
+    case Role::kFaultFree:
+      return "fault_free";
+    case Role::kPassive:
+      return "passive";
+    case Role::kFault:
+      return "fault";
+  }
+  return "fault";
+}
+
+std::size_t Plan::fault_runs() const {
+  return static_cast<std::size_t>(
+      std::count_if(runs.begin(), runs.end(), [](const Run& r) { return r.role == Role::kFault; }));
+}
+
+Scenario scenario_of(const Plan& plan, const Run& run) {
+  Scenario s = plan.settings.at(run.setting).scenario;
+  if (run.fault) {
+    const TimelineEvent e = TimelineEvent::start_fault(run.fault->start_s, *run.fault);
+    // After the base's own events at the same instant: the timeline stays in time order.
+    const auto at =
+        std::upper_bound(s.events.begin(), s.events.end(), e.at_s,
+                         [](double t, const TimelineEvent& other) { return t < other.at_s; });
+    s.events.insert(at, e);
+  }
+  validate(s);
+  return s;
+}
+
+namespace {
+
+using Reader = SchemaReader;
+
+// Magnitudes may be given per sensor group: the physical unit differs (m, rad, Pa).
+constexpr std::array<const char*, 6> kGroups = {"heave", "pitch", "roll",
+                                                "wheel", "spool", "force"};
+std::string group_of(SensorId s) {
+  const std::string name(to_string(s));
+  return name.substr(0, name.find('_'));
+}
+
+std::string emit_flow(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetMapFormat(YAML::Flow);
+  e.SetSeqFormat(YAML::Flow);
+  e << n;
+  return e.c_str();
+}
+
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += fmt::format("\\u{:04x}", static_cast<int>(c));
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string json_list(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + json_string(items[i]);
+  return out + "]";
+}
+
+// splitmix64: each draw has its own stream, seeded by (sampling seed, draw index), so a draw
+// does not depend on how many numbers the draws before it used.
+struct Rng {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  std::size_t below(std::size_t n) { return static_cast<std::size_t>(next() % n); }
+};
+
+// Sampled numbers keep four significant digits: runs.csv stays readable, and the value a run
+// used is exactly the one its row shows.
+double four_digits(double x) {
+  return std::stod(fmt::format("{:.4g}", x));
+}
+
+// The values an axis takes: a list (a grid takes every one; sampling draws one), or, when
+// sampling, a range.
+struct Range {
+  enum class Kind { kUniform, kLogUniform, kIntegers } kind = Kind::kUniform;
+  double lo = 0.0, hi = 0.0;
+};
+struct Value {
+  std::string text;  // the YAML of the value (an override) or its word
+  double number = std::numeric_limits<double>::quiet_NaN();
+};
+struct Values {
+  std::vector<Value> items;
+  std::optional<Range> range;
+  std::string where;  // the spec's line, for errors found when expanding
+};
+
+struct Fields {  // one field of a fault kind: its values for every sensor, or per group
+  std::optional<Values> all;
+  std::map<std::string, Values> per_group;
+  const Values* for_sensor(SensorId s) const {
+    if (all) return &*all;
+    const auto it = per_group.find(group_of(s));
+    return it == per_group.end() ? nullptr : &it->second;
+  }
+};
+struct KindSpec {
+  FaultKind kind;
+  std::vector<std::pair<std::string, Fields>> fields;  // in the order value, sigma, ...
+  std::string where;
+};
+
+struct RoadChoice {
+  std::string name;
+  std::optional<std::string> yaml;  // none: the base scenario's road
+};
+
+struct ParameterAxis {
+  std::string key;
+  Values values;
+};
+
+class SpecReader {
+ public:
+  SpecReader(std::string origin, std::string base_dir)
+      : r_(std::move(origin), {}), base_dir_(std::move(base_dir)) {}
+
+  Plan read(const YAML::Node& root);
+
+ private:
+  Reader r_;
+  std::string base_dir_;
+  std::string base_text_;
+  std::string base_origin_;
+  std::vector<Override> base_overrides_;
+  bool sampling_ = false;
+
+  // Loads the base with extra overrides; a refusal is reported at `node` of the spec.
+  Scenario check(const std::vector<Override>& extra, const std::string& path,
+                 const YAML::Node& node) const {
+    std::vector<Override> all = base_overrides_;
+    all.insert(all.end(), extra.begin(), extra.end());
+    try {
+      return parse_scenario(base_text_, base_origin_, all,
+                            std::filesystem::path(base_origin_).parent_path().string());
+    } catch (const ScenarioError& e) {
+      r_.fail(path, node, fmt::format("refused by the base scenario: {}", e.what()));
+    }
+  }
+
+  void read_base(const YAML::Node& n);
+  Values read_values(const YAML::Node& n, const std::string& path,
+                     const std::function<Value(const YAML::Node&, const std::string&)>& item,
+                     bool numeric_range);
+  Value number_item(const YAML::Node& n, const std::string& path, double lo, bool lo_open,
+                    const char* expected) const;
+  Fields read_field(const YAML::Node& n, const std::string& path, const std::string& field,
+                    FaultKind kind);
+  std::vector<KindSpec> read_kinds(const YAML::Node& n);
+};
+
+Value SpecReader::number_item(const YAML::Node& n, const std::string& path, double lo, bool lo_open,
+                              const char* expected) const {
+  const double v = r_.number(n, path);
+  if (lo_open ? !(v > lo) : !(v >= lo))
+    r_.fail(path, n, fmt::format("{}: expected {}", v, expected));
+  return {fmt::format("{}", v), v};
+}
+
+Values SpecReader::read_values(
+    const YAML::Node& n, const std::string& path,
+    const std::function<Value(const YAML::Node&, const std::string&)>& item, bool numeric_range) {
+  Values out;
+  out.where = r_.where(path, n);
+  if (n.IsMap()) {
+    if (!sampling_) {
+      r_.fail(path, n,
+              "expected a value or a list of values (a range {uniform: [lo, hi]} needs "
+              "'sampling:')");
+    }
+    if (!numeric_range) r_.fail(path, n, "expected a value or a list of values to draw from");
+    r_.expect_map(n, path, {"uniform", "log_uniform", "integers"});
+    if (n.size() != 1)
+      r_.fail(path, n, "expected one range: uniform, log_uniform or integers: [lo, hi]");
+    const auto kv = *n.begin();
+    const std::string kind = kv.first.Scalar();
+    const std::string rp = path + "." + kind;
+    const YAML::Node& b = kv.second;
+    if (!b.IsSequence() || b.size() != 2) r_.fail(rp, b, "expected [lo, hi]");
+    Range range;
+    range.kind = kind == "uniform"    ? Range::Kind::kUniform
+                 : kind == "integers" ? Range::Kind::kIntegers
+                                      : Range::Kind::kLogUniform;
+    range.lo = item(b[0], rp + "[0]").number;
+    range.hi = item(b[1], rp + "[1]").number;
+    if (!(range.hi >= range.lo))
+      r_.fail(rp, b, fmt::format("[{}, {}]: expected lo <= hi", range.lo, range.hi));
+    if (range.kind == Range::Kind::kLogUniform && !(range.lo > 0.0))
+      r_.fail(rp, b, fmt::format("[{}, {}]: expected 0 < lo <= hi", range.lo, range.hi));
+    if (range.kind == Range::Kind::kIntegers &&
+        (range.lo != std::floor(range.lo) || range.hi != std::floor(range.hi)))
+      r_.fail(rp, b, fmt::format("[{}, {}]: expected integers", range.lo, range.hi));
+    out.range = range;
+    return out;
+  }
+  if (n.IsSequence()) {
+    if (n.size() == 0) r_.fail(path, n, "expected at least one value");
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.items.push_back(item(n[i], fmt::format("{}[{}]", path, i)));
+    return out;
+  }
+  out.items.push_back(item(n, path));
+  return out;
+}
+
+void SpecReader::read_base(const YAML::Node& n) {
+  r_.expect_map(n, "base", {"scenario", "set"});
+  if (!n["scenario"])
+    r_.fail("base.scenario", n,
+            "missing; expected the base scenario's path (relative to the spec)");
+  std::filesystem::path p = r_.text(n["scenario"], "base.scenario");
+  if (p.is_relative()) p = std::filesystem::path(base_dir_) / p;
+  base_origin_ = p.lexically_normal().string();
+  std::ifstream in(base_origin_);
+  if (!in) r_.fail("base.scenario", n["scenario"], fmt::format("cannot open {}", base_origin_));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  base_text_ = ss.str();
+  check({}, "base.scenario", n["scenario"]);
+  if (const YAML::Node set = n["set"]) {
+    if (!set.IsMap()) r_.fail("base.set", set, "expected a mapping of scenario keys to values");
+    for (const auto& kv : set) {
+      if (!kv.first.IsScalar()) r_.fail("base.set", kv.first, "expected a dotted scenario key");
+      const std::string key = kv.first.Scalar();
+      // Checked one at a time, so that a refusal points at the override's own line.
+      const Override o{key, emit_flow(kv.second)};
+      check({o}, "base.set." + key, kv.first);
+      base_overrides_.push_back(o);
+    }
+  }
+}
+
+Fields SpecReader::read_field(const YAML::Node& n, const std::string& path,
+                              const std::string& field, FaultKind kind) {
+  const auto item = [&](const YAML::Node& v, const std::string& p) -> Value {
+    if (kind == FaultKind::kStuck && v.IsScalar() && v.Scalar() == "last") return {"last"};
+    const double x = r_.number(v, p);
+    if ((field == "sigma" || field == "amplitude" || field == "rate_hz") && !(x > 0.0)) {
+      r_.fail(p, v, fmt::format("{}: expected a number > 0", x));
+    }
+    return {fmt::format("{}", x), x};
+  };
+  Fields f;
+  const bool is_range = n.IsMap() && (n["uniform"] || n["log_uniform"] || n["integers"]);
+  if (n.IsMap() && !is_range) {
+    std::initializer_list<const char*> groups = {"heave", "pitch", "roll",
+                                                 "wheel", "spool", "force"};
+    r_.expect_map(n, path, groups);
+    for (const char* g : kGroups) {
+      if (n[g]) f.per_group[g] = read_values(n[g], path + "." + g, item, true);
+    }
+  } else {
+    f.all = read_values(n, path, item, true);
+  }
+  return f;
+}
+
+std::vector<KindSpec> SpecReader::read_kinds(const YAML::Node& n) {
+  const std::string path = "grid.kinds";
+  if (!n.IsMap() || n.size() == 0) {
+    r_.fail(path, n,
+            "expected a mapping of fault kinds to their magnitudes, e.g. {breakdown: {}, "
+            "offset: {value: [0.01]}}");
+  }
+  std::vector<KindSpec> out;
+  for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) r_.fail(path, kv.first, "expected a fault kind");
+    const std::string name = kv.first.Scalar();
+    const auto kind = fault_kind_from_string(name);
+    const std::string kp = path + "." + name;
+    if (!kind) {
+      std::string list;
+      for (auto k : kFaultKindNames) list += (list.empty() ? "" : ", ") + std::string(k);
+      r_.fail(kp, kv.first,
+              fmt::format("'{}' is not a fault kind; expected one of: {}", name, list));
+    }
+    KindSpec ks{*kind, {}, r_.where(kp, kv.first)};
+    const YAML::Node& body = kv.second;
+    if (body.IsNull()) {
+      if (*kind != FaultKind::kBreakdown && *kind != FaultKind::kStuck)
+        r_.fail(kp, kv.first, "expected its magnitudes, e.g. {value: [0.01]}");
+      out.push_back(ks);
+      continue;
+    }
+    std::vector<const char*> required;
+    switch (*kind) {
+      case FaultKind::kBreakdown:
+        r_.expect_map(body, kp, {});
+        break;
+      case FaultKind::kStuck:
+        r_.expect_map(body, kp, {"value"});
+        break;
+      case FaultKind::kOffset:
+      case FaultKind::kGain:
+      case FaultKind::kDrift:
+        r_.expect_map(body, kp, {"value"});
+        required = {"value"};
+        break;
+      case FaultKind::kNoise:
+        r_.expect_map(body, kp, {"sigma"});
+        required = {"sigma"};
+        break;
+      case FaultKind::kOutliers:
+        r_.expect_map(body, kp, {"amplitude", "rate_hz"});
+        required = {"amplitude", "rate_hz"};
+        break;
+    }
+    for (const char* req : required) {
+      if (!body[req]) {
+        r_.fail(kp + "." + req, body,
+                fmt::format("missing; a {} fault needs its {} (a number, a list, or one per "
+                            "sensor group heave, pitch, roll, wheel, spool, force)",
+                            name, req));
+      }
+    }
+    for (const char* field : {"value", "sigma", "amplitude", "rate_hz"}) {
+      if (body[field])
+        ks.fields.emplace_back(field, read_field(body[field], kp + "." + field, field, *kind));
+    }
+    out.push_back(std::move(ks));
+  }
+  return out;
+}
+
+// Everything a run is made of besides its fault, before the scenario is loaded.
+struct Point {
+  std::vector<std::string> params;  // per parameter axis: YAML or "base"
+  std::size_t road = 0;
+  std::string speed = "base", seed = "base", mode = "base", ftc = "base";
+};
+
+Plan SpecReader::read(const YAML::Node& root) {
+  r_.expect_map(
+      root, "",
+      {"name", "description", "base", "window_s", "degradation", "verdicts", "grid", "sampling"});
+  Plan plan;
+  plan.spec_path = r_.origin();
+  plan.name = root["name"] ? r_.text(root["name"], "name") : "campaign";
+  if (root["description"]) plan.description = r_.text(root["description"], "description");
+  if (!root["base"]) r_.fail("base", root, "missing; expected {scenario: PATH, set: {...}}");
+  read_base(root["base"]);
+  plan.base_path = base_origin_;
+  plan.base_overrides = base_overrides_;
+
+  if (const YAML::Node w = root["window_s"]) {
+    if (!w.IsSequence() || w.size() != 2)
+      r_.fail("window_s", w, "expected [start, end] in seconds (end may be 'end': the run's end)");
+    plan.window_start_s = r_.number(w[0], "window_s[0]");
+    if (plan.window_start_s < 0.0)
+      r_.fail("window_s[0]", w[0], fmt::format("{}: expected a time >= 0", plan.window_start_s));
+    if (!(w[1].IsScalar() && w[1].Scalar() == "end")) {
+      plan.window_end_s = r_.number(w[1], "window_s[1]");
+      if (!(*plan.window_end_s > plan.window_start_s))
+        r_.fail("window_s[1]", w[1],
+                fmt::format("{}: expected an end after the start ({})", *plan.window_end_s,
+                            plan.window_start_s));
+    }
+  }
+  plan.degradation = {Metric::kZddRms, Metric::kThetaddRms, Metric::kPhiddRms};
+  if (const YAML::Node d = root["degradation"]) {
+    if (!d.IsSequence() || d.size() == 0) r_.fail("degradation", d, "expected a list of metrics");
+    plan.degradation.clear();
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      std::string list;
+      const std::string p = fmt::format("degradation[{}]", i);
+      const std::string m = r_.text(d[i], p);
+      bool found = false;
+      for (int k = 0; k < kNumMetrics; ++k) {
+        list += (list.empty() ? "" : ", ") + std::string(kMetricNames[k]);
+        if (m == kMetricNames[k]) {
+          plan.degradation.push_back(static_cast<Metric>(k));
+          found = true;
+        }
+      }
+      if (!found)
+        r_.fail(p, d[i], fmt::format("'{}' is not a metric; expected one of: {}", m, list));
+    }
+  }
+  if (const YAML::Node v = root["verdicts"]) {
+    r_.expect_map(v, "verdicts",
+                  {"negligible_ratio", "compensated_ratio", "critical_passive_fraction"});
+    auto& t = plan.verdicts;
+    for (auto [key, target, lo] :
+         {std::tuple{"negligible_ratio", &t.negligible_ratio, 1.0},
+          std::tuple{"compensated_ratio", &t.compensated_ratio, 1.0},
+          std::tuple{"critical_passive_fraction", &t.critical_passive_fraction, 0.0}}) {
+      if (!v[key]) continue;
+      const std::string p = std::string("verdicts.") + key;
+      *target = r_.number(v[key], p);
+      if (!(*target > lo))
+        r_.fail(p, v[key], fmt::format("{}: expected a number > {}", *target, lo));
+    }
+  }
+
+  std::size_t draws = 0;
+  std::uint64_t sampling_seed = 1;
+  if (const YAML::Node s = root["sampling"]) {
+    r_.expect_map(s, "sampling", {"draws", "seed"});
+    if (!s["draws"]) r_.fail("sampling.draws", s, "missing; expected the number of random draws");
+    const long d = r_.integer(s["draws"], "sampling.draws");
+    if (d < 1 || d > 1000000)
+      r_.fail("sampling.draws", s["draws"],
+              fmt::format("{}: expected an integer in [1, 1000000]", d));
+    draws = static_cast<std::size_t>(d);
+    if (s["seed"]) {
+      const long v = r_.integer(s["seed"], "sampling.seed");
+      if (v < 0)
+        r_.fail("sampling.seed", s["seed"], fmt::format("{}: expected an integer >= 0", v));
+      sampling_seed = static_cast<std::uint64_t>(v);
+    }
+    sampling_ = true;
+  }
+
+  const YAML::Node g = root["grid"];
+  if (!g) r_.fail("grid", root, "missing; expected the campaign's axes (sensors, kinds, ...)");
+  r_.expect_map(g, "grid",
+                {"sensors", "kinds", "onsets_s", "durations_s", "seeds", "roads", "speeds_m_s",
+                 "modes", "ftc", "parameters", "parameter_combination"});
+
+  // Sensors: all, or a list of names.
+  std::vector<SensorId> sensors;
+  std::vector<std::string> sensor_names;
+  const auto all_sensors = [&] {
+    for (int i = 0; i < kNumSensors; ++i) sensors.push_back(static_cast<SensorId>(i));
+  };
+  if (const YAML::Node s = g["sensors"]) {
+    if (s.IsScalar() && s.Scalar() == "all") {
+      all_sensors();
+    } else {
+      if (!s.IsSequence() || s.size() == 0)
+        r_.fail("grid.sensors", s, "expected 'all' or a list of sensor names");
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        const std::string p = fmt::format("grid.sensors[{}]", i);
+        const std::string name = r_.text(s[i], p);
+        const auto id = sensor_from_string(name);
+        if (!id) {
+          std::string list;
+          for (auto k : kSensorNames) list += (list.empty() ? "" : ", ") + std::string(k);
+          r_.fail(p, s[i],
+                  fmt::format("'{}' is not a sensor; expected all or some of: {}", name, list));
+        }
+        if (std::find(sensors.begin(), sensors.end(), *id) != sensors.end())
+          r_.fail(p, s[i], fmt::format("'{}' is listed twice", name));
+        sensors.push_back(*id);
+      }
+    }
+  } else {
+    all_sensors();
+  }
+  for (SensorId s : sensors) sensor_names.emplace_back(to_string(s));
+
+  if (!g["kinds"]) r_.fail("grid.kinds", g, "missing; expected the fault kinds and magnitudes");
+  const std::vector<KindSpec> kinds = read_kinds(g["kinds"]);
+  // Every sensor needs a magnitude for every kind that has per-group magnitudes.
+  for (const KindSpec& k : kinds) {
+    for (const auto& [field, f] : k.fields) {
+      for (SensorId s : sensors) {
+        if (!f.for_sensor(s)) {
+          throw ScenarioError(fmt::format(
+              "{}: grid.kinds.{}.{}: no value for the {} sensors ({}); expected one for each "
+              "group of the campaign's sensors",
+              k.where, to_string(k.kind), field, group_of(s), to_string(s)));
+        }
+      }
+    }
+  }
+
+  const auto time_item = [&](double lo, bool open, const char* what) {
+    return [this, lo, open, what](const YAML::Node& n, const std::string& p) {
+      return number_item(n, p, lo, open, what);
+    };
+  };
+  if (!g["onsets_s"]) r_.fail("grid.onsets_s", g, "missing; expected the fault onset times [s]");
+  const Values onsets =
+      read_values(g["onsets_s"], "grid.onsets_s", time_item(0.0, false, "a time >= 0"), true);
+  Values durations;
+  if (const YAML::Node d = g["durations_s"]) {
+    durations = read_values(
+        d, "grid.durations_s",
+        [&](const YAML::Node& n, const std::string& p) -> Value {
+          if (n.IsScalar() && n.Scalar() == "permanent") return {"permanent"};
+          return number_item(n, p, 0.0, true, "a duration > 0 or permanent");
+        },
+        true);
+  } else {
+    durations.items.push_back({"permanent"});
+  }
+
+  // Axes that are scenario keys: each value is checked as a --set override of the base.
+  const auto override_item = [&](const std::string& key) {
+    return [this, key](const YAML::Node& n, const std::string& p) -> Value {
+      Value v{emit_flow(n)};
+      if (n.IsScalar()) {
+        try {
+          v.number = n.as<double>();
+        } catch (const YAML::Exception&) {
+        }
+      }
+      check({{key, v.text}}, p, n);
+      return v;
+    };
+  };
+  Values seeds;
+  if (const YAML::Node s = g["seeds"]) {
+    seeds = read_values(
+        s, "grid.seeds",
+        [&](const YAML::Node& n, const std::string& p) -> Value {
+          const long v = r_.integer(n, p);
+          if (v < 0) r_.fail(p, n, fmt::format("{}: expected an integer >= 0", v));
+          return {fmt::format("{}", v), static_cast<double>(v)};
+        },
+        true);
+    if (seeds.range && seeds.range->kind != Range::Kind::kIntegers)
+      r_.fail("grid.seeds", s, "expected a list of seeds or {integers: [lo, hi]}");
+  } else {
+    seeds.items.push_back({"base"});
+  }
+
+  std::vector<RoadChoice> roads;
+  std::string roads_where = r_.where("grid", g);
+  if (const YAML::Node rs = g["roads"]) {
+    roads_where = r_.where("grid.roads", rs);
+    if (!rs.IsSequence() || rs.size() == 0)
+      r_.fail("grid.roads", rs, "expected a list of {name: NAME, road: base | {kind: ...}}");
+    for (std::size_t i = 0; i < rs.size(); ++i) {
+      const std::string p = fmt::format("grid.roads[{}]", i);
+      r_.expect_map(rs[i], p, {"name", "road"});
+      if (!rs[i]["name"]) r_.fail(p + ".name", rs[i], "missing; expected a name for the road");
+      if (!rs[i]["road"])
+        r_.fail(p + ".road", rs[i], "missing; expected base or a road mapping {kind: ...}");
+      RoadChoice c{r_.text(rs[i]["name"], p + ".name"), std::nullopt};
+      for (const RoadChoice& other : roads) {
+        if (other.name == c.name)
+          r_.fail(p + ".name", rs[i]["name"], fmt::format("'{}' is used twice", c.name));
+      }
+      const YAML::Node road = rs[i]["road"];
+      if (!(road.IsScalar() && road.Scalar() == "base")) {
+        if (!road.IsMap())
+          r_.fail(p + ".road", road, "expected base or a road mapping {kind: ...}");
+        c.yaml = emit_flow(road);
+        check({{"road", *c.yaml}}, p + ".road", road);
+      }
+      roads.push_back(std::move(c));
+    }
+  } else {
+    roads.push_back({"base", std::nullopt});
+  }
+  Values speeds;
+  if (const YAML::Node s = g["speeds_m_s"]) {
+    speeds = read_values(
+        s, "grid.speeds_m_s",
+        [&](const YAML::Node& n, const std::string& p) -> Value {
+          const Value v = number_item(n, p, 0.0, true, "a speed > 0 [m/s]");
+          return v;
+        },
+        true);
+  } else {
+    speeds.items.push_back({"base"});
+  }
+  Values modes;
+  if (const YAML::Node m = g["modes"]) {
+    modes = read_values(
+        m, "grid.modes",
+        [&](const YAML::Node& n, const std::string& p) -> Value {
+          const std::string s = r_.text(n, p);
+          if (s != "smc" && s != "passive")
+            r_.fail(p, n,
+                    fmt::format("'{}' is not allowed; expected smc or passive (an external "
+                                "controller needs the DDS service)",
+                                s));
+          return {s};
+        },
+        false);
+  } else {
+    modes.items.push_back({"base"});
+  }
+  Values ftcs;
+  if (const YAML::Node f = g["ftc"]) {
+    ftcs = read_values(
+        f, "grid.ftc",
+        [&](const YAML::Node& n, const std::string& p) -> Value {
+          const std::string s = r_.text(n, p);
+          if (s == "on" || s == "true") return {"on"};
+          if (s == "off" || s == "false") return {"off"};
+          r_.fail(p, n, fmt::format("'{}' is not allowed; expected off or on", s));
+        },
+        false);
+  } else {
+    ftcs.items.push_back({"base"});
+  }
+
+  std::vector<ParameterAxis> params;
+  if (const YAML::Node ps = g["parameters"]) {
+    if (!ps.IsMap())
+      r_.fail("grid.parameters", ps, "expected a mapping of scenario keys to lists of values");
+    for (const auto& kv : ps) {
+      if (!kv.first.IsScalar())
+        r_.fail("grid.parameters", kv.first, "expected a dotted scenario key");
+      const std::string key = kv.first.Scalar();
+      const std::string p = "grid.parameters." + key;
+      // A parameter's value may itself be a list (per-corner values): the axis is always a
+      // list of values, so that [1200, 1800] is two masses, not one.
+      if (!kv.second.IsSequence() && !(sampling_ && kv.second.IsMap()))
+        r_.fail(p, kv.second, "expected a list of values (each checked as --set " + key + "=...)");
+      params.push_back({key, read_values(kv.second, p, override_item(key), true)});
+      if (params.back().values.range) {  // both ends must be values the scenario takes
+        const Range& rg = *params.back().values.range;
+        check({{key, fmt::format("{}", rg.lo)}}, p, kv.second);
+        check({{key, fmt::format("{}", rg.hi)}}, p, kv.second);
+      }
+      plan.parameter_keys.push_back(key);
+    }
+  }
+  bool one_at_a_time = false;
+  if (const YAML::Node c = g["parameter_combination"]) {
+    if (sampling_)
+      r_.fail("grid.parameter_combination", c,
+              "only for a grid: with 'sampling:' every parameter is drawn on its own");
+    const std::string s = r_.text(c, "grid.parameter_combination");
+    if (s == "one_at_a_time") {
+      one_at_a_time = true;
+    } else if (s != "product") {
+      r_.fail("grid.parameter_combination", c,
+              fmt::format("'{}' is not allowed; expected product or one_at_a_time", s));
+    }
+  }
+
+  // --- Expansion: points (everything but the fault) and the faults on each. ---
+  struct Pending {
+    Point point;
+    std::optional<FaultSpec> fault;
+    std::string magnitude;
+    SensorId sensor{};
+    const KindSpec* kind = nullptr;
+  };
+  std::vector<Pending> pending;
+
+  const auto draw = [](const Values& v, Rng& rng) -> Value {
+    if (!v.range) return v.items[rng.below(v.items.size())];
+    const Range& rg = *v.range;
+    double x = 0.0;
+    switch (rg.kind) {
+      case Range::Kind::kUniform:
+        x = four_digits(rg.lo + (rg.hi - rg.lo) * rng.uniform());
+        break;
+      case Range::Kind::kLogUniform:
+        x = four_digits(
+            std::exp(std::log(rg.lo) + (std::log(rg.hi) - std::log(rg.lo)) * rng.uniform()));
+        break;
+      case Range::Kind::kIntegers:
+        x = rg.lo + static_cast<double>(rng.below(static_cast<std::size_t>(rg.hi - rg.lo) + 1));
+        break;
+    }
+    return {fmt::format("{}", x), x};
+  };
+
+  // A fault from a kind and its chosen field values.
+  const auto make_fault = [&](SensorId sensor, const KindSpec& k,
+                              const std::vector<std::pair<std::string, Value>>& chosen,
+                              const Value& onset, const Value& duration, std::string& label) {
+    FaultSpec f;
+    f.sensor = sensor;
+    f.kind = k.kind;
+    f.start_s = onset.number;
+    if (duration.text != "permanent") f.duration_s = duration.number;
+    label.clear();
+    for (const auto& [field, v] : chosen) {
+      if (field == "value" && v.text == "last") {
+        label = "last";
+        continue;
+      }
+      if (field == "value") f.value = v.number;
+      if (field == "sigma") f.sigma = v.number;
+      if (field == "amplitude") f.amplitude = v.number;
+      if (field == "rate_hz") f.rate_hz = v.number;
+      label += (label.empty() ? "" : " ") + field + "=" + v.text;
+    }
+    if (k.kind == FaultKind::kStuck && label.empty()) label = "last";
+    try {
+      validate(f);
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(fmt::format("{}: grid.kinds.{}: on {}: {}", k.where, to_string(k.kind),
+                                      to_string(sensor), e.what()));
+    }
+    return f;
+  };
+
+  if (!sampling_) {
+    // Parameter points: the product of the axes, or the base and each value on its own.
+    std::vector<std::vector<std::string>> points;
+    const std::size_t np = params.size();
+    if (one_at_a_time) {
+      points.emplace_back(np, "base");
+      for (std::size_t a = 0; a < np; ++a) {
+        for (const Value& v : params[a].values.items) {
+          std::vector<std::string> pt(np, "base");
+          pt[a] = v.text;
+          points.push_back(std::move(pt));
+        }
+      }
+    } else {
+      points.emplace_back();
+      for (const ParameterAxis& ax : params) {
+        std::vector<std::vector<std::string>> next;
+        for (const auto& pt : points) {
+          for (const Value& v : ax.values.items) {
+            auto q = pt;
+            q.push_back(v.text);
+            next.push_back(std::move(q));
+          }
+        }
+        points = std::move(next);
+      }
+    }
+    for (const auto& pt : points) {
+      for (std::size_t road = 0; road < roads.size(); ++road) {
+        for (const Value& speed : speeds.items) {
+          for (const Value& seed : seeds.items) {
+            for (const Value& mode : modes.items) {
+              for (SensorId sensor : sensors) {
+                for (const KindSpec& k : kinds) {
+                  // The product of the kind's fields for this sensor's group.
+                  std::vector<std::vector<std::pair<std::string, Value>>> combos{{}};
+                  for (const auto& [field, f] : k.fields) {
+                    std::vector<std::vector<std::pair<std::string, Value>>> next;
+                    for (const auto& c : combos) {
+                      for (const Value& v : f.for_sensor(sensor)->items) {
+                        auto d = c;
+                        d.emplace_back(field, v);
+                        next.push_back(std::move(d));
+                      }
+                    }
+                    combos = std::move(next);
+                  }
+                  for (const auto& combo : combos) {
+                    for (const Value& onset : onsets.items) {
+                      for (const Value& duration : durations.items) {
+                        for (const Value& ftc : ftcs.items) {
+                          Pending p;
+                          p.point = {pt, road, speed.text, seed.text, mode.text, ftc.text};
+                          p.fault = make_fault(sensor, k, combo, onset, duration, p.magnitude);
+                          p.sensor = sensor;
+                          p.kind = &k;
+                          pending.push_back(std::move(p));
+                        }
+                      }
+                    }
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
+    }
+  } else {
+    for (std::size_t d = 0; d < draws; ++d) {
+      Rng rng{sampling_seed * 0x9e3779b97f4a7c15ULL ^ (static_cast<std::uint64_t>(d) + 1)};
+      rng.next();
+      const SensorId sensor = sensors[rng.below(sensors.size())];
+      const KindSpec& k = kinds[rng.below(kinds.size())];
+      std::vector<std::pair<std::string, Value>> combo;
+      for (const auto& [field, f] : k.fields)
+        combo.emplace_back(field, draw(*f.for_sensor(sensor), rng));
+      const Value onset = draw(onsets, rng);
+      const Value duration = draw(durations, rng);
+      Point pt;
+      pt.seed = draw(seeds, rng).text;
+      pt.road = rng.below(roads.size());
+      pt.speed = draw(speeds, rng).text;
+      pt.mode = draw(modes, rng).text;
+      for (const ParameterAxis& ax : params) pt.params.push_back(draw(ax.values, rng).text);
+      std::string label;
+      const FaultSpec f = make_fault(sensor, k, combo, onset, duration, label);
+      // Fault tolerance is not drawn: every draw runs with each value, so the pairs compare.
+      for (const Value& ftc : ftcs.items) {
+        Pending p;
+        p.point = pt;
+        p.point.ftc = ftc.text;
+        p.fault = f;
+        p.magnitude = label;
+        p.sensor = sensor;
+        p.kind = &k;
+        pending.push_back(std::move(p));
+      }
+    }
+  }
+
+  // --- Settings (loaded scenarios), baselines first in the index order, then the runs. ---
+  std::map<std::string, std::size_t> setting_of;
+  const auto overrides_of = [&](const Point& p, const std::string& mode, const std::string& ftc) {
+    std::vector<Override> o = base_overrides_;
+    for (std::size_t a = 0; a < params.size(); ++a) {
+      if (p.params[a] != "base") o.push_back({params[a].key, p.params[a]});
+    }
+    if (roads[p.road].yaml) o.push_back({"road", *roads[p.road].yaml});
+    if (p.speed != "base") o.push_back({"road.speed_m_s", p.speed});
+    if (p.seed != "base") o.push_back({"seed", p.seed});
+    if (mode != "base") o.push_back({"controller.mode", mode});
+    if (ftc != "base") o.push_back({"ftc.enabled", ftc == "on" ? "true" : "false"});
+    return o;
+  };
+  const auto describe_point = [&](const Point& p) {
+    std::string s;
+    for (std::size_t a = 0; a < params.size(); ++a)
+      if (p.params[a] != "base") s += fmt::format("{}={}, ", params[a].key, p.params[a]);
+    s += fmt::format("road {}, speed {}, seed {}", roads[p.road].name, p.speed, p.seed);
+    return s;
+  };
+  const auto setting_for = [&](const Point& p, const std::string& mode, const std::string& ftc,
+                               bool baseline) -> std::size_t {
+    const std::vector<Override> o = overrides_of(p, mode, ftc);
+    std::string key = baseline ? "baseline" : "run";
+    for (const Override& x : o) key += "\n" + x.key + "=" + x.value;
+    if (const auto it = setting_of.find(key); it != setting_of.end()) return it->second;
+    Setting st;
+    st.overrides = o;
+    try {
+      st.scenario = parse_scenario(base_text_, base_origin_, o,
+                                   std::filesystem::path(base_origin_).parent_path().string());
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(
+          fmt::format("{}: grid: the point ({}, mode {}, ftc {}) is refused by "
+                      "the base scenario: {}",
+                      r_.where("grid", g), describe_point(p), mode, ftc, e.what()));
+    }
+    if (st.scenario.initial_mode == ControllerMode::kExternal) {
+      throw ScenarioError(fmt::format(
+          "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
+          "without the DDS service; expected grid.modes: [smc] or [passive]",
+          r_.where("grid", g)));
+    }
+    if (baseline) {
+      // The baselines are fault-free: the base's own faults are left out of them.
+      std::vector<TimelineEvent> kept;
+      for (TimelineEvent e : st.scenario.events) {
+        e.fault.reset();
+        if (e.mode || e.clear || e.ftc) kept.push_back(e);
+      }
+      st.scenario.events = std::move(kept);
+    }
+    const double duration = st.scenario.duration_s;
+    if (plan.window_end_s ? *plan.window_end_s > duration + 1e-12
+                          : plan.window_start_s >= duration) {
+      throw ScenarioError(
+          fmt::format("{}: window_s: [{}, {}] does not fit the runs of {} s (point {})",
+                      r_.where("window_s", root["window_s"]), plan.window_start_s,
+                      plan.window_end_s ? fmt::format("{}", *plan.window_end_s) : "end", duration,
+                      describe_point(p)));
+    }
+    plan.settings.push_back(std::move(st));
+    setting_of.emplace(key, plan.settings.size() - 1);
+    return plan.settings.size() - 1;
+  };
+
+  // Baseline rows per (parameters, road, speed, seed), in the order they first appear.
+  struct Baselines {
+    std::optional<std::size_t> fault_free, passive;
+  };
+  std::vector<std::pair<std::string, Point>> keys;
+  std::map<std::string, std::size_t> key_index;
+  std::vector<std::size_t> run_key(pending.size());
+  std::vector<std::size_t> run_setting(pending.size());
+  std::vector<bool> key_needs_active;
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    const Point& p = pending[i].point;
+    std::string key = fmt::format("{}\n{}\n{}\n{}", p.road, p.speed, p.seed, p.params.size());
+    for (const auto& v : p.params) key += "\n" + v;
+    auto [it, fresh] = key_index.emplace(key, keys.size());
+    if (fresh) {
+      keys.emplace_back(key, p);
+      key_needs_active.push_back(false);
+    }
+    run_key[i] = it->second;
+    run_setting[i] = setting_for(p, p.mode, p.ftc, false);
+    const Scenario& s = plan.settings[run_setting[i]].scenario;
+    if (s.initial_mode == ControllerMode::kSmc) key_needs_active[it->second] = true;
+    const double onset = pending[i].fault->start_s;
+    if (!(onset < s.duration_s)) {
+      throw ScenarioError(
+          fmt::format("{}: grid.onsets_s: {} s is not before the end of the run ({} s)",
+                      onsets.where, onset, s.duration_s));
+    }
+  }
+  std::vector<Baselines> baselines(keys.size());
+  const auto add_row = [&](Run run) {
+    run.index = plan.runs.size();
+    plan.runs.push_back(std::move(run));
+    return plan.runs.size() - 1;
+  };
+  const auto labels = [&](Run& run, const Point& p, const Scenario& s) {
+    run.parameters = p.params;
+    run.road = roads[p.road].name;
+    run.speed = p.speed;
+    run.seed = fmt::format("{}", s.seed);
+    run.mode = std::string(to_string(s.initial_mode));
+    run.ftc = s.ftc.enabled ? "on" : "off";
+  };
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const Point& p = keys[k].second;
+    for (const bool active : {true, false}) {
+      if (active && !key_needs_active[k]) continue;
+      Run run;
+      run.role = active ? Role::kFaultFree : Role::kPassive;
+      run.setting = setting_for(p, active ? "smc" : "passive", "off", true);
+      labels(run, p, plan.settings[run.setting].scenario);
+      const std::size_t row = add_row(std::move(run));
+      (active ? baselines[k].fault_free : baselines[k].passive) = row;
+    }
+  }
+  for (auto& b : baselines) {
+    for (auto* row : {&b.fault_free, &b.passive})
+      if (*row) {
+        plan.runs[**row].passive = *b.passive;
+        plan.runs[**row].reference = **row;
+      }
+  }
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    Run run;
+    run.role = Role::kFault;
+    run.setting = run_setting[i];
+    const Scenario& s = plan.settings[run.setting].scenario;
+    labels(run, pending[i].point, s);
+    run.fault = pending[i].fault;
+    run.magnitude = pending[i].magnitude;
+    const Baselines& b = baselines[run_key[i]];
+    run.passive = *b.passive;
+    run.reference = s.initial_mode == ControllerMode::kSmc ? *b.fault_free : *b.passive;
+    add_row(std::move(run));
+  }
+
+  // --- The expanded spec, for campaign.json (a JSON object). ---
+  const auto values_json = [](const Values& v) {
+    if (v.range) {
+      const char* kind = v.range->kind == Range::Kind::kUniform      ? "uniform"
+                         : v.range->kind == Range::Kind::kLogUniform ? "log_uniform"
+                                                                     : "integers";
+      return fmt::format("{{\"{}\": [{}, {}]}}", kind, v.range->lo, v.range->hi);
+    }
+    std::vector<std::string> items;
+    for (const Value& x : v.items) items.push_back(x.text);
+    return json_list(items);
+  };
+  std::string j = "{\n";
+  j += fmt::format("    \"name\": {},\n", json_string(plan.name));
+  j += fmt::format("    \"description\": {},\n", json_string(plan.description));
+  j += fmt::format("    \"spec\": {},\n", json_string(plan.spec_path));
+  j += fmt::format("    \"base_scenario\": {},\n", json_string(plan.base_path));
+  std::vector<std::string> sets;
+  for (const Override& o : plan.base_overrides) sets.push_back(o.key + "=" + o.value);
+  j += fmt::format("    \"base_set\": {},\n", json_list(sets));
+  j += fmt::format("    \"window_s\": [{}, {}],\n", plan.window_start_s,
+                   plan.window_end_s ? fmt::format("{}", *plan.window_end_s) : "\"end\"");
+  std::vector<std::string> deg;
+  for (Metric m : plan.degradation) deg.emplace_back(kMetricNames[static_cast<int>(m)]);
+  j += fmt::format("    \"degradation\": {},\n", json_list(deg));
+  j += fmt::format(
+      "    \"verdicts\": {{\"negligible_ratio\": {}, \"compensated_ratio\": {}, "
+      "\"critical_passive_fraction\": {}}},\n",
+      plan.verdicts.negligible_ratio, plan.verdicts.compensated_ratio,
+      plan.verdicts.critical_passive_fraction);
+  if (sampling_) {
+    j += fmt::format("    \"sampling\": {{\"draws\": {}, \"seed\": {}}},\n", draws, sampling_seed);
+  }
+  j += "    \"grid\": {\n";
+  j += fmt::format("      \"sensors\": {},\n", json_list(sensor_names));
+  j += "      \"kinds\": {";
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    j += fmt::format("{}\"{}\": {{", i ? ", " : "", to_string(kinds[i].kind));
+    for (std::size_t f = 0; f < kinds[i].fields.size(); ++f) {
+      const auto& [field, fv] = kinds[i].fields[f];
+      j += fmt::format("{}\"{}\": ", f ? ", " : "", field);
+      if (fv.all) {
+        j += values_json(*fv.all);
+      } else {
+        j += "{";
+        std::size_t n = 0;
+        for (const char* grp : kGroups) {
+          if (const auto it = fv.per_group.find(grp); it != fv.per_group.end())
+            j += fmt::format("{}\"{}\": {}", n++ ? ", " : "", grp, values_json(it->second));
+        }
+        j += "}";
+      }
+    }
+    j += "}";
+  }
+  j += "},\n";
+  j += fmt::format("      \"onsets_s\": {},\n", values_json(onsets));
+  j += fmt::format("      \"durations_s\": {},\n", values_json(durations));
+  j += fmt::format("      \"seeds\": {},\n", values_json(seeds));
+  std::vector<std::string> road_items;
+  for (const RoadChoice& c : roads) road_items.push_back(c.name + ": " + c.yaml.value_or("base"));
+  j += fmt::format("      \"roads\": {},\n", json_list(road_items));
+  j += fmt::format("      \"speeds_m_s\": {},\n", values_json(speeds));
+  j += fmt::format("      \"modes\": {},\n", values_json(modes));
+  j += fmt::format("      \"ftc\": {},\n", values_json(ftcs));
+  j += "      \"parameters\": {";
+  for (std::size_t a = 0; a < params.size(); ++a)
+    j += fmt::format("{}{}: {}", a ? ", " : "", json_string(params[a].key),
+                     values_json(params[a].values));
+  j += "},\n";
+  j += fmt::format("      \"parameter_combination\": \"{}\"\n", sampling_       ? "drawn"
+                                                                : one_at_a_time ? "one_at_a_time"
+                                                                                : "product");
+  j += "    },\n";
+  j += fmt::format("    \"settings\": {},\n", plan.settings.size());
+  j += fmt::format("    \"baseline_runs\": {},\n", plan.runs.size() - pending.size());
+  j += fmt::format("    \"fault_runs\": {}\n", pending.size());
+  j += "  }";
+  plan.expanded_json = std::move(j);
+  return plan;
+}
+
+}  // namespace
+
+Plan parse_campaign(const std::string& yaml_text, const std::string& origin,
+                    const std::string& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(
+        fmt::format("{} line {}: not valid YAML: {}", origin, e.mark.line + 1, e.msg));
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  try {
+    return SpecReader(origin, base_dir).read(root);
+  } catch (const YAML::Exception& e) {
+    // A shape the reader did not expect: still a ScenarioError naming the line.
+    throw ScenarioError(fmt::format("{} line {}: {}", origin, e.mark.line + 1, e.msg));
+  }
+}
+
+Plan load_campaign(const std::string& spec_path) {
+  std::ifstream in(spec_path);
+  if (!in) throw ScenarioError(fmt::format("campaign {}: cannot open", spec_path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string base = std::filesystem::path(spec_path).parent_path().string();
+  return parse_campaign(ss.str(), spec_path, base.empty() ? "." : base);
+}
+
+}  // namespace suspftc::campaign

@@ -1,0 +1,407 @@
+// summary.md and criticality.csv: the criticality matrix and its evidence, from the rows alone
+// (and the spec's settings as campaign.json holds them), so that a merge of shards writes what
+// the unsharded run writes.
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+
+#include "campaign_internal.hpp"
+#include "suspftc/campaign/campaign.hpp"
+
+namespace suspftc::campaign::detail {
+
+SummaryConfig summary_config(const std::string& campaign_json_text,
+                             const std::vector<std::string>& header) {
+  SummaryConfig c;
+  YAML::Node j;
+  try {
+    j = YAML::Load(campaign_json_text);
+  } catch (const YAML::Exception& e) {
+    throw CampaignError(fmt::format("campaign.json: not valid JSON: {}", e.msg));
+  }
+  const YAML::Node x = j["expanded"];
+  const auto text = [](const YAML::Node& n) { return n ? n.as<std::string>() : std::string(); };
+  c.name = text(x["name"]);
+  c.description = text(x["description"]);
+  c.spec = text(x["spec"]);
+  c.base_scenario = text(x["base_scenario"]);
+  c.code_version = text(j["code_version"]);
+  for (const auto& s : x["base_set"]) c.base_set.push_back(s.as<std::string>());
+  for (const auto& s : x["degradation"]) c.degradation.push_back(s.as<std::string>());
+  c.window_start_s = x["window_s"][0].as<double>();
+  c.window_end = x["window_s"][1].as<std::string>();
+  c.verdicts.negligible_ratio = x["verdicts"]["negligible_ratio"].as<double>();
+  c.verdicts.compensated_ratio = x["verdicts"]["compensated_ratio"].as<double>();
+  c.verdicts.critical_passive_fraction = x["verdicts"]["critical_passive_fraction"].as<double>();
+  if (x["sampling"]) {
+    c.sampling = fmt::format("{} random draws (seed {}), each run with every ftc value",
+                             x["sampling"]["draws"].as<std::string>(),
+                             x["sampling"]["seed"].as<std::string>());
+  }
+  const auto seed = std::find(header.begin(), header.end(), "seed");
+  const auto ref = std::find(header.begin(), header.end(), "reference_row");
+  if (seed != header.end() && ref != header.end() && seed < ref)
+    c.parameter_keys.assign(seed + 1, ref);
+  return c;
+}
+
+namespace {
+
+std::string fmt_ratio(double v) {
+  if (!std::isfinite(v)) return "-";
+  if (v >= 100.0) return fmt::format("{:.0f}", v);
+  if (v >= 10.0) return fmt::format("{:.1f}", v);
+  return fmt::format("{:.2f}", v);
+}
+
+std::string fmt_value(double v) {
+  return std::isfinite(v) ? fmt::format("{:.4g}", v) : "-";
+}
+
+double max_of(double a, double b) {
+  if (!std::isfinite(a)) return b;
+  if (!std::isfinite(b)) return a;
+  return std::max(a, b);
+}
+
+double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+// The worst of a group of fault runs, with fault tolerance off and on.
+struct Cell {
+  std::size_t runs = 0, failed_off = 0, failed_on = 0, off = 0, on = 0;
+  double worst_off = kNaN, worst_on = kNaN;
+  double passive_off = kNaN, passive_on = kNaN;
+  std::vector<double> deg_off, deg_on;
+  std::size_t worst_row = 0;
+  double worst_final = -1.0;
+  int worst_metric = -1;
+  void add(const Row& r, const std::vector<int>& degradation_metrics) {
+    ++runs;
+    const bool on_row = r.ftc == "on";
+    (on_row ? on : off) += 1;
+    if (!r.ok) {
+      (on_row ? failed_on : failed_off) += 1;
+      return;
+    }
+    (on_row ? deg_on : deg_off).push_back(r.degradation);
+    double& w = on_row ? worst_on : worst_off;
+    w = max_of(w, r.degradation);
+    double& p = on_row ? passive_on : passive_off;
+    p = max_of(p, r.passive_fraction);
+    if (std::isfinite(r.degradation) && r.degradation > worst_final) {
+      worst_final = r.degradation;
+      worst_row = r.index;
+      for (int m : degradation_metrics)
+        if (r.vs_ref[m] == r.degradation) worst_metric = m;
+    }
+  }
+  // The verdict with fault tolerance as the campaign ran it last: on when it ran it.
+  std::string verdict(const VerdictThresholds& t) const {
+    if (runs == 0) return "-";
+    const bool has_on = on > 0;
+    const double final_deg = has_on ? worst_on : worst_off;
+    const double final_passive = has_on ? passive_on : passive_off;
+    const std::size_t final_failed = has_on ? failed_on : failed_off;
+    if (final_failed > 0) return "critical";
+    if (std::isfinite(final_passive) && final_passive >= t.critical_passive_fraction)
+      return "critical";
+    const bool off_negligible = off == 0 || (failed_off == 0 && std::isfinite(worst_off) &&
+                                             worst_off <= t.negligible_ratio);
+    if (off_negligible && std::isfinite(final_deg) && final_deg <= t.negligible_ratio)
+      return "negligible";
+    if (has_on && off > 0 && !off_negligible && std::isfinite(worst_on) &&
+        worst_on <= t.compensated_ratio)
+      return "compensated";
+    return "degraded";
+  }
+};
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
+                   const std::string& out_dir) {
+  const VerdictThresholds& t = cfg.verdicts;
+  std::vector<int> deg_metrics;
+  for (const auto& name : cfg.degradation) {
+    for (int m = 0; m < kNumMetrics; ++m)
+      if (kMetricNames[m] == name) deg_metrics.push_back(m);
+  }
+  std::vector<const Row*> faults, baselines;
+  for (const Row& r : rows) (r.role == "fault" ? faults : baselines).push_back(&r);
+
+  // Sensors and kinds in the canonical order, those that the campaign has.
+  std::vector<std::string> sensors, kinds;
+  for (auto s : kSensorNames) {
+    if (std::any_of(faults.begin(), faults.end(), [&](const Row* r) { return r->sensor == s; }))
+      sensors.emplace_back(s);
+  }
+  for (auto k : kFaultKindNames) {
+    if (std::any_of(faults.begin(), faults.end(), [&](const Row* r) { return r->kind == k; }))
+      kinds.emplace_back(k);
+  }
+  std::map<std::pair<std::string, std::string>, Cell> cells;
+  for (const Row* r : faults) cells[{r->sensor, r->kind}].add(*r, deg_metrics);
+  const bool has_on =
+      std::any_of(faults.begin(), faults.end(), [](const Row* r) { return r->ftc == "on"; });
+  const bool has_off =
+      std::any_of(faults.begin(), faults.end(), [](const Row* r) { return r->ftc != "on"; });
+
+  std::size_t failed = 0;
+  for (const Row& r : rows) failed += r.ok ? 0 : 1;
+  std::string md;
+  md += fmt::format("# Campaign `{}`\n\n", cfg.name);
+  if (!cfg.description.empty()) md += cfg.description + "\n\n";
+  md += fmt::format("- spec: `{}`; base scenario `{}`{}\n", cfg.spec, cfg.base_scenario,
+                    cfg.base_set.empty() ? "" : " with `" + join(cfg.base_set, "`, `") + "`");
+  md += fmt::format("- runs: {} ({} fault runs, {} baselines){}; {} failed\n", rows.size(),
+                    faults.size(), baselines.size(),
+                    cfg.sampling.empty() ? "" : "; " + cfg.sampling, failed);
+  md += fmt::format("- metrics over t in [{}, {}] s\n", cfg.window_start_s,
+                    cfg.window_end == "end" ? "end of run" : cfg.window_end);
+  md += fmt::format(
+      "- degradation of a run: the largest of {} as a ratio to the fault-free run in the same "
+      "controller mode (same parameters, road, speed and seed); passive fraction: the same "
+      "metrics as a ratio to the passive run\n",
+      join(cfg.degradation, ", "));
+  md += fmt::format(
+      "- verdict of a cell, from its worst run (with FTC on where the campaign runs it): "
+      "**critical** if a run failed or the passive fraction reached {}; **negligible** if the "
+      "degradation stayed <= {} (FTC off and on); **compensated** if it exceeded that with FTC "
+      "off and stayed <= {} with FTC on; **degraded** otherwise\n",
+      t.critical_passive_fraction, t.negligible_ratio, t.compensated_ratio);
+  md += fmt::format("- code: `{}`\n\n", cfg.code_version);
+
+  // The matrix.
+  std::map<std::string, int> verdict_count;
+  md += "## Criticality matrix\n\n";
+  md += fmt::format("Worst degradation in each cell, {}, and its verdict.\n\n",
+                    has_off && has_on ? "FTC off / FTC on"
+                    : has_on          ? "FTC on"
+                                      : "FTC off");
+  md += "| sensor |";
+  for (const auto& k : kinds) md += " " + k + " |";
+  md += "\n|---|";
+  for (std::size_t i = 0; i < kinds.size(); ++i) md += "---|";
+  md += "\n";
+  std::string csv =
+      "sensor,kind,runs,failed,degradation_ftc_off,degradation_ftc_on,passive_fraction,verdict\n";
+  for (const auto& s : sensors) {
+    md += "| " + s + " |";
+    for (const auto& k : kinds) {
+      const auto it = cells.find({s, k});
+      if (it == cells.end()) {
+        md += " |";
+        csv += fmt::format("{},{},0,0,,,,\n", s, k);
+        continue;
+      }
+      const Cell& c = it->second;
+      const std::string v = c.verdict(t);
+      ++verdict_count[v];
+      const auto side = [](std::size_t n, std::size_t failed_n, double worst) {
+        if (n == 0) return std::string();
+        return failed_n > 0 ? std::string("fail") : fmt_ratio(worst);
+      };
+      std::string nums;
+      if (has_off) nums = side(c.off, c.failed_off, c.worst_off);
+      if (has_on) nums += (has_off ? " / " : "") + side(c.on, c.failed_on, c.worst_on);
+      md += fmt::format(" {} {} |", nums, v == "critical" ? "**critical**" : v);
+      const double pf = c.on > 0 ? c.passive_on : c.passive_off;
+      const auto num = [](double x) { return std::isfinite(x) ? fmt::format("{}", x) : ""; };
+      csv += fmt::format("{},{},{},{},{},{},{},{}\n", s, k, c.runs, c.failed_off + c.failed_on,
+                         c.off ? num(c.worst_off) : "", c.on ? num(c.worst_on) : "", num(pf), v);
+    }
+    md += "\n";
+  }
+  md += "\n";
+  std::vector<std::string> counts;
+  for (const char* v : {"negligible", "compensated", "degraded", "critical"})
+    counts.push_back(fmt::format("{} {}", v, verdict_count[v]));
+  md += "Cells: " + join(counts, ", ") + ".\n\n";
+
+  // Baselines.
+  const auto param_label = [&](const Row& r) {
+    std::vector<std::string> p;
+    for (std::size_t a = 0; a < r.parameters.size() && a < cfg.parameter_keys.size(); ++a)
+      if (r.parameters[a] != "base") p.push_back(cfg.parameter_keys[a] + "=" + r.parameters[a]);
+    return p.empty() ? std::string("base") : join(p, ", ");
+  };
+  md += "## Baselines\n\n";
+  md += "Fault-free runs (RMS over the window; the passive run's ratio to itself is 1).\n\n";
+  md +=
+      "| row | parameters | road | speed | seed | mode | zdd RMS [m/s^2] | thetadd RMS [rad/s^2] "
+      "| phidd RMS [rad/s^2] | travel RMS [m] | tyre load RMS [N] | vs passive: zdd, thetadd, "
+      "phidd |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const auto m = [](Metric x) { return static_cast<int>(x); };
+  for (const Row* r : baselines) {
+    if (!r->ok) {
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | failed: {} | | | | | |\n", r->index,
+                        param_label(*r), r->road, r->speed, r->seed, r->mode, r->error);
+      continue;
+    }
+    md += fmt::format(
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |\n", r->index,
+        param_label(*r), r->road, r->speed, r->seed, r->mode,
+        fmt_value(r->metric[m(Metric::kZddRms)]), fmt_value(r->metric[m(Metric::kThetaddRms)]),
+        fmt_value(r->metric[m(Metric::kPhiddRms)]), fmt_value(r->metric[m(Metric::kTravelRms)]),
+        fmt_value(r->metric[m(Metric::kTyreLoadRms)]), fmt_ratio(r->vs_passive[m(Metric::kZddRms)]),
+        fmt_ratio(r->vs_passive[m(Metric::kThetaddRms)]),
+        fmt_ratio(r->vs_passive[m(Metric::kPhiddRms)]));
+  }
+  md += "\n";
+
+  // Every cell's spread.
+  md += "## Cells\n\n";
+  md +=
+      "Degradation over each cell's runs (median and maximum); the worst passive fraction; the "
+      "metric and the row of the worst run.\n\n";
+  md +=
+      "| sensor | kind | runs | failed | FTC off: median, max | FTC on: median, max | passive "
+      "fraction | worst on | worst row | verdict |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : sensors) {
+    for (const auto& k : kinds) {
+      const auto it = cells.find({s, k});
+      if (it == cells.end()) continue;
+      const Cell& c = it->second;
+      const auto spread = [](const std::vector<double>& v, std::size_t n) {
+        if (n == 0) return std::string("-");
+        return fmt::format("{}, {}", fmt_ratio(quantile(v, 0.5)), fmt_ratio(quantile(v, 1.0)));
+      };
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", s, k, c.runs,
+                        c.failed_off + c.failed_on, spread(c.deg_off, c.off),
+                        spread(c.deg_on, c.on), fmt_ratio(c.on > 0 ? c.passive_on : c.passive_off),
+                        c.worst_metric >= 0 ? std::string(kMetricNames[c.worst_metric]) : "-",
+                        c.worst_final >= 0 ? fmt::format("{}", c.worst_row) : "-", c.verdict(t));
+    }
+  }
+  md += "\n";
+
+  // Axes other than sensor and kind that take more than one value among the fault runs.
+  struct Axis {
+    std::string name;
+    std::function<std::string(const Row&)> value;
+  };
+  std::vector<Axis> axes = {{"magnitude", [](const Row& r) { return r.kind + " " + r.magnitude; }},
+                            {"onset_s", [](const Row& r) { return r.onset; }},
+                            {"duration_s", [](const Row& r) { return r.duration; }},
+                            {"seed", [](const Row& r) { return r.seed; }},
+                            {"road", [](const Row& r) { return r.road; }},
+                            {"speed_m_s", [](const Row& r) { return r.speed; }},
+                            {"mode", [](const Row& r) { return r.mode; }}};
+  for (std::size_t a = 0; a < cfg.parameter_keys.size(); ++a) {
+    axes.push_back({cfg.parameter_keys[a], [a](const Row& r) {
+                      return a < r.parameters.size() ? r.parameters[a] : std::string();
+                    }});
+  }
+  constexpr std::size_t kMaxAxisValues = 40;  // a drawn axis has a value per run: no table
+  std::string by_axis;
+  for (const Axis& ax : axes) {
+    std::vector<std::string> order;
+    std::map<std::string, Cell> by;
+    std::map<std::string, std::set<std::string>> critical_cells;
+    for (const Row* r : faults) {
+      const std::string v = ax.value(*r);
+      if (!by.count(v)) order.push_back(v);
+      by[v].add(*r, deg_metrics);
+    }
+    if (by.size() < 2 || by.size() > kMaxAxisValues) continue;
+    // The magnitude labels differ per sensor group: only a table when some cell has several.
+    if (ax.name == "magnitude") {
+      std::map<std::pair<std::string, std::string>, std::set<std::string>> mags;
+      bool several = false;
+      for (const Row* r : faults) {
+        auto& s = mags[{r->sensor, r->kind}];
+        s.insert(r->magnitude);
+        several = several || s.size() > 1;
+      }
+      if (!several) continue;
+    }
+    // Verdicts per value: of the sensor x kind cells restricted to that value.
+    std::map<std::string, std::map<std::pair<std::string, std::string>, Cell>> sub;
+    for (const Row* r : faults) sub[ax.value(*r)][{r->sensor, r->kind}].add(*r, deg_metrics);
+    by_axis += fmt::format("### {}\n\n", ax.name);
+    by_axis +=
+        "| value | runs | failed | worst degradation FTC off | FTC on | worst passive "
+        "fraction | cells negligible / compensated / degraded / critical |\n"
+        "|---|---|---|---|---|---|---|\n";
+    for (const auto& v : order) {
+      const Cell& c = by[v];
+      std::map<std::string, int> vc;
+      for (const auto& [key, cell] : sub[v]) ++vc[cell.verdict(t)];
+      by_axis += fmt::format("| {} | {} | {} | {} | {} | {} | {} / {} / {} / {} |\n", v, c.runs,
+                             c.failed_off + c.failed_on, c.off ? fmt_ratio(c.worst_off) : "-",
+                             c.on ? fmt_ratio(c.worst_on) : "-",
+                             fmt_ratio(max_of(c.passive_off, c.passive_on)), vc["negligible"],
+                             vc["compensated"], vc["degraded"], vc["critical"]);
+    }
+    by_axis += "\n";
+  }
+  if (!by_axis.empty()) md += "## By axis\n\n" + by_axis;
+
+  // The worst runs.
+  std::vector<const Row*> worst;
+  for (const Row* r : faults)
+    if (r->ok && std::isfinite(r->degradation)) worst.push_back(r);
+  std::stable_sort(worst.begin(), worst.end(),
+                   [](const Row* a, const Row* b) { return a->degradation > b->degradation; });
+  if (worst.size() > 15) worst.resize(15);
+  if (!worst.empty()) {
+    md +=
+        "## Worst runs\n\n| row | sensor | kind | magnitude | onset [s] | duration [s] | ftc | "
+        "degradation | passive fraction | zdd, thetadd, phidd RMS vs fault-free |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Row* r : worst) {
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |\n", r->index,
+                        r->sensor, r->kind, r->magnitude.empty() ? "-" : r->magnitude, r->onset,
+                        r->duration, r->ftc, fmt_ratio(r->degradation),
+                        fmt_ratio(r->passive_fraction), fmt_ratio(r->vs_ref[m(Metric::kZddRms)]),
+                        fmt_ratio(r->vs_ref[m(Metric::kThetaddRms)]),
+                        fmt_ratio(r->vs_ref[m(Metric::kPhiddRms)]));
+    }
+    md += "\n";
+  }
+  if (failed > 0) {
+    md +=
+        "## Failed runs\n\n| row | role | sensor | kind | magnitude | ftc | error |\n"
+        "|---|---|---|---|---|---|---|\n";
+    for (const Row& r : rows) {
+      if (r.ok) continue;
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", r.index, r.role, r.sensor, r.kind,
+                        r.magnitude.empty() ? "-" : r.magnitude, r.ftc, r.error);
+    }
+    md += "\n";
+  }
+
+  namespace fs = std::filesystem;
+  for (const auto& [name, text] :
+       {std::pair{"summary.md", &md}, std::pair{"criticality.csv", &csv}}) {
+    const fs::path p = fs::path(out_dir) / name;
+    std::ofstream out(p.string() + ".tmp", std::ios::trunc);
+    out << *text;
+    out.close();
+    if (!out) throw CampaignError(fmt::format("{}: cannot write", p.string()));
+    fs::rename(p.string() + ".tmp", p);
+  }
+}
+
+}  // namespace suspftc::campaign::detail
