@@ -19,6 +19,7 @@ PACKAGES=(
   python3-scipy                      # the scipy peer of the closed loop (scripts/peer/)
   clang-14 libclang-rt-14-dev        # libFuzzer targets (scripts/fuzz.sh)
   clang-format-14                    # the clang_format test (scripts/check-format.sh)
+  parallel                           # GNU parallel: campaign shards side by side (test_campaign_cli)
 )
 
 missing=()

@@ -337,7 +337,8 @@ std::vector<KindSpec> SpecReader::read_kinds(const YAML::Node& n) {
     std::vector<const char*> required;
     switch (*kind) {
       case FaultKind::kBreakdown:
-        r_.expect_map(body, kp, {});
+        if (!body.IsMap() || body.size() > 0)
+          r_.fail(kp, body, "a breakdown reads 0: it takes no magnitude; expected {}");
         break;
       case FaultKind::kStuck:
         r_.expect_map(body, kp, {"value"});

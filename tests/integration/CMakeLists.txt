@@ -48,3 +48,5 @@ add_dependencies(fuzz_commands suspd)
 add_test(NAME fuzz_commands_bounded COMMAND fuzz_commands --commands 5000 --seed 7 --domain 161)
 set_tests_properties(fuzz_commands_bounded PROPERTIES LABELS integration TIMEOUT 300
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+# suspd --campaign / --merge: signals, resume, shards under GNU parallel (no DDS involved).
+suspftc_integration_test(test_campaign_cli)

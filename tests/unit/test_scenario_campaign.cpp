@@ -6,9 +6,12 @@
 //   wrong shape    (k: v -> k: [1, 2, 3, 4, 5]) names the key and the line (five numbers fit
 //                  no field: corners take 4, axes 3, observer poles 2, the rest 1);
 //   tab indentation (an indented line starting with a tab) names the line.
+// The shipped campaign specs (scenarios/campaigns/) get the same three breakages, the wrong
+// shape being a mapping of an unknown key there (a list fits many of a spec's keys).
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -16,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "suspftc/campaign/spec.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 
 namespace suspftc {
@@ -177,18 +181,21 @@ struct KeyLine {
   std::string indent, key, spacing, value;
 };
 
-void collect(const YAML::Node& n, const std::vector<std::string>& lines,
-             std::vector<KeyLine>& out) {
+// A campaign spec's keys may be dotted scenario keys (grid.parameters, base.set).
+void collect(const YAML::Node& n, const std::vector<std::string>& lines, std::vector<KeyLine>& out,
+             bool dotted = false) {
   static const std::regex kKeyLine(R"(^(\s*)([A-Za-z_][A-Za-z0-9_]*):(\s*)(.*)$)");
+  static const std::regex kDottedKeyLine(R"(^(\s*)([A-Za-z_][A-Za-z0-9_.]*):(\s*)(.*)$)");
   if (n.IsSequence()) {
-    for (const auto& item : n) collect(item, lines, out);
+    for (const auto& item : n) collect(item, lines, out, dotted);
   } else if (n.IsMap()) {
     for (const auto& kv : n) {
       const auto i = static_cast<std::size_t>(kv.first.Mark().line);
       std::smatch m;
-      if (i < lines.size() && std::regex_match(lines[i], m, kKeyLine) && m[2] == kv.first.Scalar())
+      if (i < lines.size() && std::regex_match(lines[i], m, dotted ? kDottedKeyLine : kKeyLine) &&
+          m[2] == kv.first.Scalar())
         out.push_back({i, m[1], m[2], m[3], m[4]});
-      collect(kv.second, lines, out);
+      collect(kv.second, lines, out, dotted);
     }
   }
 }
@@ -257,6 +264,90 @@ TEST(ScenarioCampaign, TabIndentationIsRefusedNamingTheLine) {
       });
   std::printf("%d tab-indented files, each refused naming the line\n", broken);
   EXPECT_GT(broken, 50);
+}
+
+std::vector<Source> campaign_sources() {
+  std::vector<Source> out;
+  for (const auto& f : std::filesystem::directory_iterator(std::string(SUSPFTC_SOURCE_DIR) +
+                                                           "/scenarios/campaigns")) {
+    if (f.path().extension() != ".yaml") continue;
+    std::ifstream in(f.path());
+    std::stringstream ss;
+    ss << in.rdbuf();
+    out.push_back({f.path().string(), ss.str()});
+  }
+  std::sort(out.begin(), out.end(),
+            [](const Source& a, const Source& b) { return a.origin < b.origin; });
+  return out;
+}
+
+Outcome load_spec(const std::string& text, const std::string& origin) {
+  try {
+    campaign::parse_campaign(text, origin, std::filesystem::path(origin).parent_path().string());
+    return {false, "it loaded"};
+  } catch (const ScenarioError& e) {
+    return {true, e.what()};
+  } catch (const std::exception& e) {
+    return {false, std::string("another exception: ") + e.what()};
+  }
+}
+
+TEST(CampaignSpecCampaign, TheShippedSpecsLoadUnbroken) {
+  const auto specs = campaign_sources();
+  EXPECT_GE(specs.size(), 3u);
+  for (const auto& s : specs) {
+    const Outcome o = load_spec(s.text, s.origin);
+    EXPECT_EQ(o.message, "it loaded") << s.origin;
+  }
+}
+
+TEST(CampaignSpecCampaign, EveryBrokenKeyLineIsRefusedNamingFileKeyAndLine) {
+  int broken = 0;
+  for (const auto& src : campaign_sources()) {
+    const auto lines = split_lines(src.text);
+    std::vector<KeyLine> keys;
+    collect(YAML::Load(src.text), lines, keys, /*dotted=*/true);
+    for (const KeyLine& k : keys) {
+      const std::size_t line = k.index + 1;
+      const std::string where =
+          src.origin + " line " + std::to_string(line) + ": " + lines[k.index];
+
+      auto renamed = lines;
+      renamed[k.index] = k.indent + k.key + "_typo:" + k.spacing + k.value;
+      Outcome o = load_spec(join(renamed), src.origin);
+      ++broken;
+      EXPECT_TRUE(o.scenario_error) << where << " (renamed): " << o.message;
+      EXPECT_NE(o.message.find(k.key + "_typo"), std::string::npos) << where << ": " << o.message;
+      EXPECT_NE(o.message.find("expected"), std::string::npos) << where << ": " << o.message;
+      EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
+      EXPECT_EQ(o.message.rfind(src.origin, 0), 0u) << where << ": " << o.message;
+
+      if (k.value.empty() || k.value[0] == '#' || k.value[0] == '>' || k.value[0] == '|') {
+        // A section: its value starts on the next line.
+      } else {
+        auto reshaped = lines;
+        reshaped[k.index] = k.indent + k.key + ": {no_such_key: [1, 2, 3, 4, 5]}";
+        o = load_spec(join(reshaped), src.origin);
+        ++broken;
+        EXPECT_TRUE(o.scenario_error) << where << " (bad value): " << o.message;
+        EXPECT_NE(o.message.find(k.key), std::string::npos) << where << ": " << o.message;
+        EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
+        EXPECT_EQ(o.message.rfind(src.origin, 0), 0u) << where << ": " << o.message;
+      }
+
+      if (!k.indent.empty()) {
+        auto tabbed = lines;
+        tabbed[k.index] = "\t";
+        tabbed[k.index].append(lines[k.index], k.indent.size());
+        o = load_spec(join(tabbed), src.origin);
+        ++broken;
+        EXPECT_TRUE(o.scenario_error) << where << " (tab): " << o.message;
+        EXPECT_TRUE(names_line(o.message, line)) << where << " (tab): " << o.message;
+      }
+    }
+  }
+  std::printf("%d broken campaign specs, each refused naming its file and line\n", broken);
+  EXPECT_GT(broken, 150);
 }
 
 }  // namespace
