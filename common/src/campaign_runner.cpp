@@ -15,7 +15,13 @@
 
 #include "campaign_internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
-#include "suspftc_version.hpp"  // generated at build time: SUSPFTC_CODE_VERSION
+// Generated at build time (cmake/version.cmake); a build outside CMake (scripts/fuzz.sh) has
+// no version to say.
+#if __has_include("suspftc_version.hpp")
+#include "suspftc_version.hpp"
+#else
+#define SUSPFTC_CODE_VERSION "unknown"
+#endif
 
 namespace suspftc::campaign {
 
