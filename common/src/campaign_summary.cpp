@@ -195,10 +195,11 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
   // The matrix.
   std::map<std::string, int> verdict_count;
   md += "## Criticality matrix\n\n";
-  md += fmt::format("Worst degradation in each cell, {}, and its verdict.\n\n",
-                    has_off && has_on ? "FTC off / FTC on"
-                    : has_on          ? "FTC on"
-                                      : "FTC off");
+  md +=
+      fmt::format("Worst degradation in each cell, {}, and its verdict (a blank cell: no run).\n\n",
+                  has_off && has_on ? "FTC off / FTC on"
+                  : has_on          ? "FTC on"
+                                    : "FTC off");
   md += "| sensor |";
   for (const auto& k : kinds) md += " " + k + " |";
   md += "\n|---|";
@@ -308,7 +309,16 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
                             {"road", [](const Row& r) { return r.road; }},
                             {"speed_m_s", [](const Row& r) { return r.speed; }},
                             {"mode", [](const Row& r) { return r.mode; }}};
-  for (std::size_t a = 0; a < cfg.parameter_keys.size(); ++a) {
+  // Parameters: the points themselves; and each key's marginal when points combine keys (one
+  // at a time, a key's "base" would lump together the variations of every other key).
+  bool combined = false;
+  for (const Row* r : faults) {
+    combined = combined || std::count_if(r->parameters.begin(), r->parameters.end(),
+                                         [](const std::string& v) { return v != "base"; }) > 1;
+  }
+  if (!cfg.parameter_keys.empty())
+    axes.push_back({"parameter point", [&](const Row& r) { return param_label(r); }});
+  for (std::size_t a = 0; combined && a < cfg.parameter_keys.size(); ++a) {
     axes.push_back({cfg.parameter_keys[a], [a](const Row& r) {
                       return a < r.parameters.size() ? r.parameters[a] : std::string();
                     }});
