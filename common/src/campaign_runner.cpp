@@ -132,6 +132,20 @@ void write_outputs(const fs::path& dir, const std::string& header,
                         dir.string());
 }
 
+// Rows whose status is error (a road or a label may be called "error": the column decides).
+std::size_t failed_rows(const std::string& header,
+                        const std::map<std::size_t, std::string>& lines) {
+  const auto cols = detail::csv_split(header);
+  const auto status =
+      static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "status") - cols.begin());
+  std::size_t n = 0;
+  for (const auto& [i, l] : lines) {
+    const auto f = detail::csv_split(l);
+    n += status < f.size() && f[status] == "error" ? 1 : 0;
+  }
+  return n;
+}
+
 bool incomplete_campaign_in(const fs::path& dir) {
   if (fs::exists(dir / kJournal)) return true;
   if (!fs::exists(dir / kJson)) return false;
@@ -321,7 +335,7 @@ Report run_campaign(const Plan& plan, const Options& opt) {
   for (const Run& r : plan.runs) owned_total += owned(r.index) ? 1 : 0;
   rep.complete = done.size() == owned_total;
   rep.rows = done.size();
-  for (const auto& [i, l] : done) rep.failed += l.find(",error,") != std::string::npos ? 1 : 0;
+  rep.failed = failed_rows(header, done);
 
   const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
   const std::string entry = fmt::format(
@@ -419,7 +433,7 @@ Report merge_campaigns(const std::vector<std::string>& shard_dirs, const std::st
   rep.complete = true;
   rep.rows = lines.size();
   rep.summary = true;
-  for (const auto& [i, l] : lines) rep.failed += l.find(",error,") != std::string::npos ? 1 : 0;
+  rep.failed = failed_rows(header, lines);
   rep.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   return rep;
 }

@@ -396,8 +396,10 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
         "|---|---|---|---|---|---|---|\n";
     for (const Row& r : rows) {
       if (r.ok) continue;
+      std::string error = r.error;  // a '|' would end the table's cell
+      std::replace(error.begin(), error.end(), '|', '/');
       md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", r.index, r.role, r.sensor, r.kind,
-                        r.magnitude.empty() ? "-" : r.magnitude, r.ftc, r.error);
+                        r.magnitude.empty() ? "-" : r.magnitude, r.ftc, error);
     }
     md += "\n";
   }
