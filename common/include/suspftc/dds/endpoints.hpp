@@ -76,8 +76,10 @@ class Writer {
   // For the real-time loop: returns the code instead of throwing (a reader that stalls the
   // reliable stream makes a write time out; the loop counts it and goes on).
   dds_return_t try_write(const Msg& m) const { return dds_write(entity_.get(), &m); }
-  // Ends the instance cleanly for readers (NOT_ALIVE_DISPOSED) on shutdown.
-  void dispose(const Msg& key_holder) const { dds_writedispose(entity_.get(), &key_holder); }
+  // Ends the instance cleanly for readers (NOT_ALIVE_DISPOSED) on shutdown. Only the key
+  // travels: dds_writedispose would also write the key holder as data, which a recorder of a
+  // server that exits took for one more sample (and marked a server restart).
+  void dispose(const Msg& key_holder) const { dds_dispose(entity_.get(), &key_holder); }
   dds_entity_t get() const { return entity_.get(); }
   bool wait_for_readers(std::chrono::milliseconds timeout, int count = 1) const {
     return wait_for_match(entity_.get(), true, timeout, count);
