@@ -6,6 +6,7 @@
 #include <string>
 
 #include "suspftc/dds/client.hpp"
+#include "suspftc/util/sample_time.hpp"
 
 namespace suspftc::cli {
 
@@ -25,10 +26,6 @@ struct CommonOptions {
     return std::chrono::milliseconds(static_cast<long>(timeout_s * 1000.0));
   }
 };
-
-// The sample instant k * Ts with the decimals of the sample period: "0.0123", not the
-// 0.012300000000000002 that the double k * Ts is in shortest round-trip form.
-std::string sample_instant(std::uint64_t step, double sample_period_s);
 
 // A halted vehicle: the sample it stopped at (the status' and the event's step) and why (the
 // text of its event "halted: REASON"; empty when this client did not see that event: the

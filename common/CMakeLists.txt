@@ -2,6 +2,8 @@
 # of DDS or SUNDIALS; only integrate/ (CVODE) touches SUNDIALS.
 add_library(suspftc_common STATIC
   src/require.cpp
+  src/names.cpp
+  src/sample_time.cpp
   src/parameters.cpp
   src/plant.cpp
   src/road.cpp

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "suspftc/util/names.hpp"
 #include "suspftc/util/require.hpp"
 
 namespace suspftc {
@@ -35,6 +36,10 @@ std::optional<FaultKind> fault_kind_from_string(std::string_view name) {
     if (kFaultKindNames[i] == name) return static_cast<FaultKind>(i);
   }
   return std::nullopt;
+}
+
+std::string not_a_fault_kind(std::string_view name) {
+  return not_one_of(name, "a fault kind", kFaultKindNames);
 }
 
 void validate(const FaultSpec& f) {

@@ -24,16 +24,23 @@ void validate(const FtcConfig& c) {
           c.detection_delay_s, "a finite delay >= 0 s");
 }
 
-std::string describe(const FtcStatus& s) {
-  switch (s.action) {
+std::string_view to_string(FtcAction action) {
+  switch (action) {
     case FtcAction::kOff:
       return "off";
     case FtcAction::kNominal:
       return "nominal";
     case FtcAction::kHeaveObserver:
+      return "heave->observer";
     case FtcAction::kCritical:
-      break;
+      return "critical";
   }
+  return "unknown";
+}
+
+std::string describe(const FtcStatus& s) {
+  if (s.action == FtcAction::kOff || s.action == FtcAction::kNominal)
+    return std::string(to_string(s.action));
   std::string out = s.heave_substituted ? "heave->observer" : "";
   for (int i = 0; i < kNumSensors; ++i) {
     if (s.critical_sensors & (1u << i))

@@ -319,19 +319,13 @@ FaultSpec read_fault(Reader& r, const YAML::Node& n, const std::string& p) {
   if (const auto id = sensor_from_string(sensor)) {
     f.sensor = *id;
   } else {
-    std::string list;
-    for (auto name : kSensorNames) list += (list.empty() ? "" : ", ") + std::string(name);
-    r.fail(p + ".sensor", n["sensor"],
-           fmt::format("'{}' is not a sensor; expected one of: {}", sensor, list));
+    r.fail(p + ".sensor", n["sensor"], not_a_sensor(sensor));
   }
   const std::string kind = r.text(n["kind"], p + ".kind");
   if (const auto k = fault_kind_from_string(kind)) {
     f.kind = *k;
   } else {
-    std::string list;
-    for (auto name : kFaultKindNames) list += (list.empty() ? "" : ", ") + std::string(name);
-    r.fail(p + ".kind", n["kind"],
-           fmt::format("'{}' is not a fault kind; expected one of: {}", kind, list));
+    r.fail(p + ".kind", n["kind"], not_a_fault_kind(kind));
   }
   if (n["value"]) f.value = r.number(n["value"], p + ".value");
   if (n["sigma"]) f.sigma = r.number(n["sigma"], p + ".sigma");
@@ -519,9 +513,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
         ClearFaults clear;
         if (name != "all") {
           const auto id = sensor_from_string(name);
-          if (!id)
-            r.fail(p + ".clear", c,
-                   fmt::format("'{}' is not a sensor; expected a sensor name or all", name));
+          if (!id) r.fail(p + ".clear", c, not_a_sensor(name, /*or_all=*/true));
           clear.sensor = *id;
         }
         e.clear = clear;

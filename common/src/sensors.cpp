@@ -1,5 +1,7 @@
 #include "suspftc/faults/sensors.hpp"
 
+#include "suspftc/util/names.hpp"
+
 namespace suspftc {
 
 std::optional<SensorId> sensor_from_string(std::string_view name) {
@@ -7,6 +9,14 @@ std::optional<SensorId> sensor_from_string(std::string_view name) {
     if (kSensorNames[i] == name) return static_cast<SensorId>(i);
   }
   return std::nullopt;
+}
+
+std::string not_a_sensor(std::string_view name, bool or_all) {
+  if (!or_all) return not_one_of(name, "a sensor", kSensorNames);
+  std::array<std::string_view, kNumSensors + 1> with_all{};
+  with_all[0] = "all";
+  for (int i = 0; i < kNumSensors; ++i) with_all[i + 1] = kSensorNames[i];
+  return not_one_of(name, "a sensor", with_all);
 }
 
 SensorStates states_of(SensorId sensor) {

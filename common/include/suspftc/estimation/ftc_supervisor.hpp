@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "suspftc/faults/fault_model.hpp"
 
@@ -27,6 +28,8 @@ enum class FtcAction : std::uint8_t {
   kHeaveObserver,  // z, dz replaced by the estimate
   kCritical,       // an isolated fault that no observer covers
 };
+inline constexpr int kNumFtcActions = 4;
+std::string_view to_string(FtcAction action);  // "off", "nominal", "heave->observer", "critical"
 
 struct FtcStatus {
   FtcAction action = FtcAction::kOff;
@@ -43,6 +46,8 @@ class FtcSupervisor {
 
   void set_enabled(bool enabled) { config_.enabled = enabled; }
   void set_detection_delay(double delay_s) { config_.detection_delay_s = delay_s; }
+  bool enabled() const { return config_.enabled; }
+  double detection_delay_s() const { return config_.detection_delay_s; }
   void reset();
 
   // One sample: `active` are the faults acting on the sensors now. Returns what to do.

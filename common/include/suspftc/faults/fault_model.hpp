@@ -42,6 +42,8 @@ inline std::string_view to_string(FaultKind k) {
   return kFaultKindNames[static_cast<int>(k)];
 }
 std::optional<FaultKind> fault_kind_from_string(std::string_view name);
+// The one wording of a bad fault kind: "'broken' is not a fault kind; expected one of: ...".
+std::string not_a_fault_kind(std::string_view name);
 
 struct FaultSpec {
   SensorId sensor = SensorId::kHeave;
@@ -53,6 +55,7 @@ struct FaultSpec {
   double amplitude = 0.0;             // outliers: spike size (> 0)
   double rate_hz = 0.0;               // outliers: mean spikes per second (> 0)
   std::optional<std::uint64_t> seed;  // random kinds: default derives from the fault's ordinal
+  bool operator==(const FaultSpec&) const = default;
 };
 
 // Throws std::invalid_argument naming the field ("fault.sigma = -1: expected ...").

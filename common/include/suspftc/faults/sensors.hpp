@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "suspftc/model/state.hpp"
@@ -40,6 +41,10 @@ inline std::string_view to_string(SensorId s) {
   return kSensorNames[static_cast<int>(s)];
 }
 std::optional<SensorId> sensor_from_string(std::string_view name);
+// The one wording of a bad sensor name, wherever it comes from (a scenario, a command, susp):
+// "'heavy' is not a sensor; expected one of: heave, pitch, ..."; with or_all (a clear), "all"
+// leads the list.
+std::string not_a_sensor(std::string_view name, bool or_all = false);
 
 // The state indices (0-based) a sensor provides: one or two of them.
 struct SensorStates {
