@@ -4,6 +4,9 @@
 
 #include <cmath>
 
+#include "suspftc/util/names.hpp"
+#include "suspftc/util/sample_time.hpp"
+
 namespace suspftc {
 namespace {
 
@@ -34,19 +37,27 @@ std::string_view to_string(Pace pace) {
 }
 
 std::optional<Pace> pace_from_string(std::string_view name) {
-  if (name == "realtime") return Pace::kRealtime;
-  if (name == "fast") return Pace::kFast;
-  if (name == "lockstep") return Pace::kLockstep;
+  for (std::size_t i = 0; i < kPaceNames.size(); ++i)
+    if (kPaceNames[i] == name) return static_cast<Pace>(i);
   return std::nullopt;
 }
 
+std::string not_a_pace(std::string_view name) {
+  return not_one_of(name, "a pace", kPaceNames);
+}
+
+std::optional<ControllerMode> mode_from_string(std::string_view name) {
+  for (std::size_t i = 0; i < kModeNames.size(); ++i)
+    if (kModeNames[i] == name) return static_cast<ControllerMode>(i);
+  return std::nullopt;
+}
+
+std::string not_a_mode(std::string_view name) {
+  return not_one_of(name, "a controller mode", kModeNames);
+}
+
 World::World(const Scenario& scenario, Pace pace, double rtf)
-    : scenario_(scenario),
-      sim_(std::make_unique<Simulation>(scenario_)),
-      pace_(pace),
-      rtf_(rtf),
-      ftc_enabled_(scenario.ftc.enabled),
-      detection_delay_s_(scenario.ftc.detection_delay_s) {}
+    : scenario_(scenario), sim_(std::make_unique<Simulation>(scenario_)), pace_(pace), rtf_(rtf) {}
 
 CommandResult World::reject(std::string reason) {
   ++counters_.commands_rejected;
@@ -83,12 +94,14 @@ CommandResult World::apply(const Command& command) {
             FaultSpec spec = c.spec;
             if (c.start_now) {
               spec.start_s = now;
-            } else if (!std::isfinite(spec.start_s) || spec.start_s < now - 1e-9 * ts) {
-              return reject(
-                  fmt::format("fault.start_s = {}: in the past (sim time is {} s); expected a time "
-                              ">= {} s or 'now'",
-                              spec.start_s, now, now));
+            } else if (spec.start_s < now - 1e-9 * ts) {
+              const std::string t = sample_instant(sim_->step_index(), ts);
+              return reject(fmt::format(
+                  "fault.start_s = {}: in the past (sim time is {} s); expected a time >= {} s or "
+                  "'now'",
+                  spec.start_s, t, t));
             }
+            // The one check of the fault's values (the DDS conversion only reads names).
             try {
               sim_->add_fault(spec);
             } catch (const std::exception& e) {
@@ -96,7 +109,7 @@ CommandResult World::apply(const Command& command) {
             }
             CommandResult r =
                 accept(fmt::format("fault {} {} from t = {} s", to_string(spec.sensor),
-                                   to_string(spec.kind), spec.start_s));
+                                   to_string(spec.kind), sim_time_text(spec.start_s, ts)));
             r.effect_step = sim_->steps_for(spec.start_s);
             if (static_cast<double>(r.effect_step) * ts < spec.start_s - 1e-9 * ts) ++r.effect_step;
             r.effect_time_s = static_cast<double>(r.effect_step) * ts;
@@ -131,22 +144,26 @@ CommandResult World::apply(const Command& command) {
           },
           [&](const RunUntil& c) -> CommandResult {
             if (!std::isfinite(c.t_s) || c.t_s <= now) {
-              return reject(fmt::format(
-                  "run_until {}: expected a finite sim time after the current {} s", c.t_s, now));
+              return reject(
+                  fmt::format("run_until {}: expected a finite sim time after the current {} s",
+                              c.t_s, sample_instant(sim_->step_index(), ts)));
             }
             run_until_step_ = sim_->steps_for(c.t_s);
             step_budget_.reset();
             paused_ = true;
-            return accept(fmt::format("running until t = {} s", c.t_s));
+            return accept(fmt::format("running until t = {} s", sim_time_text(c.t_s, ts)));
           },
           [&](const Reset& c) -> CommandResult {
+            // Live settings of the supervisor outlive the reset, as the pace does.
+            const bool ftc = sim_->ftc_enabled();
+            const double delay = sim_->detection_delay_s();
             try {
               sim_ = std::make_unique<Simulation>(with_seed(scenario_, c.seed));
             } catch (const std::exception& e) {
               return reject(e.what());
             }
-            sim_->set_ftc(ftc_enabled_);
-            sim_->set_detection_delay(detection_delay_s_);
+            sim_->set_ftc(ftc);
+            sim_->set_detection_delay(delay);
             halt_reason_.clear();
             step_budget_.reset();
             run_until_step_.reset();
@@ -163,14 +180,10 @@ CommandResult World::apply(const Command& command) {
               return reject(fmt::format("ftc delay = {}: expected a finite delay >= 0 s",
                                         *c.detection_delay_s));
             }
-            ftc_enabled_ = c.enabled;
             sim_->set_ftc(c.enabled);
-            if (c.detection_delay_s) {
-              detection_delay_s_ = *c.detection_delay_s;
-              sim_->set_detection_delay(detection_delay_s_);
-            }
+            if (c.detection_delay_s) sim_->set_detection_delay(*c.detection_delay_s);
             return accept(fmt::format("ftc {} (detection delay {} s)", c.enabled ? "on" : "off",
-                                      detection_delay_s_));
+                                      sim_->detection_delay_s()));
           },
           [&](const SetPace& c) -> CommandResult {
             if (c.rtf && (!std::isfinite(*c.rtf) || *c.rtf <= 0.0 || *c.rtf > 1000.0)) {
@@ -192,6 +205,34 @@ bool World::may_advance() const {
   return !paused_;
 }
 
+void World::halt(std::string reason) {
+  halt_reason_ = std::move(reason);
+  paused_ = true;
+  step_budget_.reset();
+  run_until_step_.reset();
+}
+
+ServerStatus World::status() const {
+  ServerStatus st;
+  st.pace = pace_;
+  st.rtf_target = pace_ == Pace::kRealtime ? rtf_ : 0.0;
+  st.paused = !may_advance();
+  st.halted = halted();
+  st.step = sim_->step_index();
+  st.sim_time_s = sim_->time_s();
+  st.sample_period_s = scenario_.sample_period_s;
+  st.mode = sim_->mode();
+  st.ftc_enabled = ftc_enabled();
+  st.detection_delay_s = detection_delay_s();
+  st.faults = sim_->last_sample().faults;
+  st.ftc_action = sim_->last_sample().ftc.action;
+  st.solver_steps = static_cast<std::uint64_t>(sim_->integrator_stats().steps);
+  st.solver_failures = counters_.solver_failures;
+  st.commands_accepted = counters_.commands_accepted;
+  st.commands_rejected = counters_.commands_rejected;
+  return st;
+}
+
 const Sample& World::begin_step() {
   return sim_->begin_step();
 }
@@ -200,11 +241,9 @@ AdvanceResult World::finish_step() {
   AdvanceResult r = sim_->finish_step();
   if (!r.ok) {
     ++counters_.solver_failures;
-    halt_reason_ = fmt::format("solver failure at t = {} s (step {}): {}", sim_->time_s(),
-                               sim_->step_index(), r.message.data());
-    paused_ = true;
-    step_budget_.reset();
-    run_until_step_.reset();
+    halt(fmt::format("solver failure at t = {} s (step {}): {}",
+                     sample_instant(sim_->step_index(), scenario_.sample_period_s),
+                     sim_->step_index(), r.message.data()));
     return r;
   }
   if (step_budget_ && *step_budget_ > 0) --*step_budget_;

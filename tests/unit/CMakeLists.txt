@@ -25,3 +25,5 @@ suspftc_unit_test(test_observer_ftc)
 suspftc_unit_test(test_faults)
 suspftc_unit_test(test_fuzz_regressions)
 target_link_libraries(test_fuzz_regressions PRIVATE suspftc_dds)
+# World control without DDS.
+suspftc_unit_test(test_world)

@@ -1,53 +1,107 @@
 #pragma once
 // Commands to a simulated vehicle, as plain domain values: what a fault injector, a mode
-// switch or a world-control client asks for. Transport-free: the DDS layer converts its
-// messages into these (dds/messages.hpp), and tests can build them directly.
+// switch, a world-control client or an external controller asks for. Transport-free: the DDS
+// layer converts its messages into these (dds/messages.hpp), and tests can build them
+// directly. The World (service/world.hpp) checks every value; the conversion only reads names.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
 
 #include "suspftc/control/controller.hpp"
+#include "suspftc/control/external.hpp"
 #include "suspftc/faults/fault_model.hpp"
+#include "suspftc/util/decoded.hpp"
 
 namespace suspftc {
 
 enum class Pace : std::uint8_t { kRealtime = 0, kFast, kLockstep };
+inline constexpr std::array<std::string_view, 3> kPaceNames = {"realtime", "fast", "lockstep"};
 std::string_view to_string(Pace pace);
 std::optional<Pace> pace_from_string(std::string_view name);
+std::string not_a_pace(std::string_view name);  // the one wording of a bad pace name
+
+// The controller modes by name (ControllerMode's order), as commands and statuses spell them.
+inline constexpr std::array<std::string_view, 3> kModeNames = {"passive", "smc", "external"};
+std::optional<ControllerMode> mode_from_string(std::string_view name);
+std::string not_a_mode(std::string_view name);  // the one wording of a bad mode name
 
 struct InjectFault {
   FaultSpec spec;  // spec.start_s is ignored when start_now
   bool start_now = true;
+  bool operator==(const InjectFault&) const = default;
 };
 struct ClearFault {
   std::optional<SensorId> sensor;  // none: all sensors
+  bool operator==(const ClearFault&) const = default;
 };
-struct Pause {};
-struct Resume {};
+struct Pause {
+  bool operator==(const Pause&) const = default;
+};
+struct Resume {
+  bool operator==(const Resume&) const = default;
+};
 struct StepN {
   std::uint64_t steps = 1;  // advance this many samples, then pause
+  bool operator==(const StepN&) const = default;
 };
 struct RunUntil {
   double t_s = 0.0;  // advance until this sim time, then pause
+  bool operator==(const RunUntil&) const = default;
 };
 struct Reset {
   std::optional<std::uint64_t> seed;  // a new scenario seed (noise faults), else the scenario's
+  bool operator==(const Reset&) const = default;
 };
 struct SetMode {
   ControllerMode mode = ControllerMode::kSmc;
+  bool operator==(const SetMode&) const = default;
 };
 struct SetFtc {
   bool enabled = true;
-  std::optional<double> detection_delay_s;
+  std::optional<double> detection_delay_s;  // none: keep the current delay
+  bool operator==(const SetFtc&) const = default;
 };
 struct SetPace {
   Pace pace = Pace::kFast;
-  std::optional<double> rtf;  // realtime only
+  std::optional<double> rtf;  // realtime only; none: keep the current factor
+  bool operator==(const SetPace&) const = default;
 };
 
 using Command = std::variant<InjectFault, ClearFault, Pause, Resume, StepN, RunUntil, Reset,
                              SetMode, SetFtc, SetPace>;
+// Inject and clear travel on the fault topic; every other command on the control topic.
+inline bool is_fault_command(const Command& c) {
+  return std::holds_alternative<InjectFault>(c) || std::holds_alternative<ClearFault>(c);
+}
+
+// Who sent a command and which one it is: its acknowledgement echoes them.
+struct CommandHeader {
+  std::string vehicle_id;
+  std::uint64_t command_id = 0;
+  std::string client_id;
+  bool operator==(const CommandHeader&) const = default;
+};
+
+// An external controller's answer to the state sample `step`.
+struct AnswerHeader {
+  std::string vehicle_id;
+  std::string controller_id;  // who drives; one controller at a time per vehicle
+  std::uint64_t step = 0;
+  bool operator==(const AnswerHeader&) const = default;
+};
+
+// A message as it arrived: who sent it (always readable), and what it asks or why it cannot
+// be read. A malformed command is still answered, to its sender.
+template <typename Header, typename Body>
+struct Incoming {
+  Header header;
+  Decoded<Body> body;
+};
+using IncomingCommand = Incoming<CommandHeader, Command>;
+using IncomingAnswer = Incoming<AnswerHeader, ExternalCommand>;
 
 // The application's answer to a command.
 struct CommandResult {
@@ -55,6 +109,7 @@ struct CommandResult {
   std::string reason;             // why rejected, or what was done
   std::uint64_t effect_step = 0;  // sample instant at which it takes effect
   double effect_time_s = 0.0;
+  bool operator==(const CommandResult&) const = default;
 };
 
 }  // namespace suspftc

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "suspftc/service/commands.hpp"
+#include "suspftc/service/status.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
@@ -29,10 +30,12 @@ class World {
   // Whether the loop may advance one sample now (not paused, or a step budget remains, or
   // a run-until target lies ahead). When the end of a budget is reached the world pauses.
   bool may_advance() const;
-  // After a solver failure the vehicle is halted: it serves status and commands, refuses to
-  // advance, and a reset brings it back to the scenario's initial state.
+  // After a solver failure (finish_step) or an unexpected error (halt) the vehicle is halted:
+  // it serves status and commands, refuses to advance, and a reset brings it back to the
+  // scenario's initial state.
   bool halted() const { return !halt_reason_.empty(); }
   const std::string& halt_reason() const { return halt_reason_; }
+  void halt(std::string reason);
   void start_paused() { paused_ = true; }  // before any command: wait for resume / step
   const Sample& begin_step();
   AdvanceResult finish_step();  // counts the step against any budget
@@ -42,10 +45,16 @@ class World {
   Pace pace() const { return pace_; }
   double rtf() const { return rtf_; }
   bool paused() const { return paused_; }
-  bool ftc_enabled() const { return ftc_enabled_; }
-  double detection_delay_s() const { return detection_delay_s_; }
+  // The supervisor's settings: one source of truth, whether a command or the scenario's
+  // timeline changed them last.
+  bool ftc_enabled() const { return sim_->ftc_enabled(); }
+  double detection_delay_s() const { return sim_->detection_delay_s(); }
   const WorldCounters& counters() const { return counters_; }
   const Scenario& scenario() const { return scenario_; }
+  // The status as far as the world knows it: pacing, clock, mode, supervisor, faults, solver
+  // and command counters. The server adds what its transport and pacing know (vehicle id,
+  // measured RTF, overruns, readers, the external controller).
+  ServerStatus status() const;
 
  private:
   CommandResult reject(std::string reason);
@@ -58,8 +67,6 @@ class World {
   bool paused_ = false;
   std::optional<std::uint64_t> step_budget_;
   std::optional<std::uint64_t> run_until_step_;
-  bool ftc_enabled_;
-  double detection_delay_s_;
   WorldCounters counters_;
   std::string halt_reason_;
 };

@@ -113,6 +113,9 @@ class Simulation {
   void clear_faults(std::optional<SensorId> sensor) { faults_.clear(sensor, time_s()); }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
+  // The supervisor's own setting, however it was last changed (a command or the timeline).
+  bool ftc_enabled() const { return supervisor_.enabled(); }
+  double detection_delay_s() const { return supervisor_.detection_delay_s(); }
 
   // External control. In external mode begin_step leaves the sample's input open, and one of
   // these closes it before finish_step:

@@ -1,0 +1,69 @@
+#pragma once
+// What a server says about a vehicle, as plain domain values: its status, its answers to
+// commands, its events and its state samples. Transport-free: dds/messages.hpp converts each
+// to its topic's wire type and back; the server builds them and the clients read them.
+#include <cstdint>
+#include <string>
+
+#include "suspftc/estimation/ftc_supervisor.hpp"
+#include "suspftc/service/commands.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+
+// Topic suspftc/ack: the answer to a fault or control command (or the refusal of an actuator
+// command: then header.command_id is the step it answered, client_id the controller).
+struct CommandAck {
+  CommandHeader header;
+  CommandResult result;
+  bool operator==(const CommandAck&) const = default;
+};
+
+// Topic suspftc/event: what changed at a sample instant, as text (describe(SimEvent), or
+// "halted: REASON" when the vehicle halted).
+struct EventReport {
+  std::string vehicle_id;
+  std::uint64_t step = 0;
+  double t_s = 0.0;  // step * Ts
+  std::string text;
+  bool operator==(const EventReport&) const = default;
+};
+
+// Topic suspftc/state: one published sample, keyed by its vehicle, with the sample period.
+struct StateSample {
+  std::string vehicle_id;
+  double sample_period_s = 0.0;
+  Sample sample;
+};
+
+// Topic suspftc/status: the server's view of one vehicle.
+struct ServerStatus {
+  std::string vehicle_id;
+  Pace pace = Pace::kRealtime;
+  double rtf_target = 0.0;    // realtime pacing: the target factor; 0 otherwise
+  double rtf_measured = 0.0;  // sim seconds per wall second over the last status period
+  bool paused = false;        // it may not advance now (paused, budget spent, or halted)
+  bool halted = false;        // after a solver failure or an unexpected error, until a reset
+  std::uint64_t step = 0;
+  double sim_time_s = 0.0;
+  double sample_period_s = 0.0;
+  ControllerMode mode = ControllerMode::kPassive;
+  bool ftc_enabled = false;  // the supervisor's own setting (commands and the timeline)
+  double detection_delay_s = 0.0;
+  FaultMask faults{};  // at the last sample
+  FtcAction ftc_action = FtcAction::kOff;
+  // Realtime pacing, counted at the published samples: more than one publish period after
+  // their deadline (overruns), and after it at all (late samples).
+  std::uint64_t overruns = 0;
+  std::uint64_t late_samples = 0;
+  std::uint64_t solver_steps = 0;
+  std::uint64_t solver_failures = 0;
+  std::uint64_t commands_accepted = 0;
+  std::uint64_t commands_rejected = 0;
+  std::uint64_t controller_fallbacks = 0;  // external controller silent: the internal smc took over
+  std::string external_controller;         // who drives in external mode ("" when nobody)
+  std::uint32_t state_readers = 0;         // readers matched to the state writer now
+  bool operator==(const ServerStatus&) const = default;
+};
+
+}  // namespace suspftc

@@ -1,0 +1,155 @@
+// World control without DDS (service/world.hpp): the command verbs and their budgets, reset,
+// halting, the one check of a fault's values, the status it reports, and two bugs: the ftc
+// flag the status showed was the World's own copy, blind to the scenario's timeline; and sim
+// times in the answers printed as raw doubles (0.30000000000000004).
+#include <gtest/gtest.h>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/service/world.hpp"
+
+namespace suspftc {
+namespace {
+
+// The passive car at a coarse sample period (cheap): 3 * 0.1 is 0.30000000000000004.
+Scenario coarse(const std::string& extra = "") {
+  return parse_scenario("sample_period_s: 0.1\n" + extra, "world-test.yaml");
+}
+
+void advance(World& w, int samples) {
+  for (int i = 0; i < samples; ++i) {
+    ASSERT_TRUE(w.may_advance());
+    w.begin_step();
+    ASSERT_TRUE(w.finish_step().ok);
+  }
+}
+
+TEST(World, TheStatusFollowsTheSupervisorWhenTheTimelineSwitchesFtcOn) {
+  // A heave breakdown at t = 0, fault tolerance switched on by the timeline at 0.2 s: the
+  // supervisor substitutes from then on, and the status must say ftc is on.
+  World w(coarse("ftc: {enabled: false}\n"
+                 "events:\n"
+                 "  - {at_s: 0.0, fault: {sensor: heave, kind: breakdown}}\n"
+                 "  - {at_s: 0.2, ftc: on}\n"),
+          Pace::kFast, 1.0);
+  advance(w, 2);
+  EXPECT_FALSE(w.ftc_enabled());
+  EXPECT_FALSE(w.status().ftc_enabled);
+  advance(w, 2);  // samples 2 and 3: the event acted at sample 2 (t = 0.2 s)
+  EXPECT_TRUE(w.sim().last_sample().ftc.heave_substituted) << "the supervisor substitutes";
+  EXPECT_TRUE(w.ftc_enabled()) << "the world's flag disagrees with the supervisor";
+  const ServerStatus st = w.status();
+  EXPECT_TRUE(st.ftc_enabled);
+  EXPECT_EQ(st.ftc_action, FtcAction::kHeaveObserver);
+  // A command changes the same flag.
+  EXPECT_TRUE(w.apply(SetFtc{false, 0.5}).accepted);
+  EXPECT_FALSE(w.status().ftc_enabled);
+  EXPECT_EQ(w.status().detection_delay_s, 0.5);
+}
+
+TEST(World, AnswersPrintSimTimesAsSampleInstants) {
+  World w(coarse(), Pace::kFast, 1.0);
+  advance(w, 3);
+  ASSERT_EQ(w.sim().time_s(), 3 * 0.1);  // 0.30000000000000004
+  InjectFault f;
+  f.spec.sensor = SensorId::kHeave;
+  f.spec.kind = FaultKind::kOffset;
+  f.spec.value = 0.01;
+  const CommandResult r = w.apply(f);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  EXPECT_EQ(r.reason, "fault heave offset from t = 0.3 s");
+  EXPECT_EQ(r.effect_step, 3u);
+  // A start that is no sample instant is the user's own number.
+  f.start_now = false;
+  f.spec.start_s = 0.45;
+  EXPECT_EQ(w.apply(f).reason, "fault heave offset from t = 0.45 s");
+  f.spec.start_s = 0.1;
+  EXPECT_EQ(w.apply(f).reason,
+            "fault.start_s = 0.1: in the past (sim time is 0.3 s); expected a time >= 0.3 s or "
+            "'now'");
+  EXPECT_EQ(w.apply(RunUntil{0.7000000000000001}).reason, "running until t = 0.7 s");
+  EXPECT_EQ(w.apply(RunUntil{0.2}).reason,
+            "run_until 0.2: expected a finite sim time after the current 0.3 s");
+}
+
+TEST(World, AFaultIsCheckedOnceByTheDomainsOwnValidation) {
+  World w(coarse(), Pace::kFast, 1.0);
+  InjectFault f;
+  f.spec.sensor = SensorId::kPitch;
+  f.spec.kind = FaultKind::kNoise;
+  f.spec.sigma = -1.0;
+  const CommandResult r = w.apply(f);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason, "fault.sigma = -1: expected a finite standard deviation > 0");
+  f.start_now = false;
+  f.spec.sigma = 1.0;
+  f.spec.start_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(w.apply(f).reason, "fault.start_s = nan: expected a finite time >= 0 s");
+  EXPECT_EQ(w.counters().commands_rejected, 2u);
+  EXPECT_EQ(w.counters().commands_accepted, 0u);
+}
+
+TEST(World, StepRunUntilPauseAndResumeBudgets) {
+  World w(coarse(), Pace::kRealtime, 2.0);
+  w.start_paused();
+  EXPECT_FALSE(w.may_advance());
+  EXPECT_TRUE(w.status().paused);
+  ASSERT_TRUE(w.apply(StepN{2}).accepted);
+  advance(w, 2);
+  EXPECT_FALSE(w.may_advance()) << "paused again once the budget is spent";
+  EXPECT_EQ(w.sim().step_index(), 2u);
+  EXPECT_FALSE(w.apply(StepN{0}).accepted);
+  ASSERT_TRUE(w.apply(RunUntil{0.5}).accepted);
+  advance(w, 3);
+  EXPECT_FALSE(w.may_advance());
+  EXPECT_EQ(w.sim().step_index(), 5u);
+  ASSERT_TRUE(w.apply(Resume{}).accepted);
+  EXPECT_TRUE(w.may_advance());
+  ASSERT_TRUE(w.apply(Pause{}).accepted);
+  EXPECT_FALSE(w.may_advance());
+  const ServerStatus st = w.status();
+  EXPECT_EQ(st.pace, Pace::kRealtime);
+  EXPECT_EQ(st.rtf_target, 2.0);
+  EXPECT_EQ(st.step, 5u);
+  EXPECT_EQ(st.sample_period_s, 0.1);
+  EXPECT_EQ(st.commands_accepted, 4u);
+  EXPECT_EQ(st.commands_rejected, 1u);
+  EXPECT_TRUE(w.apply(SetPace{Pace::kFast, std::nullopt}).accepted);
+  EXPECT_EQ(w.status().rtf_target, 0.0);
+  EXPECT_FALSE(w.apply(SetPace{Pace::kRealtime, -5.0}).accepted);
+}
+
+TEST(World, AHaltRefusesToAdvanceUntilAResetWhichKeepsTheLiveFtcSetting) {
+  World w(coarse(), Pace::kFast, 1.0);
+  advance(w, 2);
+  ASSERT_TRUE(w.apply(SetFtc{true, 0.25}).accepted);
+  w.halt("unexpected error at t = 0.2 s (step 2): disk full");
+  EXPECT_TRUE(w.halted());
+  EXPECT_FALSE(w.may_advance());
+  EXPECT_TRUE(w.status().halted);
+  const CommandResult r = w.apply(Resume{});
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason,
+            "vehicle halted: unexpected error at t = 0.2 s (step 2): disk full; expected a reset "
+            "first");
+  ASSERT_TRUE(w.apply(Reset{99}).accepted);
+  EXPECT_FALSE(w.halted());
+  EXPECT_EQ(w.sim().step_index(), 0u);
+  EXPECT_EQ(w.sim().scenario().seed, 99u);
+  EXPECT_TRUE(w.ftc_enabled());
+  EXPECT_EQ(w.detection_delay_s(), 0.25);
+  EXPECT_FALSE(w.may_advance()) << "back at step 0, paused: a resume runs it";
+  EXPECT_TRUE(w.apply(Resume{}).accepted);
+  EXPECT_TRUE(w.may_advance());
+}
+
+TEST(World, ModeChangesTakeEffectAtTheNextSample) {
+  World w(coarse(), Pace::kFast, 1.0);
+  advance(w, 1);
+  ASSERT_TRUE(w.apply(SetMode{ControllerMode::kSmc}).accepted);
+  EXPECT_EQ(w.status().mode, ControllerMode::kPassive);
+  w.begin_step();
+  EXPECT_EQ(w.status().mode, ControllerMode::kSmc);
+}
+
+}  // namespace
+}  // namespace suspftc
