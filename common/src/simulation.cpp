@@ -228,10 +228,8 @@ void Simulation::commit(const ControlOutput& out) {
 }
 
 void Simulation::commit_late(const ControlOutput& out) {
+  // sample_ stays as begin_step made it: the published state and both recorders show it.
   commit(out);
-  sample_.servo_input_m = held_input_.servo_input_m;
-  sample_.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
-  sample_.mode = active_->mode();
   stats_.pressure_clip_samples += out.pressure_demand_clipped ? 1 : 0;
   stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
   stats_.max_abs_servo_input_m =

@@ -247,23 +247,36 @@ TEST(Service, SigtermMidRunExitsCleanlyWithACompleteRecord) {
   }
 }
 
-// A CSV without the columns that name who controlled (mode) and the layer-1 demand (fd_*),
-// which a valve-level external controller does not report; everything else must match.
-std::string without_controller_columns(const std::string& csv) {
+// A CSV split into what an external valve-level run must reproduce exactly (the state,
+// measurements, accelerations, forces, road, estimate, faults, supervisor) and its servo
+// inputs u_*; without who controlled (mode) and the layer-1 demand (fd_*), which a valve-level
+// controller does not report. Rows are data rows, in order.
+struct SplitCsv {
+  std::vector<std::string> rest, inputs;
+};
+SplitCsv split_controller_columns(const std::string& csv) {
   std::istringstream in(csv);
-  std::vector<bool> keep;
-  std::string out;
+  std::vector<char> role;  // 'k' keep, 'u' input, 'x' drop
+  SplitCsv out;
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> f;
     std::stringstream ls(line);
     for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    if (keep.empty()) {
-      for (const auto& name : f) keep.push_back(name != "mode" && name.rfind("fd_", 0) != 0);
+    if (role.empty()) {
+      for (const auto& name : f) {
+        role.push_back(name == "mode" || name.rfind("fd_", 0) == 0 ? 'x'
+                       : name.rfind("u_", 0) == 0                  ? 'u'
+                                                                   : 'k');
+      }
+      continue;
     }
-    for (std::size_t i = 0; i < f.size() && i < keep.size(); ++i) {
-      if (keep[i]) out += f[i] + ',';
+    std::string rest, inputs;
+    for (std::size_t i = 0; i < f.size() && i < role.size(); ++i) {
+      if (role[i] == 'k') rest += f[i] + ',';
+      if (role[i] == 'u') inputs += f[i] + ',';
     }
-    out += '\n';
+    out.rest.push_back(rest);
+    out.inputs.push_back(inputs);
   }
   return out;
 }
@@ -307,8 +320,14 @@ TEST(Lockstep, SmcOverDdsEqualsTheInternalControllerAndIsDeterministic) {
   EXPECT_TRUE(run1 == run2) << "two lockstep runs differ";
   const std::string internal = slurp(dir / "internal.csv");
   EXPECT_NE(run1.find(",external,"), std::string::npos);
-  EXPECT_TRUE(without_controller_columns(run1) == without_controller_columns(internal))
-      << "the external cascade does not reproduce the internal one";
+  const SplitCsv ext = split_controller_columns(run1), in = split_controller_columns(internal);
+  ASSERT_EQ(ext.rest.size(), in.rest.size());
+  EXPECT_TRUE(ext.rest == in.rest) << "the external cascade does not reproduce the internal one";
+  // The servo inputs too, one row later: a row is the sample as published, before the external
+  // answer to it came (it acts from t_k and shows in row k + 1), where the internal cascade's
+  // output for t_k is in row k.
+  for (std::size_t k = 0; k + 1 < in.inputs.size(); ++k)
+    ASSERT_EQ(ext.inputs[k + 1], in.inputs[k]) << "servo inputs at step " << k;
 }
 
 TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
@@ -352,9 +371,11 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
   }
   EXPECT_TRUE(announced);
   const auto lines = lines_of(csv);
-  ASSERT_GT(lines.size(), 1002u);
-  EXPECT_NE(lines[1000].find(",external,"), std::string::npos);  // step 999
-  EXPECT_NE(lines[1001].find(",smc,"), std::string::npos);       // step 1000: the fallback
+  ASSERT_GT(lines.size(), 1003u);
+  // A row is the sample as published: step 1000 went out (external) before the silence; the
+  // fallback's input acts from t_1000 on and shows from step 1001.
+  EXPECT_NE(lines[1001].find(",external,"), std::string::npos);  // step 1000
+  EXPECT_NE(lines[1002].find(",smc,"), std::string::npos);       // step 1001
 }
 
 TEST(Lockstep, ASecondControllerIsRefusedAndToldWhy) {

@@ -127,6 +127,9 @@ class Simulation {
   //     every sample. Before its first command, the previous controller's input stays held;
   //   fallback_to_internal: the controller went silent; the internal cascade takes over (an
   //     event).
+  // The sample of begin_step is not changed by any of them: it is what was measured and held
+  // at t_k, and what the server published before the answer came. The answer's input (and a
+  // fallback's mode) acts on [t_k, t_k+1) and shows in the next sample.
   bool external_pending() const { return external_pending_; }
   bool apply_external(const ExternalCommand& command);
   void hold_external();
