@@ -27,3 +27,8 @@ suspftc_unit_test(test_fuzz_regressions)
 target_link_libraries(test_fuzz_regressions PRIVATE suspftc_dds)
 # World control without DDS.
 suspftc_unit_test(test_world)
+# The daemon's pacing and external-controller arbiter, without DDS.
+suspftc_unit_test(test_pacing)
+target_link_libraries(test_pacing PRIVATE suspd_core)
+suspftc_unit_test(test_arbiter)
+target_link_libraries(test_arbiter PRIVATE suspd_core)

@@ -1,0 +1,146 @@
+// The daemon's realtime pacing (server/pacing.hpp) on a fake clock: absolute deadlines,
+// lateness and overruns counted at the exchange points only, the 100 ms re-base, and the
+// lateness histogram of the published samples.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <vector>
+
+#include "pacing.hpp"
+
+namespace suspftc {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Time moves only when the test moves it, or when the pacer sleeps.
+class FakeClock final : public PaceClock {
+ public:
+  time_point now() const override { return now_; }
+  void sleep_until(time_point t) override {
+    sleeps.push_back(t);
+    if (t > now_) now_ = t;
+  }
+  void advance(duration d) { now_ += d; }
+  std::vector<time_point> sleeps;
+
+ private:
+  time_point now_{std::chrono::seconds(1000)};
+};
+
+TEST(Pacing, DeadlinesAreAbsoluteFromTheBaseAtTheRealTimeFactor) {
+  FakeClock clock;
+  Pacer p(clock, 1e-4, 10);
+  const auto t0 = clock.now();
+  p.rebase(500, 2.0);  // twice real time: 50 us a sample
+  EXPECT_EQ(p.deadline(500), t0);
+  EXPECT_EQ(p.deadline(600), t0 + 5ms);
+  EXPECT_EQ(p.publish_period(), 500us);
+  EXPECT_EQ(p.answer_budget(), 250us);
+  // On time: it sleeps until the deadline and counts nothing.
+  p.pace_to(501, true);
+  ASSERT_EQ(clock.sleeps.size(), 1u);
+  EXPECT_EQ(clock.sleeps.back(), t0 + 50us);
+  // A late sample does not push the later ones back.
+  clock.advance(120us);  // now 170 us after the base; sample 502 was due at 100 us
+  p.pace_to(502, false);
+  EXPECT_EQ(clock.sleeps.size(), 1u) << "a late sample must not sleep";
+  p.pace_to(504, false);
+  EXPECT_EQ(clock.sleeps.back(), t0 + 200us);
+  EXPECT_EQ(p.late_samples(), 0u) << "only exchange points are counted";
+}
+
+TEST(Pacing, LatenessIsCountedAtExchangePointsAndOverrunsPastAPublishPeriod) {
+  FakeClock clock;
+  Pacer p(clock, 1e-4, 10);  // publish every 10th sample: a publish period of 1 ms
+  const auto t0 = clock.now();
+  p.rebase(0, 1.0);
+  clock.advance(10ms + 300us);  // sample 100 is 300 us late: late, not an overrun
+  p.pace_to(100, true);
+  EXPECT_EQ(p.late_samples(), 1u);
+  EXPECT_EQ(p.overruns(), 0u);
+  clock.advance(2ms);  // sample 110 (due at 11 ms) at 12.3 ms: more than a period late
+  p.pace_to(110, true);
+  EXPECT_EQ(p.late_samples(), 2u);
+  EXPECT_EQ(p.overruns(), 1u);
+  EXPECT_EQ(p.rebases(), 0u);
+  EXPECT_EQ(p.deadline(0), t0);
+}
+
+TEST(Pacing, FarBehindItRebasesInsteadOfRacingToCatchUp) {
+  FakeClock clock;
+  Pacer p(clock, 1e-4, 1);
+  p.rebase(0, 1.0);
+  clock.advance(150ms);  // a debugger, a stalled machine
+  p.pace_to(10, true);
+  EXPECT_EQ(p.rebases(), 1u);
+  EXPECT_EQ(p.overruns(), 1u);
+  EXPECT_EQ(p.deadline(10), clock.now());
+  p.pace_to(11, true);  // the next one is due a period later again
+  EXPECT_EQ(clock.sleeps.back(), p.deadline(11));
+  EXPECT_EQ(p.late_samples(), 1u);
+}
+
+TEST(Pacing, ThePublishedSamplesLatenessGivesP50P99AndMax) {
+  FakeClock clock;
+  Pacer p(clock, 1e-3, 1);
+  p.rebase(0, 1.0);
+  // 1000 published samples: 980 handed over 20 us after their deadline, 19 after 400 us and
+  // one 7 ms late.
+  for (std::uint64_t k = 0; k < 1000; ++k) {
+    p.pace_to(k, true);
+    const auto late = k == 500 ? 7000us : (k % 50 == 7 ? 400us : 20us);
+    clock.advance(late);
+    p.published(k);
+    clock.advance(-late);
+  }
+  const LatencyHistogram& h = p.lateness();
+  EXPECT_EQ(h.count(), 1000u);
+  EXPECT_EQ(h.quantile(0.5), 21us);  // the upper edge of its 1 us bin
+  EXPECT_EQ(h.quantile(0.99), 401us);
+  EXPECT_EQ(h.max(), 7ms);
+  EXPECT_EQ(h.quantile(1.0), 7ms);
+}
+
+TEST(Pacing, TheHistogramKeepsOnePercentAcrossDecades) {
+  LatencyHistogram h;
+  EXPECT_EQ(h.quantile(0.5), 0ns);
+  h.record(-5us);  // early: counted as on time
+  EXPECT_EQ(h.quantile(1.0), 0ns);
+  for (std::chrono::nanoseconds d :
+       std::vector<std::chrono::nanoseconds>{999us, 1500us, 25ms, 730ms, 9s, 30s}) {
+    LatencyHistogram one;
+    one.record(d);
+    one.record(0us);
+    const auto q = one.quantile(0.75);
+    EXPECT_GE(q, d);
+    EXPECT_LE(q, d + d / 100 + 1us) << d.count();
+  }
+}
+
+TEST(Pacing, ThePublishStrideDividesTheSampleRate) {
+  EXPECT_EQ(publish_stride(std::nullopt, 1e-4), 1u);
+  EXPECT_EQ(publish_stride(1000.0, 1e-4), 10u);
+  EXPECT_EQ(publish_stride(10000.0, 1e-4), 1u);
+  try {
+    publish_stride(3000.0, 1e-4);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "--publish-rate 3000 Hz: expected the sample rate 10000 Hz divided by a whole "
+                 "number");
+  }
+  EXPECT_THROW(publish_stride(20000.0, 1e-4), std::invalid_argument);
+}
+
+TEST(Pacing, TheRtfMeterIsSimTimePerWallTimeBetweenUpdates) {
+  RtfMeter m;
+  const PaceClock::time_point t0{std::chrono::seconds(5)};
+  m.start(t0, 1.0);
+  EXPECT_EQ(m.update(t0, 2.0), 0.0) << "no wall time yet: the last value";
+  EXPECT_DOUBLE_EQ(m.update(t0 + 500ms, 1.25), 0.5);
+  EXPECT_DOUBLE_EQ(m.update(t0 + 600ms, 1.45), 2.0);
+}
+
+}  // namespace
+}  // namespace suspftc
