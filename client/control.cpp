@@ -40,35 +40,37 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
     return kNoServer;
   }
   // Take over: ask for external mode unless the vehicle is in it already (a controller that
-  // restarts after a fallback gets the vehicle back this way).
-  if (const auto st = client.poll_status();
-      st && st->controller_mode != static_cast<std::uint8_t>(ControllerMode::kExternal)) {
-    const auto ack = client.control("mode", 0, "external", o.timeout());
+  // restarts after a fallback gets the vehicle back this way). First the state: a sample
+  // written before this reader matched the server's writer would never reach it.
+  client.wait_for_state_writer(o.timeout());
+  if (const auto st = client.poll_status(); st && st->mode != ControllerMode::kExternal) {
+    const auto ack = client.send(SetMode{ControllerMode::kExternal}, o.timeout());
     if (!ack) {
       std::cerr << "susp control: no answer to 'mode external'\n";
       return kNoServer;
     }
     if (!ack->accepted) {
-      std::cerr << "susp control: refused: " << dds::get_string(ack->reason) << "\n";
+      std::cerr << "susp control: refused: " << ack->reason << "\n";
       return kRejected;
     }
   }
   std::signal(SIGINT, on_control_signal);
   std::signal(SIGTERM, on_control_signal);
-  const std::uint8_t lvl = level == "force" ? 1 : 0;
+  ExternalCommand answer;
+  answer.level = level == "force" ? CommandLevel::kForce : CommandLevel::kValve;
   std::uint64_t answered = 0;
   bool first = true;
-  suspftc_msg_VehicleState st;
+  StateSample st;
   while (!g_stop.load()) {
     if (!client.wait_state(st, o.timeout())) {
       if (client.wait_for_status(std::chrono::milliseconds(200))) continue;  // paused server
       break;                                                                 // the server is gone
     }
-    State y;
-    for (int i = 0; i < kNumStates; ++i) y[i] = st.y[i];
-    if (dds::flag(st.heave_substituted)) {
-      y[idx::kHeave] = st.z_hat_m;
-      y[idx::kHeaveVelocity] = st.zd_hat_m_s;
+    const Sample& s = st.sample;
+    State y = s.y;
+    if (s.ftc.heave_substituted) {
+      y[idx::kHeave] = s.estimate.z_m;
+      y[idx::kHeaveVelocity] = s.estimate.zd_m_s;
     }
     if (first) smc.activate(y, true);  // as the server's cascade is at the start of a run
     Vector4 pd;
@@ -79,19 +81,18 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       const CornerKinematics k = plant.corner_kinematics(BodyPose::from_state(y));
       pd = (-skyhook_n_s_m / area * k.body_velocity_m_s).cwiseMax(-ps).cwiseMin(ps);
     }
-    double value[4];
-    if (lvl == 1) {
-      for (int i = 0; i < 4; ++i) value[i] = area * pd[i];
+    if (answer.level == CommandLevel::kForce) {
+      answer.value = area * pd;
     } else {
       const ControlOutput out = law == "smc" ? smc.step(y, st.sample_period_s)
                                              : smc.track_pressures(y, pd, st.sample_period_s);
-      for (int i = 0; i < 4; ++i) value[i] = out.input.servo_input_m[i];
+      answer.value = out.input.servo_input_m;
     }
-    client.send_actuator(st.step, lvl, value);
+    client.send_actuator(s.step, answer);
     // The server answers only refusals (another controller drives, a bad value): checked
     // without blocking, so the loop never makes the server wait.
-    if (const auto ack = client.poll_ack(); ack && !ack->accepted) {
-      std::cerr << "susp control: refused: " << dds::get_string(ack->reason) << "\n";
+    if (const auto ack = client.poll_ack(); ack && !ack->result.accepted) {
+      std::cerr << "susp control: refused: " << ack->result.reason << "\n";
       return kRejected;
     }
     first = false;

@@ -70,12 +70,14 @@ std::string sparkline(const std::deque<double>& v, std::size_t width) {
 struct History {
   std::array<std::deque<double>, 3> accel;
   std::array<std::deque<double>, 4> force, desired;
-  void push(const suspftc_msg_VehicleState& s, std::size_t cap) {
+  void push(const Sample& s, std::size_t cap) {
     auto add = [&](std::deque<double>& d, double x) {
       d.push_back(x);
       while (d.size() > cap) d.pop_front();
     };
-    for (int i = 0; i < 3; ++i) add(accel[i], s.body_accel[i]);
+    add(accel[0], s.accel.heave_m_s2);
+    add(accel[1], s.accel.pitch_rad_s2);
+    add(accel[2], s.accel.roll_rad_s2);
     for (int i = 0; i < 4; ++i) {
       add(force[i], s.actuator_force_n[i]);
       add(desired[i], s.desired_force_n[i]);
@@ -91,23 +93,23 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
   std::signal(SIGTERM, on_dash_signal);
   RawTerminal term;
   History hist;
-  std::optional<suspftc_msg_VehicleState> last;
+  std::optional<Sample> last;
+  double last_ts = 0.0;           // its sample period
   std::optional<Halt> last_halt;  // the newest halt event: the reason the status does not carry
   auto last_seen = std::chrono::steady_clock::time_point{};
   const auto frame = std::chrono::duration<double>(1.0 / refresh_hz);
   auto next = std::chrono::steady_clock::now();
-  const char* modes[] = {"passive", "smc", "external"};
-  const char* ftc_names[] = {"off", "nominal", "heave->observer", "critical"};
   while (!g_stop.load()) {
     if (const char k = term.key(); k == 'q' || k == 'Q') break;
     winsize ws{};
     ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws);
     const int cols = ws.ws_col > 20 ? ws.ws_col : 100;
     const std::size_t spark = static_cast<std::size_t>(std::max(10, cols - 40));
-    suspftc_msg_VehicleState st;
+    StateSample st;
     bool fresh = false;
     while (client.take_state(st)) {
-      last = st;
+      last = st.sample;
+      last_ts = st.sample_period_s;
       fresh = true;
     }
     const auto now = std::chrono::steady_clock::now();
@@ -128,19 +130,18 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
     if (!alive && !(status && (status->paused || status->halted))) {
       screen += "   \x1b[1;31mno server\x1b[0m (waiting for one to come back; q quits)\n";
     } else {
-      screen += fmt::format("   t = {:.4f} s  step {}{}\n", last ? last->sim_time_s : 0.0,
-                            last ? last->step : 0, halt ? "   \x1b[1;31mHALTED\x1b[0m" : "");
+      screen +=
+          fmt::format("   t = {} s  step {}{}\n", last ? sample_instant(last->step, last_ts) : "0",
+                      last ? last->step : 0, halt ? "   \x1b[1;31mHALTED\x1b[0m" : "");
     }
     if (status) {
       screen += fmt::format(
           "pace {}{}  RTF {:.2f}  {}  mode {}  ftc {}: {}  overruns {}  rejected cmds {}\n",
-          dds::get_string(status->pace),
+          to_string(status->pace),
           status->rtf_target > 0 ? fmt::format(" x{}", status->rtf_target) : "",
           status->rtf_measured, status->halted ? "halted" : (status->paused ? "paused" : "running"),
-          status->controller_mode < 3 ? modes[status->controller_mode] : "?",
-          status->ftc_enabled ? "on" : "off",
-          status->ftc_action < 4 ? ftc_names[status->ftc_action] : "?", status->overruns,
-          status->commands_rejected);
+          to_string(status->mode), status->ftc_enabled ? "on" : "off",
+          to_string(status->ftc_action), status->overruns, status->commands_rejected);
     }
     if (halt) {
       screen += fmt::format(
@@ -149,18 +150,16 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
           halt_details(*halt, status->sample_period_s));
     }
     if (last) {
-      const auto& s = *last;
-      FaultMask m{};
-      for (int i = 0; i < kNumSensors; ++i) m[i] = s.faults[i];
-      screen += fmt::format("faults: {}\n\n", describe(m));
+      const Sample& s = *last;
+      screen += fmt::format("faults: {}\n\n", describe(s.faults));
       screen += "BODY             true         measured     estimate\n";
       const char* body[] = {"z      [m]",     "dz     [m/s]", "theta  [rad]",
                             "dtheta [rad/s]", "phi    [rad]", "dphi   [rad/s]"};
       for (int i = 0; i < 6; ++i) {
         const int j = idx::kHeave + i;
         std::string est;
-        if (i == 0) est = fmt::format("{:+12.5f}", s.z_hat_m);
-        if (i == 1) est = fmt::format("{:+12.5f}", s.zd_hat_m_s);
+        if (i == 0) est = fmt::format("{:+12.5f}", s.estimate.z_m);
+        if (i == 1) est = fmt::format("{:+12.5f}", s.estimate.zd_m_s);
         screen += fmt::format(" {:<15} {:+12.5f} {:+12.5f} {}\n", body[i], s.x[j], s.y[j], est);
       }
       screen +=
@@ -183,8 +182,9 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
       }
       screen += "\nACCELERATION (rolling)\n";
       const char* acc[] = {"zdd     [m/s2]", "thetadd [rad/s2]", "phidd   [rad/s2]"};
+      const double now_acc[] = {s.accel.heave_m_s2, s.accel.pitch_rad_s2, s.accel.roll_rad_s2};
       for (int i = 0; i < 3; ++i) {
-        screen += fmt::format(" {:<17} {:+8.3f} {}\n", acc[i], s.body_accel[i],
+        screen += fmt::format(" {:<17} {:+8.3f} {}\n", acc[i], now_acc[i],
                               sparkline(hist.accel[i], spark));
       }
       screen += "\nACTUATOR FORCE f vs desired fd [N] (rolling)\n";

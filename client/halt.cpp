@@ -20,9 +20,9 @@ std::string halt_details(const Halt& h, double sample_period_s) {
 
 void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last) {
   static constexpr std::string_view kPrefix = "halted: ";
-  suspftc_msg_SimEventMsg e;
+  EventReport e;
   while (client.take_event(e)) {
-    const std::string_view text = dds::get_string(e.text);
+    const std::string_view text = e.text;
     if (text.substr(0, kPrefix.size()) == kPrefix)
       last = Halt{e.step, std::string(text.substr(kPrefix.size()))};
   }

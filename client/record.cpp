@@ -45,9 +45,10 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
   double end_t = 0.0;
   std::vector<std::string> gaps;
   // Writes one sample; false: --for is reached, the recording is complete without it.
-  auto add = [&](const suspftc_msg_VehicleState& st) {
-    if (rows == 0) end_t = st.sim_time_s + for_s;
-    if (for_s > 0 && st.sim_time_s >= end_t - 1e-9 * st.sample_period_s) return false;
+  auto add = [&](const StateSample& in) {
+    const Sample& st = in.sample;
+    if (rows == 0) end_t = st.t_s + for_s;
+    if (for_s > 0 && st.t_s >= end_t - 1e-9 * in.sample_period_s) return false;
     if (rows >= 1 && st.step <= prev) {
       // A new server (its steps start again): not a loss inside one stream, but marked.
       gaps.push_back(fmt::format(
@@ -60,8 +61,8 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
     }
     if (rows == 1) increment = st.step - prev;
     prev = st.step;
-    ts = st.sample_period_s;
-    rec.write(dds::from_msg(st));
+    ts = in.sample_period_s;
+    rec.write(st);
     ++rows;
     return true;
   };
@@ -79,7 +80,7 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
   const bool halted_before = halt.has_value();
 
   bool said_paused = false;
-  suspftc_msg_VehicleState st;
+  StateSample st;
   while (!halt && !g_stop.load()) {
     if (!client.wait_state(st, 200ms)) {
       // Nothing for a while. A halted vehicle never advances again: the recording ends. A
@@ -100,7 +101,7 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
     said_paused = false;
     // The steps start again: after a halt, a reset's new stream (the recording ended at the
     // halt); otherwise a new server, followed.
-    if (rows >= 1 && st.step <= prev && (halt = halted())) break;
+    if (rows >= 1 && st.sample.step <= prev && (halt = halted())) break;
     if (!add(st)) break;
   }
 
@@ -111,7 +112,8 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
     const std::uint64_t last = increment > 0 ? halt->step - halt->step % increment : halt->step;
     while (!g_stop.load() && (rows == 0 || prev < last)) {
       if (!client.wait_state(st, o.timeout())) break;
-      if (rows >= 1 && st.step <= prev) break;  // a reset's new stream: the halted one is whole
+      if (rows >= 1 && st.sample.step <= prev)
+        break;  // a reset's new stream: the halted one is whole
       if (!add(st)) {
         halt.reset();  // --for was reached before the halt: the recording is complete
         break;
@@ -135,6 +137,14 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
     }
   }
 
+  // A sample that could not be read (an unknown enumeration value) is skipped, and its step
+  // shows as a gap; the reason is said once.
+  if (const dds::MalformedCount& bad = client.malformed(); bad.count > 0) {
+    rec.comment(fmt::format("malformed: {} message(s) skipped, the first: {}", bad.count,
+                            bad.first_reason));
+    std::cerr << "susp record: " << bad.count
+              << " malformed message(s) skipped: " << bad.first_reason << "\n";
+  }
   if (gaps.empty()) {
     rec.comment("gaps: none");
   } else {

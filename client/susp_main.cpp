@@ -9,8 +9,11 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
+#include <span>
+#include <vector>
 
 #include "susp.hpp"
+#include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
 
@@ -33,66 +36,66 @@ int no_server(const CommonOptions& o) {
   return kNoServer;
 }
 
-int report(const CommonOptions& o, const std::optional<suspftc_msg_CommandAck>& ack) {
-  if (!ack) return no_server(o);
-  const std::string reason(dds::get_string(ack->reason));
+// The sample period, for printing sample instants: the server's status has it (transient-local:
+// it is there as soon as the server's writer matched); 0 when it does not come.
+double sample_period(dds::ServiceClient& c, const CommonOptions& o) {
+  if (const auto st = c.poll_status()) return st->sample_period_s;
+  const auto st = c.wait_for_status(std::min(o.timeout(), std::chrono::milliseconds(1000)));
+  return st ? st->sample_period_s : 0.0;
+}
+
+int report(const CommonOptions& o, dds::ServiceClient& c, const std::optional<CommandResult>& r) {
+  if (!r) return no_server(o);
+  const std::string t = sim_time_text(r->effect_time_s, sample_period(c, o));
   if (o.json) {
     std::cout
         << fmt::format(
                R"({{"accepted": {}, "reason": "{}", "effect_step": {}, "effect_time_s": {}}})",
-               ack->accepted ? "true" : "false", reason, ack->effect_step, ack->effect_time_s)
+               r->accepted ? "true" : "false", r->reason, r->effect_step, t)
         << "\n";
   }
-  if (!ack->accepted) {
-    std::cerr << "susp: rejected: " << reason << "\n";
+  if (!r->accepted) {
+    std::cerr << "susp: rejected: " << r->reason << "\n";
     return kRejected;
   }
   if (!o.json) {
-    std::cout << fmt::format("accepted: {} (takes effect at t = {} s, step {})\n", reason,
-                             ack->effect_time_s, ack->effect_step);
+    std::cout << fmt::format("accepted: {} (takes effect at t = {} s, step {})\n", r->reason, t,
+                             r->effect_step);
   }
   return kOk;
 }
 
-std::string faults_text(const std::uint8_t (&faults)[15]) {
-  FaultMask m{};
-  for (int i = 0; i < kNumSensors; ++i) m[i] = faults[i];
-  return describe(m);
-}
-
-std::string status_text(const suspftc_msg_ServerStatus& s, bool json) {
-  const char* modes[] = {"passive", "smc", "external"};
-  const char* ftc[] = {"off", "nominal", "heave->observer", "critical"};
-  const std::string mode = s.controller_mode < 3 ? modes[s.controller_mode] : "unknown";
-  const std::string action = s.ftc_action < 4 ? ftc[s.ftc_action] : "unknown";
+std::string status_text(const ServerStatus& s, bool json) {
+  const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "external_controller": "{}"}})",
-        dds::get_string(s.vehicle_id), dds::get_string(s.pace), s.rtf_target, s.rtf_measured,
-        s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, s.sim_time_s,
-        s.sample_period_s, mode, s.ftc_enabled ? "true" : "false", s.detection_delay_s, action,
-        faults_text(s.faults), s.overruns, s.late_samples, s.solver_steps, s.solver_failures,
-        s.commands_accepted, s.commands_rejected, s.controller_fallbacks,
-        dds::get_string(s.external_controller));
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "external_controller": "{}", "state_readers": {}}})",
+        s.vehicle_id, to_string(s.pace), s.rtf_target, s.rtf_measured, s.paused ? "true" : "false",
+        s.halted ? "true" : "false", s.step, t, s.sample_period_s, to_string(s.mode),
+        s.ftc_enabled ? "true" : "false", s.detection_delay_s, to_string(s.ftc_action),
+        describe(s.faults), s.overruns, s.late_samples, s.solver_steps, s.solver_failures,
+        s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.external_controller,
+        s.state_readers);
   }
   return fmt::format(
-      "vehicle {}: {} at t = {:.4f} s (step {}, Ts = {} s)\n"
+      "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
       "  pace {}{}, measured RTF {:.2f}; overruns {}, late samples {}\n"
       "  mode {}{}; ftc {} (delay {} s): {}\n"
       "  faults: {}\n"
       "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; lockstep fallbacks "
       "{}\n",
-      dds::get_string(s.vehicle_id),
-      s.halted ? "HALTED (solver failure; reset to continue)" : (s.paused ? "paused" : "running"),
-      s.sim_time_s, s.step, s.sample_period_s, dds::get_string(s.pace),
+      s.vehicle_id, s.halted ? "HALTED (reset to continue)" : (s.paused ? "paused" : "running"), t,
+      s.step, s.sample_period_s, to_string(s.pace),
       s.rtf_target > 0 ? fmt::format(" x{}", s.rtf_target) : "", s.rtf_measured, s.overruns,
-      s.late_samples, mode,
-      dds::get_string(s.external_controller).empty()
-          ? ""
-          : fmt::format(" (driven by '{}')", dds::get_string(s.external_controller)),
-      s.ftc_enabled ? "on" : "off", s.detection_delay_s, action, faults_text(s.faults),
-      s.solver_steps, s.solver_failures, s.commands_accepted, s.commands_rejected,
-      s.controller_fallbacks);
+      s.late_samples, to_string(s.mode),
+      s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
+      s.ftc_enabled ? "on" : "off", s.detection_delay_s, to_string(s.ftc_action),
+      describe(s.faults), s.solver_steps, s.solver_failures, s.commands_accepted,
+      s.commands_rejected, s.controller_fallbacks);
+}
+
+std::vector<std::string> names(std::span<const std::string_view> list) {
+  return {list.begin(), list.end()};
 }
 
 }  // namespace
@@ -145,7 +148,7 @@ int main(int argc, char** argv) {
   auto* mode = app.add_subcommand("mode", "controller mode");
   mode->add_option("mode", mode_name, "passive | smc | external")
       ->required()
-      ->check(CLI::IsMember({"passive", "smc", "external"}));
+      ->check(CLI::IsMember(names(kModeNames)));
   std::string ftc_state;
   std::optional<double> delay;
   auto* ftc = app.add_subcommand("ftc", "fault tolerance on or off");
@@ -156,7 +159,7 @@ int main(int argc, char** argv) {
   auto* pace = app.add_subcommand("pace", "pacing");
   pace->add_option("pace", pace_name, "realtime | fast | lockstep")
       ->required()
-      ->check(CLI::IsMember({"realtime", "fast", "lockstep"}));
+      ->check(CLI::IsMember(names(kPaceNames)));
   pace->add_option("--rtf", rtf, "real-time factor (realtime)")->check(CLI::PositiveNumber);
   auto* pause = app.add_subcommand("pause", "pause the simulation");
   auto* resume = app.add_subcommand("resume", "resume the simulation");
@@ -239,78 +242,67 @@ int main(int argc, char** argv) {
     }
     if (inject->parsed()) {
       // Checked here first, so the user hears of a typo without a round trip.
-      if (!sensor_from_string(sensor)) {
-        std::cerr << fmt::format(
-            "susp: --sensor {}: unknown; expected one of: heave, pitch, roll, wheel_fr, wheel_fl, "
-            "wheel_rr, wheel_rl, spool_fr, spool_fl, spool_rr, spool_rl, force_fr, force_fl, "
-            "force_rr, force_rl\n",
-            sensor);
+      const auto sensor_id = sensor_from_string(sensor);
+      if (!sensor_id) {
+        std::cerr << "susp: --sensor: " << not_a_sensor(sensor) << "\n";
         return kUsage;
       }
-      if (!fault_kind_from_string(kind)) {
-        std::cerr << fmt::format(
-            "susp: --kind {}: unknown; expected one of: breakdown, stuck, offset, gain, drift, "
-            "noise, outliers\n",
-            kind);
+      const auto kind_id = fault_kind_from_string(kind);
+      if (!kind_id) {
+        std::cerr << "susp: --kind: " << not_a_fault_kind(kind) << "\n";
         return kUsage;
       }
-      suspftc_msg_FaultCommand f{};
-      dds::put_string(f.sensor, sensor);
-      dds::put_string(f.kind, kind);
-      if (value) {
-        f.has_value = true;
-        f.value = *value;
-      }
-      f.sigma = sigma;
-      f.rate_hz = rate;
-      f.amplitude = amplitude;
-      if (at == "now") {
-        f.start_now = true;
-      } else {
+      InjectFault f;
+      f.spec.sensor = *sensor_id;
+      f.spec.kind = *kind_id;
+      f.spec.value = value;
+      f.spec.sigma = sigma;
+      f.spec.rate_hz = rate;
+      f.spec.amplitude = amplitude;
+      f.spec.duration_s = duration;
+      f.spec.seed = seed;
+      f.start_now = at == "now";
+      if (!f.start_now) {
         try {
           std::size_t used = 0;
-          f.start_s = std::stod(at, &used);
-          if (used != at.size() || !std::isfinite(f.start_s)) throw std::invalid_argument(at);
+          f.spec.start_s = std::stod(at, &used);
+          if (used != at.size() || !std::isfinite(f.spec.start_s)) throw std::invalid_argument(at);
         } catch (const std::exception&) {
           std::cerr << fmt::format("susp: --at {}: expected a sim time in seconds or 'now'\n", at);
           return kUsage;
         }
       }
-      if (duration) {
-        f.has_duration = true;
-        f.duration_s = *duration;
-      }
-      if (seed) {
-        f.has_seed = true;
-        f.seed = *seed;
-      }
       auto c = make_client(o, "inject", false);
-      return report(o, c.send(f, o.timeout()));
+      return report(o, c, c.send(f, o.timeout()));
     }
     if (clear->parsed()) {
       if (clear_all == !clear_sensor.empty()) {
         std::cerr << "susp: clear: give either --sensor NAME or --all\n";
         return kUsage;
       }
-      suspftc_msg_FaultCommand f{};
-      f.clear = true;
-      dds::put_string(f.sensor, clear_all ? "all" : clear_sensor);
+      ClearFault f;
+      if (!clear_all) {
+        f.sensor = sensor_from_string(clear_sensor);
+        if (!f.sensor) {
+          std::cerr << "susp: --sensor: " << not_a_sensor(clear_sensor) << "\n";
+          return kUsage;
+        }
+      }
       auto c = make_client(o, "clear", false);
-      return report(o, c.send(f, o.timeout()));
+      return report(o, c, c.send(f, o.timeout()));
     }
-    auto verb = [&](const char* v, double number, const std::string& text) {
-      auto c = make_client(o, v, false);
-      return report(o, c.control(v, number, text, o.timeout()));
+    auto verb = [&](const char* role, const Command& command) {
+      auto c = make_client(o, role, false);
+      return report(o, c, c.send(command, o.timeout()));
     };
-    if (mode->parsed()) return verb("mode", 0, mode_name);
-    if (ftc->parsed()) return verb("ftc", delay.value_or(-1.0), ftc_state);
-    if (pace->parsed()) return verb("pace", rtf.value_or(0.0), pace_name);
-    if (pause->parsed()) return verb("pause", 0, "");
-    if (resume->parsed()) return verb("resume", 0, "");
-    if (step->parsed()) return verb("step", static_cast<double>(steps), "");
-    if (run_until->parsed()) return verb("run_until", until, "");
-    if (reset->parsed())
-      return verb("reset", reset_seed ? static_cast<double>(*reset_seed) : -1.0, "");
+    if (mode->parsed()) return verb("mode", SetMode{*mode_from_string(mode_name)});
+    if (ftc->parsed()) return verb("ftc", SetFtc{ftc_state == "on", delay});
+    if (pace->parsed()) return verb("pace", SetPace{*pace_from_string(pace_name), rtf});
+    if (pause->parsed()) return verb("pause", Pause{});
+    if (resume->parsed()) return verb("resume", Resume{});
+    if (step->parsed()) return verb("step", StepN{steps});
+    if (run_until->parsed()) return verb("run-until", RunUntil{until});
+    if (reset->parsed()) return verb("reset", Reset{reset_seed});
     if (record->parsed()) return run_record(o, out, for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook);

@@ -27,8 +27,12 @@ target_link_libraries(suspftc_common
   PRIVATE suspftc_warnings yaml-cpp SUNDIALS::cvode SUNDIALS::nvecserial
           SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 
-# The DDS layer: RAII owners of Cyclone entities, QoS, and the message <-> domain conversion.
-# Only this library sees the generated types.
-add_library(suspftc_dds STATIC src/dds_endpoints.cpp src/dds_messages.cpp src/dds_client.cpp)
+# The DDS layer: RAII owners of Cyclone entities, QoS, the message <-> domain conversion, and
+# the server's and the clients' ends in domain types. Only this library sees the generated
+# types: suspftc_idl is private, so the server and the clients cannot include suspftc.h (a
+# test of the wire links suspftc_idl itself).
+add_library(suspftc_dds STATIC src/dds_endpoints.cpp src/dds_messages.cpp src/dds_client.cpp
+                               src/dds_server.cpp)
 target_include_directories(suspftc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(suspftc_dds PUBLIC suspftc_common suspftc_idl CycloneDDS::ddsc PRIVATE suspftc_warnings)
+target_link_libraries(suspftc_dds PUBLIC suspftc_common CycloneDDS::ddsc
+                                  PRIVATE suspftc_idl suspftc_warnings)

@@ -1,8 +1,8 @@
-# The daemon's units without DDS (pacing, the external-controller arbiter) are a library of
+# The daemon's units without DDS (pacing, arbiter, state writer thread) are a library of
 # their own, so that the unit tests link them without the daemon.
-add_library(suspd_core STATIC pacing.cpp arbiter.cpp)
+add_library(suspd_core STATIC pacing.cpp arbiter.cpp state_publisher.cpp)
 target_include_directories(suspd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(suspd_core PUBLIC suspftc_common Threads::Threads PRIVATE suspftc_warnings)
-add_executable(suspd suspd_main.cpp vehicle_node.cpp state_publisher.cpp realtime_priority.cpp)
-target_link_libraries(suspd PRIVATE suspftc_dds suspftc_common CLI11::CLI11 spdlog::spdlog Threads::Threads
+add_executable(suspd suspd_main.cpp vehicle_node.cpp realtime_priority.cpp)
+target_link_libraries(suspd PRIVATE suspd_core suspftc_dds suspftc_common CLI11::CLI11 spdlog::spdlog Threads::Threads
                             suspftc_warnings)

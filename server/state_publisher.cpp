@@ -1,9 +1,11 @@
 #include "state_publisher.hpp"
 
+#include <utility>
+
 namespace suspftc {
 
-StatePublisher::StatePublisher(const dds::Writer<Msg>& writer, std::size_t capacity)
-    : writer_(writer), ring_(capacity) {
+StatePublisher::StatePublisher(Sink sink, std::size_t capacity)
+    : sink_(std::move(sink)), ring_(capacity) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -16,7 +18,7 @@ StatePublisher::~StatePublisher() {
   thread_.join();  // run() writes what is left before it returns
 }
 
-void StatePublisher::push(const Msg& m) {
+void StatePublisher::push(const Sample& m) {
   std::unique_lock lock(mutex_);
   if (size_ == ring_.size()) {
     ++counters_.full_waits;
@@ -34,9 +36,9 @@ void StatePublisher::drain() {
   not_full_.wait(lock, [this] { return size_ == 0 && !busy_; });
 }
 
-void StatePublisher::write_now(const Msg& m) {
+void StatePublisher::write_now(const Sample& m) {
   drain();
-  const dds_return_t rc = writer_.try_write(m);
+  const int rc = sink_(m);
   std::lock_guard lock(mutex_);
   count(rc, m.step);
 }
@@ -46,8 +48,8 @@ StatePublisher::Counters StatePublisher::counters() const {
   return counters_;
 }
 
-void StatePublisher::count(dds_return_t rc, std::uint64_t step) {
-  if (rc == DDS_RETCODE_OK) {
+void StatePublisher::count(int rc, std::uint64_t step) {
+  if (rc == 0) {
     ++counters_.written;
     return;
   }
@@ -64,9 +66,9 @@ void StatePublisher::run() {
     if (size_ == 0) return;  // stopping, and everything is out
     // The slot stays ours while busy_: push never overwrites it (size_ still counts it).
     busy_ = true;
-    const Msg& m = ring_[head_];
+    const Sample& m = ring_[head_];
     lock.unlock();
-    const dds_return_t rc = writer_.try_write(m);
+    const int rc = sink_(m);
     lock.lock();
     count(rc, m.step);
     busy_ = false;

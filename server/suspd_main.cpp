@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/util/sample_time.hpp"
 #include "vehicle_node.hpp"
 
 namespace {
@@ -76,14 +77,22 @@ int run(const Options& opt) {
                opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
 
   const NodeSummary sum = node.run(g_stop);
-  if (g_stop.load()) spdlog::warn("signal received at t = {} s: stopped cleanly", sum.sim_time_s);
+  const std::string t_end = sample_instant(sum.steps, scenario.sample_period_s);
+  if (g_stop.load()) spdlog::warn("signal received at t = {} s: stopped cleanly", t_end);
   const double running_s = sum.wall_s - sum.paused_wall_s;
   spdlog::info(
       "done: t = {} s in {:.3f} s wall ({:.3f} s paused), real-time factor {:.2f} while running, "
-      "overruns {}, {} states published ({} failed writes, {} waits for the writer thread)",
-      sum.sim_time_s, sum.wall_s, sum.paused_wall_s,
-      running_s > 0 ? sum.sim_time_s / running_s : 0.0, sum.overruns, sum.published,
-      sum.publish_failures, sum.publish_waits);
+      "overruns {}, {} states published ({} failed writes, {} waits for the writer thread), {} "
+      "failed ack, event and status writes",
+      t_end, sum.wall_s, sum.paused_wall_s, running_s > 0 ? sum.sim_time_s / running_s : 0.0,
+      sum.overruns, sum.published, sum.publish_failures, sum.publish_waits, sum.write_failures);
+  if (sum.lateness.samples > 0) {
+    // bench_service --only realtime prints this line.
+    spdlog::info(
+        "lateness of published samples: p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us ({} samples, "
+        "handed to the writer after their deadlines)",
+        sum.lateness.p50_us, sum.lateness.p99_us, sum.lateness.max_us, sum.lateness.samples);
+  }
   const Simulation& sim = node.world().sim();
   const RunStats& st = sim.run_stats();
   const IntegratorStats is = sim.integrator_stats();

@@ -1,7 +1,9 @@
 #pragma once
-// The daemon's DDS face for one vehicle: it owns the World (simulation + world control), the
-// participant, topics, readers and writers, and runs the paced loop. Thin: every decision
-// about a command is the World's; every message conversion is common/dds's.
+// The daemon's face for one vehicle: the wiring of the World (simulation and world control),
+// the server's DDS port, the state writer thread, the pacing and the external-controller
+// arbiter, and the paced loop that ties them together. Every decision about a command is the
+// World's, every message conversion the port's, every deadline the Pacer's and every question
+// of who drives the arbiter's.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -10,9 +12,11 @@
 #include <string_view>
 #include <unordered_set>
 
+#include "arbiter.hpp"
+#include "pacing.hpp"
+#include "realtime_priority.hpp"
 #include "state_publisher.hpp"
-#include "suspftc/dds/endpoints.hpp"
-#include "suspftc/dds/messages.hpp"
+#include "suspftc/dds/server.hpp"
 #include "suspftc/io/csv_recorder.hpp"
 #include "suspftc/service/world.hpp"
 
@@ -43,81 +47,55 @@ struct NodeSummary {
   double paused_wall_s = 0.0;  // of which paused (or halted)
   std::uint64_t overruns = 0;
   std::uint64_t published = 0;         // state samples queued for the writer
-  std::uint64_t publish_failures = 0;  // dds_write failed (a reliable reader stalled)
+  std::uint64_t publish_failures = 0;  // state writes failed (a reliable reader stalled)
   std::uint64_t publish_waits = 0;     // the loop waited for the writer thread (ring full)
-  bool solver_failed = false;
+  std::uint64_t write_failures = 0;    // ack, event and status writes failed
+  // Realtime: lateness of the published samples against their deadlines (the instant the loop
+  // handed them to the writer).
+  LatenessSummary lateness;
+  bool solver_failed = false;  // --until: the integrator failed; the run ended there
+  std::string halt_reason;
 };
 
 class VehicleNode {
  public:
   VehicleNode(const Scenario& scenario, const NodeOptions& options);
-  ~VehicleNode();
-  // Runs until stop becomes true, --until is reached, or the solver fails.
+  // Runs until stop becomes true, --until is reached, or (with --until) the vehicle halts.
   NodeSummary run(const std::atomic<bool>& stop);
   // Wakes a waiting loop (from a signal handler's thread).
-  void wake() { waitset_.trigger(); }
+  void wake() { port_.wake(); }
   const World& world() const { return world_; }
 
  private:
-  // SCHED_FIFO (options_.realtime_priority) for the loop and the writer while realtime.
-  void update_scheduling();
-  bool fifo_active_ = false;
-  bool fifo_refused_ = false;  // refused once (no privilege): not asked again
+  bool advance(NodeSummary& summary);  // one pass of the loop; false: the run is over
+  bool halt(NodeSummary& summary);     // the vehicle halted; false: the run is over
   void process_commands();
-  void publish_status(bool force);
-  void publish_events();
-  // Realtime pacing. deadline(k) is sample k's wall-clock instant; pace_to(k) sleeps until it
-  // or, when already past it at an exchange point (a published sample), counts the lateness.
-  std::chrono::steady_clock::time_point deadline(std::uint64_t step) const;
-  std::chrono::steady_clock::duration publish_period() const;
-  std::chrono::steady_clock::duration answer_budget() const;
-  void pace_to(std::uint64_t step, bool exchange);
-  void rebase_clock();
-  // External control: wait until answer_by for the owner's command answering the current
-  // (published) sample; fall back when the owner has been silent for controller_timeout_s.
   void await_external(std::chrono::steady_clock::time_point answer_by);
-  void refuse_controller(const suspftc_msg_ActuatorCommand& c, const std::string& reason);
   void log_rejection(const char* what, std::uint64_t id, std::string_view client,
                      const std::string& reason);
-  std::unordered_set<std::string> logged_reasons_;
-  std::string owner_;  // the external controller driving this vehicle, if any
-  std::chrono::steady_clock::time_point last_command_wall_;
-  std::uint64_t controller_fallbacks_ = 0;
-  std::uint64_t stale_commands_ = 0;
+  void publish_state(const Sample& s, NodeSummary& summary);
+  void publish_events();
+  void publish_status(bool force);
+  void rebase_clock();
+  std::string at(std::uint64_t step) const;  // "t = 0.4992 s"
 
   NodeOptions options_;
   World world_;
   std::uint64_t publish_every_ = 1;
-  // DDS entities: participant first, so it outlives (and deletes) its children.
-  dds::Participant participant_;
-  dds::Topic state_topic_, fault_topic_, control_topic_, ack_topic_, event_topic_, status_topic_;
-  dds::Writer<suspftc_msg_VehicleState> state_writer_;
-  std::optional<StatePublisher> state_publisher_;  // after the writer: it stops first
-  dds::Writer<suspftc_msg_CommandAck> ack_writer_;
-  dds::Writer<suspftc_msg_SimEventMsg> event_writer_;
-  dds::Writer<suspftc_msg_ServerStatus> status_writer_;
-  dds::Reader<suspftc_msg_FaultCommand> fault_reader_;
-  dds::Reader<suspftc_msg_ControlCommand> control_reader_;
-  dds::Topic actuator_topic_;
-  dds::Reader<suspftc_msg_ActuatorCommand> actuator_reader_;
-  dds::WaitSet waitset_;
-  dds::WaitSet actuator_waitset_;
+  std::optional<std::uint64_t> last_step_;  // --until
+  dds::ServerPort port_;
+  std::optional<StatePublisher> state_publisher_;  // after the port: it stops first
   std::optional<CsvRecorder> recorder_;
-
-  // Pacing: realtime deadlines are absolute, measured from a base that moves only when the
-  // pace, the rate or the pause state changes.
-  std::chrono::steady_clock::time_point base_time_;
-  std::uint64_t base_step_ = 0;
-  Pace clock_pace_;
-  double clock_rtf_;
-  std::uint64_t overruns_ = 0;
-  std::uint64_t late_samples_ = 0;
+  SteadyPaceClock clock_;
+  Pacer pacer_;
+  Pace clock_pace_;    // the pace the pacer was last based for
+  bool idle_ = false;  // the loop did not advance at its last pass (paused, halted)
+  ControllerArbiter arbiter_;
+  FifoScheduling fifo_;
+  std::unordered_set<std::string> logged_reasons_;
   bool publish_failure_logged_ = false;
   std::chrono::steady_clock::time_point last_status_;
-  std::chrono::steady_clock::time_point rtf_wall_mark_;
-  double rtf_sim_mark_ = 0.0;
-  double rtf_measured_ = 0.0;
-  suspftc_msg_VehicleState state_msg_{};
+  RtfMeter rtf_;
 };
 
 }  // namespace suspftc

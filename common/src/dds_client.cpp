@@ -1,72 +1,139 @@
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <random>
 #include <thread>
 
 #include "suspftc/dds/client.hpp"
+#include "suspftc/dds/messages.hpp"
 
 namespace suspftc::dds {
 namespace {
 using Clock = std::chrono::steady_clock;
-}
 
-ServiceClient::ServiceClient(const ClientOptions& o)
-    : options_(o),
-      participant_(o.domain),
-      state_topic_(participant_, &suspftc_msg_VehicleState_desc, "suspftc/state",
-                   TopicKind::kState),
-      fault_topic_(participant_, &suspftc_msg_FaultCommand_desc, "suspftc/fault_command",
-                   TopicKind::kCommand),
-      control_topic_(participant_, &suspftc_msg_ControlCommand_desc, "suspftc/control_command",
-                     TopicKind::kCommand),
-      ack_topic_(participant_, &suspftc_msg_CommandAck_desc, "suspftc/ack", TopicKind::kAck),
-      event_topic_(participant_, &suspftc_msg_SimEventMsg_desc, "suspftc/event", TopicKind::kEvent),
-      status_topic_(participant_, &suspftc_msg_ServerStatus_desc, "suspftc/status",
-                    TopicKind::kStatus),
-      actuator_topic_(participant_, &suspftc_msg_ActuatorCommand_desc, "suspftc/actuator_command",
-                      TopicKind::kActuator),
-      ack_reader_(participant_, ack_topic_, TopicKind::kAck),
-      event_reader_(participant_, event_topic_, TopicKind::kEvent),
-      status_reader_(participant_, status_topic_, TopicKind::kStatus),
-      fault_writer_(participant_, fault_topic_, TopicKind::kCommand),
-      control_writer_(participant_, control_topic_, TopicKind::kCommand),
-      actuator_writer_(participant_, actuator_topic_, TopicKind::kActuator),
-      state_ws_(participant_),
-      // Command ids start at a random point so two runs of a client never confuse acks.
-      next_command_id_(std::random_device{}() * 1000003ull + 1) {
-  if (o.subscribe_state) {
-    state_reader_.emplace(participant_, state_topic_,
-                          o.best_effort_state ? TopicKind::kStateBestEffort : TopicKind::kState,
-                          o.state_depth);
-    state_ws_.attach_reader(state_reader_->get());
+std::chrono::milliseconds left_of(Clock::time_point start, std::chrono::milliseconds timeout) {
+  const auto left =
+      std::chrono::duration_cast<std::chrono::milliseconds>(timeout - (Clock::now() - start));
+  return std::max(left, std::chrono::milliseconds(0));
+}
+}  // namespace
+
+struct ServiceClient::Impl {
+  explicit Impl(const ClientOptions& o)
+      : options(o),
+        participant(o.domain),
+        state_topic(participant, kStateTopic),
+        fault_topic(participant, kFaultTopic),
+        control_topic(participant, kControlTopic),
+        ack_topic(participant, kAckTopic),
+        event_topic(participant, kEventTopic),
+        status_topic(participant, kStatusTopic),
+        actuator_topic(participant, kActuatorTopic),
+        ack_reader(participant, ack_topic, TopicKind::kAck),
+        event_reader(participant, event_topic, TopicKind::kEvent),
+        status_reader(participant, status_topic, TopicKind::kStatus),
+        fault_writer(participant, fault_topic, TopicKind::kCommand),
+        control_writer(participant, control_topic, TopicKind::kCommand),
+        actuator_writer(participant, actuator_topic, TopicKind::kActuator),
+        state_ws(participant),
+        // Command ids start at a random point so two runs of a client never confuse acks.
+        next_command_id(std::random_device{}() * 1000003ull + 1) {
+    if (o.subscribe_state) {
+      state_reader.emplace(participant, state_topic,
+                           o.best_effort_state ? TopicKind::kStateBestEffort : TopicKind::kState,
+                           o.state_depth);
+      state_ws.attach_reader(state_reader->get());
+    }
   }
+
+  void count_malformed(const std::string& reason) {
+    if (malformed.count++ == 0) malformed.first_reason = reason;
+  }
+  bool ours(std::string_view vehicle) const { return vehicle == options.vehicle_id; }
+  CommandHeader header() { return {options.vehicle_id, next_command_id++, options.client_id}; }
+  std::uint64_t write(const Command& c) {
+    const CommandHeader h = header();
+    if (is_fault_command(c)) {
+      suspftc_msg_FaultCommand m;
+      to_msg(h, c, m);
+      fault_writer.write(m);
+    } else {
+      suspftc_msg_ControlCommand m;
+      to_msg(h, c, m);
+      control_writer.write(m);
+    }
+    return h.command_id;
+  }
+
+  ClientOptions options;
+  Participant participant;
+  Topic state_topic, fault_topic, control_topic, ack_topic, event_topic, status_topic,
+      actuator_topic;
+  std::optional<Reader<suspftc_msg_VehicleState>> state_reader;
+  Reader<suspftc_msg_CommandAck> ack_reader;
+  Reader<suspftc_msg_SimEventMsg> event_reader;
+  Reader<suspftc_msg_ServerStatus> status_reader;
+  Writer<suspftc_msg_FaultCommand> fault_writer;
+  Writer<suspftc_msg_ControlCommand> control_writer;
+  Writer<suspftc_msg_ActuatorCommand> actuator_writer;
+  WaitSet state_ws;
+  std::uint64_t next_command_id;
+  std::optional<ServerStatus> status;
+  MalformedCount malformed;
+  suspftc_msg_VehicleState state_msg{};  // the receive buffer (large: not on the stack)
+};
+
+ServiceClient::ServiceClient(const ClientOptions& o) : impl_(std::make_unique<Impl>(o)) {}
+ServiceClient::~ServiceClient() = default;
+ServiceClient::ServiceClient(ServiceClient&&) noexcept = default;
+ServiceClient& ServiceClient::operator=(ServiceClient&&) noexcept = default;
+
+const ClientOptions& ServiceClient::options() const {
+  return impl_->options;
+}
+const MalformedCount& ServiceClient::malformed() const {
+  return impl_->malformed;
 }
 
-std::optional<suspftc_msg_ServerStatus> ServiceClient::poll_status() {
-  suspftc_msg_ServerStatus st;
+std::optional<ServerStatus> ServiceClient::poll_status() {
+  Impl& im = *impl_;
+  suspftc_msg_ServerStatus m;
   bool valid = false, alive = true;
-  while (status_reader_.take_any(st, valid, alive)) {
-    if (get_string(st.vehicle_id) != options_.vehicle_id) continue;  // another vehicle's
-    if (valid) status_ = st;
+  while (im.status_reader.take_any(m, valid, alive)) {
+    if (!im.ours(get_string(m.vehicle_id))) continue;  // another vehicle's
+    if (valid) {
+      Decoded<ServerStatus> st = from_msg(m);
+      if (st) {
+        im.status = std::move(st.value());
+      } else {
+        im.count_malformed("status: " + st.error());
+      }
+    }
     // A server that exits disposes its status (its last sample comes already disposed), and
     // one that died loses its writer: the cached status no longer stands.
-    if (!alive) status_.reset();
+    if (!alive) im.status.reset();
   }
-  return status_;
+  return im.status;
 }
 
-std::vector<suspftc_msg_ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds wait) {
-  std::vector<suspftc_msg_ServerStatus> out;
+std::vector<ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds wait) {
+  Impl& im = *impl_;
+  std::vector<ServerStatus> out;
   const auto deadline = Clock::now() + wait;
-  suspftc_msg_ServerStatus st;
+  suspftc_msg_ServerStatus m;
   while (Clock::now() < deadline) {
-    while (status_reader_.take(st)) {
-      const auto id = get_string(st.vehicle_id);
+    while (im.status_reader.take(m)) {
+      Decoded<ServerStatus> st = from_msg(m);
+      if (!st) {
+        im.count_malformed("status: " + st.error());
+        continue;
+      }
       auto it = std::find_if(out.begin(), out.end(),
-                             [&](const auto& s) { return get_string(s.vehicle_id) == id; });
+                             [&](const auto& s) { return s.vehicle_id == st->vehicle_id; });
       if (it == out.end()) {
-        out.push_back(st);
+        out.push_back(std::move(st.value()));
       } else {
-        *it = st;
+        *it = std::move(st.value());
       }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -74,10 +141,9 @@ std::vector<suspftc_msg_ServerStatus> ServiceClient::all_statuses(std::chrono::m
   return out;
 }
 
-std::optional<suspftc_msg_ServerStatus> ServiceClient::wait_for_status(
-    std::chrono::milliseconds timeout) {
+std::optional<ServerStatus> ServiceClient::wait_for_status(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
-  status_.reset();
+  impl_->status.reset();
   for (;;) {
     if (auto st = poll_status()) return st;
     if (Clock::now() >= deadline) return std::nullopt;
@@ -85,15 +151,16 @@ std::optional<suspftc_msg_ServerStatus> ServiceClient::wait_for_status(
   }
 }
 
-std::optional<suspftc_msg_CommandAck> ServiceClient::await_ack(std::uint64_t id,
-                                                               std::chrono::milliseconds timeout) {
+std::optional<CommandResult> ServiceClient::await_ack(std::uint64_t id,
+                                                      std::chrono::milliseconds timeout) {
+  Impl& im = *impl_;
   const auto deadline = Clock::now() + timeout;
-  suspftc_msg_CommandAck ack;
+  suspftc_msg_CommandAck m;
   for (;;) {
-    while (ack_reader_.take(ack)) {
-      if (ack.command_id == id && get_string(ack.client_id) == options_.client_id &&
-          get_string(ack.vehicle_id) == options_.vehicle_id) {
-        return ack;
+    while (im.ack_reader.take(m)) {
+      if (m.command_id == id && get_string(m.client_id) == im.options.client_id &&
+          im.ours(get_string(m.vehicle_id))) {
+        return from_msg(m).result;
       }
     }
     if (Clock::now() >= deadline) return std::nullopt;
@@ -101,104 +168,87 @@ std::optional<suspftc_msg_CommandAck> ServiceClient::await_ack(std::uint64_t id,
   }
 }
 
-std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_FaultCommand c,
-                                                          std::chrono::milliseconds timeout) {
+std::optional<CommandResult> ServiceClient::send(const Command& c,
+                                                 std::chrono::milliseconds timeout) {
+  Impl& im = *impl_;
   const auto start = Clock::now();
   // A volatile command written before the server's reader matches would be lost; and the
   // answer needs the server's ack writer matched to our reader.
-  if (!fault_writer_.wait_for_readers(timeout) || !ack_reader_.wait_for_writers(timeout))
-    return std::nullopt;
-  put_string(c.vehicle_id, options_.vehicle_id);
-  put_string(c.client_id, options_.client_id);
-  c.command_id = next_command_id_++;
-  fault_writer_.write(c);
-  const auto left =
-      std::chrono::duration_cast<std::chrono::milliseconds>(timeout - (Clock::now() - start));
-  return await_ack(c.command_id, std::max(left, std::chrono::milliseconds(0)));
+  const bool fault = is_fault_command(c);
+  const bool matched = fault ? im.fault_writer.wait_for_readers(timeout)
+                             : im.control_writer.wait_for_readers(timeout);
+  if (!matched || !im.ack_reader.wait_for_writers(left_of(start, timeout))) return std::nullopt;
+  const std::uint64_t id = im.write(c);
+  return await_ack(id, left_of(start, timeout));
 }
 
-std::optional<suspftc_msg_CommandAck> ServiceClient::send(suspftc_msg_ControlCommand c,
-                                                          std::chrono::milliseconds timeout) {
-  const auto start = Clock::now();
-  if (!control_writer_.wait_for_readers(timeout) || !ack_reader_.wait_for_writers(timeout))
-    return std::nullopt;
-  put_string(c.vehicle_id, options_.vehicle_id);
-  put_string(c.client_id, options_.client_id);
-  c.command_id = next_command_id_++;
-  control_writer_.write(c);
-  const auto left =
-      std::chrono::duration_cast<std::chrono::milliseconds>(timeout - (Clock::now() - start));
-  return await_ack(c.command_id, std::max(left, std::chrono::milliseconds(0)));
+std::uint64_t ServiceClient::post(const Command& c) {
+  return impl_->write(c);
 }
 
-std::uint64_t ServiceClient::post(suspftc_msg_FaultCommand c) {
-  put_string(c.vehicle_id, options_.vehicle_id);
-  put_string(c.client_id, options_.client_id);
-  c.command_id = next_command_id_++;
-  fault_writer_.write(c);
-  return c.command_id;
+void ServiceClient::send_actuator(std::uint64_t step, const ExternalCommand& command) {
+  Impl& im = *impl_;
+  suspftc_msg_ActuatorCommand m{};
+  to_msg(AnswerHeader{im.options.vehicle_id, im.options.client_id, step}, command, m);
+  im.actuator_writer.write(m);
 }
 
-std::uint64_t ServiceClient::post(suspftc_msg_ControlCommand c) {
-  put_string(c.vehicle_id, options_.vehicle_id);
-  put_string(c.client_id, options_.client_id);
-  c.command_id = next_command_id_++;
-  control_writer_.write(c);
-  return c.command_id;
+bool ServiceClient::wait_for_actuator_reader(std::chrono::milliseconds timeout) {
+  return impl_->actuator_writer.wait_for_readers(timeout);
 }
 
-std::optional<suspftc_msg_CommandAck> ServiceClient::control(std::string_view verb, double number,
-                                                             std::string_view text,
-                                                             std::chrono::milliseconds timeout) {
-  suspftc_msg_ControlCommand c{};
-  put_string(c.verb, verb);
-  c.number = number;
-  put_string(c.text, text);
-  return send(c, timeout);
-}
-
-void ServiceClient::send_actuator(std::uint64_t step, std::uint8_t level,
-                                  const double (&value)[4]) {
-  suspftc_msg_ActuatorCommand c{};
-  put_string(c.vehicle_id, options_.vehicle_id);
-  put_string(c.controller_id, options_.client_id);
-  c.step = step;
-  c.level = level;
-  for (int i = 0; i < 4; ++i) c.value[i] = value[i];
-  actuator_writer_.write(c);
-}
-
-std::optional<suspftc_msg_CommandAck> ServiceClient::poll_ack() {
-  suspftc_msg_CommandAck ack;
-  while (ack_reader_.take(ack)) {
-    if (get_string(ack.client_id) == options_.client_id &&
-        get_string(ack.vehicle_id) == options_.vehicle_id)
-      return ack;
+std::optional<CommandAck> ServiceClient::poll_ack() {
+  Impl& im = *impl_;
+  suspftc_msg_CommandAck m;
+  while (im.ack_reader.take(m)) {
+    if (get_string(m.client_id) == im.options.client_id && im.ours(get_string(m.vehicle_id)))
+      return from_msg(m);
   }
   return std::nullopt;
 }
 
-bool ServiceClient::take_state(suspftc_msg_VehicleState& out) {
-  if (!state_reader_) return false;
-  while (state_reader_->take(out)) {
-    if (get_string(out.vehicle_id) == options_.vehicle_id) return true;
+bool ServiceClient::wait_for_state_writer(std::chrono::milliseconds timeout) const {
+  return impl_->state_reader && impl_->state_reader->wait_for_writers(timeout);
+}
+
+bool ServiceClient::wait_for_event_writer(std::chrono::milliseconds timeout) const {
+  return impl_->event_reader.wait_for_writers(timeout);
+}
+
+bool ServiceClient::take_state(StateSample& out) {
+  Impl& im = *impl_;
+  if (!im.state_reader) return false;
+  while (im.state_reader->take(im.state_msg)) {
+    if (!im.ours(get_string(im.state_msg.vehicle_id))) continue;
+    Decoded<StateSample> s = from_msg(im.state_msg);
+    if (!s) {
+      im.count_malformed(fmt::format("state step {}: {}", im.state_msg.step, s.error()));
+      continue;
+    }
+    out = std::move(s.value());
+    return true;
   }
   return false;
 }
 
-bool ServiceClient::wait_state(suspftc_msg_VehicleState& out, std::chrono::milliseconds timeout) {
+bool ServiceClient::wait_state(StateSample& out, std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   for (;;) {
     if (take_state(out)) return true;
     const auto now = Clock::now();
     if (now >= deadline) return false;
-    state_ws_.wait(deadline - now);
+    impl_->state_ws.wait(deadline - now);
   }
 }
 
-bool ServiceClient::take_event(suspftc_msg_SimEventMsg& out) {
-  while (event_reader_.take(out)) {
-    if (get_string(out.vehicle_id) == options_.vehicle_id) return true;
+bool ServiceClient::take_event(EventReport& out) {
+  Impl& im = *impl_;
+  suspftc_msg_SimEventMsg m;
+  while (im.event_reader.take(m)) {
+    if (im.ours(get_string(m.vehicle_id))) {
+      out = from_msg(m);
+      return true;
+    }
   }
   return false;
 }

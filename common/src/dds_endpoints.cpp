@@ -63,34 +63,36 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
 Participant::Participant(dds_domainid_t domain)
     : entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
 
-Topic::Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
-             TopicKind kind)
-    : kind_(kind) {
+std::string return_code_text(dds_return_t rc) {
+  return dds_strretcode(rc < 0 ? -rc : rc);
+}
+
+Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind) {
+  const TopicKind kind = spec.kind;
   // The topic's QoS must be compatible with both best-effort and reliable endpoints: the
   // endpoints carry the real policies.
   Qos qos;
   apply_qos(qos.get(), kind == TopicKind::kStateBestEffort ? TopicKind::kState : kind);
-  entity_ = Entity(
-      check(dds_create_topic(p.get(), desc, name.c_str(), qos.get(), nullptr), "dds_create_topic"));
+  entity_ = Entity(check(dds_create_topic(p.get(), spec.descriptor, spec.name, qos.get(), nullptr),
+                         "dds_create_topic"));
+}
+
+std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer) {
+  if (is_writer) {
+    dds_publication_matched_status_t st;
+    check(dds_get_publication_matched_status(endpoint, &st), "dds_get_publication_matched_status");
+    return st.current_count;
+  }
+  dds_subscription_matched_status_t st;
+  check(dds_get_subscription_matched_status(endpoint, &st), "dds_get_subscription_matched_status");
+  return st.current_count;
 }
 
 bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::milliseconds timeout,
                     int count) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    std::uint32_t current = 0;
-    if (is_writer) {
-      dds_publication_matched_status_t st;
-      check(dds_get_publication_matched_status(endpoint, &st),
-            "dds_get_publication_matched_status");
-      current = st.current_count;
-    } else {
-      dds_subscription_matched_status_t st;
-      check(dds_get_subscription_matched_status(endpoint, &st),
-            "dds_get_subscription_matched_status");
-      current = st.current_count;
-    }
-    if (current >= static_cast<std::uint32_t>(count)) return true;
+    if (matched_count(endpoint, is_writer) >= static_cast<std::uint32_t>(count)) return true;
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

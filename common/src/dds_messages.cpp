@@ -1,10 +1,45 @@
 #include <fmt/format.h>
 
-#include <cmath>
+#include <type_traits>
 
 #include "suspftc/dds/messages.hpp"
+#include "suspftc/util/names.hpp"
 
 namespace suspftc::dds {
+namespace {
+
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+// The enumerations that travel as octets: an unknown value is a reason, never a default.
+std::optional<std::string> check_mode(std::uint8_t v) {
+  if (v < kModeNames.size()) return std::nullopt;
+  return fmt::format("controller_mode = {}: expected 0 (passive), 1 (smc) or 2 (external)", v);
+}
+std::optional<std::string> check_ftc_action(std::uint8_t v) {
+  if (v < kNumFtcActions) return std::nullopt;
+  return fmt::format(
+      "ftc_action = {}: expected 0 (off), 1 (nominal), 2 (heave->observer) or 3 (critical)", v);
+}
+// A fault mask: per sensor, bit k = fault kind k.
+std::optional<std::string> read_faults(const std::uint8_t (&in)[kNumSensors], FaultMask& out) {
+  constexpr unsigned kKnown = (1u << kNumFaultKinds) - 1u;
+  for (int i = 0; i < kNumSensors; ++i) {
+    if ((in[i] & ~kKnown) != 0)
+      return fmt::format("faults[{}] = {:#04x}: expected fault-kind bits 0..{}", kSensorNames[i],
+                         in[i], kNumFaultKinds - 1);
+    out[i] = in[i];
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+// --- suspftc/state -------------------------------------------------------------------------
 
 void to_msg(const Sample& s, std::string_view vehicle_id, double ts, suspftc_msg_VehicleState& m) {
   put_string(m.vehicle_id, vehicle_id);
@@ -33,8 +68,22 @@ void to_msg(const Sample& s, std::string_view vehicle_id, double ts, suspftc_msg
   m.heave_substituted = s.ftc.heave_substituted;
 }
 
-Sample from_msg(const suspftc_msg_VehicleState& m) {
-  Sample s;
+void to_msg(const StateSample& s, suspftc_msg_VehicleState& out) {
+  to_msg(s.sample, s.vehicle_id, s.sample_period_s, out);
+}
+
+Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
+  if (auto why = check_mode(m.controller_mode)) return Malformed{*why};
+  if (auto why = check_ftc_action(m.ftc_action)) return Malformed{*why};
+  constexpr unsigned kKnownSensors = (1u << kNumSensors) - 1u;
+  if ((m.ftc_critical & ~kKnownSensors) != 0)
+    return Malformed{fmt::format("ftc_critical = {:#06x}: expected sensor bits 0..{}",
+                                 m.ftc_critical, kNumSensors - 1)};
+  StateSample out;
+  Sample& s = out.sample;
+  if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
+  out.vehicle_id = get_string(m.vehicle_id);
+  out.sample_period_s = m.sample_period_s;
   s.step = m.step;
   s.t_s = m.sim_time_s;
   for (int i = 0; i < kNumStates; ++i) {
@@ -49,151 +98,297 @@ Sample from_msg(const suspftc_msg_VehicleState& m) {
     s.servo_input_m[i] = m.servo_input_m[i];
     s.road_height_m[i] = m.road_height_m[i];
   }
-  s.mode = m.controller_mode <= 2 ? static_cast<ControllerMode>(m.controller_mode)
-                                  : ControllerMode::kPassive;
-  for (int i = 0; i < kNumSensors; ++i) s.faults[i] = m.faults[i];
-  s.ftc.action = m.ftc_action <= 3 ? static_cast<FtcAction>(m.ftc_action) : FtcAction::kOff;
+  s.mode = static_cast<ControllerMode>(m.controller_mode);
+  s.ftc.action = static_cast<FtcAction>(m.ftc_action);
   s.ftc.critical_sensors = m.ftc_critical;
   s.ftc.heave_substituted = flag(m.heave_substituted);
-  return s;
-}
-
-namespace {
-
-std::string list_of(auto names) {
-  std::string out;
-  for (auto n : names) out += (out.empty() ? "" : ", ") + std::string(n);
   return out;
 }
 
-std::string non_finite(const char* field, double v) {
-  return fmt::format("{} = {}: expected a finite number", field, v);
+// --- suspftc/actuator_command -------------------------------------------------------------
+
+void to_msg(const AnswerHeader& h, const ExternalCommand& c, suspftc_msg_ActuatorCommand& out) {
+  put_string(out.vehicle_id, h.vehicle_id);
+  put_string(out.controller_id, h.controller_id);
+  out.step = h.step;
+  out.level = static_cast<std::uint8_t>(c.level);
+  for (int i = 0; i < kNumCorners; ++i) out.value[i] = c.value[i];
 }
 
-}  // namespace
+IncomingAnswer from_msg(const suspftc_msg_ActuatorCommand& m) {
+  AnswerHeader h{std::string(get_string(m.vehicle_id)), std::string(get_string(m.controller_id)),
+                 m.step};
+  if (m.level > 1)
+    return {std::move(h), Malformed{fmt::format("level {}: expected 0 (valve) or 1 (force)",
+                                                static_cast<int>(m.level))}};
+  ExternalCommand c;
+  c.level = m.level == 0 ? CommandLevel::kValve : CommandLevel::kForce;
+  for (int i = 0; i < kNumCorners; ++i) c.value[i] = m.value[i];
+  return {std::move(h), c};
+}
 
-Parsed from_msg(const suspftc_msg_FaultCommand& m) {
+// --- suspftc/fault_command ----------------------------------------------------------------
+
+namespace {
+
+CommandHeader header_of(const auto& m) {
+  return {std::string(get_string(m.vehicle_id)), m.command_id,
+          std::string(get_string(m.client_id))};
+}
+
+template <typename Msg>
+void put_header(const CommandHeader& h, Msg& out) {
+  put_string(out.vehicle_id, h.vehicle_id);
+  out.command_id = h.command_id;
+  put_string(out.client_id, h.client_id);
+}
+
+Decoded<Command> fault_command(const suspftc_msg_FaultCommand& m) {
   const std::string_view sensor_name = get_string(m.sensor);
   if (flag(m.clear)) {
     if (sensor_name == "all" || sensor_name.empty()) return Command{ClearFault{}};
     const auto sensor = sensor_from_string(sensor_name);
-    if (!sensor) {
-      return fmt::format("sensor '{}': unknown; expected all or one of: {}", sensor_name,
-                         list_of(kSensorNames));
-    }
+    if (!sensor) return Malformed{"fault.sensor: " + not_a_sensor(sensor_name, /*or_all=*/true)};
     return Command{ClearFault{*sensor}};
   }
   const auto sensor = sensor_from_string(sensor_name);
-  if (!sensor)
-    return fmt::format("sensor '{}': unknown; expected one of: {}", sensor_name,
-                       list_of(kSensorNames));
+  if (!sensor) return Malformed{"fault.sensor: " + not_a_sensor(sensor_name)};
   const std::string_view kind_name = get_string(m.kind);
   const auto kind = fault_kind_from_string(kind_name);
-  if (!kind)
-    return fmt::format("kind '{}': unknown; expected one of: {}", kind_name,
-                       list_of(kFaultKindNames));
+  if (!kind) return Malformed{"fault.kind: " + not_a_fault_kind(kind_name)};
   InjectFault c;
   c.spec.sensor = *sensor;
   c.spec.kind = *kind;
-  if (flag(m.has_value)) {
-    if (!std::isfinite(m.value)) return non_finite("value", m.value);
-    c.spec.value = m.value;
-  }
+  if (flag(m.has_value)) c.spec.value = m.value;
   c.spec.sigma = m.sigma;
   c.spec.amplitude = m.amplitude;
   c.spec.rate_hz = m.rate_hz;
   c.start_now = flag(m.start_now);
-  c.spec.start_s = flag(m.start_now) ? 0.0 : m.start_s;
-  if (!flag(m.start_now) && !std::isfinite(m.start_s)) return non_finite("start_s", m.start_s);
+  c.spec.start_s = m.start_s;  // ignored when start_now
   if (flag(m.has_duration)) c.spec.duration_s = m.duration_s;
   if (flag(m.has_seed)) c.spec.seed = m.seed;
-  try {
-    FaultSpec probe = c.spec;
-    probe.start_s = 0.0;  // the start is checked against sim time by the server
-    validate(probe);
-  } catch (const std::invalid_argument& e) {
-    return std::string(e.what());
-  }
   return Command{c};
 }
 
-Parsed from_msg(const suspftc_msg_ControlCommand& m) {
+}  // namespace
+
+void to_msg(const CommandHeader& h, const Command& c, suspftc_msg_FaultCommand& out) {
+  out = {};
+  put_header(h, out);
+  if (const auto* clear = std::get_if<ClearFault>(&c)) {
+    out.clear = true;
+    put_string(out.sensor, clear->sensor ? to_string(*clear->sensor) : "all");
+    return;
+  }
+  const auto* inject = std::get_if<InjectFault>(&c);
+  if (!inject) throw std::invalid_argument("to_msg: not a fault command");
+  const FaultSpec& f = inject->spec;
+  put_string(out.sensor, to_string(f.sensor));
+  put_string(out.kind, to_string(f.kind));
+  out.has_value = f.value.has_value();
+  out.value = f.value.value_or(0.0);
+  out.sigma = f.sigma;
+  out.amplitude = f.amplitude;
+  out.rate_hz = f.rate_hz;
+  out.start_now = inject->start_now;
+  out.start_s = f.start_s;
+  out.has_duration = f.duration_s.has_value();
+  out.duration_s = f.duration_s.value_or(0.0);
+  out.has_seed = f.seed.has_value();
+  out.seed = f.seed.value_or(0);
+}
+
+IncomingCommand from_msg(const suspftc_msg_FaultCommand& m) {
+  return {header_of(m), fault_command(m)};
+}
+
+// --- suspftc/control_command --------------------------------------------------------------
+
+namespace {
+
+constexpr std::string_view kVerbs[] = {"pause", "resume", "step", "run_until",
+                                       "reset", "mode",   "ftc",  "pace"};
+
+// Optional numbers travel as sentinels: ftc delay < 0 and pace rtf == 0 keep the current
+// value; anything else (NaN included) is the value, for the World to check.
+Decoded<Command> control_command(const suspftc_msg_ControlCommand& m) {
   const std::string_view verb = get_string(m.verb);
   const std::string_view text = get_string(m.text);
   const double n = m.number;
-  auto whole = [&](const char* what) -> std::optional<std::string> {
-    if (!std::isfinite(n) || n < 0.0 || n != std::floor(n) || n > 1e15) {
-      return fmt::format("{} {}: expected a whole number >= 0", what, n);
-    }
-    return std::nullopt;
-  };
   if (verb == "pause") return Command{Pause{}};
   if (verb == "resume") return Command{Resume{}};
-  if (verb == "step") {
-    if (auto err = whole("step")) return *err;
-    if (n < 1) return fmt::format("step {}: expected at least 1 step", n);
-    return Command{StepN{static_cast<std::uint64_t>(n)}};
-  }
-  if (verb == "run_until") {
-    if (!std::isfinite(n)) return non_finite("run_until", n);
-    return Command{RunUntil{n}};
-  }
+  if (verb == "step") return Command{StepN{m.steps}};
+  if (verb == "run_until") return Command{RunUntil{n}};
   if (verb == "reset") {
-    if (n < 0) return Command{Reset{}};  // negative: keep the scenario's seed
-    if (auto err = whole("reset seed")) return *err;
-    return Command{Reset{static_cast<std::uint64_t>(n)}};
+    return Command{Reset{flag(m.has_seed) ? std::optional<std::uint64_t>(m.seed) : std::nullopt}};
   }
   if (verb == "mode") {
-    if (text == "passive") return Command{SetMode{ControllerMode::kPassive}};
-    if (text == "smc") return Command{SetMode{ControllerMode::kSmc}};
-    if (text == "external") return Command{SetMode{ControllerMode::kExternal}};
-    return fmt::format("mode '{}': unknown; expected passive, smc or external", text);
+    const auto mode = mode_from_string(text);
+    if (!mode) return Malformed{"mode: " + not_a_mode(text)};
+    return Command{SetMode{*mode}};
   }
   if (verb == "ftc") {
+    if (text != "on" && text != "off")
+      return Malformed{"ftc: " + not_one_of(text, "an ftc setting", {"on", "off"})};
     SetFtc c;
-    if (text == "on") {
-      c.enabled = true;
-    } else if (text == "off") {
-      c.enabled = false;
-    } else {
-      return fmt::format("ftc '{}': expected on or off", text);
-    }
-    if (!std::isfinite(n)) return non_finite("ftc delay", n);
-    if (n >= 0.0) c.detection_delay_s = n;  // negative: keep the current delay
+    c.enabled = text == "on";
+    if (!(n < 0.0)) c.detection_delay_s = n;
     return Command{c};
   }
   if (verb == "pace") {
     const auto pace = pace_from_string(text);
-    if (!pace) return fmt::format("pace '{}': unknown; expected realtime, fast or lockstep", text);
+    if (!pace) return Malformed{"pace: " + not_a_pace(text)};
     SetPace c;
     c.pace = *pace;
-    if (!std::isfinite(n) || n < 0.0)
-      return fmt::format("rtf {}: expected a real-time factor > 0, or 0 to keep the current one",
-                         n);
-    if (n > 0.0) c.rtf = n;
+    if (n != 0.0) c.rtf = n;
     return Command{c};
   }
-  return fmt::format(
-      "verb '{}': unknown; expected one of: pause, resume, step, run_until, reset, mode, ftc, pace",
-      verb);
+  return Malformed{"verb: " + not_one_of(verb, "a verb", kVerbs)};
 }
 
-void to_msg(const CommandResult& r, std::string_view vehicle_id, std::uint64_t command_id,
-            std::string_view client_id, suspftc_msg_CommandAck& out) {
-  put_string(out.vehicle_id, vehicle_id);
-  out.command_id = command_id;
-  put_string(out.client_id, client_id);
-  out.accepted = r.accepted;
-  put_string(out.reason, r.reason);
-  out.effect_step = r.effect_step;
-  out.effect_time_s = r.effect_time_s;
+}  // namespace
+
+void to_msg(const CommandHeader& h, const Command& c, suspftc_msg_ControlCommand& out) {
+  out = {};
+  put_header(h, out);
+  auto verb = [&](std::string_view v) { put_string(out.verb, v); };
+  std::visit(Overloaded{
+                 [&](const InjectFault&) {
+                   throw std::invalid_argument("to_msg: a fault command is not a control command");
+                 },
+                 [&](const ClearFault&) {
+                   throw std::invalid_argument("to_msg: a fault command is not a control command");
+                 },
+                 [&](const Pause&) { verb("pause"); },
+                 [&](const Resume&) { verb("resume"); },
+                 [&](const StepN& s) {
+                   verb("step");
+                   out.steps = s.steps;
+                 },
+                 [&](const RunUntil& r) {
+                   verb("run_until");
+                   out.number = r.t_s;
+                 },
+                 [&](const Reset& r) {
+                   verb("reset");
+                   out.has_seed = r.seed.has_value();
+                   out.seed = r.seed.value_or(0);
+                 },
+                 [&](const SetMode& s) {
+                   verb("mode");
+                   put_string(out.text, to_string(s.mode));
+                 },
+                 [&](const SetFtc& f) {
+                   verb("ftc");
+                   put_string(out.text, f.enabled ? "on" : "off");
+                   out.number = f.detection_delay_s.value_or(-1.0);
+                 },
+                 [&](const SetPace& p) {
+                   verb("pace");
+                   put_string(out.text, to_string(p.pace));
+                   out.number = p.rtf.value_or(0.0);
+                 },
+             },
+             c);
 }
 
-void to_msg(const SimEvent& e, std::string_view vehicle_id, suspftc_msg_SimEventMsg& out) {
-  put_string(out.vehicle_id, vehicle_id);
+IncomingCommand from_msg(const suspftc_msg_ControlCommand& m) {
+  return {header_of(m), control_command(m)};
+}
+
+// --- suspftc/ack --------------------------------------------------------------------------
+
+void to_msg(const CommandAck& a, suspftc_msg_CommandAck& out) {
+  put_header(a.header, out);
+  out.accepted = a.result.accepted;
+  put_string(out.reason, a.result.reason);
+  out.effect_step = a.result.effect_step;
+  out.effect_time_s = a.result.effect_time_s;
+}
+
+CommandAck from_msg(const suspftc_msg_CommandAck& m) {
+  CommandAck a;
+  a.header = header_of(m);
+  a.result.accepted = flag(m.accepted);
+  a.result.reason = get_string(m.reason);
+  a.result.effect_step = m.effect_step;
+  a.result.effect_time_s = m.effect_time_s;
+  return a;
+}
+
+// --- suspftc/event ------------------------------------------------------------------------
+
+void to_msg(const EventReport& e, suspftc_msg_SimEventMsg& out) {
+  put_string(out.vehicle_id, e.vehicle_id);
   out.step = e.step;
   out.sim_time_s = e.t_s;
-  put_string(out.text, describe(e));
+  put_string(out.text, e.text);
+}
+
+EventReport from_msg(const suspftc_msg_SimEventMsg& m) {
+  return {std::string(get_string(m.vehicle_id)), m.step, m.sim_time_s,
+          std::string(get_string(m.text))};
+}
+
+// --- suspftc/status -----------------------------------------------------------------------
+
+void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
+  put_string(out.vehicle_id, s.vehicle_id);
+  put_string(out.pace, to_string(s.pace));
+  out.rtf_target = s.rtf_target;
+  out.rtf_measured = s.rtf_measured;
+  out.paused = s.paused;
+  out.halted = s.halted;
+  out.step = s.step;
+  out.sim_time_s = s.sim_time_s;
+  out.sample_period_s = s.sample_period_s;
+  out.controller_mode = static_cast<std::uint8_t>(s.mode);
+  out.ftc_enabled = s.ftc_enabled;
+  out.detection_delay_s = s.detection_delay_s;
+  for (int i = 0; i < kNumSensors; ++i) out.faults[i] = s.faults[i];
+  out.ftc_action = static_cast<std::uint8_t>(s.ftc_action);
+  out.overruns = s.overruns;
+  out.late_samples = s.late_samples;
+  out.solver_steps = s.solver_steps;
+  out.solver_failures = s.solver_failures;
+  out.commands_accepted = s.commands_accepted;
+  out.commands_rejected = s.commands_rejected;
+  out.controller_fallbacks = s.controller_fallbacks;
+  put_string(out.external_controller, s.external_controller);
+  out.state_readers = s.state_readers;
+}
+
+Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
+  ServerStatus s;
+  const std::string_view pace = get_string(m.pace);
+  const auto p = pace_from_string(pace);
+  if (!p) return Malformed{"pace: " + not_a_pace(pace)};
+  if (auto why = check_mode(m.controller_mode)) return Malformed{*why};
+  if (auto why = check_ftc_action(m.ftc_action)) return Malformed{*why};
+  if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
+  s.vehicle_id = get_string(m.vehicle_id);
+  s.pace = *p;
+  s.rtf_target = m.rtf_target;
+  s.rtf_measured = m.rtf_measured;
+  s.paused = flag(m.paused);
+  s.halted = flag(m.halted);
+  s.step = m.step;
+  s.sim_time_s = m.sim_time_s;
+  s.sample_period_s = m.sample_period_s;
+  s.mode = static_cast<ControllerMode>(m.controller_mode);
+  s.ftc_enabled = flag(m.ftc_enabled);
+  s.detection_delay_s = m.detection_delay_s;
+  s.ftc_action = static_cast<FtcAction>(m.ftc_action);
+  s.overruns = m.overruns;
+  s.late_samples = m.late_samples;
+  s.solver_steps = m.solver_steps;
+  s.solver_failures = m.solver_failures;
+  s.commands_accepted = m.commands_accepted;
+  s.commands_rejected = m.commands_rejected;
+  s.controller_fallbacks = m.controller_fallbacks;
+  s.external_controller = get_string(m.external_controller);
+  s.state_readers = m.state_readers;
+  return s;
 }
 
 }  // namespace suspftc::dds

@@ -3,9 +3,10 @@
 //   realtime|lockstep|control|load|ddsperf]
 //                                     [--realtime-priority N]  (suspd's, in realtime and load)
 // Prints:
-//   realtime: pacing with the state published at 1 kHz for N s: overruns, and p50/p99/max of
+//   realtime: pacing with the state published at 1 kHz for N s: overruns, p50/p99/max of
 //      the period a subscriber sees (target: p99 within 200 us of the period, no overrun),
-//      and the daemon's resident memory;
+//      the daemon-side lateness of the published samples (suspd's own summary line), and the
+//      daemon's resident memory;
 //   lockstep: round trip (state out, command back) with a trivial controller: steps/s
 //      (target >= 10,000, i.e. within ~3x of ddsperf's round trip);
 //   control: susp control --law smc in lockstep on the active car: steps/s;
@@ -37,6 +38,25 @@ double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+}
+
+// The line of a log that contains `text`, or "" (suspd's summary lines).
+std::string line_with(const std::string& path, const std::string& text) {
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(text) != std::string::npos) return line;
+  }
+  return "";
+}
+
+// Waits until the server's state writer matched n readers (its status says so).
+bool readers_matched(dds::ServiceClient& c, std::uint32_t n, std::chrono::seconds timeout) {
+  const auto end = Clock::now() + timeout;
+  while (Clock::now() < end) {
+    if (const auto st = c.poll_status(); st && st->state_readers >= n) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return false;
 }
 
 long rss_kib(pid_t pid) {
@@ -86,25 +106,26 @@ int main(int argc, char** argv) {
     o.domain = domain;
     o.client_id = "bench";
     dds::ServiceClient client(o);
-    if (!client.wait_for_status(10s) || !client.control("resume", 0, "", 5s)) {
+    if (!client.wait_for_status(10s) || !readers_matched(client, 1, 10s) ||
+        !client.send(Resume{}, 5s)) {
       std::cerr << "no server\n";
       return 4;
     }
     std::vector<double> gaps_us;
     std::uint64_t last_step = 0, gaps_in_steps = 0, received = 0;
     Clock::time_point last;
-    suspftc_msg_VehicleState st;
+    StateSample st;
     const auto end = Clock::now() + std::chrono::duration<double>(seconds);
     long rss_early = -1;
     while (Clock::now() < end && client.wait_state(st, 2s)) {
       const auto now = Clock::now();
       if (received > 0) {
         gaps_us.push_back(std::chrono::duration<double, std::micro>(now - last).count());
-        if (st.step != last_step + 10) ++gaps_in_steps;
+        if (st.sample.step != last_step + 10) ++gaps_in_steps;
       }
       if (received == 1000) rss_early = rss_kib(server.pid());
       last = now;
-      last_step = st.step;
+      last_step = st.sample.step;
       ++received;
     }
     const auto status = client.poll_status();
@@ -125,6 +146,9 @@ int main(int argc, char** argv) {
         percentile(gaps_us, 0.5), percentile(gaps_us, 0.99), percentile(gaps_us, 1.0));
     std::printf("  daemon resident memory: %ld KiB after 1 s, %ld KiB at the end\n", rss_early,
                 rss);
+    const std::string late = line_with(log_dir + "/realtime.log", "lateness of published samples");
+    std::printf("  daemon-side %s\n", late.empty() ? "lateness: (not in suspd's log)"
+                                                   : late.substr(late.find("lateness")).c_str());
   }
 
   // Lockstep round trip with a trivial controller (constant zero valve inputs).
@@ -140,17 +164,17 @@ int main(int argc, char** argv) {
     o.client_id = "bench-controller";
     dds::ServiceClient client(o);
     if (!client.wait_for_status(10s) || !client.wait_for_actuator_reader(5s) ||
-        !client.control("resume", 0, "", 5s)) {
+        !readers_matched(client, 1, 10s) || !client.send(Resume{}, 5s)) {
       std::cerr << "no server\n";
       return 4;
     }
-    const double u[4] = {0, 0, 0, 0};
-    suspftc_msg_VehicleState st;
+    const ExternalCommand closed;  // valve level, zero inputs
+    StateSample st;
     std::uint64_t steps = 0;
     const auto start = Clock::now();
     const auto end = start + std::chrono::duration<double>(std::min(seconds, 10.0));
     while (Clock::now() < end && client.wait_state(st, 2s)) {
-      client.send_actuator(st.step, 0, u);
+      client.send_actuator(st.sample.step, closed);
       ++steps;
     }
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
@@ -188,8 +212,8 @@ int main(int argc, char** argv) {
       std::cerr << "no server\n";
       return 4;
     }
-    std::this_thread::sleep_for(500ms);  // the controller subscribes
-    client.control("resume", 0, "", 5s);
+    readers_matched(client, 1, 10s);  // the controller subscribed
+    client.send(Resume{}, 5s);
     const auto start = Clock::now();
     server.wait(120s);
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
@@ -226,22 +250,22 @@ int main(int argc, char** argv) {
       std::cerr << "no server\n";
       return 4;
     }
-    std::this_thread::sleep_for(3s);  // every recorder subscribed
-    client.control("resume", 0, "", 5s);
+    readers_matched(client, n + 1, 30s);  // every recorder subscribed, and this client
+    client.send(Resume{}, 5s);
     std::vector<double> gaps_us;
     std::uint64_t received = 0, step_gaps = 0, last_step = 0;
     Clock::time_point last;
-    suspftc_msg_VehicleState st;
+    StateSample st;
     while (client.wait_state(st, 3s)) {
       const auto now = Clock::now();
       if (received > 0) {
         gaps_us.push_back(std::chrono::duration<double, std::micro>(now - last).count());
-        if (st.step != last_step + 10) ++step_gaps;
+        if (st.sample.step != last_step + 10) ++step_gaps;
       }
       last = now;
-      last_step = st.step;
+      last_step = st.sample.step;
       ++received;
-      if (st.sim_time_s >= 10.0) break;
+      if (st.sample.t_s >= 10.0) break;
     }
     const auto status = client.poll_status();
     int complete = 0;

@@ -1,6 +1,8 @@
-// libFuzzer target: the message -> domain conversion of fault and control commands, on
-// arbitrary bytes laid over the wire structs (unterminated strings, NaN, any flag). It must
-// return a command or a reason, never throw or crash; accepted fault commands must validate.
+// libFuzzer target: the message -> domain conversion of every incoming topic (fault, control
+// and actuator commands) and of the state and status a client reads, on arbitrary bytes laid
+// over the wire structs (unterminated strings, NaN, any flag, any enumeration octet). It must
+// return a value or a reason, never throw or crash; what it reads must survive the way back
+// (from_msg(to_msg(x)) == x for every command it accepts).
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -8,21 +10,47 @@
 
 #include "suspftc/dds/messages.hpp"
 
+namespace {
+
+template <typename Msg>
+Msg overlay(const std::uint8_t* data, std::size_t size) {
+  Msg m;
+  std::memset(&m, 0, sizeof m);
+  std::memcpy(&m, data, size < sizeof m ? size : sizeof m);
+  return m;
+}
+
+template <typename Msg>
+void round_trip(const suspftc::IncomingCommand& in) {
+  if (!in.body) return;
+  Msg again{};
+  suspftc::dds::to_msg(in.header, *in.body, again);
+  const suspftc::IncomingCommand back = suspftc::dds::from_msg(again);
+  // NaN never equals itself: compare what is comparable, the command kind and header.
+  if (!back.body || back.body->index() != in.body->index() || !(back.header == in.header))
+    throw std::logic_error("a command did not survive its way back to the wire");
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  suspftc_msg_FaultCommand f;
-  suspftc_msg_ControlCommand c;
-  std::memset(&f, 0, sizeof f);
-  std::memset(&c, 0, sizeof c);
-  std::memcpy(&f, data, size < sizeof f ? size : sizeof f);
-  std::memcpy(&c, data, size < sizeof c ? size : sizeof c);
-  const suspftc::dds::Parsed pf = suspftc::dds::from_msg(f);
-  if (const auto* cmd = std::get_if<suspftc::Command>(&pf)) {
-    if (const auto* inject = std::get_if<suspftc::InjectFault>(cmd)) {
-      suspftc::FaultSpec spec = inject->spec;
-      spec.start_s = 0.0;
-      suspftc::validate(spec);  // throws (a finding) if the converter let a bad fault through
-    }
-  }
-  (void)suspftc::dds::from_msg(c);
+  using namespace suspftc;
+  const auto f = overlay<suspftc_msg_FaultCommand>(data, size);
+  const IncomingCommand pf = dds::from_msg(f);
+  if (pf.body && !is_fault_command(*pf.body))
+    throw std::logic_error("fault topic, control command");
+  // Header strings are read up to their bound: put them back only when they fit.
+  if (pf.header.vehicle_id.size() < 64 && pf.header.client_id.size() < 64)
+    round_trip<suspftc_msg_FaultCommand>(pf);
+  const auto c = overlay<suspftc_msg_ControlCommand>(data, size);
+  const IncomingCommand pc = dds::from_msg(c);
+  if (pc.body && is_fault_command(*pc.body)) throw std::logic_error("control topic, fault command");
+  if (pc.header.vehicle_id.size() < 64 && pc.header.client_id.size() < 64)
+    round_trip<suspftc_msg_ControlCommand>(pc);
+  (void)dds::from_msg(overlay<suspftc_msg_ActuatorCommand>(data, size));
+  (void)dds::from_msg(overlay<suspftc_msg_VehicleState>(data, size));
+  (void)dds::from_msg(overlay<suspftc_msg_ServerStatus>(data, size));
+  (void)dds::from_msg(overlay<suspftc_msg_CommandAck>(data, size));
+  (void)dds::from_msg(overlay<suspftc_msg_SimEventMsg>(data, size));
   return 0;
 }

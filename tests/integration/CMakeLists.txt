@@ -9,7 +9,8 @@ target_link_libraries(test_controller PRIVATE suspftc_dds suspftc_warnings)
 # (e.g. RUN_SERIAL TRUE) after the default TIMEOUT 120.
 function(suspftc_integration_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE suspftc_dds GTest::gtest_main Threads::Threads
+  # suspftc_idl: the tests of the wire itself (wire.hpp) write wire messages.
+  target_link_libraries(${name} PRIVATE suspftc_dds suspftc_idl GTest::gtest_main Threads::Threads
                                         suspftc_warnings)
   target_compile_definitions(${name} PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
                                              SUSP_PATH="$<TARGET_FILE:susp>"
@@ -28,8 +29,7 @@ suspftc_integration_test(test_robustness)
 suspftc_integration_test(test_load TIMEOUT 180 RUN_SERIAL TRUE)
 # The daemon's state writer thread, against a real (in-process) Cyclone reader.
 suspftc_integration_test(test_state_publisher)
-target_sources(test_state_publisher PRIVATE ${PROJECT_SOURCE_DIR}/server/state_publisher.cpp)
-target_include_directories(test_state_publisher PRIVATE ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(test_state_publisher PRIVATE suspd_core)
 
 # The paper demo's --fast variant through the real service: every figure and table is
 # produced and every claim is met (paper_report.py --require-claims fails otherwise).
@@ -41,7 +41,7 @@ set_tests_properties(paper_demo_fast PROPERTIES LABELS integration TIMEOUT 300
 
 # The command-fuzzing campaign (figures in the README); a bounded run is a test.
 add_executable(fuzz_commands fuzz_commands.cpp)
-target_link_libraries(fuzz_commands PRIVATE suspftc_dds suspftc_warnings)
+target_link_libraries(fuzz_commands PRIVATE suspftc_dds suspftc_idl suspftc_warnings)
 target_compile_definitions(fuzz_commands PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
                                                  SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(fuzz_commands suspd)

@@ -18,6 +18,7 @@
 
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
+#include "wire.hpp"
 
 using namespace suspftc;
 using namespace std::chrono_literals;
@@ -111,11 +112,12 @@ int main(int argc, char** argv) {
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "fuzzer";
-  dds::ServiceClient car(o);
-  o.vehicle_id = "ghost";
-  o.subscribe_state = false;
-  dds::ServiceClient ghost(o);
-  if (!car.wait_for_status(10s) || !car.wait_for_actuator_reader(5s)) {
+  dds::ServiceClient car(o);  // acks and states, in domain types
+  // The commands themselves go on the wire as they are (that is what is fuzzed), under the
+  // same client id, to this vehicle and to one no server owns.
+  suspftc::testing::RawCommands raw(domain, "car1", "fuzzer");
+  suspftc::testing::RawCommands ghost(domain, "ghost", "fuzzer");
+  if (!car.wait_for_status(10s) || !raw.wait_for_server(5s) || !ghost.wait_for_server(5s)) {
     std::cerr << "fuzz: no server\n";
     return 4;
   }
@@ -131,10 +133,10 @@ int main(int argc, char** argv) {
   const char* sensors = "heave";
   (void)sensors;
   auto drain_states = [&] {
-    suspftc_msg_VehicleState st;
+    StateSample st;
     while (car.take_state(st)) {
-      if (have_prev && st.step != prev_step + 10) ++gaps;
-      prev_step = st.step;
+      if (have_prev && st.sample.step != prev_step + 10) ++gaps;
+      prev_step = st.sample.step;
       have_prev = true;
       ++states;
     }
@@ -166,7 +168,7 @@ int main(int argc, char** argv) {
           ghost.post(c);
           ++unanswered_by_design;
         } else {
-          pending.push_back(car.post(c));
+          pending.push_back(raw.post(c));
         }
       } else if (what < 8) {
         suspftc_msg_ControlCommand c{};
@@ -176,22 +178,25 @@ int main(int argc, char** argv) {
         const std::string verb(dds::get_string(c.verb));
         c.number = f.number();
         dds::put_string(c.text, f.text({"on", "off", "passive", "turbo", "warp", "lockstep-ish"}));
-        if (verb == "step" || verb == "run_until")
-          c.number = std::numeric_limits<double>::quiet_NaN();
-        if (verb == "reset") c.number = 0.5;
+        // (step: 0 samples; a reset has no malformed form since its seed became a whole 64-bit
+        // number on the wire: it goes to the ghost vehicle only.)
+        if (verb == "step") c.steps = 0;
+        if (verb == "run_until") c.number = std::numeric_limits<double>::quiet_NaN();
         if (verb == "pace") dds::put_string(c.text, "warp");
         if (verb == "mode" && dds::get_string(c.text) != "passive")
           dds::put_string(c.text, "turbo");
-        if (f.pick(10) == 0) {
+        if (verb == "reset" || f.pick(10) == 0) {
           ghost.post(c);
           ++unanswered_by_design;
         } else {
-          pending.push_back(car.post(c));
+          pending.push_back(raw.post(c));
         }
       } else {
-        const double v[4] = {f.number(), f.number(), f.number(), f.number()};
-        car.send_actuator(static_cast<std::uint64_t>(f.pick(1 << 30)),
-                          static_cast<std::uint8_t>(f.pick(256)), v);
+        suspftc_msg_ActuatorCommand a{};
+        a.step = static_cast<std::uint64_t>(f.pick(1 << 30));
+        a.level = static_cast<std::uint8_t>(f.pick(256));
+        for (double& v : a.value) v = f.number();
+        raw.post(a);
         ++unanswered_by_design;  // outside external mode the server does not read them
       }
     }
@@ -201,9 +206,9 @@ int main(int argc, char** argv) {
     while (got < pending.size() && std::chrono::steady_clock::now() < deadline) {
       if (const auto ack = car.poll_ack()) {
         ++got;
-        if (ack->accepted) {
+        if (ack->result.accepted) {
           ++accepted;
-        } else if (!std::string(dds::get_string(ack->reason)).empty()) {
+        } else if (!ack->result.reason.empty()) {
           ++rejected;
         }
       } else {

@@ -78,14 +78,24 @@ inline std::size_t count_of(const std::string& s, const std::string& text) {
 
 // Polls the status until pred holds or the timeout passes.
 template <typename Pred>
-std::optional<suspftc_msg_ServerStatus> status_until(dds::ServiceClient& c, Pred pred,
-                                                     std::chrono::milliseconds timeout) {
+std::optional<ServerStatus> status_until(dds::ServiceClient& c, Pred pred,
+                                         std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < deadline) {
     if (auto st = c.poll_status(); st && pred(*st)) return st;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return std::nullopt;
+}
+
+// Readiness: the server's state writer has matched at least n readers (its status says so).
+// A volatile state sample written before a reader matched never reaches it, so a test starts
+// a run only after its recorders and controllers subscribed.
+inline bool state_readers_at_least(dds::ServiceClient& c, std::uint32_t n,
+                                   std::chrono::milliseconds timeout) {
+  return status_until(
+             c, [n](const ServerStatus& s) { return s.state_readers >= n; }, timeout)
+      .has_value();
 }
 
 // A terminal program (susp dash) in a detached tmux session: what a user would see, read

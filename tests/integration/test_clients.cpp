@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -22,6 +23,7 @@ using suspftc::testing::halting_vehicle;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
+using suspftc::testing::state_readers_at_least;
 using suspftc::testing::status_until;
 using suspftc::testing::TmuxSession;
 std::filesystem::path temp_dir(const std::string& name) {
@@ -63,9 +65,10 @@ TEST(Susp, InjectIsAcknowledgedAndVisibleInTheStreamAtTheAcknowledgedTimeThenCle
   const auto at = text.find("step ");
   ASSERT_NE(at, std::string::npos) << text;
   const std::uint64_t k = std::stoull(text.substr(at + 5));
-  suspftc_msg_VehicleState st;
+  StateSample in;
+  const Sample& st = in.sample;
   bool before = false, after = false;
-  while (watcher.wait_state(st, 5s) && st.step <= k + 5) {
+  while (watcher.wait_state(in, 5s) && st.step <= k + 5) {
     if (st.step == k - 1) before = st.faults[0] == 0 && st.y[16] == st.x[16];
     if (st.step == k) after = st.faults[0] != 0 && std::abs(st.y[16] - st.x[16] - 0.25) < 1e-12;
   }
@@ -75,7 +78,7 @@ TEST(Susp, InjectIsAcknowledgedAndVisibleInTheStreamAtTheAcknowledgedTimeThenCle
   const auto [rc2, text2] = susp(on(domain, {"clear", "--sensor", "heave"}), dir);
   ASSERT_EQ(rc2, 0) << text2;
   const std::uint64_t k2 = std::stoull(text2.substr(text2.find("step ") + 5));
-  while (watcher.wait_state(st, 5s) && st.step < k2) {
+  while (watcher.wait_state(in, 5s) && st.step < k2) {
   }
   ASSERT_GE(st.step, k2);
   EXPECT_EQ(st.faults[0], 0);
@@ -103,8 +106,13 @@ TEST(Susp, RejectionsAndUsageErrorsTellTheUserWhatToFix) {
   const std::vector<Case> cases = {
       {{"inject", "--sensor", "heavy", "--kind", "breakdown"},
        2,
-       "--sensor heavy: unknown; expected one of: heave"},
-      {{"inject", "--sensor", "heave", "--kind", "broken"}, 2, "--kind broken: unknown"},
+       "susp: --sensor: 'heavy' is not a sensor; expected one of: heave, pitch"},
+      {{"inject", "--sensor", "heave", "--kind", "broken"},
+       2,
+       "susp: --kind: 'broken' is not a fault kind; expected one of: breakdown"},
+      {{"clear", "--sensor", "heavy"},
+       2,
+       "susp: --sensor: 'heavy' is not a sensor; expected one of: heave, pitch"},
       {{"inject", "--sensor", "pitch", "--kind", "noise", "--sigma", "-1"}, 3, "fault.sigma = -1"},
       {{"inject", "--sensor", "roll", "--kind", "gain"}, 3, "fault.value"},
       {{"inject", "--sensor", "heave", "--kind", "breakdown", "--at", "0"}, 3, "in the past"},
@@ -135,10 +143,13 @@ TEST(Susp, RejectionsAndUsageErrorsTellTheUserWhatToFix) {
 TEST(Susp, RecordTenSecondsAt1kHzHasExactlyTheExpectedRows) {
   const int domain = 133;
   const auto dir = temp_dir("record");
+  const auto own = dir / "server.csv";
+  // The server records what it publishes: every 10th sample.
   ChildProcess server(
       SUSPD_PATH,
       {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--publish-rate", "1000",
-       "--paused", "--until", "12", "--domain", std::to_string(domain)},
+       "--set", "record_every=10", "--record", own.string(), "--paused", "--until", "12",
+       "--domain", std::to_string(domain)},
       (dir / "server.log").string());
   const auto csv = dir / "rec.csv";
   ChildProcess recorder(SUSP_PATH, on(domain, {"record", "--out", csv.string(), "--for", "10"}),
@@ -148,19 +159,114 @@ TEST(Susp, RecordTenSecondsAt1kHzHasExactlyTheExpectedRows) {
   o.subscribe_state = false;
   dds::ServiceClient ctl(o);
   ASSERT_TRUE(ctl.wait_for_status(10s));
-  std::this_thread::sleep_for(500ms);  // the recorder subscribes before the run starts
-  ASSERT_TRUE(ctl.control("resume", 0, "", 5s));
+  ASSERT_TRUE(state_readers_at_least(ctl, 1, 10s)) << "the recorder never subscribed";
+  ASSERT_TRUE(ctl.send(Resume{}, 5s));
   ASSERT_EQ(recorder.wait(60s), 0) << slurp(dir / "record.log");
+  EXPECT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
   const auto lines = lines_of(csv);
   ASSERT_EQ(lines.size(), 1u + 10000u + 1u) << "header + 10 s x 1 kHz rows + the gap line";
   EXPECT_EQ(lines.back(), "# gaps: none");
   for (std::size_t i = 1; i <= 10000; ++i) {
     ASSERT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(10 * (i - 1))) << "row " << i;
   }
-  // The same columns as the server's own record.
-  EXPECT_EQ(lines[0].substr(0, 12), "step,t,x1,x2");
+  // The server's own rows, byte for byte: the same header and the same first 10 000 rows.
+  const auto server_lines = lines_of(own);
+  ASSERT_GE(server_lines.size(), 1u + 10000u);
+  for (std::size_t i = 0; i <= 10000; ++i) ASSERT_EQ(lines[i], server_lines[i]) << "line " << i;
+}
+
+// A run recorded twice: by the server (suspd --record) and through the state stream by
+// `susp record`. The files must be the same bytes, the recorder's only adding its gap line.
+void expect_identical_records(int domain, const std::string& name, const std::string& until,
+                              std::vector<std::string> server_args,
+                              std::vector<std::string> controller_args) {
+  const auto dir = temp_dir("same_" + name);
+  const auto own = dir / "server.csv", rec = dir / "rec.csv";
+  server_args.insert(server_args.end(),
+                     {"--until", until, "--paused", "--record", own.string(),
+                      "--controller-timeout", "10", "--domain", std::to_string(domain)});
+  ChildProcess server(SUSPD_PATH, server_args, (dir / "server.log").string());
+  ChildProcess recorder(SUSP_PATH, on(domain, {"--timeout", "1", "record", "--out", rec.string()}),
+                        (dir / "record.log").string());
+  std::unique_ptr<ChildProcess> controller;
+  if (!controller_args.empty()) {
+    controller_args.insert(controller_args.begin(), "control");
+    controller_args.insert(controller_args.end(), {"--timeout", "1"});
+    controller = std::make_unique<ChildProcess>(SUSP_PATH, on(domain, controller_args),
+                                                (dir / "control.log").string());
+  }
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "starter";
+  o.subscribe_state = false;
+  dds::ServiceClient ctl(o);
+  ASSERT_TRUE(ctl.wait_for_status(10s)) << name;
+  ASSERT_TRUE(state_readers_at_least(ctl, controller ? 2 : 1, 10s))
+      << name << ": the recorder (and the controller) never subscribed";
+  ASSERT_TRUE(ctl.send(Resume{}, 5s)) << name;
+  ASSERT_EQ(server.wait(60s), 0) << name << ": " << slurp(dir / "server.log");
+  ASSERT_EQ(recorder.wait(20s), 0) << name << ": " << slurp(dir / "record.log");
+  if (controller) controller->wait(20s);
+  const std::string a = slurp(own), b = slurp(rec);
+  ASSERT_GT(a.size(), 2000u * 100u) << name;
+  EXPECT_TRUE(b == a + "# gaps: none\n")
+      << name << ": susp record and suspd --record wrote different files (" << a.size() << " and "
+      << b.size() << " bytes)";
+}
+
+TEST(Susp, RecordWritesTheServersOwnRecordByteForBytePassive) {
+  expect_identical_records(170, "passive", "0.2",
+                           {"--scenario", kScenarios + "passive.yaml", "--pace", "fast"}, {});
+}
+
+TEST(Susp, RecordWritesTheServersOwnRecordByteForByteSmc) {
+  // Through the heave sensor's breakdown at 0.5 s and the supervisor's substitution.
+  expect_identical_records(
+      171, "smc", "0.6", {"--scenario", kScenarios + "heave-fault-ftc.yaml", "--pace", "fast"}, {});
+}
+
+TEST(Susp, RecordWritesTheServersOwnRecordByteForByteExternalValve) {
+  expect_identical_records(172, "valve", "0.2",
+                           {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+                            "controller.mode=external"},
+                           {"--level", "valve", "--scenario", kScenarios + "active.yaml"});
+}
+
+TEST(Susp, RecordWritesTheServersOwnRecordByteForByteExternalForce) {
+  expect_identical_records(173, "force", "0.2",
+                           {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+                            "controller.mode=external"},
+                           {"--level", "force", "--scenario", kScenarios + "active.yaml"});
+}
+
+TEST(Susp, CommandsPrintSimTimesAsSampleInstants) {
+  // 4992 * 1e-4 is 0.49920000000000003 as a double: printed, it must be the instant 0.4992.
+  const int domain = 138;
+  const auto dir = temp_dir("instants");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--paused",
+                       "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto [rc, text] = susp(on(domain, {"step", "4992"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(status_until(
+      c, [](const ServerStatus& s) { return s.step == 4992 && s.paused; }, 20s));
+  std::tie(rc, text) = susp(on(domain, {"inject", "--sensor", "heave", "--kind", "offset",
+                                        "--value", "0.25", "--at", "now"}),
+                            dir);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_EQ(text,
+            "accepted: fault heave offset from t = 0.4992 s (takes effect at t = 0.4992 s, step "
+            "4992)\n");
+  std::tie(rc, text) = susp(on(domain, {"status"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("paused at t = 0.4992 s (step 4992"), std::string::npos) << text;
   server.signal(SIGTERM);
-  server.wait(10s);
+  EXPECT_EQ(server.wait(10s), 0);
 }
 
 TEST(Susp, ControlSmcInLockstepGivesTheInternalControllersCsvAndAKilledControllerFallsBack) {
@@ -189,11 +295,12 @@ TEST(Susp, ControlSmcInLockstepGivesTheInternalControllersCsvAndAKilledControlle
     o.client_id = "starter";
     dds::ServiceClient ctl(o);
     EXPECT_TRUE(ctl.wait_for_status(10s));
-    std::this_thread::sleep_for(500ms);
-    EXPECT_TRUE(ctl.control("resume", 0, "", 5s));
+    // This client's state reader and the controller's.
+    EXPECT_TRUE(state_readers_at_least(ctl, 2, 10s)) << "the controller never subscribed";
+    EXPECT_TRUE(ctl.send(Resume{}, 5s));
     if (kill_mid_run) {
-      suspftc_msg_VehicleState st;
-      while (ctl.wait_state(st, 5s) && st.step < 1000) {
+      StateSample st;
+      while (ctl.wait_state(st, 5s) && st.sample.step < 1000) {
       }
       controller.signal(SIGKILL);
     }
@@ -276,7 +383,7 @@ TEST(Susp, DashShowsAHaltedVehicleItsStepTimeAndReasonUntilAReset) {
   o.client_id = "starter";
   o.subscribe_state = false;
   dds::ServiceClient c(o);
-  ASSERT_TRUE(c.control("resume", 0, "", 10s));
+  ASSERT_TRUE(c.send(Resume{}, 10s));
   screen = dash.wait_for(has("HALTED at step 123 (t = 0.0123 s): solver failure at t = "), 10s);
   EXPECT_NE(screen.find("HALTED at step 123 (t = 0.0123 s): solver failure at t = "),
             std::string::npos)
@@ -291,7 +398,7 @@ TEST(Susp, DashShowsAHaltedVehicleItsStepTimeAndReasonUntilAReset) {
   EXPECT_NE(screen.find("HALTED at step 123"), std::string::npos) << screen;
   EXPECT_EQ(screen.find("no server"), std::string::npos) << screen;
   // A reset brings it back (paused at step 0): no longer halted, and the dash still runs.
-  const auto reset = c.control("reset", -1, "", 10s);
+  const auto reset = c.send(Reset{}, 10s);
   ASSERT_TRUE(reset && reset->accepted);
   screen = dash.wait_for(
       [](const std::string& s) {

@@ -45,31 +45,36 @@ int main(int argc, char** argv) {
     std::cerr << "no server\n";
     return 4;
   }
+  // A state sample written before this reader matched the server's writer would never reach
+  // it, and the server would wait for an answer to it.
+  if (!client.wait_for_state_writer(10s)) {
+    std::cerr << "no state from the server\n";
+    return 4;
+  }
   if (resume) {
-    if (!client.wait_for_status(10s) || !client.control("resume", 0, "", 10s)) {
+    if (!client.wait_for_status(10s) || !client.send(Resume{}, 10s)) {
       std::cerr << "could not resume the server\n";
       return 4;
     }
   }
-  suspftc_msg_VehicleState st;
+  StateSample st;
   bool first = true;
   std::uint64_t answered = 0;
   while (client.wait_state(st, 3s)) {
-    if (silent_after && st.step >= *silent_after) continue;
-    State y;
-    for (int i = 0; i < kNumStates; ++i) y[i] = st.y[i];
-    if (dds::flag(st.heave_substituted)) {
-      y[idx::kHeave] = st.z_hat_m;
-      y[idx::kHeaveVelocity] = st.zd_hat_m_s;
+    const Sample& s = st.sample;
+    if (silent_after && s.step >= *silent_after) continue;
+    State y = s.y;
+    if (s.ftc.heave_substituted) {
+      y[idx::kHeave] = s.estimate.z_m;
+      y[idx::kHeaveVelocity] = s.estimate.zd_m_s;
     }
-    double u[4] = {0, 0, 0, 0};
+    ExternalCommand u;  // valve level, closed valves unless the law says otherwise
     if (law == "smc") {
       if (first) smc.activate(y, true);  // as the server's cascade is activated at t = 0
-      const ControlOutput out = smc.step(y, st.sample_period_s);
-      for (int i = 0; i < 4; ++i) u[i] = out.input.servo_input_m[i];
+      u.value = smc.step(y, st.sample_period_s).input.servo_input_m;
     }
     first = false;
-    client.send_actuator(st.step, 0, u);
+    client.send_actuator(s.step, u);
     ++answered;
   }
   std::cerr << "answered " << answered << " samples\n";

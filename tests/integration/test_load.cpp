@@ -47,8 +47,11 @@ TEST(Load, TwentyReliableRecordersOnOneRealtimeDaemonLoseNothing) {
   o.subscribe_state = false;
   dds::ServiceClient c(o);
   ASSERT_TRUE(c.wait_for_status(20s));
-  std::this_thread::sleep_for(3s);  // every recorder found the server and subscribed
-  ASSERT_TRUE(c.control("resume", 0, "", 5s));
+  // Every recorder subscribed: the server's state writer matched all 20 readers.
+  ASSERT_TRUE(suspftc::testing::state_readers_at_least(c, n, 60s))
+      << "not every recorder subscribed: "
+      << (c.poll_status() ? c.poll_status()->state_readers : 0u);
+  ASSERT_TRUE(c.send(Resume{}, 5s));
   for (int i = 0; i < n; ++i) {
     const std::string name = "rec" + std::to_string(i);
     ASSERT_EQ(recorders[static_cast<std::size_t>(i)]->wait(60s), 0) << slurp(dir / (name + ".log"));

@@ -17,6 +17,7 @@
 #include "helpers.hpp"
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
+#include "suspftc/dds/endpoints.hpp"  // kServerLease
 
 namespace suspftc {
 namespace {
@@ -29,6 +30,7 @@ using suspftc::testing::kHaltStep;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::slurp;
+using suspftc::testing::state_readers_at_least;
 using suspftc::testing::status_until;
 using suspftc::testing::TmuxSession;
 using suspftc::testing::wait_for_text;
@@ -72,27 +74,26 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   // Generous waits: three more processes start beside this one (ASan, ctest -j2 in CI).
   ASSERT_TRUE(c.wait_for_status(20s));
   ASSERT_TRUE(c.wait_for_event_writer(20s));  // the halt's event is not lost to this client
-  ASSERT_TRUE(c.control("resume", 0, "", 20s));
+  ASSERT_TRUE(c.send(Resume{}, 20s));
   const auto halted = status_until(
       c, [](const auto& s) { return s.halted; }, 10s);
   ASSERT_TRUE(halted) << slurp(dir / "server.log");
   EXPECT_EQ(halted->solver_failures, 1u);
   EXPECT_EQ(halted->step, kHaltStep) << "the halt moved: update kHaltStep and its comment";
   bool announced = false;
-  suspftc_msg_SimEventMsg ev;
+  EventReport ev;
   for (int i = 0; i < 100 && !announced; ++i) {
     while (c.take_event(ev))
-      announced = announced ||
-                  std::string(dds::get_string(ev.text)).rfind("halted: solver failure", 0) == 0;
+      announced = announced || ev.text.rfind("halted: solver failure", 0) == 0;
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_TRUE(announced);
   // Still serving: resume is refused with the reason, reset brings the vehicle back.
-  auto ack = c.control("resume", 0, "", 5s);
+  auto ack = c.send(Resume{}, 5s);
   ASSERT_TRUE(ack);
   EXPECT_FALSE(ack->accepted);
-  EXPECT_NE(std::string(dds::get_string(ack->reason)).find("halted"), std::string::npos);
-  ack = c.control("reset", -1, "", 5s);
+  EXPECT_NE(ack->reason.find("halted"), std::string::npos);
+  ack = c.send(Reset{}, 5s);
   ASSERT_TRUE(ack && ack->accepted);
   EXPECT_TRUE(status_until(
       c, [](const auto& s) { return !s.halted && s.step == 0; }, 5s));
@@ -211,7 +212,9 @@ TEST(Robustness, ARecorderOfAPausedServerEndsWithinItsTimeoutWhenTheServerExits)
   // A server that exits disposes its status, and the recorder must not go on trusting the
   // cached one.
   PausedServerUnderRecorder run(143, "paused_exit");
-  std::this_thread::sleep_for(1500ms);  // the recorder found the server and waits for data
+  // The recorder found the server and waits for data.
+  ASSERT_TRUE(wait_for_text(run.dir / "record.log", "susp record: recording", 20s))
+      << slurp(run.dir / "record.log");
   run.server.signal(SIGTERM);
   ASSERT_EQ(run.server.wait(10s), 0);
   // Its own timeout (2 s) after the server's goodbye, not much later.
@@ -233,7 +236,10 @@ TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
   const auto first = watcher.wait_for_status(10s);
   ASSERT_TRUE(first);
   ASSERT_TRUE(first->paused);
-  std::this_thread::sleep_for(1500ms);  // the recorder found the server and waits for data
+  // The recorder found the server and waits for data; the server counts its reader.
+  ASSERT_TRUE(wait_for_text(run.dir / "record.log", "susp record: recording", 20s))
+      << slurp(run.dir / "record.log");
+  ASSERT_TRUE(state_readers_at_least(watcher, 1, 10s));
   ASSERT_TRUE(watcher.poll_status()) << "a live paused server's status must stand";
 
   run.server.signal(SIGKILL);
@@ -274,7 +280,7 @@ TEST(Robustness, ARecorderOfAVehicleThatHaltsEndsWithTheHaltAfterEverySampleBefo
   // Said once its state and event readers matched the server's writers.
   ASSERT_TRUE(wait_for_text(dir / "record.log", "susp record: recording", 20s))
       << slurp(dir / "record.log");
-  ASSERT_TRUE(c.control("resume", 0, "", 10s));
+  ASSERT_TRUE(c.send(Resume{}, 10s));
   const auto rc = recorder.wait(30s);
   ASSERT_TRUE(rc) << "the recorder still waits for a vehicle that cannot advance";
   EXPECT_EQ(*rc, 5) << "expected the halted exit code: " << slurp(dir / "record.log");
@@ -325,14 +331,14 @@ TEST(Robustness, ARecorderOfAPausedVehicleWaitsSayingSoOnceAndEndsNormallyAfterT
   ASSERT_TRUE(c.wait_for_status(20s));
   ASSERT_TRUE(wait_for_text(dir / "record.log", "susp record: recording", 20s))
       << slurp(dir / "record.log");
-  const auto paused = c.control("pause", 0, "", 10s);
+  const auto paused = c.send(Pause{}, 10s);
   ASSERT_TRUE(paused && paused->accepted);
   const std::string says =
       "vehicle 'car1' is paused at step " + std::to_string(paused->effect_step) + "; waiting";
   ASSERT_TRUE(wait_for_text(dir / "record.log", says, 10s)) << slurp(dir / "record.log");
   // Paused for longer than the recorder's --timeout (for a server gone): it still waits.
   EXPECT_FALSE(recorder.wait(2500ms)) << "the recorder gave up on a paused vehicle";
-  ASSERT_TRUE(c.control("resume", 0, "", 10s));
+  ASSERT_TRUE(c.send(Resume{}, 10s));
   ASSERT_EQ(recorder.wait(30s), 0) << slurp(dir / "record.log");
   const std::string log = slurp(dir / "record.log");
   EXPECT_EQ(count_of(log, "paused"), 1u) << log;
@@ -374,21 +380,21 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   auto first = controller("control1.log");
   ASSERT_TRUE(accepted(1)) << "the first controller did not ask for external mode: "
                            << slurp(dir / "control1.log");
-  ASSERT_TRUE(c.control("resume", 0, "", 5s));  // accepted: 2
-  suspftc_msg_VehicleState st;
-  while (c.wait_state(st, 5s) && st.step < 1000) {
+  ASSERT_TRUE(c.send(Resume{}, 5s));  // accepted: 2
+  StateSample st;
+  while (c.wait_state(st, 5s) && st.sample.step < 1000) {
   }
   first->signal(SIGKILL);
   first->wait(5s);
   ASSERT_TRUE(status_until(
       c, [](const auto& s) { return s.controller_fallbacks == 1; }, 5s))
       << slurp(dir / "server.log");
-  const auto paused = c.control("pause", 0, "", 5s);  // accepted: 3
+  const auto paused = c.send(Pause{}, 5s);  // accepted: 3
   ASSERT_TRUE(paused && paused->accepted) << "the run ended before the pause";
   auto second = controller("control2.log");
   ASSERT_TRUE(accepted(4)) << "the second controller did not ask for external mode: "
                            << slurp(dir / "control2.log");
-  ASSERT_TRUE(c.control("resume", 0, "", 5s));
+  ASSERT_TRUE(c.send(Resume{}, 5s));
   ASSERT_EQ(server.wait(120s), 0) << slurp(dir / "server.log");
   const auto lines = lines_of(csv);
   ASSERT_GT(lines.size(), 20000u);
@@ -434,35 +440,35 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
     return start_controller(domain, dir, log, {"--level", "force"});
   };
   auto first = controller("control1.log");
-  ASSERT_TRUE(status_until(
-      c, [](const auto&) { return true; }, 5s));
-  std::this_thread::sleep_for(1s);  // the controller matched the state and command topics
-  ASSERT_TRUE(c.control("resume", 0, "", 5s));
+  // This watcher's state reader and the controller's matched the server's writer.
+  ASSERT_TRUE(state_readers_at_least(c, 2, 10s)) << slurp(dir / "control1.log");
+  ASSERT_TRUE(c.send(Resume{}, 5s));
 
   std::unique_ptr<ChildProcess> second;
   double killed_at_s = -1.0, fell_back_at_s = -1.0;
   int fallbacks = 0;
   std::uint64_t received = 0, step_gaps = 0, prev = 0;
-  suspftc_msg_VehicleState st;
-  suspftc_msg_SimEventMsg ev;
-  while (c.wait_state(st, 5s)) {
+  StateSample in;
+  const Sample& st = in.sample;
+  EventReport ev;
+  while (c.wait_state(in, 5s)) {
     if (received > 0 && st.step != prev + 10) ++step_gaps;
     prev = st.step;
     ++received;
-    if (killed_at_s < 0 && st.sim_time_s >= 0.8) {
-      ASSERT_EQ(st.controller_mode, static_cast<std::uint8_t>(ControllerMode::kExternal))
+    if (killed_at_s < 0 && st.t_s >= 0.8) {
+      ASSERT_EQ(st.mode, ControllerMode::kExternal)
           << "the first controller never drove the vehicle: " << slurp(dir / "control1.log");
       first->signal(SIGKILL);
-      killed_at_s = st.sim_time_s;
+      killed_at_s = st.t_s;
     }
     while (c.take_event(ev)) {
-      if (std::string(dds::get_string(ev.text)).find("fell back") == std::string::npos) continue;
+      if (ev.text.find("fell back") == std::string::npos) continue;
       if (++fallbacks == 1) {
-        fell_back_at_s = ev.sim_time_s;
+        fell_back_at_s = ev.t_s;
         second = controller("control2.log");
       }
     }
-    if (st.sim_time_s >= 2.999) break;
+    if (st.t_s >= 2.999) break;
   }
   ASSERT_EQ(server.wait(30s), 0) << slurp(dir / "server.log");
   ASSERT_GT(killed_at_s, 0.0);

@@ -11,6 +11,7 @@
 #include "helpers.hpp"
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
+#include "wire.hpp"
 
 namespace suspftc {
 namespace {
@@ -19,6 +20,7 @@ using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
+using suspftc::testing::RawCommands;
 using suspftc::testing::slurp;
 using suspftc::testing::status_until;
 std::filesystem::path temp_dir(const std::string& name) {
@@ -32,7 +34,8 @@ dds::ServiceClient make_client(int domain, const std::string& id = "test") {
   return dds::ServiceClient(o);
 }
 
-suspftc_msg_FaultCommand fault(const char* sensor, const char* kind) {
+// A fault command as it travels, for the tests of what the server makes of malformed ones.
+suspftc_msg_FaultCommand wire_fault(const char* sensor, const char* kind) {
   suspftc_msg_FaultCommand c{};
   dds::put_string(c.sensor, sensor);
   dds::put_string(c.kind, kind);
@@ -49,13 +52,13 @@ TEST(Service, StateStreamHasConsecutiveStepsAndSimTimeFromTheStepIndex) {
                       (dir / "server.log").string());
   auto client = make_client(domain);
   ASSERT_TRUE(client.wait_for_status(10s)) << slurp(dir / "server.log");
-  const auto ack = client.control("resume", 0, "", 5s);
+  const auto ack = client.send(Resume{}, 5s);
   ASSERT_TRUE(ack && ack->accepted);
   std::uint64_t expected = 0;
-  suspftc_msg_VehicleState st;
+  StateSample st;
   while (expected <= 3000 && client.wait_state(st, 10s)) {
-    ASSERT_EQ(st.step, expected) << "gap or reorder in the state stream";
-    ASSERT_EQ(st.sim_time_s, static_cast<double>(st.step) * 1e-4);
+    ASSERT_EQ(st.sample.step, expected) << "gap or reorder in the state stream";
+    ASSERT_EQ(st.sample.t_s, static_cast<double>(st.sample.step) * 1e-4);
     ASSERT_EQ(st.sample_period_s, 1e-4);
     ++expected;
   }
@@ -80,15 +83,17 @@ TEST(Service, LiveFaultGivesTheSameTrajectoryAsTheScenarioFault) {
       (dir / "server.log").string());
   auto client = make_client(domain);
   ASSERT_TRUE(client.wait_for_status(10s));
-  auto f = fault("heave", "breakdown");
+  InjectFault f;
+  f.spec.sensor = SensorId::kHeave;
+  f.spec.kind = FaultKind::kBreakdown;
   f.start_now = false;
-  f.start_s = 0.5;
+  f.spec.start_s = 0.5;
   const auto ack = client.send(f, 5s);
   ASSERT_TRUE(ack);
   EXPECT_TRUE(ack->accepted) << ack->reason;
   EXPECT_EQ(ack->effect_step, 5000u);
   EXPECT_DOUBLE_EQ(ack->effect_time_s, 0.5);
-  ASSERT_TRUE(client.control("resume", 0, "", 5s));
+  ASSERT_TRUE(client.send(Resume{}, 5s));
   ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
   const std::string a = slurp(dir / "scenario.csv"), b = slurp(dir / "live.csv");
   ASSERT_GT(a.size(), 1000u);
@@ -104,37 +109,41 @@ TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
        "--paused", "--publish-rate", "1000", "--domain", std::to_string(domain)},
       (dir / "server.log").string());
   auto client = make_client(domain);
+  // The same client id: the server addresses its answers to the wire commands to `client`.
+  RawCommands raw(domain, "car1", "test");
   ASSERT_TRUE(client.wait_for_status(10s));
-  ASSERT_TRUE(client.control("resume", 0, "", 5s));
+  ASSERT_TRUE(raw.wait_for_server(10s));
+  ASSERT_TRUE(client.send(Resume{}, 5s));
 
   struct Bad {
     suspftc_msg_FaultCommand cmd;
     const char* expect_in_reason;
   };
   std::vector<Bad> bad_faults;
-  bad_faults.push_back({fault("heavy", "breakdown"), "heavy"});
-  bad_faults.push_back({fault("heave", "broken"), "broken"});
-  auto nan_offset = fault("heave", "offset");
+  bad_faults.push_back({wire_fault("heavy", "breakdown"), "fault.sensor: 'heavy' is not a sensor"});
+  bad_faults.push_back({wire_fault("heave", "broken"), "fault.kind: 'broken' is not a fault kind"});
+  auto nan_offset = wire_fault("heave", "offset");
   nan_offset.has_value = true;
   nan_offset.value = std::nan("");
-  bad_faults.push_back({nan_offset, "value"});
-  auto neg_sigma = fault("pitch", "noise");
+  bad_faults.push_back({nan_offset, "fault.value = nan"});
+  auto neg_sigma = wire_fault("pitch", "noise");
   neg_sigma.sigma = -1.0;
-  bad_faults.push_back({neg_sigma, "sigma"});
-  auto no_value = fault("roll", "gain");
-  bad_faults.push_back({no_value, "value"});
-  auto past = fault("heave", "breakdown");
+  bad_faults.push_back({neg_sigma, "fault.sigma = -1"});
+  auto no_value = wire_fault("roll", "gain");
+  bad_faults.push_back({no_value, "fault.value"});
+  auto past = wire_fault("heave", "breakdown");
   past.start_now = false;
   past.start_s = 0.0;
-  std::this_thread::sleep_for(50ms);
-  bad_faults.push_back({past, "past"});
-  auto empty = fault("", "");
-  bad_faults.push_back({empty, "sensor"});
+  // In the past once the clock has moved on from t = 0.
+  ASSERT_TRUE(status_until(
+      client, [](const ServerStatus& st) { return st.step > 0; }, 5s));
+  bad_faults.push_back({past, "in the past"});
+  bad_faults.push_back({wire_fault("", ""), "fault.sensor: '' is not a sensor"});
   for (const Bad& b : bad_faults) {
-    const auto ack = client.send(b.cmd, 5s);
+    const auto ack = client.await_ack(raw.post(b.cmd), 5s);
     ASSERT_TRUE(ack);
     EXPECT_FALSE(ack->accepted);
-    EXPECT_NE(std::string(ack->reason).find(b.expect_in_reason), std::string::npos) << ack->reason;
+    EXPECT_NE(ack->reason.find(b.expect_in_reason), std::string::npos) << ack->reason;
   }
   struct BadControl {
     const char* verb;
@@ -142,22 +151,29 @@ TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
     const char* text;
     const char* expect;
   };
-  const BadControl bad_controls[] = {
-      {"jump", 0, "", "jump"},           {"mode", 0, "turbo", "turbo"},
-      {"step", 0, "", "step"},           {"run_until", NAN, "", "run_until"},
-      {"pace", 1, "warp", "warp"},       {"pace", -5, "realtime", "rtf"},
-      {"ftc", 0, "maybe", "maybe"},      {"ftc", -0.0, "on", ""},
-      {"reset", 1.5, "", "whole number"}};
+  const BadControl bad_controls[] = {{"jump", 0, "", "verb: 'jump' is not a verb"},
+                                     {"mode", 0, "turbo", "mode: 'turbo' is not a controller mode"},
+                                     {"step", 0, "", "step 0"},
+                                     {"run_until", NAN, "", "run_until"},
+                                     {"pace", 1, "warp", "pace: 'warp' is not a pace"},
+                                     {"pace", -5, "realtime", "rtf = -5"},
+                                     {"ftc", 0, "maybe", "ftc: 'maybe' is not an ftc setting"},
+                                     {"ftc", -0.0, "on", ""},
+                                     {"", 0, "", "verb: '' is not a verb"}};
   int rejected = static_cast<int>(bad_faults.size());
   for (const BadControl& b : bad_controls) {
-    const auto ack = client.control(b.verb, b.number, b.text, 5s);
+    suspftc_msg_ControlCommand m{};
+    dds::put_string(m.verb, b.verb);
+    m.number = b.number;
+    dds::put_string(m.text, b.text);
+    const auto ack = client.await_ack(raw.post(m), 5s);
     ASSERT_TRUE(ack);
     if (std::string(b.expect).empty()) continue;  // a valid one in the mix ("ftc on")
     EXPECT_FALSE(ack->accepted) << b.verb << " " << b.text;
-    EXPECT_NE(std::string(ack->reason).find(b.expect), std::string::npos) << ack->reason;
+    EXPECT_NE(ack->reason.find(b.expect), std::string::npos) << ack->reason;
     ++rejected;
   }
-  // Counted in the status (published at every control command).
+  // Counted in the status.
   const auto counted = status_until(
       client,
       [&](const auto& st) { return st.commands_rejected == static_cast<std::uint64_t>(rejected); },
@@ -165,9 +181,9 @@ TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
   EXPECT_TRUE(counted) << "status never showed " << rejected << " rejected commands";
   // The stream went on through all of it: every published step, in order.
   std::uint64_t expected = 0;
-  suspftc_msg_VehicleState st;
+  StateSample st;
   while (expected <= 6000 && client.wait_state(st, 5s)) {
-    ASSERT_EQ(st.step, expected);
+    ASSERT_EQ(st.sample.step, expected);
     expected += 10;
   }
   EXPECT_EQ(expected, 6010u);
@@ -187,32 +203,36 @@ TEST(Service, PauseStepRunUntilResumeAndReset) {
   EXPECT_TRUE(first->paused);
   EXPECT_EQ(first->step, 0u);
 
-  auto ack = client.control("step", 250, "", 5s);
+  auto ack = client.send(StepN{250}, 5s);
   ASSERT_TRUE(ack && ack->accepted) << (ack ? ack->reason : "no ack");
   auto st = status_until(
       client, [](const auto& s) { return s.step == 250 && s.paused; }, 5s);
   ASSERT_TRUE(st) << "step 250 did not end paused at step 250";
 
-  ack = client.control("run_until", 0.05, "", 5s);
+  ack = client.send(RunUntil{0.05}, 5s);
   ASSERT_TRUE(ack && ack->accepted);
   st = status_until(
       client, [](const auto& s) { return s.step == 500 && s.paused; }, 5s);
   ASSERT_TRUE(st) << "run_until 0.05 did not stop at step 500";
-  std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(client.poll_status()->step, 500u);  // and stays there
+  // And it stays there: a command handled later still finds the clock at step 500.
+  ack = client.send(SetFtc{false, std::nullopt}, 5s);
+  ASSERT_TRUE(ack && ack->accepted);
+  EXPECT_EQ(ack->effect_step, 500u);
 
-  ASSERT_TRUE(client.control("resume", 0, "", 5s));
+  ASSERT_TRUE(client.send(Resume{}, 5s));
   st = status_until(
       client, [](const auto& s) { return s.step > 1500; }, 5s);
   ASSERT_TRUE(st) << "resume did not advance";
-  ack = client.control("pause", 0, "", 5s);
+  ack = client.send(Pause{}, 5s);
   ASSERT_TRUE(ack && ack->accepted);
-  std::this_thread::sleep_for(150ms);
-  const auto held = client.poll_status()->step;
-  std::this_thread::sleep_for(200ms);
-  EXPECT_EQ(client.poll_status()->step, held);
+  const std::uint64_t held = ack->effect_step;
+  EXPECT_TRUE(status_until(
+      client, [&](const auto& s) { return s.paused && s.step == held; }, 5s));
+  ack = client.send(SetFtc{false, std::nullopt}, 5s);
+  ASSERT_TRUE(ack && ack->accepted);
+  EXPECT_EQ(ack->effect_step, held) << "the paused clock moved";
 
-  ack = client.control("reset", 7, "", 5s);
+  ack = client.send(Reset{7}, 5s);
   ASSERT_TRUE(ack && ack->accepted);
   EXPECT_EQ(ack->effect_step, 0u);
   st = status_until(
@@ -232,7 +252,8 @@ TEST(Service, SigtermMidRunExitsCleanlyWithACompleteRecord) {
                       (dir / "server.log").string());
   auto client = make_client(domain);
   ASSERT_TRUE(client.wait_for_status(10s));
-  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(status_until(
+      client, [](const auto& s) { return s.step >= 1000; }, 10s));
   server.signal(SIGTERM);
   ASSERT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
   const std::string text = slurp(csv);
@@ -347,11 +368,11 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
                            kScenarios + "active.yaml", "--resume", "1", "--silent-after", "1000"},
                           (dir / "controller.log").string());
   // Watch the stream: the wall-clock gap at the silent step is the fallback timeout.
-  suspftc_msg_VehicleState st;
+  StateSample st;
   std::chrono::steady_clock::time_point at_999, at_1000;
   while (client.wait_state(st, 10s)) {
-    if (st.step == 999) at_999 = std::chrono::steady_clock::now();
-    if (st.step == 1001) {
+    if (st.sample.step == 999) at_999 = std::chrono::steady_clock::now();
+    if (st.sample.step == 1001) {
       at_1000 = std::chrono::steady_clock::now();
       break;
     }
@@ -362,9 +383,9 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
   EXPECT_LT(gap_s, 0.6);
   ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
   bool announced = false;
-  suspftc_msg_SimEventMsg ev;
+  EventReport ev;
   while (client.take_event(ev)) {
-    if (std::string(dds::get_string(ev.text)).find("fell back") != std::string::npos) {
+    if (ev.text.find("fell back") != std::string::npos) {
       announced = true;
       EXPECT_EQ(ev.step, 1000u);
     }
@@ -392,24 +413,21 @@ TEST(Lockstep, ASecondControllerIsRefusedAndToldWhy) {
                           {"--domain", std::to_string(domain), "--scenario",
                            kScenarios + "active.yaml", "--resume", "1", "--id", "first"},
                           (dir / "controller.log").string());
-  suspftc_msg_VehicleState st;
+  StateSample st;
   ASSERT_TRUE(intruder.wait_state(st, 10s));
-  while (st.step < 100 && intruder.wait_state(st, 5s)) {
+  while (st.sample.step < 100 && intruder.wait_state(st, 5s)) {
   }
   ASSERT_TRUE(intruder.wait_for_actuator_reader(5s));
-  std::optional<suspftc_msg_CommandAck> ack;
+  std::optional<CommandResult> ack;
   for (int attempt = 0; attempt < 20 && !ack; ++attempt) {
     while (intruder.take_state(st)) {
     }
-    const double u[4] = {0, 0, 0, 0};
-    intruder.send_actuator(st.step + 1, 0, u);
-    ack = intruder.await_ack(st.step + 1, 500ms);
+    intruder.send_actuator(st.sample.step + 1, ExternalCommand{});
+    ack = intruder.await_ack(st.sample.step + 1, 500ms);
   }
   ASSERT_TRUE(ack) << "the intruder was never answered";
   EXPECT_FALSE(ack->accepted);
-  EXPECT_NE(std::string(dds::get_string(ack->reason)).find("driven by controller 'first'"),
-            std::string::npos)
-      << dds::get_string(ack->reason);
+  EXPECT_NE(ack->reason.find("driven by controller 'first'"), std::string::npos) << ack->reason;
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0);
 }
@@ -418,7 +436,7 @@ TEST(Service, AClientWithNoServerTimesOut) {
   auto client = make_client(115);
   const auto start = std::chrono::steady_clock::now();
   EXPECT_FALSE(client.wait_for_status(300ms));
-  EXPECT_FALSE(client.control("pause", 0, "", 300ms));
+  EXPECT_FALSE(client.send(Pause{}, 300ms));
   EXPECT_LT(std::chrono::steady_clock::now() - start, 2s);
 }
 

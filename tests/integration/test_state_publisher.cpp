@@ -5,49 +5,52 @@
 
 #include <chrono>
 #include <optional>
+#include <thread>
 #include <vector>
 
 #include "state_publisher.hpp"
+#include "suspftc/dds/client.hpp"
+#include "suspftc/dds/server.hpp"
 
 namespace suspftc {
 namespace {
 
 using namespace std::chrono_literals;
 
+// The server's port as the publisher's sink, and a client's reliable reader, in one process.
 struct Endpoints {
   explicit Endpoints(int domain)
-      : participant(domain),
-        topic(participant, &suspftc_msg_VehicleState_desc, "suspftc/state", dds::TopicKind::kState),
-        writer(participant, topic, dds::TopicKind::kState, 30000),
-        reader(participant, topic, dds::TopicKind::kState, 30000) {}
-  dds::Participant participant;
-  dds::Topic topic;
-  dds::Writer<suspftc_msg_VehicleState> writer;
-  dds::Reader<suspftc_msg_VehicleState> reader;
+      : port(dds::ServerOptions{domain, "car1", 1e-4, 30000, 16}), client(client_options(domain)) {}
+  static dds::ClientOptions client_options(int domain) {
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.state_depth = 30000;
+    return o;
+  }
+  StatePublisher::Sink sink() {
+    return [this](const Sample& s) { return port.write_state(s); };
+  }
+  bool matched() {
+    for (int i = 0; i < 500 && port.state_readers() == 0; ++i) std::this_thread::sleep_for(10ms);
+    return port.state_readers() > 0;
+  }
+  dds::ServerPort port;
+  dds::ServiceClient client;
 
   // Every step received until `count` came or a second passed with nothing new.
-  std::vector<std::uint64_t> receive(std::size_t count) const {
+  std::vector<std::uint64_t> receive(std::size_t count) {
     std::vector<std::uint64_t> steps;
-    suspftc_msg_VehicleState m;
-    auto last = std::chrono::steady_clock::now();
-    while (steps.size() < count && std::chrono::steady_clock::now() - last < 1s) {
-      if (reader.take(m)) {
-        steps.push_back(m.step);
-        last = std::chrono::steady_clock::now();
-      } else {
-        std::this_thread::sleep_for(100us);
-      }
-    }
+    StateSample m;
+    while (steps.size() < count && client.wait_state(m, 1s)) steps.push_back(m.sample.step);
     return steps;
   }
 };
 
-suspftc_msg_VehicleState sample(std::uint64_t step) {
-  suspftc_msg_VehicleState m{};
-  dds::put_string(m.vehicle_id, "car1");
-  m.step = step;
-  m.sim_time_s = 1e-4 * static_cast<double>(step);
-  return m;
+Sample sample(std::uint64_t step) {
+  Sample s;
+  s.step = step;
+  s.t_s = 1e-4 * static_cast<double>(step);
+  return s;
 }
 
 bool in_order(const std::vector<std::uint64_t>& steps, std::uint64_t first) {
@@ -58,11 +61,11 @@ bool in_order(const std::vector<std::uint64_t>& steps, std::uint64_t first) {
 
 TEST(StatePublisher, ABurstFarLargerThanTheRingArrivesWholeAndInOrder) {
   Endpoints e(146);
-  ASSERT_TRUE(e.writer.wait_for_readers(5s));
+  ASSERT_TRUE(e.matched());
   const std::uint64_t n = 20000;
   StatePublisher::Counters c;
   {
-    StatePublisher pub(e.writer, 4);
+    StatePublisher pub(e.sink(), 4);
     for (std::uint64_t k = 0; k < n; ++k) pub.push(sample(k));
     pub.drain();
     c = pub.counters();
@@ -78,8 +81,8 @@ TEST(StatePublisher, ABurstFarLargerThanTheRingArrivesWholeAndInOrder) {
 
 TEST(StatePublisher, WriteNowComesAfterWhatIsQueued) {
   Endpoints e(147);
-  ASSERT_TRUE(e.writer.wait_for_readers(5s));
-  StatePublisher pub(e.writer, 64);
+  ASSERT_TRUE(e.matched());
+  StatePublisher pub(e.sink(), 64);
   for (std::uint64_t k = 0; k < 500; ++k) pub.push(sample(k));
   pub.write_now(sample(500));  // lockstep takes over from realtime mid-stream
   for (std::uint64_t k = 501; k < 600; ++k) pub.push(sample(k));
@@ -90,9 +93,9 @@ TEST(StatePublisher, WriteNowComesAfterWhatIsQueued) {
 
 TEST(StatePublisher, TheDestructorWritesWhatIsStillQueued) {
   Endpoints e(148);
-  ASSERT_TRUE(e.writer.wait_for_readers(5s));
+  ASSERT_TRUE(e.matched());
   {
-    StatePublisher pub(e.writer, 4096);
+    StatePublisher pub(e.sink(), 4096);
     for (std::uint64_t k = 0; k < 3000; ++k) pub.push(sample(k));
   }  // no drain: shutdown must not lose the tail
   const auto steps = e.receive(3000);

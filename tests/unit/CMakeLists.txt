@@ -24,10 +24,12 @@ add_dependencies(test_suspd_cli suspd)
 suspftc_unit_test(test_observer_ftc)
 suspftc_unit_test(test_faults)
 suspftc_unit_test(test_fuzz_regressions)
-target_link_libraries(test_fuzz_regressions PRIVATE suspftc_dds)
-# World control without DDS.
+target_link_libraries(test_fuzz_regressions PRIVATE suspftc_dds suspftc_idl)
+# The wire conversion of every topic (it tests the wire: it links the generated types).
+suspftc_unit_test(test_messages)
+target_link_libraries(test_messages PRIVATE suspftc_dds suspftc_idl)
+# World control without DDS; the daemon's pacing and controller arbiter without DDS.
 suspftc_unit_test(test_world)
-# The daemon's pacing and external-controller arbiter, without DDS.
 suspftc_unit_test(test_pacing)
 target_link_libraries(test_pacing PRIVATE suspd_core)
 suspftc_unit_test(test_arbiter)

@@ -32,9 +32,9 @@ TEST(FuzzRegressions, AWireBooleanThatIsNeitherZeroNorOneIsReadAsTrue) {
   const unsigned char bad = 148;
   std::memcpy(&f.start_now, &bad, 1);
   std::memcpy(&f.clear, &bad, 1);
-  const dds::Parsed p = dds::from_msg(f);
-  ASSERT_TRUE(std::holds_alternative<Command>(p));
-  EXPECT_TRUE(std::holds_alternative<ClearFault>(std::get<Command>(p)));
+  const IncomingCommand p = dds::from_msg(f);
+  ASSERT_TRUE(p.body) << p.body.error();
+  EXPECT_TRUE(std::holds_alternative<ClearFault>(*p.body));
 }
 
 }  // namespace

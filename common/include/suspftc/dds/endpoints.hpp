@@ -37,6 +37,17 @@ constexpr std::chrono::milliseconds kServerLease{1000};
 // Fills qos for a topic kind; `depth` is the keep-last depth of state readers/writers.
 void apply_qos(dds_qos_t* qos, TopicKind kind, int depth = 1000);
 
+// One topic: its name, its generated type and the kind of its QoS. The table of every topic
+// is in dds/messages.hpp (the only header that sees the generated types).
+struct TopicSpec {
+  const char* name;
+  const dds_topic_descriptor_t* descriptor;
+  TopicKind kind;
+};
+
+// A DDS return code as text ("Timeout"), for logs.
+std::string return_code_text(dds_return_t rc);
+
 class Participant {
  public:
   explicit Participant(dds_domainid_t domain);
@@ -48,8 +59,7 @@ class Participant {
 
 class Topic {
  public:
-  Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
-        TopicKind kind);
+  Topic(const Participant& p, const TopicSpec& spec);
   dds_entity_t get() const { return entity_.get(); }
   TopicKind kind() const { return kind_; }
 
@@ -62,6 +72,8 @@ class Topic {
 // timeout: returns false on timeout (the declared fallback is the caller's).
 bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::milliseconds timeout,
                     int count = 1);
+// How many endpoints match now (readers of a writer, writers of a reader).
+std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer);
 
 template <typename Msg>
 class Writer {
@@ -84,6 +96,7 @@ class Writer {
   bool wait_for_readers(std::chrono::milliseconds timeout, int count = 1) const {
     return wait_for_match(entity_.get(), true, timeout, count);
   }
+  std::uint32_t matched_readers() const { return matched_count(entity_.get(), true); }
 
  private:
   Entity entity_;

@@ -1,0 +1,74 @@
+#pragma once
+// The server's end of the service for one vehicle, in domain types: the participant and
+// topics, the state, ack, event and status writers, and the command and actuator readers.
+// Commands for other vehicles are left to their own servers (several may share a domain).
+//
+// Writes never throw: a reliable reader that stalls makes a write time out, and the loop
+// must go on. Each write returns whether it went out; failures are counted per topic, and the
+// first one's reason kept, for the status log and the final summary.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "suspftc/service/status.hpp"
+
+namespace suspftc::dds {
+
+struct ServerOptions {
+  int domain = 0;
+  std::string vehicle_id = "car1";
+  double sample_period_s = 1e-4;  // travels in every state sample
+  // The state writer's keep-last depth: a reader further behind loses the oldest samples
+  // (susp record marks the gap). Keep-all would instead let a reader that died unseen stall
+  // every write until its lease expired.
+  int state_writer_depth = 5000;
+  int actuator_reader_depth = 16;
+};
+
+struct WriteFailures {
+  std::uint64_t ack = 0, event = 0, status = 0;
+  std::string first;  // "ack: Timeout", the first failure's topic and reason
+  std::uint64_t total() const { return ack + event + status; }
+};
+
+class ServerPort {
+ public:
+  explicit ServerPort(const ServerOptions& options);
+  // Disposes the state and status instances, so readers see the vehicle go, not just fall
+  // silent.
+  ~ServerPort();
+  ServerPort(const ServerPort&) = delete;
+  ServerPort& operator=(const ServerPort&) = delete;
+
+  // One state sample (from one thread at a time: the state writer's, or the loop's in
+  // lockstep). Returns 0 when written, else the DDS return code (return_code_text).
+  int write_state(const Sample& s);
+  static std::string return_code_text(int rc);
+
+  bool write_ack(const CommandAck& ack);
+  bool write_event(const EventReport& event);
+  bool write_status(const ServerStatus& status);
+  const WriteFailures& write_failures() const;
+
+  // The next fault or control command for this vehicle, if one is waiting (each reader is
+  // taken only after an arrival: the loop polls at the sample rate).
+  std::optional<IncomingCommand> next_command();
+  // The next actuator command for this vehicle, if one is waiting.
+  std::optional<IncomingAnswer> next_answer();
+  // Waits until a command (an answer) may have arrived, the timeout, or wake().
+  void wait_for_commands(std::chrono::nanoseconds timeout);
+  void wait_for_answers(std::chrono::nanoseconds timeout);
+  void wake();  // from any thread (a signal handler's watcher)
+
+  // Readers matched to the state writer now: the status carries it, so that a client can
+  // wait until its recorders and controllers subscribed before it starts a run.
+  std::uint32_t state_readers() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace suspftc::dds

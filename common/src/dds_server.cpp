@@ -1,0 +1,157 @@
+#include <fmt/format.h>
+
+#include "suspftc/dds/messages.hpp"
+#include "suspftc/dds/server.hpp"
+
+namespace suspftc::dds {
+
+struct ServerPort::Impl {
+  explicit Impl(const ServerOptions& o)
+      : options(o),
+        participant(o.domain),
+        state_topic(participant, kStateTopic),
+        fault_topic(participant, kFaultTopic),
+        control_topic(participant, kControlTopic),
+        ack_topic(participant, kAckTopic),
+        event_topic(participant, kEventTopic),
+        status_topic(participant, kStatusTopic),
+        actuator_topic(participant, kActuatorTopic),
+        state_writer(participant, state_topic, TopicKind::kState, o.state_writer_depth),
+        ack_writer(participant, ack_topic, TopicKind::kAck),
+        event_writer(participant, event_topic, TopicKind::kEvent),
+        status_writer(participant, status_topic, TopicKind::kStatus),
+        fault_reader(participant, fault_topic, TopicKind::kCommand),
+        control_reader(participant, control_topic, TopicKind::kCommand),
+        actuator_reader(participant, actuator_topic, TopicKind::kActuator, o.actuator_reader_depth),
+        waitset(participant),
+        actuator_waitset(participant) {
+    fault_reader.watch_arrivals();
+    control_reader.watch_arrivals();
+    waitset.attach_reader(fault_reader.get());
+    waitset.attach_reader(control_reader.get());
+    actuator_waitset.attach_reader(actuator_reader.get());
+  }
+
+  template <typename Msg>
+  bool write(const Writer<Msg>& w, const Msg& m, std::uint64_t& failures, const char* topic) {
+    const dds_return_t rc = w.try_write(m);
+    if (rc == DDS_RETCODE_OK) return true;
+    if (write_failures.total() == 0)
+      write_failures.first = fmt::format("{}: {}", topic, dds::return_code_text(rc));
+    ++failures;
+    return false;
+  }
+
+  // Takes the reader's next sample for this vehicle, if the reader is open (an arrival was
+  // seen and it has not been found empty since).
+  template <typename Msg>
+  bool take_ours(const Reader<Msg>& r, bool& open, Msg& m) {
+    if (!open) open = r.may_have_data();
+    while (open) {
+      if (!r.take(m)) {
+        open = false;
+        break;
+      }
+      if (get_string(m.vehicle_id) == options.vehicle_id) return true;
+    }
+    return false;
+  }
+
+  ServerOptions options;
+  // Participant first, so it outlives (and deletes) its children.
+  Participant participant;
+  Topic state_topic, fault_topic, control_topic, ack_topic, event_topic, status_topic,
+      actuator_topic;
+  Writer<suspftc_msg_VehicleState> state_writer;
+  Writer<suspftc_msg_CommandAck> ack_writer;
+  Writer<suspftc_msg_SimEventMsg> event_writer;
+  Writer<suspftc_msg_ServerStatus> status_writer;
+  Reader<suspftc_msg_FaultCommand> fault_reader;
+  Reader<suspftc_msg_ControlCommand> control_reader;
+  Reader<suspftc_msg_ActuatorCommand> actuator_reader;
+  WaitSet waitset;
+  WaitSet actuator_waitset;
+  bool faults_open = false, controls_open = false;
+  WriteFailures write_failures;
+  suspftc_msg_FaultCommand fault_msg{};
+  suspftc_msg_ControlCommand control_msg{};
+  suspftc_msg_ActuatorCommand actuator_msg{};
+};
+
+ServerPort::ServerPort(const ServerOptions& o) : impl_(std::make_unique<Impl>(o)) {}
+
+ServerPort::~ServerPort() {
+  suspftc_msg_VehicleState state{};
+  put_string(state.vehicle_id, impl_->options.vehicle_id);
+  impl_->state_writer.dispose(state);
+  suspftc_msg_ServerStatus status{};
+  put_string(status.vehicle_id, impl_->options.vehicle_id);
+  impl_->status_writer.dispose(status);
+}
+
+int ServerPort::write_state(const Sample& s) {
+  suspftc_msg_VehicleState m;
+  to_msg(s, impl_->options.vehicle_id, impl_->options.sample_period_s, m);
+  return impl_->state_writer.try_write(m);
+}
+
+std::string ServerPort::return_code_text(int rc) {
+  return dds::return_code_text(rc);
+}
+
+bool ServerPort::write_ack(const CommandAck& ack) {
+  suspftc_msg_CommandAck m{};
+  to_msg(ack, m);
+  return impl_->write(impl_->ack_writer, m, impl_->write_failures.ack, "ack");
+}
+
+bool ServerPort::write_event(const EventReport& event) {
+  suspftc_msg_SimEventMsg m{};
+  to_msg(event, m);
+  return impl_->write(impl_->event_writer, m, impl_->write_failures.event, "event");
+}
+
+bool ServerPort::write_status(const ServerStatus& status) {
+  suspftc_msg_ServerStatus m{};
+  to_msg(status, m);
+  return impl_->write(impl_->status_writer, m, impl_->write_failures.status, "status");
+}
+
+const WriteFailures& ServerPort::write_failures() const {
+  return impl_->write_failures;
+}
+
+std::optional<IncomingCommand> ServerPort::next_command() {
+  Impl& im = *impl_;
+  if (im.take_ours(im.fault_reader, im.faults_open, im.fault_msg)) return from_msg(im.fault_msg);
+  if (im.take_ours(im.control_reader, im.controls_open, im.control_msg))
+    return from_msg(im.control_msg);
+  return std::nullopt;
+}
+
+std::optional<IncomingAnswer> ServerPort::next_answer() {
+  Impl& im = *impl_;
+  while (im.actuator_reader.take(im.actuator_msg)) {
+    if (get_string(im.actuator_msg.vehicle_id) == im.options.vehicle_id)
+      return from_msg(im.actuator_msg);
+  }
+  return std::nullopt;
+}
+
+void ServerPort::wait_for_commands(std::chrono::nanoseconds timeout) {
+  impl_->waitset.wait(timeout);
+}
+
+void ServerPort::wait_for_answers(std::chrono::nanoseconds timeout) {
+  impl_->actuator_waitset.wait(timeout);
+}
+
+void ServerPort::wake() {
+  impl_->waitset.trigger();
+}
+
+std::uint32_t ServerPort::state_readers() const {
+  return impl_->state_writer.matched_readers();
+}
+
+}  // namespace suspftc::dds

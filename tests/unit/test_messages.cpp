@@ -1,0 +1,280 @@
+// The wire conversion of every topic (dds/messages.hpp): from_msg(to_msg(x)) == x, with every
+// field set to a value of its own; unknown enumeration values are errors with a reason, not
+// defaults; a bad name reads the same wherever it comes from.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/dds/messages.hpp"
+
+namespace suspftc {
+namespace {
+
+// A sample whose every field differs from the others and from a default.
+Sample distinct_sample() {
+  Sample s;
+  s.step = 123456789012ull;
+  s.t_s = 12345.6789012;
+  for (int i = 0; i < kNumStates; ++i) {
+    s.x[i] = 0.1 * (i + 1) + 1e-13;
+    s.y[i] = -0.2 * (i + 1) - 3e-14;
+  }
+  s.accel = {1.25, -2.5, 3.75};
+  for (int i = 0; i < kNumCorners; ++i) {
+    s.actuator_force_n[i] = 1000.0 * (i + 1);
+    s.desired_force_n[i] = -1001.0 * (i + 1);
+    s.servo_input_m[i] = 1e-3 * (i + 1);
+    s.road_height_m[i] = 0.05 * (i + 1);
+  }
+  s.mode = ControllerMode::kExternal;
+  s.estimate = {0.0125, -0.5};
+  s.faults[0] = 0b1000001;
+  s.faults[14] = 0b0000100;
+  s.ftc = {FtcAction::kCritical, true, 0x4001};
+  return s;
+}
+
+void expect_equal(const Sample& a, const Sample& b) {
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.t_s, b.t_s);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.accel.heave_m_s2, b.accel.heave_m_s2);
+  EXPECT_EQ(a.accel.pitch_rad_s2, b.accel.pitch_rad_s2);
+  EXPECT_EQ(a.accel.roll_rad_s2, b.accel.roll_rad_s2);
+  EXPECT_EQ(a.actuator_force_n, b.actuator_force_n);
+  EXPECT_EQ(a.desired_force_n, b.desired_force_n);
+  EXPECT_EQ(a.servo_input_m, b.servo_input_m);
+  EXPECT_EQ(a.road_height_m, b.road_height_m);
+  EXPECT_EQ(a.mode, b.mode);
+  EXPECT_EQ(a.estimate.z_m, b.estimate.z_m);
+  EXPECT_EQ(a.estimate.zd_m_s, b.estimate.zd_m_s);
+  EXPECT_EQ(a.faults, b.faults);
+  EXPECT_EQ(a.ftc, b.ftc);
+}
+
+TEST(Messages, StateRoundTrips) {
+  const StateSample x{"car-7", 2.5e-4, distinct_sample()};
+  suspftc_msg_VehicleState m{};
+  dds::to_msg(x, m);
+  const Decoded<StateSample> back = dds::from_msg(m);
+  ASSERT_TRUE(back) << back.error();
+  EXPECT_EQ(back->vehicle_id, x.vehicle_id);
+  EXPECT_EQ(back->sample_period_s, x.sample_period_s);
+  expect_equal(back->sample, x.sample);
+}
+
+TEST(Messages, ActuatorCommandRoundTrips) {
+  for (const CommandLevel level : {CommandLevel::kValve, CommandLevel::kForce}) {
+    const AnswerHeader h{"car-7", "ctl-3", 987654321987ull};
+    ExternalCommand c;
+    c.level = level;
+    c.value << 1e-3, -2e-3, 3.5e3, -4.25e-7;
+    suspftc_msg_ActuatorCommand m{};
+    dds::to_msg(h, c, m);
+    const IncomingAnswer back = dds::from_msg(m);
+    EXPECT_EQ(back.header, h);
+    ASSERT_TRUE(back.body) << back.body.error();
+    EXPECT_EQ(back.body->level, c.level);
+    EXPECT_EQ(back.body->value, c.value);
+  }
+}
+
+// Every command alternative, on its own topic, with optional fields both set and unset.
+std::vector<Command> every_command() {
+  InjectFault full;
+  full.spec.sensor = SensorId::kForceRl;
+  full.spec.kind = FaultKind::kOutliers;
+  full.spec.start_s = 1.2345;
+  full.spec.duration_s = 0.5;
+  full.spec.value = -0.75;
+  full.spec.sigma = 0.125;
+  full.spec.amplitude = 2.0e5;
+  full.spec.rate_hz = 33.0;
+  full.spec.seed = 0xFFFFFFFFFFFFFFFFull;  // a full 64-bit seed
+  full.start_now = false;
+  InjectFault bare;
+  bare.spec.sensor = SensorId::kHeave;
+  bare.spec.kind = FaultKind::kBreakdown;
+  bare.start_now = true;
+  return {full,
+          bare,
+          ClearFault{SensorId::kSpoolFl},
+          ClearFault{},
+          Pause{},
+          Resume{},
+          StepN{0xFFFFFFFFFFFFFFFFull},  // a count beyond what a double holds exactly
+          StepN{1},
+          RunUntil{3.25},
+          Reset{18446744073709551557ull},  // the largest 64-bit prime: lost as a double
+          Reset{},
+          SetMode{ControllerMode::kPassive},
+          SetMode{ControllerMode::kExternal},
+          SetFtc{true, 0.05},
+          SetFtc{false, std::nullopt},
+          SetPace{Pace::kRealtime, 2.5},
+          SetPace{Pace::kLockstep, std::nullopt}};
+}
+
+TEST(Messages, EveryCommandRoundTripsOnItsTopic) {
+  const CommandHeader h{"car-7", 0xFEDCBA9876543210ull, "client-9"};
+  for (const Command& c : every_command()) {
+    const IncomingCommand back = [&] {
+      if (is_fault_command(c)) {
+        suspftc_msg_FaultCommand m{};
+        dds::to_msg(h, c, m);
+        return dds::from_msg(m);
+      }
+      suspftc_msg_ControlCommand m{};
+      dds::to_msg(h, c, m);
+      return dds::from_msg(m);
+    }();
+    EXPECT_EQ(back.header, h);
+    ASSERT_TRUE(back.body) << "alternative " << c.index() << ": " << back.body.error();
+    EXPECT_TRUE(*back.body == c) << "alternative " << c.index();
+  }
+}
+
+TEST(Messages, AckEventAndStatusRoundTrip) {
+  const CommandAck ack{{"car-7", 42, "client-9"}, {true, "fault heave offset", 4992, 0.4992}};
+  suspftc_msg_CommandAck am{};
+  dds::to_msg(ack, am);
+  EXPECT_EQ(dds::from_msg(am), ack);
+
+  const EventReport ev{"car-7", 77, 0.0077, "ftc -> heave->observer"};
+  suspftc_msg_SimEventMsg em{};
+  dds::to_msg(ev, em);
+  EXPECT_EQ(dds::from_msg(em), ev);
+
+  ServerStatus st;
+  st.vehicle_id = "car-7";
+  st.pace = Pace::kLockstep;
+  st.rtf_target = 0.5;
+  st.rtf_measured = 0.49;
+  st.paused = true;
+  st.halted = true;
+  st.step = 1ull << 40;
+  st.sim_time_s = 109951162.7776;
+  st.sample_period_s = 1e-4;
+  st.mode = ControllerMode::kSmc;
+  st.ftc_enabled = true;
+  st.detection_delay_s = 0.02;
+  st.faults[3] = 0b0100000;
+  st.ftc_action = FtcAction::kHeaveObserver;
+  st.overruns = 1;
+  st.late_samples = 2;
+  st.solver_steps = 3;
+  st.solver_failures = 4;
+  st.commands_accepted = 5;
+  st.commands_rejected = 6;
+  st.controller_fallbacks = 7;
+  st.external_controller = "ctl-3";
+  st.state_readers = 21;
+  suspftc_msg_ServerStatus sm{};
+  dds::to_msg(st, sm);
+  const Decoded<ServerStatus> back = dds::from_msg(sm);
+  ASSERT_TRUE(back) << back.error();
+  EXPECT_EQ(*back, st);
+}
+
+TEST(Messages, UnknownEnumerationValuesAreErrorsNotDefaults) {
+  suspftc_msg_VehicleState m{};
+  dds::to_msg(StateSample{"car1", 1e-4, distinct_sample()}, m);
+  auto state_error = [](suspftc_msg_VehicleState bad) {
+    const Decoded<StateSample> d = dds::from_msg(bad);
+    return d ? std::string("(read)") : d.error();
+  };
+  auto bad = m;
+  bad.controller_mode = 3;
+  EXPECT_EQ(state_error(bad), "controller_mode = 3: expected 0 (passive), 1 (smc) or 2 (external)");
+  bad = m;
+  bad.ftc_action = 9;
+  EXPECT_NE(state_error(bad).find("ftc_action = 9: expected 0 (off)"), std::string::npos);
+  bad = m;
+  bad.faults[2] = 0x80;  // no eighth fault kind
+  EXPECT_EQ(state_error(bad), "faults[roll] = 0x80: expected fault-kind bits 0..6");
+  bad = m;
+  bad.ftc_critical = 0x8000;  // no sixteenth sensor
+  EXPECT_NE(state_error(bad).find("ftc_critical = 0x8000"), std::string::npos);
+
+  suspftc_msg_ServerStatus s{};
+  dds::to_msg(ServerStatus{}, s);
+  ASSERT_TRUE(dds::from_msg(s));
+  auto sb = s;
+  sb.controller_mode = 200;
+  EXPECT_FALSE(dds::from_msg(sb));
+  sb = s;
+  dds::put_string(sb.pace, "warp");
+  ASSERT_FALSE(dds::from_msg(sb));
+  EXPECT_EQ(dds::from_msg(sb).error(),
+            "pace: 'warp' is not a pace; expected one of: realtime, fast, lockstep");
+
+  suspftc_msg_ActuatorCommand a{};
+  a.level = 7;
+  const IncomingAnswer ia = dds::from_msg(a);
+  ASSERT_FALSE(ia.body);
+  EXPECT_EQ(ia.body.error(), "level 7: expected 0 (valve) or 1 (force)");
+}
+
+TEST(Messages, CommandsAreReadNotValidated) {
+  // Values are the World's to check, once: the conversion passes a negative sigma and a NaN
+  // start on, and reads only names.
+  suspftc_msg_FaultCommand f{};
+  dds::put_string(f.sensor, "pitch");
+  dds::put_string(f.kind, "noise");
+  f.sigma = -1.0;
+  f.start_s = std::nan("");
+  const IncomingCommand in = dds::from_msg(f);
+  ASSERT_TRUE(in.body) << in.body.error();
+  const auto& inject = std::get<InjectFault>(*in.body);
+  EXPECT_EQ(inject.spec.sigma, -1.0);
+  EXPECT_TRUE(std::isnan(inject.spec.start_s));
+}
+
+TEST(Messages, ABadSensorNameReadsTheSameFromAScenarioACommandAndSusp) {
+  const std::string wording = not_a_sensor("heavy");
+  EXPECT_EQ(wording.rfind("'heavy' is not a sensor; expected one of: heave, pitch, roll, ", 0), 0u)
+      << wording;
+  // A command on the wire.
+  suspftc_msg_FaultCommand f{};
+  dds::put_string(f.sensor, "heavy");
+  dds::put_string(f.kind, "breakdown");
+  EXPECT_EQ(dds::from_msg(f).body.error(), "fault.sensor: " + wording);
+  // A scenario file.
+  try {
+    parse_scenario("events:\n  - {at_s: 0.1, fault: {sensor: heavy, kind: breakdown}}\n", "s.yaml");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("events[0].fault.sensor: " + wording), std::string::npos) << what;
+  }
+  // A clear, where "all" is allowed too: the same wording, "all" first in the list.
+  f.clear = true;
+  EXPECT_EQ(dds::from_msg(f).body.error(), "fault.sensor: " + not_a_sensor("heavy", true));
+  EXPECT_EQ(
+      not_a_sensor("heavy", true).rfind("'heavy' is not a sensor; expected one of: all, heave", 0),
+      0u);
+  try {
+    parse_scenario("events:\n  - {at_s: 0.1, clear: heavy}\n", "s.yaml");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("events[0].clear: " + not_a_sensor("heavy", true)),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Messages, TheTopicTableNamesEveryTopicOnce) {
+  std::set<std::string> names;
+  for (const dds::TopicSpec* t : dds::kTopics) names.insert(t->name);
+  EXPECT_EQ(names, (std::set<std::string>{"suspftc/state", "suspftc/actuator_command",
+                                          "suspftc/fault_command", "suspftc/control_command",
+                                          "suspftc/ack", "suspftc/event", "suspftc/status"}));
+  EXPECT_EQ(&dds::TopicOf<suspftc_msg_VehicleState>::spec, &dds::kStateTopic);
+}
+
+}  // namespace
+}  // namespace suspftc
