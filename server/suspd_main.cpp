@@ -17,6 +17,13 @@
 
 namespace {
 
+// Exit codes (README, suspd).
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;        // command line, scenario, --set, --record path: nothing ran
+constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an unexpected error
+                                        // halted the vehicle of a batch run (--until)
+constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
+
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) {
   g_stop.store(true);
@@ -115,7 +122,9 @@ int run(const Options& opt) {
   if (!opt.record.empty()) spdlog::info("recorded to {}", opt.record);
   spdlog::info("commands: {} accepted, {} rejected", node.world().counters().commands_accepted,
                node.world().counters().commands_rejected);
-  return sum.solver_failed ? 5 : 0;
+  if (sum.solver_failed) return kExitSolverFailure;
+  if (sum.runtime_failed) return kExitRuntimeFailure;
+  return kExitOk;
 }
 
 }  // namespace
@@ -156,7 +165,14 @@ int main(int argc, char** argv) {
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
 
   // Logs go to stderr: stdout stays free for data, and errors are where scripts look.
   spdlog::set_default_logger(spdlog::stderr_color_mt("suspd"));
@@ -166,8 +182,14 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     return run(opt);
+  } catch (const suspftc::ScenarioError& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return kExitRuntimeFailure;
   }
 }

@@ -201,7 +201,7 @@ bool VehicleNode::advance(NodeSummary& summary) {
 
 bool VehicleNode::halt(NodeSummary& summary) {
   // The daemon stays up: the vehicle halts, says why, and waits for a reset. A batch run
-  // (--until) ends instead (exit code 5).
+  // (--until) ends instead (exit code 5 for the integrator, 3 for anything else).
   const Simulation& sim = world_.sim();
   spdlog::error("{}: vehicle '{}' halted; send reset to continue", world_.halt_reason(),
                 options_.vehicle_id);
@@ -218,7 +218,20 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   rtf_.start(wall_start, world_.sim().time_s());
   rebase_clock();
   publish_status(true);
-  for (bool go = true; go && !stop.load();) go = advance(summary);
+  for (bool go = true; go && !stop.load();) {
+    // The loop's one error edge: an unexpected error halts this vehicle, as a solver failure
+    // does, instead of ending the daemon.
+    try {
+      go = advance(summary);
+    } catch (const std::exception& e) {
+      const bool again = world_.halted();
+      world_.halt(fmt::format("unexpected error at {} (step {}): {}", at(world_.sim().step_index()),
+                              world_.sim().step_index(), e.what()));
+      summary.runtime_failed = last_step_.has_value();
+      go = halt(summary);
+      if (again) port_.wait_for_commands(50ms);  // failing while halted: do not spin
+    }
+  }
   if (recorder_) recorder_->flush();
   state_publisher_->drain();  // the final status follows the last state
   publish_status(true);

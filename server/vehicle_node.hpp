@@ -53,7 +53,8 @@ struct NodeSummary {
   // Realtime: lateness of the published samples against their deadlines (the instant the loop
   // handed them to the writer).
   LatenessSummary lateness;
-  bool solver_failed = false;  // --until: the integrator failed; the run ended there
+  bool solver_failed = false;   // --until: the integrator failed; the run ended there
+  bool runtime_failed = false;  // --until: an unexpected error halted the vehicle
   std::string halt_reason;
 };
 
@@ -68,7 +69,7 @@ class VehicleNode {
 
  private:
   bool advance(NodeSummary& summary);  // one pass of the loop; false: the run is over
-  bool halt(NodeSummary& summary);     // the vehicle halted; false: the run is over
+  bool halt(NodeSummary& summary);     // the error edge; false: the run is over
   void process_commands();
   void await_external(std::chrono::steady_clock::time_point answer_by);
   void log_rejection(const char* what, std::uint64_t id, std::string_view client,

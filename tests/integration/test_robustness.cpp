@@ -112,6 +112,47 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   EXPECT_EQ(other.wait(10s), 0);
 }
 
+TEST(Robustness, AnUnexpectedErrorHaltsTheVehicleWithAnEventNotTheDaemon) {
+  // The record cannot be written (/dev/full): an exception in the loop. It used to end the
+  // daemon with exit code 2 (bad input); now the loop's one error edge halts this vehicle,
+  // says why on the event topic and in the status, and the daemon goes on serving.
+  const int domain = 157;
+  const auto dir = temp_dir("unexpected");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--paused",
+                       "--record", "/dev/full", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(20s));
+  ASSERT_TRUE(c.wait_for_event_writer(20s));
+  ASSERT_TRUE(c.send(Resume{}, 10s));
+  const auto halted = status_until(
+      c, [](const auto& s) { return s.halted; }, 10s);
+  ASSERT_TRUE(halted) << slurp(dir / "server.log");
+  EXPECT_EQ(halted->solver_failures, 0u);
+  std::string reason;
+  EventReport ev;
+  for (int i = 0; i < 100 && reason.empty(); ++i) {
+    while (c.take_event(ev)) {
+      if (ev.text.rfind("halted: ", 0) == 0) reason = ev.text;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(reason.rfind("halted: unexpected error at t = ", 0), 0u) << reason;
+  EXPECT_NE(reason.find("write to record file /dev/full failed"), std::string::npos) << reason;
+  const auto ack = c.send(Resume{}, 5s);
+  ASSERT_TRUE(ack);
+  EXPECT_FALSE(ack->accepted);
+  EXPECT_NE(ack->reason.find("vehicle halted: unexpected error"), std::string::npos) << ack->reason;
+  EXPECT_FALSE(server.wait(100ms)) << "the daemon exited";
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
+}
+
 TEST(Robustness, ARecorderAndADashSurviveAServerRestart) {
   const int domain = 141;
   const auto dir = temp_dir("restart");

@@ -289,4 +289,28 @@ TEST_F(SuspdCli, MissingScenarioFileFails) {
   EXPECT_TRUE(Contains(r.err, "nowhere.yaml"));
 }
 
+TEST_F(SuspdCli, ExitCodesTellBadInputFromARuntimeFailureAndFromTheIntegrator) {
+  // 2: bad input, nothing runs (CLI11's own codes used to leak out: 105 for a range).
+  RunResult r = run({"--scenario", paper("passive.yaml"), "--realtime-priority", "100"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run({"--scenario", paper("passive.yaml"), "--until", "0.01", "--record",
+           (dir_ / "no" / "such" / "dir.csv").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(Contains(r.err, "--record: cannot open record file")) << r.err;
+  // 3: a runtime failure. The record cannot be written (/dev/full): the loop's error edge
+  // halts the vehicle with the reason, and a batch run ends with its own code, not 2.
+  r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.5", "--record",
+           "/dev/full"});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(Contains(r.err, "unexpected error at t = ")) << r.err;
+  EXPECT_TRUE(Contains(r.err, "write to record file /dev/full failed")) << r.err;
+  EXPECT_TRUE(Contains(r.err, "vehicle 'car1' halted")) << r.err;
+  // 5: the integrator failed (an unstable fixed-step solver, see tests/integration/helpers.hpp).
+  r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.05", "--set",
+           "solver.kind=rk4", "--set", "solver.rk4_step_s=1e-4", "--set",
+           "hydraulics.bypass_time_constant_s=1e-5", "--set", "initial_state.x3=1"});
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_TRUE(Contains(r.err, "solver failure at t = 0.0123 s (step 123)")) << r.err;
+}
+
 }  // namespace
