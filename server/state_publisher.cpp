@@ -1,9 +1,11 @@
 #include "state_publisher.hpp"
 
+#include <utility>
+
 namespace suspftc {
 
-StatePublisher::StatePublisher(const dds::Writer<Msg>& writer, std::size_t capacity)
-    : writer_(writer), ring_(capacity) {
+StatePublisher::StatePublisher(Sink sink, std::size_t capacity)
+    : sink_(std::move(sink)), ring_(capacity) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -20,7 +22,7 @@ void StatePublisher::wake_writer() {
   not_empty_.notify_one();
 }
 
-void StatePublisher::push(const Msg& m, bool urgent) {
+void StatePublisher::push(const Sample& m, bool urgent) {
   const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
   if (tail - head_.load(std::memory_order_acquire) == ring_.size()) {
     full_waits_.fetch_add(1, std::memory_order_relaxed);
@@ -48,9 +50,9 @@ void StatePublisher::drain() {
   waiters_.fetch_sub(1);
 }
 
-void StatePublisher::write_now(const Msg& m) {
+void StatePublisher::write_now(const Sample& m) {
   drain();
-  count(writer_.try_write(m), m.step);
+  count(sink_(m), m.step);
 }
 
 StatePublisher::Counters StatePublisher::counters() const {
@@ -63,8 +65,8 @@ StatePublisher::Counters StatePublisher::counters() const {
   return c;
 }
 
-void StatePublisher::count(dds_return_t rc, std::uint64_t step) {
-  if (rc == DDS_RETCODE_OK) {
+void StatePublisher::count(int rc, std::uint64_t step) {
+  if (rc == 0) {
     written_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
@@ -89,8 +91,8 @@ void StatePublisher::run() {
       continue;
     }
     // The slot stays ours until head_ moves: push never overwrites it.
-    const Msg& m = ring_[head % ring_.size()];
-    count(writer_.try_write(m), m.step);
+    const Sample& m = ring_[head % ring_.size()];
+    count(sink_(m), m.step);
     head_.store(head + 1);
     if (waiters_.load() > 0) {
       std::lock_guard lock(mutex_);

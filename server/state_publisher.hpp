@@ -20,35 +20,36 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
 
-#include "suspftc/dds/endpoints.hpp"
-#include "suspftc/dds/messages.hpp"
+#include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
 
 class StatePublisher {
  public:
-  using Msg = suspftc_msg_VehicleState;
-  StatePublisher(const dds::Writer<Msg>& writer, std::size_t capacity);
+  // Writes one sample; returns 0 on success, else the transport's error code.
+  using Sink = std::function<int(const Sample&)>;
+  StatePublisher(Sink sink, std::size_t capacity);
   ~StatePublisher();
   StatePublisher(const StatePublisher&) = delete;
   StatePublisher& operator=(const StatePublisher&) = delete;
 
   // Queues a copy; waits while the ring is full. urgent: wake the writer now if it sleeps.
-  void push(const Msg& m, bool urgent = true);
-  // Drains the ring, then writes m on the caller's thread.
-  void write_now(const Msg& m);
+  void push(const Sample& s, bool urgent = true);
+  // Drains the ring, then writes s on the caller's thread.
+  void write_now(const Sample& s);
   // Waits until every queued sample has been written.
   void drain();
 
   struct Counters {
-    std::uint64_t written = 0;       // dds_write returned OK
-    std::uint64_t failures = 0;      // dds_write failed (a reliable reader that stalls)
-    std::uint64_t full_waits = 0;    // push found the ring full and waited
-    dds_return_t first_failure = 0;  // the first failure's code, for the log
+    std::uint64_t written = 0;     // the sink returned 0
+    std::uint64_t failures = 0;    // the sink failed (a reliable reader that stalls)
+    std::uint64_t full_waits = 0;  // push found the ring full and waited
+    int first_failure = 0;         // the first failure's code, for the log
     std::uint64_t first_failure_step = 0;
   };
   Counters counters() const;
@@ -59,11 +60,11 @@ class StatePublisher {
   static constexpr std::size_t kWakeBatch = 64;
   static constexpr std::chrono::milliseconds kIdleWait{1};
   void run();
-  void count(dds_return_t rc, std::uint64_t step);  // on the thread that wrote
+  void count(int rc, std::uint64_t step);  // on the thread that wrote
   void wake_writer();
 
-  const dds::Writer<Msg>& writer_;
-  std::vector<Msg> ring_;
+  Sink sink_;
+  std::vector<Sample> ring_;
   // Monotonic counts: head_ samples written out (advanced by the writer after the write),
   // tail_ samples queued (advanced by push). Slot of count n: n % ring_.size().
   std::atomic<std::uint64_t> head_{0}, tail_{0};
@@ -71,7 +72,7 @@ class StatePublisher {
   std::atomic<int> waiters_{0};  // a push waiting on a full ring, or drain
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> written_{0}, failures_{0}, full_waits_{0};
-  std::atomic<dds_return_t> first_failure_{0};
+  std::atomic<int> first_failure_{0};
   std::atomic<std::uint64_t> first_failure_step_{0};
   mutable std::mutex mutex_;  // only for the condition variables' sleeps
   std::condition_variable not_empty_, not_full_;

@@ -23,9 +23,17 @@
 
 #include "suspftc/campaign/campaign.hpp"
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/util/sample_time.hpp"
 #include "vehicle_node.hpp"
 
 namespace {
+
+// Exit codes (README, suspd).
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;        // command line, scenario, --set, --record path: nothing ran
+constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an unexpected error
+                                        // halted the vehicle of a batch run (--until)
+constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) {
@@ -94,7 +102,7 @@ int run_campaign(const Options& opt) {
     if (!(in >> co.shard_index >> slash >> co.shard_count) || slash != '/' || !in.eof() ||
         co.shard_count < 1 || co.shard_index < 0 || co.shard_index >= co.shard_count) {
       spdlog::error("--shard {}: expected I/N with 0 <= I < N, e.g. --shard 0/4", opt.shard);
-      return 2;
+      return kExitBadInput;
     }
   }
   const campaign::Plan plan = campaign::load_campaign(opt.campaign);
@@ -189,14 +197,22 @@ int run(const Options& opt) {
                opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
 
   const NodeSummary sum = node.run(g_stop);
-  if (g_stop.load()) spdlog::warn("signal received at t = {} s: stopped cleanly", sum.sim_time_s);
+  const std::string t_end = sample_instant(sum.steps, scenario.sample_period_s);
+  if (g_stop.load()) spdlog::warn("signal received at t = {} s: stopped cleanly", t_end);
   const double running_s = sum.wall_s - sum.paused_wall_s;
   spdlog::info(
       "done: t = {} s in {:.3f} s wall ({:.3f} s paused), real-time factor {:.2f} while running, "
-      "overruns {}, {} states published ({} failed writes, {} waits for the writer thread)",
-      sum.sim_time_s, sum.wall_s, sum.paused_wall_s,
-      running_s > 0 ? sum.sim_time_s / running_s : 0.0, sum.overruns, sum.published,
-      sum.publish_failures, sum.publish_waits);
+      "overruns {}, {} states published ({} failed writes, {} waits for the writer thread), {} "
+      "failed ack, event and status writes",
+      t_end, sum.wall_s, sum.paused_wall_s, running_s > 0 ? sum.sim_time_s / running_s : 0.0,
+      sum.overruns, sum.published, sum.publish_failures, sum.publish_waits, sum.write_failures);
+  if (sum.lateness.samples > 0) {
+    // bench_service --only realtime prints this line.
+    spdlog::info(
+        "lateness of published samples: p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us ({} samples, "
+        "handed to the writer after their deadlines)",
+        sum.lateness.p50_us, sum.lateness.p99_us, sum.lateness.max_us, sum.lateness.samples);
+  }
   const Simulation& sim = node.world().sim();
   const RunStats& st = sim.run_stats();
   const IntegratorStats is = sim.integrator_stats();
@@ -219,7 +235,9 @@ int run(const Options& opt) {
   if (!opt.record.empty()) spdlog::info("recorded to {}", opt.record);
   spdlog::info("commands: {} accepted, {} rejected", node.world().counters().commands_accepted,
                node.world().counters().commands_rejected);
-  return sum.solver_failed ? 5 : 0;
+  if (sum.solver_failed) return kExitSolverFailure;
+  if (sum.runtime_failed) return kExitRuntimeFailure;
+  return kExitOk;
 }
 
 }  // namespace
@@ -276,10 +294,17 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", opt.resume,
                "campaign: keep the rows already in --out and run only the others");
   app.add_flag("--no-plot", opt.no_plot, "campaign: do not make criticality.png");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
   if ((!opt.campaign.empty() || !opt.merge.empty()) && opt.out.empty()) {
     std::fprintf(stderr, "suspd: --campaign and --merge need --out DIR\n");
-    return 2;
+    return kExitBadInput;
   }
   (void)merge;
 
@@ -293,8 +318,19 @@ int main(int argc, char** argv) {
     if (!opt.campaign.empty()) return run_campaign(opt);
     if (!opt.merge.empty()) return run_merge(opt);
     return run(opt);
+  } catch (const suspftc::ScenarioError& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
+  } catch (const suspftc::campaign::CampaignError& e) {
+    // The campaign's folders and options (a folder to resume, shards to merge): the user's
+    // input, refused before anything is overwritten.
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return kExitRuntimeFailure;
   }
 }

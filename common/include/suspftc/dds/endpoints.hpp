@@ -37,6 +37,17 @@ constexpr std::chrono::milliseconds kServerLease{1000};
 // Fills qos for a topic kind; `depth` is the keep-last depth of state readers/writers.
 void apply_qos(dds_qos_t* qos, TopicKind kind, int depth = 1000);
 
+// One topic: its name, its generated type and the kind of its QoS. The table of every topic
+// is in dds/messages.hpp (the only header that sees the generated types).
+struct TopicSpec {
+  const char* name;
+  const dds_topic_descriptor_t* descriptor;
+  TopicKind kind;
+};
+
+// A DDS return code as text ("Timeout"), for logs.
+std::string return_code_text(dds_return_t rc);
+
 class Participant {
  public:
   explicit Participant(dds_domainid_t domain);
@@ -48,8 +59,7 @@ class Participant {
 
 class Topic {
  public:
-  Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
-        TopicKind kind);
+  Topic(const Participant& p, const TopicSpec& spec);
   dds_entity_t get() const { return entity_.get(); }
   TopicKind kind() const { return kind_; }
 
@@ -62,6 +72,8 @@ class Topic {
 // timeout: returns false on timeout (the declared fallback is the caller's).
 bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::milliseconds timeout,
                     int count = 1);
+// How many endpoints match now (readers of a writer, writers of a reader).
+std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer);
 
 template <typename Msg>
 class Writer {
@@ -76,12 +88,15 @@ class Writer {
   // For the real-time loop: returns the code instead of throwing (a reader that stalls the
   // reliable stream makes a write time out; the loop counts it and goes on).
   dds_return_t try_write(const Msg& m) const { return dds_write(entity_.get(), &m); }
-  // Ends the instance cleanly for readers (NOT_ALIVE_DISPOSED) on shutdown.
-  void dispose(const Msg& key_holder) const { dds_writedispose(entity_.get(), &key_holder); }
+  // Ends the instance cleanly for readers (NOT_ALIVE_DISPOSED) on shutdown. Only the key
+  // travels: dds_writedispose would also write the key holder as data, which a recorder of a
+  // server that exits took for one more sample (and marked a server restart).
+  void dispose(const Msg& key_holder) const { dds_dispose(entity_.get(), &key_holder); }
   dds_entity_t get() const { return entity_.get(); }
   bool wait_for_readers(std::chrono::milliseconds timeout, int count = 1) const {
     return wait_for_match(entity_.get(), true, timeout, count);
   }
+  std::uint32_t matched_readers() const { return matched_count(entity_.get(), true); }
 
  private:
   Entity entity_;

@@ -113,6 +113,9 @@ class Simulation {
   void clear_faults(std::optional<SensorId> sensor) { faults_.clear(sensor, time_s()); }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
+  // The supervisor's own setting, however it was last changed (a command or the timeline).
+  bool ftc_enabled() const { return supervisor_.enabled(); }
+  double detection_delay_s() const { return supervisor_.detection_delay_s(); }
 
   // External control. In external mode begin_step leaves the sample's input open, and one of
   // these closes it before finish_step:
@@ -124,6 +127,9 @@ class Simulation {
   //     every sample. Before its first command, the previous controller's input stays held;
   //   fallback_to_internal: the controller went silent; the internal cascade takes over (an
   //     event).
+  // The sample of begin_step is not changed by any of them: it is what was measured and held
+  // at t_k, and what the server published before the answer came. The answer's input (and a
+  // fallback's mode) acts on [t_k, t_k+1) and shows in the next sample.
   bool external_pending() const { return external_pending_; }
   bool apply_external(const ExternalCommand& command);
   void hold_external();
