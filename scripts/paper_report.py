@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 RUNS = ["passive", "active", "heave-fault", "force-fault", "observer", "heave-fault-ftc"]
 
 
-TEXT_COLUMNS = {"mode", "faults", "ftc"}
+TEXT_COLUMNS = {"mode", "faults", "ftc", "saturated"}
 
 
 def load(path):
@@ -30,6 +30,16 @@ def load(path):
     numeric = [i for i, name in enumerate(header) if name not in TEXT_COLUMNS]
     data = np.genfromtxt(path, delimiter=",", skip_header=1, comments="#", dtype=float, usecols=numeric)
     return {header[i]: data[:, k] for k, i in enumerate(numeric)}
+
+
+def saturated_rows(path):
+    """Rows whose `saturated` column names a sensor reading at a limit of its range."""
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        if "saturated" not in header:
+            return None
+        k = header.index("saturated")
+        return sum(1 for line in f if not line.startswith("#") and line.rstrip("\n").split(",")[k] != "none")
 
 
 def window(run, col, t0, t1):
@@ -70,12 +80,13 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--require-claims", action="store_true")
     a = ap.parse_args()
-    runs = {}
+    runs, saturated = {}, {}
     for name in RUNS:
         path = os.path.join(a.csv, name + ".csv")
         if not os.path.exists(path):
             sys.exit(f"paper_report: {path}: missing; run scripts/paper_demo.sh first")
         runs[name] = load(path)
+        saturated[name] = saturated_rows(path)
         with open(path) as f:
             gap_lines = [l.strip() for l in f if l.startswith("# gap")]
         if gap_lines != ["# gaps: none"]:
@@ -201,6 +212,14 @@ def main():
     time_plot(os.path.join(a.out, "fig9.png"), "Fig. 9: sensor fault compensation", "Heave acceleration (m/s²)",
               [(A, "zdd", "--", "Fault free active suspension"), (H, "zdd", ":", "Active suspension with fault without FTCS"),
                (C, "zdd", "-", "Active suspension with fault with FTCS", 0.8)], (-15, 15), legend_loc="upper right")
+
+    # Sensor ranges: no reading of the paper's runs reaches a limit, so the clipping to the
+    # ranges changes none of the figures above.
+    rows = [(name, "no column" if n is None else n) for name, n in saturated.items()]
+    tables.append(("Sensor ranges: samples with a reading at a limit of its sensor's range", ["run", "samples"], rows))
+    worst = max((n for n in saturated.values() if n is not None), default=0)
+    claim("ranges", "no sensor reading reaches a limit of its range in any run (the clipping changes no figure)",
+          worst, "0", all(n == 0 for n in saturated.values()))
 
     # The report.
     def fmt(v):

@@ -17,7 +17,7 @@ std::vector<std::string> csv_columns() {
   for (const char* prefix : {"f_", "fd_", "u_", "zr_"}) {
     for (auto corner : kCornerNames) c.push_back(fmt::format("{}{}", prefix, corner));
   }
-  c.insert(c.end(), {"mode", "zhat", "zdhat", "faults", "ftc"});
+  c.insert(c.end(), {"mode", "zhat", "zdhat", "faults", "ftc", "saturated"});
   return c;
 }
 
@@ -74,8 +74,13 @@ void CsvRecorder::write(const Sample& s) {
     last_ftc_ = s.ftc;
     ftc_text_ = describe(s.ftc);
   }
+  if (s.saturated_sensors != last_saturated_ || rows_ == 0) {
+    last_saturated_ = s.saturated_sensors;
+    saturated_text_ = describe_saturation(s.saturated_sensors);
+  }
   put_text(faults_text_);
   put_text(ftc_text_);
+  put_text(saturated_text_);
   p[-1] = '\n';
   if (std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_) !=
       static_cast<std::size_t>(p - line_.data())) {

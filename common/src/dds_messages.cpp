@@ -31,6 +31,7 @@ void to_msg(const Sample& s, std::string_view vehicle_id, double ts, suspftc_msg
   m.ftc_action = static_cast<std::uint8_t>(s.ftc.action);
   m.ftc_critical = s.ftc.critical_sensors;
   m.heave_substituted = s.ftc.heave_substituted;
+  m.saturated_sensors = s.saturated_sensors;
 }
 
 Sample from_msg(const suspftc_msg_VehicleState& m) {
@@ -55,6 +56,9 @@ Sample from_msg(const suspftc_msg_VehicleState& m) {
   s.ftc.action = m.ftc_action <= 3 ? static_cast<FtcAction>(m.ftc_action) : FtcAction::kOff;
   s.ftc.critical_sensors = m.ftc_critical;
   s.ftc.heave_substituted = flag(m.heave_substituted);
+  // Only the 15 sensor bits mean anything; the others of a malformed message are dropped.
+  s.saturated_sensors =
+      static_cast<SaturationMask>(m.saturated_sensors & ((1u << kNumSensors) - 1));
   return s;
 }
 

@@ -8,7 +8,9 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <span>
 #include <sstream>
+#include <string_view>
 
 #include "suspftc/sim/simulation.hpp"
 
@@ -40,18 +42,22 @@ class Reader {
 
   // Checks that `node` is a map whose keys are all in `allowed`; records their lines.
   void expect_map(const YAML::Node& node, const std::string& path,
-                  std::initializer_list<const char*> allowed) {
+                  std::initializer_list<std::string_view> allowed) {
+    expect_keys(node, path, std::span(allowed.begin(), allowed.size()));
+  }
+  void expect_keys(const YAML::Node& node, const std::string& path,
+                   std::span<const std::string_view> allowed) {
     if (!node.IsMap()) fail(path, node, "expected a mapping of keys");
     for (const auto& kv : node) {
       if (!kv.first.IsScalar())
         fail(path, kv.first, "expected a plain key (a word), not a list or mapping");
       const std::string key = kv.first.Scalar();
       bool known = false;
-      for (const char* a : allowed) known = known || key == a;
+      for (std::string_view a : allowed) known = known || key == a;
       const std::string child = path.empty() ? key : path + "." + key;
       if (!known) {
         std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
         fail(child, kv.first, fmt::format("unknown key; expected one of: {}", list));
       }
       lines_[child] = where(child, kv.first);
@@ -370,6 +376,25 @@ void read_observer(Reader& r, const YAML::Node& n, ObserverConfig& o) {
   SUSP_NUM(n, "initial_zd_hat_m_s", "observer", o.initial_zd_hat_m_s);
 }
 
+// sensors: {<sensor name>: {range_m: .., range_m_s: ..}, ...}: each sensor takes the range
+// keys of the states it provides (faults/sensors.hpp), nothing else.
+void read_sensors(Reader& r, const YAML::Node& n, SensorRanges& ranges) {
+  r.expect_keys(n, "sensors", kSensorNames);
+  for (int s = 0; s < kNumSensors; ++s) {
+    const auto sensor = static_cast<SensorId>(s);
+    const std::string path = "sensors." + std::string(to_string(sensor));
+    const YAML::Node sn = n[std::string(to_string(sensor))];
+    if (!sn) continue;
+    const int count = states_of(sensor).count;
+    const std::array<std::string_view, 2> keys = {range_key(sensor, 0), range_key(sensor, 1)};
+    r.expect_keys(sn, path, std::span(keys.data(), static_cast<std::size_t>(count)));
+    for (int j = 0; j < count; ++j) {
+      const std::string key(keys[j]);
+      if (sn[key]) ranges[s].limit[j] = r.number(sn[key], path + "." + key);
+    }
+  }
+}
+
 #undef SUSP_NUM
 
 // Applies "a.b.c=value" to the tree, creating maps on the way.
@@ -443,10 +468,10 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
 
   Reader r(origin, overridden);
-  r.expect_map(
-      root, "",
-      {"name", "description", "duration_s", "sample_period_s", "record_every", "seed", "vehicle",
-       "hydraulics", "road", "controller", "observer", "ftc", "solver", "initial_state", "events"});
+  r.expect_map(root, "",
+               {"name", "description", "duration_s", "sample_period_s", "record_every", "seed",
+                "vehicle", "hydraulics", "road", "controller", "observer", "ftc", "solver",
+                "sensors", "initial_state", "events"});
   Scenario s;
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["description"]) s.description = r.text(root["description"], "description");
@@ -481,6 +506,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
       s.ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
   }
   if (root["solver"]) read_solver(r, root["solver"], s.solver);
+  if (root["sensors"]) read_sensors(r, root["sensors"], s.sensor_ranges);
   if (const YAML::Node init = root["initial_state"]) {
     if (!init.IsMap()) r.fail("initial_state", init, "expected a mapping x1..x22 -> value");
     for (const auto& kv : init) {

@@ -1,6 +1,26 @@
 #include "suspftc/faults/sensors.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "suspftc/util/require.hpp"
+
 namespace suspftc {
+namespace {
+
+enum class SensorType { kHeave, kAngle, kWheel, kSpool, kForce };
+
+SensorType type_of(SensorId sensor) {
+  const int s = static_cast<int>(sensor);
+  if (sensor == SensorId::kHeave) return SensorType::kHeave;
+  if (sensor == SensorId::kPitch || sensor == SensorId::kRoll) return SensorType::kAngle;
+  if (s <= static_cast<int>(SensorId::kWheelRl)) return SensorType::kWheel;
+  if (s <= static_cast<int>(SensorId::kSpoolRl)) return SensorType::kSpool;
+  return SensorType::kForce;
+}
+
+}  // namespace
 
 std::optional<SensorId> sensor_from_string(std::string_view name) {
   for (int i = 0; i < kNumSensors; ++i) {
@@ -22,6 +42,96 @@ SensorStates states_of(SensorId sensor) {
     return {{idx::spool_position(s - static_cast<int>(SensorId::kSpoolFr)), 0}, 1};
   }
   return {{idx::load_pressure(s - static_cast<int>(SensorId::kForceFr)), 0}, 1};
+}
+
+SensorRanges default_sensor_ranges() {
+  // Each at least twice the largest value of its state in the paper's six experiments
+  // (passive heave 0.25 m and 2.25 m/s, pitch 0.12 rad and 1.04 rad/s, wheels 0.14 m and
+  // 1.72 m/s), except the LVDTs, which see the whole 1.2 cm stroke of the spool with 3 mm to
+  // spare, and the load cells: the piston pumping of the load-cell breakdown takes |P| to
+  // 1.35 Ps there (README, "Sensors").
+  constexpr double kDefaultSupplyPa = 10342500.0;
+  SensorRanges r{};
+  for (int s = 0; s < kNumSensors; ++s) {
+    switch (type_of(static_cast<SensorId>(s))) {
+      case SensorType::kHeave:
+        r[s].limit = {0.5, 5.0};
+        break;
+      case SensorType::kAngle:
+        r[s].limit = {0.5, 5.24};  // a 300 deg/s automotive gyrometer
+        break;
+      case SensorType::kWheel:
+        r[s].limit = {0.3, 5.0};
+        break;
+      case SensorType::kSpool:
+        r[s].limit = {0.015, 0.0};
+        break;
+      case SensorType::kForce:
+        r[s].limit = {1.5 * kDefaultSupplyPa, 0.0};
+        break;
+    }
+  }
+  return r;
+}
+
+std::string_view range_key(SensorId sensor, int j) {
+  switch (type_of(sensor)) {
+    case SensorType::kHeave:
+    case SensorType::kWheel:
+      return j == 0 ? "range_m" : "range_m_s";
+    case SensorType::kAngle:
+      return j == 0 ? "range_rad" : "range_rad_s";
+    case SensorType::kSpool:
+      return "range_m";
+    case SensorType::kForce:
+      return "range_pa";
+  }
+  return "range";
+}
+
+void validate(const SensorRanges& ranges) {
+  for (int s = 0; s < kNumSensors; ++s) {
+    const auto sensor = static_cast<SensorId>(s);
+    for (int j = 0; j < states_of(sensor).count; ++j) {
+      require_positive(fmt::format("sensors.{}.{}", to_string(sensor), range_key(sensor, j)),
+                       ranges[s].limit[j]);
+    }
+  }
+}
+
+std::string describe_saturation(SaturationMask mask) {
+  std::string out;
+  for (int s = 0; s < kNumSensors; ++s) {
+    if (mask & (1u << s)) {
+      if (!out.empty()) out += ';';
+      out += kSensorNames[s];
+    }
+  }
+  return out.empty() ? "none" : out;
+}
+
+SaturationMask clip_to_ranges(const SensorRanges& ranges, const State& last, State& y) {
+  SaturationMask mask = 0;
+  for (int s = 0; s < kNumSensors; ++s) {
+    const SensorStates st = states_of(static_cast<SensorId>(s));
+    bool at_limit = false;
+    for (int j = 0; j < st.count; ++j) {
+      const int i = st.index[j];
+      const double lim = ranges[s].limit[j];
+      if (std::isnan(y[i])) {
+        y[i] = last[i];
+        at_limit = true;
+      } else if (y[i] >= lim) {
+        y[i] = lim;
+        at_limit = true;
+      } else if (y[i] <= -lim) {
+        y[i] = -lim;
+        at_limit = true;
+      }
+    }
+    if (at_limit) mask = static_cast<SaturationMask>(mask | (1u << s));
+  }
+  return mask;
 }
 
 }  // namespace suspftc

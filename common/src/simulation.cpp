@@ -66,6 +66,7 @@ void validate(const Scenario& s) {
   validate(s.solver);
   validate(s.plant);
   validate(s.smc);
+  validate(s.sensor_ranges);
   Road(s.road, s.plant.vehicle.wheelbase_m());  // checks the road's own values
 }
 
@@ -97,6 +98,8 @@ Simulation::Simulation(const Scenario& scenario)
   active_->activate(x_, /*actuators_engaged=*/true);
   observer_.reset(x_);
   integrator_->reset(0.0, x_);
+  last_reading_ = x_;
+  clip_to_ranges(scenario_.sensor_ranges, x_, last_reading_);
 }
 
 Simulation::~Simulation() = default;
@@ -136,9 +139,12 @@ const Sample& Simulation::begin_step() {
     ++next_event_;
   }
 
-  // Sensors: y = C x with C = I, then the faults.
+  // Sensors: y = C x with C = I, then the faults, then what the sensors can report: a
+  // corrupt reading, however large, reads at most the limit of its sensor's range.
   State y = x_;
   faults_.apply(t, ts, y);
+  const SaturationMask saturated = clip_to_ranges(scenario_.sensor_ranges, last_reading_, y);
+  last_reading_ = y;
   const FaultMask& active = faults_.active();
   for (int i = 0; i < kNumSensors; ++i) {
     const auto started = static_cast<std::uint8_t>(active[i] & ~last_faults_[i]);
@@ -199,6 +205,7 @@ const Sample& Simulation::begin_step() {
   s.estimate = est;
   s.faults = active;
   s.ftc = ftc;
+  s.saturated_sensors = saturated;
 
   const double ps = plant_.params().hydraulic.supply_pressure_pa;
   bool over_supply = false;
@@ -213,6 +220,7 @@ const Sample& Simulation::begin_step() {
   stats_.pressure_clip_samples += out.pressure_demand_clipped ? 1 : 0;
   stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
   stats_.pressure_over_supply_samples += over_supply ? 1 : 0;
+  stats_.saturated_reading_samples += saturated ? 1 : 0;
   const Vector3 acc(s.accel.heave_m_s2, s.accel.pitch_rad_s2, s.accel.roll_rad_s2);
   ++stats_.samples;
   stats_.accel_sum_sq += acc.cwiseAbs2();

@@ -971,5 +971,121 @@ TEST(FaultSimulation, LiveAddAndClearReachTheSamples) {
   EXPECT_EQ(fault_events[1].kinds, bit(FaultKind::kOffset));
 }
 
+// --- Sensor ranges: what a sensor can report --------------------------------------------
+
+TEST(SensorRanges, DefaultsCoverEveryStateOfEverySensorAndValidate) {
+  const SensorRanges r = default_sensor_ranges();
+  EXPECT_NO_THROW(validate(r));
+  for (int s = 0; s < kNumSensors; ++s) {
+    const auto sensor = static_cast<SensorId>(s);
+    for (int j = 0; j < states_of(sensor).count; ++j) EXPECT_GT(r[s].limit[j], 0.0) << s;
+  }
+  EXPECT_EQ(r[sensor_index(SensorId::kSpoolRr)].limit[0], 0.015);
+  EXPECT_EQ(r[sensor_index(SensorId::kForceFr)].limit[0], 1.5 * 10342500.0);
+  EXPECT_EQ(r[sensor_index(SensorId::kPitch)].limit[1], 5.24);
+  EXPECT_EQ(range_key(SensorId::kHeave, 1), "range_m_s");
+  EXPECT_EQ(range_key(SensorId::kRoll, 0), "range_rad");
+  EXPECT_EQ(range_key(SensorId::kForceRl, 0), "range_pa");
+}
+
+TEST(SensorRanges, ABadLimitIsRefusedNamingItsKey) {
+  SensorRanges r = default_sensor_ranges();
+  r[sensor_index(SensorId::kWheelRl)].limit[1] = -1.0;
+  try {
+    validate(r);
+    FAIL() << "a negative range validated";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(Contains(e.what(), "sensors.wheel_rl.range_m_s = -1: expected"));
+  }
+  r = default_sensor_ranges();
+  r[sensor_index(SensorId::kForceFl)].limit[0] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(validate(r), std::invalid_argument);
+}
+
+TEST(SensorRanges, ReadingsBeyondARangeReadItsLimitAndAreFlagged) {
+  const SensorRanges r = default_sensor_ranges();
+  const State last = State::Zero();
+  State y = State::Zero();
+  y[idx::spool_position(2)] = 1e308;    // spool_rr
+  y[idx::load_pressure(0)] = -1e300;    // force_fr
+  y[idx::kPitchRate] = 5.24;            // pitch: exactly at its limit
+  y[idx::kRoll] = 0.4999;               // roll: inside
+  y[idx::unsprung_velocity(1)] = -4.0;  // wheel_fl: inside
+  const State before = y;
+  const SaturationMask m = clip_to_ranges(r, last, y);
+  EXPECT_EQ(y[idx::spool_position(2)], 0.015);
+  EXPECT_EQ(y[idx::load_pressure(0)], -1.5 * 10342500.0);
+  EXPECT_EQ(y[idx::kPitchRate], 5.24);
+  EXPECT_EQ(y[idx::kRoll], before[idx::kRoll]);
+  EXPECT_EQ(y[idx::unsprung_velocity(1)], -4.0);
+  const auto b = [](SensorId s) { return static_cast<SaturationMask>(1u << sensor_index(s)); };
+  EXPECT_EQ(m, b(SensorId::kSpoolRr) | b(SensorId::kForceFr) | b(SensorId::kPitch));
+  EXPECT_EQ(describe_saturation(m), "pitch;spool_rr;force_fr");
+  EXPECT_EQ(describe_saturation(0), "none");
+}
+
+TEST(SensorRanges, InfinitiesReadTheLimitsAndANanHoldsThePreviousReading) {
+  const SensorRanges r = default_sensor_ranges();
+  State last = State::Zero();
+  last[idx::kHeaveVelocity] = 0.125;
+  State y = State::Zero();
+  y[idx::kHeave] = std::numeric_limits<double>::infinity();
+  y[idx::kHeaveVelocity] = std::numeric_limits<double>::quiet_NaN();
+  y[idx::spool_position(0)] = -std::numeric_limits<double>::infinity();
+  const SaturationMask m = clip_to_ranges(r, last, y);
+  EXPECT_EQ(y[idx::kHeave], 0.5);
+  EXPECT_EQ(y[idx::kHeaveVelocity], 0.125);
+  EXPECT_EQ(y[idx::spool_position(0)], -0.015);
+  EXPECT_TRUE(y.allFinite());
+  EXPECT_EQ(m, (1u << sensor_index(SensorId::kHeave)) | (1u << sensor_index(SensorId::kSpoolFr)));
+}
+
+TEST(SensorRanges, TheLoopClipsAFaultyReadingAndFlagsItInTheSample) {
+  // The command: an offset of 1e308 on the rear-right LVDT, on the active car.
+  Scenario sc = parse_scenario("controller: {mode: smc}\n", kOrigin);
+  Simulation sim(sc);
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    if (k == 10) sim.add_fault(make(SensorId::kSpoolRr, FaultKind::kOffset, sim.time_s(), 1e308));
+    const Sample& s = sim.begin_step();
+    const bool on = k >= 10;
+    EXPECT_EQ(s.y[idx::spool_position(2)], on ? 0.015 : s.x[idx::spool_position(2)]) << k;
+    EXPECT_EQ(s.saturated_sensors, on ? 1u << sensor_index(SensorId::kSpoolRr) : 0u) << k;
+    ASSERT_TRUE(sim.finish_step().ok) << k;
+  }
+  EXPECT_EQ(sim.run_stats().saturated_reading_samples, 10);
+}
+
+TEST(SensorRanges, LoadFromTheScenarioAndBadKeysNameFileLineAndWhatIsAllowed) {
+  const Scenario sc = parse_scenario(
+      "sensors:\n"
+      "  spool_rr: {range_m: 0.02}\n"
+      "  pitch:\n"
+      "    range_rad_s: 3.0\n",
+      kOrigin);
+  EXPECT_EQ(sc.sensor_ranges[sensor_index(SensorId::kSpoolRr)].limit[0], 0.02);
+  EXPECT_EQ(sc.sensor_ranges[sensor_index(SensorId::kPitch)].limit[1], 3.0);
+  EXPECT_EQ(sc.sensor_ranges[sensor_index(SensorId::kPitch)].limit[0], 0.5);  // kept
+
+  std::string msg = error_of("name: t\nsensors:\n  spool_rx: {range_m: 0.02}\n");
+  EXPECT_TRUE(Contains(msg, kOrigin));
+  EXPECT_TRUE(Contains(msg, "sensors.spool_rx: unknown key; expected one of: heave, pitch"));
+  EXPECT_EQ(reported_line(msg), std::optional<int>(3)) << msg;
+
+  msg = error_of("name: t\nsensors:\n  spool_rr:\n    range_rad: 0.02\n");
+  EXPECT_TRUE(Contains(msg, "sensors.spool_rr.range_rad: unknown key; expected one of: range_m"));
+  EXPECT_EQ(reported_line(msg), std::optional<int>(4)) << msg;
+
+  msg = error_of("name: t\nsensors:\n  heave: {range_m: 0.5, range_m_s: 0}\n");
+  EXPECT_TRUE(Contains(msg, "sensors.heave.range_m_s = 0: expected a finite value > 0"));
+  EXPECT_EQ(reported_line(msg), std::optional<int>(3)) << msg;
+
+  msg = error_of("name: t\nsensors:\n  force_fr:\n    range_pa: lots\n");
+  EXPECT_TRUE(Contains(msg, "sensors.force_fr.range_pa: 'lots' is not a number"));
+  EXPECT_EQ(reported_line(msg), std::optional<int>(4)) << msg;
+
+  msg = error_of("name: t\nsensors: [1, 2]\n");
+  EXPECT_TRUE(Contains(msg, "sensors: expected a mapping of keys"));
+}
+
 }  // namespace
 }  // namespace suspftc

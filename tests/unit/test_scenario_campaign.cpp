@@ -93,6 +93,44 @@ solver:
   max_steps_per_sample: 100000
   rk4_step_s: 1e-5
   initial_step_fraction: 0.5
+sensors:
+  heave:
+    range_m: 0.5
+    range_m_s: 5.0
+  pitch:
+    range_rad: 0.5
+    range_rad_s: 5.24
+  roll:
+    range_rad: 0.5
+    range_rad_s: 5.24
+  wheel_fr:
+    range_m: 0.3
+    range_m_s: 5.0
+  wheel_fl:
+    range_m: 0.3
+    range_m_s: 5.0
+  wheel_rr:
+    range_m: 0.3
+    range_m_s: 5.0
+  wheel_rl:
+    range_m: 0.3
+    range_m_s: 5.0
+  spool_fr:
+    range_m: 0.015
+  spool_fl:
+    range_m: 0.015
+  spool_rr:
+    range_m: 0.015
+  spool_rl:
+    range_m: 0.015
+  force_fr:
+    range_pa: 1.55e7
+  force_fl:
+    range_pa: 1.55e7
+  force_rr:
+    range_pa: 1.55e7
+  force_rl:
+    range_pa: 1.55e7
 initial_state:
   wheels_on_road: false
   x1: 0.01

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "suspftc/model/state.hpp"
@@ -47,5 +48,39 @@ struct SensorStates {
   int count = 0;
 };
 SensorStates states_of(SensorId sensor);
+
+// What a sensor can report, as its data sheet would say: a symmetric range +-limit[j] for
+// each state it provides (j as in states_of: position, angle or pressure first, then the
+// velocity or rate), in that state's unit. A reading beyond it reads the limit, as a real
+// sensor's output saturates, whatever the fault that drove it there. Defaults (README,
+// "Sensors"): heave +-0.5 m, +-5 m/s; pitch and roll +-0.5 rad, +-5.24 rad/s (300 deg/s);
+// wheels +-0.3 m, +-5 m/s; spool LVDTs +-0.015 m (1.5x the 1 cm travel limit); load cells
+// +-1.5 Ps of the default supply = +-15.51 MPa (a +-5.2 kN cell on the 3.35 cm^2 piston).
+// They are absolute, like a data sheet's: a scenario that changes the supply pressure or the
+// spool travel sets the ranges that go with it.
+struct SensorRange {
+  std::array<double, 2> limit{};
+};
+using SensorRanges = std::array<SensorRange, kNumSensors>;
+SensorRanges default_sensor_ranges();
+
+// The scenario key of limit j of a sensor, named by its unit: "range_m", "range_m_s",
+// "range_rad", "range_rad_s" or "range_pa" (scenario: sensors.<name>.<key>).
+std::string_view range_key(SensorId sensor, int j);
+
+// Throws std::invalid_argument naming the first bad limit ("sensors.heave.range_m = -1:
+// expected a finite value > 0").
+void validate(const SensorRanges& ranges);
+
+// Bit s set: sensor s reads at a limit of its range (or gave no number, see below).
+using SaturationMask = std::uint16_t;
+std::string describe_saturation(SaturationMask mask);  // "spool_rr;force_fr" or "none"
+
+// Clips every reading of y to its sensor's range and returns the sensors that read at a
+// limit. A reading that is not a number at all (faults can compose to one: a gain of 0 on
+// an offset that overflowed to infinity) holds the sensor's previous reading from `last`,
+// as a sampling converter keeps its last conversion, and counts as saturated too.
+// Allocates nothing, never throws.
+SaturationMask clip_to_ranges(const SensorRanges& ranges, const State& last, State& y);
 
 }  // namespace suspftc

@@ -3,7 +3,8 @@
 //   step, t, x1..x22 (true), y1..y22 (measured), zdd, thetadd, phidd,
 //   f_fr..f_rl (S*P), fd_fr..fd_rl (S*P_d), u_fr..u_rl (servo inputs), zr_fr..zr_rl (road),
 //   mode, zhat, zdhat (observer estimate), faults ("heave:breakdown;..." or "none"),
-//   ftc ("off", "nominal", "heave->observer", "critical:force_fr")
+//   ftc ("off", "nominal", "heave->observer", "critical:force_fr"),
+//   saturated (the sensors reading at a limit of their range, "spool_rr;force_fr" or "none")
 // Numbers are written in shortest round-trip form, so a CSV reproduces doubles exactly.
 #include <cstdio>
 #include <string>
@@ -34,7 +35,8 @@ class CsvRecorder {
   std::vector<char> line_;  // reused row buffer: no allocation per row after the first
   FaultMask last_faults_{};
   FtcStatus last_ftc_;
-  std::string faults_text_, ftc_text_;
+  SaturationMask last_saturated_ = 0;
+  std::string faults_text_, ftc_text_, saturated_text_;
 };
 
 }  // namespace suspftc

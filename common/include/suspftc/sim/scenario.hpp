@@ -63,7 +63,8 @@ struct Scenario {
   // road that does not start at zero (the paper's advanced rear input is 0.098 m at t = 0)
   // does not launch the wheels with a tyre step (model-reference §7.1).
   bool wheels_on_road = false;
-  std::vector<TimelineEvent> events;  // sorted by at_s
+  SensorRanges sensor_ranges = default_sensor_ranges();  // what each sensor can report
+  std::vector<TimelineEvent> events;                     // sorted by at_s
   SolverOptions solver;
   std::uint64_t seed = 1;
 };

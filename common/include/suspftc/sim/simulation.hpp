@@ -2,7 +2,8 @@
 // The sampled-data loop that ties plant, road, controllers and integrator together.
 //
 // At each sample instant t_k = k * Ts (computed from k, never accumulated):
-//   1. measure y_k from the true state x_k (C = I; sensor faults corrupt y in a later issue),
+//   1. measure y_k from the true state x_k (C = I), corrupt it with the active sensor faults
+//      and clip every reading to its sensor's range (what a real sensor can report),
 //   2. apply timeline events due at k (they take effect exactly at sample instants),
 //   3. run the active controller on y_k; its output is held on [t_k, t_k+1),
 //   4. integrate the plant to exactly t_k+1, restarting the integrator because u jumps.
@@ -29,9 +30,9 @@ namespace suspftc {
 struct Sample {
   std::uint64_t step = 0;
   double t_s = 0.0;
-  State x = State::Zero();                     // true state
-  State y = State::Zero();                     // measured outputs, what the controller saw
-  BodyAcceleration accel;                      // at x_k with the held input
+  State x = State::Zero();  // true state
+  State y = State::Zero();  // measured outputs (faults applied, clipped to the sensor ranges)
+  BodyAcceleration accel;   // at x_k with the held input
   Vector4 actuator_force_n = Vector4::Zero();  // S * P_ij (0 when bypassed)
   Vector4 desired_force_n = Vector4::Zero();   // S * P_d,ij
   Vector4 servo_input_m = Vector4::Zero();
@@ -40,6 +41,8 @@ struct Sample {
   HeaveEstimate estimate;  // the observer's zhat, zdhat at t_k
   FaultMask faults{};      // faults acting on the sensors at t_k
   FtcStatus ftc;           // what the supervisor did at t_k
+  // Sensors whose reading in y sits at a limit of their range (bit s = SensorId s).
+  SaturationMask saturated_sensors = 0;
 };
 
 // Something that changed at a sample instant, for logs and event streams.
@@ -69,6 +72,7 @@ struct RunStats {
   std::int64_t pressure_clip_samples = 0;         // samples where layer 1 clipped some |P_d|
   std::int64_t spool_clip_samples = 0;            // samples where layer 2 clipped some |z_v,d|
   std::int64_t pressure_over_supply_samples = 0;  // samples where some |P| > Ps
+  std::int64_t saturated_reading_samples = 0;     // samples where some reading hit its range
   // Sums of squares and peaks of the body accelerations over the samples taken so far.
   std::int64_t samples = 0;
   Vector3 accel_sum_sq = Vector3::Zero();
@@ -163,6 +167,7 @@ class Simulation {
   PlantInput held_input_;
   Vector4 desired_pressure_pa_ = Vector4::Zero();
   State y_ctrl_ = State::Zero();  // what the controller sees at the current sample
+  State last_reading_;            // the previous sample's readings (clipped)
   bool external_pending_ = false;
   void commit(const ControlOutput& out);
   void commit_late(const ControlOutput& out);
