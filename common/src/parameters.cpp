@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cmath>
 #include <string_view>
 
 #include "suspftc/util/require.hpp"
@@ -46,6 +47,17 @@ void validate(const PlantParams& p) {
   require_positive("hydraulics.supply_pressure_pa", h.supply_pressure_pa);
   require_positive("hydraulics.spool_time_constant_s", h.spool_time_constant_s);
   require_positive("hydraulics.spool_travel_limit_m", h.spool_travel_limit_m);
+  require_positive("hydraulics.servo_input_limit_m", h.servo_input_limit_m);
+  require(std::isfinite(h.spool_stroke_m) && h.spool_stroke_m >= h.spool_travel_limit_m,
+          "hydraulics.spool_stroke_m", h.spool_stroke_m,
+          fmt::format("a stroke >= hydraulics.spool_travel_limit_m ({} m): the demand limit lies "
+                      "inside the end stops",
+                      h.spool_travel_limit_m));
+  require(std::isfinite(h.relief_pressure_ratio) && h.relief_pressure_ratio >= 1.0,
+          "hydraulics.relief_pressure_ratio", h.relief_pressure_ratio,
+          "a ratio to the supply pressure >= 1 (a relief valve below it would open in normal "
+          "operation)");
+  require_non_negative("hydraulics.relief_flow_gain_per_s", h.relief_flow_gain_per_s);
   require_positive("hydraulics.bypass_time_constant_s", h.bypass_time_constant_s);
 }
 

@@ -23,7 +23,10 @@ BodyPose BodyPose::from_state(const State& x) {
                   x[idx::kPitchRate], x[idx::kRoll],          x[idx::kRollRate]};
 }
 
-Plant::Plant(const PlantParams& params) : params_(params) {
+Plant::Plant(const PlantParams& params)
+    : params_(params),
+      relief_pressure_pa_(params.hydraulic.relief_pressure_ratio *
+                          params.hydraulic.supply_pressure_pa) {
   validate(params_);
   const VehicleParams& v = params_.vehicle;
   const double a = v.cg_to_front_axle_m, b = v.cg_to_rear_axle_m;
@@ -105,14 +108,21 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
       // Extension (dz_s > dz_u) enlarges the chamber and lowers the pressure.
       const double zv = spool[i];
       const double sgn = zv > 0.0 ? 1.0 : (zv < 0.0 ? -1.0 : 0.0);
-      xdot[idx::load_pressure(i)] =
-          -h.leakage_beta_per_s * pressure[i] -
-          h.alpha_n_m5 * h.piston_area_m2 * (k.body_velocity_m_s[i] - dzu[i]) +
-          h.flow_gamma * zv * signed_sqrt(h.supply_pressure_pa - sgn * pressure[i]);
+      double dp = -h.leakage_beta_per_s * pressure[i] -
+                  h.alpha_n_m5 * h.piston_area_m2 * (k.body_velocity_m_s[i] - dzu[i]) +
+                  h.flow_gamma * zv * signed_sqrt(h.supply_pressure_pa - sgn * pressure[i]);
+      // The relief valves bleed the high chamber into the other beyond their setting.
+      const double excess = std::abs(pressure[i]) - relief_pressure_pa_;
+      if (excess > 0.0) dp -= h.relief_flow_gain_per_s * std::copysign(excess, pressure[i]);
+      xdot[idx::load_pressure(i)] = dp;
     } else {
       xdot[idx::load_pressure(i)] = -pressure[i] / h.bypass_time_constant_s;
     }
-    xdot[idx::spool_position(i)] = (input.servo_input_m[i] - spool[i]) * inv_tau;
+    // At an end stop the spool cannot move further out, whatever the input asks.
+    const double dzv = (input.servo_input_m[i] - spool[i]) * inv_tau;
+    const bool stopped =
+        (spool[i] >= h.spool_stroke_m && dzv > 0.0) || (spool[i] <= -h.spool_stroke_m && dzv < 0.0);
+    xdot[idx::spool_position(i)] = stopped ? 0.0 : dzv;
   }
 
   const BodyAcceleration acc = acceleration_at(k, forces);

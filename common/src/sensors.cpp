@@ -47,9 +47,9 @@ SensorStates states_of(SensorId sensor) {
 SensorRanges default_sensor_ranges() {
   // Each at least twice the largest value of its state in the paper's six experiments
   // (passive heave 0.25 m and 2.25 m/s, pitch 0.12 rad and 1.04 rad/s, wheels 0.14 m and
-  // 1.72 m/s), except the LVDTs, which see the whole 1.2 cm stroke of the spool with 3 mm to
-  // spare, and the load cells: the piston pumping of the load-cell breakdown takes |P| to
-  // 1.35 Ps there (README, "Sensors").
+  // 1.72 m/s), except the LVDTs and the load cells, which cover what the hardware can do with
+  // margin: the spool's 1.2 cm stroke (+3 mm) and the relief valves' 1.5 Ps setting (+0.5 Ps),
+  // so that a healthy sensor never reads at a limit (README, "Sensors").
   constexpr double kDefaultSupplyPa = 10342500.0;
   SensorRanges r{};
   for (int s = 0; s < kNumSensors; ++s) {
@@ -67,7 +67,7 @@ SensorRanges default_sensor_ranges() {
         r[s].limit = {0.015, 0.0};
         break;
       case SensorType::kForce:
-        r[s].limit = {1.5 * kDefaultSupplyPa, 0.0};
+        r[s].limit = {2.0 * kDefaultSupplyPa, 0.0};
         break;
     }
   }

@@ -981,7 +981,7 @@ TEST(SensorRanges, DefaultsCoverEveryStateOfEverySensorAndValidate) {
     for (int j = 0; j < states_of(sensor).count; ++j) EXPECT_GT(r[s].limit[j], 0.0) << s;
   }
   EXPECT_EQ(r[sensor_index(SensorId::kSpoolRr)].limit[0], 0.015);
-  EXPECT_EQ(r[sensor_index(SensorId::kForceFr)].limit[0], 1.5 * 10342500.0);
+  EXPECT_EQ(r[sensor_index(SensorId::kForceFr)].limit[0], 2.0 * 10342500.0);
   EXPECT_EQ(r[sensor_index(SensorId::kPitch)].limit[1], 5.24);
   EXPECT_EQ(range_key(SensorId::kHeave, 1), "range_m_s");
   EXPECT_EQ(range_key(SensorId::kRoll, 0), "range_rad");
@@ -1014,7 +1014,7 @@ TEST(SensorRanges, ReadingsBeyondARangeReadItsLimitAndAreFlagged) {
   const State before = y;
   const SaturationMask m = clip_to_ranges(r, last, y);
   EXPECT_EQ(y[idx::spool_position(2)], 0.015);
-  EXPECT_EQ(y[idx::load_pressure(0)], -1.5 * 10342500.0);
+  EXPECT_EQ(y[idx::load_pressure(0)], -2.0 * 10342500.0);
   EXPECT_EQ(y[idx::kPitchRate], 5.24);
   EXPECT_EQ(y[idx::kRoll], before[idx::kRoll]);
   EXPECT_EQ(y[idx::unsprung_velocity(1)], -4.0);

@@ -247,6 +247,70 @@ TEST(Validation, RejectsBadParametersNamingTheField) {
   p = {};
   p.vehicle.roll_inertia_kg_m2 = INFINITY;
   expect_rejected(p, "vehicle.roll_inertia_kg_m2");
+  p = {};
+  p.hydraulic.servo_input_limit_m = 0.0;
+  expect_rejected(p, "hydraulics.servo_input_limit_m = 0: expected a finite value > 0");
+  p = {};
+  p.hydraulic.spool_stroke_m = 0.009;  // inside the 1 cm demand limit
+  expect_rejected(p,
+                  "hydraulics.spool_stroke_m = 0.009: expected a stroke >= "
+                  "hydraulics.spool_travel_limit_m (0.01 m)");
+  p = {};
+  p.hydraulic.relief_pressure_ratio = 0.9;
+  expect_rejected(p,
+                  "hydraulics.relief_pressure_ratio = 0.9: expected a ratio to the supply "
+                  "pressure >= 1");
+  p = {};
+  p.hydraulic.relief_flow_gain_per_s = -1.0;
+  expect_rejected(p, "hydraulics.relief_flow_gain_per_s");
+}
+
+// The actuator's hardware limits: the spool's end stops and the relief valves.
+TEST(HardwareLimits, TheSpoolStopsAtItsStrokeAndMovesBackFreely) {
+  const Plant plant(PlantParams{});
+  const double stroke = plant.params().hydraulic.spool_stroke_m;
+  const double tau = plant.params().hydraulic.spool_time_constant_s;
+  State x = State::Zero();
+  PlantInput in;
+  State xd;
+  x[idx::spool_position(0)] = stroke;  // fr at the outer stop, asked further out
+  in.servo_input_m[0] = 0.5;
+  x[idx::spool_position(1)] = -stroke;  // fl at the inner stop, asked back in
+  in.servo_input_m[1] = 0.0;
+  x[idx::spool_position(2)] = 0.5 * stroke;  // rr inside, asked out
+  in.servo_input_m[2] = 0.5;
+  x[idx::spool_position(3)] = -1.001 * stroke;  // rl past the stop (a step's overshoot)
+  in.servo_input_m[3] = -0.5;
+  plant.derivatives(x, in, Vector4::Zero(), xd);
+  EXPECT_EQ(xd[idx::spool_position(0)], 0.0);
+  EXPECT_DOUBLE_EQ(xd[idx::spool_position(1)], stroke / tau);
+  EXPECT_DOUBLE_EQ(xd[idx::spool_position(2)], (0.5 - 0.5 * stroke) / tau);
+  EXPECT_EQ(xd[idx::spool_position(3)], 0.0);
+}
+
+TEST(HardwareLimits, TheReliefValvesBleedOnlyBeyondTheirSetting) {
+  PlantParams no_relief;
+  no_relief.hydraulic.relief_flow_gain_per_s = 0.0;
+  const Plant plant(PlantParams{}), bare(no_relief);
+  const HydraulicParams& h = plant.params().hydraulic;
+  const double setting = h.relief_pressure_ratio * h.supply_pressure_pa;
+  State x = State::Zero();
+  x[idx::load_pressure(0)] = 1.2 * setting;   // beyond, pushing up
+  x[idx::load_pressure(1)] = -1.1 * setting;  // beyond, pulling down
+  x[idx::load_pressure(2)] = 0.99 * setting;  // below: no relief
+  x[idx::load_pressure(3)] = -0.5 * setting;
+  x[idx::kHeaveVelocity] = 0.3;  // the pistons pump
+  PlantInput in;
+  in.servo_input_m = Vector4(0.5, -0.5, 0.5, 0.0);
+  State with, without;
+  plant.derivatives(x, in, Vector4::Zero(), with);
+  bare.derivatives(x, in, Vector4::Zero(), without);
+  EXPECT_DOUBLE_EQ(with[idx::load_pressure(0)],
+                   without[idx::load_pressure(0)] - h.relief_flow_gain_per_s * 0.2 * setting);
+  EXPECT_DOUBLE_EQ(with[idx::load_pressure(1)],
+                   without[idx::load_pressure(1)] + h.relief_flow_gain_per_s * 0.1 * setting);
+  EXPECT_EQ(with[idx::load_pressure(2)], without[idx::load_pressure(2)]);
+  EXPECT_EQ(with[idx::load_pressure(3)], without[idx::load_pressure(3)]);
 }
 
 }  // namespace

@@ -48,6 +48,10 @@ hydraulics:
   supply_pressure_pa: 10342500
   spool_time_constant_s: 0.0333
   spool_travel_limit_m: 0.01
+  servo_input_limit_m: 0.5
+  spool_stroke_m: 0.012
+  relief_pressure_ratio: 1.5
+  relief_flow_gain_per_s: 3e4
   bypass_time_constant_s: 0.001
 road:
   kind: sine
@@ -124,13 +128,13 @@ sensors:
   spool_rl:
     range_m: 0.015
   force_fr:
-    range_pa: 1.55e7
+    range_pa: 2.07e7
   force_fl:
-    range_pa: 1.55e7
+    range_pa: 2.07e7
   force_rr:
-    range_pa: 1.55e7
+    range_pa: 2.07e7
   force_rl:
-    range_pa: 1.55e7
+    range_pa: 2.07e7
 initial_state:
   wheels_on_road: false
   x1: 0.01

@@ -55,7 +55,7 @@ SensorStates states_of(SensorId sensor);
 // sensor's output saturates, whatever the fault that drove it there. Defaults (README,
 // "Sensors"): heave +-0.5 m, +-5 m/s; pitch and roll +-0.5 rad, +-5.24 rad/s (300 deg/s);
 // wheels +-0.3 m, +-5 m/s; spool LVDTs +-0.015 m (1.5x the 1 cm travel limit); load cells
-// +-1.5 Ps of the default supply = +-15.51 MPa (a +-5.2 kN cell on the 3.35 cm^2 piston).
+// +-2 Ps of the default supply = +-20.69 MPa (a +-6.9 kN cell on the 3.35 cm^2 piston).
 // They are absolute, like a data sheet's: a scenario that changes the supply pressure or the
 // spool travel sets the ranges that go with it.
 struct SensorRange {

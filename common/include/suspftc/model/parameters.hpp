@@ -33,6 +33,22 @@ struct HydraulicParams {
   double supply_pressure_pa = 10342500;       // Ps (1500 psi)
   double spool_time_constant_s = 1.0 / 30.0;  // tau (ambiguous in sources, see reference §4)
   double spool_travel_limit_m = 0.01;  // |z_v| limit used to clip controller demands [suggested]
+  // The hardware's own limits, none of which the paper's experiments reach (README, "The
+  // model"); they bound what a fault or an external controller can do to the actuator.
+  // Servo input range: u is the spool position the valve would settle at, and layer 3 asks for
+  // up to 0.31 m of it (31x the travel) to move a 33 ms spool at the pace of its 1 ms demand
+  // filter. The limit bounds the spool speed to (0.5 + 0.012) m / tau = 15 m/s [suggested].
+  double servo_input_limit_m = 0.5;
+  // Mechanical end stops of the spool: |z_v| never exceeds the stroke. It leaves 20 % of the
+  // travel limit for the layer-3 lag overshoot (1.094 cm at most in the paper's runs).
+  double spool_stroke_m = 0.012;  // [suggested]
+  // Cross-port relief valves: beyond relief_pressure_ratio * Ps the load pressure is bled at
+  // relief_flow_gain_per_s per Pa of excess (0: no relief valves). A closed valve on a moving
+  // piston is a 5 MN/m oil column; with the spool blinded by a faulty LVDT it pumped |P| to 6 Ps.
+  // The gain holds a 2 m/s piston stroke (alpha S v = 3e10 Pa/s) within 0.1 Ps of the setting;
+  // the setting is clear of the 1.35 Ps that piston pumping reaches in Fig. 7 [suggested].
+  double relief_pressure_ratio = 1.5;
+  double relief_flow_gain_per_s = 3e4;
   // Passive mode opens a bypass between the chambers: the load pressure relaxes to zero
   // with this time constant and no actuator force acts (S*P == 0 on the body and wheel).
   double bypass_time_constant_s = 1e-3;  // [suggested]

@@ -1,6 +1,8 @@
 #pragma once
 // The nonlinear 22-state full-vehicle model with four electro-hydraulic actuators
-// (model-reference §1-4), in input-affine form  xdot = f(x) + G u + F d,  y = C x, C = I.
+// (model-reference §1-4), in input-affine form  xdot = f(x) + G u + F d,  y = C x, C = I,
+// inside the actuators' hardware limits: a spool at its end stop (|z_v| = spool_stroke_m)
+// moves no further out, and the relief valves bleed |P| beyond relief_pressure_ratio * Ps.
 //
 // Plant is a constant description: it holds parameters and precomputed geometry and
 // nothing that changes during a run; every method is a pure function of its arguments.
@@ -71,6 +73,7 @@ class Plant {
                     const Vector4& pressure, bool engaged) const;
 
   PlantParams params_;
+  double relief_pressure_pa_;  // relief_pressure_ratio * Ps
   Vector4 lever_x_m_;
   Vector4 lever_y_m_;
   Vector4 ks_, cs_, mu_, ku_;
