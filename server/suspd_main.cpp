@@ -98,6 +98,11 @@ int run(const Options& opt) {
       st.max_abs_pressure_pa, 100.0 * st.max_abs_pressure_pa / ps, st.max_abs_spool_m,
       st.max_abs_servo_input_m, saturated ? "yes" : "no", st.pressure_clip_samples,
       st.spool_clip_samples, st.pressure_over_supply_samples);
+  spdlog::info(
+      "limits: a reading at its sensor's range in {} samples, servo input clipped to +-{} m in "
+      "{}, external commands clipped in {}, non-finite controller outputs refused in {}",
+      st.saturated_reading_samples, scenario.plant.hydraulic.servo_input_limit_m,
+      st.servo_input_clip_samples, st.external_clip_samples, st.held_input_samples);
   const Vector3 rms = st.accel_rms();
   spdlog::info(
       "body accelerations: RMS zdd {:.3f} m/s^2, thetadd {:.3f} rad/s^2, phidd {:.3f} rad/s^2; "

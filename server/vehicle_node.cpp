@@ -261,12 +261,15 @@ void VehicleNode::await_external(Clock::time_point answer_by) {
 }
 
 void VehicleNode::publish_events() {
-  for (const SimEvent& e : world_.sim().events()) {
+  // The sample's events so far; those of its begin_step went out already.
+  const auto events = world_.sim().events();
+  for (const SimEvent& e : events.subspan(std::min(events_published_, events.size()))) {
     spdlog::info("t = {:.4f} s (step {}): {}", e.t_s, e.step, describe(e));
     suspftc_msg_SimEventMsg m{};
     dds::to_msg(e, options_.vehicle_id, m);
     event_writer_.write(m);
   }
+  events_published_ = events.size();
 }
 
 void VehicleNode::publish_status(bool force) {
@@ -368,6 +371,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     if (world_.pace() != clock_pace_ || world_.rtf() != clock_rtf_) rebase_clock();
 
     const Sample& s = world_.begin_step();
+    events_published_ = 0;
     publish_events();
     // Exchange points: the samples that are published. Only they are seen from outside, so
     // only their lateness is counted and only they wait for an external controller's answer.
@@ -387,9 +391,9 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       if (exchange) {
         await_external(world_.pace() == Pace::kRealtime ? Clock::now() + answer_budget()
                                                         : Clock::time_point::max());
-        publish_events();  // a fallback is an event
       }
       world_.sim().hold_external();  // not answered (or not asked): the last command acts on
+      publish_events();              // a fallback, a clipped command or a held input is an event
     }
     if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)
       recorder_->write(s);

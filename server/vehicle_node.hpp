@@ -66,6 +66,7 @@ class VehicleNode {
   void process_commands();
   void publish_status(bool force);
   void publish_events();
+  std::size_t events_published_ = 0;  // of the current sample's events
   // Realtime pacing. deadline(k) is sample k's wall-clock instant; pace_to(k) sleeps until it
   // or, when already past it at an exchange point (a published sample), counts the lateness.
   std::chrono::steady_clock::time_point deadline(std::uint64_t step) const;

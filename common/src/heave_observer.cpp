@@ -73,9 +73,16 @@ void HeaveObserver::step(const State& y, bool actuators_engaged, double dt_s) {
   const double dz = zd_hat_m_s_ + gains_.h17_m_s * injection;
   const double dzd = model.heave_m_s2 + gains_.h18_m_s2 * injection;
   const double dq = model.pitch_rad_s2 + gains_.h20_rad_s2 * injection;
-  z_hat_m_ += dt_s * dz;
-  zd_hat_m_s_ += dt_s * dzd;
-  pitch_rate_hat_rad_s_ += dt_s * dq;
+  // The readings are finite and within their ranges (the loop clips them) and the error
+  // dynamics are stable, so the estimate stays bounded; should a step still overflow, the
+  // estimate holds where it was rather than hand a non-finite value to the controller.
+  const double z = z_hat_m_ + dt_s * dz;
+  const double zd = zd_hat_m_s_ + dt_s * dzd;
+  const double q = pitch_rate_hat_rad_s_ + dt_s * dq;
+  if (!(std::isfinite(z) && std::isfinite(zd) && std::isfinite(q))) return;
+  z_hat_m_ = z;
+  zd_hat_m_s_ = zd;
+  pitch_rate_hat_rad_s_ = q;
 }
 
 }  // namespace suspftc

@@ -171,6 +171,7 @@ const Sample& Simulation::begin_step() {
     mode_change_pending_ = false;
     if (pending_mode_ != active_->mode()) {
       active_ = &controller_for(pending_mode_);
+      external_clip_noted_ = false;
       active_->activate(y_ctrl, held_input_.actuators_engaged);
       note({SimEvent::Type::kModeChanged, step_, t, pending_mode_, {}, 0, {}});
     }
@@ -181,13 +182,10 @@ const Sample& Simulation::begin_step() {
   y_ctrl_ = y_ctrl;
   external_pending_ = active_->mode() == ControllerMode::kExternal;
   ControlOutput out;
-  if (external_pending_) {
-    out.input = held_input_;
-    out.desired_pressure_pa = desired_pressure_pa_;
-  } else {
+  if (!external_pending_) {
     out = active_->step(y_ctrl, ts);
+    if (commit(out)) input_held_ = false;
   }
-  commit(out);
   // The observer advances over [t_k, t_k+1) with the force that will act there.
   observer_.step(y, held_input_.actuators_engaged, ts);
 
@@ -228,11 +226,32 @@ const Sample& Simulation::begin_step() {
   return s;
 }
 
-void Simulation::commit(const ControlOutput& out) {
-  input_jumped_ = input_jumped_ || out.input.actuators_engaged != held_input_.actuators_engaged ||
-                  out.input.servo_input_m != held_input_.servo_input_m;
-  held_input_ = out.input;
+bool Simulation::commit(const ControlOutput& out) {
+  // No controller output may stop the vehicle. A non-finite one (the internal controllers
+  // cannot produce it; this is the last line of defence) is not applied: the last input
+  // stays held, and the sample says so with an event.
+  if (!out.input.servo_input_m.allFinite() || !out.desired_pressure_pa.allFinite()) {
+    hold_input();
+    return false;
+  }
+  PlantInput in = out.input;
+  bool clipped = out.servo_input_clipped;
+  const double limit = plant_.params().hydraulic.servo_input_limit_m;
+  for (int i = 0; i < kNumCorners; ++i)
+    in.servo_input_m[i] = clip_symmetric(in.servo_input_m[i], limit, clipped);
+  stats_.servo_input_clip_samples += clipped ? 1 : 0;
+  if (out.external_command_clipped) {
+    ++stats_.external_clip_samples;
+    if (!external_clip_noted_) {
+      external_clip_noted_ = true;
+      note({SimEvent::Type::kExternalClipped, step_, time_s(), active_->mode(), {}, 0, {}});
+    }
+  }
+  input_jumped_ = input_jumped_ || in.actuators_engaged != held_input_.actuators_engaged ||
+                  in.servo_input_m != held_input_.servo_input_m;
+  held_input_ = in;
   desired_pressure_pa_ = out.desired_pressure_pa;
+  return true;
 }
 
 void Simulation::commit_late(const ControlOutput& out) {
@@ -247,8 +266,21 @@ void Simulation::commit_late(const ControlOutput& out) {
   external_pending_ = false;
 }
 
+void Simulation::hold_input() {
+  ++stats_.held_input_samples;
+  // One event when the holding starts, not one per sample while it lasts.
+  if (!input_held_) note({SimEvent::Type::kInputHeld, step_, time_s(), active_->mode(), {}, 0, {}});
+  input_held_ = true;
+}
+
 bool Simulation::apply_external(const ExternalCommand& command) {
-  if (!external_pending_ || !command.value.allFinite()) return false;
+  if (!external_pending_) return false;
+  if (!command.value.allFinite()) {
+    // Refused (the caller says so to the controller); the sample goes on with the last input.
+    hold_input();
+    return false;
+  }
+  input_held_ = false;
   external_.set_command(command);
   commit_late(external_.step(y_ctrl_, scenario_.sample_period_s));
   return true;
@@ -266,6 +298,7 @@ void Simulation::hold_external() {
 void Simulation::fallback_to_internal() {
   if (active_->mode() != ControllerMode::kExternal) return;
   active_ = &smc_;
+  external_clip_noted_ = false;
   smc_.activate(y_ctrl_, held_input_.actuators_engaged);
   note({SimEvent::Type::kFallback, step_, time_s(), ControllerMode::kSmc, {}, 0, {}});
   if (external_pending_) commit_late(smc_.step(y_ctrl_, scenario_.sample_period_s));
@@ -306,6 +339,11 @@ std::string describe(const SimEvent& e) {
       return fmt::format("fault ended: {} {}", to_string(e.sensor), kinds);
     case SimEvent::Type::kFtcChanged:
       return fmt::format("ftc -> {}", describe(e.ftc));
+    case SimEvent::Type::kInputHeld:
+      return fmt::format("{} controller output not finite: refused, the last input is held",
+                         to_string(e.mode));
+    case SimEvent::Type::kExternalClipped:
+      return "external command beyond the actuator's range: clipped (and counted from now on)";
   }
   return "unknown event";
 }

@@ -23,6 +23,11 @@ double lag_weight(double dt_s, double time_constant_s) {
   return -std::expm1(-dt_s / time_constant_s);
 }
 
+// G1 loses rank as a body angle nears 90 degrees (cos -> 0). No car gets there, but a corrupt
+// reading may say so: the inversion takes cos at no less than this (84 degrees), so that the
+// demand stays finite before it is clipped to the supply pressure.
+constexpr double kMinBodyCos = 0.1;
+
 }  // namespace
 
 void validate(const SmcGains& g) {
@@ -87,6 +92,8 @@ Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
   double unused, cth, cph;
   body_angle_sincos(body.theta_rad, unused, cth);
   body_angle_sincos(body.phi_rad, unused, cph);
+  cth = std::max(cth, kMinBodyCos);
+  cph = std::max(cph, kMinBodyCos);
   const double S = h.piston_area_m2;
   const Vector3 scaled(accel_demand[0] * v.sprung_mass_kg / S,
                        accel_demand[1] * v.pitch_inertia_kg_m2 / (S * cth),
@@ -95,12 +102,7 @@ Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
 
   const double limit = gains_.pressure_limit_fraction * h.supply_pressure_pa;
   bool any_clipped = false;
-  for (int i = 0; i < kNumCorners; ++i) {
-    if (std::abs(pd[i]) > limit) {
-      pd[i] = std::copysign(limit, pd[i]);
-      any_clipped = true;
-    }
-  }
+  for (int i = 0; i < kNumCorners; ++i) pd[i] = clip_symmetric(pd[i], limit, any_clipped);
   if (clipped) *clipped = any_clipped;
   return pd;
 }
@@ -120,11 +122,11 @@ Vector4 SmcCascade::spool_demand_m(const State& y, const Vector4& pd, const Vect
     // sgn(z_v,d) = sgn(N): the implicit sign of the orifice law resolves itself.
     const double arg =
         std::max(h.supply_pressure_pa - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
-    zvd[i] = n / (h.flow_gamma * std::sqrt(arg));
-    if (std::abs(zvd[i]) > h.spool_travel_limit_m) {
-      zvd[i] = std::copysign(h.spool_travel_limit_m, zvd[i]);
-      if (clipped) *clipped = true;
-    }
+    // The demand is clipped to the travel: for any finite measurement, however corrupt (an
+    // overflowing N gives +-inf or, beyond it, NaN), it leaves layer 2 finite.
+    bool c = false;
+    zvd[i] = clip_symmetric(n / (h.flow_gamma * std::sqrt(arg)), h.spool_travel_limit_m, c);
+    if (c && clipped) *clipped = true;
   }
   return zvd;
 }
@@ -171,12 +173,15 @@ ControlOutput SmcCascade::track_pressures(const State& y, const Vector4& pd, dou
   const Vector4 dzvd = (zvd - spool_filter_m_) / gains_.spool_filter_s;
   spool_filter_m_ += lag_weight(dt_s, gains_.spool_filter_s) * (zvd - spool_filter_m_);
 
-  // Layer 3: dz_v = (u - z_v)/tau, so u = z_v + tau [dz_v,d - k3 sat(s3/sigma3)].
+  // Layer 3: dz_v = (u - z_v)/tau, so u = z_v + tau [dz_v,d - k3 sat(s3/sigma3)], clipped to
+  // the valve's input range. With z_v,d and its filter within the travel, the bracket is
+  // bounded (|dz_v,d| <= 2 travel / spool_filter_s), so only a corrupt z_v reading can take
+  // u out of range, and the clip is where the valve's driver saturates.
   for (int i = 0; i < kNumCorners; ++i) {
     const double zv = y[idx::spool_position(i)];
-    out.input.servo_input_m[i] =
-        zv +
-        h.spool_time_constant_s * (dzvd[i] - gains_.k3_m_s * sat((zv - zvd[i]) / gains_.sigma3_m));
+    const double u = zv + h.spool_time_constant_s *
+                              (dzvd[i] - gains_.k3_m_s * sat((zv - zvd[i]) / gains_.sigma3_m));
+    out.input.servo_input_m[i] = clip_symmetric(u, h.servo_input_limit_m, out.servo_input_clipped);
   }
   return out;
 }

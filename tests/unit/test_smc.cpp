@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <random>
 #include <vector>
 
 #include "suspftc/config/scenario_loader.hpp"
@@ -210,6 +212,81 @@ TEST(SmcLayer1, FullLawOptionDiffersFromPaperLaw) {
   const Vector4 pd = paper_law.desired_pressures_pa(y);
   EXPECT_LT(pd.sum(), 0.0);
   EXPECT_GT((full_law.desired_pressures_pa(y) - pd).norm(), 1e3);
+}
+
+// --- Robustness: a controller that cannot produce a non-finite or out-of-range input ----
+
+// Any finite number a corrupt measurement could hold: 0, denormals, 1e308, the largest
+// double, and log-uniform magnitudes between them, of either sign.
+double any_finite(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double sign = (rng() & 1u) ? -1.0 : 1.0;
+  switch (rng() % 5) {
+    case 0:
+      return 0.0;
+    case 1:
+      return sign * std::numeric_limits<double>::denorm_min() * static_cast<double>(rng() % 1000);
+    case 2:
+      return sign * ((rng() & 1u) ? 1e308 : std::numeric_limits<double>::max());
+    default:
+      return sign * std::pow(10.0, -12.0 + 320.0 * u01(rng));
+  }
+}
+
+TEST(SmcRobustness, AnyFiniteMeasurementGivesFiniteInputsWithinTheHardwareRanges) {
+  const Scenario s = paper("active.yaml");
+  const Plant plant(s.plant);
+  const HydraulicParams& h = s.plant.hydraulic;
+  std::mt19937_64 rng(11);
+  for (auto law : {SmcGains::Layer1Law::kPaper, SmcGains::Layer1Law::kFull}) {
+    SmcGains g = s.smc;
+    g.layer1_law = law;
+    for (int run = 0; run < 20; ++run) {
+      SmcCascade c(plant, g);
+      State y;
+      for (int i = 0; i < kNumStates; ++i) y[i] = any_finite(rng);
+      c.activate(y, (rng() & 1u) != 0);
+      for (int k = 0; k < 500; ++k) {
+        // Mostly the same corrupt reading, now and then another: the filters see both.
+        if (k % 50 == 0) {
+          for (int i = 0; i < kNumStates; ++i) y[i] = any_finite(rng);
+        }
+        const ControlOutput out = c.step(y, s.sample_period_s);
+        ASSERT_TRUE(out.input.servo_input_m.allFinite()) << "run " << run << " k " << k;
+        ASSERT_TRUE(out.desired_pressure_pa.allFinite()) << "run " << run << " k " << k;
+        ASSERT_LE(out.input.servo_input_m.cwiseAbs().maxCoeff(), h.servo_input_limit_m);
+        ASSERT_LE(out.desired_pressure_pa.cwiseAbs().maxCoeff(), h.supply_pressure_pa);
+      }
+    }
+  }
+}
+
+TEST(SmcRobustness, ACorruptSpoolReadingIsClippedToTheValveRangeAndSaysSo) {
+  const Scenario s = paper("active.yaml");
+  const Plant plant(s.plant);
+  SmcCascade c(plant, s.smc);
+  State y = State::Zero();
+  c.activate(y, true);
+  y[idx::spool_position(2)] = 1e308;  // the fault, had nothing clipped the reading
+  const ControlOutput out = c.step(y, s.sample_period_s);
+  EXPECT_TRUE(out.servo_input_clipped);
+  EXPECT_EQ(out.input.servo_input_m[2], s.plant.hydraulic.servo_input_limit_m);
+  EXPECT_LT(std::abs(out.input.servo_input_m[0]), 1e-3);  // the healthy corners act as before
+}
+
+TEST_F(PaperFaultFree, TheHardwareLimitsAreNeverReached) {
+  // The valve range, the spool's end stops and the relief valves bound what faults and
+  // external controllers can do; the paper's car never gets near them, so they change no
+  // figure (README, "The model").
+  const Trace& a = *active_;
+  const HydraulicParams h = paper("active.yaml").plant.hydraulic;
+  EXPECT_EQ(a.stats.servo_input_clip_samples, 0);
+  EXPECT_LT(a.stats.max_abs_servo_input_m, 0.6 * h.servo_input_limit_m);
+  EXPECT_LT(a.stats.max_abs_spool_m, h.spool_stroke_m);
+  EXPECT_LT(a.stats.max_abs_pressure_pa, h.supply_pressure_pa * h.relief_pressure_ratio);
+  EXPECT_EQ(a.stats.saturated_reading_samples, 0);
+  EXPECT_EQ(a.stats.held_input_samples, 0);
+  RecordProperty("max_servo_input_m", std::to_string(a.stats.max_abs_servo_input_m));
 }
 
 }  // namespace

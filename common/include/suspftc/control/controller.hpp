@@ -17,6 +17,8 @@ struct ControlOutput {
   Vector4 desired_pressure_pa = Vector4::Zero();  // layer-1 demand P_d (0 when passive)
   bool pressure_demand_clipped = false;           // some |P_d| was clipped to the limit
   bool spool_demand_clipped = false;              // some |z_v,d| was clipped to the travel
+  bool servo_input_clipped = false;               // some |u| was clipped to the valve's range
+  bool external_command_clipped = false;  // an external command beyond the actuator, clipped
 };
 
 class Controller {
@@ -45,9 +47,28 @@ class PassiveController final : public Controller {
 };
 
 // Boundary-layer saturation of the paper's eq. (4): sign(s) outside |s| <= 1, s inside.
-// Callers pass s / sigma.
+// Callers pass s / sigma. A NaN (a surface that cannot be computed) switches nothing: 0.
 inline double sat(double s) {
-  return s > 1.0 ? 1.0 : (s < -1.0 ? -1.0 : s);
+  return s > 1.0 ? 1.0 : (s < -1.0 ? -1.0 : (s == s ? s : 0.0));
+}
+
+// v clipped to [-limit, limit]; `clipped` is set when it was outside. A NaN (a demand that
+// cannot be computed) demands nothing: 0, and counts as clipped. So every demand that leaves
+// a controller is finite and within what the hardware takes, whatever its inputs were.
+inline double clip_symmetric(double v, double limit, bool& clipped) {
+  if (v > limit) {
+    clipped = true;
+    return limit;
+  }
+  if (v < -limit) {
+    clipped = true;
+    return -limit;
+  }
+  if (v != v) {
+    clipped = true;
+    return 0.0;
+  }
+  return v;
 }
 
 }  // namespace suspftc

@@ -3,6 +3,10 @@
 //   level kValve: the four servo-valve inputs u [m] directly;
 //   level kForce: four desired actuator forces [N] that the server's own inner hydraulic
 //                 loops (layers 2-3 of the cascade) then track.
+// A finite command beyond what the actuator takes is clipped to it, not refused: a valve
+// input to +-HydraulicParams::servo_input_limit_m, a force to +-S Ps (the most the valve can
+// hold against leakage). The output says so (external_command_clipped); the loop counts it.
+// Non-finite commands never get here (Simulation::apply_external refuses them).
 #include <cstdint>
 
 #include "suspftc/control/smc_cascade.hpp"
@@ -33,22 +37,25 @@ class ExternalController final : public Controller {
     has_command_ = false;
   }
   ControlOutput step(const State& y, double dt_s) override {
+    const HydraulicParams& h = plant_.params().hydraulic;
+    bool clipped = false;
     if (command_.level == CommandLevel::kValve) {
       ControlOutput out;
-      out.input.servo_input_m = command_.value;
+      for (int i = 0; i < kNumCorners; ++i) {
+        out.input.servo_input_m[i] =
+            clip_symmetric(command_.value[i], h.servo_input_limit_m, clipped);
+      }
+      out.servo_input_clipped = clipped;
+      out.external_command_clipped = clipped;
       return out;
     }
-    const HydraulicParams& h = plant_.params().hydraulic;
-    Vector4 pd = command_.value / h.piston_area_m2;
-    bool clipped = false;
+    Vector4 pd;
     for (int i = 0; i < kNumCorners; ++i) {
-      if (std::abs(pd[i]) > h.supply_pressure_pa) {
-        pd[i] = std::copysign(h.supply_pressure_pa, pd[i]);
-        clipped = true;
-      }
+      pd[i] = clip_symmetric(command_.value[i] / h.piston_area_m2, h.supply_pressure_pa, clipped);
     }
     ControlOutput out = inner_.track_pressures(y, pd, dt_s);
     out.pressure_demand_clipped = clipped;
+    out.external_command_clipped = clipped;
     return out;
   }
   ControllerMode mode() const override { return ControllerMode::kExternal; }

@@ -5,6 +5,11 @@
 //   layer 3  spool position z_v,d     -> servo-valve input u
 // The reference is P_d = [z, theta, phi]_d = 0. Every value here is [suggested] by the
 // reference and configurable.
+//
+// For any finite measurement, however corrupt, the cascade's states and outputs stay finite
+// and within the hardware's ranges: P_d within +-pressure_limit_fraction Ps, z_v,d within the
+// spool travel, u within the valve's input range (HydraulicParams::servo_input_limit_m), each
+// clip reported in the ControlOutput; divisions and square roots are guarded.
 #include "suspftc/control/controller.hpp"
 
 namespace suspftc {

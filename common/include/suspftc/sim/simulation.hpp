@@ -52,7 +52,9 @@ struct SimEvent {
     kFaultStarted,
     kFaultEnded,
     kFtcChanged,
-    kFallback
+    kFallback,
+    kInputHeld,        // a controller's output was not finite: refused, the last input held
+    kExternalClipped,  // an external command beyond the actuator: clipped (once per takeover)
   };
   Type type;
   std::uint64_t step;
@@ -73,6 +75,9 @@ struct RunStats {
   std::int64_t spool_clip_samples = 0;            // samples where layer 2 clipped some |z_v,d|
   std::int64_t pressure_over_supply_samples = 0;  // samples where some |P| > Ps
   std::int64_t saturated_reading_samples = 0;     // samples where some reading hit its range
+  std::int64_t servo_input_clip_samples = 0;      // samples where some |u| was clipped to the valve
+  std::int64_t external_clip_samples = 0;  // external commands clipped to what the actuator takes
+  std::int64_t held_input_samples = 0;     // samples whose controller output was not finite
   // Sums of squares and peaks of the body accelerations over the samples taken so far.
   std::int64_t samples = 0;
   Vector3 accel_sum_sq = Vector3::Zero();
@@ -121,7 +126,8 @@ class Simulation {
   // External control. In external mode begin_step leaves the sample's input open, and one of
   // these closes it before finish_step:
   //   apply_external: the controller's answer for this sample (false when nothing is pending
-  //     or the values are not finite);
+  //     or the values are not finite). Finite values beyond the actuator are clipped to it
+  //     (ExternalController), counted, and the first clip of a takeover is an event;
   //   hold_external: no answer for this sample (the controller did not see it, or answered
   //     too late): its last command goes on acting, a zero-order hold at the rate it answers.
   //     Valve inputs stay as they were; force demands are still tracked by the inner loops at
@@ -169,9 +175,12 @@ class Simulation {
   State y_ctrl_ = State::Zero();  // what the controller sees at the current sample
   State last_reading_;            // the previous sample's readings (clipped)
   bool external_pending_ = false;
-  void commit(const ControlOutput& out);
+  bool commit(const ControlOutput& out);  // false: not finite, the last input held
   void commit_late(const ControlOutput& out);
-  bool input_jumped_ = true;  // the integrator starts fresh at t = 0 anyway
+  bool input_jumped_ = true;          // the integrator starts fresh at t = 0 anyway
+  bool external_clip_noted_ = false;  // this takeover's first clipped command was an event
+  bool input_held_ = false;           // the last output was refused: its input is held
+  void hold_input();
   Sample sample_;
   RunStats stats_;
 };
