@@ -53,6 +53,7 @@ void validate(const PlantParams& p) {
           fmt::format("a stroke >= hydraulics.spool_travel_limit_m ({} m): the demand limit lies "
                       "inside the end stops",
                       h.spool_travel_limit_m));
+  require_positive("hydraulics.spool_stop_time_constant_s", h.spool_stop_time_constant_s);
   require(std::isfinite(h.relief_pressure_ratio) && h.relief_pressure_ratio >= 1.0,
           "hydraulics.relief_pressure_ratio", h.relief_pressure_ratio,
           "a ratio to the supply pressure >= 1 (a relief valve below it would open in normal "

@@ -1,5 +1,6 @@
 #include "suspftc/model/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace suspftc {
@@ -100,6 +101,7 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
   const Vector4 forces = forces_at(k, zu, dzu, pressure, engaged);
 
   const double inv_tau = 1.0 / h.spool_time_constant_s;
+  const double inv_tau_stop = 1.0 / h.spool_stop_time_constant_s;
   for (int i = 0; i < kNumCorners; ++i) {
     xdot[idx::unsprung_height(i)] = dzu[i];
     // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring.
@@ -118,11 +120,13 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     } else {
       xdot[idx::load_pressure(i)] = -pressure[i] / h.bypass_time_constant_s;
     }
-    // At an end stop the spool cannot move further out, whatever the input asks.
+    // The end stops: the spool cannot close on a stop faster than its distance to it over
+    // the stop's time constant, so it comes to rest there whatever the input asks (and, if a
+    // step carried it past, goes back). A clamp, not a switch: the right-hand side stays
+    // continuous, and implicit integrators (CVODE) do not step across the stop.
     const double dzv = (input.servo_input_m[i] - spool[i]) * inv_tau;
-    const bool stopped =
-        (spool[i] >= h.spool_stroke_m && dzv > 0.0) || (spool[i] <= -h.spool_stroke_m && dzv < 0.0);
-    xdot[idx::spool_position(i)] = stopped ? 0.0 : dzv;
+    xdot[idx::spool_position(i)] = std::clamp(dzv, (-h.spool_stroke_m - spool[i]) * inv_tau_stop,
+                                              (h.spool_stroke_m - spool[i]) * inv_tau_stop);
   }
 
   const BodyAcceleration acc = acceleration_at(k, forces);

@@ -191,11 +191,11 @@ void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
 }
 
 void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
-  r.expect_map(
-      n, "hydraulics",
-      {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2", "supply_pressure_pa",
-       "spool_time_constant_s", "spool_travel_limit_m", "servo_input_limit_m", "spool_stroke_m",
-       "relief_pressure_ratio", "relief_flow_gain_per_s", "bypass_time_constant_s"});
+  r.expect_map(n, "hydraulics",
+               {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2",
+                "supply_pressure_pa", "spool_time_constant_s", "spool_travel_limit_m",
+                "servo_input_limit_m", "spool_stroke_m", "spool_stop_time_constant_s",
+                "relief_pressure_ratio", "relief_flow_gain_per_s", "bypass_time_constant_s"});
   SUSP_NUM(n, "alpha_n_m5", "hydraulics", h.alpha_n_m5);
   SUSP_NUM(n, "leakage_beta_per_s", "hydraulics", h.leakage_beta_per_s);
   SUSP_NUM(n, "flow_gamma", "hydraulics", h.flow_gamma);
@@ -205,6 +205,7 @@ void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
   SUSP_NUM(n, "spool_travel_limit_m", "hydraulics", h.spool_travel_limit_m);
   SUSP_NUM(n, "servo_input_limit_m", "hydraulics", h.servo_input_limit_m);
   SUSP_NUM(n, "spool_stroke_m", "hydraulics", h.spool_stroke_m);
+  SUSP_NUM(n, "spool_stop_time_constant_s", "hydraulics", h.spool_stop_time_constant_s);
   SUSP_NUM(n, "relief_pressure_ratio", "hydraulics", h.relief_pressure_ratio);
   SUSP_NUM(n, "relief_flow_gain_per_s", "hydraulics", h.relief_flow_gain_per_s);
   SUSP_NUM(n, "bypass_time_constant_s", "hydraulics", h.bypass_time_constant_s);

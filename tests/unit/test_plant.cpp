@@ -266,26 +266,32 @@ TEST(Validation, RejectsBadParametersNamingTheField) {
 }
 
 // The actuator's hardware limits: the spool's end stops and the relief valves.
-TEST(HardwareLimits, TheSpoolStopsAtItsStrokeAndMovesBackFreely) {
+TEST(HardwareLimits, TheSpoolComesToRestAtItsStopAndMovesBackFreely) {
   const Plant plant(PlantParams{});
-  const double stroke = plant.params().hydraulic.spool_stroke_m;
-  const double tau = plant.params().hydraulic.spool_time_constant_s;
+  const HydraulicParams& h = plant.params().hydraulic;
+  const double stroke = h.spool_stroke_m, tau = h.spool_time_constant_s;
+  const double tau_stop = h.spool_stop_time_constant_s;
   State x = State::Zero();
   PlantInput in;
   State xd;
-  x[idx::spool_position(0)] = stroke;  // fr at the outer stop, asked further out
+  x[idx::spool_position(0)] = stroke;  // fr at the outer stop, asked further out: held
   in.servo_input_m[0] = 0.5;
-  x[idx::spool_position(1)] = -stroke;  // fl at the inner stop, asked back in
+  x[idx::spool_position(1)] = -stroke;  // fl at the inner stop, asked back in: free
   in.servo_input_m[1] = 0.0;
-  x[idx::spool_position(2)] = 0.5 * stroke;  // rr inside, asked out
+  x[idx::spool_position(2)] = 0.5 * stroke;  // rr far from the stop, asked out: free
   in.servo_input_m[2] = 0.5;
-  x[idx::spool_position(3)] = -1.001 * stroke;  // rl past the stop (a step's overshoot)
+  x[idx::spool_position(3)] = -1.001 * stroke;  // rl past its stop (a step's overshoot)
   in.servo_input_m[3] = -0.5;
   plant.derivatives(x, in, Vector4::Zero(), xd);
   EXPECT_EQ(xd[idx::spool_position(0)], 0.0);
   EXPECT_DOUBLE_EQ(xd[idx::spool_position(1)], stroke / tau);
   EXPECT_DOUBLE_EQ(xd[idx::spool_position(2)], (0.5 - 0.5 * stroke) / tau);
-  EXPECT_EQ(xd[idx::spool_position(3)], 0.0);
+  EXPECT_NEAR(xd[idx::spool_position(3)], 0.001 * stroke / tau_stop, 1e-9);  // back to the stop
+  // 0.2 mm short of the stop, the fastest input cannot close on it faster than the cushion.
+  x[idx::spool_position(0)] = stroke - 2e-4;
+  plant.derivatives(x, in, Vector4::Zero(), xd);
+  EXPECT_NEAR(xd[idx::spool_position(0)], 2e-4 / tau_stop, 1e-9);
+  EXPECT_LT(xd[idx::spool_position(0)], (0.5 - x[idx::spool_position(0)]) / tau);
 }
 
 TEST(HardwareLimits, TheReliefValvesBleedOnlyBeyondTheirSetting) {

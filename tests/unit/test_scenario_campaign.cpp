@@ -50,6 +50,7 @@ hydraulics:
   spool_travel_limit_m: 0.01
   servo_input_limit_m: 0.5
   spool_stroke_m: 0.012
+  spool_stop_time_constant_s: 2e-5
   relief_pressure_ratio: 1.5
   relief_flow_gain_per_s: 3e4
   bypass_time_constant_s: 0.001

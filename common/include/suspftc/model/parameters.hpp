@@ -39,9 +39,12 @@ struct HydraulicParams {
   // up to 0.31 m of it (31x the travel) to move a 33 ms spool at the pace of its 1 ms demand
   // filter. The limit bounds the spool speed to (0.5 + 0.012) m / tau = 15 m/s [suggested].
   double servo_input_limit_m = 0.5;
-  // Mechanical end stops of the spool: |z_v| never exceeds the stroke. It leaves 20 % of the
-  // travel limit for the layer-3 lag overshoot (1.094 cm at most in the paper's runs).
-  double spool_stroke_m = 0.012;  // [suggested]
+  // Mechanical end stops of the spool: |z_v| does not exceed the stroke. It leaves 20 % of the
+  // travel limit for the layer-3 lag overshoot (1.094 cm at most in the paper's runs). Near a
+  // stop the spool closes on it no faster than (stroke - |z_v|) / spool_stop_time_constant_s:
+  // at the fastest input-driven speed, 15 m/s, that acts within the last 0.3 mm only [suggested].
+  double spool_stroke_m = 0.012;
+  double spool_stop_time_constant_s = 2e-5;
   // Cross-port relief valves: beyond relief_pressure_ratio * Ps the load pressure is bled at
   // relief_flow_gain_per_s per Pa of excess (0: no relief valves). A closed valve on a moving
   // piston is a 5 MN/m oil column; with the spool blinded by a faulty LVDT it pumped |P| to 6 Ps.
