@@ -84,6 +84,65 @@ TEST(Susp, InjectIsAcknowledgedAndVisibleInTheStreamAtTheAcknowledgedTimeThenCle
   EXPECT_EQ(server.wait(10s), 0);
 }
 
+TEST(Susp, AnLvdtOffsetOf1e308InjectedNowOnTheRunningCarLeavesItRunningWithTheFaultInView) {
+  // Issue 22, as reported: the paper's active car in realtime, then
+  // `susp inject --sensor spool_rr --kind offset --value 1e308 --at now`. It was accepted and
+  // the vehicle halted (the cascade made a 1e308 servo input of it). Now the LVDT reads the
+  // limit of its range, the sample says so, the supervisor declares it critical, and the car
+  // drives on for a second of sim time with every published value finite.
+  const int domain = 138;
+  const auto dir = temp_dir("lvdt1e308");
+  ChildProcess server(SUSPD_PATH, {"--pace", "realtime", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  dds::ServiceClient watcher(o);
+  ASSERT_TRUE(watcher.wait_for_status(10s));
+  ASSERT_TRUE(watcher.wait_for_state_writer(10s));
+  const auto [rc_ftc, text_ftc] = susp(on(domain, {"ftc", "on"}), dir);
+  ASSERT_EQ(rc_ftc, 0) << text_ftc;
+  const auto [rc, text] = susp(on(domain, {"inject", "--sensor", "spool_rr", "--kind", "offset",
+                                           "--value", "1e308", "--at", "now"}),
+                               dir);
+  ASSERT_EQ(rc, 0) << text;
+  const auto at = text.find("step ");
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::uint64_t k = std::stoull(text.substr(at + 5));
+
+  constexpr int kSpoolRr = static_cast<int>(SensorId::kSpoolRr);
+  const int zv_rr = idx::spool_position(2);
+  const std::uint64_t last = k + 10000;  // 1 s of sim time after the fault
+  std::uint64_t seen = 0;
+  suspftc_msg_VehicleState st;
+  while (watcher.wait_state(st, 5s) && st.step < last) {
+    if (st.step < k) continue;
+    ++seen;
+    const Sample s = dds::from_msg(st);
+    ASSERT_TRUE(s.x.allFinite() && s.y.allFinite() && s.servo_input_m.allFinite())
+        << "step " << st.step;
+    ASSERT_EQ(st.y[zv_rr], 0.015) << "step " << st.step;  // the LVDT's range limit
+    ASSERT_EQ(st.saturated_sensors, 1u << kSpoolRr) << "step " << st.step;
+    ASSERT_NE(st.faults[kSpoolRr], 0) << "step " << st.step;
+    ASSERT_EQ(st.ftc_action, static_cast<std::uint8_t>(FtcAction::kCritical)) << st.step;
+    ASSERT_EQ(st.ftc_critical, 1u << kSpoolRr) << "step " << st.step;
+    ASSERT_LE(std::abs(st.x[zv_rr]), 0.0121) << "step " << st.step;  // within the end stops
+  }
+  EXPECT_EQ(seen, last - k) << "the stream ended or had a gap after the fault";
+  const auto status = status_until(
+      watcher, [&](const suspftc_msg_ServerStatus& s) { return s.halted || s.step > last; }, 10s);
+  ASSERT_TRUE(status);
+  EXPECT_FALSE(status->halted);
+  EXPECT_EQ(status->solver_failures, 0u);
+  EXPECT_EQ(status->ftc_action, static_cast<std::uint8_t>(FtcAction::kCritical));
+  EXPECT_NE(status->faults[kSpoolRr], 0);
+  const auto [rc_status, text_status] = susp(on(domain, {"status"}), dir);
+  EXPECT_EQ(rc_status, 0) << text_status;
+  EXPECT_NE(text_status.find("critical"), std::string::npos) << text_status;
+  EXPECT_NE(text_status.find("spool_rr:offset"), std::string::npos) << text_status;
+  EXPECT_EQ(text_status.find("HALTED"), std::string::npos) << text_status;
+}
+
 TEST(Susp, RejectionsAndUsageErrorsTellTheUserWhatToFix) {
   const int domain = 131;
   const auto dir = temp_dir("reject");
