@@ -125,10 +125,13 @@ void VehicleNode::publish_state(const Sample& s, NodeSummary& summary) {
 }
 
 void VehicleNode::publish_events() {
-  for (const SimEvent& e : world_.sim().events()) {
+  // The sample's events so far; those of its begin_step went out already.
+  const auto events = world_.sim().events();
+  for (const SimEvent& e : events.subspan(std::min(events_published_, events.size()))) {
     spdlog::info("{} (step {}): {}", at(e.step), e.step, describe(e));
     port_.write_event({options_.vehicle_id, e.step, e.t_s, describe(e)});
   }
+  events_published_ = events.size();
 }
 
 void VehicleNode::publish_status(bool force) {
@@ -171,6 +174,7 @@ bool VehicleNode::advance(NodeSummary& summary) {
   if (idle_ || world_.pace() != clock_pace_ || world_.rtf() != pacer_.rtf()) rebase_clock();
 
   const Sample& s = world_.begin_step();
+  events_published_ = 0;
   publish_events();
   // Exchange points: the samples that are published. Only they are seen from outside, so
   // only their lateness is counted and only they wait for an external controller's answer.
@@ -180,9 +184,9 @@ bool VehicleNode::advance(NodeSummary& summary) {
     if (exchange) {
       await_external(world_.pace() == Pace::kRealtime ? Clock::now() + pacer_.answer_budget()
                                                       : Clock::time_point::max());
-      publish_events();  // a fallback is an event
     }
     world_.sim().hold_external();  // not answered (or not asked): the last command acts on
+    publish_events();              // a fallback, a clipped command or a held input is an event
   }
   // The sample as published: the answer to it (and a fallback) shows in the next one.
   if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)

@@ -75,7 +75,8 @@ class VehicleNode {
   void log_rejection(const char* what, std::uint64_t id, std::string_view client,
                      const std::string& reason);
   void publish_state(const Sample& s, NodeSummary& summary);
-  void publish_events();
+  void publish_events();              // the current sample's events not yet published
+  std::size_t events_published_ = 0;  // of the current sample's events
   void publish_status(bool force);
   void rebase_clock();
   std::string at(std::uint64_t step) const;  // "t = 0.4992 s"

@@ -295,8 +295,8 @@ Fields SpecReader::read_field(const YAML::Node& n, const std::string& path,
   Fields f;
   const bool is_range = n.IsMap() && (n["uniform"] || n["log_uniform"] || n["integers"]);
   if (n.IsMap() && !is_range) {
-    std::initializer_list<const char*> groups = {"heave", "pitch", "roll",
-                                                 "wheel", "spool", "force"};
+    std::initializer_list<std::string_view> groups = {"heave", "pitch", "roll",
+                                                      "wheel", "spool", "force"};
     r_.expect_map(n, path, groups);
     for (const char* g : kGroups) {
       if (n[g]) f.per_group[g] = read_values(n[g], path + "." + g, item, true);

@@ -1,5 +1,6 @@
 #include "suspftc/model/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace suspftc {
@@ -23,7 +24,10 @@ BodyPose BodyPose::from_state(const State& x) {
                   x[idx::kPitchRate], x[idx::kRoll],          x[idx::kRollRate]};
 }
 
-Plant::Plant(const PlantParams& params) : params_(params) {
+Plant::Plant(const PlantParams& params)
+    : params_(params),
+      relief_pressure_pa_(params.hydraulic.relief_pressure_ratio *
+                          params.hydraulic.supply_pressure_pa) {
   validate(params_);
   const VehicleParams& v = params_.vehicle;
   const double a = v.cg_to_front_axle_m, b = v.cg_to_rear_axle_m;
@@ -97,6 +101,7 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
   const Vector4 forces = forces_at(k, zu, dzu, pressure, engaged);
 
   const double inv_tau = 1.0 / h.spool_time_constant_s;
+  const double inv_tau_stop = 1.0 / h.spool_stop_time_constant_s;
   for (int i = 0; i < kNumCorners; ++i) {
     xdot[idx::unsprung_height(i)] = dzu[i];
     // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring.
@@ -105,14 +110,23 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
       // Extension (dz_s > dz_u) enlarges the chamber and lowers the pressure.
       const double zv = spool[i];
       const double sgn = zv > 0.0 ? 1.0 : (zv < 0.0 ? -1.0 : 0.0);
-      xdot[idx::load_pressure(i)] =
-          -h.leakage_beta_per_s * pressure[i] -
-          h.alpha_n_m5 * h.piston_area_m2 * (k.body_velocity_m_s[i] - dzu[i]) +
-          h.flow_gamma * zv * signed_sqrt(h.supply_pressure_pa - sgn * pressure[i]);
+      double dp = -h.leakage_beta_per_s * pressure[i] -
+                  h.alpha_n_m5 * h.piston_area_m2 * (k.body_velocity_m_s[i] - dzu[i]) +
+                  h.flow_gamma * zv * signed_sqrt(h.supply_pressure_pa - sgn * pressure[i]);
+      // The relief valves bleed the high chamber into the other beyond their setting.
+      const double excess = std::abs(pressure[i]) - relief_pressure_pa_;
+      if (excess > 0.0) dp -= h.relief_flow_gain_per_s * std::copysign(excess, pressure[i]);
+      xdot[idx::load_pressure(i)] = dp;
     } else {
       xdot[idx::load_pressure(i)] = -pressure[i] / h.bypass_time_constant_s;
     }
-    xdot[idx::spool_position(i)] = (input.servo_input_m[i] - spool[i]) * inv_tau;
+    // The end stops: the spool cannot close on a stop faster than its distance to it over
+    // the stop's time constant, so it comes to rest there whatever the input asks (and, if a
+    // step carried it past, goes back). A clamp, not a switch: the right-hand side stays
+    // continuous, and implicit integrators (CVODE) do not step across the stop.
+    const double dzv = (input.servo_input_m[i] - spool[i]) * inv_tau;
+    xdot[idx::spool_position(i)] = std::clamp(dzv, (-h.spool_stroke_m - spool[i]) * inv_tau_stop,
+                                              (h.spool_stroke_m - spool[i]) * inv_tau_stop);
   }
 
   const BodyAcceleration acc = acceleration_at(k, forces);

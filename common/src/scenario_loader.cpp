@@ -8,7 +8,9 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <span>
 #include <sstream>
+#include <string_view>
 
 #include "schema_reader.hpp"
 #include "suspftc/sim/simulation.hpp"
@@ -43,10 +45,11 @@ void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
 }
 
 void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
-  r.expect_map(
-      n, "hydraulics",
-      {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2", "supply_pressure_pa",
-       "spool_time_constant_s", "spool_travel_limit_m", "bypass_time_constant_s"});
+  r.expect_map(n, "hydraulics",
+               {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2",
+                "supply_pressure_pa", "spool_time_constant_s", "spool_travel_limit_m",
+                "servo_input_limit_m", "spool_stroke_m", "spool_stop_time_constant_s",
+                "relief_pressure_ratio", "relief_flow_gain_per_s", "bypass_time_constant_s"});
   SUSP_NUM(n, "alpha_n_m5", "hydraulics", h.alpha_n_m5);
   SUSP_NUM(n, "leakage_beta_per_s", "hydraulics", h.leakage_beta_per_s);
   SUSP_NUM(n, "flow_gamma", "hydraulics", h.flow_gamma);
@@ -54,6 +57,11 @@ void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
   SUSP_NUM(n, "supply_pressure_pa", "hydraulics", h.supply_pressure_pa);
   SUSP_NUM(n, "spool_time_constant_s", "hydraulics", h.spool_time_constant_s);
   SUSP_NUM(n, "spool_travel_limit_m", "hydraulics", h.spool_travel_limit_m);
+  SUSP_NUM(n, "servo_input_limit_m", "hydraulics", h.servo_input_limit_m);
+  SUSP_NUM(n, "spool_stroke_m", "hydraulics", h.spool_stroke_m);
+  SUSP_NUM(n, "spool_stop_time_constant_s", "hydraulics", h.spool_stop_time_constant_s);
+  SUSP_NUM(n, "relief_pressure_ratio", "hydraulics", h.relief_pressure_ratio);
+  SUSP_NUM(n, "relief_flow_gain_per_s", "hydraulics", h.relief_flow_gain_per_s);
   SUSP_NUM(n, "bypass_time_constant_s", "hydraulics", h.bypass_time_constant_s);
 }
 
@@ -222,6 +230,25 @@ void read_observer(Reader& r, const YAML::Node& n, ObserverConfig& o) {
   SUSP_NUM(n, "initial_zd_hat_m_s", "observer", o.initial_zd_hat_m_s);
 }
 
+// sensors: {<sensor name>: {range_m: .., range_m_s: ..}, ...}: each sensor takes the range
+// keys of the states it provides (faults/sensors.hpp), nothing else.
+void read_sensors(Reader& r, const YAML::Node& n, SensorRanges& ranges) {
+  r.expect_keys(n, "sensors", kSensorNames);
+  for (int s = 0; s < kNumSensors; ++s) {
+    const auto sensor = static_cast<SensorId>(s);
+    const std::string path = "sensors." + std::string(to_string(sensor));
+    const YAML::Node sn = n[std::string(to_string(sensor))];
+    if (!sn) continue;
+    const int count = states_of(sensor).count;
+    const std::array<std::string_view, 2> keys = {range_key(sensor, 0), range_key(sensor, 1)};
+    r.expect_keys(sn, path, std::span(keys.data(), static_cast<std::size_t>(count)));
+    for (int j = 0; j < count; ++j) {
+      const std::string key(keys[j]);
+      if (sn[key]) ranges[s].limit[j] = r.number(sn[key], path + "." + key);
+    }
+  }
+}
+
 #undef SUSP_NUM
 
 // Applies "a.b.c=value" to the tree, creating maps on the way.
@@ -295,10 +322,10 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
 
   Reader r(origin, overridden);
-  r.expect_map(
-      root, "",
-      {"name", "description", "duration_s", "sample_period_s", "record_every", "seed", "vehicle",
-       "hydraulics", "road", "controller", "observer", "ftc", "solver", "initial_state", "events"});
+  r.expect_map(root, "",
+               {"name", "description", "duration_s", "sample_period_s", "record_every", "seed",
+                "vehicle", "hydraulics", "road", "controller", "observer", "ftc", "solver",
+                "sensors", "initial_state", "events"});
   Scenario s;
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["description"]) s.description = r.text(root["description"], "description");
@@ -333,6 +360,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
       s.ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
   }
   if (root["solver"]) read_solver(r, root["solver"], s.solver);
+  if (root["sensors"]) read_sensors(r, root["sensors"], s.sensor_ranges);
   if (const YAML::Node init = root["initial_state"]) {
     if (!init.IsMap()) r.fail("initial_state", init, "expected a mapping x1..x22 -> value");
     for (const auto& kv : init) {

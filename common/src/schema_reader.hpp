@@ -10,7 +10,9 @@
 #include <initializer_list>
 #include <map>
 #include <set>
+#include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "suspftc/config/scenario_loader.hpp"
@@ -46,18 +48,22 @@ class SchemaReader {
 
   // Checks that `node` is a map whose keys are all in `allowed`; records their lines.
   void expect_map(const YAML::Node& node, const std::string& path,
-                  std::initializer_list<const char*> allowed) {
+                  std::initializer_list<std::string_view> allowed) {
+    expect_keys(node, path, std::span(allowed.begin(), allowed.size()));
+  }
+  void expect_keys(const YAML::Node& node, const std::string& path,
+                   std::span<const std::string_view> allowed) {
     if (!node.IsMap()) fail(path, node, "expected a mapping of keys");
     for (const auto& kv : node) {
       if (!kv.first.IsScalar())
         fail(path, kv.first, "expected a plain key (a word), not a list or mapping");
       const std::string key = kv.first.Scalar();
       bool known = false;
-      for (const char* a : allowed) known = known || key == a;
+      for (std::string_view a : allowed) known = known || key == a;
       const std::string child = path.empty() ? key : path + "." + key;
       if (!known) {
         std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
         fail(child, kv.first, fmt::format("unknown key; expected one of: {}", list));
       }
       lines_[child] = where(child, kv.first);

@@ -34,6 +34,7 @@ Sample distinct_sample() {
   s.faults[0] = 0b1000001;
   s.faults[14] = 0b0000100;
   s.ftc = {FtcAction::kCritical, true, 0x4001};
+  s.saturated_sensors = 0x4802;  // roll, spool_rl, force_rl at a limit of their range
   return s;
 }
 
@@ -54,6 +55,7 @@ void expect_equal(const Sample& a, const Sample& b) {
   EXPECT_EQ(a.estimate.zd_m_s, b.estimate.zd_m_s);
   EXPECT_EQ(a.faults, b.faults);
   EXPECT_EQ(a.ftc, b.ftc);
+  EXPECT_EQ(a.saturated_sensors, b.saturated_sensors);
 }
 
 TEST(Messages, StateRoundTrips) {

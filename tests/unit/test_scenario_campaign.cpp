@@ -52,6 +52,11 @@ hydraulics:
   supply_pressure_pa: 10342500
   spool_time_constant_s: 0.0333
   spool_travel_limit_m: 0.01
+  servo_input_limit_m: 0.5
+  spool_stroke_m: 0.012
+  spool_stop_time_constant_s: 2e-5
+  relief_pressure_ratio: 1.5
+  relief_flow_gain_per_s: 3e4
   bypass_time_constant_s: 0.001
 road:
   kind: sine
@@ -97,6 +102,44 @@ solver:
   max_steps_per_sample: 100000
   rk4_step_s: 1e-5
   initial_step_fraction: 0.5
+sensors:
+  heave:
+    range_m: 0.5
+    range_m_s: 5.0
+  pitch:
+    range_rad: 0.5
+    range_rad_s: 5.24
+  roll:
+    range_rad: 0.5
+    range_rad_s: 5.24
+  wheel_fr:
+    range_m: 0.3
+    range_m_s: 5.0
+  wheel_fl:
+    range_m: 0.3
+    range_m_s: 5.0
+  wheel_rr:
+    range_m: 0.3
+    range_m_s: 5.0
+  wheel_rl:
+    range_m: 0.3
+    range_m_s: 5.0
+  spool_fr:
+    range_m: 0.015
+  spool_fl:
+    range_m: 0.015
+  spool_rr:
+    range_m: 0.015
+  spool_rl:
+    range_m: 0.015
+  force_fr:
+    range_pa: 2.07e7
+  force_fl:
+    range_pa: 2.07e7
+  force_rr:
+    range_pa: 2.07e7
+  force_rl:
+    range_pa: 2.07e7
 initial_state:
   wheels_on_road: false
   x1: 0.01

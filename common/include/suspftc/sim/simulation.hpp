@@ -2,7 +2,8 @@
 // The sampled-data loop that ties plant, road, controllers and integrator together.
 //
 // At each sample instant t_k = k * Ts (computed from k, never accumulated):
-//   1. measure y_k from the true state x_k (C = I; sensor faults corrupt y in a later issue),
+//   1. measure y_k from the true state x_k (C = I), corrupt it with the active sensor faults
+//      and clip every reading to its sensor's range (what a real sensor can report),
 //   2. apply timeline events due at k (they take effect exactly at sample instants),
 //   3. run the active controller on y_k; its output is held on [t_k, t_k+1),
 //   4. integrate the plant to exactly t_k+1, restarting the integrator because u jumps.
@@ -29,9 +30,9 @@ namespace suspftc {
 struct Sample {
   std::uint64_t step = 0;
   double t_s = 0.0;
-  State x = State::Zero();                     // true state
-  State y = State::Zero();                     // measured outputs, what the controller saw
-  BodyAcceleration accel;                      // at x_k with the held input
+  State x = State::Zero();  // true state
+  State y = State::Zero();  // measured outputs (faults applied, clipped to the sensor ranges)
+  BodyAcceleration accel;   // at x_k with the held input
   Vector4 actuator_force_n = Vector4::Zero();  // S * P_ij (0 when bypassed)
   Vector4 desired_force_n = Vector4::Zero();   // S * P_d,ij
   Vector4 servo_input_m = Vector4::Zero();
@@ -40,6 +41,8 @@ struct Sample {
   HeaveEstimate estimate;  // the observer's zhat, zdhat at t_k
   FaultMask faults{};      // faults acting on the sensors at t_k
   FtcStatus ftc;           // what the supervisor did at t_k
+  // Sensors whose reading in y sits at a limit of their range (bit s = SensorId s).
+  SaturationMask saturated_sensors = 0;
 };
 
 // Something that changed at a sample instant, for logs and event streams.
@@ -49,7 +52,9 @@ struct SimEvent {
     kFaultStarted,
     kFaultEnded,
     kFtcChanged,
-    kFallback
+    kFallback,
+    kInputHeld,        // a controller's output was not finite: refused, the last input held
+    kExternalClipped,  // an external command beyond the actuator: clipped (once per takeover)
   };
   Type type;
   std::uint64_t step;
@@ -69,6 +74,10 @@ struct RunStats {
   std::int64_t pressure_clip_samples = 0;         // samples where layer 1 clipped some |P_d|
   std::int64_t spool_clip_samples = 0;            // samples where layer 2 clipped some |z_v,d|
   std::int64_t pressure_over_supply_samples = 0;  // samples where some |P| > Ps
+  std::int64_t saturated_reading_samples = 0;     // samples where some reading hit its range
+  std::int64_t servo_input_clip_samples = 0;      // samples where some |u| was clipped to the valve
+  std::int64_t external_clip_samples = 0;  // external commands clipped to what the actuator takes
+  std::int64_t held_input_samples = 0;     // samples whose controller output was not finite
   // Sums of squares and peaks of the body accelerations over the samples taken so far.
   std::int64_t samples = 0;
   Vector3 accel_sum_sq = Vector3::Zero();
@@ -120,7 +129,8 @@ class Simulation {
   // External control. In external mode begin_step leaves the sample's input open, and one of
   // these closes it before finish_step:
   //   apply_external: the controller's answer for this sample (false when nothing is pending
-  //     or the values are not finite);
+  //     or the values are not finite). Finite values beyond the actuator are clipped to it
+  //     (ExternalController), counted, and the first clip of a takeover is an event;
   //   hold_external: no answer for this sample (the controller did not see it, or answered
   //     too late): its last command goes on acting, a zero-order hold at the rate it answers.
   //     Valve inputs stay as they were; force demands are still tracked by the inner loops at
@@ -169,10 +179,14 @@ class Simulation {
   PlantInput held_input_;
   Vector4 desired_pressure_pa_ = Vector4::Zero();
   State y_ctrl_ = State::Zero();  // what the controller sees at the current sample
+  State last_reading_;            // the previous sample's readings (clipped)
   bool external_pending_ = false;
-  void commit(const ControlOutput& out);
+  bool commit(const ControlOutput& out);  // false: not finite, the last input held
   void commit_late(const ControlOutput& out);
-  bool input_jumped_ = true;  // the integrator starts fresh at t = 0 anyway
+  bool input_jumped_ = true;          // the integrator starts fresh at t = 0 anyway
+  bool external_clip_noted_ = false;  // this takeover's first clipped command was an event
+  bool input_held_ = false;           // the last output was refused: its input is held
+  void hold_input();
   Sample sample_;
   RunStats stats_;
 };
