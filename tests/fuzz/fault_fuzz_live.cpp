@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
       if (!c.susp({"run-until", fmt::format("{}", static_cast<double>(target) * ts)})) return false;
       const auto st = suspftc::testing::status_until(
           watcher,
-          [&](const suspftc_msg_ServerStatus& s) {
+          [&](const suspftc::ServerStatus& s) {
             return s.halted || (s.paused && s.step == target);
           },
           60s);

@@ -93,7 +93,7 @@ TEST(Susp, AnLvdtOffsetOf1e308InjectedNowOnTheRunningCarLeavesItRunningWithTheFa
   // the vehicle halted (the cascade made a 1e308 servo input of it). Now the LVDT reads the
   // limit of its range, the sample says so, the supervisor declares it critical, and the car
   // drives on for a second of sim time with every published value finite.
-  const int domain = 138;
+  const int domain = 191;
   const auto dir = temp_dir("lvdt1e308");
   ChildProcess server(SUSPD_PATH, {"--pace", "realtime", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
@@ -117,27 +117,27 @@ TEST(Susp, AnLvdtOffsetOf1e308InjectedNowOnTheRunningCarLeavesItRunningWithTheFa
   const int zv_rr = idx::spool_position(2);
   const std::uint64_t last = k + 10000;  // 1 s of sim time after the fault
   std::uint64_t seen = 0;
-  suspftc_msg_VehicleState st;
-  while (watcher.wait_state(st, 5s) && st.step < last) {
+  StateSample in;
+  while (watcher.wait_state(in, 5s) && in.sample.step < last) {
+    const Sample& st = in.sample;
     if (st.step < k) continue;
     ++seen;
-    const Sample s = dds::from_msg(st);
-    ASSERT_TRUE(s.x.allFinite() && s.y.allFinite() && s.servo_input_m.allFinite())
+    ASSERT_TRUE(st.x.allFinite() && st.y.allFinite() && st.servo_input_m.allFinite())
         << "step " << st.step;
     ASSERT_EQ(st.y[zv_rr], 0.015) << "step " << st.step;  // the LVDT's range limit
     ASSERT_EQ(st.saturated_sensors, 1u << kSpoolRr) << "step " << st.step;
     ASSERT_NE(st.faults[kSpoolRr], 0) << "step " << st.step;
-    ASSERT_EQ(st.ftc_action, static_cast<std::uint8_t>(FtcAction::kCritical)) << st.step;
-    ASSERT_EQ(st.ftc_critical, 1u << kSpoolRr) << "step " << st.step;
+    ASSERT_EQ(st.ftc.action, FtcAction::kCritical) << st.step;
+    ASSERT_EQ(st.ftc.critical_sensors, 1u << kSpoolRr) << "step " << st.step;
     ASSERT_LE(std::abs(st.x[zv_rr]), 0.0121) << "step " << st.step;  // within the end stops
   }
   EXPECT_EQ(seen, last - k) << "the stream ended or had a gap after the fault";
   const auto status = status_until(
-      watcher, [&](const suspftc_msg_ServerStatus& s) { return s.halted || s.step > last; }, 10s);
+      watcher, [&](const ServerStatus& s) { return s.halted || s.step > last; }, 10s);
   ASSERT_TRUE(status);
   EXPECT_FALSE(status->halted);
   EXPECT_EQ(status->solver_failures, 0u);
-  EXPECT_EQ(status->ftc_action, static_cast<std::uint8_t>(FtcAction::kCritical));
+  EXPECT_EQ(status->ftc_action, FtcAction::kCritical);
   EXPECT_NE(status->faults[kSpoolRr], 0);
   const auto [rc_status, text_status] = susp(on(domain, {"status"}), dir);
   EXPECT_EQ(rc_status, 0) << text_status;

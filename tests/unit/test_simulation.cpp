@@ -81,7 +81,8 @@ TEST_F(External, AValveInputBeyondTheRangeIsClippedCountedAndAnnouncedOnce) {
   for (int k = 0; k < 50; ++k) {
     EXPECT_TRUE(answer(c));
     clip_events += events_of(sim_, SimEvent::Type::kExternalClipped).size();
-    EXPECT_EQ(sim_.last_sample().servo_input_m, Vector4(limit, -0.001, -limit, 0.0));
+    // A sample is recorded as it was published: the answer to sample k shows from k + 1.
+    if (k > 0) EXPECT_EQ(sim_.last_sample().servo_input_m, Vector4(limit, -0.001, -limit, 0.0));
   }
   EXPECT_EQ(clip_events, 1u);
   EXPECT_EQ(sim_.run_stats().external_clip_samples, 50);

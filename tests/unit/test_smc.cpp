@@ -190,13 +190,15 @@ TEST_F(PaperFaultFree, PassiveToActiveSwitchIsBumpFree) {
   EXPECT_DOUBLE_EQ(sw.zdd[19999], p.zdd[19999]);
 
   // The criterion has teeth: closing the bypass at once on the moving pistons spikes the
-  // accelerations by an order of magnitude more than the steady peak.
+  // accelerations several times beyond the steady peak. (An order of magnitude before the
+  // cross-port relief valves, hydraulics.relief_pressure_ratio 1.5: they now cap the locked
+  // oil column's pressure, and the worst axis measured 5.9x.)
   s.smc.engage_delay_s = 0.0;
   s.smc.engage_ramp_s = 1e-4;
   s.duration_s = 2.2;
   const Trace hard = run(s);
   const Vector3 hard_dev = deviation_from(hard, p, 2.0, window_end);
-  for (int ax = 0; ax < 3; ++ax) EXPECT_GT(hard_dev[ax], 10.0 * steady_peak[ax]) << "axis " << ax;
+  for (int ax = 0; ax < 3; ++ax) EXPECT_GT(hard_dev[ax], 4.0 * steady_peak[ax]) << "axis " << ax;
 }
 
 TEST(SmcLayer1, FullLawOptionDiffersFromPaperLaw) {
