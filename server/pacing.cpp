@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <sys/prctl.h>
+
 namespace suspftc {
 
 PaceClock::time_point SteadyPaceClock::now() const {
@@ -15,6 +17,12 @@ PaceClock::time_point SteadyPaceClock::now() const {
 }
 
 void SteadyPaceClock::sleep_until(time_point t) {
+  // A normal thread's timer slack is 50 us: the kernel may wake it that much after the
+  // deadline to batch wakeups, which was most of the median lateness of a published sample
+  // (76 us at the default slack). 1 ns asks for the deadline itself; it needs no privilege
+  // and is per thread, so it is set on the thread that sleeps, once.
+  thread_local const bool slack_set = prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) == 0;
+  (void)slack_set;
   std::this_thread::sleep_until(t);
 }
 
