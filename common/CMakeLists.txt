@@ -7,6 +7,7 @@ add_library(suspftc_common STATIC
   src/parameters.cpp
   src/plant.cpp
   src/road.cpp
+  src/road_iso8608.cpp
   src/controller.cpp
   src/smc_cascade.cpp
   src/simulation.cpp

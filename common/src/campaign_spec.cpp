@@ -14,6 +14,7 @@
 #include "schema_reader.hpp"
 #include "suspftc/campaign/spec.hpp"
 #include "suspftc/sim/simulation.hpp"
+#include "suspftc/util/splitmix64.hpp"
 
 namespace suspftc::campaign {
 
@@ -105,12 +106,7 @@ std::string json_list(const std::vector<std::string>& items) {
 // does not depend on how many numbers the draws before it used.
 struct Rng {
   std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
+  std::uint64_t next() { return next_u64(state); }
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
   std::size_t below(std::size_t n) { return static_cast<std::size_t>(next() % n); }
 };

@@ -10,20 +10,11 @@
 
 #include "suspftc/util/names.hpp"
 #include "suspftc/util/require.hpp"
+#include "suspftc/util/splitmix64.hpp"
 
 namespace suspftc {
 namespace {
 
-// splitmix64: tiny, fast, and the same sequence on every platform and standard library.
-std::uint64_t next_u64(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-double uniform01(std::uint64_t& s) {  // in (0, 1]
-  return (static_cast<double>(next_u64(s) >> 11) + 1.0) * 0x1.0p-53;
-}
 double gaussian(std::uint64_t& s) {  // Box-Muller, one draw of two uniforms per number
   const double u1 = uniform01(s), u2 = uniform01(s);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);

@@ -26,6 +26,29 @@ double bump_profile(const BumpRoad& b, double t_since_edge_s) {
   return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * distance_m / b.length_m));
 }
 
+// Catmull-Rom between the samples around x of a periodic track: C1, exact for cubics, and
+// within 0.3 % in amplitude at the shortest ISO wavelength with 14 samples per wavelength.
+double interpolate_periodic(const std::vector<double>& z, double spacing_m, double x_m) {
+  const auto n = static_cast<std::int64_t>(z.size());
+  const double samples = static_cast<double>(n);
+  double u = x_m / spacing_m;
+  u -= samples * std::floor(u / samples);  // into [0, n): the profile is periodic
+  std::int64_t i = static_cast<std::int64_t>(u);
+  if (i >= n) i = n - 1;  // u rounded up to n
+  const double f = u - static_cast<double>(i);
+  double p0, p1, p2, p3;
+  if (i >= 1 && i + 2 < n) {
+    const double* q = z.data() + (i - 1);
+    p0 = q[0], p1 = q[1], p2 = q[2], p3 = q[3];
+  } else {
+    auto at = [&](std::int64_t k) { return z[static_cast<std::size_t>(((k % n) + n) % n)]; };
+    p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
+  }
+  return p1 + 0.5 * f *
+                  (p2 - p0 +
+                   f * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + f * (3.0 * (p1 - p2) + p3 - p0)));
+}
+
 }  // namespace
 
 namespace {
@@ -52,6 +75,7 @@ Road::Road(RoadSpec spec, double wheelbase_m) : spec_(std::move(spec)), wheelbas
     require_positive("road.speed_m_s", b->speed_m_s);
     if (b->shape == BumpRoad::Shape::kCosine) require_positive("road.length_m", b->length_m);
   }
+  if (const auto* r = std::get_if<RandomRoad>(&spec_)) profile_ = iso8608_profile(*r);
   if (const auto* t = std::get_if<TableRoad>(&spec_); t && t->time_s.empty()) {
     throw std::invalid_argument("road table: expected at least one sample");
   }
@@ -74,6 +98,15 @@ Vector4 Road::height_m(double t) const {
       const double edge = b->start_s + (is_front(i) ? 0.0 : tau_d);
       z[i] = b->height_m[i] * bump_profile(*b, t - edge);
     }
+  } else if (const auto* r = std::get_if<RandomRoad>(&spec_)) {
+    // Positions along the profile: the rear axle at v t, the front axle a wheelbase ahead.
+    const double rear_m = r->speed_m_s * t;
+    const double front_m = rear_m + wheelbase_m_;
+    const RoadProfile& p = *profile_;
+    z[0] = interpolate_periodic(p.right_m, p.spacing_m, front_m);
+    z[1] = interpolate_periodic(p.left_m, p.spacing_m, front_m);
+    z[2] = interpolate_periodic(p.right_m, p.spacing_m, rear_m);
+    z[3] = interpolate_periodic(p.left_m, p.spacing_m, rear_m);
   } else {
     const auto& tab = std::get<TableRoad>(spec_);
     const auto& ts = tab.time_s;

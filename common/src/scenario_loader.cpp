@@ -23,6 +23,13 @@ using Reader = SchemaReader;
 #define SUSP_NUM(node, key, path, target) \
   if (node[key]) target = r.number(node[key], path "." key)
 
+// A seed: a whole number >= 0 (a std::uint64_t).
+std::uint64_t read_seed(Reader& r, const YAML::Node& n, const std::string& key) {
+  const long v = r.integer(n, key);
+  if (v < 0) r.fail(key, n, fmt::format("{}: expected an integer >= 0", v));
+  return static_cast<std::uint64_t>(v);
+}
+
 void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
   r.expect_map(n, "vehicle",
                {"sprung_mass_kg", "pitch_inertia_kg_m2", "roll_inertia_kg_m2", "cg_to_front_axle_m",
@@ -69,14 +76,44 @@ RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) 
   if (!n.IsMap()) r.fail("road", n, "expected a mapping with a 'kind'");
   // A key no road kind knows (a misspelt 'kind' among them) is named first, at its line;
   // a key of another kind is refused below, once the kind is known.
-  r.expect_map(n, "road",
-               {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay", "shape",
-                "height_m", "start_s", "length_m", "path"});
-  if (!n["kind"]) r.fail("road.kind", n, "missing; expected one of: sine, bump, file");
-  enum class Kind { kSine, kBump, kFile };
-  const Kind kind =
-      r.choice<Kind>(n["kind"], "road.kind",
-                     {{"sine", Kind::kSine}, {"bump", Kind::kBump}, {"file", Kind::kFile}});
+  r.expect_map(
+      n, "road",
+      {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay", "shape", "height_m",
+       "start_s", "length_m", "path", "class", "seed", "left_right_correlation", "spacing_m",
+       "min_wavenumber_cycle_m", "max_wavenumber_cycle_m"});
+  if (!n["kind"]) r.fail("road.kind", n, "missing; expected one of: sine, bump, file, iso8608");
+  enum class Kind { kSine, kBump, kFile, kIso8608 };
+  const Kind kind = r.choice<Kind>(n["kind"], "road.kind",
+                                   {{"sine", Kind::kSine},
+                                    {"bump", Kind::kBump},
+                                    {"file", Kind::kFile},
+                                    {"iso8608", Kind::kIso8608}});
+  if (kind == Kind::kIso8608) {
+    r.expect_map(n, "road",
+                 {"kind", "class", "speed_m_s", "seed", "left_right_correlation", "length_m",
+                  "spacing_m", "min_wavenumber_cycle_m", "max_wavenumber_cycle_m"});
+    RandomRoad g;
+    if (n["class"]) {
+      using C = IsoRoadClass;
+      g.road_class = r.choice<C>(n["class"], "road.class",
+                                 {{"A", C::kA},
+                                  {"B", C::kB},
+                                  {"C", C::kC},
+                                  {"D", C::kD},
+                                  {"E", C::kE},
+                                  {"F", C::kF},
+                                  {"G", C::kG},
+                                  {"H", C::kH}});
+    }
+    SUSP_NUM(n, "speed_m_s", "road", g.speed_m_s);
+    if (n["seed"]) g.seed = read_seed(r, n["seed"], "road.seed");
+    SUSP_NUM(n, "left_right_correlation", "road", g.left_right_correlation);
+    SUSP_NUM(n, "length_m", "road", g.length_m);
+    SUSP_NUM(n, "spacing_m", "road", g.spacing_m);
+    SUSP_NUM(n, "min_wavenumber_cycle_m", "road", g.min_wavenumber_cycle_m);
+    SUSP_NUM(n, "max_wavenumber_cycle_m", "road", g.max_wavenumber_cycle_m);
+    return g;
+  }
   if (kind == Kind::kSine) {
     r.expect_map(n, "road", {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay"});
     SineRoad s;
@@ -199,9 +236,7 @@ FaultSpec read_fault(Reader& r, const YAML::Node& n, const std::string& p) {
   if (n["rate_hz"]) f.rate_hz = r.number(n["rate_hz"], p + ".rate_hz");
   if (n["duration_s"]) f.duration_s = r.number(n["duration_s"], p + ".duration_s");
   if (n["seed"]) {
-    const long v = r.integer(n["seed"], p + ".seed");
-    if (v < 0) r.fail(p + ".seed", n["seed"], fmt::format("{}: expected an integer >= 0", v));
-    f.seed = static_cast<std::uint64_t>(v);
+    f.seed = read_seed(r, n["seed"], p + ".seed");
   }
   return f;
 }
@@ -340,9 +375,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
     s.record_every = static_cast<int>(v);
   }
   if (root["seed"]) {
-    const long v = r.integer(root["seed"], "seed");
-    if (v < 0) r.fail("seed", root["seed"], fmt::format("{}: expected an integer >= 0", v));
-    s.seed = static_cast<std::uint64_t>(v);
+    s.seed = read_seed(r, root["seed"], "seed");
   }
   if (root["vehicle"]) read_vehicle(r, root["vehicle"], s.plant.vehicle);
   if (root["hydraulics"]) read_hydraulics(r, root["hydraulics"], s.plant.hydraulic);

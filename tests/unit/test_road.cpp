@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <complex>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -383,6 +384,192 @@ TEST_F(TableRoadTest, MissingFileIsAnErrorNamingIt) {
 
 TEST_F(TableRoadTest, EmptyTableIsRejectedByTheRoad) {
   EXPECT_THROW(Road(TableRoad{}, wheelbase()), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------
+// ISO 8608 random road
+
+class RandomRoadTest : public ::testing::Test {
+ protected:
+  static RandomRoad spec(IsoRoadClass c = IsoRoadClass::kC, std::uint64_t seed = 1) {
+    RandomRoad r;
+    r.road_class = c;
+    r.seed = seed;
+    r.length_m = 2048.0;  // 81 920 samples: quick, and 22 band bins below 0.022 cycle/m
+    return r;
+  }
+  static double mean_square(const std::vector<double>& z) {
+    double s = 0.0;
+    for (double v : z) s += v * v;
+    return s / static_cast<double>(z.size());
+  }
+  static double mean(const std::vector<double>& z) {
+    double s = 0.0;
+    for (double v : z) s += v;
+    return s / static_cast<double>(z.size());
+  }
+  // G_d(n) of the spec's class.
+  static double psd(const RandomRoad& r, double n) {
+    return iso8608_reference_psd_m3(r.road_class) * std::pow(n / 0.1, -2.0);
+  }
+};
+
+TEST_F(RandomRoadTest, ClassesAreTheStandardsGeometricMeans) {
+  // ISO 8608 Table: G_d(n0) = 16, 64, 256, ... 262 144 x 1e-6 m^3 for A to H.
+  const double expected[8] = {16e-6,   64e-6,    256e-6,   1024e-6,
+                              4096e-6, 16384e-6, 65536e-6, 262144e-6};
+  for (int c = 0; c < 8; ++c) {
+    EXPECT_NEAR(iso8608_reference_psd_m3(static_cast<IsoRoadClass>(c)), expected[c],
+                1e-12 * expected[c])
+        << "class "
+        << "ABCDEFGH"[c];
+  }
+}
+
+// Each Fourier coefficient of the synthesised profile, computed here by direct summation (not
+// by the FFT that made it), has the amplitude sqrt(2 G_d(n_k) dn) inside the band and none
+// outside: the spectrum is ISO 8608's, whatever the FFT's conventions.
+TEST_F(RandomRoadTest, FourierCoefficientsAreTheSpectrumsAmplitudes) {
+  const RandomRoad r = spec();
+  const auto p = iso8608_profile(r);
+  const std::size_t n = p->right_m.size();
+  ASSERT_EQ(n, 81920u);
+  const double length_m = static_cast<double>(n) * r.spacing_m;
+  const double dn = 1.0 / length_m;
+  for (std::size_t k : {10u, 22u, 23u, 100u, 1000u, 5000u, 5796u, 5797u, 6000u, 20000u}) {
+    std::complex<double> c = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      c +=
+          p->right_m[j] * std::polar(1.0, -2.0 * std::numbers::pi * static_cast<double>(k * j % n) /
+                                              static_cast<double>(n));
+    }
+    const double amplitude_m = 2.0 * std::abs(c) / static_cast<double>(n);
+    const double nk = static_cast<double>(k) * dn;
+    const bool in_band = nk >= r.min_wavenumber_cycle_m && nk <= r.max_wavenumber_cycle_m;
+    const double expected_m = in_band ? std::sqrt(2.0 * psd(r, nk) * dn) : 0.0;
+    EXPECT_NEAR(amplitude_m, expected_m, 1e-9 * std::sqrt(2.0 * psd(r, 0.011) * dn))
+        << "k = " << k << ", n = " << nk << " cycle/m, in band: " << in_band;
+  }
+}
+
+// The profile's mean square is the spectrum's integral over the band, G_d(n0) n0^2 (1/n1 -
+// 1/n2), to the discretisation of the sum (dn / (2 n1) = 2 %): the height is right in metres.
+TEST_F(RandomRoadTest, MeanSquareIsTheIntegralOfTheSpectrum) {
+  RandomRoad r = spec();
+  r.length_m = 13107.2;  // the default period: dn / (2 n1) = 0.35 %
+  const auto p = iso8608_profile(r);
+  const double n0 = 0.1, n1 = r.min_wavenumber_cycle_m, n2 = r.max_wavenumber_cycle_m;
+  const double integral_m2 = iso8608_reference_psd_m3(r.road_class) * n0 * n0 * (1 / n1 - 1 / n2);
+  EXPECT_NEAR(mean_square(p->right_m), integral_m2, 0.01 * integral_m2);
+  EXPECT_NEAR(mean_square(p->left_m), integral_m2, 0.01 * integral_m2);
+  EXPECT_NEAR(mean(p->right_m), 0.0, 1e-12);
+  // Class C over ISO's band: sqrt(256e-6 * 0.01 * (1/0.011 - 1/2.83)) = 15.2 mm RMS.
+  EXPECT_NEAR(std::sqrt(mean_square(p->right_m)), 15.2e-3, 0.2e-3);
+}
+
+TEST_F(RandomRoadTest, EachClassIsTwiceTheHeightOfTheOneBefore) {
+  const auto a = iso8608_profile(spec(IsoRoadClass::kA, 5));
+  const auto b = iso8608_profile(spec(IsoRoadClass::kB, 5));
+  for (std::size_t j = 0; j < a->right_m.size(); j += 997) {
+    EXPECT_NEAR(b->right_m[j], 2.0 * a->right_m[j], 1e-15) << j;
+  }
+}
+
+// z_left = rho z_right + sqrt(1 - rho^2) z_other, z_other with the same spectrum: the part of
+// the left track that the right one does not explain has exactly (1 - rho^2) of its variance.
+TEST_F(RandomRoadTest, LeftTrackCorrelatesWithTheRightByRho) {
+  for (double rho : {0.0, 0.5, 0.9, -0.3}) {
+    RandomRoad r = spec();
+    r.left_right_correlation = rho;
+    const auto p = iso8608_profile(r);
+    std::vector<double> rest(p->left_m.size());
+    for (std::size_t j = 0; j < rest.size(); ++j) rest[j] = p->left_m[j] - rho * p->right_m[j];
+    const double var = mean_square(p->right_m);
+    EXPECT_NEAR(mean_square(rest), (1 - rho * rho) * var, 1e-9 * var) << "rho " << rho;
+    double cov = 0.0;
+    for (std::size_t j = 0; j < rest.size(); ++j) cov += p->left_m[j] * p->right_m[j];
+    cov /= static_cast<double>(rest.size());
+    const double corr = cov / std::sqrt(var * mean_square(p->left_m));
+    EXPECT_NEAR(corr, rho, 0.25) << "rho " << rho;  // one 2 km sample of a red spectrum
+  }
+  RandomRoad same = spec();
+  same.left_right_correlation = 1.0;
+  const auto p = iso8608_profile(same);
+  EXPECT_EQ(p->left_m, p->right_m);
+}
+
+TEST_F(RandomRoadTest, RearWheelsMeetTheFrontWheelsRoadAWheelbaseLater) {
+  const RandomRoad r = spec();
+  const Road road(r, wheelbase());
+  const double lag_s = wheelbase() / r.speed_m_s;
+  for (double t : {0.2, 0.5, 1.234, 7.77, 60.0}) {
+    const Vector4 now = road.height_m(t);
+    const Vector4 before = road.height_m(t - lag_s);
+    EXPECT_NEAR(now[kRr], before[kFr], 1e-12) << "t = " << t;
+    EXPECT_NEAR(now[kRl], before[kFl], 1e-12) << "t = " << t;
+    EXPECT_NE(now[kFr], now[kFl]);
+  }
+}
+
+// At a sample the interpolation is the sample; between samples it is smooth; after one
+// period the road repeats.
+TEST_F(RandomRoadTest, HeightInterpolatesTheSamplesAndRepeatsAfterThePeriod) {
+  const RandomRoad r = spec();
+  const Road road(r, wheelbase());
+  const auto p = iso8608_profile(r);
+  for (std::size_t j : {0u, 1u, 17u, 40000u, 81919u}) {
+    const double t = static_cast<double>(j) * r.spacing_m / r.speed_m_s;
+    EXPECT_NEAR(road.height_m(t)[kRr], p->right_m[j], 1e-12) << j;
+    EXPECT_NEAR(road.height_m(t)[kRl], p->left_m[j], 1e-12) << j;
+  }
+  const double period_s = r.length_m / r.speed_m_s;
+  for (double t : {0.3, 5.0}) {
+    EXPECT_NEAR(road.height_m(t + period_s)[kFr], road.height_m(t)[kFr], 1e-9);
+  }
+  // A 1 us step (20 um of road) changes the height by at most the slope times 20 um.
+  double worst_m = 0.0;
+  for (double t = 0.0; t < 1.0; t += 1e-4) {
+    worst_m = std::max(worst_m, std::abs(road.height_m(t + 1e-6)[kFr] - road.height_m(t)[kFr]));
+  }
+  EXPECT_LT(worst_m, 2e-5);
+}
+
+TEST_F(RandomRoadTest, TheSeedMakesTheRoad) {
+  const auto a = iso8608_profile(spec(IsoRoadClass::kC, 1));
+  const auto a_again = iso8608_profile(spec(IsoRoadClass::kC, 1));
+  EXPECT_EQ(a.get(), a_again.get()) << "one spec, one shared profile";
+  RandomRoad other = spec(IsoRoadClass::kC, 1);
+  other.left_right_correlation = 0.2;
+  EXPECT_EQ(iso8608_profile(other)->right_m, a->right_m) << "rho changes only the left track";
+  const auto b = iso8608_profile(spec(IsoRoadClass::kC, 2));
+  EXPECT_NE(a->right_m, b->right_m);
+  EXPECT_NE(a->right_m, a->left_m);
+}
+
+TEST_F(RandomRoadTest, BadSpecsAreRefusedNamingTheField) {
+  auto message = [](RandomRoad r) {
+    try {
+      iso8608_profile(r);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  RandomRoad r = spec();
+  r.spacing_m = 0.2;
+  EXPECT_TRUE(Contains(message(r), "road.spacing_m = 0.2")) << message(r);
+  r = spec();
+  r.left_right_correlation = 1.5;
+  EXPECT_TRUE(Contains(message(r), "road.left_right_correlation")) << message(r);
+  r = spec();
+  r.min_wavenumber_cycle_m = 1e-4;
+  EXPECT_TRUE(Contains(message(r), "road.min_wavenumber_cycle_m")) << message(r);
+  r = spec();
+  r.speed_m_s = 0.0;
+  EXPECT_TRUE(Contains(message(r), "road.speed_m_s")) << message(r);
+  r = spec();
+  r.length_m = 1e9;
+  EXPECT_TRUE(Contains(message(r), "road.length_m")) << message(r);
 }
 
 }  // namespace

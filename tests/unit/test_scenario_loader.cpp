@@ -248,6 +248,49 @@ TEST(ScenarioDefaults, BumpRoadDefaults) {
   EXPECT_EQ(b.speed_m_s, d.speed_m_s);
 }
 
+TEST(ScenarioValues, AnIso8608Road) {
+  const Scenario s = parse_scenario(R"(road:
+  kind: iso8608
+  class: D
+  speed_m_s: 15
+  seed: 7
+  left_right_correlation: 0.25
+  length_m: 4096
+  spacing_m: 0.05
+  min_wavenumber_cycle_m: 0.02
+  max_wavenumber_cycle_m: 2
+)",
+                                    kOrigin);
+  ASSERT_TRUE(std::holds_alternative<RandomRoad>(s.road));
+  const auto& r = std::get<RandomRoad>(s.road);
+  EXPECT_EQ(r.road_class, IsoRoadClass::kD);
+  EXPECT_EQ(r.speed_m_s, 15.0);
+  EXPECT_EQ(r.seed, 7u);
+  EXPECT_EQ(r.left_right_correlation, 0.25);
+  EXPECT_EQ(r.length_m, 4096.0);
+  EXPECT_EQ(r.spacing_m, 0.05);
+  EXPECT_EQ(r.min_wavenumber_cycle_m, 0.02);
+  EXPECT_EQ(r.max_wavenumber_cycle_m, 2.0);
+  const Scenario d = parse_scenario("road: {kind: iso8608}\n", kOrigin);
+  const RandomRoad defaults;
+  EXPECT_EQ(std::get<RandomRoad>(d.road).road_class, defaults.road_class);
+  EXPECT_EQ(std::get<RandomRoad>(d.road).seed, defaults.seed);
+}
+
+TEST(ScenarioErrors, AnIso8608RoadWithABadClassNamesTheClasses) {
+  try {
+    parse_scenario("road: {kind: iso8608, class: Z}\n", kOrigin);
+    FAIL() << "expected a ScenarioError";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("road.class: 'Z' is not allowed; expected one of: A, B, "
+                                         "C, D, E, F, G, H"),
+              std::string::npos)
+        << e.what();
+  }
+  // A key of another road kind is refused on a random road.
+  EXPECT_THROW(parse_scenario("road: {kind: iso8608, amplitude_m: 0.1}\n", kOrigin), ScenarioError);
+}
+
 TEST(ScenarioValues, TopLevelKeysAndABumpRoad) {
   const Scenario s = parse_scenario(R"(name: full
 description: some words
