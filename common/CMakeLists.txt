@@ -20,6 +20,7 @@ add_library(suspftc_common STATIC
   src/fault_model.cpp
   src/heave_observer.cpp
   src/ftc_supervisor.cpp
+  src/fault_detector.cpp
   src/world.cpp
   src/campaign_spec.cpp
   src/campaign_rows.cpp

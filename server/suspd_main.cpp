@@ -232,6 +232,13 @@ int run(const Options& opt) {
       "{}, external commands clipped in {}, non-finite controller outputs refused in {}",
       st.saturated_reading_samples, scenario.plant.hydraulic.servo_input_limit_m,
       st.servo_input_clip_samples, st.external_clip_samples, st.held_input_samples);
+  std::string residuals;
+  for (int r = 0; r < kNumResiduals; ++r) {
+    residuals +=
+        fmt::format("{}{} {:.3g}", r ? ", " : "", kResidualNames[r], st.max_armed_residual[r]);
+  }
+  spdlog::info("fault detector: largest residual / threshold once armed: {}; alarms in {} samples",
+               residuals, st.fdi_alarm_samples);
   const Vector3 rms = st.accel_rms();
   spdlog::info(
       "body accelerations: RMS zdd {:.3f} m/s^2, thetadd {:.3f} rad/s^2, phidd {:.3f} rad/s^2; "

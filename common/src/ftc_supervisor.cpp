@@ -58,7 +58,12 @@ void FtcSupervisor::reset() {
   faulty_since_s_.fill(-1.0);
 }
 
+std::string_view to_string(FtcSource source) {
+  return source == FtcSource::kDetector ? "detector" : "truth";
+}
+
 FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active) {
+  const double delay_s = config_.source == FtcSource::kTruth ? config_.detection_delay_s : 0.0;
   std::array<bool, kNumSensors> isolated{};
   for (int s = 0; s < kNumSensors; ++s) {
     if (active[s] == 0) {
@@ -66,8 +71,7 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active) {
     } else if (faulty_since_s_[s] < 0.0) {
       faulty_since_s_[s] = t_s;
     }
-    isolated[s] =
-        faulty_since_s_[s] >= 0.0 && t_s - faulty_since_s_[s] >= config_.detection_delay_s - 1e-12;
+    isolated[s] = faulty_since_s_[s] >= 0.0 && t_s - faulty_since_s_[s] >= delay_s - 1e-12;
   }
   FtcStatus st;
   if (!config_.enabled) return st;

@@ -107,16 +107,8 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring.
     xdot[idx::unsprung_velocity(i)] = (-forces[i] - ku_[i] * (zu[i] - road[i])) / mu_[i];
     if (engaged) {
-      // Extension (dz_s > dz_u) enlarges the chamber and lowers the pressure.
-      const double zv = spool[i];
-      const double sgn = zv > 0.0 ? 1.0 : (zv < 0.0 ? -1.0 : 0.0);
-      double dp = -h.leakage_beta_per_s * pressure[i] -
-                  h.alpha_n_m5 * h.piston_area_m2 * (k.body_velocity_m_s[i] - dzu[i]) +
-                  h.flow_gamma * zv * signed_sqrt(h.supply_pressure_pa - sgn * pressure[i]);
-      // The relief valves bleed the high chamber into the other beyond their setting.
-      const double excess = std::abs(pressure[i]) - relief_pressure_pa_;
-      if (excess > 0.0) dp -= h.relief_flow_gain_per_s * std::copysign(excess, pressure[i]);
-      xdot[idx::load_pressure(i)] = dp;
+      xdot[idx::load_pressure(i)] =
+          pressure_rate_pa_s(pressure[i], spool[i], k.body_velocity_m_s[i] - dzu[i]);
     } else {
       xdot[idx::load_pressure(i)] = -pressure[i] / h.bypass_time_constant_s;
     }

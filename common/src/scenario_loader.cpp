@@ -248,6 +248,30 @@ bool read_bool(Reader& r, const YAML::Node& n, const std::string& path) {
   r.fail(path, n, fmt::format("'{}' is not allowed; expected true or false", v));
 }
 
+void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
+  r.expect_map(d, "fdi",
+               {"arm_after_s", "heave_threshold_m", "heave_rate_threshold_m_s", "spool_threshold_m",
+                "force_threshold_pa", "hold_samples", "heave_isolation_samples", "clear_samples",
+                "clear_fraction"});
+  SUSP_NUM(d, "arm_after_s", "fdi", c.arm_after_s);
+  SUSP_NUM(d, "heave_threshold_m", "fdi", c.heave_threshold_m);
+  SUSP_NUM(d, "heave_rate_threshold_m_s", "fdi", c.heave_rate_threshold_m_s);
+  SUSP_NUM(d, "spool_threshold_m", "fdi", c.spool_threshold_m);
+  SUSP_NUM(d, "force_threshold_pa", "fdi", c.force_threshold_pa);
+  // Counts of samples: whole numbers up to 10^8 (10^4 s at 10 kHz), so that an int holds them.
+  auto count = [&](const char* key, int& target) {
+    if (!d[key]) return;
+    const long v = r.integer(d[key], std::string("fdi.") + key);
+    if (v < 0 || v > 100000000)
+      r.fail(std::string("fdi.") + key, d[key], fmt::format("{}: expected 0 .. 10^8 samples", v));
+    target = static_cast<int>(v);
+  };
+  count("hold_samples", c.hold_samples);
+  count("heave_isolation_samples", c.heave_isolation_samples);
+  count("clear_samples", c.clear_samples);
+  SUSP_NUM(d, "clear_fraction", "fdi", c.clear_fraction);
+}
+
 void read_observer(Reader& r, const YAML::Node& n, ObserverConfig& o) {
   r.expect_map(
       n, "observer",
@@ -359,7 +383,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   Reader r(origin, overridden);
   r.expect_map(root, "",
                {"name", "description", "duration_s", "sample_period_s", "record_every", "seed",
-                "vehicle", "hydraulics", "road", "controller", "observer", "ftc", "solver",
+                "vehicle", "hydraulics", "road", "controller", "observer", "ftc", "fdi", "solver",
                 "sensors", "initial_state", "events"});
   Scenario s;
   if (root["name"]) s.name = r.text(root["name"], "name");
@@ -387,11 +411,17 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
   if (root["observer"]) read_observer(r, root["observer"], s.observer);
   if (const YAML::Node f = root["ftc"]) {
-    r.expect_map(f, "ftc", {"enabled", "detection_delay_s"});
+    r.expect_map(f, "ftc", {"enabled", "detection_delay_s", "source"});
     if (f["enabled"]) s.ftc.enabled = read_bool(r, f["enabled"], "ftc.enabled");
     if (f["detection_delay_s"])
       s.ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
+    if (f["source"]) {
+      s.ftc.source =
+          r.choice<FtcSource>(f["source"], "ftc.source",
+                              {{"truth", FtcSource::kTruth}, {"detector", FtcSource::kDetector}});
+    }
   }
+  if (root["fdi"]) read_fdi(r, root["fdi"], s.fdi);
   if (root["solver"]) read_solver(r, root["solver"], s.solver);
   if (root["sensors"]) read_sensors(r, root["sensors"], s.sensor_ranges);
   if (const YAML::Node init = root["initial_state"]) {

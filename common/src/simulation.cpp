@@ -63,6 +63,7 @@ void validate(const Scenario& s) {
   }
   validate(s.observer);
   validate(s.ftc);
+  validate(s.fdi);
   validate(s.solver);
   validate(s.plant);
   validate(s.smc);
@@ -86,6 +87,7 @@ Simulation::Simulation(const Scenario& scenario)
       faults_(scenario_.seed),
       observer_(plant_, scenario_.observer),
       supervisor_(scenario_.ftc),
+      detector_(plant_, scenario_.fdi),
       pending_mode_(scenario_.initial_mode),
       x_(scenario_.initial_state) {
   if (scenario_.wheels_on_road) {
@@ -100,6 +102,7 @@ Simulation::Simulation(const Scenario& scenario)
   integrator_->reset(0.0, x_);
   last_reading_ = x_;
   clip_to_ranges(scenario_.sensor_ranges, x_, last_reading_);
+  detector_.reset(last_reading_);
 }
 
 Simulation::~Simulation() = default;
@@ -158,7 +161,14 @@ const Sample& Simulation::begin_step() {
 
   // Fault tolerance: the supervisor decides, the controller sees the substituted input.
   const HeaveEstimate est = observer_.estimate();
-  const FtcStatus ftc = supervisor_.update(t, active);
+  // The detector reads what the controller reads, and the input that acted until now.
+  const FdiStatus& fdi = detector_.update(t, y, est, held_input_, ts);
+  if (fdi.alarms != last_fdi_alarms_) {
+    note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms});
+    last_fdi_alarms_ = fdi.alarms;
+  }
+  const FtcStatus ftc =
+      supervisor_.update(t, scenario_.ftc.source == FtcSource::kDetector ? fdi.isolated : active);
   if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});
   last_ftc_ = ftc;
   State y_ctrl = y;
@@ -203,6 +213,7 @@ const Sample& Simulation::begin_step() {
   s.estimate = est;
   s.faults = active;
   s.ftc = ftc;
+  s.fdi = fdi;
   s.saturated_sensors = saturated;
 
   const double ps = plant_.params().hydraulic.supply_pressure_pa;
@@ -219,6 +230,12 @@ const Sample& Simulation::begin_step() {
   stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
   stats_.pressure_over_supply_samples += over_supply ? 1 : 0;
   stats_.saturated_reading_samples += saturated ? 1 : 0;
+  if (t >= scenario_.fdi.arm_after_s - 1e-12) {
+    for (int r = 0; r < kNumResiduals; ++r) {
+      stats_.max_armed_residual[r] = std::max(stats_.max_armed_residual[r], fdi.residual[r]);
+    }
+  }
+  stats_.fdi_alarm_samples += fdi.alarms ? 1 : 0;
   const Vector3 acc(s.accel.heave_m_s2, s.accel.pitch_rad_s2, s.accel.roll_rad_s2);
   ++stats_.samples;
   stats_.accel_sum_sq += acc.cwiseAbs2();
@@ -337,6 +354,8 @@ std::string describe(const SimEvent& e) {
       return fmt::format("fault ended: {} {}", to_string(e.sensor), kinds);
     case SimEvent::Type::kFtcChanged:
       return fmt::format("ftc -> {}", describe(e.ftc));
+    case SimEvent::Type::kFdiChanged:
+      return fmt::format("fdi: residuals in alarm -> {}", describe_alarms(e.alarms));
     case SimEvent::Type::kInputHeld:
       return fmt::format("{} controller output not finite: refused, the last input is held",
                          to_string(e.mode));

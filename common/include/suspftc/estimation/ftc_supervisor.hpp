@@ -15,9 +15,17 @@
 
 namespace suspftc {
 
+// Where the supervisor learns which sensors are faulty: the fault model's ground truth
+// (the paper's assumed FDI, acting detection_delay_s after a fault begins), or the
+// FaultDetector's isolations from the measurements (estimation/fault_detector.hpp), acted on
+// at once: the detector's own hold time is its delay.
+enum class FtcSource : std::uint8_t { kTruth, kDetector };
+std::string_view to_string(FtcSource source);  // "truth", "detector"
+
 struct FtcConfig {
   bool enabled = false;
-  double detection_delay_s = 0.0;  // [suggested]: the paper leaves it unspecified
+  double detection_delay_s = 0.0;  // truth only [suggested]: the paper leaves it unspecified
+  FtcSource source = FtcSource::kTruth;
 };
 
 void validate(const FtcConfig& config);
@@ -50,8 +58,9 @@ class FtcSupervisor {
   double detection_delay_s() const { return config_.detection_delay_s; }
   void reset();
 
-  // One sample: `active` are the faults acting on the sensors now. Returns what to do.
-  FtcStatus update(double t_s, const FaultMask& active);
+  // One sample: `faulty` are the sensors held faulty now (non-zero entries): the faults
+  // acting (source truth) or the detector's isolations (source detector). Returns what to do.
+  FtcStatus update(double t_s, const FaultMask& faulty);
 
  private:
   FtcConfig config_;

@@ -23,6 +23,10 @@ struct PlantInput {
 };
 
 // Body pose and rates: the six body states in the paper's order.
+// sign(a) * sqrt(|a|): the valve orifice law evaluated without NaN when |P| briefly exceeds Ps
+// through piston pumping (model-reference §4).
+double signed_sqrt(double a);
+
 struct BodyPose {
   double z_m, dz_m_s, theta_rad, dtheta_rad_s, phi_rad, dphi_rad_s;
   static BodyPose from_state(const State& x);
@@ -44,6 +48,22 @@ class Plant {
   const Vector4& lever_y_m() const { return lever_y_m_; }  // -c right, +d left
 
   CornerKinematics corner_kinematics(const BodyPose& body) const;
+
+  // The load pressure's rate with the actuator engaged [Pa/s], the pressure equation of one
+  // corner (model-reference §3): leakage, piston flow for the relative velocity dz_s - dz_u
+  // (extension lowers the pressure), orifice flow through the spool opening, relief valves.
+  double pressure_rate_pa_s(double pressure_pa, double spool_m,
+                            double relative_velocity_m_s) const {
+    const HydraulicParams& h = params_.hydraulic;
+    const double sgn = spool_m > 0.0 ? 1.0 : (spool_m < 0.0 ? -1.0 : 0.0);
+    double dp = -h.leakage_beta_per_s * pressure_pa -
+                h.alpha_n_m5 * h.piston_area_m2 * relative_velocity_m_s +
+                h.flow_gamma * spool_m * signed_sqrt(h.supply_pressure_pa - sgn * pressure_pa);
+    // The relief valves bleed the high chamber into the other beyond their setting.
+    const double excess = std::abs(pressure_pa) - relief_pressure_pa_;
+    if (excess > 0.0) dp -= h.relief_flow_gain_per_s * std::copysign(excess, pressure_pa);
+    return dp;
+  }
 
   // Upward force on the body at each corner [N]:
   //   F_ij = -k_s (z_s - z_u) - c_s (dz_s - dz_u) + S P_ij   (the S P term only when engaged).
@@ -112,9 +132,5 @@ inline void body_angle_sincos(double x, double& s, double& c) {
                         x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
                                                                      x2 * (1.0 / 479001600.0))))));
 }
-
-// sign(a) * sqrt(|a|): the valve orifice law evaluated without NaN when |P| briefly exceeds Ps
-// through piston pumping (model-reference §4).
-double signed_sqrt(double a);
 
 }  // namespace suspftc

@@ -8,6 +8,7 @@
 
 #include "suspftc/control/controller.hpp"
 #include "suspftc/control/smc_cascade.hpp"
+#include "suspftc/estimation/fault_detector.hpp"
 #include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/estimation/heave_observer.hpp"
 #include "suspftc/faults/fault_model.hpp"
@@ -55,6 +56,7 @@ struct Scenario {
   SmcGains smc;
   ObserverConfig observer;
   FtcConfig ftc;
+  FdiConfig fdi;
   double sample_period_s = 1e-4;
   double duration_s = 4.0;
   int record_every = 1;                 // output decimation: record one sample in this many

@@ -41,6 +41,7 @@ struct Sample {
   HeaveEstimate estimate;  // the observer's zhat, zdhat at t_k
   FaultMask faults{};      // faults acting on the sensors at t_k
   FtcStatus ftc;           // what the supervisor did at t_k
+  FdiStatus fdi;           // the detector's residuals and alarms at t_k
   // Sensors whose reading in y sits at a limit of their range (bit s = SensorId s).
   SaturationMask saturated_sensors = 0;
 };
@@ -55,14 +56,16 @@ struct SimEvent {
     kFallback,
     kInputHeld,        // a controller's output was not finite: refused, the last input held
     kExternalClipped,  // an external command beyond the actuator: clipped (once per takeover)
+    kFdiChanged,       // the detector's alarms changed
   };
   Type type;
   std::uint64_t step;
   double t_s;
-  ControllerMode mode;  // kModeChanged: the new mode
-  SensorId sensor;      // kFault*: which sensor
-  std::uint8_t kinds;   // kFault*: FaultKind bits that started / ended
-  FtcStatus ftc;        // kFtcChanged: the new status
+  ControllerMode mode;       // kModeChanged: the new mode
+  SensorId sensor;           // kFault*: which sensor
+  std::uint8_t kinds;        // kFault*: FaultKind bits that started / ended
+  FtcStatus ftc;             // kFtcChanged: the new status
+  std::uint16_t alarms = 0;  // kFdiChanged: the ResidualId bits in alarm
 };
 std::string describe(const SimEvent& event);
 
@@ -78,6 +81,10 @@ struct RunStats {
   std::int64_t servo_input_clip_samples = 0;      // samples where some |u| was clipped to the valve
   std::int64_t external_clip_samples = 0;  // external commands clipped to what the actuator takes
   std::int64_t held_input_samples = 0;     // samples whose controller output was not finite
+  // The detector: the largest |residual| / threshold of each residual once armed (the margin
+  // a tuning has: below 1 nothing alarmed), and the samples with some residual in alarm.
+  std::array<double, kNumResiduals> max_armed_residual{};
+  std::int64_t fdi_alarm_samples = 0;
   // Sums of squares and peaks of the body accelerations over the samples taken so far.
   std::int64_t samples = 0;
   Vector3 accel_sum_sq = Vector3::Zero();
@@ -161,8 +168,10 @@ class Simulation {
   FaultModel faults_;
   HeaveObserver observer_;
   FtcSupervisor supervisor_;
+  FaultDetector detector_;
   FaultMask last_faults_{};
   FtcStatus last_ftc_;
+  std::uint16_t last_fdi_alarms_ = 0;
   std::array<SimEvent, 48> events_{};
   std::size_t num_events_ = 0;
   void note(const SimEvent& e) {
