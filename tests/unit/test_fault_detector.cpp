@@ -47,7 +47,9 @@ ClosedLoopRun run(const Scenario& sc, double until_s) {
       ++out.samples_1_4;
     }
     out.last_ftc = s.ftc;
-    if (k < n) EXPECT_TRUE(sim.finish_step().ok);
+    if (k < n) {
+      EXPECT_TRUE(sim.finish_step().ok);
+    }
   }
   out.stats = sim.run_stats();
   return out;
