@@ -1,14 +1,13 @@
 #include "pacing.hpp"
 
 #include <fmt/format.h>
+#include <sys/prctl.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <thread>
-
-#include <sys/prctl.h>
 
 namespace suspftc {
 
