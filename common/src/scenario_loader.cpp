@@ -348,8 +348,15 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   if (root["hydraulics"]) read_hydraulics(r, root["hydraulics"], s.plant.hydraulic);
   if (root["road"]) s.road = read_road(r, root["road"], base_dir);
   if (const YAML::Node c = root["controller"]) {
-    r.expect_map(c, "controller", {"mode", "smc"});
+    r.expect_map(c, "controller", {"mode", "watchdog_periods", "smc"});
     if (c["mode"]) s.initial_mode = read_mode(r, c["mode"], "controller.mode");
+    if (const YAML::Node w = c["watchdog_periods"]) {
+      const long v = r.integer(w, "controller.watchdog_periods");
+      if (v < 1 || v > 1000)
+        r.fail("controller.watchdog_periods", w,
+               fmt::format("{}: expected an integer in [1, 1000] (publish periods)", v));
+      s.watchdog_periods = static_cast<int>(v);
+    }
     if (c["smc"]) read_smc(r, c["smc"], s.smc);
   }
   if (root["observer"]) read_observer(r, root["observer"], s.observer);

@@ -41,6 +41,8 @@ void validate(const Scenario& s) {
   require_positive("sample_period_s", s.sample_period_s);
   require_non_negative("duration_s", s.duration_s);
   require_at_least("record_every", s.record_every, 1);
+  require(s.watchdog_periods >= 1 && s.watchdog_periods <= 1000, "controller.watchdog_periods",
+          s.watchdog_periods, "an integer in [1, 1000] (publish periods)");
   if (!s.initial_state.allFinite())
     throw std::invalid_argument("initial_state: expected finite values");
 

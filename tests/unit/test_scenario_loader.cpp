@@ -14,6 +14,7 @@
 
 #include "scenario_errors.hpp"
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
 namespace {
@@ -569,6 +570,21 @@ record_every: 2.5
 )");
   EXPECT_TRUE(Contains(msg, "record_every"));
   EXPECT_EQ(reported_line(msg), 2) << msg;
+}
+
+TEST(ScenarioErrors, TheWatchdogCountsWholePublishPeriodsFromOneOn) {
+  EXPECT_EQ(parse_scenario("controller: {watchdog_periods: 7}\n", "t").watchdog_periods, 7);
+  EXPECT_EQ(parse_scenario("name: t\n", "t").watchdog_periods, Scenario{}.watchdog_periods);
+  std::string msg = error_of("name: t\ncontroller:\n  watchdog_periods: 0\n");
+  EXPECT_TRUE(Contains(msg, "controller.watchdog_periods")) << msg;
+  EXPECT_TRUE(Contains(msg, "0: expected an integer in [1, 1000] (publish periods)")) << msg;
+  EXPECT_EQ(reported_line(msg), 3) << msg;
+  msg = error_of("name: t\ncontroller:\n  watchdog_periods: 2.5\n");
+  EXPECT_TRUE(Contains(msg, "controller.watchdog_periods")) << msg;
+  // Built in code, the same check.
+  Scenario bad;
+  bad.watchdog_periods = 0;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
 }
 
 TEST(ScenarioErrors, NegativeMassNamesKeyAndLine) {

@@ -52,6 +52,9 @@ struct Scenario {
   PlantParams plant;
   RoadSpec road = SineRoad{};
   ControllerMode initial_mode = ControllerMode::kPassive;
+  // External mode: the server's watchdog takes the vehicle back when no valid answer came for
+  // this many publish periods, counted in simulation time at the exchange points (suspd).
+  int watchdog_periods = 3;
   SmcGains smc;
   ObserverConfig observer;
   FtcConfig ftc;
