@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "suspftc/util/sample_time.hpp"
+
 namespace suspftc {
 
 ControllerArbiter::Decision ControllerArbiter::consider(const IncomingAnswer& a, std::uint64_t k) {
@@ -41,24 +43,70 @@ ControllerArbiter::Decision ControllerArbiter::consider(const IncomingAnswer& a,
   return d;
 }
 
+void ControllerArbiter::answered(std::uint64_t step, Clock::time_point now) {
+  last_answer_ = now;
+  last_step_ = step;
+  silent_periods_ = 0;
+}
+
 ControllerArbiter::Clock::time_point ControllerArbiter::wait_until(Clock::time_point answer_by,
                                                                    Clock::time_point now) {
   if (owner_.empty() && last_answer_ == Clock::time_point{}) last_answer_ = now;
-  return std::min(last_answer_ + timeout_, answer_by);
+  return std::min(last_answer_ + s_.timeout, answer_by);
 }
 
 bool ControllerArbiter::fall_back_if_silent(Clock::time_point now) {
-  if (now - last_answer_ < timeout_) return false;
+  if (now - last_answer_ < s_.timeout) return false;
   ++fallbacks_;
   owner_.clear();
   last_answer_ = {};
+  silent_periods_ = 0;
   return true;
+}
+
+std::string ControllerArbiter::at(std::uint64_t step) const {
+  return fmt::format("step {} (t = {} s)", step, sample_instant(step, s_.sample_period_s));
+}
+
+std::string ControllerArbiter::describe(const Trip& t) const {
+  if (t.controller.empty()) {
+    return fmt::format("no external controller answered since {}; internal smc from {}",
+                       at(t.silent_since), at(t.fallback_step));
+  }
+  return fmt::format("controller '{}' silent since {}; internal smc from {}", t.controller,
+                     at(t.silent_since), at(t.fallback_step));
+}
+
+std::string ControllerArbiter::refusal_outside_external(const AnswerHeader& h) const {
+  if (last_trip_ && h.controller_id == last_trip_->controller) {
+    return fmt::format(
+        "answer to step {} too late: controller '{}' lost vehicle '{}' at {}, silent since {}; "
+        "the internal smc drives; ask for mode external to take over again",
+        h.step, h.controller_id, h.vehicle_id, at(last_trip_->fallback_step),
+        at(last_trip_->silent_since));
+  }
+  return fmt::format("vehicle '{}' is not in external mode; ask for mode external first",
+                     h.vehicle_id);
+}
+
+ControllerArbiter::Outcome ControllerArbiter::fall_back(Cause cause, std::uint64_t k) {
+  // Nobody drove yet: last_step_ is the first wait's, from which the silence ran.
+  last_trip_ = Trip{owner_, last_step_, k, cause};
+  if (cause != Cause::kTimeout) ++trips_;
+  ++fallbacks_;
+  owner_.clear();
+  last_answer_ = {};
+  silent_periods_ = 0;
+  return Outcome::kFallback;
 }
 
 ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint64_t k,
                                                     Clock::time_point answer_by) {
+  if (owner_.empty() && last_answer_ == Clock::time_point{}) last_step_ = k;
   const auto give_up = wait_until(answer_by, loop.now());
+  auto gone = [&] { return !owner_.empty() && loop.owner_gone && loop.owner_gone(); };
   for (;;) {
+    // Answers first: one that arrived before its writer died is still the owner's answer.
     while (std::optional<IncomingAnswer> a = loop.next_answer()) {
       const Decision d = consider(*a, k);
       if (d.new_owner) loop.claimed(owner_);
@@ -71,14 +119,22 @@ ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint6
         loop.refuse(a->header, "values: expected four finite numbers");
         continue;
       }
-      answered(loop.now());
+      answered(k, loop.now());
       return Outcome::kAnswered;
     }
+    // The transport saw the owner's writer go: no answer can come, so no need to wait for
+    // the count or the timeout.
+    if (gone()) return fall_back(Cause::kWriterGone, k);
     const auto now = loop.now();
     if (now >= give_up) break;
     loop.wait(std::min<Clock::duration>(give_up - now, std::chrono::milliseconds(100)));
   }
-  return fall_back_if_silent(loop.now()) ? Outcome::kFallback : Outcome::kNoAnswer;
+  // Not answered within the budget. This exchange point is one more publish period of
+  // silence: the owner's last answer was at most `watchdog_periods` of them ago, or it trips.
+  if (!owner_.empty() && ++silent_periods_ >= s_.watchdog_periods)
+    return fall_back(Cause::kSilent, k);
+  if (loop.now() - last_answer_ >= s_.timeout) return fall_back(Cause::kTimeout, k);
+  return Outcome::kNoAnswer;
 }
 
 }  // namespace suspftc

@@ -1,6 +1,8 @@
 // The external-controller arbiter (server/arbiter.hpp) without DDS: the first controller to
 // answer owns the vehicle, another is refused with a reason, stale answers are dropped and
-// counted, answers that cannot be used are refused, and silence means fallback.
+// counted, answers that cannot be used are refused, and silence means fallback. The watchdog:
+// silence counted in publish periods at the exchange points (simulation time), a writer that
+// is gone, the texts of a trip and of the refusals after it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -65,7 +67,7 @@ TEST(Arbiter, SilenceForTheTimeoutMeansFallbackAndReleasesTheVehicle) {
   EXPECT_EQ(a.fallbacks(), 1u);
   // A controller answers: the clock runs from its last answer; the budget may end sooner.
   ASSERT_EQ(a.consider(answer("c", 5), 5).verdict, Verdict::kApply);
-  a.answered(t0 + 1s);
+  a.answered(5, t0 + 1s);
   EXPECT_EQ(a.wait_until(t0 + 1s + 50us, t0 + 1s), t0 + 1s + 50us);
   EXPECT_EQ(a.wait_until(Clock::time_point::max(), t0 + 1s + 100ms), t0 + 1s + 200ms);
   EXPECT_FALSE(a.fall_back_if_silent(t0 + 1s + 150ms));
@@ -82,6 +84,8 @@ struct FakeLoop {
   std::vector<std::string> refusals, owners;
   std::vector<ExternalCommand> applied;
   bool accept = true;
+  bool gone = false;  // the owner's writer, as the transport would report it
+  int waits = 0;
   ControllerArbiter::Loop loop() {
     return {[this]() -> std::optional<IncomingAnswer> {
               if (inbox.empty()) return std::nullopt;
@@ -89,7 +93,10 @@ struct FakeLoop {
               inbox.pop_front();
               return a;
             },
-            [this](Clock::duration d) { t += d; },
+            [this](Clock::duration d) {
+              t += d;
+              ++waits;
+            },
             [this] { return t; },
             [this](const ExternalCommand& c) {
               applied.push_back(c);
@@ -98,7 +105,8 @@ struct FakeLoop {
             [this](const AnswerHeader& h, const std::string& reason) {
               refusals.push_back(h.controller_id + ": " + reason);
             },
-            [this](const std::string& owner) { owners.push_back(owner); }};
+            [this](const std::string& owner) { owners.push_back(owner); },
+            [this] { return gone; }};
   }
 };
 
@@ -134,6 +142,161 @@ TEST(Arbiter, AwaitHoldsWithinTheBudgetAndFallsBackAfterTheTimeout) {
   f.inbox = {answer("c", 4)};
   EXPECT_EQ(a.await(f.loop(), 4, f.t + 1ms), ControllerArbiter::Outcome::kNoAnswer);
   EXPECT_EQ(f.refusals.back(), "c: values: expected four finite numbers");
+}
+
+// 10 samples per publish period, 3 periods, a 1 ms sample (so the times print as t = 0.xxx).
+ControllerArbiter::Settings watchdog(int periods = 3, Clock::duration timeout = 1s) {
+  return {timeout, periods, 10, 1e-3, "car1"};
+}
+using Outcome = ControllerArbiter::Outcome;
+
+// The realtime loop at the exchange points k = 10, 20, ...: each waits a 0.5 ms budget.
+Outcome exchange(ControllerArbiter& a, FakeLoop& f, std::uint64_t k) {
+  return a.await(f.loop(), k, f.t + 500us);
+}
+
+TEST(Watchdog, TripsAtExactlyTheConfiguredPublishPeriodsOfSilenceNotBefore) {
+  for (int periods : {1, 3, 5}) {
+    ControllerArbiter a(watchdog(periods));
+    FakeLoop f;
+    f.inbox = {answer("c", 100)};
+    ASSERT_EQ(exchange(a, f, 100), Outcome::kAnswered);
+    // Silent from here: periods - 1 exchange points hold the last command, the next trips.
+    for (int i = 1; i < periods; ++i)
+      EXPECT_EQ(exchange(a, f, 100 + 10 * i), Outcome::kNoAnswer) << periods << " / " << i;
+    const std::uint64_t k = 100 + 10 * static_cast<std::uint64_t>(periods);
+    EXPECT_EQ(exchange(a, f, k), Outcome::kFallback) << periods;
+    ASSERT_TRUE(a.last_trip());
+    EXPECT_EQ(a.last_trip()->silent_since, 100u);
+    EXPECT_EQ(a.last_trip()->fallback_step, k);
+    EXPECT_EQ(a.last_trip()->cause, ControllerArbiter::Cause::kSilent);
+    EXPECT_EQ(a.watchdog_trips(), 1u);
+    EXPECT_EQ(a.fallbacks(), 1u);
+    EXPECT_TRUE(a.owner().empty());
+  }
+}
+
+TEST(Watchdog, AnAnswerWithinTheCountStartsItAgain) {
+  ControllerArbiter a(watchdog(3));
+  FakeLoop f;
+  f.inbox = {answer("c", 10)};
+  ASSERT_EQ(exchange(a, f, 10), Outcome::kAnswered);
+  EXPECT_EQ(exchange(a, f, 20), Outcome::kNoAnswer);
+  EXPECT_EQ(exchange(a, f, 30), Outcome::kNoAnswer);
+  f.inbox = {answer("c", 40)};
+  EXPECT_EQ(exchange(a, f, 40), Outcome::kAnswered);
+  EXPECT_EQ(exchange(a, f, 50), Outcome::kNoAnswer);
+  EXPECT_EQ(exchange(a, f, 60), Outcome::kNoAnswer);
+  // A stale answer (to a sample already past) is no sign of a usable controller.
+  f.inbox = {answer("c", 60)};
+  EXPECT_EQ(exchange(a, f, 70), Outcome::kFallback);
+  EXPECT_EQ(a.last_trip()->silent_since, 40u);
+}
+
+TEST(Watchdog, WallClockTimeAloneNeverTripsIt) {
+  // Paused, single-stepped or slow: no exchange point, no count. Hours between exchange points
+  // count as one period each (the outer bound is a separate, long timeout: none here).
+  ControllerArbiter a(watchdog(3, std::chrono::hours(1000)));
+  FakeLoop f;
+  f.inbox = {answer("c", 10)};
+  ASSERT_EQ(exchange(a, f, 10), Outcome::kAnswered);
+  f.t += std::chrono::hours(5);  // paused
+  f.inbox = {answer("c", 20)};
+  EXPECT_EQ(exchange(a, f, 20), Outcome::kAnswered);
+  for (std::uint64_t k = 30; k <= 200; k += 10) {
+    f.t += std::chrono::hours(2);  // stepped one publish period at a time, slowly
+    f.inbox = {answer("c", k)};
+    EXPECT_EQ(exchange(a, f, k), Outcome::kAnswered) << k;
+  }
+  EXPECT_EQ(a.fallbacks(), 0u);
+  // Lockstep: the wait has no budget; a controller that stays alive but does not answer is
+  // the outer bound's, not the watchdog's: 100 ms slices of waiting, no trip.
+  ControllerArbiter b(watchdog(3, 2s));
+  FakeLoop g;
+  g.inbox = {answer("c", 10)};
+  ASSERT_EQ(b.await(g.loop(), 10, Clock::time_point::max()), Outcome::kAnswered);
+  EXPECT_EQ(b.await(g.loop(), 20, Clock::time_point::max()), Outcome::kFallback);
+  EXPECT_EQ(b.last_trip()->cause, ControllerArbiter::Cause::kTimeout);
+  EXPECT_EQ(b.last_trip()->fallback_step, 20u);
+  EXPECT_EQ(b.watchdog_trips(), 0u) << "a timeout is counted as a fallback, not a trip";
+  EXPECT_EQ(b.fallbacks(), 1u);
+}
+
+TEST(Watchdog, AWriterThatIsGoneTripsAtOnceInLockstepAndInRealtime) {
+  ControllerArbiter a(watchdog(3, 1s));
+  FakeLoop f;
+  f.inbox = {answer("c", 10)};
+  ASSERT_EQ(a.await(f.loop(), 10, Clock::time_point::max()), Outcome::kAnswered);
+  // Lockstep: the liveliness is lost while the loop waits for the answer to 20; the wait
+  // ends at the next slice, long before the 1 s timeout.
+  auto l = f.loop();
+  int slices = 0;
+  l.wait = [&](Clock::duration d) {
+    f.t += d;
+    if (++slices == 2) f.gone = true;
+  };
+  EXPECT_EQ(a.await(l, 20, Clock::time_point::max()), Outcome::kFallback);
+  EXPECT_EQ(slices, 2);
+  EXPECT_EQ(a.last_trip()->cause, ControllerArbiter::Cause::kWriterGone);
+  EXPECT_EQ(a.last_trip()->silent_since, 10u);
+  EXPECT_EQ(a.last_trip()->fallback_step, 20u);
+  EXPECT_EQ(a.watchdog_trips(), 1u);
+  // Realtime: gone before the exchange point, it trips there without waiting the budget.
+  ControllerArbiter b(watchdog(3, 1s));
+  FakeLoop g;
+  g.inbox = {answer("c", 10)};
+  ASSERT_EQ(exchange(b, g, 10), Outcome::kAnswered);
+  g.gone = true;
+  const auto before = g.t;
+  EXPECT_EQ(exchange(b, g, 20), Outcome::kFallback);
+  EXPECT_EQ(g.t, before);
+  // Its last answer, queued before it died, is still taken first.
+  ControllerArbiter c(watchdog(3, 1s));
+  FakeLoop h;
+  h.inbox = {answer("c", 10)};
+  h.gone = true;
+  EXPECT_EQ(exchange(c, h, 10), Outcome::kAnswered);
+  EXPECT_EQ(exchange(c, h, 20), Outcome::kFallback);
+}
+
+TEST(Watchdog, NobodyDrivingIsTheTimeoutsNotTheWatchdogs) {
+  ControllerArbiter a(watchdog(3, 200ms));
+  FakeLoop f;
+  f.gone = true;  // nothing to be gone: nobody owns the vehicle
+  for (std::uint64_t k = 10; k < 100; k += 10) EXPECT_EQ(exchange(a, f, k), Outcome::kNoAnswer);
+  EXPECT_EQ(a.await(f.loop(), 100, Clock::time_point::max()), Outcome::kFallback);
+  EXPECT_EQ(a.last_trip()->cause, ControllerArbiter::Cause::kTimeout);
+  EXPECT_EQ(a.describe(*a.last_trip()),
+            "no external controller answered since step 10 (t = 0.010 s); internal smc from "
+            "step 100 (t = 0.100 s)");
+}
+
+TEST(Watchdog, ATripIsDescribedAndALateAnswerRefusedWithItsReasonUntilANewHandshake) {
+  ControllerArbiter a(watchdog(3));
+  FakeLoop f;
+  f.inbox = {answer("ctl", 4990)};
+  ASSERT_EQ(exchange(a, f, 4990), Outcome::kAnswered);
+  for (std::uint64_t k = 5000; k < 5020; k += 10) ASSERT_EQ(exchange(a, f, k), Outcome::kNoAnswer);
+  ASSERT_EQ(exchange(a, f, 5020), Outcome::kFallback);
+  EXPECT_EQ(a.describe(*a.last_trip()),
+            "controller 'ctl' silent since step 4990 (t = 4.990 s); internal smc from step 5020 "
+            "(t = 5.020 s)");
+  // The controller comes back (it was stopped, not dead) and answers: refused, told why.
+  EXPECT_EQ(a.refusal_outside_external({"car1", "ctl", 5021}),
+            "answer to step 5021 too late: controller 'ctl' lost vehicle 'car1' at step 5020 "
+            "(t = 5.020 s), silent since step 4990 (t = 4.990 s); the internal smc drives; ask "
+            "for mode external to take over again");
+  EXPECT_EQ(a.refusal_outside_external({"car1", "other", 5021}),
+            "vehicle 'car1' is not in external mode; ask for mode external first");
+  // A new handshake puts the vehicle in external mode again: the first answer takes it over,
+  // and the count starts afresh.
+  f.inbox = {answer("ctl2", 6000)};
+  EXPECT_EQ(exchange(a, f, 6000), Outcome::kAnswered);
+  EXPECT_EQ(f.owners.back(), "ctl2");
+  EXPECT_EQ(exchange(a, f, 6010), Outcome::kNoAnswer);
+  EXPECT_EQ(exchange(a, f, 6020), Outcome::kNoAnswer);
+  EXPECT_EQ(exchange(a, f, 6030), Outcome::kFallback);
+  EXPECT_EQ(a.watchdog_trips(), 2u);
 }
 
 }  // namespace
