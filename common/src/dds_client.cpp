@@ -34,7 +34,6 @@ struct ServiceClient::Impl {
         status_reader(participant, status_topic, TopicKind::kStatus),
         fault_writer(participant, fault_topic, TopicKind::kCommand),
         control_writer(participant, control_topic, TopicKind::kCommand),
-        actuator_writer(participant, actuator_topic, TopicKind::kActuator),
         state_ws(participant),
         // Command ids start at a random point so two runs of a client never confuse acks.
         next_command_id(std::random_device{}() * 1000003ull + 1) {
@@ -75,7 +74,14 @@ struct ServiceClient::Impl {
   Reader<suspftc_msg_ServerStatus> status_reader;
   Writer<suspftc_msg_FaultCommand> fault_writer;
   Writer<suspftc_msg_ControlCommand> control_writer;
-  Writer<suspftc_msg_ActuatorCommand> actuator_writer;
+  // Only a controller has one (made at its first use): its liveliness lease makes the
+  // participant assert itself every 80 ms, which a recorder or a dashboard need not do.
+  std::optional<Writer<suspftc_msg_ActuatorCommand>> actuator_writer;
+  const Writer<suspftc_msg_ActuatorCommand>& actuator() {
+    if (!actuator_writer)
+      actuator_writer.emplace(participant, actuator_topic, TopicKind::kActuator);
+    return *actuator_writer;
+  }
   WaitSet state_ws;
   std::uint64_t next_command_id;
   std::optional<ServerStatus> status;
@@ -190,11 +196,15 @@ void ServiceClient::send_actuator(std::uint64_t step, const ExternalCommand& com
   Impl& im = *impl_;
   suspftc_msg_ActuatorCommand m{};
   to_msg(AnswerHeader{im.options.vehicle_id, im.options.client_id, step}, command, m);
-  im.actuator_writer.write(m);
+  im.actuator().write(m);
 }
 
 bool ServiceClient::wait_for_actuator_reader(std::chrono::milliseconds timeout) {
-  return impl_->actuator_writer.wait_for_readers(timeout);
+  return impl_->actuator().wait_for_readers(timeout);
+}
+
+std::string ServiceClient::actuator_qos_problem() {
+  return incompatible_qos_text(impl_->actuator().get());
 }
 
 std::optional<CommandAck> ServiceClient::poll_ack() {

@@ -33,6 +33,8 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
     case TopicKind::kActuator:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kControllerLease.count()));
+      dds_qset_deadline(q, DDS_MSECS(kControllerDeadline.count()));
       break;
     case TopicKind::kCommand:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
@@ -75,6 +77,32 @@ Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind) {
   apply_qos(qos.get(), kind == TopicKind::kStateBestEffort ? TopicKind::kState : kind);
   entity_ = Entity(check(dds_create_topic(p.get(), spec.descriptor, spec.name, qos.get(), nullptr),
                          "dds_create_topic"));
+}
+
+std::string incompatible_qos_text(dds_entity_t writer) {
+  dds_offered_incompatible_qos_status_t st;
+  if (dds_get_offered_incompatible_qos_status(writer, &st) < 0 || st.total_count == 0) return "";
+  const char* policy = "another policy";
+  switch (st.last_policy_id) {
+    case DDS_DEADLINE_QOS_POLICY_ID:
+      policy = "DEADLINE (the writer must offer one no longer than the reader requests)";
+      break;
+    case DDS_LIVELINESS_QOS_POLICY_ID:
+      policy =
+          "LIVELINESS (the writer must offer automatic or stronger, with a lease no longer than "
+          "the reader requests)";
+      break;
+    case DDS_RELIABILITY_QOS_POLICY_ID:
+      policy = "RELIABILITY";
+      break;
+    case DDS_DURABILITY_QOS_POLICY_ID:
+      policy = "DURABILITY";
+      break;
+    default:
+      break;
+  }
+  return fmt::format("{} reader(s) requested QoS this writer does not offer, last: {} (policy {})",
+                     st.total_count, policy, st.last_policy_id);
 }
 
 std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer) {

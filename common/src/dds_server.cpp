@@ -1,9 +1,50 @@
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <mutex>
+#include <vector>
+
 #include "suspftc/dds/messages.hpp"
 #include "suspftc/dds/server.hpp"
 
 namespace suspftc::dds {
+
+namespace {
+
+// The actuator writers whose liveliness the transport saw lost, fed by Cyclone's listener
+// thread (never blocks: one short lock) and read by the loop. Bounded: a long-dead writer's
+// handle is forgotten first (the loop only asks about its current owner).
+class LostWriters {
+ public:
+  explicit LostWriters(WaitSet& wake) : wake_(wake) {}
+  void changed(const dds_liveliness_changed_status_t& st) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      auto it = std::find(lost_.begin(), lost_.end(), st.last_publication_handle);
+      if (st.alive_count_change < 0 && it == lost_.end()) {
+        if (lost_.size() >= 64) lost_.erase(lost_.begin());
+        lost_.push_back(st.last_publication_handle);
+      } else if (st.alive_count_change > 0 && it != lost_.end()) {
+        lost_.erase(it);
+      }
+    }
+    wake_.trigger();  // a loop waiting for the answer of a writer now gone need not wait on
+  }
+  bool lost(dds_instance_handle_t h) const {
+    std::lock_guard<std::mutex> lock(m_);
+    return std::find(lost_.begin(), lost_.end(), h) != lost_.end();
+  }
+  static void on_changed(dds_entity_t, const dds_liveliness_changed_status_t st, void* arg) {
+    static_cast<LostWriters*>(arg)->changed(st);
+  }
+
+ private:
+  WaitSet& wake_;
+  mutable std::mutex m_;
+  std::vector<dds_instance_handle_t> lost_;
+};
+
+}  // namespace
 
 struct ServerPort::Impl {
   explicit Impl(const ServerOptions& o)
@@ -24,12 +65,22 @@ struct ServerPort::Impl {
         control_reader(participant, control_topic, TopicKind::kCommand),
         actuator_reader(participant, actuator_topic, TopicKind::kActuator, o.actuator_reader_depth),
         waitset(participant),
-        actuator_waitset(participant) {
+        actuator_waitset(participant),
+        lost_writers(actuator_waitset) {
+    dds_listener_t* l = dds_create_listener(&lost_writers);
+    dds_lset_liveliness_changed(l, &LostWriters::on_changed);
+    const dds_return_t rc = dds_set_listener(actuator_reader.get(), l);
+    dds_delete_listener(l);
+    check(rc, "dds_set_listener");
     fault_reader.watch_arrivals();
     control_reader.watch_arrivals();
     waitset.attach_reader(fault_reader.get());
     waitset.attach_reader(control_reader.get());
     actuator_waitset.attach_reader(actuator_reader.get());
+  }
+  ~Impl() {
+    // The listener points into this object: gone (and any callback finished) before it is.
+    dds_set_listener(actuator_reader.get(), nullptr);
   }
 
   template <typename Msg>
@@ -71,6 +122,8 @@ struct ServerPort::Impl {
   Reader<suspftc_msg_ActuatorCommand> actuator_reader;
   WaitSet waitset;
   WaitSet actuator_waitset;
+  LostWriters lost_writers;
+  dds_instance_handle_t last_answer_writer = 0;
   bool faults_open = false, controls_open = false;
   WriteFailures write_failures;
   suspftc_msg_FaultCommand fault_msg{};
@@ -131,11 +184,19 @@ std::optional<IncomingCommand> ServerPort::next_command() {
 
 std::optional<IncomingAnswer> ServerPort::next_answer() {
   Impl& im = *impl_;
-  while (im.actuator_reader.take(im.actuator_msg)) {
+  while (im.actuator_reader.take(im.actuator_msg, im.last_answer_writer)) {
     if (get_string(im.actuator_msg.vehicle_id) == im.options.vehicle_id)
       return from_msg(im.actuator_msg);
   }
   return std::nullopt;
+}
+
+std::uint64_t ServerPort::last_answer_writer() const {
+  return impl_->last_answer_writer;
+}
+
+bool ServerPort::writer_gone(std::uint64_t writer) const {
+  return writer != 0 && impl_->lost_writers.lost(writer);
 }
 
 void ServerPort::wait_for_commands(std::chrono::nanoseconds timeout) {

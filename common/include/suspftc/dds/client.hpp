@@ -54,8 +54,14 @@ class ServiceClient {
   // External control: answer state `step`. The server refuses it (an ack with command_id =
   // step) when another controller drives the vehicle. wait_for_actuator_reader: the server's
   // actuator reader matched.
+  // The actuator writer offers automatic liveliness (lease kControllerLease) and a deadline
+  // (kControllerDeadline), as the server's reader requests: the server's watchdog sees this
+  // controller's process die within the lease.
   void send_actuator(std::uint64_t step, const ExternalCommand& command);
   bool wait_for_actuator_reader(std::chrono::milliseconds timeout);
+  // Why the actuator writer matched no server reader although one exists: the policies a
+  // reader requested and the writer does not offer ("" when the transport reported none).
+  std::string actuator_qos_problem();
   // The acknowledgement of one of this client's commands (or actuator steps), if it comes in
   // time.
   std::optional<CommandResult> await_ack(std::uint64_t command_id,

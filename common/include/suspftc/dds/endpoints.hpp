@@ -7,7 +7,11 @@
 //                its lease expired; a live reader > depth behind loses the oldest); readers
 //                reliable keep-last `depth` (recorders, lockstep) or best-effort keep-last 1
 //                (dashboards); volatile
-//   actuator     reliable, keep-last 1, volatile (stale answers dropped by step)
+//   actuator     reliable, keep-last 1, volatile (stale answers dropped by step); automatic
+//                liveliness, lease kControllerLease (a controller whose process dies is seen
+//                gone within it: the server's watchdog trips at once); deadline
+//                kControllerDeadline (the rate a driving controller promises). A writer must
+//                offer both no longer than the reader requests, or the two never match
 //   fault, control  reliable, keep-all bounded by resource limits, volatile
 //   ack          reliable, keep-last 64, transient-local (an ack is not lost when the client's
 //                reader matched late; transport acks prove delivery only, this topic is the
@@ -33,6 +37,18 @@ enum class TopicKind { kState, kStateBestEffort, kActuator, kCommand, kAck, kEve
 // status instance NOT_ALIVE. Cyclone asserts it for the participant, so a busy server does
 // not lose it; 1 s is 10 status periods.
 constexpr std::chrono::milliseconds kServerLease{1000};
+
+// An external controller's actuator writer, and the server's reader, which requests the same:
+// an offered lease or deadline longer than the reader's is incompatible (no match, and the
+// client says why: incompatible_qos_text). Cyclone asserts automatic liveliness for the
+// participant every 80 % of the lease, so 100 ms leaves 20 ms for a late wake-up of the
+// controller's event thread (a bare sleep on this class of machine wakes up to ~7 ms late)
+// and still finds a dead controller 10 times sooner than the 1 s --controller-timeout.
+constexpr std::chrono::milliseconds kControllerLease{100};
+// The deadline is the promise, not the trigger: a paused or stepped vehicle sends no state, so
+// a healthy controller misses any wall-clock deadline then. The server trips on silence
+// counted in simulation time (and on a lost liveliness), never on this.
+constexpr std::chrono::milliseconds kControllerDeadline{1000};
 
 // Fills qos for a topic kind; `depth` is the keep-last depth of state readers/writers.
 void apply_qos(dds_qos_t* qos, TopicKind kind, int depth = 1000);
@@ -72,6 +88,9 @@ class Topic {
 // timeout: returns false on timeout (the declared fallback is the caller's).
 bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::milliseconds timeout,
                     int count = 1);
+// Why a writer matched no reader though one exists: the QoS policies a reader requested and
+// this writer does not offer ("" when none was reported).
+std::string incompatible_qos_text(dds_entity_t writer);
 // How many endpoints match now (readers of a writer, writers of a reader).
 std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer);
 
@@ -123,13 +142,22 @@ class Reader {
   // Takes one sample, valid or not; returns false when none is waiting. `valid`: out holds
   // data (otherwise only its key fields); `alive`: the instance still has a live writer that
   // has not disposed it. A writer's last sample before it disposes comes valid and not alive.
-  bool take_any(Msg& out, bool& valid, bool& alive) const {
+  // `writer`, if given: the writer that sent it (its publication handle).
+  bool take_any(Msg& out, bool& valid, bool& alive, dds_instance_handle_t* writer = nullptr) const {
     void* buf[1] = {&out};
     dds_sample_info_t info;
     if (dds_take(entity_.get(), buf, &info, 1, 1) <= 0) return false;
     valid = info.valid_data;
     alive = info.instance_state == DDS_IST_ALIVE;
+    if (writer) *writer = info.publication_handle;
     return true;
+  }
+  bool take(Msg& out, dds_instance_handle_t& writer) const {
+    for (;;) {
+      bool valid = false, alive = true;
+      if (!take_any(out, valid, alive, &writer)) return false;
+      if (valid) return true;
+    }
   }
   dds_entity_t get() const { return entity_.get(); }
   bool wait_for_writers(std::chrono::milliseconds timeout, int count = 1) const {

@@ -57,7 +57,14 @@ class ServerPort {
   std::optional<IncomingCommand> next_command();
   // The next actuator command for this vehicle, if one is waiting.
   std::optional<IncomingAnswer> next_answer();
-  // Waits until a command (an answer) may have arrived, the timeout, or wake().
+  // The writer of the last answer next_answer returned (an opaque id; 0: none yet), and
+  // whether that writer is gone: its liveliness lost (its process died: no answer can come)
+  // or the writer deleted, as the transport reported since. A writer whose liveliness comes
+  // back (a stopped process continued) is alive again.
+  std::uint64_t last_answer_writer() const;
+  bool writer_gone(std::uint64_t writer) const;
+  // Waits until a command (an answer) may have arrived, the timeout, or wake(). The wait for
+  // answers also ends when a writer of answers is gone.
   void wait_for_commands(std::chrono::nanoseconds timeout);
   void wait_for_answers(std::chrono::nanoseconds timeout);
   void wake();  // from any thread (a signal handler's watcher)
