@@ -69,21 +69,21 @@ std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "external_controller": "{}", "state_readers": {}}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}}})",
         s.vehicle_id, to_string(s.pace), s.rtf_target, s.rtf_measured, s.paused ? "true" : "false",
         s.halted ? "true" : "false", s.step, t, s.sample_period_s, to_string(s.mode),
         s.ftc_enabled ? "true" : "false", s.detection_delay_s, to_string(s.ftc_action),
         describe(s.faults), s.overruns, s.late_samples, s.solver_steps, s.solver_failures,
-        s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.external_controller,
-        s.state_readers);
+        s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
+        s.external_controller, s.state_readers);
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
       "  pace {}{}, measured RTF {:.2f}; overruns {}, late samples {}\n"
       "  mode {}{}; ftc {} (delay {} s): {}\n"
       "  faults: {}\n"
-      "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; lockstep fallbacks "
-      "{}\n",
+      "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; controller "
+      "fallbacks {} (watchdog {})\n",
       s.vehicle_id, s.halted ? "HALTED (reset to continue)" : (s.paused ? "paused" : "running"), t,
       s.step, s.sample_period_s, to_string(s.pace),
       s.rtf_target > 0 ? fmt::format(" x{}", s.rtf_target) : "", s.rtf_measured, s.overruns,
@@ -91,7 +91,7 @@ std::string status_text(const ServerStatus& s, bool json) {
       s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
       s.ftc_enabled ? "on" : "off", s.detection_delay_s, to_string(s.ftc_action),
       describe(s.faults), s.solver_steps, s.solver_failures, s.commands_accepted,
-      s.commands_rejected, s.controller_fallbacks);
+      s.commands_rejected, s.controller_fallbacks, s.watchdog_trips);
 }
 
 std::vector<std::string> names(std::span<const std::string_view> list) {

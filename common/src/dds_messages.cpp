@@ -358,6 +358,7 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   out.commands_accepted = s.commands_accepted;
   out.commands_rejected = s.commands_rejected;
   out.controller_fallbacks = s.controller_fallbacks;
+  out.watchdog_trips = s.watchdog_trips;
   put_string(out.external_controller, s.external_controller);
   out.state_readers = s.state_readers;
 }
@@ -390,6 +391,7 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   s.commands_accepted = m.commands_accepted;
   s.commands_rejected = m.commands_rejected;
   s.controller_fallbacks = m.controller_fallbacks;
+  s.watchdog_trips = m.watchdog_trips;
   s.external_controller = get_string(m.external_controller);
   s.state_readers = m.state_readers;
   return s;

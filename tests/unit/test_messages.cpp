@@ -173,6 +173,7 @@ TEST(Messages, AckEventAndStatusRoundTrip) {
   st.commands_accepted = 5;
   st.commands_rejected = 6;
   st.controller_fallbacks = 7;
+  st.watchdog_trips = 5;  // of the 7
   st.external_controller = "ctl-3";
   st.state_readers = 21;
   suspftc_msg_ServerStatus sm{};

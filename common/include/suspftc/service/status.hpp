@@ -61,8 +61,11 @@ struct ServerStatus {
   std::uint64_t commands_accepted = 0;
   std::uint64_t commands_rejected = 0;
   std::uint64_t controller_fallbacks = 0;  // external controller silent: the internal smc took over
-  std::string external_controller;         // who drives in external mode ("" when nobody)
-  std::uint32_t state_readers = 0;         // readers matched to the state writer now
+  // Of which the watchdog's: no valid answer for controller.watchdog_periods publish periods,
+  // or the controller's writer gone (the rest: --controller-timeout).
+  std::uint64_t watchdog_trips = 0;
+  std::string external_controller;  // who drives in external mode ("" when nobody)
+  std::uint32_t state_readers = 0;  // readers matched to the state writer now
   bool operator==(const ServerStatus&) const = default;
 };
 
