@@ -27,8 +27,10 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16}),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
-      arbiter_(std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(options.controller_timeout_s))),
+      arbiter_({std::chrono::duration_cast<Clock::duration>(
+                    std::chrono::duration<double>(options.controller_timeout_s)),
+                scenario.watchdog_periods, publish_every_, scenario.sample_period_s,
+                options.vehicle_id}),
       fifo_(options.realtime_priority) {
   if (options.until_s) last_step_ = world_.sim().steps_for(*options.until_s);
   state_publisher_.emplace([this](const Sample& s) { return port_.write_state(s); },
@@ -91,7 +93,12 @@ void VehicleNode::await_external(Clock::time_point answer_by) {
       [this] { return port_.next_answer(); },
       [this](Clock::duration d) { port_.wait_for_answers(d); },
       [] { return Clock::now(); },
-      [&sim](const ExternalCommand& c) { return sim.apply_external(c); },
+      [this, &sim](const ExternalCommand& c) {
+        if (!sim.apply_external(c)) return false;
+        // Only the owner's answers are applied: its writer is the one to watch.
+        owner_writer_ = port_.last_answer_writer();
+        return true;
+      },
       [this](const AnswerHeader& h, const std::string& reason) {
         log_rejection("actuator", h.step, h.controller_id, reason);
         port_.write_ack({{options_.vehicle_id, h.step, h.controller_id}, world_.refuse(reason)});
@@ -99,15 +106,42 @@ void VehicleNode::await_external(Clock::time_point answer_by) {
       [&](const std::string& id) {
         spdlog::info("{}: external controller '{}' drives vehicle '{}'", at(k), id,
                      options_.vehicle_id);
-      }};
+      },
+      [this] { return port_.writer_gone(owner_writer_); }};
   if (arbiter_.await(loop, k, answer_by) == ControllerArbiter::Outcome::kFallback) {
-    spdlog::warn(
-        "{}: no command from external controller '{}' for {} s: falling back to the internal smc",
-        at(k), owner, options_.controller_timeout_s);
+    const ControllerArbiter::Trip& trip = *arbiter_.last_trip();
+    std::string why;
+    switch (trip.cause) {
+      case ControllerArbiter::Cause::kSilent:
+        why = fmt::format("no valid answer for {} publish periods (controller.watchdog_periods)",
+                          arbiter_.settings().watchdog_periods);
+        break;
+      case ControllerArbiter::Cause::kWriterGone:
+        why = "its writer is gone (liveliness lost or deleted)";
+        break;
+      case ControllerArbiter::Cause::kTimeout:
+        why = fmt::format("no command for {} s (--controller-timeout)",
+                          options_.controller_timeout_s);
+        break;
+    }
+    spdlog::warn("{}: external controller '{}': {}: falling back to the internal smc", at(k), owner,
+                 why);
+    owner_writer_ = 0;
     sim.fallback_to_internal();
     publish_status(true);
   }
   // kNoAnswer (realtime, not within the budget): the caller holds the last command.
+}
+
+void VehicleNode::refuse_answers() {
+  // Not in external mode (a trip, or no handshake yet): every answer is refused, so that a
+  // controller that comes back late learns it lost the vehicle instead of talking to no one.
+  while (std::optional<IncomingAnswer> a = port_.next_answer()) {
+    const std::string reason = arbiter_.refusal_outside_external(a->header);
+    log_rejection("actuator", a->header.step, a->header.controller_id, reason);
+    port_.write_ack(
+        {{options_.vehicle_id, a->header.step, a->header.controller_id}, world_.refuse(reason)});
+  }
 }
 
 void VehicleNode::publish_state(const Sample& s, NodeSummary& summary) {
@@ -128,8 +162,14 @@ void VehicleNode::publish_events() {
   // The sample's events so far; those of its begin_step went out already.
   const auto events = world_.sim().events();
   for (const SimEvent& e : events.subspan(std::min(events_published_, events.size()))) {
-    spdlog::info("{} (step {}): {}", at(e.step), e.step, describe(e));
-    port_.write_event({options_.vehicle_id, e.step, e.t_s, describe(e)});
+    // A fallback is the arbiter's decision: its text says who went silent and since when.
+    const auto& trip = arbiter_.last_trip();
+    const std::string text =
+        e.type == SimEvent::Type::kFallback && trip && trip->fallback_step == e.step
+            ? arbiter_.describe(*trip)
+            : describe(e);
+    spdlog::info("{} (step {}): {}", at(e.step), e.step, text);
+    port_.write_event({options_.vehicle_id, e.step, e.t_s, text});
   }
   events_published_ = events.size();
 }
@@ -154,6 +194,7 @@ void VehicleNode::publish_status(bool force) {
   st.overruns = pacer_.overruns();
   st.late_samples = pacer_.late_samples();
   st.controller_fallbacks = arbiter_.fallbacks();
+  st.watchdog_trips = arbiter_.watchdog_trips();
   st.external_controller = arbiter_.owner();
   st.state_readers = port_.state_readers();
   port_.write_status(st);
@@ -187,6 +228,8 @@ bool VehicleNode::advance(NodeSummary& summary) {
     }
     world_.sim().hold_external();  // not answered (or not asked): the last command acts on
     publish_events();              // a fallback, a clipped command or a held input is an event
+  } else if (exchange) {
+    refuse_answers();
   }
   // The sample as published: the answer to it (and a fallback) shows in the next one.
   if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)

@@ -30,9 +30,12 @@ struct NodeOptions {
   std::optional<double> publish_rate_hz;  // default: every sample
   std::optional<double> until_s;          // stop after the sample at this sim time
   std::string record_path;
-  bool start_paused = false;          // wait for resume / step / run_until
-  double controller_timeout_s = 1.0;  // external controller silent this long: fall back
-  double status_period_s = 0.1;       // wall-clock period of the status topic
+  bool start_paused = false;  // wait for resume / step / run_until
+  // External controller silent this long in wall-clock time: fall back. The outer bound (a
+  // controller that never answers; in lockstep one that hangs alive); the watchdog
+  // (controller.watchdog_periods, simulation time) and a lost writer trip sooner.
+  double controller_timeout_s = 1.0;
+  double status_period_s = 0.1;  // wall-clock period of the status topic
   // SCHED_FIFO for the paced loop (this priority) and the state writer (one below) while the
   // pacing is realtime; 0: the default scheduler. Cyclone's own threads keep the default: the
   // loop sleeps ~80 % of each sample and the writer only runs when there is a sample to send,
@@ -72,6 +75,7 @@ class VehicleNode {
   bool halt(NodeSummary& summary);     // the error edge; false: the run is over
   void process_commands();
   void await_external(std::chrono::steady_clock::time_point answer_by);
+  void refuse_answers();  // outside external mode
   void log_rejection(const char* what, std::uint64_t id, std::string_view client,
                      const std::string& reason);
   void publish_state(const Sample& s, NodeSummary& summary);
@@ -93,6 +97,7 @@ class VehicleNode {
   Pace clock_pace_;    // the pace the pacer was last based for
   bool idle_ = false;  // the loop did not advance at its last pass (paused, halted)
   ControllerArbiter arbiter_;
+  std::uint64_t owner_writer_ = 0;  // the transport's id of the owner's writer (0: none)
   FifoScheduling fifo_;
   std::unordered_set<std::string> logged_reasons_;
   bool publish_failure_logged_ = false;
