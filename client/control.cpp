@@ -34,7 +34,17 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
   const double area = scenario.plant.hydraulic.piston_area_m2;
   const double ps = scenario.plant.hydraulic.supply_pressure_pa;
   auto client = make_client(o, "control", true);
-  if (!client.wait_for_status(o.timeout()) || !client.wait_for_actuator_reader(o.timeout())) {
+  const bool server = client.wait_for_status(o.timeout()).has_value();
+  if (!server || !client.wait_for_actuator_reader(o.timeout())) {
+    // A server that is up but whose actuator reader never matched: say which QoS is at odds.
+    const std::string qos = server ? client.actuator_qos_problem() : "";
+    if (!qos.empty()) {
+      std::cerr << fmt::format(
+          "susp control: the server of vehicle '{}' does not accept this controller's actuator "
+          "commands: {}\n",
+          o.vehicle, qos);
+      return kRejected;
+    }
     std::cerr << fmt::format("susp: no server answered for vehicle '{}' on domain {} within {} s\n",
                              o.vehicle, o.domain, o.timeout_s);
     return kNoServer;
@@ -67,6 +77,9 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       break;                                                                 // the server is gone
     }
     const Sample& s = st.sample;
+    // A sample published before 'mode external' took effect is not for an external
+    // controller: the server would refuse the answer.
+    if (s.mode != ControllerMode::kExternal) continue;
     State y = s.y;
     if (s.ftc.heave_substituted) {
       y[idx::kHeave] = s.estimate.z_m;
