@@ -27,13 +27,13 @@ Scenario default_scenario() {
 }  // namespace
 
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
-                const std::string& path, double skyhook_n_s_m) {
+                const std::string& path, double skyhook_n_s_m, double lease_s) {
   const Scenario scenario = path.empty() ? default_scenario() : load_scenario(path);
   const Plant plant(scenario.plant);
   SmcCascade smc(plant, scenario.smc);
   const double area = scenario.plant.hydraulic.piston_area_m2;
   const double ps = scenario.plant.hydraulic.supply_pressure_pa;
-  auto client = make_client(o, "control", true);
+  auto client = make_client(o, "control", true, false, lease_s);
   const bool server = client.wait_for_status(o.timeout()).has_value();
   if (!server || !client.wait_for_actuator_reader(o.timeout())) {
     // A server that is up but whose actuator reader never matched: say which QoS is at odds.

@@ -41,11 +41,12 @@ std::string halt_details(const Halt& h, double sample_period_s);
 void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last);
 
 dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
-                               bool subscribe_state, bool best_effort_state = false);
+                               bool subscribe_state, bool best_effort_state = false,
+                               double controller_lease_s = 0.25);
 
 int run_dash(const CommonOptions& o, double refresh_hz);
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
-                const std::string& scenario, double skyhook_n_s_m);
+                const std::string& scenario, double skyhook_n_s_m, double lease_s);
 int run_record(const CommonOptions& o, const std::string& out, double for_s);
 
 }  // namespace suspftc::cli

@@ -18,13 +18,15 @@
 namespace suspftc::cli {
 
 dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
-                               bool subscribe_state, bool best_effort_state) {
+                               bool subscribe_state, bool best_effort_state,
+                               double controller_lease_s) {
   dds::ClientOptions c;
   c.domain = o.domain;
   c.vehicle_id = o.vehicle;
   c.client_id = fmt::format("susp-{}-{}", role, getpid());
   c.subscribe_state = subscribe_state;
   c.best_effort_state = best_effort_state;
+  c.controller_lease = std::chrono::milliseconds(std::llround(1e3 * controller_lease_s));
   return dds::ServiceClient(c);
 }
 
@@ -198,7 +200,7 @@ int main(int argc, char** argv) {
   dash->add_option("--refresh", refresh_hz, "redraws per second")->check(CLI::Range(1.0, 60.0));
 
   std::string law = "smc", level = "valve", scenario;
-  double skyhook = 2500;
+  double skyhook = 2500, lease_s = 0.25;
   auto* control = app.add_subcommand("control", "an external controller closing the loop over DDS");
   control->add_option("--law", law, "smc (the server's cascade) | skyhook")
       ->check(CLI::IsMember({"smc", "skyhook"}));
@@ -210,6 +212,11 @@ int main(int argc, char** argv) {
                       "scenario whose vehicle and gains the law uses (default: the paper's)");
   control->add_option("--skyhook-damping", skyhook, "skyhook damping per corner [N s/m]")
       ->check(CLI::PositiveNumber);
+  control
+      ->add_option("--lease", lease_s,
+                   "liveliness lease [s]: the server sees this controller gone this long after "
+                   "its process dies (a machine that stalls a process for longer needs more)")
+      ->check(CLI::Range(0.01, 10.0));
 
   try {
     app.parse(argc, argv);
@@ -305,7 +312,7 @@ int main(int argc, char** argv) {
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
     if (record->parsed()) return run_record(o, out, for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz);
-    if (control->parsed()) return run_control(o, law, level, scenario, skyhook);
+    if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
   } catch (const std::exception& e) {
     std::cerr << "susp: " << e.what() << "\n";
     return kUsage;

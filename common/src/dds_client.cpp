@@ -75,11 +75,13 @@ struct ServiceClient::Impl {
   Writer<suspftc_msg_FaultCommand> fault_writer;
   Writer<suspftc_msg_ControlCommand> control_writer;
   // Only a controller has one (made at its first use): its liveliness lease makes the
-  // participant assert itself every 80 ms, which a recorder or a dashboard need not do.
+  // participant assert itself every 80 % of the lease, which a recorder or a dashboard need not do.
   std::optional<Writer<suspftc_msg_ActuatorCommand>> actuator_writer;
   const Writer<suspftc_msg_ActuatorCommand>& actuator() {
-    if (!actuator_writer)
-      actuator_writer.emplace(participant, actuator_topic, TopicKind::kActuator);
+    if (!actuator_writer) {
+      actuator_writer.emplace(participant, actuator_topic, TopicKind::kActuator, 1000,
+                              &set_controller_lease, options.controller_lease);
+    }
     return *actuator_writer;
   }
   WaitSet state_ws;

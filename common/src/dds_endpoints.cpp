@@ -33,7 +33,9 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
     case TopicKind::kActuator:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-      dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kControllerLease.count()));
+      // The reader's request (the most it tolerates); a controller's writer offers its own
+      // lease (set_controller_lease).
+      dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kMaxControllerLease.count()));
       dds_qset_deadline(q, DDS_MSECS(kControllerDeadline.count()));
       break;
     case TopicKind::kCommand:
@@ -60,6 +62,10 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
       dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kServerLease.count()));
       break;
   }
+}
+
+void set_controller_lease(dds_qos_t* q, std::chrono::milliseconds lease) {
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
 }
 
 Participant::Participant(dds_domainid_t domain)

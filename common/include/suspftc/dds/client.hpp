@@ -21,6 +21,9 @@ struct ClientOptions {
   bool subscribe_state = true;
   bool best_effort_state = false;  // dashboards: latest sample only
   int state_depth = 100000;        // recorders: deep enough to lose nothing at the nominal rate
+  // External control: the liveliness lease the actuator writer offers (how soon the server
+  // sees this controller gone when its process dies; at most kMaxControllerLease).
+  std::chrono::milliseconds controller_lease{250};
 };
 
 // Messages this client received and could not read.
@@ -54,9 +57,10 @@ class ServiceClient {
   // External control: answer state `step`. The server refuses it (an ack with command_id =
   // step) when another controller drives the vehicle. wait_for_actuator_reader: the server's
   // actuator reader matched.
-  // The actuator writer offers automatic liveliness (lease kControllerLease) and a deadline
-  // (kControllerDeadline), as the server's reader requests: the server's watchdog sees this
-  // controller's process die within the lease.
+  // The actuator writer offers automatic liveliness (lease options().controller_lease) and a
+  // deadline
+  // (kControllerDeadline), as the server's reader requests: the server's watchdog sees
+  // this controller's process die within the lease.
   void send_actuator(std::uint64_t step, const ExternalCommand& command);
   bool wait_for_actuator_reader(std::chrono::milliseconds timeout);
   // Why the actuator writer matched no server reader although one exists: the policies a

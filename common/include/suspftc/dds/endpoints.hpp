@@ -38,17 +38,27 @@ enum class TopicKind { kState, kStateBestEffort, kActuator, kCommand, kAck, kEve
 // not lose it; 1 s is 10 status periods.
 constexpr std::chrono::milliseconds kServerLease{1000};
 
-// An external controller's actuator writer, and the server's reader, which requests the same:
-// an offered lease or deadline longer than the reader's is incompatible (no match, and the
-// client says why: incompatible_qos_text). Cyclone asserts automatic liveliness for the
-// participant every 80 % of the lease, so 100 ms leaves 20 ms for a late wake-up of the
-// controller's event thread (a bare sleep on this class of machine wakes up to ~7 ms late)
-// and still finds a dead controller 10 times sooner than the 1 s --controller-timeout.
-constexpr std::chrono::milliseconds kControllerLease{100};
+// An external controller's actuator writer offers automatic liveliness with a lease of its
+// choosing (default kControllerLease) and the deadline kControllerDeadline; the server's
+// reader requests a lease of at most kMaxControllerLease and the same deadline. A writer that
+// offers a longer lease or deadline (or none) never matches, and the client says why
+// (incompatible_qos_text). The offered lease is the one the reader's side enforces: Cyclone
+// renews it with every message from the controller's participant (answers, heartbeats,
+// acknowledgements) and asserts it every 80 % of the lease when there are none (a paused
+// vehicle). A live controller whose whole process is starved for the lease loses it all the
+// same, and then the vehicle: 100 ms did so once, and 250 ms once in a lockstep test, on this
+// 2-core machine at load 7-9 (builds and a fuzz run beside it). 250 ms finds a dead controller
+// 4 times sooner than the default 1 s --controller-timeout; a controller on a machine that
+// stalls for longer offers more (susp control --lease). In realtime the count of publish
+// periods trips long before either.
+constexpr std::chrono::milliseconds kControllerLease{250};
+constexpr std::chrono::milliseconds kMaxControllerLease{10000};
 // The deadline is the promise, not the trigger: a paused or stepped vehicle sends no state, so
 // a healthy controller misses any wall-clock deadline then. The server trips on silence
 // counted in simulation time (and on a lost liveliness), never on this.
 constexpr std::chrono::milliseconds kControllerDeadline{1000};
+// The actuator writer's liveliness: kActuator's QoS with this lease instead.
+void set_controller_lease(dds_qos_t* qos, std::chrono::milliseconds lease);
 
 // Fills qos for a topic kind; `depth` is the keep-last depth of state readers/writers.
 void apply_qos(dds_qos_t* qos, TopicKind kind, int depth = 1000);
@@ -97,9 +107,13 @@ std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer);
 template <typename Msg>
 class Writer {
  public:
-  Writer(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000) {
+  // `adjust`, if given, changes the kind's QoS before the writer is made.
+  Writer(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000,
+         void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
+         std::chrono::milliseconds arg = {}) {
     Qos qos;
     apply_qos(qos.get(), kind, depth);
+    if (adjust) adjust(qos.get(), arg);
     entity_ =
         Entity(check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
   }
