@@ -25,6 +25,7 @@ endfunction()
 suspftc_integration_test(test_service)
 suspftc_integration_test(test_clients)
 suspftc_integration_test(test_robustness)
+suspftc_integration_test(test_watchdog)
 # The 20-recorder load test runs alone: its 21 processes would starve a test beside it.
 suspftc_integration_test(test_load TIMEOUT 180 RUN_SERIAL TRUE)
 # The daemon's state writer thread, against a real (in-process) Cyclone reader.

@@ -3,7 +3,8 @@
 // Random and malformed fault, control and actuator commands (unknown enums, NaN and inf,
 // huge and negative values, empty and over-long strings, unknown vehicles, unknown steps and
 // levels), sent in floods of 32. Prints: commands sent, acknowledged accepted / rejected with
-// a reason, unanswered by design (other vehicles, actuator commands outside external mode);
+// a reason, unanswered by design (other vehicles; outside external mode an actuator command is
+// refused with the reason, so it is answered too);
 // daemon crashes; state-stream gaps; the daemon's resident memory before and after.
 // Exits 1 if the daemon died, the stream had a gap, a command to this vehicle went
 // unanswered, or memory grew by more than 8 MiB.
@@ -197,7 +198,9 @@ int main(int argc, char** argv) {
         a.level = static_cast<std::uint8_t>(f.pick(256));
         for (double& v : a.value) v = f.number();
         raw.post(a);
-        ++unanswered_by_design;  // outside external mode the server does not read them
+        // Outside external mode every answer is refused, with the reason (a controller that
+        // comes back after losing the vehicle must learn it); the ack's id is the step.
+        pending.push_back(a.step);
       }
     }
     // Every command to this vehicle is answered: collect the burst's acknowledgements.

@@ -1,6 +1,7 @@
 // Robustness over loopback DDS with the real processes: a solver failure halts the vehicle
 // but neither the daemon nor another vehicle's server on the domain; a recorder and a dash
-// survive a server restart; a killed controller is replaced (lockstep and realtime); a
+// survive a server restart; a killed controller is replaced (lockstep and realtime; the
+// watchdog's own tests are test_watchdog); a
 // recorder of a paused server that exits, or is killed, ends; a killed one is seen gone within
 // the status lease; a recorder of a vehicle that halts ends with the halt, one of a paused
 // vehicle waits for the resume. (The 20-recorder load test is test_load.)
@@ -413,7 +414,12 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
   o.client_id = "starter";
   dds::ServiceClient c(o);
   ASSERT_TRUE(c.wait_for_status(10s));
-  auto controller = [&](const char* log) { return start_controller(domain, dir, log); };
+  // Each offers a liveliness lease as long as the timeout: a whole-process stall of a live
+  // controller that the timeout tolerates (seen: 250 ms, at load 7) must not lose it the
+  // vehicle either; the kill is still seen within the lease.
+  auto controller = [&](const char* log) {
+    return start_controller(domain, dir, log, {"--lease", "0.5"});
+  };
   auto accepted = [&](std::uint64_t n) {
     return status_until(
         c, [n](const auto& s) { return s.commands_accepted >= n; }, 20s);
@@ -457,21 +463,25 @@ TEST(Robustness, AKilledControllerRestartedTakesOverAgain) {
 
 TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplacedCleanly) {
   // Realtime pacing, the state at 1 kHz, a controller at force level (the server's inner
-  // loops track its demand at every 0.1 ms sample). It is SIGKILLed mid-run: the server must
-  // fall back within its declared timeout, announce it and keep publishing without a gap;
-  // a new controller must then take the vehicle over.
+  // loops track its demand at every 0.1 ms sample). It is SIGKILLed mid-run: the server's
+  // watchdog must fall back within its publish periods of the last answer (long before the
+  // 0.5 s timeout, which before the watchdog was the bound: 514 ms measured), announce it and
+  // keep publishing without a gap; a new controller must then take the vehicle over.
   const int domain = 144;
-  // Long enough that a live controller on a loaded machine (ASan, ctest -j) never goes that
-  // long without an answer; short enough to keep the test quick.
   const double timeout_s = 0.5;
+  // Long enough that a live controller on a loaded machine (ASan, ctest -j, other builds)
+  // never goes that long without an answer in time (20 periods did, at load 8); short enough
+  // to be 5 times quicker than the timeout. bench_service --only watchdog measures the default.
+  const int periods = 100;
   const auto dir = temp_dir("rt_takeover");
   const auto csv = dir / "run.csv";
-  ChildProcess server(
-      SUSPD_PATH,
-      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--publish-rate", "1000",
-       "--set", "controller.mode=external", "--until", "3", "--record", csv.string(), "--paused",
-       "--controller-timeout", std::to_string(timeout_s), "--domain", std::to_string(domain)},
-      (dir / "server.log").string());
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
+                       "--publish-rate", "1000", "--set", "controller.mode=external", "--set",
+                       "controller.watchdog_periods=" + std::to_string(periods), "--until", "3",
+                       "--record", csv.string(), "--paused", "--controller-timeout",
+                       std::to_string(timeout_s), "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "watcher";
@@ -487,6 +497,7 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
 
   std::unique_ptr<ChildProcess> second;
   double killed_at_s = -1.0, fell_back_at_s = -1.0;
+  unsigned long long silent_since = 0, fallback_step = 0;
   int fallbacks = 0;
   std::uint64_t received = 0, step_gaps = 0, prev = 0;
   StateSample in;
@@ -503,9 +514,18 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
       killed_at_s = st.t_s;
     }
     while (c.take_event(ev)) {
-      if (ev.text.find("fell back") == std::string::npos) continue;
+      const auto from = ev.text.find("; internal smc from step ");
+      if (from == std::string::npos) continue;
       if (++fallbacks == 1) {
         fell_back_at_s = ev.t_s;
+        EXPECT_EQ(std::sscanf(ev.text.c_str(), "controller '%*[^']' silent since step %llu",
+                              &silent_since),
+                  1)
+            << ev.text;
+        EXPECT_EQ(
+            std::sscanf(ev.text.c_str() + from, "; internal smc from step %llu", &fallback_step), 1)
+            << ev.text;
+        EXPECT_EQ(fallback_step, ev.step) << ev.text;
         second = controller("control2.log");
       }
     }
@@ -514,11 +534,19 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   ASSERT_EQ(server.wait(30s), 0) << slurp(dir / "server.log");
   ASSERT_GT(killed_at_s, 0.0);
   ASSERT_GT(fell_back_at_s, 0.0) << "no fallback announced: " << slurp(dir / "server.log");
-  // Within the declared timeout of the last answer (realtime: sim time runs no faster than
-  // the wall clock), plus the state this watcher had not seen yet when it pulled the trigger.
-  std::printf("killed at t = %.4f s, fell back at t = %.4f s (%.0f ms later; timeout %.0f ms)\n",
-              killed_at_s, fell_back_at_s, 1e3 * (fell_back_at_s - killed_at_s), 1e3 * timeout_s);
-  EXPECT_LT(fell_back_at_s - killed_at_s, timeout_s + 0.1);
+  // Within the watchdog's publish periods of the last answer (counted in simulation time),
+  // and so, against the wall clock, within them plus the state this watcher had not seen yet
+  // when it pulled the trigger: far inside the timeout.
+  std::printf(
+      "killed at t = %.4f s, fell back at t = %.4f s (%.1f ms later; last answer step %llu, "
+      "fallback step %llu: %.1f publish periods; watchdog %d periods, timeout %.0f ms)\n",
+      killed_at_s, fell_back_at_s, 1e3 * (fell_back_at_s - killed_at_s), silent_since,
+      fallback_step, static_cast<double>(fallback_step - silent_since) / 10.0, periods,
+      1e3 * timeout_s);
+  EXPECT_GT(fallback_step, silent_since);
+  EXPECT_LE(fallback_step - silent_since, static_cast<unsigned long long>(periods) * 10);
+  EXPECT_EQ((fallback_step - silent_since) % 10, 0u) << "fallbacks happen at exchange points";
+  EXPECT_LT(fell_back_at_s - killed_at_s, 0.2);
   EXPECT_GT(fell_back_at_s, killed_at_s);
   EXPECT_EQ(step_gaps, 0u) << "the state stream had gaps";
   EXPECT_GE(received, 2900u);

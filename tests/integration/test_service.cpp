@@ -385,7 +385,7 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
   bool announced = false;
   EventReport ev;
   while (client.take_event(ev)) {
-    if (ev.text.find("fell back") != std::string::npos) {
+    if (ev.text.find("internal smc from step 1000") != std::string::npos) {
       announced = true;
       EXPECT_EQ(ev.step, 1000u);
     }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/control/smc_cascade.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
@@ -199,6 +200,67 @@ TEST_F(PaperFaultFree, PassiveToActiveSwitchIsBumpFree) {
   const Trace hard = run(s);
   const Vector3 hard_dev = deviation_from(hard, p, 2.0, window_end);
   for (int ax = 0; ax < 3; ++ax) EXPECT_GT(hard_dev[ax], 4.0 * steady_peak[ax]) << "axis " << ax;
+}
+
+// The active car driven by an external controller at force level (the smc law's desired
+// forces at 1 kHz, the server's inner loops tracking them at every 0.1 ms sample), as
+// `susp control --level force` does. With `silent_from`, it answers nothing from that sample
+// on, and after `periods` publish periods of silence the server's watchdog falls back to the
+// internal cascade, as suspd does.
+Trace run_external(const Scenario& base, std::uint64_t silent_from, int periods) {
+  Scenario s = base;
+  s.initial_mode = ControllerMode::kExternal;
+  Simulation sim(s);
+  SmcCascade law(sim.plant(), s.smc);
+  Trace tr;
+  const std::uint64_t n = sim.steps_for(s.duration_s), stride = 10;
+  std::uint64_t last_answer = 0;
+  for (std::uint64_t k = 0; k <= n; ++k) {
+    const Sample& x = sim.begin_step();
+    tr.t.push_back(x.t_s);
+    tr.zdd.push_back(x.accel.heave_m_s2);
+    tr.thdd.push_back(x.accel.pitch_rad_s2);
+    tr.phdd.push_back(x.accel.roll_rad_s2);
+    if (sim.external_pending() && k % stride == 0) {
+      if (k < silent_from) {
+        if (k == 0) law.activate(x.y, true);
+        ExternalCommand c;
+        c.level = CommandLevel::kForce;
+        c.value = s.plant.hydraulic.piston_area_m2 * law.desired_pressures_pa(x.y);
+        EXPECT_TRUE(sim.apply_external(c));
+        last_answer = k;
+      } else if (k - last_answer >= static_cast<std::uint64_t>(periods) * stride) {
+        sim.fallback_to_internal();
+      }
+    }
+    sim.hold_external();
+    if (k < n && !sim.finish_step().ok) {
+      ADD_FAILURE() << "solver failed at step " << k;
+      break;
+    }
+  }
+  return tr;
+}
+
+TEST_F(PaperFaultFree, AWatchdogFallbackFromAForceLevelControllerIsBumpFree) {
+  // The controller goes silent at 2 s; three publish periods later the internal cascade takes
+  // over the engaged actuators (no engagement ramp: they are engaged). The bump is the
+  // departure from the run in which the controller goes on, over the engagement window of a
+  // passive -> smc switch: below the active steady state's peak, as for that switch.
+  Scenario s = paper("active.yaml");
+  s.duration_s = 2.2;
+  const Trace healthy = run_external(s, std::numeric_limits<std::uint64_t>::max(), 3);
+  const Trace tripped = run_external(s, 20000, 3);
+  const Trace& a = *active_;
+  const Vector3 steady_peak(peak(a.zdd, a.t, 1.0, 4.0), peak(a.thdd, a.t, 1.0, 4.0),
+                            peak(a.phdd, a.t, 1.0, 4.0));
+  const Vector3 dev = deviation_from(tripped, healthy, 2.0, 2.0 + s.smc.engage_delay_s + 0.01);
+  for (int ax = 0; ax < 3; ++ax) {
+    EXPECT_LT(dev[ax], steady_peak[ax]) << "axis " << ax;
+    RecordProperty("fallback_bump_axis_" + std::to_string(ax), std::to_string(dev[ax]));
+  }
+  // Up to the silence the two runs are the same run.
+  EXPECT_DOUBLE_EQ(tripped.zdd[20000], healthy.zdd[20000]);
 }
 
 TEST(SmcLayer1, FullLawOptionDiffersFromPaperLaw) {
