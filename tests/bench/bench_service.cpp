@@ -1,7 +1,9 @@
 // Service benchmarks over loopback DDS, with the real daemon as a separate process:
 //   ./build/tests/bench/bench_service [--seconds 60] [--only
-//   realtime|lockstep|control|load|ddsperf]
+//   realtime|lockstep|control|load|ddsperf|watchdog|watchdog-kills|watchdog-false]
 //                                     [--realtime-priority N]  (suspd's, in realtime and load)
+//                                     [--kills 20] [--minutes 10] [--watchdog-periods N]
+//                                     [--with-load]  (watchdog-false: the 20 recorders too)
 // Prints:
 //   realtime: pacing with the state published at 1 kHz for N s: overruns, p50/p99/max of
 //      the period a subscriber sees (target: p99 within 200 us of the period, no overrun),
@@ -12,7 +14,17 @@
 //   control: susp control --law smc in lockstep on the active car: steps/s;
 //   load: 20 reliable recorders (susp record processes) on one daemon at 1 kHz for 10 s: the
 //      recorders' completeness, the daemon's overruns and the period a 21st subscriber sees;
-//   ddsperf: ping/pong on the same machine and config, for comparison.
+//   ddsperf: ping/pong on the same machine and config, for comparison;
+//   watchdog (= watchdog-kills, then watchdog-false):
+//     watchdog-kills: a `susp control --level force` SIGKILLed --kills times under realtime
+//       pacing (1 kHz publishing) and as many times in lockstep: the distribution of (fallback
+//       sample - last answered sample), in publish periods and ms (realtime), in steps
+//       (lockstep), and the wall time from the kill to the event;
+//     watchdog-false: --minutes of healthy realtime external control at 1 kHz (optionally
+//       with the 20 recorders): spurious fallbacks (a controller that loses the vehicle is
+//       restarted and the run goes on), the load average before and after.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +38,7 @@
 
 #include "../integration/process.hpp"
 #include "suspftc/dds/client.hpp"
+#include "suspftc/util/sample_time.hpp"
 
 using namespace suspftc;
 using namespace std::chrono_literals;
@@ -59,6 +72,36 @@ bool readers_matched(dds::ServiceClient& c, std::uint32_t n, std::chrono::second
   return false;
 }
 
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+// "controller 'X' silent since step J (...); internal smc from step K (...)": J and K.
+bool parse_trip(const std::string& text, unsigned long long& j, unsigned long long& k) {
+  const auto at = text.find("; internal smc from step ");
+  return at != std::string::npos &&
+         std::sscanf(text.c_str(), "controller '%*[^']' silent since step %llu", &j) == 1 &&
+         std::sscanf(text.c_str() + at, "; internal smc from step %llu", &k) == 1;
+}
+
+// min / p50 / p90 / max of a list, and how often each value came.
+std::string distribution(std::vector<double> v, const char* unit) {
+  if (v.empty()) return "(none)";
+  std::sort(v.begin(), v.end());
+  std::string counts;
+  for (std::size_t i = 0; i < v.size();) {
+    std::size_t j = i;
+    while (j < v.size() && v[j] == v[i]) ++j;
+    counts += fmt::format("{}{:g}: {}", counts.empty() ? "" : ", ", v[i], j - i);
+    i = j;
+  }
+  return fmt::format("min {:g}, p50 {:g}, p90 {:g}, max {:g} {} (n = {}; {})", v.front(),
+                     percentile(v, 0.5), percentile(v, 0.9), v.back(), unit, v.size(), counts);
+}
+
 long rss_kib(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   for (std::string line; std::getline(in, line);) {
@@ -73,7 +116,17 @@ int main(int argc, char** argv) {
   double seconds = 60.0;
   std::string only;
   std::string rt_priority;
+  int kills = 20;
+  double minutes = 10.0;
+  std::string watchdog_periods;  // empty: the scenario's default
+  bool with_load = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--with-load") with_load = true;
+  }
   for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) == "--kills") kills = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--minutes") minutes = std::atof(argv[i + 1]);
+    if (std::string(argv[i]) == "--watchdog-periods") watchdog_periods = argv[i + 1];
     if (std::string(argv[i]) == "--seconds") seconds = std::atof(argv[i + 1]);
     if (std::string(argv[i]) == "--only") only = argv[i + 1];
     if (std::string(argv[i]) == "--realtime-priority") rt_priority = argv[i + 1];
@@ -86,7 +139,17 @@ int main(int argc, char** argv) {
     }
     return args;
   };
-  auto want = [&](const char* section) { return only.empty() || only == section; };
+  auto want = [&](const char* section) {
+    const std::string sec = section;
+    return only.empty() || only == sec || (only == "watchdog" && sec.rfind("watchdog-", 0) == 0);
+  };
+  auto watchdog_set = [&](std::vector<std::string> args) {
+    if (!watchdog_periods.empty()) {
+      args.push_back("--set");
+      args.push_back("controller.watchdog_periods=" + watchdog_periods);
+    }
+    return args;
+  };
   if (!std::getenv("CYCLONEDDS_URI")) {
     setenv("CYCLONEDDS_URI", "file://" SUSPFTC_SOURCE_DIR "/scripts/dds-loopback.xml", 1);
   }
@@ -296,6 +359,198 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(status ? status->step / 10 : 0),
         static_cast<unsigned long long>(received), static_cast<unsigned long long>(step_gaps),
         percentile(gaps_us, 0.5), percentile(gaps_us, 0.99), percentile(gaps_us, 1.0));
+  }
+
+  // The watchdog: SIGKILLed controllers, realtime then lockstep.
+  if (want("watchdog-kills")) {
+    for (const bool lockstep : {false, true}) {
+      const int domain = lockstep ? 214 : 213;
+      const char* name = lockstep ? "lockstep" : "realtime";
+      std::vector<std::string> args{"--scenario",
+                                    scenarios + "active.yaml",
+                                    "--pace",
+                                    name,
+                                    "--set",
+                                    "controller.mode=external",
+                                    "--paused",
+                                    "--controller-timeout",
+                                    "5",
+                                    "--domain",
+                                    std::to_string(domain)};
+      if (!lockstep) {
+        args.insert(args.end(), {"--publish-rate", "1000"});
+        args = realtime_args(args);
+      }
+      ChildProcess server(SUSPD_PATH, watchdog_set(args), log_dir + "/watchdog_" + name + ".log");
+      dds::ClientOptions o;
+      o.domain = domain;
+      o.client_id = "bench-watchdog";
+      o.subscribe_state = false;
+      dds::ServiceClient client(o);
+      if (!client.wait_for_status(10s) || !client.wait_for_event_writer(10s)) {
+        std::cerr << "no server\n";
+        return 4;
+      }
+      const double ts = client.poll_status()->sample_period_s;
+      const double stride = lockstep ? 1.0 : 10.0;  // samples per publish period
+      std::vector<double> periods, wall_ms;
+      int spurious = 0, missed = 0;
+      bool resumed = false;
+      for (int i = 0; i < kills; ++i) {
+        const std::string log = log_dir + "/watchdog_" + name + "_control.log";
+        auto controller = std::make_unique<ChildProcess>(
+            SUSP_PATH,
+            std::vector<std::string>{"--domain", std::to_string(domain), "control", "--level",
+                                     "force", "--scenario", scenarios + "active.yaml"},
+            log);
+        const std::string id = "susp-control-" + std::to_string(controller->pid());
+        // The controller subscribed (paused server), or drives (after a trip, it asked for
+        // external mode and answers).
+        const auto drives_from = [&]() -> std::optional<std::uint64_t> {
+          const auto end = Clock::now() + 20s;
+          while (Clock::now() < end) {
+            const auto st = client.poll_status();
+            if (!resumed && st && st->state_readers >= 1) {
+              resumed = client.send(Resume{}, 5s).has_value();
+              continue;
+            }
+            if (st && st->external_controller == id && st->mode == ControllerMode::kExternal)
+              return st->step;
+            std::this_thread::sleep_for(5ms);
+          }
+          return std::nullopt;
+        }();
+        if (!drives_from) {
+          std::cerr << "controller " << i << " never drove; see " << log << "\n";
+          return 4;
+        }
+        // Drive for 2000 samples (0.2 s), watching for a trip that must not come.
+        EventReport ev;
+        for (auto end = Clock::now() + 20s; Clock::now() < end;) {
+          const auto st = client.poll_status();
+          if (st && st->step >= *drives_from + 2000) break;
+          while (client.take_event(ev)) {
+            if (ev.text.find("internal smc from") != std::string::npos) ++spurious;
+          }
+          std::this_thread::sleep_for(2ms);
+        }
+        controller->signal(SIGKILL);
+        const auto killed = Clock::now();
+        controller->wait(5s);
+        bool seen = false;
+        for (auto end = Clock::now() + 10s; !seen && Clock::now() < end;) {
+          while (!seen && client.take_event(ev)) {
+            unsigned long long j = 0, k = 0;
+            if (!parse_trip(ev.text, j, k)) continue;
+            seen = true;
+            periods.push_back(static_cast<double>(k - j) / stride);
+            wall_ms.push_back(
+                std::chrono::duration<double, std::milli>(Clock::now() - killed).count());
+          }
+          if (!seen) std::this_thread::sleep_for(1ms);
+        }
+        if (!seen) ++missed;
+      }
+      const auto status = client.poll_status();
+      server.signal(SIGTERM);
+      server.wait(10s);
+      std::vector<double> ms;
+      for (double p : periods) ms.push_back(p * stride * ts * 1e3);
+      std::printf("watchdog, %s, %d SIGKILLs of susp control --level force%s (watchdog %s):\n",
+                  name, kills, lockstep ? "" : ", publish 1 kHz",
+                  watchdog_periods.empty() ? "the default periods"
+                                           : (watchdog_periods + " periods").c_str());
+      std::printf("  fallback sample - last answered sample: %s\n",
+                  distribution(periods, lockstep ? "steps" : "publish periods").c_str());
+      if (!lockstep) std::printf("    = %s\n", distribution(ms, "ms").c_str());
+      std::printf("  wall time from the kill to the event (as this client saw it): %s\n",
+                  distribution(wall_ms, "ms").c_str());
+      std::printf(
+          "  trips while the controller drove: %d; kills without a trip event: %d; "
+          "status: %llu fallbacks, %llu watchdog trips\n",
+          spurious, missed,
+          static_cast<unsigned long long>(status ? status->controller_fallbacks : 0),
+          static_cast<unsigned long long>(status ? status->watchdog_trips : 0));
+    }
+  }
+
+  // The watchdog: no false trips over minutes of healthy realtime external control.
+  if (want("watchdog-false")) {
+    const int domain = 215, n = with_load ? 20 : 0;
+    const std::string uptime_before = load_average();
+    ChildProcess server(
+        SUSPD_PATH,
+        watchdog_set(realtime_args({"--scenario", scenarios + "active.yaml", "--pace", "realtime",
+                                    "--publish-rate", "1000", "--set", "controller.mode=external",
+                                    "--paused", "--controller-timeout", "5", "--domain",
+                                    std::to_string(domain)})),
+        log_dir + "/watchdog_false.log");
+    std::vector<std::unique_ptr<ChildProcess>> recorders;
+    for (int i = 0; i < n; ++i) {
+      recorders.push_back(std::make_unique<ChildProcess>(
+          SUSP_PATH,
+          std::vector<std::string>{"--domain", std::to_string(domain), "--timeout", "20", "record",
+                                   "--out", log_dir + "/wdload" + std::to_string(i) + ".csv",
+                                   "--for", std::to_string(minutes * 60.0 + 5.0)},
+          log_dir + "/wdload" + std::to_string(i) + ".log"));
+    }
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.client_id = "bench-watchdog";
+    o.subscribe_state = false;
+    dds::ServiceClient client(o);
+    if (!client.wait_for_status(20s) || !client.wait_for_event_writer(10s)) {
+      std::cerr << "no server\n";
+      return 4;
+    }
+    auto start_controller = [&](int i) {
+      return std::make_unique<ChildProcess>(
+          SUSP_PATH,
+          std::vector<std::string>{"--domain", std::to_string(domain), "control", "--level",
+                                   "force", "--scenario", scenarios + "active.yaml"},
+          log_dir + "/watchdog_false_control" + std::to_string(i) + ".log");
+    };
+    int restarts = 0;
+    auto controller = start_controller(0);
+    readers_matched(client, static_cast<std::uint32_t>(n + 1), 30s);
+    client.send(Resume{}, 5s);
+    std::vector<std::string> trips;
+    EventReport ev;
+    const auto end = Clock::now() + std::chrono::duration<double>(minutes * 60.0);
+    while (Clock::now() < end) {
+      while (client.take_event(ev)) {
+        if (ev.text.find("internal smc from") != std::string::npos) trips.push_back(ev.text);
+      }
+      // A controller that lost the vehicle is told so at its next answer and exits: a new one
+      // takes over, and the run goes on counting.
+      if (controller->wait(0ms)) controller = start_controller(++restarts);
+      std::this_thread::sleep_for(50ms);
+    }
+    const auto status = client.poll_status();
+    const std::string uptime_after = load_average();
+    controller->signal(SIGTERM);
+    controller->wait(10s);
+    for (auto& r : recorders) r->signal(SIGTERM);
+    server.signal(SIGTERM);
+    server.wait(10s);
+    for (auto& r : recorders) r->wait(10s);
+    const std::string late = line_with(log_dir + "/watchdog_false.log", "lateness of published");
+    std::printf(
+        "watchdog, false trips: %.1f min of healthy realtime external control (susp control "
+        "--level force, publish 1 kHz)%s, watchdog %s: %zu spurious fallbacks (status: %llu "
+        "fallbacks, %llu watchdog trips), controller restarts %d; daemon overruns %llu, late "
+        "samples %llu of %llu; load average before %s, after %s\n",
+        minutes, with_load ? " with 20 reliable recorders" : "",
+        watchdog_periods.empty() ? "default" : (watchdog_periods + " periods").c_str(),
+        trips.size(), static_cast<unsigned long long>(status ? status->controller_fallbacks : 0),
+        static_cast<unsigned long long>(status ? status->watchdog_trips : 0), restarts,
+        static_cast<unsigned long long>(status ? status->overruns : 0),
+        static_cast<unsigned long long>(status ? status->late_samples : 0),
+        static_cast<unsigned long long>(status ? status->step / 10 : 0), uptime_before.c_str(),
+        uptime_after.c_str());
+    for (const auto& t : trips) std::printf("  %s\n", t.c_str());
+    if (!late.empty())
+      std::printf("  daemon-side %s\n", late.substr(late.find("lateness")).c_str());
   }
 
   // ddsperf ping/pong beside them, same config.
