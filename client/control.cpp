@@ -76,6 +76,14 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       if (client.wait_for_status(std::chrono::milliseconds(200))) continue;  // paused server
       break;                                                                 // the server is gone
     }
+    // The server answers only refusals (another controller drives, a bad value, an answer
+    // after the watchdog took the vehicle back): checked without blocking, so the loop never
+    // makes the server wait, and before the mode is looked at, so that a controller that lost
+    // the vehicle learns it.
+    if (const auto ack = client.poll_ack(); ack && !ack->result.accepted) {
+      std::cerr << "susp control: refused: " << ack->result.reason << "\n";
+      return kRejected;
+    }
     const Sample& s = st.sample;
     // A sample published before 'mode external' took effect is not for an external
     // controller: the server would refuse the answer.
@@ -102,12 +110,6 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       answer.value = out.input.servo_input_m;
     }
     client.send_actuator(s.step, answer);
-    // The server answers only refusals (another controller drives, a bad value): checked
-    // without blocking, so the loop never makes the server wait.
-    if (const auto ack = client.poll_ack(); ack && !ack->result.accepted) {
-      std::cerr << "susp control: refused: " << ack->result.reason << "\n";
-      return kRejected;
-    }
     first = false;
     ++answered;
   }

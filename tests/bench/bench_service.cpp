@@ -396,8 +396,11 @@ int main(int argc, char** argv) {
       std::vector<double> periods, wall_ms;
       int spurious = 0, missed = 0;
       bool resumed = false;
-      for (int i = 0; i < kills; ++i) {
-        const std::string log = log_dir + "/watchdog_" + name + "_control.log";
+      // A controller that loses the vehicle before it is killed (a false trip) is counted and
+      // replaced; that attempt is not a kill.
+      for (int i = 0, attempt = 0; i < kills && attempt < 5 * kills; ++attempt) {
+        const std::string log =
+            log_dir + "/watchdog_" + name + "_control" + std::to_string(i) + ".log";
         auto controller = std::make_unique<ChildProcess>(
             SUSP_PATH,
             std::vector<std::string>{"--domain", std::to_string(domain), "control", "--level",
@@ -416,24 +419,39 @@ int main(int argc, char** argv) {
             }
             if (st && st->external_controller == id && st->mode == ControllerMode::kExternal)
               return st->step;
+            if (controller->wait(0ms)) return std::nullopt;  // refused: it lost the vehicle
             std::this_thread::sleep_for(5ms);
           }
           return std::nullopt;
         }();
+        EventReport ev;
         if (!drives_from) {
-          std::cerr << "controller " << i << " never drove; see " << log << "\n";
-          return 4;
+          ++spurious;
+          std::fprintf(stderr, "controller %d lost the vehicle before it was seen driving: %s\n",
+                       attempt, log.c_str());
+          while (client.take_event(ev)) {
+          }
+          continue;
         }
         // Drive for 2000 samples (0.2 s), watching for a trip that must not come.
-        EventReport ev;
-        for (auto end = Clock::now() + 20s; Clock::now() < end;) {
+        bool tripped = false;
+        for (auto end = Clock::now() + 20s; !tripped && Clock::now() < end;) {
           const auto st = client.poll_status();
           if (st && st->step >= *drives_from + 2000) break;
           while (client.take_event(ev)) {
-            if (ev.text.find("internal smc from") != std::string::npos) ++spurious;
+            if (ev.text.find("internal smc from") != std::string::npos) tripped = true;
           }
           std::this_thread::sleep_for(2ms);
         }
+        if (tripped) {
+          ++spurious;
+          std::fprintf(stderr, "controller %d lost the vehicle while driving: %s\n", attempt,
+                       ev.text.c_str());
+          controller->signal(SIGKILL);
+          controller->wait(5s);
+          continue;
+        }
+        ++i;
         controller->signal(SIGKILL);
         const auto killed = Clock::now();
         controller->wait(5s);
