@@ -76,6 +76,12 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       if (client.wait_for_status(std::chrono::milliseconds(200))) continue;  // paused server
       break;                                                                 // the server is gone
     }
+    // Answer the newest sample only. Behind (this process was not scheduled for a while, or
+    // the server caught up a late stretch), answering the waiting samples one by one would
+    // only send answers the server drops as stale, and keep the controller behind until its
+    // watchdog trips. In lockstep there is never more than one.
+    while (client.take_state(st)) {
+    }
     // The server answers only refusals (another controller drives, a bad value, an answer
     // after the watchdog took the vehicle back): checked without blocking, so the loop never
     // makes the server wait, and before the mode is looked at, so that a controller that lost
@@ -86,8 +92,16 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
     }
     const Sample& s = st.sample;
     // A sample published before 'mode external' took effect is not for an external
-    // controller: the server would refuse the answer.
-    if (s.mode != ControllerMode::kExternal) continue;
+    // controller: the server would refuse the answer. One after this controller drove means
+    // the vehicle was taken back (its watchdog, or a mode command): it is over, say so.
+    if (s.mode != ControllerMode::kExternal) {
+      if (answered == 0) continue;
+      std::cerr << fmt::format(
+          "susp control: vehicle '{}' left external mode at step {} (now {}): the server took it "
+          "back (see its events); answered {} samples\n",
+          o.vehicle, s.step, to_string(s.mode), answered);
+      return kRejected;
+    }
     State y = s.y;
     if (s.ftc.heave_substituted) {
       y[idx::kHeave] = s.estimate.z_m;

@@ -273,8 +273,9 @@ int main(int argc, char** argv) {
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
   app.add_option("--controller-timeout", opt.controller_timeout_s,
-                 "seconds to wait for the external controller's command before falling back to the "
-                 "internal smc")
+                 "the outer bound: wall-clock seconds without the external controller's command "
+                 "before falling back to the internal smc (the watchdog, "
+                 "controller.watchdog_periods, and a lost controller writer trip sooner)")
       ->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--realtime-priority", opt.realtime_priority,
                  "run the paced loop under SCHED_FIFO at this priority (1-99; needs root or "

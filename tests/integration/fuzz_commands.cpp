@@ -3,8 +3,8 @@
 // Random and malformed fault, control and actuator commands (unknown enums, NaN and inf,
 // huge and negative values, empty and over-long strings, unknown vehicles, unknown steps and
 // levels), sent in floods of 32. Prints: commands sent, acknowledged accepted / rejected with
-// a reason, unanswered by design (other vehicles; outside external mode an actuator command is
-// refused with the reason, so it is answered too);
+// a reason, unanswered by design (other vehicles; actuator commands outside external mode, of
+// which the server refuses the ones it reads);
 // daemon crashes; state-stream gaps; the daemon's resident memory before and after.
 // Exits 1 if the daemon died, the stream had a gap, a command to this vehicle went
 // unanswered, or memory grew by more than 8 MiB.
@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
   const long rss_before = rss_kib(server.pid());
   Fuzzer f(seed);
   long sent = 0, accepted = 0, rejected = 0, unanswered_by_design = 0, missing_acks = 0, gaps = 0,
-       states = 0;
+       states = 0, actuator_refusals = 0;
   std::uint64_t prev_step = 0;
   bool have_prev = false;
   const char* sensors = "heave";
@@ -198,9 +198,10 @@ int main(int argc, char** argv) {
         a.level = static_cast<std::uint8_t>(f.pick(256));
         for (double& v : a.value) v = f.number();
         raw.post(a);
-        // Outside external mode every answer is refused, with the reason (a controller that
-        // comes back after losing the vehicle must learn it); the ack's id is the step.
-        pending.push_back(a.step);
+        // Outside external mode an answer is refused with the reason when the server reads
+        // it, but the command reader keeps only the newest per vehicle (keep-last 1): of a
+        // flood, the older ones are never read. Their refusals are counted apart.
+        ++unanswered_by_design;
       }
     }
     // Every command to this vehicle is answered: collect the burst's acknowledgements.
@@ -208,6 +209,10 @@ int main(int argc, char** argv) {
     std::size_t got = 0;
     while (got < pending.size() && std::chrono::steady_clock::now() < deadline) {
       if (const auto ack = car.poll_ack()) {
+        if (ack->result.reason.find("is not in external mode") != std::string::npos) {
+          ++actuator_refusals;
+          continue;
+        }
         ++got;
         if (ack->result.accepted) {
           ++accepted;
@@ -235,9 +240,9 @@ int main(int argc, char** argv) {
   std::printf("fuzz campaign, seed %llu: %ld commands in %.1f s (%.0f/s)\n",
               static_cast<unsigned long long>(seed), sent, wall, static_cast<double>(sent) / wall);
   std::printf(
-      "  acknowledged: %ld accepted, %ld rejected with a reason; %ld unanswered by design; %ld "
-      "acks missing\n",
-      accepted, rejected, unanswered_by_design, missing_acks);
+      "  acknowledged: %ld accepted, %ld rejected with a reason; %ld unanswered by design (of "
+      "which %ld actuator commands refused outside external mode); %ld acks missing\n",
+      accepted, rejected, unanswered_by_design, actuator_refusals, missing_acks);
   std::printf("  daemon crashes: %d (exit code on SIGTERM: %d); state samples %ld, gaps %ld\n",
               alive ? 0 : 1, rc ? *rc : -1, states, gaps);
   std::printf("  daemon resident memory: %ld KiB before, %ld KiB after (%+ld KiB)\n", rss_before,
