@@ -14,16 +14,16 @@ gen="${BUILD_DIR:-$root/build}/idl"
 [[ -f "$gen/suspftc.h" ]] || { echo "fuzz: $gen/suspftc.h missing: build the project first" >&2; exit 2; }
 cxx=${CXX_FUZZ:-clang++-14}
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$root/common/include" -I/usr/include/eigen3 -I"$gen")
-# The domain library's sources, whatever they are (the DDS layer's dds_*.cpp need Cyclone;
+       -I"$root/common/include" -I"$root/common/src" -I/usr/include/eigen3 -I"$gen")
+# The domain modules' sources, whatever they are (the DDS layer's dds/*.cpp need Cyclone;
 # fuzz_messages adds the one it tests): a new source file cannot leave the targets unlinked.
 srcs=()
-for s in "$root"/common/src/*.cpp; do [[ $(basename "$s") == dds_* ]] || srcs+=("$s"); done
+for s in "$root"/common/src/*/*.cpp; do [[ $s == */common/src/dds/* ]] || srcs+=("$s"); done
 libs=(-lyaml-cpp -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense -lfmt)
 echo "fuzz: building the targets with $cxx"
 "$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_scenario.cpp" "${srcs[@]}" "${libs[@]}" -o "$out/fuzz_scenario" &
 first=$!
-"$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_messages.cpp" "$root/common/src/dds_messages.cpp" "${srcs[@]}" "${libs[@]}" \
+"$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_messages.cpp" "$root/common/src/dds/messages.cpp" "${srcs[@]}" "${libs[@]}" \
   -o "$out/fuzz_messages"
 wait "$first"
 mkdir -p "$out/corpus_scenario" "$out/corpus_messages"

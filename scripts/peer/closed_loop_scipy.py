@@ -5,7 +5,7 @@ interval at a time with scipy.integrate.solve_ivp(method='LSODA').
 
 Its equations are written from docs/model-reference.md (§2-5, §7); the C++ sources
 (common/include/suspftc/model/parameters.hpp, control/smc_cascade.hpp, sim/integrator.hpp,
-common/src/simulation.cpp) were read for their defaults and for what a sample is (filter
+common/src/sim/simulation.cpp) were read for their defaults and for what a sample is (filter
 discretisation, clipping, the instant the accelerations are taken). Integrator, code and
 arithmetic are independent of suspd's; a misreading the two share would not show. What it
 simulates:

@@ -1,8 +1,9 @@
+#include "suspftc/dds/messages.hpp"
+
 #include <fmt/format.h>
 
 #include <type_traits>
 
-#include "suspftc/dds/messages.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::dds {

@@ -1,7 +1,8 @@
+#include "suspftc/dds/server.hpp"
+
 #include <fmt/format.h>
 
 #include "suspftc/dds/messages.hpp"
-#include "suspftc/dds/server.hpp"
 
 namespace suspftc::dds {
 

@@ -12,7 +12,7 @@
 #include <map>
 #include <set>
 
-#include "campaign_internal.hpp"
+#include "internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
 
 namespace suspftc::campaign::detail {

@@ -1,10 +1,11 @@
+#include "suspftc/dds/client.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <random>
 #include <thread>
 
-#include "suspftc/dds/client.hpp"
 #include "suspftc/dds/messages.hpp"
 
 namespace suspftc::dds {

@@ -1,8 +1,9 @@
+#include "suspftc/dds/endpoints.hpp"
+
 #include <fmt/format.h>
 
 #include <thread>
 
-#include "suspftc/dds/endpoints.hpp"
 #include "suspftc/dds/entity.hpp"
 
 namespace suspftc::dds {

@@ -7,7 +7,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "campaign_internal.hpp"
+#include "internal.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 namespace suspftc::campaign::detail {

@@ -1,3 +1,5 @@
+#include "suspftc/campaign/spec.hpp"
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
@@ -11,8 +13,7 @@
 #include <sstream>
 #include <tuple>
 
-#include "schema_reader.hpp"
-#include "suspftc/campaign/spec.hpp"
+#include "config/schema_reader.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 namespace suspftc::campaign {

@@ -13,7 +13,7 @@
 #include <sstream>
 #include <thread>
 
-#include "campaign_internal.hpp"
+#include "internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
 // Generated at build time (cmake/version.cmake); a build outside CMake (scripts/fuzz.sh) has
 // no version to say.
