@@ -4,7 +4,7 @@ python3-scipy): the paper-active scenario (scenarios/paper/active.yaml) integrat
 interval at a time with scipy.integrate.solve_ivp(method='LSODA').
 
 Its equations are written from docs/model-reference.md (§2-5, §7); the C++ sources
-(common/include/suspftc/model/parameters.hpp, control/smc_cascade.hpp, sim/integrator.hpp,
+(common/include/suspftc/model/parameters.hpp, control/smc_cascade.hpp, integrate/integrator.hpp,
 common/src/sim/simulation.cpp) were read for their defaults and for what a sample is (filter
 discretisation, clipping, the instant the accelerations are taken). Integrator, code and
 arithmetic are independent of suspd's; a misreading the two share would not show. What it
@@ -201,7 +201,7 @@ class SmcCascade:
 
 # --- The sampled loop ---------------------------------------------------------------------
 def atol_vector(rtol):
-    """rtol times suspd's per-state nominal scales (SolverOptions, sim/integrator.hpp)."""
+    """rtol times suspd's per-state nominal scales (SolverOptions, integrate/integrator.hpp)."""
     a = np.empty(22)
     a[ZU], a[DZU], a[P], a[ZV] = 1e-2, 1e-1, 1e6, 1e-4
     a[[Z, DZ, TH, DTH, PH, DPH]] = [1e-2, 1e-1, 1e-2, 1e-1, 1e-2, 1e-1]

@@ -1,4 +1,4 @@
-#include "suspftc/sim/integrator.hpp"
+#include "suspftc/integrate/integrator.hpp"
 
 #include "suspftc/integrate/cvode_integrator.hpp"
 #include "suspftc/integrate/explicit_rk.hpp"

@@ -4,7 +4,7 @@
 // the constructor and released in reverse order. Every SUNDIALS return code is checked.
 #include <memory>
 
-#include "suspftc/sim/integrator.hpp"
+#include "suspftc/integrate/integrator.hpp"
 
 namespace suspftc {
 

@@ -16,7 +16,7 @@
 // Integration is in local extrapolation mode: the higher-order solution is kept.
 #include <array>
 
-#include "suspftc/sim/integrator.hpp"
+#include "suspftc/integrate/integrator.hpp"
 
 namespace suspftc {
 

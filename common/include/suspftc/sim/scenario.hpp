@@ -11,9 +11,9 @@
 #include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/estimation/heave_observer.hpp"
 #include "suspftc/faults/fault_model.hpp"
+#include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/parameters.hpp"
 #include "suspftc/model/road.hpp"
-#include "suspftc/sim/integrator.hpp"
 
 namespace suspftc {
 

@@ -20,9 +20,9 @@
 #include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/estimation/heave_observer.hpp"
 #include "suspftc/faults/fault_model.hpp"
+#include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/plant.hpp"
 #include "suspftc/model/road.hpp"
-#include "suspftc/sim/integrator.hpp"
 #include "suspftc/sim/scenario.hpp"
 
 namespace suspftc {
