@@ -46,3 +46,7 @@ if(SUSPFTC_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# Which module may depend on which (README, What is here): checked on the finished target graph.
+include(cmake/layering.cmake)
+suspftc_check_layering()

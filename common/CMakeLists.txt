@@ -1,33 +1,74 @@
-# The domain library. Physics (model/), control (control/) and configuration know nothing
-# of DDS or SUNDIALS; only integrate/ (CVODE) touches SUNDIALS.
-add_library(suspftc_common STATIC
-  src/util/require.cpp
-  src/util/names.cpp
-  src/util/sample_time.cpp
-  src/model/parameters.cpp
-  src/model/plant.cpp
-  src/model/road.cpp
-  src/control/controller.cpp
-  src/control/smc_cascade.cpp
-  src/sim/simulation.cpp
-  src/integrate/integrator.cpp
-  src/integrate/explicit_rk.cpp
-  src/integrate/cvode_integrator.cpp
-  src/io/csv_recorder.cpp
-  src/config/scenario_loader.cpp
-  src/faults/sensors.cpp
-  src/faults/fault_model.cpp
-  src/estimation/heave_observer.cpp
-  src/estimation/ftc_supervisor.cpp
-  src/service/world.cpp
-  src/campaign/spec.cpp
-  src/campaign/rows.cpp
-  src/campaign/runner.cpp
-  src/campaign/summary.cpp
-)
-target_include_directories(suspftc_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Private headers beside their sources (src/config/schema_reader.hpp, read by campaign/ too).
-target_include_directories(suspftc_common PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The domain library, one static library per module: common/include/suspftc/<module>/ holds a
+# module's headers, common/src/<module>/ its sources and private headers, and suspftc_<module>
+# builds them. A dependency is PUBLIC when the module's headers include the other module,
+# PRIVATE when only its sources do. The graph states the architecture, and
+# cmake/layering.cmake refuses a configuration that breaks it: physics (model), control,
+# faults, estimation and util reach neither DDS nor SUNDIALS; only integrate links SUNDIALS,
+# privately; only dds links Cyclone and the generated wire types.
+set(SUSPFTC_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# suspftc_module(<module> SOURCES ... [PUBLIC ...] [PRIVATE ...])
+function(suspftc_module module)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;PUBLIC;PRIVATE")
+  add_library(suspftc_${module} STATIC ${arg_SOURCES})
+  target_include_directories(suspftc_${module} PUBLIC ${SUSPFTC_INCLUDE_DIR})
+  target_link_libraries(suspftc_${module} PUBLIC ${arg_PUBLIC} PRIVATE ${arg_PRIVATE} suspftc_warnings)
+  set_property(GLOBAL APPEND PROPERTY SUSPFTC_MODULES ${module})
+endfunction()
+
+suspftc_module(util
+  SOURCES src/util/require.cpp src/util/names.cpp src/util/sample_time.cpp
+  PRIVATE fmt::fmt)
+suspftc_module(model
+  SOURCES src/model/parameters.cpp src/model/plant.cpp src/model/road.cpp
+  PUBLIC Eigen3::Eigen
+  PRIVATE suspftc_util fmt::fmt)
+suspftc_module(faults
+  SOURCES src/faults/sensors.cpp src/faults/fault_model.cpp
+  PUBLIC suspftc_model
+  PRIVATE suspftc_util fmt::fmt)
+suspftc_module(control
+  SOURCES src/control/controller.cpp src/control/smc_cascade.cpp
+  PUBLIC suspftc_model
+  PRIVATE suspftc_util fmt::fmt)
+suspftc_module(estimation
+  SOURCES src/estimation/heave_observer.cpp src/estimation/ftc_supervisor.cpp
+  PUBLIC suspftc_model suspftc_faults
+  PRIVATE suspftc_control suspftc_util fmt::fmt)  # control: sat()
+# The integrator seam (integrate/integrator.hpp), the solver options, the explicit pairs and
+# CVODE. make_integrator builds any of them, so the seam lives here and sim sits above it.
+suspftc_module(integrate
+  SOURCES src/integrate/integrator.cpp src/integrate/explicit_rk.cpp
+          src/integrate/cvode_integrator.cpp
+  PUBLIC suspftc_model
+  PRIVATE suspftc_util fmt::fmt SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
+          SUNDIALS::sunlinsoldense)
+suspftc_module(sim
+  SOURCES src/sim/simulation.cpp
+  PUBLIC suspftc_model suspftc_control suspftc_faults suspftc_estimation suspftc_integrate
+  PRIVATE suspftc_util fmt::fmt)
+# Scenario files. The loader checks what it read with validate(Scenario), sim's one check of a
+# scenario, so it sits above sim. yaml-cpp stays private (src/config/schema_reader.hpp).
+suspftc_module(config
+  SOURCES src/config/scenario_loader.cpp
+  PUBLIC suspftc_sim
+  PRIVATE yaml-cpp fmt::fmt)
+suspftc_module(io
+  SOURCES src/io/csv_recorder.cpp
+  PUBLIC suspftc_sim
+  PRIVATE fmt::fmt)
+# World control: commands, live faults, the status; no DDS.
+suspftc_module(service
+  SOURCES src/service/world.cpp
+  PUBLIC suspftc_sim suspftc_util
+  PRIVATE fmt::fmt)
+suspftc_module(campaign
+  SOURCES src/campaign/spec.cpp src/campaign/rows.cpp src/campaign/runner.cpp
+          src/campaign/summary.cpp
+  PUBLIC suspftc_config suspftc_faults suspftc_sim
+  PRIVATE yaml-cpp fmt::fmt Threads::Threads)
+# The campaign's specification reads YAML with config's schema reader (config/schema_reader.hpp).
+target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The code version a campaign records (campaign.json): git describe at build time.
 set(SUSPFTC_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/suspftc_version.hpp)
 add_custom_target(suspftc_version
@@ -35,19 +76,21 @@ add_custom_target(suspftc_version
           -DFALLBACK=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
   BYPRODUCTS ${SUSPFTC_VERSION_HEADER}
   VERBATIM)
-add_dependencies(suspftc_common suspftc_version)
-target_include_directories(suspftc_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(suspftc_common
-  PUBLIC Eigen3::Eigen fmt::fmt Threads::Threads
-  PRIVATE suspftc_warnings yaml-cpp SUNDIALS::cvode SUNDIALS::nvecserial
-          SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+add_dependencies(suspftc_campaign suspftc_version)
+target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # The DDS layer: RAII owners of Cyclone entities, QoS, the message <-> domain conversion, and
 # the server's and the clients' ends in domain types. Only this library sees the generated
 # types: suspftc_idl is private, so the server and the clients cannot include suspftc.h (a
 # test of the wire links suspftc_idl itself).
-add_library(suspftc_dds STATIC src/dds/endpoints.cpp src/dds/messages.cpp src/dds/client.cpp
-                               src/dds/server.cpp)
-target_include_directories(suspftc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(suspftc_dds PUBLIC suspftc_common CycloneDDS::ddsc
-                                  PRIVATE suspftc_idl suspftc_warnings)
+suspftc_module(dds
+  SOURCES src/dds/endpoints.cpp src/dds/messages.cpp src/dds/client.cpp src/dds/server.cpp
+  PUBLIC suspftc_service CycloneDDS::ddsc
+  PRIVATE suspftc_idl suspftc_util fmt::fmt Threads::Threads)
+
+# Everything but the DDS layer, for the server, the clients and the tests to link in one word
+# (with fmt and threads, which they had from the single library this replaces).
+add_library(suspftc_common INTERFACE)
+target_link_libraries(suspftc_common INTERFACE
+  suspftc_util suspftc_model suspftc_faults suspftc_control suspftc_estimation suspftc_integrate
+  suspftc_sim suspftc_config suspftc_io suspftc_service suspftc_campaign fmt::fmt Threads::Threads)

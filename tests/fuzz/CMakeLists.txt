@@ -7,7 +7,7 @@ add_test(NAME fault_fuzz_bounded COMMAND fault_fuzz --sequences 300 --seed 2)
 set_tests_properties(fault_fuzz_bounded PROPERTIES LABELS unit TIMEOUT 120)
 
 add_executable(fault_fuzz_live fault_fuzz_live.cpp)
-target_link_libraries(fault_fuzz_live PRIVATE suspftc_dds CLI11::CLI11 suspftc_warnings)
+target_link_libraries(fault_fuzz_live PRIVATE suspftc_dds suspftc_common CLI11::CLI11 suspftc_warnings)
 target_include_directories(fault_fuzz_live PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
 target_compile_definitions(fault_fuzz_live PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"
                                                    SUSP_PATH="$<TARGET_FILE:susp>"

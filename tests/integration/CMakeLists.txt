@@ -2,7 +2,7 @@ include(GoogleTest)
 # Integration tests: the real suspd as a separate process, real Cyclone DDS over loopback
 # (scripts/dds-loopback.xml), one DDS domain per test so that ctest -j runs them side by side.
 add_executable(test_controller test_controller.cpp)
-target_link_libraries(test_controller PRIVATE suspftc_dds suspftc_warnings)
+target_link_libraries(test_controller PRIVATE suspftc_dds suspftc_config suspftc_warnings)
 
 # One GoogleTest executable per suite, linked to the DDS layer, told where the real
 # binaries are, discovered with the loopback config. Extra arguments are test properties

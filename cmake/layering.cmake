@@ -1,0 +1,190 @@
+# The architecture as a configure-time check (called at the end of the top-level
+# CMakeLists.txt, once every target exists). It walks the link libraries of the module targets
+# that common/CMakeLists.txt declares (suspftc_module) and stops the configuration with
+# FATAL_ERROR, naming the chain of targets, when
+#   - a module other than dds reaches Cyclone DDS or the generated wire types (suspftc_idl),
+#   - model, control, faults, estimation or util reach SUNDIALS, even only as what their
+#     consumers link,
+#   - a module other than integrate compiles against SUNDIALS (links it, or reaches it as a
+#     usage requirement rather than privately through integrate),
+#   - the module targets link each other in a cycle,
+#   - a module's header includes a module its target does not reach publicly, or a module's
+#     source one its target does not link: the include paths are shared, so the build would not
+#     catch it otherwise. Cyclone's and the wire types' headers belong to dds, SUNDIALS's to
+#     integrate's sources.
+
+set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io service campaign)
+set(SUSPFTC_NO_SUNDIALS util model faults control estimation)
+set(SUSPFTC_DDS_PATTERN "cyclonedds|ddsc|suspftc_idl|suspftc_dds")
+set(SUSPFTC_SUNDIALS_PATTERN "sundials")
+
+# The items a target links, as written, without CMake's directory markers (::@...).
+function(_suspftc_items target property out)
+  get_target_property(items ${target} ${property})
+  set(kept "")
+  foreach(item IN LISTS items)
+    if(item AND NOT item MATCHES "^::@" AND NOT item MATCHES "-NOTFOUND$")
+      list(APPEND kept "${item}")
+    endif()
+  endforeach()
+  set(${out} "${kept}" PARENT_SCOPE)
+endfunction()
+
+# What `target` reaches through its link libraries: every item, each with the chain that leads
+# there ("a -> b -> c"). ALL follows every edge, also a static library's private dependencies
+# (they appear in its link interface as $<LINK_ONLY:...>, linked into whatever links it);
+# USAGE follows only the edges the target compiles against (its own libraries, then the
+# PUBLIC / INTERFACE ones of each); INTERFACE only what its consumers compile against (its
+# PUBLIC libraries and theirs). Sets <out>_items and, for the item at index n, <out>_via_n.
+function(suspftc_reach target mode out)
+  set(reached "")
+  set(chains "")
+  set(queue "")
+  set(queue_chains "")
+  if(mode STREQUAL "INTERFACE")
+    _suspftc_items(${target} INTERFACE_LINK_LIBRARIES direct)
+  else()
+    _suspftc_items(${target} LINK_LIBRARIES direct)
+  endif()
+  foreach(item IN LISTS direct)
+    list(APPEND queue "${item}")
+    list(APPEND queue_chains "${target} -> ${item}")
+  endforeach()
+  while(queue)
+    list(POP_FRONT queue item)
+    list(POP_FRONT queue_chains chain)
+    if(item MATCHES "^\\$<LINK_ONLY:(.+)>$")
+      if(NOT mode STREQUAL "ALL")
+        continue()
+      endif()
+      set(item "${CMAKE_MATCH_1}")
+    endif()
+    if(item IN_LIST reached)
+      continue()
+    endif()
+    list(APPEND reached "${item}")
+    string(REPLACE ";" "," chain_text "${chain}")
+    list(APPEND chains "${chain_text}")
+    if(TARGET "${item}")
+      get_target_property(aliased "${item}" ALIASED_TARGET)
+      set(real "${item}")
+      if(aliased)
+        set(real "${aliased}")
+      endif()
+      _suspftc_items("${real}" INTERFACE_LINK_LIBRARIES next)
+      foreach(n IN LISTS next)
+        list(APPEND queue "${n}")
+        list(APPEND queue_chains "${chain} -> ${n}")
+      endforeach()
+    endif()
+  endwhile()
+  set(${out}_items "${reached}" PARENT_SCOPE)
+  set(i 0)
+  foreach(c IN LISTS chains)
+    set(${out}_via_${i} "${c}" PARENT_SCOPE)
+    math(EXPR i "${i} + 1")
+  endforeach()
+endfunction()
+
+# Fails when an item `target` reaches (mode ALL or USAGE) matches `pattern` (lower case).
+function(_suspftc_forbid target mode pattern what)
+  suspftc_reach(${target} ${mode} r)
+  set(i 0)
+  foreach(item IN LISTS r_items)
+    string(TOLOWER "${item}" lower)
+    if(lower MATCHES "${pattern}")
+      message(FATAL_ERROR "layering: ${target} ${what} (${item}), through: ${r_via_${i}}. "
+                          "README, What is here, says which module may depend on which.")
+    endif()
+    math(EXPR i "${i} + 1")
+  endforeach()
+endfunction()
+
+# Depth-first search for a cycle among the module targets.
+function(_suspftc_visit target stack)
+  list(APPEND stack ${target})
+  list(FIND stack ${target} first)
+  list(LENGTH stack depth)
+  math(EXPR last "${depth} - 1")
+  if(first LESS last)
+    string(REPLACE ";" " -> " text "${stack}")
+    message(FATAL_ERROR "layering: the module targets link each other in a cycle: ${text}")
+  endif()
+  get_property(done GLOBAL PROPERTY _SUSPFTC_ACYCLIC)
+  if(target IN_LIST done)
+    return()
+  endif()
+  _suspftc_items(${target} LINK_LIBRARIES direct)
+  foreach(item IN LISTS direct)
+    if(item MATCHES "^suspftc_" AND TARGET ${item})
+      _suspftc_visit(${item} "${stack}")
+    endif()
+  endforeach()
+  set_property(GLOBAL APPEND PROPERTY _SUSPFTC_ACYCLIC ${target})
+endfunction()
+
+# The modules (suspftc_<m>) among the items a target reaches.
+function(_suspftc_modules_of items out)
+  set(mods "")
+  foreach(item IN LISTS items)
+    if(item MATCHES "^suspftc_(.+)$")
+      list(APPEND mods "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  set(${out} "${mods}" PARENT_SCOPE)
+endfunction()
+
+# Fails when one of `files` includes a module outside `allowed`, or a third-party header
+# that is not the module's to include.
+function(_suspftc_check_includes module kind files allowed)
+  foreach(file IN LISTS files)
+    file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include")
+    file(RELATIVE_PATH rel "${PROJECT_SOURCE_DIR}" "${file}")
+    foreach(line IN LISTS lines)
+      if(line MATCHES "#[ \t]*include[ \t]*[\"<]suspftc/([a-z_]+)/")
+        if(NOT CMAKE_MATCH_1 IN_LIST allowed)
+          message(FATAL_ERROR "layering: ${rel} includes the module ${CMAKE_MATCH_1}, which "
+                              "suspftc_${module} does not link ${kind}: ${line}")
+        endif()
+      elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](dds/|suspftc\\.h)" AND NOT module STREQUAL "dds")
+        message(FATAL_ERROR "layering: ${rel} includes Cyclone or the wire types, which only "
+                            "the dds module sees: ${line}")
+      elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](cvode|sundials|nvector|sunlinsol|sunmatrix)/"
+             AND NOT (module STREQUAL "integrate" AND kind STREQUAL "at all"))
+        message(FATAL_ERROR "layering: ${rel} includes SUNDIALS, which only the integrate "
+                            "module's sources see: ${line}")
+      endif()
+    endforeach()
+  endforeach()
+endfunction()
+
+function(suspftc_check_layering)
+  get_property(modules GLOBAL PROPERTY SUSPFTC_MODULES)
+  set_property(GLOBAL PROPERTY _SUSPFTC_ACYCLIC "")
+  foreach(m IN LISTS modules)
+    _suspftc_visit(suspftc_${m} "")
+  endforeach()
+  foreach(m IN LISTS SUSPFTC_NO_DDS)
+    _suspftc_forbid(suspftc_${m} ALL "${SUSPFTC_DDS_PATTERN}" "reaches DDS")
+  endforeach()
+  foreach(m IN LISTS SUSPFTC_NO_SUNDIALS)
+    _suspftc_forbid(suspftc_${m} ALL "${SUSPFTC_SUNDIALS_PATTERN}" "reaches SUNDIALS")
+  endforeach()
+  foreach(m IN LISTS modules)
+    if(NOT m STREQUAL "integrate")
+      _suspftc_forbid(suspftc_${m} USAGE "${SUSPFTC_SUNDIALS_PATTERN}"
+                      "compiles against SUNDIALS, which is integrate's own")
+    endif()
+  endforeach()
+  # Headers may include what the module reaches publicly, sources what it compiles against.
+  foreach(m IN LISTS modules)
+    suspftc_reach(suspftc_${m} INTERFACE p)
+    _suspftc_modules_of("${p_items}" header_allowed)
+    suspftc_reach(suspftc_${m} USAGE u)
+    _suspftc_modules_of("${u_items}" source_allowed)
+    file(GLOB headers "${PROJECT_SOURCE_DIR}/common/include/suspftc/${m}/*.hpp")
+    file(GLOB_RECURSE sources "${PROJECT_SOURCE_DIR}/common/src/${m}/*")
+    _suspftc_check_includes(${m} "publicly" "${headers}" "${m};${header_allowed}")
+    _suspftc_check_includes(${m} "at all" "${sources}" "${m};${source_allowed}")
+  endforeach()
+endfunction()
