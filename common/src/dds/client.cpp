@@ -22,25 +22,18 @@ std::chrono::milliseconds left_of(Clock::time_point start, std::chrono::millisec
 struct ServiceClient::Impl {
   explicit Impl(const ClientOptions& o)
       : options(o),
-        participant(o.domain),
-        state_topic(participant, kStateTopic),
-        fault_topic(participant, kFaultTopic),
-        control_topic(participant, kControlTopic),
-        ack_topic(participant, kAckTopic),
-        event_topic(participant, kEventTopic),
-        status_topic(participant, kStatusTopic),
-        actuator_topic(participant, kActuatorTopic),
-        ack_reader(participant, ack_topic, TopicKind::kAck),
-        event_reader(participant, event_topic, TopicKind::kEvent),
-        status_reader(participant, status_topic, TopicKind::kStatus),
-        fault_writer(participant, fault_topic, TopicKind::kCommand),
-        control_writer(participant, control_topic, TopicKind::kCommand),
-        actuator_writer(participant, actuator_topic, TopicKind::kActuator),
-        state_ws(participant),
+        topics(o.domain),
+        ack_reader(topics.participant, topics.ack, TopicKind::kAck),
+        event_reader(topics.participant, topics.event, TopicKind::kEvent),
+        status_reader(topics.participant, topics.status, TopicKind::kStatus),
+        fault_writer(topics.participant, topics.fault, TopicKind::kCommand),
+        control_writer(topics.participant, topics.control, TopicKind::kCommand),
+        actuator_writer(topics.participant, topics.actuator, TopicKind::kActuator),
+        state_ws(topics.participant),
         // Command ids start at a random point so two runs of a client never confuse acks.
         next_command_id(std::random_device{}() * 1000003ull + 1) {
     if (o.subscribe_state) {
-      state_reader.emplace(participant, state_topic,
+      state_reader.emplace(topics.participant, topics.state,
                            o.best_effort_state ? TopicKind::kStateBestEffort : TopicKind::kState,
                            o.state_depth);
       state_ws.attach_reader(state_reader->get());
@@ -67,9 +60,7 @@ struct ServiceClient::Impl {
   }
 
   ClientOptions options;
-  Participant participant;
-  Topic state_topic, fault_topic, control_topic, ack_topic, event_topic, status_topic,
-      actuator_topic;
+  DomainTopics topics;  // first, so its participant outlives (and deletes) the endpoints
   std::optional<Reader<suspftc_msg_VehicleState>> state_reader;
   Reader<suspftc_msg_CommandAck> ack_reader;
   Reader<suspftc_msg_SimEventMsg> event_reader;

@@ -78,6 +78,18 @@ Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind) {
                          "dds_create_topic"));
 }
 
+Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
+                       int depth) {
+  Qos qos;
+  apply_qos(qos.get(), kind, depth);
+  if (is_writer) {
+    return Entity(
+        check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
+  }
+  return Entity(
+      check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
+}
+
 std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer) {
   if (is_writer) {
     dds_publication_matched_status_t st;

@@ -5,16 +5,10 @@
 #include <type_traits>
 
 #include "suspftc/util/names.hpp"
+#include "suspftc/util/overloaded.hpp"
 
 namespace suspftc::dds {
 namespace {
-
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
 
 // The enumerations that travel as octets: an unknown value is a reason, never a default.
 std::optional<std::string> check_mode(std::uint8_t v) {
@@ -337,30 +331,39 @@ EventReport from_msg(const suspftc_msg_SimEventMsg& m) {
 
 // --- suspftc/status -----------------------------------------------------------------------
 
+namespace {
+// The status fields that travel as they are, named alike on both sides: one list for both
+// directions, so a field cannot be sent and not read.
+template <class From, class To>
+void copy_plain_fields(const From& from, To& to) {
+  to.rtf_target = from.rtf_target;
+  to.rtf_measured = from.rtf_measured;
+  to.step = from.step;
+  to.sim_time_s = from.sim_time_s;
+  to.sample_period_s = from.sample_period_s;
+  to.detection_delay_s = from.detection_delay_s;
+  to.overruns = from.overruns;
+  to.late_samples = from.late_samples;
+  to.solver_steps = from.solver_steps;
+  to.solver_failures = from.solver_failures;
+  to.commands_accepted = from.commands_accepted;
+  to.commands_rejected = from.commands_rejected;
+  to.controller_fallbacks = from.controller_fallbacks;
+  to.state_readers = from.state_readers;
+}
+}  // namespace
+
 void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   put_string(out.vehicle_id, s.vehicle_id);
   put_string(out.pace, to_string(s.pace));
-  out.rtf_target = s.rtf_target;
-  out.rtf_measured = s.rtf_measured;
   out.paused = s.paused;
   out.halted = s.halted;
-  out.step = s.step;
-  out.sim_time_s = s.sim_time_s;
-  out.sample_period_s = s.sample_period_s;
   out.controller_mode = static_cast<std::uint8_t>(s.mode);
   out.ftc_enabled = s.ftc_enabled;
-  out.detection_delay_s = s.detection_delay_s;
   for (int i = 0; i < kNumSensors; ++i) out.faults[i] = s.faults[i];
   out.ftc_action = static_cast<std::uint8_t>(s.ftc_action);
-  out.overruns = s.overruns;
-  out.late_samples = s.late_samples;
-  out.solver_steps = s.solver_steps;
-  out.solver_failures = s.solver_failures;
-  out.commands_accepted = s.commands_accepted;
-  out.commands_rejected = s.commands_rejected;
-  out.controller_fallbacks = s.controller_fallbacks;
   put_string(out.external_controller, s.external_controller);
-  out.state_readers = s.state_readers;
+  copy_plain_fields(s, out);
 }
 
 Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
@@ -373,26 +376,13 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
   s.vehicle_id = get_string(m.vehicle_id);
   s.pace = *p;
-  s.rtf_target = m.rtf_target;
-  s.rtf_measured = m.rtf_measured;
   s.paused = flag(m.paused);
   s.halted = flag(m.halted);
-  s.step = m.step;
-  s.sim_time_s = m.sim_time_s;
-  s.sample_period_s = m.sample_period_s;
   s.mode = static_cast<ControllerMode>(m.controller_mode);
   s.ftc_enabled = flag(m.ftc_enabled);
-  s.detection_delay_s = m.detection_delay_s;
   s.ftc_action = static_cast<FtcAction>(m.ftc_action);
-  s.overruns = m.overruns;
-  s.late_samples = m.late_samples;
-  s.solver_steps = m.solver_steps;
-  s.solver_failures = m.solver_failures;
-  s.commands_accepted = m.commands_accepted;
-  s.commands_rejected = m.commands_rejected;
-  s.controller_fallbacks = m.controller_fallbacks;
   s.external_controller = get_string(m.external_controller);
-  s.state_readers = m.state_readers;
+  copy_plain_fields(m, s);
   return s;
 }
 

@@ -9,23 +9,17 @@ namespace suspftc::dds {
 struct ServerPort::Impl {
   explicit Impl(const ServerOptions& o)
       : options(o),
-        participant(o.domain),
-        state_topic(participant, kStateTopic),
-        fault_topic(participant, kFaultTopic),
-        control_topic(participant, kControlTopic),
-        ack_topic(participant, kAckTopic),
-        event_topic(participant, kEventTopic),
-        status_topic(participant, kStatusTopic),
-        actuator_topic(participant, kActuatorTopic),
-        state_writer(participant, state_topic, TopicKind::kState, o.state_writer_depth),
-        ack_writer(participant, ack_topic, TopicKind::kAck),
-        event_writer(participant, event_topic, TopicKind::kEvent),
-        status_writer(participant, status_topic, TopicKind::kStatus),
-        fault_reader(participant, fault_topic, TopicKind::kCommand),
-        control_reader(participant, control_topic, TopicKind::kCommand),
-        actuator_reader(participant, actuator_topic, TopicKind::kActuator, o.actuator_reader_depth),
-        waitset(participant),
-        actuator_waitset(participant) {
+        topics(o.domain),
+        state_writer(topics.participant, topics.state, TopicKind::kState, o.state_writer_depth),
+        ack_writer(topics.participant, topics.ack, TopicKind::kAck),
+        event_writer(topics.participant, topics.event, TopicKind::kEvent),
+        status_writer(topics.participant, topics.status, TopicKind::kStatus),
+        fault_reader(topics.participant, topics.fault, TopicKind::kCommand),
+        control_reader(topics.participant, topics.control, TopicKind::kCommand),
+        actuator_reader(topics.participant, topics.actuator, TopicKind::kActuator,
+                        o.actuator_reader_depth),
+        waitset(topics.participant),
+        actuator_waitset(topics.participant) {
     fault_reader.watch_arrivals();
     control_reader.watch_arrivals();
     waitset.attach_reader(fault_reader.get());
@@ -59,10 +53,7 @@ struct ServerPort::Impl {
   }
 
   ServerOptions options;
-  // Participant first, so it outlives (and deletes) its children.
-  Participant participant;
-  Topic state_topic, fault_topic, control_topic, ack_topic, event_topic, status_topic,
-      actuator_topic;
+  DomainTopics topics;  // first, so its participant outlives (and deletes) the endpoints
   Writer<suspftc_msg_VehicleState> state_writer;
   Writer<suspftc_msg_CommandAck> ack_writer;
   Writer<suspftc_msg_SimEventMsg> event_writer;

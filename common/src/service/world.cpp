@@ -5,21 +5,25 @@
 #include <cmath>
 
 #include "suspftc/util/names.hpp"
+#include "suspftc/util/overloaded.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
 namespace {
 
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
-
 Scenario with_seed(Scenario s, std::optional<std::uint64_t> seed) {
   if (seed) s.seed = *seed;
   return s;
+}
+
+// An answer that takes effect at the current sample.
+CommandResult answer_now(bool accepted, std::string reason, const Simulation& sim) {
+  CommandResult r;
+  r.accepted = accepted;
+  r.reason = std::move(reason);
+  r.effect_step = sim.step_index();
+  r.effect_time_s = sim.time_s();
+  return r;
 }
 
 }  // namespace
@@ -61,22 +65,12 @@ World::World(const Scenario& scenario, Pace pace, double rtf)
 
 CommandResult World::reject(std::string reason) {
   ++counters_.commands_rejected;
-  CommandResult r;
-  r.accepted = false;
-  r.reason = std::move(reason);
-  r.effect_step = sim_->step_index();
-  r.effect_time_s = sim_->time_s();
-  return r;
+  return answer_now(false, std::move(reason), *sim_);
 }
 
 CommandResult World::accept(std::string what) {
   ++counters_.commands_accepted;
-  CommandResult r;
-  r.accepted = true;
-  r.reason = std::move(what);
-  r.effect_step = sim_->step_index();
-  r.effect_time_s = sim_->time_s();
-  return r;
+  return answer_now(true, std::move(what), *sim_);
 }
 
 CommandResult World::apply(const Command& command) {

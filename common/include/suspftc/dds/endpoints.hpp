@@ -74,16 +74,15 @@ bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::millisec
                     int count = 1);
 // How many endpoints match now (readers of a writer, writers of a reader).
 std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer);
+// A writer (or a reader) of topic t with the QoS of `kind` (depth: as for apply_qos).
+Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
+                       int depth);
 
 template <typename Msg>
 class Writer {
  public:
-  Writer(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000) {
-    Qos qos;
-    apply_qos(qos.get(), kind, depth);
-    entity_ =
-        Entity(check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
-  }
+  Writer(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000)
+      : entity_(create_endpoint(true, p, t, kind, depth)) {}
   void write(const Msg& m) const { check(dds_write(entity_.get(), &m), "dds_write"); }
   // For the real-time loop: returns the code instead of throwing (a reader that stalls the
   // reliable stream makes a write time out; the loop counts it and goes on).
@@ -105,12 +104,8 @@ class Writer {
 template <typename Msg>
 class Reader {
  public:
-  Reader(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000) {
-    Qos qos;
-    apply_qos(qos.get(), kind, depth);
-    entity_ =
-        Entity(check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
-  }
+  Reader(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000)
+      : entity_(create_endpoint(false, p, t, kind, depth)) {}
   // Takes up to one valid sample; returns false when none is waiting. Invalid samples
   // (instance state changes only) are consumed and skipped.
   bool take(Msg& out) const {

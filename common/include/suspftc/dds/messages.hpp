@@ -37,6 +37,23 @@ inline constexpr const TopicSpec* kTopics[] = {&kStateTopic,   &kActuatorTopic, 
                                                &kControlTopic, &kAckTopic,      &kEventTopic,
                                                &kStatusTopic};
 
+// A participant with every topic of the table on it: what the server's end and a client's end
+// create their readers and writers on. The participant comes first, so it outlives (and
+// deletes) its children.
+struct DomainTopics {
+  explicit DomainTopics(dds_domainid_t domain)
+      : participant(domain),
+        state(participant, kStateTopic),
+        fault(participant, kFaultTopic),
+        control(participant, kControlTopic),
+        ack(participant, kAckTopic),
+        event(participant, kEventTopic),
+        status(participant, kStatusTopic),
+        actuator(participant, kActuatorTopic) {}
+  Participant participant;
+  Topic state, fault, control, ack, event, status, actuator;
+};
+
 // The wire type of each topic: TopicOf<Msg>::spec.
 template <typename Msg>
 struct TopicOf;
