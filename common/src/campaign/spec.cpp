@@ -527,18 +527,21 @@ Plan SpecReader::read(const YAML::Node& root) {
   if (!g["onsets_s"]) r_.fail("grid.onsets_s", g, "missing; expected the fault onset times [s]");
   const Values onsets =
       read_values(g["onsets_s"], "grid.onsets_s", time_item(0.0, false, "a time >= 0"), true);
-  Values durations;
-  if (const YAML::Node d = g["durations_s"]) {
-    durations = read_values(
-        d, "grid.durations_s",
-        [&](const YAML::Node& n, const std::string& p) -> Value {
-          if (n.IsScalar() && n.Scalar() == "permanent") return {"permanent"};
-          return number_item(n, p, 0.0, true, "a duration > 0 or permanent");
-        },
-        true);
-  } else {
-    durations.items.push_back({"permanent"});
-  }
+  // An axis the grid may leave out: its values, or the one value `absent` when it does.
+  const auto optional_axis = [&](const std::string& key, const auto& item, bool numeric_range,
+                                 const char* absent) {
+    if (const YAML::Node n = g[key]) return read_values(n, "grid." + key, item, numeric_range);
+    Values one;
+    one.items.push_back({absent});
+    return one;
+  };
+  const Values durations = optional_axis(
+      "durations_s",
+      [&](const YAML::Node& n, const std::string& p) -> Value {
+        if (n.IsScalar() && n.Scalar() == "permanent") return {"permanent"};
+        return number_item(n, p, 0.0, true, "a duration > 0 or permanent");
+      },
+      true, "permanent");
 
   // Axes that are scenario keys: each value is checked as a --set override of the base.
   const auto override_item = [&](const std::string& key) {
@@ -554,21 +557,16 @@ Plan SpecReader::read(const YAML::Node& root) {
       return v;
     };
   };
-  Values seeds;
-  if (const YAML::Node s = g["seeds"]) {
-    seeds = read_values(
-        s, "grid.seeds",
-        [&](const YAML::Node& n, const std::string& p) -> Value {
-          const long v = r_.integer(n, p);
-          if (v < 0) r_.fail(p, n, fmt::format("{}: expected an integer >= 0", v));
-          return {fmt::format("{}", v), static_cast<double>(v)};
-        },
-        true);
-    if (seeds.range && seeds.range->kind != Range::Kind::kIntegers)
-      r_.fail("grid.seeds", s, "expected a list of seeds or {integers: [lo, hi]}");
-  } else {
-    seeds.items.push_back({"base"});
-  }
+  const Values seeds = optional_axis(
+      "seeds",
+      [&](const YAML::Node& n, const std::string& p) -> Value {
+        const long v = r_.integer(n, p);
+        if (v < 0) r_.fail(p, n, fmt::format("{}: expected an integer >= 0", v));
+        return {fmt::format("{}", v), static_cast<double>(v)};
+      },
+      true, "base");
+  if (seeds.range && seeds.range->kind != Range::Kind::kIntegers)
+    r_.fail("grid.seeds", g["seeds"], "expected a list of seeds or {integers: [lo, hi]}");
 
   std::vector<RoadChoice> roads;
   std::string roads_where = r_.where("grid", g);
@@ -599,49 +597,34 @@ Plan SpecReader::read(const YAML::Node& root) {
   } else {
     roads.push_back({"base", std::nullopt});
   }
-  Values speeds;
-  if (const YAML::Node s = g["speeds_m_s"]) {
-    speeds = read_values(
-        s, "grid.speeds_m_s",
-        [&](const YAML::Node& n, const std::string& p) -> Value {
-          const Value v = number_item(n, p, 0.0, true, "a speed > 0 [m/s]");
-          return v;
-        },
-        true);
-  } else {
-    speeds.items.push_back({"base"});
-  }
-  Values modes;
-  if (const YAML::Node m = g["modes"]) {
-    modes = read_values(
-        m, "grid.modes",
-        [&](const YAML::Node& n, const std::string& p) -> Value {
-          const std::string s = r_.text(n, p);
-          if (s != "smc" && s != "passive")
-            r_.fail(p, n,
-                    fmt::format("'{}' is not allowed; expected smc or passive (an external "
-                                "controller needs the DDS service)",
-                                s));
-          return {s};
-        },
-        false);
-  } else {
-    modes.items.push_back({"base"});
-  }
-  Values ftcs;
-  if (const YAML::Node f = g["ftc"]) {
-    ftcs = read_values(
-        f, "grid.ftc",
-        [&](const YAML::Node& n, const std::string& p) -> Value {
-          const std::string s = r_.text(n, p);
-          if (s == "on" || s == "true") return {"on"};
-          if (s == "off" || s == "false") return {"off"};
-          r_.fail(p, n, fmt::format("'{}' is not allowed; expected off or on", s));
-        },
-        false);
-  } else {
-    ftcs.items.push_back({"base"});
-  }
+  const Values speeds = optional_axis(
+      "speeds_m_s",
+      [&](const YAML::Node& n, const std::string& p) -> Value {
+        const Value v = number_item(n, p, 0.0, true, "a speed > 0 [m/s]");
+        return v;
+      },
+      true, "base");
+  const Values modes = optional_axis(
+      "modes",
+      [&](const YAML::Node& n, const std::string& p) -> Value {
+        const std::string s = r_.text(n, p);
+        if (s != "smc" && s != "passive")
+          r_.fail(p, n,
+                  fmt::format("'{}' is not allowed; expected smc or passive (an external "
+                              "controller needs the DDS service)",
+                              s));
+        return {s};
+      },
+      false, "base");
+  const Values ftcs = optional_axis(
+      "ftc",
+      [&](const YAML::Node& n, const std::string& p) -> Value {
+        const std::string s = r_.text(n, p);
+        if (s == "on" || s == "true") return {"on"};
+        if (s == "off" || s == "false") return {"off"};
+        r_.fail(p, n, fmt::format("'{}' is not allowed; expected off or on", s));
+      },
+      false, "base");
 
   std::vector<ParameterAxis> params;
   if (const YAML::Node ps = g["parameters"]) {
@@ -1069,20 +1052,8 @@ Plan SpecReader::read(const YAML::Node& root) {
 
 Plan parse_campaign(const std::string& yaml_text, const std::string& origin,
                     const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(
-        fmt::format("{} line {}: not valid YAML: {}", origin, e.mark.line + 1, e.msg));
-  }
-  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  try {
-    return SpecReader(origin, base_dir).read(root);
-  } catch (const YAML::Exception& e) {
-    // A shape the reader did not expect: still a ScenarioError naming the line.
-    throw ScenarioError(fmt::format("{} line {}: {}", origin, e.mark.line + 1, e.msg));
-  }
+  const YAML::Node root = load_document(yaml_text, origin);
+  return read_guarded(origin, [&] { return SpecReader(origin, base_dir).read(root); });
 }
 
 Plan load_campaign(const std::string& spec_path) {

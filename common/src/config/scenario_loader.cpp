@@ -296,25 +296,14 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
                         const std::vector<Override>& overrides, const std::string& base_dir) {
-  try {
-    return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir);
-  } catch (const YAML::Exception& e) {
-    // A shape the reader did not expect (found by fuzz_scenario): still a ScenarioError.
-    throw ScenarioError(fmt::format("{} line {}: {}", origin, e.mark.line + 1, e.msg));
-  }
+  return read_guarded(
+      origin, [&] { return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir); });
 }
 
 Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::string& origin,
                                   const std::vector<Override>& overrides,
                                   const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(
-        fmt::format("{} line {}: not valid YAML: {}", origin, e.mark.line + 1, e.msg));
-  }
-  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  YAML::Node root = load_document(yaml_text, origin);
   std::set<std::string> overridden;
   for (const auto& o : overrides) {
     apply_override(root, o);

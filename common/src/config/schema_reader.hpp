@@ -4,9 +4,12 @@
 // so that every error names the file, the line, the dotted key, the value and what is allowed
 // (thrown as ScenarioError). Private to the domain library: yaml-cpp does not leak out of it.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <initializer_list>
 #include <map>
 #include <set>
@@ -115,41 +118,13 @@ class SchemaReader {
 
   // Per-corner values: a scalar (all four), a list [fr, fl, rr, rl] or a map {fr:, fl:, rr:, rl:}.
   CornerArray corners(const YAML::Node& n, const std::string& path, const CornerArray& defaults) {
-    CornerArray out = defaults;
-    if (n.IsScalar()) {
-      out.fill(number(n, path));
-    } else if (n.IsSequence()) {
-      if (n.size() != 4)
-        fail(path, n, fmt::format("expected 4 values [fr, fl, rr, rl], got {}", n.size()));
-      for (std::size_t i = 0; i < 4; ++i) out[i] = number(n[i], fmt::format("{}[{}]", path, i));
-    } else {
-      expect_map(n, path, {"fr", "fl", "rr", "rl"});
-      for (int i = 0; i < 4; ++i) {
-        const std::string c(kCornerNames[i]);
-        if (n[c]) out[i] = number(n[c], path + "." + c);
-      }
-    }
-    return out;
+    return per_name(n, path, defaults, kCornerNames);
   }
 
   // Per-axis values: a scalar, a list [heave, pitch, roll] or a map.
   Vector3 axes(const YAML::Node& n, const std::string& path, const Vector3& defaults) {
-    static constexpr const char* kAxes[3] = {"heave", "pitch", "roll"};
-    Vector3 out = defaults;
-    if (n.IsScalar()) {
-      out.setConstant(number(n, path));
-    } else if (n.IsSequence()) {
-      if (n.size() != 3)
-        fail(path, n, fmt::format("expected 3 values [heave, pitch, roll], got {}", n.size()));
-      for (std::size_t i = 0; i < 3; ++i)
-        out[static_cast<int>(i)] = number(n[i], fmt::format("{}[{}]", path, i));
-    } else {
-      expect_map(n, path, {"heave", "pitch", "roll"});
-      for (int i = 0; i < 3; ++i) {
-        if (n[kAxes[i]]) out[i] = number(n[kAxes[i]], path + "." + kAxes[i]);
-      }
-    }
-    return out;
+    static constexpr std::array<std::string_view, 3> kAxes = {"heave", "pitch", "roll"};
+    return per_name(n, path, defaults, kAxes);
   }
 
   // Where a dotted key stood, for range errors found after reading.
@@ -167,9 +142,59 @@ class SchemaReader {
   }
 
  private:
+  // One value per name: a scalar (all of them), a list in the names' order or a map by name.
+  template <typename Values, std::size_t N>
+  Values per_name(const YAML::Node& n, const std::string& path, const Values& defaults,
+                  const std::array<std::string_view, N>& names) {
+    Values out = defaults;
+    if (n.IsScalar()) {
+      const double v = number(n, path);
+      for (std::size_t i = 0; i < N; ++i) out[static_cast<int>(i)] = v;
+    } else if (n.IsSequence()) {
+      if (n.size() != N) {
+        fail(path, n,
+             fmt::format("expected {} values [{}], got {}", N, fmt::join(names, ", "), n.size()));
+      }
+      for (std::size_t i = 0; i < N; ++i)
+        out[static_cast<int>(i)] = number(n[i], fmt::format("{}[{}]", path, i));
+    } else {
+      expect_keys(n, path, names);
+      for (std::size_t i = 0; i < N; ++i) {
+        const std::string name(names[i]);
+        if (n[name]) out[static_cast<int>(i)] = number(n[name], path + "." + name);
+      }
+    }
+    return out;
+  }
+
   std::string origin_;
   std::set<std::string> overridden_;
   std::map<std::string, std::string> lines_;
 };
+
+// One YAML document; an empty one is an empty mapping. Text that is not YAML is a
+// ScenarioError naming its line.
+inline YAML::Node load_document(const std::string& yaml_text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(
+        fmt::format("{} line {}: not valid YAML: {}", origin, e.mark.line + 1, e.msg));
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  return root;
+}
+
+// Runs a reader of a document: a shape the reader did not expect (yaml-cpp throws; found by
+// fuzz_scenario) is still a ScenarioError naming the line.
+template <typename Read>
+auto read_guarded(const std::string& origin, Read&& read) {
+  try {
+    return read();
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(fmt::format("{} line {}: {}", origin, e.mark.line + 1, e.msg));
+  }
+}
 
 }  // namespace suspftc
