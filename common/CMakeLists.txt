@@ -66,7 +66,7 @@ suspftc_module(campaign
   SOURCES src/campaign/spec.cpp src/campaign/rows.cpp src/campaign/runner.cpp
           src/campaign/summary.cpp
   PUBLIC suspftc_config suspftc_faults suspftc_sim
-  PRIVATE yaml-cpp fmt::fmt Threads::Threads)
+  PRIVATE suspftc_util yaml-cpp fmt::fmt Threads::Threads)
 # The campaign's specification reads YAML with config's schema reader (config/schema_reader.hpp).
 target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The code version a campaign records (campaign.json): git describe at build time.

@@ -15,19 +15,12 @@
 
 #include "config/schema_reader.hpp"
 #include "suspftc/sim/simulation.hpp"
+#include "suspftc/util/names.hpp"
 
 namespace suspftc::campaign {
 
 std::string_view to_string(Role role) {
-  switch (role) {
-    case Role::kFaultFree:
-      return "fault_free";
-    case Role::kPassive:
-      return "passive";
-    case Role::kFault:
-      return "fault";
-  }
-  return "fault";
+  return name_of(role, kRoleNames);
 }
 
 std::size_t Plan::fault_runs() const {

@@ -1,17 +1,11 @@
 #include "suspftc/control/controller.hpp"
 
+#include "suspftc/util/names.hpp"
+
 namespace suspftc {
 
 std::string_view to_string(ControllerMode mode) {
-  switch (mode) {
-    case ControllerMode::kPassive:
-      return "passive";
-    case ControllerMode::kSmc:
-      return "smc";
-    case ControllerMode::kExternal:
-      return "external";
-  }
-  return "unknown";
+  return name_of(mode, kModeNames);
 }
 
 }  // namespace suspftc

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "suspftc/util/names.hpp"
 #include "suspftc/util/require.hpp"
 
 namespace suspftc {
@@ -25,17 +26,7 @@ void validate(const FtcConfig& c) {
 }
 
 std::string_view to_string(FtcAction action) {
-  switch (action) {
-    case FtcAction::kOff:
-      return "off";
-    case FtcAction::kNominal:
-      return "nominal";
-    case FtcAction::kHeaveObserver:
-      return "heave->observer";
-    case FtcAction::kCritical:
-      return "critical";
-  }
-  return "unknown";
+  return name_of(action, kFtcActionNames);
 }
 
 std::string describe(const FtcStatus& s) {

@@ -32,10 +32,7 @@ double gaussian(std::uint64_t& s) {  // Box-Muller, one draw of two uniforms per
 }  // namespace
 
 std::optional<FaultKind> fault_kind_from_string(std::string_view name) {
-  for (int i = 0; i < kNumFaultKinds; ++i) {
-    if (kFaultKindNames[i] == name) return static_cast<FaultKind>(i);
-  }
-  return std::nullopt;
+  return from_name<FaultKind>(name, kFaultKindNames);
 }
 
 std::string not_a_fault_kind(std::string_view name) {

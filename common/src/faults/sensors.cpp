@@ -24,10 +24,7 @@ SensorType type_of(SensorId sensor) {
 }  // namespace
 
 std::optional<SensorId> sensor_from_string(std::string_view name) {
-  for (int i = 0; i < kNumSensors; ++i) {
-    if (kSensorNames[i] == name) return static_cast<SensorId>(i);
-  }
-  return std::nullopt;
+  return from_name<SensorId>(name, kSensorNames);
 }
 
 std::string not_a_sensor(std::string_view name, bool or_all) {

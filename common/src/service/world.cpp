@@ -29,21 +29,11 @@ CommandResult answer_now(bool accepted, std::string reason, const Simulation& si
 }  // namespace
 
 std::string_view to_string(Pace pace) {
-  switch (pace) {
-    case Pace::kRealtime:
-      return "realtime";
-    case Pace::kFast:
-      return "fast";
-    case Pace::kLockstep:
-      return "lockstep";
-  }
-  return "unknown";
+  return name_of(pace, kPaceNames);
 }
 
 std::optional<Pace> pace_from_string(std::string_view name) {
-  for (std::size_t i = 0; i < kPaceNames.size(); ++i)
-    if (kPaceNames[i] == name) return static_cast<Pace>(i);
-  return std::nullopt;
+  return from_name<Pace>(name, kPaceNames);
 }
 
 std::string not_a_pace(std::string_view name) {
@@ -51,9 +41,7 @@ std::string not_a_pace(std::string_view name) {
 }
 
 std::optional<ControllerMode> mode_from_string(std::string_view name) {
-  for (std::size_t i = 0; i < kModeNames.size(); ++i)
-    if (kModeNames[i] == name) return static_cast<ControllerMode>(i);
-  return std::nullopt;
+  return from_name<ControllerMode>(name, kModeNames);
 }
 
 std::string not_a_mode(std::string_view name) {

@@ -65,6 +65,7 @@ struct VerdictThresholds {
 };
 
 enum class Role : std::uint8_t { kFaultFree, kPassive, kFault };
+inline constexpr std::array<std::string_view, 3> kRoleNames = {"fault_free", "passive", "fault"};
 std::string_view to_string(Role role);
 
 // One scenario without the run's fault: the base, its overrides and the run's axis values.

@@ -2,6 +2,7 @@
 // The controller interface. A controller is a value with explicit state that the sampled
 // loop calls once per sample instant; its output is held until the next one (zero-order
 // hold). It never runs inside the integrator's right-hand side.
+#include <array>
 #include <cstdint>
 #include <string_view>
 
@@ -10,6 +11,8 @@
 namespace suspftc {
 
 enum class ControllerMode : std::uint8_t { kPassive = 0, kSmc = 1, kExternal = 2 };
+// The controller modes by name (ControllerMode's order), as commands and statuses spell them.
+inline constexpr std::array<std::string_view, 3> kModeNames = {"passive", "smc", "external"};
 std::string_view to_string(ControllerMode mode);
 
 struct ControlOutput {

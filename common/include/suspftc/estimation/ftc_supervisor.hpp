@@ -29,7 +29,9 @@ enum class FtcAction : std::uint8_t {
   kCritical,       // an isolated fault that no observer covers
 };
 inline constexpr int kNumFtcActions = 4;
-std::string_view to_string(FtcAction action);  // "off", "nominal", "heave->observer", "critical"
+inline constexpr std::array<std::string_view, kNumFtcActions> kFtcActionNames = {
+    "off", "nominal", "heave->observer", "critical"};
+std::string_view to_string(FtcAction action);
 
 struct FtcStatus {
   FtcAction action = FtcAction::kOff;

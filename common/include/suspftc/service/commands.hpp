@@ -23,8 +23,6 @@ std::string_view to_string(Pace pace);
 std::optional<Pace> pace_from_string(std::string_view name);
 std::string not_a_pace(std::string_view name);  // the one wording of a bad pace name
 
-// The controller modes by name (ControllerMode's order), as commands and statuses spell them.
-inline constexpr std::array<std::string_view, 3> kModeNames = {"passive", "smc", "external"};
 std::optional<ControllerMode> mode_from_string(std::string_view name);
 std::string not_a_mode(std::string_view name);  // the one wording of a bad mode name
 
