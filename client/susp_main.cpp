@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "susp.hpp"
+#include "suspftc/cli/command_line.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
@@ -211,14 +212,7 @@ int main(int argc, char** argv) {
   control->add_option("--skyhook-damping", skyhook, "skyhook damping per corner [N s/m]")
       ->check(CLI::PositiveNumber);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kUsage;
-  }
+  if (const auto code = parse_command_line(app, argc, argv, kUsage)) return *code;
 
   try {
     if (status->parsed()) {

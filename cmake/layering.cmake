@@ -13,13 +13,19 @@
 #     catch it otherwise. Cyclone's and the wire types' headers belong to dds, SUNDIALS's to
 #     integrate's sources.
 
-set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io service campaign)
-set(SUSPFTC_NO_SUNDIALS util model faults control estimation)
+set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io service campaign
+                   cli)
+set(SUSPFTC_NO_SUNDIALS util model faults control estimation cli)
 set(SUSPFTC_DDS_PATTERN "cyclonedds|ddsc|suspftc_idl|suspftc_dds")
 set(SUSPFTC_SUNDIALS_PATTERN "sundials")
 
-# The items a target links, as written, without CMake's directory markers (::@...).
+# The items a target links, as written, without CMake's directory markers (::@...). A headers
+# only (INTERFACE) library links nothing itself: its LINK_LIBRARIES are its interface's.
 function(_suspftc_items target property out)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY" AND property STREQUAL "LINK_LIBRARIES")
+    set(property INTERFACE_LINK_LIBRARIES)
+  endif()
   get_target_property(items ${target} ${property})
   set(kept "")
   foreach(item IN LISTS items)

@@ -7,12 +7,20 @@
 # privately; only dds links Cyclone and the generated wire types.
 set(SUSPFTC_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
-# suspftc_module(<module> SOURCES ... [PUBLIC ...] [PRIVATE ...])
+# suspftc_module(<module> [SOURCES ...] [PUBLIC ...] [PRIVATE ...]); without sources the
+# module is headers only (an INTERFACE library).
 function(suspftc_module module)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;PUBLIC;PRIVATE")
-  add_library(suspftc_${module} STATIC ${arg_SOURCES})
-  target_include_directories(suspftc_${module} PUBLIC ${SUSPFTC_INCLUDE_DIR})
-  target_link_libraries(suspftc_${module} PUBLIC ${arg_PUBLIC} PRIVATE ${arg_PRIVATE} suspftc_warnings)
+  if(arg_SOURCES)
+    add_library(suspftc_${module} STATIC ${arg_SOURCES})
+    target_include_directories(suspftc_${module} PUBLIC ${SUSPFTC_INCLUDE_DIR})
+    target_link_libraries(suspftc_${module} PUBLIC ${arg_PUBLIC}
+                                            PRIVATE ${arg_PRIVATE} suspftc_warnings)
+  else()
+    add_library(suspftc_${module} INTERFACE)
+    target_include_directories(suspftc_${module} INTERFACE ${SUSPFTC_INCLUDE_DIR})
+    target_link_libraries(suspftc_${module} INTERFACE ${arg_PUBLIC})
+  endif()
   set_property(GLOBAL APPEND PROPERTY SUSPFTC_MODULES ${module})
 endfunction()
 
@@ -87,6 +95,9 @@ suspftc_module(dds
   SOURCES src/dds/endpoints.cpp src/dds/messages.cpp src/dds/client.cpp src/dds/server.cpp
   PUBLIC suspftc_service CycloneDDS::ddsc
   PRIVATE suspftc_idl suspftc_util fmt::fmt Threads::Threads)
+
+# The command-line conventions suspd and susp share (CLI11), headers only.
+suspftc_module(cli PUBLIC CLI11::CLI11)
 
 # Everything but the DDS layer, for the server, the clients and the tests to link in one word
 # (with fmt and threads, which they had from the single library this replaces).

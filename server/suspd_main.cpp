@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "suspftc/campaign/campaign.hpp"
+#include "suspftc/cli/command_line.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/util/sample_time.hpp"
 #include "vehicle_node.hpp"
@@ -299,14 +300,7 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", opt.resume,
                "campaign: keep the rows already in --out and run only the others");
   app.add_flag("--no-plot", opt.no_plot, "campaign: do not make criticality.png");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitBadInput;
-  }
+  if (const auto code = suspftc::parse_command_line(app, argc, argv, kExitBadInput)) return *code;
   if ((!opt.campaign.empty() || !opt.merge.empty()) && opt.out.empty()) {
     std::fprintf(stderr, "suspd: --campaign and --merge need --out DIR\n");
     return kExitBadInput;
