@@ -27,14 +27,24 @@ Scenario default_scenario() {
 }  // namespace
 
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
-                const std::string& path, double skyhook_n_s_m) {
+                const std::string& path, double skyhook_n_s_m, double lease_s) {
   const Scenario scenario = path.empty() ? default_scenario() : load_scenario(path);
   const Plant plant(scenario.plant);
   SmcCascade smc(plant, scenario.smc);
   const double area = scenario.plant.hydraulic.piston_area_m2;
   const double ps = scenario.plant.hydraulic.supply_pressure_pa;
-  auto client = make_client(o, "control", true);
-  if (!client.wait_for_status(o.timeout()) || !client.wait_for_actuator_reader(o.timeout())) {
+  auto client = make_client(o, "control", true, false, lease_s);
+  const bool server = client.wait_for_status(o.timeout()).has_value();
+  if (!server || !client.wait_for_actuator_reader(o.timeout())) {
+    // A server that is up but whose actuator reader never matched: say which QoS is at odds.
+    const std::string qos = server ? client.actuator_qos_problem() : "";
+    if (!qos.empty()) {
+      std::cerr << fmt::format(
+          "susp control: the server of vehicle '{}' does not accept this controller's actuator "
+          "commands: {}\n",
+          o.vehicle, qos);
+      return kRejected;
+    }
     std::cerr << fmt::format("susp: no server answered for vehicle '{}' on domain {} within {} s\n",
                              o.vehicle, o.domain, o.timeout_s);
     return kNoServer;
@@ -66,7 +76,32 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       if (client.wait_for_status(std::chrono::milliseconds(200))) continue;  // paused server
       break;                                                                 // the server is gone
     }
+    // Answer the newest sample only. Behind (this process was not scheduled for a while, or
+    // the server caught up a late stretch), answering the waiting samples one by one would
+    // only send answers the server drops as stale, and keep the controller behind until its
+    // watchdog trips. In lockstep there is never more than one.
+    while (client.take_state(st)) {
+    }
+    // The server answers only refusals (another controller drives, a bad value, an answer
+    // after the watchdog took the vehicle back): checked without blocking, so the loop never
+    // makes the server wait, and before the mode is looked at, so that a controller that lost
+    // the vehicle learns it.
+    if (const auto ack = client.poll_ack(); ack && !ack->result.accepted) {
+      std::cerr << "susp control: refused: " << ack->result.reason << "\n";
+      return kRejected;
+    }
     const Sample& s = st.sample;
+    // A sample published before 'mode external' took effect is not for an external
+    // controller: the server would refuse the answer. One after this controller drove means
+    // the vehicle was taken back (its watchdog, or a mode command): it is over, say so.
+    if (s.mode != ControllerMode::kExternal) {
+      if (answered == 0) continue;
+      std::cerr << fmt::format(
+          "susp control: vehicle '{}' left external mode at step {} (now {}): the server took it "
+          "back (see its events); answered {} samples\n",
+          o.vehicle, s.step, to_string(s.mode), answered);
+      return kRejected;
+    }
     State y = s.y;
     if (s.ftc.heave_substituted) {
       y[idx::kHeave] = s.estimate.z_m;
@@ -89,12 +124,6 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       answer.value = out.input.servo_input_m;
     }
     client.send_actuator(s.step, answer);
-    // The server answers only refusals (another controller drives, a bad value): checked
-    // without blocking, so the loop never makes the server wait.
-    if (const auto ack = client.poll_ack(); ack && !ack->result.accepted) {
-      std::cerr << "susp control: refused: " << ack->result.reason << "\n";
-      return kRejected;
-    }
     first = false;
     ++answered;
   }

@@ -19,13 +19,15 @@
 namespace suspftc::cli {
 
 dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
-                               bool subscribe_state, bool best_effort_state) {
+                               bool subscribe_state, bool best_effort_state,
+                               double controller_lease_s) {
   dds::ClientOptions c;
   c.domain = o.domain;
   c.vehicle_id = o.vehicle;
   c.client_id = fmt::format("susp-{}-{}", role, getpid());
   c.subscribe_state = subscribe_state;
   c.best_effort_state = best_effort_state;
+  c.controller_lease = std::chrono::milliseconds(std::llround(1e3 * controller_lease_s));
   return dds::ServiceClient(c);
 }
 
@@ -70,21 +72,21 @@ std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "external_controller": "{}", "state_readers": {}}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}}})",
         s.vehicle_id, to_string(s.pace), s.rtf_target, s.rtf_measured, s.paused ? "true" : "false",
         s.halted ? "true" : "false", s.step, t, s.sample_period_s, to_string(s.mode),
         s.ftc_enabled ? "true" : "false", s.detection_delay_s, to_string(s.ftc_action),
         describe(s.faults), s.overruns, s.late_samples, s.solver_steps, s.solver_failures,
-        s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.external_controller,
-        s.state_readers);
+        s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
+        s.external_controller, s.state_readers);
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
       "  pace {}{}, measured RTF {:.2f}; overruns {}, late samples {}\n"
       "  mode {}{}; ftc {} (delay {} s): {}\n"
       "  faults: {}\n"
-      "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; lockstep fallbacks "
-      "{}\n",
+      "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; controller "
+      "fallbacks {} (watchdog {})\n",
       s.vehicle_id, s.halted ? "HALTED (reset to continue)" : (s.paused ? "paused" : "running"), t,
       s.step, s.sample_period_s, to_string(s.pace),
       s.rtf_target > 0 ? fmt::format(" x{}", s.rtf_target) : "", s.rtf_measured, s.overruns,
@@ -92,7 +94,7 @@ std::string status_text(const ServerStatus& s, bool json) {
       s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
       s.ftc_enabled ? "on" : "off", s.detection_delay_s, to_string(s.ftc_action),
       describe(s.faults), s.solver_steps, s.solver_failures, s.commands_accepted,
-      s.commands_rejected, s.controller_fallbacks);
+      s.commands_rejected, s.controller_fallbacks, s.watchdog_trips);
 }
 
 std::vector<std::string> names(std::span<const std::string_view> list) {
@@ -199,7 +201,7 @@ int main(int argc, char** argv) {
   dash->add_option("--refresh", refresh_hz, "redraws per second")->check(CLI::Range(1.0, 60.0));
 
   std::string law = "smc", level = "valve", scenario;
-  double skyhook = 2500;
+  double skyhook = 2500, lease_s = 0.25;
   auto* control = app.add_subcommand("control", "an external controller closing the loop over DDS");
   control->add_option("--law", law, "smc (the server's cascade) | skyhook")
       ->check(CLI::IsMember({"smc", "skyhook"}));
@@ -211,6 +213,11 @@ int main(int argc, char** argv) {
                       "scenario whose vehicle and gains the law uses (default: the paper's)");
   control->add_option("--skyhook-damping", skyhook, "skyhook damping per corner [N s/m]")
       ->check(CLI::PositiveNumber);
+  control
+      ->add_option("--lease", lease_s,
+                   "liveliness lease [s]: the server sees this controller gone this long after "
+                   "its process dies (a machine that stalls a process for longer needs more)")
+      ->check(CLI::Range(0.01, 10.0));
 
   if (const auto code = parse_command_line(app, argc, argv, kUsage)) return *code;
 
@@ -299,7 +306,7 @@ int main(int argc, char** argv) {
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
     if (record->parsed()) return run_record(o, out, for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz);
-    if (control->parsed()) return run_control(o, law, level, scenario, skyhook);
+    if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
   } catch (const std::exception& e) {
     std::cerr << "susp: " << e.what() << "\n";
     return kUsage;

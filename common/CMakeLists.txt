@@ -29,6 +29,7 @@ suspftc_module(util
   PRIVATE fmt::fmt)
 suspftc_module(model
   SOURCES src/model/parameters.cpp src/model/plant.cpp src/model/road.cpp
+          src/model/road_iso8608.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(faults
@@ -41,6 +42,7 @@ suspftc_module(control
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(estimation
   SOURCES src/estimation/heave_observer.cpp src/estimation/ftc_supervisor.cpp
+          src/estimation/fault_detector.cpp
   PUBLIC suspftc_model suspftc_faults
   PRIVATE suspftc_control suspftc_util fmt::fmt)  # control: sat()
 # The integrator seam (integrate/integrator.hpp), the solver options, the explicit pairs and

@@ -233,6 +233,13 @@ int run(const Options& opt) {
       "{}, external commands clipped in {}, non-finite controller outputs refused in {}",
       st.saturated_reading_samples, scenario.plant.hydraulic.servo_input_limit_m,
       st.servo_input_clip_samples, st.external_clip_samples, st.held_input_samples);
+  std::string residuals;
+  for (int r = 0; r < kNumResiduals; ++r) {
+    residuals +=
+        fmt::format("{}{} {:.3g}", r ? ", " : "", kResidualNames[r], st.max_armed_residual[r]);
+  }
+  spdlog::info("fault detector: largest residual / threshold once armed: {}; alarms in {} samples",
+               residuals, st.fdi_alarm_samples);
   const Vector3 rms = st.accel_rms();
   spdlog::info(
       "body accelerations: RMS zdd {:.3f} m/s^2, thetadd {:.3f} rad/s^2, phidd {:.3f} rad/s^2; "
@@ -274,8 +281,9 @@ int main(int argc, char** argv) {
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
   app.add_option("--controller-timeout", opt.controller_timeout_s,
-                 "seconds to wait for the external controller's command before falling back to the "
-                 "internal smc")
+                 "the outer bound: wall-clock seconds without the external controller's command "
+                 "before falling back to the internal smc (the watchdog, "
+                 "controller.watchdog_periods, and a lost controller writer trip sooner)")
       ->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--realtime-priority", opt.realtime_priority,
                  "run the paced loop under SCHED_FIFO at this priority (1-99; needs root or "

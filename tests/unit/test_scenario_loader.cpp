@@ -14,6 +14,7 @@
 
 #include "scenario_errors.hpp"
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
 namespace {
@@ -246,6 +247,49 @@ TEST(ScenarioDefaults, BumpRoadDefaults) {
   EXPECT_EQ(b.start_s, d.start_s);
   EXPECT_EQ(b.length_m, d.length_m);
   EXPECT_EQ(b.speed_m_s, d.speed_m_s);
+}
+
+TEST(ScenarioValues, AnIso8608Road) {
+  const Scenario s = parse_scenario(R"(road:
+  kind: iso8608
+  class: D
+  speed_m_s: 15
+  seed: 7
+  left_right_correlation: 0.25
+  length_m: 4096
+  spacing_m: 0.05
+  min_wavenumber_cycle_m: 0.02
+  max_wavenumber_cycle_m: 2
+)",
+                                    kOrigin);
+  ASSERT_TRUE(std::holds_alternative<RandomRoad>(s.road));
+  const auto& r = std::get<RandomRoad>(s.road);
+  EXPECT_EQ(r.road_class, IsoRoadClass::kD);
+  EXPECT_EQ(r.speed_m_s, 15.0);
+  EXPECT_EQ(r.seed, 7u);
+  EXPECT_EQ(r.left_right_correlation, 0.25);
+  EXPECT_EQ(r.length_m, 4096.0);
+  EXPECT_EQ(r.spacing_m, 0.05);
+  EXPECT_EQ(r.min_wavenumber_cycle_m, 0.02);
+  EXPECT_EQ(r.max_wavenumber_cycle_m, 2.0);
+  const Scenario d = parse_scenario("road: {kind: iso8608}\n", kOrigin);
+  const RandomRoad defaults;
+  EXPECT_EQ(std::get<RandomRoad>(d.road).road_class, defaults.road_class);
+  EXPECT_EQ(std::get<RandomRoad>(d.road).seed, defaults.seed);
+}
+
+TEST(ScenarioErrors, AnIso8608RoadWithABadClassNamesTheClasses) {
+  try {
+    parse_scenario("road: {kind: iso8608, class: Z}\n", kOrigin);
+    FAIL() << "expected a ScenarioError";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("road.class: 'Z' is not allowed; expected one of: A, B, "
+                                         "C, D, E, F, G, H"),
+              std::string::npos)
+        << e.what();
+  }
+  // A key of another road kind is refused on a random road.
+  EXPECT_THROW(parse_scenario("road: {kind: iso8608, amplitude_m: 0.1}\n", kOrigin), ScenarioError);
 }
 
 TEST(ScenarioValues, TopLevelKeysAndABumpRoad) {
@@ -569,6 +613,21 @@ record_every: 2.5
 )");
   EXPECT_TRUE(Contains(msg, "record_every"));
   EXPECT_EQ(reported_line(msg), 2) << msg;
+}
+
+TEST(ScenarioErrors, TheWatchdogCountsWholePublishPeriodsFromOneOn) {
+  EXPECT_EQ(parse_scenario("controller: {watchdog_periods: 7}\n", "t").watchdog_periods, 7);
+  EXPECT_EQ(parse_scenario("name: t\n", "t").watchdog_periods, Scenario{}.watchdog_periods);
+  std::string msg = error_of("name: t\ncontroller:\n  watchdog_periods: 0\n");
+  EXPECT_TRUE(Contains(msg, "controller.watchdog_periods")) << msg;
+  EXPECT_TRUE(Contains(msg, "0: expected an integer in [1, 1000] (publish periods)")) << msg;
+  EXPECT_EQ(reported_line(msg), 3) << msg;
+  msg = error_of("name: t\ncontroller:\n  watchdog_periods: 2.5\n");
+  EXPECT_TRUE(Contains(msg, "controller.watchdog_periods")) << msg;
+  // Built in code, the same check.
+  Scenario bad;
+  bad.watchdog_periods = 0;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
 }
 
 TEST(ScenarioErrors, NegativeMassNamesKeyAndLine) {

@@ -23,6 +23,13 @@ using Reader = SchemaReader;
 #define SUSP_NUM(node, key, path, target) \
   if (node[key]) target = r.number(node[key], path "." key)
 
+// A seed: a whole number >= 0 (a std::uint64_t).
+std::uint64_t read_seed(Reader& r, const YAML::Node& n, const std::string& key) {
+  const long v = r.integer(n, key);
+  if (v < 0) r.fail(key, n, fmt::format("{}: expected an integer >= 0", v));
+  return static_cast<std::uint64_t>(v);
+}
+
 void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
   r.expect_map(n, "vehicle",
                {"sprung_mass_kg", "pitch_inertia_kg_m2", "roll_inertia_kg_m2", "cg_to_front_axle_m",
@@ -69,14 +76,44 @@ RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) 
   if (!n.IsMap()) r.fail("road", n, "expected a mapping with a 'kind'");
   // A key no road kind knows (a misspelt 'kind' among them) is named first, at its line;
   // a key of another kind is refused below, once the kind is known.
-  r.expect_map(n, "road",
-               {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay", "shape",
-                "height_m", "start_s", "length_m", "path"});
-  if (!n["kind"]) r.fail("road.kind", n, "missing; expected one of: sine, bump, file");
-  enum class Kind { kSine, kBump, kFile };
-  const Kind kind =
-      r.choice<Kind>(n["kind"], "road.kind",
-                     {{"sine", Kind::kSine}, {"bump", Kind::kBump}, {"file", Kind::kFile}});
+  r.expect_map(
+      n, "road",
+      {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay", "shape", "height_m",
+       "start_s", "length_m", "path", "class", "seed", "left_right_correlation", "spacing_m",
+       "min_wavenumber_cycle_m", "max_wavenumber_cycle_m"});
+  if (!n["kind"]) r.fail("road.kind", n, "missing; expected one of: sine, bump, file, iso8608");
+  enum class Kind { kSine, kBump, kFile, kIso8608 };
+  const Kind kind = r.choice<Kind>(n["kind"], "road.kind",
+                                   {{"sine", Kind::kSine},
+                                    {"bump", Kind::kBump},
+                                    {"file", Kind::kFile},
+                                    {"iso8608", Kind::kIso8608}});
+  if (kind == Kind::kIso8608) {
+    r.expect_map(n, "road",
+                 {"kind", "class", "speed_m_s", "seed", "left_right_correlation", "length_m",
+                  "spacing_m", "min_wavenumber_cycle_m", "max_wavenumber_cycle_m"});
+    RandomRoad g;
+    if (n["class"]) {
+      using C = IsoRoadClass;
+      g.road_class = r.choice<C>(n["class"], "road.class",
+                                 {{"A", C::kA},
+                                  {"B", C::kB},
+                                  {"C", C::kC},
+                                  {"D", C::kD},
+                                  {"E", C::kE},
+                                  {"F", C::kF},
+                                  {"G", C::kG},
+                                  {"H", C::kH}});
+    }
+    SUSP_NUM(n, "speed_m_s", "road", g.speed_m_s);
+    if (n["seed"]) g.seed = read_seed(r, n["seed"], "road.seed");
+    SUSP_NUM(n, "left_right_correlation", "road", g.left_right_correlation);
+    SUSP_NUM(n, "length_m", "road", g.length_m);
+    SUSP_NUM(n, "spacing_m", "road", g.spacing_m);
+    SUSP_NUM(n, "min_wavenumber_cycle_m", "road", g.min_wavenumber_cycle_m);
+    SUSP_NUM(n, "max_wavenumber_cycle_m", "road", g.max_wavenumber_cycle_m);
+    return g;
+  }
   if (kind == Kind::kSine) {
     r.expect_map(n, "road", {"kind", "amplitude_m", "frequency_rad_s", "speed_m_s", "rear_delay"});
     SineRoad s;
@@ -199,9 +236,7 @@ FaultSpec read_fault(Reader& r, const YAML::Node& n, const std::string& p) {
   if (n["rate_hz"]) f.rate_hz = r.number(n["rate_hz"], p + ".rate_hz");
   if (n["duration_s"]) f.duration_s = r.number(n["duration_s"], p + ".duration_s");
   if (n["seed"]) {
-    const long v = r.integer(n["seed"], p + ".seed");
-    if (v < 0) r.fail(p + ".seed", n["seed"], fmt::format("{}: expected an integer >= 0", v));
-    f.seed = static_cast<std::uint64_t>(v);
+    f.seed = read_seed(r, n["seed"], p + ".seed");
   }
   return f;
 }
@@ -211,6 +246,30 @@ bool read_bool(Reader& r, const YAML::Node& n, const std::string& path) {
   if (v == "true" || v == "on") return true;
   if (v == "false" || v == "off") return false;
   r.fail(path, n, fmt::format("'{}' is not allowed; expected true or false", v));
+}
+
+void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
+  r.expect_map(d, "fdi",
+               {"arm_after_s", "heave_threshold_m", "heave_rate_threshold_m_s", "spool_threshold_m",
+                "force_threshold_pa", "hold_samples", "heave_isolation_samples", "clear_samples",
+                "clear_fraction"});
+  SUSP_NUM(d, "arm_after_s", "fdi", c.arm_after_s);
+  SUSP_NUM(d, "heave_threshold_m", "fdi", c.heave_threshold_m);
+  SUSP_NUM(d, "heave_rate_threshold_m_s", "fdi", c.heave_rate_threshold_m_s);
+  SUSP_NUM(d, "spool_threshold_m", "fdi", c.spool_threshold_m);
+  SUSP_NUM(d, "force_threshold_pa", "fdi", c.force_threshold_pa);
+  // Counts of samples: whole numbers up to 10^8 (10^4 s at 10 kHz), so that an int holds them.
+  auto count = [&](const char* key, int& target) {
+    if (!d[key]) return;
+    const long v = r.integer(d[key], std::string("fdi.") + key);
+    if (v < 0 || v > 100000000)
+      r.fail(std::string("fdi.") + key, d[key], fmt::format("{}: expected 0 .. 10^8 samples", v));
+    target = static_cast<int>(v);
+  };
+  count("hold_samples", c.hold_samples);
+  count("heave_isolation_samples", c.heave_isolation_samples);
+  count("clear_samples", c.clear_samples);
+  SUSP_NUM(d, "clear_fraction", "fdi", c.clear_fraction);
 }
 
 void read_observer(Reader& r, const YAML::Node& n, ObserverConfig& o) {
@@ -313,7 +372,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   Reader r(origin, overridden);
   r.expect_map(root, "",
                {"name", "description", "duration_s", "sample_period_s", "record_every", "seed",
-                "vehicle", "hydraulics", "road", "controller", "observer", "ftc", "solver",
+                "vehicle", "hydraulics", "road", "controller", "observer", "ftc", "fdi", "solver",
                 "sensors", "initial_state", "events"});
   Scenario s;
   if (root["name"]) s.name = r.text(root["name"], "name");
@@ -329,25 +388,36 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
     s.record_every = static_cast<int>(v);
   }
   if (root["seed"]) {
-    const long v = r.integer(root["seed"], "seed");
-    if (v < 0) r.fail("seed", root["seed"], fmt::format("{}: expected an integer >= 0", v));
-    s.seed = static_cast<std::uint64_t>(v);
+    s.seed = read_seed(r, root["seed"], "seed");
   }
   if (root["vehicle"]) read_vehicle(r, root["vehicle"], s.plant.vehicle);
   if (root["hydraulics"]) read_hydraulics(r, root["hydraulics"], s.plant.hydraulic);
   if (root["road"]) s.road = read_road(r, root["road"], base_dir);
   if (const YAML::Node c = root["controller"]) {
-    r.expect_map(c, "controller", {"mode", "smc"});
+    r.expect_map(c, "controller", {"mode", "watchdog_periods", "smc"});
     if (c["mode"]) s.initial_mode = read_mode(r, c["mode"], "controller.mode");
+    if (const YAML::Node w = c["watchdog_periods"]) {
+      const long v = r.integer(w, "controller.watchdog_periods");
+      if (v < 1 || v > 1000)
+        r.fail("controller.watchdog_periods", w,
+               fmt::format("{}: expected an integer in [1, 1000] (publish periods)", v));
+      s.watchdog_periods = static_cast<int>(v);
+    }
     if (c["smc"]) read_smc(r, c["smc"], s.smc);
   }
   if (root["observer"]) read_observer(r, root["observer"], s.observer);
   if (const YAML::Node f = root["ftc"]) {
-    r.expect_map(f, "ftc", {"enabled", "detection_delay_s"});
+    r.expect_map(f, "ftc", {"enabled", "detection_delay_s", "source"});
     if (f["enabled"]) s.ftc.enabled = read_bool(r, f["enabled"], "ftc.enabled");
     if (f["detection_delay_s"])
       s.ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
+    if (f["source"]) {
+      s.ftc.source =
+          r.choice<FtcSource>(f["source"], "ftc.source",
+                              {{"truth", FtcSource::kTruth}, {"detector", FtcSource::kDetector}});
+    }
   }
+  if (root["fdi"]) read_fdi(r, root["fdi"], s.fdi);
   if (root["solver"]) read_solver(r, root["solver"], s.solver);
   if (root["sensors"]) read_sensors(r, root["sensors"], s.sensor_ranges);
   if (const YAML::Node init = root["initial_state"]) {

@@ -28,7 +28,6 @@ struct ServiceClient::Impl {
         status_reader(topics.participant, topics.status, TopicKind::kStatus),
         fault_writer(topics.participant, topics.fault, TopicKind::kCommand),
         control_writer(topics.participant, topics.control, TopicKind::kCommand),
-        actuator_writer(topics.participant, topics.actuator, TopicKind::kActuator),
         state_ws(topics.participant),
         // Command ids start at a random point so two runs of a client never confuse acks.
         next_command_id(std::random_device{}() * 1000003ull + 1) {
@@ -67,7 +66,16 @@ struct ServiceClient::Impl {
   Reader<suspftc_msg_ServerStatus> status_reader;
   Writer<suspftc_msg_FaultCommand> fault_writer;
   Writer<suspftc_msg_ControlCommand> control_writer;
-  Writer<suspftc_msg_ActuatorCommand> actuator_writer;
+  // Only a controller has one (made at its first use): its liveliness lease makes the
+  // participant assert itself every 80 % of the lease, which a recorder or a dashboard need not do.
+  std::optional<Writer<suspftc_msg_ActuatorCommand>> actuator_writer;
+  const Writer<suspftc_msg_ActuatorCommand>& actuator() {
+    if (!actuator_writer) {
+      actuator_writer.emplace(topics.participant, topics.actuator, TopicKind::kActuator, 1000,
+                              &set_controller_lease, options.controller_lease);
+    }
+    return *actuator_writer;
+  }
   WaitSet state_ws;
   std::uint64_t next_command_id;
   std::optional<ServerStatus> status;
@@ -182,11 +190,15 @@ void ServiceClient::send_actuator(std::uint64_t step, const ExternalCommand& com
   Impl& im = *impl_;
   suspftc_msg_ActuatorCommand m{};
   to_msg(AnswerHeader{im.options.vehicle_id, im.options.client_id, step}, command, m);
-  im.actuator_writer.write(m);
+  im.actuator().write(m);
 }
 
 bool ServiceClient::wait_for_actuator_reader(std::chrono::milliseconds timeout) {
-  return impl_->actuator_writer.wait_for_readers(timeout);
+  return impl_->actuator().wait_for_readers(timeout);
+}
+
+std::string ServiceClient::actuator_qos_problem() {
+  return incompatible_qos_text(impl_->actuator().get());
 }
 
 std::optional<CommandAck> ServiceClient::poll_ack() {

@@ -34,6 +34,10 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
     case TopicKind::kActuator:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      // The reader's request (the most it tolerates); a controller's writer offers its own
+      // lease (set_controller_lease).
+      dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kMaxControllerLease.count()));
+      dds_qset_deadline(q, DDS_MSECS(kControllerDeadline.count()));
       break;
     case TopicKind::kCommand:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
@@ -61,6 +65,10 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
   }
 }
 
+void set_controller_lease(dds_qos_t* q, std::chrono::milliseconds lease) {
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
+}
+
 Participant::Participant(dds_domainid_t domain)
     : entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
 
@@ -79,15 +87,43 @@ Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind) {
 }
 
 Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
-                       int depth) {
+                       int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds),
+                       std::chrono::milliseconds arg) {
   Qos qos;
   apply_qos(qos.get(), kind, depth);
+  if (adjust) adjust(qos.get(), arg);
   if (is_writer) {
     return Entity(
         check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
   }
   return Entity(
       check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
+}
+
+std::string incompatible_qos_text(dds_entity_t writer) {
+  dds_offered_incompatible_qos_status_t st;
+  if (dds_get_offered_incompatible_qos_status(writer, &st) < 0 || st.total_count == 0) return "";
+  const char* policy = "another policy";
+  switch (st.last_policy_id) {
+    case DDS_DEADLINE_QOS_POLICY_ID:
+      policy = "DEADLINE (the writer must offer one no longer than the reader requests)";
+      break;
+    case DDS_LIVELINESS_QOS_POLICY_ID:
+      policy =
+          "LIVELINESS (the writer must offer automatic or stronger, with a lease no longer than "
+          "the reader requests)";
+      break;
+    case DDS_RELIABILITY_QOS_POLICY_ID:
+      policy = "RELIABILITY";
+      break;
+    case DDS_DURABILITY_QOS_POLICY_ID:
+      policy = "DURABILITY";
+      break;
+    default:
+      break;
+  }
+  return fmt::format("{} reader(s) requested QoS this writer does not offer, last: {} (policy {})",
+                     st.total_count, policy, st.last_policy_id);
 }
 
 std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer) {

@@ -349,6 +349,7 @@ void copy_plain_fields(const From& from, To& to) {
   to.commands_accepted = from.commands_accepted;
   to.commands_rejected = from.commands_rejected;
   to.controller_fallbacks = from.controller_fallbacks;
+  to.watchdog_trips = from.watchdog_trips;
   to.state_readers = from.state_readers;
 }
 }  // namespace
