@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "susp.hpp"
+#include "suspftc/cli/command_line.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
@@ -218,14 +219,7 @@ int main(int argc, char** argv) {
                    "its process dies (a machine that stalls a process for longer needs more)")
       ->check(CLI::Range(0.01, 10.0));
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kUsage;
-  }
+  if (const auto code = parse_command_line(app, argc, argv, kUsage)) return *code;
 
   try {
     if (status->parsed()) {

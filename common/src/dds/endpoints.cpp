@@ -1,8 +1,9 @@
+#include "suspftc/dds/endpoints.hpp"
+
 #include <fmt/format.h>
 
 #include <thread>
 
-#include "suspftc/dds/endpoints.hpp"
 #include "suspftc/dds/entity.hpp"
 
 namespace suspftc::dds {
@@ -83,6 +84,20 @@ Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind) {
   apply_qos(qos.get(), kind == TopicKind::kStateBestEffort ? TopicKind::kState : kind);
   entity_ = Entity(check(dds_create_topic(p.get(), spec.descriptor, spec.name, qos.get(), nullptr),
                          "dds_create_topic"));
+}
+
+Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
+                       int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds),
+                       std::chrono::milliseconds arg) {
+  Qos qos;
+  apply_qos(qos.get(), kind, depth);
+  if (adjust) adjust(qos.get(), arg);
+  if (is_writer) {
+    return Entity(
+        check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
+  }
+  return Entity(
+      check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
 }
 
 std::string incompatible_qos_text(dds_entity_t writer) {
