@@ -35,7 +35,7 @@ class ControllerArbiter {
   using Clock = std::chrono::steady_clock;
   struct Settings {
     Clock::duration timeout = std::chrono::seconds(1);  // --controller-timeout
-    int watchdog_periods = 3;                           // controller.watchdog_periods
+    int watchdog_periods = 20;                          // controller.watchdog_periods
     std::uint64_t publish_every = 1;                    // samples per publish period
     double sample_period_s = 1e-4;                      // for the times in the texts
     std::string vehicle_id = "car1";

@@ -55,7 +55,7 @@ struct Scenario {
   ControllerMode initial_mode = ControllerMode::kPassive;
   // External mode: the server's watchdog takes the vehicle back when no valid answer came for
   // this many publish periods, counted in simulation time at the exchange points (suspd).
-  int watchdog_periods = 3;
+  int watchdog_periods = 20;
   SmcGains smc;
   ObserverConfig observer;
   FtcConfig ftc;
