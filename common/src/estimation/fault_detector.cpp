@@ -111,12 +111,10 @@ const FdiStatus& FaultDetector::update(double t_s, const State& y, const HeaveEs
   // Isolation. The heave residual also moves under a load-cell fault (the observer reads the
   // load cells): with a load-cell residual in alarm, the heave alarm is explained by it.
   bool force_alarm = false;
-  for (int i = 0; i < kNumCorners; ++i) {
-    if (s.alarms & (1u << (1 + i))) s.isolated[static_cast<int>(SensorId::kSpoolFr) + i] = 1;
-    if (s.alarms & (1u << (5 + i))) {
-      s.isolated[static_cast<int>(SensorId::kForceFr) + i] = 1;
-      force_alarm = true;
-    }
+  for (int r = 1; r < kNumResiduals; ++r) {
+    if (!(s.alarms & (1u << r))) continue;
+    s.isolated[static_cast<int>(kResidualSensor[r])] = 1;
+    force_alarm = force_alarm || r >= static_cast<int>(ResidualId::kForceFr);
   }
   heave_unexplained_ = (s.alarms & 1u) && !force_alarm ? heave_unexplained_ + 1 : 0;
   if (heave_unexplained_ >= config_.heave_isolation_samples)

@@ -63,9 +63,17 @@ enum class ResidualId : std::uint8_t {
   kForceRl
 };
 inline constexpr int kNumResiduals = 9;
-inline constexpr std::array<std::string_view, kNumResiduals> kResidualNames = {
-    "heave",    "spool_fr", "spool_fl", "spool_rr", "spool_rl",
-    "force_fr", "force_fl", "force_rr", "force_rl"};
+// The sensor each residual watches (and isolates); a residual is named after its sensor.
+inline constexpr std::array<SensorId, kNumResiduals> kResidualSensor = {
+    SensorId::kHeave,   SensorId::kSpoolFr, SensorId::kSpoolFl,
+    SensorId::kSpoolRr, SensorId::kSpoolRl, SensorId::kForceFr,
+    SensorId::kForceFl, SensorId::kForceRr, SensorId::kForceRl};
+inline constexpr std::array<std::string_view, kNumResiduals> kResidualNames = [] {
+  std::array<std::string_view, kNumResiduals> names{};
+  for (int r = 0; r < kNumResiduals; ++r)
+    names[r] = kSensorNames[static_cast<int>(kResidualSensor[r])];
+  return names;
+}();
 
 struct FdiStatus {
   std::array<double, kNumResiduals> residual{};  // |r| / threshold
