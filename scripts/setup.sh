@@ -20,6 +20,7 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev        # libFuzzer targets (scripts/fuzz.sh)
   clang-format-14                    # the clang_format test (scripts/check-format.sh)
   parallel                           # GNU parallel: campaign shards side by side (test_campaign_cli)
+  rt-tests                           # cyclictest: the timer-loop peer of the realtime figures (README)
 )
 
 missing=()
