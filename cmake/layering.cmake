@@ -3,19 +3,19 @@
 # that common/CMakeLists.txt declares (suspftc_module) and stops the configuration with
 # FATAL_ERROR, naming the chain of targets, when
 #   - a module other than dds reaches Cyclone DDS or the generated wire types (suspftc_idl),
-#   - model, control, faults, estimation or util reach SUNDIALS, even only as what their
-#     consumers link,
-#   - a module other than integrate compiles against SUNDIALS (links it, or reaches it as a
-#     usage requirement rather than privately through integrate),
+#   - model, control, faults, estimation, integrate, config or util reach SUNDIALS, even only
+#     as what their consumers link,
+#   - a module other than solvers compiles against SUNDIALS (links it, or reaches it as a
+#     usage requirement rather than privately through solvers),
 #   - the module targets link each other in a cycle,
 #   - a module's header includes a module its target does not reach publicly, or a module's
 #     source one its target does not link: the include paths are shared, so the build would not
 #     catch it otherwise. Cyclone's and the wire types' headers belong to dds, SUNDIALS's to
-#     integrate's sources.
+#     solvers' sources.
 
 set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io service campaign
                    cli)
-set(SUSPFTC_NO_SUNDIALS util model faults control estimation cli)
+set(SUSPFTC_NO_SUNDIALS util model faults control estimation integrate config cli)
 set(SUSPFTC_DDS_PATTERN "cyclonedds|ddsc|suspftc_idl|suspftc_dds")
 set(SUSPFTC_SUNDIALS_PATTERN "sundials")
 
@@ -156,8 +156,8 @@ function(_suspftc_check_includes module kind files allowed)
         message(FATAL_ERROR "layering: ${rel} includes Cyclone or the wire types, which only "
                             "the dds module sees: ${line}")
       elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](cvode|sundials|nvector|sunlinsol|sunmatrix)/"
-             AND NOT (module STREQUAL "integrate" AND kind STREQUAL "at all"))
-        message(FATAL_ERROR "layering: ${rel} includes SUNDIALS, which only the integrate "
+             AND NOT (module STREQUAL "solvers" AND kind STREQUAL "at all"))
+        message(FATAL_ERROR "layering: ${rel} includes SUNDIALS, which only the solvers "
                             "module's sources see: ${line}")
       endif()
     endforeach()
@@ -177,9 +177,9 @@ function(suspftc_check_layering)
     _suspftc_forbid(suspftc_${m} ALL "${SUSPFTC_SUNDIALS_PATTERN}" "reaches SUNDIALS")
   endforeach()
   foreach(m IN LISTS modules)
-    if(NOT m STREQUAL "integrate")
+    if(NOT m STREQUAL "solvers")
       _suspftc_forbid(suspftc_${m} USAGE "${SUSPFTC_SUNDIALS_PATTERN}"
-                      "compiles against SUNDIALS, which is integrate's own")
+                      "compiles against SUNDIALS, which is solvers' own")
     endif()
   endforeach()
   # Headers may include what the module reaches publicly, sources what it compiles against.

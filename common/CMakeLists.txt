@@ -45,24 +45,32 @@ suspftc_module(estimation
           src/estimation/fault_detector.cpp
   PUBLIC suspftc_model suspftc_faults
   PRIVATE suspftc_control suspftc_util fmt::fmt)  # control: sat()
-# The integrator seam (integrate/integrator.hpp), the solver options, the explicit pairs and
-# CVODE. make_integrator builds any of them, so the seam lives here and sim sits above it.
+# The integrator seam (integrate/integrator.hpp): the interface the loop advances the plant
+# through and the solver options a scenario holds. Plain C++, like the physics.
 suspftc_module(integrate
-  SOURCES src/integrate/integrator.cpp src/integrate/explicit_rk.cpp
-          src/integrate/cvode_integrator.cpp
+  SOURCES src/integrate/integrator.cpp
   PUBLIC suspftc_model
+  PRIVATE suspftc_util fmt::fmt)
+# The methods behind the seam: the explicit pairs, CVODE, and make_integrator that picks one.
+# The only module that compiles against SUNDIALS, privately.
+suspftc_module(solvers
+  SOURCES src/solvers/make_integrator.cpp src/solvers/explicit_rk.cpp
+          src/solvers/cvode_integrator.cpp
+  PUBLIC suspftc_integrate
   PRIVATE suspftc_util fmt::fmt SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunlinsoldense)
+# A scenario (config/scenario.hpp: plain data and its one check, validate) and the scenario
+# files that fill it. yaml-cpp stays private (src/config/schema_reader.hpp). No SUNDIALS: a
+# scenario holds solver options, not a solver.
+suspftc_module(config
+  SOURCES src/config/scenario.cpp src/config/scenario_loader.cpp
+  PUBLIC suspftc_model suspftc_control suspftc_faults suspftc_estimation suspftc_integrate
+  PRIVATE suspftc_util yaml-cpp fmt::fmt)
 suspftc_module(sim
   SOURCES src/sim/simulation.cpp
-  PUBLIC suspftc_model suspftc_control suspftc_faults suspftc_estimation suspftc_integrate
-  PRIVATE suspftc_util fmt::fmt)
-# Scenario files. The loader checks what it read with validate(Scenario), sim's one check of a
-# scenario, so it sits above sim. yaml-cpp stays private (src/config/schema_reader.hpp).
-suspftc_module(config
-  SOURCES src/config/scenario_loader.cpp
-  PUBLIC suspftc_sim
-  PRIVATE yaml-cpp fmt::fmt)
+  PUBLIC suspftc_config suspftc_model suspftc_control suspftc_faults suspftc_estimation
+         suspftc_integrate
+  PRIVATE suspftc_solvers suspftc_util fmt::fmt)
 suspftc_module(io
   SOURCES src/io/csv_recorder.cpp
   PUBLIC suspftc_sim
@@ -106,4 +114,4 @@ suspftc_module(cli PUBLIC CLI11::CLI11)
 add_library(suspftc_common INTERFACE)
 target_link_libraries(suspftc_common INTERFACE
   suspftc_util suspftc_model suspftc_faults suspftc_control suspftc_estimation suspftc_integrate
-  suspftc_sim suspftc_config suspftc_io suspftc_service suspftc_campaign fmt::fmt Threads::Threads)
+  suspftc_solvers suspftc_sim suspftc_config suspftc_io suspftc_service suspftc_campaign fmt::fmt Threads::Threads)

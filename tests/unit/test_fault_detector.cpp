@@ -67,7 +67,7 @@ class Evaluation : public ::testing::Test {
   PlantInput held_;  // zero input: the spool model stays at 0
   const double dt_s_ = 1e-4;
   static constexpr int kSpoolRr = static_cast<int>(SensorId::kSpoolRr);
-  static constexpr int kResidualSpoolRr = static_cast<int>(ResidualId::kSpoolRr);
+  static constexpr int kResidualSpoolRr = residual_index(SensorId::kSpoolRr);
   State reading(double spool_rr_m) const {
     State y = State::Zero();
     y[idx::spool_position(2)] = spool_rr_m;

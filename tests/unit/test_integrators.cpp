@@ -14,6 +14,7 @@
 
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/sim/simulation.hpp"
+#include "suspftc/solvers/make_integrator.hpp"
 
 namespace suspftc {
 namespace {

@@ -13,7 +13,7 @@
 #include <string_view>
 
 #include "schema_reader.hpp"
-#include "suspftc/sim/simulation.hpp"
+#include "suspftc/config/scenario.hpp"
 
 namespace suspftc {
 namespace {

@@ -114,7 +114,7 @@ const FdiStatus& FaultDetector::update(double t_s, const State& y, const HeaveEs
   for (int r = 1; r < kNumResiduals; ++r) {
     if (!(s.alarms & (1u << r))) continue;
     s.isolated[static_cast<int>(kResidualSensor[r])] = 1;
-    force_alarm = force_alarm || r >= static_cast<int>(ResidualId::kForceFr);
+    force_alarm = force_alarm || kResidualSensor[r] >= SensorId::kForceFr;  // load cells last
   }
   heave_unexplained_ = (s.alarms & 1u) && !force_alarm ? heave_unexplained_ + 1 : 0;
   if (heave_unexplained_ >= config_.heave_isolation_samples)

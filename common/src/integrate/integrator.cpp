@@ -1,7 +1,5 @@
 #include "suspftc/integrate/integrator.hpp"
 
-#include "suspftc/integrate/cvode_integrator.hpp"
-#include "suspftc/integrate/explicit_rk.hpp"
 #include "suspftc/util/require.hpp"
 
 namespace suspftc {
@@ -33,21 +31,6 @@ State absolute_tolerances(const SolverOptions& o) {
   atol[idx::kPitch] = atol[idx::kRoll] = rtol * o.angle_scale_rad;
   atol[idx::kPitchRate] = atol[idx::kRollRate] = rtol * o.rate_scale_rad_s;
   return atol;
-}
-
-std::unique_ptr<Integrator> make_integrator(const OdeRhs& rhs, const SolverOptions& options) {
-  validate(options);
-  switch (options.kind) {
-    case IntegratorKind::kCvode:
-      return std::make_unique<CvodeIntegrator>(rhs, options);
-    case IntegratorKind::kRk4:
-      return std::make_unique<ExplicitRkIntegrator>(rhs, options, classic_rk4());
-    case IntegratorKind::kDopri5:
-      return std::make_unique<ExplicitRkIntegrator>(rhs, options, dormand_prince_54());
-    case IntegratorKind::kBs32:
-      break;
-  }
-  return std::make_unique<ExplicitRkIntegrator>(rhs, options, bogacki_shampine_32());
 }
 
 }  // namespace suspftc

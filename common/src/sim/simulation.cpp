@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "suspftc/util/require.hpp"
+#include "suspftc/solvers/make_integrator.hpp"
 
 namespace suspftc {
 
@@ -36,42 +36,6 @@ class Simulation::Rhs final : public OdeRhs {
   mutable double road_t_s_ = std::numeric_limits<double>::quiet_NaN();
   mutable Vector4 road_m_ = Vector4::Zero();
 };
-
-void validate(const Scenario& s) {
-  require_positive("sample_period_s", s.sample_period_s);
-  require_non_negative("duration_s", s.duration_s);
-  require_at_least("record_every", s.record_every, 1);
-  require(s.watchdog_periods >= 1 && s.watchdog_periods <= 1000, "controller.watchdog_periods",
-          s.watchdog_periods, "an integer in [1, 1000] (publish periods)");
-  if (!s.initial_state.allFinite())
-    throw std::invalid_argument("initial_state: expected finite values");
-
-  for (std::size_t i = 0; i < s.events.size(); ++i) {
-    const TimelineEvent& e = s.events[i];
-    require(std::isfinite(e.at_s) && e.at_s >= 0.0, fmt::format("events[{}].at_s", i), e.at_s,
-            "a finite time >= 0");
-    if (i > 0 && e.at_s < s.events[i - 1].at_s) {
-      throw std::invalid_argument(
-          fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));
-    }
-    if (e.fault) {
-      try {
-        validate(*e.fault);
-      } catch (const std::invalid_argument& err) {
-        // The fault's own message starts with "fault.<field>": prefix the event's key.
-        throw std::invalid_argument(fmt::format("events[{}].{}", i, err.what()));
-      }
-    }
-  }
-  validate(s.observer);
-  validate(s.ftc);
-  validate(s.fdi);
-  validate(s.solver);
-  validate(s.plant);
-  validate(s.smc);
-  validate(s.sensor_ranges);
-  Road(s.road, s.plant.vehicle.wheelbase_m());  // checks the road's own values
-}
 
 namespace {
 const Scenario& validated(const Scenario& s) {

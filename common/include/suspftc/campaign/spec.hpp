@@ -23,9 +23,9 @@
 #include <string_view>
 #include <vector>
 
+#include "suspftc/config/scenario.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/faults/fault_model.hpp"
-#include "suspftc/sim/scenario.hpp"
 
 namespace suspftc::campaign {
 

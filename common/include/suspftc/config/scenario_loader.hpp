@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "suspftc/sim/scenario.hpp"
+#include "suspftc/config/scenario.hpp"
 
 namespace suspftc {
 

@@ -51,19 +51,9 @@ struct FdiConfig {
 
 void validate(const FdiConfig& config);  // throws std::invalid_argument naming the field
 
-enum class ResidualId : std::uint8_t {
-  kHeave,
-  kSpoolFr,
-  kSpoolFl,
-  kSpoolRr,
-  kSpoolRl,
-  kForceFr,
-  kForceFl,
-  kForceRr,
-  kForceRl
-};
 inline constexpr int kNumResiduals = 9;
-// The sensor each residual watches (and isolates); a residual is named after its sensor.
+// The sensor each residual watches (and isolates); a residual is named after its sensor and
+// indexed by its place here (heave first, then the LVDTs, then the load cells).
 inline constexpr std::array<SensorId, kNumResiduals> kResidualSensor = {
     SensorId::kHeave,   SensorId::kSpoolFr, SensorId::kSpoolFl,
     SensorId::kSpoolRr, SensorId::kSpoolRl, SensorId::kForceFr,
@@ -74,6 +64,12 @@ inline constexpr std::array<std::string_view, kNumResiduals> kResidualNames = []
     names[r] = kSensorNames[static_cast<int>(kResidualSensor[r])];
   return names;
 }();
+// The residual that watches `sensor`, or -1 when none does.
+constexpr int residual_index(SensorId sensor) {
+  for (int r = 0; r < kNumResiduals; ++r)
+    if (kResidualSensor[r] == sensor) return r;
+  return -1;
+}
 
 struct FdiStatus {
   std::array<double, kNumResiduals> residual{};  // |r| / threshold

@@ -1,10 +1,11 @@
 #pragma once
 // The integrator seam: the sampled loop advances the plant through this interface and does
 // not know which numerical method sits behind it: an embedded explicit Runge-Kutta pair (the
-// default, integrate/explicit_rk.hpp), CVODE (the tight reference) or a fixed-step RK4.
+// default, solvers/explicit_rk.hpp), CVODE (the tight reference) or a fixed-step RK4. The seam
+// and the solver options are plain C++ (a scenario holds the options); the methods behind it,
+// and make_integrator that picks one, are the solvers module's (solvers/make_integrator.hpp).
 #include <array>
 #include <cstdint>
-#include <memory>
 
 #include "suspftc/model/state.hpp"
 
@@ -74,8 +75,5 @@ class Integrator {
   virtual AdvanceResult advance_to(double t_end_s, State& x) = 0;
   virtual IntegratorStats stats() const = 0;
 };
-
-// Builds the integrator the options name; it refers to rhs, which must outlive it.
-std::unique_ptr<Integrator> make_integrator(const OdeRhs& rhs, const SolverOptions& options);
 
 }  // namespace suspftc

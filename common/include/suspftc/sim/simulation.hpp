@@ -14,6 +14,7 @@
 #include <span>
 #include <string>
 
+#include "suspftc/config/scenario.hpp"
 #include "suspftc/control/controller.hpp"
 #include "suspftc/control/external.hpp"
 #include "suspftc/control/smc_cascade.hpp"
@@ -23,7 +24,6 @@
 #include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/plant.hpp"
 #include "suspftc/model/road.hpp"
-#include "suspftc/sim/scenario.hpp"
 
 namespace suspftc {
 
@@ -94,10 +94,6 @@ struct RunStats {
                        : Vector3::Zero();
   }
 };
-
-// Checks every value a scenario holds (timing, plant, gains, solver, road, events); throws
-// std::invalid_argument whose message starts with the dotted key of the bad value.
-void validate(const Scenario& scenario);
 
 class Simulation {
  public:

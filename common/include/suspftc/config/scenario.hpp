@@ -1,6 +1,7 @@
 #pragma once
-// A scenario: everything one run needs, as plain data with defaults. Loaded and validated
-// from a YAML file in one place (config/scenario_loader.hpp); the loop only reads it.
+// A scenario: everything one run needs, as plain data with defaults, and its one check
+// (validate). Loaded from a YAML file in one place (config/scenario_loader.hpp); the loop
+// (sim/simulation.hpp) only reads it. Plain C++: no SUNDIALS, no DDS, no YAML.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -73,5 +74,9 @@ struct Scenario {
   SolverOptions solver;
   std::uint64_t seed = 1;
 };
+
+// Checks every value a scenario holds (timing, plant, gains, solver, road, events); throws
+// std::invalid_argument whose message starts with the dotted key of the bad value.
+void validate(const Scenario& scenario);
 
 }  // namespace suspftc

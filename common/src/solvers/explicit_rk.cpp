@@ -1,4 +1,4 @@
-#include "suspftc/integrate/explicit_rk.hpp"
+#include "suspftc/solvers/explicit_rk.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "suspftc/integrate/cvode_integrator.hpp"
+#include "suspftc/solvers/cvode_integrator.hpp"
 
 #include <cvode/cvode.h>
 #include <fmt/format.h>
