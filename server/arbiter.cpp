@@ -44,8 +44,12 @@ ControllerArbiter::Decision ControllerArbiter::consider(const IncomingAnswer& a,
 }
 
 void ControllerArbiter::answered(std::uint64_t step, Clock::time_point now) {
+  if (silent_periods_ > 0 && last_answer_ != Clock::time_point{})
+    longest_silence_wall_ = std::max(longest_silence_wall_, now - last_answer_);
   last_answer_ = now;
   last_step_ = step;
+  longest_silence_ = std::max(longest_silence_, silent_periods_);
+  ++applied_;
   silent_periods_ = 0;
 }
 
@@ -64,6 +68,12 @@ bool ControllerArbiter::fall_back_if_silent(Clock::time_point now) {
   return true;
 }
 
+void ControllerArbiter::release() {
+  owner_.clear();
+  last_answer_ = {};
+  silent_periods_ = 0;
+}
+
 std::string ControllerArbiter::at(std::uint64_t step) const {
   return fmt::format("step {} (t = {} s)", step, sample_instant(step, s_.sample_period_s));
 }
@@ -75,6 +85,20 @@ std::string ControllerArbiter::describe(const Trip& t) const {
   }
   return fmt::format("controller '{}' silent since {}; internal smc from {}", t.controller,
                      at(t.silent_since), at(t.fallback_step));
+}
+
+std::string ControllerArbiter::cause_text(Cause cause) const {
+  switch (cause) {
+    case Cause::kSilent:
+      return fmt::format("no valid answer for {} publish periods (controller.watchdog_periods)",
+                         s_.watchdog_periods);
+    case Cause::kWriterGone:
+      return "its writer is gone (liveliness lost or deleted)";
+    case Cause::kTimeout:
+      break;
+  }
+  return fmt::format("no command for {} s (--controller-timeout)",
+                     std::chrono::duration<double>(s_.timeout).count());
 }
 
 std::string ControllerArbiter::refusal_outside_external(const AnswerHeader& h) const {
@@ -101,7 +125,8 @@ ControllerArbiter::Outcome ControllerArbiter::fall_back(Cause cause, std::uint64
 }
 
 ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint64_t k,
-                                                    Clock::time_point answer_by) {
+                                                    Clock::time_point answer_by,
+                                                    Clock::duration publish_period_wall) {
   if (owner_.empty() && last_answer_ == Clock::time_point{}) last_step_ = k;
   const auto give_up = wait_until(answer_by, loop.now());
   auto gone = [&] { return !owner_.empty() && loop.owner_gone && loop.owner_gone(); };
@@ -131,7 +156,8 @@ ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint6
   }
   // Not answered within the budget. This exchange point is one more publish period of
   // silence: the owner's last answer was at most `watchdog_periods` of them ago, or it trips.
-  if (!owner_.empty() && ++silent_periods_ >= s_.watchdog_periods)
+  if (!owner_.empty() && ++silent_periods_ >= s_.watchdog_periods &&
+      loop.now() - last_answer_ >= (2 * s_.watchdog_periods - 1) * publish_period_wall / 2)
     return fall_back(Cause::kSilent, k);
   if (loop.now() - last_answer_ >= s_.timeout) return fall_back(Cause::kTimeout, k);
   return Outcome::kNoAnswer;

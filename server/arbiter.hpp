@@ -62,6 +62,9 @@ class ControllerArbiter {
   // True when the controller has been silent for the timeout: it loses the vehicle (counted)
   // and the loop falls back.
   bool fall_back_if_silent(Clock::time_point now);
+  // The vehicle left external mode by a command (a mode switch): its owner, if any, loses it
+  // without a fallback, and the next handshake's first answer claims it.
+  void release();
 
   // What the arbiter needs of the loop while it waits for an answer: the answers that arrive,
   // a way to wait for more, the clock, the simulation that takes an answer, the refusals and
@@ -82,8 +85,14 @@ class ControllerArbiter {
     kFallback,  // a trip or the timeout: the caller falls back to the internal controller
   };
   // Waits until `answer_by` (or the silence timeout, or the owner's writer is gone) for the
-  // answer to sample k, an exchange point.
-  Outcome await(const Loop& loop, std::uint64_t k, Clock::time_point answer_by);
+  // answer to sample k, an exchange point. `publish_period_wall`: realtime's wall-clock length
+  // of a publish period (zero otherwise). In realtime the count must then agree with the wall
+  // clock: the watchdog trips only once (watchdog_periods - 1/2) of them have passed since the
+  // last answer as well. A loop that is catching up on its deadlines (the machine stalled it)
+  // passes many exchange points in a short time, with a half-period budget each; that burst is
+  // no silence of the controller's, and without the agreement it would trip a healthy one.
+  Outcome await(const Loop& loop, std::uint64_t k, Clock::time_point answer_by,
+                Clock::duration publish_period_wall = Clock::duration::zero());
 
   // Why the vehicle fell back, for the event, the log and later refusals.
   enum class Cause { kSilent, kWriterGone, kTimeout };
@@ -96,6 +105,9 @@ class ControllerArbiter {
   const std::optional<Trip>& last_trip() const { return last_trip_; }
   // "controller 'X' silent since step J (t = ...); internal smc from step K (t = ...)"
   std::string describe(const Trip& trip) const;
+  // Why a cause trips, for the log: "no valid answer for 20 publish periods
+  // (controller.watchdog_periods)".
+  std::string cause_text(Cause cause) const;
   // The reason an answer is refused while the vehicle is not in external mode (after a trip,
   // or before any handshake).
   std::string refusal_outside_external(const AnswerHeader& answer) const;
@@ -104,6 +116,12 @@ class ControllerArbiter {
   std::uint64_t stale() const { return stale_; }
   std::uint64_t fallbacks() const { return fallbacks_; }   // every fallback, timeouts included
   std::uint64_t watchdog_trips() const { return trips_; }  // of which the watchdog's
+  // The most publish periods in a row that an owner left unanswered and then answered again:
+  // the watchdog setting that would have tripped is one more. What a run at a generous setting
+  // reports about the smallest one this machine holds.
+  int longest_silence_periods() const { return longest_silence_; }
+  Clock::duration longest_silence_wall() const { return longest_silence_wall_; }  // the same, wall
+  std::uint64_t answers_applied() const { return applied_; }
   Clock::duration timeout() const { return s_.timeout; }
   const Settings& settings() const { return s_; }
 
@@ -118,6 +136,9 @@ class ControllerArbiter {
   // Exchange points since the owner's last valid answer: the watchdog's count. Counted, not
   // computed from step numbers, so a reset or a mode switch in between cannot fake a silence.
   int silent_periods_ = 0;
+  int longest_silence_ = 0;
+  Clock::duration longest_silence_wall_{};
+  std::uint64_t applied_ = 0;
   std::optional<Trip> last_trip_;
   std::uint64_t stale_ = 0;
   std::uint64_t fallbacks_ = 0;

@@ -214,6 +214,14 @@ int run(const Options& opt) {
         "handed to the writer after their deadlines)",
         sum.lateness.p50_us, sum.lateness.p99_us, sum.lateness.max_us, sum.lateness.samples);
   }
+  if (sum.external_answers > 0) {
+    // bench_service --only watchdog-false prints this line.
+    spdlog::info(
+        "external control: {} answers applied, longest silence answered {} publish periods, "
+        "{:.1f} ms wall (the watchdog trips at {})",
+        sum.external_answers, sum.longest_silence_periods, 1e3 * sum.longest_silence_wall_s,
+        scenario.watchdog_periods);
+  }
   const Simulation& sim = node.world().sim();
   const RunStats& st = sim.run_stats();
   const IntegratorStats is = sim.integrator_stats();

@@ -27,10 +27,11 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16}),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
-      arbiter_({std::chrono::duration_cast<Clock::duration>(
-                    std::chrono::duration<double>(options.controller_timeout_s)),
-                scenario.watchdog_periods, publish_every_, scenario.sample_period_s,
-                options.vehicle_id}),
+      external_(
+          {std::chrono::duration_cast<Clock::duration>(
+               std::chrono::duration<double>(options.controller_timeout_s)),
+           scenario.watchdog_periods, publish_every_, scenario.sample_period_s, options.vehicle_id},
+          port_, world_, rejections_),
       fifo_(options.realtime_priority) {
   if (options.until_s) last_step_ = world_.sim().steps_for(*options.until_s);
   state_publisher_.emplace([this](const Sample& s) { return port_.write_state(s); },
@@ -58,89 +59,18 @@ void VehicleNode::rebase_clock() {
   idle_ = false;
 }
 
-void VehicleNode::log_rejection(const char* what, std::uint64_t id, std::string_view client,
-                                const std::string& reason) {
-  // Each distinct reason is logged once (then only counted, in the status), so a flood of
-  // bad commands cannot flood the log. The set is bounded.
-  if (logged_reasons_.size() < 1000 && logged_reasons_.insert(reason).second) {
-    spdlog::warn(
-        "{} command {} from '{}' rejected: {} (further rejections for this reason are only "
-        "counted)",
-        what, id, client, reason);
-  }
-}
-
 void VehicleNode::process_commands() {
   while (std::optional<IncomingCommand> in = port_.next_command()) {
     const bool fault = in->body && is_fault_command(*in->body);
     const CommandResult r = in->body ? world_.apply(*in->body) : world_.refuse(in->body.error());
     port_.write_ack({in->header, r});
     if (!r.accepted) {
-      log_rejection(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
-                    r.reason);
+      rejections_.log(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
+                      r.reason);
     } else if (!fault) {
       spdlog::info("{}: {} ({})", at(r.effect_step), r.reason, in->header.client_id);
       publish_status(true);  // a client may wait on its effect
     }
-  }
-}
-
-void VehicleNode::await_external(Clock::time_point answer_by) {
-  Simulation& sim = world_.sim();
-  const std::uint64_t k = sim.step_index();
-  const std::string owner = arbiter_.owner().empty() ? "(none)" : arbiter_.owner();
-  const ControllerArbiter::Loop loop{
-      [this] { return port_.next_answer(); },
-      [this](Clock::duration d) { port_.wait_for_answers(d); },
-      [] { return Clock::now(); },
-      [this, &sim](const ExternalCommand& c) {
-        if (!sim.apply_external(c)) return false;
-        // Only the owner's answers are applied: its writer is the one to watch.
-        owner_writer_ = port_.last_answer_writer();
-        return true;
-      },
-      [this](const AnswerHeader& h, const std::string& reason) {
-        log_rejection("actuator", h.step, h.controller_id, reason);
-        port_.write_ack({{options_.vehicle_id, h.step, h.controller_id}, world_.refuse(reason)});
-      },
-      [&](const std::string& id) {
-        spdlog::info("{}: external controller '{}' drives vehicle '{}'", at(k), id,
-                     options_.vehicle_id);
-      },
-      [this] { return port_.writer_gone(owner_writer_); }};
-  if (arbiter_.await(loop, k, answer_by) == ControllerArbiter::Outcome::kFallback) {
-    const ControllerArbiter::Trip& trip = *arbiter_.last_trip();
-    std::string why;
-    switch (trip.cause) {
-      case ControllerArbiter::Cause::kSilent:
-        why = fmt::format("no valid answer for {} publish periods (controller.watchdog_periods)",
-                          arbiter_.settings().watchdog_periods);
-        break;
-      case ControllerArbiter::Cause::kWriterGone:
-        why = "its writer is gone (liveliness lost or deleted)";
-        break;
-      case ControllerArbiter::Cause::kTimeout:
-        why = fmt::format("no command for {} s (--controller-timeout)",
-                          options_.controller_timeout_s);
-        break;
-    }
-    spdlog::warn("{}: external controller '{}': {}: falling back to the internal smc", at(k), owner,
-                 why);
-    owner_writer_ = 0;
-    sim.fallback_to_internal();
-    publish_status(true);
-  }
-  // kNoAnswer (realtime, not within the budget): the caller holds the last command.
-}
-
-void VehicleNode::refuse_answers() {
-  // Not in external mode (a trip, or no handshake yet): every answer is refused, so that a
-  // controller that comes back late learns it lost the vehicle instead of talking to no one.
-  while (std::optional<IncomingAnswer> a = port_.next_answer()) {
-    const std::string reason = arbiter_.refusal_outside_external(a->header);
-    log_rejection("actuator", a->header.step, a->header.controller_id, reason);
-    port_.write_ack(
-        {{options_.vehicle_id, a->header.step, a->header.controller_id}, world_.refuse(reason)});
   }
 }
 
@@ -163,10 +93,11 @@ void VehicleNode::publish_events() {
   const auto events = world_.sim().events();
   for (const SimEvent& e : events.subspan(std::min(events_published_, events.size()))) {
     // A fallback is the arbiter's decision: its text says who went silent and since when.
-    const auto& trip = arbiter_.last_trip();
+    const ControllerArbiter& arbiter = external_.arbiter();
+    const auto& trip = arbiter.last_trip();
     const std::string text =
         e.type == SimEvent::Type::kFallback && trip && trip->fallback_step == e.step
-            ? arbiter_.describe(*trip)
+            ? arbiter.describe(*trip)
             : describe(e);
     spdlog::info("{} (step {}): {}", at(e.step), e.step, text);
     port_.write_event({options_.vehicle_id, e.step, e.t_s, text});
@@ -193,9 +124,9 @@ void VehicleNode::publish_status(bool force) {
   st.rtf_measured = st.paused ? 0.0 : rtf_.value();
   st.overruns = pacer_.overruns();
   st.late_samples = pacer_.late_samples();
-  st.controller_fallbacks = arbiter_.fallbacks();
-  st.watchdog_trips = arbiter_.watchdog_trips();
-  st.external_controller = arbiter_.owner();
+  st.controller_fallbacks = external_.arbiter().fallbacks();
+  st.watchdog_trips = external_.arbiter().watchdog_trips();
+  st.external_controller = external_.arbiter().owner();
   st.state_readers = port_.state_readers();
   port_.write_status(st);
 }
@@ -222,14 +153,16 @@ bool VehicleNode::advance(NodeSummary& summary) {
   const bool exchange = s.step % publish_every_ == 0;
   if (exchange) publish_state(s, summary);
   if (world_.sim().external_pending()) {
-    if (exchange) {
-      await_external(world_.pace() == Pace::kRealtime ? Clock::now() + pacer_.answer_budget()
-                                                      : Clock::time_point::max());
+    const bool realtime = world_.pace() == Pace::kRealtime;
+    if (exchange &&
+        external_.await(realtime ? Clock::now() + pacer_.answer_budget() : Clock::time_point::max(),
+                        realtime ? pacer_.publish_period() : Clock::duration::zero())) {
+      publish_status(true);  // a fallback
     }
     world_.sim().hold_external();  // not answered (or not asked): the last command acts on
     publish_events();              // a fallback, a clipped command or a held input is an event
   } else if (exchange) {
-    refuse_answers();
+    external_.refuse_answers();
   }
   // The sample as published: the answer to it (and a fallback) shows in the next one.
   if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)
@@ -293,6 +226,10 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   summary.publish_waits = pc.full_waits;
   summary.write_failures = port_.write_failures().total();
   summary.lateness = summarize(pacer_.lateness());
+  summary.longest_silence_periods = external_.arbiter().longest_silence_periods();
+  summary.longest_silence_wall_s =
+      std::chrono::duration<double>(external_.arbiter().longest_silence_wall()).count();
+  summary.external_answers = external_.arbiter().answers_applied();
   return summary;
 }
 

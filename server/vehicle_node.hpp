@@ -1,20 +1,19 @@
 #pragma once
 // The daemon's face for one vehicle: the wiring of the World (simulation and world control),
-// the server's DDS port, the state writer thread, the pacing and the external-controller
-// arbiter, and the paced loop that ties them together. Every decision about a command is the
-// World's, every message conversion the port's, every deadline the Pacer's and every question
-// of who drives the arbiter's.
+// the server's DDS port, the state writer thread, the pacing and external control, and the
+// paced loop that ties them together. Every decision about a command is the World's, every
+// message conversion the port's, every deadline the Pacer's and every question of who drives
+// the arbiter's (external_control.hpp wires it to the port).
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <string_view>
-#include <unordered_set>
 
-#include "arbiter.hpp"
+#include "external_control.hpp"
 #include "pacing.hpp"
 #include "realtime_priority.hpp"
+#include "rejection_log.hpp"
 #include "state_publisher.hpp"
 #include "suspftc/dds/server.hpp"
 #include "suspftc/io/csv_recorder.hpp"
@@ -56,8 +55,13 @@ struct NodeSummary {
   // Realtime: lateness of the published samples against their deadlines (the instant the loop
   // handed them to the writer).
   LatenessSummary lateness;
-  bool solver_failed = false;   // --until: the integrator failed; the run ended there
-  bool runtime_failed = false;  // --until: an unexpected error halted the vehicle
+  // External control: the most publish periods in a row the owner left unanswered and then
+  // answered (the watchdog trips at controller.watchdog_periods).
+  int longest_silence_periods = 0;
+  double longest_silence_wall_s = 0.0;  // the same silence in wall-clock time
+  std::uint64_t external_answers = 0;   // applied
+  bool solver_failed = false;           // --until: the integrator failed; the run ended there
+  bool runtime_failed = false;          // --until: an unexpected error halted the vehicle
   std::string halt_reason;
 };
 
@@ -74,10 +78,6 @@ class VehicleNode {
   bool advance(NodeSummary& summary);  // one pass of the loop; false: the run is over
   bool halt(NodeSummary& summary);     // the error edge; false: the run is over
   void process_commands();
-  void await_external(std::chrono::steady_clock::time_point answer_by);
-  void refuse_answers();  // outside external mode
-  void log_rejection(const char* what, std::uint64_t id, std::string_view client,
-                     const std::string& reason);
   void publish_state(const Sample& s, NodeSummary& summary);
   void publish_events();              // the current sample's events not yet published
   std::size_t events_published_ = 0;  // of the current sample's events
@@ -96,10 +96,9 @@ class VehicleNode {
   Pacer pacer_;
   Pace clock_pace_;    // the pace the pacer was last based for
   bool idle_ = false;  // the loop did not advance at its last pass (paused, halted)
-  ControllerArbiter arbiter_;
-  std::uint64_t owner_writer_ = 0;  // the transport's id of the owner's writer (0: none)
+  RejectionLog rejections_;
+  ExternalControl external_;  // after the port and the World it refers to
   FifoScheduling fifo_;
-  std::unordered_set<std::string> logged_reasons_;
   bool publish_failure_logged_ = false;
   std::chrono::steady_clock::time_point last_status_;
   RtfMeter rtf_;

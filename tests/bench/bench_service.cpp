@@ -522,10 +522,17 @@ int main(int argc, char** argv) {
       return 4;
     }
     auto start_controller = [&](int i) {
+      std::vector<std::string> args{
+          "--domain",   std::to_string(domain),   "control", "--level", "force",
+          "--scenario", scenarios + "active.yaml"};
+      // With --realtime-priority the controller runs under SCHED_FIFO too (chrt, one below
+      // the daemon's loop), as a real-time deployment would run both ends of the loop.
+      if (!rt_priority.empty()) {
+        args.insert(args.begin(),
+                    {"-f", std::to_string(std::max(1, std::stoi(rt_priority) - 1)), SUSP_PATH});
+      }
       return std::make_unique<ChildProcess>(
-          SUSP_PATH,
-          std::vector<std::string>{"--domain", std::to_string(domain), "control", "--level",
-                                   "force", "--scenario", scenarios + "active.yaml"},
+          rt_priority.empty() ? SUSP_PATH : "/usr/bin/chrt", args,
           log_dir + "/watchdog_false_control" + std::to_string(i) + ".log");
     };
     int restarts = 0;
@@ -555,10 +562,11 @@ int main(int argc, char** argv) {
     const std::string late = line_with(log_dir + "/watchdog_false.log", "lateness of published");
     std::printf(
         "watchdog, false trips: %.1f min of healthy realtime external control (susp control "
-        "--level force, publish 1 kHz)%s, watchdog %s: %zu spurious fallbacks (status: %llu "
+        "--level force, publish 1 kHz)%s%s, watchdog %s: %zu spurious fallbacks (status: %llu "
         "fallbacks, %llu watchdog trips), controller restarts %d; daemon overruns %llu, late "
         "samples %llu of %llu; load average before %s, after %s\n",
         minutes, with_load ? " with 20 reliable recorders" : "",
+        rt_priority.empty() ? "" : (", daemon and controller SCHED_FIFO " + rt_priority).c_str(),
         watchdog_periods.empty() ? "default" : (watchdog_periods + " periods").c_str(),
         trips.size(), static_cast<unsigned long long>(status ? status->controller_fallbacks : 0),
         static_cast<unsigned long long>(status ? status->watchdog_trips : 0), restarts,
@@ -569,6 +577,10 @@ int main(int argc, char** argv) {
     for (const auto& t : trips) std::printf("  %s\n", t.c_str());
     if (!late.empty())
       std::printf("  daemon-side %s\n", late.substr(late.find("lateness")).c_str());
+    // The smallest watchdog setting that would have held: one more than the longest silence.
+    const std::string silence = line_with(log_dir + "/watchdog_false.log", "longest silence");
+    if (!silence.empty())
+      std::printf("  daemon-side %s\n", silence.substr(silence.find("external control")).c_str());
   }
 
   // ddsperf ping/pong beside them, same config.

@@ -299,5 +299,69 @@ TEST(Watchdog, ATripIsDescribedAndALateAnswerRefusedWithItsReasonUntilANewHandsh
   EXPECT_EQ(a.watchdog_trips(), 2u);
 }
 
+TEST(Arbiter, LeavingExternalModeReleasesTheOwnerWithoutAFallback) {
+  ControllerArbiter a(watchdog(3));
+  FakeLoop f;
+  f.inbox = {answer("first", 10)};
+  ASSERT_EQ(exchange(a, f, 10), Outcome::kAnswered);
+  ASSERT_EQ(a.owner(), "first");
+  a.release();  // e.g. `susp mode smc`
+  EXPECT_TRUE(a.owner().empty());
+  EXPECT_EQ(a.fallbacks(), 0u);
+  // Back in external mode, another controller's handshake claims the vehicle.
+  f.inbox = {answer("second", 20)};
+  EXPECT_EQ(exchange(a, f, 20), Outcome::kAnswered);
+  EXPECT_EQ(a.owner(), "second");
+  EXPECT_TRUE(f.refusals.empty());
+}
+
+TEST(Watchdog, TheLongestAnsweredSilenceIsCountedInPublishPeriods) {
+  // What a run at a generous setting tells of the smallest one that would have held.
+  ControllerArbiter a(watchdog(10));
+  FakeLoop f;
+  f.inbox = {answer("c", 10)};
+  ASSERT_EQ(exchange(a, f, 10), Outcome::kAnswered);
+  EXPECT_EQ(a.longest_silence_periods(), 0);
+  for (std::uint64_t k : {20u, 30u, 40u}) ASSERT_EQ(exchange(a, f, k), Outcome::kNoAnswer);
+  f.inbox = {answer("c", 50)};
+  ASSERT_EQ(exchange(a, f, 50), Outcome::kAnswered);
+  EXPECT_EQ(a.longest_silence_periods(), 3);
+  ASSERT_EQ(exchange(a, f, 60), Outcome::kNoAnswer);
+  f.inbox = {answer("c", 70)};
+  ASSERT_EQ(exchange(a, f, 70), Outcome::kAnswered);
+  EXPECT_EQ(a.longest_silence_periods(), 3);  // the longest, not the last
+  EXPECT_EQ(a.answers_applied(), 3u);
+  EXPECT_EQ(a.cause_text(ControllerArbiter::Cause::kSilent),
+            "no valid answer for 10 publish periods (controller.watchdog_periods)");
+}
+
+TEST(Watchdog, InRealtimeTheCountMustAgreeWithTheWallClock) {
+  // A 1 ms publish period. On time, an exchange point comes every 1 ms: the trip is at exactly
+  // the configured count. Catching up after a stall, they come every 0.5 ms (the budget
+  // alone): the count reaches 3 in half the time, and the trip waits for the wall clock.
+  for (const bool catching_up : {false, true}) {
+    ControllerArbiter a(watchdog(3));
+    FakeLoop f;
+    f.inbox = {answer("c", 10)};
+    auto at = [&](std::uint64_t k) {
+      if (!catching_up) f.t += 500us;  // the sleep to the next deadline
+      return a.await(f.loop(), k, f.t + 500us, 1ms);
+    };
+    ASSERT_EQ(at(10), Outcome::kAnswered);
+    EXPECT_EQ(at(20), Outcome::kNoAnswer);
+    EXPECT_EQ(at(30), Outcome::kNoAnswer);
+    if (catching_up) {
+      EXPECT_EQ(at(40), Outcome::kNoAnswer) << "1.5 ms of wall time is no 3 periods";
+      EXPECT_EQ(at(50), Outcome::kNoAnswer);
+      EXPECT_EQ(at(60), Outcome::kFallback);  // 2.5 ms since the answer: 3 - 1/2 periods
+      EXPECT_EQ(a.last_trip()->fallback_step, 60u);
+    } else {
+      EXPECT_EQ(at(40), Outcome::kFallback);
+      EXPECT_EQ(a.last_trip()->fallback_step, 40u);
+    }
+    EXPECT_EQ(a.last_trip()->silent_since, 10u);
+  }
+}
+
 }  // namespace
 }  // namespace suspftc
