@@ -332,6 +332,55 @@ TEST_F(Campaign, RatiosAreAgainstTheSameSeedsBaselines) {
   EXPECT_NE(heave.substr(0, heave.find('\n')).find("compensated"), std::string::npos) << heave;
 }
 
+TEST_F(Campaign, TheDetectorsRecordIsInEveryRowAndSummarised) {
+  // The small spec's fault-free runs raise no alarm; its heave breakdown at 0.1 s is
+  // detected and its heave sensor isolated (the detector arms at fdi.arm_after_s, so the
+  // spec arms it before the onset); the summary's detection table counts both.
+  std::string spec = small_spec();
+  spec.replace(spec.find("{duration_s: 0.3}"), 17, "{duration_s: 0.3, fdi.arm_after_s: 0.05}");
+  const Plan plan = load_campaign(write("small.yaml", spec));
+  ASSERT_TRUE(run(plan, "out", 2).complete);
+  const auto lines = lines_of(read_all(dir_ / "out" / "runs.csv"));
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(lines[0]);
+    for (std::string f; std::getline(ss, f, ',');) header.push_back(f);
+  }
+  const auto field = [&](std::size_t row, const std::string& name) {
+    std::vector<std::string> f;
+    std::stringstream ss(lines[row + 1]);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    const auto c =
+        static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+    EXPECT_LT(c, header.size()) << name;
+    return c < f.size() ? f[c] : std::string();  // getline drops a last, empty field
+  };
+  int breakdowns = 0;
+  for (std::size_t row = 0; row < plan.runs.size(); ++row) {
+    const campaign::Run& r = plan.runs[row];
+    EXPECT_DOUBLE_EQ(std::stod(field(row, "sim_s")), 0.3) << row;
+    if (r.role == Role::kFaultFree) {
+      EXPECT_EQ(field(row, "fdi_alarms"), "0") << row;
+      EXPECT_EQ(field(row, "fdi_first_alarm_s"), "") << row;
+      EXPECT_EQ(field(row, "fdi_isolated"), "") << row;
+    }
+    if (r.fault && r.fault->sensor == SensorId::kHeave && r.fault->kind == FaultKind::kBreakdown) {
+      ++breakdowns;
+      const double isolated_s = std::stod(field(row, "fdi_isolation_s"));
+      EXPECT_GE(isolated_s, 0.1) << row;
+      EXPECT_LE(isolated_s, 0.1 + 0.020) << row;  // Fig. 9's target: within 20 ms
+      EXPECT_LE(std::stod(field(row, "fdi_first_alarm_s")), isolated_s) << row;
+      EXPECT_GE(std::stoi(field(row, "fdi_alarms")), 1) << row;
+      EXPECT_NE(field(row, "fdi_isolated").find("heave"), std::string::npos) << row;
+    }
+  }
+  EXPECT_EQ(breakdowns, 4);  // 2 seeds x FTC off / on
+  const std::string summary = read_all(dir_ / "out" / "summary.md");
+  ASSERT_NE(summary.find("## Fault detection"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("| heave | breakdown | 4 | 4 | 0 | 4 |"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("Fault-free driving: 0 alarms in 2 runs"), std::string::npos) << summary;
+}
+
 TEST_F(Campaign, SamplingDrawsTheSameRunsEveryTime) {
   const std::string spec = "name: drawn\nbase:\n  scenario: " + paper("active.yaml") +
                            "\n  set: {duration_s: 0.2}\n"

@@ -24,6 +24,14 @@ struct Outcome {
   double max_abs_pressure_pa = 0.0;
   std::array<double, kNumMetrics> metric{};
   double sim_s = 0.0;  // simulated time
+  // The fault detector over the whole run (it arms itself at fdi.arm_after_s): how often an
+  // alarm was raised (from none), the samples in alarm, when the first alarm came, when the
+  // run's own faulty sensor was first isolated, and every sensor it isolated.
+  std::int64_t fdi_alarms = 0;
+  std::int64_t fdi_alarm_samples = 0;
+  double fdi_first_alarm_s = kNaN;
+  double fdi_isolation_s = kNaN;
+  std::string fdi_isolated;  // "heave;spool_rr", "" for none
 };
 
 // Runs one run's scenario to the end of the window (or of the run), measuring in the window.
@@ -52,6 +60,10 @@ struct Row {
   std::string error;
   std::array<double, kNumMetrics> metric{}, vs_ref{}, vs_passive{};
   double degradation = kNaN, passive_fraction = kNaN;
+  double sim_s = kNaN;  // simulated time of the run (samples x period)
+  std::int64_t fdi_alarms = 0;
+  double fdi_first_alarm_s = kNaN, fdi_isolation_s = kNaN;
+  std::string fdi_isolated;
 };
 std::vector<Row> parse_rows(const std::vector<std::string>& header,
                             const std::vector<std::vector<std::string>>& rows);

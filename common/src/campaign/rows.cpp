@@ -37,8 +37,20 @@ Outcome simulate(const Plan& plan, const Run& run, const std::atomic<bool>* stop
   Vector4 travel_sq = Vector4::Zero(), travel_peak = Vector4::Zero();
   Vector4 tyre_sq = Vector4::Zero(), tyre_peak = Vector4::Zero();
   std::int64_t count = 0;
+  std::uint16_t last_alarms = 0;
+  FaultMask isolated{};
+  const int faulty = run.fault ? static_cast<int>(run.fault->sensor) : -1;
   for (std::uint64_t k = 0; k <= n; ++k) {
     const Sample& x = sim->begin_step();
+    if (x.fdi.alarms != 0) {
+      ++out.fdi_alarm_samples;
+      if (last_alarms == 0) ++out.fdi_alarms;
+      if (std::isnan(out.fdi_first_alarm_s)) out.fdi_first_alarm_s = x.t_s;
+    }
+    last_alarms = x.fdi.alarms;
+    for (int i = 0; i < kNumSensors; ++i) isolated[i] |= x.fdi.isolated[i];
+    if (faulty >= 0 && x.fdi.isolated[faulty] && std::isnan(out.fdi_isolation_s))
+      out.fdi_isolation_s = x.t_s;
     if (x.t_s >= t0 && x.t_s <= t1) {
       const Vector3 a(x.accel.heave_m_s2, x.accel.pitch_rad_s2, x.accel.roll_rad_s2);
       acc_sq += a.cwiseAbs2();
@@ -72,6 +84,11 @@ Outcome simulate(const Plan& plan, const Run& run, const std::atomic<bool>* stop
   }
   out.sim_s = sim->time_s();
   out.samples = count;
+  for (int i = 0; i < kNumSensors; ++i) {
+    if (!isolated[i]) continue;
+    if (!out.fdi_isolated.empty()) out.fdi_isolated += ';';
+    out.fdi_isolated += kSensorNames[i];
+  }
   out.max_abs_pressure_pa = sim->run_stats().max_abs_pressure_pa;
   if (count == 0) {
     out.status = Outcome::Status::kError;
@@ -145,6 +162,12 @@ double parse_num(const std::string& s) {
   return (end && *end == '\0') ? v : kNaN;
 }
 
+// A count column; 0 when empty (a failed run's row, or a row from before the column).
+std::int64_t parse_count(const std::string& s) {
+  const double v = parse_num(s);
+  return std::isfinite(v) && v >= 0.0 ? static_cast<std::int64_t>(v) : 0;
+}
+
 }  // namespace
 
 std::size_t parameter_columns(const Plan& plan) {
@@ -162,6 +185,9 @@ std::string csv_header(const Plan& plan) {
   for (auto m : kMetricNames) cols.push_back(std::string(m) + "_vs_passive");
   cols.emplace_back("degradation");
   cols.emplace_back("passive_fraction");
+  for (const char* c : {"sim_s", "fdi_alarms", "fdi_alarm_samples", "fdi_first_alarm_s",
+                        "fdi_isolation_s", "fdi_isolated"})
+    cols.emplace_back(c);
   std::string line;
   for (std::size_t i = 0; i < cols.size(); ++i) {
     if (i) line += ',';
@@ -236,6 +262,12 @@ std::string csv_row(const Plan& plan, const Run& run, const Outcome& out, const 
   }
   field(num(worst[0]));
   field(num(worst[1]));
+  field(ok ? num(out.sim_s) : std::string());
+  field(ok ? fmt::format("{}", out.fdi_alarms) : std::string());
+  field(ok ? fmt::format("{}", out.fdi_alarm_samples) : std::string());
+  field(ok ? num(out.fdi_first_alarm_s) : std::string());
+  field(ok ? num(out.fdi_isolation_s) : std::string());
+  field(ok ? csv_field(out.fdi_isolated) : std::string());
   return line;
 }
 
@@ -252,6 +284,12 @@ Outcome outcome_of_row(const std::vector<std::string>& header,
   o.samples = static_cast<std::int64_t>(parse_num(by["samples"]));
   o.max_abs_pressure_pa = parse_num(by["max_abs_pressure_pa"]);
   for (int m = 0; m < kNumMetrics; ++m) o.metric[m] = parse_num(by[std::string(kMetricNames[m])]);
+  o.sim_s = parse_num(by["sim_s"]);
+  o.fdi_alarms = parse_count(by["fdi_alarms"]);
+  o.fdi_alarm_samples = parse_count(by["fdi_alarm_samples"]);
+  o.fdi_first_alarm_s = parse_num(by["fdi_first_alarm_s"]);
+  o.fdi_isolation_s = parse_num(by["fdi_isolation_s"]);
+  o.fdi_isolated = by["fdi_isolated"];
   return o;
 }
 
@@ -295,6 +333,11 @@ std::vector<Row> parse_rows(const std::vector<std::string>& header,
     }
     r.degradation = parse_num(at(f, "degradation"));
     r.passive_fraction = parse_num(at(f, "passive_fraction"));
+    r.sim_s = parse_num(at(f, "sim_s"));
+    r.fdi_alarms = parse_count(at(f, "fdi_alarms"));
+    r.fdi_first_alarm_s = parse_num(at(f, "fdi_first_alarm_s"));
+    r.fdi_isolation_s = parse_num(at(f, "fdi_isolation_s"));
+    r.fdi_isolated = at(f, "fdi_isolated");
     out.push_back(std::move(r));
   }
   return out;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -135,6 +136,85 @@ std::string join(const std::vector<std::string>& v, const std::string& sep) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
   return s;
+}
+
+std::string ms(double s) {
+  return std::isfinite(s) ? fmt::format("{:.1f}", 1e3 * s) : "-";
+}
+
+// The fault detector's record (runs.csv fdi_* columns): per sensor x kind, how many fault runs
+// raised an alarm after the onset, how many isolated the faulty sensor, what else they
+// isolated, and the delays; then the false alarms of the fault-free runs per hour of driving.
+std::string detection_section(const std::vector<const Row*>& faults,
+                              const std::vector<const Row*>& baselines,
+                              const std::vector<std::string>& sensors,
+                              const std::vector<std::string>& kinds) {
+  std::string md =
+      "## Fault detection\n\n"
+      "The fault detector (`fdi.*`) runs in every run, whichever source the supervisor acts on "
+      "(`ftc.source`). A fault run counts as detected when an alarm came at or after the onset "
+      "(an alarm before it is a false alarm), and as isolated when the detector isolated the "
+      "faulty sensor itself; delays are from the onset.\n\n"
+      "| sensor | kind | runs | detected | alarm before onset | isolated | also isolated | "
+      "detection delay median / p95 [ms] | isolation delay median / p95 [ms] |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
+  bool any = false;
+  for (const auto& sensor : sensors) {
+    for (const auto& kind : kinds) {
+      std::size_t runs = 0, detected = 0, early = 0, isolated = 0;
+      std::vector<double> detection, isolation;
+      std::set<std::string> others;
+      for (const Row* r : faults) {
+        if (r->sensor != sensor || r->kind != kind || !r->ok) continue;
+        ++runs;
+        const double onset = std::strtod(r->onset.c_str(), nullptr);
+        const double eps = 1e-9;
+        if (std::isfinite(r->fdi_first_alarm_s)) {
+          if (r->fdi_first_alarm_s < onset - eps) {
+            ++early;
+          } else {
+            ++detected;
+            detection.push_back(r->fdi_first_alarm_s - onset);
+          }
+        }
+        if (std::isfinite(r->fdi_isolation_s)) {
+          ++isolated;
+          isolation.push_back(r->fdi_isolation_s - onset);
+        }
+        std::size_t from = 0;
+        while (from <= r->fdi_isolated.size() && !r->fdi_isolated.empty()) {
+          const std::size_t to = std::min(r->fdi_isolated.find(';', from), r->fdi_isolated.size());
+          const std::string name = r->fdi_isolated.substr(from, to - from);
+          if (name != sensor) others.insert(name);
+          from = to + 1;
+        }
+      }
+      if (runs == 0) continue;
+      any = true;
+      std::vector<std::string> other(others.begin(), others.end());
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} / {} |\n", sensor, kind,
+                        runs, detected, early, isolated, other.empty() ? "-" : join(other, ", "),
+                        ms(quantile(detection, 0.5)), ms(quantile(detection, 0.95)),
+                        ms(quantile(isolation, 0.5)), ms(quantile(isolation, 0.95)));
+    }
+  }
+  if (!any) return "";
+  double hours = 0.0;
+  std::int64_t alarms = 0;
+  std::size_t runs = 0;
+  for (const Row* r : baselines) {
+    if (r->role != "fault_free" || !r->ok || !std::isfinite(r->sim_s)) continue;
+    ++runs;
+    hours += r->sim_s / 3600.0;
+    alarms += r->fdi_alarms;
+  }
+  if (runs > 0) {
+    md += fmt::format(
+        "\nFault-free driving: {} alarms in {} runs, {:.3g} h simulated: {} per hour.\n", alarms,
+        runs, hours,
+        hours > 0.0 ? fmt::format("{:.3g}", static_cast<double>(alarms) / hours) : "-");
+  }
+  return md + "\n";
 }
 
 }  // namespace
@@ -367,6 +447,8 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
     by_axis += "\n";
   }
   if (!by_axis.empty()) md += "## By axis\n\n" + by_axis;
+
+  md += detection_section(faults, baselines, sensors, kinds);
 
   // The worst runs.
   std::vector<const Row*> worst;
