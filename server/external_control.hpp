@@ -22,9 +22,9 @@ class ExternalControl {
   // `answer_by`. True when the vehicle fell back to the internal smc (the caller publishes the
   // status); otherwise the answer was applied or, not within the budget, the last command
   // holds.
-  // `publish_period_wall`: realtime's (zero otherwise), for the watchdog's wall-clock agreement.
-  bool await(std::chrono::steady_clock::time_point answer_by,
-             std::chrono::steady_clock::duration publish_period_wall);
+  // `on_time`: the sample went out within a publish period of its deadline (the watchdog counts
+  // only such exchange points; arbiter.hpp).
+  bool await(std::chrono::steady_clock::time_point answer_by, bool on_time);
   // Not in external mode: refuse the answers that arrived.
   void refuse_answers();
   const ControllerArbiter& arbiter() const { return arbiter_; }

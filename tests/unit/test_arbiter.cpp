@@ -335,32 +335,24 @@ TEST(Watchdog, TheLongestAnsweredSilenceIsCountedInPublishPeriods) {
             "no valid answer for 10 publish periods (controller.watchdog_periods)");
 }
 
-TEST(Watchdog, InRealtimeTheCountMustAgreeWithTheWallClock) {
-  // A 1 ms publish period. On time, an exchange point comes every 1 ms: the trip is at exactly
-  // the configured count. Catching up after a stall, they come every 0.5 ms (the budget
-  // alone): the count reaches 3 in half the time, and the trip waits for the wall clock.
-  for (const bool catching_up : {false, true}) {
-    ControllerArbiter a(watchdog(3));
-    FakeLoop f;
-    f.inbox = {answer("c", 10)};
-    auto at = [&](std::uint64_t k) {
-      if (!catching_up) f.t += 500us;  // the sleep to the next deadline
-      return a.await(f.loop(), k, f.t + 500us, 1ms);
-    };
-    ASSERT_EQ(at(10), Outcome::kAnswered);
-    EXPECT_EQ(at(20), Outcome::kNoAnswer);
-    EXPECT_EQ(at(30), Outcome::kNoAnswer);
-    if (catching_up) {
-      EXPECT_EQ(at(40), Outcome::kNoAnswer) << "1.5 ms of wall time is no 3 periods";
-      EXPECT_EQ(at(50), Outcome::kNoAnswer);
-      EXPECT_EQ(at(60), Outcome::kFallback);  // 2.5 ms since the answer: 3 - 1/2 periods
-      EXPECT_EQ(a.last_trip()->fallback_step, 60u);
-    } else {
-      EXPECT_EQ(at(40), Outcome::kFallback);
-      EXPECT_EQ(a.last_trip()->fallback_step, 40u);
-    }
-    EXPECT_EQ(a.last_trip()->silent_since, 10u);
-  }
+TEST(Watchdog, AnExchangePointTheLoopPublishedLateIsNoPeriodOfSilence) {
+  // Catching up after a stall, the loop runs its exchange points back to back (half a period
+  // of budget each): those do not count, so the trip waits for three that were on time.
+  ControllerArbiter a(watchdog(3));
+  FakeLoop f;
+  f.inbox = {answer("c", 10)};
+  auto at = [&](std::uint64_t k, bool on_time) {
+    return a.await(f.loop(), k, f.t + 500us, on_time);
+  };
+  ASSERT_EQ(at(10, true), Outcome::kAnswered);
+  EXPECT_EQ(at(20, false), Outcome::kNoAnswer);
+  EXPECT_EQ(at(30, false), Outcome::kNoAnswer);
+  EXPECT_EQ(at(40, false), Outcome::kNoAnswer) << "three late exchange points are no silence";
+  EXPECT_EQ(at(50, true), Outcome::kNoAnswer);
+  EXPECT_EQ(at(60, true), Outcome::kNoAnswer);
+  EXPECT_EQ(at(70, true), Outcome::kFallback);
+  EXPECT_EQ(a.last_trip()->silent_since, 10u);
+  EXPECT_EQ(a.last_trip()->fallback_step, 70u);
 }
 
 }  // namespace
