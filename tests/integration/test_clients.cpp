@@ -382,6 +382,7 @@ TEST(Susp, ControlSmcInLockstepGivesTheInternalControllersCsvAndAKilledControlle
   const std::string log = run_external(dir / "killed.csv", true);
   EXPECT_NE(log.find("falling back to the internal smc"), std::string::npos) << log;
   const auto k = lines_of(dir / "killed.csv");
+  ASSERT_GT(k.size(), 1u) << "no record of the killed run";
   EXPECT_NE(k.back().find(",smc,"), std::string::npos)
       << "the run did not end on the internal controller";
 }

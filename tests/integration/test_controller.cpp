@@ -2,6 +2,8 @@
 // answers every sample over DDS. Laws: smc (the server's own cascade, so the result must
 // match the internal controller exactly), zero (closed valves). --silent-after N stops
 // answering at step N (to test the server's fallback). Exits when the server's stream ends.
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -19,6 +21,10 @@ int main(int argc, char** argv) {
   std::string law = "smc", scenario_path, id = "test-controller";
   std::optional<std::uint64_t> silent_after;
   bool resume = false;  // send "resume" once subscribed (servers started --paused)
+  // The liveliness lease it offers. Long by default: the tests that use this controller are
+  // about what it answers, and a whole-process stall of a live controller on a loaded
+  // machine must not look like a dead one (the tests of the lease use susp control --lease).
+  double lease_s = 2.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--domain")
@@ -33,6 +39,8 @@ int main(int argc, char** argv) {
       silent_after = std::strtoull(v.c_str(), nullptr, 10);
     else if (k == "--resume")
       resume = v == "1";
+    else if (k == "--lease")
+      lease_s = std::strtod(v.c_str(), nullptr);
   }
   const Scenario scenario = load_scenario(scenario_path);
   const Plant plant(scenario.plant);
@@ -40,6 +48,7 @@ int main(int argc, char** argv) {
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = id;
+  o.controller_lease = std::chrono::milliseconds(std::llround(1e3 * lease_s));
   dds::ServiceClient client(o);
   if (!client.wait_for_actuator_reader(10s)) {
     std::cerr << "no server\n";

@@ -355,19 +355,20 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
   const int domain = 117;
   const auto dir = temp_dir("fallback");
   const auto csv = dir / "run.csv";
-  ChildProcess server(
-      SUSPD_PATH,
-      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-       "controller.mode=external", "--until", "0.2", "--record", csv.string(), "--paused",
-       "--controller-timeout", "0.2", "--domain", std::to_string(domain)},
-      (dir / "server.log").string());
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--until", "0.2", "--record", csv.string(),
+                       "--paused", "--controller-timeout", "1", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
   auto client = make_client(domain, "observer");
   ASSERT_TRUE(client.wait_for_status(10s));
   ChildProcess controller(CONTROLLER_PATH,
                           {"--domain", std::to_string(domain), "--scenario",
                            kScenarios + "active.yaml", "--resume", "1", "--silent-after", "1000"},
                           (dir / "controller.log").string());
-  // Watch the stream: the wall-clock gap at the silent step is the fallback timeout.
+  // Watch the stream: the wall-clock gap at the silent step is the fallback timeout. 1 s, so
+  // that neither a stall of this watcher (it would see the samples in a burst) nor one of the
+  // controller before the silence (an early timeout) on a loaded machine spoils the check.
   StateSample st;
   std::chrono::steady_clock::time_point at_999, at_1000;
   while (client.wait_state(st, 10s)) {
@@ -379,8 +380,8 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
   }
   ASSERT_NE(at_1000.time_since_epoch().count(), 0) << slurp(dir / "server.log");
   const double gap_s = std::chrono::duration<double>(at_1000 - at_999).count();
-  EXPECT_GE(gap_s, 0.18);
-  EXPECT_LT(gap_s, 0.6);
+  EXPECT_GE(gap_s, 0.95);
+  EXPECT_LT(gap_s, 3.0);
   ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
   bool announced = false;
   EventReport ev;
