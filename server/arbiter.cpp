@@ -125,7 +125,7 @@ ControllerArbiter::Outcome ControllerArbiter::fall_back(Cause cause, std::uint64
 }
 
 ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint64_t k,
-                                                    Clock::time_point answer_by, bool on_time) {
+                                                    Clock::time_point answer_by) {
   if (owner_.empty() && last_answer_ == Clock::time_point{}) last_step_ = k;
   const auto give_up = wait_until(answer_by, loop.now());
   auto gone = [&] { return !owner_.empty() && loop.owner_gone && loop.owner_gone(); };
@@ -155,7 +155,7 @@ ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint6
   }
   // Not answered within the budget. This exchange point is one more publish period of
   // silence: the owner's last answer was at most `watchdog_periods` of them ago, or it trips.
-  if (!owner_.empty() && on_time && ++silent_periods_ >= s_.watchdog_periods)
+  if (!owner_.empty() && ++silent_periods_ >= s_.watchdog_periods)
     return fall_back(Cause::kSilent, k);
   if (loop.now() - last_answer_ >= s_.timeout) return fall_back(Cause::kTimeout, k);
   return Outcome::kNoAnswer;

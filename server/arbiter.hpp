@@ -10,8 +10,7 @@
 //       - no valid answer came for `watchdog_periods` publish periods, counted in simulation
 //         time at the exchange points (the published samples): a paused vehicle has none, a
 //         stepped one only the ones it steps through, and the wall clock plays no part, so
-//         realtime, fast and lockstep count alike (in realtime only the exchange points the
-//         loop published on time count: a catch-up after a stall is no silence); or
+//         realtime, fast and lockstep count alike; or
 //       - its writer is gone (the transport saw its liveliness lost, or it was deleted): at
 //         once, at the next exchange point or during the wait at one;
 //   - the outer bound: silent for `timeout` of wall-clock time (from its last applied answer,
@@ -86,13 +85,8 @@ class ControllerArbiter {
     kFallback,  // a trip or the timeout: the caller falls back to the internal controller
   };
   // Waits until `answer_by` (or the silence timeout, or the owner's writer is gone) for the
-  // answer to sample k, an exchange point. `on_time`: the loop published sample k within a
-  // publish period of its deadline (always, outside realtime). Only such an exchange point
-  // counts as a period of silence: a loop catching up after a stall (the machine stalled it)
-  // runs its exchange points back to back, half a period of budget each, and counting those
-  // tripped healthy controllers. On time, the trip is at exactly watchdog_periods.
-  Outcome await(const Loop& loop, std::uint64_t k, Clock::time_point answer_by,
-                bool on_time = true);
+  // answer to sample k, an exchange point.
+  Outcome await(const Loop& loop, std::uint64_t k, Clock::time_point answer_by);
 
   // Why the vehicle fell back, for the event, the log and later refusals.
   enum class Cause { kSilent, kWriterGone, kTimeout };

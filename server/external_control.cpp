@@ -18,7 +18,7 @@ void ExternalControl::refuse(const AnswerHeader& h, const std::string& reason) {
       {{arbiter_.settings().vehicle_id, h.step, h.controller_id}, world_.refuse(reason)});
 }
 
-bool ExternalControl::await(Clock::time_point answer_by, bool on_time) {
+bool ExternalControl::await(Clock::time_point answer_by) {
   Simulation& sim = world_.sim();
   const std::uint64_t k = sim.step_index();
   const std::string at = "t = " + sample_instant(k, world_.scenario().sample_period_s) + " s";
@@ -39,8 +39,7 @@ bool ExternalControl::await(Clock::time_point answer_by, bool on_time) {
                      arbiter_.settings().vehicle_id);
       },
       [this] { return port_.writer_gone(owner_writer_); }};
-  if (arbiter_.await(loop, k, answer_by, on_time) != ControllerArbiter::Outcome::kFallback)
-    return false;
+  if (arbiter_.await(loop, k, answer_by) != ControllerArbiter::Outcome::kFallback) return false;
   spdlog::warn("{}: external controller '{}': {}: falling back to the internal smc", at, owner,
                arbiter_.cause_text(arbiter_.last_trip()->cause));
   owner_writer_ = 0;

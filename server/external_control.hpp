@@ -22,9 +22,7 @@ class ExternalControl {
   // `answer_by`. True when the vehicle fell back to the internal smc (the caller publishes the
   // status); otherwise the answer was applied or, not within the budget, the last command
   // holds.
-  // `on_time`: the sample went out within a publish period of its deadline (the watchdog counts
-  // only such exchange points; arbiter.hpp).
-  bool await(std::chrono::steady_clock::time_point answer_by, bool on_time);
+  bool await(std::chrono::steady_clock::time_point answer_by);
   // Not in external mode: refuse the answers that arrived.
   void refuse_answers();
   const ControllerArbiter& arbiter() const { return arbiter_; }

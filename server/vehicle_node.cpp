@@ -153,13 +153,9 @@ bool VehicleNode::advance(NodeSummary& summary) {
   const bool exchange = s.step % publish_every_ == 0;
   if (exchange) publish_state(s, summary);
   if (world_.sim().external_pending()) {
-    const bool realtime = world_.pace() == Pace::kRealtime;
-    const auto now = Clock::now();
-    // Catching up after a stall, an exchange point is no period of silence (arbiter.hpp).
-    const bool on_time = !realtime || now - pacer_.deadline(s.step) <= pacer_.publish_period();
     if (exchange &&
-        external_.await(realtime ? now + pacer_.answer_budget() : Clock::time_point::max(),
-                        on_time)) {
+        external_.await(world_.pace() == Pace::kRealtime ? Clock::now() + pacer_.answer_budget()
+                                                         : Clock::time_point::max())) {
       publish_status(true);  // a fallback
     }
     world_.sim().hold_external();  // not answered (or not asked): the last command acts on

@@ -335,25 +335,5 @@ TEST(Watchdog, TheLongestAnsweredSilenceIsCountedInPublishPeriods) {
             "no valid answer for 10 publish periods (controller.watchdog_periods)");
 }
 
-TEST(Watchdog, AnExchangePointTheLoopPublishedLateIsNoPeriodOfSilence) {
-  // Catching up after a stall, the loop runs its exchange points back to back (half a period
-  // of budget each): those do not count, so the trip waits for three that were on time.
-  ControllerArbiter a(watchdog(3));
-  FakeLoop f;
-  f.inbox = {answer("c", 10)};
-  auto at = [&](std::uint64_t k, bool on_time) {
-    return a.await(f.loop(), k, f.t + 500us, on_time);
-  };
-  ASSERT_EQ(at(10, true), Outcome::kAnswered);
-  EXPECT_EQ(at(20, false), Outcome::kNoAnswer);
-  EXPECT_EQ(at(30, false), Outcome::kNoAnswer);
-  EXPECT_EQ(at(40, false), Outcome::kNoAnswer) << "three late exchange points are no silence";
-  EXPECT_EQ(at(50, true), Outcome::kNoAnswer);
-  EXPECT_EQ(at(60, true), Outcome::kNoAnswer);
-  EXPECT_EQ(at(70, true), Outcome::kFallback);
-  EXPECT_EQ(a.last_trip()->silent_since, 10u);
-  EXPECT_EQ(a.last_trip()->fallback_step, 70u);
-}
-
 }  // namespace
 }  // namespace suspftc
