@@ -33,7 +33,7 @@ suspftc_module(model
   PUBLIC Eigen3::Eigen
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(faults
-  SOURCES src/faults/sensors.cpp src/faults/fault_model.cpp
+  SOURCES src/faults/sensors.cpp src/faults/fault_model.cpp src/faults/actuator_faults.cpp
   PUBLIC suspftc_model
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(control

@@ -62,6 +62,21 @@ Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vec
   return f;
 }
 
+Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
+                         const Vector4& pressure, const PlantInput& input) const {
+  Vector4 f = forces_at(k, zu, dzu, pressure, input.actuators_engaged);
+  if (input.actuators_engaged) {
+    // A bypassed actuator pushes with nothing: its corner carries the spring and damper alone
+    // (the same expression forces_at uses; the other corners are untouched).
+    for (int i = 0; i < kNumCorners; ++i) {
+      if (input.actuators[i].bypassed) {
+        f[i] = -ks_[i] * (k.body_height_m[i] - zu[i]) - cs_[i] * (k.body_velocity_m_s[i] - dzu[i]);
+      }
+    }
+  }
+  return f;
+}
+
 Vector4 Plant::body_forces_n(const BodyPose& body, const Vector4& zu, const Vector4& dzu,
                              const Vector4& pressure, bool engaged) const {
   return forces_at(corner_kinematics(body), zu, dzu, pressure, engaged);
@@ -98,7 +113,7 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     spool[i] = x[idx::spool_position(i)];
   }
   const bool engaged = input.actuators_engaged;
-  const Vector4 forces = forces_at(k, zu, dzu, pressure, engaged);
+  const Vector4 forces = forces_at(k, zu, dzu, pressure, input);
 
   const double inv_tau = 1.0 / h.spool_time_constant_s;
   const double inv_tau_stop = 1.0 / h.spool_stop_time_constant_s;
@@ -106,9 +121,10 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     xdot[idx::unsprung_height(i)] = dzu[i];
     // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring.
     xdot[idx::unsprung_velocity(i)] = (-forces[i] - ku_[i] * (zu[i] - road[i])) / mu_[i];
-    if (engaged) {
+    const ActuatorCondition& cond = input.actuators[i];
+    if (engaged && !cond.bypassed) {
       xdot[idx::load_pressure(i)] =
-          pressure_rate_pa_s(pressure[i], spool[i], k.body_velocity_m_s[i] - dzu[i]);
+          pressure_rate_pa_s(pressure[i], spool[i], k.body_velocity_m_s[i] - dzu[i], cond);
     } else {
       xdot[idx::load_pressure(i)] = -pressure[i] / h.bypass_time_constant_s;
     }
@@ -116,7 +132,11 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     // the stop's time constant, so it comes to rest there whatever the input asks (and, if a
     // step carried it past, goes back). A clamp, not a switch: the right-hand side stays
     // continuous, and implicit integrators (CVODE) do not step across the stop.
-    const double dzv = (input.servo_input_m[i] - spool[i]) * inv_tau;
+    // A stuck spool ignores u: it stays put, or goes to its jammed target.
+    const double dzv =
+        !cond.spool_stuck
+            ? (input.servo_input_m[i] - spool[i]) * inv_tau
+            : (cond.stuck_at_target ? (cond.stuck_spool_m - spool[i]) * inv_tau : 0.0);
     xdot[idx::spool_position(i)] = std::clamp(dzv, (-h.spool_stroke_m - spool[i]) * inv_tau_stop,
                                               (h.spool_stroke_m - spool[i]) * inv_tau_stop);
   }
@@ -138,7 +158,16 @@ BodyAcceleration Plant::body_acceleration(const State& x, const PlantInput& inpu
     dzu[i] = x[idx::unsprung_velocity(i)];
     pressure[i] = x[idx::load_pressure(i)];
   }
-  return body_acceleration(body, body_forces_n(body, zu, dzu, pressure, input.actuators_engaged));
+  const CornerKinematics k = corner_kinematics(body);
+  return acceleration_at(k, forces_at(k, zu, dzu, pressure, input));
+}
+
+Vector4 Plant::actuator_forces_n(const State& x, const PlantInput& input) const {
+  Vector4 f = actuator_forces_n(x, input.actuators_engaged);
+  for (int i = 0; i < kNumCorners; ++i) {
+    if (input.actuators[i].bypassed) f[i] = 0.0;
+  }
+  return f;
 }
 
 Vector4 Plant::actuator_forces_n(const State& x, bool engaged) const {

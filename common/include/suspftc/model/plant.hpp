@@ -7,6 +7,7 @@
 // Plant is a constant description: it holds parameters and precomputed geometry and
 // nothing that changes during a run; every method is a pure function of its arguments.
 // It knows nothing of integrators or transport.
+#include <array>
 #include <cmath>
 
 #include "suspftc/model/parameters.hpp"
@@ -14,12 +15,38 @@
 
 namespace suspftc {
 
+// The condition of one corner's actuator over a sample: what an actuator fault
+// (faults/actuator_faults.hpp) does to the hydraulics. The defaults are the healthy actuator,
+// and each is an exact identity in the equations (a leakage added as + 0, scales as * 1), so a
+// healthy condition leaves every result unchanged bit for bit.
+struct ActuatorCondition {
+  // Added to beta in the pressure equation [1/s], like beta itself (worn seals: more internal
+  // leakage across the piston). >= 0.
+  double added_leakage_per_s = 0.0;
+  double supply_scale = 1.0;     // the valve sees supply_scale * Ps (a pump or line failing)
+  double flow_gain_scale = 1.0;  // the orifice law's gamma scaled (a contaminated valve)
+  // The spool no longer follows u: without a target it stays where it is (dz_v = 0); with one
+  // it goes to stuck_spool_m at the spool's own pace, dz_v = (stuck_spool_m - z_v) / tau, and
+  // stays there (a pilot stage jammed at that command). Inside the end stops either way.
+  bool spool_stuck = false;
+  bool stuck_at_target = false;
+  double stuck_spool_m = 0.0;
+  // The actuator carries no force, as in passive: S*P == 0 on body and wheel, and the load
+  // pressure relaxes to zero with bypass_time_constant_s (a failed bypass valve stuck open).
+  bool bypassed = false;
+  bool operator==(const ActuatorCondition&) const = default;
+};
+using ActuatorConditions = std::array<ActuatorCondition, kNumCorners>;  // fr, fl, rr, rl
+
 // What the plant receives from the controller, held between samples (zero-order hold).
 struct PlantInput {
   Vector4 servo_input_m = Vector4::Zero();  // u_ij, the spool position command [m]
   // false: passive suspension. The actuators are bypassed: no actuator force
   // (S*P == 0) and the load pressure relaxes to zero. A closed valve is *not* passive.
   bool actuators_engaged = true;
+  // The actuators' condition (faults) over the sample; not the controller's to set: the
+  // sampled loop writes the fault model's state here at every sample instant.
+  ActuatorConditions actuators{};
 };
 
 // Body pose and rates: the six body states in the paper's order.
@@ -54,11 +81,20 @@ class Plant {
   // (extension lowers the pressure), orifice flow through the spool opening, relief valves.
   double pressure_rate_pa_s(double pressure_pa, double spool_m,
                             double relative_velocity_m_s) const {
+    return pressure_rate_pa_s(pressure_pa, spool_m, relative_velocity_m_s, ActuatorCondition{});
+  }
+  // The same for an actuator in `condition`: beta + added leakage, supply_scale * Ps,
+  // flow_gain_scale * gamma (the relief valves keep their absolute setting). Healthy, it is
+  // the equation above to the bit.
+  double pressure_rate_pa_s(double pressure_pa, double spool_m, double relative_velocity_m_s,
+                            const ActuatorCondition& condition) const {
     const HydraulicParams& h = params_.hydraulic;
     const double sgn = spool_m > 0.0 ? 1.0 : (spool_m < 0.0 ? -1.0 : 0.0);
-    double dp = -h.leakage_beta_per_s * pressure_pa -
-                h.alpha_n_m5 * h.piston_area_m2 * relative_velocity_m_s +
-                h.flow_gamma * spool_m * signed_sqrt(h.supply_pressure_pa - sgn * pressure_pa);
+    const double beta = h.leakage_beta_per_s + condition.added_leakage_per_s;
+    const double gamma = h.flow_gamma * condition.flow_gain_scale;
+    const double supply = h.supply_pressure_pa * condition.supply_scale;
+    double dp = -beta * pressure_pa - h.alpha_n_m5 * h.piston_area_m2 * relative_velocity_m_s +
+                gamma * spool_m * signed_sqrt(supply - sgn * pressure_pa);
     // The relief valves bleed the high chamber into the other beyond their setting.
     const double excess = std::abs(pressure_pa) - relief_pressure_pa_;
     if (excess > 0.0) dp -= h.relief_flow_gain_per_s * std::copysign(excess, pressure_pa);
@@ -74,13 +110,15 @@ class Plant {
   // Body accelerations produced by a set of corner forces (the rigid-body part of §2.3).
   BodyAcceleration body_acceleration(const BodyPose& body, const Vector4& body_forces_n) const;
 
-  // Full right-hand side: xdot = f(x) + G u + F d, with the actuator mode of `input`.
+  // Full right-hand side: xdot = f(x) + G u + F d, with the actuator mode and the actuators'
+  // condition (faults) of `input`.
   void derivatives(const State& x, const PlantInput& input, const Vector4& road_height_m,
                    State& xdot) const;
 
-  // Outputs the paper plots, at any state.
+  // Outputs the paper plots, at any state (a bypassed actuator carries no force).
   BodyAcceleration body_acceleration(const State& x, const PlantInput& input) const;
   Vector4 actuator_forces_n(const State& x, bool actuators_engaged) const;  // S*P_ij
+  Vector4 actuator_forces_n(const State& x, const PlantInput& input) const;
 
   // Input-affine pieces. f(x) includes the road-free part only (d = 0, u = 0).
   using InputMatrix = Eigen::Matrix<double, kNumStates, kNumCorners>;
@@ -91,6 +129,8 @@ class Plant {
   BodyAcceleration acceleration_at(const CornerKinematics& k, const Vector4& forces) const;
   Vector4 forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
                     const Vector4& pressure, bool engaged) const;
+  Vector4 forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
+                    const Vector4& pressure, const PlantInput& input) const;
 
   PlantParams params_;
   double relief_pressure_pa_;  // relief_pressure_ratio * Ps
