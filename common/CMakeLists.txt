@@ -37,7 +37,7 @@ suspftc_module(faults
   PUBLIC suspftc_model
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(control
-  SOURCES src/control/controller.cpp src/control/smc_cascade.cpp
+  SOURCES src/control/controller.cpp src/control/smc_cascade.cpp src/control/force_allocation.cpp
   PUBLIC suspftc_model
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(estimation
