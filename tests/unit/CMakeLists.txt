@@ -24,6 +24,7 @@ target_compile_definitions(test_suspd_cli PRIVATE SUSPD_PATH="$<TARGET_FILE:susp
 add_dependencies(test_suspd_cli suspd)
 suspftc_unit_test(test_observer_ftc)
 suspftc_unit_test(test_faults)
+suspftc_unit_test(test_actuator_faults)
 suspftc_unit_test(test_force_allocation)
 suspftc_unit_test(test_fuzz_regressions)
 target_link_libraries(test_fuzz_regressions PRIVATE suspftc_dds suspftc_idl)

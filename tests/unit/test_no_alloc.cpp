@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <optional>
 
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/sim/simulation.hpp"
@@ -92,6 +93,24 @@ TEST(NoAllocation, ModeSwitchInsideTheLoop) {
   Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml");
   s.events.push_back(TimelineEvent::switch_mode(0.05, ControllerMode::kSmc));
   s.events.push_back(TimelineEvent::switch_mode(0.15, ControllerMode::kPassive));
+  EXPECT_EQ(allocations_during_steps(s, 2000), 0);
+}
+
+TEST(NoAllocation, ActuatorFaultsAndTheReallocationInsideTheLoop) {
+  // A bypass, a stuck spool and a supply loss start (and one ends) inside the counted window,
+  // with fault tolerance on: the allocation runs at every sample from 0.01 s.
+  Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/active.yaml");
+  s.ftc.enabled = true;
+  auto fault = [&](double at_s, ActuatorId a, ActuatorFaultKind k, std::optional<double> value,
+                   std::optional<double> duration_s) {
+    TimelineEvent e;
+    e.at_s = at_s;
+    e.actuator_fault = ActuatorFaultSpec{a, k, at_s, duration_s, value};
+    s.events.push_back(e);
+  };
+  fault(0.01, ActuatorId::kRr, ActuatorFaultKind::kBypass, std::nullopt, std::nullopt);
+  fault(0.05, ActuatorId::kFl, ActuatorFaultKind::kSupplyLoss, 0.5, 0.05);
+  fault(0.12, ActuatorId::kFr, ActuatorFaultKind::kStuckSpool, std::nullopt, std::nullopt);
   EXPECT_EQ(allocations_during_steps(s, 2000), 0);
 }
 

@@ -154,8 +154,16 @@ events:
       rate_hz: 0.0
       duration_s: 0.2
       seed: 9
+  - at_s: 0.15
+    fault:
+      actuator: rr
+      kind: leakage
+      value: 100.0
+      duration_s: 0.1
   - at_s: 0.2
     mode: passive
+  - at_s: 0.25
+    clear: actuator_rr
   - at_s: 0.3
     clear: all
   - at_s: 0.4
@@ -169,7 +177,7 @@ struct Source {
 
 std::vector<Source> sources() {
   std::vector<Source> out{{"every-key fixture", kEveryKey}};
-  for (const char* dir : {"/scenarios/paper", "/scenarios/examples"}) {
+  for (const char* dir : {"/scenarios/paper", "/scenarios/examples", "/scenarios/faults"}) {
     for (const auto& f :
          std::filesystem::directory_iterator(std::string(SUSPFTC_SOURCE_DIR) + dir)) {
       if (f.path().extension() != ".yaml") continue;

@@ -158,7 +158,7 @@ void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
   r.expect_map(n, p,
                {"layer1_law", "lambda_per_s", "k1", "sigma1", "pressure_limit_fraction", "k2_pa_s",
                 "sigma2_pa", "pressure_filter_s", "sqrt_floor_pa", "k3_m_s", "sigma3_m",
-                "spool_filter_s", "engage_delay_s", "engage_ramp_s"});
+                "spool_filter_s", "engage_delay_s", "engage_ramp_s", "allocation_weights"});
   if (n["layer1_law"]) {
     g.layer1_law = r.choice<SmcGains::Layer1Law>(
         n["layer1_law"], p + ".layer1_law",
@@ -168,6 +168,10 @@ void read_smc(Reader& r, const YAML::Node& n, SmcGains& g) {
     g.lambda_per_s = r.axes(n["lambda_per_s"], p + ".lambda_per_s", g.lambda_per_s);
   if (n["k1"]) g.k1 = r.axes(n["k1"], p + ".k1", g.k1);
   if (n["sigma1"]) g.sigma1 = r.axes(n["sigma1"], p + ".sigma1", g.sigma1);
+  if (n["allocation_weights"]) {
+    g.allocation_weights =
+        r.axes(n["allocation_weights"], p + ".allocation_weights", g.allocation_weights);
+  }
   SUSP_NUM(n, "pressure_limit_fraction", "controller.smc", g.pressure_limit_fraction);
   SUSP_NUM(n, "k2_pa_s", "controller.smc", g.k2_pa_s);
   SUSP_NUM(n, "sigma2_pa", "controller.smc", g.sigma2_pa);
@@ -238,6 +242,33 @@ FaultSpec read_fault(Reader& r, const YAML::Node& n, const std::string& p) {
   if (n["seed"]) {
     f.seed = read_seed(r, n["seed"], p + ".seed");
   }
+  return f;
+}
+
+// An actuator fault: {actuator: fr | fl | rr | rl, kind, value, duration_s}
+// (faults/actuator_faults.hpp); the sensor faults' random fields do not apply.
+ActuatorFaultSpec read_actuator_fault(Reader& r, const YAML::Node& n, const std::string& p) {
+  r.expect_map(n, p, {"actuator", "kind", "value", "duration_s"});
+  ActuatorFaultSpec f;
+  if (!n["kind"]) {
+    r.fail(p + ".kind", n,
+           "missing; expected an actuator fault kind (stuck_spool, leakage, supply_loss, "
+           "gain_loss or bypass)");
+  }
+  const std::string corner = r.text(n["actuator"], p + ".actuator");
+  if (const auto id = actuator_from_corner(corner)) {
+    f.actuator = *id;
+  } else {
+    r.fail(p + ".actuator", n["actuator"], not_an_actuator_corner(corner));
+  }
+  const std::string kind = r.text(n["kind"], p + ".kind");
+  if (const auto k = actuator_fault_kind_from_string(kind)) {
+    f.kind = *k;
+  } else {
+    r.fail(p + ".kind", n["kind"], not_an_actuator_fault_kind(kind));
+  }
+  if (n["value"]) f.value = r.number(n["value"], p + ".value");
+  if (n["duration_s"]) f.duration_s = r.number(n["duration_s"], p + ".duration_s");
   return f;
 }
 
@@ -456,15 +487,26 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
       if (const YAML::Node c = ev[i]["clear"]) {
         const std::string name = r.text(c, p + ".clear");
         ClearFaults clear;
-        if (name != "all") {
+        if (name.rfind("actuator_", 0) == 0) {
+          const auto id = actuator_from_string(name);
+          if (!id) r.fail(p + ".clear", c, not_an_actuator(name));
+          clear.actuator = *id;
+        } else if (name != "all") {
           const auto id = sensor_from_string(name);
           if (!id) r.fail(p + ".clear", c, not_a_sensor(name, /*or_all=*/true));
           clear.sensor = *id;
         }
         e.clear = clear;
       }
-      if (ev[i]["fault"]) {
-        e.fault = read_fault(r, ev[i]["fault"], p + ".fault");
+      if (const YAML::Node f = ev[i]["fault"]; f && f.IsMap() && f["actuator"]) {
+        if (f["sensor"]) {
+          r.fail(p + ".fault.sensor", f["sensor"],
+                 "a fault is on a sensor or on an actuator; expected sensor or actuator, not both");
+        }
+        e.actuator_fault = read_actuator_fault(r, f, p + ".fault");
+        e.actuator_fault->start_s = e.at_s;
+      } else if (f) {
+        e.fault = read_fault(r, f, p + ".fault");
         e.fault->start_s = e.at_s;
       }
       if (ev[i]["ftc"]) e.ftc = read_bool(r, ev[i]["ftc"], p + ".ftc");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "suspftc/control/force_allocation.hpp"
 #include "suspftc/util/require.hpp"
 
 namespace suspftc {
@@ -37,6 +38,8 @@ void validate(const SmcGains& g) {
                          g.lambda_per_s[i]);
     require_non_negative(fmt::format("controller.smc.k1.{}", kAxes[i]), g.k1[i]);
     require_positive(fmt::format("controller.smc.sigma1.{}", kAxes[i]), g.sigma1[i]);
+    require_positive(fmt::format("controller.smc.allocation_weights.{}", kAxes[i]),
+                     g.allocation_weights[i]);
   }
   require(std::isfinite(g.pressure_limit_fraction) && g.pressure_limit_fraction > 0.0 &&
               g.pressure_limit_fraction <= 1.0,
@@ -58,6 +61,7 @@ SmcCascade::SmcCascade(const Plant& plant, const SmcGains& gains) : plant_(plant
   geometry.row(0).setOnes();
   geometry.row(1) = plant_.lever_x_m().transpose();
   geometry.row(2) = plant_.lever_y_m().transpose();
+  geometry_ = geometry;
   geometry_right_inverse_ =
       geometry.transpose() *
       (geometry * geometry.transpose()).ldlt().solve(Eigen::Matrix3d::Identity());
@@ -98,9 +102,32 @@ Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
   const Vector3 scaled(accel_demand[0] * v.sprung_mass_kg / S,
                        accel_demand[1] * v.pitch_inertia_kg_m2 / (S * cth),
                        accel_demand[2] * v.roll_inertia_kg_m2 / (S * cph));
+  const double limit = gains_.pressure_limit_fraction * h.supply_pressure_pa;
+  if (plan_.active) {
+    // Reallocation over the corners that are left, within each one's limit; a stuck spool's
+    // measured pressure is part of the wrench (the others complete it).
+    AllocationProblem problem;
+    for (int i = 0; i < kNumCorners; ++i) {
+      problem.shared[i] = !plan_.lost[i];
+      problem.fixed_pressure_pa[i] =
+          plan_.lost[i] && plan_.known[i].spool_stuck && !plan_.known[i].bypassed
+              ? y[idx::load_pressure(i)]
+              : 0.0;
+      problem.limit_pa[i] = limit * std::clamp(plan_.known[i].supply_scale, 0.0, 1.0);
+    }
+    const Vector3 weights(gains_.allocation_weights[0] * S / v.sprung_mass_kg,
+                          gains_.allocation_weights[1] * S * cth / v.pitch_inertia_kg_m2,
+                          gains_.allocation_weights[2] * S * cph / v.roll_inertia_kg_m2);
+    const AllocationResult a = allocate_wrench(geometry_, weights, scaled, problem);
+    Vector4 pd = a.pressure_pa;
+    for (int i = 0; i < kNumCorners; ++i) {
+      if (plan_.lost[i] || !std::isfinite(pd[i])) pd[i] = 0.0;  // not commanded
+    }
+    if (clipped) *clipped = !a.exact;
+    return pd;
+  }
   Vector4 pd = geometry_right_inverse_ * scaled;
 
-  const double limit = gains_.pressure_limit_fraction * h.supply_pressure_pa;
   bool any_clipped = false;
   for (int i = 0; i < kNumCorners; ++i) pd[i] = clip_symmetric(pd[i], limit, any_clipped);
   if (clipped) *clipped = any_clipped;
@@ -117,15 +144,21 @@ Vector4 SmcCascade::spool_demand_m(const State& y, const Vector4& pd, const Vect
   for (int i = 0; i < kNumCorners; ++i) {
     const double p = y[idx::load_pressure(i)];
     const double rel_v = k.body_velocity_m_s[i] - y[idx::unsprung_velocity(i)];
-    const double n = h.leakage_beta_per_s * p + h.alpha_n_m5 * h.piston_area_m2 * rel_v + dpd[i] -
+    // The valve law of the actuator as the supervisor knows it (healthy: the plain constants,
+    // to the bit: + 0 and * 1).
+    const ActuatorCondition& known = plan_.known[i];
+    const double beta = h.leakage_beta_per_s + known.added_leakage_per_s;
+    const double gamma = h.flow_gamma * known.flow_gain_scale;
+    const double supply = h.supply_pressure_pa * known.supply_scale;
+    const double n = beta * p + h.alpha_n_m5 * h.piston_area_m2 * rel_v + dpd[i] -
                      gains_.k2_pa_s * sat((p - pd[i]) / gains_.sigma2_pa);
     // sgn(z_v,d) = sgn(N): the implicit sign of the orifice law resolves itself.
-    const double arg =
-        std::max(h.supply_pressure_pa - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
+    const double arg = std::max(supply - std::copysign(1.0, n) * p, gains_.sqrt_floor_pa);
     // The demand is clipped to the travel: for any finite measurement, however corrupt (an
-    // overflowing N gives +-inf or, beyond it, NaN), it leaves layer 2 finite.
+    // overflowing N gives +-inf or, beyond it, NaN; a valve with no gain left, +-inf), it
+    // leaves layer 2 finite.
     bool c = false;
-    zvd[i] = clip_symmetric(n / (h.flow_gamma * std::sqrt(arg)), h.spool_travel_limit_m, c);
+    zvd[i] = clip_symmetric(n / (gamma * std::sqrt(arg)), h.spool_travel_limit_m, c);
     if (c && clipped) *clipped = true;
   }
   return zvd;
@@ -182,6 +215,8 @@ ControlOutput SmcCascade::track_pressures(const State& y, const Vector4& pd, dou
     const double u = zv + h.spool_time_constant_s *
                               (dzvd[i] - gains_.k3_m_s * sat((zv - zvd[i]) / gains_.sigma3_m));
     out.input.servo_input_m[i] = clip_symmetric(u, h.servo_input_limit_m, out.servo_input_clipped);
+    // A lost actuator (stuck, bypassed) is not commanded any more.
+    if (plan_.active && plan_.lost[i]) out.input.servo_input_m[i] = 0.0;
   }
   return out;
 }

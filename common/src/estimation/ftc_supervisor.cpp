@@ -37,6 +37,12 @@ std::string describe(const FtcStatus& s) {
     if (s.critical_sensors & (1u << i))
       out += fmt::format("{}critical:{}", out.empty() ? "" : ";", kSensorNames[i]);
   }
+  for (int c = 0; c < kNumActuators; ++c) {
+    if (s.actuators_reallocated & (1u << c))
+      out += fmt::format("{}{}->reallocated", out.empty() ? "" : ";", kActuatorNames[c]);
+    if (s.actuators_derated & (1u << c))
+      out += fmt::format("{}{}->derated", out.empty() ? "" : ";", kActuatorNames[c]);
+  }
   return out;
 }
 
@@ -47,13 +53,16 @@ FtcSupervisor::FtcSupervisor(const FtcConfig& config) : config_(config) {
 
 void FtcSupervisor::reset() {
   faulty_since_s_.fill(-1.0);
+  actuator_since_s_.fill(-1.0);
+  actuator_kinds_.fill(0);
 }
 
 std::string_view to_string(FtcSource source) {
   return source == FtcSource::kDetector ? "detector" : "truth";
 }
 
-FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active) {
+FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
+                                const ActuatorFaultMask& actuators) {
   const double delay_s = config_.source == FtcSource::kTruth ? config_.detection_delay_s : 0.0;
   std::array<bool, kNumSensors> isolated{};
   for (int s = 0; s < kNumSensors; ++s) {
@@ -64,8 +73,35 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active) {
     }
     isolated[s] = faulty_since_s_[s] >= 0.0 && t_s - faulty_since_s_[s] >= delay_s - 1e-12;
   }
+  // Actuators: ground truth whatever the source (no residual watches them yet), known
+  // detection_delay_s after the fault began; a change of kinds on a faulty actuator counts
+  // from the change.
+  std::uint8_t lost = 0, derated = 0;
+  for (int c = 0; c < kNumActuators; ++c) {
+    if (actuators[c] == 0) {
+      actuator_since_s_[c] = -1.0;
+    } else if (actuator_since_s_[c] < 0.0 || actuators[c] != actuator_kinds_[c]) {
+      actuator_since_s_[c] = t_s;
+    }
+    actuator_kinds_[c] = actuators[c];
+    if (actuator_since_s_[c] < 0.0 ||
+        t_s - actuator_since_s_[c] < config_.detection_delay_s - 1e-12)
+      continue;
+    bool loses = false;
+    for (int k = 0; k < kNumActuatorFaultKinds; ++k) {
+      if (actuators[c] & (1u << k))
+        loses = loses || loses_actuator(static_cast<ActuatorFaultKind>(k));
+    }
+    if (loses) {
+      lost = static_cast<std::uint8_t>(lost | (1u << c));
+    } else {
+      derated = static_cast<std::uint8_t>(derated | (1u << c));
+    }
+  }
   FtcStatus st;
   if (!config_.enabled) return st;
+  st.actuators_reallocated = lost;
+  st.actuators_derated = derated;
   bool observer_healthy = true;
   for (int s = 0; s < kNumSensors; ++s)
     observer_healthy = observer_healthy && !(observer_input(s) && active[s]);
@@ -77,9 +113,10 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active) {
       st.critical_sensors = static_cast<std::uint16_t>(st.critical_sensors | (1u << s));
     }
   }
-  st.action = st.critical_sensors
-                  ? FtcAction::kCritical
-                  : (st.heave_substituted ? FtcAction::kHeaveObserver : FtcAction::kNominal);
+  st.action = st.critical_sensors    ? FtcAction::kCritical
+              : st.heave_substituted ? FtcAction::kHeaveObserver
+              : (lost | derated)     ? FtcAction::kReallocated
+                                     : FtcAction::kNominal;
   return st;
 }
 

@@ -66,9 +66,10 @@ void CsvRecorder::write(const Sample& s) {
   put(s.estimate.z_m);
   put(s.estimate.zd_m_s);
   // Fault and supervisor columns change rarely: their text is rebuilt only on change.
-  if (s.faults != last_faults_ || rows_ == 0) {
+  if (s.faults != last_faults_ || s.actuator_faults != last_actuator_faults_ || rows_ == 0) {
     last_faults_ = s.faults;
-    faults_text_ = describe(s.faults);
+    last_actuator_faults_ = s.actuator_faults;
+    faults_text_ = describe_faults(s.faults, s.actuator_faults);
   }
   if (!(s.ftc == last_ftc_) || rows_ == 0) {
     last_ftc_ = s.ftc;

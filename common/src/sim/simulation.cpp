@@ -54,13 +54,16 @@ void validate(const Scenario& s) {
       throw std::invalid_argument(
           fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));
     }
-    if (e.fault) {
-      try {
-        validate(*e.fault);
-      } catch (const std::invalid_argument& err) {
-        // The fault's own message starts with "fault.<field>": prefix the event's key.
-        throw std::invalid_argument(fmt::format("events[{}].{}", i, err.what()));
-      }
+    if (e.fault && e.actuator_fault) {
+      throw std::invalid_argument(fmt::format(
+          "events[{}].fault: one fault per event; expected a sensor or an actuator", i));
+    }
+    try {
+      // The fault's own message starts with "fault.<field>": prefix the event's key.
+      if (e.fault) validate(*e.fault);
+      if (e.actuator_fault) validate(*e.actuator_fault, s.plant.hydraulic);
+    } catch (const std::invalid_argument& err) {
+      throw std::invalid_argument(fmt::format("events[{}].{}", i, err.what()));
     }
   }
   validate(s.observer);
@@ -134,11 +137,23 @@ const Sample& Simulation::begin_step() {
   while (next_event_ < events.size() && events[next_event_].at_s <= t + 1e-9 * ts) {
     const TimelineEvent& e = events[next_event_];
     if (e.mode) set_mode(*e.mode);
-    if (e.clear) faults_.clear(e.clear->sensor, t);
+    if (e.clear) {
+      if (e.clear->actuator) {
+        actuator_faults_.clear(e.clear->actuator, t);
+      } else {
+        faults_.clear(e.clear->sensor, t);
+        if (!e.clear->sensor) actuator_faults_.clear(std::nullopt, t);
+      }
+    }
     if (e.fault) {
       FaultSpec f = *e.fault;
       f.start_s = e.at_s;
       faults_.add(f);
+    }
+    if (e.actuator_fault) {
+      ActuatorFaultSpec f = *e.actuator_fault;
+      f.start_s = e.at_s;
+      actuator_faults_.add(f, plant_.params().hydraulic);
     }
     if (e.ftc) supervisor_.set_enabled(*e.ftc);
     ++next_event_;
@@ -161,6 +176,24 @@ const Sample& Simulation::begin_step() {
   }
   last_faults_ = active;
 
+  // Actuators: their condition over [t_k, t_k+1), part of the plant's held input. A change
+  // restarts the integrator as a jump of the controller's output does.
+  actuator_faults_.apply(t, ts, actuator_conditions_);
+  if (held_input_.actuators != actuator_conditions_) {
+    held_input_.actuators = actuator_conditions_;
+    input_jumped_ = true;
+  }
+  const ActuatorFaultMask& actuator_active = actuator_faults_.active();
+  for (int c = 0; c < kNumActuators; ++c) {
+    const auto started = static_cast<std::uint8_t>(actuator_active[c] & ~last_actuator_faults_[c]);
+    const auto ended = static_cast<std::uint8_t>(last_actuator_faults_[c] & ~actuator_active[c]);
+    const auto id = static_cast<ActuatorId>(c);
+    if (started)
+      note({SimEvent::Type::kActuatorFaultStarted, step_, t, {}, {}, started, {}, 0, id});
+    if (ended) note({SimEvent::Type::kActuatorFaultEnded, step_, t, {}, {}, ended, {}, 0, id});
+  }
+  last_actuator_faults_ = actuator_active;
+
   // Fault tolerance: the supervisor decides, the controller sees the substituted input.
   const HeaveEstimate est = observer_.estimate();
   // The detector reads what the controller reads, and the input that acted until now.
@@ -169,10 +202,22 @@ const Sample& Simulation::begin_step() {
     note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms});
     last_fdi_alarms_ = fdi.alarms;
   }
-  const FtcStatus ftc =
-      supervisor_.update(t, scenario_.ftc.source == FtcSource::kDetector ? fdi.isolated : active);
+  const FtcStatus ftc = supervisor_.update(
+      t, scenario_.ftc.source == FtcSource::kDetector ? fdi.isolated : active, actuator_active);
   if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});
   last_ftc_ = ftc;
+  // What the supervisor knows of the actuators, for the cascade's allocation and layer 2.
+  ActuatorPlan plan;
+  const std::uint8_t handled = ftc.actuators_reallocated | ftc.actuators_derated;
+  if (handled) {
+    plan.active = true;
+    for (int c = 0; c < kNumActuators; ++c) {
+      if (!(handled & (1u << c))) continue;
+      plan.known[c] = actuator_conditions_[c];
+      plan.lost[c] = (ftc.actuators_reallocated & (1u << c)) != 0;
+    }
+  }
+  smc_.set_actuator_plan(plan);
   State y_ctrl = y;
   if (ftc.heave_substituted) {
     y_ctrl[idx::kHeave] = est.z_m;
@@ -207,13 +252,14 @@ const Sample& Simulation::begin_step() {
   s.x = x_;
   s.y = y;
   s.accel = plant_.body_acceleration(x_, held_input_);
-  s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_.actuators_engaged);
+  s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_);
   s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
   s.servo_input_m = held_input_.servo_input_m;
   s.road_height_m = rhs_->road_m(t);
   s.mode = active_->mode();
   s.estimate = est;
   s.faults = active;
+  s.actuator_faults = actuator_active;
   s.ftc = ftc;
   s.fdi = fdi;
   s.saturated_sensors = saturated;
@@ -254,6 +300,7 @@ bool Simulation::commit(const ControlOutput& out) {
     return false;
   }
   PlantInput in = out.input;
+  in.actuators = held_input_.actuators;  // the faults' part of the input, not the controller's
   bool clipped = out.servo_input_clipped;
   const double limit = plant_.params().hydraulic.servo_input_limit_m;
   for (int i = 0; i < kNumCorners; ++i)
@@ -354,6 +401,19 @@ std::string describe(const SimEvent& e) {
       return "external controller silent: fell back to the internal smc";
     case SimEvent::Type::kFaultEnded:
       return fmt::format("fault ended: {} {}", to_string(e.sensor), kinds);
+    case SimEvent::Type::kActuatorFaultStarted:
+    case SimEvent::Type::kActuatorFaultEnded: {
+      std::string akinds;
+      for (int k = 0; k < kNumActuatorFaultKinds; ++k) {
+        if (e.kinds & (1u << k)) {
+          if (!akinds.empty()) akinds += '+';
+          akinds += kActuatorFaultKindNames[k];
+        }
+      }
+      return fmt::format("fault {}: {} {}",
+                         e.type == SimEvent::Type::kActuatorFaultStarted ? "started" : "ended",
+                         to_string(e.actuator), akinds);
+    }
     case SimEvent::Type::kFtcChanged:
       return fmt::format("ftc -> {}", describe(e.ftc));
     case SimEvent::Type::kFdiChanged:

@@ -50,10 +50,30 @@ struct SmcGains {
   // layer-1 demand in over engage_ramp_s. Both [suggested].
   double engage_delay_s = 0.05;
   double engage_ramp_s = 0.2;
+  // The fault-tolerant allocation (an actuator lost or derated, control/force_allocation.hpp)
+  // minimises the body-acceleration error sum_i (w_i e_i)^2 over heave [m/s^2], pitch and roll
+  // [rad/s^2] when the actuators left cannot meet the demand: these are the w_i. Within the
+  // limits the demand is met exactly and they do not matter [suggested].
+  Vector3 allocation_weights{1.0, 1.0, 1.0};
 };
 
 // Throws std::invalid_argument naming the bad gain (non-positive, non-finite).
 void validate(const SmcGains& gains);
+
+// What the fault-tolerance supervisor knows of the actuators, for the cascade (set at every
+// sample; inactive, the cascade is the healthy one to the bit).
+//   lost:  a stuck spool or a bypass. The corner takes no share of the body demand, which is
+//          reallocated over the others (control/force_allocation.hpp), and layers 2-3 stop
+//          commanding it (u = 0, P_d shown as 0). A stuck spool still pushes: its measured
+//          pressure is part of the wrench the others complete.
+//   known: each corner's known condition. Layer 2 inverts the faulty valve law (beta plus the
+//          leakage, gamma and Ps scaled), and a corner on a reduced supply takes at most
+//          pressure_limit_fraction * supply_scale * Ps of the demand.
+struct ActuatorPlan {
+  bool active = false;
+  std::array<bool, kNumCorners> lost{};
+  ActuatorConditions known{};
+};
 
 class SmcCascade final : public Controller {
  public:
@@ -70,13 +90,20 @@ class SmcCascade final : public Controller {
   ControlOutput track_pressures(const State& y, const Vector4& pd, double dt_s);
 
   // Layer 1 alone: desired load pressures from the body states in y (exposed for tests).
+  // With an active actuator plan, the demand is allocated over the corners that are left.
   Vector4 desired_pressures_pa(const State& y, bool* clipped = nullptr) const;
+
+  // The supervisor's knowledge of the actuators from this sample on (see ActuatorPlan).
+  void set_actuator_plan(const ActuatorPlan& plan) { plan_ = plan; }
+  const ActuatorPlan& actuator_plan() const { return plan_; }
 
  private:
   const Plant& plant_;
   SmcGains gains_;
   // H^T (H H^T)^-1 of the corner geometry H = [1 1 1 1; lx; ly] (see desired_pressures_pa).
+  Eigen::Matrix<double, 3, 4> geometry_;
   Eigen::Matrix<double, 4, 3> geometry_right_inverse_;
+  ActuatorPlan plan_;
   // Dynamic-surface filter states: filtered P_d and z_v,d, whose difference to the raw
   // demand over the filter constant is the demand's derivative.
   Vector4 pressure_filter_pa_ = Vector4::Zero();

@@ -5,12 +5,18 @@
 //   - a heave-sensor fault is compensated: z, dz in the controller's input are replaced by the
 //     sliding-mode observer's estimate, as long as every sensor the observer reads is healthy;
 //   - any other sensor fault has no observer and is declared critical (the paper's front-right
-//     load cell): the controller keeps the faulty reading and the status says so.
+//     load cell): the controller keeps the faulty reading and the status says so;
+//   - an actuator fault (faults/actuator_faults.hpp), ground truth with either source (no
+//     residual isolates an actuator yet), acted on detection_delay_s after it began: a stuck
+//     spool or a bypass takes the actuator out of layer 1's allocation and the others carry
+//     its share ("reallocated"); a leakage, supply or gain loss keeps it in, with its known
+//     condition in layer 2's valve model and its pressure limit ("derated").
 #include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
 
+#include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
 
 namespace suspftc {
@@ -35,20 +41,26 @@ enum class FtcAction : std::uint8_t {
   kNominal,        // no isolated fault
   kHeaveObserver,  // z, dz replaced by the estimate
   kCritical,       // an isolated fault that no observer covers
+  kReallocated,    // no sensor action; an actuator fault is handled by the allocation
 };
-inline constexpr int kNumFtcActions = 4;
+inline constexpr int kNumFtcActions = 5;
 inline constexpr std::array<std::string_view, kNumFtcActions> kFtcActionNames = {
-    "off", "nominal", "heave->observer", "critical"};
+    "off", "nominal", "heave->observer", "critical", "reallocated"};
 std::string_view to_string(FtcAction action);
 
 struct FtcStatus {
   FtcAction action = FtcAction::kOff;
   bool heave_substituted = false;
   std::uint16_t critical_sensors = 0;  // bit s = SensorId s is isolated and uncompensated
+  // Bit c = corner c (fr, fl, rr, rl): its actuator is lost (stuck, bypassed) and its share
+  // reallocated over the others; its actuator is derated (kept, with its known fault).
+  std::uint8_t actuators_reallocated = 0;
+  std::uint8_t actuators_derated = 0;
   bool operator==(const FtcStatus&) const = default;
 };
-std::string describe(
-    const FtcStatus& status);  // "off", "nominal", "heave->observer", "critical:force_fr"
+// "off", "nominal", "heave->observer", "critical:force_fr", "actuator_rr->reallocated",
+// "actuator_fl->derated", joined by ';' when several act.
+std::string describe(const FtcStatus& status);
 
 class FtcSupervisor {
  public:
@@ -61,12 +73,15 @@ class FtcSupervisor {
   void reset();
 
   // One sample: `faulty` are the sensors held faulty now (non-zero entries): the faults
-  // acting (source truth) or the detector's isolations (source detector). Returns what to do.
-  FtcStatus update(double t_s, const FaultMask& faulty);
+  // acting (source truth) or the detector's isolations (source detector); `actuators` the
+  // actuator faults acting (ground truth). Returns what to do.
+  FtcStatus update(double t_s, const FaultMask& faulty, const ActuatorFaultMask& actuators = {});
 
  private:
   FtcConfig config_;
-  std::array<double, kNumSensors> faulty_since_s_{};  // < 0: healthy
+  std::array<double, kNumSensors> faulty_since_s_{};          // < 0: healthy
+  std::array<double, kNumActuators> actuator_since_s_{};      // < 0: healthy
+  std::array<std::uint8_t, kNumActuators> actuator_kinds_{};  // the kinds when it began
 };
 
 }  // namespace suspftc

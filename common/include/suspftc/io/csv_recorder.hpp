@@ -34,6 +34,7 @@ class CsvRecorder {
   std::uint64_t rows_ = 0;
   std::vector<char> line_;  // reused row buffer: no allocation per row after the first
   FaultMask last_faults_{};
+  ActuatorFaultMask last_actuator_faults_{};
   FtcStatus last_ftc_;
   SaturationMask last_saturated_ = 0;
   std::string faults_text_, ftc_text_, saturated_text_;

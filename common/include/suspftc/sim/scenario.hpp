@@ -11,6 +11,7 @@
 #include "suspftc/estimation/fault_detector.hpp"
 #include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/estimation/heave_observer.hpp"
+#include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/parameters.hpp"
@@ -18,19 +19,23 @@
 
 namespace suspftc {
 
-// Ends faults: on one sensor, or on all when sensor is empty.
+// Ends faults: on one sensor, on one actuator, or every fault (sensors and actuators) when
+// both are empty.
 struct ClearFaults {
   std::optional<SensorId> sensor;
+  std::optional<ActuatorId> actuator;
 };
 
 // One entry of the timeline. It takes effect at the first sample instant at or after at_s;
-// an entry may carry several actions, applied in the order mode, clear, fault, ftc.
+// an entry may carry several actions, applied in the order mode, clear, fault, ftc (an
+// entry's fault is a sensor's or an actuator's).
 struct TimelineEvent {
   double at_s = 0.0;
-  std::optional<ControllerMode> mode;  // switch the controller
-  std::optional<ClearFaults> clear;    // end faults
-  std::optional<FaultSpec> fault;      // start a fault (its start_s is at_s)
-  std::optional<bool> ftc;             // fault tolerance on / off
+  std::optional<ControllerMode> mode;               // switch the controller
+  std::optional<ClearFaults> clear;                 // end faults
+  std::optional<FaultSpec> fault;                   // start a sensor fault (its start_s is at_s)
+  std::optional<ActuatorFaultSpec> actuator_fault;  // start an actuator fault (start_s = at_s)
+  std::optional<bool> ftc;                          // fault tolerance on / off
 
   static TimelineEvent switch_mode(double at_s, ControllerMode mode) {
     TimelineEvent e;

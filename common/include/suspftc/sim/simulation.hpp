@@ -19,6 +19,7 @@
 #include "suspftc/control/smc_cascade.hpp"
 #include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/estimation/heave_observer.hpp"
+#include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/plant.hpp"
@@ -38,10 +39,11 @@ struct Sample {
   Vector4 servo_input_m = Vector4::Zero();
   Vector4 road_height_m = Vector4::Zero();
   ControllerMode mode = ControllerMode::kPassive;
-  HeaveEstimate estimate;  // the observer's zhat, zdhat at t_k
-  FaultMask faults{};      // faults acting on the sensors at t_k
-  FtcStatus ftc;           // what the supervisor did at t_k
-  FdiStatus fdi;           // the detector's residuals and alarms at t_k
+  HeaveEstimate estimate;               // the observer's zhat, zdhat at t_k
+  FaultMask faults{};                   // faults acting on the sensors at t_k
+  ActuatorFaultMask actuator_faults{};  // faults acting on the actuators on [t_k, t_k+1)
+  FtcStatus ftc;                        // what the supervisor did at t_k
+  FdiStatus fdi;                        // the detector's residuals and alarms at t_k
   // Sensors whose reading in y sits at a limit of their range (bit s = SensorId s).
   SaturationMask saturated_sensors = 0;
 };
@@ -57,15 +59,18 @@ struct SimEvent {
     kInputHeld,        // a controller's output was not finite: refused, the last input held
     kExternalClipped,  // an external command beyond the actuator: clipped (once per takeover)
     kFdiChanged,       // the detector's alarms changed
+    kActuatorFaultStarted,
+    kActuatorFaultEnded,
   };
   Type type;
   std::uint64_t step;
   double t_s;
   ControllerMode mode;       // kModeChanged: the new mode
   SensorId sensor;           // kFault*: which sensor
-  std::uint8_t kinds;        // kFault*: FaultKind bits that started / ended
+  std::uint8_t kinds;        // kFault*: FaultKind bits (kActuatorFault*: ActuatorFaultKind)
   FtcStatus ftc;             // kFtcChanged: the new status
   std::uint16_t alarms = 0;  // kFdiChanged: the ResidualId bits in alarm
+  ActuatorId actuator = ActuatorId::kFr;  // kActuatorFault*: which actuator
 };
 std::string describe(const SimEvent& event);
 
@@ -127,6 +132,13 @@ class Simulation {
   // Faults and fault tolerance, through the same mechanism as the scenario's timeline.
   void add_fault(const FaultSpec& spec) { faults_.add(spec); }
   void clear_faults(std::optional<SensorId> sensor) { faults_.clear(sensor, time_s()); }
+  // Actuator faults (checked against the hydraulics; throws std::invalid_argument).
+  void add_actuator_fault(const ActuatorFaultSpec& spec) {
+    actuator_faults_.add(spec, plant_.params().hydraulic);
+  }
+  void clear_actuator_faults(std::optional<ActuatorId> actuator) {
+    actuator_faults_.clear(actuator, time_s());
+  }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
   // The supervisor's own setting, however it was last changed (a command or the timeline).
@@ -166,6 +178,9 @@ class Simulation {
   SmcCascade smc_;
   ExternalController external_;
   FaultModel faults_;
+  ActuatorFaultModel actuator_faults_;
+  ActuatorConditions actuator_conditions_{};
+  ActuatorFaultMask last_actuator_faults_{};
   HeaveObserver observer_;
   FtcSupervisor supervisor_;
   FaultDetector detector_;
