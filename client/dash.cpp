@@ -151,7 +151,7 @@ int run_dash(const CommonOptions& o, double refresh_hz) {
     }
     if (last) {
       const Sample& s = *last;
-      screen += fmt::format("faults: {}\n\n", describe(s.faults));
+      screen += fmt::format("faults: {}\n\n", describe_faults(s.faults, s.actuator_faults));
       screen += "BODY             true         measured     estimate\n";
       const char* body[] = {"z      [m]",     "dz     [m/s]", "theta  [rad]",
                             "dtheta [rad/s]", "phi    [rad]", "dphi   [rad/s]"};

@@ -76,9 +76,9 @@ std::string status_text(const ServerStatus& s, bool json) {
         s.vehicle_id, to_string(s.pace), s.rtf_target, s.rtf_measured, s.paused ? "true" : "false",
         s.halted ? "true" : "false", s.step, t, s.sample_period_s, to_string(s.mode),
         s.ftc_enabled ? "true" : "false", s.detection_delay_s, to_string(s.ftc_action),
-        describe(s.faults), s.overruns, s.late_samples, s.solver_steps, s.solver_failures,
-        s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
-        s.external_controller, s.state_readers);
+        describe_faults(s.faults, s.actuator_faults), s.overruns, s.late_samples, s.solver_steps,
+        s.solver_failures, s.commands_accepted, s.commands_rejected, s.controller_fallbacks,
+        s.watchdog_trips, s.external_controller, s.state_readers);
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
@@ -93,8 +93,8 @@ std::string status_text(const ServerStatus& s, bool json) {
       s.late_samples, to_string(s.mode),
       s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
       s.ftc_enabled ? "on" : "off", s.detection_delay_s, to_string(s.ftc_action),
-      describe(s.faults), s.solver_steps, s.solver_failures, s.commands_accepted,
-      s.commands_rejected, s.controller_fallbacks, s.watchdog_trips);
+      describe_faults(s.faults, s.actuator_faults), s.solver_steps, s.solver_failures,
+      s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips);
 }
 
 std::vector<std::string> names(std::span<const std::string_view> list) {
@@ -126,14 +126,24 @@ int main(int argc, char** argv) {
   std::optional<double> value, duration;
   double sigma = 0, rate = 0, amplitude = 0;
   std::optional<std::uint64_t> seed;
-  auto* inject = app.add_subcommand("inject", "inject a sensor fault");
+  std::string actuator;
+  auto* inject = app.add_subcommand("inject", "inject a sensor or an actuator fault");
+  auto* inject_sensor = inject->add_option(
+      "--sensor", sensor,
+      "heave, pitch, roll, wheel_fr..wheel_rl, spool_fr..spool_rl, force_fr..force_rl");
+  auto* inject_actuator = inject->add_option(
+      "--actuator", actuator, "an actuator fault instead, on the corner fr, fl, rr or rl");
+  inject_sensor->excludes(inject_actuator);
+  inject_actuator->excludes(inject_sensor);
   inject
-      ->add_option("--sensor", sensor,
-                   "heave, pitch, roll, wheel_fr..wheel_rl, spool_fr..spool_rl, force_fr..force_rl")
+      ->add_option("--kind", kind,
+                   "sensor: breakdown, stuck, offset, gain, drift, noise, outliers; actuator: "
+                   "stuck_spool, leakage, supply_loss, gain_loss, bypass")
       ->required();
-  inject->add_option("--kind", kind, "breakdown, stuck, offset, gain, drift, noise, outliers")
-      ->required();
-  inject->add_option("--value", value, "stuck value, offset, gain, or drift rate (per second)");
+  inject->add_option("--value", value,
+                     "sensor: stuck value, offset, gain, or drift rate (per second); actuator: "
+                     "stuck_spool position [m], leakage [1/s] added to beta, supply_loss and "
+                     "gain_loss the fraction left");
   inject->add_option("--sigma", sigma, "noise standard deviation");
   inject->add_option("--rate", rate, "outliers per second");
   inject->add_option("--amplitude", amplitude, "outlier size");
@@ -142,10 +152,11 @@ int main(int argc, char** argv) {
   inject->add_option("--seed", seed, "seed of the fault's random stream");
 
   auto* clear = app.add_subcommand("clear", "clear faults");
-  std::string clear_sensor;
+  std::string clear_sensor, clear_actuator;
   clear->add_option("--sensor", clear_sensor, "the sensor whose faults end");
+  clear->add_option("--actuator", clear_actuator, "the actuator (fr, fl, rr, rl) whose faults end");
   bool clear_all = false;
-  clear->add_flag("--all", clear_all, "every sensor");
+  clear->add_flag("--all", clear_all, "every fault, on the sensors and the actuators");
 
   std::string mode_name;
   auto* mode = app.add_subcommand("mode", "controller mode");
@@ -241,7 +252,50 @@ int main(int argc, char** argv) {
       std::cout << status_text(*s, o.json) << (o.json ? "\n" : "");
       return kOk;
     }
+    // --at: a sim time in seconds or 'now'.
+    const auto parse_at = [&](double& start_s) {
+      try {
+        std::size_t used = 0;
+        start_s = std::stod(at, &used);
+        if (used != at.size() || !std::isfinite(start_s)) throw std::invalid_argument(at);
+      } catch (const std::exception&) {
+        std::cerr << fmt::format("susp: --at {}: expected a sim time in seconds or 'now'\n", at);
+        return false;
+      }
+      return true;
+    };
+    if (inject->parsed() && !actuator.empty()) {
+      // An actuator fault: the corner and an actuator fault kind, a value and a duration.
+      const auto actuator_id = actuator_from_corner(actuator);
+      if (!actuator_id) {
+        std::cerr << "susp: --actuator: " << not_an_actuator_corner(actuator) << "\n";
+        return kUsage;
+      }
+      const auto kind_id = actuator_fault_kind_from_string(kind);
+      if (!kind_id) {
+        std::cerr << "susp: --kind: " << not_an_actuator_fault_kind(kind) << "\n";
+        return kUsage;
+      }
+      if (sigma != 0 || rate != 0 || amplitude != 0 || seed) {
+        std::cerr << "susp: --sigma, --rate, --amplitude and --seed are for sensor faults; an "
+                     "actuator fault takes --value and --for\n";
+        return kUsage;
+      }
+      InjectActuatorFault f;
+      f.spec.actuator = *actuator_id;
+      f.spec.kind = *kind_id;
+      f.spec.value = value;
+      f.spec.duration_s = duration;
+      f.start_now = at == "now";
+      if (!f.start_now && !parse_at(f.spec.start_s)) return kUsage;
+      auto c = make_client(o, "inject", false);
+      return report(o, c, c.send(f, o.timeout()));
+    }
     if (inject->parsed()) {
+      if (sensor.empty()) {
+        std::cerr << "susp: inject: give --sensor NAME or --actuator CORNER\n";
+        return kUsage;
+      }
       // Checked here first, so the user hears of a typo without a round trip.
       const auto sensor_id = sensor_from_string(sensor);
       if (!sensor_id) {
@@ -263,26 +317,24 @@ int main(int argc, char** argv) {
       f.spec.duration_s = duration;
       f.spec.seed = seed;
       f.start_now = at == "now";
-      if (!f.start_now) {
-        try {
-          std::size_t used = 0;
-          f.spec.start_s = std::stod(at, &used);
-          if (used != at.size() || !std::isfinite(f.spec.start_s)) throw std::invalid_argument(at);
-        } catch (const std::exception&) {
-          std::cerr << fmt::format("susp: --at {}: expected a sim time in seconds or 'now'\n", at);
-          return kUsage;
-        }
-      }
+      if (!f.start_now && !parse_at(f.spec.start_s)) return kUsage;
       auto c = make_client(o, "inject", false);
       return report(o, c, c.send(f, o.timeout()));
     }
     if (clear->parsed()) {
-      if (clear_all == !clear_sensor.empty()) {
-        std::cerr << "susp: clear: give either --sensor NAME or --all\n";
+      if ((clear_all ? 1 : 0) + (clear_sensor.empty() ? 0 : 1) + (clear_actuator.empty() ? 0 : 1) !=
+          1) {
+        std::cerr << "susp: clear: give either --sensor NAME or --all (or --actuator CORNER)\n";
         return kUsage;
       }
       ClearFault f;
-      if (!clear_all) {
+      if (!clear_actuator.empty()) {
+        f.actuator = actuator_from_corner(clear_actuator);
+        if (!f.actuator) {
+          std::cerr << "susp: --actuator: " << not_an_actuator_corner(clear_actuator) << "\n";
+          return kUsage;
+        }
+      } else if (!clear_all) {
         f.sensor = sensor_from_string(clear_sensor);
         if (!f.sensor) {
           std::cerr << "susp: --sensor: " << not_a_sensor(clear_sensor) << "\n";

@@ -24,6 +24,7 @@ endfunction()
 
 suspftc_integration_test(test_service)
 suspftc_integration_test(test_clients)
+suspftc_integration_test(test_actuator_live)
 suspftc_integration_test(test_robustness)
 suspftc_integration_test(test_watchdog)
 # The 20-recorder load test runs alone: its 21 processes would starve a test beside it.

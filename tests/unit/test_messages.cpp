@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <set>
 
 #include "suspftc/config/scenario_loader.hpp"
@@ -33,8 +34,10 @@ Sample distinct_sample() {
   s.estimate = {0.0125, -0.5};
   s.faults[0] = 0b1000001;
   s.faults[14] = 0b0000100;
-  s.ftc = {FtcAction::kCritical, true, 0x4001};
-  s.saturated_sensors = 0x4802;  // roll, spool_rl, force_rl at a limit of their range
+  s.ftc = {FtcAction::kCritical, true, 0x4001, 0b0100, 0b0001};
+  s.saturated_sensors = 0x4802;    // roll, spool_rl, force_rl at a limit of their range
+  s.actuator_faults[2] = 0b10001;  // rr: stuck_spool and bypass
+  s.actuator_faults[0] = 0b00100;  // fr: supply_loss
   return s;
 }
 
@@ -56,6 +59,7 @@ void expect_equal(const Sample& a, const Sample& b) {
   EXPECT_EQ(a.faults, b.faults);
   EXPECT_EQ(a.ftc, b.ftc);
   EXPECT_EQ(a.saturated_sensors, b.saturated_sensors);
+  EXPECT_EQ(a.actuator_faults, b.actuator_faults);
 }
 
 TEST(Messages, StateRoundTrips) {
@@ -102,9 +106,22 @@ std::vector<Command> every_command() {
   bare.spec.sensor = SensorId::kHeave;
   bare.spec.kind = FaultKind::kBreakdown;
   bare.start_now = true;
+  InjectActuatorFault actuator_full;
+  actuator_full.spec.actuator = ActuatorId::kRr;
+  actuator_full.spec.kind = ActuatorFaultKind::kLeakage;
+  actuator_full.spec.start_s = 0.5;
+  actuator_full.spec.duration_s = 1.25;
+  actuator_full.spec.value = 2000.0;
+  actuator_full.start_now = false;
+  InjectActuatorFault actuator_bare;
+  actuator_bare.spec.actuator = ActuatorId::kFl;
+  actuator_bare.spec.kind = ActuatorFaultKind::kBypass;
   return {full,
           bare,
-          ClearFault{SensorId::kSpoolFl},
+          actuator_full,
+          actuator_bare,
+          ClearFault{std::nullopt, ActuatorId::kRl},
+          ClearFault{SensorId::kSpoolFl, std::nullopt},
           ClearFault{},
           Pause{},
           Resume{},
@@ -165,6 +182,7 @@ TEST(Messages, AckEventAndStatusRoundTrip) {
   st.ftc_enabled = true;
   st.detection_delay_s = 0.02;
   st.faults[3] = 0b0100000;
+  st.actuator_faults[1] = 0b01010;  // fl: leakage and gain_loss
   st.ftc_action = FtcAction::kHeaveObserver;
   st.overruns = 1;
   st.late_samples = 2;
@@ -202,6 +220,16 @@ TEST(Messages, UnknownEnumerationValuesAreErrorsNotDefaults) {
   bad = m;
   bad.ftc_critical = 0x8000;  // no sixteenth sensor
   EXPECT_NE(state_error(bad).find("ftc_critical = 0x8000"), std::string::npos);
+  bad = m;
+  bad.actuator_faults[3] = 0x20;  // no sixth actuator fault kind
+  EXPECT_EQ(state_error(bad),
+            "actuator_faults[actuator_rl] = 0x20: expected actuator fault-kind bits 0..4");
+  bad = m;
+  bad.ftc_reallocated = 0x10;  // no fifth corner
+  EXPECT_EQ(state_error(bad), "ftc_reallocated = 0x10: expected corner bits 0..3");
+  bad = m;
+  bad.ftc_action = 4;  // reallocated: a value now
+  EXPECT_EQ(state_error(bad), "(read)");
 
   suspftc_msg_ServerStatus s{};
   dds::to_msg(ServerStatus{}, s);
@@ -235,6 +263,49 @@ TEST(Messages, CommandsAreReadNotValidated) {
   const auto& inject = std::get<InjectFault>(*in.body);
   EXPECT_EQ(inject.spec.sigma, -1.0);
   EXPECT_TRUE(std::isnan(inject.spec.start_s));
+}
+
+TEST(Messages, AnActuatorFaultTravelsInTheSensorFieldAndRefusesWhatItDoesNotUse) {
+  auto read = [](const char* target, const char* kind, auto&& tweak) {
+    suspftc_msg_FaultCommand f{};
+    dds::put_string(f.sensor, target);
+    dds::put_string(f.kind, kind);
+    tweak(f);
+    return dds::from_msg(f).body;
+  };
+  const auto none = [](suspftc_msg_FaultCommand&) {};
+  const auto ok = read("actuator_rr", "supply_loss", [](suspftc_msg_FaultCommand& f) {
+    f.has_value = true;
+    f.value = 0.5;
+    f.start_now = true;
+  });
+  ASSERT_TRUE(ok) << ok.error();
+  const auto& a = std::get<InjectActuatorFault>(*ok);
+  EXPECT_EQ(a.spec.actuator, ActuatorId::kRr);
+  EXPECT_EQ(a.spec.kind, ActuatorFaultKind::kSupplyLoss);
+  EXPECT_EQ(a.spec.value, 0.5);
+  // A value out of range is the World's to refuse; a field actuator faults do not have is
+  // refused here, with the reason.
+  const auto sigma =
+      read("actuator_rr", "leakage", [](suspftc_msg_FaultCommand& f) { f.sigma = 3; });
+  ASSERT_FALSE(sigma);
+  EXPECT_EQ(sigma.error(), "fault.sigma = 3: not used by actuator faults; expected 0");
+  const auto seeded =
+      read("actuator_rr", "leakage", [](suspftc_msg_FaultCommand& f) { f.has_seed = true; });
+  ASSERT_FALSE(seeded);
+  EXPECT_NE(seeded.error().find("actuator faults are not random"), std::string::npos);
+  const auto kind = read("actuator_rr", "breakdown", none);
+  ASSERT_FALSE(kind);
+  EXPECT_EQ(kind.error(),
+            "fault.kind: 'breakdown' is not an actuator fault kind; expected one of: "
+            "stuck_spool, leakage, supply_loss, gain_loss, bypass");
+  const auto name = read("actuator_rx", "bypass", none);
+  ASSERT_FALSE(name);
+  EXPECT_EQ(name.error(),
+            "fault.sensor: 'actuator_rx' is not an actuator; expected one of: actuator_fr, "
+            "actuator_fl, actuator_rr, actuator_rl");
+  // A sensor fault kind on a sensor reads as before.
+  EXPECT_TRUE(read("heave", "breakdown", none));
 }
 
 TEST(Messages, ABadSensorNameReadsTheSameFromAScenarioACommandAndSusp) {

@@ -153,3 +153,50 @@ TEST(World, ModeChangesTakeEffectAtTheNextSample) {
 
 }  // namespace
 }  // namespace suspftc
+
+namespace suspftc {
+namespace {
+
+TEST(World, AnActuatorFaultIsAcknowledgedWithItsStepCheckedOnceAndClearedWithTheRest) {
+  World w(coarse(), Pace::kFast, 1.0);
+  advance(w, 3);
+  InjectActuatorFault f;
+  f.spec.actuator = ActuatorId::kRr;
+  f.spec.kind = ActuatorFaultKind::kSupplyLoss;
+  f.spec.value = 0.5;
+  f.start_now = false;
+  f.spec.start_s = 0.45;
+  CommandResult r = w.apply(f);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  EXPECT_EQ(r.reason, "fault actuator_rr supply_loss 0.5 from t = 0.45 s");
+  EXPECT_EQ(r.effect_step, 5u);  // the first sample instant at or after 0.45 s
+  EXPECT_EQ(r.effect_time_s, 0.5);
+  // The domain's own check, against the plant's hydraulics.
+  f.spec.kind = ActuatorFaultKind::kStuckSpool;
+  f.spec.value = 0.5;
+  r = w.apply(f);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason,
+            "fault.value = 0.5: expected a spool position [m] within the stroke +-0.012 (omit it "
+            "to freeze the spool where it is)");
+  f.spec.start_s = 0.1;
+  EXPECT_NE(w.apply(f).reason.find("in the past"), std::string::npos);
+  advance(w, 2);
+  EXPECT_EQ(w.status().actuator_faults[2], 0u) << "step 4 is before the start";
+  advance(w, 1);  // sample 5 (t = 0.5 s) was measured with the fault acting
+  EXPECT_EQ(w.status().actuator_faults[2], 1u << static_cast<int>(ActuatorFaultKind::kSupplyLoss));
+  // A sensor fault beside it; "clear all" ends both.
+  InjectFault s;
+  s.spec.sensor = SensorId::kHeave;
+  s.spec.kind = FaultKind::kBreakdown;
+  ASSERT_TRUE(w.apply(s).accepted);
+  advance(w, 1);
+  EXPECT_NE(w.status().faults[0], 0u);
+  EXPECT_EQ(w.apply(ClearFault{}).reason, "cleared all faults");
+  advance(w, 1);
+  EXPECT_EQ(w.status().faults[0], 0u);
+  EXPECT_EQ(w.status().actuator_faults[2], 0u);
+}
+
+}  // namespace
+}  // namespace suspftc

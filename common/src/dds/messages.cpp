@@ -18,8 +18,29 @@ std::optional<std::string> check_mode(std::uint8_t v) {
 std::optional<std::string> check_ftc_action(std::uint8_t v) {
   if (v < kNumFtcActions) return std::nullopt;
   return fmt::format(
-      "ftc_action = {}: expected 0 (off), 1 (nominal), 2 (heave->observer) or 3 (critical)", v);
+      "ftc_action = {}: expected 0 (off), 1 (nominal), 2 (heave->observer), 3 (critical) or 4 "
+      "(reallocated)",
+      v);
 }
+// An actuator fault mask: per corner, bit k = actuator fault kind k.
+std::optional<std::string> read_actuator_faults(const std::uint8_t (&in)[kNumCorners],
+                                                ActuatorFaultMask& out) {
+  for (int i = 0; i < kNumCorners; ++i) {
+    if (in[i] >> kNumActuatorFaultKinds) {
+      return fmt::format("actuator_faults[{}] = {:#04x}: expected actuator fault-kind bits 0..{}",
+                         kActuatorNames[i], in[i], kNumActuatorFaultKinds - 1);
+    }
+    out[i] = in[i];
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> check_corner_bits(std::string_view field, std::uint8_t v) {
+  if (v >> kNumCorners)
+    return fmt::format("{} = {:#04x}: expected corner bits 0..{}", field, v, kNumCorners - 1);
+  return std::nullopt;
+}
+
 // A fault mask: per sensor, bit k = fault kind k.
 std::optional<std::string> read_faults(const std::uint8_t (&in)[kNumSensors], FaultMask& out) {
   constexpr unsigned kKnown = (1u << kNumFaultKinds) - 1u;
@@ -62,6 +83,9 @@ void to_msg(const Sample& s, std::string_view vehicle_id, double ts, suspftc_msg
   m.ftc_critical = s.ftc.critical_sensors;
   m.heave_substituted = s.ftc.heave_substituted;
   m.saturated_sensors = s.saturated_sensors;
+  for (int i = 0; i < kNumCorners; ++i) m.actuator_faults[i] = s.actuator_faults[i];
+  m.ftc_reallocated = s.ftc.actuators_reallocated;
+  m.ftc_derated = s.ftc.actuators_derated;
 }
 
 void to_msg(const StateSample& s, suspftc_msg_VehicleState& out) {
@@ -78,6 +102,9 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   StateSample out;
   Sample& s = out.sample;
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
+  if (auto why = read_actuator_faults(m.actuator_faults, s.actuator_faults)) return Malformed{*why};
+  if (auto why = check_corner_bits("ftc_reallocated", m.ftc_reallocated)) return Malformed{*why};
+  if (auto why = check_corner_bits("ftc_derated", m.ftc_derated)) return Malformed{*why};
   out.vehicle_id = get_string(m.vehicle_id);
   out.sample_period_s = m.sample_period_s;
   s.step = m.step;
@@ -98,6 +125,8 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   s.ftc.action = static_cast<FtcAction>(m.ftc_action);
   s.ftc.critical_sensors = m.ftc_critical;
   s.ftc.heave_substituted = flag(m.heave_substituted);
+  s.ftc.actuators_reallocated = m.ftc_reallocated;
+  s.ftc.actuators_derated = m.ftc_derated;
   // Only the 15 sensor bits mean anything; the others of a malformed message are dropped.
   s.saturated_sensors =
       static_cast<SaturationMask>(m.saturated_sensors & ((1u << kNumSensors) - 1));
@@ -142,14 +171,48 @@ void put_header(const CommandHeader& h, Msg& out) {
   put_string(out.client_id, h.client_id);
 }
 
+// An actuator's fault: the target names an actuator (actuator_rr), the kind is an actuator
+// fault kind, and the sensor faults' random fields are not set.
+Decoded<Command> actuator_fault_command(const suspftc_msg_FaultCommand& m, ActuatorId actuator) {
+  const std::string_view kind_name = get_string(m.kind);
+  const auto kind = actuator_fault_kind_from_string(kind_name);
+  if (!kind) return Malformed{"fault.kind: " + not_an_actuator_fault_kind(kind_name)};
+  const auto unused = [](std::string_view field, double v) -> std::optional<std::string> {
+    if (v == 0.0) return std::nullopt;
+    return fmt::format("fault.{} = {}: not used by actuator faults; expected 0", field, v);
+  };
+  for (const auto& why :
+       {unused("sigma", m.sigma), unused("amplitude", m.amplitude), unused("rate_hz", m.rate_hz)}) {
+    if (why) return Malformed{*why};
+  }
+  if (flag(m.has_seed)) {
+    return Malformed{
+        fmt::format("fault.seed = {}: actuator faults are not random; expected no seed", m.seed)};
+  }
+  InjectActuatorFault c;
+  c.spec.actuator = actuator;
+  c.spec.kind = *kind;
+  if (flag(m.has_value)) c.spec.value = m.value;
+  c.start_now = flag(m.start_now);
+  c.spec.start_s = m.start_s;  // ignored when start_now
+  if (flag(m.has_duration)) c.spec.duration_s = m.duration_s;
+  return Command{c};
+}
+
 Decoded<Command> fault_command(const suspftc_msg_FaultCommand& m) {
   const std::string_view sensor_name = get_string(m.sensor);
+  const bool names_actuator = sensor_name.rfind("actuator_", 0) == 0;
+  const auto actuator = actuator_from_string(sensor_name);
+  if (names_actuator && !actuator)
+    return Malformed{"fault.sensor: " + not_an_actuator(sensor_name)};
   if (flag(m.clear)) {
+    if (actuator) return Command{ClearFault{std::nullopt, *actuator}};
     if (sensor_name == "all" || sensor_name.empty()) return Command{ClearFault{}};
     const auto sensor = sensor_from_string(sensor_name);
     if (!sensor) return Malformed{"fault.sensor: " + not_a_sensor(sensor_name, /*or_all=*/true)};
-    return Command{ClearFault{*sensor}};
+    return Command{ClearFault{*sensor, std::nullopt}};
   }
+  if (actuator) return actuator_fault_command(m, *actuator);
   const auto sensor = sensor_from_string(sensor_name);
   if (!sensor) return Malformed{"fault.sensor: " + not_a_sensor(sensor_name)};
   const std::string_view kind_name = get_string(m.kind);
@@ -176,7 +239,21 @@ void to_msg(const CommandHeader& h, const Command& c, suspftc_msg_FaultCommand& 
   put_header(h, out);
   if (const auto* clear = std::get_if<ClearFault>(&c)) {
     out.clear = true;
-    put_string(out.sensor, clear->sensor ? to_string(*clear->sensor) : "all");
+    put_string(out.sensor, clear->actuator ? to_string(*clear->actuator)
+                           : clear->sensor ? to_string(*clear->sensor)
+                                           : "all");
+    return;
+  }
+  if (const auto* actuator = std::get_if<InjectActuatorFault>(&c)) {
+    const ActuatorFaultSpec& f = actuator->spec;
+    put_string(out.sensor, to_string(f.actuator));
+    put_string(out.kind, to_string(f.kind));
+    out.has_value = f.value.has_value();
+    out.value = f.value.value_or(0.0);
+    out.start_now = actuator->start_now;
+    out.start_s = f.start_s;
+    out.has_duration = f.duration_s.has_value();
+    out.duration_s = f.duration_s.value_or(0.0);
     return;
   }
   const auto* inject = std::get_if<InjectFault>(&c);
@@ -256,6 +333,9 @@ void to_msg(const CommandHeader& h, const Command& c, suspftc_msg_ControlCommand
                    throw std::invalid_argument("to_msg: a fault command is not a control command");
                  },
                  [&](const ClearFault&) {
+                   throw std::invalid_argument("to_msg: a fault command is not a control command");
+                 },
+                 [&](const InjectActuatorFault&) {
                    throw std::invalid_argument("to_msg: a fault command is not a control command");
                  },
                  [&](const Pause&) { verb("pause"); },
@@ -362,6 +442,7 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   out.controller_mode = static_cast<std::uint8_t>(s.mode);
   out.ftc_enabled = s.ftc_enabled;
   for (int i = 0; i < kNumSensors; ++i) out.faults[i] = s.faults[i];
+  for (int i = 0; i < kNumCorners; ++i) out.actuator_faults[i] = s.actuator_faults[i];
   out.ftc_action = static_cast<std::uint8_t>(s.ftc_action);
   put_string(out.external_controller, s.external_controller);
   copy_plain_fields(s, out);
@@ -375,6 +456,7 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   if (auto why = check_mode(m.controller_mode)) return Malformed{*why};
   if (auto why = check_ftc_action(m.ftc_action)) return Malformed{*why};
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
+  if (auto why = read_actuator_faults(m.actuator_faults, s.actuator_faults)) return Malformed{*why};
   s.vehicle_id = get_string(m.vehicle_id);
   s.pace = *p;
   s.paused = flag(m.paused);

@@ -97,8 +97,39 @@ CommandResult World::apply(const Command& command) {
             r.effect_time_s = static_cast<double>(r.effect_step) * ts;
             return r;
           },
+          [&](const InjectActuatorFault& c) -> CommandResult {
+            ActuatorFaultSpec spec = c.spec;
+            if (c.start_now) {
+              spec.start_s = now;
+            } else if (spec.start_s < now - 1e-9 * ts) {
+              const std::string t = sample_instant(sim_->step_index(), ts);
+              return reject(fmt::format(
+                  "fault.start_s = {}: in the past (sim time is {} s); expected a time >= {} s or "
+                  "'now'",
+                  spec.start_s, t, t));
+            }
+            // The one check of the fault's values, against the plant's hydraulics.
+            try {
+              sim_->add_actuator_fault(spec);
+            } catch (const std::exception& e) {
+              return reject(e.what());
+            }
+            CommandResult r = accept(fmt::format(
+                "fault {} {}{} from t = {} s", to_string(spec.actuator), to_string(spec.kind),
+                spec.value ? fmt::format(" {}", *spec.value) : std::string(),
+                sim_time_text(spec.start_s, ts)));
+            r.effect_step = sim_->steps_for(spec.start_s);
+            if (static_cast<double>(r.effect_step) * ts < spec.start_s - 1e-9 * ts) ++r.effect_step;
+            r.effect_time_s = static_cast<double>(r.effect_step) * ts;
+            return r;
+          },
           [&](const ClearFault& c) -> CommandResult {
+            if (c.actuator) {
+              sim_->clear_actuator_faults(c.actuator);
+              return accept(fmt::format("cleared faults on {}", to_string(*c.actuator)));
+            }
             sim_->clear_faults(c.sensor);
+            if (!c.sensor) sim_->clear_actuator_faults(std::nullopt);
             return accept(c.sensor ? fmt::format("cleared faults on {}", to_string(*c.sensor))
                                    : "cleared all faults");
           },
@@ -207,6 +238,7 @@ ServerStatus World::status() const {
   st.ftc_enabled = ftc_enabled();
   st.detection_delay_s = detection_delay_s();
   st.faults = sim_->last_sample().faults;
+  st.actuator_faults = sim_->last_sample().actuator_faults;
   st.ftc_action = sim_->last_sample().ftc.action;
   st.solver_steps = static_cast<std::uint64_t>(sim_->integrator_stats().steps);
   st.solver_failures = counters_.solver_failures;

@@ -12,6 +12,7 @@
 
 #include "suspftc/control/controller.hpp"
 #include "suspftc/control/external.hpp"
+#include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/util/decoded.hpp"
 
@@ -31,8 +32,15 @@ struct InjectFault {
   bool start_now = true;
   bool operator==(const InjectFault&) const = default;
 };
+// An actuator fault (faults/actuator_faults.hpp), on the fault topic like a sensor's.
+struct InjectActuatorFault {
+  ActuatorFaultSpec spec;  // spec.start_s is ignored when start_now
+  bool start_now = true;
+  bool operator==(const InjectActuatorFault&) const = default;
+};
 struct ClearFault {
-  std::optional<SensorId> sensor;  // none: all sensors
+  std::optional<SensorId> sensor;      // none (and no actuator): every fault, sensors and actuators
+  std::optional<ActuatorId> actuator;  // the faults of one actuator
   bool operator==(const ClearFault&) const = default;
 };
 struct Pause {
@@ -69,10 +77,11 @@ struct SetPace {
 };
 
 using Command = std::variant<InjectFault, ClearFault, Pause, Resume, StepN, RunUntil, Reset,
-                             SetMode, SetFtc, SetPace>;
+                             SetMode, SetFtc, SetPace, InjectActuatorFault>;
 // Inject and clear travel on the fault topic; every other command on the control topic.
 inline bool is_fault_command(const Command& c) {
-  return std::holds_alternative<InjectFault>(c) || std::holds_alternative<ClearFault>(c);
+  return std::holds_alternative<InjectFault>(c) || std::holds_alternative<ClearFault>(c) ||
+         std::holds_alternative<InjectActuatorFault>(c);
 }
 
 // Who sent a command and which one it is: its acknowledgement echoes them.

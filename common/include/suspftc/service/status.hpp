@@ -50,7 +50,8 @@ struct ServerStatus {
   ControllerMode mode = ControllerMode::kPassive;
   bool ftc_enabled = false;  // the supervisor's own setting (commands and the timeline)
   double detection_delay_s = 0.0;
-  FaultMask faults{};  // at the last sample
+  FaultMask faults{};                   // at the last sample
+  ActuatorFaultMask actuator_faults{};  // at the last sample
   FtcAction ftc_action = FtcAction::kOff;
   // Realtime pacing, counted at the published samples: more than one publish period after
   // their deadline (overruns), and after it at all (late samples).
