@@ -81,6 +81,7 @@ controller:
     spool_filter_s: 0.001
     engage_delay_s: 0.05
     engage_ramp_s: 0.2
+    allocation_weights: [1.0, 1.0, 1.0]
 observer:
   poles_per_s: [-20, -20]
   h20_rad_s2: 5.0
