@@ -33,11 +33,11 @@ suspftc_module(model
   PUBLIC Eigen3::Eigen
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(faults
-  SOURCES src/faults/sensors.cpp src/faults/fault_model.cpp
+  SOURCES src/faults/sensors.cpp src/faults/fault_model.cpp src/faults/actuator_faults.cpp
   PUBLIC suspftc_model
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(control
-  SOURCES src/control/controller.cpp src/control/smc_cascade.cpp
+  SOURCES src/control/controller.cpp src/control/smc_cascade.cpp src/control/force_allocation.cpp
   PUBLIC suspftc_model
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(estimation

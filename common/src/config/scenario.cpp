@@ -26,13 +26,16 @@ void validate(const Scenario& s) {
       throw std::invalid_argument(
           fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));
     }
-    if (e.fault) {
-      try {
-        validate(*e.fault);
-      } catch (const std::invalid_argument& err) {
-        // The fault's own message starts with "fault.<field>": prefix the event's key.
-        throw std::invalid_argument(fmt::format("events[{}].{}", i, err.what()));
-      }
+    if (e.fault && e.actuator_fault) {
+      throw std::invalid_argument(fmt::format(
+          "events[{}].fault: one fault per event; expected a sensor or an actuator", i));
+    }
+    try {
+      // The fault's own message starts with "fault.<field>": prefix the event's key.
+      if (e.fault) validate(*e.fault);
+      if (e.actuator_fault) validate(*e.actuator_fault, s.plant.hydraulic);
+    } catch (const std::invalid_argument& err) {
+      throw std::invalid_argument(fmt::format("events[{}].{}", i, err.what()));
     }
   }
   validate(s.observer);
