@@ -123,7 +123,7 @@ key() {
 ca() {  # ca NAME SUBJECT: DIR/NAME.pem from DIR/NAME.key.pem
   key "$dir/$1.key.pem"
   openssl req -x509 -new -key "$dir/$1.key.pem" -subj "$2" -days "$days" -sha256 \
-    -addext basicConstraints=critical,CA:TRUE -addext keyUsage=critical,keyCertSign,cRLSign \
+    -addext basicConstraints=critical,CA:TRUE \
     -out "$dir/$1.pem"
 }
 
