@@ -30,6 +30,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED)  # DDS Security: the dds module checks its files
 
 # Warnings for our own targets only (generated idlc C code is left alone).
 add_library(suspftc_warnings INTERFACE)

@@ -93,10 +93,13 @@ target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/
 # the server's and the clients' ends in domain types. Only this library sees the generated
 # types: suspftc_idl is private, so the server and the clients cannot include suspftc.h (a
 # test of the wire links suspftc_idl itself).
+# OpenSSL (private): checking the DDS Security files before a participant joins, and the
+# identity behind an authenticated participant's GUID (src/dds/security.cpp).
 suspftc_module(dds
   SOURCES src/dds/endpoints.cpp src/dds/messages.cpp src/dds/client.cpp src/dds/server.cpp
+          src/dds/security.cpp
   PUBLIC suspftc_service CycloneDDS::ddsc
-  PRIVATE suspftc_idl suspftc_util fmt::fmt Threads::Threads)
+  PRIVATE suspftc_idl suspftc_util fmt::fmt Threads::Threads OpenSSL::Crypto)
 
 # The command-line conventions suspd and susp share (CLI11), headers only.
 suspftc_module(cli PUBLIC CLI11::CLI11)

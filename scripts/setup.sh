@@ -10,6 +10,8 @@ PACKAGES=(
   libeigen3-dev            # linear algebra for the plant, controllers, observers
   libsundials-dev          # CVODE (BDF/Newton), the plant integrator
   cyclonedds-dev cyclonedds-tools   # DDS C API, idlc, ddsperf
+  libddsc0debian           # Cyclone's DDS Security plugins (auth, access control, crypto)
+  openssl libssl-dev       # scripts/make-pki.sh; the dds module checks the security files
   libyaml-cpp-dev          # scenario files
   libcli11-dev             # command-line parsing
   libspdlog-dev libfmt-dev # logging

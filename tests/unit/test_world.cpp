@@ -151,5 +151,32 @@ TEST(World, ModeChangesTakeEffectAtTheNextSample) {
   EXPECT_EQ(w.status().mode, ControllerMode::kSmc);
 }
 
+TEST(Authorization, SecurityOffLetsEveryoneRolesDecideOtherwise) {
+  const Sender off;  // not authenticated: security is off
+  for (auto ch : {CommandChannel::kFault, CommandChannel::kControl, CommandChannel::kActuator}) {
+    EXPECT_FALSE(refusal(off, ch));
+  }
+  EXPECT_EQ(by_sender(off), "");
+  const Sender op{true, "operator", "operator"}, ctl{true, "ctl1", "controller"},
+      viewer{true, "viewer", "viewer"}, daemon{true, "suspd", "suspd"}, stranger{true, "", ""};
+  EXPECT_FALSE(refusal(op, CommandChannel::kFault));
+  EXPECT_FALSE(refusal(op, CommandChannel::kControl));
+  EXPECT_EQ(refusal(op, CommandChannel::kActuator),
+            "identity 'operator' (role operator) may not send actuator commands; expected role "
+            "controller");
+  EXPECT_FALSE(refusal(ctl, CommandChannel::kActuator));
+  EXPECT_EQ(refusal(ctl, CommandChannel::kControl),
+            "identity 'ctl1' (role controller) may not send control commands; expected role "
+            "operator");
+  for (const Sender* s : {&viewer, &daemon, &stranger}) {
+    for (auto ch : {CommandChannel::kFault, CommandChannel::kControl, CommandChannel::kActuator}) {
+      EXPECT_TRUE(refusal(*s, ch)) << s->identity;
+    }
+  }
+  EXPECT_NE(refusal(stranger, CommandChannel::kFault)->find("not one of this server's identities"),
+            std::string::npos);
+  EXPECT_EQ(by_sender(op), " (by operator)");
+}
+
 }  // namespace
 }  // namespace suspftc

@@ -22,12 +22,18 @@ std::chrono::milliseconds left_of(Clock::time_point start, std::chrono::millisec
 struct ServiceClient::Impl {
   explicit Impl(const ClientOptions& o)
       : options(o),
-        topics(o.domain),
-        ack_reader(topics.participant, topics.ack, TopicKind::kAck),
-        event_reader(topics.participant, topics.event, TopicKind::kEvent),
-        status_reader(topics.participant, topics.status, TopicKind::kStatus),
-        fault_writer(topics.participant, topics.fault, TopicKind::kCommand),
-        control_writer(topics.participant, topics.control, TopicKind::kCommand),
+        topics(o.domain, o.security),
+        // Secure, each only if the identity's permissions allow it (always without security).
+        ack_reader(if_permitted<Reader<suspftc_msg_CommandAck>>(topics.participant, topics.ack,
+                                                                TopicKind::kAck)),
+        event_reader(if_permitted<Reader<suspftc_msg_SimEventMsg>>(topics.participant, topics.event,
+                                                                   TopicKind::kEvent)),
+        status_reader(if_permitted<Reader<suspftc_msg_ServerStatus>>(
+            topics.participant, topics.status, TopicKind::kStatus)),
+        fault_writer(if_permitted<Writer<suspftc_msg_FaultCommand>>(
+            topics.participant, topics.fault, TopicKind::kCommand)),
+        control_writer(if_permitted<Writer<suspftc_msg_ControlCommand>>(
+            topics.participant, topics.control, TopicKind::kCommand)),
         state_ws(topics.participant),
         // Command ids start at a random point so two runs of a client never confuse acks.
         next_command_id(std::random_device{}() * 1000003ull + 1) {
@@ -44,28 +50,48 @@ struct ServiceClient::Impl {
   }
   bool ours(std::string_view vehicle) const { return vehicle == options.vehicle_id; }
   CommandHeader header() { return {options.vehicle_id, next_command_id++, options.client_id}; }
+  NotPermitted not_permitted(const Topic& t, bool publish) const {
+    return NotPermitted(
+        fmt::format("identity '{}' may not {} {}: its DDS permissions ({}) do not "
+                    "grant it",
+                    options.security.identity, publish ? "publish" : "subscribe to", t.name(),
+                    options.security.dir));
+  }
+  // The writer a command travels on; throws NotPermitted when this identity has none.
+  template <typename W>
+  const W& need(const std::optional<W>& w, const Topic& t) const {
+    if (!w) throw not_permitted(t, true);
+    return *w;
+  }
+  const Reader<suspftc_msg_CommandAck>& acks() const {
+    if (!ack_reader) throw not_permitted(topics.ack, false);
+    return *ack_reader;
+  }
   std::uint64_t write(const Command& c) {
-    const CommandHeader h = header();
     if (is_fault_command(c)) {
+      const auto& w = need(fault_writer, topics.fault);
+      const CommandHeader h = header();
       suspftc_msg_FaultCommand m;
       to_msg(h, c, m);
-      fault_writer.write(m);
-    } else {
-      suspftc_msg_ControlCommand m;
-      to_msg(h, c, m);
-      control_writer.write(m);
+      w.write(m);
+      return h.command_id;
     }
+    const auto& w = need(control_writer, topics.control);
+    const CommandHeader h = header();
+    suspftc_msg_ControlCommand m;
+    to_msg(h, c, m);
+    w.write(m);
     return h.command_id;
   }
 
   ClientOptions options;
   DomainTopics topics;  // first, so its participant outlives (and deletes) the endpoints
   std::optional<Reader<suspftc_msg_VehicleState>> state_reader;
-  Reader<suspftc_msg_CommandAck> ack_reader;
-  Reader<suspftc_msg_SimEventMsg> event_reader;
-  Reader<suspftc_msg_ServerStatus> status_reader;
-  Writer<suspftc_msg_FaultCommand> fault_writer;
-  Writer<suspftc_msg_ControlCommand> control_writer;
+  std::optional<Reader<suspftc_msg_CommandAck>> ack_reader;
+  std::optional<Reader<suspftc_msg_SimEventMsg>> event_reader;
+  std::optional<Reader<suspftc_msg_ServerStatus>> status_reader;
+  std::optional<Writer<suspftc_msg_FaultCommand>> fault_writer;
+  std::optional<Writer<suspftc_msg_ControlCommand>> control_writer;
   // Only a controller has one (made at its first use): its liveliness lease makes the
   // participant assert itself every 80 % of the lease, which a recorder or a dashboard need not do.
   std::optional<Writer<suspftc_msg_ActuatorCommand>> actuator_writer;
@@ -99,7 +125,8 @@ std::optional<ServerStatus> ServiceClient::poll_status() {
   Impl& im = *impl_;
   suspftc_msg_ServerStatus m;
   bool valid = false, alive = true;
-  while (im.status_reader.take_any(m, valid, alive)) {
+  if (!im.status_reader) return std::nullopt;  // not permitted: no server is ever seen
+  while (im.status_reader->take_any(m, valid, alive)) {
     if (!im.ours(get_string(m.vehicle_id))) continue;  // another vehicle's
     if (valid) {
       Decoded<ServerStatus> st = from_msg(m);
@@ -122,7 +149,7 @@ std::vector<ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds 
   const auto deadline = Clock::now() + wait;
   suspftc_msg_ServerStatus m;
   while (Clock::now() < deadline) {
-    while (im.status_reader.take(m)) {
+    while (im.status_reader && im.status_reader->take(m)) {
       Decoded<ServerStatus> st = from_msg(m);
       if (!st) {
         im.count_malformed("status: " + st.error());
@@ -157,7 +184,7 @@ std::optional<CommandResult> ServiceClient::await_ack(std::uint64_t id,
   const auto deadline = Clock::now() + timeout;
   suspftc_msg_CommandAck m;
   for (;;) {
-    while (im.ack_reader.take(m)) {
+    while (im.acks().take(m)) {
       if (m.command_id == id && get_string(m.client_id) == im.options.client_id &&
           im.ours(get_string(m.vehicle_id))) {
         return from_msg(m).result;
@@ -175,15 +202,20 @@ std::optional<CommandResult> ServiceClient::send(const Command& c,
   // A volatile command written before the server's reader matches would be lost; and the
   // answer needs the server's ack writer matched to our reader.
   const bool fault = is_fault_command(c);
-  const bool matched = fault ? im.fault_writer.wait_for_readers(timeout)
-                             : im.control_writer.wait_for_readers(timeout);
-  if (!matched || !im.ack_reader.wait_for_writers(left_of(start, timeout))) return std::nullopt;
+  const bool matched =
+      fault ? im.need(im.fault_writer, im.topics.fault).wait_for_readers(timeout)
+            : im.need(im.control_writer, im.topics.control).wait_for_readers(timeout);
+  if (!matched || !im.acks().wait_for_writers(left_of(start, timeout))) return std::nullopt;
   const std::uint64_t id = im.write(c);
   return await_ack(id, left_of(start, timeout));
 }
 
 std::uint64_t ServiceClient::post(const Command& c) {
   return impl_->write(c);
+}
+
+bool ServiceClient::can_send(const Command& c) const {
+  return is_fault_command(c) ? impl_->fault_writer.has_value() : impl_->control_writer.has_value();
 }
 
 void ServiceClient::send_actuator(std::uint64_t step, const ExternalCommand& command) {
@@ -204,7 +236,8 @@ std::string ServiceClient::actuator_qos_problem() {
 std::optional<CommandAck> ServiceClient::poll_ack() {
   Impl& im = *impl_;
   suspftc_msg_CommandAck m;
-  while (im.ack_reader.take(m)) {
+  if (!im.ack_reader) return std::nullopt;
+  while (im.ack_reader->take(m)) {
     if (get_string(m.client_id) == im.options.client_id && im.ours(get_string(m.vehicle_id)))
       return from_msg(m);
   }
@@ -216,7 +249,7 @@ bool ServiceClient::wait_for_state_writer(std::chrono::milliseconds timeout) con
 }
 
 bool ServiceClient::wait_for_event_writer(std::chrono::milliseconds timeout) const {
-  return impl_->event_reader.wait_for_writers(timeout);
+  return impl_->event_reader && impl_->event_reader->wait_for_writers(timeout);
 }
 
 bool ServiceClient::take_state(StateSample& out) {
@@ -248,7 +281,8 @@ bool ServiceClient::wait_state(StateSample& out, std::chrono::milliseconds timeo
 bool ServiceClient::take_event(EventReport& out) {
   Impl& im = *impl_;
   suspftc_msg_SimEventMsg m;
-  while (im.event_reader.take(m)) {
+  if (!im.event_reader) return false;
+  while (im.event_reader->take(m)) {
     if (im.ours(get_string(m.vehicle_id))) {
       out = from_msg(m);
       return true;

@@ -72,32 +72,70 @@ void set_controller_lease(dds_qos_t* q, std::chrono::milliseconds lease) {
 Participant::Participant(dds_domainid_t domain)
     : entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
 
+namespace {
+dds_entity_t create_with(dds_domainid_t domain,
+                         const std::vector<std::pair<std::string, std::string>>& props) {
+  Qos qos;
+  for (const auto& [name, value] : props) dds_qset_prop(qos.get(), name.c_str(), value.c_str());
+  return dds_create_participant(domain, qos.get(), nullptr);
+}
+}  // namespace
+
+Participant::Participant(dds_domainid_t domain,
+                         const std::vector<std::pair<std::string, std::string>>& props)
+    : entity_(check(create_with(domain, props), "dds_create_participant")), secure_(true) {}
+
+Participant::Participant(dds_domainid_t domain, const SecurityOptions& security) {
+  if (!security.enabled()) {
+    entity_ =
+        Entity(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant"));
+    return;
+  }
+  const SecurityFiles files = check_security(security);  // throws before anything joins
+  const dds_entity_t pp = create_with(domain, security_properties(files));
+  if (pp < 0) {
+    throw SecurityError(fmt::format(
+        "DDS Security refused identity '{}' of {} ({}: {}); Cyclone's message above names the "
+        "check that failed (the certificate chain, the permissions' grant, its validity, or the "
+        "governance)",
+        security.identity, security.dir, "dds_create_participant", dds_strretcode(-pp)));
+  }
+  entity_ = Entity(pp);
+  secure_ = true;
+  identity_ = security.identity;
+}
+
 std::string return_code_text(dds_return_t rc) {
   return dds_strretcode(rc < 0 ? -rc : rc);
 }
 
-Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind) {
+Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind), name_(spec.name) {
   const TopicKind kind = spec.kind;
   // The topic's QoS must be compatible with both best-effort and reliable endpoints: the
   // endpoints carry the real policies.
   Qos qos;
   apply_qos(qos.get(), kind == TopicKind::kStateBestEffort ? TopicKind::kState : kind);
-  entity_ = Entity(check(dds_create_topic(p.get(), spec.descriptor, spec.name, qos.get(), nullptr),
-                         "dds_create_topic"));
+  const dds_entity_t t = dds_create_topic(p.get(), spec.descriptor, spec.name, qos.get(), nullptr);
+  if (t == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY && p.secure()) return;  // absent: not permitted
+  entity_ = Entity(check(t, "dds_create_topic"));
 }
 
 Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
                        int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds),
                        std::chrono::milliseconds arg) {
+  auto refused = [&] {
+    return NotPermitted(
+        fmt::format("identity '{}' may not {} {}: its DDS permissions do not grant it",
+                    p.identity(), is_writer ? "publish" : "subscribe to", t.name()));
+  };
+  if (!t.permitted()) throw refused();
   Qos qos;
   apply_qos(qos.get(), kind, depth);
   if (adjust) adjust(qos.get(), arg);
-  if (is_writer) {
-    return Entity(
-        check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
-  }
-  return Entity(
-      check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
+  const dds_entity_t e = is_writer ? dds_create_writer(p.get(), t.get(), qos.get(), nullptr)
+                                   : dds_create_reader(p.get(), t.get(), qos.get(), nullptr);
+  if (e == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) throw refused();
+  return Entity(check(e, is_writer ? "dds_create_writer" : "dds_create_reader"));
 }
 
 std::string incompatible_qos_text(dds_entity_t writer) {

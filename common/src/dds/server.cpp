@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <mutex>
+#include <unordered_map>
 #include <vector>
 
 #include "suspftc/dds/messages.hpp"
@@ -50,7 +51,7 @@ class LostWriters {
 struct ServerPort::Impl {
   explicit Impl(const ServerOptions& o)
       : options(o),
-        topics(o.domain),
+        topics(o.domain, o.security),
         state_writer(topics.participant, topics.state, TopicKind::kState, o.state_writer_depth),
         ack_writer(topics.participant, topics.ack, TopicKind::kAck),
         event_writer(topics.participant, topics.event, TopicKind::kEvent),
@@ -67,6 +68,7 @@ struct ServerPort::Impl {
     const dds_return_t rc = dds_set_listener(actuator_reader.get(), l);
     dds_delete_listener(l);
     check(rc, "dds_set_listener");
+    if (o.security.enabled()) identities.emplace(o.security);
     fault_reader.watch_arrivals();
     control_reader.watch_arrivals();
     waitset.attach_reader(fault_reader.get());
@@ -89,18 +91,33 @@ struct ServerPort::Impl {
   }
 
   // Takes the reader's next sample for this vehicle, if the reader is open (an arrival was
-  // seen and it has not been found empty since).
+  // seen and it has not been found empty since); `writer`: the writer that sent it.
   template <typename Msg>
-  bool take_ours(const Reader<Msg>& r, bool& open, Msg& m) {
+  bool take_ours(const Reader<Msg>& r, bool& open, Msg& m, dds_instance_handle_t& writer) {
     if (!open) open = r.may_have_data();
     while (open) {
-      if (!r.take(m)) {
+      if (!r.take(m, writer)) {
         open = false;
         break;
       }
       if (get_string(m.vehicle_id) == options.vehicle_id) return true;
     }
     return false;
+  }
+
+  // The authenticated identity behind a writer of `reader` (security off: not authenticated).
+  // Remembered per writer: a lockstep controller's answers come at the sample rate.
+  Sender sender_of(dds_entity_t reader, dds_instance_handle_t writer) {
+    if (!identities) return {};
+    if (auto it = senders.find(writer); it != senders.end()) return it->second;
+    Sender s{true, {}, {}};
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, writer)) {
+      s = identities->find(ep->participant_key.v);
+      dds_builtintopic_free_endpoint(ep);
+    }
+    if (senders.size() >= 1024) senders.clear();  // bounded: writers come and go
+    senders.emplace(writer, s);
+    return s;
   }
 
   ServerOptions options;
@@ -115,6 +132,9 @@ struct ServerPort::Impl {
   WaitSet waitset;
   WaitSet actuator_waitset;
   LostWriters lost_writers;
+  std::optional<IdentityDirectory> identities;  // with security only
+  std::unordered_map<dds_instance_handle_t, Sender> senders;
+  Sender command_sender, answer_sender;
   dds_instance_handle_t last_answer_writer = 0;
   bool faults_open = false, controls_open = false;
   WriteFailures write_failures;
@@ -168,17 +188,37 @@ const WriteFailures& ServerPort::write_failures() const {
 
 std::optional<IncomingCommand> ServerPort::next_command() {
   Impl& im = *impl_;
-  if (im.take_ours(im.fault_reader, im.faults_open, im.fault_msg)) return from_msg(im.fault_msg);
-  if (im.take_ours(im.control_reader, im.controls_open, im.control_msg))
+  dds_instance_handle_t writer = 0;
+  if (im.take_ours(im.fault_reader, im.faults_open, im.fault_msg, writer)) {
+    im.command_sender = im.sender_of(im.fault_reader.get(), writer);
+    return from_msg(im.fault_msg);
+  }
+  if (im.take_ours(im.control_reader, im.controls_open, im.control_msg, writer)) {
+    im.command_sender = im.sender_of(im.control_reader.get(), writer);
     return from_msg(im.control_msg);
+  }
   return std::nullopt;
+}
+
+const Sender& ServerPort::last_command_sender() const {
+  return impl_->command_sender;
+}
+
+const Sender& ServerPort::last_answer_sender() const {
+  return impl_->answer_sender;
+}
+
+bool ServerPort::secure() const {
+  return impl_->identities.has_value();
 }
 
 std::optional<IncomingAnswer> ServerPort::next_answer() {
   Impl& im = *impl_;
   while (im.actuator_reader.take(im.actuator_msg, im.last_answer_writer)) {
-    if (get_string(im.actuator_msg.vehicle_id) == im.options.vehicle_id)
+    if (get_string(im.actuator_msg.vehicle_id) == im.options.vehicle_id) {
+      im.answer_sender = im.sender_of(im.actuator_reader.get(), im.last_answer_writer);
       return from_msg(im.actuator_msg);
+    }
   }
   return std::nullopt;
 }

@@ -48,6 +48,31 @@ std::string not_a_mode(std::string_view name) {
   return not_one_of(name, "a controller mode", kModeNames);
 }
 
+std::optional<std::string> refusal(const Sender& sender, CommandChannel channel) {
+  if (!sender.authenticated) return std::nullopt;
+  const char* needed = channel == CommandChannel::kActuator ? "controller" : "operator";
+  const char* what = channel == CommandChannel::kFault     ? "fault"
+                     : channel == CommandChannel::kControl ? "control"
+                                                           : "actuator";
+  if (sender.identity.empty()) {
+    return fmt::format(
+        "{} command from an authenticated participant whose certificate is not one of this "
+        "server's identities: refused; expected an identity of the server's --security folder "
+        "with role {}",
+        what, needed);
+  }
+  if (sender.role != needed) {
+    return fmt::format("identity '{}' (role {}) may not send {} commands; expected role {}",
+                       sender.identity, sender.role.empty() ? "none" : sender.role, what, needed);
+  }
+  return std::nullopt;
+}
+
+std::string by_sender(const Sender& sender) {
+  return sender.authenticated && !sender.identity.empty() ? fmt::format(" (by {})", sender.identity)
+                                                          : std::string();
+}
+
 World::World(const Scenario& scenario, Pace pace, double rtf)
     : scenario_(scenario), sim_(std::make_unique<Simulation>(scenario_)), pace_(pace), rtf_(rtf) {}
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "suspftc/dds/security.hpp"
 #include "suspftc/service/status.hpp"
 
 namespace suspftc::dds {
@@ -24,6 +25,10 @@ struct ClientOptions {
   // External control: the liveliness lease the actuator writer offers (how soon the server
   // sees this controller gone when its process dies; at most kMaxControllerLease).
   std::chrono::milliseconds controller_lease{250};
+  // DDS Security; off when security.dir is empty. Secure, the client has the readers and
+  // writers its identity's permissions allow: using one it lacks throws NotPermitted (naming
+  // the identity and the topic), subscribing to the state stream included.
+  SecurityOptions security;
 };
 
 // Messages this client received and could not read.
@@ -53,6 +58,8 @@ class ServiceClient {
   std::optional<CommandResult> send(const Command& command, std::chrono::milliseconds timeout);
   // Fire and forget (floods): returns the command id, for await_ack / poll_ack.
   std::uint64_t post(const Command& command);
+  // Whether this client may send the command at all (secure: its permissions allow the topic).
+  bool can_send(const Command& command) const;
 
   // External control: answer state `step`. The server refuses it (an ack with command_id =
   // step) when another controller drives the vehicle. wait_for_actuator_reader: the server's

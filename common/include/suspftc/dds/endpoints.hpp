@@ -24,10 +24,12 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "suspftc/dds/entity.hpp"
+#include "suspftc/dds/security.hpp"
 
 namespace suspftc::dds {
 
@@ -77,21 +79,37 @@ std::string return_code_text(dds_return_t rc);
 class Participant {
  public:
   explicit Participant(dds_domainid_t domain);
+  // With security enabled: its files are checked first (SecurityError names a bad one), then
+  // the participant is made with the security properties, which Cyclone checks again (the
+  // certificate chain, the permissions' grant and validity): a failure throws SecurityError.
+  Participant(dds_domainid_t domain, const SecurityOptions& security);
+  // With explicit QoS properties (the tests' attackers: any file, any combination).
+  Participant(dds_domainid_t domain, const std::vector<std::pair<std::string, std::string>>& props);
   dds_entity_t get() const { return entity_.get(); }
+  bool secure() const { return secure_; }
+  const std::string& identity() const { return identity_; }
 
  private:
   Entity entity_;
+  bool secure_ = false;
+  std::string identity_;
 };
 
+// A topic. On a secure participant whose permissions name the topic in no rule, Cyclone
+// refuses to create it: the topic is then absent (permitted() false, and so is any endpoint on
+// it); without security it always exists.
 class Topic {
  public:
   Topic(const Participant& p, const TopicSpec& spec);
   dds_entity_t get() const { return entity_.get(); }
   TopicKind kind() const { return kind_; }
+  const char* name() const { return name_; }
+  bool permitted() const { return static_cast<bool>(entity_); }
 
  private:
   Entity entity_;
   TopicKind kind_;
+  const char* name_;
 };
 
 // Waits until at least `count` matches (readers for a writer, writers for a reader), or the
@@ -104,10 +122,23 @@ std::string incompatible_qos_text(dds_entity_t writer);
 // How many endpoints match now (readers of a writer, writers of a reader).
 std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer);
 // A writer (or a reader) of topic t with the QoS of `kind` (depth: as for apply_qos), changed
-// by `adjust` if given.
+// by `adjust` if given. Throws NotPermitted when the participant's DDS permissions do not allow
+// it (or the topic is absent for that reason).
 Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
                        int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
                        std::chrono::milliseconds arg = {});
+
+// Makes an endpoint (a Writer or a Reader) if the participant's permissions allow it; nullopt
+// when they do not. Without security, always made.
+template <typename E, typename... Args>
+std::optional<E> if_permitted(const Participant& p, const Topic& t, Args&&... args) {
+  if (!t.permitted()) return std::nullopt;
+  try {
+    return std::optional<E>(std::in_place, p, t, std::forward<Args>(args)...);
+  } catch (const NotPermitted&) {
+    return std::nullopt;
+  }
+}
 
 template <typename Msg>
 class Writer {

@@ -39,10 +39,10 @@ inline constexpr const TopicSpec* kTopics[] = {&kStateTopic,   &kActuatorTopic, 
 
 // A participant with every topic of the table on it: what the server's end and a client's end
 // create their readers and writers on. The participant comes first, so it outlives (and
-// deletes) its children.
+// deletes) its children. Secure, it has the topics its permissions name (Topic::permitted).
 struct DomainTopics {
-  explicit DomainTopics(dds_domainid_t domain)
-      : participant(domain),
+  explicit DomainTopics(dds_domainid_t domain, const SecurityOptions& security = {})
+      : participant(domain, security),
         state(participant, kStateTopic),
         fault(participant, kFaultTopic),
         control(participant, kControlTopic),

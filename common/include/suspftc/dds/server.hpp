@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "suspftc/dds/security.hpp"
 #include "suspftc/service/status.hpp"
 
 namespace suspftc::dds {
@@ -25,6 +26,8 @@ struct ServerOptions {
   // every write until its lease expired.
   int state_writer_depth = 5000;
   int actuator_reader_depth = 16;
+  // DDS Security (its identity needs the suspd role); off when security.dir is empty.
+  SecurityOptions security;
 };
 
 struct WriteFailures {
@@ -55,6 +58,13 @@ class ServerPort {
   // The next fault or control command for this vehicle, if one is waiting (each reader is
   // taken only after an arrival: the loop polls at the sample rate).
   std::optional<IncomingCommand> next_command();
+  // Who sent the last command next_command returned (the last answer next_answer returned):
+  // with security, the identity whose certificate authenticated the writer's participant
+  // (from its GUID; Sender::identity empty when it is none of the PKI folder's identities);
+  // without, not authenticated.
+  const Sender& last_command_sender() const;
+  const Sender& last_answer_sender() const;
+  bool secure() const;
   // The next actuator command for this vehicle, if one is waiting.
   std::optional<IncomingAnswer> next_answer();
   // The writer of the last answer next_answer returned (an opaque id; 0: none yet), and

@@ -83,6 +83,26 @@ struct CommandHeader {
   bool operator==(const CommandHeader&) const = default;
 };
 
+// Who sent a command, as DDS Security authenticated it (the server's port finds it from the
+// writer's participant; the message's own client_id and controller_id are only what the sender
+// says of itself). Not authenticated: security is off and nothing is known of the sender.
+struct Sender {
+  bool authenticated = false;
+  std::string identity;  // the certificate's CN; empty: not one of the server's PKI identities
+  std::string role;      // its OU: operator, controller, viewer or suspd
+  bool operator==(const Sender&) const = default;
+};
+
+// The channels commands arrive on, and the role each asks for (defence in depth: the DDS
+// permissions should already keep everyone else off them).
+enum class CommandChannel { kFault, kControl, kActuator };
+// Why `sender` may not command on `channel`, or nullopt when it may. Security off (not
+// authenticated): every sender may, as before. An identity the server's PKI does not know, or
+// one without the role (operator: fault and control; controller: actuator), may not.
+std::optional<std::string> refusal(const Sender& sender, CommandChannel channel);
+// " (by operator)" for an authenticated identity, "" otherwise: what acks and events append.
+std::string by_sender(const Sender& sender);
+
 // An external controller's answer to the state sample `step`.
 struct AnswerHeader {
   std::string vehicle_id;
