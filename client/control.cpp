@@ -54,6 +54,15 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
   // written before this reader matched the server's writer would never reach it.
   client.wait_for_state_writer(o.timeout());
   if (const auto st = client.poll_status(); st && st->mode != ControllerMode::kExternal) {
+    if (!client.can_send(SetMode{ControllerMode::kExternal})) {
+      // Secure, a controller drives but does not command: an operator hands it the vehicle.
+      std::cerr << fmt::format(
+          "susp control: vehicle '{}' is in mode {} and identity '{}' may not switch modes (its "
+          "permissions publish actuator commands only); expected an operator's 'susp mode "
+          "external' first\n",
+          o.vehicle, to_string(st->mode), o.security.identity);
+      return kRejected;
+    }
     const auto ack = client.send(SetMode{ControllerMode::kExternal}, o.timeout());
     if (!ack) {
       std::cerr << "susp control: no answer to 'mode external'\n";

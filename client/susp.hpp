@@ -22,6 +22,7 @@ struct CommonOptions {
   std::string vehicle = "car1";
   double timeout_s = 5.0;  // how long to wait for a server
   bool json = false;
+  dds::SecurityOptions security;  // --security DIR --identity NAME (off: dir empty)
   std::chrono::milliseconds timeout() const {
     return std::chrono::milliseconds(static_cast<long>(timeout_s * 1000.0));
   }

@@ -1,7 +1,8 @@
 // susp: the thin command-line client of the suspftc service.
 //   susp [--domain N] [--vehicle ID] [--timeout S] [--json] SUBCOMMAND ...
-// Exit codes: 0 done/accepted, 2 usage error, 3 rejected by the server (reason on stderr),
-// 4 no server answered within the timeout, 5 (record) the vehicle halted.
+// Exit codes: 0 done/accepted, 2 usage error (a bad security file or identity included), 3
+// rejected by the server or by this identity's DDS permissions (reason on stderr), 4 no server
+// answered within the timeout, 5 (record) the vehicle halted.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -28,6 +29,7 @@ dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
   c.subscribe_state = subscribe_state;
   c.best_effort_state = best_effort_state;
   c.controller_lease = std::chrono::milliseconds(std::llround(1e3 * controller_lease_s));
+  c.security = o.security;
   return dds::ServiceClient(c);
 }
 
@@ -116,6 +118,8 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", o.timeout_s, "seconds to wait for a server")
       ->check(CLI::Range(0.01, 3600.0));
   app.add_flag("--json", o.json, "data as JSON");
+  SecuritySettings security;
+  add_security_options(app, security);
 
   bool all = false;
   auto* status = app.add_subcommand(
@@ -220,6 +224,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 10.0));
 
   if (const auto code = parse_command_line(app, argc, argv, kUsage)) return *code;
+  if (const auto error = security_usage_error(security)) {
+    std::cerr << "susp: " << *error << "\n";
+    return kUsage;
+  }
+  o.security = {security.dir, security.identity, security.governance};
 
   try {
     if (status->parsed()) {
@@ -307,7 +316,12 @@ int main(int argc, char** argv) {
     if (record->parsed()) return run_record(o, out, for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
+  } catch (const dds::NotPermitted& e) {
+    // The identity's DDS permissions do not allow this subcommand (a viewer injecting).
+    std::cerr << "susp: refused: " << e.what() << "\n";
+    return kRejected;
   } catch (const std::exception& e) {
+    // Bad input, a security file or identity that cannot work among it (dds::SecurityError).
     std::cerr << "susp: " << e.what() << "\n";
     return kUsage;
   }

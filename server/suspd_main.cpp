@@ -55,6 +55,7 @@ struct Options {
   bool paused = false;
   double controller_timeout_s = 1.0;
   int realtime_priority = 0;  // SCHED_FIFO priority of the paced loop; 0: the default scheduler
+  suspftc::SecuritySettings security;  // --security DIR --identity NAME: DDS Security
   // Campaigns.
   std::string campaign;
   std::vector<std::string> merge;
@@ -187,6 +188,7 @@ int run(const Options& opt) {
   no.start_paused = opt.paused;
   no.controller_timeout_s = opt.controller_timeout_s;
   no.realtime_priority = opt.realtime_priority;
+  no.security = {opt.security.dir, opt.security.identity, opt.security.governance};
   VehicleNode node(scenario, no);
   if (opt.realtime_priority > 0 && no.pace != Pace::kRealtime) {
     spdlog::info("--realtime-priority {} takes effect while the pacing is realtime",
@@ -292,6 +294,7 @@ int main(int argc, char** argv) {
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");
+  suspftc::add_security_options(app, opt.security);
   auto* campaign =
       app.add_option("--campaign", opt.campaign,
                      "run a fault campaign (YAML spec) in-process, without DDS, into --out")
@@ -314,6 +317,10 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   (void)merge;
+  if (const auto error = suspftc::security_usage_error(opt.security)) {
+    std::fprintf(stderr, "suspd: %s\n", error->c_str());
+    return kExitBadInput;
+  }
 
   // Logs go to stderr: stdout stays free for data, and errors are where scripts look.
   spdlog::set_default_logger(spdlog::stderr_color_mt("suspd"));
@@ -334,6 +341,11 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
+  } catch (const suspftc::dds::SecurityError& e) {
+    // A security file or identity that cannot work, refused before joining the domain (or
+    // the identity's permissions lack what suspd publishes and reads).
     spdlog::error("{}", e.what());
     return kExitBadInput;
   } catch (const std::exception& e) {

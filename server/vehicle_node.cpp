@@ -24,7 +24,8 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
     : options_(options),
       world_(scenario, options.pace, options.rtf),
       publish_every_(publish_stride(options.publish_rate_hz, scenario.sample_period_s)),
-      port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16}),
+      port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16,
+             options.security}),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
       arbiter_({std::chrono::duration_cast<Clock::duration>(
@@ -73,7 +74,20 @@ void VehicleNode::log_rejection(const char* what, std::uint64_t id, std::string_
 void VehicleNode::process_commands() {
   while (std::optional<IncomingCommand> in = port_.next_command()) {
     const bool fault = in->body && is_fault_command(*in->body);
-    const CommandResult r = in->body ? world_.apply(*in->body) : world_.refuse(in->body.error());
+    // Secure: the sender's role first (fault and control commands both need an operator, so
+    // a malformed body does not change the answer).
+    const Sender& sender = port_.last_command_sender();
+    const std::optional<std::string> refused =
+        refusal(sender, fault ? CommandChannel::kFault : CommandChannel::kControl);
+    CommandResult r = refused    ? world_.refuse(*refused)
+                      : in->body ? world_.apply(*in->body)
+                                 : world_.refuse(in->body.error());
+    if (r.accepted && sender.authenticated) {
+      // Who did what, for the log and every dashboard: "... (by operator)".
+      r.reason += by_sender(sender);
+      port_.write_event(
+          {options_.vehicle_id, world_.sim().step_index(), world_.sim().time_s(), r.reason});
+    }
     port_.write_ack({in->header, r});
     if (!r.accepted) {
       log_rejection(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
@@ -90,7 +104,7 @@ void VehicleNode::await_external(Clock::time_point answer_by) {
   const std::uint64_t k = sim.step_index();
   const std::string owner = arbiter_.owner().empty() ? "(none)" : arbiter_.owner();
   const ControllerArbiter::Loop loop{
-      [this] { return port_.next_answer(); },
+      [this] { return next_answer(); },
       [this](Clock::duration d) { port_.wait_for_answers(d); },
       [] { return Clock::now(); },
       [this, &sim](const ExternalCommand& c) {
@@ -133,10 +147,25 @@ void VehicleNode::await_external(Clock::time_point answer_by) {
   // kNoAnswer (realtime, not within the budget): the caller holds the last command.
 }
 
+std::optional<IncomingAnswer> VehicleNode::next_answer() {
+  while (std::optional<IncomingAnswer> a = port_.next_answer()) {
+    // Secure: only an identity with the controller role drives, whatever the DDS permissions
+    // let through (the arbiter never hears of the others).
+    if (const auto why = refusal(port_.last_answer_sender(), CommandChannel::kActuator)) {
+      log_rejection("actuator", a->header.step, a->header.controller_id, *why);
+      port_.write_ack(
+          {{options_.vehicle_id, a->header.step, a->header.controller_id}, world_.refuse(*why)});
+      continue;
+    }
+    return a;
+  }
+  return std::nullopt;
+}
+
 void VehicleNode::refuse_answers() {
   // Not in external mode (a trip, or no handshake yet): every answer is refused, so that a
   // controller that comes back late learns it lost the vehicle instead of talking to no one.
-  while (std::optional<IncomingAnswer> a = port_.next_answer()) {
+  while (std::optional<IncomingAnswer> a = next_answer()) {
     const std::string reason = arbiter_.refusal_outside_external(a->header);
     log_rejection("actuator", a->header.step, a->header.controller_id, reason);
     port_.write_ack(

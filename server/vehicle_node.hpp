@@ -41,6 +41,9 @@ struct NodeOptions {
   // loop sleeps ~80 % of each sample and the writer only runs when there is a sample to send,
   // so neither starves the receive threads that the commands arrive on.
   int realtime_priority = 0;
+  // DDS Security (an identity with the suspd role); off when security.dir is empty. Secure,
+  // every command is checked against its sender's role too (Sender, refusal()).
+  dds::SecurityOptions security;
 };
 
 struct NodeSummary {
@@ -76,6 +79,9 @@ class VehicleNode {
   void process_commands();
   void await_external(std::chrono::steady_clock::time_point answer_by);
   void refuse_answers();  // outside external mode
+  // The next answer whose sender may drive (secure: the controller role); the others are
+  // refused with an ack on the way.
+  std::optional<IncomingAnswer> next_answer();
   void log_rejection(const char* what, std::uint64_t id, std::string_view client,
                      const std::string& reason);
   void publish_state(const Sample& s, NodeSummary& summary);

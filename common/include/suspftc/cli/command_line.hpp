@@ -3,8 +3,39 @@
 // 0; a usage error prints CLI11's message and exits with the program's usage code.
 #include <CLI/CLI.hpp>
 #include <optional>
+#include <string>
 
 namespace suspftc {
+
+// DDS Security, the same on suspd and every susp subcommand (README, "Security"): the PKI
+// folder of scripts/make-pki.sh and the identity in it. Empty dir: security off.
+struct SecuritySettings {
+  std::string dir;
+  std::string identity;
+  std::string governance = "governance.p7s";
+};
+
+inline void add_security_options(CLI::App& app, SecuritySettings& s) {
+  app.add_option("--security", s.dir,
+                 "DDS Security: the PKI folder of scripts/make-pki.sh (default: security off)")
+      ->envname("SUSPFTC_SECURITY_DIR");
+  app.add_option("--identity", s.identity,
+                 "DDS Security: the identity to join as, a folder of DIR/identities")
+      ->envname("SUSPFTC_IDENTITY");
+  app.add_option("--governance", s.governance,
+                 "DDS Security: the governance document, a file of DIR (governance.p7s: "
+                 "encrypted; governance-sign.p7s: signed; governance-auth.p7s: authenticated only)")
+      ->envname("SUSPFTC_GOVERNANCE");
+}
+
+// The usage error of a half-given security setting, or nullopt.
+inline std::optional<std::string> security_usage_error(const SecuritySettings& s) {
+  if (s.dir.empty() && !s.identity.empty()) {
+    return "--identity " + s.identity +
+           " needs --security DIR (or SUSPFTC_SECURITY_DIR): the PKI folder it belongs to";
+  }
+  return std::nullopt;
+}
 
 // Parses the command line. nullopt: it parsed, run; otherwise the code for main to return.
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, int usage_code) {
