@@ -92,7 +92,8 @@ void VehicleNode::process_commands() {
     if (!r.accepted) {
       log_rejection(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
                     r.reason);
-    } else if (!fault) {
+    } else if (!fault || sender.authenticated) {
+      // Secure, every accepted command is logged: who did what.
       spdlog::info("{}: {} ({})", at(r.effect_step), r.reason, in->header.client_id);
       publish_status(true);  // a client may wait on its effect
     }

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "suspftc/dds/entity.hpp"
@@ -69,10 +71,70 @@ void set_controller_lease(dds_qos_t* q, std::chrono::milliseconds lease) {
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
 }
 
+namespace {
+struct Joined {
+  std::string key, description;
+  int count = 0;
+};
+std::mutex g_joined_mutex;
+std::map<dds_domainid_t, Joined> g_joined;
+
+const char* kPlain = "without security";
+}  // namespace
+
+JoinToken::JoinToken(dds_domainid_t domain, std::string key, std::string description)
+    : domain_(domain) {
+  std::lock_guard<std::mutex> lock(g_joined_mutex);
+  Joined& j = g_joined[domain];
+  if (j.count > 0 && j.key != key) {
+    throw SecurityError(fmt::format(
+        "this process joined domain {} {} already and cannot join it {} too: Cyclone 0.10.2 "
+        "gives every participant of a process the permissions of its first secure participant "
+        "on a domain; expected one identity (or none) per process and domain",
+        domain, j.description, description));
+  }
+  if (j.count == 0) {
+    j.key = std::move(key);
+    j.description = std::move(description);
+  }
+  ++j.count;
+  active_ = true;
+}
+
+void JoinToken::release() {
+  if (!active_) return;
+  std::lock_guard<std::mutex> lock(g_joined_mutex);
+  if (--g_joined[domain_].count == 0) g_joined.erase(domain_);
+  active_ = false;
+}
+
+JoinToken::~JoinToken() {
+  release();
+}
+
+JoinToken::JoinToken(JoinToken&& o) noexcept
+    : domain_(o.domain_), active_(std::exchange(o.active_, false)) {}
+
+JoinToken& JoinToken::operator=(JoinToken&& o) noexcept {
+  if (this != &o) {
+    release();
+    domain_ = o.domain_;
+    active_ = std::exchange(o.active_, false);
+  }
+  return *this;
+}
+
 Participant::Participant(dds_domainid_t domain)
-    : entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
+    : join_(domain, "", kPlain),
+      entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
 
 namespace {
+std::string key_of(const std::vector<std::pair<std::string, std::string>>& props) {
+  std::string k;
+  for (const auto& [name, value] : props) k += name + "=" + value + "\n";
+  return k;
+}
+
 dds_entity_t create_with(dds_domainid_t domain,
                          const std::vector<std::pair<std::string, std::string>>& props) {
   Qos qos;
@@ -83,9 +145,18 @@ dds_entity_t create_with(dds_domainid_t domain,
 
 Participant::Participant(dds_domainid_t domain,
                          const std::vector<std::pair<std::string, std::string>>& props)
-    : entity_(check(create_with(domain, props), "dds_create_participant")), secure_(true) {}
+    : join_(domain, key_of(props), "with explicit security properties"),
+      entity_(check(create_with(domain, props), "dds_create_participant")),
+      secure_(true) {}
 
-Participant::Participant(dds_domainid_t domain, const SecurityOptions& security) {
+Participant::Participant(dds_domainid_t domain, const SecurityOptions& security)
+    : join_(domain,
+            security.enabled()
+                ? security.dir + "\n" + security.identity + "\n" + security.governance
+                : std::string(),
+            security.enabled() ? fmt::format("as identity '{}' of {} ({})", security.identity,
+                                             security.dir, security.governance)
+                               : std::string(kPlain)) {
   if (!security.enabled()) {
     entity_ =
         Entity(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant"));

@@ -26,6 +26,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "suspftc/dds/entity.hpp"
@@ -76,6 +77,28 @@ struct TopicSpec {
 // A DDS return code as text ("Timeout"), for logs.
 std::string return_code_text(dds_return_t rc);
 
+// A process joins a domain one way: as one identity of one PKI folder, or without security.
+// Cyclone 0.10.2's access control plugin gives every later participant of a domain in a
+// process the permissions of the first secure one (ACCESS_CONTROL_USE_ONE_PERMISSION in its
+// access_control.c: a viewer and an operator in one test process both got the viewer's), and
+// a process that had a plain and a secure participant on one domain crashed here. A
+// participant that would do otherwise throws SecurityError saying how the process joined.
+class JoinToken {
+ public:
+  JoinToken() = default;
+  JoinToken(dds_domainid_t domain, std::string key, std::string description);
+  ~JoinToken();
+  JoinToken(JoinToken&& o) noexcept;
+  JoinToken& operator=(JoinToken&& o) noexcept;
+  JoinToken(const JoinToken&) = delete;
+  JoinToken& operator=(const JoinToken&) = delete;
+
+ private:
+  void release();
+  dds_domainid_t domain_ = 0;
+  bool active_ = false;
+};
+
 class Participant {
  public:
   explicit Participant(dds_domainid_t domain);
@@ -90,6 +113,7 @@ class Participant {
   const std::string& identity() const { return identity_; }
 
  private:
+  JoinToken join_;  // first: released after the participant is deleted
   Entity entity_;
   bool secure_ = false;
   std::string identity_;
