@@ -30,8 +30,9 @@
 #               the vehicle and see that it is in external mode before it drives it)
 #   viewer      subscribes state, ack, event, status; publishes nothing
 #
-# Re-running keeps every existing key (and so the CAs and what they signed stays valid);
-# certificates, governance and permissions are remade from them. --force makes new keys.
+# Re-running keeps every existing key and certificate (and so what the CAs signed stays
+# valid); governance and permissions are signed again. --force makes new keys and
+# certificates. Domain ids 0-230 (Cyclone 0.10.2's documents take no larger one).
 #
 # --test-material (tests only, never for a deployment) adds what the attack tests need:
 #   identities/rogue       role viewer, but its permissions (signed by the real permissions CA)
@@ -109,23 +110,34 @@ days=3650
 # A day back: a grant is refused while "now" is at or before not_before.
 not_before=$(date -u -d "-1 day" +%Y-%m-%dT%H:%M:%S)
 not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
-# Domains the documents cover: every id the default port mapping allows.
-DOMAINS="<domains><id_range><min>0</min><max>232</max></id_range></domains>"
+# Domains the documents cover: 0-230, all that Cyclone 0.10.2's governance and permissions
+# parser accepts (it refuses a larger id in a document: "failed in data callback").
+DOMAINS="<domains><id_range><min>0</min><max>230</max></id_range></domains>"
 
-# A key: kept when it exists (unless --force).
+# A key: kept when it exists (unless --force). made=1 when it was made now: what it signed or
+# what certifies it must be made again.
+made=0
 key() {
+  made=0
   if ((force)) || [[ ! -s $1 ]]; then
     openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:prime256v1 -out "$1" 2>/dev/null
     chmod 600 "$1"
+    made=1
   fi
 }
 
-ca() {  # ca NAME SUBJECT: DIR/NAME.pem from DIR/NAME.key.pem
+# ca NAME SUBJECT: DIR/NAME.pem from DIR/NAME.key.pem. A CA's certificate is kept with its key:
+# the signatures made with it (the documents of identities not named this time) stay valid.
+ca() {
   key "$dir/$1.key.pem"
-  openssl req -x509 -new -key "$dir/$1.key.pem" -subj "$2" -days "$days" -sha256 \
-    -addext basicConstraints=critical,CA:TRUE \
-    -out "$dir/$1.pem"
+  if ((made)) || [[ ! -s $dir/$1.pem ]]; then
+    openssl req -x509 -new -key "$dir/$1.key.pem" -subj "$2" -days "$days" -sha256 \
+      -addext basicConstraints=critical,CA:TRUE \
+      -out "$dir/$1.pem"
+    ca_made=1
+  fi
 }
+ca_made=0
 
 leaf_ext=$(mktemp)
 trap 'rm -f "$leaf_ext"' EXIT
@@ -249,7 +261,11 @@ identity() {
   local d="$dir/identities/$1"
   mkdir -p "$d"
   key "$d/key.pem"
-  cert "$d/key.pem" "/O=suspftc/OU=$2/CN=$1" "$ICA" "$ICA_KEY" "$d/cert.pem"
+  # Kept with its key, unless a CA is new or it is not the role asked for now.
+  if ((made || ca_made)) || [[ ! -s $d/cert.pem ]] ||
+    [[ $(subject_of "$d/cert.pem") != "CN=$1,OU=$2,O=suspftc" ]]; then
+    cert "$d/key.pem" "/O=suspftc/OU=$2/CN=$1" "$ICA" "$ICA_KEY" "$d/cert.pem"
+  fi
   echo "$2" >"$d/role"
   permissions_xml "$(subject_of "$d/cert.pem")" "$1" "${3-$(role_publish "$2")}" \
     "${4-$(role_subscribe "$2")}" >"$d/permissions.xml"

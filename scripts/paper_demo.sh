@@ -3,8 +3,11 @@
 # clients (susp record, susp inject at t = 0.5 s, susp ftc), then figures, tables and a report
 # computed from the recorded CSVs (scripts/paper_report.py).
 #
-#   scripts/paper_demo.sh [--fast] [--out DIR] [--no-build]
+#   scripts/paper_demo.sh [--fast] [--secure] [--out DIR] [--no-build]
 #     --fast      fast pacing (the test uses it); default: realtime, as a user would watch it
+#     --secure    DDS Security on: a PKI in DIR/pki (scripts/make-pki.sh, kept across runs);
+#                 suspd joins as suspd, the recorder and status as viewer, the commands as
+#                 operator; the same commands, the same figures
 #     --out DIR   output folder (default out/paper); the CSVs land in DIR/csv
 #     --no-build  use the binaries in $BUILD_DIR (default build/) as they are
 set -euo pipefail
@@ -12,12 +15,14 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 pace=realtime
 out="$root/out/paper"
 build=1
+secure=0
 while (($#)); do
   case "$1" in
     --fast) pace=fast ;;
+    --secure) secure=1 ;;
     --out) out=$2; shift ;;
     --no-build) build=0 ;;
-    *) echo "paper_demo: unknown option $1 (expected --fast, --out DIR, --no-build)" >&2; exit 2 ;;
+    *) echo "paper_demo: unknown option $1 (expected --fast, --secure, --out DIR, --no-build)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -33,25 +38,36 @@ out=$(cd "$out" && pwd)
 export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$root/scripts/dds-loopback.xml}
 domain=${SUSPFTC_DEMO_DOMAIN:-$((40 + RANDOM % 150))}
 scen="$root/scenarios/paper"
+# Who runs what: with --secure each process joins as its identity (SUSPFTC_IDENTITY), from the
+# PKI in SUSPFTC_SECURITY_DIR; without, the variables stay unset and nothing changes.
+as_server=() as_viewer=() as_operator=()
+if ((secure)); then
+  "$root/scripts/make-pki.sh" "$out/pki" >/dev/null
+  export SUSPFTC_SECURITY_DIR="$out/pki"
+  as_server=(env SUSPFTC_IDENTITY=suspd)
+  as_viewer=(env SUSPFTC_IDENTITY=viewer)
+  as_operator=(env SUSPFTC_IDENTITY=operator)
+  echo "[security] DDS Security on: PKI $out/pki (suspd, viewer: record and status, operator: commands)"
+fi
 
 # One experiment: a paused server, a recorder subscribed before the start, the commands, resume.
 #   run NAME SCENARIO [susp arguments, ';'-separated commands ...]
 run() {
   local name=$1 scenario=$2; shift 2
   local log="$out/csv/$name.server.log"
-  "$suspd" --scenario "$scenario" --pace "$pace" --publish-rate 1000 --until 4 --paused \
+  "${as_server[@]}" "$suspd" --scenario "$scenario" --pace "$pace" --publish-rate 1000 --until 4 --paused \
     --domain "$domain" --quiet >"$log" 2>&1 &
   local server=$!
-  "$susp" --domain "$domain" --timeout 20 record --out "$out/csv/$name.csv" --for 4 2>"$out/csv/$name.record.log" &
+  "${as_viewer[@]}" "$susp" --domain "$domain" --timeout 20 record --out "$out/csv/$name.csv" --for 4 2>"$out/csv/$name.record.log" &
   local recorder=$!
-  "$susp" --domain "$domain" --timeout 20 status >/dev/null
+  "${as_viewer[@]}" "$susp" --domain "$domain" --timeout 20 status >/dev/null
   sleep 0.5  # the recorder matches the state stream before the run starts
   local cmd
   for cmd in "$@"; do
     # shellcheck disable=SC2086
-    "$susp" --domain "$domain" --timeout 10 $cmd >>"$out/csv/$name.commands.log"
+    "${as_operator[@]}" "$susp" --domain "$domain" --timeout 10 $cmd >>"$out/csv/$name.commands.log"
   done
-  "$susp" --domain "$domain" --timeout 10 resume >/dev/null
+  "${as_operator[@]}" "$susp" --domain "$domain" --timeout 10 resume >/dev/null
   wait "$recorder"
   wait "$server"
 }

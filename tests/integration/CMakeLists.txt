@@ -26,6 +26,9 @@ suspftc_integration_test(test_service)
 suspftc_integration_test(test_clients)
 suspftc_integration_test(test_robustness)
 suspftc_integration_test(test_watchdog)
+# DDS Security as an attacker would try it. Its tests share one domain, 230 (Cyclone 0.10.2's
+# security documents take no id above 230), so they run one at a time, beside the others.
+suspftc_integration_test(test_security RESOURCE_LOCK suspftc_security_domain)
 # The 20-recorder load test runs alone: its 21 processes would starve a test beside it.
 suspftc_integration_test(test_load TIMEOUT 180 RUN_SERIAL TRUE)
 # The daemon's state writer thread, against a real (in-process) Cyclone reader.
@@ -39,6 +42,14 @@ add_test(NAME paper_demo_fast
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(paper_demo_fast PROPERTIES LABELS integration TIMEOUT 300
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=200;PAPER_REPORT_ARGS=--require-claims")
+
+# The same demo with DDS Security on (suspd, viewer and operator identities): unchanged claims.
+add_test(NAME paper_demo_fast_secure
+  COMMAND bash -c "rm -rf paper_fast_secure && ${PROJECT_SOURCE_DIR}/scripts/paper_demo.sh --fast --secure --no-build --out paper_fast_secure && test -s paper_fast_secure/fig9.png && grep -q '## Fig. 9:' paper_fast_secure/report.md && ! grep -q 'not met' paper_fast_secure/report.md && grep -q 'by operator' paper_fast_secure/csv/heave-fault.commands.log"
+  WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties(paper_demo_fast_secure PROPERTIES LABELS integration TIMEOUT 300
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=230;PAPER_REPORT_ARGS=--require-claims"
+  RESOURCE_LOCK suspftc_security_domain)
 
 # The command-fuzzing campaign (figures in the README); a bounded run is a test.
 add_executable(fuzz_commands fuzz_commands.cpp)

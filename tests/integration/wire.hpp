@@ -15,9 +15,12 @@ namespace suspftc::testing {
 class RawCommands {
  public:
   RawCommands(int domain, std::string vehicle_id, std::string client_id)
+      : RawCommands(dds::Participant(domain), std::move(vehicle_id), std::move(client_id)) {}
+  // On a participant of the caller's (an attacker's: any security properties).
+  RawCommands(dds::Participant participant, std::string vehicle_id, std::string client_id)
       : vehicle_id_(std::move(vehicle_id)),
         client_id_(std::move(client_id)),
-        participant_(domain),
+        participant_(std::move(participant)),
         fault_topic_(participant_, dds::kFaultTopic),
         control_topic_(participant_, dds::kControlTopic),
         actuator_topic_(participant_, dds::kActuatorTopic),
@@ -29,6 +32,11 @@ class RawCommands {
   bool wait_for_server(std::chrono::milliseconds timeout) const {
     return fault_writer_.wait_for_readers(timeout) && control_writer_.wait_for_readers(timeout) &&
            actuator_writer_.wait_for_readers(timeout);
+  }
+  // Server readers matched to the three writers now, in all.
+  std::uint32_t matched() const {
+    return fault_writer_.matched_readers() + control_writer_.matched_readers() +
+           actuator_writer_.matched_readers();
   }
   // Fills vehicle, client and a fresh command id (returned) unless keep_address.
   std::uint64_t post(suspftc_msg_FaultCommand m, bool keep_address = false) {
