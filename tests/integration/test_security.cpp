@@ -631,11 +631,15 @@ TEST(Security, ARecordedCommandReplayedLaterIsNotAcceptedAgain) {
     ASSERT_TRUE(counts(2));
     rec.stop();
     recorded = rec.datagrams();
-    ASSERT_FALSE(recorded.empty()) << "nothing recorded";
+    ASSERT_FALSE(recorded.empty())
+        << "nothing recorded to the server's " << ports.size() << " UDP ports";
     // While the operator is still there: the same packets again, three times.
     std::size_t sent = 0;
     for (int i = 0; i < 3; ++i) sent += replay(recorded);
-    std::cout << "[attack] replay to a live writer: " << sent << " datagrams\n";
+    std::size_t bytes = 0;
+    for (const auto& d : recorded) bytes += d.second.size();
+    std::cout << "[attack] replay to a live writer: " << sent << " datagrams (" << bytes
+              << " bytes recorded)\n";
     const auto barrier = op.send(SetFtc{false, std::nullopt}, 20s);
     ASSERT_TRUE(barrier && barrier->accepted);
   }
