@@ -20,7 +20,8 @@ using namespace std::chrono_literals;
 // The server's port as the publisher's sink, and a client's reliable reader, in one process.
 struct Endpoints {
   explicit Endpoints(int domain)
-      : port(dds::ServerOptions{domain, "car1", 1e-4, 30000, 16}), client(client_options(domain)) {}
+      : port(dds::ServerOptions{domain, "car1", 1e-4, 30000, 16, {}}),
+        client(client_options(domain)) {}
   static dds::ClientOptions client_options(int domain) {
     dds::ClientOptions o;
     o.domain = domain;
