@@ -1,6 +1,6 @@
 // Service benchmarks over loopback DDS, with the real daemon as a separate process:
 //   ./build/tests/bench/bench_service [--seconds 60] [--only
-//   realtime|lockstep|control|load|ddsperf|watchdog|watchdog-kills|watchdog-false]
+//   realtime|lockstep|control|load|ddsperf|watchdog|watchdog-kills|watchdog-false|security]
 //                                     [--realtime-priority N]  (suspd's, in realtime and load)
 //                                     [--kills 20] [--minutes 10] [--watchdog-periods N]
 //                                     [--with-load]  (watchdog-false: the 20 recorders too)
@@ -15,6 +15,8 @@
 //   load: 20 reliable recorders (susp record processes) on one daemon at 1 kHz for 10 s: the
 //      recorders' completeness, the daemon's overruns and the period a 21st subscriber sees;
 //   ddsperf: ping/pong on the same machine and config, for comparison;
+//   security: DDS Security off / authentication and access control / signed / encrypted, side
+//     by side: join time to the first ack, lockstep steps/s, realtime subscriber period;
 //   watchdog (= watchdog-kills, then watchdog-false):
 //     watchdog-kills: a `susp control --level force` SIGKILLed --kills times under realtime
 //       pacing (1 kHz publishing) and as many times in lockstep: the distribution of (fallback
@@ -569,6 +571,137 @@ int main(int argc, char** argv) {
     for (const auto& t : trips) std::printf("  %s\n", t.c_str());
     if (!late.empty())
       std::printf("  daemon-side %s\n", late.substr(late.find("lateness")).c_str());
+  }
+
+  // The cost of DDS Security, side by side in one run: security off, authentication and access
+  // control only (governance-auth.p7s), signed (governance-sign.p7s) and encrypted
+  // (governance.p7s, the default). Per setting: the join time (a new operator client's
+  // construction to the ack of its first command), lockstep steps/s with a trivial controller
+  // (identity controller; an operator resumes), and the period a realtime subscriber (viewer)
+  // sees at 1 kHz publishing. The PKI is made in the log folder (scripts/make-pki.sh). One
+  // identity per process: the operator's commands are susp processes.
+  if (want("security")) {
+    const int domain = 230;  // Cyclone 0.10.2's security documents take no larger id
+    const std::string pki = log_dir + "/pki";
+    if (std::system(("\"" SUSPFTC_SOURCE_DIR "/scripts/make-pki.sh\" " + pki + " > " + log_dir +
+                     "/make-pki.log 2>&1")
+                        .c_str()) != 0) {
+      std::cerr << "make-pki.sh failed: see " << log_dir << "/make-pki.log\n";
+      return 4;
+    }
+    struct Setting {
+      const char* name;
+      const char* governance;  // nullptr: security off
+    };
+    const Setting settings[] = {{"off", nullptr},
+                                {"auth+access control", "governance-auth.p7s"},
+                                {"signed", "governance-sign.p7s"},
+                                {"encrypted", "governance.p7s"}};
+    const double secs = std::min(seconds, 10.0);
+    for (const Setting& set : settings) {
+      auto security = [&](const char* identity) {
+        dds::SecurityOptions so;
+        if (set.governance) so = {pki, identity, set.governance};
+        return so;
+      };
+      auto secure_args = [&](std::vector<std::string> args) {
+        if (set.governance) {
+          args.insert(args.end(),
+                      {"--security", pki, "--identity", "suspd", "--governance", set.governance});
+        }
+        args.insert(args.end(), {"--domain", std::to_string(domain)});
+        return args;
+      };
+      auto client_as = [&](const char* identity, const char* id, bool state) {
+        dds::ClientOptions o;
+        o.domain = domain;
+        o.client_id = id;
+        o.subscribe_state = state;
+        o.security = security(identity);
+        return dds::ServiceClient(o);
+      };
+      // susp as the operator, a process of its own (Cyclone 0.10.2 gives every participant
+      // of a process the first one's permissions): exit code and wall time from its start.
+      auto operator_susp = [&](std::vector<std::string> args, double& ms) {
+        if (set.governance) {
+          args.insert(args.end(), {"--security", pki, "--identity", "operator", "--governance",
+                                   set.governance});
+        }
+        args.insert(args.end(), {"--domain", std::to_string(domain), "--timeout", "20"});
+        const auto t0 = Clock::now();
+        ChildProcess p(SUSP_PATH, args, log_dir + "/security_susp.log");
+        const auto rc = p.wait(30s);
+        ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        return rc && *rc == 0;
+      };
+      // Lockstep, and the join time of the operator that resumes it.
+      double steps_per_s = 0, join_ms = 0, resume_ms = 0;
+      {
+        ChildProcess server(
+            SUSPD_PATH,
+            secure_args({"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                         "controller.mode=external", "--paused", "--controller-timeout", "5"}),
+            log_dir + "/security_lockstep.log");
+        auto ctl = client_as("controller", "bench-controller", true);
+        if (!ctl.wait_for_status(20s) || !ctl.wait_for_actuator_reader(20s) ||
+            !readers_matched(ctl, 1, 20s)) {
+          std::cerr << "security " << set.name << ": no server\n";
+          return 4;
+        }
+        // The join time: a new secure process's start to the ack of its first command.
+        if (!operator_susp({"ftc", "off"}, join_ms) || !operator_susp({"resume"}, resume_ms)) {
+          std::cerr << "security " << set.name << ": the operator got no ack\n";
+          return 4;
+        }
+        const ExternalCommand closed;
+        StateSample st;
+        std::uint64_t steps = 0;
+        const auto start = Clock::now();
+        const auto end = start + std::chrono::duration<double>(secs);
+        while (Clock::now() < end && ctl.wait_state(st, 2s)) {
+          ctl.send_actuator(st.sample.step, closed);
+          ++steps;
+        }
+        const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+        steps_per_s = static_cast<double>(steps) / wall;
+        server.signal(SIGTERM);
+        server.wait(10s);
+      }
+      // Realtime at 1 kHz publishing: the period a viewer sees.
+      std::vector<double> gaps_us;
+      {
+        ChildProcess server(SUSPD_PATH,
+                            secure_args({"--scenario", scenarios + "active.yaml", "--pace",
+                                         "realtime", "--publish-rate", "1000", "--paused"}),
+                            log_dir + "/security_realtime.log");
+        auto viewer = client_as("viewer", "bench-viewer", true);
+        double ms = 0;
+        if (!viewer.wait_for_status(20s) || !readers_matched(viewer, 1, 20s) ||
+            !operator_susp({"resume"}, ms)) {
+          std::cerr << "security " << set.name << ": no realtime server\n";
+          return 4;
+        }
+        StateSample st;
+        Clock::time_point last;
+        bool first = true;
+        const auto end = Clock::now() + std::chrono::duration<double>(secs);
+        while (Clock::now() < end && viewer.wait_state(st, 2s)) {
+          const auto now = Clock::now();
+          if (!first)
+            gaps_us.push_back(std::chrono::duration<double, std::micro>(now - last).count());
+          first = false;
+          last = now;
+        }
+        server.signal(SIGTERM);
+        server.wait(10s);
+      }
+      std::printf(
+          "security %-20s join (susp process to its first ack) %6.1f ms, a second %6.1f ms; "
+          "lockstep %6.0f steps/s; realtime 1 kHz period p50 %.1f us, p99 %.1f us, max %.1f us "
+          "(%zu periods)\n",
+          set.name, join_ms, resume_ms, steps_per_s, percentile(gaps_us, 0.5),
+          percentile(gaps_us, 0.99), percentile(gaps_us, 1.0), gaps_us.size());
+    }
   }
 
   // ddsperf ping/pong beside them, same config.
