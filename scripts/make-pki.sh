@@ -45,6 +45,9 @@
 #                          everything signed by another CA, which it also trusts
 #   attack/expired/        an operator identity whose certificate (from the real identity CA)
 #                          expired in 2021, with valid permissions
+#   attack/single_ca/      what the two CAs prevent: one CA for both, suspd, operator and
+#                          viewer from it, and identities/viewer/forged.p7s, everything granted
+#                          and signed with the viewer's own certificate (CVE-2023-24011)
 # Each attack/X folder has the layout of DIR, so `--security DIR/attack/X` can be tried.
 set -euo pipefail
 
@@ -309,6 +312,26 @@ if ((test_material)); then
   grant_all "$(subject_of "$a/identities/viewer/cert.pem")" viewer >"$a/identities/viewer/permissions.xml"
   smime "$a/identities/viewer/permissions.xml" "$a/identities/viewer/permissions.p7s" \
     "$a/permissions_ca.pem" "$dir/attack/wrong_ca.key.pem"
+
+  # CVE-2023-24011 itself: ONE CA for identities and permissions (never do this). A full layout
+  # (suspd, operator, viewer) and identities/viewer/forged.p7s: permissions granting
+  # everything, signed with the viewer's own identity certificate.
+  a=$(attack_dir single_ca)
+  saved=("$dir" "$ICA" "$ICA_KEY" "$PCA" "$PCA_KEY" "$ca_made")
+  key "$dir/attack/single_ca.key.pem"
+  openssl req -x509 -new -key "$dir/attack/single_ca.key.pem" -subj "/O=suspftc/CN=suspftc single CA" \
+    -days "$days" -sha256 -addext basicConstraints=critical,CA:TRUE -out "$a/identity_ca.pem"
+  cp "$a/identity_ca.pem" "$a/permissions_ca.pem"
+  ICA="$a/identity_ca.pem" ICA_KEY="$dir/attack/single_ca.key.pem"
+  PCA="$ICA" PCA_KEY="$ICA_KEY"
+  smime "$dir/governance.xml" "$a/governance.p7s" "$PCA" "$PCA_KEY"
+  dir="$a" ca_made=1
+  for i in suspd:suspd operator:operator viewer:viewer; do identity "${i%%:*}" "${i#*:}"; done
+  grant_all "$(subject_of "$a/identities/viewer/cert.pem")" viewer >"$a/identities/viewer/forged.xml"
+  smime "$a/identities/viewer/forged.xml" "$a/identities/viewer/forged.p7s" \
+    "$a/identities/viewer/cert.pem" "$a/identities/viewer/key.pem"
+  dir=${saved[0]} ICA=${saved[1]} ICA_KEY=${saved[2]} PCA=${saved[3]} PCA_KEY=${saved[4]}
+  ca_made=${saved[5]}
 
   # An operator whose certificate, from the real identity CA, expired in 2021.
   a=$(attack_dir expired)

@@ -97,13 +97,14 @@ std::vector<std::string> server_args(std::vector<std::string> extra) {
 // A client of the suite's domain as `identity`; `best_effort`: the latest state only (a watcher
 // that only checks that the stream goes on).
 dds::ServiceClient client_as(const std::string& identity, const std::string& client_id,
-                             bool state = true, bool best_effort = false) {
+                             bool state = true, bool best_effort = false,
+                             const fs::path& dir = pki()) {
   dds::ClientOptions o;
   o.domain = kDomain;
   o.client_id = client_id;
   o.subscribe_state = state;
   o.best_effort_state = best_effort;
-  o.security = as(identity);
+  o.security = as(identity, dir);
   return dds::ServiceClient(o);
 }
 
@@ -533,6 +534,50 @@ TEST(Security, PermissionsSignedByTheParticipantsOwnCertificateAreRefused) {
   const auto [rc, text] =
       susp(with("viewer", {"--timeout", "3", "pause"}, pki() / "attack/cve"), dir);
   EXPECT_EQ(rc, 4) << text;
+}
+
+TEST(Security, WithOneCaForBothTheCveReproducesAndTheServersRoleCheckStillRefuses) {
+  // What make-pki.sh's two CAs prevent, shown on a single-CA layout: Cyclone 0.10.2 accepts the
+  // viewer's self-signed grant of everything and matches its writers (if this expectation
+  // fails, the Cyclone in use is fixed: good news, and this test must change); the server's
+  // role check still accepts none of its commands.
+  const fs::path dir = temp_dir("single_ca");
+  const fs::path a = pki() / "attack/single_ca";
+  auto props = attacker_props(a, "viewer");
+  for (auto& [name, value] : props) {
+    if (name == "dds.sec.access.permissions")
+      value = "file:" + (a / "identities/viewer/forged.p7s").string();
+  }
+  Attacker attacker([&] { return dds::Participant(kDomain, props); }, dir / "attacker.txt", 8s);
+  ChildProcess server(SUSPD_PATH,
+                      with("suspd",
+                           {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
+                            "--publish-rate", "1000"},
+                           a),
+                      (dir / "server.log").string());
+  auto op = client_as("operator", "op", true, true, a);
+  ASSERT_TRUE(op.wait_for_status(20s)) << slurp(dir / "server.log");
+  const std::string result = attacker.result(30s);
+  std::uint64_t sent = 0;
+  std::uint32_t matched = 0;
+  std::istringstream(result) >> sent >> matched;
+  EXPECT_GT(sent, 0u) << result;
+  EXPECT_GT(matched, 0u) << "with one CA the forged permissions were refused: " << result;
+  const auto barrier = op.send(SetFtc{false, std::nullopt}, 20s);
+  ASSERT_TRUE(barrier && barrier->accepted);
+  const auto st = status_until(
+      op, [](const ServerStatus& s) { return s.commands_accepted >= 1; }, 5s);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->commands_accepted, 1u) << "an attacker's command was accepted";
+  EXPECT_GT(st->commands_rejected, 0u) << "nothing of the attacker's arrived: " << result;
+  std::cout << "[attack] one CA, self-signed permissions: " << sent << " commands sent, "
+            << st->commands_rejected << " arrived and were refused by role, "
+            << (st->commands_accepted - 1) << " accepted\n";
+  expect_stream_unaffected(op, 2000);
+  EXPECT_NE(slurp(dir / "server.log").find("identity 'viewer' (role viewer) may not send"),
+            std::string::npos);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(20s), 0);
 }
 
 TEST(Security, PermissionsSignedByAnotherCaAreRefused) {
