@@ -276,6 +276,11 @@ class LoopbackRecorder {
   explicit LoopbackRecorder(std::set<std::uint16_t> to) : to_(std::move(to)) {
     fd_ = socket(AF_PACKET, SOCK_DGRAM, htons(ETH_P_IP));
     if (fd_ < 0) return;
+    // It sees every test's loopback traffic (ctest -j: state streams at 10 kHz beside it); a
+    // default buffer dropped the one datagram wanted once under the whole suite.
+    const int bytes = 64 << 20;
+    if (setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0)
+      setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
     sockaddr_ll sll{};
     sll.sll_family = AF_PACKET;
     sll.sll_protocol = htons(ETH_P_IP);
@@ -305,9 +310,14 @@ class LoopbackRecorder {
  private:
   void loop() {
     std::vector<unsigned char> buf(70000);
-    while (!stop_.load()) {
+    for (;;) {
+      // Once stopped, what is queued still counts: drain it, then end.
+      const bool stopping = stop_.load();
       pollfd p{fd_, POLLIN, 0};
-      if (poll(&p, 1, 20) <= 0) continue;
+      if (poll(&p, 1, stopping ? 0 : 20) <= 0) {
+        if (stopping) break;
+        continue;
+      }
       sockaddr_ll from{};
       socklen_t len = sizeof from;
       const ssize_t n =
