@@ -24,7 +24,7 @@ bool ExternalControl::await(Clock::time_point answer_by) {
   const std::string at = "t = " + sample_instant(k, world_.scenario().sample_period_s) + " s";
   const std::string owner = arbiter_.owner().empty() ? "(none)" : arbiter_.owner();
   const ControllerArbiter::Loop loop{
-      [this] { return port_.next_answer(); },
+      [this] { return next_answer(); },
       [this](Clock::duration d) { port_.wait_for_answers(d); },
       [] { return Clock::now(); },
       [this, &sim](const ExternalCommand& c) {
@@ -47,11 +47,22 @@ bool ExternalControl::await(Clock::time_point answer_by) {
   return true;
 }
 
+std::optional<IncomingAnswer> ExternalControl::next_answer() {
+  while (std::optional<IncomingAnswer> a = port_.next_answer()) {
+    if (const auto why = refusal(port_.last_answer_sender(), CommandChannel::kActuator)) {
+      refuse(a->header, *why);
+      continue;
+    }
+    return a;
+  }
+  return std::nullopt;
+}
+
 void ExternalControl::refuse_answers() {
   // Out of external mode (a mode command, or a fallback): nobody owns the vehicle now.
   arbiter_.release();
   owner_writer_ = 0;
-  while (std::optional<IncomingAnswer> a = port_.next_answer())
+  while (std::optional<IncomingAnswer> a = next_answer())
     refuse(a->header, arbiter_.refusal_outside_external(a->header));
 }
 

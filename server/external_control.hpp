@@ -29,6 +29,10 @@ class ExternalControl {
 
  private:
   void refuse(const AnswerHeader& answer, const std::string& reason);
+  // The next answer whose sender may drive (secure: the controller role, whatever the DDS
+  // permissions let through; the arbiter never hears of the others); the others are refused
+  // with an ack on the way.
+  std::optional<IncomingAnswer> next_answer();
 
   ControllerArbiter arbiter_;
   dds::ServerPort& port_;

@@ -24,7 +24,8 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
     : options_(options),
       world_(scenario, options.pace, options.rtf),
       publish_every_(publish_stride(options.publish_rate_hz, scenario.sample_period_s)),
-      port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16}),
+      port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16,
+             options.security}),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
       external_(
@@ -62,12 +63,26 @@ void VehicleNode::rebase_clock() {
 void VehicleNode::process_commands() {
   while (std::optional<IncomingCommand> in = port_.next_command()) {
     const bool fault = in->body && is_fault_command(*in->body);
-    const CommandResult r = in->body ? world_.apply(*in->body) : world_.refuse(in->body.error());
+    // Secure: the sender's role first (fault and control commands both need an operator, so
+    // a malformed body does not change the answer).
+    const Sender& sender = port_.last_command_sender();
+    const std::optional<std::string> refused =
+        refusal(sender, fault ? CommandChannel::kFault : CommandChannel::kControl);
+    CommandResult r = refused    ? world_.refuse(*refused)
+                      : in->body ? world_.apply(*in->body)
+                                 : world_.refuse(in->body.error());
+    if (r.accepted && sender.authenticated) {
+      // Who did what, for the log and every dashboard: "... (by operator)".
+      r.reason += by_sender(sender);
+      port_.write_event(
+          {options_.vehicle_id, world_.sim().step_index(), world_.sim().time_s(), r.reason});
+    }
     port_.write_ack({in->header, r});
     if (!r.accepted) {
       rejections_.log(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
                       r.reason);
-    } else if (!fault) {
+    } else if (!fault || sender.authenticated) {
+      // Secure, every accepted command is logged: who did what.
       spdlog::info("{}: {} ({})", at(r.effect_step), r.reason, in->header.client_id);
       publish_status(true);  // a client may wait on its effect
     }

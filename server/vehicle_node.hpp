@@ -40,6 +40,9 @@ struct NodeOptions {
   // loop sleeps ~80 % of each sample and the writer only runs when there is a sample to send,
   // so neither starves the receive threads that the commands arrive on.
   int realtime_priority = 0;
+  // DDS Security (an identity with the suspd role); off when security.dir is empty. Secure,
+  // every command is checked against its sender's role too (Sender, refusal()).
+  dds::SecurityOptions security;
 };
 
 struct NodeSummary {

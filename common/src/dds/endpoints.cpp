@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "suspftc/dds/entity.hpp"
@@ -69,35 +71,142 @@ void set_controller_lease(dds_qos_t* q, std::chrono::milliseconds lease) {
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
 }
 
+namespace {
+struct Joined {
+  std::string key, description;
+  int count = 0;
+};
+std::mutex g_joined_mutex;
+std::map<dds_domainid_t, Joined> g_joined;
+
+const char* kPlain = "without security";
+}  // namespace
+
+JoinToken::JoinToken(dds_domainid_t domain, std::string key, std::string description)
+    : domain_(domain) {
+  std::lock_guard<std::mutex> lock(g_joined_mutex);
+  Joined& j = g_joined[domain];
+  if (j.count > 0 && j.key != key) {
+    throw SecurityError(fmt::format(
+        "this process joined domain {} {} already and cannot join it {} too: Cyclone 0.10.2 "
+        "gives every participant of a process the permissions of its first secure participant "
+        "on a domain; expected one identity (or none) per process and domain",
+        domain, j.description, description));
+  }
+  if (j.count == 0) {
+    j.key = std::move(key);
+    j.description = std::move(description);
+  }
+  ++j.count;
+  active_ = true;
+}
+
+void JoinToken::release() {
+  if (!active_) return;
+  std::lock_guard<std::mutex> lock(g_joined_mutex);
+  if (--g_joined[domain_].count == 0) g_joined.erase(domain_);
+  active_ = false;
+}
+
+JoinToken::~JoinToken() {
+  release();
+}
+
+JoinToken::JoinToken(JoinToken&& o) noexcept
+    : domain_(o.domain_), active_(std::exchange(o.active_, false)) {}
+
+JoinToken& JoinToken::operator=(JoinToken&& o) noexcept {
+  if (this != &o) {
+    release();
+    domain_ = o.domain_;
+    active_ = std::exchange(o.active_, false);
+  }
+  return *this;
+}
+
 Participant::Participant(dds_domainid_t domain)
-    : entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
+    : join_(domain, "", kPlain),
+      entity_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
+
+namespace {
+std::string key_of(const std::vector<std::pair<std::string, std::string>>& props) {
+  std::string k;
+  for (const auto& [name, value] : props) k += name + "=" + value + "\n";
+  return k;
+}
+
+dds_entity_t create_with(dds_domainid_t domain,
+                         const std::vector<std::pair<std::string, std::string>>& props) {
+  Qos qos;
+  for (const auto& [name, value] : props) dds_qset_prop(qos.get(), name.c_str(), value.c_str());
+  return dds_create_participant(domain, qos.get(), nullptr);
+}
+}  // namespace
+
+Participant::Participant(dds_domainid_t domain,
+                         const std::vector<std::pair<std::string, std::string>>& props)
+    : join_(domain, key_of(props), "with explicit security properties"),
+      entity_(check(create_with(domain, props), "dds_create_participant")),
+      secure_(true) {}
+
+Participant::Participant(dds_domainid_t domain, const SecurityOptions& security)
+    : join_(domain,
+            security.enabled()
+                ? security.dir + "\n" + security.identity + "\n" + security.governance
+                : std::string(),
+            security.enabled() ? fmt::format("as identity '{}' of {} ({})", security.identity,
+                                             security.dir, security.governance)
+                               : std::string(kPlain)) {
+  if (!security.enabled()) {
+    entity_ =
+        Entity(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant"));
+    return;
+  }
+  const SecurityFiles files = check_security(security);  // throws before anything joins
+  const dds_entity_t pp = create_with(domain, security_properties(files));
+  if (pp < 0) {
+    throw SecurityError(fmt::format(
+        "DDS Security refused identity '{}' of {} ({}: {}); Cyclone's message above names the "
+        "check that failed (the certificate chain, the permissions' grant, its validity, or the "
+        "governance)",
+        security.identity, security.dir, "dds_create_participant", dds_strretcode(-pp)));
+  }
+  entity_ = Entity(pp);
+  secure_ = true;
+  identity_ = security.identity;
+}
 
 std::string return_code_text(dds_return_t rc) {
   return dds_strretcode(rc < 0 ? -rc : rc);
 }
 
-Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind) {
+Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind), name_(spec.name) {
   const TopicKind kind = spec.kind;
   // The topic's QoS must be compatible with both best-effort and reliable endpoints: the
   // endpoints carry the real policies.
   Qos qos;
   apply_qos(qos.get(), kind == TopicKind::kStateBestEffort ? TopicKind::kState : kind);
-  entity_ = Entity(check(dds_create_topic(p.get(), spec.descriptor, spec.name, qos.get(), nullptr),
-                         "dds_create_topic"));
+  const dds_entity_t t = dds_create_topic(p.get(), spec.descriptor, spec.name, qos.get(), nullptr);
+  if (t == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY && p.secure()) return;  // absent: not permitted
+  entity_ = Entity(check(t, "dds_create_topic"));
 }
 
 Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
                        int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds),
                        std::chrono::milliseconds arg) {
+  auto refused = [&] {
+    return NotPermitted(
+        fmt::format("identity '{}' may not {} {}: its DDS permissions do not grant it",
+                    p.identity(), is_writer ? "publish" : "subscribe to", t.name()));
+  };
+  if (!t.permitted()) throw refused();
   Qos qos;
   apply_qos(qos.get(), kind, depth);
   if (adjust) adjust(qos.get(), arg);
-  if (is_writer) {
-    return Entity(
-        check(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"));
-  }
-  return Entity(
-      check(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"));
+  const dds_entity_t e = is_writer ? dds_create_writer(p.get(), t.get(), qos.get(), nullptr)
+                                   : dds_create_reader(p.get(), t.get(), qos.get(), nullptr);
+  if (e == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) throw refused();
+  return Entity(check(e, is_writer ? "dds_create_writer" : "dds_create_reader"));
 }
 
 std::string incompatible_qos_text(dds_entity_t writer) {
