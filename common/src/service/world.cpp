@@ -95,19 +95,30 @@ CommandResult World::apply(const Command& command) {
     return reject(fmt::format("vehicle halted: {}; expected a reset first", halt_reason_));
   }
   const double ts = scenario_.sample_period_s;
+  // A fault's start: now, or a time not in the past (a refusal says why).
+  const auto start_at = [&](double& start_s, bool start_now) -> std::optional<CommandResult> {
+    if (start_now) {
+      start_s = now;
+    } else if (start_s < now - 1e-9 * ts) {
+      const std::string t = sample_instant(sim_->step_index(), ts);
+      return reject(fmt::format(
+          "fault.start_s = {}: in the past (sim time is {} s); expected a time >= {} s or 'now'",
+          start_s, t, t));
+    }
+    return std::nullopt;
+  };
+  // The sample a fault starting at start_s first acts in.
+  const auto takes_effect_at = [&](double start_s, CommandResult r) {
+    r.effect_step = sim_->steps_for(start_s);
+    if (static_cast<double>(r.effect_step) * ts < start_s - 1e-9 * ts) ++r.effect_step;
+    r.effect_time_s = static_cast<double>(r.effect_step) * ts;
+    return r;
+  };
   return std::visit(
       Overloaded{
           [&](const InjectFault& c) -> CommandResult {
             FaultSpec spec = c.spec;
-            if (c.start_now) {
-              spec.start_s = now;
-            } else if (spec.start_s < now - 1e-9 * ts) {
-              const std::string t = sample_instant(sim_->step_index(), ts);
-              return reject(fmt::format(
-                  "fault.start_s = {}: in the past (sim time is {} s); expected a time >= {} s or "
-                  "'now'",
-                  spec.start_s, t, t));
-            }
+            if (auto refused = start_at(spec.start_s, c.start_now)) return *refused;
             // The one check of the fault's values (the DDS conversion only reads names).
             try {
               sim_->add_fault(spec);
@@ -117,22 +128,11 @@ CommandResult World::apply(const Command& command) {
             CommandResult r =
                 accept(fmt::format("fault {} {} from t = {} s", to_string(spec.sensor),
                                    to_string(spec.kind), sim_time_text(spec.start_s, ts)));
-            r.effect_step = sim_->steps_for(spec.start_s);
-            if (static_cast<double>(r.effect_step) * ts < spec.start_s - 1e-9 * ts) ++r.effect_step;
-            r.effect_time_s = static_cast<double>(r.effect_step) * ts;
-            return r;
+            return takes_effect_at(spec.start_s, std::move(r));
           },
           [&](const InjectActuatorFault& c) -> CommandResult {
             ActuatorFaultSpec spec = c.spec;
-            if (c.start_now) {
-              spec.start_s = now;
-            } else if (spec.start_s < now - 1e-9 * ts) {
-              const std::string t = sample_instant(sim_->step_index(), ts);
-              return reject(fmt::format(
-                  "fault.start_s = {}: in the past (sim time is {} s); expected a time >= {} s or "
-                  "'now'",
-                  spec.start_s, t, t));
-            }
+            if (auto refused = start_at(spec.start_s, c.start_now)) return *refused;
             // The one check of the fault's values, against the plant's hydraulics.
             try {
               sim_->add_actuator_fault(spec);
@@ -143,10 +143,7 @@ CommandResult World::apply(const Command& command) {
                 "fault {} {}{} from t = {} s", to_string(spec.actuator), to_string(spec.kind),
                 spec.value ? fmt::format(" {}", *spec.value) : std::string(),
                 sim_time_text(spec.start_s, ts)));
-            r.effect_step = sim_->steps_for(spec.start_s);
-            if (static_cast<double>(r.effect_step) * ts < spec.start_s - 1e-9 * ts) ++r.effect_step;
-            r.effect_time_s = static_cast<double>(r.effect_step) * ts;
-            return r;
+            return takes_effect_at(spec.start_s, std::move(r));
           },
           [&](const ClearFault& c) -> CommandResult {
             if (c.actuator) {
