@@ -727,8 +727,13 @@ TEST(Security, DashRunsAsAViewer) {
   for (const auto& a : with("viewer", {})) cmd += " " + a;
   suspftc::testing::TmuxSession dash("suspsecdash", cmd, dir);
   ASSERT_TRUE(dash.started());
+  // The state and the status come on their own topics: wait for both on the screen.
   const std::string screen = dash.wait_for(
-      [](const std::string& s) { return s.find("ACTUATOR FORCE") != std::string::npos; }, 20s);
+      [](const std::string& s) {
+        return s.find("ACTUATOR FORCE") != std::string::npos &&
+               s.find("mode smc") != std::string::npos;
+      },
+      20s);
   EXPECT_NE(screen.find("vehicle car1"), std::string::npos) << screen;
   EXPECT_NE(screen.find("mode smc"), std::string::npos) << screen;
   EXPECT_EQ(screen.find("no server"), std::string::npos) << screen;
