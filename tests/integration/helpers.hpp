@@ -1,8 +1,10 @@
 #pragma once
 // Shared helpers of the integration tests: scratch folders, file reading, status polling.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -144,5 +146,23 @@ class TmuxSession {
   std::filesystem::path screen_file_;
   bool started_ = false;
 };
+
+// An accepted heave offset of offset_m: the acknowledgement ("... step K)") names the sample
+// it takes effect in, and the stream must show it there and not one sample before.
+inline void expect_heave_offset_from_acked_step(dds::ServiceClient& watcher,
+                                                const std::string& ack_text, double offset_m) {
+  const auto at = ack_text.find("step ");
+  ASSERT_NE(at, std::string::npos) << ack_text;
+  const std::uint64_t k = std::stoull(ack_text.substr(at + 5));
+  StateSample in;
+  const Sample& st = in.sample;
+  bool before = false, after = false;
+  while (watcher.wait_state(in, std::chrono::seconds(5)) && st.step <= k + 5) {
+    if (st.step == k - 1) before = st.faults[0] == 0 && st.y[16] == st.x[16];
+    if (st.step == k) after = st.faults[0] != 0 && std::abs(st.y[16] - st.x[16] - offset_m) < 1e-12;
+  }
+  EXPECT_TRUE(before) << "the fault acted before its acknowledged step";
+  EXPECT_TRUE(after) << "the fault was not in the stream at the acknowledged step " << k;
+}
 
 }  // namespace suspftc::testing

@@ -62,18 +62,9 @@ TEST(Susp, InjectIsAcknowledgedAndVisibleInTheStreamAtTheAcknowledgedTimeThenCle
       susp(on(domain, {"inject", "--sensor", "heave", "--kind", "offset", "--value", "0.25"}), dir);
   ASSERT_EQ(rc, 0) << text;
   // "accepted: ... (takes effect at t = T s, step K)"
-  const auto at = text.find("step ");
-  ASSERT_NE(at, std::string::npos) << text;
-  const std::uint64_t k = std::stoull(text.substr(at + 5));
+  suspftc::testing::expect_heave_offset_from_acked_step(watcher, text, 0.25);
   StateSample in;
   const Sample& st = in.sample;
-  bool before = false, after = false;
-  while (watcher.wait_state(in, 5s) && st.step <= k + 5) {
-    if (st.step == k - 1) before = st.faults[0] == 0 && st.y[16] == st.x[16];
-    if (st.step == k) after = st.faults[0] != 0 && std::abs(st.y[16] - st.x[16] - 0.25) < 1e-12;
-  }
-  EXPECT_TRUE(before) << "the fault acted before its acknowledged step";
-  EXPECT_TRUE(after) << "the fault was not in the stream at the acknowledged step " << k;
 
   const auto [rc2, text2] = susp(on(domain, {"clear", "--sensor", "heave"}), dir);
   ASSERT_EQ(rc2, 0) << text2;
