@@ -108,6 +108,16 @@ struct FakeController {
     }
     return st.sample.step;
   }
+  // The step of the first sample published after `step` (0: none within 5 s). The trip's
+  // event can arrive before the next state sample does, so the newest one may still be the
+  // sample of the trip itself.
+  std::uint64_t first_step_after(std::uint64_t step) {
+    if (newest_step() > step) return st.sample.step;
+    while (client.wait_state(st, 5s)) {
+      if (st.sample.step > step) return st.sample.step;
+    }
+    return 0;
+  }
 };
 
 TEST(Watchdog, RealtimeAStoppedControllerLosesTheVehicleAfterExactlyItsPeriodsThenRetakesIt) {
@@ -151,8 +161,8 @@ TEST(Watchdog, RealtimeAStoppedControllerLosesTheVehicleAfterExactlyItsPeriodsTh
   EXPECT_EQ(counted->external_controller, "");
 
   // The controller comes back and answers the newest sample: refused, with the trip.
-  const std::uint64_t late = fake.newest_step();
-  ASSERT_GT(late, trip->fallback_step);
+  const std::uint64_t late = fake.first_step_after(trip->fallback_step);
+  ASSERT_GT(late, trip->fallback_step) << "no sample after the trip: " << slurp(dir / "server.log");
   fake.client.send_actuator(late, ExternalCommand{});
   const auto refused = fake.client.await_ack(late, 5s);
   ASSERT_TRUE(refused) << "a late answer was not answered: " << slurp(dir / "server.log");
