@@ -149,6 +149,7 @@ ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint6
     // The transport saw the owner's writer go: no answer can come, so no need to wait for
     // the count or the timeout.
     if (gone()) return fall_back(Cause::kWriterGone, k);
+    if (loop.stopping && loop.stopping()) return Outcome::kNoAnswer;
     const auto now = loop.now();
     if (now >= give_up) break;
     loop.wait(std::min<Clock::duration>(give_up - now, std::chrono::milliseconds(100)));

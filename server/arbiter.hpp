@@ -78,6 +78,10 @@ class ControllerArbiter {
     std::function<void(const AnswerHeader&, const std::string& reason)> refuse;
     std::function<void(const std::string& owner)> claimed;
     std::function<bool()> owner_gone;  // empty: never (no transport to ask)
+    // The daemon is stopping (a signal): the wait ends at once, as kNoAnswer, and the silence
+    // is not counted. Empty: never. Without it a lockstep vehicle waiting for an absent
+    // controller ignored SIGTERM for its whole --controller-timeout.
+    std::function<bool()> stopping;
   };
   enum class Outcome {
     kAnswered,  // the owner's answer to the sample was applied

@@ -38,7 +38,8 @@ bool ExternalControl::await(Clock::time_point answer_by) {
         spdlog::info("{}: external controller '{}' drives vehicle '{}'", at, id,
                      arbiter_.settings().vehicle_id);
       },
-      [this] { return port_.writer_gone(owner_writer_); }};
+      [this] { return port_.writer_gone(owner_writer_); },
+      [this] { return stop_ && stop_->load(); }};
   if (arbiter_.await(loop, k, answer_by) != ControllerArbiter::Outcome::kFallback) return false;
   spdlog::warn("{}: external controller '{}': {}: falling back to the internal smc", at, owner,
                arbiter_.cause_text(arbiter_.last_trip()->cause));

@@ -4,6 +4,7 @@
 // refuses the others on the ack topic and, on a trip or the timeout, hands the vehicle back to
 // the internal cascade. Outside external mode it refuses every answer, so that a controller
 // that comes back late learns it lost the vehicle instead of talking to no one.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 
@@ -25,6 +26,8 @@ class ExternalControl {
   bool await(std::chrono::steady_clock::time_point answer_by);
   // Not in external mode: refuse the answers that arrived.
   void refuse_answers();
+  // A wait for an answer ends when `stop` becomes true (the daemon's signal flag).
+  void stop_waiting_when(const std::atomic<bool>& stop) { stop_ = &stop; }
   const ControllerArbiter& arbiter() const { return arbiter_; }
 
  private:
@@ -39,6 +42,7 @@ class ExternalControl {
   World& world_;
   RejectionLog& rejections_;
   std::uint64_t owner_writer_ = 0;  // the transport's id of the owner's writer (0: none)
+  const std::atomic<bool>* stop_ = nullptr;
 };
 
 }  // namespace suspftc

@@ -84,7 +84,8 @@ struct FakeLoop {
   std::vector<std::string> refusals, owners;
   std::vector<ExternalCommand> applied;
   bool accept = true;
-  bool gone = false;  // the owner's writer, as the transport would report it
+  bool gone = false;      // the owner's writer, as the transport would report it
+  bool stopping = false;  // the daemon's signal flag
   int waits = 0;
   ControllerArbiter::Loop loop() {
     return {[this]() -> std::optional<IncomingAnswer> {
@@ -106,9 +107,24 @@ struct FakeLoop {
               refusals.push_back(h.controller_id + ": " + reason);
             },
             [this](const std::string& owner) { owners.push_back(owner); },
-            [this] { return gone; }};
+            [this] { return gone; },
+            [this] { return stopping; }};
   }
 };
+
+TEST(Arbiter, AStoppingDaemonEndsTheWaitAtOnceWithoutCountingTheSilence) {
+  ControllerArbiter a(30s);
+  FakeLoop f;
+  f.inbox = {answer("c", 1)};
+  ASSERT_EQ(a.await(f.loop(), 1, Clock::time_point::max()), ControllerArbiter::Outcome::kAnswered);
+  f.stopping = true;
+  const auto t0 = f.t;
+  EXPECT_EQ(a.await(f.loop(), 2, Clock::time_point::max()), ControllerArbiter::Outcome::kNoAnswer);
+  EXPECT_EQ(f.t, t0) << "it waited";
+  EXPECT_EQ(f.waits, 0);
+  EXPECT_EQ(a.fallbacks(), 0u);
+  EXPECT_EQ(a.owner(), "c");
+}
 
 TEST(Arbiter, AwaitAppliesTheOwnersAnswerAndRefusesTheRest) {
   ControllerArbiter a(1s);
