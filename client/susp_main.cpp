@@ -74,13 +74,14 @@ std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}}})",
         s.vehicle_id, to_string(s.pace), s.rtf_target, s.rtf_measured, s.paused ? "true" : "false",
         s.halted ? "true" : "false", s.step, t, s.sample_period_s, to_string(s.mode),
         s.ftc_enabled ? "true" : "false", s.detection_delay_s, to_string(s.ftc_action),
         describe_faults(s.faults, s.actuator_faults), s.overruns, s.late_samples, s.solver_steps,
         s.solver_failures, s.commands_accepted, s.commands_rejected, s.controller_fallbacks,
-        s.watchdog_trips, s.external_controller, s.state_readers);
+        s.watchdog_trips, s.external_controller, s.state_readers, s.server.host, s.server.pid,
+        s.server.claimed_unix_ns);
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
@@ -88,7 +89,8 @@ std::string status_text(const ServerStatus& s, bool json) {
       "  mode {}{}; ftc {} (delay {} s): {}\n"
       "  faults: {}\n"
       "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; controller "
-      "fallbacks {} (watchdog {})\n",
+      "fallbacks {} (watchdog {})\n"
+      "  server: {}\n",
       s.vehicle_id, s.halted ? "HALTED (reset to continue)" : (s.paused ? "paused" : "running"), t,
       s.step, s.sample_period_s, to_string(s.pace),
       s.rtf_target > 0 ? fmt::format(" x{}", s.rtf_target) : "", s.rtf_measured, s.overruns,
@@ -96,7 +98,8 @@ std::string status_text(const ServerStatus& s, bool json) {
       s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
       s.ftc_enabled ? "on" : "off", s.detection_delay_s, to_string(s.ftc_action),
       describe_faults(s.faults, s.actuator_faults), s.solver_steps, s.solver_failures,
-      s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips);
+      s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
+      describe(s.server));
 }
 
 std::vector<std::string> names(std::span<const std::string_view> list) {

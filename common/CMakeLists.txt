@@ -77,7 +77,7 @@ suspftc_module(io
   PRIVATE fmt::fmt)
 # World control: commands, live faults, the status; no DDS.
 suspftc_module(service
-  SOURCES src/service/world.cpp
+  SOURCES src/service/world.cpp src/service/status.cpp
   PUBLIC suspftc_sim suspftc_util
   PRIVATE fmt::fmt)
 suspftc_module(campaign

@@ -24,7 +24,8 @@
 # Identities: suspd, operator, controller and viewer always, plus each NAME given (ROLE one of
 # suspd, operator, controller, viewer; default viewer). What each role may do (topic names
 # from the topic table in common/include/suspftc/dds/messages.hpp):
-#   suspd       publishes state, ack, event, status; subscribes fault, control, actuator
+#   suspd       publishes state, ack, event, status; subscribes fault, control, actuator and
+#               status (another server of its vehicle id: one server per id on a domain)
 #   operator    publishes fault and control commands; subscribes every topic
 #   controller  publishes actuator commands; subscribes state, ack and status (status: to find
 #               the vehicle and see that it is in external mode before it drives it)
@@ -207,7 +208,7 @@ role_publish() {
 }
 role_subscribe() {
   case "$1" in
-    suspd) echo "$T_FAULT $T_CONTROL $T_ACTUATOR" ;;
+    suspd) echo "$T_FAULT $T_CONTROL $T_ACTUATOR $T_STATUS" ;;
     operator) echo "$ALL" ;;
     controller) echo "$T_STATE $T_ACK $T_STATUS" ;;
     viewer) echo "$T_STATE $T_ACK $T_EVENT $T_STATUS" ;;

@@ -34,6 +34,8 @@ constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;        // command line, scenario, --set, --record path: nothing ran
 constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an unexpected error
                                         // halted the vehicle of a batch run (--until)
+constexpr int kExitVehicleTaken = 4;    // another live server serves this vehicle id on the
+                                        // domain (at the start, or found later and first)
 constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
 
 std::atomic<bool> g_stop{false};
@@ -54,7 +56,8 @@ struct Options {
   bool quiet = false;
   bool paused = false;
   double controller_timeout_s = 1.0;
-  int realtime_priority = 0;  // SCHED_FIFO priority of the paced loop; 0: the default scheduler
+  int realtime_priority = 0;   // SCHED_FIFO priority of the paced loop; 0: the default scheduler
+  double claim_wait_s = 0.25;  // listen for another server of the vehicle id before claiming it
   suspftc::SecuritySettings security;  // --security DIR --identity NAME: DDS Security
   // Campaigns.
   std::string campaign;
@@ -189,6 +192,7 @@ int run(const Options& opt) {
   no.controller_timeout_s = opt.controller_timeout_s;
   no.realtime_priority = opt.realtime_priority;
   no.security = {opt.security.dir, opt.security.identity, opt.security.governance};
+  no.claim_window = std::chrono::milliseconds(std::lround(opt.claim_wait_s * 1e3));
   VehicleNode node(scenario, no);
   if (opt.realtime_priority > 0 && no.pace != Pace::kRealtime) {
     spdlog::info("--realtime-priority {} takes effect while the pacing is realtime",
@@ -258,6 +262,7 @@ int run(const Options& opt) {
   if (!opt.record.empty()) spdlog::info("recorded to {}", opt.record);
   spdlog::info("commands: {} accepted, {} rejected", node.world().counters().commands_accepted,
                node.world().counters().commands_rejected);
+  if (!sum.gave_up.empty()) return kExitVehicleTaken;
   if (sum.solver_failed) return kExitSolverFailure;
   if (sum.runtime_failed) return kExitRuntimeFailure;
   return kExitOk;
@@ -299,6 +304,10 @@ int main(int argc, char** argv) {
                  "run the paced loop under SCHED_FIFO at this priority (1-99; needs root or "
                  "CAP_SYS_NICE; default 0: the normal scheduler)")
       ->check(CLI::Range(0, 99));
+  app.add_option("--claim-wait", opt.claim_wait_s,
+                 "seconds to listen for another server of this vehicle id on the domain before "
+                 "serving it (default 0.25; discovery on loopback takes ~0.03 s)")
+      ->check(CLI::Range(0.0, 60.0));
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");
@@ -351,6 +360,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     spdlog::error("{}", e.what());
     return kExitBadInput;
+  } catch (const suspftc::dds::VehicleTaken& e) {
+    spdlog::error("{}", e.what());
+    return kExitVehicleTaken;
   } catch (const suspftc::dds::SecurityError& e) {
     // A security file or identity that cannot work, refused before joining the domain (or
     // the identity's permissions lack what suspd publishes and reads).

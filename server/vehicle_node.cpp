@@ -25,7 +25,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       world_(scenario, options.pace, options.rtf),
       publish_every_(publish_stride(options.publish_rate_hz, scenario.sample_period_s)),
       port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16,
-             options.security}),
+             options.security, options.claim_window}),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
       external_(
@@ -45,6 +45,12 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
     }
   }
   if (options_.start_paused) world_.start_paused();
+  if (!port_.claim_checked()) {
+    spdlog::warn(
+        "identity '{}' may not read the status topic: this server cannot see another server of "
+        "vehicle '{}' (make the PKI again: scripts/make-pki.sh --force)",
+        options_.security.identity, options_.vehicle_id);
+  }
 }
 
 std::string VehicleNode::at(std::uint64_t step) const {
@@ -124,7 +130,10 @@ void VehicleNode::publish_status(bool force) {
   const auto now = Clock::now();
   if (!force && now - last_status_ < std::chrono::duration<double>(options_.status_period_s))
     return;
-  if (!force) rtf_.update(now, world_.sim().time_s());
+  if (!force) {
+    rtf_.update(now, world_.sim().time_s());
+    check_claim();
+  }
   last_status_ = now;
   const StatePublisher::Counters pc = state_publisher_->counters();
   if (pc.failures > 0 && !publish_failure_logged_) {
@@ -144,6 +153,17 @@ void VehicleNode::publish_status(bool force) {
   st.external_controller = external_.arbiter().owner();
   st.state_readers = port_.state_readers();
   port_.write_status(st);
+}
+
+void VehicleNode::check_claim() {
+  const std::optional<ServerIdentity> other = port_.rival();
+  if (!other || !gave_up_to_.empty()) return;
+  gave_up_to_ = fmt::format(
+      "vehicle '{}' is also served on domain {} by {}, which claimed it first: this server ({}) "
+      "gives it up",
+      options_.vehicle_id, options_.domain, describe(*other), describe(port_.identity()));
+  spdlog::error("{}", gave_up_to_);
+  port_.give_up();
 }
 
 bool VehicleNode::advance(NodeSummary& summary) {
@@ -213,8 +233,9 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   const auto wall_start = Clock::now();
   rtf_.start(wall_start, world_.sim().time_s());
   rebase_clock();
+  external_.stop_waiting_when(stop);
   publish_status(true);
-  for (bool go = true; go && !stop.load();) {
+  for (bool go = true; go && !stop.load() && gave_up_to_.empty();) {
     // The loop's one error edge: an unexpected error halts this vehicle, as a solver failure
     // does, instead of ending the daemon.
     try {
@@ -230,7 +251,8 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   }
   if (recorder_) recorder_->flush();
   state_publisher_->drain();  // the final status follows the last state
-  publish_status(true);
+  if (gave_up_to_.empty()) publish_status(true);
+  summary.gave_up = gave_up_to_;
   summary.steps = world_.sim().step_index();
   summary.sim_time_s = world_.sim().time_s();
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();

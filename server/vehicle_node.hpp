@@ -43,6 +43,8 @@ struct NodeOptions {
   // DDS Security (an identity with the suspd role); off when security.dir is empty. Secure,
   // every command is checked against its sender's role too (Sender, refusal()).
   dds::SecurityOptions security;
+  // Listen this long for another server of the vehicle id before claiming it (ServerPort).
+  std::chrono::milliseconds claim_window{250};
 };
 
 struct NodeSummary {
@@ -66,6 +68,9 @@ struct NodeSummary {
   bool solver_failed = false;           // --until: the integrator failed; the run ended there
   bool runtime_failed = false;          // --until: an unexpected error halted the vehicle
   std::string halt_reason;
+  // Another server of the vehicle id, found after both claimed it, claimed it first: this one
+  // stopped (why, for the log and the exit code); "" otherwise.
+  std::string gave_up;
 };
 
 class VehicleNode {
@@ -85,6 +90,8 @@ class VehicleNode {
   void publish_events();              // the current sample's events not yet published
   std::size_t events_published_ = 0;  // of the current sample's events
   void publish_status(bool force);
+  void check_claim();  // at each status period: another server that claimed the id first
+  std::string gave_up_to_;
   void rebase_clock();
   std::string at(std::uint64_t step) const;  // "t = 0.4992 s"
 

@@ -194,6 +194,7 @@ TEST(Messages, AckEventAndStatusRoundTrip) {
   st.watchdog_trips = 5;  // of the 7
   st.external_controller = "ctl-3";
   st.state_readers = 21;
+  st.server = {"host-b", 4321, 1'797'000'000'123'456'789};
   suspftc_msg_ServerStatus sm{};
   dds::to_msg(st, sm);
   const Decoded<ServerStatus> back = dds::from_msg(sm);
@@ -348,6 +349,21 @@ TEST(Messages, TheTopicTableNamesEveryTopicOnce) {
                                           "suspftc/fault_command", "suspftc/control_command",
                                           "suspftc/ack", "suspftc/event", "suspftc/status"}));
   EXPECT_EQ(&dds::TopicOf<suspftc_msg_VehicleState>::spec, &dds::kStateTopic);
+}
+
+TEST(ServerIdentity, TheEarlierClaimWinsAndTiesAreBrokenSoThatExactlyOneWins) {
+  const ServerIdentity a{"h1", 10, 1'000};
+  const ServerIdentity later{"h0", 5, 1'001};
+  EXPECT_TRUE(claimed_before(a, later));
+  EXPECT_FALSE(claimed_before(later, a));
+  // The same instant on two hosts (or two processes): exactly one is first.
+  const ServerIdentity b{"h2", 10, 1'000};
+  const ServerIdentity c{"h1", 11, 1'000};
+  EXPECT_NE(claimed_before(a, b), claimed_before(b, a));
+  EXPECT_NE(claimed_before(a, c), claimed_before(c, a));
+  EXPECT_FALSE(claimed_before(a, a));
+  EXPECT_EQ(describe(ServerIdentity{"rig-2", 77, 1'797'600'000'000'000'000}),
+            "suspd pid 77 on host 'rig-2', serving since 2026-12-18 13:20:00 UTC");
 }
 
 }  // namespace

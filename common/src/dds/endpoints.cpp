@@ -71,6 +71,10 @@ void set_controller_lease(dds_qos_t* q, std::chrono::milliseconds lease) {
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
 }
 
+void ignore_own_participant(dds_qos_t* q, std::chrono::milliseconds) {
+  dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
+}
+
 namespace {
 struct Joined {
   std::string key, description;

@@ -445,6 +445,9 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   for (int i = 0; i < kNumCorners; ++i) out.actuator_faults[i] = s.actuator_faults[i];
   out.ftc_action = static_cast<std::uint8_t>(s.ftc_action);
   put_string(out.external_controller, s.external_controller);
+  put_string(out.server_host, s.server.host);
+  out.server_pid = s.server.pid;
+  out.server_claimed_unix_ns = s.server.claimed_unix_ns;
   copy_plain_fields(s, out);
 }
 
@@ -465,6 +468,8 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   s.ftc_enabled = flag(m.ftc_enabled);
   s.ftc_action = static_cast<FtcAction>(m.ftc_action);
   s.external_controller = get_string(m.external_controller);
+  s.server = ServerIdentity{std::string(get_string(m.server_host)), m.server_pid,
+                            m.server_claimed_unix_ns};
   copy_plain_fields(m, s);
   return s;
 }

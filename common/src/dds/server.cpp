@@ -1,6 +1,7 @@
 #include "suspftc/dds/server.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <mutex>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "suspftc/dds/messages.hpp"
+#include "suspftc/util/sample_time.hpp"
 
 namespace suspftc::dds {
 
@@ -46,6 +48,22 @@ class LostWriters {
   std::vector<dds_instance_handle_t> lost_;
 };
 
+std::string host_name() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0) return "unknown";
+  return name;
+}
+
+std::int64_t unix_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+ServerIdentity identity_of(const suspftc_msg_ServerStatus& m) {
+  return {std::string(get_string(m.server_host)), m.server_pid, m.server_claimed_unix_ns};
+}
+
 }  // namespace
 
 struct ServerPort::Impl {
@@ -62,7 +80,10 @@ struct ServerPort::Impl {
                         o.actuator_reader_depth),
         waitset(topics.participant),
         actuator_waitset(topics.participant),
-        lost_writers(actuator_waitset) {
+        lost_writers(actuator_waitset),
+        status_reader(if_permitted<Reader<suspftc_msg_ServerStatus>>(
+            topics.participant, topics.status, TopicKind::kStatus, 1, &ignore_own_participant,
+            std::chrono::milliseconds{})) {
     dds_listener_t* l = dds_create_listener(&lost_writers);
     dds_lset_liveliness_changed(l, &LostWriters::on_changed);
     const dds_return_t rc = dds_set_listener(actuator_reader.get(), l);
@@ -74,10 +95,65 @@ struct ServerPort::Impl {
     waitset.attach_reader(fault_reader.get());
     waitset.attach_reader(control_reader.get());
     actuator_waitset.attach_reader(actuator_reader.get());
+    claim();
   }
   ~Impl() {
     // The listener points into this object: gone (and any callback finished) before it is.
     dds_set_listener(actuator_reader.get(), nullptr);
+  }
+
+  // The other server whose status for this vehicle is waiting, if any (taken; a sample of an
+  // instance whose writer is gone or disposed clears it).
+  void take_others(std::optional<ServerIdentity>& seen, int& samples,
+                   suspftc_msg_ServerStatus& last) {
+    suspftc_msg_ServerStatus m{};
+    bool valid = false, alive = false;
+    while (status_reader->take_any(m, valid, alive)) {
+      if (get_string(m.vehicle_id) != options.vehicle_id) continue;
+      if (!valid || !alive) {
+        seen.reset();
+        continue;
+      }
+      const ServerIdentity other = identity_of(m);
+      samples = seen && *seen == other ? samples + 1 : 1;
+      seen = other;
+      last = m;
+    }
+  }
+
+  void claim() {
+    identity.host = host_name();
+    identity.pid = static_cast<std::uint32_t>(getpid());
+    if (status_reader) {
+      using Clock = std::chrono::steady_clock;
+      WaitSet arrivals(topics.participant);
+      arrivals.attach_reader(status_reader->get());
+      const auto listen_until = Clock::now() + options.claim_window;
+      std::optional<ServerIdentity> seen;
+      auto seen_since = Clock::now();
+      int samples = 0;
+      suspftc_msg_ServerStatus last{};
+      for (;;) {
+        const bool had = seen.has_value();
+        take_others(seen, samples, last);
+        const auto now = Clock::now();
+        if (seen && !had) seen_since = now;
+        // Published again since it was found (its history gives one sample): alive. Or its
+        // liveliness held for a lease and a half: alive (a server that waits in lockstep
+        // publishes nothing, but Cyclone asserts its liveliness).
+        if (seen && (samples >= 2 || now >= seen_since + kServerLease * 3 / 2)) {
+          throw VehicleTaken(
+              fmt::format("vehicle '{}' is already served on domain {} by {} (at t = {} s, step "
+                          "{}); stop that server first, or serve another vehicle id",
+                          options.vehicle_id, options.domain, describe(*seen),
+                          sample_instant(last.step, last.sample_period_s), last.step),
+              *seen);
+        }
+        if (!seen && now >= listen_until) break;
+        arrivals.wait(std::chrono::milliseconds(20));
+      }
+    }
+    identity.claimed_unix_ns = unix_now_ns();
   }
 
   template <typename Msg>
@@ -141,11 +217,18 @@ struct ServerPort::Impl {
   suspftc_msg_FaultCommand fault_msg{};
   suspftc_msg_ControlCommand control_msg{};
   suspftc_msg_ActuatorCommand actuator_msg{};
+  // Other servers' status, to claim the vehicle id (absent: the permissions do not allow it).
+  std::optional<Reader<suspftc_msg_ServerStatus>> status_reader;
+  ServerIdentity identity;
+  bool given_up = false;
 };
 
 ServerPort::ServerPort(const ServerOptions& o) : impl_(std::make_unique<Impl>(o)) {}
 
 ServerPort::~ServerPort() {
+  // Given up: deleting the writers only unregisters them; the other server's samples keep
+  // the instances alive for every reader.
+  if (impl_->given_up) return;
   suspftc_msg_VehicleState state{};
   put_string(state.vehicle_id, impl_->options.vehicle_id);
   impl_->state_writer.dispose(state);
@@ -179,7 +262,33 @@ bool ServerPort::write_event(const EventReport& event) {
 bool ServerPort::write_status(const ServerStatus& status) {
   suspftc_msg_ServerStatus m{};
   to_msg(status, m);
+  put_string(m.server_host, impl_->identity.host);
+  m.server_pid = impl_->identity.pid;
+  m.server_claimed_unix_ns = impl_->identity.claimed_unix_ns;
   return impl_->write(impl_->status_writer, m, impl_->write_failures.status, "status");
+}
+
+const ServerIdentity& ServerPort::identity() const {
+  return impl_->identity;
+}
+
+std::optional<ServerIdentity> ServerPort::rival() {
+  Impl& im = *impl_;
+  if (!im.status_reader || im.given_up) return std::nullopt;
+  std::optional<ServerIdentity> seen;
+  int samples = 0;
+  suspftc_msg_ServerStatus last{};
+  im.take_others(seen, samples, last);
+  if (seen && claimed_before(*seen, im.identity)) return seen;
+  return std::nullopt;
+}
+
+void ServerPort::give_up() {
+  impl_->given_up = true;
+}
+
+bool ServerPort::claim_checked() const {
+  return impl_->status_reader.has_value();
 }
 
 const WriteFailures& ServerPort::write_failures() const {

@@ -62,6 +62,9 @@ constexpr std::chrono::milliseconds kMaxControllerLease{10000};
 constexpr std::chrono::milliseconds kControllerDeadline{1000};
 // The actuator writer's liveliness: kActuator's QoS with this lease instead.
 void set_controller_lease(dds_qos_t* qos, std::chrono::milliseconds lease);
+// A reader that ignores its own participant's writers (a server's reader of the status
+// topic: it looks for other servers of its vehicle, not at itself). The duration is unused.
+void ignore_own_participant(dds_qos_t* qos, std::chrono::milliseconds);
 
 // Fills qos for a topic kind; `depth` is the keep-last depth of state readers/writers.
 void apply_qos(dds_qos_t* qos, TopicKind kind, int depth = 1000);
@@ -193,8 +196,10 @@ class Writer {
 template <typename Msg>
 class Reader {
  public:
-  Reader(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000)
-      : entity_(create_endpoint(false, p, t, kind, depth)) {}
+  Reader(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000,
+         void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
+         std::chrono::milliseconds arg = {})
+      : entity_(create_endpoint(false, p, t, kind, depth, adjust, arg)) {}
   // Takes up to one valid sample; returns false when none is waiting. Invalid samples
   // (instance state changes only) are consumed and skipped.
   bool take(Msg& out) const {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "suspftc/dds/security.hpp"
@@ -28,6 +29,22 @@ struct ServerOptions {
   int actuator_reader_depth = 16;
   // DDS Security (its identity needs the suspd role); off when security.dir is empty.
   SecurityOptions security;
+  // How long a starting server listens for another live server of its vehicle id before it
+  // claims the id. Discovery on loopback takes ~30 ms here; a server found later (both
+  // started at once, a partition healed) is found by rival().
+  std::chrono::milliseconds claim_window{250};
+};
+
+// Thrown by ServerPort's constructor: another live server serves this vehicle id on the
+// domain. what() names the id, the domain and the other server (host, process, since when).
+class VehicleTaken : public std::runtime_error {
+ public:
+  VehicleTaken(const std::string& what, ServerIdentity other)
+      : std::runtime_error(what), other_(std::move(other)) {}
+  const ServerIdentity& other() const { return other_; }
+
+ private:
+  ServerIdentity other_;
 };
 
 struct WriteFailures {
@@ -38,9 +55,13 @@ struct WriteFailures {
 
 class ServerPort {
  public:
+  // Joins the domain and claims the vehicle id: listens for options.claim_window for the
+  // status of another server of the id. One found is given one status lease (kServerLease)
+  // to be seen gone (its process died: the id may be claimed again); if it publishes again
+  // or stays alive, throws VehicleTaken. Nothing of this vehicle is written before the claim.
   explicit ServerPort(const ServerOptions& options);
   // Disposes the state and status instances, so readers see the vehicle go, not just fall
-  // silent.
+  // silent (not after give_up(): another server serves the vehicle then).
   ~ServerPort();
   ServerPort(const ServerPort&) = delete;
   ServerPort& operator=(const ServerPort&) = delete;
@@ -52,7 +73,18 @@ class ServerPort {
 
   bool write_ack(const CommandAck& ack);
   bool write_event(const EventReport& event);
-  bool write_status(const ServerStatus& status);
+  bool write_status(const ServerStatus& status);  // stamped with identity()
+  const ServerIdentity& identity() const;         // this server's claim
+
+  // Another live server of this vehicle id that claimed it before this one did, if its
+  // status arrived since the last call: both found each other only after their claims. The
+  // later claim gives the vehicle up (give_up(), then stop), so exactly one serves on.
+  std::optional<ServerIdentity> rival();
+  void give_up();
+  // Whether the claim could look for other servers: false when the DDS permissions of a
+  // secure identity do not let it read the status topic (a PKI made before the suspd role
+  // could), and then it claimed without looking.
+  bool claim_checked() const;
   const WriteFailures& write_failures() const;
 
   // The next fault or control command for this vehicle, if one is waiting (each reader is

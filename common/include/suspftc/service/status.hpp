@@ -36,6 +36,21 @@ struct StateSample {
   Sample sample;
 };
 
+// The server process that serves a vehicle. A vehicle id has one server on a domain: a
+// server that starts while another live one serves its id refuses to start, and of two that
+// find each other later (started at once, or a network partition healed) the one that
+// claimed later gives the vehicle up.
+struct ServerIdentity {
+  std::string host;                  // gethostname()
+  std::uint32_t pid = 0;             // the process id on that host
+  std::int64_t claimed_unix_ns = 0;  // wall clock (system_clock) when it claimed the vehicle
+  bool operator==(const ServerIdentity&) const = default;
+};
+// Whether a claimed the vehicle before b (ties broken by host, then pid: never both).
+bool claimed_before(const ServerIdentity& a, const ServerIdentity& b);
+// "suspd pid 1234 on host 'h1', serving since 2026-12-18 13:20:01 UTC"
+std::string describe(const ServerIdentity& s);
+
 // Topic suspftc/status: the server's view of one vehicle.
 struct ServerStatus {
   std::string vehicle_id;
@@ -67,6 +82,7 @@ struct ServerStatus {
   std::uint64_t watchdog_trips = 0;
   std::string external_controller;  // who drives in external mode ("" when nobody)
   std::uint32_t state_readers = 0;  // readers matched to the state writer now
+  ServerIdentity server;            // stamped by the server's port
   bool operator==(const ServerStatus&) const = default;
 };
 
