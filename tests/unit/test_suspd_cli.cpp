@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -84,6 +85,10 @@ class SuspdCli : public ::testing::Test {
     for (const auto& p : prefix) cmd.append(quote(p)).append(" ");
     cmd.append(quote(SUSPD_PATH));
     for (const auto& a : args) cmd.append(" ").append(quote(a));
+    // A served run claims its vehicle id on its domain (one server per id): these tests run
+    // side by side on domain 0, so each serves a vehicle of its own.
+    if (std::find(args.begin(), args.end(), "--vehicle") == args.end())
+      cmd.append(" --vehicle ").append(quote(dir_.filename().string()));
     const fs::path out = dir_ / "stdout.txt";
     const fs::path err = dir_ / "stderr.txt";
     cmd.append(" >")
@@ -304,7 +309,7 @@ TEST_F(SuspdCli, ExitCodesTellBadInputFromARuntimeFailureAndFromTheIntegrator) {
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_TRUE(Contains(r.err, "unexpected error at t = ")) << r.err;
   EXPECT_TRUE(Contains(r.err, "write to record file /dev/full failed")) << r.err;
-  EXPECT_TRUE(Contains(r.err, "vehicle 'car1' halted")) << r.err;
+  EXPECT_TRUE(Contains(r.err, "' halted; send reset to continue")) << r.err;
   // 5: the integrator failed (an unstable fixed-step solver, see tests/integration/helpers.hpp).
   r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.05", "--set",
            "solver.kind=rk4", "--set", "solver.rk4_step_s=1e-4", "--set",
