@@ -48,7 +48,8 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
   if (!port_.claim_checked()) {
     spdlog::warn(
         "identity '{}' may not read the status topic: this server cannot see another server of "
-        "vehicle '{}' (make the PKI again: scripts/make-pki.sh --force)",
+        "vehicle '{}' (run scripts/make-pki.sh on its folder again: it signs the permissions "
+        "again)",
         options_.security.identity, options_.vehicle_id);
   }
 }
