@@ -3,7 +3,8 @@
 add_library(suspd_core STATIC pacing.cpp arbiter.cpp state_publisher.cpp)
 target_include_directories(suspd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(suspd_core PUBLIC suspftc_common Threads::Threads PRIVATE suspftc_warnings)
-add_executable(suspd suspd_main.cpp vehicle_node.cpp external_control.cpp rejection_log.cpp
+add_executable(suspd suspd_main.cpp vehicle_node.cpp command_intake.cpp external_control.cpp
+                     rejection_log.cpp
                      realtime_priority.cpp)
 target_link_libraries(suspd PRIVATE suspd_core suspftc_dds suspftc_common suspftc_cli CLI11::CLI11 spdlog::spdlog Threads::Threads
                             suspftc_warnings)

@@ -33,6 +33,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
                std::chrono::duration<double>(options.controller_timeout_s)),
            scenario.watchdog_periods, publish_every_, scenario.sample_period_s, options.vehicle_id},
           port_, world_, rejections_),
+      commands_(port_, world_, rejections_),
       fifo_(options.realtime_priority) {
   if (options.until_s) last_step_ = world_.sim().steps_for(*options.until_s);
   state_publisher_.emplace([this](const Sample& s) { return port_.write_state(s); },
@@ -65,35 +66,6 @@ void VehicleNode::rebase_clock() {
   pacer_.rebase(world_.sim().step_index(), world_.rtf());
   clock_pace_ = world_.pace();
   idle_ = false;
-}
-
-void VehicleNode::process_commands() {
-  while (std::optional<IncomingCommand> in = port_.next_command()) {
-    const bool fault = in->body && is_fault_command(*in->body);
-    // Secure: the sender's role first (fault and control commands both need an operator, so
-    // a malformed body does not change the answer).
-    const Sender& sender = port_.last_command_sender();
-    const std::optional<std::string> refused =
-        refusal(sender, fault ? CommandChannel::kFault : CommandChannel::kControl);
-    CommandResult r = refused    ? world_.refuse(*refused)
-                      : in->body ? world_.apply(*in->body)
-                                 : world_.refuse(in->body.error());
-    if (r.accepted && sender.authenticated) {
-      // Who did what, for the log and every dashboard: "... (by operator)".
-      r.reason += by_sender(sender);
-      port_.write_event(
-          {options_.vehicle_id, world_.sim().step_index(), world_.sim().time_s(), r.reason});
-    }
-    port_.write_ack({in->header, r});
-    if (!r.accepted) {
-      rejections_.log(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
-                      r.reason);
-    } else if (!fault || sender.authenticated) {
-      // Secure, every accepted command is logged: who did what.
-      spdlog::info("{}: {} ({})", at(r.effect_step), r.reason, in->header.client_id);
-      publish_status(true);  // a client may wait on its effect
-    }
-  }
 }
 
 void VehicleNode::publish_state(const Sample& s, NodeSummary& summary) {
@@ -168,7 +140,7 @@ void VehicleNode::check_claim() {
 }
 
 bool VehicleNode::advance(NodeSummary& summary) {
-  process_commands();
+  if (commands_.process() > 0) publish_status(true);
   if (!world_.may_advance()) {
     idle_ = true;
     publish_status(false);

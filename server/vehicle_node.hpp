@@ -1,15 +1,17 @@
 #pragma once
 // The daemon's face for one vehicle: the wiring of the World (simulation and world control),
 // the server's DDS port, the state writer thread, the pacing and external control, and the
-// paced loop that ties them together. Every decision about a command is the World's, every
-// message conversion the port's, every deadline the Pacer's and every question of who drives
-// the arbiter's (external_control.hpp wires it to the port).
+// paced loop that ties them together. Every decision about a command is the World's (the
+// intake in command_intake.hpp wires it to the port), every message conversion the port's,
+// every deadline the Pacer's and every question of who drives the arbiter's
+// (external_control.hpp wires it to the port).
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
 
+#include "command_intake.hpp"
 #include "external_control.hpp"
 #include "pacing.hpp"
 #include "realtime_priority.hpp"
@@ -85,7 +87,6 @@ class VehicleNode {
  private:
   bool advance(NodeSummary& summary);  // one pass of the loop; false: the run is over
   bool halt(NodeSummary& summary);     // the error edge; false: the run is over
-  void process_commands();
   void publish_state(const Sample& s, NodeSummary& summary);
   void publish_events();              // the current sample's events not yet published
   std::size_t events_published_ = 0;  // of the current sample's events
@@ -108,6 +109,7 @@ class VehicleNode {
   bool idle_ = false;  // the loop did not advance at its last pass (paused, halted)
   RejectionLog rejections_;
   ExternalControl external_;  // after the port and the World it refers to
+  CommandIntake commands_;    // likewise
   FifoScheduling fifo_;
   bool publish_failure_logged_ = false;
   std::chrono::steady_clock::time_point last_status_;

@@ -67,18 +67,17 @@ struct ServiceClient::Impl {
     if (!ack_reader) throw not_permitted(topics.ack, false);
     return *ack_reader;
   }
+  // A command on its topic (fault or control); returns its id.
   std::uint64_t write(const Command& c) {
-    if (is_fault_command(c)) {
-      const auto& w = need(fault_writer, topics.fault);
-      const CommandHeader h = header();
-      suspftc_msg_FaultCommand m;
-      to_msg(h, c, m);
-      w.write(m);
-      return h.command_id;
-    }
-    const auto& w = need(control_writer, topics.control);
+    return is_fault_command(c) ? write_on(fault_writer, topics.fault, c)
+                               : write_on(control_writer, topics.control, c);
+  }
+  template <typename Msg>
+  std::uint64_t write_on(const std::optional<Writer<Msg>>& writer, const Topic& t,
+                         const Command& c) {
+    const auto& w = need(writer, t);
     const CommandHeader h = header();
-    suspftc_msg_ControlCommand m;
+    Msg m;
     to_msg(h, c, m);
     w.write(m);
     return h.command_id;

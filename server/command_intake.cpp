@@ -1,0 +1,47 @@
+#include "command_intake.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "suspftc/util/sample_time.hpp"
+
+namespace suspftc {
+
+CommandIntake::CommandIntake(dds::ServerPort& port, World& world, RejectionLog& rejections)
+    : port_(port), world_(world), rejections_(rejections) {}
+
+int CommandIntake::process() {
+  int accepted = 0;
+  while (std::optional<IncomingCommand> in = port_.next_command()) {
+    const bool fault = in->body && is_fault_command(*in->body);
+    // Secure: the sender's role first (fault and control commands both need an operator, so
+    // a malformed body does not change the answer).
+    const Sender& sender = port_.last_command_sender();
+    const std::optional<std::string> refused =
+        refusal(sender, fault ? CommandChannel::kFault : CommandChannel::kControl);
+    CommandResult r = refused    ? world_.refuse(*refused)
+                      : in->body ? world_.apply(*in->body)
+                                 : world_.refuse(in->body.error());
+    const std::string& vehicle = in->header.vehicle_id;
+    if (r.accepted && sender.authenticated) {
+      // Who did what, for the log and every dashboard: "... (by operator)".
+      r.reason += by_sender(sender);
+      port_.write_event({vehicle, world_.sim().step_index(), world_.sim().time_s(), r.reason});
+    }
+    port_.write_ack({in->header, r});
+    if (!r.accepted) {
+      rejections_.log(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
+                      r.reason);
+      continue;
+    }
+    ++accepted;
+    if (!fault || sender.authenticated) {
+      // Secure, every accepted command is logged: who did what.
+      spdlog::info("t = {} s: {} ({})",
+                   sample_instant(r.effect_step, world_.scenario().sample_period_s), r.reason,
+                   in->header.client_id);
+    }
+  }
+  return accepted;
+}
+
+}  // namespace suspftc
