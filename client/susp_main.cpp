@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <optional>
@@ -100,6 +101,40 @@ std::string status_text(const ServerStatus& s, bool json) {
       describe_faults(s.faults, s.actuator_faults), s.solver_steps, s.solver_failures,
       s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
       describe(s.server));
+}
+
+// susp status --all: one line per vehicle, sorted by id, in aligned columns (or a JSON array).
+std::string status_table(std::vector<ServerStatus> all, bool json) {
+  std::sort(all.begin(), all.end(), [](const ServerStatus& a, const ServerStatus& b) {
+    return a.vehicle_id < b.vehicle_id;
+  });
+  if (json) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < all.size(); ++i)
+      out += (i ? ",\n " : "") + status_text(all[i], true);
+    return out + "]\n";
+  }
+  std::vector<std::vector<std::string>> rows{
+      {"vehicle", "host", "pid", "state", "t [s]", "pace", "RTF", "mode", "ftc", "faults"}};
+  for (const ServerStatus& s : all) {
+    const std::string state = s.halted ? "HALTED" : (s.paused ? "paused" : "running");
+    rows.push_back({s.vehicle_id, s.server.host, std::to_string(s.server.pid), state,
+                    sample_instant(s.step, s.sample_period_s), std::string(to_string(s.pace)),
+                    fmt::format("{:.2f}", s.rtf_measured), std::string(to_string(s.mode)),
+                    s.ftc_enabled ? std::string(to_string(s.ftc_action)) : "off",
+                    describe_faults(s.faults, s.actuator_faults)});
+  }
+  std::vector<std::size_t> width(rows[0].size(), 0);
+  for (const auto& r : rows)
+    for (std::size_t c = 0; c < r.size(); ++c) width[c] = std::max(width[c], r[c].size());
+  std::string out;
+  for (const auto& r : rows) {
+    std::string line;
+    for (std::size_t c = 0; c < r.size(); ++c)
+      line += c + 1 < r.size() ? fmt::format("{:<{}}  ", r[c], width[c]) : r[c];
+    out += line + "\n";
+  }
+  return out;
 }
 
 std::vector<std::string> names(std::span<const std::string_view> list) {
@@ -256,7 +291,7 @@ int main(int argc, char** argv) {
                                    o.timeout_s);
           return kNoServer;
         }
-        for (const auto& s : statuses) std::cout << status_text(s, o.json) << (o.json ? "\n" : "");
+        std::cout << status_table(statuses, o.json);
         return kOk;
       }
       const auto s = c.wait_for_status(o.timeout());
