@@ -17,6 +17,7 @@ PACKAGES=(
   libspdlog-dev libfmt-dev # logging
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   tmux                     # the dashboard test drives susp dash in a real terminal
+  iproute2                 # ip netns: the simulated hosts of scripts/multi-host-demo.sh
   python3-matplotlib python3-numpy   # the paper report: figures and tables (system Python)
   python3-scipy                      # the scipy peer of the closed loop (scripts/peer/)
   clang-14 libclang-rt-14-dev        # libFuzzer targets (scripts/fuzz.sh)

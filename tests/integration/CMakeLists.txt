@@ -54,6 +54,14 @@ set_tests_properties(paper_demo_fast_secure PROPERTIES LABELS integration TIMEOU
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=230;PAPER_REPORT_ARGS=--require-claims"
   RESOURCE_LOCK suspftc_security_domain)
 
+# Daemons on two simulated hosts and a client on a third (network namespaces, their own
+# Cyclone config): every vehicle listed, a fault injected across hosts, records from both,
+# one server per vehicle id across hosts. Needs root: skipped (77) without it.
+add_test(NAME multi_host_demo
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/multi-host-demo.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} 179)
+set_tests_properties(multi_host_demo PROPERTIES LABELS integration TIMEOUT 120
+  SKIP_RETURN_CODE 77)
+
 # The command-fuzzing campaign (figures in the README); a bounded run is a test.
 add_executable(fuzz_commands fuzz_commands.cpp)
 target_link_libraries(fuzz_commands PRIVATE suspftc_dds suspftc_idl suspftc_warnings)
