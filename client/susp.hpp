@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "suspftc/dds/client.hpp"
 #include "suspftc/util/sample_time.hpp"
@@ -45,7 +46,14 @@ dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
                                bool subscribe_state, bool best_effort_state = false,
                                double controller_lease_s = 0.25);
 
-int run_dash(const CommonOptions& o, double refresh_hz);
+// One vehicle's status as text (several lines), or as one JSON object.
+std::string status_text(const ServerStatus& s, bool json);
+// The fleet, one aligned line per vehicle sorted by id, the column names first.
+std::vector<std::string> fleet_lines(std::vector<ServerStatus> all);
+// susp status --all: fleet_lines, or a JSON array of status_text objects.
+std::string status_table(std::vector<ServerStatus> all, bool json);
+
+int run_dash(const CommonOptions& o, double refresh_hz, bool fleet);
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
                 const std::string& scenario, double skyhook_n_s_m, double lease_s);
 int run_record(const CommonOptions& o, const std::string& out, double for_s);

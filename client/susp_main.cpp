@@ -71,72 +71,6 @@ int report(const CommonOptions& o, dds::ServiceClient& c, const std::optional<Co
   return kOk;
 }
 
-std::string status_text(const ServerStatus& s, bool json) {
-  const std::string t = sample_instant(s.step, s.sample_period_s);
-  if (json) {
-    return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}}})",
-        s.vehicle_id, to_string(s.pace), s.rtf_target, s.rtf_measured, s.paused ? "true" : "false",
-        s.halted ? "true" : "false", s.step, t, s.sample_period_s, to_string(s.mode),
-        s.ftc_enabled ? "true" : "false", s.detection_delay_s, to_string(s.ftc_action),
-        describe_faults(s.faults, s.actuator_faults), s.overruns, s.late_samples, s.solver_steps,
-        s.solver_failures, s.commands_accepted, s.commands_rejected, s.controller_fallbacks,
-        s.watchdog_trips, s.external_controller, s.state_readers, s.server.host, s.server.pid,
-        s.server.claimed_unix_ns);
-  }
-  return fmt::format(
-      "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
-      "  pace {}{}, measured RTF {:.2f}; overruns {}, late samples {}\n"
-      "  mode {}{}; ftc {} (delay {} s): {}\n"
-      "  faults: {}\n"
-      "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; controller "
-      "fallbacks {} (watchdog {})\n"
-      "  server: {}\n",
-      s.vehicle_id, s.halted ? "HALTED (reset to continue)" : (s.paused ? "paused" : "running"), t,
-      s.step, s.sample_period_s, to_string(s.pace),
-      s.rtf_target > 0 ? fmt::format(" x{}", s.rtf_target) : "", s.rtf_measured, s.overruns,
-      s.late_samples, to_string(s.mode),
-      s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
-      s.ftc_enabled ? "on" : "off", s.detection_delay_s, to_string(s.ftc_action),
-      describe_faults(s.faults, s.actuator_faults), s.solver_steps, s.solver_failures,
-      s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
-      describe(s.server));
-}
-
-// susp status --all: one line per vehicle, sorted by id, in aligned columns (or a JSON array).
-std::string status_table(std::vector<ServerStatus> all, bool json) {
-  std::sort(all.begin(), all.end(), [](const ServerStatus& a, const ServerStatus& b) {
-    return a.vehicle_id < b.vehicle_id;
-  });
-  if (json) {
-    std::string out = "[";
-    for (std::size_t i = 0; i < all.size(); ++i)
-      out += (i ? ",\n " : "") + status_text(all[i], true);
-    return out + "]\n";
-  }
-  std::vector<std::vector<std::string>> rows{
-      {"vehicle", "host", "pid", "state", "t [s]", "pace", "RTF", "mode", "ftc", "faults"}};
-  for (const ServerStatus& s : all) {
-    const std::string state = s.halted ? "HALTED" : (s.paused ? "paused" : "running");
-    rows.push_back({s.vehicle_id, s.server.host, std::to_string(s.server.pid), state,
-                    sample_instant(s.step, s.sample_period_s), std::string(to_string(s.pace)),
-                    fmt::format("{:.2f}", s.rtf_measured), std::string(to_string(s.mode)),
-                    s.ftc_enabled ? std::string(to_string(s.ftc_action)) : "off",
-                    describe_faults(s.faults, s.actuator_faults)});
-  }
-  std::vector<std::size_t> width(rows[0].size(), 0);
-  for (const auto& r : rows)
-    for (std::size_t c = 0; c < r.size(); ++c) width[c] = std::max(width[c], r[c].size());
-  std::string out;
-  for (const auto& r : rows) {
-    std::string line;
-    for (std::size_t c = 0; c < r.size(); ++c)
-      line += c + 1 < r.size() ? fmt::format("{:<{}}  ", r[c], width[c]) : r[c];
-    out += line + "\n";
-  }
-  return out;
-}
-
 std::vector<std::string> names(std::span<const std::string_view> list) {
   return {list.begin(), list.end()};
 }
@@ -252,6 +186,9 @@ int main(int argc, char** argv) {
   double refresh_hz = 10;
   auto* dash = app.add_subcommand("dash", "live terminal dashboard (q quits)");
   dash->add_option("--refresh", refresh_hz, "redraws per second")->check(CLI::Range(1.0, 60.0));
+  bool dash_fleet = false;
+  dash->add_flag("--fleet", dash_fleet,
+                 "every vehicle on the domain, one line each; Enter focuses one, Esc comes back");
 
   std::string law = "smc", level = "valve", scenario;
   double skyhook = 2500, lease_s = 0.25;
@@ -404,7 +341,7 @@ int main(int argc, char** argv) {
     if (run_until->parsed()) return verb("run-until", RunUntil{until});
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
     if (record->parsed()) return run_record(o, out, for_s);
-    if (dash->parsed()) return run_dash(o, refresh_hz);
+    if (dash->parsed()) return run_dash(o, refresh_hz, dash_fleet);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
   } catch (const dds::NotPermitted& e) {
     // The identity's DDS permissions do not allow this subcommand (a viewer injecting).

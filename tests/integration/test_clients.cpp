@@ -412,6 +412,59 @@ TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
   EXPECT_TRUE(gone) << "susp dash did not quit on q";
 }
 
+TEST(Susp, DashFleetListsEveryVehicleFocusesOneAndComesBackInTmux) {
+  const int domain = 174;
+  const auto dir = temp_dir("dash_fleet");
+  std::vector<std::unique_ptr<ChildProcess>> servers;
+  for (const char* v : {"car2", "car1", "truck-3"}) {
+    servers.push_back(std::make_unique<ChildProcess>(
+        SUSPD_PATH,
+        std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
+                                 "--vehicle", v, "--domain", std::to_string(domain)},
+        (dir / (std::string(v) + ".log")).string()));
+  }
+  TmuxSession dash("suspdash_fleet",
+                   std::string(SUSP_PATH) + " dash --fleet --domain " + std::to_string(domain),
+                   dir);
+  ASSERT_TRUE(dash.started());
+  auto has = [](const char* text) {
+    return [text](const std::string& s) { return s.find(text) != std::string::npos; };
+  };
+  // One line each, sorted by id, the first selected.
+  std::string screen = dash.wait_for(has("3 vehicle(s)"), 10s);
+  ASSERT_NE(screen.find("3 vehicle(s)"), std::string::npos) << screen;
+  const auto car1 = screen.find(" > car1 "), car2 = screen.find("car2 "),
+             truck = screen.find("truck-3 ");
+  ASSERT_NE(car1, std::string::npos) << screen;
+  ASSERT_NE(car2, std::string::npos) << screen;
+  ASSERT_NE(truck, std::string::npos) << screen;
+  EXPECT_LT(car1, car2);
+  EXPECT_LT(car2, truck);
+  // Down twice (an arrow and j), Enter: the truck's own view.
+  dash.send_keys("Down");
+  dash.send_keys("j");
+  screen = dash.wait_for(has(" > truck-3 "), 5s);
+  EXPECT_NE(screen.find(" > truck-3 "), std::string::npos) << screen;
+  dash.send_keys("Enter");
+  screen = dash.wait_for(has("ACTUATOR FORCE"), 5s);
+  EXPECT_NE(screen.find("vehicle truck-3"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("BODY"), std::string::npos) << screen;
+  // A vehicle whose server exits leaves the fleet; Esc comes back to it.
+  servers[0]->signal(SIGTERM);
+  EXPECT_EQ(servers[0]->wait(10s), 0);
+  dash.send_keys("Escape");
+  screen = dash.wait_for(has("2 vehicle(s)"), 5s);
+  EXPECT_NE(screen.find("2 vehicle(s)"), std::string::npos) << screen;
+  EXPECT_EQ(screen.find("car2 "), std::string::npos) << screen;
+  dash.send_keys("q");
+  bool gone = false;
+  for (int i = 0; i < 40 && !gone; ++i) {
+    std::this_thread::sleep_for(100ms);
+    gone = !dash.running();
+  }
+  EXPECT_TRUE(gone) << "susp dash --fleet did not quit on q";
+}
+
 TEST(Susp, DashShowsAHaltedVehicleItsStepTimeAndReasonUntilAReset) {
   const int domain = 137;
   const auto dir = temp_dir("dash_halt");

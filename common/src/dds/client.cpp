@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -142,28 +143,34 @@ std::optional<ServerStatus> ServiceClient::poll_status() {
   return im.status;
 }
 
-std::vector<ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds wait) {
+void ServiceClient::poll_fleet(std::map<std::string, ServerStatus>& fleet) {
   Impl& im = *impl_;
-  std::vector<ServerStatus> out;
-  const auto deadline = Clock::now() + wait;
   suspftc_msg_ServerStatus m;
-  while (Clock::now() < deadline) {
-    while (im.status_reader && im.status_reader->take(m)) {
+  bool valid = false, alive = true;
+  if (!im.status_reader) return;
+  while (im.status_reader->take_any(m, valid, alive)) {
+    const std::string id(get_string(m.vehicle_id));
+    if (valid) {
       Decoded<ServerStatus> st = from_msg(m);
-      if (!st) {
-        im.count_malformed("status: " + st.error());
-        continue;
-      }
-      auto it = std::find_if(out.begin(), out.end(),
-                             [&](const auto& s) { return s.vehicle_id == st->vehicle_id; });
-      if (it == out.end()) {
-        out.push_back(std::move(st.value()));
+      if (st) {
+        fleet[id] = std::move(st.value());
       } else {
-        *it = std::move(st.value());
+        im.count_malformed("status: " + st.error());
       }
     }
+    if (!alive) fleet.erase(id);  // its server exited or died (as in poll_status)
+  }
+}
+
+std::vector<ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds wait) {
+  std::map<std::string, ServerStatus> fleet;
+  const auto deadline = Clock::now() + wait;
+  while (Clock::now() < deadline) {
+    poll_fleet(fleet);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  std::vector<ServerStatus> out;
+  for (auto& [id, st] : fleet) out.push_back(std::move(st));
   return out;
 }
 

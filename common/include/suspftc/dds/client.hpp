@@ -5,6 +5,7 @@
 // be read (an unknown enumeration value) is skipped, counted and its reason kept: malformed().
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -49,6 +50,10 @@ class ServiceClient {
   // Every vehicle's status on the domain, collected for up to `wait` (servers' transient-local
   // statuses arrive at once after matching).
   std::vector<ServerStatus> all_statuses(std::chrono::milliseconds wait);
+  // Every vehicle's status so far, by id (non-blocking): the statuses that arrived since the
+  // last call update `fleet`, and a vehicle whose server exited or died leaves it. Note: it
+  // takes the statuses this client's poll_status() would see too.
+  void poll_fleet(std::map<std::string, ServerStatus>& fleet);
   // The newest status received so far, if any (non-blocking). A server that exits disposes
   // its status, and one that dies loses its liveliness: then none.
   std::optional<ServerStatus> poll_status();
