@@ -144,6 +144,12 @@ int main(int argc, char** argv) {
   auto* ftc = app.add_subcommand("ftc", "fault tolerance on or off");
   ftc->add_option("state", ftc_state, "on | off")->required()->check(CLI::IsMember({"on", "off"}));
   ftc->add_option("--delay", delay, "detection delay [s]")->check(CLI::NonNegativeNumber);
+  std::string ftc_source;
+  ftc->add_option("--source", ftc_source,
+                  "where the supervisor learns of sensor faults: truth (the fault model, after "
+                  "--delay) or detector (the fault detector's isolations); default: keep the "
+                  "current one (the scenario's ftc.source)")
+      ->check(CLI::IsMember({"truth", "detector"}));
   std::string pace_name;
   std::optional<double> rtf;
   auto* pace = app.add_subcommand("pace", "pacing");
@@ -333,7 +339,12 @@ int main(int argc, char** argv) {
       return report(o, c, c.send(command, o.timeout()));
     };
     if (mode->parsed()) return verb("mode", SetMode{*mode_from_string(mode_name)});
-    if (ftc->parsed()) return verb("ftc", SetFtc{ftc_state == "on", delay});
+    if (ftc->parsed()) {
+      std::optional<FtcSource> source;
+      if (!ftc_source.empty())
+        source = ftc_source == "detector" ? FtcSource::kDetector : FtcSource::kTruth;
+      return verb("ftc", SetFtc{ftc_state == "on", delay, source});
+    }
     if (pace->parsed()) return verb("pace", SetPace{*pace_from_string(pace_name), rtf});
     if (pause->parsed()) return verb("pause", Pause{});
     if (resume->parsed()) return verb("resume", Resume{});

@@ -378,6 +378,47 @@ TEST(Susp, ControlSmcInLockstepGivesTheInternalControllersCsvAndAKilledControlle
       << "the run did not end on the internal controller";
 }
 
+TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
+  const int domain = 180;
+  const auto dir = temp_dir("ftc_source");
+  ChildProcess server(SUSPD_PATH, {"--pace", "realtime", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  dds::ServiceClient watcher(o);
+  ASSERT_TRUE(watcher.wait_for_status(10s));
+  ASSERT_TRUE(watcher.wait_for_state_writer(10s));
+  const auto [rc_bad, text_bad] = susp(on(domain, {"ftc", "on", "--source", "oracle"}), dir);
+  EXPECT_EQ(rc_bad, 2) << text_bad;
+  EXPECT_NE(text_bad.find("oracle"), std::string::npos) << text_bad;
+  const auto [rc_ftc, text_ftc] = susp(on(domain, {"ftc", "on", "--source", "detector"}), dir);
+  ASSERT_EQ(rc_ftc, 0) << text_ftc;
+  EXPECT_NE(text_ftc.find("ftc on (source detector"), std::string::npos) << text_ftc;
+  const auto [rc_st, text_st] = susp(on(domain, {"status", "--json"}), dir);
+  EXPECT_NE(text_st.find(R"("ftc_source": "detector")"), std::string::npos) << text_st;
+
+  const auto [rc, text] =
+      susp(on(domain, {"inject", "--sensor", "heave", "--kind", "breakdown", "--at", "now"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  const std::uint64_t k = std::stoull(text.substr(text.find("step ") + 5));
+  // Ground truth with no delay would substitute at step k itself; the detector needs its
+  // residual to cross and hold first, then the observer's estimate takes over.
+  std::optional<std::uint64_t> at_fault, substituted;
+  StateSample in;
+  while (watcher.wait_state(in, 5s) && in.sample.step < k + 2000 && !substituted) {
+    const Sample& st = in.sample;
+    if (st.step == k) at_fault = static_cast<std::uint64_t>(st.ftc.action);
+    if (st.step >= k && st.ftc.action == FtcAction::kHeaveObserver) substituted = st.step;
+  }
+  ASSERT_TRUE(at_fault) << "no sample at the fault's step " << k;
+  EXPECT_EQ(*at_fault, static_cast<std::uint64_t>(FtcAction::kNominal));
+  ASSERT_TRUE(substituted) << "the detector did not isolate the heave breakdown within 0.2 s";
+  EXPECT_GT(*substituted, k);
+  std::printf("heave breakdown at step %llu, the observer substituted from step %llu\n",
+              static_cast<unsigned long long>(k), static_cast<unsigned long long>(*substituted));
+}
+
 TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
   const int domain = 135;
   const auto dir = temp_dir("dash");

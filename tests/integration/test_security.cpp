@@ -204,7 +204,7 @@ void expect_attack_refused(const std::string& name, std::function<dds::Participa
                       (dir / "server.log").string());
   auto op = client_as("operator", "op", true, true);  // watches the stream too
   ASSERT_TRUE(op.wait_for_status(20s)) << slurp(dir / "server.log");
-  const auto first = op.send(SetFtc{false, std::nullopt}, 20s);
+  const auto first = op.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
   ASSERT_TRUE(first && first->accepted) << "the legitimate operator was not served";
   // The attack goes on while the server serves the operator.
   const std::string result = attacker.result(30s);
@@ -213,7 +213,7 @@ void expect_attack_refused(const std::string& name, std::function<dds::Participa
   std::istringstream(result) >> sent >> matched;
   EXPECT_GT(sent, 0u) << name << ": " << result;
   EXPECT_EQ(matched, 0u) << name << ": the attacker's writers matched a server reader: " << result;
-  const auto barrier = op.send(SetFtc{false, std::nullopt}, 20s);
+  const auto barrier = op.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
   ASSERT_TRUE(barrier && barrier->accepted);
   const auto st = status_until(
       op, [](const ServerStatus& s) { return s.commands_accepted >= 2; }, 5s);
@@ -562,7 +562,7 @@ TEST(Security, WithOneCaForBothTheCveReproducesAndTheServersRoleCheckStillRefuse
   std::istringstream(result) >> sent >> matched;
   EXPECT_GT(sent, 0u) << result;
   EXPECT_GT(matched, 0u) << "with one CA the forged permissions were refused: " << result;
-  const auto barrier = op.send(SetFtc{false, std::nullopt}, 20s);
+  const auto barrier = op.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
   ASSERT_TRUE(barrier && barrier->accepted);
   const auto st = status_until(
       op, [](const ServerStatus& s) { return s.commands_accepted >= 1; }, 5s);
@@ -667,10 +667,10 @@ TEST(Security, ARecordedCommandReplayedLaterIsNotAcceptedAgain) {
   {
     auto op = client_as("operator", "op", false);
     // Matched first, so the recording holds the command itself, not the handshake only.
-    ASSERT_TRUE(op.send(SetFtc{false, std::nullopt}, 20s));
+    ASSERT_TRUE(op.send(SetFtc{false, std::nullopt, std::nullopt}, 20s));
     LoopbackRecorder rec(ports);
     if (!rec.ok()) GTEST_SKIP() << "recording loopback traffic needs CAP_NET_RAW";
-    const auto r = op.send(SetFtc{true, 0.0}, 20s);
+    const auto r = op.send(SetFtc{true, 0.0, std::nullopt}, 20s);
     ASSERT_TRUE(r && r->accepted);
     ASSERT_TRUE(counts(2));
     rec.stop();
@@ -684,7 +684,7 @@ TEST(Security, ARecordedCommandReplayedLaterIsNotAcceptedAgain) {
     for (const auto& d : recorded) bytes += d.second.size();
     std::cout << "[attack] replay to a live writer: " << sent << " datagrams (" << bytes
               << " bytes recorded)\n";
-    const auto barrier = op.send(SetFtc{false, std::nullopt}, 20s);
+    const auto barrier = op.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
     ASSERT_TRUE(barrier && barrier->accepted);
   }
   // Later, the operator gone.
@@ -694,7 +694,7 @@ TEST(Security, ARecordedCommandReplayedLaterIsNotAcceptedAgain) {
   std::size_t sent = 0;
   for (int i = 0; i < 3; ++i) sent += replay(recorded);
   auto op2 = client_as("operator", "op2", false);
-  const auto barrier = op2.send(SetFtc{false, std::nullopt}, 20s);
+  const auto barrier = op2.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
   ASSERT_TRUE(barrier && barrier->accepted);
   const auto st = counts(4);
   ASSERT_TRUE(st);

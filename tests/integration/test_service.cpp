@@ -215,7 +215,7 @@ TEST(Service, PauseStepRunUntilResumeAndReset) {
       client, [](const auto& s) { return s.step == 500 && s.paused; }, 5s);
   ASSERT_TRUE(st) << "run_until 0.05 did not stop at step 500";
   // And it stays there: a command handled later still finds the clock at step 500.
-  ack = client.send(SetFtc{false, std::nullopt}, 5s);
+  ack = client.send(SetFtc{false, std::nullopt, std::nullopt}, 5s);
   ASSERT_TRUE(ack && ack->accepted);
   EXPECT_EQ(ack->effect_step, 500u);
 
@@ -228,7 +228,7 @@ TEST(Service, PauseStepRunUntilResumeAndReset) {
   const std::uint64_t held = ack->effect_step;
   EXPECT_TRUE(status_until(
       client, [&](const auto& s) { return s.paused && s.step == held; }, 5s));
-  ack = client.send(SetFtc{false, std::nullopt}, 5s);
+  ack = client.send(SetFtc{false, std::nullopt, std::nullopt}, 5s);
   ASSERT_TRUE(ack && ack->accepted);
   EXPECT_EQ(ack->effect_step, held) << "the paused clock moved";
 

@@ -132,8 +132,9 @@ std::vector<Command> every_command() {
           Reset{},
           SetMode{ControllerMode::kPassive},
           SetMode{ControllerMode::kExternal},
-          SetFtc{true, 0.05},
-          SetFtc{false, std::nullopt},
+          SetFtc{true, 0.05, FtcSource::kDetector},
+          SetFtc{true, std::nullopt, FtcSource::kTruth},
+          SetFtc{false, std::nullopt, std::nullopt},
           SetPace{Pace::kRealtime, 2.5},
           SetPace{Pace::kLockstep, std::nullopt}};
 }
@@ -184,6 +185,7 @@ TEST(Messages, AckEventAndStatusRoundTrip) {
   st.faults[3] = 0b0100000;
   st.actuator_faults[1] = 0b01010;  // fl: leakage and gain_loss
   st.ftc_action = FtcAction::kHeaveObserver;
+  st.ftc_source = FtcSource::kDetector;
   st.overruns = 1;
   st.late_samples = 2;
   st.solver_steps = 3;

@@ -41,7 +41,7 @@ TEST(World, TheStatusFollowsTheSupervisorWhenTheTimelineSwitchesFtcOn) {
   EXPECT_TRUE(st.ftc_enabled);
   EXPECT_EQ(st.ftc_action, FtcAction::kHeaveObserver);
   // A command changes the same flag.
-  EXPECT_TRUE(w.apply(SetFtc{false, 0.5}).accepted);
+  EXPECT_TRUE(w.apply(SetFtc{false, 0.5, std::nullopt}).accepted);
   EXPECT_FALSE(w.status().ftc_enabled);
   EXPECT_EQ(w.status().detection_delay_s, 0.5);
 }
@@ -121,7 +121,13 @@ TEST(World, StepRunUntilPauseAndResumeBudgets) {
 TEST(World, AHaltRefusesToAdvanceUntilAResetWhichKeepsTheLiveFtcSetting) {
   World w(coarse(), Pace::kFast, 1.0);
   advance(w, 2);
-  ASSERT_TRUE(w.apply(SetFtc{true, 0.25}).accepted);
+  ASSERT_TRUE(w.apply(SetFtc{true, 0.25, std::nullopt}).accepted);
+  EXPECT_EQ(w.status().ftc_source, FtcSource::kTruth) << "the scenario's source";
+  const CommandResult to_detector = w.apply(SetFtc{true, std::nullopt, FtcSource::kDetector});
+  ASSERT_TRUE(to_detector.accepted);
+  EXPECT_EQ(to_detector.reason, "ftc on (source detector, detection delay 0.25 s)");
+  EXPECT_EQ(w.status().ftc_source, FtcSource::kDetector);
+  EXPECT_EQ(w.sim().ftc_source(), FtcSource::kDetector);
   w.halt("unexpected error at t = 0.2 s (step 2): disk full");
   EXPECT_TRUE(w.halted());
   EXPECT_FALSE(w.may_advance());
@@ -137,6 +143,7 @@ TEST(World, AHaltRefusesToAdvanceUntilAResetWhichKeepsTheLiveFtcSetting) {
   EXPECT_EQ(w.sim().scenario().seed, 99u);
   EXPECT_TRUE(w.ftc_enabled());
   EXPECT_EQ(w.detection_delay_s(), 0.25);
+  EXPECT_EQ(w.status().ftc_source, FtcSource::kDetector) << "a live setting, as enabled is";
   EXPECT_FALSE(w.may_advance()) << "back at step 0, paused: a resume runs it";
   EXPECT_TRUE(w.apply(Resume{}).accepted);
   EXPECT_TRUE(w.may_advance());

@@ -309,6 +309,14 @@ Decoded<Command> control_command(const suspftc_msg_ControlCommand& m) {
     SetFtc c;
     c.enabled = text == "on";
     if (!(n < 0.0)) c.detection_delay_s = n;
+    const std::string_view source = get_string(m.ftc_source);
+    if (source == "truth") {
+      c.source = FtcSource::kTruth;
+    } else if (source == "detector") {
+      c.source = FtcSource::kDetector;
+    } else if (!source.empty()) {
+      return Malformed{"ftc source: " + not_one_of(source, "an ftc source", {"truth", "detector"})};
+    }
     return Command{c};
   }
   if (verb == "pace") {
@@ -361,6 +369,7 @@ void to_msg(const CommandHeader& h, const Command& c, suspftc_msg_ControlCommand
                    verb("ftc");
                    put_string(out.text, f.enabled ? "on" : "off");
                    out.number = f.detection_delay_s.value_or(-1.0);
+                   put_string(out.ftc_source, f.source ? to_string(*f.source) : "");
                  },
                  [&](const SetPace& p) {
                    verb("pace");
@@ -444,6 +453,7 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   for (int i = 0; i < kNumSensors; ++i) out.faults[i] = s.faults[i];
   for (int i = 0; i < kNumCorners; ++i) out.actuator_faults[i] = s.actuator_faults[i];
   out.ftc_action = static_cast<std::uint8_t>(s.ftc_action);
+  out.ftc_source = static_cast<std::uint8_t>(s.ftc_source);
   put_string(out.external_controller, s.external_controller);
   put_string(out.server_host, s.server.host);
   out.server_pid = s.server.pid;
@@ -458,6 +468,10 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   if (!p) return Malformed{"pace: " + not_a_pace(pace)};
   if (auto why = check_mode(m.controller_mode)) return Malformed{*why};
   if (auto why = check_ftc_action(m.ftc_action)) return Malformed{*why};
+  if (m.ftc_source > static_cast<std::uint8_t>(FtcSource::kDetector))
+    return Malformed{fmt::format("ftc_source: {} is not an ftc source (expected 0 truth or 1 "
+                                 "detector)",
+                                 m.ftc_source)};
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
   if (auto why = read_actuator_faults(m.actuator_faults, s.actuator_faults)) return Malformed{*why};
   s.vehicle_id = get_string(m.vehicle_id);
@@ -467,6 +481,7 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   s.mode = static_cast<ControllerMode>(m.controller_mode);
   s.ftc_enabled = flag(m.ftc_enabled);
   s.ftc_action = static_cast<FtcAction>(m.ftc_action);
+  s.ftc_source = static_cast<FtcSource>(m.ftc_source);
   s.external_controller = get_string(m.external_controller);
   s.server = ServerIdentity{std::string(get_string(m.server_host)), m.server_pid,
                             m.server_claimed_unix_ns};

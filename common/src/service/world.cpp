@@ -192,12 +192,14 @@ CommandResult World::apply(const Command& command) {
             // Live settings of the supervisor outlive the reset, as the pace does.
             const bool ftc = sim_->ftc_enabled();
             const double delay = sim_->detection_delay_s();
+            const FtcSource source = sim_->ftc_source();
             try {
               sim_ = std::make_unique<Simulation>(with_seed(scenario_, c.seed));
             } catch (const std::exception& e) {
               return reject(e.what());
             }
             sim_->set_ftc(ftc);
+            sim_->set_ftc_source(source);
             sim_->set_detection_delay(delay);
             halt_reason_.clear();
             step_budget_.reset();
@@ -217,7 +219,9 @@ CommandResult World::apply(const Command& command) {
             }
             sim_->set_ftc(c.enabled);
             if (c.detection_delay_s) sim_->set_detection_delay(*c.detection_delay_s);
-            return accept(fmt::format("ftc {} (detection delay {} s)", c.enabled ? "on" : "off",
+            if (c.source) sim_->set_ftc_source(*c.source);
+            return accept(fmt::format("ftc {} (source {}, detection delay {} s)",
+                                      c.enabled ? "on" : "off", to_string(sim_->ftc_source()),
                                       sim_->detection_delay_s()));
           },
           [&](const SetPace& c) -> CommandResult {
@@ -262,6 +266,7 @@ ServerStatus World::status() const {
   st.faults = sim_->last_sample().faults;
   st.actuator_faults = sim_->last_sample().actuator_faults;
   st.ftc_action = sim_->last_sample().ftc.action;
+  st.ftc_source = sim_->ftc_source();
   st.solver_steps = static_cast<std::uint64_t>(sim_->integrator_stats().steps);
   st.solver_failures = counters_.solver_failures;
   st.commands_accepted = counters_.commands_accepted;

@@ -164,7 +164,7 @@ const Sample& Simulation::begin_step() {
     last_fdi_alarms_ = fdi.alarms;
   }
   const FtcStatus ftc = supervisor_.update(
-      t, scenario_.ftc.source == FtcSource::kDetector ? fdi.isolated : active, actuator_active);
+      t, supervisor_.source() == FtcSource::kDetector ? fdi.isolated : active, actuator_active);
   if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});
   last_ftc_ = ftc;
   // What the supervisor knows of the actuators, for the cascade's allocation and layer 2.

@@ -68,7 +68,9 @@ class FtcSupervisor {
 
   void set_enabled(bool enabled) { config_.enabled = enabled; }
   void set_detection_delay(double delay_s) { config_.detection_delay_s = delay_s; }
+  void set_source(FtcSource source) { config_.source = source; }
   bool enabled() const { return config_.enabled; }
+  FtcSource source() const { return config_.source; }
   double detection_delay_s() const { return config_.detection_delay_s; }
   void reset();
 

@@ -12,6 +12,7 @@
 
 #include "suspftc/control/controller.hpp"
 #include "suspftc/control/external.hpp"
+#include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/util/decoded.hpp"
@@ -68,6 +69,7 @@ struct SetMode {
 struct SetFtc {
   bool enabled = true;
   std::optional<double> detection_delay_s;  // none: keep the current delay
+  std::optional<FtcSource> source;          // none: keep the current source
   bool operator==(const SetFtc&) const = default;
 };
 struct SetPace {

@@ -68,6 +68,7 @@ struct ServerStatus {
   FaultMask faults{};                   // at the last sample
   ActuatorFaultMask actuator_faults{};  // at the last sample
   FtcAction ftc_action = FtcAction::kOff;
+  FtcSource ftc_source = FtcSource::kTruth;  // where the supervisor learns of sensor faults
   // Realtime pacing, counted at the published samples: more than one publish period after
   // their deadline (overruns), and after it at all (late samples).
   std::uint64_t overruns = 0;

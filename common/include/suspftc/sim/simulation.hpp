@@ -137,6 +137,8 @@ class Simulation {
   }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
+  void set_ftc_source(FtcSource source) { supervisor_.set_source(source); }
+  FtcSource ftc_source() const { return supervisor_.source(); }
   // The supervisor's own setting, however it was last changed (a command or the timeline).
   bool ftc_enabled() const { return supervisor_.enabled(); }
   double detection_delay_s() const { return supervisor_.detection_delay_s(); }
