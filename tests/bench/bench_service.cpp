@@ -28,6 +28,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -252,6 +253,50 @@ int main(int argc, char** argv) {
         "fallbacks %llu\n",
         static_cast<unsigned long long>(steps), wall, static_cast<double>(steps) / wall,
         1e6 * wall / static_cast<double>(steps),
+        static_cast<unsigned long long>(status ? status->controller_fallbacks : 0));
+  }
+
+  // The same round trip answered on Cyclone's receive thread (ServiceClient::on_state): one
+  // thread hand-off fewer on the controller's side, as ddsperf's pong answers in its listener.
+  if (want("lockstep-listener")) {
+    const int domain = 152;
+    ChildProcess server(SUSPD_PATH,
+                        {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                         "controller.mode=external", "--paused", "--controller-timeout", "5",
+                         "--domain", std::to_string(domain)},
+                        log_dir + "/lockstep_listener.log");
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.client_id = "bench-controller";
+    dds::ServiceClient client(o);
+    if (!client.wait_for_status(10s) || !client.wait_for_actuator_reader(5s) ||
+        !readers_matched(client, 1, 10s)) {
+      std::cerr << "no server\n";
+      return 4;
+    }
+    std::atomic<std::uint64_t> steps{0};
+    const ExternalCommand closed;  // valve level, zero inputs
+    client.on_state([&](const StateSample& st) {
+      client.send_actuator(st.sample.step, closed);
+      steps.fetch_add(1, std::memory_order_relaxed);
+    });
+    if (!client.send(Resume{}, 5s)) {
+      std::cerr << "no server\n";
+      return 4;
+    }
+    const auto start = Clock::now();
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::min(seconds, 10.0)));
+    const std::uint64_t n = steps.load();
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    client.on_state(nullptr);
+    const auto status = client.poll_status();
+    server.signal(SIGTERM);
+    server.wait(10s);
+    std::printf(
+        "lockstep, trivial controller answering in the receive thread: %llu steps in %.2f s = "
+        "%.0f steps/s (%.1f us per round trip), fallbacks %llu\n",
+        static_cast<unsigned long long>(n), wall, static_cast<double>(n) / wall,
+        1e6 * wall / static_cast<double>(n),
         static_cast<unsigned long long>(status ? status->controller_fallbacks : 0));
   }
 

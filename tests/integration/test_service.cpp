@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -22,6 +23,7 @@ using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::RawCommands;
 using suspftc::testing::slurp;
+using suspftc::testing::state_readers_at_least;
 using suspftc::testing::status_until;
 std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_it", name);
@@ -431,6 +433,37 @@ TEST(Lockstep, ASecondControllerIsRefusedAndToldWhy) {
   EXPECT_NE(ack->reason.find("driven by controller 'first'"), std::string::npos) << ack->reason;
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0);
+}
+
+TEST(Lockstep, AControllerAnsweringOnTheReceiveThreadDrivesEveryStepInOrder) {
+  const int domain = 181;
+  const auto dir = temp_dir("on_state");
+  // Lockstep until t = 0.2 s: 2 001 samples, each answered before the next is computed.
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--until", "0.2", "--paused",
+                       "--controller-timeout", "5", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto ctl = make_client(domain, "reactive");
+  ASSERT_TRUE(ctl.wait_for_status(10s));
+  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
+  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  std::mutex m;
+  std::vector<std::uint64_t> steps;
+  ctl.on_state([&](const StateSample& st) {
+    ctl.send_actuator(st.sample.step, ExternalCommand{});
+    std::lock_guard<std::mutex> lock(m);
+    steps.push_back(st.sample.step);
+  });
+  ASSERT_TRUE(state_readers_at_least(ctl, 1, 10s));
+  ASSERT_TRUE(ctl.send(Resume{}, 5s));
+  EXPECT_EQ(server.wait(20s), 0) << slurp(dir / "server.log");
+  ctl.on_state(nullptr);
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_EQ(steps.size(), 2001u);
+  for (std::size_t i = 0; i < steps.size(); ++i) ASSERT_EQ(steps[i], i);
+  const std::string log = slurp(dir / "server.log");
+  EXPECT_NE(log.find("external control: 2001 answers applied"), std::string::npos) << log;
 }
 
 TEST(Service, AClientWithNoServerTimesOut) {

@@ -49,6 +49,20 @@ struct ServiceClient::Impl {
   void count_malformed(const std::string& reason) {
     if (malformed.count++ == 0) malformed.first_reason = reason;
   }
+  bool take_state(StateSample& out) {
+    if (!state_reader) return false;
+    while (state_reader->take(state_msg)) {
+      if (!ours(get_string(state_msg.vehicle_id))) continue;
+      Decoded<StateSample> s = from_msg(state_msg);
+      if (!s) {
+        count_malformed(fmt::format("state step {}: {}", state_msg.step, s.error()));
+        continue;
+      }
+      out = std::move(s.value());
+      return true;
+    }
+    return false;
+  }
   bool ours(std::string_view vehicle) const { return vehicle == options.vehicle_id; }
   CommandHeader header() { return {options.vehicle_id, next_command_id++, options.client_id}; }
   NotPermitted not_permitted(const Topic& t, bool publish) const {
@@ -86,6 +100,9 @@ struct ServiceClient::Impl {
 
   ClientOptions options;
   DomainTopics topics;  // first, so its participant outlives (and deletes) the endpoints
+  // on_state's handler; declared before the reader, so that the reader (and its listener) is
+  // deleted first.
+  std::function<void(const StateSample&)> state_handler;
   std::optional<Reader<suspftc_msg_VehicleState>> state_reader;
   std::optional<Reader<suspftc_msg_CommandAck>> ack_reader;
   std::optional<Reader<suspftc_msg_SimEventMsg>> event_reader;
@@ -259,19 +276,27 @@ bool ServiceClient::wait_for_event_writer(std::chrono::milliseconds timeout) con
 }
 
 bool ServiceClient::take_state(StateSample& out) {
+  return impl_->take_state(out);
+}
+
+void ServiceClient::on_state(std::function<void(const StateSample&)> handler) {
   Impl& im = *impl_;
-  if (!im.state_reader) return false;
-  while (im.state_reader->take(im.state_msg)) {
-    if (!im.ours(get_string(im.state_msg.vehicle_id))) continue;
-    Decoded<StateSample> s = from_msg(im.state_msg);
-    if (!s) {
-      im.count_malformed(fmt::format("state step {}: {}", im.state_msg.step, s.error()));
-      continue;
-    }
-    out = std::move(s.value());
-    return true;
+  if (!im.state_reader) throw im.not_permitted(im.topics.state, false);
+  dds_listener_t* l = nullptr;
+  const bool install = static_cast<bool>(handler);
+  if (install) {
+    im.state_handler = std::move(handler);
+    l = dds_create_listener(&im);  // the Impl stays put when the client moves
+    dds_lset_data_available(l, [](dds_entity_t, void* arg) {
+      auto& in = *static_cast<Impl*>(arg);
+      StateSample s;
+      while (in.take_state(s)) in.state_handler(s);
+    });
   }
-  return false;
+  const dds_return_t rc = dds_set_listener(im.state_reader->get(), l);
+  if (l) dds_delete_listener(l);
+  check(rc, "dds_set_listener");
+  if (!install) im.state_handler = nullptr;
 }
 
 bool ServiceClient::wait_state(StateSample& out, std::chrono::milliseconds timeout) {

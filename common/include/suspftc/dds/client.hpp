@@ -5,6 +5,7 @@
 // be read (an unknown enumeration value) is skipped, counted and its reason kept: malformed().
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -90,6 +91,11 @@ class ServiceClient {
   bool wait_for_state_writer(std::chrono::milliseconds timeout) const;
   bool wait_for_event_writer(std::chrono::milliseconds timeout) const;
 
+  // Calls `handler` with each state sample of this vehicle on Cyclone's receive thread, as it
+  // arrives (instead of take_state/wait_state): a reactive controller answers one thread
+  // hand-off sooner. The handler must be quick and may call send_actuator; nullptr removes it.
+  // Not with take_state/wait_state at the same time.
+  void on_state(std::function<void(const StateSample&)> handler);
   bool take_state(StateSample& out);  // false: none waiting
   bool wait_state(StateSample& out, std::chrono::milliseconds timeout);
   bool take_event(EventReport& out);
