@@ -1,4 +1,5 @@
-// susp record: every state sample at the nominal rate into a CSV with the server's columns.
+// susp record: every state sample at the nominal rate into a CSV with the server's columns, or
+// a MAT file with the same signals (io/recorder.hpp).
 // Reliable subscription with a deep history, so nothing is lost at the nominal rate; the
 // file ends with "# gaps: none" or one "# gap: ..." line per gap, so a gap is never silent.
 // A vehicle that halts cannot advance again before a reset: the recording ends there, with
@@ -13,7 +14,7 @@
 #include <vector>
 
 #include "susp.hpp"
-#include "suspftc/io/csv_recorder.hpp"
+#include "suspftc/io/recorder.hpp"
 
 namespace suspftc::cli {
 namespace {
@@ -23,7 +24,7 @@ extern "C" void on_record_signal(int) {
 }
 }  // namespace
 
-int run_record(const CommonOptions& o, const std::string& out, double for_s) {
+int run_record(const CommonOptions& o, const std::string& out, RecordFormat format, double for_s) {
   using namespace std::chrono_literals;
   auto client = make_client(o, "record", true);
   const auto status = client.wait_for_status(o.timeout());
@@ -38,7 +39,12 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
   client.wait_for_event_writer(o.timeout());
   std::signal(SIGINT, on_record_signal);
   std::signal(SIGTERM, on_record_signal);
-  CsvRecorder rec(out);
+  RecordingInfo info;
+  info.source = "susp record";
+  info.vehicle_id = o.vehicle;
+  info.sample_period_s = status->sample_period_s;
+  const std::unique_ptr<Recorder> recorder = make_recorder(out, format, info);
+  Recorder& rec = *recorder;
   std::cerr << fmt::format("susp record: recording vehicle '{}' to {}\n", o.vehicle, out);
   double ts = status->sample_period_s;
   std::uint64_t rows = 0, prev = 0, increment = 0;
@@ -151,10 +157,16 @@ int run_record(const CommonOptions& o, const std::string& out, double for_s) {
     for (const auto& g : gaps) rec.comment(g);
   }
   if (halt) rec.comment(halt_text(*halt, ts));
-  rec.flush();
+  rec.close();
   if (halt)
     std::cerr << fmt::format("susp record: vehicle '{}' {}\n", o.vehicle, halt_text(*halt, ts));
   std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rows, out, gaps.size());
+  if (o.json) {
+    std::cout << fmt::format(
+        R"({{"out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}}})"
+        "\n",
+        out, to_string(format), rows, gaps.size(), halt ? "true" : "false");
+  }
   return halt ? kHalted : kOk;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "suspftc/dds/client.hpp"
+#include "suspftc/io/recorder.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc::cli {
@@ -48,6 +49,6 @@ dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
 int run_dash(const CommonOptions& o, double refresh_hz);
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
                 const std::string& scenario, double skyhook_n_s_m, double lease_s);
-int run_record(const CommonOptions& o, const std::string& out, double for_s);
+int run_record(const CommonOptions& o, const std::string& out, RecordFormat format, double for_s);
 
 }  // namespace suspftc::cli

@@ -202,9 +202,12 @@ int main(int argc, char** argv) {
 
   std::string out;
   double for_s = 0;
-  auto* record =
-      app.add_subcommand("record", "record the state stream to CSV, every sample, none lost");
-  record->add_option("--out", out, "CSV file")->required();
+  auto* record = app.add_subcommand(
+      "record", "record the state stream to CSV or MAT, every sample, none lost");
+  std::optional<std::string> record_format;
+  record->add_option("--out", out, "the file: CSV, or MAT 7.3 for a .mat name")->required();
+  record->add_option("--format", record_format,
+                     "csv | mat (default: mat for a .mat name, else csv)");
   record
       ->add_option("--for", for_s,
                    "sim seconds to record (default: until the server stops, the vehicle halts, or "
@@ -365,7 +368,7 @@ int main(int argc, char** argv) {
     if (step->parsed()) return verb("step", StepN{steps});
     if (run_until->parsed()) return verb("run-until", RunUntil{until});
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
-    if (record->parsed()) return run_record(o, out, for_s);
+    if (record->parsed()) return run_record(o, out, record_format_for(out, record_format), for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
   } catch (const dds::NotPermitted& e) {

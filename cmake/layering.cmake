@@ -7,6 +7,8 @@
 #     as what their consumers link,
 #   - a module other than solvers compiles against SUNDIALS (links it, or reaches it as a
 #     usage requirement rather than privately through solvers),
+#   - a module other than io compiles against libmatio or HDF5 (the MAT recordings: io links
+#     them privately),
 #   - the module targets link each other in a cycle,
 #   - a module's header includes a module its target does not reach publicly, or a module's
 #     source one its target does not link: the include paths are shared, so the build would not
@@ -18,6 +20,7 @@ set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io 
 set(SUSPFTC_NO_SUNDIALS util model faults control estimation integrate config cli)
 set(SUSPFTC_DDS_PATTERN "cyclonedds|ddsc|suspftc_idl|suspftc_dds")
 set(SUSPFTC_SUNDIALS_PATTERN "sundials")
+set(SUSPFTC_MATIO_PATTERN "(^|::|/lib)matio|hdf5")  # not estimation
 
 # The items a target links, as written, without CMake's directory markers (::@...). A headers
 # only (INTERFACE) library links nothing itself: its LINK_LIBRARIES are its interface's.
@@ -155,6 +158,10 @@ function(_suspftc_check_includes module kind files allowed)
       elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](dds/|suspftc\\.h)" AND NOT module STREQUAL "dds")
         message(FATAL_ERROR "layering: ${rel} includes Cyclone or the wire types, which only "
                             "the dds module sees: ${line}")
+      elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](matio|hdf5|H5)[a-zA-Z_]*\\.h"
+             AND NOT (module STREQUAL "io" AND kind STREQUAL "at all"))
+        message(FATAL_ERROR "layering: ${rel} includes libmatio or HDF5, which only the io "
+                            "module's sources see: ${line}")
       elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](cvode|sundials|nvector|sunlinsol|sunmatrix)/"
              AND NOT (module STREQUAL "solvers" AND kind STREQUAL "at all"))
         message(FATAL_ERROR "layering: ${rel} includes SUNDIALS, which only the solvers "
@@ -182,6 +189,15 @@ function(suspftc_check_layering)
                       "compiles against SUNDIALS, which is solvers' own")
     endif()
   endforeach()
+  foreach(m IN LISTS modules)
+    if(NOT m STREQUAL "io")
+      _suspftc_forbid(suspftc_${m} USAGE "${SUSPFTC_MATIO_PATTERN}"
+                      "compiles against libmatio, which is io's own")
+    endif()
+  endforeach()
+  # io's users link libmatio as part of io only, never as a usage requirement.
+  _suspftc_forbid(suspftc_io INTERFACE "${SUSPFTC_MATIO_PATTERN}"
+                  "hands libmatio to its users, which should reach it privately")
   # Headers may include what the module reaches publicly, sources what it compiles against.
   foreach(m IN LISTS modules)
     suspftc_reach(suspftc_${m} INTERFACE p)

@@ -71,10 +71,16 @@ suspftc_module(sim
   PUBLIC suspftc_config suspftc_model suspftc_control suspftc_faults suspftc_estimation
          suspftc_integrate
   PRIVATE suspftc_solvers suspftc_util fmt::fmt)
+# Recordings: CSV, and MAT 7.3 files through libmatio (and the HDF5 it writes them with),
+# both private: the headers say nothing of either library.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 suspftc_module(io
-  SOURCES src/io/csv_recorder.cpp
+  SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp
   PUBLIC suspftc_sim
-  PRIVATE fmt::fmt)
+  PRIVATE suspftc_util fmt::fmt PkgConfig::MATIO)
+# The code version a MAT file's meta records: the campaign's header, below.
+target_include_directories(suspftc_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # World control: commands, live faults, the status; no DDS.
 suspftc_module(service
   SOURCES src/service/world.cpp
@@ -95,6 +101,7 @@ add_custom_target(suspftc_version
   BYPRODUCTS ${SUSPFTC_VERSION_HEADER}
   VERBATIM)
 add_dependencies(suspftc_campaign suspftc_version)
+add_dependencies(suspftc_io suspftc_version)
 target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # The DDS layer: RAII owners of Cyclone entities, QoS, the message <-> domain conversion, and

@@ -24,6 +24,7 @@
 #include "suspftc/campaign/campaign.hpp"
 #include "suspftc/cli/command_line.hpp"
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/io/recorder.hpp"
 #include "suspftc/util/sample_time.hpp"
 #include "vehicle_node.hpp"
 
@@ -50,6 +51,7 @@ struct Options {
   std::optional<double> publish_rate_hz;
   std::optional<double> until_s;
   std::string record;
+  std::optional<std::string> record_format;  // --format; default: by the --record extension
   std::vector<std::string> sets;
   bool quiet = false;
   bool paused = false;
@@ -185,6 +187,14 @@ int run(const Options& opt) {
   no.publish_rate_hz = opt.publish_rate_hz;
   no.until_s = opt.until_s;
   no.record_path = opt.record;
+  if (opt.record_format && opt.record.empty()) {
+    throw std::invalid_argument(
+        fmt::format("--format {}: expected with --record FILE, the file it is the format of",
+                    *opt.record_format));
+  }
+  if (!opt.record.empty()) no.record_format = record_format_for(opt.record, opt.record_format);
+  no.scenario_file = opt.scenario;
+  no.overrides = opt.sets;
   no.start_paused = opt.paused;
   no.controller_timeout_s = opt.controller_timeout_s;
   no.realtime_priority = opt.realtime_priority;
@@ -287,7 +297,10 @@ int main(int argc, char** argv) {
   app.add_option("--until", opt.until_s,
                  "stop after the sample at this sim time [s] (default: run until a signal)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--record", opt.record, "write every recorded sample to this CSV file");
+  app.add_option("--record", opt.record,
+                 "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name");
+  app.add_option("--format", opt.record_format,
+                 "the --record file's format: csv | mat (default: mat for a .mat name, else csv)");
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
   app.add_option("--controller-timeout", opt.controller_timeout_s,

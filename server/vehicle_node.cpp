@@ -39,7 +39,15 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
                            kStateQueueDepth);
   if (!options_.record_path.empty()) {
     try {
-      recorder_.emplace(options_.record_path);
+      RecordingInfo info;
+      info.source = "suspd";
+      info.vehicle_id = options_.vehicle_id;
+      info.sample_period_s = scenario.sample_period_s;
+      info.scenario = scenario.name;
+      info.scenario_file = options_.scenario_file;
+      info.seed = scenario.seed;
+      info.overrides = options_.overrides;
+      recorder_ = make_recorder(options_.record_path, options_.record_format, info);
     } catch (const std::runtime_error& e) {
       throw std::invalid_argument(fmt::format("--record: {}", e.what()));  // bad input
     }
@@ -228,7 +236,16 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       if (again) port_.wait_for_commands(50ms);  // failing while halted: do not spin
     }
   }
-  if (recorder_) recorder_->flush();
+  // The file complete (a MAT file's legends and meta). A failure is the loop's kind of error:
+  // logged; a batch run ends with 3, the daemon (which served on) exits as it would.
+  if (recorder_) {
+    try {
+      recorder_->close();
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      summary.runtime_failed = summary.runtime_failed || last_step_.has_value();
+    }
+  }
   state_publisher_->drain();  // the final status follows the last state
   publish_status(true);
   summary.steps = world_.sim().step_index();

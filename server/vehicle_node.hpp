@@ -7,8 +7,10 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "external_control.hpp"
 #include "pacing.hpp"
@@ -16,7 +18,7 @@
 #include "rejection_log.hpp"
 #include "state_publisher.hpp"
 #include "suspftc/dds/server.hpp"
-#include "suspftc/io/csv_recorder.hpp"
+#include "suspftc/io/recorder.hpp"
 #include "suspftc/service/world.hpp"
 
 namespace suspftc {
@@ -29,7 +31,11 @@ struct NodeOptions {
   std::optional<double> publish_rate_hz;  // default: every sample
   std::optional<double> until_s;          // stop after the sample at this sim time
   std::string record_path;
-  bool start_paused = false;  // wait for resume / step / run_until
+  RecordFormat record_format = RecordFormat::kCsv;
+  // What a MAT record's meta says of the run besides the scenario itself.
+  std::string scenario_file;           // "" for the built-in scenario
+  std::vector<std::string> overrides;  // --set key=value, in order
+  bool start_paused = false;           // wait for resume / step / run_until
   // External controller silent this long in wall-clock time: fall back. The outer bound (a
   // controller that never answers; in lockstep one that hangs alive); the watchdog
   // (controller.watchdog_periods, simulation time) and a lost writer trip sooner.
@@ -94,7 +100,7 @@ class VehicleNode {
   std::optional<std::uint64_t> last_step_;  // --until
   dds::ServerPort port_;
   std::optional<StatePublisher> state_publisher_;  // after the port: it stops first
-  std::optional<CsvRecorder> recorder_;
+  std::unique_ptr<Recorder> recorder_;
   SteadyPaceClock clock_;
   Pacer pacer_;
   Pace clock_pace_;    // the pace the pacer was last based for

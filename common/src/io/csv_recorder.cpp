@@ -39,6 +39,7 @@ CsvRecorder::~CsvRecorder() {
 }
 
 void CsvRecorder::write(const Sample& s) {
+  if (!file_) throw std::logic_error(fmt::format("record file {} written after close", path_));
   char* p = line_.data();
   char* const end = line_.data() + line_.size() - 2;
   auto put = [&](double v) {
@@ -92,11 +93,24 @@ void CsvRecorder::write(const Sample& s) {
 }
 
 void CsvRecorder::comment(std::string_view text) {
+  if (!file_) return;
   std::fprintf(file_, "# %.*s\n", static_cast<int>(text.size()), text.data());
 }
 
 void CsvRecorder::flush() {
-  std::fflush(file_);
+  if (file_) std::fflush(file_);
+}
+
+void CsvRecorder::close() {
+  if (!file_) return;
+  const bool ok = std::fflush(file_) == 0;
+  const int error = errno;
+  std::fclose(file_);
+  file_ = nullptr;
+  if (!ok) {
+    throw std::runtime_error(
+        fmt::format("write to record file {} failed: {}", path_, std::strerror(error)));
+  }
 }
 
 }  // namespace suspftc

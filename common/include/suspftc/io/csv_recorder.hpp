@@ -10,23 +10,26 @@
 #include <string>
 #include <vector>
 
+#include "suspftc/io/recorder.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
 
 std::vector<std::string> csv_columns();
 
-class CsvRecorder {
+class CsvRecorder final : public Recorder {
  public:
   explicit CsvRecorder(const std::string& path);  // throws std::runtime_error naming the path
-  ~CsvRecorder();
+  ~CsvRecorder() override;
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;
 
-  void write(const Sample& s);
-  void comment(std::string_view text);  // a line "# text" (readers: comment='#')
-  void flush();
-  std::uint64_t rows() const { return rows_; }
+  void write(const Sample& s) override;
+  void comment(std::string_view text) override;  // a line "# text" (readers: comment='#')
+  void flush() override;
+  void close() override;
+  std::uint64_t rows() const override { return rows_; }
+  const std::string& path() const override { return path_; }
 
  private:
   std::FILE* file_ = nullptr;

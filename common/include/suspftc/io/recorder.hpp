@@ -1,0 +1,64 @@
+#pragma once
+// A recording of the sampled run: one row per recorded sample, in CSV or in a MATLAB file
+// (both documented in the README, "Recordings"). suspd --record and susp record write through
+// this interface and do not know which format they write.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+
+enum class RecordFormat : std::uint8_t { kCsv, kMat };
+inline constexpr std::array<std::string_view, 2> kRecordFormatNames = {"csv", "mat"};
+std::string_view to_string(RecordFormat format);
+// "csv" or "mat"; nothing for any other name.
+std::optional<RecordFormat> record_format_from_string(std::string_view name);
+// The format a record file is written in: `requested` when given (--format), else the path's
+// extension (".mat" for MAT, anything else CSV, the default). Throws std::invalid_argument
+// naming the option for an unknown --format, and for a requested format that contradicts the
+// extension (--format csv --out run.mat), so a file is never named for what it is not.
+RecordFormat record_format_for(const std::string& path,
+                               const std::optional<std::string>& requested);
+
+// What a file says about the run beside its rows. The CSV carries none of it (so that susp
+// record and suspd --record stay the same bytes); the MAT file keeps it in its `meta` struct.
+struct RecordingInfo {
+  std::string source;  // "suspd" or "susp record"
+  std::string vehicle_id;
+  double sample_period_s = 0.0;
+  std::string scenario;                // its name ("" when the writer does not know it)
+  std::string scenario_file;           // "" for the built-in default
+  std::optional<std::uint64_t> seed;   // the scenario seed
+  std::vector<std::string> overrides;  // suspd --set key=value, in order
+};
+
+class Recorder {
+ public:
+  virtual ~Recorder() = default;
+  // One sample as a row. Throws std::runtime_error naming the file when it cannot be written.
+  virtual void write(const Sample& s) = 0;
+  // A note about the recording ("gaps: none", "gap: after step A came step B", "halted ..."):
+  // a "# text" line in a CSV, an entry of meta.comments in a MAT file.
+  virtual void comment(std::string_view text) = 0;
+  // Everything written so far reaches the file (a MAT file: the rows buffered for the next
+  // chunk).
+  virtual void flush() = 0;
+  // The file is complete (a MAT file: its legends and meta written, the file closed); throws
+  // when that fails. The destructor closes a recorder not closed, swallowing the error.
+  virtual void close() = 0;
+  virtual std::uint64_t rows() const = 0;
+  virtual const std::string& path() const = 0;
+};
+
+// Opens `path` for writing in `format`; throws std::runtime_error naming the path and why it
+// cannot be opened (nothing is recorded then).
+std::unique_ptr<Recorder> make_recorder(const std::string& path, RecordFormat format,
+                                        const RecordingInfo& info = {});
+
+}  // namespace suspftc

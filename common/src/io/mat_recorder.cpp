@@ -1,0 +1,320 @@
+#include "suspftc/io/mat_recorder.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <matio.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#if __has_include("suspftc_version.hpp")
+#include "suspftc_version.hpp"
+#endif
+#ifndef SUSPFTC_CODE_VERSION
+#define SUSPFTC_CODE_VERSION "unknown"
+#endif
+
+namespace suspftc {
+namespace {
+
+struct VarDeleter {
+  void operator()(matvar_t* v) const { Mat_VarFree(v); }
+};
+using VarPtr = std::unique_ptr<matvar_t, VarDeleter>;
+
+// A char row vector (MATLAB's 'text'); matio copies the bytes.
+VarPtr char_var(const char* name, std::string_view text) {
+  std::size_t dims[2] = {1, text.size()};
+  return VarPtr(
+      Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UTF8, 2, dims, const_cast<char*>(text.data()), 0));
+}
+
+// A column cell array of char row vectors (MATLAB's cellstr, n x 1).
+VarPtr cellstr_var(const char* name, const std::vector<std::string>& texts) {
+  std::size_t dims[2] = {texts.size(), 1};
+  VarPtr cell(Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0));
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    // The cell owns its elements from here (Mat_VarFree of the cell frees them).
+    Mat_VarSetCell(cell.get(), static_cast<int>(i), char_var(nullptr, texts[i]).release());
+  }
+  return cell;
+}
+
+template <typename T>
+VarPtr scalar_var(const char* name, matio_classes cls, matio_types type, T value) {
+  std::size_t dims[2] = {1, 1};
+  return VarPtr(Mat_VarCreate(name, cls, type, 2, dims, &value, 0));
+}
+
+// The codes of a text column: 1-based indices into its legend, the texts in the order they
+// first appeared (MATLAB: legend(code) is the row's text).
+struct TextColumn {
+  std::vector<std::string> legend;
+  std::int32_t code_of(const std::string& text) {
+    const auto it = std::find(legend.begin(), legend.end(), text);
+    if (it != legend.end()) return static_cast<std::int32_t>(it - legend.begin()) + 1;
+    legend.push_back(text);
+    return static_cast<std::int32_t>(legend.size());
+  }
+};
+
+}  // namespace
+
+struct MatRecorder::Impl {
+  // A variable of `cols` columns, its chunk buffered column-major (MATLAB's order): element
+  // (row i, column j) at j * chunk_rows + i.
+  template <typename T>
+  struct Column {
+    const char* name;
+    int cols;
+    matio_classes cls;
+    matio_types type;
+    std::vector<T> data;
+  };
+
+  std::string path;
+  RecordingInfo info;
+  std::size_t chunk_rows;
+  mat_t* mat = nullptr;
+  std::uint64_t rows = 0;
+  std::size_t pending = 0;  // rows in the buffers
+  bool closed = false;
+  std::vector<std::string> comments, gaps;
+
+  Column<std::uint64_t> step{"step", 1, MAT_C_UINT64, MAT_T_UINT64, {}};
+  std::vector<Column<double>> reals;  // t, x, y, ... in file order (see the constructor)
+  std::vector<Column<std::int32_t>> codes;
+  TextColumn faults, ftc, saturated;
+  // The text columns change rarely: their codes are looked up only on change.
+  FaultMask last_faults{};
+  ActuatorFaultMask last_actuator_faults{};
+  FtcStatus last_ftc;
+  SaturationMask last_saturated = 0;
+  std::int32_t faults_code = 0, ftc_code = 0, saturated_code = 0;
+
+  enum Real : std::size_t { kT, kX, kY, kZdd, kThetadd, kPhidd, kF, kFd, kU, kZr, kZhat, kZdhat };
+  enum Code : std::size_t { kMode, kFaults, kFtc, kSaturated };
+
+  [[noreturn]] void fail(std::string_view what) const {
+    throw std::runtime_error(fmt::format("write to record file {} failed: {}", path, what));
+  }
+
+  template <typename T>
+  void append(Column<T>& c, std::size_t n) {
+    // A short chunk (flush, close) is made contiguous first: n rows per column.
+    if (n < chunk_rows) {
+      for (int j = 1; j < c.cols; ++j) {
+        std::memmove(&c.data[static_cast<std::size_t>(j) * n],
+                     &c.data[static_cast<std::size_t>(j) * chunk_rows], n * sizeof(T));
+      }
+    }
+    std::size_t dims[2] = {n, static_cast<std::size_t>(c.cols)};
+    VarPtr v(Mat_VarCreate(c.name, c.cls, c.type, 2, dims, c.data.data(), MAT_F_DONT_COPY_DATA));
+    if (!v) fail(fmt::format("variable {}: cannot describe a chunk", c.name));
+    // Along the first dimension (1-based): the rows.
+    if (Mat_VarWriteAppend(mat, v.get(), MAT_COMPRESSION_NONE, 1) != 0)
+      fail(fmt::format("variable {}: appending {} rows after row {}", c.name, n, rows - n));
+  }
+
+  void write_pending() {
+    if (pending == 0) return;
+    const std::size_t n = pending;
+    pending = 0;  // a failed chunk is not written twice
+    append(step, n);
+    for (auto& c : reals) append(c, n);
+    for (auto& c : codes) append(c, n);
+  }
+
+  void write_var(VarPtr v, const char* name) {
+    if (!v || Mat_VarWrite(mat, v.get(), MAT_COMPRESSION_NONE) != 0)
+      fail(fmt::format("variable {}", name));
+  }
+
+  // A recording with no rows still has every variable, 0 rows long.
+  template <typename T>
+  void write_empty(const Column<T>& c) {
+    std::size_t dims[2] = {0, static_cast<std::size_t>(c.cols)};
+    write_var(VarPtr(Mat_VarCreate(c.name, c.cls, c.type, 2, dims, nullptr, 0)), c.name);
+  }
+
+  VarPtr meta_var() const {
+    // Null-terminated, as Mat_VarCreateStruct2 takes it.
+    static constexpr const char* kFields[] = {
+        "format",   "source",        "version", "vehicle",   "sample_period_s",
+        "scenario", "scenario_file", "seed",    "overrides", "comments",
+        "gaps",     "rows",          nullptr};
+    std::size_t dims[2] = {1, 1};
+    VarPtr meta(Mat_VarCreateStruct2("meta", 2, dims, kFields));
+    auto set = [&](const char* field, VarPtr v) {
+      Mat_VarSetStructFieldByName(meta.get(), field, 0, v.release());
+    };
+    set("format", char_var(nullptr, "suspftc recording 1"));
+    set("source", char_var(nullptr, info.source));
+    set("version", char_var(nullptr, SUSPFTC_CODE_VERSION));
+    set("vehicle", char_var(nullptr, info.vehicle_id));
+    set("sample_period_s", scalar_var(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, info.sample_period_s));
+    set("scenario", char_var(nullptr, info.scenario));
+    set("scenario_file", char_var(nullptr, info.scenario_file));
+    if (info.seed) {
+      set("seed", scalar_var(nullptr, MAT_C_UINT64, MAT_T_UINT64, *info.seed));
+    } else {
+      std::size_t none[2] = {0, 0};
+      set("seed", VarPtr(Mat_VarCreate(nullptr, MAT_C_UINT64, MAT_T_UINT64, 2, none, nullptr, 0)));
+    }
+    set("overrides", cellstr_var(nullptr, info.overrides));
+    set("comments", cellstr_var(nullptr, comments));
+    set("gaps", cellstr_var(nullptr, gaps));
+    set("rows", scalar_var(nullptr, MAT_C_UINT64, MAT_T_UINT64, rows));
+    return meta;
+  }
+};
+
+MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std::size_t chunk_rows)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.path = path;
+  m.info = info;
+  m.chunk_rows = std::max<std::size_t>(chunk_rows, 1);
+  // The C library's own answer first: HDF5's refusal would say only "unable to create file".
+  if (std::FILE* probe = std::fopen(path.c_str(), "w")) {
+    std::fclose(probe);
+  } else {
+    throw std::runtime_error(
+        fmt::format("cannot open record file {}: {}", path, std::strerror(errno)));
+  }
+  // HDF5 prints its error stack on stderr by default; every failure here is an exception
+  // with the file's name instead.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  m.mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT73);
+  if (!m.mat) {
+    throw std::runtime_error(
+        fmt::format("cannot open record file {}: not writable as a MAT 7.3 (HDF5) file", path));
+  }
+  const auto real = [&](const char* name, int cols) {
+    m.reals.push_back({name, cols, MAT_C_DOUBLE, MAT_T_DOUBLE, {}});
+  };
+  // In Impl::Real's order.
+  real("t", 1);
+  real("x", kNumStates);
+  real("y", kNumStates);
+  real("zdd", 1);
+  real("thetadd", 1);
+  real("phidd", 1);
+  real("f", kNumCorners);
+  real("fd", kNumCorners);
+  real("u", kNumCorners);
+  real("zr", kNumCorners);
+  real("zhat", 1);
+  real("zdhat", 1);
+  for (const char* name : {"mode", "faults", "ftc", "saturated"})
+    m.codes.push_back({name, 1, MAT_C_INT32, MAT_T_INT32, {}});
+  // Every buffer at its chunk's size now: no allocation per row.
+  m.step.data.resize(m.chunk_rows);
+  for (auto& c : m.reals) c.data.resize(m.chunk_rows * static_cast<std::size_t>(c.cols));
+  for (auto& c : m.codes) c.data.resize(m.chunk_rows);
+}
+
+MatRecorder::~MatRecorder() {
+  try {
+    close();
+  } catch (const std::exception&) {
+    // close() is where a caller hears of it; a destructor may not throw.
+  }
+}
+
+void MatRecorder::write(const Sample& s) {
+  Impl& m = *impl_;
+  if (m.closed) throw std::logic_error(fmt::format("record file {} written after close", m.path));
+  const std::size_t i = m.pending, n = m.chunk_rows;
+  auto& r = m.reals;
+  m.step.data[i] = s.step;
+  r[Impl::kT].data[i] = s.t_s;
+  for (int j = 0; j < kNumStates; ++j) {
+    r[Impl::kX].data[static_cast<std::size_t>(j) * n + i] = s.x[j];
+    r[Impl::kY].data[static_cast<std::size_t>(j) * n + i] = s.y[j];
+  }
+  r[Impl::kZdd].data[i] = s.accel.heave_m_s2;
+  r[Impl::kThetadd].data[i] = s.accel.pitch_rad_s2;
+  r[Impl::kPhidd].data[i] = s.accel.roll_rad_s2;
+  for (int j = 0; j < kNumCorners; ++j) {
+    const std::size_t at = static_cast<std::size_t>(j) * n + i;
+    r[Impl::kF].data[at] = s.actuator_force_n[j];
+    r[Impl::kFd].data[at] = s.desired_force_n[j];
+    r[Impl::kU].data[at] = s.servo_input_m[j];
+    r[Impl::kZr].data[at] = s.road_height_m[j];
+  }
+  r[Impl::kZhat].data[i] = s.estimate.z_m;
+  r[Impl::kZdhat].data[i] = s.estimate.zd_m_s;
+  // The mode's legend is every mode (kModeNames' order), so codes mean the same in every file.
+  m.codes[Impl::kMode].data[i] = static_cast<std::int32_t>(s.mode) + 1;
+  if (s.faults != m.last_faults || s.actuator_faults != m.last_actuator_faults || m.rows == 0) {
+    m.last_faults = s.faults;
+    m.last_actuator_faults = s.actuator_faults;
+    m.faults_code = m.faults.code_of(describe_faults(s.faults, s.actuator_faults));
+  }
+  if (!(s.ftc == m.last_ftc) || m.rows == 0) {
+    m.last_ftc = s.ftc;
+    m.ftc_code = m.ftc.code_of(describe(s.ftc));
+  }
+  if (s.saturated_sensors != m.last_saturated || m.rows == 0) {
+    m.last_saturated = s.saturated_sensors;
+    m.saturated_code = m.saturated.code_of(describe_saturation(s.saturated_sensors));
+  }
+  m.codes[Impl::kFaults].data[i] = m.faults_code;
+  m.codes[Impl::kFtc].data[i] = m.ftc_code;
+  m.codes[Impl::kSaturated].data[i] = m.saturated_code;
+  ++m.rows;
+  if (++m.pending == m.chunk_rows) m.write_pending();
+}
+
+void MatRecorder::comment(std::string_view text) {
+  Impl& m = *impl_;
+  m.comments.emplace_back(text);
+  if (text.starts_with("gap")) m.gaps.emplace_back(text);
+}
+
+void MatRecorder::flush() {
+  if (!impl_->closed) impl_->write_pending();
+}
+
+void MatRecorder::close() {
+  Impl& m = *impl_;
+  if (m.closed) return;
+  m.closed = true;  // once, whatever happens below
+  // Closed on every path; a failure to close (HDF5 writes its caches then) is an error too.
+  struct Closer {
+    mat_t*& mat;
+    ~Closer() {
+      if (mat) Mat_Close(mat);
+    }
+  } closer{m.mat};
+  m.write_pending();
+  if (m.rows == 0) {
+    m.write_empty(m.step);
+    for (const auto& c : m.reals) m.write_empty(c);
+    for (const auto& c : m.codes) m.write_empty(c);
+  }
+  m.write_var(cellstr_var("corners", {kCornerNames.begin(), kCornerNames.end()}), "corners");
+  m.write_var(cellstr_var("mode_legend", {kModeNames.begin(), kModeNames.end()}), "mode_legend");
+  m.write_var(cellstr_var("faults_legend", m.faults.legend), "faults_legend");
+  m.write_var(cellstr_var("ftc_legend", m.ftc.legend), "ftc_legend");
+  m.write_var(cellstr_var("saturated_legend", m.saturated.legend), "saturated_legend");
+  m.write_var(m.meta_var(), "meta");
+  mat_t* const mat = std::exchange(m.mat, nullptr);
+  if (Mat_Close(mat) != 0) m.fail("closing the file");
+}
+
+std::uint64_t MatRecorder::rows() const {
+  return impl_->rows;
+}
+
+const std::string& MatRecorder::path() const {
+  return impl_->path;
+}
+
+}  // namespace suspftc
