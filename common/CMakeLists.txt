@@ -74,7 +74,7 @@ suspftc_module(sim
 # Recordings: CSV, and MAT 7.3 files through libmatio (and the HDF5 it writes them with),
 # both private: the headers say nothing of either library.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)  # GLOBAL: tests read the files back
 suspftc_module(io
   SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp
   PUBLIC suspftc_sim

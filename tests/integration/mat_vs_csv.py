@@ -116,7 +116,7 @@ def main():
     got = cellstr_of(f, meta["comments"])
     if got != expected_comments:
         problems.append(f"meta.comments: {got!r}, expected {expected_comments!r}")
-    gaps = [c for c in expected_comments if c.startswith("gap")]
+    gaps = [c for c in expected_comments if c.startswith("gap:")]
     if cellstr_of(f, meta["gaps"]) != gaps:
         problems.append(f"meta.gaps: {cellstr_of(f, meta['gaps'])!r}, expected {gaps!r}")
     if int(np.asarray(meta["rows"][()]).item()) != len(body):

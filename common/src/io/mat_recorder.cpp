@@ -275,7 +275,7 @@ void MatRecorder::write(const Sample& s) {
 void MatRecorder::comment(std::string_view text) {
   Impl& m = *impl_;
   m.comments.emplace_back(text);
-  if (text.starts_with("gap")) m.gaps.emplace_back(text);
+  if (text.starts_with("gap:")) m.gaps.emplace_back(text);  // not "gaps: none"
 }
 
 void MatRecorder::flush() {

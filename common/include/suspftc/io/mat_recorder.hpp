@@ -23,7 +23,7 @@ class MatRecorder final : public Recorder {
   MatRecorder& operator=(const MatRecorder&) = delete;
 
   void write(const Sample& s) override;
-  void comment(std::string_view text) override;  // meta.comments (and meta.gaps for "gap...")
+  void comment(std::string_view text) override;  // meta.comments (and meta.gaps for "gap: ...")
   void flush() override;                         // the buffered rows, as a (short) chunk
   void close() override;                         // legends, meta, and the file closed
   std::uint64_t rows() const override;

@@ -1,0 +1,314 @@
+// The recordings: the format a path and --format choose, and a MAT file written from known
+// samples read back value by value (matio's reader; tests/integration/mat_vs_csv.py reads the
+// daemon's files with h5py instead).
+#include <gtest/gtest.h>
+#include <matio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "suspftc/io/csv_recorder.hpp"
+#include "suspftc/io/mat_recorder.hpp"
+#include "suspftc/io/recorder.hpp"
+
+namespace suspftc {
+namespace {
+
+std::filesystem::path temp_path(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "suspftc_recorder";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+// Row k's values: distinct in every field, so a value in the wrong row or column shows.
+Sample sample(std::uint64_t k) {
+  Sample s;
+  s.step = 10 * k;
+  s.t_s = static_cast<double>(10 * k) * 1e-4;
+  for (int i = 0; i < kNumStates; ++i) {
+    s.x[i] = 1000.0 * static_cast<double>(k) + i + 0.25;
+    s.y[i] = -1000.0 * static_cast<double>(k) - i - 0.5;
+  }
+  s.accel = {0.1 * static_cast<double>(k), 0.2 * static_cast<double>(k),
+             0.3 * static_cast<double>(k)};
+  for (int c = 0; c < kNumCorners; ++c) {
+    s.actuator_force_n[c] = 100.0 * static_cast<double>(k) + c;
+    s.desired_force_n[c] = 200.0 * static_cast<double>(k) + c;
+    s.servo_input_m[c] = 1e-3 * static_cast<double>(k) + 1e-6 * c;
+    s.road_height_m[c] = -1e-2 * static_cast<double>(k) - 1e-5 * c;
+  }
+  s.estimate.z_m = 1.0 / (1.0 + static_cast<double>(k));  // not a short decimal
+  s.estimate.zd_m_s = std::sqrt(static_cast<double>(k));
+  s.mode = k < 5 ? ControllerMode::kPassive
+                 : (k < 20 ? ControllerMode::kSmc : ControllerMode::kExternal);
+  // A heave breakdown from row 8 to 15, a bypassed rr actuator from row 12; the supervisor
+  // follows; the rr spool at its limit in rows 3 and 17.
+  if (k >= 8 && k < 16) s.faults[static_cast<std::size_t>(SensorId::kHeave)] = 1;
+  if (k >= 12)
+    s.actuator_faults[2] =
+        static_cast<std::uint8_t>(1u << static_cast<int>(ActuatorFaultKind::kBypass));
+  s.ftc.action = k >= 8 && k < 16 ? FtcAction::kHeaveObserver : FtcAction::kNominal;
+  s.ftc.heave_substituted = k >= 8 && k < 16;
+  if (k == 3 || k == 17) s.saturated_sensors = 1u << static_cast<int>(SensorId::kSpoolRr);
+  return s;
+}
+
+struct MatFile {
+  explicit MatFile(const std::filesystem::path& p) : mat(Mat_Open(p.c_str(), MAT_ACC_RDONLY)) {}
+  ~MatFile() {
+    if (mat) Mat_Close(mat);
+  }
+  struct Free {
+    void operator()(matvar_t* v) const { Mat_VarFree(v); }
+  };
+  std::unique_ptr<matvar_t, Free> read(const char* name) const {
+    return std::unique_ptr<matvar_t, Free>(Mat_VarRead(mat, name));
+  }
+  mat_t* mat;
+};
+
+std::string text_of(const matvar_t* v) {
+  if (!v || v->class_type != MAT_C_CHAR || !v->data) return "";
+  // Read back from HDF5, MATLAB's char is UTF-16; the recordings' texts are ASCII.
+  if (v->data_type == MAT_T_UINT16 || v->data_type == MAT_T_UTF16) {
+    const auto* c = static_cast<const std::uint16_t*>(v->data);
+    return std::string(c, c + v->nbytes / 2);
+  }
+  return std::string(static_cast<const char*>(v->data), v->nbytes);
+}
+
+std::vector<std::string> cellstr_of(const matvar_t* v) {
+  std::vector<std::string> out;
+  if (!v || v->class_type != MAT_C_CELL) return out;
+  const std::size_t n = v->dims[0] * v->dims[1];
+  for (std::size_t i = 0; i < n; ++i)
+    out.push_back(text_of(Mat_VarGetCell(const_cast<matvar_t*>(v), static_cast<int>(i))));
+  return out;
+}
+
+TEST(RecordFormat, ChosenByExtensionUnlessRequested) {
+  EXPECT_EQ(record_format_for("run.csv", std::nullopt), RecordFormat::kCsv);
+  EXPECT_EQ(record_format_for("run", std::nullopt), RecordFormat::kCsv);
+  EXPECT_EQ(record_format_for("run.mat", std::nullopt), RecordFormat::kMat);
+  EXPECT_EQ(record_format_for("dir/.mat", std::nullopt), RecordFormat::kMat);
+  EXPECT_EQ(record_format_for("run.bin", std::string("mat")), RecordFormat::kMat);
+  EXPECT_EQ(record_format_for("run.mat", std::string("mat")), RecordFormat::kMat);
+  EXPECT_EQ(record_format_for("run.txt", std::string("csv")), RecordFormat::kCsv);
+}
+
+TEST(RecordFormat, AnUnknownOrContradictingFormatIsRefusedWithWhatIsExpected) {
+  try {
+    record_format_for("run.csv", std::string("xls"));
+    FAIL() << "xls accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "--format: 'xls' is not a record format; expected one of: csv, mat");
+  }
+  try {
+    record_format_for("run.mat", std::string("csv"));
+    FAIL() << "csv into a .mat name accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "--format csv: the file run.mat is named .mat; expected a CSV name or --format "
+                 "mat");
+  }
+}
+
+TEST(MatRecorder, AnUnwritablePathIsNamedWithTheReason) {
+  for (auto format : {RecordFormat::kMat, RecordFormat::kCsv}) {
+    try {
+      make_recorder("/nonexistent-dir/run.mat", format);
+      FAIL() << "opened";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(),
+                   "cannot open record file /nonexistent-dir/run.mat: No such file or directory");
+    }
+  }
+}
+
+TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
+  const auto path = temp_path("known.mat");
+  constexpr std::uint64_t kRows = 25;  // chunks of 7: three whole ones and a short one
+  RecordingInfo info;
+  info.source = "test";
+  info.vehicle_id = "car7";
+  info.sample_period_s = 1e-4;
+  info.scenario = "paper-active";
+  info.scenario_file = "scenarios/paper/active.yaml";
+  info.seed = 18446744073709551615u;  // a seed needs all 64 bits
+  info.overrides = {"duration_s=2", "seed=3"};
+  {
+    MatRecorder rec(path.string(), info, 7);
+    for (std::uint64_t k = 0; k < kRows; ++k) {
+      rec.write(sample(k));
+      if (k == 10) rec.flush();  // a short chunk in the middle too
+    }
+    rec.comment("gap: after step 10 came step 30 (expected 20)");
+    rec.comment("gaps: elsewhere none");
+    EXPECT_EQ(rec.rows(), kRows);
+    rec.close();
+  }
+  MatFile f(path);
+  ASSERT_NE(f.mat, nullptr);
+  EXPECT_EQ(Mat_GetVersion(f.mat), MAT_FT_MAT73);
+
+  auto expect_matrix = [&](const char* name, std::size_t cols, auto value_of) {
+    const auto v = f.read(name);
+    ASSERT_NE(v, nullptr) << name;
+    ASSERT_EQ(v->rank, 2) << name;
+    ASSERT_EQ(v->dims[0], kRows) << name;
+    ASSERT_EQ(v->dims[1], cols) << name;
+    for (std::uint64_t k = 0; k < kRows; ++k) {
+      for (std::size_t j = 0; j < cols; ++j) {
+        const Sample s = sample(k);
+        ASSERT_EQ(value_of(v.get(), k + j * kRows), value_of(s, j))
+            << name << " row " << k << " col " << j;
+      }
+    }
+  };
+  // value_of(matvar, index) reads the file; value_of(sample, column) is what was written.
+  struct Real {
+    double (*of)(const Sample&, std::size_t);
+    double operator()(const matvar_t* v, std::size_t i) const {
+      EXPECT_EQ(v->class_type, MAT_C_DOUBLE);
+      return static_cast<const double*>(v->data)[i];
+    }
+    double operator()(const Sample& s, std::size_t j) const { return of(s, j); }
+  };
+  expect_matrix("t", 1, Real{[](const Sample& s, std::size_t) { return s.t_s; }});
+  expect_matrix("x", 22,
+                Real{[](const Sample& s, std::size_t j) { return s.x[static_cast<int>(j)]; }});
+  expect_matrix("y", 22,
+                Real{[](const Sample& s, std::size_t j) { return s.y[static_cast<int>(j)]; }});
+  expect_matrix("zdd", 1, Real{[](const Sample& s, std::size_t) { return s.accel.heave_m_s2; }});
+  expect_matrix("thetadd", 1,
+                Real{[](const Sample& s, std::size_t) { return s.accel.pitch_rad_s2; }});
+  expect_matrix("phidd", 1, Real{[](const Sample& s, std::size_t) { return s.accel.roll_rad_s2; }});
+  expect_matrix("f", 4, Real{[](const Sample& s, std::size_t j) {
+                  return s.actuator_force_n[static_cast<int>(j)];
+                }});
+  expect_matrix("fd", 4, Real{[](const Sample& s, std::size_t j) {
+                  return s.desired_force_n[static_cast<int>(j)];
+                }});
+  expect_matrix("u", 4, Real{[](const Sample& s, std::size_t j) {
+                  return s.servo_input_m[static_cast<int>(j)];
+                }});
+  expect_matrix("zr", 4, Real{[](const Sample& s, std::size_t j) {
+                  return s.road_height_m[static_cast<int>(j)];
+                }});
+  expect_matrix("zhat", 1, Real{[](const Sample& s, std::size_t) { return s.estimate.z_m; }});
+  expect_matrix("zdhat", 1, Real{[](const Sample& s, std::size_t) { return s.estimate.zd_m_s; }});
+  struct Step {
+    std::uint64_t operator()(const matvar_t* v, std::size_t i) const {
+      EXPECT_EQ(v->class_type, MAT_C_UINT64);
+      return static_cast<const std::uint64_t*>(v->data)[i];
+    }
+    std::uint64_t operator()(const Sample& s, std::size_t) const { return s.step; }
+  };
+  expect_matrix("step", 1, Step{});
+
+  // The text columns: codes into their legends, legend(code) the CSV's text.
+  auto expect_text = [&](const char* name, auto text_of_sample) -> std::vector<std::string> {
+    const auto codes = f.read(name);
+    const auto legend = cellstr_of(f.read((std::string(name) + "_legend").c_str()).get());
+    if (!codes || codes->class_type != MAT_C_INT32 || codes->dims[0] != kRows) {
+      ADD_FAILURE() << name << ": not a " << kRows << " x 1 int32 variable";
+      return {};
+    }
+    for (std::uint64_t k = 0; k < kRows; ++k) {
+      const std::int32_t code = static_cast<const std::int32_t*>(codes->data)[k];
+      if (code < 1 || code > static_cast<std::int32_t>(legend.size())) {
+        ADD_FAILURE() << name << " row " << k << ": code " << code << " outside its legend";
+        continue;
+      }
+      EXPECT_EQ(legend[static_cast<std::size_t>(code - 1)], text_of_sample(sample(k)))
+          << name << " row " << k;
+    }
+    return legend;
+  };
+  EXPECT_EQ(expect_text("mode", [](const Sample& s) { return std::string(to_string(s.mode)); }),
+            (std::vector<std::string>{"passive", "smc", "external"}));
+  EXPECT_EQ(
+      expect_text("faults",
+                  [](const Sample& s) { return describe_faults(s.faults, s.actuator_faults); }),
+      (std::vector<std::string>{"none", "heave:breakdown", "heave:breakdown;actuator_rr:bypass",
+                                "actuator_rr:bypass"}));
+  EXPECT_EQ(expect_text("ftc", [](const Sample& s) { return describe(s.ftc); }),
+            (std::vector<std::string>{"nominal", "heave->observer"}));
+  EXPECT_EQ(expect_text("saturated",
+                        [](const Sample& s) { return describe_saturation(s.saturated_sensors); }),
+            (std::vector<std::string>{"none", "spool_rr"}));
+  EXPECT_EQ(cellstr_of(f.read("corners").get()),
+            (std::vector<std::string>{"fr", "fl", "rr", "rl"}));
+
+  const auto meta = f.read("meta");
+  ASSERT_NE(meta, nullptr);
+  ASSERT_EQ(meta->class_type, MAT_C_STRUCT);
+  auto field = [&](const char* name) { return Mat_VarGetStructFieldByName(meta.get(), name, 0); };
+  EXPECT_EQ(text_of(field("format")), "suspftc recording 1");
+  EXPECT_EQ(text_of(field("source")), "test");
+  EXPECT_EQ(text_of(field("vehicle")), "car7");
+  EXPECT_EQ(text_of(field("scenario")), "paper-active");
+  EXPECT_EQ(text_of(field("scenario_file")), "scenarios/paper/active.yaml");
+  EXPECT_FALSE(text_of(field("version")).empty());
+  ASSERT_NE(field("seed"), nullptr);
+  EXPECT_EQ(*static_cast<const std::uint64_t*>(field("seed")->data), 18446744073709551615u);
+  EXPECT_EQ(*static_cast<const double*>(field("sample_period_s")->data), 1e-4);
+  EXPECT_EQ(*static_cast<const std::uint64_t*>(field("rows")->data), kRows);
+  EXPECT_EQ(cellstr_of(field("overrides")), (std::vector<std::string>{"duration_s=2", "seed=3"}));
+  EXPECT_EQ(cellstr_of(field("comments")),
+            (std::vector<std::string>{"gap: after step 10 came step 30 (expected 20)",
+                                      "gaps: elsewhere none"}));
+  EXPECT_EQ(cellstr_of(field("gaps")),
+            (std::vector<std::string>{"gap: after step 10 came step 30 (expected 20)"}));
+}
+
+TEST(MatRecorder, ARecordingWithoutRowsHasEveryVariableEmpty) {
+  const auto path = temp_path("empty.mat");
+  make_recorder(path.string(), RecordFormat::kMat)->close();
+  MatFile f(path);
+  ASSERT_NE(f.mat, nullptr);
+  for (const char* name : {"t", "step", "x", "y", "f", "mode", "faults"}) {
+    const auto v = f.read(name);
+    ASSERT_NE(v, nullptr) << name;
+    EXPECT_EQ(v->dims[0], 0u) << name;
+  }
+  EXPECT_TRUE(cellstr_of(f.read("faults_legend").get()).empty());
+}
+
+TEST(MatRecorder, AFailedWriteNamesTheFileAndTheVariable) {
+  // /dev/full takes the file's creation (HDF5 buffers it) and refuses the first chunk.
+  MatRecorder rec("/dev/full", {}, 4);
+  for (std::uint64_t k = 0; k < 3; ++k) rec.write(sample(k));
+  try {
+    rec.write(sample(3));
+    FAIL() << "a chunk written to /dev/full";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(
+        std::string(e.what()).rfind("write to record file /dev/full failed: variable step", 0), 0u)
+        << e.what();
+  }
+}
+
+TEST(CsvRecorder, StillTheSameRowsThroughTheInterface) {
+  const auto path = temp_path("rows.csv");
+  {
+    const auto rec = make_recorder(path.string(), RecordFormat::kCsv);
+    for (std::uint64_t k = 0; k < 3; ++k) rec->write(sample(k));
+    rec->comment("gaps: none");
+    EXPECT_EQ(rec->rows(), 3u);
+    rec->close();
+  }
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  EXPECT_EQ(s.rfind("step,t,x1,", 0), 0u);
+  EXPECT_NE(s.find("\n10,0.001,1000.25,"), std::string::npos) << s.substr(0, 400);
+  EXPECT_EQ(s.substr(s.size() - 13), "# gaps: none\n");
+}
+
+}  // namespace
+}  // namespace suspftc
