@@ -52,6 +52,12 @@ set_tests_properties(paper_demo_fast_secure PROPERTIES LABELS integration TIMEOU
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=230;PAPER_REPORT_ARGS=--require-claims"
   RESOURCE_LOCK suspftc_security_domain)
 
+# suspd --record to a MAT file and to a CSV, the same run, compared value by value by h5py.
+add_test(NAME mat_record_matches_csv
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mat_record.sh $<TARGET_FILE:suspd> 224)
+set_tests_properties(mat_record_matches_csv PROPERTIES LABELS integration TIMEOUT 120
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+
 # The command-fuzzing campaign (figures in the README); a bounded run is a test.
 add_executable(fuzz_commands fuzz_commands.cpp)
 target_link_libraries(fuzz_commands PRIVATE suspftc_dds suspftc_idl suspftc_warnings)

@@ -289,6 +289,43 @@ TEST(Susp, RecordWritesTheServersOwnRecordByteForByteExternalForce) {
                            {"--level", "force", "--scenario", kScenarios + "active.yaml"});
 }
 
+// susp record into a MAT file holds what the server wrote to its CSV, value by value, read
+// by h5py (tests/integration/mat_vs_csv.py), through the fault and the supervisor's switch.
+TEST(Susp, RecordToMatHoldsTheServersCsvValueByValue) {
+  const int domain = 225;
+  const auto dir = temp_dir("mat");
+  const auto own = dir / "server.csv", rec = dir / "rec.mat";
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "heave-fault-ftc.yaml", "--pace", "fast", "--until", "0.6",
+       "--paused", "--record", own.string(), "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  ChildProcess recorder(SUSP_PATH,
+                        on(domain, {"--timeout", "1", "--json", "record", "--out", rec.string()}),
+                        (dir / "record.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "starter";
+  o.subscribe_state = false;
+  dds::ServiceClient ctl(o);
+  ASSERT_TRUE(ctl.wait_for_status(10s));
+  ASSERT_TRUE(state_readers_at_least(ctl, 1, 10s)) << "the recorder never subscribed";
+  ASSERT_TRUE(ctl.send(Resume{}, 5s));
+  ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
+  ASSERT_EQ(recorder.wait(20s), 0) << slurp(dir / "record.log");
+  const std::string log = slurp(dir / "record.log");
+  EXPECT_NE(log.find(R"({"out": ")" + rec.string() +
+                     R"(", "format": "mat", "rows": 6001, "gaps": 0, "halted": false})"),
+            std::string::npos)
+      << log;
+  ChildProcess compare(
+      "/usr/bin/python3",
+      {std::string(SUSPFTC_SOURCE_DIR) + "/tests/integration/mat_vs_csv.py", own.string(),
+       rec.string(), "--comments", "gaps: none", "--meta", "source=susp record", "vehicle=car1"},
+      (dir / "compare.log").string());
+  EXPECT_EQ(compare.wait(60s), 0) << slurp(dir / "compare.log");
+}
+
 TEST(Susp, CommandsPrintSimTimesAsSampleInstants) {
   // 4992 * 1e-4 is 0.49920000000000003 as a double: printed, it must be the instant 0.4992.
   const int domain = 139;
