@@ -138,6 +138,11 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
   }
   std::cerr << fmt::format("susp control: answered {} samples ({} law, {} level)\n", answered, law,
                            level);
+  if (o.json) {
+    std::cout << fmt::format(R"({{"answered": {}, "law": "{}", "level": "{}"}})"
+                             "\n",
+                             answered, law, level);
+  }
   return kOk;
 }
 

@@ -237,7 +237,33 @@ int main(int argc, char** argv) {
                    "its process dies (a machine that stalls a process for longer needs more)")
       ->check(CLI::Range(0.01, 10.0));
 
+  // susp --help: every subcommand with a line that shows it at work.
+  static constexpr std::pair<const char*, const char*> kExamples[] = {
+      {"status", "susp status --json"},
+      {"inject", "susp inject --sensor heave --kind breakdown --at 0.5"},
+      {"clear", "susp clear --sensor heave"},
+      {"mode", "susp mode passive"},
+      {"ftc", "susp ftc on --delay 0.01"},
+      {"pace", "susp pace realtime --rtf 0.5"},
+      {"pause", "susp pause"},
+      {"resume", "susp resume"},
+      {"step", "susp step 100"},
+      {"run-until", "susp run-until 2.5"},
+      {"reset", "susp reset --seed 7"},
+      {"record", "susp record --out run.mat --for 60"},
+      {"dash", "susp dash --refresh 20"},
+      {"control", "susp control --law skyhook --level force"},
+  };
+  std::string examples = "Examples, one per subcommand (SUBCOMMAND --help for its options):\n";
+  for (const auto& [name, line] : kExamples) examples += fmt::format("  {:<10} {}\n", name, line);
+  app.footer(examples);
+
   if (const auto code = parse_command_line(app, argc, argv, kUsage)) return *code;
+  if (o.json && dash->parsed()) {
+    std::cerr << "susp: --json: dash draws a terminal screen, it prints no data; expected --json "
+                 "with status, record, control or a command\n";
+    return kUsage;
+  }
   if (const auto error = security_usage_error(security)) {
     std::cerr << "susp: " << *error << "\n";
     return kUsage;

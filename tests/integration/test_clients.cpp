@@ -289,6 +289,43 @@ TEST(Susp, RecordWritesTheServersOwnRecordByteForByteExternalForce) {
                            {"--level", "force", "--scenario", kScenarios + "active.yaml"});
 }
 
+// susp --help names every subcommand, and for each one a line that shows it at work.
+TEST(Susp, HelpListsEverySubcommandWithAnExample) {
+  const auto dir = temp_dir("help");
+  auto [rc, text] = susp({"--help"}, dir);
+  ASSERT_EQ(rc, 0) << text;
+  const auto commands_at = text.find("\nSubcommands:\n");
+  const auto examples_at = text.find("Examples, one per subcommand");
+  ASSERT_NE(commands_at, std::string::npos) << text;
+  ASSERT_NE(examples_at, std::string::npos) << text;
+  std::istringstream commands(text.substr(commands_at, examples_at - commands_at));
+  std::string line;
+  std::getline(commands, line);  // the new line before the heading
+  std::getline(commands, line);  // the heading
+  int listed = 0;
+  while (std::getline(commands, line)) {
+    std::istringstream words(line);
+    std::string name;
+    if (!(words >> name)) continue;
+    ++listed;
+    const std::string example = "  " + name;
+    const auto at = text.find("\n" + example + " ", examples_at);
+    ASSERT_NE(at, std::string::npos) << "no example for " << name << ":\n" << text;
+    const auto end = text.find('\n', at + 1);
+    EXPECT_NE(text.substr(at, end - at).find("susp " + name), std::string::npos)
+        << "the example for " << name << " does not run it";
+  }
+  EXPECT_EQ(listed, 14) << text;
+}
+
+TEST(Susp, JsonIsRefusedWhereNothingIsPrinted) {
+  const auto dir = temp_dir("json_dash");
+  auto [rc, text] = susp({"--json", "dash"}, dir);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(text.find("--json: dash draws a terminal screen, it prints no data"), std::string::npos)
+      << text;
+}
+
 // susp record into a MAT file holds what the server wrote to its CSV, value by value, read
 // by h5py (tests/integration/mat_vs_csv.py), through the fault and the supervisor's switch.
 TEST(Susp, RecordToMatHoldsTheServersCsvValueByValue) {
