@@ -3,8 +3,13 @@
 // daemon's files with h5py instead).
 #include <gtest/gtest.h>
 #include <matio.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -278,18 +283,63 @@ TEST(MatRecorder, ARecordingWithoutRowsHasEveryVariableEmpty) {
   EXPECT_TRUE(cellstr_of(f.read("faults_legend").get()).empty());
 }
 
-TEST(MatRecorder, AFailedWriteNamesTheFileAndTheVariable) {
-  // /dev/full takes the file's creation (HDF5 buffers it) and refuses the first chunk.
-  MatRecorder rec("/dev/full", {}, 4);
-  for (std::uint64_t k = 0; k < 3; ++k) rec.write(sample(k));
-  try {
-    rec.write(sample(3));
-    FAIL() << "a chunk written to /dev/full";
-  } catch (const std::runtime_error& e) {
-    EXPECT_EQ(
-        std::string(e.what()).rfind("write to record file /dev/full failed: variable step", 0), 0u)
-        << e.what();
+TEST(MatRecorder, ARecorderThatDiesKeepsEveryWholeChunk) {
+  // A SIGKILLed recorder runs no destructor: the child writes 2.5 chunks and _exits. HDF5 kept
+  // the file's metadata in memory until closed, which left a file without a variable.
+  const auto path = temp_path("died.mat");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto* rec = new MatRecorder(path.string(), {}, 1000);  // never deleted: no close
+    for (std::uint64_t k = 0; k < 2500; ++k) rec->write(sample(k));
+    _exit(0);
   }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  MatFile f(path);
+  ASSERT_NE(f.mat, nullptr);
+  const auto x = f.read("x");
+  ASSERT_NE(x, nullptr);
+  EXPECT_EQ(x->dims[0], 2000u);
+  EXPECT_EQ(static_cast<const double*>(x->data)[1999], sample(1999).x[0]);
+}
+
+TEST(MatRecorder, AFileThatHdf5CannotHoldIsRefusedAtOnce) {
+  try {
+    MatRecorder rec("/dev/full", {}, 4);
+    FAIL() << "/dev/full taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(),
+                 "cannot open record file /dev/full: not writable as a MAT 7.3 (HDF5) file");
+  }
+}
+
+TEST(MatRecorder, AFailedWriteNamesTheFile) {
+  // A full disk, in a child: files may grow to 256 KiB (RLIMIT_FSIZE), then writes fail
+  // with EFBIG. The child's exit code says what it saw.
+  const auto path = temp_path("full.mat");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit limit{256 * 1024, 256 * 1024};
+    if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(10);
+    try {
+      MatRecorder rec(path.string(), {}, 100);
+      for (std::uint64_t k = 0; k < 100000; ++k) rec.write(sample(k));
+      _exit(11);  // never refused
+    } catch (const std::runtime_error& e) {
+      const std::string expected = "write to record file " + path.string() + " failed: ";
+      const std::string what = e.what();
+      std::fprintf(stderr, "the full disk: %s\n", what.c_str());  // a variable, or the flush
+      _exit(what.rfind(expected, 0) == 0 ? 0 : 12);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "10: no limit, 11: never refused, 12: another message";
 }
 
 TEST(CsvRecorder, StillTheSameRowsThroughTheInterface) {

@@ -81,6 +81,7 @@ struct MatRecorder::Impl {
   RecordingInfo info;
   std::size_t chunk_rows;
   mat_t* mat = nullptr;
+  hid_t hdf5_file = -1;  // matio's own handle of the file (not ours to close)
   std::uint64_t rows = 0;
   std::size_t pending = 0;  // rows in the buffers
   bool closed = false;
@@ -128,6 +129,28 @@ struct MatRecorder::Impl {
     append(step, n);
     for (auto& c : reals) append(c, n);
     for (auto& c : codes) append(c, n);
+    // HDF5 keeps the file's metadata in memory until it is flushed: a recorder killed without
+    // a flush (SIGKILL, a crash) left a file with no variable at all. Flushed at each chunk, it
+    // keeps every chunk written (without the legends and meta, which close() writes).
+    if (hdf5_file >= 0 && H5Fflush(hdf5_file, H5F_SCOPE_LOCAL) < 0) fail("flushing a chunk");
+  }
+
+  // matio keeps its HDF5 file to itself (mat_t is opaque); HDF5 lists the files open in the
+  // process, and this recorder's is the one with its name.
+  static hid_t open_hdf5_file(const std::string& name) {
+    const ssize_t count = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_FILE);
+    if (count <= 0) return -1;
+    std::vector<hid_t> ids(static_cast<std::size_t>(count));
+    const ssize_t got = H5Fget_obj_ids(H5F_OBJ_ALL, H5F_OBJ_FILE, ids.size(), ids.data());
+    for (ssize_t i = 0; i < got; ++i) {
+      std::string file(1024, '\0');
+      const ssize_t length =
+          H5Fget_name(ids[static_cast<std::size_t>(i)], file.data(), file.size());
+      if (length > 0 && file.compare(0, static_cast<std::size_t>(length), name) == 0 &&
+          static_cast<std::size_t>(length) == name.size())
+        return ids[static_cast<std::size_t>(i)];
+    }
+    return -1;
   }
 
   void write_var(VarPtr v, const char* name) {
@@ -192,6 +215,14 @@ MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   m.mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT73);
   if (!m.mat) {
+    throw std::runtime_error(
+        fmt::format("cannot open record file {}: not writable as a MAT 7.3 (HDF5) file", path));
+  }
+  // Found when HDF5 holds the file open; a device such as /dev/full takes matio's header but
+  // not HDF5.
+  m.hdf5_file = Impl::open_hdf5_file(path);
+  if (m.hdf5_file < 0) {
+    Mat_Close(std::exchange(m.mat, nullptr));
     throw std::runtime_error(
         fmt::format("cannot open record file {}: not writable as a MAT 7.3 (HDF5) file", path));
   }
@@ -305,6 +336,7 @@ void MatRecorder::close() {
   m.write_var(cellstr_var("ftc_legend", m.ftc.legend), "ftc_legend");
   m.write_var(cellstr_var("saturated_legend", m.saturated.legend), "saturated_legend");
   m.write_var(m.meta_var(), "meta");
+  m.hdf5_file = -1;
   mat_t* const mat = std::exchange(m.mat, nullptr);
   if (Mat_Close(mat) != 0) m.fail("closing the file");
 }
