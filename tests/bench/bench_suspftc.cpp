@@ -11,10 +11,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/io/csv_recorder.hpp"
+#include "suspftc/io/mat_recorder.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
@@ -183,6 +185,21 @@ void BM_CsvRecorderWrite(benchmark::State& state) {
   for (auto _ : state) rec.write(smp);
 }
 BENCHMARK(BM_CsvRecorderWrite);
+
+// One MAT chunk: 1 000 rows buffered, then appended to every variable and flushed (what the
+// write that ends a chunk costs the paced loop of suspd --record run.mat).
+void BM_MatRecorderChunk(benchmark::State& state) {
+  Simulation sim(paper("active.yaml"));
+  const Sample smp = sim.begin_step();
+  const std::string path = "/tmp/suspftc_bench_chunk.mat";
+  MatRecorder rec(path, {}, MatRecorder::kDefaultChunkRows);
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < MatRecorder::kDefaultChunkRows; ++i) rec.write(smp);
+  }
+  rec.close();
+  std::remove(path.c_str());
+}
+BENCHMARK(BM_MatRecorderChunk)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace suspftc
