@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "suspftc/dds/client.hpp"
+#include "suspftc/io/recorder.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc::cli {
@@ -56,6 +57,6 @@ std::string status_table(std::vector<ServerStatus> all, bool json);
 int run_dash(const CommonOptions& o, double refresh_hz, bool fleet);
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
                 const std::string& scenario, double skyhook_n_s_m, double lease_s);
-int run_record(const CommonOptions& o, const std::string& out, double for_s);
+int run_record(const CommonOptions& o, const std::string& out, RecordFormat format, double for_s);
 
 }  // namespace suspftc::cli

@@ -180,9 +180,12 @@ int main(int argc, char** argv) {
 
   std::string out;
   double for_s = 0;
-  auto* record =
-      app.add_subcommand("record", "record the state stream to CSV, every sample, none lost");
-  record->add_option("--out", out, "CSV file")->required();
+  auto* record = app.add_subcommand(
+      "record", "record the state stream to CSV or MAT, every sample, none lost");
+  std::optional<std::string> record_format;
+  record->add_option("--out", out, "the file: CSV, or MAT 7.3 for a .mat name")->required();
+  record->add_option("--format", record_format,
+                     "csv | mat (default: mat for a .mat name, else csv)");
   record
       ->add_option("--for", for_s,
                    "sim seconds to record (default: until the server stops, the vehicle halts, or "
@@ -215,7 +218,33 @@ int main(int argc, char** argv) {
                    "its process dies (a machine that stalls a process for longer needs more)")
       ->check(CLI::Range(0.01, 10.0));
 
+  // susp --help: every subcommand with a line that shows it at work.
+  static constexpr std::pair<const char*, const char*> kExamples[] = {
+      {"status", "susp status --json"},
+      {"inject", "susp inject --sensor heave --kind breakdown --at 0.5"},
+      {"clear", "susp clear --sensor heave"},
+      {"mode", "susp mode passive"},
+      {"ftc", "susp ftc on --delay 0.01"},
+      {"pace", "susp pace realtime --rtf 0.5"},
+      {"pause", "susp pause"},
+      {"resume", "susp resume"},
+      {"step", "susp step 100"},
+      {"run-until", "susp run-until 2.5"},
+      {"reset", "susp reset --seed 7"},
+      {"record", "susp record --out run.mat --for 60"},
+      {"dash", "susp dash --refresh 20"},
+      {"control", "susp control --law skyhook --level force"},
+  };
+  std::string examples = "Examples, one per subcommand (SUBCOMMAND --help for its options):\n";
+  for (const auto& [name, line] : kExamples) examples += fmt::format("  {:<10} {}\n", name, line);
+  app.footer(examples);
+
   if (const auto code = parse_command_line(app, argc, argv, kUsage)) return *code;
+  if (o.json && dash->parsed()) {
+    std::cerr << "susp: --json: dash draws a terminal screen, it prints no data; expected --json "
+                 "with status, record, control or a command\n";
+    return kUsage;
+  }
   if (const auto error = security_usage_error(security)) {
     std::cerr << "susp: " << *error << "\n";
     return kUsage;
@@ -351,7 +380,7 @@ int main(int argc, char** argv) {
     if (step->parsed()) return verb("step", StepN{steps});
     if (run_until->parsed()) return verb("run-until", RunUntil{until});
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
-    if (record->parsed()) return run_record(o, out, for_s);
+    if (record->parsed()) return run_record(o, out, record_format_for(out, record_format), for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz, dash_fleet);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
   } catch (const dds::NotPermitted& e) {

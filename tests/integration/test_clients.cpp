@@ -289,6 +289,80 @@ TEST(Susp, RecordWritesTheServersOwnRecordByteForByteExternalForce) {
                            {"--level", "force", "--scenario", kScenarios + "active.yaml"});
 }
 
+// susp --help names every subcommand, and for each one a line that shows it at work.
+TEST(Susp, HelpListsEverySubcommandWithAnExample) {
+  const auto dir = temp_dir("help");
+  auto [rc, text] = susp({"--help"}, dir);
+  ASSERT_EQ(rc, 0) << text;
+  const auto commands_at = text.find("\nSubcommands:\n");
+  const auto examples_at = text.find("Examples, one per subcommand");
+  ASSERT_NE(commands_at, std::string::npos) << text;
+  ASSERT_NE(examples_at, std::string::npos) << text;
+  std::istringstream commands(text.substr(commands_at, examples_at - commands_at));
+  std::string line;
+  std::getline(commands, line);  // the new line before the heading
+  std::getline(commands, line);  // the heading
+  int listed = 0;
+  while (std::getline(commands, line)) {
+    std::istringstream words(line);
+    std::string name;
+    if (!(words >> name)) continue;
+    ++listed;
+    const std::string example = "  " + name;
+    const auto at = text.find("\n" + example + " ", examples_at);
+    ASSERT_NE(at, std::string::npos) << "no example for " << name << ":\n" << text;
+    const auto end = text.find('\n', at + 1);
+    EXPECT_NE(text.substr(at, end - at).find("susp " + name), std::string::npos)
+        << "the example for " << name << " does not run it";
+  }
+  EXPECT_EQ(listed, 14) << text;
+}
+
+TEST(Susp, JsonIsRefusedWhereNothingIsPrinted) {
+  const auto dir = temp_dir("json_dash");
+  auto [rc, text] = susp({"--json", "dash"}, dir);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(text.find("--json: dash draws a terminal screen, it prints no data"), std::string::npos)
+      << text;
+}
+
+// susp record into a MAT file holds what the server wrote to its CSV, value by value, read
+// by h5py (tests/integration/mat_vs_csv.py), through the fault and the supervisor's switch.
+TEST(Susp, RecordToMatHoldsTheServersCsvValueByValue) {
+  const int domain = 225;
+  const auto dir = temp_dir("mat");
+  const auto own = dir / "server.csv", rec = dir / "rec.mat";
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "heave-fault-ftc.yaml", "--pace", "fast", "--until", "0.6",
+       "--paused", "--record", own.string(), "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  ChildProcess recorder(SUSP_PATH,
+                        on(domain, {"--timeout", "1", "--json", "record", "--out", rec.string()}),
+                        (dir / "record.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "starter";
+  o.subscribe_state = false;
+  dds::ServiceClient ctl(o);
+  ASSERT_TRUE(ctl.wait_for_status(10s));
+  ASSERT_TRUE(state_readers_at_least(ctl, 1, 10s)) << "the recorder never subscribed";
+  ASSERT_TRUE(ctl.send(Resume{}, 5s));
+  ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
+  ASSERT_EQ(recorder.wait(20s), 0) << slurp(dir / "record.log");
+  const std::string log = slurp(dir / "record.log");
+  EXPECT_NE(log.find(R"({"out": ")" + rec.string() +
+                     R"(", "format": "mat", "rows": 6001, "gaps": 0, "halted": false})"),
+            std::string::npos)
+      << log;
+  ChildProcess compare(
+      "/usr/bin/python3",
+      {std::string(SUSPFTC_SOURCE_DIR) + "/tests/integration/mat_vs_csv.py", own.string(),
+       rec.string(), "--comments", "gaps: none", "--meta", "source=susp record", "vehicle=car1"},
+      (dir / "compare.log").string());
+  EXPECT_EQ(compare.wait(60s), 0) << slurp(dir / "compare.log");
+}
+
 TEST(Susp, CommandsPrintSimTimesAsSampleInstants) {
   // 4992 * 1e-4 is 0.49920000000000003 as a double: printed, it must be the instant 0.4992.
   const int domain = 139;
