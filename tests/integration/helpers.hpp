@@ -108,22 +108,22 @@ class TmuxSession {
               const std::filesystem::path& scratch)
       : name_(name + std::to_string(getpid())), screen_file_(scratch / (name + "_screen.txt")) {
     const char* uri = std::getenv("CYCLONEDDS_URI");
-    const std::string cmd = "tmux new-session -d -s " + name_ + " -x 150 -y 60 '" +
+    const std::string cmd = tmux() + " new-session -d -s " + name_ + " -x 150 -y 60 '" +
                             (uri ? "CYCLONEDDS_URI=" + std::string(uri) + " " : "") + command + "'";
     started_ = std::system(cmd.c_str()) == 0;
   }
   ~TmuxSession() {
-    if (running()) std::system(("tmux kill-session -t " + name_ + " 2>/dev/null").c_str());
+    if (running()) std::system((tmux() + " kill-server 2>/dev/null").c_str());
   }
   TmuxSession(const TmuxSession&) = delete;
   TmuxSession& operator=(const TmuxSession&) = delete;
 
   bool started() const { return started_; }
   bool running() const {
-    return std::system(("tmux has-session -t " + name_ + " 2>/dev/null").c_str()) == 0;
+    return std::system((tmux() + " has-session -t " + name_ + " 2>/dev/null").c_str()) == 0;
   }
   std::string screen() const {
-    std::system(("tmux capture-pane -p -t " + name_ + " > " + screen_file_.string()).c_str());
+    std::system((tmux() + " capture-pane -p -t " + name_ + " > " + screen_file_.string()).c_str());
     return slurp(screen_file_);
   }
   // Polls the screen until pred(screen) holds or the timeout passes; returns the last screen.
@@ -138,10 +138,13 @@ class TmuxSession {
     return s;
   }
   void send_keys(const std::string& keys) const {
-    std::system(("tmux send-keys -t " + name_ + " " + keys).c_str());
+    std::system((tmux() + " send-keys -t " + name_ + " " + keys).c_str());
   }
 
  private:
+  // A tmux server of its own (-L: its own socket): two sessions started at once by tests side
+  // by side raced to start the one default server, and one of them failed to start.
+  std::string tmux() const { return "tmux -L " + name_; }
   std::string name_;
   std::filesystem::path screen_file_;
   bool started_ = false;
