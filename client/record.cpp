@@ -7,8 +7,10 @@
 // may advance again: the recording waits (and says so once).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <thread>
 #include <vector>
@@ -163,11 +165,55 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rows, out, gaps.size());
   if (o.json) {
     std::cout << fmt::format(
-        R"({{"out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}}})"
+        R"({{"vehicle": "{}", "out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}}})"
         "\n",
-        out, to_string(format), rows, gaps.size(), halt ? "true" : "false");
+        o.vehicle, out, to_string(format), rows, gaps.size(), halt ? "true" : "false");
   }
   return halt ? kHalted : kOk;
+}
+
+int run_record_all(const CommonOptions& o, const std::string& dir,
+                   const std::optional<std::string>& format_name, double for_s) {
+  // The vehicles on the domain now (their statuses are transient-local: they arrive at once).
+  auto lister = make_client(o, "record-list", false);
+  const auto fleet = lister.all_statuses(std::min(o.timeout(), std::chrono::milliseconds(1500)));
+  if (fleet.empty()) {
+    std::cerr << fmt::format("susp: no server answered on domain {} within {} s\n", o.domain,
+                             o.timeout_s);
+    return kNoServer;
+  }
+  const RecordFormat format = format_name ? record_format_for("", format_name) : RecordFormat::kCsv;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw std::runtime_error(
+        fmt::format("--out {}: cannot make the folder: {}", dir, ec.message()));
+  // One recording per vehicle, each with its own client and thread, as `record --vehicle ID`
+  // would do; a vehicle id that is no file name ('/' in it) is written with '_' instead.
+  std::vector<int> codes(fleet.size(), kOk);
+  std::vector<std::thread> recorders;
+  for (std::size_t i = 0; i < fleet.size(); ++i) {
+    CommonOptions one = o;
+    one.vehicle = fleet[i].vehicle_id;
+    std::string file = one.vehicle;
+    std::replace(file.begin(), file.end(), '/', '_');
+    const std::string path =
+        (std::filesystem::path(dir) / (file + (format == RecordFormat::kMat ? ".mat" : ".csv")))
+            .string();
+    recorders.emplace_back([&codes, i, one, path, format, for_s] {
+      try {
+        codes[i] = run_record(one, path, format, for_s);
+      } catch (const std::exception& e) {
+        std::cerr << fmt::format("susp record: vehicle '{}': {}\n", one.vehicle, e.what());
+        codes[i] = kRejected;
+      }
+    });
+  }
+  for (auto& t : recorders) t.join();
+  // The first vehicle's failure, if any (they are listed by id).
+  for (const int c : codes)
+    if (c != kOk) return c;
+  return kOk;
 }
 
 }  // namespace suspftc::cli

@@ -58,5 +58,9 @@ int run_dash(const CommonOptions& o, double refresh_hz, bool fleet);
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
                 const std::string& scenario, double skyhook_n_s_m, double lease_s);
 int run_record(const CommonOptions& o, const std::string& out, RecordFormat format, double for_s);
+// record --all: every vehicle on the domain when it starts, each into DIR/<id>.csv (.mat with
+// --format mat), side by side; the exit code is the first vehicle's failure, if any.
+int run_record_all(const CommonOptions& o, const std::string& dir,
+                   const std::optional<std::string>& format, double for_s);
 
 }  // namespace suspftc::cli

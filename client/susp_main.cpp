@@ -184,6 +184,10 @@ int main(int argc, char** argv) {
       "record", "record the state stream to CSV or MAT, every sample, none lost");
   std::optional<std::string> record_format;
   record->add_option("--out", out, "the file: CSV, or MAT 7.3 for a .mat name")->required();
+  bool record_all = false;
+  record->add_flag("--all", record_all,
+                   "every vehicle on the domain: --out is a folder, one file per vehicle "
+                   "(<id>.csv, or <id>.mat with --format mat)");
   record->add_option("--format", record_format,
                      "csv | mat (default: mat for a .mat name, else csv)");
   record
@@ -380,6 +384,7 @@ int main(int argc, char** argv) {
     if (step->parsed()) return verb("step", StepN{steps});
     if (run_until->parsed()) return verb("run-until", RunUntil{until});
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
+    if (record->parsed() && record_all) return run_record_all(o, out, record_format, for_s);
     if (record->parsed()) return run_record(o, out, record_format_for(out, record_format), for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz, dash_fleet);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);

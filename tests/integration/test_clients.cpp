@@ -19,6 +19,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::count_of;
 using suspftc::testing::halting_vehicle;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
@@ -578,6 +579,57 @@ TEST(Susp, DashFleetListsEveryVehicleFocusesOneAndComesBackInTmux) {
     gone = !dash.running();
   }
   EXPECT_TRUE(gone) << "susp dash --fleet did not quit on q";
+}
+
+TEST(Susp, RecordAllWritesOneFilePerVehicleEachWhole) {
+  const int domain = 182;
+  const auto dir = temp_dir("record_all");
+  // Paused, so that both recordings start before the runs do.
+  std::vector<std::unique_ptr<ChildProcess>> servers;
+  for (const char* v : {"car2", "car1"}) {
+    servers.push_back(std::make_unique<ChildProcess>(
+        SUSPD_PATH,
+        std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
+                                 "--publish-rate", "1000", "--paused", "--vehicle", v, "--domain",
+                                 std::to_string(domain)},
+        (dir / (std::string(v) + ".log")).string()));
+  }
+  std::vector<dds::ServiceClient> watchers;
+  for (const char* v : {"car1", "car2"}) {
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.vehicle_id = v;
+    o.client_id = "watcher";
+    o.subscribe_state = false;
+    watchers.emplace_back(o);
+    ASSERT_TRUE(watchers.back().wait_for_status(10s)) << v;
+  }
+  const auto out = dir / "records";
+  ChildProcess recorder(SUSP_PATH,
+                        {"--domain", std::to_string(domain), "--json", "record", "--all", "--out",
+                         out.string(), "--for", "1"},
+                        (dir / "record.log").string());
+  // Each vehicle's state writer counts both recorders (each reads the whole state topic).
+  for (auto& w : watchers)
+    ASSERT_TRUE(state_readers_at_least(w, 2, 10s)) << slurp(dir / "record.log");
+  for (const char* v : {"car1", "car2"}) {
+    const auto [rc, text] = susp(on(domain, {"--vehicle", v, "resume"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+  }
+  ASSERT_EQ(recorder.wait(20s), 0) << slurp(dir / "record.log");
+  for (const char* v : {"car1", "car2"}) {
+    const auto lines = lines_of(out / (std::string(v) + ".csv"));
+    ASSERT_EQ(lines.size(), 1000u + 2u) << v;  // the header, 1 s at 1 kHz, "# gaps: none"
+    EXPECT_EQ(lines.back(), "# gaps: none") << v;
+  }
+  const std::string log = slurp(dir / "record.log");
+  EXPECT_EQ(count_of(log, R"("rows": 1000, "gaps": 0)"), 2u) << log;
+  for (auto& s : servers) s->signal(SIGTERM);
+  // No server: a clear error, exit 4.
+  for (auto& s : servers) EXPECT_EQ(s->wait(10s), 0);
+  const auto [rc_none, text_none] =
+      susp(on(domain, {"--timeout", "0.5", "record", "--all", "--out", out.string()}), dir);
+  EXPECT_EQ(rc_none, 4) << text_none;
 }
 
 TEST(Susp, DashShowsAHaltedVehicleItsStepTimeAndReasonUntilAReset) {
