@@ -6,7 +6,7 @@
 #   (host 2), injects a fault into car3 and finds it acknowledged and in car3's stream from
 #   the acknowledged step on, and none in car1's;
 #   a second server of car1, started on host 2, refuses naming host 1.
-# It checks what it shows, so it is also a test (ctest: multi_host_demo).
+# It checks what it shows and exits non-zero when a check fails.
 # Usage: scripts/multi-host-demo.sh [BUILD_DIR [SOURCE_DIR [DOMAIN]]] (default ./build, the
 # checkout, domain 179). Needs root (network namespaces): exits 77 (skipped) without it.
 # Every wait is bounded.
@@ -84,7 +84,7 @@ echo "multi-host: host 3 lists car1 and car2 on host1, car3 on host2"
 record() {  # record VEHICLE
   (exec ip netns exec "${prefix}3" unshare -u bash -c 'hostname host3 && exec "$@"' record \
     "$susp" --domain "$domain" --vehicle "$1" --timeout 20 record --out "$work/$1.csv" \
-    --for 3 >"$work/record_$1.log" 2>&1) &
+    --for 10 >"$work/record_$1.log" 2>&1) &
   eval "record_$1=$!"
 }
 record car1
@@ -106,8 +106,10 @@ for _ in $(seq 1 200); do
 done
 ((matched)) || fail "car3's state writer did not count the two recorders"
 
+# The fault at once: it falls inside the 10 s records unless the command takes seconds to find
+# car3 (it has, on this machine: README, "Several hosts").
 ack=$(on 3 "$susp" --domain "$domain" --vehicle car3 --timeout 20 inject --sensor heave \
-  --kind breakdown 2>&1) || fail "inject into car3 from host 3: $ack"
+  --kind breakdown --at now 2>&1) || fail "inject into car3 from host 3: $ack"
 echo "multi-host: $ack"
 step=$(sed -n 's/.*step \([0-9]*\)).*/\1/p' <<<"$ack")
 [[ -n $step ]] || fail "no effect step in the acknowledgement: $ack"
@@ -125,7 +127,7 @@ car1, c1 = rows(sys.argv[1])
 car3, c3 = rows(sys.argv[2])
 step = int(sys.argv[3])
 for name, r, c in (("car1", car1, c1), ("car3", car3, c3)):
-    assert len(r) >= 2900, f"{name}: {len(r)} rows for 3 s at 1 kHz"
+    assert len(r) == 10000, f"{name}: {len(r)} rows for 10 s at 1 kHz"
     assert "# gaps: none" in c, f"{name}: {c}"
 assert all(x["faults"] == "none" for x in car1), "car1 got a fault"
 # The fault shows from the first published sample at or after the acknowledged step (1 kHz

@@ -352,7 +352,7 @@ TEST(Susp, RecordToMatHoldsTheServersCsvValueByValue) {
   ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
   ASSERT_EQ(recorder.wait(20s), 0) << slurp(dir / "record.log");
   const std::string log = slurp(dir / "record.log");
-  EXPECT_NE(log.find(R"({"out": ")" + rec.string() +
+  EXPECT_NE(log.find(R"({"vehicle": "car1", "out": ")" + rec.string() +
                      R"(", "format": "mat", "rows": 6001, "gaps": 0, "halted": false})"),
             std::string::npos)
       << log;
@@ -606,8 +606,8 @@ TEST(Susp, RecordAllWritesOneFilePerVehicleEachWhole) {
   }
   const auto out = dir / "records";
   ChildProcess recorder(SUSP_PATH,
-                        {"--domain", std::to_string(domain), "--json", "record", "--all", "--out",
-                         out.string(), "--for", "1"},
+                        {"--domain", std::to_string(domain), "--timeout", "20", "--json", "record",
+                         "--all", "--out", out.string(), "--for", "1"},
                         (dir / "record.log").string());
   // Each vehicle's state writer counts both recorders (each reads the whole state topic).
   for (auto& w : watchers)

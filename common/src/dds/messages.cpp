@@ -469,9 +469,10 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   if (auto why = check_mode(m.controller_mode)) return Malformed{*why};
   if (auto why = check_ftc_action(m.ftc_action)) return Malformed{*why};
   if (m.ftc_source > static_cast<std::uint8_t>(FtcSource::kDetector))
-    return Malformed{fmt::format("ftc_source: {} is not an ftc source (expected 0 truth or 1 "
-                                 "detector)",
-                                 m.ftc_source)};
+    return Malformed{
+        fmt::format("ftc_source: {} is not an ftc source (expected 0 truth or 1 "
+                    "detector)",
+                    m.ftc_source)};
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
   if (auto why = read_actuator_faults(m.actuator_faults, s.actuator_faults)) return Malformed{*why};
   s.vehicle_id = get_string(m.vehicle_id);
