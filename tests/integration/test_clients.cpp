@@ -454,7 +454,7 @@ TEST(Susp, ControlSmcInLockstepGivesTheInternalControllersCsvAndAKilledControlle
 }
 
 TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
-  const int domain = 180;
+  const int domain = 183;
   const auto dir = temp_dir("ftc_source");
   ChildProcess server(SUSPD_PATH, {"--pace", "realtime", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
