@@ -23,6 +23,9 @@ PACKAGES=(
   clang-format-14                    # the clang_format test (scripts/check-format.sh)
   parallel                           # GNU parallel: campaign shards side by side (test_campaign_cli)
   rt-tests                           # cyclictest: the timer-loop peer of the realtime figures (README)
+  libcivetweb-dev                    # susp web: the HTTP server and Server-Sent Events (client only)
+  chromium                           # the web dashboard's browser test and its screenshot (headless)
+  fonts-dejavu-core                  # a font for headless chromium to render the page's text with
 )
 
 missing=()
