@@ -6,6 +6,7 @@
 #include <string>
 
 #include "suspftc/dds/client.hpp"
+#include "suspftc/util/decoded.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc::cli {
@@ -40,6 +41,29 @@ std::string halt_text(const Halt& h, double sample_period_s);
 std::string halt_details(const Halt& h, double sample_period_s);
 // Takes the events waiting for this client; `last` becomes the newest halt among them.
 void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last);
+
+// The arguments of susp inject and susp clear, as the command line (or susp web's page) gives
+// them: names and texts, checked by the functions below.
+struct FaultArgs {
+  std::string sensor, actuator, kind;
+  std::string at = "now";  // a sim time [s] or "now"
+  std::optional<double> value, duration;
+  double sigma = 0, rate = 0, amplitude = 0;
+  std::optional<std::uint64_t> seed;
+};
+struct ClearArgs {
+  std::string sensor, actuator;
+  bool all = false;
+};
+// The command each asks for, or the usage error (the text after "susp: "): the one check of
+// susp's fault, mode and ftc arguments before they travel.
+Decoded<Command> inject_command(const FaultArgs& args);
+Decoded<Command> clear_command(const ClearArgs& args);
+Decoded<Command> mode_command(std::string_view mode);
+Decoded<Command> ftc_command(std::string_view state, std::optional<double> delay_s);
+// A server's answer as JSON (susp --json, susp web): accepted, reason, effect step and time.
+std::string ack_json(const CommandResult& r, double sample_period_s);
+std::string json_escape(std::string_view s);
 
 dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
                                bool subscribe_state, bool best_effort_state = false,

@@ -51,14 +51,9 @@ double sample_period(dds::ServiceClient& c, const CommonOptions& o) {
 
 int report(const CommonOptions& o, dds::ServiceClient& c, const std::optional<CommandResult>& r) {
   if (!r) return no_server(o);
-  const std::string t = sim_time_text(r->effect_time_s, sample_period(c, o));
-  if (o.json) {
-    std::cout
-        << fmt::format(
-               R"({{"accepted": {}, "reason": "{}", "effect_step": {}, "effect_time_s": {}}})",
-               r->accepted ? "true" : "false", r->reason, r->effect_step, t)
-        << "\n";
-  }
+  const double ts = sample_period(c, o);
+  const std::string t = sim_time_text(r->effect_time_s, ts);
+  if (o.json) std::cout << ack_json(*r, ts) << "\n";
   if (!r->accepted) {
     std::cerr << "susp: rejected: " << r->reason << "\n";
     return kRejected;
@@ -261,104 +256,28 @@ int main(int argc, char** argv) {
       std::cout << status_text(*s, o.json) << (o.json ? "\n" : "");
       return kOk;
     }
-    // --at: a sim time in seconds or 'now'.
-    const auto parse_at = [&](double& start_s) {
-      try {
-        std::size_t used = 0;
-        start_s = std::stod(at, &used);
-        if (used != at.size() || !std::isfinite(start_s)) throw std::invalid_argument(at);
-      } catch (const std::exception&) {
-        std::cerr << fmt::format("susp: --at {}: expected a sim time in seconds or 'now'\n", at);
-        return false;
+    // inject, clear, mode, ftc: checked by the same code as susp web's page (commands.cpp).
+    const auto send_checked = [&](const char* role, const Decoded<Command>& command) {
+      if (!command) {
+        std::cerr << "susp: " << command.error() << "\n";
+        return kUsage;
       }
-      return true;
+      auto c = make_client(o, role, false);
+      return report(o, c, c.send(*command, o.timeout()));
     };
-    if (inject->parsed() && !actuator.empty()) {
-      // An actuator fault: the corner and an actuator fault kind, a value and a duration.
-      const auto actuator_id = actuator_from_corner(actuator);
-      if (!actuator_id) {
-        std::cerr << "susp: --actuator: " << not_an_actuator_corner(actuator) << "\n";
-        return kUsage;
-      }
-      const auto kind_id = actuator_fault_kind_from_string(kind);
-      if (!kind_id) {
-        std::cerr << "susp: --kind: " << not_an_actuator_fault_kind(kind) << "\n";
-        return kUsage;
-      }
-      if (sigma != 0 || rate != 0 || amplitude != 0 || seed) {
-        std::cerr << "susp: --sigma, --rate, --amplitude and --seed are for sensor faults; an "
-                     "actuator fault takes --value and --for\n";
-        return kUsage;
-      }
-      InjectActuatorFault f;
-      f.spec.actuator = *actuator_id;
-      f.spec.kind = *kind_id;
-      f.spec.value = value;
-      f.spec.duration_s = duration;
-      f.start_now = at == "now";
-      if (!f.start_now && !parse_at(f.spec.start_s)) return kUsage;
-      auto c = make_client(o, "inject", false);
-      return report(o, c, c.send(f, o.timeout()));
-    }
     if (inject->parsed()) {
-      if (sensor.empty()) {
-        std::cerr << "susp: inject: give --sensor NAME or --actuator CORNER\n";
-        return kUsage;
-      }
-      // Checked here first, so the user hears of a typo without a round trip.
-      const auto sensor_id = sensor_from_string(sensor);
-      if (!sensor_id) {
-        std::cerr << "susp: --sensor: " << not_a_sensor(sensor) << "\n";
-        return kUsage;
-      }
-      const auto kind_id = fault_kind_from_string(kind);
-      if (!kind_id) {
-        std::cerr << "susp: --kind: " << not_a_fault_kind(kind) << "\n";
-        return kUsage;
-      }
-      InjectFault f;
-      f.spec.sensor = *sensor_id;
-      f.spec.kind = *kind_id;
-      f.spec.value = value;
-      f.spec.sigma = sigma;
-      f.spec.rate_hz = rate;
-      f.spec.amplitude = amplitude;
-      f.spec.duration_s = duration;
-      f.spec.seed = seed;
-      f.start_now = at == "now";
-      if (!f.start_now && !parse_at(f.spec.start_s)) return kUsage;
-      auto c = make_client(o, "inject", false);
-      return report(o, c, c.send(f, o.timeout()));
+      return send_checked("inject", inject_command({sensor, actuator, kind, at, value, duration,
+                                                    sigma, rate, amplitude, seed}));
     }
     if (clear->parsed()) {
-      if ((clear_all ? 1 : 0) + (clear_sensor.empty() ? 0 : 1) + (clear_actuator.empty() ? 0 : 1) !=
-          1) {
-        std::cerr << "susp: clear: give either --sensor NAME or --all (or --actuator CORNER)\n";
-        return kUsage;
-      }
-      ClearFault f;
-      if (!clear_actuator.empty()) {
-        f.actuator = actuator_from_corner(clear_actuator);
-        if (!f.actuator) {
-          std::cerr << "susp: --actuator: " << not_an_actuator_corner(clear_actuator) << "\n";
-          return kUsage;
-        }
-      } else if (!clear_all) {
-        f.sensor = sensor_from_string(clear_sensor);
-        if (!f.sensor) {
-          std::cerr << "susp: --sensor: " << not_a_sensor(clear_sensor) << "\n";
-          return kUsage;
-        }
-      }
-      auto c = make_client(o, "clear", false);
-      return report(o, c, c.send(f, o.timeout()));
+      return send_checked("clear", clear_command({clear_sensor, clear_actuator, clear_all}));
     }
     auto verb = [&](const char* role, const Command& command) {
       auto c = make_client(o, role, false);
       return report(o, c, c.send(command, o.timeout()));
     };
-    if (mode->parsed()) return verb("mode", SetMode{*mode_from_string(mode_name)});
-    if (ftc->parsed()) return verb("ftc", SetFtc{ftc_state == "on", delay});
+    if (mode->parsed()) return send_checked("mode", mode_command(mode_name));
+    if (ftc->parsed()) return send_checked("ftc", ftc_command(ftc_state, delay));
     if (pace->parsed()) return verb("pace", SetPace{*pace_from_string(pace_name), rtf});
     if (pause->parsed()) return verb("pause", Pause{});
     if (resume->parsed()) return verb("resume", Resume{});

@@ -1,0 +1,145 @@
+// The commands of susp inject, clear, mode and ftc built from their arguments, checked here
+// before any round trip so a typo is heard at once; and the one text of a server's answer.
+// susp's command line and susp web's page both come through these, so the two cannot
+// accept different things.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "susp.hpp"
+#include "suspftc/util/names.hpp"
+
+namespace suspftc::cli {
+namespace {
+
+// --at: a sim time in seconds or 'now'. nullopt: 'now'.
+Decoded<std::optional<double>> parse_at(const std::string& at) {
+  if (at == "now") return std::optional<double>{};
+  try {
+    std::size_t used = 0;
+    const double start_s = std::stod(at, &used);
+    if (used == at.size() && std::isfinite(start_s)) return std::optional<double>{start_s};
+  } catch (const std::exception&) {
+  }
+  return Malformed{fmt::format("--at {}: expected a sim time in seconds or 'now'", at)};
+}
+
+}  // namespace
+
+Decoded<Command> inject_command(const FaultArgs& a) {
+  if (!a.sensor.empty() && !a.actuator.empty()) {
+    return Malformed{"inject: give --sensor NAME or --actuator CORNER, not both"};
+  }
+  const auto at = parse_at(a.at);
+  if (!a.actuator.empty()) {
+    // An actuator fault: the corner and an actuator fault kind, a value and a duration.
+    const auto actuator_id = actuator_from_corner(a.actuator);
+    if (!actuator_id) return Malformed{"--actuator: " + not_an_actuator_corner(a.actuator)};
+    const auto kind_id = actuator_fault_kind_from_string(a.kind);
+    if (!kind_id) return Malformed{"--kind: " + not_an_actuator_fault_kind(a.kind)};
+    if (a.sigma != 0 || a.rate != 0 || a.amplitude != 0 || a.seed) {
+      return Malformed{
+          "--sigma, --rate, --amplitude and --seed are for sensor faults; an actuator fault "
+          "takes --value and --for"};
+    }
+    if (!at) return Malformed{at.error()};
+    InjectActuatorFault f;
+    f.spec.actuator = *actuator_id;
+    f.spec.kind = *kind_id;
+    f.spec.value = a.value;
+    f.spec.duration_s = a.duration;
+    f.start_now = !at->has_value();
+    if (!f.start_now) f.spec.start_s = **at;
+    return Command{f};
+  }
+  if (a.sensor.empty()) return Malformed{"inject: give --sensor NAME or --actuator CORNER"};
+  const auto sensor_id = sensor_from_string(a.sensor);
+  if (!sensor_id) return Malformed{"--sensor: " + not_a_sensor(a.sensor)};
+  const auto kind_id = fault_kind_from_string(a.kind);
+  if (!kind_id) return Malformed{"--kind: " + not_a_fault_kind(a.kind)};
+  if (!at) return Malformed{at.error()};
+  InjectFault f;
+  f.spec.sensor = *sensor_id;
+  f.spec.kind = *kind_id;
+  f.spec.value = a.value;
+  f.spec.sigma = a.sigma;
+  f.spec.rate_hz = a.rate;
+  f.spec.amplitude = a.amplitude;
+  f.spec.duration_s = a.duration;
+  f.spec.seed = a.seed;
+  f.start_now = !at->has_value();
+  if (!f.start_now) f.spec.start_s = **at;
+  return Command{f};
+}
+
+Decoded<Command> clear_command(const ClearArgs& a) {
+  if ((a.all ? 1 : 0) + (a.sensor.empty() ? 0 : 1) + (a.actuator.empty() ? 0 : 1) != 1) {
+    return Malformed{"clear: give either --sensor NAME or --all (or --actuator CORNER)"};
+  }
+  ClearFault f;
+  if (!a.actuator.empty()) {
+    f.actuator = actuator_from_corner(a.actuator);
+    if (!f.actuator) return Malformed{"--actuator: " + not_an_actuator_corner(a.actuator)};
+  } else if (!a.all) {
+    f.sensor = sensor_from_string(a.sensor);
+    if (!f.sensor) return Malformed{"--sensor: " + not_a_sensor(a.sensor)};
+  }
+  return Command{f};
+}
+
+Decoded<Command> mode_command(std::string_view mode) {
+  const auto m = mode_from_string(mode);
+  if (!m) return Malformed{"mode: " + not_a_mode(mode)};
+  return Command{SetMode{*m}};
+}
+
+Decoded<Command> ftc_command(std::string_view state, std::optional<double> delay_s) {
+  if (state != "on" && state != "off") {
+    return Malformed{fmt::format("ftc: '{}' is not a state; expected one of: on, off", state)};
+  }
+  if (delay_s && !(std::isfinite(*delay_s) && *delay_s >= 0)) {
+    return Malformed{fmt::format("--delay = {}: expected a detection delay >= 0 s", *delay_s)};
+  }
+  return Command{SetFtc{state == "on", delay_s}};
+}
+
+std::string ack_json(const CommandResult& r, double sample_period_s) {
+  return fmt::format(
+      R"({{"accepted": {}, "reason": "{}", "effect_step": {}, "effect_time_s": {}}})",
+      r.accepted ? "true" : "false", json_escape(r.reason), r.effect_step,
+      sim_time_text(r.effect_time_s, sample_period_s));
+}
+
+std::string json_escape(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out;
+}
+
+}  // namespace suspftc::cli
