@@ -74,4 +74,13 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
                 const std::string& scenario, double skyhook_n_s_m, double lease_s);
 int run_record(const CommonOptions& o, const std::string& out, double for_s);
 
+// susp web: the browser dashboard (client/web.cpp).
+struct WebOptions {
+  int port = 8080;  // 0: any free port (the one taken is printed)
+  std::string bind = "127.0.0.1";
+  double rate_hz = 30;          // frames per second sent to each page
+  bool allow_commands = false;  // the page may inject, clear, switch mode and ftc
+};
+int run_web(const CommonOptions& o, const WebOptions& w);
+
 }  // namespace suspftc::cli

@@ -210,6 +210,19 @@ int main(int argc, char** argv) {
   auto* dash = app.add_subcommand("dash", "live terminal dashboard (q quits)");
   dash->add_option("--refresh", refresh_hz, "redraws per second")->check(CLI::Range(1.0, 60.0));
 
+  WebOptions web_options;
+  auto* web = app.add_subcommand(
+      "web", "browser dashboard: serves one page and streams the vehicle to it (Ctrl-C stops)");
+  web->add_option("--port", web_options.port, "HTTP port (0: any free one, printed)")
+      ->check(CLI::Range(0, 65535));
+  web->add_option("--bind", web_options.bind,
+                  "address to listen on: an IPv4 address such as 127.0.0.1 (all: 0.0.0.0)");
+  web->add_option("--rate-hz", web_options.rate_hz, "frames per second sent to each page")
+      ->check(CLI::Range(1.0, 200.0));
+  web->add_flag(
+      "--allow-commands", web_options.allow_commands,
+      "let the page inject and clear faults and switch mode and ftc (default: read-only)");
+
   std::string law = "smc", level = "valve", scenario;
   double skyhook = 2500, lease_s = 0.25;
   auto* control = app.add_subcommand("control", "an external controller closing the loop over DDS");
@@ -286,6 +299,7 @@ int main(int argc, char** argv) {
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
     if (record->parsed()) return run_record(o, out, for_s);
     if (dash->parsed()) return run_dash(o, refresh_hz);
+    if (web->parsed()) return run_web(o, web_options);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
   } catch (const dds::NotPermitted& e) {
     // The identity's DDS permissions do not allow this subcommand (a viewer injecting).

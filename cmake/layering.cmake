@@ -11,13 +11,16 @@
 #   - a module's header includes a module its target does not reach publicly, or a module's
 #     source one its target does not link: the include paths are shared, so the build would not
 #     catch it otherwise. Cyclone's and the wire types' headers belong to dds, SUNDIALS's to
-#     solvers' sources.
+#     solvers' sources,
+#   - anything but the susp client reaches civetweb (susp web's HTTP server): no module and
+#     not suspd, and no header or source of common/ includes it.
 
 set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io service campaign
                    cli)
 set(SUSPFTC_NO_SUNDIALS util model faults control estimation integrate config cli)
 set(SUSPFTC_DDS_PATTERN "cyclonedds|ddsc|suspftc_idl|suspftc_dds")
 set(SUSPFTC_SUNDIALS_PATTERN "sundials")
+set(SUSPFTC_CIVETWEB_PATTERN "civetweb")
 
 # The items a target links, as written, without CMake's directory markers (::@...). A headers
 # only (INTERFACE) library links nothing itself: its LINK_LIBRARIES are its interface's.
@@ -155,6 +158,9 @@ function(_suspftc_check_includes module kind files allowed)
       elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](dds/|suspftc\\.h)" AND NOT module STREQUAL "dds")
         message(FATAL_ERROR "layering: ${rel} includes Cyclone or the wire types, which only "
                             "the dds module sees: ${line}")
+      elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](civetweb|CivetServer)\\.h")
+        message(FATAL_ERROR "layering: ${rel} includes civetweb, which only the susp client "
+                            "(client/web.cpp) sees: ${line}")
       elseif(line MATCHES "#[ \t]*include[ \t]*[\"<](cvode|sundials|nvector|sunlinsol|sunmatrix)/"
              AND NOT (module STREQUAL "solvers" AND kind STREQUAL "at all"))
         message(FATAL_ERROR "layering: ${rel} includes SUNDIALS, which only the solvers "
@@ -175,6 +181,16 @@ function(suspftc_check_layering)
   endforeach()
   foreach(m IN LISTS SUSPFTC_NO_SUNDIALS)
     _suspftc_forbid(suspftc_${m} ALL "${SUSPFTC_SUNDIALS_PATTERN}" "reaches SUNDIALS")
+  endforeach()
+  foreach(t IN LISTS modules)
+    _suspftc_forbid(suspftc_${t} ALL "${SUSPFTC_CIVETWEB_PATTERN}"
+                    "reaches civetweb, which is the susp client's own")
+  endforeach()
+  foreach(t suspd suspd_core)
+    if(TARGET ${t})
+      _suspftc_forbid(${t} ALL "${SUSPFTC_CIVETWEB_PATTERN}"
+                      "reaches civetweb, which is the susp client's own")
+    endif()
   endforeach()
   foreach(m IN LISTS modules)
     if(NOT m STREQUAL "solvers")

@@ -63,3 +63,13 @@ set_tests_properties(fuzz_commands_bounded PROPERTIES LABELS integration TIMEOUT
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 # suspd --campaign / --merge: signals, resume, shards under GNU parallel (no DDS involved).
 suspftc_integration_test(test_campaign_cli)
+
+# susp web in a real browser (Debian's chromium, headless, over the DevTools protocol): the
+# page is served, its plots receive the stream, a fault from susp inject and the page's own
+# commands show, and bad --port / --bind values are clear errors. Domain 180; the HTTP ports
+# are any free ones (--port 0). It prints the frame-rate and CPU figures the README quotes.
+add_test(NAME test_web
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_web.py --suspd $<TARGET_FILE:suspd>
+          --susp $<TARGET_FILE:susp> --domain 180)
+set_tests_properties(test_web PROPERTIES LABELS integration TIMEOUT 240
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")

@@ -1,0 +1,534 @@
+// susp web: a browser dashboard for the vehicles of one domain. A separate process, like susp
+// dash: it subscribes to the vehicle as any client does (best-effort state, latest sample
+// only), and serves one embedded page (client/web/index.html) over civetweb, which is the HTTP
+// server: no HTTP parsing here. The page gets its data as Server-Sent Events, one frame per
+// 1 / rate_hz (a browser draws at 60 Hz at most; 1 kHz of samples would only cost it),
+// and draws on <canvas> with no library: the machine it runs on may have no internet.
+//
+// Threads: one pump thread owns every DDS client (ServiceClient is not shared between
+// threads) and turns the newest sample, status and events of each watched vehicle into a
+// JSON frame; civetweb's worker threads serve the page and one event stream each, waiting
+// for the pump's next frame. Commands (only with --allow-commands) go through the checks of
+// susp inject / clear / mode / ftc (commands.cpp) and a client of their own per vehicle, and
+// the page shows the server's acknowledgement.
+#include <arpa/inet.h>
+#include <civetweb.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <charconv>
+#include <condition_variable>
+#include <csignal>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "susp.hpp"
+#include "suspftc/util/names.hpp"
+
+namespace suspftc::cli {
+
+extern const char* const kWebPage;  // client/web/index.html, embedded at build time
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_web_signal(int) {
+  g_stop.store(true);
+}
+
+// A number as JSON: a non-finite value (a halted vehicle's last sample) is null, which
+// JSON.parse accepts and the page draws as a gap.
+std::string num(double v) {
+  return std::isfinite(v) ? fmt::format("{}", v) : "null";
+}
+template <typename V>
+std::string nums(const V& v, int n) {
+  std::string out = "[";
+  for (int i = 0; i < n; ++i) {
+    if (i) out += ',';
+    out += num(v[i]);
+  }
+  out += ']';
+  return out;
+}
+std::string str(std::string_view s) {
+  return fmt::format("\"{}\"", json_escape(s));
+}
+
+// What the pump publishes for one vehicle: its newest frame and how many there were.
+struct Published {
+  std::string frame;           // JSON, one SSE message
+  std::uint64_t seq = 0;       // 0: none yet
+  double sample_period_s = 0;  // for the acknowledgements' sim times
+};
+
+// One watched vehicle, owned by the pump thread.
+struct Feed {
+  explicit Feed(dds::ServiceClient c) : client(std::move(c)) {}
+  dds::ServiceClient client;
+  std::optional<StateSample> last;
+  Clock::time_point last_seen{};
+  std::optional<Halt> last_halt;
+  std::string fdi_alarms;          // the newest "fdi: residuals in alarm -> ..." event, or ""
+  std::deque<std::string> events;  // the newest few, oldest first
+};
+
+class Hub {
+ public:
+  Hub(const CommonOptions& o, const WebOptions& w) : o_(o), w_(w) { want(o.vehicle); }
+
+  // A page asks for a vehicle: the pump subscribes to it (once). Each costs a DDS
+  // participant, so a page cannot ask for more than kMaxVehicles names: false then.
+  static constexpr std::size_t kMaxVehicles = 16;
+  bool want(const std::string& vehicle) {
+    std::lock_guard lock(mutex_);
+    if (wanted_.size() >= kMaxVehicles && !wanted_.count(vehicle)) return false;
+    wanted_.insert(vehicle);
+    return true;
+  }
+  // Waits until `vehicle` has a frame newer than `seq` (or the timeout); returns it, or "".
+  std::string next_frame(const std::string& vehicle, std::uint64_t& seq,
+                         std::chrono::milliseconds timeout) {
+    std::unique_lock lock(mutex_);
+    cv_.wait_for(lock, timeout, [&] {
+      const auto it = published_.find(vehicle);
+      return g_stop.load() || (it != published_.end() && it->second.seq != seq);
+    });
+    const auto it = published_.find(vehicle);
+    if (it == published_.end() || it->second.seq == seq) return {};
+    seq = it->second.seq;
+    return it->second.frame;
+  }
+  std::string vehicles_json(std::uint64_t& version) {
+    std::lock_guard lock(mutex_);
+    version = vehicles_version_;
+    return vehicles_json_;
+  }
+  std::uint64_t vehicles_version() {
+    std::lock_guard lock(mutex_);
+    return vehicles_version_;
+  }
+  double sample_period(const std::string& vehicle) {
+    std::lock_guard lock(mutex_);
+    const auto it = published_.find(vehicle);
+    return it == published_.end() ? 0.0 : it->second.sample_period_s;
+  }
+  void wake_all() { cv_.notify_all(); }
+
+  // A command from the page, for `vehicle`: sent on a client of its own (the pump's are the
+  // pump's), the answer as JSON.
+  std::string command(const std::string& vehicle, const Decoded<Command>& command) {
+    if (!command) return fmt::format(R"({{"sent": false, "error": {}}})", str(command.error()));
+    {
+      // Only a vehicle a page shows (which bounds the command clients as it bounds the feeds).
+      std::lock_guard lock(mutex_);
+      if (!wanted_.count(vehicle)) {
+        return fmt::format(R"({{"sent": false, "error": {}}})",
+                           str(fmt::format("vehicle '{}': not one this susp web shows", vehicle)));
+      }
+    }
+    std::lock_guard lock(command_mutex_);
+    auto it = commanders_.find(vehicle);
+    if (it == commanders_.end()) {
+      CommonOptions c = o_;
+      c.vehicle = vehicle;
+      it = commanders_.emplace(vehicle, make_client(c, "web", false)).first;
+    }
+    try {
+      const auto r = it->second.send(*command, o_.timeout());
+      if (!r) {
+        return fmt::format(R"({{"sent": false, "error": {}}})",
+                           str(fmt::format("no server answered for vehicle '{}' within {} s",
+                                           vehicle, o_.timeout_s)));
+      }
+      return ack_json(*r, sample_period(vehicle));
+    } catch (const dds::NotPermitted& e) {
+      return fmt::format(R"({{"sent": false, "error": {}}})",
+                         str(std::string("refused: ") + e.what()));
+    }
+  }
+
+  // The pump: every 1 / rate_hz, every watched vehicle's newest state into a frame.
+  // `discovery` lists the vehicles (its status reader takes every vehicle's status).
+  void pump(dds::ServiceClient discovery) {
+    std::map<std::string, Clock::time_point> seen;  // vehicle -> its last status
+    std::map<std::string, std::unique_ptr<Feed>> feeds;
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / w_.rate_hz));
+    auto next = Clock::now();
+    auto next_discovery = next;
+    while (!g_stop.load()) {
+      const auto now = Clock::now();
+      if (now >= next_discovery) {
+        // Statuses arrive at 10 Hz from every server: whoever sent none for 3 s is gone.
+        for (const auto& s : discovery.all_statuses(std::chrono::milliseconds(5)))
+          seen[s.vehicle_id] = now;
+        std::erase_if(seen,
+                      [&](const auto& v) { return now - v.second > std::chrono::seconds(3); });
+        std::string list = "[";
+        for (const auto& [v, t] : seen) {
+          if (list.size() > 1) list += ',';
+          list += str(v);
+        }
+        list += ']';
+        std::lock_guard lock(mutex_);
+        if (list != vehicles_json_) {
+          vehicles_json_ = list;
+          ++vehicles_version_;
+        }
+        next_discovery = now + std::chrono::milliseconds(500);
+      }
+      std::set<std::string> wanted;
+      {
+        std::lock_guard lock(mutex_);
+        wanted = wanted_;
+      }
+      for (const auto& v : wanted) {
+        if (!feeds.count(v)) {
+          CommonOptions c = o_;
+          c.vehicle = v;
+          feeds.emplace(v, std::make_unique<Feed>(make_client(c, "web", true, true)));
+        }
+      }
+      for (auto& [v, feed] : feeds) {
+        std::string frame = update(*feed, v);
+        std::lock_guard lock(mutex_);
+        Published& p = published_[v];
+        p.frame = std::move(frame);
+        ++p.seq;
+        if (feed->last) p.sample_period_s = feed->last->sample_period_s;
+      }
+      cv_.notify_all();
+      next += period;
+      if (next < Clock::now()) next = Clock::now();  // behind (a busy machine): no burst
+      std::this_thread::sleep_until(next);
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  std::string update(Feed& f, const std::string& vehicle) {
+    // Best effort, the newest sample only: whatever came since the last frame is not kept.
+    StateSample st;
+    while (f.client.take_state(st)) {
+      f.last = std::move(st);
+      f.last_seen = Clock::now();
+    }
+    const auto now = Clock::now();
+    const auto status = f.client.poll_status();
+    EventReport e;
+    while (f.client.take_event(e)) {
+      static constexpr std::string_view kHalted = "halted: ", kFdi = "fdi: residuals in alarm -> ";
+      const std::string_view text = e.text;
+      if (text.substr(0, kHalted.size()) == kHalted)
+        f.last_halt = Halt{e.step, std::string(text.substr(kHalted.size()))};
+      if (text.substr(0, kFdi.size()) == kFdi) f.fdi_alarms = std::string(text.substr(kFdi.size()));
+      const double ts = f.last ? f.last->sample_period_s : 0.0;
+      f.events.push_back(fmt::format("t = {} s: {}", sample_instant(e.step, ts), e.text));
+      while (f.events.size() > 8) f.events.pop_front();
+    }
+    const bool alive = f.last && now - f.last_seen < std::chrono::seconds(1);
+    std::string j = fmt::format(R"({{"vehicle": {}, "domain": {}, "commands": {}, "alive": {})",
+                                str(vehicle), o_.domain, w_.allow_commands, alive);
+    if (f.last) {
+      const Sample& s = f.last->sample;
+      const double ts = f.last->sample_period_s;
+      j += fmt::format(
+          R"(, "state": {{"step": {}, "t": {}, "ts": {}, "mode": {}, "accel": [{},{},{}], )"
+          R"("force": {}, "demand": {}, "faults": {}, "ftc": {}, "heave_substituted": {}, )"
+          R"("estimate": [{},{}], "residuals": null}})",
+          s.step, str(sample_instant(s.step, ts)), num(ts), str(to_string(s.mode)),
+          num(s.accel.heave_m_s2), num(s.accel.pitch_rad_s2), num(s.accel.roll_rad_s2),
+          nums(s.actuator_force_n, 4), nums(s.desired_force_n, 4),
+          str(describe_faults(s.faults, s.actuator_faults)), str(describe(s.ftc)),
+          s.ftc.heave_substituted, num(s.estimate.z_m), num(s.estimate.zd_m_s));
+    } else {
+      j += R"(, "state": null)";
+    }
+    if (status) {
+      const ServerStatus& s = *status;
+      j += fmt::format(
+          R"(, "status": {{"pace": {}, "rtf_target": {}, "rtf_measured": {}, "paused": {}, )"
+          R"("halted": {}, "step": {}, "mode": {}, "ftc_enabled": {}, "detection_delay_s": {}, )"
+          R"("ftc": {}, "faults": {}, "overruns": {}, "late_samples": {}, )"
+          R"("commands_accepted": {}, "commands_rejected": {}, "external_controller": {}, )"
+          R"("state_readers": {}}})",
+          str(to_string(s.pace)), num(s.rtf_target), num(s.rtf_measured), s.paused, s.halted,
+          s.step, str(to_string(s.mode)), s.ftc_enabled, num(s.detection_delay_s),
+          str(to_string(s.ftc_action)), str(describe_faults(s.faults, s.actuator_faults)),
+          s.overruns, s.late_samples, s.commands_accepted, s.commands_rejected,
+          str(s.external_controller), s.state_readers);
+      if (s.halted) {
+        const Halt h = f.last_halt && f.last_halt->step == s.step ? *f.last_halt : Halt{s.step, {}};
+        j += fmt::format(R"(, "halt": {})", str(halt_text(h, s.sample_period_s)));
+      }
+    } else {
+      j += R"(, "status": null)";
+    }
+    j += fmt::format(R"(, "fdi_alarms": {})", f.fdi_alarms.empty() ? "null" : str(f.fdi_alarms));
+    j += R"(, "events": [)";
+    for (std::size_t i = 0; i < f.events.size(); ++i) {
+      if (i) j += ',';
+      j += str(f.events[i]);
+    }
+    j += "]}";
+    return j;
+  }
+
+  CommonOptions o_;
+  WebOptions w_;
+  std::mutex mutex_;  // everything below up to command_mutex_
+  std::condition_variable cv_;
+  std::set<std::string> wanted_;
+  std::map<std::string, Published> published_;
+  std::string vehicles_json_ = "[]";
+  std::uint64_t vehicles_version_ = 0;
+  std::mutex command_mutex_;  // the command clients, one command at a time
+  std::map<std::string, dds::ServiceClient> commanders_;
+};
+
+struct Server {
+  Hub& hub;
+  const WebOptions& web;
+  const CommonOptions& common;
+};
+
+// A query or form field, or nullopt when absent.
+std::optional<std::string> field(const char* data, std::size_t size, const char* name) {
+  if (!data) return std::nullopt;
+  std::array<char, 512> buf{};
+  const int n = mg_get_var(data, size, name, buf.data(), buf.size());
+  if (n < 0) return std::nullopt;
+  return std::string(buf.data(), static_cast<std::size_t>(n));
+}
+
+void send_text(mg_connection* conn, int code, const char* type, const std::string& body) {
+  mg_printf(conn,
+            "HTTP/1.1 %d %s\r\nContent-Type: %s\r\nContent-Length: %zu\r\n"
+            "Cache-Control: no-store\r\nConnection: close\r\n\r\n",
+            code, mg_get_response_code_text(conn, code), type, body.size());
+  mg_write(conn, body.data(), body.size());
+}
+
+int page_handler(mg_connection* conn, void*) {
+  send_text(conn, 200, "text/html; charset=utf-8", kWebPage);
+  return 200;
+}
+
+// GET /events?vehicle=ID: the vehicle's frames as Server-Sent Events ("vehicles" events when
+// the list of visible vehicles changes), until the page goes away or susp web stops.
+int events_handler(mg_connection* conn, void* data) {
+  auto& server = *static_cast<Server*>(data);
+  const mg_request_info* ri = mg_get_request_info(conn);
+  const char* q = ri->query_string;
+  std::string vehicle = field(q, q ? std::strlen(q) : 0, "vehicle").value_or(server.common.vehicle);
+  if (vehicle.empty()) vehicle = server.common.vehicle;
+  if (vehicle.size() > 64) {  // the topics' vehicle_id is a string<64>
+    send_text(conn, 400, "text/plain", "vehicle: expected a vehicle id of at most 64 characters\n");
+    return 400;
+  }
+  if (!server.hub.want(vehicle)) {
+    send_text(conn, 503, "text/plain",
+              fmt::format("vehicle '{}': this susp web already watches {} vehicles, the most it "
+                          "takes\n",
+                          vehicle, Hub::kMaxVehicles));
+    return 503;
+  }
+  mg_printf(conn,
+            "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
+            "Connection: close\r\n\r\nretry: 1000\n\n");
+  std::uint64_t seq = 0, vehicles_version = ~0ull;
+  while (!g_stop.load()) {
+    std::string out;
+    if (server.hub.vehicles_version() != vehicles_version)
+      out = "event: vehicles\ndata: " + server.hub.vehicles_json(vehicles_version) + "\n\n";
+    const std::string frame = server.hub.next_frame(vehicle, seq, std::chrono::seconds(1));
+    // A comment line when there is nothing new: a page that went away makes the write fail.
+    out += frame.empty() ? std::string(": idle\n\n") : "data: " + frame + "\n\n";
+    if (mg_write(conn, out.data(), out.size()) <= 0) break;
+  }
+  return 200;
+}
+
+// POST /command (form fields: vehicle, verb = inject | clear | mode | ftc, and the fields of
+// the susp subcommand of that name): the server's acknowledgement as JSON.
+int command_handler(mg_connection* conn, void* data) {
+  auto& server = *static_cast<Server*>(data);
+  const mg_request_info* ri = mg_get_request_info(conn);
+  if (std::string_view(ri->request_method) != "POST") {
+    send_text(conn, 405, "application/json", R"({"sent": false, "error": "expected a POST"})");
+    return 405;
+  }
+  if (!server.web.allow_commands) {
+    send_text(
+        conn, 403, "application/json",
+        R"({"sent": false, "error": "read-only: susp web was started without --allow-commands"})");
+    return 403;
+  }
+  // A custom header that a cross-site form cannot set: only this page's script sends it.
+  const char* marker = mg_get_header(conn, "X-Susp-Command");
+  if (!marker || std::string_view(marker) != "1") {
+    send_text(
+        conn, 403, "application/json",
+        R"j({"sent": false, "error": "expected the header X-Susp-Command: 1 (sent by the page's own requests)"})j");
+    return 403;
+  }
+  std::array<char, 4096> body{};
+  std::size_t size = 0;
+  for (int n;
+       size < body.size() && (n = mg_read(conn, body.data() + size, body.size() - size)) > 0;)
+    size += static_cast<std::size_t>(n);
+  const auto get = [&](const char* name) { return field(body.data(), size, name); };
+  std::string error;
+  // An optional number: absent or empty is none; anything else must be a whole number.
+  const auto number = [&](const char* name) -> std::optional<double> {
+    const auto v = get(name);
+    if (!v || v->empty()) return std::nullopt;
+    double d = 0;
+    const auto [end, ec] = std::from_chars(v->data(), v->data() + v->size(), d);
+    if (ec != std::errc() || end != v->data() + v->size() || !std::isfinite(d)) {
+      if (error.empty()) error = fmt::format("{} = '{}': expected a number", name, *v);
+      return std::nullopt;
+    }
+    return d;
+  };
+  const std::string verb = get("verb").value_or("");
+  const std::string vehicle = get("vehicle").value_or(server.common.vehicle);
+  Decoded<Command> command =
+      Malformed{fmt::format("verb = '{}': expected one of: inject, clear, mode, ftc", verb)};
+  if (verb == "inject") {
+    FaultArgs a;
+    a.sensor = get("sensor").value_or("");
+    a.actuator = get("actuator").value_or("");
+    a.kind = get("kind").value_or("");
+    a.at = get("at").value_or("now");
+    if (a.at.empty()) a.at = "now";
+    a.value = number("value");
+    a.duration = number("for");
+    a.sigma = number("sigma").value_or(0);
+    a.rate = number("rate").value_or(0);
+    a.amplitude = number("amplitude").value_or(0);
+    if (const auto seed = number("seed")) {
+      if (*seed >= 0 && *seed == std::floor(*seed) && *seed < 1.8e19) {
+        a.seed = static_cast<std::uint64_t>(*seed);
+      } else if (error.empty()) {
+        error = fmt::format("seed = {}: expected a whole number >= 0", *seed);
+      }
+    }
+    command = inject_command(a);
+  } else if (verb == "clear") {
+    ClearArgs a;
+    a.sensor = get("sensor").value_or("");
+    a.actuator = get("actuator").value_or("");
+    a.all = get("all").value_or("") == "1";
+    command = clear_command(a);
+  } else if (verb == "mode") {
+    command = mode_command(get("mode").value_or(""));
+  } else if (verb == "ftc") {
+    command = ftc_command(get("state").value_or(""), number("delay"));
+  }
+  if (!error.empty()) command = Malformed{error};
+  const std::string answer = server.hub.command(vehicle, command);
+  send_text(conn, 200, "application/json", answer);
+  return 200;
+}
+
+// civetweb's own words for what went wrong: while it starts, the first one is kept for the
+// error message (mg_start2 itself only says "Failed to setup server ports"); later, logged.
+std::mutex g_log_mutex;
+bool g_starting = true;
+std::string g_start_error;
+int on_log(const mg_connection*, const char* message) {
+  std::lock_guard lock(g_log_mutex);
+  if (!g_starting) {
+    std::cerr << "susp web: civetweb: " << message << "\n";
+  } else if (g_start_error.empty()) {
+    g_start_error = message;
+  }
+  return 1;
+}
+
+}  // namespace
+
+int run_web(const CommonOptions& o, const WebOptions& w) {
+  in_addr addr{};
+  if (inet_pton(AF_INET, w.bind.c_str(), &addr) != 1) {
+    std::cerr << fmt::format(
+        "susp: web --bind '{}': expected an IPv4 address of this machine, such as 127.0.0.1 "
+        "(this machine only) or 0.0.0.0 (every interface)\n",
+        w.bind);
+    return kUsage;
+  }
+  // Made here, before the page is served: a security file or identity that cannot work fails
+  // susp web at once, through main's catch, as it fails every subcommand.
+  auto discovery = make_client(o, "web-list", false);
+  Hub hub(o, w);
+  Server server{hub, w, o};
+  mg_init_library(0);
+  const std::string ports = fmt::format("{}:{}", w.bind, w.port);
+  // Threads: one per open page (its event stream) and one per command in flight.
+  const char* options[] = {"listening_ports",          ports.c_str(), "num_threads", "16",
+                           "enable_directory_listing", "no",          nullptr};
+  mg_callbacks callbacks{};
+  callbacks.log_message = on_log;
+  mg_init_data init{&callbacks, &server, options};
+  std::array<char, 256> error_text{};
+  unsigned error_code = 0;
+  mg_error_data error{&error_code, error_text.data(), error_text.size()};
+  mg_context* ctx = mg_start2(&init, &error);
+  {
+    std::lock_guard lock(g_log_mutex);
+    g_starting = false;
+  }
+  if (!ctx) {
+    std::cerr << fmt::format(
+        "susp: web: cannot listen on {} ({}): expected a free port (--port) on an address of "
+        "this machine (--bind)\n",
+        ports, g_start_error.empty() ? error_text.data() : g_start_error.c_str());
+    mg_exit_library();
+    return kUsage;
+  }
+  mg_set_request_handler(ctx, "/$", page_handler, &server);
+  mg_set_request_handler(ctx, "/events$", events_handler, &server);
+  mg_set_request_handler(ctx, "/command$", command_handler, &server);
+  std::array<mg_server_port, 4> bound{};
+  const int n = mg_get_server_ports(ctx, static_cast<int>(bound.size()), bound.data());
+  const int port = n > 0 ? bound[0].port : w.port;
+  std::signal(SIGINT, on_web_signal);
+  std::signal(SIGTERM, on_web_signal);
+  // The pump's failure (a DDS client that cannot be made: a bad security identity, say) ends
+  // susp web as main's catch would: the message, exit code 2.
+  std::atomic<bool> failed{false};
+  std::thread pump([&] {
+    try {
+      hub.pump(std::move(discovery));
+    } catch (const std::exception& e) {
+      std::cerr << "susp: " << e.what() << "\n";
+      failed.store(true);
+      g_stop.store(true);
+    }
+  });
+  // The line a script (or the test) waits for: the page is served from here on.
+  std::cout << fmt::format(
+                   "susp web: serving vehicle '{}' of domain {} on http://{}:{}/ ({}, "
+                   "{} frames/s; Ctrl-C stops)\n",
+                   o.vehicle, o.domain, w.bind, port,
+                   w.allow_commands ? "commands allowed" : "read-only", w.rate_hz)
+            << std::flush;
+  while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  hub.wake_all();
+  pump.join();
+  mg_stop(ctx);
+  mg_exit_library();
+  return failed.load() ? kUsage : kOk;
+}
+
+}  // namespace suspftc::cli

@@ -1,0 +1,350 @@
+#!/usr/bin/env python3
+"""susp web in a real browser: the real suspd (realtime, 1 kHz publishing), the real susp web,
+and Debian's chromium, headless, driven over the DevTools protocol (standard library only: the
+protocol's websocket is a few lines of framing). Every wait polls a condition with a deadline.
+
+Checks: the page is served, the stream reaches the page's plots (its frame count and step grow
+over time), the frame rate, a fault injected with `susp inject` shows on the page, a command
+from the page is refused read-only and acknowledged with --allow-commands (the same checks
+as susp inject), and bad --port / --bind values are errors that name what was wrong.
+
+Prints the figures the README quotes: the page's frames and redraws per second, the CPU of
+susp web and chromium, and suspd's CPU with and without them. --screenshot PATH writes the
+page as a PNG (docs/web-dash.png comes from it).
+"""
+import argparse
+import base64
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.error
+import urllib.request
+
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+
+
+def fail(msg):
+    print("FAIL: " + msg, flush=True)
+    sys.exit(1)
+
+
+def wait_for(pred, timeout_s, what, interval_s=0.05):
+    """Polls pred() until it returns a true value (returned) or the deadline passes (fails)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        v = pred()
+        if v:
+            return v
+        if time.monotonic() >= deadline:
+            fail("timed out after %.0f s waiting for %s" % (timeout_s, what))
+        time.sleep(interval_s)
+
+
+def cpu_s(pid):
+    """User + system CPU seconds of a process and its threads (children not included)."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def tree_cpu_s(root_pid):
+    """CPU seconds of a process and every descendant (chromium is a dozen processes)."""
+    total, todo = 0.0, [root_pid]
+    while todo:
+        pid = todo.pop()
+        try:
+            total += cpu_s(pid)
+            with open("/proc/%d/task/%d/children" % (pid, pid)) as f:
+                todo += [int(c) for c in f.read().split()]
+        except (FileNotFoundError, ProcessLookupError):
+            pass
+    return total
+
+
+def cpu_percent(pids_fn, window_s):
+    """Mean CPU [% of one core] of pids_fn() over window_s of wall time."""
+    t0, c0 = time.monotonic(), pids_fn()
+    time.sleep(window_s)  # the measurement window itself, not a synchronisation
+    return 100.0 * (pids_fn() - c0) / (time.monotonic() - t0)
+
+
+class DevTools:
+    """One DevTools websocket (RFC 6455, client side: masked text frames, no extensions)."""
+
+    def __init__(self, url, timeout_s):
+        m = re.match(r"ws://([^/:]+):(\d+)(/.*)", url)
+        self.sock = socket.create_connection((m.group(1), int(m.group(2))), timeout=timeout_s)
+        key = base64.b64encode(os.urandom(16)).decode()
+        self.sock.sendall(("GET %s HTTP/1.1\r\nHost: %s:%s\r\nUpgrade: websocket\r\n"
+                           "Connection: Upgrade\r\nSec-WebSocket-Key: %s\r\n"
+                           "Sec-WebSocket-Version: 13\r\n\r\n" % (m.group(3), m.group(1), m.group(2), key)).encode())
+        head = b""
+        while b"\r\n\r\n" not in head:
+            chunk = self.sock.recv(4096)
+            if not chunk:
+                fail("DevTools closed the websocket handshake")
+            head += chunk
+        if b" 101 " not in head.split(b"\r\n")[0]:
+            fail("DevTools refused the websocket: %r" % head[:200])
+        self.buf = head.split(b"\r\n\r\n", 1)[1]
+        self.next_id = 0
+
+    def _recv_exact(self, n):
+        while len(self.buf) < n:
+            chunk = self.sock.recv(1 << 16)
+            if not chunk:
+                fail("DevTools closed the websocket")
+            self.buf += chunk
+        out, self.buf = self.buf[:n], self.buf[n:]
+        return out
+
+    def _send(self, text):
+        data = text.encode()
+        mask = os.urandom(4)
+        n = len(data)
+        head = bytes([0x81]) + (bytes([0x80 | n]) if n < 126 else
+                                bytes([0x80 | 126]) + struct.pack(">H", n) if n < 65536 else
+                                bytes([0x80 | 127]) + struct.pack(">Q", n))
+        self.sock.sendall(head + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(data)))
+
+    def _recv_message(self):
+        payload = b""
+        while True:
+            b0, b1 = self._recv_exact(2)
+            n = b1 & 0x7F
+            if n == 126:
+                n = struct.unpack(">H", self._recv_exact(2))[0]
+            elif n == 127:
+                n = struct.unpack(">Q", self._recv_exact(8))[0]
+            payload += self._recv_exact(n)
+            if b0 & 0x80:
+                return payload.decode()
+
+    def call(self, method, **params):
+        self.next_id += 1
+        self._send(json.dumps({"id": self.next_id, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self._recv_message())
+            if msg.get("id") == self.next_id:
+                if "error" in msg:
+                    fail("DevTools %s: %s" % (method, msg["error"]))
+                return msg["result"]
+
+    def evaluate(self, expression):
+        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
+        return r["result"].get("value")
+
+
+def http(url, data=None, headers=None):
+    req = urllib.request.Request(url, data=data, headers=headers or {})
+    try:
+        with urllib.request.urlopen(req, timeout=10) as r:
+            return r.status, r.read().decode()
+    except urllib.error.HTTPError as e:
+        return e.code, e.read().decode()
+
+
+class Proc:
+    """A child process with its output in a file; killed at exit if still running."""
+    all = []
+
+    def __init__(self, args, log):
+        self.log = log
+        self.p = subprocess.Popen(args, stdout=open(log, "w"), stderr=subprocess.STDOUT,
+                                  start_new_session=True)
+        Proc.all.append(self)
+
+    def text(self):
+        with open(self.log, errors="replace") as f:
+            return f.read()
+
+    def stop(self, timeout_s=10):
+        if self.p.poll() is None:
+            self.p.send_signal(signal.SIGINT)
+            try:
+                return self.p.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.p.pid, signal.SIGKILL)
+                return self.p.wait()
+        return self.p.returncode
+
+
+def cleanup():
+    for p in reversed(Proc.all):
+        if p.p.poll() is None:
+            try:
+                os.killpg(p.p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            p.p.wait()
+
+
+def start_web(susp, domain, scratch, name, extra):
+    web = Proc([susp, "web", "--domain", str(domain), "--port", "0"] + extra,
+               os.path.join(scratch, name + ".log"))
+    m = wait_for(lambda: re.search(r"http://127\.0\.0\.1:(\d+)/", web.text()) or web.p.poll() is not None,
+                 15, "susp web to serve")
+    if m is True:
+        fail("susp web ended: " + web.text())
+    return web, int(m.group(1))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--suspd", required=True)
+    ap.add_argument("--susp", required=True)
+    ap.add_argument("--domain", type=int, required=True)
+    ap.add_argument("--chromium", default=shutil.which("chromium") or "chromium")
+    ap.add_argument("--screenshot", help="write the page as a PNG here")
+    ap.add_argument("--rate-hz", type=float, default=30)
+    ap.add_argument("--window-s", type=float, default=3.0, help="measurement windows [s]")
+    a = ap.parse_args()
+    scratch = tempfile.mkdtemp(prefix="test_web_")
+    d = str(a.domain)
+    try:
+        # Bad input first: no server needed for these.
+        r = subprocess.run([a.susp, "web", "--bind", "localhost:80"], capture_output=True, text=True, timeout=20)
+        if r.returncode != 2 or "--bind 'localhost:80': expected an IPv4 address" not in r.stderr:
+            fail("bad --bind: rc %d, %r" % (r.returncode, r.stderr))
+
+        server = Proc([a.suspd, "--domain", d, "--pace", "realtime", "--publish-rate", "1000", "--quiet"],
+                      os.path.join(scratch, "suspd.log"))
+        # Readiness: the server answers a status.
+        wait_for(lambda: subprocess.run([a.susp, "--domain", d, "--timeout", "2", "status"],
+                                        capture_output=True).returncode == 0, 30, "suspd's status")
+        idle_cpu = cpu_percent(lambda: cpu_s(server.p.pid), a.window_s)
+
+        # Read-only: the page is served, commands are refused.
+        ro, ro_port = start_web(a.susp, a.domain, scratch, "web_ro", [])
+        status, page = http("http://127.0.0.1:%d/" % ro_port)
+        if status != 200 or "<canvas id=\"acc0\">" not in page:
+            fail("the page: %d %r" % (status, page[:200]))
+        if re.search(r"(src|href)=\"(https?:)?//", page):
+            fail("the page loads something from elsewhere: the machine may have no internet")
+        status, body = http("http://127.0.0.1:%d/command" % ro_port, b"verb=mode&mode=passive",
+                            {"X-Susp-Command": "1"})
+        if status != 403 or "read-only" not in body:
+            fail("a command to a read-only susp web: %d %r" % (status, body))
+        # The port it holds is in use for a second one: the error names the address and why.
+        r = subprocess.run([a.susp, "web", "--domain", d, "--port", str(ro_port)], capture_output=True,
+                           text=True, timeout=20)
+        if r.returncode != 2 or ("cannot listen on 127.0.0.1:%d" % ro_port) not in r.stderr or \
+                "Address already in use" not in r.stderr:
+            fail("port in use: rc %d, %r" % (r.returncode, r.stderr))
+        ro.stop()
+
+        web, port = start_web(a.susp, a.domain, scratch, "web", ["--allow-commands", "--rate-hz", str(a.rate_hz)])
+        status, body = http("http://127.0.0.1:%d/command" % port, b"verb=mode&mode=passive")
+        if status != 403 or "X-Susp-Command" not in body:
+            fail("a command without the page's header: %d %r" % (status, body))
+
+        profile = os.path.join(scratch, "chromium")
+        browser = Proc([a.chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                        "--disable-extensions", "--window-size=1780,1000", "--hide-scrollbars",
+                        "--remote-debugging-port=0", "--user-data-dir=" + profile,
+                        "http://127.0.0.1:%d/" % port], os.path.join(scratch, "chromium.log"))
+        active = os.path.join(profile, "DevToolsActivePort")
+        wait_for(lambda: os.path.exists(active) and len(open(active).read().split()) >= 2, 60,
+                 "chromium's DevTools port")
+        dt_port = int(open(active).read().split()[0])
+
+        def page_ws():
+            try:
+                _, targets = http("http://127.0.0.1:%d/json/list" % dt_port)
+            except OSError:
+                return None
+            pages = [t for t in json.loads(targets) if t.get("type") == "page" and str(port) in t.get("url", "")]
+            return pages[0]["webSocketDebuggerUrl"] if pages else None
+
+        dt = DevTools(wait_for(page_ws, 60, "the page's DevTools target"), 30)
+        stats = lambda: dt.evaluate("window.suspWeb ? JSON.stringify(window.suspWeb) : ''")
+        s0 = json.loads(wait_for(lambda: (lambda v: v if v and json.loads(v)["frames"] >= 5 else None)(stats()),
+                                 60, "the page's first frames"))
+
+        # The plots receive data: frames, redraws and the step grow; measured over a window,
+        # with the CPU of each process over the same window.
+        t0, f0 = time.monotonic(), json.loads(stats())
+        c_server, c_web, c_browser = cpu_s(server.p.pid), cpu_s(web.p.pid), tree_cpu_s(browser.p.pid)
+        time.sleep(a.window_s)  # the measurement window itself
+        f1, t1 = json.loads(stats()), time.monotonic()
+        dt_s = t1 - t0
+        server_cpu = 100 * (cpu_s(server.p.pid) - c_server) / dt_s
+        web_cpu = 100 * (cpu_s(web.p.pid) - c_web) / dt_s
+        browser_cpu = 100 * (tree_cpu_s(browser.p.pid) - c_browser) / dt_s
+        frames_hz = (f1["frames"] - f0["frames"]) / dt_s
+        draws_hz = (f1["draws"] - f0["draws"]) / dt_s
+        if not (f1["step"] > f0["step"] and f1["draws"] > f0["draws"]):
+            fail("the page's data did not move: %s -> %s" % (f0, f1))
+        with open("/proc/loadavg") as f:
+            load = f.read().split()[0]
+        print("figures: page %.1f frames/s, %.1f redraws/s (--rate-hz %g; step %d -> %d in %.1f s); "
+              "CPU [%% of a core]: susp web %.1f, chromium %.1f, suspd %.1f with the page vs %.1f "
+              "before susp web; load average %s"
+              % (frames_hz, draws_hz, a.rate_hz, f0["step"], f1["step"], dt_s, web_cpu, browser_cpu,
+                 server_cpu, idle_cpu, load), flush=True)
+        # A loose floor: decimation or a stalled stream fails it, a busy shared machine does not.
+        if frames_hz < 0.4 * a.rate_hz:
+            fail("the page got %.1f frames/s, expected about %g" % (frames_hz, a.rate_hz))
+
+        # A fault injected with susp inject shows on the page.
+        r = subprocess.run([a.susp, "--domain", d, "inject", "--sensor", "heave", "--kind", "offset",
+                            "--value", "0.05"], capture_output=True, text=True, timeout=30)
+        if r.returncode != 0:
+            fail("susp inject: %d %s" % (r.returncode, r.stderr))
+        wait_for(lambda: "heave:offset" in (json.loads(stats())["faults"] or ""), 15,
+                 "the injected fault on the page")
+        if "heave:offset" not in dt.evaluate("document.getElementById('faults').textContent"):
+            fail("the faults field does not show heave:offset")
+
+        # A command from the page: checked as susp's (a bad name is not sent), then sent and
+        # acknowledged, and its effect shows.
+        dt.evaluate("send({verb: 'inject', sensor: 'heavy', kind: 'offset', value: '1'})")
+        wait_for(lambda: "is not a sensor" in json.loads(stats())["ack"], 15, "the page's usage error")
+        dt.evaluate("send({verb: 'clear', sensor: 'heave'})")
+        wait_for(lambda: json.loads(stats())["ack"].startswith("accepted: "), 15, "the page's ack")
+        wait_for(lambda: json.loads(stats())["faults"] == "none", 15, "the cleared fault on the page")
+        dt.evaluate("send({verb: 'ftc', state: 'on'})")
+        wait_for(lambda: json.loads(stats())["ack"].startswith("accepted: ftc on"), 15, "the ftc ack")
+
+        if a.screenshot:
+            # A fault to show, and time for the plots to fill their window.
+            subprocess.run([a.susp, "--domain", d, "inject", "--sensor", "heave", "--kind", "breakdown"],
+                           capture_output=True, timeout=30)
+            wait_for(lambda: "heave:breakdown" in (json.loads(stats())["faults"] or ""), 15, "the breakdown")
+            target = json.loads(stats())["frames"] + int(4 * a.rate_hz)
+            wait_for(lambda: json.loads(stats())["frames"] >= target, 30, "4 s more of plots")
+            png = dt.call("Page.captureScreenshot", format="png")["data"]
+            with open(a.screenshot, "wb") as f:
+                f.write(base64.b64decode(png))
+            print("screenshot: " + a.screenshot)
+
+        # A second vehicle on the domain: listed, and the page shows it when picked.
+        wait_for(lambda: json.loads(stats())["vehicles"] == ["car1"], 15, "the vehicle list [car1]")
+        car2 = Proc([a.suspd, "--domain", d, "--vehicle", "car2", "--pace", "realtime", "--publish-rate", "100",
+                     "--quiet"], os.path.join(scratch, "suspd_car2.log"))
+        wait_for(lambda: json.loads(stats())["vehicles"] == ["car1", "car2"], 30, "car2 in the vehicle list")
+        dt.evaluate("(() => { const s = document.getElementById('vehicle'); s.value = 'car2'; "
+                    "s.onchange({target: s}); })()")
+        wait_for(lambda: json.loads(stats())["vehicle"] == "car2", 15, "the page showing car2")
+        car2.stop()
+
+        browser.stop()
+        if web.stop() != 0:
+            fail("susp web did not exit 0 on SIGINT: " + web.text())
+        server.stop()
+        print("ok")
+    finally:
+        cleanup()
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
