@@ -73,3 +73,12 @@ add_test(NAME test_web
           --susp $<TARGET_FILE:susp> --domain 180)
 set_tests_properties(test_web PROPERTIES LABELS integration TIMEOUT 240
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+# The same under DDS Security (no browser: the page's side is the same): a viewer's page sees
+# the vehicle and its commands are refused, an operator's are acknowledged as the operator's.
+# On test_security's domain, 230, one at a time with it.
+add_test(NAME test_web_secure
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_web.py --suspd $<TARGET_FILE:suspd>
+          --susp $<TARGET_FILE:susp> --domain 230 --secure ${PROJECT_SOURCE_DIR}/scripts/make-pki.sh)
+set_tests_properties(test_web_secure PROPERTIES LABELS integration TIMEOUT 240
+  RESOURCE_LOCK suspftc_security_domain
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")

@@ -8,6 +8,11 @@ over time), the frame rate, a fault injected with `susp inject` shows on the pag
 from the page is refused read-only and acknowledged with --allow-commands (the same checks
 as susp inject), and bad --port / --bind values are errors that name what was wrong.
 
+--secure MAKE_PKI (scripts/make-pki.sh) runs the DDS Security case instead, without a browser
+(the page's side is the same): a viewer's susp web streams the vehicle and its commands are
+refused by its permissions, an operator's are acknowledged as the operator's, an identity the
+PKI lacks is a usage error.
+
 Prints the figures the README quotes: the page's frames and redraws per second, the CPU of
 susp web and chromium, and suspd's CPU with and without them. --screenshot PATH writes the
 page as a PNG (docs/web-dash.png comes from it).
@@ -197,6 +202,68 @@ def start_web(susp, domain, scratch, name, extra):
     return web, int(m.group(1))
 
 
+def frame_where(port, pred, timeout_s, vehicle=None):
+    """Reads /events until a frame satisfies pred (returned); fails at the deadline."""
+    import http.client
+    deadline = time.monotonic() + timeout_s
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=timeout_s)
+    conn.request("GET", "/events" + ("?vehicle=" + vehicle if vehicle else ""))
+    r = conn.getresponse()
+    if r.status != 200 or "text/event-stream" not in r.getheader("Content-Type", ""):
+        fail("/events: %d %s" % (r.status, r.getheader("Content-Type")))
+    try:
+        while time.monotonic() < deadline:
+            line = r.fp.readline().decode()
+            if not line:
+                break
+            if line.startswith("data: {"):
+                f = json.loads(line[6:])
+                if pred(f):
+                    return f
+    finally:
+        conn.close()
+    fail("no frame as expected on /events within %.0f s" % timeout_s)
+
+
+def secure(a, scratch):
+    d = str(a.domain)
+    pki = os.path.join(scratch, "pki")
+    r = subprocess.run([a.secure, "--force", pki], capture_output=True, text=True, timeout=120)
+    if r.returncode != 0:
+        fail("make-pki.sh: " + r.stdout + r.stderr)
+    sec = lambda who: ["--security", pki, "--identity", who]
+    Proc([a.suspd, "--domain", d, "--pace", "realtime", "--publish-rate", "1000", "--quiet"] + sec("suspd"),
+         os.path.join(scratch, "suspd.log"))
+    wait_for(lambda: subprocess.run([a.susp, "--domain", d, "--timeout", "2", "status"] + sec("viewer"),
+                                    capture_output=True).returncode == 0, 60, "suspd's status (viewer)")
+    inject = b"verb=inject&sensor=heave&kind=offset&value=0.05"
+    hdr = {"X-Susp-Command": "1"}
+    # A viewer sees the vehicle; its commands are refused by its DDS permissions.
+    viewer, vport = start_web(a.susp, a.domain, scratch, "web_viewer", ["--allow-commands"] + sec("viewer"))
+    frame_where(vport, lambda f: f["alive"] and f["state"] is not None, 30)
+    status, body = http("http://127.0.0.1:%d/command" % vport, inject, hdr)
+    ans = json.loads(body)
+    if ans.get("sent") is not False or "refused: identity 'viewer' may not publish" not in ans.get("error", ""):
+        fail("a viewer's command: %s" % body)
+    viewer.stop()
+    # An operator's command is acknowledged as the operator's, and the stream shows it.
+    op, oport = start_web(a.susp, a.domain, scratch, "web_operator", ["--allow-commands"] + sec("operator"))
+    frame_where(oport, lambda f: f["alive"] and f["state"] is not None, 30)
+    status, body = http("http://127.0.0.1:%d/command" % oport, inject, hdr)
+    ans = json.loads(body)
+    if ans.get("accepted") is not True or "(by operator)" not in ans.get("reason", ""):
+        fail("an operator's command: %s" % body)
+    frame_where(oport, lambda f: f["state"] and "heave:offset" in f["state"]["faults"], 15)
+    if op.stop() != 0:
+        fail("susp web (operator) did not exit 0 on SIGINT")
+    # An identity the PKI does not have: a usage error before anything is served.
+    r = subprocess.run([a.susp, "web", "--domain", d, "--port", "0"] + sec("nobody"), capture_output=True,
+                       text=True, timeout=60)
+    if r.returncode != 2 or "--identity nobody: not an identity" not in r.stderr:
+        fail("an unknown identity: rc %d, %r" % (r.returncode, r.stderr))
+    print("ok")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--suspd", required=True)
@@ -206,9 +273,17 @@ def main():
     ap.add_argument("--screenshot", help="write the page as a PNG here")
     ap.add_argument("--rate-hz", type=float, default=30)
     ap.add_argument("--window-s", type=float, default=3.0, help="measurement windows [s]")
+    ap.add_argument("--secure", metavar="MAKE_PKI", help="the DDS Security case, with this make-pki.sh")
     a = ap.parse_args()
     scratch = tempfile.mkdtemp(prefix="test_web_")
     d = str(a.domain)
+    if a.secure:
+        try:
+            secure(a, scratch)
+        finally:
+            cleanup()
+            shutil.rmtree(scratch, ignore_errors=True)
+        return
     try:
         # Bad input first: no server needed for these.
         r = subprocess.run([a.susp, "web", "--bind", "localhost:80"], capture_output=True, text=True, timeout=20)
