@@ -195,7 +195,16 @@ class Hub {
         if (!feeds.count(v)) {
           CommonOptions c = o_;
           c.vehicle = v;
-          feeds.emplace(v, std::make_unique<Feed>(make_client(c, "web", true, true)));
+          try {
+            feeds.emplace(v, std::make_unique<Feed>(make_client(c, "web", true, true)));
+          } catch (const std::exception& e) {
+            // The vehicle a page named cannot be watched: that page gets no frame (it stays
+            // "connecting") and susp web goes on. Its own vehicle failing ends it (run_web).
+            if (v == o_.vehicle) throw;
+            std::cerr << fmt::format("susp web: cannot watch vehicle '{}': {}\n", v, e.what());
+            std::lock_guard lock(mutex_);
+            wanted_.erase(v);
+          }
         }
       }
       for (auto& [v, feed] : feeds) {
