@@ -365,8 +365,12 @@ def main():
               "before susp web; load average %s"
               % (frames_hz, draws_hz, a.rate_hz, f0["step"], f1["step"], dt_s, web_cpu, browser_cpu,
                  server_cpu, idle_cpu, load), flush=True)
-        # A loose floor: decimation or a stalled stream fails it, a busy shared machine does not.
-        if frames_hz < 0.4 * a.rate_hz:
+        # Decimated: never much above --rate-hz (the daemon publishes 1 000 samples/s). The floor
+        # is loose: a stalled stream fails it, a starved shared machine does not (at load 11 on
+        # 2 cores the page got 10 frames/s of 30; the README's figures are measured, not this).
+        if frames_hz > 1.25 * a.rate_hz:
+            fail("the page got %.1f frames/s, more than --rate-hz %g: not decimated" % (frames_hz, a.rate_hz))
+        if frames_hz < 0.2 * a.rate_hz:
             fail("the page got %.1f frames/s, expected about %g" % (frames_hz, a.rate_hz))
 
         # A fault injected with susp inject shows on the page.
