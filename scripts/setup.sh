@@ -26,6 +26,9 @@ PACKAGES=(
   rt-tests                           # cyclictest: the timer-loop peer of the realtime figures (README)
   libmatio-dev                       # MATLAB recordings (MAT v7.3 over HDF5): the io module
   python3-h5py                       # the independent reader of those files in the tests
+  libcivetweb-dev                    # susp web: the HTTP server and Server-Sent Events (client only)
+  chromium                           # the web dashboard's browser test and its screenshot (headless)
+  fonts-dejavu-core                  # a font for headless chromium to render the page's text with
 )
 
 missing=()
