@@ -232,11 +232,11 @@ int main(int argc, char** argv) {
 
   // susp --help: every subcommand with a line that shows it at work.
   static constexpr std::pair<const char*, const char*> kExamples[] = {
-      {"status", "susp status --json"},
+      {"status", "susp status --all"},
       {"inject", "susp inject --sensor heave --kind breakdown --at 0.5"},
       {"clear", "susp clear --sensor heave"},
       {"mode", "susp mode passive"},
-      {"ftc", "susp ftc on --delay 0.01"},
+      {"ftc", "susp ftc on --source detector"},
       {"pace", "susp pace realtime --rtf 0.5"},
       {"pause", "susp pause"},
       {"resume", "susp resume"},
@@ -244,7 +244,8 @@ int main(int argc, char** argv) {
       {"run-until", "susp run-until 2.5"},
       {"reset", "susp reset --seed 7"},
       {"record", "susp record --out run.mat --for 60"},
-      {"dash", "susp dash --refresh 20"},
+      {"dash", "susp dash --fleet"},
+      {"web", "susp web --port 8080 --allow-commands"},
       {"control", "susp control --law skyhook --level force"},
   };
   std::string examples = "Examples, one per subcommand (SUBCOMMAND --help for its options):\n";
