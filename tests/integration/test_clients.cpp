@@ -316,7 +316,7 @@ TEST(Susp, HelpListsEverySubcommandWithAnExample) {
     EXPECT_NE(text.substr(at, end - at).find("susp " + name), std::string::npos)
         << "the example for " << name << " does not run it";
   }
-  EXPECT_EQ(listed, 14) << text;
+  EXPECT_EQ(listed, 15) << text;  // status ... control, and web
 }
 
 TEST(Susp, JsonIsRefusedWhereNothingIsPrinted) {
