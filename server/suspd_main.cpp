@@ -358,6 +358,9 @@ int main(int argc, char** argv) {
   if (opt.quiet) spdlog::set_level(spdlog::level::warn);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // Nothing is re-read on SIGHUP (the command line is the whole configuration): ignored,
+  // where its default action would end the daemon without its clean stop.
+  std::signal(SIGHUP, SIG_IGN);
   try {
     if (!opt.campaign.empty()) return run_campaign(opt);
     if (!opt.merge.empty()) return run_merge(opt);

@@ -263,6 +263,31 @@ TEST(Robustness, ARecorderOfAPausedServerEndsWithinItsTimeoutWhenTheServerExits)
   run.expect_recorder_ends(std::chrono::steady_clock::now(), 6s);
 }
 
+TEST(Robustness, SighupIsIgnoredAndTheDaemonRunsOnToItsCleanStop) {
+  const int domain = 184;
+  const auto dir = temp_dir("sighup");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  o.subscribe_state = false;
+  dds::ServiceClient watcher(o);
+  const auto before = watcher.wait_for_status(10s);
+  ASSERT_TRUE(before) << slurp(dir / "server.log");
+  server.signal(SIGHUP);
+  // Still serving, and advancing, after the signal.
+  const auto after = status_until(
+      watcher, [&](const ServerStatus& s) { return s.step > before->step + 1000; }, 10s);
+  ASSERT_TRUE(after) << slurp(dir / "server.log");
+  EXPECT_FALSE(server.wait(0ms).has_value());
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
+  EXPECT_NE(slurp(dir / "server.log").find("stopped cleanly"), std::string::npos);
+}
+
 TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
   // SIGKILL: no dispose, no goodbye. Only the status writer's liveliness lease
   // (dds::kServerLease) tells the readers; without it they trusted the cached "paused" status
