@@ -287,6 +287,14 @@ int main(int argc, char** argv) {
   // step loop, which allocates nothing, does not contend for it.
   mallopt(M_ARENA_MAX, 1);
   CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)"};
+  // Long-running settings in a file (a service's): one `name = value` per line, the long
+  // options' names without "--" (TOML), e.g. `domain = 7`, `set = ["fdi.hold_samples=8"]`.
+  // The command line overrides the file; an unknown name is an error.
+  app.set_config("--config", "",
+                 "a file of settings: one 'option = value' per line (TOML), the long options' "
+                 "names without '--'; the command line overrides it")
+      ->check(CLI::ExistingFile);
+  app.allow_config_extras(CLI::config_extras_mode::error);
   Options opt;
   app.add_option("--scenario", opt.scenario,
                  "scenario file (YAML); default: the paper's active car, endless road")

@@ -196,6 +196,31 @@ TEST_F(SuspdCli, BadOverrideFailsNamingKeyAndSetWithoutRecording) {
   EXPECT_TRUE(Contains(r.err, "--set"));
 }
 
+TEST_F(SuspdCli, AConfigFileHoldsTheSettingsTheCommandLineOverridesAndUnknownNamesAreErrors) {
+  const fs::path csv = dir_ / "c.csv";
+  const std::string config =
+      write("suspd.toml", "# a service's settings\nscenario = \"" + paper("passive.yaml") +
+                              "\"\npace = \"fast\"\nuntil = 0.01\nrecord = \"" + csv.string() +
+                              "\"\nset = [\"record_every=10\"]\n");
+  const RunResult r = run({"--config", config, "--until", "0.02"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(
+      Contains(r.err, "scenario 'paper-passive', Ts = 0.0001 s, pace fast, until t = 0.02 s"))
+      << r.err;
+  // 0.02 s from the command line, one row in 10 from the file's --set: rows 0, 10, ..., 200.
+  std::ifstream in(csv);
+  int lines = 0;
+  for (std::string l; std::getline(in, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 21) << r.err;
+
+  const RunResult bad = run({"--config", write("bad.toml", "pace = \"fast\"\nbogus = 3\n")});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_TRUE(Contains(bad.err, "bogus")) << bad.err;
+  const RunResult missing = run({"--config", (dir_ / "none.toml").string()});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_TRUE(Contains(missing.err, "none.toml")) << missing.err;
+}
+
 TEST_F(SuspdCli, GoodOverrideIsApplied) {
   const fs::path csv = dir_ / "d.csv";
   const RunResult r =
