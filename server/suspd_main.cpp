@@ -7,6 +7,7 @@
 //   suspd --merge DIR... --out DIR [--no-plot]
 #include <malloc.h>
 #include <spawn.h>
+#include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
@@ -38,6 +39,36 @@ constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an 
 constexpr int kExitVehicleTaken = 4;    // another live server serves this vehicle id on the
                                         // domain (at the start, or found later and first)
 constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
+
+// The syslog priority of a log level, for journald's "<N>" line prefix.
+class SyslogPriority : public spdlog::custom_flag_formatter {
+ public:
+  void format(const spdlog::details::log_msg& msg, const std::tm&,
+              spdlog::memory_buf_t& dest) override {
+    int p = 6;  // info
+    switch (msg.level) {
+      case spdlog::level::trace:
+      case spdlog::level::debug:
+        p = 7;
+        break;
+      case spdlog::level::warn:
+        p = 4;
+        break;
+      case spdlog::level::err:
+        p = 3;
+        break;
+      case spdlog::level::critical:
+        p = 2;
+        break;
+      default:
+        break;
+    }
+    dest.push_back(static_cast<char>('0' + p));
+  }
+  std::unique_ptr<custom_flag_formatter> clone() const override {
+    return std::make_unique<SyslogPriority>();
+  }
+};
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) {
@@ -360,9 +391,17 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  // Logs go to stderr: stdout stays free for data, and errors are where scripts look.
+  // Logs go to stderr: stdout stays free for data, and errors are where scripts look. Under
+  // systemd (JOURNAL_STREAM names the journal's stream) each line starts with its syslog
+  // priority, "<3>" for an error, which journald reads as the entry's priority (sd-daemon(3)).
   spdlog::set_default_logger(spdlog::stderr_color_mt("suspd"));
-  spdlog::set_pattern("[suspd] [%l] %v");
+  if (std::getenv("JOURNAL_STREAM")) {
+    auto formatter = std::make_unique<spdlog::pattern_formatter>();
+    formatter->add_flag<SyslogPriority>('*').set_pattern("<%*>[suspd] [%l] %v");
+    spdlog::set_formatter(std::move(formatter));
+  } else {
+    spdlog::set_pattern("[suspd] [%l] %v");
+  }
   if (opt.quiet) spdlog::set_level(spdlog::level::warn);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

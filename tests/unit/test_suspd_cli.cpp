@@ -221,6 +221,23 @@ TEST_F(SuspdCli, AConfigFileHoldsTheSettingsTheCommandLineOverridesAndUnknownNam
   EXPECT_TRUE(Contains(missing.err, "none.toml")) << missing.err;
 }
 
+TEST_F(SuspdCli, UnderSystemdEachLogLineStartsWithItsSyslogPriority) {
+  // journald sets JOURNAL_STREAM for a service's stderr; "<N>" is the line's priority.
+  const std::vector<std::string> journal{"env", "JOURNAL_STREAM=8:12345"};
+  const RunResult ok =
+      run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.001"}, journal);
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ok.err.rfind("<6>[suspd] [info] vehicle '", 0), 0u) << ok.err;
+  const RunResult bad = run({"--scenario", paper("passive.yaml"), "--set", "nope=1"}, journal);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err.rfind("<3>[suspd] [error] ", 0), 0u) << bad.err;
+  // Elsewhere no prefix.
+  const RunResult plain =
+      run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.001"},
+          {"env", "-u", "JOURNAL_STREAM"});
+  EXPECT_EQ(plain.err.rfind("[suspd] [info] vehicle '", 0), 0u) << plain.err;
+}
+
 TEST_F(SuspdCli, GoodOverrideIsApplied) {
   const fs::path csv = dir_ / "d.csv";
   const RunResult r =
