@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "susp.hpp"
+#include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
@@ -119,37 +120,6 @@ std::string ack_json(const CommandResult& r, double sample_period_s) {
       R"({{"accepted": {}, "reason": "{}", "effect_step": {}, "effect_time_s": {}}})",
       r.accepted ? "true" : "false", json_escape(r.reason), r.effect_step,
       sim_time_text(r.effect_time_s, sample_period_s));
-}
-
-std::string json_escape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out;
 }
 
 }  // namespace suspftc::cli

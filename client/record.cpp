@@ -17,6 +17,7 @@
 
 #include "susp.hpp"
 #include "suspftc/io/recorder.hpp"
+#include "suspftc/util/json.hpp"
 
 namespace suspftc::cli {
 namespace {
@@ -167,7 +168,8 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
     std::cout << fmt::format(
         R"({{"vehicle": "{}", "out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}}})"
         "\n",
-        o.vehicle, out, to_string(format), rows, gaps.size(), halt ? "true" : "false");
+        json_escape(o.vehicle), json_escape(out), to_string(format), rows, gaps.size(),
+        halt ? "true" : "false");
   }
   return halt ? kHalted : kOk;
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "susp.hpp"
+#include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
@@ -13,13 +14,13 @@ std::string status_text(const ServerStatus& s, bool json) {
   if (json) {
     return fmt::format(
         R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}}})",
-        s.vehicle_id, to_string(s.pace), s.rtf_target, s.rtf_measured, s.paused ? "true" : "false",
-        s.halted ? "true" : "false", s.step, t, s.sample_period_s, to_string(s.mode),
-        s.ftc_enabled ? "true" : "false", to_string(s.ftc_source), s.detection_delay_s,
-        to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults), s.overruns,
-        s.late_samples, s.solver_steps, s.solver_failures, s.commands_accepted, s.commands_rejected,
-        s.controller_fallbacks, s.watchdog_trips, s.external_controller, s.state_readers,
-        s.server.host, s.server.pid, s.server.claimed_unix_ns);
+        json_escape(s.vehicle_id), to_string(s.pace), s.rtf_target, s.rtf_measured,
+        s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, t, s.sample_period_s,
+        to_string(s.mode), s.ftc_enabled ? "true" : "false", to_string(s.ftc_source),
+        s.detection_delay_s, to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults),
+        s.overruns, s.late_samples, s.solver_steps, s.solver_failures, s.commands_accepted,
+        s.commands_rejected, s.controller_fallbacks, s.watchdog_trips, s.external_controller,
+        s.state_readers, s.server.host, s.server.pid, s.server.claimed_unix_ns);
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"

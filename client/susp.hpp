@@ -67,7 +67,6 @@ Decoded<Command> ftc_command(std::string_view state, std::optional<double> delay
                              std::string_view source = "");
 // A server's answer as JSON (susp --json, susp web): accepted, reason, effect step and time.
 std::string ack_json(const CommandResult& r, double sample_period_s);
-std::string json_escape(std::string_view s);
 
 dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
                                bool subscribe_state, bool best_effort_state = false,

@@ -30,6 +30,7 @@
 #include <thread>
 
 #include "susp.hpp"
+#include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {

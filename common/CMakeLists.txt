@@ -25,7 +25,7 @@ function(suspftc_module module)
 endfunction()
 
 suspftc_module(util
-  SOURCES src/util/require.cpp src/util/names.cpp src/util/sample_time.cpp
+  SOURCES src/util/require.cpp src/util/names.cpp src/util/sample_time.cpp src/util/json.cpp
   PRIVATE fmt::fmt)
 suspftc_module(model
   SOURCES src/model/parameters.cpp src/model/plant.cpp src/model/road.cpp

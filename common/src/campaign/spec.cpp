@@ -15,6 +15,7 @@
 
 #include "config/schema_reader.hpp"
 #include "suspftc/sim/simulation.hpp"
+#include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"
 #include "suspftc/util/splitmix64.hpp"
 
@@ -61,33 +62,6 @@ std::string emit_flow(const YAML::Node& n) {
   e.SetSeqFormat(YAML::Flow);
   e << n;
   return e.c_str();
-}
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<int>(c));
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
 }
 
 std::string json_list(const std::vector<std::string>& items) {
