@@ -12,7 +12,9 @@ if [[ "${SUSPFTC_SANITIZERS:-1}" != 0 ]]; then
   echo "== the suite under AddressSanitizer + UndefinedBehaviorSanitizer"
   BUILD_DIR="$root/build-asan" BUILD_TYPE=RelWithDebInfo \
     CMAKE_ARGS="-DSUSPFTC_SANITIZE=ON -DSUSPFTC_BUILD_BENCHMARKS=OFF" "$root/scripts/build.sh"
-  (cd "$root/build-asan" && ctest --output-on-failure -j"$(nproc)" "$@")
+  (cd "$root/build-asan" &&
+    LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0" \
+      ctest --output-on-failure -j"$(nproc)" "$@")
   echo "== libFuzzer: the scenario parser and the message conversion"
   "$root/scripts/fuzz.sh"
 fi

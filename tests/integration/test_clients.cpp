@@ -613,10 +613,13 @@ TEST(Susp, RecordAllWritesOneFilePerVehicleEachWhole) {
   for (auto& w : watchers)
     ASSERT_TRUE(state_readers_at_least(w, 2, 10s)) << slurp(dir / "record.log");
   for (const char* v : {"car1", "car2"}) {
-    const auto [rc, text] = susp(on(domain, {"--vehicle", v, "resume"}), dir);
+    // 20 s: a new client has taken over 5 s to see a server's status beside the recorders
+    // (the discovery stall of README, "Several hosts").
+    const auto [rc, text] =
+        susp(on(domain, {"--timeout", "20", "--vehicle", v, "resume"}), dir, 30s);
     ASSERT_EQ(rc, 0) << text;
   }
-  ASSERT_EQ(recorder.wait(20s), 0) << slurp(dir / "record.log");
+  ASSERT_EQ(recorder.wait(30s), 0) << slurp(dir / "record.log");
   for (const char* v : {"car1", "car2"}) {
     const auto lines = lines_of(out / (std::string(v) + ".csv"));
     ASSERT_EQ(lines.size(), 1000u + 2u) << v;  // the header, 1 s at 1 kHz, "# gaps: none"
