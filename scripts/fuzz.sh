@@ -13,13 +13,19 @@ mkdir -p "$out"
 gen="${BUILD_DIR:-$root/build}/idl"
 [[ -f "$gen/suspftc.h" ]] || { echo "fuzz: $gen/suspftc.h missing: build the project first" >&2; exit 2; }
 cxx=${CXX_FUZZ:-clang++-14}
+# libmatio and the HDF5 it writes with, for the io module's MAT recorder (pkg-config, as
+# common/CMakeLists.txt finds them).
+read -r -a matio_cflags <<<"$(pkg-config --cflags matio)"
+read -r -a matio_libs <<<"$(pkg-config --libs matio)"
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$root/common/include" -I"$root/common/src" -I/usr/include/eigen3 -I"$gen")
+       -I"$root/common/include" -I"$root/common/src" -I/usr/include/eigen3 -I"$gen"
+       "${matio_cflags[@]}")
 # The domain modules' sources, whatever they are (the DDS layer's dds/*.cpp need Cyclone;
 # fuzz_messages adds the one it tests): a new source file cannot leave the targets unlinked.
 srcs=()
 for s in "$root"/common/src/*/*.cpp; do [[ $s == */common/src/dds/* ]] || srcs+=("$s"); done
-libs=(-lyaml-cpp -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense -lfmt)
+libs=(-lyaml-cpp -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense -lfmt
+      "${matio_libs[@]}")
 echo "fuzz: building the targets with $cxx"
 "$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_scenario.cpp" "${srcs[@]}" "${libs[@]}" -o "$out/fuzz_scenario" &
 first=$!
