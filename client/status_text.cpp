@@ -8,6 +8,11 @@
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
+namespace {
+bool by_vehicle_id(const ServerStatus& a, const ServerStatus& b) {
+  return a.vehicle_id < b.vehicle_id;
+}
+}  // namespace
 
 std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
@@ -42,9 +47,7 @@ std::string status_text(const ServerStatus& s, bool json) {
 }
 
 std::vector<std::string> fleet_lines(std::vector<ServerStatus> all) {
-  std::sort(all.begin(), all.end(), [](const ServerStatus& a, const ServerStatus& b) {
-    return a.vehicle_id < b.vehicle_id;
-  });
+  std::sort(all.begin(), all.end(), by_vehicle_id);
   std::vector<std::vector<std::string>> rows{
       {"vehicle", "host", "pid", "state", "t [s]", "pace", "RTF", "mode", "ftc", "faults"}};
   for (const ServerStatus& s : all) {
@@ -70,9 +73,7 @@ std::vector<std::string> fleet_lines(std::vector<ServerStatus> all) {
 
 std::string status_table(std::vector<ServerStatus> all, bool json) {
   if (json) {
-    std::sort(all.begin(), all.end(), [](const ServerStatus& a, const ServerStatus& b) {
-      return a.vehicle_id < b.vehicle_id;
-    });
+    std::sort(all.begin(), all.end(), by_vehicle_id);
     std::string out = "[";
     for (std::size_t i = 0; i < all.size(); ++i)
       out += (i ? ",\n " : "") + status_text(all[i], true);

@@ -218,22 +218,34 @@ int main(int argc, char** argv) {
   }
 
   // Lockstep round trip with a trivial controller (constant zero valve inputs).
-  if (want("lockstep")) {
-    const int domain = 151;
-    ChildProcess server(SUSPD_PATH,
+  // A paused lockstep daemon of the passive car in external mode, and its controller's
+  // client once the daemon's actuator reader and state writer have matched it.
+  auto lockstep_server = [&](int domain, const std::string& log) {
+    return ChildProcess(SUSPD_PATH,
                         {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
                          "controller.mode=external", "--paused", "--controller-timeout", "5",
                          "--domain", std::to_string(domain)},
-                        log_dir + "/lockstep.log");
+                        log_dir + "/" + log);
+  };
+  auto lockstep_controller = [&](int domain) -> std::optional<dds::ServiceClient> {
     dds::ClientOptions o;
     o.domain = domain;
     o.client_id = "bench-controller";
     dds::ServiceClient client(o);
     if (!client.wait_for_status(10s) || !client.wait_for_actuator_reader(5s) ||
-        !readers_matched(client, 1, 10s) || !client.send(Resume{}, 5s)) {
+        !readers_matched(client, 1, 10s))
+      return std::nullopt;
+    return client;
+  };
+  if (want("lockstep")) {
+    const int domain = 151;
+    ChildProcess server = lockstep_server(domain, "lockstep.log");
+    auto controller = lockstep_controller(domain);
+    if (!controller || !controller->send(Resume{}, 5s)) {
       std::cerr << "no server\n";
       return 4;
     }
+    dds::ServiceClient& client = *controller;
     const ExternalCommand closed;  // valve level, zero inputs
     StateSample st;
     std::uint64_t steps = 0;
@@ -260,20 +272,13 @@ int main(int argc, char** argv) {
   // thread hand-off fewer on the controller's side, as ddsperf's pong answers in its listener.
   if (want("lockstep-listener")) {
     const int domain = 152;
-    ChildProcess server(SUSPD_PATH,
-                        {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                         "controller.mode=external", "--paused", "--controller-timeout", "5",
-                         "--domain", std::to_string(domain)},
-                        log_dir + "/lockstep_listener.log");
-    dds::ClientOptions o;
-    o.domain = domain;
-    o.client_id = "bench-controller";
-    dds::ServiceClient client(o);
-    if (!client.wait_for_status(10s) || !client.wait_for_actuator_reader(5s) ||
-        !readers_matched(client, 1, 10s)) {
+    ChildProcess server = lockstep_server(domain, "lockstep_listener.log");
+    auto controller = lockstep_controller(domain);
+    if (!controller) {
       std::cerr << "no server\n";
       return 4;
     }
+    dds::ServiceClient& client = *controller;
     std::atomic<std::uint64_t> steps{0};
     const ExternalCommand closed;  // valve level, zero inputs
     client.on_state([&](const StateSample& st) {
