@@ -24,6 +24,12 @@ if [[ $(id -u) -ne 0 ]] || ! command -v ip >/dev/null; then
 fi
 
 prefix="smh$$"  # this run's hosts: ${prefix}1..3 (interface names stay under 16 characters)
+# Root in a container may still lack the rights to make network namespaces: say so, skip.
+if ! ip netns add "${prefix}probe" 2>/dev/null; then
+  echo "multi-host: cannot create network namespaces here (needs CAP_SYS_ADMIN and CAP_NET_ADMIN); skipped"
+  exit 77
+fi
+ip netns del "${prefix}probe"
 work=$(mktemp -d /tmp/suspftc_multi_host.XXXXXX)
 pids=()
 cleanup() {
@@ -148,9 +154,12 @@ on 2 "$suspd" --scenario "$src/scenarios/paper/active.yaml" --vehicle car1 --dom
 rc=$?
 set -e
 [[ $rc -eq 4 ]] || fail "a second server of car1 on host 2 exited $rc, expected 4"
-grep -q "vehicle 'car1' is already served on domain $domain by suspd pid [0-9]* on host 'host1'" \
-  "$work/suspd_car1_again.log" || fail "the refusal does not name host1: $(cat "$work/suspd_car1_again.log")"
-echo "multi-host: a second car1 server on host2 refused: $(grep -o "already served.*host 'host1'" "$work/suspd_car1_again.log")"
+# Either it found car1's server within its claim window and refused before writing anything,
+# or (discovery slower than --claim-wait on a loaded machine) it claimed, then found the
+# earlier claim and gave the vehicle up: both exit 4 naming the server on host 1.
+refusal=$(grep -o "vehicle 'car1' is already served on domain $domain by suspd pid [0-9]* on host 'host1'\|vehicle 'car1' is also served on domain $domain by suspd pid [0-9]* on host 'host1'.*gives it up" \
+  "$work/suspd_car1_again.log") || fail "the refusal does not name host1: $(cat "$work/suspd_car1_again.log")"
+echo "multi-host: a second car1 server on host2 exited 4: $refusal"
 
 for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
 for p in "${pids[@]}"; do

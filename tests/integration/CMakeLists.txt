@@ -54,9 +54,13 @@ set_tests_properties(paper_demo_fast_secure PROPERTIES LABELS integration TIMEOU
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=230;PAPER_REPORT_ARGS=--require-claims"
   RESOURCE_LOCK suspftc_security_domain)
 
-# scripts/multi-host-demo.sh (daemons on two simulated hosts, a client on a third) is not a
-# ctest test yet: a new client on the third host sometimes does not see a server's status for
-# 20 s (README, "Several hosts"), so it would fail CI at random.
+# scripts/multi-host-demo.sh: daemons on two simulated hosts (network namespaces on a bridge),
+# a client on a third; domain 179, on the namespaces' own links. Skipped (77) without root or
+# without the rights to make network namespaces.
+add_test(NAME multi_host_demo
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/multi-host-demo.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} 179)
+set_tests_properties(multi_host_demo PROPERTIES LABELS integration TIMEOUT 120
+  SKIP_RETURN_CODE 77)
 
 # suspd --record to a MAT file and to a CSV, the same run, compared value by value by h5py.
 add_test(NAME mat_record_matches_csv

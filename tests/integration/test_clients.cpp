@@ -613,10 +613,10 @@ TEST(Susp, RecordAllWritesOneFilePerVehicleEachWhole) {
   for (auto& w : watchers)
     ASSERT_TRUE(state_readers_at_least(w, 2, 10s)) << slurp(dir / "record.log");
   for (const char* v : {"car1", "car2"}) {
-    // 20 s: a new client has taken over 5 s to see a server's status beside the recorders
-    // (the discovery stall of README, "Several hosts").
+    // A fresh client beside another vehicle's server: its command must wait for this
+    // vehicle's server to match (Service.OnADomainOfFourServers...).
     const auto [rc, text] =
-        susp(on(domain, {"--timeout", "20", "--vehicle", v, "resume"}), dir, 30s);
+        susp(on(domain, {"--timeout", "10", "--vehicle", v, "resume"}), dir, 20s);
     ASSERT_EQ(rc, 0) << text;
   }
   ASSERT_EQ(recorder.wait(30s), 0) << slurp(dir / "record.log");

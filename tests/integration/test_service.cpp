@@ -466,6 +466,50 @@ TEST(Lockstep, AControllerAnsweringOnTheReceiveThreadDrivesEveryStepInOrder) {
   EXPECT_NE(log.find("external control: 2001 answers applied"), std::string::npos) << log;
 }
 
+// On a domain with several servers a fresh client's command writer matches their readers in
+// whatever order discovery brings them. A command written as soon as *a* reader matched went,
+// whenever another vehicle's server came first, to that server only (the topic is volatile: a
+// reader matched later never gets it), and the client waited out its timeout for an answer.
+TEST(Service, OnADomainOfFourServersEveryFreshClientsCommandReachesItsOwnVehicle) {
+  const int domain = 185;
+  const auto dir = temp_dir("four_servers");
+  const std::vector<std::string> vehicles = {"v0", "v1", "v2", "v3"};
+  std::vector<std::unique_ptr<ChildProcess>> servers;
+  for (const auto& v : vehicles) {
+    servers.push_back(std::make_unique<ChildProcess>(
+        SUSPD_PATH,
+        std::vector<std::string>{"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                                 "--paused", "--vehicle", v, "--domain", std::to_string(domain)},
+        (dir / (v + ".log")).string()));
+  }
+  for (const auto& v : vehicles) {
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.vehicle_id = v;
+    o.subscribe_state = false;
+    ASSERT_TRUE(dds::ServiceClient(o).wait_for_status(10s)) << v;
+  }
+  for (int round = 0; round < 16; ++round) {
+    dds::ClientOptions o;
+    o.domain = domain;
+    o.vehicle_id = vehicles[round % vehicles.size()];
+    o.client_id = "fresh-" + std::to_string(round);
+    o.subscribe_state = false;
+    dds::ServiceClient c(o);
+    const auto ack = c.send(SetFtc{false, std::nullopt, std::nullopt}, 10s);
+    ASSERT_TRUE(ack) << "round " << round << ": no answer from " << o.vehicle_id;
+    EXPECT_TRUE(ack->accepted) << ack->reason;
+  }
+  // A vehicle nobody serves gets no answer, although four servers' readers match its writer.
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.vehicle_id = "nobody";
+  o.subscribe_state = false;
+  EXPECT_FALSE(dds::ServiceClient(o).send(Pause{}, 500ms));
+  for (auto& s : servers) s->signal(SIGTERM);
+  for (auto& s : servers) EXPECT_EQ(s->wait(10s), 0);
+}
+
 TEST(Service, AClientWithNoServerTimesOut) {
   auto client = make_client(115);
   const auto start = std::chrono::steady_clock::now();

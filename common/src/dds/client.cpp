@@ -64,6 +64,51 @@ struct ServiceClient::Impl {
     return false;
   }
   bool ours(std::string_view vehicle) const { return vehicle == options.vehicle_id; }
+  std::optional<ServerStatus> poll_status() {
+    suspftc_msg_ServerStatus m;
+    bool valid = false, alive = true;
+    dds_instance_handle_t writer = 0;
+    if (!status_reader) return std::nullopt;  // not permitted: no server is ever seen
+    while (status_reader->take_any(m, valid, alive, &writer)) {
+      if (!ours(get_string(m.vehicle_id))) continue;  // another vehicle's
+      if (valid) {
+        Decoded<ServerStatus> st = from_msg(m);
+        if (st) {
+          status = std::move(st.value());
+          // The server is the participant of the writer of this vehicle's status.
+          if (auto p = writer_participant(status_reader->get(), writer)) server = *p;
+        } else {
+          count_malformed("status: " + st.error());
+        }
+      }
+      // A server that exits disposes its status (its last sample comes already disposed), and
+      // one that died loses its writer: the cached status no longer stands.
+      if (!alive) {
+        status.reset();
+        server.reset();
+      }
+    }
+    return status;
+  }
+  // Waits until every endpoint in `eps` ({entity, is_writer}) matches an endpoint of this
+  // vehicle's server, which its status names; false at the deadline. Not a matched count: on a
+  // domain with several servers, a command written when only another vehicle's server had
+  // matched would never reach this vehicle's (a volatile topic: a reader that matches later
+  // does not get it). Without a status reader (never, with the project's permissions), the
+  // count is all there is.
+  bool wait_matched_to_server(std::initializer_list<std::pair<dds_entity_t, bool>> eps,
+                              Clock::time_point deadline) {
+    for (;;) {
+      poll_status();
+      const bool all = std::all_of(eps.begin(), eps.end(), [&](const auto& e) {
+        if (!status_reader) return matched_count(e.first, e.second) > 0;
+        return server && matches_participant(e.first, e.second, *server);
+      });
+      if (all) return true;
+      if (Clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
   CommandHeader header() { return {options.vehicle_id, next_command_id++, options.client_id}; }
   NotPermitted not_permitted(const Topic& t, bool publish) const {
     return NotPermitted(
@@ -122,6 +167,7 @@ struct ServiceClient::Impl {
   WaitSet state_ws;
   std::uint64_t next_command_id;
   std::optional<ServerStatus> status;
+  std::optional<dds_guid_t> server;  // the participant whose status writer speaks for the vehicle
   MalformedCount malformed;
   suspftc_msg_VehicleState state_msg{};  // the receive buffer (large: not on the stack)
 };
@@ -139,25 +185,7 @@ const MalformedCount& ServiceClient::malformed() const {
 }
 
 std::optional<ServerStatus> ServiceClient::poll_status() {
-  Impl& im = *impl_;
-  suspftc_msg_ServerStatus m;
-  bool valid = false, alive = true;
-  if (!im.status_reader) return std::nullopt;  // not permitted: no server is ever seen
-  while (im.status_reader->take_any(m, valid, alive)) {
-    if (!im.ours(get_string(m.vehicle_id))) continue;  // another vehicle's
-    if (valid) {
-      Decoded<ServerStatus> st = from_msg(m);
-      if (st) {
-        im.status = std::move(st.value());
-      } else {
-        im.count_malformed("status: " + st.error());
-      }
-    }
-    // A server that exits disposes its status (its last sample comes already disposed), and
-    // one that died loses its writer: the cached status no longer stands.
-    if (!alive) im.status.reset();
-  }
-  return im.status;
+  return impl_->poll_status();
 }
 
 void ServiceClient::poll_fleet(std::map<std::string, ServerStatus>& fleet) {
@@ -224,11 +252,11 @@ std::optional<CommandResult> ServiceClient::send(const Command& c,
   const auto start = Clock::now();
   // A volatile command written before the server's reader matches would be lost; and the
   // answer needs the server's ack writer matched to our reader.
-  const bool fault = is_fault_command(c);
-  const bool matched =
-      fault ? im.need(im.fault_writer, im.topics.fault).wait_for_readers(timeout)
-            : im.need(im.control_writer, im.topics.control).wait_for_readers(timeout);
-  if (!matched || !im.acks().wait_for_writers(left_of(start, timeout))) return std::nullopt;
+  const dds_entity_t writer = is_fault_command(c)
+                                  ? im.need(im.fault_writer, im.topics.fault).get()
+                                  : im.need(im.control_writer, im.topics.control).get();
+  if (!im.wait_matched_to_server({{writer, true}, {im.acks().get(), false}}, start + timeout))
+    return std::nullopt;
   const std::uint64_t id = im.write(c);
   return await_ack(id, left_of(start, timeout));
 }
@@ -249,7 +277,7 @@ void ServiceClient::send_actuator(std::uint64_t step, const ExternalCommand& com
 }
 
 bool ServiceClient::wait_for_actuator_reader(std::chrono::milliseconds timeout) {
-  return impl_->actuator().wait_for_readers(timeout);
+  return impl_->wait_matched_to_server({{impl_->actuator().get(), true}}, Clock::now() + timeout);
 }
 
 std::string ServiceClient::actuator_qos_problem() {
@@ -267,12 +295,14 @@ std::optional<CommandAck> ServiceClient::poll_ack() {
   return std::nullopt;
 }
 
-bool ServiceClient::wait_for_state_writer(std::chrono::milliseconds timeout) const {
-  return impl_->state_reader && impl_->state_reader->wait_for_writers(timeout);
+bool ServiceClient::wait_for_state_writer(std::chrono::milliseconds timeout) {
+  return impl_->state_reader && impl_->wait_matched_to_server({{impl_->state_reader->get(), false}},
+                                                              Clock::now() + timeout);
 }
 
-bool ServiceClient::wait_for_event_writer(std::chrono::milliseconds timeout) const {
-  return impl_->event_reader && impl_->event_reader->wait_for_writers(timeout);
+bool ServiceClient::wait_for_event_writer(std::chrono::milliseconds timeout) {
+  return impl_->event_reader && impl_->wait_matched_to_server({{impl_->event_reader->get(), false}},
+                                                              Clock::now() + timeout);
 }
 
 bool ServiceClient::take_state(StateSample& out) {

@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "suspftc/dds/entity.hpp"
 
@@ -248,6 +250,37 @@ std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer) {
   dds_subscription_matched_status_t st;
   check(dds_get_subscription_matched_status(endpoint, &st), "dds_get_subscription_matched_status");
   return st.current_count;
+}
+
+bool matches_participant(dds_entity_t endpoint, bool is_writer, const dds_guid_t& participant) {
+  std::vector<dds_instance_handle_t> handles(16);
+  for (;;) {
+    const dds_return_t n =
+        is_writer ? dds_get_matched_subscriptions(endpoint, handles.data(), handles.size())
+                  : dds_get_matched_publications(endpoint, handles.data(), handles.size());
+    check(n, is_writer ? "dds_get_matched_subscriptions" : "dds_get_matched_publications");
+    const bool all = static_cast<std::size_t>(n) <= handles.size();
+    handles.resize(static_cast<std::size_t>(n));
+    if (all) break;  // else more matched than there was room for: again, with room
+  }
+  for (const dds_instance_handle_t h : handles) {
+    dds_builtintopic_endpoint_t* e = is_writer ? dds_get_matched_subscription_data(endpoint, h)
+                                               : dds_get_matched_publication_data(endpoint, h);
+    if (!e) continue;  // unmatched since the list was taken
+    const bool same = std::memcmp(&e->participant_key, &participant, sizeof participant) == 0;
+    dds_builtintopic_free_endpoint(e);
+    if (same) return true;
+  }
+  return false;
+}
+
+std::optional<dds_guid_t> writer_participant(dds_entity_t reader,
+                                             dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, publication);
+  if (!e) return std::nullopt;
+  const dds_guid_t p = e->participant_key;
+  dds_builtintopic_free_endpoint(e);
+  return p;
 }
 
 bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::milliseconds timeout,

@@ -60,7 +60,9 @@ class ServiceClient {
   std::optional<ServerStatus> poll_status();
 
   // Sends a command (vehicle, client and a fresh command id are filled in) and waits for its
-  // acknowledgement. nullopt: no server matched or answered within the timeout.
+  // acknowledgement. It is written only once this vehicle's server (known by its status) has
+  // matched the command writer and the ack reader: nullopt when that, or the answer, does not
+  // come within the timeout.
   std::optional<CommandResult> send(const Command& command, std::chrono::milliseconds timeout);
   // Fire and forget (floods): returns the command id, for await_ack / poll_ack.
   std::uint64_t post(const Command& command);
@@ -68,8 +70,8 @@ class ServiceClient {
   bool can_send(const Command& command) const;
 
   // External control: answer state `step`. The server refuses it (an ack with command_id =
-  // step) when another controller drives the vehicle. wait_for_actuator_reader: the server's
-  // actuator reader matched.
+  // step) when another controller drives the vehicle. wait_for_actuator_reader: this
+  // vehicle's server's actuator reader matched.
   // The actuator writer offers automatic liveliness (lease options().controller_lease) and a
   // deadline
   // (kControllerDeadline), as the server's reader requests: the server's watchdog sees
@@ -86,10 +88,12 @@ class ServiceClient {
   // The next acknowledgement addressed to this client, if one is waiting (non-blocking).
   std::optional<CommandAck> poll_ack();
 
-  // This client's state (event) reader matched the server's writer: a volatile topic's samples
-  // written before that never reach it. False at the timeout (no state reader: false at once).
-  bool wait_for_state_writer(std::chrono::milliseconds timeout) const;
-  bool wait_for_event_writer(std::chrono::milliseconds timeout) const;
+  // This client's state (event) reader matched the writer of this vehicle's server (the
+  // participant its status came from, not any server on the domain): a volatile topic's
+  // samples written before that never reach it. False at the timeout (no state reader: false
+  // at once).
+  bool wait_for_state_writer(std::chrono::milliseconds timeout);
+  bool wait_for_event_writer(std::chrono::milliseconds timeout);
 
   // Calls `handler` with each state sample of this vehicle on Cyclone's receive thread, as it
   // arrives (instead of take_state/wait_state): a reactive controller answers one thread

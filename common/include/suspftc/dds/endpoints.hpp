@@ -148,6 +148,14 @@ bool wait_for_match(dds_entity_t endpoint, bool is_writer, std::chrono::millisec
 std::string incompatible_qos_text(dds_entity_t writer);
 // How many endpoints match now (readers of a writer, writers of a reader).
 std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer);
+// Whether `endpoint` matches now an endpoint (a reader of a writer, a writer of a reader) of
+// the participant `participant`. A count cannot say whose the matches are: on a domain with
+// several servers, a command writer matches every server's reader.
+bool matches_participant(dds_entity_t endpoint, bool is_writer, const dds_guid_t& participant);
+// The participant of the writer that `reader` knows by `publication` (a sample's
+// publication_handle); nullopt when that writer no longer matches.
+std::optional<dds_guid_t> writer_participant(dds_entity_t reader,
+                                             dds_instance_handle_t publication);
 // A writer (or a reader) of topic t with the QoS of `kind` (depth: as for apply_qos), changed
 // by `adjust` if given. Throws NotPermitted when the participant's DDS permissions do not allow
 // it (or the topic is absent for that reason).
