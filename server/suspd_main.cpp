@@ -7,6 +7,7 @@
 //   suspd --merge DIR... --out DIR [--no-plot]
 #include <malloc.h>
 #include <spawn.h>
+#include <fmt/ranges.h>
 #include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -16,8 +17,11 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -81,6 +85,8 @@ struct Options {
   double rtf = 1.0;
   int domain = 0;
   std::string vehicle = "car1";
+  std::string vehicles;                   // --vehicles N | ID,ID,...: several in one process
+  std::vector<std::string> vehicle_sets;  // --vehicle-set ID:key=value
   std::optional<double> publish_rate_hz;
   std::optional<double> until_s;
   std::string record;
@@ -206,8 +212,182 @@ initial_state: {wheels_on_road: true}
   return suspftc::parse_scenario(yaml, "built-in scenario", overrides);
 }
 
+// --vehicles: N (ids car1..carN) or a comma-separated list of ids.
+std::vector<std::string> fleet_ids(const std::string& spec) {
+  std::vector<std::string> ids;
+  if (!spec.empty() && spec.find_first_not_of("0123456789") == std::string::npos) {
+    const long n = std::stol(spec.substr(0, 6));
+    if (n < 1 || n > 1000 || spec.size() > 6) {
+      throw std::invalid_argument(
+          fmt::format("--vehicles {}: expected 1 to 1000 vehicles, or a list of ids", spec));
+    }
+    for (long i = 1; i <= n; ++i) ids.push_back(fmt::format("car{}", i));
+    return ids;
+  }
+  std::stringstream in(spec);
+  for (std::string id; std::getline(in, id, ',');) ids.push_back(id);
+  if (!spec.empty() && spec.back() == ',') ids.emplace_back();
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::string& id = ids[i];
+    if (std::find(ids.begin(), ids.begin() + static_cast<std::ptrdiff_t>(i), id) !=
+        ids.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw std::invalid_argument(fmt::format(
+          "--vehicles {}: vehicle id '{}' is given twice; expected distinct ids", spec, id));
+    }
+    if (id.empty() || id.find_first_of(" \t") != std::string::npos) {
+      throw std::invalid_argument(fmt::format(
+          "--vehicles {}: an empty id or one with a space; expected a number of vehicles or "
+          "ids separated by commas, e.g. --vehicles car1,car2,truck",
+          spec));
+    }
+  }
+  return ids;
+}
+
+// The --record file of one vehicle of a fleet: run.csv -> run_car2.csv.
+std::string fleet_record_path(const std::string& path, const std::string& id) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + "_" + id + p.extension().string())).string();
+}
+
+int run_fleet(const Options& opt) {
+  using namespace suspftc;
+  const std::vector<std::string> ids = fleet_ids(opt.vehicles);
+  const std::size_t n = ids.size();
+  // Every vehicle's scenario first: bad input is refused before anything joins the domain.
+  std::map<std::string, std::vector<std::string>> own_sets;
+  for (const auto& vs : opt.vehicle_sets) {
+    const auto colon = vs.find(':');
+    const std::string id = colon == std::string::npos ? "" : vs.substr(0, colon);
+    if (colon == std::string::npos || std::find(ids.begin(), ids.end(), id) == ids.end()) {
+      throw std::invalid_argument(fmt::format(
+          "--vehicle-set {}: expected ID:key=value with ID one of --vehicles ({})", vs,
+          fmt::join(ids, ", ")));
+    }
+    own_sets[id].push_back(vs.substr(colon + 1));
+  }
+  std::vector<Scenario> scenarios;
+  std::vector<std::vector<std::string>> sets_of;
+  for (const auto& id : ids) {
+    std::vector<std::string> sets = opt.sets;
+    for (const auto& s : own_sets[id]) sets.push_back(s);
+    try {
+      std::vector<Override> overrides;
+      for (const auto& s : sets) overrides.push_back(parse_override(s));
+      scenarios.push_back(opt.scenario.empty() ? built_in_scenario(overrides)
+                                               : load_scenario(opt.scenario, overrides));
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(fmt::format("vehicle '{}': {}", id, e.what()));
+    }
+    sets_of.push_back(std::move(sets));
+  }
+  if (opt.record_format && opt.record.empty()) {
+    throw std::invalid_argument(
+        fmt::format("--format {}: expected with --record FILE, the file it is the format of",
+                    *opt.record_format));
+  }
+
+  // One participant and one set of endpoints for all. Each vehicle's state history takes a
+  // share of 20 000 samples (~34 MB at ~1.7 KB a sample, whatever N), at least 100 and at most
+  // the single vehicle's 5000: a reliable reader further behind loses the oldest samples of
+  // that vehicle (its recorder marks the gap).
+  dds::DomainOptions dopt;
+  dopt.domain = opt.domain;
+  dopt.vehicle_ids = ids;
+  dopt.state_writer_depth = static_cast<int>(std::clamp<std::size_t>(20000 / n, 100, 5000));
+  dopt.security = {opt.security.dir, opt.security.identity, opt.security.governance};
+  dopt.claim_window = std::chrono::milliseconds(std::lround(opt.claim_wait_s * 1e3));
+  auto shared = std::make_shared<dds::ServerDomain>(dopt);
+
+  std::vector<std::unique_ptr<VehicleNode>> nodes;
+  for (std::size_t i = 0; i < n; ++i) {
+    NodeOptions no;
+    no.domain = opt.domain;
+    no.vehicle_id = ids[i];
+    no.pace = *pace_from_string(opt.pace);
+    no.rtf = opt.rtf;
+    no.publish_rate_hz = opt.publish_rate_hz;
+    no.until_s = opt.until_s;
+    if (!opt.record.empty()) {
+      no.record_path = fleet_record_path(opt.record, ids[i]);
+      no.record_format = record_format_for(opt.record, opt.record_format);
+    }
+    no.scenario_file = opt.scenario;
+    no.overrides = sets_of[i];
+    no.start_paused = opt.paused;
+    no.controller_timeout_s = opt.controller_timeout_s;
+    no.realtime_priority = opt.realtime_priority;
+    no.security = dopt.security;
+    no.shared_domain = shared;
+    no.state_writer_depth = dopt.state_writer_depth;
+    // The loop's hand-off ring: 0.05 s at 10 kHz, 0.5 s at 1 kHz (~1 KB a sample).
+    no.state_queue_depth = n > 1 ? 512 : 4096;
+    nodes.push_back(std::make_unique<VehicleNode>(scenarios[i], no));
+  }
+  std::string shown;
+  for (std::size_t i = 0; i < n && i < 8; ++i) shown += (i ? ", " : "") + ids[i];
+  if (n > 8) shown += ", ...";
+  spdlog::info("{} vehicles ({}) on domain {} in one process: scenario '{}', Ts = {} s, pace {}{}, {}",
+               n, shown, opt.domain, scenarios[0].name, scenarios[0].sample_period_s, opt.pace,
+               opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "",
+               opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
+
+  // A thread per vehicle: each paces itself (it sleeps between its samples), pauses and halts
+  // on its own; a solver failure or an error halts only its vehicle (VehicleNode's error edge).
+  std::vector<NodeSummary> sums(n);
+  std::vector<std::string> errors(n);
+  {
+    std::vector<std::thread> threads;
+    for (std::size_t i = 0; i < n; ++i) {
+      threads.emplace_back([&, i] {
+        try {
+          sums[i] = nodes[i]->run(g_stop);
+        } catch (const std::exception& e) {
+          errors[i] = e.what();
+          sums[i].runtime_failed = true;
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+  }
+  if (g_stop.load()) spdlog::warn("signal received: every vehicle stopped cleanly");
+  int code = kExitOk;
+  double worst_rtf = std::numeric_limits<double>::infinity();
+  std::uint64_t overruns = 0, published = 0, failures = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const NodeSummary& sum = sums[i];
+    const double running_s = sum.wall_s - sum.paused_wall_s;
+    const double rtf = running_s > 0 ? sum.sim_time_s / running_s : 0.0;
+    if (running_s > 0) worst_rtf = std::min(worst_rtf, rtf);
+    overruns += sum.overruns;
+    published += sum.published;
+    failures += sum.publish_failures + sum.write_failures;
+    spdlog::info(
+        "vehicle '{}': t = {} s, real-time factor {:.2f} while running, overruns {}, {} states "
+        "published ({} failed writes), {} failed ack, event and status writes{}{}",
+        ids[i], sample_instant(sum.steps, scenarios[i].sample_period_s), rtf, sum.overruns,
+        sum.published, sum.publish_failures, sum.write_failures,
+        sum.halt_reason.empty() ? "" : "; halted: " + sum.halt_reason,
+        errors[i].empty() ? "" : "; error: " + errors[i]);
+    if (!sum.gave_up.empty()) code = kExitVehicleTaken;
+    if (code == kExitOk && sum.solver_failed) code = kExitSolverFailure;
+    if (code == kExitOk && sum.runtime_failed) code = kExitRuntimeFailure;
+  }
+  spdlog::info(
+      "fleet: {} vehicles, worst real-time factor {:.2f}, overruns {}, {} states published, {} "
+      "failed writes",
+      n, std::isfinite(worst_rtf) ? worst_rtf : 0.0, overruns, published, failures);
+  return code;
+}
+
 int run(const Options& opt) {
   using namespace suspftc;
+  if (!opt.vehicles.empty()) return run_fleet(opt);
+  if (!opt.vehicle_sets.empty()) {
+    throw std::invalid_argument(
+        "--vehicle-set: expected with --vehicles (the vehicles it picks from); for one "
+        "vehicle use --set");
+  }
   std::vector<Override> overrides;
   for (const auto& s : opt.sets) overrides.push_back(parse_override(s));
   const Scenario scenario =
@@ -335,7 +515,17 @@ int main(int argc, char** argv) {
   app.add_option("--rtf", opt.rtf, "real-time factor for realtime pacing")
       ->check(CLI::Range(1e-3, 1000.0));
   app.add_option("--domain", opt.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--vehicle", opt.vehicle, "vehicle id (the key of every topic)");
+  auto* one_vehicle =
+      app.add_option("--vehicle", opt.vehicle, "vehicle id (the key of every topic)");
+  app.add_option("--vehicles", opt.vehicles,
+                 "serve several vehicles in this process: a number N (ids car1..carN) or ids "
+                 "separated by commas; each runs the scenario with its own state, pacing and "
+                 "commands")
+      ->excludes(one_vehicle);
+  app.add_option("--vehicle-set", opt.vehicle_sets,
+                 "with --vehicles: override a scenario field of one vehicle, ID:key=value, "
+                 "e.g. --vehicle-set car2:road.seed=7 (after the --set of all)")
+      ->take_all();
   app.add_option("--publish-rate", opt.publish_rate_hz,
                  "state samples per second (default: every sample)");
   app.add_option("--until", opt.until_s,

@@ -11,12 +11,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
-// The state writer's keep-last depth: 0.5 s at 10 kHz, 5 s at 1 kHz (~1.7 KB a sample, so
-// ~8.5 MB at most).
-constexpr int kStateWriterDepth = 5000;
-// The hand-off ring between the paced loop and the state writer's thread (~1 KB a sample):
-// 0.4 s at 10 kHz, 4 s at 1 kHz before the loop has to wait for the writes.
-constexpr std::size_t kStateQueueDepth = 4096;
+// The vehicle's port: on the shared domain of a fleet, or on a domain of its own.
+dds::ServerPort make_port(const NodeOptions& o, double sample_period_s) {
+  const dds::ServerOptions so{o.domain,       o.vehicle_id, sample_period_s, o.state_writer_depth,
+                              16,             o.security,   o.claim_window};
+  return o.shared_domain ? dds::ServerPort(o.shared_domain, so) : dds::ServerPort(so);
+}
 
 }  // namespace
 
@@ -24,8 +24,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
     : options_(options),
       world_(scenario, options.pace, options.rtf),
       publish_every_(publish_stride(options.publish_rate_hz, scenario.sample_period_s)),
-      port_({options.domain, options.vehicle_id, scenario.sample_period_s, kStateWriterDepth, 16,
-             options.security, options.claim_window}),
+      port_(make_port(options, scenario.sample_period_s)),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
       external_(
@@ -37,7 +36,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       fifo_(options.realtime_priority) {
   if (options.until_s) last_step_ = world_.sim().steps_for(*options.until_s);
   state_publisher_.emplace([this](const Sample& s) { return port_.write_state(s); },
-                           kStateQueueDepth);
+                           options_.state_queue_depth);
   if (!options_.record_path.empty()) {
     try {
       RecordingInfo info;

@@ -53,6 +53,13 @@ struct NodeOptions {
   dds::SecurityOptions security;
   // Listen this long for another server of the vehicle id before claiming it (ServerPort).
   std::chrono::milliseconds claim_window{250};
+  // Several vehicles in one process: the DDS side they share (it claimed their ids; domain,
+  // security and claim_window above are then its own). Null: this vehicle joins on its own.
+  std::shared_ptr<dds::ServerDomain> shared_domain;
+  // The state writer's keep-last depth and the loop's hand-off ring to the writer thread, in
+  // samples: 0.5 s at 10 kHz by default (a fleet takes less per vehicle: suspd --vehicles).
+  int state_writer_depth = 5000;
+  std::size_t state_queue_depth = 4096;
 };
 
 struct NodeSummary {

@@ -4,7 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
+#include <map>
 #include <mutex>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -15,38 +19,7 @@ namespace suspftc::dds {
 
 namespace {
 
-// The actuator writers whose liveliness the transport saw lost, fed by Cyclone's listener
-// thread (never blocks: one short lock) and read by the loop. Bounded: a long-dead writer's
-// handle is forgotten first (the loop only asks about its current owner).
-class LostWriters {
- public:
-  explicit LostWriters(WaitSet& wake) : wake_(wake) {}
-  void changed(const dds_liveliness_changed_status_t& st) {
-    {
-      std::lock_guard<std::mutex> lock(m_);
-      auto it = std::find(lost_.begin(), lost_.end(), st.last_publication_handle);
-      if (st.alive_count_change < 0 && it == lost_.end()) {
-        if (lost_.size() >= 64) lost_.erase(lost_.begin());
-        lost_.push_back(st.last_publication_handle);
-      } else if (st.alive_count_change > 0 && it != lost_.end()) {
-        lost_.erase(it);
-      }
-    }
-    wake_.trigger();  // a loop waiting for the answer of a writer now gone need not wait on
-  }
-  bool lost(dds_instance_handle_t h) const {
-    std::lock_guard<std::mutex> lock(m_);
-    return std::find(lost_.begin(), lost_.end(), h) != lost_.end();
-  }
-  static void on_changed(dds_entity_t, const dds_liveliness_changed_status_t st, void* arg) {
-    static_cast<LostWriters*>(arg)->changed(st);
-  }
-
- private:
-  WaitSet& wake_;
-  mutable std::mutex m_;
-  std::vector<dds_instance_handle_t> lost_;
-};
+using Clock = std::chrono::steady_clock;
 
 std::string host_name() {
   char name[256] = {};
@@ -64,125 +37,210 @@ ServerIdentity identity_of(const suspftc_msg_ServerStatus& m) {
   return {std::string(get_string(m.server_host)), m.server_pid, m.server_claimed_unix_ns};
 }
 
+// One vehicle's share of the domain: what the domain's readers brought for it, taken on
+// Cyclone's receive threads (listeners) and handed to the vehicle's loop. Bounded: commands
+// beyond kCommandRoom stay in the DDS reader (its resource limits push back on the writers,
+// as they did when each vehicle took its own), answers keep the newest `depth` (keep-last, as
+// the reader does), rivals' statuses the newest kStatusRoom.
+struct Mailbox {
+  struct Command {
+    IncomingCommand command;
+    Sender sender;
+  };
+  struct Answer {
+    IncomingAnswer answer;
+    Sender sender;
+    dds_instance_handle_t writer = 0;
+  };
+  struct Rival {
+    bool alive = false;  // false: its server disposed the status or its writer is gone
+    ServerIdentity identity;
+    std::uint64_t step = 0;
+    double sample_period_s = 0.0;
+  };
+  static constexpr std::size_t kCommandRoom = 4096;
+  static constexpr std::size_t kStatusRoom = 64;
+
+  std::mutex m;
+  std::condition_variable cv;
+  std::deque<Command> commands;
+  std::deque<Answer> answers;
+  std::deque<Rival> rivals;
+  std::size_t answer_depth = 16;
+  std::uint64_t lost_writer_changes = 0;  // a wait for answers ends when it moves
+  bool woken = false;                     // wake(): the next wait returns at once
+};
+
 }  // namespace
 
-struct ServerPort::Impl {
-  explicit Impl(const ServerOptions& o)
+struct ServerDomain::Impl {
+  explicit Impl(const DomainOptions& o)
       : options(o),
         topics(o.domain, o.security),
         state_writer(topics.participant, topics.state, TopicKind::kState, o.state_writer_depth),
         ack_writer(topics.participant, topics.ack, TopicKind::kAck),
         event_writer(topics.participant, topics.event, TopicKind::kEvent),
         status_writer(topics.participant, topics.status, TopicKind::kStatus),
-        fault_reader(topics.participant, topics.fault, TopicKind::kCommand),
-        control_reader(topics.participant, topics.control, TopicKind::kCommand),
+        // One sample per vehicle instance for the answers (keep-last), over all vehicles.
         actuator_reader(topics.participant, topics.actuator, TopicKind::kActuator,
                         o.actuator_reader_depth),
-        waitset(topics.participant),
-        actuator_waitset(topics.participant),
-        lost_writers(actuator_waitset),
+        fault_reader(topics.participant, topics.fault, TopicKind::kCommand),
+        control_reader(topics.participant, topics.control, TopicKind::kCommand),
         status_reader(if_permitted<Reader<suspftc_msg_ServerStatus>>(
             topics.participant, topics.status, TopicKind::kStatus, 1, &ignore_own_participant,
             std::chrono::milliseconds{})) {
-    dds_listener_t* l = dds_create_listener(&lost_writers);
-    dds_lset_liveliness_changed(l, &LostWriters::on_changed);
-    const dds_return_t rc = dds_set_listener(actuator_reader.get(), l);
-    dds_delete_listener(l);
-    check(rc, "dds_set_listener");
+    for (const auto& id : o.vehicle_ids) {
+      if (id.empty()) throw std::invalid_argument("a vehicle id is empty: expected a name");
+      auto [it, fresh] = mailboxes.try_emplace(id, std::make_unique<Mailbox>());
+      if (!fresh) {
+        throw std::invalid_argument(
+            fmt::format("vehicle id '{}' is given twice: expected distinct ids", id));
+      }
+      it->second->answer_depth = static_cast<std::size_t>(std::max(1, o.actuator_reader_depth));
+    }
     if (o.security.enabled()) identities.emplace(o.security);
-    fault_reader.watch_arrivals();
-    control_reader.watch_arrivals();
-    waitset.attach_reader(fault_reader.get());
-    waitset.attach_reader(control_reader.get());
-    actuator_waitset.attach_reader(actuator_reader.get());
+    // The listeners last: the mailboxes they fill exist, and the readers' historical samples
+    // (other servers' statuses) are routed as they arrive.
+    listen(actuator_reader.get(), true);
+    listen(fault_reader.get(), false);
+    listen(control_reader.get(), false);
+    if (status_reader) listen(status_reader->get(), false);
     claim();
   }
   ~Impl() {
-    // The listener points into this object: gone (and any callback finished) before it is.
+    // The listeners point into this object: gone (and any callback finished) before it is.
     dds_set_listener(actuator_reader.get(), nullptr);
+    dds_set_listener(fault_reader.get(), nullptr);
+    dds_set_listener(control_reader.get(), nullptr);
+    if (status_reader) dds_set_listener(status_reader->get(), nullptr);
   }
 
-  // The other server whose status for this vehicle is waiting, if any (taken; a sample of an
-  // instance whose writer is gone or disposed clears it).
-  void take_others(std::optional<ServerIdentity>& seen, int& samples,
-                   suspftc_msg_ServerStatus& last) {
-    suspftc_msg_ServerStatus m{};
+  void listen(dds_entity_t reader, bool liveliness) {
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, &Impl::on_data);
+    if (liveliness) dds_lset_liveliness_changed(l, &Impl::on_liveliness);
+    const dds_return_t rc = dds_set_listener(reader, l);
+    dds_delete_listener(l);
+    check(rc, "dds_set_listener");
+  }
+  static void on_data(dds_entity_t reader, void* arg) {
+    auto& d = *static_cast<Impl*>(arg);
+    if (reader == d.actuator_reader.get()) {
+      d.route_answers();
+    } else if (d.status_reader && reader == d.status_reader->get()) {
+      d.route_statuses();
+    } else {
+      d.route_commands();
+    }
+  }
+  static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t st, void* arg) {
+    auto& d = *static_cast<Impl*>(arg);
+    d.lost_writers_changed(st);
+  }
+
+  Mailbox* mailbox_of(std::string_view id) {
+    auto it = mailboxes.find(std::string(id));
+    return it == mailboxes.end() ? nullptr : it->second.get();
+  }
+
+  // Commands, from both command readers, into their vehicles' mailboxes. A command whose
+  // mailbox is full is parked (the one sample taken and not yet delivered) and the readers
+  // keep the rest; the vehicle's loop calls this again once it made room.
+  void route_commands() {
+    std::lock_guard<std::mutex> lock(route_m);
+    for (;;) {
+      if (parked) {
+        Mailbox* box = mailbox_of(parked_vehicle);
+        std::unique_lock<std::mutex> bl(box->m);
+        if (box->commands.size() >= Mailbox::kCommandRoom) return;
+        box->commands.push_back(std::move(*parked));
+        bl.unlock();
+        box->cv.notify_all();
+        parked.reset();
+      }
+      dds_instance_handle_t writer = 0;
+      if (fault_reader.take(fault_msg, writer)) {
+        park(fault_msg, fault_reader.get(), writer);
+      } else if (control_reader.take(control_msg, writer)) {
+        park(control_msg, control_reader.get(), writer);
+      } else {
+        return;
+      }
+    }
+  }
+  template <typename Msg>
+  void park(const Msg& m, dds_entity_t reader, dds_instance_handle_t writer) {
+    const std::string_view id = get_string(m.vehicle_id);
+    if (!mailbox_of(id)) return;  // another server's vehicle
+    parked_vehicle = std::string(id);
+    parked.emplace(Mailbox::Command{from_msg(m), sender_of(reader, writer)});
+  }
+
+  void route_answers() {
+    std::lock_guard<std::mutex> lock(route_m);
+    dds_instance_handle_t writer = 0;
+    while (actuator_reader.take(actuator_msg, writer)) {
+      Mailbox* box = mailbox_of(get_string(actuator_msg.vehicle_id));
+      if (!box) continue;
+      Mailbox::Answer a{from_msg(actuator_msg), sender_of(actuator_reader.get(), writer), writer};
+      {
+        std::lock_guard<std::mutex> bl(box->m);
+        if (box->answers.size() >= box->answer_depth) box->answers.pop_front();
+        box->answers.push_back(std::move(a));
+      }
+      box->cv.notify_all();
+    }
+  }
+
+  void route_statuses() {
+    std::lock_guard<std::mutex> lock(route_m);
     bool valid = false, alive = false;
-    while (status_reader->take_any(m, valid, alive)) {
-      if (get_string(m.vehicle_id) != options.vehicle_id) continue;
-      if (!valid || !alive) {
-        seen.reset();
-        continue;
+    while (status_reader->take_any(status_msg, valid, alive)) {
+      Mailbox* box = mailbox_of(get_string(status_msg.vehicle_id));
+      if (!box) continue;
+      Mailbox::Rival r;
+      r.alive = valid && alive;
+      if (r.alive) {
+        r.identity = identity_of(status_msg);
+        r.step = status_msg.step;
+        r.sample_period_s = status_msg.sample_period_s;
       }
-      const ServerIdentity other = identity_of(m);
-      samples = seen && *seen == other ? samples + 1 : 1;
-      seen = other;
-      last = m;
+      std::lock_guard<std::mutex> bl(box->m);
+      if (box->rivals.size() >= Mailbox::kStatusRoom) box->rivals.pop_front();
+      box->rivals.push_back(std::move(r));
     }
   }
 
-  void claim() {
-    identity.host = host_name();
-    identity.pid = static_cast<std::uint32_t>(getpid());
-    if (status_reader) {
-      using Clock = std::chrono::steady_clock;
-      WaitSet arrivals(topics.participant);
-      arrivals.attach_reader(status_reader->get());
-      const auto listen_until = Clock::now() + options.claim_window;
-      std::optional<ServerIdentity> seen;
-      auto seen_since = Clock::now();
-      int samples = 0;
-      suspftc_msg_ServerStatus last{};
-      for (;;) {
-        const bool had = seen.has_value();
-        take_others(seen, samples, last);
-        const auto now = Clock::now();
-        if (seen && !had) seen_since = now;
-        // Published again since it was found (its history gives one sample): alive. Or its
-        // liveliness held for a lease and a half: alive (a server that waits in lockstep
-        // publishes nothing, but Cyclone asserts its liveliness).
-        if (seen && (samples >= 2 || now >= seen_since + kServerLease * 3 / 2)) {
-          throw VehicleTaken(
-              fmt::format("vehicle '{}' is already served on domain {} by {} (at t = {} s, step "
-                          "{}); stop that server first, or serve another vehicle id",
-                          options.vehicle_id, options.domain, describe(*seen),
-                          sample_instant(last.step, last.sample_period_s), last.step),
-              *seen);
-        }
-        if (!seen && now >= listen_until) break;
-        arrivals.wait(std::chrono::milliseconds(20));
+  // The actuator writers whose liveliness the transport saw lost (bounded: a long-dead
+  // writer's handle is forgotten first; a loop only asks about its current owner). Every
+  // vehicle waiting for an answer is woken: its owner may be the one gone.
+  void lost_writers_changed(const dds_liveliness_changed_status_t& st) {
+    {
+      std::lock_guard<std::mutex> lock(lost_m);
+      auto it = std::find(lost.begin(), lost.end(), st.last_publication_handle);
+      if (st.alive_count_change < 0 && it == lost.end()) {
+        if (lost.size() >= 64) lost.erase(lost.begin());
+        lost.push_back(st.last_publication_handle);
+      } else if (st.alive_count_change > 0 && it != lost.end()) {
+        lost.erase(it);
       }
     }
-    identity.claimed_unix_ns = unix_now_ns();
-  }
-
-  template <typename Msg>
-  bool write(const Writer<Msg>& w, const Msg& m, std::uint64_t& failures, const char* topic) {
-    const dds_return_t rc = w.try_write(m);
-    if (rc == DDS_RETCODE_OK) return true;
-    if (write_failures.total() == 0)
-      write_failures.first = fmt::format("{}: {}", topic, dds::return_code_text(rc));
-    ++failures;
-    return false;
-  }
-
-  // Takes the reader's next sample for this vehicle, if the reader is open (an arrival was
-  // seen and it has not been found empty since); `writer`: the writer that sent it.
-  template <typename Msg>
-  bool take_ours(const Reader<Msg>& r, bool& open, Msg& m, dds_instance_handle_t& writer) {
-    if (!open) open = r.may_have_data();
-    while (open) {
-      if (!r.take(m, writer)) {
-        open = false;
-        break;
+    for (auto& [id, box] : mailboxes) {
+      {
+        std::lock_guard<std::mutex> bl(box->m);
+        ++box->lost_writer_changes;
       }
-      if (get_string(m.vehicle_id) == options.vehicle_id) return true;
+      box->cv.notify_all();
     }
-    return false;
+  }
+  bool writer_lost(dds_instance_handle_t h) {
+    std::lock_guard<std::mutex> lock(lost_m);
+    return std::find(lost.begin(), lost.end(), h) != lost.end();
   }
 
   // The authenticated identity behind a writer of `reader` (security off: not authenticated).
-  // Remembered per writer: a lockstep controller's answers come at the sample rate.
+  // Remembered per writer: a lockstep controller's answers come at the sample rate. Called
+  // under route_m.
   Sender sender_of(dds_entity_t reader, dds_instance_handle_t writer) {
     if (!identities) return {};
     if (auto it = senders.find(writer); it != senders.end()) return it->second;
@@ -196,51 +254,172 @@ struct ServerPort::Impl {
     return s;
   }
 
-  ServerOptions options;
+  // Listens for other servers of our ids; see ServerDomain's constructor.
+  void claim() {
+    identity.host = host_name();
+    identity.pid = static_cast<std::uint32_t>(getpid());
+    if (status_reader) {
+      struct Seen {
+        std::optional<Mailbox::Rival> rival;
+        Clock::time_point since;
+        int samples = 0;
+      };
+      std::map<std::string, Seen> seen;
+      const auto listen_until = Clock::now() + options.claim_window;
+      for (;;) {
+        route_statuses();  // what arrived before the listener was set
+        const auto now = Clock::now();
+        bool any = false;
+        for (auto& [id, box] : mailboxes) {
+          std::deque<Mailbox::Rival> got;
+          {
+            std::lock_guard<std::mutex> bl(box->m);
+            got.swap(box->rivals);
+          }
+          Seen& s = seen[id];
+          for (auto& r : got) {
+            if (!r.alive) {
+              s.rival.reset();
+              continue;
+            }
+            const bool same = s.rival && s.rival->identity == r.identity;
+            if (!same) s.since = now;
+            s.samples = same ? s.samples + 1 : 1;
+            s.rival = std::move(r);
+          }
+          if (!s.rival) continue;
+          any = true;
+          // Published again since it was found (its history gives one sample): alive. Or its
+          // liveliness held for a lease and a half: alive (a server that waits in lockstep
+          // publishes nothing, but Cyclone asserts its liveliness).
+          if (s.samples >= 2 || now >= s.since + kServerLease * 3 / 2) {
+            throw VehicleTaken(
+                fmt::format("vehicle '{}' is already served on domain {} by {} (at t = {} s, "
+                            "step {}); stop that server first, or serve another vehicle id",
+                            id, options.domain, describe(s.rival->identity),
+                            sample_instant(s.rival->step, s.rival->sample_period_s),
+                            s.rival->step),
+                s.rival->identity);
+          }
+        }
+        if (!any && now >= listen_until) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+    identity.claimed_unix_ns = unix_now_ns();
+  }
+
+  DomainOptions options;
   DomainTopics topics;  // first, so its participant outlives (and deletes) the endpoints
   Writer<suspftc_msg_VehicleState> state_writer;
   Writer<suspftc_msg_CommandAck> ack_writer;
   Writer<suspftc_msg_SimEventMsg> event_writer;
   Writer<suspftc_msg_ServerStatus> status_writer;
+  Reader<suspftc_msg_ActuatorCommand> actuator_reader;
   Reader<suspftc_msg_FaultCommand> fault_reader;
   Reader<suspftc_msg_ControlCommand> control_reader;
-  Reader<suspftc_msg_ActuatorCommand> actuator_reader;
-  WaitSet waitset;
-  WaitSet actuator_waitset;
-  LostWriters lost_writers;
-  std::optional<IdentityDirectory> identities;  // with security only
-  std::unordered_map<dds_instance_handle_t, Sender> senders;
-  Sender command_sender, answer_sender;
-  dds_instance_handle_t last_answer_writer = 0;
-  bool faults_open = false, controls_open = false;
-  WriteFailures write_failures;
+  // Other servers' status, to claim the vehicle ids (absent: the permissions do not allow it).
+  std::optional<Reader<suspftc_msg_ServerStatus>> status_reader;
+  std::map<std::string, std::unique_ptr<Mailbox>> mailboxes;  // fixed after construction
+  std::optional<IdentityDirectory> identities;                // with security only
+  ServerIdentity identity;
+
+  std::mutex route_m;  // the routing: the receive buffers, the parked command, the senders
   suspftc_msg_FaultCommand fault_msg{};
   suspftc_msg_ControlCommand control_msg{};
   suspftc_msg_ActuatorCommand actuator_msg{};
-  // Other servers' status, to claim the vehicle id (absent: the permissions do not allow it).
-  std::optional<Reader<suspftc_msg_ServerStatus>> status_reader;
-  ServerIdentity identity;
+  suspftc_msg_ServerStatus status_msg{};
+  std::optional<Mailbox::Command> parked;
+  std::string parked_vehicle;
+  std::unordered_map<dds_instance_handle_t, Sender> senders;
+
+  std::mutex lost_m;
+  std::vector<dds_instance_handle_t> lost;
+};
+
+ServerDomain::ServerDomain(const DomainOptions& o) : impl_(std::make_unique<Impl>(o)) {}
+ServerDomain::~ServerDomain() = default;
+
+const ServerIdentity& ServerDomain::identity() const {
+  return impl_->identity;
+}
+bool ServerDomain::claim_checked() const {
+  return impl_->status_reader.has_value();
+}
+bool ServerDomain::secure() const {
+  return impl_->identities.has_value();
+}
+std::uint32_t ServerDomain::state_readers() const {
+  return impl_->state_writer.matched_readers();
+}
+
+struct ServerPort::Impl {
+  Impl(std::shared_ptr<ServerDomain> shared, const ServerOptions& o)
+      : domain_holder(std::move(shared)), d(*domain_holder->impl_), options(o) {
+    Mailbox* b = d.mailbox_of(o.vehicle_id);
+    if (!b) {
+      throw std::invalid_argument(
+          fmt::format("vehicle '{}' is not one of this server's vehicles", o.vehicle_id));
+    }
+    box = b;
+  }
+
+  template <typename Msg>
+  bool write(const Writer<Msg>& w, const Msg& m, std::uint64_t& failures, const char* topic) {
+    const dds_return_t rc = w.try_write(m);
+    if (rc == DDS_RETCODE_OK) return true;
+    if (write_failures.total() == 0)
+      write_failures.first = fmt::format("{}: {}", topic, dds::return_code_text(rc));
+    ++failures;
+    return false;
+  }
+
+  std::shared_ptr<ServerDomain> domain_holder;
+  ServerDomain::Impl& d;
+  Mailbox* box = nullptr;
+  ServerOptions options;
+  Sender command_sender, answer_sender;
+  dds_instance_handle_t last_answer_writer = 0;
+  std::uint64_t seen_lost_writer_changes = 0;
+  WriteFailures write_failures;
   bool given_up = false;
 };
 
-ServerPort::ServerPort(const ServerOptions& o) : impl_(std::make_unique<Impl>(o)) {}
+namespace {
+DomainOptions domain_of(const ServerOptions& o) {
+  DomainOptions d;
+  d.domain = o.domain;
+  d.vehicle_ids = {o.vehicle_id};
+  d.state_writer_depth = o.state_writer_depth;
+  d.actuator_reader_depth = o.actuator_reader_depth;
+  d.security = o.security;
+  d.claim_window = o.claim_window;
+  return d;
+}
+}  // namespace
+
+ServerPort::ServerPort(std::shared_ptr<ServerDomain> domain, const ServerOptions& o)
+    : impl_(std::make_unique<Impl>(std::move(domain), o)) {}
+
+ServerPort::ServerPort(const ServerOptions& o)
+    : ServerPort(std::make_shared<ServerDomain>(domain_of(o)), o) {}
 
 ServerPort::~ServerPort() {
-  // Given up: deleting the writers only unregisters them; the other server's samples keep
-  // the instances alive for every reader.
+  // Given up: leaving the instances alone (the writers are the domain's), the other server's
+  // samples keep them alive for every reader.
   if (impl_->given_up) return;
   suspftc_msg_VehicleState state{};
   put_string(state.vehicle_id, impl_->options.vehicle_id);
-  impl_->state_writer.dispose(state);
+  impl_->d.state_writer.dispose(state);
   suspftc_msg_ServerStatus status{};
   put_string(status.vehicle_id, impl_->options.vehicle_id);
-  impl_->status_writer.dispose(status);
+  impl_->d.status_writer.dispose(status);
 }
 
 int ServerPort::write_state(const Sample& s) {
   suspftc_msg_VehicleState m;
   to_msg(s, impl_->options.vehicle_id, impl_->options.sample_period_s, m);
-  return impl_->state_writer.try_write(m);
+  return impl_->d.state_writer.try_write(m);
 }
 
 std::string ServerPort::return_code_text(int rc) {
@@ -250,36 +429,46 @@ std::string ServerPort::return_code_text(int rc) {
 bool ServerPort::write_ack(const CommandAck& ack) {
   suspftc_msg_CommandAck m{};
   to_msg(ack, m);
-  return impl_->write(impl_->ack_writer, m, impl_->write_failures.ack, "ack");
+  return impl_->write(impl_->d.ack_writer, m, impl_->write_failures.ack, "ack");
 }
 
 bool ServerPort::write_event(const EventReport& event) {
   suspftc_msg_SimEventMsg m{};
   to_msg(event, m);
-  return impl_->write(impl_->event_writer, m, impl_->write_failures.event, "event");
+  return impl_->write(impl_->d.event_writer, m, impl_->write_failures.event, "event");
 }
 
 bool ServerPort::write_status(const ServerStatus& status) {
   suspftc_msg_ServerStatus m{};
   to_msg(status, m);
-  put_string(m.server_host, impl_->identity.host);
-  m.server_pid = impl_->identity.pid;
-  m.server_claimed_unix_ns = impl_->identity.claimed_unix_ns;
-  return impl_->write(impl_->status_writer, m, impl_->write_failures.status, "status");
+  const ServerIdentity& id = impl_->d.identity;
+  put_string(m.server_host, id.host);
+  m.server_pid = id.pid;
+  m.server_claimed_unix_ns = id.claimed_unix_ns;
+  return impl_->write(impl_->d.status_writer, m, impl_->write_failures.status, "status");
 }
 
 const ServerIdentity& ServerPort::identity() const {
-  return impl_->identity;
+  return impl_->d.identity;
 }
 
 std::optional<ServerIdentity> ServerPort::rival() {
   Impl& im = *impl_;
-  if (!im.status_reader || im.given_up) return std::nullopt;
+  if (!im.d.status_reader || im.given_up) return std::nullopt;
+  std::deque<Mailbox::Rival> got;
+  {
+    std::lock_guard<std::mutex> bl(im.box->m);
+    got.swap(im.box->rivals);
+  }
   std::optional<ServerIdentity> seen;
-  int samples = 0;
-  suspftc_msg_ServerStatus last{};
-  im.take_others(seen, samples, last);
-  if (seen && claimed_before(*seen, im.identity)) return seen;
+  for (auto& r : got) {
+    if (r.alive) {
+      seen = std::move(r.identity);
+    } else {
+      seen.reset();
+    }
+  }
+  if (seen && claimed_before(*seen, im.d.identity)) return seen;
   return std::nullopt;
 }
 
@@ -288,7 +477,7 @@ void ServerPort::give_up() {
 }
 
 bool ServerPort::claim_checked() const {
-  return impl_->status_reader.has_value();
+  return impl_->d.status_reader.has_value();
 }
 
 const WriteFailures& ServerPort::write_failures() const {
@@ -297,16 +486,19 @@ const WriteFailures& ServerPort::write_failures() const {
 
 std::optional<IncomingCommand> ServerPort::next_command() {
   Impl& im = *impl_;
-  dds_instance_handle_t writer = 0;
-  if (im.take_ours(im.fault_reader, im.faults_open, im.fault_msg, writer)) {
-    im.command_sender = im.sender_of(im.fault_reader.get(), writer);
-    return from_msg(im.fault_msg);
+  std::optional<Mailbox::Command> c;
+  bool was_full = false;
+  {
+    std::lock_guard<std::mutex> bl(im.box->m);
+    if (im.box->commands.empty()) return std::nullopt;
+    was_full = im.box->commands.size() >= Mailbox::kCommandRoom;
+    c.emplace(std::move(im.box->commands.front()));
+    im.box->commands.pop_front();
   }
-  if (im.take_ours(im.control_reader, im.controls_open, im.control_msg, writer)) {
-    im.command_sender = im.sender_of(im.control_reader.get(), writer);
-    return from_msg(im.control_msg);
-  }
-  return std::nullopt;
+  // A full mailbox had left commands in the readers: there is room for them now.
+  if (was_full) im.d.route_commands();
+  im.command_sender = std::move(c->sender);
+  return std::move(c->command);
 }
 
 const Sender& ServerPort::last_command_sender() const {
@@ -318,18 +510,18 @@ const Sender& ServerPort::last_answer_sender() const {
 }
 
 bool ServerPort::secure() const {
-  return impl_->identities.has_value();
+  return impl_->d.identities.has_value();
 }
 
 std::optional<IncomingAnswer> ServerPort::next_answer() {
   Impl& im = *impl_;
-  while (im.actuator_reader.take(im.actuator_msg, im.last_answer_writer)) {
-    if (get_string(im.actuator_msg.vehicle_id) == im.options.vehicle_id) {
-      im.answer_sender = im.sender_of(im.actuator_reader.get(), im.last_answer_writer);
-      return from_msg(im.actuator_msg);
-    }
-  }
-  return std::nullopt;
+  std::lock_guard<std::mutex> bl(im.box->m);
+  if (im.box->answers.empty()) return std::nullopt;
+  Mailbox::Answer a = std::move(im.box->answers.front());
+  im.box->answers.pop_front();
+  im.last_answer_writer = a.writer;
+  im.answer_sender = std::move(a.sender);
+  return std::move(a.answer);
 }
 
 std::uint64_t ServerPort::last_answer_writer() const {
@@ -337,23 +529,38 @@ std::uint64_t ServerPort::last_answer_writer() const {
 }
 
 bool ServerPort::writer_gone(std::uint64_t writer) const {
-  return writer != 0 && impl_->lost_writers.lost(writer);
+  return writer != 0 && impl_->d.writer_lost(writer);
 }
 
 void ServerPort::wait_for_commands(std::chrono::nanoseconds timeout) {
-  impl_->waitset.wait(timeout);
+  Mailbox& b = *impl_->box;
+  std::unique_lock<std::mutex> bl(b.m);
+  b.cv.wait_for(bl, timeout, [&] { return b.woken || !b.commands.empty(); });
+  b.woken = false;
 }
 
 void ServerPort::wait_for_answers(std::chrono::nanoseconds timeout) {
-  impl_->actuator_waitset.wait(timeout);
+  Impl& im = *impl_;
+  Mailbox& b = *im.box;
+  std::unique_lock<std::mutex> bl(b.m);
+  b.cv.wait_for(bl, timeout, [&] {
+    return b.woken || !b.answers.empty() || b.lost_writer_changes != im.seen_lost_writer_changes;
+  });
+  im.seen_lost_writer_changes = b.lost_writer_changes;
+  b.woken = false;
 }
 
 void ServerPort::wake() {
-  impl_->waitset.trigger();
+  Mailbox& b = *impl_->box;
+  {
+    std::lock_guard<std::mutex> bl(b.m);
+    b.woken = true;
+  }
+  b.cv.notify_all();
 }
 
 std::uint32_t ServerPort::state_readers() const {
-  return impl_->state_writer.matched_readers();
+  return impl_->d.state_writer.matched_readers();
 }
 
 }  // namespace suspftc::dds

@@ -1,7 +1,15 @@
 #pragma once
-// The server's end of the service for one vehicle, in domain types: the participant and
-// topics, the state, ack, event and status writers, and the command and actuator readers.
-// Commands for other vehicles are left to their own servers (several may share a domain).
+// The server's end of the service, in domain types. A ServerDomain is one process's DDS side:
+// one participant, and one set of writers (state, ack, event, status) and readers (fault,
+// control, actuator commands; other servers' status) shared by every vehicle the process
+// serves. A ServerPort is one vehicle's view of it: its commands, answers and rivals are
+// routed to it by vehicle id; commands for vehicles this process does not serve are left to
+// their own servers (several may share a domain).
+//
+// Why one set of endpoints and not one per vehicle: a client knows its vehicle's server by the
+// participant that writes the vehicle's status, and waits for that participant's command
+// reader before it writes. With a reader per vehicle, another vehicle's reader of the same
+// participant would pass for its own.
 //
 // Writes never throw: a reliable reader that stalls makes a write time out, and the loop
 // must go on. Each write returns whether it went out; failures are counted per topic, and the
@@ -12,6 +20,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "suspftc/dds/security.hpp"
 #include "suspftc/service/status.hpp"
@@ -47,6 +56,51 @@ class VehicleTaken : public std::runtime_error {
   ServerIdentity other_;
 };
 
+struct DomainOptions {
+  int domain = 0;
+  std::vector<std::string> vehicle_ids = {"car1"};  // distinct
+  // The state writer's keep-last depth per vehicle: a reader further behind loses the oldest
+  // samples (susp record marks the gap). Keep-all would instead let a reader that died unseen
+  // stall every write until its lease expired.
+  int state_writer_depth = 5000;
+  int actuator_reader_depth = 16;  // per vehicle
+  SecurityOptions security;        // DDS Security (the suspd role); off when dir is empty
+  // How long a starting server listens for another live server of its vehicle ids before it
+  // claims them. Discovery on loopback takes ~30 ms here; a server found later (both started
+  // at once, a partition healed) is found by ServerPort::rival().
+  std::chrono::milliseconds claim_window{250};
+};
+
+class ServerPort;
+
+class ServerDomain {
+ public:
+  // Joins the domain and claims every vehicle id: listens for options.claim_window for the
+  // status of another server of any of them. One found is given one and a half status leases
+  // (kServerLease) to be seen gone (its process died: the id may be claimed again); if it
+  // publishes again or stays alive, throws VehicleTaken (naming the first id so served).
+  // Nothing of these vehicles is written before the claim. Throws std::invalid_argument for
+  // an empty or repeated id.
+  explicit ServerDomain(const DomainOptions& options);
+  ~ServerDomain();
+  ServerDomain(const ServerDomain&) = delete;
+  ServerDomain& operator=(const ServerDomain&) = delete;
+
+  const ServerIdentity& identity() const;  // this process's claim (host, pid, since)
+  // Whether the claim could look for other servers: false when the DDS permissions of a
+  // secure identity do not let it read the status topic (a PKI made before the suspd role
+  // could), and then it claimed without looking.
+  bool claim_checked() const;
+  bool secure() const;
+  // Readers matched to the state writer now (domain-wide: each reads every vehicle).
+  std::uint32_t state_readers() const;
+
+ private:
+  friend class ServerPort;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 struct WriteFailures {
   std::uint64_t ack = 0, event = 0, status = 0;
   std::string first;  // "ack: Timeout", the first failure's topic and reason
@@ -55,10 +109,10 @@ struct WriteFailures {
 
 class ServerPort {
  public:
-  // Joins the domain and claims the vehicle id: listens for options.claim_window for the
-  // status of another server of the id. One found is given one status lease (kServerLease)
-  // to be seen gone (its process died: the id may be claimed again); if it publishes again
-  // or stays alive, throws VehicleTaken. Nothing of this vehicle is written before the claim.
+  // One vehicle of a shared domain (options.vehicle_id must be one of its ids; options'
+  // domain, depths, security and claim window are the domain's then).
+  ServerPort(std::shared_ptr<ServerDomain> domain, const ServerOptions& options);
+  // A process of one vehicle: its own domain, claimed as ServerDomain does (VehicleTaken).
   explicit ServerPort(const ServerOptions& options);
   // Disposes the state and status instances, so readers see the vehicle go, not just fall
   // silent (not after give_up(): another server serves the vehicle then).

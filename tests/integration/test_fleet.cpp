@@ -1,0 +1,190 @@
+// Several vehicles in one suspd (--vehicles), with the real daemon over loopback DDS: each
+// vehicle is commanded, paused and faulted on its own although they share one participant;
+// a solver failure halts only its vehicle; an id served by another process refuses the whole
+// start naming it; bad vehicle lists are clear errors before anything joins the domain.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "helpers.hpp"
+#include "process.hpp"
+#include "suspftc/dds/client.hpp"
+
+namespace suspftc {
+namespace {
+
+using namespace std::chrono_literals;
+using suspftc::testing::ChildProcess;
+using suspftc::testing::count_of;
+using suspftc::testing::kHaltStep;
+using suspftc::testing::kScenarios;
+using suspftc::testing::slurp;
+using suspftc::testing::status_until;
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitVehicleTaken = 4;
+
+std::filesystem::path temp_dir(const std::string& name) {
+  return suspftc::testing::temp_dir("suspftc_fleet", name);
+}
+
+dds::ServiceClient client_of(int domain, const std::string& vehicle, const std::string& id) {
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.vehicle_id = vehicle;
+  o.client_id = id;
+  o.subscribe_state = false;
+  return dds::ServiceClient(o);
+}
+
+TEST(Fleet, ThreeVehiclesInOneProcessAreCommandedEachOnItsOwn) {
+  const int domain = 186;
+  const auto dir = temp_dir("three");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "1000", "--paused", "--vehicles", "car1,car2,car3",
+                       "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  std::vector<dds::ServiceClient> c;
+  for (const char* v : {"car1", "car2", "car3"}) {
+    c.push_back(client_of(domain, v, std::string("t-") + v));
+    const auto st = c.back().wait_for_status(10s);
+    ASSERT_TRUE(st) << v << "\n" << slurp(dir / "server.log");
+    EXPECT_EQ(st->vehicle_id, v);
+    EXPECT_TRUE(st->paused);
+    EXPECT_EQ(st->server.pid, static_cast<std::uint32_t>(server.pid())) << "one process serves all";
+  }
+  // Steps for car2 only.
+  auto ack = c[1].send(StepN{250}, 5s);
+  ASSERT_TRUE(ack && ack->accepted) << (ack ? ack->reason : "no answer");
+  EXPECT_TRUE(status_until(
+      c[1], [](const auto& s) { return s.paused && s.step == 250; }, 5s));
+  // car1 runs while car3 stays where it is.
+  ack = c[0].send(Resume{}, 5s);
+  ASSERT_TRUE(ack && ack->accepted);
+  EXPECT_TRUE(status_until(
+      c[0], [](const auto& s) { return !s.paused && s.step > 2000; }, 5s));
+  // A fault into car3 is car3's alone.
+  InjectFault f;
+  f.spec.sensor = SensorId::kHeave;
+  f.spec.kind = FaultKind::kBreakdown;
+  ack = c[2].send(f, 5s);
+  ASSERT_TRUE(ack && ack->accepted) << (ack ? ack->reason : "no answer");
+  // It takes effect at car3's next sample: step it once.
+  ASSERT_TRUE(c[2].send(StepN{1}, 5s));
+  const auto faulted = [](const ServerStatus& s) {
+    return s.faults[static_cast<int>(SensorId::kHeave)] != 0;
+  };
+  EXPECT_TRUE(status_until(c[2], faulted, 5s));
+  const auto st1 = status_until(
+      c[0], [](const auto& s) { return s.step > 3000; }, 5s);
+  ASSERT_TRUE(st1);
+  EXPECT_FALSE(faulted(*st1)) << "car1 got car3's fault";
+  const auto st3 = c[2].wait_for_status(5s);
+  ASSERT_TRUE(st3);
+  EXPECT_TRUE(st3->paused);
+  EXPECT_EQ(st3->step, 1u) << "car3 moved with car1";
+  const auto st2 = c[1].wait_for_status(5s);
+  ASSERT_TRUE(st2);
+  EXPECT_EQ(st2->step, 250u) << "car2 moved with car1";
+
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+  const std::string log = slurp(dir / "server.log");
+  for (const char* v : {"car1", "car2", "car3"})
+    EXPECT_EQ(count_of(log, std::string("vehicle '") + v + "': t = "), 1u) << log;
+  EXPECT_EQ(count_of(log, "fleet: 3 vehicles"), 1u) << log;
+}
+
+TEST(Fleet, ASolverFailureHaltsOnlyItsVehicle) {
+  const int domain = 187;
+  const auto dir = temp_dir("halt");
+  // car2 alone gets the settings under which the solver fails at sample kHaltStep
+  // (helpers.hpp, halting_vehicle).
+  std::vector<std::string> args{"--scenario", kScenarios + "passive.yaml", "--pace",
+                                "realtime",   "--publish-rate",            "1000",
+                                "--vehicles", "car1,car2,car3",            "--domain",
+                                std::to_string(domain)};
+  for (const char* s : {"solver.kind=rk4", "solver.rk4_step_s=1e-4",
+                        "hydraulics.bypass_time_constant_s=1e-5", "initial_state.x3=1"}) {
+    args.push_back("--vehicle-set");
+    args.push_back(std::string("car2:") + s);
+  }
+  ChildProcess server(SUSPD_PATH, args, (dir / "server.log").string());
+  auto c2 = client_of(domain, "car2", "t-car2");
+  const auto halted = status_until(
+      c2, [](const auto& s) { return s.halted; }, 10s);
+  ASSERT_TRUE(halted) << slurp(dir / "server.log");
+  EXPECT_EQ(halted->step, kHaltStep);
+  // The others run on, in real time, past it.
+  for (const char* v : {"car1", "car3"}) {
+    auto c = client_of(domain, v, std::string("t-") + v);
+    const auto st = status_until(
+        c, [](const auto& s) { return s.step > 10000 && !s.halted; }, 10s);
+    EXPECT_TRUE(st) << v << " stopped with car2\n" << slurp(dir / "server.log");
+  }
+  // And car2 comes back on a reset, as a vehicle of its own process would.
+  const auto ack = c2.send(Reset{1}, 5s);
+  ASSERT_TRUE(ack && ack->accepted) << (ack ? ack->reason : "no answer");
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+TEST(Fleet, AnIdServedByAnotherProcessRefusesTheWholeStartNamingIt) {
+  const int domain = 188;
+  const auto dir = temp_dir("taken");
+  ChildProcess first(SUSPD_PATH,
+                     {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                      "--publish-rate", "100", "--vehicle", "car2", "--domain",
+                      std::to_string(domain)},
+                     (dir / "first.log").string());
+  auto w = client_of(domain, "car2", "watcher");
+  ASSERT_TRUE(w.wait_for_status(10s));
+  ChildProcess fleet(SUSPD_PATH,
+                     {"--scenario", kScenarios + "passive.yaml", "--vehicles", "car1,car2",
+                      "--domain", std::to_string(domain)},
+                     (dir / "fleet.log").string());
+  EXPECT_EQ(fleet.wait(10s), kExitVehicleTaken);
+  const std::string log = slurp(dir / "fleet.log");
+  EXPECT_NE(log.find("vehicle 'car2' is already served on domain 188 by suspd pid " +
+                     std::to_string(first.pid())),
+            std::string::npos)
+      << log;
+  // Nothing of car1 was served.
+  EXPECT_FALSE(client_of(domain, "car1", "watcher1").wait_for_status(500ms));
+  first.signal(SIGTERM);
+  EXPECT_EQ(first.wait(10s), 0);
+}
+
+TEST(Fleet, BadVehicleListsAreClearErrorsBeforeAnythingJoins) {
+  const auto dir = temp_dir("bad");
+  struct Case {
+    std::vector<std::string> args;
+    const char* says;
+  };
+  const std::vector<Case> cases = {
+      {{"--vehicles", "car1,car1"}, "vehicle id 'car1' is given twice"},
+      {{"--vehicles", "car1,,car3"}, "an empty id"},
+      {{"--vehicles", "0"}, "expected 1 to 1000 vehicles"},
+      {{"--vehicles", "2", "--vehicle-set", "truck:road.speed_m_s=3"},
+       "ID one of --vehicles (car1, car2)"},
+      {{"--vehicles", "2", "--vehicle-set", "car2:no.such.key=3"},
+       "vehicle 'car2': built-in scenario: no: unknown key"},
+      {{"--vehicle-set", "car1:road.speed_m_s=3"}, "expected with --vehicles"},
+      {{"--vehicles", "2", "--vehicle", "car1"}, "excludes"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> args = c.args;
+    args.insert(args.end(), {"--domain", "189", "--until", "0.01", "--pace", "fast"});
+    ChildProcess p(SUSPD_PATH, args, (dir / "out.log").string());
+    EXPECT_EQ(p.wait(10s), kExitBadInput) << c.args[0] << " " << c.args[1];
+    const std::string log = slurp(dir / "out.log");
+    EXPECT_NE(log.find(c.says), std::string::npos) << c.says << " not in: " << log;
+  }
+}
+
+}  // namespace
+}  // namespace suspftc
