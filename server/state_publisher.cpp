@@ -1,15 +1,17 @@
 #include "state_publisher.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace suspftc {
 
 StatePublisher::StatePublisher(Sink sink, std::size_t capacity)
     : sink_(std::move(sink)), ring_(capacity) {
-  thread_ = std::thread([this] { run(); });
+  if (capacity > 0) thread_ = std::thread([this] { run(); });
 }
 
 StatePublisher::~StatePublisher() {
+  if (!thread_.joinable()) return;  // inline: nothing is queued
   stop_.store(true);
   wake_writer();
   thread_.join();  // run() writes what is left before it returns
@@ -19,10 +21,15 @@ void StatePublisher::wake_writer() {
   // Under the mutex: the writer checks its predicate holding it, so the wake cannot fall
   // between its check and its sleep.
   std::lock_guard lock(mutex_);
+  notified_ = true;
   not_empty_.notify_one();
 }
 
 void StatePublisher::push(const Sample& m, bool urgent) {
+  if (inline_mode()) {
+    count(sink_(m), m.step);
+    return;
+  }
   const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
   if (tail - head_.load(std::memory_order_acquire) == ring_.size()) {
     full_waits_.fetch_add(1, std::memory_order_relaxed);
@@ -43,6 +50,7 @@ void StatePublisher::push(const Sample& m, bool urgent) {
 }
 
 void StatePublisher::drain() {
+  if (inline_mode()) return;
   waiters_.fetch_add(1);
   wake_writer();
   std::unique_lock lock(mutex_);
@@ -78,6 +86,7 @@ void StatePublisher::count(int rc, std::uint64_t step) {
 }
 
 void StatePublisher::run() {
+  std::chrono::nanoseconds idle_wait = kIdleWait;
   for (;;) {
     const std::uint64_t head = head_.load(std::memory_order_relaxed);
     if (head == tail_.load()) {
@@ -86,8 +95,17 @@ void StatePublisher::run() {
       writer_sleeping_.store(true);
       // Woken by an urgent push, a batch, a waiter (drain, a full ring) or stop; otherwise the
       // timer collects the samples of a fast run.
-      not_empty_.wait_for(lock, kIdleWait, [&] { return head != tail_.load() || stop_.load(); });
+      const bool found = not_empty_.wait_for(lock, idle_wait,
+                                             [&] { return head != tail_.load() || stop_.load(); });
       writer_sleeping_.store(false);
+      // The timer found samples (a fast run's): keep it short. It found nothing: back off.
+      // Woken by a push: as it was.
+      if (!found) {
+        idle_wait = std::min<std::chrono::nanoseconds>(2 * idle_wait, kMaxIdleWait);
+      } else if (!notified_) {
+        idle_wait = kIdleWait;
+      }
+      notified_ = false;
       continue;
     }
     // The slot stays ours until head_ moves: push never overwrites it.

@@ -15,7 +15,15 @@
 // it (a futex call) only when it sleeps and the push is urgent (realtime pacing: a subscriber
 // waits for this sample) or a batch of kWakeBatch has built up; otherwise the writer's own
 // timer (kIdleWait) picks the samples up. In fast pacing a wake-up per published sample cost
-// a quarter of the run in the kernel (perf, --publish-rate 1000).
+// a quarter of the run in the kernel (perf, --publish-rate 1000). The timer backs off (to
+// kMaxIdleWait) while it finds nothing: a realtime writer, woken by every push, otherwise woke
+// 1000 times a second for nothing, which a fleet of vehicles (a writer each) paid N times.
+//
+// Capacity 0 is the inline mode, without a thread: each sample is written on the caller's
+// thread. A fleet (suspd --vehicles) uses it: a hand-off per sample and vehicle was two
+// context switches each, where the many vehicles' loops already keep the cores busy.
+#include <pthread.h>
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -53,12 +61,17 @@ class StatePublisher {
     std::uint64_t first_failure_step = 0;
   };
   Counters counters() const;
-  // The writer thread, for its scheduling (suspd --realtime-priority).
-  std::thread::native_handle_type native_handle() { return thread_.native_handle(); }
+  // The writer thread, for its scheduling (suspd --realtime-priority); in the inline mode
+  // the calling thread's.
+  std::thread::native_handle_type native_handle() {
+    return thread_.joinable() ? thread_.native_handle() : pthread_self();
+  }
+  bool inline_mode() const { return ring_.empty(); }
 
  private:
   static constexpr std::size_t kWakeBatch = 64;
   static constexpr std::chrono::milliseconds kIdleWait{1};
+  static constexpr std::chrono::milliseconds kMaxIdleWait{64};
   void run();
   void count(int rc, std::uint64_t step);  // on the thread that wrote
   void wake_writer();
@@ -75,6 +88,7 @@ class StatePublisher {
   std::atomic<int> first_failure_{0};
   std::atomic<std::uint64_t> first_failure_step_{0};
   mutable std::mutex mutex_;  // only for the condition variables' sleeps
+  bool notified_ = false;     // under mutex_: the writer's last wake-up was a notification
   std::condition_variable not_empty_, not_full_;
   std::thread thread_;
 };

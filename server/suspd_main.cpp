@@ -5,9 +5,9 @@
 // Fault campaigns run in-process, without DDS (common/include/suspftc/campaign/):
 //   suspd --campaign SPEC --out DIR [--jobs N] [--shard I/N] [--resume] [--no-plot]
 //   suspd --merge DIR... --out DIR [--no-plot]
+#include <fmt/ranges.h>
 #include <malloc.h>
 #include <spawn.h>
-#include <fmt/ranges.h>
 #include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -16,8 +16,8 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -260,9 +260,9 @@ int run_fleet(const Options& opt) {
     const auto colon = vs.find(':');
     const std::string id = colon == std::string::npos ? "" : vs.substr(0, colon);
     if (colon == std::string::npos || std::find(ids.begin(), ids.end(), id) == ids.end()) {
-      throw std::invalid_argument(fmt::format(
-          "--vehicle-set {}: expected ID:key=value with ID one of --vehicles ({})", vs,
-          fmt::join(ids, ", ")));
+      throw std::invalid_argument(
+          fmt::format("--vehicle-set {}: expected ID:key=value with ID one of --vehicles ({})", vs,
+                      fmt::join(ids, ", ")));
     }
     own_sets[id].push_back(vs.substr(colon + 1));
   }
@@ -320,17 +320,20 @@ int run_fleet(const Options& opt) {
     no.security = dopt.security;
     no.shared_domain = shared;
     no.state_writer_depth = dopt.state_writer_depth;
-    // The loop's hand-off ring: 0.05 s at 10 kHz, 0.5 s at 1 kHz (~1 KB a sample).
-    no.state_queue_depth = n > 1 ? 512 : 4096;
+    // A fleet writes its states on each vehicle's own loop thread (StatePublisher's inline
+    // mode): a hand-off per sample would be two context switches per sample and vehicle.
+    no.state_queue_depth = n > 1 ? 0 : 4096;
+    no.sleep_every_sample = n == 1;
     nodes.push_back(std::make_unique<VehicleNode>(scenarios[i], no));
   }
   std::string shown;
   for (std::size_t i = 0; i < n && i < 8; ++i) shown += (i ? ", " : "") + ids[i];
   if (n > 8) shown += ", ...";
-  spdlog::info("{} vehicles ({}) on domain {} in one process: scenario '{}', Ts = {} s, pace {}{}, {}",
-               n, shown, opt.domain, scenarios[0].name, scenarios[0].sample_period_s, opt.pace,
-               opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "",
-               opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
+  spdlog::info(
+      "{} vehicles ({}) on domain {} in one process: scenario '{}', Ts = {} s, pace {}{}, {}", n,
+      shown, opt.domain, scenarios[0].name, scenarios[0].sample_period_s, opt.pace,
+      opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "",
+      opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
 
   // A thread per vehicle: each paces itself (it sleeps between its samples), pauses and halts
   // on its own; a solver failure or an error halts only its vehicle (VehicleNode's error edge).
@@ -524,7 +527,7 @@ int main(int argc, char** argv) {
       ->excludes(one_vehicle);
   app.add_option("--vehicle-set", opt.vehicle_sets,
                  "with --vehicles: override a scenario field of one vehicle, ID:key=value, "
-                 "e.g. --vehicle-set car2:road.seed=7 (after the --set of all)")
+                 "e.g. --vehicle-set car2:seed=7 (after the --set of all)")
       ->take_all();
   app.add_option("--publish-rate", opt.publish_rate_hz,
                  "state samples per second (default: every sample)");

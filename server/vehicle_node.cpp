@@ -13,8 +13,8 @@ using namespace std::chrono_literals;
 
 // The vehicle's port: on the shared domain of a fleet, or on a domain of its own.
 dds::ServerPort make_port(const NodeOptions& o, double sample_period_s) {
-  const dds::ServerOptions so{o.domain,       o.vehicle_id, sample_period_s, o.state_writer_depth,
-                              16,             o.security,   o.claim_window};
+  const dds::ServerOptions so{o.domain, o.vehicle_id, sample_period_s, o.state_writer_depth,
+                              16,       o.security,   o.claim_window};
   return o.shared_domain ? dds::ServerPort(o.shared_domain, so) : dds::ServerPort(so);
 }
 
@@ -189,7 +189,8 @@ bool VehicleNode::advance(NodeSummary& summary) {
   }
   if (world_.pace() == Pace::kRealtime) {
     const std::uint64_t next = world_.sim().step_index();
-    pacer_.pace_to(next, next % publish_every_ == 0);
+    const bool exchange_next = next % publish_every_ == 0;
+    if (options_.sleep_every_sample || exchange_next) pacer_.pace_to(next, exchange_next);
   }
   publish_status(false);
   return true;

@@ -58,8 +58,14 @@ struct NodeOptions {
   std::shared_ptr<dds::ServerDomain> shared_domain;
   // The state writer's keep-last depth and the loop's hand-off ring to the writer thread, in
   // samples: 0.5 s at 10 kHz by default (a fleet takes less per vehicle: suspd --vehicles).
+  // A ring of 0: no writer thread, the loop writes each sample itself (StatePublisher).
   int state_writer_depth = 5000;
   std::size_t state_queue_depth = 4096;
+  // Realtime pacing: sleep until every sample's deadline (the subscriber's period is
+  // steadiest: p99 1.5 ms against 2.4 ms at 1 kHz publishing), or only until the exchange
+  // points', the samples between two of them back to back. A fleet sleeps at exchange points
+  // only: a sleep per sample is 10 000 wake-ups a second per vehicle.
+  bool sleep_every_sample = true;
 };
 
 struct NodeSummary {

@@ -1,6 +1,8 @@
 // Service benchmarks over loopback DDS, with the real daemon as a separate process:
 //   ./build/tests/bench/bench_service [--seconds 60] [--only
-//   realtime|lockstep|control|load|ddsperf|watchdog|watchdog-kills|watchdog-false|security]
+//   realtime|lockstep|control|load|ddsperf|watchdog|watchdog-kills|watchdog-false|security|
+//   fleet|fleet-lockstep]  (the fleet sections only when asked; --seconds is each fleet
+//   run's length)
 //                                     [--realtime-priority N]  (suspd's, in realtime and load)
 //                                     [--kills 20] [--minutes 10] [--watchdog-periods N]
 //                                     [--with-load]  (watchdog-false: the 20 recorders too)
@@ -26,6 +28,7 @@
 //       with the 20 recorders): spurious fallbacks (a controller that loses the vehicle is
 //       restarted and the run goes on), the load average before and after.
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -34,7 +37,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -105,6 +110,22 @@ std::string distribution(std::vector<double> v, const char* unit) {
                      percentile(v, 0.5), percentile(v, 0.9), v.back(), unit, v.size(), counts);
 }
 
+// The process's CPU time so far (user + system) [s], from /proc/PID/stat.
+double cpu_s(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = text.rfind(')');  // the command name may hold spaces
+  if (close == std::string::npos) return -1.0;
+  std::istringstream rest(text.substr(close + 2));
+  std::string field;
+  unsigned long long utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && rest >> field; ++i) {
+    if (i == 14) utime = std::stoull(field);
+    if (i == 15) stime = std::stoull(field);
+  }
+  return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
 long rss_kib(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   for (std::string line; std::getline(in, line);) {
@@ -159,6 +180,104 @@ int main(int argc, char** argv) {
   const std::string scenarios = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/";
   const std::string log_dir = std::filesystem::temp_directory_path() / "suspftc_bench";
   std::filesystem::create_directories(log_dir);
+
+  // A fleet in one daemon (suspd --vehicles N), realtime at 100 Hz and at 1 kHz publishing,
+  // for --seconds: the worst vehicle's real-time factor, the overruns against the published
+  // samples, the daemon's CPU (cores) and resident memory. N grows until it fails twice
+  // (RTF < 0.99 or overruns > 0.1 %). Only with --only fleet (minutes). Rows also go to
+  // $TMPDIR/suspftc_bench/fleet.csv for scripts/fleet_plot.py.
+  if (only == "fleet") {
+    const int domain = 192;
+    std::ofstream csv(log_dir + "/fleet.csv");
+    csv << "rate_hz,vehicles,cores,worst_rtf,overrun_pct,rss_mib,keeps_real_time\n";
+    const std::vector<std::pair<int, std::vector<int>>> plan = {
+        {100, {1, 10, 50, 100, 150, 200, 250, 300}}, {1000, {1, 10, 30, 50, 70, 90, 110}}};
+    for (const auto& [rate, sizes] : plan) {
+      int failures = 0;
+      for (const int n : sizes) {
+        if (failures >= 2) break;
+        const std::string log = log_dir + fmt::format("/fleet_{}_{}.log", rate, n);
+        ChildProcess server(
+            SUSPD_PATH,
+            {"--scenario", scenarios + "active.yaml", "--pace", "realtime", "--publish-rate",
+             std::to_string(rate), "--vehicles", std::to_string(n), "--until",
+             fmt::format("{}", seconds), "--domain", std::to_string(domain)},
+            log);
+        // CPU from 2 s in (the start and the claim left out) to 1 s before the end.
+        std::this_thread::sleep_for(2s);
+        const double cpu0 = cpu_s(server.pid());
+        const auto t0 = Clock::now();
+        std::this_thread::sleep_for(std::chrono::duration<double>(seconds - 3.0));
+        const double cores =
+            (cpu_s(server.pid()) - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
+        const long rss = rss_kib(server.pid());
+        const int rc =
+            server.wait(std::chrono::seconds(static_cast<int>(seconds) + 60)).value_or(-1);
+        const std::string fleet = line_with(log, "fleet: ");
+        double worst = 0.0;
+        unsigned long long overruns = 0, published = 0;
+        const auto at = fleet.find("worst real-time factor");
+        if (rc != 0 || at == std::string::npos ||
+            std::sscanf(fleet.c_str() + at,
+                        "worst real-time factor %lf, overruns %llu, %llu states published", &worst,
+                        &overruns, &published) != 3) {
+          std::printf("fleet, %d Hz, %d vehicles: suspd ended %d without its summary (%s)\n", rate,
+                      n, rc, log.c_str());
+          ++failures;
+          continue;
+        }
+        const double overrun_pct =
+            published ? 100.0 * static_cast<double>(overruns) / static_cast<double>(published)
+                      : 0.0;
+        const bool keeps = worst >= 0.99 && overrun_pct <= 0.1;
+        if (!keeps) ++failures;
+        std::printf(
+            "fleet, %4d Hz, %3d vehicles, %.0f s: worst RTF %.3f, overruns %llu of %llu published "
+            "(%.3f %%), %.2f cores, RSS %.1f MiB: %s\n",
+            rate, n, seconds, worst, overruns, published, overrun_pct, cores,
+            static_cast<double>(rss) / 1024.0,
+            keeps ? "keeps real time" : "does not keep real time");
+        std::fflush(stdout);
+        csv << fmt::format("{},{},{:.3f},{:.4f},{:.4f},{:.1f},{}\n", rate, n, cores, worst,
+                           overrun_pct, static_cast<double>(rss) / 1024.0, keeps ? 1 : 0);
+      }
+    }
+    // Memory for 1, 10, 100 and 200 paused vehicles (every vehicle built, nothing run), and
+    // the simulated seconds per wall second of N vehicles in fast pacing.
+    for (const int n : {1, 10, 100, 200}) {
+      const std::string log = log_dir + fmt::format("/fleet_mem_{}.log", n);
+      ChildProcess server(SUSPD_PATH,
+                          {"--scenario", scenarios + "active.yaml", "--paused", "--vehicles",
+                           std::to_string(n), "--domain", std::to_string(domain)},
+                          log);
+      dds::ClientOptions o;
+      o.domain = domain;
+      o.vehicle_id = fmt::format("car{}", n);
+      o.subscribe_state = false;
+      dds::ServiceClient c(o);
+      const bool up = c.wait_for_status(30s).has_value();
+      std::this_thread::sleep_for(1s);
+      std::printf("fleet memory, %3d paused vehicles: RSS %.1f MiB%s\n", n,
+                  static_cast<double>(rss_kib(server.pid())) / 1024.0,
+                  up ? "" : " (the last vehicle never came up)");
+      server.signal(SIGTERM);
+      server.wait(30s);
+    }
+    for (const int n : {1, 2, 4, 8}) {
+      const std::string log = log_dir + fmt::format("/fleet_fast_{}.log", n);
+      const auto t0 = Clock::now();
+      ChildProcess server(SUSPD_PATH,
+                          {"--scenario", scenarios + "active.yaml", "--pace", "fast",
+                           "--publish-rate", "100", "--vehicles", std::to_string(n), "--until",
+                           "20", "--claim-wait", "0", "--domain", std::to_string(domain)},
+                          log);
+      const int rc = server.wait(600s).value_or(-1);
+      const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+      std::printf(
+          "fleet, fast pacing, %d vehicles x 20 s: %.2f s wall, %.0f simulated s per wall s%s\n", n,
+          wall, 20.0 * n / wall, rc == 0 ? "" : " (suspd failed)");
+    }
+  }
 
   // Realtime at 1 kHz publishing (10 kHz simulation, every 10th sample published).
   if (want("realtime")) {
@@ -303,6 +422,63 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(n), wall, static_cast<double>(n) / wall,
         1e6 * wall / static_cast<double>(n),
         static_cast<unsigned long long>(status ? status->controller_fallbacks : 0));
+  }
+
+  // Lockstep in a fleet: one suspd of N vehicles in external mode, each under its own trivial
+  // controller (a client each, answering in its receive thread), all started at once: the
+  // aggregate steps/s and the slowest vehicle's. Only with --only fleet-lockstep.
+  if (only == "fleet-lockstep") {
+    const int domain = 193;
+    for (const int n : {1, 10}) {
+      ChildProcess server(SUSPD_PATH,
+                          {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                           "controller.mode=external", "--paused", "--controller-timeout", "5",
+                           "--vehicles", std::to_string(n), "--domain", std::to_string(domain)},
+                          log_dir + fmt::format("/fleet_lockstep_{}.log", n));
+      std::vector<std::unique_ptr<dds::ServiceClient>> controllers;
+      std::vector<std::unique_ptr<std::atomic<std::uint64_t>>> steps;
+      const ExternalCommand closed;  // valve level, zero inputs
+      bool up = true;
+      for (int i = 0; i < n && up; ++i) {
+        dds::ClientOptions o;
+        o.domain = domain;
+        o.vehicle_id = fmt::format("car{}", i + 1);
+        o.client_id = "bench-controller";
+        controllers.push_back(std::make_unique<dds::ServiceClient>(o));
+        steps.push_back(std::make_unique<std::atomic<std::uint64_t>>(0));
+        dds::ServiceClient& c = *controllers.back();
+        up = c.wait_for_status(20s) && c.wait_for_actuator_reader(10s) &&
+             c.wait_for_state_writer(10s);
+        std::atomic<std::uint64_t>& count = *steps.back();
+        c.on_state([&c, &count, &closed](const StateSample& st) {
+          c.send_actuator(st.sample.step, closed);
+          count.fetch_add(1, std::memory_order_relaxed);
+        });
+      }
+      for (auto& c : controllers) up = up && c->send(Resume{}, 5s).has_value();
+      if (!up) {
+        std::cerr << "no server\n";
+        return 4;
+      }
+      std::vector<std::uint64_t> at_start;
+      for (auto& k : steps) at_start.push_back(k->load());
+      const auto start = Clock::now();
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(seconds, 10.0)));
+      const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+      std::uint64_t total = 0, slowest = ~0ull;
+      for (std::size_t i = 0; i < steps.size(); ++i) {
+        const std::uint64_t k = steps[i]->load() - at_start[i];
+        total += k;
+        slowest = std::min(slowest, k);
+      }
+      for (auto& c : controllers) c->on_state(nullptr);
+      server.signal(SIGTERM);
+      server.wait(10s);
+      std::printf(
+          "fleet lockstep, %d vehicles each under its own controller: %.0f steps/s in all, the "
+          "slowest vehicle %.0f steps/s\n",
+          n, static_cast<double>(total) / wall, static_cast<double>(slowest) / wall);
+    }
   }
 
   // susp control --law smc in lockstep on the active car (the cascade runs in the client,

@@ -43,11 +43,11 @@ dds::ServiceClient client_of(int domain, const std::string& vehicle, const std::
 TEST(Fleet, ThreeVehiclesInOneProcessAreCommandedEachOnItsOwn) {
   const int domain = 186;
   const auto dir = temp_dir("three");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--paused", "--vehicles", "car1,car2,car3",
-                       "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--publish-rate", "1000",
+       "--paused", "--vehicles", "car1,car2,car3", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   std::vector<dds::ServiceClient> c;
   for (const char* v : {"car1", "car2", "car3"}) {
     c.push_back(client_of(domain, v, std::string("t-") + v));
@@ -104,10 +104,11 @@ TEST(Fleet, ASolverFailureHaltsOnlyItsVehicle) {
   const auto dir = temp_dir("halt");
   // car2 alone gets the settings under which the solver fails at sample kHaltStep
   // (helpers.hpp, halting_vehicle).
-  std::vector<std::string> args{"--scenario", kScenarios + "passive.yaml", "--pace",
-                                "realtime",   "--publish-rate",            "1000",
-                                "--vehicles", "car1,car2,car3",            "--domain",
-                                std::to_string(domain)};
+  std::vector<std::string> args{"--scenario",     kScenarios + "passive.yaml",
+                                "--pace",         "realtime",
+                                "--publish-rate", "1000",
+                                "--vehicles",     "car1,car2,car3",
+                                "--domain",       std::to_string(domain)};
   for (const char* s : {"solver.kind=rk4", "solver.rk4_step_s=1e-4",
                         "hydraulics.bypass_time_constant_s=1e-5", "initial_state.x3=1"}) {
     args.push_back("--vehicle-set");
@@ -136,11 +137,11 @@ TEST(Fleet, ASolverFailureHaltsOnlyItsVehicle) {
 TEST(Fleet, AnIdServedByAnotherProcessRefusesTheWholeStartNamingIt) {
   const int domain = 188;
   const auto dir = temp_dir("taken");
-  ChildProcess first(SUSPD_PATH,
-                     {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                      "--publish-rate", "100", "--vehicle", "car2", "--domain",
-                      std::to_string(domain)},
-                     (dir / "first.log").string());
+  ChildProcess first(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--publish-rate", "100",
+       "--vehicle", "car2", "--domain", std::to_string(domain)},
+      (dir / "first.log").string());
   auto w = client_of(domain, "car2", "watcher");
   ASSERT_TRUE(w.wait_for_status(10s));
   ChildProcess fleet(SUSPD_PATH,

@@ -297,8 +297,7 @@ struct ServerDomain::Impl {
                 fmt::format("vehicle '{}' is already served on domain {} by {} (at t = {} s, "
                             "step {}); stop that server first, or serve another vehicle id",
                             id, options.domain, describe(s.rival->identity),
-                            sample_instant(s.rival->step, s.rival->sample_period_s),
-                            s.rival->step),
+                            sample_instant(s.rival->step, s.rival->sample_period_s), s.rival->step),
                 s.rival->identity);
           }
         }
