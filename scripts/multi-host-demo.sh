@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Daemons on several hosts, one DDS domain, with the real processes: three simulated hosts
 # (network namespaces on a bridge, scripts/netns-hosts.sh), each with its own hostname.
-#   host 1 serves car1 and car2, host 2 serves car3 (one suspd per vehicle);
+#   host 1 serves car1 and car2 (one suspd, --vehicles), host 2 serves car3;
 #   a client on host 3 lists every vehicle with its host, records car1 (host 1) and car3
 #   (host 2), injects a fault into car3 and finds it acknowledged and in car3's stream from
 #   the acknowledged step on, and none in car1's;
@@ -53,14 +53,13 @@ on() {
   shift
   ip netns exec "$prefix$host" unshare -u bash -c 'hostname "$0" && exec "$@"' "host$host" "$@"
 }
-serve() {  # serve HOST VEHICLE
+serve() {  # serve HOST ID[,ID...]: one suspd for the vehicles
   (exec ip netns exec "$prefix$1" unshare -u bash -c 'hostname "$0" && exec "$@"' "host$1" \
     "$suspd" --scenario "$src/scenarios/paper/active.yaml" --pace realtime --publish-rate 1000 \
-    --vehicle "$2" --domain "$domain" >"$work/suspd_$2.log" 2>&1) &
+    --vehicles "$2" --domain "$domain" >"$work/suspd_${2//,/_}.log" 2>&1) &
   pids+=($!)
 }
-serve 1 car1
-serve 1 car2
+serve 1 car1,car2  # both vehicles in one process
 serve 2 car3
 
 # Every vehicle, from host 3, with the host that serves it.

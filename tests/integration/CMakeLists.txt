@@ -29,7 +29,7 @@ suspftc_integration_test(test_robustness)
 suspftc_integration_test(test_watchdog)
 # One server per vehicle id on a domain (several suspd processes per test).
 suspftc_integration_test(test_vehicle_claim)
-# Several vehicles in one suspd (--vehicles); domains 186-189.
+# Several vehicles in one suspd (--vehicles); domains 186-189 and 194.
 suspftc_integration_test(test_fleet)
 # DDS Security as an attacker would try it. Its tests share one domain, 230 (Cyclone 0.10.2's
 # security documents take no id above 230), so they run one at a time, beside the others.

@@ -1,7 +1,8 @@
 // Several vehicles in one suspd (--vehicles), with the real daemon over loopback DDS: each
 // vehicle is commanded, paused and faulted on its own although they share one participant;
 // a solver failure halts only its vehicle; an id served by another process refuses the whole
-// start naming it; bad vehicle lists are clear errors before anything joins the domain.
+// start naming it; a silent external controller on one vehicle does not hold up another's;
+// bad vehicle lists are clear errors before anything joins the domain.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -130,6 +131,50 @@ TEST(Fleet, ASolverFailureHaltsOnlyItsVehicle) {
   // And car2 comes back on a reset, as a vehicle of its own process would.
   const auto ack = c2.send(Reset{1}, 5s);
   ASSERT_TRUE(ack && ack->accepted) << (ack ? ack->reason : "no answer");
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+// Lockstep in external mode: car1's controller answers every sample on its receive thread;
+// car2 has none, so each of its exchange points waits out --controller-timeout and falls back.
+// car1 is driven on at its own rate meanwhile, never waiting for car2.
+TEST(Fleet, ASilentControllerOnOneVehicleDoesNotHoldUpTheOthers) {
+  const int domain = 194;
+  const auto dir = temp_dir("silent");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--paused", "--controller-timeout", "0.5",
+                       "--vehicles", "car1,car2", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.vehicle_id = "car1";
+  o.client_id = "ctl1";
+  dds::ServiceClient ctl(o);
+  ASSERT_TRUE(ctl.wait_for_status(10s));
+  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
+  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  const ExternalCommand closed;  // valve level, zero inputs
+  ctl.on_state(
+      [&ctl, &closed](const StateSample& st) { ctl.send_actuator(st.sample.step, closed); });
+  auto c2 = client_of(domain, "car2", "t-car2");
+  ASSERT_TRUE(c2.wait_for_status(10s));
+  ASSERT_TRUE(c2.send(Resume{}, 5s));
+  ASSERT_TRUE(ctl.send(Resume{}, 5s));
+  // Within car2's first timeout (0.5 s) car1 runs thousands of steps under its controller.
+  const auto driven = status_until(
+      ctl, [](const auto& s) { return s.step > 2000; }, 10s);
+  ASSERT_TRUE(driven) << slurp(dir / "server.log");
+  EXPECT_EQ(driven->controller_fallbacks, 0u);
+  EXPECT_EQ(driven->external_controller, "ctl1");
+  const auto fell_back = status_until(
+      c2, [](const auto& s) { return s.controller_fallbacks > 0; }, 10s);
+  ASSERT_TRUE(fell_back) << "car2's silence was not caught\n" << slurp(dir / "server.log");
+  const auto still = status_until(
+      ctl, [&](const auto& s) { return s.step > driven->step + 2000; }, 10s);
+  ASSERT_TRUE(still);
+  EXPECT_EQ(still->controller_fallbacks, 0u) << "car1 fell back with car2";
+  ctl.on_state(nullptr);
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0);
 }
