@@ -473,10 +473,14 @@ TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
   const auto [rc_st, text_st] = susp(on(domain, {"status", "--json"}), dir);
   EXPECT_NE(text_st.find(R"("ftc_source": "detector")"), std::string::npos) << text_st;
 
+  // The detector arms at 0.5 s (fdi.arm_after_s): a fault before that is not its to find.
+  ASSERT_TRUE(status_until(
+      watcher, [](const ServerStatus& s) { return s.sim_time_s > 0.6; }, 10s));
   const auto [rc, text] =
       susp(on(domain, {"inject", "--sensor", "heave", "--kind", "breakdown", "--at", "now"}), dir);
   ASSERT_EQ(rc, 0) << text;
   const std::uint64_t k = std::stoull(text.substr(text.find("step ") + 5));
+  ASSERT_GT(k, 5000u) << "injected before the detector armed";
   // Ground truth with no delay would substitute at step k itself; the detector needs its
   // residual to cross and hold first, then the observer's estimate takes over.
   std::optional<std::uint64_t> at_fault, substituted;
@@ -488,7 +492,8 @@ TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
   }
   ASSERT_TRUE(at_fault) << "no sample at the fault's step " << k;
   EXPECT_EQ(*at_fault, static_cast<std::uint64_t>(FtcAction::kNominal));
-  ASSERT_TRUE(substituted) << "the detector did not isolate the heave breakdown within 0.2 s";
+  ASSERT_TRUE(substituted) << "the detector did not isolate the heave breakdown at step " << k
+                           << " within 0.2 s";
   EXPECT_GT(*substituted, k);
   std::printf("heave breakdown at step %llu, the observer substituted from step %llu\n",
               static_cast<unsigned long long>(k), static_cast<unsigned long long>(*substituted));
