@@ -6,7 +6,7 @@
 //   the RMS heave acceleration's relative difference to a tight-tolerance run
 //   (scenario 0 passive, 1 active, 2 heave-fault-ftc; the default bs32 and CVODE),
 // - a sample's cost outside the integrator and inside it, and one CSV row,
-// - one observer step and one fault-model application.
+// - one observer step, one fault-detector update and one fault-model application.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -83,6 +83,26 @@ void BM_ObserverStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ObserverStep);
+
+// One fault-detector update (every residual and its evaluation) on healthy readings: the
+// compute target of issue 17 is the detector and the heave observer together at <= 25 % of
+// a sample's cost (BM_ActiveSampleParts: begin_step + finish_step).
+void BM_FaultDetectorUpdate(benchmark::State& state) {
+  const Plant plant(PlantParams{});
+  FaultDetector fdi(plant, FdiConfig{});
+  State y = typical_state();
+  fdi.reset(y);
+  const HeaveEstimate est{y[idx::kHeave], y[idx::kHeaveVelocity]};
+  PlantInput held;
+  held.servo_input_m = Vector4::Constant(1e-5);
+  double t = 1.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y);
+    benchmark::DoNotOptimize(fdi.update(t, y, est, held, 1e-4));
+    t += 1e-4;
+  }
+}
+BENCHMARK(BM_FaultDetectorUpdate);
 
 void BM_FaultModelApply(benchmark::State& state) {
   FaultModel faults(1);
