@@ -192,18 +192,31 @@ void ServiceClient::poll_fleet(std::map<std::string, ServerStatus>& fleet) {
   Impl& im = *impl_;
   suspftc_msg_ServerStatus m;
   bool valid = false, alive = true;
+  dds_instance_handle_t writer = 0;
   if (!im.status_reader) return;
-  while (im.status_reader->take_any(m, valid, alive)) {
+  while (im.status_reader->take_any(m, valid, alive, &writer)) {
     const std::string id(get_string(m.vehicle_id));
     if (valid) {
       Decoded<ServerStatus> st = from_msg(m);
       if (st) {
+        // This client's own vehicle: what poll_status would have kept (a lockstep server
+        // that waits publishes no status again; its sample taken here must still name it).
+        if (im.ours(id)) {
+          im.status = st.value();
+          if (auto p = writer_participant(im.status_reader->get(), writer)) im.server = *p;
+        }
         fleet[id] = std::move(st.value());
       } else {
         im.count_malformed("status: " + st.error());
       }
     }
-    if (!alive) fleet.erase(id);  // its server exited or died (as in poll_status)
+    if (!alive) {
+      fleet.erase(id);  // its server exited or died (as in poll_status)
+      if (im.ours(id)) {
+        im.status.reset();
+        im.server.reset();
+      }
+    }
   }
 }
 

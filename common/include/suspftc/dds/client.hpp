@@ -52,8 +52,9 @@ class ServiceClient {
   // statuses arrive at once after matching).
   std::vector<ServerStatus> all_statuses(std::chrono::milliseconds wait);
   // Every vehicle's status so far, by id (non-blocking): the statuses that arrived since the
-  // last call update `fleet`, and a vehicle whose server exited or died leaves it. Note: it
-  // takes the statuses this client's poll_status() would see too.
+  // last call update `fleet`, and a vehicle whose server exited or died leaves it. It takes
+  // the statuses poll_status() would see too, and keeps this client's own vehicle's for it
+  // (and its server, which send() waits for).
   void poll_fleet(std::map<std::string, ServerStatus>& fleet);
   // The newest status received so far, if any (non-blocking). A server that exits disposes
   // its status, and one that dies loses its liveliness: then none.
