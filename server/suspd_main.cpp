@@ -212,6 +212,32 @@ initial_state: {wheels_on_road: true}
   return suspftc::parse_scenario(yaml, "built-in scenario", overrides);
 }
 
+// What every vehicle's node takes from the command line, whether one runs or several.
+suspftc::NodeOptions node_options(const Options& opt, const std::string& vehicle) {
+  using namespace suspftc;
+  NodeOptions no;
+  no.domain = opt.domain;
+  no.vehicle_id = vehicle;
+  no.pace = *pace_from_string(opt.pace);
+  no.rtf = opt.rtf;
+  no.publish_rate_hz = opt.publish_rate_hz;
+  no.until_s = opt.until_s;
+  if (opt.record_format && opt.record.empty()) {
+    throw std::invalid_argument(
+        fmt::format("--format {}: expected with --record FILE, the file it is the format of",
+                    *opt.record_format));
+  }
+  if (!opt.record.empty()) no.record_format = record_format_for(opt.record, opt.record_format);
+  no.scenario_file = opt.scenario;
+  no.overrides = opt.sets;
+  no.start_paused = opt.paused;
+  no.controller_timeout_s = opt.controller_timeout_s;
+  no.realtime_priority = opt.realtime_priority;
+  no.security = {opt.security.dir, opt.security.identity, opt.security.governance};
+  no.claim_window = std::chrono::milliseconds(std::lround(opt.claim_wait_s * 1e3));
+  return no;
+}
+
 // --vehicles: N (ids car1..carN) or a comma-separated list of ids.
 std::vector<std::string> fleet_ids(const std::string& spec) {
   std::vector<std::string> ids;
@@ -281,50 +307,35 @@ int run_fleet(const Options& opt) {
     }
     sets_of.push_back(std::move(sets));
   }
-  if (opt.record_format && opt.record.empty()) {
-    throw std::invalid_argument(
-        fmt::format("--format {}: expected with --record FILE, the file it is the format of",
-                    *opt.record_format));
-  }
-
   // One participant and one set of endpoints for all. Each vehicle's state history takes a
   // share of 20 000 samples (~34 MB at ~1.7 KB a sample, whatever N), at least 100 and at most
   // the single vehicle's 5000: a reliable reader further behind loses the oldest samples of
   // that vehicle (its recorder marks the gap).
-  dds::DomainOptions dopt;
-  dopt.domain = opt.domain;
-  dopt.vehicle_ids = ids;
-  dopt.state_writer_depth = static_cast<int>(std::clamp<std::size_t>(20000 / n, 100, 5000));
-  dopt.security = {opt.security.dir, opt.security.identity, opt.security.governance};
-  dopt.claim_window = std::chrono::milliseconds(std::lround(opt.claim_wait_s * 1e3));
-  auto shared = std::make_shared<dds::ServerDomain>(dopt);
-
-  std::vector<std::unique_ptr<VehicleNode>> nodes;
+  const int state_writer_depth = static_cast<int>(std::clamp<std::size_t>(20000 / n, 100, 5000));
+  std::vector<NodeOptions> node_opts;  // before the domain: bad input joins nothing
   for (std::size_t i = 0; i < n; ++i) {
-    NodeOptions no;
-    no.domain = opt.domain;
-    no.vehicle_id = ids[i];
-    no.pace = *pace_from_string(opt.pace);
-    no.rtf = opt.rtf;
-    no.publish_rate_hz = opt.publish_rate_hz;
-    no.until_s = opt.until_s;
-    if (!opt.record.empty()) {
-      no.record_path = fleet_record_path(opt.record, ids[i]);
-      no.record_format = record_format_for(opt.record, opt.record_format);
-    }
-    no.scenario_file = opt.scenario;
+    NodeOptions no = node_options(opt, ids[i]);
+    if (!opt.record.empty()) no.record_path = fleet_record_path(opt.record, ids[i]);
     no.overrides = sets_of[i];
-    no.start_paused = opt.paused;
-    no.controller_timeout_s = opt.controller_timeout_s;
-    no.realtime_priority = opt.realtime_priority;
-    no.security = dopt.security;
-    no.shared_domain = shared;
-    no.state_writer_depth = dopt.state_writer_depth;
+    no.state_writer_depth = state_writer_depth;
     // A fleet writes its states on each vehicle's own loop thread (StatePublisher's inline
     // mode): a hand-off per sample would be two context switches per sample and vehicle.
     no.state_queue_depth = n > 1 ? 0 : 4096;
     no.sleep_every_sample = n == 1;
-    nodes.push_back(std::make_unique<VehicleNode>(scenarios[i], no));
+    node_opts.push_back(std::move(no));
+  }
+  dds::DomainOptions dopt;
+  dopt.domain = opt.domain;
+  dopt.vehicle_ids = ids;
+  dopt.state_writer_depth = state_writer_depth;
+  dopt.security = node_opts[0].security;
+  dopt.claim_window = node_opts[0].claim_window;
+  auto shared = std::make_shared<dds::ServerDomain>(dopt);
+
+  std::vector<std::unique_ptr<VehicleNode>> nodes;
+  for (std::size_t i = 0; i < n; ++i) {
+    node_opts[i].shared_domain = shared;
+    nodes.push_back(std::make_unique<VehicleNode>(scenarios[i], node_opts[i]));
   }
   std::string shown;
   for (std::size_t i = 0; i < n && i < 8; ++i) shown += (i ? ", " : "") + ids[i];
@@ -396,27 +407,8 @@ int run(const Options& opt) {
   const Scenario scenario =
       opt.scenario.empty() ? built_in_scenario(overrides) : load_scenario(opt.scenario, overrides);
 
-  NodeOptions no;
-  no.domain = opt.domain;
-  no.vehicle_id = opt.vehicle;
-  no.pace = *pace_from_string(opt.pace);
-  no.rtf = opt.rtf;
-  no.publish_rate_hz = opt.publish_rate_hz;
-  no.until_s = opt.until_s;
+  NodeOptions no = node_options(opt, opt.vehicle);
   no.record_path = opt.record;
-  if (opt.record_format && opt.record.empty()) {
-    throw std::invalid_argument(
-        fmt::format("--format {}: expected with --record FILE, the file it is the format of",
-                    *opt.record_format));
-  }
-  if (!opt.record.empty()) no.record_format = record_format_for(opt.record, opt.record_format);
-  no.scenario_file = opt.scenario;
-  no.overrides = opt.sets;
-  no.start_paused = opt.paused;
-  no.controller_timeout_s = opt.controller_timeout_s;
-  no.realtime_priority = opt.realtime_priority;
-  no.security = {opt.security.dir, opt.security.identity, opt.security.governance};
-  no.claim_window = std::chrono::milliseconds(std::lround(opt.claim_wait_s * 1e3));
   VehicleNode node(scenario, no);
   if (opt.realtime_priority > 0 && no.pace != Pace::kRealtime) {
     spdlog::info("--realtime-priority {} takes effect while the pacing is realtime",

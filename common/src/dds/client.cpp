@@ -64,30 +64,41 @@ struct ServiceClient::Impl {
     return false;
   }
   bool ours(std::string_view vehicle) const { return vehicle == options.vehicle_id; }
-  std::optional<ServerStatus> poll_status() {
+  // Takes every waiting status. Each valid one goes to `each` (its vehicle id, the status);
+  // this vehicle's also becomes the cached status, and its writer's participant the server.
+  // A server that exits disposes its status (its last sample comes already disposed), and one
+  // that died loses its writer: `gone` is told, and this vehicle's cache no longer stands.
+  template <typename Each, typename Gone>
+  void take_statuses(Each each, Gone gone) {
     suspftc_msg_ServerStatus m;
     bool valid = false, alive = true;
     dds_instance_handle_t writer = 0;
-    if (!status_reader) return std::nullopt;  // not permitted: no server is ever seen
+    if (!status_reader) return;  // not permitted: no server is ever seen
     while (status_reader->take_any(m, valid, alive, &writer)) {
-      if (!ours(get_string(m.vehicle_id))) continue;  // another vehicle's
+      const std::string id(get_string(m.vehicle_id));
       if (valid) {
         Decoded<ServerStatus> st = from_msg(m);
         if (st) {
-          status = std::move(st.value());
-          // The server is the participant of the writer of this vehicle's status.
-          if (auto p = writer_participant(status_reader->get(), writer)) server = *p;
+          if (ours(id)) {
+            status = st.value();
+            if (auto p = writer_participant(status_reader->get(), writer)) server = *p;
+          }
+          each(id, std::move(st.value()));
         } else {
           count_malformed("status: " + st.error());
         }
       }
-      // A server that exits disposes its status (its last sample comes already disposed), and
-      // one that died loses its writer: the cached status no longer stands.
       if (!alive) {
-        status.reset();
-        server.reset();
+        if (ours(id)) {
+          status.reset();
+          server.reset();
+        }
+        gone(id);
       }
     }
+  }
+  std::optional<ServerStatus> poll_status() {
+    take_statuses([](const std::string&, ServerStatus&&) {}, [](const std::string&) {});
     return status;
   }
   // Waits until every endpoint in `eps` ({entity, is_writer}) matches an endpoint of this
@@ -189,35 +200,8 @@ std::optional<ServerStatus> ServiceClient::poll_status() {
 }
 
 void ServiceClient::poll_fleet(std::map<std::string, ServerStatus>& fleet) {
-  Impl& im = *impl_;
-  suspftc_msg_ServerStatus m;
-  bool valid = false, alive = true;
-  dds_instance_handle_t writer = 0;
-  if (!im.status_reader) return;
-  while (im.status_reader->take_any(m, valid, alive, &writer)) {
-    const std::string id(get_string(m.vehicle_id));
-    if (valid) {
-      Decoded<ServerStatus> st = from_msg(m);
-      if (st) {
-        // This client's own vehicle: what poll_status would have kept (a lockstep server
-        // that waits publishes no status again; its sample taken here must still name it).
-        if (im.ours(id)) {
-          im.status = st.value();
-          if (auto p = writer_participant(im.status_reader->get(), writer)) im.server = *p;
-        }
-        fleet[id] = std::move(st.value());
-      } else {
-        im.count_malformed("status: " + st.error());
-      }
-    }
-    if (!alive) {
-      fleet.erase(id);  // its server exited or died (as in poll_status)
-      if (im.ours(id)) {
-        im.status.reset();
-        im.server.reset();
-      }
-    }
-  }
+  impl_->take_statuses([&](const std::string& id, ServerStatus&& st) { fleet[id] = std::move(st); },
+                       [&](const std::string& id) { fleet.erase(id); });
 }
 
 std::vector<ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds wait) {
