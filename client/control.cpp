@@ -111,11 +111,9 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
           o.vehicle, s.step, to_string(s.mode), answered);
       return kRejected;
     }
-    State y = s.y;
-    if (s.ftc.heave_substituted) {
-      y[idx::kHeave] = s.estimate.z_m;
-      y[idx::kHeaveVelocity] = s.estimate.zd_m_s;
-    }
+    // What the server's own controller would read: the readings with every sensor the
+    // supervisor substitutes replaced by its rebuild (heave, pitch, roll, LVDTs).
+    const State& y = s.y_ctrl;
     if (first) smc.activate(y, true);  // as the server's cascade is at the start of a run
     Vector4 pd;
     if (law == "smc") {

@@ -84,22 +84,37 @@ void BM_ObserverStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ObserverStep);
 
-// One fault-detector update (every residual and its evaluation) on healthy readings: the
-// compute target of issue 17 is the detector and the heave observer together at <= 25 % of
-// a sample's cost (BM_ActiveSampleParts: begin_step + finish_step).
+// One fault-detector update (the body, spool and pressure models, every residual and its
+// evaluation) on the readings and inputs of the paper's active car over 0.5-1.5 s, replayed
+// in a loop: the compute target of issue 17 is the detector and the heave observer together
+// at <= 25 % of a sample's cost (BM_ActiveSampleParts: begin_step + finish_step). Replayed
+// readings, not a made-up state: the pressure model's cost depends on where the valve is.
 void BM_FaultDetectorUpdate(benchmark::State& state) {
-  const Plant plant(PlantParams{});
-  FaultDetector fdi(plant, FdiConfig{});
-  State y = typical_state();
-  fdi.reset(y);
-  const HeaveEstimate est{y[idx::kHeave], y[idx::kHeaveVelocity]};
+  struct Reading {
+    double t_s;
+    State y;
+    PlantInput held;  // over the sample before
+  };
+  std::vector<Reading> trace;
+  Simulation sim(paper("active.yaml"));
   PlantInput held;
-  held.servo_input_m = Vector4::Constant(1e-5);
-  double t = 1.0;
+  for (std::uint64_t k = 0; k <= 15000; ++k) {
+    const Sample& s = sim.begin_step();
+    if (k >= 5000) trace.push_back({s.t_s, s.y, held});
+    held.servo_input_m = s.servo_input_m;
+    held.actuators_engaged = s.mode != ControllerMode::kPassive;
+    if (k < 15000) sim.finish_step();
+  }
+  FaultDetector fdi(sim.plant(), FdiConfig{});
+  std::size_t i = 0;
+  fdi.reset(trace[0].y);
   for (auto _ : state) {
-    benchmark::DoNotOptimize(y);
-    benchmark::DoNotOptimize(fdi.update(t, y, est, held, 1e-4));
-    t += 1e-4;
+    const Reading& r = trace[i];
+    benchmark::DoNotOptimize(fdi.update(r.t_s, r.y, r.held, 1e-4));
+    if (++i == trace.size()) {
+      i = 0;
+      fdi.reset(trace[0].y);
+    }
   }
 }
 BENCHMARK(BM_FaultDetectorUpdate);

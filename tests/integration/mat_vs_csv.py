@@ -67,7 +67,10 @@ def main():
     header, body = table[0], table[1:]
 
     f = h5py.File(args.mat, "r")
-    legends = {n: cellstr_of(f, f[n + "_legend"]) for n in ["mode", "faults", "ftc", "saturated"]}
+    legends = {
+        n: cellstr_of(f, f[n + "_legend"]) for n in ["mode", "faults", "ftc", "saturated", "fdi"]
+    }
+    residuals = cellstr_of(f, f["residual_names"])
     if cellstr_of(f, f["corners"]) != CORNERS:
         print("corners:", cellstr_of(f, f["corners"]), "expected", CORNERS)
         return 1
@@ -76,8 +79,11 @@ def main():
     for i in range(22):
         where[f"x{i + 1}"] = ("x", i)
         where[f"y{i + 1}"] = ("y", i)
-    for name in ["zdd", "thetadd", "phidd", "zhat", "zdhat", "mode", "faults", "ftc", "saturated"]:
+    for name in ["zdd", "thetadd", "phidd", "zhat", "zdhat", "mode", "faults", "ftc", "saturated",
+                 "fdi"]:
         where[name] = (name, 0)
+    for j, r in enumerate(residuals):
+        where[f"r_{r}"] = ("residual", j)
     for prefix in ["f", "fd", "u", "zr"]:
         for j, c in enumerate(CORNERS):
             where[f"{prefix}_{c}"] = (prefix, j)

@@ -218,6 +218,37 @@ TEST(Supervisor, HeaveFaultIsCriticalWhenAnObserverInputIsFaultyToo) {
   EXPECT_EQ(off.update(0.0, m).action, FtcAction::kOff);
 }
 
+// Each rebuild and what it reads: pitch and roll from the body model (wheels, load cells), an
+// LVDT from the spool model (no sensor); wheels and load cells have none.
+TEST(Supervisor, EachSensorIsRebuiltOnlyWhileWhatItsRebuildReadsIsHealthy) {
+  FtcSupervisor sup(FtcConfig{true, 0.0});
+  auto bit = [](SensorId s) { return static_cast<std::uint16_t>(1u << static_cast<int>(s)); };
+  FaultMask m{};
+  m[static_cast<int>(SensorId::kPitch)] = 1;
+  FtcStatus st = sup.update(0.0, m);
+  EXPECT_EQ(st.action, FtcAction::kCompensated);
+  EXPECT_EQ(st.substituted, bit(SensorId::kPitch));
+  EXPECT_EQ(describe(st), "pitch->estimate");
+  m[static_cast<int>(SensorId::kSpoolRl)] = 1;
+  st = sup.update(0.1, m);
+  EXPECT_EQ(st.substituted, bit(SensorId::kPitch) | bit(SensorId::kSpoolRl));
+  EXPECT_EQ(describe(st), "pitch->estimate;spool_rl->model");
+  m[static_cast<int>(SensorId::kWheelRr)] = 1;  // the body model reads it
+  st = sup.update(0.2, m);
+  EXPECT_EQ(st.action, FtcAction::kCritical);
+  EXPECT_EQ(st.substituted, bit(SensorId::kSpoolRl));
+  EXPECT_EQ(st.critical_sensors, bit(SensorId::kPitch) | bit(SensorId::kWheelRr));
+  EXPECT_EQ(describe(st), "spool_rl->model;critical:pitch;critical:wheel_rr");
+  FaultMask roll{};
+  roll[static_cast<int>(SensorId::kRoll)] = 1;
+  EXPECT_EQ(describe(sup.update(0.3, roll)), "roll->estimate");
+  FaultMask heave{};
+  heave[static_cast<int>(SensorId::kHeave)] = 1;
+  st = sup.update(0.4, heave);
+  EXPECT_EQ(st.action, FtcAction::kHeaveObserver);
+  EXPECT_TRUE(st.heave_substituted);
+}
+
 TEST(Supervisor, FtcCanBeSwitchedOnByATimelineEvent) {
   Scenario s = paper("heave-fault.yaml");
   s.duration_s = 1.0;

@@ -57,6 +57,7 @@ Sample sample(std::uint64_t k) {
         static_cast<std::uint8_t>(1u << static_cast<int>(ActuatorFaultKind::kBypass));
   s.ftc.action = k >= 8 && k < 16 ? FtcAction::kHeaveObserver : FtcAction::kNominal;
   s.ftc.heave_substituted = k >= 8 && k < 16;
+  s.ftc.substituted = s.ftc.heave_substituted ? 1u << static_cast<int>(SensorId::kHeave) : 0u;
   if (k == 3 || k == 17) s.saturated_sensors = 1u << static_cast<int>(SensorId::kSpoolRr);
   return s;
 }

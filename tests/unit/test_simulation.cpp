@@ -43,7 +43,9 @@ TEST(NoHalt, TheIssuesSpoolOffsetOf1e308LeavesTheCarRunning) {
     if (k >= onset) {
       ASSERT_EQ(x.y[idx::spool_position(2)], 0.015) << k;  // the LVDT's limit
       ASSERT_EQ(x.saturated_sensors, 1u << static_cast<int>(SensorId::kSpoolRr)) << k;
-      ASSERT_EQ(x.ftc.action, FtcAction::kCritical) << k;
+      // The supervisor (ground truth here) gives the controller the spool model instead.
+      ASSERT_EQ(x.ftc.action, FtcAction::kCompensated) << k;
+      ASSERT_EQ(x.ftc.substituted, 1u << static_cast<int>(SensorId::kSpoolRr)) << k;
     }
     ASSERT_LE(std::abs(x.x[idx::spool_position(2)]), 1.001 * h.spool_stroke_m) << k;
     if (k < end) {

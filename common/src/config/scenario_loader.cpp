@@ -280,15 +280,23 @@ bool read_bool(Reader& r, const YAML::Node& n, const std::string& path) {
 }
 
 void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
-  r.expect_map(d, "fdi",
-               {"arm_after_s", "heave_threshold_m", "heave_rate_threshold_m_s", "spool_threshold_m",
-                "force_threshold_pa", "hold_samples", "heave_isolation_samples", "clear_samples",
-                "clear_fraction"});
+  r.expect_map(
+      d, "fdi",
+      {"arm_after_s", "heave_threshold_m", "heave_rate_threshold_m_s", "pitch_threshold_rad",
+       "pitch_rate_threshold_rad_s", "roll_threshold_rad", "roll_rate_threshold_rad_s",
+       "spool_threshold_m", "force_threshold_pa", "threshold_scale", "pressure_correction_s",
+       "hold_samples", "isolation_samples", "clear_samples", "clear_fraction"});
   SUSP_NUM(d, "arm_after_s", "fdi", c.arm_after_s);
   SUSP_NUM(d, "heave_threshold_m", "fdi", c.heave_threshold_m);
   SUSP_NUM(d, "heave_rate_threshold_m_s", "fdi", c.heave_rate_threshold_m_s);
+  SUSP_NUM(d, "pitch_threshold_rad", "fdi", c.pitch_threshold_rad);
+  SUSP_NUM(d, "pitch_rate_threshold_rad_s", "fdi", c.pitch_rate_threshold_rad_s);
+  SUSP_NUM(d, "roll_threshold_rad", "fdi", c.roll_threshold_rad);
+  SUSP_NUM(d, "roll_rate_threshold_rad_s", "fdi", c.roll_rate_threshold_rad_s);
   SUSP_NUM(d, "spool_threshold_m", "fdi", c.spool_threshold_m);
   SUSP_NUM(d, "force_threshold_pa", "fdi", c.force_threshold_pa);
+  SUSP_NUM(d, "threshold_scale", "fdi", c.threshold_scale);
+  SUSP_NUM(d, "pressure_correction_s", "fdi", c.pressure_correction_s);
   // Counts of samples: whole numbers up to 10^8 (10^4 s at 10 kHz), so that an int holds them.
   auto count = [&](const char* key, int& target) {
     if (!d[key]) return;
@@ -298,7 +306,7 @@ void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
     target = static_cast<int>(v);
   };
   count("hold_samples", c.hold_samples);
-  count("heave_isolation_samples", c.heave_isolation_samples);
+  count("isolation_samples", c.isolation_samples);
   count("clear_samples", c.clear_samples);
   SUSP_NUM(d, "clear_fraction", "fdi", c.clear_fraction);
 }

@@ -53,6 +53,28 @@ std::optional<std::string> read_faults(const std::uint8_t (&in)[kNumSensors], Fa
   return std::nullopt;
 }
 
+static_assert(suspftc_msg_kNumResiduals == kNumResiduals, "idl/suspftc.idl's residuals");
+static_assert(suspftc_msg_kNumSensors == kNumSensors, "idl/suspftc.idl's sensors");
+
+// The detector's part of a state or status message: the residuals as they are (a NaN says
+// a reading gave no number), alarm bits of the 11 residuals, per sensor 0, 1 or 2.
+std::optional<std::string> read_fdi(const double (&residual)[kNumResiduals], std::uint16_t alarms,
+                                    const std::uint8_t (&isolated)[kNumSensors], FdiStatus& out) {
+  constexpr unsigned kKnown = (1u << kNumResiduals) - 1u;
+  if ((alarms & ~kKnown) != 0)
+    return fmt::format("fdi_alarms = {:#06x}: expected residual bits 0..{}", alarms,
+                       kNumResiduals - 1);
+  for (int i = 0; i < kNumSensors; ++i) {
+    if (isolated[i] > kCandidate)
+      return fmt::format("fdi_isolated[{}] = {}: expected 0 (no), 1 (isolated) or 2 (candidate)",
+                         kSensorNames[i], isolated[i]);
+    out.isolated[i] = isolated[i];
+  }
+  for (int r = 0; r < kNumResiduals; ++r) out.residual[r] = residual[r];
+  out.alarms = alarms;
+  return std::nullopt;
+}
+
 }  // namespace
 
 // --- suspftc/state -------------------------------------------------------------------------
@@ -86,6 +108,11 @@ void to_msg(const Sample& s, std::string_view vehicle_id, double ts, suspftc_msg
   for (int i = 0; i < kNumCorners; ++i) m.actuator_faults[i] = s.actuator_faults[i];
   m.ftc_reallocated = s.ftc.actuators_reallocated;
   m.ftc_derated = s.ftc.actuators_derated;
+  for (int r = 0; r < kNumResiduals; ++r) m.fdi_residual[r] = s.fdi.residual[r];
+  m.fdi_alarms = s.fdi.alarms;
+  for (int i = 0; i < kNumSensors; ++i) m.fdi_isolated[i] = s.fdi.isolated[i];
+  m.ftc_substituted = s.ftc.substituted;
+  for (int i = 0; i < kNumStates; ++i) m.y_ctrl[i] = s.y_ctrl[i];
 }
 
 void to_msg(const StateSample& s, suspftc_msg_VehicleState& out) {
@@ -99,6 +126,9 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   if ((m.ftc_critical & ~kKnownSensors) != 0)
     return Malformed{fmt::format("ftc_critical = {:#06x}: expected sensor bits 0..{}",
                                  m.ftc_critical, kNumSensors - 1)};
+  if ((m.ftc_substituted & ~kKnownSensors) != 0)
+    return Malformed{fmt::format("ftc_substituted = {:#06x}: expected sensor bits 0..{}",
+                                 m.ftc_substituted, kNumSensors - 1)};
   StateSample out;
   Sample& s = out.sample;
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
@@ -112,6 +142,7 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   for (int i = 0; i < kNumStates; ++i) {
     s.x[i] = m.x[i];
     s.y[i] = m.y[i];
+    s.y_ctrl[i] = m.y_ctrl[i];
   }
   s.estimate = {m.z_hat_m, m.zd_hat_m_s};
   s.accel = {m.body_accel[0], m.body_accel[1], m.body_accel[2]};
@@ -127,6 +158,9 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   s.ftc.heave_substituted = flag(m.heave_substituted);
   s.ftc.actuators_reallocated = m.ftc_reallocated;
   s.ftc.actuators_derated = m.ftc_derated;
+  s.ftc.substituted = m.ftc_substituted;
+  if (auto why = read_fdi(m.fdi_residual, m.fdi_alarms, m.fdi_isolated, s.fdi))
+    return Malformed{*why};
   // Only the 15 sensor bits mean anything; the others of a malformed message are dropped.
   s.saturated_sensors =
       static_cast<SaturationMask>(m.saturated_sensors & ((1u << kNumSensors) - 1));
@@ -458,6 +492,9 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   put_string(out.server_host, s.server.host);
   out.server_pid = s.server.pid;
   out.server_claimed_unix_ns = s.server.claimed_unix_ns;
+  for (int r = 0; r < kNumResiduals; ++r) out.fdi_residual[r] = s.fdi.residual[r];
+  out.fdi_alarms = s.fdi.alarms;
+  for (int i = 0; i < kNumSensors; ++i) out.fdi_isolated[i] = s.fdi.isolated[i];
   copy_plain_fields(s, out);
 }
 
@@ -475,6 +512,8 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
                     m.ftc_source)};
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
   if (auto why = read_actuator_faults(m.actuator_faults, s.actuator_faults)) return Malformed{*why};
+  if (auto why = read_fdi(m.fdi_residual, m.fdi_alarms, m.fdi_isolated, s.fdi))
+    return Malformed{*why};
   s.vehicle_id = get_string(m.vehicle_id);
   s.pace = *p;
   s.paused = flag(m.paused);

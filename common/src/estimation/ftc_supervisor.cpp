@@ -11,11 +11,23 @@
 namespace suspftc {
 namespace {
 
-// The sensors whose readings the heave observer uses: all but the heave sensor and the
-// spool LVDTs (the spools do not enter the heave and pitch equations).
-bool observer_input(int sensor) {
+bool is_wheel_or_load_cell(int sensor) {
   const auto s = static_cast<SensorId>(sensor);
-  return s != SensorId::kHeave && !(s >= SensorId::kSpoolFr && s <= SensorId::kSpoolRl);
+  return (s >= SensorId::kWheelFr && s <= SensorId::kWheelRl) || s >= SensorId::kForceFr;
+}
+bool is_spool(int sensor) {
+  const auto s = static_cast<SensorId>(sensor);
+  return s >= SensorId::kSpoolFr && s <= SensorId::kSpoolRl;
+}
+// The sensors whose readings the heave observer uses: pitch, roll, wheels, load cells (the
+// spools do not enter the heave and pitch equations).
+bool observer_input(int sensor) {
+  return sensor != static_cast<int>(SensorId::kHeave) && !is_spool(sensor);
+}
+// What each substitution is called in the status.
+std::string_view estimate_name(int sensor) {
+  const auto s = static_cast<SensorId>(sensor);
+  return s == SensorId::kHeave ? "observer" : is_spool(sensor) ? "model" : "estimate";
 }
 
 }  // namespace
@@ -32,7 +44,11 @@ std::string_view to_string(FtcAction action) {
 std::string describe(const FtcStatus& s) {
   if (s.action == FtcAction::kOff || s.action == FtcAction::kNominal)
     return std::string(to_string(s.action));
-  std::string out = s.heave_substituted ? "heave->observer" : "";
+  std::string out;
+  for (int i = 0; i < kNumSensors; ++i) {
+    if (s.substituted & (1u << i))
+      out += fmt::format("{}{}->{}", out.empty() ? "" : ";", kSensorNames[i], estimate_name(i));
+  }
   for (int i = 0; i < kNumSensors; ++i) {
     if (s.critical_sensors & (1u << i))
       out += fmt::format("{}critical:{}", out.empty() ? "" : ";", kSensorNames[i]);
@@ -102,21 +118,32 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
   if (!config_.enabled) return st;
   st.actuators_reallocated = lost;
   st.actuators_derated = derated;
-  bool observer_healthy = true;
-  for (int s = 0; s < kNumSensors; ++s)
+  // Which rebuilds stand: the heave observer reads pitch, roll, the wheels and the load
+  // cells; the body model the wheels and the load cells; the spool model no sensor.
+  bool observer_healthy = true, body_model_healthy = true;
+  for (int s = 0; s < kNumSensors; ++s) {
     observer_healthy = observer_healthy && !(observer_input(s) && active[s]);
+    body_model_healthy = body_model_healthy && !(is_wheel_or_load_cell(s) && active[s]);
+  }
   for (int s = 0; s < kNumSensors; ++s) {
     if (!isolated[s]) continue;
-    if (static_cast<SensorId>(s) == SensorId::kHeave && observer_healthy) {
-      st.heave_substituted = true;
+    const auto id = static_cast<SensorId>(s);
+    const bool rebuilt = id == SensorId::kHeave                              ? observer_healthy
+                         : (id == SensorId::kPitch || id == SensorId::kRoll) ? body_model_healthy
+                                                                             : is_spool(s);
+    if (rebuilt) {
+      st.substituted = static_cast<std::uint16_t>(st.substituted | (1u << s));
     } else {
       st.critical_sensors = static_cast<std::uint16_t>(st.critical_sensors | (1u << s));
     }
   }
-  st.action = st.critical_sensors    ? FtcAction::kCritical
-              : st.heave_substituted ? FtcAction::kHeaveObserver
-              : (lost | derated)     ? FtcAction::kReallocated
-                                     : FtcAction::kNominal;
+  constexpr auto kHeaveBit = static_cast<std::uint16_t>(1u << static_cast<int>(SensorId::kHeave));
+  st.heave_substituted = (st.substituted & kHeaveBit) != 0;
+  st.action = st.critical_sensors           ? FtcAction::kCritical
+              : st.substituted == kHeaveBit ? FtcAction::kHeaveObserver
+              : st.substituted              ? FtcAction::kCompensated
+              : (lost | derated)            ? FtcAction::kReallocated
+                                            : FtcAction::kNominal;
   return st;
 }
 

@@ -17,7 +17,9 @@ std::vector<std::string> csv_columns() {
   for (const char* prefix : {"f_", "fd_", "u_", "zr_"}) {
     for (auto corner : kCornerNames) c.push_back(fmt::format("{}{}", prefix, corner));
   }
-  c.insert(c.end(), {"mode", "zhat", "zdhat", "faults", "ftc", "saturated"});
+  c.insert(c.end(), {"mode", "zhat", "zdhat", "faults", "ftc", "saturated", "fdi"});
+  // The detector's residuals, each |r| / threshold (1 at its threshold).
+  for (auto name : kResidualNames) c.push_back(fmt::format("r_{}", name));
   return c;
 }
 
@@ -83,6 +85,12 @@ void CsvRecorder::write(const Sample& s) {
   put_text(faults_text_);
   put_text(ftc_text_);
   put_text(saturated_text_);
+  if (!(s.fdi.alarms == last_fdi_.alarms && s.fdi.isolated == last_fdi_.isolated) || rows_ == 0) {
+    last_fdi_ = s.fdi;
+    fdi_text_ = describe(s.fdi);
+  }
+  put_text(fdi_text_);
+  for (int r = 0; r < kNumResiduals; ++r) put(s.fdi.residual[r]);
   p[-1] = '\n';
   if (std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_) !=
       static_cast<std::size_t>(p - line_.data())) {

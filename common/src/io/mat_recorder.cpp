@@ -90,16 +90,31 @@ struct MatRecorder::Impl {
   Column<std::uint64_t> step{"step", 1, MAT_C_UINT64, MAT_T_UINT64, {}};
   std::vector<Column<double>> reals;  // t, x, y, ... in file order (see the constructor)
   std::vector<Column<std::int32_t>> codes;
-  TextColumn faults, ftc, saturated;
+  TextColumn faults, ftc, saturated, fdi;
   // The text columns change rarely: their codes are looked up only on change.
   FaultMask last_faults{};
   ActuatorFaultMask last_actuator_faults{};
   FtcStatus last_ftc;
   SaturationMask last_saturated = 0;
-  std::int32_t faults_code = 0, ftc_code = 0, saturated_code = 0;
+  FdiStatus last_fdi;
+  std::int32_t faults_code = 0, ftc_code = 0, saturated_code = 0, fdi_code = 0;
 
-  enum Real : std::size_t { kT, kX, kY, kZdd, kThetadd, kPhidd, kF, kFd, kU, kZr, kZhat, kZdhat };
-  enum Code : std::size_t { kMode, kFaults, kFtc, kSaturated };
+  enum Real : std::size_t {
+    kT,
+    kX,
+    kY,
+    kZdd,
+    kThetadd,
+    kPhidd,
+    kF,
+    kFd,
+    kU,
+    kZr,
+    kZhat,
+    kZdhat,
+    kResidual
+  };
+  enum Code : std::size_t { kMode, kFaults, kFtc, kSaturated, kFdi };
 
   [[noreturn]] void fail(std::string_view what) const {
     throw std::runtime_error(fmt::format("write to record file {} failed: {}", path, what));
@@ -242,7 +257,8 @@ MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std
   real("zr", kNumCorners);
   real("zhat", 1);
   real("zdhat", 1);
-  for (const char* name : {"mode", "faults", "ftc", "saturated"})
+  real("residual", kNumResiduals);  // the detector's |r| / threshold, residual_names' order
+  for (const char* name : {"mode", "faults", "ftc", "saturated", "fdi"})
     m.codes.push_back({name, 1, MAT_C_INT32, MAT_T_INT32, {}});
   // Every buffer at its chunk's size now: no allocation per row.
   m.step.data.resize(m.chunk_rows);
@@ -281,6 +297,8 @@ void MatRecorder::write(const Sample& s) {
   }
   r[Impl::kZhat].data[i] = s.estimate.z_m;
   r[Impl::kZdhat].data[i] = s.estimate.zd_m_s;
+  for (int j = 0; j < kNumResiduals; ++j)
+    r[Impl::kResidual].data[static_cast<std::size_t>(j) * n + i] = s.fdi.residual[j];
   // The mode's legend is every mode (kModeNames' order), so codes mean the same in every file.
   m.codes[Impl::kMode].data[i] = static_cast<std::int32_t>(s.mode) + 1;
   if (s.faults != m.last_faults || s.actuator_faults != m.last_actuator_faults || m.rows == 0) {
@@ -299,6 +317,12 @@ void MatRecorder::write(const Sample& s) {
   m.codes[Impl::kFaults].data[i] = m.faults_code;
   m.codes[Impl::kFtc].data[i] = m.ftc_code;
   m.codes[Impl::kSaturated].data[i] = m.saturated_code;
+  if (!(s.fdi.alarms == m.last_fdi.alarms && s.fdi.isolated == m.last_fdi.isolated) ||
+      m.rows == 0) {
+    m.last_fdi = s.fdi;
+    m.fdi_code = m.fdi.code_of(describe(s.fdi));
+  }
+  m.codes[Impl::kFdi].data[i] = m.fdi_code;
   ++m.rows;
   if (++m.pending == m.chunk_rows) m.write_pending();
 }
@@ -335,6 +359,9 @@ void MatRecorder::close() {
   m.write_var(cellstr_var("faults_legend", m.faults.legend), "faults_legend");
   m.write_var(cellstr_var("ftc_legend", m.ftc.legend), "ftc_legend");
   m.write_var(cellstr_var("saturated_legend", m.saturated.legend), "saturated_legend");
+  m.write_var(cellstr_var("fdi_legend", m.fdi.legend), "fdi_legend");
+  m.write_var(cellstr_var("residual_names", {kResidualNames.begin(), kResidualNames.end()}),
+              "residual_names");
   m.write_var(m.meta_var(), "meta");
   m.hdf5_file = -1;
   mat_t* const mat = std::exchange(m.mat, nullptr);

@@ -267,6 +267,7 @@ ServerStatus World::status() const {
   st.actuator_faults = sim_->last_sample().actuator_faults;
   st.ftc_action = sim_->last_sample().ftc.action;
   st.ftc_source = sim_->ftc_source();
+  st.fdi = sim_->last_sample().fdi;
   st.solver_steps = static_cast<std::uint64_t>(sim_->integrator_stats().steps);
   st.solver_failures = counters_.solver_failures;
   st.commands_accepted = counters_.commands_accepted;

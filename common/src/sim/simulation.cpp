@@ -42,6 +42,30 @@ const Scenario& validated(const Scenario& s) {
   validate(s);
   return s;
 }
+
+// The controller's input with each substituted sensor's states replaced by their rebuild:
+// heave by the sliding-mode observer, pitch and roll by the detector's body model, an LVDT by
+// the spool model (estimation/ftc_supervisor.hpp says when each stands).
+void substitute(std::uint16_t sensors, const HeaveEstimate& heave, const FdiEstimates& e,
+                State& y) {
+  auto has = [&](SensorId s) { return (sensors & (1u << static_cast<int>(s))) != 0; };
+  if (has(SensorId::kHeave)) {
+    y[idx::kHeave] = heave.z_m;
+    y[idx::kHeaveVelocity] = heave.zd_m_s;
+  }
+  if (has(SensorId::kPitch)) {
+    y[idx::kPitch] = e.theta_rad;
+    y[idx::kPitchRate] = e.dtheta_rad_s;
+  }
+  if (has(SensorId::kRoll)) {
+    y[idx::kRoll] = e.phi_rad;
+    y[idx::kRollRate] = e.dphi_rad_s;
+  }
+  for (int i = 0; i < kNumCorners; ++i) {
+    if (has(static_cast<SensorId>(static_cast<int>(SensorId::kSpoolFr) + i)))
+      y[idx::spool_position(i)] = e.spool_m[i];
+  }
+}
 }  // namespace
 
 Simulation::Simulation(const Scenario& scenario)
@@ -158,10 +182,10 @@ const Sample& Simulation::begin_step() {
   // Fault tolerance: the supervisor decides, the controller sees the substituted input.
   const HeaveEstimate est = observer_.estimate();
   // The detector reads what the controller reads, and the input that acted until now.
-  const FdiStatus& fdi = detector_.update(t, y, est, held_input_, ts);
-  if (fdi.alarms != last_fdi_alarms_) {
-    note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms});
-    last_fdi_alarms_ = fdi.alarms;
+  const FdiStatus& fdi = detector_.update(t, y, held_input_, ts);
+  if (fdi.alarms != last_fdi_.alarms || fdi.isolated != last_fdi_.isolated) {
+    note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms, {}, fdi.isolated});
+    last_fdi_ = fdi;
   }
   const FtcStatus ftc = supervisor_.update(
       t, supervisor_.source() == FtcSource::kDetector ? fdi.isolated : active, actuator_active);
@@ -180,10 +204,7 @@ const Sample& Simulation::begin_step() {
   }
   smc_.set_actuator_plan(plan);
   State y_ctrl = y;
-  if (ftc.heave_substituted) {
-    y_ctrl[idx::kHeave] = est.z_m;
-    y_ctrl[idx::kHeaveVelocity] = est.zd_m_s;
-  }
+  if (ftc.substituted) substitute(ftc.substituted, est, detector_.estimates(), y_ctrl);
 
   if (mode_change_pending_) {
     mode_change_pending_ = false;
@@ -212,6 +233,7 @@ const Sample& Simulation::begin_step() {
   s.t_s = t;
   s.x = x_;
   s.y = y;
+  s.y_ctrl = y_ctrl;
   s.accel = plant_.body_acceleration(x_, held_input_);
   s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_);
   s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
@@ -378,7 +400,8 @@ std::string describe(const SimEvent& e) {
     case SimEvent::Type::kFtcChanged:
       return fmt::format("ftc -> {}", describe(e.ftc));
     case SimEvent::Type::kFdiChanged:
-      return fmt::format("fdi: residuals in alarm -> {}", describe_alarms(e.alarms));
+      return fmt::format("fdi: residuals in alarm -> {}; isolated -> {}", describe_alarms(e.alarms),
+                         describe_isolated(e.isolated));
     case SimEvent::Type::kInputHeld:
       return fmt::format("{} controller output not finite: refused, the last input is held",
                          to_string(e.mode));

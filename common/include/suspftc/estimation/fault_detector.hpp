@@ -1,49 +1,82 @@
 #pragma once
-// Fault detection from the measurements alone: the first members of a bank of residuals, so
-// that the supervisor can act on what the car's own sensors say instead of the fault model's
+// Fault detection and isolation from the measurements alone: a bank of residuals, each the
+// difference between a sensor and a model of what it measures that does not read it, so that
+// the supervisor can act on what the car's own sensors say instead of the fault model's
 // ground truth (`ftc.source: detector`; `truth` reproduces the paper's assumed FDI).
 //
-// Residuals, each normalised by its threshold (|r| / threshold, 1 at the threshold):
-//   - heave: the heave sensor's z, dz against the sliding-mode observer's estimate, which the
-//     observer builds from the other sensors (never y17, y18). A heave fault moves it, and so
-//     does a fault of a sensor the observer reads (wheels, load cells, pitch, roll): alone it
-//     detects those but cannot tell them from a heave fault.
-//   - spool_fr .. spool_rl: each LVDT's z_v against the spool model driven by the input that
-//     the loop applied, z_v' = (u - z_v) / tau, discretised exactly over the sample and held
-//     within the stroke. It reads no other sensor, so it isolates its own LVDT. A fault that
-//     makes the reading equal to what the model predicts (a stuck LVDT on a spool at rest) is
-//     not seen until the spool moves.
-// Evaluation: a residual alarms after hold_samples samples in a row above 1, and clears after
-// clear_samples in a row below clear_fraction (hysteresis). Nothing alarms before arm_after_s:
-// the observer converges from its initial estimate and the cascade engages in that time.
+// The models, all built on the plant's own functions (model/plant.hpp), so that they and the
+// plant cannot drift apart; each advances once per sample from t_{k-1} to t_k:
+//   - body model: the six body states (z, dz, theta, dtheta, phi, dphi) integrated from the
+//     wheel sensors and the load cells alone (explicit trapezoid, Heun), with the actuators'
+//     mode and condition of the sample. The body's modes are damped springs, so the model
+//     forgets its start; it starts at the first reading, taken as healthy. It reads no body
+//     sensor: the heave, pitch and roll residuals see their own sensor and the corners'.
+//   - spool model: z_v' = (u - z_v) / tau driven by the input the loop applied, exact over
+//     the sample and held within the stroke (a stuck spool, ground truth of the actuator
+//     faults, stays or goes to its target as the plant's does). It reads no sensor.
+//   - pressure model: each corner's load pressure integrated from the spool model and the
+//     relative velocity, the body model's at that corner less the wheel sensor's (no body
+//     sensor), in four linearly implicit Euler substeps per sample (the pressure equation is
+//     stiff near Ps), pulled towards the load cell with time constant pressure_correction_s
+//     while the load cell's residual is quiet and left free while it alarms, so that an offset
+//     stays visible.
 //
-// Isolation: an alarming spool residual isolates its LVDT, an alarming load-cell residual its
-// load cell; an alarming heave residual isolates the heave sensor once it has lasted
-// heave_isolation_samples with no load-cell alarm (a load-cell fault also moves it). Knows nothing
-// of DDS or SUNDIALS; allocates nothing per sample.
+// Residuals, each normalised by its threshold times threshold_scale (1 at the threshold):
+//   heave, pitch, roll:   the sensor's two states against the body model's (largest ratio);
+//   spool_fr .. spool_rl: each LVDT against the spool model;
+//   force_fr .. force_rl: each load cell against its pressure model.
+// Which sensor faults move which residuals (README, "Fault detection"), single faults:
+//   heave, pitch, roll:   their own residual only;
+//   spool_ij:             spool_ij only;
+//   wheel_ij, force_ij:   force_ij at once (the wheel through the relative velocity), then,
+//                         through the body model they drive, the body residuals and the
+//                         other corners' load-cell residuals.
+// A wheel sensor and the load cell of the same corner enter every relation the measurements
+// offer together (the road is unknown, so the wheel's own equation gives none): they are
+// detectable and isolable to their corner, not from each other. The other 7 sensors are
+// isolable.
+//
+// Evaluation: a residual alarms after hold_samples samples in a row above 1, and clears after
+// clear_samples in a row below clear_fraction (hysteresis). Nothing alarms before arm_after_s
+// (the controller engages and the heave observer converges in that time).
+// Isolation: an alarming spool residual isolates its LVDT at once. The others are read as a
+// pattern, the union of the residuals that alarmed since the episode's first alarm, once it
+// has lasted isolation_samples: any load-cell residual in it points to a corner (its wheel
+// sensor and load cell, both kCandidate): the corner where the body model has left the body
+// sensors furthest (a wrong force at a corner moves the body most there), or, while that is
+// unclear, the load cell that alarmed first; else exactly one body residual isolates its
+// sensor; else the fault is detected and not isolated yet. The decision holds for the
+// episode (a single fault), which ends when every alarm of it has cleared. Knows nothing of
+// DDS or SUNDIALS; allocates nothing per sample.
 #include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
 
-#include "suspftc/estimation/heave_observer.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/model/plant.hpp"
 
 namespace suspftc {
 
 struct FdiConfig {
-  double arm_after_s = 0.5;         // [suggested]: observer settling + engagement
-  double heave_threshold_m = 1e-3;  // README, "Fault detection": margins measured
+  double arm_after_s = 0.5;  // [suggested]: engagement and observer convergence
+  // Thresholds (README, "Fault detection": the margins measured against them).
+  double heave_threshold_m = 1e-3;
   double heave_rate_threshold_m_s = 1e-2;
+  double pitch_threshold_rad = 1e-3;
+  double pitch_rate_threshold_rad_s = 1e-2;
+  double roll_threshold_rad = 1e-3;
+  double roll_rate_threshold_rad_s = 1e-2;
   double spool_threshold_m = 1e-4;  // 1 % of the spool travel
   double force_threshold_pa = 2e5;  // 2 % of Ps
-  int hold_samples = 5;             // 0.5 ms at 10 kHz
-  // The heave residual also moves under a load-cell fault, and sooner than the load cell's
-  // own residual (1.6 ms for the paper's breakdown): the heave sensor is isolated only after
-  // its alarm has lasted this long with no load-cell alarm.
-  int heave_isolation_samples = 20;  // 2 ms
-  // A load cell's residual only sees its fault while the valve moves oil: 0.5 s below
+  // Every threshold times this: one knob to trade detection against false alarms (the ROC).
+  double threshold_scale = 1.0;
+  // The pressure model's pull towards a quiet load cell [s]: it bounds the model's drift
+  // (the closed valve integrates the velocity into pressure at alpha S = 1.5e10 Pa/(m/s)/s).
+  double pressure_correction_s = 0.05;
+  int hold_samples = 5;        // 0.5 ms at 10 kHz
+  int isolation_samples = 20;  // 2 ms: the pattern the isolation reads
+  // A load cell's residual only sees some faults while the valve moves oil: 0.5 s below
   // clear_fraction before an alarm clears keeps an isolated fault isolated between strokes.
   int clear_samples = 5000;
   double clear_fraction = 0.5;
@@ -51,65 +84,97 @@ struct FdiConfig {
 
 void validate(const FdiConfig& config);  // throws std::invalid_argument naming the field
 
-inline constexpr int kNumResiduals = 9;
-// The sensor each residual watches (and isolates); a residual is named after its sensor and
-// indexed by its place here (heave first, then the LVDTs, then the load cells).
+inline constexpr int kNumResiduals = 11;
+// The sensor each residual watches; a residual is named after its sensor and indexed by its
+// place here (body first, then the LVDTs, then the load cells).
 inline constexpr std::array<SensorId, kNumResiduals> kResidualSensor = {
-    SensorId::kHeave,   SensorId::kSpoolFr, SensorId::kSpoolFl,
-    SensorId::kSpoolRr, SensorId::kSpoolRl, SensorId::kForceFr,
+    SensorId::kHeave,   SensorId::kPitch,   SensorId::kRoll,    SensorId::kSpoolFr,
+    SensorId::kSpoolFl, SensorId::kSpoolRr, SensorId::kSpoolRl, SensorId::kForceFr,
     SensorId::kForceFl, SensorId::kForceRr, SensorId::kForceRl};
+inline constexpr int kFirstSpoolResidual = 3;
+inline constexpr int kFirstForceResidual = 7;
 inline constexpr std::array<std::string_view, kNumResiduals> kResidualNames = [] {
   std::array<std::string_view, kNumResiduals> names{};
   for (int r = 0; r < kNumResiduals; ++r)
     names[r] = kSensorNames[static_cast<int>(kResidualSensor[r])];
   return names;
 }();
-// The residual that watches `sensor`, or -1 when none does.
+// The residual that watches `sensor`, or -1 when none does (the wheel sensors).
 constexpr int residual_index(SensorId sensor) {
   for (int r = 0; r < kNumResiduals; ++r)
     if (kResidualSensor[r] == sensor) return r;
   return -1;
 }
 
+// What the detector holds of each sensor (FdiStatus::isolated).
+inline constexpr std::uint8_t kIsolated = 1;   // this sensor is the faulty one
+inline constexpr std::uint8_t kCandidate = 2;  // this sensor or the other one of its corner
+
 struct FdiStatus {
-  std::array<double, kNumResiduals> residual{};  // |r| / threshold
+  std::array<double, kNumResiduals> residual{};  // |r| / (threshold * threshold_scale)
   std::uint16_t alarms = 0;                      // bit r: residual r in alarm
-  FaultMask isolated{};  // the sensors held faulty (non-zero entry), for the supervisor
+  // Per sensor: 0, kIsolated or kCandidate (non-zero: held faulty, for the supervisor).
+  FaultMask isolated{};
   bool operator==(const FdiStatus&) const = default;
 };
 // "none", or the alarming residuals joined by ';' ("heave;spool_rr").
 std::string describe_alarms(std::uint16_t alarms);
+// The detector's view per sensor, the CSV's `fdi` column: "none", or entries
+// "sensor:isolated", "sensor:candidate" (one of a corner's pair) and "sensor:alarm" (its
+// residual alarms, not isolated) joined by ';'.
+std::string describe(const FdiStatus& status);
+// The isolations alone: "none", "heave", "wheel_fr|force_fr" (a corner's candidates).
+std::string describe_isolated(const FaultMask& isolated);
+
+// The models' current values, for the supervisor's substitutions: a sensor that is isolated
+// is replaced by what the models say it should read.
+struct FdiEstimates {
+  double z_m = 0.0, dz_m_s = 0.0, theta_rad = 0.0, dtheta_rad_s = 0.0, phi_rad = 0.0,
+         dphi_rad_s = 0.0;                // the body model
+  Vector4 spool_m = Vector4::Zero();      // the spool model
+  Vector4 pressure_pa = Vector4::Zero();  // the pressure model
+};
 
 class FaultDetector {
  public:
   FaultDetector(const Plant& plant, const FdiConfig& config);  // keeps a reference to plant
 
-  // The spool model starts at y's spool readings (the start is taken as healthy).
+  // Every model starts at y (the start is taken as healthy).
   void reset(const State& y);
-  // Sample k at t_k: y the readings (faulted, clipped), est the observer's estimate at t_k,
-  // held the input that acted over [t_{k-1}, t_k) (ignored at the first sample).
-  const FdiStatus& update(double t_s, const State& y, const HeaveEstimate& est,
-                          const PlantInput& held, double dt_s);
+  // Sample k at t_k: y the readings (faulted, clipped), held the input that acted over
+  // [t_{k-1}, t_k) (its servo input, mode and actuator conditions; ignored at the first
+  // sample), dt_s the sample period.
+  const FdiStatus& update(double t_s, const State& y, const PlantInput& held, double dt_s);
   const FdiStatus& status() const { return status_; }
+  const FdiEstimates& estimates() const { return est_; }
   const FdiConfig& config() const { return config_; }
+  // The threshold of residual r's first and (body residuals) second state, unscaled.
+  std::array<double, 2> thresholds(int r) const;
 
  private:
+  void advance_models(const State& y, const PlantInput& held, double dt_s);
+  void isolate(const State& y);
+  int decide(const State& y) const;  // the residual the episode's pattern points to, or -1
+  int faulty_corner(const State& y, unsigned force_alarms) const;
+
   const Plant& plant_;
   FdiConfig config_;
   FdiStatus status_;
-  Vector4 spool_model_m_ = Vector4::Zero();
-  // The previous sample's load-cell readings, spool model and relative velocities: the start
-  // of the one-step prediction of each load pressure.
-  Vector4 last_pressure_pa_ = Vector4::Zero();
-  Vector4 last_spool_m_ = Vector4::Zero();
-  Vector4 last_relative_velocity_m_s_ = Vector4::Zero();
+  FdiEstimates est_;
+  State last_y_ = State::Zero();                          // the previous reading
+  Vector4 last_relative_velocity_m_s_ = Vector4::Zero();  // from it
   bool started_ = false;
   std::array<int, kNumResiduals> above_{};  // consecutive samples above 1
   std::array<int, kNumResiduals> below_{};  // consecutive samples below clear_fraction
-  int heave_unexplained_ = 0;
-  double decay_dt_s_ = 0.0, spool_decay_ = 1.0,
-         bypass_decay_ =
-             1.0;  // exp(-dt / tau)  // consecutive samples of a heave alarm and no load-cell alarm
+  std::uint16_t pattern_ = 0;               // residuals alarmed in this episode
+  std::uint16_t first_ = 0;                 // those that alarmed at its first sample
+  int episode_samples_ = 0;                 // samples since the episode's first alarm
+  int decision_ = -1;                       // the residual isolated for the episode, or -1
+  double decay_dt_s_ = 0.0, spool_decay_ = 1.0, bypass_decay_ = 1.0;  // exp(-dt / tau)
+  static constexpr int kPressureSubsteps = 2;
+  std::array<double, kPressureSubsteps> substep_decay_{};  // at each substep's middle
+  double half_decay_ = 1.0;                                // at the sample's middle
+  double h_stroke_m_ = 0.0;
 };
 
 }  // namespace suspftc

@@ -1,11 +1,18 @@
 #pragma once
 // The fault-tolerance supervisor (paper §V). The paper assumes an FDI module that has isolated
-// the fault after "a sufficient delay"; here the supervisor is told which sensors are faulty
-// (the fault model's ground truth) and acts detection_delay_s after each fault began:
-//   - a heave-sensor fault is compensated: z, dz in the controller's input are replaced by the
-//     sliding-mode observer's estimate, as long as every sensor the observer reads is healthy;
-//   - any other sensor fault has no observer and is declared critical (the paper's front-right
-//     load cell): the controller keeps the faulty reading and the status says so;
+// the fault after "a sufficient delay"; here the supervisor is told which sensors are faulty,
+// by the fault detector (estimation/fault_detector.hpp) or by the fault model's ground truth
+// detection_delay_s after each fault began, and compensates every sensor whose states the
+// others can rebuild:
+//   - heave: z, dz in the controller's input are replaced by the sliding-mode observer's
+//     estimate (the paper's), as long as every sensor the observer reads is healthy;
+//   - pitch, roll: the angle and its rate are replaced by the detector's body model, which
+//     integrates the body from the wheel sensors and load cells, as long as those are healthy;
+//   - spool LVDTs: z_v is replaced by the spool model driven by the applied input;
+//   - a wheel sensor or a load cell cannot be rebuilt (the wheel's equation needs the unknown
+//     road; the detector cannot tell a corner's two apart) and is declared critical (the
+//     paper's front-right load cell): the controller keeps the faulty reading, the status
+//     says so;
 //   - an actuator fault (faults/actuator_faults.hpp), ground truth with either source (no
 //     residual isolates an actuator yet), acted on detection_delay_s after it began: a stuck
 //     spool or a bypass takes the actuator out of layer 1's allocation and the others carry
@@ -42,15 +49,17 @@ enum class FtcAction : std::uint8_t {
   kHeaveObserver,  // z, dz replaced by the estimate
   kCritical,       // an isolated fault that no observer covers
   kReallocated,    // no sensor action; an actuator fault is handled by the allocation
+  kCompensated,    // sensors other than (or besides) heave replaced by their estimates
 };
-inline constexpr int kNumFtcActions = 5;
+inline constexpr int kNumFtcActions = 6;
 inline constexpr std::array<std::string_view, kNumFtcActions> kFtcActionNames = {
-    "off", "nominal", "heave->observer", "critical", "reallocated"};
+    "off", "nominal", "heave->observer", "critical", "reallocated", "compensated"};
 std::string_view to_string(FtcAction action);
 
 struct FtcStatus {
   FtcAction action = FtcAction::kOff;
-  bool heave_substituted = false;
+  bool heave_substituted = false;      // bit heave of `substituted`, kept for the wire
+  std::uint16_t substituted = 0;       // bit s = SensorId s replaced by its estimate
   std::uint16_t critical_sensors = 0;  // bit s = SensorId s is isolated and uncompensated
   // Bit c = corner c (fr, fl, rr, rl): its actuator is lost (stuck, bypassed) and its share
   // reallocated over the others; its actuator is derated (kept, with its known fault).
@@ -58,8 +67,9 @@ struct FtcStatus {
   std::uint8_t actuators_derated = 0;
   bool operator==(const FtcStatus&) const = default;
 };
-// "off", "nominal", "heave->observer", "critical:force_fr", "actuator_rr->reallocated",
-// "actuator_fl->derated", joined by ';' when several act.
+// "off", "nominal", "heave->observer", "pitch->estimate", "spool_rr->model",
+// "critical:force_fr", "actuator_rr->reallocated", "actuator_fl->derated", joined by ';' when
+// several act.
 std::string describe(const FtcStatus& status);
 
 class FtcSupervisor {

@@ -40,7 +40,8 @@ class CsvRecorder final : public Recorder {
   ActuatorFaultMask last_actuator_faults_{};
   FtcStatus last_ftc_;
   SaturationMask last_saturated_ = 0;
-  std::string faults_text_, ftc_text_, saturated_text_;
+  FdiStatus last_fdi_;
+  std::string faults_text_, ftc_text_, saturated_text_, fdi_text_;
 };
 
 }  // namespace suspftc

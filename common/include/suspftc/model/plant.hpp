@@ -101,6 +101,35 @@ class Plant {
     return dp;
   }
 
+  // The same rate and its slope d(rate)/dP [1/s], from one square root (the fault detector's
+  // pressure model steps it linearly implicitly): -beta - gamma |z_v| / (2 sqrt|Ps' - sgn P|)
+  // less the relief gain beyond the setting. At |Ps' - sgn P| = 0 the slope is -infinity;
+  // it is returned as at 1 Pa from there. The rate is pressure_rate_pa_s's to the bit.
+  struct PressureRate {
+    double rate_pa_s, slope_per_s;
+  };
+  PressureRate pressure_rate_and_slope(double pressure_pa, double spool_m,
+                                       double relative_velocity_m_s,
+                                       const ActuatorCondition& condition) const {
+    const HydraulicParams& h = params_.hydraulic;
+    const double sgn = spool_m > 0.0 ? 1.0 : (spool_m < 0.0 ? -1.0 : 0.0);
+    const double beta = h.leakage_beta_per_s + condition.added_leakage_per_s;
+    const double gamma = h.flow_gamma * condition.flow_gain_scale;
+    const double supply = h.supply_pressure_pa * condition.supply_scale;
+    const double drop = supply - sgn * pressure_pa;
+    const double root = std::sqrt(std::abs(drop));
+    PressureRate r;
+    r.rate_pa_s = -beta * pressure_pa - h.alpha_n_m5 * h.piston_area_m2 * relative_velocity_m_s +
+                  gamma * spool_m * std::copysign(root, drop);
+    r.slope_per_s = -beta - gamma * std::abs(spool_m) / (2.0 * std::max(root, 1.0));
+    const double excess = std::abs(pressure_pa) - relief_pressure_pa_;
+    if (excess > 0.0) {
+      r.rate_pa_s -= h.relief_flow_gain_per_s * std::copysign(excess, pressure_pa);
+      r.slope_per_s -= h.relief_flow_gain_per_s;
+    }
+    return r;
+  }
+
   // Upward force on the body at each corner [N]:
   //   F_ij = -k_s (z_s - z_u) - c_s (dz_s - dz_u) + S P_ij   (the S P term only when engaged).
   Vector4 body_forces_n(const BodyPose& body, const Vector4& unsprung_height_m,

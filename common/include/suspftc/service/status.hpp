@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "suspftc/estimation/fault_detector.hpp"
 #include "suspftc/estimation/ftc_supervisor.hpp"
 #include "suspftc/service/commands.hpp"
 #include "suspftc/sim/simulation.hpp"
@@ -69,6 +70,7 @@ struct ServerStatus {
   ActuatorFaultMask actuator_faults{};  // at the last sample
   FtcAction ftc_action = FtcAction::kOff;
   FtcSource ftc_source = FtcSource::kTruth;  // where the supervisor learns of sensor faults
+  FdiStatus fdi;  // the detector at the last sample: residuals / thresholds, alarms, isolations
   // Realtime pacing, counted at the published samples: more than one publish period after
   // their deadline (overruns), and after it at all (late samples).
   std::uint64_t overruns = 0;

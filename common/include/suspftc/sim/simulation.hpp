@@ -44,6 +44,9 @@ struct Sample {
   ActuatorFaultMask actuator_faults{};  // faults acting on the actuators on [t_k, t_k+1)
   FtcStatus ftc;                        // what the supervisor did at t_k
   FdiStatus fdi;                        // the detector's residuals and alarms at t_k
+  // What the controller reads at t_k: y with each sensor the supervisor substitutes
+  // (ftc.substituted) replaced by its rebuild. An external controller is handed this.
+  State y_ctrl = State::Zero();
   // Sensors whose reading in y sits at a limit of their range (bit s = SensorId s).
   SaturationMask saturated_sensors = 0;
 };
@@ -58,7 +61,7 @@ struct SimEvent {
     kFallback,
     kInputHeld,        // a controller's output was not finite: refused, the last input held
     kExternalClipped,  // an external command beyond the actuator: clipped (once per takeover)
-    kFdiChanged,       // the detector's alarms changed
+    kFdiChanged,       // the detector's alarms or isolations changed
     kActuatorFaultStarted,
     kActuatorFaultEnded,
   };
@@ -69,8 +72,9 @@ struct SimEvent {
   SensorId sensor;           // kFault*: which sensor
   std::uint8_t kinds;        // kFault*: FaultKind bits (kActuatorFault*: ActuatorFaultKind)
   FtcStatus ftc;             // kFtcChanged: the new status
-  std::uint16_t alarms = 0;  // kFdiChanged: the ResidualId bits in alarm
+  std::uint16_t alarms = 0;  // kFdiChanged: the residual bits in alarm
   ActuatorId actuator = ActuatorId::kFr;  // kActuatorFault*: which actuator
+  FaultMask isolated{};                   // kFdiChanged: the detector's isolations
 };
 std::string describe(const SimEvent& event);
 
@@ -184,7 +188,7 @@ class Simulation {
   FaultDetector detector_;
   FaultMask last_faults_{};
   FtcStatus last_ftc_;
-  std::uint16_t last_fdi_alarms_ = 0;
+  FdiStatus last_fdi_;  // its alarms and isolations, for the events
   std::array<SimEvent, 48> events_{};
   std::size_t num_events_ = 0;
   void note(const SimEvent& e) {
