@@ -103,8 +103,12 @@ Decoded<Command> ftc_command(std::string_view state, std::optional<double> delay
   if (delay_s && !(std::isfinite(*delay_s) && *delay_s >= 0)) {
     return Malformed{fmt::format("--delay = {}: expected a detection delay >= 0 s", *delay_s)};
   }
+  // On, the supervisor acts on the fault detector unless told otherwise (issue 17); off, the
+  // source stays as it is.
   std::optional<FtcSource> ftc_source;
-  if (source == "truth") {
+  if (source.empty() && state == "on") {
+    ftc_source = FtcSource::kDetector;
+  } else if (source == "truth") {
     ftc_source = FtcSource::kTruth;
   } else if (source == "detector") {
     ftc_source = FtcSource::kDetector;

@@ -7,6 +7,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -157,7 +158,19 @@ std::string VehicleView::frame(int cols) {
   }
   if (last) {
     const Sample& s = *last;
-    screen += fmt::format("faults: {}\n\n", describe_faults(s.faults, s.actuator_faults));
+    screen += fmt::format("faults: {}\n", describe_faults(s.faults, s.actuator_faults));
+    // The detector: what it holds, and each residual against its threshold (1 = at it), a
+    // gauge of up to 1 and '*' for one in alarm.
+    screen +=
+        fmt::format("fault detector: {}   supervisor: {}\n", describe(s.fdi), describe(s.ftc));
+    for (int r = 0; r < kNumResiduals; ++r) {
+      const double v = s.fdi.residual[r];
+      const int filled = std::isfinite(v) ? static_cast<int>(std::clamp(v, 0.0, 1.0) * 10.0) : 10;
+      screen += fmt::format(" {:<9}{:>9.2g}{} [{}{}]{}", kResidualNames[r], v,
+                            (s.fdi.alarms & (1u << r)) ? "*" : " ", std::string(filled, '#'),
+                            std::string(10 - filled, '.'), r % 3 == 2 ? "\n" : "  ");
+    }
+    screen += "\n\n";
     screen += "BODY             true         measured     estimate\n";
     const char* body[] = {"z      [m]",     "dz     [m/s]", "theta  [rad]",
                           "dtheta [rad/s]", "phi    [rad]", "dphi   [rad/s]"};

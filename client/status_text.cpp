@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "susp.hpp"
 #include "suspftc/util/json.hpp"
@@ -12,26 +13,50 @@ namespace {
 bool by_vehicle_id(const ServerStatus& a, const ServerStatus& b) {
   return a.vehicle_id < b.vehicle_id;
 }
+
+// The detector's residuals against their thresholds (|r| / threshold, 1 at it), a residual in
+// alarm marked '*': "heave 0.0001, pitch 0.0002, ..., spool_rr 170*, ...".
+std::string residuals_text(const FdiStatus& f) {
+  std::string out;
+  for (int r = 0; r < kNumResiduals; ++r) {
+    out += fmt::format("{}{} {:.2g}{}", r ? ", " : "", kResidualNames[r], f.residual[r],
+                       (f.alarms & (1u << r)) ? "*" : "");
+  }
+  return out;
+}
+
+// {"heave": 0.0001, ...}; a residual that is no number is null.
+std::string residuals_json(const FdiStatus& f) {
+  std::string out = "{";
+  for (int r = 0; r < kNumResiduals; ++r) {
+    const double v = f.residual[r];
+    out += fmt::format("{}\"{}\": {}", r ? ", " : "", kResidualNames[r],
+                       std::isfinite(v) ? fmt::format("{}", v) : "null");
+  }
+  return out + "}";
+}
 }  // namespace
 
 std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}, "fdi": "{}", "fdi_alarms": "{}", "residuals": {}}})",
         json_escape(s.vehicle_id), to_string(s.pace), s.rtf_target, s.rtf_measured,
         s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, t, s.sample_period_s,
         to_string(s.mode), s.ftc_enabled ? "true" : "false", to_string(s.ftc_source),
         s.detection_delay_s, to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults),
         s.overruns, s.late_samples, s.solver_steps, s.solver_failures, s.commands_accepted,
         s.commands_rejected, s.controller_fallbacks, s.watchdog_trips, s.external_controller,
-        s.state_readers, s.server.host, s.server.pid, s.server.claimed_unix_ns);
+        s.state_readers, s.server.host, s.server.pid, s.server.claimed_unix_ns, describe(s.fdi),
+        describe_alarms(s.fdi.alarms), residuals_json(s.fdi));
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
       "  pace {}{}, measured RTF {:.2f}; overruns {}, late samples {}\n"
       "  mode {}{}; ftc {} (source {}, delay {} s): {}\n"
       "  faults: {}\n"
+      "  fault detector: {}; |r| / threshold: {}\n"
       "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; controller "
       "fallbacks {} (watchdog {})\n"
       "  server: {}\n",
@@ -41,9 +66,9 @@ std::string status_text(const ServerStatus& s, bool json) {
       s.late_samples, to_string(s.mode),
       s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
       s.ftc_enabled ? "on" : "off", to_string(s.ftc_source), s.detection_delay_s,
-      to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults), s.solver_steps,
-      s.solver_failures, s.commands_accepted, s.commands_rejected, s.controller_fallbacks,
-      s.watchdog_trips, describe(s.server));
+      to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults), describe(s.fdi),
+      residuals_text(s.fdi), s.solver_steps, s.solver_failures, s.commands_accepted,
+      s.commands_rejected, s.controller_fallbacks, s.watchdog_trips, describe(s.server));
 }
 
 std::vector<std::string> fleet_lines(std::vector<ServerStatus> all) {

@@ -141,9 +141,9 @@ int main(int argc, char** argv) {
   ftc->add_option("--delay", delay, "detection delay [s]")->check(CLI::NonNegativeNumber);
   std::string ftc_source;
   ftc->add_option("--source", ftc_source,
-                  "where the supervisor learns of sensor faults: truth (the fault model, after "
-                  "--delay) or detector (the fault detector's isolations); default: keep the "
-                  "current one (the scenario's ftc.source)")
+                  "where the supervisor learns of sensor faults: detector (the fault detector's "
+                  "isolations, the default with 'on') or truth (the fault model, after --delay: "
+                  "the paper's assumed FDI)")
       ->check(CLI::IsMember({"truth", "detector"}));
   std::string pace_name;
   std::optional<double> rtf;

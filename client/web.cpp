@@ -50,6 +50,17 @@ extern "C" void on_web_signal(int) {
 std::string num(double v) {
   return std::isfinite(v) ? fmt::format("{}", v) : "null";
 }
+// The detector's residuals against their thresholds, as the page shows them:
+// ["heave 1.2e-05", ..., "spool_rr 170*"] ('*': in alarm).
+std::string residuals(const FdiStatus& f) {
+  std::string out = "[";
+  for (int r = 0; r < kNumResiduals; ++r) {
+    out += fmt::format("{}\"{} {:.2g}{}\"", r ? "," : "", kResidualNames[r], f.residual[r],
+                       (f.alarms & (1u << r)) ? "*" : "");
+  }
+  return out + "]";
+}
+
 template <typename V>
 std::string nums(const V& v, int n) {
   std::string out = "[";
@@ -254,12 +265,13 @@ class Hub {
       j += fmt::format(
           R"(, "state": {{"step": {}, "t": {}, "ts": {}, "mode": {}, "accel": [{},{},{}], )"
           R"("force": {}, "demand": {}, "faults": {}, "ftc": {}, "heave_substituted": {}, )"
-          R"("estimate": [{},{}], "residuals": null}})",
+          R"("estimate": [{},{}], "fdi": {}, "fdi_alarms": {}, "residuals": {}}})",
           s.step, str(sample_instant(s.step, ts)), num(ts), str(to_string(s.mode)),
           num(s.accel.heave_m_s2), num(s.accel.pitch_rad_s2), num(s.accel.roll_rad_s2),
           nums(s.actuator_force_n, 4), nums(s.desired_force_n, 4),
           str(describe_faults(s.faults, s.actuator_faults)), str(describe(s.ftc)),
-          s.ftc.heave_substituted, num(s.estimate.z_m), num(s.estimate.zd_m_s));
+          s.ftc.heave_substituted, num(s.estimate.z_m), num(s.estimate.zd_m_s),
+          str(describe(s.fdi)), s.fdi.alarms != 0, residuals(s.fdi));
     } else {
       j += R"(, "state": null)";
     }

@@ -78,7 +78,8 @@ steps=(
   "heave-fault|heave sensor breakdown at 0.5 s, no compensation (Fig. 6)|$scen/active.yaml|inject --sensor heave --kind breakdown --at 0.5"
   "force-fault|front-right load cell breakdown at 0.5 s (Fig. 7)|$scen/active.yaml|inject --sensor force_fr --kind breakdown --at 0.5"
   "observer|observer from a 0.05 m / 0.5 m/s initial error (Fig. 8)|$scen/observer.yaml|"
-  "heave-fault-ftc|heave breakdown at 0.5 s with fault tolerance on (Fig. 9)|$scen/active.yaml|ftc on;inject --sensor heave --kind breakdown --at 0.5"
+  "heave-fault-ftc|heave breakdown at 0.5 s with fault tolerance on, told by ground truth as the paper assumes (Fig. 9)|$scen/active.yaml|ftc on --source truth;inject --sensor heave --kind breakdown --at 0.5"
+  "heave-fault-fdi|the same with fault tolerance acting on the fault detector alone (Fig. 9's twin)|$scen/active.yaml|ftc on --source detector;inject --sensor heave --kind breakdown --at 0.5"
 )
 n=${#steps[@]}
 i=0

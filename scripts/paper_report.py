@@ -18,10 +18,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-RUNS = ["passive", "active", "heave-fault", "force-fault", "observer", "heave-fault-ftc"]
+RUNS = ["passive", "active", "heave-fault", "force-fault", "observer", "heave-fault-ftc",
+        "heave-fault-fdi"]
 
 
-TEXT_COLUMNS = {"mode", "faults", "ftc", "saturated"}
+TEXT_COLUMNS = {"mode", "faults", "ftc", "saturated", "fdi"}
 
 
 def load(path):
@@ -30,6 +31,20 @@ def load(path):
     numeric = [i for i, name in enumerate(header) if name not in TEXT_COLUMNS]
     data = np.genfromtxt(path, delimiter=",", skip_header=1, comments="#", dtype=float, usecols=numeric)
     return {header[i]: data[:, k] for k, i in enumerate(numeric)}
+
+
+def text_column(path, name):
+    """One text column of a recording as (t, text) pairs."""
+    out = []
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        kt, k = header.index("t"), header.index(name)
+        for line in f:
+            if line.startswith("#"):
+                continue
+            fields = line.rstrip("\n").split(",")
+            out.append((float(fields[kt]), fields[k]))
+    return out
 
 
 def saturated_rows(path):
@@ -91,7 +106,7 @@ def main():
             gap_lines = [l.strip() for l in f if l.startswith("# gap")]
         if gap_lines != ["# gaps: none"]:
             sys.exit(f"paper_report: {path}: the recording has gaps: {gap_lines}")
-    P, A, H, F, O, C = (runs[n] for n in RUNS)
+    P, A, H, F, O, C, D = (runs[n] for n in RUNS)
     os.makedirs(a.out, exist_ok=True)
     claims, tables = [], []
 
@@ -213,6 +228,45 @@ def main():
               [(A, "zdd", "--", "Fault free active suspension"), (H, "zdd", ":", "Active suspension with fault without FTCS"),
                (C, "zdd", "-", "Active suspension with fault with FTCS", 0.8)], (-15, 15), legend_loc="upper right")
 
+    # Fig. 9's twin: the same fault, fault tolerance acting on the fault detector alone (no
+    # ground truth): when it isolated the heave sensor, what else it ever isolated, and RMS zdd.
+    fdi = text_column(os.path.join(a.csv, "heave-fault-fdi.csv"), "fdi")
+    isolated_at = next((t for t, v in fdi if t >= 0.5 - 1e-9 and "heave:isolated" in v), float("nan"))
+    early = [t for t, v in fdi if t < 0.5 - 1e-9 and v != "none"]
+    others = sorted({e.split(":")[0] for _, v in fdi if v != "none" for e in v.split(";")} - {"heave"})
+    delay_ms = 1e3 * (isolated_at - 0.5)
+    claim("Fig. 9 twin", "the detector isolates the heave breakdown within 20 ms of the onset (the 1 kHz record's "
+          "first row showing it)", delay_ms, "<= 20 ms", delay_ms <= 20)
+    claim("Fig. 9 twin", "no detector alarm before the fault, nothing but the heave sensor ever isolated",
+          len(early) + len(others), "0", not early and not others)
+    rd = rms(window(D, "zdd", 1, 4)) / ff
+    claim("Fig. 9 twin", "with FTC on the detector, RMS heave acceleration (1-4 s) within 10 % of fault-free", rd,
+          "0.9 .. 1.1", abs(rd - 1) <= 0.1)
+    rows = [("ground truth (Fig. 9)", "-", rms(window(C, "zdd", 1, 4)), rms(window(C, "zdd", 1, 4)) / ff),
+            ("fault detector", delay_ms, rms(window(D, "zdd", 1, 4)), rd)]
+    tables.append(("Fig. 9's twin: the supervisor told by the fault detector instead of ground truth",
+                   ["source", "isolation delay (ms, 1 kHz record)", "RMS zdd 1-4 s (m/s²)", "RMS / fault-free"], rows))
+    fig, ax = plt.subplots(2, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    ax[0].plot(A["t"], A["zdd"], "--", label="Fault free active suspension")
+    ax[0].plot(H["t"], H["zdd"], ":", label="With fault, without FTCS")
+    ax[0].plot(D["t"], D["zdd"], "-", alpha=0.8, label="With fault, FTCS on the fault detector")
+    ax[0].set_ylabel("Heave acceleration (m/s²)")
+    ax[0].set_ylim(-15, 15)
+    ax[0].legend(loc="upper right")
+    ax[0].grid(alpha=0.3)
+    ax[1].semilogy(D["t"], np.maximum(D["r_heave"], 1e-7), "-", label="heave residual / threshold")
+    ax[1].axhline(1.0, color="k", lw=0.8, label="threshold")
+    ax[1].axvline(isolated_at, color="r", lw=0.8, ls="--", label=f"isolated at {isolated_at:.3f} s")
+    ax[1].set_ylabel("|r| / threshold")
+    ax[1].set_xlabel("Time (s)")
+    ax[1].set_xlim(0, 4)
+    ax[1].legend(loc="lower right")
+    ax[1].grid(alpha=0.3)
+    fig.suptitle("Fig. 9's twin: compensation acting on the fault detector")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig9-detector.png"), dpi=110)
+    plt.close(fig)
+
     # Sensor ranges: no reading of the paper's runs reaches a limit, so the clipping to the
     # ranges changes none of the figures above.
     rows = [(name, "no column" if n is None else n) for name, n in saturated.items()]
@@ -233,7 +287,7 @@ def main():
              "Chamseddine, Noura, Ouladsine, *Sensor fault-tolerant control for active suspension using sliding mode "
              "techniques*. Each run below went through the real service: `suspd` on loopback DDS, recorded by "
              "`susp record` at 1 kHz, faults injected by `susp inject` at t = 0.5 s, fault tolerance switched on by "
-             "`susp ftc on`. Every number is computed from those CSVs (`csv/`) by `scripts/paper_report.py`; "
+             "`susp ftc on --source truth` (the paper's assumed FDI; Fig. 9's twin: `--source detector`). Every number is computed from those CSVs (`csv/`) by `scripts/paper_report.py`; "
              "regenerate everything with `scripts/demo.sh --out docs/paper`.", "",
              "## Claims", "", "| figure | claim | measured | bound | |", "|---|---|---|---|---|"]
     for c in claims:
@@ -245,6 +299,7 @@ def main():
     lines += ["", "## Figures", ""]
     for k in range(4, 10):
         lines += [f"![Fig. {k}](fig{k}.png)", ""]
+    lines += ["![Fig. 9's twin: the fault detector](fig9-detector.png)", ""]
     with open(os.path.join(a.out, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(a.out, "claims.json"), "w") as f:

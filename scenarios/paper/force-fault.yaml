@@ -21,5 +21,6 @@ initial_state:
   wheels_on_road: true
 ftc:
   enabled: false
+  source: truth  # when switched on: the paper's assumed FDI, as in heave-fault-ftc.yaml
 events:
   - {at_s: 0.5, fault: {sensor: force_fr, kind: breakdown}}

@@ -21,6 +21,9 @@ initial_state:
   wheels_on_road: true
 ftc:
   enabled: true
+  # The paper assumes an FDI module: the supervisor is told by the fault model (ground truth).
+  # Fig. 9's twin with the fault detector instead: source: detector (docs/paper/report.md).
+  source: truth
   detection_delay_s: 0.0
 events:
   - {at_s: 0.5, fault: {sensor: heave, kind: breakdown}}

@@ -43,7 +43,7 @@ target_link_libraries(test_state_publisher PRIVATE suspd_core)
 # The paper demo's --fast variant through the real service: every figure and table is
 # produced and every claim is met (paper_report.py --require-claims fails otherwise).
 add_test(NAME paper_demo_fast
-  COMMAND bash -c "rm -rf paper_fast && ${PROJECT_SOURCE_DIR}/scripts/paper_demo.sh --fast --no-build --out paper_fast && for f in fig4 fig5 fig6 fig7 fig8 fig9; do test -s paper_fast/$f.png || { echo missing $f.png; exit 1; }; done && for t in 'Fig. 4:' 'Fig. 5:' 'Fig. 6:' 'Fig. 7:' 'Fig. 8:' 'Fig. 9:'; do grep -q \"## $t\" paper_fast/report.md || { echo missing table $t; exit 1; }; done && ! grep -q 'not met' paper_fast/report.md"
+  COMMAND bash -c "rm -rf paper_fast && ${PROJECT_SOURCE_DIR}/scripts/paper_demo.sh --fast --no-build --out paper_fast && for f in fig4 fig5 fig6 fig7 fig8 fig9 fig9-detector; do test -s paper_fast/$f.png || { echo missing $f.png; exit 1; }; done && for t in 'Fig. 4:' 'Fig. 5:' 'Fig. 6:' 'Fig. 7:' 'Fig. 8:' 'Fig. 9:'; do grep -q \"## $t\" paper_fast/report.md || { echo missing table $t; exit 1; }; done && ! grep -q 'not met' paper_fast/report.md"
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(paper_demo_fast PROPERTIES LABELS integration TIMEOUT 300
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=200;PAPER_REPORT_ARGS=--require-claims")

@@ -83,8 +83,9 @@ TEST(Susp, AnLvdtOffsetOf1e308InjectedNowOnTheRunningCarLeavesItRunningWithTheFa
   // Issue 22, as reported: the paper's active car in realtime, then
   // `susp inject --sensor spool_rr --kind offset --value 1e308 --at now`. It was accepted and
   // the vehicle halted (the cascade made a 1e308 servo input of it). Now the LVDT reads the
-  // limit of its range, the sample says so, the supervisor declares it critical, and the car
-  // drives on for a second of sim time with every published value finite.
+  // limit of its range, the sample says so, the fault detector isolates the LVDT and the
+  // supervisor hands the controller the spool model instead, and the car drives on for a
+  // second of sim time with every published value finite.
   const int domain = 191;
   const auto dir = temp_dir("lvdt1e308");
   ChildProcess server(SUSPD_PATH, {"--pace", "realtime", "--domain", std::to_string(domain)},
@@ -119,8 +120,15 @@ TEST(Susp, AnLvdtOffsetOf1e308InjectedNowOnTheRunningCarLeavesItRunningWithTheFa
     ASSERT_EQ(st.y[zv_rr], 0.015) << "step " << st.step;  // the LVDT's range limit
     ASSERT_EQ(st.saturated_sensors, 1u << kSpoolRr) << "step " << st.step;
     ASSERT_NE(st.faults[kSpoolRr], 0) << "step " << st.step;
-    ASSERT_EQ(st.ftc.action, FtcAction::kCritical) << st.step;
-    ASSERT_EQ(st.ftc.critical_sensors, 1u << kSpoolRr) << "step " << st.step;
+    // 'susp ftc on' acts on the detector: the LVDT's residual isolates it at its fifth sample
+    // above the threshold (hold_samples), once the detector is armed (0.5 s, step 5000), and
+    // from then on the controller reads the spool model instead.
+    if (st.step >= std::max<std::uint64_t>(k + 4, 5000)) {
+      ASSERT_EQ(st.ftc.action, FtcAction::kCompensated) << st.step;
+      ASSERT_EQ(st.ftc.substituted, 1u << kSpoolRr) << "step " << st.step;
+      ASSERT_EQ(st.fdi.isolated[kSpoolRr], kIsolated) << "step " << st.step;
+      ASSERT_NE(st.y_ctrl[zv_rr], st.y[zv_rr]) << "step " << st.step;
+    }
     ASSERT_LE(std::abs(st.x[zv_rr]), 0.0121) << "step " << st.step;  // within the end stops
   }
   EXPECT_EQ(seen, last - k) << "the stream ended or had a gap after the fault";
@@ -129,11 +137,14 @@ TEST(Susp, AnLvdtOffsetOf1e308InjectedNowOnTheRunningCarLeavesItRunningWithTheFa
   ASSERT_TRUE(status);
   EXPECT_FALSE(status->halted);
   EXPECT_EQ(status->solver_failures, 0u);
-  EXPECT_EQ(status->ftc_action, FtcAction::kCritical);
+  EXPECT_EQ(status->ftc_action, FtcAction::kCompensated);
+  EXPECT_EQ(status->fdi.isolated[kSpoolRr], kIsolated);
   EXPECT_NE(status->faults[kSpoolRr], 0);
   const auto [rc_status, text_status] = susp(on(domain, {"status"}), dir);
   EXPECT_EQ(rc_status, 0) << text_status;
-  EXPECT_NE(text_status.find("critical"), std::string::npos) << text_status;
+  EXPECT_NE(text_status.find("compensated"), std::string::npos) << text_status;
+  EXPECT_NE(text_status.find("fault detector: spool_rr:isolated"), std::string::npos)
+      << text_status;
   EXPECT_NE(text_status.find("spool_rr:offset"), std::string::npos) << text_status;
   EXPECT_EQ(text_status.find("HALTED"), std::string::npos) << text_status;
 }

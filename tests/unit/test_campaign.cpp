@@ -52,7 +52,7 @@ std::string small_spec() {
   return "name: small\n"
          "base:\n  scenario: " +
          paper("active.yaml") +
-         "\n  set: {duration_s: 0.3}\n"
+         "\n  set: {duration_s: 0.3, ftc.source: truth}\n"
          "window_s: [0.05, end]\n"
          "grid:\n"
          "  sensors: [heave, force_fr]\n"
@@ -337,7 +337,7 @@ TEST_F(Campaign, TheDetectorsRecordIsInEveryRowAndSummarised) {
   // detected and its heave sensor isolated (the detector arms at fdi.arm_after_s, so the
   // spec arms it before the onset); the summary's detection table counts both.
   std::string spec = small_spec();
-  spec.replace(spec.find("{duration_s: 0.3}"), 17, "{duration_s: 0.3, fdi.arm_after_s: 0.05}");
+  spec.replace(spec.find("duration_s: 0.3"), 15, "duration_s: 0.3, fdi.arm_after_s: 0.05");
   const Plan plan = load_campaign(write("small.yaml", spec));
   ASSERT_TRUE(run(plan, "out", 2).complete);
   const auto lines = lines_of(read_all(dir_ / "out" / "runs.csv"));

@@ -28,6 +28,7 @@ std::vector<SimEvent> events_of(const Simulation& sim, SimEvent::Type type) {
 TEST(NoHalt, TheIssuesSpoolOffsetOf1e308LeavesTheCarRunning) {
   Scenario s = paper_active();
   s.ftc.enabled = true;
+  s.ftc.source = FtcSource::kTruth;  // acts at the onset's sample (the detector, 5 samples later)
   Simulation sim(s);
   const std::uint64_t onset = 5000, end = 20000;  // 0.5 s, then 1.5 s of the fault
   FaultSpec f;

@@ -26,7 +26,7 @@ void advance(World& w, int samples) {
 TEST(World, TheStatusFollowsTheSupervisorWhenTheTimelineSwitchesFtcOn) {
   // A heave breakdown at t = 0, fault tolerance switched on by the timeline at 0.2 s: the
   // supervisor substitutes from then on, and the status must say ftc is on.
-  World w(coarse("ftc: {enabled: false}\n"
+  World w(coarse("ftc: {enabled: false, source: truth}\n"
                  "events:\n"
                  "  - {at_s: 0.0, fault: {sensor: heave, kind: breakdown}}\n"
                  "  - {at_s: 0.2, ftc: on}\n"),
@@ -122,12 +122,12 @@ TEST(World, AHaltRefusesToAdvanceUntilAResetWhichKeepsTheLiveFtcSetting) {
   World w(coarse(), Pace::kFast, 1.0);
   advance(w, 2);
   ASSERT_TRUE(w.apply(SetFtc{true, 0.25, std::nullopt}).accepted);
-  EXPECT_EQ(w.status().ftc_source, FtcSource::kTruth) << "the scenario's source";
-  const CommandResult to_detector = w.apply(SetFtc{true, std::nullopt, FtcSource::kDetector});
-  ASSERT_TRUE(to_detector.accepted);
-  EXPECT_EQ(to_detector.reason, "ftc on (source detector, detection delay 0.25 s)");
-  EXPECT_EQ(w.status().ftc_source, FtcSource::kDetector);
-  EXPECT_EQ(w.sim().ftc_source(), FtcSource::kDetector);
+  EXPECT_EQ(w.status().ftc_source, FtcSource::kDetector) << "the scenario's source (default)";
+  const CommandResult to_truth = w.apply(SetFtc{true, std::nullopt, FtcSource::kTruth});
+  ASSERT_TRUE(to_truth.accepted);
+  EXPECT_EQ(to_truth.reason, "ftc on (source truth, detection delay 0.25 s)");
+  EXPECT_EQ(w.status().ftc_source, FtcSource::kTruth);
+  EXPECT_EQ(w.sim().ftc_source(), FtcSource::kTruth);
   w.halt("unexpected error at t = 0.2 s (step 2): disk full");
   EXPECT_TRUE(w.halted());
   EXPECT_FALSE(w.may_advance());
@@ -143,7 +143,7 @@ TEST(World, AHaltRefusesToAdvanceUntilAResetWhichKeepsTheLiveFtcSetting) {
   EXPECT_EQ(w.sim().scenario().seed, 99u);
   EXPECT_TRUE(w.ftc_enabled());
   EXPECT_EQ(w.detection_delay_s(), 0.25);
-  EXPECT_EQ(w.status().ftc_source, FtcSource::kDetector) << "a live setting, as enabled is";
+  EXPECT_EQ(w.status().ftc_source, FtcSource::kTruth) << "a live setting, as enabled is";
   EXPECT_FALSE(w.may_advance()) << "back at step 0, paused: a resume runs it";
   EXPECT_TRUE(w.apply(Resume{}).accepted);
   EXPECT_TRUE(w.may_advance());

@@ -38,7 +38,7 @@ std::string_view to_string(FtcSource source);  // "truth", "detector"
 struct FtcConfig {
   bool enabled = false;
   double detection_delay_s = 0.0;  // truth only [suggested]: the paper leaves it unspecified
-  FtcSource source = FtcSource::kTruth;
+  FtcSource source = FtcSource::kDetector;  // truth: the paper's assumption, the upper bound
 };
 
 void validate(const FtcConfig& config);

@@ -69,7 +69,7 @@ struct ServerStatus {
   FaultMask faults{};                   // at the last sample
   ActuatorFaultMask actuator_faults{};  // at the last sample
   FtcAction ftc_action = FtcAction::kOff;
-  FtcSource ftc_source = FtcSource::kTruth;  // where the supervisor learns of sensor faults
+  FtcSource ftc_source = FtcSource::kDetector;  // where the supervisor learns of sensor faults
   FdiStatus fdi;  // the detector at the last sample: residuals / thresholds, alarms, isolations
   // Realtime pacing, counted at the published samples: more than one publish period after
   // their deadline (overruns), and after it at all (late samples).
