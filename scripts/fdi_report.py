@@ -191,49 +191,75 @@ def main():
     md += [f"**{total_alarms} false alarms in {total_h:.2f} h** of fault-free driving: "
            f"{total_alarms / total_h if total_h else math.nan:.3g} per hour.", ""]
 
-    # 3. ROC: detection (fdi-roc) against false alarms (fdi-roc-false-alarms) per threshold scale.
+    # 3. ROC: detection (fdi-roc) against false alarms (fdi-roc-false-alarms) per threshold scale,
+    # one curve per fault size (1/20 and 1/5 of each sensor's default threshold: the first and
+    # second of its group's magnitudes).
     key = "fdi.threshold_scale"
-    roc_runs = rows_of(path("fdi-roc"))
+    roc_runs = [r for r in rows_of(path("fdi-roc")) if r["role"] == "fault"]
     roc_fa = rows_of(path("fdi-roc-false-alarms"))
-    scales = sorted({num(r[key]) for r in roc_runs if r["role"] == "fault"})
-    rows, pts = [], []
+    scales = sorted({num(r[key]) for r in roc_runs})
+    sizes = {}
+    for r in roc_runs:
+        sizes.setdefault(r["sensor"], set()).add(magnitude_value(r["magnitude"]))
+    rank = {s: sorted(v) for s, v in sizes.items()}
+    size_names = ["1/20 of the threshold", "1/5 of the threshold"]
+    rows, curves = [], {n: [] for n in size_names}
     for sc in scales:
-        f = [Outcome(r) for r in roc_runs if r["role"] == "fault" and num(r[key]) == sc]
         free = [r for r in roc_fa if r["role"] == "fault_free" and num(r[key]) == sc]
         hours = sum(num(r["sim_s"]) for r in free) / 3600.0
         alarms = sum(int(r["fdi_alarms"]) for r in free)
-        det = sum(o.detected for o in f) / len(f) if f else math.nan
-        iso = sum(o.isolated_right for o in f) / len(f) if f else math.nan
         rate = alarms / hours if hours else math.nan
-        pts.append((sc, rate, det, iso))
-        rows.append((f"{sc:g}", len(f), f"{100 * det:.1f} %", f"{100 * iso:.1f} %",
-                     f"{ms(quantile([o.detection_delay for o in f], 0.5))}", f"{hours:.3f}", alarms,
-                     f"{rate:.3g}"))
+        cells = []
+        for j, name in enumerate(size_names):
+            f = [Outcome(r) for r in roc_runs if num(r[key]) == sc
+                 and rank[r["sensor"]].index(magnitude_value(r["magnitude"])) == j]
+            det = sum(o.detected for o in f) / len(f) if f else math.nan
+            iso = sum(o.isolated_right for o in f) / len(f) if f else math.nan
+            curves[name].append((sc, rate, det, iso))
+            cells += [f"{100 * det:.1f} % / {100 * iso:.1f} %"]
+        rows.append((f"{sc:g}", *cells, f"{hours:.3f}", alarms, f"{rate:.3g}"))
     md += ["## ROC: every threshold scaled together", "",
-           "`fdi-roc`: an offset about one threshold in size on each of the 15 sensors (ISO A-D at 20 m/s, "
-           "3 onsets: 180 runs per scale); `fdi-roc-false-alarms`: 8 minutes of fault-free driving per "
-           "scale (ISO A-D at 15 and 25 m/s). `fdi.threshold_scale` multiplies every threshold; 1 is the "
-           "default.", "", "![ROC](roc.png)", ""]
-    table(md, ["threshold scale", "fault runs", "detected", "isolated right", "detection delay median [ms]",
-               "fault-free hours", "false alarms", "false alarms / h"], rows)
-    fig, ax = plt.subplots(figsize=(7, 5))
-    x = [max(p[1], 0.0) for p in pts]
-    ax.plot(x, [100 * p[2] for p in pts], "o-", label="detected")
-    ax.plot(x, [100 * p[3] for p in pts], "s--", label="isolated right")
-    for p, xi in zip(pts, x):
-        ax.annotate(f"×{p[0]:g}", (xi, 100 * p[2]), textcoords="offset points", xytext=(5, 5), fontsize=8)
+           "`fdi-roc`: offsets of 1/20 and 1/5 of each sensor's default threshold on each of the 15 "
+           "sensors (ISO A-D at 20 m/s, 3 onsets: 180 runs per size and scale); `fdi-roc-false-alarms`: "
+           "8 minutes of fault-free driving per scale (ISO A-D at 15 and 25 m/s). "
+           "`fdi.threshold_scale` multiplies every threshold; 1 is the default.", "", "![ROC](roc.png)", ""]
+    table(md, ["threshold scale"] + [f"offset {n}: detected / isolated right" for n in size_names]
+          + ["fault-free hours", "false alarms", "false alarms / h"], rows)
+    # Left: the ROC itself (false alarms per hour against detection, one point per scale);
+    # right: both against the scale, where the points the ROC piles up at 0 false alarms part.
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 5))
+    for (name, pts), style in zip(curves.items(), ["o-", "s-"]):
+        x = [max(p[1], 0.0) for p in pts]
+        ax.plot(x, [100 * p[2] for p in pts], style, label=f"offset {name}: detected")
+        ax.plot(x, [100 * p[3] for p in pts], style[0] + ":", alpha=0.6, label=f"offset {name}: isolated right")
+        bx.semilogx([p[0] for p in pts], [100 * p[2] for p in pts], style, label=f"offset {name}: detected")
+        bx.semilogx([p[0] for p in pts], [100 * p[3] for p in pts], style[0] + ":", alpha=0.6,
+                    label=f"offset {name}: isolated right")
     ax.set_xscale("symlog", linthresh=1.0)
-    ax.set_xlabel("false alarms per hour of fault-free driving (ISO A-D)")
-    ax.set_ylabel("runs with a threshold-sized offset (%)")
-    ax.set_ylim(0, 105)
+    ax.set_xlabel("false alarms per hour of fault-free driving (ISO A-D, 15 and 25 m/s)")
+    ax.set_ylabel("fault runs (%)")
+    ax.set_ylim(-2, 105)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower right")
-    ax.set_title("Fault detector ROC as fdi.threshold_scale sweeps 0.01 .. 4")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.set_title("ROC as every threshold is scaled × 0.01 .. 4")
+    first = next(iter(curves.values()))
+    fx = bx.twinx()
+    fx.semilogx([p[0] for p in first], [p[1] for p in first], "k^--", label="false alarms / h (right)")
+    fx.set_ylabel("false alarms per hour")
+    bx.axvline(1.0, color="grey", lw=0.8)
+    bx.set_xlabel("fdi.threshold_scale (1: the default)")
+    bx.set_ylabel("fault runs (%)")
+    bx.set_ylim(-2, 105)
+    bx.grid(alpha=0.3)
+    lines = bx.get_legend_handles_labels()
+    more = fx.get_legend_handles_labels()
+    bx.legend(lines[0] + more[0], lines[1] + more[1], loc="center right", fontsize=8)
+    bx.set_title("Detection and false alarms against the scale")
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "roc.png"), dpi=110)
     plt.close(fig)
-    head["roc"] = [{"threshold_scale": p[0], "false_alarms_per_h": p[1], "detected": p[2],
-                    "isolated_right": p[3]} for p in pts]
+    head["roc"] = {name: [{"threshold_scale": p[0], "false_alarms_per_h": p[1], "detected": p[2],
+                           "isolated_right": p[3]} for p in pts] for name, pts in curves.items()}
 
     # 4. The closed loop: no FTC, FTC on ground truth, FTC on the detector (fdi-closed-loop).
     cl = [r for r in rows_of(path("fdi-closed-loop")) if r["role"] == "fault"]

@@ -570,6 +570,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "suspd: --campaign and --merge need --out DIR\n");
     return kExitBadInput;
   }
+  // A campaign's runs are made from its spec alone (bit-reproducible from their rows): an
+  // option of a served vehicle would be silently ignored there, so it is refused.
+  if (!opt.campaign.empty() || !opt.merge.empty()) {
+    for (const char* name :
+         {"--scenario", "--set", "--pace", "--rtf", "--vehicle", "--vehicles", "--vehicle-set",
+          "--publish-rate", "--until", "--record", "--format", "--controller-timeout",
+          "--realtime-priority", "--claim-wait", "--paused"}) {
+      if (app.count(name) == 0) continue;
+      std::fprintf(stderr,
+                   "suspd: %s does not apply to %s: a campaign's runs come from its spec alone; "
+                   "put scenario overrides in the spec's base.set, or make the key an axis "
+                   "under grid.parameters\n",
+                   name, opt.campaign.empty() ? "--merge" : "--campaign");
+      return kExitBadInput;
+    }
+  }
   (void)merge;
   if (const auto error = suspftc::security_usage_error(opt.security)) {
     std::fprintf(stderr, "suspd: %s\n", error->c_str());

@@ -1,12 +1,13 @@
-# The detector's ROC, detection side: small offsets on every sensor (at about its threshold)
-# on ISO A-D at 20 m/s, three onsets each, as every threshold is scaled together
+# The detector's ROC, detection side: offsets of 1/20 and 1/5 of the default threshold on
+# every sensor, on ISO A-D at 20 m/s, three onsets each, as every threshold is scaled together
 # (fdi.threshold_scale) from 0.01 to 4; fdi-roc-false-alarms.yaml gives the false alarms at
-# the same scales. scripts/fdi_benchmark.sh draws the curve.
+# the same scales. scripts/fdi_benchmark.sh draws the curves.
 name: fdi-roc
 description: >-
-  Small offsets on each of the 15 sensors (heave, pitch, roll, wheels 1 mm and 1 mm/s or mrad;
-  LVDTs 0.05 mm; load cells 1e5 Pa) from 0.6, 1.0 or 1.4 s to the end of a 2 s run on ISO 8608
-  roads A-D at 20 m/s, with every detector threshold scaled by fdi.threshold_scale.
+  Offsets of 1/20 and 1/5 of the default threshold on each of the 15 sensors (heave, pitch,
+  roll, wheels 0.05 and 0.2 mm and mm/s or mrad; LVDTs 5 and 20 um; load cells 1e4 and 4e4 Pa)
+  from 0.6, 1.0 or 1.4 s to the end of a 2 s run on ISO 8608 roads A-D at 20 m/s, with every
+  detector threshold scaled by fdi.threshold_scale.
 base:
   scenario: ../examples/iso-road.yaml
   set:
@@ -17,7 +18,13 @@ grid:
   sensors: all
   kinds:
     offset:
-      value: {heave: 0.001, pitch: 0.001, roll: 0.001, wheel: 0.001, spool: 5.0e-5, force: 1.0e5}
+      value:
+        heave: [5.0e-5, 2.0e-4]
+        pitch: [5.0e-5, 2.0e-4]
+        roll: [5.0e-5, 2.0e-4]
+        wheel: [5.0e-5, 2.0e-4]
+        spool: [5.0e-6, 2.0e-5]
+        force: [1.0e4, 4.0e4]
   onsets_s: [0.6, 1.0, 1.4]
   durations_s: [permanent]
   ftc: [on]

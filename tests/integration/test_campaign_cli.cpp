@@ -218,6 +218,15 @@ TEST_F(CampaignCli, BadOptionsAndSpecsExit2NamingWhatIsWrong) {
   EXPECT_EQ(run({"--merge", (dir_ / "nothing").string(), "--out", (dir_ / "m").string()}, "d.txt"),
             2);
   EXPECT_NE(log("d.txt").find("cannot open"), std::string::npos) << log("d.txt");
+  // An option of a served vehicle would be silently ignored by a campaign: it is refused,
+  // and nothing is run.
+  EXPECT_EQ(run({"--campaign", spec_, "--out", (dir_ / "e").string(), "--set", "ftc.source=truth"},
+                "e.txt"),
+            2);
+  EXPECT_NE(log("e.txt").find("--set does not apply to --campaign"), std::string::npos)
+      << log("e.txt");
+  EXPECT_NE(log("e.txt").find("base.set"), std::string::npos) << log("e.txt");
+  EXPECT_FALSE(fs::exists(dir_ / "e" / "runs.csv"));
 }
 
 }  // namespace

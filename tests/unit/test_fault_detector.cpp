@@ -269,6 +269,22 @@ TEST(Detector, ALoadCellBreakdownIsIsolatedToItsCorner) {
   }
 }
 
+// The actuator faults (scenarios/faults/): the supervisor knows them from ground truth, and so
+// do the detector's models (the actuator's condition over each sample, the one that acted):
+// none of them moves a residual past half its threshold, none alarms, nothing is isolated.
+TEST(Detector, AnActuatorFaultMovesNoResidual) {
+  for (const char* kind : {"bypass", "gain_loss", "leakage", "stuck_spool", "supply_loss"}) {
+    const ClosedLoopRun r = run(load(fmt::format("faults/actuator-{}.yaml", kind)), 4.0);
+    EXPECT_EQ(r.stats.fdi_alarm_samples, 0) << kind;
+    for (int i = 0; i < kNumResiduals; ++i) {
+      EXPECT_LT(r.stats.max_armed_residual[i], 0.5) << kind << ": " << kResidualNames[i];
+    }
+    for (int i = 0; i < kNumSensors; ++i) {
+      EXPECT_FALSE(r.ever_isolated[i]) << kind << ": " << kSensorNames[i];
+    }
+  }
+}
+
 // What the README's detectability table says, fault by fault: a breakdown and a stuck reading
 // of each of the 15 sensors at 0.5 s on the paper's road are detected and isolated, the 7
 // isolable sensors as themselves and a wheel sensor or load cell as its corner's pair, and

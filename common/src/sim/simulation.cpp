@@ -161,6 +161,14 @@ const Sample& Simulation::begin_step() {
   }
   last_faults_ = active;
 
+  // The detector reads what the controller reads, and the input that acted over
+  // [t_k-1, t_k): before the actuators' condition for the next sample is written into it.
+  const FdiStatus& fdi = detector_.update(t, y, held_input_, ts);
+  if (fdi.alarms != last_fdi_.alarms || fdi.isolated != last_fdi_.isolated) {
+    note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms, {}, fdi.isolated});
+    last_fdi_ = fdi;
+  }
+
   // Actuators: their condition over [t_k, t_k+1), part of the plant's held input. A change
   // restarts the integrator as a jump of the controller's output does.
   actuator_faults_.apply(t, ts, actuator_conditions_);
@@ -181,12 +189,6 @@ const Sample& Simulation::begin_step() {
 
   // Fault tolerance: the supervisor decides, the controller sees the substituted input.
   const HeaveEstimate est = observer_.estimate();
-  // The detector reads what the controller reads, and the input that acted until now.
-  const FdiStatus& fdi = detector_.update(t, y, held_input_, ts);
-  if (fdi.alarms != last_fdi_.alarms || fdi.isolated != last_fdi_.isolated) {
-    note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms, {}, fdi.isolated});
-    last_fdi_ = fdi;
-  }
   const FtcStatus ftc = supervisor_.update(
       t, supervisor_.source() == FtcSource::kDetector ? fdi.isolated : active, actuator_active);
   if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});

@@ -74,8 +74,8 @@ struct FdiConfig {
   // The pressure model's pull towards a quiet load cell [s]: it bounds the model's drift
   // (the closed valve integrates the velocity into pressure at alpha S = 1.5e10 Pa/(m/s)/s).
   double pressure_correction_s = 0.05;
-  int hold_samples = 5;        // 0.5 ms at 10 kHz
-  int isolation_samples = 20;  // 2 ms: the pattern the isolation reads
+  int hold_samples = 5;       // 0.5 ms at 10 kHz
+  int isolation_samples = 5;  // 0.5 ms: the pattern the isolation reads (README: measured)
   // A load cell's residual only sees some faults while the valve moves oil: 0.5 s below
   // clear_fraction before an alarm clears keeps an isolated fault isolated between strokes.
   int clear_samples = 5000;
