@@ -123,9 +123,8 @@ void FaultDetector::reset(const State& y) {
     est_.spool_m[i] = y[idx::spool_position(i)];
     est_.pressure_pa[i] = y[idx::load_pressure(i)];
   }
-  last_y_ = y;
   last_relative_velocity_m_s_ = relative_velocity(plant_, y, est_);
-  status_ = {};
+  last_accel_ = {};  // set at the first update, with the input that acts from the start
   above_.fill(0);
   below_.fill(0);
   pattern_ = 0;
@@ -145,8 +144,9 @@ void FaultDetector::advance_models(const State& y, const PlantInput& held, doubl
     h_stroke_m_ = h.spool_stroke_m;
   }
   // Body: Heun over the sample, the wheels and load cells linear between the two readings.
-  const State s0 = with_body(last_y_, est_);
-  const BodyAcceleration a0 = plant_.body_acceleration(s0, held);
+  // The start's acceleration is the last sample's end-of-step one (Heun in PEC mode: taken
+  // at the predicted pose, O(dt^2) from the corrected one), one evaluation per sample.
+  const BodyAcceleration a0 = last_accel_;
   FdiEstimates p = est_;
   p.z_m += dt_s * est_.dz_m_s;
   p.dz_m_s += dt_s * a0.heave_m_s2;
@@ -155,6 +155,7 @@ void FaultDetector::advance_models(const State& y, const PlantInput& held, doubl
   p.phi_rad += dt_s * est_.dphi_rad_s;
   p.dphi_rad_s += dt_s * a0.roll_rad_s2;
   const BodyAcceleration a1 = plant_.body_acceleration(with_body(y, p), held);
+  last_accel_ = a1;
   const double half = 0.5 * dt_s;
   FdiEstimates b = est_;
   b.z_m += half * (est_.dz_m_s + p.dz_m_s);
@@ -229,6 +230,7 @@ const FdiStatus& FaultDetector::update(double t_s, const State& y, const PlantIn
     advance_models(y, held, dt_s);
   } else {
     last_relative_velocity_m_s_ = relative_velocity(plant_, y, est_);
+    last_accel_ = plant_.body_acceleration(y, held);
   }
   const double scale = config_.threshold_scale;
   auto ratio = [&](double reading, double model, double threshold) {
@@ -249,7 +251,6 @@ const FdiStatus& FaultDetector::update(double t_s, const State& y, const PlantIn
     s.residual[kFirstForceResidual + i] =
         ratio(y[idx::load_pressure(i)], est_.pressure_pa[i], config_.force_threshold_pa);
   }
-  last_y_ = y;
   started_ = true;
 
   const bool armed = t_s >= config_.arm_after_s - 1e-12;

@@ -161,7 +161,7 @@ class FaultDetector {
   FdiConfig config_;
   FdiStatus status_;
   FdiEstimates est_;
-  State last_y_ = State::Zero();                          // the previous reading
+  BodyAcceleration last_accel_{};  // the body model's at the end of the last step
   Vector4 last_relative_velocity_m_s_ = Vector4::Zero();  // from it
   bool started_ = false;
   std::array<int, kNumResiduals> above_{};  // consecutive samples above 1
