@@ -206,12 +206,15 @@ TEST(Susp, RecordTenSecondsAt1kHzHasExactlyTheExpectedRows) {
   const int domain = 133;
   const auto dir = temp_dir("record");
   const auto own = dir / "server.csv";
-  // The server records what it publishes: every 10th sample.
+  // The server records what it publishes: every 10th sample. Realtime x10, not fast: a fast
+  // server outruns any recorder, and a reliable reader more than the writer's history (5 000
+  // samples) behind loses the oldest and marks a gap (README, the `fast` pace); under a loaded
+  // machine that happened here now and then. At x10 the recorder has 0.5 s of slack.
   ChildProcess server(
       SUSPD_PATH,
-      {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--publish-rate", "1000",
-       "--set", "record_every=10", "--record", own.string(), "--paused", "--until", "12",
-       "--domain", std::to_string(domain)},
+      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--rtf", "10",
+       "--publish-rate", "1000", "--set", "record_every=10", "--record", own.string(), "--paused",
+       "--until", "12", "--domain", std::to_string(domain)},
       (dir / "server.log").string());
   const auto csv = dir / "rec.csv";
   ChildProcess recorder(SUSP_PATH, on(domain, {"record", "--out", csv.string(), "--for", "10"}),
