@@ -85,7 +85,9 @@ TEST_F(External, AValveInputBeyondTheRangeIsClippedCountedAndAnnouncedOnce) {
     EXPECT_TRUE(answer(c));
     clip_events += events_of(sim_, SimEvent::Type::kExternalClipped).size();
     // A sample is recorded as it was published: the answer to sample k shows from k + 1.
-    if (k > 0) EXPECT_EQ(sim_.last_sample().servo_input_m, Vector4(limit, -0.001, -limit, 0.0));
+    if (k > 0) {
+      EXPECT_EQ(sim_.last_sample().servo_input_m, Vector4(limit, -0.001, -limit, 0.0));
+    }
   }
   EXPECT_EQ(clip_events, 1u);
   EXPECT_EQ(sim_.run_stats().external_clip_samples, 50);

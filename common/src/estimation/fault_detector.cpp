@@ -141,7 +141,6 @@ void FaultDetector::advance_models(const State& y, const PlantInput& held, doubl
     for (int j = 0; j < kPressureSubsteps; ++j)
       substep_decay_[j] = std::exp(-(j + 0.5) / kPressureSubsteps * dt_s / h.spool_time_constant_s);
     half_decay_ = std::exp(-0.5 * dt_s / h.spool_time_constant_s);
-    h_stroke_m_ = h.spool_stroke_m;
   }
   // Body: Heun over the sample, the wheels and load cells linear between the two readings.
   // The start's acceleration is the last sample's end-of-step one (Heun in PEC mode: taken
@@ -194,15 +193,15 @@ void FaultDetector::advance_models(const State& y, const PlantInput& held, doubl
   // corner whose pressure is stiff over the sample, or whose spool moves more than 1 % of its
   // travel in it (the loop driving it hard), is stepped again in kPressureSubsteps.
   const double travel_m = plant_.params().hydraulic.spool_travel_limit_m;
-  auto step = [&](int i, double p0, double h, double frac, double decay) {
-    const double spool =
-        std::clamp(target[i] + (spool_before[i] - target[i]) * decay, -h_stroke_m_, h_stroke_m_);
+  auto step = [&](int i, double p0, double step_s, double frac, double decay) {
+    const double spool = std::clamp(target[i] + (spool_before[i] - target[i]) * decay,
+                                    -h.spool_stroke_m, h.spool_stroke_m);
     const double v =
         last_relative_velocity_m_s_[i] + frac * (v_now[i] - last_relative_velocity_m_s_[i]);
     const Plant::PressureRate f = plant_.pressure_rate_and_slope(p0, spool, v, held.actuators[i]);
-    const double h_slope = h * std::min(f.slope_per_s, 0.0);
+    const double h_slope = step_s * std::min(f.slope_per_s, 0.0);
     const double theta = h_slope > -1.0 ? 0.5 : 1.0 + 0.5 / h_slope;
-    return std::pair{p0 + h * f.rate_pa_s / (1.0 - theta * h_slope), h_slope};
+    return std::pair{p0 + step_s * f.rate_pa_s / (1.0 - theta * h_slope), h_slope};
   };
   for (int i = 0; i < kNumCorners; ++i) {
     if (!held.actuators_engaged || held.actuators[i].bypassed) continue;
@@ -214,10 +213,10 @@ void FaultDetector::advance_models(const State& y, const PlantInput& held, doubl
       continue;
     }
     for (int j = 0; j < kPressureSubsteps; ++j) {
-      const double p =
+      const double sub =
           step(i, pm, dt_s / kPressureSubsteps, (j + 0.5) / kPressureSubsteps, substep_decay_[j])
               .first;
-      if (std::isfinite(p)) pm = p;
+      if (std::isfinite(sub)) pm = sub;
     }
   }
   last_relative_velocity_m_s_ = v_now;

@@ -174,7 +174,6 @@ class FaultDetector {
   static constexpr int kPressureSubsteps = 2;
   std::array<double, kPressureSubsteps> substep_decay_{};  // at each substep's middle
   double half_decay_ = 1.0;                                // at the sample's middle
-  double h_stroke_m_ = 0.0;
 };
 
 }  // namespace suspftc
