@@ -7,8 +7,9 @@
 // The models, all built on the plant's own functions (model/plant.hpp), so that they and the
 // plant cannot drift apart; each advances once per sample from t_{k-1} to t_k:
 //   - body model: the six body states (z, dz, theta, dtheta, phi, dphi) integrated from the
-//     wheel sensors and the load cells alone (explicit trapezoid, Heun), with the actuators'
-//     mode and condition of the sample. The body's modes are damped springs, so the model
+//     wheel sensors and the load cells alone (Heun in PEC mode: one acceleration a sample,
+//     the last step's end reused as the next start), with the actuators' mode and condition
+//     of the sample. The body's modes are damped springs, so the model
 //     forgets its start; it starts at the first reading, taken as healthy. It reads no body
 //     sensor: the heave, pitch and roll residuals see their own sensor and the corners'.
 //   - spool model: z_v' = (u - z_v) / tau driven by the input the loop applied, exact over
@@ -16,10 +17,11 @@
 //     faults, stays or goes to its target as the plant's does). It reads no sensor.
 //   - pressure model: each corner's load pressure integrated from the spool model and the
 //     relative velocity, the body model's at that corner less the wheel sensor's (no body
-//     sensor), in four linearly implicit Euler substeps per sample (the pressure equation is
-//     stiff near Ps), pulled towards the load cell with time constant pressure_correction_s
-//     while the load cell's residual is quiet and left free while it alarms, so that an offset
-//     stays visible.
+//     sensor), by the theta method linearised (theta = 1/2 while the step is short against
+//     the pressure's time constant, towards 1 near Ps), in kPressureSubsteps where the step
+//     is stiff or the spool moves fast, pulled towards the load cell with time constant
+//     pressure_correction_s while the load cell's residual is quiet and left free while it
+//     alarms, so that an offset stays visible.
 //
 // Residuals, each normalised by its threshold times threshold_scale (1 at the threshold):
 //   heave, pitch, roll:   the sensor's two states against the body model's (largest ratio);
