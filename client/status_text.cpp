@@ -15,12 +15,12 @@ bool by_vehicle_id(const ServerStatus& a, const ServerStatus& b) {
 }
 
 // The detector's residuals against their thresholds (|r| / threshold, 1 at it), a residual in
-// alarm marked '*': "heave 0.0001, pitch 0.0002, ..., spool_rr 170*, ...".
+// alarm marked '*': "heave 0.0001, pitch 0.0002, ..., spool_rr 1.7e+02*, ...".
 std::string residuals_text(const FdiStatus& f) {
   std::string out;
   for (int r = 0; r < kNumResiduals; ++r) {
-    out += fmt::format("{}{} {:.2g}{}", r ? ", " : "", kResidualNames[r], f.residual[r],
-                       (f.alarms & (1u << r)) ? "*" : "");
+    if (r) out += ", ";
+    out += describe_residual(f, r);
   }
   return out;
 }

@@ -50,17 +50,6 @@ extern "C" void on_web_signal(int) {
 std::string num(double v) {
   return std::isfinite(v) ? fmt::format("{}", v) : "null";
 }
-// The detector's residuals against their thresholds, as the page shows them:
-// ["heave 1.2e-05", ..., "spool_rr 170*"] ('*': in alarm).
-std::string residuals(const FdiStatus& f) {
-  std::string out = "[";
-  for (int r = 0; r < kNumResiduals; ++r) {
-    out += fmt::format("{}\"{} {:.2g}{}\"", r ? "," : "", kResidualNames[r], f.residual[r],
-                       (f.alarms & (1u << r)) ? "*" : "");
-  }
-  return out + "]";
-}
-
 template <typename V>
 std::string nums(const V& v, int n) {
   std::string out = "[";
@@ -73,6 +62,17 @@ std::string nums(const V& v, int n) {
 }
 std::string str(std::string_view s) {
   return fmt::format("\"{}\"", json_escape(s));
+}
+
+// The detector's residuals against their thresholds, as the page shows them:
+// ["heave 1.2e-05", ..., "spool_rr 1.7e+02*"] ('*': in alarm).
+std::string residuals(const FdiStatus& f) {
+  std::string out = "[";
+  for (int r = 0; r < kNumResiduals; ++r) {
+    if (r) out += ',';
+    out += str(describe_residual(f, r));
+  }
+  return out + "]";
 }
 
 // What the pump publishes for one vehicle: its newest frame and how many there were.

@@ -124,7 +124,6 @@ def main():
         for k in kinds:
             cell = [o for o in runs if o.sensor == s and o.kind == k]
             mags = sorted({o.magnitude for o in cell}, key=lambda m: (magnitude_value(m), m))
-            found_95 = None
             for m in mags:
                 c = [o for o in cell if o.magnitude == m]
                 n, d = len(c), sum(o.detected for o in c)
@@ -142,8 +141,6 @@ def main():
                 rows.append((s, k, m or "-", n, pct(d, n), pct(i, n), n - d - early, early, failed,
                              f"{ms(quantile(dd, 0.5))} / {ms(quantile(dd, 0.95))}",
                              f"{ms(quantile(idl, 0.5))} / {ms(quantile(idl, 0.95))}"))
-                if found_95 is None and n and d >= 0.95 * n and k in ("offset", "gain"):
-                    found_95 = m
             if k in ("offset", "gain"):
                 # For a gain the fault grows as it departs from 1: the list runs 0.99 .. 0.8.
                 ordered = mags if k == "offset" else sorted(mags, key=lambda m: -magnitude_value(m))

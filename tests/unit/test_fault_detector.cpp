@@ -20,6 +20,18 @@ Scenario load(const std::string& relative) {
   return load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/" + relative);
 }
 
+// sc with a fault of `sensor` from at_s on, as a timeline event; returns the fault, for more.
+FaultSpec& add_fault(Scenario& sc, SensorId sensor, FaultKind kind, double at_s) {
+  TimelineEvent e;
+  e.at_s = at_s;
+  e.fault = FaultSpec{};
+  e.fault->sensor = sensor;
+  e.fault->kind = kind;
+  e.fault->start_s = at_s;
+  sc.events.push_back(e);
+  return *sc.events.back().fault;
+}
+
 struct ClosedLoopRun {
   RunStats stats;
   // The first sample at which the detector isolated each sensor, if it did.
@@ -228,15 +240,7 @@ TEST(Detector, HeaveBreakdownIsDetectedAndCompensatedFromTheMeasurementsAlone) {
 // An LVDT stuck at 5 mm on the rear right: its own residual isolates it, and only it.
 TEST(Detector, AStuckSpoolSensorIsIsolatedByItsOwnResidual) {
   Scenario sc = load("paper/active.yaml");
-  FaultSpec f;
-  f.sensor = SensorId::kSpoolRr;
-  f.kind = FaultKind::kStuck;
-  f.value = 5e-3;
-  TimelineEvent e;
-  e.at_s = 1.0;
-  f.start_s = 1.0;
-  e.fault = f;
-  sc.events.push_back(e);
+  add_fault(sc, SensorId::kSpoolRr, FaultKind::kStuck, 1.0).value = 5e-3;
   const ClosedLoopRun r = run(sc, 2.0);
   const int spool_rr = static_cast<int>(SensorId::kSpoolRr);
   ASSERT_TRUE(r.first_isolated[spool_rr]);
@@ -294,14 +298,7 @@ TEST(Detector, EveryBreakdownAndStuckFaultIsIsolatedAsTheReadmeSays) {
   for (int sensor = 0; sensor < kNumSensors; ++sensor) {
     for (FaultKind kind : {FaultKind::kBreakdown, FaultKind::kStuck}) {
       Scenario sc = base;
-      FaultSpec f;
-      f.sensor = static_cast<SensorId>(sensor);
-      f.kind = kind;
-      f.start_s = 0.5;
-      TimelineEvent e;
-      e.at_s = 0.5;
-      e.fault = f;
-      sc.events.push_back(e);
+      add_fault(sc, static_cast<SensorId>(sensor), kind, 0.5);
       Simulation sim(sc);
       const std::string what = fmt::format("{} {}", kSensorNames[sensor], to_string(kind));
       // A wheel sensor (3..6) and the load cell of its corner (11..14) go as a pair.
@@ -365,13 +362,7 @@ TEST(Detector, PitchRollAndSpoolBreakdownsAreCompensatedFromTheMeasurementsAlone
   const Vector3 fault_free = rms_1_4(healthy).first;
   for (SensorId sensor : {SensorId::kPitch, SensorId::kRoll, SensorId::kSpoolFl}) {
     Scenario sc = healthy;
-    FaultSpec f;
-    f.sensor = sensor;
-    f.start_s = 0.5;
-    TimelineEvent e;
-    e.at_s = 0.5;
-    e.fault = f;
-    sc.events.push_back(e);
+    add_fault(sc, sensor, FaultKind::kBreakdown, 0.5);
     const Vector3 off = rms_1_4(sc).first;
     sc.ftc.enabled = true;
     sc.ftc.source = FtcSource::kDetector;

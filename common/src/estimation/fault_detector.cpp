@@ -29,7 +29,8 @@ State with_body(const State& y, const FdiEstimates& e) {
 // Each corner's relative velocity dz_s - dz_u: the body's from the body model (so that no body
 // sensor's fault reaches the load-cell residuals), the wheel's from its sensor.
 Vector4 relative_velocity(const Plant& plant, const State& y, const FdiEstimates& e) {
-  const CornerKinematics k = plant.corner_kinematics(BodyPose::from_state(with_body(y, e)));
+  const CornerKinematics k = plant.corner_kinematics(
+      BodyPose{e.z_m, e.dz_m_s, e.theta_rad, e.dtheta_rad_s, e.phi_rad, e.dphi_rad_s});
   Vector4 v;
   for (int i = 0; i < kNumCorners; ++i)
     v[i] = k.body_velocity_m_s[i] - y[idx::unsprung_velocity(i)];
@@ -81,6 +82,11 @@ std::string describe(const FdiStatus& s) {
   return out.empty() ? "none" : out;
 }
 
+std::string describe_residual(const FdiStatus& s, int r) {
+  return fmt::format("{} {:.2g}{}", kResidualNames[r], s.residual[r],
+                     (s.alarms & (1u << r)) ? "*" : "");
+}
+
 std::string describe_isolated(const FaultMask& isolated) {
   std::string out, candidates;
   for (int i = 0; i < kNumSensors; ++i) {
@@ -96,20 +102,6 @@ std::string describe_isolated(const FaultMask& isolated) {
 FaultDetector::FaultDetector(const Plant& plant, const FdiConfig& config)
     : plant_(plant), config_(config) {
   validate(config_);
-}
-
-std::array<double, 2> FaultDetector::thresholds(int r) const {
-  switch (r) {
-    case 0:
-      return {config_.heave_threshold_m, config_.heave_rate_threshold_m_s};
-    case 1:
-      return {config_.pitch_threshold_rad, config_.pitch_rate_threshold_rad_s};
-    case 2:
-      return {config_.roll_threshold_rad, config_.roll_rate_threshold_rad_s};
-    default:
-      return r < kFirstForceResidual ? std::array<double, 2>{config_.spool_threshold_m, 0.0}
-                                     : std::array<double, 2>{config_.force_threshold_pa, 0.0};
-  }
 }
 
 void FaultDetector::reset(const State& y) {

@@ -125,6 +125,9 @@ std::string describe_alarms(std::uint16_t alarms);
 // "sensor:isolated", "sensor:candidate" (one of a corner's pair) and "sensor:alarm" (its
 // residual alarms, not isolated) joined by ';'.
 std::string describe(const FdiStatus& status);
+// One residual against its threshold as susp and the web page show it: "heave 1.2e-05", with
+// a '*' when it alarms ("spool_rr 1.7e+02*").
+std::string describe_residual(const FdiStatus& status, int r);
 // The isolations alone: "none", "heave", "wheel_fr|force_fr" (a corner's candidates).
 std::string describe_isolated(const FaultMask& isolated);
 
@@ -150,8 +153,6 @@ class FaultDetector {
   const FdiStatus& status() const { return status_; }
   const FdiEstimates& estimates() const { return est_; }
   const FdiConfig& config() const { return config_; }
-  // The threshold of residual r's first and (body residuals) second state, unscaled.
-  std::array<double, 2> thresholds(int r) const;
 
  private:
   void advance_models(const State& y, const PlantInput& held, double dt_s);

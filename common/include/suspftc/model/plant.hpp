@@ -88,23 +88,16 @@ class Plant {
   // the equation above to the bit.
   double pressure_rate_pa_s(double pressure_pa, double spool_m, double relative_velocity_m_s,
                             const ActuatorCondition& condition) const {
-    const HydraulicParams& h = params_.hydraulic;
-    const double sgn = spool_m > 0.0 ? 1.0 : (spool_m < 0.0 ? -1.0 : 0.0);
-    const double beta = h.leakage_beta_per_s + condition.added_leakage_per_s;
-    const double gamma = h.flow_gamma * condition.flow_gain_scale;
-    const double supply = h.supply_pressure_pa * condition.supply_scale;
-    double dp = -beta * pressure_pa - h.alpha_n_m5 * h.piston_area_m2 * relative_velocity_m_s +
-                gamma * spool_m * signed_sqrt(supply - sgn * pressure_pa);
-    // The relief valves bleed the high chamber into the other beyond their setting.
-    const double excess = std::abs(pressure_pa) - relief_pressure_pa_;
-    if (excess > 0.0) dp -= h.relief_flow_gain_per_s * std::copysign(excess, pressure_pa);
-    return dp;
+    // One equation, below; inlined here, the slope it also computes is dead code.
+    return pressure_rate_and_slope(pressure_pa, spool_m, relative_velocity_m_s, condition)
+        .rate_pa_s;
   }
 
-  // The same rate and its slope d(rate)/dP [1/s], from one square root (the fault detector's
+  // The rate and its slope d(rate)/dP [1/s], from one square root (the fault detector's
   // pressure model steps it linearly implicitly): -beta - gamma |z_v| / (2 sqrt|Ps' - sgn P|)
   // less the relief gain beyond the setting. At |Ps' - sgn P| = 0 the slope is -infinity;
-  // it is returned as at 1 Pa from there. The rate is pressure_rate_pa_s's to the bit.
+  // it is returned as at 1 Pa from there. The orifice term is gamma z_v sign(a) sqrt(|a|)
+  // with a = Ps' - sgn P (signed_sqrt(a), to the bit).
   struct PressureRate {
     double rate_pa_s, slope_per_s;
   };
