@@ -124,42 +124,60 @@ ControllerArbiter::Outcome ControllerArbiter::fall_back(Cause cause, std::uint64
   return Outcome::kFallback;
 }
 
-ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint64_t k,
-                                                    Clock::time_point answer_by) {
+ControllerArbiter::Clock::time_point ControllerArbiter::begin_wait(std::uint64_t k,
+                                                                    Clock::time_point answer_by,
+                                                                    Clock::time_point now) {
   if (owner_.empty() && last_answer_ == Clock::time_point{}) last_step_ = k;
-  const auto give_up = wait_until(answer_by, loop.now());
-  auto gone = [&] { return !owner_.empty() && loop.owner_gone && loop.owner_gone(); };
-  for (;;) {
-    // Answers first: one that arrived before its writer died is still the owner's answer.
-    while (std::optional<IncomingAnswer> a = loop.next_answer()) {
-      const Decision d = consider(*a, k);
-      if (d.new_owner) loop.claimed(owner_);
-      if (d.verdict == Verdict::kStale) continue;
-      if (d.verdict == Verdict::kRefuse) {
-        loop.refuse(a->header, d.reason);
-        continue;
-      }
-      if (!loop.apply(a->body.value())) {
-        loop.refuse(a->header, "values: expected four finite numbers");
-        continue;
-      }
-      answered(k, loop.now());
-      return Outcome::kAnswered;
+  return wait_until(answer_by, now);
+}
+
+std::optional<ControllerArbiter::Outcome> ControllerArbiter::take_answers(const Loop& loop,
+                                                                         std::uint64_t k) {
+  // Answers first: one that arrived before its writer died is still the owner's answer.
+  while (std::optional<IncomingAnswer> a = loop.next_answer()) {
+    const Decision d = consider(*a, k);
+    if (d.new_owner) loop.claimed(owner_);
+    if (d.verdict == Verdict::kStale) continue;
+    if (d.verdict == Verdict::kRefuse) {
+      loop.refuse(a->header, d.reason);
+      continue;
     }
-    // The transport saw the owner's writer go: no answer can come, so no need to wait for
-    // the count or the timeout.
-    if (gone()) return fall_back(Cause::kWriterGone, k);
-    if (loop.stopping && loop.stopping()) return Outcome::kNoAnswer;
-    const auto now = loop.now();
-    if (now >= give_up) break;
-    loop.wait(std::min<Clock::duration>(give_up - now, std::chrono::milliseconds(100)));
+    if (!loop.apply(a->body.value())) {
+      loop.refuse(a->header, "values: expected four finite numbers");
+      continue;
+    }
+    answered(k, loop.now());
+    return Outcome::kAnswered;
   }
+  // The transport saw the owner's writer go: no answer can come, so no need to wait for the
+  // count or the timeout.
+  if (!owner_.empty() && loop.owner_gone && loop.owner_gone())
+    return fall_back(Cause::kWriterGone, k);
+  return std::nullopt;
+}
+
+ControllerArbiter::Outcome ControllerArbiter::give_up_wait(const Loop& loop, std::uint64_t k,
+                                                           bool stopping) {
+  if (stopping) return Outcome::kNoAnswer;
   // Not answered within the budget. This exchange point is one more publish period of
   // silence: the owner's last answer was at most `watchdog_periods` of them ago, or it trips.
   if (!owner_.empty() && ++silent_periods_ >= s_.watchdog_periods)
     return fall_back(Cause::kSilent, k);
   if (loop.now() - last_answer_ >= s_.timeout) return fall_back(Cause::kTimeout, k);
   return Outcome::kNoAnswer;
+}
+
+ControllerArbiter::Outcome ControllerArbiter::await(const Loop& loop, std::uint64_t k,
+                                                    Clock::time_point answer_by) {
+  const auto give_up = begin_wait(k, answer_by, loop.now());
+  for (;;) {
+    if (const std::optional<Outcome> o = take_answers(loop, k)) return *o;
+    if (loop.stopping && loop.stopping()) return give_up_wait(loop, k, true);
+    const auto now = loop.now();
+    if (now >= give_up) break;
+    loop.wait(std::min<Clock::duration>(give_up - now, std::chrono::milliseconds(100)));
+  }
+  return give_up_wait(loop, k, false);
 }
 
 }  // namespace suspftc

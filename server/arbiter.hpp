@@ -92,6 +92,19 @@ class ControllerArbiter {
   // answer to sample k, an exchange point.
   Outcome await(const Loop& loop, std::uint64_t k, Clock::time_point answer_by);
 
+  // The same wait in three parts, for a loop that does not block in it (suspd's lockstep:
+  // whichever thread holds the vehicle when an answer arrives completes the sample).
+  // begin_wait once per exchange point: returns when the wait gives up (the earlier of
+  // `answer_by` and the silence timeout). take_answers at every arrival: the outcome once the
+  // owner's answer was applied or its writer is gone, nothing while still waiting (a refused
+  // or stale answer, or none). give_up_wait when the wait ends unanswered: the budget or the
+  // timeout ran out, or the daemon stops (`stopping`: kNoAnswer, the silence not counted).
+  // await(loop, k, answer_by) is exactly begin_wait, then take_answers and loop.wait in turn
+  // until the answer or the give-up time, then give_up_wait.
+  Clock::time_point begin_wait(std::uint64_t k, Clock::time_point answer_by, Clock::time_point now);
+  std::optional<Outcome> take_answers(const Loop& loop, std::uint64_t k);
+  Outcome give_up_wait(const Loop& loop, std::uint64_t k, bool stopping);
+
   // Why the vehicle fell back, for the event, the log and later refusals.
   enum class Cause { kSilent, kWriterGone, kTimeout };
   struct Trip {

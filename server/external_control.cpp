@@ -10,7 +10,26 @@ using Clock = std::chrono::steady_clock;
 
 ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, dds::ServerPort& port,
                                  World& world, RejectionLog& rejections)
-    : arbiter_(settings), port_(port), world_(world), rejections_(rejections) {}
+    : arbiter_(settings), port_(port), world_(world), rejections_(rejections) {
+  loop_ = ControllerArbiter::Loop{
+      [this] { return next_answer(); },
+      [this](Clock::duration d) { port_.wait_for_answers(d); },
+      [] { return Clock::now(); },
+      [this](const ExternalCommand& c) {
+        if (!world_.sim().apply_external(c)) return false;
+        // Only the owner's answers are applied: its writer is the one to watch.
+        owner_writer_ = port_.last_answer_writer();
+        return true;
+      },
+      [this](const AnswerHeader& h, const std::string& reason) { refuse(h, reason); },
+      [this](const std::string& id) {
+        spdlog::info("t = {} s: external controller '{}' drives vehicle '{}'",
+                     sample_instant(world_.sim().step_index(), world_.scenario().sample_period_s),
+                     id, arbiter_.settings().vehicle_id);
+      },
+      [this] { return port_.writer_gone(owner_writer_); },
+      [this] { return stopping(); }};
+}
 
 void ExternalControl::refuse(const AnswerHeader& h, const std::string& reason) {
   rejections_.log("actuator", h.step, h.controller_id, reason);
@@ -18,34 +37,36 @@ void ExternalControl::refuse(const AnswerHeader& h, const std::string& reason) {
       {{arbiter_.settings().vehicle_id, h.step, h.controller_id}, world_.refuse(reason)});
 }
 
-bool ExternalControl::await(Clock::time_point answer_by) {
-  Simulation& sim = world_.sim();
-  const std::uint64_t k = sim.step_index();
-  const std::string at = "t = " + sample_instant(k, world_.scenario().sample_period_s) + " s";
-  const std::string owner = arbiter_.owner().empty() ? "(none)" : arbiter_.owner();
-  const ControllerArbiter::Loop loop{
-      [this] { return next_answer(); },
-      [this](Clock::duration d) { port_.wait_for_answers(d); },
-      [] { return Clock::now(); },
-      [this, &sim](const ExternalCommand& c) {
-        if (!sim.apply_external(c)) return false;
-        // Only the owner's answers are applied: its writer is the one to watch.
-        owner_writer_ = port_.last_answer_writer();
-        return true;
-      },
-      [this](const AnswerHeader& h, const std::string& reason) { refuse(h, reason); },
-      [&](const std::string& id) {
-        spdlog::info("{}: external controller '{}' drives vehicle '{}'", at, id,
-                     arbiter_.settings().vehicle_id);
-      },
-      [this] { return port_.writer_gone(owner_writer_); },
-      [this] { return stop_ && stop_->load(); }};
-  if (arbiter_.await(loop, k, answer_by) != ControllerArbiter::Outcome::kFallback) return false;
-  spdlog::warn("{}: external controller '{}': {}: falling back to the internal smc", at, owner,
-               arbiter_.cause_text(arbiter_.last_trip()->cause));
+bool ExternalControl::conclude(ControllerArbiter::Outcome outcome) {
+  if (outcome != ControllerArbiter::Outcome::kFallback) return false;
+  const std::uint64_t k = world_.sim().step_index();
+  // The owner as it was: the trip names it (the arbiter cleared its own).
+  const std::string& owner = arbiter_.last_trip()->controller;
+  spdlog::warn("t = {} s: external controller '{}': {}: falling back to the internal smc",
+               sample_instant(k, world_.scenario().sample_period_s),
+               owner.empty() ? "(none)" : owner, arbiter_.cause_text(arbiter_.last_trip()->cause));
   owner_writer_ = 0;
-  sim.fallback_to_internal();
+  world_.sim().fallback_to_internal();
   return true;
+}
+
+bool ExternalControl::await(Clock::time_point answer_by) {
+  return conclude(arbiter_.await(loop_, world_.sim().step_index(), answer_by));
+}
+
+Clock::time_point ExternalControl::begin_await(Clock::time_point answer_by) {
+  return arbiter_.begin_wait(world_.sim().step_index(), answer_by, Clock::now());
+}
+
+std::optional<bool> ExternalControl::try_complete() {
+  const std::optional<ControllerArbiter::Outcome> o =
+      arbiter_.take_answers(loop_, world_.sim().step_index());
+  if (!o) return std::nullopt;
+  return conclude(*o);
+}
+
+bool ExternalControl::expire() {
+  return conclude(arbiter_.give_up_wait(loop_, world_.sim().step_index(), stopping()));
 }
 
 std::optional<IncomingAnswer> ExternalControl::next_answer() {

@@ -24,10 +24,20 @@ class ExternalControl {
   // status); otherwise the answer was applied or, not within the budget, the last command
   // holds.
   bool await(std::chrono::steady_clock::time_point answer_by);
+  // The same wait in parts, for a loop that does not block in it (lockstep: whichever thread
+  // holds the vehicle when an answer arrives completes the sample; ControllerArbiter's
+  // begin_wait). begin_await at the exchange point returns when the wait gives up;
+  // try_complete, at every arrival and before every wait, returns await's result once the
+  // answer was applied or the owner's writer is gone, nothing while still waiting; expire
+  // returns it when the wait gave up (the give-up time passed, or the daemon stops).
+  std::chrono::steady_clock::time_point begin_await(std::chrono::steady_clock::time_point answer_by);
+  std::optional<bool> try_complete();
+  bool expire();
   // Not in external mode: refuse the answers that arrived.
   void refuse_answers();
   // A wait for an answer ends when `stop` becomes true (the daemon's signal flag).
   void stop_waiting_when(const std::atomic<bool>& stop) { stop_ = &stop; }
+  bool stopping() const { return stop_ && stop_->load(); }
   const ControllerArbiter& arbiter() const { return arbiter_; }
 
  private:
@@ -36,8 +46,12 @@ class ExternalControl {
   // permissions let through; the arbiter never hears of the others); the others are refused
   // with an ack on the way.
   std::optional<IncomingAnswer> next_answer();
+  // An outcome of the arbiter's wait as await returns it: on a fallback, logged and handed to
+  // the internal controller.
+  bool conclude(ControllerArbiter::Outcome outcome);
 
   ControllerArbiter arbiter_;
+  ControllerArbiter::Loop loop_;  // the port and the World, as the arbiter sees them
   dds::ServerPort& port_;
   World& world_;
   RejectionLog& rejections_;

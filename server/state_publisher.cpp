@@ -51,6 +51,9 @@ void StatePublisher::push(const Sample& m, bool urgent) {
 
 void StatePublisher::drain() {
   if (inline_mode()) return;
+  // Nothing queued (lockstep's every write_now): no writer to wake. head_ moves only after
+  // its sample was written, and only this thread moves tail_.
+  if (head_.load() == tail_.load()) return;
   waiters_.fetch_add(1);
   wake_writer();
   std::unique_lock lock(mutex_);

@@ -75,7 +75,7 @@ void VehicleNode::rebase_clock() {
   idle_ = false;
 }
 
-void VehicleNode::publish_state(const Sample& s, NodeSummary& summary) {
+void VehicleNode::publish_state(const Sample& s) {
   // Lockstep writes on this thread (the loop waits for the answer anyway; a hand-off would
   // only add latency); the other pacings leave the sends to the writer thread.
   if (world_.pace() == Pace::kLockstep) {
@@ -86,7 +86,7 @@ void VehicleNode::publish_state(const Sample& s, NodeSummary& summary) {
     state_publisher_->push(s, world_.pace() == Pace::kRealtime);
   }
   if (world_.pace() == Pace::kRealtime) pacer_.published(s.step);
-  ++summary.published;
+  ++summary_.published;
 }
 
 void VehicleNode::publish_events() {
@@ -146,46 +146,58 @@ void VehicleNode::check_claim() {
   port_.give_up();
 }
 
-bool VehicleNode::advance(NodeSummary& summary) {
+bool VehicleNode::advance(Drive& drive) {
   if (commands_.process() > 0) publish_status(true);
   if (!world_.may_advance()) {
     idle_ = true;
     publish_status(false);
     const auto paused_from = Clock::now();
+    drive.unlock();
     port_.wait_for_commands(50ms);  // commands wake it
-    summary.paused_wall_s += std::chrono::duration<double>(Clock::now() - paused_from).count();
+    summary_.paused_wall_s += std::chrono::duration<double>(Clock::now() - paused_from).count();
     return true;
   }
   // The deadlines start again from now after a pause (or a spent step budget) and at every
   // change of pace or rate.
   if (idle_ || world_.pace() != clock_pace_ || world_.rtf() != pacer_.rtf()) rebase_clock();
+  return step();
+}
 
+bool VehicleNode::step() {
   const Sample& s = world_.begin_step();
   events_published_ = 0;
   publish_events();
   // Exchange points: the samples that are published. Only they are seen from outside, so
   // only their lateness is counted and only they wait for an external controller's answer.
   const bool exchange = s.step % publish_every_ == 0;
-  if (exchange) publish_state(s, summary);
+  if (exchange) publish_state(s);
   if (world_.sim().external_pending()) {
-    if (exchange &&
-        external_.await(world_.pace() == Pace::kRealtime ? Clock::now() + pacer_.answer_budget()
-                                                         : Clock::time_point::max())) {
-      publish_status(true);  // a fallback
+    if (exchange && world_.pace() == Pace::kLockstep) {
+      // The answer completes the sample, on whichever thread holds the vehicle then.
+      give_up_ = external_.begin_await(Clock::time_point::max());
+      awaiting_ = true;
+      return true;
     }
-    world_.sim().hold_external();  // not answered (or not asked): the last command acts on
-    publish_events();              // a fallback, a clipped command or a held input is an event
-  } else if (exchange) {
-    external_.refuse_answers();
+    return complete(exchange && external_.await(Clock::now() + pacer_.answer_budget()));
   }
+  if (exchange) external_.refuse_answers();
+  return complete(false);
+}
+
+bool VehicleNode::complete(bool fell_back) {
+  awaiting_ = false;
+  if (fell_back) publish_status(true);
+  world_.sim().hold_external();  // not answered (or not asked): the last command acts on
+  publish_events();              // a fallback, a clipped command or a held input is an event
   // The sample as published: the answer to it (and a fallback) shows in the next one.
+  const Sample& s = world_.sim().last_sample();
   if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)
     recorder_->write(s);
   if (last_step_ && s.step >= *last_step_) return false;
 
   if (!world_.finish_step().ok) {
-    summary.solver_failed = last_step_.has_value();
-    return halt(summary);
+    summary_.solver_failed = last_step_.has_value();
+    return halt();
   }
   if (world_.pace() == Pace::kRealtime) {
     const std::uint64_t next = world_.sim().step_index();
@@ -196,7 +208,50 @@ bool VehicleNode::advance(NodeSummary& summary) {
   return true;
 }
 
-bool VehicleNode::halt(NodeSummary& summary) {
+bool VehicleNode::await_answer(Drive& drive) {
+  if (const std::optional<bool> fell_back = external_.try_complete()) return complete(*fell_back);
+  const auto now = Clock::now();
+  if (external_.stopping() || now >= give_up_) return complete(external_.expire());
+  drive.unlock();
+  port_.wait_for_answers(std::min<Clock::duration>(give_up_ - now, 100ms));
+  return true;
+}
+
+bool VehicleNode::on_answers() {
+  // The loop thread holds the vehicle (it is not waiting, or just woke): it takes the answer.
+  const Drive drive(drive_m_, std::try_to_lock);
+  if (!drive.owns_lock() || !awaiting_ || letting_go_ || over_) return false;
+  try {
+    std::optional<bool> fell_back = external_.try_complete();
+    if (!fell_back) return true;  // a refused or stale answer: still waiting
+    bool go = complete(*fell_back);
+    // On to the next exchange point while nothing but its answer is due; anything else (a
+    // command that pauses or changes the pace, the daemon stopping, the vehicle given up) is
+    // the loop thread's, which wake() hands the vehicle back to.
+    for (std::uint64_t n = 0; go && !awaiting_ && n < publish_every_; ++n) {
+      if (commands_.process() > 0) publish_status(true);
+      if (stop_->load() || !gave_up_to_.empty() || !world_.may_advance() ||
+          world_.pace() != Pace::kLockstep || world_.rtf() != pacer_.rtf())
+        break;
+      go = step();
+    }
+    over_ = !go;
+  } catch (const std::exception& e) {
+    over_ = !fail(e);
+  }
+  if (!awaiting_) port_.wake();
+  return true;
+}
+
+bool VehicleNode::fail(const std::exception& e) {
+  world_.halt(fmt::format("unexpected error at {} (step {}): {}", at(world_.sim().step_index()),
+                          world_.sim().step_index(), e.what()));
+  awaiting_ = false;
+  summary_.runtime_failed = last_step_.has_value();
+  return halt();
+}
+
+bool VehicleNode::halt() {
   // The daemon stays up: the vehicle halts, says why, and waits for a reset. A batch run
   // (--until) ends instead (exit code 5 for the integrator, 3 for anything else).
   const Simulation& sim = world_.sim();
@@ -205,31 +260,43 @@ bool VehicleNode::halt(NodeSummary& summary) {
   port_.write_event(
       {options_.vehicle_id, sim.step_index(), sim.time_s(), "halted: " + world_.halt_reason()});
   publish_status(true);
-  summary.halt_reason = world_.halt_reason();
+  summary_.halt_reason = world_.halt_reason();
   return !last_step_;
 }
 
 NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
-  NodeSummary summary;
+  summary_ = NodeSummary{};
+  NodeSummary& summary = summary_;
   const auto wall_start = Clock::now();
-  rtf_.start(wall_start, world_.sim().time_s());
-  rebase_clock();
-  external_.stop_waiting_when(stop);
-  publish_status(true);
-  for (bool go = true; go && !stop.load() && gave_up_to_.empty();) {
+  stop_ = &stop;
+  {
+    const Drive drive(drive_m_);
+    rtf_.start(wall_start, world_.sim().time_s());
+    rebase_clock();
+    external_.stop_waiting_when(stop);
+    publish_status(true);
+    letting_go_ = false;
+  }
+  port_.on_answers([this] { return on_answers(); });
+  for (bool go = true; go && !stop.load();) {
+    Drive drive(drive_m_);
+    if (over_ || !gave_up_to_.empty()) break;
     // The loop's one error edge: an unexpected error halts this vehicle, as a solver failure
     // does, instead of ending the daemon.
     try {
-      go = advance(summary);
+      go = awaiting_ ? await_answer(drive) : advance(drive);
     } catch (const std::exception& e) {
       const bool again = world_.halted();
-      world_.halt(fmt::format("unexpected error at {} (step {}): {}", at(world_.sim().step_index()),
-                              world_.sim().step_index(), e.what()));
-      summary.runtime_failed = last_step_.has_value();
-      go = halt(summary);
+      go = fail(e);
+      if (drive.owns_lock()) drive.unlock();
       if (again) port_.wait_for_commands(50ms);  // failing while halted: do not spin
     }
   }
+  {
+    const Drive drive(drive_m_);
+    letting_go_ = true;
+  }
+  port_.on_answers(nullptr);  // no receive thread runs the vehicle from here on
   // The file complete (a MAT file's legends and meta). A failure is the loop's kind of error:
   // logged; a batch run ends with 3, the daemon (which served on) exits as it would.
   if (recorder_) {

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,10 +104,23 @@ class VehicleNode {
   void wake() { port_.wake(); }
   const World& world() const { return world_; }
 
+  // Who runs the World. The loop thread, normally; in lockstep, while a sample awaits its
+  // external answer, the loop thread lets go of the vehicle and the receive thread that
+  // brings the answer completes that sample and opens the next (on_answers), until anything
+  // other than the next answer is due (a pause, a change of pace, the end): then it hands the
+  // vehicle back. Only one thread at a time: drive_m_, held by whoever runs it.
  private:
-  bool advance(NodeSummary& summary);  // one pass of the loop; false: the run is over
-  bool halt(NodeSummary& summary);     // the error edge; false: the run is over
-  void publish_state(const Sample& s, NodeSummary& summary);
+  using Drive = std::unique_lock<std::mutex>;
+  // One pass of the loop (drive_m_ held; released only while it waits); false: the run is
+  // over. A lockstep sample that awaits its answer ends the pass with awaiting_ set.
+  bool advance(Drive& drive);
+  bool step();                       // the sample itself, from begin_step (false: over)
+  bool complete(bool fell_back);     // the rest of a sample whose wait for an answer ended
+  bool await_answer(Drive& drive);   // the loop thread's turn at an awaiting sample
+  bool on_answers();                 // the receive thread's (ServerPort::on_answers)
+  bool fail(const std::exception& e);  // the loop's error edge: the vehicle halts
+  bool halt();                         // false: the run is over
+  void publish_state(const Sample& s);
   void publish_events();              // the current sample's events not yet published
   std::size_t events_published_ = 0;  // of the current sample's events
   void publish_status(bool force);
@@ -133,6 +147,14 @@ class VehicleNode {
   bool publish_failure_logged_ = false;
   std::chrono::steady_clock::time_point last_status_;
   RtfMeter rtf_;
+
+  std::mutex drive_m_;
+  NodeSummary summary_;
+  bool awaiting_ = false;  // the current sample awaits its external answer (lockstep)
+  std::chrono::steady_clock::time_point give_up_;  // ... until then (the arbiter's)
+  bool over_ = false;        // the run ended on a receive thread
+  bool letting_go_ = true;   // run() is not looping: on_answers leaves the vehicle alone
+  const std::atomic<bool>* stop_ = nullptr;
 };
 
 }  // namespace suspftc

@@ -160,6 +160,41 @@ TEST(Arbiter, AwaitHoldsWithinTheBudgetAndFallsBackAfterTheTimeout) {
   EXPECT_EQ(f.refusals.back(), "c: values: expected four finite numbers");
 }
 
+// The wait in parts, as suspd's lockstep runs it: whichever thread holds the vehicle calls
+// take_answers at each arrival, and the loop thread gives up at the time begin_wait gave.
+TEST(Arbiter, TheWaitInPartsDecidesAsAwaitDoes) {
+  ControllerArbiter a(300ms);
+  FakeLoop f;
+  // Nobody drives: the silence clock starts at the first wait.
+  const auto give_up = a.begin_wait(7, Clock::time_point::max(), f.t);
+  EXPECT_EQ(give_up, f.t + 300ms);
+  EXPECT_FALSE(a.take_answers(f.loop(), 7)) << "no answer yet";
+  // A stale answer and an intruder's are not the answer: still waiting.
+  f.inbox = {answer("c", 6), answer("c", 7, 0.3), answer("intruder", 7)};
+  EXPECT_EQ(a.take_answers(f.loop(), 7), std::optional(ControllerArbiter::Outcome::kAnswered));
+  EXPECT_EQ(a.owner(), "c");
+  ASSERT_EQ(f.applied.size(), 1u);
+  EXPECT_EQ(f.applied[0].value[0], 0.3);
+  // The intruder's answer waits for the next sample, and is refused there.
+  a.begin_wait(8, Clock::time_point::max(), f.t);
+  EXPECT_FALSE(a.take_answers(f.loop(), 8));
+  ASSERT_EQ(f.refusals.size(), 1u);
+  EXPECT_EQ(f.refusals[0].rfind("intruder: vehicle 'car1' is driven by controller 'c'", 0), 0u);
+  // The owner's writer gone: the next arrival (or the loop's next look) trips at once.
+  f.gone = true;
+  EXPECT_EQ(a.take_answers(f.loop(), 8), std::optional(ControllerArbiter::Outcome::kFallback));
+  EXPECT_EQ(a.last_trip()->cause, ControllerArbiter::Cause::kWriterGone);
+  // A stopping daemon: no answer, the silence not counted. Past the give-up time: the timeout.
+  f.gone = false;
+  EXPECT_EQ(a.give_up_wait(f.loop(), 9, true), ControllerArbiter::Outcome::kNoAnswer);
+  EXPECT_EQ(a.fallbacks(), 1u);
+  const auto t9 = a.begin_wait(9, Clock::time_point::max(), f.t);
+  f.t = t9;
+  EXPECT_EQ(a.give_up_wait(f.loop(), 9, false), ControllerArbiter::Outcome::kFallback);
+  EXPECT_EQ(a.last_trip()->cause, ControllerArbiter::Cause::kTimeout);
+  EXPECT_EQ(a.fallbacks(), 2u);
+}
+
 // 10 samples per publish period, 3 periods, a 1 ms sample (so the times print as t = 0.xxx).
 ControllerArbiter::Settings watchdog(int periods = 3, Clock::duration timeout = 1s) {
   return {timeout, periods, 10, 1e-3, "car1"};

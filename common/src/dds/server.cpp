@@ -4,8 +4,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -69,6 +71,11 @@ struct Mailbox {
   std::size_t answer_depth = 16;
   std::uint64_t lost_writer_changes = 0;  // a wait for answers ends when it moves
   bool woken = false;                     // wake(): the next wait returns at once
+  // ServerPort::on_answers: called after answers arrived, before (instead of) waking the
+  // wait. Changed only while no call of it runs (`handler_calls`, under m).
+  std::function<bool()> answer_handler;
+  int handler_calls = 0;
+  int handler_change_waits = 0;  // on_answers callers waiting for the calls to end
 };
 
 }  // namespace
@@ -176,19 +183,48 @@ struct ServerDomain::Impl {
     parked.emplace(Mailbox::Command{from_msg(m), sender_of(reader, writer)});
   }
 
+  // Answers into their vehicles' mailboxes, a few at a time: a vehicle's answer handler runs
+  // after the routing lock is released (it may take commands, which route under it).
   void route_answers() {
-    std::lock_guard<std::mutex> lock(route_m);
-    dds_instance_handle_t writer = 0;
-    while (actuator_reader.take(actuator_msg, writer)) {
-      Mailbox* box = mailbox_of(get_string(actuator_msg.vehicle_id));
-      if (!box) continue;
-      Mailbox::Answer a{from_msg(actuator_msg), sender_of(actuator_reader.get(), writer), writer};
+    for (bool more = true; more;) {
+      std::array<Mailbox*, 8> handled{};
+      std::size_t n_handled = 0;
       {
-        std::lock_guard<std::mutex> bl(box->m);
-        if (box->answers.size() >= box->answer_depth) box->answers.pop_front();
-        box->answers.push_back(std::move(a));
+        std::lock_guard<std::mutex> lock(route_m);
+        dds_instance_handle_t writer = 0;
+        more = false;
+        while (n_handled < handled.size() && (more = actuator_reader.take(actuator_msg, writer))) {
+          Mailbox* box = mailbox_of(get_string(actuator_msg.vehicle_id));
+          if (!box) continue;
+          Mailbox::Answer a{from_msg(actuator_msg), sender_of(actuator_reader.get(), writer),
+                            writer};
+          bool call = false;
+          {
+            std::lock_guard<std::mutex> bl(box->m);
+            if (box->answers.size() >= box->answer_depth) box->answers.pop_front();
+            box->answers.push_back(std::move(a));
+            call = box->answer_handler && std::find(handled.begin(), handled.begin() + n_handled,
+                                                    box) == handled.begin() + n_handled;
+            if (call) ++box->handler_calls;
+          }
+          if (call) {
+            handled[n_handled++] = box;
+          } else {
+            box->cv.notify_all();
+          }
+        }
       }
-      box->cv.notify_all();
+      for (std::size_t i = 0; i < n_handled; ++i) {
+        Mailbox* box = handled[i];
+        const bool done = box->answer_handler();
+        bool wake = !done;  // not done: the vehicle's loop takes the answer
+        {
+          std::lock_guard<std::mutex> bl(box->m);
+          --box->handler_calls;
+          wake = wake || box->handler_change_waits > 0;
+        }
+        if (wake) box->cv.notify_all();
+      }
     }
   }
 
@@ -404,6 +440,7 @@ ServerPort::ServerPort(const ServerOptions& o)
     : ServerPort(std::make_shared<ServerDomain>(domain_of(o)), o) {}
 
 ServerPort::~ServerPort() {
+  on_answers(nullptr);  // the handler refers to this vehicle's loop: no call of it runs now
   // Given up: leaving the instances alone (the writers are the domain's), the other server's
   // samples keep them alive for every reader.
   if (impl_->given_up) return;
@@ -547,6 +584,15 @@ void ServerPort::wait_for_answers(std::chrono::nanoseconds timeout) {
   });
   im.seen_lost_writer_changes = b.lost_writer_changes;
   b.woken = false;
+}
+
+void ServerPort::on_answers(std::function<bool()> handler) {
+  Mailbox& b = *impl_->box;
+  std::unique_lock<std::mutex> bl(b.m);
+  ++b.handler_change_waits;
+  b.cv.wait(bl, [&] { return b.handler_calls == 0; });
+  --b.handler_change_waits;
+  b.answer_handler = std::move(handler);
 }
 
 void ServerPort::wake() {

@@ -16,6 +16,7 @@
 // first one's reason kept, for the status log and the final summary.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -164,6 +165,14 @@ class ServerPort {
   void wait_for_commands(std::chrono::nanoseconds timeout);
   void wait_for_answers(std::chrono::nanoseconds timeout);
   void wake();  // from any thread (a signal handler's watcher)
+  // Called on the transport's receive thread once answers for this vehicle arrived, before
+  // the wait for answers is woken: it may take them there (next_answer) and return true, and
+  // then the wait is not woken; false: woken, as without a handler. Why: in lockstep, a
+  // vehicle whose sample awaits its answer completes the sample on the thread the answer came
+  // on, which saves a thread hand-off per round trip (as ddsperf's pong answers in its
+  // listener). It runs with no lock of the port held. Empty: none. Setting returns once no
+  // call of the previous handler runs (so never set it from the handler).
+  void on_answers(std::function<bool()> handler);
 
   // Readers matched to the state writer now: the status carries it, so that a client can
   // wait until its recorders and controllers subscribed before it starts a run.
