@@ -30,7 +30,8 @@ class ExternalControl {
   // try_complete, at every arrival and before every wait, returns await's result once the
   // answer was applied or the owner's writer is gone, nothing while still waiting; expire
   // returns it when the wait gave up (the give-up time passed, or the daemon stops).
-  std::chrono::steady_clock::time_point begin_await(std::chrono::steady_clock::time_point answer_by);
+  std::chrono::steady_clock::time_point begin_await(
+      std::chrono::steady_clock::time_point answer_by);
   std::optional<bool> try_complete();
   bool expire();
   // Not in external mode: refuse the answers that arrived.

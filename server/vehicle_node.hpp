@@ -114,10 +114,10 @@ class VehicleNode {
   // One pass of the loop (drive_m_ held; released only while it waits); false: the run is
   // over. A lockstep sample that awaits its answer ends the pass with awaiting_ set.
   bool advance(Drive& drive);
-  bool step();                       // the sample itself, from begin_step (false: over)
-  bool complete(bool fell_back);     // the rest of a sample whose wait for an answer ended
-  bool await_answer(Drive& drive);   // the loop thread's turn at an awaiting sample
-  bool on_answers();                 // the receive thread's (ServerPort::on_answers)
+  bool step();                         // the sample itself, from begin_step (false: over)
+  bool complete(bool fell_back);       // the rest of a sample whose wait for an answer ended
+  bool await_answer(Drive& drive);     // the loop thread's turn at an awaiting sample
+  bool on_answers();                   // the receive thread's (ServerPort::on_answers)
   bool fail(const std::exception& e);  // the loop's error edge: the vehicle halts
   bool halt();                         // false: the run is over
   void publish_state(const Sample& s);
@@ -152,8 +152,8 @@ class VehicleNode {
   NodeSummary summary_;
   bool awaiting_ = false;  // the current sample awaits its external answer (lockstep)
   std::chrono::steady_clock::time_point give_up_;  // ... until then (the arbiter's)
-  bool over_ = false;        // the run ended on a receive thread
-  bool letting_go_ = true;   // run() is not looping: on_answers leaves the vehicle alone
+  bool over_ = false;                              // the run ended on a receive thread
+  bool letting_go_ = true;  // run() is not looping: on_answers leaves the vehicle alone
   const std::atomic<bool>* stop_ = nullptr;
 };
 
