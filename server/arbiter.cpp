@@ -125,14 +125,14 @@ ControllerArbiter::Outcome ControllerArbiter::fall_back(Cause cause, std::uint64
 }
 
 ControllerArbiter::Clock::time_point ControllerArbiter::begin_wait(std::uint64_t k,
-                                                                    Clock::time_point answer_by,
-                                                                    Clock::time_point now) {
+                                                                   Clock::time_point answer_by,
+                                                                   Clock::time_point now) {
   if (owner_.empty() && last_answer_ == Clock::time_point{}) last_step_ = k;
   return wait_until(answer_by, now);
 }
 
 std::optional<ControllerArbiter::Outcome> ControllerArbiter::take_answers(const Loop& loop,
-                                                                         std::uint64_t k) {
+                                                                          std::uint64_t k) {
   // Answers first: one that arrived before its writer died is still the owner's answer.
   while (std::optional<IncomingAnswer> a = loop.next_answer()) {
     const Decision d = consider(*a, k);
