@@ -85,6 +85,7 @@ struct Options {
   double rtf = 1.0;
   int domain = 0;
   std::string vehicle = "car1";
+  bool vehicle_given = false;             // --vehicle was on the command line
   std::string vehicles;                   // --vehicles N | ID,ID,...: several in one process
   std::vector<std::string> vehicle_sets;  // --vehicle-set ID:key=value
   std::optional<double> publish_rate_hz;
@@ -276,9 +277,35 @@ std::string fleet_record_path(const std::string& path, const std::string& id) {
   return (p.parent_path() / (p.stem().string() + "_" + id + p.extension().string())).string();
 }
 
-int run_fleet(const Options& opt) {
+// The vehicles of a fleet file (the scenario's `vehicles:` list): all of them, or the ones
+// --vehicles picks (several processes, on several hosts, may share one file).
+std::vector<std::string> file_fleet_ids(const Options& opt,
+                                        const std::vector<std::string>& listed) {
+  if (opt.vehicles.empty()) return listed;
+  const bool count = opt.vehicles.find_first_not_of("0123456789") == std::string::npos;
+  const std::vector<std::string> ids = count ? std::vector<std::string>{} : fleet_ids(opt.vehicles);
+  for (const auto& id : ids) {
+    if (std::find(listed.begin(), listed.end(), id) == listed.end()) {
+      throw std::invalid_argument(fmt::format(
+          "--vehicles {}: vehicle '{}' is not in {}'s vehicles list ({}); expected ids from it, "
+          "or no --vehicles to serve them all",
+          opt.vehicles, id, opt.scenario, fmt::join(listed, ", ")));
+    }
+  }
+  if (count) {
+    throw std::invalid_argument(
+        fmt::format("--vehicles {}: {} lists its vehicles ({}); expected ids from it, or no "
+                    "--vehicles to serve them all",
+                    opt.vehicles, opt.scenario, fmt::join(listed, ", ")));
+  }
+  return ids;
+}
+
+// Several vehicles in one process: --vehicles, or a fleet file's list (`listed`).
+int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   using namespace suspftc;
-  const std::vector<std::string> ids = fleet_ids(opt.vehicles);
+  const std::vector<std::string> ids =
+      listed.empty() ? fleet_ids(opt.vehicles) : file_fleet_ids(opt, listed);
   const std::size_t n = ids.size();
   // Every vehicle's scenario first: bad input is refused before anything joins the domain.
   std::map<std::string, std::vector<std::string>> own_sets;
@@ -301,7 +328,8 @@ int run_fleet(const Options& opt) {
       std::vector<Override> overrides;
       for (const auto& s : sets) overrides.push_back(parse_override(s));
       scenarios.push_back(opt.scenario.empty() ? built_in_scenario(overrides)
-                                               : load_scenario(opt.scenario, overrides));
+                          : listed.empty()     ? load_scenario(opt.scenario, overrides)
+                                               : load_fleet_vehicle(opt.scenario, id, overrides));
     } catch (const ScenarioError& e) {
       throw ScenarioError(fmt::format("vehicle '{}': {}", id, e.what()));
     }
@@ -396,7 +424,20 @@ int run_fleet(const Options& opt) {
 
 int run(const Options& opt) {
   using namespace suspftc;
-  if (!opt.vehicles.empty()) return run_fleet(opt);
+  // A fleet file lists its vehicles (read here once, checked again per vehicle).
+  std::vector<std::string> listed;
+  if (!opt.scenario.empty()) {
+    std::vector<Override> common;
+    for (const auto& s : opt.sets) common.push_back(parse_override(s));
+    listed = load_scenario(opt.scenario, common).fleet_ids;
+  }
+  if (!listed.empty() && opt.vehicle_given) {
+    throw std::invalid_argument(fmt::format(
+        "--vehicle {}: {} lists its vehicles ({}); expected --vehicles with ids from it (one "
+        "or several), or neither to serve them all",
+        opt.vehicle, opt.scenario, fmt::join(listed, ", ")));
+  }
+  if (!opt.vehicles.empty() || !listed.empty()) return run_fleet(opt, listed);
   if (!opt.vehicle_sets.empty()) {
     throw std::invalid_argument(
         "--vehicle-set: expected with --vehicles (the vehicles it picks from); for one "
@@ -515,7 +556,8 @@ int main(int argc, char** argv) {
   app.add_option("--vehicles", opt.vehicles,
                  "serve several vehicles in this process: a number N (ids car1..carN) or ids "
                  "separated by commas; each runs the scenario with its own state, pacing and "
-                 "commands")
+                 "commands. A scenario with a vehicles: list (a fleet file) serves its own; "
+                 "--vehicles then picks ids from it")
       ->excludes(one_vehicle);
   app.add_option("--vehicle-set", opt.vehicle_sets,
                  "with --vehicles: override a scenario field of one vehicle, ID:key=value, "
@@ -566,6 +608,7 @@ int main(int argc, char** argv) {
                "campaign: keep the rows already in --out and run only the others");
   app.add_flag("--no-plot", opt.no_plot, "campaign: do not make criticality.png");
   if (const auto code = suspftc::parse_command_line(app, argc, argv, kExitBadInput)) return *code;
+  opt.vehicle_given = app.count("--vehicle") > 0;
   if ((!opt.campaign.empty() || !opt.merge.empty()) && opt.out.empty()) {
     std::fprintf(stderr, "suspd: --campaign and --merge need --out DIR\n");
     return kExitBadInput;

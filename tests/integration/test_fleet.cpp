@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -203,6 +205,75 @@ TEST(Fleet, AnIdServedByAnotherProcessRefusesTheWholeStartNamingIt) {
   EXPECT_FALSE(client_of(domain, "car1", "watcher1").wait_for_status(500ms));
   first.signal(SIGTERM);
   EXPECT_EQ(first.wait(10s), 0);
+}
+
+// A fleet file: its vehicles, each with keys of its own, served by one suspd. Each vehicle's
+// record equals that of a suspd of its own on the same scenario with the same keys given as
+// --set, row for row; --vehicles picks some of the list; bad picks are clear errors.
+TEST(Fleet, AFleetFileServesItsVehiclesEachAsItsOwnScenarioWould) {
+  const auto dir = temp_dir("file");
+  const std::string base =
+      "name: fleet\nroad:\n  kind: sine\n  amplitude_m: 0.05\n  frequency_rad_s: 9.0\n"
+      "  speed_m_s: 20.0\ncontroller:\n  mode: smc\n  smc:\n    k1: [7, 7, 7]\n"
+      "initial_state:\n  wheels_on_road: true\n";
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream((dir / name).string()) << text;
+    return (dir / name).string();
+  };
+  const std::string one = write("one.yaml", base);
+  const std::string fleet = write(
+      "fleet.yaml", base +
+                        "vehicles:\n  - id: car1\n  - id: car2\n    road: {amplitude_m: 0.1}\n"
+                        "  - id: car3\n    controller: {mode: passive}\n    events:\n"
+                        "      - {at_s: 0.02, fault: {sensor: heave, kind: breakdown}}\n");
+  const auto run = [&](std::vector<std::string> args, const std::string& log) {
+    args.insert(args.end(), {"--pace", "fast", "--until", "0.05", "--domain", "231"});
+    ChildProcess p(SUSPD_PATH, args, (dir / log).string());
+    return p.wait(30s);
+  };
+  ASSERT_EQ(run({"--scenario", fleet, "--record", (dir / "fleet.csv").string()}, "fleet.log"), 0)
+      << slurp(dir / "fleet.log");
+  EXPECT_EQ(count_of(slurp(dir / "fleet.log"), "fleet: 3 vehicles"), 1u);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> alone = {
+      {"car1", {}},
+      {"car2", {"--set", "road.amplitude_m=0.1"}},
+      {"car3",
+       {"--set", "controller.mode=passive", "--set",
+        "events=[{at_s: 0.02, fault: {sensor: heave, kind: breakdown}}]"}}};
+  for (const auto& [id, sets] : alone) {
+    std::vector<std::string> args = {"--scenario", one, "--record",
+                                     (dir / ("alone_" + id + ".csv")).string()};
+    args.insert(args.end(), sets.begin(), sets.end());
+    ASSERT_EQ(run(args, "alone.log"), 0) << slurp(dir / "alone.log");
+    const std::string served = slurp(dir / ("fleet_" + id + ".csv"));
+    EXPECT_GT(count_of(served, "\n"), 400u) << id;
+    EXPECT_EQ(served, slurp(dir / ("alone_" + id + ".csv"))) << id << " is not its own scenario";
+  }
+  EXPECT_NE(slurp(dir / "fleet_car1.csv"), slurp(dir / "fleet_car2.csv"));
+  // Two of the list, as a second host would serve them.
+  ASSERT_EQ(
+      run({"--scenario", fleet, "--vehicles", "car3,car2", "--record", (dir / "pick.csv").string()},
+          "pick.log"),
+      0)
+      << slurp(dir / "pick.log");
+  EXPECT_FALSE(std::filesystem::exists(dir / "pick_car1.csv"));
+  EXPECT_EQ(slurp(dir / "pick_car3.csv"), slurp(dir / "fleet_car3.csv"));
+  // Picks that the list does not have, and a bad key of one vehicle's: refused before
+  // anything joins, naming what was wrong.
+  const std::string bad = write(
+      "bad.yaml", base + "vehicles:\n  - id: car1\n  - id: car2\n    road: {speed_m_s: -3}\n");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> refusals = {
+      {{"--scenario", fleet, "--vehicles", "car4"},
+       "vehicle 'car4' is not in " + fleet + "'s vehicles list (car1, car2, car3)"},
+      {{"--scenario", fleet, "--vehicles", "2"}, "lists its vehicles (car1, car2, car3)"},
+      {{"--scenario", fleet, "--vehicle", "car1"}, "expected --vehicles with ids from it"},
+      {{"--scenario", bad}, "vehicle 'car2': " + bad + " line 16: road.speed_m_s"},
+  };
+  for (const auto& [args, says] : refusals) {
+    EXPECT_EQ(run(args, "bad.log"), kExitBadInput) << args[2];
+    const std::string log = slurp(dir / "bad.log");
+    EXPECT_NE(log.find(says), std::string::npos) << says << " not in: " << log;
+  }
 }
 
 TEST(Fleet, BadVehicleListsAreClearErrorsBeforeAnythingJoins) {

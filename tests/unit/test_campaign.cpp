@@ -465,6 +465,11 @@ TEST_F(Campaign, SpecErrorsNameTheFileTheLineAndWhatIsAllowed) {
   // An external controller cannot run in a campaign.
   m = refused(base + "grid:\n  kinds: {breakdown: {}}\n  onsets_s: [0.5]\n  modes: [external]\n");
   EXPECT_NE(m.find("expected smc or passive"), std::string::npos) << m;
+  // A fleet file is not one vehicle's scenario.
+  m = refused("base: {scenario: " + std::string(SUSPFTC_SOURCE_DIR) +
+              "/scenarios/fleets/iso-fleet.yaml}\ngrid: {kinds: {breakdown: {}}, onsets_s: [1]}\n");
+  EXPECT_NE(m.find("bad.yaml line 1"), std::string::npos) << m;
+  EXPECT_NE(m.find("lists vehicles (car1, car2, car3, car4)"), std::string::npos) << m;
   // A base scenario that does not exist.
   m = refused("base: {scenario: no-such.yaml}\ngrid: {kinds: {breakdown: {}}, onsets_s: [1]}\n");
   EXPECT_NE(m.find("bad.yaml line 1"), std::string::npos) << m;

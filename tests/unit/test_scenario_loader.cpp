@@ -886,3 +886,119 @@ TEST(RoadFile, MissingFileNamesRoadPathAndLine) {
 
 }  // namespace
 }  // namespace suspftc
+
+namespace suspftc {
+namespace {
+
+// A fleet file (suspd serves its vehicles in one process): each vehicle's scenario is the
+// file with the entry's keys merged over it, checked as the file is.
+const char* kFleet = R"(name: fleet
+duration_s: 2.0
+road:
+  kind: sine
+  amplitude_m: 0.05
+  frequency_rad_s: 9.0
+  speed_m_s: 20.0
+controller:
+  mode: smc
+  smc:
+    k1: [7, 7, 7]
+vehicles:
+  - id: car1
+  - id: car2
+    road: {amplitude_m: {fr: 0.1, fl: 0.05, rr: 0.1, rl: 0.05}}
+  - id: car3
+    controller: {mode: passive}
+    events:
+      - {at_s: 0.5, fault: {sensor: heave, kind: breakdown}}
+)";
+
+TEST(FleetFile, ListsItsVehiclesAndMergesEachOnesKeysOverTheFile) {
+  const TempDir dir;
+  const std::string path = dir.write("fleet.yaml", kFleet);
+  const Scenario base = load_scenario(path);
+  EXPECT_EQ(base.fleet_ids, (std::vector<std::string>{"car1", "car2", "car3"}));
+  const Scenario car1 = load_fleet_vehicle(path, "car1");
+  const Scenario car2 = load_fleet_vehicle(path, "car2");
+  const Scenario car3 = load_fleet_vehicle(path, "car3", {parse_override("duration_s=3")});
+  // car1 is the file as it stands.
+  EXPECT_EQ(car1.initial_mode, ControllerMode::kSmc);
+  expect_corners(std::get<SineRoad>(car1.road).amplitude_m, {0.05, 0.05, 0.05, 0.05});
+  EXPECT_TRUE(car1.events.empty());
+  // car2: the road's amplitude its own, the rest of the road and everything else the file's.
+  const auto& r2 = std::get<SineRoad>(car2.road);
+  expect_corners(r2.amplitude_m, {0.1, 0.05, 0.1, 0.05});
+  EXPECT_DOUBLE_EQ(r2.frequency_rad_s, 9.0);
+  EXPECT_DOUBLE_EQ(r2.speed_m_s, 20.0);
+  EXPECT_EQ(car2.initial_mode, ControllerMode::kSmc);
+  expect_axes(car2.smc.k1, Vector3(7, 7, 7));
+  // car3: its own mode and fault, the file's gains kept (controller merged key by key); an
+  // override applies after its keys.
+  EXPECT_EQ(car3.initial_mode, ControllerMode::kPassive);
+  expect_axes(car3.smc.k1, Vector3(7, 7, 7));
+  ASSERT_EQ(car3.events.size(), 1u);
+  ASSERT_TRUE(car3.events[0].fault);
+  EXPECT_EQ(car3.events[0].fault->sensor, SensorId::kHeave);
+  EXPECT_DOUBLE_EQ(car3.duration_s, 3.0);
+  EXPECT_DOUBLE_EQ(car2.duration_s, 2.0);
+  // A scenario without a list is one vehicle's.
+  EXPECT_TRUE(load_scenario(paper("active.yaml")).fleet_ids.empty());
+}
+
+TEST(FleetFile, ABadEntryIsRefusedWithItsLineAndWhatIsAllowed) {
+  const TempDir dir;
+  const std::string good = kFleet;
+  struct Case {
+    std::string text;
+    const char* id;  // the vehicle loaded ("" : the file's list alone)
+    int line;
+    const char* says;
+  };
+  const std::string head = good.substr(0, good.find("vehicles:"));
+  const std::vector<Case> cases = {
+      // The entry's own value, checked at its line (the list starts on line 12).
+      {head + "vehicles:\n  - id: car1\n  - id: car2\n    vehicle: {sprung_mass_kg: -5}\n", "car2",
+       15, "vehicle.sprung_mass_kg"},
+      {head + "vehicles:\n  - id: car1\n    roads: {seed: 2}\n", "", 14,
+       "unknown key; expected one of: id, name"},
+      {head + "vehicles:\n  - id: car1\n  - id: car1\n", "", 14, "listed twice"},
+      {head + "vehicles:\n  - road: {seed: 2}\n", "", 13, "vehicles[0].id: missing"},
+      {head + "vehicles:\n  - id: car 1\n", "", 13, "without spaces or commas"},
+      {head + "vehicles: []\n", "", 12, "expected a list of vehicles"},
+      {head + "vehicles:\n  - id: car1\n    vehicles: []\n", "", 14, "unknown key"},
+  };
+  for (const auto& c : cases) {
+    const std::string path = dir.write("bad.yaml", c.text);
+    std::string message;
+    try {
+      if (*c.id) {
+        load_fleet_vehicle(path, c.id);
+      } else {
+        load_scenario(path);
+      }
+    } catch (const ScenarioError& e) {
+      message = e.what();
+    }
+    EXPECT_TRUE(Contains(message, c.says)) << c.text;
+    EXPECT_EQ(reported_line(message), c.line) << message;
+  }
+  // A vehicle the list does not have.
+  const std::string path = dir.write("fleet.yaml", kFleet);
+  try {
+    load_fleet_vehicle(path, "truck");
+    ADD_FAILURE() << "truck was loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_TRUE(Contains(e.what(), "no vehicle 'truck'; the list has car1, car2, car3"));
+  }
+}
+
+TEST(FleetFile, TheShippedFleetFileLoadsEveryVehicle) {
+  const std::string path = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/fleets/iso-fleet.yaml";
+  const Scenario base = load_scenario(path);
+  ASSERT_EQ(base.fleet_ids.size(), 4u);
+  for (const auto& id : base.fleet_ids) EXPECT_NO_THROW(load_fleet_vehicle(path, id)) << id;
+  EXPECT_EQ(load_fleet_vehicle(path, "car4").initial_mode, ControllerMode::kPassive);
+}
+
+}  // namespace
+}  // namespace suspftc

@@ -232,7 +232,13 @@ void SpecReader::read_base(const YAML::Node& n) {
   std::stringstream ss;
   ss << in.rdbuf();
   base_text_ = ss.str();
-  check({}, "base.scenario", n["scenario"]);
+  const Scenario base = check({}, "base.scenario", n["scenario"]);
+  if (!base.fleet_ids.empty()) {
+    r_.fail("base.scenario", n["scenario"],
+            fmt::format("{} lists vehicles ({}): a fleet file for suspd; a campaign's runs are "
+                        "of one vehicle, expected a scenario without a vehicles: list",
+                        base_origin_, fmt::join(base.fleet_ids, ", ")));
+  }
   if (const YAML::Node set = n["set"]) {
     if (!set.IsMap()) r_.fail("base.set", set, "expected a mapping of scenario keys to values");
     for (const auto& kv : set) {

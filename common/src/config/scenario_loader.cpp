@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -390,18 +392,102 @@ Override parse_override(const std::string& text) {
 
 Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::string& origin,
                                   const std::vector<Override>& overrides,
-                                  const std::string& base_dir);
+                                  const std::string& base_dir, const std::string* fleet_id);
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
                         const std::vector<Override>& overrides, const std::string& base_dir) {
-  return read_guarded(
-      origin, [&] { return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir); });
+  return read_guarded(origin, [&] {
+    return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir, nullptr);
+  });
 }
+
+namespace {
+
+// The keys of a scenario document; a fleet entry may have any of them but `vehicles`.
+constexpr std::array<std::string_view, 18> kScenarioKeys = {
+    "name",    "description", "duration_s", "sample_period_s", "record_every", "seed",
+    "vehicle", "hydraulics",  "road",       "controller",      "observer",     "ftc",
+    "fdi",     "solver",      "sensors",    "initial_state",   "events",       "vehicles"};
+
+// The keys of a fleet entry: its id and any scenario key but `vehicles`.
+constexpr std::array<std::string_view, 18> kFleetEntryKeys = {
+    "id",   "name",    "description", "duration_s", "sample_period_s", "record_every",
+    "seed", "vehicle", "hydraulics",  "road",       "controller",      "observer",
+    "ftc",  "fdi",     "solver",      "sensors",    "initial_state",   "events"};
+
+// Merges `own` over `base`: a mapping key by key, any other value replaced; `skip` not.
+void merge_over(YAML::Node base, const YAML::Node& own, std::string_view skip = {}) {
+  for (const auto& kv : own) {
+    const std::string key = kv.first.Scalar();
+    if (key == skip) continue;
+    YAML::Node b = base[key];
+    if (kv.second.IsMap() && b.IsMap()) {
+      merge_over(b, kv.second);
+    } else {
+      // The entry's key node too, so that an error points at the entry's line.
+      base.remove(key);
+      base.force_insert(kv.first, kv.second);
+    }
+  }
+}
+
+// The `vehicles:` list: checked (a list of mappings, each with a distinct id and scenario
+// keys), its ids returned; with `pick`, that entry's keys merged over the document. The list
+// itself is then removed: the rest is one vehicle's scenario.
+std::vector<std::string> read_fleet(Reader& r, YAML::Node root, const std::string* pick) {
+  std::vector<std::string> ids;
+  const YAML::Node list = root["vehicles"];
+  if (!list) {
+    if (pick) r.fail("vehicles", root, fmt::format("missing: no vehicle '{}' to pick", *pick));
+    return ids;
+  }
+  if (!list.IsSequence() || list.size() == 0) {
+    r.fail("vehicles", list,
+           "expected a list of vehicles, each {id: NAME, and any scenario keys of its own}");
+  }
+  YAML::Node picked;
+  bool found = false;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = fmt::format("vehicles[{}]", i);
+    r.expect_keys(list[i], p, std::span(kFleetEntryKeys.data(), kFleetEntryKeys.size()));
+    const YAML::Node id_node = list[i]["id"];
+    if (!id_node) r.fail(p + ".id", list[i], "missing; expected the vehicle's id, e.g. id: car1");
+    const std::string id = r.text(id_node, p + ".id");
+    if (id.empty() || id.find_first_of(" \t,") != std::string::npos)
+      r.fail(p + ".id", id_node, "expected a name without spaces or commas, e.g. car1");
+    if (std::find(ids.begin(), ids.end(), id) != ids.end())
+      r.fail(p + ".id", id_node,
+             fmt::format("vehicle '{}' is listed twice; expected distinct ids", id));
+    ids.push_back(id);
+    if (pick && id == *pick) {
+      picked = list[i];
+      found = true;
+    }
+  }
+  if (pick) {
+    if (!found) {
+      r.fail("vehicles", list,
+             fmt::format("no vehicle '{}'; the list has {}", *pick, fmt::join(ids, ", ")));
+    }
+    root.remove("vehicles");
+    merge_over(root, picked, "id");
+  } else {
+    root.remove("vehicles");
+  }
+  return ids;
+}
+
+}  // namespace
 
 Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::string& origin,
                                   const std::vector<Override>& overrides,
-                                  const std::string& base_dir) {
+                                  const std::string& base_dir, const std::string* fleet_id) {
   YAML::Node root = load_document(yaml_text, origin);
+  std::vector<std::string> fleet_ids;
+  if (root.IsMap()) {
+    Reader fleet_reader(origin, {});
+    fleet_ids = read_fleet(fleet_reader, root, fleet_id);
+  }
   std::set<std::string> overridden;
   for (const auto& o : overrides) {
     apply_override(root, o);
@@ -409,11 +495,9 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
 
   Reader r(origin, overridden);
-  r.expect_map(root, "",
-               {"name", "description", "duration_s", "sample_period_s", "record_every", "seed",
-                "vehicle", "hydraulics", "road", "controller", "observer", "ftc", "fdi", "solver",
-                "sensors", "initial_state", "events"});
+  r.expect_keys(root, "", std::span(kScenarioKeys.data(), kScenarioKeys.size() - 1));
   Scenario s;
+  s.fleet_ids = std::move(fleet_ids);
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["description"]) s.description = r.text(root["description"], "description");
   if (root["duration_s"]) s.duration_s = r.number(root["duration_s"], "duration_s");
@@ -533,13 +617,28 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   return s;
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+namespace {
+Scenario load_file(const std::string& path, const std::vector<Override>& overrides,
+                   const std::string* fleet_id) {
   std::ifstream in(path);
   if (!in) throw ScenarioError(fmt::format("scenario {}: cannot open", path));
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string base = std::filesystem::path(path).parent_path().string();
-  return parse_scenario(ss.str(), path, overrides, base.empty() ? "." : base);
+  const std::string text = ss.str();
+  return read_guarded(path, [&] {
+    return parse_scenario_unguarded(text, path, overrides, base.empty() ? "." : base, fleet_id);
+  });
+}
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+  return load_file(path, overrides, nullptr);
+}
+
+Scenario load_fleet_vehicle(const std::string& path, const std::string& id,
+                            const std::vector<Override>& overrides) {
+  return load_file(path, overrides, &id);
 }
 
 }  // namespace suspftc

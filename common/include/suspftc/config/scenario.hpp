@@ -78,6 +78,9 @@ struct Scenario {
   std::vector<TimelineEvent> events;                     // sorted by at_s
   SolverOptions solver;
   std::uint64_t seed = 1;
+  // A fleet file's `vehicles:` list, the ids in order (suspd serves them in one process; each
+  // vehicle's scenario is load_fleet_vehicle's). Empty: a scenario of one vehicle.
+  std::vector<std::string> fleet_ids;
 };
 
 // Checks every value a scenario holds (timing, plant, gains, solver, road, events); throws

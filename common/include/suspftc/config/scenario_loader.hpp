@@ -32,4 +32,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
                         const std::vector<Override>& overrides = {},
                         const std::string& base_dir = ".");
 
+// A fleet file: a scenario with a `vehicles:` list, each entry an `id` and any scenario keys
+// that vehicle has of its own (`road: {seed: 7}`, `events: [...]`). The scenario of vehicle
+// `id` is the file with the entry's keys merged over the file's (mappings key by key, any
+// other value replaced), then the overrides, checked as one scenario file is: an error names
+// the file and the line of the key, the entry's own where it came from there. Scenario's
+// fleet_ids lists the ids (load_scenario reads them too). Throws ScenarioError for an id
+// the list does not have.
+Scenario load_fleet_vehicle(const std::string& path, const std::string& id,
+                            const std::vector<Override>& overrides = {});
+
 }  // namespace suspftc
