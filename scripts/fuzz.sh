@@ -34,6 +34,8 @@ first=$!
 wait "$first"
 mkdir -p "$out/corpus_scenario" "$out/corpus_messages"
 cp "$root"/scenarios/paper/*.yaml "$out/corpus_scenario/"
+# The fleet files without their comments (which say "file": fuzzed text with it is skipped).
+for f in "$root"/scenarios/fleets/*.yaml; do sed 's/#.*//' "$f" >"$out/corpus_scenario/fleet_$(basename "$f")"; done
 for t in scenario messages; do
   runs=$runs_scenario
   [[ $t == messages ]] && runs=$runs_messages

@@ -641,4 +641,12 @@ Scenario load_fleet_vehicle(const std::string& path, const std::string& id,
   return load_file(path, overrides, &id);
 }
 
+Scenario parse_fleet_vehicle(const std::string& yaml_text, const std::string& origin,
+                             const std::string& id, const std::vector<Override>& overrides,
+                             const std::string& base_dir) {
+  return read_guarded(origin, [&] {
+    return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir, &id);
+  });
+}
+
 }  // namespace suspftc

@@ -41,5 +41,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
 // the list does not have.
 Scenario load_fleet_vehicle(const std::string& path, const std::string& id,
                             const std::vector<Override>& overrides = {});
+// The same from YAML text, as parse_scenario.
+Scenario parse_fleet_vehicle(const std::string& yaml_text, const std::string& origin,
+                             const std::string& id, const std::vector<Override>& overrides = {},
+                             const std::string& base_dir = ".");
 
 }  // namespace suspftc
