@@ -237,7 +237,18 @@ bool VehicleNode::on_answers() {
     }
     over_ = !go;
   } catch (const std::exception& e) {
-    over_ = !fail(e);
+    // The loop's error edge, here; nothing may leave this thread (the transport's callback).
+    try {
+      over_ = !fail(e);
+    } catch (...) {
+      awaiting_ = false;  // the loop thread takes the vehicle from here
+    }
+  } catch (...) {
+    try {
+      over_ = !fail(std::runtime_error("an exception of unknown type"));
+    } catch (...) {
+      awaiting_ = false;
+    }
   }
   if (!awaiting_) port_.wake();
   return true;
@@ -286,9 +297,10 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     try {
       go = awaiting_ ? await_answer(drive) : advance(drive);
     } catch (const std::exception& e) {
+      if (!drive.owns_lock()) drive.lock();  // thrown while it waited
       const bool again = world_.halted();
       go = fail(e);
-      if (drive.owns_lock()) drive.unlock();
+      drive.unlock();
       if (again) port_.wait_for_commands(50ms);  // failing while halted: do not spin
     }
   }

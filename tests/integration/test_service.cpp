@@ -466,6 +466,74 @@ TEST(Lockstep, AControllerAnsweringOnTheReceiveThreadDrivesEveryStepInOrder) {
   EXPECT_NE(log.find("external control: 2001 answers applied"), std::string::npos) << log;
 }
 
+// While a lockstep controller answers on its receive thread, the daemon steps on the thread
+// the answer arrives on; a pause, a step budget and a change of mode (away from external and
+// back) must still reach the vehicle, and every published state be answered once, in order.
+TEST(Lockstep, CommandsReachAVehicleDrivenFromTheReceiveThread) {
+  const int domain = 232;
+  const auto dir = temp_dir("receive_thread_commands");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--paused", "--controller-timeout", "5",
+                       "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto ctl = make_client(domain, "reactive");
+  ASSERT_TRUE(ctl.wait_for_status(10s));
+  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
+  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  std::mutex m;
+  std::vector<std::uint64_t> steps;
+  ctl.on_state([&](const StateSample& st) {
+    ctl.send_actuator(st.sample.step, ExternalCommand{});
+    std::lock_guard<std::mutex> lock(m);
+    steps.push_back(st.sample.step);
+  });
+  ASSERT_TRUE(state_readers_at_least(ctl, 1, 10s));
+  const auto accepted = [&](const Command& c) {
+    const auto ack = ctl.send(c, 5s);
+    return ack && ack->accepted;
+  };
+  ASSERT_TRUE(accepted(Resume{}));
+  ASSERT_TRUE(status_until(
+      ctl, [](const auto& s) { return s.step >= 1000; }, 10s));
+  // A pause stops it where it is; a budget of 500 steps is spent exactly.
+  ASSERT_TRUE(accepted(Pause{}));
+  const auto paused = status_until(
+      ctl, [](const auto& s) { return s.paused; }, 5s);
+  ASSERT_TRUE(paused);
+  ASSERT_TRUE(accepted(StepN{500}));
+  const std::uint64_t target = paused->step + 500;
+  EXPECT_TRUE(status_until(
+      ctl, [&](const auto& s) { return s.paused && s.step == target; }, 10s))
+      << slurp(dir / "server.log");
+  // Away from external mode (the internal smc drives, flat out) and back: the controller's
+  // next answer takes the vehicle again.
+  ASSERT_TRUE(accepted(SetMode{ControllerMode::kSmc}));
+  ASSERT_TRUE(accepted(Resume{}));
+  EXPECT_TRUE(status_until(
+      ctl, [&](const auto& s) { return s.mode == ControllerMode::kSmc && s.step > target + 1000; },
+      10s));
+  ASSERT_TRUE(accepted(SetMode{ControllerMode::kExternal}));
+  const auto retaken = status_until(
+      ctl,
+      [&](const auto& s) {
+        return s.mode == ControllerMode::kExternal && s.external_controller == "reactive";
+      },
+      10s);
+  ASSERT_TRUE(retaken) << slurp(dir / "server.log");
+  EXPECT_TRUE(status_until(
+      ctl, [&](const auto& s) { return s.step > retaken->step + 1000; }, 10s));
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
+  ctl.on_state(nullptr);
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_GT(steps.size(), 3500u);
+  for (std::size_t i = 1; i < steps.size(); ++i)
+    ASSERT_GT(steps[i], steps[i - 1]) << "at " << i << ": a state twice or out of order";
+  const std::string log = slurp(dir / "server.log");
+  EXPECT_EQ(log.find("falling back"), std::string::npos) << log;
+}
+
 // On a domain with several servers a fresh client's command writer matches their readers in
 // whatever order discovery brings them. A command written as soon as *a* reader matched went,
 // whenever another vehicle's server came first, to that server only (the topic is volatile: a
