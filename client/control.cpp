@@ -28,7 +28,9 @@ Scenario default_scenario() {
 
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
                 const std::string& path, double skyhook_n_s_m, double lease_s) {
-  const Scenario scenario = path.empty() ? default_scenario() : load_scenario(path);
+  // A fleet file: the scenario of this vehicle's entry (its own gains, if it has any).
+  Scenario scenario = path.empty() ? default_scenario() : load_scenario(path);
+  if (!scenario.fleet_ids.empty()) scenario = load_fleet_vehicle(path, o.vehicle);
   const Plant plant(scenario.plant);
   SmcCascade smc(plant, scenario.smc);
   const double area = scenario.plant.hydraulic.piston_area_m2;

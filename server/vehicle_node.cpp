@@ -154,6 +154,7 @@ bool VehicleNode::advance(Drive& drive) {
     const auto paused_from = Clock::now();
     drive.unlock();
     port_.wait_for_commands(50ms);  // commands wake it
+    drive.lock();
     summary_.paused_wall_s += std::chrono::duration<double>(Clock::now() - paused_from).count();
     return true;
   }
@@ -175,7 +176,7 @@ bool VehicleNode::step() {
     if (exchange && world_.pace() == Pace::kLockstep) {
       // The answer completes the sample, on whichever thread holds the vehicle then.
       give_up_ = external_.begin_await(Clock::time_point::max());
-      awaiting_ = true;
+      set_awaiting(true);
       return true;
     }
     return complete(exchange && external_.await(Clock::now() + pacer_.answer_budget()));
@@ -184,8 +185,14 @@ bool VehicleNode::step() {
   return complete(false);
 }
 
+void VehicleNode::set_awaiting(bool awaiting) {
+  if (awaiting == awaiting_) return;
+  awaiting_ = awaiting;
+  port_.hand_answers_over(awaiting);
+}
+
 bool VehicleNode::complete(bool fell_back) {
-  awaiting_ = false;
+  set_awaiting(false);
   if (fell_back) publish_status(true);
   world_.sim().hold_external();  // not answered (or not asked): the last command acts on
   publish_events();              // a fallback, a clipped command or a held input is an event
@@ -241,13 +248,13 @@ bool VehicleNode::on_answers() {
     try {
       over_ = !fail(e);
     } catch (...) {
-      awaiting_ = false;  // the loop thread takes the vehicle from here
+      set_awaiting(false);  // the loop thread takes the vehicle from here
     }
   } catch (...) {
     try {
       over_ = !fail(std::runtime_error("an exception of unknown type"));
     } catch (...) {
-      awaiting_ = false;
+      set_awaiting(false);
     }
   }
   if (!awaiting_) port_.wake();
@@ -257,7 +264,7 @@ bool VehicleNode::on_answers() {
 bool VehicleNode::fail(const std::exception& e) {
   world_.halt(fmt::format("unexpected error at {} (step {}): {}", at(world_.sim().step_index()),
                           world_.sim().step_index(), e.what()));
-  awaiting_ = false;
+  set_awaiting(false);
   summary_.runtime_failed = last_step_.has_value();
   return halt();
 }
@@ -286,12 +293,31 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     rebase_clock();
     external_.stop_waiting_when(stop);
     publish_status(true);
+    over_ = false;
     letting_go_ = false;
   }
+  // However run() ends, no receive thread runs the vehicle after it.
+  struct LetGo {
+    VehicleNode& node;
+    bool done = false;
+    void now() {
+      if (done) return;
+      done = true;
+      {
+        const Drive drive(node.drive_m_);
+        node.letting_go_ = true;
+      }
+      node.port_.on_answers(nullptr);
+    }
+    ~LetGo() { now(); }
+  } let_go{*this};
   port_.on_answers([this] { return on_answers(); });
-  for (bool go = true; go && !stop.load();) {
+  for (bool go = true; go;) {
     Drive drive(drive_m_);
-    if (over_ || !gave_up_to_.empty()) break;
+    // A stop ends the loop between samples: a sample that awaits its answer is finished
+    // first (await_answer, at once: the stop ends the wait), so the one the controller saw
+    // last is recorded and counted, as in every other pace.
+    if (over_ || !gave_up_to_.empty() || (stop.load() && !awaiting_)) break;
     // The loop's one error edge: an unexpected error halts this vehicle, as a solver failure
     // does, instead of ending the daemon.
     try {
@@ -304,11 +330,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       if (again) port_.wait_for_commands(50ms);  // failing while halted: do not spin
     }
   }
-  {
-    const Drive drive(drive_m_);
-    letting_go_ = true;
-  }
-  port_.on_answers(nullptr);  // no receive thread runs the vehicle from here on
+  let_go.now();  // no receive thread runs the vehicle from here on
   // The file complete (a MAT file's legends and meta). A failure is the loop's kind of error:
   // logged; a batch run ends with 3, the daemon (which served on) exits as it would.
   if (recorder_) {

@@ -98,6 +98,11 @@ struct NodeSummary {
 class VehicleNode {
  public:
   VehicleNode(const Scenario& scenario, const NodeOptions& options);
+  // No receive thread runs the vehicle once its members start to go (run() normally removed
+  // the handler already; not when it ended by an exception).
+  ~VehicleNode() { port_.on_answers(nullptr); }
+  VehicleNode(const VehicleNode&) = delete;
+  VehicleNode& operator=(const VehicleNode&) = delete;
   // Runs until stop becomes true, --until is reached, or (with --until) the vehicle halts.
   NodeSummary run(const std::atomic<bool>& stop);
   // Wakes a waiting loop (from a signal handler's thread).
@@ -119,7 +124,9 @@ class VehicleNode {
   bool await_answer(Drive& drive);     // the loop thread's turn at an awaiting sample
   bool on_answers();                   // the receive thread's (ServerPort::on_answers)
   bool fail(const std::exception& e);  // the loop's error edge: the vehicle halts
-  bool halt();                         // false: the run is over
+  // awaiting_, and whether the port hands this vehicle's answers to on_answers.
+  void set_awaiting(bool awaiting);
+  bool halt();  // false: the run is over
   void publish_state(const Sample& s);
   void publish_events();              // the current sample's events not yet published
   std::size_t events_published_ = 0;  // of the current sample's events

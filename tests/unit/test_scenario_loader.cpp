@@ -992,6 +992,23 @@ TEST(FleetFile, ABadEntryIsRefusedWithItsLineAndWhatIsAllowed) {
   }
 }
 
+TEST(FleetFile, AnEntryThatAliasesTheFilesOwnValueMergesNothing) {
+  const TempDir dir;
+  const std::string path =
+      dir.write("alias.yaml",
+                "road: &r {kind: sine, amplitude_m: 0.05, frequency_rad_s: 9.0, speed_m_s: 20.0}\n"
+                "vehicles:\n  - id: car1\n    road: *r\n  - id: car2\n    road: {<<: *r}\n");
+  const Scenario car1 = load_fleet_vehicle(path, "car1");
+  expect_corners(std::get<SineRoad>(car1.road).amplitude_m, {0.05, 0.05, 0.05, 0.05});
+  // yaml-cpp knows no merge key: car2's `<<` is an unknown key, refused with its line.
+  try {
+    load_fleet_vehicle(path, "car2");
+    ADD_FAILURE() << "car2 was loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_TRUE(Contains(e.what(), "line 6: road.<<: unknown key")) << e.what();
+  }
+}
+
 TEST(FleetFile, TheShippedFleetFileLoadsEveryVehicle) {
   const std::string path = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/fleets/iso-fleet.yaml";
   const Scenario base = load_scenario(path);

@@ -421,6 +421,7 @@ void merge_over(YAML::Node base, const YAML::Node& own, std::string_view skip = 
     const std::string key = kv.first.Scalar();
     if (key == skip) continue;
     YAML::Node b = base[key];
+    if (b.is(kv.second)) continue;  // an alias of the file's own value: nothing to merge
     if (kv.second.IsMap() && b.IsMap()) {
       merge_over(b, kv.second);
     } else {

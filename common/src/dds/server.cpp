@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
+#include <exception>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -74,6 +76,7 @@ struct Mailbox {
   // ServerPort::on_answers: called after answers arrived, before (instead of) waking the
   // wait. Changed only while no call of it runs (`handler_calls`, under m).
   std::function<bool()> answer_handler;
+  bool hand_over = false;  // ServerPort::hand_answers_over
   int handler_calls = 0;
   int handler_change_waits = 0;  // on_answers callers waiting for the calls to end
 };
@@ -132,12 +135,18 @@ struct ServerDomain::Impl {
   }
   static void on_data(dds_entity_t reader, void* arg) {
     auto& d = *static_cast<Impl*>(arg);
-    if (reader == d.actuator_reader.get()) {
-      d.route_answers();
-    } else if (d.status_reader && reader == d.status_reader->get()) {
-      d.route_statuses();
-    } else {
-      d.route_commands();
+    // Cyclone's C callback: nothing may leave it (an allocation that fails, say). What was
+    // taken so far is routed; the rest stays in the reader for the next arrival.
+    try {
+      if (reader == d.actuator_reader.get()) {
+        d.route_answers();
+      } else if (d.status_reader && reader == d.status_reader->get()) {
+        d.route_statuses();
+      } else {
+        d.route_commands();
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "suspd: routing an arrival failed: %s\n", e.what());
     }
   }
   static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t st, void* arg) {
@@ -189,7 +198,8 @@ struct ServerDomain::Impl {
     for (bool more = true; more;) {
       std::array<Mailbox*, 8> handled{};
       std::size_t n_handled = 0;
-      {
+      std::exception_ptr failed;  // rethrown once the handlers counted in are called
+      try {
         std::lock_guard<std::mutex> lock(route_m);
         dds_instance_handle_t writer = 0;
         more = false;
@@ -203,8 +213,9 @@ struct ServerDomain::Impl {
             std::lock_guard<std::mutex> bl(box->m);
             if (box->answers.size() >= box->answer_depth) box->answers.pop_front();
             box->answers.push_back(std::move(a));
-            call = box->answer_handler && std::find(handled.begin(), handled.begin() + n_handled,
-                                                    box) == handled.begin() + n_handled;
+            call = box->answer_handler && box->hand_over &&
+                   std::find(handled.begin(), handled.begin() + n_handled, box) ==
+                       handled.begin() + n_handled;
             if (call) ++box->handler_calls;
           }
           if (call) {
@@ -213,10 +224,18 @@ struct ServerDomain::Impl {
             box->cv.notify_all();
           }
         }
+      } catch (...) {
+        failed = std::current_exception();
+        more = false;
       }
       for (std::size_t i = 0; i < n_handled; ++i) {
         Mailbox* box = handled[i];
-        const bool done = box->answer_handler();
+        bool done = false;
+        try {
+          done = box->answer_handler();
+        } catch (...) {
+          // Nothing may leave the transport's callback; the vehicle's loop takes the answer.
+        }
         bool wake = !done;  // not done: the vehicle's loop takes the answer
         {
           std::lock_guard<std::mutex> bl(box->m);
@@ -225,6 +244,7 @@ struct ServerDomain::Impl {
         }
         if (wake) box->cv.notify_all();
       }
+      if (failed) std::rethrow_exception(failed);
     }
   }
 
@@ -593,6 +613,12 @@ void ServerPort::on_answers(std::function<bool()> handler) {
   b.cv.wait(bl, [&] { return b.handler_calls == 0; });
   --b.handler_change_waits;
   b.answer_handler = std::move(handler);
+}
+
+void ServerPort::hand_answers_over(bool on) {
+  Mailbox& b = *impl_->box;
+  const std::lock_guard<std::mutex> bl(b.m);
+  b.hand_over = on;
 }
 
 void ServerPort::wake() {

@@ -173,6 +173,10 @@ class ServerPort {
   // listener). It runs with no lock of the port held. Empty: none. Setting returns once no
   // call of the previous handler runs (so never set it from the handler).
   void on_answers(std::function<bool()> handler);
+  // Whether the handler is called at all: only while this is true (the vehicle's sample
+  // awaits its answer in lockstep); otherwise an answer wakes the wait at once, as without a
+  // handler, and never waits behind another vehicle's handler on the receive thread.
+  void hand_answers_over(bool on);
 
   // Readers matched to the state writer now: the status carries it, so that a client can
   // wait until its recorders and controllers subscribed before it starts a run.
