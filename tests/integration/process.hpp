@@ -2,6 +2,7 @@
 // A child process for integration tests: the real suspd (or susp) started with fork/exec,
 // stopped with a signal, waited for with a timeout. The destructor kills what is left.
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,8 +20,13 @@ class ChildProcess {
                const std::string& log_path = "") {
     std::vector<std::string> all{path};
     all.insert(all.end(), args.begin(), args.end());
+    const pid_t parent = getpid();
     pid_ = fork();
     if (pid_ == 0) {
+      // A test that crashes takes its servers with it (a server left running in fast or
+      // lockstep pacing with --record fills the disk).
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != parent) _exit(127);
       if (!log_path.empty()) {
         FILE* f = std::fopen(log_path.c_str(), "w");
         if (f) {

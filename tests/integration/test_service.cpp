@@ -20,6 +20,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::count_of;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
 using suspftc::testing::RawCommands;
@@ -469,8 +470,7 @@ TEST(Lockstep, AControllerAnsweringOnTheReceiveThreadDrivesEveryStepInOrder) {
 
 // While a lockstep controller answers on its receive thread, the daemon steps on the thread
 // the answer arrives on; a pause, a step budget and a change of mode (away from external and
-// back) must still reach the vehicle, every published state be answered once, in order, and
-// a stop finish the sample that awaits its answer.
+// back) must still reach the vehicle, and every published state be answered once, in order.
 TEST(Lockstep, CommandsReachAVehicleDrivenFromTheReceiveThread) {
   const int domain = 232;
   const auto dir = temp_dir("receive_thread_commands");
@@ -481,8 +481,7 @@ TEST(Lockstep, CommandsReachAVehicleDrivenFromTheReceiveThread) {
                       (dir / "server.log").string());
   // What the controller's callbacks touch outlives the client (an assertion may return early).
   std::mutex m;
-  std::vector<std::uint64_t> steps, seen;
-  std::condition_variable seen_cv;
+  std::vector<std::uint64_t> steps;
   auto ctl = make_client(domain, "reactive");
   ASSERT_TRUE(ctl.wait_for_status(10s));
   ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
@@ -527,17 +526,6 @@ TEST(Lockstep, CommandsReachAVehicleDrivenFromTheReceiveThread) {
   ASSERT_TRUE(retaken) << slurp(dir / "server.log");
   EXPECT_TRUE(status_until(
       ctl, [&](const auto& s) { return s.step > retaken->step + 1000; }, 10s));
-  // The controller falls silent but keeps watching: the vehicle awaits the state it saw last
-  // when the stop comes.
-  ctl.on_state([&](const StateSample& st) {
-    const std::lock_guard<std::mutex> lock(m);
-    seen.push_back(st.sample.step);
-    seen_cv.notify_all();
-  });
-  {
-    std::unique_lock<std::mutex> lock(m);
-    ASSERT_TRUE(seen_cv.wait_for(lock, 5s, [&] { return !seen.empty(); }));
-  }
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
   ctl.on_state(nullptr);
@@ -547,13 +535,53 @@ TEST(Lockstep, CommandsReachAVehicleDrivenFromTheReceiveThread) {
     ASSERT_GT(steps[i], steps[i - 1]) << "at " << i << ": a state twice or out of order";
   const std::string log = slurp(dir / "server.log");
   EXPECT_EQ(log.find("falling back"), std::string::npos) << log;
-  // The stop came while a sample awaited its answer: that sample was finished and recorded,
-  // so the record reaches the last state the controller saw.
+}
+
+// A stop that comes while a lockstep sample awaits its answer (the controller fell silent,
+// still watching) finishes that sample: the record reaches the last state the controller saw.
+TEST(Lockstep, AStopWhileASampleAwaitsItsAnswerFinishesAndRecordsIt) {
+  const int domain = 162;
+  const auto dir = temp_dir("stop_awaiting");
+  std::mutex m;  // what the callbacks touch outlives the client
+  std::condition_variable seen_cv;
+  std::vector<std::uint64_t> seen;
+  std::uint64_t answered = 0;
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
+                       "controller.mode=external", "--paused", "--controller-timeout", "5",
+                       "--record", (dir / "run.csv").string(), "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto ctl = make_client(domain, "watcher");
+  ASSERT_TRUE(ctl.wait_for_status(10s));
+  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
+  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  // Answers the first 300 states, then only watches.
+  ctl.on_state([&](const StateSample& st) {
+    const std::lock_guard<std::mutex> lock(m);
+    seen.push_back(st.sample.step);
+    if (answered < 300) {
+      ctl.send_actuator(st.sample.step, ExternalCommand{});
+      ++answered;
+    }
+    seen_cv.notify_all();
+  });
+  ASSERT_TRUE(state_readers_at_least(ctl, 1, 10s));
+  ASSERT_TRUE(ctl.send(Resume{}, 5s));
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(seen_cv.wait_for(lock, 10s, [&] { return seen.size() > 300; }));
+  }
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
+  ctl.on_state(nullptr);
+  const std::lock_guard<std::mutex> lock(m);
+  ASSERT_EQ(seen.size(), 301u) << "the vehicle went on without an answer";
   const std::string csv = slurp(dir / "run.csv");
   const std::size_t last_line = csv.rfind('\n', csv.size() - 2);
   ASSERT_NE(last_line, std::string::npos);
-  const std::uint64_t last_row = std::stoull(csv.substr(last_line + 1));
-  EXPECT_EQ(last_row, seen.back()) << "the sample the controller saw last is not recorded";
+  EXPECT_EQ(std::stoull(csv.substr(last_line + 1)), seen.back())
+      << "the sample the controller saw last is not recorded";
+  EXPECT_EQ(count_of(csv, "\n"), 302u) << "a header and samples 0..300";
 }
 
 // On a domain with several servers a fresh client's command writer matches their readers in
