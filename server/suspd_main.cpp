@@ -282,8 +282,13 @@ std::string fleet_record_path(const std::string& path, const std::string& id) {
 std::vector<std::string> file_fleet_ids(const Options& opt,
                                         const std::vector<std::string>& listed) {
   if (opt.vehicles.empty()) return listed;
-  const bool count = opt.vehicles.find_first_not_of("0123456789") == std::string::npos;
-  const std::vector<std::string> ids = count ? std::vector<std::string>{} : fleet_ids(opt.vehicles);
+  if (opt.vehicles.find_first_not_of("0123456789") == std::string::npos) {
+    throw std::invalid_argument(
+        fmt::format("--vehicles {}: {} lists its vehicles ({}); expected ids from it, or no "
+                    "--vehicles to serve them all",
+                    opt.vehicles, opt.scenario, fmt::join(listed, ", ")));
+  }
+  const std::vector<std::string> ids = fleet_ids(opt.vehicles);
   for (const auto& id : ids) {
     if (std::find(listed.begin(), listed.end(), id) == listed.end()) {
       throw std::invalid_argument(fmt::format(
@@ -291,12 +296,6 @@ std::vector<std::string> file_fleet_ids(const Options& opt,
           "or no --vehicles to serve them all",
           opt.vehicles, id, opt.scenario, fmt::join(listed, ", ")));
     }
-  }
-  if (count) {
-    throw std::invalid_argument(
-        fmt::format("--vehicles {}: {} lists its vehicles ({}); expected ids from it, or no "
-                    "--vehicles to serve them all",
-                    opt.vehicles, opt.scenario, fmt::join(listed, ", ")));
   }
   return ids;
 }
@@ -424,13 +423,12 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
 
 int run(const Options& opt) {
   using namespace suspftc;
-  // A fleet file lists its vehicles (read here once, checked again per vehicle).
-  std::vector<std::string> listed;
-  if (!opt.scenario.empty()) {
-    std::vector<Override> common;
-    for (const auto& s : opt.sets) common.push_back(parse_override(s));
-    listed = load_scenario(opt.scenario, common).fleet_ids;
-  }
+  std::vector<Override> overrides;
+  for (const auto& s : opt.sets) overrides.push_back(parse_override(s));
+  const Scenario scenario =
+      opt.scenario.empty() ? built_in_scenario(overrides) : load_scenario(opt.scenario, overrides);
+  // A fleet file lists its vehicles (each one's scenario is loaded by run_fleet).
+  const std::vector<std::string>& listed = scenario.fleet_ids;
   if (!listed.empty() && opt.vehicle_given) {
     throw std::invalid_argument(fmt::format(
         "--vehicle {}: {} lists its vehicles ({}); expected --vehicles with ids from it (one "
@@ -443,10 +441,6 @@ int run(const Options& opt) {
         "--vehicle-set: expected with --vehicles (the vehicles it picks from); for one "
         "vehicle use --set");
   }
-  std::vector<Override> overrides;
-  for (const auto& s : opt.sets) overrides.push_back(parse_override(s));
-  const Scenario scenario =
-      opt.scenario.empty() ? built_in_scenario(overrides) : load_scenario(opt.scenario, overrides);
 
   NodeOptions no = node_options(opt, opt.vehicle);
   no.record_path = opt.record;

@@ -18,6 +18,17 @@ dds::ServerPort make_port(const NodeOptions& o, double sample_period_s) {
   return o.shared_domain ? dds::ServerPort(o.shared_domain, so) : dds::ServerPort(so);
 }
 
+// The message of the exception being handled (any type).
+std::string current_exception_text() {
+  try {
+    throw;
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "an exception of unknown type";
+  }
+}
+
 }  // namespace
 
 VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
@@ -237,33 +248,27 @@ bool VehicleNode::on_answers() {
     // the loop thread's, which wake() hands the vehicle back to.
     for (std::uint64_t n = 0; go && !awaiting_ && n < publish_every_; ++n) {
       if (commands_.process() > 0) publish_status(true);
-      if (stop_->load() || !gave_up_to_.empty() || !world_.may_advance() ||
+      if (external_.stopping() || !gave_up_to_.empty() || !world_.may_advance() ||
           world_.pace() != Pace::kLockstep || world_.rtf() != pacer_.rtf())
         break;
       go = step();
     }
     over_ = !go;
-  } catch (const std::exception& e) {
+  } catch (...) {
     // The loop's error edge, here; nothing may leave this thread (the transport's callback).
     try {
-      over_ = !fail(e);
+      over_ = !fail(current_exception_text());
     } catch (...) {
       set_awaiting(false);  // the loop thread takes the vehicle from here
-    }
-  } catch (...) {
-    try {
-      over_ = !fail(std::runtime_error("an exception of unknown type"));
-    } catch (...) {
-      set_awaiting(false);
     }
   }
   if (!awaiting_) port_.wake();
   return true;
 }
 
-bool VehicleNode::fail(const std::exception& e) {
+bool VehicleNode::fail(const std::string& what) {
   world_.halt(fmt::format("unexpected error at {} (step {}): {}", at(world_.sim().step_index()),
-                          world_.sim().step_index(), e.what()));
+                          world_.sim().step_index(), what));
   set_awaiting(false);
   summary_.runtime_failed = last_step_.has_value();
   return halt();
@@ -286,7 +291,6 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   summary_ = NodeSummary{};
   NodeSummary& summary = summary_;
   const auto wall_start = Clock::now();
-  stop_ = &stop;
   {
     const Drive drive(drive_m_);
     rtf_.start(wall_start, world_.sim().time_s());
@@ -325,7 +329,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     } catch (const std::exception& e) {
       if (!drive.owns_lock()) drive.lock();  // thrown while it waited
       const bool again = world_.halted();
-      go = fail(e);
+      go = fail(e.what());
       drive.unlock();
       if (again) port_.wait_for_commands(50ms);  // failing while halted: do not spin
     }

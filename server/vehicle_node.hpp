@@ -123,7 +123,7 @@ class VehicleNode {
   bool complete(bool fell_back);       // the rest of a sample whose wait for an answer ended
   bool await_answer(Drive& drive);     // the loop thread's turn at an awaiting sample
   bool on_answers();                   // the receive thread's (ServerPort::on_answers)
-  bool fail(const std::exception& e);  // the loop's error edge: the vehicle halts
+  bool fail(const std::string& what);  // the loop's error edge: the vehicle halts
   // awaiting_, and whether the port hands this vehicle's answers to on_answers.
   void set_awaiting(bool awaiting);
   bool halt();  // false: the run is over
@@ -161,7 +161,6 @@ class VehicleNode {
   std::chrono::steady_clock::time_point give_up_;  // ... until then (the arbiter's)
   bool over_ = false;                              // the run ended on a receive thread
   bool letting_go_ = true;  // run() is not looping: on_answers leaves the vehicle alone
-  const std::atomic<bool>* stop_ = nullptr;
 };
 
 }  // namespace suspftc

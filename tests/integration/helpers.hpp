@@ -100,6 +100,18 @@ inline bool state_readers_at_least(dds::ServiceClient& c, std::uint32_t n,
       .has_value();
 }
 
+// Readiness of an external controller: its vehicle's server is up (a status arrived), and the
+// server's actuator reader and state writer have matched this client's writer and reader.
+inline ::testing::AssertionResult controller_matched(dds::ServiceClient& c,
+                                                     std::chrono::milliseconds timeout) {
+  if (!c.wait_for_status(timeout)) return ::testing::AssertionFailure() << "no status";
+  if (!c.wait_for_actuator_reader(timeout))
+    return ::testing::AssertionFailure() << "no actuator reader matched";
+  if (!c.wait_for_state_writer(timeout))
+    return ::testing::AssertionFailure() << "no state writer matched";
+  return ::testing::AssertionSuccess();
+}
+
 // A terminal program (susp dash) in a detached tmux session: what a user would see, read
 // with capture-pane. The destructor kills the session if the program did not end.
 class TmuxSession {

@@ -21,6 +21,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::controller_matched;
 using suspftc::testing::count_of;
 using suspftc::testing::kHaltStep;
 using suspftc::testing::kScenarios;
@@ -153,9 +154,7 @@ TEST(Fleet, ASilentControllerOnOneVehicleDoesNotHoldUpTheOthers) {
   o.vehicle_id = "car1";
   o.client_id = "ctl1";
   dds::ServiceClient ctl(o);
-  ASSERT_TRUE(ctl.wait_for_status(10s));
-  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
-  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  ASSERT_TRUE(controller_matched(ctl, 10s));
   const ExternalCommand closed;  // valve level, zero inputs
   ctl.on_state(
       [&ctl, &closed](const StateSample& st) { ctl.send_actuator(st.sample.step, closed); });

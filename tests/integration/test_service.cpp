@@ -20,6 +20,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::controller_matched;
 using suspftc::testing::count_of;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
@@ -447,9 +448,7 @@ TEST(Lockstep, AControllerAnsweringOnTheReceiveThreadDrivesEveryStepInOrder) {
                        "--controller-timeout", "5", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto ctl = make_client(domain, "reactive");
-  ASSERT_TRUE(ctl.wait_for_status(10s));
-  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
-  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  ASSERT_TRUE(controller_matched(ctl, 10s));
   std::mutex m;
   std::vector<std::uint64_t> steps;
   ctl.on_state([&](const StateSample& st) {
@@ -483,9 +482,7 @@ TEST(Lockstep, CommandsReachAVehicleDrivenFromTheReceiveThread) {
   std::mutex m;
   std::vector<std::uint64_t> steps;
   auto ctl = make_client(domain, "reactive");
-  ASSERT_TRUE(ctl.wait_for_status(10s));
-  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
-  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  ASSERT_TRUE(controller_matched(ctl, 10s));
   ctl.on_state([&](const StateSample& st) {
     ctl.send_actuator(st.sample.step, ExternalCommand{});
     std::lock_guard<std::mutex> lock(m);
@@ -552,9 +549,7 @@ TEST(Lockstep, AStopWhileASampleAwaitsItsAnswerFinishesAndRecordsIt) {
                        "--record", (dir / "run.csv").string(), "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto ctl = make_client(domain, "watcher");
-  ASSERT_TRUE(ctl.wait_for_status(10s));
-  ASSERT_TRUE(ctl.wait_for_actuator_reader(10s));
-  ASSERT_TRUE(ctl.wait_for_state_writer(10s));
+  ASSERT_TRUE(controller_matched(ctl, 10s));
   // Answers the first 300 states, then only watches.
   ctl.on_state([&](const StateSample& st) {
     const std::lock_guard<std::mutex> lock(m);

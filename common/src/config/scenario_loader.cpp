@@ -394,26 +394,37 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
                                   const std::vector<Override>& overrides,
                                   const std::string& base_dir, const std::string* fleet_id);
 
+namespace {
+// Every reader of a scenario goes through here: a shape the reader did not expect is a
+// ScenarioError naming the origin and line (read_guarded).
+Scenario parse_guarded(const std::string& yaml_text, const std::string& origin,
+                       const std::vector<Override>& overrides, const std::string& base_dir,
+                       const std::string* fleet_id) {
+  return read_guarded(origin, [&] {
+    return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir, fleet_id);
+  });
+}
+}  // namespace
+
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
                         const std::vector<Override>& overrides, const std::string& base_dir) {
-  return read_guarded(origin, [&] {
-    return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir, nullptr);
-  });
+  return parse_guarded(yaml_text, origin, overrides, base_dir, nullptr);
 }
 
 namespace {
 
-// The keys of a scenario document; a fleet entry may have any of them but `vehicles`.
-constexpr std::array<std::string_view, 18> kScenarioKeys = {
+// The keys of a scenario document (its `vehicles:` list is read and removed before them).
+constexpr std::array<std::string_view, 17> kScenarioKeys = {
     "name",    "description", "duration_s", "sample_period_s", "record_every", "seed",
     "vehicle", "hydraulics",  "road",       "controller",      "observer",     "ftc",
-    "fdi",     "solver",      "sensors",    "initial_state",   "events",       "vehicles"};
+    "fdi",     "solver",      "sensors",    "initial_state",   "events"};
 
-// The keys of a fleet entry: its id and any scenario key but `vehicles`.
-constexpr std::array<std::string_view, 18> kFleetEntryKeys = {
-    "id",   "name",    "description", "duration_s", "sample_period_s", "record_every",
-    "seed", "vehicle", "hydraulics",  "road",       "controller",      "observer",
-    "ftc",  "fdi",     "solver",      "sensors",    "initial_state",   "events"};
+// The keys of a fleet entry: its id and any scenario key.
+constexpr std::array<std::string_view, kScenarioKeys.size() + 1> kFleetEntryKeys = [] {
+  std::array<std::string_view, kScenarioKeys.size() + 1> keys{"id"};
+  std::copy(kScenarioKeys.begin(), kScenarioKeys.end(), keys.begin() + 1);
+  return keys;
+}();
 
 // Merges `own` over `base`: a mapping key by key, any other value replaced; `skip` not.
 void merge_over(YAML::Node base, const YAML::Node& own, std::string_view skip = {}) {
@@ -465,16 +476,12 @@ std::vector<std::string> read_fleet(Reader& r, YAML::Node root, const std::strin
       found = true;
     }
   }
-  if (pick) {
-    if (!found) {
-      r.fail("vehicles", list,
-             fmt::format("no vehicle '{}'; the list has {}", *pick, fmt::join(ids, ", ")));
-    }
-    root.remove("vehicles");
-    merge_over(root, picked, "id");
-  } else {
-    root.remove("vehicles");
+  if (pick && !found) {
+    r.fail("vehicles", list,
+           fmt::format("no vehicle '{}'; the list has {}", *pick, fmt::join(ids, ", ")));
   }
+  root.remove("vehicles");
+  if (pick) merge_over(root, picked, "id");
   return ids;
 }
 
@@ -496,7 +503,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
 
   Reader r(origin, overridden);
-  r.expect_keys(root, "", std::span(kScenarioKeys.data(), kScenarioKeys.size() - 1));
+  r.expect_keys(root, "", std::span(kScenarioKeys.data(), kScenarioKeys.size()));
   Scenario s;
   s.fleet_ids = std::move(fleet_ids);
   if (root["name"]) s.name = r.text(root["name"], "name");
@@ -626,10 +633,7 @@ Scenario load_file(const std::string& path, const std::vector<Override>& overrid
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string base = std::filesystem::path(path).parent_path().string();
-  const std::string text = ss.str();
-  return read_guarded(path, [&] {
-    return parse_scenario_unguarded(text, path, overrides, base.empty() ? "." : base, fleet_id);
-  });
+  return parse_guarded(ss.str(), path, overrides, base.empty() ? "." : base, fleet_id);
 }
 }  // namespace
 
@@ -645,9 +649,7 @@ Scenario load_fleet_vehicle(const std::string& path, const std::string& id,
 Scenario parse_fleet_vehicle(const std::string& yaml_text, const std::string& origin,
                              const std::string& id, const std::vector<Override>& overrides,
                              const std::string& base_dir) {
-  return read_guarded(origin, [&] {
-    return parse_scenario_unguarded(yaml_text, origin, overrides, base_dir, &id);
-  });
+  return parse_guarded(yaml_text, origin, overrides, base_dir, &id);
 }
 
 }  // namespace suspftc
