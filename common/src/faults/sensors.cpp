@@ -116,10 +116,19 @@ std::string describe_saturation(SaturationMask mask) {
   return out.empty() ? "none" : out;
 }
 
+namespace {
+// states_of() of every sensor, for the per-sample clip (a table read, not a chain of tests).
+const std::array<SensorStates, kNumSensors> kStatesOfSensor = [] {
+  std::array<SensorStates, kNumSensors> t{};
+  for (int s = 0; s < kNumSensors; ++s) t[s] = states_of(static_cast<SensorId>(s));
+  return t;
+}();
+}  // namespace
+
 SaturationMask clip_to_ranges(const SensorRanges& ranges, const State& last, State& y) {
   SaturationMask mask = 0;
   for (int s = 0; s < kNumSensors; ++s) {
-    const SensorStates st = states_of(static_cast<SensorId>(s));
+    const SensorStates& st = kStatesOfSensor[s];
     bool at_limit = false;
     for (int j = 0; j < st.count; ++j) {
       const int i = st.index[j];
@@ -138,6 +147,19 @@ SaturationMask clip_to_ranges(const SensorRanges& ranges, const State& last, Sta
     if (at_limit) mask = static_cast<SaturationMask>(mask | (1u << s));
   }
   return mask;
+}
+
+RangeClip::RangeClip(const SensorRanges& ranges) : ranges_(ranges), limit_(State::Zero()) {
+  for (int s = 0; s < kNumSensors; ++s) {
+    const SensorStates& st = kStatesOfSensor[s];
+    for (int j = 0; j < st.count; ++j) limit_[st.index[j]] = ranges[s].limit[j];
+  }
+}
+
+SaturationMask RangeClip::operator()(const State& last, State& y) const {
+  // |y| < limit fails for a NaN too: anything but a plain in-range reading takes the full clip.
+  if ((y.cwiseAbs().array() < limit_.array()).all()) return 0;
+  return clip_to_ranges(ranges_, last, y);
 }
 
 }  // namespace suspftc

@@ -27,7 +27,9 @@ BodyPose BodyPose::from_state(const State& x) {
 Plant::Plant(const PlantParams& params)
     : params_(params),
       relief_pressure_pa_(params.hydraulic.relief_pressure_ratio *
-                          params.hydraulic.supply_pressure_pa) {
+                          params.hydraulic.supply_pressure_pa),
+      inv_spool_time_constant_per_s_(1.0 / params.hydraulic.spool_time_constant_s),
+      inv_spool_stop_time_constant_per_s_(1.0 / params.hydraulic.spool_stop_time_constant_s) {
   validate(params_);
   const VehicleParams& v = params_.vehicle;
   const double a = v.cg_to_front_axle_m, b = v.cg_to_rear_axle_m;
@@ -40,19 +42,6 @@ Plant::Plant(const PlantParams& params)
     mu_[i] = v.unsprung_mass_kg[i];
     ku_[i] = v.tyre_stiffness_n_m[i];
   }
-}
-
-CornerKinematics Plant::corner_kinematics(const BodyPose& body) const {
-  double s_th, c_th, s_ph, c_ph;
-  body_angle_sincos(body.theta_rad, s_th, c_th);
-  body_angle_sincos(body.phi_rad, s_ph, c_ph);
-  CornerKinematics k;
-  k.body_height_m = Vector4::Constant(body.z_m) + lever_x_m_ * s_th + lever_y_m_ * s_ph;
-  k.body_velocity_m_s = Vector4::Constant(body.dz_m_s) + lever_x_m_ * (c_th * body.dtheta_rad_s) +
-                        lever_y_m_ * (c_ph * body.dphi_rad_s);
-  k.cos_theta = c_th;
-  k.cos_phi = c_ph;
-  return k;
 }
 
 Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
@@ -99,6 +88,30 @@ BodyAcceleration Plant::acceleration_at(const CornerKinematics& k, const Vector4
   return acc;
 }
 
+inline double Plant::spool_rate_m_s(int i, double spool_m, const PlantInput& input) const {
+  const HydraulicParams& h = params_.hydraulic;
+  const ActuatorCondition& cond = input.actuators[i];
+  const double inv_tau = inv_spool_time_constant_per_s_;
+  const double inv_tau_stop = inv_spool_stop_time_constant_per_s_;
+  // The end stops: the spool cannot close on a stop faster than its distance to it over the
+  // stop's time constant, so it comes to rest there whatever the input asks (and, if a step
+  // carried it past, goes back). A clamp, not a switch: the right-hand side stays continuous,
+  // and implicit integrators (CVODE) do not step across the stop.
+  // A stuck spool ignores u: it stays put, or goes to its jammed target.
+  const double dzv =
+      !cond.spool_stuck
+          ? (input.servo_input_m[i] - spool_m) * inv_tau
+          : (cond.stuck_at_target ? (cond.stuck_spool_m - spool_m) * inv_tau : 0.0);
+  return std::clamp(dzv, (-h.spool_stroke_m - spool_m) * inv_tau_stop,
+                    (h.spool_stroke_m - spool_m) * inv_tau_stop);
+}
+
+void Plant::servo_rows(const State& x, const PlantInput& input, State& xdot) const {
+  for (int i = 0; i < kNumCorners; ++i) {
+    xdot[idx::spool_position(i)] = spool_rate_m_s(i, x[idx::spool_position(i)], input);
+  }
+}
+
 void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& road,
                         State& xdot) const {
   const HydraulicParams& h = params_.hydraulic;
@@ -115,8 +128,6 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
   const bool engaged = input.actuators_engaged;
   const Vector4 forces = forces_at(k, zu, dzu, pressure, input);
 
-  const double inv_tau = 1.0 / h.spool_time_constant_s;
-  const double inv_tau_stop = 1.0 / h.spool_stop_time_constant_s;
   for (int i = 0; i < kNumCorners; ++i) {
     xdot[idx::unsprung_height(i)] = dzu[i];
     // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring.
@@ -128,17 +139,7 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     } else {
       xdot[idx::load_pressure(i)] = -pressure[i] / h.bypass_time_constant_s;
     }
-    // The end stops: the spool cannot close on a stop faster than its distance to it over
-    // the stop's time constant, so it comes to rest there whatever the input asks (and, if a
-    // step carried it past, goes back). A clamp, not a switch: the right-hand side stays
-    // continuous, and implicit integrators (CVODE) do not step across the stop.
-    // A stuck spool ignores u: it stays put, or goes to its jammed target.
-    const double dzv =
-        !cond.spool_stuck
-            ? (input.servo_input_m[i] - spool[i]) * inv_tau
-            : (cond.stuck_at_target ? (cond.stuck_spool_m - spool[i]) * inv_tau : 0.0);
-    xdot[idx::spool_position(i)] = std::clamp(dzv, (-h.spool_stroke_m - spool[i]) * inv_tau_stop,
-                                              (h.spool_stroke_m - spool[i]) * inv_tau_stop);
+    xdot[idx::spool_position(i)] = spool_rate_m_s(i, spool[i], input);
   }
 
   const BodyAcceleration acc = acceleration_at(k, forces);

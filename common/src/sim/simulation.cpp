@@ -21,6 +21,12 @@ class Simulation::Rhs final : public OdeRhs {
     plant_.derivatives(x, held_, road_m(t_s), xdot);
     return xdot.allFinite();
   }
+  bool refresh_servo_rows(double /*t_s*/, const State& x, State& xdot) const noexcept override {
+    plant_.servo_rows(x, held_, xdot);
+    bool finite = true;  // the other rows were finite when evaluate() wrote them
+    for (int i = 0; i < kNumCorners; ++i) finite = finite && std::isfinite(xdot[idx::spool_position(i)]);
+    return finite;
+  }
   const Vector4& road_m(double t_s) const {
     if (t_s != road_t_s_) {
       road_t_s_ = t_s;
@@ -78,6 +84,7 @@ Simulation::Simulation(const Scenario& scenario)
       observer_(plant_, scenario_.observer),
       supervisor_(scenario_.ftc),
       detector_(plant_, scenario_.fdi),
+      clip_(scenario_.sensor_ranges),
       pending_mode_(scenario_.initial_mode),
       x_(scenario_.initial_state) {
   if (scenario_.wheels_on_road) {
@@ -148,7 +155,7 @@ const Sample& Simulation::begin_step() {
   // corrupt reading, however large, reads at most the limit of its sensor's range.
   State y = x_;
   faults_.apply(t, ts, y);
-  const SaturationMask saturated = clip_to_ranges(scenario_.sensor_ranges, last_reading_, y);
+  const SaturationMask saturated = clip_(last_reading_, y);
   last_reading_ = y;
   const FaultMask& active = faults_.active();
   for (int i = 0; i < kNumSensors; ++i) {
@@ -298,8 +305,8 @@ bool Simulation::commit(const ControlOutput& out) {
       note({SimEvent::Type::kExternalClipped, step_, time_s(), active_->mode(), {}, 0, {}});
     }
   }
-  input_jumped_ = input_jumped_ || in.actuators_engaged != held_input_.actuators_engaged ||
-                  in.servo_input_m != held_input_.servo_input_m;
+  input_jumped_ = input_jumped_ || in.actuators_engaged != held_input_.actuators_engaged;
+  servo_jumped_ = servo_jumped_ || in.servo_input_m != held_input_.servo_input_m;
   held_input_ = in;
   desired_pressure_pa_ = out.desired_pressure_pa;
   return true;
@@ -358,8 +365,14 @@ AdvanceResult Simulation::finish_step() {
   const double t1 = static_cast<double>(step_ + 1) * scenario_.sample_period_s;
   // When the held input jumped at t0, restart the multistep history there: a BDF history
   // that straddles the jump is wrong. A constant input (passive) needs no restart.
-  if (input_jumped_) integrator_->reset(t0, x_);
-  input_jumped_ = false;
+  // A jump of the servo command alone moves only the spool rows of f: an integrator that kept
+  // f(t0, x0) refreshes those (the same restart, one right-hand side fewer).
+  if (input_jumped_) {
+    integrator_->reset(t0, x_);
+  } else if (servo_jumped_) {
+    integrator_->servo_jumped(t0, x_);
+  }
+  input_jumped_ = servo_jumped_ = false;
   State x_next;
   AdvanceResult r = integrator_->advance_to(t1, x_next);
   if (r.ok) {

@@ -71,12 +71,25 @@ void ExplicitRkIntegrator::reset(double t0_s, const State& x0) {
   ++stats_.restarts;
 }
 
+void ExplicitRkIntegrator::servo_jumped(double t0_s, const State& x0) {
+  // k_[0] must be f(t0, x0) outside the servo rows exactly: the same time (not within an
+  // ulp: the road is a function of it) and the same state.
+  if (tableau_.fsal && first_stage_valid_ && t_s_ == t0_s && k0_t_s_ == t0_s && x0 == x_ &&
+      rhs_.refresh_servo_rows(t0_s, x_, k_[0])) {
+    ++stats_.restarts;
+    ++stats_.servo_refreshes;
+    return;
+  }
+  reset(t0_s, x0);
+}
+
 double ExplicitRkIntegrator::attempt(double h, State& x_new) {
   const ButcherTableau& tb = tableau_;
   if (!first_stage_valid_) {
     ++stats_.rhs_evals;
     if (!rhs_.evaluate(t_s_, x_, k_[0])) return -1.0;
     first_stage_valid_ = true;
+    k0_t_s_ = t_s_;
   }
   State stage;
   for (int s = 1; s < tb.stages; ++s) {
@@ -85,7 +98,8 @@ double ExplicitRkIntegrator::attempt(double h, State& x_new) {
       if (tb.a[s][j] != 0.0) stage += (h * tb.a[s][j]) * k_[j];
     }
     ++stats_.rhs_evals;
-    if (!rhs_.evaluate(t_s_ + tb.c[s] * h, stage, k_[s])) return -1.0;
+    last_stage_t_s_ = t_s_ + tb.c[s] * h;
+    if (!rhs_.evaluate(last_stage_t_s_, stage, k_[s])) return -1.0;
   }
   if (tb.fsal) {
     x_new = stage;  // the last stage is the propagated solution
@@ -159,6 +173,7 @@ AdvanceResult ExplicitRkIntegrator::advance_to(double t_end_s, State& x) {
     x_ = x_new;
     if (tableau_.fsal) {
       k_[0] = k_[tableau_.stages - 1];
+      k0_t_s_ = last_stage_t_s_;
     } else {
       first_stage_valid_ = false;
     }

@@ -87,4 +87,16 @@ std::string describe_saturation(SaturationMask mask);  // "spool_rr;force_fr" or
 // Allocates nothing, never throws.
 SaturationMask clip_to_ranges(const SensorRanges& ranges, const State& last, State& y);
 
+// clip_to_ranges for the sampled loop, with the ranges laid out per state once: a reading
+// inside every range, the common case, costs one vector compare. Always the same result.
+class RangeClip {
+ public:
+  explicit RangeClip(const SensorRanges& ranges);
+  SaturationMask operator()(const State& last, State& y) const;
+
+ private:
+  SensorRanges ranges_;
+  State limit_;  // the limit of each state's sensor for that state
+};
+
 }  // namespace suspftc

@@ -17,6 +17,14 @@ class OdeRhs {
  public:
   virtual ~OdeRhs() = default;
   virtual bool evaluate(double t_s, const State& x, State& xdot) const noexcept = 0;
+  // After a jump of the held servo command at (t, x), nothing else of the input changed:
+  // rewrite, in xdot = f(t, x) as evaluated under the previous command, the rows that the
+  // command enters, so that xdot is f(t, x) under the new one, to the bit. Returns false when
+  // this system cannot (the integrator then evaluates f afresh), or when a row is not finite.
+  virtual bool refresh_servo_rows(double /*t_s*/, const State& /*x*/,
+                                  State& /*xdot*/) const noexcept {
+    return false;
+  }
 };
 
 struct IntegratorStats {
@@ -26,6 +34,8 @@ struct IntegratorStats {
   std::int64_t error_test_failures = 0;
   std::int64_t nonlinear_failures = 0;
   std::int64_t restarts = 0;
+  // Restarts after a servo-command jump that kept f(t0, x0) outside the servo rows.
+  std::int64_t servo_refreshes = 0;
 };
 
 struct AdvanceResult {
@@ -71,6 +81,10 @@ class Integrator {
   // (Re)start from (t0, x0). Called at t = 0 and after every input jump, so that multistep
   // history never straddles a discontinuity of the held input.
   virtual void reset(double t0_s, const State& x0) = 0;
+  // The same restart when only the held servo command jumped at (t0, x0): a method that kept
+  // f(t0, x0) (an FSAL pair) may refresh its servo rows instead of evaluating it again
+  // (OdeRhs::refresh_servo_rows). The result is the same, to the bit.
+  virtual void servo_jumped(double t0_s, const State& x0) { reset(t0_s, x0); }
   // Integrate from the current time to exactly t_end_s, writing the state there into x.
   virtual AdvanceResult advance_to(double t_end_s, State& x) = 0;
   virtual IntegratorStats stats() const = 0;

@@ -136,6 +136,9 @@ class Plant {
   // condition (faults) of `input`.
   void derivatives(const State& x, const PlantInput& input, const Vector4& road_height_m,
                    State& xdot) const;
+  // The rows of derivatives() that the servo command u enters: the four spool rates. The rest
+  // of xdot is untouched; each row written is derivatives()' own, to the bit.
+  void servo_rows(const State& x, const PlantInput& input, State& xdot) const;
 
   // Outputs the paper plots, at any state (a bypassed actuator carries no force).
   BodyAcceleration body_acceleration(const State& x, const PlantInput& input) const;
@@ -148,6 +151,9 @@ class Plant {
   InputMatrix disturbance_matrix() const;  // F: k_u/m_u in rows 2, 6, 10, 14
 
  private:
+  // dz_v/dt of corner i: the first-order lag towards u (or a stuck spool's target), clamped
+  // by the end stops (derivatives() says why a clamp).
+  double spool_rate_m_s(int corner, double spool_m, const PlantInput& input) const;
   BodyAcceleration acceleration_at(const CornerKinematics& k, const Vector4& forces) const;
   Vector4 forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
                     const Vector4& pressure, bool engaged) const;
@@ -156,6 +162,8 @@ class Plant {
 
   PlantParams params_;
   double relief_pressure_pa_;  // relief_pressure_ratio * Ps
+  double inv_spool_time_constant_per_s_;       // 1 / tau_v
+  double inv_spool_stop_time_constant_per_s_;  // 1 / tau_stop
   Vector4 lever_x_m_;
   Vector4 lever_y_m_;
   Vector4 ks_, cs_, mu_, ku_;
@@ -193,6 +201,20 @@ inline void body_angle_sincos(double x, double& s, double& c) {
                   x2 * (1.0 / 24 +
                         x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
                                                                      x2 * (1.0 / 479001600.0))))));
+}
+
+// Inline: the loop calls it about ten times a sample, often for a part of it only.
+inline CornerKinematics Plant::corner_kinematics(const BodyPose& body) const {
+  double s_th, c_th, s_ph, c_ph;
+  body_angle_sincos(body.theta_rad, s_th, c_th);
+  body_angle_sincos(body.phi_rad, s_ph, c_ph);
+  CornerKinematics k;
+  k.body_height_m = Vector4::Constant(body.z_m) + lever_x_m_ * s_th + lever_y_m_ * s_ph;
+  k.body_velocity_m_s = Vector4::Constant(body.dz_m_s) + lever_x_m_ * (c_th * body.dtheta_rad_s) +
+                        lever_y_m_ * (c_ph * body.dphi_rad_s);
+  k.cos_theta = c_th;
+  k.cos_phi = c_ph;
+  return k;
 }
 
 }  // namespace suspftc

@@ -186,6 +186,7 @@ class Simulation {
   HeaveObserver observer_;
   FtcSupervisor supervisor_;
   FaultDetector detector_;
+  RangeClip clip_;  // the sensors' ranges, per state
   FaultMask last_faults_{};
   FtcStatus last_ftc_;
   FdiStatus last_fdi_;  // its alarms and isolations, for the events
@@ -210,6 +211,7 @@ class Simulation {
   bool commit(const ControlOutput& out);  // false: not finite, the last input held
   void commit_late(const ControlOutput& out);
   bool input_jumped_ = true;          // the integrator starts fresh at t = 0 anyway
+  bool servo_jumped_ = false;         // the servo command alone jumped (input_jumped_ not set)
   bool external_clip_noted_ = false;  // this takeover's first clipped command was an event
   bool input_held_ = false;           // the last output was refused: its input is held
   void hold_input();

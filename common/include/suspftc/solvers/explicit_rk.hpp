@@ -53,6 +53,11 @@ class ExplicitRkIntegrator final : public Integrator {
   // step size that the error control last chose is kept; it is a good guess, since only the
   // held input changed.
   void reset(double t0_s, const State& x0) override;
+  // An FSAL pair keeps its last stage, f(t0, x0) under the previous command, and refreshes
+  // its servo rows, when that stage was evaluated at exactly (t0, x0) (the last step landed
+  // on the sample's end to the bit, as it does whenever t_end - t is exact). A sample costs
+  // one right-hand side less; otherwise it is reset().
+  void servo_jumped(double t0_s, const State& x0) override;
   AdvanceResult advance_to(double t_end_s, State& x) override;
   IntegratorStats stats() const override { return stats_; }
 
@@ -69,7 +74,9 @@ class ExplicitRkIntegrator final : public Integrator {
   double t_s_ = 0.0;
   State x_ = State::Zero();
   std::array<State, ButcherTableau::kMaxStages> k_{};
-  bool first_stage_valid_ = false;   // k_[0] = f(t_, x_) is known (FSAL or a rejected step)
+  bool first_stage_valid_ = false;   // k_[0] = f(k0_t_s_, x_) is known (FSAL or a rejected step)
+  double k0_t_s_ = 0.0;              // where k_[0] was evaluated: t_, or the last stage's t_ + h
+  double last_stage_t_s_ = 0.0;      // the time of the last stage attempt() evaluated
   double h_next_s_ = 0.0;            // the error control's next step; 0: none chosen yet
   double err_for_max_growth_ = 0.0;  // an error norm below this grows the step by the cap, 5
   IntegratorStats stats_;
