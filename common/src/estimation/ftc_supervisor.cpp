@@ -79,6 +79,13 @@ std::string_view to_string(FtcSource source) {
 
 FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
                                 const ActuatorFaultMask& actuators) {
+  // Nothing faulty (most samples of most runs): what the loops below would find, without them.
+  if (active == FaultMask{} && actuators == ActuatorFaultMask{}) {
+    reset();
+    FtcStatus st;
+    if (config_.enabled) st.action = FtcAction::kNominal;
+    return st;
+  }
   const double delay_s = config_.source == FtcSource::kTruth ? config_.detection_delay_s : 0.0;
   std::array<bool, kNumSensors> isolated{};
   for (int s = 0; s < kNumSensors; ++s) {

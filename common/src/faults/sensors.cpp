@@ -35,7 +35,8 @@ std::string not_a_sensor(std::string_view name, bool or_all) {
   return not_one_of(name, "a sensor", with_all);
 }
 
-SensorStates states_of(SensorId sensor) {
+namespace {
+SensorStates states_of_sensor(SensorId sensor) {
   const int s = static_cast<int>(sensor);
   if (sensor == SensorId::kHeave) return {{idx::kHeave, idx::kHeaveVelocity}, 2};
   if (sensor == SensorId::kPitch) return {{idx::kPitch, idx::kPitchRate}, 2};
@@ -48,6 +49,18 @@ SensorStates states_of(SensorId sensor) {
     return {{idx::spool_position(s - static_cast<int>(SensorId::kSpoolFr)), 0}, 1};
   }
   return {{idx::load_pressure(s - static_cast<int>(SensorId::kForceFr)), 0}, 1};
+}
+
+// Every sensor's, once: the fault model and the range clip ask at every sample.
+const std::array<SensorStates, kNumSensors> kStatesOfSensor = [] {
+  std::array<SensorStates, kNumSensors> t{};
+  for (int s = 0; s < kNumSensors; ++s) t[s] = states_of_sensor(static_cast<SensorId>(s));
+  return t;
+}();
+}  // namespace
+
+SensorStates states_of(SensorId sensor) {
+  return kStatesOfSensor[static_cast<std::size_t>(sensor)];
 }
 
 SensorRanges default_sensor_ranges() {
@@ -116,15 +129,6 @@ std::string describe_saturation(SaturationMask mask) {
   return out.empty() ? "none" : out;
 }
 
-namespace {
-// states_of() of every sensor, for the per-sample clip (a table read, not a chain of tests).
-const std::array<SensorStates, kNumSensors> kStatesOfSensor = [] {
-  std::array<SensorStates, kNumSensors> t{};
-  for (int s = 0; s < kNumSensors; ++s) t[s] = states_of(static_cast<SensorId>(s));
-  return t;
-}();
-}  // namespace
-
 SaturationMask clip_to_ranges(const SensorRanges& ranges, const State& last, State& y) {
   SaturationMask mask = 0;
   for (int s = 0; s < kNumSensors; ++s) {
@@ -158,7 +162,8 @@ RangeClip::RangeClip(const SensorRanges& ranges) : ranges_(ranges), limit_(State
 
 SaturationMask RangeClip::operator()(const State& last, State& y) const {
   // |y| < limit fails for a NaN too: anything but a plain in-range reading takes the full clip.
-  if ((y.cwiseAbs().array() < limit_.array()).all()) return 0;
+  // |y| - limit < 0 exactly when |y| < limit; a NaN reading makes the maximum NaN.
+  if ((y.cwiseAbs() - limit_).maxCoeff<Eigen::PropagateNaN>() < 0.0) return 0;
   return clip_to_ranges(ranges_, last, y);
 }
 

@@ -44,14 +44,14 @@ Plant::Plant(const PlantParams& params)
   }
 }
 
-Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
+inline Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
                          const Vector4& pressure, bool engaged) const {
   Vector4 f = -ks_.cwiseProduct(k.body_height_m - zu) - cs_.cwiseProduct(k.body_velocity_m_s - dzu);
   if (engaged) f += params_.hydraulic.piston_area_m2 * pressure;
   return f;
 }
 
-Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
+inline Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
                          const Vector4& pressure, const PlantInput& input) const {
   Vector4 f = forces_at(k, zu, dzu, pressure, input.actuators_engaged);
   if (input.actuators_engaged) {
@@ -79,7 +79,7 @@ BodyAcceleration Plant::body_acceleration(const BodyPose& body, const Vector4& f
   return acceleration_at(k, forces);
 }
 
-BodyAcceleration Plant::acceleration_at(const CornerKinematics& k, const Vector4& forces) const {
+inline BodyAcceleration Plant::acceleration_at(const CornerKinematics& k, const Vector4& forces) const {
   const VehicleParams& v = params_.vehicle;
   BodyAcceleration acc;
   acc.heave_m_s2 = forces.sum() / v.sprung_mass_kg;

@@ -19,7 +19,7 @@ class Simulation::Rhs final : public OdeRhs {
     // The integrators evaluate several stages at one time (an RK step's last stage and the
     // next step's first, at every sample): the road is computed once per distinct time.
     plant_.derivatives(x, held_, road_m(t_s), xdot);
-    return xdot.allFinite();
+    return all_finite(xdot);
   }
   bool refresh_servo_rows(double /*t_s*/, const State& x, State& xdot) const noexcept override {
     plant_.servo_rows(x, held_, xdot);
@@ -158,7 +158,7 @@ const Sample& Simulation::begin_step() {
   const SaturationMask saturated = clip_(last_reading_, y);
   last_reading_ = y;
   const FaultMask& active = faults_.active();
-  for (int i = 0; i < kNumSensors; ++i) {
+  for (int i = 0; i < kNumSensors && active != last_faults_; ++i) {
     const auto started = static_cast<std::uint8_t>(active[i] & ~last_faults_[i]);
     const auto ended = static_cast<std::uint8_t>(last_faults_[i] & ~active[i]);
     if (started)
@@ -184,7 +184,7 @@ const Sample& Simulation::begin_step() {
     input_jumped_ = true;
   }
   const ActuatorFaultMask& actuator_active = actuator_faults_.active();
-  for (int c = 0; c < kNumActuators; ++c) {
+  for (int c = 0; c < kNumActuators && actuator_active != last_actuator_faults_; ++c) {
     const auto started = static_cast<std::uint8_t>(actuator_active[c] & ~last_actuator_faults_[c]);
     const auto ended = static_cast<std::uint8_t>(last_actuator_faults_[c] & ~actuator_active[c]);
     const auto id = static_cast<ActuatorId>(c);

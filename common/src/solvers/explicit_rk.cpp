@@ -107,7 +107,7 @@ double ExplicitRkIntegrator::attempt(double h, State& x_new) {
     x_new = x_;
     for (int j = 0; j < tb.stages; ++j) x_new += (h * tb.b[j]) * k_[j];
   }
-  if (!x_new.allFinite()) return -1.0;
+  if (!all_finite(x_new)) return -1.0;
   if (!adaptive()) return 0.0;
   State err = State::Zero();
   for (int j = 0; j < tb.stages; ++j) {

@@ -23,6 +23,13 @@ using State = Eigen::Matrix<double, kNumStates, 1>;
 using Vector4 = Eigen::Matrix<double, kNumCorners, 1>;
 using Vector3 = Eigen::Matrix<double, 3, 1>;
 
+// v.allFinite() in one vectorised pass, for the integrators' per-stage check: v_i * 0 is +-0
+// for a finite v_i and NaN for an infinite or NaN one, and one NaN makes the sum NaN.
+// (Eigen's allFinite() tests the states one by one.)
+inline bool all_finite(const State& v) {
+  return (v.array() * 0.0).sum() == 0.0;
+}
+
 enum class Corner : int { kFrontRight = 0, kFrontLeft = 1, kRearRight = 2, kRearLeft = 3 };
 inline constexpr std::array<std::string_view, kNumCorners> kCornerNames = {"fr", "fl", "rr", "rl"};
 
