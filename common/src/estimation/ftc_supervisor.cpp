@@ -80,7 +80,7 @@ std::string_view to_string(FtcSource source) {
 FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
                                 const ActuatorFaultMask& actuators) {
   // Nothing faulty (most samples of most runs): what the loops below would find, without them.
-  if (active == FaultMask{} && actuators == ActuatorFaultMask{}) {
+  if (no_faults(active) && actuators == ActuatorFaultMask{}) {
     reset();
     FtcStatus st;
     if (config_.enabled) st.action = FtcAction::kNominal;

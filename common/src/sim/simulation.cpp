@@ -158,7 +158,7 @@ const Sample& Simulation::begin_step() {
   const SaturationMask saturated = clip_(last_reading_, y);
   last_reading_ = y;
   const FaultMask& active = faults_.active();
-  for (int i = 0; i < kNumSensors && active != last_faults_; ++i) {
+  for (int i = 0; i < kNumSensors && !same_faults(active, last_faults_); ++i) {
     const auto started = static_cast<std::uint8_t>(active[i] & ~last_faults_[i]);
     const auto ended = static_cast<std::uint8_t>(last_faults_[i] & ~active[i]);
     if (started)
@@ -171,7 +171,7 @@ const Sample& Simulation::begin_step() {
   // The detector reads what the controller reads, and the input that acted over
   // [t_k-1, t_k): before the actuators' condition for the next sample is written into it.
   const FdiStatus& fdi = detector_.update(t, y, held_input_, ts);
-  if (fdi.alarms != last_fdi_.alarms || fdi.isolated != last_fdi_.isolated) {
+  if (fdi.alarms != last_fdi_.alarms || !same_faults(fdi.isolated, last_fdi_.isolated)) {
     note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms, {}, fdi.isolated});
     last_fdi_ = fdi;
   }
@@ -243,7 +243,14 @@ const Sample& Simulation::begin_step() {
   s.x = x_;
   s.y = y;
   s.y_ctrl = y_ctrl;
-  s.accel = plant_.body_acceleration(x_, held_input_);
+  // The body's accelerations at (t, x): the rows of f that the integrator kept, when it kept
+  // them and the actuators' part of the input has not changed since (the servo command does
+  // not enter these rows, and f computes them as body_acceleration does, to the bit).
+  if (const State* f = input_jumped_ ? nullptr : integrator_->derivative_at(t, x_)) {
+    s.accel = {(*f)[idx::kHeaveVelocity], (*f)[idx::kPitchRate], (*f)[idx::kRollRate]};
+  } else {
+    s.accel = plant_.body_acceleration(x_, held_input_);
+  }
   s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_);
   s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
   s.servo_input_m = held_input_.servo_input_m;

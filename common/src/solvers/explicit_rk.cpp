@@ -71,11 +71,14 @@ void ExplicitRkIntegrator::reset(double t0_s, const State& x0) {
   ++stats_.restarts;
 }
 
+const State* ExplicitRkIntegrator::derivative_at(double t_s, const State& x) const {
+  // Exactly: the same time (not within an ulp: the road is a function of it) and state.
+  const bool kept = tableau_.fsal && first_stage_valid_ && t_s_ == t_s && k0_t_s_ == t_s && x == x_;
+  return kept ? &k_[0] : nullptr;
+}
+
 void ExplicitRkIntegrator::servo_jumped(double t0_s, const State& x0) {
-  // k_[0] must be f(t0, x0) outside the servo rows exactly: the same time (not within an
-  // ulp: the road is a function of it) and the same state.
-  if (tableau_.fsal && first_stage_valid_ && t_s_ == t0_s && k0_t_s_ == t0_s && x0 == x_ &&
-      rhs_.refresh_servo_rows(t0_s, x_, k_[0])) {
+  if (derivative_at(t0_s, x0) && rhs_.refresh_servo_rows(t0_s, x_, k_[0])) {
     ++stats_.restarts;
     ++stats_.servo_refreshes;
     return;

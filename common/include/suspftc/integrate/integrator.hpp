@@ -88,6 +88,9 @@ class Integrator {
   // Integrate from the current time to exactly t_end_s, writing the state there into x.
   virtual AdvanceResult advance_to(double t_end_s, State& x) = 0;
   virtual IntegratorStats stats() const = 0;
+  // f(t, x) under the input held over the last advance, when the method kept it and it was
+  // evaluated at exactly (t, x) (an FSAL pair's last stage); nullptr otherwise.
+  virtual const State* derivative_at(double /*t_s*/, const State& /*x*/) const { return nullptr; }
 };
 
 }  // namespace suspftc

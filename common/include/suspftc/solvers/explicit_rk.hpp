@@ -60,6 +60,7 @@ class ExplicitRkIntegrator final : public Integrator {
   void servo_jumped(double t0_s, const State& x0) override;
   AdvanceResult advance_to(double t_end_s, State& x) override;
   IntegratorStats stats() const override { return stats_; }
+  const State* derivative_at(double t_s, const State& x) const override;
 
  private:
   // One attempted step of size h from (t_, x_) into x_new; returns the error norm (0 for a
