@@ -197,14 +197,19 @@ ControlOutput SmcCascade::track_pressures(const State& y, const Vector4& pd, dou
   ControlOutput out;
   out.input.actuators_engaged = true;
   out.desired_pressure_pa = pd;
+  if (dt_s != lag_dt_s_) {
+    lag_dt_s_ = dt_s;
+    pressure_lag_weight_ = lag_weight(dt_s, gains_.pressure_filter_s);
+    spool_lag_weight_ = lag_weight(dt_s, gains_.spool_filter_s);
+  }
   const Vector4 dpd = (pd - pressure_filter_pa_) / gains_.pressure_filter_s;
-  pressure_filter_pa_ += lag_weight(dt_s, gains_.pressure_filter_s) * (pd - pressure_filter_pa_);
+  pressure_filter_pa_ += pressure_lag_weight_ * (pd - pressure_filter_pa_);
 
   // Layer 2 (while the bypass is open the pressure reads ~0 and this steers the spool to
   // the flow that follows the piston).
   const Vector4 zvd = spool_demand_m(y, pd, dpd, &out.spool_demand_clipped);
   const Vector4 dzvd = (zvd - spool_filter_m_) / gains_.spool_filter_s;
-  spool_filter_m_ += lag_weight(dt_s, gains_.spool_filter_s) * (zvd - spool_filter_m_);
+  spool_filter_m_ += spool_lag_weight_ * (zvd - spool_filter_m_);
 
   // Layer 3: dz_v = (u - z_v)/tau, so u = z_v + tau [dz_v,d - k3 sat(s3/sigma3)], clipped to
   // the valve's input range. With z_v,d and its filter within the travel, the bracket is

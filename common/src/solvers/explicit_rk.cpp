@@ -180,6 +180,18 @@ AdvanceResult ExplicitRkIntegrator::advance_to(double t_end_s, State& x) {
     } else {
       first_stage_valid_ = false;
     }
+    // The next sample starts with at most its span (h_next_s_ below): when the last step's
+    // growth is sure to reach the span, its exact factor does not matter and pow() is not
+    // needed. Sure: h * min(0.9 err^(-1/(q+1)), 5) >= span, with a margin of 1e-6 in err
+    // (pow's and this test's rounding are some 1e-16), so h_next_s_ is span either way.
+    if (last && 5.0 * h * (1.0 - 1e-9) >= span) {
+      double reach = 1.0;  // (0.9 h / span)^(q+1): the largest error whose growth reaches span
+      for (int i = 0; i <= tableau_.embedded_order; ++i) reach *= 0.9 * h / span;
+      if (err <= reach * (1.0 - 1e-6)) {
+        h_next_s_ = span;
+        continue;  // t_s_ is t_end: the loop ends
+      }
+    }
     // Below err_for_max_growth the factor is capped at 5 anyway: no pow() on most steps.
     const double grow =
         err <= err_for_max_growth_ ? 5.0 : std::clamp(0.9 * std::pow(err, exponent), 0.2, 5.0);

@@ -108,6 +108,10 @@ class SmcCascade final : public Controller {
   // demand over the filter constant is the demand's derivative.
   Vector4 pressure_filter_pa_ = Vector4::Zero();
   Vector4 spool_filter_m_ = Vector4::Zero();
+  // The filters' weights 1 - exp(-dt / T) for the last dt (the sample period: two expm1()
+  // per run, not per sample).
+  double lag_dt_s_ = -1.0;
+  double pressure_lag_weight_ = 0.0, spool_lag_weight_ = 0.0;
   // Engagement sequence clock [s since activation]; >= delay + ramp once fully engaged.
   double engage_elapsed_s_ = 0.0;
   bool sequencing_ = false;
