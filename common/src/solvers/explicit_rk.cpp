@@ -62,6 +62,7 @@ ExplicitRkIntegrator::ExplicitRkIntegrator(const OdeRhs& rhs, const SolverOption
   validate(options_);
   abs_tol_ = absolute_tolerances(options_);
   if (adaptive()) err_for_max_growth_ = std::pow(0.9 / 5.0, tableau_.embedded_order + 1.0);
+  bs32_ = &tableau_ == &bogacki_shampine_32();
 }
 
 void ExplicitRkIntegrator::reset(double t0_s, const State& x0) {
@@ -94,6 +95,7 @@ double ExplicitRkIntegrator::attempt(double h, State& x_new) {
     first_stage_valid_ = true;
     k0_t_s_ = t_s_;
   }
+  if (bs32_) return attempt_bs32(h, x_new);
   State stage;
   for (int s = 1; s < tb.stages; ++s) {
     stage = x_;
@@ -117,6 +119,32 @@ double ExplicitRkIntegrator::attempt(double h, State& x_new) {
     const double w = tb.b[j] - tb.bhat[j];
     if (w != 0.0) err += (h * w) * k_[j];
   }
+  const State weight =
+      options_.relative_tolerance * x_.cwiseAbs().cwiseMax(x_new.cwiseAbs()) + abs_tol_;
+  return std::sqrt((err.cwiseQuotient(weight)).squaredNorm() / kNumStates);
+}
+
+double ExplicitRkIntegrator::attempt_bs32(double h, State& x_new) {
+  // attempt() with bs32's coefficients written out: each stage and the error estimate in one
+  // pass over the states instead of one per coefficient. Every element is the same sum, in the
+  // same order, of the same products as in the generic loop (and the norm is taken of the same
+  // expression), so the result is that loop's to the bit.
+  constexpr double kA10 = 1.0 / 2, kA21 = 3.0 / 4, kA30 = 2.0 / 9, kA31 = 1.0 / 3, kA32 = 4.0 / 9;
+  constexpr double kW0 = 2.0 / 9 - 7.0 / 24, kW1 = 1.0 / 3 - 1.0 / 4, kW2 = 4.0 / 9 - 1.0 / 3,
+                   kW3 = 0.0 - 1.0 / 8;  // b - bhat
+  const ButcherTableau& tb = tableau_;
+  State stage = x_ + (h * kA10) * k_[0];
+  stats_.rhs_evals += 1;
+  if (!rhs_.evaluate(t_s_ + tb.c[1] * h, stage, k_[1])) return -1.0;
+  stage = x_ + (h * kA21) * k_[1];
+  stats_.rhs_evals += 1;
+  if (!rhs_.evaluate(t_s_ + tb.c[2] * h, stage, k_[2])) return -1.0;
+  x_new = x_ + (h * kA30) * k_[0] + (h * kA31) * k_[1] + (h * kA32) * k_[2];
+  stats_.rhs_evals += 1;
+  last_stage_t_s_ = t_s_ + tb.c[3] * h;
+  if (!rhs_.evaluate(last_stage_t_s_, x_new, k_[3])) return -1.0;
+  if (!all_finite(x_new)) return -1.0;
+  const State err = (h * kW0) * k_[0] + (h * kW1) * k_[1] + (h * kW2) * k_[2] + (h * kW3) * k_[3];
   const State weight =
       options_.relative_tolerance * x_.cwiseAbs().cwiseMax(x_new.cwiseAbs()) + abs_tol_;
   return std::sqrt((err.cwiseQuotient(weight)).squaredNorm() / kNumStates);

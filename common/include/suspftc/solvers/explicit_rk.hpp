@@ -66,6 +66,7 @@ class ExplicitRkIntegrator final : public Integrator {
   // One attempted step of size h from (t_, x_) into x_new; returns the error norm (0 for a
   // fixed-step tableau), or a negative value when a derivative could not be evaluated.
   double attempt(double h, State& x_new);
+  double attempt_bs32(double h, State& x_new);  // the same for bs32, each stage in one pass
   bool adaptive() const { return tableau_.embedded_order > 0; }
 
   const OdeRhs& rhs_;
@@ -81,6 +82,7 @@ class ExplicitRkIntegrator final : public Integrator {
   double h_next_s_ = 0.0;            // the error control's next step; 0: none chosen yet
   double err_for_max_growth_ = 0.0;  // an error norm below this grows the step by the cap, 5
   IntegratorStats stats_;
+  bool bs32_ = false;  // the tableau is bogacki_shampine_32(): attempt_bs32
 };
 
 }  // namespace suspftc
