@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "suspftc/util/masks.hpp"
 #include "suspftc/util/names.hpp"
 #include "suspftc/util/require.hpp"
 
@@ -80,7 +81,7 @@ std::string_view to_string(FtcSource source) {
 FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
                                 const ActuatorFaultMask& actuators) {
   // Nothing faulty (most samples of most runs): what the loops below would find, without them.
-  if (no_faults(active) && actuators == ActuatorFaultMask{}) {
+  if (all_clear(active) && all_clear(actuators)) {
     reset();
     FtcStatus st;
     if (config_.enabled) st.action = FtcAction::kNominal;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "suspftc/solvers/make_integrator.hpp"
+#include "suspftc/util/masks.hpp"
 
 namespace suspftc {
 
@@ -158,7 +159,8 @@ const Sample& Simulation::begin_step() {
   const SaturationMask saturated = clip_(last_reading_, y);
   last_reading_ = y;
   const FaultMask& active = faults_.active();
-  for (int i = 0; i < kNumSensors && !same_faults(active, last_faults_); ++i) {
+  const bool faults_changed = !same_masks(active, last_faults_);
+  for (int i = 0; faults_changed && i < kNumSensors; ++i) {
     const auto started = static_cast<std::uint8_t>(active[i] & ~last_faults_[i]);
     const auto ended = static_cast<std::uint8_t>(last_faults_[i] & ~active[i]);
     if (started)
@@ -171,7 +173,7 @@ const Sample& Simulation::begin_step() {
   // The detector reads what the controller reads, and the input that acted over
   // [t_k-1, t_k): before the actuators' condition for the next sample is written into it.
   const FdiStatus& fdi = detector_.update(t, y, held_input_, ts);
-  if (fdi.alarms != last_fdi_.alarms || !same_faults(fdi.isolated, last_fdi_.isolated)) {
+  if (fdi.alarms != last_fdi_.alarms || !same_masks(fdi.isolated, last_fdi_.isolated)) {
     note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms, {}, fdi.isolated});
     last_fdi_ = fdi;
   }
@@ -184,7 +186,8 @@ const Sample& Simulation::begin_step() {
     input_jumped_ = true;
   }
   const ActuatorFaultMask& actuator_active = actuator_faults_.active();
-  for (int c = 0; c < kNumActuators && actuator_active != last_actuator_faults_; ++c) {
+  const bool actuators_changed = !same_masks(actuator_active, last_actuator_faults_);
+  for (int c = 0; actuators_changed && c < kNumActuators; ++c) {
     const auto started = static_cast<std::uint8_t>(actuator_active[c] & ~last_actuator_faults_[c]);
     const auto ended = static_cast<std::uint8_t>(last_actuator_faults_[c] & ~actuator_active[c]);
     const auto id = static_cast<ActuatorId>(c);

@@ -64,18 +64,6 @@ void validate(const FaultSpec& spec);
 // Active faults per sensor, as bit masks of FaultKind (bit k = kind k): what the recorder
 // and the supervisor read. Fixed size: no allocation.
 using FaultMask = std::array<std::uint8_t, kNumSensors>;
-// a == b, and a == FaultMask{}, without a library call: std::array's == on 15 bytes calls
-// memcmp, and the sampled loop compares masks at every sample.
-inline bool same_faults(const FaultMask& a, const FaultMask& b) {
-  unsigned diff = 0;
-  for (int i = 0; i < kNumSensors; ++i) diff |= static_cast<unsigned>(a[i] ^ b[i]);
-  return diff == 0;
-}
-inline bool no_faults(const FaultMask& m) {
-  unsigned any = 0;
-  for (int i = 0; i < kNumSensors; ++i) any |= m[i];
-  return any == 0;
-}
 std::string describe(const FaultMask& mask);  // "heave:breakdown;force_fr:offset" or "none"
 
 class FaultModel {
