@@ -204,17 +204,20 @@ const Sample& Simulation::begin_step() {
   if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});
   last_ftc_ = ftc;
   // What the supervisor knows of the actuators, for the cascade's allocation and layer 2.
-  ActuatorPlan plan;
+  // (An inactive plan is the default one: it is set once, when the last handled fault ends.)
   const std::uint8_t handled = ftc.actuators_reallocated | ftc.actuators_derated;
-  if (handled) {
-    plan.active = true;
-    for (int c = 0; c < kNumActuators; ++c) {
-      if (!(handled & (1u << c))) continue;
-      plan.known[c] = actuator_conditions_[c];
-      plan.lost[c] = (ftc.actuators_reallocated & (1u << c)) != 0;
+  if (handled || smc_.actuator_plan().active) {
+    ActuatorPlan plan;
+    if (handled) {
+      plan.active = true;
+      for (int c = 0; c < kNumActuators; ++c) {
+        if (!(handled & (1u << c))) continue;
+        plan.known[c] = actuator_conditions_[c];
+        plan.lost[c] = (ftc.actuators_reallocated & (1u << c)) != 0;
+      }
     }
+    smc_.set_actuator_plan(plan);
   }
-  smc_.set_actuator_plan(plan);
   State y_ctrl = y;
   if (ftc.substituted) substitute(ftc.substituted, est, detector_.estimates(), y_ctrl);
 
@@ -301,12 +304,11 @@ bool Simulation::commit(const ControlOutput& out) {
     hold_input();
     return false;
   }
-  PlantInput in = out.input;
-  in.actuators = held_input_.actuators;  // the faults' part of the input, not the controller's
+  // The controller's part of the input; held_input_.actuators stays the faults' part.
+  Vector4 servo_m = out.input.servo_input_m;
   bool clipped = out.servo_input_clipped;
   const double limit = plant_.params().hydraulic.servo_input_limit_m;
-  for (int i = 0; i < kNumCorners; ++i)
-    in.servo_input_m[i] = clip_symmetric(in.servo_input_m[i], limit, clipped);
+  for (int i = 0; i < kNumCorners; ++i) servo_m[i] = clip_symmetric(servo_m[i], limit, clipped);
   stats_.servo_input_clip_samples += clipped ? 1 : 0;
   if (out.external_command_clipped) {
     ++stats_.external_clip_samples;
@@ -315,9 +317,10 @@ bool Simulation::commit(const ControlOutput& out) {
       note({SimEvent::Type::kExternalClipped, step_, time_s(), active_->mode(), {}, 0, {}});
     }
   }
-  input_jumped_ = input_jumped_ || in.actuators_engaged != held_input_.actuators_engaged;
-  servo_jumped_ = servo_jumped_ || in.servo_input_m != held_input_.servo_input_m;
-  held_input_ = in;
+  input_jumped_ = input_jumped_ || out.input.actuators_engaged != held_input_.actuators_engaged;
+  servo_jumped_ = servo_jumped_ || servo_m != held_input_.servo_input_m;
+  held_input_.servo_input_m = servo_m;
+  held_input_.actuators_engaged = out.input.actuators_engaged;
   desired_pressure_pa_ = out.desired_pressure_pa;
   return true;
 }

@@ -10,16 +10,20 @@ namespace suspftc {
 
 template <std::size_t N>
 bool same_masks(const std::array<std::uint8_t, N>& a, const std::array<std::uint8_t, N>& b) {
-  unsigned diff = 0;
-  for (std::size_t i = 0; i < N; ++i) diff |= static_cast<unsigned>(a[i] ^ b[i]);
-  return diff == 0;
+  // Byte by byte, on purpose: the masks were just written a byte at a time, and one wide load
+  // of them would wait for those stores to retire (no store-to-load forwarding).
+  for (std::size_t i = 0; i < N; ++i) {
+    if (a[i] != b[i]) return false;
+  }
+  return true;
 }
 
 template <std::size_t N>
 bool all_clear(const std::array<std::uint8_t, N>& m) {
-  unsigned any = 0;
-  for (std::size_t i = 0; i < N; ++i) any |= m[i];
-  return any == 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (m[i] != 0) return false;
+  }
+  return true;
 }
 
 }  // namespace suspftc
