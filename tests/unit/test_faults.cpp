@@ -1087,5 +1087,49 @@ TEST(SensorRanges, LoadFromTheScenarioAndBadKeysNameFileLineAndWhatIsAllowed) {
   EXPECT_TRUE(Contains(msg, "sensors: expected a mapping of keys"));
 }
 
+TEST(SensorRanges, TheLoopsVectorClipIsClipToRangesForEveryKindOfReading) {
+  // RangeClip takes a shortcut when every reading is inside its range; whatever the readings,
+  // its readings and flags are clip_to_ranges' own. Readings drawn around each limit: inside,
+  // exactly on it, beyond, infinite, NaN.
+  SensorRanges r = default_sensor_ranges();
+  r[sensor_index(SensorId::kRoll)].limit = {0.25, 2.0};  // not the defaults everywhere
+  const RangeClip clip(r);
+  State limit = State::Zero();
+  for (int s = 0; s < kNumSensors; ++s) {
+    const SensorStates st = states_of(static_cast<SensorId>(s));
+    for (int j = 0; j < st.count; ++j) limit[st.index[j]] = r[s].limit[j];
+  }
+  const double kInf = std::numeric_limits<double>::infinity();
+  const double kNan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> factors = {0.0, 0.5, -0.999999, 1.0, -1.0, 1.0000001, -3.0};
+  std::uint64_t rng = 12345;
+  auto next = [&rng] {
+    rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+    return rng >> 33;
+  };
+  int shortcuts = 0, clipped = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    State y, last;
+    for (int i = 0; i < kNumStates; ++i) {
+      last[i] = 0.1 * limit[i];
+      // Mostly inside (the common case), now and then one of the edge readings.
+      const auto pick = next() % 64;
+      y[i] = pick < 57   ? factors[pick % 3] * limit[i]
+             : pick < 61 ? factors[pick - 57 + 3] * limit[i]
+             : pick < 62 ? kInf
+             : pick < 63 ? -kInf
+                         : kNan;
+    }
+    State a = y, b = y;
+    const SaturationMask ma = clip(last, a);
+    const SaturationMask mb = clip_to_ranges(r, last, b);
+    ASSERT_EQ(ma, mb) << "trial " << trial;
+    for (int i = 0; i < kNumStates; ++i) ASSERT_EQ(a[i], b[i]) << "trial " << trial << " state " << i;
+    (ma ? clipped : shortcuts) += 1;
+  }
+  EXPECT_GT(shortcuts, 100);  // both paths were taken
+  EXPECT_GT(clipped, 100);
+}
+
 }  // namespace
 }  // namespace suspftc

@@ -14,6 +14,7 @@
 
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/sim/simulation.hpp"
+#include "suspftc/solvers/explicit_rk.hpp"
 #include "suspftc/solvers/make_integrator.hpp"
 
 namespace suspftc {
@@ -241,6 +242,180 @@ TEST(EmbeddedPairs, TheirErrorControlConvergesAtTheValvesSingularEdgeWhereAFixed
   EXPECT_LT(worst_relative(adaptive, tight), 5e-3);
   EXPECT_GT(worst_relative(fixed, tight), 3e-2);
 }
+
+
+// The fast paths of the default integrator, each against the path it replaces, to the bit.
+namespace fast_paths {
+
+// The paper's car between samples, with a servo command that jumps at every sample (as the
+// sampled loop holds it) on a bump road, whose height is a pure function of t.
+class HeldCar final : public OdeRhs {
+ public:
+  explicit HeldCar(bool can_refresh)
+      : scenario_(paper("active.yaml")),
+        plant_(scenario_.plant),
+        road_(BumpRoad{}, scenario_.plant.vehicle.wheelbase_m()),
+        can_refresh_(can_refresh) {}
+  bool evaluate(double t, const State& x, State& xd) const noexcept override {
+    plant_.derivatives(x, input, road_.height_m(t), xd);
+    return xd.allFinite();
+  }
+  bool refresh_servo_rows(double, const State& x, State& xd) const noexcept override {
+    if (!can_refresh_) return false;
+    plant_.servo_rows(x, input, xd);
+    return xd.allFinite();
+  }
+  PlantInput input;
+
+ private:
+  Scenario scenario_;
+  Plant plant_;
+  Road road_;
+  bool can_refresh_;
+};
+
+// A command that jumps at every sample k and drives the spools through their travel.
+Vector4 command_m(int k) {
+  Vector4 u;
+  for (int i = 0; i < kNumCorners; ++i) u[i] = 0.004 * std::sin(0.37 * k + i);
+  return u;
+}
+
+struct Trajectory {
+  std::vector<State> x;
+  IntegratorStats stats;
+};
+
+// 2000 samples of 0.1 ms; on_jump(integrator, t, x) restarts it after each command jump.
+template <typename OnJump>
+Trajectory drive(HeldCar& car, Integrator& integ, OnJump on_jump) {
+  constexpr double kTs = 1e-4;
+  Trajectory out;
+  State x = State::Zero();
+  integ.reset(0.0, x);
+  for (int k = 0; k < 2000; ++k) {
+    const double t0 = k * kTs;
+    car.input.servo_input_m = command_m(k);
+    on_jump(integ, t0, x);
+    const AdvanceResult r = integ.advance_to((k + 1) * kTs, x);
+    EXPECT_TRUE(r.ok) << r.message.data();
+    out.x.push_back(x);
+  }
+  out.stats = integ.stats();
+  return out;
+}
+
+std::size_t first_difference(const Trajectory& a, const Trajectory& b) {
+  for (std::size_t k = 0; k < a.x.size(); ++k) {
+    if (a.x[k] != b.x[k]) return k;  // Eigen's == is exact: every bit of every state
+  }
+  return a.x.size();
+}
+
+TEST(DefaultIntegratorFastPaths, AServoJumpRefreshesTheKeptStageAndGivesTheRestartsTrajectory) {
+  SolverOptions o;
+  HeldCar restarted_car(true), refreshed_car(true);
+  auto restarted = make_integrator(restarted_car, o);
+  auto refreshed = make_integrator(refreshed_car, o);
+  const Trajectory a = drive(restarted_car, *restarted,
+                             [](Integrator& i, double t, const State& x) { i.reset(t, x); });
+  const Trajectory b =
+      drive(refreshed_car, *refreshed,
+            [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
+  EXPECT_EQ(first_difference(a, b), a.x.size());
+  EXPECT_EQ(a.stats.steps, b.stats.steps);
+  // Nearly every jump kept the stage (not the first, at t = 0), one right-hand side each.
+  EXPECT_GT(b.stats.servo_refreshes, 1900);
+  EXPECT_EQ(a.stats.servo_refreshes, 0);
+  EXPECT_EQ(a.stats.rhs_evals - b.stats.rhs_evals, b.stats.servo_refreshes);
+}
+
+TEST(DefaultIntegratorFastPaths, ASystemThatCannotRefreshIsRestartedInstead) {
+  SolverOptions o;
+  HeldCar restarted_car(false), refreshed_car(false);
+  auto restarted = make_integrator(restarted_car, o);
+  auto refreshed = make_integrator(refreshed_car, o);
+  const Trajectory a = drive(restarted_car, *restarted,
+                             [](Integrator& i, double t, const State& x) { i.reset(t, x); });
+  const Trajectory b =
+      drive(refreshed_car, *refreshed,
+            [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
+  EXPECT_EQ(first_difference(a, b), a.x.size());
+  EXPECT_EQ(b.stats.servo_refreshes, 0);
+  EXPECT_EQ(a.stats.rhs_evals, b.stats.rhs_evals);
+}
+
+TEST(DefaultIntegratorFastPaths, TheWrittenOutBs32StepIsTheGenericLoopToTheBit) {
+  // A copy of the tableau is not bogacki_shampine_32() itself: it takes the generic loop.
+  const ButcherTableau generic_bs32 = bogacki_shampine_32();
+  SolverOptions o;
+  HeldCar written_car(true), generic_car(true);
+  ExplicitRkIntegrator written(written_car, o, bogacki_shampine_32());
+  ExplicitRkIntegrator generic(generic_car, o, generic_bs32);
+  auto jump = [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); };
+  const Trajectory a = drive(written_car, written, jump);
+  const Trajectory b = drive(generic_car, generic, jump);
+  EXPECT_EQ(first_difference(a, b), a.x.size());
+  EXPECT_EQ(a.stats.steps, b.stats.steps);
+  EXPECT_EQ(a.stats.error_test_failures, b.stats.error_test_failures);
+  EXPECT_EQ(a.stats.rhs_evals, b.stats.rhs_evals);
+}
+
+TEST(DefaultIntegratorFastPaths, TheKeptDerivativeIsFAtExactlyTheEndOfTheLastAdvance) {
+  SolverOptions o;
+  HeldCar car(true);
+  car.input.servo_input_m = command_m(3);
+  auto integ = make_integrator(car, o);
+  State x = State::Zero();
+  integ->reset(0.0, x);
+  ASSERT_TRUE(integ->advance_to(1e-4, x).ok);
+  const State* kept = integ->derivative_at(1e-4, x);
+  ASSERT_NE(kept, nullptr);
+  State fresh;
+  ASSERT_TRUE(car.evaluate(1e-4, x, fresh));
+  EXPECT_TRUE(*kept == fresh);
+  // Anywhere else it keeps nothing: another time (by one ulp), another state.
+  EXPECT_EQ(integ->derivative_at(std::nextafter(1e-4, 1.0), x), nullptr);
+  State other = x;
+  other[idx::kHeave] = std::nextafter(other[idx::kHeave], 1.0);
+  EXPECT_EQ(integ->derivative_at(1e-4, other), nullptr);
+  // CVODE keeps none.
+  o.kind = IntegratorKind::kCvode;
+  auto cvode = make_integrator(car, o);
+  x = State::Zero();
+  cvode->reset(0.0, x);
+  ASSERT_TRUE(cvode->advance_to(1e-4, x).ok);
+  EXPECT_EQ(cvode->derivative_at(1e-4, x), nullptr);
+}
+
+TEST(DefaultIntegratorFastPaths, TheSamplesBodyAccelerationIsThePlantsAtItsStateToTheBit) {
+  // begin_step takes it from the integrator's kept stage when it can; it must be what the
+  // plant computes at the sample's state and input, including across an actuator fault.
+  for (const char* file : {"paper/active.yaml", "faults/actuator-bypass.yaml"}) {
+    Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/" + file);
+    s.duration_s = 1.0;
+    const Plant plant(s.plant);
+    int checked = 0, differing = 0;
+    run(s, [&](const Sample& smp) {
+      PlantInput in;
+      in.servo_input_m = smp.servo_input_m;
+      in.actuators_engaged = smp.mode != ControllerMode::kPassive;
+      for (int c = 0; c < kNumActuators; ++c) {
+        in.actuators[c].bypassed =
+            (smp.actuator_faults[c] & (1u << static_cast<int>(ActuatorFaultKind::kBypass))) != 0;
+      }
+      const BodyAcceleration a = plant.body_acceleration(smp.x, in);
+      ++checked;
+      if (a.heave_m_s2 != smp.accel.heave_m_s2 || a.pitch_rad_s2 != smp.accel.pitch_rad_s2 ||
+          a.roll_rad_s2 != smp.accel.roll_rad_s2)
+        ++differing;
+    });
+    EXPECT_EQ(differing, 0) << file << ": of " << checked << " samples";
+    EXPECT_GT(checked, 10000);
+  }
+}
+
+}  // namespace fast_paths
 
 }  // namespace
 }  // namespace suspftc
