@@ -1124,7 +1124,8 @@ TEST(SensorRanges, TheLoopsVectorClipIsClipToRangesForEveryKindOfReading) {
     const SaturationMask ma = clip(last, a);
     const SaturationMask mb = clip_to_ranges(r, last, b);
     ASSERT_EQ(ma, mb) << "trial " << trial;
-    for (int i = 0; i < kNumStates; ++i) ASSERT_EQ(a[i], b[i]) << "trial " << trial << " state " << i;
+    for (int i = 0; i < kNumStates; ++i)
+      ASSERT_EQ(a[i], b[i]) << "trial " << trial << " state " << i;
     (ma ? clipped : shortcuts) += 1;
   }
   EXPECT_GT(shortcuts, 100);  // both paths were taken

@@ -243,7 +243,6 @@ TEST(EmbeddedPairs, TheirErrorControlConvergesAtTheValvesSingularEdgeWhereAFixed
   EXPECT_GT(worst_relative(fixed, tight), 3e-2);
 }
 
-
 // The fast paths of the default integrator, each against the path it replaces, to the bit.
 namespace fast_paths {
 
@@ -319,9 +318,8 @@ TEST(DefaultIntegratorFastPaths, AServoJumpRefreshesTheKeptStageAndGivesTheResta
   auto refreshed = make_integrator(refreshed_car, o);
   const Trajectory a = drive(restarted_car, *restarted,
                              [](Integrator& i, double t, const State& x) { i.reset(t, x); });
-  const Trajectory b =
-      drive(refreshed_car, *refreshed,
-            [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
+  const Trajectory b = drive(refreshed_car, *refreshed,
+                             [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
   EXPECT_EQ(first_difference(a, b), a.x.size());
   EXPECT_EQ(a.stats.steps, b.stats.steps);
   // Nearly every jump kept the stage (not the first, at t = 0), one right-hand side each.
@@ -337,9 +335,8 @@ TEST(DefaultIntegratorFastPaths, ASystemThatCannotRefreshIsRestartedInstead) {
   auto refreshed = make_integrator(refreshed_car, o);
   const Trajectory a = drive(restarted_car, *restarted,
                              [](Integrator& i, double t, const State& x) { i.reset(t, x); });
-  const Trajectory b =
-      drive(refreshed_car, *refreshed,
-            [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
+  const Trajectory b = drive(refreshed_car, *refreshed,
+                             [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
   EXPECT_EQ(first_difference(a, b), a.x.size());
   EXPECT_EQ(b.stats.servo_refreshes, 0);
   EXPECT_EQ(a.stats.rhs_evals, b.stats.rhs_evals);

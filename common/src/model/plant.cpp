@@ -45,14 +45,14 @@ Plant::Plant(const PlantParams& params)
 }
 
 inline Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
-                         const Vector4& pressure, bool engaged) const {
+                                const Vector4& pressure, bool engaged) const {
   Vector4 f = -ks_.cwiseProduct(k.body_height_m - zu) - cs_.cwiseProduct(k.body_velocity_m_s - dzu);
   if (engaged) f += params_.hydraulic.piston_area_m2 * pressure;
   return f;
 }
 
 inline Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
-                         const Vector4& pressure, const PlantInput& input) const {
+                                const Vector4& pressure, const PlantInput& input) const {
   Vector4 f = forces_at(k, zu, dzu, pressure, input.actuators_engaged);
   if (input.actuators_engaged) {
     // A bypassed actuator pushes with nothing: its corner carries the spring and damper alone
@@ -79,7 +79,8 @@ BodyAcceleration Plant::body_acceleration(const BodyPose& body, const Vector4& f
   return acceleration_at(k, forces);
 }
 
-inline BodyAcceleration Plant::acceleration_at(const CornerKinematics& k, const Vector4& forces) const {
+inline BodyAcceleration Plant::acceleration_at(const CornerKinematics& k,
+                                               const Vector4& forces) const {
   const VehicleParams& v = params_.vehicle;
   BodyAcceleration acc;
   acc.heave_m_s2 = forces.sum() / v.sprung_mass_kg;
@@ -98,10 +99,9 @@ inline double Plant::spool_rate_m_s(int i, double spool_m, const PlantInput& inp
   // carried it past, goes back). A clamp, not a switch: the right-hand side stays continuous,
   // and implicit integrators (CVODE) do not step across the stop.
   // A stuck spool ignores u: it stays put, or goes to its jammed target.
-  const double dzv =
-      !cond.spool_stuck
-          ? (input.servo_input_m[i] - spool_m) * inv_tau
-          : (cond.stuck_at_target ? (cond.stuck_spool_m - spool_m) * inv_tau : 0.0);
+  const double dzv = !cond.spool_stuck
+                         ? (input.servo_input_m[i] - spool_m) * inv_tau
+                         : (cond.stuck_at_target ? (cond.stuck_spool_m - spool_m) * inv_tau : 0.0);
   return std::clamp(dzv, (-h.spool_stroke_m - spool_m) * inv_tau_stop,
                     (h.spool_stroke_m - spool_m) * inv_tau_stop);
 }

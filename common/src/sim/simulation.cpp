@@ -25,7 +25,8 @@ class Simulation::Rhs final : public OdeRhs {
   bool refresh_servo_rows(double /*t_s*/, const State& x, State& xdot) const noexcept override {
     plant_.servo_rows(x, held_, xdot);
     bool finite = true;  // the other rows were finite when evaluate() wrote them
-    for (int i = 0; i < kNumCorners; ++i) finite = finite && std::isfinite(xdot[idx::spool_position(i)]);
+    for (int i = 0; i < kNumCorners; ++i)
+      finite = finite && std::isfinite(xdot[idx::spool_position(i)]);
     return finite;
   }
   const Vector4& road_m(double t_s) const {

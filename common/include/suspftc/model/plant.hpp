@@ -161,7 +161,7 @@ class Plant {
                     const Vector4& pressure, const PlantInput& input) const;
 
   PlantParams params_;
-  double relief_pressure_pa_;  // relief_pressure_ratio * Ps
+  double relief_pressure_pa_;                  // relief_pressure_ratio * Ps
   double inv_spool_time_constant_per_s_;       // 1 / tau_v
   double inv_spool_stop_time_constant_per_s_;  // 1 / tau_stop
   Vector4 lever_x_m_;
