@@ -88,8 +88,9 @@ class Integrator {
   // Integrate from the current time to exactly t_end_s, writing the state there into x.
   virtual AdvanceResult advance_to(double t_end_s, State& x) = 0;
   virtual IntegratorStats stats() const = 0;
-  // f(t, x) under the input held over the last advance, when the method kept it and it was
-  // evaluated at exactly (t, x) (an FSAL pair's last stage); nullptr otherwise.
+  // f(t, x) as the method last evaluated it (under the input then held, or refreshed since by
+  // servo_jumped), when it kept it and it was evaluated at exactly (t, x): an FSAL pair's last
+  // stage. nullptr otherwise (CVODE, RK4, or any other time or state).
   virtual const State* derivative_at(double /*t_s*/, const State& /*x*/) const { return nullptr; }
 };
 
