@@ -22,6 +22,12 @@ if(SUSPFTC_SANITIZE)
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
+# Results are bit-reproducible from a run's parameters (README, Campaigns) and the fast paths of
+# the loop are exact replays of the paths they replace: that needs each a*b+c rounded twice,
+# as written. GCC's default for C++ (-ffp-contract=fast) would fuse them wherever the target has
+# FMA (aarch64, or x86-64 built with -march=...), differently in different inlined copies.
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 find_package(CycloneDDS REQUIRED)

@@ -36,7 +36,7 @@ std::string not_a_sensor(std::string_view name, bool or_all) {
 }
 
 namespace {
-SensorStates states_of_sensor(SensorId sensor) {
+constexpr SensorStates states_of_sensor(SensorId sensor) {
   const int s = static_cast<int>(sensor);
   if (sensor == SensorId::kHeave) return {{idx::kHeave, idx::kHeaveVelocity}, 2};
   if (sensor == SensorId::kPitch) return {{idx::kPitch, idx::kPitchRate}, 2};
@@ -52,7 +52,7 @@ SensorStates states_of_sensor(SensorId sensor) {
 }
 
 // Every sensor's, once: the fault model and the range clip ask at every sample.
-const std::array<SensorStates, kNumSensors> kStatesOfSensor = [] {
+constexpr std::array<SensorStates, kNumSensors> kStatesOfSensor = [] {
   std::array<SensorStates, kNumSensors> t{};
   for (int s = 0; s < kNumSensors; ++s) t[s] = states_of_sensor(static_cast<SensorId>(s));
   return t;

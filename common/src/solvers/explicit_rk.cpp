@@ -73,7 +73,9 @@ void ExplicitRkIntegrator::reset(double t0_s, const State& x0) {
 }
 
 const State* ExplicitRkIntegrator::derivative_at(double t_s, const State& x) const {
-  // Exactly: the same time (not within an ulp: the road is a function of it) and state.
+  // Exactly: the same time (not within an ulp: the road is a function of it) and state. (==
+  // takes -0.0 for +0.0; the callers pass the state this integrator returned, so the two are
+  // the same bits.)
   const bool kept = tableau_.fsal && first_stage_valid_ && t_s_ == t_s && k0_t_s_ == t_s && x == x_;
   return kept ? &k_[0] : nullptr;
 }
@@ -128,7 +130,8 @@ double ExplicitRkIntegrator::attempt_bs32(double h, State& x_new) {
   // attempt() with bs32's coefficients written out: each stage and the error estimate in one
   // pass over the states instead of one per coefficient. Every element is the same sum, in the
   // same order, of the same products as in the generic loop (and the norm is taken of the same
-  // expression), so the result is that loop's to the bit.
+  // expression), so the result is that loop's to the bit. (The generic error estimate starts
+  // from zero, which can turn a -0.0 into +0.0; only its square enters the norm.)
   constexpr double kA10 = 1.0 / 2, kA21 = 3.0 / 4, kA30 = 2.0 / 9, kA31 = 1.0 / 3, kA32 = 4.0 / 9;
   constexpr double kW0 = 2.0 / 9 - 7.0 / 24, kW1 = 1.0 / 3 - 1.0 / 4, kW2 = 4.0 / 9 - 1.0 / 3,
                    kW3 = 0.0 - 1.0 / 8;  // b - bhat
@@ -217,7 +220,7 @@ AdvanceResult ExplicitRkIntegrator::advance_to(double t_end_s, State& x) {
       for (int i = 0; i <= tableau_.embedded_order; ++i) reach *= 0.9 * h / span;
       if (err <= reach * (1.0 - 1e-6)) {
         h_next_s_ = span;
-        continue;  // t_s_ is t_end: the loop ends
+        break;  // the last step: t_s_ is t_end
       }
     }
     // Below err_for_max_growth the factor is capped at 5 anyway: no pow() on most steps.

@@ -94,6 +94,8 @@ class SmcCascade final : public Controller {
   Vector4 desired_pressures_pa(const State& y, bool* clipped = nullptr) const;
 
   // The supervisor's knowledge of the actuators from this sample on (see ActuatorPlan).
+  // An inactive plan must be the default ActuatorPlan{} (the sampled loop sets one only when
+  // the last handled actuator fault ends, and relies on it staying so).
   void set_actuator_plan(const ActuatorPlan& plan) { plan_ = plan; }
   const ActuatorPlan& actuator_plan() const { return plan_; }
 

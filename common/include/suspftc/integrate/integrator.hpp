@@ -34,7 +34,8 @@ struct IntegratorStats {
   std::int64_t error_test_failures = 0;
   std::int64_t nonlinear_failures = 0;
   std::int64_t restarts = 0;
-  // Restarts after a servo-command jump that kept f(t0, x0) outside the servo rows.
+  // Of the restarts, those after a servo-command jump that kept f(t0, x0) and refreshed its
+  // servo rows: each is one right-hand side less in rhs_evals.
   std::int64_t servo_refreshes = 0;
 };
 
@@ -78,8 +79,9 @@ State absolute_tolerances(const SolverOptions& options);
 class Integrator {
  public:
   virtual ~Integrator() = default;
-  // (Re)start from (t0, x0). Called at t = 0 and after every input jump, so that multistep
-  // history never straddles a discontinuity of the held input.
+  // (Re)start from (t0, x0). Called at t = 0 and after every jump of the held input (a jump of
+  // the servo command alone: servo_jumped), so that multistep history never straddles a
+  // discontinuity of the held input.
   virtual void reset(double t0_s, const State& x0) = 0;
   // The same restart when only the held servo command jumped at (t0, x0): a method that kept
   // f(t0, x0) (an FSAL pair) may refresh its servo rows instead of evaluating it again

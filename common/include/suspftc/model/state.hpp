@@ -25,7 +25,8 @@ using Vector3 = Eigen::Matrix<double, 3, 1>;
 
 // v.allFinite() in one vectorised pass, for the integrators' per-stage check: v_i * 0 is +-0
 // for a finite v_i and NaN for an infinite or NaN one, and one NaN makes the sum NaN.
-// (Eigen's allFinite() tests the states one by one.)
+// (Eigen's allFinite() tests the states one by one.) Not under -ffast-math, which may fold
+// v_i * 0 to 0; the project never builds with it.
 inline bool all_finite(const State& v) {
   return (v.array() * 0.0).sum() == 0.0;
 }
