@@ -311,15 +311,24 @@ std::size_t first_difference(const Trajectory& a, const Trajectory& b) {
   return a.x.size();
 }
 
-TEST(DefaultIntegratorFastPaths, AServoJumpRefreshesTheKeptStageAndGivesTheRestartsTrajectory) {
+// The default integrator driven through the same jumps twice: restarted at each, and told
+// that only the servo command jumped.
+struct RestartedAndRefreshed {
+  Trajectory restarted, refreshed;
+};
+RestartedAndRefreshed restart_and_refresh(bool can_refresh) {
   SolverOptions o;
-  HeldCar restarted_car(true), refreshed_car(true);
+  HeldCar restarted_car(can_refresh), refreshed_car(can_refresh);
   auto restarted = make_integrator(restarted_car, o);
   auto refreshed = make_integrator(refreshed_car, o);
-  const Trajectory a = drive(restarted_car, *restarted,
-                             [](Integrator& i, double t, const State& x) { i.reset(t, x); });
-  const Trajectory b = drive(refreshed_car, *refreshed,
-                             [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
+  return {drive(restarted_car, *restarted,
+                [](Integrator& i, double t, const State& x) { i.reset(t, x); }),
+          drive(refreshed_car, *refreshed,
+                [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); })};
+}
+
+TEST(DefaultIntegratorFastPaths, AServoJumpRefreshesTheKeptStageAndGivesTheRestartsTrajectory) {
+  const auto [a, b] = restart_and_refresh(true);
   EXPECT_EQ(first_difference(a, b), a.x.size());
   EXPECT_EQ(a.stats.steps, b.stats.steps);
   // Nearly every jump kept the stage (not the first, at t = 0), one right-hand side each.
@@ -329,14 +338,7 @@ TEST(DefaultIntegratorFastPaths, AServoJumpRefreshesTheKeptStageAndGivesTheResta
 }
 
 TEST(DefaultIntegratorFastPaths, ASystemThatCannotRefreshIsRestartedInstead) {
-  SolverOptions o;
-  HeldCar restarted_car(false), refreshed_car(false);
-  auto restarted = make_integrator(restarted_car, o);
-  auto refreshed = make_integrator(refreshed_car, o);
-  const Trajectory a = drive(restarted_car, *restarted,
-                             [](Integrator& i, double t, const State& x) { i.reset(t, x); });
-  const Trajectory b = drive(refreshed_car, *refreshed,
-                             [](Integrator& i, double t, const State& x) { i.servo_jumped(t, x); });
+  const auto [a, b] = restart_and_refresh(false);
   EXPECT_EQ(first_difference(a, b), a.x.size());
   EXPECT_EQ(b.stats.servo_refreshes, 0);
   EXPECT_EQ(a.stats.rhs_evals, b.stats.rhs_evals);
