@@ -326,10 +326,10 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     // does, instead of ending the daemon.
     try {
       go = awaiting_ ? await_answer(drive) : advance(drive);
-    } catch (const std::exception& e) {
+    } catch (...) {
       if (!drive.owns_lock()) drive.lock();  // thrown while it waited
       const bool again = world_.halted();
-      go = fail(e.what());
+      go = fail(current_exception_text());
       drive.unlock();
       if (again) port_.wait_for_commands(50ms);  // failing while halted: do not spin
     }

@@ -183,7 +183,7 @@ Vector4 Plant::actuator_forces_n(const State& x, bool engaged) const {
 Plant::InputMatrix Plant::input_matrix() const {
   InputMatrix g = InputMatrix::Zero();
   for (int i = 0; i < kNumCorners; ++i) {
-    g(idx::spool_position(i), i) = 1.0 / params_.hydraulic.spool_time_constant_s;
+    g(idx::spool_position(i), i) = inv_spool_time_constant_per_s_;
   }
   return g;
 }

@@ -121,6 +121,10 @@ double ExplicitRkIntegrator::attempt(double h, State& x_new) {
     const double w = tb.b[j] - tb.bhat[j];
     if (w != 0.0) err += (h * w) * k_[j];
   }
+  return error_norm(err, x_new);
+}
+
+double ExplicitRkIntegrator::error_norm(const State& err, const State& x_new) const {
   const State weight =
       options_.relative_tolerance * x_.cwiseAbs().cwiseMax(x_new.cwiseAbs()) + abs_tol_;
   return std::sqrt((err.cwiseQuotient(weight)).squaredNorm() / kNumStates);
@@ -148,9 +152,7 @@ double ExplicitRkIntegrator::attempt_bs32(double h, State& x_new) {
   if (!rhs_.evaluate(last_stage_t_s_, x_new, k_[3])) return -1.0;
   if (!all_finite(x_new)) return -1.0;
   const State err = (h * kW0) * k_[0] + (h * kW1) * k_[1] + (h * kW2) * k_[2] + (h * kW3) * k_[3];
-  const State weight =
-      options_.relative_tolerance * x_.cwiseAbs().cwiseMax(x_new.cwiseAbs()) + abs_tol_;
-  return std::sqrt((err.cwiseQuotient(weight)).squaredNorm() / kNumStates);
+  return error_norm(err, x_new);
 }
 
 AdvanceResult ExplicitRkIntegrator::advance_to(double t_end_s, State& x) {

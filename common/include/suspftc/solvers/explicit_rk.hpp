@@ -67,6 +67,8 @@ class ExplicitRkIntegrator final : public Integrator {
   // fixed-step tableau), or a negative value when a derivative could not be evaluated.
   double attempt(double h, State& x_new);
   double attempt_bs32(double h, State& x_new);  // the same for bs32, each stage in one pass
+  // The error test's norm of the estimate err of a step from x_ to x_new (the header's).
+  double error_norm(const State& err, const State& x_new) const;
   bool adaptive() const { return tableau_.embedded_order > 0; }
 
   const OdeRhs& rhs_;
