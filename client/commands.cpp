@@ -103,7 +103,7 @@ Decoded<Command> ftc_command(std::string_view state, std::optional<double> delay
   if (delay_s && !(std::isfinite(*delay_s) && *delay_s >= 0)) {
     return Malformed{fmt::format("--delay = {}: expected a detection delay >= 0 s", *delay_s)};
   }
-  // On, the supervisor acts on the fault detector unless told otherwise (issue 17); off, the
+  // On, the supervisor acts on the fault detector unless told otherwise; off, the
   // source stays as it is.
   std::optional<FtcSource> ftc_source;
   if (source.empty() && state == "on") {

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Actuator faults (issue 18): for each kind of scenarios/faults/actuator-<kind>.yaml, the RMS
+"""Actuator faults: for each kind of scenarios/faults/actuator-<kind>.yaml, the RMS
 body accelerations over 1-4 s of the passive car, the active fault-free car, the fault without
 reallocation (ftc off) and the fault with reallocation (the scenario as shipped), each run by
 `suspd --scenario ... --pace fast --until 4 --record` on loopback DDS; a table (markdown) and

@@ -1,4 +1,4 @@
-# Actuator fault (bypass), issue 18: the rear-right actuator's bypass valve sticks open: it carries no force, as in passive.
+# Actuator fault (bypass): the rear-right actuator's bypass valve sticks open: it carries no force, as in passive.
 # The paper's road and active car (scenarios/paper/active.yaml), the fault at 0.5 s, 4 s, with
 # fault tolerance on: the supervisor knows the fault (ground truth, after
 # ftc.detection_delay_s) and layer 1 reallocates the body demand over the actuators left.

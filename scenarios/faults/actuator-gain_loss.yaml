@@ -1,4 +1,4 @@
-# Actuator fault (gain_loss), issue 18: the rear-right valve keeps 30 % of its flow gain (contamination).
+# Actuator fault (gain_loss): the rear-right valve keeps 30 % of its flow gain (contamination).
 # The paper's road and active car (scenarios/paper/active.yaml), the fault at 0.5 s, 4 s, with
 # fault tolerance on: the supervisor knows the fault (ground truth, after
 # ftc.detection_delay_s) and layer 1 reallocates the body demand over the actuators left.

@@ -1,4 +1,4 @@
-# Actuator fault (leakage), issue 18: the rear-right actuator's seals wear: 2000 /s of leakage added to beta (1 /s).
+# Actuator fault (leakage): the rear-right actuator's seals wear: 2000 /s of leakage added to beta (1 /s).
 # The paper's road and active car (scenarios/paper/active.yaml), the fault at 0.5 s, 4 s, with
 # fault tolerance on: the supervisor knows the fault (ground truth, after
 # ftc.detection_delay_s) and layer 1 reallocates the body demand over the actuators left.

@@ -1,4 +1,4 @@
-# Actuator fault (stuck_spool), issue 18: the rear-right servo valve's spool sticks where it is at 0.5 s.
+# Actuator fault (stuck_spool): the rear-right servo valve's spool sticks where it is at 0.5 s.
 # The paper's road and active car (scenarios/paper/active.yaml), the fault at 0.5 s, 4 s, with
 # fault tolerance on: the supervisor knows the fault (ground truth, after
 # ftc.detection_delay_s) and layer 1 reallocates the body demand over the actuators left.

@@ -86,7 +86,7 @@ BENCHMARK(BM_ObserverStep);
 
 // One fault-detector update (the body, spool and pressure models, every residual and its
 // evaluation) on the readings and inputs of the paper's active car over 0.5-1.5 s, replayed
-// in a loop: the compute target of issue 17 is the detector and the heave observer together
+// in a loop: the compute target is the detector and the heave observer together
 // at <= 25 % of a sample's cost (BM_ActiveSampleParts: begin_step + finish_step). Replayed
 // readings, not a made-up state: the pressure model's cost depends on where the valve is.
 void BM_FaultDetectorUpdate(benchmark::State& state) {

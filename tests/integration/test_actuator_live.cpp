@@ -1,4 +1,4 @@
-// Actuator faults through the live path (issue 18): the real suspd and the real susp over
+// Actuator faults through the live path: the real suspd and the real susp over
 // loopback DDS. An actuator fault injected with susp is acknowledged with its step of effect,
 // and the state stream shows it acting at exactly that step (the failed corner's force gone,
 // the supervisor reallocating, the corner no longer commanded) and not one step before; a

@@ -80,7 +80,7 @@ TEST(Susp, InjectIsAcknowledgedAndVisibleInTheStreamAtTheAcknowledgedTimeThenCle
 }
 
 TEST(Susp, AnLvdtOffsetOf1e308InjectedNowOnTheRunningCarLeavesItRunningWithTheFaultInView) {
-  // Issue 22, as reported: the paper's active car in realtime, then
+  // As reported: the paper's active car in realtime, then
   // `susp inject --sensor spool_rr --kind offset --value 1e308 --at now`. It was accepted and
   // the vehicle halted (the cascade made a 1e308 servo input of it). Now the LVDT reads the
   // limit of its range, the sample says so, the fault detector isolates the LVDT and the

@@ -1,4 +1,4 @@
-// Actuator faults (issue 18): what each kind does to the plant's equations, against the
+// Actuator faults: what each kind does to the plant's equations, against the
 // equations written out here; the fault model's timing, composition and checks; the
 // supervisor's knowledge; the scenario keys; that an actuator fault which is not acting changes
 // no bit of a run; and the shipped scenarios' claims (README, "Actuator faults").
