@@ -7,3 +7,6 @@ endif()
 # The C++ sources match .clang-format (scripts/check-format.sh names the ones that do not).
 add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 set_tests_properties(clang_format PROPERTIES LABELS unit)
+# Every relative link of the README and the manual names a file (and a heading) that exists.
+add_test(NAME doc_links COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-links.py)
+set_tests_properties(doc_links PROPERTIES LABELS unit)
