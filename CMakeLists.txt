@@ -22,7 +22,7 @@ if(SUSPFTC_SANITIZE)
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
-# Results are bit-reproducible from a run's parameters (README, Campaigns) and the fast paths of
+# Results are bit-reproducible from a run's parameters (docs/campaigns.md) and the fast paths of
 # the loop are exact replays of the paths they replace: that needs each a*b+c rounded twice,
 # as written. GCC's default for C++ (-ffp-contract=fast) would fuse them wherever the target has
 # FMA (aarch64, or x86-64 built with -march=...), differently in different inlined copies.
@@ -54,6 +54,6 @@ if(SUSPFTC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Which module may depend on which (README, What is here): checked on the finished target graph.
+# Which module may depend on which (docs/architecture.md): checked on the finished target graph.
 include(cmake/layering.cmake)
 suspftc_check_layering()

@@ -106,7 +106,7 @@ function(_suspftc_forbid target mode pattern what)
     string(TOLOWER "${item}" lower)
     if(lower MATCHES "${pattern}")
       message(FATAL_ERROR "layering: ${target} ${what} (${item}), through: ${r_via_${i}}. "
-                          "README, What is here, says which module may depend on which.")
+                          "docs/architecture.md says which module may depend on which.")
     endif()
     math(EXPR i "${i} + 1")
   endforeach()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The fault detector's benchmark (README, "Fault detection"): runs the five fdi-* campaigns of
+# The fault detector's benchmark (docs/concepts.md, "Fault detection"): runs the five fdi-* campaigns of
 # scenarios/campaigns/ with suspd --campaign into out/campaigns/NAME, then
 # scripts/fdi_report.py writes docs/fdi/benchmark.md, roc.png and benchmark.json (or --out DIR).
 # About 3 minutes of wall time on 2 cores. Needs a build (build/ or $BUILD_DIR).

@@ -9,7 +9,7 @@ Writes OUT/benchmark.md (every table), OUT/roc.png and OUT/benchmark.json (the h
 figures). A run counts as detected when the detector alarmed at or after the fault's onset and
 not before it (an alarm before it is a false alarm); as isolated right when the sensors it ever
 isolated are exactly the faulty one, or, for a wheel sensor or a load cell, exactly its
-corner's pair (README, "Fault detection": the two are not isolable from each other).
+corner's pair (docs/concepts.md, "Fault detection": the two are not isolable from each other).
 Needs numpy and matplotlib (Debian packages).
 """
 import argparse

@@ -112,7 +112,7 @@ done
 ((matched)) || fail "car3's state writer did not count the two recorders"
 
 # The fault at once: it falls inside the 10 s records unless the command takes seconds to find
-# car3 (it has, on this machine: README, "Several hosts").
+# car3 (it has, on this machine: docs/susp.md, "Several hosts").
 ack=$(on 3 "$susp" --domain "$domain" --vehicle car3 --timeout 20 inject --sensor heave \
   --kind breakdown --at now 2>&1) || fail "inject into car3 from host 3: $ack"
 echo "multi-host: $ack"

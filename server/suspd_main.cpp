@@ -35,7 +35,7 @@
 
 namespace {
 
-// Exit codes (README, suspd).
+// Exit codes (docs/suspd.md).
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;        // command line, scenario, --set, --record path: nothing ran
 constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an unexpected error

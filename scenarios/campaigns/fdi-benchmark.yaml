@@ -1,4 +1,4 @@
-# The fault detector's detection benchmark (README, "Fault detection"): every sensor, four
+# The fault detector's detection benchmark (docs/concepts.md, "Fault detection"): every sensor, four
 # fault kinds at five magnitudes each (breakdown and stuck besides), on ISO 8608 roads of
 # classes A-D at 20 m/s, five onsets each: 20 cases per sensor x kind x magnitude, the
 # detector in the loop (ftc.source: detector, fault tolerance on).

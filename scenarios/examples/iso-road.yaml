@@ -1,5 +1,5 @@
 # The active car on a random road of ISO 8608 class C (an average road) at 20 m/s, the same
-# road for every run with this seed. README, "Scenarios": the road keys.
+# road for every run with this seed. docs/scenarios.md: the road keys.
 #   suspd --scenario scenarios/examples/iso-road.yaml --pace fast --until 10 --record iso.csv
 name: iso-road
 duration_s: 10.0

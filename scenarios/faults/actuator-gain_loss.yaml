@@ -2,7 +2,7 @@
 # The paper's road and active car (scenarios/paper/active.yaml), the fault at 0.5 s, 4 s, with
 # fault tolerance on: the supervisor knows the fault (ground truth, after
 # ftc.detection_delay_s) and layer 1 reallocates the body demand over the actuators left.
-# `--set ftc.enabled=false` is the same fault without reallocation (README, "Actuator faults").
+# `--set ftc.enabled=false` is the same fault without reallocation (docs/concepts.md, "Actuator faults").
 name: actuator-gain-loss
 description: >-
   The rear-right valve keeps 30 % of its flow gain (contamination); paper road, smc with K1 = 7, fault at 0.5 s, reallocation on.

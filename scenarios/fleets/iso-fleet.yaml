@@ -1,5 +1,5 @@
 # A fleet file: four active cars on ISO 8608 roads in one suspd, each with keys of its own
-# merged over the scenario's (README, "Several vehicles in one process").
+# merged over the scenario's (docs/suspd.md, "Several vehicles in one process").
 #   suspd --scenario scenarios/fleets/iso-fleet.yaml --pace fast --until 10
 #   suspd --scenario scenarios/fleets/iso-fleet.yaml --vehicles car3,car4   # two of them
 # Every vehicle's keys are checked as the file's own: a bad one is refused before anything

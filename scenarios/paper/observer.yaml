@@ -15,7 +15,7 @@ controller:
     # gain, the body never reaches the sliding regime, and neither sensor fault of Figs. 6-7
     # shows the paper's effect (heave improves under a heave fault; roll stays at 0.63x
     # passive under the load-cell fault). K1 = 7 reaches sliding and meets every claim of
-    # Figs. 4-9 (README, "Results"); P_d is clipped to Ps in ~4 % of samples, reported.
+    # Figs. 4-9 (docs/results.md); P_d is clipped to Ps in ~4 % of samples, reported.
     k1: [7, 7, 7]
 initial_state:
   wheels_on_road: true

@@ -3,7 +3,7 @@ add_executable(bench_suspftc bench_suspftc.cpp)
 target_link_libraries(bench_suspftc PRIVATE suspftc_common benchmark::benchmark suspftc_warnings)
 target_compile_definitions(bench_suspftc PRIVATE SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The service benchmark: the real daemon over loopback DDS (figures in the README).
+# The service benchmark: the real daemon over loopback DDS (figures in docs/performance.md).
 add_executable(bench_service bench_service.cpp)
 target_link_libraries(bench_service PRIVATE suspftc_dds suspftc_warnings)
 target_compile_definitions(bench_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>" SUSP_PATH="$<TARGET_FILE:susp>"
@@ -11,7 +11,7 @@ target_compile_definitions(bench_service PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd
 add_dependencies(bench_service suspd susp)
 
 
-# The work-precision study of the integrators (README, Performance; docs/work-precision.png).
+# The work-precision study of the integrators (docs/performance.md; docs/work-precision.png).
 add_executable(work_precision work_precision.cpp)
 target_link_libraries(work_precision PRIVATE suspftc_common suspftc_warnings)
 target_compile_definitions(work_precision PRIVATE SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

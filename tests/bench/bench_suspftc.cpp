@@ -1,4 +1,4 @@
-// Benchmarks (figures in the README):
+// Benchmarks (figures in docs/performance.md):
 //   ./build/tests/bench/bench_suspftc
 // - one right-hand-side evaluation of the 22-state plant,
 // - one controller step (three layers, four corners),

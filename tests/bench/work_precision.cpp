@@ -1,4 +1,4 @@
-// Work-precision study of the plant integrators on the closed loop (figures in the README,
+// Work-precision study of the plant integrators on the closed loop (figures in docs/performance.md,
 // plot in docs/work-precision.png):
 //   ./build/tests/bench/work_precision [--reps N] [--out FILE.csv] [--quick] [--only SCENARIO]
 //   python3 scripts/work_precision.py FILE.csv docs/work-precision.png

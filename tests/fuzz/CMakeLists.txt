@@ -1,4 +1,4 @@
-# The fault campaigns (figures in the README, "Robustness"); a bounded slice of each is a test.
+# The fault campaigns (figures in docs/robustness.md); a bounded slice of each is a test.
 # The libFuzzer targets beside them are built by scripts/fuzz.sh, not here.
 add_executable(fault_fuzz fault_fuzz.cpp)
 target_link_libraries(fault_fuzz PRIVATE suspftc_common CLI11::CLI11 suspftc_warnings)

@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fault_fuzz: seeded sequences of sensor faults on the paper's active car"};
   std::uint64_t sequences = 10000, seed = 1;
   std::optional<std::uint64_t> only;
-  // The bounds the hardware sets (README, "Robustness"): the relief valves open at 1.5 Ps and
+  // The bounds the hardware sets (docs/robustness.md): the relief valves open at 1.5 Ps and
   // let up to 0.16 Ps more build up at full flow; the end stops hold the spool at 1.2x the
   // travel (the layer-3 overshoot's margin), 10 um allowed for the integration error.
   double run_s = 0.5, pressure_bound = 1.7, spool_bound = 1.201;

@@ -70,7 +70,7 @@ add_test(NAME mat_record_matches_csv
 set_tests_properties(mat_record_matches_csv PROPERTIES LABELS integration TIMEOUT 120
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 
-# The command-fuzzing campaign (figures in the README); a bounded run is a test.
+# The command-fuzzing campaign (figures in docs/performance.md); a bounded run is a test.
 add_executable(fuzz_commands fuzz_commands.cpp)
 target_link_libraries(fuzz_commands PRIVATE suspftc_dds suspftc_idl suspftc_warnings)
 target_compile_definitions(fuzz_commands PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>"

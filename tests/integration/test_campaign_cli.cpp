@@ -172,7 +172,7 @@ TEST_F(CampaignCli, TwoShardsUnderGnuParallelMergeIntoTheUnshardedRun) {
     GTEST_SKIP() << "GNU parallel is not installed (scripts/setup.sh installs it)";
   const fs::path whole = dir_ / "whole";
   ASSERT_EQ(run({"--campaign", spec_, "--out", whole.string(), "--jobs", "2", "--no-plot"}), 0);
-  // The documented way (README, "Campaigns"): one shard per job, then --merge.
+  // The documented way (docs/campaigns.md): one shard per job, then --merge.
   const std::string cmd = "parallel --will-cite --halt now,fail=1 " + quote(SUSPD_PATH) +
                           " --campaign " + quote(spec_) + " --out " +
                           quote((dir_ / "shard").string()) +

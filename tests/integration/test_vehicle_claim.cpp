@@ -28,7 +28,7 @@ using suspftc::testing::kScenarios;
 using suspftc::testing::slurp;
 using suspftc::testing::status_until;
 
-constexpr int kExitVehicleTaken = 4;  // suspd's exit code (README, suspd)
+constexpr int kExitVehicleTaken = 4;  // suspd's exit code (docs/suspd.md)
 
 std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_claim", name);

@@ -1,7 +1,7 @@
 // Actuator faults: what each kind does to the plant's equations, against the
 // equations written out here; the fault model's timing, composition and checks; the
 // supervisor's knowledge; the scenario keys; that an actuator fault which is not acting changes
-// no bit of a run; and the shipped scenarios' claims (README, "Actuator faults").
+// no bit of a run; and the shipped scenarios' claims (docs/concepts.md, "Actuator faults").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -460,7 +460,7 @@ TEST(ActuatorRuns,
      BypassRearRightWithReallocationHalvesPassiveAndBeatsNoReallocationInPitchAndRoll) {
   // The target is "each axis below no reallocation and <= 0.5x passive". Holding the
   // body still with three actuators would take 5.9-6.5 kN at fr and rl against the 3.1 kN
-  // limit (README, "Actuator faults": scripts/actuator_report.py), so the allocation trades
+  // limit (docs/concepts.md, "Actuator faults": scripts/actuator_report.py), so the allocation trades
   // the axes against each other; at the default weights it halves passive on every axis and
   // beats no reallocation in pitch and roll, while heave is worse than without reallocation.
   const Comparison c = compare("bypass");

@@ -220,7 +220,7 @@ TEST(DefaultIntegrator, AgreesWithATightCvodeOnTheClosedLoopAtOneStepPerSample) 
 
 TEST(EmbeddedPairs, TheirErrorControlConvergesAtTheValvesSingularEdgeWhereAFixedStepDoesNot) {
   // A demand up to Ps drives the valve onto sqrt(Ps - |P|) -> 0, where the pressure equation's
-  // stiffness is unbounded and the saturated loop is sensitive (README, Performance: the
+  // stiffness is unbounded and the saturated loop is sensitive (docs/performance.md: the
   // reason the demand is limited to 0.9 Ps). There the error control subdivides samples and,
   // at a tight tolerance, converges to the tight CVODE answer; RK4 at one step per sample
   // converges to something else.

@@ -341,7 +341,7 @@ TEST(SmcRobustness, ACorruptSpoolReadingIsClippedToTheValveRangeAndSaysSo) {
 TEST_F(PaperFaultFree, TheHardwareLimitsAreNeverReached) {
   // The valve range, the spool's end stops and the relief valves bound what faults and
   // external controllers can do; the paper's car never gets near them, so they change no
-  // figure (README, "The model").
+  // figure (docs/concepts.md, "The model").
   const Trace& a = *active_;
   const HydraulicParams h = paper("active.yaml").plant.hydraulic;
   EXPECT_EQ(a.stats.servo_input_clip_samples, 0);

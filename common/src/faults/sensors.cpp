@@ -68,7 +68,7 @@ SensorRanges default_sensor_ranges() {
   // (passive heave 0.25 m and 2.25 m/s, pitch 0.12 rad and 1.04 rad/s, wheels 0.14 m and
   // 1.72 m/s), except the LVDTs and the load cells, which cover what the hardware can do with
   // margin: the spool's 1.2 cm stroke (+3 mm) and the relief valves' 1.5 Ps setting (+0.5 Ps),
-  // so that a healthy sensor never reads at a limit (README, "Sensors").
+  // so that a healthy sensor never reads at a limit (docs/concepts.md, "Sensors").
   constexpr double kDefaultSupplyPa = 10342500.0;
   SensorRanges r{};
   for (int s = 0; s < kNumSensors; ++s) {

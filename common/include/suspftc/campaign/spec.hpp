@@ -50,7 +50,7 @@ inline constexpr std::array<std::string_view, kNumMetrics> kMetricNames = {
     "phidd_rms_rad_s2", "phidd_peak_rad_s2", "travel_rms_m",       "travel_peak_m",
     "tyre_load_rms_n",  "tyre_load_peak_n"};
 
-// The verdict of a sensor x kind cell, from its worst runs (README, "Campaigns"):
+// The verdict of a sensor x kind cell, from its worst runs (docs/campaigns.md):
 //   critical     some run failed, or some degradation metric reached
 //                critical_passive_fraction x the passive run's (the active suspension's benefit
 //                is mostly lost), with fault tolerance on when the campaign runs it;

@@ -7,7 +7,7 @@
 
 namespace suspftc {
 
-// DDS Security, the same on suspd and every susp subcommand (README, "Security"): the PKI
+// DDS Security, the same on suspd and every susp subcommand (docs/security.md): the PKI
 // folder of scripts/make-pki.sh and the identity in it. Empty dir: security off.
 struct SecuritySettings {
   std::string dir;

@@ -1,7 +1,7 @@
 #pragma once
 // Typed topics, writers and readers over the generated C types, and the QoS of each topic.
 //
-// QoS plan (docs: README, "DDS topics"):
+// QoS plan (docs: docs/dds-topics.md):
 //   state        writer reliable keep-last `depth` (the server uses 5000, 0.5 s at 10 kHz: a
 //                reader that died unseen never blocks the stream, as keep-all would until
 //                its lease expired; a live reader > depth behind loses the oldest); readers

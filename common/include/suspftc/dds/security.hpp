@@ -6,7 +6,7 @@
 // per identity. Plain C++ (no Cyclone type): the server, the clients and the command lines see
 // it.
 //
-// The folder (README, "Security"):
+// The folder (docs/security.md):
 //   DIR/identity_ca.pem, DIR/permissions_ca.pem, DIR/<governance> (default governance.p7s),
 //   DIR/identities/NAME/{cert.pem, key.pem, permissions.p7s}
 #include <array>

@@ -27,7 +27,7 @@
 //   heave, pitch, roll:   the sensor's two states against the body model's (largest ratio);
 //   spool_fr .. spool_rl: each LVDT against the spool model;
 //   force_fr .. force_rl: each load cell against its pressure model.
-// Which sensor faults move which residuals (README, "Fault detection"), single faults:
+// Which sensor faults move which residuals (docs/concepts.md, "Fault detection"), single faults:
 //   heave, pitch, roll:   their own residual only;
 //   spool_ij:             spool_ij only;
 //   wheel_ij, force_ij:   force_ij at once (the wheel through the relative velocity), then,
@@ -62,7 +62,7 @@ namespace suspftc {
 
 struct FdiConfig {
   double arm_after_s = 0.5;  // [suggested]: engagement and observer convergence
-  // Thresholds (README, "Fault detection": the margins measured against them).
+  // Thresholds (docs/concepts.md, "Fault detection": the margins measured against them).
   double heave_threshold_m = 1e-3;
   double heave_rate_threshold_m_s = 1e-2;
   double pitch_threshold_rad = 1e-3;

@@ -46,7 +46,7 @@ struct AdvanceResult {
 };
 
 enum class IntegratorKind {
-  kBs32,    // Bogacki-Shampine 3(2), adaptive, one-step (the default: README, Performance)
+  kBs32,    // Bogacki-Shampine 3(2), adaptive, one-step (the default: docs/performance.md)
   kDopri5,  // Dormand-Prince 5(4), adaptive, one-step
   kCvode,   // CVODE BDF/Newton/dense: the tight reference (restarts at every input jump)
   kRk4,     // classic RK4 at the fixed step rk4_step_s: a cross-check without error control

@@ -3,7 +3,7 @@
 // the CSV is a variable of its own, N rows long, appended in chunks of `chunk_rows` rows
 // (Mat_VarWriteAppend along the first dimension): a long recording holds one chunk in memory,
 // never the run. The layout (t, step, x, y, the named columns, the text columns as codes with
-// their legends, and the meta struct) is documented in the README, "Recordings".
+// their legends, and the meta struct) is documented in docs/recordings.md.
 #include <cstdint>
 #include <memory>
 #include <string>

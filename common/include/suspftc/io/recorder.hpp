@@ -1,6 +1,6 @@
 #pragma once
 // A recording of the sampled run: one row per recorded sample, in CSV or in a MATLAB file
-// (both documented in the README, "Recordings"). suspd --record and susp record write through
+// (both documented in docs/recordings.md). suspd --record and susp record write through
 // this interface and do not know which format they write.
 #include <array>
 #include <cstdint>
