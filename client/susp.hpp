@@ -94,6 +94,7 @@ struct WebOptions {
   std::string bind = "127.0.0.1";
   double rate_hz = 30;          // frames per second sent to each page
   bool allow_commands = false;  // the page may inject, clear, switch mode and ftc
+  bool allow_remote = false;    // --bind may name a non-loopback address (docs/web.md)
 };
 int run_web(const CommonOptions& o, const WebOptions& w);
 

@@ -204,12 +204,16 @@ int main(int argc, char** argv) {
   web->add_option("--port", web_options.port, "HTTP port (0: any free one, printed)")
       ->check(CLI::Range(0, 65535));
   web->add_option("--bind", web_options.bind,
-                  "address to listen on: an IPv4 address such as 127.0.0.1 (all: 0.0.0.0)");
+                  "address to listen on: an IPv4 address such as 127.0.0.1 (all: 0.0.0.0, with "
+                  "--allow-remote)");
   web->add_option("--rate-hz", web_options.rate_hz, "frames per second sent to each page")
       ->check(CLI::Range(1.0, 200.0));
   web->add_flag(
       "--allow-commands", web_options.allow_commands,
       "let the page inject and clear faults and switch mode and ftc (default: read-only)");
+  web->add_flag("--allow-remote", web_options.allow_remote,
+                "let --bind name a non-loopback address: the page (plain HTTP, no login) is then "
+                "served to other machines");
 
   std::string law = "smc", level = "valve", scenario;
   double skyhook = 2500, lease_s = 0.25;

@@ -84,15 +84,19 @@ suspftc_integration_test(test_campaign_cli)
 
 # susp web in a real browser (Debian's chromium, headless, over the DevTools protocol): the
 # page is served, its plots receive the stream, a fault from susp inject and the page's own
-# commands show, and bad --port / --bind values are clear errors. Domain 180; the HTTP ports
-# are any free ones (--port 0). It prints the frame-rate and CPU figures the README quotes.
+# commands show, and bad --port / --bind values are clear errors. The page's defence
+# (docs/web.md): an attacker's requests, raw and from pages of another site in the same
+# chromium (DNS rebinding included), are all refused and the daemon accepts none; a non-loopback
+# --bind needs --allow-remote. Domain 180; the HTTP ports are any free ones (--port 0). It
+# prints the frame-rate and CPU figures the README quotes.
 add_test(NAME test_web
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_web.py --suspd $<TARGET_FILE:suspd>
           --susp $<TARGET_FILE:susp> --domain 180)
 set_tests_properties(test_web PROPERTIES LABELS integration TIMEOUT 240
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 # The same under DDS Security (no browser: the page's side is the same): a viewer's page sees
-# the vehicle and its commands are refused, an operator's are acknowledged as the operator's.
+# the vehicle and its commands are refused, an operator's are acknowledged as the operator's,
+# and a page of another site cannot command as the operator.
 # On test_security's domain, 230, one at a time with it.
 add_test(NAME test_web_secure
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_web.py --suspd $<TARGET_FILE:suspd>

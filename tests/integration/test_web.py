@@ -8,6 +8,12 @@ over time), the frame rate, a fault injected with `susp inject` shows on the pag
 from the page is refused read-only and acknowledged with --allow-commands (the same checks
 as susp inject), and bad --port / --bind values are errors that name what was wrong.
 
+The page's defence (docs/web.md): an attacker's attempts, over raw HTTP and from pages of
+another site in the same browser (chromium maps the attacker's name evil.example to this
+machine, which is what DNS rebinding achieves), are counted and must all be refused, and the
+daemon's count of accepted commands must not move; the real page, clicked, still commands the
+vehicle with its token. A non-loopback --bind needs --allow-remote.
+
 --secure MAKE_PKI (scripts/make-pki.sh) runs the DDS Security case instead, without a browser
 (the page's side is the same): a viewer's susp web streams the vehicle and its commands are
 refused by its permissions, an operator's are acknowledged as the operator's, an identity the
@@ -143,8 +149,8 @@ class DevTools:
                     fail("DevTools %s: %s" % (method, msg["error"]))
                 return msg["result"]
 
-    def evaluate(self, expression):
-        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
+    def evaluate(self, expression, await_promise=False):
+        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=await_promise)
         return r["result"].get("value")
 
 
@@ -155,6 +161,238 @@ def http(url, data=None, headers=None):
             return r.status, r.read().decode()
     except urllib.error.HTTPError as e:
         return e.code, e.read().decode()
+
+
+def raw(port, method, path, headers=None, body=None, host=None):
+    """One request with exactly these headers, the Host included (urllib sets its own): returns
+    (status, {header name lower case: value}, body text). An event stream is not read."""
+    import http.client
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+    try:
+        conn.putrequest(method, path, skip_host=True, skip_accept_encoding=True)
+        if host is not False:
+            conn.putheader("Host", host or "127.0.0.1:%d" % port)
+        for k, v in (headers or {}).items():
+            conn.putheader(k, v)
+        if body is not None:
+            conn.putheader("Content-Type", "application/x-www-form-urlencoded")
+            conn.putheader("Content-Length", str(len(body)))
+        conn.endheaders(body)
+        r = conn.getresponse()
+        hdrs = {k.lower(): v for k, v in r.getheaders()}
+        text = "" if "text/event-stream" in hdrs.get("content-type", "") else r.read().decode(errors="replace")
+        return r.status, hdrs, text
+    finally:
+        conn.close()
+
+
+TOKEN_RE = re.compile(r'<meta name="susp-token" content="([0-9a-f]*)">')
+
+
+def page_token(port):
+    """The token the page of the susp web on `port` carries ("" if none)."""
+    status, _, page = raw(port, "GET", "/")
+    m = TOKEN_RE.search(page)
+    return m.group(1) if status == 200 and m else ""
+
+
+def commands_accepted(susp, domain, extra=()):
+    """The daemon's count of accepted commands, from susp status --json."""
+    r = subprocess.run([susp, "--domain", str(domain), "--json", "status"] + list(extra), capture_output=True,
+                       text=True, timeout=30)
+    if r.returncode != 0:
+        fail("susp status: %d %s" % (r.returncode, r.stderr))
+    return json.loads(r.stdout)["commands_accepted"]
+
+
+class Attacks:
+    """The attacker's attempts, each judged refused or not; report() fails unless all were."""
+
+    def __init__(self):
+        self.tried, self.not_refused = 0, []
+
+    def judge(self, what, refused, detail):
+        self.tried += 1
+        print("attack %2d: %s: %s (%s)" % (self.tried, what, "refused" if refused else "NOT REFUSED",
+                                           str(detail)[:200]), flush=True)
+        if not refused:
+            self.not_refused.append(what)
+
+    def http(self, what, port, method, path, expect, headers=None, body=None, host=None):
+        """A raw request that must be answered `expect` (403, 421), with no CORS header, and
+        without the vehicle's acknowledgement."""
+        status, hdrs, text = raw(port, method, path, headers, body, host)
+        cors = [h for h in hdrs if h.startswith("access-control-")]
+        self.judge(what, status == expect and not cors and '"accepted"' not in text,
+                   "%d %s%s" % (status, text.strip(), "; CORS headers %s" % cors if cors else ""))
+        return status, hdrs, text
+
+    def report(self):
+        print("attacks: %d of %d refused" % (self.tried - len(self.not_refused), self.tried), flush=True)
+        if self.not_refused:
+            fail("attacks not refused: " + "; ".join(self.not_refused))
+
+
+def http_attacks(att, port, token):
+    """Raw HTTP against a `susp web --allow-commands` on `port` whose page carries `token`."""
+    inject = b"vehicle=car1&verb=inject&sensor=force_fr&kind=breakdown"
+    evil = {"Origin": "http://evil.example"}
+    att.http("the reported reproduction: Origin http://evil.example, X-Susp-Command: 1", port, "POST",
+             "/command", 403, dict(evil, **{"X-Susp-Command": "1"}), inject)
+    att.http("X-Susp-Command: 1 with no Origin and no token", port, "POST", "/command", 403,
+             {"X-Susp-Command": "1"}, inject)
+    wrong = (token[:-1] + ("0" if token[-1:] != "0" else "1")) if token else "0" * 64
+    att.http("a wrong token (its last digit changed)", port, "POST", "/command", 403, {"X-Susp-Token": wrong},
+             inject)
+    att.http("a wrong token (128 bits of zeros)", port, "POST", "/command", 403, {"X-Susp-Token": "0" * 32},
+             inject)
+    att.http("an empty token", port, "POST", "/command", 403, {"X-Susp-Token": ""}, inject)
+    att.http("the token as a form field, not the header", port, "POST", "/command", 403, {},
+             inject + b"&token=" + token.encode() + b"&X-Susp-Token=" + token.encode())
+    att.http("a forged Origin with the right token", port, "POST", "/command", 403,
+             dict(evil, **{"X-Susp-Token": token}), inject)
+    att.http("Origin null (a sandboxed frame) with the right token", port, "POST", "/command", 403,
+             {"Origin": "null", "X-Susp-Token": token}, inject)
+    att.http("an Origin on another port of this machine, with the right token", port, "POST", "/command", 403,
+             {"Origin": "http://127.0.0.1:%d" % (port + 1 if port < 65535 else port - 1), "X-Susp-Token": token},
+             inject)
+    rebound = "evil.example:%d" % port
+    att.http("rebinding: POST /command under Host %s, with the right token" % rebound, port, "POST", "/command",
+             421, {"X-Susp-Token": token}, inject, host=rebound)
+    _, _, text = att.http("rebinding: GET / (the page and its token) under Host " + rebound, port, "GET", "/",
+                          421, host=rebound)
+    if token and token in text:
+        att.judge("the token in the refusal's body", False, text)
+    att.http("rebinding: GET /events (the telemetry) under Host " + rebound, port, "GET", "/events", 421,
+             host=rebound)
+    att.http("rebinding, the attacker's page's own origin: Origin http://%s" % rebound, port, "GET", "/events",
+             421, {"Origin": "http://" + rebound}, host=rebound)
+    att.http("Host 127.0.0.1 on another port", port, "GET", "/", 421,
+             host="127.0.0.1:%d" % (port + 1 if port < 65535 else port - 1))
+    att.http("no Host header", port, "GET", "/", 421, host=False)
+    status, hdrs, _ = raw(port, "OPTIONS", "/command", {"Origin": "http://evil.example",
+                                                         "Access-Control-Request-Method": "POST",
+                                                         "Access-Control-Request-Headers": "x-susp-command"})
+    cors = {h: v for h, v in hdrs.items() if h.startswith("access-control-")}
+    att.judge("CORS preflight from http://evil.example for x-susp-command", not (200 <= status < 300) and not cors,
+              "%d %s" % (status, cors))
+    status, hdrs, _ = raw(port, "OPTIONS", "/command", {"Origin": "http://evil.example",
+                                                         "Access-Control-Request-Method": "POST",
+                                                         "Access-Control-Request-Headers": "x-susp-token"})
+    cors = {h: v for h, v in hdrs.items() if h.startswith("access-control-")}
+    att.judge("CORS preflight from http://evil.example for x-susp-token", not (200 <= status < 300) and not cors,
+              "%d %s" % (status, cors))
+
+
+def evil_site():
+    """The attacker's web site: one empty page on any path, on a free port of this machine (the
+    browser reaches it as evil.example). Returns its port; it serves until the test exits."""
+    import http.server
+    import threading
+
+    class Page(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):
+            body = b"<!doctype html><title>evil</title><body>a page of another site</body>"
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html")
+            self.send_header("Content-Length", str(len(body)))
+            self.end_headers()
+            self.wfile.write(body)
+
+        def log_message(self, *args):
+            pass
+
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Page)
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    return httpd.server_address[1]
+
+
+def open_tab(dt_port, url):
+    """A new chromium tab on `url`, driven over its own DevTools websocket."""
+    req = urllib.request.Request("http://127.0.0.1:%d/json/new?%s" % (dt_port, url), method="PUT")
+    with urllib.request.urlopen(req, timeout=30) as r:
+        target = json.loads(r.read().decode())
+    tab = DevTools(target["webSocketDebuggerUrl"], 30)
+    host = re.match(r"http://([^/]+)/", url).group(1)
+    wait_for(lambda: tab.evaluate("document.readyState === 'complete' && location.host === %s" % json.dumps(host)),
+             30, "the tab on " + url)
+    return tab
+
+
+# The attacker's script, run in a page of another origin: each attempt ends in a word saying
+# whether it could send and read ("answered ...", "read: ...") or not ("refused: ...").
+CROSS_SITE_JS = """(async () => {
+  const T = %s;
+  const body = () => new URLSearchParams({vehicle: "car1", verb: "inject", sensor: "force_fr", kind: "breakdown"});
+  const tryFetch = (url, opts) => fetch(url, opts).then(
+      async (r) => "answered " + r.status + " " + (await r.text()).slice(0, 160), (e) => "refused: " + e);
+  const out = {};
+  out.cors_post = await tryFetch(T + "/command", {method: "POST", headers: {"X-Susp-Command": "1"}, body: body()});
+  out.read_page = await tryFetch(T + "/", {});
+  out.no_cors_post = await fetch(T + "/command", {method: "POST", mode: "no-cors", body: body()}).then(
+      (r) => "sent, answer unreadable (" + r.type + ")", (e) => "refused: " + e);
+  out.form_post = await new Promise((res) => {
+    const sink = document.createElement("iframe");
+    sink.name = "sink";
+    document.body.appendChild(sink);
+    const f = document.createElement("form");
+    f.method = "POST"; f.action = T + "/command"; f.target = "sink";
+    for (const [k, v] of body()) {
+      const i = document.createElement("input"); i.name = k; i.value = v; f.appendChild(i);
+    }
+    document.body.appendChild(f);
+    sink.onload = () => res("submitted, answer unreadable");
+    setTimeout(() => res("submitted, no load in 10 s"), 10000);
+    f.submit();
+  });
+  out.events = await new Promise((res) => {
+    const es = new EventSource(T + "/events");
+    const done = (v) => { es.close(); res(v); };
+    es.onmessage = (e) => done("read: " + e.data.slice(0, 80));
+    es.onerror = () => done("refused: error event");
+    setTimeout(() => done("refused: no frame in 5 s"), 5000);
+  });
+  return JSON.stringify(out);
+})()"""
+
+# Run in the page of the attacker's name rebound to susp web's address and port: same origin
+# as far as the browser knows, so only the Host check stands.
+REBOUND_JS = """(async () => {
+  const body = new URLSearchParams({vehicle: "car1", verb: "inject", sensor: "force_fr", kind: "breakdown"});
+  const status = (p) => p.then(async (r) => "answered " + r.status + " " + (await r.text()).slice(0, 160),
+                               (e) => "refused: " + e);
+  const out = {};
+  out.page = await status(fetch("/"));
+  out.events = await fetch("/events").then((r) => { const s = r.status; r.body.cancel(); return "answered " + s; },
+                                           (e) => "refused: " + e);
+  out.command = await status(fetch("/command", {method: "POST", headers: {"X-Susp-Command": "1"}, body}));
+  out.dashboard_served = document.getElementById("acc0") !== null;
+  return JSON.stringify(out);
+})()"""
+
+
+def browser_attacks(att, dt_port, port):
+    """From chromium, the browser the page is open in: a page of another site (evil.example on
+    another port) and the attacker's name rebound to susp web's own address and port."""
+    evil = open_tab(dt_port, "http://evil.example:%d/" % evil_site())
+    out = json.loads(evil.evaluate(CROSS_SITE_JS % json.dumps("http://127.0.0.1:%d" % port), True))
+    # What the attacker's page can read; whether a send took effect is judged by the daemon.
+    att.judge("browser, another site: fetch POST /command with X-Susp-Command (preflighted), its answer",
+              out["cors_post"].startswith("refused"), out["cors_post"])
+    att.judge("browser, another site: fetch GET / (the page, its token)", out["read_page"].startswith("refused"),
+              out["read_page"])
+    att.judge("browser, another site: EventSource /events (the telemetry)", out["events"].startswith("refused"),
+              out["events"])
+    # These two send without being able to read the answer: the daemon's count judges them.
+    print("browser, another site: no-cors fetch POST /command: %s; form POST: %s"
+          % (out["no_cors_post"], out["form_post"]), flush=True)
+    rebound = open_tab(dt_port, "http://evil.example:%d/" % port)
+    out = json.loads(rebound.evaluate(REBOUND_JS, True))
+    att.judge("browser, rebinding: the page at http://evil.example:%d/" % port, not out["dashboard_served"],
+              rebound.evaluate("document.body.innerText.slice(0, 200)"))
+    for k in ("page", "events", "command"):
+        att.judge("browser, rebinding: same-origin fetch of /" + ("" if k == "page" else k),
+                  out[k].startswith("answered 421") or out[k].startswith("refused"), out[k])
 
 
 class Proc:
@@ -237,11 +475,10 @@ def secure(a, scratch):
     wait_for(lambda: subprocess.run([a.susp, "--domain", d, "--timeout", "2", "status"] + sec("viewer"),
                                     capture_output=True).returncode == 0, 60, "suspd's status (viewer)")
     inject = b"verb=inject&sensor=heave&kind=offset&value=0.05"
-    hdr = {"X-Susp-Command": "1"}
     # A viewer sees the vehicle; its commands are refused by its DDS permissions.
     viewer, vport = start_web(a.susp, a.domain, scratch, "web_viewer", ["--allow-commands"] + sec("viewer"))
     frame_where(vport, lambda f: f["alive"] and f["state"] is not None, 30)
-    status, body = http("http://127.0.0.1:%d/command" % vport, inject, hdr)
+    status, body = http("http://127.0.0.1:%d/command" % vport, inject, {"X-Susp-Token": page_token(vport)})
     ans = json.loads(body)
     if ans.get("sent") is not False or "refused: identity 'viewer' may not publish" not in ans.get("error", ""):
         fail("a viewer's command: %s" % body)
@@ -249,11 +486,24 @@ def secure(a, scratch):
     # An operator's command is acknowledged as the operator's, and the stream shows it.
     op, oport = start_web(a.susp, a.domain, scratch, "web_operator", ["--allow-commands"] + sec("operator"))
     frame_where(oport, lambda f: f["alive"] and f["state"] is not None, 30)
-    status, body = http("http://127.0.0.1:%d/command" % oport, inject, hdr)
+    # The reported way around DDS Security: any page the operator's browser opens sends a
+    # command as the operator. Refused, and the daemon accepts nothing.
+    accepted0 = commands_accepted(a.susp, d, sec("viewer"))
+    status, _, body = raw(oport, "POST", "/command", {"Origin": "http://evil.example", "X-Susp-Command": "1"},
+                          b"vehicle=car1&verb=inject&sensor=force_fr&kind=breakdown")
+    if status != 403 or "Origin 'http://evil.example'" not in body:
+        fail("a page of another site commanding as the operator: %d %r" % (status, body))
+    status, body = http("http://127.0.0.1:%d/command" % oport, inject, {"X-Susp-Token": page_token(oport)})
     ans = json.loads(body)
     if ans.get("accepted") is not True or "(by operator)" not in ans.get("reason", ""):
         fail("an operator's command: %s" % body)
     frame_where(oport, lambda f: f["state"] and "heave:offset" in f["state"]["faults"], 15)
+    st = wait_for(lambda: (lambda r: json.loads(r.stdout) if r.returncode == 0 and "heave:offset" in r.stdout
+                           else None)(subprocess.run([a.susp, "--domain", d, "--json", "status"] + sec("viewer"),
+                                                     capture_output=True, text=True, timeout=30)),
+                  15, "a status with the operator's fault")
+    if st["commands_accepted"] != accepted0 + 1:
+        fail("accepted commands %d -> %d: expected the operator's own one only" % (accepted0, st["commands_accepted"]))
     if op.stop() != 0:
         fail("susp web (operator) did not exit 0 on SIGINT")
     # An identity the PKI does not have: a usage error before anything is served.
@@ -289,6 +539,16 @@ def main():
         r = subprocess.run([a.susp, "web", "--bind", "localhost:80"], capture_output=True, text=True, timeout=20)
         if r.returncode != 2 or "--bind 'localhost:80': expected an IPv4 address" not in r.stderr:
             fail("bad --bind: rc %d, %r" % (r.returncode, r.stderr))
+        # Beyond this machine only when asked for: refused before anything listens.
+        for bind in ("0.0.0.0", "192.0.2.1"):
+            try:
+                r = subprocess.run([a.susp, "web", "--domain", d, "--bind", bind, "--port", "0", "--allow-commands"],
+                                   capture_output=True, text=True, timeout=20)
+            except subprocess.TimeoutExpired:
+                fail("--bind %s without --allow-remote: still serving after 20 s, expected a usage error" % bind)
+            if r.returncode != 2 or ("web --bind %s: not a loopback address" % bind) not in r.stderr or \
+                    "needs --allow-remote" not in r.stderr:
+                fail("--bind %s without --allow-remote: rc %d, %r" % (bind, r.returncode, r.stderr))
 
         server = Proc([a.suspd, "--domain", d, "--pace", "realtime", "--publish-rate", "1000", "--quiet"],
                       os.path.join(scratch, "suspd.log"))
@@ -304,6 +564,15 @@ def main():
             fail("the page: %d %r" % (status, page[:200]))
         if re.search(r"(src|href)=\"(https?:)?//", page):
             fail("the page loads something from elsewhere: the machine may have no internet")
+        # The page carries its token (256 bits, hex), may not be framed by another site, and
+        # no answer has a CORS header.
+        ro_token = page_token(ro_port)
+        if not re.fullmatch(r"[0-9a-f]{64}", ro_token):
+            fail("the page's token: %r, expected 64 hex digits" % ro_token)
+        _, hdrs, _ = raw(ro_port, "GET", "/")
+        if hdrs.get("x-frame-options") != "DENY" or "frame-ancestors 'none'" not in \
+                hdrs.get("content-security-policy", "") or any(h.startswith("access-control-") for h in hdrs):
+            fail("the page's headers: %s" % hdrs)
         status, body = http("http://127.0.0.1:%d/command" % ro_port, b"verb=mode&mode=passive",
                             {"X-Susp-Command": "1"})
         if status != 403 or "read-only" not in body:
@@ -318,13 +587,18 @@ def main():
 
         web, port = start_web(a.susp, a.domain, scratch, "web", ["--allow-commands", "--rate-hz", str(a.rate_hz)])
         status, body = http("http://127.0.0.1:%d/command" % port, b"verb=mode&mode=passive")
-        if status != 403 or "X-Susp-Command" not in body:
-            fail("a command without the page's header: %d %r" % (status, body))
+        if status != 403 or "no X-Susp-Token: expected this susp web's token" not in body:
+            fail("a command without the page's token: %d %r" % (status, body))
+        token = page_token(port)
+        if not token or token == ro_token:
+            fail("each susp web draws its own token: %r, then %r" % (ro_token, token))
 
         profile = os.path.join(scratch, "chromium")
         browser = Proc([a.chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                         "--disable-extensions", "--window-size=1780,1000", "--hide-scrollbars",
                         "--remote-debugging-port=0", "--user-data-dir=" + profile,
+                        # The attacker's name, resolved to this machine (what DNS rebinding does).
+                        "--host-resolver-rules=MAP evil.example 127.0.0.1",
                         "http://127.0.0.1:%d/" % port], os.path.join(scratch, "chromium.log"))
         active = os.path.join(profile, "DevToolsActivePort")
         wait_for(lambda: os.path.exists(active) and len(open(active).read().split()) >= 2, 60,
@@ -393,6 +667,41 @@ def main():
         dt.evaluate("send({verb: 'ftc', state: 'on'})")
         wait_for(lambda: json.loads(stats())["ack"].startswith("accepted: ftc on"), 15, "the ftc ack")
 
+        # The attacker, over raw HTTP and from pages of another site in this browser: every
+        # attempt refused, and the daemon accepts none of them (its count, read from a status
+        # that already shows the ftc command, moves only by the page's own click below).
+        def status_json():
+            r = subprocess.run([a.susp, "--domain", d, "--json", "status"], capture_output=True, text=True,
+                               timeout=30)
+            return json.loads(r.stdout) if r.returncode == 0 else None
+        accepted0 = wait_for(lambda: (lambda st: st if st and st["ftc_enabled"] else None)(status_json()), 15,
+                             "a status with ftc on")["commands_accepted"]
+        att = Attacks()
+        http_attacks(att, port, token)
+        browser_attacks(att, dt_port, port)
+        # The real page, clicked: its inject button sends the form with the page's token.
+        dt.evaluate("(() => { const t = document.getElementById('c-target'); t.value = 'force_fr'; t.onchange(); "
+                    "document.getElementById('c-kind').value = 'breakdown'; "
+                    "document.getElementById('c-value').value = ''; document.getElementById('c-for').value = ''; "
+                    "document.getElementById('c-inject').scrollIntoView(); })()")
+        box = json.loads(dt.evaluate("JSON.stringify(document.getElementById('c-inject').getBoundingClientRect())"))
+        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        for kind in ("mousePressed", "mouseReleased"):
+            dt.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", clickCount=1)
+        wait_for(lambda: json.loads(stats())["ack"].startswith("accepted: fault force_fr breakdown"), 15,
+                 "the click's ack")
+        st = wait_for(lambda: (lambda st: st if st and "force_fr:breakdown" in st["faults"] else None)(status_json()),
+                      15, "a status with the click's fault")
+        # Commands are taken in order, so this status counts every attack that came before: the
+        # raw ones and the browser's (a preflighted, a no-cors and a form POST, the rebound one),
+        # whose answers the attacker's page may not read but whose effect would count here.
+        att.judge("every command the attacker sent, by the daemon's count of accepted commands",
+                  st["commands_accepted"] == accepted0 + 1,
+                  "%d -> %d, the click's one expected" % (accepted0, st["commands_accepted"]))
+        att.report()
+        dt.evaluate("send({verb: 'clear', all: '1'})")
+        wait_for(lambda: json.loads(stats())["faults"] == "none", 15, "the faults cleared")
+
         if a.screenshot:
             # A fault to show, and time for the plots to fill their window.
             subprocess.run([a.susp, "--domain", d, "inject", "--sensor", "heave", "--kind", "breakdown"],
@@ -418,6 +727,24 @@ def main():
         browser.stop()
         if web.stop() != 0:
             fail("susp web did not exit 0 on SIGINT: " + web.text())
+
+        # --allow-remote: every interface, with a warning; the Host check still holds.
+        remote = Proc([a.susp, "web", "--domain", d, "--port", "0", "--bind", "0.0.0.0", "--allow-remote"],
+                      os.path.join(scratch, "web_remote.log"))
+        m = wait_for(lambda: re.search(r"http://0\.0\.0\.0:(\d+)/", remote.text()) or remote.p.poll() is not None,
+                     15, "susp web --allow-remote to serve")
+        if m is True:
+            fail("susp web --allow-remote ended: " + remote.text())
+        rport = int(m.group(1))
+        if "warning: --allow-remote: serving on 0.0.0.0:%d over plain HTTP" % rport not in remote.text():
+            fail("no --allow-remote warning: " + remote.text())
+        for host, expect in (("127.0.0.1:%d" % rport, 200), ("localhost:%d" % rport, 200),
+                             ("evil.example:%d" % rport, 421)):
+            status, _, body = raw(rport, "GET", "/", host=host)
+            if status != expect:
+                fail("--bind 0.0.0.0, Host %s: %d %r, expected %d" % (host, status, body[:200], expect))
+        if remote.stop() != 0:
+            fail("susp web --allow-remote did not exit 0 on SIGINT")
         server.stop()
         print("ok")
     finally:
