@@ -658,7 +658,7 @@ int run_web(const CommonOptions& o, const WebOptions& w) {
   if (inet_pton(AF_INET, w.bind.c_str(), &addr) != 1) {
     std::cerr << fmt::format(
         "susp: web --bind '{}': expected an IPv4 address of this machine, such as 127.0.0.1 "
-        "(this machine only) or 0.0.0.0 (every interface)\n",
+        "(this machine only) or 0.0.0.0 (every interface, with --allow-remote)\n",
         w.bind);
     return kUsage;
   }
