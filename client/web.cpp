@@ -25,7 +25,6 @@
 #include <sys/random.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cctype>
@@ -33,6 +32,7 @@
 #include <charconv>
 #include <condition_variable>
 #include <csignal>
+#include <cstring>
 #include <deque>
 #include <iostream>
 #include <map>
