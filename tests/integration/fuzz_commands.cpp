@@ -117,7 +117,10 @@ int main(int argc, char** argv) {
   // The commands themselves go on the wire as they are (that is what is fuzzed), under the
   // same client id, to this vehicle and to one no server owns.
   suspftc::testing::RawCommands raw(domain, "car1", "fuzzer");
-  suspftc::testing::RawCommands ghost(domain, "ghost", "fuzzer");
+  // The ghost's commands in car1's partition, where the server reads: it must route them to
+  // no vehicle (in the ghost's own partition they would never reach it).
+  suspftc::testing::RawCommands ghost(dds::Participant(domain), "ghost", "fuzzer",
+                                      dds::vehicle_partition("car1"));
   if (!car.wait_for_status(10s) || !raw.wait_for_server(5s) || !ghost.wait_for_server(5s)) {
     std::cerr << "fuzz: no server\n";
     return 4;

@@ -309,7 +309,16 @@ TEST(Watchdog, AControllerWriterWithoutTheRequestedLivelinessAndDeadlineIsToldWh
   dds::apply_qos(q, dds::TopicKind::kActuator);
   dds_qset_deadline(q, DDS_INFINITY);
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_INFINITY);
-  const dds_entity_t plain = dds_create_writer(p.get(), topic.get(), q, nullptr);
+  // In car1's command partition, where the server reads (Cyclone takes a partition from the
+  // publisher only).
+  const std::string partition = dds::vehicle_partition("car1");
+  const char* partitions[] = {partition.c_str()};
+  dds_qos_t* pq = dds_create_qos();
+  dds_qset_partition(pq, 1, partitions);
+  const dds_entity_t publisher = dds_create_publisher(p.get(), pq, nullptr);
+  dds_delete_qos(pq);
+  ASSERT_GT(publisher, 0);
+  const dds_entity_t plain = dds_create_writer(publisher, topic.get(), q, nullptr);
   dds_delete_qos(q);
   ASSERT_GT(plain, 0);
   std::string why;

@@ -5,6 +5,7 @@
 // client id (the client's acks are addressed by vehicle, client and command id).
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "suspftc/dds/endpoints.hpp"
@@ -16,17 +17,21 @@ class RawCommands {
  public:
   RawCommands(int domain, std::string vehicle_id, std::string client_id)
       : RawCommands(dds::Participant(domain), std::move(vehicle_id), std::move(client_id)) {}
-  // On a participant of the caller's (an attacker's: any security properties).
-  RawCommands(dds::Participant participant, std::string vehicle_id, std::string client_id)
+  // On a participant of the caller's (an attacker's: any security properties). The writers
+  // are in `partition`, by default the vehicle's (dds::vehicle_partition); another vehicle's
+  // partition makes commands whose id and partition disagree.
+  RawCommands(dds::Participant participant, std::string vehicle_id, std::string client_id,
+              std::optional<std::string> partition = std::nullopt)
       : vehicle_id_(std::move(vehicle_id)),
         client_id_(std::move(client_id)),
+        partitions_{partition ? *partition : dds::vehicle_partition(vehicle_id_)},
         participant_(std::move(participant)),
         fault_topic_(participant_, dds::kFaultTopic),
         control_topic_(participant_, dds::kControlTopic),
         actuator_topic_(participant_, dds::kActuatorTopic),
-        fault_writer_(participant_, fault_topic_, dds::TopicKind::kCommand),
-        control_writer_(participant_, control_topic_, dds::TopicKind::kCommand),
-        actuator_writer_(participant_, actuator_topic_, dds::TopicKind::kActuator) {}
+        fault_writer_(participant_, fault_topic_, dds::TopicKind::kCommand, partitions_),
+        control_writer_(participant_, control_topic_, dds::TopicKind::kCommand, partitions_),
+        actuator_writer_(participant_, actuator_topic_, dds::TopicKind::kActuator, partitions_) {}
 
   // The server's command readers matched these writers.
   bool wait_for_server(std::chrono::milliseconds timeout) const {
@@ -65,6 +70,7 @@ class RawCommands {
     m.command_id = next_id_++;
   }
   std::string vehicle_id_, client_id_;
+  dds::Partitions partitions_;
   std::uint64_t next_id_ = 0x5157000000000001ull;
   dds::Participant participant_;
   dds::Topic fault_topic_, control_topic_, actuator_topic_;

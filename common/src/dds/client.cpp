@@ -31,10 +31,13 @@ struct ServiceClient::Impl {
                                                                    TopicKind::kEvent)),
         status_reader(if_permitted<Reader<suspftc_msg_ServerStatus>>(
             topics.participant, topics.status, TopicKind::kStatus)),
+        // The commands in the vehicle's partition: the permissions may grant it for some
+        // vehicles only, and the vehicle's server reads there.
+        partition{vehicle_partition(o.vehicle_id)},
         fault_writer(if_permitted<Writer<suspftc_msg_FaultCommand>>(
-            topics.participant, topics.fault, TopicKind::kCommand)),
+            topics.participant, topics.fault, TopicKind::kCommand, partition)),
         control_writer(if_permitted<Writer<suspftc_msg_ControlCommand>>(
-            topics.participant, topics.control, TopicKind::kCommand)),
+            topics.participant, topics.control, TopicKind::kCommand, partition)),
         state_ws(topics.participant),
         // Command ids start at a random point so two runs of a client never confuse acks.
         next_command_id(std::random_device{}() * 1000003ull + 1) {
@@ -122,11 +125,15 @@ struct ServiceClient::Impl {
   }
   CommandHeader header() { return {options.vehicle_id, next_command_id++, options.client_id}; }
   NotPermitted not_permitted(const Topic& t, bool publish) const {
-    return NotPermitted(
-        fmt::format("identity '{}' may not {} {}: its DDS permissions ({}) do not "
-                    "grant it",
-                    options.security.identity, publish ? "publish" : "subscribe to", t.name(),
-                    options.security.dir));
+    // A command topic is granted per vehicle (its partition): say which vehicle was refused.
+    const bool command =
+        publish && (t.kind() == TopicKind::kCommand || t.kind() == TopicKind::kActuator);
+    return NotPermitted(fmt::format(
+        "identity '{}' may not {} {}{}: its DDS permissions ({}) do not grant it",
+        options.security.identity, publish ? "publish" : "subscribe to", t.name(),
+        command ? fmt::format(" for vehicle '{}' (partition {})", options.vehicle_id, partition[0])
+                : std::string(),
+        options.security.dir));
   }
   // The writer a command travels on; throws NotPermitted when this identity has none.
   template <typename W>
@@ -163,6 +170,7 @@ struct ServiceClient::Impl {
   std::optional<Reader<suspftc_msg_CommandAck>> ack_reader;
   std::optional<Reader<suspftc_msg_SimEventMsg>> event_reader;
   std::optional<Reader<suspftc_msg_ServerStatus>> status_reader;
+  Partitions partition;  // the vehicle's command partition (one name)
   std::optional<Writer<suspftc_msg_FaultCommand>> fault_writer;
   std::optional<Writer<suspftc_msg_ControlCommand>> control_writer;
   // Only a controller has one (made at its first use): its liveliness lease makes the
@@ -170,8 +178,8 @@ struct ServiceClient::Impl {
   std::optional<Writer<suspftc_msg_ActuatorCommand>> actuator_writer;
   const Writer<suspftc_msg_ActuatorCommand>& actuator() {
     if (!actuator_writer) {
-      actuator_writer.emplace(topics.participant, topics.actuator, TopicKind::kActuator, 1000,
-                              &set_controller_lease, options.controller_lease);
+      actuator_writer.emplace(topics.participant, topics.actuator, TopicKind::kActuator, partition,
+                              1000, &set_controller_lease, options.controller_lease);
     }
     return *actuator_writer;
   }

@@ -197,22 +197,39 @@ Topic::Topic(const Participant& p, const TopicSpec& spec) : kind_(spec.kind), na
   entity_ = Entity(check(t, "dds_create_topic"));
 }
 
-Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
-                       int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds),
-                       std::chrono::milliseconds arg) {
+Endpoint create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
+                         int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds),
+                         std::chrono::milliseconds arg, const Partitions& partitions) {
   auto refused = [&] {
+    const std::string in = partitions.empty()
+                               ? std::string()
+                               : fmt::format(" in partition {}", fmt::join(partitions, ", "));
     return NotPermitted(
-        fmt::format("identity '{}' may not {} {}: its DDS permissions do not grant it",
-                    p.identity(), is_writer ? "publish" : "subscribe to", t.name()));
+        fmt::format("identity '{}' may not {} {}{}: its DDS permissions do not grant it",
+                    p.identity(), is_writer ? "publish" : "subscribe to", t.name(), in));
   };
   if (!t.permitted()) throw refused();
+  Endpoint ep;
+  dds_entity_t parent = p.get();
+  if (!partitions.empty()) {
+    std::vector<const char*> names;
+    names.reserve(partitions.size());
+    for (const auto& n : partitions) names.push_back(n.c_str());
+    Qos group_qos;
+    dds_qset_partition(group_qos.get(), static_cast<uint32_t>(names.size()), names.data());
+    ep.group = Entity(check(is_writer ? dds_create_publisher(p.get(), group_qos.get(), nullptr)
+                                      : dds_create_subscriber(p.get(), group_qos.get(), nullptr),
+                            is_writer ? "dds_create_publisher" : "dds_create_subscriber"));
+    parent = ep.group.get();
+  }
   Qos qos;
   apply_qos(qos.get(), kind, depth);
   if (adjust) adjust(qos.get(), arg);
-  const dds_entity_t e = is_writer ? dds_create_writer(p.get(), t.get(), qos.get(), nullptr)
-                                   : dds_create_reader(p.get(), t.get(), qos.get(), nullptr);
+  const dds_entity_t e = is_writer ? dds_create_writer(parent, t.get(), qos.get(), nullptr)
+                                   : dds_create_reader(parent, t.get(), qos.get(), nullptr);
   if (e == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) throw refused();
-  return Entity(check(e, is_writer ? "dds_create_writer" : "dds_create_reader"));
+  ep.entity = Entity(check(e, is_writer ? "dds_create_writer" : "dds_create_reader"));
+  return ep;
 }
 
 std::string incompatible_qos_text(dds_entity_t writer) {

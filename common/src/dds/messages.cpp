@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <stdexcept>
 #include <type_traits>
 
 #include "suspftc/util/names.hpp"
@@ -187,6 +188,18 @@ IncomingAnswer from_msg(const suspftc_msg_ActuatorCommand& m) {
   c.level = m.level == 0 ? CommandLevel::kValve : CommandLevel::kForce;
   for (int i = 0; i < kNumCorners; ++i) c.value[i] = m.value[i];
   return {std::move(h), c};
+}
+
+// --- the command topics' partitions ---------------------------------------------------------
+
+std::string vehicle_partition(std::string_view vehicle_id) {
+  if (vehicle_id.find_first_of("*?") != std::string_view::npos) {
+    throw std::invalid_argument(
+        fmt::format("vehicle id '{}': a '*' or '?' would make its command partition a pattern "
+                    "matching other vehicles'; expected an id without them",
+                    vehicle_id));
+  }
+  return std::string(kVehiclePartitionPrefix) + std::string(vehicle_id);
 }
 
 // --- suspftc/fault_command ----------------------------------------------------------------

@@ -81,6 +81,15 @@ struct Mailbox {
   int handler_change_waits = 0;  // on_answers callers waiting for the calls to end
 };
 
+// The command topics' partitions of these vehicles (vehicle_partition): a command for another
+// vehicle never reaches this server, and DDS Security checks an identity's right to command a
+// vehicle as its right to publish in that partition.
+Partitions command_partitions(const std::vector<std::string>& vehicle_ids) {
+  Partitions p;
+  for (const auto& id : vehicle_ids) p.push_back(vehicle_partition(id));
+  return p;
+}
+
 }  // namespace
 
 struct ServerDomain::Impl {
@@ -92,10 +101,13 @@ struct ServerDomain::Impl {
         event_writer(topics.participant, topics.event, TopicKind::kEvent),
         status_writer(topics.participant, topics.status, TopicKind::kStatus),
         // One sample per vehicle instance for the answers (keep-last), over all vehicles.
+        // The command readers in the partitions of the vehicles served (command_partitions).
         actuator_reader(topics.participant, topics.actuator, TopicKind::kActuator,
-                        o.actuator_reader_depth),
-        fault_reader(topics.participant, topics.fault, TopicKind::kCommand),
-        control_reader(topics.participant, topics.control, TopicKind::kCommand),
+                        command_partitions(o.vehicle_ids), o.actuator_reader_depth),
+        fault_reader(topics.participant, topics.fault, TopicKind::kCommand,
+                     command_partitions(o.vehicle_ids)),
+        control_reader(topics.participant, topics.control, TopicKind::kCommand,
+                       command_partitions(o.vehicle_ids)),
         status_reader(if_permitted<Reader<suspftc_msg_ServerStatus>>(
             topics.participant, topics.status, TopicKind::kStatus, 1, &ignore_own_participant,
             std::chrono::milliseconds{})) {
@@ -300,7 +312,7 @@ struct ServerDomain::Impl {
   Sender sender_of(dds_entity_t reader, dds_instance_handle_t writer) {
     if (!identities) return {};
     if (auto it = senders.find(writer); it != senders.end()) return it->second;
-    Sender s{true, {}, {}};
+    Sender s{true, {}, {}, {}};
     if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, writer)) {
       s = identities->find(ep->participant_key.v);
       dds_builtintopic_free_endpoint(ep);

@@ -156,12 +156,26 @@ bool matches_participant(dds_entity_t endpoint, bool is_writer, const dds_guid_t
 // publication_handle); nullopt when that writer no longer matches.
 std::optional<dds_guid_t> writer_participant(dds_entity_t reader,
                                              dds_instance_handle_t publication);
+// The partitions an endpoint writes or reads in; empty: the default partition (""). A name
+// with '*' or '?' is a pattern to Cyclone: see vehicle_partition (dds/messages.hpp).
+using Partitions = std::vector<std::string>;
+
+// An endpoint and, when it has partitions, the publisher (subscriber) of its own that carries
+// them: Cyclone 0.10 takes the PARTITION policy from the publisher or subscriber only (a
+// writer's or reader's QoS drops it). The group is declared first: the endpoint is deleted
+// before it.
+struct Endpoint {
+  Entity group;
+  Entity entity;
+};
+
 // A writer (or a reader) of topic t with the QoS of `kind` (depth: as for apply_qos), changed
-// by `adjust` if given. Throws NotPermitted when the participant's DDS permissions do not allow
-// it (or the topic is absent for that reason).
-Entity create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
-                       int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
-                       std::chrono::milliseconds arg = {});
+// by `adjust` if given, in `partitions`. Throws NotPermitted when the participant's DDS
+// permissions do not allow it (or the topic is absent for that reason): secure, Cyclone's
+// access control checks the topic and every one of the partitions against the permissions.
+Endpoint create_endpoint(bool is_writer, const Participant& p, const Topic& t, TopicKind kind,
+                         int depth, void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
+                         std::chrono::milliseconds arg = {}, const Partitions& partitions = {});
 
 // Makes an endpoint (a Writer or a Reader) if the participant's permissions allow it; nullopt
 // when they do not. Without security, always made.
@@ -182,7 +196,12 @@ class Writer {
   Writer(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000,
          void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
          std::chrono::milliseconds arg = {})
-      : entity_(create_endpoint(true, p, t, kind, depth, adjust, arg)) {}
+      : Writer(create_endpoint(true, p, t, kind, depth, adjust, arg)) {}
+  // In `partitions` (the command topics: the vehicle's, vehicle_partition).
+  Writer(const Participant& p, const Topic& t, TopicKind kind, const Partitions& partitions,
+         int depth = 1000, void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
+         std::chrono::milliseconds arg = {})
+      : Writer(create_endpoint(true, p, t, kind, depth, adjust, arg, partitions)) {}
   void write(const Msg& m) const { check(dds_write(entity_.get(), &m), "dds_write"); }
   // For the real-time loop: returns the code instead of throwing (a reader that stalls the
   // reliable stream makes a write time out; the loop counts it and goes on).
@@ -198,6 +217,8 @@ class Writer {
   std::uint32_t matched_readers() const { return matched_count(entity_.get(), true); }
 
  private:
+  explicit Writer(Endpoint e) : group_(std::move(e.group)), entity_(std::move(e.entity)) {}
+  Entity group_;  // first: deleted after the writer
   Entity entity_;
 };
 
@@ -207,7 +228,12 @@ class Reader {
   Reader(const Participant& p, const Topic& t, TopicKind kind, int depth = 1000,
          void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
          std::chrono::milliseconds arg = {})
-      : entity_(create_endpoint(false, p, t, kind, depth, adjust, arg)) {}
+      : Reader(create_endpoint(false, p, t, kind, depth, adjust, arg)) {}
+  // In `partitions` (the server's command readers: those of the vehicles it serves).
+  Reader(const Participant& p, const Topic& t, TopicKind kind, const Partitions& partitions,
+         int depth = 1000, void (*adjust)(dds_qos_t*, std::chrono::milliseconds) = nullptr,
+         std::chrono::milliseconds arg = {})
+      : Reader(create_endpoint(false, p, t, kind, depth, adjust, arg, partitions)) {}
   // Takes up to one valid sample; returns false when none is waiting. Invalid samples
   // (instance state changes only) are consumed and skipped.
   bool take(Msg& out) const {
@@ -256,6 +282,7 @@ class Reader {
   bool may_have_data() const { return !arrived_ || arrived_->exchange(false); }
 
  private:
+  explicit Reader(Endpoint e) : group_(std::move(e.group)), entity_(std::move(e.entity)) {}
   static void on_data_available(dds_entity_t, void* arg) {
     static_cast<std::atomic<bool>*>(arg)->store(true);
   }
@@ -268,6 +295,7 @@ class Reader {
   // Declared before entity_, so the reader (and its listener) is deleted first. On the heap:
   // the listener's pointer survives a move of the Reader.
   std::unique_ptr<std::atomic<bool>> arrived_;
+  Entity group_;  // before entity_: deleted after the reader
   Entity entity_;
 };
 

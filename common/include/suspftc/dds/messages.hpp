@@ -37,6 +37,19 @@ inline constexpr const TopicSpec* kTopics[] = {&kStateTopic,   &kActuatorTopic, 
                                                &kControlTopic, &kAckTopic,      &kEventTopic,
                                                &kStatusTopic};
 
+// The command topics (fault, control, actuator) travel in a partition per vehicle, named
+// kVehiclePartitionPrefix + vehicle id, so that DDS Security's permissions can grant an
+// identity the command topics of some vehicles only (scripts/make-pki.sh --vehicles reads
+// the prefix here; docs/security.md). Every command writer of ours writes in its vehicle's
+// partition and the server's command readers read the partitions of the vehicles it serves.
+// State, ack, event and status stay in the default partition: a dashboard reads every
+// vehicle's.
+inline constexpr char kVehiclePartitionPrefix[] = "vehicle.";
+// The partition of a vehicle's commands. Throws std::invalid_argument for an id with '*' or
+// '?': Cyclone takes a partition name with them as a pattern, which would match the partitions
+// of other vehicles.
+std::string vehicle_partition(std::string_view vehicle_id);
+
 // A participant with every topic of the table on it: what the server's end and a client's end
 // create their readers and writers on. The participant comes first, so it outlives (and
 // deletes) its children. Secure, it has the topics its permissions name (Topic::permitted).
