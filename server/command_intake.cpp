@@ -13,11 +13,11 @@ int CommandIntake::process() {
   int accepted = 0;
   while (std::optional<IncomingCommand> in = port_.next_command()) {
     const bool fault = in->body && is_fault_command(*in->body);
-    // Secure: the sender's role first (fault and control commands both need an operator, so
-    // a malformed body does not change the answer).
+    // Secure: the sender's role and vehicles first (fault and control commands both need an
+    // operator, so a malformed body does not change the answer).
     const Sender& sender = port_.last_command_sender();
-    const std::optional<std::string> refused =
-        refusal(sender, fault ? CommandChannel::kFault : CommandChannel::kControl);
+    const std::optional<std::string> refused = refusal(
+        sender, fault ? CommandChannel::kFault : CommandChannel::kControl, in->header.vehicle_id);
     CommandResult r = refused    ? world_.refuse(*refused)
                       : in->body ? world_.apply(*in->body)
                                  : world_.refuse(in->body.error());

@@ -71,7 +71,8 @@ bool ExternalControl::expire() {
 
 std::optional<IncomingAnswer> ExternalControl::next_answer() {
   while (std::optional<IncomingAnswer> a = port_.next_answer()) {
-    if (const auto why = refusal(port_.last_answer_sender(), CommandChannel::kActuator)) {
+    if (const auto why =
+            refusal(port_.last_answer_sender(), CommandChannel::kActuator, a->header.vehicle_id)) {
       refuse(a->header, *why);
       continue;
     }

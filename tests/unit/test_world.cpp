@@ -161,28 +161,55 @@ TEST(World, ModeChangesTakeEffectAtTheNextSample) {
 TEST(Authorization, SecurityOffLetsEveryoneRolesDecideOtherwise) {
   const Sender off;  // not authenticated: security is off
   for (auto ch : {CommandChannel::kFault, CommandChannel::kControl, CommandChannel::kActuator}) {
-    EXPECT_FALSE(refusal(off, ch));
+    EXPECT_FALSE(refusal(off, ch, "car1"));
   }
   EXPECT_EQ(by_sender(off), "");
-  const Sender op{true, "operator", "operator"}, ctl{true, "ctl1", "controller"},
-      viewer{true, "viewer", "viewer"}, daemon{true, "suspd", "suspd"}, stranger{true, "", ""};
-  EXPECT_FALSE(refusal(op, CommandChannel::kFault));
-  EXPECT_FALSE(refusal(op, CommandChannel::kControl));
-  EXPECT_EQ(refusal(op, CommandChannel::kActuator),
+  const Sender op{true, "operator", "operator", {}}, ctl{true, "ctl1", "controller", {}},
+      viewer{true, "viewer", "viewer", {}}, daemon{true, "suspd", "suspd", {}},
+      stranger{true, "", "", {}};
+  EXPECT_FALSE(refusal(op, CommandChannel::kFault, "car1"));
+  EXPECT_FALSE(refusal(op, CommandChannel::kControl, "car1"));
+  EXPECT_EQ(refusal(op, CommandChannel::kActuator, "car1"),
             "identity 'operator' (role operator) may not send actuator commands; expected role "
             "controller");
-  EXPECT_FALSE(refusal(ctl, CommandChannel::kActuator));
-  EXPECT_EQ(refusal(ctl, CommandChannel::kControl),
+  EXPECT_FALSE(refusal(ctl, CommandChannel::kActuator, "car1"));
+  EXPECT_EQ(refusal(ctl, CommandChannel::kControl, "car1"),
             "identity 'ctl1' (role controller) may not send control commands; expected role "
             "operator");
   for (const Sender* s : {&viewer, &daemon, &stranger}) {
     for (auto ch : {CommandChannel::kFault, CommandChannel::kControl, CommandChannel::kActuator}) {
-      EXPECT_TRUE(refusal(*s, ch)) << s->identity;
+      EXPECT_TRUE(refusal(*s, ch, "car1")) << s->identity;
     }
   }
-  EXPECT_NE(refusal(stranger, CommandChannel::kFault)->find("not one of this server's identities"),
+  EXPECT_NE(refusal(stranger, CommandChannel::kFault, "car1")
+                ->find("not one of this server's identities"),
             std::string::npos);
   EXPECT_EQ(by_sender(op), " (by operator)");
+}
+
+TEST(Authorization, AnIdentityForSomeVehiclesCommandsThoseOnly) {
+  Sender op1{true, "op1", "operator", std::vector<std::string>{"car1", "car3"}};
+  const Sender all{true, "operator", "operator",
+                   std::nullopt};  // the certificate names no vehicle: all
+  for (const char* v : {"car1", "car3"}) {
+    EXPECT_FALSE(refusal(op1, CommandChannel::kFault, v)) << v;
+    EXPECT_FALSE(refusal(op1, CommandChannel::kControl, v)) << v;
+  }
+  EXPECT_EQ(refusal(op1, CommandChannel::kControl, "car2"),
+            "identity 'op1' may not command vehicle 'car2'; its certificate grants vehicles "
+            "car1, car3");
+  EXPECT_TRUE(refusal(op1, CommandChannel::kFault, "car"));  // no prefix match
+  for (const char* v : {"car1", "car2", "anything"}) {
+    EXPECT_FALSE(refusal(all, CommandChannel::kFault, v)) << v;
+  }
+  // The role comes first: a controller for car1 still may not send control commands there.
+  const Sender ctl1{true, "ctl1", "controller", std::vector<std::string>{"car1"}};
+  EXPECT_FALSE(refusal(ctl1, CommandChannel::kActuator, "car1"));
+  EXPECT_TRUE(refusal(ctl1, CommandChannel::kActuator, "car2"));
+  EXPECT_NE(refusal(ctl1, CommandChannel::kControl, "car1")->find("expected role operator"),
+            std::string::npos);
+  // Security off: nothing is known of the sender, every vehicle as before.
+  EXPECT_FALSE(refusal(Sender{}, CommandChannel::kFault, "car2"));
 }
 
 }  // namespace

@@ -13,6 +13,8 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <sstream>
 
 namespace suspftc::dds {
 namespace fs = std::filesystem;
@@ -136,9 +138,21 @@ std::string names_in(const fs::path& identities) {
 }
 
 std::string name_entry(X509_NAME* name, int nid) {
-  char buf[256];
+  char buf[1025];  // X.520's longest (description: 1024); a longer one is cut here
   const int n = X509_NAME_get_text_by_NID(name, nid, buf, sizeof buf);
   return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+}
+
+// The vehicles a subject grants (make-pki.sh --vehicles): its `description`, the ids separated
+// by spaces; nullopt (every vehicle) when it has none. The subject is what authenticates: the
+// participant's GUID prefix is its hash (prefix_of), so a certificate with another vehicle set
+// is another identity, and the identity CA signed this one.
+std::optional<std::vector<std::string>> vehicles_of(X509_NAME* name) {
+  if (X509_NAME_get_index_by_NID(name, NID_description, -1) < 0) return std::nullopt;
+  std::vector<std::string> ids;
+  std::istringstream in(name_entry(name, NID_description));
+  for (std::string id; in >> id;) ids.push_back(id);
+  return ids;  // empty: a description with no id grants no vehicle
 }
 
 std::array<std::uint8_t, 6> prefix_of(X509* cert) {
@@ -258,7 +272,8 @@ IdentityDirectory::IdentityDirectory(const SecurityOptions& o) {
       continue;
     }
     X509_NAME* name = X509_get_subject_name(c.get());
-    Sender s{true, name_entry(name, NID_commonName), name_entry(name, NID_organizationalUnitName)};
+    Sender s{true, name_entry(name, NID_commonName), name_entry(name, NID_organizationalUnitName),
+             vehicles_of(name)};
     if (s.identity.empty()) continue;
     entries_.emplace_back(prefix_of(c.get()), std::move(s));
   }
@@ -268,7 +283,7 @@ Sender IdentityDirectory::find(const std::uint8_t* guid16) const {
   for (const auto& [prefix, sender] : entries_) {
     if (std::memcmp(prefix.data(), guid16, prefix.size()) == 0) return sender;
   }
-  return Sender{true, {}, {}};
+  return Sender{true, {}, {}, {}};
 }
 
 std::array<std::uint8_t, 6> IdentityDirectory::guid_prefix_of(const std::string& path) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "suspftc/util/names.hpp"
@@ -48,7 +49,8 @@ std::string not_a_mode(std::string_view name) {
   return not_one_of(name, "a controller mode", kModeNames);
 }
 
-std::optional<std::string> refusal(const Sender& sender, CommandChannel channel) {
+std::optional<std::string> refusal(const Sender& sender, CommandChannel channel,
+                                   std::string_view vehicle) {
   if (!sender.authenticated) return std::nullopt;
   const char* needed = channel == CommandChannel::kActuator ? "controller" : "operator";
   const char* what = channel == CommandChannel::kFault     ? "fault"
@@ -64,6 +66,14 @@ std::optional<std::string> refusal(const Sender& sender, CommandChannel channel)
   if (sender.role != needed) {
     return fmt::format("identity '{}' (role {}) may not send {} commands; expected role {}",
                        sender.identity, sender.role.empty() ? "none" : sender.role, what, needed);
+  }
+  // The partitions already keep a DDS writer to its vehicles; this catches a writer in a
+  // granted vehicle's partition whose message names another vehicle.
+  if (sender.vehicles && std::find(sender.vehicles->begin(), sender.vehicles->end(), vehicle) ==
+                             sender.vehicles->end()) {
+    return fmt::format(
+        "identity '{}' may not command vehicle '{}'; its certificate grants vehicles {}",
+        sender.identity, vehicle, fmt::join(*sender.vehicles, ", "));
   }
   return std::nullopt;
 }

@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "suspftc/control/controller.hpp"
 #include "suspftc/control/external.hpp"
@@ -101,16 +102,22 @@ struct Sender {
   bool authenticated = false;
   std::string identity;  // the certificate's CN; empty: not one of the server's PKI identities
   std::string role;      // its OU: operator, controller, viewer or suspd
+  // The vehicles it may command: its certificate subject's `description` (make-pki.sh
+  // --vehicles: the ids, separated by spaces), signed by the identity CA; nullopt when the
+  // subject names none: every vehicle (as before per-vehicle grants existed).
+  std::optional<std::vector<std::string>> vehicles;
   bool operator==(const Sender&) const = default;
 };
 
 // The channels commands arrive on, and the role each asks for (defence in depth: the DDS
 // permissions should already keep everyone else off them).
 enum class CommandChannel { kFault, kControl, kActuator };
-// Why `sender` may not command on `channel`, or nullopt when it may. Security off (not
-// authenticated): every sender may, as before. An identity the server's PKI does not know, or
-// one without the role (operator: fault and control; controller: actuator), may not.
-std::optional<std::string> refusal(const Sender& sender, CommandChannel channel);
+// Why `sender` may not command `vehicle` on `channel`, or nullopt when it may. Security off
+// (not authenticated): every sender may, as before. An identity the server's PKI does not
+// know, one without the role (operator: fault and control; controller: actuator), or one whose
+// vehicles do not include `vehicle`, may not.
+std::optional<std::string> refusal(const Sender& sender, CommandChannel channel,
+                                   std::string_view vehicle);
 // " (by operator)" for an authenticated identity, "" otherwise: what acks and events append.
 std::string by_sender(const Sender& sender);
 
