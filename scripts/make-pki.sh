@@ -2,7 +2,8 @@
 # A development PKI for DDS Security (Cyclone DDS 0.10.2, OpenSSL 3): what `suspd --security
 # DIR --identity NAME` and `susp --security DIR --identity NAME ...` read.
 #
-#   scripts/make-pki.sh [--force] [--test-material] DIR [NAME[:ROLE] ...]
+#   scripts/make-pki.sh [--force] [--test-material] [--vehicles V1,V2,...] DIR
+#                       [NAME[:ROLE[:V1,V2,...]] ...]
 #
 # Makes, in DIR:
 #   identity_ca.pem, identity_ca.key.pem        the identity CA (signs participant certificates)
@@ -18,8 +19,10 @@
 #   governance-auth.p7s    authentication and access control only: no protection of the
 #                          traffic itself (the cost of the handshake and checks alone)
 #   identities/NAME/       key.pem, cert.pem (subject CN=NAME,OU=ROLE,O=suspftc, issued by
-#                          the identity CA), permissions.xml and permissions.p7s (signed by
-#                          the permissions CA), role (the role's name)
+#                          the identity CA; description=V1 V2 ... too for an identity of some
+#                          vehicles), permissions.xml and permissions.p7s (signed by the
+#                          permissions CA), role (the role's name), vehicles (the ids, one a
+#                          line, or "all")
 #
 # Identities: suspd, operator, controller and viewer always, plus each NAME given (ROLE one of
 # suspd, operator, controller, viewer; default viewer). What each role may do (topic names
@@ -30,6 +33,16 @@
 #   controller  publishes actuator commands; subscribes state, ack and status (status: to find
 #               the vehicle and see that it is in external mode before it drives it)
 #   viewer      subscribes state, ack, event, status; publishes nothing
+#
+# Vehicles. The command topics (fault, control, actuator) travel in a partition per vehicle,
+# "vehicle.ID" (the prefix from kVehiclePartitionPrefix in messages.hpp); state, ack, event and
+# status in the default partition, which every role reads for every vehicle. An operator or a
+# controller may command every vehicle (its grant: partition "vehicle.*"), or only the
+# vehicles listed after its role (alice:operator:car1,car3) or with --vehicles (for every NAME
+# of the run without a list of its own): its grant names those partitions only, and its
+# certificate's subject says them (description=car1 car3), which the server checks again for
+# every command (docs/security.md). Vehicle ids: letters, digits, '_', '.' or '-'. suspd and
+# viewer identities are for every vehicle.
 #
 # Re-running keeps every existing key and certificate (and so what the CAs signed stays
 # valid); governance and permissions are signed again. --force makes new keys and
@@ -53,20 +66,27 @@
 set -euo pipefail
 
 usage() {
-  echo "usage: make-pki.sh [--force] [--test-material] DIR [NAME[:ROLE] ...]" >&2
+  echo "usage: make-pki.sh [--force] [--test-material] [--vehicles V1,V2,...] DIR [NAME[:ROLE[:V1,V2,...]] ...]" >&2
   echo "  ROLE: suspd | operator | controller | viewer (default viewer)" >&2
+  echo "  vehicles (operator, controller): the ids it may command; default every vehicle" >&2
   exit 2
 }
 
 force=0
 test_material=0
+vehicles_opt=""
 args=()
 while (($#)); do
   case "$1" in
     --force) force=1 ;;
     --test-material) test_material=1 ;;
+    --vehicles)
+      (($# >= 2)) || { echo "make-pki: --vehicles needs a list of vehicle ids, e.g. --vehicles car1,car3" >&2; usage; }
+      vehicles_opt=$2
+      shift
+      ;;
     -h | --help) usage ;;
-    -*) echo "make-pki: unknown option $1 (expected --force, --test-material)" >&2; usage ;;
+    -*) echo "make-pki: unknown option $1 (expected --force, --test-material, --vehicles)" >&2; usage ;;
     *) args+=("$1") ;;
   esac
   shift
@@ -91,12 +111,44 @@ T_CONTROL=$(topic Control)
 T_ACK=$(topic Ack)
 T_EVENT=$(topic Event)
 T_STATUS=$(topic Status)
+PREFIX=$(grep -o 'kVehiclePartitionPrefix\[\] = "[^"]*"' "$messages" | sed 's/.*= "\(.*\)"/\1/')
+[[ -n $PREFIX ]] || { echo "make-pki: no kVehiclePartitionPrefix in $messages" >&2; exit 1; }
+COMMAND_TOPICS=" $T_FAULT $T_CONTROL $T_ACTUATOR "
 
-identities=("suspd:suspd" "operator:operator" "controller:controller" "viewer:viewer")
+# vehicle_list "V1,V2" WHERE: the ids, separated by spaces, each checked; "" for "" (all).
+vehicle_list() {
+  local v out=() ids
+  [[ -z $1 ]] && return 0
+  IFS=, read -ra ids <<<"$1"
+  [[ $1 == *, ]] && ids+=("")
+  for v in "${ids[@]}"; do
+    [[ $v =~ ^[A-Za-z0-9_.-]+$ ]] || {
+      echo "make-pki: $2: vehicle id '$v': expected letters, digits, '_', '.' or '-', ids separated by commas" >&2
+      exit 2
+    }
+    [[ " ${out[*]} " == *" $v "* ]] && { echo "make-pki: $2: vehicle id '$v' is given twice; expected distinct ids" >&2; exit 2; }
+    out+=("$v")
+  done
+  echo "${out[*]}"
+}
+[[ -n $vehicles_opt ]] && vehicle_list "$vehicles_opt" "--vehicles $vehicles_opt" >/dev/null
+
+# NAME:ROLE:VEHICLES, VEHICLES the ids separated by commas ("" every vehicle).
+identities=("suspd:suspd:" "operator:operator:" "controller:controller:" "viewer:viewer:")
+((${#args[@]} >= 2)) || [[ -z $vehicles_opt ]] || {
+  echo "make-pki: --vehicles $vehicles_opt: no NAME given; expected the identities it applies to after DIR" >&2
+  exit 2
+}
 for a in "${args[@]:1}"; do
   name=${a%%:*}
   role=viewer
-  [[ $a == *:* ]] && role=${a#*:}
+  vehicles=$vehicles_opt
+  rest=""
+  [[ $a == *:* ]] && rest=${a#*:}
+  if [[ -n $rest ]]; then
+    role=${rest%%:*}
+    [[ $rest == *:* ]] && vehicles=${rest#*:}
+  fi
   [[ $name =~ ^[A-Za-z0-9_.-]+$ ]] || {
     echo "make-pki: identity '$name': expected letters, digits, '_', '.' or '-'" >&2
     exit 2
@@ -105,7 +157,16 @@ for a in "${args[@]:1}"; do
     suspd | operator | controller | viewer) ;;
     *) echo "make-pki: $a: role '$role' is not a role; expected suspd, operator, controller or viewer" >&2; exit 2 ;;
   esac
-  identities+=("$name:$role")
+  if [[ -n $vehicles && $role != operator && $role != controller ]]; then
+    echo "make-pki: $a: a $role is for every vehicle; expected vehicles for an operator or a controller only" >&2
+    exit 2
+  fi
+  [[ $a == *:*:* && -z $vehicles ]] && {
+    echo "make-pki: $a: an empty list of vehicles; expected ids separated by commas (or no ':' for every vehicle)" >&2
+    exit 2
+  }
+  vehicle_list "$vehicles" "$a" >/dev/null
+  identities+=("$name:$role:$vehicles")
 done
 
 mkdir -p "$dir/identities"
@@ -167,14 +228,31 @@ topics_xml() {
   for t in "$@"; do out+="<topic>$t</topic>"; done
   echo "$out</topics>"
 }
-criteria() {  # criteria publish|subscribe TOPIC... (the default partition only)
-  local kind=$1
-  shift
-  (($#)) || return 0
-  echo "        <$kind>$(topics_xml "$@")<partitions><partition></partition></partitions></$kind>"
+# criteria publish|subscribe "VEHICLES" TOPIC...: the command topics in the partitions of
+# VEHICLES (ids separated by spaces; "" every vehicle: the pattern PREFIX*), the others in the
+# default partition only. Cyclone 0.10.2's access control matches each partition of an
+# endpoint against these with fnmatch and requires every one of them to match (an endpoint
+# with no partition is in ""): a writer in another vehicle's partition is refused.
+criteria() {
+  local kind=$1 vehicles=$2 t v parts="" plain=() command=()
+  shift 2
+  for t in "$@"; do
+    if [[ $COMMAND_TOPICS == *" $t "* ]]; then command+=("$t"); else plain+=("$t"); fi
+  done
+  if ((${#plain[@]})); then
+    echo "        <$kind>$(topics_xml "${plain[@]}")<partitions><partition></partition></partitions></$kind>"
+  fi
+  if ((${#command[@]})); then
+    if [[ -z $vehicles ]]; then
+      parts="<partition>$PREFIX*</partition>"
+    else
+      for v in $vehicles; do parts+="<partition>$PREFIX$v</partition>"; done
+    fi
+    echo "        <$kind>$(topics_xml "${command[@]}")<partitions>$parts</partitions></$kind>"
+  fi
 }
 
-# permissions_xml SUBJECT NAME "PUBLISH TOPICS" "SUBSCRIBE TOPICS"
+# permissions_xml SUBJECT NAME "PUBLISH TOPICS" "SUBSCRIBE TOPICS" ["VEHICLES" (publish)]
 permissions_xml() {
   # shellcheck disable=SC2086
   cat <<EOF
@@ -187,8 +265,8 @@ permissions_xml() {
       <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>
       <allow_rule>
         $DOMAINS
-$(criteria publish $3)
-$(criteria subscribe $4)
+$(criteria publish "${5-}" $3)
+$(criteria subscribe "" $4)
       </allow_rule>
       <default>DENY</default>
     </grant>
@@ -260,26 +338,34 @@ for g in governance governance-sign governance-auth; do
   smime "$dir/$g.xml" "$dir/$g.p7s" "$PCA" "$PCA_KEY"
 done
 
-# identity NAME ROLE [PUBLISH] [SUBSCRIBE]: DIR/identities/NAME
+# identity NAME ROLE VEHICLES [PUBLISH] [SUBSCRIBE]: DIR/identities/NAME (VEHICLES: ids
+# separated by commas, "" every vehicle)
 identity() {
-  local d="$dir/identities/$1"
+  local d="$dir/identities/$1" v subject
+  v=$(vehicle_list "$3" "$1")
+  subject="/O=suspftc/OU=$2/CN=$1"
+  [[ -n $v ]] && subject+="/description=$v"
   mkdir -p "$d"
   key "$d/key.pem"
-  # Kept with its key, unless a CA is new or it is not the role asked for now.
+  # Kept with its key, unless a CA is new or it is not the role (or the vehicles) asked for now.
   if ((made || ca_made)) || [[ ! -s $d/cert.pem ]] ||
-    [[ $(subject_of "$d/cert.pem") != "CN=$1,OU=$2,O=suspftc" ]]; then
-    cert "$d/key.pem" "/O=suspftc/OU=$2/CN=$1" "$ICA" "$ICA_KEY" "$d/cert.pem"
+    [[ $(subject_of "$d/cert.pem") != "${v:+description=$v,}CN=$1,OU=$2,O=suspftc" ]]; then
+    cert "$d/key.pem" "$subject" "$ICA" "$ICA_KEY" "$d/cert.pem"
   fi
   echo "$2" >"$d/role"
-  permissions_xml "$(subject_of "$d/cert.pem")" "$1" "${3-$(role_publish "$2")}" \
-    "${4-$(role_subscribe "$2")}" >"$d/permissions.xml"
+  if [[ -n $v ]]; then tr ' ' '\n' <<<"$v" >"$d/vehicles"; else echo all >"$d/vehicles"; fi
+  permissions_xml "$(subject_of "$d/cert.pem")" "$1" "${4-$(role_publish "$2")}" \
+    "${5-$(role_subscribe "$2")}" "$v" >"$d/permissions.xml"
   smime "$d/permissions.xml" "$d/permissions.p7s" "$PCA" "$PCA_KEY"
 }
 
-for a in "${identities[@]}"; do identity "${a%%:*}" "${a#*:}"; done
+for a in "${identities[@]}"; do
+  IFS=: read -r n r v <<<"$a"
+  identity "$n" "$r" "$v"
+done
 
 if ((test_material)); then
-  identity rogue viewer "$T_FAULT $T_CONTROL $T_ACTUATOR" "$ALL"
+  identity rogue viewer "" "$T_FAULT $T_CONTROL $T_ACTUATOR" "$ALL"
 
   # attack_dir NAME: the layout of DIR for an attacker; the caller fills it.
   attack_dir() {
@@ -327,7 +413,7 @@ if ((test_material)); then
   PCA="$ICA" PCA_KEY="$ICA_KEY"
   smime "$dir/governance.xml" "$a/governance.p7s" "$PCA" "$PCA_KEY"
   dir="$a" ca_made=1
-  for i in suspd:suspd operator:operator viewer:viewer; do identity "${i%%:*}" "${i#*:}"; done
+  for i in suspd:suspd operator:operator viewer:viewer; do identity "${i%%:*}" "${i#*:}" ""; done
   grant_all "$(subject_of "$a/identities/viewer/cert.pem")" viewer >"$a/identities/viewer/forged.xml"
   smime "$a/identities/viewer/forged.xml" "$a/identities/viewer/forged.p7s" \
     "$a/identities/viewer/cert.pem" "$a/identities/viewer/key.pem"
@@ -372,7 +458,10 @@ EOF
 fi
 
 names=()
-for a in "${identities[@]}"; do names+=("${a%%:*} (${a#*:})"); done
+for a in "${identities[@]}"; do
+  IFS=: read -r n r v <<<"$a"
+  names+=("$n ($r${v:+, vehicles $v})")
+done
 ((test_material)) && names+=("rogue (viewer, over-broad permissions: tests only)")
 echo "make-pki: $dir: identity CA, permissions CA, governance (encrypt, sign, auth);" \
   "identities: ${names[*]}"
