@@ -34,6 +34,9 @@ suspftc_integration_test(test_fleet)
 # DDS Security as an attacker would try it. Its tests share one domain, 230 (Cyclone 0.10.2's
 # security documents take no id above 230), so they run one at a time, beside the others.
 suspftc_integration_test(test_security RESOURCE_LOCK suspftc_security_domain)
+# Per-vehicle authorisation under DDS Security (partitions and the server's check): on the
+# same domain, one at a time with test_security.
+suspftc_integration_test(test_vehicle_authz RESOURCE_LOCK suspftc_security_domain)
 # The 20-recorder load test runs alone: its 21 processes would starve a test beside it.
 suspftc_integration_test(test_load TIMEOUT 180 RUN_SERIAL TRUE)
 # The daemon's state writer thread, against a real (in-process) Cyclone reader.
