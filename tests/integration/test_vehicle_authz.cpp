@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "helpers.hpp"
@@ -323,6 +324,96 @@ TEST(VehicleAuthz, AControllerForCar1MayNotAnswerForCar2) {
   std::cout << "[authz] ctl1 (car1) on car2: " << attempts << " attempts, 0 accepted ("
             << refused_by_dds << " refused by DDS, " << refused_by_server
             << " by the server's check)\n";
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(20s), 0) << slurp(dir / "server.log");
+}
+
+TEST(VehicleAuthz, AVehicleIdThatWouldBeAPartitionPatternIsRefused) {
+  // 'car*' as a partition would match every vehicle's: refused before anything joins.
+  const fs::path dir = temp_dir("pattern");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--vehicles", "car1,car*",
+                       "--until", "0.01", "--domain", kDomainArg},
+                      (dir / "server.log").string());
+  EXPECT_EQ(server.wait(20s), 2) << slurp(dir / "server.log");
+  EXPECT_NE(slurp(dir / "server.log").find("vehicle id 'car*': a '*' or '?' would make"),
+            std::string::npos)
+      << slurp(dir / "server.log");
+  const auto [rc, text] = susp({"pause", "--vehicle", "car?", "--domain", kDomainArg}, dir);
+  EXPECT_EQ(rc, 2) << text;
+  EXPECT_NE(text.find("vehicle id 'car?'"), std::string::npos) << text;
+}
+
+TEST(VehicleAuthz, ACertificateReissuedForOtherVehiclesLeavesTheOldOneRefusedByTheServer) {
+  // op1 is issued for car1, then again for car2 (a new subject, so a new certificate). The old
+  // certificate and permissions stay valid to DDS (same CAs, not expired: no revocation in
+  // Cyclone 0.10.2), but the server knows identities by the subjects in its folder, which now
+  // name car2: the old one is no identity of its, and everything it sends is refused.
+  const fs::path dir = temp_dir("reissued");
+  const fs::path d = dir / "pki";
+  fs::copy(pki(), d, fs::copy_options::recursive);
+  const fs::path old = dir / "op1-car1";
+  fs::copy(d / "identities/op1", old);
+  const std::string make = std::string(SUSPFTC_SOURCE_DIR) + "/scripts/make-pki.sh " + d.string() +
+                           " op1:operator:car2 > " + (dir / "make.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(make.c_str()), 0) << slurp(dir / "make.log");
+  ASSERT_NE(slurp(d / "identities/op1/cert.pem"), slurp(old / "cert.pem"));
+  std::vector<std::string> args{"--scenario",     kScenarios + "active.yaml",
+                                "--vehicles",     "car1,car2",
+                                "--pace",         "realtime",
+                                "--publish-rate", "1000",
+                                "--security",     d.string(),
+                                "--identity",     "suspd",
+                                "--domain",       kDomainArg};
+  ChildProcess server(SUSPD_PATH, args, (dir / "server.log").string());
+  // The old op1, as its own Cyclone would join (no check of ours on the folder).
+  dds::SecurityFiles f;
+  f.identity_ca = (d / "identity_ca.pem").string();
+  f.permissions_ca = (d / "permissions_ca.pem").string();
+  f.governance = (d / "governance.p7s").string();
+  f.certificate = (old / "cert.pem").string();
+  f.private_key = (old / "key.pem").string();
+  f.permissions = (old / "permissions.p7s").string();
+  dds::Participant p(kDomain, dds::security_properties(f));
+  const dds::Topic control(p, dds::kControlTopic), ack(p, dds::kAckTopic);
+  const dds::Writer<suspftc_msg_ControlCommand> w(p, control, dds::TopicKind::kCommand,
+                                                  {dds::vehicle_partition("car1")});
+  const dds::Reader<suspftc_msg_CommandAck> acks(p, ack, dds::TopicKind::kAck);
+  ASSERT_TRUE(w.wait_for_readers(20s))
+      << "DDS refused the old certificate: " << slurp(dir / "server.log");
+  ASSERT_TRUE(acks.wait_for_writers(20s));
+  constexpr int kAttempts = 5;
+  int refused = 0;
+  for (int i = 0; i < kAttempts; ++i) {
+    suspftc_msg_ControlCommand m{};
+    dds::put_string(m.vehicle_id, "car1");
+    dds::put_string(m.client_id, "old-op1");
+    m.command_id = 0x01d0000000000000ull + static_cast<std::uint64_t>(i);
+    dds::put_string(m.verb, "pause");
+    w.write(m);
+    // Its answer (other acks, of other commands, are skipped).
+    bool answered = false;
+    for (auto end = std::chrono::steady_clock::now() + 10s;
+         !answered && std::chrono::steady_clock::now() < end;) {
+      suspftc_msg_CommandAck a{};
+      if (!acks.take(a)) {
+        std::this_thread::sleep_for(2ms);
+        continue;
+      }
+      const CommandAck got = dds::from_msg(a);
+      if (got.header.command_id != m.command_id) continue;
+      answered = true;
+      if (!got.result.accepted &&
+          got.result.reason.find("not one of this server's identities") != std::string::npos)
+        ++refused;
+      else
+        ADD_FAILURE() << got.result.reason;
+    }
+    ASSERT_TRUE(answered) << "no answer to command " << i;
+  }
+  EXPECT_EQ(refused, kAttempts);
+  std::cout << "[authz] op1 reissued for car2, its old certificate (car1) on car1: " << kAttempts
+            << " commands, 0 accepted\n";
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(20s), 0) << slurp(dir / "server.log");
 }
