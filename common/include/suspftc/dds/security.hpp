@@ -60,8 +60,8 @@ std::vector<std::pair<std::string, std::string>> security_properties(const Secur
 class IdentityDirectory {
  public:
   explicit IdentityDirectory(const SecurityOptions& options);
-  // The identity (and role) whose certificate gives this GUID prefix; an authenticated Sender
-  // with an empty identity when none does.
+  // The identity (its role and vehicles) whose certificate gives this GUID prefix; an authenticated
+  // Sender with an empty identity when none does.
   Sender find(const std::uint8_t* guid16) const;
   // The GUID prefix a participant with this certificate gets (6 bytes, network order).
   static std::array<std::uint8_t, 6> guid_prefix_of(const std::string& certificate_pem_path);
