@@ -77,6 +77,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)  # GLOBAL: tests read the files back
 suspftc_module(io
   SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp
+          src/io/recorder_decorators.cpp
   PUBLIC suspftc_sim
   PRIVATE suspftc_util fmt::fmt PkgConfig::MATIO)
 # The code version a MAT file's meta records: the campaign's header, below.

@@ -89,7 +89,8 @@ struct Options {
   std::string vehicles;                   // --vehicles N | ID,ID,...: several in one process
   std::vector<std::string> vehicle_sets;  // --vehicle-set ID:key=value
   std::optional<double> publish_rate_hz;
-  std::optional<double> until_s;
+  std::optional<std::string> until;  // --until SECONDS | inf, as given
+  std::optional<double> until_s;     // ... read: infinity for inf
   std::string record;
   std::optional<std::string> record_format;  // --format; default: by the --record extension
   std::vector<std::string> sets;
@@ -222,7 +223,6 @@ suspftc::NodeOptions node_options(const Options& opt, const std::string& vehicle
   no.pace = *pace_from_string(opt.pace);
   no.rtf = opt.rtf;
   no.publish_rate_hz = opt.publish_rate_hz;
-  no.until_s = opt.until_s;
   if (opt.record_format && opt.record.empty()) {
     throw std::invalid_argument(
         fmt::format("--format {}: expected with --record FILE, the file it is the format of",
@@ -237,6 +237,26 @@ suspftc::NodeOptions node_options(const Options& opt, const std::string& vehicle
   no.security = {opt.security.dir, opt.security.identity, opt.security.governance};
   no.claim_window = std::chrono::milliseconds(std::lround(opt.claim_wait_s * 1e3));
   return no;
+}
+
+// Where a served run ends (docs/recording.md, "Run length"): --until, else the scenario's
+// duration_s; without end only when asked (--until inf) or when the scenario has no duration
+// (the built-in endless road). `text` is the start line's words for it.
+struct RunEnd {
+  std::optional<double> until_s;  // the sim time of the last sample; none: without end
+  std::string text;
+};
+RunEnd run_end(const Options& opt, const suspftc::Scenario& scenario) {
+  if (opt.until_s && std::isinf(*opt.until_s))
+    return {std::nullopt, "running without end (--until inf)"};
+  if (opt.until_s)
+    return {opt.until_s, fmt::format("running until t = {} s (--until)", *opt.until_s)};
+  if (scenario.duration_given) {
+    return {scenario.duration_s,
+            fmt::format("running until t = {} s (the scenario's duration_s)", scenario.duration_s)};
+  }
+  return {std::nullopt,
+          "running without end (the scenario has no duration_s; --until T sets an end)"};
 }
 
 // --vehicles: N (ids car1..carN) or a comma-separated list of ids.
@@ -342,6 +362,7 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   std::vector<NodeOptions> node_opts;  // before the domain: bad input joins nothing
   for (std::size_t i = 0; i < n; ++i) {
     NodeOptions no = node_options(opt, ids[i]);
+    no.until_s = run_end(opt, scenarios[i]).until_s;
     if (!opt.record.empty()) no.record_path = fleet_record_path(opt.record, ids[i]);
     no.overrides = sets_of[i];
     no.state_writer_depth = state_writer_depth;
@@ -367,11 +388,17 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   std::string shown;
   for (std::size_t i = 0; i < n && i < 8; ++i) shown += (i ? ", " : "") + ids[i];
   if (n > 8) shown += ", ...";
+  std::string end_text = run_end(opt, scenarios[0]).text;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (node_opts[i].until_s != node_opts[0].until_s) {
+      end_text = "each vehicle running until its own scenario's duration_s";
+      break;
+    }
+  }
   spdlog::info(
       "{} vehicles ({}) on domain {} in one process: scenario '{}', Ts = {} s, pace {}{}, {}", n,
       shown, opt.domain, scenarios[0].name, scenarios[0].sample_period_s, opt.pace,
-      opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "",
-      opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
+      opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "", end_text);
 
   // A thread per vehicle: each paces itself (it sleeps between its samples), pauses and halts
   // on its own; a solver failure or an error halts only its vehicle (VehicleNode's error edge).
@@ -443,6 +470,8 @@ int run(const Options& opt) {
   }
 
   NodeOptions no = node_options(opt, opt.vehicle);
+  const RunEnd end = run_end(opt, scenario);
+  no.until_s = end.until_s;
   no.record_path = opt.record;
   VehicleNode node(scenario, no);
   if (opt.realtime_priority > 0 && no.pace != Pace::kRealtime) {
@@ -451,8 +480,7 @@ int run(const Options& opt) {
   }
   spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
                opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
-               no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "",
-               opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
+               no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "", end.text);
 
   const NodeSummary sum = node.run(g_stop);
   const std::string t_end = sample_instant(sum.steps, scenario.sample_period_s);
@@ -559,9 +587,10 @@ int main(int argc, char** argv) {
       ->take_all();
   app.add_option("--publish-rate", opt.publish_rate_hz,
                  "state samples per second (default: every sample)");
-  app.add_option("--until", opt.until_s,
-                 "stop after the sample at this sim time [s] (default: run until a signal)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--until", opt.until,
+                 "stop after the sample at this sim time [s], or 'inf': run without end, until "
+                 "a signal (default: the scenario's duration_s; without end for a scenario "
+                 "without one)");
   app.add_option("--record", opt.record,
                  "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name");
   app.add_option("--format", opt.record_format,
@@ -603,6 +632,21 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plot", opt.no_plot, "campaign: do not make criticality.png");
   if (const auto code = suspftc::parse_command_line(app, argc, argv, kExitBadInput)) return *code;
   opt.vehicle_given = app.count("--vehicle") > 0;
+  if (opt.until) {
+    // A number of seconds >= 0 or inf; strtod alone would take "nan", "1e999" and "5 s".
+    const std::string& u = *opt.until;
+    char* end = nullptr;
+    const double v =
+        u == "inf" ? std::numeric_limits<double>::infinity() : std::strtod(u.c_str(), &end);
+    if (u != "inf" && (u.empty() || end != u.c_str() + u.size() || !std::isfinite(v) || v < 0)) {
+      std::fprintf(stderr,
+                   "suspd: --until %s: expected a sim time in seconds >= 0 (e.g. --until 5), "
+                   "or inf to run without end until a signal\n",
+                   u.c_str());
+      return kExitBadInput;
+    }
+    opt.until_s = v;
+  }
   if ((!opt.campaign.empty() || !opt.merge.empty()) && opt.out.empty()) {
     std::fprintf(stderr, "suspd: --campaign and --merge need --out DIR\n");
     return kExitBadInput;

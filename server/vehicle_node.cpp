@@ -346,6 +346,17 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     }
   }
   state_publisher_->drain();  // the final status follows the last state
+  // How the run ended, for a recorder on the stream (susp record): it has seen the run to its
+  // end once it has the states up to this step. A halt said so in its own event; a server
+  // that dies says nothing, and its recorder marks the loss.
+  if (gave_up_to_.empty() && !world_.halted()) {
+    const Sample& last = world_.sim().last_sample();
+    const bool reached = last_step_ && last.step >= *last_step_;
+    port_.write_event({options_.vehicle_id, last.step, last.t_s,
+                       reached
+                           ? fmt::format("ended: the run reached its end at {}", at(last.step))
+                           : fmt::format("stopped: the server was stopped at {}", at(last.step))});
+  }
   if (gave_up_to_.empty()) publish_status(true);
   summary.gave_up = gave_up_to_;
   summary.steps = world_.sim().step_index();

@@ -22,6 +22,8 @@ suspftc_unit_test(test_require)
 # The recordings; the MAT files are read back with matio's reader.
 suspftc_unit_test(test_recorder)
 target_link_libraries(test_recorder PRIVATE PkgConfig::MATIO)
+# Rate, size and parts of a recording (io/recorder_decorators.hpp), on real files.
+suspftc_unit_test(test_recorder_decorators)
 suspftc_unit_test(test_suspd_cli)
 target_compile_definitions(test_suspd_cli PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>")
 add_dependencies(test_suspd_cli suspd)

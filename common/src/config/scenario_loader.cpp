@@ -508,7 +508,10 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   s.fleet_ids = std::move(fleet_ids);
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["description"]) s.description = r.text(root["description"], "description");
-  if (root["duration_s"]) s.duration_s = r.number(root["duration_s"], "duration_s");
+  if (root["duration_s"]) {
+    s.duration_s = r.number(root["duration_s"], "duration_s");
+    s.duration_given = true;
+  }
   if (root["sample_period_s"])
     s.sample_period_s = r.number(root["sample_period_s"], "sample_period_s");
   if (root["record_every"]) {

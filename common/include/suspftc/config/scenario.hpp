@@ -68,6 +68,9 @@ struct Scenario {
   FdiConfig fdi;
   double sample_period_s = 1e-4;
   double duration_s = 4.0;
+  // The file (or a --set) gave duration_s. A served run ends at duration_s only then; a
+  // scenario without one (the built-in endless road) is served without end (docs/recording.md).
+  bool duration_given = false;
   int record_every = 1;                 // output decimation: record one sample in this many
   State initial_state = State::Zero();  // static equilibrium unless set
   // Start each unsprung mass on its road height z_r,ij(0) instead of at zero, so that a

@@ -54,6 +54,9 @@ class Recorder {
   virtual void close() = 0;
   virtual std::uint64_t rows() const = 0;
   virtual const std::string& path() const = 0;
+  // True once a size limit (--max-size, io/recorder_decorators.hpp) was reached: the file
+  // says so in a comment, and rows are not written from there on; comments still are.
+  virtual bool full() const { return false; }
 };
 
 // Opens `path` for writing in `format`; throws std::runtime_error naming the path and why it
