@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "suspftc/io/recorder_decorators.hpp"
+#include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
 namespace {
@@ -180,7 +181,7 @@ TEST_F(Decorators, SplitBySizeNumbersThePartsAndListsThemInTheIndex) {
     EXPECT_EQ(std::to_string(steps.size()), f[2]);
     EXPECT_EQ(std::to_string(steps.front()), f[3]);
     EXPECT_EQ(std::to_string(steps.back()), f[4]);
-    EXPECT_EQ(std::stod(f[6]), sample(steps.back()).t_s);
+    EXPECT_EQ(f[6], sample_instant(steps.back(), 1e-4));
     next = steps.back() + 1;
     const auto lines = lines_of(file);
     EXPECT_EQ(lines[0].rfind("step,t,", 0), 0u) << "each part has its header";
@@ -209,9 +210,9 @@ TEST_F(Decorators, SplitByDurationInMatFiles) {
   }
   const auto index = lines_of(dir_ / "run_index.csv");
   ASSERT_EQ(index.size(), 4u);
-  EXPECT_EQ(index[1], "0,run_0000.mat,500,0,998,0,0.0998");
-  EXPECT_EQ(index[2], "1,run_0001.mat,500,1000,1998,0.1,0.1998");
-  EXPECT_EQ(index[3], "2,run_0002.mat,250,2000,2498,0.2,0.2498");
+  EXPECT_EQ(index[1], "0,run_0000.mat,500,0,998,0.0000,0.0998");
+  EXPECT_EQ(index[2], "1,run_0001.mat,500,1000,1998,0.1000,0.1998");
+  EXPECT_EQ(index[3], "2,run_0002.mat,250,2000,2498,0.2000,0.2498");
   for (int i = 0; i < 3; ++i)
     EXPECT_GT(std::filesystem::file_size(dir_ / SplittingRecorder::part_path("run.mat", i)), 0u);
 }
