@@ -93,6 +93,9 @@ struct Options {
   std::optional<double> until_s;     // ... read: infinity for inf
   std::string record;
   std::optional<std::string> record_format;  // --format; default: by the --record extension
+  std::optional<double> record_rate_hz;      // --record-rate
+  std::optional<std::string> record_max_size, record_split_size;  // "10M", "2G", ...
+  std::optional<double> record_split_duration_s;
   std::vector<std::string> sets;
   bool quiet = false;
   bool paused = false;
@@ -229,6 +232,18 @@ suspftc::NodeOptions node_options(const Options& opt, const std::string& vehicle
                     *opt.record_format));
   }
   if (!opt.record.empty()) no.record_format = record_format_for(opt.record, opt.record_format);
+  if (opt.record.empty() && (opt.record_rate_hz || opt.record_max_size || opt.record_split_size ||
+                             opt.record_split_duration_s)) {
+    throw std::invalid_argument(
+        "--record-rate, --record-max-size, --record-split-size and --record-split-duration: "
+        "expected with --record FILE, the recording they shape");
+  }
+  no.record_rate_hz = opt.record_rate_hz;
+  if (opt.record_max_size)
+    no.record_split.max_bytes = parse_byte_size(*opt.record_max_size, "--record-max-size");
+  if (opt.record_split_size)
+    no.record_split.part_bytes = parse_byte_size(*opt.record_split_size, "--record-split-size");
+  no.record_split.part_duration_s = opt.record_split_duration_s;
   no.scenario_file = opt.scenario;
   no.overrides = opt.sets;
   no.start_paused = opt.paused;
@@ -595,6 +610,18 @@ int main(int argc, char** argv) {
                  "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name");
   app.add_option("--format", opt.record_format,
                  "the --record file's format: csv | mat (default: mat for a .mat name, else csv)");
+  app.add_option("--record-rate", opt.record_rate_hz,
+                 "record one sample in k: this rate [Hz], the sample rate divided by a whole "
+                 "number (within 1%); default: the scenario's record_every");
+  app.add_option("--record-max-size", opt.record_max_size,
+                 "stop recording (the run goes on) once the record reaches this size, e.g. 10M, "
+                 "2G; the file ends with a '# max-size reached' line");
+  app.add_option("--record-split-size", opt.record_split_size,
+                 "record in parts of this size (FILE_0000.csv, ...) listed in FILE_index.csv");
+  app.add_option("--record-split-duration", opt.record_split_duration_s,
+                 "record in parts of this many sim seconds (FILE_0000.csv, ...), listed in "
+                 "FILE_index.csv")
+      ->check(CLI::PositiveNumber);
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
   app.add_option("--controller-timeout", opt.controller_timeout_s,
@@ -656,7 +683,8 @@ int main(int argc, char** argv) {
   if (!opt.campaign.empty() || !opt.merge.empty()) {
     for (const char* name :
          {"--scenario", "--set", "--pace", "--rtf", "--vehicle", "--vehicles", "--vehicle-set",
-          "--publish-rate", "--until", "--record", "--format", "--controller-timeout",
+          "--publish-rate", "--until", "--record", "--format", "--record-rate", "--record-max-size",
+          "--record-split-size", "--record-split-duration", "--controller-timeout",
           "--realtime-priority", "--claim-wait", "--paused"}) {
       if (app.count(name) == 0) continue;
       std::fprintf(stderr,

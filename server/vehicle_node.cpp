@@ -58,7 +58,13 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       info.scenario_file = options_.scenario_file;
       info.seed = scenario.seed;
       info.overrides = options_.overrides;
-      recorder_ = make_recorder(options_.record_path, options_.record_format, info);
+      // The scenario's record_every, or the stride of --record-rate (which replaces it).
+      const std::uint64_t every =
+          options_.record_rate_hz ? decimation_steps(*options_.record_rate_hz,
+                                                     scenario.sample_period_s, 1, "--record-rate")
+                                  : static_cast<std::uint64_t>(scenario.record_every);
+      recorder_ = make_recorder(options_.record_path, options_.record_format, info, every,
+                                options_.record_split);
     } catch (const std::runtime_error& e) {
       throw std::invalid_argument(fmt::format("--record: {}", e.what()));  // bad input
     }
@@ -209,8 +215,14 @@ bool VehicleNode::complete(bool fell_back) {
   publish_events();              // a fallback, a clipped command or a held input is an event
   // The sample as published: the answer to it (and a fallback) shows in the next one.
   const Sample& s = world_.sim().last_sample();
-  if (recorder_ && s.step % static_cast<std::uint64_t>(world_.scenario().record_every) == 0)
-    recorder_->write(s);
+  if (recorder_) {
+    recorder_->write(s);  // thinned to record_every (or --record-rate) by the recorder
+    if (recorder_->full() && !said_full_) {
+      said_full_ = true;
+      spdlog::warn("--record-max-size reached at {}: {} is complete, the run goes on unrecorded",
+                   at(s.step), options_.record_path);
+    }
+  }
   if (last_step_ && s.step >= *last_step_) return false;
 
   if (!world_.finish_step().ok) {

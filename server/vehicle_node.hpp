@@ -21,7 +21,7 @@
 #include "rejection_log.hpp"
 #include "state_publisher.hpp"
 #include "suspftc/dds/server.hpp"
-#include "suspftc/io/recorder.hpp"
+#include "suspftc/io/recorder_decorators.hpp"
 #include "suspftc/service/world.hpp"
 
 namespace suspftc {
@@ -35,6 +35,10 @@ struct NodeOptions {
   std::optional<double> until_s;          // stop after the sample at this sim time
   std::string record_path;
   RecordFormat record_format = RecordFormat::kCsv;
+  // --record-rate: one sample in k (io/recorder_decorators.hpp); default: the scenario's
+  // record_every. --record-max-size, --record-split-size, --record-split-duration.
+  std::optional<double> record_rate_hz;
+  SplitOptions record_split;
   // What a MAT record's meta says of the run besides the scenario itself.
   std::string scenario_file;           // "" for the built-in scenario
   std::vector<std::string> overrides;  // --set key=value, in order
@@ -143,6 +147,7 @@ class VehicleNode {
   dds::ServerPort port_;
   std::optional<StatePublisher> state_publisher_;  // after the port: it stops first
   std::unique_ptr<Recorder> recorder_;
+  bool said_full_ = false;  // --record-max-size reached: said once
   SteadyPaceClock clock_;
   Pacer pacer_;
   Pace clock_pace_;    // the pace the pacer was last based for

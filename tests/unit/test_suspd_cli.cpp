@@ -204,8 +204,9 @@ TEST_F(SuspdCli, AConfigFileHoldsTheSettingsTheCommandLineOverridesAndUnknownNam
                               "\"\nset = [\"record_every=10\"]\n");
   const RunResult r = run({"--config", config, "--until", "0.02"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(
-      Contains(r.err, "scenario 'paper-passive', Ts = 0.0001 s, pace fast, until t = 0.02 s"))
+  EXPECT_TRUE(Contains(
+      r.err,
+      "scenario 'paper-passive', Ts = 0.0001 s, pace fast, running until t = 0.02 s (--until)"))
       << r.err;
   // 0.02 s from the command line, one row in 10 from the file's --set: rows 0, 10, ..., 200.
   std::ifstream in(csv);
@@ -358,6 +359,99 @@ TEST_F(SuspdCli, ExitCodesTellBadInputFromARuntimeFailureAndFromTheIntegrator) {
            "hydraulics.bypass_time_constant_s=1e-5", "--set", "initial_state.x3=1"});
   EXPECT_EQ(r.exit_code, 5) << r.err;
   EXPECT_TRUE(Contains(r.err, "solver failure at t = 0.0123 s (step 123)")) << r.err;
+}
+
+// Run length (docs/recording.md): a served scenario ends at its duration_s by itself, with
+// every sample up to it recorded. Bounded by timeout(1): a run that outlasts its scenario
+// ends as 124.
+TEST_F(SuspdCli, AServedScenarioEndsAtItsDurationByItself) {
+  const std::string scenario = write("short.yaml", "name: short\nduration_s: 0.2\n");
+  const fs::path csv = dir_ / "run.csv";
+  const RunResult r =
+      run({"--scenario", scenario, "--pace", "fast", "--record", csv.string()}, {"timeout", "60"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "pace fast, running until t = 0.2 s (the scenario's duration_s)"));
+  std::ifstream in(csv);
+  std::uint64_t rows = 0;
+  std::string line, last;
+  std::getline(in, line);  // the header
+  while (std::getline(in, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_EQ(rows, 2001u);  // samples 0 .. 2000 at Ts = 1e-4 s
+  EXPECT_EQ(last.rfind("2000,", 0), 0u) << last;
+}
+
+TEST_F(SuspdCli, UntilInfOrASecondsCountAndNothingElse) {
+  // The built-in scenario has no duration_s: without end, and the start line says so.
+  const RunResult bad = run({"--pace", "fast", "--until", "soon"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(Contains(bad.err,
+                       "--until soon: expected a sim time in seconds >= 0 (e.g. --until "
+                       "5), or inf to run without end until a signal"));
+  for (const char* v : {"-1", "nan", "1e999", "5 s"}) {
+    EXPECT_EQ(run({"--pace", "fast", "--until", v}).exit_code, 2) << v;
+  }
+  // --until overrides the scenario's duration_s.
+  const std::string scenario = write("short.yaml", "name: short\nduration_s: 0.2\n");
+  const RunResult r = run({"--scenario", scenario, "--pace", "fast", "--until", "0.01"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "running until t = 0.01 s (--until)"));
+  EXPECT_TRUE(Contains(r.err, "done: t = 0.0100 s"));
+}
+
+TEST_F(SuspdCli, RecordRateKeepsEveryKthSampleAndRefusesAnUnreachableRate) {
+  const std::string scenario = write("short.yaml", "name: short\nduration_s: 0.2\n");
+  const fs::path csv = dir_ / "run.csv";
+  const RunResult r = run(
+      {"--scenario", scenario, "--pace", "fast", "--record", csv.string(), "--record-rate", "1000"},
+      {"timeout", "60"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::uint64_t rows = 0;
+  while (std::getline(in, line)) {
+    ASSERT_EQ(std::stoull(line), 10 * rows) << line.substr(0, 40);  // the steps are kept
+    ++rows;
+  }
+  EXPECT_EQ(rows, 201u);
+  const fs::path refused = dir_ / "refused.csv";
+  const RunResult no = run({"--scenario", scenario, "--pace", "fast", "--record", refused.string(),
+                            "--record-rate", "3000"});
+  EXPECT_EQ(no.exit_code, 2);
+  EXPECT_TRUE(Contains(no.err, "--record-rate 3000: not reachable from the stream of 10000 Hz"));
+  EXPECT_FALSE(fs::exists(refused));
+}
+
+TEST_F(SuspdCli, RecordSplitDurationWritesNumberedPartsAndAnIndex) {
+  const std::string scenario = write("short.yaml", "name: short\nduration_s: 0.2\n");
+  const fs::path csv = dir_ / "run.csv";
+  const RunResult r = run({"--scenario", scenario, "--pace", "fast", "--record", csv.string(),
+                           "--record-split-duration", "0.1"},
+                          {"timeout", "60"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_all(dir_ / "run_index.csv"),
+            "part,file,rows,first_step,last_step,first_t_s,last_t_s\n"
+            "0,run_0000.csv,1000,0,999,0.0000,0.0999\n"
+            "1,run_0001.csv,1000,1000,1999,0.1000,0.1999\n"
+            "2,run_0002.csv,1,2000,2000,0.2000,0.2000\n");
+}
+
+TEST_F(SuspdCli, RecordMaxSizeStopsTheRecordNotTheRun) {
+  const std::string scenario = write("short.yaml", "name: short\nduration_s: 0.2\n");
+  const fs::path csv = dir_ / "run.csv";
+  const RunResult r = run({"--scenario", scenario, "--pace", "fast", "--record", csv.string(),
+                           "--record-max-size", "100K"},
+                          {"timeout", "60"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "--record-max-size reached at t = "));
+  EXPECT_TRUE(Contains(r.err, "done: t = 0.2000 s"));
+  const std::string text = read_all(csv);
+  EXPECT_GE(text.size(), 100u * 1024u);
+  EXPECT_LT(text.size(), 100u * 1024u + 4096u);
+  EXPECT_TRUE(Contains(text, "\n# max-size reached: "));
 }
 
 }  // namespace
