@@ -18,13 +18,16 @@ std::string halt_details(const Halt& h, double sample_period_s) {
                          : h.reason);
 }
 
-void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last) {
+void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last,
+                      std::optional<RunEnd>* end) {
   static constexpr std::string_view kPrefix = "halted: ";
   EventReport e;
   while (client.take_event(e)) {
     const std::string_view text = e.text;
     if (text.substr(0, kPrefix.size()) == kPrefix)
       last = Halt{e.step, std::string(text.substr(kPrefix.size()))};
+    const bool stopped = text.starts_with("stopped: ");
+    if (end && (stopped || text.starts_with("ended: "))) *end = RunEnd{e.step, e.text, stopped};
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -27,8 +28,10 @@ extern "C" void on_record_signal(int) {
 }
 }  // namespace
 
-int run_record(const CommonOptions& o, const std::string& out, RecordFormat format, double for_s) {
+int run_record(const CommonOptions& o, const std::string& out, RecordFormat format,
+               const RecordChoice& choice) {
   using namespace std::chrono_literals;
+  const double for_s = choice.for_s;
   auto client = make_client(o, "record", true);
   const auto status = client.wait_for_status(o.timeout());
   if (!status) {
@@ -36,6 +39,11 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
                              o.vehicle, o.domain, o.timeout_s);
     return kNoServer;
   }
+  // --rate: a stride in steps, checked against the sample rate now and against the stream's
+  // own stride once two samples have told it (the status does not say the publish rate).
+  std::uint64_t every_steps = 1;
+  if (choice.rate_hz)
+    every_steps = decimation_steps(*choice.rate_hz, status->sample_period_s, 1, "--rate");
   // Both topics are volatile: what the server writes before these readers match its writers
   // never reaches them. A server that is up has both writers, so the waits are short.
   client.wait_for_state_writer(o.timeout());
@@ -46,18 +54,31 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   info.source = "susp record";
   info.vehicle_id = o.vehicle;
   info.sample_period_s = status->sample_period_s;
-  const std::unique_ptr<Recorder> recorder = make_recorder(out, format, info);
+  std::unique_ptr<Recorder> recorder;
+  try {
+    recorder = make_recorder(out, format, info, every_steps, choice.split);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "susp record: " << e.what() << "\n";
+    return kWriteFailed;
+  }
   Recorder& rec = *recorder;
   std::cerr << fmt::format("susp record: recording vehicle '{}' to {}\n", o.vehicle, out);
   double ts = status->sample_period_s;
   std::uint64_t rows = 0, prev = 0, increment = 0;
+  std::uint64_t seen_step = status->step;  // the newest step a state or a status showed
   double end_t = 0.0;
   std::vector<std::string> gaps;
-  // Writes one sample; false: --for is reached, the recording is complete without it.
+  std::optional<std::string> refused;  // --rate not reachable from this stream
+  bool reached = false;                // --for or --max-size: the recording is complete
+  // Writes one sample; false: the recording is complete (--for reached without it, or
+  // --max-size reached with it) or refused.
   auto add = [&](const StateSample& in) {
     const Sample& st = in.sample;
     if (rows == 0) end_t = st.t_s + for_s;
-    if (for_s > 0 && st.t_s >= end_t - 1e-9 * in.sample_period_s) return false;
+    if (std::isfinite(for_s) && st.t_s >= end_t - 1e-9 * in.sample_period_s) {
+      reached = true;
+      return false;
+    }
     if (rows >= 1 && st.step <= prev) {
       // A new server (its steps start again): not a loss inside one stream, but marked.
       gaps.push_back(fmt::format(
@@ -68,17 +89,35 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
                                  prev + increment));
       std::cerr << "susp record: " << gaps.back() << "\n";
     }
-    if (rows == 1) increment = st.step - prev;
+    if (rows == 1) {
+      increment = st.step - prev;
+      if (choice.rate_hz && increment > 0) {
+        try {
+          if (decimation_steps(*choice.rate_hz, in.sample_period_s, increment, "--rate") !=
+              every_steps)
+            throw std::invalid_argument(
+                fmt::format("--rate {}: not reachable from this stream of one sample in {}",
+                            *choice.rate_hz, increment));
+        } catch (const std::invalid_argument& e) {
+          refused = e.what();
+          return false;
+        }
+      }
+    }
     prev = st.step;
+    seen_step = st.step;
     ts = in.sample_period_s;
     rec.write(st);
     ++rows;
-    return true;
+    reached = rec.full();
+    return !reached;
   };
-  // The halt: its event (seen even when a reset followed at once), or the status.
+  // The halt: its event (seen even when a reset followed at once), or the status. The run's
+  // end event, when it comes, is kept in `ended`.
+  std::optional<RunEnd> ended;
   auto halted = [&]() -> std::optional<Halt> {
     std::optional<Halt> h;
-    take_halt_events(client, h);
+    take_halt_events(client, h, &ended);
     if (h) return h;
     if (const auto s = client.poll_status(); s && s->halted) return Halt{s->step, {}};
     return std::nullopt;
@@ -88,54 +127,64 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   if (status->halted) halt = Halt{status->step, {}};
   const bool halted_before = halt.has_value();
 
-  bool said_paused = false;
+  bool said_paused = false, lost = false;
   StateSample st;
-  while (!halt && !g_stop.load()) {
-    if (!client.wait_state(st, 200ms)) {
-      // Nothing for a while. A halted vehicle never advances again: the recording ends. A
-      // paused one may, and its status says it is there: keep waiting. A server that is gone
-      // ends the recording after the timeout.
-      if ((halt = halted())) break;
-      if (const auto s = client.poll_status()) {
-        if (s->paused && !said_paused) {
-          std::cerr << fmt::format("susp record: vehicle '{}' is paused at step {}; waiting\n",
-                                   o.vehicle, s->step);
-          said_paused = true;
+  try {
+    while (!halt && !ended && !g_stop.load()) {
+      if (!client.wait_state(st, 200ms)) {
+        // Nothing for a while. A halted vehicle never advances again: the recording ends, as
+        // it does at the run's end. A paused one may advance, and its status says it is
+        // there: keep waiting. A server silent for the timeout is lost.
+        if ((halt = halted()) || ended) break;
+        if (const auto s = client.poll_status()) {
+          if (rows == 0) seen_step = std::max(seen_step, s->step);  // else: the last row's
+          if (s->paused && !said_paused) {
+            std::cerr << fmt::format("susp record: vehicle '{}' is paused at step {}; waiting\n",
+                                     o.vehicle, s->step);
+            said_paused = true;
+          }
+          continue;
+        }
+        if (!client.wait_for_status(o.timeout())) {
+          // Its end event, if it said goodbye, has long arrived by now.
+          halt = halted();
+          lost = !halt && !ended;
+          break;
         }
         continue;
       }
-      if (!client.wait_for_status(o.timeout())) break;
-      continue;
+      said_paused = false;
+      // The steps start again: after a halt or the run's end, a reset's or a new server's
+      // stream (the recording ended there); otherwise a new server, followed.
+      if (rows >= 1 && st.sample.step <= prev && ((halt = halted()) || ended)) break;
+      if (!add(st)) break;
     }
-    said_paused = false;
-    // The steps start again: after a halt, a reset's new stream (the recording ended at the
-    // halt); otherwise a new server, followed.
-    if (rows >= 1 && st.sample.step <= prev && (halt = halted())) break;
-    if (!add(st)) break;
-  }
 
-  if (halt && !halted_before) {
-    // The status and the event are written by the server's loop, the states by its writer
-    // thread: they may overtake the last states. Every state up to the halt comes first: the
-    // last published one is the halt's sample or the stride's multiple before it.
-    const std::uint64_t last = increment > 0 ? halt->step - halt->step % increment : halt->step;
-    while (!g_stop.load() && (rows == 0 || prev < last)) {
-      if (!client.wait_state(st, o.timeout())) break;
-      if (rows >= 1 && st.sample.step <= prev)
-        break;  // a reset's new stream: the halted one is whole
-      if (!add(st)) {
-        halt.reset();  // --for was reached before the halt: the recording is complete
-        break;
+    // The status and the events are written by the server's loop, the states by its writer
+    // thread: they may overtake the last states. Every state up to the halt (or the run's end)
+    // comes first: the last published one is its sample or the stride's multiple before it.
+    std::optional<std::uint64_t> final_step;
+    if (halt && !halted_before) final_step = halt->step;
+    if (!halt && ended) final_step = ended->step;
+    if (final_step && !refused && !reached) {
+      const std::uint64_t last =
+          increment > 0 ? *final_step - *final_step % increment : *final_step;
+      while (!g_stop.load() && rows > 0 && prev < last) {
+        if (!client.wait_state(st, o.timeout())) break;
+        if (st.sample.step <= prev) break;  // a reset's new stream: the ended one is whole
+        if (!add(st)) break;
       }
-    }
-    if (halt && increment > 0 && rows > 0 && prev < last) {
-      gaps.push_back(
-          fmt::format("gap: after step {} none came up to the halt at step {}", prev, halt->step));
-      std::cerr << "susp record: " << gaps.back() << "\n";
+      if (reached && halt) halt.reset();  // the recording was complete before the halt
+      if (!reached && !refused && rows > 0 && prev < last) {
+        gaps.push_back(fmt::format("gap: after step {} none came up to the {} at step {}", prev,
+                                   halt ? "halt" : "run's end", *final_step));
+        std::cerr << "susp record: " << gaps.back() << "\n";
+      }
     }
     // Its reason is in the event, another writer's: it may come after the status.
     for (auto give_up = std::chrono::steady_clock::now() + 1s;
-         halt && halt->reason.empty() && std::chrono::steady_clock::now() < give_up;) {
+         halt && !halted_before && halt->reason.empty() &&
+         std::chrono::steady_clock::now() < give_up;) {
       std::optional<Halt> h;
       take_halt_events(client, h);
       if (h) {
@@ -144,38 +193,62 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
         std::this_thread::sleep_for(10ms);
       }
     }
-  }
 
-  // A sample that could not be read (an unknown enumeration value) is skipped, and its step
-  // shows as a gap; the reason is said once.
-  if (const dds::MalformedCount& bad = client.malformed(); bad.count > 0) {
-    rec.comment(fmt::format("malformed: {} message(s) skipped, the first: {}", bad.count,
-                            bad.first_reason));
-    std::cerr << "susp record: " << bad.count
-              << " malformed message(s) skipped: " << bad.first_reason << "\n";
-  }
-  if (gaps.empty()) {
-    rec.comment("gaps: none");
-  } else {
+    if (refused) {
+      rec.comment("refused: " + *refused);
+      rec.close();
+      std::cerr << "susp: " << *refused << "\n";
+      return kUsage;
+    }
+    // A sample that could not be read (an unknown enumeration value) is skipped, and its step
+    // shows as a gap; the reason is said once.
+    if (const dds::MalformedCount& bad = client.malformed(); bad.count > 0) {
+      rec.comment(fmt::format("malformed: {} message(s) skipped, the first: {}", bad.count,
+                              bad.first_reason));
+      std::cerr << "susp record: " << bad.count
+                << " malformed message(s) skipped: " << bad.first_reason << "\n";
+    }
+    if (ended && ended->stopped) rec.comment(ended->text);
+    // "gaps: none" only for a recording seen to its end (the run's, --for's, --max-size's or
+    // the user's Ctrl-C): a lost server may have sent what never came.
     for (const auto& g : gaps) rec.comment(g);
+    if (gaps.empty() && !lost) rec.comment("gaps: none");
+    if (halt) rec.comment(halt_text(*halt, ts));
+    if (lost) {
+      rec.comment(fmt::format(
+          "server lost at step {} (t = {} s): no state and no status for {} s; what it sent "
+          "after that step is not known",
+          seen_step, sample_instant(seen_step, ts), o.timeout_s));
+    }
+    rec.close();
+  } catch (const std::runtime_error& e) {
+    // The file cannot be written (a full disk): no comment can be added to it either.
+    std::cerr << fmt::format("susp record: {}; the recording stops after {} rows\n", e.what(),
+                             rec.rows());
+    return kWriteFailed;
   }
-  if (halt) rec.comment(halt_text(*halt, ts));
-  rec.close();
   if (halt)
     std::cerr << fmt::format("susp record: vehicle '{}' {}\n", o.vehicle, halt_text(*halt, ts));
-  std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rows, out, gaps.size());
+  if (lost) {
+    std::cerr << fmt::format(
+        "susp record: the server of vehicle '{}' was lost at step {} (no state and no status "
+        "for {} s)\n",
+        o.vehicle, seen_step, o.timeout_s);
+  }
+  std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rec.rows(), out, gaps.size());
   if (o.json) {
     std::cout << fmt::format(
-        R"({{"vehicle": "{}", "out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}}})"
+        R"({{"vehicle": "{}", "out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}, "lost": {}}})"
         "\n",
-        json_escape(o.vehicle), json_escape(out), to_string(format), rows, gaps.size(),
-        halt ? "true" : "false");
+        json_escape(o.vehicle), json_escape(out), to_string(format), rec.rows(), gaps.size(),
+        halt ? "true" : "false", lost ? "true" : "false");
   }
+  if (lost) return kServerLost;
   return halt ? kHalted : kOk;
 }
 
 int run_record_all(const CommonOptions& o, const std::string& dir,
-                   const std::optional<std::string>& format_name, double for_s) {
+                   const std::optional<std::string>& format_name, const RecordChoice& choice) {
   // The vehicles on the domain now (their statuses are transient-local: they arrive at once).
   auto lister = make_client(o, "record-list", false);
   const auto fleet = lister.all_statuses(std::min(o.timeout(), std::chrono::milliseconds(1500)));
@@ -202,9 +275,9 @@ int run_record_all(const CommonOptions& o, const std::string& dir,
     const std::string path =
         (std::filesystem::path(dir) / (file + (format == RecordFormat::kMat ? ".mat" : ".csv")))
             .string();
-    recorders.emplace_back([&codes, i, one, path, format, for_s] {
+    recorders.emplace_back([&codes, i, one, path, format, choice] {
       try {
-        codes[i] = run_record(one, path, format, for_s);
+        codes[i] = run_record(one, path, format, choice);
       } catch (const std::exception& e) {
         std::cerr << fmt::format("susp record: vehicle '{}': {}\n", one.vehicle, e.what());
         codes[i] = kRejected;

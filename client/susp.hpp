@@ -2,12 +2,13 @@
 // Shared pieces of the susp subcommands.
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "suspftc/dds/client.hpp"
-#include "suspftc/io/recorder.hpp"
+#include "suspftc/io/recorder_decorators.hpp"
 #include "suspftc/util/decoded.hpp"
 #include "suspftc/util/sample_time.hpp"
 
@@ -19,6 +20,11 @@ inline constexpr int kUsage = 2;
 inline constexpr int kRejected = 3;
 inline constexpr int kNoServer = 4;
 inline constexpr int kHalted = 5;  // record: the vehicle halted; it cannot advance before a reset
+// record: the server went away (no state and no status for --timeout) before the run's end,
+// the recording's --for or its --max-size; the file ends with "# server lost at step N ...".
+inline constexpr int kServerLost = 6;
+// record: the file could not be written (a full disk, an I/O error); the reason on stderr.
+inline constexpr int kWriteFailed = 7;
 
 struct CommonOptions {
   int domain = 0;
@@ -41,8 +47,17 @@ struct Halt {
 // "halted at step N (t = T s): REASON", and its part after "halted ".
 std::string halt_text(const Halt& h, double sample_period_s);
 std::string halt_details(const Halt& h, double sample_period_s);
-// Takes the events waiting for this client; `last` becomes the newest halt among them.
-void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last);
+// The end of a served run, as its server's last event says: "ended: ..." (it reached its
+// --until or duration_s) or "stopped: ..." (a signal). A server that dies says nothing.
+struct RunEnd {
+  std::uint64_t step = 0;  // the run's last sample
+  std::string text;        // the event's text
+  bool stopped = false;    // "stopped: ", not "ended: "
+};
+// Takes the events waiting for this client; `last` becomes the newest halt among them, and
+// `end` (when given) the run's end if its event is among them.
+void take_halt_events(dds::ServiceClient& client, std::optional<Halt>& last,
+                      std::optional<RunEnd>* end = nullptr);
 
 // The arguments of susp inject and susp clear, as the command line (or susp web's page) gives
 // them: names and texts, checked by the functions below.
@@ -82,11 +97,18 @@ std::string status_table(std::vector<ServerStatus> all, bool json);
 int run_dash(const CommonOptions& o, double refresh_hz, bool fleet);
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
                 const std::string& scenario, double skyhook_n_s_m, double lease_s);
-int run_record(const CommonOptions& o, const std::string& out, RecordFormat format, double for_s);
+// What susp record was asked for beside its file (docs/recording.md).
+struct RecordChoice {
+  double for_s = std::numeric_limits<double>::infinity();  // --for; inf: until the run ends
+  std::optional<double> rate_hz;                           // --rate
+  SplitOptions split;  // --max-size, --split-size, --split-duration
+};
+int run_record(const CommonOptions& o, const std::string& out, RecordFormat format,
+               const RecordChoice& choice);
 // record --all: every vehicle on the domain when it starts, each into DIR/<id>.csv (.mat with
 // --format mat), side by side; the exit code is the first vehicle's failure, if any.
 int run_record_all(const CommonOptions& o, const std::string& dir,
-                   const std::optional<std::string>& format, double for_s);
+                   const std::optional<std::string>& format, const RecordChoice& choice);
 
 // susp web: the browser dashboard (client/web.cpp).
 struct WebOptions {

@@ -2,7 +2,9 @@
 //   susp [--domain N] [--vehicle ID] [--timeout S] [--json] SUBCOMMAND ...
 // Exit codes: 0 done/accepted, 2 usage error (a bad security file or identity included), 3
 // rejected by the server or by this identity's DDS permissions (reason on stderr), 4 no server
-// answered within the timeout, 5 (record) the vehicle halted.
+// answered within the timeout, 5 (record) the vehicle halted, 6 (record) the server was lost
+// before the run's end, 7 (record) the file could not be written (docs/recording.md).
+// A usage error is the command line's only: nothing else exits 2.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -174,7 +176,8 @@ int main(int argc, char** argv) {
   reset->add_option("--seed", reset_seed, "a new scenario seed");
 
   std::string out;
-  double for_s = 0;
+  std::optional<std::string> for_text, max_size, split_size;
+  std::optional<double> record_rate_hz, split_duration_s;
   auto* record = app.add_subcommand(
       "record", "record the state stream to CSV or MAT, every sample, none lost");
   std::optional<std::string> record_format;
@@ -185,11 +188,21 @@ int main(int argc, char** argv) {
                    "(<id>.csv, or <id>.mat with --format mat)");
   record->add_option("--format", record_format,
                      "csv | mat (default: mat for a .mat name, else csv)");
+  record->add_option("--for", for_text,
+                     "sim seconds to record, or inf (the default): until the run ends, the "
+                     "vehicle halts, or Ctrl-C");
+  record->add_option("--rate", record_rate_hz,
+                     "record one sample in k: this rate [Hz], the stream's rate divided by a "
+                     "whole number (within 1%); default: every sample of the stream");
+  record->add_option("--max-size", max_size,
+                     "stop once the recording reaches this size, e.g. 10M, 2G; the file ends "
+                     "with a '# max-size reached' line");
+  record->add_option("--split-size", split_size,
+                     "record in parts of this size (OUT_0000.csv, ...) listed in OUT_index.csv");
   record
-      ->add_option("--for", for_s,
-                   "sim seconds to record (default: until the server stops, the vehicle halts, or "
-                   "Ctrl-C)")
-      ->check(CLI::NonNegativeNumber);
+      ->add_option("--split-duration", split_duration_s,
+                   "record in parts of this many sim seconds, listed in OUT_index.csv")
+      ->check(CLI::PositiveNumber);
 
   double refresh_hz = 10;
   auto* dash = app.add_subcommand("dash", "live terminal dashboard (q quits)");
@@ -312,8 +325,29 @@ int main(int argc, char** argv) {
     if (step->parsed()) return verb("step", StepN{steps});
     if (run_until->parsed()) return verb("run-until", RunUntil{until});
     if (reset->parsed()) return verb("reset", Reset{reset_seed});
-    if (record->parsed() && record_all) return run_record_all(o, out, record_format, for_s);
-    if (record->parsed()) return run_record(o, out, record_format_for(out, record_format), for_s);
+    if (record->parsed()) {
+      RecordChoice choice;
+      if (for_text) {
+        // A positive number of seconds or inf; 0 was once "until the end" by accident.
+        char* end = nullptr;
+        const double v = *for_text == "inf" ? std::numeric_limits<double>::infinity()
+                                            : std::strtod(for_text->c_str(), &end);
+        if (*for_text != "inf" &&
+            (end != for_text->c_str() + for_text->size() || !std::isfinite(v) || !(v > 0))) {
+          std::cerr << "susp: --for " << *for_text
+                    << ": expected sim seconds above 0 (e.g. --for 60), or --for inf to record "
+                       "until the run ends (the default)\n";
+          return kUsage;
+        }
+        choice.for_s = v;
+      }
+      choice.rate_hz = record_rate_hz;
+      if (max_size) choice.split.max_bytes = parse_byte_size(*max_size, "--max-size");
+      if (split_size) choice.split.part_bytes = parse_byte_size(*split_size, "--split-size");
+      choice.split.part_duration_s = split_duration_s;
+      if (record_all) return run_record_all(o, out, record_format, choice);
+      return run_record(o, out, record_format_for(out, record_format), choice);
+    }
     if (dash->parsed()) return run_dash(o, refresh_hz, dash_fleet);
     if (web->parsed()) return run_web(o, web_options);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);

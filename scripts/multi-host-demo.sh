@@ -55,8 +55,8 @@ on() {
 }
 serve() {  # serve HOST ID[,ID...]: one suspd for the vehicles
   (exec ip netns exec "$prefix$1" unshare -u bash -c 'hostname "$0" && exec "$@"' "host$1" \
-    "$suspd" --scenario "$src/scenarios/paper/active.yaml" --pace realtime --publish-rate 1000 \
-    --vehicles "$2" --domain "$domain" >"$work/suspd_${2//,/_}.log" 2>&1) &
+    "$suspd" --scenario "$src/scenarios/paper/active.yaml" --until inf --pace realtime \
+    --publish-rate 1000 --vehicles "$2" --domain "$domain" >"$work/suspd_${2//,/_}.log" 2>&1) &
   pids+=($!)
 }
 serve 1 car1,car2  # both vehicles in one process

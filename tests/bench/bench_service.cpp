@@ -247,8 +247,8 @@ int main(int argc, char** argv) {
     for (const int n : {1, 10, 100, 200}) {
       const std::string log = log_dir + fmt::format("/fleet_mem_{}.log", n);
       ChildProcess server(SUSPD_PATH,
-                          {"--scenario", scenarios + "active.yaml", "--paused", "--vehicles",
-                           std::to_string(n), "--domain", std::to_string(domain)},
+                          {"--scenario", scenarios + "active.yaml", "--until", "inf", "--paused",
+                           "--vehicles", std::to_string(n), "--domain", std::to_string(domain)},
                           log);
       dds::ClientOptions o;
       o.domain = domain;
@@ -282,11 +282,11 @@ int main(int argc, char** argv) {
   // Realtime at 1 kHz publishing (10 kHz simulation, every 10th sample published).
   if (want("realtime")) {
     const int domain = 150;
-    ChildProcess server(
-        SUSPD_PATH,
-        realtime_args({"--scenario", scenarios + "active.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--paused", "--domain", std::to_string(domain)}),
-        log_dir + "/realtime.log");
+    ChildProcess server(SUSPD_PATH,
+                        realtime_args({"--scenario", scenarios + "active.yaml", "--until", "inf",
+                                       "--pace", "realtime", "--publish-rate", "1000", "--paused",
+                                       "--domain", std::to_string(domain)}),
+                        log_dir + "/realtime.log");
     dds::ClientOptions o;
     o.domain = domain;
     o.client_id = "bench";
@@ -341,9 +341,9 @@ int main(int argc, char** argv) {
   // client once the daemon's actuator reader and state writer have matched it.
   auto lockstep_server = [&](int domain, const std::string& log) {
     return ChildProcess(SUSPD_PATH,
-                        {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                         "controller.mode=external", "--paused", "--controller-timeout", "5",
-                         "--domain", std::to_string(domain)},
+                        {"--scenario", scenarios + "passive.yaml", "--until", "inf", "--pace",
+                         "lockstep", "--set", "controller.mode=external", "--paused",
+                         "--controller-timeout", "5", "--domain", std::to_string(domain)},
                         log_dir + "/" + log);
   };
   auto lockstep_controller = [&](int domain) -> std::optional<dds::ServiceClient> {
@@ -430,11 +430,12 @@ int main(int argc, char** argv) {
   if (only == "fleet-lockstep") {
     const int domain = 193;
     for (const int n : {1, 10}) {
-      ChildProcess server(SUSPD_PATH,
-                          {"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                           "controller.mode=external", "--paused", "--controller-timeout", "5",
-                           "--vehicles", std::to_string(n), "--domain", std::to_string(domain)},
-                          log_dir + fmt::format("/fleet_lockstep_{}.log", n));
+      ChildProcess server(
+          SUSPD_PATH,
+          {"--scenario", scenarios + "passive.yaml", "--until", "inf", "--pace", "lockstep",
+           "--set", "controller.mode=external", "--paused", "--controller-timeout", "5",
+           "--vehicles", std::to_string(n), "--domain", std::to_string(domain)},
+          log_dir + fmt::format("/fleet_lockstep_{}.log", n));
       std::vector<std::unique_ptr<dds::ServiceClient>> controllers;
       std::vector<std::unique_ptr<std::atomic<std::uint64_t>>> steps;
       const ExternalCommand closed;  // valve level, zero inputs
@@ -596,6 +597,8 @@ int main(int argc, char** argv) {
       const char* name = lockstep ? "lockstep" : "realtime";
       std::vector<std::string> args{"--scenario",
                                     scenarios + "active.yaml",
+                                    "--until",
+                                    "inf",
                                     "--pace",
                                     name,
                                     "--set",
@@ -726,10 +729,10 @@ int main(int argc, char** argv) {
     const std::string uptime_before = load_average();
     ChildProcess server(
         SUSPD_PATH,
-        watchdog_set(realtime_args({"--scenario", scenarios + "active.yaml", "--pace", "realtime",
-                                    "--publish-rate", "1000", "--set", "controller.mode=external",
-                                    "--paused", "--controller-timeout", "5", "--domain",
-                                    std::to_string(domain)})),
+        watchdog_set(realtime_args({"--scenario", scenarios + "active.yaml", "--until", "inf",
+                                    "--pace", "realtime", "--publish-rate", "1000", "--set",
+                                    "controller.mode=external", "--paused", "--controller-timeout",
+                                    "5", "--domain", std::to_string(domain)})),
         log_dir + "/watchdog_false.log");
     std::vector<std::unique_ptr<ChildProcess>> recorders;
     for (int i = 0; i < n; ++i) {
@@ -875,11 +878,11 @@ int main(int argc, char** argv) {
       // Lockstep, and the join time of the operator that resumes it.
       double steps_per_s = 0, join_ms = 0, resume_ms = 0;
       {
-        ChildProcess server(
-            SUSPD_PATH,
-            secure_args({"--scenario", scenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                         "controller.mode=external", "--paused", "--controller-timeout", "5"}),
-            log_dir + "/security_lockstep.log");
+        ChildProcess server(SUSPD_PATH,
+                            secure_args({"--scenario", scenarios + "passive.yaml", "--until", "inf",
+                                         "--pace", "lockstep", "--set", "controller.mode=external",
+                                         "--paused", "--controller-timeout", "5"}),
+                            log_dir + "/security_lockstep.log");
         auto ctl = client_as("controller", "bench-controller", true);
         if (!ctl.wait_for_status(20s) || !ctl.wait_for_actuator_reader(20s) ||
             !readers_matched(ctl, 1, 20s)) {
@@ -908,10 +911,11 @@ int main(int argc, char** argv) {
       // Realtime at 1 kHz publishing: the period a viewer sees.
       std::vector<double> gaps_us;
       {
-        ChildProcess server(SUSPD_PATH,
-                            secure_args({"--scenario", scenarios + "active.yaml", "--pace",
-                                         "realtime", "--publish-rate", "1000", "--paused"}),
-                            log_dir + "/security_realtime.log");
+        ChildProcess server(
+            SUSPD_PATH,
+            secure_args({"--scenario", scenarios + "active.yaml", "--until", "inf", "--pace",
+                         "realtime", "--publish-rate", "1000", "--paused"}),
+            log_dir + "/security_realtime.log");
         auto viewer = client_as("viewer", "bench-viewer", true);
         double ms = 0;
         if (!viewer.wait_for_status(20s) || !readers_matched(viewer, 1, 20s) ||

@@ -129,9 +129,9 @@ int main(int argc, char** argv) {
   std::vector<Played> played;
   {
     ChildProcess server(SUSPD_PATH,
-                        {"--scenario", scenario_path, "--domain", std::to_string(c.domain),
-                         "--pace", "fast", "--paused", "--record", csv_path.string(), "--set",
-                         fmt::format("record_every={}", record_every)},
+                        {"--scenario", scenario_path, "--until", "inf", "--domain",
+                         std::to_string(c.domain), "--pace", "fast", "--paused", "--record",
+                         csv_path.string(), "--set", fmt::format("record_every={}", record_every)},
                         (c.dir / "suspd.log").string());
     dds::ClientOptions o;
     o.domain = c.domain;

@@ -27,6 +27,8 @@ suspftc_integration_test(test_clients)
 suspftc_integration_test(test_actuator_live)
 suspftc_integration_test(test_robustness)
 suspftc_integration_test(test_watchdog)
+# Run length and susp record's choices (--for, --rate, --max-size, parts); a lost server.
+suspftc_integration_test(test_recording)
 # One server per vehicle id on a domain (several suspd processes per test).
 suspftc_integration_test(test_vehicle_claim)
 # Several vehicles in one suspd (--vehicles); domains 186-189 and 194.

@@ -107,8 +107,9 @@ int main(int argc, char** argv) {
   // valid-but-wild faults cannot legitimately blow the simulation up during the campaign.
   ChildProcess server(
       server_path,
-      {"--scenario", std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml", "--pace",
-       "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain), "--quiet"},
+      {"--scenario", std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml", "--until",
+       "inf", "--pace", "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain),
+       "--quiet"},
       "/tmp/suspftc_fuzz_server.log");
   dds::ClientOptions o;
   o.domain = domain;

@@ -59,10 +59,11 @@ TEST(ActuatorLive, InjectIsAcknowledgedAndActsAtTheAcknowledgedStepThenClearEnds
   const int domain = 220;
   const auto dir = temp_dir("inject");
   // The paper's active car with fault tolerance on, paused until the watcher subscribed.
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--set", "ftc.enabled=true",
-                       "--pace", "fast", "--paused", "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--set", "ftc.enabled=true",
+       "--pace", "fast", "--paused", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "watcher";

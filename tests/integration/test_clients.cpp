@@ -51,8 +51,8 @@ TEST(Susp, InjectIsAcknowledgedAndVisibleInTheStreamAtTheAcknowledgedTimeThenCle
   const int domain = 130;
   const auto dir = temp_dir("inject");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--domain",
-                       std::to_string(domain)},
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "realtime", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
@@ -153,8 +153,8 @@ TEST(Susp, RejectionsAndUsageErrorsTellTheUserWhatToFix) {
   const int domain = 131;
   const auto dir = temp_dir("reject");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--domain",
-                       std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
@@ -383,8 +383,8 @@ TEST(Susp, CommandsPrintSimTimesAsSampleInstants) {
   const int domain = 139;
   const auto dir = temp_dir("instants");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--paused",
-                       "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "fast", "--paused", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto [rc, text] = susp(on(domain, {"step", "4992"}), dir);
   ASSERT_EQ(rc, 0) << text;
@@ -517,8 +517,8 @@ TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
   const int domain = 135;
   const auto dir = temp_dir("dash");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--domain",
-                       std::to_string(domain)},
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "realtime", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   TmuxSession dash("suspdash", std::string(SUSP_PATH) + " dash --domain " + std::to_string(domain),
                    dir);
@@ -554,8 +554,9 @@ TEST(Susp, DashFleetListsEveryVehicleFocusesOneAndComesBackInTmux) {
   for (const char* v : {"car2", "car1", "truck-3"}) {
     servers.push_back(std::make_unique<ChildProcess>(
         SUSPD_PATH,
-        std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
-                                 "--vehicle", v, "--domain", std::to_string(domain)},
+        std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--until", "inf",
+                                 "--pace", "realtime", "--vehicle", v, "--domain",
+                                 std::to_string(domain)},
         (dir / (std::string(v) + ".log")).string()));
   }
   TmuxSession dash("suspdash_fleet",
@@ -608,9 +609,9 @@ TEST(Susp, RecordAllWritesOneFilePerVehicleEachWhole) {
   for (const char* v : {"car2", "car1"}) {
     servers.push_back(std::make_unique<ChildProcess>(
         SUSPD_PATH,
-        std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
-                                 "--publish-rate", "1000", "--paused", "--vehicle", v, "--domain",
-                                 std::to_string(domain)},
+        std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--until", "inf",
+                                 "--pace", "realtime", "--publish-rate", "1000", "--paused",
+                                 "--vehicle", v, "--domain", std::to_string(domain)},
         (dir / (std::string(v) + ".log")).string()));
   }
   std::vector<dds::ServiceClient> watchers;
@@ -658,10 +659,10 @@ TEST(Susp, DashShowsAHaltedVehicleItsStepTimeAndReasonUntilAReset) {
   const int domain = 137;
   const auto dir = temp_dir("dash_halt");
   // It halts by itself at sample kHaltStep (an unstable fixed-step solver, see helpers.hpp).
-  ChildProcess server(
-      SUSPD_PATH,
-      halting_vehicle({"--pace", "realtime", "--paused", "--domain", std::to_string(domain)}),
-      (dir / "server.log").string());
+  ChildProcess server(SUSPD_PATH,
+                      halting_vehicle({"--until", "inf", "--pace", "realtime", "--paused",
+                                       "--domain", std::to_string(domain)}),
+                      (dir / "server.log").string());
   TmuxSession dash("suspdash_halt",
                    std::string(SUSP_PATH) + " dash --domain " + std::to_string(domain), dir);
   ASSERT_TRUE(dash.started());
@@ -745,8 +746,8 @@ TEST(Susp, RealtimePriorityHoldsWhileRealtimeAndIsDroppedForFastPacing) {
   const int domain = 136;
   const auto dir = temp_dir("rtprio");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--realtime-priority", "20", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--realtime-priority", "20", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   // The paced loop and the state writer, and no other thread (Cyclone's keep the default).
   EXPECT_EQ(fifo_threads_become(server.pid(), 2), 2);

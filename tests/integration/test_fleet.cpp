@@ -47,11 +47,11 @@ dds::ServiceClient client_of(int domain, const std::string& vehicle, const std::
 TEST(Fleet, ThreeVehiclesInOneProcessAreCommandedEachOnItsOwn) {
   const int domain = 186;
   const auto dir = temp_dir("three");
-  ChildProcess server(
-      SUSPD_PATH,
-      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--publish-rate", "1000",
-       "--paused", "--vehicles", "car1,car2,car3", "--domain", std::to_string(domain)},
-      (dir / "server.log").string());
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "1000", "--paused", "--vehicles",
+                       "car1,car2,car3", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
   std::vector<dds::ServiceClient> c;
   for (const char* v : {"car1", "car2", "car3"}) {
     c.push_back(client_of(domain, v, std::string("t-") + v));
@@ -109,6 +109,7 @@ TEST(Fleet, ASolverFailureHaltsOnlyItsVehicle) {
   // car2 alone gets the settings under which the solver fails at sample kHaltStep
   // (helpers.hpp, halting_vehicle).
   std::vector<std::string> args{"--scenario",     kScenarios + "passive.yaml",
+                                "--until",        "inf",
                                 "--pace",         "realtime",
                                 "--publish-rate", "1000",
                                 "--vehicles",     "car1,car2,car3",
@@ -144,11 +145,12 @@ TEST(Fleet, ASolverFailureHaltsOnlyItsVehicle) {
 TEST(Fleet, ASilentControllerOnOneVehicleDoesNotHoldUpTheOthers) {
   const int domain = 194;
   const auto dir = temp_dir("silent");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--paused", "--controller-timeout", "0.5",
-                       "--vehicles", "car1,car2", "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace", "lockstep", "--set",
+       "controller.mode=external", "--paused", "--controller-timeout", "0.5", "--vehicles",
+       "car1,car2", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.vehicle_id = "car1";
@@ -185,14 +187,14 @@ TEST(Fleet, AnIdServedByAnotherProcessRefusesTheWholeStartNamingIt) {
   const auto dir = temp_dir("taken");
   ChildProcess first(
       SUSPD_PATH,
-      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--publish-rate", "100",
-       "--vehicle", "car2", "--domain", std::to_string(domain)},
+      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace", "realtime",
+       "--publish-rate", "100", "--vehicle", "car2", "--domain", std::to_string(domain)},
       (dir / "first.log").string());
   auto w = client_of(domain, "car2", "watcher");
   ASSERT_TRUE(w.wait_for_status(10s));
   ChildProcess fleet(SUSPD_PATH,
-                     {"--scenario", kScenarios + "passive.yaml", "--vehicles", "car1,car2",
-                      "--domain", std::to_string(domain)},
+                     {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--vehicles",
+                      "car1,car2", "--domain", std::to_string(domain)},
                      (dir / "fleet.log").string());
   EXPECT_EQ(fleet.wait(10s), kExitVehicleTaken);
   const std::string log = slurp(dir / "fleet.log");

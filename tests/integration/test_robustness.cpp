@@ -53,15 +53,16 @@ TEST(Robustness, ASolverFailureHaltsTheVehicleWithAnEventAndTheDaemonStaysUp) {
   const int domain = 140;
   const auto dir = temp_dir("solver");
   // It halts by itself at sample kHaltStep (an unstable fixed-step solver, see helpers.hpp).
-  ChildProcess server(
-      SUSPD_PATH,
-      halting_vehicle({"--pace", "fast", "--paused", "--domain", std::to_string(domain)}),
-      (dir / "server.log").string());
+  ChildProcess server(SUSPD_PATH,
+                      halting_vehicle({"--until", "inf", "--pace", "fast", "--paused", "--domain",
+                                       std::to_string(domain)}),
+                      (dir / "server.log").string());
   // Another vehicle's server on the same domain, with its own recorder: it must not notice.
-  ChildProcess other(SUSPD_PATH,
-                     {"--scenario", kScenarios + "active.yaml", "--vehicle", "car2", "--pace",
-                      "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain)},
-                     (dir / "other.log").string());
+  ChildProcess other(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--vehicle", "car2", "--pace",
+       "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain)},
+      (dir / "other.log").string());
   const auto other_csv = dir / "car2.csv";
   ChildProcess other_recorder(SUSP_PATH,
                               {"--domain", std::to_string(domain), "--vehicle", "car2", "record",
@@ -119,10 +120,11 @@ TEST(Robustness, AnUnexpectedErrorHaltsTheVehicleWithAnEventNotTheDaemon) {
   // says why on the event topic and in the status, and the daemon goes on serving.
   const int domain = 157;
   const auto dir = temp_dir("unexpected");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "fast", "--paused",
-                       "--record", "/dev/full", "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace", "fast", "--paused",
+       "--record", "/dev/full", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "watcher";
@@ -161,8 +163,9 @@ TEST(Robustness, ARecorderAndADashSurviveAServerRestart) {
   auto start_server = [&](const char* log) {
     return std::make_unique<ChildProcess>(
         SUSPD_PATH,
-        std::vector<std::string>{"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                                 "--publish-rate", "1000", "--domain", std::to_string(domain)},
+        std::vector<std::string>{"--scenario", kScenarios + "passive.yaml", "--until", "inf",
+                                 "--pace", "realtime", "--publish-rate", "1000", "--domain",
+                                 std::to_string(domain)},
         (dir / log).string());
   };
   auto first = start_server("server1.log");
@@ -226,7 +229,7 @@ struct PausedServerUnderRecorder {
       : dir(temp_dir(name)),
         csv(dir / "rec.csv"),
         server(SUSPD_PATH,
-               {"--scenario", kScenarios + "passive.yaml", "--paused", "--domain",
+               {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--paused", "--domain",
                 std::to_string(domain)},
                (dir / "server.log").string()),
         recorder(SUSP_PATH,
@@ -234,16 +237,23 @@ struct PausedServerUnderRecorder {
                   csv.string(), "--for", "10"},
                  (dir / "record.log").string()) {}
 
-  // The recorder ends cleanly, within `limit` of `since`, its file closed with no gap.
+  // The recorder ends within `limit` of `since`, its file closed: with no gap for a server
+  // that said goodbye (exit 0), with the loss for one that died (exit 6, no "gaps: none").
   void expect_recorder_ends(std::chrono::steady_clock::time_point since,
-                            std::chrono::steady_clock::duration limit) {
+                            std::chrono::steady_clock::duration limit, bool lost = false) {
     const auto rc = recorder.wait(15s);
     ASSERT_TRUE(rc) << "the recorder still waits for a server that is gone";
-    EXPECT_EQ(*rc, 0) << slurp(dir / "record.log");
+    EXPECT_EQ(*rc, lost ? 6 : 0) << slurp(dir / "record.log");
     EXPECT_LT(std::chrono::steady_clock::now() - since, limit);
     const auto lines = lines_of(csv);
     ASSERT_FALSE(lines.empty());
-    EXPECT_EQ(lines.back(), "# gaps: none");
+    if (lost) {
+      EXPECT_EQ(lines.back().rfind("# server lost at step 0 (t = 0.0000 s): ", 0), 0u)
+          << lines.back();
+      EXPECT_EQ(count_of(slurp(csv), "gaps: none"), 0u);
+    } else {
+      EXPECT_EQ(lines.back(), "# gaps: none");
+    }
   }
 
   std::filesystem::path dir, csv;
@@ -267,8 +277,8 @@ TEST(Robustness, SighupIsIgnoredAndTheDaemonRunsOnToItsCleanStop) {
   const int domain = 184;
   const auto dir = temp_dir("sighup");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "100", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
@@ -319,8 +329,8 @@ TEST(Robustness, AKilledPausedServerIsSeenGoneWithinItsStatusLease) {
               static_cast<long long>(dds::kServerLease.count()));
   EXPECT_FALSE(watcher.poll_status());
   EXPECT_LT(seen_gone, dds::kServerLease + 1s);
-  // The lease, then its own --timeout 2 for a server to come back.
-  run.expect_recorder_ends(killed, dds::kServerLease + 2s + 2s);
+  // The lease, then its own --timeout 2 for a server to come back; then the loss is marked.
+  run.expect_recorder_ends(killed, dds::kServerLease + 2s + 2s, true);
 }
 
 TEST(Robustness, ARecorderOfAVehicleThatHaltsEndsWithTheHaltAfterEverySampleBeforeIt) {
@@ -331,7 +341,7 @@ TEST(Robustness, ARecorderOfAVehicleThatHaltsEndsWithTheHaltAfterEverySampleBefo
   const auto dir = temp_dir("halt_record");
   const auto csv = dir / "rec.csv", server_csv = dir / "server.csv";
   ChildProcess server(SUSPD_PATH,
-                      halting_vehicle({"--pace", "fast", "--paused", "--record",
+                      halting_vehicle({"--until", "inf", "--pace", "fast", "--paused", "--record",
                                        server_csv.string(), "--domain", std::to_string(domain)}),
                       (dir / "server.log").string());
   ChildProcess recorder(
@@ -383,8 +393,8 @@ TEST(Robustness, ARecorderOfAPausedVehicleWaitsSayingSoOnceAndEndsNormallyAfterT
   const auto dir = temp_dir("pause_record");
   const auto csv = dir / "rec.csv";
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   ChildProcess recorder(SUSP_PATH,
                         {"--domain", std::to_string(domain), "--timeout", "1", "record", "--out",

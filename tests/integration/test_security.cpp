@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -90,6 +91,9 @@ std::pair<int, std::string> susp(const std::vector<std::string>& args, const fs:
 
 std::vector<std::string> server_args(std::vector<std::string> extra) {
   std::vector<std::string> a{"--scenario", kScenarios + "active.yaml"};
+  // A served scenario ends at its duration_s: these servers run until the test stops them.
+  if (std::find(extra.begin(), extra.end(), "--until") == extra.end())
+    a.insert(a.end(), {"--until", "inf"});
   a.insert(a.end(), extra.begin(), extra.end());
   return with("suspd", a);
 }
@@ -550,8 +554,8 @@ TEST(Security, WithOneCaForBothTheCveReproducesAndTheServersRoleCheckStillRefuse
   Attacker attacker([&] { return dds::Participant(kDomain, props); }, dir / "attacker.txt", 8s);
   ChildProcess server(SUSPD_PATH,
                       with("suspd",
-                           {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
-                            "--publish-rate", "1000"},
+                           {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                            "realtime", "--publish-rate", "1000"},
                            a),
                       (dir / "server.log").string());
   auto op = client_as("operator", "op", true, true, a);

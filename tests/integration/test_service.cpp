@@ -199,8 +199,8 @@ TEST(Service, PauseStepRunUntilResumeAndReset) {
   const int domain = 113;
   const auto dir = temp_dir("world");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--paused",
-                       "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--paused", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto client = make_client(domain);
   const auto first = client.wait_for_status(10s);
@@ -252,8 +252,8 @@ TEST(Service, SigtermMidRunExitsCleanlyWithACompleteRecord) {
   const auto dir = temp_dir("sigterm");
   const auto csv = dir / "run.csv";
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--record",
-                       csv.string(), "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--record", csv.string(), "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto client = make_client(domain);
   ASSERT_TRUE(client.wait_for_status(10s));
@@ -473,11 +473,12 @@ TEST(Lockstep, AControllerAnsweringOnTheReceiveThreadDrivesEveryStepInOrder) {
 TEST(Lockstep, CommandsReachAVehicleDrivenFromTheReceiveThread) {
   const int domain = 232;
   const auto dir = temp_dir("receive_thread_commands");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--paused", "--controller-timeout", "5",
-                       "--record", (dir / "run.csv").string(), "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace", "lockstep", "--set",
+       "controller.mode=external", "--paused", "--controller-timeout", "5", "--record",
+       (dir / "run.csv").string(), "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   // What the controller's callbacks touch outlives the client (an assertion may return early).
   std::mutex m;
   std::vector<std::uint64_t> steps;
@@ -543,11 +544,12 @@ TEST(Lockstep, AStopWhileASampleAwaitsItsAnswerFinishesAndRecordsIt) {
   std::condition_variable seen_cv;
   std::vector<std::uint64_t> seen;
   std::uint64_t answered = 0;
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--paused", "--controller-timeout", "5",
-                       "--record", (dir / "run.csv").string(), "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace", "lockstep", "--set",
+       "controller.mode=external", "--paused", "--controller-timeout", "5", "--record",
+       (dir / "run.csv").string(), "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   auto ctl = make_client(domain, "watcher");
   ASSERT_TRUE(controller_matched(ctl, 10s));
   // Answers the first 300 states, then only watches.
@@ -591,8 +593,9 @@ TEST(Service, OnADomainOfFourServersEveryFreshClientsCommandReachesItsOwnVehicle
   for (const auto& v : vehicles) {
     servers.push_back(std::make_unique<ChildProcess>(
         SUSPD_PATH,
-        std::vector<std::string>{"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                                 "--paused", "--vehicle", v, "--domain", std::to_string(domain)},
+        std::vector<std::string>{"--scenario", kScenarios + "passive.yaml", "--until", "inf",
+                                 "--pace", "realtime", "--paused", "--vehicle", v, "--domain",
+                                 std::to_string(domain)},
         (dir / (v + ".log")).string()));
   }
   for (const auto& v : vehicles) {

@@ -44,6 +44,7 @@ std::unique_ptr<ChildProcess> start_server(int domain, const std::string& vehicl
                                            const std::filesystem::path& log,
                                            std::vector<std::string> extra = {}) {
   std::vector<std::string> args{"--scenario",     kScenarios + "passive.yaml",
+                                "--until",        "inf",
                                 "--pace",         "realtime",
                                 "--publish-rate", "100",
                                 "--vehicle",      vehicle,
@@ -151,9 +152,9 @@ TEST(Claim, AServerThatPublishesNothingWhileItWaitsIsStillAliveAndKeepsTheVehicl
   // to its first sample and publishes nothing meanwhile; only its liveliness says it lives.
   auto first = std::make_unique<ChildProcess>(
       SUSPD_PATH,
-      std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--pace", "lockstep",
-                               "--set", "controller.mode=external", "--controller-timeout", "30",
-                               "--domain", std::to_string(domain)},
+      std::vector<std::string>{"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                               "lockstep", "--set", "controller.mode=external",
+                               "--controller-timeout", "30", "--domain", std::to_string(domain)},
       (dir / "first.log").string());
   auto w = watcher(domain, "car1");
   ASSERT_TRUE(status_until(

@@ -128,12 +128,13 @@ TEST(Watchdog, RealtimeAStoppedControllerLosesTheVehicleAfterExactlyItsPeriodsTh
   const int periods = 100;
   const std::uint64_t stride = 10;  // 10 kHz simulation, 1 kHz publishing
   const auto dir = temp_dir("realtime");
-  ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime",
-                       "--publish-rate", "1000", "--set", "controller.mode=external", "--set",
-                       "controller.watchdog_periods=" + std::to_string(periods), "--paused",
-                       "--controller-timeout", "30", "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace", "realtime",
+       "--publish-rate", "1000", "--set", "controller.mode=external", "--set",
+       "controller.watchdog_periods=" + std::to_string(periods), "--paused", "--controller-timeout",
+       "30", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
   FakeController fake(domain);
   ASSERT_TRUE(fake.ready()) << slurp(dir / "server.log");
   ASSERT_TRUE(state_readers_at_least(fake.client, 1, 10s));
@@ -205,9 +206,9 @@ TEST(Watchdog, LockstepAKilledControllerIsCaughtByItsLivelinessAtTheNextExchange
   const auto dir = temp_dir("lockstep_kill");
   // A 30 s outer bound: only the lost liveliness can end the wait within this test.
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--paused", "--controller-timeout", "30",
-                       "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "lockstep", "--set", "controller.mode=external", "--paused",
+                       "--controller-timeout", "30", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto watcher = make_client(domain, "watcher", false);
   ASSERT_TRUE(watcher.wait_for_status(10s));
@@ -262,9 +263,9 @@ TEST(Watchdog, LockstepAHungControllerLosesTheVehicleAtTheTimeoutAndIsRefusedLat
   const int domain = 212;
   const auto dir = temp_dir("lockstep_hang");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--set",
-                       "controller.mode=external", "--paused", "--controller-timeout", "0.3",
-                       "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "lockstep", "--set", "controller.mode=external", "--paused",
+                       "--controller-timeout", "0.3", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   FakeController fake(domain);
   ASSERT_TRUE(fake.ready()) << slurp(dir / "server.log");
@@ -296,8 +297,8 @@ TEST(Watchdog, AControllerWriterWithoutTheRequestedLivelinessAndDeadlineIsToldWh
   const int domain = 213;
   const auto dir = temp_dir("qos");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "active.yaml", "--pace", "lockstep", "--paused",
-                       "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "lockstep", "--paused", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   auto watcher = make_client(domain, "watcher", false);
   ASSERT_TRUE(watcher.wait_for_status(10s));

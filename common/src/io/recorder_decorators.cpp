@@ -109,6 +109,8 @@ void SplittingRecorder::open_part() {
   parts_.push_back({p});
   since_check_ = 0;
   check_every_ = 1;
+  checked_rows_ = 0;
+  checked_size_ = 0;
 }
 
 void SplittingRecorder::close_part() {
@@ -200,13 +202,22 @@ void SplittingRecorder::check_size(const Sample& s) {
     roll_ = true;
     return;
   }
-  // The next look when half of what is left may be filled, at this part's bytes per row: the
-  // limit is passed by less than a row, with a few dozen looks (flushes) per part.
+  // The next look when half of what is left may be filled, at the bytes per row since the
+  // last look (the first rows and the header say little: a run's first row is mostly
+  // zeros), and after at most as many rows again as the part has: the limit is passed by
+  // less than a row while the rows' length does not double, with a few dozen looks (flushes)
+  // per part.
   std::uint64_t left = std::numeric_limits<std::uint64_t>::max();
   if (o_.part_bytes) left = *o_.part_bytes - size;
   if (o_.max_bytes) left = std::min(left, *o_.max_bytes - total);
-  const std::uint64_t per_row = std::max<std::uint64_t>(1, size / parts_.back().rows);
-  check_every_ = std::max<std::uint64_t>(1, left / per_row / 2);
+  const std::uint64_t part_rows = parts_.back().rows;
+  const std::uint64_t per_row =
+      std::max<std::uint64_t>(1, part_rows > checked_rows_ && size > checked_size_
+                                     ? (size - checked_size_) / (part_rows - checked_rows_)
+                                     : size / part_rows);
+  checked_rows_ = part_rows;
+  checked_size_ = size;
+  check_every_ = std::clamp<std::uint64_t>(left / per_row / 2, 1, part_rows);
 }
 
 void SplittingRecorder::comment(std::string_view text) {

@@ -101,6 +101,7 @@ class SplittingRecorder final : public Recorder {
   std::uint64_t rows_ = 0;
   std::uint64_t closed_bytes_ = 0;  // of the parts closed
   std::uint64_t since_check_ = 0, check_every_ = 1;
+  std::uint64_t checked_rows_ = 0, checked_size_ = 0;  // the part at the last look
   bool roll_ = false;  // the part is complete: the next row opens the next one
   bool full_ = false;
   bool closed_ = false;
