@@ -278,6 +278,9 @@ int run_record_all(const CommonOptions& o, const std::string& dir,
     recorders.emplace_back([&codes, i, one, path, format, choice] {
       try {
         codes[i] = run_record(one, path, format, choice);
+      } catch (const std::invalid_argument& e) {  // a --rate out of reach: a usage error
+        std::cerr << fmt::format("susp record: vehicle '{}': {}\n", one.vehicle, e.what());
+        codes[i] = kUsage;
       } catch (const std::exception& e) {
         std::cerr << fmt::format("susp record: vehicle '{}': {}\n", one.vehicle, e.what());
         codes[i] = kRejected;

@@ -366,9 +366,10 @@ TEST(Susp, RecordToMatHoldsTheServersCsvValueByValue) {
   ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
   ASSERT_EQ(recorder.wait(20s), 0) << slurp(dir / "record.log");
   const std::string log = slurp(dir / "record.log");
-  EXPECT_NE(log.find(R"({"vehicle": "car1", "out": ")" + rec.string() +
-                     R"(", "format": "mat", "rows": 6001, "gaps": 0, "halted": false})"),
-            std::string::npos)
+  EXPECT_NE(
+      log.find(R"({"vehicle": "car1", "out": ")" + rec.string() +
+               R"(", "format": "mat", "rows": 6001, "gaps": 0, "halted": false, "lost": false})"),
+      std::string::npos)
       << log;
   ChildProcess compare(
       "/usr/bin/python3",

@@ -366,6 +366,12 @@ TEST_F(SuspdCli, ExitCodesTellBadInputFromARuntimeFailureAndFromTheIntegrator) {
 // ends as 124.
 TEST_F(SuspdCli, AServedScenarioEndsAtItsDurationByItself) {
   const std::string scenario = write("short.yaml", "name: short\nduration_s: 0.2\n");
+  // Paced in real time too: 0.2 s of wall time.
+  const RunResult paced = run({"--scenario", scenario, "--pace", "realtime"}, {"timeout", "60"});
+  EXPECT_EQ(paced.exit_code, 0) << paced.err;
+  EXPECT_TRUE(
+      Contains(paced.err, "pace realtime x1, running until t = 0.2 s (the scenario's duration_s)"));
+  EXPECT_TRUE(Contains(paced.err, "done: t = 0.2000 s"));
   const fs::path csv = dir_ / "run.csv";
   const RunResult r =
       run({"--scenario", scenario, "--pace", "fast", "--record", csv.string()}, {"timeout", "60"});
