@@ -89,9 +89,13 @@ struct Options {
   std::string vehicles;                   // --vehicles N | ID,ID,...: several in one process
   std::vector<std::string> vehicle_sets;  // --vehicle-set ID:key=value
   std::optional<double> publish_rate_hz;
-  std::optional<double> until_s;
+  std::optional<std::string> until;  // --until SECONDS | inf, as given
+  std::optional<double> until_s;     // ... read: infinity for inf
   std::string record;
   std::optional<std::string> record_format;  // --format; default: by the --record extension
+  std::optional<double> record_rate_hz;      // --record-rate
+  std::optional<std::string> record_max_size, record_split_size;  // "10M", "2G", ...
+  std::optional<double> record_split_duration_s;
   std::vector<std::string> sets;
   bool quiet = false;
   bool paused = false;
@@ -222,13 +226,24 @@ suspftc::NodeOptions node_options(const Options& opt, const std::string& vehicle
   no.pace = *pace_from_string(opt.pace);
   no.rtf = opt.rtf;
   no.publish_rate_hz = opt.publish_rate_hz;
-  no.until_s = opt.until_s;
   if (opt.record_format && opt.record.empty()) {
     throw std::invalid_argument(
         fmt::format("--format {}: expected with --record FILE, the file it is the format of",
                     *opt.record_format));
   }
   if (!opt.record.empty()) no.record_format = record_format_for(opt.record, opt.record_format);
+  if (opt.record.empty() && (opt.record_rate_hz || opt.record_max_size || opt.record_split_size ||
+                             opt.record_split_duration_s)) {
+    throw std::invalid_argument(
+        "--record-rate, --record-max-size, --record-split-size and --record-split-duration: "
+        "expected with --record FILE, the recording they shape");
+  }
+  no.record_rate_hz = opt.record_rate_hz;
+  if (opt.record_max_size)
+    no.record_split.max_bytes = parse_byte_size(*opt.record_max_size, "--record-max-size");
+  if (opt.record_split_size)
+    no.record_split.part_bytes = parse_byte_size(*opt.record_split_size, "--record-split-size");
+  no.record_split.part_duration_s = opt.record_split_duration_s;
   no.scenario_file = opt.scenario;
   no.overrides = opt.sets;
   no.start_paused = opt.paused;
@@ -237,6 +252,26 @@ suspftc::NodeOptions node_options(const Options& opt, const std::string& vehicle
   no.security = {opt.security.dir, opt.security.identity, opt.security.governance};
   no.claim_window = std::chrono::milliseconds(std::lround(opt.claim_wait_s * 1e3));
   return no;
+}
+
+// Where a served run ends (docs/recording.md, "Run length"): --until, else the scenario's
+// duration_s; without end only when asked (--until inf) or when the scenario has no duration
+// (the built-in endless road). `text` is the start line's words for it.
+struct RunEnd {
+  std::optional<double> until_s;  // the sim time of the last sample; none: without end
+  std::string text;
+};
+RunEnd run_end(const Options& opt, const suspftc::Scenario& scenario) {
+  if (opt.until_s && std::isinf(*opt.until_s))
+    return {std::nullopt, "running without end (--until inf)"};
+  if (opt.until_s)
+    return {opt.until_s, fmt::format("running until t = {} s (--until)", *opt.until_s)};
+  if (scenario.duration_given) {
+    return {scenario.duration_s,
+            fmt::format("running until t = {} s (the scenario's duration_s)", scenario.duration_s)};
+  }
+  return {std::nullopt,
+          "running without end (the scenario has no duration_s; --until T sets an end)"};
 }
 
 // --vehicles: N (ids car1..carN) or a comma-separated list of ids.
@@ -342,6 +377,7 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   std::vector<NodeOptions> node_opts;  // before the domain: bad input joins nothing
   for (std::size_t i = 0; i < n; ++i) {
     NodeOptions no = node_options(opt, ids[i]);
+    no.until_s = run_end(opt, scenarios[i]).until_s;
     if (!opt.record.empty()) no.record_path = fleet_record_path(opt.record, ids[i]);
     no.overrides = sets_of[i];
     no.state_writer_depth = state_writer_depth;
@@ -367,11 +403,17 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   std::string shown;
   for (std::size_t i = 0; i < n && i < 8; ++i) shown += (i ? ", " : "") + ids[i];
   if (n > 8) shown += ", ...";
+  std::string end_text = run_end(opt, scenarios[0]).text;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (node_opts[i].until_s != node_opts[0].until_s) {
+      end_text = "each vehicle running until its own scenario's duration_s";
+      break;
+    }
+  }
   spdlog::info(
       "{} vehicles ({}) on domain {} in one process: scenario '{}', Ts = {} s, pace {}{}, {}", n,
       shown, opt.domain, scenarios[0].name, scenarios[0].sample_period_s, opt.pace,
-      opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "",
-      opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
+      opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "", end_text);
 
   // A thread per vehicle: each paces itself (it sleeps between its samples), pauses and halts
   // on its own; a solver failure or an error halts only its vehicle (VehicleNode's error edge).
@@ -443,6 +485,8 @@ int run(const Options& opt) {
   }
 
   NodeOptions no = node_options(opt, opt.vehicle);
+  const RunEnd end = run_end(opt, scenario);
+  no.until_s = end.until_s;
   no.record_path = opt.record;
   VehicleNode node(scenario, no);
   if (opt.realtime_priority > 0 && no.pace != Pace::kRealtime) {
@@ -451,8 +495,7 @@ int run(const Options& opt) {
   }
   spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
                opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
-               no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "",
-               opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
+               no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "", end.text);
 
   const NodeSummary sum = node.run(g_stop);
   const std::string t_end = sample_instant(sum.steps, scenario.sample_period_s);
@@ -559,13 +602,26 @@ int main(int argc, char** argv) {
       ->take_all();
   app.add_option("--publish-rate", opt.publish_rate_hz,
                  "state samples per second (default: every sample)");
-  app.add_option("--until", opt.until_s,
-                 "stop after the sample at this sim time [s] (default: run until a signal)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--until", opt.until,
+                 "stop after the sample at this sim time [s], or 'inf': run without end, until "
+                 "a signal (default: the scenario's duration_s; without end for a scenario "
+                 "without one)");
   app.add_option("--record", opt.record,
                  "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name");
   app.add_option("--format", opt.record_format,
                  "the --record file's format: csv | mat (default: mat for a .mat name, else csv)");
+  app.add_option("--record-rate", opt.record_rate_hz,
+                 "record one sample in k: this rate [Hz], the sample rate divided by a whole "
+                 "number (within 1%); default: the scenario's record_every");
+  app.add_option("--record-max-size", opt.record_max_size,
+                 "stop recording (the run goes on) once the record reaches this size, e.g. 10M, "
+                 "2G; the file ends with a '# max-size reached' line");
+  app.add_option("--record-split-size", opt.record_split_size,
+                 "record in parts of this size (FILE_0000.csv, ...) listed in FILE_index.csv");
+  app.add_option("--record-split-duration", opt.record_split_duration_s,
+                 "record in parts of this many sim seconds (FILE_0000.csv, ...), listed in "
+                 "FILE_index.csv")
+      ->check(CLI::PositiveNumber);
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
   app.add_option("--controller-timeout", opt.controller_timeout_s,
@@ -603,6 +659,21 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plot", opt.no_plot, "campaign: do not make criticality.png");
   if (const auto code = suspftc::parse_command_line(app, argc, argv, kExitBadInput)) return *code;
   opt.vehicle_given = app.count("--vehicle") > 0;
+  if (opt.until) {
+    // A number of seconds >= 0 or inf; strtod alone would take "nan", "1e999" and "5 s".
+    const std::string& u = *opt.until;
+    char* end = nullptr;
+    const double v =
+        u == "inf" ? std::numeric_limits<double>::infinity() : std::strtod(u.c_str(), &end);
+    if (u != "inf" && (u.empty() || end != u.c_str() + u.size() || !std::isfinite(v) || v < 0)) {
+      std::fprintf(stderr,
+                   "suspd: --until %s: expected a sim time in seconds >= 0 (e.g. --until 5), "
+                   "or inf to run without end until a signal\n",
+                   u.c_str());
+      return kExitBadInput;
+    }
+    opt.until_s = v;
+  }
   if ((!opt.campaign.empty() || !opt.merge.empty()) && opt.out.empty()) {
     std::fprintf(stderr, "suspd: --campaign and --merge need --out DIR\n");
     return kExitBadInput;
@@ -612,7 +683,8 @@ int main(int argc, char** argv) {
   if (!opt.campaign.empty() || !opt.merge.empty()) {
     for (const char* name :
          {"--scenario", "--set", "--pace", "--rtf", "--vehicle", "--vehicles", "--vehicle-set",
-          "--publish-rate", "--until", "--record", "--format", "--controller-timeout",
+          "--publish-rate", "--until", "--record", "--format", "--record-rate", "--record-max-size",
+          "--record-split-size", "--record-split-duration", "--controller-timeout",
           "--realtime-priority", "--claim-wait", "--paused"}) {
       if (app.count(name) == 0) continue;
       std::fprintf(stderr,
