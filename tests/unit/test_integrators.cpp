@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "paper_claims.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/sim/simulation.hpp"
 #include "suspftc/solvers/explicit_rk.hpp"
@@ -89,6 +90,57 @@ TEST(CvodeVsRk4, ActivePaperScenarioHeaveAccelerationAgrees) {
   const double d = relative_rms_difference(cvode, rk4);
   RecordProperty("relative_rms_difference", std::to_string(d));
   EXPECT_LT(d, 1e-3);
+}
+
+// The paper's claims at the shipped settings (K1 = 7) under each of the three integrators a
+// scenario can choose: the claims are the car's and the controller's, not one integrator's.
+// At K1 = 7 the saturated switching loop makes the trajectories part by ~3 % RMS (above), so
+// the integrators are compared on the claim metrics, each held to the claim tests' bounds,
+// and each metric within 10 % of the default's (measured: within 2 %).
+TEST(PaperClaims, HoldUnderBs32Dopri5AndCvodeAtTheShippedGains) {
+  namespace pc = paper_claims;
+  ASSERT_EQ(pc::paper("active.yaml").smc.k1, Vector3(7, 7, 7));
+  std::vector<pc::Metrics> all;
+  for (const IntegratorKind kind :
+       {IntegratorKind::kBs32, IntegratorKind::kDopri5, IntegratorKind::kCvode}) {
+    const pc::Metrics m = pc::measure(kind);
+    const std::string name = kind == IntegratorKind::kBs32     ? "bs32"
+                             : kind == IntegratorKind::kDopri5 ? "dopri5"
+                                                               : "cvode";
+    ASSERT_TRUE(m.ok) << name;
+    std::printf(
+        "%-6s fig4 rms %.4f %.4f %.4f peak %.4f %.4f %.4f | fig5 %.3f %% | fig6 %.3f | fig7 "
+        "peak %.3f rms %.3f | fig8 %.3e m %.3e m/s | fig9 %.5f\n",
+        name.c_str(), m.fig4_rms_ratio[0], m.fig4_rms_ratio[1], m.fig4_rms_ratio[2],
+        m.fig4_peak_ratio[0], m.fig4_peak_ratio[1], m.fig4_peak_ratio[2], m.fig5_tracking_pct,
+        m.fig6_ratio, m.fig7_peak_ratio, m.fig7_rms_ratio, m.fig8_z_error_m, m.fig8_zd_error_m_s,
+        m.fig9_ratio);
+    for (int ax = 0; ax < 3; ++ax) {
+      EXPECT_LT(m.fig4_rms_ratio[ax], pc::kFig4RmsRatioMax[ax]) << name << " axis " << ax;
+      EXPECT_LT(m.fig4_peak_ratio[ax], pc::kFig4PeakRatioMax[ax]) << name << " axis " << ax;
+    }
+    EXPECT_LT(m.fig5_tracking_pct, pc::kFig5TrackingPctMax) << name;
+    EXPECT_GE(m.fig6_ratio, pc::kFig6RatioMin) << name;
+    EXPECT_GT(m.fig7_peak_ratio, pc::kFig7PeakRatioMin) << name;
+    EXPECT_GE(m.fig7_rms_ratio, pc::kFig7RmsRatioMin) << name;
+    EXPECT_GT(m.fig7_vs_fault_free, pc::kFig7VsFaultFreeMin) << name;
+    EXPECT_LT(m.fig8_z_error_m, pc::kFig8ZErrorMax_m) << name;
+    EXPECT_LT(m.fig8_zd_error_m_s, pc::kFig8ZdErrorMax_m_s) << name;
+    EXPECT_NEAR(m.fig9_ratio, 1.0, pc::kFig9RatioTolerance) << name;
+    all.push_back(m);
+  }
+  auto near = [](double v, double ref) { return std::abs(v - ref) <= 0.1 * std::abs(ref); };
+  for (std::size_t k = 1; k < all.size(); ++k) {
+    const pc::Metrics &m = all[k], &r = all[0];
+    for (int ax = 0; ax < 3; ++ax) {
+      EXPECT_PRED2(near, m.fig4_rms_ratio[ax], r.fig4_rms_ratio[ax]) << k << " axis " << ax;
+      EXPECT_PRED2(near, m.fig4_peak_ratio[ax], r.fig4_peak_ratio[ax]) << k << " axis " << ax;
+    }
+    EXPECT_PRED2(near, m.fig6_ratio, r.fig6_ratio) << k;
+    EXPECT_PRED2(near, m.fig7_peak_ratio, r.fig7_peak_ratio) << k;
+    EXPECT_PRED2(near, m.fig7_rms_ratio, r.fig7_rms_ratio) << k;
+    EXPECT_PRED2(near, m.fig9_ratio, r.fig9_ratio) << k;
+  }
 }
 
 TEST(CvodeVsRk4, DetectsADifferentModel) {

@@ -50,7 +50,12 @@ long allocations_during_steps(Scenario s, int steps) {
   g_counting = true;
   for (int k = 0; k < steps; ++k) {
     sim.begin_step();
-    if (!sim.finish_step().ok) break;
+    if (!sim.finish_step().ok) {
+      // A failed step would end the count early and let a loop that allocates pass.
+      g_counting = false;
+      ADD_FAILURE() << "step " << k << " failed: the allocation count would cover only part";
+      return -1;
+    }
   }
   g_counting = false;
   return g_allocations.load();

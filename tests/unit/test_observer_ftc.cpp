@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "paper_claims.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/sim/simulation.hpp"
 
@@ -126,22 +127,42 @@ Recording* PaperFaults::passive_ = nullptr;
 Recording* PaperFaults::active_ = nullptr;
 
 TEST_F(PaperFaults, Fig6HeaveSensorBreakdownAtLeastDoublesHeaveAcceleration) {
+  // Measured 3.38x fault-free (paper_claims.hpp); the reference's K1 = 4 gives 0.53x, the
+  // fault improving heave, which this bound fails.
   const Recording f = run(paper("heave-fault.yaml"));
   const double ratio = rms(f.zdd, f.t, 0.5, 4.0) / rms(active_->zdd, active_->t, 0.5, 4.0);
   RecordProperty("heave_rms_ratio_fault_over_fault_free", std::to_string(ratio));
-  EXPECT_GE(ratio, 2.0);
+  EXPECT_GE(ratio, paper_claims::kFig6RatioMin);
   // Before the fault the two runs are the same car.
   EXPECT_DOUBLE_EQ(f.zdd[4999], active_->zdd[4999]);
 }
 
-TEST_F(PaperFaults, Fig7ForceSensorBreakdownMakesRollAtLeast0p8OfPassive) {
+double peak(const std::vector<double>& v, const std::vector<double>& t, double t0, double t1) {
+  double p = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (t[i] >= t0 && t[i] <= t1) p = std::max(p, std::abs(v[i]));
+  }
+  return p;
+}
+
+TEST_F(PaperFaults, Fig7ForceSensorBreakdownMakesRollWorseThanPassive) {
+  // The paper: the effect of the fr load-cell breakdown on roll "is even worse than the
+  // passive suspension". Its Fig. 7 is a time history, so the metric is the trace's amplitude
+  // after the fault: peak |phidd| over 0.5-4 s, measured 1.216x passive, asserted > 1 as
+  // the paper words it. On RMS the claim is NOT reproduced (0.836x passive): that ratio is
+  // held at >= 0.8 only so that a regression shows, and the report says "not reproduced".
+  namespace pc = paper_claims;
   const Recording f = run(paper("force-fault.yaml"));
+  const double peak_ratio =
+      peak(f.phdd, f.t, 0.5, 4.0) / peak(passive_->phdd, passive_->t, 0.5, 4.0);
   const double ratio = rms(f.phdd, f.t, 0.5, 4.0) / rms(passive_->phdd, passive_->t, 0.5, 4.0);
   const double vs_fault_free =
       rms(f.phdd, f.t, 0.5, 4.0) / rms(active_->phdd, active_->t, 0.5, 4.0);
+  RecordProperty("roll_peak_ratio_fault_over_passive", std::to_string(peak_ratio));
   RecordProperty("roll_rms_ratio_fault_over_passive", std::to_string(ratio));
-  EXPECT_GE(ratio, 0.8);
-  EXPECT_GT(vs_fault_free, 5.0);  // "hardly damaged": far from the fault-free roll
+  EXPECT_GT(peak_ratio, pc::kFig7PeakRatioMin);
+  EXPECT_GE(ratio, pc::kFig7RmsRatioMin);
+  EXPECT_GT(vs_fault_free, pc::kFig7VsFaultFreeMin);  // "hardly damaged": measured 10.3x
 }
 
 TEST(PaperObserver, Fig8EstimateConvergesFromANonZeroInitialError) {
@@ -159,15 +180,17 @@ TEST(PaperObserver, Fig8EstimateConvergesFromANonZeroInitialError) {
   }
   RecordProperty("max_z_error_after_0p5_m", std::to_string(ez));
   RecordProperty("max_zd_error_after_0p5_m_s", std::to_string(ezd));
-  EXPECT_LT(ez, 1e-3);
-  EXPECT_LT(ezd, 1e-2);
+  // Measured 1.48e-5 m and 2.74e-4 m/s; bounds 2-3x that (paper_claims.hpp).
+  EXPECT_LT(ez, paper_claims::kFig8ZErrorMax_m);
+  EXPECT_LT(ezd, paper_claims::kFig8ZdErrorMax_m_s);
 }
 
-TEST_F(PaperFaults, Fig9CompensationReturnsHeaveToWithin10PercentOfFaultFree) {
+TEST_F(PaperFaults, Fig9CompensationReturnsHeaveToFaultFree) {
+  // Measured 1.0015x fault-free; the bound is +-0.005 (paper_claims.hpp), 3x the deviation.
   const Recording c = run(paper("heave-fault-ftc.yaml"));
   const double ratio = rms(c.zdd, c.t, 1.0, 4.0) / rms(active_->zdd, active_->t, 1.0, 4.0);
   RecordProperty("heave_rms_ratio_compensated_over_fault_free", std::to_string(ratio));
-  EXPECT_NEAR(ratio, 1.0, 0.10);
+  EXPECT_NEAR(ratio, 1.0, paper_claims::kFig9RatioTolerance);
   // The switch to the estimate is an event at the fault instant (zero detection delay).
   bool switched = false;
   for (const SimEvent& e : c.events) {

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "paper_claims.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/control/smc_cascade.hpp"
 #include "suspftc/sim/simulation.hpp"
@@ -94,24 +95,26 @@ Trace* PaperFaultFree::passive_ = nullptr;
 Trace* PaperFaultFree::active_ = nullptr;
 
 TEST_F(PaperFaultFree, Fig4ActiveBeatsPassiveInRmsAndPeakOnAllThreeAxes) {
+  // Bounds at 2-3x the measured ratios (paper_claims.hpp): RMS 0.027, 0.043, 0.091; peak
+  // 0.185, 0.463, 0.507 (heave, pitch, roll). The reference's K1 = 4 fails the RMS bounds.
+  namespace pc = paper_claims;
   const Trace& p = *passive_;
   const Trace& a = *active_;
-  const std::map<std::string, std::pair<const std::vector<double>*, const std::vector<double>*>>
-      axes = {
-          {"heave", {&p.zdd, &a.zdd}}, {"pitch", {&p.thdd, &a.thdd}}, {"roll", {&p.phdd, &a.phdd}}};
-  for (const auto& [name, pv] : axes) {
-    const double rms_ratio = rms(*pv.second, a.t) / rms(*pv.first, p.t);
-    const double peak_ratio = peak(*pv.second, a.t) / peak(*pv.first, p.t);
-    RecordProperty(name + "_rms_ratio", std::to_string(rms_ratio));
-    RecordProperty(name + "_peak_ratio", std::to_string(peak_ratio));
-    EXPECT_LT(rms_ratio, 1.0) << name;
-    EXPECT_LT(peak_ratio, 1.0) << name;
+  const std::vector<double>* pa[3][2] = {{&p.zdd, &a.zdd}, {&p.thdd, &a.thdd}, {&p.phdd, &a.phdd}};
+  const char* names[3] = {"heave", "pitch", "roll"};
+  for (int ax = 0; ax < 3; ++ax) {
+    const double rms_ratio = rms(*pa[ax][1], a.t) / rms(*pa[ax][0], p.t);
+    const double peak_ratio = peak(*pa[ax][1], a.t) / peak(*pa[ax][0], p.t);
+    RecordProperty(std::string(names[ax]) + "_rms_ratio", std::to_string(rms_ratio));
+    RecordProperty(std::string(names[ax]) + "_peak_ratio", std::to_string(peak_ratio));
+    EXPECT_LT(rms_ratio, pc::kFig4RmsRatioMax[ax]) << names[ax];
+    EXPECT_LT(peak_ratio, pc::kFig4PeakRatioMax[ax]) << names[ax];
   }
-  // The paper's figure suggests a several-fold reduction in heave.
-  EXPECT_LT(rms(a.zdd, a.t) / rms(p.zdd, p.t), 1.0 / 3.0);
 }
 
-TEST_F(PaperFaultFree, Fig5EachActuatorTracksItsDesiredForceWithin5Percent) {
+TEST_F(PaperFaultFree, Fig5EachActuatorTracksItsDesiredForceWithin1Percent) {
+  // "The desired force is perfectly tracked": measured 0.42 % of the peak demand at the worst
+  // corner (rr); bound 1 % (paper_claims.hpp). K1 = 4 gives 1.5-1.9 % and fails.
   const Trace& a = *active_;
   for (int c = 0; c < 4; ++c) {
     double max_err = 0, max_fd = 0;
@@ -121,7 +124,7 @@ TEST_F(PaperFaultFree, Fig5EachActuatorTracksItsDesiredForceWithin5Percent) {
       max_fd = std::max(max_fd, std::abs(a.desired[i][c]));
     }
     ASSERT_GT(max_fd, 500.0) << "corner " << c << " demanded almost nothing";
-    EXPECT_LT(max_err, 0.05 * max_fd) << "corner " << c;
+    EXPECT_LT(100 * max_err / max_fd, paper_claims::kFig5TrackingPctMax) << "corner " << c;
     RecordProperty(std::string("tracking_error_pct_") + std::string(kCornerNames[c]),
                    std::to_string(100 * max_err / max_fd));
   }
@@ -131,12 +134,15 @@ TEST_F(PaperFaultFree, SpoolsStayWithinTravelAndPressureOverrunsAreReported) {
   const Trace& a = *active_;
   double max_spool = 0;
   for (const auto& zv : a.spool) max_spool = std::max(max_spool, zv.cwiseAbs().maxCoeff());
-  // The demand z_v,d is clipped to the travel; the spool itself may overshoot it slightly
-  // through the layer-3 lag. Either it stays within, or the run reports the clipping.
-  if (max_spool > a.spool_limit_m) {
-    EXPECT_GT(a.stats.spool_clip_samples, 0);
-  }
-  EXPECT_LT(max_spool, 1.1 * a.spool_limit_m);
+  // The demand z_v,d is clipped to the travel; the spool itself overshoots it slightly
+  // through the layer-3 lag. The paper's car does reach the travel limit (measured: the
+  // spool at 1.0049x it, the demand clipped in some samples), so both are asserted as facts
+  // of this run, not under a condition: the overshoot within 3x the measured 0.49 %, and the
+  // clipping reported.
+  EXPECT_GT(a.stats.spool_clip_samples, 0);
+  EXPECT_GT(max_spool, a.spool_limit_m);
+  EXPECT_LT(max_spool, 1.015 * a.spool_limit_m);
+  RecordProperty("spool_clip_samples", std::to_string(a.stats.spool_clip_samples));
   RecordProperty("max_spool_m", std::to_string(max_spool));
   // Piston pumping may push |P| a little past Ps; when it does, the run must say so.
   EXPECT_LT(a.stats.max_abs_pressure_pa, 1.05 * a.supply_pa);
