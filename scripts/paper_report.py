@@ -5,6 +5,13 @@ numpy (Debian packages). Writes DIR/fig4.png .. fig9.png, DIR/report.md, DIR/cla
 
   paper_report.py --csv CSV_DIR --out DIR [--require-claims]
     --require-claims  exit 1 when a claim is not met (the test uses it)
+
+Every bound sits at 2-3x the figure measured at the shipped settings (K1 = 7), so that a
+regression of that size fails; the bounds are tests/unit/paper_claims.hpp's (the in-process
+claim tests), and the report's "margin" column says how far each measured figure is from its
+bound. A line says "met" only where the bound states the paper's own wording or a stronger
+one; where the paper's claim does not hold on a metric, the line says "not reproduced" with
+the numbers (and does not count as met).
 """
 import argparse
 import json
@@ -110,8 +117,19 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     claims, tables = [], []
 
-    def claim(fig, text, value, bound, met):
-        claims.append({"figure": fig, "claim": text, "measured": value, "bound": bound, "met": bool(met)})
+    def claim(fig, text, value, bound, met, margin, reproduced=True):
+        """margin: the factor by which the measured figure clears its bound (the size of
+        regression that fails). reproduced=False: the paper's wording on this metric
+        does not hold; the line reports it and is no claim met."""
+        claims.append({"figure": fig, "claim": text, "measured": value, "bound": bound, "margin": margin,
+                       "met": bool(met) and reproduced, "reproduced": reproduced})
+
+    def upper(fig, text, value, bound, unit=""):
+        claim(fig, text, value, f"< {bound:g}{unit}", value < bound, bound / value if value else float("inf"))
+
+    # The bounds (tests/unit/paper_claims.hpp), each 2-3x the figure measured at K1 = 7.
+    fig4_rms_max = {"zdd": 0.06, "thetadd": 0.10, "phidd": 0.18}  # measured 0.027, 0.044, 0.092
+    fig4_peak_max = {"zdd": 0.40, "thetadd": 1.0, "phidd": 1.0}  # measured 0.185, 0.463, 0.507
 
     # Fig. 4: passive vs active accelerations.
     axes = [("zdd", "heave z'' (m/s²)", 40), ("thetadd", "pitch θ'' (rad/s²)", 10), ("phidd", "roll φ'' (rad/s²)", 10)]
@@ -119,8 +137,8 @@ def main():
     for col, label, _ in axes:
         rp, ra, pp, pa = rms(P[col]), rms(A[col]), peak(P[col]), peak(A[col])
         rows.append((label, pp, rp, pa, ra, ra / rp, pa / pp))
-        claim("Fig. 4", f"active RMS {label} below passive", ra / rp, "< 1", ra < rp)
-        claim("Fig. 4", f"active peak {label} below passive", pa / pp, "< 1", pa < pp)
+        upper("Fig. 4", f"active RMS {label} ÷ passive (the paper: active improves it)", ra / rp, fig4_rms_max[col])
+        upper("Fig. 4", f"active peak {label} ÷ passive", pa / pp, fig4_peak_max[col])
     tables.append(("Fig. 4: passive vs active, 0-4 s",
                    ["axis", "passive peak", "passive RMS", "active peak", "active RMS", "RMS ratio", "peak ratio"], rows))
     fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
@@ -148,8 +166,9 @@ def main():
         worst = max(worst, rel)
         rows.append((c, peak(fd), err, 100 * rel))
     tables.append(("Fig. 5: force tracking from 0.25 s", ["corner", "peak desired (N)", "max error (N)", "error (% of peak)"], rows))
-    claim("Fig. 5", "force tracking error within 5 % of the peak desired force (every corner, from 0.25 s, the end of the engagement ramp)",
-          100 * worst, "< 5 %", worst < 0.05)
+    # Measured 0.41 %; the paper: "the desired force is perfectly tracked".
+    upper("Fig. 5", "force tracking error, % of the peak desired force (worst corner, from 0.25 s, the end of the "
+          "engagement ramp)", 100 * worst, 1.0, " %")
     time_plot(os.path.join(a.out, "fig5.png"), "Fig. 5: actuator force tracking", "Front right force f_fr (N)",
               [(A, "fd_fr", "--", "Desired force"), (A, "f_fr", "-", "Generated force", 0.8)], (-4000, 3000))
 
@@ -167,7 +186,8 @@ def main():
     fault_table("Fig. 6: heave acceleration (m/s²), heave sensor breakdown at 0.5 s", "zdd",
                 "active, heave sensor broken", H)
     r6 = rms(window(H, "zdd", 0.5, 4)) / rms(window(A, "zdd", 0.5, 4))
-    claim("Fig. 6", "the heave fault at least doubles RMS heave acceleration (0.5-4 s) over fault-free", r6, ">= 2", r6 >= 2)
+    claim("Fig. 6", "the heave fault at least doubles RMS heave acceleration (0.5-4 s) over fault-free (the paper: "
+          "\"degraded\"; K1 = 4 gives 0.53)", r6, ">= 2", r6 >= 2, r6 / 2)
     time_plot(os.path.join(a.out, "fig6.png"), "Fig. 6: heave position sensor breakdown at 0.5 s",
               "Acceleration in the heave direction z'' (m/s²)",
               [(P, "zdd", "--", "Passive suspension"), (A, "zdd", "-", "Active suspension"),
@@ -176,8 +196,18 @@ def main():
     # Fig. 7: front-right force sensor breakdown.
     fault_table("Fig. 7: roll acceleration (rad/s²), front-right force sensor breakdown at 0.5 s", "phidd",
                 "active, fr load cell broken", F)
+    # The paper: the effect on roll "is even worse than the passive suspension". Its Fig. 7 is
+    # a time history: on its amplitude (peak) the claim holds; on RMS it does not.
+    p7 = peak(window(F, "phidd", 0.5, 4)) / peak(window(P, "phidd", 0.5, 4))
     r7 = rms(window(F, "phidd", 0.5, 4)) / rms(window(P, "phidd", 0.5, 4))
-    claim("Fig. 7", "with the force fault, RMS roll acceleration (0.5-4 s) is at least 0.8x passive", r7, ">= 0.8", r7 >= 0.8)
+    claim("Fig. 7", "with the fr load cell broken, peak roll acceleration (0.5-4 s) worse than passive (the paper: "
+          "\"even worse than the passive suspension\")", p7, "> 1", p7 > 1, p7)
+    if r7 >= 0.8:
+        claim("Fig. 7", "the same on RMS roll acceleration (0.5-4 s): worse than passive; not reproduced (held >= 0.8 "
+              "as a regression floor)", r7, "> 1", r7 > 1, "-", reproduced=r7 > 1)
+    else:
+        claim("Fig. 7", "RMS roll acceleration (0.5-4 s) with the fault at least 0.8x passive (regression floor)",
+              r7, ">= 0.8", False, r7 / 0.8)
     time_plot(os.path.join(a.out, "fig7.png"), "Fig. 7: front right force sensor breakdown at 0.5 s",
               "Acceleration in the roll direction φ'' (rad/s²)",
               [(P, "phidd", "--", "Passive suspension"), (A, "phidd", "-", "Active suspension"),
@@ -188,9 +218,10 @@ def main():
     late = O["t"] >= 0.5
     mz, mzd = peak(ez[late]), peak(ezd[late])
     tables.append(("Fig. 8: observer estimation error", ["quantity", "initial error", "max error after 0.5 s", "bound"],
-                   [("z (m)", float(ez[0]), mz, 1e-3), ("z' (m/s)", float(ezd[0]), mzd, 1e-2)]))
-    claim("Fig. 8", "observer converged within 0.5 s: z error below 1e-3 m in magnitude after 0.5 s", mz, "< 1e-3 m", mz < 1e-3)
-    claim("Fig. 8", "observer converged within 0.5 s: z' error below 1e-2 m/s in magnitude after 0.5 s", mzd, "< 1e-2 m/s", mzd < 1e-2)
+                   [("z (m)", float(ez[0]), mz, 4e-5), ("z' (m/s)", float(ezd[0]), mzd, 6e-4)]))
+    # Measured 1.5e-5 m and 2.7e-4 m/s; the paper: the errors "rapidly converge to zero".
+    upper("Fig. 8", "observer converged within 0.5 s: max abs z error after 0.5 s (m)", mz, 4e-5, " m")
+    upper("Fig. 8", "observer converged within 0.5 s: max abs z' error after 0.5 s (m/s)", mzd, 6e-4, " m/s")
     fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
     ax[0, 0].plot(O["t"], O["x17"], "-", label="True heave position")
     ax[0, 0].plot(O["t"], O["zhat"], "--", label="Estimated heave position")
@@ -223,7 +254,9 @@ def main():
         rows.append((name, peak(window(run, "zdd", 1, 4)), rms(window(run, "zdd", 1, 4)), rms(window(run, "zdd", 1, 4)) / ff))
     tables.append(("Fig. 9: heave acceleration (m/s²), 1-4 s", ["run", "peak", "RMS", "RMS / fault-free"], rows))
     r9 = rms(window(C, "zdd", 1, 4)) / ff
-    claim("Fig. 9", "with FTC, RMS heave acceleration (1-4 s) within 10 % of fault-free", r9, "0.9 .. 1.1", abs(r9 - 1) <= 0.1)
+    # Measured 1.002: the bound +-0.005 is 2.5x the deviation.
+    claim("Fig. 9", "with FTC, RMS heave acceleration (1-4 s) ÷ fault-free", r9, "1 ± 0.005", abs(r9 - 1) <= 0.005,
+          0.005 / max(abs(r9 - 1), 1e-12))
     time_plot(os.path.join(a.out, "fig9.png"), "Fig. 9: sensor fault compensation", "Heave acceleration (m/s²)",
               [(A, "zdd", "--", "Fault free active suspension"), (H, "zdd", ":", "Active suspension with fault without FTCS"),
                (C, "zdd", "-", "Active suspension with fault with FTCS", 0.8)], (-15, 15), legend_loc="upper right")
@@ -235,13 +268,14 @@ def main():
     early = [t for t, v in fdi if t < 0.5 - 1e-9 and v != "none"]
     others = sorted({e.split(":")[0] for _, v in fdi if v != "none" for e in v.split(";")} - {"heave"})
     delay_ms = 1e3 * (isolated_at - 0.5)
-    claim("Fig. 9 twin", "the detector isolates the heave breakdown within 20 ms of the onset (the 1 kHz record's "
-          "first row showing it)", delay_ms, "<= 20 ms", delay_ms <= 20)
+    # Measured 1 ms (the record's resolution): the bound is 3 rows.
+    claim("Fig. 9 twin", "the detector isolates the heave breakdown within 3 ms of the onset (the 1 kHz record's "
+          "first row showing it)", delay_ms, "<= 3 ms", delay_ms <= 3, 3 / delay_ms if delay_ms > 0 else float("inf"))
     claim("Fig. 9 twin", "no detector alarm before the fault, nothing but the heave sensor ever isolated",
-          len(early) + len(others), "0", not early and not others)
+          len(early) + len(others), "0", not early and not others, "-")
     rd = rms(window(D, "zdd", 1, 4)) / ff
-    claim("Fig. 9 twin", "with FTC on the detector, RMS heave acceleration (1-4 s) within 10 % of fault-free", rd,
-          "0.9 .. 1.1", abs(rd - 1) <= 0.1)
+    claim("Fig. 9 twin", "with FTC on the detector, RMS heave acceleration (1-4 s) ÷ fault-free", rd, "1 ± 0.005",
+          abs(rd - 1) <= 0.005, 0.005 / max(abs(rd - 1), 1e-12))
     rows = [("ground truth (Fig. 9)", "-", rms(window(C, "zdd", 1, 4)), rms(window(C, "zdd", 1, 4)) / ff),
             ("fault detector", delay_ms, rms(window(D, "zdd", 1, 4)), rd)]
     tables.append(("Fig. 9's twin: the supervisor told by the fault detector instead of ground truth",
@@ -273,7 +307,7 @@ def main():
     tables.append(("Sensor ranges: samples with a reading at a limit of its sensor's range", ["run", "samples"], rows))
     worst = max((n for n in saturated.values() if n is not None), default=0)
     claim("ranges", "no sensor reading reaches a limit of its range in any run (the clipping changes no figure)",
-          worst, "0", all(n == 0 for n in saturated.values()))
+          worst, "0", all(n == 0 for n in saturated.values()), "-")
 
     # The report.
     def fmt(v):
@@ -289,9 +323,17 @@ def main():
              "`susp record` at 1 kHz, faults injected by `susp inject` at t = 0.5 s, fault tolerance switched on by "
              "`susp ftc on --source truth` (the paper's assumed FDI; Fig. 9's twin: `--source detector`). Every number is computed from those CSVs (`csv/`) by `scripts/paper_report.py`; "
              "regenerate everything with `scripts/demo.sh --out docs/paper`.", "",
-             "## Claims", "", "| figure | claim | measured | bound | |", "|---|---|---|---|---|"]
+             "## Claims", "",
+             "Each bound sits at 2-3x the figure measured at the shipped settings (K1 = 7), so that a regression of "
+             "that size fails (the margin column: the factor by which the measured figure clears its bound; the same "
+             "bounds hold the in-process claim tests, `tests/unit/paper_claims.hpp`). \"met\" means the bound "
+             "states the paper's wording or a stronger one; \"not reproduced\" means the paper's wording does not "
+             "hold on that metric, with the numbers.", "",
+             "| figure | claim | measured | bound | margin | |", "|---|---|---|---|---|---|"]
     for c in claims:
-        lines.append(f"| {c['figure']} | {c['claim']} | {fmt(c['measured'])} | {c['bound']} | {'met' if c['met'] else '**not met**'} |")
+        status = "met" if c["met"] else ("not reproduced" if not c["reproduced"] else "**not met**")
+        margin = c["margin"] if isinstance(c["margin"], str) else f"{c['margin']:.3g}x"
+        lines.append(f"| {c['figure']} | {c['claim']} | {fmt(c['measured'])} | {c['bound']} | {margin} | {status} |")
     for title, header, rows in tables:
         lines += ["", f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         for r in rows:
@@ -305,8 +347,10 @@ def main():
     with open(os.path.join(a.out, "claims.json"), "w") as f:
         json.dump(claims, f, indent=1)
     met = sum(c["met"] for c in claims)
-    print(f"paper_report: {met} of {len(claims)} claims met; figures fig4.png .. fig9.png")
-    if a.require_claims and met != len(claims):
+    checked = [c for c in claims if c["reproduced"]]
+    print(f"paper_report: {met} of {len(checked)} claims met, {len(claims) - len(checked)} not reproduced; "
+          "figures fig4.png .. fig9.png")
+    if a.require_claims and met != len(checked):
         sys.exit(1)
 
 
