@@ -488,5 +488,66 @@ TEST(ActuatorRuns, EveryShippedKindStaysBoundedWithAndWithoutReallocation) {
   }
 }
 
+// The worst axis of a run, each axis as a fraction of passive.
+double worst_of_passive(const Vector3& run, const Vector3& passive) {
+  return run.cwiseQuotient(passive).maxCoeff();
+}
+
+TEST(ActuatorRuns, WithReallocationEveryKindIsAtMost0p45OfPassiveOnEveryAxis) {
+  // The documented figure (docs/actuator/table.md): with reallocation, every shipped kind is at
+  // most 0.44x passive on every axis; the worst is the stuck spool's pitch, 0.442x. Bound
+  // 0.45. And in every kind reallocation lowers the worst axis against leaving the corner to
+  // the others: measured 0.40 against 1.25 (bypass), 0.44 against 0.91 (stuck spool), 0.06
+  // against 1.23 (leakage), 0.18 against 0.82 (supply loss), 0.07 against 0.96 (gain loss);
+  // held at <= 0.6x, 1.25x the closest (the stuck spool's 0.48x).
+  for (const char* kind : {"bypass", "stuck_spool", "leakage", "supply_loss", "gain_loss"}) {
+    const Comparison c = compare(kind);
+    for (int axis = 0; axis < 3; ++axis) {
+      EXPECT_LE(c.realloc[axis], 0.45 * c.passive[axis]) << kind << " axis " << axis;
+    }
+    const double with = worst_of_passive(c.realloc, c.passive);
+    const double without = worst_of_passive(c.no_realloc, c.passive);
+    RecordProperty(std::string(kind) + "_worst_axis_of_passive_realloc", std::to_string(with));
+    RecordProperty(std::string(kind) + "_worst_axis_of_passive_no_realloc",
+                   std::to_string(without));
+    EXPECT_LE(with, 0.6 * without) << kind;
+  }
+}
+
+TEST(ActuatorRuns, LeakageAndGainLossAreCompensatedToTheFaultFreeCar) {
+  // The actuator can still deliver; only its valve law was wrong in layer 2, and reallocation
+  // corrects it. Measured against the fault-free active car (RMS 1-4 s): leakage 0.92, 0.94,
+  // 0.73x; gain loss 0.94, 0.98, 0.81x (heave, pitch, roll). Bound: within 10 % of it (no
+  // more than 1.1x) on every axis; without reallocation the same faults are 4-14x it.
+  for (const char* kind : {"leakage", "gain_loss"}) {
+    const Comparison c = compare(kind);
+    for (int axis = 0; axis < 3; ++axis) {
+      EXPECT_LE(c.realloc[axis], 1.1 * c.active[axis]) << kind << " axis " << axis;
+      EXPECT_GT(c.no_realloc[axis], 2.0 * c.active[axis]) << kind << " axis " << axis;
+    }
+  }
+}
+
+TEST(ActuatorRuns, WhereReallocationTradesHeaveForRollTheTradeIsTheDocumentedOne) {
+  // Where the three corners left cannot hold the body within their limits, the allocation
+  // minimises the weighted body-acceleration error of each sample (force_allocation.hpp) and
+  // trades the axes: the stuck spool (a constant push the others complete) and the supply
+  // loss (the corner's limit halved) come out worse than no reallocation in heave (stuck
+  // spool: 3.91 against 2.07 m/s^2; supply loss: 1.86 against 0.66) and, for the stuck spool,
+  // in pitch (2.85 against 2.50 rad/s^2), for roll 2.6x and 11x better, and a worst axis
+  // halved or better (above). No plan found is better on every axis at once (the weights'
+  // table, docs/actuator: [3, 1, 1] beats no reallocation on every axis for the bypass but
+  // leaves roll at 1.21x passive). This pins the trade the documentation states: should the
+  // allocation improve, this test fails and the documentation must change with it.
+  const Comparison stuck = compare("stuck_spool");
+  EXPECT_GT(stuck.realloc[0], stuck.no_realloc[0]);
+  EXPECT_GT(stuck.realloc[1], stuck.no_realloc[1]);
+  EXPECT_LT(stuck.realloc[2], 0.5 * stuck.no_realloc[2]);  // measured 0.39x
+  const Comparison supply = compare("supply_loss");
+  EXPECT_GT(supply.realloc[0], supply.no_realloc[0]);
+  EXPECT_LT(supply.realloc[1], supply.no_realloc[1]);
+  EXPECT_LT(supply.realloc[2], 0.2 * supply.no_realloc[2]);  // measured 0.09x
+}
+
 }  // namespace
 }  // namespace suspftc
