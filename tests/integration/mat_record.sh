@@ -17,8 +17,15 @@ compare() { /usr/bin/python3 "$here/mat_vs_csv.py" "$@"; }
 compare "$out/run.csv" "$out/run.mat" --meta source=suspd scenario=paper-heave-fault-ftc \
   scenario_file="$scenario"
 compare "$out/run.csv" "$out/run.bin"
-if compare "$out/run.csv" "$out/heavier.mat" >"$out/differ.txt"; then
-  echo "mat_record: a run with another sprung mass compared equal" >&2
+# "Differs" is exit 1 with the reader's count of differences; any other exit (2: bad usage)
+# or a crash (Python's traceback also exits 1, without the count) is a broken check, not a
+# difference.
+rc=0
+compare "$out/run.csv" "$out/heavier.mat" >"$out/differ.txt" 2>&1 || rc=$?
+if [ "$rc" -ne 1 ] || ! grep -q ' difference(s) in [0-9]* values$' "$out/differ.txt"; then
+  echo "mat_record: comparing a run with another sprung mass must exit 1 naming its differences;" \
+    "it exited $rc:" >&2
+  cat "$out/differ.txt" >&2
   exit 1
 fi
 tail -1 "$out/differ.txt"

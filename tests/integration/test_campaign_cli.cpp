@@ -193,11 +193,33 @@ TEST_F(CampaignCli, TwoShardsUnderGnuParallelMergeIntoTheUnshardedRun) {
   for (const char* f : {"runs.csv", "summary.md", "criticality.csv"})
     EXPECT_EQ(read_all(whole / f), read_all(merged / f)) << f;
   EXPECT_EQ(json_head(whole), json_head(merged));
-  if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0) {
-    EXPECT_TRUE(fs::exists(merged / "criticality.png")) << log("merge.txt");
+  // Both plot paths, each asserted whatever this machine has: the plot itself needs Debian's
+  // matplotlib, which the suite requires (paper_report.py draws the paper's figures with it);
+  // the path without it is made by hiding matplotlib behind a module that fails to import.
+  ASSERT_EQ(std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1"), 0)
+      << "the suite needs python3-matplotlib (apt-get install python3-matplotlib)";
+  const std::string png = read_all(merged / "criticality.png");
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << log("merge.txt");
+  const fs::path stub = dir_ / "no_matplotlib" / "matplotlib";
+  fs::create_directories(stub);
+  std::ofstream(stub / "__init__.py") << "raise ImportError('hidden by the test')\n";
+  const char* before = std::getenv("PYTHONPATH");
+  const std::string kept = before ? before : "";
+  setenv("PYTHONPATH", (dir_ / "no_matplotlib").c_str(), 1);
+  const fs::path unplotted = dir_ / "merged_without_matplotlib";
+  const int rc = run({"--merge", (dir_ / "shard1").string(), (dir_ / "shard0").string(), "--out",
+                      unplotted.string()},
+                     "merge_without.txt");
+  if (before) {
+    setenv("PYTHONPATH", kept.c_str(), 1);
   } else {
-    EXPECT_NE(log("merge.txt").find("campaign_plot.py"), std::string::npos) << log("merge.txt");
+    unsetenv("PYTHONPATH");
   }
+  EXPECT_EQ(rc, 0) << log("merge_without.txt");  // the plot is optional; the merge is not
+  EXPECT_FALSE(fs::exists(unplotted / "criticality.png"));
+  EXPECT_EQ(read_all(whole / "runs.csv"), read_all(unplotted / "runs.csv"));
+  EXPECT_NE(log("merge_without.txt").find("apt-get install python3-matplotlib"), std::string::npos)
+      << log("merge_without.txt");
 }
 
 TEST_F(CampaignCli, BadOptionsAndSpecsExit2NamingWhatIsWrong) {
