@@ -10,6 +10,8 @@
 // unanswered, or memory grew by more than 8 MiB.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -105,11 +107,20 @@ int main(int argc, char** argv) {
     setenv("CYCLONEDDS_URI", "file://" SUSPFTC_SOURCE_DIR "/scripts/dds-loopback.xml", 1);
   // Passive car: faults corrupt only measurements, which the passive suspension ignores, so
   // valid-but-wild faults cannot legitimately blow the simulation up during the campaign.
+  // The server's log, in a directory of this run's own so that two build trees' fuzzers never
+  // write one file; removed when the run passes, named when it does not.
+  std::string log_dir =
+      (std::filesystem::temp_directory_path() / "suspftc_fuzz_server.XXXXXX").string();
+  if (::mkdtemp(log_dir.data()) == nullptr) {
+    std::cerr << "fuzz: cannot make a directory from " << log_dir << " for the server's log\n";
+    return 4;
+  }
+  const std::string log_path = log_dir + "/server.log";
   ChildProcess server(
       server_path,
       {"--scenario", std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml", "--pace",
        "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain), "--quiet"},
-      "/tmp/suspftc_fuzz_server.log");
+      log_path);
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "fuzzer";
@@ -119,7 +130,7 @@ int main(int argc, char** argv) {
   suspftc::testing::RawCommands raw(domain, "car1", "fuzzer");
   suspftc::testing::RawCommands ghost(domain, "ghost", "fuzzer");
   if (!car.wait_for_status(10s) || !raw.wait_for_server(5s) || !ghost.wait_for_server(5s)) {
-    std::cerr << "fuzz: no server\n";
+    std::cerr << "fuzz: no server; its log: " << log_path << "\n";
     return 4;
   }
   // Warm up until the state writer's history is full (5000 samples at 1 kHz), so that what
@@ -263,5 +274,11 @@ int main(int argc, char** argv) {
 #endif
   const bool ok = alive && rc == 0 && gaps == 0 && missing_acks == 0 && memory_ok;
   std::printf("  verdict: %s\n", ok ? "pass" : "FAIL");
+  if (ok) {
+    std::error_code ec;
+    std::filesystem::remove_all(log_dir, ec);
+  } else {
+    std::printf("  server log: %s\n", log_path.c_str());
+  }
   return ok ? 0 : 1;
 }

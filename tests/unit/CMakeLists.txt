@@ -1,10 +1,15 @@
 include(GoogleTest)
 set(SUSPFTC_SOURCE_DIR ${PROJECT_SOURCE_DIR})
+# suspftc_unit_test(name [sources...] [LABEL label]): LABEL defaults to unit.
 function(suspftc_unit_test name)
-  add_executable(${name} ${name}.cpp ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
+  add_executable(${name} ${name}.cpp ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE suspftc_common GTest::gtest_main suspftc_warnings)
   target_compile_definitions(${name} PRIVATE SUSPFTC_SOURCE_DIR="${SUSPFTC_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL}
     ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 endfunction()
 suspftc_unit_test(test_plant)
@@ -22,7 +27,8 @@ suspftc_unit_test(test_require)
 # The recordings; the MAT files are read back with matio's reader.
 suspftc_unit_test(test_recorder)
 target_link_libraries(test_recorder PRIVATE PkgConfig::MATIO)
-suspftc_unit_test(test_suspd_cli)
+# It runs the real daemon (served runs on DDS, domain 119 of its own): an integration test.
+suspftc_unit_test(test_suspd_cli LABEL integration)
 target_compile_definitions(test_suspd_cli PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>")
 add_dependencies(test_suspd_cli suspd)
 suspftc_unit_test(test_observer_ftc)

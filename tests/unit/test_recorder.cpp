@@ -10,10 +10,12 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "suspftc/io/csv_recorder.hpp"
 #include "suspftc/io/mat_recorder.hpp"
@@ -22,10 +24,24 @@
 namespace suspftc {
 namespace {
 
+// The files of one test process, in a directory of its own (mkdtemp), so that two build
+// trees' tests never write the same file; removed when the process ends.
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    std::string t = (std::filesystem::temp_directory_path() / "suspftc_recorder.XXXXXX").string();
+    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + t);
+    path = t;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
 std::filesystem::path temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "suspftc_recorder";
-  std::filesystem::create_directories(dir);
-  return dir / name;
+  static const TempDir dir;
+  return dir.path / name;
 }
 
 // Row k's values: distinct in every field, so a value in the wrong row or column shows.

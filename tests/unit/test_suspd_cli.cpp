@@ -63,6 +63,9 @@ struct RunResult {
 
 class SuspdCli : public ::testing::Test {
  protected:
+  // Not domain 0, where a user's own suspd or another build tree's tests would meet these;
+  // no other test of the suite uses 119 (the integration tests' domains: tests/integration).
+  static constexpr int kDomain = 119;
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = "suspftc_cli_";
@@ -86,9 +89,11 @@ class SuspdCli : public ::testing::Test {
     cmd.append(quote(SUSPD_PATH));
     for (const auto& a : args) cmd.append(" ").append(quote(a));
     // A served run claims its vehicle id on its domain (one server per id): these tests run
-    // side by side on domain 0, so each serves a vehicle of its own.
+    // side by side on a domain of their own (kDomain), so each serves a vehicle of its own.
     if (std::find(args.begin(), args.end(), "--vehicle") == args.end())
       cmd.append(" --vehicle ").append(quote(dir_.filename().string()));
+    if (std::find(args.begin(), args.end(), "--domain") == args.end())
+      cmd.append(" --domain ").append(std::to_string(kDomain));
     const fs::path out = dir_ / "stdout.txt";
     const fs::path err = dir_ / "stderr.txt";
     cmd.append(" >")
