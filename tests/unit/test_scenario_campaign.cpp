@@ -1,7 +1,7 @@
-// The malformed-file campaign: every key line of every shipped scenario, and of a fixture that
-// uses every key the loader knows, is broken in three ways. Each broken file must be refused
-// with a ScenarioError that names the file, the key and the line (never another exception,
-// never a silent load):
+// The malformed-file campaign: every key line of every shipped scenario, and of fixtures that
+// use every key the loader reads (checked against its own key lists), is broken in three ways. Each
+// broken file must be refused with a ScenarioError that names the file, the key and the line (never
+// another exception, never a silent load):
 //   renamed key    (k: v -> k_typo: v)         names k_typo and the line, lists what is allowed;
 //   wrong shape    (k: v -> k: [1, 2, 3, 4, 5]) names the key and the line (five numbers fit
 //                  no field: corners take 4, axes 3, observer poles 2, the rest 1);
@@ -12,10 +12,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -66,6 +69,7 @@ road:
   rear_delay: lag
 controller:
   mode: smc
+  watchdog_periods: 3
   smc:
     layer1_law: paper
     lambda_per_s: 5
@@ -91,6 +95,23 @@ observer:
 ftc:
   enabled: true
   detection_delay_s: 0.01
+  source: truth
+fdi:
+  arm_after_s: 0.5
+  heave_threshold_m: 1e-3
+  heave_rate_threshold_m_s: 1e-2
+  pitch_threshold_rad: 1e-3
+  pitch_rate_threshold_rad_s: 1e-2
+  roll_threshold_rad: 1e-3
+  roll_rate_threshold_rad_s: 1e-2
+  spool_threshold_m: 1e-4
+  force_threshold_pa: 2e5
+  threshold_scale: 1.0
+  pressure_correction_s: 0.05
+  hold_samples: 5
+  isolation_samples: 5
+  clear_samples: 5000
+  clear_fraction: 0.5
 solver:
   kind: cvode
   relative_tolerance: 1e-6
@@ -171,13 +192,62 @@ events:
     ftc: off
 )";
 
+// The road keys of the other kinds (one kind per file).
+const char* kEveryBumpKey = R"(name: every-bump-key
+duration_s: 0.5
+road:
+  kind: bump
+  shape: cosine
+  height_m: {fr: 0.05, fl: 0.05, rr: 0.05, rl: 0.05}
+  start_s: 0.1
+  length_m: 2.0
+  speed_m_s: 10.0
+)";
+const char* kEveryIsoKey = R"(name: every-iso8608-key
+duration_s: 0.5
+road:
+  kind: iso8608
+  class: B
+  speed_m_s: 20.0
+  seed: 4
+  left_right_correlation: 0.5
+  length_m: 200.0
+  spacing_m: 0.02
+  min_wavenumber_cycle_m: 0.01
+  max_wavenumber_cycle_m: 10.0
+)";
+
+// A file road reads a CSV: one of this process's own, made once (its path is absolute, so
+// the fixture loads from any working directory).
+std::string every_file_road_key() {
+  static const std::string text = [] {
+    std::string dir =
+        (std::filesystem::temp_directory_path() / "suspftc_every_key.XXXXXX").string();
+    if (::mkdtemp(dir.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + dir);
+    const std::string csv = dir + "/road.csv";
+    std::ofstream(csv) << "t,fr,fl,rr,rl\n0.0,0,0,0,0\n1.0,0.01,0.01,0.01,0.01\n";
+    static const struct Remove {
+      std::string dir;
+      ~Remove() {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+      }
+    } remove{dir};
+    return "name: every-file-road-key\nduration_s: 0.5\nroad:\n  kind: file\n  path: " + csv + "\n";
+  }();
+  return text;
+}
+
 struct Source {
   std::string origin;
   std::string text;
 };
 
 std::vector<Source> sources() {
-  std::vector<Source> out{{"every-key fixture", kEveryKey}};
+  std::vector<Source> out{{"every-key fixture", kEveryKey},
+                          {"every-bump-key fixture", kEveryBumpKey},
+                          {"every-iso8608-key fixture", kEveryIsoKey},
+                          {"every-file-road-key fixture", every_file_road_key()}};
   for (const char* dir : {"/scenarios/paper", "/scenarios/examples", "/scenarios/faults"}) {
     for (const auto& f :
          std::filesystem::directory_iterator(std::string(SUSPFTC_SOURCE_DIR) + dir)) {
@@ -227,7 +297,8 @@ bool names_line(const std::string& message, std::size_t line) {
 
 // Every mapping key of the document at the start of its own line ("  key: value"), found by
 // parsing (so lines of a multi-line text that look like keys are not mistaken for keys).
-// Keys inside flow mappings ({fr: 0.1, ...}) and after a list dash are left alone.
+// A key after a list dash ("- at_s: 0.1", an event's first key) counts, its indent taking the
+// dash; keys inside flow mappings ({fr: 0.1, ...}) are left alone.
 struct KeyLine {
   std::size_t index;  // 0-based line
   std::string indent, key, spacing, value;
@@ -236,7 +307,7 @@ struct KeyLine {
 // A campaign spec's keys may be dotted scenario keys (grid.parameters, base.set).
 void collect(const YAML::Node& n, const std::vector<std::string>& lines, std::vector<KeyLine>& out,
              bool dotted = false) {
-  static const std::regex kKeyLine(R"(^(\s*)([A-Za-z_][A-Za-z0-9_]*):(\s*)(.*)$)");
+  static const std::regex kKeyLine(R"(^(\s*(?:-\s+)?)([A-Za-z_][A-Za-z0-9_]*):(\s*)(.*)$)");
   static const std::regex kDottedKeyLine(R"(^(\s*)([A-Za-z_][A-Za-z0-9_.]*):(\s*)(.*)$)");
   if (n.IsSequence()) {
     for (const auto& item : n) collect(item, lines, out, dotted);
@@ -263,6 +334,54 @@ void for_each_key_line(F f) {
   }
 }
 
+// Every map key of a document, at any depth, flow mappings included.
+void all_keys(const YAML::Node& n, std::set<std::string>& out) {
+  if (n.IsSequence()) {
+    for (const auto& item : n) all_keys(item, out);
+  } else if (n.IsMap()) {
+    for (const auto& kv : n) {
+      out.insert(kv.first.Scalar());
+      all_keys(kv.second, out);
+    }
+  }
+}
+
+// The loader's own key lists, read from its source: every quoted name in its
+// expect_map(..., {...}) calls and in kScenarioKeys. The loader has no one table of keys; these
+// lists are what it checks a file against, so they are what the fixtures must cover.
+std::set<std::string> loader_keys() {
+  std::ifstream in(std::string(SUSPFTC_SOURCE_DIR) + "/common/src/config/scenario_loader.cpp");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string src = ss.str();
+  static const std::regex kList(R"((?:expect_map\([^{;]*\{|kScenarioKeys = \{)([^}]*)\})");
+  static const std::regex kName(R"re("([A-Za-z_][A-Za-z0-9_]*)")re");
+  std::set<std::string> keys;
+  for (auto it = std::sregex_iterator(src.begin(), src.end(), kList); it != std::sregex_iterator();
+       ++it) {
+    const std::string list = (*it)[1];
+    for (auto n = std::sregex_iterator(list.begin(), list.end(), kName);
+         n != std::sregex_iterator(); ++n)
+      keys.insert((*n)[1]);
+  }
+  return keys;
+}
+
+TEST(ScenarioCampaign, TheFixturesUseEveryKeyTheLoaderReads) {
+  const std::set<std::string> wanted = loader_keys();
+  // The reading of the loader's source found its lists (18 of them at the time of writing).
+  ASSERT_GT(wanted.size(), 100u);
+  for (const char* k : {"watchdog_periods", "source", "clear_fraction", "path", "shape", "class"})
+    ASSERT_TRUE(wanted.count(k)) << k << ": the loader's lists were not read right";
+  std::set<std::string> used;
+  for (const Source& s : sources()) {
+    if (s.origin.find("fixture") != std::string::npos) all_keys(YAML::Load(s.text), used);
+  }
+  for (const std::string& k : wanted) {
+    EXPECT_TRUE(used.count(k)) << "the loader reads '" << k << "'; no every-key fixture uses it";
+  }
+}
+
 TEST(ScenarioCampaign, TheSourcesLoadUnbroken) {
   for (const auto& s : sources()) {
     EXPECT_NO_THROW(parse_scenario(s.text, s.origin)) << s.origin;
@@ -271,6 +390,7 @@ TEST(ScenarioCampaign, TheSourcesLoadUnbroken) {
 
 TEST(ScenarioCampaign, EveryBrokenKeyLineIsRefusedNamingKeyAndLine) {
   int broken = 0;
+  std::set<std::string> renamed_keys;
   for_each_key_line([&](const Source& src, const std::vector<std::string>& lines,
                         const KeyLine& k) {
     const std::size_t line = k.index + 1;
@@ -280,6 +400,7 @@ TEST(ScenarioCampaign, EveryBrokenKeyLineIsRefusedNamingKeyAndLine) {
     renamed[k.index] = k.indent + k.key + "_typo:" + k.spacing + k.value;
     Outcome o = load(join(renamed), src.origin);
     ++broken;
+    renamed_keys.insert(k.key);
     EXPECT_TRUE(o.scenario_error) << where << " (renamed): " << o.message;
     EXPECT_NE(o.message.find(k.key + "_typo"), std::string::npos) << where << ": " << o.message;
     EXPECT_NE(o.message.find("expected"), std::string::npos) << where << ": " << o.message;
@@ -297,25 +418,33 @@ TEST(ScenarioCampaign, EveryBrokenKeyLineIsRefusedNamingKeyAndLine) {
     EXPECT_TRUE(names_line(o.message, line)) << where << ": " << o.message;
   });
   std::printf("%d broken files, each refused naming its key and line\n", broken);
-  EXPECT_GT(broken, 200);
+  // Not a count but coverage: every key the loader reads was broken on a line of its own
+  // (716 files at the time of writing).
+  for (const std::string& key : loader_keys()) EXPECT_TRUE(renamed_keys.count(key)) << key;
 }
 
 TEST(ScenarioCampaign, TabIndentationIsRefusedNamingTheLine) {
   int broken = 0;
+  std::set<std::string> tabbed_keys;
   for_each_key_line(
       [&](const Source& src, const std::vector<std::string>& lines, const KeyLine& k) {
-        if (k.indent.empty()) return;
+        // The line's leading spaces become a tab (a dash, if any, stays).
+        const std::size_t spaces = lines[k.index].find_first_not_of(' ');
+        if (spaces == 0 || spaces == std::string::npos) return;
         auto tabbed = lines;
         tabbed[k.index] = "\t";
-        tabbed[k.index].append(lines[k.index], k.indent.size());
+        tabbed[k.index].append(lines[k.index], spaces);
         const Outcome o = load(join(tabbed), src.origin);
         ++broken;
+        tabbed_keys.insert(k.key);
         const std::string where = src.origin + " line " + std::to_string(k.index + 1);
         EXPECT_TRUE(o.scenario_error) << where << ": " << o.message;
         EXPECT_TRUE(names_line(o.message, k.index + 1)) << where << ": " << o.message;
       });
   std::printf("%d tab-indented files, each refused naming the line\n", broken);
-  EXPECT_GT(broken, 50);
+  // Every key the loader reads is indented somewhere but the top-level ones (at most the 17 of
+  // kScenarioKeys): all those were tab-broken (296 files at the time of writing).
+  EXPECT_GE(tabbed_keys.size() + 17, loader_keys().size());
 }
 
 std::vector<Source> campaign_sources() {
@@ -399,7 +528,9 @@ TEST(CampaignSpecCampaign, EveryBrokenKeyLineIsRefusedNamingFileKeyAndLine) {
     }
   }
   std::printf("%d broken campaign specs, each refused naming its file and line\n", broken);
-  EXPECT_GT(broken, 150);
+  // Against a campaign that silently lost its specs: 561 broken files from the shipped specs at
+  // the time of writing over 8 specs (~70 each); the floor is 20 per spec.
+  EXPECT_GT(broken, 20 * static_cast<int>(campaign_sources().size()));
 }
 
 }  // namespace
