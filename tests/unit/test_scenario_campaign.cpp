@@ -1,7 +1,7 @@
 // The malformed-file campaign: every key line of every shipped scenario, and of fixtures that
-// use every key the loader reads (checked against its own key lists), is broken in three ways. Each
-// broken file must be refused with a ScenarioError that names the file, the key and the line (never
-// another exception, never a silent load):
+// use every key the loader reads (checked against its own key lists), is broken in three
+// ways. Each broken file must be refused with a ScenarioError that names the file, the key and
+// the line (never another exception, never a silent load):
 //   renamed key    (k: v -> k_typo: v)         names k_typo and the line, lists what is allowed;
 //   wrong shape    (k: v -> k: [1, 2, 3, 4, 5]) names the key and the line (five numbers fit
 //                  no field: corners take 4, axes 3, observer poles 2, the rest 1);
