@@ -49,7 +49,10 @@ inline std::vector<std::string> lines_of(const std::filesystem::path& p) {
 // = -10 outside RK4's stability interval (-2.79, 0), and the load pressure grows 291-fold a
 // step. It needs a seed, 1 Pa in the front-right chamber (x3): an exact 0 stays 0 (-0/tau).
 // The bypassed pressure does not act on the body, so only x3 shows it; it overflows, and the
-// solver fails integrating from sample kHaltStep (t = 0.0123 s).
+// solver fails integrating from sample kHaltStep (t = 0.0123 s). Why 123: RK4's amplification
+// at h*lambda = -10 is 1 - 10 + 50 - 1000/6 + 10^4/24 = 291 a step, so x3 = 291^n Pa at
+// sample n; the second stage, lambda (x + h/2 k1) = -4 lambda x = 4e5 x per second, passes
+// DBL_MAX (1.8e308) once x > 4.5e302 Pa, and 291^122 = 4.0e300 < 4.5e302 < 291^123 = 1.1e303.
 inline constexpr std::uint64_t kHaltStep = 123;
 inline std::vector<std::string> halting_vehicle(std::vector<std::string> extra) {
   std::vector<std::string> args{

@@ -18,7 +18,9 @@ Scenario paper(const char* name) {
 }
 
 TEST(ObserverGains, PolePlacementMatchesTheReferenceTable) {
-  // model-reference §6: poles -> (p, q), computed from the parameter struct.
+  // The pole-placement table of docs/model-reference.md §6 (poles -> p = h17/h20, q = h18/h20,
+  // from the reduced error dynamics with set A's constants, §8), computed here from the
+  // parameter struct.
   const HeavePitchConstants c = heave_pitch_constants(VehicleParams{});
   struct Row {
     double pole, p, q;
@@ -31,10 +33,12 @@ TEST(ObserverGains, PolePlacementMatchesTheReferenceTable) {
     EXPECT_NEAR(g.p, r.p, 2e-3) << "pole " << r.pole;
     EXPECT_NEAR(g.q, r.q, 0.01 * std::abs(r.q) + 2e-3) << "pole " << r.pole;
   }
-  ObserverConfig cfg;  // defaults: poles at -20, h20 = 5
+  // The defaults, §6's suggestion: poles at -20, h20 = 5 rad/s^2, so h17 = h20 p = 5 x 1.937
+  // = 9.68 m/s and h18 = h20 q = 5 x 21.22 = 106.1 m/s^2 (§6 rounds it to 106).
+  ObserverConfig cfg;
   const ObserverGains g = place_observer_poles(c, cfg);
-  EXPECT_NEAR(g.h17_m_s, 9.68, 0.01);
-  EXPECT_NEAR(g.h18_m_s2, 106.1, 0.2);
+  EXPECT_NEAR(g.h17_m_s, 5 * 1.937, 0.01);
+  EXPECT_NEAR(g.h18_m_s2, 5 * 21.22, 0.2);
 }
 
 TEST(ObserverGains, ReducedErrorDynamicsHaveThePlacedPoles) {

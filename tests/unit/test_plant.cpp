@@ -76,9 +76,28 @@ TEST(LinearisedModes, RigidTyreHeavePitchRollMatchAnalytic) {
   std::vector<double> analytic;
   for (int i = 0; i < 3; ++i) analytic.push_back(std::sqrt(body.eigenvalues()[i].real()));
   std::sort(analytic.begin(), analytic.end());
-  // Sanity: the reference's uncoupled values are 9.87, 12.9, 13.4 rad/s; coupling moves
-  // heave and pitch apart slightly.
-  EXPECT_NEAR(analytic[0], 9.65, 0.05);
+  // Against the closed form, independent of the eigen-solver: roll is uncoupled
+  // (w^2 = k_phi/Ixx, k_phi = sum k ly^2), and heave and pitch couple through
+  // k_ztheta = sum k lx (-31 200 N with set A), so that
+  //   w^2 = (w_z^2 + w_th^2)/2 -+ sqrt(((w_z^2 - w_th^2)/2)^2 + k_ztheta^2/(M Iyy)),
+  // w_z^2 = sum k/M, w_th^2 = sum k lx^2/Iyy. Set A (docs/model-reference.md §3): 9.652,
+  // 13.014, 13.362 rad/s; the reference's uncoupled values are 9.87, 12.9, 13.4 rad/s.
+  double kz = 0, kzt = 0, kth = 0, kph = 0;
+  for (int i = 0; i < 4; ++i) {
+    kz += k[i];
+    kzt += k[i] * lx[i];
+    kth += k[i] * lx[i] * lx[i];
+    kph += k[i] * ly[i] * ly[i];
+  }
+  const double wz2 = kz / v.sprung_mass_kg, wth2 = kth / v.pitch_inertia_kg_m2;
+  const double split = std::sqrt(0.25 * (wz2 - wth2) * (wz2 - wth2) +
+                                 kzt * kzt / (v.sprung_mass_kg * v.pitch_inertia_kg_m2));
+  std::vector<double> closed = {std::sqrt(0.5 * (wz2 + wth2) - split),
+                                std::sqrt(0.5 * (wz2 + wth2) + split),
+                                std::sqrt(kph / v.roll_inertia_kg_m2)};
+  std::sort(closed.begin(), closed.end());
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(analytic[i], closed[i], 1e-9 * closed[i]) << i;
+  EXPECT_NEAR(analytic[0], 9.652, 5e-4);  // set A's heave mode, by hand from the numbers above
 
   std::vector<double> numeric;
   for (int i = 0; i < kNumStates; ++i) {
