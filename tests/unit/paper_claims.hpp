@@ -36,8 +36,9 @@ constexpr double kFig5TrackingPctMax = 1.0;
 constexpr double kFig6RatioMin = 2.0;
 // Fig. 7, the paper: with the fr load cell broken, roll acceleration is "even worse than the
 // passive suspension". On the figure's metric, the time history's amplitude (peak |phidd|
-// 0.5-4 s), measured 1.21x passive (K1 = 4: below passive): asserted > 1 as the paper says it.
-// On RMS it is NOT reproduced: 0.836x passive; held at >= 0.8 so that a regression shows.
+// 0.5-4 s), measured 1.216x passive: asserted > 1 as the paper says it (K1 = 4 still gives
+// 1.16x: the peak alone does not tell the worse controller). On RMS it is NOT reproduced:
+// 0.836x passive; held at >= 0.8, which K1 = 4 (0.679x) fails.
 constexpr double kFig7PeakRatioMin = 1.0;
 constexpr double kFig7RmsRatioMin = 0.8;
 constexpr double kFig7VsFaultFreeMin = 5.0;  // measured 10.3: "hardly damaged"

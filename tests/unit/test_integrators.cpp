@@ -99,7 +99,7 @@ TEST(CvodeVsRk4, ActivePaperScenarioHeaveAccelerationAgrees) {
 // and each metric within 10 % of the default's (measured: within 2 %).
 TEST(PaperClaims, HoldUnderBs32Dopri5AndCvodeAtTheShippedGains) {
   namespace pc = paper_claims;
-  ASSERT_EQ(pc::paper("active.yaml").smc.k1, Vector3(7, 7, 7));
+  EXPECT_EQ(pc::paper("active.yaml").smc.k1, Vector3(7, 7, 7)) << "the shipped gains moved";
   std::vector<pc::Metrics> all;
   for (const IntegratorKind kind :
        {IntegratorKind::kBs32, IntegratorKind::kDopri5, IntegratorKind::kCvode}) {

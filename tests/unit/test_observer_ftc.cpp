@@ -154,7 +154,8 @@ TEST_F(PaperFaults, Fig7ForceSensorBreakdownMakesRollWorseThanPassive) {
   // passive suspension". Its Fig. 7 is a time history, so the metric is the trace's amplitude
   // after the fault: peak |phidd| over 0.5-4 s, measured 1.216x passive, asserted > 1 as
   // the paper words it. On RMS the claim is NOT reproduced (0.836x passive): that ratio is
-  // held at >= 0.8 only so that a regression shows, and the report says "not reproduced".
+  // held at >= 0.8 so that a regression shows (K1 = 4: 0.68x; its peak, 1.16x, would pass),
+  // and the report says "not reproduced".
   namespace pc = paper_claims;
   const Recording f = run(paper("force-fault.yaml"));
   const double peak_ratio =
