@@ -9,6 +9,7 @@
 
 #include "susp.hpp"
 #include "suspftc/util/json.hpp"
+#include "suspftc/util/limits.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
@@ -20,7 +21,15 @@ Decoded<std::optional<double>> parse_at(const std::string& at) {
   try {
     std::size_t used = 0;
     const double start_s = std::stod(at, &used);
-    if (used == at.size() && std::isfinite(start_s)) return std::optional<double>{start_s};
+    if (used == at.size() && std::isfinite(start_s)) {
+      // The server refuses it too; said here, before anything is sent.
+      if (start_s > limits::kMaxSimTime_s) {
+        return Malformed{
+            fmt::format("--at {}: expected a sim time of at most {} s (the horizon) or 'now'", at,
+                        limits::kMaxSimTime_s)};
+      }
+      return std::optional<double>{start_s};
+    }
   } catch (const std::exception&) {
   }
   return Malformed{fmt::format("--at {}: expected a sim time in seconds or 'now'", at)};

@@ -16,6 +16,7 @@
 
 #include "susp.hpp"
 #include "suspftc/cli/command_line.hpp"
+#include "suspftc/util/limits.hpp"
 #include "suspftc/util/names.hpp"
 
 namespace suspftc::cli {
@@ -70,6 +71,22 @@ std::vector<std::string> names(std::span<const std::string_view> list) {
   return {list.begin(), list.end()};
 }
 
+// A seed: a whole number in [0, 2^64 - 1]. CLI11 read "-1" into the unsigned option as
+// 18446744073709551615 (strtoull wraps negatives), so the text itself is checked.
+CLI::Validator seed_validator(const std::string& option) {
+  return CLI::Validator(
+      [option](std::string& v) -> std::string {
+        const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
+        // 2^64 - 1 has 20 digits; a 20-digit number above it does not fit either.
+        const bool fits =
+            digits && (v.size() < 20 || (v.size() == 20 && v <= "18446744073709551615"));
+        if (fits) return std::string();
+        return fmt::format("{}: expected a whole number from 0 to 18446744073709551615 (a {})", v,
+                           option);
+      },
+      "SEED >= 0");
+}
+
 }  // namespace
 }  // namespace suspftc::cli
 
@@ -120,7 +137,8 @@ int main(int argc, char** argv) {
   inject->add_option("--amplitude", amplitude, "outlier size");
   inject->add_option("--at", at, "sim time of the start [s], or 'now'");
   inject->add_option("--for", duration, "duration [s] (default: until cleared)");
-  inject->add_option("--seed", seed, "seed of the fault's random stream");
+  inject->add_option("--seed", seed, "seed of the fault's random stream")
+      ->check(seed_validator("seed"));
 
   auto* clear = app.add_subcommand("clear", "clear faults");
   std::string clear_sensor, clear_actuator;
@@ -151,7 +169,23 @@ int main(int argc, char** argv) {
   pace->add_option("pace", pace_name, "realtime | fast | lockstep")
       ->required()
       ->check(CLI::IsMember(names(kPaceNames)));
-  pace->add_option("--rtf", rtf, "real-time factor (realtime)")->check(CLI::PositiveNumber);
+  pace->add_option("--rtf", rtf, "real-time factor (realtime), 1e-3 to 1000")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            // Not CLI::PositiveNumber: 1e-12 passed it, and the server's paced sleep then
+            // lasted years; the server refuses the same range (limits.hpp).
+            double x = 0.0;
+            std::size_t used = 0;
+            try {
+              x = std::stod(v, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used == v.size() && limits::rtf_ok(x)) return std::string();
+            return fmt::format("{}: expected a real-time factor in [{}, {}]", v, limits::kMinRtf,
+                               limits::kMaxRtf);
+          },
+          "RTF in [1e-3, 1000]"));
   auto* pause = app.add_subcommand("pause", "pause the simulation");
   auto* resume = app.add_subcommand("resume", "resume the simulation");
   std::uint64_t steps = 1;
@@ -171,7 +205,7 @@ int main(int argc, char** argv) {
   run_until->add_option("T", until, "sim time [s]")->required();
   std::optional<std::uint64_t> reset_seed;
   auto* reset = app.add_subcommand("reset", "back to the scenario's initial state");
-  reset->add_option("--seed", reset_seed, "a new scenario seed");
+  reset->add_option("--seed", reset_seed, "a new scenario seed")->check(seed_validator("seed"));
 
   std::string out;
   double for_s = 0;

@@ -5,13 +5,20 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "suspftc/util/limits.hpp"
 #include "suspftc/util/require.hpp"
 
 namespace suspftc {
 
 void validate(const Scenario& s) {
-  require_positive("sample_period_s", s.sample_period_s);
-  require_non_negative("duration_s", s.duration_s);
+  // Bounded, not only positive: 1e-300 was accepted, and a run never ended (limits.hpp).
+  require(std::isfinite(s.sample_period_s) && s.sample_period_s >= limits::kMinSamplePeriod_s &&
+              s.sample_period_s <= limits::kMaxSamplePeriod_s,
+          "sample_period_s", s.sample_period_s,
+          fmt::format("a sample period in [{}, {}] s", limits::kMinSamplePeriod_s,
+                      limits::kMaxSamplePeriod_s));
+  require(limits::sim_time_ok(s.duration_s), "duration_s", s.duration_s,
+          fmt::format("a finite time in [0, {}] s (the horizon)", limits::kMaxSimTime_s));
   require_at_least("record_every", s.record_every, 1);
   require(s.watchdog_periods >= 1 && s.watchdog_periods <= 1000, "controller.watchdog_periods",
           s.watchdog_periods, "an integer in [1, 1000] (publish periods)");
@@ -20,8 +27,8 @@ void validate(const Scenario& s) {
 
   for (std::size_t i = 0; i < s.events.size(); ++i) {
     const TimelineEvent& e = s.events[i];
-    require(std::isfinite(e.at_s) && e.at_s >= 0.0, fmt::format("events[{}].at_s", i), e.at_s,
-            "a finite time >= 0");
+    require(limits::sim_time_ok(e.at_s), fmt::format("events[{}].at_s", i), e.at_s,
+            fmt::format("a finite time in [0, {}] s (the horizon)", limits::kMaxSimTime_s));
     if (i > 0 && e.at_s < s.events[i - 1].at_s) {
       throw std::invalid_argument(
           fmt::format("events[{}].at_s = {}: events must be in time order", i, e.at_s));

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "suspftc/util/limits.hpp"
 #include "suspftc/util/names.hpp"
 #include "suspftc/util/overloaded.hpp"
 #include "suspftc/util/sample_time.hpp"
@@ -99,6 +100,12 @@ CommandResult World::apply(const Command& command) {
   const auto start_at = [&](double& start_s, bool start_now) -> std::optional<CommandResult> {
     if (start_now) {
       start_s = now;
+    } else if (!limits::sim_time_ok(start_s)) {
+      // Beyond the horizon a start has no sample to take effect in (1e300 s had wrapped the
+      // acknowledged step number).
+      return reject(fmt::format(
+          "fault.start_s = {}: expected a finite sim time in [0, {}] s (the horizon) or 'now'",
+          start_s, limits::kMaxSimTime_s));
     } else if (start_s < now - 1e-9 * ts) {
       const std::string t = sample_instant(sim_->step_index(), ts);
       return reject(fmt::format(
@@ -183,6 +190,12 @@ CommandResult World::apply(const Command& command) {
                   fmt::format("run_until {}: expected a finite sim time after the current {} s",
                               c.t_s, sample_instant(sim_->step_index(), ts)));
             }
+            if (!limits::sim_time_ok(c.t_s)) {
+              return reject(
+                  fmt::format("run_until {}: expected a sim time of at most {} s (the "
+                              "horizon)",
+                              c.t_s, limits::kMaxSimTime_s));
+            }
             run_until_step_ = sim_->steps_for(c.t_s);
             step_budget_.reset();
             paused_ = true;
@@ -225,9 +238,11 @@ CommandResult World::apply(const Command& command) {
                                       sim_->detection_delay_s()));
           },
           [&](const SetPace& c) -> CommandResult {
-            if (c.rtf && (!std::isfinite(*c.rtf) || *c.rtf <= 0.0 || *c.rtf > 1000.0)) {
-              return reject(
-                  fmt::format("rtf = {}: expected a real-time factor in (0, 1000]", *c.rtf));
+            // A floor, not only > 0: at 1e-12 a sample's deadline lay ~3 years away, and at
+            // ~1e-14 its nanoseconds overflowed (limits.hpp).
+            if (c.rtf && !limits::rtf_ok(*c.rtf)) {
+              return reject(fmt::format("rtf = {}: expected a real-time factor in [{}, {}]", *c.rtf,
+                                        limits::kMinRtf, limits::kMaxRtf));
             }
             pace_ = c.pace;
             if (c.rtf) rtf_ = *c.rtf;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "suspftc/solvers/make_integrator.hpp"
+#include "suspftc/util/limits.hpp"
 #include "suspftc/util/masks.hpp"
 
 namespace suspftc {
@@ -113,6 +114,11 @@ Controller& Simulation::controller_for(ControllerMode mode) {
 }
 
 std::uint64_t Simulation::steps_for(double duration_s) const {
+  if (!limits::sim_time_ok(duration_s)) {
+    throw std::invalid_argument(
+        fmt::format("t = {} s: expected a finite sim time in [0, {}] s (the horizon)", duration_s,
+                    limits::kMaxSimTime_s));
+  }
   return static_cast<std::uint64_t>(std::llround(duration_s / scenario_.sample_period_s));
 }
 

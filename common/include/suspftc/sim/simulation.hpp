@@ -119,7 +119,10 @@ class Simulation {
 
   std::uint64_t step_index() const { return step_; }
   double time_s() const { return static_cast<double>(step_) * scenario_.sample_period_s; }
-  std::uint64_t steps_for(double duration_s) const;  // number of sample periods in a span
+  // The number of sample periods in a span. Throws std::invalid_argument (naming the horizon)
+  // for a span that is not a finite time in [0, limits::kMaxSimTime_s]: 1e300 s had wrapped
+  // the 64-bit step number.
+  std::uint64_t steps_for(double duration_s) const;
   const Scenario& scenario() const { return scenario_; }
   const Plant& plant() const { return plant_; }
   ControllerMode mode() const { return active_->mode(); }
