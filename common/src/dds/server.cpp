@@ -42,10 +42,11 @@ ServerIdentity identity_of(const suspftc_msg_ServerStatus& m) {
 }
 
 // One vehicle's share of the domain: what the domain's readers brought for it, taken on
-// Cyclone's receive threads (listeners) and handed to the vehicle's loop. Bounded: commands
-// beyond kCommandRoom stay in the DDS reader (its resource limits push back on the writers,
-// as they did when each vehicle took its own), answers keep the newest `depth` (keep-last, as
-// the reader does), rivals' statuses the newest kStatusRoom.
+// Cyclone's receive threads (listeners) and handed to the vehicle's loop. Bounded: a command
+// beyond kCommandRoom is refused at once with an ack that says the vehicle's queue is full
+// (its vehicle is slow to take them: it must not hold back the others, which share the
+// readers), answers keep the newest `depth` (keep-last, as the reader does), rivals' statuses
+// the newest kStatusRoom.
 struct Mailbox {
   struct Command {
     IncomingCommand command;
@@ -62,12 +63,13 @@ struct Mailbox {
     std::uint64_t step = 0;
     double sample_period_s = 0.0;
   };
-  static constexpr std::size_t kCommandRoom = 4096;
+  static constexpr std::size_t kCommandRoom = 1024;  // docs/limits.md
   static constexpr std::size_t kStatusRoom = 64;
 
   std::mutex m;
   std::condition_variable cv;
   std::deque<Command> commands;
+  std::uint64_t refused_full = 0;  // commands refused because `commands` was full
   std::deque<Answer> answers;
   std::deque<Rival> rivals;
   std::size_t answer_depth = 16;
@@ -160,36 +162,45 @@ struct ServerDomain::Impl {
   }
 
   // Commands, from both command readers, into their vehicles' mailboxes. A command whose
-  // mailbox is full is parked (the one sample taken and not yet delivered) and the readers
-  // keep the rest; the vehicle's loop calls this again once it made room.
+  // mailbox is full is refused with an ack, never kept waiting: a command parked for one
+  // wedged vehicle had held back every other vehicle's commands behind it in the readers.
   void route_commands() {
     std::lock_guard<std::mutex> lock(route_m);
     for (;;) {
-      if (parked) {
-        Mailbox* box = mailbox_of(parked_vehicle);
-        std::unique_lock<std::mutex> bl(box->m);
-        if (box->commands.size() >= Mailbox::kCommandRoom) return;
-        box->commands.push_back(std::move(*parked));
-        bl.unlock();
-        box->cv.notify_all();
-        parked.reset();
-      }
       dds_instance_handle_t writer = 0;
       if (fault_reader.take(fault_msg, writer)) {
-        park(fault_msg, fault_reader.get(), writer);
+        deliver(fault_msg, fault_reader.get(), writer);
       } else if (control_reader.take(control_msg, writer)) {
-        park(control_msg, control_reader.get(), writer);
+        deliver(control_msg, control_reader.get(), writer);
       } else {
         return;
       }
     }
   }
   template <typename Msg>
-  void park(const Msg& m, dds_entity_t reader, dds_instance_handle_t writer) {
+  void deliver(const Msg& m, dds_entity_t reader, dds_instance_handle_t writer) {
     const std::string_view id = get_string(m.vehicle_id);
-    if (!mailbox_of(id)) return;  // another server's vehicle
-    parked_vehicle = std::string(id);
-    parked.emplace(Mailbox::Command{from_msg(m), sender_of(reader, writer)});
+    Mailbox* box = mailbox_of(id);
+    if (!box) return;  // another server's vehicle
+    Mailbox::Command c{from_msg(m), sender_of(reader, writer)};
+    {
+      std::unique_lock<std::mutex> bl(box->m);
+      if (box->commands.size() < Mailbox::kCommandRoom) {
+        box->commands.push_back(std::move(c));
+        bl.unlock();
+        box->cv.notify_all();
+        return;
+      }
+      ++box->refused_full;
+    }
+    CommandAck ack{c.command.header, {}};
+    ack.result.reason = fmt::format(
+        "vehicle '{}' has {} commands waiting, its most (the vehicle is busy: a wait for an "
+        "external controller's answer, a slow pace); refused, send it again later",
+        id, Mailbox::kCommandRoom);
+    suspftc_msg_CommandAck out{};
+    to_msg(ack, out);
+    (void)ack_writer.try_write(out);  // a failure is the sender's timeout: it hears nothing
   }
 
   // Answers into their vehicles' mailboxes, a few at a time: a vehicle's answer handler runs
@@ -379,13 +390,11 @@ struct ServerDomain::Impl {
   std::optional<IdentityDirectory> identities;                // with security only
   ServerIdentity identity;
 
-  std::mutex route_m;  // the routing: the receive buffers, the parked command, the senders
+  std::mutex route_m;  // the routing: the receive buffers and the senders
   suspftc_msg_FaultCommand fault_msg{};
   suspftc_msg_ControlCommand control_msg{};
   suspftc_msg_ActuatorCommand actuator_msg{};
   suspftc_msg_ServerStatus status_msg{};
-  std::optional<Mailbox::Command> parked;
-  std::string parked_vehicle;
   std::unordered_map<dds_instance_handle_t, Sender> senders;
 
   std::mutex lost_m;
@@ -543,16 +552,12 @@ const WriteFailures& ServerPort::write_failures() const {
 std::optional<IncomingCommand> ServerPort::next_command() {
   Impl& im = *impl_;
   std::optional<Mailbox::Command> c;
-  bool was_full = false;
   {
     std::lock_guard<std::mutex> bl(im.box->m);
     if (im.box->commands.empty()) return std::nullopt;
-    was_full = im.box->commands.size() >= Mailbox::kCommandRoom;
     c.emplace(std::move(im.box->commands.front()));
     im.box->commands.pop_front();
   }
-  // A full mailbox had left commands in the readers: there is room for them now.
-  if (was_full) im.d.route_commands();
   im.command_sender = std::move(c->sender);
   return std::move(c->command);
 }
@@ -593,6 +598,14 @@ void ServerPort::wait_for_commands(std::chrono::nanoseconds timeout) {
   std::unique_lock<std::mutex> bl(b.m);
   b.cv.wait_for(bl, timeout, [&] { return b.woken || !b.commands.empty(); });
   b.woken = false;
+}
+
+bool ServerPort::wait_for_commands_until(Clock::time_point deadline) {
+  Mailbox& b = *impl_->box;
+  std::unique_lock<std::mutex> bl(b.m);
+  const bool woken = b.cv.wait_until(bl, deadline, [&] { return b.woken || !b.commands.empty(); });
+  b.woken = false;
+  return !woken;
 }
 
 void ServerPort::wait_for_answers(std::chrono::nanoseconds timeout) {
