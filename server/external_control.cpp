@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "stall_watch.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
@@ -14,7 +15,7 @@ ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, dd
   loop_ = ControllerArbiter::Loop{
       [this] { return next_answer(); },
       [this](Clock::duration d) { port_.wait_for_answers(d); },
-      [] { return Clock::now(); },
+      [this] { return now(); },
       [this](const ExternalCommand& c) {
         if (!world_.sim().apply_external(c)) return false;
         // Only the owner's answers are applied: its writer is the one to watch.
@@ -29,6 +30,10 @@ ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, dd
       },
       [this] { return port_.writer_gone(owner_writer_); },
       [this] { return stopping(); }};
+}
+
+Clock::time_point ExternalControl::now() const {
+  return StallWatch::instance().attentive_now();
 }
 
 void ExternalControl::refuse(const AnswerHeader& h, const std::string& reason) {
@@ -55,7 +60,7 @@ bool ExternalControl::await(Clock::time_point answer_by) {
 }
 
 Clock::time_point ExternalControl::begin_await(Clock::time_point answer_by) {
-  return arbiter_.begin_wait(world_.sim().step_index(), answer_by, Clock::now());
+  return arbiter_.begin_wait(world_.sim().step_index(), answer_by, now());
 }
 
 std::optional<bool> ExternalControl::try_complete() {

@@ -24,6 +24,10 @@ class ExternalControl {
   // status); otherwise the answer was applied or, not within the budget, the last command
   // holds.
   bool await(std::chrono::steady_clock::time_point answer_by);
+  // The clock of every time above and of the arbiter's silence: the steady clock less the
+  // daemon's own stalls (stall_watch.hpp), so that a SIGSTOP of the server is not counted as
+  // the controller's silence.
+  std::chrono::steady_clock::time_point now() const;
   // The same wait in parts, for a loop that does not block in it (lockstep: whichever thread
   // holds the vehicle when an answer arrives completes the sample; ControllerArbiter's
   // begin_wait). begin_await at the exchange point returns when the wait gives up;

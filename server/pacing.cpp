@@ -9,20 +9,41 @@
 #include <stdexcept>
 #include <thread>
 
+#include "suspftc/util/limits.hpp"
+
 namespace suspftc {
 
 PaceClock::time_point SteadyPaceClock::now() const {
   return std::chrono::steady_clock::now();
 }
 
-void SteadyPaceClock::sleep_until(time_point t) {
+bool SteadyPaceClock::sleep_until(time_point t) {
   // A normal thread's timer slack is 50 us: the kernel may wake it that much after the
   // deadline to batch wakeups, which was most of the median lateness of a published sample
   // (76 us at the default slack). 1 ns asks for the deadline itself; it needs no privilege
   // and is per thread, so it is set on the thread that sleeps, once.
   thread_local const bool slack_set = prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) == 0;
   (void)slack_set;
+  if (wait_until_) return wait_until_(t);
   std::this_thread::sleep_until(t);
+  return true;
+}
+
+PaceClock::time_point saturated_add(PaceClock::time_point t, double seconds) {
+  using Ticks = std::chrono::duration<double, PaceClock::duration::period>;
+  const double ticks =
+      std::chrono::duration_cast<Ticks>(std::chrono::duration<double>(seconds)).count();
+  // The room to either end, as doubles a little inside it (a double near 2^63 is only good to
+  // ~1e3 ticks, and converting one that rounded past the end is undefined).
+  // (In doubles: min() - t itself overflows.)
+  const auto count = [](PaceClock::time_point p) {
+    return static_cast<double>(p.time_since_epoch().count());
+  };
+  const double up = (count(PaceClock::time_point::max()) - count(t)) * (1 - 1e-9);
+  const double down = (count(PaceClock::time_point::min()) - count(t)) * (1 - 1e-9);
+  if (!(ticks < up)) return PaceClock::time_point::max();
+  if (ticks <= down) return PaceClock::time_point::min();
+  return t + PaceClock::duration(static_cast<PaceClock::duration::rep>(ticks));
 }
 
 std::size_t LatencyHistogram::bin_of(std::int64_t ns) {
@@ -77,7 +98,16 @@ std::uint64_t publish_stride(std::optional<double> rate_hz, double ts) {
   const double r = *rate_hz;
   const double ratio = 1.0 / (ts * r);
   const double n = std::round(ratio);
-  if (!std::isfinite(r) || r <= 0.0 || n < 1.0 || std::abs(ratio - n) > 1e-6 * n) {
+  // The stride is checked as a double before it becomes an integer: 1e-20 Hz made a stride of
+  // 1e24 samples, which converted to 0, and the loop's `step % stride` died of SIGFPE.
+  const double max_n = static_cast<double>(limits::kMaxPublishStride);
+  if (!std::isfinite(r) || r <= 0.0 || !std::isfinite(ratio) || n > max_n) {
+    throw std::invalid_argument(fmt::format(
+        "--publish-rate {} Hz: expected a rate from {} Hz (one sample in {}) to the sample rate "
+        "{} Hz",
+        r, 1.0 / (ts * max_n), limits::kMaxPublishStride, 1.0 / ts));
+  }
+  if (n < 1.0 || std::abs(ratio - n) > 1e-6 * n) {
     throw std::invalid_argument(fmt::format(
         "--publish-rate {} Hz: expected the sample rate {} Hz divided by a whole number", r,
         1.0 / ts));
@@ -106,26 +136,24 @@ void Pacer::rebase(std::uint64_t step, double rtf) {
 
 Pacer::time_point Pacer::deadline(std::uint64_t step) const {
   const double period_s = sample_period_s_ / rtf_;
-  return base_time_ +
-         std::chrono::duration_cast<duration>(std::chrono::duration<double>(
-             period_s * (static_cast<double>(step) - static_cast<double>(base_step_))));
+  return saturated_add(base_time_,
+                       period_s * (static_cast<double>(step) - static_cast<double>(base_step_)));
 }
 
 Pacer::duration Pacer::publish_period() const {
-  return std::chrono::duration_cast<duration>(
-      std::chrono::duration<double>(sample_period_s_ * static_cast<double>(publish_every_) / rtf_));
+  // Saturated too, at a quarter of the clock's range: a caller adds it to a time point.
+  const time_point zero{};
+  const double s = sample_period_s_ * static_cast<double>(publish_every_) / rtf_;
+  return std::min(saturated_add(zero, s) - zero, PaceClock::duration::max() / 4);
 }
 
-void Pacer::pace_to(std::uint64_t step, bool exchange) {
+bool Pacer::pace_to(std::uint64_t step, bool exchange) {
   // Every sample waits for its deadline, not only the published ones: sleeping in bursts
   // (the samples between two exchange points back to back, then one long sleep) measured a
   // worse period at the subscriber, p99 2.4 ms against 1.5 ms (bench_service, realtime).
   const time_point due = deadline(step);
   const time_point now = clock_.now();
-  if (now <= due) {
-    clock_.sleep_until(due);
-    return;
-  }
+  if (now <= due) return clock_.sleep_until(due);
   // Absolute deadlines absorb smaller lateness: the samples up to the next exchange point
   // run without sleeping.
   if (exchange) {
@@ -136,6 +164,7 @@ void Pacer::pace_to(std::uint64_t step, bool exchange) {
     ++rebases_;
     rebase(step, rtf_);
   }
+  return true;
 }
 
 void Pacer::published(std::uint64_t step) {

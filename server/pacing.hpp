@@ -14,6 +14,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <optional>
 
 namespace suspftc {
@@ -24,14 +25,30 @@ class PaceClock {
   using duration = std::chrono::steady_clock::duration;
   virtual ~PaceClock() = default;
   virtual time_point now() const = 0;
-  virtual void sleep_until(time_point t) = 0;
+  // Sleeps until t; false when woken before it (a command arrived, the daemon stops).
+  virtual bool sleep_until(time_point t) = 0;
 };
 
+// The steady clock; its sleeps wait in `wait_until` when given (which returns false when
+// woken before its deadline: suspd's loop waits on its mailbox, so that commands and a stop
+// end a paced wait, which at 1e-3 real time lasts 0.1 s a sample), otherwise they cannot be
+// woken.
 class SteadyPaceClock final : public PaceClock {
  public:
+  using Wait = std::function<bool(time_point)>;
+  SteadyPaceClock() = default;
+  explicit SteadyPaceClock(Wait wait_until) : wait_until_(std::move(wait_until)) {}
   time_point now() const override;
-  void sleep_until(time_point t) override;
+  bool sleep_until(time_point t) override;
+
+ private:
+  Wait wait_until_;
 };
+
+// t + seconds, saturated at the clock's ends instead of overflowing its 64-bit nanoseconds
+// (292 years; at a real-time factor of 1e-14 one sample's deadline was past that and wrapped
+// into the past, and the loop ran flat out counting overruns). NaN saturates at the far end.
+PaceClock::time_point saturated_add(PaceClock::time_point t, double seconds);
 
 // Durations from 0 to 10 s with 1 % resolution or better (1 us bins below 1 ms, 10 us bins to
 // 10 ms, ... 10 ms bins to 10 s), longer ones in one overflow bin; the maximum is exact.
@@ -96,8 +113,10 @@ class Pacer {
   duration answer_budget() const { return publish_period() / 2; }
 
   // Sleeps until sample `step`'s deadline, or, when already past it, counts the lateness of an
-  // exchange point (late, overrun) and re-bases when 100 ms behind.
-  void pace_to(std::uint64_t step, bool exchange);
+  // exchange point (late, overrun) and re-bases when 100 ms behind. False: the sleep was woken
+  // before the deadline (the caller handles what woke it, then calls again for the same step:
+  // the deadline is on the same timeline, so pacing resumes where it was).
+  bool pace_to(std::uint64_t step, bool exchange);
   // Published sample `step` went out now: records its lateness against its deadline.
   void published(std::uint64_t step);
 

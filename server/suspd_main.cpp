@@ -5,6 +5,7 @@
 // Fault campaigns run in-process, without DDS (common/include/suspftc/campaign/):
 //   suspd --campaign SPEC --out DIR [--jobs N] [--shard I/N] [--resume] [--no-plot]
 //   suspd --merge DIR... --out DIR [--no-plot]
+#include <fcntl.h>
 #include <fmt/ranges.h>
 #include <malloc.h>
 #include <spawn.h>
@@ -20,6 +21,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -30,6 +32,7 @@
 #include "suspftc/cli/command_line.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/io/recorder.hpp"
+#include "suspftc/util/limits.hpp"
 #include "suspftc/util/sample_time.hpp"
 #include "vehicle_node.hpp"
 
@@ -43,6 +46,24 @@ constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an 
 constexpr int kExitVehicleTaken = 4;    // another live server serves this vehicle id on the
                                         // domain (at the start, or found later and first)
 constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
+
+// A number in [lo, hi]; unlike CLI::Range, NaN is refused (every comparison with it is false,
+// so `--rtf nan` passed the range and ran unpaced).
+CLI::Validator finite_in(double lo, double hi, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& in) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(in, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == in.size() && std::isfinite(v) && v >= lo && v <= hi) return "";
+        return fmt::format("{}: expected {} in [{}, {}]", in, what, lo, hi);
+      },
+      fmt::format("{} in [{}, {}]", what, lo, hi));
+}
 
 // The syslog priority of a log level, for journald's "<N>" line prefix.
 class SyslogPriority : public spdlog::custom_flag_formatter {
@@ -75,9 +96,40 @@ class SyslogPriority : public spdlog::custom_flag_formatter {
 };
 
 std::atomic<bool> g_stop{false};
+// The signal handler's self-pipe: a byte per signal (write is async-signal-safe, notifying a
+// condition variable is not), read by StopWaker's thread, which wakes the vehicles' waits.
+int g_stop_pipe[2] = {-1, -1};
 extern "C" void on_signal(int) {
   g_stop.store(true);
+  if (g_stop_pipe[1] >= 0) {
+    const char one = 1;
+    (void)!write(g_stop_pipe[1], &one, 1);
+  }
 }
+
+// While it lives, a signal wakes every wait of the vehicles' loops at once (their paced
+// waits last a sample's wall period, 0.1 s at 1e-3 real time; the waits for commands 50 ms),
+// instead of their noticing g_stop when the wait ends.
+class StopWaker {
+ public:
+  explicit StopWaker(std::function<void()> wake_all) {
+    if (g_stop_pipe[0] < 0) return;
+    thread_ = std::thread([wake_all = std::move(wake_all)] {
+      for (char c = 0; read(g_stop_pipe[0], &c, 1) == 1 && c == 1;) wake_all();
+    });
+  }
+  ~StopWaker() {
+    if (!thread_.joinable()) return;
+    const char zero = 0;  // ends the thread
+    (void)!write(g_stop_pipe[1], &zero, 1);
+    thread_.join();
+  }
+  StopWaker(const StopWaker&) = delete;
+  StopWaker& operator=(const StopWaker&) = delete;
+
+ private:
+  std::thread thread_;
+};
 
 struct Options {
   std::string scenario;
@@ -378,6 +430,9 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   std::vector<NodeSummary> sums(n);
   std::vector<std::string> errors(n);
   {
+    const StopWaker waker([&] {
+      for (auto& node : nodes) node->wake();
+    });
     std::vector<std::thread> threads;
     for (std::size_t i = 0; i < n; ++i) {
       threads.emplace_back([&, i] {
@@ -454,7 +509,10 @@ int run(const Options& opt) {
                no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "",
                opt.until_s ? fmt::format("until t = {} s", *opt.until_s) : "until SIGINT/SIGTERM");
 
-  const NodeSummary sum = node.run(g_stop);
+  const NodeSummary sum = [&] {
+    const StopWaker waker([&] { node.wake(); });
+    return node.run(g_stop);
+  }();
   const std::string t_end = sample_instant(sum.steps, scenario.sample_period_s);
   if (g_stop.load()) spdlog::warn("signal received at t = {} s: stopped cleanly", t_end);
   const double running_s = sum.wall_s - sum.paused_wall_s;
@@ -542,8 +600,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--pace", opt.pace, "pacing: realtime (default), fast, lockstep")
       ->check(CLI::IsMember({"realtime", "fast", "lockstep"}));
-  app.add_option("--rtf", opt.rtf, "real-time factor for realtime pacing")
-      ->check(CLI::Range(1e-3, 1000.0));
+  app.add_option("--rtf", opt.rtf, "real-time factor for realtime pacing (1e-3 to 1000)")
+      ->check(finite_in(suspftc::limits::kMinRtf, suspftc::limits::kMaxRtf, "a real-time factor"));
   app.add_option("--domain", opt.domain, "DDS domain id")->check(CLI::Range(0, 232));
   auto* one_vehicle =
       app.add_option("--vehicle", opt.vehicle, "vehicle id (the key of every topic)");
@@ -561,7 +619,7 @@ int main(int argc, char** argv) {
                  "state samples per second (default: every sample)");
   app.add_option("--until", opt.until_s,
                  "stop after the sample at this sim time [s] (default: run until a signal)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_in(0.0, suspftc::limits::kMaxSimTime_s, "a sim time [s] (the horizon)"));
   app.add_option("--record", opt.record,
                  "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name");
   app.add_option("--format", opt.record_format,
@@ -572,7 +630,7 @@ int main(int argc, char** argv) {
                  "the outer bound: wall-clock seconds without the external controller's command "
                  "before falling back to the internal smc (the watchdog, "
                  "controller.watchdog_periods, and a lost controller writer trip sooner)")
-      ->check(CLI::Range(1e-3, 3600.0));
+      ->check(finite_in(1e-3, 3600.0, "a timeout [s]"));
   app.add_option("--realtime-priority", opt.realtime_priority,
                  "run the paced loop under SCHED_FIFO at this priority (1-99; needs root or "
                  "CAP_SYS_NICE; default 0: the normal scheduler)")
@@ -580,7 +638,7 @@ int main(int argc, char** argv) {
   app.add_option("--claim-wait", opt.claim_wait_s,
                  "seconds to listen for another server of this vehicle id on the domain before "
                  "serving it (default 0.25; discovery on loopback takes ~0.03 s)")
-      ->check(CLI::Range(0.0, 60.0));
+      ->check(finite_in(0.0, 60.0, "a time [s]"));
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");
@@ -641,6 +699,9 @@ int main(int argc, char** argv) {
     spdlog::set_pattern("[suspd] [%l] %v");
   }
   if (opt.quiet) spdlog::set_level(spdlog::level::warn);
+  // The handler's end never blocks (a full pipe only drops a byte: the waker is awake).
+  if (pipe2(g_stop_pipe, O_CLOEXEC) != 0 || fcntl(g_stop_pipe[1], F_SETFL, O_NONBLOCK) != 0)
+    g_stop_pipe[0] = g_stop_pipe[1] = -1;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   // Nothing is re-read on SIGHUP (the command line is the whole configuration): ignored,

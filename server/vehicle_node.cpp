@@ -36,6 +36,10 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       world_(scenario, options.pace, options.rtf),
       publish_every_(publish_stride(options.publish_rate_hz, scenario.sample_period_s)),
       port_(make_port(options, scenario.sample_period_s)),
+      // A paced wait ends early on a command or a stop (wake()): at a real-time factor of 1e-3
+      // a sample lasts 0.1 s of wall time (longer at longer sample periods), and a sleep that
+      // nothing woke had left `pause` unanswered and SIGTERM ignored for as long.
+      clock_([this](PaceClock::time_point t) { return port_.wait_for_commands_until(t); }),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
       external_(
@@ -84,6 +88,7 @@ void VehicleNode::rebase_clock() {
   pacer_.rebase(world_.sim().step_index(), world_.rtf());
   clock_pace_ = world_.pace();
   idle_ = false;
+  next_deadline_.reset();  // the next sample is due now, on the new timeline
 }
 
 void VehicleNode::publish_state(const Sample& s) {
@@ -172,6 +177,11 @@ bool VehicleNode::advance(Drive& drive) {
   // The deadlines start again from now after a pause (or a spent step budget) and at every
   // change of pace or rate.
   if (idle_ || world_.pace() != clock_pace_ || world_.rtf() != pacer_.rtf()) rebase_clock();
+  if (next_deadline_) {
+    // Woken before the deadline: the commands first (the next pass), then the same deadline.
+    if (!pacer_.pace_to(next_deadline_->step, next_deadline_->exchange)) return true;
+    next_deadline_.reset();
+  }
   return step();
 }
 
@@ -190,7 +200,7 @@ bool VehicleNode::step() {
       set_awaiting(true);
       return true;
     }
-    return complete(exchange && external_.await(Clock::now() + pacer_.answer_budget()));
+    return complete(exchange && external_.await(external_.now() + pacer_.answer_budget()));
   }
   if (exchange) external_.refuse_answers();
   return complete(false);
@@ -220,7 +230,9 @@ bool VehicleNode::complete(bool fell_back) {
   if (world_.pace() == Pace::kRealtime) {
     const std::uint64_t next = world_.sim().step_index();
     const bool exchange_next = next % publish_every_ == 0;
-    if (options_.sleep_every_sample || exchange_next) pacer_.pace_to(next, exchange_next);
+    // The wait is the next pass's (advance), after the commands that arrived meanwhile.
+    if (options_.sleep_every_sample || exchange_next)
+      next_deadline_ = NextDeadline{next, exchange_next};
   }
   publish_status(false);
   return true;
@@ -228,7 +240,9 @@ bool VehicleNode::complete(bool fell_back) {
 
 bool VehicleNode::await_answer(Drive& drive) {
   if (const std::optional<bool> fell_back = external_.try_complete()) return complete(*fell_back);
-  const auto now = Clock::now();
+  // give_up_ is on the external controller's clock, which stands still while the daemon itself
+  // is stopped: a wait that a SIGSTOP outlasted goes on for the controller's whole timeout.
+  const auto now = external_.now();
   if (external_.stopping() || now >= give_up_) return complete(external_.expire());
   drive.unlock();
   port_.wait_for_answers(std::min<Clock::duration>(give_up_ - now, 100ms));

@@ -147,6 +147,13 @@ class VehicleNode {
   Pacer pacer_;
   Pace clock_pace_;    // the pace the pacer was last based for
   bool idle_ = false;  // the loop did not advance at its last pass (paused, halted)
+  // Realtime: the deadline the next sample waits for (set when a sample completes, waited for
+  // at the next pass after its commands; a wait woken early keeps it).
+  struct NextDeadline {
+    std::uint64_t step;
+    bool exchange;
+  };
+  std::optional<NextDeadline> next_deadline_;
   RejectionLog rejections_;
   ExternalControl external_;  // after the port and the World it refers to
   CommandIntake commands_;    // likewise

@@ -3,6 +3,8 @@
 // lateness histogram of the published samples.
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -17,10 +19,18 @@ using namespace std::chrono_literals;
 class FakeClock final : public PaceClock {
  public:
   time_point now() const override { return now_; }
-  void sleep_until(time_point t) override {
+  bool sleep_until(time_point t) override {
     sleeps.push_back(t);
+    if (wake_at && *wake_at < t) {
+      // Woken before the deadline (a command): time moves to the wake-up only.
+      now_ = std::max(now_, *wake_at);
+      wake_at.reset();
+      return false;
+    }
     if (t > now_) now_ = t;
+    return true;
   }
+  std::optional<time_point> wake_at;  // the next sleep is woken at this instant
   void advance(duration d) { now_ += d; }
   std::vector<time_point> sleeps;
 
@@ -131,6 +141,74 @@ TEST(Pacing, ThePublishStrideDividesTheSampleRate) {
                  "number");
   }
   EXPECT_THROW(publish_stride(20000.0, 1e-4), std::invalid_argument);
+}
+
+TEST(Pacing, DeadlinesSaturateInsteadOfOverflowingAtATinyRealTimeFactor) {
+  // At 1e-15 real time one 0.1 ms sample lasts 1e11 s, past the clock's 292 years of 64-bit
+  // nanoseconds: the deadline had wrapped into the past, and the loop ran flat out counting
+  // an overrun at every exchange point (40 000 a second at 1e-14).
+  FakeClock clock;
+  Pacer p(clock, 1e-4, 1);
+  p.rebase(0, 1e-15);
+  EXPECT_GT(p.deadline(1), clock.now());
+  EXPECT_EQ(p.deadline(1), PaceClock::time_point::max());
+  EXPECT_GT(p.publish_period(), std::chrono::hours(24 * 365));
+  // NaN saturates too, and so does the other end.
+  EXPECT_EQ(saturated_add(clock.now(), std::numeric_limits<double>::quiet_NaN()),
+            PaceClock::time_point::max());
+  EXPECT_EQ(saturated_add(clock.now(), -1e300), PaceClock::time_point::min());
+  EXPECT_EQ(saturated_add(clock.now(), 0.25), clock.now() + 250ms);
+  // The sleep is until the far end: nothing counted late.
+  EXPECT_TRUE(p.pace_to(1, true));
+  EXPECT_EQ(clock.sleeps.back(), PaceClock::time_point::max());
+  EXPECT_EQ(p.late_samples(), 0u);
+  EXPECT_EQ(p.overruns(), 0u);
+  // A normal factor keeps its exact deadlines (the 1e-3 floor: 0.1 s a sample).
+  FakeClock other;
+  Pacer q(other, 1e-4, 1);
+  q.rebase(1, 1e-3);
+  EXPECT_EQ(q.deadline(11), other.now() + 1s);
+}
+
+TEST(Pacing, AWaitWokenEarlyResumesAgainstTheSameDeadline) {
+  // A command wakes the paced wait: pace_to says so, counts nothing, and the next call for
+  // the same sample waits for the same deadline (the timeline did not move).
+  FakeClock clock;
+  Pacer p(clock, 1e-4, 1);
+  const auto t0 = clock.now();
+  p.rebase(0, 1e-3);  // 0.1 s a sample
+  clock.wake_at = t0 + 30ms;
+  EXPECT_FALSE(p.pace_to(1, true));
+  EXPECT_EQ(clock.now(), t0 + 30ms);
+  EXPECT_TRUE(p.pace_to(1, true));
+  EXPECT_EQ(clock.sleeps.back(), t0 + 100ms);
+  EXPECT_EQ(clock.now(), t0 + 100ms);
+  EXPECT_EQ(p.late_samples(), 0u);
+  // Woken, then late when it comes back (the command took long): counted once, as lateness.
+  clock.wake_at = t0 + 150ms;
+  EXPECT_FALSE(p.pace_to(2, true));
+  clock.advance(60ms);  // now 210 ms: sample 2 was due at 200 ms
+  EXPECT_TRUE(p.pace_to(2, true));
+  EXPECT_EQ(p.late_samples(), 1u);
+}
+
+TEST(Pacing, ThePublishStrideIsBoundedSoTinyRatesAreRefusedNotZero) {
+  // 1e-20 Hz made a stride of 1e24 samples, converted to 0: the loop's `step % stride` died
+  // of SIGFPE. A rate below one sample in a billion is refused, naming the range.
+  try {
+    publish_stride(1e-20, 1e-4);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "--publish-rate 1e-20 Hz: expected a rate from 1e-05 Hz (one sample in "
+                 "1000000000) to the sample rate 10000 Hz");
+  }
+  EXPECT_THROW(publish_stride(1000.0, 1e-30), std::invalid_argument);
+  EXPECT_THROW(publish_stride(std::numeric_limits<double>::quiet_NaN(), 1e-4),
+               std::invalid_argument);
+  EXPECT_THROW(publish_stride(std::numeric_limits<double>::infinity(), 1e-4),
+               std::invalid_argument);
+  EXPECT_EQ(publish_stride(1e-5, 1e-4), 1'000'000'000u);
 }
 
 TEST(Pacing, TheRtfMeterIsSimTimePerWallTimeBetweenUpdates) {

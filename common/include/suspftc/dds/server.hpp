@@ -163,6 +163,9 @@ class ServerPort {
   // Waits until a command (an answer) may have arrived, the timeout, or wake(). The wait for
   // answers also ends when a writer of answers is gone.
   void wait_for_commands(std::chrono::nanoseconds timeout);
+  // The same until `deadline` (the paced loop's next sample): true when the deadline came,
+  // false when a command arrived (or was waiting) or wake() ended the wait first.
+  bool wait_for_commands_until(std::chrono::steady_clock::time_point deadline);
   void wait_for_answers(std::chrono::nanoseconds timeout);
   void wake();  // from any thread (a signal handler's watcher)
   // Called on the transport's receive thread once answers for this vehicle arrived, before
