@@ -151,7 +151,8 @@ std::optional<ControllerArbiter::Outcome> ControllerArbiter::take_answers(const 
   }
   // The transport saw the owner's writer go: no answer can come, so no need to wait for the
   // count or the timeout.
-  if (!owner_.empty() && loop.owner_gone && loop.owner_gone())
+  if (!owner_.empty() && loop.owner_gone && loop.owner_gone() &&
+      !(loop.recovering && loop.recovering()))
     return fall_back(Cause::kWriterGone, k);
   return std::nullopt;
 }
@@ -159,6 +160,7 @@ std::optional<ControllerArbiter::Outcome> ControllerArbiter::take_answers(const 
 ControllerArbiter::Outcome ControllerArbiter::give_up_wait(const Loop& loop, std::uint64_t k,
                                                            bool stopping) {
   if (stopping) return Outcome::kNoAnswer;
+  if (loop.recovering && loop.recovering()) return Outcome::kNoAnswer;
   // Not answered within the budget. This exchange point is one more publish period of
   // silence: the owner's last answer was at most `watchdog_periods` of them ago, or it trips.
   if (!owner_.empty() && ++silent_periods_ >= s_.watchdog_periods)

@@ -82,6 +82,10 @@ class ControllerArbiter {
     // is not counted. Empty: never. Without it a lockstep vehicle waiting for an absent
     // controller ignored SIGTERM for its whole --controller-timeout.
     std::function<bool()> stopping;
+    // The daemon itself stalled just now (stall_watch.hpp): an exchange point unanswered
+    // meanwhile is not counted as the controller's silence, nor a lost writer believed, since
+    // neither is the controller's doing. Empty: never.
+    std::function<bool()> recovering;
   };
   enum class Outcome {
     kAnswered,  // the owner's answer to the sample was applied

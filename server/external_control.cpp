@@ -29,7 +29,8 @@ ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, dd
                      id, arbiter_.settings().vehicle_id);
       },
       [this] { return port_.writer_gone(owner_writer_); },
-      [this] { return stopping(); }};
+      [this] { return stopping(); },
+      [] { return StallWatch::instance().recovering(); }};
 }
 
 Clock::time_point ExternalControl::now() const {

@@ -7,8 +7,16 @@ namespace suspftc {
 void StallMeter::beat(Clock::time_point now) {
   if (now <= last_beat_) return;
   const Clock::duration gap = now - last_beat_;
-  if (gap > kTolerance) stalled_ += gap - kTolerance;
+  if (gap > kTolerance) {
+    stalled_ += gap - kTolerance;
+    last_stall_end_ = now;
+  }
   last_beat_ = now;
+}
+
+bool StallMeter::recovering(Clock::time_point now, Clock::duration grace) const {
+  if (now - last_beat_ > kTolerance) return true;  // under way (the beat has not run yet)
+  return last_stall_end_ && now - *last_stall_end_ < grace;
 }
 
 StallMeter::Clock::time_point StallMeter::attentive(Clock::time_point now) const {
@@ -41,4 +49,11 @@ StallWatch::Clock::time_point StallWatch::attentive_now() const {
   return meter_.attentive(Clock::now());
 }
 
+}  // namespace suspftc
+
+namespace suspftc {
+bool StallWatch::recovering() const {
+  const std::lock_guard<std::mutex> lock(m_);
+  return meter_.recovering(Clock::now(), kGrace);
+}
 }  // namespace suspftc

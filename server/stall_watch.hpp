@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 namespace suspftc {
@@ -25,10 +26,15 @@ class StallMeter {
   // longer than kTolerance): continuous, and never decreasing for a non-decreasing `now`.
   Clock::time_point attentive(Clock::time_point now) const;
   Clock::duration stalled(Clock::time_point now) const { return now - attentive(now); }
+  // A stall is under way, or one ended less than `grace` ago. Right after one the transport
+  // has not yet heard the peers again (Cyclone checked the controller's 250 ms liveliness
+  // lease before reading the packets that had waited, and declared its writer lost).
+  bool recovering(Clock::time_point now, Clock::duration grace) const;
 
  private:
   Clock::time_point last_beat_;
   Clock::duration stalled_{};
+  std::optional<Clock::time_point> last_stall_end_;
 };
 
 // The process's heartbeat thread (one, however many vehicles), started at the first use.
@@ -38,6 +44,9 @@ class StallWatch {
   static constexpr Clock::duration kBeat = std::chrono::milliseconds(10);
   static StallWatch& instance();
   Clock::time_point attentive_now() const;
+  // StallMeter::recovering, now, with kGrace.
+  static constexpr Clock::duration kGrace = std::chrono::seconds(1);
+  bool recovering() const;
   ~StallWatch();
 
  private:

@@ -39,7 +39,15 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
       // A paced wait ends early on a command or a stop (wake()): at a real-time factor of 1e-3
       // a sample lasts 0.1 s of wall time (longer at longer sample periods), and a sleep that
       // nothing woke had left `pause` unanswered and SIGTERM ignored for as long.
-      clock_([this](PaceClock::time_point t) { return port_.wait_for_commands_until(t); }),
+      // A wait longer than the status period also ends at the next status instant, as if
+      // woken, so that the status (and the claim check) keeps its period.
+      clock_([this](PaceClock::time_point t) {
+        const auto status_at =
+            last_status_ + std::chrono::duration_cast<Clock::duration>(
+                               std::chrono::duration<double>(options_.status_period_s));
+        if (status_at < t) return port_.wait_for_commands_until(status_at) && false;
+        return port_.wait_for_commands_until(t);
+      }),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
       external_(
@@ -179,7 +187,10 @@ bool VehicleNode::advance(Drive& drive) {
   if (idle_ || world_.pace() != clock_pace_ || world_.rtf() != pacer_.rtf()) rebase_clock();
   if (next_deadline_) {
     // Woken before the deadline: the commands first (the next pass), then the same deadline.
-    if (!pacer_.pace_to(next_deadline_->step, next_deadline_->exchange)) return true;
+    if (!pacer_.pace_to(next_deadline_->step, next_deadline_->exchange)) {
+      publish_status(false);
+      return true;
+    }
     next_deadline_.reset();
   }
   return step();

@@ -36,6 +36,9 @@ suspftc_integration_test(test_fleet)
 suspftc_integration_test(test_security RESOURCE_LOCK suspftc_security_domain)
 # The 20-recorder load test runs alone: its 21 processes would starve a test beside it.
 suspftc_integration_test(test_load TIMEOUT 180 RUN_SERIAL TRUE)
+# The vehicle loop's limits (docs/limits.md): pacing woken by commands and signals, refused
+# ranges, a wedged vehicle of a fleet, a SIGSTOP of the daemon; domains 163-167.
+suspftc_integration_test(test_loop_limits)
 # The daemon's state writer thread, against a real (in-process) Cyclone reader.
 suspftc_integration_test(test_state_publisher)
 target_link_libraries(test_state_publisher PRIVATE suspd_core)

@@ -388,3 +388,31 @@ TEST(Watchdog, TheLongestAnsweredSilenceIsCountedInPublishPeriods) {
 
 }  // namespace
 }  // namespace suspftc
+
+namespace suspftc {
+namespace {
+
+TEST(Watchdog, RightAfterTheDaemonsOwnStallNeitherSilenceNorALostWriterIsBlamed) {
+  // suspd SIGSTOPped: at SIGCONT Cyclone declared the live controller's writer lost (its lease
+  // ran out while nobody read its packets) and the exchange points went unanswered while the
+  // transport caught up. While the daemon recovers (stall_watch.hpp) neither counts.
+  ControllerArbiter a(watchdog(3, 1s));
+  FakeLoop f;
+  bool recovering = true;
+  auto l = f.loop();
+  l.recovering = [&] { return recovering; };
+  f.inbox = {answer("c", 10)};
+  ASSERT_EQ(a.await(l, 10, f.t + 1ms), Outcome::kAnswered);
+  f.gone = true;
+  for (int i = 1; i <= 10; ++i)
+    EXPECT_EQ(a.await(l, 10 + 10 * i, f.t + 1ms), Outcome::kNoAnswer) << i;
+  EXPECT_EQ(a.fallbacks(), 0u);
+  EXPECT_EQ(a.owner(), "c");
+  // Recovered: the writer is still gone, so it trips at the next exchange point.
+  recovering = false;
+  EXPECT_EQ(a.await(l, 120, f.t + 1ms), Outcome::kFallback);
+  EXPECT_EQ(a.last_trip()->cause, ControllerArbiter::Cause::kWriterGone);
+}
+
+}  // namespace
+}  // namespace suspftc

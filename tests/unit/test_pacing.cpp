@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pacing.hpp"
+#include "stall_watch.hpp"
 
 namespace suspftc {
 namespace {
@@ -209,6 +210,31 @@ TEST(Pacing, ThePublishStrideIsBoundedSoTinyRatesAreRefusedNotZero) {
   EXPECT_THROW(publish_stride(std::numeric_limits<double>::infinity(), 1e-4),
                std::invalid_argument);
   EXPECT_EQ(publish_stride(1e-5, 1e-4), 1'000'000'000u);
+}
+
+TEST(StallMeter, TheAttentiveClockStandsStillWhileTheProcessIsStopped) {
+  // A heartbeat every 10 ms; a gap of 2.5 s between two beats is a stall (SIGSTOP): the
+  // attentive clock loses it, less the 50 ms tolerance, and a controller's silence measured
+  // on it does not grow while the daemon could not listen.
+  const StallMeter::Clock::time_point t0{std::chrono::seconds(50)};
+  StallMeter m(t0);
+  m.beat(t0 + 10ms);
+  m.beat(t0 + 20ms);
+  EXPECT_EQ(m.attentive(t0 + 25ms), t0 + 25ms) << "no stall yet";
+  EXPECT_FALSE(m.recovering(t0 + 25ms, 1s));
+  // Stopped from 20 ms on; before the next beat runs the stall is already counted.
+  const auto during = m.attentive(t0 + 1s);
+  EXPECT_EQ(during, t0 + 70ms);
+  EXPECT_TRUE(m.recovering(t0 + 1s, 1s));
+  EXPECT_EQ(m.attentive(t0 + 2520ms), t0 + 70ms) << "it stands still";
+  m.beat(t0 + 2520ms);
+  EXPECT_EQ(m.attentive(t0 + 2520ms), t0 + 70ms) << "continuous across the beat";
+  EXPECT_EQ(m.attentive(t0 + 2530ms), t0 + 80ms) << "and runs again";
+  EXPECT_EQ(m.stalled(t0 + 2530ms), 2450ms);
+  EXPECT_TRUE(m.recovering(t0 + 3s, 1s)) << "within the grace after the stall";
+  for (auto t = t0 + 2530ms; t <= t0 + 3530ms; t += 10ms) m.beat(t);
+  EXPECT_FALSE(m.recovering(t0 + 3535ms, 1s)) << "a second of beats later";
+  EXPECT_EQ(m.stalled(t0 + 3535ms), 2450ms);
 }
 
 TEST(Pacing, TheRtfMeterIsSimTimePerWallTimeBetweenUpdates) {

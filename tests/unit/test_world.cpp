@@ -4,6 +4,8 @@
 // times in the answers printed as raw doubles (0.30000000000000004).
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/service/world.hpp"
 
@@ -230,6 +232,58 @@ TEST(World, AnActuatorFaultIsAcknowledgedWithItsStepCheckedOnceAndClearedWithThe
   advance(w, 1);
   EXPECT_EQ(w.status().faults[0], 0u);
   EXPECT_EQ(w.status().actuator_faults[2], 0u);
+}
+
+}  // namespace
+}  // namespace suspftc
+
+namespace suspftc {
+namespace {
+
+TEST(World, FarFutureTimesAndFactorsBelowTheFloorAreRefusedNamingTheRange) {
+  // inject --at 1e300 was acked for step 9223372036854775809 (the conversion overflowed), and
+  // a pace of 1e-12 was taken (a sample's deadline years away).
+  World w(coarse(), Pace::kRealtime, 1.0);
+  InjectFault f;
+  f.spec.sensor = SensorId::kHeave;
+  f.spec.kind = FaultKind::kBreakdown;
+  f.start_now = false;
+  f.spec.start_s = 1e300;
+  CommandResult r = w.apply(f);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason,
+            "fault.start_s = 1e+300: expected a finite sim time in [0, 1000000000] s (the "
+            "horizon) or 'now'");
+  r = w.apply(RunUntil{1e300});
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason,
+            "run_until 1e+300: expected a sim time of at most 1000000000 s (the horizon)");
+  for (double rtf : {1e-12, 1e-4, std::numeric_limits<double>::quiet_NaN(),
+                     std::numeric_limits<double>::infinity(), 1001.0}) {
+    r = w.apply(SetPace{Pace::kRealtime, rtf});
+    EXPECT_FALSE(r.accepted) << rtf;
+    EXPECT_NE(r.reason.find("expected a real-time factor in [0.001, 1000]"), std::string::npos)
+        << r.reason;
+  }
+  EXPECT_TRUE(w.apply(SetPace{Pace::kRealtime, 1e-3}).accepted);
+  EXPECT_EQ(w.rtf(), 1e-3);
+  EXPECT_THROW(w.sim().steps_for(1e300), std::invalid_argument);
+  EXPECT_EQ(w.sim().steps_for(1e9), 10'000'000'000ull);
+}
+
+TEST(World, ASamplePeriodOutsideItsRangeIsRefusedByTheLoader) {
+  // 1e-300 was accepted (a run that never ends); 1e-30 with a publish rate made its stride 0.
+  for (const char* ts : {"1e-300", "1e-30", "1e-7", "2", "0", "-1e-4"}) {
+    try {
+      parse_scenario(std::string("sample_period_s: ") + ts + "\n", "ts.yaml");
+      ADD_FAILURE() << ts << " accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("expected a sample period in [1e-06, 1] s"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(parse_scenario("sample_period_s: 1e-6\n", "ts.yaml").sample_period_s, 1e-6);
 }
 
 }  // namespace

@@ -100,7 +100,7 @@ CommandResult World::apply(const Command& command) {
   const auto start_at = [&](double& start_s, bool start_now) -> std::optional<CommandResult> {
     if (start_now) {
       start_s = now;
-    } else if (!limits::sim_time_ok(start_s)) {
+    } else if (std::isfinite(start_s) && start_s > limits::kMaxSimTime_s) {
       // Beyond the horizon a start has no sample to take effect in (1e300 s had wrapped the
       // acknowledged step number).
       return reject(fmt::format(
