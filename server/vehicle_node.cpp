@@ -45,8 +45,9 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
         const auto status_at =
             last_status_ + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(options_.status_period_s));
-        if (status_at < t) return port_.wait_for_commands_until(status_at) && false;
-        return port_.wait_for_commands_until(t);
+        if (status_at >= t) return port_.wait_for_commands_until(t);
+        port_.wait_for_commands_until(status_at);
+        return false;  // before the deadline either way: the caller publishes the status
       }),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
