@@ -200,7 +200,7 @@ int run_record_all(const CommonOptions& o, const std::string& dir,
     std::string file = one.vehicle;
     std::replace(file.begin(), file.end(), '/', '_');
     const std::string path =
-        (std::filesystem::path(dir) / (file + (format == RecordFormat::kMat ? ".mat" : ".csv")))
+        (std::filesystem::path(dir) / (file + (format == RecordFormat::kCsv ? ".csv" : ".mat")))
             .string();
     recorders.emplace_back([&codes, i, one, path, format, for_s] {
       try {

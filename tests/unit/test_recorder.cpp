@@ -1,12 +1,14 @@
 // The recordings: the format a path and --format choose, and a MAT file written from known
 // samples read back value by value (matio's reader; tests/integration/mat_vs_csv.py reads the
 // daemon's files with h5py instead).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <matio.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -18,6 +20,7 @@
 #include "suspftc/io/csv_recorder.hpp"
 #include "suspftc/io/mat_recorder.hpp"
 #include "suspftc/io/recorder.hpp"
+#include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
 namespace {
@@ -110,7 +113,9 @@ TEST(RecordFormat, AnUnknownOrContradictingFormatIsRefusedWithWhatIsExpected) {
     record_format_for("run.csv", std::string("xls"));
     FAIL() << "xls accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "--format: 'xls' is not a record format; expected one of: csv, mat");
+    EXPECT_STREQ(e.what(),
+                 "--format: 'xls' is not a record format (or mat73); expected one of: csv, mat, "
+                 "mat5");
   }
   try {
     record_format_for("run.mat", std::string("csv"));
@@ -134,8 +139,9 @@ TEST(MatRecorder, AnUnwritablePathIsNamedWithTheReason) {
   }
 }
 
-TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
-  const auto path = temp_path("known.mat");
+// Every value of known samples, read back from a file of `version`.
+void expect_known_samples_read_back(MatRecorder::Version version) {
+  const auto path = temp_path(version == MatRecorder::Version::kMat5 ? "known5.mat" : "known.mat");
   constexpr std::uint64_t kRows = 25;  // chunks of 7: three whole ones and a short one
   RecordingInfo info;
   info.source = "test";
@@ -146,7 +152,7 @@ TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
   info.seed = 18446744073709551615u;  // a seed needs all 64 bits
   info.overrides = {"duration_s=2", "seed=3"};
   {
-    MatRecorder rec(path.string(), info, 7);
+    MatRecorder rec(path.string(), info, 7, version);
     for (std::uint64_t k = 0; k < kRows; ++k) {
       rec.write(sample(k));
       if (k == 10) rec.flush();  // a short chunk in the middle too
@@ -158,7 +164,8 @@ TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
   }
   MatFile f(path);
   ASSERT_NE(f.mat, nullptr);
-  EXPECT_EQ(Mat_GetVersion(f.mat), MAT_FT_MAT73);
+  EXPECT_EQ(Mat_GetVersion(f.mat),
+            version == MatRecorder::Version::kMat5 ? MAT_FT_MAT5 : MAT_FT_MAT73);
 
   auto expect_matrix = [&](const char* name, std::size_t cols, auto value_of) {
     const auto v = f.read(name);
@@ -183,7 +190,11 @@ TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
     }
     double operator()(const Sample& s, std::size_t j) const { return of(s, j); }
   };
-  expect_matrix("t", 1, Real{[](const Sample& s, std::size_t) { return s.t_s; }});
+  // t is the sample instant as printed ("0.0090"), not step * Ts (0.009000000000000001).
+  expect_matrix("t", 1, Real{[](const Sample& s, std::size_t) {
+                  return std::stod(sample_instant(s.step, 1e-4));
+                }});
+  EXPECT_NE(std::stod(sample_instant(90, 1e-4)), 90 * 1e-4) << "an instant that shows the rounding";
   expect_matrix("x", 22,
                 Real{[](const Sample& s, std::size_t j) { return s.x[static_cast<int>(j)]; }});
   expect_matrix("y", 22,
@@ -248,6 +259,14 @@ TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
             (std::vector<std::string>{"none", "spool_rr"}));
   EXPECT_EQ(cellstr_of(f.read("corners").get()),
             (std::vector<std::string>{"fr", "fl", "rr", "rl"}));
+  // Every column named, with its unit: the CSV's.
+  const auto columns = cellstr_of(f.read("columns").get());
+  const auto units = cellstr_of(f.read("units").get());
+  EXPECT_EQ(columns, csv_columns());
+  ASSERT_EQ(units.size(), columns.size());
+  EXPECT_EQ(units[1], "s");   // t
+  EXPECT_EQ(units[4], "Pa");  // x3, P_fr
+  EXPECT_EQ(units[18], "m");  // x17, z
 
   const auto meta = f.read("meta");
   ASSERT_NE(meta, nullptr);
@@ -269,6 +288,15 @@ TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
                                       "gaps: elsewhere none"}));
   EXPECT_EQ(cellstr_of(field("gaps")),
             (std::vector<std::string>{"gap: after step 10 came step 30 (expected 20)"}));
+  EXPECT_EQ(text_of(field("stopped")), "");  // the recording was whole
+}
+
+TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
+  expect_known_samples_read_back(MatRecorder::Version::kMat73);
+}
+
+TEST(MatRecorder, KnownSamplesReadBackValueByValueFromAMat5File) {
+  expect_known_samples_read_back(MatRecorder::Version::kMat5);
 }
 
 TEST(MatRecorder, ARecordingWithoutRowsHasEveryVariableEmpty) {
@@ -316,9 +344,11 @@ TEST(MatRecorder, AFileThatHdf5CannotHoldIsRefusedAtOnce) {
   }
 }
 
-TEST(MatRecorder, AFailedWriteNamesTheFile) {
-  // A full disk, in a child: files may grow to 256 KiB (RLIMIT_FSIZE), then writes fail
-  // with EFBIG. The child's exit code says what it saw.
+TEST(MatRecorder, AFailedWriteNamesTheFileAndTheProcessExitsCleanly) {
+  // A full disk that HDF5 meets itself (the space check off), in a child: files may grow to
+  // 256 KiB (RLIMIT_FSIZE), then writes fail with EFBIG. The child's exit code says what it
+  // saw; it exits through exit(), HDF5's exit handler and all, which crashed on the file a
+  // failed close had left open (SIGSEGV).
   const auto path = temp_path("full.mat");
   const pid_t child = fork();
   ASSERT_GE(child, 0);
@@ -327,19 +357,19 @@ TEST(MatRecorder, AFailedWriteNamesTheFile) {
     const rlimit limit{256 * 1024, 256 * 1024};
     if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(10);
     try {
-      MatRecorder rec(path.string(), {}, 100);
+      MatRecorder rec(path.string(), {}, 100, MatRecorder::Version::kMat73, 0);
       for (std::uint64_t k = 0; k < 100000; ++k) rec.write(sample(k));
       _exit(11);  // never refused
     } catch (const std::runtime_error& e) {
       const std::string expected = "write to record file " + path.string() + " failed: ";
       const std::string what = e.what();
       std::fprintf(stderr, "the full disk: %s\n", what.c_str());  // a variable, or the flush
-      _exit(what.rfind(expected, 0) == 0 ? 0 : 12);
+      std::exit(what.rfind(expected, 0) == 0 ? 0 : 12);  // the recorder closed by its destructor
     }
   }
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 0) << "10: no limit, 11: never refused, 12: another message";
 }
 
@@ -359,6 +389,269 @@ TEST(CsvRecorder, StillTheSameRowsThroughTheInterface) {
   EXPECT_EQ(s.rfind("step,t,x1,", 0), 0u);
   EXPECT_NE(s.find("\n10,0.001,1000.25,"), std::string::npos) << s.substr(0, 400);
   EXPECT_EQ(s.substr(s.size() - 13), "# gaps: none\n");
+}
+
+std::string read_all(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+std::size_t fields_of(const std::string& line) {
+  return static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+}
+
+// The child's full disk: files may grow to `bytes` (RLIMIT_FSIZE), then a write is short and
+// the next fails with EFBIG, as on a full disk. False where the limit cannot be set.
+bool limit_file_size(rlim_t bytes) {
+  std::signal(SIGXFSZ, SIG_IGN);
+  const rlimit limit{bytes, bytes};
+  return setrlimit(RLIMIT_FSIZE, &limit) == 0;
+}
+
+TEST(CsvRecorder, TheHeaderSaysEveryUnitAndTIsTheSampleInstant) {
+  const auto path = temp_path("units.csv");
+  RecordingInfo info;
+  info.sample_period_s = 1e-4;
+  {
+    CsvRecorder rec(path.string(), info);
+    for (std::uint64_t k = 0; k < 10; ++k) rec.write(sample(k));
+    rec.close();
+  }
+  const auto lines = lines_of(read_all(path));
+  ASSERT_EQ(lines.size(), 12u);
+  std::string units = "# units: ";
+  for (const auto& c : record_columns()) units += (units.size() == 9 ? "" : ",") + c.unit;
+  EXPECT_EQ(lines[1], units);
+  EXPECT_EQ(fields_of(lines[1].substr(9)), csv_columns().size());
+  EXPECT_EQ(lines[1].substr(0, 30), "# units: -,s,m,m/s,Pa,m,m,m/s,");
+  // Row 9 is step 90: t = 0.0090, printed as the project prints it; the double 90 * 1e-4 is
+  // 0.009000000000000001.
+  EXPECT_EQ(lines[11].rfind("90,0.0090,", 0), 0u) << lines[11].substr(0, 40);
+  // Every number is the shortest text that reads back as the very double.
+  std::istringstream row(lines[11]);
+  std::string field;
+  for (int i = 0; i < 2 + kNumStates; ++i) std::getline(row, field, ',');
+  EXPECT_EQ(std::stod(field), sample(9).x[kNumStates - 1]);
+  EXPECT_EQ(field, "9021.25");
+}
+
+TEST(CsvRecorder, AFullDiskLeavesNoPartOfARowAndSaysWhereItWasCut) {
+  // The test seam: the file takes 100 100 bytes, as a disk with that much room would.
+  const auto path = temp_path("budget.csv");
+  RecordingInfo info;
+  info.sample_period_s = 1e-4;
+  CsvRecorder rec(path.string(), info, 16 * 1024, 100100);
+  std::uint64_t k = 0;
+  std::string error;
+  try {
+    for (; k < 100000; ++k) rec.write(sample(k));
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error.rfind("write to record file " + path.string() + " failed: No space left", 0), 0u)
+      << error;
+  EXPECT_EQ(rec.failure(), error);
+  EXPECT_THROW(rec.write(sample(k)), std::runtime_error);  // stopped: no row after the cut
+  EXPECT_THROW(rec.close(), std::runtime_error);
+  const std::string text = read_all(path);
+  EXPECT_LE(text.size(), 100100u);
+  const auto lines = lines_of(text);
+  ASSERT_GE(lines.size(), 4u);
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(lines.back(),
+            fmt::format("# truncated: No space left on device after {} rows", rec.rows()));
+  EXPECT_EQ(lines.size(), rec.rows() + 3);
+  for (std::size_t i = 2; i + 1 < lines.size(); ++i) {
+    ASSERT_EQ(fields_of(lines[i]), csv_columns().size()) << "line " << i + 1;
+    EXPECT_EQ(lines[i].rfind(std::to_string(10 * (i - 2)) + ",", 0), 0u) << "line " << i + 1;
+  }
+}
+
+TEST(CsvRecorder, AShortWriteOfTheKernelIsCutBackToTheLastWholeRow) {
+  // The real thing: RLIMIT_FSIZE makes the kernel take part of a chunk, then refuse.
+  const auto path = temp_path("short.csv");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (!limit_file_size(200 * 1000 + 7)) _exit(10);
+    try {
+      RecordingInfo info;
+      info.sample_period_s = 1e-4;
+      CsvRecorder rec(path.string(), info, 64 * 1024);
+      for (std::uint64_t k = 0; k < 100000; ++k) rec.write(sample(k));
+      _exit(11);
+    } catch (const std::runtime_error& e) {
+      _exit(std::string(e.what()).find("File too large") != std::string::npos ? 0 : 12);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0) << "10: no limit, 11: never refused, 12: another message";
+  const std::string text = read_all(path);
+  const auto lines = lines_of(text);
+  ASSERT_GE(lines.size(), 4u);
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(lines.back().rfind("# truncated: File too large after ", 0), 0u) << lines.back();
+  for (std::size_t i = 2; i + 1 < lines.size(); ++i)
+    ASSERT_EQ(fields_of(lines[i]), csv_columns().size()) << "line " << i + 1;
+}
+
+TEST(CsvRecorder, AKilledRecorderLeavesWholeRowsOnly) {
+  const auto path = temp_path("killed.csv");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto* rec = new CsvRecorder(path.string(), {}, 8 * 1024);  // never deleted: no close
+    for (std::uint64_t k = 0; k < 2500; ++k) rec->write(sample(k));
+    _exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  const auto lines = lines_of(read_all(path));
+  ASSERT_GT(lines.size(), 1000u);  // the chunks written
+  for (std::size_t i = 2; i < lines.size(); ++i)
+    ASSERT_EQ(fields_of(lines[i]), csv_columns().size()) << "line " << i + 1;
+}
+
+TEST(MatRecorder, AFileSystemAboutToBeFullStopsTheRecordingWithTheFileWhole) {
+  // HDF5 that meets a full disk writes its superblock and not its data: no reader opens the
+  // file ("truncated file"). The recorder checks the room before each chunk and stops while
+  // the file can still be completed, legends and meta and all.
+  const auto path = temp_path("almost-full.mat");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (!limit_file_size(1024 * 1024)) _exit(10);
+    std::string what;
+    {
+      MatRecorder rec(path.string(), {}, 500);
+      try {
+        for (std::uint64_t k = 0; k < 100000; ++k) rec.write(sample(k));
+        _exit(11);
+      } catch (const std::runtime_error& e) {
+        what = e.what();
+      }
+      try {
+        rec.close();
+        _exit(13);  // the close must say it too
+      } catch (const std::runtime_error& e) {
+        if (what != e.what()) _exit(14);
+      }
+    }
+    std::fprintf(stderr, "the stop: %s\n", what.c_str());
+    std::exit(what.find("almost full") != std::string::npos ? 0 : 12);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  ASSERT_EQ(WEXITSTATUS(status), 0) << "10: no limit, 11: never stopped, 12: another message";
+  MatFile f(path);
+  ASSERT_NE(f.mat, nullptr);
+  const auto x = f.read("x");
+  ASSERT_NE(x, nullptr);
+  ASSERT_GE(x->dims[0], 500u);
+  EXPECT_EQ(x->dims[0] % 500, 0u);  // whole chunks
+  const std::size_t n = x->dims[0];
+  EXPECT_EQ(static_cast<const double*>(x->data)[n - 1], sample(n - 1).x[0]);
+  const auto meta = f.read("meta");
+  ASSERT_NE(meta, nullptr);
+  EXPECT_EQ(
+      *static_cast<const std::uint64_t*>(Mat_VarGetStructFieldByName(meta.get(), "rows", 0)->data),
+      n);
+  EXPECT_NE(text_of(Mat_VarGetStructFieldByName(meta.get(), "stopped", 0)).find("almost full"),
+            std::string::npos);
+  EXPECT_FALSE(cellstr_of(f.read("faults_legend").get()).empty());
+}
+
+TEST(MatRecorder, AKilledMat5RecorderLeavesAReadableFileWithItsColumnsAndNoRows) {
+  // MAT 5 cannot grow a variable: its rows are written at close. A kill before leaves the
+  // header and the column names: a file that loads, with no rows.
+  const auto path = temp_path("killed5.mat");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto* rec = new MatRecorder(path.string(), {}, 100, MatRecorder::Version::kMat5);
+    for (std::uint64_t k = 0; k < 250; ++k) rec->write(sample(k));
+    _exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  MatFile f(path);
+  ASSERT_NE(f.mat, nullptr);
+  EXPECT_EQ(cellstr_of(f.read("columns").get()), csv_columns());
+  EXPECT_EQ(f.read("x"), nullptr);
+}
+
+TEST(Recorder, TheWriterThreadKeepsEverySampleInOrderWithTheComments) {
+  // More chunks than the queue holds: write() waits for the writer, nothing is dropped.
+  const auto path = temp_path("threaded.csv");
+  constexpr std::uint64_t kRows = 30000;
+  {
+    const auto rec = make_recorder(path.string(), RecordFormat::kCsv);
+    for (std::uint64_t k = 0; k < kRows; ++k) {
+      rec->write(sample(k));
+      if (k == 4999) rec->comment("after row 4999");
+    }
+    rec->flush();
+    EXPECT_EQ(rec->rows(), kRows);
+    rec->comment("gaps: none");
+    rec->close();
+    EXPECT_EQ(rec->failure(), std::nullopt);
+  }
+  const auto lines = lines_of(read_all(path));
+  ASSERT_EQ(lines.size(), kRows + 4);
+  EXPECT_EQ(lines[2 + 5000], "# after row 4999");
+  EXPECT_EQ(lines[2 + 5001].rfind("50000,", 0), 0u);
+  EXPECT_EQ(lines[kRows + 2].rfind(std::to_string(10 * (kRows - 1)) + ",", 0), 0u);
+  EXPECT_EQ(lines.back(), "# gaps: none");
+}
+
+TEST(Recorder, AFailedWriteOnTheWriterThreadStopsTheRecordingAndCloseSaysIt) {
+  const auto path = temp_path("threaded-full.csv");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (!limit_file_size(300 * 1000)) _exit(10);
+    RecordingInfo info;
+    info.sample_period_s = 1e-4;
+    const auto rec = make_recorder(path.string(), RecordFormat::kCsv, info);
+    try {
+      // write() does not throw: the loop runs on, the recording has stopped.
+      for (std::uint64_t k = 0; k < 20000; ++k) rec->write(sample(k));
+    } catch (const std::exception&) {
+      _exit(11);
+    }
+    try {
+      rec->close();
+      _exit(12);
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      std::fprintf(stderr, "the stop: %s\n", what.c_str());
+      const bool named =
+          what.rfind("write to record file " + path.string() + " failed: File too large", 0) == 0;
+      const bool counted =
+          what.find(fmt::format("the recording stopped after {} rows: {} samples not recorded",
+                                rec->rows(), 20000 - rec->rows())) != std::string::npos;
+      std::exit(named && counted && rec->failure() ? 0 : 13);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  ASSERT_EQ(WEXITSTATUS(status), 0)
+      << "10: no limit, 11: write threw, 12: close did not, 13: another message";
+  const auto lines = lines_of(read_all(path));
+  EXPECT_EQ(lines.back().rfind("# truncated: File too large after ", 0), 0u) << lines.back();
 }
 
 }  // namespace

@@ -1,73 +1,152 @@
 #include "suspftc/io/csv_recorder.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
+
+#include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
+namespace {
+
+// The numbers of one row take at most 24 characters each (shortest round trip of a double,
+// a 20-digit step) and its commas; the texts are added to this.
+constexpr std::size_t kNumericRowBytes = 32 * 160;
+
+// The decimals of the sample instants the project prints (sample_instant: "0.0001" for 1e-4
+// s), -1 when the period is unknown.
+int instant_decimals(double sample_period_s) {
+  if (!std::isfinite(sample_period_s) || sample_period_s <= 0.0) return -1;
+  const std::string one = sample_instant(1, sample_period_s);
+  const auto dot = one.find('.');
+  return dot == std::string::npos ? 0 : static_cast<int>(one.size() - dot - 1);
+}
+
+}  // namespace
 
 std::vector<std::string> csv_columns() {
-  std::vector<std::string> c = {"step", "t"};
-  for (int i = 1; i <= kNumStates; ++i) c.push_back(fmt::format("x{}", i));
-  for (int i = 1; i <= kNumStates; ++i) c.push_back(fmt::format("y{}", i));
-  c.insert(c.end(), {"zdd", "thetadd", "phidd"});
-  for (const char* prefix : {"f_", "fd_", "u_", "zr_"}) {
-    for (auto corner : kCornerNames) c.push_back(fmt::format("{}{}", prefix, corner));
-  }
-  c.insert(c.end(), {"mode", "zhat", "zdhat", "faults", "ftc", "saturated", "fdi"});
-  // The detector's residuals, each |r| / threshold (1 at its threshold).
-  for (auto name : kResidualNames) c.push_back(fmt::format("r_{}", name));
+  std::vector<std::string> c;
+  for (const auto& column : record_columns()) c.push_back(column.name);
   return c;
 }
 
-CsvRecorder::CsvRecorder(const std::string& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) {
+CsvRecorder::CsvRecorder(const std::string& path, const RecordingInfo& info,
+                         std::size_t chunk_bytes, std::uint64_t max_bytes)
+    : path_(path),
+      max_bytes_(max_bytes),
+      chunk_bytes_(std::max<std::size_t>(chunk_bytes, 1)),
+      sample_period_s_(info.sample_period_s),
+      t_decimals_(instant_decimals(info.sample_period_s)) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) {
     throw std::runtime_error(
         fmt::format("cannot open record file {}: {}", path, std::strerror(errno)));
   }
-  std::string header;
-  for (const auto& c : csv_columns()) header += (header.empty() ? "" : ",") + c;
-  header += '\n';
-  std::fputs(header.c_str(), file_);
-  line_.resize(64 * 1024);
+  buffer_.resize(chunk_bytes_ + 2 * kNumericRowBytes);
+  std::string head;
+  std::string units = "# units: ";
+  for (const auto& c : record_columns()) {
+    head += (head.empty() ? "" : ",") + c.name;
+    units += (units.size() == 9 ? "" : ",") + c.unit;
+  }
+  head += '\n' + units + '\n';
+  // The header goes out at once: a recording that fails at its first chunk still names its
+  // columns.
+  std::memcpy(buffer_.data(), head.data(), head.size());
+  used_ = head.size();
+  try {
+    write_out();
+  } catch (const std::runtime_error&) {
+    ::close(fd_);
+    fd_ = -1;
+    throw;
+  }
 }
 
 CsvRecorder::~CsvRecorder() {
-  if (file_) std::fclose(file_);
+  try {
+    close();
+  } catch (const std::exception&) {
+    // close() is where a caller hears of it; a destructor may not throw.
+  }
+}
+
+void CsvRecorder::fail(const std::string& reason) {
+  failure_ = fmt::format("write to record file {} failed: {}", path_, reason);
+  throw std::runtime_error(*failure_);
+}
+
+void CsvRecorder::write_out() {
+  std::size_t done = 0;
+  int error = 0;
+  while (done < used_) {
+    std::size_t n = used_ - done;
+    if (max_bytes_ > 0) {
+      const std::uint64_t room = max_bytes_ > written_ ? max_bytes_ - written_ : 0;
+      if (room == 0) {
+        error = ENOSPC;
+        break;
+      }
+      n = std::min<std::size_t>(n, room);
+    }
+    const ssize_t got = ::write(fd_, buffer_.data() + done, n);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) {
+      error = got < 0 ? errno : ENOSPC;
+      break;
+    }
+    done += static_cast<std::size_t>(got);
+    written_ += static_cast<std::uint64_t>(got);
+  }
+  if (done == used_) {
+    used_ = 0;
+    return;
+  }
+  // A short write: what reached the file ends in a part of a row. The file is cut back to its
+  // last whole line, and the reason goes where the part was (its blocks are the file's
+  // already, so a full disk takes the line as long as it is no longer than the part).
+  const char* const begin = buffer_.data();
+  const char* const last_newline =
+      std::find(std::make_reverse_iterator(begin + done), std::make_reverse_iterator(begin), '\n')
+          .base();
+  const std::size_t whole = static_cast<std::size_t>(last_newline - begin);
+  const std::uint64_t keep = written_ - (done - whole);
+  // The rows counted are those in the file (the lost lines that are no comment).
+  for (const char* line = begin + whole; line < begin + used_;
+       line = std::find(line, begin + used_, '\n') + 1) {
+    if (*line != '#') --rows_;
+  }
+  used_ = 0;
+  std::string reason = std::strerror(error);
+  if (::ftruncate(fd_, static_cast<off_t>(keep)) == 0 &&
+      ::lseek(fd_, static_cast<off_t>(keep), SEEK_SET) >= 0) {
+    written_ = keep;
+    const std::string line = fmt::format("# truncated: {} after {} rows\n", reason, rows_);
+    if (max_bytes_ == 0 || keep + line.size() <= max_bytes_) {
+      if (::write(fd_, line.data(), line.size()) == static_cast<ssize_t>(line.size())) {
+        written_ += line.size();
+      } else if (::ftruncate(fd_, static_cast<off_t>(keep)) == 0) {
+        written_ = keep;  // no part of that line either
+      }
+    }
+  } else {
+    reason += fmt::format("; cutting the file back to its last whole row failed too: {}",
+                          std::strerror(errno));
+  }
+  fail(reason);
 }
 
 void CsvRecorder::write(const Sample& s) {
-  if (!file_) throw std::logic_error(fmt::format("record file {} written after close", path_));
-  char* p = line_.data();
-  char* const end = line_.data() + line_.size() - 2;
-  auto put = [&](double v) {
-    p = std::to_chars(p, end, v).ptr;
-    *p++ = ',';
-  };
-  p = std::to_chars(p, end, s.step).ptr;
-  *p++ = ',';
-  put(s.t_s);
-  for (int i = 0; i < kNumStates; ++i) put(s.x[i]);
-  for (int i = 0; i < kNumStates; ++i) put(s.y[i]);
-  put(s.accel.heave_m_s2);
-  put(s.accel.pitch_rad_s2);
-  put(s.accel.roll_rad_s2);
-  for (const Vector4* v :
-       {&s.actuator_force_n, &s.desired_force_n, &s.servo_input_m, &s.road_height_m}) {
-    for (int i = 0; i < kNumCorners; ++i) put((*v)[i]);
-  }
-  auto put_text = [&](std::string_view text) {
-    std::memcpy(p, text.data(), text.size());
-    p += text.size();
-    *p++ = ',';
-  };
-  put_text(to_string(s.mode));
-  put(s.estimate.z_m);
-  put(s.estimate.zd_m_s);
+  if (failure_) throw std::runtime_error(*failure_);
+  if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
   // Fault and supervisor columns change rarely: their text is rebuilt only on change.
   if (s.faults != last_faults_ || s.actuator_faults != last_actuator_faults_ || rows_ == 0) {
     last_faults_ = s.faults;
@@ -82,43 +161,86 @@ void CsvRecorder::write(const Sample& s) {
     last_saturated_ = s.saturated_sensors;
     saturated_text_ = describe_saturation(s.saturated_sensors);
   }
-  put_text(faults_text_);
-  put_text(ftc_text_);
-  put_text(saturated_text_);
   if (!(s.fdi.alarms == last_fdi_.alarms && s.fdi.isolated == last_fdi_.isolated) || rows_ == 0) {
     last_fdi_ = s.fdi;
     fdi_text_ = describe(s.fdi);
   }
+  const std::string_view mode = to_string(s.mode);
+  const std::size_t need = kNumericRowBytes + mode.size() + faults_text_.size() + ftc_text_.size() +
+                           saturated_text_.size() + fdi_text_.size();
+  if (used_ + need > buffer_.size()) buffer_.resize(used_ + need);
+  char* p = buffer_.data() + used_;
+  char* const end = buffer_.data() + buffer_.size();
+  auto put = [&](double v) {
+    p = std::to_chars(p, end, v).ptr;
+    *p++ = ',';
+  };
+  p = std::to_chars(p, end, s.step).ptr;
+  *p++ = ',';
+  if (t_decimals_ >= 0) {
+    // The sample instant, as printed everywhere else ("10.0964", not 10.096400000000001).
+    p = std::to_chars(p, end, static_cast<double>(s.step) * sample_period_s_,
+                      std::chars_format::fixed, t_decimals_)
+            .ptr;
+    *p++ = ',';
+  } else {
+    put(s.t_s);
+  }
+  for (int i = 0; i < kNumStates; ++i) put(s.x[i]);
+  for (int i = 0; i < kNumStates; ++i) put(s.y[i]);
+  put(s.accel.heave_m_s2);
+  put(s.accel.pitch_rad_s2);
+  put(s.accel.roll_rad_s2);
+  for (const Vector4* v :
+       {&s.actuator_force_n, &s.desired_force_n, &s.servo_input_m, &s.road_height_m}) {
+    for (int i = 0; i < kNumCorners; ++i) put((*v)[i]);
+  }
+  auto put_text = [&](std::string_view text) {
+    std::memcpy(p, text.data(), text.size());
+    p += text.size();
+    *p++ = ',';
+  };
+  put_text(mode);
+  put(s.estimate.z_m);
+  put(s.estimate.zd_m_s);
+  put_text(faults_text_);
+  put_text(ftc_text_);
+  put_text(saturated_text_);
   put_text(fdi_text_);
   for (int r = 0; r < kNumResiduals; ++r) put(s.fdi.residual[r]);
   p[-1] = '\n';
-  if (std::fwrite(line_.data(), 1, static_cast<std::size_t>(p - line_.data()), file_) !=
-      static_cast<std::size_t>(p - line_.data())) {
-    throw std::runtime_error(
-        fmt::format("write to record file {} failed: {}", path_, std::strerror(errno)));
-  }
+  used_ = static_cast<std::size_t>(p - buffer_.data());
   ++rows_;
+  if (used_ >= chunk_bytes_) write_out();
 }
 
 void CsvRecorder::comment(std::string_view text) {
-  if (!file_) return;
-  std::fprintf(file_, "# %.*s\n", static_cast<int>(text.size()), text.data());
+  if (fd_ < 0 || failure_) return;
+  const std::size_t need = text.size() + 3;
+  if (used_ + need > buffer_.size()) buffer_.resize(used_ + need);
+  char* p = buffer_.data() + used_;
+  *p++ = '#';
+  *p++ = ' ';
+  std::memcpy(p, text.data(), text.size());
+  p += text.size();
+  *p++ = '\n';
+  used_ += need;
 }
 
 void CsvRecorder::flush() {
-  if (file_) std::fflush(file_);
+  if (fd_ >= 0 && !failure_ && used_ > 0) write_out();
 }
 
 void CsvRecorder::close() {
-  if (!file_) return;
-  const bool ok = std::fflush(file_) == 0;
-  const int error = errno;
-  std::fclose(file_);
-  file_ = nullptr;
-  if (!ok) {
-    throw std::runtime_error(
-        fmt::format("write to record file {} failed: {}", path_, std::strerror(error)));
-  }
+  if (fd_ < 0) return;
+  struct Closer {
+    int& fd;
+    ~Closer() { ::close(std::exchange(fd, -1)); }
+  } closer{fd_};
+  if (failure_) throw std::runtime_error(*failure_);
+  if (used_ > 0) write_out();
+  // Where a network file system says it at last.
+  if (::close(std::exchange(fd_, -1)) != 0) fail(std::strerror(errno));
 }
 
 }  // namespace suspftc

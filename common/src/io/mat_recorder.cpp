@@ -1,16 +1,27 @@
 #include "suspftc/io/mat_recorder.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <hdf5.h>
 #include <matio.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 #include <utility>
 #include <vector>
+
+#include "suspftc/util/sample_time.hpp"
 
 #if __has_include("suspftc_version.hpp")
 #include "suspftc_version.hpp"
@@ -45,6 +56,13 @@ VarPtr cellstr_var(const char* name, const std::vector<std::string>& texts) {
   return cell;
 }
 
+// The HDF5 that Debian ships is not built thread-safe: the recorders of one process (susp
+// record --all runs one per vehicle, each on its own writer thread) take turns in it.
+std::recursive_mutex g_hdf5_mutex;
+
+// MATLAB's documented limit of a MAT 5 (-v7) variable.
+constexpr std::uint64_t kMat5MaxVariableBytes = std::uint64_t{1} << 31;
+
 template <typename T>
 VarPtr scalar_var(const char* name, matio_classes cls, matio_types type, T value) {
   std::size_t dims[2] = {1, 1};
@@ -75,11 +93,19 @@ struct MatRecorder::Impl {
     matio_classes cls;
     matio_types type;
     std::vector<T> data;
+    std::vector<std::vector<T>> stored;  // MAT 5: the rows so far, column by column
   };
 
   std::string path;
   RecordingInfo info;
   std::size_t chunk_rows;
+  MatRecorder::Version version = MatRecorder::Version::kMat73;
+  int t_decimals = -1;  // the sample instants' decimals; -1: t as the sample says
+  // Why the recording stopped, once it has. `broken`: the file refused a write, and nothing
+  // more may reach it; otherwise (the disk about to be full, MAT 5's limit) the file is
+  // completed at close.
+  std::optional<std::string> failure;
+  bool broken = false;
   mat_t* mat = nullptr;
   hid_t hdf5_file = -1;  // matio's own handle of the file (not ours to close)
   std::uint64_t rows = 0;
@@ -87,7 +113,7 @@ struct MatRecorder::Impl {
   bool closed = false;
   std::vector<std::string> comments, gaps;
 
-  Column<std::uint64_t> step{"step", 1, MAT_C_UINT64, MAT_T_UINT64, {}};
+  Column<std::uint64_t> step{"step", 1, MAT_C_UINT64, MAT_T_UINT64, {}, {}};
   std::vector<Column<double>> reals;  // t, x, y, ... in file order (see the constructor)
   std::vector<Column<std::int32_t>> codes;
   TextColumn faults, ftc, saturated, fdi;
@@ -120,6 +146,75 @@ struct MatRecorder::Impl {
     throw std::runtime_error(fmt::format("write to record file {} failed: {}", path, what));
   }
 
+  // A write of the file failed inside HDF5 (the space check below did not see it coming: a
+  // quota, another writer filling the disk). HDF5 may have written part of its metadata: the
+  // file may not be readable (docs/formats.md). What follows must not make it worse nor crash:
+  // HDF5 retries its caches at close, and a close that failed left the file open for HDF5's
+  // exit handler, which crashed the process (SIGSEGV in H5F__close_cb). The descriptor is
+  // pointed at an anonymous memory file from here: nothing more reaches the file, and HDF5's
+  // close (its writes, its truncation) succeeds.
+  [[noreturn]] void broke(std::string_view what) {
+    broken = true;
+    rows = written;
+    failure = fmt::format("write to record file {} failed: {}", path, what);
+    void* handle = nullptr;
+    if (hdf5_file >= 0 && H5Fget_vfd_handle(hdf5_file, H5P_DEFAULT, &handle) >= 0 && handle) {
+      const int fd = *static_cast<int*>(handle);
+      const int sink = ::memfd_create("suspftc-record-failed", MFD_CLOEXEC);
+      if (sink >= 0) {
+        ::dup3(sink, fd, O_CLOEXEC);
+        ::close(sink);
+      }
+    }
+    throw std::runtime_error(*failure);
+  }
+
+  // The recording stops with its file whole: close() writes the rest.
+  [[noreturn]] void stop(std::string what) {
+    failure = fmt::format("record file {}: {}", path, what);
+    throw std::runtime_error(*failure);
+  }
+
+  // The sample instant as the project prints it ("10.0964"), read back: the double nearest
+  // to step * Ts, as the CSV's text gives it.
+  double instant(const Sample& s) const {
+    if (t_decimals < 0) return s.t_s;
+    char text[64];
+    const auto printed =
+        std::to_chars(text, text + sizeof text, static_cast<double>(s.step) * info.sample_period_s,
+                      std::chars_format::fixed, t_decimals);
+    double t = s.t_s;
+    std::from_chars(text, printed.ptr, t);
+    return t;
+  }
+
+  template <typename T>
+  void keep(Column<T>& c, std::size_t n) {
+    c.stored.resize(static_cast<std::size_t>(c.cols));
+    for (int j = 0; j < c.cols; ++j) {
+      const T* from = &c.data[static_cast<std::size_t>(j) * chunk_rows];
+      c.stored[static_cast<std::size_t>(j)].insert(c.stored[static_cast<std::size_t>(j)].end(),
+                                                   from, from + n);
+    }
+  }
+
+  // MAT 5: one variable, the rows kept, compressed.
+  template <typename T>
+  void write_kept(const Column<T>& c) {
+    std::vector<T> all;
+    all.reserve(rows * static_cast<std::size_t>(c.cols));
+    for (int j = 0; j < c.cols; ++j) {
+      if (c.stored.empty()) break;
+      const auto& column = c.stored[static_cast<std::size_t>(j)];
+      all.insert(all.end(), column.begin(), column.end());
+    }
+    std::size_t dims[2] = {c.stored.empty() ? 0 : c.stored[0].size(),
+                           static_cast<std::size_t>(c.cols)};
+    VarPtr v(Mat_VarCreate(c.name, c.cls, c.type, 2, dims, all.empty() ? nullptr : all.data(),
+                           MAT_F_DONT_COPY_DATA));
+    write_var(std::move(v), c.name);
+  }
+
   template <typename T>
   void append(Column<T>& c, std::size_t n) {
     // A short chunk (flush, close) is made contiguous first: n rows per column.
@@ -134,20 +229,76 @@ struct MatRecorder::Impl {
     if (!v) fail(fmt::format("variable {}: cannot describe a chunk", c.name));
     // Along the first dimension (1-based): the rows.
     if (Mat_VarWriteAppend(mat, v.get(), MAT_COMPRESSION_NONE, 1) != 0)
-      fail(fmt::format("variable {}: appending {} rows after row {}", c.name, n, rows - n));
+      broke(fmt::format("variable {}: appending {} rows after row {}{}", c.name, n, written,
+                        errno != 0 ? fmt::format(" ({})", std::strerror(errno)) : ""));
+  }
+
+  std::uint64_t written = 0;  // rows in the file (7.3) or kept for it (MAT 5)
+  // Room a 7.3 file keeps on its file system beside the chunk to write, for HDF5's metadata,
+  // the legends and meta: a chunk that would leave less is not written (0: no check).
+  std::uint64_t reserve_bytes = MatRecorder::kDefaultReserveBytes;
+
+  // The bytes of a row: 8 per real or step, 4 per code.
+  std::uint64_t row_bytes() const {
+    std::uint64_t b = 8;
+    for (const auto& c : reals) b += 8 * static_cast<std::uint64_t>(c.cols);
+    return b + 4 * codes.size();
   }
 
   void write_pending() {
-    if (pending == 0) return;
+    if (pending == 0 || failure) return;
     const std::size_t n = pending;
     pending = 0;  // a failed chunk is not written twice
+    if (version == MatRecorder::Version::kMat5) {
+      if ((written + n) * 8 * kNumStates > kMat5MaxVariableBytes) {
+        rows = written;
+        stop(
+            fmt::format("a MAT 5 variable holds at most 2 GiB, {} rows (--format mat for "
+                        "longer runs)",
+                        written));
+      }
+      keep(step, n);
+      for (auto& c : reals) keep(c, n);
+      for (auto& c : codes) keep(c, n);
+      written += n;
+      return;
+    }
+    // The disk about to be full (or the process's file size limit): the recording stops
+    // while the file can still be completed. HDF5 meeting a full disk itself leaves a file
+    // that no reader opens ("truncated file": its superblock written, its data not).
+    if (reserve_bytes > 0) {
+      std::uint64_t room = UINT64_MAX;
+      struct statvfs fs {};
+      if (::statvfs(path.c_str(), &fs) == 0)
+        room = static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize;
+      rlimit limit{};
+      hsize_t size = 0;
+      if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+          H5Fget_filesize(hdf5_file, &size) >= 0) {
+        const std::uint64_t cap = static_cast<std::uint64_t>(limit.rlim_cur);
+        room = std::min<std::uint64_t>(room, cap > size ? cap - size : 0);
+      }
+      const std::uint64_t need = n * row_bytes() + reserve_bytes;
+      if (room < need) {
+        rows = written;
+        stop(
+            fmt::format("its file system is almost full ({} bytes left, the next chunk and the "
+                        "file's end need {})",
+                        room, need));
+      }
+    }
+    errno = 0;
+    const std::lock_guard hdf5(g_hdf5_mutex);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // this thread's errors: exceptions too
     append(step, n);
     for (auto& c : reals) append(c, n);
     for (auto& c : codes) append(c, n);
     // HDF5 keeps the file's metadata in memory until it is flushed: a recorder killed without
     // a flush (SIGKILL, a crash) left a file with no variable at all. Flushed at each chunk, it
     // keeps every chunk written (without the legends and meta, which close() writes).
-    if (hdf5_file >= 0 && H5Fflush(hdf5_file, H5F_SCOPE_LOCAL) < 0) fail("flushing a chunk");
+    if (hdf5_file >= 0 && H5Fflush(hdf5_file, H5F_SCOPE_LOCAL) < 0)
+      broke(fmt::format("flushing a chunk after row {}", written));
+    written += n;
   }
 
   // matio keeps its HDF5 file to itself (mat_t is opaque); HDF5 lists the files open in the
@@ -169,8 +320,12 @@ struct MatRecorder::Impl {
   }
 
   void write_var(VarPtr v, const char* name) {
-    if (!v || Mat_VarWrite(mat, v.get(), MAT_COMPRESSION_NONE) != 0)
+    const matio_compression z =
+        version == MatRecorder::Version::kMat5 ? MAT_COMPRESSION_ZLIB : MAT_COMPRESSION_NONE;
+    if (!v || Mat_VarWrite(mat, v.get(), z) != 0) {
+      if (version == MatRecorder::Version::kMat73) broke(fmt::format("variable {}", name));
       fail(fmt::format("variable {}", name));
+    }
   }
 
   // A recording with no rows still has every variable, 0 rows long.
@@ -185,7 +340,7 @@ struct MatRecorder::Impl {
     static constexpr const char* kFields[] = {
         "format",   "source",        "version", "vehicle",   "sample_period_s",
         "scenario", "scenario_file", "seed",    "overrides", "comments",
-        "gaps",     "rows",          nullptr};
+        "gaps",     "rows",          "stopped", nullptr};
     std::size_t dims[2] = {1, 1};
     VarPtr meta(Mat_VarCreateStruct2("meta", 2, dims, kFields));
     auto set = [&](const char* field, VarPtr v) {
@@ -208,16 +363,30 @@ struct MatRecorder::Impl {
     set("comments", cellstr_var(nullptr, comments));
     set("gaps", cellstr_var(nullptr, gaps));
     set("rows", scalar_var(nullptr, MAT_C_UINT64, MAT_T_UINT64, rows));
+    set("stopped", char_var(nullptr, failure ? *failure : std::string()));
     return meta;
   }
 };
 
-MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std::size_t chunk_rows)
+MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std::size_t chunk_rows,
+                         Version version, std::uint64_t reserve_bytes)
     : impl_(std::make_unique<Impl>()) {
+  const std::lock_guard hdf5(g_hdf5_mutex);
+  // HDF5's exit handler closes the files still open at exit; one whose close had failed (a
+  // full disk) crashed it (SIGSEGV in H5F__close_cb). Every file this recorder opens is closed
+  // by it, or abandoned after a failure: HDF5 stays out of the exit. Before HDF5's first use.
+  static const bool no_atexit [[maybe_unused]] = (H5dont_atexit(), true);
   Impl& m = *impl_;
+  m.reserve_bytes = reserve_bytes;
   m.path = path;
   m.info = info;
   m.chunk_rows = std::max<std::size_t>(chunk_rows, 1);
+  m.version = version;
+  if (std::isfinite(info.sample_period_s) && info.sample_period_s > 0.0) {
+    const std::string one = sample_instant(1, info.sample_period_s);
+    const auto dot = one.find('.');
+    m.t_decimals = dot == std::string::npos ? 0 : static_cast<int>(one.size() - dot - 1);
+  }
   // The C library's own answer first: HDF5's refusal would say only "unable to create file".
   if (std::FILE* probe = std::fopen(path.c_str(), "w")) {
     std::fclose(probe);
@@ -228,21 +397,28 @@ MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std
   // HDF5 prints its error stack on stderr by default; every failure here is an exception
   // with the file's name instead.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  m.mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT73);
+  if (version == Version::kMat5) {
+    m.mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
+    if (!m.mat)
+      throw std::runtime_error(
+          fmt::format("cannot open record file {}: not writable as a MAT 5 file", path));
+  } else {
+    m.mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT73);
+  }
   if (!m.mat) {
     throw std::runtime_error(
         fmt::format("cannot open record file {}: not writable as a MAT 7.3 (HDF5) file", path));
   }
   // Found when HDF5 holds the file open; a device such as /dev/full takes matio's header but
   // not HDF5.
-  m.hdf5_file = Impl::open_hdf5_file(path);
-  if (m.hdf5_file < 0) {
+  if (version == Version::kMat73) m.hdf5_file = Impl::open_hdf5_file(path);
+  if (version == Version::kMat73 && m.hdf5_file < 0) {
     Mat_Close(std::exchange(m.mat, nullptr));
     throw std::runtime_error(
         fmt::format("cannot open record file {}: not writable as a MAT 7.3 (HDF5) file", path));
   }
   const auto real = [&](const char* name, int cols) {
-    m.reals.push_back({name, cols, MAT_C_DOUBLE, MAT_T_DOUBLE, {}});
+    m.reals.push_back({name, cols, MAT_C_DOUBLE, MAT_T_DOUBLE, {}, {}});
   };
   // In Impl::Real's order.
   real("t", 1);
@@ -259,11 +435,24 @@ MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std
   real("zdhat", 1);
   real("residual", kNumResiduals);  // the detector's |r| / threshold, residual_names' order
   for (const char* name : {"mode", "faults", "ftc", "saturated", "fdi"})
-    m.codes.push_back({name, 1, MAT_C_INT32, MAT_T_INT32, {}});
+    m.codes.push_back({name, 1, MAT_C_INT32, MAT_T_INT32, {}, {}});
   // Every buffer at its chunk's size now: no allocation per row.
   m.step.data.resize(m.chunk_rows);
   for (auto& c : m.reals) c.data.resize(m.chunk_rows * static_cast<std::size_t>(c.cols));
   for (auto& c : m.codes) c.data.resize(m.chunk_rows);
+  // Every column named with its unit from the start: a file cut short has them too.
+  std::vector<std::string> names, units;
+  for (const auto& c : record_columns()) {
+    names.push_back(c.name);
+    units.push_back(c.unit);
+  }
+  try {
+    m.write_var(cellstr_var("columns", names), "columns");
+    m.write_var(cellstr_var("units", units), "units");
+  } catch (const std::runtime_error& e) {
+    Mat_Close(std::exchange(m.mat, nullptr));
+    throw std::runtime_error(fmt::format("cannot open record file {}: {}", path, e.what()));
+  }
 }
 
 MatRecorder::~MatRecorder() {
@@ -277,10 +466,11 @@ MatRecorder::~MatRecorder() {
 void MatRecorder::write(const Sample& s) {
   Impl& m = *impl_;
   if (m.closed) throw std::logic_error(fmt::format("record file {} written after close", m.path));
+  if (m.failure) throw std::runtime_error(*m.failure);
   const std::size_t i = m.pending, n = m.chunk_rows;
   auto& r = m.reals;
   m.step.data[i] = s.step;
-  r[Impl::kT].data[i] = s.t_s;
+  r[Impl::kT].data[i] = m.instant(s);
   for (int j = 0; j < kNumStates; ++j) {
     r[Impl::kX].data[static_cast<std::size_t>(j) * n + i] = s.x[j];
     r[Impl::kY].data[static_cast<std::size_t>(j) * n + i] = s.y[j];
@@ -334,13 +524,14 @@ void MatRecorder::comment(std::string_view text) {
 }
 
 void MatRecorder::flush() {
-  if (!impl_->closed) impl_->write_pending();
+  if (!impl_->closed && !impl_->failure) impl_->write_pending();
 }
 
 void MatRecorder::close() {
   Impl& m = *impl_;
   if (m.closed) return;
   m.closed = true;  // once, whatever happens below
+  const std::lock_guard hdf5(g_hdf5_mutex);
   // Closed on every path; a failure to close (HDF5 writes its caches then) is an error too.
   struct Closer {
     mat_t*& mat;
@@ -348,8 +539,59 @@ void MatRecorder::close() {
       if (mat) Mat_Close(mat);
     }
   } closer{m.mat};
-  m.write_pending();
-  if (m.rows == 0) {
+  if (!m.failure) {
+    try {
+      m.write_pending();
+    } catch (const std::runtime_error&) {
+      // m.failure says it; a file that stopped whole is completed below.
+    }
+  }
+  if (m.broken) {
+    // Nothing more reaches the file (its descriptor is the memory file's). matio's failed
+    // append left its dataset open, which kept the file open past Mat_Close for HDF5's exit
+    // handler to crash on: every object of the file is closed here, then the file.
+    if (m.hdf5_file >= 0) {
+      const ssize_t count =
+          H5Fget_obj_count(m.hdf5_file, H5F_OBJ_LOCAL | H5F_OBJ_DATASET | H5F_OBJ_GROUP |
+                                            H5F_OBJ_DATATYPE | H5F_OBJ_ATTR);
+      if (count > 0) {
+        std::vector<hid_t> ids(static_cast<std::size_t>(count));
+        const ssize_t got = H5Fget_obj_ids(
+            m.hdf5_file,
+            H5F_OBJ_LOCAL | H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR,
+            ids.size(), ids.data());
+        for (ssize_t i = 0; i < got; ++i) {
+          const hid_t id = ids[static_cast<std::size_t>(i)];
+          switch (H5Iget_type(id)) {
+            case H5I_DATASET:
+              H5Dclose(id);
+              break;
+            case H5I_GROUP:
+              H5Gclose(id);
+              break;
+            case H5I_DATATYPE:
+              H5Tclose(id);
+              break;
+            case H5I_ATTR:
+              H5Aclose(id);
+              break;
+            default:
+              break;
+          }
+        }
+      }
+    }
+    // A close may fail still (the memory file under a file size limit refuses HDF5 too): the
+    // file is left to the process's exit then, which H5dont_atexit keeps HDF5 out of.
+    m.hdf5_file = -1;
+    Mat_Close(std::exchange(m.mat, nullptr));
+    throw std::runtime_error(*m.failure);
+  }
+  if (m.version == Version::kMat5) {
+    m.write_kept(m.step);
+    for (const auto& c : m.reals) m.write_kept(c);
+    for (const auto& c : m.codes) m.write_kept(c);
+  } else if (m.rows == 0) {
     m.write_empty(m.step);
     for (const auto& c : m.reals) m.write_empty(c);
     for (const auto& c : m.codes) m.write_empty(c);
@@ -366,6 +608,7 @@ void MatRecorder::close() {
   m.hdf5_file = -1;
   mat_t* const mat = std::exchange(m.mat, nullptr);
   if (Mat_Close(mat) != 0) m.fail("closing the file");
+  if (m.failure) throw std::runtime_error(*m.failure);
 }
 
 std::uint64_t MatRecorder::rows() const {
@@ -374,6 +617,10 @@ std::uint64_t MatRecorder::rows() const {
 
 const std::string& MatRecorder::path() const {
   return impl_->path;
+}
+
+std::optional<std::string> MatRecorder::failure() const {
+  return impl_->failure;
 }
 
 }  // namespace suspftc

@@ -1,12 +1,18 @@
 #pragma once
-// Writes samples as CSV, one row per recorded sample. Columns (documented in the README):
+// Writes samples as CSV, one row per recorded sample (docs/formats.md). Line 1 is the header,
 //   step, t, x1..x22 (true), y1..y22 (measured), zdd, thetadd, phidd,
 //   f_fr..f_rl (S*P), fd_fr..fd_rl (S*P_d), u_fr..u_rl (servo inputs), zr_fr..zr_rl (road),
 //   mode, zhat, zdhat (observer estimate), faults ("heave:breakdown;..." or "none"),
 //   ftc ("off", "nominal", "heave->observer", "critical:force_fr"),
-//   saturated (the sensors reading at a limit of their range, "spool_rr;force_fr" or "none")
-// Numbers are written in shortest round-trip form, so a CSV reproduces doubles exactly.
-#include <cstdio>
+//   saturated (the sensors reading at a limit of their range, "spool_rr;force_fr" or "none"),
+//   fdi, r_* (the detector's residuals),
+// line 2 "# units: -,s,m,..." (one per column). Numbers are written in shortest round-trip
+// form, so a CSV reproduces doubles exactly; t is the sample instant ("10.0964", as the
+// project prints times: util/sample_time.hpp) when the sample period is known.
+// Rows are formatted into a chunk buffer and written a chunk at a time. A write that fails
+// (a full disk) leaves no partial row: the file is cut back to its last whole row, and a line
+// "# truncated: REASON" ends it where one still fits.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,23 +25,41 @@ std::vector<std::string> csv_columns();
 
 class CsvRecorder final : public Recorder {
  public:
-  explicit CsvRecorder(const std::string& path);  // throws std::runtime_error naming the path
+  static constexpr std::size_t kDefaultChunkBytes = 1 << 20;
+  // Throws std::runtime_error naming the path. `chunk_bytes`: the rows are written once the
+  // buffer holds that much. `max_bytes`: a test's full disk, the file refuses bytes past it
+  // (0: no limit but the file system's).
+  explicit CsvRecorder(const std::string& path, const RecordingInfo& info = {},
+                       std::size_t chunk_bytes = kDefaultChunkBytes, std::uint64_t max_bytes = 0);
   ~CsvRecorder() override;
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;
 
+  // Throws std::runtime_error naming the file when a chunk cannot be written; the recording
+  // has stopped then (later writes are refused with the same error).
   void write(const Sample& s) override;
   void comment(std::string_view text) override;  // a line "# text" (readers: comment='#')
   void flush() override;
   void close() override;
   std::uint64_t rows() const override { return rows_; }
   const std::string& path() const override { return path_; }
+  std::optional<std::string> failure() const override { return failure_; }
 
  private:
-  std::FILE* file_ = nullptr;
+  void write_out();  // the buffer to the file, whole rows only
+  [[noreturn]] void fail(const std::string& reason);
+
+  int fd_ = -1;
   std::string path_;
-  std::uint64_t rows_ = 0;
-  std::vector<char> line_;  // reused row buffer: no allocation per row after the first
+  std::uint64_t rows_ = 0;     // rows in the file or in the buffer
+  std::uint64_t written_ = 0;  // bytes in the file
+  std::uint64_t max_bytes_ = 0;
+  std::size_t chunk_bytes_;
+  double sample_period_s_ = 0.0;
+  int t_decimals_ = -1;       // the sample instant's decimals; -1: t in shortest form
+  std::vector<char> buffer_;  // whole lines; capacity chunk_bytes_ + a row
+  std::size_t used_ = 0;
+  std::optional<std::string> failure_;
   FaultMask last_faults_{};
   ActuatorFaultMask last_actuator_faults_{};
   FtcStatus last_ftc_;

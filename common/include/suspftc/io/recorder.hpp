@@ -1,7 +1,8 @@
 #pragma once
 // A recording of the sampled run: one row per recorded sample, in CSV or in a MATLAB file
-// (both documented in the README, "Recordings"). suspd --record and susp record write through
-// this interface and do not know which format they write.
+// (docs/formats.md: the columns, their units, the layouts, who reads what, what a full disk
+// or a kill leaves). suspd --record and susp record write through this interface and do not
+// know which format they write.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -14,17 +15,28 @@
 
 namespace suspftc {
 
-enum class RecordFormat : std::uint8_t { kCsv, kMat };
-inline constexpr std::array<std::string_view, 2> kRecordFormatNames = {"csv", "mat"};
+// kMat: MAT 7.3 (HDF5), appended chunk by chunk: any length, survives a kill up to its last
+// chunk; h5py and MATLAB read it. kMat5: MAT 5 ("-v7"), zlib-compressed: scipy.io.loadmat,
+// Octave and MATLAB read it; at most 2 GiB per variable, held in memory and written at close.
+enum class RecordFormat : std::uint8_t { kCsv, kMat, kMat5 };
+inline constexpr std::array<std::string_view, 3> kRecordFormatNames = {"csv", "mat", "mat5"};
 std::string_view to_string(RecordFormat format);
-// "csv" or "mat"; nothing for any other name.
+// "csv", "mat" (or its other name "mat73") or "mat5"; nothing for any other name.
 std::optional<RecordFormat> record_format_from_string(std::string_view name);
 // The format a record file is written in: `requested` when given (--format), else the path's
-// extension (".mat" for MAT, anything else CSV, the default). Throws std::invalid_argument
+// extension (".mat" for MAT 7.3, anything else CSV, the default). Throws std::invalid_argument
 // naming the option for an unknown --format, and for a requested format that contradicts the
 // extension (--format csv --out run.mat), so a file is never named for what it is not.
 RecordFormat record_format_for(const std::string& path,
                                const std::optional<std::string>& requested);
+
+// One column of a recording: its CSV name and its unit ("1" for a ratio, "-" for a count or
+// a text). The CSV's header and its "# units:" line, and a MAT file's `columns` and `units`.
+struct RecordColumn {
+  std::string name;
+  std::string unit;
+};
+const std::vector<RecordColumn>& record_columns();
 
 // What a file says about the run beside its rows. The CSV carries none of it (so that susp
 // record and suspd --record stay the same bytes); the MAT file keeps it in its `meta` struct.
@@ -54,11 +66,22 @@ class Recorder {
   virtual void close() = 0;
   virtual std::uint64_t rows() const = 0;
   virtual const std::string& path() const = 0;
+  // Why the recording stopped early (a full disk: "write to record file F failed: ..."), once
+  // it has; close() throws the same text. Nothing while every row reached the file.
+  virtual std::optional<std::string> failure() const { return std::nullopt; }
 };
 
 // Opens `path` for writing in `format`; throws std::runtime_error naming the path and why it
-// cannot be opened (nothing is recorded then).
+// cannot be opened (nothing is recorded then). The recorder formats and writes on a thread of
+// its own, fed chunks of samples through a bounded queue: write() copies the sample and
+// returns; when the writer falls behind by the whole queue, write() waits (a sample is never
+// dropped). A write that fails stops the recording: write() takes no more rows from then on
+// (it does not throw), failure() says why, and close() throws it.
 std::unique_ptr<Recorder> make_recorder(const std::string& path, RecordFormat format,
                                         const RecordingInfo& info = {});
+// The same recorder on the caller's thread (each write() formats and writes; a failed write
+// throws): for tests and for the writer thread itself.
+std::unique_ptr<Recorder> make_direct_recorder(const std::string& path, RecordFormat format,
+                                               const RecordingInfo& info = {});
 
 }  // namespace suspftc
