@@ -46,6 +46,9 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   info.source = "susp record";
   info.vehicle_id = o.vehicle;
   info.sample_period_s = status->sample_period_s;
+  info.scenario = status->scenario;  // the server's, from its status
+  info.scenario_file = status->scenario_file;
+  info.seed = status->scenario_seed;
   const std::unique_ptr<Recorder> recorder = make_recorder(out, format, info);
   Recorder& rec = *recorder;
   std::cerr << fmt::format("susp record: recording vehicle '{}' to {}\n", o.vehicle, out);
@@ -160,7 +163,16 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
     for (const auto& g : gaps) rec.comment(g);
   }
   if (halt) rec.comment(halt_text(*halt, ts));
-  rec.close();
+  try {
+    rec.close();
+  } catch (const std::runtime_error& e) {
+    std::cerr << fmt::format("susp record: {}\n", e.what());
+    std::cerr << fmt::format(
+        "susp record: the recording of vehicle '{}' stopped early; {} holds "
+        "{} rows, readable\n",
+        o.vehicle, out, rec.rows());
+    return kRecordingFailed;
+  }
   if (halt)
     std::cerr << fmt::format("susp record: vehicle '{}' {}\n", o.vehicle, halt_text(*halt, ts));
   std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rows, out, gaps.size());

@@ -19,6 +19,9 @@ inline constexpr int kUsage = 2;
 inline constexpr int kRejected = 3;
 inline constexpr int kNoServer = 4;
 inline constexpr int kHalted = 5;  // record: the vehicle halted; it cannot advance before a reset
+// record: the file refused a write (a full disk); the recording stopped there, what the file
+// holds stays readable (docs/formats.md).
+inline constexpr int kRecordingFailed = 6;
 
 struct CommonOptions {
   int domain = 0;

@@ -184,7 +184,8 @@ int main(int argc, char** argv) {
                    "every vehicle on the domain: --out is a folder, one file per vehicle "
                    "(<id>.csv, or <id>.mat with --format mat)");
   record->add_option("--format", record_format,
-                     "csv | mat (default: mat for a .mat name, else csv)");
+                     "csv | mat (MAT 7.3, also mat73) | mat5 (MAT 5, for scipy and Octave); "
+                     "default: mat for a .mat name, else csv (docs/formats.md)");
   record
       ->add_option("--for", for_s,
                    "sim seconds to record (default: until the server stops, the vehicle halts, or "

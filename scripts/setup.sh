@@ -26,6 +26,8 @@ PACKAGES=(
   rt-tests                           # cyclictest: the timer-loop peer of the realtime figures (README)
   libmatio-dev                       # MATLAB recordings (MAT v7.3 over HDF5): the io module
   python3-h5py                       # the independent reader of those files in the tests
+  python3-pandas                     # the CSV recordings as users load them (tests: pandas.read_csv)
+  octave                             # MAT 5 recordings loaded by Octave in the tests (octave-cli; ~50 packages, ~1 min)
   libcivetweb-dev                    # susp web: the HTTP server and Server-Sent Events (client only)
   chromium                           # the web dashboard's browser test and its screenshot (headless)
   fonts-dejavu-core                  # a font for headless chromium to render the page's text with

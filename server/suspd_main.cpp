@@ -510,7 +510,10 @@ int run(const Options& opt) {
       "body accelerations: RMS zdd {:.3f} m/s^2, thetadd {:.3f} rad/s^2, phidd {:.3f} rad/s^2; "
       "peaks {:.3f}, {:.3f}, {:.3f}",
       rms[0], rms[1], rms[2], st.accel_peak[0], st.accel_peak[1], st.accel_peak[2]);
-  if (!opt.record.empty()) spdlog::info("recorded to {}", opt.record);
+  if (!opt.record.empty() && !sum.recording_failed) spdlog::info("recorded to {}", opt.record);
+  if (sum.recording_failed)
+    spdlog::error("recording {} stopped early (the error above); what it holds stays readable",
+                  opt.record);
   spdlog::info("commands: {} accepted, {} rejected", node.world().counters().commands_accepted,
                node.world().counters().commands_rejected);
   if (!sum.gave_up.empty()) return kExitVehicleTaken;
@@ -565,7 +568,8 @@ int main(int argc, char** argv) {
   app.add_option("--record", opt.record,
                  "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name");
   app.add_option("--format", opt.record_format,
-                 "the --record file's format: csv | mat (default: mat for a .mat name, else csv)");
+                 "the --record file's format: csv | mat (MAT 7.3, also mat73) | mat5 (MAT 5, for "
+                 "scipy and Octave); default: mat for a .mat name, else csv (docs/formats.md)");
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
   app.add_option("--controller-timeout", opt.controller_timeout_s,

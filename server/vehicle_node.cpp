@@ -136,6 +136,9 @@ void VehicleNode::publish_status(bool force) {
   }
   ServerStatus st = world_.status();
   st.vehicle_id = options_.vehicle_id;
+  st.scenario = world_.scenario().name;
+  st.scenario_file = options_.scenario_file;
+  st.scenario_seed = world_.scenario().seed;
   st.rtf_measured = st.paused ? 0.0 : rtf_.value();
   st.overruns = pacer_.overruns();
   st.late_samples = pacer_.late_samples();
@@ -342,6 +345,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
       recorder_->close();
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());
+      summary.recording_failed = true;
       summary.runtime_failed = summary.runtime_failed || last_step_.has_value();
     }
   }

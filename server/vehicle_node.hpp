@@ -89,6 +89,8 @@ struct NodeSummary {
   std::uint64_t external_answers = 0;   // applied
   bool solver_failed = false;           // --until: the integrator failed; the run ended there
   bool runtime_failed = false;          // --until: an unexpected error halted the vehicle
+  // --record stopped early (a full disk): logged; a batch run (--until) exits 3.
+  bool recording_failed = false;
   std::string halt_reason;
   // Another server of the vehicle id, found after both claimed it, claimed it first: this one
   // stopped (why, for the log and the exit code); "" otherwise.

@@ -70,6 +70,24 @@ add_test(NAME mat_record_matches_csv
 set_tests_properties(mat_record_matches_csv PROPERTIES LABELS integration TIMEOUT 120
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
 
+# Every format from suspd --record and from susp record, loaded by pandas, scipy, h5py and
+# Octave, and checked against the simulation (docs/formats.md).
+add_test(NAME recording_readers
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/recording_readers.py
+    --suspd $<TARGET_FILE:suspd> --susp $<TARGET_FILE:susp>
+    --scenario ${PROJECT_SOURCE_DIR}/scenarios/paper/active.yaml --domain 226)
+set_tests_properties(recording_readers PROPERTIES LABELS integration TIMEOUT 300
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+
+# A full disk (a 1 MiB tmpfs) and a SIGKILL under suspd --record, every format: the files
+# load, whole rows only, exit 3, no crash. Skipped (77) without a private tmpfs (root).
+add_test(NAME recording_failures
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/recording_failures.sh $<TARGET_FILE:suspd>
+    ${PROJECT_SOURCE_DIR}/scenarios/paper/active.yaml 227)
+set_tests_properties(recording_failures PROPERTIES LABELS integration TIMEOUT 300
+  SKIP_RETURN_CODE 77
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+
 # The command-fuzzing campaign (figures in the README); a bounded run is a test.
 add_executable(fuzz_commands fuzz_commands.cpp)
 target_link_libraries(fuzz_commands PRIVATE suspftc_dds suspftc_idl suspftc_warnings)

@@ -56,10 +56,12 @@ def main():
     ap.add_argument("--meta", nargs="*", default=[])
     args = ap.parse_args()
 
-    comments, lines = [], []
+    comments, lines, units = [], [], None
     with open(args.csv, newline="") as fh:
         for line in fh:
-            if line.startswith("# "):
+            if line.startswith("# units: ") and units is None:
+                units = line[len("# units: "):].rstrip("\n").split(",")  # the header's units
+            elif line.startswith("# "):
                 comments.append(line[2:].rstrip("\n"))
             else:
                 lines.append(line)
@@ -87,6 +89,13 @@ def main():
     for prefix in ["f", "fd", "u", "zr"]:
         for j, c in enumerate(CORNERS):
             where[f"{prefix}_{c}"] = (prefix, j)
+    # Every column named with its unit, the CSV's.
+    if cellstr_of(f, f["columns"]) != header:
+        print("columns:", cellstr_of(f, f["columns"]), "expected the CSV's header", header)
+        return 1
+    if units is None or cellstr_of(f, f["units"]) != units or len(units) != len(header):
+        print("units:", cellstr_of(f, f["units"]), "expected the CSV's", units)
+        return 1
     missing = [h for h in header if h not in where]
     if missing:
         print("CSV columns this reader does not know:", missing)

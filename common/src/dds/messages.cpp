@@ -495,6 +495,9 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   for (int r = 0; r < kNumResiduals; ++r) out.fdi_residual[r] = s.fdi.residual[r];
   out.fdi_alarms = s.fdi.alarms;
   for (int i = 0; i < kNumSensors; ++i) out.fdi_isolated[i] = s.fdi.isolated[i];
+  put_string(out.scenario, s.scenario);
+  put_string(out.scenario_file, s.scenario_file);
+  out.scenario_seed = s.scenario_seed;
   copy_plain_fields(s, out);
 }
 
@@ -525,6 +528,9 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
   s.external_controller = get_string(m.external_controller);
   s.server = ServerIdentity{std::string(get_string(m.server_host)), m.server_pid,
                             m.server_claimed_unix_ns};
+  s.scenario = get_string(m.scenario);
+  s.scenario_file = get_string(m.scenario_file);
+  s.scenario_seed = m.scenario_seed;
   copy_plain_fields(m, s);
   return s;
 }

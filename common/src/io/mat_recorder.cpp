@@ -201,15 +201,15 @@ struct MatRecorder::Impl {
   // MAT 5: one variable, the rows kept, compressed.
   template <typename T>
   void write_kept(const Column<T>& c) {
+    // The first `rows` rows (fewer than kept when the disk has no room for all).
+    const std::size_t n = c.stored.empty() ? 0 : std::min<std::size_t>(c.stored[0].size(), rows);
     std::vector<T> all;
-    all.reserve(rows * static_cast<std::size_t>(c.cols));
-    for (int j = 0; j < c.cols; ++j) {
-      if (c.stored.empty()) break;
+    all.reserve(n * static_cast<std::size_t>(c.cols));
+    for (int j = 0; j < c.cols && n > 0; ++j) {
       const auto& column = c.stored[static_cast<std::size_t>(j)];
-      all.insert(all.end(), column.begin(), column.end());
+      all.insert(all.end(), column.begin(), column.begin() + static_cast<std::ptrdiff_t>(n));
     }
-    std::size_t dims[2] = {c.stored.empty() ? 0 : c.stored[0].size(),
-                           static_cast<std::size_t>(c.cols)};
+    std::size_t dims[2] = {n, static_cast<std::size_t>(c.cols)};
     VarPtr v(Mat_VarCreate(c.name, c.cls, c.type, 2, dims, all.empty() ? nullptr : all.data(),
                            MAT_F_DONT_COPY_DATA));
     write_var(std::move(v), c.name);
@@ -237,6 +237,24 @@ struct MatRecorder::Impl {
   // Room a 7.3 file keeps on its file system beside the chunk to write, for HDF5's metadata,
   // the legends and meta: a chunk that would leave less is not written (0: no check).
   std::uint64_t reserve_bytes = MatRecorder::kDefaultReserveBytes;
+
+  // The bytes the file may still grow by: its file system's room for this user, and the
+  // process's file size limit (RLIMIT_FSIZE).
+  std::uint64_t room_left() const {
+    std::uint64_t room = UINT64_MAX;
+    struct statvfs fs {};
+    if (::statvfs(path.c_str(), &fs) == 0)
+      room = static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize;
+    rlimit limit{};
+    struct stat st {};
+    if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+        ::stat(path.c_str(), &st) == 0) {
+      const std::uint64_t cap = static_cast<std::uint64_t>(limit.rlim_cur);
+      const auto size = static_cast<std::uint64_t>(st.st_size);
+      room = std::min<std::uint64_t>(room, cap > size ? cap - size : 0);
+    }
+    return room;
+  }
 
   // The bytes of a row: 8 per real or step, 4 per code.
   std::uint64_t row_bytes() const {
@@ -267,17 +285,7 @@ struct MatRecorder::Impl {
     // while the file can still be completed. HDF5 meeting a full disk itself leaves a file
     // that no reader opens ("truncated file": its superblock written, its data not).
     if (reserve_bytes > 0) {
-      std::uint64_t room = UINT64_MAX;
-      struct statvfs fs {};
-      if (::statvfs(path.c_str(), &fs) == 0)
-        room = static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize;
-      rlimit limit{};
-      hsize_t size = 0;
-      if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
-          H5Fget_filesize(hdf5_file, &size) >= 0) {
-        const std::uint64_t cap = static_cast<std::uint64_t>(limit.rlim_cur);
-        room = std::min<std::uint64_t>(room, cap > size ? cap - size : 0);
-      }
+      const std::uint64_t room = room_left();
       const std::uint64_t need = n * row_bytes() + reserve_bytes;
       if (room < need) {
         rows = written;
@@ -588,6 +596,21 @@ void MatRecorder::close() {
     throw std::runtime_error(*m.failure);
   }
   if (m.version == Version::kMat5) {
+    // A MAT 5 file that a full disk cuts short loads nowhere: the rows that fit uncompressed
+    // (compressed they take less) are written, and the file says it stopped.
+    if (m.reserve_bytes > 0) {
+      const std::uint64_t room = m.room_left();
+      const std::uint64_t need = m.written * m.row_bytes() + m.reserve_bytes;
+      if (room < need) {
+        const std::uint64_t fit =
+            room > m.reserve_bytes ? (room - m.reserve_bytes) / m.row_bytes() : 0;
+        m.failure = fmt::format(
+            "record file {}: its file system is almost full ({} bytes left, {} rows need {}): "
+            "the first {} rows written",
+            m.path, room, m.written, need, fit);
+        m.rows = m.written = fit;
+      }
+    }
     m.write_kept(m.step);
     for (const auto& c : m.reals) m.write_kept(c);
     for (const auto& c : m.codes) m.write_kept(c);

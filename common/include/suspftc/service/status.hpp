@@ -86,6 +86,11 @@ struct ServerStatus {
   std::string external_controller;  // who drives in external mode ("" when nobody)
   std::uint32_t state_readers = 0;  // readers matched to the state writer now
   ServerIdentity server;            // stamped by the server's port
+  // What it runs (for recordings): the scenario's name, its file ("" for the built-in
+  // default), its seed.
+  std::string scenario;
+  std::string scenario_file;
+  std::uint64_t scenario_seed = 0;
   bool operator==(const ServerStatus&) const = default;
 };
 
