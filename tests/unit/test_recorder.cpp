@@ -26,10 +26,23 @@ namespace suspftc {
 namespace {
 
 std::filesystem::path temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "suspftc_recorder";
+  // One folder per process: two builds' tests running at once do not share files.
+  static const auto dir =
+      std::filesystem::temp_directory_path() / ("suspftc_recorder_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   return dir / name;
 }
+
+// The folder goes when the tests are done (in the test process only: a forked child that
+// exits runs no test environment's TearDown).
+struct RemoveTempFolder : testing::Environment {
+  void TearDown() override {
+    std::error_code ignored;
+    std::filesystem::remove_all(temp_path("").parent_path(), ignored);
+  }
+};
+[[maybe_unused]] testing::Environment* const g_remove_temp_folder =
+    testing::AddGlobalTestEnvironment(new RemoveTempFolder);
 
 // Row k's values: distinct in every field, so a value in the wrong row or column shows.
 Sample sample(std::uint64_t k) {
