@@ -56,7 +56,9 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   std::uint64_t rows = 0, prev = 0, increment = 0;
   double end_t = 0.0;
   std::vector<std::string> gaps;
-  // Writes one sample; false: --for is reached, the recording is complete without it.
+  bool write_failed = false;
+  // Writes one sample; false: --for is reached, the recording is complete without it, or the
+  // file failed (write_failed).
   auto add = [&](const StateSample& in) {
     const Sample& st = in.sample;
     if (rows == 0) end_t = st.t_s + for_s;
@@ -74,7 +76,12 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
     if (rows == 1) increment = st.step - prev;
     prev = st.step;
     ts = in.sample_period_s;
-    rec.write(st);
+    try {
+      rec.write(st);
+    } catch (const std::runtime_error&) {
+      write_failed = true;  // the file stopped the recording: close() below says why
+      return false;
+    }
     ++rows;
     return true;
   };
@@ -127,7 +134,7 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
       if (rows >= 1 && st.sample.step <= prev)
         break;  // a reset's new stream: the halted one is whole
       if (!add(st)) {
-        halt.reset();  // --for was reached before the halt: the recording is complete
+        if (!write_failed) halt.reset();  // --for was reached before the halt: complete
         break;
       }
     }

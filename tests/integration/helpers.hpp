@@ -36,10 +36,16 @@ inline std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// A file's lines. A recording's second line, "# units: ..." (the header's units,
+// docs/formats.md), is left out: line 0 is the header and line k the k-th row, as the
+// recordings' tests count them.
 inline std::vector<std::string> lines_of(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::vector<std::string> out;
-  for (std::string l; std::getline(in, l);) out.push_back(l);
+  for (std::string l; std::getline(in, l);) {
+    if (out.size() == 1 && l.rfind("# units: ", 0) == 0) continue;
+    out.push_back(l);
+  }
   return out;
 }
 

@@ -285,6 +285,7 @@ SplitCsv split_controller_columns(const std::string& csv) {
   std::vector<char> role;  // 'k' keep, 'u' input, 'x' drop
   SplitCsv out;
   for (std::string line; std::getline(in, line);) {
+    if (line.rfind("# units: ", 0) == 0) continue;  // the header's second line
     std::vector<std::string> f;
     std::stringstream ls(line);
     for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
@@ -576,7 +577,7 @@ TEST(Lockstep, AStopWhileASampleAwaitsItsAnswerFinishesAndRecordsIt) {
   ASSERT_NE(last_line, std::string::npos);
   EXPECT_EQ(std::stoull(csv.substr(last_line + 1)), seen.back())
       << "the sample the controller saw last is not recorded";
-  EXPECT_EQ(count_of(csv, "\n"), 302u) << "a header and samples 0..300";
+  EXPECT_EQ(count_of(csv, "\n"), 303u) << "a header, its units line and samples 0..300";
 }
 
 // On a domain with several servers a fresh client's command writer matches their readers in

@@ -638,11 +638,23 @@ TEST(Recorder, AFailedWriteOnTheWriterThreadStopsTheRecordingAndCloseSaysIt) {
     RecordingInfo info;
     info.sample_period_s = 1e-4;
     const auto rec = make_recorder(path.string(), RecordFormat::kCsv, info);
+    // The writer meets the failure; the loop hears of it at a later write (the queue's
+    // chunks), and at every write after.
+    const std::string expected =
+        "write to record file " + path.string() + " failed: File too large";
+    std::string first;
+    std::uint64_t k = 0;
     try {
-      // write() does not throw: the loop runs on, the recording has stopped.
-      for (std::uint64_t k = 0; k < 20000; ++k) rec->write(sample(k));
-    } catch (const std::exception&) {
-      _exit(11);
+      for (; k < 100000; ++k) rec->write(sample(k));
+    } catch (const std::runtime_error& e) {
+      first = e.what();
+    }
+    if (first.rfind(expected, 0) != 0) _exit(11);
+    try {
+      rec->write(sample(k));
+      _exit(14);
+    } catch (const std::runtime_error& e) {
+      if (e.what() != first) _exit(15);
     }
     try {
       rec->close();
@@ -650,19 +662,17 @@ TEST(Recorder, AFailedWriteOnTheWriterThreadStopsTheRecordingAndCloseSaysIt) {
     } catch (const std::runtime_error& e) {
       const std::string what = e.what();
       std::fprintf(stderr, "the stop: %s\n", what.c_str());
-      const bool named =
-          what.rfind("write to record file " + path.string() + " failed: File too large", 0) == 0;
-      const bool counted =
-          what.find(fmt::format("the recording stopped after {} rows: {} samples not recorded",
-                                rec->rows(), 20000 - rec->rows())) != std::string::npos;
-      std::exit(named && counted && rec->failure() ? 0 : 13);
+      const bool counted = what.find(fmt::format("the recording stopped after {} rows: ",
+                                                 rec->rows())) != std::string::npos;
+      std::exit(what.rfind(expected, 0) == 0 && counted && rec->failure() ? 0 : 13);
     }
   }
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   ASSERT_EQ(WEXITSTATUS(status), 0)
-      << "10: no limit, 11: write threw, 12: close did not, 13: another message";
+      << "10: no limit, 11: write never refused, 12: close did not, 13: another message, 14: a "
+         "write after the failure taken, 15: said otherwise";
   const auto lines = lines_of(read_all(path));
   EXPECT_EQ(lines.back().rfind("# truncated: File too large after ", 0), 0u) << lines.back();
 }

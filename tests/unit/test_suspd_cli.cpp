@@ -147,6 +147,9 @@ TEST_F(SuspdCli, PassiveRunRecordsEverySample) {
 
   std::uint64_t rows = 0;
   std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(split(line, ',').size(), header.size()) << "the units line: " << line;
+  EXPECT_EQ(line.rfind("# units: -,s,", 0), 0u) << line;
   while (std::getline(in, line)) {
     const std::vector<std::string> f = split(line, ',');
     ASSERT_EQ(f.size(), header.size()) << "row " << rows << ": " << line;
@@ -211,7 +214,7 @@ TEST_F(SuspdCli, AConfigFileHoldsTheSettingsTheCommandLineOverridesAndUnknownNam
   std::ifstream in(csv);
   int lines = 0;
   for (std::string l; std::getline(in, l);) ++lines;
-  EXPECT_EQ(lines, 1 + 21) << r.err;
+  EXPECT_EQ(lines, 2 + 21) << r.err;  // the header, its units, the rows
 
   const RunResult bad = run({"--config", write("bad.toml", "pace = \"fast\"\nbogus = 3\n")});
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
@@ -255,6 +258,7 @@ TEST_F(SuspdCli, GoodOverrideIsApplied) {
   ASSERT_LT(mode_column, header.size()) << "no mode column in: " << line;
   std::vector<std::uint64_t> steps;
   while (std::getline(in, line)) {
+    if (line.rfind("# units: ", 0) == 0) continue;  // the header's second line
     const auto f = split(line, ',');
     ASSERT_EQ(f.size(), header.size()) << line;
     steps.push_back(std::stoull(f[0]));

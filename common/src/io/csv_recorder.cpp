@@ -58,17 +58,10 @@ CsvRecorder::CsvRecorder(const std::string& path, const RecordingInfo& info,
     units += (units.size() == 9 ? "" : ",") + c.unit;
   }
   head += '\n' + units + '\n';
-  // The header goes out at once: a recording that fails at its first chunk still names its
-  // columns.
+  // With the first chunk: a file that takes no byte (/dev/full) fails at run time, as a
+  // later chunk would.
   std::memcpy(buffer_.data(), head.data(), head.size());
   used_ = head.size();
-  try {
-    write_out();
-  } catch (const std::runtime_error&) {
-    ::close(fd_);
-    fd_ = -1;
-    throw;
-  }
 }
 
 CsvRecorder::~CsvRecorder() {

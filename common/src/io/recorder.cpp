@@ -101,8 +101,11 @@ class ThreadedRecorder final : public Recorder {
   void write(const Sample& s) override {
     if (closed_) throw std::logic_error(fmt::format("record file {} written after close", path_));
     if (failed_.load(std::memory_order_relaxed)) {
-      ++lost_;  // the file refused a chunk: the recording has stopped
-      return;
+      // The file refused a chunk: the recording has stopped. Said at every write from here,
+      // as a direct recorder says it (the caller's loop halts the vehicle on it).
+      ++lost_;
+      std::lock_guard lock(mutex_);
+      throw std::runtime_error(*failure_);
     }
     current_.push_back(s);
     ++rows_;

@@ -75,8 +75,9 @@ class Recorder {
 // cannot be opened (nothing is recorded then). The recorder formats and writes on a thread of
 // its own, fed chunks of samples through a bounded queue: write() copies the sample and
 // returns; when the writer falls behind by the whole queue, write() waits (a sample is never
-// dropped). A write that fails stops the recording: write() takes no more rows from then on
-// (it does not throw), failure() says why, and close() throws it.
+// dropped). A write that fails stops the recording: the file keeps what was written before
+// (docs/formats.md), and from then on write() throws the failure (the writer's, a few chunks
+// after the row that met it), failure() says it, and close() throws it again.
 std::unique_ptr<Recorder> make_recorder(const std::string& path, RecordFormat format,
                                         const RecordingInfo& info = {});
 // The same recorder on the caller's thread (each write() formats and writes; a failed write
