@@ -17,10 +17,15 @@ import sys
 import tempfile
 import time
 
-import h5py
-import numpy as np
-import pandas as pd
-import scipy.io
+import shutil
+
+try:
+    import h5py
+    import numpy as np
+    import pandas as pd
+    import scipy.io
+except ImportError as e:  # the readers are the test: scripts/setup.sh installs them
+    sys.exit(f"recording_readers: {e}; scripts/setup.sh installs python3-h5py, -pandas, -scipy")
 
 problems = []
 
@@ -78,7 +83,16 @@ def main():
     ap.add_argument("--domain", required=True)
     ap.add_argument("--octave", default="octave-cli")
     args = ap.parse_args()
+    if shutil.which(args.octave) is None:
+        sys.exit(f"recording_readers: no {args.octave}; scripts/setup.sh installs octave")
     out = tempfile.mkdtemp(prefix="suspftc_readers.")
+    try:
+        return check_all(args, out)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)  # every file this test made
+
+
+def check_all(args, out):
     scenario = os.path.abspath(args.scenario)
 
     # suspd --record: one run per format, the same run (the simulation is deterministic).
@@ -184,7 +198,6 @@ def main():
         check(int(o["rows"]) == len(rc) and o["scenario"] == "paper-active",
               f"octave on susp record's file: {o}")
 
-    subprocess.run(["rm", "-rf", out])
     if problems:
         print(f"{len(problems)} problem(s)")
         return 1
