@@ -54,6 +54,9 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   info.source = "susp record";
   info.vehicle_id = o.vehicle;
   info.sample_period_s = status->sample_period_s;
+  info.scenario = status->scenario;  // the server's, from its status
+  info.scenario_file = status->scenario_file;
+  info.seed = status->scenario_seed;
   std::unique_ptr<Recorder> recorder;
   try {
     recorder = make_recorder(out, format, info, every_steps, choice.split);
@@ -107,7 +110,7 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
     prev = st.step;
     seen_step = st.step;
     ts = in.sample_period_s;
-    rec.write(st);
+    rec.write(st);  // throws once the file has stopped the recording: kWriteFailed below
     ++rows;
     reached = rec.full();
     return !reached;
@@ -273,7 +276,7 @@ int run_record_all(const CommonOptions& o, const std::string& dir,
     std::string file = one.vehicle;
     std::replace(file.begin(), file.end(), '/', '_');
     const std::string path =
-        (std::filesystem::path(dir) / (file + (format == RecordFormat::kMat ? ".mat" : ".csv")))
+        (std::filesystem::path(dir) / (file + (format == RecordFormat::kCsv ? ".csv" : ".mat")))
             .string();
     recorders.emplace_back([&codes, i, one, path, format, choice] {
       try {

@@ -23,7 +23,9 @@ inline constexpr int kHalted = 5;  // record: the vehicle halted; it cannot adva
 // record: the server went away (no state and no status for --timeout) before the run's end,
 // the recording's --for or its --max-size; the file ends with "# server lost at step N ...".
 inline constexpr int kServerLost = 6;
-// record: the file could not be written (a full disk, an I/O error); the reason on stderr.
+// record: the file could not be opened or refused a write (a full disk, an I/O error); the
+// recording stopped there, the reason is on stderr, and what the file holds stays readable
+// (docs/formats.md).
 inline constexpr int kWriteFailed = 7;
 
 struct CommonOptions {

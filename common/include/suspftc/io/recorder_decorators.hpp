@@ -39,6 +39,7 @@ class DecimatingRecorder final : public Recorder {
   std::uint64_t rows() const override { return inner_->rows(); }
   const std::string& path() const override { return inner_->path(); }
   bool full() const override { return inner_->full(); }
+  std::optional<std::string> failure() const override { return inner_->failure(); }
 
  private:
   std::unique_ptr<Recorder> inner_;
@@ -81,6 +82,10 @@ class SplittingRecorder final : public Recorder {
   std::uint64_t rows() const override { return rows_; }
   const std::string& path() const override { return path_; }
   bool full() const override { return full_; }
+  // The open part's failure (a part that failed stops the recording: no part opens after it).
+  std::optional<std::string> failure() const override {
+    return part_ ? part_->failure() : std::nullopt;
+  }
   const std::vector<RecordingPart>& parts() const { return parts_; }
 
   static std::string part_path(const std::string& path, std::size_t index);
