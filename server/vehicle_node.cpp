@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <spdlog/spdlog.h>
 
+#include "suspftc/util/log_text.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
@@ -147,18 +148,50 @@ void VehicleNode::publish_status(bool force) {
 }
 
 void VehicleNode::check_claim() {
+  // The incumbent keeps its vehicle: a server that holds one never gives it up to a status
+  // that claims it, whatever time that status says it claimed at. A status sample is no
+  // proof (without security anyone may write one; a forged server_claimed_unix_ns = 1 used to
+  // stop this server with exit 4), and a real rival that started at once is told apart by
+  // nothing a sample can carry that a forger could not. A newcomer is refused at its start
+  // (ServerDomain's claim); here the other server is only logged, rate-limited, and this one
+  // serves on.
   const std::optional<ServerIdentity> other = port_.rival();
-  if (!other || !gave_up_to_.empty()) return;
-  gave_up_to_ = fmt::format(
-      "vehicle '{}' is also served on domain {} by {}, which claimed it first: this server ({}) "
-      "gives it up",
-      options_.vehicle_id, options_.domain, describe(*other), describe(port_.identity()));
-  spdlog::error("{}", gave_up_to_);
-  port_.give_up();
+  if (!other) return;
+  const auto d = claim_log_.admit("rival", Clock::now());
+  if (const std::string more = LogLimiter::summary(d); !more.empty())
+    spdlog::warn("another server's status for vehicle '{}': {}", options_.vehicle_id, more);
+  if (!d.log) return;
+  spdlog::warn(
+      "vehicle '{}' is also claimed on domain {} by a status naming {}: this server ({}) holds "
+      "it and serves on (a server that starts while this one serves is refused; a forged "
+      "status changes nothing here)",
+      options_.vehicle_id, options_.domain, log_safe(describe(*other)), describe(port_.identity()));
+}
+
+void VehicleNode::take_commands() {
+  const int accepted = commands_.process();
+  if (world_.resets() != resets_seen_) restart_run_stats();
+  // The status that shows the batch goes out before its acks (CommandIntake::process).
+  if (accepted > 0) publish_status(true);
+  commands_.send_acks();
+}
+
+void VehicleNode::restart_run_stats() {
+  // A reset starts the run again: the summary and the measured factor count from here, and
+  // the deadlines from step 0 (not from the step before the reset: every sample would be
+  // "late" by the sim time at the reset).
+  resets_seen_ = world_.resets();
+  const auto now = Clock::now();
+  run_start_ = now;
+  summary_.paused_wall_s = 0.0;
+  summary_.published = 0;
+  rtf_.start(now, world_.sim().time_s());
+  pacer_.restart(world_.sim().step_index(), world_.rtf());
+  idle_ = true;  // rebased again at the next sample
 }
 
 bool VehicleNode::advance(Drive& drive) {
-  if (commands_.process() > 0) publish_status(true);
+  take_commands();
   if (!world_.may_advance()) {
     idle_ = true;
     publish_status(false);
@@ -247,7 +280,7 @@ bool VehicleNode::on_answers() {
     // command that pauses or changes the pace, the daemon stopping, the vehicle given up) is
     // the loop thread's, which wake() hands the vehicle back to.
     for (std::uint64_t n = 0; go && !awaiting_ && n < publish_every_; ++n) {
-      if (commands_.process() > 0) publish_status(true);
+      take_commands();
       if (external_.stopping() || !gave_up_to_.empty() || !world_.may_advance() ||
           world_.pace() != Pace::kLockstep || world_.rtf() != pacer_.rtf())
         break;
@@ -290,10 +323,11 @@ bool VehicleNode::halt() {
 NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   summary_ = NodeSummary{};
   NodeSummary& summary = summary_;
-  const auto wall_start = Clock::now();
+  run_start_ = Clock::now();
+  resets_seen_ = world_.resets();
   {
     const Drive drive(drive_m_);
-    rtf_.start(wall_start, world_.sim().time_s());
+    rtf_.start(run_start_, world_.sim().time_s());
     rebase_clock();
     external_.stop_waiting_when(stop);
     publish_status(true);
@@ -350,7 +384,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   summary.gave_up = gave_up_to_;
   summary.steps = world_.sim().step_index();
   summary.sim_time_s = world_.sim().time_s();
-  summary.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - run_start_).count();
   summary.overruns = pacer_.overruns();
   const StatePublisher::Counters pc = state_publisher_->counters();
   summary.publish_failures = pc.failures;

@@ -23,6 +23,7 @@
 #include "suspftc/dds/server.hpp"
 #include "suspftc/io/recorder.hpp"
 #include "suspftc/service/world.hpp"
+#include "suspftc/util/log_text.hpp"
 
 namespace suspftc {
 
@@ -131,8 +132,13 @@ class VehicleNode {
   void publish_events();              // the current sample's events not yet published
   std::size_t events_published_ = 0;  // of the current sample's events
   void publish_status(bool force);
-  void check_claim();  // at each status period: another server that claimed the id first
-  std::string gave_up_to_;
+  void take_commands();      // decides the waiting commands, publishes the status, acks
+  void restart_run_stats();  // after a reset: the summary and the pacing count from there
+  std::uint64_t resets_seen_ = 0;
+  std::chrono::steady_clock::time_point run_start_;  // run() or the last reset
+  void check_claim();       // at each status period: a status of the id by another server, logged
+  std::string gave_up_to_;  // never set now: the incumbent keeps its vehicle (check_claim)
+  LogLimiter claim_log_{1, std::chrono::seconds(60)};
   void rebase_clock();
   std::string at(std::uint64_t step) const;  // "t = 0.4992 s"
 

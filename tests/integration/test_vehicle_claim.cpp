@@ -1,7 +1,8 @@
 // One server per vehicle id on a domain, with the real daemons over loopback DDS: a second
 // suspd of a served id refuses to start and names the first, which runs on; another id on the
 // same domain is served beside it; a killed server's id is claimed again by the next server;
-// of two servers that claim the same id at once, exactly one serves on.
+// a server that holds its vehicle keeps it: of two that claim the same id at once both serve
+// on, and a forged status cannot make a serving daemon give its vehicle up.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
 #include "suspftc/dds/endpoints.hpp"  // kServerLease
+#include "suspftc/dds/messages.hpp"
 
 namespace suspftc {
 namespace {
@@ -27,6 +29,7 @@ using suspftc::testing::count_of;
 using suspftc::testing::kScenarios;
 using suspftc::testing::slurp;
 using suspftc::testing::status_until;
+using suspftc::testing::wait_for_text;
 
 constexpr int kExitVehicleTaken = 4;  // suspd's exit code (README, suspd)
 
@@ -176,38 +179,71 @@ TEST(Claim, AServerThatPublishesNothingWhileItWaitsIsStillAliveAndKeepsTheVehicl
   EXPECT_EQ(first->wait(5s), 0) << slurp(dir / "first.log");
 }
 
-TEST(Claim, OfTwoServersThatClaimTheSameVehicleAtOnceExactlyOneServesOn) {
+// The incumbent rule: a server that holds a vehicle never gives it up to a status claiming
+// it, whatever claim time that status names. Of two that claim at once (no listening), both
+// serve on and each logs the other once (rate-limited); none exits.
+TEST(Claim, OfTwoServersThatClaimTheSameVehicleAtOnceNeitherGivesItUpAndEachLogsTheOther) {
   const int domain = 177;
   const auto dir = temp_dir("race");
-  // No listening before the claim: both claim, then find each other by their statuses.
   auto a = start_server(domain, "car1", dir / "a.log", {"--claim-wait", "0"});
   auto b = start_server(domain, "car1", dir / "b.log", {"--claim-wait", "0"});
+  const std::string line = fmt::format("vehicle 'car1' is also claimed on domain {}", domain);
+  ASSERT_TRUE(wait_for_text(dir / "a.log", line, 20s)) << slurp(dir / "a.log");
+  ASSERT_TRUE(wait_for_text(dir / "b.log", line, 20s)) << slurp(dir / "b.log");
+  // Each serves on: its status moves on after it saw the other.
   auto w = watcher(domain, "car1");
-  std::optional<int> a_exit, b_exit;
-  const auto deadline = std::chrono::steady_clock::now() + 20s;
-  while (!a_exit && !b_exit && std::chrono::steady_clock::now() < deadline) {
-    a_exit = a->wait(10ms);
-    b_exit = b->wait(10ms);
+  for (ChildProcess* p : {a.get(), b.get()}) {
+    const auto s = status_of(w, p->pid(), 0, 10s);
+    ASSERT_TRUE(s);
+    EXPECT_TRUE(status_of(w, p->pid(), s->step + 100, 10s));
+    EXPECT_FALSE(p->wait(0ms).has_value());
   }
-  ASSERT_TRUE(a_exit || b_exit) << "both still serve car1:\n"
-                                << slurp(dir / "a.log") << slurp(dir / "b.log");
-  ASSERT_FALSE(a_exit && b_exit) << slurp(dir / "a.log") << slurp(dir / "b.log");
-  ChildProcess& survivor = a_exit ? *b : *a;
-  const auto loser_log = slurp(dir / (a_exit ? "a.log" : "b.log"));
-  EXPECT_EQ(a_exit ? *a_exit : *b_exit, kExitVehicleTaken) << loser_log;
-  EXPECT_NE(loser_log.find(fmt::format("vehicle 'car1' is also served on domain {} by suspd pid {}",
-                                       domain, survivor.pid())),
-            std::string::npos)
-      << loser_log;
-  EXPECT_EQ(count_of(loser_log, "gives it up"), 1u) << loser_log;
-  // The survivor serves on and is the only one publishing the status.
-  const auto s = status_of(w, survivor.pid(), 0, 5s);
-  ASSERT_TRUE(s);
-  const auto later = status_of(w, survivor.pid(), s->step + 100, 5s);
-  EXPECT_TRUE(later);
-  EXPECT_FALSE(survivor.wait(0ms).has_value());
-  survivor.signal(SIGTERM);
-  EXPECT_EQ(survivor.wait(10s), 0);
+  EXPECT_EQ(count_of(slurp(dir / "a.log"), line), 1u) << slurp(dir / "a.log");
+  EXPECT_EQ(count_of(slurp(dir / "b.log"), line), 1u) << slurp(dir / "b.log");
+  a->signal(SIGTERM);
+  b->signal(SIGTERM);
+  EXPECT_EQ(a->wait(10s), 0);
+  EXPECT_EQ(b->wait(10s), 0);
+}
+
+// A forged status (a raw writer, no server behind it) that claims the served vehicle since
+// the epoch: the serving daemon logs it once and serves on. It used to give the vehicle up
+// and exit 4, and the shipped unit does not restart on 4.
+TEST(Claim, AForgedStatusClaimingTheVehicleEarlierDoesNotStopTheServer) {
+  const int domain = 179;
+  const auto dir = temp_dir("forged");
+  auto server = start_server(domain, "car1", dir / "server.log");
+  auto w = watcher(domain, "car1");
+  auto s = status_of(w, server->pid(), 0, 10s);
+  ASSERT_TRUE(s) << slurp(dir / "server.log");
+
+  dds::Participant forger(domain);
+  dds::Topic topic(forger, dds::kStatusTopic);
+  dds::Writer<suspftc_msg_ServerStatus> writer(forger, topic, dds::TopicKind::kStatus);
+  ASSERT_TRUE(writer.wait_for_readers(10s));
+  ServerStatus fake = *s;
+  fake.server = ServerIdentity{"forger", 1, 1};  // claimed at 1 ns after the epoch
+  suspftc_msg_ServerStatus m{};
+  dds::to_msg(fake, m);
+  dds::put_string(m.server_host, fake.server.host);
+  m.server_pid = fake.server.pid;
+  m.server_claimed_unix_ns = fake.server.claimed_unix_ns;
+  // One forged sample per status period of the server, each followed by a fresh status of
+  // its own (it looks for other servers just before it writes one).
+  constexpr int kForged = 30;
+  for (int i = 0; i < kForged; ++i) {
+    writer.write(m);
+    s = status_of(w, server->pid(), s->step, 10s);
+    ASSERT_TRUE(s) << "forged sample " << i << ":\n" << slurp(dir / "server.log");
+  }
+  EXPECT_FALSE(server->wait(0ms).has_value()) << slurp(dir / "server.log");
+  const std::string log = slurp(dir / "server.log");
+  EXPECT_EQ(log.find("gives it up"), std::string::npos) << log;
+  // Logged once: the rate limit's window (60 s) outlasts the run.
+  EXPECT_EQ(count_of(log, "is also claimed on domain"), 1u) << log;
+  EXPECT_NE(log.find("suspd pid 1 on host 'forger'"), std::string::npos) << log;
+  server->signal(SIGTERM);
+  EXPECT_EQ(server->wait(10s), 0) << slurp(dir / "server.log");
 }
 
 }  // namespace

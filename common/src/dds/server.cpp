@@ -524,8 +524,8 @@ std::optional<ServerIdentity> ServerPort::rival() {
       seen.reset();
     }
   }
-  if (seen && claimed_before(*seen, im.d.identity)) return seen;
-  return std::nullopt;
+  return seen;  // whatever claim time it names: the caller keeps the vehicle (a forged
+                // sample can name any)
 }
 
 void ServerPort::give_up() {

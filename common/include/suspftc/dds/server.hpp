@@ -131,9 +131,10 @@ class ServerPort {
   bool write_status(const ServerStatus& status);  // stamped with identity()
   const ServerIdentity& identity() const;         // this server's claim
 
-  // Another live server of this vehicle id that claimed it before this one did, if its
-  // status arrived since the last call: both found each other only after their claims. The
-  // later claim gives the vehicle up (give_up(), then stop), so exactly one serves on.
+  // The last status of this vehicle id written by another participant, if one arrived since
+  // the last call and its instance is alive: another server that found the id served only
+  // after its claim (both started at once), or a forged sample. Either way the holder keeps
+  // the vehicle (the incumbent rule): the caller only logs it. Whatever its claim time says.
   std::optional<ServerIdentity> rival();
   void give_up();
   // Whether the claim could look for other servers: false when the DDS permissions of a
