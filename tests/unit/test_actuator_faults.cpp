@@ -223,6 +223,29 @@ TEST(ActuatorFaultModel, StartDurationClearAndComposition) {
   EXPECT_EQ(describe(m.active()), "none");
 }
 
+TEST(ActuatorFaultModel, ClearedPendingFaultsFreeTheirSlotsAndPendingOnesStay) {
+  const HydraulicParams h;
+  ActuatorFaultModel m(3);
+  ActuatorConditions c;
+  m.apply(0.0, kTs, c);
+  // A pending fault that ends before a later one starts is still to act.
+  m.add(spec(ActuatorId::kRr, ActuatorFaultKind::kLeakage, 0.5, 100.0, 0.1), h);
+  m.add(spec(ActuatorId::kFl, ActuatorFaultKind::kBypass, 0.9), h);
+  EXPECT_EQ(m.held(), 2u);
+  EXPECT_NE(m.pending()[2], 0);
+  m.add(spec(ActuatorId::kFl, ActuatorFaultKind::kBypass, 0.9), h);
+  EXPECT_THROW(m.add(spec(ActuatorId::kFl, ActuatorFaultKind::kBypass, 0.9), h),
+               std::invalid_argument);
+  m.clear(std::nullopt, kTs);
+  EXPECT_EQ(m.held(), 0u);
+  EXPECT_EQ(m.pending(), ActuatorFaultMask{});
+  for (int k = 1; k <= 10; ++k) {
+    m.add(spec(ActuatorId::kRr, ActuatorFaultKind::kBypass, k * kTs), h);
+    m.clear(ActuatorId::kRr, k * kTs);
+  }
+  EXPECT_EQ(m.held(), 0u);
+}
+
 TEST(ActuatorFaultModel, BadValuesAreRefusedNamingTheFieldAndWhatIsExpected) {
   const HydraulicParams h;
   auto why = [&](const ActuatorFaultSpec& s) -> std::string {

@@ -442,6 +442,43 @@ TEST(FaultTiming, ClearBeforeStartCancelsAndALaterFaultStillActs) {
   EXPECT_EQ(m.active()[sensor_index(SensorId::kRoll)], bit(FaultKind::kOffset));
 }
 
+// Every slot a clear frees: a fault cleared before its start, and one injected and cleared in
+// the same sample, never act; they used to hold their slots until every add was refused.
+TEST(FaultSlots, ClearedPendingFaultsFreeTheirSlotsAndClearAllEmptiesEveryOne) {
+  FaultModel m(1, 4);
+  State y = distinct_state();
+  m.apply(0.0, kTs, y);
+  for (int i = 0; i < 4; ++i) m.add(make(SensorId::kHeave, FaultKind::kBreakdown, 10.0));
+  EXPECT_EQ(m.pending()[sensor_index(SensorId::kHeave)], bit(FaultKind::kBreakdown));
+  EXPECT_THROW(m.add(make(SensorId::kPitch, FaultKind::kBreakdown, 0.0)), std::invalid_argument);
+  m.clear(std::nullopt, kTs);
+  EXPECT_EQ(m.held(), 0u);
+  EXPECT_EQ(m.pending(), FaultMask{});
+  // Four slots again, and each inject that a clear in the same sample undoes frees its slot.
+  for (int k = 1; k <= 100; ++k) {
+    m.add(make(SensorId::kPitch, FaultKind::kOffset, t_of(k), 1.0));
+    m.clear(SensorId::kPitch, t_of(k));
+    y = distinct_state();
+    m.apply(t_of(k), kTs, y);
+    EXPECT_EQ(y, distinct_state()) << "k = " << k;
+  }
+  EXPECT_EQ(m.held(), 0u);
+  for (int i = 0; i < 4; ++i) EXPECT_NO_THROW(m.add(make(SensorId::kRoll, FaultKind::kBreakdown)));
+}
+
+// What status shows between samples: the faults the next sample will apply.
+TEST(FaultSlots, InForceIncludesAnAddAndExcludesAClearBeforeTheNextSample) {
+  FaultModel m(1);
+  State y = distinct_state();
+  m.apply(t_of(10), kTs, y);
+  m.add(make(SensorId::kPitch, FaultKind::kOffset, t_of(11), 1.0));
+  EXPECT_EQ(m.active(), FaultMask{});  // the last sample did not have it
+  EXPECT_EQ(m.in_force(t_of(11), kTs)[sensor_index(SensorId::kPitch)], bit(FaultKind::kOffset));
+  m.apply(t_of(11), kTs, y);
+  m.clear(SensorId::kPitch, t_of(12));
+  EXPECT_EQ(m.in_force(t_of(12), kTs), FaultMask{});
+}
+
 TEST(FaultTiming, ResetForgetsEveryFault) {
   FaultModel m(1);
   m.add(make(SensorId::kHeave, FaultKind::kBreakdown));

@@ -119,7 +119,14 @@ ActuatorFaultModel::ActuatorFaultModel(std::size_t capacity) {
 
 void ActuatorFaultModel::add(const ActuatorFaultSpec& spec, const HydraulicParams& hydraulics) {
   validate(spec, hydraulics);
-  std::erase_if(faults_, [&](const Entry& e) { return e.end_s <= spec.start_s; });
+  // Forget faults that no sample can show any more: over by the time this one starts after
+  // having begun (the last sample applied reached their start), or cleared before they
+  // started. Not by the new fault's start alone: a pending fault that ends before a later
+  // one starts has still to act.
+  std::erase_if(faults_, [&](const Entry& e) {
+    return e.end_s <= e.spec.start_s || e.end_s <= applied_s_ ||
+           (e.end_s <= spec.start_s && e.spec.start_s <= applied_s_);
+  });
   if (faults_.size() >= faults_.capacity()) {
     throw std::invalid_argument(fmt::format(
         "fault.actuator = {}: {} actuator faults are already active or pending; expected a "
@@ -135,11 +142,35 @@ void ActuatorFaultModel::clear(std::optional<ActuatorId> actuator, double t_s) {
     if (!actuator || e.spec.actuator == *actuator)
       e.end_s = std::min(e.end_s, std::max(t_s, e.spec.start_s));
   }
+  // A fault cleared before it started (its window now empty) acts at no sample: its slot is
+  // free at once; one that acted and ends at t_s frees it at the next add.
+  std::erase_if(faults_, [](const Entry& e) { return e.end_s <= e.spec.start_s; });
+}
+
+ActuatorFaultMask ActuatorFaultModel::in_force(double t_s, double dt_s) const {
+  const double eps = 1e-9 * dt_s;  // apply()'s tolerance
+  ActuatorFaultMask m{};
+  for (const Entry& e : faults_) {
+    if (t_s + eps < e.spec.start_s || t_s + eps >= e.end_s) continue;
+    m[corner_of(e.spec.actuator)] |= static_cast<std::uint8_t>(1u << static_cast<int>(e.spec.kind));
+  }
+  return m;
+}
+
+ActuatorFaultMask ActuatorFaultModel::pending() const {
+  ActuatorFaultMask m{};
+  for (const Entry& e : faults_) {
+    if (e.end_s > e.spec.start_s && e.spec.start_s > applied_s_)
+      m[corner_of(e.spec.actuator)] |=
+          static_cast<std::uint8_t>(1u << static_cast<int>(e.spec.kind));
+  }
+  return m;
 }
 
 void ActuatorFaultModel::reset() {
   faults_.clear();
   active_.fill(0);
+  applied_s_ = -std::numeric_limits<double>::infinity();
 }
 
 void ActuatorFaultModel::apply(double t_s, double dt_s, ActuatorConditions& conditions) {
@@ -147,6 +178,7 @@ void ActuatorFaultModel::apply(double t_s, double dt_s, ActuatorConditions& cond
   conditions.fill(ActuatorCondition{});
   // The sensor faults' half-sample tolerance: "start at 0.5 s" acts at the sample t = 0.5.
   const double eps = 1e-9 * dt_s;
+  applied_s_ = t_s + eps;  // a fault that ends by then acts at no later sample
   for (const Entry& e : faults_) {
     if (t_s + eps < e.spec.start_s || t_s + eps >= e.end_s) continue;
     const int c = corner_of(e.spec.actuator);

@@ -83,8 +83,13 @@ FaultModel::FaultModel(std::uint64_t scenario_seed, std::size_t capacity)
 
 void FaultModel::add(const FaultSpec& spec) {
   validate(spec);
-  // Forget faults that are over, so a long live session does not grow the list.
-  std::erase_if(faults_, [&](const Entry& e) { return e.end_s <= spec.start_s && e.started; });
+  // Forget faults that are over, so a long live session does not grow the list: those that
+  // ended before this one starts, and those no sample can show any more (cleared before they
+  // started, or over before the last sample applied). What is left is what status can show.
+  std::erase_if(faults_, [&](const Entry& e) {
+    return (e.end_s <= spec.start_s && e.started) || e.end_s <= e.spec.start_s ||
+           e.end_s <= applied_s_;
+  });
   // A bounded list: the loop stays allocation-free and its cost per sample bounded, however
   // many faults a client sends.
   if (faults_.size() >= faults_.capacity()) {
@@ -114,18 +119,46 @@ void FaultModel::clear(std::optional<SensorId> sensor, double t_s) {
     if (!sensor || e.spec.sensor == *sensor)
       e.end_s = std::min(e.end_s, std::max(t_s, e.spec.start_s));
   }
+  // A fault cleared before it started (its window now empty) acts at no sample: its slot is
+  // free at once. It used to be kept until it "ended after having acted", which it never
+  // does, and so held a slot that no status showed until every add was refused. A fault
+  // that acted and ends at t_s frees its slot at the next add (add() forgets what is over).
+  std::erase_if(faults_, [](const Entry& e) { return e.end_s <= e.spec.start_s; });
+}
+
+FaultMask FaultModel::in_force(double t_s, double dt_s) const {
+  const double eps = 1e-9 * dt_s;  // apply()'s tolerance
+  FaultMask m{};
+  for (const Entry& e : faults_) {
+    if (t_s + eps < e.spec.start_s || t_s + eps >= e.end_s) continue;
+    m[static_cast<int>(e.spec.sensor)] |=
+        static_cast<std::uint8_t>(1u << static_cast<int>(e.spec.kind));
+  }
+  return m;
+}
+
+FaultMask FaultModel::pending() const {
+  FaultMask m{};
+  for (const Entry& e : faults_) {
+    if (e.end_s > e.spec.start_s && !e.started)
+      m[static_cast<int>(e.spec.sensor)] |=
+          static_cast<std::uint8_t>(1u << static_cast<int>(e.spec.kind));
+  }
+  return m;
 }
 
 void FaultModel::reset() {
   faults_.clear();
   active_.fill(0);
   added_ = 0;
+  applied_s_ = -std::numeric_limits<double>::infinity();
 }
 
 void FaultModel::apply(double t_s, double dt_s, State& y) {
   active_.fill(0);
   // A half-sample tolerance makes "start at 0.5 s" take effect at the sample t = 0.5 exactly.
   const double eps = 1e-9 * dt_s;
+  applied_s_ = t_s + eps;  // a fault that ends by then acts at no later sample
   for (Entry& e : faults_) {
     if (t_s + eps < e.spec.start_s || t_s + eps >= e.end_s) continue;
     const SensorStates st = states_of(e.spec.sensor);

@@ -98,7 +98,8 @@ class ActuatorFaultModel {
   // Adds a fault (checked with validate; throws std::invalid_argument). At most `capacity`
   // are active or pending at once.
   void add(const ActuatorFaultSpec& spec, const HydraulicParams& hydraulics);
-  // Ends faults at t_s: on one actuator, or all of them when actuator is empty.
+  // Ends faults at t_s: on one actuator, or all of them when actuator is empty. Pending
+  // faults (starting after t_s) are dropped too; every cleared fault frees its slot at once.
   void clear(std::optional<ActuatorId> actuator, double t_s);
   void reset();
 
@@ -108,6 +109,12 @@ class ActuatorFaultModel {
 
   const ActuatorFaultMask& active() const { return active_; }  // as of the last apply()
   bool empty() const { return faults_.empty(); }
+  // The faults that apply(t_s, dt_s) would find active, without applying them.
+  ActuatorFaultMask in_force(double t_s, double dt_s) const;
+  // The faults added that have not acted yet (start after the last apply()): with active(),
+  // every fault that holds one of the `capacity` slots.
+  ActuatorFaultMask pending() const;
+  std::size_t held() const { return faults_.size(); }
 
  private:
   struct Entry {
@@ -116,6 +123,7 @@ class ActuatorFaultModel {
   };
   std::vector<Entry> faults_;
   ActuatorFaultMask active_{};
+  double applied_s_ = -std::numeric_limits<double>::infinity();  // the last apply()'s t (+eps)
 };
 
 }  // namespace suspftc

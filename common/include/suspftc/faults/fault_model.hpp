@@ -17,6 +17,7 @@
 // scenario plus a seed reproduces a run bit for bit, whatever other faults do.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -73,7 +74,8 @@ class FaultModel {
   // Adds a fault (validated; throws std::invalid_argument). At most `capacity` faults are
   // active or pending at once; one more is refused (the caller clears first).
   void add(const FaultSpec& spec);
-  // Ends faults at t_s: on one sensor, or all of them when sensor is empty.
+  // Ends faults at t_s: on one sensor, or all of them when sensor is empty. Pending faults
+  // (starting after t_s) are dropped too; every cleared fault frees its slot at once.
   void clear(std::optional<SensorId> sensor, double t_s);
   void reset();  // forget every fault
 
@@ -82,6 +84,13 @@ class FaultModel {
   void apply(double t_s, double dt_s, State& y);
 
   const FaultMask& active() const { return active_; }  // as of the last apply()
+  // The faults that apply(t_s, dt_s) would find active, without applying them: what a status
+  // reports between samples (every fault added or cleared since the last sample included).
+  FaultMask in_force(double t_s, double dt_s) const;
+  // The faults added that have not acted yet (start in the future): with active(), every
+  // fault that holds one of the `capacity` slots.
+  FaultMask pending() const;
+  std::size_t held() const { return faults_.size(); }  // slots held (active, pending or over)
 
  private:
   struct Entry {
@@ -95,6 +104,7 @@ class FaultModel {
   std::uint64_t added_ = 0;
   std::vector<Entry> faults_;
   FaultMask active_{};
+  double applied_s_ = -std::numeric_limits<double>::infinity();  // the last apply()'s t (+eps)
 };
 
 }  // namespace suspftc
