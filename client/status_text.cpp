@@ -35,27 +35,33 @@ std::string residuals_json(const FdiStatus& f) {
   }
   return out + "}";
 }
+// "; pending: heave:breakdown (starting later)", or "" when none is pending.
+std::string pending_text(const ServerStatus& s) {
+  const std::string p = describe_faults(s.pending_faults, s.pending_actuator_faults);
+  return p == "none" ? "" : fmt::format("; pending: {} (starting later)", p);
+}
 }  // namespace
 
 std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}, "fdi": "{}", "fdi_alarms": "{}", "residuals": {}}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "pending_faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}, "fdi": "{}", "fdi_alarms": "{}", "residuals": {}}})",
         json_escape(s.vehicle_id), to_string(s.pace), s.rtf_target, s.rtf_measured,
         s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, t, s.sample_period_s,
         to_string(s.mode), s.ftc_enabled ? "true" : "false", to_string(s.ftc_source),
         s.detection_delay_s, to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults),
-        s.overruns, s.late_samples, s.solver_steps, s.solver_failures, s.commands_accepted,
-        s.commands_rejected, s.controller_fallbacks, s.watchdog_trips, s.external_controller,
-        s.state_readers, s.server.host, s.server.pid, s.server.claimed_unix_ns, describe(s.fdi),
+        describe_faults(s.pending_faults, s.pending_actuator_faults), s.overruns, s.late_samples,
+        s.solver_steps, s.solver_failures, s.commands_accepted, s.commands_rejected,
+        s.controller_fallbacks, s.watchdog_trips, s.external_controller, s.state_readers,
+        s.server.host, s.server.pid, s.server.claimed_unix_ns, describe(s.fdi),
         describe_alarms(s.fdi.alarms), residuals_json(s.fdi));
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
       "  pace {}{}, measured RTF {:.2f}; overruns {}, late samples {}\n"
       "  mode {}{}; ftc {} (source {}, delay {} s): {}\n"
-      "  faults: {}\n"
+      "  faults: {}{}\n"
       "  fault detector: {}; |r| / threshold: {}\n"
       "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; controller "
       "fallbacks {} (watchdog {})\n"
@@ -66,9 +72,10 @@ std::string status_text(const ServerStatus& s, bool json) {
       s.late_samples, to_string(s.mode),
       s.external_controller.empty() ? "" : fmt::format(" (driven by '{}')", s.external_controller),
       s.ftc_enabled ? "on" : "off", to_string(s.ftc_source), s.detection_delay_s,
-      to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults), describe(s.fdi),
-      residuals_text(s.fdi), s.solver_steps, s.solver_failures, s.commands_accepted,
-      s.commands_rejected, s.controller_fallbacks, s.watchdog_trips, describe(s.server));
+      to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults), pending_text(s),
+      describe(s.fdi), residuals_text(s.fdi), s.solver_steps, s.solver_failures,
+      s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
+      describe(s.server));
 }
 
 std::vector<std::string> fleet_lines(std::vector<ServerStatus> all) {

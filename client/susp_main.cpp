@@ -151,7 +151,8 @@ int main(int argc, char** argv) {
   pace->add_option("pace", pace_name, "realtime | fast | lockstep")
       ->required()
       ->check(CLI::IsMember(names(kPaceNames)));
-  pace->add_option("--rtf", rtf, "real-time factor (realtime)")->check(CLI::PositiveNumber);
+  pace->add_option("--rtf", rtf, "real-time factor (realtime; default 1)")
+      ->check(CLI::PositiveNumber);
   auto* pause = app.add_subcommand("pause", "pause the simulation");
   auto* resume = app.add_subcommand("resume", "resume the simulation");
   std::uint64_t steps = 1;
@@ -306,7 +307,13 @@ int main(int argc, char** argv) {
     };
     if (mode->parsed()) return send_checked("mode", mode_command(mode_name));
     if (ftc->parsed()) return send_checked("ftc", ftc_command(ftc_state, delay, ftc_source));
-    if (pace->parsed()) return verb("pace", SetPace{*pace_from_string(pace_name), rtf});
+    if (pace->parsed()) {
+      // `susp pace realtime` means real time, factor 1, whatever an earlier --rtf set; the
+      // other paces have no factor and leave it alone (the wire's "none": keep it).
+      const Pace p = *pace_from_string(pace_name);
+      if (p == Pace::kRealtime && !rtf) rtf = 1.0;
+      return verb("pace", SetPace{p, rtf});
+    }
     if (pause->parsed()) return verb("pause", Pause{});
     if (resume->parsed()) return verb("resume", Resume{});
     if (step->parsed()) return verb("step", StepN{steps});

@@ -7,11 +7,21 @@
 namespace suspftc {
 
 CommandIntake::CommandIntake(dds::ServerPort& port, World& world, RejectionLog& rejections)
-    : port_(port), world_(world), rejections_(rejections) {}
+    : port_(port), world_(world), rejections_(rejections) {
+  acks_.reserve(kBatch);
+}
+
+void CommandIntake::send_acks() {
+  for (const CommandAck& a : acks_) port_.write_ack(a);
+  acks_.clear();
+}
 
 int CommandIntake::process() {
   int accepted = 0;
-  while (std::optional<IncomingCommand> in = port_.next_command()) {
+  send_acks();  // a caller that did not send the last batch's: they go out before any other
+  while (acks_.size() < kBatch) {
+    std::optional<IncomingCommand> in = port_.next_command();
+    if (!in) break;
     const bool fault = in->body && is_fault_command(*in->body);
     // Secure: the sender's role first (fault and control commands both need an operator, so
     // a malformed body does not change the answer).
@@ -27,7 +37,7 @@ int CommandIntake::process() {
       r.reason += by_sender(sender);
       port_.write_event({vehicle, world_.sim().step_index(), world_.sim().time_s(), r.reason});
     }
-    port_.write_ack({in->header, r});
+    acks_.push_back({in->header, r});
     if (!r.accepted) {
       rejections_.log(fault ? "fault" : "control", in->header.command_id, in->header.client_id,
                       r.reason);

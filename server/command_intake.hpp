@@ -3,6 +3,8 @@
 // command is checked against its sender's role (secure), decided by the World, answered with
 // an ack, and logged (rejections once per reason, then counted). The external controller's
 // answers are external_control.hpp's.
+#include <vector>
+
 #include "rejection_log.hpp"
 #include "suspftc/dds/server.hpp"
 #include "suspftc/service/world.hpp"
@@ -12,11 +14,18 @@ namespace suspftc {
 class CommandIntake {
  public:
   CommandIntake(dds::ServerPort& port, World& world, RejectionLog& rejections);
-  // Answers every command waiting; returns how many were accepted (a client may wait on
-  // their effect: the caller publishes the status).
+  // Decides the commands waiting (at most kBatch of them; the rest at the next call) and
+  // returns how many were accepted. Their acks are held back until send_acks(): the caller
+  // publishes the status in between, so that a status showing every command of the batch is
+  // written before any ack of it. A client that got an ack and then reads the status (the
+  // status topic is reliable and transient-local, keep-last 1) reads that status or a later
+  // one, never one from before its command.
   int process();
+  void send_acks();
 
  private:
+  static constexpr std::size_t kBatch = 256;
+  std::vector<CommandAck> acks_;  // decided, not yet sent (at most kBatch)
   dds::ServerPort& port_;
   World& world_;
   RejectionLog& rejections_;

@@ -104,6 +104,12 @@ void Pacer::rebase(std::uint64_t step, double rtf) {
   rtf_ = rtf;
 }
 
+void Pacer::restart(std::uint64_t step, double rtf) {
+  rebase(step, rtf);
+  overruns_ = late_samples_ = rebases_ = 0;
+  lateness_ = LatencyHistogram{};
+}
+
 Pacer::time_point Pacer::deadline(std::uint64_t step) const {
   const double period_s = sample_period_s_ / rtf_;
   return base_time_ +

@@ -88,6 +88,8 @@ class Pacer {
 
   // Deadlines from now for `step` on, at real-time factor rtf.
   void rebase(std::uint64_t step, double rtf);
+  // A new run (after a reset): rebase, and the counters and the lateness start from zero.
+  void restart(std::uint64_t step, double rtf);
   time_point deadline(std::uint64_t step) const;
   duration publish_period() const;
   // Half a publish period: how long an external controller's answer may take from the moment

@@ -767,5 +767,98 @@ TEST(Susp, RealtimePriorityHoldsWhileRealtimeAndIsDroppedForFastPacing) {
       << log;
 }
 
+// What a user sees after a command: the status that `susp status` prints after an acked
+// inject or clear shows it, every time. The server writes the status that includes a batch
+// of commands before their acks, and a new reader of the (transient-local, keep-last 1)
+// status gets that one or a later one.
+TEST(Susp, EveryStatusAfterAnAckedInjectOrClearShowsIt) {
+  const int domain = 196;
+  const auto dir = temp_dir("status_after_ack");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  o.subscribe_state = false;
+  dds::ServiceClient watcher(o);
+  ASSERT_TRUE(watcher.wait_for_status(10s)) << slurp(dir / "server.log");
+  constexpr int kRuns = 20;
+  int injected_seen = 0, cleared_seen = 0;
+  for (int i = 0; i < kRuns; ++i) {
+    const auto [rc, text] = susp(
+        on(domain, {"inject", "--sensor", "pitch", "--kind", "offset", "--value", "0.1"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+    const auto [rc_s, status] = susp(on(domain, {"status"}), dir);
+    ASSERT_EQ(rc_s, 0) << status;
+    injected_seen += status.find("faults: pitch:offset") != std::string::npos;
+    EXPECT_NE(status.find("faults: pitch:offset"), std::string::npos) << "run " << i << ":\n"
+                                                                      << status;
+    const auto [rc_c, cleared] = susp(on(domain, {"clear", "--all"}), dir);
+    ASSERT_EQ(rc_c, 0) << cleared;
+    const auto [rc_s2, status2] = susp(on(domain, {"status"}), dir);
+    ASSERT_EQ(rc_s2, 0) << status2;
+    cleared_seen += status2.find("faults: none") != std::string::npos;
+    EXPECT_NE(status2.find("faults: none"), std::string::npos) << "run " << i << ":\n" << status2;
+  }
+  std::printf("status after the ack showed the command: inject %d/%d, clear %d/%d\n", injected_seen,
+              kRuns, cleared_seen, kRuns);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+// `susp pace realtime` means factor 1 (not the factor an earlier --rtf left); after a reset
+// the run's statistics start again: the lateness is not the sim time at the reset.
+TEST(Susp, PaceRealtimeMeansFactorOneAndAResetRestartsTheRunStatistics) {
+  const int domain = 197;
+  const auto dir = temp_dir("pace_reset");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  o.subscribe_state = false;
+  dds::ServiceClient watcher(o);
+  ASSERT_TRUE(watcher.wait_for_status(10s)) << slurp(dir / "server.log");
+  {
+    const auto [rc, text] = susp(on(domain, {"pace", "realtime", "--rtf", "0.5"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+    EXPECT_NE(text.find("(rtf 0.5)"), std::string::npos) << text;
+  }
+  {
+    const auto [rc, text] = susp(on(domain, {"pace", "fast"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+  }
+  // Fast until 2 s of sim time, then a reset: the old deadlines would make every sample after
+  // it ~2 s late.
+  constexpr double kResetAt_s = 2.0;
+  ASSERT_TRUE(status_until(
+      watcher, [&](const ServerStatus& s) { return s.sim_time_s >= kResetAt_s; }, 20s));
+  {
+    const auto [rc, text] = susp(on(domain, {"pace", "realtime"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+    EXPECT_NE(text.find("(rtf 1)"), std::string::npos) << text;
+  }
+  {
+    const auto [rc, text] = susp(on(domain, {"reset"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+  }
+  ASSERT_TRUE(status_until(
+      watcher, [&](const ServerStatus& s) { return s.sim_time_s >= 0.3 && s.sim_time_s < 1.0; },
+      20s));
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait(10s), 0);
+  const std::string log = slurp(dir / "server.log");
+  const auto at = log.find("lateness of published samples:");
+  ASSERT_NE(at, std::string::npos) << log;
+  const auto max_at = log.find("max ", at);
+  ASSERT_NE(max_at, std::string::npos) << log;
+  const double max_us = std::stod(log.substr(max_at + 4));
+  EXPECT_LT(max_us, 0.5 * kResetAt_s * 1e6) << log;
+}
+
 }  // namespace
 }  // namespace suspftc

@@ -215,18 +215,30 @@ TEST(World, AnActuatorFaultIsAcknowledgedWithItsStepCheckedOnceAndClearedWithThe
             "to freeze the spool where it is)");
   f.spec.start_s = 0.1;
   EXPECT_NE(w.apply(f).reason.find("in the past"), std::string::npos);
-  advance(w, 2);
+  // The status shows the faults in force at its step, the next sample.
+  advance(w, 1);
+  ASSERT_EQ(w.status().step, 4u);
   EXPECT_EQ(w.status().actuator_faults[2], 0u) << "step 4 is before the start";
-  advance(w, 1);  // sample 5 (t = 0.5 s) was measured with the fault acting
+  EXPECT_EQ(w.status().pending_actuator_faults[2],
+            1u << static_cast<int>(ActuatorFaultKind::kSupplyLoss));
+  advance(w, 1);  // sample 5 (t = 0.5 s) is the first with the fault acting
+  ASSERT_EQ(w.status().step, 5u);
   EXPECT_EQ(w.status().actuator_faults[2], 1u << static_cast<int>(ActuatorFaultKind::kSupplyLoss));
+  advance(w, 1);  // and it was measured with it
+  EXPECT_EQ(w.sim().last_sample().actuator_faults[2],
+            1u << static_cast<int>(ActuatorFaultKind::kSupplyLoss));
+  EXPECT_EQ(w.status().pending_actuator_faults[2], 0u);
   // A sensor fault beside it; "clear all" ends both.
   InjectFault s;
   s.spec.sensor = SensorId::kHeave;
   s.spec.kind = FaultKind::kBreakdown;
   ASSERT_TRUE(w.apply(s).accepted);
+  EXPECT_NE(w.status().faults[0], 0u) << "the status right after the inject has it";
   advance(w, 1);
   EXPECT_NE(w.status().faults[0], 0u);
   EXPECT_EQ(w.apply(ClearFault{}).reason, "cleared all faults");
+  EXPECT_EQ(w.status().faults[0], 0u) << "the status right after the clear has it gone";
+  EXPECT_EQ(w.status().actuator_faults[2], 0u);
   advance(w, 1);
   EXPECT_EQ(w.status().faults[0], 0u);
   EXPECT_EQ(w.status().actuator_faults[2], 0u);

@@ -486,6 +486,9 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   out.ftc_enabled = s.ftc_enabled;
   for (int i = 0; i < kNumSensors; ++i) out.faults[i] = s.faults[i];
   for (int i = 0; i < kNumCorners; ++i) out.actuator_faults[i] = s.actuator_faults[i];
+  for (int i = 0; i < kNumSensors; ++i) out.pending_faults[i] = s.pending_faults[i];
+  for (int i = 0; i < kNumCorners; ++i)
+    out.pending_actuator_faults[i] = s.pending_actuator_faults[i];
   out.ftc_action = static_cast<std::uint8_t>(s.ftc_action);
   out.ftc_source = static_cast<std::uint8_t>(s.ftc_source);
   put_string(out.external_controller, s.external_controller);
@@ -512,6 +515,10 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
                     m.ftc_source)};
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
   if (auto why = read_actuator_faults(m.actuator_faults, s.actuator_faults)) return Malformed{*why};
+  if (auto why = read_faults(m.pending_faults, s.pending_faults))
+    return Malformed{"pending_" + *why};
+  if (auto why = read_actuator_faults(m.pending_actuator_faults, s.pending_actuator_faults))
+    return Malformed{"pending_" + *why};
   if (auto why = read_fdi(m.fdi_residual, m.fdi_alarms, m.fdi_isolated, s.fdi))
     return Malformed{*why};
   s.vehicle_id = get_string(m.vehicle_id);

@@ -204,6 +204,7 @@ CommandResult World::apply(const Command& command) {
             halt_reason_.clear();
             step_budget_.reset();
             run_until_step_.reset();
+            ++resets_;
             return accept(c.seed ? fmt::format("reset to the initial state, seed {}", *c.seed)
                                  : "reset to the initial state");
           },
@@ -263,8 +264,12 @@ ServerStatus World::status() const {
   st.mode = sim_->mode();
   st.ftc_enabled = ftc_enabled();
   st.detection_delay_s = detection_delay_s();
-  st.faults = sim_->last_sample().faults;
-  st.actuator_faults = sim_->last_sample().actuator_faults;
+  // The faults in force at st.step, the next sample: an inject or clear just accepted shows
+  // in the status that follows it (the sample itself shows it once it is taken).
+  st.faults = sim_->faults_in_force();
+  st.actuator_faults = sim_->actuator_faults_in_force();
+  st.pending_faults = sim_->pending_faults();
+  st.pending_actuator_faults = sim_->pending_actuator_faults();
   st.ftc_action = sim_->last_sample().ftc.action;
   st.ftc_source = sim_->ftc_source();
   st.fdi = sim_->last_sample().fdi;

@@ -66,8 +66,12 @@ struct ServerStatus {
   ControllerMode mode = ControllerMode::kPassive;
   bool ftc_enabled = false;  // the supervisor's own setting (commands and the timeline)
   double detection_delay_s = 0.0;
-  FaultMask faults{};                   // at the last sample
-  ActuatorFaultMask actuator_faults{};  // at the last sample
+  // In force at `step` (the next sample): every inject and clear accepted so far included.
+  FaultMask faults{};
+  ActuatorFaultMask actuator_faults{};
+  // Added and still to start: with the faults above, everything that holds a fault slot.
+  FaultMask pending_faults{};
+  ActuatorFaultMask pending_actuator_faults{};
   FtcAction ftc_action = FtcAction::kOff;
   FtcSource ftc_source = FtcSource::kDetector;  // where the supervisor learns of sensor faults
   FdiStatus fdi;  // the detector at the last sample: residuals / thresholds, alarms, isolations

@@ -40,6 +40,8 @@ class World {
   const Sample& begin_step();
   AdvanceResult finish_step();  // counts the step against any budget
 
+  // How many resets were accepted: a new run started at each (the daemon's statistics too).
+  std::uint64_t resets() const { return resets_; }
   Simulation& sim() { return *sim_; }
   const Simulation& sim() const { return *sim_; }
   Pace pace() const { return pace_; }
@@ -68,6 +70,7 @@ class World {
   std::optional<std::uint64_t> step_budget_;
   std::optional<std::uint64_t> run_until_step_;
   WorldCounters counters_;
+  std::uint64_t resets_ = 0;
   std::string halt_reason_;
 };
 

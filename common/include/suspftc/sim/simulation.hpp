@@ -139,6 +139,16 @@ class Simulation {
   void clear_actuator_faults(std::optional<ActuatorId> actuator) {
     actuator_faults_.clear(actuator, time_s());
   }
+  // The faults in force at the next sample (time_s()), every add and clear so far included,
+  // and those still to start: what a status between two samples shows.
+  FaultMask faults_in_force() const {
+    return faults_.in_force(time_s(), scenario_.sample_period_s);
+  }
+  ActuatorFaultMask actuator_faults_in_force() const {
+    return actuator_faults_.in_force(time_s(), scenario_.sample_period_s);
+  }
+  FaultMask pending_faults() const { return faults_.pending(); }
+  ActuatorFaultMask pending_actuator_faults() const { return actuator_faults_.pending(); }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
   void set_ftc_source(FtcSource source) { supervisor_.set_source(source); }
