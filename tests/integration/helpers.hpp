@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -163,7 +164,12 @@ class TmuxSession {
 };
 
 // An accepted heave offset of offset_m: the acknowledgement ("... step K)") names the sample
-// it takes effect in, and the stream must show it there and not one sample before.
+// it takes effect in, and the stream must show it from there on and in no sample before.
+// What the state stream promises is checked, not more: it is reliable but keep-last on the
+// writer (state_writer_depth, 0.5 s at 10 kHz), so a reader that falls behind on a loaded
+// machine loses samples, and samples K - 1 and K themselves may be missing. Each sample that
+// arrives carries its own step and fault bits: every one before K must be fault-free, every one
+// from K on must carry the offset, and there must be some of each.
 inline void expect_heave_offset_from_acked_step(dds::ServiceClient& watcher,
                                                 const std::string& ack_text, double offset_m) {
   const auto at = ack_text.find("step ");
@@ -171,13 +177,31 @@ inline void expect_heave_offset_from_acked_step(dds::ServiceClient& watcher,
   const std::uint64_t k = std::stoull(ack_text.substr(at + 5));
   StateSample in;
   const Sample& st = in.sample;
-  bool before = false, after = false;
-  while (watcher.wait_state(in, std::chrono::seconds(5)) && st.step <= k + 5) {
-    if (st.step == k - 1) before = st.faults[0] == 0 && st.y[16] == st.x[16];
-    if (st.step == k) after = st.faults[0] != 0 && std::abs(st.y[16] - st.x[16] - offset_m) < 1e-12;
+  std::uint64_t before = 0, after = 0, acted_early = 0, missing_after = 0;
+  std::optional<std::uint64_t> last_before, first_after;
+  while (watcher.wait_state(in, std::chrono::seconds(5))) {
+    const bool acting = st.faults[0] != 0 && std::abs(st.y[16] - st.x[16] - offset_m) < 1e-12;
+    const bool clean = st.faults[0] == 0 && st.y[16] == st.x[16];
+    if (st.step < k) {
+      ++before;
+      last_before = st.step;
+      acted_early += !clean;
+    } else {
+      ++after;
+      if (!first_after) first_after = st.step;
+      missing_after += !acting;
+      if (after >= 5) break;
+    }
   }
-  EXPECT_TRUE(before) << "the fault acted before its acknowledged step";
-  EXPECT_TRUE(after) << "the fault was not in the stream at the acknowledged step " << k;
+  EXPECT_GT(before, 0u) << "no sample before the acknowledged step " << k << " arrived";
+  EXPECT_EQ(acted_early, 0u) << "the fault acted before its acknowledged step " << k;
+  ASSERT_GT(after, 0u) << "no sample at or after the acknowledged step " << k << " arrived";
+  EXPECT_EQ(missing_after, 0u) << "the fault was not in the stream from the acknowledged step " << k
+                               << " (first sample seen from there: " << *first_after << ")";
+  if (last_before && *last_before + 1 < *first_after)
+    std::printf("the stream lost samples %llu..%llu around the acknowledged step (keep-last)\n",
+                static_cast<unsigned long long>(*last_before + 1),
+                static_cast<unsigned long long>(*first_after - 1));
 }
 
 }  // namespace suspftc::testing
