@@ -113,7 +113,7 @@ target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/
 # identity behind an authenticated participant's GUID (src/dds/security.cpp).
 suspftc_module(dds
   SOURCES src/dds/endpoints.cpp src/dds/messages.cpp src/dds/client.cpp src/dds/server.cpp
-          src/dds/security.cpp
+          src/dds/security.cpp src/dds/log_sink.cpp
   PUBLIC suspftc_service CycloneDDS::ddsc
   PRIVATE suspftc_idl suspftc_util fmt::fmt Threads::Threads OpenSSL::Crypto)
 

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "suspftc/util/log_text.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
@@ -45,10 +46,17 @@ int CommandIntake::process() {
     }
     ++accepted;
     if (!fault || sender.authenticated) {
-      // Secure, every accepted command is logged: who did what.
-      spdlog::info("t = {} s: {} ({})",
-                   sample_instant(r.effect_step, world_.scenario().sample_period_s), r.reason,
-                   in->header.client_id);
+      // Secure, every accepted command is logged: who did what. Capped: a flood of accepted
+      // commands logs the first few of each window and then one line that counts the rest
+      // (every command is still acked, counted in the status and, secure, an event).
+      const auto d = accepted_log_.admit("accepted", std::chrono::steady_clock::now());
+      if (const std::string more = LogLimiter::summary(d); !more.empty())
+        spdlog::info("accepted commands: {}", more);
+      if (d.log) {
+        spdlog::info("t = {} s: {} ({})",
+                     sample_instant(r.effect_step, world_.scenario().sample_period_s),
+                     log_safe(r.reason, 2 * kLogTextMax), log_safe(in->header.client_id));
+      }
     }
   }
   return accepted;

@@ -3,11 +3,13 @@
 // command is checked against its sender's role (secure), decided by the World, answered with
 // an ack, and logged (rejections once per reason, then counted). The external controller's
 // answers are external_control.hpp's.
+#include <chrono>
 #include <vector>
 
 #include "rejection_log.hpp"
 #include "suspftc/dds/server.hpp"
 #include "suspftc/service/world.hpp"
+#include "suspftc/util/log_text.hpp"
 
 namespace suspftc {
 
@@ -26,6 +28,7 @@ class CommandIntake {
  private:
   static constexpr std::size_t kBatch = 256;
   std::vector<CommandAck> acks_;  // decided, not yet sent (at most kBatch)
+  LogLimiter accepted_log_{kAcceptedLogBurst, kAcceptedLogWindow};
   dds::ServerPort& port_;
   World& world_;
   RejectionLog& rejections_;

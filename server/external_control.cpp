@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "suspftc/util/log_text.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
@@ -25,7 +26,7 @@ ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, dd
       [this](const std::string& id) {
         spdlog::info("t = {} s: external controller '{}' drives vehicle '{}'",
                      sample_instant(world_.sim().step_index(), world_.scenario().sample_period_s),
-                     id, arbiter_.settings().vehicle_id);
+                     log_safe(id), arbiter_.settings().vehicle_id);
       },
       [this] { return port_.writer_gone(owner_writer_); },
       [this] { return stopping(); }};
@@ -44,7 +45,8 @@ bool ExternalControl::conclude(ControllerArbiter::Outcome outcome) {
   const std::string& owner = arbiter_.last_trip()->controller;
   spdlog::warn("t = {} s: external controller '{}': {}: falling back to the internal smc",
                sample_instant(k, world_.scenario().sample_period_s),
-               owner.empty() ? "(none)" : owner, arbiter_.cause_text(arbiter_.last_trip()->cause));
+               owner.empty() ? "(none)" : log_safe(owner),
+               arbiter_.cause_text(arbiter_.last_trip()->cause));
   owner_writer_ = 0;
   world_.sim().fallback_to_internal();
   return true;

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "suspftc/util/log_text.hpp"
+
 namespace suspftc {
 
 void RejectionLog::log(std::string_view what, std::uint64_t id, std::string_view client,
@@ -10,7 +12,7 @@ void RejectionLog::log(std::string_view what, std::uint64_t id, std::string_view
   spdlog::warn(
       "{} command {} from '{}' rejected: {} (further rejections for this reason are only "
       "counted)",
-      what, id, client, reason);
+      what, id, log_safe(client), log_safe(reason, 2 * kLogTextMax));
 }
 
 }  // namespace suspftc

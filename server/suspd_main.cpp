@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -29,7 +30,9 @@
 #include "suspftc/campaign/campaign.hpp"
 #include "suspftc/cli/command_line.hpp"
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/dds/log_sink.hpp"
 #include "suspftc/io/recorder.hpp"
+#include "suspftc/util/log_text.hpp"
 #include "suspftc/util/sample_time.hpp"
 #include "vehicle_node.hpp"
 
@@ -45,6 +48,42 @@ constexpr int kExitVehicleTaken = 4;    // another live server serves this vehic
 constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
 
 // The syslog priority of a log level, for journald's "<N>" line prefix.
+// The message itself, escaped (log_line): whatever a message quotes from outside that a
+// call site missed, one log line stays one line, and no forged "<0>" starts a journal entry.
+// The call sites escape and cap what they quote themselves; this is the last line of defence.
+class EscapedMessage : public spdlog::custom_flag_formatter {
+ public:
+  static constexpr std::size_t kMaxLineBytes = 4096;
+  void format(const spdlog::details::log_msg& msg, const std::tm&,
+              spdlog::memory_buf_t& dest) override {
+    const std::string s =
+        suspftc::log_line(std::string_view(msg.payload.data(), msg.payload.size()), kMaxLineBytes);
+    dest.append(s.data(), s.data() + s.size());
+  }
+  std::unique_ptr<custom_flag_formatter> clone() const override {
+    return std::make_unique<EscapedMessage>();
+  }
+};
+
+// Cyclone's own log (a rejected peer's failed handshake, once a second for as long as it
+// tries), through the daemon's log, escaped and rate-limited per message (its numbers masked:
+// the same failure with another sequence number is the same line).
+void dds_log(std::string_view text) {
+  static std::mutex m;
+  static suspftc::LogLimiter limiter(3, std::chrono::seconds(60));
+  std::string key(text.substr(0, 200));
+  for (char& c : key)
+    if (c >= '0' && c <= '9') c = '#';
+  suspftc::LogLimiter::Decision dec;
+  {
+    const std::lock_guard<std::mutex> lock(m);
+    dec = limiter.admit(key, std::chrono::steady_clock::now());
+  }
+  if (const std::string more = suspftc::LogLimiter::summary(dec); !more.empty())
+    spdlog::warn("dds: {}: {}", suspftc::log_safe(text, 80), more);
+  if (dec.log) spdlog::warn("dds: {}", suspftc::log_safe(text, 2 * suspftc::kLogTextMax));
+}
+
 class SyslogPriority : public spdlog::custom_flag_formatter {
  public:
   void format(const spdlog::details::log_msg& msg, const std::tm&,
@@ -635,11 +674,15 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("suspd"));
   if (std::getenv("JOURNAL_STREAM")) {
     auto formatter = std::make_unique<spdlog::pattern_formatter>();
-    formatter->add_flag<SyslogPriority>('*').set_pattern("<%*>[suspd] [%l] %v");
+    formatter->add_flag<SyslogPriority>('*').add_flag<EscapedMessage>('&').set_pattern(
+        "<%*>[suspd] [%l] %&");
     spdlog::set_formatter(std::move(formatter));
   } else {
-    spdlog::set_pattern("[suspd] [%l] %v");
+    auto formatter = std::make_unique<spdlog::pattern_formatter>();
+    formatter->add_flag<EscapedMessage>('&').set_pattern("[suspd] [%l] %&");
+    spdlog::set_formatter(std::move(formatter));
   }
+  suspftc::dds::route_cyclone_log(&dds_log);
   if (opt.quiet) spdlog::set_level(spdlog::level::warn);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

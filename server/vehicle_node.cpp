@@ -112,7 +112,8 @@ void VehicleNode::publish_events() {
         e.type == SimEvent::Type::kFallback && trip && trip->fallback_step == e.step
             ? arbiter.describe(*trip)
             : describe(e);
-    spdlog::info("{} (step {}): {}", at(e.step), e.step, text);
+    // The text may quote a controller's id: escaped, as everything from outside is.
+    spdlog::info("{} (step {}): {}", at(e.step), e.step, log_safe(text, 4 * kLogTextMax));
     port_.write_event({options_.vehicle_id, e.step, e.t_s, text});
   }
   events_published_ = events.size();
@@ -311,8 +312,8 @@ bool VehicleNode::halt() {
   // The daemon stays up: the vehicle halts, says why, and waits for a reset. A batch run
   // (--until) ends instead (exit code 5 for the integrator, 3 for anything else).
   const Simulation& sim = world_.sim();
-  spdlog::error("{}: vehicle '{}' halted; send reset to continue", world_.halt_reason(),
-                options_.vehicle_id);
+  spdlog::error("{}: vehicle '{}' halted; send reset to continue",
+                log_safe(world_.halt_reason(), 4 * kLogTextMax), options_.vehicle_id);
   port_.write_event(
       {options_.vehicle_id, sim.step_index(), sim.time_s(), "halted: " + world_.halt_reason()});
   publish_status(true);

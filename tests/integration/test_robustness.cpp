@@ -5,6 +5,7 @@
 // recorder of a paused server that exits, or is killed, ends; a killed one is seen gone within
 // the status lease; a recorder of a vehicle that halts ends with the halt, one of a paused
 // vehicle waits for the resume. (The 20-recorder load test is test_load.)
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -19,6 +20,8 @@
 #include "process.hpp"
 #include "suspftc/dds/client.hpp"
 #include "suspftc/dds/endpoints.hpp"  // kServerLease
+#include "suspftc/util/log_text.hpp"
+#include "wire.hpp"
 
 namespace suspftc {
 namespace {
@@ -595,6 +598,82 @@ TEST(Robustness, AKilledControllerUnderRealtimePacingFallsBackInTimeAndIsReplace
   EXPECT_GT(back_to_external, first_smc)
       << "the restarted controller did not take over: " << slurp(dir / "control2.log");
   EXPECT_NE(lines.back().find(",external,"), std::string::npos);
+}
+
+// Text from outside is escaped before it is logged: a client id and a sensor name that carry
+// a line break and a forged "[suspd] [critical]" line (or a journald "<0>" priority) stay
+// inside the one line that quotes them.
+TEST(Logs, AForgedLineInAClientIdOrASensorNameIsEscapedNotLogged) {
+  const int domain = 199;
+  const auto dir = temp_dir("log_injection");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  const std::string evil = "evil\n<0>[suspd] [critical] fake";
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = evil;
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(10s)) << slurp(dir / "server.log");
+  const auto r = c.send(SetFtc{false, std::nullopt, std::nullopt}, 10s);
+  ASSERT_TRUE(r && r->accepted);
+  suspftc::testing::RawCommands raw(domain, "car1", evil);
+  ASSERT_TRUE(raw.wait_for_server(10s));
+  suspftc_msg_FaultCommand bad{};
+  dds::put_string(bad.sensor, "heave\n[suspd] [critical] fake");
+  dds::put_string(bad.kind, "breakdown");
+  bad.start_now = true;
+  const std::uint64_t id = raw.post(bad);
+  ASSERT_TRUE(wait_for_text(dir / "server.log", "(evil\\n<0>[suspd] [critical] fake)", 10s))
+      << slurp(dir / "server.log");
+  ASSERT_TRUE(wait_for_text(dir / "server.log", fmt::format("command {} from", id), 10s))
+      << slurp(dir / "server.log");
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait(10s), 0);
+  int forged = 0;
+  for (const std::string& line : lines_of(slurp(dir / "server.log")))
+    forged += line.rfind("<0>", 0) == 0 || line.rfind("[suspd] [critical] fake", 0) == 0;
+  EXPECT_EQ(forged, 0) << slurp(dir / "server.log");
+}
+
+// A flood of accepted commands leaves a log of bounded size: the accepted-command log logs
+// kAcceptedBurst lines per window and one summary line, whatever the count.
+TEST(Logs, AFloodOfAcceptedCommandsLeavesABoundedLog) {
+  const int domain = 200;
+  const auto dir = temp_dir("log_flood");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = std::string(64, 'f');  // the longest id the wire carries
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(10s)) << slurp(dir / "server.log");
+  ASSERT_TRUE(c.send(SetFtc{false, std::nullopt, std::nullopt}, 10s));
+  const auto before = std::filesystem::file_size(dir / "server.log");
+  const auto started = std::chrono::steady_clock::now();
+  constexpr int kFlood = 3000;
+  for (int i = 0; i + 1 < kFlood; ++i) c.post(SetFtc{false, std::nullopt, std::nullopt});
+  const auto last = c.send(SetFtc{false, std::nullopt, std::nullopt}, 30s);  // all decided
+  ASSERT_TRUE(last && last->accepted);
+  const auto span = std::chrono::steady_clock::now() - started;
+  // Lines the cap allows in the span (each at most a prefix, the capped reason and the capped
+  // id), and the summary line the first command after the span may print.
+  constexpr std::size_t kMaxLine = 64 + 2 * (2 * suspftc::kLogTextMax + 3) + 64;
+  const auto windows = static_cast<std::size_t>(span / suspftc::kAcceptedLogWindow) + 2;
+  const std::size_t bound = windows * (suspftc::kAcceptedLogBurst + 1) * kMaxLine;
+  const auto after = std::filesystem::file_size(dir / "server.log");
+  std::printf("%d accepted commands in %.1f s: the log grew %zu bytes (bound %zu)\n", kFlood,
+              std::chrono::duration<double>(span).count(), static_cast<std::size_t>(after - before),
+              bound);
+  EXPECT_LE(after - before, bound) << slurp(dir / "server.log").substr(0, 4000);
+  EXPECT_NE(slurp(dir / "server.log").find(": ftc off"), std::string::npos);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ suspftc_unit_test(test_scenario_campaign)
 suspftc_unit_test(test_campaign)
 suspftc_unit_test(test_road)
 suspftc_unit_test(test_require)
+suspftc_unit_test(test_log_text)
 # The recordings; the MAT files are read back with matio's reader.
 suspftc_unit_test(test_recorder)
 target_link_libraries(test_recorder PRIVATE PkgConfig::MATIO)

@@ -232,13 +232,13 @@ TEST(ActuatorFaultModel, ClearedPendingFaultsFreeTheirSlotsAndPendingOnesStay) {
   m.add(spec(ActuatorId::kRr, ActuatorFaultKind::kLeakage, 0.5, 100.0, 0.1), h);
   m.add(spec(ActuatorId::kFl, ActuatorFaultKind::kBypass, 0.9), h);
   EXPECT_EQ(m.held(), 2u);
-  EXPECT_NE(m.pending()[2], 0);
+  EXPECT_NE(m.pending(kTs, kTs)[2], 0);
   m.add(spec(ActuatorId::kFl, ActuatorFaultKind::kBypass, 0.9), h);
   EXPECT_THROW(m.add(spec(ActuatorId::kFl, ActuatorFaultKind::kBypass, 0.9), h),
                std::invalid_argument);
   m.clear(std::nullopt, kTs);
   EXPECT_EQ(m.held(), 0u);
-  EXPECT_EQ(m.pending(), ActuatorFaultMask{});
+  EXPECT_EQ(m.pending(kTs, kTs), ActuatorFaultMask{});
   for (int k = 1; k <= 10; ++k) {
     m.add(spec(ActuatorId::kRr, ActuatorFaultKind::kBypass, k * kTs), h);
     m.clear(ActuatorId::kRr, k * kTs);

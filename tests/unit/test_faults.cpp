@@ -449,11 +449,11 @@ TEST(FaultSlots, ClearedPendingFaultsFreeTheirSlotsAndClearAllEmptiesEveryOne) {
   State y = distinct_state();
   m.apply(0.0, kTs, y);
   for (int i = 0; i < 4; ++i) m.add(make(SensorId::kHeave, FaultKind::kBreakdown, 10.0));
-  EXPECT_EQ(m.pending()[sensor_index(SensorId::kHeave)], bit(FaultKind::kBreakdown));
+  EXPECT_EQ(m.pending(kTs, kTs)[sensor_index(SensorId::kHeave)], bit(FaultKind::kBreakdown));
   EXPECT_THROW(m.add(make(SensorId::kPitch, FaultKind::kBreakdown, 0.0)), std::invalid_argument);
   m.clear(std::nullopt, kTs);
   EXPECT_EQ(m.held(), 0u);
-  EXPECT_EQ(m.pending(), FaultMask{});
+  EXPECT_EQ(m.pending(kTs, kTs), FaultMask{});
   // Four slots again, and each inject that a clear in the same sample undoes frees its slot.
   for (int k = 1; k <= 100; ++k) {
     m.add(make(SensorId::kPitch, FaultKind::kOffset, t_of(k), 1.0));

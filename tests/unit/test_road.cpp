@@ -262,6 +262,22 @@ class TableRoadTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
+// A bad line is quoted as a short escaped excerpt, never whole: a 1 MB line (the limit: 40
+// bytes, escaped, then "..."), and a line with control characters stays one line.
+TEST_F(TableRoadTest, ABadLineIsQuotedAsAShortEscapedExcerpt) {
+  std::string path;
+  const std::string huge =
+      error_of("t,fr,fl,rr,rl\n0,0,0,0,0\n" + std::string(1 << 20, 'x') + "\n", &path);
+  EXPECT_NE(huge.find("line 3: expected 5 numbers"), std::string::npos) << huge.substr(0, 300);
+  EXPECT_NE(huge.find("got '" + std::string(40, 'x') + "...'"), std::string::npos)
+      << huge.substr(0, 300);
+  EXPECT_LE(huge.size(), path.size() + 120 + 40 + 3);
+  const std::string forged = error_of("t,fr,fl,rr,rl\n0,0,0,0,0\nevil\r<0>fake\x1b[2J\n");
+  EXPECT_EQ(forged.find('\r'), std::string::npos) << forged;
+  EXPECT_EQ(forged.find('\x1b'), std::string::npos) << forged;
+  EXPECT_NE(forged.find("got 'evil\\r<0>fake\\x1b[2J'"), std::string::npos) << forged;
+}
+
 TEST_F(TableRoadTest, ReadsRowsWithAHeader) {
   const TableRoad t = load_road_table(write("road.csv",
                                             "t,fr,fl,rr,rl\n"

@@ -157,10 +157,11 @@ ActuatorFaultMask ActuatorFaultModel::in_force(double t_s, double dt_s) const {
   return m;
 }
 
-ActuatorFaultMask ActuatorFaultModel::pending() const {
+ActuatorFaultMask ActuatorFaultModel::pending(double t_s, double dt_s) const {
+  const double eps = 1e-9 * dt_s;  // apply()'s tolerance
   ActuatorFaultMask m{};
   for (const Entry& e : faults_) {
-    if (e.end_s > e.spec.start_s && e.spec.start_s > applied_s_)
+    if (e.end_s > e.spec.start_s && t_s + eps < e.spec.start_s)
       m[corner_of(e.spec.actuator)] |=
           static_cast<std::uint8_t>(1u << static_cast<int>(e.spec.kind));
   }

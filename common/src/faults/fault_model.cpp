@@ -137,10 +137,11 @@ FaultMask FaultModel::in_force(double t_s, double dt_s) const {
   return m;
 }
 
-FaultMask FaultModel::pending() const {
+FaultMask FaultModel::pending(double t_s, double dt_s) const {
+  const double eps = 1e-9 * dt_s;  // apply()'s tolerance
   FaultMask m{};
   for (const Entry& e : faults_) {
-    if (e.end_s > e.spec.start_s && !e.started)
+    if (e.end_s > e.spec.start_s && t_s + eps < e.spec.start_s)
       m[static_cast<int>(e.spec.sensor)] |=
           static_cast<std::uint8_t>(1u << static_cast<int>(e.spec.kind));
   }

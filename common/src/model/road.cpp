@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "suspftc/util/log_text.hpp"
 #include "suspftc/util/require.hpp"
 
 namespace suspftc {
@@ -142,8 +143,12 @@ void Road::sine_phase(double w_rad_s, double t_s, double& sin_wt, double& cos_wt
   cos_wt = phase_ref_cos_ * cd - phase_ref_sin_ * sd;
 }
 
-TableRoad load_road_table(const std::string& path) {
-  std::ifstream in(path);
+TableRoad load_road_table(const std::string& file) {
+  // Every error names the file and quotes at most kRoadExcerpt bytes of a bad line, escaped:
+  // a 50 MB line, or a line of a file that was never a road (/etc/shadow), is not echoed.
+  constexpr std::size_t kRoadExcerpt = 40;
+  const std::string path = log_safe(file);
+  std::ifstream in(file);
   if (!in) throw std::runtime_error(fmt::format("road file {}: cannot open", path));
   TableRoad tab;
   std::string line;
@@ -151,6 +156,7 @@ TableRoad load_road_table(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line[0] == '#') continue;
+    const std::string excerpt = log_safe(line, kRoadExcerpt);
     std::replace(line.begin(), line.end(), ',', ' ');
     std::istringstream ss(line);
     double t;
@@ -160,7 +166,7 @@ TableRoad load_road_table(const std::string& path) {
       if (tab.time_s.empty() && line_no == 1) continue;  // a header row
       throw std::runtime_error(
           fmt::format("road file {} line {}: expected 5 numbers 't,fr,fl,rr,rl', got '{}'", path,
-                      line_no, line));
+                      line_no, excerpt));
     }
     if (!std::isfinite(t) || !z.allFinite()) {
       throw std::runtime_error(

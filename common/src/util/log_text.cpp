@@ -4,7 +4,9 @@
 
 namespace suspftc {
 
-std::string log_safe(std::string_view text, std::size_t max_bytes) {
+namespace {
+
+std::string escaped(std::string_view text, std::size_t max_bytes, bool whole_line) {
   const bool cut = text.size() > max_bytes;
   if (cut) text = text.substr(0, max_bytes);
   std::string out;
@@ -22,10 +24,10 @@ std::string log_safe(std::string_view text, std::size_t max_bytes) {
         out += "\\t";
         break;
       case '\\':
-        out += "\\\\";
+        out += whole_line ? "\\" : "\\\\";
         break;
       default:
-        if (c < 0x20 || c >= 0x7f) {
+        if (c < 0x20 || c == 0x7f || (c > 0x7f && !whole_line)) {
           out += fmt::format("\\x{:02x}", c);
         } else {
           out += ch;
@@ -34,6 +36,16 @@ std::string log_safe(std::string_view text, std::size_t max_bytes) {
   }
   if (cut) out += "...";
   return out;
+}
+
+}  // namespace
+
+std::string log_safe(std::string_view text, std::size_t max_bytes) {
+  return escaped(text, max_bytes, false);
+}
+
+std::string log_line(std::string_view text, std::size_t max_bytes) {
+  return escaped(text, max_bytes, true);
 }
 
 LogLimiter::Decision LogLimiter::admit(std::string_view key, Clock::time_point now) {

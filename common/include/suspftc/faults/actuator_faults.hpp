@@ -111,9 +111,9 @@ class ActuatorFaultModel {
   bool empty() const { return faults_.empty(); }
   // The faults that apply(t_s, dt_s) would find active, without applying them.
   ActuatorFaultMask in_force(double t_s, double dt_s) const;
-  // The faults added that have not acted yet (start after the last apply()): with active(),
-  // every fault that holds one of the `capacity` slots.
-  ActuatorFaultMask pending() const;
+  // The faults added that start after t_s: with in_force(t_s), every fault that holds one of
+  // the `capacity` slots.
+  ActuatorFaultMask pending(double t_s, double dt_s) const;
   std::size_t held() const { return faults_.size(); }
 
  private:

@@ -87,9 +87,9 @@ class FaultModel {
   // The faults that apply(t_s, dt_s) would find active, without applying them: what a status
   // reports between samples (every fault added or cleared since the last sample included).
   FaultMask in_force(double t_s, double dt_s) const;
-  // The faults added that have not acted yet (start in the future): with active(), every
-  // fault that holds one of the `capacity` slots.
-  FaultMask pending() const;
+  // The faults added that start after t_s: with in_force(t_s), every fault that holds one of
+  // the `capacity` slots.
+  FaultMask pending(double t_s, double dt_s) const;
   std::size_t held() const { return faults_.size(); }  // slots held (active, pending or over)
 
  private:

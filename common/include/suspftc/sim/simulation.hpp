@@ -147,8 +147,10 @@ class Simulation {
   ActuatorFaultMask actuator_faults_in_force() const {
     return actuator_faults_.in_force(time_s(), scenario_.sample_period_s);
   }
-  FaultMask pending_faults() const { return faults_.pending(); }
-  ActuatorFaultMask pending_actuator_faults() const { return actuator_faults_.pending(); }
+  FaultMask pending_faults() const { return faults_.pending(time_s(), scenario_.sample_period_s); }
+  ActuatorFaultMask pending_actuator_faults() const {
+    return actuator_faults_.pending(time_s(), scenario_.sample_period_s);
+  }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
   void set_ftc_source(FtcSource source) { supervisor_.set_source(source); }

@@ -21,7 +21,14 @@
 namespace suspftc {
 
 inline constexpr std::size_t kLogTextMax = 120;  // bytes of outside text in one log line
+// suspd's log of accepted commands: this many lines per window, then one that counts the rest.
+inline constexpr int kAcceptedLogBurst = 20;
+inline constexpr std::chrono::seconds kAcceptedLogWindow{10};
 std::string log_safe(std::string_view text, std::size_t max_bytes = kLogTextMax);
+// A whole log message, whose quoted parts the call site made log_safe: only the bytes that
+// break a line or drive a terminal (below 0x20, and 0x7f) are escaped, so that what the call
+// site escaped is not escaped twice and UTF-8 passes; capped the same way.
+std::string log_line(std::string_view text, std::size_t max_bytes);
 
 class LogLimiter {
  public:
