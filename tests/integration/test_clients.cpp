@@ -860,5 +860,57 @@ TEST(Susp, PaceRealtimeMeansFactorOneAndAResetRestartsTheRunStatistics) {
   EXPECT_LT(max_us, 0.5 * kResetAt_s * 1e6) << log;
 }
 
+// Fault slots: 64 faults pending far ahead fill every slot; `clear --all` frees them all, and
+// status shows what holds them before. An inject and a clear in one batch leak no slot.
+TEST(Susp, ClearAllFreesTheSlotsOfPendingFaultsAndStatusShowsThem) {
+  const int domain = 198;
+  const auto dir = temp_dir("slots");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "filler";
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(10s)) << slurp(dir / "server.log");
+  InjectFault pending;
+  pending.spec.sensor = SensorId::kHeave;
+  pending.spec.kind = FaultKind::kBreakdown;
+  pending.spec.start_s = 100000.0;
+  pending.start_now = false;
+  for (int i = 0; i < 64; ++i) {
+    const auto r = c.send(pending, 10s);
+    ASSERT_TRUE(r && r->accepted) << i << ": " << (r ? r->reason : "no ack");
+  }
+  const auto [rc_s, status] = susp(on(domain, {"status"}), dir);
+  EXPECT_NE(status.find("pending: heave:breakdown"), std::string::npos) << status;
+  const auto [rc_full, full] =
+      susp(on(domain, {"inject", "--sensor", "pitch", "--kind", "breakdown", "--at", "now"}), dir);
+  EXPECT_NE(rc_full, 0) << full;
+  EXPECT_NE(full.find("64 faults are already active or pending"), std::string::npos) << full;
+  const auto [rc_c, cleared] = susp(on(domain, {"clear", "--all"}), dir);
+  ASSERT_EQ(rc_c, 0) << cleared;
+  const auto [rc_s2, status2] = susp(on(domain, {"status"}), dir);
+  EXPECT_EQ(status2.find("pending:"), std::string::npos) << status2;
+  // An inject and a clear posted together, 100 times over: each pair frees its slot.
+  InjectFault now;
+  now.spec.sensor = SensorId::kRoll;
+  now.spec.kind = FaultKind::kOffset;
+  now.spec.value = 0.1;
+  for (int i = 0; i < 100; ++i) {
+    c.post(now);
+    ASSERT_TRUE(c.send(ClearFault{SensorId::kRoll, std::nullopt}, 10s));
+  }
+  const auto [rc, text] =
+      susp(on(domain, {"inject", "--sensor", "pitch", "--kind", "breakdown", "--at", "now"}), dir);
+  EXPECT_EQ(rc, 0) << text;
+  const auto [rc_s3, status3] = susp(on(domain, {"status"}), dir);
+  EXPECT_NE(status3.find("faults: pitch:breakdown\n"), std::string::npos) << status3;
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
 }  // namespace
 }  // namespace suspftc
