@@ -38,9 +38,9 @@ struct StateSample {
 };
 
 // The server process that serves a vehicle. A vehicle id has one server on a domain: a
-// server that starts while another live one serves its id refuses to start, and of two that
-// find each other later (started at once, or a network partition healed) the one that
-// claimed later gives the vehicle up.
+// server that starts while another live one serves its id refuses to start. A server that
+// holds the vehicle keeps it, whatever another status says (a sample can be forged): two that
+// find each other later (started at once, or a network partition healed) both log it.
 struct ServerIdentity {
   std::string host;                  // gethostname()
   std::uint32_t pid = 0;             // the process id on that host
