@@ -102,23 +102,35 @@ TEST(ActuatorLive, InjectIsAcknowledgedAndActsAtTheAcknowledgedStepThenClearEnds
   ASSERT_EQ(k, 3000u) << text;
   ASSERT_EQ(susp(on(domain, {"run-until", "0.35"}), dir).first, 0);
 
+  // The state writer is keep-last: a watcher that falls behind may lose samples, k - 1 and k
+  // among them. Each sample carries its own step and fault bits: every one that arrives
+  // before k is healthy, every one from k on (to k + 10) bypassed and reallocated, and some of
+  // each arrive.
   StateSample in;
   const Sample& st = in.sample;
-  bool before = false, after = false;
+  int before = 0, after = 0, early = 0, missing = 0;
   while (watcher.wait_state(in, 10s) && st.step <= k + 10) {
-    if (st.step == k - 1) {
-      before = st.actuator_faults[kRr] == 0 && st.actuator_force_n[kRr] != 0.0 &&
-               st.servo_input_m[kRr] != 0.0 && st.ftc.action == FtcAction::kNominal;
-    }
-    if (st.step == k) {
-      after = st.actuator_faults[kRr] == kBypassBit && st.actuator_force_n[kRr] == 0.0 &&
-              st.ftc.actuators_reallocated == (1u << kRr) &&
-              st.ftc.action == FtcAction::kReallocated && st.desired_force_n[kRr] == 0.0 &&
-              st.servo_input_m[kRr] == 0.0 && st.desired_force_n[0] != 0.0;
+    if (st.step < k) {
+      ++before;
+      // The sample's own bits: no fault and no reallocation yet; the sample just before k,
+      // when it arrives, also shows the healthy actuator at work.
+      early += st.actuator_faults[kRr] != 0 || st.ftc.actuators_reallocated != 0;
+      if (st.step == k - 1) {
+        early += !(st.actuator_force_n[kRr] != 0.0 && st.servo_input_m[kRr] != 0.0 &&
+                   st.ftc.action == FtcAction::kNominal);
+      }
+    } else {
+      ++after;
+      missing += !(st.actuator_faults[kRr] == kBypassBit && st.actuator_force_n[kRr] == 0.0 &&
+                   st.ftc.actuators_reallocated == (1u << kRr) &&
+                   st.ftc.action == FtcAction::kReallocated && st.desired_force_n[kRr] == 0.0 &&
+                   st.servo_input_m[kRr] == 0.0 && st.desired_force_n[0] != 0.0);
     }
   }
-  EXPECT_TRUE(before) << "the fault acted before its acknowledged step";
-  EXPECT_TRUE(after) << "the fault or the reallocation was not in the stream at step " << k;
+  EXPECT_GT(before, 0) << "no sample before the acknowledged step " << k << " arrived";
+  EXPECT_EQ(early, 0) << "the fault acted before its acknowledged step";
+  EXPECT_GT(after, 0) << "no sample from the acknowledged step " << k << " arrived";
+  EXPECT_EQ(missing, 0) << "the fault or the reallocation was not in the stream from step " << k;
 
   const auto paused = status_until(
       watcher, [](const ServerStatus& s) { return s.paused && s.step >= 3500; }, 20s);
@@ -137,13 +149,14 @@ TEST(ActuatorLive, InjectIsAcknowledgedAndActsAtTheAcknowledgedStepThenClearEnds
   const std::uint64_t k2 = effect_step(text);
   ASSERT_EQ(k2, 3500u) << text;
   ASSERT_EQ(susp(on(domain, {"step", "5"}), dir).first, 0);
-  bool cleared = false;
+  int from_k2 = 0, still = 0;
   while (watcher.wait_state(in, 10s) && st.step < k2 + 4) {
-    if (st.step == k2) {
-      cleared = st.actuator_faults[kRr] == 0 && st.ftc.action == FtcAction::kNominal;
-    }
+    if (st.step < k2) continue;
+    ++from_k2;
+    still += !(st.actuator_faults[kRr] == 0 && st.ftc.action == FtcAction::kNominal);
   }
-  EXPECT_TRUE(cleared) << "the fault did not end at the acknowledged step " << k2;
+  EXPECT_GT(from_k2, 0) << "no sample from the acknowledged step " << k2 << " arrived";
+  EXPECT_EQ(still, 0) << "the fault did not end at the acknowledged step " << k2;
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0) << slurp(dir / "server.log");
 }

@@ -497,15 +497,22 @@ TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
   ASSERT_GT(k, 5000u) << "injected before the detector armed";
   // Ground truth with no delay would substitute at step k itself; the detector needs its
   // residual to cross and hold first, then the observer's estimate takes over.
-  std::optional<std::uint64_t> at_fault, substituted;
+  // The state writer is keep-last: a watcher that falls behind may lose samples (k among
+  // them), so each sample's own step and action are checked: the first from k on is still
+  // nominal when it is k's (the sample's own bits say so for any later one up to the
+  // substitution), and the substitution comes after k.
+  std::optional<std::uint64_t> first_from_k, first_action, substituted;
   StateSample in;
   while (watcher.wait_state(in, 5s) && in.sample.step < k + 2000 && !substituted) {
     const Sample& st = in.sample;
-    if (st.step == k) at_fault = static_cast<std::uint64_t>(st.ftc.action);
+    if (st.step >= k && !first_from_k) {
+      first_from_k = st.step;
+      first_action = static_cast<std::uint64_t>(st.ftc.action);
+    }
     if (st.step >= k && st.ftc.action == FtcAction::kHeaveObserver) substituted = st.step;
   }
-  ASSERT_TRUE(at_fault) << "no sample at the fault's step " << k;
-  EXPECT_EQ(*at_fault, static_cast<std::uint64_t>(FtcAction::kNominal));
+  ASSERT_TRUE(first_from_k) << "no sample from the fault's step " << k;
+  if (*first_from_k == k) EXPECT_EQ(*first_action, static_cast<std::uint64_t>(FtcAction::kNominal));
   ASSERT_TRUE(substituted) << "the detector did not isolate the heave breakdown at step " << k
                            << " within 0.2 s";
   EXPECT_GT(*substituted, k);
