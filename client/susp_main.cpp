@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
   pace->add_option("pace", pace_name, "realtime | fast | lockstep")
       ->required()
       ->check(CLI::IsMember(names(kPaceNames)));
-  pace->add_option("--rtf", rtf, "real-time factor (realtime), 1e-3 to 1000")
+  pace->add_option("--rtf", rtf, "real-time factor (realtime; default 1), 1e-3 to 1000")
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
             // Not CLI::PositiveNumber: 1e-12 passed it, and the server's paced sleep then
@@ -358,7 +358,13 @@ int main(int argc, char** argv) {
     };
     if (mode->parsed()) return send_checked("mode", mode_command(mode_name));
     if (ftc->parsed()) return send_checked("ftc", ftc_command(ftc_state, delay, ftc_source));
-    if (pace->parsed()) return verb("pace", SetPace{*pace_from_string(pace_name), rtf});
+    if (pace->parsed()) {
+      // `susp pace realtime` means real time, factor 1, whatever an earlier --rtf set; the
+      // other paces have no factor and leave it alone (the wire's "none": keep it).
+      const Pace p = *pace_from_string(pace_name);
+      if (p == Pace::kRealtime && !rtf) rtf = 1.0;
+      return verb("pace", SetPace{p, rtf});
+    }
     if (pause->parsed()) return verb("pause", Pause{});
     if (resume->parsed()) return verb("resume", Resume{});
     if (step->parsed()) return verb("step", StepN{steps});

@@ -498,15 +498,22 @@ TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
   ASSERT_GT(k, 5000u) << "injected before the detector armed";
   // Ground truth with no delay would substitute at step k itself; the detector needs its
   // residual to cross and hold first, then the observer's estimate takes over.
-  std::optional<std::uint64_t> at_fault, substituted;
+  // The state writer is keep-last: a watcher that falls behind may lose samples (k among
+  // them), so each sample's own step and action are checked: the first from k on is still
+  // nominal when it is k's (the sample's own bits say so for any later one up to the
+  // substitution), and the substitution comes after k.
+  std::optional<std::uint64_t> first_from_k, first_action, substituted;
   StateSample in;
   while (watcher.wait_state(in, 5s) && in.sample.step < k + 2000 && !substituted) {
     const Sample& st = in.sample;
-    if (st.step == k) at_fault = static_cast<std::uint64_t>(st.ftc.action);
+    if (st.step >= k && !first_from_k) {
+      first_from_k = st.step;
+      first_action = static_cast<std::uint64_t>(st.ftc.action);
+    }
     if (st.step >= k && st.ftc.action == FtcAction::kHeaveObserver) substituted = st.step;
   }
-  ASSERT_TRUE(at_fault) << "no sample at the fault's step " << k;
-  EXPECT_EQ(*at_fault, static_cast<std::uint64_t>(FtcAction::kNominal));
+  ASSERT_TRUE(first_from_k) << "no sample from the fault's step " << k;
+  if (*first_from_k == k) EXPECT_EQ(*first_action, static_cast<std::uint64_t>(FtcAction::kNominal));
   ASSERT_TRUE(substituted) << "the detector did not isolate the heave breakdown at step " << k
                            << " within 0.2 s";
   EXPECT_GT(*substituted, k);
@@ -767,6 +774,151 @@ TEST(Susp, RealtimePriorityHoldsWhileRealtimeAndIsDroppedForFastPacing) {
   EXPECT_NE(log.find("pace fast: paced loop and state writer back on the default scheduler"),
             std::string::npos)
       << log;
+}
+
+// What a user sees after a command: the status that `susp status` prints after an acked
+// inject or clear shows it, every time. The server writes the status that includes a batch
+// of commands before their acks, and a new reader of the (transient-local, keep-last 1)
+// status gets that one or a later one.
+TEST(Susp, EveryStatusAfterAnAckedInjectOrClearShowsIt) {
+  const int domain = 196;
+  const auto dir = temp_dir("status_after_ack");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  o.subscribe_state = false;
+  dds::ServiceClient watcher(o);
+  ASSERT_TRUE(watcher.wait_for_status(10s)) << slurp(dir / "server.log");
+  constexpr int kRuns = 20;
+  int injected_seen = 0, cleared_seen = 0;
+  for (int i = 0; i < kRuns; ++i) {
+    const auto [rc, text] = susp(
+        on(domain, {"inject", "--sensor", "pitch", "--kind", "offset", "--value", "0.1"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+    const auto [rc_s, status] = susp(on(domain, {"status"}), dir);
+    ASSERT_EQ(rc_s, 0) << status;
+    injected_seen += status.find("faults: pitch:offset") != std::string::npos;
+    EXPECT_NE(status.find("faults: pitch:offset"), std::string::npos) << "run " << i << ":\n"
+                                                                      << status;
+    const auto [rc_c, cleared] = susp(on(domain, {"clear", "--all"}), dir);
+    ASSERT_EQ(rc_c, 0) << cleared;
+    const auto [rc_s2, status2] = susp(on(domain, {"status"}), dir);
+    ASSERT_EQ(rc_s2, 0) << status2;
+    cleared_seen += status2.find("faults: none") != std::string::npos;
+    EXPECT_NE(status2.find("faults: none"), std::string::npos) << "run " << i << ":\n" << status2;
+  }
+  std::printf("status after the ack showed the command: inject %d/%d, clear %d/%d\n", injected_seen,
+              kRuns, cleared_seen, kRuns);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+// `susp pace realtime` means factor 1 (not the factor an earlier --rtf left); after a reset
+// the run's statistics start again: the lateness is not the sim time at the reset.
+TEST(Susp, PaceRealtimeMeansFactorOneAndAResetRestartsTheRunStatistics) {
+  const int domain = 197;
+  const auto dir = temp_dir("pace_reset");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "watcher";
+  o.subscribe_state = false;
+  dds::ServiceClient watcher(o);
+  ASSERT_TRUE(watcher.wait_for_status(10s)) << slurp(dir / "server.log");
+  {
+    const auto [rc, text] = susp(on(domain, {"pace", "realtime", "--rtf", "0.5"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+    EXPECT_NE(text.find("(rtf 0.5)"), std::string::npos) << text;
+  }
+  {
+    const auto [rc, text] = susp(on(domain, {"pace", "fast"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+  }
+  // Fast until 2 s of sim time, then a reset: the old deadlines would make every sample after
+  // it ~2 s late.
+  constexpr double kResetAt_s = 2.0;
+  ASSERT_TRUE(status_until(
+      watcher, [&](const ServerStatus& s) { return s.sim_time_s >= kResetAt_s; }, 20s));
+  {
+    const auto [rc, text] = susp(on(domain, {"pace", "realtime"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+    EXPECT_NE(text.find("(rtf 1)"), std::string::npos) << text;
+  }
+  {
+    const auto [rc, text] = susp(on(domain, {"reset"}), dir);
+    ASSERT_EQ(rc, 0) << text;
+  }
+  ASSERT_TRUE(status_until(
+      watcher, [&](const ServerStatus& s) { return s.sim_time_s >= 0.3 && s.sim_time_s < 1.0; },
+      20s));
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait(10s), 0);
+  const std::string log = slurp(dir / "server.log");
+  const auto at = log.find("lateness of published samples:");
+  ASSERT_NE(at, std::string::npos) << log;
+  const auto max_at = log.find("max ", at);
+  ASSERT_NE(max_at, std::string::npos) << log;
+  const double max_us = std::stod(log.substr(max_at + 4));
+  EXPECT_LT(max_us, 0.5 * kResetAt_s * 1e6) << log;
+}
+
+// Fault slots: 64 faults pending far ahead fill every slot; `clear --all` frees them all, and
+// status shows what holds them before. An inject and a clear in one batch leak no slot.
+TEST(Susp, ClearAllFreesTheSlotsOfPendingFaultsAndStatusShowsThem) {
+  const int domain = 198;
+  const auto dir = temp_dir("slots");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
+                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  o.client_id = "filler";
+  o.subscribe_state = false;
+  dds::ServiceClient c(o);
+  ASSERT_TRUE(c.wait_for_status(10s)) << slurp(dir / "server.log");
+  InjectFault pending;
+  pending.spec.sensor = SensorId::kHeave;
+  pending.spec.kind = FaultKind::kBreakdown;
+  pending.spec.start_s = 100000.0;
+  pending.start_now = false;
+  for (int i = 0; i < 64; ++i) {
+    const auto r = c.send(pending, 10s);
+    ASSERT_TRUE(r && r->accepted) << i << ": " << (r ? r->reason : "no ack");
+  }
+  const auto [rc_s, status] = susp(on(domain, {"status"}), dir);
+  EXPECT_NE(status.find("pending: heave:breakdown"), std::string::npos) << status;
+  const auto [rc_full, full] =
+      susp(on(domain, {"inject", "--sensor", "pitch", "--kind", "breakdown", "--at", "now"}), dir);
+  EXPECT_NE(rc_full, 0) << full;
+  EXPECT_NE(full.find("64 faults are already active or pending"), std::string::npos) << full;
+  const auto [rc_c, cleared] = susp(on(domain, {"clear", "--all"}), dir);
+  ASSERT_EQ(rc_c, 0) << cleared;
+  const auto [rc_s2, status2] = susp(on(domain, {"status"}), dir);
+  EXPECT_EQ(status2.find("pending:"), std::string::npos) << status2;
+  // An inject and a clear posted together, 100 times over: each pair frees its slot.
+  InjectFault now;
+  now.spec.sensor = SensorId::kRoll;
+  now.spec.kind = FaultKind::kOffset;
+  now.spec.value = 0.1;
+  for (int i = 0; i < 100; ++i) {
+    c.post(now);
+    ASSERT_TRUE(c.send(ClearFault{SensorId::kRoll, std::nullopt}, 10s));
+  }
+  const auto [rc, text] =
+      susp(on(domain, {"inject", "--sensor", "pitch", "--kind", "breakdown", "--at", "now"}), dir);
+  EXPECT_EQ(rc, 0) << text;
+  const auto [rc_s3, status3] = susp(on(domain, {"status"}), dir);
+  EXPECT_NE(status3.find("faults: pitch:breakdown\n"), std::string::npos) << status3;
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
 }
 
 }  // namespace

@@ -38,9 +38,9 @@ struct StateSample {
 };
 
 // The server process that serves a vehicle. A vehicle id has one server on a domain: a
-// server that starts while another live one serves its id refuses to start, and of two that
-// find each other later (started at once, or a network partition healed) the one that
-// claimed later gives the vehicle up.
+// server that starts while another live one serves its id refuses to start. A server that
+// holds the vehicle keeps it, whatever another status says (a sample can be forged): two that
+// find each other later (started at once, or a network partition healed) both log it.
 struct ServerIdentity {
   std::string host;                  // gethostname()
   std::uint32_t pid = 0;             // the process id on that host
@@ -66,8 +66,12 @@ struct ServerStatus {
   ControllerMode mode = ControllerMode::kPassive;
   bool ftc_enabled = false;  // the supervisor's own setting (commands and the timeline)
   double detection_delay_s = 0.0;
-  FaultMask faults{};                   // at the last sample
-  ActuatorFaultMask actuator_faults{};  // at the last sample
+  // In force at `step` (the next sample): every inject and clear accepted so far included.
+  FaultMask faults{};
+  ActuatorFaultMask actuator_faults{};
+  // Added and still to start: with the faults above, everything that holds a fault slot.
+  FaultMask pending_faults{};
+  ActuatorFaultMask pending_actuator_faults{};
   FtcAction ftc_action = FtcAction::kOff;
   FtcSource ftc_source = FtcSource::kDetector;  // where the supervisor learns of sensor faults
   FdiStatus fdi;  // the detector at the last sample: residuals / thresholds, alarms, isolations
