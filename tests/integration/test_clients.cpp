@@ -208,8 +208,8 @@ TEST(Susp, RecordTenSecondsAt1kHzHasExactlyTheExpectedRows) {
   const auto own = dir / "server.csv";
   // The server records what it publishes: every 10th sample. Realtime x10, not fast: a fast
   // server outruns any recorder, and a reliable reader more than the writer's history (5 000
-  // samples) behind loses the oldest and marks a gap (docs/suspd.md, the `fast` pace); under a loaded
-  // machine that happened here now and then. At x10 the recorder has 0.5 s of slack.
+  // samples) behind loses the oldest and marks a gap (docs/suspd.md, the `fast` pace); under a
+  // loaded machine that happened here now and then. At x10 the recorder has 0.5 s of slack.
   ChildProcess server(
       SUSPD_PATH,
       {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime", "--rtf", "10",

@@ -102,7 +102,9 @@ TEST(LoopLimits, BadFactorsRatesPeriodsTimesAndSeedsAreRefusedNamingTheirRange) 
       // Accepted, and the run never ended.
       {SUSPD_PATH, with({"--set", "sample_period_s=1e-300"}),
        "expected a sample period in [1e-06, 1] s"},
-      {SUSPD_PATH, with({"--until", "1e300"}), "1000000000"},
+      {SUSPD_PATH,
+       {"--until", "1e300", "--pace", "fast", "--domain", "167"},
+       "--until 1e300: expected a sim time in seconds in [0, 1000000000] (the horizon"},
       {SUSP_PATH,
        {"--domain", "167", "pace", "realtime", "--rtf", "1e-12"},
        "1e-12: expected a real-time factor in [0.001, 1000]"},

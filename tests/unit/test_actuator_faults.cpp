@@ -483,8 +483,8 @@ TEST(ActuatorRuns,
      BypassRearRightWithReallocationHalvesPassiveAndBeatsNoReallocationInPitchAndRoll) {
   // The target is "each axis below no reallocation and <= 0.5x passive". Holding the
   // body still with three actuators would take 5.9-6.5 kN at fr and rl against the 3.1 kN
-  // limit (docs/concepts.md, "Actuator faults": scripts/actuator_report.py), so the allocation trades
-  // the axes against each other; at the default weights it halves passive on every axis and
+  // limit (docs/concepts.md, "Actuator faults": scripts/actuator_report.py), so the allocation
+  // trades the axes against each other; at the default weights it halves passive on every axis and
   // beats no reallocation in pitch and roll, while heave is worse than without reallocation.
   const Comparison c = compare("bypass");
   const PlantParams p;

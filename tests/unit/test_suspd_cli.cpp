@@ -355,8 +355,12 @@ TEST_F(SuspdCli, ExitCodesTellBadInputFromARuntimeFailureAndFromTheIntegrator) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_TRUE(Contains(r.err, "--record: cannot open record file")) << r.err;
   // 3: a runtime failure. The record cannot be written (/dev/full): the loop's error edge
-  // halts the vehicle with the reason, and a batch run ends with its own code, not 2.
-  r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "0.5", "--record",
+  // halts the vehicle with the reason, and a batch run ends with its own code, not 2. The
+  // writer thread meets the failure; the loop hears of it at its next write once the writer
+  // has taken a chunk. That is sure only once the loop has filled more chunks than the queue
+  // holds (8 of 1024 samples: 8192), so the run is 2 s (20 001 samples), not 0.5 s, which a
+  // loaded machine could finish before the writer's first chunk.
+  r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--until", "2", "--record",
            "/dev/full"});
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_TRUE(Contains(r.err, "unexpected error at t = ")) << r.err;
@@ -391,6 +395,7 @@ TEST_F(SuspdCli, AServedScenarioEndsAtItsDurationByItself) {
   std::string line, last;
   std::getline(in, line);  // the header
   while (std::getline(in, line)) {
+    if (line.rfind("# units: ", 0) == 0) continue;  // the header's second line
     ++rows;
     last = line;
   }
@@ -403,8 +408,8 @@ TEST_F(SuspdCli, UntilInfOrASecondsCountAndNothingElse) {
   const RunResult bad = run({"--pace", "fast", "--until", "soon"});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_TRUE(Contains(bad.err,
-                       "--until soon: expected a sim time in seconds >= 0 (e.g. --until "
-                       "5), or inf to run without end until a signal"));
+                       "--until soon: expected a sim time in seconds in [0, 1000000000] (the "
+                       "horizon; e.g. --until 5), or inf to run without end until a signal"));
   for (const char* v : {"-1", "nan", "1e999", "5 s"}) {
     EXPECT_EQ(run({"--pace", "fast", "--until", v}).exit_code, 2) << v;
   }
@@ -428,6 +433,7 @@ TEST_F(SuspdCli, RecordRateKeepsEveryKthSampleAndRefusesAnUnreachableRate) {
   std::getline(in, line);
   std::uint64_t rows = 0;
   while (std::getline(in, line)) {
+    if (line.rfind("# units: ", 0) == 0) continue;                  // the header's second line
     ASSERT_EQ(std::stoull(line), 10 * rows) << line.substr(0, 40);  // the steps are kept
     ++rows;
   }
