@@ -140,8 +140,20 @@ x = np.asarray(f["x"]).T
 assert x.shape[0] >= 1000 and x.shape[0] % 1000 == 0, x.shape
 steps = np.asarray(f["step"]).ravel()
 assert (steps == np.arange(len(steps))).all()
-c = pd.read_csv(f"{out}/k.csv", comment="#")
+# A kill while the writer's write() of a chunk is under way may leave that write part done
+# (the kernel stops a write to a regular file between pages on a fatal signal): then the file
+# ends in a line without its newline, which is all that may be partial. Every line with its
+# newline is a whole row (docs/formats.md says so, and how to drop the partial one).
+import io
+raw = open(f"{out}/k.csv", "rb").read()
+partial = b""
+if not raw.endswith(b"\n"):
+    cut = raw.rfind(b"\n") + 1
+    raw, partial = raw[:cut], raw[cut:]
+c = pd.read_csv(io.BytesIO(raw), comment="#")
 assert len(c) >= 1000 and not c.iloc[-1].isna().any() and (c["step"] == range(len(c))).all()
-print(f"SIGKILL: MAT 7.3 {x.shape[0]} rows, CSV {len(c)} rows, each whole and loadable")
+assert partial.count(b",") < len(c.columns) - 1, "a line without its newline held a whole row"
+print(f"SIGKILL: MAT 7.3 {x.shape[0]} rows, CSV {len(c)} rows, each whole and loadable"
+      f"{' (and a partial last line of %d bytes, cut by the kill)' % len(partial) if partial else ''}")
 EOF
 echo "recording_failures: a full disk and a SIGKILL leave files that load"

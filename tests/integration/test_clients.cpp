@@ -513,7 +513,9 @@ TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
     if (st.step >= k && st.ftc.action == FtcAction::kHeaveObserver) substituted = st.step;
   }
   ASSERT_TRUE(first_from_k) << "no sample from the fault's step " << k;
-  if (*first_from_k == k) EXPECT_EQ(*first_action, static_cast<std::uint64_t>(FtcAction::kNominal));
+  if (*first_from_k == k) {
+    EXPECT_EQ(*first_action, static_cast<std::uint64_t>(FtcAction::kNominal));
+  }
   ASSERT_TRUE(substituted) << "the detector did not isolate the heave breakdown at step " << k
                            << " within 0.2 s";
   EXPECT_GT(*substituted, k);
@@ -823,8 +825,8 @@ TEST(Susp, PaceRealtimeMeansFactorOneAndAResetRestartsTheRunStatistics) {
   const int domain = 197;
   const auto dir = temp_dir("pace_reset");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "100", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
