@@ -47,7 +47,7 @@ constexpr int kExitBadInput = 2;        // command line, scenario, --set, --reco
 constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an unexpected error
                                         // halted the vehicle of a batch run (--until)
 constexpr int kExitVehicleTaken = 4;    // another live server serves this vehicle id on the
-                                        // domain (at the start, or found later and first)
+                                        // domain at the start (a running server keeps its own)
 constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
 
 // A number in [lo, hi]; unlike CLI::Range, NaN is refused (every comparison with it is false,
@@ -546,7 +546,6 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
         sum.published, sum.publish_failures, sum.write_failures,
         sum.halt_reason.empty() ? "" : "; halted: " + sum.halt_reason,
         errors[i].empty() ? "" : "; error: " + errors[i]);
-    if (!sum.gave_up.empty()) code = kExitVehicleTaken;
     if (code == kExitOk && sum.solver_failed) code = kExitSolverFailure;
     if (code == kExitOk && sum.runtime_failed) code = kExitRuntimeFailure;
   }
@@ -656,7 +655,6 @@ int run(const Options& opt) {
                   opt.record);
   spdlog::info("commands: {} accepted, {} rejected", node.world().counters().commands_accepted,
                node.world().counters().commands_rejected);
-  if (!sum.gave_up.empty()) return kExitVehicleTaken;
   if (sum.solver_failed) return kExitSolverFailure;
   if (sum.runtime_failed) return kExitRuntimeFailure;
   return kExitOk;

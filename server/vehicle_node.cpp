@@ -319,12 +319,12 @@ bool VehicleNode::on_answers() {
     if (!fell_back) return true;  // a refused or stale answer: still waiting
     bool go = complete(*fell_back);
     // On to the next exchange point while nothing but its answer is due; anything else (a
-    // command that pauses or changes the pace, the daemon stopping, the vehicle given up) is
+    // command that pauses or changes the pace, the daemon stopping) is
     // the loop thread's, which wake() hands the vehicle back to.
     for (std::uint64_t n = 0; go && !awaiting_ && n < publish_every_; ++n) {
       take_commands();
-      if (external_.stopping() || !gave_up_to_.empty() || !world_.may_advance() ||
-          world_.pace() != Pace::kLockstep || world_.rtf() != pacer_.rtf())
+      if (external_.stopping() || !world_.may_advance() || world_.pace() != Pace::kLockstep ||
+          world_.rtf() != pacer_.rtf())
         break;
       go = step();
     }
@@ -397,7 +397,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
     // A stop ends the loop between samples: a sample that awaits its answer is finished
     // first (await_answer, at once: the stop ends the wait), so the one the controller saw
     // last is recorded and counted, as in every other pace.
-    if (over_ || !gave_up_to_.empty() || (stop.load() && !awaiting_)) break;
+    if (over_ || (stop.load() && !awaiting_)) break;
     // The loop's one error edge: an unexpected error halts this vehicle, as a solver failure
     // does, instead of ending the daemon.
     try {
@@ -426,7 +426,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   // How the run ended, for a recorder on the stream (susp record): it has seen the run to its
   // end once it has the states up to this step. A halt said so in its own event; a server
   // that dies says nothing, and its recorder marks the loss.
-  if (gave_up_to_.empty() && !world_.halted()) {
+  if (!world_.halted()) {
     const Sample& last = world_.sim().last_sample();
     const bool reached = last_step_ && last.step >= *last_step_;
     port_.write_event({options_.vehicle_id, last.step, last.t_s,
@@ -434,8 +434,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
                            ? fmt::format("ended: the run reached its end at {}", at(last.step))
                            : fmt::format("stopped: the server was stopped at {}", at(last.step))});
   }
-  if (gave_up_to_.empty()) publish_status(true);
-  summary.gave_up = gave_up_to_;
+  publish_status(true);
   summary.steps = world_.sim().step_index();
   summary.sim_time_s = world_.sim().time_s();
   summary.wall_s = std::chrono::duration<double>(Clock::now() - run_start_).count();

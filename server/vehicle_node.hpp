@@ -97,9 +97,6 @@ struct NodeSummary {
   // --record stopped early (a full disk): logged; a batch run (--until) exits 3.
   bool recording_failed = false;
   std::string halt_reason;
-  // Another server of the vehicle id, found after both claimed it, claimed it first: this one
-  // stopped (why, for the log and the exit code); "" otherwise.
-  std::string gave_up;
 };
 
 class VehicleNode {
@@ -142,8 +139,7 @@ class VehicleNode {
   void restart_run_stats();  // after a reset: the summary and the pacing count from there
   std::uint64_t resets_seen_ = 0;
   std::chrono::steady_clock::time_point run_start_;  // run() or the last reset
-  void check_claim();       // at each status period: a status of the id by another server, logged
-  std::string gave_up_to_;  // never set now: the incumbent keeps its vehicle (check_claim)
+  void check_claim();  // at each status period: a status of the id by another server, logged
   LogLimiter claim_log_{1, std::chrono::seconds(60)};
   void rebase_clock();
   std::string at(std::uint64_t step) const;  // "t = 0.4992 s"

@@ -353,17 +353,7 @@ TEST(Messages, TheTopicTableNamesEveryTopicOnce) {
   EXPECT_EQ(&dds::TopicOf<suspftc_msg_VehicleState>::spec, &dds::kStateTopic);
 }
 
-TEST(ServerIdentity, TheEarlierClaimWinsAndTiesAreBrokenSoThatExactlyOneWins) {
-  const ServerIdentity a{"h1", 10, 1'000};
-  const ServerIdentity later{"h0", 5, 1'001};
-  EXPECT_TRUE(claimed_before(a, later));
-  EXPECT_FALSE(claimed_before(later, a));
-  // The same instant on two hosts (or two processes): exactly one is first.
-  const ServerIdentity b{"h2", 10, 1'000};
-  const ServerIdentity c{"h1", 11, 1'000};
-  EXPECT_NE(claimed_before(a, b), claimed_before(b, a));
-  EXPECT_NE(claimed_before(a, c), claimed_before(c, a));
-  EXPECT_FALSE(claimed_before(a, a));
+TEST(ServerIdentity, IsDescribedByItsProcessHostAndClaimTime) {
   EXPECT_EQ(describe(ServerIdentity{"rig-2", 77, 1'797'600'000'000'000'000}),
             "suspd pid 77 on host 'rig-2', serving since 2026-12-18 13:20:00 UTC");
 }

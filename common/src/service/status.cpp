@@ -3,13 +3,8 @@
 #include <fmt/format.h>
 
 #include <ctime>
-#include <tuple>
 
 namespace suspftc {
-
-bool claimed_before(const ServerIdentity& a, const ServerIdentity& b) {
-  return std::tie(a.claimed_unix_ns, a.host, a.pid) < std::tie(b.claimed_unix_ns, b.host, b.pid);
-}
 
 std::string describe(const ServerIdentity& s) {
   const std::time_t secs = static_cast<std::time_t>(s.claimed_unix_ns / 1'000'000'000);

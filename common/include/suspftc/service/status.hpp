@@ -47,8 +47,6 @@ struct ServerIdentity {
   std::int64_t claimed_unix_ns = 0;  // wall clock (system_clock) when it claimed the vehicle
   bool operator==(const ServerIdentity&) const = default;
 };
-// Whether a claimed the vehicle before b (ties broken by host, then pid: never both).
-bool claimed_before(const ServerIdentity& a, const ServerIdentity& b);
 // "suspd pid 1234 on host 'h1', serving since 2026-12-18 13:20:01 UTC"
 std::string describe(const ServerIdentity& s);
 
