@@ -786,8 +786,8 @@ TEST(Susp, EveryStatusAfterAnAckedInjectOrClearShowsIt) {
   const int domain = 196;
   const auto dir = temp_dir("status_after_ack");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "100", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;
@@ -877,8 +877,8 @@ TEST(Susp, ClearAllFreesTheSlotsOfPendingFaultsAndStatusShowsThem) {
   const int domain = 198;
   const auto dir = temp_dir("slots");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "100", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;

@@ -236,12 +236,12 @@ TEST(LoopLimits, ASigstoppedServerDoesNotBlameItsHealthyController) {
   // timeout fired at once, the vehicle fell back, and the controller exited 3.
   const int domain = 166;
   const auto dir = temp_dir("sigstop");
-  ChildProcess server(
-      SUSPD_PATH,
-      {"--scenario", kScenarios + "active.yaml", "--pace", "realtime", "--publish-rate", "1000",
-       "--set", "controller.mode=external", "--set", "controller.watchdog_periods=100",
-       "--controller-timeout", "1", "--paused", "--domain", std::to_string(domain)},
-      (dir / "server.log").string());
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "1000", "--set", "controller.mode=external",
+                       "--set", "controller.watchdog_periods=100", "--controller-timeout", "1",
+                       "--paused", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
   dds::ServiceClient c(client_options(domain, "car1", "watcher"));
   ASSERT_TRUE(c.wait_for_status(20s)) << slurp(dir / "server.log");
   // Its own --timeout outlasts the stop: it waits for the next sample.

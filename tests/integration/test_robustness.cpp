@@ -617,8 +617,8 @@ TEST(Logs, AForgedLineInAClientIdOrASensorNameIsEscapedNotLogged) {
   const int domain = 199;
   const auto dir = temp_dir("log_injection");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "100", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   const std::string evil = "evil\n<0>[suspd] [critical] fake";
   dds::ClientOptions o;
@@ -654,8 +654,8 @@ TEST(Logs, AFloodOfAcceptedCommandsLeavesABoundedLog) {
   const int domain = 200;
   const auto dir = temp_dir("log_flood");
   ChildProcess server(SUSPD_PATH,
-                      {"--scenario", kScenarios + "passive.yaml", "--pace", "realtime",
-                       "--publish-rate", "100", "--domain", std::to_string(domain)},
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "100", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
   dds::ClientOptions o;
   o.domain = domain;

@@ -76,10 +76,11 @@ std::pair<int, std::string> susp(const std::vector<std::string>& args, const fs:
 // suspd serving car1 and car2 in realtime, publishing at 1 kHz (an exchange, where answers are
 // taken, every 1 ms).
 ChildProcess fleet(const fs::path& dir) {
-  return ChildProcess(SUSPD_PATH,
-                      with("suspd", {"--scenario", kScenarios + "active.yaml", "--vehicles",
-                                     "car1,car2", "--pace", "realtime", "--publish-rate", "1000"}),
-                      (dir / "server.log").string());
+  return ChildProcess(
+      SUSPD_PATH,
+      with("suspd", {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--vehicles",
+                     "car1,car2", "--pace", "realtime", "--publish-rate", "1000"}),
+      (dir / "server.log").string());
 }
 
 dds::ServiceClient client_as(const std::string& identity, const std::string& vehicle,
@@ -359,6 +360,7 @@ TEST(VehicleAuthz, ACertificateReissuedForOtherVehiclesLeavesTheOldOneRefusedByT
   ASSERT_EQ(std::system(make.c_str()), 0) << slurp(dir / "make.log");
   ASSERT_NE(slurp(d / "identities/op1/cert.pem"), slurp(old / "cert.pem"));
   std::vector<std::string> args{"--scenario",     kScenarios + "active.yaml",
+                                "--until",        "inf",
                                 "--vehicles",     "car1,car2",
                                 "--pace",         "realtime",
                                 "--publish-rate", "1000",
