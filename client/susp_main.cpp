@@ -172,22 +172,9 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember(names(kPaceNames)));
   pace->add_option("--rtf", rtf, "real-time factor (realtime; default 1), 1e-3 to 1000")
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            // Not CLI::PositiveNumber: 1e-12 passed it, and the server's paced sleep then
-            // lasted years; the server refuses the same range (limits.hpp).
-            double x = 0.0;
-            std::size_t used = 0;
-            try {
-              x = std::stod(v, &used);
-            } catch (const std::exception&) {
-              used = 0;
-            }
-            if (used == v.size() && limits::rtf_ok(x)) return std::string();
-            return fmt::format("{}: expected a real-time factor in [{}, {}]", v, limits::kMinRtf,
-                               limits::kMaxRtf);
-          },
-          "RTF in [1e-3, 1000]"));
+      // Not CLI::PositiveNumber: 1e-12 passed it, and the server's paced sleep then lasted
+      // years; the server refuses the same range (limits.hpp).
+      ->check(finite_in(limits::kMinRtf, limits::kMaxRtf, "a real-time factor"));
   auto* pause = app.add_subcommand("pause", "pause the simulation");
   auto* resume = app.add_subcommand("resume", "resume the simulation");
   std::uint64_t steps = 1;

@@ -50,24 +50,6 @@ constexpr int kExitVehicleTaken = 4;    // another live server serves this vehic
                                         // domain at the start (a running server keeps its own)
 constexpr int kExitSolverFailure = 5;   // the integrator failed in a batch run (--until)
 
-// A number in [lo, hi]; unlike CLI::Range, NaN is refused (every comparison with it is false,
-// so `--rtf nan` passed the range and ran unpaced).
-CLI::Validator finite_in(double lo, double hi, const std::string& what) {
-  return CLI::Validator(
-      [=](std::string& in) -> std::string {
-        double v = 0.0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(in, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == in.size() && std::isfinite(v) && v >= lo && v <= hi) return "";
-        return fmt::format("{}: expected {} in [{}, {}]", in, what, lo, hi);
-      },
-      fmt::format("{} in [{}, {}]", what, lo, hi));
-}
-
 // The message itself, escaped (log_line): whatever a message quotes from outside that a
 // call site missed, one log line stays one line, and no forged "<0>" starts a journal entry.
 // The call sites escape and cap what they quote themselves; this is the last line of defence.
@@ -684,7 +666,8 @@ int main(int argc, char** argv) {
   app.add_option("--pace", opt.pace, "pacing: realtime (default), fast, lockstep")
       ->check(CLI::IsMember({"realtime", "fast", "lockstep"}));
   app.add_option("--rtf", opt.rtf, "real-time factor for realtime pacing (1e-3 to 1000)")
-      ->check(finite_in(suspftc::limits::kMinRtf, suspftc::limits::kMaxRtf, "a real-time factor"));
+      ->check(suspftc::finite_in(suspftc::limits::kMinRtf, suspftc::limits::kMaxRtf,
+                                 "a real-time factor"));
   app.add_option("--domain", opt.domain, "DDS domain id")->check(CLI::Range(0, 232));
   auto* one_vehicle =
       app.add_option("--vehicle", opt.vehicle, "vehicle id (the key of every topic)");
@@ -727,7 +710,7 @@ int main(int argc, char** argv) {
                  "the outer bound: wall-clock seconds without the external controller's command "
                  "before falling back to the internal smc (the watchdog, "
                  "controller.watchdog_periods, and a lost controller writer trip sooner)")
-      ->check(finite_in(1e-3, 3600.0, "a timeout [s]"));
+      ->check(suspftc::finite_in(1e-3, 3600.0, "a timeout [s]"));
   app.add_option("--realtime-priority", opt.realtime_priority,
                  "run the paced loop under SCHED_FIFO at this priority (1-99; needs root or "
                  "CAP_SYS_NICE; default 0: the normal scheduler)")
@@ -735,7 +718,7 @@ int main(int argc, char** argv) {
   app.add_option("--claim-wait", opt.claim_wait_s,
                  "seconds to listen for another server of this vehicle id on the domain before "
                  "serving it (default 0.25; discovery on loopback takes ~0.03 s)")
-      ->check(finite_in(0.0, 60.0, "a time [s]"));
+      ->check(suspftc::finite_in(0.0, 60.0, "a time [s]"));
   app.add_flag("--paused", opt.paused,
                "start paused at t = 0; a resume, step or run_until command starts it");
   app.add_flag("--quiet", opt.quiet, "log warnings and errors only");

@@ -1,11 +1,34 @@
 #pragma once
 // What suspd and susp share of their command lines (CLI11): --help prints the help and exits
 // 0; a usage error prints CLI11's message and exits with the program's usage code.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <optional>
 #include <string>
 
 namespace suspftc {
+
+// A number in [lo, hi]; unlike CLI::Range, NaN is refused (every comparison with it is false,
+// so `--rtf nan` passed the range and ran unpaced), and so is text after the number. The
+// message names the value, what it is and the range: "1e-12: expected a real-time factor in
+// [0.001, 1000]".
+inline CLI::Validator finite_in(double lo, double hi, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& in) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(in, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == in.size() && std::isfinite(v) && v >= lo && v <= hi) return "";
+        return fmt::format("{}: expected {} in [{}, {}]", in, what, lo, hi);
+      },
+      fmt::format("{} in [{}, {}]", what, lo, hi));
+}
 
 // DDS Security, the same on suspd and every susp subcommand (docs/security.md): the PKI
 // folder of scripts/make-pki.sh and the identity in it. Empty dir: security off.
