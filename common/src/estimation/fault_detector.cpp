@@ -99,8 +99,9 @@ std::string describe_isolated(const FaultMask& isolated) {
   return out.empty() ? "none" : out;
 }
 
-FaultDetector::FaultDetector(const Plant& plant, const FdiConfig& config)
-    : plant_(plant), config_(config) {
+FaultDetector::FaultDetector(const Plant& model, const FdiConfig& config,
+                             const ModelUncertainty& uncertainty, const SensorNoise& noise)
+    : plant_(model), config_(config), uncertainty_(uncertainty), noise_(noise) {
   validate(config_);
 }
 

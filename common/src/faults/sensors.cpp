@@ -167,4 +167,26 @@ SaturationMask RangeClip::operator()(const State& last, State& y) const {
   return clip_to_ranges(ranges_, last, y);
 }
 
+SensorNoise realistic_sensor_noise() {
+  SensorNoise n{};
+  auto set = [&n](SensorId s, double a, double b) {
+    n[static_cast<int>(s)].sigma = {a, b};
+  };
+  set(SensorId::kHeave, 2e-4, 2e-3);
+  set(SensorId::kPitch, 1e-4, 1e-3);
+  set(SensorId::kRoll, 1e-4, 1e-3);
+  for (int i = 0; i < 4; ++i) {
+    set(static_cast<SensorId>(static_cast<int>(SensorId::kWheelFr) + i), 2e-4, 1e-3);
+    set(static_cast<SensorId>(static_cast<int>(SensorId::kSpoolFr) + i), 2e-6, 0.0);
+    set(static_cast<SensorId>(static_cast<int>(SensorId::kForceFr) + i), 2e4, 0.0);
+  }
+  return n;
+}
+
+bool any_noise(const SensorNoise& noise) {
+  for (const SensorNoiseSpec& s : noise)
+    if (s.sigma[0] != 0.0 || s.sigma[1] != 0.0) return true;
+  return false;
+}
+
 }  // namespace suspftc

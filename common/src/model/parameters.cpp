@@ -62,4 +62,46 @@ void validate(const PlantParams& p) {
   require_positive("hydraulics.bypass_time_constant_s", h.bypass_time_constant_s);
 }
 
+PlantParams scaled(const PlantParams& params, ParamGroup group, double fraction) {
+  PlantParams p = params;
+  if (fraction == 0.0) return p;
+  const double f = 1.0 + fraction;
+  VehicleParams& v = p.vehicle;
+  HydraulicParams& h = p.hydraulic;
+  auto corners = [f](CornerArray& a) {
+    for (double& x : a) x *= f;
+  };
+  switch (group) {
+    case ParamGroup::kMasses:
+      v.sprung_mass_kg *= f;
+      v.pitch_inertia_kg_m2 *= f;
+      v.roll_inertia_kg_m2 *= f;
+      corners(v.unsprung_mass_kg);
+      break;
+    case ParamGroup::kSprings:
+      corners(v.suspension_stiffness_n_m);
+      break;
+    case ParamGroup::kDampers:
+      corners(v.suspension_damping_n_s_m);
+      break;
+    case ParamGroup::kTyres:
+      corners(v.tyre_stiffness_n_m);
+      break;
+    case ParamGroup::kHydraulics:
+      h.alpha_n_m5 *= f;
+      h.leakage_beta_per_s *= f;
+      h.flow_gamma *= f;
+      h.spool_time_constant_s *= f;
+      break;
+  }
+  return p;
+}
+
+PlantParams scaled(const PlantParams& params, const GroupFractions& fractions) {
+  PlantParams p = params;
+  for (int g = 0; g < kNumParamGroups; ++g)
+    p = scaled(p, static_cast<ParamGroup>(g), fractions.fraction[g]);
+  return p;
+}
+
 }  // namespace suspftc

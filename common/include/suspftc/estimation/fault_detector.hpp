@@ -142,7 +142,12 @@ struct FdiEstimates {
 
 class FaultDetector {
  public:
-  FaultDetector(const Plant& plant, const FdiConfig& config);  // keeps a reference to plant
+  // `model`: the plant model the detector is built from (Scenario::model, the car's own unless
+  // set apart; keeps a reference). `uncertainty`: how far the designer allows that model to be
+  // off, per parameter group; `noise`: the sensors' nominal noise. Both are what the
+  // thresholds are told of the car.
+  FaultDetector(const Plant& model, const FdiConfig& config,
+                const ModelUncertainty& uncertainty = {}, const SensorNoise& noise = {});
 
   // Every model starts at y (the start is taken as healthy).
   void reset(const State& y);
@@ -162,6 +167,8 @@ class FaultDetector {
 
   const Plant& plant_;
   FdiConfig config_;
+  ModelUncertainty uncertainty_;
+  SensorNoise noise_;
   FdiStatus status_;
   FdiEstimates est_;
   BodyAcceleration last_accel_{};  // the body model's at the end of the last step

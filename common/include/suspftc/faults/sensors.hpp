@@ -76,6 +76,24 @@ std::string_view range_key(SensorId sensor, int j);
 // expected a finite value > 0").
 void validate(const SensorRanges& ranges);
 
+// A sensor's nominal noise as its data sheet states it, not a fault: always there, white,
+// zero-mean, standard deviation sigma[j] for each state it provides (j as in states_of), in
+// that state's unit, independent per sample and state. The detector is told it: its
+// thresholds sit above what it can make of it (estimation/fault_detector.hpp).
+struct SensorNoiseSpec {
+  std::array<double, 2> sigma{};
+  bool operator==(const SensorNoiseSpec&) const = default;
+};
+using SensorNoise = std::array<SensorNoiseSpec, kNumSensors>;
+// The paper's sensors: noise-free (the default, which every shipped result uses).
+inline SensorNoise no_sensor_noise() { return {}; }
+// A realistic set [suggested], as automotive data sheets give them: heave (ride-height and
+// integrated accelerometer) 0.2 mm, 2 mm/s; pitch and roll (IMU) 1e-4 rad, 1e-3 rad/s;
+// wheels 0.2 mm, 1 mm/s; LVDTs 2 um (0.02 % of the travel); load cells 20 kPa (0.1 % of
+// their +-2 Ps range).
+SensorNoise realistic_sensor_noise();
+bool any_noise(const SensorNoise& noise);
+
 // Bit s set: sensor s reads at a limit of its range (or gave no number, see below).
 using SaturationMask = std::uint16_t;
 std::string describe_saturation(SaturationMask mask);  // "spool_rr;force_fr" or "none"

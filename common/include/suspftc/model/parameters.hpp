@@ -3,7 +3,9 @@
 // names. Defaults are model-reference §3 set A (reproduces the four constants the paper
 // prints in its observer error dynamics) and the Lin & Kanellakopoulos hydraulic set (§4).
 #include <array>
+#include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace suspftc {
 
@@ -61,6 +63,40 @@ struct PlantParams {
   VehicleParams vehicle;
   HydraulicParams hydraulic;
 };
+
+// The parameter groups a model's error is stated in (robust fault detection, model error):
+//   masses:     sprung mass, pitch and roll inertias, the four unsprung masses;
+//   springs:    the four suspension stiffnesses;
+//   dampers:    the four suspension damping coefficients;
+//   tyres:      the four tyre stiffnesses;
+//   hydraulics: alpha (4 beta_e / V_t), the leakage beta, the flow gain gamma and the spool
+//               time constant tau (the geometry, S, the supply and the limits are known).
+enum class ParamGroup : std::uint8_t { kMasses = 0, kSprings, kDampers, kTyres, kHydraulics };
+inline constexpr int kNumParamGroups = 5;
+inline constexpr std::array<std::string_view, kNumParamGroups> kParamGroupNames = {
+    "masses", "springs", "dampers", "tyres", "hydraulics"};
+
+// One fraction per group: the model's parameters of that group are each within
+// +/- fraction of the car's (0.1: 10 %). What the designer allows for (Scenario's
+// model.uncertainty, read by the detector's thresholds) or what a study sets (model.error).
+struct GroupFractions {
+  std::array<double, kNumParamGroups> fraction{};
+  double operator[](ParamGroup g) const { return fraction[static_cast<int>(g)]; }
+  double& operator[](ParamGroup g) { return fraction[static_cast<int>(g)]; }
+  bool any() const {
+    for (double f : fraction)
+      if (f != 0.0) return true;
+    return false;
+  }
+  bool operator==(const GroupFractions&) const = default;
+};
+using ModelUncertainty = GroupFractions;  // each fraction >= 0: a bound
+
+// Every parameter of `group` times (1 + fraction): the model of a car whose group is off by
+// that fraction. A fraction of 0 returns the parameters unchanged, bit for bit.
+PlantParams scaled(const PlantParams& params, ParamGroup group, double fraction);
+// All five groups at once, each by its own fraction (signed).
+PlantParams scaled(const PlantParams& params, const GroupFractions& fractions);
 
 // Throws std::invalid_argument naming the first bad field, its value and what is expected:
 // masses, inertias, stiffnesses, areas, supply pressure and time constants must be > 0,
