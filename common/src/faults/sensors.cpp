@@ -169,9 +169,7 @@ SaturationMask RangeClip::operator()(const State& last, State& y) const {
 
 SensorNoise realistic_sensor_noise() {
   SensorNoise n{};
-  auto set = [&n](SensorId s, double a, double b) {
-    n[static_cast<int>(s)].sigma = {a, b};
-  };
+  auto set = [&n](SensorId s, double a, double b) { n[static_cast<int>(s)].sigma = {a, b}; };
   set(SensorId::kHeave, 2e-4, 2e-3);
   set(SensorId::kPitch, 1e-4, 1e-3);
   set(SensorId::kRoll, 1e-4, 1e-3);

@@ -86,7 +86,9 @@ struct SensorNoiseSpec {
 };
 using SensorNoise = std::array<SensorNoiseSpec, kNumSensors>;
 // The paper's sensors: noise-free (the default, which every shipped result uses).
-inline SensorNoise no_sensor_noise() { return {}; }
+inline SensorNoise no_sensor_noise() {
+  return {};
+}
 // A realistic set [suggested], as automotive data sheets give them: heave (ride-height and
 // integrated accelerometer) 0.2 mm, 2 mm/s; pitch and roll (IMU) 1e-4 rad, 1e-3 rad/s;
 // wheels 0.2 mm, 1 mm/s; LVDTs 2 um (0.02 % of the travel); load cells 20 kPa (0.1 % of
