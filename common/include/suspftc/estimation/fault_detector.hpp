@@ -117,6 +117,12 @@ struct FdiStatus {
   std::uint16_t alarms = 0;                      // bit r: residual r in alarm
   // Per sensor: 0, kIsolated or kCandidate (non-zero: held faulty, for the supervisor).
   FaultMask isolated{};
+  // Bit s = SensorId s reads at a limit of its range: "saturated, not valid", never a fault;
+  // the residuals that read it are not evaluated while it lasts.
+  std::uint16_t saturated = 0;
+  // The alarms form a pattern that no isolable fault (or pair of faults) explains: detected,
+  // not isolated; the supervisor acts safely on it.
+  bool ambiguous = false;
   bool operator==(const FdiStatus&) const = default;
 };
 // "none", or the alarming residuals joined by ';' ("heave;spool_rr").
