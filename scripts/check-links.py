@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Every relative link of the README, the changelog and the manual (docs/*.md) names a file
-that exists, and every #anchor into a Markdown file names one of its headings. Prints each
+that exists, every #anchor into a Markdown file names one of its headings, and every page of
+docs/ is in the site's navigation (mkdocs.yml). Prints each
 broken link as FILE: TARGET and exits 1 when there is one."""
 import glob
 import os
@@ -39,5 +40,12 @@ for rel in files:
         elif anchor and dest.endswith(".md") and anchor not in anchors(dest):
             print(f"{rel}: {target}: no heading #{anchor} in {os.path.relpath(dest, root)}")
             broken += 1
+# Every page of the manual is in the site's navigation (mkdocs.yml), so none is unreachable.
+nav = open(os.path.join(root, "mkdocs.yml"), encoding="utf-8").read()
+for rel in sorted(glob.glob("docs/**/*.md", root_dir=root, recursive=True)):
+    page = os.path.relpath(rel, "docs")
+    if not re.search(r":\s*" + re.escape(page) + r"\s*$", nav, flags=re.M):
+        print(f"{rel}: not in mkdocs.yml's nav")
+        broken += 1
 print(f"links: {len(files)} files checked, {broken} broken")
 sys.exit(1 if broken else 0)

@@ -31,6 +31,7 @@ PACKAGES=(
   libcivetweb-dev                    # susp web: the HTTP server and Server-Sent Events (client only)
   chromium                           # the web dashboard's browser test and its screenshot (headless)
   fonts-dejavu-core                  # a font for headless chromium to render the page's text with
+  mkdocs                             # the manual in docs/ as a site, built strictly by the docs_site test
 )
 
 missing=()

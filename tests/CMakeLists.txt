@@ -10,3 +10,9 @@ set_tests_properties(clang_format PROPERTIES LABELS unit)
 # Every relative link of the README and the manual names a file (and a heading) that exists.
 add_test(NAME doc_links COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-links.py)
 set_tests_properties(doc_links PROPERTIES LABELS unit)
+# The manual builds as a site in strict mode: a broken link, a page in mkdocs.yml's nav that
+# does not exist or a link out of docs/ fails it (Debian's mkdocs, scripts/setup.sh).
+add_test(NAME docs_site
+         COMMAND mkdocs build --strict --quiet --config-file ${PROJECT_SOURCE_DIR}/mkdocs.yml
+                 --site-dir ${CMAKE_BINARY_DIR}/site)
+set_tests_properties(docs_site PROPERTIES LABELS unit TIMEOUT 120)

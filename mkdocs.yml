@@ -1,0 +1,43 @@
+# The manual in docs/ as a site: `mkdocs build --strict` (the docs_site test) or
+# `mkdocs serve` to read it at http://127.0.0.1:8000. Debian's mkdocs (scripts/setup.sh).
+site_name: suspftc manual
+site_description: Sensor fault-tolerant control of a full car's active suspension, as a simulation service
+docs_dir: docs
+site_dir: out/site
+use_directory_urls: false
+strict: true
+theme:
+  name: mkdocs
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Concepts: concepts.md
+  - Scenarios: scenarios.md
+  - Programs:
+      - suspd: suspd.md
+      - susp: susp.md
+      - Web page: web.md
+      - DDS topics: dds-topics.md
+  - Results:
+      - Results: results.md
+      - Paper claims: claims.md
+      - Model reference: model-reference.md
+  - Data:
+      - Recording: recording.md
+      - Recordings: recordings.md
+      - Formats: formats.md
+  - Campaigns: campaigns.md
+  - Security: security.md
+  - Robustness: robustness.md
+  - Limits: limits.md
+  - Performance: performance.md
+  - Testing: testing.md
+  - Architecture: architecture.md
+  - Reports:
+      - Paper report: paper/report.md
+      - Detector benchmark: fdi/benchmark.md
+      - Actuator faults: actuator/table.md
+      - Sensor-fault matrix: campaigns/sensor-faults/summary.md
+      - Monte Carlo: campaigns/monte-carlo/summary.md
+      - Parameter robustness: campaigns/parameter-robustness/summary.md
+      - Detector false alarms: campaigns/fdi-false-alarms/summary.md
