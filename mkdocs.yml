@@ -16,6 +16,8 @@ nav:
   - Programs:
       - suspd: suspd.md
       - susp: susp.md
+      - suspd reference: reference/suspd.md
+      - susp reference: reference/susp.md
       - Web page: web.md
       - DDS topics: dds-topics.md
   - Results:

@@ -95,7 +95,7 @@ CLI::Validator seed_validator(const std::string& option) {
 int main(int argc, char** argv) {
   using namespace suspftc;
   using namespace suspftc::cli;
-  CLI::App app{"susp: drive a suspftc simulation server over DDS"};
+  CLI::App app{"susp: drive a suspftc simulation server over DDS", "susp"};
   app.fallthrough();  // common options are accepted before or after the subcommand
   app.require_subcommand(1);
   CommonOptions o;

@@ -650,7 +650,7 @@ int main(int argc, char** argv) {
   // commands: +29 MB; two arenas: +22 MB). One arena bounds it (+7 MB after 300k), and the
   // step loop, which allocates nothing, does not contend for it.
   mallopt(M_ARENA_MAX, 1);
-  CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)"};
+  CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)", "suspd"};
   // Long-running settings in a file (a service's): one `name = value` per line, the long
   // options' names without "--" (TOML), e.g. `domain = 7`, `set = ["fdi.hold_samples=8"]`.
   // The command line overrides the file; an unknown name is an error.

@@ -16,3 +16,7 @@ add_test(NAME docs_site
          COMMAND mkdocs build --strict --quiet --config-file ${PROJECT_SOURCE_DIR}/mkdocs.yml
                  --site-dir ${CMAKE_BINARY_DIR}/site)
 set_tests_properties(docs_site PROPERTIES LABELS unit TIMEOUT 120)
+# The manual's command-line references are the programs' own --help (scripts/cli_reference.py).
+add_test(NAME cli_reference
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/cli_reference.py ${CMAKE_BINARY_DIR} --check)
+set_tests_properties(cli_reference PROPERTIES LABELS unit TIMEOUT 120)
