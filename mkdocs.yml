@@ -16,8 +16,10 @@ nav:
   - Programs:
       - suspd: suspd.md
       - susp: susp.md
+      - suspsim: suspsim.md
       - suspd reference: reference/suspd.md
       - susp reference: reference/susp.md
+      - suspsim reference: reference/suspsim.md
       - Web page: web.md
       - DDS topics: dds-topics.md
   - Results:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the shipped fault campaigns (scenarios/campaigns/*.yaml) with suspd --campaign, each into
+# Runs the shipped fault campaigns (scenarios/campaigns/*.yaml) with suspsim campaign, each into
 # out/campaigns/NAME, and copies each summary.md and criticality.png to docs/campaigns/NAME/
 # (runs.csv stays in out/: it is large and made again in a minute). Needs a build (build/ or
 # $BUILD_DIR). Options: --jobs N (default: one per core), --only NAME.
@@ -20,7 +20,7 @@ for spec in scenarios/campaigns/*.yaml; do
   name=$(basename "$spec" .yaml)
   [[ -z "$only" || "$only" == "$name" ]] || continue
   echo "campaigns.sh: $name"
-  "$build_dir/server/suspd" --campaign "$spec" --out "out/campaigns/$name" "${jobs[@]}"
+  "$build_dir/server/suspsim" campaign "$spec" --out "out/campaigns/$name" "${jobs[@]}"
   mkdir -p "docs/campaigns/$name"
   cp "out/campaigns/$name/summary.md" "docs/campaigns/$name/"
   [[ -f "out/campaigns/$name/criticality.png" ]] && cp "out/campaigns/$name/criticality.png" "docs/campaigns/$name/"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The fault detector's benchmark (docs/concepts.md, "Fault detection"): runs the five fdi-* campaigns of
-# scenarios/campaigns/ with suspd --campaign into out/campaigns/NAME, then
+# scenarios/campaigns/ with suspsim campaign into out/campaigns/NAME, then
 # scripts/fdi_report.py writes docs/fdi/benchmark.md, roc.png and benchmark.json (or --out DIR).
 # About 3 minutes of wall time on 2 cores. Needs a build (build/ or $BUILD_DIR).
 #   scripts/fdi_benchmark.sh [--jobs N] [--out DIR] [--report-only]
@@ -22,7 +22,7 @@ cd "$root"
 if ((!report_only)); then
   for name in fdi-benchmark fdi-roc fdi-roc-false-alarms fdi-false-alarms fdi-closed-loop; do
     echo "fdi_benchmark.sh: $name"
-    "$build_dir/server/suspd" --campaign "scenarios/campaigns/$name.yaml" \
+    "$build_dir/server/suspsim" campaign "scenarios/campaigns/$name.yaml" \
       --out "out/campaigns/$name" --no-plot "${jobs[@]}"
   done
 fi

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The fault detector's robustness benchmark (docs/fdi/robustness.md): runs every campaign of
-# scenarios/campaigns/robustness/ with suspd --campaign into out/robustness/NAME, then
+# scenarios/campaigns/robustness/ with suspsim campaign into out/robustness/NAME, then
 # scripts/fdi_robust_report.py writes docs/fdi/robustness.md, robustness-roc.png and
 # robustness.json (or --out DIR). About 10 minutes of wall time on 2 cores. Needs a build
 # (build/ or $BUILD_DIR).
@@ -27,7 +27,7 @@ if ((!report_only)); then
     name=$(basename "$spec" .yaml)
     [[ -n $only && $name != "$only" ]] && continue
     echo "fdi_robustness.sh: $name"
-    "$build_dir/server/suspd" --campaign "$spec" --out "out/robustness/$name" --no-plot "${jobs[@]}"
+    "$build_dir/server/suspsim" campaign "$spec" --out "out/robustness/$name" --no-plot "${jobs[@]}"
   done
 fi
 /usr/bin/python3 "$root/scripts/fdi_robust_report.py" --campaigns out/robustness --out "$out"

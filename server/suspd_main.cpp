@@ -2,7 +2,8 @@
 // Cyclone DDS: the state stream, status, events and acknowledgements out; fault, mode and
 // world-control commands in. Batch use is the same binary with --until:
 //   suspd --scenario FILE --pace fast --until SECONDS --record OUT.csv [--set key=value]...
-// Fault campaigns run in-process, without DDS (common/include/suspftc/campaign/):
+// Fault campaigns and offline runs belong to suspsim (server/suspsim_main.cpp); suspd keeps
+// --campaign and --merge for one release, with a notice:
 //   suspd --campaign SPEC --out DIR [--jobs N] [--shard I/N] [--resume] [--no-plot]
 //   suspd --merge DIR... --out DIR [--no-plot]
 #include <fcntl.h>
@@ -29,6 +30,7 @@
 #include <sstream>
 #include <thread>
 
+#include "offline.hpp"
 #include "suspftc/campaign/campaign.hpp"
 #include "suspftc/cli/command_line.hpp"
 #include "suspftc/config/scenario_loader.hpp"
@@ -186,98 +188,16 @@ struct Options {
   bool no_plot = false;
 };
 
-// criticality.png: scripts/campaign_plot.py under Debian's Python (matplotlib), when present.
-void plot_campaign(const std::string& dir) {
-  const std::string python = "/usr/bin/python3";
-  const std::string script = std::string(SUSPFTC_SOURCE_DIR) + "/scripts/campaign_plot.py";
-  const std::string how = fmt::format(
-      "to make it: apt-get install python3-matplotlib, then {} scripts/campaign_plot.py {}", python,
-      dir);
-  if (!std::filesystem::exists(python) || !std::filesystem::exists(script)) {
-    spdlog::warn("criticality.png not made: {} or {} is missing; {}", python, script, how);
-    return;
-  }
-  std::vector<std::string> args = {python, script, dir};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  int status = 0;
-  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0 ||
-      waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    spdlog::warn("criticality.png not made: {} failed; {}", script, how);
-    return;
-  }
-  spdlog::info("wrote {}/criticality.png", dir);
-}
-
 int run_campaign(const Options& opt) {
-  using namespace suspftc;
-  campaign::Options co;
-  co.out_dir = opt.out;
-  co.jobs = opt.jobs;
-  co.resume = opt.resume;
-  co.stop = &g_stop;
-  if (!opt.shard.empty()) {
-    char slash = 0;
-    std::istringstream in(opt.shard);
-    if (!(in >> co.shard_index >> slash >> co.shard_count) || slash != '/' || !in.eof() ||
-        co.shard_count < 1 || co.shard_index < 0 || co.shard_index >= co.shard_count) {
-      spdlog::error("--shard {}: expected I/N with 0 <= I < N, e.g. --shard 0/4", opt.shard);
-      return kExitBadInput;
-    }
-  }
-  const campaign::Plan plan = campaign::load_campaign(opt.campaign);
-  std::size_t owned = 0;
-  for (const auto& r : plan.runs)
-    owned += r.index % static_cast<std::size_t>(co.shard_count) ==
-                     static_cast<std::size_t>(co.shard_index)
-                 ? 1
-                 : 0;
-  spdlog::info("campaign '{}': {} runs ({} fault runs, {} baselines){}, {} jobs, into {}",
-               plan.name, plan.runs.size(), plan.fault_runs(), plan.runs.size() - plan.fault_runs(),
-               co.shard_count > 1 ? fmt::format("; shard {} of them", owned) : "",
-               co.jobs > 0 ? co.jobs : static_cast<int>(std::thread::hardware_concurrency()),
-               opt.out);
-  co.on_progress = [](const campaign::Progress& p) {
-    const double rate = p.wall_s > 0 ? p.sim_s / p.wall_s : 0.0;
-    const double eta =
-        p.done > 0 ? p.wall_s * static_cast<double>(p.total - p.done) / static_cast<double>(p.done)
-                   : 0.0;
-    spdlog::info("campaign: {}/{} runs ({} failed), {:.0f} simulated s per wall s, ETA {:.1f} s",
-                 p.done, p.total, p.failed, rate, eta);
-  };
-  const campaign::Report rep = campaign::run_campaign(plan, co);
-  spdlog::info(
-      "campaign: {} rows in {}/runs.csv ({} resumed, {} runs computed, {} failed) in {:.2f} s "
-      "wall: {:.0f} simulated s per wall s",
-      rep.rows, opt.out, rep.resumed, rep.computed, rep.failed, rep.wall_s,
-      rep.wall_s > 0 ? rep.sim_s / rep.wall_s : 0.0);
-  if (!rep.complete) {
-    spdlog::warn(
-        "campaign stopped before its end: the finished rows are kept; finish it with "
-        "the same command and --resume");
-    return 130;
-  }
-  if (rep.summary) {
-    spdlog::info("wrote {}/summary.md and {}/criticality.csv", opt.out, opt.out);
-    if (!opt.no_plot) plot_campaign(opt.out);
-  } else {
-    spdlog::info("shard {} done: combine the shards with suspd --merge DIR... --out DIR",
-                 opt.shard);
-  }
-  return 0;
-}
-
-int run_merge(const Options& opt) {
-  using namespace suspftc;
-  const campaign::Report rep = campaign::merge_campaigns(opt.merge, opt.out);
-  spdlog::info(
-      "merged {} shards: {} rows ({} failed) into {}/runs.csv, summary.md, "
-      "criticality.csv",
-      opt.merge.size(), rep.rows, rep.failed, opt.out);
-  if (!opt.no_plot) plot_campaign(opt.out);
-  return 0;
+  suspftc::offline::CampaignArgs args;
+  args.spec = opt.campaign;
+  args.out = opt.out;
+  args.jobs = opt.jobs;
+  args.shard = opt.shard;
+  args.resume = opt.resume;
+  args.no_plot = opt.no_plot;
+  args.program = "suspd";
+  return suspftc::offline::run_campaign(args, &g_stop);
 }
 
 // With no scenario file: the paper's active car (K1 = 7) on the paper's endless sine road.
@@ -600,37 +520,7 @@ int run(const Options& opt) {
         sum.external_answers, sum.longest_silence_periods, 1e3 * sum.longest_silence_wall_s,
         scenario.watchdog_periods);
   }
-  const Simulation& sim = node.world().sim();
-  const RunStats& st = sim.run_stats();
-  const IntegratorStats is = sim.integrator_stats();
-  const double ps = scenario.plant.hydraulic.supply_pressure_pa;
-  const bool saturated = st.pressure_clip_samples > 0 || st.spool_clip_samples > 0 ||
-                         st.pressure_over_supply_samples > 0;
-  spdlog::info("solver: {} steps, {} rhs evals, {} jacobians, {} error-test failures", is.steps,
-               is.rhs_evals, is.jacobian_evals, is.error_test_failures);
-  spdlog::info(
-      "peaks: |P| {:.3g} Pa ({:.0f}% of Ps), |z_v| {:.3g} m, |u| {:.3g} m; saturated: {} "
-      "(P_d clipped in {} samples, z_v,d clipped in {}, |P| > Ps in {})",
-      st.max_abs_pressure_pa, 100.0 * st.max_abs_pressure_pa / ps, st.max_abs_spool_m,
-      st.max_abs_servo_input_m, saturated ? "yes" : "no", st.pressure_clip_samples,
-      st.spool_clip_samples, st.pressure_over_supply_samples);
-  spdlog::info(
-      "limits: a reading at its sensor's range in {} samples, servo input clipped to +-{} m in "
-      "{}, external commands clipped in {}, non-finite controller outputs refused in {}",
-      st.saturated_reading_samples, scenario.plant.hydraulic.servo_input_limit_m,
-      st.servo_input_clip_samples, st.external_clip_samples, st.held_input_samples);
-  std::string residuals;
-  for (int r = 0; r < kNumResiduals; ++r) {
-    residuals +=
-        fmt::format("{}{} {:.3g}", r ? ", " : "", kResidualNames[r], st.max_armed_residual[r]);
-  }
-  spdlog::info("fault detector: largest residual / threshold once armed: {}; alarms in {} samples",
-               residuals, st.fdi_alarm_samples);
-  const Vector3 rms = st.accel_rms();
-  spdlog::info(
-      "body accelerations: RMS zdd {:.3f} m/s^2, thetadd {:.3f} rad/s^2, phidd {:.3f} rad/s^2; "
-      "peaks {:.3f}, {:.3f}, {:.3f}",
-      rms[0], rms[1], rms[2], st.accel_peak[0], st.accel_peak[1], st.accel_peak[2]);
+  suspftc::offline::log_run_summary(node.world().sim());
   if (!opt.record.empty() && !sum.recording_failed) spdlog::info("recorded to {}", opt.record);
   if (sum.recording_failed)
     spdlog::error("recording {} stopped early (the error above); what it holds stays readable",
@@ -650,7 +540,8 @@ int main(int argc, char** argv) {
   // commands: +29 MB; two arenas: +22 MB). One arena bounds it (+7 MB after 300k), and the
   // step loop, which allocates nothing, does not contend for it.
   mallopt(M_ARENA_MAX, 1);
-  CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)", "suspd"};
+  CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)",
+               "suspd"};
   // Long-running settings in a file (a service's): one `name = value` per line, the long
   // options' names without "--" (TOML), e.g. `domain = 7`, `set = ["fdi.hold_samples=8"]`.
   // The command line overrides the file; an unknown name is an error.
@@ -809,8 +700,15 @@ int main(int argc, char** argv) {
   // where its default action would end the daemon without its clean stop.
   std::signal(SIGHUP, SIG_IGN);
   try {
+    if (!opt.campaign.empty() || !opt.merge.empty()) {
+      spdlog::warn(
+          "suspd {}: moved to `suspsim {}` (the same options); suspd keeps it for this "
+          "release",
+          opt.campaign.empty() ? "--merge" : "--campaign",
+          opt.campaign.empty() ? "merge" : "campaign");
+    }
     if (!opt.campaign.empty()) return run_campaign(opt);
-    if (!opt.merge.empty()) return run_merge(opt);
+    if (!opt.merge.empty()) return suspftc::offline::run_merge(opt.merge, opt.out, opt.no_plot);
     return run(opt);
   } catch (const suspftc::ScenarioError& e) {
     spdlog::error("{}", e.what());

@@ -2,7 +2,7 @@
 # classes A-D at 15 and 25 m/s (4 x 2 x 450 s), the active car with the detector in the loop
 # (ftc.source: detector). Each road and speed also runs the paper's heave breakdown at 0.5 s,
 # so that the summary gives its detection and isolation delay on rough roads too.
-#   suspd --campaign scenarios/campaigns/fdi-false-alarms.yaml --out out/fdi-false-alarms
+#   suspsim campaign scenarios/campaigns/fdi-false-alarms.yaml --out out/fdi-false-alarms
 name: fdi-false-alarms
 description: >-
   One hour of fault-free driving on ISO 8608 roads of classes A-D at 15 and 25 m/s (450 s each)

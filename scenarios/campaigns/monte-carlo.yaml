@@ -2,7 +2,7 @@
 # a seed, each run with fault tolerance off and on (400 fault runs), on the paper's road.
 # Ranges are about the magnitudes of sensor-faults.yaml (x0.1 to x2, both signs for offsets
 # and drifts); sampled numbers keep four significant digits, so a row shows exactly what ran.
-#   suspd --campaign scenarios/campaigns/monte-carlo.yaml --out out/monte-carlo
+#   suspsim campaign scenarios/campaigns/monte-carlo.yaml --out out/monte-carlo
 name: monte-carlo
 description: >-
   200 random sensor faults (sensor, kind, magnitude, onset in [0.3, 2] s, permanent or 0.5 s or

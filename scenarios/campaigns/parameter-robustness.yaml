@@ -4,7 +4,7 @@
 # 13 parameter points x (2 baselines + 2 faults x 2) = 78 runs.
 # The controller and the observer are built from the same parameters as the plant: this is
 # the sensitivity of the closed loop to the car, not its robustness to a wrong model.
-#   suspd --campaign scenarios/campaigns/parameter-robustness.yaml --out out/parameter-robustness
+#   suspsim campaign scenarios/campaigns/parameter-robustness.yaml --out out/parameter-robustness
 name: parameter-robustness
 description: >-
   Mass, pitch and roll inertia, suspension stiffness and damping and tyre stiffness at -20 % and

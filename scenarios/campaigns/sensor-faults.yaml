@@ -1,7 +1,7 @@
 # Every sensor x every fault kind at one stated magnitude, fault tolerance off and on, on the
 # paper's road (the active car of scenarios/paper/active.yaml, K1 = 7), onset 0.5 s, 4 s:
 # 15 x 7 x 2 = 210 fault runs, plus the fault-free active run and the passive run.
-#   suspd --campaign scenarios/campaigns/sensor-faults.yaml --out out/sensor-faults
+#   suspsim campaign scenarios/campaigns/sensor-faults.yaml --out out/sensor-faults
 name: sensor-faults
 description: >-
   The paper's 15 sensors, each with each of the seven fault kinds from 0.5 s to the end of a

@@ -2,7 +2,7 @@
 # the paper's road, 4 s) with fault tolerance on and a model 10 % off, one parameter group at
 # a time and each sign, the detector told of the 10 %: is any row worse than passive?
 # 15 x 7 x 11 model points = 1155 fault runs, plus each point's fault-free and passive runs.
-#   suspd --campaign scenarios/campaigns/robustness/closed-loop-10.yaml --out out/robustness/closed-loop-10
+#   suspsim campaign scenarios/campaigns/robustness/closed-loop-10.yaml --out out/robustness/closed-loop-10
 name: robust-closed-loop-10
 description: >-
   The paper's 15 sensors with each of the seven fault kinds from 0.5 s to the end of a 4 s run

@@ -2,7 +2,7 @@
 # at a time and each sign, realistic sensor noise, the detector told of the 10 %: every
 # sensor's breakdown at 0.3, 0.6 and 1.0 s on ISO 8608 roads A-D at 20 m/s, 2 s runs.
 # 15 sensors x 3 onsets x 11 model points x 4 roads = 1980 fault runs.
-#   suspd --campaign scenarios/campaigns/robustness/detection-10.yaml --out out/robustness/detection-10
+#   suspsim campaign scenarios/campaigns/robustness/detection-10.yaml --out out/robustness/detection-10
 name: robust-detection-10
 description: >-
   Every sensor's breakdown at 0.3, 0.6 or 1.0 s on ISO 8608 roads A-D at 20 m/s, the model

@@ -2,7 +2,7 @@
 # (the wheel velocity reaches its +-5 m/s range) and class F at 8 m/s, 60 s fault-free, the
 # exact model and no noise; each also runs the heave breakdown at 0.5 s. A reading held at its
 # range is "saturated, not valid", never a fault: the fault-free runs must raise no alarm.
-#   suspd --campaign scenarios/campaigns/robustness/extreme-roads.yaml --out out/robustness/extreme-roads
+#   suspsim campaign scenarios/campaigns/robustness/extreme-roads.yaml --out out/robustness/extreme-roads
 name: robust-extreme-roads
 description: >-
   Fault-free driving for 60 s and the heave breakdown at 0.5 s on ISO 8608 class E at 40 m/s

@@ -4,7 +4,7 @@
 # model, then each of the five groups at -10 % and +10 %) x 4 roads x 2 speeds = 88
 # fault-free runs of 45 s: 1.1 h of driving. Each point also runs the heave breakdown at 0.5 s
 # (its detection and isolation on rough roads with the wrong model).
-#   suspd --campaign scenarios/campaigns/robustness/false-alarms-10.yaml --out out/robustness/false-alarms-10
+#   suspsim campaign scenarios/campaigns/robustness/false-alarms-10.yaml --out out/robustness/false-alarms-10
 # scripts/fdi_robustness.sh runs every robustness campaign and writes docs/fdi/robustness.md.
 name: robust-false-alarms-10
 description: >-

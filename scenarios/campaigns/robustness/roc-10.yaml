@@ -3,7 +3,7 @@
 # tyres +, hydraulics -, and springs at each sign), realistic noise, the detector told of the
 # 10 %. Fault-free runs give the false alarms per hour; offsets of 1x and 3x each sensor's
 # fixed threshold from 1.0 s give the detection rate. ISO 8608 roads A-D at 20 m/s, 10 s.
-#   suspd --campaign scenarios/campaigns/robustness/roc-10.yaml --out out/robustness/roc-10
+#   suspsim campaign scenarios/campaigns/robustness/roc-10.yaml --out out/robustness/roc-10
 name: robust-roc-10
 description: >-
   Offsets of 1x and 3x each sensor's fixed threshold from 1.0 s, and fault-free driving, on

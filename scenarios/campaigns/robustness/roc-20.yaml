@@ -3,7 +3,7 @@
 # tyres +, hydraulics -, and springs at each sign), realistic noise, the detector told of the
 # 20 %. Fault-free runs give the false alarms per hour; offsets of 1x and 3x each sensor's
 # fixed threshold from 1.0 s give the detection rate. ISO 8608 roads A-D at 20 m/s, 10 s.
-#   suspd --campaign scenarios/campaigns/robustness/roc-20.yaml --out out/robustness/roc-20
+#   suspsim campaign scenarios/campaigns/robustness/roc-20.yaml --out out/robustness/roc-20
 name: robust-roc-20
 description: >-
   Offsets of 1x and 3x each sensor's fixed threshold from 1.0 s, and fault-free driving, on
