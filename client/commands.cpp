@@ -4,7 +4,10 @@
 // accept different things.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <optional>
 #include <stdexcept>
 
 #include "susp.hpp"
@@ -33,6 +36,49 @@ Decoded<std::optional<double>> parse_at(const std::string& at) {
   } catch (const std::exception&) {
   }
   return Malformed{fmt::format("--at {}: expected a sim time in seconds or 'now'", at)};
+}
+
+// Each option of a sensor fault applies to some kinds: one given to another kind is refused,
+// naming the kinds it applies to, and one a kind needs is said to be missing (a default of 0
+// once reached the server as "fault.sigma = 0", a value the user never typed). sigma, rate
+// and amplitude are 0 when not given (0 is no valid value for any of them).
+std::optional<std::string> kind_options_problem(FaultKind kind, const FaultArgs& a) {
+  struct Rule {
+    const char* option;
+    bool given;
+    std::initializer_list<FaultKind> applies, needs;
+    const char* what;
+  };
+  using K = FaultKind;
+  const Rule rules[] = {
+      {"--value",
+       a.value.has_value(),
+       {K::kStuck, K::kOffset, K::kGain, K::kDrift},
+       {K::kOffset, K::kGain, K::kDrift},
+       "the offset, the gain, the drift rate or the stuck value"},
+      {"--sigma", a.sigma != 0, {K::kNoise}, {K::kNoise}, "the noise's standard deviation"},
+      {"--amplitude", a.amplitude != 0, {K::kOutliers}, {K::kOutliers}, "the outliers' size"},
+      {"--rate", a.rate != 0, {K::kOutliers}, {K::kOutliers}, "outliers per second"},
+      {"--seed", a.seed.has_value(), {K::kNoise, K::kOutliers}, {}, "the random stream's seed"},
+  };
+  auto names = [](std::initializer_list<FaultKind> kinds) {
+    std::string out;
+    for (FaultKind k : kinds) out += (out.empty() ? "" : ", ") + std::string(to_string(k));
+    return out;
+  };
+  auto has = [](std::initializer_list<FaultKind> kinds, FaultKind k) {
+    return std::find(kinds.begin(), kinds.end(), k) != kinds.end();
+  };
+  for (const Rule& r : rules) {
+    if (r.given && !has(r.applies, kind)) {
+      return fmt::format("{}: does not apply to --kind {}; it is {} for --kind {}", r.option,
+                         to_string(kind), r.what, names(r.applies));
+    }
+    if (!r.given && has(r.needs, kind)) {
+      return fmt::format("{}: missing; --kind {} needs it ({})", r.option, to_string(kind), r.what);
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -69,6 +115,7 @@ Decoded<Command> inject_command(const FaultArgs& a) {
   const auto kind_id = fault_kind_from_string(a.kind);
   if (!kind_id) return Malformed{"--kind: " + not_a_fault_kind(a.kind)};
   if (!at) return Malformed{at.error()};
+  if (const auto problem = kind_options_problem(*kind_id, a)) return Malformed{*problem};
   InjectFault f;
   f.spec.sensor = *sensor_id;
   f.spec.kind = *kind_id;

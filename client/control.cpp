@@ -10,15 +10,12 @@
 #include <csignal>
 #include <iostream>
 
+#include "stop_signal.hpp"
 #include "susp.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 
 namespace suspftc::cli {
 namespace {
-std::atomic<bool> g_stop{false};
-extern "C" void on_control_signal(int) {
-  g_stop.store(true);
-}
 
 Scenario default_scenario() {
   // The paper's car and gains, as suspd runs them without a scenario file.
@@ -47,8 +44,7 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
           o.vehicle, qos);
       return kRejected;
     }
-    std::cerr << fmt::format("susp: no server answered for vehicle '{}' on domain {} within {} s\n",
-                             o.vehicle, o.domain, o.timeout_s);
+    std::cerr << no_server_message(o) << "\n";
     return kNoServer;
   }
   // Take over: ask for external mode unless the vehicle is in it already (a controller that
@@ -75,8 +71,7 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
       return kRejected;
     }
   }
-  std::signal(SIGINT, on_control_signal);
-  std::signal(SIGTERM, on_control_signal);
+  const std::atomic<bool>& g_stop = stop_on_signals();
   ExternalCommand answer;
   answer.level = level == "force" ? CommandLevel::kForce : CommandLevel::kValve;
   std::uint64_t answered = 0;

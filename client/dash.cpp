@@ -18,15 +18,11 @@
 #include <thread>
 #include <vector>
 
+#include "stop_signal.hpp"
 #include "susp.hpp"
 
 namespace suspftc::cli {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_dash_signal(int) {
-  g_stop.store(true);
-}
 
 // Puts the terminal in non-canonical, no-echo mode and the alternate screen; restores both.
 class RawTerminal {
@@ -272,8 +268,7 @@ Key read_key(const RawTerminal& term) {
 }  // namespace
 
 int run_dash(const CommonOptions& o, double refresh_hz, bool fleet_view) {
-  std::signal(SIGINT, on_dash_signal);
-  std::signal(SIGTERM, on_dash_signal);
+  const std::atomic<bool>& g_stop = stop_on_signals();
   RawTerminal term;
   // The fleet view reads every status on the domain; focusing a vehicle opens its own view
   // (a client of its own) and going back closes it.

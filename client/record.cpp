@@ -16,17 +16,13 @@
 #include <thread>
 #include <vector>
 
+#include "stop_signal.hpp"
 #include "susp.hpp"
 #include "suspftc/io/recorder.hpp"
 #include "suspftc/util/json.hpp"
 
 namespace suspftc::cli {
-namespace {
-std::atomic<bool> g_stop{false};
-extern "C" void on_record_signal(int) {
-  g_stop.store(true);
-}
-}  // namespace
+namespace {}  // namespace
 
 int run_record(const CommonOptions& o, const std::string& out, RecordFormat format,
                const RecordChoice& choice) {
@@ -35,8 +31,7 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   auto client = make_client(o, "record", true);
   const auto status = client.wait_for_status(o.timeout());
   if (!status) {
-    std::cerr << fmt::format("susp: no server answered for vehicle '{}' on domain {} within {} s\n",
-                             o.vehicle, o.domain, o.timeout_s);
+    std::cerr << no_server_message(o) << "\n";
     return kNoServer;
   }
   // --rate: a stride in steps, checked against the sample rate now and against the stream's
@@ -48,8 +43,7 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
   // never reaches them. A server that is up has both writers, so the waits are short.
   client.wait_for_state_writer(o.timeout());
   client.wait_for_event_writer(o.timeout());
-  std::signal(SIGINT, on_record_signal);
-  std::signal(SIGTERM, on_record_signal);
+  const std::atomic<bool>& g_stop = stop_on_signals();
   RecordingInfo info;
   info.source = "susp record";
   info.vehicle_id = o.vehicle;
@@ -256,8 +250,7 @@ int run_record_all(const CommonOptions& o, const std::string& dir,
   auto lister = make_client(o, "record-list", false);
   const auto fleet = lister.all_statuses(std::min(o.timeout(), std::chrono::milliseconds(1500)));
   if (fleet.empty()) {
-    std::cerr << fmt::format("susp: no server answered on domain {} within {} s\n", o.domain,
-                             o.timeout_s);
+    std::cerr << no_server_message(o, true) << "\n";
     return kNoServer;
   }
   const RecordFormat format = format_name ? record_format_for("", format_name) : RecordFormat::kCsv;

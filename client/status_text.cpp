@@ -53,9 +53,9 @@ std::string status_text(const ServerStatus& s, bool json) {
         s.detection_delay_s, to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults),
         describe_faults(s.pending_faults, s.pending_actuator_faults), s.overruns, s.late_samples,
         s.solver_steps, s.solver_failures, s.commands_accepted, s.commands_rejected,
-        s.controller_fallbacks, s.watchdog_trips, s.external_controller, s.state_readers,
-        s.server.host, s.server.pid, s.server.claimed_unix_ns, describe(s.fdi),
-        describe_alarms(s.fdi.alarms), residuals_json(s.fdi));
+        s.controller_fallbacks, s.watchdog_trips, json_escape(s.external_controller),
+        s.state_readers, json_escape(s.server.host), s.server.pid, s.server.claimed_unix_ns,
+        describe(s.fdi), describe_alarms(s.fdi.alarms), residuals_json(s.fdi));
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"

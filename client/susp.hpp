@@ -30,6 +30,7 @@ inline constexpr int kWriteFailed = 7;
 
 struct CommonOptions {
   int domain = 0;
+  bool domain_given = false;  // --domain was on the command line (else the default, 0)
   std::string vehicle = "car1";
   double timeout_s = 5.0;  // how long to wait for a server
   bool json = false;
@@ -38,6 +39,11 @@ struct CommonOptions {
     return std::chrono::milliseconds(static_cast<long>(timeout_s * 1000.0));
   }
 };
+
+// "susp: no server answered for vehicle 'car1' on domain 0 within 5 s", then where to look:
+// the domain and where it came from, the DDS configuration in use (CYCLONEDDS_URI or
+// Cyclone's default), `susp list`. `any_vehicle`: the wait was for any vehicle (--all).
+std::string no_server_message(const CommonOptions& o, bool any_vehicle = false);
 
 // A halted vehicle: the sample it stopped at (the status' and the event's step) and why (the
 // text of its event "halted: REASON"; empty when this client did not see that event: the
@@ -91,6 +97,17 @@ dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
 
 // One vehicle's status as text (several lines), or as one JSON object.
 std::string status_text(const ServerStatus& s, bool json);
+// susp list: the vehicles on the domain, their servers (host, pid), pace, mode, time, state
+// readers and scenario; a table, or a JSON array.
+std::string list_text(std::vector<ServerStatus> all, bool json);
+// susp echo: one state sample or event as a JSON object on one line.
+std::string state_json(const StateSample& s);
+std::string event_json(const EventReport& e, double sample_period_s);
+int run_list(const CommonOptions& o, dds::ServiceClient& c);
+// topic: state, status or events; rate_hz thins state samples (and paces status polls);
+// count ends it after that many lines (else Ctrl-C does).
+int run_echo(const CommonOptions& o, const std::string& topic, std::optional<double> rate_hz,
+             std::optional<std::uint64_t> count);
 // The fleet, one aligned line per vehicle sorted by id, the column names first.
 std::vector<std::string> fleet_lines(std::vector<ServerStatus> all);
 // susp status --all: fleet_lines, or a JSON array of status_text objects.

@@ -14,10 +14,13 @@
 #include <iostream>
 #include <optional>
 #include <span>
+#include <streambuf>
+#include <string_view>
 #include <vector>
 
 #include "susp.hpp"
 #include "suspftc/cli/command_line.hpp"
+#include "suspftc/util/json.hpp"
 #include "suspftc/util/limits.hpp"
 #include "suspftc/util/names.hpp"
 
@@ -37,11 +40,22 @@ dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
   return dds::ServiceClient(c);
 }
 
+std::string no_server_message(const CommonOptions& o, bool any_vehicle) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  return fmt::format(
+      "susp: no server answered {}on domain {} within {} s; the domain is {}, the DDS "
+      "configuration {}; a server on another domain or network is not seen (susp list shows "
+      "what is on this one)",
+      any_vehicle ? "" : fmt::format("for vehicle '{}' ", o.vehicle), o.domain, o.timeout_s,
+      o.domain_given ? "from --domain" : "the default (--domain N sets another)",
+      uri && *uri ? fmt::format("CYCLONEDDS_URI={}", uri)
+                  : std::string("Cyclone's default (CYCLONEDDS_URI is not set)"));
+}
+
 namespace {
 
 int no_server(const CommonOptions& o) {
-  std::cerr << fmt::format("susp: no server answered for vehicle '{}' on domain {} within {} s\n",
-                           o.vehicle, o.domain, o.timeout_s);
+  std::cerr << no_server_message(o) << "\n";
   return kNoServer;
 }
 
@@ -92,14 +106,103 @@ CLI::Validator seed_validator(const std::string& option) {
 }  // namespace
 }  // namespace suspftc::cli
 
+namespace {
+
+// With --json, stdout carries data for a program. A failure that printed no data there (no
+// server, a usage error, a refused option) is then also one JSON object on stdout:
+// {"ok": false, "exit_code": N, "error": "the stderr line without its 'susp: ' prefix"}.
+// CountingBuf tells whether stdout got anything; LastLineBuf remembers stderr's last line.
+class CountingBuf : public std::streambuf {
+ public:
+  explicit CountingBuf(std::streambuf* inner) : inner_(inner) {}
+  std::size_t count() const { return count_; }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (c == traits_type::eof()) return traits_type::not_eof(c);
+    ++count_;
+    return inner_->sputc(traits_type::to_char_type(c));
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    count_ += static_cast<std::size_t>(n);
+    return inner_->sputn(s, n);
+  }
+  int sync() override { return inner_->pubsync(); }
+
+ private:
+  std::streambuf* inner_;
+  std::size_t count_ = 0;
+};
+
+class LastLineBuf : public std::streambuf {
+ public:
+  explicit LastLineBuf(std::streambuf* inner) : inner_(inner) {}
+  const std::string& last_line() const { return last_; }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (c == traits_type::eof()) return traits_type::not_eof(c);
+    put(traits_type::to_char_type(c));
+    return inner_->sputc(traits_type::to_char_type(c));
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    for (std::streamsize i = 0; i < n; ++i) put(s[i]);
+    return inner_->sputn(s, n);
+  }
+  int sync() override { return inner_->pubsync(); }
+
+ private:
+  void put(char c) {
+    if (c == '\n') {
+      if (!line_.empty()) last_ = line_;
+      line_.clear();
+    } else if (line_.size() < 4096) {
+      line_ += c;
+    }
+  }
+  std::streambuf* inner_;
+  std::string line_, last_;
+};
+
+int run_susp(int argc, char** argv);
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  bool json = false;
+  for (int i = 1; i < argc; ++i) json = json || std::string_view(argv[i]) == "--json";
+  if (!json) return run_susp(argc, argv);
+  CountingBuf out(std::cout.rdbuf());
+  LastLineBuf err(std::cerr.rdbuf());
+  std::streambuf* const old_out = std::cout.rdbuf(&out);
+  std::streambuf* const old_err = std::cerr.rdbuf(&err);
+  const int code = run_susp(argc, argv);
+  std::cout.flush();
+  std::cerr.flush();
+  std::cout.rdbuf(old_out);
+  std::cerr.rdbuf(old_err);
+  if (code != 0 && out.count() == 0) {
+    std::string error = err.last_line();
+    if (error.rfind("susp: ", 0) == 0) error.erase(0, 6);
+    std::cout << fmt::format("{{\"ok\": false, \"exit_code\": {}, \"error\": {}}}\n", code,
+                             suspftc::json_string(error.empty() ? "failed" : error));
+  }
+  return code;
+}
+
+namespace {
+
+int run_susp(int argc, char** argv) {
   using namespace suspftc;
   using namespace suspftc::cli;
   CLI::App app{"susp: drive a suspftc simulation server over DDS", "susp"};
   app.fallthrough();  // common options are accepted before or after the subcommand
+  // Every default shows in --help ("[10]" after the option), subcommands' too.
+  app.option_defaults()->always_capture_default();
   app.require_subcommand(1);
   CommonOptions o;
-  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  auto* domain_option =
+      app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--vehicle", o.vehicle, "vehicle id");
   app.add_option("--timeout", o.timeout_s, "seconds to wait for a server")
       ->check(CLI::Range(0.01, 3600.0));
@@ -120,9 +223,12 @@ int main(int argc, char** argv) {
   auto* inject = app.add_subcommand("inject", "inject a sensor or an actuator fault");
   auto* inject_sensor = inject->add_option(
       "--sensor", sensor,
-      "heave, pitch, roll, wheel_fr..wheel_rl, spool_fr..spool_rl, force_fr..force_rl");
+      "heave, pitch, roll, wheel_fr..wheel_rl, spool_fr..spool_rl, force_fr..force_rl (this or "
+      "--actuator is required)");
   auto* inject_actuator = inject->add_option(
-      "--actuator", actuator, "an actuator fault instead, on the corner fr, fl, rr or rl");
+      "--actuator", actuator,
+      "an actuator fault instead, on the corner fr, fl, rr or rl (this or --sensor is "
+      "required)");
   inject_sensor->excludes(inject_actuator);
   inject_actuator->excludes(inject_sensor);
   inject
@@ -133,10 +239,15 @@ int main(int argc, char** argv) {
   inject->add_option("--value", value,
                      "sensor: stuck value, offset, gain, or drift rate (per second); actuator: "
                      "stuck_spool position [m], leakage [1/s] added to beta, supply_loss and "
-                     "gain_loss the fraction left");
-  inject->add_option("--sigma", sigma, "noise standard deviation");
-  inject->add_option("--rate", rate, "outliers per second");
-  inject->add_option("--amplitude", amplitude, "outlier size");
+                     "gain_loss the fraction left (required by offset, gain, drift, leakage, "
+                     "supply_loss, gain_loss; default for stuck: the last good reading)");
+  // No default shown: each is required by its kind and refused by the others.
+  inject->add_option("--sigma", sigma, "noise: its standard deviation (required there)")
+      ->default_str("");
+  inject->add_option("--rate", rate, "outliers: spikes per second (required there)")
+      ->default_str("");
+  inject->add_option("--amplitude", amplitude, "outliers: the spike size (required there)")
+      ->default_str("");
   inject->add_option("--at", at, "sim time of the start [s], or 'now'");
   inject->add_option("--for", duration, "duration [s] (default: until cleared)");
   inject->add_option("--seed", seed, "seed of the fault's random stream")
@@ -144,8 +255,11 @@ int main(int argc, char** argv) {
 
   auto* clear = app.add_subcommand("clear", "clear faults");
   std::string clear_sensor, clear_actuator;
-  clear->add_option("--sensor", clear_sensor, "the sensor whose faults end");
-  clear->add_option("--actuator", clear_actuator, "the actuator (fr, fl, rr, rl) whose faults end");
+  clear->add_option("--sensor", clear_sensor,
+                    "the sensor whose faults end (this, --actuator or --all is required)");
+  clear->add_option("--actuator", clear_actuator,
+                    "the actuator (fr, fl, rr, rl) whose faults end (this, --sensor or --all is "
+                    "required)");
   bool clear_all = false;
   clear->add_flag("--all", clear_all, "every fault, on the sensors and the actuators");
 
@@ -158,7 +272,9 @@ int main(int argc, char** argv) {
   std::optional<double> delay;
   auto* ftc = app.add_subcommand("ftc", "fault tolerance on or off");
   ftc->add_option("state", ftc_state, "on | off")->required()->check(CLI::IsMember({"on", "off"}));
-  ftc->add_option("--delay", delay, "detection delay [s]")->check(CLI::NonNegativeNumber);
+  ftc->add_option("--delay", delay,
+                  "detection delay [s] of source truth (default: keep the server's)")
+      ->check(CLI::NonNegativeNumber);
   std::string ftc_source;
   ftc->add_option("--source", ftc_source,
                   "where the supervisor learns of sensor faults: detector (the fault detector's "
@@ -218,12 +334,14 @@ int main(int argc, char** argv) {
                      "whole number (within 1%); default: every sample of the stream");
   record->add_option("--max-size", max_size,
                      "stop once the recording reaches this size, e.g. 10M, 2G; the file ends "
-                     "with a '# max-size reached' line");
+                     "with a '# max-size reached' line (default: no limit)");
   record->add_option("--split-size", split_size,
-                     "record in parts of this size (OUT_0000.csv, ...) listed in OUT_index.csv");
+                     "record in parts of this size (OUT_0000.csv, ...) listed in OUT_index.csv "
+                     "(default: one file)");
   record
       ->add_option("--split-duration", split_duration_s,
-                   "record in parts of this many sim seconds, listed in OUT_index.csv")
+                   "record in parts of this many sim seconds, listed in OUT_index.csv "
+                   "(default: one file)")
       ->check(CLI::PositiveNumber);
 
   double refresh_hz = 10;
@@ -269,6 +387,22 @@ int main(int argc, char** argv) {
                    "its process dies (a machine that stalls a process for longer needs more)")
       ->check(CLI::Range(0.01, 10.0));
 
+  auto* list = app.add_subcommand(
+      "list", "what is on the domain: each vehicle, its server (host, pid), pace, mode, readers");
+  std::string echo_topic;
+  std::optional<double> echo_rate_hz;
+  std::optional<std::uint64_t> echo_count;
+  auto* echo = app.add_subcommand("echo", "print a topic as JSON lines (Ctrl-C stops)");
+  echo->add_option("topic", echo_topic, "state | status | events")
+      ->required()
+      ->check(CLI::IsMember({"state", "status", "events"}));
+  echo->add_option("--rate", echo_rate_hz,
+                   "state: samples per second printed (default: every sample); status: polls "
+                   "per second (default: 1)")
+      ->check(finite_in(1e-3, 1e6, "a rate [Hz]"));
+  echo->add_option("--count", echo_count, "stop after this many lines (default: until Ctrl-C)")
+      ->check(CLI::PositiveNumber);
+
   // susp --help: every subcommand with a line that shows it at work.
   static constexpr std::pair<const char*, const char*> kExamples[] = {
       {"status", "susp status --all"},
@@ -286,12 +420,22 @@ int main(int argc, char** argv) {
       {"dash", "susp dash --fleet"},
       {"web", "susp web --port 8080 --allow-commands"},
       {"control", "susp control --law skyhook --level force"},
+      {"list", "susp list --json"},
+      {"echo", "susp echo state --rate 10 --count 5"},
   };
+  // Each verb's help also names the options every verb takes (given before or after it).
+  const std::string shared = fmt::format(
+      "Options of every verb, before or after it: --domain INT (default {}), --vehicle TEXT "
+      "(default {}), --timeout SECONDS (default {}), --json, --security DIR, --identity NAME, "
+      "--governance FILE (susp --help says more)",
+      o.domain, o.vehicle, o.timeout_s);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) sub->footer(shared);
   std::string examples = "Examples, one per subcommand (SUBCOMMAND --help for its options):\n";
   for (const auto& [name, line] : kExamples) examples += fmt::format("  {:<10} {}\n", name, line);
   app.footer(examples);
 
   if (const auto code = parse_command_line(app, argc, argv, kUsage)) return *code;
+  o.domain_given = domain_option->count() > 0;
   if (o.json && dash->parsed()) {
     std::cerr << "susp: --json: dash draws a terminal screen, it prints no data; expected --json "
                  "with status, record, control or a command\n";
@@ -311,8 +455,7 @@ int main(int argc, char** argv) {
                                                  ? o.timeout()
                                                  : std::chrono::milliseconds(1500));
         if (statuses.empty()) {
-          std::cerr << fmt::format("susp: no server answered on domain {} within {} s\n", o.domain,
-                                   o.timeout_s);
+          std::cerr << no_server_message(o, true) << "\n";
           return kNoServer;
         }
         std::cout << status_table(statuses, o.json);
@@ -381,6 +524,11 @@ int main(int argc, char** argv) {
       return run_record(o, out, record_format_for(out, record_format), choice);
     }
     if (dash->parsed()) return run_dash(o, refresh_hz, dash_fleet);
+    if (list->parsed()) {
+      auto c = make_client(o, "list", false);
+      return run_list(o, c);
+    }
+    if (echo->parsed()) return run_echo(o, echo_topic, echo_rate_hz, echo_count);
     if (web->parsed()) return run_web(o, web_options);
     if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
   } catch (const dds::NotPermitted& e) {
@@ -394,3 +542,5 @@ int main(int argc, char** argv) {
   }
   return kUsage;
 }
+
+}  // namespace

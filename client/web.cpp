@@ -42,6 +42,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "stop_signal.hpp"
 #include "susp.hpp"
 #include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"
@@ -53,10 +54,7 @@ extern const char* const kWebPage;  // client/web/index.html, embedded at build 
 namespace {
 using Clock = std::chrono::steady_clock;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_web_signal(int) {
-  g_stop.store(true);
-}
+std::atomic<bool>& g_stop = stop_flag();  // also set by the server's own failure below
 
 // A number as JSON: a non-finite value (a halted vehicle's last sample) is null, which
 // JSON.parse accepts and the page draws as a gap.
@@ -743,8 +741,7 @@ int run_web(const CommonOptions& o, const WebOptions& w) {
                                                : "no DDS Security")
             : "");
   }
-  std::signal(SIGINT, on_web_signal);
-  std::signal(SIGTERM, on_web_signal);
+  stop_on_signals();
   // The pump's failure (a DDS client that cannot be made: a bad security identity, say) ends
   // susp web as main's catch would: the message, exit code 2.
   std::atomic<bool> failed{false};

@@ -5,7 +5,9 @@ they cannot drift: docs/reference/suspd.md, docs/reference/susp.md (every verb) 
   cli_reference.py BUILD_DIR           rewrite the two pages
   cli_reference.py BUILD_DIR --check   exit 1 (and print the difference) when a page is stale
 
-The cli_reference test runs --check: after changing an option, regenerate and commit."""
+The cli_reference test runs --check: after changing an option, regenerate and commit. The
+check also fails an option that takes a value and says neither its default nor that it is
+required."""
 import difflib
 import os
 import re
@@ -21,6 +23,28 @@ def help_of(program, *args):
     if out.returncode != 0:
         sys.exit(f"cli_reference: {program} {' '.join(args)} --help exited {out.returncode}: {out.stderr}")
     return out.stdout.rstrip() + "\n"
+
+
+def undocumented_defaults(text):
+    """The options of a help text that take a value but say neither their default ("=X" after
+    the type, or "default" in the description) nor that they are required."""
+    out = []
+    lines = text.splitlines()
+    for i, line in enumerate(lines):
+        m = re.match(r"  (-[^ ]+)(.*)", line)
+        if not m or m.group(1).startswith("-h,"):
+            continue
+        head = m.group(2)
+        # The description starts at column 30, or on the next line when the head is long.
+        described = line[30:] if len(line) > 30 and line[28:30] == "  " else ""
+        if i + 1 < len(lines) and lines[i + 1].startswith(" " * 30):
+            described += " " + lines[i + 1]
+        takes_value = re.match(r" [A-Z]", head) is not None
+        said = ("=" in head or "REQUIRED" in head or "Excludes" in head
+                or re.search(r"default|required", described, re.I))
+        if takes_value and not said:
+            out.append(m.group(1))
+    return out
 
 
 def page(title, intro, sections):
@@ -67,6 +91,11 @@ def main():
     }
     stale = 0
     for rel, text in pages.items():
+        missing = undocumented_defaults(text)
+        if missing:
+            stale += 1
+            print(f"cli_reference: {rel}: options that show neither a default nor that they are "
+                  f"required: {', '.join(missing)}")
         path = os.path.join(root, rel)
         old = open(path, encoding="utf-8").read() if os.path.exists(path) else ""
         if check:

@@ -542,6 +542,7 @@ int main(int argc, char** argv) {
   mallopt(M_ARENA_MAX, 1);
   CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)",
                "suspd"};
+  app.option_defaults()->always_capture_default();  // every default shows in --help
   // Long-running settings in a file (a service's): one `name = value` per line, the long
   // options' names without "--" (TOML), e.g. `domain = 7`, `set = ["fdi.hold_samples=8"]`.
   // The command line overrides the file; an unknown name is an error.
@@ -579,7 +580,8 @@ int main(int argc, char** argv) {
                  "a signal (default: the scenario's duration_s; without end for a scenario "
                  "without one)");
   app.add_option("--record", opt.record,
-                 "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name");
+                 "write every recorded sample to this file: CSV, or MAT 7.3 for a .mat name "
+                 "(default: no recording)");
   app.add_option("--format", opt.record_format,
                  "the --record file's format: csv | mat (MAT 7.3, also mat73) | mat5 (MAT 5, for "
                  "scipy and Octave); default: mat for a .mat name, else csv (docs/formats.md)");
@@ -588,12 +590,13 @@ int main(int argc, char** argv) {
                  "number (within 1%); default: the scenario's record_every");
   app.add_option("--record-max-size", opt.record_max_size,
                  "stop recording (the run goes on) once the record reaches this size, e.g. 10M, "
-                 "2G; the file ends with a '# max-size reached' line");
+                 "2G; the file ends with a '# max-size reached' line (default: no limit)");
   app.add_option("--record-split-size", opt.record_split_size,
-                 "record in parts of this size (FILE_0000.csv, ...) listed in FILE_index.csv");
+                 "record in parts of this size (FILE_0000.csv, ...) listed in FILE_index.csv "
+                 "(default: one file)");
   app.add_option("--record-split-duration", opt.record_split_duration_s,
                  "record in parts of this many sim seconds (FILE_0000.csv, ...), listed in "
-                 "FILE_index.csv")
+                 "FILE_index.csv (default: one file)")
       ->check(CLI::PositiveNumber);
   app.add_option("--set", opt.sets, "override a scenario field, e.g. --set controller.mode=smc")
       ->take_all();
@@ -622,7 +625,8 @@ int main(int argc, char** argv) {
                                "combine the --out folders of a campaign's shards into --out")
                     ->take_all()
                     ->excludes(campaign);
-  app.add_option("--out", opt.out, "campaign: the folder of runs.csv, summary.md, ...");
+  app.add_option("--out", opt.out,
+                 "campaign: the folder of runs.csv, summary.md, ... (required there)");
   app.add_option("--jobs", opt.jobs, "campaign: worker threads (default: one per core)")
       ->check(CLI::Range(1, 1024));
   app.add_option("--shard", opt.shard,

@@ -158,6 +158,7 @@ int main(int argc, char** argv) {
   CLI::App app{"suspsim: suspftc's offline program: runs, campaigns, merges and reports, no DDS",
                "suspsim"};
   app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();  // every default shows in --help
 
   RunArgs ra;
   CLI::App* run = app.add_subcommand("run", "run one scenario, optionally into a recording");
@@ -167,7 +168,8 @@ int main(int argc, char** argv) {
   run->add_option("--set", ra.sets, "override a scenario value: key=value (repeatable)");
   run->add_option("--until", ra.until,
                   "sim time to stop at [s] (default: the scenario's duration_s)");
-  run->add_option("--record", ra.record, "record every sample to FILE (.csv, .mat)");
+  run->add_option("--record", ra.record,
+                  "record every sample to FILE (.csv, .mat; default: no recording)");
   run->add_option("--format", ra.format, "csv | mat | mat5 (default: by the --record extension)");
   run->add_option("--rate", ra.rate_hz, "recorded samples per second (default: every sample)")
       ->check(finite_in(1e-6, 1e6, "a rate [Hz]"));

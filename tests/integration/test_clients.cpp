@@ -1,6 +1,9 @@
 // The susp clients end to end: the real daemon and the real susp processes over loopback DDS.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -176,7 +179,20 @@ TEST(Susp, RejectionsAndUsageErrorsTellTheUserWhatToFix) {
        2,
        "susp: --sensor: 'heavy' is not a sensor; expected one of: heave, pitch"},
       {{"inject", "--sensor", "pitch", "--kind", "noise", "--sigma", "-1"}, 3, "fault.sigma = -1"},
-      {{"inject", "--sensor", "roll", "--kind", "gain"}, 3, "fault.value"},
+      {{"inject", "--sensor", "roll", "--kind", "gain"}, 2, "susp: --value: missing; --kind gain"},
+      {{"inject", "--sensor", "roll", "--kind", "noise"},
+       2,
+       "susp: --sigma: missing; --kind noise"},
+      {{"inject", "--sensor", "roll", "--kind", "breakdown", "--value", "1"},
+       2,
+       "susp: --value: does not apply to --kind breakdown; it is the offset, the gain, the drift "
+       "rate or the stuck value for --kind stuck, offset, gain, drift"},
+      {{"inject", "--sensor", "roll", "--kind", "offset", "--value", "1", "--sigma", "2"},
+       2,
+       "--sigma: does not apply to --kind offset"},
+      {{"--domain", "999", "status"},
+       2,
+       "susp: --domain: Value 999 not in range 0 to 232 (susp --help lists the options)"},
       {{"inject", "--sensor", "heave", "--kind", "breakdown", "--at", "0"}, 3, "in the past"},
       {{"inject", "--sensor", "heave", "--kind", "breakdown", "--at", "soon"}, 2, "--at soon"},
       {{"clear"}, 2, "either --sensor NAME or --all"},
@@ -330,7 +346,106 @@ TEST(Susp, HelpListsEverySubcommandWithAnExample) {
     EXPECT_NE(text.substr(at, end - at).find("susp " + name), std::string::npos)
         << "the example for " << name << " does not run it";
   }
-  EXPECT_EQ(listed, 15) << text;  // status ... control, and web
+  EXPECT_EQ(listed, 17) << text;  // status ... control, web, list and echo
+}
+
+// Every usage error is one line, prefixed with the program's name: the parser's own too.
+TEST(Susp, UsageErrorsAreOneLineNamingTheProgram) {
+  const auto dir = temp_dir("usage_line");
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--domain", "999", "status"},
+        {"--timeout", "0", "status"},
+        {"nonsense"},
+        {"record"},
+        {"step", "x"}}) {
+    const auto [rc, text] = susp(args, dir);
+    EXPECT_EQ(rc, 2) << text;
+    EXPECT_EQ(text.rfind("susp: ", 0), 0u) << text;
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << "more than one line:\n" << text;
+  }
+}
+
+// With --json, a failure that printed no data is one JSON object on stdout (and its line on
+// stderr): no server, and a usage error.
+TEST(Susp, JsonFailuresAreJsonOnStdout) {
+  const auto dir = temp_dir("json_fail");
+  const auto out = dir / "out.json";
+  for (const auto& [args, code, says] :
+       {std::tuple<std::vector<std::string>, int, std::string>{
+            {"--json", "--timeout", "0.3", "--domain", "133", "status"},
+            4,
+            "no server answered for vehicle 'car1' on domain 133 within 0.3 s"},
+        {{"--json", "inject", "--sensor", "heave", "--kind", "noise"}, 2, "--sigma: missing"}}) {
+    // stdout alone: through sh, stderr to /dev/null.
+    std::string cmd = std::string(SUSP_PATH);
+    for (const auto& a : args) cmd += " '" + a + "'";
+    cmd += " 2>/dev/null > '" + out.string() + "'";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), code);
+    const std::string json = slurp(out);
+    EXPECT_EQ(json.rfind(fmt::format("{{\"ok\": false, \"exit_code\": {}, \"error\": \"", code), 0),
+              0u)
+        << json;
+    EXPECT_NE(json.find(says), std::string::npos) << json;
+  }
+}
+
+// No answer names where to look: the domain and where it came from, the DDS configuration,
+// susp list.
+TEST(Susp, NoServerSaysWhichDomainAndConfigurationItLookedOn) {
+  const auto dir = temp_dir("no_server_hint");
+  const auto [rc, text] = susp({"--timeout", "0.3", "status"}, dir);
+  EXPECT_EQ(rc, 4) << text;
+  EXPECT_NE(text.find("on domain 0 within 0.3 s; the domain is the default (--domain N sets "
+                      "another), the DDS configuration CYCLONEDDS_URI=file://"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("susp list shows what is on this one"), std::string::npos) << text;
+  const auto [rc2, text2] = susp({"--timeout", "0.3", "--domain", "134", "status"}, dir);
+  EXPECT_NE(text2.find("the domain is from --domain"), std::string::npos) << text2;
+}
+
+// susp list names each vehicle's server and readers; susp echo state prints the stream as
+// JSON lines thinned to --rate, each with its step and sample instant.
+TEST(Susp, ListShowsTheServerAndEchoPrintsTheStreamAsJsonLines) {
+  const int domain = 189;
+  const auto dir = temp_dir("list_echo");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "realtime", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  dds::ClientOptions o;
+  o.domain = domain;
+  dds::ServiceClient probe(o);
+  ASSERT_TRUE(probe.wait_for_status(10s));
+  const auto [rc, text] = susp(on(domain, {"list"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("vehicle  server"), std::string::npos) << text;
+  EXPECT_NE(text.find(fmt::format("car1     "), 0), std::string::npos) << text;
+  EXPECT_NE(text.find(fmt::format("pid {}", server.pid())), std::string::npos) << text;
+  EXPECT_NE(text.find("paper-active"), std::string::npos) << text;
+  const auto [rcj, json] = susp(on(domain, {"list", "--json"}), dir);
+  ASSERT_EQ(rcj, 0) << json;
+  EXPECT_NE(json.find(fmt::format("\"pid\": {}", server.pid())), std::string::npos) << json;
+  EXPECT_NE(json.find("\"state_readers\": "), std::string::npos) << json;
+
+  const auto [rce, lines] =
+      susp(on(domain, {"echo", "state", "--rate", "100", "--count", "4"}), dir);
+  ASSERT_EQ(rce, 0) << lines;
+  std::istringstream in(lines);
+  std::vector<std::uint64_t> steps;
+  for (std::string line; std::getline(in, line);) {
+    ASSERT_EQ(line.rfind("{\"vehicle\": \"car1\", \"step\": ", 0), 0u) << line;
+    steps.push_back(std::stoull(line.substr(line.find("\"step\": ") + 8)));
+    EXPECT_NE(line.find("\"x\": ["), std::string::npos) << line;
+  }
+  ASSERT_EQ(steps.size(), 4u) << lines;
+  // 100 Hz of a 10 kHz stream: after the first, every 100th step, none missing.
+  for (std::size_t i = 2; i < steps.size(); ++i) EXPECT_EQ(steps[i] - steps[i - 1], 100u) << lines;
+  EXPECT_EQ(steps[1] % 100, 0u) << lines;
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
 }
 
 TEST(Susp, JsonIsRefusedWhereNothingIsPrinted) {

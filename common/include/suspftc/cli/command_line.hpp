@@ -1,10 +1,11 @@
 #pragma once
-// What suspd and susp share of their command lines (CLI11): --help prints the help and exits
-// 0; a usage error prints CLI11's message and exits with the program's usage code.
+// What suspd, suspsim and susp share of their command lines (CLI11): --help prints the help
+// and exits 0; a usage error prints one line naming the program and exits with its usage code.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <iostream>
 #include <optional>
 #include <string>
 
@@ -43,7 +44,8 @@ inline void add_security_options(CLI::App& app, SecuritySettings& s) {
                  "DDS Security: the PKI folder of scripts/make-pki.sh (default: security off)")
       ->envname("SUSPFTC_SECURITY_DIR");
   app.add_option("--identity", s.identity,
-                 "DDS Security: the identity to join as, a folder of DIR/identities")
+                 "DDS Security: the identity to join as, a folder of DIR/identities (required with "
+                 "--security)")
       ->envname("SUSPFTC_IDENTITY");
   app.add_option("--governance", s.governance,
                  "DDS Security: the governance document, a file of DIR (governance.p7s: "
@@ -60,14 +62,28 @@ inline std::optional<std::string> security_usage_error(const SecuritySettings& s
   return std::nullopt;
 }
 
+// A usage error as one line, prefixed with the program's name: "susp: --domain: Value 999 not in
+// range 0 to 232 (susp --help lists the options)". CLI11's own text spans lines; they are
+// joined.
+inline std::string usage_error_line(const CLI::App& app, const std::string& what) {
+  std::string text = what;
+  for (char& c : text)
+    if (c == '\n') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return fmt::format("{}: {} ({} --help lists the options)", app.get_name(), text, app.get_name());
+}
+
 // Parses the command line. nullopt: it parsed, run; otherwise the code for main to return.
+// A usage error is one line on std::cerr (usage_error_line).
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, int usage_code) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    std::cerr << usage_error_line(app, e.what()) << std::endl;
     return usage_code;
   }
   return std::nullopt;
