@@ -135,3 +135,9 @@ add_test(NAME test_web_secure
 set_tests_properties(test_web_secure PROPERTIES LABELS integration TIMEOUT 240
   RESOURCE_LOCK suspftc_security_domain
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")
+# The README's first screen, run as a newcomer would (its "A live session" commands, read from
+# the README): the fault injected is seen on the dash in tmux, and the switch after ftc on.
+add_test(NAME test_readme_session
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_session.py
+          --readme ${PROJECT_SOURCE_DIR}/README.md --build ${CMAKE_BINARY_DIR} --domain 122)
+set_tests_properties(test_readme_session PROPERTIES LABELS integration TIMEOUT 180)
