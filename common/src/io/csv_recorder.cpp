@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "suspftc/io/sample_columns.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
@@ -164,43 +165,40 @@ void CsvRecorder::write(const Sample& s) {
   if (used_ + need > buffer_.size()) buffer_.resize(used_ + need);
   char* p = buffer_.data() + used_;
   char* const end = buffer_.data() + buffer_.size();
-  auto put = [&](double v) {
-    p = std::to_chars(p, end, v).ptr;
-    *p++ = ',';
-  };
-  p = std::to_chars(p, end, s.step).ptr;
-  *p++ = ',';
-  if (t_decimals_ >= 0) {
-    // The sample instant, as printed everywhere else ("10.0964", not 10.096400000000001).
-    p = std::to_chars(p, end, static_cast<double>(s.step) * sample_period_s_,
-                      std::chars_format::fixed, t_decimals_)
-            .ptr;
-    *p++ = ',';
-  } else {
-    put(s.t_s);
-  }
-  for (int i = 0; i < kNumStates; ++i) put(s.x[i]);
-  for (int i = 0; i < kNumStates; ++i) put(s.y[i]);
-  put(s.accel.heave_m_s2);
-  put(s.accel.pitch_rad_s2);
-  put(s.accel.roll_rad_s2);
-  for (const Vector4* v :
-       {&s.actuator_force_n, &s.desired_force_n, &s.servo_input_m, &s.road_height_m}) {
-    for (int i = 0; i < kNumCorners; ++i) put((*v)[i]);
-  }
-  auto put_text = [&](std::string_view text) {
-    std::memcpy(p, text.data(), text.size());
-    p += text.size();
-    *p++ = ',';
-  };
-  put_text(mode);
-  put(s.estimate.z_m);
-  put(s.estimate.zd_m_s);
-  put_text(faults_text_);
-  put_text(ftc_text_);
-  put_text(saturated_text_);
-  put_text(fdi_text_);
-  for (int r = 0; r < kNumResiduals; ++r) put(s.fdi.residual[r]);
+  // The row's cells in record_columns()' order (io/sample_columns.hpp), each with its comma.
+  struct Row {
+    char*& p;
+    char* const end;
+    const CsvRecorder& r;
+    std::string_view mode;
+    void number(double v) {
+      p = std::to_chars(p, end, v).ptr;
+      *p++ = ',';
+    }
+    void step(std::uint64_t k) {
+      p = std::to_chars(p, end, k).ptr;
+      *p++ = ',';
+    }
+    void time(const Sample& x) {
+      if (r.t_decimals_ < 0) return number(x.t_s);
+      // The sample instant, as printed everywhere else ("10.0964", not 10.096400000000001).
+      p = std::to_chars(p, end, static_cast<double>(x.step) * r.sample_period_s_,
+                        std::chars_format::fixed, r.t_decimals_)
+              .ptr;
+      *p++ = ',';
+    }
+    void text(TextColumn c) {
+      const std::string_view t = c == TextColumn::kMode        ? mode
+                                 : c == TextColumn::kFaults    ? std::string_view(r.faults_text_)
+                                 : c == TextColumn::kFtc       ? std::string_view(r.ftc_text_)
+                                 : c == TextColumn::kSaturated ? std::string_view(r.saturated_text_)
+                                                               : std::string_view(r.fdi_text_);
+      std::memcpy(p, t.data(), t.size());
+      p += t.size();
+      *p++ = ',';
+    }
+  } row{p, end, *this, mode};
+  for_each_column(s, row);
   p[-1] = '\n';
   used_ = static_cast<std::size_t>(p - buffer_.data());
   ++rows_;
