@@ -38,6 +38,37 @@ find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL 3 REQUIRED)  # DDS Security: the dds module checks its files
 
+# The Python API (python/, docs/python.md): a pybind11 module over the domain library, built
+# for Debian's /usr/bin/python3 (the Python the project's scripts use), on when Debian's
+# pybind11-dev and python3-dev are found.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+set(_suspftc_python_default OFF)
+if(pybind11_FOUND AND Python_Development.Module_FOUND)
+  set(_suspftc_python_default ON)
+endif()
+option(SUSPFTC_BUILD_PYTHON "Build the Python API (python/; needs pybind11-dev, python3-dev)"
+       ${_suspftc_python_default})
+if(SUSPFTC_BUILD_PYTHON)
+  if(NOT pybind11_FOUND OR NOT Python_Development.Module_FOUND)
+    message(FATAL_ERROR "SUSPFTC_BUILD_PYTHON is ON but pybind11 or Python's headers were not "
+                        "found: apt-get install pybind11-dev python3-dev, or -DSUSPFTC_BUILD_PYTHON=OFF")
+  endif()
+  # The module is a shared object that links the static module libraries: they are compiled
+  # position-independent. -fno-semantic-interposition keeps the calls inside a library as
+  # direct (and inlinable) as in the executables' PIE code.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-semantic-interposition>)
+  message(STATUS "Python API: built for ${Python_EXECUTABLE} (Python ${Python_VERSION})")
+else()
+  message(STATUS "Python API: not built (pybind11 or Python's headers not found: apt-get install "
+                 "pybind11-dev python3-dev, then configure again)")
+endif()
+
 # Warnings for our own targets only (generated idlc C code is left alone).
 add_library(suspftc_warnings INTERFACE)
 target_compile_options(suspftc_warnings INTERFACE
@@ -52,6 +83,10 @@ if(SUSPFTC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(SUSPFTC_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Which module may depend on which (docs/architecture.md): checked on the finished target graph.

@@ -8,7 +8,7 @@ command -v "$cf" >/dev/null || { echo "check-format: $cf not found (scripts/setu
 bad=()
 while IFS= read -r -d '' f; do
   "$cf" --style=file "$f" | cmp -s - "$f" || bad+=("${f#"$root"/}")
-done < <(find "$root/common" "$root/server" "$root/client" "$root/tests" \
+done < <(find "$root/common" "$root/server" "$root/client" "$root/tests" "$root/python" \
            \( -name '*.cpp' -o -name '*.hpp' \) -print0 | sort -z)
 if ((${#bad[@]})); then
   printf 'check-format: not formatted: %s\n' "${bad[@]}" >&2

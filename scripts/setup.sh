@@ -32,6 +32,8 @@ PACKAGES=(
   chromium                           # the web dashboard's browser test and its screenshot (headless)
   fonts-dejavu-core                  # a font for headless chromium to render the page's text with
   mkdocs                             # the manual in docs/ as a site, built strictly by the docs_site test
+  pybind11-dev python3-dev           # the Python API (python/): the module's bindings and Python's headers
+  python3-pytest                     # the Python API's tests (python_api: pytest on python/tests/)
 )
 
 missing=()

@@ -1,0 +1,183 @@
+// suspftc._core: scenarios, the recording's columns and the error mapping; runs, step-wise
+// simulations and campaigns are bound in run.cpp, simulation.cpp and campaign.cpp.
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+#include "core.hpp"
+#include "suspftc/campaign/campaign.hpp"
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/io/recorder.hpp"
+#include "suspftc/io/sample_columns.hpp"
+#include "suspftc/service/commands.hpp"
+
+namespace suspftc::python {
+namespace {
+
+std::vector<Override> parse_sets(const std::vector<std::string>& sets) {
+  std::vector<Override> out;
+  for (const auto& s : sets) out.push_back(parse_override(s));  // suspd --set's own parser
+  return out;
+}
+
+constexpr std::array<std::string_view, 10> kEventTypeNames = {
+    "mode_changed",        "fault_started", "fault_ended",
+    "ftc_changed",         "fallback",      "input_held",
+    "external_clipped",    "fdi_changed",   "actuator_fault_started",
+    "actuator_fault_ended"};
+
+}  // namespace
+
+py::dict sample_dict(const Sample& s, double sample_period_s) {
+  // The columns in record_columns()' order, through the recorders' own mapping.
+  struct Out {
+    py::dict d;
+    const std::vector<RecordColumn>& names = record_columns();
+    const Sample& s;
+    Instants instant;
+    std::size_t j = 0;
+    void step(std::uint64_t k) { d[names[j++].name.c_str()] = k; }
+    void time(const Sample& x) { d[names[j++].name.c_str()] = instant(x.step); }
+    void number(double v) { d[names[j++].name.c_str()] = v; }
+    void text(TextColumn c) { d[names[j++].name.c_str()] = column_text(s, c); }
+  } out{py::dict(), record_columns(), s, Instants(sample_period_s)};
+  for_each_column(s, out);
+  return out.d;
+}
+
+py::dict run_stats_dict(const RunStats& st) {
+  py::dict d;
+  const Vector3 rms = st.accel_rms();
+  d["samples"] = st.samples;
+  d["zdd_rms_m_s2"] = rms[0];
+  d["thetadd_rms_rad_s2"] = rms[1];
+  d["phidd_rms_rad_s2"] = rms[2];
+  d["zdd_peak_m_s2"] = st.accel_peak[0];
+  d["thetadd_peak_rad_s2"] = st.accel_peak[1];
+  d["phidd_peak_rad_s2"] = st.accel_peak[2];
+  d["max_abs_pressure_pa"] = st.max_abs_pressure_pa;
+  d["max_abs_spool_m"] = st.max_abs_spool_m;
+  d["max_abs_servo_input_m"] = st.max_abs_servo_input_m;
+  d["pressure_clip_samples"] = st.pressure_clip_samples;
+  d["spool_clip_samples"] = st.spool_clip_samples;
+  d["pressure_over_supply_samples"] = st.pressure_over_supply_samples;
+  d["saturated_reading_samples"] = st.saturated_reading_samples;
+  d["servo_input_clip_samples"] = st.servo_input_clip_samples;
+  d["external_clip_samples"] = st.external_clip_samples;
+  d["held_input_samples"] = st.held_input_samples;
+  d["fdi_alarm_samples"] = st.fdi_alarm_samples;
+  py::dict residual;
+  for (int r = 0; r < kNumResiduals; ++r)
+    residual[std::string(kResidualNames[r]).c_str()] = st.max_armed_residual[r];
+  d["max_armed_residual"] = residual;
+  return d;
+}
+
+py::dict event_dict(const SimEvent& e, double sample_period_s) {
+  py::dict d;
+  d["step"] = e.step;
+  d["t"] = Instants(sample_period_s)(e.step);
+  d["type"] = std::string(kEventTypeNames[static_cast<std::size_t>(e.type)]);
+  d["description"] = describe(e);
+  return d;
+}
+
+}  // namespace suspftc::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace suspftc;
+  using namespace suspftc::python;
+  m.doc() = "The compiled core of suspftc (pybind11); use the package suspftc, not this module.";
+
+  // The loader's and the engine's messages, unchanged, as the exceptions Python code expects
+  // for bad input.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ScenarioError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const campaign::CampaignError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  py::class_<PyScenario>(m, "Scenario", "A validated scenario (see suspftc.load_scenario).")
+      .def_property_readonly("name", [](const PyScenario& s) { return s.scenario.name; })
+      .def_property_readonly("description",
+                             [](const PyScenario& s) { return s.scenario.description; })
+      .def_property_readonly("file", [](const PyScenario& s) { return s.file; })
+      .def_property_readonly("overrides", [](const PyScenario& s) { return s.overrides; })
+      .def_property_readonly("sample_period_s",
+                             [](const PyScenario& s) { return s.scenario.sample_period_s; })
+      .def_property_readonly("duration_s",
+                             [](const PyScenario& s) { return s.scenario.duration_s; })
+      .def_property_readonly("record_every",
+                             [](const PyScenario& s) { return s.scenario.record_every; })
+      .def_property_readonly("seed", [](const PyScenario& s) { return s.scenario.seed; })
+      .def_property_readonly(
+          "initial_mode",
+          [](const PyScenario& s) { return std::string(to_string(s.scenario.initial_mode)); })
+      .def_property_readonly(
+          "actuator_limits",
+          [](const PyScenario& s) {
+            // What an external command is clipped to (control/external.hpp).
+            const HydraulicParams& h = s.scenario.plant.hydraulic;
+            py::dict d;
+            d["servo_input_m"] = h.servo_input_limit_m;
+            d["force_n"] = h.piston_area_m2 * h.supply_pressure_pa;
+            return d;
+          },
+          "The largest command an actuator takes: servo input [m] and force [N] (S Ps).")
+      .def(
+          "with_seed",
+          [](const PyScenario& s, std::uint64_t seed) {
+            PyScenario c = s;
+            c.scenario.seed = seed;
+            c.overrides.push_back(fmt::format("seed={}", seed));
+            return c;
+          },
+          py::arg("seed"), "The same scenario with another seed (its random faults and roads).")
+      .def(
+          "with_mode",
+          [](const PyScenario& s, const std::string& mode) {
+            const auto parsed = mode_from_string(mode);
+            if (!parsed) throw std::invalid_argument("mode: " + not_a_mode(mode));
+            PyScenario c = s;
+            c.scenario.initial_mode = *parsed;
+            c.overrides.push_back("controller.mode=" + mode);
+            return c;
+          },
+          py::arg("mode"), "The same scenario starting in another controller mode.")
+      .def("__repr__", [](const PyScenario& s) {
+        return fmt::format(
+            "<suspftc.Scenario '{}' ({}{}), Ts = {} s, {} s>", s.scenario.name,
+            s.file.empty() ? "from text" : s.file,
+            s.overrides.empty() ? "" : fmt::format(", {} overrides", s.overrides.size()),
+            s.scenario.sample_period_s, s.scenario.duration_s);
+      });
+
+  m.def(
+      "load_scenario",
+      [](const std::string& path, const std::vector<std::string>& sets) {
+        return PyScenario{load_scenario(path, parse_sets(sets)), path, sets};
+      },
+      py::arg("path"), py::arg("sets") = std::vector<std::string>{});
+  m.def(
+      "parse_scenario",
+      [](const std::string& text, const std::string& origin, const std::vector<std::string>& sets,
+         const std::string& base_dir) {
+        return PyScenario{parse_scenario(text, origin, parse_sets(sets), base_dir), "", sets};
+      },
+      py::arg("text"), py::arg("origin"), py::arg("sets") = std::vector<std::string>{},
+      py::arg("base_dir") = ".");
+  m.def("record_columns", [] {
+    std::vector<std::pair<std::string, std::string>> c;
+    for (const auto& col : record_columns()) c.emplace_back(col.name, col.unit);
+    return c;
+  });
+  m.def("code_version", [] { return campaign::code_version(); });
+
+  bind_run(m);
+  bind_simulation(m);
+  bind_campaign(m);
+}
