@@ -161,7 +161,8 @@ PYBIND11_MODULE(_core, m) {
       [](const std::string& path, const std::vector<std::string>& sets) {
         return PyScenario{load_scenario(path, parse_sets(sets)), path, sets};
       },
-      py::arg("path"), py::arg("sets") = std::vector<std::string>{});
+      py::arg("path"), py::arg("sets") = std::vector<std::string>{},
+      py::call_guard<py::gil_scoped_release>());  // C++ alone: a sweep's threads load in parallel
   m.def(
       "parse_scenario",
       [](const std::string& text, const std::string& origin, const std::vector<std::string>& sets,
@@ -169,7 +170,7 @@ PYBIND11_MODULE(_core, m) {
         return PyScenario{parse_scenario(text, origin, parse_sets(sets), base_dir), "", sets};
       },
       py::arg("text"), py::arg("origin"), py::arg("sets") = std::vector<std::string>{},
-      py::arg("base_dir") = ".");
+      py::arg("base_dir") = ".", py::call_guard<py::gil_scoped_release>());
   m.def("record_columns", [] {
     std::vector<std::pair<std::string, std::string>> c;
     for (const auto& col : record_columns()) c.emplace_back(col.name, col.unit);

@@ -104,30 +104,35 @@ class ArrayRecorder final : public Recorder {
 py::dict run(const PyScenario& sc, std::optional<double> until_s, std::optional<double> rate_hz) {
   const Scenario& scenario = sc.scenario;
   const double ts = scenario.sample_period_s;
-  Simulation sim(scenario);
   const double until = until_s.value_or(scenario.duration_s);
-  const std::uint64_t n = sim.steps_for(until);
-  // The scenario's record_every, or the stride of `rate` (as suspd --record-rate).
-  const std::uint64_t every = rate_hz ? decimation_steps(*rate_hz, ts, 1, "rate")
-                                      : static_cast<std::uint64_t>(scenario.record_every);
-  auto owned = std::make_unique<ArrayRecorder>(ts, static_cast<std::size_t>(n / every + 1));
-  ArrayRecorder& rows = *owned;
-  DecimatingRecorder recorder(std::move(owned), every);
+  std::optional<Simulation> sim;
+  std::optional<DecimatingRecorder> recorder;
+  ArrayRecorder* rows = nullptr;  // recorder's, until it goes
+  std::uint64_t every = 1;
   std::vector<SimEvent> events;
   std::optional<std::string> failure;
   const auto start = std::chrono::steady_clock::now();
   {
+    // Everything from here to the arrays is C++ alone: other threads run meanwhile.
     py::gil_scoped_release release;
+    sim.emplace(scenario);
+    const std::uint64_t n = sim->steps_for(until);
+    // The scenario's record_every, or the stride of `rate` (as suspd --record-rate).
+    every = rate_hz ? decimation_steps(*rate_hz, ts, 1, "rate")
+                    : static_cast<std::uint64_t>(scenario.record_every);
+    auto owned = std::make_unique<ArrayRecorder>(ts, static_cast<std::size_t>(n / every + 1));
+    rows = owned.get();
+    recorder.emplace(std::move(owned), every);
     for (std::uint64_t k = 0; k <= n; ++k) {
-      const Sample& s = sim.begin_step();
-      for (const SimEvent& e : sim.events()) events.push_back(e);
-      recorder.write(s);
+      const Sample& s = sim->begin_step();
+      for (const SimEvent& e : sim->events()) events.push_back(e);
+      recorder->write(s);
       if (k == n) break;
-      const AdvanceResult r = sim.finish_step();
+      const AdvanceResult r = sim->finish_step();
       if (!r.ok) {
         failure =
             fmt::format("solver failure at t = {} s (step {}): {}",
-                        sample_instant(sim.step_index(), ts), sim.step_index(), r.message.data());
+                        sample_instant(sim->step_index(), ts), sim->step_index(), r.message.data());
         break;
       }
       // Ctrl-C ends a long run (the interpreter's signal handlers run with the GIL).
@@ -139,11 +144,11 @@ py::dict run(const PyScenario& sc, std::optional<double> until_s, std::optional<
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  py::dict d = rows.take();
+  py::dict d = rows->take();
   py::list ev;
   for (const SimEvent& e : events) ev.append(event_dict(e, ts));
   d["events"] = ev;
-  d["summary"] = run_stats_dict(sim.run_stats());
+  d["summary"] = run_stats_dict(sim->run_stats());
   py::dict meta;
   meta["source"] = "suspftc (Python)";
   meta["scenario"] = scenario.name;
@@ -156,7 +161,7 @@ py::dict run(const PyScenario& sc, std::optional<double> until_s, std::optional<
   meta["until_s"] = until;
   meta["wall_s"] = wall_s;
   meta["code_version"] = py::module_::import("suspftc._core").attr("code_version")();
-  const IntegratorStats is = sim.integrator_stats();
+  const IntegratorStats is = sim->integrator_stats();
   py::dict solver;
   solver["steps"] = is.steps;
   solver["rhs_evals"] = is.rhs_evals;

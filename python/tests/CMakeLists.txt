@@ -29,3 +29,9 @@ foreach(example fig9_heave_ftc skyhook_vs_cascade campaign_pandas)
   set_tests_properties(python_example_${example} PROPERTIES LABELS "python;integration"
                        TIMEOUT 300 ENVIRONMENT "${_suspftc_py_env}")
 endforeach()
+
+# The benchmark script at a small size, so that it keeps working (its figures: docs/python.md).
+add_test(NAME python_bench_smoke
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/bench_python.py --quick)
+set_tests_properties(python_bench_smoke PROPERTIES LABELS "python;integration" TIMEOUT 300
+                     ENVIRONMENT "${_suspftc_py_env}")
