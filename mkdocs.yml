@@ -29,6 +29,7 @@ nav:
       - Recordings: recordings.md
       - Formats: formats.md
   - Campaigns: campaigns.md
+  - Python API: python.md
   - Security: security.md
   - Robustness: robustness.md
   - Limits: limits.md

@@ -77,7 +77,9 @@ py::dict event_dict(const SimEvent& e, double sample_period_s) {
   py::dict d;
   d["step"] = e.step;
   d["t"] = Instants(sample_period_s)(e.step);
-  d["type"] = std::string(kEventTypeNames[static_cast<std::size_t>(e.type)]);
+  // A type added to SimEvent after this list is "other"; its description still says it all.
+  const auto type = static_cast<std::size_t>(e.type);
+  d["type"] = std::string(type < kEventTypeNames.size() ? kEventTypeNames[type] : "other");
   d["description"] = describe(e);
   return d;
 }
@@ -102,18 +104,30 @@ PYBIND11_MODULE(_core, m) {
   });
 
   py::class_<PyScenario>(m, "Scenario", "A validated scenario (see suspftc.load_scenario).")
-      .def_property_readonly("name", [](const PyScenario& s) { return s.scenario.name; })
-      .def_property_readonly("description",
-                             [](const PyScenario& s) { return s.scenario.description; })
-      .def_property_readonly("file", [](const PyScenario& s) { return s.file; })
-      .def_property_readonly("overrides", [](const PyScenario& s) { return s.overrides; })
-      .def_property_readonly("sample_period_s",
-                             [](const PyScenario& s) { return s.scenario.sample_period_s; })
-      .def_property_readonly("duration_s",
-                             [](const PyScenario& s) { return s.scenario.duration_s; })
-      .def_property_readonly("record_every",
-                             [](const PyScenario& s) { return s.scenario.record_every; })
-      .def_property_readonly("seed", [](const PyScenario& s) { return s.scenario.seed; })
+      .def_property_readonly(
+          "name", [](const PyScenario& s) { return s.scenario.name; },
+          "Its name (the file's name: key).")
+      .def_property_readonly(
+          "description", [](const PyScenario& s) { return s.scenario.description; },
+          "Its description.")
+      .def_property_readonly(
+          "file", [](const PyScenario& s) { return s.file; },
+          "The file it was loaded from (\"\" from text).")
+      .def_property_readonly(
+          "overrides", [](const PyScenario& s) { return s.overrides; },
+          "Its overrides, \"key=value\" in order (set=, with_seed, with_mode).")
+      .def_property_readonly(
+          "sample_period_s", [](const PyScenario& s) { return s.scenario.sample_period_s; },
+          "Ts [s].")
+      .def_property_readonly(
+          "duration_s", [](const PyScenario& s) { return s.scenario.duration_s; },
+          "Its duration [s].")
+      .def_property_readonly(
+          "record_every", [](const PyScenario& s) { return s.scenario.record_every; },
+          "A recording's default decimation: one sample in this many.")
+      .def_property_readonly(
+          "seed", [](const PyScenario& s) { return s.scenario.seed; },
+          "Its seed (random faults, rough roads).")
       .def_property_readonly(
           "initial_mode",
           [](const PyScenario& s) { return std::string(to_string(s.scenario.initial_mode)); })
