@@ -19,7 +19,10 @@ namespace {
 // suspd's recorders are.
 class ArrayRecorder final : public Recorder {
  public:
-  ArrayRecorder(double sample_period_s, std::size_t rows) : instant_(sample_period_s) {
+  // `rows`: the rows expected, reserved up to a bound (a long run's columns grow as they go:
+  // nothing is claimed up front for rows that a Ctrl-C or a failure never brings).
+  ArrayRecorder(double sample_period_s, std::size_t expected) : instant_(sample_period_s) {
+    const std::size_t rows = std::min<std::size_t>(expected, std::size_t{1} << 20);
     std::size_t numeric = 0;
     for (const auto& c : record_columns()) numeric += c.unit == "-" ? 0 : 1;
     numbers_.resize(numeric - 1);  // t is kept apart

@@ -35,7 +35,14 @@ class PySimulation {
   // Advances n samples: closes the open input, integrates to the next instant and takes its
   // sample, n times. Returns the step index reached.
   std::uint64_t step(std::uint64_t n) {
+    idle();
     if (world_.halted()) throw std::runtime_error(world_.halt_reason() + "; reset() starts again");
+    // Set and cleared with the GIL held: every other entry point sees it.
+    struct Busy {
+      bool& flag;
+      explicit Busy(bool& f) : flag(f) { flag = true; }
+      ~Busy() { flag = false; }
+    } busy{busy_};
     std::optional<py::gil_scoped_release> release;
     if (n >= 64) release.emplace();  // a long stretch: other threads run meanwhile
     for (std::uint64_t i = 0; i < n; ++i) {
@@ -51,6 +58,7 @@ class PySimulation {
 
   // A Python controller's command for the open sample (external mode), held from then on.
   void set_input(const std::array<double, kNumCorners>& u, const std::string& level) {
+    idle();
     ExternalCommand c;
     if (level == "valve") {
       c.level = CommandLevel::kValve;
@@ -82,6 +90,7 @@ class PySimulation {
   }
 
   std::string command(const Command& c) {
+    idle();
     const CommandResult r = world_.apply(c);
     if (!r.accepted) throw std::invalid_argument(r.reason);
     if (const auto* m = std::get_if<SetMode>(&c))
@@ -95,16 +104,22 @@ class PySimulation {
     return r.reason;
   }
 
-  const Sample& sample() const { return world_.sim().last_sample(); }
-  const Simulation& sim() const { return world_.sim(); }
+  const Sample& sample() const {
+    idle();
+    return world_.sim().last_sample();
+  }
+  const Simulation& sim() const {
+    idle();
+    return world_.sim();
+  }
   const PyScenario& scenario() const { return sc_; }
   py::list take_events() {
+    idle();
     py::list l;
     for (const SimEvent& e : events_) l.append(event_dict(e, sc_.scenario.sample_period_s));
     events_.clear();
     return l;
   }
-  World& world() { return world_; }
 
  private:
   void take_sample() {
@@ -134,11 +149,19 @@ class PySimulation {
     collect_events();
   }
 
+  // A long step() runs without the GIL: another thread's call meanwhile would race with it.
+  void idle() const {
+    if (busy_)
+      throw std::runtime_error(
+          "Simulation: a step() is running on another thread; use one thread per Simulation");
+  }
+
   static constexpr std::size_t kMaxEvents = 100000;  // until take_events(): bounded memory
   PyScenario sc_;
   World world_;
   std::optional<ExternalCommand> next_command_;
   bool external_requested_ = false;
+  bool busy_ = false;  // a step() in progress (its GIL released)
   std::vector<SimEvent> events_;
   std::size_t world_events_seen_ = 0;
 };

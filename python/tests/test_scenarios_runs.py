@@ -153,3 +153,24 @@ def test_help_explains_itself():
     assert "numpy" in suspftc.Recording.__doc__
     stubs = os.path.join(os.path.dirname(suspftc.__file__), "_core.pyi")
     assert os.path.exists(stubs)
+
+
+def test_ctrl_c_stops_a_long_run():
+    import signal
+    import subprocess
+    import sys
+    # 20 000 s of simulated time is minutes of CPU: only the loop's own check of the
+    # interpreter's signals ends it within the bound.
+    code = ("import suspftc, sys\n"
+            "sc = suspftc.scenarios.paper('active')\n"
+            "print('started', flush=True)\n"
+            "suspftc.run(sc, until=20000.0, rate=1)\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "started"
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    assert p.returncode != 0 and "KeyboardInterrupt" in err

@@ -105,3 +105,23 @@ def test_env_follows_gymnasiums_api():
         SuspensionEnv(sc, control_period=1.5e-4)
     with pytest.raises(ValueError, match="reward term"):
         SuspensionEnv(sc, weights={"comfort": 1.0})
+
+
+def test_a_simulation_refuses_a_second_thread_while_it_steps():
+    import threading
+    sim = suspftc.Simulation(suspftc.scenarios.paper("active"))
+    refused = []
+
+    def work():
+        sim.step(400000)  # 40 s of simulated time, the GIL released
+
+    t = threading.Thread(target=work)
+    t.start()
+    while t.is_alive():
+        try:
+            sim.inject(sensor="heave", kind="breakdown")
+        except RuntimeError as e:
+            refused.append(str(e))
+    t.join()
+    assert refused and "another thread" in refused[0]
+    assert sim.step_index == 400000
