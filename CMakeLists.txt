@@ -47,26 +47,38 @@ endif()
 find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG QUIET)
-set(_suspftc_python_default OFF)
+# AUTO (the default) builds it when both are found, and decides again at every configuration,
+# so that installing them later and configuring again is enough; ON requires them; OFF skips it.
+set(SUSPFTC_BUILD_PYTHON AUTO CACHE STRING
+    "Build the Python API (python/; needs pybind11-dev, python3-dev): AUTO, ON or OFF")
+set_property(CACHE SUSPFTC_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
+set(_suspftc_python_found OFF)
 if(pybind11_FOUND AND Python_Development.Module_FOUND)
-  set(_suspftc_python_default ON)
+  set(_suspftc_python_found ON)
 endif()
-option(SUSPFTC_BUILD_PYTHON "Build the Python API (python/; needs pybind11-dev, python3-dev)"
-       ${_suspftc_python_default})
-if(SUSPFTC_BUILD_PYTHON)
-  if(NOT pybind11_FOUND OR NOT Python_Development.Module_FOUND)
+if(SUSPFTC_BUILD_PYTHON STREQUAL "AUTO")
+  set(_suspftc_python ${_suspftc_python_found})
+elseif(SUSPFTC_BUILD_PYTHON)
+  if(NOT _suspftc_python_found)
     message(FATAL_ERROR "SUSPFTC_BUILD_PYTHON is ON but pybind11 or Python's headers were not "
                         "found: apt-get install pybind11-dev python3-dev, or -DSUSPFTC_BUILD_PYTHON=OFF")
   endif()
+  set(_suspftc_python ON)
+else()
+  set(_suspftc_python OFF)
+endif()
+if(_suspftc_python)
   # The module is a shared object that links the static module libraries: they are compiled
   # position-independent. -fno-semantic-interposition keeps the calls inside a library as
   # direct (and inlinable) as in the executables' PIE code.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-semantic-interposition>)
   message(STATUS "Python API: built for ${Python_EXECUTABLE} (Python ${Python_VERSION})")
-else()
+elseif(SUSPFTC_BUILD_PYTHON STREQUAL "AUTO")
   message(STATUS "Python API: not built (pybind11 or Python's headers not found: apt-get install "
                  "pybind11-dev python3-dev, then configure again)")
+else()
+  message(STATUS "Python API: not built (SUSPFTC_BUILD_PYTHON=OFF)")
 endif()
 
 # Warnings for our own targets only (generated idlc C code is left alone).
@@ -85,7 +97,7 @@ if(SUSPFTC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-if(SUSPFTC_BUILD_PYTHON)
+if(_suspftc_python)
   add_subdirectory(python)
 endif()
 
