@@ -1,18 +1,28 @@
 # The Python API (docs/python.md): the package `suspftc`, a compiled core (_core, pybind11)
-# under pure-Python modules. It links the domain library only: scenarios, the loop, the
-# recorders' column mapping, world control and the campaign engine, no DDS.
+# under pure-Python modules. The core links the domain library only: scenarios, the loop, the
+# recorders' column mapping, world control and the campaign engine, no DDS; the live client
+# (_live) is apart.
 #
 # Build tree: build/python/suspftc/ is the package (PYTHONPATH=build/python), its scenarios
 # read from the source tree. `cmake --install` puts it where Debian's Python finds it, with the
 # shipped scenarios inside it (suspftc/data/scenarios).
-pybind11_add_module(suspftc_python MODULE src/module.cpp src/run.cpp src/simulation.cpp
-                    src/campaign.cpp)
+pybind11_add_module(suspftc_python MODULE src/module.cpp src/convert.cpp src/commands.cpp
+                    src/run.cpp src/simulation.cpp src/campaign.cpp)
 set_target_properties(suspftc_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/suspftc)
 target_link_libraries(suspftc_python PRIVATE
   suspftc_sim suspftc_config suspftc_io suspftc_service suspftc_campaign suspftc_util fmt::fmt
   suspftc_warnings)
+
+# The live client (suspftc.Client): a module of its own, the only one that links DDS, so that
+# the offline parts above stay free of it.
+pybind11_add_module(suspftc_python_live MODULE src/live.cpp src/convert.cpp src/commands.cpp)
+set_target_properties(suspftc_python_live PROPERTIES
+  OUTPUT_NAME _live
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/suspftc)
+target_link_libraries(suspftc_python_live PRIVATE
+  suspftc_dds suspftc_service suspftc_io suspftc_util fmt::fmt suspftc_warnings)
 
 # The pure-Python part, copied into the build tree's package (configure_file: an edit of one
 # of them configures again at the next build).
@@ -38,7 +48,7 @@ else()
 endif()
 set(SUSPFTC_PYTHON_INSTALL_DIR ${_suspftc_py_dir} CACHE STRING
     "where cmake --install puts the Python package, relative to the prefix")
-install(TARGETS suspftc_python LIBRARY DESTINATION ${SUSPFTC_PYTHON_INSTALL_DIR}/suspftc
+install(TARGETS suspftc_python suspftc_python_live LIBRARY DESTINATION ${SUSPFTC_PYTHON_INSTALL_DIR}/suspftc
         COMPONENT python)
 install(FILES ${_suspftc_py_files} DESTINATION ${SUSPFTC_PYTHON_INSTALL_DIR}/suspftc
         COMPONENT python)

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <optional>
 
+#include "commands.hpp"
 #include "core.hpp"
 #include "suspftc/service/world.hpp"
 #include "suspftc/util/sample_time.hpp"
@@ -166,18 +167,6 @@ class PySimulation {
   std::size_t world_events_seen_ = 0;
 };
 
-SensorId sensor_named(const std::string& name) {
-  const auto s = sensor_from_string(name);
-  if (!s) throw std::invalid_argument("sensor: " + not_a_sensor(name));
-  return *s;
-}
-
-ActuatorId actuator_named(const std::string& name) {
-  if (auto a = actuator_from_corner(name)) return *a;
-  if (auto a = actuator_from_string(name)) return *a;
-  throw std::invalid_argument("actuator: " + not_an_actuator_corner(name));
-}
-
 }  // namespace
 
 void bind_simulation(py::module_& m) {
@@ -243,36 +232,8 @@ void bind_simulation(py::module_& m) {
              std::optional<double> amplitude, std::optional<double> rate_hz,
              std::optional<double> duration, std::optional<double> start,
              std::optional<std::uint64_t> seed) {
-            if (sensor.has_value() == actuator.has_value())
-              throw std::invalid_argument(
-                  "inject: expected one of sensor= (a sensor fault) or actuator= (an actuator "
-                  "fault)");
-            if (actuator) {
-              InjectActuatorFault c;
-              c.spec.actuator = actuator_named(*actuator);
-              const auto k = actuator_fault_kind_from_string(kind);
-              if (!k) throw std::invalid_argument("kind: " + not_an_actuator_fault_kind(kind));
-              c.spec.kind = *k;
-              c.spec.value = value;
-              c.spec.duration_s = duration;
-              c.start_now = !start.has_value();
-              c.spec.start_s = start.value_or(0.0);
-              return s.command(c);
-            }
-            InjectFault c;
-            c.spec.sensor = sensor_named(*sensor);
-            const auto k = fault_kind_from_string(kind);
-            if (!k) throw std::invalid_argument("kind: " + not_a_fault_kind(kind));
-            c.spec.kind = *k;
-            c.spec.value = value;
-            c.spec.sigma = sigma.value_or(0.0);
-            c.spec.amplitude = amplitude.value_or(0.0);
-            c.spec.rate_hz = rate_hz.value_or(0.0);
-            c.spec.duration_s = duration;
-            c.spec.seed = seed;
-            c.start_now = !start.has_value();
-            c.spec.start_s = start.value_or(0.0);
-            return s.command(c);
+            return s.command(inject_command(
+                {sensor, actuator, kind, value, sigma, amplitude, rate_hz, duration, start, seed}));
           },
           py::kw_only(), py::arg("sensor") = py::none(), py::arg("actuator") = py::none(),
           py::arg("kind"), py::arg("value") = py::none(), py::arg("sigma") = py::none(),
@@ -283,41 +244,18 @@ void bind_simulation(py::module_& m) {
           "clear",
           [](PySimulation& s, std::optional<std::string> sensor,
              std::optional<std::string> actuator) {
-            ClearFault c;
-            if (sensor && actuator)
-              throw std::invalid_argument("clear: expected sensor= or actuator=, not both");
-            if (sensor && *sensor != "all") c.sensor = sensor_named(*sensor);
-            if (actuator) c.actuator = actuator_named(*actuator);
-            return s.command(c);
+            return s.command(clear_command(sensor, actuator));
           },
           py::arg("sensor") = py::none(), py::kw_only(), py::arg("actuator") = py::none())
       .def(
           "set_mode",
-          [](PySimulation& s, const std::string& mode) {
-            const auto parsed = mode_from_string(mode);
-            if (!parsed) throw std::invalid_argument("mode: " + not_a_mode(mode));
-            return s.command(SetMode{*parsed});
-          },
+          [](PySimulation& s, const std::string& mode) { return s.command(mode_command(mode)); },
           py::arg("mode"))
       .def(
           "ftc",
           [](PySimulation& s, bool enabled, std::optional<double> delay,
              std::optional<std::string> source) {
-            SetFtc c;
-            c.enabled = enabled;
-            c.detection_delay_s = delay;
-            if (source) {
-              if (*source == to_string(FtcSource::kTruth)) {
-                c.source = FtcSource::kTruth;
-              } else if (*source == to_string(FtcSource::kDetector)) {
-                c.source = FtcSource::kDetector;
-              } else {
-                throw std::invalid_argument(fmt::format(
-                    "source: '{}' is not an FTC source; expected one of: truth, detector",
-                    *source));
-              }
-            }
-            return s.command(c);
+            return s.command(ftc_command(enabled, delay, source));
           },
           py::arg("enabled") = true, py::kw_only(), py::arg("delay") = py::none(),
           py::arg("source") = py::none())

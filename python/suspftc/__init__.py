@@ -13,6 +13,7 @@ What is here:
     Simulation                      a run stepped from Python: faults, modes, a Python controller
     env.SuspensionEnv               a Gymnasium-style environment over Simulation
     Campaign                        a fault campaign (suspd --campaign) into arrays or a DataFrame
+    Client                          a running suspd (the live service, over DDS)
 """
 from __future__ import annotations
 
@@ -32,6 +33,7 @@ __all__ = [
     "Simulation",
     "Campaign",
     "CampaignResult",
+    "Client",
     "load_scenario",
     "parse_scenario",
     "run",
@@ -456,3 +458,4 @@ class Campaign:
 
 from . import scenarios  # noqa: E402  (they use load_scenario)
 from . import env  # noqa: E402
+from .live import Client  # noqa: E402  (DDS is loaded at its first use only)

@@ -30,6 +30,14 @@ foreach(example fig9_heave_ftc skyhook_vs_cascade campaign_pandas)
                        TIMEOUT 300 ENVIRONMENT "${_suspftc_py_env}")
 endforeach()
 
+# The live session starts a realtime suspd of its own (a vehicle id of its own) and talks to it.
+add_test(NAME python_example_live_session
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/python/live_session.py
+          --start-suspd $<TARGET_FILE:suspd>
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(python_example_live_session PROPERTIES LABELS "python;integration"
+                     TIMEOUT 120 ENVIRONMENT "${_suspftc_py_env}")
+
 # The benchmark script at a small size, so that it keeps working (its figures: docs/python.md).
 add_test(NAME python_bench_smoke
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/bench_python.py --quick)

@@ -23,7 +23,7 @@ subprocess.run(["cmake", "--install", a.build, "--component", "python"], check=T
 target = os.path.join(a.prefix, a.dir)
 staged = a.stage + target
 pkg = os.path.join(staged, "suspftc")
-for f in ("__init__.py", "env.py", "scenarios.py", "_core.pyi",
+for f in ("__init__.py", "env.py", "scenarios.py", "live.py", "_core.pyi", "_live.pyi",
           "data/scenarios/paper/active.yaml"):
     assert os.path.exists(os.path.join(pkg, f)), f"not installed: {f}"
 assert not os.path.exists(os.path.join(pkg, "_build_tree.py")), "the build tree's paths installed"
