@@ -174,3 +174,14 @@ def test_ctrl_c_stops_a_long_run():
     finally:
         p.kill()
     assert p.returncode != 0 and "KeyboardInterrupt" in err
+
+
+def test_the_offline_parts_load_no_dds():
+    import subprocess
+    import sys
+    code = ("import suspftc\n"
+            "suspftc.run(suspftc.scenarios.paper('active'), until=0.01)\n"
+            "suspftc.Simulation(suspftc.scenarios.paper('active')).step(10)\n"
+            "print('ddsc' in open('/proc/self/maps').read())\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
