@@ -20,7 +20,13 @@ def suspd():
     if not SUSPD or not os.access(SUSPD, os.X_OK):
         pytest.fail("SUSPFTC_SUSPD does not name the built suspd (ctest sets it)")
 
+    count = [0]
+
     def run(*args, timeout=120):
+        # A vehicle id of its own: another test's suspd on the same domain keeps car1.
+        if "--campaign" not in args and "--vehicle" not in args:
+            count[0] += 1
+            args = (*args, "--vehicle", f"pytest{os.getpid()}x{count[0]}")
         env = dict(os.environ)
         env.setdefault("CYCLONEDDS_URI", "file://" + os.path.join(SOURCE_DIR, "scripts",
                                                                   "dds-loopback.xml"))
