@@ -31,6 +31,7 @@ nav:
       - Recordings: recordings.md
       - Formats: formats.md
   - Campaigns: campaigns.md
+  - Python API: python.md
   - Security: security.md
   - Robustness: robustness.md
   - Limits: limits.md
