@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include <stdexcept>
 
 #include "suspftc/io/csv_recorder.hpp"
+#include "suspftc/io/instant_digits.hpp"
 #include "suspftc/io/mat_recorder.hpp"
 #include "suspftc/io/recorder.hpp"
 #include "suspftc/util/sample_time.hpp"
@@ -457,6 +459,41 @@ TEST(CsvRecorder, TheHeaderSaysEveryUnitAndTIsTheSampleInstant) {
   for (int i = 0; i < 2 + kNumStates; ++i) std::getline(row, field, ',');
   EXPECT_EQ(std::stod(field), sample(9).x[kNumStates - 1]);
   EXPECT_EQ(field, "9021.25");
+}
+
+// The instants' digits that the CSV prints and a MAT file's t divides are those that printing
+// gives (to_chars fixed: the exact binary value, rounded), for every step of long runs at
+// the periods a scenario may have; where the arithmetic could differ it declines.
+TEST(InstantDigits, AreThoseThatPrintingGivesForEveryStep) {
+  std::uint64_t declined = 0, checked = 0;
+  for (const double period : {1e-4, 1e-3, 2.5e-4, 5e-5, 0.5, 1.0, 1e-6, 0.002, 3e-4}) {
+    const std::string one = sample_instant(1, period);
+    const auto dot = one.find('.');
+    const int decimals = dot == std::string::npos ? 0 : static_cast<int>(one.size() - dot - 1);
+    auto check = [&](std::uint64_t step) {
+      const double t = static_cast<double>(step) * period;
+      char text[64];
+      const auto end =
+          std::to_chars(text, text + sizeof text, t, std::chars_format::fixed, decimals).ptr;
+      const auto digits = instant_digits(step, period, decimals);
+      ++checked;
+      if (!digits) {
+        ++declined;
+        return;
+      }
+      std::string expected(text, end);
+      expected.erase(std::remove(expected.begin(), expected.end(), '.'), expected.end());
+      ASSERT_EQ(*digits, std::stoull(expected)) << "step " << step << " period " << period;
+      double read = 0;
+      std::from_chars(text, end, read);
+      ASSERT_EQ(static_cast<double>(*digits) / kPow10[decimals], read)
+          << "step " << step << " period " << period;
+    };
+    for (std::uint64_t step = 0; step < 200000; ++step) check(step);
+    for (std::uint64_t step = 100000000; step < 100000000 + 20000; ++step) check(step);
+  }
+  // The fast arithmetic is the rule, the printing the exception.
+  EXPECT_LT(declined, checked / 1000) << declined << " of " << checked;
 }
 
 TEST(CsvRecorder, AFullDiskLeavesNoPartOfARowAndSaysWhereItWasCut) {

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "suspftc/io/instant_digits.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
@@ -28,6 +29,26 @@ int instant_decimals(double sample_period_s) {
   const std::string one = sample_instant(1, sample_period_s);
   const auto dot = one.find('.');
   return dot == std::string::npos ? 0 : static_cast<int>(one.size() - dot - 1);
+}
+
+// digits / 10^decimals as to_chars(fixed, decimals) prints it: "0.0007" for (7, 4).
+char* put_fixed(char* p, std::uint64_t digits, int decimals) {
+  char text[24];
+  const auto n = static_cast<int>(std::to_chars(text, text + sizeof text, digits).ptr - text);
+  const int whole = n - decimals;  // the digits before the point
+  if (whole <= 0) {
+    *p++ = '0';
+    if (decimals > 0) *p++ = '.';
+    for (int i = whole; i < 0; ++i) *p++ = '0';
+    std::memcpy(p, text, static_cast<std::size_t>(n));
+    return p + n;
+  }
+  std::memcpy(p, text, static_cast<std::size_t>(whole));
+  p += whole;
+  if (decimals == 0) return p;
+  *p++ = '.';
+  std::memcpy(p, text + whole, static_cast<std::size_t>(decimals));
+  return p + decimals;
 }
 
 }  // namespace
@@ -171,10 +192,15 @@ void CsvRecorder::write(const Sample& s) {
   p = std::to_chars(p, end, s.step).ptr;
   *p++ = ',';
   if (t_decimals_ >= 0) {
-    // The sample instant, as printed everywhere else ("10.0964", not 10.096400000000001).
-    p = std::to_chars(p, end, static_cast<double>(s.step) * sample_period_s_,
-                      std::chars_format::fixed, t_decimals_)
-            .ptr;
+    // The sample instant, as printed everywhere else ("10.0964", not 10.096400000000001):
+    // its digits with the decimal point put in (io/instant_digits.hpp), or printed.
+    if (const auto digits = instant_digits(s.step, sample_period_s_, t_decimals_)) {
+      p = put_fixed(p, *digits, t_decimals_);
+    } else {
+      p = std::to_chars(p, end, static_cast<double>(s.step) * sample_period_s_,
+                        std::chars_format::fixed, t_decimals_)
+              .ptr;
+    }
     *p++ = ',';
   } else {
     put(s.t_s);

@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "suspftc/io/instant_digits.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 #if __has_include("suspftc_version.hpp")
@@ -94,6 +95,7 @@ struct MatRecorder::Impl {
     matio_types type;
     std::vector<T> data;
     std::vector<std::vector<T>> stored;  // MAT 5: the rows so far, column by column
+    hid_t dataset = -1;                  // 7.3: open from its first chunk to close
   };
 
   std::string path;
@@ -179,6 +181,8 @@ struct MatRecorder::Impl {
   // to step * Ts, as the CSV's text gives it.
   double instant(const Sample& s) const {
     if (t_decimals < 0) return s.t_s;
+    if (const auto digits = instant_digits(s.step, info.sample_period_s, t_decimals))
+      return static_cast<double>(*digits) / kPow10[t_decimals];
     char text[64];
     const auto printed =
         std::to_chars(text, text + sizeof text, static_cast<double>(s.step) * info.sample_period_s,
@@ -215,22 +219,94 @@ struct MatRecorder::Impl {
     write_var(std::move(v), c.name);
   }
 
+  // 7.3: the HDF5 type and MATLAB class of a column's elements.
+  static hid_t h5_type(const Column<double>&) { return H5T_NATIVE_DOUBLE; }
+  static hid_t h5_type(const Column<std::uint64_t>&) { return H5T_NATIVE_UINT64; }
+  static hid_t h5_type(const Column<std::int32_t>&) { return H5T_NATIVE_INT32; }
+  static const char* matlab_class(const Column<double>&) { return "double"; }
+  static const char* matlab_class(const Column<std::uint64_t>&) { return "uint64"; }
+  static const char* matlab_class(const Column<std::int32_t>&) { return "int32"; }
+
+  // 7.3: a variable's dataset, as matio lays one out (HDF5 holds MATLAB's N x cols array
+  // transposed, cols x N, with its class in the attribute MATLAB_class), but chunked one
+  // recorder chunk per HDF5 chunk (cols x chunk_rows): an append of a whole chunk is one
+  // chunk written as it is (H5Dwrite_chunk), with nothing read back and no part of a chunk
+  // left empty. matio's appends (Mat_VarWriteAppend) chunk by at most 4 096 elements
+  // whatever the append: a 1 000-row chunk of x took parts of eight HDF5 chunks, half of
+  // them read back and written twice, and x's 22 columns filled 32 (a third of the file
+  // empty); and each append opened and closed its dataset.
+  template <typename T>
+  void create(Column<T>& c) {
+    const hsize_t cols = static_cast<hsize_t>(c.cols);
+    const hsize_t dims[2] = {cols, 0}, max_dims[2] = {cols, H5S_UNLIMITED};
+    const hsize_t chunk[2] = {cols, chunk_rows};
+    const hid_t space = H5Screate_simple(2, dims, max_dims);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 2, chunk);
+    // Every element is written before it is read: no fill value to write first.
+    H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
+    c.dataset = H5Dcreate2(hdf5_file, c.name, h5_type(c), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    if (c.dataset < 0) broke(fmt::format("variable {}: cannot create its dataset", c.name));
+    const char* cls = matlab_class(c);
+    const hid_t text = H5Tcopy(H5T_C_S1);
+    H5Tset_size(text, std::strlen(cls));
+    const hid_t scalar = H5Screate(H5S_SCALAR);
+    const hid_t attr =
+        H5Acreate2(c.dataset, "MATLAB_class", text, scalar, H5P_DEFAULT, H5P_DEFAULT);
+    const herr_t wrote = attr < 0 ? -1 : H5Awrite(attr, text, cls);
+    if (attr >= 0) H5Aclose(attr);
+    H5Sclose(scalar);
+    H5Tclose(text);
+    if (wrote < 0) broke(fmt::format("variable {}: cannot write its MATLAB_class", c.name));
+  }
+
   template <typename T>
   void append(Column<T>& c, std::size_t n) {
-    // A short chunk (flush, close) is made contiguous first: n rows per column.
-    if (n < chunk_rows) {
-      for (int j = 1; j < c.cols; ++j) {
-        std::memmove(&c.data[static_cast<std::size_t>(j) * n],
-                     &c.data[static_cast<std::size_t>(j) * chunk_rows], n * sizeof(T));
-      }
+    if (c.dataset < 0) create(c);
+    const hsize_t cols = static_cast<hsize_t>(c.cols);
+    const hsize_t size[2] = {cols, written + n};
+    if (H5Dset_extent(c.dataset, size) < 0)
+      broke(fmt::format("variable {}: growing it to {} rows{}", c.name, written + n,
+                        errno != 0 ? fmt::format(" ({})", std::strerror(errno)) : ""));
+    herr_t wrote = 0;
+    if (n == chunk_rows && written % chunk_rows == 0) {
+      // The buffer is the chunk: element (row i, column j) at j * chunk_rows + i.
+      const hsize_t offset[2] = {0, written};
+      wrote =
+          H5Dwrite_chunk(c.dataset, H5P_DEFAULT, 0, offset, n * cols * sizeof(T), c.data.data());
+    } else {
+      // A short chunk (flush, close) or the rest of the HDF5 chunk one began: the first n
+      // rows of the buffer to rows written.. of the file.
+      const hsize_t buffer[2] = {cols, chunk_rows}, zero[2] = {0, 0}, count[2] = {cols, n};
+      const hsize_t start[2] = {0, written};
+      const hid_t memory = H5Screate_simple(2, buffer, nullptr);
+      H5Sselect_hyperslab(memory, H5S_SELECT_SET, zero, nullptr, count, nullptr);
+      const hid_t file = H5Dget_space(c.dataset);
+      H5Sselect_hyperslab(file, H5S_SELECT_SET, start, nullptr, count, nullptr);
+      wrote = H5Dwrite(c.dataset, h5_type(c), memory, file, H5P_DEFAULT, c.data.data());
+      H5Sclose(file);
+      H5Sclose(memory);
     }
-    std::size_t dims[2] = {n, static_cast<std::size_t>(c.cols)};
-    VarPtr v(Mat_VarCreate(c.name, c.cls, c.type, 2, dims, c.data.data(), MAT_F_DONT_COPY_DATA));
-    if (!v) fail(fmt::format("variable {}: cannot describe a chunk", c.name));
-    // Along the first dimension (1-based): the rows.
-    if (Mat_VarWriteAppend(mat, v.get(), MAT_COMPRESSION_NONE, 1) != 0)
+    if (wrote < 0)
       broke(fmt::format("variable {}: appending {} rows after row {}{}", c.name, n, written,
                         errno != 0 ? fmt::format(" ({})", std::strerror(errno)) : ""));
+  }
+
+  // 7.3: the rows that end the HDF5 chunk being filled (a whole chunk but after a flush).
+  std::size_t chunk_end() const {
+    return version == MatRecorder::Version::kMat73 ? chunk_rows - written % chunk_rows : chunk_rows;
+  }
+
+  // 7.3: the datasets closed (before matio closes the file, and after a failure).
+  void close_datasets() {
+    auto close = [](auto& c) {
+      if (c.dataset >= 0) H5Dclose(std::exchange(c.dataset, -1));
+    };
+    close(step);
+    for (auto& c : reals) close(c);
+    for (auto& c : codes) close(c);
   }
 
   std::uint64_t written = 0;  // rows in the file (7.3) or kept for it (MAT 5)
@@ -522,7 +598,7 @@ void MatRecorder::write(const Sample& s) {
   }
   m.codes[Impl::kFdi].data[i] = m.fdi_code;
   ++m.rows;
-  if (++m.pending == m.chunk_rows) m.write_pending();
+  if (++m.pending == m.chunk_end()) m.write_pending();
 }
 
 void MatRecorder::comment(std::string_view text) {
@@ -554,10 +630,13 @@ void MatRecorder::close() {
       // m.failure says it; a file that stopped whole is completed below.
     }
   }
+  // Every row is in the file now (or will not be): HDF5's datasets are done with.
+  m.close_datasets();
   if (m.broken) {
-    // Nothing more reaches the file (its descriptor is the memory file's). matio's failed
-    // append left its dataset open, which kept the file open past Mat_Close for HDF5's exit
-    // handler to crash on: every object of the file is closed here, then the file.
+    // Nothing more reaches the file (its descriptor is the memory file's). A failed write may
+    // leave an object of the file open (matio's failed appends left their dataset open),
+    // which kept the file open past Mat_Close for HDF5's exit handler to crash on: every
+    // object of the file is closed here, then the file.
     if (m.hdf5_file >= 0) {
       const ssize_t count =
           H5Fget_obj_count(m.hdf5_file, H5F_OBJ_LOCAL | H5F_OBJ_DATASET | H5F_OBJ_GROUP |

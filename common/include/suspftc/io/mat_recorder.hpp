@@ -3,8 +3,8 @@
 // y, the named columns, the text columns as codes with their legends, `columns` and `units`
 // naming every column, and the meta struct).
 // Version 7.3 (HDF5): every variable N rows long, appended in chunks of `chunk_rows` rows
-// (Mat_VarWriteAppend along the first dimension) and flushed at each: a long recording holds
-// one chunk in memory, and a killed one keeps its chunks. A chunk that cannot be written
+// (one HDF5 chunk each, written as it is) and flushed at each: a long recording holds one
+// chunk in memory, and a killed one keeps its chunks. A chunk that cannot be written
 // stops the recording; the file keeps the chunks before it (HDF5 is kept from writing its
 // caches over them, docs/formats.md), and a file system about to be full stops it before,
 // with room left for the legends and meta.
