@@ -76,11 +76,12 @@ suspftc_module(sim
 # both private: the headers say nothing of either library.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)  # GLOBAL: tests read the files back
+find_package(ZLIB REQUIRED)  # MAT 5: which variables compression pays for
 suspftc_module(io
   SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp
           src/io/recorder_decorators.cpp
   PUBLIC suspftc_sim
-  PRIVATE suspftc_util fmt::fmt PkgConfig::MATIO)
+  PRIVATE suspftc_util fmt::fmt PkgConfig::MATIO ZLIB::ZLIB)
 # The code version a MAT file's meta records: the campaign's header, below.
 target_include_directories(suspftc_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # World control: commands, live faults, the status; no DDS.

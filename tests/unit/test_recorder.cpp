@@ -3,6 +3,7 @@
 // daemon's files with h5py instead).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <matio.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -17,8 +18,10 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "suspftc/io/csv_recorder.hpp"
 #include "suspftc/io/instant_digits.hpp"
@@ -314,6 +317,88 @@ TEST(MatRecorder, KnownSamplesReadBackValueByValueAcrossChunks) {
 
 TEST(MatRecorder, KnownSamplesReadBackValueByValueFromAMat5File) {
   expect_known_samples_read_back(MatRecorder::Version::kMat5);
+}
+
+// A MAT 7.3 variable is stored one recorder chunk per HDF5 chunk (columns x chunk rows): a
+// chunk's rows are written once, as they are, and no chunk holds empty room. matio's appends
+// chunked x by 16 x 256 (22 columns in 32, 1 000 rows over parts of eight chunks).
+TEST(MatRecorder, AMat73VariableIsStoredInWholeChunksOfTheRecordersRows) {
+  const auto path = temp_path("chunks.mat");
+  constexpr std::uint64_t kRows = 5000;
+  {
+    RecordingInfo info;
+    info.sample_period_s = 1e-4;
+    MatRecorder rec(path.string(), info, 1000);
+    for (std::uint64_t k = 0; k < kRows; ++k) rec.write(sample(k));
+    rec.close();
+  }
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  for (const auto& [name, cols, element_bytes] :
+       {std::tuple{"x", 22, 8}, std::tuple{"t", 1, 8}, std::tuple{"residual", kNumResiduals, 8},
+        std::tuple{"step", 1, 8}, std::tuple{"mode", 1, 4}}) {
+    const hid_t dataset = H5Dopen2(file, name, H5P_DEFAULT);
+    ASSERT_GE(dataset, 0) << name;
+    const hid_t dcpl = H5Dget_create_plist(dataset);
+    hsize_t chunk[2] = {0, 0};
+    EXPECT_EQ(H5Pget_chunk(dcpl, 2, chunk), 2) << name;
+    EXPECT_EQ(chunk[0], static_cast<hsize_t>(cols)) << name;  // HDF5 holds x transposed
+    EXPECT_EQ(chunk[1], 1000u) << name;
+    // The bytes on disk are the values' own.
+    EXPECT_EQ(H5Dget_storage_size(dataset),
+              kRows * static_cast<hsize_t>(cols) * static_cast<hsize_t>(element_bytes))
+        << name;
+    H5Pclose(dcpl);
+    H5Dclose(dataset);
+  }
+  H5Fclose(file);
+}
+
+// zlib gains ~7% on measured signals (full 64-bit doubles) at ~30 ms a MB: a MAT 5 file
+// compresses only the variables it at least halves (steps, instants, codes), and stores the
+// signals as they are, so that its close does not take many times the run.
+TEST(MatRecorder, AMat5FileCompressesOnlyTheVariablesThatCompressionHalves) {
+  const auto path = temp_path("compression5.mat");
+  constexpr std::uint64_t kRows = 3000;
+  std::mt19937_64 noise(7);
+  std::normal_distribution<double> signal(0.0, 0.01);
+  std::vector<Sample> written;
+  {
+    RecordingInfo info;
+    info.sample_period_s = 1e-4;
+    MatRecorder rec(path.string(), info, 1000, MatRecorder::Version::kMat5);
+    for (std::uint64_t k = 0; k < kRows; ++k) {
+      Sample s = sample(k);
+      for (int i = 0; i < kNumStates; ++i) s.x[i] = signal(noise);
+      rec.write(s);
+      written.push_back(s);
+    }
+    rec.close();
+  }
+  MatFile f(path);
+  ASSERT_NE(f.mat, nullptr);
+  auto compression = [&](const char* name) {
+    std::unique_ptr<matvar_t, MatFile::Free> v(Mat_VarReadInfo(f.mat, name));
+    EXPECT_NE(v, nullptr) << name;
+    return v ? v->compression : MAT_COMPRESSION_NONE;
+  };
+  EXPECT_EQ(compression("x"), MAT_COMPRESSION_NONE);
+  EXPECT_EQ(compression("step"), MAT_COMPRESSION_ZLIB);
+  EXPECT_EQ(compression("t"), MAT_COMPRESSION_ZLIB);
+  EXPECT_EQ(compression("mode"), MAT_COMPRESSION_ZLIB);
+  EXPECT_EQ(compression("columns"), MAT_COMPRESSION_ZLIB);
+  // Either way every value reads back.
+  const auto x = f.read("x");
+  ASSERT_NE(x, nullptr);
+  ASSERT_EQ(x->dims[0], kRows);
+  const auto* values = static_cast<const double*>(x->data);
+  for (std::uint64_t k = 0; k < kRows; ++k) {
+    for (int i = 0; i < kNumStates; ++i)
+      ASSERT_EQ(values[k + static_cast<std::uint64_t>(i) * kRows], written[k].x[i]) << k;
+  }
+  const auto step = f.read("step");
+  ASSERT_NE(step, nullptr);
+  EXPECT_EQ(static_cast<const std::uint64_t*>(step->data)[kRows - 1], written.back().step);
 }
 
 TEST(MatRecorder, ARecordingWithoutRowsHasEveryVariableEmpty) {

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -216,7 +217,33 @@ struct MatRecorder::Impl {
     std::size_t dims[2] = {n, static_cast<std::size_t>(c.cols)};
     VarPtr v(Mat_VarCreate(c.name, c.cls, c.type, 2, dims, all.empty() ? nullptr : all.data(),
                            MAT_F_DONT_COPY_DATA));
-    write_var(std::move(v), c.name);
+    write_var(std::move(v), c.name,
+              compression_pays(all.data(), all.size() * sizeof(T)) ? MAT_COMPRESSION_ZLIB
+                                                                   : MAT_COMPRESSION_NONE);
+  }
+
+  // MAT 5: whether zlib at least halves a variable, judged on a few pieces of it. zlib takes
+  // ~30 ms a MB (35 MB/s on this project's machine) and shrinks a measured signal by ~7%
+  // (x, y, the forces: full 64-bit doubles): compressing them made a run's close 20 times
+  // longer than the run for a file 16% smaller. The steps, sample instants and text codes
+  // shrink to a fifth or less: those are compressed (readers take either in one file).
+  static bool compression_pays(const void* data, std::size_t bytes) {
+    constexpr std::size_t kPiece = 4096, kPieces = 4;
+    const auto* begin = static_cast<const unsigned char*>(data);
+    std::vector<unsigned char> out(compressBound(kPiece));
+    std::size_t raw = 0, packed = 0;
+    for (std::size_t i = 0; i < kPieces; ++i) {
+      // Spread over the variable (its columns follow each other): a run's start is often
+      // quieter than the rest.
+      const std::size_t at = bytes > kPiece ? (bytes - kPiece) * (2 * i + 1) / (2 * kPieces) : 0;
+      const std::size_t n = std::min(kPiece, bytes - at);
+      uLongf got = out.size();
+      if (n == 0 || compress2(out.data(), &got, begin + at, n, Z_BEST_SPEED) != Z_OK) return true;
+      raw += n;
+      packed += got;
+      if (bytes <= kPiece) break;
+    }
+    return raw > 0 && 2 * packed <= raw;
   }
 
   // 7.3: the HDF5 type and MATLAB class of a column's elements.
@@ -403,9 +430,9 @@ struct MatRecorder::Impl {
     return -1;
   }
 
-  void write_var(VarPtr v, const char* name) {
-    const matio_compression z =
-        version == MatRecorder::Version::kMat5 ? MAT_COMPRESSION_ZLIB : MAT_COMPRESSION_NONE;
+  // MAT 5 compresses a variable unless told not to (its rows: compression_pays); 7.3 never.
+  void write_var(VarPtr v, const char* name, matio_compression z = MAT_COMPRESSION_ZLIB) {
+    if (version == MatRecorder::Version::kMat73) z = MAT_COMPRESSION_NONE;
     if (!v || Mat_VarWrite(mat, v.get(), z) != 0) {
       if (version == MatRecorder::Version::kMat73) broke(fmt::format("variable {}", name));
       fail(fmt::format("variable {}", name));
