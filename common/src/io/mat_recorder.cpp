@@ -90,13 +90,19 @@ struct MatRecorder::Impl {
   // (row i, column j) at j * chunk_rows + i.
   template <typename T>
   struct Column {
+    Column(const char* name_, int cols_, matio_classes cls_, matio_types type_)
+        : name(name_), cols(cols_), cls(cls_), type(type_) {}
     const char* name;
     int cols;
     matio_classes cls;
     matio_types type;
     std::vector<T> data;
-    std::vector<std::vector<T>> stored;  // MAT 5: the rows so far, column by column
-    hid_t dataset = -1;                  // 7.3: open from its first chunk to close
+    // MAT 5: the chunks so far as they were filled (column j of a chunk at j * chunk_rows),
+    // and the rows of each: kept whole, not copied into growing columns, until close.
+    std::vector<std::vector<T>> stored;
+    std::vector<std::size_t> stored_rows;
+    std::size_t kept = 0;  // rows in `stored`
+    hid_t dataset = -1;    // 7.3: open from its first chunk to close
   };
 
   std::string path;
@@ -116,7 +122,7 @@ struct MatRecorder::Impl {
   bool closed = false;
   std::vector<std::string> comments, gaps;
 
-  Column<std::uint64_t> step{"step", 1, MAT_C_UINT64, MAT_T_UINT64, {}, {}};
+  Column<std::uint64_t> step{"step", 1, MAT_C_UINT64, MAT_T_UINT64};
   std::vector<Column<double>> reals;  // t, x, y, ... in file order (see the constructor)
   std::vector<Column<std::int32_t>> codes;
   TextColumn faults, ftc, saturated, fdi;
@@ -195,24 +201,26 @@ struct MatRecorder::Impl {
 
   template <typename T>
   void keep(Column<T>& c, std::size_t n) {
-    c.stored.resize(static_cast<std::size_t>(c.cols));
-    for (int j = 0; j < c.cols; ++j) {
-      const T* from = &c.data[static_cast<std::size_t>(j) * chunk_rows];
-      c.stored[static_cast<std::size_t>(j)].insert(c.stored[static_cast<std::size_t>(j)].end(),
-                                                   from, from + n);
-    }
+    c.stored.push_back(std::move(c.data));
+    c.stored_rows.push_back(n);
+    c.kept += n;
+    c.data.resize(chunk_rows * static_cast<std::size_t>(c.cols));
   }
 
-  // MAT 5: one variable, the rows kept, compressed.
+  // MAT 5: one variable, the rows kept, compressed where that pays.
   template <typename T>
   void write_kept(const Column<T>& c) {
     // The first `rows` rows (fewer than kept when the disk has no room for all).
-    const std::size_t n = c.stored.empty() ? 0 : std::min<std::size_t>(c.stored[0].size(), rows);
-    std::vector<T> all;
-    all.reserve(n * static_cast<std::size_t>(c.cols));
-    for (int j = 0; j < c.cols && n > 0; ++j) {
-      const auto& column = c.stored[static_cast<std::size_t>(j)];
-      all.insert(all.end(), column.begin(), column.begin() + static_cast<std::ptrdiff_t>(n));
+    const std::size_t n = std::min<std::size_t>(c.kept, rows);
+    std::vector<T> all(n * static_cast<std::size_t>(c.cols));
+    std::size_t row = 0;
+    for (std::size_t k = 0; k < c.stored.size() && row < n; ++k) {
+      const std::size_t take = std::min(c.stored_rows[k], n - row);
+      for (std::size_t j = 0; j < static_cast<std::size_t>(c.cols); ++j) {
+        const T* from = &c.stored[k][j * chunk_rows];
+        std::copy(from, from + take, &all[j * n + row]);
+      }
+      row += take;
     }
     std::size_t dims[2] = {n, static_cast<std::size_t>(c.cols)};
     VarPtr v(Mat_VarCreate(c.name, c.cls, c.type, 2, dims, all.empty() ? nullptr : all.data(),
@@ -529,7 +537,7 @@ MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std
         fmt::format("cannot open record file {}: not writable as a MAT 7.3 (HDF5) file", path));
   }
   const auto real = [&](const char* name, int cols) {
-    m.reals.push_back({name, cols, MAT_C_DOUBLE, MAT_T_DOUBLE, {}, {}});
+    m.reals.emplace_back(name, cols, MAT_C_DOUBLE, MAT_T_DOUBLE);
   };
   // In Impl::Real's order.
   real("t", 1);
@@ -546,7 +554,7 @@ MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std
   real("zdhat", 1);
   real("residual", kNumResiduals);  // the detector's |r| / threshold, residual_names' order
   for (const char* name : {"mode", "faults", "ftc", "saturated", "fdi"})
-    m.codes.push_back({name, 1, MAT_C_INT32, MAT_T_INT32, {}, {}});
+    m.codes.emplace_back(name, 1, MAT_C_INT32, MAT_T_INT32);
   // Every buffer at its chunk's size now: no allocation per row.
   m.step.data.resize(m.chunk_rows);
   for (auto& c : m.reals) c.data.resize(m.chunk_rows * static_cast<std::size_t>(c.cols));
