@@ -753,6 +753,31 @@ TEST(Recorder, TheWriterThreadKeepsEverySampleInOrderWithTheComments) {
   EXPECT_EQ(lines.back(), "# gaps: none");
 }
 
+// A burst the writer cannot keep up with: the loop thread formats CSV chunks itself while the
+// queue is full. The file is the very bytes the writer alone writes, its text columns (which
+// each formatter keeps) and comments included, in order.
+TEST(Recorder, ACsvWhoseRowsBothThreadsFormatIsTheSameBytesAsOneWriters) {
+  constexpr std::uint64_t kRows = 40000;  // 39 chunks, the queue 8
+  RecordingInfo info;
+  info.sample_period_s = 1e-4;
+  const auto threaded = temp_path("both-threads.csv"), direct = temp_path("one-thread.csv");
+  for (const auto& [path, rec] :
+       {std::pair{threaded, make_recorder(threaded.string(), RecordFormat::kCsv, info)},
+        std::pair{direct, make_direct_recorder(direct.string(), RecordFormat::kCsv, info)}}) {
+    for (std::uint64_t k = 0; k < kRows; ++k) {
+      rec->write(sample(k));
+      if (k % 7000 == 6999) rec->comment(fmt::format("after row {}", k));
+    }
+    EXPECT_EQ(rec->rows(), kRows) << path;
+    rec->close();
+  }
+  const std::string one = read_all(direct), both = read_all(threaded);
+  EXPECT_EQ(lines_of(one).size(), kRows + 2 + 5);
+  EXPECT_TRUE(one == both)
+      << "the files differ from byte "
+      << std::mismatch(one.begin(), one.end(), both.begin(), both.end()).first - one.begin();
+}
+
 TEST(Recorder, AFailedWriteOnTheWriterThreadStopsTheRecordingAndCloseSaysIt) {
   const auto path = temp_path("threaded-full.csv");
   const pid_t child = fork();

@@ -64,8 +64,7 @@ CsvRecorder::CsvRecorder(const std::string& path, const RecordingInfo& info,
     : path_(path),
       max_bytes_(max_bytes),
       chunk_bytes_(std::max<std::size_t>(chunk_bytes, 1)),
-      sample_period_s_(info.sample_period_s),
-      t_decimals_(instant_decimals(info.sample_period_s)) {
+      formatter_(info.sample_period_s) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd_ < 0) {
     throw std::runtime_error(
@@ -158,33 +157,35 @@ void CsvRecorder::write_out() {
   fail(reason);
 }
 
-void CsvRecorder::write(const Sample& s) {
-  if (failure_) throw std::runtime_error(*failure_);
-  if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
+CsvRowFormatter::CsvRowFormatter(double sample_period_s)
+    : sample_period_s_(sample_period_s), t_decimals_(instant_decimals(sample_period_s)) {}
+
+std::size_t CsvRowFormatter::append(std::vector<char>& buffer, std::size_t used, const Sample& s) {
   // Fault and supervisor columns change rarely: their text is rebuilt only on change.
-  if (s.faults != last_faults_ || s.actuator_faults != last_actuator_faults_ || rows_ == 0) {
+  if (s.faults != last_faults_ || s.actuator_faults != last_actuator_faults_ || first_) {
     last_faults_ = s.faults;
     last_actuator_faults_ = s.actuator_faults;
     faults_text_ = describe_faults(s.faults, s.actuator_faults);
   }
-  if (!(s.ftc == last_ftc_) || rows_ == 0) {
+  if (!(s.ftc == last_ftc_) || first_) {
     last_ftc_ = s.ftc;
     ftc_text_ = describe(s.ftc);
   }
-  if (s.saturated_sensors != last_saturated_ || rows_ == 0) {
+  if (s.saturated_sensors != last_saturated_ || first_) {
     last_saturated_ = s.saturated_sensors;
     saturated_text_ = describe_saturation(s.saturated_sensors);
   }
-  if (!(s.fdi.alarms == last_fdi_.alarms && s.fdi.isolated == last_fdi_.isolated) || rows_ == 0) {
+  if (!(s.fdi.alarms == last_fdi_.alarms && s.fdi.isolated == last_fdi_.isolated) || first_) {
     last_fdi_ = s.fdi;
     fdi_text_ = describe(s.fdi);
   }
+  first_ = false;
   const std::string_view mode = to_string(s.mode);
   const std::size_t need = kNumericRowBytes + mode.size() + faults_text_.size() + ftc_text_.size() +
                            saturated_text_.size() + fdi_text_.size();
-  if (used_ + need > buffer_.size()) buffer_.resize(used_ + need);
-  char* p = buffer_.data() + used_;
-  char* const end = buffer_.data() + buffer_.size();
+  if (used + need > buffer.size()) buffer.resize(std::max(used + need, 2 * buffer.size()));
+  char* p = buffer.data() + used;
+  char* const end = buffer.data() + buffer.size();
   auto put = [&](double v) {
     p = std::to_chars(p, end, v).ptr;
     *p++ = ',';
@@ -228,8 +229,24 @@ void CsvRecorder::write(const Sample& s) {
   put_text(fdi_text_);
   for (int r = 0; r < kNumResiduals; ++r) put(s.fdi.residual[r]);
   p[-1] = '\n';
-  used_ = static_cast<std::size_t>(p - buffer_.data());
+  return static_cast<std::size_t>(p - buffer.data());
+}
+
+void CsvRecorder::write(const Sample& s) {
+  if (failure_) throw std::runtime_error(*failure_);
+  if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
+  used_ = formatter_.append(buffer_, used_, s);
   ++rows_;
+  if (used_ >= chunk_bytes_) write_out();
+}
+
+void CsvRecorder::write_rows_text(std::string_view text, std::uint64_t rows) {
+  if (failure_) throw std::runtime_error(*failure_);
+  if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
+  if (used_ + text.size() > buffer_.size()) buffer_.resize(used_ + text.size());
+  std::memcpy(buffer_.data() + used_, text.data(), text.size());
+  used_ += text.size();
+  rows_ += rows;
   if (used_ >= chunk_bytes_) write_out();
 }
 

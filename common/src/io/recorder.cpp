@@ -79,15 +79,19 @@ namespace {
 // The formatting and the file on a thread of their own. The loop thread only copies each
 // sample into a chunk (a few hundred nanoseconds); whole chunks go to the writer through a
 // queue of kQueueChunks. When the writer is that far behind, write() waits for it: a recorder
-// never drops a sample to keep up, it slows the run instead.
+// never drops a sample to keep up, it slows the run instead. A CSV's loop thread formats the
+// chunk itself instead of waiting (the writer then only copies its text): at full rate the
+// CSV's formatting costs ~4 times the loop's sample, and the two threads share it.
 class ThreadedRecorder final : public Recorder {
  public:
   static constexpr std::size_t kChunkRows = 1024;
   static constexpr std::size_t kQueueChunks = 8;
 
-  explicit ThreadedRecorder(std::unique_ptr<Recorder> sink)
+  ThreadedRecorder(std::unique_ptr<Recorder> sink, double sample_period_s)
       : sink_(std::move(sink)), path_(sink_->path()) {
     current_.reserve(kChunkRows);
+    csv_ = dynamic_cast<CsvRecorder*>(sink_.get());
+    if (csv_) loop_formatter_.emplace(sample_period_s);
     thread_ = std::thread([this] { run(); });
   }
   ~ThreadedRecorder() override {
@@ -157,15 +161,39 @@ class ThreadedRecorder final : public Recorder {
     std::vector<Sample> rows;
     std::optional<std::string> comment;
     bool flush = false;
+    std::vector<char> text;  // CSV: rows formatted by the loop thread, before `rows`
+    std::size_t text_bytes = 0;
+    std::uint64_t text_rows = 0;
   };
 
   void hand_over(std::optional<std::string> comment, bool flush = false) {
     if (current_.empty() && !comment && !flush) return;
     std::unique_lock lock(mutex_);
+    Item item;
+    if (loop_formatter_ && !current_.empty() && queue_.size() >= kQueueChunks && !failed_.load()) {
+      // The writer is a whole queue behind: this thread would wait for it, it formats its
+      // chunk instead (same bytes: a formatter of the same sample period).
+      if (!spare_text_.empty()) {
+        item.text = std::move(spare_text_.back());
+        spare_text_.pop_back();
+      }
+      lock.unlock();
+      for (const Sample& s : current_)
+        item.text_bytes = loop_formatter_->append(item.text, item.text_bytes, s);
+      item.text_rows = current_.size();
+      current_.clear();  // this chunk's buffer stays this thread's
+      lock.lock();
+    }
     progress_.wait(lock, [&] { return queue_.size() < kQueueChunks || failed_.load(); });
-    queue_.push_back({std::move(current_), std::move(comment), flush});
+    const bool formatted = item.text_rows > 0;
+    if (!formatted) item.rows = std::move(current_);
+    item.comment = std::move(comment);
+    item.flush = flush;
+    queue_.push_back(std::move(item));
     ++pushed_;
-    if (spare_.empty()) {
+    if (formatted) {
+      // current_ was emptied above and keeps its room.
+    } else if (spare_.empty()) {
       current_ = {};
       current_.reserve(kChunkRows);
     } else {
@@ -188,6 +216,8 @@ class ThreadedRecorder final : public Recorder {
       std::optional<std::string> error;
       if (!failed) {
         try {
+          if (item.text_rows > 0)
+            csv_->write_rows_text({item.text.data(), item.text_bytes}, item.text_rows);
           for (const Sample& s : item.rows) sink_->write(s);
           if (item.comment) sink_->comment(*item.comment);
           if (item.flush) sink_->flush();
@@ -200,8 +230,12 @@ class ThreadedRecorder final : public Recorder {
         failure_ = std::move(error);
         failed_.store(true);
       }
-      item.rows.clear();
-      spare_.push_back(std::move(item.rows));
+      if (item.text_rows > 0) {
+        spare_text_.push_back(std::move(item.text));
+      } else {
+        item.rows.clear();
+        spare_.push_back(std::move(item.rows));
+      }
       ++done_;
       progress_.notify_all();
     }
@@ -219,6 +253,9 @@ class ThreadedRecorder final : public Recorder {
   std::condition_variable work_, progress_;
   std::deque<Item> queue_;
   std::vector<std::vector<Sample>> spare_;  // the chunks written, for reuse
+  std::vector<std::vector<char>> spare_text_;
+  CsvRecorder* csv_ = nullptr;                     // the sink, when it is a CSV
+  std::optional<CsvRowFormatter> loop_formatter_;  // CSV: the loop thread's own
   std::uint64_t pushed_ = 0, done_ = 0;
   bool stopping_ = false;
   std::optional<std::string> failure_;
@@ -244,7 +281,8 @@ std::unique_ptr<Recorder> make_direct_recorder(const std::string& path, RecordFo
 
 std::unique_ptr<Recorder> make_recorder(const std::string& path, RecordFormat format,
                                         const RecordingInfo& info) {
-  return std::make_unique<ThreadedRecorder>(make_direct_recorder(path, format, info));
+  return std::make_unique<ThreadedRecorder>(make_direct_recorder(path, format, info),
+                                            info.sample_period_s);
 }
 
 }  // namespace suspftc

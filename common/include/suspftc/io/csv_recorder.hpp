@@ -14,6 +14,7 @@
 // "# truncated: REASON" ends it where one still fits.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "suspftc/io/recorder.hpp"
@@ -22,6 +23,28 @@
 namespace suspftc {
 
 std::vector<std::string> csv_columns();
+
+// The text of rows, as a CsvRecorder writes them: also for a thread that formats rows beside
+// the writer's (io/recorder.cpp). Each formatter keeps the texts of the columns that change
+// rarely; two formatters of one recording write the same bytes for the same sample.
+class CsvRowFormatter {
+ public:
+  explicit CsvRowFormatter(double sample_period_s);
+  // The row of `s` with its newline at buffer[used..], the buffer grown as needed; returns
+  // the bytes used after it.
+  std::size_t append(std::vector<char>& buffer, std::size_t used, const Sample& s);
+
+ private:
+  double sample_period_s_ = 0.0;
+  int t_decimals_ = -1;  // the sample instant's decimals; -1: t in shortest form
+  bool first_ = true;
+  FaultMask last_faults_{};
+  ActuatorFaultMask last_actuator_faults_{};
+  FtcStatus last_ftc_;
+  SaturationMask last_saturated_ = 0;
+  FdiStatus last_fdi_;
+  std::string faults_text_, ftc_text_, saturated_text_, fdi_text_;
+};
 
 class CsvRecorder final : public Recorder {
  public:
@@ -38,6 +61,9 @@ class CsvRecorder final : public Recorder {
   // Throws std::runtime_error naming the file when a chunk cannot be written; the recording
   // has stopped then (later writes are refused with the same error).
   void write(const Sample& s) override;
+  // Whole rows formatted elsewhere (a CsvRowFormatter of this recording's sample period),
+  // `rows` of them: written as write() writes its own.
+  void write_rows_text(std::string_view text, std::uint64_t rows);
   void comment(std::string_view text) override;  // a line "# text" (readers: comment='#')
   void flush() override;
   void close() override;
@@ -55,17 +81,10 @@ class CsvRecorder final : public Recorder {
   std::uint64_t written_ = 0;  // bytes in the file
   std::uint64_t max_bytes_ = 0;
   std::size_t chunk_bytes_;
-  double sample_period_s_ = 0.0;
-  int t_decimals_ = -1;       // the sample instant's decimals; -1: t in shortest form
+  CsvRowFormatter formatter_;
   std::vector<char> buffer_;  // whole lines; capacity chunk_bytes_ + a row
   std::size_t used_ = 0;
   std::optional<std::string> failure_;
-  FaultMask last_faults_{};
-  ActuatorFaultMask last_actuator_faults_{};
-  FtcStatus last_ftc_;
-  SaturationMask last_saturated_ = 0;
-  FdiStatus last_fdi_;
-  std::string faults_text_, ftc_text_, saturated_text_, fdi_text_;
 };
 
 }  // namespace suspftc
