@@ -24,7 +24,8 @@ if [[ -n $other ]]; then
   binaries+=(B)
   suspds[B]=$other
 fi
-declare -A walls rtfs sizes
+declare -A walls rtfs sizes cpus
+TIMEFORMAT='%3U %3S' # bash's time: the process's user and system CPU
 for ((i = 0; i < repeat; i++)); do
   for f in "${formats[@]}"; do
     for b in "${binaries[@]}"; do
@@ -35,9 +36,10 @@ for ((i = 0; i < repeat; i++)); do
         mat5) rec=(--record "$tmp/run5.mat" --format mat5) ;;
       esac
       start=$(date +%s%N)
-      "${suspds[$b]}" --scenario "$scenario" --pace fast --until "$until_s" --publish-rate 1 \
-        --domain 0 "${rec[@]}" >"$tmp/log" 2>&1
+      { time "${suspds[$b]}" --scenario "$scenario" --pace fast --until "$until_s" \
+        --publish-rate 1 --domain 0 "${rec[@]}" >"$tmp/log" 2>&1; } 2>"$tmp/cpu"
       end=$(date +%s%N)
+      cpus[$b$f]+="$(awk '{print $1 + $2}' "$tmp/cpu") "
       walls[$b$f]+="$(((end - start) / 1000)) "
       rtfs[$b$f]+="$(sed -n 's/.*real-time factor \([0-9.]*\) while running.*/\1/p' "$tmp/log" | head -1) "
       if [[ $f != none ]]; then sizes[$b$f]=$(stat -c %s "${rec[1]}"); rm -f "${rec[1]}"; fi
@@ -48,20 +50,22 @@ median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR]=$1} END {print a[i
 printf "suspd --pace fast --until %s (paper active car, 10 kHz), median of %d, files in %s\n" \
   "$until_s" "$repeat" "${TMPDIR:-/tmp}"
 [[ -n $other ]] && printf "A: %s\nB: %s\n" "${suspds[A]}" "${suspds[B]}"
-printf "%-7s %10s %12s %14s %10s %8s %12s\n" format "wall (s)" "process RTF" "suspd's RTF" \
-  "RTF ratio" cost "file (MB)"
+printf "%-7s %10s %12s %14s %10s %8s %9s %12s\n" format "wall (s)" "process RTF" "suspd's RTF" \
+  "RTF ratio" cost "CPU (s)" "file (MB)"
 for b in "${binaries[@]}"; do
   base=$(echo "${walls[${b}none]}" | median)
   base_rtf=$(echo "${rtfs[${b}none]}" | median)
   for f in "${formats[@]}"; do
     w=$(echo "${walls[$b$f]}" | median)
+    c=$(echo "${cpus[$b$f]}" | median)
     r=$(echo "${rtfs[$b$f]}" | median)
     name=$f
     [[ -n $other ]] && name="$b $f"
     awk -v w="$w" -v b="$base" -v r="$r" -v r0="$base_rtf" -v u="$until_s" -v f="$name" \
-      -v s="${sizes[$b$f]:-0}" 'BEGIN {
-      printf "%-7s %10.3f %12.1f %14.1f %10.2f %7.0f%% %12.1f\n", f, w / 1e6, u / (w / 1e6), r,
-        r / r0, 100 * (w - b) / w, s / 1e6 }'
+      -v s="${sizes[$b$f]:-0}" -v c="$c" 'BEGIN {
+      printf "%-7s %10.3f %12.1f %14.1f %10.2f %7.0f%% %9.3f %12.1f\n", f, w / 1e6, u / (w / 1e6),
+        r, r / r0, 100 * (w - b) / w, c, s / 1e6 }'
   done
 done
-echo "cost: the share of the recorded run's wall time that the recording adds (0% for none)"
+echo "cost: the share of the recorded run's wall time that the recording adds (0% for none);"
+echo "CPU: the process's user + system time, all its threads (what a loaded machine shares out)"
