@@ -278,8 +278,6 @@ struct MatRecorder::Impl {
     const hid_t space = H5Screate_simple(2, dims, max_dims);
     const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(dcpl, 2, chunk);
-    // Every element is written before it is read: no fill value to write first.
-    H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
     c.dataset = H5Dcreate2(hdf5_file, c.name, h5_type(c), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     H5Pclose(dcpl);
     H5Sclose(space);

@@ -8,7 +8,8 @@
 // stops the recording; the file keeps the chunks before it (HDF5 is kept from writing its
 // caches over them, docs/formats.md), and a file system about to be full stops it before,
 // with room left for the legends and meta.
-// Version 5 ("-v7", what scipy.io.loadmat and Octave read): the same variables, compressed;
+// Version 5 ("-v7", what scipy.io.loadmat and Octave read): the same variables, compressed
+// where zlib at least halves them (steps, instants, codes; not the measured signals);
 // MAT 5 cannot grow a variable, so the run is held in memory and written at close (at most
 // 2 GiB per variable: the recording stops there).
 #include <cstdint>

@@ -16,8 +16,9 @@
 namespace suspftc {
 
 // kMat: MAT 7.3 (HDF5), appended chunk by chunk: any length, survives a kill up to its last
-// chunk; h5py and MATLAB read it. kMat5: MAT 5 ("-v7"), zlib-compressed: scipy.io.loadmat,
-// Octave and MATLAB read it; at most 2 GiB per variable, held in memory and written at close.
+// chunk; h5py and MATLAB read it. kMat5: MAT 5 ("-v7"), the variables that zlib at least
+// halves compressed: scipy.io.loadmat, Octave and MATLAB read it; at most 2 GiB per variable,
+// held in memory and written at close.
 enum class RecordFormat : std::uint8_t { kCsv, kMat, kMat5 };
 inline constexpr std::array<std::string_view, 3> kRecordFormatNames = {"csv", "mat", "mat5"};
 std::string_view to_string(RecordFormat format);
@@ -78,9 +79,10 @@ class Recorder {
 // cannot be opened (nothing is recorded then). The recorder formats and writes on a thread of
 // its own, fed chunks of samples through a bounded queue: write() copies the sample and
 // returns; when the writer falls behind by the whole queue, write() waits (a sample is never
-// dropped). A write that fails stops the recording: the file keeps what was written before
-// (docs/formats.md), and from then on write() throws the failure (the writer's, a few chunks
-// after the row that met it), failure() says it, and close() throws it again.
+// dropped), or for a CSV formats that chunk itself on the caller's thread. A write that fails
+// stops the recording: the file keeps what was written before (docs/formats.md), and from then
+// on write() throws the failure (the writer's, a few chunks after the row that met it),
+// failure() says it, and close() throws it again.
 std::unique_ptr<Recorder> make_recorder(const std::string& path, RecordFormat format,
                                         const RecordingInfo& info = {});
 // The same recorder on the caller's thread (each write() formats and writes; a failed write
