@@ -240,12 +240,14 @@ void CsvRecorder::write(const Sample& s) {
   if (used_ >= chunk_bytes_) write_out();
 }
 
-void CsvRecorder::write_rows_text(std::string_view text, std::uint64_t rows) {
+void CsvRecorder::write_rows_text(std::vector<char>& text, std::size_t bytes, std::uint64_t rows) {
   if (failure_) throw std::runtime_error(*failure_);
   if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
-  if (used_ + text.size() > buffer_.size()) buffer_.resize(used_ + text.size());
-  std::memcpy(buffer_.data() + used_, text.data(), text.size());
-  used_ += text.size();
+  // The lines before go first; then the text is the buffer (a chunk of text is larger than a
+  // chunk: it is written at once), and the caller has the old buffer for its next rows.
+  if (used_ > 0) write_out();
+  std::swap(buffer_, text);
+  used_ = bytes;
   rows_ += rows;
   if (used_ >= chunk_bytes_) write_out();
 }

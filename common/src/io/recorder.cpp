@@ -216,8 +216,7 @@ class ThreadedRecorder final : public Recorder {
       std::optional<std::string> error;
       if (!failed) {
         try {
-          if (item.text_rows > 0)
-            csv_->write_rows_text({item.text.data(), item.text_bytes}, item.text_rows);
+          if (item.text_rows > 0) csv_->write_rows_text(item.text, item.text_bytes, item.text_rows);
           for (const Sample& s : item.rows) sink_->write(s);
           if (item.comment) sink_->comment(*item.comment);
           if (item.flush) sink_->flush();

@@ -61,9 +61,11 @@ class CsvRecorder final : public Recorder {
   // Throws std::runtime_error naming the file when a chunk cannot be written; the recording
   // has stopped then (later writes are refused with the same error).
   void write(const Sample& s) override;
-  // Whole rows formatted elsewhere (a CsvRowFormatter of this recording's sample period),
-  // `rows` of them: written as write() writes its own.
-  void write_rows_text(std::string_view text, std::uint64_t rows);
+  // Whole rows formatted elsewhere (a CsvRowFormatter of this recording's sample period):
+  // text[0, bytes), `rows` of them, written as write() writes its own. Not copied: `text`
+  // becomes the recorder's buffer, and the caller gets the recorder's old one for its next
+  // rows.
+  void write_rows_text(std::vector<char>& text, std::size_t bytes, std::uint64_t rows);
   void comment(std::string_view text) override;  // a line "# text" (readers: comment='#')
   void flush() override;
   void close() override;
