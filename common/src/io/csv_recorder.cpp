@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "suspftc/io/instant_digits.hpp"
 #include "suspftc/io/sample_columns.hpp"
 #include "suspftc/util/sample_time.hpp"
 
@@ -31,6 +32,26 @@ int instant_decimals(double sample_period_s) {
   return dot == std::string::npos ? 0 : static_cast<int>(one.size() - dot - 1);
 }
 
+// digits / 10^decimals as to_chars(fixed, decimals) prints it: "0.0007" for (7, 4).
+char* put_fixed(char* p, std::uint64_t digits, int decimals) {
+  char text[24];
+  const auto n = static_cast<int>(std::to_chars(text, text + sizeof text, digits).ptr - text);
+  const int whole = n - decimals;  // the digits before the point
+  if (whole <= 0) {
+    *p++ = '0';
+    if (decimals > 0) *p++ = '.';
+    for (int i = whole; i < 0; ++i) *p++ = '0';
+    std::memcpy(p, text, static_cast<std::size_t>(n));
+    return p + n;
+  }
+  std::memcpy(p, text, static_cast<std::size_t>(whole));
+  p += whole;
+  if (decimals == 0) return p;
+  *p++ = '.';
+  std::memcpy(p, text + whole, static_cast<std::size_t>(decimals));
+  return p + decimals;
+}
+
 }  // namespace
 
 std::vector<std::string> csv_columns() {
@@ -44,8 +65,7 @@ CsvRecorder::CsvRecorder(const std::string& path, const RecordingInfo& info,
     : path_(path),
       max_bytes_(max_bytes),
       chunk_bytes_(std::max<std::size_t>(chunk_bytes, 1)),
-      sample_period_s_(info.sample_period_s),
-      t_decimals_(instant_decimals(info.sample_period_s)) {
+      formatter_(info.sample_period_s) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd_ < 0) {
     throw std::runtime_error(
@@ -138,38 +158,40 @@ void CsvRecorder::write_out() {
   fail(reason);
 }
 
-void CsvRecorder::write(const Sample& s) {
-  if (failure_) throw std::runtime_error(*failure_);
-  if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
+CsvRowFormatter::CsvRowFormatter(double sample_period_s)
+    : sample_period_s_(sample_period_s), t_decimals_(instant_decimals(sample_period_s)) {}
+
+std::size_t CsvRowFormatter::append(std::vector<char>& buffer, std::size_t used, const Sample& s) {
   // Fault and supervisor columns change rarely: their text is rebuilt only on change.
-  if (s.faults != last_faults_ || s.actuator_faults != last_actuator_faults_ || rows_ == 0) {
+  if (s.faults != last_faults_ || s.actuator_faults != last_actuator_faults_ || first_) {
     last_faults_ = s.faults;
     last_actuator_faults_ = s.actuator_faults;
     faults_text_ = describe_faults(s.faults, s.actuator_faults);
   }
-  if (!(s.ftc == last_ftc_) || rows_ == 0) {
+  if (!(s.ftc == last_ftc_) || first_) {
     last_ftc_ = s.ftc;
     ftc_text_ = describe(s.ftc);
   }
-  if (s.saturated_sensors != last_saturated_ || rows_ == 0) {
+  if (s.saturated_sensors != last_saturated_ || first_) {
     last_saturated_ = s.saturated_sensors;
     saturated_text_ = describe_saturation(s.saturated_sensors);
   }
-  if (!(s.fdi.alarms == last_fdi_.alarms && s.fdi.isolated == last_fdi_.isolated) || rows_ == 0) {
+  if (!(s.fdi.alarms == last_fdi_.alarms && s.fdi.isolated == last_fdi_.isolated) || first_) {
     last_fdi_ = s.fdi;
     fdi_text_ = describe(s.fdi);
   }
+  first_ = false;
   const std::string_view mode = to_string(s.mode);
   const std::size_t need = kNumericRowBytes + mode.size() + faults_text_.size() + ftc_text_.size() +
                            saturated_text_.size() + fdi_text_.size();
-  if (used_ + need > buffer_.size()) buffer_.resize(used_ + need);
-  char* p = buffer_.data() + used_;
-  char* const end = buffer_.data() + buffer_.size();
+  if (used + need > buffer.size()) buffer.resize(std::max(used + need, 2 * buffer.size()));
+  char* p = buffer.data() + used;
+  char* const end = buffer.data() + buffer.size();
   // The row's cells in record_columns()' order (io/sample_columns.hpp), each with its comma.
   struct Row {
     char*& p;
     char* const end;
-    const CsvRecorder& r;
+    const CsvRowFormatter& r;
     std::string_view mode;
     void number(double v) {
       p = std::to_chars(p, end, v).ptr;
@@ -181,10 +203,15 @@ void CsvRecorder::write(const Sample& s) {
     }
     void time(const Sample& x) {
       if (r.t_decimals_ < 0) return number(x.t_s);
-      // The sample instant, as printed everywhere else ("10.0964", not 10.096400000000001).
-      p = std::to_chars(p, end, static_cast<double>(x.step) * r.sample_period_s_,
-                        std::chars_format::fixed, r.t_decimals_)
-              .ptr;
+      // The sample instant, as printed everywhere else ("10.0964", not 10.096400000000001):
+      // its digits with the decimal point put in (io/instant_digits.hpp), or printed.
+      if (const auto digits = instant_digits(x.step, r.sample_period_s_, r.t_decimals_)) {
+        p = put_fixed(p, *digits, r.t_decimals_);
+      } else {
+        p = std::to_chars(p, end, static_cast<double>(x.step) * r.sample_period_s_,
+                          std::chars_format::fixed, r.t_decimals_)
+                .ptr;
+      }
       *p++ = ',';
     }
     void text(TextColumn c) {
@@ -200,8 +227,26 @@ void CsvRecorder::write(const Sample& s) {
   } row{p, end, *this, mode};
   for_each_column(s, row);
   p[-1] = '\n';
-  used_ = static_cast<std::size_t>(p - buffer_.data());
+  return static_cast<std::size_t>(p - buffer.data());
+}
+
+void CsvRecorder::write(const Sample& s) {
+  if (failure_) throw std::runtime_error(*failure_);
+  if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
+  used_ = formatter_.append(buffer_, used_, s);
   ++rows_;
+  if (used_ >= chunk_bytes_) write_out();
+}
+
+void CsvRecorder::write_rows_text(std::vector<char>& text, std::size_t bytes, std::uint64_t rows) {
+  if (failure_) throw std::runtime_error(*failure_);
+  if (fd_ < 0) throw std::logic_error(fmt::format("record file {} written after close", path_));
+  // The lines before go first; then the text is the buffer (a chunk of text is larger than a
+  // chunk: it is written at once), and the caller has the old buffer for its next rows.
+  if (used_ > 0) write_out();
+  std::swap(buffer_, text);
+  used_ = bytes;
+  rows_ += rows;
   if (used_ >= chunk_bytes_) write_out();
 }
 
