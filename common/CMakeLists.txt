@@ -35,6 +35,7 @@ suspftc_module(model
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(faults
   SOURCES src/faults/sensors.cpp src/faults/fault_model.cpp src/faults/actuator_faults.cpp
+          src/faults/sensor_noise.cpp
   PUBLIC suspftc_model
   PRIVATE suspftc_util fmt::fmt)
 suspftc_module(control

@@ -14,6 +14,7 @@
 #include "suspftc/estimation/heave_observer.hpp"
 #include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
+#include "suspftc/faults/sensors.hpp"
 #include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/parameters.hpp"
 #include "suspftc/model/road.hpp"
@@ -56,7 +57,21 @@ struct TimelineEvent {
 struct Scenario {
   std::string name = "unnamed";
   std::string description;
-  PlantParams plant;
+  PlantParams plant;  // the car: what the integrator moves and the sensors measure
+  // The model: the parameters the controller (the cascade, an external controller's
+  // conversions), the heave observer and the fault detector are built from. Unset, it is the
+  // car's own, whatever the car is set to (in a file, by --set or in code), so that every
+  // scenario without a model: section runs as before, bit for bit. Use model_params().
+  std::optional<PlantParams> model;
+  // A study's model error, per parameter group (signed fractions, each > -1): the model is
+  // scaled(model or plant, model_error), e.g. masses 0.1: every mass and inertia 10 % heavy.
+  GroupFractions model_error;
+  // What the designer allows the model to be off by, per group (fractions >= 0): the fault
+  // detector's thresholds are told it. Not applied to anything.
+  ModelUncertainty model_uncertainty;
+  // The sensors' nominal (data-sheet) noise, added to every reading before the faults; the
+  // detector is told it too. Default none: the paper's noise-free sensors.
+  SensorNoise sensor_noise = no_sensor_noise();
   RoadSpec road = SineRoad{};
   ControllerMode initial_mode = ControllerMode::kPassive;
   // External mode: the server's watchdog takes the vehicle back when no valid answer came for
@@ -86,8 +101,17 @@ struct Scenario {
   std::vector<std::string> fleet_ids;
 };
 
-// Checks every value a scenario holds (timing, plant, gains, solver, road, events); throws
-// std::invalid_argument whose message starts with the dotted key of the bad value.
+// The parameters the controller, the observer and the detector are built from:
+// scaled(scenario.model or scenario.plant, scenario.model_error).
+PlantParams model_params(const Scenario& scenario);
+// The model is not the car (a model: section or a model error).
+bool model_differs(const Scenario& scenario);
+// One line for logs, "" when the model is the car and the sensors are noise-free:
+// "model: vehicle.sprung_mass_kg 1650 (car 1500); error masses +0.1; sensor noise on".
+std::string describe_model(const Scenario& scenario);
+
+// Checks every value a scenario holds (timing, plant, model, gains, solver, road, events);
+// throws std::invalid_argument whose message starts with the dotted key of the bad value.
 void validate(const Scenario& scenario);
 
 }  // namespace suspftc

@@ -25,6 +25,7 @@ struct VehicleParams {
   CornerArray tyre_stiffness_n_m = {190000.0, 190000.0, 190000.0, 190000.0};    // k_u,ij
 
   double wheelbase_m() const { return cg_to_front_axle_m + cg_to_rear_axle_m; }
+  bool operator==(const VehicleParams&) const = default;
 };
 
 struct HydraulicParams {
@@ -57,11 +58,13 @@ struct HydraulicParams {
   // Passive mode opens a bypass between the chambers: the load pressure relaxes to zero
   // with this time constant and no actuator force acts (S*P == 0 on the body and wheel).
   double bypass_time_constant_s = 1e-3;  // [suggested]
+  bool operator==(const HydraulicParams&) const = default;
 };
 
 struct PlantParams {
   VehicleParams vehicle;
   HydraulicParams hydraulic;
+  bool operator==(const PlantParams&) const = default;
 };
 
 // The parameter groups a model's error is stated in (robust fault detection, model error):
