@@ -16,6 +16,7 @@
 
 #include "schema_reader.hpp"
 #include "suspftc/config/scenario.hpp"
+#include "suspftc/faults/sensor_noise.hpp"
 
 namespace suspftc {
 namespace {
@@ -32,46 +33,80 @@ std::uint64_t read_seed(Reader& r, const YAML::Node& n, const std::string& key) 
   return static_cast<std::uint64_t>(v);
 }
 
-void read_vehicle(Reader& r, const YAML::Node& n, VehicleParams& v) {
-  r.expect_map(n, "vehicle",
+// The car's parameters (vehicle:, hydraulics:) and the model's (model.vehicle:,
+// model.hydraulics:) are the same keys, read by the same code; `path` is the section's key.
+void read_vehicle(Reader& r, const YAML::Node& n, const std::string& path, VehicleParams& v) {
+  r.expect_map(n, path,
                {"sprung_mass_kg", "pitch_inertia_kg_m2", "roll_inertia_kg_m2", "cg_to_front_axle_m",
                 "cg_to_rear_axle_m", "cg_to_right_wheels_m", "cg_to_left_wheels_m",
                 "suspension_stiffness_n_m", "suspension_damping_n_s_m", "unsprung_mass_kg",
                 "tyre_stiffness_n_m"});
-  SUSP_NUM(n, "sprung_mass_kg", "vehicle", v.sprung_mass_kg);
-  SUSP_NUM(n, "pitch_inertia_kg_m2", "vehicle", v.pitch_inertia_kg_m2);
-  SUSP_NUM(n, "roll_inertia_kg_m2", "vehicle", v.roll_inertia_kg_m2);
-  SUSP_NUM(n, "cg_to_front_axle_m", "vehicle", v.cg_to_front_axle_m);
-  SUSP_NUM(n, "cg_to_rear_axle_m", "vehicle", v.cg_to_rear_axle_m);
-  SUSP_NUM(n, "cg_to_right_wheels_m", "vehicle", v.cg_to_right_wheels_m);
-  SUSP_NUM(n, "cg_to_left_wheels_m", "vehicle", v.cg_to_left_wheels_m);
+  for (auto [key, target] : {std::pair{"sprung_mass_kg", &v.sprung_mass_kg},
+                             std::pair{"pitch_inertia_kg_m2", &v.pitch_inertia_kg_m2},
+                             std::pair{"roll_inertia_kg_m2", &v.roll_inertia_kg_m2},
+                             std::pair{"cg_to_front_axle_m", &v.cg_to_front_axle_m},
+                             std::pair{"cg_to_rear_axle_m", &v.cg_to_rear_axle_m},
+                             std::pair{"cg_to_right_wheels_m", &v.cg_to_right_wheels_m},
+                             std::pair{"cg_to_left_wheels_m", &v.cg_to_left_wheels_m}}) {
+    if (n[key]) *target = r.number(n[key], path + "." + key);
+  }
   for (auto [key, target] : {std::pair{"suspension_stiffness_n_m", &v.suspension_stiffness_n_m},
                              std::pair{"suspension_damping_n_s_m", &v.suspension_damping_n_s_m},
                              std::pair{"unsprung_mass_kg", &v.unsprung_mass_kg},
                              std::pair{"tyre_stiffness_n_m", &v.tyre_stiffness_n_m}}) {
-    if (n[key]) *target = r.corners(n[key], std::string("vehicle.") + key, *target);
+    if (n[key]) *target = r.corners(n[key], path + "." + key, *target);
   }
 }
 
-void read_hydraulics(Reader& r, const YAML::Node& n, HydraulicParams& h) {
-  r.expect_map(n, "hydraulics",
+void read_hydraulics(Reader& r, const YAML::Node& n, const std::string& path, HydraulicParams& h) {
+  r.expect_map(n, path,
                {"alpha_n_m5", "leakage_beta_per_s", "flow_gamma", "piston_area_m2",
                 "supply_pressure_pa", "spool_time_constant_s", "spool_travel_limit_m",
                 "servo_input_limit_m", "spool_stroke_m", "spool_stop_time_constant_s",
                 "relief_pressure_ratio", "relief_flow_gain_per_s", "bypass_time_constant_s"});
-  SUSP_NUM(n, "alpha_n_m5", "hydraulics", h.alpha_n_m5);
-  SUSP_NUM(n, "leakage_beta_per_s", "hydraulics", h.leakage_beta_per_s);
-  SUSP_NUM(n, "flow_gamma", "hydraulics", h.flow_gamma);
-  SUSP_NUM(n, "piston_area_m2", "hydraulics", h.piston_area_m2);
-  SUSP_NUM(n, "supply_pressure_pa", "hydraulics", h.supply_pressure_pa);
-  SUSP_NUM(n, "spool_time_constant_s", "hydraulics", h.spool_time_constant_s);
-  SUSP_NUM(n, "spool_travel_limit_m", "hydraulics", h.spool_travel_limit_m);
-  SUSP_NUM(n, "servo_input_limit_m", "hydraulics", h.servo_input_limit_m);
-  SUSP_NUM(n, "spool_stroke_m", "hydraulics", h.spool_stroke_m);
-  SUSP_NUM(n, "spool_stop_time_constant_s", "hydraulics", h.spool_stop_time_constant_s);
-  SUSP_NUM(n, "relief_pressure_ratio", "hydraulics", h.relief_pressure_ratio);
-  SUSP_NUM(n, "relief_flow_gain_per_s", "hydraulics", h.relief_flow_gain_per_s);
-  SUSP_NUM(n, "bypass_time_constant_s", "hydraulics", h.bypass_time_constant_s);
+  for (auto [key, target] :
+       {std::pair{"alpha_n_m5", &h.alpha_n_m5},
+        std::pair{"leakage_beta_per_s", &h.leakage_beta_per_s},
+        std::pair{"flow_gamma", &h.flow_gamma}, std::pair{"piston_area_m2", &h.piston_area_m2},
+        std::pair{"supply_pressure_pa", &h.supply_pressure_pa},
+        std::pair{"spool_time_constant_s", &h.spool_time_constant_s},
+        std::pair{"spool_travel_limit_m", &h.spool_travel_limit_m},
+        std::pair{"servo_input_limit_m", &h.servo_input_limit_m},
+        std::pair{"spool_stroke_m", &h.spool_stroke_m},
+        std::pair{"spool_stop_time_constant_s", &h.spool_stop_time_constant_s},
+        std::pair{"relief_pressure_ratio", &h.relief_pressure_ratio},
+        std::pair{"relief_flow_gain_per_s", &h.relief_flow_gain_per_s},
+        std::pair{"bypass_time_constant_s", &h.bypass_time_constant_s}}) {
+    if (n[key]) *target = r.number(n[key], path + "." + key);
+  }
+}
+
+// {masses: .., springs: .., dampers: .., tyres: .., hydraulics: ..}: one fraction per group,
+// each optional (0). Their ranges are validate()'s.
+GroupFractions read_groups(Reader& r, const YAML::Node& n, const std::string& path) {
+  r.expect_keys(n, path, kParamGroupNames);
+  GroupFractions f;
+  for (int g = 0; g < kNumParamGroups; ++g) {
+    const std::string key(kParamGroupNames[g]);
+    if (n[key]) f.fraction[g] = r.number(n[key], path + "." + key);
+  }
+  return f;
+}
+
+// model: {vehicle: {..}, hydraulics: {..}, error: {..}, uncertainty: {..}}. The model starts
+// as the car (its keys and their --set overrides read), then the section's own keys; the error
+// is applied by model_params(). Without vehicle or hydraulics keys the model stays unset: the
+// car's own.
+void read_model(Reader& r, const YAML::Node& n, Scenario& s) {
+  r.expect_map(n, "model", {"vehicle", "hydraulics", "error", "uncertainty"});
+  if (n["vehicle"] || n["hydraulics"]) {
+    PlantParams model = s.plant;
+    if (n["vehicle"]) read_vehicle(r, n["vehicle"], "model.vehicle", model.vehicle);
+    if (n["hydraulics"]) read_hydraulics(r, n["hydraulics"], "model.hydraulics", model.hydraulic);
+    s.model = model;
+  }
+  if (n["error"]) s.model_error = read_groups(r, n["error"], "model.error");
+  if (n["uncertainty"]) s.model_uncertainty = read_groups(r, n["uncertainty"], "model.uncertainty");
 }
 
 RoadSpec read_road(Reader& r, const YAML::Node& n, const std::string& base_dir) {
@@ -330,21 +365,40 @@ void read_observer(Reader& r, const YAML::Node& n, ObserverConfig& o) {
   SUSP_NUM(n, "initial_zd_hat_m_s", "observer", o.initial_zd_hat_m_s);
 }
 
-// sensors: {<sensor name>: {range_m: .., range_m_s: ..}, ...}: each sensor takes the range
-// keys of the states it provides (faults/sensors.hpp), nothing else.
-void read_sensors(Reader& r, const YAML::Node& n, SensorRanges& ranges) {
-  r.expect_keys(n, "sensors", kSensorNames);
+// sensors: {noise: none | realistic, <sensor name>: {range_m: .., noise_m: .., ...}, ...}:
+// each sensor takes the range and noise keys of the states it provides (faults/sensors.hpp,
+// faults/sensor_noise.hpp), nothing else. A sensor's own noise keys override the preset.
+void read_sensors(Reader& r, const YAML::Node& n, SensorRanges& ranges, SensorNoise& noise) {
+  static constexpr std::array<std::string_view, kNumSensors + 1> kKeys = [] {
+    std::array<std::string_view, kNumSensors + 1> keys{"noise"};
+    std::copy(kSensorNames.begin(), kSensorNames.end(), keys.begin() + 1);
+    return keys;
+  }();
+  r.expect_keys(n, "sensors", kKeys);
+  if (n["noise"]) {
+    enum class Preset { kNone, kRealistic };
+    const Preset p = r.choice<Preset>(n["noise"], "sensors.noise",
+                                      {{"none", Preset::kNone}, {"realistic", Preset::kRealistic}});
+    noise = p == Preset::kRealistic ? realistic_sensor_noise() : no_sensor_noise();
+  }
   for (int s = 0; s < kNumSensors; ++s) {
     const auto sensor = static_cast<SensorId>(s);
     const std::string path = "sensors." + std::string(to_string(sensor));
     const YAML::Node sn = n[std::string(to_string(sensor))];
     if (!sn) continue;
     const int count = states_of(sensor).count;
-    const std::array<std::string_view, 2> keys = {range_key(sensor, 0), range_key(sensor, 1)};
-    r.expect_keys(sn, path, std::span(keys.data(), static_cast<std::size_t>(count)));
+    const std::array<std::string, 2> noise_keys = {noise_key(sensor, 0), noise_key(sensor, 1)};
+    std::array<std::string_view, 4> keys{};
+    for (int j = 0; j < count; ++j) {
+      keys[j] = range_key(sensor, j);
+      keys[count + j] = noise_keys[j];
+    }
+    r.expect_keys(sn, path, std::span(keys.data(), static_cast<std::size_t>(2 * count)));
     for (int j = 0; j < count; ++j) {
       const std::string key(keys[j]);
       if (sn[key]) ranges[s].limit[j] = r.number(sn[key], path + "." + key);
+      if (sn[noise_keys[j]])
+        noise[s].sigma[j] = r.number(sn[noise_keys[j]], path + "." + noise_keys[j]);
     }
   }
 }
@@ -414,10 +468,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& origin,
 namespace {
 
 // The keys of a scenario document (its `vehicles:` list is read and removed before them).
-constexpr std::array<std::string_view, 17> kScenarioKeys = {
-    "name",    "description", "duration_s", "sample_period_s", "record_every", "seed",
-    "vehicle", "hydraulics",  "road",       "controller",      "observer",     "ftc",
-    "fdi",     "solver",      "sensors",    "initial_state",   "events"};
+constexpr std::array<std::string_view, 18> kScenarioKeys = {
+    "name",          "description", "duration_s", "sample_period_s",
+    "record_every",  "seed",        "vehicle",    "hydraulics",
+    "model",         "road",        "controller", "observer",
+    "ftc",           "fdi",         "solver",     "sensors",
+    "initial_state", "events"};
 
 // The keys of a fleet entry: its id and any scenario key.
 constexpr std::array<std::string_view, kScenarioKeys.size() + 1> kFleetEntryKeys = [] {
@@ -524,8 +580,10 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   if (root["seed"]) {
     s.seed = read_seed(r, root["seed"], "seed");
   }
-  if (root["vehicle"]) read_vehicle(r, root["vehicle"], s.plant.vehicle);
-  if (root["hydraulics"]) read_hydraulics(r, root["hydraulics"], s.plant.hydraulic);
+  if (root["vehicle"]) read_vehicle(r, root["vehicle"], "vehicle", s.plant.vehicle);
+  if (root["hydraulics"]) read_hydraulics(r, root["hydraulics"], "hydraulics", s.plant.hydraulic);
+  // After the car's keys: the model starts as the car.
+  if (root["model"]) read_model(r, root["model"], s);
   if (root["road"]) s.road = read_road(r, root["road"], base_dir);
   if (const YAML::Node c = root["controller"]) {
     r.expect_map(c, "controller", {"mode", "watchdog_periods", "smc"});
@@ -553,7 +611,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
   if (root["fdi"]) read_fdi(r, root["fdi"], s.fdi);
   if (root["solver"]) read_solver(r, root["solver"], s.solver);
-  if (root["sensors"]) read_sensors(r, root["sensors"], s.sensor_ranges);
+  if (root["sensors"]) read_sensors(r, root["sensors"], s.sensor_ranges, s.sensor_noise);
   if (const YAML::Node init = root["initial_state"]) {
     if (!init.IsMap()) r.fail("initial_state", init, "expected a mapping x1..x22 -> value");
     for (const auto& kv : init) {
