@@ -31,10 +31,11 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
   // A fleet file: the scenario of this vehicle's entry (its own gains, if it has any).
   Scenario scenario = path.empty() ? default_scenario() : load_scenario(path);
   if (!scenario.fleet_ids.empty()) scenario = load_fleet_vehicle(path, o.vehicle);
-  const Plant plant(scenario.plant);
+  // A controller knows its model of the car, not the car (Scenario::model).
+  const Plant plant(model_params(scenario));
   SmcCascade smc(plant, scenario.smc);
-  const double area = scenario.plant.hydraulic.piston_area_m2;
-  const double ps = scenario.plant.hydraulic.supply_pressure_pa;
+  const double area = plant.params().hydraulic.piston_area_m2;
+  const double ps = plant.params().hydraulic.supply_pressure_pa;
   auto client = make_client(o, "control", true, false, lease_s);
   const bool server = client.wait_for_status(o.timeout()).has_value();
   if (!server || !client.wait_for_actuator_reader(o.timeout())) {

@@ -487,6 +487,10 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
       "{} vehicles ({}) on domain {} in one process: scenario '{}', Ts = {} s, pace {}{}, {}", n,
       shown, opt.domain, scenarios[0].name, scenarios[0].sample_period_s, opt.pace,
       opt.pace == "realtime" ? fmt::format(" x{}", opt.rtf) : "", end_text);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (const std::string model = describe_model(scenarios[i]); !model.empty())
+      spdlog::info("vehicle '{}': {}", ids[i], model);
+  }
 
   // A thread per vehicle: each paces itself (it sleeps between its samples), pauses and halts
   // on its own; a solver failure or an error halts only its vehicle (VehicleNode's error edge).
@@ -571,6 +575,7 @@ int run(const Options& opt) {
   spdlog::info("vehicle '{}' on domain {}: scenario '{}', Ts = {} s, pace {}{}, {}", opt.vehicle,
                opt.domain, scenario.name, scenario.sample_period_s, opt.pace,
                no.pace == Pace::kRealtime ? fmt::format(" x{}", opt.rtf) : "", end.text);
+  if (const std::string model = describe_model(scenario); !model.empty()) spdlog::info("{}", model);
 
   const NodeSummary sum = [&] {
     const StopWaker waker([&] { node.wake(); });

@@ -80,14 +80,16 @@ void substitute(std::uint16_t sensors, const HeaveEstimate& heave, const FdiEsti
 Simulation::Simulation(const Scenario& scenario)
     : scenario_(validated(scenario)),
       plant_(scenario_.plant),
+      model_(model_params(scenario_)),
       road_(scenario_.road, scenario_.plant.vehicle.wheelbase_m()),
-      smc_(plant_, scenario_.smc),
-      external_(plant_, scenario_.smc),
+      smc_(model_, scenario_.smc),
+      external_(model_, scenario_.smc),
       faults_(scenario_.seed),
-      observer_(plant_, scenario_.observer),
+      observer_(model_, scenario_.observer),
       supervisor_(scenario_.ftc),
-      detector_(plant_, scenario_.fdi),
+      detector_(model_, scenario_.fdi, scenario_.model_uncertainty, scenario_.sensor_noise),
       clip_(scenario_.sensor_ranges),
+      noise_(scenario_.sensor_noise, scenario_.seed),
       pending_mode_(scenario_.initial_mode),
       x_(scenario_.initial_state) {
   if (scenario_.wheels_on_road) {
@@ -159,9 +161,11 @@ const Sample& Simulation::begin_step() {
     ++next_event_;
   }
 
-  // Sensors: y = C x with C = I, then the faults, then what the sensors can report: a
-  // corrupt reading, however large, reads at most the limit of its sensor's range.
+  // Sensors: y = C x with C = I, plus their nominal noise, then the faults (a stuck sensor
+  // holds a noisy reading; a broken one reads 0, noise and all), then what the sensors can
+  // report: a corrupt reading, however large, reads at most the limit of its sensor's range.
   State y = x_;
+  if (noise_.any()) noise_.apply(y);
   faults_.apply(t, ts, y);
   const SaturationMask saturated = clip_(last_reading_, y);
   last_reading_ = y;
@@ -265,7 +269,8 @@ const Sample& Simulation::begin_step() {
     s.accel = plant_.body_acceleration(x_, held_input_);
   }
   s.actuator_force_n = plant_.actuator_forces_n(x_, held_input_);
-  s.desired_force_n = plant_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
+  // The controller's demand, as it states it: its pressures on its model's piston.
+  s.desired_force_n = model_.params().hydraulic.piston_area_m2 * desired_pressure_pa_;
   s.servo_input_m = held_input_.servo_input_m;
   s.road_height_m = rhs_->road_m(t);
   s.mode = active_->mode();

@@ -2,8 +2,9 @@
 // The sampled-data loop that ties plant, road, controllers and integrator together.
 //
 // At each sample instant t_k = k * Ts (computed from k, never accumulated):
-//   1. measure y_k from the true state x_k (C = I), corrupt it with the active sensor faults
-//      and clip every reading to its sensor's range (what a real sensor can report),
+//   1. measure y_k from the true state x_k (C = I), add the sensors' nominal noise (none by
+//      default: nothing is drawn then), corrupt it with the active sensor faults and clip
+//      every reading to its sensor's range (what a real sensor can report),
 //   2. apply timeline events due at k (they take effect exactly at sample instants),
 //   3. run the active controller on y_k; its output is held on [t_k, t_k+1),
 //   4. integrate the plant to exactly t_k+1, restarting the integrator because u jumps.
@@ -22,6 +23,7 @@
 #include "suspftc/estimation/heave_observer.hpp"
 #include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
+#include "suspftc/faults/sensor_noise.hpp"
 #include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/plant.hpp"
 #include "suspftc/model/road.hpp"
@@ -124,7 +126,10 @@ class Simulation {
   // the 64-bit step number.
   std::uint64_t steps_for(double duration_s) const;
   const Scenario& scenario() const { return scenario_; }
+  // The car (what is integrated and measured) and the model the controller, the observer and
+  // the detector are built from (model_params(scenario), the car's own unless set apart).
   const Plant& plant() const { return plant_; }
+  const Plant& model() const { return model_; }
   ControllerMode mode() const { return active_->mode(); }
   const State& state() const { return x_; }
   const RunStats& run_stats() const { return stats_; }
@@ -189,7 +194,8 @@ class Simulation {
   Controller& controller_for(ControllerMode mode);
 
   Scenario scenario_;
-  Plant plant_;
+  Plant plant_;  // the car
+  Plant model_;  // what the controllers and estimators believe the car is
   Road road_;
   PassiveController passive_;
   SmcCascade smc_;
@@ -202,6 +208,7 @@ class Simulation {
   FtcSupervisor supervisor_;
   FaultDetector detector_;
   RangeClip clip_;  // the sensors' ranges, per state
+  SensorNoiseSource noise_;
   FaultMask last_faults_{};
   FtcStatus last_ftc_;
   FdiStatus last_fdi_;  // its alarms and isolations, for the events
