@@ -1017,5 +1017,210 @@ TEST(FleetFile, TheShippedFleetFileLoadsEveryVehicle) {
   EXPECT_EQ(load_fleet_vehicle(path, "car4").initial_mode, ControllerMode::kPassive);
 }
 
+// --- The model apart from the car, and the sensors' noise. ---
+
+TEST(ModelSection, WithoutOneTheModelIsTheCarWhateverTheCarIsSetTo) {
+  const Scenario s =
+      load_scenario(paper("active.yaml"), {parse_override("vehicle.sprung_mass_kg=1800")});
+  EXPECT_FALSE(s.model);
+  EXPECT_FALSE(model_differs(s));
+  EXPECT_EQ(describe_model(s), "");
+  EXPECT_EQ(s.plant.vehicle.sprung_mass_kg, 1800.0);
+  EXPECT_TRUE(model_params(s) == s.plant);  // vehicle.* moves the car and its model
+  // model: {} states nothing: still the car's own.
+  const Scenario empty = load_scenario(paper("active.yaml"), {parse_override("model={}")});
+  EXPECT_FALSE(empty.model);
+  EXPECT_FALSE(empty.model_error.any());
+}
+
+TEST(ModelSection, ASetOfAModelKeyMovesTheModelOnly) {
+  const Scenario s =
+      load_scenario(paper("active.yaml"), {parse_override("model.vehicle.sprung_mass_kg=1650")});
+  ASSERT_TRUE(s.model);
+  EXPECT_EQ(s.model->vehicle.sprung_mass_kg, 1650.0);
+  EXPECT_EQ(s.plant.vehicle.sprung_mass_kg, VehicleParams{}.sprung_mass_kg);
+  EXPECT_TRUE(model_differs(s));
+  // Every other value of the model is the car's.
+  PlantParams expected = s.plant;
+  expected.vehicle.sprung_mass_kg = 1650.0;
+  EXPECT_TRUE(model_params(s) == expected);
+  EXPECT_TRUE(Contains(describe_model(s), "model: vehicle.sprung_mass_kg 1650 (car 1500)"))
+      << describe_model(s);
+}
+
+TEST(ModelSection, TheModelStartsAsTheCarAfterItsKeysAndTheirSets) {
+  const std::string text = R"(name: t
+vehicle:
+  unsprung_mass_kg: 60
+hydraulics:
+  flow_gamma: 1.6e9
+model:
+  vehicle:
+    sprung_mass_kg: 1650
+    tyre_stiffness_n_m: [200000, 200000, 210000, 210000]
+  hydraulics:
+    spool_time_constant_s: 0.03
+)";
+  const Scenario s = parse_scenario(text, kOrigin,
+                                    {parse_override("vehicle.pitch_inertia_kg_m2=2300"),
+                                     parse_override("model.vehicle.roll_inertia_kg_m2=500")});
+  ASSERT_TRUE(s.model);
+  const PlantParams& m = *s.model;
+  EXPECT_EQ(m.vehicle.sprung_mass_kg, 1650.0);
+  expect_corners(m.vehicle.tyre_stiffness_n_m, {200000, 200000, 210000, 210000});
+  EXPECT_EQ(m.vehicle.roll_inertia_kg_m2, 500.0);
+  EXPECT_EQ(m.hydraulic.spool_time_constant_s, 0.03);
+  // The car's keys, in the file or set, are the model's too.
+  expect_corners(m.vehicle.unsprung_mass_kg, {60, 60, 60, 60});
+  EXPECT_EQ(m.hydraulic.flow_gamma, 1.6e9);
+  EXPECT_EQ(m.vehicle.pitch_inertia_kg_m2, 2300.0);
+  // And the car is the car.
+  EXPECT_EQ(s.plant.vehicle.sprung_mass_kg, VehicleParams{}.sprung_mass_kg);
+  EXPECT_EQ(s.plant.vehicle.roll_inertia_kg_m2, VehicleParams{}.roll_inertia_kg_m2);
+  EXPECT_EQ(s.plant.hydraulic.spool_time_constant_s, HydraulicParams{}.spool_time_constant_s);
+  expect_corners(s.plant.vehicle.unsprung_mass_kg, {60, 60, 60, 60});
+}
+
+TEST(ModelSection, AnErrorScalesItsGroupExactly) {
+  const Scenario s =
+      load_scenario(paper("active.yaml"), {parse_override("model.error.masses=0.1")});
+  EXPECT_FALSE(s.model);
+  EXPECT_EQ(s.model_error[ParamGroup::kMasses], 0.1);
+  EXPECT_TRUE(model_params(s) == scaled(s.plant, ParamGroup::kMasses, 0.1));
+  EXPECT_TRUE(s.plant == PlantParams{});
+  EXPECT_TRUE(model_differs(s));
+  EXPECT_TRUE(Contains(describe_model(s), "error masses +0.1")) << describe_model(s);
+
+  // Every group, on a model set apart: the error applies to the model's own values.
+  const std::string text = R"(name: t
+model:
+  vehicle: {sprung_mass_kg: 1650}
+  error: {masses: 0.1, springs: -0.05, dampers: 0.2, tyres: -0.1, hydraulics: 0.03}
+  uncertainty: {masses: 0.1, springs: 0.05, dampers: 0.2, tyres: 0.1, hydraulics: 0.05}
+)";
+  const Scenario all = parse_scenario(text, kOrigin);
+  GroupFractions error;
+  error.fraction = {0.1, -0.05, 0.2, -0.1, 0.03};
+  EXPECT_TRUE(all.model_error == error);
+  ModelUncertainty allowed;
+  allowed.fraction = {0.1, 0.05, 0.2, 0.1, 0.05};
+  EXPECT_TRUE(all.model_uncertainty == allowed);
+  ASSERT_TRUE(all.model);
+  EXPECT_TRUE(model_params(all) == scaled(*all.model, error));
+  EXPECT_EQ(model_params(all).vehicle.sprung_mass_kg, 1650.0 * 1.1);
+}
+
+TEST(SensorNoiseKeys, APresetAndPerSensorKeysOverIt) {
+  EXPECT_TRUE(load_scenario(paper("active.yaml")).sensor_noise == no_sensor_noise());
+  const Scenario r =
+      load_scenario(paper("active.yaml"), {parse_override("sensors.noise=realistic")});
+  EXPECT_TRUE(r.sensor_noise == realistic_sensor_noise());
+  EXPECT_TRUE(Contains(describe_model(r), "sensor noise realistic")) << describe_model(r);
+  EXPECT_TRUE(parse_scenario("sensors: {noise: none}\n", kOrigin).sensor_noise ==
+              no_sensor_noise());
+
+  // A sensor's own key overrides the preset wherever it stands in the file.
+  const std::string text = R"(name: t
+sensors:
+  heave: {noise_m: 0.001, range_m: 0.4}
+  pitch: {noise_rad_s: 0.002}
+  spool_rr: {noise_m: 0}
+  force_fl: {noise_pa: 50000}
+  noise: realistic
+)";
+  const Scenario s = parse_scenario(text, kOrigin);
+  SensorNoise expected = realistic_sensor_noise();
+  expected[static_cast<int>(SensorId::kHeave)].sigma[0] = 0.001;
+  expected[static_cast<int>(SensorId::kPitch)].sigma[1] = 0.002;
+  expected[static_cast<int>(SensorId::kSpoolRr)].sigma[0] = 0.0;
+  expected[static_cast<int>(SensorId::kForceFl)].sigma[0] = 50000.0;
+  EXPECT_TRUE(s.sensor_noise == expected);
+  EXPECT_EQ(s.sensor_ranges[static_cast<int>(SensorId::kHeave)].limit[0], 0.4);
+  // Without a preset, the keys set noise on those sensors alone.
+  const Scenario one = parse_scenario("sensors: {wheel_rl: {noise_m_s: 0.01}}\n", kOrigin);
+  SensorNoise only{};
+  only[static_cast<int>(SensorId::kWheelRl)].sigma[1] = 0.01;
+  EXPECT_TRUE(one.sensor_noise == only);
+  EXPECT_TRUE(Contains(describe_model(one), "sensor noise set per sensor"));
+}
+
+TEST(ModelSection, BadKeysAndValuesAreErrorsNamingTheKey) {
+  struct Case {
+    const char* yaml;
+    const char* expected;
+    int line;
+  };
+  for (const Case& c : {
+           Case{"name: t\nmodel:\n  error:\n    masses: -2\n",
+                "test.yaml line 4: model.error.masses = -2: expected a fraction > -1", 4},
+           Case{"name: t\nmodel:\n  error: {tyres: -1}\n",
+                "model.error.tyres = -1: expected a fraction > -1", 3},
+           Case{"name: t\nmodel:\n  uncertainty:\n    springs: -0.1\n",
+                "test.yaml line 4: model.uncertainty.springs = -0.1: expected a finite value >= 0",
+                4},
+           Case{"name: t\nmodel:\n  vehicle:\n    sprung_mass_kg: -1\n",
+                "test.yaml line 4: model.vehicle.sprung_mass_kg = -1: expected", 4},
+           Case{"name: t\nmodel:\n  hydraulics:\n    spool_time_constant_s: 0\n",
+                "model.hydraulics.spool_time_constant_s = 0: expected", 4},
+           Case{"name: t\nmodel:\n  vehicle:\n    sprung_mass: 1650\n",
+                "test.yaml line 4: model.vehicle.sprung_mass: unknown key; expected one of: "
+                "sprung_mass_kg",
+                4},
+           Case{"name: t\nmodel:\n  error:\n    mass: 0.1\n",
+                "test.yaml line 4: model.error.mass: unknown key; expected one of: masses, "
+                "springs, dampers, tyres, hydraulics",
+                4},
+           Case{"name: t\nmodel:\n  plant: {}\n",
+                "test.yaml line 3: model.plant: unknown key; expected one of: vehicle, "
+                "hydraulics, error, uncertainty",
+                3},
+           Case{"name: t\nmodel:\n  error: {masses: lots}\n",
+                "model.error.masses: 'lots' is not a number", 3},
+           Case{"name: t\nmodel: 0.1\n", "model: expected a mapping of keys", 2},
+           Case{"name: t\nsensors:\n  noise: loud\n",
+                "test.yaml line 3: sensors.noise: 'loud' is not allowed; expected one of: none, "
+                "realistic",
+                3},
+           Case{"name: t\nsensors:\n  heave:\n    noise_m: -1\n",
+                "test.yaml line 4: sensors.heave.noise_m = -1: expected a finite value >= 0", 4},
+           Case{"name: t\nsensors:\n  spool_fr:\n    noise_m_s: 1\n",
+                "test.yaml line 4: sensors.spool_fr.noise_m_s: unknown key; expected one of: "
+                "range_m, noise_m",
+                4},
+           Case{"name: t\nsensors:\n  force_rr:\n    noise_m: 1\n",
+                "sensors.force_rr.noise_m: unknown key; expected one of: range_pa, noise_pa", 4},
+       }) {
+    const std::string msg = error_of(c.yaml);
+    EXPECT_TRUE(Contains(msg, c.expected)) << c.yaml;
+    EXPECT_EQ(reported_line(msg), c.line) << msg;
+  }
+  // Through --set: the override is named.
+  const std::string msg = error_of("name: t\n", {parse_override("model.error.masses=-2")});
+  EXPECT_TRUE(Contains(msg, "test.yaml (--set model.error.masses): model.error.masses = -2"))
+      << msg;
+  const std::string noise = error_of("name: t\n", {parse_override("sensors.noise=much")});
+  EXPECT_TRUE(Contains(noise, "(--set sensors.noise): sensors.noise: 'much' is not allowed"))
+      << noise;
+}
+
+TEST(ModelSection, AFleetEntryMayHaveAModelOfItsOwn) {
+  const std::string text = R"(model: {error: {springs: 0.05}}
+vehicles:
+  - id: car1
+  - id: car2
+    model: {vehicle: {sprung_mass_kg: 1700}}
+    sensors: {noise: realistic}
+)";
+  const Scenario car1 = parse_fleet_vehicle(text, kOrigin, "car1");
+  EXPECT_FALSE(car1.model);
+  EXPECT_TRUE(model_params(car1) == scaled(car1.plant, ParamGroup::kSprings, 0.05));
+  EXPECT_TRUE(car1.sensor_noise == no_sensor_noise());
+  const Scenario car2 = parse_fleet_vehicle(text, kOrigin, "car2");
+  ASSERT_TRUE(car2.model);
+  EXPECT_EQ(car2.model->vehicle.sprung_mass_kg, 1700.0);
+  EXPECT_EQ(car2.model_error[ParamGroup::kSprings], 0.05);  // the file's, merged key by key
+  EXPECT_TRUE(car2.sensor_noise == realistic_sensor_noise());
+}
+
 }  // namespace
 }  // namespace suspftc

@@ -1,10 +1,12 @@
 // The sampled loop's guards: no accepted command may halt the vehicle. A corrupt reading is
 // clipped to its sensor's range, an external command beyond the actuator is clipped to it
 // (counted, one event), a non-finite one is refused with the last input held (one event).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "suspftc/config/scenario_loader.hpp"
@@ -13,8 +15,12 @@
 namespace suspftc {
 namespace {
 
-Scenario paper_active() {
-  return load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/active.yaml");
+std::string paper_path(const char* file) {
+  return std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/" + file;
+}
+
+Scenario paper_active(const std::vector<Override>& overrides = {}) {
+  return load_scenario(paper_path("active.yaml"), overrides);
 }
 
 std::vector<SimEvent> events_of(const Simulation& sim, SimEvent::Type type) {
@@ -132,6 +138,248 @@ TEST_F(External, ANonFiniteCommandIsRefusedTheLastGoodOneActsAndOneEventSaysSo) 
   EXPECT_EQ(events_of(sim_, SimEvent::Type::kInputHeld).size(), 1u);
   EXPECT_EQ(describe(events_of(sim_, SimEvent::Type::kInputHeld)[0]),
             "external controller output not finite: refused, the last input is held");
+}
+
+// --- The model apart from the car, and the sensors' noise. ---
+
+// The first n samples of a run: the true state and the readings of each.
+struct Trace {
+  std::vector<State> x, y;
+};
+Trace trace_of(const Scenario& s, int n) {
+  Simulation sim(s);
+  Trace t;
+  for (int k = 0; k < n; ++k) {
+    const Sample& smp = sim.begin_step();
+    t.x.push_back(smp.x);
+    t.y.push_back(smp.y);
+    EXPECT_TRUE(sim.finish_step().ok) << k;
+  }
+  return t;
+}
+
+// The first sample where two traces differ in x or y, or -1.
+int first_difference(const Trace& a, const Trace& b) {
+  for (std::size_t k = 0; k < a.x.size() && k < b.x.size(); ++k) {
+    if (!(a.x[k] == b.x[k]) || !(a.y[k] == b.y[k])) return static_cast<int>(k);
+  }
+  return a.x.size() == b.x.size() ? -1 : static_cast<int>(std::min(a.x.size(), b.x.size()));
+}
+
+// A model: section that restates every value of the car, written as the file would.
+std::string restating(const PlantParams& p) {
+  const VehicleParams& v = p.vehicle;
+  const HydraulicParams& h = p.hydraulic;
+  auto c = [](const CornerArray& a) {
+    return fmt::format("[{}, {}, {}, {}]", a[0], a[1], a[2], a[3]);
+  };
+  return fmt::format(
+      "{{vehicle: {{sprung_mass_kg: {}, pitch_inertia_kg_m2: {}, roll_inertia_kg_m2: {}, "
+      "cg_to_front_axle_m: {}, cg_to_rear_axle_m: {}, cg_to_right_wheels_m: {}, "
+      "cg_to_left_wheels_m: {}, suspension_stiffness_n_m: {}, suspension_damping_n_s_m: {}, "
+      "unsprung_mass_kg: {}, tyre_stiffness_n_m: {}}}, "
+      "hydraulics: {{alpha_n_m5: {}, leakage_beta_per_s: {}, flow_gamma: {}, piston_area_m2: {}, "
+      "supply_pressure_pa: {}, spool_time_constant_s: {}, spool_travel_limit_m: {}, "
+      "servo_input_limit_m: {}, spool_stroke_m: {}, spool_stop_time_constant_s: {}, "
+      "relief_pressure_ratio: {}, relief_flow_gain_per_s: {}, bypass_time_constant_s: {}}}, "
+      "error: {{masses: 0, springs: 0, dampers: 0, tyres: 0, hydraulics: 0}}}}",
+      v.sprung_mass_kg, v.pitch_inertia_kg_m2, v.roll_inertia_kg_m2, v.cg_to_front_axle_m,
+      v.cg_to_rear_axle_m, v.cg_to_right_wheels_m, v.cg_to_left_wheels_m,
+      c(v.suspension_stiffness_n_m), c(v.suspension_damping_n_s_m), c(v.unsprung_mass_kg),
+      c(v.tyre_stiffness_n_m), h.alpha_n_m5, h.leakage_beta_per_s, h.flow_gamma, h.piston_area_m2,
+      h.supply_pressure_pa, h.spool_time_constant_s, h.spool_travel_limit_m, h.servo_input_limit_m,
+      h.spool_stroke_m, h.spool_stop_time_constant_s, h.relief_pressure_ratio,
+      h.relief_flow_gain_per_s, h.bypass_time_constant_s);
+}
+
+constexpr int kSamples = 5000;  // 0.5 s: the cascade engaged (0.05 s) and its ramp over (0.25 s)
+
+TEST(ModelSplit, NoModelAnEmptyOneAndOneRestatingTheCarRunTheSameBits) {
+  const Scenario none = paper_active();
+  const Trace base = trace_of(none, kSamples);
+
+  const Scenario empty = paper_active({parse_override("model={}")});
+  EXPECT_EQ(first_difference(base, trace_of(empty, kSamples)), -1);
+
+  const Scenario restated = paper_active({parse_override("model=" + restating(none.plant))});
+  ASSERT_TRUE(restated.model);
+  ASSERT_TRUE(*restated.model == restated.plant);
+  EXPECT_EQ(first_difference(base, trace_of(restated, kSamples)), -1);
+
+  // The paper's file as a Scenario built in code from the defaults: no model set, as every
+  // scenario that code made before there was one.
+  Scenario code;
+  code.name = "paper-active";
+  code.duration_s = 4.0;
+  code.duration_given = true;
+  code.road = SineRoad{};
+  code.initial_mode = ControllerMode::kSmc;
+  code.smc.k1 = Vector3(7, 7, 7);
+  code.wheels_on_road = true;
+  EXPECT_EQ(first_difference(base, trace_of(code, kSamples)), -1);
+  // A model set in code to the car's values: the same bits too.
+  code.model = code.plant;
+  EXPECT_EQ(first_difference(base, trace_of(code, kSamples)), -1);
+}
+
+TEST(ModelSplit, AModelErrorLeavesAPassiveRunAsItWasAndChangesAnActiveOne) {
+  // Passive mode reads no model: the car and its readings are the same to the bit.
+  const Scenario passive = load_scenario(paper_path("passive.yaml"));
+  const Scenario passive_off = load_scenario(paper_path("passive.yaml"),
+                                             {parse_override("model.error.masses=0.1"),
+                                              parse_override("model.vehicle.sprung_mass_kg=1650")});
+  ASSERT_TRUE(model_differs(passive_off));
+  EXPECT_EQ(first_difference(trace_of(passive, kSamples), trace_of(passive_off, kSamples)), -1);
+  // The observer and the detector run in passive mode too, on the model: what they make of
+  // the same readings differs.
+  {
+    Simulation a(passive), b(passive_off);
+    bool estimate_differs = false, residual_differs = false;
+    for (int k = 0; k < kSamples; ++k) {
+      const Sample& sa = a.begin_step();
+      const Sample& sb = b.begin_step();
+      estimate_differs = estimate_differs || sa.estimate.z_m != sb.estimate.z_m;
+      residual_differs = residual_differs || sa.fdi.residual != sb.fdi.residual;
+      ASSERT_TRUE(a.finish_step().ok && b.finish_step().ok);
+    }
+    EXPECT_TRUE(estimate_differs) << "the heave observer is not built on the model";
+    EXPECT_TRUE(residual_differs) << "the fault detector is not built on the model";
+  }
+
+  // The cascade is built on the model: the active car moves otherwise.
+  const Trace active = trace_of(paper_active(), kSamples);
+  const Trace active_off =
+      trace_of(paper_active({parse_override("model.error.masses=0.1")}), kSamples);
+  const int k = first_difference(active, active_off);
+  EXPECT_GE(k, 0) << "a 10 % mass error changed nothing";
+  // And the car is the same car: the state differs only once the controller has acted on it.
+  EXPECT_TRUE(active.x[0] == active_off.x[0]);
+}
+
+TEST(ModelSplit, TheSimulationsModelIsTheScaledCarAndItsCarTheCar) {
+  const Scenario s = paper_active({parse_override("model.error.masses=0.1")});
+  const Simulation sim(s);
+  EXPECT_TRUE(sim.model().params() == scaled(s.plant, ParamGroup::kMasses, 0.1));
+  EXPECT_TRUE(sim.plant().params() == s.plant);
+  EXPECT_TRUE(sim.plant().params() == PlantParams{});
+  // Without a model, both are the car's values.
+  const Simulation same(paper_active({parse_override("vehicle.sprung_mass_kg=1800")}));
+  EXPECT_EQ(same.plant().params().vehicle.sprung_mass_kg, 1800.0);
+  EXPECT_TRUE(same.model().params() == same.plant().params());
+  // A model key moves the model alone.
+  const Simulation apart(paper_active({parse_override("vehicle.sprung_mass_kg=1800"),
+                                       parse_override("model.vehicle.sprung_mass_kg=1650")}));
+  EXPECT_EQ(apart.plant().params().vehicle.sprung_mass_kg, 1800.0);
+  EXPECT_EQ(apart.model().params().vehicle.sprung_mass_kg, 1650.0);
+}
+
+TEST(SensorNoise, TheRealisticPresetHasItsSigmaAndNoMeanOnEveryState) {
+  // Fault-free and passive: nothing clips, and y - x is the noise alone.
+  const int n = 20000;
+  const Scenario s =
+      load_scenario(paper_path("passive.yaml"), {parse_override("sensors.noise=realistic")});
+  Simulation sim(s);
+  std::array<double, kNumStates> sum{}, sum_sq{};
+  for (int k = 0; k < n; ++k) {
+    const Sample& smp = sim.begin_step();
+    ASSERT_EQ(smp.saturated_sensors, 0u) << k;
+    const State e = smp.y - smp.x;
+    for (int i = 0; i < kNumStates; ++i) {
+      sum[i] += e[i];
+      sum_sq[i] += e[i] * e[i];
+    }
+    ASSERT_TRUE(sim.finish_step().ok) << k;
+  }
+  const SensorNoise preset = realistic_sensor_noise();
+  int checked = 0;
+  for (int sensor = 0; sensor < kNumSensors; ++sensor) {
+    const SensorStates st = states_of(static_cast<SensorId>(sensor));
+    for (int j = 0; j < st.count; ++j) {
+      const int i = st.index[j];
+      const double sigma = preset[sensor].sigma[j];
+      ASSERT_GT(sigma, 0.0) << kSensorNames[sensor];  // the preset covers every state
+      const double mean = sum[i] / n;
+      const double sd = std::sqrt((sum_sq[i] - n * mean * mean) / (n - 1));
+      EXPECT_NEAR(sd, sigma, 0.05 * sigma) << kSensorNames[sensor] << " state " << i;
+      EXPECT_LE(std::abs(mean), 4.0 * sigma / std::sqrt(static_cast<double>(n)))
+          << kSensorNames[sensor] << " state " << i;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, kNumStates);
+}
+
+TEST(SensorNoise, TheSameSeedGivesTheSameNoiseBitForBitAnotherSeedOther) {
+  const std::vector<Override> noisy = {parse_override("sensors.noise=realistic")};
+  const Scenario s = load_scenario(paper_path("passive.yaml"), noisy);
+  const Trace a = trace_of(s, 2000), b = trace_of(s, 2000);
+  EXPECT_EQ(first_difference(a, b), -1);
+  Scenario other = s;
+  other.seed = s.seed + 1;
+  const Trace c = trace_of(other, 2000);
+  EXPECT_TRUE(a.x[1999] == c.x[1999]);  // passive, a sine road: the seed moves only the noise
+  EXPECT_FALSE(a.y[0] == c.y[0]);
+  // The active car too: its readings are noisy, and so is what it does.
+  const Trace d = trace_of(paper_active(noisy), 2000), e = trace_of(paper_active(noisy), 2000);
+  EXPECT_EQ(first_difference(d, e), -1);
+}
+
+TEST(SensorNoise, NoNoiseDrawsNothingAndAFaultsStreamIsItsOwn) {
+  const Trace base = trace_of(paper_active(), 2000);
+  EXPECT_EQ(
+      first_difference(base, trace_of(paper_active({parse_override("sensors.noise=none")}), 2000)),
+      -1);
+  EXPECT_EQ(first_difference(
+                base, trace_of(paper_active({parse_override("sensors.heave.noise_m=0")}), 2000)),
+            -1);
+  SensorNoiseSource silent(no_sensor_noise(), 1);
+  EXPECT_FALSE(silent.any());
+  State y = State::Constant(0.25);
+  silent.apply(y);
+  EXPECT_TRUE(y == State::Constant(0.25));
+
+  // A noise fault on heave draws from its own stream: noise on another sensor (and its draws)
+  // does not change the heave readings of a passive car.
+  const std::string fault =
+      "events=[{at_s: 0.01, fault: {sensor: heave, kind: noise, sigma: 0.001}}]";
+  const Trace f =
+      trace_of(load_scenario(paper_path("passive.yaml"), {parse_override(fault)}), 2000);
+  const Trace g = trace_of(
+      load_scenario(paper_path("passive.yaml"),
+                    {parse_override(fault), parse_override("sensors.force_fr.noise_pa=20000")}),
+      2000);
+  for (int k = 0; k < 2000; ++k) {
+    ASSERT_EQ(f.y[k][idx::kHeave], g.y[k][idx::kHeave]) << k;
+    ASSERT_EQ(f.y[k][idx::kHeaveVelocity], g.y[k][idx::kHeaveVelocity]) << k;
+  }
+  EXPECT_NE(f.y[1999][idx::load_pressure(0)], g.y[1999][idx::load_pressure(0)]);
+}
+
+TEST(SensorNoise, TheFaultsActOnTheNoisyReadingAndTheRangeClipsLast) {
+  Scenario s = load_scenario(
+      paper_path("passive.yaml"),
+      {parse_override("sensors.noise=realistic"), parse_override("sensors.spool_fr.range_m=1e-6"),
+       parse_override("events=[{at_s: 0.01, fault: {sensor: heave, kind: breakdown}}, "
+                      "{at_s: 0.01, fault: {sensor: pitch, kind: gain, value: 2}}]")});
+  Simulation sim(s);
+  int clipped = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const Sample& smp = sim.begin_step();
+    const double spool = smp.y[idx::spool_position(0)];
+    EXPECT_LE(std::abs(spool), 1e-6) << k;  // noise of 2 um on a +-1 um LVDT: clipped
+    if (std::abs(spool) == 1e-6) {
+      ++clipped;
+      EXPECT_TRUE(smp.saturated_sensors & (1u << static_cast<int>(SensorId::kSpoolFr))) << k;
+    }
+    if (k >= 100) {
+      EXPECT_EQ(smp.y[idx::kHeave], 0.0) << k;  // a broken sensor reads 0, noise and all
+      // A gain scales the reading the noise made: y / 2 - x is the noise, not x's.
+      EXPECT_NE(smp.y[idx::kPitch], 2.0 * smp.x[idx::kPitch]) << k;
+      EXPECT_LT(std::abs(smp.y[idx::kPitch] / 2.0 - smp.x[idx::kPitch]), 6e-4) << k;
+    }
+    ASSERT_TRUE(sim.finish_step().ok);
+  }
+  EXPECT_GT(clipped, 300);  // |n| > 0.5 sigma in 62 % of the samples
 }
 
 }  // namespace
