@@ -381,6 +381,79 @@ TEST_F(Campaign, TheDetectorsRecordIsInEveryRowAndSummarised) {
   EXPECT_NE(summary.find("Fault-free driving: 0 alarms in 2 runs"), std::string::npos) << summary;
 }
 
+TEST_F(Campaign, AModelKeyIsAParameterAxisAndItsBaselinesShareIt) {
+  // The model's error and the sensors' noise as axes, like any scenario key: each point's
+  // fault-free and passive baselines run with the point's model and noise.
+  const std::string spec =
+      "name: model\n"
+      "base:\n  scenario: " +
+      paper("active.yaml") +
+      "\n  set: {duration_s: 0.3}\n"
+      "grid:\n"
+      "  sensors: [heave]\n"
+      "  kinds: {breakdown: {}}\n"
+      "  onsets_s: [0.1]\n"
+      "  parameters:\n"
+      "    model.error.masses: [0, 0.1]\n"
+      "    sensors.noise: [none, realistic]\n";
+  const Plan plan = load_campaign(write("model.yaml", spec));
+  ASSERT_EQ(plan.parameter_keys, (std::vector<std::string>{"model.error.masses", "sensors.noise"}));
+  ASSERT_EQ(plan.runs.size(), 4u * 2u + 4u);  // 4 points, 2 baselines each, a fault run each
+  for (const campaign::Run& r : plan.runs) {
+    const Scenario s = scenario_of(plan, r);
+    for (const std::size_t b : {r.reference, r.passive}) {
+      const Scenario base = scenario_of(plan, plan.runs[b]);
+      EXPECT_TRUE(base.model_error == s.model_error) << r.index << " and its baseline " << b;
+      EXPECT_TRUE(base.sensor_noise == s.sensor_noise) << r.index << " and its baseline " << b;
+    }
+    EXPECT_EQ(s.model_error[ParamGroup::kMasses], r.parameters[0] == "0.1" ? 0.1 : 0.0);
+    EXPECT_EQ(any_noise(s.sensor_noise), r.parameters[1] == "realistic") << r.index;
+  }
+  // A bad value is refused naming the key, as --set would be.
+  std::string bad = spec;
+  bad.replace(bad.find("[0, 0.1]"), 8, "[0, -1.5]");
+  try {
+    load_campaign(write("bad.yaml", bad));
+    ADD_FAILURE() << "a model error of -1.5 was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("model.error.masses = -1.5: expected a fraction > -1"),
+              std::string::npos)
+        << e.what();
+  }
+
+  ASSERT_TRUE(run(plan, "out", 2).complete);
+  const auto lines = lines_of(read_all(dir_ / "out" / "runs.csv"));
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(lines[0]);
+    for (std::string f; std::getline(ss, f, ',');) header.push_back(f);
+  }
+  const auto field = [&](std::size_t row, const std::string& name) {
+    std::vector<std::string> f;
+    std::stringstream ss(lines[row + 1]);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    const auto c =
+        static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+    EXPECT_LT(c, header.size()) << name;
+    return c < f.size() ? f[c] : std::string();
+  };
+  // The rows show the axes' values; passive rows of the two model errors (same noise) measure
+  // the same car to the digit, the fault-free active ones do not.
+  std::map<std::string, std::string> passive_zdd, active_zdd;  // by "masses/noise"
+  for (std::size_t row = 0; row < plan.runs.size(); ++row) {
+    const campaign::Run& r = plan.runs[row];
+    EXPECT_EQ(field(row, "model.error.masses"), r.parameters[0]) << row;
+    EXPECT_EQ(field(row, "sensors.noise"), r.parameters[1]) << row;
+    const std::string point = r.parameters[0] + "/" + r.parameters[1];
+    if (r.role == Role::kPassive) passive_zdd[point] = field(row, "zdd_rms_m_s2");
+    if (r.role == Role::kFaultFree) active_zdd[point] = field(row, "zdd_rms_m_s2");
+  }
+  ASSERT_EQ(passive_zdd.size(), 4u);
+  EXPECT_EQ(passive_zdd["0/none"], passive_zdd["0.1/none"]);
+  EXPECT_NE(active_zdd["0/none"], active_zdd["0.1/none"]);
+  EXPECT_NE(active_zdd["0/none"], active_zdd["0/realistic"]);
+}
+
 TEST_F(Campaign, SamplingDrawsTheSameRunsEveryTime) {
   const std::string spec = "name: drawn\nbase:\n  scenario: " + paper("active.yaml") +
                            "\n  set: {duration_s: 0.2}\n"

@@ -61,6 +61,24 @@ hydraulics:
   relief_pressure_ratio: 1.5
   relief_flow_gain_per_s: 3e4
   bypass_time_constant_s: 0.001
+model:
+  vehicle:
+    sprung_mass_kg: 1650
+    suspension_stiffness_n_m: [36000, 36000, 39000, 39000]
+  hydraulics:
+    flow_gamma: 1.5e9
+  error:
+    masses: 0.1
+    springs: -0.05
+    dampers: 0.2
+    tyres: -0.1
+    hydraulics: 0.03
+  uncertainty:
+    masses: 0.1
+    springs: 0.05
+    dampers: 0.2
+    tyres: 0.1
+    hydraulics: 0.05
 road:
   kind: sine
   amplitude_m: {fr: 0.1, fl: 0.05, rr: 0.1, rl: 0.05}
@@ -125,12 +143,17 @@ solver:
   rk4_step_s: 1e-5
   initial_step_fraction: 0.5
 sensors:
+  noise: realistic
   heave:
     range_m: 0.5
     range_m_s: 5.0
+    noise_m: 0.0002
+    noise_m_s: 0.002
   pitch:
     range_rad: 0.5
     range_rad_s: 5.24
+    noise_rad: 0.0001
+    noise_rad_s: 0.001
   roll:
     range_rad: 0.5
     range_rad_s: 5.24
@@ -148,6 +171,7 @@ sensors:
     range_m_s: 5.0
   spool_fr:
     range_m: 0.015
+    noise_m: 2e-6
   spool_fl:
     range_m: 0.015
   spool_rr:
@@ -156,6 +180,7 @@ sensors:
     range_m: 0.015
   force_fr:
     range_pa: 2.07e7
+    noise_pa: 20000
   force_fl:
     range_pa: 2.07e7
   force_rr:
