@@ -369,9 +369,11 @@ void read_observer(Reader& r, const YAML::Node& n, ObserverConfig& o) {
 // each sensor takes the range and noise keys of the states it provides (faults/sensors.hpp,
 // faults/sensor_noise.hpp), nothing else. A sensor's own noise keys override the preset.
 void read_sensors(Reader& r, const YAML::Node& n, SensorRanges& ranges, SensorNoise& noise) {
+  // The sensors first, as the list an unknown name is told of reads.
   static constexpr std::array<std::string_view, kNumSensors + 1> kKeys = [] {
-    std::array<std::string_view, kNumSensors + 1> keys{"noise"};
-    std::copy(kSensorNames.begin(), kSensorNames.end(), keys.begin() + 1);
+    std::array<std::string_view, kNumSensors + 1> keys{};
+    std::copy(kSensorNames.begin(), kSensorNames.end(), keys.begin());
+    keys[kNumSensors] = "noise";
     return keys;
   }();
   r.expect_keys(n, "sensors", kKeys);
