@@ -273,6 +273,34 @@ TEST(ModelSplit, TheSimulationsModelIsTheScaledCarAndItsCarTheCar) {
   EXPECT_EQ(apart.model().params().vehicle.sprung_mass_kg, 1650.0);
 }
 
+TEST(SensorNoise, TheGeneratorIsAStandardNormalToItsTails) {
+  // 10^6 draws: the moments and the tail fractions of N(0, 1), each within 5 standard errors
+  // (the ziggurat's layers, wedges and tail beyond 3.44 all take part).
+  const int n = 1000000;
+  std::uint64_t state = 12345;
+  double m1 = 0, m2 = 0, m4 = 0;
+  int beyond2 = 0, beyond3 = 0, beyond_r = 0;
+  for (int k = 0; k < n; ++k) {
+    const double z = standard_normal(state);
+    m1 += z;
+    m2 += z * z;
+    m4 += z * z * z * z;
+    beyond2 += std::abs(z) > 2.0;
+    beyond3 += std::abs(z) > 3.0;
+    beyond_r += std::abs(z) > 3.5;
+  }
+  const double N = n;
+  EXPECT_LE(std::abs(m1 / N), 5.0 / std::sqrt(N));
+  EXPECT_NEAR(m2 / N, 1.0, 5.0 * std::sqrt(2.0 / N));
+  EXPECT_NEAR(m4 / N, 3.0, 5.0 * std::sqrt(96.0 / N));
+  auto near_count = [&](int count, double p) {
+    EXPECT_NEAR(count, p * N, 5.0 * std::sqrt(p * (1 - p) * N)) << "P(|z| beyond) = " << p;
+  };
+  near_count(beyond2, 0.0455003);
+  near_count(beyond3, 0.0026998);
+  near_count(beyond_r, 0.00046525);
+}
+
 TEST(SensorNoise, TheRealisticPresetHasItsSigmaAndNoMeanOnEveryState) {
   // Fault-free and passive: nothing clips, and y - x is the noise alone.
   const int n = 20000;

@@ -18,8 +18,12 @@ std::string noise_key(SensorId sensor, int j);
 // expected a finite value >= 0"); a sigma on a state the sensor does not provide is refused.
 void validate(const SensorNoise& noise);
 
+// One N(0, 1) number from a splitmix64 stream (the ziggurat method; the noise's generator).
+double standard_normal(std::uint64_t& state);
+
 // Draws the noise and adds it to the readings: y_i += sigma_i * n_i, with n_i independent
-// N(0, 1) per sample and state, for every state with sigma > 0, in the order of the states.
+// N(0, 1) per sample and state (standard_normal), for every state with sigma > 0, in the
+// order of the states.
 // Its stream is the scenario seed's, hashed with a tag of its own, so that no fault's stream
 // (fault_model.cpp) repeats it and a seed gives the same noise bit for bit. Without noise,
 // apply() draws nothing and leaves y as it was, to the bit. Allocates nothing, never throws.
