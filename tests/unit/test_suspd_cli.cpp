@@ -273,6 +273,28 @@ TEST_F(SuspdCli, GoodOverrideIsApplied) {
   EXPECT_EQ(steps, (std::vector<std::uint64_t>{0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100}));
 }
 
+TEST_F(SuspdCli, AModelApartFromTheCarAndNoisySensorsAreSaidAtTheStart) {
+  const RunResult r = run({"--scenario", paper("active.yaml"), "--pace", "fast", "--until", "0.01",
+                           "--set", "model.vehicle.sprung_mass_kg=1350", "--set",
+                           "model.error.springs=-0.05", "--set", "sensors.noise=realistic"});
+  ASSERT_EQ(r.exit_code, 0) << "stdout:\n" << r.out << "\nstderr:\n" << r.err;
+  EXPECT_TRUE(Contains(r.out + r.err,
+                       "model: vehicle.sprung_mass_kg 1350 (car 1500); error springs -0.05; "
+                       "sensor noise realistic"));
+  // The car as its own model says nothing of one.
+  const RunResult plain = run({"--scenario", paper("active.yaml"), "--pace", "fast", "--until",
+                               "0.01", "--set", "vehicle.sprung_mass_kg=1350"});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ((plain.out + plain.err).find("model:"), std::string::npos) << plain.out << plain.err;
+  // A bad model value is refused before anything runs, naming the key and its --set.
+  const RunResult bad = run({"--scenario", paper("active.yaml"), "--pace", "fast", "--until",
+                             "0.01", "--set", "model.error.masses=-1"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_TRUE(Contains(bad.err,
+                       "(--set model.error.masses): model.error.masses = -1: expected a "
+                       "fraction > -1"));
+}
+
 // Rows of a recorded CSV (the header and comment lines not counted).
 std::size_t csv_rows(const fs::path& csv) {
   std::ifstream in(csv);
