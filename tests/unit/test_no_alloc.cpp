@@ -88,6 +88,13 @@ TEST(NoAllocation, ActiveStepLoopWithEachEmbeddedPair) {
   }
 }
 
+TEST(NoAllocation, ActiveStepLoopWithAModelApartAndSensorNoise) {
+  Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/active.yaml");
+  s.model_error[ParamGroup::kMasses] = 0.1;
+  s.sensor_noise = realistic_sensor_noise();
+  EXPECT_EQ(allocations_during_steps(s, 5000), 0);
+}
+
 TEST(NoAllocation, PassiveStepLoopWithRk4) {
   Scenario s = load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml");
   s.solver.kind = IntegratorKind::kRk4;
