@@ -15,3 +15,8 @@ add_dependencies(bench_service suspd susp)
 add_executable(work_precision work_precision.cpp)
 target_link_libraries(work_precision PRIVATE suspftc_common suspftc_warnings)
 target_compile_definitions(work_precision PRIVATE SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The fault detector against a model that is not the car (docs/fdi-robust.md).
+add_executable(fdi_robustness fdi_robustness.cpp)
+target_link_libraries(fdi_robustness PRIVATE suspftc_common suspftc_warnings)
+target_compile_definitions(fdi_robustness PRIVATE SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

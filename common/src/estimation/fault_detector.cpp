@@ -51,6 +51,10 @@ void validate(const FdiConfig& c) {
   require_positive("fdi.force_threshold_pa", c.force_threshold_pa);
   require_positive("fdi.threshold_scale", c.threshold_scale);
   require_positive("fdi.pressure_correction_s", c.pressure_correction_s);
+  require_non_negative("fdi.body_correction_s", c.body_correction_s);
+  require_non_negative("fdi.spool_correction_s", c.spool_correction_s);
+  require_non_negative("fdi.noise_sigmas", c.noise_sigmas);
+  require_non_negative("fdi.saturation_recovery_s", c.saturation_recovery_s);
   require_at_least("fdi.hold_samples", c.hold_samples, 1);
   require_at_least("fdi.clear_samples", c.clear_samples, 1);
   require_at_least("fdi.isolation_samples", c.isolation_samples, 0);
@@ -103,6 +107,26 @@ FaultDetector::FaultDetector(const Plant& model, const FdiConfig& config,
                              const ModelUncertainty& uncertainty, const SensorNoise& noise)
     : plant_(model), config_(config), uncertainty_(uncertainty), noise_(noise) {
   validate(config_);
+  // The pulls are what robustness to a stated model error costs (a body sensor's fault then
+  // reaches the pressure models through the body model before its own residual alarms; a
+  // drift slower than the pull follows it): without one, the models stay open-loop.
+  if (!uncertainty_.any()) config_.body_correction_s = 0.0;
+  if (uncertainty_[ParamGroup::kHydraulics] == 0.0) config_.spool_correction_s = 0.0;
+  for (int g = 0; g < kNumParamGroups; ++g) {
+    const double f = uncertainty_.fraction[g];
+    require(std::isfinite(f) && f >= 0.0 && f < 1.0,
+            fmt::format("model.uncertainty.{}", kParamGroupNames[g]), f,
+            "a fraction in [0, 1) (0.1: each parameter of the group within 10 % of the car's)");
+    // The car's parameter is the model's over (1 + e), |e| <= f: a rate linear in the
+    // parameter is off by at most f / (1 - f) of its term, a rate over a mass or a time
+    // constant by f of it; the model with the group times 1 + f / (1 - f) gives both.
+    if (f > 0.0) edge_[g].emplace(scaled(plant_.params(), static_cast<ParamGroup>(g), f / (1.0 - f)));
+  }
+  for (const SensorNoiseSpec& n : noise_) {
+    for (double sigma : n.sigma)
+      require(std::isfinite(sigma) && sigma >= 0.0, "sensor noise sigma", sigma,
+              "a finite value >= 0");
+  }
 }
 
 void FaultDetector::reset(const State& y) {
@@ -120,21 +144,97 @@ void FaultDetector::reset(const State& y) {
   last_accel_ = {};  // set at the first update, with the input that acts from the start
   above_.fill(0);
   below_.fill(0);
-  pattern_ = 0;
+  held_samples_.fill(0);
+  bound_pos_.fill(0.0);
+  bound_rate_.fill(0.0);
+  bound_spool_m_.setZero();
+  bound_pressure_pa_.setZero();
+  pattern_ = decided_pattern_ = first_ = 0;
   episode_samples_ = 0;
+  decision_ = 0;
+  ambiguous_ = false;
   started_ = false;
+  status_ = FdiStatus{};
+}
+
+void FaultDetector::set_rates(double dt_s) {
+  if (dt_s == decay_dt_s_) return;  // the sample period, constant in a run: once
+  const HydraulicParams& h = plant_.params().hydraulic;
+  const VehicleParams& v = plant_.params().vehicle;
+  decay_dt_s_ = dt_s;
+  spool_decay_ = std::exp(-dt_s / h.spool_time_constant_s);
+  bypass_decay_ = std::exp(-dt_s / h.bypass_time_constant_s);
+  for (int j = 0; j < kPressureSubsteps; ++j)
+    substep_decay_[j] = std::exp(-(j + 0.5) / kPressureSubsteps * dt_s / h.spool_time_constant_s);
+  half_decay_ = std::exp(-0.5 * dt_s / h.spool_time_constant_s);
+  recovery_samples_ = static_cast<int>(std::ceil(config_.saturation_recovery_s / dt_s - 1e-9));
+
+  // Each body axis's stiffness and damping over its inertia (the error dynamics' own terms).
+  const Vector4& lx = plant_.lever_x_m();
+  const Vector4& ly = plant_.lever_y_m();
+  const std::array<double, 3> inertia = {v.sprung_mass_kg, v.pitch_inertia_kg_m2,
+                                         v.roll_inertia_kg_m2};
+  for (int j = 0; j < 3; ++j) {
+    double k = 0.0, c = 0.0;
+    for (int i = 0; i < kNumCorners; ++i) {
+      const double arm = j == 0 ? 1.0 : (j == 1 ? lx[i] : ly[i]);
+      k += v.suspension_stiffness_n_m[i] * arm * arm;
+      c += v.suspension_damping_n_s_m[i] * arm * arm;
+    }
+    stiffness_per_s2_[j] = k / inertia[j];
+    damping_per_s_[j] = c / inertia[j];
+  }
+
+  // The noise part of the thresholds (what the stated sigmas make of each residual; a sum of
+  // variances, each source through the filter it passes, as the header says).
+  const double k = config_.noise_sigmas;
+  const double lambda_b = config_.body_correction_s > 0.0 ? 1.0 / config_.body_correction_s : 0.0;
+  const double g_b = lambda_b * dt_s;  // the body pull's gain per sample
+  auto sigma = [&](SensorId sensor, int j) { return noise_[static_cast<int>(sensor)].sigma[j]; };
+  std::array<double, 3> model_rate_var{};  // the body model's rate noise, per axis
+  for (int j = 0; j < 3; ++j) {
+    const SensorId sensor = kResidualSensor[j];
+    // The wheels and load cells drive the body model: their noise as a force at each corner.
+    double force_var = 0.0;
+    for (int i = 0; i < kNumCorners; ++i) {
+      const double arm = j == 0 ? 1.0 : (j == 1 ? lx[i] : ly[i]);
+      const auto wheel = static_cast<SensorId>(static_cast<int>(SensorId::kWheelFr) + i);
+      const auto cell = static_cast<SensorId>(static_cast<int>(SensorId::kForceFr) + i);
+      const double fz = v.suspension_stiffness_n_m[i] * sigma(wheel, 0);
+      const double fv = v.suspension_damping_n_s_m[i] * sigma(wheel, 1);
+      const double fp = h.piston_area_m2 * sigma(cell, 0);
+      force_var += arm * arm * (fz * fz + fv * fv + fp * fp);
+    }
+    const double accel_var = force_var / (inertia[j] * inertia[j]);
+    const double lambda = lambda_b + damping_per_s_[j];
+    model_rate_var[j] = accel_var * dt_s / (2.0 * lambda) + 0.5 * g_b * sigma(sensor, 1) * sigma(sensor, 1);
+    const double model_pos_var = model_rate_var[j] / (lambda * lambda) +
+                                 0.5 * g_b * sigma(sensor, 0) * sigma(sensor, 0);
+    rate_noise_floor_[j] = k * std::sqrt(sigma(sensor, 1) * sigma(sensor, 1) + model_rate_var[j]);
+    noise_floor_[j] = k * std::sqrt(sigma(sensor, 0) * sigma(sensor, 0) + model_pos_var);
+  }
+  const double lambda_p = 1.0 / config_.pressure_correction_s;
+  const double alpha_s = h.alpha_n_m5 * h.piston_area_m2;
+  for (int i = 0; i < kNumCorners; ++i) {
+    const auto lvdt = static_cast<SensorId>(static_cast<int>(SensorId::kSpoolFr) + i);
+    const auto wheel = static_cast<SensorId>(static_cast<int>(SensorId::kWheelFr) + i);
+    const auto cell = static_cast<SensorId>(static_cast<int>(SensorId::kForceFr) + i);
+    noise_floor_[kFirstSpoolResidual + i] = k * sigma(lvdt, 0);
+    // The pressure model integrates the relative velocity: the wheel sensor's rate noise
+    // (white) and the body model's at the corner (coloured by the body pull) enter at alpha S.
+    const double body_v_var =
+        model_rate_var[0] + lx[i] * lx[i] * model_rate_var[1] + ly[i] * ly[i] * model_rate_var[2];
+    const double wheel_v = sigma(wheel, 1);
+    const double rate_var = alpha_s * alpha_s *
+                            (wheel_v * wheel_v * dt_s / (2.0 * lambda_p) +
+                             body_v_var / (lambda_p * (lambda_p + lambda_b)));
+    const double cell_var = sigma(cell, 0) * sigma(cell, 0) * (1.0 + 0.5 * dt_s * lambda_p);
+    noise_floor_[kFirstForceResidual + i] = k * std::sqrt(cell_var + rate_var);
+  }
 }
 
 void FaultDetector::advance_models(const State& y, const PlantInput& held, double dt_s) {
   const HydraulicParams& h = plant_.params().hydraulic;
-  if (dt_s != decay_dt_s_) {  // the sample period, constant in a run: two exp() once
-    decay_dt_s_ = dt_s;
-    spool_decay_ = std::exp(-dt_s / h.spool_time_constant_s);
-    bypass_decay_ = std::exp(-dt_s / h.bypass_time_constant_s);
-    for (int j = 0; j < kPressureSubsteps; ++j)
-      substep_decay_[j] = std::exp(-(j + 0.5) / kPressureSubsteps * dt_s / h.spool_time_constant_s);
-    half_decay_ = std::exp(-0.5 * dt_s / h.spool_time_constant_s);
-  }
   // Body: Heun over the sample, the wheels and load cells linear between the two readings.
   // The start's acceleration is the last sample's end-of-step one (Heun in PEC mode: taken
   // at the predicted pose, O(dt^2) from the corrected one), one evaluation per sample.
@@ -215,38 +315,164 @@ void FaultDetector::advance_models(const State& y, const PlantInput& held, doubl
   last_relative_velocity_m_s_ = v_now;
 }
 
+void FaultDetector::bound_model_error(const State& y, const PlantInput& held, double dt_s) {
+  // What the stated uncertainty can make of each model over this sample: the difference of the
+  // models' rates with each group at its edge (at the model's own state and input, where the
+  // car's would be), summed over the groups, through the model error's own dynamics, the
+  // comparison system e' = -lambda e + |rate error| of each model (its pull and its own decay).
+  // A bound on |e| while e started at zero (the models start on the readings), first order in
+  // the uncertainty. Nothing here when no group has one.
+  bool any = false;
+  for (const auto& e : edge_) any = any || e.has_value();
+  if (!any) return;
+  const HydraulicParams& h = plant_.params().hydraulic;
+  const State pose = with_body(y, est_);
+  const BodyAcceleration a = plant_.body_acceleration(pose, held);
+  std::array<double, 3> d{};
+  for (const auto& e : edge_) {
+    if (!e) continue;
+    const BodyAcceleration ae = e->body_acceleration(pose, held);
+    d[0] += std::abs(ae.heave_m_s2 - a.heave_m_s2);
+    d[1] += std::abs(ae.pitch_rad_s2 - a.pitch_rad_s2);
+    d[2] += std::abs(ae.roll_rad_s2 - a.roll_rad_s2);
+  }
+  const double lambda_b = config_.body_correction_s > 0.0 ? 1.0 / config_.body_correction_s : 0.0;
+  for (int j = 0; j < 3; ++j) {
+    // Position and rate pulled alike; the springs couple the position's error back into the
+    // rate's (the dampers only take from it: left out, the bound is the safer for it). Implicit
+    // Euler: it decays no faster than the exact exponential.
+    const double lambda = body_pulled_[j] ? lambda_b : 0.0;
+    bound_rate_[j] =
+        (bound_rate_[j] + dt_s * (d[j] + stiffness_per_s2_[j] * bound_pos_[j])) / (1.0 + lambda * dt_s);
+    bound_pos_[j] = (bound_pos_[j] + dt_s * bound_rate_[j]) / (1.0 + lambda * dt_s);
+  }
+  const std::optional<Plant>& hyd = edge_[static_cast<int>(ParamGroup::kHydraulics)];
+  const Vector4& lx = plant_.lever_x_m();
+  const Vector4& ly = plant_.lever_y_m();
+  const double alpha_s = h.alpha_n_m5 * h.piston_area_m2;
+  const double lambda_p = 1.0 / config_.pressure_correction_s;
+  const Vector4 v = relative_velocity(plant_, y, est_);
+  for (int i = 0; i < kNumCorners; ++i) {
+    const ActuatorCondition& cond = held.actuators[i];
+    const double target = !cond.spool_stuck      ? held.servo_input_m[i]
+                          : cond.stuck_at_target ? cond.stuck_spool_m
+                                                 : est_.spool_m[i];
+    double spool_rate_error = 0.0;
+    if (hyd && !(cond.spool_stuck && !cond.stuck_at_target)) {
+      const double tau_edge = hyd->params().hydraulic.spool_time_constant_s;
+      spool_rate_error = std::abs(target - est_.spool_m[i]) *
+                         std::abs(1.0 / tau_edge - 1.0 / h.spool_time_constant_s);
+    }
+    // The spool's error decays with its lag and the pull towards its quiet LVDT.
+    const bool spool_pulled = spool_pulled_[i];
+    const double lambda_s = 1.0 / h.spool_time_constant_s +
+                            (spool_pulled && config_.spool_correction_s > 0.0 ? 1.0 / config_.spool_correction_s : 0.0);
+    bound_spool_m_[i] = (bound_spool_m_[i] + dt_s * spool_rate_error) / (1.0 + lambda_s * dt_s);
+    if (!held.actuators_engaged || cond.bypassed) {
+      bound_pressure_pa_[i] *= bypass_decay_;
+      continue;
+    }
+    const double p = est_.pressure_pa[i];
+    const Plant::PressureRate f = plant_.pressure_rate_and_slope(p, est_.spool_m[i], v[i], cond);
+    double rate_error = 0.0;
+    if (hyd) {
+      rate_error = std::abs(hyd->pressure_rate_and_slope(p, est_.spool_m[i], v[i], cond).rate_pa_s -
+                            f.rate_pa_s);
+    }
+    // The body model's rate error at the corner, and the spool model's, enter through the
+    // piston (alpha S) and the orifice (gamma sqrt(Ps + |P|) at most).
+    const double body_v = bound_rate_[0] + std::abs(lx[i]) * bound_rate_[1] + std::abs(ly[i]) * bound_rate_[2];
+    const double orifice = h.flow_gamma * cond.flow_gain_scale *
+                           std::sqrt(h.supply_pressure_pa * cond.supply_scale + std::abs(p));
+    rate_error += alpha_s * body_v + orifice * bound_spool_m_[i];
+    const bool pulled = !(status_.alarms & (1u << (kFirstForceResidual + i)));
+    // The error decays at the pressure equation's slope somewhere between the model's pressure
+    // and the car's: the smaller of the two ends' (the slope is monotone in between), the
+    // load cell standing for the car's.
+    const double slope_car =
+        plant_.pressure_rate_and_slope(y[idx::load_pressure(i)], est_.spool_m[i], v[i], cond)
+            .slope_per_s;
+    const double lambda =
+        (pulled ? lambda_p : 0.0) + std::min(-std::min(f.slope_per_s, 0.0), -std::min(slope_car, 0.0));
+    bound_pressure_pa_[i] = (bound_pressure_pa_[i] + dt_s * rate_error) / (1.0 + lambda * dt_s);
+  }
+}
+
 const FdiStatus& FaultDetector::update(double t_s, const State& y, const PlantInput& held,
-                                       double dt_s) {
-  FdiStatus& s = status_;
+                                       double dt_s, SaturationMask saturated) {
+  set_rates(dt_s);
   if (started_) {
     advance_models(y, held, dt_s);
+    bound_model_error(y, held, dt_s);
   } else {
     last_relative_velocity_m_s_ = relative_velocity(plant_, y, est_);
     last_accel_ = plant_.body_acceleration(y, held);
+    start_s_ = t_s;
+    // The models start on the readings: their errors start at zero, and so do the bounds on
+    // them. What the first sample cannot know is the input that acted before it (ignored):
+    // the first step, one sample on, is the first the models make from a known input.
+    armed_at_s_ = std::max(config_.arm_after_s, t_s + dt_s);
+    for (int j = 0; j < 3; ++j) body_pulled_[j] = config_.body_correction_s > 0.0;
+    spool_pulled_.fill(config_.spool_correction_s > 0.0);
   }
-  const double scale = config_.threshold_scale;
-  auto ratio = [&](double reading, double model, double threshold) {
-    return std::abs(reading - model) / (threshold * scale);
-  };
-  s.residual[0] =
-      std::max(ratio(y[idx::kHeave], est_.z_m, config_.heave_threshold_m),
-               ratio(y[idx::kHeaveVelocity], est_.dz_m_s, config_.heave_rate_threshold_m_s));
-  s.residual[1] =
-      std::max(ratio(y[idx::kPitch], est_.theta_rad, config_.pitch_threshold_rad),
-               ratio(y[idx::kPitchRate], est_.dtheta_rad_s, config_.pitch_rate_threshold_rad_s));
-  s.residual[2] =
-      std::max(ratio(y[idx::kRoll], est_.phi_rad, config_.roll_threshold_rad),
-               ratio(y[idx::kRollRate], est_.dphi_rad_s, config_.roll_rate_threshold_rad_s));
-  for (int i = 0; i < kNumCorners; ++i) {
-    s.residual[kFirstSpoolResidual + i] =
-        ratio(y[idx::spool_position(i)], est_.spool_m[i], config_.spool_threshold_m);
-    s.residual[kFirstForceResidual + i] =
-        ratio(y[idx::load_pressure(i)], est_.pressure_pa[i], config_.force_threshold_pa);
-  }
+  evaluate(t_s, y, saturated);
   started_ = true;
+  correct(y, dt_s);
+  isolate(y);
+  return status_;
+}
 
-  const bool armed = t_s >= config_.arm_after_s - 1e-12;
+void FaultDetector::evaluate(double t_s, const State& y, SaturationMask saturated) {
+  FdiStatus& s = status_;
+  const double scale = config_.threshold_scale;
+  // Each threshold: the fixed part, the noise part and the model-error part.
+  const std::array<double, 3> pos_base = {config_.heave_threshold_m, config_.pitch_threshold_rad,
+                                          config_.roll_threshold_rad};
+  const std::array<double, 3> rate_base = {config_.heave_rate_threshold_m_s,
+                                           config_.pitch_rate_threshold_rad_s,
+                                           config_.roll_rate_threshold_rad_s};
+  constexpr std::array<int, 3> kPos = {idx::kHeave, idx::kPitch, idx::kRoll};
+  constexpr std::array<int, 3> kRate = {idx::kHeaveVelocity, idx::kPitchRate, idx::kRollRate};
+  const std::array<double, 3> pos_model = {est_.z_m, est_.theta_rad, est_.phi_rad};
+  const std::array<double, 3> rate_model = {est_.dz_m_s, est_.dtheta_rad_s, est_.dphi_rad_s};
+  for (int j = 0; j < 3; ++j) {
+    threshold_[j] = scale * (pos_base[j] + noise_floor_[j] + bound_pos_[j]);
+    rate_threshold_[j] = scale * (rate_base[j] + rate_noise_floor_[j] + bound_rate_[j]);
+    s.residual[j] = std::max(std::abs(y[kPos[j]] - pos_model[j]) / threshold_[j],
+                             std::abs(y[kRate[j]] - rate_model[j]) / rate_threshold_[j]);
+  }
+  for (int i = 0; i < kNumCorners; ++i) {
+    const int rs = kFirstSpoolResidual + i, rf = kFirstForceResidual + i;
+    threshold_[rs] = scale * (config_.spool_threshold_m + noise_floor_[rs] + bound_spool_m_[i]);
+    threshold_[rf] = scale * (config_.force_threshold_pa + noise_floor_[rf] + bound_pressure_pa_[i]);
+    s.residual[rs] = std::abs(y[idx::spool_position(i)] - est_.spool_m[i]) / threshold_[rs];
+    s.residual[rf] = std::abs(y[idx::load_pressure(i)] - est_.pressure_pa[i]) / threshold_[rf];
+  }
+
+  // Saturation: a reading at its range limit is not valid, and no fault either. Its own
+  // residual is not evaluated, nor those of the models it feeds: a wheel sensor or a load cell
+  // drives the body model, and through it every pressure model.
+  s.saturated = saturated;
+  auto sat = [&](SensorId sensor) { return (saturated & (1u << static_cast<int>(sensor))) != 0; };
+  bool corner_input = false;
+  for (int i = 0; i < kNumCorners; ++i) {
+    corner_input = corner_input || sat(static_cast<SensorId>(static_cast<int>(SensorId::kWheelFr) + i)) ||
+                   sat(static_cast<SensorId>(static_cast<int>(SensorId::kForceFr) + i));
+  }
   for (int r = 0; r < kNumResiduals; ++r) {
+    const bool body_or_force = r < kFirstSpoolResidual || r >= kFirstForceResidual;
+    if (sat(kResidualSensor[r]) || (corner_input && body_or_force)) {
+      held_samples_[r] = recovery_samples_ + 1;
+    }
+  }
+
+  const bool armed = t_s >= armed_at_s_ - 1e-12;
+  for (int r = 0; r < kNumResiduals; ++r) {
+    if (held_samples_[r] > 0) {
+      --held_samples_[r];  // counters held: no new alarm, none cleared
+      above_[r] = 0;
+      continue;
+    }
     // A reading that is no number (the ranges hold the last good one, so this is defensive)
     // counts as far above the threshold.
     const double v = std::isnan(s.residual[r]) ? 1e300 : s.residual[r];
@@ -259,16 +485,53 @@ const FdiStatus& FaultDetector::update(double t_s, const State& y, const PlantIn
       s.alarms = static_cast<std::uint16_t>(s.alarms & ~bit);
     }
   }
-  // The pressure models follow their quiet load cells (after the residual: the pull must not
-  // hide the step a fault makes).
+}
+
+void FaultDetector::correct(const State& y, double dt_s) {
+  FdiStatus& s = status_;
+  // The models follow their quiet sensors (after the residuals: the pull must not hide the
+  // step a fault makes). A residual that alarms, or whose sensor is isolated or saturated,
+  // leaves its model free, so that an offset stays visible.
   const double pull = std::min(1.0, dt_s / config_.pressure_correction_s);
   for (int i = 0; i < kNumCorners; ++i) {
-    if (s.alarms & (1u << (kFirstForceResidual + i))) continue;
+    const int r = kFirstForceResidual + i;
+    if (s.alarms & (1u << r)) continue;
+    if (s.saturated & (1u << static_cast<int>(kResidualSensor[r]))) continue;
+    if (held_samples_[r] > 0) {
+      // Re-synchronised while its inputs were not valid: the load cell is.
+      est_.pressure_pa[i] = y[idx::load_pressure(i)];
+      bound_pressure_pa_[i] = 0.0;
+      continue;
+    }
     est_.pressure_pa[i] += pull * (y[idx::load_pressure(i)] - est_.pressure_pa[i]);
   }
-  isolate(y);
-  return s;
+  const double spool_gain =
+      config_.spool_correction_s > 0.0 ? std::min(1.0, dt_s / config_.spool_correction_s) : 0.0;
+  for (int i = 0; i < kNumCorners; ++i) {
+    const int r = kFirstSpoolResidual + i;
+    spool_pulled_[i] = spool_gain > 0.0 && !(s.alarms & (1u << r)) &&
+                       !(s.saturated & (1u << static_cast<int>(kResidualSensor[r])));
+    if (spool_pulled_[i]) est_.spool_m[i] += spool_gain * (y[idx::spool_position(i)] - est_.spool_m[i]);
+  }
+  const double gain =
+      config_.body_correction_s > 0.0 ? std::min(1.0, dt_s / config_.body_correction_s) : 0.0;
+  std::array<double*, 3> pos = {&est_.z_m, &est_.theta_rad, &est_.phi_rad};
+  std::array<double*, 3> rate = {&est_.dz_m_s, &est_.dtheta_rad_s, &est_.dphi_rad_s};
+  constexpr std::array<int, 3> kPos = {idx::kHeave, idx::kPitch, idx::kRoll};
+  constexpr std::array<int, 3> kRate = {idx::kHeaveVelocity, idx::kPitchRate, idx::kRollRate};
+  for (int j = 0; j < 3; ++j) {
+    const int sensor = static_cast<int>(kResidualSensor[j]);
+    body_pulled_[j] = gain > 0.0 && !(s.alarms & (1u << j)) && !s.isolated[sensor] &&
+                      !(s.saturated & (1u << sensor));
+    if (!body_pulled_[j]) continue;
+    *pos[j] += gain * (y[kPos[j]] - *pos[j]);
+    *rate[j] += gain * (y[kRate[j]] - *rate[j]);
+  }
 }
+
+namespace {
+constexpr std::uint16_t kAmbiguousBit = 1u << 15;  // decide(): no fault or pair explains it
+}  // namespace
 
 void FaultDetector::isolate(const State& y) {
   FdiStatus& s = status_;
@@ -279,53 +542,100 @@ void FaultDetector::isolate(const State& y) {
   }
   const std::uint16_t others = s.alarms & (kBodyBits | kForceBits);
   if (!others) {  // the episode is over when all its alarms have cleared
-    pattern_ = first_ = 0;
+    pattern_ = decided_pattern_ = first_ = 0;
     episode_samples_ = 0;
-    decision_ = -1;
+    decision_ = 0;
+    ambiguous_ = false;
+    s.ambiguous = false;
     return;
   }
   if (!pattern_) first_ = others;
   pattern_ |= others;
   ++episode_samples_;
-  if (decision_ < 0 && episode_samples_ >= config_.isolation_samples) decision_ = decide(y);
-  if (decision_ >= kFirstForceResidual) {
+  // The decision is made once the pattern has lasted isolation_samples, and made again each
+  // time the pattern grows: a set that only grows within the episode (two faults at once).
+  if (episode_samples_ >= config_.isolation_samples && !ambiguous_ &&
+      (pattern_ != decided_pattern_ || !decision_)) {
+    const std::uint16_t d = decide(y);
+    decided_pattern_ = pattern_;
+    if (d & kAmbiguousBit) {
+      ambiguous_ = true;
+    } else {
+      decision_ |= d;
+    }
+  }
+  s.ambiguous = ambiguous_;
+  for (int r = 0; r < kFirstSpoolResidual; ++r) {
+    if (decision_ & (1u << r)) s.isolated[static_cast<int>(kResidualSensor[r])] = kIsolated;
+  }
+  for (int corner = 0; corner < kNumCorners; ++corner) {
+    if (!(decision_ & (1u << (kFirstForceResidual + corner)))) continue;
     // One corner's load-cell residual: that corner's wheel sensor or load cell.
-    const int corner = decision_ - kFirstForceResidual;
     s.isolated[static_cast<int>(SensorId::kWheelFr) + corner] = kCandidate;
     s.isolated[static_cast<int>(SensorId::kForceFr) + corner] = kCandidate;
-  } else if (decision_ >= 0) {
-    s.isolated[static_cast<int>(kResidualSensor[decision_])] = kIsolated;
   }
 }
 
-int FaultDetector::decide(const State& y) const {
+std::uint16_t FaultDetector::decide(const State& y) const {
   const auto forces = static_cast<unsigned>(pattern_ & kForceBits);
   const auto bodies = static_cast<unsigned>(pattern_ & kBodyBits);
-  if (forces) return kFirstForceResidual + faulty_corner(y, forces);
-  // No load-cell residual: a body sensor's fault moves its own residual only.
-  if (std::popcount(bodies) == 1) return std::countr_zero(bodies);
-  return -1;  // detected, not isolated (yet)
+  // The body residuals already held as their sensors' own faults stay so.
+  unsigned body_faulty = decision_ & kBodyBits;
+  if (!forces) {
+    // No load-cell residual: a body sensor's fault moves its own residual only. One or two
+    // of them: those sensors. All three and no corner: no single fault or pair explains it.
+    if (std::popcount(bodies) == 3) return kAmbiguousBit;
+    return static_cast<std::uint16_t>(bodies);
+  }
+  int corner = -1;
+  const auto decided_corner = static_cast<unsigned>(decision_ & kForceBits);
+  corner = decided_corner ? std::countr_zero(decided_corner) - kFirstForceResidual
+                          : faulty_corner(y, forces, body_faulty);
+  // A corner's fault moves the body model (held to its sensors) along d = (1/M, l_x/I_yy,
+  // l_y/I_xx) at that corner: the body residuals in the order of their sensitivity |d_b| /
+  // threshold_b. A body residual in the pattern while one at least 1.5 times as sensitive to
+  // that corner is not is beyond what the corner explains: its own sensor is faulty too.
+  const VehicleParams& v = plant_.params().vehicle;
+  const std::array<double, 3> d = {1.0 / v.sprung_mass_kg,
+                                   std::abs(plant_.lever_x_m()[corner]) / v.pitch_inertia_kg_m2,
+                                   std::abs(plant_.lever_y_m()[corner]) / v.roll_inertia_kg_m2};
+  std::array<double, 3> sensitivity{};
+  for (int b = 0; b < 3; ++b) sensitivity[b] = d[b] / rate_threshold_[b];
+  for (int b = 0; b < 3; ++b) {
+    if (!(bodies & (1u << b)) || (body_faulty & (1u << b))) continue;
+    for (int other = 0; other < 3; ++other) {
+      if (other != b && !(bodies & (1u << other)) && sensitivity[other] >= 1.5 * sensitivity[b])
+        body_faulty |= 1u << b;
+    }
+  }
+  if (std::popcount(body_faulty) > 1) return kAmbiguousBit;  // a corner and two body sensors
+  return static_cast<std::uint16_t>(body_faulty | (1u << (kFirstForceResidual + corner)));
 }
 
-int FaultDetector::faulty_corner(const State& y, unsigned forces) const {
-  // A corner's fault moves its load-cell residual at once, and the others later through the
-  // body model, which it drives with a wrong force at that corner. The body model then moves
-  // most at that corner (early, as d_i = (1/M, l_x,i/I_yy, l_y,i/I_xx) integrated; late, as
-  // a plate on four springs tilting towards it): the corner where the body model has left the
-  // body sensors furthest, when it has left them clearly; else the load cell that alarmed
-  // first. (The body sensors read true here: a body sensor's fault moves no force residual.)
+int FaultDetector::faulty_corner(const State& y, unsigned forces, unsigned body_faulty) const {
+  // One load-cell residual: its corner. Several: a corner's fault moves its own at once and the
+  // others later through the body model, which it drives with a wrong force at that corner.
+  // The body model then moves most at that corner (early, as d_i = (1/M, l_x,i/I_yy,
+  // l_y,i/I_xx) integrated; late, as a plate on four springs tilting towards it): the corner
+  // where the body model has left the body sensors furthest (the axes whose sensors are held
+  // faulty left out), when it has left them clearly; else the load cell that alarmed first.
+  if (std::popcount(forces) == 1) return std::countr_zero(forces) - kFirstForceResidual;
   const Vector4& lx = plant_.lever_x_m();
   const Vector4& ly = plant_.lever_y_m();
-  const double dz = est_.z_m - y[idx::kHeave], dzd = est_.dz_m_s - y[idx::kHeaveVelocity];
-  const double dth = est_.theta_rad - y[idx::kPitch], dthd = est_.dtheta_rad_s - y[idx::kPitchRate];
-  const double dph = est_.phi_rad - y[idx::kRoll], dphd = est_.dphi_rad_s - y[idx::kRollRate];
+  auto keep = [&](int axis) { return (body_faulty & (1u << axis)) ? 0.0 : 1.0; };
+  const double dz = keep(0) * (est_.z_m - y[idx::kHeave]);
+  const double dzd = keep(0) * (est_.dz_m_s - y[idx::kHeaveVelocity]);
+  const double dth = keep(1) * (est_.theta_rad - y[idx::kPitch]);
+  const double dthd = keep(1) * (est_.dtheta_rad_s - y[idx::kPitchRate]);
+  const double dph = keep(2) * (est_.phi_rad - y[idx::kRoll]);
+  const double dphd = keep(2) * (est_.dphi_rad_s - y[idx::kRollRate]);
   int best = -1;
   double best_score = 0.0;
   for (int i = 0; i < kNumCorners; ++i) {
+    if (!(forces & (1u << (kFirstForceResidual + i)))) continue;
     const double height = dz + lx[i] * dth + ly[i] * dph;
     const double rate = dzd + lx[i] * dthd + ly[i] * dphd;
-    const double score = std::abs(height) / config_.heave_threshold_m +
-                         std::abs(rate) / config_.heave_rate_threshold_m_s;
+    const double score = std::abs(height) / threshold_[0] + std::abs(rate) / rate_threshold_[0];
     if (score > best_score) {
       best_score = score;
       best = i;

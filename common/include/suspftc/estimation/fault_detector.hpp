@@ -52,17 +52,23 @@
 // DDS or SUNDIALS; allocates nothing per sample.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "suspftc/faults/fault_model.hpp"
+#include "suspftc/faults/sensors.hpp"
 #include "suspftc/model/plant.hpp"
 
 namespace suspftc {
 
 struct FdiConfig {
-  double arm_after_s = 0.5;  // [suggested]: engagement and observer convergence
-  // Thresholds (docs/concepts.md, "Fault detection": the margins measured against them).
+  // A floor under the arming time [s]. The detector arms by itself as soon as its models have
+  // converged (FaultDetector::armed_at_s: one sample after the first reading, where they start);
+  // a later floor keeps a start transient the models do not know of out of the evaluation.
+  double arm_after_s = 0.0;
+  // The fixed part of each threshold (docs/concepts.md, "Fault detection": the margins measured
+  // against them); the detector adds the noise and model-error parts (the header's comment).
   double heave_threshold_m = 1e-3;
   double heave_rate_threshold_m_s = 1e-2;
   double pitch_threshold_rad = 1e-3;
@@ -76,6 +82,21 @@ struct FdiConfig {
   // The pressure model's pull towards a quiet load cell [s]: it bounds the model's drift
   // (the closed valve integrates the velocity into pressure at alpha S = 1.5e10 Pa/(m/s)/s).
   double pressure_correction_s = 0.05;
+  // The body model's pull towards each quiet body sensor [s] (both of its states; 0: none, the
+  // open-loop model): it bounds what a model error can do to the body model to this time
+  // constant times the error's acceleration, where the body's own modes (zeta ~0.14) would
+  // ring with it. A sensor drift slower than threshold / body_correction_s is followed.
+  double body_correction_s = 0.02;
+  // The spool model's pull towards each quiet LVDT [s] (0: none, the open-loop lag): it
+  // bounds what an error in the spool's time constant does to the model (a stated 10 % gives
+  // 10 % of the 33 ms lag's error without it) and, through the orifice, to the pressure model.
+  double spool_correction_s = 0.005;
+  // The noise part of each threshold: this many standard deviations of what the stated sensor
+  // noise makes of the residual (5: none in hours of samples, as measured).
+  double noise_sigmas = 5.0;
+  // After a sensor leaves its range limit, the residuals it fed stay unevaluated this long [s]
+  // (the models it drove re-synchronised to the readings, and the body model's pull settles).
+  double saturation_recovery_s = 0.05;
   int hold_samples = 5;       // 0.5 ms at 10 kHz
   int isolation_samples = 5;  // 0.5 ms: the pattern the isolation reads (README: measured)
   // A load cell's residual only sees some faults while the valve moves oil: 0.5 s below
@@ -159,33 +180,67 @@ class FaultDetector {
   void reset(const State& y);
   // Sample k at t_k: y the readings (faulted, clipped), held the input that acted over
   // [t_{k-1}, t_k) (its servo input, mode and actuator conditions; ignored at the first
-  // sample), dt_s the sample period.
-  const FdiStatus& update(double t_s, const State& y, const PlantInput& held, double dt_s);
+  // sample), dt_s the sample period, saturated the sensors the clip held at a range limit
+  // (RangeClip's result: their residuals, and those of the models they feed, are not
+  // evaluated while it lasts and for saturation_recovery_s after).
+  const FdiStatus& update(double t_s, const State& y, const PlantInput& held, double dt_s,
+                          SaturationMask saturated = 0);
   const FdiStatus& status() const { return status_; }
   const FdiEstimates& estimates() const { return est_; }
   const FdiConfig& config() const { return config_; }
+  // When the detector armed, or arms: the first sample after the start plus its models' own
+  // settling (none: they start on the readings), not before config().arm_after_s.
+  double armed_at_s() const { return armed_at_s_; }
+  // Each residual's current threshold, the denominator of FdiStatus::residual, in its own
+  // unit (body residuals: the position's; body_rate_threshold for the rates).
+  const std::array<double, kNumResiduals>& threshold() const { return threshold_; }
+  const std::array<double, 3>& body_rate_threshold() const { return rate_threshold_; }
 
  private:
   void advance_models(const State& y, const PlantInput& held, double dt_s);
+  void set_rates(double dt_s);
+  void bound_model_error(const State& y, const PlantInput& held, double dt_s);
+  void evaluate(double t_s, const State& y, SaturationMask saturated);
+  void correct(const State& y, double dt_s);
   void isolate(const State& y);
-  int decide(const State& y) const;  // the residual the episode's pattern points to, or -1
-  int faulty_corner(const State& y, unsigned force_alarms) const;
+  std::uint16_t decide(const State& y) const;  // the residuals the pattern points to
+  int faulty_corner(const State& y, unsigned force_alarms, unsigned body_faulty) const;
 
   const Plant& plant_;
   FdiConfig config_;
   ModelUncertainty uncertainty_;
   SensorNoise noise_;
+  // The model with one group moved to the edge of its stated uncertainty, for the groups that
+  // have one (built once: the rates' sensitivity to each group, at the model's own state).
+  std::array<std::optional<Plant>, kNumParamGroups> edge_;
   FdiStatus status_;
   FdiEstimates est_;
   BodyAcceleration last_accel_{};  // the body model's at the end of the last step
   Vector4 last_relative_velocity_m_s_ = Vector4::Zero();  // from it
   bool started_ = false;
+  double start_s_ = 0.0, armed_at_s_ = 0.0;
+  // Bounds on the models' errors (the threshold's model-error part), per body axis (position,
+  // rate) and per corner (spool, pressure).
+  std::array<double, 3> bound_pos_{}, bound_rate_{};
+  Vector4 bound_spool_m_ = Vector4::Zero(), bound_pressure_pa_ = Vector4::Zero();
+  // The threshold's noise part per residual (body: position and rate), from the stated sigmas.
+  std::array<double, kNumResiduals> noise_floor_{};
+  std::array<double, 3> rate_noise_floor_{};
+  std::array<double, kNumResiduals> threshold_{};
+  std::array<double, 3> rate_threshold_{};
+  std::array<int, kNumResiduals> held_samples_{};  // samples left unevaluated (saturation)
+  int recovery_samples_ = 0;                       // saturation_recovery_s in samples
+  std::array<bool, 3> body_pulled_{};              // each body axis pulled at the last sample
+  std::array<bool, kNumCorners> spool_pulled_{};   // each spool model, likewise
+  std::array<double, 3> stiffness_per_s2_{}, damping_per_s_{};  // per body axis, over inertia
+  bool ambiguous_ = false;                         // this episode's pattern is ambiguous
   std::array<int, kNumResiduals> above_{};  // consecutive samples above 1
   std::array<int, kNumResiduals> below_{};  // consecutive samples below clear_fraction
   std::uint16_t pattern_ = 0;               // residuals alarmed in this episode
+  std::uint16_t decided_pattern_ = 0;       // the pattern the decision was last made on
   std::uint16_t first_ = 0;                 // those that alarmed at its first sample
   int episode_samples_ = 0;                 // samples since the episode's first alarm
-  int decision_ = -1;                       // the residual isolated for the episode, or -1
+  std::uint16_t decision_ = 0;  // the residuals isolated for the episode (a set that grows)
   double decay_dt_s_ = 0.0, spool_decay_ = 1.0, bypass_decay_ = 1.0;  // exp(-dt / tau)
   static constexpr int kPressureSubsteps = 2;
   std::array<double, kPressureSubsteps> substep_decay_{};  // at each substep's middle
