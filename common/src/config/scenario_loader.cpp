@@ -287,6 +287,7 @@ void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
       {"arm_after_s", "heave_threshold_m", "heave_rate_threshold_m_s", "pitch_threshold_rad",
        "pitch_rate_threshold_rad_s", "roll_threshold_rad", "roll_rate_threshold_rad_s",
        "spool_threshold_m", "force_threshold_pa", "threshold_scale", "pressure_correction_s",
+       "body_correction_s", "spool_correction_s", "noise_sigmas", "saturation_recovery_s",
        "hold_samples", "isolation_samples", "clear_samples", "clear_fraction"});
   SUSP_NUM(d, "arm_after_s", "fdi", c.arm_after_s);
   SUSP_NUM(d, "heave_threshold_m", "fdi", c.heave_threshold_m);
@@ -299,6 +300,10 @@ void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
   SUSP_NUM(d, "force_threshold_pa", "fdi", c.force_threshold_pa);
   SUSP_NUM(d, "threshold_scale", "fdi", c.threshold_scale);
   SUSP_NUM(d, "pressure_correction_s", "fdi", c.pressure_correction_s);
+  SUSP_NUM(d, "body_correction_s", "fdi", c.body_correction_s);
+  SUSP_NUM(d, "spool_correction_s", "fdi", c.spool_correction_s);
+  SUSP_NUM(d, "noise_sigmas", "fdi", c.noise_sigmas);
+  SUSP_NUM(d, "saturation_recovery_s", "fdi", c.saturation_recovery_s);
   // Counts of samples: whole numbers up to 10^8 (10^4 s at 10 kHz), so that an int holds them.
   auto count = [&](const char* key, int& target) {
     if (!d[key]) return;

@@ -107,10 +107,10 @@ FaultDetector::FaultDetector(const Plant& model, const FdiConfig& config,
                              const ModelUncertainty& uncertainty, const SensorNoise& noise)
     : plant_(model), config_(config), uncertainty_(uncertainty), noise_(noise) {
   validate(config_);
-  // The pulls are what robustness to a stated model error costs (a body sensor's fault then
+  // The pulls are what robustness to a stated model error or noise costs (a body sensor's fault then
   // reaches the pressure models through the body model before its own residual alarms; a
   // drift slower than the pull follows it): without one, the models stay open-loop.
-  if (!uncertainty_.any()) config_.body_correction_s = 0.0;
+  if (!uncertainty_.any() && !any_noise(noise_)) config_.body_correction_s = 0.0;
   if (uncertainty_[ParamGroup::kHydraulics] == 0.0) config_.spool_correction_s = 0.0;
   for (int g = 0; g < kNumParamGroups; ++g) {
     const double f = uncertainty_.fraction[g];
@@ -145,10 +145,19 @@ void FaultDetector::reset(const State& y) {
   above_.fill(0);
   below_.fill(0);
   held_samples_.fill(0);
-  bound_pos_.fill(0.0);
-  bound_rate_.fill(0.0);
-  bound_spool_m_.setZero();
-  bound_pressure_pa_.setZero();
+  // The models start on the readings, so their errors start within the readings' noise: the
+  // bounds start there (with noise 0, at 0) and carry the start's error until the pulls have
+  // taken it out, the detector armed all along.
+  const double k = config_.noise_sigmas;
+  auto sigma = [&](SensorId sensor, int j) { return k * noise_[static_cast<int>(sensor)].sigma[j]; };
+  for (int j = 0; j < 3; ++j) {
+    bound_pos_[j] = sigma(kResidualSensor[j], 0);
+    bound_rate_[j] = sigma(kResidualSensor[j], 1);
+  }
+  for (int i = 0; i < kNumCorners; ++i) {
+    bound_spool_m_[i] = sigma(kResidualSensor[kFirstSpoolResidual + i], 0);
+    bound_pressure_pa_[i] = sigma(kResidualSensor[kFirstForceResidual + i], 0);
+  }
   pattern_ = decided_pattern_ = first_ = 0;
   episode_samples_ = 0;
   decision_ = 0;
@@ -322,9 +331,7 @@ void FaultDetector::bound_model_error(const State& y, const PlantInput& held, do
   // comparison system e' = -lambda e + |rate error| of each model (its pull and its own decay).
   // A bound on |e| while e started at zero (the models start on the readings), first order in
   // the uncertainty. Nothing here when no group has one.
-  bool any = false;
-  for (const auto& e : edge_) any = any || e.has_value();
-  if (!any) return;
+  if (!uncertainty_.any() && !any_noise(noise_)) return;
   const HydraulicParams& h = plant_.params().hydraulic;
   const State pose = with_body(y, est_);
   const BodyAcceleration a = plant_.body_acceleration(pose, held);
@@ -521,6 +528,17 @@ void FaultDetector::correct(const State& y, double dt_s) {
   constexpr std::array<int, 3> kRate = {idx::kHeaveVelocity, idx::kPitchRate, idx::kRollRate};
   for (int j = 0; j < 3; ++j) {
     const int sensor = static_cast<int>(kResidualSensor[j]);
+    if (held_samples_[j] > 0 && !(s.alarms & (1u << j)) && !s.isolated[sensor] &&
+        !(s.saturated & (1u << sensor))) {
+      // A wheel sensor or load cell out of range drove the body model wrong: re-synchronised
+      // to its body sensor, which is valid, the bound back at the reading's noise.
+      *pos[j] = y[kPos[j]];
+      *rate[j] = y[kRate[j]];
+      bound_pos_[j] = config_.noise_sigmas * noise_[sensor].sigma[0];
+      bound_rate_[j] = config_.noise_sigmas * noise_[sensor].sigma[1];
+      body_pulled_[j] = gain > 0.0;
+      continue;
+    }
     body_pulled_[j] = gain > 0.0 && !(s.alarms & (1u << j)) && !s.isolated[sensor] &&
                       !(s.saturated & (1u << sensor));
     if (!body_pulled_[j]) continue;

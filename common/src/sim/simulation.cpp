@@ -179,7 +179,7 @@ const Sample& Simulation::begin_step() {
 
   // The detector reads what the controller reads, and the input that acted over
   // [t_k-1, t_k): before the actuators' condition for the next sample is written into it.
-  const FdiStatus& fdi = detector_.update(t, y, held_input_, ts);
+  const FdiStatus& fdi = detector_.update(t, y, held_input_, ts, saturated);
   if (fdi.alarms != last_fdi_.alarms || !same_masks(fdi.isolated, last_fdi_.isolated)) {
     note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms, {}, fdi.isolated});
     last_fdi_ = fdi;
