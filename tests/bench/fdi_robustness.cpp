@@ -33,7 +33,7 @@ namespace {
 struct RunSpec {
   std::string scenario = std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/examples/iso-road.yaml";
   std::vector<Override> sets;
-  GroupFractions error;    // the car's parameters against the model's: model = scaled(car, error)
+  GroupFractions error;     // the car's parameters against the model's: model = scaled(car, error)
   ModelUncertainty stated;  // what the detector is told
   bool noise = true;
   std::uint64_t noise_seed = 1;
@@ -88,8 +88,8 @@ RunResult run_one(const RunSpec& spec) {
     if (spec.trace >= 0 && s.t_s >= spec.trace_from_s && s.t_s <= spec.trace_to_s) {
       const int r = spec.trace;
       const int corner = r >= kFirstForceResidual ? r - kFirstForceResidual : 0;
-      fmt::print("  {:.4f} {} {:.3f} thr {:.4g} y {:.5g} x {:.5g} spool {:.4g} u {:.4g} P {:.5g}\n", s.t_s,
-                 kResidualNames[r], st.residual[r], det.threshold()[r],
+      fmt::print("  {:.4f} {} {:.3f} thr {:.4g} y {:.5g} x {:.5g} spool {:.4g} u {:.4g} P {:.5g}\n",
+                 s.t_s, kResidualNames[r], st.residual[r], det.threshold()[r],
                  r >= kFirstForceResidual ? y[idx::load_pressure(corner)] : 0.0,
                  r >= kFirstForceResidual ? det.estimates().pressure_pa[corner] : 0.0,
                  s.x[idx::spool_position(corner)], held.servo_input_m[corner],
@@ -105,8 +105,7 @@ RunResult run_one(const RunSpec& spec) {
       ++out.episodes;
       if (!out.first_alarm_s) out.first_alarm_s = s.t_s;
       if (spec.verbose)
-        fmt::print("  {:.4f} s: alarm {} ({})\n", s.t_s, describe_alarms(st.alarms),
-                   describe(st));
+        fmt::print("  {:.4f} s: alarm {} ({})\n", s.t_s, describe_alarms(st.alarms), describe(st));
     }
     if (spec.verbose && st.alarms != last_alarms && last_alarms && st.alarms)
       fmt::print("  {:.4f} s: alarms now {} ({})\n", s.t_s, describe_alarms(st.alarms),
@@ -164,7 +163,9 @@ FaultSpec parse_fault(const std::string& text) {
   return f;
 }
 
-std::string road_set(char cls) { return std::string(1, cls); }
+std::string road_set(char cls) {
+  return std::string(1, cls);
+}
 
 struct GridCase {
   char road;
@@ -231,7 +232,8 @@ int false_alarms(double seconds, double error, double stated, bool noise) {
       total_s, 100 * error, 100 * stated, noise ? "realistic" : "none", episodes,
       episodes * 3600.0 / total_s, 100.0 * alarm_samples / samples, 100.0 * saturated / samples);
   std::string w;
-  for (int i = 0; i < kNumResiduals; ++i) w += fmt::format(" {} {:.2f}", kResidualNames[i], worst[i]);
+  for (int i = 0; i < kNumResiduals; ++i)
+    w += fmt::format(" {} {:.2f}", kResidualNames[i], worst[i]);
   fmt::print("worst residual / threshold:{}\nwall {:.0f} s\n", w,
              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
@@ -264,8 +266,7 @@ int breakdowns(double error, double stated, bool noise) {
           ++within;
         } else {
           if (others || before) ++wrong;
-          fmt::print("  {} {} at {:.1f} s: {}{}{}\n", case_name(c, error),
-                     kSensorNames[si], onset,
+          fmt::print("  {} {} at {:.1f} s: {}{}{}\n", case_name(c, error), kSensorNames[si], onset,
                      at ? fmt::format("isolated after {:.1f} ms", 1e3 * delay) : "not isolated",
                      others ? ", others isolated" : "", before ? ", alarm before the onset" : "");
         }
@@ -276,7 +277,8 @@ int breakdowns(double error, double stated, bool noise) {
   }
   std::sort(delays.begin(), delays.end());
   const auto pct = [&](double q) {
-    return delays[std::min(delays.size() - 1, static_cast<std::size_t>(q * static_cast<double>(delays.size())))];
+    return delays[std::min(delays.size() - 1,
+                           static_cast<std::size_t>(q * static_cast<double>(delays.size())))];
   };
   fmt::print(
       "breakdowns: {} runs (error {:.0f} %, stated {:.0f} %, noise {}): {:.1f} % isolated right "
@@ -340,13 +342,15 @@ int main(int argc, char** argv) {
       const std::string v = next();
       for (int g = 0; g < kNumParamGroups; ++g)
         if (kParamGroupNames[g] == v) group = g;
-      if (group < 0) usage("--error-group " + v + ": expected masses, springs, dampers, tyres or hydraulics");
+      if (group < 0)
+        usage("--error-group " + v + ": expected masses, springs, dampers, tyres or hydraulics");
     } else if (a == "--fault") {
       spec.faults.push_back(parse_fault(next()));
     } else if (a == "--trace") {
       const std::string v = next();
       const auto c1 = v.find(':'), c2 = v.rfind(':');
-      if (c1 == std::string::npos || c2 == c1) usage("--trace " + v + ": expected RESIDUAL:FROM:TO");
+      if (c1 == std::string::npos || c2 == c1)
+        usage("--trace " + v + ": expected RESIDUAL:FROM:TO");
       for (int r = 0; r < kNumResiduals; ++r)
         if (kResidualNames[r] == v.substr(0, c1)) spec.trace = r;
       spec.trace_from_s = number(v.substr(c1 + 1, c2 - c1 - 1), a);

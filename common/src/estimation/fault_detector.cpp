@@ -107,9 +107,9 @@ FaultDetector::FaultDetector(const Plant& model, const FdiConfig& config,
                              const ModelUncertainty& uncertainty, const SensorNoise& noise)
     : plant_(model), config_(config), uncertainty_(uncertainty), noise_(noise) {
   validate(config_);
-  // The pulls are what robustness to a stated model error or noise costs (a body sensor's fault then
-  // reaches the pressure models through the body model before its own residual alarms; a
-  // drift slower than the pull follows it): without one, the models stay open-loop.
+  // The pulls are what robustness to a stated model error or noise costs (a body sensor's fault
+  // then reaches the pressure models through the body model before its own residual alarms; a drift
+  // slower than the pull follows it): without one, the models stay open-loop.
   if (!uncertainty_.any() && !any_noise(noise_)) config_.body_correction_s = 0.0;
   if (uncertainty_[ParamGroup::kHydraulics] == 0.0) config_.spool_correction_s = 0.0;
   for (int g = 0; g < kNumParamGroups; ++g) {
@@ -120,7 +120,8 @@ FaultDetector::FaultDetector(const Plant& model, const FdiConfig& config,
     // The car's parameter is the model's over (1 + e), |e| <= f: a rate linear in the
     // parameter is off by at most f / (1 - f) of its term, a rate over a mass or a time
     // constant by f of it; the model with the group times 1 + f / (1 - f) gives both.
-    if (f > 0.0) edge_[g].emplace(scaled(plant_.params(), static_cast<ParamGroup>(g), f / (1.0 - f)));
+    if (f > 0.0)
+      edge_[g].emplace(scaled(plant_.params(), static_cast<ParamGroup>(g), f / (1.0 - f)));
   }
   for (const SensorNoiseSpec& n : noise_) {
     for (double sigma : n.sigma)
@@ -149,7 +150,9 @@ void FaultDetector::reset(const State& y) {
   // bounds start there (with noise 0, at 0) and carry the start's error until the pulls have
   // taken it out, the detector armed all along.
   const double k = config_.noise_sigmas;
-  auto sigma = [&](SensorId sensor, int j) { return k * noise_[static_cast<int>(sensor)].sigma[j]; };
+  auto sigma = [&](SensorId sensor, int j) {
+    return k * noise_[static_cast<int>(sensor)].sigma[j];
+  };
   for (int j = 0; j < 3; ++j) {
     bound_pos_[j] = sigma(kResidualSensor[j], 0);
     bound_rate_[j] = sigma(kResidualSensor[j], 1);
@@ -216,9 +219,10 @@ void FaultDetector::set_rates(double dt_s) {
     }
     const double accel_var = force_var / (inertia[j] * inertia[j]);
     const double lambda = lambda_b + damping_per_s_[j];
-    model_rate_var[j] = accel_var * dt_s / (2.0 * lambda) + 0.5 * g_b * sigma(sensor, 1) * sigma(sensor, 1);
-    const double model_pos_var = model_rate_var[j] / (lambda * lambda) +
-                                 0.5 * g_b * sigma(sensor, 0) * sigma(sensor, 0);
+    model_rate_var[j] =
+        accel_var * dt_s / (2.0 * lambda) + 0.5 * g_b * sigma(sensor, 1) * sigma(sensor, 1);
+    const double model_pos_var =
+        model_rate_var[j] / (lambda * lambda) + 0.5 * g_b * sigma(sensor, 0) * sigma(sensor, 0);
     rate_noise_floor_[j] = k * std::sqrt(sigma(sensor, 1) * sigma(sensor, 1) + model_rate_var[j]);
     noise_floor_[j] = k * std::sqrt(sigma(sensor, 0) * sigma(sensor, 0) + model_pos_var);
   }
@@ -348,9 +352,12 @@ void FaultDetector::bound_model_error(const State& y, const PlantInput& held, do
     // Position and rate pulled alike; the springs couple the position's error back into the
     // rate's (the dampers only take from it: left out, the bound is the safer for it). Implicit
     // Euler: it decays no faster than the exact exponential.
-    const double lambda = body_pulled_[j] ? lambda_b : 0.0;
-    bound_rate_[j] =
-        (bound_rate_[j] + dt_s * (d[j] + stiffness_per_s2_[j] * bound_pos_[j])) / (1.0 + lambda * dt_s);
+    // An axis left free (its residual alarms, its sensor is isolated or saturated) keeps the
+    // bound it had: a bound grown without end would clear the alarm that froze it.
+    if (lambda_b > 0.0 && !body_pulled_[j]) continue;
+    const double lambda = lambda_b;
+    bound_rate_[j] = (bound_rate_[j] + dt_s * (d[j] + stiffness_per_s2_[j] * bound_pos_[j])) /
+                     (1.0 + lambda * dt_s);
     bound_pos_[j] = (bound_pos_[j] + dt_s * bound_rate_[j]) / (1.0 + lambda * dt_s);
   }
   const std::optional<Plant>& hyd = edge_[static_cast<int>(ParamGroup::kHydraulics)];
@@ -372,8 +379,9 @@ void FaultDetector::bound_model_error(const State& y, const PlantInput& held, do
     }
     // The spool's error decays with its lag and the pull towards its quiet LVDT.
     const bool spool_pulled = spool_pulled_[i];
-    const double lambda_s = 1.0 / h.spool_time_constant_s +
-                            (spool_pulled && config_.spool_correction_s > 0.0 ? 1.0 / config_.spool_correction_s : 0.0);
+    const double lambda_s =
+        1.0 / h.spool_time_constant_s +
+        (spool_pulled && config_.spool_correction_s > 0.0 ? 1.0 / config_.spool_correction_s : 0.0);
     bound_spool_m_[i] = (bound_spool_m_[i] + dt_s * spool_rate_error) / (1.0 + lambda_s * dt_s);
     if (!held.actuators_engaged || cond.bypassed) {
       bound_pressure_pa_[i] *= bypass_decay_;
@@ -388,7 +396,8 @@ void FaultDetector::bound_model_error(const State& y, const PlantInput& held, do
     }
     // The body model's rate error at the corner, and the spool model's, enter through the
     // piston (alpha S) and the orifice (gamma sqrt(Ps + |P|) at most).
-    const double body_v = bound_rate_[0] + std::abs(lx[i]) * bound_rate_[1] + std::abs(ly[i]) * bound_rate_[2];
+    const double body_v =
+        bound_rate_[0] + std::abs(lx[i]) * bound_rate_[1] + std::abs(ly[i]) * bound_rate_[2];
     const double orifice = h.flow_gamma * cond.flow_gain_scale *
                            std::sqrt(h.supply_pressure_pa * cond.supply_scale + std::abs(p));
     rate_error += alpha_s * body_v + orifice * bound_spool_m_[i];
@@ -399,8 +408,8 @@ void FaultDetector::bound_model_error(const State& y, const PlantInput& held, do
     const double slope_car =
         plant_.pressure_rate_and_slope(y[idx::load_pressure(i)], est_.spool_m[i], v[i], cond)
             .slope_per_s;
-    const double lambda =
-        (pulled ? lambda_p : 0.0) + std::min(-std::min(f.slope_per_s, 0.0), -std::min(slope_car, 0.0));
+    const double lambda = (pulled ? lambda_p : 0.0) +
+                          std::min(-std::min(f.slope_per_s, 0.0), -std::min(slope_car, 0.0));
     bound_pressure_pa_[i] = (bound_pressure_pa_[i] + dt_s * rate_error) / (1.0 + lambda * dt_s);
   }
 }
@@ -451,7 +460,8 @@ void FaultDetector::evaluate(double t_s, const State& y, SaturationMask saturate
   for (int i = 0; i < kNumCorners; ++i) {
     const int rs = kFirstSpoolResidual + i, rf = kFirstForceResidual + i;
     threshold_[rs] = scale * (config_.spool_threshold_m + noise_floor_[rs] + bound_spool_m_[i]);
-    threshold_[rf] = scale * (config_.force_threshold_pa + noise_floor_[rf] + bound_pressure_pa_[i]);
+    threshold_[rf] =
+        scale * (config_.force_threshold_pa + noise_floor_[rf] + bound_pressure_pa_[i]);
     s.residual[rs] = std::abs(y[idx::spool_position(i)] - est_.spool_m[i]) / threshold_[rs];
     s.residual[rf] = std::abs(y[idx::load_pressure(i)] - est_.pressure_pa[i]) / threshold_[rf];
   }
@@ -463,7 +473,8 @@ void FaultDetector::evaluate(double t_s, const State& y, SaturationMask saturate
   auto sat = [&](SensorId sensor) { return (saturated & (1u << static_cast<int>(sensor))) != 0; };
   bool corner_input = false;
   for (int i = 0; i < kNumCorners; ++i) {
-    corner_input = corner_input || sat(static_cast<SensorId>(static_cast<int>(SensorId::kWheelFr) + i)) ||
+    corner_input = corner_input ||
+                   sat(static_cast<SensorId>(static_cast<int>(SensorId::kWheelFr) + i)) ||
                    sat(static_cast<SensorId>(static_cast<int>(SensorId::kForceFr) + i));
   }
   for (int r = 0; r < kNumResiduals; ++r) {
@@ -518,7 +529,8 @@ void FaultDetector::correct(const State& y, double dt_s) {
     const int r = kFirstSpoolResidual + i;
     spool_pulled_[i] = spool_gain > 0.0 && !(s.alarms & (1u << r)) &&
                        !(s.saturated & (1u << static_cast<int>(kResidualSensor[r])));
-    if (spool_pulled_[i]) est_.spool_m[i] += spool_gain * (y[idx::spool_position(i)] - est_.spool_m[i]);
+    if (spool_pulled_[i])
+      est_.spool_m[i] += spool_gain * (y[idx::spool_position(i)] - est_.spool_m[i]);
   }
   const double gain =
       config_.body_correction_s > 0.0 ? std::min(1.0, dt_s / config_.body_correction_s) : 0.0;

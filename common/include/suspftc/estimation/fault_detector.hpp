@@ -233,7 +233,7 @@ class FaultDetector {
   std::array<bool, 3> body_pulled_{};              // each body axis pulled at the last sample
   std::array<bool, kNumCorners> spool_pulled_{};   // each spool model, likewise
   std::array<double, 3> stiffness_per_s2_{}, damping_per_s_{};  // per body axis, over inertia
-  bool ambiguous_ = false;                         // this episode's pattern is ambiguous
+  bool ambiguous_ = false;                  // this episode's pattern is ambiguous
   std::array<int, kNumResiduals> above_{};  // consecutive samples above 1
   std::array<int, kNumResiduals> below_{};  // consecutive samples below clear_fraction
   std::uint16_t pattern_ = 0;               // residuals alarmed in this episode
