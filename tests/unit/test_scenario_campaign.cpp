@@ -108,6 +108,10 @@ fdi:
   force_threshold_pa: 2e5
   threshold_scale: 1.0
   pressure_correction_s: 0.05
+  body_correction_s: 0.02
+  spool_correction_s: 0.005
+  noise_sigmas: 5.0
+  saturation_recovery_s: 0.05
   hold_samples: 5
   isolation_samples: 5
   clear_samples: 5000
