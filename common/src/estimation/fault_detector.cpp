@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 
 #include "suspftc/util/require.hpp"
 
@@ -146,6 +147,8 @@ void FaultDetector::reset(const State& y) {
   above_.fill(0);
   below_.fill(0);
   held_samples_.fill(0);
+  frozen_samples_.fill(0);
+  last_y_ = y;
   // The models start on the readings, so their errors start within the readings' noise: the
   // bounds start there (with noise 0, at 0) and carry the start's error until the pulls have
   // taken it out, the detector armed all along.
@@ -465,6 +468,33 @@ void FaultDetector::evaluate(double t_s, const State& y, SaturationMask saturate
     s.residual[rs] = std::abs(y[idx::spool_position(i)] - est_.spool_m[i]) / threshold_[rs];
     s.residual[rf] = std::abs(y[idx::load_pressure(i)] - est_.pressure_pa[i]) / threshold_[rf];
   }
+
+  // A reading that has stopped living: a sensor with a stated noise never reads the same
+  // value twice, so one that reads bit for bit what it read before, in every state that has
+  // a noise, for kFrozenSamples samples in a row, has broken down or is stuck, whatever its
+  // model says (a plausibility test before the model-based one). Its residual (a wheel
+  // sensor's: its corner's load cell's) counts as infinitely far off. Without stated noise
+  // nothing here.
+  if (started_ && any_noise(noise_)) {
+    for (int i = 0; i < kNumSensors; ++i) {
+      const SensorStates st = states_of(static_cast<SensorId>(i));
+      bool noisy = false, same = true;
+      for (int j = 0; j < st.count; ++j) {
+        if (noise_[i].sigma[j] <= 0.0) continue;
+        noisy = true;
+        same = same && y[st.index[j]] == last_y_[st.index[j]];
+      }
+      // A reading held at its range limit repeats too: saturated, not dead.
+      const bool at_limit = (saturated & (1u << i)) != 0;
+      frozen_samples_[i] = noisy && same && !at_limit ? frozen_samples_[i] + 1 : 0;
+      if (frozen_samples_[i] < kFrozenSamples) continue;
+      const auto sensor = static_cast<SensorId>(i);
+      int r = residual_index(sensor);
+      if (r < 0) r = kFirstForceResidual + (i - static_cast<int>(SensorId::kWheelFr));
+      s.residual[r] = std::numeric_limits<double>::infinity();
+    }
+  }
+  last_y_ = y;
 
   // Saturation: a reading at its range limit is not valid, and no fault either. Its own
   // residual is not evaluated, nor those of the models it feeds: a wheel sensor or a load cell

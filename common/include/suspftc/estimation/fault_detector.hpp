@@ -7,19 +7,28 @@
 // The models, all built on the plant's own functions (model/plant.hpp), so that they and the
 // plant cannot drift apart; each advances once per sample from t_{k-1} to t_k:
 //   - body model: the six body states (z, dz, theta, dtheta, phi, dphi) integrated from the
-//     wheel sensors and the load cells alone (Heun in PEC mode: one acceleration a sample,
-//     the last step's end reused as the next start), with the actuators' mode and condition
-//     of the sample. The body's modes are damped springs, so the model
-//     forgets its start; it starts at the first reading, taken as healthy. It reads no body
-//     sensor: the heave, pitch and roll residuals see their own sensor and the corners'.
+//     wheel sensors and the load cells (Heun in PEC mode: one acceleration a sample, the last
+//     step's end reused as the next start), with the actuators' mode and condition of the
+//     sample. It starts at the first reading, taken as healthy. Without a stated uncertainty
+//     or noise it reads no body sensor (open loop: the body's damped modes forget the start).
+//     With one, each axis is pulled towards its body sensor with body_correction_s while that
+//     sensor's residual is quiet (innovation form, after the residual: a dedicated observer,
+//     Frank 1990; Chen and Patton 1999), left free while it alarms, is isolated or saturated.
+//     Why: open loop, the model error's dynamics are the body's lightly damped modes (zeta
+//     ~0.14 on the passive dampers), so a few % of mass put the body model's velocity far off
+//     and, through alpha S = 1.5e10 Pa/(m/s)/s, every pressure model (36x the threshold with
+//     a 1500 kg model of an 1800 kg car). Pulled, the error is at most the pull's time
+//     constant times the acceleration error.
 //   - spool model: z_v' = (u - z_v) / tau driven by the input the loop applied, exact over
 //     the sample and held within the stroke (a stuck spool, ground truth of the actuator
-//     faults, stays or goes to its target as the plant's does). It reads no sensor.
+//     faults, stays or goes to its target as the plant's does). It reads no sensor, unless
+//     the hydraulics have a stated uncertainty: then pulled towards its quiet LVDT with
+//     spool_correction_s (a 10 % error of tau would otherwise be 10 % of the lag's error).
 //   - pressure model: each corner's load pressure integrated from the spool model and the
-//     relative velocity, the body model's at that corner less the wheel sensor's (no body
-//     sensor), by the theta method linearised (theta = 1/2 while the step is short against
-//     the pressure's time constant, towards 1 near Ps), in kPressureSubsteps where the step
-//     is stiff or the spool moves fast, pulled towards the load cell with time constant
+//     relative velocity, the body model's at that corner less the wheel sensor's, by the
+//     theta method linearised (theta = 1/2 while the step is short against the pressure's
+//     time constant, towards 1 near Ps), in kPressureSubsteps where the step is stiff or the
+//     spool moves fast, pulled towards the load cell with time constant
 //     pressure_correction_s while the load cell's residual is quiet and left free while it
 //     alarms, so that an offset stays visible.
 //
@@ -27,29 +36,63 @@
 //   heave, pitch, roll:   the sensor's two states against the body model's (largest ratio);
 //   spool_fr .. spool_rl: each LVDT against the spool model;
 //   force_fr .. force_rl: each load cell against its pressure model.
-// Which sensor faults move which residuals (docs/concepts.md, "Fault detection"), single faults:
-//   heave, pitch, roll:   their own residual only;
+// Thresholds (adaptive, Emami-Naeini, Akhter and Rock 1988; Frank and Ding 1997): each is
+//   J = fixed part (FdiConfig) + noise part + model-error part.
+//   Noise part: noise_sigmas standard deviations of what the stated sensor noise makes of the
+//   residual: the sensor's own, and what enters the models through their inputs and pulls
+//   (the wheel sensors' rate noise integrated by the pressure model at alpha S, the body
+//   sensors' through the body pull into the relative velocity), each through its filter.
+//   Model-error part: for each group with a stated fraction f, the models' rates with that
+//   group at the edge of its uncertainty (times 1 + f / (1 - f): the largest a rate linear
+//   in the parameter or over a mass or time constant can be off) against the nominal ones,
+//   at the model's own state and input, summed over the groups, and passed through the
+//   error's own dynamics: the comparison system e' = -lambda e + |rate error| of each model
+//   (body: the pull, the springs coupling the position's bound back into the rate's; spool:
+//   its lag and pull; pressure: its pull and the slope of the pressure equation, the
+//   smaller of the model's and the load cell's, plus the body model's and the spool model's
+//   bounds through the piston and the orifice). The bounds start at the readings' noise
+//   (the models start on the readings) and carry the start's error. With uncertainty 0 and
+//   noise 0 every threshold is its fixed part, and the models are open loop as before.
+// Which sensor faults move which residuals (docs/fdi-robust.md, the incidence table):
+//   heave, pitch, roll:   their own residual at once (with the pull: also, later and
+//                         weakly, the pressure models through the body model's velocity);
 //   spool_ij:             spool_ij only;
 //   wheel_ij, force_ij:   force_ij at once (the wheel through the relative velocity), then,
-//                         through the body model they drive, the body residuals and the
-//                         other corners' load-cell residuals.
+//                         through the body model they drive, the body residuals along
+//                         d_ij = (1/M, l_x,ij/I_yy, l_y,ij/I_xx) and the other corners'
+//                         load-cell residuals.
 // A wheel sensor and the load cell of the same corner enter every relation the measurements
 // offer together (the road is unknown, so the wheel's own equation gives none): they are
 // detectable and isolable to their corner, not from each other. The other 7 sensors are
 // isolable.
 //
+// Validity: a sensor the clip holds at a range limit (update()'s `saturated`) is not valid and
+// not faulty: its own residual, and those of the models it feeds (a wheel sensor or load cell:
+// the body model, and through it every pressure model), are not evaluated (counters held, no
+// new alarm, none cleared) while it lasts and saturation_recovery_s after; the pressure models
+// and the body axes are re-synchronised to their own readings meanwhile. FdiStatus::saturated
+// says which. A sensor with a stated noise that reads bit for bit the same value
+// kFrozenSamples samples in a row (not at a range limit) has stopped living (broken down,
+// stuck): its residual, a wheel sensor's corner's load cell's, counts as infinitely far off.
+// This catches a breakdown whose reading of 0 is close to the truth, which no model-based
+// residual can (a car at rest on a smooth road), and which the pulls would otherwise follow.
 // Evaluation: a residual alarms after hold_samples samples in a row above 1, and clears after
-// clear_samples in a row below clear_fraction (hysteresis). Nothing alarms before arm_after_s
-// (the controller engages and the heave observer converges in that time).
+// clear_samples in a row below clear_fraction (hysteresis). The detector arms one sample after
+// its start (armed_at_s(): its models start on the readings and their bounds carry the
+// start's error), or at arm_after_s if that is later.
 // Isolation: an alarming spool residual isolates its LVDT at once. The others are read as a
 // pattern, the union of the residuals that alarmed since the episode's first alarm, once it
-// has lasted isolation_samples: any load-cell residual in it points to a corner (its wheel
-// sensor and load cell, both kCandidate): the corner where the body model has left the body
-// sensors furthest (a wrong force at a corner moves the body most there), or, while that is
-// unclear, the load cell that alarmed first; else exactly one body residual isolates its
-// sensor; else the fault is detected and not isolated yet. The decision holds for the
-// episode (a single fault), which ends when every alarm of it has cleared. Knows nothing of
-// DDS or SUNDIALS; allocates nothing per sample.
+// has lasted isolation_samples, and again each time it grows; the isolated set only grows
+// within the episode. No load-cell residual: one or two body residuals isolate their sensors,
+// all three are ambiguous. A load-cell residual points to a corner (its wheel sensor and load
+// cell, both kCandidate): its own when it is alone, else the corner where the body model has
+// left the body sensors furthest, or the load cell that alarmed first; a body residual in the
+// pattern then isolates its own sensor too (two faults at once) when it alarmed before any
+// load cell, or when a body residual at least 1.5 times as sensitive to that corner (|d_b| /
+// threshold_b) has not alarmed: the corner does not explain it. A pattern that needs more than
+// a corner and one body sensor is ambiguous (FdiStatus::ambiguous: detected, not isolated
+// further). The episode ends when every alarm of it has cleared. Knows nothing of DDS or
+// SUNDIALS; allocates nothing per sample.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -230,6 +273,9 @@ class FaultDetector {
   std::array<double, 3> rate_threshold_{};
   std::array<int, kNumResiduals> held_samples_{};  // samples left unevaluated (saturation)
   int recovery_samples_ = 0;                       // saturation_recovery_s in samples
+  State last_y_ = State::Zero();                   // the last sample's readings
+  std::array<int, kNumSensors> frozen_samples_{};  // samples in a row read bit for bit again
+  static constexpr int kFrozenSamples = 3;
   std::array<bool, 3> body_pulled_{};              // each body axis pulled at the last sample
   std::array<bool, kNumCorners> spool_pulled_{};   // each spool model, likewise
   std::array<double, 3> stiffness_per_s2_{}, damping_per_s_{};  // per body axis, over inertia
