@@ -160,6 +160,8 @@ void FaultDetector::reset(const State& y) {
     bound_pos_[j] = sigma(kResidualSensor[j], 0);
     bound_rate_[j] = sigma(kResidualSensor[j], 1);
   }
+  held_bound_pos_ = bound_pos_;
+  held_bound_rate_ = bound_rate_;
   for (int i = 0; i < kNumCorners; ++i) {
     bound_spool_m_[i] = sigma(kResidualSensor[kFirstSpoolResidual + i], 0);
     bound_pressure_pa_[i] = sigma(kResidualSensor[kFirstForceResidual + i], 0);
@@ -355,10 +357,15 @@ void FaultDetector::bound_model_error(const State& y, const PlantInput& held, do
     // Position and rate pulled alike; the springs couple the position's error back into the
     // rate's (the dampers only take from it: left out, the bound is the safer for it). Implicit
     // Euler: it decays no faster than the exact exponential.
-    // An axis left free (its residual alarms, its sensor is isolated or saturated) keeps the
-    // bound it had: a bound grown without end would clear the alarm that froze it.
-    if (lambda_b > 0.0 && !body_pulled_[j]) continue;
-    const double lambda = lambda_b;
+    // An axis left free (its residual alarms, its sensor is isolated or saturated) runs open
+    // loop: its bound grows (no decay is claimed for the body's lightly damped modes), and the
+    // pressure models' thresholds with it; its own residual keeps the threshold it had when
+    // it was freed (evaluate()), or the bound would clear the alarm that froze it.
+    if (lambda_b > 0.0 && body_pulled_[j]) {
+      held_bound_pos_[j] = bound_pos_[j];
+      held_bound_rate_[j] = bound_rate_[j];
+    }
+    const double lambda = body_pulled_[j] ? lambda_b : 0.0;
     bound_rate_[j] = (bound_rate_[j] + dt_s * (d[j] + stiffness_per_s2_[j] * bound_pos_[j])) /
                      (1.0 + lambda * dt_s);
     bound_pos_[j] = (bound_pos_[j] + dt_s * bound_rate_[j]) / (1.0 + lambda * dt_s);
@@ -455,8 +462,11 @@ void FaultDetector::evaluate(double t_s, const State& y, SaturationMask saturate
   const std::array<double, 3> pos_model = {est_.z_m, est_.theta_rad, est_.phi_rad};
   const std::array<double, 3> rate_model = {est_.dz_m_s, est_.dtheta_rad_s, est_.dphi_rad_s};
   for (int j = 0; j < 3; ++j) {
-    threshold_[j] = scale * (pos_base[j] + noise_floor_[j] + bound_pos_[j]);
-    rate_threshold_[j] = scale * (rate_base[j] + rate_noise_floor_[j] + bound_rate_[j]);
+    const bool free_axis = config_.body_correction_s > 0.0 && !body_pulled_[j];
+    threshold_[j] =
+        scale * (pos_base[j] + noise_floor_[j] + (free_axis ? held_bound_pos_[j] : bound_pos_[j]));
+    rate_threshold_[j] = scale * (rate_base[j] + rate_noise_floor_[j] +
+                                  (free_axis ? held_bound_rate_[j] : bound_rate_[j]));
     s.residual[j] = std::max(std::abs(y[kPos[j]] - pos_model[j]) / threshold_[j],
                              std::abs(y[kRate[j]] - rate_model[j]) / rate_threshold_[j]);
   }

@@ -265,6 +265,7 @@ class FaultDetector {
   // Bounds on the models' errors (the threshold's model-error part), per body axis (position,
   // rate) and per corner (spool, pressure).
   std::array<double, 3> bound_pos_{}, bound_rate_{};
+  std::array<double, 3> held_bound_pos_{}, held_bound_rate_{};  // at the last pulled sample
   Vector4 bound_spool_m_ = Vector4::Zero(), bound_pressure_pa_ = Vector4::Zero();
   // The threshold's noise part per residual (body: position and rate), from the stated sigmas.
   std::array<double, kNumResiduals> noise_floor_{};
@@ -276,8 +277,8 @@ class FaultDetector {
   State last_y_ = State::Zero();                   // the last sample's readings
   std::array<int, kNumSensors> frozen_samples_{};  // samples in a row read bit for bit again
   static constexpr int kFrozenSamples = 3;
-  std::array<bool, 3> body_pulled_{};              // each body axis pulled at the last sample
-  std::array<bool, kNumCorners> spool_pulled_{};   // each spool model, likewise
+  std::array<bool, 3> body_pulled_{};             // each body axis pulled at the last sample
+  std::array<bool, kNumCorners> spool_pulled_{};  // each spool model, likewise
   std::array<double, 3> stiffness_per_s2_{}, damping_per_s_{};  // per body axis, over inertia
   bool ambiguous_ = false;                  // this episode's pattern is ambiguous
   std::array<int, kNumResiduals> above_{};  // consecutive samples above 1
