@@ -488,7 +488,7 @@ TEST(Susp, FtcSourceDetectorActsOnTheDetectorsIsolationNotOnTheFaultItself) {
   const auto [rc_st, text_st] = susp(on(domain, {"status", "--json"}), dir);
   EXPECT_NE(text_st.find(R"("ftc_source": "detector")"), std::string::npos) << text_st;
 
-  // The detector arms at 0.5 s (fdi.arm_after_s): a fault before that is not its to find.
+  // The fault comes after 0.6 s, clear of the controller's engagement at the start.
   ASSERT_TRUE(status_until(
       watcher, [](const ServerStatus& s) { return s.sim_time_s > 0.6; }, 10s));
   const auto [rc, text] =
