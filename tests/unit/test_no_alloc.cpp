@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/estimation/fault_detector.hpp"
 #include "suspftc/sim/simulation.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
@@ -117,6 +118,29 @@ TEST(NoAllocation, ActuatorFaultsAndTheReallocationInsideTheLoop) {
   fault(0.05, ActuatorId::kFl, ActuatorFaultKind::kSupplyLoss, 0.5, 0.05);
   fault(0.12, ActuatorId::kFr, ActuatorFaultKind::kStuckSpool, std::nullopt, std::nullopt);
   EXPECT_EQ(allocations_during_steps(s, 2000), 0);
+}
+
+TEST(NoAllocation, ADetectorToldAnUncertaintyAndANoise) {
+  // Its thresholds evaluate the models at each group's edge every sample (the edge models are
+  // built with the detector), its validity tests read every sensor: none of it allocates.
+  const Plant plant{PlantParams{}};
+  ModelUncertainty u;
+  u.fraction.fill(0.1);
+  FaultDetector d(plant, FdiConfig{}, u, realistic_sensor_noise());
+  State y = State::Zero();
+  d.reset(y);
+  PlantInput held;
+  held.servo_input_m.fill(1e-3);
+  for (int k = 0; k < 10; ++k) d.update(k * 1e-4, y, held, 1e-4, 0);
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 10; k < 2000; ++k) {
+    y[idx::kHeave] = 1e-6 * k;  // readings that live, and one saturated now and then
+    y[idx::load_pressure(1)] = 10.0 * k;
+    d.update(k * 1e-4, y, held, 1e-4, static_cast<SaturationMask>(k % 100 == 0 ? 1u << 4 : 0u));
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 }  // namespace
