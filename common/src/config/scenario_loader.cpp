@@ -541,7 +541,7 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
   if (root["observer"]) read_observer(r, root["observer"], s.observer);
   if (const YAML::Node f = root["ftc"]) {
-    r.expect_map(f, "ftc", {"enabled", "detection_delay_s", "source"});
+    r.expect_map(f, "ftc", {"enabled", "detection_delay_s", "source", "critical"});
     if (f["enabled"]) s.ftc.enabled = read_bool(r, f["enabled"], "ftc.enabled");
     if (f["detection_delay_s"])
       s.ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
@@ -549,6 +549,11 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
       s.ftc.source =
           r.choice<FtcSource>(f["source"], "ftc.source",
                               {{"truth", FtcSource::kTruth}, {"detector", FtcSource::kDetector}});
+    }
+    if (f["critical"]) {
+      s.ftc.critical = r.choice<FtcCritical>(
+          f["critical"], "ftc.critical",
+          {{"safe", FtcCritical::kSafe}, {"continue", FtcCritical::kContinue}});
     }
   }
   if (root["fdi"]) read_fdi(r, root["fdi"], s.fdi);

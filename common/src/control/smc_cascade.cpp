@@ -79,7 +79,7 @@ Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
 
   Vector3 accel_demand;  // desired body accelerations [m/s^2, rad/s^2, rad/s^2]
   for (int i = 0; i < 3; ++i) accel_demand[i] = -gains_.k1[i] * sat(s1[i] / gains_.sigma1[i]);
-  if (gains_.layer1_law == SmcGains::Layer1Law::kFull) {
+  if (gains_.layer1_law == SmcGains::Layer1Law::kFull && !corner_readings_lost_) {
     // Cancel the passive drift f_P(x) (springs and dampers, no actuator force) and -lambda de1.
     Vector4 zu = corner_values(y, idx::unsprung_height);
     Vector4 dzu = corner_values(y, idx::unsprung_velocity);
@@ -87,6 +87,9 @@ Vector4 SmcCascade::desired_pressures_pa(const State& y, bool* clipped) const {
     const BodyAcceleration fp = plant_.body_acceleration(body, passive);
     accel_demand -= Vector3(fp.heave_m_s2, fp.pitch_rad_s2, fp.roll_rad_s2);
     accel_demand -= gains_.lambda_per_s.cwiseProduct(de1);
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (dropped_axes_ & (1u << i)) accel_demand[i] = 0.0;  // a lost state demands nothing
   }
 
   // G1 maps the four pressures (fr, fl, rr, rl) to the three body accelerations. It factors

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 
@@ -25,6 +26,17 @@ bool is_spool(int sensor) {
 bool observer_input(int sensor) {
   return sensor != static_cast<int>(SensorId::kHeave) && !is_spool(sensor);
 }
+// A corner's pair (its wheel sensor, its load cell): the corner, or -1.
+int corner_of_sensor(int sensor) {
+  const auto s = static_cast<SensorId>(sensor);
+  if (s >= SensorId::kWheelFr && s <= SensorId::kWheelRl)
+    return sensor - static_cast<int>(SensorId::kWheelFr);
+  if (s >= SensorId::kForceFr) return sensor - static_cast<int>(SensorId::kForceFr);
+  return -1;
+}
+// Layer 1's axes in the order of the body sensors (heave, pitch, roll: SensorId 0..2).
+constexpr int kNumBodyAxes = 3;
+constexpr std::array<std::string_view, kNumBodyAxes> kBodyAxisNames = {"heave", "pitch", "roll"};
 // What each substitution is called in the status.
 std::string_view estimate_name(int sensor) {
   const auto s = static_cast<SensorId>(sensor);
@@ -38,6 +50,10 @@ void validate(const FtcConfig& c) {
           c.detection_delay_s, "a finite delay >= 0 s");
 }
 
+std::string_view to_string(FtcCritical critical) {
+  return critical == FtcCritical::kSafe ? "safe" : "continue";
+}
+
 std::string_view to_string(FtcAction action) {
   return name_of(action, kFtcActionNames);
 }
@@ -48,11 +64,21 @@ std::string describe(const FtcStatus& s) {
   std::string out;
   for (int i = 0; i < kNumSensors; ++i) {
     if (s.substituted & (1u << i))
-      out += fmt::format("{}{}->{}", out.empty() ? "" : ";", kSensorNames[i], estimate_name(i));
+      out += fmt::format("{}{}->{}{}", out.empty() ? "" : ";", kSensorNames[i], estimate_name(i),
+                         s.saturated_substituted & (1u << i) ? "(saturated)" : "");
   }
   for (int i = 0; i < kNumSensors; ++i) {
     if (s.critical_sensors & (1u << i))
       out += fmt::format("{}critical:{}", out.empty() ? "" : ";", kSensorNames[i]);
+  }
+  if (s.car_passive) out += fmt::format("{}car->passive", out.empty() ? "" : ";");
+  for (int c = 0; c < kNumCorners; ++c) {
+    if (s.corners_passive & (1u << c))
+      out += fmt::format("{}corner_{}->passive", out.empty() ? "" : ";", kCornerNames[c]);
+  }
+  for (int a = 0; a < kNumBodyAxes; ++a) {
+    if (s.axes_dropped & (1u << a))
+      out += fmt::format("{}{}->dropped", out.empty() ? "" : ";", kBodyAxisNames[a]);
   }
   for (int c = 0; c < kNumActuators; ++c) {
     if (s.actuators_reallocated & (1u << c))
@@ -79,9 +105,11 @@ std::string_view to_string(FtcSource source) {
 }
 
 FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
-                                const ActuatorFaultMask& actuators) {
-  // Nothing faulty (most samples of most runs): what the loops below would find, without them.
-  if (all_clear(active) && all_clear(actuators)) {
+                                const ActuatorFaultMask& actuators, SaturationMask saturated,
+                                bool ambiguous) {
+  // Nothing faulty or saturated (most samples of most runs): what the loops below would find,
+  // without them.
+  if (all_clear(active) && all_clear(actuators) && saturated == 0 && !ambiguous) {
     reset();
     FtcStatus st;
     if (config_.enabled) st.action = FtcAction::kNominal;
@@ -127,32 +155,73 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
   st.actuators_reallocated = lost;
   st.actuators_derated = derated;
   // Which rebuilds stand: the heave observer reads pitch, roll, the wheels and the load
-  // cells; the body model the wheels and the load cells; the spool model no sensor.
+  // cells; the body model the wheels and the load cells; the spool model no sensor. Only a
+  // fault stops one, not a saturated input (see the header).
   bool observer_healthy = true, body_model_healthy = true;
   for (int s = 0; s < kNumSensors; ++s) {
     observer_healthy = observer_healthy && !(observer_input(s) && active[s]);
     body_model_healthy = body_model_healthy && !(is_wheel_or_load_cell(s) && active[s]);
   }
-  for (int s = 0; s < kNumSensors; ++s) {
-    if (!isolated[s]) continue;
+  auto rebuilt = [&](int s) {
     const auto id = static_cast<SensorId>(s);
-    const bool rebuilt = id == SensorId::kHeave                              ? observer_healthy
-                         : (id == SensorId::kPitch || id == SensorId::kRoll) ? body_model_healthy
-                                                                             : is_spool(s);
-    if (rebuilt) {
-      st.substituted = static_cast<std::uint16_t>(st.substituted | (1u << s));
-    } else {
-      st.critical_sensors = static_cast<std::uint16_t>(st.critical_sensors | (1u << s));
+    return id == SensorId::kHeave                              ? observer_healthy
+           : (id == SensorId::kPitch || id == SensorId::kRoll) ? body_model_healthy
+                                                               : is_spool(s);
+  };
+  std::uint16_t unrebuilt = 0;
+  for (int s = 0; s < kNumSensors; ++s) {
+    const auto bit = static_cast<std::uint16_t>(1u << s);
+    if (isolated[s]) {
+      if (rebuilt(s)) {
+        st.substituted = static_cast<std::uint16_t>(st.substituted | bit);
+      } else {
+        unrebuilt = static_cast<std::uint16_t>(unrebuilt | bit);
+      }
+    } else if ((saturated & bit) && active[s] == 0 && rebuilt(s)) {
+      // Saturated, not faulty: the rebuild while it lasts (a sensor held faulty but not yet
+      // isolated keeps its reading, as it would unsaturated).
+      st.substituted = static_cast<std::uint16_t>(st.substituted | bit);
+      st.saturated_substituted = static_cast<std::uint16_t>(st.saturated_substituted | bit);
     }
+  }
+  if (config_.critical == FtcCritical::kContinue) {
+    st.critical_sensors = unrebuilt;
+  } else {
+    choose_degraded_law(unrebuilt, ambiguous && config_.source == FtcSource::kDetector, st);
   }
   constexpr auto kHeaveBit = static_cast<std::uint16_t>(1u << static_cast<int>(SensorId::kHeave));
   st.heave_substituted = (st.substituted & kHeaveBit) != 0;
+  const bool degraded = st.car_passive || st.corners_passive || st.axes_dropped;
   st.action = st.critical_sensors           ? FtcAction::kCritical
+              : degraded                    ? FtcAction::kDegraded
               : st.substituted == kHeaveBit ? FtcAction::kHeaveObserver
               : st.substituted              ? FtcAction::kCompensated
               : (lost | derated)            ? FtcAction::kReallocated
                                             : FtcAction::kNominal;
   return st;
+}
+
+void FtcSupervisor::choose_degraded_law(std::uint16_t unrebuilt, bool ambiguous,
+                                        FtcStatus& st) const {
+  st.degraded_sensors = unrebuilt;
+  std::uint8_t corners = 0, axes = 0;
+  for (int s = 0; s < kNumSensors; ++s) {
+    if (!(unrebuilt & (1u << s))) continue;
+    if (const int c = corner_of_sensor(s); c >= 0) {
+      corners = static_cast<std::uint8_t>(corners | (1u << c));
+    } else if (s < kNumBodyAxes) {
+      axes = static_cast<std::uint8_t>(axes | (1u << s));
+    }
+  }
+  // The floor: nothing the detector can name, two corners (two actuators cannot hold three
+  // body motions), or no body axis left to control.
+  const int num_corners = std::popcount(static_cast<unsigned>(corners));
+  if (ambiguous || num_corners > 1 || axes == (1u << kNumBodyAxes) - 1u) {
+    st.car_passive = true;
+    return;
+  }
+  st.corners_passive = corners;
+  st.axes_dropped = axes;
 }
 
 }  // namespace suspftc

@@ -185,13 +185,9 @@ const Sample& Simulation::begin_step() {
     last_fdi_ = fdi;
   }
 
-  // Actuators: their condition over [t_k, t_k+1), part of the plant's held input. A change
-  // restarts the integrator as a jump of the controller's output does.
+  // Actuators: their condition over [t_k, t_k+1), part of the plant's held input (written
+  // there below, with the supervisor's bypasses).
   actuator_faults_.apply(t, ts, actuator_conditions_);
-  if (held_input_.actuators != actuator_conditions_) {
-    held_input_.actuators = actuator_conditions_;
-    input_jumped_ = true;
-  }
   const ActuatorFaultMask& actuator_active = actuator_faults_.active();
   const bool actuators_changed = !same_masks(actuator_active, last_actuator_faults_);
   for (int c = 0; actuators_changed && c < kNumActuators; ++c) {
@@ -206,27 +202,49 @@ const Sample& Simulation::begin_step() {
 
   // Fault tolerance: the supervisor decides, the controller sees the substituted input.
   const HeaveEstimate est = observer_.estimate();
-  const FtcStatus ftc = supervisor_.update(
-      t, supervisor_.source() == FtcSource::kDetector ? fdi.isolated : active, actuator_active);
+  const bool from_detector = supervisor_.source() == FtcSource::kDetector;
+  const FtcStatus ftc =
+      supervisor_.update(t, from_detector ? fdi.isolated : active, actuator_active, saturated,
+                         from_detector && fdi.ambiguous);
   if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});
+  // The supervisor's degraded law (ftc.critical: safe). A passive corner's actuator is put in
+  // bypass, part of the held input as a fault's condition is, so that the plant and the
+  // detector's models both see it; the whole car passive is the passive controller's output
+  // (commit), and the cascade engages again bump-free once it ends.
+  ActuatorConditions conditions = actuator_conditions_;
+  for (int c = 0; c < kNumActuators; ++c) {
+    if (ftc.corners_passive & (1u << c)) conditions[c].bypassed = true;
+  }
+  if (held_input_.actuators != conditions) {
+    held_input_.actuators = conditions;
+    input_jumped_ = true;  // restarts the integrator as a jump of the controller's output does
+  }
+  const bool reengage = last_ftc_.car_passive && !ftc.car_passive;
+  car_passive_ = ftc.car_passive;
   last_ftc_ = ftc;
-  // What the supervisor knows of the actuators, for the cascade's allocation and layer 2.
-  // (An inactive plan is the default one: it is set once, when the last handled fault ends.)
-  const std::uint8_t handled = ftc.actuators_reallocated | ftc.actuators_derated;
+  smc_.set_layer1_degradation(ftc.axes_dropped, ftc.corners_passive != 0);
+  // What the supervisor knows of the actuators, for the cascade's allocation and layer 2: the
+  // faulty ones, and the corners it put in bypass (lost, their share reallocated). (An
+  // inactive plan is the default one: it is set once, when the last handled fault ends.)
+  const std::uint8_t handled =
+      ftc.actuators_reallocated | ftc.actuators_derated | ftc.corners_passive;
   if (handled || smc_.actuator_plan().active) {
     ActuatorPlan plan;
     if (handled) {
       plan.active = true;
       for (int c = 0; c < kNumActuators; ++c) {
         if (!(handled & (1u << c))) continue;
-        plan.known[c] = actuator_conditions_[c];
-        plan.lost[c] = (ftc.actuators_reallocated & (1u << c)) != 0;
+        plan.known[c] = conditions[c];
+        plan.lost[c] = ((ftc.actuators_reallocated | ftc.corners_passive) & (1u << c)) != 0;
       }
     }
     smc_.set_actuator_plan(plan);
   }
   State y_ctrl = y;
   if (ftc.substituted) substitute(ftc.substituted, est, detector_.estimates(), y_ctrl);
+  // Out of the passive floor: the controller takes over as from passive (the cascade's
+  // bump-free engagement).
+  if (reengage) active_->activate(y_ctrl, held_input_.actuators_engaged);
 
   if (mode_change_pending_) {
     mode_change_pending_ = false;
@@ -244,7 +262,8 @@ const Sample& Simulation::begin_step() {
   external_pending_ = active_->mode() == ControllerMode::kExternal;
   ControlOutput out;
   if (!external_pending_) {
-    out = active_->step(y_ctrl, ts);
+    // While the car is passive the controller rests (activated again when it ends).
+    out = car_passive_ ? passive_.step(y_ctrl, ts) : active_->step(y_ctrl, ts);
     if (commit(out)) input_held_ = false;
   }
   // The observer advances over [t_k, t_k+1) with the force that will act there.
@@ -303,7 +322,10 @@ const Sample& Simulation::begin_step() {
   return s;
 }
 
-bool Simulation::commit(const ControlOutput& out) {
+bool Simulation::commit(const ControlOutput& asked) {
+  // The supervisor's floor: the passive car, whatever the controller asked for.
+  static const ControlOutput kPassive = PassiveController{}.step(State::Zero(), 0.0);
+  const ControlOutput& out = car_passive_ ? kPassive : asked;
   // No controller output may stop the vehicle. A non-finite one (the internal controllers
   // cannot produce it; this is the last line of defence) is not applied: the last input
   // stays held, and the sample says so with an event.

@@ -99,6 +99,17 @@ class SmcCascade final : public Controller {
   void set_actuator_plan(const ActuatorPlan& plan) { plan_ = plan; }
   const ActuatorPlan& actuator_plan() const { return plan_; }
 
+  // The supervisor's degraded law for layer 1 (estimation/ftc_supervisor.hpp, ftc.critical:
+  // safe), from this sample on: bit a of dropped_axes (heave, pitch, roll) makes no demand on
+  // axis a, whose state is lost; corner_readings_lost says a corner's wheel sensor or load
+  // cell is, so the full law's equivalent control (which reads every wheel sensor) is left
+  // out: the paper's law, which reads the body states alone. 0 and false: the healthy law, to
+  // the bit.
+  void set_layer1_degradation(std::uint8_t dropped_axes, bool corner_readings_lost) {
+    dropped_axes_ = dropped_axes;
+    corner_readings_lost_ = corner_readings_lost;
+  }
+
  private:
   const Plant& plant_;
   SmcGains gains_;
@@ -106,6 +117,8 @@ class SmcCascade final : public Controller {
   Eigen::Matrix<double, 3, 4> geometry_;
   Eigen::Matrix<double, 4, 3> geometry_right_inverse_;
   ActuatorPlan plan_;
+  std::uint8_t dropped_axes_ = 0;
+  bool corner_readings_lost_ = false;
   // Dynamic-surface filter states: filtered P_d and z_v,d, whose difference to the raw
   // demand over the filter constant is the demand's derivative.
   Vector4 pressure_filter_pa_ = Vector4::Zero();

@@ -10,14 +10,40 @@
 //     integrates the body from the wheel sensors and load cells, as long as those are healthy;
 //   - spool LVDTs: z_v is replaced by the spool model driven by the applied input;
 //   - a wheel sensor or a load cell cannot be rebuilt (the wheel's equation needs the unknown
-//     road; the detector cannot tell a corner's two apart) and is declared critical (the
-//     paper's front-right load cell): the controller keeps the faulty reading, the status
-//     says so;
+//     road; the detector cannot tell a corner's two apart), nor can a body sensor whose
+//     rebuild reads a faulty sensor. What happens to such a fault is FtcConfig::critical:
+//       continue  the paper's "critical": the controller keeps the faulty reading, the status
+//                 says critical:<sensor> (a faulty wheel reading at 10 m/s makes the car 8x
+//                 worse than passive);
+//       safe      (default) a degraded law that never does worse than passive, the paper's
+//                 "safe degraded mode" until the car can be repaired, announced in the status:
+//         corner_<c>->passive  a corner's wheel sensor or load cell: that corner's actuator is
+//                  put in bypass (a passive damper there, known zero actuator force) and its
+//                  share of layer 1's demand is reallocated over the other three (any three
+//                  corners span heave, pitch and roll; control/force_allocation.hpp). Only the
+//                  corner's own layer 2 reads its wheel sensor and load cell, and layer 1 (the
+//                  paper's law) reads the body states alone, so nothing else reads them;
+//         <axis>->dropped  a body sensor (heave, pitch, roll) whose rebuild does not stand:
+//                  layer 1 makes no demand on that axis (no demand from a lost state); the
+//                  other axes keep theirs;
+//         car->passive     the floor: an ambiguous pattern (the detector saw a fault that no
+//                  isolable one explains), two corners or more, or all three body axes lost:
+//                  every actuator bypassed, the passive car, until the fault is gone.
+//     The choice was measured on the shipped sensor-fault, monte-carlo and parameter campaigns
+//     (docs/safe-mode.md).
 //   - an actuator fault (faults/actuator_faults.hpp), ground truth with either source (no
 //     residual isolates an actuator yet), acted on detection_delay_s after it began: a stuck
 //     spool or a bypass takes the actuator out of layer 1's allocation and the others carry
 //     its share ("reallocated"); a leakage, supply or gain loss keeps it in, with its known
 //     condition in layer 2's valve model and its pressure limit ("derated").
+// Saturation: a reading at a limit of its sensor's range (Sample::saturated_sensors) is not a
+// fault; it is only not the true value. Where a rebuild exists and stands (heave: the
+// observer; pitch, roll: the body model; an LVDT: the spool model) the controller reads the
+// rebuild while the reading is saturated ("pitch->estimate(saturated)"). A wheel sensor and
+// a load cell have none (the wheel's own equation needs the road; the pressure model is pulled
+// towards the load cell it would replace), and a clipped reading still has the right sign and
+// the largest magnitude the sensor can give: it is used as it is. A saturated input does not
+// stop a rebuild from standing, for the same reason: only an isolated fault does.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -25,6 +51,7 @@
 
 #include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
+#include "suspftc/faults/sensors.hpp"
 
 namespace suspftc {
 
@@ -35,10 +62,15 @@ namespace suspftc {
 enum class FtcSource : std::uint8_t { kTruth, kDetector };
 std::string_view to_string(FtcSource source);  // "truth", "detector"
 
+// What the supervisor does with an isolated fault that no rebuild covers (see above).
+enum class FtcCritical : std::uint8_t { kSafe, kContinue };
+std::string_view to_string(FtcCritical critical);  // "safe", "continue"
+
 struct FtcConfig {
   bool enabled = false;
   double detection_delay_s = 0.0;  // truth only [suggested]: the paper leaves it unspecified
-  FtcSource source = FtcSource::kDetector;  // truth: the paper's assumption, the upper bound
+  FtcSource source = FtcSource::kDetector;    // truth: the paper's assumption, the upper bound
+  FtcCritical critical = FtcCritical::kSafe;  // continue: the paper's "critical", labelled only
 };
 
 void validate(const FtcConfig& config);
@@ -50,10 +82,11 @@ enum class FtcAction : std::uint8_t {
   kCritical,       // an isolated fault that no observer covers
   kReallocated,    // no sensor action; an actuator fault is handled by the allocation
   kCompensated,    // sensors other than (or besides) heave replaced by their estimates
+  kDegraded,       // a degraded law acts (ftc.critical: safe): a corner, an axis or the car
 };
-inline constexpr int kNumFtcActions = 6;
+inline constexpr int kNumFtcActions = 7;
 inline constexpr std::array<std::string_view, kNumFtcActions> kFtcActionNames = {
-    "off", "nominal", "heave->observer", "critical", "reallocated", "compensated"};
+    "off", "nominal", "heave->observer", "critical", "reallocated", "compensated", "degraded"};
 std::string_view to_string(FtcAction action);
 
 struct FtcStatus {
@@ -61,6 +94,16 @@ struct FtcStatus {
   bool heave_substituted = false;      // bit heave of `substituted`, kept for the wire
   std::uint16_t substituted = 0;       // bit s = SensorId s replaced by its estimate
   std::uint16_t critical_sensors = 0;  // bit s = SensorId s is isolated and uncompensated
+  // Of `substituted`, those replaced because their reading is saturated, not faulty.
+  std::uint16_t saturated_substituted = 0;
+  // ftc.critical: safe. The sensors isolated with no rebuild that a degraded law covers (what
+  // critical_sensors holds with `continue`), and the laws: bit c = corner c's actuator in
+  // bypass and reallocated; bit a = layer 1's axis a (heave, pitch, roll) dropped; the whole
+  // car passive (every actuator bypassed; the corner and axis bits are then 0).
+  std::uint16_t degraded_sensors = 0;
+  std::uint8_t corners_passive = 0;
+  std::uint8_t axes_dropped = 0;
+  bool car_passive = false;
   // Bit c = corner c (fr, fl, rr, rl): its actuator is lost (stuck, bypassed) and its share
   // reallocated over the others; its actuator is derated (kept, with its known fault).
   std::uint8_t actuators_reallocated = 0;
@@ -68,7 +111,8 @@ struct FtcStatus {
   bool operator==(const FtcStatus&) const = default;
 };
 // "off", "nominal", "heave->observer", "pitch->estimate", "spool_rr->model",
-// "critical:force_fr", "actuator_rr->reallocated", "actuator_fl->derated", joined by ';' when
+// "pitch->estimate(saturated)", "critical:force_fr", "car->passive", "corner_rr->passive",
+// "heave->dropped", "actuator_rr->reallocated", "actuator_fl->derated", joined by ';' when
 // several act.
 std::string describe(const FtcStatus& status);
 
@@ -79,6 +123,8 @@ class FtcSupervisor {
   void set_enabled(bool enabled) { config_.enabled = enabled; }
   void set_detection_delay(double delay_s) { config_.detection_delay_s = delay_s; }
   void set_source(FtcSource source) { config_.source = source; }
+  void set_critical(FtcCritical critical) { config_.critical = critical; }
+  FtcCritical critical() const { return config_.critical; }
   bool enabled() const { return config_.enabled; }
   FtcSource source() const { return config_.source; }
   double detection_delay_s() const { return config_.detection_delay_s; }
@@ -86,10 +132,16 @@ class FtcSupervisor {
 
   // One sample: `faulty` are the sensors held faulty now (non-zero entries): the faults
   // acting (source truth) or the detector's isolations (source detector); `actuators` the
-  // actuator faults acting (ground truth). Returns what to do.
-  FtcStatus update(double t_s, const FaultMask& faulty, const ActuatorFaultMask& actuators = {});
+  // actuator faults acting (ground truth); `saturated` the sensors whose reading sits at a
+  // limit of its range; `ambiguous` the detector's word that a fault is there that no
+  // isolable one explains (source detector). Returns what to do.
+  FtcStatus update(double t_s, const FaultMask& faulty, const ActuatorFaultMask& actuators = {},
+                   SaturationMask saturated = 0, bool ambiguous = false);
 
  private:
+  // ftc.critical: safe: the law for the isolated sensors that no rebuild covers.
+  void choose_degraded_law(std::uint16_t unrebuilt, bool ambiguous, FtcStatus& st) const;
+
   FtcConfig config_;
   std::array<double, kNumSensors> faulty_since_s_{};          // < 0: healthy
   std::array<double, kNumActuators> actuator_since_s_{};      // < 0: healthy

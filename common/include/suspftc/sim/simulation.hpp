@@ -229,6 +229,7 @@ class Simulation {
   bool servo_jumped_ = false;         // the servo command alone jumped (input_jumped_ not set)
   bool external_clip_noted_ = false;  // this takeover's first clipped command was an event
   bool input_held_ = false;           // the last output was refused: its input is held
+  bool car_passive_ = false;  // the supervisor's floor acts on [t_k, t_k+1): commit is passive
   void hold_input();
   Sample sample_;
   RunStats stats_;
