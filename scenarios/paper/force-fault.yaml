@@ -1,5 +1,7 @@
 # Fig. 7: the front-right load cell breaks down (measured P_fr = 0) at 0.5 s. No observer
-# covers it: with FTC on, the supervisor declares it critical.
+# covers it: with FTC on, the supervisor declares it critical, as the paper does
+# (ftc.critical: continue below; the default, safe, would put the front-right corner in bypass
+# and reallocate its share: docs/safe-mode.md).
 name: paper-force-fault
 duration_s: 4.0
 road:
@@ -22,5 +24,6 @@ initial_state:
 ftc:
   enabled: false
   source: truth  # when switched on: the paper's assumed FDI, as in heave-fault-ftc.yaml
+  critical: continue  # the paper's "critical": labelled, the faulty reading kept
 events:
   - {at_s: 0.5, fault: {sensor: force_fr, kind: breakdown}}

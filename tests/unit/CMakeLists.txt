@@ -35,6 +35,8 @@ suspftc_unit_test(test_suspd_cli LABEL integration)
 target_compile_definitions(test_suspd_cli PRIVATE SUSPD_PATH="$<TARGET_FILE:suspd>")
 add_dependencies(test_suspd_cli suspd)
 suspftc_unit_test(test_observer_ftc)
+# The supervisor's safe degraded mode and saturation rule, end to end through the Simulation.
+suspftc_unit_test(test_safe_mode)
 suspftc_unit_test(test_faults)
 suspftc_unit_test(test_actuator_faults)
 suspftc_unit_test(test_force_allocation)

@@ -35,6 +35,11 @@ Sample distinct_sample() {
   s.faults[0] = 0b1000001;
   s.faults[14] = 0b0000100;
   s.ftc = {FtcAction::kCritical, true, 0x4001, 0b0100, 0b0001};
+  s.ftc.saturated_substituted = 0x4000;  // of `substituted`
+  s.ftc.degraded_sensors = 0x0208;       // wheel_fr, force_rr: the safe mode's fields travel too
+  s.ftc.corners_passive = 0b1000;
+  s.ftc.axes_dropped = 0b010;
+  s.ftc.car_passive = true;
   s.saturated_sensors = 0x4802;    // roll, spool_rl, force_rl at a limit of their range
   s.actuator_faults[2] = 0b10001;  // rr: stuck_spool and bypass
   s.actuator_faults[0] = 0b00100;  // fr: supply_loss
@@ -230,6 +235,18 @@ TEST(Messages, UnknownEnumerationValuesAreErrorsNotDefaults) {
   bad = m;
   bad.ftc_reallocated = 0x10;  // no fifth corner
   EXPECT_EQ(state_error(bad), "ftc_reallocated = 0x10: expected corner bits 0..3");
+  bad = m;
+  bad.ftc_corners_passive = 0x10;
+  EXPECT_EQ(state_error(bad), "ftc_corners_passive = 0x10: expected corner bits 0..3");
+  bad = m;
+  bad.ftc_axes_dropped = 0x08;
+  EXPECT_NE(state_error(bad).find("ftc_axes_dropped = 0x08"), std::string::npos);
+  bad = m;
+  bad.ftc_saturated = 0x0002;  // not substituted
+  EXPECT_NE(state_error(bad).find("ftc_saturated = 0x0002"), std::string::npos);
+  bad = m;
+  bad.ftc_action = 6;  // degraded: a value now
+  EXPECT_EQ(state_error(bad), "(read)");
   bad = m;
   bad.ftc_action = 4;  // reallocated: a value now
   EXPECT_EQ(state_error(bad), "(read)");

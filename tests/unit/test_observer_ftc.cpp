@@ -230,7 +230,7 @@ TEST(Supervisor, ForceSensorFaultIsCriticalAndNotCompensated) {
   EXPECT_EQ(describe(last), "critical:force_fr");
 }
 
-TEST(Supervisor, HeaveFaultIsCriticalWhenAnObserverInputIsFaultyToo) {
+TEST(Supervisor, HeaveFaultIsNotRebuiltWhenAnObserverInputIsFaultyToo) {
   FtcSupervisor sup(FtcConfig{true, 0.0});
   FaultMask m{};
   m[static_cast<int>(SensorId::kHeave)] = 1;
@@ -238,7 +238,9 @@ TEST(Supervisor, HeaveFaultIsCriticalWhenAnObserverInputIsFaultyToo) {
   m[static_cast<int>(SensorId::kPitch)] = 1;  // the observer reads the pitch rate
   const FtcStatus st = sup.update(0.1, m);
   EXPECT_FALSE(st.heave_substituted);
-  EXPECT_EQ(st.action, FtcAction::kCritical);
+  // Not rebuilt: the safe mode's degraded law, no heave demand (tests/unit/test_safe_mode.cpp).
+  EXPECT_EQ(st.action, FtcAction::kDegraded);
+  EXPECT_EQ(describe(st), "pitch->estimate;heave->dropped");
   m[static_cast<int>(SensorId::kPitch)] = 0;
   m[static_cast<int>(SensorId::kSpoolFr)] = 1;  // spools do not enter the observer
   EXPECT_TRUE(sup.update(0.2, m).heave_substituted);
@@ -263,10 +265,10 @@ TEST(Supervisor, EachSensorIsRebuiltOnlyWhileWhatItsRebuildReadsIsHealthy) {
   EXPECT_EQ(describe(st), "pitch->estimate;spool_rl->model");
   m[static_cast<int>(SensorId::kWheelRr)] = 1;  // the body model reads it
   st = sup.update(0.2, m);
-  EXPECT_EQ(st.action, FtcAction::kCritical);
+  EXPECT_EQ(st.action, FtcAction::kDegraded);
   EXPECT_EQ(st.substituted, bit(SensorId::kSpoolRl));
-  EXPECT_EQ(st.critical_sensors, bit(SensorId::kPitch) | bit(SensorId::kWheelRr));
-  EXPECT_EQ(describe(st), "spool_rl->model;critical:pitch;critical:wheel_rr");
+  EXPECT_EQ(st.degraded_sensors, bit(SensorId::kPitch) | bit(SensorId::kWheelRr));
+  EXPECT_EQ(describe(st), "spool_rl->model;corner_rr->passive;pitch->dropped");
   FaultMask roll{};
   roll[static_cast<int>(SensorId::kRoll)] = 1;
   EXPECT_EQ(describe(sup.update(0.3, roll)), "roll->estimate");

@@ -19,8 +19,8 @@ std::optional<std::string> check_mode(std::uint8_t v) {
 std::optional<std::string> check_ftc_action(std::uint8_t v) {
   if (v < kNumFtcActions) return std::nullopt;
   return fmt::format(
-      "ftc_action = {}: expected 0 (off), 1 (nominal), 2 (heave->observer), 3 (critical) or 4 "
-      "(reallocated)",
+      "ftc_action = {}: expected 0 (off), 1 (nominal), 2 (heave->observer), 3 (critical), 4 "
+      "(reallocated), 5 (compensated) or 6 (degraded)",
       v);
 }
 // An actuator fault mask: per corner, bit k = actuator fault kind k.
@@ -114,6 +114,11 @@ void to_msg(const Sample& s, std::string_view vehicle_id, double ts, suspftc_msg
   for (int i = 0; i < kNumSensors; ++i) m.fdi_isolated[i] = s.fdi.isolated[i];
   m.ftc_substituted = s.ftc.substituted;
   for (int i = 0; i < kNumStates; ++i) m.y_ctrl[i] = s.y_ctrl[i];
+  m.ftc_saturated = s.ftc.saturated_substituted;
+  m.ftc_degraded = s.ftc.degraded_sensors;
+  m.ftc_corners_passive = s.ftc.corners_passive;
+  m.ftc_axes_dropped = s.ftc.axes_dropped;
+  m.ftc_car_passive = s.ftc.car_passive;
 }
 
 void to_msg(const StateSample& s, suspftc_msg_VehicleState& out) {
@@ -130,12 +135,26 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   if ((m.ftc_substituted & ~kKnownSensors) != 0)
     return Malformed{fmt::format("ftc_substituted = {:#06x}: expected sensor bits 0..{}",
                                  m.ftc_substituted, kNumSensors - 1)};
+  if ((m.ftc_saturated & ~m.ftc_substituted) != 0)
+    return Malformed{
+        fmt::format("ftc_saturated = {:#06x}: expected bits of ftc_substituted ({:#06x})",
+                    m.ftc_saturated, m.ftc_substituted)};
+  if ((m.ftc_degraded & ~kKnownSensors) != 0)
+    return Malformed{fmt::format("ftc_degraded = {:#06x}: expected sensor bits 0..{}",
+                                 m.ftc_degraded, kNumSensors - 1)};
+  if (m.ftc_axes_dropped > 0b111)
+    return Malformed{
+        fmt::format("ftc_axes_dropped = {:#04x}: expected axis bits 0..2 (heave, "
+                    "pitch, roll)",
+                    m.ftc_axes_dropped)};
   StateSample out;
   Sample& s = out.sample;
   if (auto why = read_faults(m.faults, s.faults)) return Malformed{*why};
   if (auto why = read_actuator_faults(m.actuator_faults, s.actuator_faults)) return Malformed{*why};
   if (auto why = check_corner_bits("ftc_reallocated", m.ftc_reallocated)) return Malformed{*why};
   if (auto why = check_corner_bits("ftc_derated", m.ftc_derated)) return Malformed{*why};
+  if (auto why = check_corner_bits("ftc_corners_passive", m.ftc_corners_passive))
+    return Malformed{*why};
   out.vehicle_id = get_string(m.vehicle_id);
   out.sample_period_s = m.sample_period_s;
   s.step = m.step;
@@ -160,6 +179,11 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   s.ftc.actuators_reallocated = m.ftc_reallocated;
   s.ftc.actuators_derated = m.ftc_derated;
   s.ftc.substituted = m.ftc_substituted;
+  s.ftc.saturated_substituted = m.ftc_saturated;
+  s.ftc.degraded_sensors = m.ftc_degraded;
+  s.ftc.corners_passive = m.ftc_corners_passive;
+  s.ftc.axes_dropped = m.ftc_axes_dropped;
+  s.ftc.car_passive = flag(m.ftc_car_passive);
   if (auto why = read_fdi(m.fdi_residual, m.fdi_alarms, m.fdi_isolated, s.fdi))
     return Malformed{*why};
   // Only the 15 sensor bits mean anything; the others of a malformed message are dropped.

@@ -94,6 +94,10 @@ struct FtcStatus {
   bool heave_substituted = false;      // bit heave of `substituted`, kept for the wire
   std::uint16_t substituted = 0;       // bit s = SensorId s replaced by its estimate
   std::uint16_t critical_sensors = 0;  // bit s = SensorId s is isolated and uncompensated
+  // Bit c = corner c (fr, fl, rr, rl): its actuator is lost (stuck, bypassed) and its share
+  // reallocated over the others; its actuator is derated (kept, with its known fault).
+  std::uint8_t actuators_reallocated = 0;
+  std::uint8_t actuators_derated = 0;
   // Of `substituted`, those replaced because their reading is saturated, not faulty.
   std::uint16_t saturated_substituted = 0;
   // ftc.critical: safe. The sensors isolated with no rebuild that a degraded law covers (what
@@ -104,10 +108,6 @@ struct FtcStatus {
   std::uint8_t corners_passive = 0;
   std::uint8_t axes_dropped = 0;
   bool car_passive = false;
-  // Bit c = corner c (fr, fl, rr, rl): its actuator is lost (stuck, bypassed) and its share
-  // reallocated over the others; its actuator is derated (kept, with its known fault).
-  std::uint8_t actuators_reallocated = 0;
-  std::uint8_t actuators_derated = 0;
   bool operator==(const FtcStatus&) const = default;
 };
 // "off", "nominal", "heave->observer", "pitch->estimate", "spool_rr->model",

@@ -158,6 +158,9 @@ class Simulation {
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
   void set_ftc_source(FtcSource source) { supervisor_.set_source(source); }
   FtcSource ftc_source() const { return supervisor_.source(); }
+  // What becomes of a fault that no rebuild covers (ftc.critical; no command sets it yet).
+  void set_ftc_critical(FtcCritical critical) { supervisor_.set_critical(critical); }
+  FtcCritical ftc_critical() const { return supervisor_.critical(); }
   // The supervisor's own setting, however it was last changed (a command or the timeline).
   bool ftc_enabled() const { return supervisor_.enabled(); }
   double detection_delay_s() const { return supervisor_.detection_delay_s(); }

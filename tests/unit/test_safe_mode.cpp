@@ -1,0 +1,286 @@
+// The supervisor's safe degraded mode (ftc.critical: safe) and its saturation rule: each
+// degraded law for its case, `continue` as the label-only behaviour, and end to end through
+// the Simulation against the passive car.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/sim/simulation.hpp"
+
+namespace suspftc {
+namespace {
+
+Scenario paper(const char* name) {
+  return load_scenario(std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/" + name);
+}
+
+constexpr std::uint16_t bit(SensorId s) {
+  return static_cast<std::uint16_t>(1u << static_cast<int>(s));
+}
+void set(FaultMask& m, SensorId s, std::uint8_t v = kIsolated) {
+  m[static_cast<int>(s)] = v;
+}
+
+FtcSupervisor supervisor(FtcCritical critical) {
+  FtcConfig c;
+  c.enabled = true;
+  c.critical = critical;
+  return FtcSupervisor(c);
+}
+
+// A corner's pair, as the detector isolates it: both candidates.
+FaultMask corner(int c) {
+  FaultMask m{};
+  m[static_cast<int>(SensorId::kWheelFr) + c] = kCandidate;
+  m[static_cast<int>(SensorId::kForceFr) + c] = kCandidate;
+  return m;
+}
+
+TEST(SafeMode, ACornerWhoseWheelSensorOrLoadCellIsLostGoesPassive) {
+  FtcSupervisor sup = supervisor(FtcCritical::kSafe);
+  const FtcStatus st = sup.update(0.0, corner(2));
+  EXPECT_EQ(st.action, FtcAction::kDegraded);
+  EXPECT_EQ(st.corners_passive, 0b0100);
+  EXPECT_EQ(st.degraded_sensors, bit(SensorId::kWheelRr) | bit(SensorId::kForceRr));
+  EXPECT_EQ(st.critical_sensors, 0);
+  EXPECT_FALSE(st.car_passive);
+  EXPECT_EQ(st.axes_dropped, 0);
+  EXPECT_EQ(describe(st), "corner_rr->passive");
+  // The wheel sensor alone (ground truth names it) is the same law.
+  FaultMask wheel{};
+  set(wheel, SensorId::kWheelFl);
+  EXPECT_EQ(describe(sup.update(0.1, wheel)), "corner_fl->passive");
+}
+
+TEST(SafeMode, ABodySensorWhoseRebuildDoesNotStandIsDroppedFromLayer1) {
+  FtcSupervisor sup = supervisor(FtcCritical::kSafe);
+  // Heave with pitch: the observer reads the pitch rate, the body model rebuilds pitch.
+  FaultMask m{};
+  set(m, SensorId::kHeave);
+  set(m, SensorId::kPitch);
+  FtcStatus st = sup.update(0.0, m);
+  EXPECT_EQ(st.action, FtcAction::kDegraded);
+  EXPECT_EQ(st.axes_dropped, 0b001);
+  EXPECT_EQ(st.substituted, bit(SensorId::kPitch));
+  EXPECT_EQ(describe(st), "pitch->estimate;heave->dropped");
+  // Heave with a corner (the two faults at once): the observer and the body model read
+  // the corner, so heave is dropped and the corner goes passive.
+  m = corner(2);
+  set(m, SensorId::kHeave);
+  st = sup.update(0.1, m);
+  EXPECT_EQ(st.axes_dropped, 0b001);
+  EXPECT_EQ(st.corners_passive, 0b0100);
+  EXPECT_EQ(describe(st), "corner_rr->passive;heave->dropped");
+  // Roll with a corner: roll is dropped, heave and pitch are kept.
+  m = corner(0);
+  set(m, SensorId::kRoll);
+  EXPECT_EQ(describe(sup.update(0.2, m)), "corner_fr->passive;roll->dropped");
+}
+
+TEST(SafeMode, TheFloorIsThePassiveCar) {
+  FtcSupervisor sup = supervisor(FtcCritical::kSafe);
+  // Two corners: two actuators cannot hold heave, pitch and roll.
+  FaultMask two = corner(0);
+  two[static_cast<int>(SensorId::kWheelRl)] = kCandidate;
+  FtcStatus st = sup.update(0.0, two);
+  EXPECT_TRUE(st.car_passive);
+  EXPECT_EQ(st.corners_passive, 0);
+  EXPECT_EQ(st.action, FtcAction::kDegraded);
+  EXPECT_EQ(describe(st), "car->passive");
+  // An ambiguous pattern, nothing isolated: the detector's word alone.
+  st = sup.update(0.1, FaultMask{}, {}, 0, /*ambiguous=*/true);
+  EXPECT_TRUE(st.car_passive);
+  EXPECT_EQ(describe(st), "car->passive");
+  // Every body axis lost (their rebuilds read the faulty corner).
+  FaultMask all = corner(1);
+  set(all, SensorId::kHeave);
+  set(all, SensorId::kPitch);
+  set(all, SensorId::kRoll);
+  EXPECT_EQ(describe(sup.update(0.2, all)), "car->passive");
+  // A rebuilt fault alone degrades nothing.
+  FaultMask spool{};
+  set(spool, SensorId::kSpoolRl);
+  EXPECT_EQ(describe(sup.update(0.3, spool)), "spool_rl->model");
+  EXPECT_EQ(sup.update(0.4, FaultMask{}).action, FtcAction::kNominal);
+}
+
+// ftc.critical: continue is the supervisor as it was before the safe mode: the same statuses,
+// field by field, for every case above.
+TEST(SafeMode, ContinueKeepsTheLabelOnlyStatuses) {
+  FtcSupervisor sup = supervisor(FtcCritical::kContinue);
+  FtcStatus st = sup.update(0.0, corner(2));
+  FtcStatus expected;
+  expected.action = FtcAction::kCritical;
+  expected.critical_sensors = bit(SensorId::kWheelRr) | bit(SensorId::kForceRr);
+  EXPECT_EQ(st, expected);
+  EXPECT_EQ(describe(st), "critical:wheel_rr;critical:force_rr");
+  FaultMask m{};
+  set(m, SensorId::kHeave);
+  set(m, SensorId::kPitch);
+  st = sup.update(0.1, m);
+  expected = {};
+  expected.action = FtcAction::kCritical;
+  expected.substituted = bit(SensorId::kPitch);
+  expected.critical_sensors = bit(SensorId::kHeave);
+  EXPECT_EQ(st, expected);
+  // An ambiguous pattern changes nothing, as before.
+  st = sup.update(0.2, FaultMask{}, {}, 0, true);
+  EXPECT_EQ(st.action, FtcAction::kNominal);
+  EXPECT_FALSE(st.car_passive);
+}
+
+// Saturated, not faulty: the rebuild while it lasts, where one exists and stands; a wheel sensor
+// and a load cell are used as they read; never critical, never a degraded law.
+TEST(SafeMode, ASaturatedReadingIsRebuiltNotTreatedAsAFault) {
+  for (FtcCritical critical : {FtcCritical::kSafe, FtcCritical::kContinue}) {
+    FtcSupervisor sup = supervisor(critical);
+    FtcStatus st =
+        sup.update(0.0, FaultMask{}, {}, bit(SensorId::kPitch) | bit(SensorId::kWheelFr));
+    EXPECT_EQ(st.substituted, bit(SensorId::kPitch));
+    EXPECT_EQ(st.saturated_substituted, bit(SensorId::kPitch));
+    EXPECT_EQ(st.action, FtcAction::kCompensated);
+    EXPECT_EQ(st.critical_sensors | st.degraded_sensors, 0);
+    EXPECT_EQ(describe(st), "pitch->estimate(saturated)");
+    // The body model reads the wheels: with one faulty the saturated pitch reading is kept.
+    FaultMask wheel{};
+    set(wheel, SensorId::kWheelRl);
+    st = sup.update(0.1, wheel, {}, bit(SensorId::kPitch));
+    EXPECT_EQ(st.saturated_substituted, 0);
+    EXPECT_EQ(st.substituted & bit(SensorId::kPitch), 0);
+    FtcSupervisor off(FtcConfig{});
+    EXPECT_EQ(off.update(0.0, FaultMask{}, {}, bit(SensorId::kPitch)).action, FtcAction::kOff);
+  }
+}
+
+// Body accelerations' RMS over [t0, t1] of a run.
+Vector3 rms(const Scenario& s, double t0, double t1, bool* degraded = nullptr,
+            bool* critical = nullptr) {
+  Simulation sim(s);
+  Vector3 sum = Vector3::Zero();
+  int n = 0;
+  const std::uint64_t steps = sim.steps_for(s.duration_s);
+  for (std::uint64_t k = 0; k <= steps; ++k) {
+    const Sample& x = sim.begin_step();
+    if (x.t_s >= t0 - 1e-9 && x.t_s <= t1 + 1e-9) {
+      sum += Vector3(x.accel.heave_m_s2, x.accel.pitch_rad_s2, x.accel.roll_rad_s2).cwiseAbs2();
+      ++n;
+    }
+    if (degraded && x.ftc.action == FtcAction::kDegraded) *degraded = true;
+    if (critical && x.ftc.action == FtcAction::kCritical) *critical = true;
+    if (k < steps && !sim.finish_step().ok) {
+      ADD_FAILURE() << "integration failed at t = " << x.t_s;
+      break;
+    }
+  }
+  return (sum / n).cwiseSqrt();
+}
+
+void add_fault(Scenario& s, SensorId sensor, FaultKind kind, double at_s,
+               std::optional<double> value = std::nullopt) {
+  TimelineEvent e;
+  e.at_s = at_s;
+  FaultSpec f;
+  f.sensor = sensor;
+  f.kind = kind;
+  f.value = value;
+  e.fault = f;
+  s.events.push_back(e);
+}
+
+// The rear-right wheel sensor breaking down at 10 m/s on the paper's road: with the label-only
+// supervisor the car runs on worse than passive (measured 1.8x in heave); the safe mode puts
+// that corner in bypass and is better than passive on every axis.
+TEST(SafeMode, AWheelSensorBreakdownIsNoWorseThanPassive) {
+  Scenario s = paper("active.yaml");
+  s.duration_s = 3.0;
+  s.road.speed_m_s = 10.0;
+  Scenario passive = s;
+  passive.initial_mode = ControllerMode::kPassive;
+  const Vector3 floor = rms(passive, 0.5, 3.0);
+  add_fault(s, SensorId::kWheelRr, FaultKind::kBreakdown, 0.5);
+  s.ftc.enabled = true;
+  s.ftc.critical = FtcCritical::kContinue;
+  bool critical = false;
+  const Vector3 labelled = rms(s, 0.5, 3.0, nullptr, &critical);
+  EXPECT_TRUE(critical);
+  EXPECT_GT(labelled.cwiseQuotient(floor).maxCoeff(), 1.0) << "the case the safe mode is for";
+  s.ftc.critical = FtcCritical::kSafe;
+  bool degraded = false;
+  const Vector3 safe = rms(s, 0.5, 3.0, &degraded);
+  EXPECT_TRUE(degraded);
+  const Vector3 ratio = safe.cwiseQuotient(floor);
+  RecordProperty("vs_passive", fmt::format("{:.3f} {:.3f} {:.3f}", ratio[0], ratio[1], ratio[2]));
+  EXPECT_LT(ratio[0], 1.0) << "zdd";
+  EXPECT_LT(ratio[1], 1.0) << "thetadd";
+  EXPECT_LT(ratio[2], 1.0) << "phidd";
+}
+
+// Two faults at once: a 5 mm heave offset with a rear-right wheel gain of 1.1, on the paper's
+// road. Label-only, roll was 1.29x passive; the safe mode keeps it below passive.
+TEST(SafeMode, HeaveOffsetWithAWheelGainIsNoWorseThanPassiveInRoll) {
+  Scenario s = paper("active.yaml");
+  s.duration_s = 3.0;
+  Scenario passive = s;
+  passive.initial_mode = ControllerMode::kPassive;
+  const Vector3 floor = rms(passive, 0.5, 3.0);
+  add_fault(s, SensorId::kHeave, FaultKind::kOffset, 0.5, 5e-3);
+  add_fault(s, SensorId::kWheelRr, FaultKind::kGain, 0.5, 1.1);
+  s.ftc.enabled = true;
+  const Vector3 safe = rms(s, 0.5, 3.0);
+  RecordProperty("roll_vs_passive", fmt::format("{:.3f}", safe[2] / floor[2]));
+  EXPECT_LT(safe[2] / floor[2], 1.0);
+}
+
+// A pitch gyro whose range the body's pitch exceeds: the controller reads the body model's
+// pitch while the reading is clipped, the status says so, and nothing is critical or degraded.
+TEST(SafeMode, ASaturatedPitchReadingIsSubstitutedAndNothingIsCritical) {
+  Scenario s = paper("active.yaml");
+  s.duration_s = 1.5;
+  s.ftc.enabled = true;
+  s.sensor_ranges[static_cast<int>(SensorId::kPitch)].limit[0] = 2e-3;  // rad
+  Simulation sim(s);
+  int saturated = 0, rebuilt = 0;
+  const std::uint64_t steps = sim.steps_for(s.duration_s);
+  for (std::uint64_t k = 0; k <= steps; ++k) {
+    const Sample& x = sim.begin_step();
+    ASSERT_NE(x.ftc.action, FtcAction::kCritical) << "t = " << x.t_s;
+    ASSERT_NE(x.ftc.action, FtcAction::kDegraded) << "t = " << x.t_s;
+    if (x.saturated_sensors & bit(SensorId::kPitch)) {
+      ++saturated;
+      ASSERT_TRUE(x.ftc.substituted & bit(SensorId::kPitch)) << "t = " << x.t_s;
+      EXPECT_NE(x.y_ctrl[idx::kPitch], x.y[idx::kPitch]) << "t = " << x.t_s;
+      if (x.fdi.isolated[static_cast<int>(SensorId::kPitch)] == 0) {
+        ++rebuilt;
+        EXPECT_TRUE(x.ftc.saturated_substituted & bit(SensorId::kPitch));
+        EXPECT_NE(describe(x.ftc).find("pitch->estimate(saturated)"), std::string::npos);
+      }
+    } else {
+      EXPECT_FALSE(x.ftc.saturated_substituted & bit(SensorId::kPitch)) << "t = " << x.t_s;
+    }
+    if (k < steps) ASSERT_TRUE(sim.finish_step().ok);
+  }
+  EXPECT_GT(saturated, 100);
+  EXPECT_GT(rebuilt, 0);
+}
+
+TEST(SafeMode, ABadCriticalSettingIsAClearError) {
+  try {
+    parse_scenario("ftc: {critical: stop}\n", "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("ftc.critical"), std::string::npos) << what;
+    EXPECT_NE(what.find("safe"), std::string::npos) << what;
+    EXPECT_NE(what.find("continue"), std::string::npos) << what;
+  }
+  EXPECT_EQ(parse_scenario("ftc: {critical: continue}\n", "ok.yaml").ftc.critical,
+            FtcCritical::kContinue);
+  EXPECT_EQ(parse_scenario("ftc: {enabled: true}\n", "ok.yaml").ftc.critical, FtcCritical::kSafe);
+}
+
+}  // namespace
+}  // namespace suspftc
