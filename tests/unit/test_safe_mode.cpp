@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <variant>
 
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/sim/simulation.hpp"
@@ -192,12 +193,12 @@ void add_fault(Scenario& s, SensorId sensor, FaultKind kind, double at_s,
 }
 
 // The rear-right wheel sensor breaking down at 10 m/s on the paper's road: with the label-only
-// supervisor the car runs on worse than passive (measured 1.8x in heave); the safe mode puts
+// supervisor the car runs on worse than passive (measured 7.5x in roll); the safe mode puts
 // that corner in bypass and is better than passive on every axis.
 TEST(SafeMode, AWheelSensorBreakdownIsNoWorseThanPassive) {
   Scenario s = paper("active.yaml");
   s.duration_s = 3.0;
-  s.road.speed_m_s = 10.0;
+  std::get<SineRoad>(s.road).speed_m_s = 10.0;
   Scenario passive = s;
   passive.initial_mode = ControllerMode::kPassive;
   const Vector3 floor = rms(passive, 0.5, 3.0);
@@ -207,7 +208,10 @@ TEST(SafeMode, AWheelSensorBreakdownIsNoWorseThanPassive) {
   bool critical = false;
   const Vector3 labelled = rms(s, 0.5, 3.0, nullptr, &critical);
   EXPECT_TRUE(critical);
-  EXPECT_GT(labelled.cwiseQuotient(floor).maxCoeff(), 1.0) << "the case the safe mode is for";
+  const Vector3 before = labelled.cwiseQuotient(floor);
+  RecordProperty("labelled_vs_passive",
+                 fmt::format("{:.3f} {:.3f} {:.3f}", before[0], before[1], before[2]));
+  EXPECT_GT(before.maxCoeff(), 1.0) << "the case the safe mode is for";
   s.ftc.critical = FtcCritical::kSafe;
   bool degraded = false;
   const Vector3 safe = rms(s, 0.5, 3.0, &degraded);
@@ -220,7 +224,7 @@ TEST(SafeMode, AWheelSensorBreakdownIsNoWorseThanPassive) {
 }
 
 // Two faults at once: a 5 mm heave offset with a rear-right wheel gain of 1.1, on the paper's
-// road. Label-only, roll was 1.29x passive; the safe mode keeps it below passive.
+// road. Label-only, roll is 1.16x passive; the safe mode keeps it below passive (0.09x).
 TEST(SafeMode, HeaveOffsetWithAWheelGainIsNoWorseThanPassiveInRoll) {
   Scenario s = paper("active.yaml");
   s.duration_s = 3.0;
