@@ -96,6 +96,7 @@ ftc:
   enabled: true
   detection_delay_s: 0.01
   source: truth
+  critical: continue
 fdi:
   arm_after_s: 0.5
   heave_threshold_m: 1e-3
