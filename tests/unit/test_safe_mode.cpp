@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -158,8 +159,11 @@ TEST(SafeMode, ASaturatedReadingIsRebuiltNotTreatedAsAFault) {
 }
 
 // Body accelerations' RMS over [t0, t1] of a run.
+// `isolated`: every sensor the detector isolated at some sample (bit s); `force_rr_after`: the
+// largest rear-right load-cell residual from t1 - 2 s on.
 Vector3 rms(const Scenario& s, double t0, double t1, bool* degraded = nullptr,
-            bool* critical = nullptr) {
+            bool* critical = nullptr, std::uint16_t* isolated = nullptr,
+            double* force_rr_after = nullptr) {
   Simulation sim(s);
   Vector3 sum = Vector3::Zero();
   int n = 0;
@@ -172,6 +176,13 @@ Vector3 rms(const Scenario& s, double t0, double t1, bool* degraded = nullptr,
     }
     if (degraded && x.ftc.action == FtcAction::kDegraded) *degraded = true;
     if (critical && x.ftc.action == FtcAction::kCritical) *critical = true;
+    if (force_rr_after && x.t_s >= t1 - 2.0) {
+      const int r = residual_index(SensorId::kForceRr);
+      *force_rr_after = std::max(*force_rr_after, x.fdi.residual[r]);
+    }
+    for (int i = 0; isolated && i < kNumSensors; ++i) {
+      if (x.fdi.isolated[i]) *isolated = static_cast<std::uint16_t>(*isolated | (1u << i));
+    }
     if (k < steps && !sim.finish_step().ok) {
       ADD_FAILURE() << "integration failed at t = " << x.t_s;
       break;
@@ -214,8 +225,15 @@ TEST(SafeMode, AWheelSensorBreakdownIsNoWorseThanPassive) {
   EXPECT_GT(before.maxCoeff(), 1.0) << "the case the safe mode is for";
   s.ftc.critical = FtcCritical::kSafe;
   bool degraded = false;
-  const Vector3 safe = rms(s, 0.5, 3.0, &degraded);
+  std::uint16_t isolated = 0;
+  double force_rr = 0.0;
+  const Vector3 safe = rms(s, 0.5, 3.0, &degraded, nullptr, &isolated, &force_rr);
   EXPECT_TRUE(degraded);
+  // The detector's models see the bypass as the plant does: nothing but the corner's pair is
+  // ever isolated, and the healthy load cell of the passive corner agrees with the pressure
+  // model (both relax to 0; a model that did not know of the bypass would integrate the valve).
+  EXPECT_EQ(isolated, bit(SensorId::kWheelRr) | bit(SensorId::kForceRr));
+  EXPECT_LT(force_rr, 1.0);
   const Vector3 ratio = safe.cwiseQuotient(floor);
   RecordProperty("vs_passive", fmt::format("{:.3f} {:.3f} {:.3f}", ratio[0], ratio[1], ratio[2]));
   EXPECT_LT(ratio[0], 1.0) << "zdd";
