@@ -304,5 +304,45 @@ TEST(SafeMode, ABadCriticalSettingIsAClearError) {
   EXPECT_EQ(parse_scenario("ftc: {enabled: true}\n", "ok.yaml").ftc.critical, FtcCritical::kSafe);
 }
 
+// The floor through the Simulation: two corners' wheel sensors break down for 1 s (ground
+// truth). The whole car is passive while they last (no actuator force at all), better than
+// passive over the run, and the cascade engages again once they end.
+TEST(SafeMode, TwoCornersMakeTheCarPassiveUntilTheFaultsEnd) {
+  Scenario s = paper("active.yaml");
+  s.duration_s = 2.5;
+  Scenario passive = s;
+  passive.initial_mode = ControllerMode::kPassive;
+  const Vector3 floor = rms(passive, 0.5, 2.5);
+  for (SensorId w : {SensorId::kWheelFr, SensorId::kWheelRl}) {
+    add_fault(s, w, FaultKind::kBreakdown, 0.5);
+    s.events.back().fault->duration_s = 1.0;
+  }
+  s.ftc.enabled = true;
+  s.ftc.source = FtcSource::kTruth;
+  Simulation sim(s);
+  int passive_samples = 0, engaged_after = 0;
+  const std::uint64_t steps = sim.steps_for(s.duration_s);
+  for (std::uint64_t k = 0; k <= steps; ++k) {
+    const Sample& x = sim.begin_step();
+    const bool during = x.t_s >= 0.5 - 1e-9 && x.t_s < 1.5 - 1e-9;
+    ASSERT_EQ(x.ftc.car_passive, during) << "t = " << x.t_s;
+    if (during) {
+      EXPECT_EQ(describe(x.ftc), "car->passive");
+      // From the sample after the switch: the held input is the passive car's.
+      if (x.t_s > 0.5001) {
+        EXPECT_EQ(x.actuator_force_n, Vector4::Zero()) << "t = " << x.t_s;
+        ++passive_samples;
+      }
+    } else if (x.t_s > 2.0 && x.actuator_force_n.cwiseAbs().maxCoeff() > 100.0) {
+      ++engaged_after;
+    }
+    if (k < steps) ASSERT_TRUE(sim.finish_step().ok) << "t = " << x.t_s;
+  }
+  EXPECT_GT(passive_samples, 9000);
+  EXPECT_GT(engaged_after, 1000) << "the cascade took over again";
+  const Vector3 ratio = rms(s, 0.5, 2.5).cwiseQuotient(floor);
+  EXPECT_LT(ratio.maxCoeff(), 1.0);
+}
+
 }  // namespace
 }  // namespace suspftc
