@@ -344,5 +344,39 @@ TEST(SafeMode, TwoCornersMakeTheCarPassiveUntilTheFaultsEnd) {
   EXPECT_LT(ratio.maxCoeff(), 1.0);
 }
 
+// Layer 1's degraded law: a dropped axis gets no demand, the others theirs unchanged; a corner's
+// lost readings take the full law's equivalent control out (it reads every wheel sensor).
+TEST(SafeMode, ADroppedAxisGetsNoDemandAndTheOthersKeepTheirs) {
+  Scenario s = paper("active.yaml");
+  const Plant plant(s.plant);
+  SmcCascade smc(plant, s.smc);
+  State y = State::Zero();
+  y[idx::kHeaveVelocity] = 0.01;
+  y[idx::kPitchRate] = -0.01;
+  y[idx::kRollRate] = 0.01;
+  auto wrench = [&](const Vector4& pd) {
+    return Vector3(pd.sum(), plant.lever_x_m().dot(pd), plant.lever_y_m().dot(pd));
+  };
+  const Vector3 healthy = wrench(smc.desired_pressures_pa(y));
+  ASSERT_GT(std::abs(healthy[0]), 1e3);
+  smc.set_layer1_degradation(0b001, false);
+  const Vector3 dropped = wrench(smc.desired_pressures_pa(y));
+  EXPECT_NEAR(dropped[0], 0.0, 1e-6 * std::abs(healthy[0]));
+  EXPECT_NEAR(dropped[1], healthy[1], 1e-9 * std::abs(healthy[1]));
+  EXPECT_NEAR(dropped[2], healthy[2], 1e-9 * std::abs(healthy[2]));
+  // The full law with a wheel reading lost is the paper's law.
+  s.smc.layer1_law = SmcGains::Layer1Law::kFull;
+  SmcCascade full(plant, s.smc);
+  y[idx::unsprung_velocity(0)] = 0.5;  // a faulty front-right wheel reading
+  y[idx::kHeave] = 0.01;
+  full.set_layer1_degradation(0, true);
+  SmcGains paper_gains = s.smc;
+  paper_gains.layer1_law = SmcGains::Layer1Law::kPaper;
+  SmcCascade reference(plant, paper_gains);
+  EXPECT_EQ(full.desired_pressures_pa(y), reference.desired_pressures_pa(y));
+  full.set_layer1_degradation(0, false);
+  EXPECT_NE(full.desired_pressures_pa(y), reference.desired_pressures_pa(y));
+}
+
 }  // namespace
 }  // namespace suspftc
