@@ -163,6 +163,9 @@ class Simulation {
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
   void set_ftc_source(FtcSource source) { supervisor_.set_source(source); }
   FtcSource ftc_source() const { return supervisor_.source(); }
+  // What becomes of a fault that no rebuild covers (ftc.critical; no command sets it yet).
+  void set_ftc_critical(FtcCritical critical) { supervisor_.set_critical(critical); }
+  FtcCritical ftc_critical() const { return supervisor_.critical(); }
   // The supervisor's own setting, however it was last changed (a command or the timeline).
   bool ftc_enabled() const { return supervisor_.enabled(); }
   double detection_delay_s() const { return supervisor_.detection_delay_s(); }
@@ -236,6 +239,7 @@ class Simulation {
   bool servo_jumped_ = false;         // the servo command alone jumped (input_jumped_ not set)
   bool external_clip_noted_ = false;  // this takeover's first clipped command was an event
   bool input_held_ = false;           // the last output was refused: its input is held
+  bool car_passive_ = false;  // the supervisor's floor acts on [t_k, t_k+1): commit is passive
   void hold_input();
   Sample sample_;
   RunStats stats_;
