@@ -51,17 +51,29 @@ if ((secure)); then
 fi
 
 # One experiment: a paused server, a recorder subscribed before the start, the commands, resume.
-#   run NAME SCENARIO [susp arguments, ';'-separated commands ...]
+#   run NAME SCENARIO SERVER_ARGS [susp arguments, ';'-separated commands ...]
 run() {
-  local name=$1 scenario=$2; shift 2
+  local name=$1 scenario=$2 server_args=$3; shift 3
   local log="$out/csv/$name.server.log"
+  local sargs=()  # split on blanks, never globbed ("[4,4,4]" is a bracket expression)
+  [[ -n $server_args ]] && read -r -a sargs <<<"$server_args"
   "${as_server[@]}" "$suspd" --scenario "$scenario" --pace "$pace" --publish-rate 1000 --until 4 --paused \
-    --domain "$domain" --quiet >"$log" 2>&1 &
+    --domain "$domain" --quiet "${sargs[@]}" >"$log" 2>&1 &
   local server=$!
   "${as_viewer[@]}" "$susp" --domain "$domain" --timeout 20 record --out "$out/csv/$name.csv" --for 4 2>"$out/csv/$name.record.log" &
   local recorder=$!
-  "${as_viewer[@]}" "$susp" --domain "$domain" --timeout 20 status >/dev/null
-  sleep 0.5  # the recorder matches the state stream before the run starts
+  # Readiness: the server's state writer has matched the recorder's reader (its status counts
+  # it; `susp status` subscribes no state of its own), so the recording starts at step 0. A
+  # volatile sample written before that would never reach it. Each poll is a round trip of its
+  # own; 100 of them unanswered is the declared failure.
+  local polls=0
+  until "${as_viewer[@]}" "$susp" --domain "$domain" --timeout 20 --json status 2>/dev/null |
+    grep -q '"state_readers": [1-9]'; do
+    if ((++polls >= 100)); then
+      echo "paper_demo: $name: the recorder's reader never matched the server's state writer" >&2
+      exit 1
+    fi
+  done
   local cmd
   for cmd in "$@"; do
     # shellcheck disable=SC2086
@@ -81,14 +93,18 @@ steps=(
   "heave-fault-ftc|heave breakdown at 0.5 s with fault tolerance on, told by ground truth as the paper assumes (Fig. 9)|$scen/active.yaml|ftc on --source truth;inject --sensor heave --kind breakdown --at 0.5"
   "heave-fault-fdi|the same with fault tolerance acting on the fault detector alone (Fig. 9's twin)|$scen/active.yaml|ftc on --source detector;inject --sensor heave --kind breakdown --at 0.5"
 )
+# Fig. 7 over the layer-1 switching gain K1 (the scenarios' is 7): the same fault.
+for k1 in 4 6 8 10; do
+  steps+=("force-fault-k1-$k1|the same load cell breakdown at K1 = $k1 (Fig. 7's K1 sweep)|$scen/active.yaml|inject --sensor force_fr --kind breakdown --at 0.5|--set controller.smc.k1=[$k1,$k1,$k1]")
+done
 n=${#steps[@]}
 i=0
 for s in "${steps[@]}"; do
   i=$((i + 1))
-  IFS='|' read -r name what scenario cmds <<<"$s"
-  echo "[$i/$n] $what: suspd ($pace, domain $domain) + susp record${cmds:+ + susp ${cmds//;/ + susp }}"
+  IFS='|' read -r name what scenario cmds server_args <<<"$s"
+  echo "[$i/$n] $what: suspd${server_args:+ $server_args} ($pace, domain $domain) + susp record${cmds:+ + susp ${cmds//;/ + susp }}"
   IFS=';' read -r -a cmd_list <<<"$cmds"
-  run "$name" "$scenario" "${cmd_list[@]}"
+  run "$name" "$scenario" "$server_args" "${cmd_list[@]}"
   echo "      $(tail -n 1 "$out/csv/$name.record.log" | sed 's/^susp record: //')"
 done
 echo "[report] figures, tables and claims from the CSVs"

@@ -27,6 +27,11 @@ import numpy as np  # noqa: E402
 
 RUNS = ["passive", "active", "heave-fault", "force-fault", "observer", "heave-fault-ftc",
         "heave-fault-fdi"]
+# Fig. 7's K1 sweep: the force-fault run at other layer-1 switching gains (the scenarios' is 7).
+SWEEP_K1 = [4, 6, 8, 10]
+# The layer-1 demand's clip, pressure_limit_fraction x Ps x S (controller.smc and the
+# hydraulics of the paper scenarios: 0.9 x 10.3425 MPa x 3.35e-4 m^2): the plateau of Fig. 5.
+DEMAND_LIMIT_N = 0.9 * 10342500 * 3.35e-4
 
 
 TEXT_COLUMNS = {"mode", "faults", "ftc", "saturated", "fdi"}
@@ -103,7 +108,7 @@ def main():
     ap.add_argument("--require-claims", action="store_true")
     a = ap.parse_args()
     runs, saturated = {}, {}
-    for name in RUNS:
+    for name in RUNS + ["force-fault-k1-%d" % k for k in SWEEP_K1]:
         path = os.path.join(a.csv, name + ".csv")
         if not os.path.exists(path):
             sys.exit(f"paper_report: {path}: missing; run scripts/paper_demo.sh first")
@@ -114,6 +119,10 @@ def main():
         if gap_lines != ["# gaps: none"]:
             sys.exit(f"paper_report: {path}: the recording has gaps: {gap_lines}")
     P, A, H, F, O, C, D = (runs[n] for n in RUNS)
+    sweep = {k: runs["force-fault-k1-%d" % k] for k in SWEEP_K1}
+    sweep[7] = F
+    for k in SWEEP_K1:  # the sweep's rows are not sensor-range claims of the paper's runs
+        saturated.pop("force-fault-k1-%d" % k)
     os.makedirs(a.out, exist_ok=True)
     claims, tables = [], []
 
@@ -156,21 +165,65 @@ def main():
     fig.savefig(os.path.join(a.out, "fig4.png"), dpi=110)
     plt.close(fig)
 
-    # Fig. 5: force tracking (all corners in the table, front right in the figure).
+    # Fig. 5: force tracking (all corners in the table, front right in the figure). The paper's
+    # runs have no engagement ramp and neither have these (a run that starts in smc starts
+    # engaged), so the error is given from t = 0 and from the end of the first transient: the
+    # first sample after the first clipped one at which no corner's demand sits on its
+    # +-DEMAND_LIMIT_N plateau (tests/unit/paper_claims.hpp, the same definition in-process).
+    corners = ["fr", "fl", "rr", "rl"]
+    on_plateau = {c: np.abs(np.abs(A["fd_" + c]) - DEMAND_LIMIT_N) <= 1e-6 * DEMAND_LIMIT_N for c in corners}
+    any_clip = np.logical_or.reduce([on_plateau[c] for c in corners])
+    first = int(np.argmax(any_clip)) if any_clip.any() else len(A["t"])
+    after = first + int(np.argmax(~any_clip[first:])) if first < len(A["t"]) and (~any_clip[first:]).any() else first
+    t_transient = float(A["t"][after]) if any_clip.any() else 0.0
     rows = []
-    worst = 0.0
-    for c in ["fr", "fl", "rr", "rl"]:
-        f, fd = window(A, "f_" + c, 0.25, 4), window(A, "fd_" + c, 0.25, 4)
-        err = peak(f - fd)
-        rel = err / peak(fd)
-        worst = max(worst, rel)
-        rows.append((c, peak(fd), err, 100 * rel))
-    tables.append(("Fig. 5: force tracking from 0.25 s", ["corner", "peak desired (N)", "max error (N)", "error (% of peak)"], rows))
-    # Measured 0.41 %; the paper: "the desired force is perfectly tracked".
-    upper("Fig. 5", "force tracking error, % of the peak desired force (worst corner, from 0.25 s, the end of the "
-          "engagement ramp)", 100 * worst, 1.0, " %")
-    time_plot(os.path.join(a.out, "fig5.png"), "Fig. 5: actuator force tracking", "Front right force f_fr (N)",
-              [(A, "fd_fr", "--", "Desired force"), (A, "f_fr", "-", "Generated force", 0.8)], (-4000, 3000))
+    worst0 = worst = 0.0
+    for c in corners:
+        f, fd = A["f_" + c], A["fd_" + c]
+        late = A["t"] >= t_transient - 1e-12
+        e = np.abs(f - fd)
+        rel0, rel = peak(e) / peak(fd), peak(e[late]) / peak(fd)
+        worst0, worst = max(worst0, rel0), max(worst, rel)
+        rows.append((c, peak(fd), float(np.mean(on_plateau[c])) * 100, 100 * rel0, float(A["t"][np.argmax(e)]),
+                     100 * rel))
+    tables.append(("Fig. 5: force tracking, from t = 0 and from the end of the first transient (t = %.4f s)" % t_transient,
+                   ["corner", "peak desired (N)", "demand on the ±0.9 Ps·S plateau (% of samples)",
+                    "max error from t = 0 (% of peak)", "at t (s)", "max error after the first transient (% of peak)"],
+                   rows))
+    # Measured (1 kHz record): the first transient ends at 0.131 s; after it 0.41 %, from t = 0
+    # 13.3 % (fr at 0.056 s, its demand stepping onto the plateau while its spool is at its
+    # travel limit). The paper: "the desired force is perfectly tracked".
+    upper("Fig. 5", "force tracking error after the first transient (the demand's first clipped plateau), % of the "
+          "peak desired force, worst corner (the paper: \"perfectly tracked\")", 100 * worst, 1.0, " %")
+    claim("Fig. 5", "the same from t = 0 (the paper's runs have no engagement ramp, nor have these): not \"perfectly "
+          "tracked\" through the first transient; held < 30 % as a regression ceiling", 100 * worst0, "< 30 %",
+          100 * worst0 < 30, 30 / (100 * worst0), reproduced=False)
+    upper("Fig. 5", "the first transient (from t = 0 until no corner's demand is on its plateau) ends before 0.25 s",
+          t_transient, 0.25, " s")
+    fig, ax = plt.subplots(2, 1, figsize=(8, 7), gridspec_kw={"height_ratios": [3, 2]})
+    for k, (lo, hi) in enumerate([(0, 4), (0, 0.3)]):
+        x = ax[k]
+        x.plot(A["t"], A["fd_fr"], "--", label="Desired force")
+        x.plot(A["t"], A["f_fr"], "-", alpha=0.8, label="Generated force")
+        for sign in (1, -1):
+            x.axhline(sign * DEMAND_LIMIT_N, color="k", lw=0.6, ls=":",
+                      label="demand clip ±0.9 Ps·S (%.0f N)" % DEMAND_LIMIT_N if sign > 0 else None)
+        x.fill_between(A["t"], -4500, 4500, where=on_plateau["fr"], color="tab:red", alpha=0.12, lw=0,
+                       label="fr demand on its plateau")
+        x.axvline(t_transient, color="tab:green", lw=0.8, ls="--",
+                  label="end of the first transient (%.3f s)" % t_transient)
+        x.set_xlim(lo, hi)
+        x.set_ylim(-4500, 4500)
+        x.set_ylabel("Front right force f_fr (N)")
+        x.grid(alpha=0.3)
+    ax[0].legend(loc="lower right", fontsize=7)
+    ax[0].set_title("Fig. 5: actuator force tracking (worst error %.2f %% from t = 0, %.2f %% after %.3f s)"
+                    % (100 * worst0, 100 * worst, t_transient), fontsize=10)
+    ax[1].set_title("the first transient", fontsize=9)
+    ax[1].set_xlabel("Time (s)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig5.png"), dpi=110)
+    plt.close(fig)
 
     def fault_table(title, col, fault_name, fault_run):
         """Peak and RMS of col before and after the 0.5 s fault, passive, fault-free and faulty."""
@@ -203,11 +256,32 @@ def main():
     claim("Fig. 7", "with the fr load cell broken, peak roll acceleration (0.5-4 s) worse than passive (the paper: "
           "\"even worse than the passive suspension\")", p7, "> 1", p7 > 1, p7)
     if r7 >= 0.8:
-        claim("Fig. 7", "the same on RMS roll acceleration (0.5-4 s): worse than passive; not reproduced (held >= 0.8 "
-              "as a regression floor)", r7, "> 1", r7 > 1, "-", reproduced=r7 > 1)
+        claim("Fig. 7", "the same on RMS roll acceleration (0.5-4 s): worse than passive; not reproduced at the "
+              "scenarios' K1 = 7 (held >= 0.8 as a regression floor; the K1 sweep below)", r7, "> 1", r7 > 1, "-",
+              reproduced=r7 > 1)
     else:
         claim("Fig. 7", "RMS roll acceleration (0.5-4 s) with the fault at least 0.8x passive (regression floor)",
               r7, ">= 0.8", False, r7 / 0.8)
+    # The paper's claim over K1 (tests/unit/paper_claims.hpp: the same sweep in-process). Each
+    # row marks whether the reproduction meets "worse than passive" on each metric.
+    rows = []
+    p_peak, p_rms = peak(window(P, "phidd", 0.5, 4)), rms(window(P, "phidd", 0.5, 4))
+    for k in sorted(sweep):
+        pk = peak(window(sweep[k], "phidd", 0.5, 4)) / p_peak
+        rm = rms(window(sweep[k], "phidd", 0.5, 4)) / p_rms
+        rows.append((k, pk, "met" if pk > 1 else "not reproduced", rm, "met" if rm > 1 else "not reproduced"))
+    tables.append(("Fig. 7 over K1: roll acceleration 0.5-4 s with the fr load cell broken ÷ passive; the paper: "
+                   "\"even worse than the passive suspension\"",
+                   ["K1", "peak ÷ passive", "peak worse than passive", "RMS ÷ passive", "RMS worse than passive"],
+                   rows))
+    # Measured: peak 1.16-1.22 at every K1; RMS 0.68 (K1 = 4) rising to 1.015 (K1 = 10).
+    worst_peak = min(r[1] for r in rows)
+    claim("Fig. 7", "peak roll worse than passive at every K1 of the sweep (%s)" % ", ".join(str(r[0]) for r in rows),
+          worst_peak, "> 1", worst_peak > 1, worst_peak)
+    rms_from = next((r[0] for r in rows if r[3] > 1), None)
+    claim("Fig. 7", "RMS roll worse than passive: reproduced only from K1 = %s of the sweep (the scenarios' 7 gives %.3f)"
+          % (rms_from, r7) if rms_from is not None else "RMS roll worse than passive at no K1 of the sweep",
+          max(r[3] for r in rows), "> 1 at some K1", rms_from is not None, "-")
     time_plot(os.path.join(a.out, "fig7.png"), "Fig. 7: front right force sensor breakdown at 0.5 s",
               "Acceleration in the roll direction φ'' (rad/s²)",
               [(P, "phidd", "--", "Passive suspension"), (A, "phidd", "-", "Active suspension"),

@@ -14,8 +14,10 @@ controller:
     # The reference suggests K1 = 4; with it the road's disturbance exceeds the switching
     # gain, the body never reaches the sliding regime, and neither sensor fault of Figs. 6-7
     # shows the paper's effect (heave improves under a heave fault; roll stays at 0.63x
-    # passive under the load-cell fault). K1 = 7 reaches sliding and meets every claim of
-    # Figs. 4-9 (docs/results.md); P_d is clipped to Ps in ~4 % of samples, reported.
+    # passive under the load-cell fault). K1 = 7 reaches sliding and each
+    # sensor fault does (docs/claims.md: all but Fig. 7 on RMS). The price: P_d is clipped to
+    # +-0.9 Ps in 90.5 % of this run's samples (36 208 of 40 001), as the end-of-run
+    # summary of `suspd --scenario scenarios/paper/force-fault.yaml --pace fast` counts them.
     k1: [7, 7, 7]
 initial_state:
   wheels_on_road: true

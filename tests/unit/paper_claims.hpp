@@ -28,9 +28,18 @@ constexpr double kFig4RmsRatioMax[3] = {0.06, 0.10, 0.18};
 // Peak measured 0.185, 0.463, 0.507 (pitch and roll peaks are the first 0.1 s, before the
 // engagement ramp ends, so K1 does not move them; the paper's "below passive" is ~2x there).
 constexpr double kFig4PeakRatioMax[3] = {0.40, 1.0, 1.0};
-// Fig. 5: worst corner's max |f - f_d| from 0.25 s, % of its peak f_d. Measured 0.42 % (rr);
-// K1 = 4: 1.9 %. The paper: "perfectly tracked".
+// Fig. 5: worst corner's max |f - f_d|, % of its peak f_d. The paper: "perfectly tracked".
+// Its runs have no engagement ramp, and neither have these (a run that starts in smc starts
+// engaged), so the figure is given from t = 0 and from the end of the first transient: the
+// first instant after the first clipped sample at which no corner's demand is clipped to
+// +-0.9 Ps S (the plateau on the figure). Measured: the first transient ends at 0.1308 s
+// (the fr demand on its plateau from 0.056 s, its spool at its travel limit 0.050-0.073 s);
+// from there 0.42 % (rr) [K1 = 4: 1.9 %], bound 1 %; from t = 0 13.3 % (fr at 0.056 s,
+// where its demand steps onto the plateau: NOT "perfectly tracked"), held below 30 % as a
+// regression ceiling; the transient's end held before 0.25 s.
 constexpr double kFig5TrackingPctMax = 1.0;
+constexpr double kFig5FromStartPctMax = 30.0;
+constexpr double kFig5FirstTransientEndMax_s = 0.25;
 // Fig. 6: RMS zdd 0.5-4 s, heave sensor broken / fault-free. Measured 3.38 (K1 = 4: 0.53,
 // the fault *improves* heave). The paper: the fault-free output "is degraded".
 constexpr double kFig6RatioMin = 2.0;
@@ -42,6 +51,16 @@ constexpr double kFig6RatioMin = 2.0;
 constexpr double kFig7PeakRatioMin = 1.0;
 constexpr double kFig7RmsRatioMin = 0.8;
 constexpr double kFig7VsFaultFreeMin = 5.0;  // measured 10.3: "hardly damaged"
+// Fig. 7 over K1 (the layer-1 switching gain, all three axes), the paper's wording on each
+// metric. Measured (bs32, in-process), peak / RMS roll 0.5-4 s over passive:
+//   K1 =  4: 1.158 / 0.679    K1 = 6: 1.209 / 0.758    K1 = 7: 1.216 / 0.836
+//   K1 =  8: 1.166 / 0.900    K1 = 10: 1.224 / 1.015
+// So the peak is worse than passive at every K1 (asserted > 1: smallest margin 16 %); the RMS
+// is not, up to K1 = 8 (asserted < 1, margin 10 %), and is from K1 = 10 (asserted > 1; the
+// margin is 1.5 %, which holds because the run is deterministic: a change of model or
+// controller that moves it is one the report must say).
+constexpr double kFig7SweepK1[] = {4, 6, 7, 8, 10};
+constexpr double kFig7RmsWorseFromK1 = 10;
 // Fig. 8: max |estimate - truth| after 0.5 s. Measured 1.48e-5 m, 2.74e-4 m/s
 // (K1 = 4: 1.1e-4 m, 2.0e-3 m/s).
 constexpr double kFig8ZErrorMax_m = 4e-5;
@@ -101,9 +120,44 @@ inline double peak(const std::vector<double>& v, const std::vector<double>& t, d
   return p;
 }
 
+// Fig. 5 from one run: the worst corner's tracking error from t = 0 and from the end of the
+// first transient (above), both in % of that corner's peak demand. limit_n: the demand's
+// clip, pressure_limit_fraction * Ps * S.
+struct Tracking {
+  double from_start_pct = 0, after_transient_pct = 0, transient_end_s = 0;
+};
+inline Tracking tracking(const Trace& a, double limit_n) {
+  auto clipped = [&](std::size_t i) {
+    for (int c = 0; c < 4; ++c)
+      if (std::abs(a.desired[i][c]) >= limit_n * (1 - 1e-9)) return true;
+    return false;
+  };
+  Tracking r;
+  std::size_t i = 0;
+  while (i < a.t.size() && !clipped(i)) ++i;
+  while (i < a.t.size() && clipped(i)) ++i;
+  r.transient_end_s = i < a.t.size() ? a.t[i] : 0.0;
+  for (int corner = 0; corner < 4; ++corner) {
+    double err0 = 0, err = 0, fd = 0;
+    for (std::size_t k = 0; k < a.t.size(); ++k) {
+      const double e = std::abs(a.force[k][corner] - a.desired[k][corner]);
+      err0 = std::max(err0, e);
+      if (a.t[k] >= r.transient_end_s) err = std::max(err, e);
+      fd = std::max(fd, std::abs(a.desired[k][corner]));
+    }
+    r.from_start_pct = std::max(r.from_start_pct, 100 * err0 / fd);
+    r.after_transient_pct = std::max(r.after_transient_pct, 100 * err / fd);
+  }
+  return r;
+}
+inline double demand_limit_n(const Scenario& s) {
+  return s.smc.pressure_limit_fraction * s.plant.hydraulic.supply_pressure_pa *
+         s.plant.hydraulic.piston_area_m2;
+}
+
 struct Metrics {
   double fig4_rms_ratio[3] = {}, fig4_peak_ratio[3] = {};
-  double fig5_tracking_pct = 0;
+  double fig5_tracking_pct = 0, fig5_from_start_pct = 0, fig5_transient_end_s = 0;
   double fig6_ratio = 0;
   double fig7_peak_ratio = 0, fig7_rms_ratio = 0, fig7_vs_fault_free = 0;
   double fig8_z_error_m = 0, fig8_zd_error_m_s = 0;
@@ -132,15 +186,10 @@ inline Metrics measure(IntegratorKind kind) {
     m.fig4_rms_ratio[ax] = rms(*pa[ax][1], a.t, 0, 4) / rms(*pa[ax][0], p.t, 0, 4);
     m.fig4_peak_ratio[ax] = peak(*pa[ax][1], a.t, 0, 4) / peak(*pa[ax][0], p.t, 0, 4);
   }
-  for (int corner = 0; corner < 4; ++corner) {
-    double err = 0, fd = 0;
-    for (std::size_t i = 0; i < a.t.size(); ++i) {
-      if (a.t[i] < 0.25) continue;  // from the end of the engagement ramp (engage_ramp_s)
-      err = std::max(err, std::abs(a.force[i][corner] - a.desired[i][corner]));
-      fd = std::max(fd, std::abs(a.desired[i][corner]));
-    }
-    m.fig5_tracking_pct = std::max(m.fig5_tracking_pct, 100 * err / fd);
-  }
+  const Tracking tk = tracking(a, demand_limit_n(paper("active.yaml")));
+  m.fig5_tracking_pct = tk.after_transient_pct;
+  m.fig5_from_start_pct = tk.from_start_pct;
+  m.fig5_transient_end_s = tk.transient_end_s;
   m.fig6_ratio = rms(h.zdd, h.t, 0.5, 4) / rms(a.zdd, a.t, 0.5, 4);
   m.fig7_peak_ratio = peak(f.phdd, f.t, 0.5, 4) / peak(p.phdd, p.t, 0.5, 4);
   m.fig7_rms_ratio = rms(f.phdd, f.t, 0.5, 4) / rms(p.phdd, p.t, 0.5, 4);

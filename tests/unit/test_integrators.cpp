@@ -109,17 +109,20 @@ TEST(PaperClaims, HoldUnderBs32Dopri5AndCvodeAtTheShippedGains) {
                                                                : "cvode";
     ASSERT_TRUE(m.ok) << name;
     std::printf(
-        "%-6s fig4 rms %.4f %.4f %.4f peak %.4f %.4f %.4f | fig5 %.3f %% | fig6 %.3f | fig7 "
-        "peak %.3f rms %.3f | fig8 %.3e m %.3e m/s | fig9 %.5f\n",
+        "%-6s fig4 rms %.4f %.4f %.4f peak %.4f %.4f %.4f | fig5 %.3f %% after %.4f s, %.3f %% "
+        "from 0 | fig6 %.3f | fig7 peak %.3f rms %.3f | fig8 %.3e m %.3e m/s | fig9 %.5f\n",
         name.c_str(), m.fig4_rms_ratio[0], m.fig4_rms_ratio[1], m.fig4_rms_ratio[2],
         m.fig4_peak_ratio[0], m.fig4_peak_ratio[1], m.fig4_peak_ratio[2], m.fig5_tracking_pct,
-        m.fig6_ratio, m.fig7_peak_ratio, m.fig7_rms_ratio, m.fig8_z_error_m, m.fig8_zd_error_m_s,
-        m.fig9_ratio);
+        m.fig5_transient_end_s, m.fig5_from_start_pct, m.fig6_ratio, m.fig7_peak_ratio,
+        m.fig7_rms_ratio, m.fig8_z_error_m, m.fig8_zd_error_m_s, m.fig9_ratio);
     for (int ax = 0; ax < 3; ++ax) {
       EXPECT_LT(m.fig4_rms_ratio[ax], pc::kFig4RmsRatioMax[ax]) << name << " axis " << ax;
       EXPECT_LT(m.fig4_peak_ratio[ax], pc::kFig4PeakRatioMax[ax]) << name << " axis " << ax;
     }
     EXPECT_LT(m.fig5_tracking_pct, pc::kFig5TrackingPctMax) << name;
+    EXPECT_LT(m.fig5_from_start_pct, pc::kFig5FromStartPctMax) << name;
+    EXPECT_GT(m.fig5_transient_end_s, 0.0) << name;
+    EXPECT_LT(m.fig5_transient_end_s, pc::kFig5FirstTransientEndMax_s) << name;
     EXPECT_GE(m.fig6_ratio, pc::kFig6RatioMin) << name;
     EXPECT_GT(m.fig7_peak_ratio, pc::kFig7PeakRatioMin) << name;
     EXPECT_GE(m.fig7_rms_ratio, pc::kFig7RmsRatioMin) << name;

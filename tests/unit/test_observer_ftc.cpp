@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "paper_claims.hpp"
@@ -168,6 +169,31 @@ TEST_F(PaperFaults, Fig7ForceSensorBreakdownMakesRollWorseThanPassive) {
   EXPECT_GT(peak_ratio, pc::kFig7PeakRatioMin);
   EXPECT_GE(ratio, pc::kFig7RmsRatioMin);
   EXPECT_GT(vs_fault_free, pc::kFig7VsFaultFreeMin);  // "hardly damaged": measured 10.3x
+}
+
+TEST_F(PaperFaults, Fig7OverK1ThePeakIsWorseThanPassiveEverywhereTheRmsOnlyFromK1Of10) {
+  // The paper's claim, "even worse than the passive suspension", on both metrics across the
+  // layer-1 gain (paper_claims.hpp has the measured sweep): the peak holds at every K1; the
+  // RMS does not up to K1 = 8 and does from K1 = 10. The report's Fig. 7 lines and the K1
+  // table say exactly this; if the sweep moves, this fails and they must change with it.
+  namespace pc = paper_claims;
+  const double passive_peak = peak(passive_->phdd, passive_->t, 0.5, 4.0);
+  const double passive_rms = rms(passive_->phdd, passive_->t, 0.5, 4.0);
+  for (const double k1 : pc::kFig7SweepK1) {
+    Scenario s = paper("force-fault.yaml");
+    s.smc.k1 = Vector3::Constant(k1);
+    const Recording f = run(s);
+    const double peak_ratio = peak(f.phdd, f.t, 0.5, 4.0) / passive_peak;
+    const double rms_ratio = rms(f.phdd, f.t, 0.5, 4.0) / passive_rms;
+    std::printf("Fig. 7, K1 = %g: roll 0.5-4 s over passive, peak %.3f, RMS %.3f\n", k1, peak_ratio,
+                rms_ratio);
+    EXPECT_GT(peak_ratio, 1.0) << "K1 = " << k1;
+    if (k1 < pc::kFig7RmsWorseFromK1) {
+      EXPECT_LT(rms_ratio, 1.0) << "K1 = " << k1 << ": the RMS claim now holds; say so";
+    } else {
+      EXPECT_GT(rms_ratio, 1.0) << "K1 = " << k1;
+    }
+  }
 }
 
 TEST(PaperObserver, Fig8EstimateConvergesFromANonZeroInitialError) {

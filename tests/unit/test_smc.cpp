@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <random>
@@ -112,21 +113,39 @@ TEST_F(PaperFaultFree, Fig4ActiveBeatsPassiveInRmsAndPeakOnAllThreeAxes) {
   }
 }
 
-TEST_F(PaperFaultFree, Fig5EachActuatorTracksItsDesiredForceWithin1Percent) {
-  // "The desired force is perfectly tracked": measured 0.42 % of the peak demand at the worst
-  // corner (rr); bound 1 % (paper_claims.hpp). K1 = 4 gives 1.5-1.9 % and fails.
+TEST_F(PaperFaultFree, Fig5EachActuatorTracksItsDesiredForceWithin1PercentAfterTheFirstTransient) {
+  // "The desired force is perfectly tracked". The run starts engaged, as the paper's do (no
+  // engagement ramp), so from t = 0 the first transient counts too. Measured
+  // (paper_claims.hpp): the first transient, where the demand sits on its +-0.9 Ps S
+  // plateau, ends at 0.1308 s; from there 0.42 % of the peak demand at the worst corner (rr),
+  // bound 1 % (K1 = 4: 1.9 %, fails). From t = 0: 13.3 % (fr, at 0.056 s), which the paper's
+  // wording does not cover; held below 30 % so that a worse start-up fails.
+  namespace pc = paper_claims;
+  const Scenario s = paper("active.yaml");
+  const pc::Tracking tk = pc::tracking(pc::run(s), pc::demand_limit_n(s));
+  RecordProperty("tracking_error_pct_after_first_transient",
+                 std::to_string(tk.after_transient_pct));
+  RecordProperty("tracking_error_pct_from_t0", std::to_string(tk.from_start_pct));
+  RecordProperty("first_transient_end_s", std::to_string(tk.transient_end_s));
+  std::printf(
+      "Fig. 5: worst corner %.3f %% from t = 0, %.3f %% from the end of the first transient "
+      "(%.4f s)\n",
+      tk.from_start_pct, tk.after_transient_pct, tk.transient_end_s);
+  EXPECT_GT(tk.transient_end_s, 0.0) << "the demand was never clipped: the plateau is gone";
+  EXPECT_LT(tk.transient_end_s, pc::kFig5FirstTransientEndMax_s);
+  EXPECT_LT(tk.after_transient_pct, pc::kFig5TrackingPctMax);
+  EXPECT_LT(tk.from_start_pct, pc::kFig5FromStartPctMax);
+  // And corner by corner from the transient's end, every corner demanding something.
   const Trace& a = *active_;
   for (int c = 0; c < 4; ++c) {
     double max_err = 0, max_fd = 0;
     for (std::size_t i = 0; i < a.t.size(); ++i) {
-      if (a.t[i] < 0.25) continue;  // from the end of the engagement ramp (engage_ramp_s)
+      if (a.t[i] < tk.transient_end_s) continue;
       max_err = std::max(max_err, std::abs(a.force[i][c] - a.desired[i][c]));
       max_fd = std::max(max_fd, std::abs(a.desired[i][c]));
     }
     ASSERT_GT(max_fd, 500.0) << "corner " << c << " demanded almost nothing";
-    EXPECT_LT(100 * max_err / max_fd, paper_claims::kFig5TrackingPctMax) << "corner " << c;
-    RecordProperty(std::string("tracking_error_pct_") + std::string(kCornerNames[c]),
-                   std::to_string(100 * max_err / max_fd));
+    EXPECT_LT(100 * max_err / max_fd, pc::kFig5TrackingPctMax) << "corner " << c;
   }
 }
 
