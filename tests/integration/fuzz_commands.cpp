@@ -137,9 +137,22 @@ int main(int argc, char** argv) {
     std::cerr << "fuzz: no server; its log: " << log_path << "\n";
     return 4;
   }
-  // Warm up until the state writer's history is full (5000 samples at 1 kHz), so that what
-  // grows afterwards is what the commands cost.
-  std::this_thread::sleep_for(6s);
+  // Warm up until the state writer's history is full (5000 samples at 1 kHz publishing: 5 s
+  // of simulation), so that what grows afterwards is what the commands cost. Counted in the
+  // server's own steps (6 s of simulation at 10 kHz), whatever the wall clock does; the bound
+  // of the wait is its declared failure.
+  const auto warm_up_by = std::chrono::steady_clock::now() + 120s;
+  for (;;) {
+    const auto st = car.poll_status();
+    if (st && st->step >= 60000) break;
+    if (std::chrono::steady_clock::now() >= warm_up_by) {
+      std::cerr << "fuzz: the server did not reach step 60000 (6 s of simulation) in 120 s; its "
+                   "log: "
+                << log_path << "\n";
+      return 4;
+    }
+    std::this_thread::sleep_for(20ms);  // the poll's interval, not a synchronisation
+  }
   const long rss_before = rss_kib(server.pid());
   Fuzzer f(seed);
   long sent = 0, accepted = 0, rejected = 0, unanswered_by_design = 0, missing_acks = 0, gaps = 0,
@@ -245,7 +258,6 @@ int main(int argc, char** argv) {
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::this_thread::sleep_for(200ms);
   drain_states();
   const bool alive = !server.wait(0ms).has_value();
   const long rss_after = alive ? rss_kib(server.pid()) : -1;

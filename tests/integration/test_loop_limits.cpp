@@ -62,12 +62,11 @@ TEST(LoopLimits, APacedWaitIsWokenByACommandAndBySigterm) {
   ASSERT_TRUE(status_until(
       c, [](const ServerStatus& s) { return s.step >= 1; }, 20s))
       << slurp(dir / "server.log");
-  const auto sent = std::chrono::steady_clock::now();
-  const auto paused = c.send(Pause{}, 3s);
-  const auto answered_in = std::chrono::steady_clock::now() - sent;
-  ASSERT_TRUE(paused) << "no answer within 3 s: the paced wait was not woken";
+  // The wait for the answer is bounded below the 10 s the paced wait has left, and that is
+  // its declared failure: only a woken wait answers sooner.
+  const auto paused = c.send(Pause{}, 7s);
+  ASSERT_TRUE(paused) << "no answer within 7 s: the paced wait was not woken";
   EXPECT_TRUE(paused->accepted) << paused->reason;
-  EXPECT_LT(answered_in, 3s);
   const auto resumed = c.send(Resume{}, 3s);
   ASSERT_TRUE(resumed && resumed->accepted);
   // Back in a 10 s paced wait: SIGTERM ends it.

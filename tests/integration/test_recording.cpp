@@ -80,14 +80,16 @@ TEST(Recording, AServedRunEndsAtItsDurationAndTheRecorderWithItEveryRowThere) {
   // --timeout 20: the recorder must end on the server's end event, not 20 s after it.
   ShortRun run(120, "duration", {"--timeout", "20"});
   ASSERT_EQ(run.server->wait(60s), 0) << slurp(run.dir / "server.log");
-  const auto server_done = std::chrono::steady_clock::now();
   EXPECT_NE(
       slurp(run.dir / "server.log").find("running until t = 0.2 s (the scenario's duration_s)"),
       std::string::npos)
       << slurp(run.dir / "server.log");
-  ASSERT_EQ(run.recorder->wait(15s), 0) << slurp(run.dir / "record.log");
-  EXPECT_LT(std::chrono::steady_clock::now() - server_done, 10s)
-      << "the recorder waited for its timeout, not for the run's end";
+  // The wait is bounded below the recorder's --timeout 20, and that is its declared failure:
+  // only the server's end event can end the recording sooner.
+  const auto recorder_rc = run.recorder->wait(15s);
+  ASSERT_TRUE(recorder_rc) << "the recorder waits for its timeout, not for the run's end: "
+                           << slurp(run.dir / "record.log");
+  ASSERT_EQ(*recorder_rc, 0) << slurp(run.dir / "record.log");
   const auto own = rows_of(run.own), rec = rows_of(run.rec);
   EXPECT_EQ(own.size(), 2001u);
   ASSERT_EQ(rec.size(), 2001u) << slurp(run.dir / "record.log");

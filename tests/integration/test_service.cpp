@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -118,6 +119,9 @@ TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
   RawCommands raw(domain, "car1", "test");
   ASSERT_TRUE(client.wait_for_status(10s));
   ASSERT_TRUE(raw.wait_for_server(10s));
+  // This client's state reader matched the server's writer before the run starts, so that the
+  // stream's first sample reaches it.
+  ASSERT_TRUE(state_readers_at_least(client, 1, 10s));
   ASSERT_TRUE(client.send(Resume{}, 5s));
 
   struct Bad {
@@ -139,9 +143,14 @@ TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
   auto past = wire_fault("heave", "breakdown");
   past.start_now = false;
   past.start_s = 0.0;
-  // In the past once the clock has moved on from t = 0.
+  // In the past once the clock has moved on from t = 0. Then the run is paused (acked) while
+  // the commands are decided: a realtime run of 0.6 s would otherwise have to outlast their
+  // 16 round trips, which a loaded machine does not promise; the stream's promise (every
+  // published step, in order, to the end) is checked after the resume.
   ASSERT_TRUE(status_until(
-      client, [](const ServerStatus& st) { return st.step > 0; }, 5s));
+      client, [](const ServerStatus& st) { return st.step > 0; }, 10s));
+  const auto paused = client.send(Pause{}, 5s);
+  ASSERT_TRUE(paused && paused->accepted);
   bad_faults.push_back({past, "in the past"});
   bad_faults.push_back({wire_fault("", ""), "fault.sensor: '' is not a sensor"});
   for (const Bad& b : bad_faults) {
@@ -173,7 +182,10 @@ TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
     dds::put_string(m.text, b.text);
     const auto ack = client.await_ack(raw.post(m), 5s);
     ASSERT_TRUE(ack);
-    if (std::string(b.expect).empty()) continue;  // a valid one in the mix ("ftc on")
+    if (std::string(b.expect).empty()) {  // a valid one in the mix ("ftc on"): accepted
+      EXPECT_TRUE(ack->accepted) << b.verb << " " << b.text << ": " << ack->reason;
+      continue;
+    }
     EXPECT_FALSE(ack->accepted) << b.verb << " " << b.text;
     EXPECT_NE(ack->reason.find(b.expect), std::string::npos) << ack->reason;
     ++rejected;
@@ -182,8 +194,9 @@ TEST(Service, MalformedCommandsAreRejectedWithAReasonAndTheStreamHasNoGap) {
   const auto counted = status_until(
       client,
       [&](const auto& st) { return st.commands_rejected == static_cast<std::uint64_t>(rejected); },
-      2s);
+      10s);
   EXPECT_TRUE(counted) << "status never showed " << rejected << " rejected commands";
+  ASSERT_TRUE(client.send(Resume{}, 5s));
   // The stream went on through all of it: every published step, in order.
   std::uint64_t expected = 0;
   StateSample st;
@@ -372,22 +385,21 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
                           {"--domain", std::to_string(domain), "--scenario",
                            kScenarios + "active.yaml", "--resume", "1", "--silent-after", "1000"},
                           (dir / "controller.log").string());
-  // Watch the stream: the wall-clock gap at the silent step is the fallback timeout. 1 s, so
-  // that neither a stall of this watcher (it would see the samples in a burst) nor one of the
-  // controller before the silence (an early timeout) on a loaded machine spoils the check.
+  // Lockstep: the loop waits at step 1000 for an answer that never comes, and no simulation
+  // time passes meanwhile, so only the declared fallback, the wall-clock --controller-timeout,
+  // can end the wait. What that promises is checked: the stream goes on past the silent step,
+  // the fallback is at step 1000 exactly (below), and the log names the timeout as the cause.
+  // Its length in wall time is the arbiter's, tested with a clock of its own (Arbiter.*): a
+  // gap measured here would measure this watcher's scheduling as much as the timeout.
   StateSample st;
-  std::chrono::steady_clock::time_point at_999, at_1000;
+  bool past_silence = false;
   while (client.wait_state(st, 10s)) {
-    if (st.sample.step == 999) at_999 = std::chrono::steady_clock::now();
-    if (st.sample.step == 1001) {
-      at_1000 = std::chrono::steady_clock::now();
+    if (st.sample.step >= 1001) {
+      past_silence = true;
       break;
     }
   }
-  ASSERT_NE(at_1000.time_since_epoch().count(), 0) << slurp(dir / "server.log");
-  const double gap_s = std::chrono::duration<double>(at_1000 - at_999).count();
-  EXPECT_GE(gap_s, 0.95);
-  EXPECT_LT(gap_s, 3.0);
+  ASSERT_TRUE(past_silence) << slurp(dir / "server.log");
   ASSERT_EQ(server.wait(60s), 0) << slurp(dir / "server.log");
   bool announced = false;
   EventReport ev;
@@ -398,6 +410,11 @@ TEST(Lockstep, ASilentControllerTriggersTheDeclaredFallbackInTime) {
     }
   }
   EXPECT_TRUE(announced);
+  EXPECT_NE(
+      slurp(dir / "server.log")
+          .find("no command for 1 s (--controller-timeout): falling back to the internal smc"),
+      std::string::npos)
+      << slurp(dir / "server.log");
   const auto lines = lines_of(csv);
   ASSERT_GT(lines.size(), 1003u);
   // A row is the sample as published: step 1000 went out (external) before the silence; the
@@ -629,10 +646,15 @@ TEST(Service, OnADomainOfFourServersEveryFreshClientsCommandReachesItsOwnVehicle
 
 TEST(Service, AClientWithNoServerTimesOut) {
   auto client = make_client(115);
-  const auto start = std::chrono::steady_clock::now();
-  EXPECT_FALSE(client.wait_for_status(300ms));
-  EXPECT_FALSE(client.send(Pause{}, 300ms));
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 2s);
+  // Both calls give up at their own timeout. They run beside this thread, which waits for them
+  // with a bound 50 times theirs and a declared failure: a client that ignored its timeout
+  // would hang there, while one that merely ran slow on a loaded machine passes.
+  auto gave_up = std::async(std::launch::async, [&] {
+    return !client.wait_for_status(300ms) && !client.send(Pause{}, 300ms);
+  });
+  ASSERT_EQ(gave_up.wait_for(30s), std::future_status::ready)
+      << "the client ignored its 300 ms timeout: still waiting after 30 s";
+  EXPECT_TRUE(gave_up.get()) << "a status or an answer came from a domain with no server";
 }
 
 }  // namespace

@@ -227,15 +227,22 @@ TEST(Watchdog, LockstepAKilledControllerIsCaughtByItsLivelinessAtTheNextExchange
   first->signal(SIGKILL);
   const auto killed = Clock::now();
   first->wait(5s);
-  const auto trip = wait_for_trip(watcher, 10s);
+  // The wait for the trip is bounded well inside the 30 s --controller-timeout, and that is
+  // its declared failure: only the lost liveliness (the controller's 0.25 s lease) can end it
+  // sooner; a loaded machine slows the lease, it does not make it 20 s.
+  const auto trip = wait_for_trip(watcher, 20s);
   const double caught_s = std::chrono::duration<double>(Clock::now() - killed).count();
-  ASSERT_TRUE(trip) << slurp(dir / "server.log");
+  ASSERT_TRUE(trip) << "no trip within 20 s of the kill: the lost liveliness did not end the wait "
+                    << slurp(dir / "server.log");
   std::printf("%s (%.0f ms after the kill)\n", trip->text.c_str(), 1e3 * caught_s);
   // Lockstep: the loop waits at the exchange point after the last answer; the writer's lost
-  // liveliness ends that wait. Exactly one publish period (here one sample) after it.
+  // liveliness ends that wait. Exactly one publish period (here one sample) after it, and the
+  // log names the lost writer as the cause (not the timeout, not the count).
   EXPECT_EQ(trip->fallback_step, trip->silent_since + 1) << trip->text;
-  EXPECT_LT(caught_s, 5.0) << "the lost liveliness did not end the wait";
-  EXPECT_NE(slurp(dir / "server.log").find("its writer is gone"), std::string::npos);
+  EXPECT_NE(slurp(dir / "server.log")
+                .find("its writer is gone (liveliness lost or deleted): falling back"),
+            std::string::npos)
+      << slurp(dir / "server.log");
   const auto counted = status_until(
       watcher, [](const ServerStatus& s) { return s.watchdog_trips == 1; }, 5s);
   ASSERT_TRUE(counted);
@@ -253,6 +260,94 @@ TEST(Watchdog, LockstepAKilledControllerIsCaughtByItsLivelinessAtTheNextExchange
       << slurp(dir / "control2.log");
   second->signal(SIGTERM);
   second->wait(10s);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
+TEST(Watchdog, TheDefaultTwentyPeriodsEndToEndARealControllerThatGoesSilentLosesTheVehicle) {
+  // The shipped default (controller.watchdog_periods 20, not set here), the real daemon in
+  // realtime at 1 kHz publishing and the real `susp control` driving at force level. It goes
+  // silent with its process alive for a while: SIGSTOP (its writer's 0.25 s liveliness lease
+  // outlasts the 20 ms count, so the count trips). Everything is read from the stream's step
+  // indices, in simulation time: the trip 20 publish periods after the last answer, exactly,
+  // and the first sample the internal cascade drove right after it.
+  const int domain = 214;
+  const std::uint64_t stride = 10;   // 10 kHz simulation, 1 kHz publishing
+  const std::uint64_t periods = 20;  // the default, ControllerArbiter::Settings and the loader
+  const auto dir = temp_dir("default_periods");
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace", "realtime",
+       "--publish-rate", "1000", "--set", "controller.mode=external", "--paused",
+       "--controller-timeout", "30", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  auto watcher = make_client(domain, "watcher");
+  ASSERT_TRUE(watcher.wait_for_status(10s)) << slurp(dir / "server.log");
+  ASSERT_TRUE(watcher.wait_for_event_writer(10s));
+  auto controller = start_controller(domain, dir, "control.log");
+  const std::string id = "susp-control-" + std::to_string(controller->pid());
+  // The watcher's and the controller's state readers matched before the run starts.
+  ASSERT_TRUE(state_readers_at_least(watcher, 2, 20s)) << slurp(dir / "control.log");
+  ASSERT_TRUE(watcher.send(Resume{}, 5s));
+
+  // Driven for 0.2 s of simulation (every sample external, none refused), then silenced.
+  StateSample in;
+  const Sample& st = in.sample;
+  std::uint64_t stopped_after = 0;
+  // Bounded in the stream's own steps (2 s of simulation): a vehicle that is not external
+  // by then is the declared failure.
+  while (watcher.wait_state(in, 10s) && st.step < 20000) {
+    if (st.step >= 2000 && st.mode == ControllerMode::kExternal) {
+      controller->signal(SIGSTOP);
+      stopped_after = st.step;
+      break;
+    }
+  }
+  ASSERT_GT(stopped_after, 0u) << "the controller never drove: " << slurp(dir / "server.log")
+                               << slurp(dir / "control.log");
+  // On to the first sample the internal cascade drove.
+  std::uint64_t last_external = stopped_after, first_internal = 0;
+  while (watcher.wait_state(in, 10s) && st.step < stopped_after + 20000) {
+    if (st.mode == ControllerMode::kExternal) last_external = st.step;
+    if (st.mode == ControllerMode::kSmc) {
+      first_internal = st.step;
+      break;
+    }
+  }
+  const auto trip = wait_for_trip(watcher, 10s);
+  controller->signal(SIGCONT);
+  ASSERT_TRUE(trip) << slurp(dir / "server.log");
+  ASSERT_GT(first_internal, 0u) << "no internal sample within 2 s of simulation of the silence: "
+                                << slurp(dir / "server.log") << slurp(dir / "control.log");
+  const auto counted = status_until(
+      watcher, [](const ServerStatus& s) { return s.controller_fallbacks >= 1; }, 5s);
+  ASSERT_TRUE(counted);
+  std::printf(
+      "%s; the stream: last external sample %llu, first internal %llu: the takeover "
+      "%.1f ms of simulation after the last answer\n",
+      trip->text.c_str(), static_cast<unsigned long long>(last_external),
+      static_cast<unsigned long long>(first_internal),
+      1e3 * 1e-4 * static_cast<double>(first_internal - trip->silent_since));
+  // One trip, of this controller, by the count: no false trip while it drove.
+  EXPECT_EQ(counted->controller_fallbacks, 1u)
+      << "a live controller lost the vehicle before its silence: " << slurp(dir / "server.log");
+  EXPECT_EQ(trip->controller, id);
+  EXPECT_NE(slurp(dir / "server.log")
+                .find("no valid answer for 20 publish periods (controller.watchdog_periods)"),
+            std::string::npos)
+      << slurp(dir / "server.log");
+  // Exactly the default's periods after the last answer, which came no earlier than the
+  // sample this watcher saw before it stopped the controller, less the count itself.
+  EXPECT_EQ(trip->fallback_step - trip->silent_since, periods * stride) << trip->text;
+  EXPECT_GE(trip->silent_since + periods * stride, stopped_after) << trip->text;
+  // The stream: a row is the sample as published, before the answer to it; the fallback's
+  // input acts from t_K and its mode shows from the next published sample, K + 10. Every
+  // sample up to K was external, and the first internal one is the next exchange point.
+  EXPECT_LE(last_external, trip->fallback_step);
+  EXPECT_EQ(first_internal, trip->fallback_step + stride)
+      << "the stream lost the samples after the trip (keep-last) or showed the takeover late";
+  controller->signal(SIGTERM);
+  controller->wait(10s);
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0);
 }

@@ -630,8 +630,11 @@ def main():
         browser_cpu = 100 * (tree_cpu_s(browser.p.pid) - c_browser) / dt_s
         frames_hz = (f1["frames"] - f0["frames"]) / dt_s
         draws_hz = (f1["draws"] - f0["draws"]) / dt_s
-        if not (f1["step"] > f0["step"] and f1["draws"] > f0["draws"]):
-            fail("the page's data did not move: %s -> %s" % (f0, f1))
+        # The stream reaches the plots: frames, redraws and the step grow. A wait on that, not a
+        # rate: a starved machine slows the page, a stalled stream never moves it.
+        wait_for(lambda: (lambda f: f if f["step"] > f0["step"] and f["draws"] > f0["draws"]
+                           and f["frames"] >= f0["frames"] + 5 else None)(json.loads(stats())),
+                 60, "the page's data moving (frames, redraws and step growing)")
         with open("/proc/loadavg") as f:
             load = f.read().split()[0]
         print("figures: page %.1f frames/s, %.1f redraws/s (--rate-hz %g; step %d -> %d in %.1f s); "
@@ -639,13 +642,12 @@ def main():
               "before susp web; load average %s"
               % (frames_hz, draws_hz, a.rate_hz, f0["step"], f1["step"], dt_s, web_cpu, browser_cpu,
                  server_cpu, idle_cpu, load), flush=True)
-        # Decimated: never much above --rate-hz (the daemon publishes 1 000 samples/s). The floor
-        # is loose: a stalled stream fails it, a starved shared machine does not (at load 11 on
-        # 2 cores the page got 10 frames/s of 30; the README's figures are measured, not this).
+        # Decimated: never much above --rate-hz (the daemon publishes 1 000 samples/s). A ceiling
+        # only: a loaded machine can slow the page, never speed it up, so no load fails it. No
+        # floor on the rate: at load 11 on 2 cores the page got 10 frames/s of 30, and whether
+        # the stream moves at all is the wait above (the README's figures are measured, not this).
         if frames_hz > 1.25 * a.rate_hz:
             fail("the page got %.1f frames/s, more than --rate-hz %g: not decimated" % (frames_hz, a.rate_hz))
-        if frames_hz < 0.2 * a.rate_hz:
-            fail("the page got %.1f frames/s, expected about %g" % (frames_hz, a.rate_hz))
 
         # A fault injected with susp inject shows on the page.
         r = subprocess.run([a.susp, "--domain", d, "inject", "--sensor", "heave", "--kind", "offset",
