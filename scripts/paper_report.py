@@ -282,10 +282,32 @@ def main():
     claim("Fig. 7", "RMS roll worse than passive: reproduced only from K1 = %s of the sweep (the scenarios' 7 gives %.3f)"
           % (rms_from, r7) if rms_from is not None else "RMS roll worse than passive at no K1 of the sweep",
           max(r[3] for r in rows), "> 1 at some K1", rms_from is not None, "-")
-    time_plot(os.path.join(a.out, "fig7.png"), "Fig. 7: front right force sensor breakdown at 0.5 s",
-              "Acceleration in the roll direction φ'' (rad/s²)",
-              [(P, "phidd", "--", "Passive suspension"), (A, "phidd", "-", "Active suspension"),
-               (F, "phidd", ":", "Active suspension with fault")], (-20, 20), legend_loc="upper right")
+    # The time history as the paper draws it, and below it the paper's claim over K1: each
+    # metric's ratio to passive, "worse than passive" above the line at 1.
+    fig, ax = plt.subplots(2, 1, figsize=(8, 7), gridspec_kw={"height_ratios": [3, 2]})
+    ax[0].plot(P["t"], P["phidd"], "--", label="Passive suspension")
+    ax[0].plot(A["t"], A["phidd"], "-", label="Active suspension")
+    ax[0].plot(F["t"], F["phidd"], ":", label="Active suspension with fault")
+    ax[0].set_xlim(0, 4)
+    ax[0].set_ylim(-20, 20)
+    ax[0].set_xlabel("Time (s)")
+    ax[0].set_ylabel("Acceleration in the roll direction φ'' (rad/s²)")
+    ax[0].grid(alpha=0.3)
+    ax[0].legend(loc="upper right")
+    ax[0].set_title("Fig. 7: front right force sensor breakdown at 0.5 s (K1 = 7: peak %.2fx passive, RMS %.2fx)"
+                    % (p7, r7), fontsize=10)
+    ks = [r[0] for r in rows]
+    ax[1].plot(ks, [r[1] for r in rows], "o-", label="peak roll ÷ passive")
+    ax[1].plot(ks, [r[3] for r in rows], "s-", label="RMS roll ÷ passive")
+    ax[1].axhline(1.0, color="k", lw=0.8, label="passive: the paper's \"even worse\" lies above")
+    ax[1].axvline(7, color="tab:gray", lw=0.8, ls="--", label="the scenarios' K1 = 7")
+    ax[1].set_xlabel("layer-1 switching gain K1")
+    ax[1].set_ylabel("0.5-4 s, fault ÷ passive")
+    ax[1].grid(alpha=0.3)
+    ax[1].legend(loc="lower right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig7.png"), dpi=110)
+    plt.close(fig)
 
     # Fig. 8: observer convergence.
     ez, ezd = O["zhat"] - O["x17"], O["zdhat"] - O["x18"]
