@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include <functional>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -654,12 +656,38 @@ TEST(Security, MisgrantedPermissionsStillMeetTheServersRoleCheck) {
             << " commands and a controller's answers, 0 accepted\n";
 }
 
-TEST(Security, ARecordedCommandReplayedLaterIsNotAcceptedAgain) {
-  const fs::path dir = temp_dir("replay");
-  ChildProcess server(SUSPD_PATH, server_args({"--pace", "realtime", "--publish-rate", "100"}),
-                      (dir / "server.log").string());
+// The replay attack, with DDS Security on or (the control run) off: an eavesdropper on the
+// host records the datagrams that carry one accepted command to the server, then sends them
+// again, three times while the operator's writer is still there and three times after it left.
+// How many replayed commands the server accepted in each phase; nullopt: loopback traffic
+// could not be recorded (CAP_NET_RAW). Synchronised on acknowledged barrier commands and the
+// status's counts, never on time.
+struct ReplayOutcome {
+  std::size_t datagrams = 0;
+  std::uint64_t accepted_live = 0, accepted_later = 0, rejected = 0;
+  int rounds = 0;  // rounds of replays after the writer left, up to the first accepted one
+};
+// from_discovery: the recording starts before the operator's participant exists, so that it
+// holds the participant's and its writer's discovery too, not only the command's data.
+void replay_attack(bool secure, bool from_discovery, int rounds, const fs::path& dir,
+                   std::optional<ReplayOutcome>& out) {
+  std::vector<std::string> args{"--pace", "realtime", "--publish-rate", "100"};
+  if (!secure) {
+    args.insert(args.begin(), {"--scenario", kScenarios + "active.yaml", "--until", "inf"});
+    args.insert(args.end(), {"--domain", kDomainArg});
+  }
+  ChildProcess server(SUSPD_PATH, secure ? server_args(args) : args, (dir / "server.log").string());
+  auto client = [&](const std::string& id, bool state, bool best_effort = false) {
+    if (secure) return client_as("operator", id, state, best_effort);
+    dds::ClientOptions o;
+    o.domain = kDomain;
+    o.client_id = id;
+    o.subscribe_state = state;
+    o.best_effort_state = best_effort;
+    return dds::ServiceClient(o);
+  };
   // One identity per process (see Attacker): the watcher is an operator too.
-  auto watcher = client_as("operator", "watcher", false);
+  auto watcher = client("watcher", false);
   ASSERT_TRUE(watcher.wait_for_status(20s)) << slurp(dir / "server.log");
   const std::set<std::uint16_t> ports = udp_ports_of(server.pid());
   ASSERT_FALSE(ports.empty());
@@ -667,49 +695,120 @@ TEST(Security, ARecordedCommandReplayedLaterIsNotAcceptedAgain) {
     return status_until(
         watcher, [=](const ServerStatus& s) { return s.commands_accepted >= accepted; }, 5s);
   };
+  ReplayOutcome r;
   std::vector<std::pair<std::uint16_t, std::string>> recorded;
   {
-    auto op = client_as("operator", "op", false);
-    // Matched first, so the recording holds the command itself, not the handshake only.
+    std::optional<LoopbackRecorder> rec;
+    if (from_discovery) rec.emplace(ports);
+    auto op = client("op", false);
+    // Matched first, so that (without from_discovery) the recording holds the command itself,
+    // not the handshake.
     ASSERT_TRUE(op.send(SetFtc{false, std::nullopt, std::nullopt}, 20s));
-    LoopbackRecorder rec(ports);
-    if (!rec.ok()) GTEST_SKIP() << "recording loopback traffic needs CAP_NET_RAW";
-    const auto r = op.send(SetFtc{true, 0.0, std::nullopt}, 20s);
-    ASSERT_TRUE(r && r->accepted);
+    if (!rec) rec.emplace(ports);
+    if (!rec->ok()) return;  // out stays empty: the caller skips
+    const auto on = op.send(SetFtc{true, 0.0, std::nullopt}, 20s);
+    ASSERT_TRUE(on && on->accepted);
     ASSERT_TRUE(counts(2));
-    rec.stop();
-    recorded = rec.datagrams();
+    rec->stop();
+    recorded = rec->datagrams();
     ASSERT_FALSE(recorded.empty())
         << "nothing recorded to the server's " << ports.size() << " UDP ports";
+    r.datagrams = recorded.size();
     // While the operator is still there: the same packets again, three times.
     std::size_t sent = 0;
     for (int i = 0; i < 3; ++i) sent += replay(recorded);
     std::size_t bytes = 0;
     for (const auto& d : recorded) bytes += d.second.size();
-    std::cout << "[attack] replay to a live writer: " << sent << " datagrams (" << bytes
+    std::cout << "[attack] " << (secure ? "secure" : "control run, security off")
+              << ": replay to a live writer: " << sent << " datagrams (" << bytes
               << " bytes recorded)\n";
+    // The barrier: decided after every datagram sent before it (one reader, in order).
     const auto barrier = op.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
     ASSERT_TRUE(barrier && barrier->accepted);
   }
-  // Later, the operator gone.
+  // Later, the operator gone: `rounds` rounds of three replays, each closed by a barrier
+  // command of another operator (acked, and counted in the status), until one is accepted.
   const auto st0 = counts(3);
   ASSERT_TRUE(st0);
-  EXPECT_EQ(st0->commands_accepted, 3u);
+  r.accepted_live = st0->commands_accepted - 3;
   std::size_t sent = 0;
-  for (int i = 0; i < 3; ++i) sent += replay(recorded);
-  auto op2 = client_as("operator", "op2", false);
-  const auto barrier = op2.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
-  ASSERT_TRUE(barrier && barrier->accepted);
-  const auto st = counts(4);
-  ASSERT_TRUE(st);
-  EXPECT_EQ(st->commands_accepted, 4u) << "a replayed command was accepted";
-  EXPECT_EQ(st->commands_rejected, 0u);
-  std::cout << "[attack] replay " << recorded.size() << " recorded datagrams x 6 (" << sent
-            << " after the writer left): " << (st->commands_accepted - 4) << " accepted\n";
-  auto states = client_as("operator", "states", true, true);
+  auto op2 = client("op2", false);
+  std::uint64_t expected = st0->commands_accepted;
+  std::optional<ServerStatus> st;
+  for (int round = 0; round < rounds && r.accepted_later == 0; ++round) {
+    for (int i = 0; i < 3; ++i) sent += replay(recorded);
+    const auto barrier = op2.send(SetFtc{false, std::nullopt, std::nullopt}, 20s);
+    ASSERT_TRUE(barrier && barrier->accepted);
+    st = counts(++expected);
+    ASSERT_TRUE(st);
+    r.accepted_later = st->commands_accepted - expected;
+    r.rounds = round + 1;
+  }
+  r.rejected = st->commands_rejected;
+  std::cout << "[attack] " << (secure ? "secure" : "control run, security off") << ": replay "
+            << recorded.size() << " recorded datagrams x 6 (" << sent
+            << " after the writer left): " << r.accepted_live << " accepted while it was there, "
+            << r.accepted_later << " after\n";
+  auto states = client("states", true, true);
   expect_stream_unaffected(states, 50);
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(20s), 0);
+  out = r;
+}
+
+TEST(Security, ARecordedCommandReplayedLaterIsNotAcceptedAgain) {
+  std::optional<ReplayOutcome> r;
+  replay_attack(true, false, 1, temp_dir("replay"), r);
+  if (HasFatalFailure()) return;
+  if (!r) GTEST_SKIP() << "recording loopback traffic needs CAP_NET_RAW";
+  EXPECT_EQ(r->accepted_live, 0u) << "a replayed command was accepted while its writer was there";
+  EXPECT_EQ(r->accepted_later, 0u) << "a replayed command was accepted after its writer left";
+  EXPECT_EQ(r->rejected, 0u);
+}
+
+void print(const char* what, const ReplayOutcome& r) {
+  std::printf("%s: %zu datagrams; %llu accepted live, %llu later (%d rounds), %llu rejected\n",
+              what, r.datagrams, static_cast<unsigned long long>(r.accepted_live),
+              static_cast<unsigned long long>(r.accepted_later), r.rounds,
+              static_cast<unsigned long long>(r.rejected));
+}
+
+// The control runs: what the replay does with DDS Security off. The data alone is dropped by
+// RTPS itself (its sequence numbers while the writer lives; an unknown writer once it left),
+// so the secure test above shows no more than that. Recorded from before the operator's
+// participant existed, its discovery included, the replay re-creates the participant and its
+// writer once the server has forgotten them, and the recorded commands are accepted again:
+// measured within 2-3 rounds (of 20 allowed). With security on, that replay is refused too.
+constexpr int kReplayRounds = 20;
+
+TEST(Security, ReplayControlRunsWithoutSecurityTheDataAloneIsDroppedTheWholeTrafficIsAccepted) {
+  std::optional<ReplayOutcome> r;
+  replay_attack(false, false, kReplayRounds, temp_dir("replay_control"), r);
+  if (HasFatalFailure()) return;
+  if (!r) GTEST_SKIP() << "recording loopback traffic needs CAP_NET_RAW";
+  print("control, data only", *r);
+  EXPECT_EQ(r->accepted_live, 0u);
+  EXPECT_EQ(r->accepted_later, 0u) << "without security a replayed sample was taken for new";
+  r.reset();
+  replay_attack(false, true, kReplayRounds, temp_dir("replay_control_disc"), r);
+  if (HasFatalFailure()) return;
+  ASSERT_TRUE(r);
+  print("control, from discovery", *r);
+  EXPECT_EQ(r->accepted_live, 0u);
+  EXPECT_GE(r->accepted_later, 1u)
+      << "without security the replayed participant was never accepted again in " << kReplayRounds
+      << " rounds: the control shows no attack for security to stop";
+}
+
+TEST(Security, AReplayOfAParticipantsWholeTrafficDiscoveryIncludedIsNotAccepted) {
+  std::optional<ReplayOutcome> r;
+  replay_attack(true, true, kReplayRounds, temp_dir("replay_disc"), r);
+  if (HasFatalFailure()) return;
+  if (!r) GTEST_SKIP() << "recording loopback traffic needs CAP_NET_RAW";
+  print("secure, from discovery", *r);
+  EXPECT_EQ(r->accepted_live, 0u);
+  EXPECT_EQ(r->accepted_later, 0u) << "a replayed participant's command was accepted";
+  EXPECT_EQ(r->rejected, 0u);
 }
 
 TEST(Security, DashRunsAsAViewer) {
