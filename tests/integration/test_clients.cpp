@@ -183,7 +183,7 @@ TEST(Susp, RejectionsAndUsageErrorsTellTheUserWhatToFix) {
       {{"mode", "turbo"}, 2, "turbo"},
       {{"step", "0"}, 2, "step"},
       {{"run-until", "0"}, 3, "run_until"},
-      {{"nonsense"}, 2, ""},
+      {{"nonsense"}, 2, "'nonsense' is not a subcommand; expected one of: status, inject"},
   };
   for (const Case& c : cases) {
     const auto [rc, text] = susp(on(domain, c.args), dir);

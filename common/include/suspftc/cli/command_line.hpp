@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <filesystem>
+#include <iostream>
 #include <optional>
 #include <string>
 
@@ -60,6 +62,27 @@ inline std::optional<std::string> security_usage_error(const SecuritySettings& s
   return std::nullopt;
 }
 
+// The first word of a command line that is neither an option nor an option's value, when it
+// names none of the app's subcommands: what a user mistyped as a subcommand ("" if none).
+// CLI11 reports that only as "A subcommand is required", which does not say what was wrong.
+inline std::string unknown_subcommand(CLI::App& app, int argc, char** argv) {
+  const auto subcommands = app.get_subcommands([](const CLI::App*) { return true; });
+  if (subcommands.empty()) return "";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.rfind("-", 0) == 0) {
+      const CLI::Option* opt = app.get_option_no_throw(word.substr(0, word.find('=')));
+      // An option given its value as the next word: skip that word too.
+      if (opt && word.find('=') == std::string::npos && opt->get_items_expected_min() > 0) ++i;
+      continue;
+    }
+    for (const CLI::App* sub : subcommands)
+      if (sub->check_name(word)) return "";
+    return word;
+  }
+  return "";
+}
+
 // Parses the command line. nullopt: it parsed, run; otherwise the code for main to return.
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, int usage_code) {
   try {
@@ -67,6 +90,15 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    if (const std::string word = unknown_subcommand(app, argc, argv); !word.empty()) {
+      std::string names;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      std::cerr << std::filesystem::path(argv[0]).filename().string() << ": '" << word
+                << "' is not a subcommand; expected one of: " << names
+                << "\nRun with --help for more information.\n";
+      return usage_code;
+    }
     app.exit(e);
     return usage_code;
   }
