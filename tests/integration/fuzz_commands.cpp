@@ -155,8 +155,8 @@ int main(int argc, char** argv) {
   }
   const long rss_before = rss_kib(server.pid());
   Fuzzer f(seed);
-  long sent = 0, accepted = 0, rejected = 0, unanswered_by_design = 0, missing_acks = 0, gaps = 0,
-       states = 0, actuator_refusals = 0;
+  long sent = 0, accepted = 0, rejected = 0, rejected_without_reason = 0, unanswered_by_design = 0,
+       missing_acks = 0, gaps = 0, states = 0, actuator_refusals = 0;
   std::uint64_t prev_step = 0;
   bool have_prev = false;
   const char* sensors = "heave";
@@ -246,6 +246,8 @@ int main(int argc, char** argv) {
           ++accepted;
         } else if (!ack->result.reason.empty()) {
           ++rejected;
+        } else {
+          ++rejected_without_reason;  // a refusal must say why: a finding
         }
       } else {
         std::this_thread::sleep_for(50us);
@@ -268,8 +270,10 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(seed), sent, wall, static_cast<double>(sent) / wall);
   std::printf(
       "  acknowledged: %ld accepted, %ld rejected with a reason; %ld unanswered by design (of "
-      "which %ld actuator commands refused outside external mode); %ld acks missing\n",
-      accepted, rejected, unanswered_by_design, actuator_refusals, missing_acks);
+      "which %ld actuator commands refused outside external mode); %ld acks missing; %ld "
+      "rejected without a reason\n",
+      accepted, rejected, unanswered_by_design, actuator_refusals, missing_acks,
+      rejected_without_reason);
   std::printf("  daemon crashes: %d (exit code on SIGTERM: %d); state samples %ld, gaps %ld\n",
               alive ? 0 : 1, rc ? *rc : -1, states, gaps);
   std::printf("  daemon resident memory: %ld KiB before, %ld KiB after (%+ld KiB)\n", rss_before,
@@ -288,7 +292,8 @@ int main(int argc, char** argv) {
 #else
   const bool memory_ok = rss_after - rss_before < 8 * 1024;
 #endif
-  const bool ok = alive && rc == 0 && gaps == 0 && missing_acks == 0 && memory_ok;
+  const bool ok = alive && rc == 0 && gaps == 0 && missing_acks == 0 &&
+                  rejected_without_reason == 0 && memory_ok;
   std::printf("  verdict: %s\n", ok ? "pass" : "FAIL");
   if (ok) {
     std::error_code ec;
