@@ -2,7 +2,7 @@
 // and actuator commands) and of the state and status a client reads, on arbitrary bytes laid
 // over the wire structs (unterminated strings, NaN, any flag, any enumeration octet). It must
 // return a value or a reason, never throw or crash; what it reads must survive the way back
-// (from_msg(to_msg(x)) == x for every command it accepts).
+// (from_msg(to_msg(x)) == x for every command it accepts, value by value, NaN-aware).
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -20,15 +20,24 @@ Msg overlay(const std::uint8_t* data, std::size_t size) {
   return m;
 }
 
+// Value by value and NaN-aware: the command written to the wire (every byte zeroed first, so
+// that padding and the tails of bounded strings compare too), read back, and written again
+// must give the same bytes. A field that from_msg dropped or changed, NaN included (its bits
+// are copied, not compared with ==), makes the two differ; the kind and header are compared
+// as values on top.
 template <typename Msg>
 void round_trip(const suspftc::IncomingCommand& in) {
   if (!in.body) return;
-  Msg again{};
-  suspftc::dds::to_msg(in.header, *in.body, again);
-  const suspftc::IncomingCommand back = suspftc::dds::from_msg(again);
-  // NaN never equals itself: compare what is comparable, the command kind and header.
+  Msg once, twice;
+  std::memset(&once, 0, sizeof once);
+  std::memset(&twice, 0, sizeof twice);
+  suspftc::dds::to_msg(in.header, *in.body, once);
+  const suspftc::IncomingCommand back = suspftc::dds::from_msg(once);
   if (!back.body || back.body->index() != in.body->index() || !(back.header == in.header))
     throw std::logic_error("a command did not survive its way back to the wire");
+  suspftc::dds::to_msg(back.header, *back.body, twice);
+  if (std::memcmp(&once, &twice, sizeof once) != 0)
+    throw std::logic_error("a command's values changed on their way back to the wire");
 }
 
 }  // namespace
