@@ -73,6 +73,27 @@ inline std::string usage_error_line(const CLI::App& app, const std::string& what
   return fmt::format("{}: {} ({} --help lists the options)", app.get_name(), text, app.get_name());
 }
 
+// The first word of a command line that is neither an option nor an option's value, when it
+// names none of the app's subcommands: what a user mistyped as a subcommand ("" if none).
+// CLI11 reports that only as "A subcommand is required", which does not say what was wrong.
+inline std::string unknown_subcommand(CLI::App& app, int argc, char** argv) {
+  const auto subcommands = app.get_subcommands([](const CLI::App*) { return true; });
+  if (subcommands.empty()) return "";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.rfind("-", 0) == 0) {
+      const CLI::Option* opt = app.get_option_no_throw(word.substr(0, word.find('=')));
+      // An option given its value as the next word: skip that word too.
+      if (opt && word.find('=') == std::string::npos && opt->get_items_expected_min() > 0) ++i;
+      continue;
+    }
+    for (const CLI::App* sub : subcommands)
+      if (sub->check_name(word)) return "";
+    return word;
+  }
+  return "";
+}
+
 // Parses the command line. nullopt: it parsed, run; otherwise the code for main to return.
 // A usage error is one line on std::cerr (usage_error_line).
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, int usage_code) {
@@ -83,6 +104,16 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    if (const std::string word = unknown_subcommand(app, argc, argv); !word.empty()) {
+      std::string names;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      std::cerr << usage_error_line(
+                       app,
+                       fmt::format("'{}' is not a subcommand; expected one of: {}", word, names))
+                << std::endl;
+      return usage_code;
+    }
     std::cerr << usage_error_line(app, e.what()) << std::endl;
     return usage_code;
   }
