@@ -2,15 +2,19 @@
 // dash: it subscribes to the vehicle as any client does (best-effort state, latest sample
 // only), and serves one embedded page (client/web/index.html) over civetweb, which is the HTTP
 // server: no HTTP parsing here. The page gets its data as Server-Sent Events, one frame per
-// 1 / rate_hz (a browser draws at 60 Hz at most; 1 kHz of samples would only cost it),
-// and draws on <canvas> with no library: the machine it runs on may have no internet.
+// 1 / rate_hz (a browser draws at 60 Hz at most; 1 kHz of samples would only cost it).
+// Each frame carries, per plotted signal, the min / max / last of EVERY sample since the last
+// frame (so a one-sample peak of the stream is in the page's envelope), and the step range it
+// covers. The page draws with uPlot, embedded with it at build time (client/web/vendor): the
+// machine it runs on may have no internet.
 //
 // Threads: one pump thread owns every DDS client (ServiceClient is not shared between
-// threads) and turns the newest sample, status and events of each watched vehicle into a
-// JSON frame; civetweb's worker threads serve the page and one event stream each, waiting
-// for the pump's next frame. Commands (only with --allow-commands) go through the checks of
-// susp inject / clear / mode / ftc (commands.cpp) and a client of their own per vehicle, and
-// the page shows the server's acknowledgement.
+// threads) and turns the samples, status and events of each watched vehicle into a JSON
+// frame (the newest few kept, so a stream that falls a little behind skips none); civetweb's worker
+// threads serve the page and one event stream each, waiting for the pump's next frame. Commands
+// (only with --allow-commands) go through the checks of susp inject / clear / mode / ftc
+// (commands.cpp) and a client of their own per vehicle, and the page shows the server's
+// acknowledgement.
 //
 // Security (docs/web.md): a page that the operator's browser opens on another site must not be
 // able to command the vehicle, nor read it. So every request must name this server in its Host
@@ -35,12 +39,14 @@
 #include <cstring>
 #include <deque>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "stop_signal.hpp"
 #include "susp.hpp"
@@ -86,11 +92,68 @@ std::string residuals(const FdiStatus& f) {
   return out + "]";
 }
 
-// What the pump publishes for one vehicle: its newest frame and how many there were.
+// The signals a frame carries envelopes of, in this order (the frame names them): the body
+// accelerations, per corner the force and its demand, the paper's heave picture (true z, the
+// heave sensor's reading, the observer's estimate) and the detector's residuals against their
+// thresholds (|r| / threshold: 1 is the threshold).
+constexpr int kNumSignals = 3 + 2 * kNumCorners + 3 + kNumResiduals;
+const std::array<std::string, kNumSignals>& signal_names() {
+  static const auto names = [] {
+    std::array<std::string, kNumSignals> n{};
+    int i = 0;
+    for (const char* a : {"accel_heave", "accel_pitch", "accel_roll"}) n[i++] = a;
+    for (const char* what : {"force", "demand"})
+      for (const auto c : kCornerNames) n[i++] = fmt::format("{}_{}", what, c);
+    for (const char* z : {"z_true", "z_measured", "z_estimate"}) n[i++] = z;
+    for (const auto r : kResidualNames) n[i++] = fmt::format("residual_{}", r);
+    return n;
+  }();
+  return names;
+}
+std::array<double, kNumSignals> signal_values(const Sample& s) {
+  std::array<double, kNumSignals> v{};
+  int i = 0;
+  v[i++] = s.accel.heave_m_s2;
+  v[i++] = s.accel.pitch_rad_s2;
+  v[i++] = s.accel.roll_rad_s2;
+  for (int c = 0; c < kNumCorners; ++c) v[i++] = s.actuator_force_n[c];
+  for (int c = 0; c < kNumCorners; ++c) v[i++] = s.desired_force_n[c];
+  v[i++] = s.x[idx::kHeave];
+  v[i++] = s.y[idx::kHeave];
+  v[i++] = s.estimate.z_m;
+  for (int r = 0; r < kNumResiduals; ++r) v[i++] = s.fdi.residual[r];
+  return v;
+}
+
+// One signal over the samples of one frame. A non-finite sample (a halted vehicle's) is in
+// `last` (null in JSON) but not in the extremes.
+struct Envelope {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  double last = std::numeric_limits<double>::quiet_NaN();
+  void add(double v) {
+    last = v;
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+};
+
+// What the pump publishes for one vehicle: its newest frames, numbered from 1.
 struct Published {
-  std::string frame;           // JSON, one SSE message
-  std::uint64_t seq = 0;       // 0: none yet
+  // The newest kKeep frames (JSON, one SSE message each), oldest first, with their numbers: a
+  // stream that fell behind by less than that sends each one it missed.
+  static constexpr std::size_t kKeep = 90;  // 3 s at 30 frames/s
+  std::deque<std::pair<std::uint64_t, std::string>> frames;
+  std::uint64_t seq = 0;       // the newest frame's number; 0: none yet
   double sample_period_s = 0;  // for the acknowledgements' sim times
+};
+
+// A frame for one stream: the frames newer than the stream's, or the newest one alone for a
+// stream that has none yet; `missed` counts those it fell too far behind to get.
+struct Batch {
+  std::vector<std::string> frames;
+  std::uint64_t missed = 0;
 };
 
 // One watched vehicle, owned by the pump thread.
@@ -100,9 +163,35 @@ struct Feed {
   std::optional<StateSample> last;
   Clock::time_point last_seen{};
   std::optional<Halt> last_halt;
-  std::string fdi_alarms;          // the newest "fdi: residuals in alarm -> ..." event, or ""
-  std::deque<std::string> events;  // the newest few, oldest first
+  std::string fdi_alarms;  // the newest "fdi: residuals in alarm -> ..." event, or ""
+  struct Event {
+    std::uint64_t step;
+    std::string text;
+  };
+  std::deque<Event> events;  // the newest few, oldest first
+  // The step ranges frames covered: a frame starts where the one before it ended. A step
+  // further on than the stream's stride from the sample before counts the samples between as
+  // lost (best effort: a busy machine may drop some; the page says how many).
+  std::optional<std::uint64_t> last_step;  // the previous frame's last sample's
+  std::uint64_t stride = 0;                // steps between published samples (0: not yet seen)
+  std::uint64_t lost = 0;                  // samples missed since susp web started watching
 };
+
+// A vehicle's state reader for the envelopes: best effort (it never holds the server's writer
+// back, whatever this process does), keeping every sample between two frames: 16384 samples
+// is 1.6 s of the 10 kHz stream, 16 s of 1 kHz, against a frame every 33 ms. Otherwise the
+// options make_client gives.
+dds::ServiceClient make_feed(const CommonOptions& o) {
+  dds::ClientOptions c;
+  c.domain = o.domain;
+  c.vehicle_id = o.vehicle;
+  c.client_id = fmt::format("susp-web-{}", getpid());
+  c.subscribe_state = true;
+  c.best_effort_state = true;
+  c.best_effort_depth = 16384;
+  c.security = o.security;
+  return dds::ServiceClient(c);
+}
 
 class Hub {
  public:
@@ -117,18 +206,28 @@ class Hub {
     wanted_.insert(vehicle);
     return true;
   }
-  // Waits until `vehicle` has a frame newer than `seq` (or the timeout); returns it, or "".
-  std::string next_frame(const std::string& vehicle, std::uint64_t& seq,
-                         std::chrono::milliseconds timeout) {
+  // Waits until `vehicle` has a frame newer than `seq` (or the timeout); returns the frames
+  // after `seq` (none at the timeout) and moves `seq` to the newest.
+  Batch next_frames(const std::string& vehicle, std::uint64_t& seq,
+                    std::chrono::milliseconds timeout) {
     std::unique_lock lock(mutex_);
     cv_.wait_for(lock, timeout, [&] {
       const auto it = published_.find(vehicle);
       return g_stop.load() || (it != published_.end() && it->second.seq != seq);
     });
+    Batch b;
     const auto it = published_.find(vehicle);
-    if (it == published_.end() || it->second.seq == seq) return {};
-    seq = it->second.seq;
-    return it->second.frame;
+    if (it == published_.end() || it->second.seq == seq) return b;
+    const Published& p = it->second;
+    if (seq == 0 || p.seq < seq) {  // a new stream (or the pump's feed made anew): the newest
+      b.frames.push_back(p.frames.back().second);
+    } else {
+      if (p.frames.front().first > seq + 1) b.missed = p.frames.front().first - seq - 1;
+      for (const auto& [n, frame] : p.frames)
+        if (n > seq) b.frames.push_back(frame);
+    }
+    seq = p.seq;
+    return b;
   }
   std::string vehicles_json(std::uint64_t& version) {
     std::lock_guard lock(mutex_);
@@ -138,6 +237,15 @@ class Hub {
   std::uint64_t vehicles_version() {
     std::lock_guard lock(mutex_);
     return vehicles_version_;
+  }
+  std::string fleet_json(std::uint64_t& version) {
+    std::lock_guard lock(mutex_);
+    version = fleet_version_;
+    return fleet_json_;
+  }
+  std::uint64_t fleet_version() {
+    std::lock_guard lock(mutex_);
+    return fleet_version_;
   }
   double sample_period(const std::string& vehicle) {
     std::lock_guard lock(mutex_);
@@ -183,6 +291,7 @@ class Hub {
   // `discovery` lists the vehicles (its status reader takes every vehicle's status).
   void pump(dds::ServiceClient discovery) {
     std::map<std::string, Clock::time_point> seen;  // vehicle -> its last status
+    std::map<std::string, ServerStatus> statuses;   // vehicle -> that status
     std::map<std::string, std::unique_ptr<Feed>> feeds;
     const auto period = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(1.0 / w_.rate_hz));
@@ -192,10 +301,27 @@ class Hub {
       const auto now = Clock::now();
       if (now >= next_discovery) {
         // Statuses arrive at 10 Hz from every server: whoever sent none for 3 s is gone.
-        for (const auto& s : discovery.all_statuses(std::chrono::milliseconds(5)))
+        for (auto& s : discovery.all_statuses(std::chrono::milliseconds(5))) {
           seen[s.vehicle_id] = now;
+          statuses[s.vehicle_id] = std::move(s);
+        }
+        std::erase_if(statuses, [&](const auto& v) { return !seen.count(v.first); });
         std::erase_if(seen,
                       [&](const auto& v) { return now - v.second > std::chrono::seconds(3); });
+        std::erase_if(statuses, [&](const auto& v) { return !seen.count(v.first); });
+        // The fleet overview: one row per vehicle, from its status (no state reader each).
+        std::string fleet = "[";
+        for (const auto& [v, s] : statuses) {
+          if (fleet.size() > 1) fleet += ',';
+          fleet += fmt::format(
+              R"({{"vehicle": {}, "step": {}, "t": {}, "rtf": {}, "mode": {}, "faults": {}, )"
+              R"("ftc": {}, "paused": {}, "halted": {}}})",
+              str(v), s.step, num(static_cast<double>(s.step) * s.sample_period_s),
+              num(s.rtf_measured), str(to_string(s.mode)),
+              str(describe_faults(s.faults, s.actuator_faults)), str(to_string(s.ftc_action)),
+              s.paused, s.halted);
+        }
+        fleet += ']';
         std::string list = "[";
         for (const auto& [v, t] : seen) {
           if (list.size() > 1) list += ',';
@@ -207,6 +333,8 @@ class Hub {
           vehicles_json_ = list;
           ++vehicles_version_;
         }
+        fleet_json_ = std::move(fleet);
+        ++fleet_version_;
         next_discovery = now + std::chrono::milliseconds(500);
       }
       std::set<std::string> wanted;
@@ -219,7 +347,7 @@ class Hub {
           CommonOptions c = o_;
           c.vehicle = v;
           try {
-            feeds.emplace(v, std::make_unique<Feed>(make_client(c, "web", true, true)));
+            feeds.emplace(v, std::make_unique<Feed>(make_feed(c)));
           } catch (const std::exception& e) {
             // The vehicle a page named cannot be watched: that page gets no frame (it stays
             // "connecting") and susp web goes on. Its own vehicle failing ends it (run_web).
@@ -234,8 +362,8 @@ class Hub {
         std::string frame = update(*feed, v);
         std::lock_guard lock(mutex_);
         Published& p = published_[v];
-        p.frame = std::move(frame);
-        ++p.seq;
+        p.frames.emplace_back(++p.seq, std::move(frame));
+        while (p.frames.size() > Published::kKeep) p.frames.pop_front();
         if (feed->last) p.sample_period_s = feed->last->sample_period_s;
       }
       cv_.notify_all();
@@ -248,9 +376,28 @@ class Hub {
 
  private:
   std::string update(Feed& f, const std::string& vehicle) {
-    // Best effort, the newest sample only: whatever came since the last frame is not kept.
+    // Every sample since the last frame (best effort, the reader keeps enough of them:
+    // make_feed) into the envelopes; the newest one is the frame's state.
+    std::array<Envelope, kNumSignals> env{};
+    std::optional<std::uint64_t> first_step;
+    std::uint64_t samples = 0;
+    const std::optional<std::uint64_t> previous_last = f.last_step;
     StateSample st;
     while (f.client.take_state(st)) {
+      const std::uint64_t step = st.sample.step;
+      if (f.last_step && step <= *f.last_step) {
+        // Back in time: the server was reset (or restarted). A new run starts here.
+        f.stride = 0;
+      } else if (f.last_step) {
+        const std::uint64_t d = step - *f.last_step;
+        if (f.stride == 0 || d < f.stride) f.stride = d;
+        if (d > f.stride) f.lost += d / f.stride - 1;
+      }
+      f.last_step = step;
+      if (!first_step) first_step = step;
+      ++samples;
+      const auto v = signal_values(st.sample);
+      for (int i = 0; i < kNumSignals; ++i) env[i].add(v[i]);
       f.last = std::move(st);
       f.last_seen = Clock::now();
     }
@@ -263,9 +410,8 @@ class Hub {
       if (text.substr(0, kHalted.size()) == kHalted)
         f.last_halt = Halt{e.step, std::string(text.substr(kHalted.size()))};
       if (text.substr(0, kFdi.size()) == kFdi) f.fdi_alarms = std::string(text.substr(kFdi.size()));
-      const double ts = f.last ? f.last->sample_period_s : 0.0;
-      f.events.push_back(fmt::format("t = {} s: {}", sample_instant(e.step, ts), e.text));
-      while (f.events.size() > 8) f.events.pop_front();
+      f.events.push_back({e.step, e.text});
+      while (f.events.size() > 64) f.events.pop_front();
     }
     const bool alive = f.last && now - f.last_seen < std::chrono::seconds(1);
     std::string j = fmt::format(R"({{"vehicle": {}, "domain": {}, "commands": {}, "alive": {})",
@@ -276,13 +422,15 @@ class Hub {
       j += fmt::format(
           R"(, "state": {{"step": {}, "t": {}, "ts": {}, "mode": {}, "accel": [{},{},{}], )"
           R"("force": {}, "demand": {}, "faults": {}, "ftc": {}, "heave_substituted": {}, )"
-          R"("estimate": [{},{}], "fdi": {}, "fdi_alarms": {}, "residuals": {}}})",
+          R"("estimate": [{},{}], "fdi": {}, "fdi_alarms": {}, "residuals": {}, )"
+          R"("alarm_bits": {}, "isolated": {}}})",
           s.step, str(sample_instant(s.step, ts)), num(ts), str(to_string(s.mode)),
           num(s.accel.heave_m_s2), num(s.accel.pitch_rad_s2), num(s.accel.roll_rad_s2),
           nums(s.actuator_force_n, 4), nums(s.desired_force_n, 4),
           str(describe_faults(s.faults, s.actuator_faults)), str(describe(s.ftc)),
           s.ftc.heave_substituted, num(s.estimate.z_m), num(s.estimate.zd_m_s),
-          str(describe(s.fdi)), s.fdi.alarms != 0, residuals(s.fdi));
+          str(describe(s.fdi)), s.fdi.alarms != 0, residuals(s.fdi), s.fdi.alarms,
+          str(describe_isolated(s.fdi.isolated)));
     } else {
       j += R"(, "state": null)";
     }
@@ -307,10 +455,42 @@ class Hub {
       j += R"(, "status": null)";
     }
     j += fmt::format(R"(, "fdi_alarms": {})", f.fdi_alarms.empty() ? "null" : str(f.fdi_alarms));
+    // The newest 8 events as text, and the newest 64 with their steps (the page's timeline).
+    const double ts = f.last ? f.last->sample_period_s : 0.0;
     j += R"(, "events": [)";
+    const std::size_t from = f.events.size() > 8 ? f.events.size() - 8 : 0;
+    for (std::size_t i = from; i < f.events.size(); ++i) {
+      if (i > from) j += ',';
+      j += str(fmt::format("t = {} s: {}", sample_instant(f.events[i].step, ts), f.events[i].text));
+    }
+    j += R"(], "timeline": [)";
     for (std::size_t i = 0; i < f.events.size(); ++i) {
       if (i) j += ',';
-      j += str(f.events[i]);
+      j += fmt::format(R"({{"step": {}, "text": {}}})", f.events[i].step, str(f.events[i].text));
+    }
+    j += ']';
+    // The samples of this frame: the step range (prev: the last step of the frame before,
+    // null for the first; the page checks that no range is skipped), and per signal
+    // [min, max, last] over them. null when no sample came (a paused or halted server).
+    if (samples > 0) {
+      j += fmt::format(R"(, "span": {{"first": {}, "last": {}, "samples": {}, "stride": {}, )"
+                       R"("prev": {}, "lost": {}}}, "env": [)",
+                       *first_step, *f.last_step, samples, f.stride,
+                       previous_last ? fmt::format("{}", *previous_last) : "null", f.lost);
+      for (int i = 0; i < kNumSignals; ++i) {
+        if (i) j += ',';
+        const Envelope& en = env[i];
+        j += std::isfinite(en.lo) ? fmt::format("[{},{},{}]", en.lo, en.hi, num(en.last))
+                                  : fmt::format("[null,null,{}]", num(en.last));
+      }
+      j += ']';
+    } else {
+      j += R"(, "span": null, "env": null)";
+    }
+    j += R"(, "signals": [)";
+    for (int i = 0; i < kNumSignals; ++i) {
+      if (i) j += ',';
+      j += str(signal_names()[i]);
     }
     j += "]}";
     return j;
@@ -324,6 +504,8 @@ class Hub {
   std::map<std::string, Published> published_;
   std::string vehicles_json_ = "[]";
   std::uint64_t vehicles_version_ = 0;
+  std::string fleet_json_ = "[]";  // changes at every discovery (the RTFs): no version check
+  std::uint64_t fleet_version_ = 0;
   std::mutex command_mutex_;  // the command clients, one command at a time
   std::map<std::string, dds::ServiceClient> commanders_;
 };
@@ -536,14 +718,19 @@ int events_handler(mg_connection* conn, void* data) {
             "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\n%s"
             "Connection: close\r\n\r\nretry: 1000\n\n",
             kSecurityHeaders);
-  std::uint64_t seq = 0, vehicles_version = ~0ull;
+  std::uint64_t seq = 0, vehicles_version = ~0ull, fleet_version = ~0ull;
   while (!g_stop.load()) {
     std::string out;
     if (server.hub.vehicles_version() != vehicles_version)
       out = "event: vehicles\ndata: " + server.hub.vehicles_json(vehicles_version) + "\n\n";
-    const std::string frame = server.hub.next_frame(vehicle, seq, std::chrono::seconds(1));
+    if (server.hub.fleet_version() != fleet_version)
+      out += "event: fleet\ndata: " + server.hub.fleet_json(fleet_version) + "\n\n";
+    const Batch b = server.hub.next_frames(vehicle, seq, std::chrono::seconds(1));
+    // Frames this stream fell too far behind for: said, so the page counts the gap.
+    if (b.missed) out += fmt::format("event: missed\ndata: {}\n\n", b.missed);
+    for (const auto& frame : b.frames) out += "data: " + frame + "\n\n";
     // A comment line when there is nothing new: a page that went away makes the write fail.
-    out += frame.empty() ? std::string(": idle\n\n") : "data: " + frame + "\n\n";
+    if (b.frames.empty()) out += ": idle\n\n";
     if (mg_write(conn, out.data(), out.size()) <= 0) break;
   }
   return 200;

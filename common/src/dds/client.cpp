@@ -44,7 +44,7 @@ struct ServiceClient::Impl {
     if (o.subscribe_state) {
       state_reader.emplace(topics.participant, topics.state,
                            o.best_effort_state ? TopicKind::kStateBestEffort : TopicKind::kState,
-                           o.state_depth);
+                           o.best_effort_state ? o.best_effort_depth : o.state_depth);
       state_ws.attach_reader(state_reader->get());
     }
   }

@@ -32,8 +32,10 @@ void apply_qos(dds_qos_t* q, TopicKind kind, int depth) {
       }
       break;
     case TopicKind::kStateBestEffort:
+      // A reader only (the writer is kState's): never acknowledges, so never holds the
+      // server's writer back; keeps the newest `depth` samples (at least 1).
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth > 0 ? depth : 1);
       break;
     case TopicKind::kActuator:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));

@@ -22,8 +22,11 @@ struct ClientOptions {
   std::string vehicle_id = "car1";
   std::string client_id = "client";
   bool subscribe_state = true;
-  bool best_effort_state = false;  // dashboards: latest sample only
-  int state_depth = 100000;        // recorders: deep enough to lose nothing at the nominal rate
+  bool best_effort_state = false;  // dashboards: never slow the server's writer
+  // Best effort: how many samples the reader keeps until taken. 1 for a dashboard that shows
+  // the newest only; susp web keeps every sample between two of its frames for the envelopes.
+  int best_effort_depth = 1;
+  int state_depth = 100000;  // recorders: deep enough to lose nothing at the nominal rate
   // External control: the liveliness lease the actuator writer offers (how soon the server
   // sees this controller gone when its process dies; at most kMaxControllerLease).
   std::chrono::milliseconds controller_lease{250};
