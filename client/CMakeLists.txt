@@ -1,8 +1,19 @@
 # susp: the thin DDS clients, one subcommand each, built on common/ (suspftc_dds).
 # susp web's page is compiled in (a raw string), so the binary serves it with no files
 # beside it; CMake re-configures (and so re-generates it) when the page changes.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS web/index.html)
+# The page embeds its plotting library, uPlot, vendored in web/vendor/uplot (checked against
+# its pinned version's sha256 first): inline, so the page loads nothing from elsewhere.
+set(web_vendor ${CMAKE_CURRENT_SOURCE_DIR}/web/vendor/uplot)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS web/index.html
+             web/package.json web/package-lock.json ${web_vendor}/SHA256SUMS
+             ${web_vendor}/uPlot.iife.min.js ${web_vendor}/uPlot.min.css ${web_vendor}/LICENSE)
+set(WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
+include(${CMAKE_CURRENT_SOURCE_DIR}/web/check-vendor.cmake)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html SUSPFTC_WEB_PAGE)
+file(READ ${web_vendor}/uPlot.iife.min.js uplot_js)
+file(READ ${web_vendor}/uPlot.min.css uplot_css)
+string(REPLACE "/*SUSP_UPLOT_JS*/" "${uplot_js}" SUSPFTC_WEB_PAGE "${SUSPFTC_WEB_PAGE}")
+string(REPLACE "/*SUSP_UPLOT_CSS*/" "${uplot_css}" SUSPFTC_WEB_PAGE "${SUSPFTC_WEB_PAGE}")
 configure_file(web_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/web_page.cpp @ONLY)
 # susp web's HTTP server (libcivetweb-dev), the client's alone. Found by hand: Debian 12's
 # civetweb-config.cmake also imports the civetweb server program, which that package does

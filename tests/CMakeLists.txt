@@ -7,6 +7,10 @@ endif()
 # The C++ sources match .clang-format (scripts/check-format.sh names the ones that do not).
 add_test(NAME clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 set_tests_properties(clang_format PROPERTIES LABELS unit)
+# susp web's vendored plotting library is the pinned uPlot: each file's sha256 and the version.
+add_test(NAME web_vendor COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${PROJECT_SOURCE_DIR}/client/web -P
+                                 ${PROJECT_SOURCE_DIR}/client/web/check-vendor.cmake)
+set_tests_properties(web_vendor PROPERTIES LABELS unit)
 # Every relative link of the README and the manual names a file (and a heading) that exists.
 add_test(NAME doc_links COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-links.py)
 set_tests_properties(doc_links PROPERTIES LABELS unit)

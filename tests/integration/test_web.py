@@ -514,6 +514,92 @@ def secure(a, scratch):
     print("ok")
 
 
+def full_rate_checks(a, dt, stats, d):
+    """The page's data (the frames' envelopes, docs/web.md): a one-sample outlier of the stream
+    is in the page's data; no frame's step range is skipped; the plots fill, the heave picture
+    has its three series; pause freezes the plots; the window control sets the span; the
+    export holds the visible rows."""
+    st = lambda: json.loads(stats())
+    js = lambda expr: json.loads(dt.evaluate("JSON.stringify(%s)" % expr))
+    # The widest window, so the plots go on filling for the checks below.
+    dt.evaluate("(() => { const w = document.getElementById('window'); w.value = 60; "
+                "w.dispatchEvent(new Event('input')); })()")
+    if st()["series"][0] != ["z true", "z measured", "z estimated (observer)"]:
+        fail("the heave picture's series: %s" % st()["series"][0])
+    # Plots that receive data: every plot's data grows.
+    l0 = wait_for(lambda: (lambda v: v if v["lens"][0] > 0 else None)(st()), 15, "plots with data")["lens"]
+    wait_for(lambda: all(n > m for n, m in zip(st()["lens"], l0)), 15, "every plot's data to grow from %s" % l0)
+
+    # No step range skipped: over a window, each frame began where the one before it ended
+    # (the page counts the frames that did not: gaps), and every sample of the stream went
+    # into an envelope: the samples counted are the steps covered over the stride.
+    f0 = st()
+    target = f0["frames"] + int(2 * a.rate_hz)
+    f1 = wait_for(lambda: (lambda v: v if v["frames"] >= target else None)(st()), 30, "2 s of frames")
+    stride = f1["span"]["stride"]
+    covered = (f1["span"]["last"] - f0["span"]["last"]) // stride
+    print("full rate: frames %d -> %d, samples %d over steps %d -> %d (stride %d: %d expected), frames "
+          "missed %d, samples lost %d" % (f0["frames"], f1["frames"], f1["samples"] - f0["samples"],
+                                          f0["span"]["last"], f1["span"]["last"], stride, covered, f1["gaps"],
+                                          f1["lost"]), flush=True)
+    if f1["gaps"] != 0 or f1["missed"] != 0:
+        fail("frames whose step range does not follow the one before: %d (missed by the stream: %d)"
+             % (f1["gaps"], f1["missed"]))
+    if f1["lost"] != 0 or f1["samples"] - f0["samples"] != covered:
+        fail("samples missing from the envelopes: %d lost, %d received for %d steps / %d"
+             % (f1["lost"], f1["samples"] - f0["samples"], covered, stride))
+
+    # A one-sample outlier: the heave sensor 0.3 m off for one published sample (1 ms: ten
+    # 10 kHz steps hold one sample of the 1 kHz stream). Every frame covers about 33 samples,
+    # so the newest values alone would show it once in 33; the envelope must hold it.
+    r = subprocess.run([a.susp, "--domain", d, "--json", "inject", "--sensor", "heave", "--kind", "offset",
+                        "--value", "0.3", "--for", "0.001"], capture_output=True, text=True, timeout=30)
+    if r.returncode != 0:
+        fail("susp inject (the outlier): %d %s" % (r.returncode, r.stderr))
+    at = json.loads(r.stdout)["effect_step"]
+    wait_for(lambda: st()["span"]["last"] > at + 100 * stride, 15, "frames past the outlier's step %d" % at)
+    peak = js("suspPeak('z_measured', %d)" % at)
+    true = js("suspPeak('z_true', %d)" % at)
+    print("outlier at step %d: the envelope's peak of z measured %.4f m (z true at most %.4f m); the newest "
+          "values' peak %.4f m" % (at, peak["hi"], true["hi"], peak["last"]), flush=True)
+    if not peak["hi"] > true["hi"] + 0.25:
+        fail("the one-sample outlier (+0.3 m at step %d) is not in the page's envelope: %s" % (at, peak))
+
+    # Pause freezes the plots (data still arrives); resume draws what came meanwhile.
+    dt.evaluate("document.getElementById('pause').click()")
+    p0 = st()
+    v0 = js("suspView()")
+    target = p0["frames"] + int(a.rate_hz)
+    p1 = wait_for(lambda: (lambda v: v if v["frames"] >= target else None)(st()), 15, "1 s of frames, paused")
+    if not p1["paused"] or p1["lens"] != p0["lens"] or js("suspView()") != v0:
+        fail("paused, the plots changed: %s %s -> %s %s" % (p0["lens"], v0, p1["lens"], js("suspView()")))
+    dt.evaluate("document.getElementById('pause').click()")
+    wait_for(lambda: js("suspView()")[0][1] > v0[0][1], 15, "the plots moving again after resume")
+
+    # The window control sets the visible span of every plot.
+    dt.evaluate("(() => { const w = document.getElementById('window'); w.value = 2; "
+                "w.dispatchEvent(new Event('input')); })()")
+    spans = [x1 - x0 for x0, x1 in js("suspView()")]
+    if any(abs(sp - 2.0) > 1e-9 for sp in spans):
+        fail("window 2 s: the plots span %s" % spans)
+    # The export: the visible window's rows, one per frame, every shown signal's min, max, last.
+    dt.evaluate("document.getElementById('pause').click()")
+    view, lens = js("suspView()")[0], st()["lens"][0]
+    csv = dt.evaluate("exportCsv()")
+    lines = [l for l in csv.splitlines() if not l.startswith("#")]
+    header, rows = lines[0].split(","), [l.split(",") for l in lines[1:]]
+    if header[:2] != ["t_s", "step"] or "z_measured_max" not in header or "force_fr_min" not in header:
+        fail("the export's header: %s" % header[:8])
+    if len(rows) != lens or not rows or not all(view[0] <= float(r[0]) <= view[1] for r in rows) or \
+            any(len(r) != len(header) for r in rows):
+        fail("the export: %d rows for %d visible points in %s" % (len(rows), lens, view))
+    print("export: %d rows x %d columns for the %.1f s window %.3f..%.3f s" % (len(rows), len(header),
+                                                                            view[1] - view[0], *view), flush=True)
+    dt.evaluate("document.getElementById('pause').click()")
+    dt.evaluate("(() => { const w = document.getElementById('window'); w.value = 10; "
+                "w.dispatchEvent(new Event('input')); })()")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--suspd", required=True)
@@ -560,7 +646,9 @@ def main():
         # Read-only: the page is served, commands are refused.
         ro, ro_port = start_web(a.susp, a.domain, scratch, "web_ro", [])
         status, page = http("http://127.0.0.1:%d/" % ro_port)
-        if status != 200 or "<canvas id=\"acc0\">" not in page:
+        # The page with its plotting library in it (uPlot, embedded at build time).
+        if status != 200 or 'id="acc0"' not in page or 'id="heave"' not in page or \
+                "https://github.com/leeoniya/uPlot (v" not in page:
             fail("the page: %d %r" % (status, page[:200]))
         if re.search(r"(src|href)=\"(https?:)?//", page):
             fail("the page loads something from elsewhere: the machine may have no internet")
@@ -618,6 +706,12 @@ def main():
         s0 = json.loads(wait_for(lambda: (lambda v: v if v and json.loads(v)["frames"] >= 5 else None)(stats()),
                                  60, "the page's first frames"))
 
+        # Every control (and the commands) above the fold of a 900 px high window.
+        below = dt.evaluate("['controls', 'commands'].filter((id) => "
+                            "document.getElementById(id).getBoundingClientRect().bottom > 900).join()")
+        if below:
+            fail("controls below the fold at 900 px: " + below)
+
         # The plots receive data: frames, redraws and the step grow; measured over a window,
         # with the CPU of each process over the same window.
         t0, f0 = time.monotonic(), json.loads(stats())
@@ -634,6 +728,7 @@ def main():
             fail("the page's data did not move: %s -> %s" % (f0, f1))
         with open("/proc/loadavg") as f:
             load = f.read().split()[0]
+        print("figures: page ready (first frame drawn) %.0f ms after navigation" % f1["ready_ms"], flush=True)
         print("figures: page %.1f frames/s, %.1f redraws/s (--rate-hz %g; step %d -> %d in %.1f s); "
               "CPU [%% of a core]: susp web %.1f, chromium %.1f, suspd %.1f with the page vs %.1f "
               "before susp web; load average %s"
@@ -646,6 +741,9 @@ def main():
             fail("the page got %.1f frames/s, more than --rate-hz %g: not decimated" % (frames_hz, a.rate_hz))
         if frames_hz < 0.2 * a.rate_hz:
             fail("the page got %.1f frames/s, expected about %g" % (frames_hz, a.rate_hz))
+
+        # The page's data: full rate, no frame lost, plots that fill (docs/web.md).
+        full_rate_checks(a, dt, stats, d)
 
         # A fault injected with susp inject shows on the page.
         r = subprocess.run([a.susp, "--domain", d, "inject", "--sensor", "heave", "--kind", "offset",
@@ -690,6 +788,18 @@ def main():
             dt.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", clickCount=1)
         wait_for(lambda: json.loads(stats())["ack"].startswith("accepted: fault force_fr breakdown"), 15,
                  "the click's ack")
+        # The acknowledgement says the step of effect, and the page's timeline shows the fault's
+        # event at that step.
+        ack = json.loads(dt.evaluate("JSON.stringify(window.suspAck)"))
+        if ("step %d)" % ack["effect_step"]) not in json.loads(stats())["ack"]:
+            fail("the click's ack does not say its step of effect %d: %r" % (ack["effect_step"],
+                                                                            json.loads(stats())["ack"]))
+        wait_for(lambda: any(e["step"] == ack["effect_step"] and e["text"] == "fault started: force_fr breakdown"
+                             for e in json.loads(stats())["timeline"]), 15,
+                 "the click's fault in the page's timeline at step %d" % ack["effect_step"])
+        if ("(step %d): fault started: force_fr breakdown" % ack["effect_step"]) not in \
+                dt.evaluate("document.getElementById('timeline').textContent"):
+            fail("the timeline panel does not show the click's fault at step %d" % ack["effect_step"])
         st = wait_for(lambda: (lambda st: st if st and "force_fr:breakdown" in st["faults"] else None)(status_json()),
                       15, "a status with the click's fault")
         # Commands are taken in order, so this status counts every attack that came before: the

@@ -1,0 +1,40 @@
+# The plotting library susp web's page embeds (vendor/uplot: uPlot's dist files and licence,
+# as npm's registry ships them in the version package.json pins): each file's sha256 must be
+# the one in vendor/uplot/SHA256SUMS, and the version the file names must be the pinned one.
+# Run at configure time (client/CMakeLists.txt: a changed file stops the build) and as the
+# test web_vendor. Refresh: npm pack uplot@VERSION, copy dist/uPlot.iife.min.js,
+# dist/uPlot.min.css and LICENSE here, sha256sum them into SHA256SUMS, pin VERSION.
+#   cmake -DWEB_DIR=client/web -P client/web/check-vendor.cmake
+if(NOT WEB_DIR)
+  get_filename_component(WEB_DIR ${CMAKE_CURRENT_LIST_FILE} DIRECTORY)
+endif()
+set(vendor ${WEB_DIR}/vendor/uplot)
+file(STRINGS ${vendor}/SHA256SUMS sums)
+list(LENGTH sums n)
+if(n LESS 3)
+  message(FATAL_ERROR "${vendor}/SHA256SUMS: expected a line for each of uPlot.iife.min.js, uPlot.min.css, LICENSE")
+endif()
+foreach(line IN LISTS sums)
+  if(NOT line MATCHES "^([0-9a-f]+)  (.+)$")
+    message(FATAL_ERROR "${vendor}/SHA256SUMS: '${line}': expected 'SHA256  FILE' (sha256sum's format)")
+  endif()
+  set(want ${CMAKE_MATCH_1})
+  set(name ${CMAKE_MATCH_2})
+  file(SHA256 ${vendor}/${name} got)
+  if(NOT got STREQUAL want)
+    message(FATAL_ERROR "${vendor}/${name}: sha256 ${got}, expected ${want} (SHA256SUMS): not the pinned uPlot")
+  endif()
+endforeach()
+file(READ ${WEB_DIR}/package.json package)
+if(NOT package MATCHES "\"uplot\": \"([0-9.]+)\"")
+  message(FATAL_ERROR "${WEB_DIR}/package.json: expected uplot pinned to one version (\"uplot\": \"1.2.3\")")
+endif()
+set(pinned ${CMAKE_MATCH_1})
+file(READ ${vendor}/uPlot.iife.min.js head LIMIT 80)
+if(NOT head MATCHES "uPlot \\(v${pinned}\\)")
+  message(FATAL_ERROR "${vendor}/uPlot.iife.min.js: '${head}' is not uPlot v${pinned}, the version package.json pins")
+endif()
+file(READ ${WEB_DIR}/package-lock.json lock)
+if(NOT lock MATCHES "\"node_modules/uplot\": {[ \n]*\"version\": \"${pinned}\"")
+  message(FATAL_ERROR "${WEB_DIR}/package-lock.json: expected node_modules/uplot at ${pinned}")
+endif()
