@@ -95,16 +95,17 @@ std::string residuals(const FdiStatus& f) {
 // The signals a frame carries envelopes of, in this order (the frame names them): the body
 // accelerations, per corner the force and its demand, the paper's heave picture (true z, the
 // heave sensor's reading, the observer's estimate) and the detector's residuals against their
-// thresholds (|r| / threshold: 1 is the threshold).
+// thresholds (|r| / threshold, no unit: 1 is the threshold). The names carry the units.
 constexpr int kNumSignals = 3 + 2 * kNumCorners + 3 + kNumResiduals;
 const std::array<std::string, kNumSignals>& signal_names() {
   static const auto names = [] {
     std::array<std::string, kNumSignals> n{};
     int i = 0;
-    for (const char* a : {"accel_heave", "accel_pitch", "accel_roll"}) n[i++] = a;
+    for (const char* a : {"accel_heave_m_s2", "accel_pitch_rad_s2", "accel_roll_rad_s2"})
+      n[i++] = a;
     for (const char* what : {"force", "demand"})
-      for (const auto c : kCornerNames) n[i++] = fmt::format("{}_{}", what, c);
-    for (const char* z : {"z_true", "z_measured", "z_estimate"}) n[i++] = z;
+      for (const auto c : kCornerNames) n[i++] = fmt::format("{}_{}_n", what, c);
+    for (const char* z : {"z_true_m", "z_measured_m", "z_estimate_m"}) n[i++] = z;
     for (const auto r : kResidualNames) n[i++] = fmt::format("residual_{}", r);
     return n;
   }();

@@ -558,8 +558,8 @@ def full_rate_checks(a, dt, stats, d):
         fail("susp inject (the outlier): %d %s" % (r.returncode, r.stderr))
     at = json.loads(r.stdout)["effect_step"]
     wait_for(lambda: st()["span"]["last"] > at + 100 * stride, 15, "frames past the outlier's step %d" % at)
-    peak = js("suspPeak('z_measured', %d)" % at)
-    true = js("suspPeak('z_true', %d)" % at)
+    peak = js("suspPeak('z_measured_m', %d)" % at)
+    true = js("suspPeak('z_true_m', %d)" % at)
     print("outlier at step %d: the envelope's peak of z measured %.4f m (z true at most %.4f m); the newest "
           "values' peak %.4f m" % (at, peak["hi"], true["hi"], peak["last"]), flush=True)
     if not peak["hi"] > true["hi"] + 0.25:
@@ -588,7 +588,7 @@ def full_rate_checks(a, dt, stats, d):
     csv = dt.evaluate("exportCsv()")
     lines = [l for l in csv.splitlines() if not l.startswith("#")]
     header, rows = lines[0].split(","), [l.split(",") for l in lines[1:]]
-    if header[:2] != ["t_s", "step"] or "z_measured_max" not in header or "force_fr_min" not in header:
+    if header[:2] != ["t_s", "step"] or "z_measured_m_max" not in header or "force_fr_n_min" not in header:
         fail("the export's header: %s" % header[:8])
     if len(rows) != lens or not rows or not all(view[0] <= float(r[0]) <= view[1] for r in rows) or \
             any(len(r) != len(header) for r in rows):
@@ -728,7 +728,10 @@ def main():
             fail("the page's data did not move: %s -> %s" % (f0, f1))
         with open("/proc/loadavg") as f:
             load = f.read().split()[0]
-        print("figures: page ready (first frame drawn) %.0f ms after navigation" % f1["ready_ms"], flush=True)
+        nav = json.loads(dt.evaluate("JSON.stringify(performance.getEntriesByType('navigation')[0])"))
+        print("figures: page ready (first frame with a state drawn) %.0f ms after the page's answer "
+              "arrived (%.0f ms after navigation began; chromium sent the request at %.0f ms)"
+              % (f1["ready_ms"] - nav["responseEnd"], f1["ready_ms"], nav["requestStart"]), flush=True)
         print("figures: page %.1f frames/s, %.1f redraws/s (--rate-hz %g; step %d -> %d in %.1f s); "
               "CPU [%% of a core]: susp web %.1f, chromium %.1f, suspd %.1f with the page vs %.1f "
               "before susp web; load average %s"
@@ -819,6 +822,7 @@ def main():
             wait_for(lambda: "heave:breakdown" in (json.loads(stats())["faults"] or ""), 15, "the breakdown")
             target = json.loads(stats())["frames"] + int(4 * a.rate_hz)
             wait_for(lambda: json.loads(stats())["frames"] >= target, 30, "4 s more of plots")
+            dt.evaluate("window.scrollTo(0, 0)")  # the click above scrolled to the commands
             png = dt.call("Page.captureScreenshot", format="png")["data"]
             with open(a.screenshot, "wb") as f:
                 f.write(base64.b64decode(png))
