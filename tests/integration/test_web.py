@@ -724,6 +724,7 @@ def main():
         browser_cpu = 100 * (tree_cpu_s(browser.p.pid) - c_browser) / dt_s
         frames_hz = (f1["frames"] - f0["frames"]) / dt_s
         draws_hz = (f1["draws"] - f0["draws"]) / dt_s
+        data_hz = (f1["data_frames"] - f0["data_frames"]) / dt_s  # frames that brought samples
         if not (f1["step"] > f0["step"] and f1["draws"] > f0["draws"]):
             fail("the page's data did not move: %s -> %s" % (f0, f1))
         with open("/proc/loadavg") as f:
@@ -732,6 +733,8 @@ def main():
         print("figures: page ready (first frame with a state drawn) %.0f ms after the page's answer "
               "arrived (%.0f ms after navigation began; chromium sent the request at %.0f ms)"
               % (f1["ready_ms"] - nav["responseEnd"], f1["ready_ms"], nav["requestStart"]), flush=True)
+        print("figures: %.1f frames/s brought new samples (a server behind realtime sends some without)"
+              % data_hz, flush=True)
         print("figures: page %.1f frames/s, %.1f redraws/s (--rate-hz %g; step %d -> %d in %.1f s); "
               "CPU [%% of a core]: susp web %.1f, chromium %.1f, suspd %.1f with the page vs %.1f "
               "before susp web; load average %s"
