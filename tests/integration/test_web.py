@@ -733,8 +733,9 @@ def main():
         print("figures: page ready (first frame with a state drawn) %.0f ms after the page's answer "
               "arrived (%.0f ms after navigation began; chromium sent the request at %.0f ms)"
               % (f1["ready_ms"] - nav["responseEnd"], f1["ready_ms"], nav["requestStart"]), flush=True)
-        print("figures: %.1f frames/s brought new samples (a server behind realtime sends some without)"
-              % data_hz, flush=True)
+        print("figures: %.1f frames/s brought new samples (a server behind realtime sends some without); "
+              "a redraw of the six plots took %.1f ms on average"
+              % (data_hz, (f1["draw_ms"] - f0["draw_ms"]) / max(1, f1["draws"] - f0["draws"])), flush=True)
         print("figures: page %.1f frames/s, %.1f redraws/s (--rate-hz %g; step %d -> %d in %.1f s); "
               "CPU [%% of a core]: susp web %.1f, chromium %.1f, suspd %.1f with the page vs %.1f "
               "before susp web; load average %s"
