@@ -593,6 +593,15 @@ def full_rate_checks(a, dt, stats, d):
     if len(rows) != lens or not rows or not all(view[0] <= float(r[0]) <= view[1] for r in rows) or \
             any(len(r) != len(header) for r in rows):
         fail("the export: %d rows for %d visible points in %s" % (len(rows), lens, view))
+    # The choice of signals: z measured unticked is neither plotted nor exported.
+    dt.evaluate("(() => { const b = document.getElementById('sig-1'); b.checked = false; "
+                "b.dispatchEvent(new Event('change')); })()")
+    shown = dt.evaluate("heavePlot.u.series[2].show")
+    cols = [l for l in dt.evaluate("exportCsv()").splitlines() if not l.startswith("#")][0].split(",")
+    if shown or "z_measured_m_max" in cols or "z_true_m_max" not in cols:
+        fail("z measured unticked: still shown %s, exported %s" % (shown, cols[:10]))
+    dt.evaluate("(() => { const b = document.getElementById('sig-1'); b.checked = true; "
+                "b.dispatchEvent(new Event('change')); })()")
     print("export: %d rows x %d columns for the %.1f s window %.3f..%.3f s" % (len(rows), len(header),
                                                                             view[1] - view[0], *view), flush=True)
     dt.evaluate("document.getElementById('pause').click()")
@@ -837,6 +846,13 @@ def main():
         car2 = Proc([a.suspd, "--domain", d, "--vehicle", "car2", "--pace", "realtime", "--publish-rate", "100",
                      "--quiet"], os.path.join(scratch, "suspd_car2.log"))
         wait_for(lambda: json.loads(stats())["vehicles"] == ["car1", "car2"], 30, "car2 in the vehicle list")
+        # The fleet overview: a row per vehicle, with its RTF and mode, in the table.
+        wait_for(lambda: [(r["vehicle"], r["rtf"] is not None, bool(r["mode"])) for r in json.loads(stats())["fleet"]]
+                 == [("car1", True, True), ("car2", True, True)], 30, "car1 and car2 in the fleet rows")
+        rows = dt.evaluate("[...document.querySelectorAll('#fleet tr')].map((r) => r.children[0].textContent + ' ' + "
+                           "(r.querySelector('polyline') ? 'sparkline' : '')).join()")
+        if rows != "car1 sparkline,car2 sparkline":
+            fail("the fleet table: %r" % rows)
         dt.evaluate("(() => { const s = document.getElementById('vehicle'); s.value = 'car2'; "
                     "s.onchange({target: s}); })()")
         wait_for(lambda: json.loads(stats())["vehicle"] == "car2", 15, "the page showing car2")
