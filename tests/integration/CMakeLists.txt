@@ -114,8 +114,9 @@ target_compile_definitions(test_suspsim PRIVATE SUSPSIM_PATH="$<TARGET_FILE:susp
 add_dependencies(test_suspsim suspsim)
 
 # susp web in a real browser (Debian's chromium, headless, over the DevTools protocol): the
-# page is served, its plots receive the stream, a fault from susp inject and the page's own
-# commands show, and bad --port / --bind values are clear errors. The page's defence
+# page is served, its plots receive the stream with every sample in the frames' envelopes (a
+# one-sample outlier included), its views and controls work, a fault from susp inject and the
+# page's own commands show, and bad --port / --bind values are clear errors. The page's defence
 # (docs/web.md): an attacker's requests, raw and from pages of another site in the same
 # chromium (DNS rebinding included), are all refused and the daemon accepts none; a non-loopback
 # --bind needs --allow-remote. Domain 180; the HTTP ports are any free ones (--port 0). It

@@ -4,7 +4,10 @@ and Debian's chromium, headless, driven over the DevTools protocol (standard lib
 protocol's websocket is a few lines of framing). Every wait polls a condition with a deadline.
 
 Checks: the page is served, the stream reaches the page's plots (its frame count and step grow
-over time), the frame rate, a fault injected with `susp inject` shows on the page, a command
+over time), the frame rate, the frames' envelopes (a one-sample outlier in them, no step range
+skipped, every sample counted), the views and controls (the heave picture's three series,
+plots that fill, pause, zoom, the window, the choice of signals, the CSV export, the fleet
+rows, controls above 900 px, a click's acknowledgement with its step and its event), a fault injected with `susp inject` shows on the page, a command
 from the page is refused read-only and acknowledged with --allow-commands (the same checks
 as susp inject), and bad --port / --bind values are errors that name what was wrong.
 
@@ -575,6 +578,27 @@ def full_rate_checks(a, dt, stats, d):
         fail("paused, the plots changed: %s %s -> %s %s" % (p0["lens"], v0, p1["lens"], js("suspView()")))
     dt.evaluate("document.getElementById('pause').click()")
     wait_for(lambda: js("suspView()")[0][1] > v0[0][1], 15, "the plots moving again after resume")
+
+    # Zoom: a drag across the heave picture narrows its x range to the dragged part and pauses;
+    # resume goes back to the live window.
+    box = js("document.querySelector('#heave .u-over').getBoundingClientRect()")
+    before = js("suspView()")[0]
+    y = box["y"] + box["height"] / 2
+    x0, x1 = box["x"] + 0.25 * box["width"], box["x"] + 0.5 * box["width"]
+    dt.call("Input.dispatchMouseEvent", type="mouseMoved", x=x0, y=y)
+    dt.call("Input.dispatchMouseEvent", type="mousePressed", x=x0, y=y, button="left", clickCount=1)
+    for k in range(1, 6):
+        dt.call("Input.dispatchMouseEvent", type="mouseMoved", x=x0 + (x1 - x0) * k / 5, y=y, button="left")
+    dt.call("Input.dispatchMouseEvent", type="mouseReleased", x=x1, y=y, button="left", clickCount=1)
+    zoomed = wait_for(lambda: (lambda v: v if v[0][1] - v[0][0] < 0.5 * (before[1] - before[0]) else None)(
+        js("suspView()")), 10, "the heave picture zoomed by the drag")[0]
+    if not st()["paused"] or not before[0] < zoomed[0] < zoomed[1] < before[1] + 1.0:
+        fail("the drag: paused %s, x range %s -> %s" % (st()["paused"], before, zoomed))
+    print("zoom: the drag narrowed %.2f s to %.2f s and paused" % (before[1] - before[0], zoomed[1] - zoomed[0]),
+          flush=True)
+    dt.evaluate("document.getElementById('pause').click()")
+    wait_for(lambda: abs((lambda v: v[1] - v[0])(js("suspView()")[0]) - (before[1] - before[0])) < 1e-9, 10,
+             "the live window again after resume")
 
     # The window control sets the visible span of every plot.
     dt.evaluate("(() => { const w = document.getElementById('window'); w.value = 2; "
