@@ -1,6 +1,7 @@
 // susp web: a browser dashboard for the vehicles of one domain. A separate process, like susp
-// dash: it subscribes to the vehicle as any client does (best-effort state, latest sample
-// only), and serves one embedded page (client/web/index.html) over civetweb, which is the HTTP
+// dash: it subscribes to the vehicle as any client does (best-effort state, so it never
+// slows the server, keeping every sample between two frames: make_feed), and serves one
+// embedded page (client/web/index.html) over civetweb, which is the HTTP
 // server: no HTTP parsing here. The page gets its data as Server-Sent Events, one frame per
 // 1 / rate_hz (a browser draws at 60 Hz at most; 1 kHz of samples would only cost it).
 // Each frame carries, per plotted signal, the min / max / last of EVERY sample since the last
