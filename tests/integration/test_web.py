@@ -4,7 +4,10 @@ and Debian's chromium, headless, driven over the DevTools protocol (standard lib
 protocol's websocket is a few lines of framing). Every wait polls a condition with a deadline.
 
 Checks: the page is served, the stream reaches the page's plots (its frame count and step grow
-over time), the frame rate, a fault injected with `susp inject` shows on the page, a command
+over time), the frame rate, the frames' envelopes (a one-sample outlier in them, no step range
+skipped, every sample counted), the views and controls (the heave picture's three series,
+plots that fill, pause, zoom, the window, the choice of signals, the CSV export, the fleet
+rows, controls above 900 px, a click's acknowledgement with its step and its event), a fault injected with `susp inject` shows on the page, a command
 from the page is refused read-only and acknowledged with --allow-commands (the same checks
 as susp inject), and bad --port / --bind values are errors that name what was wrong.
 
@@ -514,6 +517,122 @@ def secure(a, scratch):
     print("ok")
 
 
+def full_rate_checks(a, dt, stats, d):
+    """The page's data (the frames' envelopes, docs/web.md): a one-sample outlier of the stream
+    is in the page's data; no frame's step range is skipped; the plots fill, the heave picture
+    has its three series; pause freezes the plots; the window control sets the span; the
+    export holds the visible rows."""
+    st = lambda: json.loads(stats())
+    js = lambda expr: json.loads(dt.evaluate("JSON.stringify(%s)" % expr))
+    # The widest window, so the plots go on filling for the checks below.
+    dt.evaluate("(() => { const w = document.getElementById('window'); w.value = 60; "
+                "w.dispatchEvent(new Event('input')); })()")
+    if st()["series"][0] != ["z true", "z measured", "z estimated (observer)"]:
+        fail("the heave picture's series: %s" % st()["series"][0])
+    # Plots that receive data: every plot's data grows.
+    l0 = wait_for(lambda: (lambda v: v if v["lens"][0] > 0 else None)(st()), 15, "plots with data")["lens"]
+    wait_for(lambda: all(n > m for n, m in zip(st()["lens"], l0)), 15, "every plot's data to grow from %s" % l0)
+
+    # No step range skipped: over a window, each frame began where the one before it ended
+    # (the page counts the frames that did not: gaps), and every sample of the stream went
+    # into an envelope: the samples counted are the steps covered over the stride.
+    f0 = st()
+    target = f0["frames"] + int(2 * a.rate_hz)
+    f1 = wait_for(lambda: (lambda v: v if v["frames"] >= target else None)(st()), 30, "2 s of frames")
+    stride = f1["span"]["stride"]
+    covered = (f1["span"]["last"] - f0["span"]["last"]) // stride
+    print("full rate: frames %d -> %d, samples %d over steps %d -> %d (stride %d: %d expected), frames "
+          "missed %d, samples lost %d" % (f0["frames"], f1["frames"], f1["samples"] - f0["samples"],
+                                          f0["span"]["last"], f1["span"]["last"], stride, covered, f1["gaps"],
+                                          f1["lost"]), flush=True)
+    if f1["gaps"] != 0 or f1["missed"] != 0:
+        fail("frames whose step range does not follow the one before: %d (missed by the stream: %d)"
+             % (f1["gaps"], f1["missed"]))
+    if f1["lost"] != 0 or f1["samples"] - f0["samples"] != covered:
+        fail("samples missing from the envelopes: %d lost, %d received for %d steps / %d"
+             % (f1["lost"], f1["samples"] - f0["samples"], covered, stride))
+
+    # A one-sample outlier: the heave sensor 0.3 m off for one published sample (1 ms: ten
+    # 10 kHz steps hold one sample of the 1 kHz stream). Every frame covers about 33 samples,
+    # so the newest values alone would show it once in 33; the envelope must hold it.
+    r = subprocess.run([a.susp, "--domain", d, "--json", "inject", "--sensor", "heave", "--kind", "offset",
+                        "--value", "0.3", "--for", "0.001"], capture_output=True, text=True, timeout=30)
+    if r.returncode != 0:
+        fail("susp inject (the outlier): %d %s" % (r.returncode, r.stderr))
+    at = json.loads(r.stdout)["effect_step"]
+    wait_for(lambda: st()["span"]["last"] > at + 100 * stride, 15, "frames past the outlier's step %d" % at)
+    peak = js("suspPeak('z_measured_m', %d)" % at)
+    true = js("suspPeak('z_true_m', %d)" % at)
+    print("outlier at step %d: the envelope's peak of z measured %.4f m (z true at most %.4f m); the newest "
+          "values' peak %.4f m" % (at, peak["hi"], true["hi"], peak["last"]), flush=True)
+    if not peak["hi"] > true["hi"] + 0.25:
+        fail("the one-sample outlier (+0.3 m at step %d) is not in the page's envelope: %s" % (at, peak))
+
+    # Pause freezes the plots (data still arrives); resume draws what came meanwhile.
+    dt.evaluate("document.getElementById('pause').click()")
+    p0 = st()
+    v0 = js("suspView()")
+    target = p0["frames"] + int(a.rate_hz)
+    p1 = wait_for(lambda: (lambda v: v if v["frames"] >= target else None)(st()), 15, "1 s of frames, paused")
+    if not p1["paused"] or p1["lens"] != p0["lens"] or js("suspView()") != v0:
+        fail("paused, the plots changed: %s %s -> %s %s" % (p0["lens"], v0, p1["lens"], js("suspView()")))
+    dt.evaluate("document.getElementById('pause').click()")
+    wait_for(lambda: js("suspView()")[0][1] > v0[0][1], 15, "the plots moving again after resume")
+
+    # Zoom: a drag across the heave picture narrows its x range to the dragged part and pauses;
+    # resume goes back to the live window.
+    box = js("document.querySelector('#heave .u-over').getBoundingClientRect()")
+    before = js("suspView()")[0]
+    y = box["y"] + box["height"] / 2
+    x0, x1 = box["x"] + 0.25 * box["width"], box["x"] + 0.5 * box["width"]
+    dt.call("Input.dispatchMouseEvent", type="mouseMoved", x=x0, y=y)
+    dt.call("Input.dispatchMouseEvent", type="mousePressed", x=x0, y=y, button="left", clickCount=1)
+    for k in range(1, 6):
+        dt.call("Input.dispatchMouseEvent", type="mouseMoved", x=x0 + (x1 - x0) * k / 5, y=y, button="left")
+    dt.call("Input.dispatchMouseEvent", type="mouseReleased", x=x1, y=y, button="left", clickCount=1)
+    zoomed = wait_for(lambda: (lambda v: v if v[0][1] - v[0][0] < 0.5 * (before[1] - before[0]) else None)(
+        js("suspView()")), 10, "the heave picture zoomed by the drag")[0]
+    if not st()["paused"] or not before[0] < zoomed[0] < zoomed[1] < before[1] + 1.0:
+        fail("the drag: paused %s, x range %s -> %s" % (st()["paused"], before, zoomed))
+    print("zoom: the drag narrowed %.2f s to %.2f s and paused" % (before[1] - before[0], zoomed[1] - zoomed[0]),
+          flush=True)
+    dt.evaluate("document.getElementById('pause').click()")
+    wait_for(lambda: abs((lambda v: v[1] - v[0])(js("suspView()")[0]) - (before[1] - before[0])) < 1e-9, 10,
+             "the live window again after resume")
+
+    # The window control sets the visible span of every plot.
+    dt.evaluate("(() => { const w = document.getElementById('window'); w.value = 2; "
+                "w.dispatchEvent(new Event('input')); })()")
+    spans = [x1 - x0 for x0, x1 in js("suspView()")]
+    if any(abs(sp - 2.0) > 1e-9 for sp in spans):
+        fail("window 2 s: the plots span %s" % spans)
+    # The export: the visible window's rows, one per frame, every shown signal's min, max, last.
+    dt.evaluate("document.getElementById('pause').click()")
+    view, lens = js("suspView()")[0], st()["lens"][0]
+    csv = dt.evaluate("exportCsv()")
+    lines = [l for l in csv.splitlines() if not l.startswith("#")]
+    header, rows = lines[0].split(","), [l.split(",") for l in lines[1:]]
+    if header[:2] != ["t_s", "step"] or "z_measured_m_max" not in header or "force_fr_n_min" not in header:
+        fail("the export's header: %s" % header[:8])
+    if len(rows) != lens or not rows or not all(view[0] <= float(r[0]) <= view[1] for r in rows) or \
+            any(len(r) != len(header) for r in rows):
+        fail("the export: %d rows for %d visible points in %s" % (len(rows), lens, view))
+    # The choice of signals: z measured unticked is neither plotted nor exported.
+    dt.evaluate("(() => { const b = document.getElementById('sig-1'); b.checked = false; "
+                "b.dispatchEvent(new Event('change')); })()")
+    shown = dt.evaluate("heavePlot.u.series[2].show")
+    cols = [l for l in dt.evaluate("exportCsv()").splitlines() if not l.startswith("#")][0].split(",")
+    if shown or "z_measured_m_max" in cols or "z_true_m_max" not in cols:
+        fail("z measured unticked: still shown %s, exported %s" % (shown, cols[:10]))
+    dt.evaluate("(() => { const b = document.getElementById('sig-1'); b.checked = true; "
+                "b.dispatchEvent(new Event('change')); })()")
+    print("export: %d rows x %d columns for the %.1f s window %.3f..%.3f s" % (len(rows), len(header),
+                                                                            view[1] - view[0], *view), flush=True)
+    dt.evaluate("document.getElementById('pause').click()")
+    dt.evaluate("(() => { const w = document.getElementById('window'); w.value = 10; "
+                "w.dispatchEvent(new Event('input')); })()")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--suspd", required=True)
@@ -560,7 +679,9 @@ def main():
         # Read-only: the page is served, commands are refused.
         ro, ro_port = start_web(a.susp, a.domain, scratch, "web_ro", [])
         status, page = http("http://127.0.0.1:%d/" % ro_port)
-        if status != 200 or "<canvas id=\"acc0\">" not in page:
+        # The page with its plotting library in it (uPlot, embedded at build time).
+        if status != 200 or 'id="acc0"' not in page or 'id="heave"' not in page or \
+                "https://github.com/leeoniya/uPlot (v" not in page:
             fail("the page: %d %r" % (status, page[:200]))
         if re.search(r"(src|href)=\"(https?:)?//", page):
             fail("the page loads something from elsewhere: the machine may have no internet")
@@ -618,6 +739,12 @@ def main():
         s0 = json.loads(wait_for(lambda: (lambda v: v if v and json.loads(v)["frames"] >= 5 else None)(stats()),
                                  60, "the page's first frames"))
 
+        # Every control (and the commands) above the fold of a 900 px high window.
+        below = dt.evaluate("['controls', 'commands'].filter((id) => "
+                            "document.getElementById(id).getBoundingClientRect().bottom > 900).join()")
+        if below:
+            fail("controls below the fold at 900 px: " + below)
+
         # The plots receive data: frames, redraws and the step grow; measured over a window,
         # with the CPU of each process over the same window.
         t0, f0 = time.monotonic(), json.loads(stats())
@@ -630,6 +757,7 @@ def main():
         browser_cpu = 100 * (tree_cpu_s(browser.p.pid) - c_browser) / dt_s
         frames_hz = (f1["frames"] - f0["frames"]) / dt_s
         draws_hz = (f1["draws"] - f0["draws"]) / dt_s
+        data_hz = (f1["data_frames"] - f0["data_frames"]) / dt_s  # frames that brought samples
         # The stream reaches the plots: frames, redraws and the step grow. A wait on that, not a
         # rate: a starved machine slows the page, a stalled stream never moves it.
         wait_for(lambda: (lambda f: f if f["step"] > f0["step"] and f["draws"] > f0["draws"]
@@ -637,6 +765,13 @@ def main():
                  60, "the page's data moving (frames, redraws and step growing)")
         with open("/proc/loadavg") as f:
             load = f.read().split()[0]
+        nav = json.loads(dt.evaluate("JSON.stringify(performance.getEntriesByType('navigation')[0])"))
+        print("figures: page ready (first frame with a state drawn) %.0f ms after the page's answer "
+              "arrived (%.0f ms after navigation began; chromium sent the request at %.0f ms)"
+              % (f1["ready_ms"] - nav["responseEnd"], f1["ready_ms"], nav["requestStart"]), flush=True)
+        print("figures: %.1f frames/s brought new samples (a server behind realtime sends some without); "
+              "a redraw of the six plots took %.1f ms on average"
+              % (data_hz, (f1["draw_ms"] - f0["draw_ms"]) / max(1, f1["draws"] - f0["draws"])), flush=True)
         print("figures: page %.1f frames/s, %.1f redraws/s (--rate-hz %g; step %d -> %d in %.1f s); "
               "CPU [%% of a core]: susp web %.1f, chromium %.1f, suspd %.1f with the page vs %.1f "
               "before susp web; load average %s"
@@ -648,6 +783,9 @@ def main():
         # the stream moves at all is the wait above (the README's figures are measured, not this).
         if frames_hz > 1.25 * a.rate_hz:
             fail("the page got %.1f frames/s, more than --rate-hz %g: not decimated" % (frames_hz, a.rate_hz))
+
+        # The page's data: full rate, no frame lost, plots that fill (docs/web.md).
+        full_rate_checks(a, dt, stats, d)
 
         # A fault injected with susp inject shows on the page.
         r = subprocess.run([a.susp, "--domain", d, "inject", "--sensor", "heave", "--kind", "offset",
@@ -692,6 +830,18 @@ def main():
             dt.call("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", clickCount=1)
         wait_for(lambda: json.loads(stats())["ack"].startswith("accepted: fault force_fr breakdown"), 15,
                  "the click's ack")
+        # The acknowledgement says the step of effect, and the page's timeline shows the fault's
+        # event at that step.
+        ack = json.loads(dt.evaluate("JSON.stringify(window.suspAck)"))
+        if ("step %d)" % ack["effect_step"]) not in json.loads(stats())["ack"]:
+            fail("the click's ack does not say its step of effect %d: %r" % (ack["effect_step"],
+                                                                            json.loads(stats())["ack"]))
+        wait_for(lambda: any(e["step"] == ack["effect_step"] and e["text"] == "fault started: force_fr breakdown"
+                             for e in json.loads(stats())["timeline"]), 15,
+                 "the click's fault in the page's timeline at step %d" % ack["effect_step"])
+        if ("(step %d): fault started: force_fr breakdown" % ack["effect_step"]) not in \
+                dt.evaluate("document.getElementById('timeline').textContent"):
+            fail("the timeline panel does not show the click's fault at step %d" % ack["effect_step"])
         st = wait_for(lambda: (lambda st: st if st and "force_fr:breakdown" in st["faults"] else None)(status_json()),
                       15, "a status with the click's fault")
         # Commands are taken in order, so this status counts every attack that came before: the
@@ -711,6 +861,7 @@ def main():
             wait_for(lambda: "heave:breakdown" in (json.loads(stats())["faults"] or ""), 15, "the breakdown")
             target = json.loads(stats())["frames"] + int(4 * a.rate_hz)
             wait_for(lambda: json.loads(stats())["frames"] >= target, 30, "4 s more of plots")
+            dt.evaluate("window.scrollTo(0, 0)")  # the click above scrolled to the commands
             png = dt.call("Page.captureScreenshot", format="png")["data"]
             with open(a.screenshot, "wb") as f:
                 f.write(base64.b64decode(png))
@@ -721,6 +872,13 @@ def main():
         car2 = Proc([a.suspd, "--domain", d, "--vehicle", "car2", "--pace", "realtime", "--publish-rate", "100",
                      "--quiet"], os.path.join(scratch, "suspd_car2.log"))
         wait_for(lambda: json.loads(stats())["vehicles"] == ["car1", "car2"], 30, "car2 in the vehicle list")
+        # The fleet overview: a row per vehicle, with its RTF and mode, in the table.
+        wait_for(lambda: [(r["vehicle"], r["rtf"] is not None, bool(r["mode"])) for r in json.loads(stats())["fleet"]]
+                 == [("car1", True, True), ("car2", True, True)], 30, "car1 and car2 in the fleet rows")
+        rows = dt.evaluate("[...document.querySelectorAll('#fleet tr')].map((r) => r.children[0].textContent + ' ' + "
+                           "(r.querySelector('polyline') ? 'sparkline' : '')).join()")
+        if rows != "car1 sparkline,car2 sparkline":
+            fail("the fleet table: %r" % rows)
         dt.evaluate("(() => { const s = document.getElementById('vehicle'); s.value = 'car2'; "
                     "s.onchange({target: s}); })()")
         wait_for(lambda: json.loads(stats())["vehicle"] == "car2", 15, "the page showing car2")
