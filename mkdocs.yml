@@ -22,6 +22,7 @@ nav:
       - suspsim reference: reference/suspsim.md
       - Web page: web.md
       - DDS topics: dds-topics.md
+      - Other DDS vendors: interop.md
   - Results:
       - Results: results.md
       - Paper claims: claims.md

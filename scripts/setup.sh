@@ -32,6 +32,11 @@ PACKAGES=(
   chromium                           # the web dashboard's browser test and its screenshot (headless)
   fonts-dejavu-core                  # a font for headless chromium to render the page's text with
   mkdocs                             # the manual in docs/ as a site, built strictly by the docs_site test
+  libfastrtps-dev fastddsgen         # Fast DDS (eProsima) and its IDL compiler: another vendor's client of suspd (tests/interop)
+  help2man                           # man pages made from the programs' --help (cmake --install, the .deb)
+  man-db                             # man -l of those pages in the install test
+  dpkg-dev                           # dpkg-shlibdeps: the .deb's dependencies (cpack -G DEB)
+  systemd                            # systemd-analyze: verify and security of the units in the install test
 )
 
 missing=()

@@ -1,6 +1,8 @@
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)
+# A Fast DDS client against suspd (built only when Fast DDS is found).
+add_subdirectory(interop)
 if(SUSPFTC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
