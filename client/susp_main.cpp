@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "susp.hpp"
+#include "suspftc/campaign/campaign.hpp"
 #include "suspftc/cli/command_line.hpp"
 #include "suspftc/util/json.hpp"
 #include "suspftc/util/limits.hpp"
@@ -197,6 +198,7 @@ int run_susp(int argc, char** argv) {
   using namespace suspftc::cli;
   CLI::App app{"susp: drive a suspftc simulation server over DDS", "susp"};
   app.fallthrough();  // common options are accepted before or after the subcommand
+  add_version_flag(app, campaign::code_version());
   // Every default shows in --help ("[10]" after the option), subcommands' too.
   app.option_defaults()->always_capture_default();
   app.require_subcommand(1);

@@ -542,6 +542,7 @@ int main(int argc, char** argv) {
   mallopt(M_ARENA_MAX, 1);
   CLI::App app{"suspd: sensor fault-tolerant active suspension simulation server (Cyclone DDS)",
                "suspd"};
+  suspftc::add_version_flag(app, suspftc::campaign::code_version());
   app.option_defaults()->always_capture_default();  // every default shows in --help
   // Long-running settings in a file (a service's): one `name = value` per line, the long
   // options' names without "--" (TOML), e.g. `domain = 7`, `set = ["fdi.hold_samples=8"]`.

@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
                "suspsim"};
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();  // every default shows in --help
+  add_version_flag(app, campaign::code_version());
 
   RunArgs ra;
   CLI::App* run = app.add_subcommand("run", "run one scenario, optionally into a recording");

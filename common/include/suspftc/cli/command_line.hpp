@@ -73,6 +73,14 @@ inline std::string usage_error_line(const CLI::App& app, const std::string& what
   return fmt::format("{}: {} ({} --help lists the options)", app.get_name(), text, app.get_name());
 }
 
+// --version: "<program> <version>" on stdout, exit 0; the version is the build's `git describe`
+// (campaign::code_version(), the one a campaign records), passed in by main so that this header
+// stays free of the modules.
+inline void add_version_flag(CLI::App& app, const std::string& version) {
+  app.set_version_flag("--version", app.get_name() + " " + version,
+                       "print the program's version (git describe of its build) and exit");
+}
+
 // Parses the command line. nullopt: it parsed, run; otherwise the code for main to return.
 // A usage error is one line on std::cerr (usage_error_line).
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, int usage_code) {
@@ -81,6 +89,8 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << usage_error_line(app, e.what()) << std::endl;
