@@ -16,3 +16,4 @@ add_executable(susp susp_main.cpp status_text.cpp commands.cpp record.cpp contro
                     ${CMAKE_CURRENT_BINARY_DIR}/web_page.cpp)
 target_link_libraries(susp PRIVATE suspftc_dds suspftc_common suspftc_cli CLI11::CLI11 fmt::fmt
                                    suspftc_civetweb Threads::Threads suspftc_warnings)
+install(TARGETS susp RUNTIME DESTINATION bin)
