@@ -54,8 +54,9 @@ if(SUSPFTC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Install rules (docs/install.md).
+# Install rules and the Debian package (docs/install.md).
 include(packaging/install.cmake)
+include(packaging/package.cmake)
 
 # Which module may depend on which (docs/architecture.md): checked on the finished target graph.
 include(cmake/layering.cmake)

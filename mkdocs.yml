@@ -23,6 +23,7 @@ nav:
       - Web page: web.md
       - DDS topics: dds-topics.md
       - Other DDS vendors: interop.md
+      - Install and package: install.md
   - Results:
       - Results: results.md
       - Paper claims: claims.md

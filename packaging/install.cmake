@@ -30,14 +30,25 @@ if(HELP2MAN)
     else()
       set(what "suspftc's offline program: runs, campaigns, merges and reports")
     endif()
+    # susp and suspsim: each subcommand's --help in a SUBCOMMANDS section (suspd has none).
+    set(sub_commands "")
+    set(sub_include "")
+    if(NOT prog STREQUAL "suspd")
+      set(sub_commands COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:${prog}>
+                       -DOUT=${man_dir}/${prog}-sub.h2m
+                       -P ${PROJECT_SOURCE_DIR}/packaging/man_subcommands.cmake)
+      set(sub_include --include ${man_dir}/${prog}-sub.h2m)
+    endif()
     add_custom_command(
       OUTPUT ${man_dir}/${prog}.1
       COMMAND ${CMAKE_COMMAND} -E make_directory ${man_dir}
+      ${sub_commands}
       # --no-info: there is no Texinfo manual; the SEE ALSO section names the others.
-      COMMAND ${HELP2MAN} --no-info --section 1 --name ${what}
+      COMMAND ${HELP2MAN} --no-info --section 1 --name ${what} ${sub_include}
               --include ${PROJECT_SOURCE_DIR}/packaging/man-see-also.h2m
               --output ${man_dir}/${prog}.1 $<TARGET_FILE:${prog}>
       DEPENDS ${prog} ${PROJECT_SOURCE_DIR}/packaging/man-see-also.h2m
+              ${PROJECT_SOURCE_DIR}/packaging/man_subcommands.cmake
       COMMENT "help2man: ${prog}.1 from ${prog} --help"
       VERBATIM)
     list(APPEND pages ${man_dir}/${prog}.1)

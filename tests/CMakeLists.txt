@@ -27,3 +27,7 @@ add_test(NAME version_flag COMMAND ${PROJECT_SOURCE_DIR}/tests/install/version_f
                                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:suspd> $<TARGET_FILE:susp>
                                   $<TARGET_FILE:suspsim>)
 set_tests_properties(version_flag PROPERTIES LABELS unit TIMEOUT 30)
+# The install into a temporary root and the .deb (tests/install/test_install.sh): the installed
+# programs, settings, man pages, completion and units, checked with systemd-analyze. Domain 218.
+add_test(NAME install_tree COMMAND ${PROJECT_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR} 218)
+set_tests_properties(install_tree PROPERTIES LABELS integration TIMEOUT 600)
