@@ -22,10 +22,11 @@ set_tests_properties(docs_site PROPERTIES LABELS unit TIMEOUT 120)
 add_test(NAME cli_reference
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/cli_reference.py ${CMAKE_BINARY_DIR} --check)
 set_tests_properties(cli_reference PROPERTIES LABELS unit TIMEOUT 120)
-# --version on each program: "<program> <git describe of its build>" on stdout, exit 0.
+# --version on each program: "<program> <git describe of its build>" on stdout, exit 0
+# (tests/install/version_flag.sh).
 add_test(NAME version_flag COMMAND ${PROJECT_SOURCE_DIR}/tests/install/version_flag.sh
-                                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:suspd> $<TARGET_FILE:susp>
-                                  $<TARGET_FILE:suspsim>)
+                                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/common/generated/suspftc_version.hpp
+                                  $<TARGET_FILE:suspd> $<TARGET_FILE:susp> $<TARGET_FILE:suspsim>)
 set_tests_properties(version_flag PROPERTIES LABELS unit TIMEOUT 30)
 # The install into a temporary root and the .deb (tests/install/test_install.sh): the installed
 # programs, settings, man pages, completion and units, checked with systemd-analyze. Domain 218.

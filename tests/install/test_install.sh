@@ -37,14 +37,12 @@ for f in bin/suspd bin/susp bin/suspsim share/suspftc/campaign_plot.py \
 done
 
 step "--version"
-expected=$(git -C "$(dirname "$0")/../.." describe --tags --always --dirty 2>/dev/null || true)
 for prog in suspd susp suspsim; do
   v=$(timeout 10 "$P/bin/$prog" --version) || fail "$prog --version exited $?"
-  [[ $v == "$prog "* ]] || fail "$prog --version printed '$v', expected '$prog <version>'"
-  if [[ -n $expected ]]; then
-    # Built before the last edit the tree may be dirty now and not then: compare the commit.
-    [[ ${v#"$prog "} == "${expected%-dirty}"* ]] || fail "$prog --version: '$v', git describe: '$expected'"
-  fi
+  # The build's version (the version_flag test checks it against the build's header).
+  [[ $v == "$prog "?* ]] || fail "$prog --version printed '$v', expected '$prog <version>'"
+  [[ $v == "$prog $("$build/server/suspd" --version | cut -d' ' -f2)" ]] ||
+    fail "$prog --version: '$v', not the build's version"
   echo "$v"
 done
 
