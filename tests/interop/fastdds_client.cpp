@@ -8,7 +8,8 @@
 //   1. subscribes to the vehicle's state and status (default partition) and its acks, and
 //      writes fault and control commands in the vehicle's partition `vehicle.<id>`;
 //   2. waits (bounded) until its state reader and command writers matched suspd's endpoints
-//      and suspd's status counts its state reader (state_readers >= 1): readiness, no sleep;
+//      and suspd's status counts its state reader (state_readers >= 1), then until suspd
+//      acknowledged a command that changes nothing from each writer: readiness, no sleep;
 //   3. stream: sends `run_until T` and counts the published samples of [t0, t0 + T): each
 //      step once, in order, none missing;
 //   4. fault: injects FAULT (sensor kind value) to start at a published sample after the
@@ -17,6 +18,7 @@
 //      must not).
 // Prints one `key=value` line per result; exit 0 when every check held, 1 when one failed, 2
 // on a bad command line, 3 when a wait timed out (the line says which wait).
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -209,6 +211,39 @@ class Client {
     return f.command_id();
   }
 
+  // Clear every fault: the command writer's handshake (clearing nothing changes nothing).
+  std::uint64_t send_clear_all() {
+    msg::FaultCommand f;
+    f.vehicle_id(o_.vehicle);
+    f.command_id(++command_id_);
+    f.client_id(o_.client);
+    f.clear(true);
+    f.sensor("all");
+    f.start_now(true);
+    fault_writer_->write(&f);
+    return f.command_id();
+  }
+
+  // Our writers matched suspd's readers in our view, but suspd's readers may not have
+  // discovered our writers yet (discovery is not symmetric in time), and a volatile reader
+  // drops what a writer it does not know yet sent. So each command writer first sends a
+  // command that changes nothing (pause a paused vehicle; clear no fault), with a new id
+  // every 500 ms until one is acknowledged: from then on suspd reads that writer. Returns the
+  // attempts of each, or 0 when the deadline passed first.
+  std::pair<int, int> handshake(Clock::time_point deadline) {
+    const auto until_acked = [&](auto send) {
+      for (int attempt = 1;; ++attempt) {
+        const std::uint64_t id = send();
+        const auto step = std::min(deadline, Clock::now() + std::chrono::milliseconds(500));
+        if (wait_ack(id, step)) return attempt;
+        if (Clock::now() >= deadline) return 0;
+      }
+    };
+    const int control = until_acked([&] { return send_control("pause", 0.0, 0); });
+    if (control == 0) return {0, 0};
+    return {control, until_acked([&] { return send_clear_all(); })};
+  }
+
   // The ack of our command `id`, or nothing at the deadline.
   std::optional<msg::CommandAck> wait_ack(std::uint64_t id, Clock::time_point deadline) {
     for (;;) {
@@ -315,6 +350,13 @@ int run(const Options& o) {
   if (!c.wait_ready(Clock::now() + timeout, waiting_for)) {
     std::printf("timeout=ready waiting_for=\"%s\" %s\n", waiting_for.c_str(),
                 c.incompatible_qos().c_str());
+    return kExitTimeout;
+  }
+  const auto [control_attempts, fault_attempts] = c.handshake(Clock::now() + timeout);
+  std::printf("handshake control_attempts=%d fault_attempts=%d\n", control_attempts,
+              fault_attempts);
+  if (control_attempts == 0 || fault_attempts == 0) {
+    std::printf("timeout=handshake (no ack of a command that changes nothing)\n");
     return kExitTimeout;
   }
   const msg::ServerStatus& st = *c.status();

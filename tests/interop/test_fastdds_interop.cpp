@@ -62,6 +62,8 @@ TEST(FastDdsInterop, AFastDdsReaderReceivesEverySampleOfASecondOfCycloneState) {
   const ClientRun r = run_client(216, "reader");
   const std::string all = r.out + "\n--- suspd:\n" + r.server_log;
   ASSERT_NE(r.out.find("ready "), std::string::npos) << "never ready\n" << all;
+  // Both command writers were read by suspd before the counted second began.
+  EXPECT_EQ(r.out.find("timeout=handshake"), std::string::npos) << all;
   EXPECT_NE(r.out.find("ack command=run_until accepted=1"), std::string::npos) << all;
   // The target: 1000 of 1000 samples of a 1 s reliable stream at 1 kHz, each once, in order.
   EXPECT_NE(r.out.find("stream samples_received=1000 samples_expected=1000 stride_steps=10 "
