@@ -134,6 +134,9 @@ for f in ./usr/bin/suspd ./usr/bin/susp ./usr/bin/suspsim ./usr/lib/systemd/syst
 done
 conffiles=$(dpkg-deb -I "$deb" conffiles) || fail "the package has no conffiles"
 grep -qx /etc/suspftc/car1.toml <<<"$conffiles" || fail "car1.toml is not a conffile: $conffiles"
+# apt would install it: every dependency resolves (a simulation: nothing on the system changes).
+sim=$(timeout 120 apt-get install -s "$deb" 2>&1) || fail "apt-get install -s: $sim"
+grep -q "^Inst suspftc " <<<"$sim" || fail "apt-get install -s would not install it: $sim"
 dpkg -x "$deb" "$work/root"
 grep -q "^ExecStart=/usr/bin/suspd --config /etc/suspftc/%i.toml" \
   "$work/root/usr/lib/systemd/system/suspd@.service" || fail "suspd@.service in the package names other paths"
