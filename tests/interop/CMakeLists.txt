@@ -6,8 +6,12 @@ include(GoogleTest)
 find_package(fastrtps QUIET)
 find_program(FASTDDSGEN fastddsgen)
 if(NOT fastrtps_FOUND OR NOT FASTDDSGEN)
+  set(found_lib "no")
+  if(fastrtps_FOUND)
+    set(found_lib "${fastrtps_VERSION}")
+  endif()
   message(STATUS "Fast DDS interop test: skipped (needs libfastrtps-dev and fastddsgen, "
-                 "scripts/setup.sh installs both; found fastrtps: ${fastrtps_FOUND}, "
+                 "scripts/setup.sh installs both; found fastrtps: ${found_lib}, "
                  "fastddsgen: ${FASTDDSGEN})")
   return()
 endif()
