@@ -2,13 +2,14 @@
 // from idl/suspftc.idl by fastddsgen) and suspd (Cyclone DDS) as separate processes over
 // loopback. Both directions: Cyclone's state stream read by a Fast DDS reader, every sample of
 // it; a Fast DDS writer's commands accepted and acknowledged by suspd, and the injected fault
-// seen in the state at the acknowledged step. Domains 216 and 217.
+// seen in the state at the acknowledged step. Domains 216, 217 and 219.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "process.hpp"
 
@@ -34,17 +35,20 @@ struct ClientRun {
 // suspd serves car1, paused, realtime at 1 kHz published (every 10th of its 10 kHz samples);
 // the client starts the run itself once it is ready (its readers matched and suspd's status
 // counts its state reader), so no sample of the counted second is sent before it listens.
-ClientRun run_client(int domain, const std::string& name) {
+ClientRun run_client(int domain, const std::string& name,
+                     const std::vector<std::string>& vehicles = {"--vehicle", "car1"},
+                     const std::string& vehicle = "car1") {
   const fs::path dir = fs::path(::testing::TempDir()) / ("fastdds_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
-  ChildProcess server(SUSPD_PATH,
-                      {"--pace", "realtime", "--publish-rate", "1000", "--paused", "--until", "inf",
-                       "--vehicle", "car1", "--domain", std::to_string(domain)},
-                      (dir / "server.log").string());
+  std::vector<std::string> args{"--pace", "realtime", "--publish-rate",
+                                "1000",   "--paused", "--until",
+                                "inf",    "--domain", std::to_string(domain)};
+  args.insert(args.end(), vehicles.begin(), vehicles.end());
+  ChildProcess server(SUSPD_PATH, args, (dir / "server.log").string());
   ChildProcess client(
       FASTDDS_CLIENT_PATH,
-      {"--domain", std::to_string(domain), "--vehicle", "car1", "--stream-s", "1", "--sensor",
+      {"--domain", std::to_string(domain), "--vehicle", vehicle, "--stream-s", "1", "--sensor",
        "heave", "--kind", "offset", "--value", "0.01", "--timeout-s", "30"},
       (dir / "client.out").string());
   ClientRun r;
@@ -85,6 +89,28 @@ TEST(FastDdsInterop, AFastDdsWritersFaultIsAckedAndSeenInTheStateAtTheAckedStep)
       << all;
   EXPECT_NE(r.out.find("result=ok"), std::string::npos) << all;
   EXPECT_EQ(r.client_exit, 0) << all;
+}
+
+// Two vehicles in one suspd: the Fast DDS client keys its samples and commands by vehicle_id
+// (instances) and writes in car2's partition; car2 runs, takes the fault and shows it, while
+// car1, paused, is never commanded (its own summary: no command, no fault). Domain 219.
+TEST(FastDdsInterop, AFastDdsClientCommandsOneVehicleOfAFleetByKeyAndPartition) {
+  const ClientRun r = run_client(219, "fleet", {"--vehicles", "car1,car2"}, "car2");
+  const std::string all = r.out + "\n--- suspd:\n" + r.server_log;
+  EXPECT_NE(r.out.find("stream samples_received=1000 samples_expected=1000"), std::string::npos)
+      << all;
+  EXPECT_NE(r.out.find("faults_at_effect_step=0x04 faults_one_sample_before=0x00"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(r.out.find("result=ok"), std::string::npos) << all;
+  EXPECT_EQ(r.client_exit, 0) << all;
+  // suspd's summary per vehicle: car2 ran to the client's last run_until (10 120 steps), car1
+  // never moved from step 0 and published nothing.
+  EXPECT_NE(r.server_log.find("vehicle 'car2': t = 1.0120 s"), std::string::npos) << all;
+  EXPECT_NE(r.server_log.find("vehicle 'car1': t = 0.0000 s, real-time factor 0.00 while running, "
+                              "overruns 0, 0 states published"),
+            std::string::npos)
+      << all;
 }
 
 }  // namespace
