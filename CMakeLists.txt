@@ -107,6 +107,10 @@ if(_suspftc_python)
   add_subdirectory(python)
 endif()
 
+# Install rules and the Debian package (docs/install.md).
+include(packaging/install.cmake)
+include(packaging/package.cmake)
+
 # Which module may depend on which (docs/architecture.md): checked on the finished target graph.
 include(cmake/layering.cmake)
 suspftc_check_layering()

@@ -34,6 +34,11 @@ PACKAGES=(
   mkdocs                             # the manual in docs/ as a site, built strictly by the docs_site test
   pybind11-dev python3-dev           # the Python API (python/): the module's bindings and Python's headers
   python3-pytest                     # the Python API's tests (python_api: pytest on python/tests/)
+  libfastrtps-dev fastddsgen         # Fast DDS (eProsima) and its IDL compiler: another vendor's client of suspd (tests/interop)
+  help2man                           # man pages made from the programs' --help (cmake --install, the .deb)
+  man-db                             # man -l of those pages in the install test
+  dpkg-dev                           # dpkg-shlibdeps: the .deb's dependencies (cpack -G DEB)
+  systemd                            # systemd-analyze: verify and security of the units in the install test
 )
 
 missing=()
