@@ -32,6 +32,10 @@ nav:
       - Recording: recording.md
       - Recordings: recordings.md
       - Formats: formats.md
+  - Fault tolerance:
+      - Model error and sensor noise: model-error.md
+      - Robust fault detection: fdi-robust.md
+      - Safe degraded mode: safe-mode.md
   - Campaigns: campaigns.md
   - Python API: python.md
   - Security: security.md
@@ -39,6 +43,7 @@ nav:
   - Limits: limits.md
   - Performance: performance.md
   - Testing: testing.md
+  - Test waits: test-waits.md
   - Architecture: architecture.md
   - Reports:
       - Paper report: paper/report.md

@@ -230,7 +230,7 @@ def main():
            "`roc-LL`: every threshold scaled together (`fdi.threshold_scale` 0.25-4) with the model on two "
            "corners of the ±LL % box (masses +, dampers -, tyres +, hydraulics -, springs at each sign); "
            "fault-free runs give the false alarms per hour, offsets of 1× and 3× each sensor's fixed "
-           "threshold from 1.0 s the detection rate (ISO A-D, 20 m/s, 10 s). `robustness-roc.png` draws it.",
+           "threshold from 1.0 s the detection rate (ISO A-D, 20 m/s, 5 s). `robustness-roc.png` draws it.",
            ""]
     key = "fdi.threshold_scale"
     rows = []

@@ -125,6 +125,34 @@ TEST(RobustDetector, ASaturatedReadingIsNotEvaluatedAndTheStatusSaysSo) {
   EXPECT_LE(alarm_at, recovery + config.hold_samples + 1);
 }
 
+// Plausibility before validity: a reading at its range limit while the detector's own model
+// of it is far inside the range cannot be the truth beyond the range (an LVDT at 15 mm with a
+// 12 mm stroke, a load cell at 2 Ps with relief at 1.5 Ps): it is a fault, and isolated as
+// one. A 1e308 LVDT offset on the running car reads exactly that.
+TEST(RobustDetector, AReadingAtItsRangeThatTheModelCannotReachIsAFaultNotASaturation) {
+  const Plant plant{PlantParams{}};
+  FdiConfig config;
+  for (const SensorId sensor : {SensorId::kSpoolRr, SensorId::kForceFl}) {
+    FaultDetector d(plant, config);
+    State y = State::Zero();
+    d.reset(y);
+    const PlantInput held;
+    const double dt = 1e-4;
+    const int i = static_cast<int>(sensor);
+    const int state = states_of(sensor).index[0];
+    y[state] = default_sensor_ranges()[i].limit[0];  // pinned at its range
+    const auto sat = static_cast<SaturationMask>(1u << i);
+    int isolated_at = -1;
+    for (int k = 0; k < 50 && isolated_at < 0; ++k) {
+      const FdiStatus& s = d.update(k * dt, y, held, dt, sat);
+      EXPECT_EQ(s.saturated, 0) << kSensorNames[i] << ": not a plausible saturation";
+      if (s.isolated[i]) isolated_at = k;
+    }
+    EXPECT_GE(isolated_at, 0) << kSensorNames[i] << " was never isolated";
+    EXPECT_LE(isolated_at, config.hold_samples + config.isolation_samples + 2) << kSensorNames[i];
+  }
+}
+
 // In the loop: ISO 8608 class E at 40 m/s clips wheel-velocity readings at +-5 m/s; none of
 // that is taken for a fault (the fixed rule gave 8 alarm episodes in 60 s).
 TEST(RobustDetector, ARoughRoadThatSaturatesTheWheelSensorsRaisesNoAlarm) {

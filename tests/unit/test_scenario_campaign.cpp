@@ -479,8 +479,9 @@ TEST(ScenarioCampaign, TabIndentationIsRefusedNamingTheLine) {
 
 std::vector<Source> campaign_sources() {
   std::vector<Source> out;
-  for (const auto& f : std::filesystem::directory_iterator(std::string(SUSPFTC_SOURCE_DIR) +
-                                                           "/scenarios/campaigns")) {
+  // Recursive: the robustness campaigns live in scenarios/campaigns/robustness/.
+  for (const auto& f : std::filesystem::recursive_directory_iterator(
+           std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/campaigns")) {
     if (f.path().extension() != ".yaml") continue;
     std::ifstream in(f.path());
     std::stringstream ss;

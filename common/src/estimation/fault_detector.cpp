@@ -448,8 +448,52 @@ const FdiStatus& FaultDetector::update(double t_s, const State& y, const PlantIn
   return status_;
 }
 
-void FaultDetector::evaluate(double t_s, const State& y, SaturationMask saturated) {
+SaturationMask FaultDetector::plausibly_saturated(const State& y, SaturationMask saturated) const {
+  if (!saturated) return 0;
+  // What the models say of each state a sensor gives: nothing for the wheel sensors.
+  auto model_of = [&](int state) -> std::optional<double> {
+    switch (state) {
+      case idx::kHeave:
+        return est_.z_m;
+      case idx::kHeaveVelocity:
+        return est_.dz_m_s;
+      case idx::kPitch:
+        return est_.theta_rad;
+      case idx::kPitchRate:
+        return est_.dtheta_rad_s;
+      case idx::kRoll:
+        return est_.phi_rad;
+      case idx::kRollRate:
+        return est_.dphi_rad_s;
+      default:
+        break;
+    }
+    for (int i = 0; i < kNumCorners; ++i) {
+      if (state == idx::spool_position(i)) return est_.spool_m[i];
+      if (state == idx::load_pressure(i)) return est_.pressure_pa[i];
+    }
+    return std::nullopt;
+  };
+  SaturationMask out = 0;
+  for (int i = 0; i < kNumSensors; ++i) {
+    if (!(saturated & (1u << i))) continue;
+    const SensorStates st = states_of(static_cast<SensorId>(i));
+    bool plausible = true;
+    for (int j = 0; j < st.count; ++j) {
+      const double limit = ranges_[i].limit[j];
+      if (std::abs(y[st.index[j]]) < limit) continue;  // this state is not the one at a limit
+      const std::optional<double> m = model_of(st.index[j]);
+      if (m && std::abs(*m) < 0.5 * limit) plausible = false;
+    }
+    if (plausible) out = static_cast<SaturationMask>(out | (1u << i));
+  }
+  return out;
+}
+
+void FaultDetector::evaluate(double t_s, const State& y, SaturationMask clipped) {
   FdiStatus& s = status_;
+  // A reading at its range where the model is far inside it is impossible, not saturated.
+  const SaturationMask saturated = plausibly_saturated(y, clipped);
   const double scale = config_.threshold_scale;
   // Each threshold: the fixed part, the noise part and the model-error part.
   const std::array<double, 3> pos_base = {config_.heave_threshold_m, config_.pitch_threshold_rad,

@@ -104,6 +104,7 @@ Simulation::Simulation(const Scenario& scenario)
   integrator_->reset(0.0, x_);
   last_reading_ = x_;
   clip_to_ranges(scenario_.sensor_ranges, x_, last_reading_);
+  detector_.set_sensor_ranges(scenario_.sensor_ranges);
   detector_.reset(last_reading_);
 }
 

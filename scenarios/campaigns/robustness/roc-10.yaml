@@ -2,17 +2,17 @@
 # (fdi.threshold_scale 0.25 to 4) on two corners of the +-10 % box (masses +, dampers -,
 # tyres +, hydraulics -, and springs at each sign), realistic noise, the detector told of the
 # 10 %. Fault-free runs give the false alarms per hour; offsets of 1x and 3x each sensor's
-# fixed threshold from 1.0 s give the detection rate. ISO 8608 roads A-D at 20 m/s, 10 s.
+# fixed threshold from 1.0 s give the detection rate. ISO 8608 roads A-D at 20 m/s, 5 s.
 #   suspsim campaign scenarios/campaigns/robustness/roc-10.yaml --out out/robustness/roc-10
 name: robust-roc-10
 description: >-
   Offsets of 1x and 3x each sensor's fixed threshold from 1.0 s, and fault-free driving, on
-  ISO 8608 roads A-D at 20 m/s for 10 s, every threshold scaled by fdi.threshold_scale, the
+  ISO 8608 roads A-D at 20 m/s for 5 s, every threshold scaled by fdi.threshold_scale, the
   model on two corners of the +-10 % box, realistic noise, the detector told of 10 %.
 base:
   scenario: ../../examples/iso-road.yaml
   set:
-    duration_s: 10.0
+    duration_s: 5.0
     ftc.source: detector
     sensors.noise: realistic
     model.uncertainty.masses: 0.1

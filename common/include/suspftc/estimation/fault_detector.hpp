@@ -71,7 +71,12 @@
 // the body model, and through it every pressure model), are not evaluated (counters held, no
 // new alarm, none cleared) while it lasts and saturation_recovery_s after; the pressure models
 // and the body axes are re-synchronised to their own readings meanwhile. FdiStatus::saturated
-// says which. A sensor with a stated noise that reads bit for bit the same value
+// says which. Plausibility first: a reading at its range limit while the detector's own model
+// of that state sits below half of the range (set_sensor_ranges) is not a true value beyond
+// the range but an impossible one (an LVDT at 15 mm with a 12 mm stroke, a load cell at 2 Ps
+// with relief valves at 1.5 Ps): it is evaluated as any reading, and a fault shows. Sensors
+// the detector has no model of (the wheels) are taken as saturated whenever they are at the
+// limit. A sensor with a stated noise that reads bit for bit the same value
 // kFrozenSamples samples in a row (not at a range limit) has stopped living (broken down,
 // stuck): its residual, a wheel sensor's corner's load cell's, counts as infinitely far off.
 // This catches a breakdown whose reading of 0 is close to the truth, which no model-based
@@ -221,6 +226,8 @@ class FaultDetector {
 
   // Every model starts at y (the start is taken as healthy).
   void reset(const State& y);
+  // The sensors' ranges, for the plausibility of a saturated reading (default: the defaults).
+  void set_sensor_ranges(const SensorRanges& ranges) { ranges_ = ranges; }
   // Sample k at t_k: y the readings (faulted, clipped), held the input that acted over
   // [t_{k-1}, t_k) (its servo input, mode and actuator conditions; ignored at the first
   // sample), dt_s the sample period, saturated the sensors the clip held at a range limit
@@ -253,6 +260,9 @@ class FaultDetector {
   FdiConfig config_;
   ModelUncertainty uncertainty_;
   SensorNoise noise_;
+  SensorRanges ranges_ = default_sensor_ranges();
+  // The saturated sensors whose reading is plausible (the model could be there too).
+  SaturationMask plausibly_saturated(const State& y, SaturationMask saturated) const;
   // The model with one group moved to the edge of its stated uncertainty, for the groups that
   // have one (built once: the rates' sensitivity to each group, at the model's own state).
   std::array<std::optional<Plant>, kNumParamGroups> edge_;
