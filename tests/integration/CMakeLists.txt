@@ -26,7 +26,9 @@ suspftc_integration_test(test_service)
 suspftc_integration_test(test_clients)
 suspftc_integration_test(test_actuator_live)
 suspftc_integration_test(test_robustness)
-suspftc_integration_test(test_watchdog)
+# Serial: the default watchdog (20 publish periods, 20 ms in realtime) trips on a real controller
+# that a CPU-starved machine delays by more than that; alone, the suite does not starve it.
+suspftc_integration_test(test_watchdog RUN_SERIAL TRUE)
 # Run length and susp record's choices (--for, --rate, --max-size, parts); a lost server.
 suspftc_integration_test(test_recording)
 # One server per vehicle id on a domain (several suspd processes per test).
