@@ -110,7 +110,7 @@ set_tests_properties(fuzz_commands_bounded PROPERTIES LABELS integration TIMEOUT
 # suspd --campaign / --merge: signals, resume, shards under GNU parallel (no DDS involved).
 suspftc_integration_test(test_campaign_cli)
 # suspsim, the offline program: the same recordings and campaign rows as suspd, bad input,
-# no DDS linked (domain 121 for the daemon's side of the comparison).
+# no DDS linked (domain 102 for the daemon's side of the comparison).
 suspftc_integration_test(test_suspsim)
 target_compile_definitions(test_suspsim PRIVATE SUSPSIM_PATH="$<TARGET_FILE:suspsim>")
 add_dependencies(test_suspsim suspsim)

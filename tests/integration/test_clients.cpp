@@ -372,9 +372,9 @@ TEST(Susp, JsonFailuresAreJsonOnStdout) {
   const auto out = dir / "out.json";
   for (const auto& [args, code, says] :
        {std::tuple<std::vector<std::string>, int, std::string>{
-            {"--json", "--timeout", "0.3", "--domain", "133", "status"},
+            {"--json", "--timeout", "0.3", "--domain", "103", "status"},
             4,
-            "no server answered for vehicle 'car1' on domain 133 within 0.3 s"},
+            "no server answered for vehicle 'car1' on domain 103 within 0.3 s"},
         {{"--json", "inject", "--sensor", "heave", "--kind", "noise"}, 2, "--sigma: missing"}}) {
     // stdout alone: through sh, stderr to /dev/null.
     std::string cmd = std::string(SUSP_PATH);
@@ -395,21 +395,24 @@ TEST(Susp, JsonFailuresAreJsonOnStdout) {
 // susp list.
 TEST(Susp, NoServerSaysWhichDomainAndConfigurationItLookedOn) {
   const auto dir = temp_dir("no_server_hint");
-  const auto [rc, text] = susp({"--timeout", "0.3", "status"}, dir);
+  // The default domain, 0, where other tests run servers: a vehicle id none of them serves.
+  const auto [rc, text] =
+      susp({"--timeout", "0.3", "--vehicle", "nobody-serves-this", "status"}, dir);
   EXPECT_EQ(rc, 4) << text;
-  EXPECT_NE(text.find("on domain 0 within 0.3 s; the domain is the default (--domain N sets "
+  EXPECT_NE(text.find("for vehicle 'nobody-serves-this' on domain 0 within 0.3 s; the domain is "
+                      "the default (--domain N sets "
                       "another), the DDS configuration CYCLONEDDS_URI=file://"),
             std::string::npos)
       << text;
   EXPECT_NE(text.find("susp list shows what is on this one"), std::string::npos) << text;
-  const auto [rc2, text2] = susp({"--timeout", "0.3", "--domain", "134", "status"}, dir);
+  const auto [rc2, text2] = susp({"--timeout", "0.3", "--domain", "104", "status"}, dir);
   EXPECT_NE(text2.find("the domain is from --domain"), std::string::npos) << text2;
 }
 
 // susp list names each vehicle's server and readers; susp echo state prints the stream as
 // JSON lines thinned to --rate, each with its step and sample instant.
 TEST(Susp, ListShowsTheServerAndEchoPrintsTheStreamAsJsonLines) {
-  const int domain = 189;
+  const int domain = 107;
   const auto dir = temp_dir("list_echo");
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",

@@ -62,7 +62,7 @@ TEST_F(Suspsim, RunRecordsTheSameBytesAsTheDaemonsRecordingOfTheSameRun) {
             0)
       << log("suspsim.log");
   ASSERT_EQ(run(SUSPD_PATH,
-                {"--scenario", scenario_, "--pace", "fast", "--until", "0.5", "--domain", "121",
+                {"--scenario", scenario_, "--pace", "fast", "--until", "0.5", "--domain", "102",
                  "--quiet", "--record", live.string(), "--record-rate", "1000"},
                 "suspd.log"),
             0)
