@@ -1224,3 +1224,27 @@ vehicles:
 
 }  // namespace
 }  // namespace suspftc
+
+namespace suspftc {
+namespace {
+
+// A file with no scenario in it is refused, naming the file: it once ran as 'unnamed' with
+// every default and no word said. An explicit `{}` still asks for every default.
+TEST(ScenarioFile, AnEmptyFileIsRefusedAndAnExplicitEmptyMappingIsNot) {
+  TempDir dir;
+  for (const std::string text : {"", "\n\n", "# only a comment\n  # another\n", "---\n"}) {
+    const std::string path = dir.write("empty.yaml", text);
+    try {
+      (void)load_scenario(path);
+      ADD_FAILURE() << "accepted a file holding only '" << text << "'";
+    } catch (const ScenarioError& e) {
+      EXPECT_TRUE(Contains(e.what(), path + ": the file holds no scenario")) << e.what();
+      EXPECT_TRUE(Contains(e.what(), "`{}` for every default")) << e.what();
+    }
+  }
+  const Scenario s = load_scenario(dir.write("defaults.yaml", "{}\n"));
+  EXPECT_EQ(s.name, "unnamed");
+}
+
+}  // namespace
+}  // namespace suspftc

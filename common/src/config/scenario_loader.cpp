@@ -705,8 +705,23 @@ Scenario load_file(const std::string& path, const std::vector<Override>& overrid
   if (!in) throw ScenarioError(fmt::format("scenario {}: cannot open", path));
   std::stringstream ss;
   ss << in.rdbuf();
+  // A file with no scenario in it (empty, or only comments) once ran as scenario 'unnamed'
+  // with every default and no word said: a wrong path or a truncated file looked like a run.
+  const std::string text = ss.str();
+  bool blank = true;
+  std::istringstream lines(text);
+  for (std::string line; blank && std::getline(lines, line);) {
+    const auto at = line.find_first_not_of(" \t\r");
+    blank = at == std::string::npos || line[at] == '#' || line.compare(at, 3, "---") == 0;
+  }
+  if (blank) {
+    throw ScenarioError(fmt::format(
+        "scenario {}: the file holds no scenario (it is empty or only comments); expected its "
+        "keys (docs/scenarios.md), e.g. `name: mine`, or `{{}}` for every default",
+        path));
+  }
   const std::string base = std::filesystem::path(path).parent_path().string();
-  return parse_guarded(ss.str(), path, overrides, base.empty() ? "." : base, fleet_id);
+  return parse_guarded(text, path, overrides, base.empty() ? "." : base, fleet_id);
 }
 }  // namespace
 
