@@ -48,6 +48,7 @@ nav:
   - Reports:
       - Paper report: paper/report.md
       - Detector benchmark: fdi/benchmark.md
+      - Detector under model error: fdi/robustness.md
       - Actuator faults: actuator/table.md
       - Sensor-fault matrix: campaigns/sensor-faults/summary.md
       - Monte Carlo: campaigns/monte-carlo/summary.md

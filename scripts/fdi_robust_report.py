@@ -153,8 +153,12 @@ def main():
            "`false-alarms-LL`: ISO 8608 A-D at 15 and 25 m/s, 45 s per run, 11 model points (exact, then "
            "each group at -LL % and +LL %): 88 runs, 1.1 h per level.", ""]
     rows = []
+    missing = []
     for lv in LEVELS:
-        data = rows_of(a.campaigns, f"false-alarms-{lv}")
+        data = rows_of(a.campaigns, f"false-alarms-{lv}", required=False)
+        if data is None:
+            missing.append(f"false-alarms-{lv}")
+            continue
         n, h, per = false_alarms(data)
         head[f"false_alarms_{lv}"] = n
         head[f"false_alarm_hours_{lv}"] = h
@@ -167,7 +171,7 @@ def main():
     table(md, ["model error", "driven [h]", "false alarms", "per hour", "worst points (alarms)"], rows)
 
     # Per group at 10 %.
-    data = rows_of(a.campaigns, "false-alarms-10")
+    data = rows_of(a.campaigns, "false-alarms-10", required=False) or []
     _, _, per = false_alarms(data)
     by_point = {}
     for (point, _road, _speed), (c, h) in per.items():
@@ -183,7 +187,11 @@ def main():
            "`detection-LL`: every sensor's breakdown at 0.3, 0.6 or 1.0 s, ISO 8608 A-D at 20 m/s, 2 s "
            "runs, 11 model points: 132 runs per sensor and level.", ""]
     for lv in LEVELS:
-        runs = [Outcome(r) for r in rows_of(a.campaigns, f"detection-{lv}") if r["role"] == "fault"]
+        data = rows_of(a.campaigns, f"detection-{lv}", required=False)
+        if data is None:
+            missing.append(f"detection-{lv}")
+            continue
+        runs = [Outcome(r) for r in data if r["role"] == "fault"]
         rows = []
         tgt_n = tgt_in20 = 0
         early_at_03 = isolated_at_03 = n_at_03 = 0
@@ -235,7 +243,10 @@ def main():
     key = "fdi.threshold_scale"
     rows = []
     for lv in LEVELS:
-        data = rows_of(a.campaigns, f"roc-{lv}")
+        data = rows_of(a.campaigns, f"roc-{lv}", required=False)
+        if data is None:
+            missing.append(f"roc-{lv}")
+            continue
         scales = sorted({num(r[key]) for r in data if math.isfinite(num(r.get(key, "")))})
         xs, ys = [], []
         for sc in scales:
@@ -311,6 +322,9 @@ def main():
     # The targets go first, after the introduction.
     intro_end = md.index("## False alarms in fault-free driving")
     md = md[:intro_end] + summary + md[intro_end:]
+    if missing:
+        md += ["Not run for this page: " + ", ".join(f"`{m}`" for m in missing) +
+               " (`scripts/fdi_robustness.sh --only NAME` runs one, then `--report-only`).", ""]
     md += ["Regenerate: `scripts/fdi_robustness.sh` (about 10 minutes on 2 cores); "
            "`scripts/fdi_robustness.sh --report-only` rewrites this page from `out/robustness/`.", ""]
     with open(os.path.join(a.out, "robustness.md"), "w") as f:
