@@ -479,9 +479,11 @@ TEST(ScenarioCampaign, TabIndentationIsRefusedNamingTheLine) {
 
 std::vector<Source> campaign_sources() {
   std::vector<Source> out;
-  // Recursive: the robustness campaigns live in scenarios/campaigns/robustness/.
-  for (const auto& f : std::filesystem::recursive_directory_iterator(
-           std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/campaigns")) {
+  // The top folder only: the robustness campaigns (robustness/) expand to thousands of runs
+  // each, and breaking each of their lines here took minutes under the sanitizers (they are
+  // read by the same spec reader, and scripts/fdi_robustness.sh runs them).
+  for (const auto& f : std::filesystem::directory_iterator(std::string(SUSPFTC_SOURCE_DIR) +
+                                                           "/scenarios/campaigns")) {
     if (f.path().extension() != ".yaml") continue;
     std::ifstream in(f.path());
     std::stringstream ss;
