@@ -2,7 +2,14 @@ add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)
 # A Fast DDS client against suspd (built only when Fast DDS is found).
-add_subdirectory(interop)
+# The Fast DDS client: not in the sanitizer build. Debian's Fast DDS 2.9 itself trips
+# AddressSanitizer (a new-delete type mismatch inside the library, in the client process), and
+# what these tests check is the wire between two vendors, which the Release suite covers.
+if(NOT SUSPFTC_SANITIZE)
+  add_subdirectory(interop)
+else()
+  message(STATUS "Fast DDS interop test: not in the sanitizer build (SUSPFTC_SANITIZE)")
+endif()
 if(SUSPFTC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
