@@ -28,6 +28,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The detector benchmark's own counting rules and table helpers: one definition of
+# "isolated right" and of the delay quantiles for both reports.
+from fdi_report import expected_isolation, ms, quantile, table  # noqa: E402
+
 LEVELS = ["05", "10", "20"]
 GROUPS = ["masses", "springs", "dampers", "tyres", "hydraulics"]
 SENSORS = ["heave", "pitch", "roll", "wheel_fr", "wheel_fl", "wheel_rr", "wheel_rl", "spool_fr",
@@ -36,11 +41,6 @@ SENSORS = ["heave", "pitch", "roll", "wheel_fr", "wheel_fl", "wheel_rr", "wheel_
 TARGET_SENSORS = ["heave", "pitch", "roll", "spool_fr", "spool_fl", "spool_rr", "spool_rl"]
 
 
-def expected_isolation(sensor):
-    if sensor.startswith("wheel_") or sensor.startswith("force_"):
-        corner = sensor.split("_")[1]
-        return {"wheel_" + corner, "force_" + corner}
-    return {sensor}
 
 
 def rows_of(campaigns, name, required=True):
@@ -87,23 +87,14 @@ class Outcome:
         self.passive_fraction = num(r["passive_fraction"])
 
 
-def quantile(values, q):
-    v = [x for x in values if math.isfinite(x)]
-    return float(np.quantile(v, q)) if v else math.nan
 
 
-def ms(x):
-    return "-" if not math.isfinite(x) else f"{1e3 * x:.1f}"
 
 
 def pct(n, d):
     return f"{100.0 * n / d:.1f} %" if d else "-"
 
 
-def table(lines, header, rows):
-    lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(x) for x in r) + " |" for r in rows]
-    lines.append("")
 
 
 def verdict(ok):
