@@ -590,10 +590,13 @@ def full_rate_checks(a, dt, stats, d):
     for k in range(1, 6):
         dt.call("Input.dispatchMouseEvent", type="mouseMoved", x=x0 + (x1 - x0) * k / 5, y=y, button="left")
     dt.call("Input.dispatchMouseEvent", type="mouseReleased", x=x1, y=y, button="left", clickCount=1)
-    zoomed = wait_for(lambda: (lambda v: v if v[0][1] - v[0][0] < 0.5 * (before[1] - before[0]) else None)(
-        js("suspView()")), 10, "the heave picture zoomed by the drag")[0]
-    if not st()["paused"] or not before[0] < zoomed[0] < zoomed[1] < before[1] + 1.0:
-        fail("the drag: paused %s, x range %s -> %s" % (st()["paused"], before, zoomed))
+    # uPlot applies the drag's scale and calls the select hook (which pauses) in separate steps:
+    # wait for both, each read in the same evaluation.
+    zoomed, zoom_paused = wait_for(
+        lambda: (lambda v, pz: (v, pz) if v[1] - v[0] < 0.5 * (before[1] - before[0]) and pz else None)(
+            *js("[suspView()[0], suspWeb.paused]")), 10, "the heave picture zoomed by the drag and paused")
+    if not zoom_paused or not before[0] < zoomed[0] < zoomed[1] < before[1] + 1.0:
+        fail("the drag: paused %s, x range %s -> %s" % (zoom_paused, before, zoomed))
     print("zoom: the drag narrowed %.2f s to %.2f s and paused" % (before[1] - before[0], zoomed[1] - zoomed[0]),
           flush=True)
     dt.evaluate("document.getElementById('pause').click()")

@@ -47,8 +47,9 @@ target_link_libraries(test_fastdds_interop PRIVATE GTest::gtest_main Threads::Th
 target_include_directories(test_fastdds_interop PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
 target_compile_definitions(test_fastdds_interop PRIVATE
   SUSPD_PATH="$<TARGET_FILE:suspd>" FASTDDS_CLIENT_PATH="$<TARGET_FILE:suspftc_fastdds_client>"
-  SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  SUSPFTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FASTDDS_PROFILES="${PROJECT_SOURCE_DIR}/scripts/fastdds-loopback.xml")
 add_dependencies(test_fastdds_interop suspd suspftc_fastdds_client)
 gtest_discover_tests(test_fastdds_interop DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 120
-             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/scripts/fastdds-loopback.xml")
+             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml")

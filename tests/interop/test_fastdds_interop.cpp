@@ -5,6 +5,7 @@
 // seen in the state at the acknowledged step. Domains 216, 217 and 219.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -46,6 +47,14 @@ ClientRun run_client(int domain, const std::string& name,
                                 "inf",    "--domain", std::to_string(domain)};
   args.insert(args.end(), vehicles.begin(), vehicles.end());
   ChildProcess server(SUSPD_PATH, args, (dir / "server.log").string());
+  // The Fast DDS side gets its loopback profile here, not from ctest's ENVIRONMENT: a second
+  // variable there is cut off by gtest_discover_tests' list splitting, and the client then
+  // ran with Fast DDS's defaults, which meet Cyclone only where loopback is the sole interface.
+  if (!fs::exists(FASTDDS_PROFILES)) {
+    ADD_FAILURE() << "the Fast DDS loopback profile is missing: " << FASTDDS_PROFILES;
+    return {};
+  }
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", FASTDDS_PROFILES, 1);
   ChildProcess client(
       FASTDDS_CLIENT_PATH,
       {"--domain", std::to_string(domain), "--vehicle", vehicle, "--stream-s", "1", "--sensor",
