@@ -34,6 +34,13 @@ FtcSupervisor supervisor(FtcCritical critical) {
   return FtcSupervisor(c);
 }
 
+FtcSupervisor supervisor(const ModelUncertainty& uncertainty, RebuildTolerance tolerance = {}) {
+  FtcConfig c;
+  c.enabled = true;
+  c.rebuild_tolerance = tolerance;
+  return FtcSupervisor(c, uncertainty);
+}
+
 // A corner's pair, as the detector isolates it: both candidates.
 FaultMask corner(int c) {
   FaultMask m{};
@@ -302,6 +309,89 @@ TEST(SafeMode, ABadCriticalSettingIsAClearError) {
   EXPECT_EQ(parse_scenario("ftc: {critical: continue}\n", "ok.yaml").ftc.critical,
             FtcCritical::kContinue);
   EXPECT_EQ(parse_scenario("ftc: {enabled: true}\n", "ok.yaml").ftc.critical, FtcCritical::kSafe);
+}
+
+// Under a declared model uncertainty the rebuilds whose models it reaches do not stand (by
+// default), and a fault they would have covered is one no rebuild covers: its axis dropped.
+TEST(SafeMode, UnderADeclaredModelUncertaintyTheObserverAndTheBodyModelDoNotStand) {
+  ModelUncertainty u{};
+  u[ParamGroup::kDampers] = 0.05;
+  FaultMask heave{}, roll{}, spool{};
+  set(heave, SensorId::kHeave);
+  set(roll, SensorId::kRoll);
+  set(spool, SensorId::kSpoolRr);
+  {
+    FtcSupervisor exact = supervisor(ModelUncertainty{});
+    EXPECT_TRUE(exact.observer_stands() && exact.body_model_stands() && exact.spool_model_stands());
+    EXPECT_EQ(describe(exact.update(0.0, heave)), "heave->observer");
+    EXPECT_EQ(describe(exact.update(0.1, roll)), "roll->estimate");
+  }
+  FtcSupervisor sup = supervisor(u);
+  EXPECT_FALSE(sup.observer_stands());
+  EXPECT_FALSE(sup.body_model_stands());
+  EXPECT_TRUE(sup.spool_model_stands()) << "hydraulics are not declared off, and by default the "
+                                           "spool model stands at any uncertainty";
+  FtcStatus st = sup.update(0.0, heave);
+  EXPECT_EQ(describe(st), "heave->dropped");
+  EXPECT_EQ(st.substituted, 0);
+  EXPECT_EQ(describe(sup.update(0.1, roll)), "roll->dropped");
+  EXPECT_EQ(describe(sup.update(0.2, spool)), "spool_rr->model");
+  // A tolerance at the declared fraction lets the rebuild stand again; hydraulics declared
+  // beyond the spool model's tolerance put the corner in bypass.
+  u[ParamGroup::kHydraulics] = 0.1;
+  FtcSupervisor tolerant = supervisor(u, RebuildTolerance{0.05, 0.05, 0.05});
+  EXPECT_EQ(describe(tolerant.update(0.0, heave)), "heave->observer");
+  EXPECT_EQ(describe(tolerant.update(0.1, roll)), "roll->estimate");
+  EXPECT_EQ(describe(tolerant.update(0.2, spool)), "corner_rr->passive");
+}
+
+TEST(SafeMode, ARebuildToleranceIsReadAndABadOneIsAClearError) {
+  const Scenario s = parse_scenario(
+      "ftc: {rebuild_tolerance: {observer: 0.02, body_model: 0.1, spool_model: 0.5}}\n", "ok.yaml");
+  EXPECT_EQ(s.ftc.rebuild_tolerance, (RebuildTolerance{0.02, 0.1, 0.5}));
+  EXPECT_EQ(parse_scenario("ftc: {enabled: true}\n", "ok.yaml").ftc.rebuild_tolerance,
+            RebuildTolerance{});
+  for (const auto& [text, key] :
+       {std::pair{"ftc: {rebuild_tolerance: {observer: 1.5}}\n", "ftc.rebuild_tolerance.observer"},
+        std::pair{"ftc: {rebuild_tolerance: {body_model: -0.1}}\n",
+                  "ftc.rebuild_tolerance.body_model"},
+        std::pair{"ftc: {rebuild_tolerance: {wheel: 0.1}}\n", "ftc.rebuild_tolerance"}}) {
+    try {
+      parse_scenario(text, "bad.yaml");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(key), std::string::npos) << what;
+    }
+  }
+}
+
+// A roll gyro drifting (0.01 rad/s from 0.5 s) on a car whose model is 10 % light, the model
+// declared 10 % uncertain, the detector as the source. Trusting the body model's roll (what
+// a tolerance of 10 % does, and what the supervisor did before it weighed the uncertainty)
+// runs the car far worse than passive (measured 8.9x in roll over [0.5, 4] s); by default
+// the roll axis is dropped and every axis stays below passive.
+TEST(SafeMode, ARollDriftOnAModelTenPercentOffIsNoWorseThanPassive) {
+  Scenario s = paper("active.yaml");
+  Scenario passive = s;
+  passive.initial_mode = ControllerMode::kPassive;
+  const Vector3 floor = rms(passive, 0.5, 4.0);
+  s.model_error[ParamGroup::kMasses] = -0.1;
+  for (auto& f : s.model_uncertainty.fraction) f = 0.1;
+  s.ftc.enabled = true;
+  s.ftc.source = FtcSource::kDetector;
+  add_fault(s, SensorId::kRoll, FaultKind::kDrift, 0.5, 0.01);
+  Scenario trusting = s;
+  trusting.ftc.rebuild_tolerance.body_model = 0.1;
+  const Vector3 trusted = rms(trusting, 0.5, 4.0).cwiseQuotient(floor);
+  RecordProperty("trusted_vs_passive",
+                 fmt::format("{:.3f} {:.3f} {:.3f}", trusted[0], trusted[1], trusted[2]));
+  EXPECT_GT(trusted.maxCoeff(), 1.0) << "the case the tolerance is for";
+  bool degraded = false;
+  const Vector3 safe = rms(s, 0.5, 4.0, &degraded).cwiseQuotient(floor);
+  RecordProperty("vs_passive", fmt::format("{:.3f} {:.3f} {:.3f}", safe[0], safe[1], safe[2]));
+  EXPECT_TRUE(degraded);
+  EXPECT_LT(safe.maxCoeff(), 1.0);
 }
 
 // The floor through the Simulation: two corners' wheel sensors break down for 1 s (ground

@@ -115,6 +115,10 @@ ftc:
   detection_delay_s: 0.01
   source: truth
   critical: continue
+  rebuild_tolerance:
+    observer: 0.02
+    body_model: 0.02
+    spool_model: 0.5
 fdi:
   arm_after_s: 0.5
   heave_threshold_m: 1e-3

@@ -606,7 +606,8 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
   }
   if (root["observer"]) read_observer(r, root["observer"], s.observer);
   if (const YAML::Node f = root["ftc"]) {
-    r.expect_map(f, "ftc", {"enabled", "detection_delay_s", "source", "critical"});
+    r.expect_map(f, "ftc",
+                 {"enabled", "detection_delay_s", "source", "critical", "rebuild_tolerance"});
     if (f["enabled"]) s.ftc.enabled = read_bool(r, f["enabled"], "ftc.enabled");
     if (f["detection_delay_s"])
       s.ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
@@ -619,6 +620,15 @@ Scenario parse_scenario_unguarded(const std::string& yaml_text, const std::strin
       s.ftc.critical = r.choice<FtcCritical>(
           f["critical"], "ftc.critical",
           {{"safe", FtcCritical::kSafe}, {"continue", FtcCritical::kContinue}});
+    }
+    if (const YAML::Node t = f["rebuild_tolerance"]) {
+      r.expect_map(t, "ftc.rebuild_tolerance", {"observer", "body_model", "spool_model"});
+      RebuildTolerance& tol = s.ftc.rebuild_tolerance;
+      if (t["observer"]) tol.observer = r.number(t["observer"], "ftc.rebuild_tolerance.observer");
+      if (t["body_model"])
+        tol.body_model = r.number(t["body_model"], "ftc.rebuild_tolerance.body_model");
+      if (t["spool_model"])
+        tol.spool_model = r.number(t["spool_model"], "ftc.rebuild_tolerance.spool_model");
     }
   }
   if (root["fdi"]) read_fdi(r, root["fdi"], s.fdi);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <stdexcept>
@@ -26,11 +27,13 @@ bool is_spool(int sensor) {
 bool observer_input(int sensor) {
   return sensor != static_cast<int>(SensorId::kHeave) && !is_spool(sensor);
 }
-// A corner's pair (its wheel sensor, its load cell): the corner, or -1.
+// A corner's sensors (its wheel sensor, its load cell, its LVDT when the spool model does not
+// stand): the corner, or -1.
 int corner_of_sensor(int sensor) {
   const auto s = static_cast<SensorId>(sensor);
   if (s >= SensorId::kWheelFr && s <= SensorId::kWheelRl)
     return sensor - static_cast<int>(SensorId::kWheelFr);
+  if (is_spool(sensor)) return sensor - static_cast<int>(SensorId::kSpoolFr);
   if (s >= SensorId::kForceFr) return sensor - static_cast<int>(SensorId::kForceFr);
   return -1;
 }
@@ -48,6 +51,13 @@ std::string_view estimate_name(int sensor) {
 void validate(const FtcConfig& c) {
   require(std::isfinite(c.detection_delay_s) && c.detection_delay_s >= 0.0, "ftc.detection_delay_s",
           c.detection_delay_s, "a finite delay >= 0 s");
+  const auto fraction = [](double f, const char* key) {
+    require(std::isfinite(f) && f >= 0.0 && f <= 1.0, key, f,
+            "a fraction in [0, 1] (the model uncertainty the rebuild is trusted to)");
+  };
+  fraction(c.rebuild_tolerance.observer, "ftc.rebuild_tolerance.observer");
+  fraction(c.rebuild_tolerance.body_model, "ftc.rebuild_tolerance.body_model");
+  fraction(c.rebuild_tolerance.spool_model, "ftc.rebuild_tolerance.spool_model");
 }
 
 std::string_view to_string(FtcCritical critical) {
@@ -89,8 +99,18 @@ std::string describe(const FtcStatus& s) {
   return out;
 }
 
-FtcSupervisor::FtcSupervisor(const FtcConfig& config) : config_(config) {
+FtcSupervisor::FtcSupervisor(const FtcConfig& config, const ModelUncertainty& uncertainty)
+    : config_(config) {
   validate(config_);
+  // The groups each rebuild's model reads (RebuildTolerance): the body's equations need the
+  // masses, springs and dampers (the load cells give the actuator forces); the spool model
+  // the hydraulics.
+  const double body = std::max({uncertainty[ParamGroup::kMasses], uncertainty[ParamGroup::kSprings],
+                                uncertainty[ParamGroup::kDampers]});
+  observer_stands_ = body <= config_.rebuild_tolerance.observer;
+  body_model_stands_ = body <= config_.rebuild_tolerance.body_model;
+  spool_model_stands_ =
+      uncertainty[ParamGroup::kHydraulics] <= config_.rebuild_tolerance.spool_model;
   reset();
 }
 
@@ -157,7 +177,7 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
   // Which rebuilds stand: the heave observer reads pitch, roll, the wheels and the load
   // cells; the body model the wheels and the load cells; the spool model no sensor. Only a
   // fault stops one, not a saturated input (see the header).
-  bool observer_healthy = true, body_model_healthy = true;
+  bool observer_healthy = observer_stands_, body_model_healthy = body_model_stands_;
   for (int s = 0; s < kNumSensors; ++s) {
     observer_healthy = observer_healthy && !(observer_input(s) && active[s]);
     body_model_healthy = body_model_healthy && !(is_wheel_or_load_cell(s) && active[s]);
@@ -166,7 +186,7 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
     const auto id = static_cast<SensorId>(s);
     return id == SensorId::kHeave                              ? observer_healthy
            : (id == SensorId::kPitch || id == SensorId::kRoll) ? body_model_healthy
-                                                               : is_spool(s);
+                                                               : is_spool(s) && spool_model_stands_;
   };
   std::uint16_t unrebuilt = 0;
   for (int s = 0; s < kNumSensors; ++s) {

@@ -86,7 +86,7 @@ Simulation::Simulation(const Scenario& scenario)
       external_(model_, scenario_.smc),
       faults_(scenario_.seed),
       observer_(model_, scenario_.observer),
-      supervisor_(scenario_.ftc),
+      supervisor_(scenario_.ftc, scenario_.model_uncertainty),
       detector_(model_, scenario_.fdi, scenario_.model_uncertainty, scenario_.sensor_noise),
       clip_(scenario_.sensor_ranges),
       noise_(scenario_.sensor_noise, scenario_.seed),

@@ -67,7 +67,8 @@ struct Scenario {
   // scaled(model or plant, model_error), e.g. masses 0.1: every mass and inertia 10 % heavy.
   GroupFractions model_error;
   // What the designer allows the model to be off by, per group (fractions >= 0): the fault
-  // detector's thresholds are told it. Not applied to anything.
+  // detector's thresholds are told it, and the supervisor weighs it against each rebuild's
+  // tolerance (ftc.rebuild_tolerance: which rebuilds stand). Not applied to the model.
   ModelUncertainty model_uncertainty;
   // The sensors' nominal (data-sheet) noise, added to every reading before the faults; the
   // detector is told it too. Default none: the paper's noise-free sensors.

@@ -5,7 +5,9 @@
 // detection_delay_s after each fault began, and compensates every sensor whose states the
 // others can rebuild:
 //   - heave: z, dz in the controller's input are replaced by the sliding-mode observer's
-//     estimate (the paper's), as long as every sensor the observer reads is healthy;
+//     estimate (the paper's), as long as every sensor the observer reads is healthy and the
+//     model is no more uncertain than the observer is trusted to (RebuildTolerance below;
+//     the same holds for the body model and the spool model);
 //   - pitch, roll: the angle and its rate are replaced by the detector's body model, which
 //     integrates the body from the wheel sensors and load cells, as long as those are healthy;
 //   - spool LVDTs: z_v is replaced by the spool model driven by the applied input;
@@ -52,6 +54,7 @@
 #include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/faults/sensors.hpp"
+#include "suspftc/model/parameters.hpp"
 
 namespace suspftc {
 
@@ -66,11 +69,34 @@ std::string_view to_string(FtcSource source);  // "truth", "detector"
 enum class FtcCritical : std::uint8_t { kSafe, kContinue };
 std::string_view to_string(FtcCritical critical);  // "safe", "continue"
 
+// How far the model may be declared off (model.uncertainty.<group>) for each rebuild to stand:
+// a rebuild reads the model, and under a model error its estimate is biased (the heave
+// observer, the body model) or integrates the error open loop (the body model with its own
+// sensor lost). Measured on the sensor-fault matrix in closed loop, the model 5-10 % off one
+// group at a time (docs/fdi/robustness.md): the controller on the heave observer's estimate
+// was up to 1.9x the passive car, on the body model's pitch or roll up to 8.9x; dropping the
+// axis instead kept every roll fault under passive. A rebuild stands when the declared
+// uncertainty of every parameter group it depends on is at most its fraction here:
+//   observer    heave (masses, springs, dampers: the body's heave equation);
+//   body_model  pitch and roll (masses, springs, dampers);
+//   spool_model an LVDT (hydraulics). Its alternative, the corner in bypass, measured worse
+//               (up to 2.8x passive against 1.6x), so by default it always stands.
+// The defaults: the observer and the body model stand on an exact model only (the paper's),
+// the spool model always. A rebuild that does not stand is a fault no rebuild covers
+// (ftc.critical says what then: the axis dropped, by default).
+struct RebuildTolerance {
+  double observer = 0.0;
+  double body_model = 0.0;
+  double spool_model = 1.0;
+  bool operator==(const RebuildTolerance&) const = default;
+};
+
 struct FtcConfig {
   bool enabled = false;
   double detection_delay_s = 0.0;  // truth only [suggested]: the paper leaves it unspecified
   FtcSource source = FtcSource::kDetector;    // truth: the paper's assumption, the upper bound
   FtcCritical critical = FtcCritical::kSafe;  // continue: the paper's "critical", labelled only
+  RebuildTolerance rebuild_tolerance;         // fractions in [0, 1]
 };
 
 void validate(const FtcConfig& config);
@@ -118,7 +144,14 @@ std::string describe(const FtcStatus& status);
 
 class FtcSupervisor {
  public:
-  explicit FtcSupervisor(const FtcConfig& config);
+  // `uncertainty`: what the model is declared to be off by (Scenario::model_uncertainty),
+  // against config.rebuild_tolerance: which rebuilds stand on this model.
+  explicit FtcSupervisor(const FtcConfig& config, const ModelUncertainty& uncertainty = {});
+  // Whether each rebuild stands on the model (RebuildTolerance): the heave observer, the
+  // body model (pitch, roll), the spool model.
+  bool observer_stands() const { return observer_stands_; }
+  bool body_model_stands() const { return body_model_stands_; }
+  bool spool_model_stands() const { return spool_model_stands_; }
 
   void set_enabled(bool enabled) { config_.enabled = enabled; }
   void set_detection_delay(double delay_s) { config_.detection_delay_s = delay_s; }
@@ -143,6 +176,7 @@ class FtcSupervisor {
   void choose_degraded_law(std::uint16_t unrebuilt, bool ambiguous, FtcStatus& st) const;
 
   FtcConfig config_;
+  bool observer_stands_ = true, body_model_stands_ = true, spool_model_stands_ = true;
   std::array<double, kNumSensors> faulty_since_s_{};          // < 0: healthy
   std::array<double, kNumActuators> actuator_since_s_{};      // < 0: healthy
   std::array<std::uint8_t, kNumActuators> actuator_kinds_{};  // the kinds when it began
