@@ -256,8 +256,10 @@ TEST(Supervisor, ForceSensorFaultIsCriticalAndNotCompensated) {
   EXPECT_EQ(describe(last), "critical:force_fr");
 }
 
+// Ground truth as the source: two faults at once are two faults (the detector's isolation
+// across several units is the floor instead, tests/unit/test_safe_mode.cpp).
 TEST(Supervisor, HeaveFaultIsNotRebuiltWhenAnObserverInputIsFaultyToo) {
-  FtcSupervisor sup(FtcConfig{true, 0.0});
+  FtcSupervisor sup(FtcConfig{true, 0.0, FtcSource::kTruth});
   FaultMask m{};
   m[static_cast<int>(SensorId::kHeave)] = 1;
   EXPECT_EQ(sup.update(0.0, m).action, FtcAction::kHeaveObserver);
@@ -277,7 +279,7 @@ TEST(Supervisor, HeaveFaultIsNotRebuiltWhenAnObserverInputIsFaultyToo) {
 // Each rebuild and what it reads: pitch and roll from the body model (wheels, load cells), an
 // LVDT from the spool model (no sensor); wheels and load cells have none.
 TEST(Supervisor, EachSensorIsRebuiltOnlyWhileWhatItsRebuildReadsIsHealthy) {
-  FtcSupervisor sup(FtcConfig{true, 0.0});
+  FtcSupervisor sup(FtcConfig{true, 0.0, FtcSource::kTruth});  // several faults named at once
   auto bit = [](SensorId s) { return static_cast<std::uint16_t>(1u << static_cast<int>(s)); };
   FaultMask m{};
   m[static_cast<int>(SensorId::kPitch)] = 1;

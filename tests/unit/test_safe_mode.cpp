@@ -66,7 +66,11 @@ TEST(SafeMode, ACornerWhoseWheelSensorOrLoadCellIsLostGoesPassive) {
 }
 
 TEST(SafeMode, ABodySensorWhoseRebuildDoesNotStandIsDroppedFromLayer1) {
-  FtcSupervisor sup = supervisor(FtcCritical::kSafe);
+  // Ground truth names two faults at once; the detector's word for the same sets is below.
+  FtcConfig truth;
+  truth.enabled = true;
+  truth.source = FtcSource::kTruth;
+  FtcSupervisor sup(truth);
   // Heave with pitch: the observer reads the pitch rate, the body model rebuilds pitch.
   FaultMask m{};
   set(m, SensorId::kHeave);
@@ -88,6 +92,29 @@ TEST(SafeMode, ABodySensorWhoseRebuildDoesNotStandIsDroppedFromLayer1) {
   m = corner(0);
   set(m, SensorId::kRoll);
   EXPECT_EQ(describe(sup.update(0.2, m)), "corner_fr->passive;roll->dropped");
+}
+
+// The detector isolates one fault at a time: a set across several axes, corners or LVDTs is
+// its hypothesis broken (on the closed-loop matrix with the model off, a wheel gain isolated
+// with roll and another corner), the floor; a corner's own pair is one unit.
+TEST(SafeMode, ADetectorIsolationAcrossSeveralUnitsIsTheFloor) {
+  FtcSupervisor sup = supervisor(FtcCritical::kSafe);
+  ASSERT_EQ(sup.source(), FtcSource::kDetector);
+  FaultMask m = corner(2);
+  set(m, SensorId::kHeave);
+  EXPECT_EQ(describe(sup.update(0.0, m)), "car->passive");
+  m = corner(0);
+  set(m, SensorId::kRoll);
+  EXPECT_EQ(describe(sup.update(0.1, m)), "car->passive");
+  m = {};
+  set(m, SensorId::kPitch);
+  set(m, SensorId::kSpoolRl);
+  EXPECT_TRUE(sup.update(0.2, m).car_passive);
+  // One unit each: the laws of one fault.
+  EXPECT_EQ(describe(sup.update(0.3, corner(1))), "corner_fl->passive");
+  m = {};
+  set(m, SensorId::kSpoolRl);
+  EXPECT_EQ(describe(sup.update(0.4, m)), "spool_rl->model");
 }
 
 TEST(SafeMode, TheFloorIsThePassiveCar) {

@@ -37,6 +37,17 @@ int corner_of_sensor(int sensor) {
   if (s >= SensorId::kForceFr) return sensor - static_cast<int>(SensorId::kForceFr);
   return -1;
 }
+// Whether the sensors held faulty span more than one unit the detector isolates: a body
+// axis, a corner's pair (its wheel sensor and load cell), an LVDT.
+bool spans_several_units(const std::array<bool, kNumSensors>& isolated) {
+  unsigned units = 0;  // bits 0-2: the axes; 3-6: the corners' pairs; 7-10: the LVDTs
+  for (int s = 0; s < kNumSensors; ++s) {
+    if (!isolated[s]) continue;
+    const int spool = s - static_cast<int>(SensorId::kSpoolFr);
+    units |= s < 3 ? 1u << s : is_spool(s) ? 1u << (7 + spool) : 1u << (3 + corner_of_sensor(s));
+  }
+  return std::popcount(units) > 1;
+}
 // Layer 1's axes in the order of the body sensors (heave, pitch, roll: SensorId 0..2).
 constexpr int kNumBodyAxes = 3;
 constexpr std::array<std::string_view, kNumBodyAxes> kBodyAxisNames = {"heave", "pitch", "roll"};
@@ -204,6 +215,13 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
       st.saturated_substituted = static_cast<std::uint16_t>(st.saturated_substituted | bit);
     }
   }
+  // The detector isolates one fault at a time (a body axis, a corner's pair, an LVDT). An
+  // isolation that spans more than one of those is its hypothesis broken, not two faults it
+  // has found: measured on the closed-loop matrix with the model 10 % off, such sets named a
+  // wrong corner or a wrong axis beside the right one (a front-right wheel gain isolated as
+  // roll with the rear-left corner), and acting on them ran the car up to 3x passive. The
+  // detector's source treats them as ambiguous: the floor. Ground truth names real faults.
+  if (config_.source == FtcSource::kDetector && spans_several_units(isolated)) ambiguous = true;
   if (config_.critical == FtcCritical::kContinue) {
     st.critical_sensors = unrebuilt;
   } else {

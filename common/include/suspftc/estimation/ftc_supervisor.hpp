@@ -29,7 +29,8 @@
 //                  layer 1 makes no demand on that axis (no demand from a lost state); the
 //                  other axes keep theirs;
 //         car->passive     the floor: an ambiguous pattern (the detector saw a fault that no
-//                  isolable one explains), two corners or more, or all three body axes lost:
+//                  isolable one explains, or isolated sensors of more than one axis, corner
+//                  or LVDT at once), two corners or more, or all three body axes lost:
 //                  every actuator bypassed, the passive car, until the fault is gone.
 //     The choice was measured on the shipped sensor-fault, monte-carlo and parameter campaigns
 //     (docs/safe-mode.md).
