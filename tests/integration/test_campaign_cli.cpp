@@ -167,6 +167,30 @@ TEST_F(CampaignCli, SigkillLosesOnlyTheRunsInProgress) {
   EXPECT_EQ(read_all(whole / "runs.csv"), read_all(out / "runs.csv"));
 }
 
+// A killed campaign's folder already says what campaign it is: a resume with the base's
+// duration changed is refused (exit 2) naming the key, and the unchanged spec still resumes.
+TEST_F(CampaignCli, ResumeAfterAKillRefusesAChangedBaseScenario) {
+  const fs::path out = dir_ / "killed";
+  const pid_t pid =
+      start({"--campaign", spec_, "--out", out.string(), "--jobs", "2", "--no-plot"}, "first.txt");
+  ASSERT_TRUE(wait_for_rows(out / "runs.partial.csv", 4, pid)) << log("first.txt");
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  ASSERT_EQ(wait_exit(pid), 128 + SIGKILL);
+  const std::string original = read_all(spec_);
+  std::string changed = original;
+  changed.replace(changed.find("duration_s: 0.5"), 15, "duration_s: 0.4");
+  std::ofstream(spec_) << changed;
+  EXPECT_EQ(run({"--campaign", spec_, "--out", out.string(), "--resume", "--no-plot"}, "r.txt"), 2);
+  EXPECT_NE(log("r.txt").find("base scenario key duration_s: 0.4 in this campaign, 0.5 in the "
+                              "folder"),
+            std::string::npos)
+      << log("r.txt");
+  EXPECT_FALSE(fs::exists(out / "runs.csv")) << "the refusal wrote rows";
+  std::ofstream(spec_) << original;
+  EXPECT_EQ(run({"--campaign", spec_, "--out", out.string(), "--resume", "--no-plot"}, "s.txt"), 0)
+      << log("s.txt");
+}
+
 TEST_F(CampaignCli, TwoShardsUnderGnuParallelMergeIntoTheUnshardedRun) {
   if (std::system("command -v parallel >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "GNU parallel is not installed (scripts/setup.sh installs it)";

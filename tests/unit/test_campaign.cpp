@@ -265,6 +265,91 @@ TEST_F(Campaign, ResumeRefusesTheFolderOfAnotherSpec) {
   }
 }
 
+// A campaign's folder records what its rows were made from (the resolved base scenario, the
+// window, the degradation and verdict settings, the code version), from before its first run:
+// a resume or a merge with any of them changed is refused, naming what differs.
+TEST_F(Campaign, ResumeAndMergeRefuseAChangedCampaignNamingWhatDiffers) {
+  const Plan plan = load_campaign(write("small.yaml", small_spec()));
+  std::atomic<bool> stop{false};
+  bool json_before_the_end = false;
+  const Report first = run(plan, "stopped", 2, 0, 1, false, &stop, [&](const Progress& p) {
+    // A SIGKILL now would leave this campaign.json beside the journal.
+    json_before_the_end =
+        json_before_the_end ||
+        read_all(dir_ / "stopped" / "campaign.json").find("\"complete\": false") !=
+            std::string::npos;
+    if (p.done >= 6) stop = true;
+  });
+  ASSERT_FALSE(first.complete);
+  EXPECT_TRUE(json_before_the_end);
+  const std::string before = read_all(dir_ / "stopped" / "runs.csv");
+
+  // A copy of the base scenario with one key changed in the file itself.
+  std::string base_text = read_all(paper("active.yaml"));
+  base_text.replace(base_text.find("frequency_rad_s: 9.0"), 20, "frequency_rad_s: 8.0");
+  const std::string edited_base = write("active-edited.yaml", base_text);
+
+  const auto changed = [&](const std::string& from, const std::string& to) {
+    std::string s = small_spec();
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  struct Case {
+    std::string what, spec, expected;
+    std::string version = "test";
+  };
+  const std::vector<Case> cases = {
+      {"base duration_s", changed("duration_s: 0.3", "duration_s: 0.25"),
+       "base scenario key duration_s: 0.25 in this campaign, 0.3 in the folder"},
+      {"a base.set override", changed("ftc.source: truth", "ftc.source: detector"),
+       "base scenario key ftc.source: detector in this campaign, truth in the folder"},
+      {"the base file", changed(paper("active.yaml"), edited_base),
+       "base scenario key road.frequency_rad_s: 8.0 in this campaign, 9.0 in the folder"},
+      {"window_s", changed("window_s: [0.05, end]", "window_s: [0.1, end]"),
+       "window_s: [0.1, end] in this campaign, [0.05, end] in the folder"},
+      {"a verdict setting", small_spec() + "verdicts: {negligible_ratio: 1.2}\n",
+       "verdicts.negligible_ratio: 1.2 in this campaign, 1.1 in the folder"},
+      {"the degradation metrics", small_spec() + "degradation: [zdd_rms_m_s2]\n",
+       "degradation: [zdd_rms_m_s2] in this campaign"},
+      {"the code version", small_spec(), "code version: other in this campaign, test in the folder",
+       "other"},
+  };
+  for (const Case& c : cases) {
+    const Plan other = load_campaign(write("small.yaml", c.spec));  // the same path
+    Options o;
+    o.out_dir = (dir_ / "stopped").string();
+    o.jobs = 1;
+    o.resume = true;
+    o.code_version = c.version;
+    try {
+      run_campaign(other, o);
+      ADD_FAILURE() << c.what << ": resumed a changed campaign";
+    } catch (const CampaignError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("--resume refused"), std::string::npos) << c.what << ": " << m;
+      EXPECT_NE(m.find(c.expected), std::string::npos) << c.what << ": " << m;
+    }
+    // The refusal touched nothing.
+    EXPECT_EQ(read_all(dir_ / "stopped" / "runs.csv"), before) << c.what;
+  }
+  // The same campaign still resumes.
+  ASSERT_TRUE(run(plan, "stopped", 2, 0, 1, true).complete);
+
+  // Shards of two campaigns that differ only in their window: the merge names it.
+  ASSERT_TRUE(run(plan, "shard0", 1, 0, 2).complete);
+  const Plan wider = load_campaign(write("wider.yaml", cases[3].spec));
+  ASSERT_TRUE(run(wider, "shard1", 1, 1, 2).complete);
+  try {
+    merge_campaigns({(dir_ / "shard0").string(), (dir_ / "shard1").string()},
+                    (dir_ / "merged").string());
+    FAIL() << "merged shards of two windows";
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("window_s: [0.05, end] in "), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(Campaign, ASolverFailureIsAnErrorRowNotACrashedCampaign) {
   // On the passive car with RK4 at 1e-4 s, a bypass time constant of 1e-5 s is unstable and
   // the run halts at step 123; the other parameter point runs normally.

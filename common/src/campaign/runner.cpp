@@ -15,6 +15,7 @@
 
 #include "internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
+#include "suspftc/util/json.hpp"
 // Generated at build time (cmake/version.cmake); a build outside CMake (scripts/fuzz.sh) has
 // no version to say.
 #if __has_include("suspftc_version.hpp")
@@ -67,9 +68,17 @@ void write_text(const fs::path& p, const std::string& text) {
   fs::rename(tmp, p);
 }
 
-std::string fingerprint(const Plan& plan) {
-  // FNV-1a over the columns and every run's parameters: two plans with the same fingerprint
-  // make the same rows.
+std::string json_list(const std::vector<std::string>& items, const char* indent) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i)
+    out += fmt::format("{}\n{}{}", i ? "," : "", indent, json_string(items[i]));
+  return out + (items.empty() ? "]" : fmt::format("\n{}]", std::string(indent).substr(2)));
+}
+
+// FNV-1a over everything the rows are made from: the code version, the columns, the expanded
+// spec (its axes, window, degradation and verdict settings) and the resolved base scenario.
+// Two campaigns with the same fingerprint make the same rows and the same summary.
+std::string fingerprint(const Plan& plan, const std::string& version) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   const auto feed = [&h](const std::string& s) {
     for (const char c : s) {
@@ -79,8 +88,10 @@ std::string fingerprint(const Plan& plan) {
     h ^= '\n';
     h *= 0x100000001b3ULL;
   };
+  feed(version);
   feed(detail::csv_header(plan));
-  for (const Run& r : plan.runs) feed(detail::csv_prefix(plan, r));
+  feed(plan.expanded_json);
+  for (const std::string& l : plan.resolved_base) feed(l);
   return fmt::format("{:016x}", h);
 }
 
@@ -88,10 +99,97 @@ std::string fingerprint(const Plan& plan) {
 // unsharded run, so that a merge can check the shards belong together and write it back.
 std::string json_head(const Plan& plan, bool complete, const std::string& version) {
   return fmt::format(
-      "{{\n  \"format\": \"suspftc campaign 1\",\n  \"code_version\": \"{}\",\n"
-      "  \"complete\": {},\n  \"runs\": {},\n  \"fingerprint\": \"{}\",\n  \"expanded\": {},\n  {}",
-      version, complete ? "true" : "false", plan.runs.size(), fingerprint(plan), plan.expanded_json,
-      kTimingsKey);
+      "{{\n  \"format\": \"suspftc campaign 2\",\n  \"code_version\": \"{}\",\n"
+      "  \"complete\": {},\n  \"runs\": {},\n  \"fingerprint\": \"{}\",\n  \"expanded\": {},\n"
+      "  \"base_resolved\": {},\n  {}",
+      version, complete ? "true" : "false", plan.runs.size(), fingerprint(plan, version),
+      plan.expanded_json, json_list(plan.resolved_base, "    "), kTimingsKey);
+}
+
+// What differs between two campaign.json texts (this campaign's and a folder's), each as
+// "what: this (here) against that (there)"; empty when they are the same campaign. Compared:
+// the code version, every resolved key of the base scenario, and every field of the expanded
+// spec (window, degradation, verdict settings, base.set, each axis).
+std::vector<std::string> differences(const std::string& here_text, const std::string& there_text,
+                                     const std::string& here_name, const std::string& there_name) {
+  std::vector<std::string> out;
+  YAML::Node here, there;
+  try {
+    here = YAML::Load(here_text);
+    there = YAML::Load(there_text);
+  } catch (const YAML::Exception& e) {
+    return {fmt::format("its campaign.json is not valid JSON ({})", e.msg)};
+  }
+  const auto flow = [](const YAML::Node& n) {
+    if (!n) return std::string("(none)");
+    YAML::Emitter e;
+    e.SetMapFormat(YAML::Flow);
+    e.SetSeqFormat(YAML::Flow);
+    e << n;
+    return std::string(e.c_str());
+  };
+  const auto differ = [&](const std::string& what, const YAML::Node& a, const YAML::Node& b) {
+    const std::string x = flow(a), y = flow(b);
+    if (x != y)
+      out.push_back(fmt::format("{}: {} in {}, {} in {}", what, x, here_name, y, there_name));
+  };
+  if (flow(here["format"]) != flow(there["format"])) {
+    differ("format", here["format"], there["format"]);
+    return out;
+  }
+  differ("code version", here["code_version"], there["code_version"]);
+  // The base scenario key by key: a changed file and a changed base.set both show here.
+  std::map<std::string, std::string> a, b;
+  std::vector<std::string> order;
+  const auto split = [](const YAML::Node& list, std::map<std::string, std::string>& m,
+                        std::vector<std::string>* keys) {
+    for (const auto& l : list) {
+      const std::string line = l.as<std::string>();
+      const auto colon = line.find(": ");
+      const std::string key = line.substr(0, colon);
+      m[key] = colon == std::string::npos ? "" : line.substr(colon + 2);
+      if (keys) keys->push_back(key);
+    }
+  };
+  split(here["base_resolved"], a, &order);
+  split(there["base_resolved"], b, nullptr);
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) order.push_back(k);
+  for (const std::string& k : order) {
+    const auto x = a.find(k), y = b.find(k);
+    const std::string vx = x == a.end() ? "(unset)" : x->second;
+    const std::string vy = y == b.end() ? "(unset)" : y->second;
+    if (vx != vy)
+      out.push_back(fmt::format("base scenario key {}: {} in {}, {} in {}", k, vx, here_name, vy,
+                                there_name));
+  }
+  const YAML::Node ex = here["expanded"], ey = there["expanded"];
+  std::vector<std::string> keys;
+  for (const auto& kv : ex) keys.push_back(kv.first.Scalar());
+  for (const auto& kv : ey)
+    if (!ex[kv.first.Scalar()]) keys.push_back(kv.first.Scalar());
+  for (const std::string& k : keys) {
+    if ((k == "verdicts" || k == "grid" || k == "sampling") && ex[k] && ey[k] && ex[k].IsMap() &&
+        ey[k].IsMap()) {
+      std::vector<std::string> sub;
+      for (const auto& kv : ex[k]) sub.push_back(kv.first.Scalar());
+      for (const auto& kv : ey[k])
+        if (!ex[k][kv.first.Scalar()]) sub.push_back(kv.first.Scalar());
+      for (const std::string& s2 : sub) differ(k + "." + s2, ex[k][s2], ey[k][s2]);
+    } else {
+      differ(k == "base_set" ? "base.set" : k, ex[k], ey[k]);
+    }
+  }
+  if (out.empty() && flow(here["fingerprint"]) != flow(there["fingerprint"]))
+    differ("fingerprint", here["fingerprint"], there["fingerprint"]);
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size() && i < 8; ++i) s += (i ? "; " : "") + items[i];
+  if (items.size() > 8) s += fmt::format("; and {} more", items.size() - 8);
+  return s;
 }
 
 std::string json_timings(const std::vector<std::string>& shard_entries) {
@@ -173,6 +271,20 @@ Report run_campaign(const Plan& plan, const Options& opt) {
 
   Report rep;
   std::map<std::size_t, std::string> done;  // finished rows of this shard, by index
+  const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
+  const std::string head_now = json_head(plan, false, version);
+  if (opt.resume && fs::exists(dir / kJson)) {
+    // The folder's campaign.json is written before the first run, so that a resume after a
+    // SIGKILL is checked too: another resolved campaign would mix two campaigns' rows.
+    const auto diff =
+        differences(head_now + "{}\n}\n", read_text(dir / kJson), "this campaign", "the folder");
+    if (!diff.empty()) {
+      throw CampaignError(fmt::format(
+          "{}: --resume refused: the folder was made by another spec, base scenario or build ({}); "
+          "expected the same resolved campaign, or another --out",
+          dir.string(), joined(diff)));
+    }
+  }
   if (opt.resume) {
     for (const char* name : {kRunsCsv, kJournal}) {
       const fs::path p = dir / name;
@@ -215,6 +327,9 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     for (const char* name : {kRunsCsv, kJson, "summary.md", "criticality.csv", "criticality.png"})
       fs::remove(dir / name);
   }
+  // The campaign's identity, in the folder before any row: an unfinished campaign (even a
+  // killed one) says what it was, and a resume compares with it.
+  write_text(dir / kJson, head_now + json_timings({}));
 
   // What this invocation computes: its unfinished rows, and the baselines they compare with.
   std::map<std::size_t, Outcome> baseline;  // by row index
@@ -337,7 +452,6 @@ Report run_campaign(const Plan& plan, const Options& opt) {
   rep.rows = done.size();
   rep.failed = failed_rows(header, done);
 
-  const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
   const std::string entry = fmt::format(
       "{{\"shard\": \"{}/{}\", \"jobs\": {}, \"wall_s\": {:.3f}, \"runs_computed\": {}, "
       "\"rows_resumed\": {}, \"rows\": {}, \"failed\": {}, \"sim_s\": {:.3f}, "
@@ -382,10 +496,10 @@ Report merge_campaigns(const std::vector<std::string>& shard_dirs, const std::st
       head = h;
       runs = j["runs"].as<std::size_t>();
     } else if (h != head) {
-      throw CampaignError(fmt::format(
-          "{}: not a shard of the same campaign as {} (its spec, expansion or code version "
-          "differs)",
-          d, shard_dirs[0]));
+      const auto diff = differences(head + "{}\n}\n", text, shard_dirs[0], d);
+      throw CampaignError(fmt::format("{}: not a shard of the same campaign as {} ({})", d,
+                                      shard_dirs[0],
+                                      diff.empty() ? "its campaign.json differs" : joined(diff)));
     }
     std::vector<std::pair<int, int>> own;
     for (const std::string& e : shard_entries_of(text)) {

@@ -70,6 +70,35 @@ std::string json_list(const std::vector<std::string>& items) {
   return out + "]";
 }
 
+// The base document with base.set applied, as the scenario loader applies --set (a.b.c=value
+// creates the maps on its way), flattened to "dotted.key: value" lines.
+std::vector<std::string> resolved_lines(const std::string& text,
+                                        const std::vector<Override>& overrides) {
+  YAML::Node root = YAML::Load(text);
+  for (const Override& o : overrides) {
+    std::vector<std::string> parts;
+    std::stringstream ss(o.key);
+    for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+    if (parts.empty()) continue;
+    // A chain of handles: assigning one yaml-cpp node to another would copy into it.
+    std::vector<YAML::Node> chain{root};
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) chain.push_back(chain.back()[parts[i]]);
+    chain.back()[parts.back()] = YAML::Load(o.value);
+  }
+  std::vector<std::string> out;
+  const std::function<void(const YAML::Node&, const std::string&)> walk =
+      [&](const YAML::Node& n, const std::string& prefix) {
+        if (n.IsMap() && n.size() > 0) {
+          for (const auto& kv : n)
+            walk(kv.second, prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar());
+        } else {
+          out.push_back(prefix + ": " + emit_flow(n));
+        }
+      };
+  walk(root, "");
+  return out;
+}
+
 // splitmix64: each draw has its own stream, seeded by (sampling seed, draw index), so a draw
 // does not depend on how many numbers the draws before it used.
 struct Rng {
@@ -364,6 +393,7 @@ Plan SpecReader::read(const YAML::Node& root) {
   read_base(root["base"]);
   plan.base_path = base_origin_;
   plan.base_overrides = base_overrides_;
+  plan.resolved_base = resolved_lines(base_text_, base_overrides_);
 
   if (const YAML::Node w = root["window_s"]) {
     if (!w.IsSequence() || w.size() != 2)

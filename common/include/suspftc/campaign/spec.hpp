@@ -92,6 +92,10 @@ struct Plan {
   std::string name, description;
   std::string base_path;  // the base scenario, resolved against the spec's folder
   std::vector<Override> base_overrides;
+  // The base scenario as its runs start from it: every key of the file after base.set, one
+  // "dotted.key: value" line each (a sequence is one value), in the file's order. What a
+  // campaign's fingerprint covers of its base (a changed file or override changes a line).
+  std::vector<std::string> resolved_base;
   std::vector<std::string> parameter_keys;
   double window_start_s = 0.0;
   std::optional<double> window_end_s;  // none: the end of each run
