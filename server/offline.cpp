@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <sstream>
 #include <thread>
@@ -68,16 +69,35 @@ int run_campaign(const CampaignArgs& args, const std::atomic<bool>* stop) {
       return kExitBadInput;
     }
   }
-  const campaign::Plan plan = campaign::load_campaign(args.spec);
-  std::size_t owned = 0;
-  for (const auto& r : plan.runs)
-    owned += r.index % static_cast<std::size_t>(co.shard_count) ==
-                     static_cast<std::size_t>(co.shard_index)
-                 ? 1
-                 : 0;
-  spdlog::info("campaign '{}': {} runs ({} fault runs, {} baselines){}, {} jobs, into {}",
-               plan.name, plan.runs.size(), plan.fault_runs(), plan.runs.size() - plan.fault_runs(),
-               co.shard_count > 1 ? fmt::format("; shard {} of them", owned) : "",
+  campaign::PlanLimits limits;
+  if (args.max_runs > 0) limits.max_runs = args.max_runs;
+  const auto t0 = std::chrono::steady_clock::now();
+  const campaign::Plan plan = campaign::load_campaign(args.spec, limits);
+  const auto shards = static_cast<std::size_t>(co.shard_count);
+  const auto shard = static_cast<std::size_t>(co.shard_index);
+  const std::size_t owned = plan.size() > shard ? (plan.size() - shard + shards - 1) / shards : 0;
+  // The count first, on its own line: what a study costs before anything runs.
+  spdlog::info("campaign '{}': {} runs: {} fault runs and {} baselines{}", plan.name, plan.size(),
+               plan.fault_runs(), plan.baseline_runs(),
+               co.shard_count > 1 ? fmt::format("; shard {} of them", owned) : "");
+  if (args.dry_run) {
+    // The first and the last run, made from their indices as a campaign makes each run.
+    for (const std::size_t i : {std::size_t{0}, plan.size() - 1}) {
+      const campaign::Run r = plan.run(i);
+      spdlog::info("run {}: {}{}, ftc {}, mode {}, road {}, speed {}, seed {}", i,
+                   campaign::to_string(r.role),
+                   r.fault
+                       ? fmt::format(" {} {}{} at {} s", to_string(r.fault->sensor),
+                                     to_string(r.fault->kind),
+                                     r.magnitude.empty() ? "" : " " + r.magnitude, r.fault->start_s)
+                       : std::string(),
+                   r.ftc, r.mode, r.road, r.speed, r.seed);
+    }
+    spdlog::info("dry run: the plan was made in {:.3f} s; nothing ran, nothing was written",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return kExitOk;
+  }
+  spdlog::info("campaign '{}': {} jobs, into {}", plan.name,
                co.jobs > 0 ? co.jobs : static_cast<int>(std::thread::hardware_concurrency()),
                args.out);
   co.on_progress = [](const campaign::Progress& p) {

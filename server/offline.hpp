@@ -24,6 +24,8 @@ struct CampaignArgs {
   std::string shard;  // "I/N" or empty
   bool resume = false;
   bool no_plot = false;
+  bool dry_run = false;      // make the plan, say its count and first and last run, run nothing
+  std::size_t max_runs = 0;  // refuse a plan of more runs; 0: campaign::PlanLimits' default
   std::string program = "suspsim";  // for the messages that say what to run next
 };
 

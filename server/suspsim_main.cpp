@@ -4,6 +4,7 @@
 // (docs/suspsim.md).
 //   suspsim run [SCENARIO] [--set key=value]... [--until T] [--record FILE [--rate HZ]]
 //   suspsim campaign SPEC --out DIR [--jobs N] [--shard I/N] [--resume] [--no-plot]
+//                    [--dry-run] [--max-runs N]
 //   suspsim merge DIR... --out DIR [--no-plot]
 //   suspsim report DIR
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -179,12 +180,18 @@ int main(int argc, char** argv) {
   off::CampaignArgs ca;
   CLI::App* camp = app.add_subcommand("campaign", "run a fault campaign (YAML spec) into --out");
   camp->add_option("spec", ca.spec, "campaign spec YAML")->required()->check(CLI::ExistingFile);
-  camp->add_option("--out", ca.out, "folder of runs.csv, summary.md, ... (required)")->required();
+  camp->add_option("--out", ca.out,
+                   "folder of runs.csv, summary.md, ... (required but with --dry-run)");
   camp->add_option("--jobs", ca.jobs, "worker threads (default: 0, one per core)")
       ->check(CLI::Range(0, 1024));
   camp->add_option("--shard", ca.shard, "run only the rows whose index mod N == I, e.g. 0/4");
   camp->add_flag("--resume", ca.resume, "keep the rows already in --out and run only the others");
   camp->add_flag("--no-plot", ca.no_plot, "do not make criticality.png");
+  camp->add_flag("--dry-run", ca.dry_run,
+                 "make the plan and print its run count and its first and last run; run nothing");
+  camp->add_option("--max-runs", ca.max_runs,
+                   "refuse a spec that expands to more runs (default: 0, i.e. 10000000)")
+      ->check(CLI::NonNegativeNumber);
 
   std::vector<std::string> shards;
   std::string merge_out;
@@ -207,7 +214,13 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     if (*run) return run_one(ra);
-    if (*camp) return off::run_campaign(ca, &g_stop);
+    if (*camp) {
+      if (ca.out.empty() && !ca.dry_run) {
+        spdlog::error("campaign: --out DIR is required: the folder of runs.csv, summary.md, ...");
+        return off::kExitBadInput;
+      }
+      return off::run_campaign(ca, &g_stop);
+    }
     if (*merge) return off::run_merge(shards, merge_out, merge_no_plot);
     if (*report) {
       if (!std::filesystem::exists(std::filesystem::path(report_dir) / "runs.csv")) {

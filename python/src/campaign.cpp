@@ -37,7 +37,7 @@ void bind_campaign(py::module_& m) {
       .def_property_readonly("name", [](const PyCampaign& c) { return c.plan.name; })
       .def_property_readonly("description", [](const PyCampaign& c) { return c.plan.description; })
       .def_property_readonly("spec_path", [](const PyCampaign& c) { return c.plan.spec_path; })
-      .def_property_readonly("runs", [](const PyCampaign& c) { return c.plan.runs.size(); })
+      .def_property_readonly("runs", [](const PyCampaign& c) { return c.plan.size(); })
       .def_property_readonly("fault_runs", [](const PyCampaign& c) { return c.plan.fault_runs(); })
       .def_property_readonly("parameter_keys",
                              [](const PyCampaign& c) { return c.plan.parameter_keys; })

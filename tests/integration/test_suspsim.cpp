@@ -122,6 +122,33 @@ TEST_F(Suspsim, CampaignRowsAreTheDaemonsByteForByte) {
   EXPECT_NE(log("b.log").find("moved to `suspsim campaign`"), std::string::npos) << log("b.log");
 }
 
+// A plan states its count up front; --dry-run shows it with the first and last run and writes
+// nothing; a plan over --max-runs is refused with its count (exit 2).
+TEST_F(Suspsim, DryRunStatesTheCountAndMaxRunsRefusesALargerPlan) {
+  const fs::path spec = dir_ / "spec.yaml";
+  std::ofstream(spec) << "name: counted\nbase:\n  scenario: " << scenario_
+                      << "\n  set: {duration_s: 0.3}\n"
+                         "grid:\n  sensors: [heave, force_fr]\n  kinds:\n    breakdown: {}\n"
+                         "  onsets_s: [0.1, 0.2]\n  seeds: [1, 2, 3]\n  ftc: [off, on]\n";
+  ASSERT_EQ(run(SUSPSIM_PATH, {"campaign", spec.string(), "--dry-run"}, "dry.log"), 0)
+      << log("dry.log");
+  EXPECT_NE(log("dry.log").find("campaign 'counted': 30 runs: 24 fault runs and 6 baselines"),
+            std::string::npos)
+      << log("dry.log");
+  EXPECT_NE(log("dry.log").find("run 29: fault force_fr breakdown at 0.2 s, ftc on"),
+            std::string::npos)
+      << log("dry.log");
+  EXPECT_EQ(run(SUSPSIM_PATH,
+                {"campaign", spec.string(), "--out", (dir_ / "o").string(), "--max-runs", "29"},
+                "max.log"),
+            2);
+  EXPECT_NE(log("max.log").find("the plan expands to 30 runs (24 fault runs and 6 baselines): "
+                                "more than the limit of 29 runs"),
+            std::string::npos)
+      << log("max.log");
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
 TEST_F(Suspsim, LinksNoDds) {
   // An offline run pays no DDS start-up: the program does not even load Cyclone.
   std::array<char, 4096> buf{};

@@ -103,29 +103,30 @@ class Campaign : public ::testing::Test {
 
 TEST_F(Campaign, ThePlanPutsBaselinesFirstAndPairsFtcOffAndOn) {
   const Plan plan = load_campaign(write("small.yaml", small_spec()));
-  ASSERT_EQ(plan.runs.size(), 28u);
+  ASSERT_EQ(plan.size(), 28u);
   EXPECT_EQ(plan.fault_runs(), 24u);
-  for (std::size_t i = 0; i < plan.runs.size(); ++i) EXPECT_EQ(plan.runs[i].index, i);
-  EXPECT_EQ(plan.runs[0].role, Role::kFaultFree);
-  EXPECT_EQ(plan.runs[1].role, Role::kPassive);
-  EXPECT_EQ(plan.runs[0].seed, "1");
-  EXPECT_EQ(plan.runs[2].seed, "2");
-  const campaign::Run& f = plan.runs[4];
+  for (std::size_t i = 0; i < plan.size(); ++i) EXPECT_EQ(plan.run(i).index, i);
+  EXPECT_EQ(plan.run(0).role, Role::kFaultFree);
+  EXPECT_EQ(plan.run(1).role, Role::kPassive);
+  EXPECT_EQ(plan.run(0).seed, "1");
+  EXPECT_EQ(plan.run(2).seed, "2");
+  const campaign::Run& f = plan.run(4);
   ASSERT_TRUE(f.fault);
   EXPECT_EQ(f.fault->sensor, SensorId::kHeave);
   EXPECT_EQ(f.fault->kind, FaultKind::kBreakdown);
   EXPECT_DOUBLE_EQ(f.fault->start_s, 0.1);
   EXPECT_EQ(f.ftc, "off");
-  EXPECT_EQ(plan.runs[5].ftc, "on");
+  EXPECT_EQ(plan.run(5).ftc, "on");
   EXPECT_EQ(f.reference, 0u);
   EXPECT_EQ(f.passive, 1u);
   // The second seed's runs compare with the second seed's baselines.
-  EXPECT_EQ(plan.runs.back().seed, "2");
-  EXPECT_EQ(plan.runs.back().reference, 2u);
-  EXPECT_EQ(plan.runs.back().passive, 3u);
+  EXPECT_EQ(plan.run(plan.size() - 1).seed, "2");
+  EXPECT_EQ(plan.run(plan.size() - 1).reference, 2u);
+  EXPECT_EQ(plan.run(plan.size() - 1).passive, 3u);
   // The per-group magnitude of the force sensor is its own.
   bool force_noise = false;
-  for (const campaign::Run& r : plan.runs) {
+  for (std::size_t at = 0; at < plan.size(); ++at) {
+    const campaign::Run r = plan.run(at);
     if (r.fault && r.fault->sensor == SensorId::kForceFr && r.fault->kind == FaultKind::kNoise) {
       EXPECT_DOUBLE_EQ(r.fault->sigma, 5.0e5);
       EXPECT_EQ(r.magnitude, "sigma=500000");
@@ -361,7 +362,7 @@ TEST_F(Campaign, ASolverFailureIsAnErrorRowNotACrashedCampaign) {
       "  onsets_s: [0.05]\n  modes: [passive]\n"
       "  parameters:\n    hydraulics.bypass_time_constant_s: [0.001, 1.0e-5]\n";
   const Plan plan = load_campaign(write("failing.yaml", spec));
-  ASSERT_EQ(plan.runs.size(), 4u);  // per point: the passive baseline and the fault run
+  ASSERT_EQ(plan.size(), 4u);  // per point: the passive baseline and the fault run
   const Report r = run(plan, "out", 2);
   ASSERT_TRUE(r.complete);
   EXPECT_EQ(r.rows, 4u);
@@ -401,7 +402,7 @@ TEST_F(Campaign, RatiosAreAgainstTheSameSeedsBaselines) {
   EXPECT_EQ(field(0, "zdd_rms_m_s2_vs_ref"), "1");
   EXPECT_LT(std::stod(field(0, "zdd_rms_m_s2_vs_passive")), 0.2);
   // A fault run's ratio is its metric over its reference's.
-  for (std::size_t row = 4; row < plan.runs.size(); ++row) {
+  for (std::size_t row = 4; row < plan.size(); ++row) {
     const std::size_t ref = std::stoul(field(row, "reference_row"));
     const double ratio =
         std::stod(field(row, "phidd_rms_rad_s2")) / std::stod(field(ref, "phidd_rms_rad_s2"));
@@ -441,8 +442,8 @@ TEST_F(Campaign, TheDetectorsRecordIsInEveryRowAndSummarised) {
     return c < f.size() ? f[c] : std::string();  // getline drops a last, empty field
   };
   int breakdowns = 0;
-  for (std::size_t row = 0; row < plan.runs.size(); ++row) {
-    const campaign::Run& r = plan.runs[row];
+  for (std::size_t row = 0; row < plan.size(); ++row) {
+    const campaign::Run& r = plan.run(row);
     EXPECT_DOUBLE_EQ(std::stod(field(row, "sim_s")), 0.3) << row;
     if (r.role == Role::kFaultFree) {
       EXPECT_EQ(field(row, "fdi_alarms"), "0") << row;
@@ -483,11 +484,12 @@ TEST_F(Campaign, AModelKeyIsAParameterAxisAndItsBaselinesShareIt) {
       "    sensors.noise: [none, realistic]\n";
   const Plan plan = load_campaign(write("model.yaml", spec));
   ASSERT_EQ(plan.parameter_keys, (std::vector<std::string>{"model.error.masses", "sensors.noise"}));
-  ASSERT_EQ(plan.runs.size(), 4u * 2u + 4u);  // 4 points, 2 baselines each, a fault run each
-  for (const campaign::Run& r : plan.runs) {
+  ASSERT_EQ(plan.size(), 4u * 2u + 4u);  // 4 points, 2 baselines each, a fault run each
+  for (std::size_t at = 0; at < plan.size(); ++at) {
+    const campaign::Run r = plan.run(at);
     const Scenario s = scenario_of(plan, r);
     for (const std::size_t b : {r.reference, r.passive}) {
-      const Scenario base = scenario_of(plan, plan.runs[b]);
+      const Scenario base = scenario_of(plan, plan.run(b));
       EXPECT_TRUE(base.model_error == s.model_error) << r.index << " and its baseline " << b;
       EXPECT_TRUE(base.sensor_noise == s.sensor_noise) << r.index << " and its baseline " << b;
     }
@@ -525,8 +527,8 @@ TEST_F(Campaign, AModelKeyIsAParameterAxisAndItsBaselinesShareIt) {
   // The rows show the axes' values; passive rows of the two model errors (same noise) measure
   // the same car to the digit, the fault-free active ones do not.
   std::map<std::string, std::string> passive_zdd, active_zdd;  // by "masses/noise"
-  for (std::size_t row = 0; row < plan.runs.size(); ++row) {
-    const campaign::Run& r = plan.runs[row];
+  for (std::size_t row = 0; row < plan.size(); ++row) {
+    const campaign::Run& r = plan.run(row);
     EXPECT_EQ(field(row, "model.error.masses"), r.parameters[0]) << row;
     EXPECT_EQ(field(row, "sensors.noise"), r.parameters[1]) << row;
     const std::string point = r.parameters[0] + "/" + r.parameters[1];
@@ -555,13 +557,13 @@ TEST_F(Campaign, SamplingDrawsTheSameRunsEveryTime) {
   const Plan b = load_campaign(write("drawn.yaml", spec));
   ASSERT_EQ(a.fault_runs(), 24u);
   std::set<double> onsets;
-  for (std::size_t i = 0; i < a.runs.size(); ++i) {
-    ASSERT_EQ(a.runs[i].fault.has_value(), b.runs[i].fault.has_value());
-    EXPECT_EQ(a.runs[i].seed, b.runs[i].seed);
-    if (!a.runs[i].fault) continue;
-    const FaultSpec& f = *a.runs[i].fault;
-    EXPECT_EQ(a.runs[i].magnitude, b.runs[i].magnitude);
-    EXPECT_EQ(f.start_s, b.runs[i].fault->start_s);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.run(i).fault.has_value(), b.run(i).fault.has_value());
+    EXPECT_EQ(a.run(i).seed, b.run(i).seed);
+    if (!a.run(i).fault) continue;
+    const FaultSpec f = *a.run(i).fault;
+    EXPECT_EQ(a.run(i).magnitude, b.run(i).magnitude);
+    EXPECT_EQ(f.start_s, b.run(i).fault->start_s);
     EXPECT_GE(f.start_s, 0.05);
     EXPECT_LE(f.start_s, 0.15);
     onsets.insert(f.start_s);
@@ -572,10 +574,10 @@ TEST_F(Campaign, SamplingDrawsTheSameRunsEveryTime) {
   }
   EXPECT_GT(onsets.size(), 6u);  // drawn, not one value
   // FTC is not drawn: each draw runs off, then on, with the same fault.
-  for (std::size_t i = a.runs.size() - a.fault_runs(); i + 1 < a.runs.size(); i += 2) {
-    EXPECT_EQ(a.runs[i].ftc, "off");
-    EXPECT_EQ(a.runs[i + 1].ftc, "on");
-    EXPECT_EQ(a.runs[i].magnitude, a.runs[i + 1].magnitude);
+  for (std::size_t i = a.size() - a.fault_runs(); i + 1 < a.size(); i += 2) {
+    EXPECT_EQ(a.run(i).ftc, "off");
+    EXPECT_EQ(a.run(i + 1).ftc, "on");
+    EXPECT_EQ(a.run(i).magnitude, a.run(i + 1).magnitude);
   }
 }
 

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -40,6 +42,7 @@ constexpr const char* kRunsCsv = "runs.csv";
 constexpr const char* kJournal = "runs.partial.csv";
 constexpr const char* kJson = "campaign.json";
 constexpr const char* kTimingsKey = "\"timings\": ";
+constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);
@@ -102,7 +105,7 @@ std::string json_head(const Plan& plan, bool complete, const std::string& versio
       "{{\n  \"format\": \"suspftc campaign 2\",\n  \"code_version\": \"{}\",\n"
       "  \"complete\": {},\n  \"runs\": {},\n  \"fingerprint\": \"{}\",\n  \"expanded\": {},\n"
       "  \"base_resolved\": {},\n  {}",
-      version, complete ? "true" : "false", plan.runs.size(), fingerprint(plan, version),
+      version, complete ? "true" : "false", plan.size(), fingerprint(plan, version),
       plan.expanded_json, json_list(plan.resolved_base, "    "), kTimingsKey);
 }
 
@@ -307,8 +310,8 @@ Report run_campaign(const Plan& plan, const Options& opt) {
         } catch (const std::exception&) {
           continue;
         }
-        if (i >= plan.runs.size() || !owned(i) ||
-            lines[l].rfind(detail::csv_prefix(plan, plan.runs[i]) + ",", 0) != 0) {
+        if (i >= plan.size() || !owned(i) ||
+            lines[l].rfind(detail::csv_prefix(plan, plan.run(i)) + ",", 0) != 0) {
           throw CampaignError(fmt::format(
               "{} line {}: row {} is not this campaign's run {} (shard {}/{}): the folder was made "
               "by another spec or shard",
@@ -332,18 +335,35 @@ Report run_campaign(const Plan& plan, const Options& opt) {
   write_text(dir / kJson, head_now + json_timings({}));
 
   // What this invocation computes: its unfinished rows, and the baselines they compare with.
+  // The fault runs are not listed: the workers take this shard's indices in order, skipping
+  // the rows resumed, and make each run from its index when it starts.
+  const std::size_t n_runs = plan.size(), n_base = plan.baseline_runs();
+  const auto shards = static_cast<std::size_t>(opt.shard_count);
+  const auto shard = static_cast<std::size_t>(opt.shard_index);
+  const auto owned_in = [&](std::size_t from, std::size_t to) {  // owned indices in [from, to)
+    const auto upto = [&](std::size_t n) {
+      return n > shard ? (n - shard + shards - 1) / shards : 0;
+    };
+    return upto(to) - upto(from);
+  };
+  const std::set<std::size_t> resumed = [&] {
+    std::set<std::size_t> r;
+    for (const auto& [i, line] : done) r.insert(i);
+    return r;
+  }();
+  const std::size_t first_fault = n_base + (shard + shards - n_base % shards) % shards;
   std::map<std::size_t, Outcome> baseline;  // by row index
-  std::vector<std::size_t> phase1, phase2;
+  std::vector<std::size_t> phase1;
   std::set<std::size_t> needed;
-  for (const Run& r : plan.runs) {
-    if (!owned(r.index) || done.count(r.index)) continue;
-    if (r.role == Role::kFault) {
-      phase2.push_back(r.index);
-      needed.insert(r.reference);
-      needed.insert(r.passive);
-    } else {
-      needed.insert(r.index);
-    }
+  for (std::size_t i = shard; i < n_base; i += shards)
+    if (!resumed.count(i)) needed.insert(i);
+  std::size_t phase2_runs = 0;
+  for (std::size_t i = first_fault; i < n_runs; i += shards) {
+    if (resumed.count(i)) continue;
+    ++phase2_runs;
+    const auto [ref, pas] = plan.baselines_of(i);
+    needed.insert(ref);
+    needed.insert(pas);
   }
   const std::vector<std::string> head_fields = detail::csv_split(header);
   for (std::size_t i : needed) {
@@ -357,17 +377,21 @@ Report run_campaign(const Plan& plan, const Options& opt) {
   // The journal: every finished row at once, so a kill loses only the runs in progress.
   std::mutex mu;
   std::ofstream journal;
-  if (!phase1.empty() || !phase2.empty()) {
+  if (!phase1.empty() || phase2_runs > 0) {
     const bool fresh = !fs::exists(dir / kJournal);
     journal.open(dir / kJournal, std::ios::app);
     if (!journal) throw CampaignError(fmt::format("{}: cannot write", (dir / kJournal).string()));
     if (fresh) journal << header << "\n" << std::flush;
   }
   Progress prog;
-  prog.total = phase1.size() + phase2.size();
+  prog.total = phase1.size() + phase2_runs;
   const int jobs =
       opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const auto stopping = [&] { return opt.stop && opt.stop->load(); };
+  // A run whose point the base refuses (checked only as it is made, in a large plan) stops
+  // the campaign: its error is rethrown once the workers have ended.
+  std::atomic<bool> failed{false};
+  std::exception_ptr failure;
+  const auto stopping = [&] { return failed.load() || (opt.stop && opt.stop->load()); };
   const auto report_progress = [&] {
     if (!opt.on_progress) return;
     Progress p;
@@ -403,22 +427,33 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     if (owned(run.index)) write_row(run, out);
   };
 
-  // Runs `items` on the workers; the calling thread reports progress meanwhile.
-  const auto run_all = [&](const std::vector<std::size_t>& items) {
+  // Runs the items next(0), next(1), ... (until next says none) on the workers; the calling
+  // thread reports progress meanwhile.
+  const auto run_all = [&](std::size_t count,
+                           const std::function<std::size_t(std::size_t)>& next_index) {
     std::atomic<std::size_t> next{0};
     std::atomic<int> running{0};
-    const int n = std::min<int>(jobs, static_cast<int>(items.size()));
+    const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), count));
     std::vector<std::thread> workers;
     running = n;
     for (int w = 0; w < n; ++w) {
       workers.emplace_back([&] {
         for (;;) {
           const std::size_t k = next.fetch_add(1);
-          if (k >= items.size() || stopping()) break;
-          const Run& run = plan.runs[items[k]];
-          const Outcome out = detail::simulate(plan, run, opt.stop);
-          if (out.status == Outcome::Status::kStopped) break;
-          record(run, out);
+          if (stopping()) break;
+          const std::size_t i = next_index(k);
+          if (i == kNone) break;
+          try {
+            const Run run = plan.run(i);
+            const Outcome out = detail::simulate(plan, run, opt.stop);
+            if (out.status == Outcome::Status::kStopped) break;
+            record(run, out);
+          } catch (...) {
+            std::lock_guard lock(mu);
+            if (!failure) failure = std::current_exception();
+            failed = true;
+            break;
+          }
         }
         --running;
       });
@@ -433,22 +468,32 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     }
     for (auto& t : workers) t.join();
   };
-  run_all(phase1);
+  run_all(phase1.size(), [&](std::size_t k) { return k < phase1.size() ? phase1[k] : kNone; });
   if (!stopping()) {
     for (const std::size_t i : phase1) {
-      if (owned(i) && baseline.count(i)) write_row(plan.runs[i], baseline.at(i));
+      if (owned(i) && baseline.count(i)) write_row(plan.run(i), baseline.at(i));
     }
   }
-  run_all(phase2);
+  // This shard's fault runs in index order; a resumed row is skipped (its worker takes the
+  // next index), so a k past the last owned index ends the worker.
+  std::mutex next_mu;
+  std::size_t cursor = first_fault;
+  run_all(phase2_runs, [&](std::size_t) {
+    std::lock_guard lock(next_mu);
+    while (cursor < n_runs && resumed.count(cursor)) cursor += shards;
+    if (cursor >= n_runs) return kNone;
+    const std::size_t i = cursor;
+    cursor += shards;
+    return i;
+  });
   report_progress();
   if (journal.is_open()) journal.close();
+  if (failure) std::rethrow_exception(failure);
 
   rep.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   rep.sim_s = prog.sim_s;
   rep.computed = prog.done;
-  std::size_t owned_total = 0;
-  for (const Run& r : plan.runs) owned_total += owned(r.index) ? 1 : 0;
-  rep.complete = done.size() == owned_total;
+  rep.complete = done.size() == owned_in(0, n_runs);
   rep.rows = done.size();
   rep.failed = failed_rows(header, done);
 

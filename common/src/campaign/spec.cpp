@@ -10,6 +10,9 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -25,13 +28,9 @@ std::string_view to_string(Role role) {
   return name_of(role, kRoleNames);
 }
 
-std::size_t Plan::fault_runs() const {
-  return static_cast<std::size_t>(
-      std::count_if(runs.begin(), runs.end(), [](const Run& r) { return r.role == Role::kFault; }));
-}
-
-Scenario scenario_of(const Plan& plan, const Run& run) {
-  Scenario s = plan.settings.at(run.setting).scenario;
+Scenario scenario_of(const Plan& /*plan*/, const Run& run) {
+  if (!run.setting) throw std::invalid_argument(fmt::format("run {}: no scenario", run.index));
+  Scenario s = run.setting->scenario;
   if (run.fault) {
     const TimelineEvent e = TimelineEvent::start_fault(run.fault->start_s, *run.fault);
     // After the base's own events at the same instant: the timeline stays in time order.
@@ -157,8 +156,8 @@ struct ParameterAxis {
 
 class SpecReader {
  public:
-  SpecReader(std::string origin, std::string base_dir)
-      : r_(std::move(origin), {}), base_dir_(std::move(base_dir)) {}
+  SpecReader(std::string origin, std::string base_dir, const PlanLimits& limits)
+      : r_(std::move(origin), {}), base_dir_(std::move(base_dir)), limits_(limits) {}
 
   Plan read(const YAML::Node& root);
 
@@ -168,6 +167,8 @@ class SpecReader {
   std::string base_text_;
   std::string base_origin_;
   std::vector<Override> base_overrides_;
+  ControllerMode base_mode_ = ControllerMode::kSmc;  // the base's, after base.set
+  PlanLimits limits_;
   bool sampling_ = false;
 
   // Loads the base with extra overrides; a refusal is reported at `node` of the spec.
@@ -279,6 +280,7 @@ void SpecReader::read_base(const YAML::Node& n) {
       base_overrides_.push_back(o);
     }
   }
+  base_mode_ = check({}, "base.scenario", n["scenario"]).initial_mode;
 }
 
 Fields SpecReader::read_field(const YAML::Node& n, const std::string& path,
@@ -380,6 +382,578 @@ struct Point {
   std::size_t road = 0;
   std::string speed = "base", seed = "base", mode = "base", ftc = "base";
 };
+
+}  // namespace
+
+namespace detail {
+
+// A plan computed from its run index: the axes, the counts and the index arithmetic, never
+// the list of runs. Memory is the axes' and a bounded cache of loaded scenarios (plus, for a
+// sampled campaign, 4 bytes and a bit per draw); a run's parameters are made when it starts.
+//
+// Index order (the same as the eager expansion it replaced): the baselines first, per
+// (parameter point, road, speed, seed) in order of first appearance, the fault-free run (when
+// some run of that point is active) then the passive run; then the fault runs, for a grid in
+// the nesting point, road, speed, seed, mode, sensor, kind, the kind's field values (the first
+// field outermost), onset, duration, ftc (innermost); for sampling, draw by draw, each with
+// every ftc value.
+class Expansion {
+ public:
+  // --- What the spec said (filled by the reader). ---
+  std::string spec_origin;
+  std::string base_text, base_origin, base_folder;
+  std::vector<Override> base_overrides;
+  ControllerMode base_mode = ControllerMode::kSmc;
+  double window_start_s = 0.0;
+  std::optional<double> window_end_s;
+  std::string grid_where, window_where;
+  std::vector<SensorId> sensors;
+  std::vector<KindSpec> kinds;
+  Values onsets, durations, seeds, speeds, modes, ftcs;
+  std::vector<RoadChoice> roads;
+  std::vector<ParameterAxis> params;
+  bool sampling = false, one_at_a_time = false;
+  std::size_t draws = 0;
+  std::uint64_t sampling_seed = 1;
+
+  // --- Counts. ---
+  std::size_t baselines = 0, faults = 0, scenarios = 0;
+
+  // Counts, limits and the up-front checks. Throws ScenarioError.
+  void prepare(const PlanLimits& limits) {
+    if (sampling) {
+      prepare_sampling(limits);
+    } else {
+      prepare_grid(limits);
+    }
+    check_up_front();
+  }
+
+  std::size_t size() const { return baselines + faults; }
+
+  Run run(std::size_t i) const {
+    if (i >= size())
+      throw std::out_of_range(fmt::format("run {}: the plan has {} runs", i, size()));
+    return i < baselines ? baseline_run(i) : fault_run(i);
+  }
+
+  // The rows fault run i compares with (reference, passive), without loading its scenario.
+  std::pair<std::size_t, std::size_t> baselines_of(std::size_t i) const {
+    if (i < baselines) return {i, passive_row(key_of_baseline(i))};
+    const std::size_t p = i - baselines;
+    std::size_t key = 0;
+    bool smc = false;
+    if (sampling) {
+      key = draw_key_[p / ftcs.items.size()];
+      smc = draw_smc_[p / ftcs.items.size()];
+    } else {
+      const std::size_t outer = p / inner_;
+      key = outer / modes.items.size();
+      smc = mode_smc_[outer % modes.items.size()];
+    }
+    return {smc ? active_row(key) : passive_row(key), passive_row(key)};
+  }
+
+ private:
+  // --- Grid tables. ---
+  std::vector<std::vector<std::string>> oat_points_;  // one_at_a_time: the points in order
+  std::size_t points_ = 1, keys_ = 0, inner_ = 0, per_fault_ = 0;
+  struct Block {  // one sensor x kind: its field values' product, then onset x duration x ftc
+    std::size_t sensor = 0, kind = 0, start = 0, combos = 1;
+    std::vector<std::size_t> radix;  // values per field, in field order
+  };
+  std::vector<Block> blocks_;
+  std::vector<bool> mode_smc_;
+  bool grid_active_ = false;  // some mode of the grid is active: each point has two baselines
+
+  // --- Sampling tables. ---
+  std::vector<std::uint32_t> draw_key_;
+  std::vector<bool> draw_smc_;
+  std::vector<Point> key_points_;
+  std::vector<bool> key_active_;
+  std::vector<std::size_t> key_row_;  // the first baseline row of each key
+
+  // --- Loaded scenarios, by their overrides. ---
+  mutable std::mutex mu_;
+  mutable std::map<std::string, std::shared_ptr<const Setting>> cache_;
+  static constexpr std::size_t kCacheSize = 1024;
+
+  static std::size_t mul(std::size_t a, std::size_t b) {
+    std::size_t r = 0;
+    return __builtin_mul_overflow(a, b, &r) ? std::numeric_limits<std::size_t>::max() : r;
+  }
+  static std::size_t add(std::size_t a, std::size_t b) {
+    std::size_t r = 0;
+    return __builtin_add_overflow(a, b, &r) ? std::numeric_limits<std::size_t>::max() : r;
+  }
+
+  void refuse_too_many(const PlanLimits& limits, std::size_t runs, const std::string& how) const {
+    if (runs <= limits.max_runs) return;
+    const bool overflow = runs == std::numeric_limits<std::size_t>::max();
+    throw ScenarioError(fmt::format(
+        "{}: the plan expands to {} runs ({}): more than the limit of {} runs; expected fewer "
+        "axis values, or a larger limit (suspsim campaign --max-runs N)",
+        spec_origin, overflow ? std::string("more than 1.8e19") : fmt::format("{}", runs), how,
+        limits.max_runs));
+  }
+
+  void prepare_grid(const PlanLimits& limits) {
+    // Values listed twice on an axis that names a baseline would merge two points' baselines:
+    // refused, as a sensor listed twice is.
+    const auto no_twice = [&](const Values& v, const std::string& what) {
+      std::set<std::string> seen;
+      for (const Value& x : v.items) {
+        if (!seen.insert(x.text).second)
+          throw ScenarioError(fmt::format("{}: {}: {} is listed twice", v.where, what, x.text));
+      }
+    };
+    no_twice(seeds, "grid.seeds");
+    no_twice(speeds, "grid.speeds_m_s");
+    for (const ParameterAxis& ax : params) no_twice(ax.values, "grid.parameters." + ax.key);
+    if (one_at_a_time) {
+      oat_points_.emplace_back(params.size(), "base");
+      for (std::size_t a = 0; a < params.size(); ++a) {
+        for (const Value& v : params[a].values.items) {
+          std::vector<std::string> pt(params.size(), "base");
+          pt[a] = v.text;
+          oat_points_.push_back(std::move(pt));
+        }
+      }
+      points_ = oat_points_.size();
+    } else {
+      points_ = 1;
+      for (const ParameterAxis& ax : params) points_ = mul(points_, ax.values.items.size());
+    }
+    keys_ = mul(mul(mul(points_, roads.size()), speeds.items.size()), seeds.items.size());
+    per_fault_ = onsets.items.size() * durations.items.size() * ftcs.items.size();
+    inner_ = 0;
+    for (std::size_t s = 0; s < sensors.size(); ++s) {
+      for (std::size_t k = 0; k < kinds.size(); ++k) {
+        Block b;
+        b.sensor = s;
+        b.kind = k;
+        b.start = inner_;
+        for (const auto& [field, f] : kinds[k].fields) {
+          b.radix.push_back(f.for_sensor(sensors[s])->items.size());
+          b.combos = mul(b.combos, b.radix.back());
+        }
+        inner_ = add(inner_, mul(b.combos, per_fault_));
+        blocks_.push_back(std::move(b));
+      }
+    }
+    for (const Value& m : modes.items) {
+      const ControllerMode mode = m.text == "smc"       ? ControllerMode::kSmc
+                                  : m.text == "passive" ? ControllerMode::kPassive
+                                                        : base_mode;
+      if (mode == ControllerMode::kExternal) {
+        throw ScenarioError(fmt::format(
+            "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
+            "without the DDS service; expected grid.modes: [smc] or [passive]",
+            grid_where));
+      }
+      mode_smc_.push_back(mode == ControllerMode::kSmc);
+      grid_active_ = grid_active_ || mode_smc_.back();
+    }
+    faults = mul(mul(keys_, modes.items.size()), inner_);
+    baselines = mul(keys_, grid_active_ ? 2 : 1);
+    refuse_too_many(limits, add(faults, baselines),
+                    fmt::format("{} fault runs and {} baselines", faults, baselines));
+    std::set<std::string> distinct_modes, distinct_ftcs;
+    for (const Value& m : modes.items) distinct_modes.insert(m.text);
+    for (const Value& f : ftcs.items) distinct_ftcs.insert(f.text);
+    scenarios = add(mul(mul(keys_, distinct_modes.size()), distinct_ftcs.size()), baselines);
+  }
+
+  void prepare_sampling(const PlanLimits& limits) {
+    faults = mul(draws, ftcs.items.size());
+    refuse_too_many(
+        limits, faults,
+        fmt::format("{} draws x {} ftc values, and their baselines", draws, ftcs.items.size()));
+    std::map<std::string, std::size_t> key_index;
+    std::set<std::uint64_t> settings;  // hashes of the distinct scenarios, to count them
+    draw_key_.reserve(draws);
+    draw_smc_.reserve(draws);
+    for (std::size_t d = 0; d < draws; ++d) {
+      Drawn x = draw_at(d);  // its fault is checked here
+      const auto [it, fresh] = key_index.emplace(key_text(x.point), key_points_.size());
+      if (fresh) {
+        key_points_.push_back(x.point);
+        key_active_.push_back(false);
+      }
+      draw_key_.push_back(static_cast<std::uint32_t>(it->second));
+      const ControllerMode mode = x.point.mode == "smc"       ? ControllerMode::kSmc
+                                  : x.point.mode == "passive" ? ControllerMode::kPassive
+                                                              : base_mode;
+      if (mode == ControllerMode::kExternal) {
+        throw ScenarioError(fmt::format(
+            "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
+            "without the DDS service; expected grid.modes: [smc] or [passive]",
+            grid_where));
+      }
+      draw_smc_.push_back(mode == ControllerMode::kSmc);
+      if (mode == ControllerMode::kSmc) key_active_[it->second] = true;
+      for (const Value& ftc : ftcs.items) {
+        std::string k = "run";
+        for (const Override& o : overrides_of(x.point, x.point.mode, ftc.text))
+          k += "\n" + o.key + "=" + o.value;
+        settings.insert(std::hash<std::string>{}(k));
+      }
+    }
+    keys_ = key_points_.size();
+    for (std::size_t k = 0; k < keys_; ++k) {
+      key_row_.push_back(baselines);
+      baselines += key_active_[k] ? 2 : 1;
+    }
+    scenarios = settings.size() + baselines;
+    refuse_too_many(limits, faults + baselines,
+                    fmt::format("{} fault runs and {} baselines", faults, baselines));
+  }
+
+  // Up to this many runs, every run is made once before any runs (its scenario loaded, its
+  // fault and onset checked): a bad point is an error before anything runs. A larger plan
+  // has its distinct scenarios checked (up to kCheckedScenarios of them, in index order) and
+  // each fault's fields; the rest is checked as each run starts.
+  static constexpr std::size_t kCheckedRuns = 100000;
+  static constexpr std::size_t kCheckedScenarios = 1024;
+
+  void check_up_front() const {
+    if (size() <= kCheckedRuns) {
+      for (std::size_t i = 0; i < size(); ++i) (void)run(i);
+      return;
+    }
+    if (sampling) {
+      for (std::size_t i = 0; i < kCheckedRuns; ++i) (void)run(i);
+      return;
+    }
+    // The fault's checks are per field: each value once, with the first of the others.
+    for (const Block& b : blocks_) {
+      for (std::size_t c = 0; c < b.combos && c < kCheckedRuns; ++c) {
+        std::string label;
+        make_fault(b, c, onsets.items[0], durations.items[0], label);
+      }
+    }
+    for (const Value& onset : onsets.items) {
+      for (const Value& duration : durations.items) {
+        std::string label;
+        make_fault(blocks_[0], 0, onset, duration, label);
+      }
+    }
+    // The scenarios of the first points: every mode and ftc value, and the baselines.
+    std::size_t checked = 0;
+    for (std::size_t k = 0; k < keys_ && checked < kCheckedScenarios; ++k) {
+      const Point pt = point_of_key(k);
+      for (const Value& mode : modes.items) {
+        for (const Value& ftc : ftcs.items) {
+          const auto st = setting_for(pt, mode.text, ftc.text, false);
+          for (const Value& onset : onsets.items) check_onset(onset, st->scenario);
+          ++checked;
+        }
+      }
+      (void)baseline_run(grid_active_ ? 2 * k : k);
+      if (grid_active_) (void)baseline_run(2 * k + 1);
+    }
+  }
+
+  void check_onset(const Value& onset, const Scenario& s) const {
+    if (!(onset.number < s.duration_s)) {
+      throw ScenarioError(
+          fmt::format("{}: grid.onsets_s: {} s is not before the end of the run ({} s)",
+                      onsets.where, onset.number, s.duration_s));
+    }
+  }
+
+  static std::string key_text(const Point& p) {
+    std::string key = fmt::format("{}\n{}\n{}\n{}", p.road, p.speed, p.seed, p.params.size());
+    for (const auto& v : p.params) key += "\n" + v;
+    return key;
+  }
+
+  // --- Baselines. ---
+  std::size_t key_of_baseline(std::size_t i) const {
+    if (!sampling) return grid_active_ ? i / 2 : i;
+    return static_cast<std::size_t>(std::upper_bound(key_row_.begin(), key_row_.end(), i) -
+                                    key_row_.begin()) -
+           1;
+  }
+  bool has_active(std::size_t key) const { return sampling ? key_active_[key] : grid_active_; }
+  std::size_t first_row(std::size_t key) const {
+    return sampling ? key_row_[key] : (grid_active_ ? 2 * key : key);
+  }
+  std::size_t active_row(std::size_t key) const { return first_row(key); }
+  std::size_t passive_row(std::size_t key) const {
+    return first_row(key) + (has_active(key) ? 1 : 0);
+  }
+
+  Point point_of_key(std::size_t key) const {
+    if (sampling) return key_points_[key];
+    Point p;
+    std::size_t k = key;
+    p.seed = seeds.items[k % seeds.items.size()].text;
+    k /= seeds.items.size();
+    p.speed = speeds.items[k % speeds.items.size()].text;
+    k /= speeds.items.size();
+    p.road = k % roads.size();
+    const std::size_t pt = k / roads.size();
+    if (one_at_a_time) {
+      p.params = oat_points_[pt];
+    } else {
+      // The product with the first axis outermost.
+      p.params.assign(params.size(), "");
+      std::size_t rest = pt;
+      for (std::size_t a = params.size(); a-- > 0;) {
+        const auto& items = params[a].values.items;
+        p.params[a] = items[rest % items.size()].text;
+        rest /= items.size();
+      }
+    }
+    return p;
+  }
+
+  Run baseline_run(std::size_t i) const {
+    const std::size_t key = key_of_baseline(i);
+    const bool active = has_active(key) && i == first_row(key);
+    const Point p = point_of_key(key);
+    Run run;
+    run.index = i;
+    run.role = active ? Role::kFaultFree : Role::kPassive;
+    run.setting = setting_for(p, active ? "smc" : "passive", "off", true);
+    labels(run, p, run.setting->scenario);
+    run.reference = i;
+    run.passive = passive_row(key);
+    return run;
+  }
+
+  // --- Fault runs. ---
+  struct Drawn {  // a fault run's axis values
+    Point point;
+    const Block* block = nullptr;  // grid
+    std::size_t combo = 0;         // grid
+    SensorId sensor{};
+    const KindSpec* kind = nullptr;
+    std::vector<std::pair<std::string, Value>> chosen;
+    Value onset, duration;
+    std::size_t key = 0;
+  };
+
+  static Value draw(const Values& v, Rng& rng) {
+    if (!v.range) return v.items[rng.below(v.items.size())];
+    const Range& rg = *v.range;
+    double x = 0.0;
+    switch (rg.kind) {
+      case Range::Kind::kUniform:
+        x = four_digits(rg.lo + (rg.hi - rg.lo) * rng.uniform());
+        break;
+      case Range::Kind::kLogUniform:
+        x = four_digits(
+            std::exp(std::log(rg.lo) + (std::log(rg.hi) - std::log(rg.lo)) * rng.uniform()));
+        break;
+      case Range::Kind::kIntegers:
+        x = rg.lo + static_cast<double>(rng.below(static_cast<std::size_t>(rg.hi - rg.lo) + 1));
+        break;
+    }
+    return {fmt::format("{}", x), x};
+  }
+
+  // Draw d of a sampled campaign, from its own stream (the sampling seed and d).
+  Drawn draw_at(std::size_t d) const {
+    Drawn x;
+    Rng rng{sampling_seed * 0x9e3779b97f4a7c15ULL ^ (static_cast<std::uint64_t>(d) + 1)};
+    rng.next();
+    x.sensor = sensors[rng.below(sensors.size())];
+    x.kind = &kinds[rng.below(kinds.size())];
+    for (const auto& [field, f] : x.kind->fields)
+      x.chosen.emplace_back(field, draw(*f.for_sensor(x.sensor), rng));
+    x.onset = draw(onsets, rng);
+    x.duration = draw(durations, rng);
+    x.point.seed = draw(seeds, rng).text;
+    x.point.road = rng.below(roads.size());
+    x.point.speed = draw(speeds, rng).text;
+    x.point.mode = draw(modes, rng).text;
+    for (const ParameterAxis& ax : params) x.point.params.push_back(draw(ax.values, rng).text);
+    std::string label;
+    (void)make_fault(x.sensor, *x.kind, x.chosen, x.onset, x.duration, label);
+    return x;
+  }
+
+  Drawn grid_at(std::size_t p) const {
+    Drawn x;
+    const std::size_t outer = p / inner_;
+    std::size_t r = p % inner_;
+    x.key = outer / modes.items.size();
+    x.point = point_of_key(x.key);
+    x.point.mode = modes.items[outer % modes.items.size()].text;
+    const auto b = std::upper_bound(blocks_.begin(), blocks_.end(), r,
+                                    [](std::size_t v, const Block& bl) { return v < bl.start; }) -
+                   1;
+    x.block = &*b;
+    r -= b->start;
+    x.combo = r / per_fault_;
+    r %= per_fault_;
+    const std::size_t nd = durations.items.size(), nt = ftcs.items.size();
+    x.onset = onsets.items[r / (nd * nt)];
+    x.duration = durations.items[(r / nt) % nd];
+    x.point.ftc = ftcs.items[r % nt].text;
+    x.sensor = sensors[b->sensor];
+    x.kind = &kinds[b->kind];
+    x.chosen = chosen_of(*b, x.combo);
+    return x;
+  }
+
+  std::vector<std::pair<std::string, Value>> chosen_of(const Block& b, std::size_t combo) const {
+    const KindSpec& k = kinds[b.kind];
+    std::vector<std::pair<std::string, Value>> chosen(k.fields.size());
+    for (std::size_t f = k.fields.size(); f-- > 0;) {  // the last field innermost
+      const auto& items = k.fields[f].second.for_sensor(sensors[b.sensor])->items;
+      chosen[f] = {k.fields[f].first, items[combo % b.radix[f]]};
+      combo /= b.radix[f];
+    }
+    return chosen;
+  }
+
+  FaultSpec make_fault(const Block& b, std::size_t combo, const Value& onset, const Value& duration,
+                       std::string& label) const {
+    return make_fault(sensors[b.sensor], kinds[b.kind], chosen_of(b, combo), onset, duration,
+                      label);
+  }
+
+  // A fault from a kind and its chosen field values (validated; the label is runs.csv's
+  // magnitude).
+  static FaultSpec make_fault(SensorId sensor, const KindSpec& k,
+                              const std::vector<std::pair<std::string, Value>>& chosen,
+                              const Value& onset, const Value& duration, std::string& label) {
+    FaultSpec f;
+    f.sensor = sensor;
+    f.kind = k.kind;
+    f.start_s = onset.number;
+    if (duration.text != "permanent") f.duration_s = duration.number;
+    label.clear();
+    for (const auto& [field, v] : chosen) {
+      if (field == "value" && v.text == "last") {
+        label = "last";
+        continue;
+      }
+      if (field == "value") f.value = v.number;
+      if (field == "sigma") f.sigma = v.number;
+      if (field == "amplitude") f.amplitude = v.number;
+      if (field == "rate_hz") f.rate_hz = v.number;
+      label += (label.empty() ? "" : " ") + field + "=" + v.text;
+    }
+    if (k.kind == FaultKind::kStuck && label.empty()) label = "last";
+    try {
+      validate(f);
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(fmt::format("{}: grid.kinds.{}: on {}: {}", k.where, to_string(k.kind),
+                                      to_string(sensor), e.what()));
+    }
+    return f;
+  }
+
+  Run fault_run(std::size_t i) const {
+    const std::size_t p = i - baselines;
+    Drawn x;
+    if (sampling) {
+      const std::size_t nt = ftcs.items.size();
+      x = draw_at(p / nt);
+      x.point.ftc = ftcs.items[p % nt].text;
+      x.key = draw_key_[p / nt];
+    } else {
+      x = grid_at(p);
+    }
+    Run run;
+    run.index = i;
+    run.role = Role::kFault;
+    run.setting = setting_for(x.point, x.point.mode, x.point.ftc, false);
+    const Scenario& s = run.setting->scenario;
+    check_onset(x.onset, s);
+    labels(run, x.point, s);
+    run.fault = make_fault(x.sensor, *x.kind, x.chosen, x.onset, x.duration, run.magnitude);
+    run.passive = passive_row(x.key);
+    run.reference = s.initial_mode == ControllerMode::kSmc ? active_row(x.key) : run.passive;
+    return run;
+  }
+
+  void labels(Run& run, const Point& p, const Scenario& s) const {
+    run.parameters = p.params;
+    run.road = roads[p.road].name;
+    run.speed = p.speed;
+    run.seed = fmt::format("{}", s.seed);
+    run.mode = std::string(to_string(s.initial_mode));
+    run.ftc = s.ftc.enabled ? "on" : "off";
+  }
+
+  // --- Scenarios. ---
+  std::vector<Override> overrides_of(const Point& p, const std::string& mode,
+                                     const std::string& ftc) const {
+    std::vector<Override> o = base_overrides;
+    for (std::size_t a = 0; a < params.size(); ++a) {
+      if (p.params[a] != "base") o.push_back({params[a].key, p.params[a]});
+    }
+    if (roads[p.road].yaml) o.push_back({"road", *roads[p.road].yaml});
+    if (p.speed != "base") o.push_back({"road.speed_m_s", p.speed});
+    if (p.seed != "base") o.push_back({"seed", p.seed});
+    if (mode != "base") o.push_back({"controller.mode", mode});
+    if (ftc != "base") o.push_back({"ftc.enabled", ftc == "on" ? "true" : "false"});
+    return o;
+  }
+
+  std::string describe_point(const Point& p) const {
+    std::string s;
+    for (std::size_t a = 0; a < params.size(); ++a)
+      if (p.params[a] != "base") s += fmt::format("{}={}, ", params[a].key, p.params[a]);
+    s += fmt::format("road {}, speed {}, seed {}", roads[p.road].name, p.speed, p.seed);
+    return s;
+  }
+
+  std::shared_ptr<const Setting> setting_for(const Point& p, const std::string& mode,
+                                             const std::string& ftc, bool baseline) const {
+    const std::vector<Override> o = overrides_of(p, mode, ftc);
+    std::string key = baseline ? "baseline" : "run";
+    for (const Override& x : o) key += "\n" + x.key + "=" + x.value;
+    {
+      std::lock_guard lock(mu_);
+      if (const auto it = cache_.find(key); it != cache_.end()) return it->second;
+    }
+    auto st = std::make_shared<Setting>();
+    st->overrides = o;
+    try {
+      st->scenario = parse_scenario(base_text, base_origin, o, base_folder);
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(
+          fmt::format("{}: grid: the point ({}, mode {}, ftc {}) is refused by "
+                      "the base scenario: {}",
+                      grid_where, describe_point(p), mode, ftc, e.what()));
+    }
+    if (st->scenario.initial_mode == ControllerMode::kExternal) {
+      throw ScenarioError(fmt::format(
+          "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
+          "without the DDS service; expected grid.modes: [smc] or [passive]",
+          grid_where));
+    }
+    if (baseline) {
+      // The baselines are fault-free: the base's own faults are left out of them.
+      std::vector<TimelineEvent> kept;
+      for (TimelineEvent e : st->scenario.events) {
+        e.fault.reset();
+        if (e.mode || e.clear || e.ftc) kept.push_back(e);
+      }
+      st->scenario.events = std::move(kept);
+    }
+    const double duration = st->scenario.duration_s;
+    if (window_end_s ? *window_end_s > duration + 1e-12 : window_start_s >= duration) {
+      throw ScenarioError(fmt::format(
+          "{}: window_s: [{}, {}] does not fit the runs of {} s (point {})", window_where,
+          window_start_s, window_end_s ? fmt::format("{}", *window_end_s) : "end", duration,
+          describe_point(p)));
+    }
+    std::lock_guard lock(mu_);
+    if (cache_.size() >= kCacheSize) cache_.clear();  // bounded: the runs near in index share
+    return cache_.emplace(key, std::move(st)).first->second;
+  }
+};
+
+}  // namespace detail
+
+namespace {
 
 Plan SpecReader::read(const YAML::Node& root) {
   r_.expect_map(
@@ -634,6 +1208,11 @@ Plan SpecReader::read(const YAML::Node& root) {
         r_.fail("grid.parameters", kv.first, "expected a dotted scenario key");
       const std::string key = kv.first.Scalar();
       const std::string p = "grid.parameters." + key;
+      // A run's baselines depend on its mode, which the index arithmetic takes from the modes
+      // axis: the mode is not a parameter.
+      if (key == "controller" || key == "controller.mode")
+        r_.fail(p, kv.first,
+                "the controller mode is an axis of its own: expected grid.modes: [smc, passive]");
       // A parameter's value may itself be a list (per-corner values): the axis is always a
       // list of values, so that [1200, 1800] is two masses, not one.
       if (!kv.second.IsSequence() && !(sampling_ && kv.second.IsMap()))
@@ -661,309 +1240,34 @@ Plan SpecReader::read(const YAML::Node& root) {
     }
   }
 
-  // --- Expansion: points (everything but the fault) and the faults on each. ---
-  struct Pending {
-    Point point;
-    std::optional<FaultSpec> fault;
-    std::string magnitude;
-    SensorId sensor{};
-    const KindSpec* kind = nullptr;
-  };
-  std::vector<Pending> pending;
-
-  const auto draw = [](const Values& v, Rng& rng) -> Value {
-    if (!v.range) return v.items[rng.below(v.items.size())];
-    const Range& rg = *v.range;
-    double x = 0.0;
-    switch (rg.kind) {
-      case Range::Kind::kUniform:
-        x = four_digits(rg.lo + (rg.hi - rg.lo) * rng.uniform());
-        break;
-      case Range::Kind::kLogUniform:
-        x = four_digits(
-            std::exp(std::log(rg.lo) + (std::log(rg.hi) - std::log(rg.lo)) * rng.uniform()));
-        break;
-      case Range::Kind::kIntegers:
-        x = rg.lo + static_cast<double>(rng.below(static_cast<std::size_t>(rg.hi - rg.lo) + 1));
-        break;
-    }
-    return {fmt::format("{}", x), x};
-  };
-
-  // A fault from a kind and its chosen field values.
-  const auto make_fault = [&](SensorId sensor, const KindSpec& k,
-                              const std::vector<std::pair<std::string, Value>>& chosen,
-                              const Value& onset, const Value& duration, std::string& label) {
-    FaultSpec f;
-    f.sensor = sensor;
-    f.kind = k.kind;
-    f.start_s = onset.number;
-    if (duration.text != "permanent") f.duration_s = duration.number;
-    label.clear();
-    for (const auto& [field, v] : chosen) {
-      if (field == "value" && v.text == "last") {
-        label = "last";
-        continue;
-      }
-      if (field == "value") f.value = v.number;
-      if (field == "sigma") f.sigma = v.number;
-      if (field == "amplitude") f.amplitude = v.number;
-      if (field == "rate_hz") f.rate_hz = v.number;
-      label += (label.empty() ? "" : " ") + field + "=" + v.text;
-    }
-    if (k.kind == FaultKind::kStuck && label.empty()) label = "last";
-    try {
-      validate(f);
-    } catch (const std::invalid_argument& e) {
-      throw ScenarioError(fmt::format("{}: grid.kinds.{}: on {}: {}", k.where, to_string(k.kind),
-                                      to_string(sensor), e.what()));
-    }
-    return f;
-  };
-
-  if (!sampling_) {
-    // Parameter points: the product of the axes, or the base and each value on its own.
-    std::vector<std::vector<std::string>> points;
-    const std::size_t np = params.size();
-    if (one_at_a_time) {
-      points.emplace_back(np, "base");
-      for (std::size_t a = 0; a < np; ++a) {
-        for (const Value& v : params[a].values.items) {
-          std::vector<std::string> pt(np, "base");
-          pt[a] = v.text;
-          points.push_back(std::move(pt));
-        }
-      }
-    } else {
-      points.emplace_back();
-      for (const ParameterAxis& ax : params) {
-        std::vector<std::vector<std::string>> next;
-        for (const auto& pt : points) {
-          for (const Value& v : ax.values.items) {
-            auto q = pt;
-            q.push_back(v.text);
-            next.push_back(std::move(q));
-          }
-        }
-        points = std::move(next);
-      }
-    }
-    for (const auto& pt : points) {
-      for (std::size_t road = 0; road < roads.size(); ++road) {
-        for (const Value& speed : speeds.items) {
-          for (const Value& seed : seeds.items) {
-            for (const Value& mode : modes.items) {
-              for (SensorId sensor : sensors) {
-                for (const KindSpec& k : kinds) {
-                  // The product of the kind's fields for this sensor's group.
-                  std::vector<std::vector<std::pair<std::string, Value>>> combos{{}};
-                  for (const auto& [field, f] : k.fields) {
-                    std::vector<std::vector<std::pair<std::string, Value>>> next;
-                    for (const auto& c : combos) {
-                      for (const Value& v : f.for_sensor(sensor)->items) {
-                        auto d = c;
-                        d.emplace_back(field, v);
-                        next.push_back(std::move(d));
-                      }
-                    }
-                    combos = std::move(next);
-                  }
-                  for (const auto& combo : combos) {
-                    for (const Value& onset : onsets.items) {
-                      for (const Value& duration : durations.items) {
-                        for (const Value& ftc : ftcs.items) {
-                          Pending p;
-                          p.point = {pt, road, speed.text, seed.text, mode.text, ftc.text};
-                          p.fault = make_fault(sensor, k, combo, onset, duration, p.magnitude);
-                          p.sensor = sensor;
-                          p.kind = &k;
-                          pending.push_back(std::move(p));
-                        }
-                      }
-                    }
-                  }
-                }
-              }
-            }
-          }
-        }
-      }
-    }
-  } else {
-    for (std::size_t d = 0; d < draws; ++d) {
-      Rng rng{sampling_seed * 0x9e3779b97f4a7c15ULL ^ (static_cast<std::uint64_t>(d) + 1)};
-      rng.next();
-      const SensorId sensor = sensors[rng.below(sensors.size())];
-      const KindSpec& k = kinds[rng.below(kinds.size())];
-      std::vector<std::pair<std::string, Value>> combo;
-      for (const auto& [field, f] : k.fields)
-        combo.emplace_back(field, draw(*f.for_sensor(sensor), rng));
-      const Value onset = draw(onsets, rng);
-      const Value duration = draw(durations, rng);
-      Point pt;
-      pt.seed = draw(seeds, rng).text;
-      pt.road = rng.below(roads.size());
-      pt.speed = draw(speeds, rng).text;
-      pt.mode = draw(modes, rng).text;
-      for (const ParameterAxis& ax : params) pt.params.push_back(draw(ax.values, rng).text);
-      std::string label;
-      const FaultSpec f = make_fault(sensor, k, combo, onset, duration, label);
-      // Fault tolerance is not drawn: every draw runs with each value, so the pairs compare.
-      for (const Value& ftc : ftcs.items) {
-        Pending p;
-        p.point = pt;
-        p.point.ftc = ftc.text;
-        p.fault = f;
-        p.magnitude = label;
-        p.sensor = sensor;
-        p.kind = &k;
-        pending.push_back(std::move(p));
-      }
-    }
-  }
-
-  // --- Settings (loaded scenarios), baselines first in the index order, then the runs. ---
-  std::map<std::string, std::size_t> setting_of;
-  const auto overrides_of = [&](const Point& p, const std::string& mode, const std::string& ftc) {
-    std::vector<Override> o = base_overrides_;
-    for (std::size_t a = 0; a < params.size(); ++a) {
-      if (p.params[a] != "base") o.push_back({params[a].key, p.params[a]});
-    }
-    if (roads[p.road].yaml) o.push_back({"road", *roads[p.road].yaml});
-    if (p.speed != "base") o.push_back({"road.speed_m_s", p.speed});
-    if (p.seed != "base") o.push_back({"seed", p.seed});
-    if (mode != "base") o.push_back({"controller.mode", mode});
-    if (ftc != "base") o.push_back({"ftc.enabled", ftc == "on" ? "true" : "false"});
-    return o;
-  };
-  const auto describe_point = [&](const Point& p) {
-    std::string s;
-    for (std::size_t a = 0; a < params.size(); ++a)
-      if (p.params[a] != "base") s += fmt::format("{}={}, ", params[a].key, p.params[a]);
-    s += fmt::format("road {}, speed {}, seed {}", roads[p.road].name, p.speed, p.seed);
-    return s;
-  };
-  const auto setting_for = [&](const Point& p, const std::string& mode, const std::string& ftc,
-                               bool baseline) -> std::size_t {
-    const std::vector<Override> o = overrides_of(p, mode, ftc);
-    std::string key = baseline ? "baseline" : "run";
-    for (const Override& x : o) key += "\n" + x.key + "=" + x.value;
-    if (const auto it = setting_of.find(key); it != setting_of.end()) return it->second;
-    Setting st;
-    st.overrides = o;
-    try {
-      st.scenario = parse_scenario(base_text_, base_origin_, o,
-                                   std::filesystem::path(base_origin_).parent_path().string());
-    } catch (const ScenarioError& e) {
-      throw ScenarioError(
-          fmt::format("{}: grid: the point ({}, mode {}, ftc {}) is refused by "
-                      "the base scenario: {}",
-                      r_.where("grid", g), describe_point(p), mode, ftc, e.what()));
-    }
-    if (st.scenario.initial_mode == ControllerMode::kExternal) {
-      throw ScenarioError(fmt::format(
-          "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
-          "without the DDS service; expected grid.modes: [smc] or [passive]",
-          r_.where("grid", g)));
-    }
-    if (baseline) {
-      // The baselines are fault-free: the base's own faults are left out of them.
-      std::vector<TimelineEvent> kept;
-      for (TimelineEvent e : st.scenario.events) {
-        e.fault.reset();
-        if (e.mode || e.clear || e.ftc) kept.push_back(e);
-      }
-      st.scenario.events = std::move(kept);
-    }
-    const double duration = st.scenario.duration_s;
-    if (plan.window_end_s ? *plan.window_end_s > duration + 1e-12
-                          : plan.window_start_s >= duration) {
-      throw ScenarioError(
-          fmt::format("{}: window_s: [{}, {}] does not fit the runs of {} s (point {})",
-                      r_.where("window_s", root["window_s"]), plan.window_start_s,
-                      plan.window_end_s ? fmt::format("{}", *plan.window_end_s) : "end", duration,
-                      describe_point(p)));
-    }
-    plan.settings.push_back(std::move(st));
-    setting_of.emplace(key, plan.settings.size() - 1);
-    return plan.settings.size() - 1;
-  };
-
-  // Baseline rows per (parameters, road, speed, seed), in the order they first appear.
-  struct Baselines {
-    std::optional<std::size_t> fault_free, passive;
-  };
-  std::vector<std::pair<std::string, Point>> keys;
-  std::map<std::string, std::size_t> key_index;
-  std::vector<std::size_t> run_key(pending.size());
-  std::vector<std::size_t> run_setting(pending.size());
-  std::vector<bool> key_needs_active;
-  for (std::size_t i = 0; i < pending.size(); ++i) {
-    const Point& p = pending[i].point;
-    std::string key = fmt::format("{}\n{}\n{}\n{}", p.road, p.speed, p.seed, p.params.size());
-    for (const auto& v : p.params) key += "\n" + v;
-    auto [it, fresh] = key_index.emplace(key, keys.size());
-    if (fresh) {
-      keys.emplace_back(key, p);
-      key_needs_active.push_back(false);
-    }
-    run_key[i] = it->second;
-    run_setting[i] = setting_for(p, p.mode, p.ftc, false);
-    const Scenario& s = plan.settings[run_setting[i]].scenario;
-    if (s.initial_mode == ControllerMode::kSmc) key_needs_active[it->second] = true;
-    const double onset = pending[i].fault->start_s;
-    if (!(onset < s.duration_s)) {
-      throw ScenarioError(
-          fmt::format("{}: grid.onsets_s: {} s is not before the end of the run ({} s)",
-                      onsets.where, onset, s.duration_s));
-    }
-  }
-  std::vector<Baselines> baselines(keys.size());
-  const auto add_row = [&](Run run) {
-    run.index = plan.runs.size();
-    plan.runs.push_back(std::move(run));
-    return plan.runs.size() - 1;
-  };
-  const auto labels = [&](Run& run, const Point& p, const Scenario& s) {
-    run.parameters = p.params;
-    run.road = roads[p.road].name;
-    run.speed = p.speed;
-    run.seed = fmt::format("{}", s.seed);
-    run.mode = std::string(to_string(s.initial_mode));
-    run.ftc = s.ftc.enabled ? "on" : "off";
-  };
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    const Point& p = keys[k].second;
-    for (const bool active : {true, false}) {
-      if (active && !key_needs_active[k]) continue;
-      Run run;
-      run.role = active ? Role::kFaultFree : Role::kPassive;
-      run.setting = setting_for(p, active ? "smc" : "passive", "off", true);
-      labels(run, p, plan.settings[run.setting].scenario);
-      const std::size_t row = add_row(std::move(run));
-      (active ? baselines[k].fault_free : baselines[k].passive) = row;
-    }
-  }
-  for (auto& b : baselines) {
-    for (auto* row : {&b.fault_free, &b.passive})
-      if (*row) {
-        plan.runs[**row].passive = *b.passive;
-        plan.runs[**row].reference = **row;
-      }
-  }
-  for (std::size_t i = 0; i < pending.size(); ++i) {
-    Run run;
-    run.role = Role::kFault;
-    run.setting = run_setting[i];
-    const Scenario& s = plan.settings[run.setting].scenario;
-    labels(run, pending[i].point, s);
-    run.fault = pending[i].fault;
-    run.magnitude = pending[i].magnitude;
-    const Baselines& b = baselines[run_key[i]];
-    run.passive = *b.passive;
-    run.reference = s.initial_mode == ControllerMode::kSmc ? *b.fault_free : *b.passive;
-    add_row(std::move(run));
-  }
+  // --- The plan: computed from a run's index (detail::Expansion), never listed. ---
+  auto ex = std::make_shared<detail::Expansion>();
+  ex->spec_origin = r_.origin();
+  ex->base_text = base_text_;
+  ex->base_origin = base_origin_;
+  ex->base_folder = std::filesystem::path(base_origin_).parent_path().string();
+  ex->base_overrides = base_overrides_;
+  ex->base_mode = base_mode_;
+  ex->window_start_s = plan.window_start_s;
+  ex->window_end_s = plan.window_end_s;
+  ex->grid_where = r_.where("grid", g);
+  ex->window_where = r_.where("window_s", root["window_s"]);
+  ex->sensors = sensors;
+  ex->kinds = kinds;
+  ex->onsets = onsets;
+  ex->durations = durations;
+  ex->seeds = seeds;
+  ex->speeds = speeds;
+  ex->modes = modes;
+  ex->ftcs = ftcs;
+  ex->roads = roads;
+  ex->params = params;
+  ex->sampling = sampling_;
+  ex->one_at_a_time = one_at_a_time;
+  ex->draws = draws;
+  ex->sampling_seed = sampling_seed;
+  ex->prepare(limits_);
+  plan.expansion = ex;
 
   // --- The expanded spec, for campaign.json (a JSON object). ---
   const auto values_json = [](const Values& v) {
@@ -1039,9 +1343,9 @@ Plan SpecReader::read(const YAML::Node& root) {
                                                                 : one_at_a_time ? "one_at_a_time"
                                                                                 : "product");
   j += "    },\n";
-  j += fmt::format("    \"settings\": {},\n", plan.settings.size());
-  j += fmt::format("    \"baseline_runs\": {},\n", plan.runs.size() - pending.size());
-  j += fmt::format("    \"fault_runs\": {}\n", pending.size());
+  j += fmt::format("    \"settings\": {},\n", ex->scenarios);
+  j += fmt::format("    \"baseline_runs\": {},\n", ex->baselines);
+  j += fmt::format("    \"fault_runs\": {}\n", ex->faults);
   j += "  }";
   plan.expanded_json = std::move(j);
   return plan;
@@ -1049,19 +1353,37 @@ Plan SpecReader::read(const YAML::Node& root) {
 
 }  // namespace
 
-Plan parse_campaign(const std::string& yaml_text, const std::string& origin,
-                    const std::string& base_dir) {
-  const YAML::Node root = load_document(yaml_text, origin);
-  return read_guarded(origin, [&] { return SpecReader(origin, base_dir).read(root); });
+std::size_t Plan::size() const {
+  return expansion ? expansion->size() : 0;
+}
+std::size_t Plan::baseline_runs() const {
+  return expansion ? expansion->baselines : 0;
+}
+std::size_t Plan::fault_runs() const {
+  return expansion ? expansion->faults : 0;
+}
+Run Plan::run(std::size_t index) const {
+  if (!expansion) throw std::out_of_range("an empty plan has no runs");
+  return expansion->run(index);
+}
+std::pair<std::size_t, std::size_t> Plan::baselines_of(std::size_t index) const {
+  if (!expansion) throw std::out_of_range("an empty plan has no runs");
+  return expansion->baselines_of(index);
 }
 
-Plan load_campaign(const std::string& spec_path) {
+Plan parse_campaign(const std::string& yaml_text, const std::string& origin,
+                    const std::string& base_dir, const PlanLimits& limits) {
+  const YAML::Node root = load_document(yaml_text, origin);
+  return read_guarded(origin, [&] { return SpecReader(origin, base_dir, limits).read(root); });
+}
+
+Plan load_campaign(const std::string& spec_path, const PlanLimits& limits) {
   std::ifstream in(spec_path);
   if (!in) throw ScenarioError(fmt::format("campaign {}: cannot open", spec_path));
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string base = std::filesystem::path(spec_path).parent_path().string();
-  return parse_campaign(ss.str(), spec_path, base.empty() ? "." : base);
+  return parse_campaign(ss.str(), spec_path, base.empty() ? "." : base, limits);
 }
 
 }  // namespace suspftc::campaign

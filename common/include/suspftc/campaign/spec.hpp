@@ -18,9 +18,11 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "suspftc/config/scenario.hpp"
@@ -77,9 +79,9 @@ struct Setting {
 struct Run {
   std::size_t index = 0;
   Role role = Role::kFault;
-  std::size_t setting = 0;    // into Plan::settings
-  std::size_t reference = 0;  // the row of the fault-free run in this run's mode
-  std::size_t passive = 0;    // the row of the passive run (same parameters, road, speed, seed)
+  std::shared_ptr<const Setting> setting;  // loaded when the run was made (shared, cached)
+  std::size_t reference = 0;               // the row of the fault-free run in this run's mode
+  std::size_t passive = 0;  // the row of the passive run (same parameters, road, speed, seed)
   std::optional<FaultSpec> fault;  // its start_s is the onset
   // Labels for runs.csv: what the axes said for this run ("base" where the base decides).
   std::string magnitude;  // "value=0.02", "sigma=0.01", "last", "" (breakdown, baselines)
@@ -87,6 +89,19 @@ struct Run {
   std::vector<std::string> parameters;  // per Plan::parameter_keys: the YAML value, or "base"
 };
 
+// How large a plan may be. The default refuses a spec whose axes multiply past ten million
+// runs before anything is computed (a typo in a grid), naming the count.
+struct PlanLimits {
+  std::size_t max_runs = 10'000'000;
+};
+
+namespace detail {
+class Expansion;
+}
+
+// A plan states its counts up front and makes each run from its index when it is asked for
+// (memory flat in the number of runs): the index order is the baselines first, then the fault
+// runs in the order of the axes (detail::Expansion in spec.cpp says it exactly).
 struct Plan {
   std::string spec_path;
   std::string name, description;
@@ -102,17 +117,25 @@ struct Plan {
   std::vector<Metric> degradation;     // the metrics whose ratios make the degradation
   VerdictThresholds verdicts;
   std::string expanded_json;  // the expanded spec, as campaign.json holds it (a JSON object)
-  std::vector<Setting> settings;
-  std::vector<Run> runs;  // runs[i].index == i
+  std::shared_ptr<const detail::Expansion> expansion;
+
+  std::size_t size() const;  // every run: the baselines and the fault runs
+  std::size_t baseline_runs() const;
   std::size_t fault_runs() const;
+  // Run `index` (< size()), its scenario loaded. Thread-safe. Throws ScenarioError for a point
+  // the base refuses that was not checked when the plan was made (a plan of more than 100 000
+  // runs checks its first scenarios and every fault field, the rest as their runs are made).
+  Run run(std::size_t index) const;
+  // The rows run `index` compares with: (reference, passive); cheap, no scenario loaded.
+  std::pair<std::size_t, std::size_t> baselines_of(std::size_t index) const;
 };
 
 // Loads and expands a spec. Throws ScenarioError naming the file, the line, the key, the value
 // and what is allowed.
-Plan load_campaign(const std::string& spec_path);
+Plan load_campaign(const std::string& spec_path, const PlanLimits& limits = {});
 // The same from text: `origin` names it in messages, `base_dir` resolves the base scenario.
 Plan parse_campaign(const std::string& yaml_text, const std::string& origin,
-                    const std::string& base_dir);
+                    const std::string& base_dir, const PlanLimits& limits = {});
 
 // The scenario of one run: its setting plus its fault (validated; throws
 // std::invalid_argument).
