@@ -622,6 +622,15 @@ TEST_F(Campaign, SpecErrorsNameTheFileTheLineAndWhatIsAllowed) {
   m = refused(base + "grid:\n  kinds:\n    brekdown: {}\n  onsets_s: [0.5]\n");
   EXPECT_NE(m.find("'brekdown' is not a fault kind; expected one of: breakdown"), std::string::npos)
       << m;
+  // A seed listed twice would merge two points' baselines; the mode is an axis of its own.
+  m = refused(base + "grid:\n  kinds: {breakdown: {}}\n  onsets_s: [0.5]\n  seeds: [1, 2, 1]\n");
+  EXPECT_NE(m.find("bad.yaml line 7: grid.seeds: 1 is listed twice"), std::string::npos) << m;
+  m = refused(base +
+              "grid:\n  kinds: {breakdown: {}}\n  onsets_s: [0.5]\n"
+              "  parameters:\n    controller.mode: [smc, passive]\n");
+  EXPECT_NE(m.find("the controller mode is an axis of its own: expected grid.modes"),
+            std::string::npos)
+      << m;
   // An external controller cannot run in a campaign.
   m = refused(base + "grid:\n  kinds: {breakdown: {}}\n  onsets_s: [0.5]\n  modes: [external]\n");
   EXPECT_NE(m.find("expected smc or passive"), std::string::npos) << m;
