@@ -23,6 +23,7 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev        # libFuzzer targets (scripts/fuzz.sh)
   clang-format-14                    # the clang_format test (scripts/check-format.sh)
   parallel                           # GNU parallel: campaign shards side by side (test_campaign_cli)
+  slurm-wlm munge                    # a one-node Slurm cluster: the campaign job array test (scripts/slurm-local.sh)
   rt-tests                           # cyclictest: the timer-loop peer of the realtime figures (README)
   libmatio-dev                       # MATLAB recordings (MAT v7.3 over HDF5): the io module
   python3-h5py                       # the independent reader of those files in the tests

@@ -144,3 +144,11 @@ add_test(NAME test_readme_session
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_session.py
           --readme ${PROJECT_SOURCE_DIR}/README.md --build ${CMAKE_BINARY_DIR} --domain 122)
 set_tests_properties(test_readme_session PROPERTIES LABELS integration TIMEOUT 180)
+
+# The sensor-fault campaign as a Slurm job array of 4 shards and a merge job on a one-node
+# cluster of Debian's slurm-wlm (scripts/slurm-local.sh, scripts/slurm-campaign.sh): the same
+# runs.csv, summary.md and criticality.csv as the local run; a killed task resumes. Skipped (77)
+# without sbatch or root. No DDS.
+add_test(NAME slurm_campaign
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign.sh $<TARGET_FILE:suspsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_campaign PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
