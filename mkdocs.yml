@@ -36,7 +36,9 @@ nav:
       - Model error and sensor noise: model-error.md
       - Robust fault detection: fdi-robust.md
       - Safe degraded mode: safe-mode.md
-  - Campaigns: campaigns.md
+  - Campaigns:
+      - Campaigns: campaigns.md
+      - On a cluster: campaigns-cluster.md
   - Python API: python.md
   - Security: security.md
   - Robustness: robustness.md
