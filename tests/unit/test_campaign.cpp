@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../../common/src/campaign/internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
 
 namespace suspftc::campaign {
@@ -643,6 +644,44 @@ TEST_F(Campaign, SpecErrorsNameTheFileTheLineAndWhatIsAllowed) {
   m = refused("base: {scenario: no-such.yaml}\ngrid: {kinds: {breakdown: {}}, onsets_s: [1]}\n");
   EXPECT_NE(m.find("bad.yaml line 1"), std::string::npos) << m;
   EXPECT_NE(m.find("cannot open"), std::string::npos) << m;
+}
+
+// Detection delays of two groups (a detector that catches a fault in a sample, or only 200 ms
+// later) are shown per group, not as one median that no run had (100.2 ms).
+TEST_F(Campaign, TheDetectionTableShowsDelaysThatFallIntoTwoGroupsPerGroup) {
+  std::vector<detail::Row> rows(8);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    detail::Row& r = rows[i];
+    r.index = i;
+    r.role = i == 0 ? "fault_free" : i == 1 ? "passive" : "fault";
+    r.ok = true;
+    r.ftc = "off";
+    r.reference = 0;
+    r.passive = 1;
+    r.metric.fill(1.0);
+    r.vs_ref.fill(1.0);
+    r.vs_passive.fill(0.5);
+    r.degradation = 1.0;
+    r.passive_fraction = 0.5;
+    r.sim_s = 1.0;
+    if (i < 2) continue;
+    r.sensor = "heave";
+    r.kind = "breakdown";
+    r.onset = "0.5";
+    r.fdi_first_alarm_s = r.fdi_isolation_s = i < 5 ? 0.5004 : 0.7;
+    r.fdi_isolated = "heave";
+  }
+  detail::SummaryConfig cfg;
+  cfg.name = "delays";
+  cfg.degradation = {"zdd_rms_m_s2"};
+  cfg.window_end = "end";
+  detail::write_summary(cfg, rows, dir_.string());
+  const std::string md = read_all(dir_ / "summary.md");
+  EXPECT_NE(
+      md.find("| heave | breakdown | 6 | 6 | 0 | 6 | - | 0.4 x3; 200.0 x3 | 0.4 x3; 200.0 x3 |"),
+      std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("100.2"), std::string::npos) << md;
 }
 
 }  // namespace

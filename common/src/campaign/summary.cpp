@@ -142,6 +142,31 @@ std::string ms(double s) {
   return std::isfinite(s) ? fmt::format("{:.1f}", 1e3 * s) : "-";
 }
 
+// Delays [s] as the table shows them [ms]: "median / p95" when they form one group; when they
+// fall into groups apart (a gap of more than 20 ms that is also more than 4x the delay below
+// it: a detector that either catches a fault in a sample or only once it has grown), each
+// group's median and its number of runs, "0.4 x3; 200.0 x3", since one median across the
+// groups (100.2) would be a delay no run had. More than three groups: the quantiles.
+std::string delays_ms(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return "- / -";
+  std::sort(v.begin(), v.end());
+  std::vector<std::size_t> starts{0};
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    if (v[i] - v[i - 1] > 0.020 && v[i] > 4.0 * v[i - 1]) starts.push_back(i);
+  }
+  if (starts.size() == 1 || starts.size() > 3)
+    return fmt::format("{} / {}", ms(quantile(v, 0.5)), ms(quantile(v, 0.95)));
+  std::string out;
+  for (std::size_t g = 0; g < starts.size(); ++g) {
+    const std::size_t end = g + 1 < starts.size() ? starts[g + 1] : v.size();
+    const std::vector<double> group(v.begin() + static_cast<std::ptrdiff_t>(starts[g]),
+                                    v.begin() + static_cast<std::ptrdiff_t>(end));
+    out += fmt::format("{}{} x{}", g ? "; " : "", ms(quantile(group, 0.5)), group.size());
+  }
+  return out;
+}
+
 // The fault detector's record (runs.csv fdi_* columns): per sensor x kind, how many fault runs
 // raised an alarm after the onset, how many isolated the faulty sensor, what else they
 // isolated, and the delays; then the false alarms of the fault-free runs per hour of driving.
@@ -154,7 +179,8 @@ std::string detection_section(const std::vector<const Row*>& faults,
       "The fault detector (`fdi.*`) runs in every run, whichever source the supervisor acts on "
       "(`ftc.source`). A fault run counts as detected when an alarm came at or after the onset "
       "(an alarm before it is a false alarm), and as isolated when the detector isolated the "
-      "faulty sensor itself; delays are from the onset.\n\n"
+      "faulty sensor itself; delays are from the onset: their median / p95, or, where they fall "
+      "into groups far apart, each group's median x its runs.\n\n"
       "| sensor | kind | runs | detected | alarm before onset | isolated | also isolated | "
       "detection delay median / p95 [ms] | isolation delay median / p95 [ms] |\n"
       "|---|---|---|---|---|---|---|---|---|\n";
@@ -192,10 +218,9 @@ std::string detection_section(const std::vector<const Row*>& faults,
       if (runs == 0) continue;
       any = true;
       std::vector<std::string> other(others.begin(), others.end());
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} / {} |\n", sensor, kind,
-                        runs, detected, early, isolated, other.empty() ? "-" : join(other, ", "),
-                        ms(quantile(detection, 0.5)), ms(quantile(detection, 0.95)),
-                        ms(quantile(isolation, 0.5)), ms(quantile(isolation, 0.95)));
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", sensor, kind, runs,
+                        detected, early, isolated, other.empty() ? "-" : join(other, ", "),
+                        delays_ms(detection), delays_ms(isolation));
     }
   }
   if (!any) return "";
