@@ -27,16 +27,12 @@ KINDS = ["breakdown", "stuck", "offset", "gain", "drift", "noise", "outliers"]
 INITIAL = {"negligible": "n", "compensated": "c", "degraded": "d", "critical": "C"}
 
 
-def main(argv):
-    if len(argv) != 2:
-        print(__doc__.strip(), file=sys.stderr)
-        return 2
-    folder = argv[1]
+def draw(folder):
+    """The figure of folder/criticality.csv (None when it has no fault runs)."""
     with open(os.path.join(folder, "criticality.csv"), newline="") as f:
         rows = [r for r in csv.DictReader(f) if int(r["runs"]) > 0]
     if not rows:
-        print(f"campaign_plot: {folder}/criticality.csv has no fault runs", file=sys.stderr)
-        return 1
+        return None
     sensors = [s for s in SENSORS if any(r["sensor"] == s for r in rows)]
     kinds = [k for k in KINDS if any(r["kind"] == k for r in rows)]
     cell = {(r["sensor"], r["kind"]): r for r in rows}
@@ -48,11 +44,15 @@ def main(argv):
     hi = max(values + [lo * 10])
     norm = LogNorm(vmin=min(lo, 0.9), vmax=max(hi, 2.0))
 
-    fig, axes = plt.subplots(1, len(panels), figsize=(1.1 * len(kinds) * len(panels) + 2.5,
-                                                      0.42 * len(sensors) + 1.8),
-                             squeeze=False)
+    # Sizes from the matrix, with a floor so that a 1 x 1 panel still holds its title and
+    # labels; constrained layout places the labels, the panels and the colour bar so that none
+    # overlaps another (the panels share the sensors: only the first one names them).
+    panel_w = max(1.1 * len(kinds), 1.7)
+    fig, axes = plt.subplots(1, len(panels), sharey=True, squeeze=False, layout="constrained",
+                             figsize=(panel_w * len(panels) + 2.8,
+                                      max(0.42 * len(sensors) + 2.2, 3.0)))
     image = None
-    for ax, (col, title) in zip(axes[0], panels):
+    for n, (ax, (col, title)) in enumerate(zip(axes[0], panels)):
         grid = [[math.nan] * len(kinds) for _ in sensors]
         for i, s in enumerate(sensors):
             for j, k in enumerate(kinds):
@@ -75,13 +75,26 @@ def main(argv):
                 dark = not math.isnan(v) and norm(v) > 0.55
                 ax.text(j, i, text, ha="center", va="center", fontsize=7,
                         color="white" if dark else "black")
-        ax.set_xticks(range(len(kinds)), kinds, rotation=30, ha="right")
+        ax.set_xticks(range(len(kinds)), kinds, rotation=30, ha="right", rotation_mode="anchor")
         ax.set_yticks(range(len(sensors)), sensors)
+        ax.tick_params(labelleft=n == 0)
         ax.set_title(title)
     fig.colorbar(image, ax=axes[0].tolist(), label="worst degradation (x fault-free)")
     name = os.path.basename(os.path.normpath(folder))
-    fig.suptitle(f"criticality: {name} (n negligible, c compensated, d degraded, C critical)",
-                 fontsize=10)
+    fig.suptitle(f"criticality: {name}\n(n negligible, c compensated, d degraded, C critical)",
+                 fontsize=9)
+    return fig
+
+
+def main(argv):
+    if len(argv) != 2:
+        print(__doc__.strip(), file=sys.stderr)
+        return 2
+    folder = argv[1]
+    fig = draw(folder)
+    if fig is None:
+        print(f"campaign_plot: {folder}/criticality.csv has no fault runs", file=sys.stderr)
+        return 1
     out = os.path.join(folder, "criticality.png")
     fig.savefig(out, dpi=110, bbox_inches="tight")
     print(f"campaign_plot: wrote {out}")

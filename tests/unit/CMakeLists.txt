@@ -55,3 +55,8 @@ target_link_libraries(test_arbiter PRIVATE suspd_core)
 suspftc_unit_test(test_simulation)
 suspftc_unit_test(test_fault_detector)
 suspftc_unit_test(test_fault_detector_robust)
+# The criticality plot (scripts/campaign_plot.py) of 1 x 1 up to 15 x 7 matrices, one panel and
+# two: no label box overlaps another or another panel (Debian's matplotlib).
+add_test(NAME campaign_plot_layout
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_plot.py)
+set_tests_properties(campaign_plot_layout PROPERTIES LABELS unit TIMEOUT 120)
