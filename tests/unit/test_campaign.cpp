@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../../common/src/campaign/internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
 
 namespace suspftc::campaign {
@@ -103,29 +104,30 @@ class Campaign : public ::testing::Test {
 
 TEST_F(Campaign, ThePlanPutsBaselinesFirstAndPairsFtcOffAndOn) {
   const Plan plan = load_campaign(write("small.yaml", small_spec()));
-  ASSERT_EQ(plan.runs.size(), 28u);
+  ASSERT_EQ(plan.size(), 28u);
   EXPECT_EQ(plan.fault_runs(), 24u);
-  for (std::size_t i = 0; i < plan.runs.size(); ++i) EXPECT_EQ(plan.runs[i].index, i);
-  EXPECT_EQ(plan.runs[0].role, Role::kFaultFree);
-  EXPECT_EQ(plan.runs[1].role, Role::kPassive);
-  EXPECT_EQ(plan.runs[0].seed, "1");
-  EXPECT_EQ(plan.runs[2].seed, "2");
-  const campaign::Run& f = plan.runs[4];
+  for (std::size_t i = 0; i < plan.size(); ++i) EXPECT_EQ(plan.run(i).index, i);
+  EXPECT_EQ(plan.run(0).role, Role::kFaultFree);
+  EXPECT_EQ(plan.run(1).role, Role::kPassive);
+  EXPECT_EQ(plan.run(0).seed, "1");
+  EXPECT_EQ(plan.run(2).seed, "2");
+  const campaign::Run& f = plan.run(4);
   ASSERT_TRUE(f.fault);
   EXPECT_EQ(f.fault->sensor, SensorId::kHeave);
   EXPECT_EQ(f.fault->kind, FaultKind::kBreakdown);
   EXPECT_DOUBLE_EQ(f.fault->start_s, 0.1);
   EXPECT_EQ(f.ftc, "off");
-  EXPECT_EQ(plan.runs[5].ftc, "on");
+  EXPECT_EQ(plan.run(5).ftc, "on");
   EXPECT_EQ(f.reference, 0u);
   EXPECT_EQ(f.passive, 1u);
   // The second seed's runs compare with the second seed's baselines.
-  EXPECT_EQ(plan.runs.back().seed, "2");
-  EXPECT_EQ(plan.runs.back().reference, 2u);
-  EXPECT_EQ(plan.runs.back().passive, 3u);
+  EXPECT_EQ(plan.run(plan.size() - 1).seed, "2");
+  EXPECT_EQ(plan.run(plan.size() - 1).reference, 2u);
+  EXPECT_EQ(plan.run(plan.size() - 1).passive, 3u);
   // The per-group magnitude of the force sensor is its own.
   bool force_noise = false;
-  for (const campaign::Run& r : plan.runs) {
+  for (std::size_t at = 0; at < plan.size(); ++at) {
+    const campaign::Run r = plan.run(at);
     if (r.fault && r.fault->sensor == SensorId::kForceFr && r.fault->kind == FaultKind::kNoise) {
       EXPECT_DOUBLE_EQ(r.fault->sigma, 5.0e5);
       EXPECT_EQ(r.magnitude, "sigma=500000");
@@ -265,6 +267,91 @@ TEST_F(Campaign, ResumeRefusesTheFolderOfAnotherSpec) {
   }
 }
 
+// A campaign's folder records what its rows were made from (the resolved base scenario, the
+// window, the degradation and verdict settings, the code version), from before its first run:
+// a resume or a merge with any of them changed is refused, naming what differs.
+TEST_F(Campaign, ResumeAndMergeRefuseAChangedCampaignNamingWhatDiffers) {
+  const Plan plan = load_campaign(write("small.yaml", small_spec()));
+  std::atomic<bool> stop{false};
+  bool json_before_the_end = false;
+  const Report first = run(plan, "stopped", 2, 0, 1, false, &stop, [&](const Progress& p) {
+    // A SIGKILL now would leave this campaign.json beside the journal.
+    json_before_the_end =
+        json_before_the_end ||
+        read_all(dir_ / "stopped" / "campaign.json").find("\"complete\": false") !=
+            std::string::npos;
+    if (p.done >= 6) stop = true;
+  });
+  ASSERT_FALSE(first.complete);
+  EXPECT_TRUE(json_before_the_end);
+  const std::string before = read_all(dir_ / "stopped" / "runs.csv");
+
+  // A copy of the base scenario with one key changed in the file itself.
+  std::string base_text = read_all(paper("active.yaml"));
+  base_text.replace(base_text.find("frequency_rad_s: 9.0"), 20, "frequency_rad_s: 8.0");
+  const std::string edited_base = write("active-edited.yaml", base_text);
+
+  const auto changed = [&](const std::string& from, const std::string& to) {
+    std::string s = small_spec();
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  struct Case {
+    std::string what, spec, expected;
+    std::string version = "test";
+  };
+  const std::vector<Case> cases = {
+      {"base duration_s", changed("duration_s: 0.3", "duration_s: 0.25"),
+       "base scenario key duration_s: 0.25 in this campaign, 0.3 in the folder"},
+      {"a base.set override", changed("ftc.source: truth", "ftc.source: detector"),
+       "base scenario key ftc.source: detector in this campaign, truth in the folder"},
+      {"the base file", changed(paper("active.yaml"), edited_base),
+       "base scenario key road.frequency_rad_s: 8.0 in this campaign, 9.0 in the folder"},
+      {"window_s", changed("window_s: [0.05, end]", "window_s: [0.1, end]"),
+       "window_s: [0.1, end] in this campaign, [0.05, end] in the folder"},
+      {"a verdict setting", small_spec() + "verdicts: {negligible_ratio: 1.2}\n",
+       "verdicts.negligible_ratio: 1.2 in this campaign, 1.1 in the folder"},
+      {"the degradation metrics", small_spec() + "degradation: [zdd_rms_m_s2]\n",
+       "degradation: [zdd_rms_m_s2] in this campaign"},
+      {"the code version", small_spec(), "code version: other in this campaign, test in the folder",
+       "other"},
+  };
+  for (const Case& c : cases) {
+    const Plan other = load_campaign(write("small.yaml", c.spec));  // the same path
+    Options o;
+    o.out_dir = (dir_ / "stopped").string();
+    o.jobs = 1;
+    o.resume = true;
+    o.code_version = c.version;
+    try {
+      run_campaign(other, o);
+      ADD_FAILURE() << c.what << ": resumed a changed campaign";
+    } catch (const CampaignError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("--resume refused"), std::string::npos) << c.what << ": " << m;
+      EXPECT_NE(m.find(c.expected), std::string::npos) << c.what << ": " << m;
+    }
+    // The refusal touched nothing.
+    EXPECT_EQ(read_all(dir_ / "stopped" / "runs.csv"), before) << c.what;
+  }
+  // The same campaign still resumes.
+  ASSERT_TRUE(run(plan, "stopped", 2, 0, 1, true).complete);
+
+  // Shards of two campaigns that differ only in their window: the merge names it.
+  ASSERT_TRUE(run(plan, "shard0", 1, 0, 2).complete);
+  const Plan wider = load_campaign(write("wider.yaml", cases[3].spec));
+  ASSERT_TRUE(run(wider, "shard1", 1, 1, 2).complete);
+  try {
+    merge_campaigns({(dir_ / "shard0").string(), (dir_ / "shard1").string()},
+                    (dir_ / "merged").string());
+    FAIL() << "merged shards of two windows";
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("window_s: [0.05, end] in "), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(Campaign, ASolverFailureIsAnErrorRowNotACrashedCampaign) {
   // On the passive car with RK4 at 1e-4 s, a bypass time constant of 1e-5 s is unstable and
   // the run halts at step 123; the other parameter point runs normally.
@@ -276,7 +363,7 @@ TEST_F(Campaign, ASolverFailureIsAnErrorRowNotACrashedCampaign) {
       "  onsets_s: [0.05]\n  modes: [passive]\n"
       "  parameters:\n    hydraulics.bypass_time_constant_s: [0.001, 1.0e-5]\n";
   const Plan plan = load_campaign(write("failing.yaml", spec));
-  ASSERT_EQ(plan.runs.size(), 4u);  // per point: the passive baseline and the fault run
+  ASSERT_EQ(plan.size(), 4u);  // per point: the passive baseline and the fault run
   const Report r = run(plan, "out", 2);
   ASSERT_TRUE(r.complete);
   EXPECT_EQ(r.rows, 4u);
@@ -316,7 +403,7 @@ TEST_F(Campaign, RatiosAreAgainstTheSameSeedsBaselines) {
   EXPECT_EQ(field(0, "zdd_rms_m_s2_vs_ref"), "1");
   EXPECT_LT(std::stod(field(0, "zdd_rms_m_s2_vs_passive")), 0.2);
   // A fault run's ratio is its metric over its reference's.
-  for (std::size_t row = 4; row < plan.runs.size(); ++row) {
+  for (std::size_t row = 4; row < plan.size(); ++row) {
     const std::size_t ref = std::stoul(field(row, "reference_row"));
     const double ratio =
         std::stod(field(row, "phidd_rms_rad_s2")) / std::stod(field(ref, "phidd_rms_rad_s2"));
@@ -356,8 +443,8 @@ TEST_F(Campaign, TheDetectorsRecordIsInEveryRowAndSummarised) {
     return c < f.size() ? f[c] : std::string();  // getline drops a last, empty field
   };
   int breakdowns = 0;
-  for (std::size_t row = 0; row < plan.runs.size(); ++row) {
-    const campaign::Run& r = plan.runs[row];
+  for (std::size_t row = 0; row < plan.size(); ++row) {
+    const campaign::Run& r = plan.run(row);
     EXPECT_DOUBLE_EQ(std::stod(field(row, "sim_s")), 0.3) << row;
     if (r.role == Role::kFaultFree) {
       EXPECT_EQ(field(row, "fdi_alarms"), "0") << row;
@@ -398,11 +485,12 @@ TEST_F(Campaign, AModelKeyIsAParameterAxisAndItsBaselinesShareIt) {
       "    sensors.noise: [none, realistic]\n";
   const Plan plan = load_campaign(write("model.yaml", spec));
   ASSERT_EQ(plan.parameter_keys, (std::vector<std::string>{"model.error.masses", "sensors.noise"}));
-  ASSERT_EQ(plan.runs.size(), 4u * 2u + 4u);  // 4 points, 2 baselines each, a fault run each
-  for (const campaign::Run& r : plan.runs) {
+  ASSERT_EQ(plan.size(), 4u * 2u + 4u);  // 4 points, 2 baselines each, a fault run each
+  for (std::size_t at = 0; at < plan.size(); ++at) {
+    const campaign::Run r = plan.run(at);
     const Scenario s = scenario_of(plan, r);
     for (const std::size_t b : {r.reference, r.passive}) {
-      const Scenario base = scenario_of(plan, plan.runs[b]);
+      const Scenario base = scenario_of(plan, plan.run(b));
       EXPECT_TRUE(base.model_error == s.model_error) << r.index << " and its baseline " << b;
       EXPECT_TRUE(base.sensor_noise == s.sensor_noise) << r.index << " and its baseline " << b;
     }
@@ -440,8 +528,8 @@ TEST_F(Campaign, AModelKeyIsAParameterAxisAndItsBaselinesShareIt) {
   // The rows show the axes' values; passive rows of the two model errors (same noise) measure
   // the same car to the digit, the fault-free active ones do not.
   std::map<std::string, std::string> passive_zdd, active_zdd;  // by "masses/noise"
-  for (std::size_t row = 0; row < plan.runs.size(); ++row) {
-    const campaign::Run& r = plan.runs[row];
+  for (std::size_t row = 0; row < plan.size(); ++row) {
+    const campaign::Run& r = plan.run(row);
     EXPECT_EQ(field(row, "model.error.masses"), r.parameters[0]) << row;
     EXPECT_EQ(field(row, "sensors.noise"), r.parameters[1]) << row;
     const std::string point = r.parameters[0] + "/" + r.parameters[1];
@@ -470,13 +558,13 @@ TEST_F(Campaign, SamplingDrawsTheSameRunsEveryTime) {
   const Plan b = load_campaign(write("drawn.yaml", spec));
   ASSERT_EQ(a.fault_runs(), 24u);
   std::set<double> onsets;
-  for (std::size_t i = 0; i < a.runs.size(); ++i) {
-    ASSERT_EQ(a.runs[i].fault.has_value(), b.runs[i].fault.has_value());
-    EXPECT_EQ(a.runs[i].seed, b.runs[i].seed);
-    if (!a.runs[i].fault) continue;
-    const FaultSpec& f = *a.runs[i].fault;
-    EXPECT_EQ(a.runs[i].magnitude, b.runs[i].magnitude);
-    EXPECT_EQ(f.start_s, b.runs[i].fault->start_s);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.run(i).fault.has_value(), b.run(i).fault.has_value());
+    EXPECT_EQ(a.run(i).seed, b.run(i).seed);
+    if (!a.run(i).fault) continue;
+    const FaultSpec f = *a.run(i).fault;
+    EXPECT_EQ(a.run(i).magnitude, b.run(i).magnitude);
+    EXPECT_EQ(f.start_s, b.run(i).fault->start_s);
     EXPECT_GE(f.start_s, 0.05);
     EXPECT_LE(f.start_s, 0.15);
     onsets.insert(f.start_s);
@@ -487,10 +575,10 @@ TEST_F(Campaign, SamplingDrawsTheSameRunsEveryTime) {
   }
   EXPECT_GT(onsets.size(), 6u);  // drawn, not one value
   // FTC is not drawn: each draw runs off, then on, with the same fault.
-  for (std::size_t i = a.runs.size() - a.fault_runs(); i + 1 < a.runs.size(); i += 2) {
-    EXPECT_EQ(a.runs[i].ftc, "off");
-    EXPECT_EQ(a.runs[i + 1].ftc, "on");
-    EXPECT_EQ(a.runs[i].magnitude, a.runs[i + 1].magnitude);
+  for (std::size_t i = a.size() - a.fault_runs(); i + 1 < a.size(); i += 2) {
+    EXPECT_EQ(a.run(i).ftc, "off");
+    EXPECT_EQ(a.run(i + 1).ftc, "on");
+    EXPECT_EQ(a.run(i).magnitude, a.run(i + 1).magnitude);
   }
 }
 
@@ -535,6 +623,15 @@ TEST_F(Campaign, SpecErrorsNameTheFileTheLineAndWhatIsAllowed) {
   m = refused(base + "grid:\n  kinds:\n    brekdown: {}\n  onsets_s: [0.5]\n");
   EXPECT_NE(m.find("'brekdown' is not a fault kind; expected one of: breakdown"), std::string::npos)
       << m;
+  // A seed listed twice would merge two points' baselines; the mode is an axis of its own.
+  m = refused(base + "grid:\n  kinds: {breakdown: {}}\n  onsets_s: [0.5]\n  seeds: [1, 2, 1]\n");
+  EXPECT_NE(m.find("bad.yaml line 7: grid.seeds: 1 is listed twice"), std::string::npos) << m;
+  m = refused(base +
+              "grid:\n  kinds: {breakdown: {}}\n  onsets_s: [0.5]\n"
+              "  parameters:\n    controller.mode: [smc, passive]\n");
+  EXPECT_NE(m.find("the controller mode is an axis of its own: expected grid.modes"),
+            std::string::npos)
+      << m;
   // An external controller cannot run in a campaign.
   m = refused(base + "grid:\n  kinds: {breakdown: {}}\n  onsets_s: [0.5]\n  modes: [external]\n");
   EXPECT_NE(m.find("expected smc or passive"), std::string::npos) << m;
@@ -547,6 +644,44 @@ TEST_F(Campaign, SpecErrorsNameTheFileTheLineAndWhatIsAllowed) {
   m = refused("base: {scenario: no-such.yaml}\ngrid: {kinds: {breakdown: {}}, onsets_s: [1]}\n");
   EXPECT_NE(m.find("bad.yaml line 1"), std::string::npos) << m;
   EXPECT_NE(m.find("cannot open"), std::string::npos) << m;
+}
+
+// Detection delays of two groups (a detector that catches a fault in a sample, or only 200 ms
+// later) are shown per group, not as one median that no run had (100.2 ms).
+TEST_F(Campaign, TheDetectionTableShowsDelaysThatFallIntoTwoGroupsPerGroup) {
+  std::vector<detail::Row> rows(8);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    detail::Row& r = rows[i];
+    r.index = i;
+    r.role = i == 0 ? "fault_free" : i == 1 ? "passive" : "fault";
+    r.ok = true;
+    r.ftc = "off";
+    r.reference = 0;
+    r.passive = 1;
+    r.metric.fill(1.0);
+    r.vs_ref.fill(1.0);
+    r.vs_passive.fill(0.5);
+    r.degradation = 1.0;
+    r.passive_fraction = 0.5;
+    r.sim_s = 1.0;
+    if (i < 2) continue;
+    r.sensor = "heave";
+    r.kind = "breakdown";
+    r.onset = "0.5";
+    r.fdi_first_alarm_s = r.fdi_isolation_s = i < 5 ? 0.5004 : 0.7;
+    r.fdi_isolated = "heave";
+  }
+  detail::SummaryConfig cfg;
+  cfg.name = "delays";
+  cfg.degradation = {"zdd_rms_m_s2"};
+  cfg.window_end = "end";
+  detail::write_summary(cfg, rows, dir_.string());
+  const std::string md = read_all(dir_ / "summary.md");
+  EXPECT_NE(
+      md.find("| heave | breakdown | 6 | 6 | 0 | 6 | - | 0.4 x3; 200.0 x3 | 0.4 x3; 200.0 x3 |"),
+      std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("100.2"), std::string::npos) << md;
 }
 
 }  // namespace

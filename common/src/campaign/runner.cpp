@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -15,6 +17,7 @@
 
 #include "internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
+#include "suspftc/util/json.hpp"
 // Generated at build time (cmake/version.cmake); a build outside CMake (scripts/fuzz.sh) has
 // no version to say.
 #if __has_include("suspftc_version.hpp")
@@ -39,6 +42,7 @@ constexpr const char* kRunsCsv = "runs.csv";
 constexpr const char* kJournal = "runs.partial.csv";
 constexpr const char* kJson = "campaign.json";
 constexpr const char* kTimingsKey = "\"timings\": ";
+constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);
@@ -67,9 +71,17 @@ void write_text(const fs::path& p, const std::string& text) {
   fs::rename(tmp, p);
 }
 
-std::string fingerprint(const Plan& plan) {
-  // FNV-1a over the columns and every run's parameters: two plans with the same fingerprint
-  // make the same rows.
+std::string json_list(const std::vector<std::string>& items, const char* indent) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i)
+    out += fmt::format("{}\n{}{}", i ? "," : "", indent, json_string(items[i]));
+  return out + (items.empty() ? "]" : fmt::format("\n{}]", std::string(indent).substr(2)));
+}
+
+// FNV-1a over everything the rows are made from: the code version, the columns, the expanded
+// spec (its axes, window, degradation and verdict settings) and the resolved base scenario.
+// Two campaigns with the same fingerprint make the same rows and the same summary.
+std::string fingerprint(const Plan& plan, const std::string& version) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   const auto feed = [&h](const std::string& s) {
     for (const char c : s) {
@@ -79,8 +91,10 @@ std::string fingerprint(const Plan& plan) {
     h ^= '\n';
     h *= 0x100000001b3ULL;
   };
+  feed(version);
   feed(detail::csv_header(plan));
-  for (const Run& r : plan.runs) feed(detail::csv_prefix(plan, r));
+  feed(plan.expanded_json);
+  for (const std::string& l : plan.resolved_base) feed(l);
   return fmt::format("{:016x}", h);
 }
 
@@ -88,10 +102,97 @@ std::string fingerprint(const Plan& plan) {
 // unsharded run, so that a merge can check the shards belong together and write it back.
 std::string json_head(const Plan& plan, bool complete, const std::string& version) {
   return fmt::format(
-      "{{\n  \"format\": \"suspftc campaign 1\",\n  \"code_version\": \"{}\",\n"
-      "  \"complete\": {},\n  \"runs\": {},\n  \"fingerprint\": \"{}\",\n  \"expanded\": {},\n  {}",
-      version, complete ? "true" : "false", plan.runs.size(), fingerprint(plan), plan.expanded_json,
-      kTimingsKey);
+      "{{\n  \"format\": \"suspftc campaign 2\",\n  \"code_version\": \"{}\",\n"
+      "  \"complete\": {},\n  \"runs\": {},\n  \"fingerprint\": \"{}\",\n  \"expanded\": {},\n"
+      "  \"base_resolved\": {},\n  {}",
+      version, complete ? "true" : "false", plan.size(), fingerprint(plan, version),
+      plan.expanded_json, json_list(plan.resolved_base, "    "), kTimingsKey);
+}
+
+// What differs between two campaign.json texts (this campaign's and a folder's), each as
+// "what: this (here) against that (there)"; empty when they are the same campaign. Compared:
+// the code version, every resolved key of the base scenario, and every field of the expanded
+// spec (window, degradation, verdict settings, base.set, each axis).
+std::vector<std::string> differences(const std::string& here_text, const std::string& there_text,
+                                     const std::string& here_name, const std::string& there_name) {
+  std::vector<std::string> out;
+  YAML::Node here, there;
+  try {
+    here = YAML::Load(here_text);
+    there = YAML::Load(there_text);
+  } catch (const YAML::Exception& e) {
+    return {fmt::format("its campaign.json is not valid JSON ({})", e.msg)};
+  }
+  const auto flow = [](const YAML::Node& n) {
+    if (!n) return std::string("(none)");
+    YAML::Emitter e;
+    e.SetMapFormat(YAML::Flow);
+    e.SetSeqFormat(YAML::Flow);
+    e << n;
+    return std::string(e.c_str());
+  };
+  const auto differ = [&](const std::string& what, const YAML::Node& a, const YAML::Node& b) {
+    const std::string x = flow(a), y = flow(b);
+    if (x != y)
+      out.push_back(fmt::format("{}: {} in {}, {} in {}", what, x, here_name, y, there_name));
+  };
+  if (flow(here["format"]) != flow(there["format"])) {
+    differ("format", here["format"], there["format"]);
+    return out;
+  }
+  differ("code version", here["code_version"], there["code_version"]);
+  // The base scenario key by key: a changed file and a changed base.set both show here.
+  std::map<std::string, std::string> a, b;
+  std::vector<std::string> order;
+  const auto split = [](const YAML::Node& list, std::map<std::string, std::string>& m,
+                        std::vector<std::string>* keys) {
+    for (const auto& l : list) {
+      const std::string line = l.as<std::string>();
+      const auto colon = line.find(": ");
+      const std::string key = line.substr(0, colon);
+      m[key] = colon == std::string::npos ? "" : line.substr(colon + 2);
+      if (keys) keys->push_back(key);
+    }
+  };
+  split(here["base_resolved"], a, &order);
+  split(there["base_resolved"], b, nullptr);
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) order.push_back(k);
+  for (const std::string& k : order) {
+    const auto x = a.find(k), y = b.find(k);
+    const std::string vx = x == a.end() ? "(unset)" : x->second;
+    const std::string vy = y == b.end() ? "(unset)" : y->second;
+    if (vx != vy)
+      out.push_back(fmt::format("base scenario key {}: {} in {}, {} in {}", k, vx, here_name, vy,
+                                there_name));
+  }
+  const YAML::Node ex = here["expanded"], ey = there["expanded"];
+  std::vector<std::string> keys;
+  for (const auto& kv : ex) keys.push_back(kv.first.Scalar());
+  for (const auto& kv : ey)
+    if (!ex[kv.first.Scalar()]) keys.push_back(kv.first.Scalar());
+  for (const std::string& k : keys) {
+    if ((k == "verdicts" || k == "grid" || k == "sampling") && ex[k] && ey[k] && ex[k].IsMap() &&
+        ey[k].IsMap()) {
+      std::vector<std::string> sub;
+      for (const auto& kv : ex[k]) sub.push_back(kv.first.Scalar());
+      for (const auto& kv : ey[k])
+        if (!ex[k][kv.first.Scalar()]) sub.push_back(kv.first.Scalar());
+      for (const std::string& s2 : sub) differ(k + "." + s2, ex[k][s2], ey[k][s2]);
+    } else {
+      differ(k == "base_set" ? "base.set" : k, ex[k], ey[k]);
+    }
+  }
+  if (out.empty() && flow(here["fingerprint"]) != flow(there["fingerprint"]))
+    differ("fingerprint", here["fingerprint"], there["fingerprint"]);
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size() && i < 8; ++i) s += (i ? "; " : "") + items[i];
+  if (items.size() > 8) s += fmt::format("; and {} more", items.size() - 8);
+  return s;
 }
 
 std::string json_timings(const std::vector<std::string>& shard_entries) {
@@ -173,6 +274,20 @@ Report run_campaign(const Plan& plan, const Options& opt) {
 
   Report rep;
   std::map<std::size_t, std::string> done;  // finished rows of this shard, by index
+  const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
+  const std::string head_now = json_head(plan, false, version);
+  if (opt.resume && fs::exists(dir / kJson)) {
+    // The folder's campaign.json is written before the first run, so that a resume after a
+    // SIGKILL is checked too: another resolved campaign would mix two campaigns' rows.
+    const auto diff =
+        differences(head_now + "{}\n}\n", read_text(dir / kJson), "this campaign", "the folder");
+    if (!diff.empty()) {
+      throw CampaignError(fmt::format(
+          "{}: --resume refused: the folder was made by another spec, base scenario or build ({}); "
+          "expected the same resolved campaign, or another --out",
+          dir.string(), joined(diff)));
+    }
+  }
   if (opt.resume) {
     for (const char* name : {kRunsCsv, kJournal}) {
       const fs::path p = dir / name;
@@ -195,8 +310,8 @@ Report run_campaign(const Plan& plan, const Options& opt) {
         } catch (const std::exception&) {
           continue;
         }
-        if (i >= plan.runs.size() || !owned(i) ||
-            lines[l].rfind(detail::csv_prefix(plan, plan.runs[i]) + ",", 0) != 0) {
+        if (i >= plan.size() || !owned(i) ||
+            lines[l].rfind(detail::csv_prefix(plan, plan.run(i)) + ",", 0) != 0) {
           throw CampaignError(fmt::format(
               "{} line {}: row {} is not this campaign's run {} (shard {}/{}): the folder was made "
               "by another spec or shard",
@@ -215,20 +330,40 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     for (const char* name : {kRunsCsv, kJson, "summary.md", "criticality.csv", "criticality.png"})
       fs::remove(dir / name);
   }
+  // The campaign's identity, in the folder before any row: an unfinished campaign (even a
+  // killed one) says what it was, and a resume compares with it.
+  write_text(dir / kJson, head_now + json_timings({}));
 
   // What this invocation computes: its unfinished rows, and the baselines they compare with.
+  // The fault runs are not listed: the workers take this shard's indices in order, skipping
+  // the rows resumed, and make each run from its index when it starts.
+  const std::size_t n_runs = plan.size(), n_base = plan.baseline_runs();
+  const auto shards = static_cast<std::size_t>(opt.shard_count);
+  const auto shard = static_cast<std::size_t>(opt.shard_index);
+  const auto owned_in = [&](std::size_t from, std::size_t to) {  // owned indices in [from, to)
+    const auto upto = [&](std::size_t n) {
+      return n > shard ? (n - shard + shards - 1) / shards : 0;
+    };
+    return upto(to) - upto(from);
+  };
+  const std::set<std::size_t> resumed = [&] {
+    std::set<std::size_t> r;
+    for (const auto& [i, line] : done) r.insert(i);
+    return r;
+  }();
+  const std::size_t first_fault = n_base + (shard + shards - n_base % shards) % shards;
   std::map<std::size_t, Outcome> baseline;  // by row index
-  std::vector<std::size_t> phase1, phase2;
+  std::vector<std::size_t> phase1;
   std::set<std::size_t> needed;
-  for (const Run& r : plan.runs) {
-    if (!owned(r.index) || done.count(r.index)) continue;
-    if (r.role == Role::kFault) {
-      phase2.push_back(r.index);
-      needed.insert(r.reference);
-      needed.insert(r.passive);
-    } else {
-      needed.insert(r.index);
-    }
+  for (std::size_t i = shard; i < n_base; i += shards)
+    if (!resumed.count(i)) needed.insert(i);
+  std::size_t phase2_runs = 0;
+  for (std::size_t i = first_fault; i < n_runs; i += shards) {
+    if (resumed.count(i)) continue;
+    ++phase2_runs;
+    const auto [ref, pas] = plan.baselines_of(i);
+    needed.insert(ref);
+    needed.insert(pas);
   }
   const std::vector<std::string> head_fields = detail::csv_split(header);
   for (std::size_t i : needed) {
@@ -242,17 +377,21 @@ Report run_campaign(const Plan& plan, const Options& opt) {
   // The journal: every finished row at once, so a kill loses only the runs in progress.
   std::mutex mu;
   std::ofstream journal;
-  if (!phase1.empty() || !phase2.empty()) {
+  if (!phase1.empty() || phase2_runs > 0) {
     const bool fresh = !fs::exists(dir / kJournal);
     journal.open(dir / kJournal, std::ios::app);
     if (!journal) throw CampaignError(fmt::format("{}: cannot write", (dir / kJournal).string()));
     if (fresh) journal << header << "\n" << std::flush;
   }
   Progress prog;
-  prog.total = phase1.size() + phase2.size();
+  prog.total = phase1.size() + phase2_runs;
   const int jobs =
       opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const auto stopping = [&] { return opt.stop && opt.stop->load(); };
+  // A run whose point the base refuses (checked only as it is made, in a large plan) stops
+  // the campaign: its error is rethrown once the workers have ended.
+  std::atomic<bool> failed{false};
+  std::exception_ptr failure;
+  const auto stopping = [&] { return failed.load() || (opt.stop && opt.stop->load()); };
   const auto report_progress = [&] {
     if (!opt.on_progress) return;
     Progress p;
@@ -288,22 +427,33 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     if (owned(run.index)) write_row(run, out);
   };
 
-  // Runs `items` on the workers; the calling thread reports progress meanwhile.
-  const auto run_all = [&](const std::vector<std::size_t>& items) {
+  // Runs the items next(0), next(1), ... (until next says none) on the workers; the calling
+  // thread reports progress meanwhile.
+  const auto run_all = [&](std::size_t count,
+                           const std::function<std::size_t(std::size_t)>& next_index) {
     std::atomic<std::size_t> next{0};
     std::atomic<int> running{0};
-    const int n = std::min<int>(jobs, static_cast<int>(items.size()));
+    const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), count));
     std::vector<std::thread> workers;
     running = n;
     for (int w = 0; w < n; ++w) {
       workers.emplace_back([&] {
         for (;;) {
           const std::size_t k = next.fetch_add(1);
-          if (k >= items.size() || stopping()) break;
-          const Run& run = plan.runs[items[k]];
-          const Outcome out = detail::simulate(plan, run, opt.stop);
-          if (out.status == Outcome::Status::kStopped) break;
-          record(run, out);
+          if (stopping()) break;
+          const std::size_t i = next_index(k);
+          if (i == kNone) break;
+          try {
+            const Run run = plan.run(i);
+            const Outcome out = detail::simulate(plan, run, opt.stop);
+            if (out.status == Outcome::Status::kStopped) break;
+            record(run, out);
+          } catch (...) {
+            std::lock_guard lock(mu);
+            if (!failure) failure = std::current_exception();
+            failed = true;
+            break;
+          }
         }
         --running;
       });
@@ -318,26 +468,35 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     }
     for (auto& t : workers) t.join();
   };
-  run_all(phase1);
+  run_all(phase1.size(), [&](std::size_t k) { return k < phase1.size() ? phase1[k] : kNone; });
   if (!stopping()) {
     for (const std::size_t i : phase1) {
-      if (owned(i) && baseline.count(i)) write_row(plan.runs[i], baseline.at(i));
+      if (owned(i) && baseline.count(i)) write_row(plan.run(i), baseline.at(i));
     }
   }
-  run_all(phase2);
+  // This shard's fault runs in index order; a resumed row is skipped (its worker takes the
+  // next index), so a k past the last owned index ends the worker.
+  std::mutex next_mu;
+  std::size_t cursor = first_fault;
+  run_all(phase2_runs, [&](std::size_t) {
+    std::lock_guard lock(next_mu);
+    while (cursor < n_runs && resumed.count(cursor)) cursor += shards;
+    if (cursor >= n_runs) return kNone;
+    const std::size_t i = cursor;
+    cursor += shards;
+    return i;
+  });
   report_progress();
   if (journal.is_open()) journal.close();
+  if (failure) std::rethrow_exception(failure);
 
   rep.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   rep.sim_s = prog.sim_s;
   rep.computed = prog.done;
-  std::size_t owned_total = 0;
-  for (const Run& r : plan.runs) owned_total += owned(r.index) ? 1 : 0;
-  rep.complete = done.size() == owned_total;
+  rep.complete = done.size() == owned_in(0, n_runs);
   rep.rows = done.size();
   rep.failed = failed_rows(header, done);
 
-  const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
   const std::string entry = fmt::format(
       "{{\"shard\": \"{}/{}\", \"jobs\": {}, \"wall_s\": {:.3f}, \"runs_computed\": {}, "
       "\"rows_resumed\": {}, \"rows\": {}, \"failed\": {}, \"sim_s\": {:.3f}, "
@@ -382,10 +541,10 @@ Report merge_campaigns(const std::vector<std::string>& shard_dirs, const std::st
       head = h;
       runs = j["runs"].as<std::size_t>();
     } else if (h != head) {
-      throw CampaignError(fmt::format(
-          "{}: not a shard of the same campaign as {} (its spec, expansion or code version "
-          "differs)",
-          d, shard_dirs[0]));
+      const auto diff = differences(head + "{}\n}\n", text, shard_dirs[0], d);
+      throw CampaignError(fmt::format("{}: not a shard of the same campaign as {} ({})", d,
+                                      shard_dirs[0],
+                                      diff.empty() ? "its campaign.json differs" : joined(diff)));
     }
     std::vector<std::pair<int, int>> own;
     for (const std::string& e : shard_entries_of(text)) {
