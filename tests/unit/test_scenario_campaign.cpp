@@ -47,6 +47,8 @@ vehicle:
   suspension_damping_n_s_m: {fr: 1000, fl: 1000, rr: 1100, rl: 1100}
   unsprung_mass_kg: 59
   tyre_stiffness_n_m: 190000
+  tyre_contact: unilateral
+  gravity_m_s2: 9.81
 hydraulics:
   alpha_n_m5: 4.515e13
   leakage_beta_per_s: 1.0

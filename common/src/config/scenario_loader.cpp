@@ -40,14 +40,32 @@ void read_vehicle(Reader& r, const YAML::Node& n, const std::string& path, Vehic
                {"sprung_mass_kg", "pitch_inertia_kg_m2", "roll_inertia_kg_m2", "cg_to_front_axle_m",
                 "cg_to_rear_axle_m", "cg_to_right_wheels_m", "cg_to_left_wheels_m",
                 "suspension_stiffness_n_m", "suspension_damping_n_s_m", "unsprung_mass_kg",
-                "tyre_stiffness_n_m"});
-  for (auto [key, target] : {std::pair{"sprung_mass_kg", &v.sprung_mass_kg},
-                             std::pair{"pitch_inertia_kg_m2", &v.pitch_inertia_kg_m2},
-                             std::pair{"roll_inertia_kg_m2", &v.roll_inertia_kg_m2},
-                             std::pair{"cg_to_front_axle_m", &v.cg_to_front_axle_m},
-                             std::pair{"cg_to_rear_axle_m", &v.cg_to_rear_axle_m},
-                             std::pair{"cg_to_right_wheels_m", &v.cg_to_right_wheels_m},
-                             std::pair{"cg_to_left_wheels_m", &v.cg_to_left_wheels_m}}) {
+                "tyre_stiffness_n_m", "tyre_contact", "gravity_m_s2"});
+  // The controller's model has no tyre: the cascade, the observer and the detector model the
+  // body, the suspension and the actuators, never the wheel on the road. A tyre key there
+  // would change nothing, so it is refused rather than silently ignored.
+  const bool is_model = path != "vehicle";
+  for (const char* key : {"tyre_contact", "gravity_m_s2"}) {
+    if (is_model && n[key]) {
+      r.fail(path + "." + key, n[key],
+             fmt::format("the model has no tyre (the controller, observer and detector do not "
+                         "model the wheel on the road); set vehicle.{} for the car",
+                         key));
+    }
+  }
+  if (n["tyre_contact"]) {
+    v.tyre_contact = r.choice<TyreContact>(
+        n["tyre_contact"], path + ".tyre_contact",
+        {{"linear", TyreContact::kLinear}, {"unilateral", TyreContact::kUnilateral}});
+  }
+  for (auto [key, target] :
+       {std::pair{"sprung_mass_kg", &v.sprung_mass_kg}, std::pair{"gravity_m_s2", &v.gravity_m_s2},
+        std::pair{"pitch_inertia_kg_m2", &v.pitch_inertia_kg_m2},
+        std::pair{"roll_inertia_kg_m2", &v.roll_inertia_kg_m2},
+        std::pair{"cg_to_front_axle_m", &v.cg_to_front_axle_m},
+        std::pair{"cg_to_rear_axle_m", &v.cg_to_rear_axle_m},
+        std::pair{"cg_to_right_wheels_m", &v.cg_to_right_wheels_m},
+        std::pair{"cg_to_left_wheels_m", &v.cg_to_left_wheels_m}}) {
     if (n[key]) *target = r.number(n[key], path + "." + key);
   }
   for (auto [key, target] : {std::pair{"suspension_stiffness_n_m", &v.suspension_stiffness_n_m},

@@ -22,6 +22,25 @@ void require_corners(std::string_view field, const CornerArray& values,
 
 }  // namespace
 
+std::string_view to_string(TyreContact contact) {
+  return contact == TyreContact::kUnilateral ? "unilateral" : "linear";
+}
+
+CornerArray static_wheel_load_n(const VehicleParams& v) {
+  const double a = v.cg_to_front_axle_m, b = v.cg_to_rear_axle_m;
+  const double c = v.cg_to_right_wheels_m, d = v.cg_to_left_wheels_m;
+  const double weight = v.sprung_mass_kg * v.gravity_m_s2;
+  const double front = b / v.wheelbase_m(), rear = a / v.wheelbase_m();
+  const double track = c + d;
+  const double right = track > 0.0 ? d / track : 0.5, left = track > 0.0 ? c / track : 0.5;
+  const std::array<double, 4> share = {front * right, front * left, rear * right, rear * left};
+  CornerArray load{};
+  for (std::size_t i = 0; i < load.size(); ++i) {
+    load[i] = weight * share[i] + v.unsprung_mass_kg[i] * v.gravity_m_s2;
+  }
+  return load;
+}
+
 void validate(const PlantParams& p) {
   const VehicleParams& v = p.vehicle;
   require_positive("vehicle.sprung_mass_kg", v.sprung_mass_kg);
@@ -38,6 +57,7 @@ void validate(const PlantParams& p) {
                   require_non_negative);
   require_corners("vehicle.unsprung_mass_kg", v.unsprung_mass_kg, require_positive);
   require_corners("vehicle.tyre_stiffness_n_m", v.tyre_stiffness_n_m, require_positive);
+  require_positive("vehicle.gravity_m_s2", v.gravity_m_s2);
 
   const HydraulicParams& h = p.hydraulic;
   require_positive("hydraulics.alpha_n_m5", h.alpha_n_m5);

@@ -42,6 +42,9 @@ Plant::Plant(const PlantParams& params)
     mu_[i] = v.unsprung_mass_kg[i];
     ku_[i] = v.tyre_stiffness_n_m[i];
   }
+  const CornerArray load = suspftc::static_wheel_load_n(v);
+  for (int i = 0; i < kNumCorners; ++i) static_load_n_[i] = load[i];
+  unilateral_ = v.tyre_contact == TyreContact::kUnilateral;
 }
 
 inline Vector4 Plant::forces_at(const CornerKinematics& k, const Vector4& zu, const Vector4& dzu,
@@ -130,8 +133,15 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
 
   for (int i = 0; i < kNumCorners; ++i) {
     xdot[idx::unsprung_height(i)] = dzu[i];
-    // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring.
-    xdot[idx::unsprung_velocity(i)] = (-forces[i] - ku_[i] * (zu[i] - road[i])) / mu_[i];
+    if (!unilateral_) {
+      // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring (the paper's).
+      xdot[idx::unsprung_velocity(i)] = (-forces[i] - ku_[i] * (zu[i] - road[i])) / mu_[i];
+    } else {
+      // m_u zdd_u = -F_ij + N_ij - F_static,ij with N = max(0, F_static + k_u (z_r - z_u)):
+      // off the road the wheel feels only the suspension, its weight and the springs' preload.
+      xdot[idx::unsprung_velocity(i)] =
+          (-forces[i] + std::max(-static_load_n_[i], ku_[i] * (road[i] - zu[i]))) / mu_[i];
+    }
     const ActuatorCondition& cond = input.actuators[i];
     if (engaged && !cond.bypassed) {
       xdot[idx::load_pressure(i)] =
@@ -178,6 +188,38 @@ Vector4 Plant::actuator_forces_n(const State& x, bool engaged) const {
     f[i] = params_.hydraulic.piston_area_m2 * x[idx::load_pressure(i)];
   }
   return f;
+}
+
+void Plant::contact_switches(const State& x, const Vector4& road, double* g) const {
+  for (int i = 0; i < kNumCorners; ++i) {
+    g[i] = static_load_n_[i] + ku_[i] * (road[i] - x[idx::unsprung_height(i)]);
+  }
+}
+
+Vector4 Plant::contact_force_n(const State& x, const Vector4& road) const {
+  Vector4 n;
+  contact_switches(x, road, n.data());
+  if (unilateral_) n = n.cwiseMax(0.0);
+  return n;
+}
+
+Vector4 Plant::tyre_load_n(const State& x, const Vector4& road) const {
+  Vector4 f;
+  for (int i = 0; i < kNumCorners; ++i) {
+    f[i] = ku_[i] * (road[i] - x[idx::unsprung_height(i)]);
+    if (unilateral_) f[i] = std::max(-static_load_n_[i], f[i]);
+  }
+  return f;
+}
+
+std::uint8_t Plant::off_road_mask(const State& x, const Vector4& road) const {
+  Vector4 g;
+  contact_switches(x, road, g.data());
+  std::uint8_t mask = 0;
+  for (int i = 0; i < kNumCorners; ++i) {
+    if (g[i] < 0.0) mask = static_cast<std::uint8_t>(mask | (1u << i));
+  }
+  return mask;
 }
 
 Plant::InputMatrix Plant::input_matrix() const {

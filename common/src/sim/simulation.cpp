@@ -30,6 +30,12 @@ class Simulation::Rhs final : public OdeRhs {
       finite = finite && std::isfinite(xdot[idx::spool_position(i)]);
     return finite;
   }
+  // A unilateral tyre's contact changes where F_static + k_u (z_r - z_u) crosses zero.
+  int num_switches() const noexcept override { return plant_.unilateral_tyres() ? kNumCorners : 0; }
+  bool switches(double t_s, const State& x, double* g) const noexcept override {
+    plant_.contact_switches(x, road_m(t_s), g);
+    return true;
+  }
   const Vector4& road_m(double t_s) const {
     if (t_s != road_t_s_) {
       road_t_s_ = t_s;
@@ -300,6 +306,32 @@ const Sample& Simulation::begin_step() {
   s.ftc = ftc;
   s.fdi = fdi;
   s.saturated_sensors = saturated;
+  s.tyre_load_n = plant_.tyre_load_n(x_, s.road_height_m);
+  const std::uint8_t off_road = plant_.off_road_mask(x_, s.road_height_m);
+  s.airborne = plant_.unilateral_tyres() ? off_road : std::uint8_t{0};
+  for (int c = 0; s.airborne != last_airborne_ && c < kNumCorners; ++c) {
+    const unsigned bit = 1u << c;
+    if ((s.airborne & bit) == (last_airborne_ & bit)) continue;
+    SimEvent e{(s.airborne & bit) ? SimEvent::Type::kWheelLeftRoad : SimEvent::Type::kWheelLanded,
+               step_,
+               t,
+               {},
+               {},
+               0,
+               {}};
+    e.wheel = static_cast<std::uint8_t>(c);
+    note(e);
+  }
+  last_airborne_ = s.airborne;
+  const CornerKinematics kin = plant_.corner_kinematics(BodyPose::from_state(x_));
+  for (int c = 0; c < kNumCorners; ++c) {
+    auto& off_road_samples =
+        plant_.unilateral_tyres() ? stats_.airborne_samples : stats_.tyre_pulling_samples;
+    if (off_road & (1u << c)) ++off_road_samples[c];
+    stats_.travel_peak_m[c] = std::max(
+        stats_.travel_peak_m[c], std::abs(kin.body_height_m[c] - x_[idx::unsprung_height(c)]));
+  }
+  stats_.tyre_load_sum_sq += s.tyre_load_n.cwiseAbs2();
 
   const double ps = plant_.params().hydraulic.supply_pressure_pa;
   bool over_supply = false;
@@ -468,6 +500,10 @@ std::string describe(const SimEvent& e) {
     case SimEvent::Type::kInputHeld:
       return fmt::format("{} controller output not finite: refused, the last input is held",
                          to_string(e.mode));
+    case SimEvent::Type::kWheelLeftRoad:
+      return fmt::format("wheel {} left the road", kCornerNames[e.wheel & 3]);
+    case SimEvent::Type::kWheelLanded:
+      return fmt::format("wheel {} back on the road", kCornerNames[e.wheel & 3]);
     case SimEvent::Type::kExternalClipped:
       return "external command beyond the actuator's range: clipped (and counted from now on)";
   }

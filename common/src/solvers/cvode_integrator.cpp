@@ -43,6 +43,7 @@ struct CvodeIntegrator::Impl {
   double t0 = 0.0;
   std::int64_t restarts = 0;
   std::int64_t jacobian_evals = 0;
+  std::int64_t switch_events = 0;
   IntegratorStats before_restart;  // CVodeReInit zeroes CVODE's counters: keep the totals
   char last_error[200] = {0};      // filled by the error handler; no allocation in the loop
 
@@ -104,6 +105,13 @@ struct CvodeIntegrator::Impl {
     }
   }
 
+  // The rhs's switching functions, for CVODE's root finding.
+  static int root_callback(realtype t, N_Vector yv, realtype* g, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    const State x = Eigen::Map<const State>(N_VGetArrayPointer(yv));
+    return self->rhs.switches(t, x, g) ? 0 : -1;
+  }
+
   static void error_handler(int code, const char* module, const char* function, char* msg,
                             void* user) {
     auto* self = static_cast<Impl*>(user);
@@ -134,6 +142,12 @@ CvodeIntegrator::CvodeIntegrator(const OdeRhs& rhs, const SolverOptions& options
   check_flag(CVodeSetLinearSolver(m.mem, m.ls, m.jac), "CVodeSetLinearSolver");
   check_flag(CVodeSetJacFn(m.mem, &Impl::jacobian_callback), "CVodeSetJacFn");
   check_flag(CVodeSetMaxNumSteps(m.mem, options.max_steps_per_sample), "CVodeSetMaxNumSteps");
+  if (rhs.num_switches() > 0) {
+    // Root finding on the switching functions: CVODE returns at each crossing, and advance_to
+    // restarts it there (a unilateral tyre's contact change is a kink of f).
+    check_flag(CVodeRootInit(m.mem, rhs.num_switches(), &Impl::root_callback), "CVodeRootInit");
+    check_flag(CVodeSetNoInactiveRootWarn(m.mem), "CVodeSetNoInactiveRootWarn");
+  }
   m.initialised = true;
 }
 
@@ -163,6 +177,17 @@ AdvanceResult CvodeIntegrator::advance_to(double t_end_s, State& x) {
   m.fresh = false;
   realtype t_reached = 0.0;
   if (flag == CV_SUCCESS) flag = CVode(m.mem, t_end_s, m.y, &t_reached, CV_NORMAL);
+  // A switching function crossed zero at t_reached (< t_end: CVODE located it to within its
+  // root tolerance): restart the BDF history there, on the other side of the kink, and go on.
+  long restarts_left = m.options.max_steps_per_sample;
+  while (flag == CV_ROOT_RETURN && restarts_left-- > 0) {
+    ++m.switch_events;
+    m.before_restart = stats();
+    flag = CVodeReInit(m.mem, t_reached, m.y);
+    if (flag == CV_SUCCESS) flag = CVodeSetStopTime(m.mem, t_end_s);
+    if (flag == CV_SUCCESS) flag = CVode(m.mem, t_end_s, m.y, &t_reached, CV_NORMAL);
+  }
+  if (flag == CV_ROOT_RETURN) flag = CV_TOO_MUCH_WORK;  // a crossing at every step: chattering
   x = Eigen::Map<const State>(N_VGetArrayPointer(m.y));
   if (flag < 0) {
     result.ok = false;
@@ -184,6 +209,7 @@ IntegratorStats CvodeIntegrator::stats() const {
   if (CVodeGetNumNonlinSolvConvFails(m.mem, &v) == CV_SUCCESS) s.nonlinear_failures += v;
   s.restarts = m.restarts;
   s.jacobian_evals = m.jacobian_evals;
+  s.switch_events = m.switch_events;
   return s;
 }
 

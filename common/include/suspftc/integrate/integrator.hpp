@@ -25,6 +25,15 @@ class OdeRhs {
                                   State& /*xdot*/) const noexcept {
     return false;
   }
+  // Switching functions g(t, x): where one crosses zero, f has a kink (a unilateral tyre's
+  // contact opening or closing; f stays continuous). num_switches() is how many (0: none).
+  // An integrator with root finding (CVODE) stops at each crossing and restarts there, so that
+  // its multistep history never straddles the kink; the one-step pairs need none (their error
+  // test sees the kink and shortens the step across it).
+  virtual int num_switches() const noexcept { return 0; }
+  virtual bool switches(double /*t_s*/, const State& /*x*/, double* /*g*/) const noexcept {
+    return false;
+  }
 };
 
 struct IntegratorStats {
@@ -37,6 +46,7 @@ struct IntegratorStats {
   // Of the restarts, those after a servo-command jump that kept f(t0, x0) and refreshed its
   // servo rows: each is one right-hand side less in rhs_evals.
   std::int64_t servo_refreshes = 0;
+  std::int64_t switch_events = 0;  // crossings of a switching function the solver stopped at
 };
 
 struct AdvanceResult {

@@ -11,6 +11,19 @@ namespace suspftc {
 
 using CornerArray = std::array<double, 4>;  // fr, fl, rr, rl
 
+// How the tyre meets the road (vehicle.tyre_contact).
+//   kLinear:     the paper's tyre, a linear spring that pulls as well as pushes: the wheel's
+//                tyre force deviates from the static load by k_u (z_r - z_u) without bound.
+//   kUnilateral: the tyre only pushes. Its total contact force is
+//                    N_ij = max(0, F_static,ij + k_u,ij (z_r,ij - z_u,ij)),
+//                F_static,ij being the static wheel load (static_wheel_load_n), and the wheel is
+//                free in the air (no force from the road) while F_static + k_u (z_r - z_u) < 0.
+// Sign convention: N > 0 pushes the wheel up; z, z_u, z_r are positive up and deviations from
+// static equilibrium, so the wheel's equation carries N - F_static (gravity and the springs'
+// preload, which the deviation form leaves out, cancel F_static at rest).
+enum class TyreContact : std::uint8_t { kLinear = 0, kUnilateral = 1 };
+std::string_view to_string(TyreContact contact);
+
 struct VehicleParams {
   double sprung_mass_kg = 1500.0;                                               // M
   double pitch_inertia_kg_m2 = 2160.0;                                          // Iyy
@@ -23,10 +36,22 @@ struct VehicleParams {
   CornerArray suspension_damping_n_s_m = {1000.0, 1000.0, 1100.0, 1100.0};      // c_s,ij
   CornerArray unsprung_mass_kg = {59.0, 59.0, 59.0, 59.0};                      // m_u,ij
   CornerArray tyre_stiffness_n_m = {190000.0, 190000.0, 190000.0, 190000.0};    // k_u,ij
+  TyreContact tyre_contact = TyreContact::kLinear;  // the paper's tyre unless set
+  // g: only the static wheel loads use it (the linear model, in deviations, has no gravity).
+  double gravity_m_s2 = 9.81;
 
   double wheelbase_m() const { return cg_to_front_axle_m + cg_to_rear_axle_m; }
   bool operator==(const VehicleParams&) const = default;
 };
+
+// The static load F_static,ij on each tyre [N], > 0 (fr, fl, rr, rl): the corner's share of the
+// body's weight M g by the lever rule, front-rear b / L and a / L, right-left d / (c + d) and
+// c / (c + d) (half each when c + d = 0), plus the wheel's own weight m_u,ij g. The lever rule
+// is the springs' preload that holds the body level at rest: with four springs the split is
+// statically indeterminate, and this is the preload the deviation model implies (the body's
+// equilibrium is at z = theta = phi = 0 and the wheels' at z_u = z_r = 0). The reference set
+// gives 4614 N front, 3902 N rear (4258 N on average).
+CornerArray static_wheel_load_n(const VehicleParams& v);
 
 struct HydraulicParams {
   double alpha_n_m5 = 4.515e13;               // 4 beta_e / V_t

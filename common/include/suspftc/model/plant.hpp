@@ -4,11 +4,19 @@
 // inside the actuators' hardware limits: a spool at its end stop (|z_v| = spool_stroke_m)
 // moves no further out, and the relief valves bleed |P| beyond relief_pressure_ratio * Ps.
 //
+// The tyre (VehicleParams::tyre_contact, parameters.hpp states the force and its signs): the
+// paper's linear spring, or a unilateral contact that carries the static wheel load and lets
+// the wheel leave the road. Unilateral, the wheel rows of f have a kink where the contact force
+// crosses zero (f stays continuous); the input-affine form (the F matrix) is then that of the
+// wheels on the road only.
+//
 // Plant is a constant description: it holds parameters and precomputed geometry and
 // nothing that changes during a run; every method is a pure function of its arguments.
 // It knows nothing of integrators or transport.
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include "suspftc/model/parameters.hpp"
 #include "suspftc/model/state.hpp"
@@ -148,7 +156,27 @@ class Plant {
   // Input-affine pieces. f(x) includes the road-free part only (d = 0, u = 0).
   using InputMatrix = Eigen::Matrix<double, kNumStates, kNumCorners>;
   InputMatrix input_matrix() const;        // G: 1/tau in rows 4, 8, 12, 16 (1-based)
-  InputMatrix disturbance_matrix() const;  // F: k_u/m_u in rows 2, 6, 10, 14
+  InputMatrix disturbance_matrix() const;  // F: k_u/m_u in rows 2, 6, 10, 14 (wheels on the road)
+
+  // The tyre. The static load on each tyre [N] (static_wheel_load_n of the parameters).
+  const Vector4& static_wheel_load_n() const { return static_load_n_; }
+  bool unilateral_tyres() const { return unilateral_; }
+  // The road's normal force on each wheel [N], > 0 up: F_static + k_u (z_r - z_u), clipped at 0
+  // for a unilateral tyre; a linear tyre's may be negative (it pulls the wheel down).
+  Vector4 contact_force_n(const State& x, const Vector4& road_height_m) const;
+  // Bit i (corner fr, fl, rr, rl): F_static + k_u (z_r - z_u) < 0 at corner i. Unilateral, the
+  // wheel is in the air; linear, the tyre pulls on the road, where a real wheel would have left
+  // it (off_road_mask either way; airborne_mask is 0 for a linear tyre: its wheel never leaves).
+  std::uint8_t off_road_mask(const State& x, const Vector4& road_height_m) const;
+  std::uint8_t airborne_mask(const State& x, const Vector4& road_height_m) const {
+    return unilateral_ ? off_road_mask(x, road_height_m) : std::uint8_t{0};
+  }
+  // The tyre's force on the wheel less its static load [N], > 0 up, the road's term of the
+  // wheel's equation: k_u (z_r - z_u) linear, max(-F_static, k_u (z_r - z_u)) unilateral.
+  Vector4 tyre_load_n(const State& x, const Vector4& road_height_m) const;
+  // The switching functions of the unilateral contact, g_i = F_static + k_u (z_r - z_u) [N]
+  // per corner: the contact changes where one crosses zero (an integrator's root events).
+  void contact_switches(const State& x, const Vector4& road_height_m, double* g) const;
 
  private:
   // dz_v/dt of corner i: the first-order lag towards u (or a stuck spool's target), clamped
@@ -167,6 +195,8 @@ class Plant {
   Vector4 lever_x_m_;
   Vector4 lever_y_m_;
   Vector4 ks_, cs_, mu_, ku_;
+  Vector4 static_load_n_;    // F_static,ij
+  bool unilateral_ = false;  // TyreContact::kUnilateral
 };
 
 // The four constants of the heave/pitch observer error dynamics (paper eqs. 7-12), from the

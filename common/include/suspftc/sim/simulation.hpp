@@ -51,6 +51,11 @@ struct Sample {
   State y_ctrl = State::Zero();
   // Sensors whose reading in y sits at a limit of their range (bit s = SensorId s).
   SaturationMask saturated_sensors = 0;
+  // The tyres at t_k: bit c = wheel c (fr, fl, rr, rl) in the air (a unilateral tyre's only;
+  // a linear tyre never leaves the road), and each tyre's force less its static load [N]
+  // (Plant::tyre_load_n: > 0 presses the wheel up harder than at rest).
+  std::uint8_t airborne = 0;
+  Vector4 tyre_load_n = Vector4::Zero();
 };
 
 // Something that changed at a sample instant, for logs and event streams.
@@ -66,6 +71,8 @@ struct SimEvent {
     kFdiChanged,       // the detector's alarms or isolations changed
     kActuatorFaultStarted,
     kActuatorFaultEnded,
+    kWheelLeftRoad,  // a unilateral tyre's wheel left the road at this sample (wheel: which)
+    kWheelLanded,    // and came back onto it
   };
   Type type;
   std::uint64_t step;
@@ -77,6 +84,7 @@ struct SimEvent {
   std::uint16_t alarms = 0;  // kFdiChanged: the residual bits in alarm
   ActuatorId actuator = ActuatorId::kFr;  // kActuatorFault*: which actuator
   FaultMask isolated{};                   // kFdiChanged: the detector's isolations
+  std::uint8_t wheel = 0;                 // kWheel*: the corner, 0..3 (fr, fl, rr, rl)
 };
 std::string describe(const SimEvent& event);
 
@@ -100,6 +108,19 @@ struct RunStats {
   std::int64_t samples = 0;
   Vector3 accel_sum_sq = Vector3::Zero();
   Vector3 accel_peak = Vector3::Zero();  // |zdd| [m/s^2], |thetadd|, |phidd| [rad/s^2]
+  // Road holding, per corner fr, fl, rr, rl, over the same samples: those with the wheel in
+  // the air (unilateral tyre), those where a linear tyre pulls on the road (where a real
+  // wheel would have left it), the sum of squares of the tyre load less the static load
+  // (Sample::tyre_load_n) and the peak suspension travel |z_s - z_u| [m].
+  std::array<std::int64_t, kNumCorners> airborne_samples{};
+  std::array<std::int64_t, kNumCorners> tyre_pulling_samples{};
+  Vector4 tyre_load_sum_sq = Vector4::Zero();
+  Vector4 travel_peak_m = Vector4::Zero();
+  double airborne_fraction(int corner) const {
+    return samples > 0
+               ? static_cast<double>(airborne_samples[corner]) / static_cast<double>(samples)
+               : 0.0;
+  }
   Vector3 accel_rms() const {
     return samples > 0 ? Vector3((accel_sum_sq / static_cast<double>(samples)).cwiseSqrt())
                        : Vector3::Zero();
@@ -214,8 +235,9 @@ class Simulation {
   SensorNoiseSource noise_;
   FaultMask last_faults_{};
   FtcStatus last_ftc_;
-  FdiStatus last_fdi_;  // its alarms and isolations, for the events
-  std::array<SimEvent, 48> events_{};
+  FdiStatus last_fdi_;              // its alarms and isolations, for the events
+  std::uint8_t last_airborne_ = 0;  // the wheels in the air at the last sample, for the events
+  std::array<SimEvent, 56> events_{};
   std::size_t num_events_ = 0;
   void note(const SimEvent& e) {
     if (num_events_ < events_.size()) events_[num_events_++] = e;
