@@ -35,6 +35,21 @@ std::string residuals_json(const FdiStatus& f) {
   }
   return out + "}";
 }
+// "tyres unilateral; airborne fr 36.4 %, fl 41.4 %, rr 0.7 %, rl 0 %" (linear: no wheel leaves).
+std::string tyres_text(const ServerStatus& s) {
+  if (s.tyre_contact == TyreContact::kLinear) return "tyres linear (the paper's: no wheel leaves)";
+  std::string out = "tyres unilateral; airborne ";
+  for (int c = 0; c < kNumCorners; ++c)
+    out += fmt::format("{}{} {:.3g} %", c ? ", " : "", kCornerNames[c],
+                       100.0 * s.airborne_fraction[c]);
+  return out;
+}
+std::string airborne_json(const ServerStatus& s) {
+  std::string out = "{";
+  for (int c = 0; c < kNumCorners; ++c)
+    out += fmt::format("{}\"{}\": {}", c ? ", " : "", kCornerNames[c], s.airborne_fraction[c]);
+  return out + "}";
+}
 // "; pending: heave:breakdown (starting later)", or "" when none is pending.
 std::string pending_text(const ServerStatus& s) {
   const std::string p = describe_faults(s.pending_faults, s.pending_actuator_faults);
@@ -46,7 +61,7 @@ std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "pending_faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}, "fdi": "{}", "fdi_alarms": "{}", "residuals": {}}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "pending_faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}, "fdi": "{}", "fdi_alarms": "{}", "residuals": {}, "tyre_contact": "{}", "airborne_fraction": {}}})",
         json_escape(s.vehicle_id), to_string(s.pace), s.rtf_target, s.rtf_measured,
         s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, t, s.sample_period_s,
         to_string(s.mode), s.ftc_enabled ? "true" : "false", to_string(s.ftc_source),
@@ -55,7 +70,8 @@ std::string status_text(const ServerStatus& s, bool json) {
         s.solver_steps, s.solver_failures, s.commands_accepted, s.commands_rejected,
         s.controller_fallbacks, s.watchdog_trips, json_escape(s.external_controller),
         s.state_readers, json_escape(s.server.host), s.server.pid, s.server.claimed_unix_ns,
-        describe(s.fdi), describe_alarms(s.fdi.alarms), residuals_json(s.fdi));
+        describe(s.fdi), describe_alarms(s.fdi.alarms), residuals_json(s.fdi),
+        to_string(s.tyre_contact), airborne_json(s));
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"
@@ -65,6 +81,7 @@ std::string status_text(const ServerStatus& s, bool json) {
       "  fault detector: {}; |r| / threshold: {}\n"
       "  solver: {} steps, {} failures; commands: {} accepted, {} rejected; controller "
       "fallbacks {} (watchdog {})\n"
+      "  {}\n"
       "  server: {}\n",
       s.vehicle_id, s.halted ? "HALTED (reset to continue)" : (s.paused ? "paused" : "running"), t,
       s.step, s.sample_period_s, to_string(s.pace),
@@ -75,7 +92,7 @@ std::string status_text(const ServerStatus& s, bool json) {
       to_string(s.ftc_action), describe_faults(s.faults, s.actuator_faults), pending_text(s),
       describe(s.fdi), residuals_text(s.fdi), s.solver_steps, s.solver_failures,
       s.commands_accepted, s.commands_rejected, s.controller_fallbacks, s.watchdog_trips,
-      describe(s.server));
+      tyres_text(s), describe(s.server));
 }
 
 std::vector<std::string> fleet_lines(std::vector<ServerStatus> all) {

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <thread>
@@ -152,6 +153,34 @@ void log_run_summary(const Simulation& sim) {
       "body accelerations: RMS zdd {:.3f} m/s^2, thetadd {:.3f} rad/s^2, phidd {:.3f} rad/s^2; "
       "peaks {:.3f}, {:.3f}, {:.3f}",
       rms[0], rms[1], rms[2], st.accel_peak[0], st.accel_peak[1], st.accel_peak[2]);
+  // Road holding beside comfort (docs/tyre.md): per corner the tyre load's RMS deviation from
+  // its static load, as a fraction of it (1 or more: the wheel's grip comes and goes), the peak
+  // suspension travel against the stroke, and the time off the road.
+  const Plant& plant = sim.plant();
+  const double n = st.samples > 0 ? static_cast<double>(st.samples) : 1.0;
+  const VehicleParams& v = plant.params().vehicle;
+  std::string holding;
+  for (int c = 0; c < kNumCorners; ++c) {
+    const double load_rms = std::sqrt(st.tyre_load_sum_sq[c] / n);
+    const auto off = plant.unilateral_tyres() ? st.airborne_samples[c] : st.tyre_pulling_samples[c];
+    holding += fmt::format(
+        "{}{} load RMS {:.3g} N = {:.2f} x static, travel peak {:.3g} m = "
+        "{:.2f} x stroke, {} {:.3g} %",
+        c ? "; " : "", kCornerNames[c], load_rms, load_rms / plant.static_wheel_load_n()[c],
+        st.travel_peak_m[c], st.travel_peak_m[c] / v.suspension_stroke_m,
+        plant.unilateral_tyres() ? "airborne" : "tyre pulling",
+        100.0 * static_cast<double>(off) / n);
+  }
+  spdlog::info("road holding (tyres {}): {}", to_string(v.tyre_contact), holding);
+  if (!plant.unilateral_tyres()) {
+    bool pulled = false;
+    for (int c = 0; c < kNumCorners; ++c) pulled = pulled || st.tyre_pulling_samples[c] > 0;
+    if (pulled)
+      spdlog::warn(
+          "the linear tyre pulled the wheels down onto the road (tyre pulling above): a real "
+          "wheel would have left it, so these results are optimistic; see "
+          "vehicle.tyre_contact: unilateral (docs/tyre.md)");
+  }
 }
 
 }  // namespace suspftc::offline

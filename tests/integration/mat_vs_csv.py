@@ -82,7 +82,7 @@ def main():
         where[f"x{i + 1}"] = ("x", i)
         where[f"y{i + 1}"] = ("y", i)
     for name in ["zdd", "thetadd", "phidd", "zhat", "zdhat", "mode", "faults", "ftc", "saturated",
-                 "fdi"]:
+                 "fdi", "airborne"]:
         where[name] = (name, 0)
     for j, r in enumerate(residuals):
         where[f"r_{r}"] = ("residual", j)

@@ -332,6 +332,47 @@ TEST_F(Campaign, RatiosAreAgainstTheSameSeedsBaselines) {
   EXPECT_NE(heave.substr(0, heave.find('\n')).find("compensated"), std::string::npos) << heave;
 }
 
+// A sensor fault changes nothing on the passive car, so its cell is negligible on the linear
+// tyre; with the unilateral tyre its wheels leave the road (the airborne_fraction metric), and
+// a run in the air for more than verdicts.airborne_fraction is not negligible.
+TEST_F(Campaign, AWheelOffTheRoadForLongerThanTheThresholdIsNotNegligible) {
+  const auto spec = [&](const std::string& tyre) {
+    return "name: tyres\nbase:\n  scenario: " + paper("passive.yaml") +
+           "\n  set: {duration_s: 1.0, vehicle.tyre_contact: " + tyre +
+           "}\n"
+           "window_s: [0, end]\n"
+           "grid:\n  sensors: [heave]\n  kinds:\n    offset: {value: {heave: 0.001}}\n"
+           "  onsets_s: [0.1]\n  seeds: [1]\n  ftc: [off]\n"
+           // The passive car is its own passive baseline (fraction 1): not critical here.
+           "verdicts: {airborne_fraction: 0.05, critical_passive_fraction: 2}\n";
+  };
+  const auto verdict_row = [&](const std::string& out) {
+    const std::string summary = read_all(dir_ / out / "summary.md");
+    const auto at = summary.find("| heave | ");
+    EXPECT_NE(at, std::string::npos) << summary;
+    return summary.substr(at, summary.find('\n', at) - at);
+  };
+  const auto airborne = [&](const std::string& out) {
+    const auto lines = lines_of(read_all(dir_ / out / "runs.csv"));
+    std::vector<std::string> header, row;
+    std::stringstream hs(lines.at(0)), rs(lines.at(lines.size() - 1));
+    for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
+    for (std::string f; std::getline(rs, f, ',');) row.push_back(f);
+    const auto c = std::find(header.begin(), header.end(), "airborne_fraction") - header.begin();
+    return std::stod(row.at(static_cast<std::size_t>(c)));
+  };
+  ASSERT_TRUE(run(load_campaign(write("linear.yaml", spec("linear"))), "linear", 1).complete);
+  ASSERT_TRUE(
+      run(load_campaign(write("unilateral.yaml", spec("unilateral"))), "unilateral", 1).complete);
+  EXPECT_EQ(airborne("linear"), 0.0);
+  EXPECT_GT(airborne("unilateral"), 0.05);
+  EXPECT_NE(verdict_row("linear").find("negligible"), std::string::npos) << verdict_row("linear");
+  EXPECT_EQ(verdict_row("unilateral").find("negligible"), std::string::npos)
+      << verdict_row("unilateral");
+  EXPECT_NE(read_all(dir_ / "unilateral" / "summary.md").find("in the air for more than 0.05"),
+            std::string::npos);
+}
+
 TEST_F(Campaign, TheDetectorsRecordIsInEveryRowAndSummarised) {
   // The small spec's fault-free runs raise no alarm; its heave breakdown at 0.1 s is
   // detected and its heave sensor isolated (the detector arms at fdi.arm_after_s, so the

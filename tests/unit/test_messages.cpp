@@ -41,6 +41,7 @@ Sample distinct_sample() {
   s.ftc.axes_dropped = 0b010;
   s.ftc.car_passive = true;
   s.saturated_sensors = 0x4802;    // roll, spool_rl, force_rl at a limit of their range
+  s.airborne = 0b1001;             // fr and rl in the air
   s.actuator_faults[2] = 0b10001;  // rr: stuck_spool and bypass
   s.actuator_faults[0] = 0b00100;  // fr: supply_loss
   return s;
@@ -64,6 +65,7 @@ void expect_equal(const Sample& a, const Sample& b) {
   EXPECT_EQ(a.faults, b.faults);
   EXPECT_EQ(a.ftc, b.ftc);
   EXPECT_EQ(a.saturated_sensors, b.saturated_sensors);
+  EXPECT_EQ(a.airborne, b.airborne);
   EXPECT_EQ(a.actuator_faults, b.actuator_faults);
 }
 
@@ -202,11 +204,22 @@ TEST(Messages, AckEventAndStatusRoundTrip) {
   st.external_controller = "ctl-3";
   st.state_readers = 21;
   st.server = {"host-b", 4321, 1'797'000'000'123'456'789};
+  st.tyre_contact = TyreContact::kUnilateral;
+  st.airborne_fraction = {0.364, 0.414, 0.0073, 0.0};
   suspftc_msg_ServerStatus sm{};
   dds::to_msg(st, sm);
   const Decoded<ServerStatus> back = dds::from_msg(sm);
   ASSERT_TRUE(back) << back.error();
   EXPECT_EQ(*back, st);
+  // What no server sends is refused, naming the field.
+  auto bad = sm;
+  bad.tyre_contact = 2;
+  EXPECT_NE(dds::from_msg(bad).error().find("tyre_contact: 2 is not a tyre contact"),
+            std::string::npos);
+  bad = sm;
+  bad.airborne_fraction[2] = 1.5;
+  EXPECT_NE(dds::from_msg(bad).error().find("airborne_fraction[rr]: 1.5 is not a fraction"),
+            std::string::npos);
 }
 
 TEST(Messages, UnknownEnumerationValuesAreErrorsNotDefaults) {

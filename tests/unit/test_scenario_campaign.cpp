@@ -49,6 +49,7 @@ vehicle:
   tyre_stiffness_n_m: 190000
   tyre_contact: unilateral
   gravity_m_s2: 9.81
+  suspension_stroke_m: 0.1
 hydraulics:
   alpha_n_m5: 4.515e13
   leakage_beta_per_s: 1.0

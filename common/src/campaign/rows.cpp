@@ -29,13 +29,15 @@ Outcome simulate(const Plan& plan, const Run& run, const std::atomic<bool>* stop
   const double t0 = plan.window_start_s - 1e-9 * ts;
   const double t1 = end_s + 1e-9 * ts;
   const Plant& plant = sim->plant();
-  const CornerArray& ku = plant.params().vehicle.tyre_stiffness_n_m;
 
   // Sums of squares and peaks in the window: the three body accelerations, each corner's
-  // travel z_s - z_u and tyre load variation k_u (z_u - z_r).
+  // travel z_s - z_u and tyre load variation (Sample::tyre_load_n: k_u (z_r - z_u) with the
+  // linear tyre, the same squared and in magnitude as k_u (z_u - z_r) to the bit), and the
+  // samples each wheel spent in the air.
   Vector3 acc_sq = Vector3::Zero(), acc_peak = Vector3::Zero();
   Vector4 travel_sq = Vector4::Zero(), travel_peak = Vector4::Zero();
   Vector4 tyre_sq = Vector4::Zero(), tyre_peak = Vector4::Zero();
+  std::array<std::int64_t, kNumCorners> airborne{};
   std::int64_t count = 0;
   std::uint16_t last_alarms = 0;
   FaultMask isolated{};
@@ -59,7 +61,8 @@ Outcome simulate(const Plan& plan, const Run& run, const std::atomic<bool>* stop
       for (int i = 0; i < kNumCorners; ++i) {
         const double zu = x.x[idx::unsprung_height(i)];
         const double travel = kin.body_height_m[i] - zu;
-        const double tyre = ku[static_cast<std::size_t>(i)] * (zu - x.road_height_m[i]);
+        const double tyre = x.tyre_load_n[i];
+        if (x.airborne & (1u << i)) ++airborne[static_cast<std::size_t>(i)];
         travel_sq[i] += travel * travel;
         travel_peak[i] = std::max(travel_peak[i], std::abs(travel));
         tyre_sq[i] += tyre * tyre;
@@ -107,6 +110,8 @@ Outcome simulate(const Plan& plan, const Run& run, const std::atomic<bool>* stop
   m[static_cast<int>(Metric::kTravelPeak)] = travel_peak.maxCoeff();
   m[static_cast<int>(Metric::kTyreLoadRms)] = std::sqrt(tyre_sq.sum() * inv / kNumCorners);
   m[static_cast<int>(Metric::kTyreLoadPeak)] = tyre_peak.maxCoeff();
+  m[static_cast<int>(Metric::kAirborneFraction)] =
+      static_cast<double>(*std::max_element(airborne.begin(), airborne.end())) * inv;
   return out;
 }
 

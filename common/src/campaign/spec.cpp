@@ -401,7 +401,8 @@ Plan SpecReader::read(const YAML::Node& root) {
   }
   if (const YAML::Node v = root["verdicts"]) {
     r_.expect_map(v, "verdicts",
-                  {"negligible_ratio", "compensated_ratio", "critical_passive_fraction"});
+                  {"negligible_ratio", "compensated_ratio", "critical_passive_fraction",
+                   "airborne_fraction"});
     auto& t = plan.verdicts;
     for (auto [key, target, lo] :
          {std::tuple{"negligible_ratio", &t.negligible_ratio, 1.0},
@@ -412,6 +413,13 @@ Plan SpecReader::read(const YAML::Node& root) {
       *target = r_.number(v[key], p);
       if (!(*target > lo))
         r_.fail(p, v[key], fmt::format("{}: expected a number > {}", *target, lo));
+    }
+    if (v["airborne_fraction"]) {
+      t.airborne_fraction = r_.number(v["airborne_fraction"], "verdicts.airborne_fraction");
+      if (!(t.airborne_fraction >= 0.0 && t.airborne_fraction <= 1.0))
+        r_.fail(
+            "verdicts.airborne_fraction", v["airborne_fraction"],
+            fmt::format("{}: expected a fraction of the window in [0, 1]", t.airborne_fraction));
     }
   }
 
@@ -962,9 +970,9 @@ Plan SpecReader::read(const YAML::Node& root) {
   j += fmt::format("    \"degradation\": {},\n", json_list(deg));
   j += fmt::format(
       "    \"verdicts\": {{\"negligible_ratio\": {}, \"compensated_ratio\": {}, "
-      "\"critical_passive_fraction\": {}}},\n",
+      "\"critical_passive_fraction\": {}, \"airborne_fraction\": {}}},\n",
       plan.verdicts.negligible_ratio, plan.verdicts.compensated_ratio,
-      plan.verdicts.critical_passive_fraction);
+      plan.verdicts.critical_passive_fraction, plan.verdicts.airborne_fraction);
   if (sampling_) {
     j += fmt::format("    \"sampling\": {{\"draws\": {}, \"seed\": {}}},\n", draws, sampling_seed);
   }

@@ -41,6 +41,9 @@ SummaryConfig summary_config(const std::string& campaign_json_text,
   c.verdicts.negligible_ratio = x["verdicts"]["negligible_ratio"].as<double>();
   c.verdicts.compensated_ratio = x["verdicts"]["compensated_ratio"].as<double>();
   c.verdicts.critical_passive_fraction = x["verdicts"]["critical_passive_fraction"].as<double>();
+  // A plan written before the tyre contact was a choice has none: the default.
+  if (x["verdicts"]["airborne_fraction"])
+    c.verdicts.airborne_fraction = x["verdicts"]["airborne_fraction"].as<double>();
   if (x["sampling"]) {
     c.sampling = fmt::format("{} random draws (seed {}), each run with every ftc value",
                              x["sampling"]["draws"].as<std::string>(),
@@ -87,6 +90,7 @@ struct Cell {
   std::size_t runs = 0, failed_off = 0, failed_on = 0, off = 0, on = 0;
   double worst_off = kNaN, worst_on = kNaN;
   double passive_off = kNaN, passive_on = kNaN;
+  double airborne_off = kNaN, airborne_on = kNaN;  // the largest airborne fraction of a run
   std::vector<double> deg_off, deg_on;
   std::size_t worst_row = 0;
   double worst_final = -1.0;
@@ -104,6 +108,8 @@ struct Cell {
     w = max_of(w, r.degradation);
     double& p = on_row ? passive_on : passive_off;
     p = max_of(p, r.passive_fraction);
+    double& air = on_row ? airborne_on : airborne_off;
+    air = max_of(air, r.metric[static_cast<int>(Metric::kAirborneFraction)]);
     if (std::isfinite(r.degradation) && r.degradation > worst_final) {
       worst_final = r.degradation;
       worst_row = r.index;
@@ -123,7 +129,12 @@ struct Cell {
       return "critical";
     const bool off_negligible = off == 0 || (failed_off == 0 && std::isfinite(worst_off) &&
                                              worst_off <= t.negligible_ratio);
-    if (off_negligible && std::isfinite(final_deg) && final_deg <= t.negligible_ratio)
+    // A run whose wheel left the road for longer than the threshold is not negligible, however
+    // its body accelerations compare (NaN: a row from before the metric, no wheel counted).
+    const double final_airborne = has_on ? airborne_on : airborne_off;
+    const bool on_road = !(final_airborne > t.airborne_fraction) &&
+                         (off == 0 || !(airborne_off > t.airborne_fraction));
+    if (off_negligible && on_road && std::isfinite(final_deg) && final_deg <= t.negligible_ratio)
       return "negligible";
     if (has_on && off > 0 && !off_negligible && std::isfinite(worst_on) &&
         worst_on <= t.compensated_ratio)
@@ -267,9 +278,10 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
   md += fmt::format(
       "- verdict of a cell, from its worst run (with FTC on where the campaign runs it): "
       "**critical** if a run failed or the passive fraction reached {}; **negligible** if the "
-      "degradation stayed <= {} (FTC off and on); **compensated** if it exceeded that with FTC "
+      "degradation stayed <= {} (FTC off and on) and no wheel was in the air for more than {} "
+      "of the window; **compensated** if it exceeded that with FTC "
       "off and stayed <= {} with FTC on; **degraded** otherwise\n",
-      t.critical_passive_fraction, t.negligible_ratio, t.compensated_ratio);
+      t.critical_passive_fraction, t.negligible_ratio, t.airborne_fraction, t.compensated_ratio);
   md += fmt::format("- code: `{}`\n\n", cfg.code_version);
 
   // The matrix.

@@ -40,7 +40,7 @@ void read_vehicle(Reader& r, const YAML::Node& n, const std::string& path, Vehic
                {"sprung_mass_kg", "pitch_inertia_kg_m2", "roll_inertia_kg_m2", "cg_to_front_axle_m",
                 "cg_to_rear_axle_m", "cg_to_right_wheels_m", "cg_to_left_wheels_m",
                 "suspension_stiffness_n_m", "suspension_damping_n_s_m", "unsprung_mass_kg",
-                "tyre_stiffness_n_m", "tyre_contact", "gravity_m_s2"});
+                "tyre_stiffness_n_m", "tyre_contact", "gravity_m_s2", "suspension_stroke_m"});
   // The controller's model has no tyre: the cascade, the observer and the detector model the
   // body, the suspension and the actuators, never the wheel on the road. A tyre key there
   // would change nothing, so it is refused rather than silently ignored.
@@ -60,6 +60,7 @@ void read_vehicle(Reader& r, const YAML::Node& n, const std::string& path, Vehic
   }
   for (auto [key, target] :
        {std::pair{"sprung_mass_kg", &v.sprung_mass_kg}, std::pair{"gravity_m_s2", &v.gravity_m_s2},
+        std::pair{"suspension_stroke_m", &v.suspension_stroke_m},
         std::pair{"pitch_inertia_kg_m2", &v.pitch_inertia_kg_m2},
         std::pair{"roll_inertia_kg_m2", &v.roll_inertia_kg_m2},
         std::pair{"cg_to_front_axle_m", &v.cg_to_front_axle_m},

@@ -119,6 +119,7 @@ void to_msg(const Sample& s, std::string_view vehicle_id, double ts, suspftc_msg
   m.ftc_corners_passive = s.ftc.corners_passive;
   m.ftc_axes_dropped = s.ftc.axes_dropped;
   m.ftc_car_passive = s.ftc.car_passive;
+  m.airborne = s.airborne;
 }
 
 void to_msg(const StateSample& s, suspftc_msg_VehicleState& out) {
@@ -184,6 +185,8 @@ Decoded<StateSample> from_msg(const suspftc_msg_VehicleState& m) {
   s.ftc.corners_passive = m.ftc_corners_passive;
   s.ftc.axes_dropped = m.ftc_axes_dropped;
   s.ftc.car_passive = flag(m.ftc_car_passive);
+  // Only the four wheels' bits mean anything; the others of a malformed message are dropped.
+  s.airborne = static_cast<std::uint8_t>(m.airborne & ((1u << kNumCorners) - 1));
   if (auto why = read_fdi(m.fdi_residual, m.fdi_alarms, m.fdi_isolated, s.fdi))
     return Malformed{*why};
   // Only the 15 sensor bits mean anything; the others of a malformed message are dropped.
@@ -538,6 +541,8 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   put_string(out.scenario, s.scenario);
   put_string(out.scenario_file, s.scenario_file);
   out.scenario_seed = s.scenario_seed;
+  out.tyre_contact = static_cast<std::uint8_t>(s.tyre_contact);
+  for (int i = 0; i < kNumCorners; ++i) out.airborne_fraction[i] = s.airborne_fraction[i];
   copy_plain_fields(s, out);
 }
 
@@ -561,6 +566,18 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
     return Malformed{"pending_" + *why};
   if (auto why = read_fdi(m.fdi_residual, m.fdi_alarms, m.fdi_isolated, s.fdi))
     return Malformed{*why};
+  if (m.tyre_contact > static_cast<std::uint8_t>(TyreContact::kUnilateral))
+    return Malformed{
+        fmt::format("tyre_contact: {} is not a tyre contact (expected 0 linear or 1 unilateral)",
+                    m.tyre_contact)};
+  s.tyre_contact = static_cast<TyreContact>(m.tyre_contact);
+  for (int i = 0; i < kNumCorners; ++i) {
+    const double f = m.airborne_fraction[i];
+    if (!(f >= 0.0 && f <= 1.0))
+      return Malformed{
+          fmt::format("airborne_fraction[{}]: {} is not a fraction in [0, 1]", kCornerNames[i], f)};
+    s.airborne_fraction[i] = f;
+  }
   s.vehicle_id = get_string(m.vehicle_id);
   s.pace = *p;
   s.paused = flag(m.paused);

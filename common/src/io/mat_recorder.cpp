@@ -147,7 +147,8 @@ struct MatRecorder::Impl {
     kZr,
     kZhat,
     kZdhat,
-    kResidual
+    kResidual,
+    kAirborne
   };
   enum Code : std::size_t { kMode, kFaults, kFtc, kSaturated, kFdi };
 
@@ -551,6 +552,7 @@ MatRecorder::MatRecorder(const std::string& path, const RecordingInfo& info, std
   real("zhat", 1);
   real("zdhat", 1);
   real("residual", kNumResiduals);  // the detector's |r| / threshold, residual_names' order
+  real("airborne", 1);              // bit c = wheel c (corners' order) in the air
   for (const char* name : {"mode", "faults", "ftc", "saturated", "fdi"})
     m.codes.emplace_back(name, 1, MAT_C_INT32, MAT_T_INT32);
   // Every buffer at its chunk's size now: no allocation per row.
@@ -606,6 +608,7 @@ void MatRecorder::write(const Sample& s) {
   r[Impl::kZdhat].data[i] = s.estimate.zd_m_s;
   for (int j = 0; j < kNumResiduals; ++j)
     r[Impl::kResidual].data[static_cast<std::size_t>(j) * n + i] = s.fdi.residual[j];
+  r[Impl::kAirborne].data[i] = static_cast<double>(s.airborne);
   // The mode's legend is every mode (kModeNames' order), so codes mean the same in every file.
   m.codes[Impl::kMode].data[i] = static_cast<std::int32_t>(s.mode) + 1;
   if (s.faults != m.last_faults || s.actuator_faults != m.last_actuator_faults || m.rows == 0) {

@@ -69,6 +69,8 @@ const std::vector<RecordColumn>& record_columns() {
                        {"fdi", "-"}});
     // The detector's residuals, each |r| / threshold (1 at its threshold).
     for (auto name : kResidualNames) c.push_back({fmt::format("r_{}", name), "1"});
+    // The wheels in the air (a unilateral tyre's; docs/tyre.md): bit c = corner c.
+    c.push_back({"airborne", "bits"});
     return c;
   }();
   return columns;

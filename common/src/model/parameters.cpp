@@ -58,6 +58,7 @@ void validate(const PlantParams& p) {
   require_corners("vehicle.unsprung_mass_kg", v.unsprung_mass_kg, require_positive);
   require_corners("vehicle.tyre_stiffness_n_m", v.tyre_stiffness_n_m, require_positive);
   require_positive("vehicle.gravity_m_s2", v.gravity_m_s2);
+  require_positive("vehicle.suspension_stroke_m", v.suspension_stroke_m);
 
   const HydraulicParams& h = p.hydraulic;
   require_positive("hydraulics.alpha_n_m5", h.alpha_n_m5);

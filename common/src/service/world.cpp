@@ -298,6 +298,9 @@ ServerStatus World::status() const {
   st.ftc_action = sim_->last_sample().ftc.action;
   st.ftc_source = sim_->ftc_source();
   st.fdi = sim_->last_sample().fdi;
+  st.tyre_contact = sim_->plant().params().vehicle.tyre_contact;
+  for (int c = 0; c < kNumCorners; ++c)
+    st.airborne_fraction[c] = sim_->run_stats().airborne_fraction(c);
   st.solver_steps = static_cast<std::uint64_t>(sim_->integrator_stats().steps);
   st.solver_failures = counters_.solver_failures;
   st.commands_accepted = counters_.commands_accepted;

@@ -43,25 +43,30 @@ enum class Metric : int {
   kTravelPeak,
   kTyreLoadRms,
   kTyreLoadPeak,
+  kAirborneFraction,  // the largest of the four wheels' fractions of the window in the air
 };
-inline constexpr int kNumMetrics = 10;
+inline constexpr int kNumMetrics = 11;
 inline constexpr std::array<std::string_view, kNumMetrics> kMetricNames = {
     "zdd_rms_m_s2",     "zdd_peak_m_s2",     "thetadd_rms_rad_s2", "thetadd_peak_rad_s2",
     "phidd_rms_rad_s2", "phidd_peak_rad_s2", "travel_rms_m",       "travel_peak_m",
-    "tyre_load_rms_n",  "tyre_load_peak_n"};
+    "tyre_load_rms_n",  "tyre_load_peak_n",  "airborne_fraction"};
 
 // The verdict of a sensor x kind cell, from its worst runs (docs/campaigns.md):
 //   critical     some run failed, or some degradation metric reached
 //                critical_passive_fraction x the passive run's (the active suspension's benefit
 //                is mostly lost), with fault tolerance on when the campaign runs it;
 //   negligible   degradation (the worst ratio to the fault-free run) <= negligible_ratio
-//                without fault tolerance (or with it, when the campaign runs only that);
+//                without fault tolerance (or with it, when the campaign runs only that), and
+//                no wheel of those runs in the air for more than airborne_fraction of the
+//                window (a unilateral tyre's: the figures of a car that leaves the road are
+//                not those of one that holds it);
 //   compensated  worse than that without fault tolerance, <= compensated_ratio with it;
 //   degraded     anything else.
 struct VerdictThresholds {
   double negligible_ratio = 1.1;
   double compensated_ratio = 1.1;
   double critical_passive_fraction = 0.5;
+  double airborne_fraction = 0.01;  // in [0, 1]
 };
 
 enum class Role : std::uint8_t { kFaultFree, kPassive, kFault };

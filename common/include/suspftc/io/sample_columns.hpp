@@ -40,6 +40,7 @@ void for_each_column(const Sample& s, Out& out) {
   out.text(TextColumn::kSaturated);
   out.text(TextColumn::kFdi);
   for (int r = 0; r < kNumResiduals; ++r) out.number(s.fdi.residual[r]);
+  out.number(static_cast<double>(s.airborne));  // bit c = wheel c (fr, fl, rr, rl) in the air
 }
 
 // The text of column `c` for sample `s`, as a recording writes it.

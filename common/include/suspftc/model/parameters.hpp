@@ -37,6 +37,9 @@ struct VehicleParams {
   CornerArray unsprung_mass_kg = {59.0, 59.0, 59.0, 59.0};                      // m_u,ij
   CornerArray tyre_stiffness_n_m = {190000.0, 190000.0, 190000.0, 190000.0};    // k_u,ij
   TyreContact tyre_contact = TyreContact::kLinear;  // the paper's tyre unless set
+  // The suspension's stroke, |z_s - z_u| from static: what the peak travel is reported against
+  // (no bump stop is modelled) [suggested: a passenger car's +-10 cm rattle space].
+  double suspension_stroke_m = 0.1;
   // g: only the static wheel loads use it (the linear model, in deviations, has no gravity).
   double gravity_m_s2 = 9.81;
 

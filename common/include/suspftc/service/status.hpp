@@ -2,6 +2,7 @@
 // What a server says about a vehicle, as plain domain values: its status, its answers to
 // commands, its events and its state samples. Transport-free: dds/messages.hpp converts each
 // to its topic's wire type and back; the server builds them and the clients read them.
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -93,6 +94,10 @@ struct ServerStatus {
   std::string scenario;
   std::string scenario_file;
   std::uint64_t scenario_seed = 0;
+  // The tyres (docs/tyre.md): the contact model, and each wheel's fraction of the samples so
+  // far in the air (fr, fl, rr, rl; 0 with the linear tyre).
+  TyreContact tyre_contact = TyreContact::kLinear;
+  std::array<double, kNumCorners> airborne_fraction{};
   bool operator==(const ServerStatus&) const = default;
 };
 
