@@ -28,6 +28,7 @@ nav:
       - Results: results.md
       - Paper claims: claims.md
       - Model reference: model-reference.md
+      - Tyre and road holding: tyre.md
   - Data:
       - Recording: recording.md
       - Recordings: recordings.md

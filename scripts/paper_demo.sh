@@ -3,8 +3,10 @@
 # clients (susp record, susp inject at t = 0.5 s, susp ftc), then figures, tables and a report
 # computed from the recorded CSVs (scripts/paper_report.py).
 #
-#   scripts/paper_demo.sh [--fast] [--secure] [--out DIR] [--no-build]
+#   scripts/paper_demo.sh [--fast] [--secure] [--tyre linear|unilateral] [--out DIR] [--no-build]
 #     --fast      fast pacing (the test uses it); default: realtime, as a user would watch it
+#     --tyre T    every run with vehicle.tyre_contact T (default: the scenarios' own, linear:
+#                 the paper's tyre); unilateral reruns Figs. 4-9 on a tyre that leaves the road
 #     --secure    DDS Security on: a PKI in DIR/pki (scripts/make-pki.sh, kept across runs);
 #                 suspd joins as suspd, the recorder and status as viewer, the commands as
 #                 operator; the same commands, the same figures
@@ -16,13 +18,20 @@ pace=realtime
 out="$root/out/paper"
 build=1
 secure=0
+tyre_args=""
 while (($#)); do
   case "$1" in
     --fast) pace=fast ;;
     --secure) secure=1 ;;
+    --tyre)
+      case "$2" in
+        linear | unilateral) tyre_args="--set vehicle.tyre_contact=$2" ;;
+        *) echo "paper_demo: --tyre $2: expected linear or unilateral" >&2; exit 2 ;;
+      esac
+      shift ;;
     --out) out=$2; shift ;;
     --no-build) build=0 ;;
-    *) echo "paper_demo: unknown option $1 (expected --fast, --secure, --out DIR, --no-build)" >&2; exit 2 ;;
+    *) echo "paper_demo: unknown option $1 (expected --fast, --secure, --tyre T, --out DIR, --no-build)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -56,7 +65,7 @@ run() {
   local name=$1 scenario=$2 server_args=$3; shift 3
   local log="$out/csv/$name.server.log"
   local sargs=()  # split on blanks, never globbed ("[4,4,4]" is a bracket expression)
-  [[ -n $server_args ]] && read -r -a sargs <<<"$server_args"
+  [[ -n $server_args$tyre_args ]] && read -r -a sargs <<<"$server_args $tyre_args"
   "${as_server[@]}" "$suspd" --scenario "$scenario" --pace "$pace" --publish-rate 1000 --until 4 --paused \
     --domain "$domain" --quiet "${sargs[@]}" >"$log" 2>&1 &
   local server=$!
