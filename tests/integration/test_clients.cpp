@@ -937,6 +937,37 @@ TEST(Susp, EveryStatusAfterAnAckedInjectOrClearShowsIt) {
   EXPECT_EQ(server.wait(10s), 0);
 }
 
+// The status says which tyre the vehicle has and how long each wheel has been in the air.
+TEST(Susp, TheStatusGivesTheTyreContactAndEachWheelsTimeInTheAir) {
+  const int domain = 168;
+  const auto dir = temp_dir("status_tyres");
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
+                       "fast", "--paused", "--publish-rate", "100", "--set",
+                       "vehicle.tyre_contact=unilateral", "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
+  auto [rc, text] = susp(on(domain, {"run-until", "1"}), dir);
+  ASSERT_EQ(rc, 0) << text << slurp(dir / "server.log");
+  // The run pauses at t = 1 s: its status, polled (each poll a round trip of its own, bounded).
+  std::string status;
+  for (int poll = 0; poll < 200; ++poll) {
+    std::tie(rc, status) = susp(on(domain, {"--json", "status"}), dir);
+    ASSERT_EQ(rc, 0) << status;
+    if (status.find("\"step\": 10000,") != std::string::npos) break;
+  }
+  ASSERT_NE(status.find("\"step\": 10000,"), std::string::npos) << status;
+  EXPECT_NE(status.find("\"tyre_contact\": \"unilateral\""), std::string::npos) << status;
+  // The rear-right wheel left the road at 0.1977 s, the front ones after 0.88 s; the rear-left
+  // stays on it.
+  EXPECT_EQ(status.find("\"airborne_fraction\": {\"fr\": 0,"), std::string::npos) << status;
+  EXPECT_NE(status.find("\"rl\": 0}"), std::string::npos) << status;
+  std::tie(rc, text) = susp(on(domain, {"status"}), dir);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("tyres unilateral; airborne fr "), std::string::npos) << text;
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(10s), 0);
+}
+
 // `susp pace realtime` means factor 1 (not the factor an earlier --rtf left); after a reset
 // the run's statistics start again: the lateness is not the sim time at the reset.
 TEST(Susp, PaceRealtimeMeansFactorOneAndAResetRestartsTheRunStatistics) {

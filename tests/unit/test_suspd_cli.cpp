@@ -171,6 +171,48 @@ TEST_F(SuspdCli, PassiveRunRecordsEverySample) {
   EXPECT_EQ(rows, 5001u);  // samples 0 .. 5000 at Ts = 1e-4 s over 0.5 s
 }
 
+// The unilateral tyre through the daemon: the passive car on the paper's road leaves it, each
+// lift-off and landing is logged with its step, the CSV's airborne bits show it, and the summary
+// gives the road holding; the linear tyre's summary warns that it pulled the wheels down.
+TEST_F(SuspdCli, AWheelLeavingTheRoadIsLoggedRecordedAndSummarised) {
+  const fs::path csv = dir_ / "uni.csv";
+  const RunResult r = run({"--scenario", paper("passive.yaml"), "--pace", "fast", "--set",
+                           "vehicle.tyre_contact=unilateral", "--record", csv.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "(step 1977): wheel rr left the road")) << r.err;
+  EXPECT_TRUE(Contains(r.err, "wheel fr back on the road")) << r.err;
+  EXPECT_TRUE(Contains(r.err, "road holding (tyres unilateral): fr load RMS")) << r.err;
+  EXPECT_TRUE(Contains(r.err, "airborne 36.4 %")) << r.err;
+  EXPECT_FALSE(Contains(r.err, "optimistic")) << r.err;
+  // The CSV's last column: bit 2 (rr) set from step 1977 on, for a while.
+  std::ifstream in(csv);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const std::vector<std::string> header = split(line, ',');
+  ASSERT_EQ(header.back(), "airborne");
+  std::getline(in, line);  // units
+  EXPECT_EQ(split(line, ',').back(), "bits");
+  std::uint64_t rows = 0, airborne_rows = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = split(line, ',');
+    const int bits = std::stoi(f.back());
+    if (rows == 1976 || rows == 1977) {
+      EXPECT_EQ(bits, rows == 1977 ? 4 : 0) << line.substr(0, 20);
+    }
+    airborne_rows += bits != 0;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 40001u);
+  EXPECT_GT(airborne_rows, 10000u);
+
+  const RunResult lin = run({"--scenario", paper("passive.yaml"), "--pace", "fast"});
+  ASSERT_EQ(lin.exit_code, 0) << lin.err;
+  EXPECT_TRUE(Contains(lin.err, "road holding (tyres linear)")) << lin.err;
+  EXPECT_TRUE(Contains(lin.err, "tyre pulling 30.3 %")) << lin.err;
+  EXPECT_TRUE(Contains(lin.err, "these results are optimistic")) << lin.err;
+  EXPECT_FALSE(Contains(lin.err, "left the road")) << lin.err;
+}
+
 TEST_F(SuspdCli, UnknownKeyFailsNamingKeyAndLineWithoutRecording) {
   const std::string scenario = write("bad.yaml",
                                      "name: bad\n"
