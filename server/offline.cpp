@@ -172,6 +172,19 @@ void log_run_summary(const Simulation& sim) {
         100.0 * static_cast<double>(off) / n);
   }
   spdlog::info("road holding (tyres {}): {}", to_string(v.tyre_contact), holding);
+  // The wheel hop's damping after the last bump (sim/simulation.hpp, HopDecay: the logarithmic
+  // decrement of the wheel's acceleration over 3 cycles once the road under it stood still).
+  std::string hop;
+  for (int c = 0; c < kNumCorners; ++c) {
+    if (std::isnan(st.hop[c].damping_ratio)) continue;
+    hop += fmt::format("{}{} {:.3f} (road still from t = {:.4f} s)", hop.empty() ? "" : ", ",
+                       kCornerNames[c], st.hop[c].damping_ratio, st.hop[c].flat_since_s);
+  }
+  if (!hop.empty())
+    spdlog::info(
+        "wheel hop damping ratio, from the decay of the wheel's acceleration over 3 cycles "
+        "after the road stood still: {}",
+        hop);
   if (!plant.unilateral_tyres()) {
     bool pulled = false;
     for (int c = 0; c < kNumCorners; ++c) pulled = pulled || st.tyre_pulling_samples[c] > 0;

@@ -289,3 +289,50 @@ TEST(TyreContact, ThePassiveCarOnThePapersRoadLeavesTheRoadAndSaysSo) {
 
 }  // namespace
 }  // namespace suspftc
+
+namespace suspftc {
+namespace {
+
+std::array<double, kNumCorners> hop_damping(const std::string& yaml) {
+  Simulation sim(parse_scenario(yaml, "hop test"));
+  const std::uint64_t n = sim.steps_for(sim.scenario().duration_s);
+  for (std::uint64_t k = 0; k <= n; ++k) {
+    sim.begin_step();
+    if (k < n) {
+      EXPECT_TRUE(sim.finish_step().ok);
+    }
+  }
+  std::array<double, kNumCorners> z{};
+  for (int c = 0; c < kNumCorners; ++c) z[c] = sim.run_stats().hop[c].damping_ratio;
+  return z;
+}
+
+// The wheel hop's damping from its decay after a 5 cm bump. With the body held nearly still
+// (a 1000 t body) the wheel is a quarter car on a fixed body, whose damping ratio is by hand
+// zeta = c_s / (2 sqrt((k_s + k_u) m_u)): 1000 / (2 sqrt(225 000 * 59)) = 0.1372 at the front,
+// 1100 / (2 sqrt(228 000 * 59)) = 0.1500 at the rear. The car's own body couples in a little.
+TEST(RoadHolding, TheWheelHopDampingAfterABumpIsTheQuarterCarsByHand) {
+  const std::string bump =
+      "name: bump\nduration_s: 1.0\nroad: {kind: bump, shape: cosine, height_m: 0.05, start_s: "
+      "0.2, length_m: 2.0, speed_m_s: 20.0}\ncontroller: {mode: passive}\n";
+  const auto still = hop_damping(
+      bump +
+      "vehicle: {sprung_mass_kg: 1.0e6, pitch_inertia_kg_m2: 1.44e6, roll_inertia_kg_m2: "
+      "3.07e5}\n");
+  const double front = 1000.0 / (2.0 * std::sqrt(225000.0 * 59.0));
+  const double rear = 1100.0 / (2.0 * std::sqrt(228000.0 * 59.0));
+  EXPECT_NEAR(still[0], front, 0.03 * front);
+  EXPECT_NEAR(still[1], front, 0.03 * front);
+  EXPECT_NEAR(still[2], rear, 0.03 * rear);
+  EXPECT_NEAR(still[3], rear, 0.03 * rear);
+  const auto car = hop_damping(bump);
+  EXPECT_NEAR(car[0], front, 0.15 * front);
+  EXPECT_NEAR(car[2], rear, 0.15 * rear);
+  std::printf("hop damping: body still %.4f %.4f, the car %.4f %.4f (by hand %.4f %.4f)\n",
+              still[0], still[2], car[0], car[2], front, rear);
+  // A road that never stands still gives none.
+  EXPECT_TRUE(std::isnan(hop_damping("name: sine\nduration_s: 1.0\n")[0]));
+}
+
+}  // namespace
+}  // namespace suspftc

@@ -133,15 +133,8 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
 
   for (int i = 0; i < kNumCorners; ++i) {
     xdot[idx::unsprung_height(i)] = dzu[i];
-    if (!unilateral_) {
-      // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring (the paper's).
-      xdot[idx::unsprung_velocity(i)] = (-forces[i] - ku_[i] * (zu[i] - road[i])) / mu_[i];
-    } else {
-      // m_u zdd_u = -F_ij + N_ij - F_static,ij with N = max(0, F_static + k_u (z_r - z_u)):
-      // off the road the wheel feels only the suspension, its weight and the springs' preload.
-      xdot[idx::unsprung_velocity(i)] =
-          (-forces[i] + std::max(-static_load_n_[i], ku_[i] * (road[i] - zu[i]))) / mu_[i];
-    }
+    // m_u zdd_u = -F_ij - k_u (z_u - z_r): the tyre is a linear spring (the paper's).
+    xdot[idx::unsprung_velocity(i)] = (-forces[i] - ku_[i] * (zu[i] - road[i])) / mu_[i];
     const ActuatorCondition& cond = input.actuators[i];
     if (engaged && !cond.bypassed) {
       xdot[idx::load_pressure(i)] =
@@ -152,6 +145,15 @@ void Plant::derivatives(const State& x, const PlantInput& input, const Vector4& 
     xdot[idx::spool_position(i)] = spool_rate_m_s(i, spool[i], input);
   }
 
+  if (unilateral_) {
+    // m_u zdd_u = -F_ij + N_ij - F_static,ij with N = max(0, F_static + k_u (z_r - z_u)):
+    // off the road the wheel feels only the suspension, its weight and the springs' preload.
+    // (A loop of its own: the linear tyre's loop above stays as it was, to the bit and the ns.)
+    for (int i = 0; i < kNumCorners; ++i) {
+      xdot[idx::unsprung_velocity(i)] =
+          (-forces[i] + std::max(-static_load_n_[i], ku_[i] * (road[i] - zu[i]))) / mu_[i];
+    }
+  }
   const BodyAcceleration acc = acceleration_at(k, forces);
   xdot[idx::kHeave] = body.dz_m_s;
   xdot[idx::kHeaveVelocity] = acc.heave_m_s2;

@@ -103,6 +103,13 @@ Simulation::Simulation(const Scenario& scenario)
     for (int i = 0; i < kNumCorners; ++i) x_[idx::unsprung_height(i)] = zr[i];
   }
   rhs_ = std::make_unique<Rhs>(plant_, road_, held_input_);
+  // Half of the hop's half period, pi / sqrt((k_s + k_u) / m_u) / 2 (HopDecay).
+  const VehicleParams& v = plant_.params().vehicle;
+  for (int c = 0; c < kNumCorners; ++c) {
+    const double w_hop = std::sqrt((v.suspension_stiffness_n_m[c] + v.tyre_stiffness_n_m[c]) /
+                                   v.unsprung_mass_kg[c]);
+    hop_crossing_gap_s_[c] = 0.5 * M_PI / w_hop;
+  }
   integrator_ = make_integrator(*rhs_, scenario_.solver);
   active_ = &controller_for(scenario_.initial_mode);
   active_->activate(x_, /*actuators_engaged=*/true);
@@ -332,6 +339,10 @@ const Sample& Simulation::begin_step() {
         stats_.travel_peak_m[c], std::abs(kin.body_height_m[c] - x_[idx::unsprung_height(c)]));
   }
   stats_.tyre_load_sum_sq += s.tyre_load_n.cwiseAbs2();
+  for (int c = 0; c < kNumCorners; ++c) {
+    stats_.hop[c].update(t, s.road_height_m[c], x_[idx::unsprung_velocity(c)], ts,
+                         hop_crossing_gap_s_[c]);
+  }
 
   const double ps = plant_.params().hydraulic.supply_pressure_pa;
   bool over_supply = false;
@@ -358,6 +369,44 @@ const Sample& Simulation::begin_step() {
   stats_.accel_sum_sq += acc.cwiseAbs2();
   stats_.accel_peak = stats_.accel_peak.cwiseMax(acc.cwiseAbs());
   return s;
+}
+
+void HopDecay::update(double t_s, double road_m, double velocity_m_s, double ts, double min_gap_s) {
+  const bool flat = road_m == last_road_m;
+  last_road_m = road_m;
+  const double last_velocity = last_velocity_m_s;
+  last_velocity_m_s = velocity_m_s;
+  if (!flat) {
+    half_cycles = -1;  // the road moves: no free decay (yet)
+    return;
+  }
+  if (half_cycles > kHalfSwings) return;  // measured
+  const double accel = (velocity_m_s - last_velocity) / ts;
+  if (half_cycles < 0) {  // the road has just stood still: the partial half cycle starts
+    half_cycles = 0;
+    start_s = last_crossing_s = t_s;
+    sign = accel >= 0.0 ? 1 : -1;
+    peak_m_s2 = 0.0;
+    return;
+  }
+  const int now = accel >= 0.0 ? 1 : -1;
+  if (now != sign && t_s - last_crossing_s >= min_gap_s) {
+    if (half_cycles > 0) amplitude[static_cast<std::size_t>(half_cycles - 1)] = peak_m_s2;
+    ++half_cycles;
+    sign = now;
+    last_crossing_s = t_s;
+    peak_m_s2 = 0.0;
+    if (half_cycles == kHalfSwings + 1) {
+      const double first = amplitude[0], last = amplitude[kHalfSwings - 1];
+      if (first > 0.0 && last > 0.0) {
+        const double delta = 2.0 * std::log(first / last) / (kHalfSwings - 1);
+        damping_ratio = delta / std::sqrt(4.0 * M_PI * M_PI + delta * delta);
+        flat_since_s = start_s;
+      }
+      return;
+    }
+  }
+  peak_m_s2 = std::max(peak_m_s2, std::abs(accel));
 }
 
 bool Simulation::commit(const ControlOutput& asked) {

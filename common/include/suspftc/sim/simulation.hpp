@@ -11,6 +11,7 @@
 // begin_step() does 1-3 and returns the sample of instant k; finish_step() does 4.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -88,6 +89,30 @@ struct SimEvent {
 };
 std::string describe(const SimEvent& event);
 
+// The wheel hop's damping, from its free decay: once the road under a wheel stops moving (a
+// bump has passed it), the wheel's acceleration (its velocity's difference over a sample, in
+// which the hop mode outweighs the body's by (w_hop / w_body)^2, about 40) rings down about 0.
+// Each half cycle runs from a zero crossing to the next (a crossing sooner than half a half
+// period of the hop, sqrt((k_s + k_u) / m_u), after the last is the actuators' chatter, not
+// the hop: ignored), and its amplitude a_j is its largest |acceleration|. The first half cycle
+// (from the road's stop) is dropped as partial; over the next kHalfSwings, the logarithmic
+// decrement per cycle and the damping ratio are
+//     delta = 2 ln(a_1 / a_last) / (kHalfSwings - 1),   zeta = delta / sqrt(4 pi^2 + delta^2).
+// A road that moves again starts it over; one that never stands still gives none (NaN).
+struct HopDecay {
+  static constexpr int kHalfSwings = 7;  // 3 cycles measured
+  double damping_ratio = std::numeric_limits<double>::quiet_NaN();
+  double flat_since_s = std::numeric_limits<double>::quiet_NaN();  // of the decay measured
+  // Running state.
+  double last_road_m = std::numeric_limits<double>::quiet_NaN();
+  double last_velocity_m_s = 0.0;
+  double start_s = 0.0, last_crossing_s = 0.0, peak_m_s2 = 0.0;
+  int sign = 0, half_cycles = -1;  // -1: not collecting
+  std::array<double, kHalfSwings + 1> amplitude{};
+  void update(double t_s, double road_m, double velocity_m_s, double sample_period_s,
+              double min_crossing_gap_s);
+};
+
 // Peaks and saturation counters over a run, so a run can say whether it saturated.
 struct RunStats {
   double max_abs_pressure_pa = 0.0;
@@ -116,6 +141,7 @@ struct RunStats {
   std::array<std::int64_t, kNumCorners> tyre_pulling_samples{};
   Vector4 tyre_load_sum_sq = Vector4::Zero();
   Vector4 travel_peak_m = Vector4::Zero();
+  std::array<HopDecay, kNumCorners> hop{};  // the wheel hop's damping after the last bump
   double airborne_fraction(int corner) const {
     return samples > 0
                ? static_cast<double>(airborne_samples[corner]) / static_cast<double>(samples)
@@ -237,6 +263,7 @@ class Simulation {
   FtcStatus last_ftc_;
   FdiStatus last_fdi_;              // its alarms and isolations, for the events
   std::uint8_t last_airborne_ = 0;  // the wheels in the air at the last sample, for the events
+  std::array<double, kNumCorners> hop_crossing_gap_s_{};  // HopDecay's, per corner
   std::array<SimEvent, 56> events_{};
   std::size_t num_events_ = 0;
   void note(const SimEvent& e) {
