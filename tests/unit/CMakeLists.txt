@@ -60,3 +60,4 @@ suspftc_unit_test(test_fault_detector_robust)
 add_test(NAME campaign_plot_layout
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_plot.py)
 set_tests_properties(campaign_plot_layout PROPERTIES LABELS unit TIMEOUT 120)
+suspftc_unit_test(test_tyre)

@@ -30,6 +30,12 @@ class Simulation::Rhs final : public OdeRhs {
       finite = finite && std::isfinite(xdot[idx::spool_position(i)]);
     return finite;
   }
+  // A unilateral tyre's contact changes where F_static + k_u (z_r - z_u) crosses zero.
+  int num_switches() const noexcept override { return plant_.unilateral_tyres() ? kNumCorners : 0; }
+  bool switches(double t_s, const State& x, double* g) const noexcept override {
+    plant_.contact_switches(x, road_m(t_s), g);
+    return true;
+  }
   const Vector4& road_m(double t_s) const {
     if (t_s != road_t_s_) {
       road_t_s_ = t_s;
@@ -97,6 +103,13 @@ Simulation::Simulation(const Scenario& scenario)
     for (int i = 0; i < kNumCorners; ++i) x_[idx::unsprung_height(i)] = zr[i];
   }
   rhs_ = std::make_unique<Rhs>(plant_, road_, held_input_);
+  // Half of the hop's half period, pi / sqrt((k_s + k_u) / m_u) / 2 (HopDecay).
+  const VehicleParams& v = plant_.params().vehicle;
+  for (int c = 0; c < kNumCorners; ++c) {
+    const double w_hop = std::sqrt((v.suspension_stiffness_n_m[c] + v.tyre_stiffness_n_m[c]) /
+                                   v.unsprung_mass_kg[c]);
+    hop_crossing_gap_s_[c] = 0.5 * M_PI / w_hop;
+  }
   integrator_ = make_integrator(*rhs_, scenario_.solver);
   active_ = &controller_for(scenario_.initial_mode);
   active_->activate(x_, /*actuators_engaged=*/true);
@@ -300,6 +313,36 @@ const Sample& Simulation::begin_step() {
   s.ftc = ftc;
   s.fdi = fdi;
   s.saturated_sensors = saturated;
+  s.tyre_load_n = plant_.tyre_load_n(x_, s.road_height_m);
+  const std::uint8_t off_road = plant_.off_road_mask(x_, s.road_height_m);
+  s.airborne = plant_.unilateral_tyres() ? off_road : std::uint8_t{0};
+  for (int c = 0; s.airborne != last_airborne_ && c < kNumCorners; ++c) {
+    const unsigned bit = 1u << c;
+    if ((s.airborne & bit) == (last_airborne_ & bit)) continue;
+    SimEvent e{(s.airborne & bit) ? SimEvent::Type::kWheelLeftRoad : SimEvent::Type::kWheelLanded,
+               step_,
+               t,
+               {},
+               {},
+               0,
+               {}};
+    e.wheel = static_cast<std::uint8_t>(c);
+    note(e);
+  }
+  last_airborne_ = s.airborne;
+  const CornerKinematics kin = plant_.corner_kinematics(BodyPose::from_state(x_));
+  for (int c = 0; c < kNumCorners; ++c) {
+    auto& off_road_samples =
+        plant_.unilateral_tyres() ? stats_.airborne_samples : stats_.tyre_pulling_samples;
+    if (off_road & (1u << c)) ++off_road_samples[c];
+    stats_.travel_peak_m[c] = std::max(
+        stats_.travel_peak_m[c], std::abs(kin.body_height_m[c] - x_[idx::unsprung_height(c)]));
+  }
+  stats_.tyre_load_sum_sq += s.tyre_load_n.cwiseAbs2();
+  for (int c = 0; c < kNumCorners; ++c) {
+    stats_.hop[c].update(t, s.road_height_m[c], x_[idx::unsprung_velocity(c)], ts,
+                         hop_crossing_gap_s_[c]);
+  }
 
   const double ps = plant_.params().hydraulic.supply_pressure_pa;
   bool over_supply = false;
@@ -326,6 +369,44 @@ const Sample& Simulation::begin_step() {
   stats_.accel_sum_sq += acc.cwiseAbs2();
   stats_.accel_peak = stats_.accel_peak.cwiseMax(acc.cwiseAbs());
   return s;
+}
+
+void HopDecay::update(double t_s, double road_m, double velocity_m_s, double ts, double min_gap_s) {
+  const bool flat = road_m == last_road_m;
+  last_road_m = road_m;
+  const double last_velocity = last_velocity_m_s;
+  last_velocity_m_s = velocity_m_s;
+  if (!flat) {
+    half_cycles = -1;  // the road moves: no free decay (yet)
+    return;
+  }
+  if (half_cycles > kHalfSwings) return;  // measured
+  const double accel = (velocity_m_s - last_velocity) / ts;
+  if (half_cycles < 0) {  // the road has just stood still: the partial half cycle starts
+    half_cycles = 0;
+    start_s = last_crossing_s = t_s;
+    sign = accel >= 0.0 ? 1 : -1;
+    peak_m_s2 = 0.0;
+    return;
+  }
+  const int now = accel >= 0.0 ? 1 : -1;
+  if (now != sign && t_s - last_crossing_s >= min_gap_s) {
+    if (half_cycles > 0) amplitude[static_cast<std::size_t>(half_cycles - 1)] = peak_m_s2;
+    ++half_cycles;
+    sign = now;
+    last_crossing_s = t_s;
+    peak_m_s2 = 0.0;
+    if (half_cycles == kHalfSwings + 1) {
+      const double first = amplitude[0], last = amplitude[kHalfSwings - 1];
+      if (first > 0.0 && last > 0.0) {
+        const double delta = 2.0 * std::log(first / last) / (kHalfSwings - 1);
+        damping_ratio = delta / std::sqrt(4.0 * M_PI * M_PI + delta * delta);
+        flat_since_s = start_s;
+      }
+      return;
+    }
+  }
+  peak_m_s2 = std::max(peak_m_s2, std::abs(accel));
 }
 
 bool Simulation::commit(const ControlOutput& asked) {
@@ -468,6 +549,10 @@ std::string describe(const SimEvent& e) {
     case SimEvent::Type::kInputHeld:
       return fmt::format("{} controller output not finite: refused, the last input is held",
                          to_string(e.mode));
+    case SimEvent::Type::kWheelLeftRoad:
+      return fmt::format("wheel {} left the road", kCornerNames[e.wheel & 3]);
+    case SimEvent::Type::kWheelLanded:
+      return fmt::format("wheel {} back on the road", kCornerNames[e.wheel & 3]);
     case SimEvent::Type::kExternalClipped:
       return "external command beyond the actuator's range: clipped (and counted from now on)";
   }
