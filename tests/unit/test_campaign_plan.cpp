@@ -55,7 +55,9 @@ std::string sampled_spec() {
          "  parameters:\n    vehicle.sprung_mass_kg: {uniform: [1200, 1800]}\n";
 }
 // FNV-1a over the columns and every run's columns, as the eager expansion's fingerprint was.
-std::uint64_t rows_hash(const Plan& plan) {
+// with_header false: the runs' columns alone (a metric column added since changes the header,
+// not the runs).
+std::uint64_t rows_hash(const Plan& plan, bool with_header = true) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   const auto feed = [&h](const std::string& s) {
     for (const char c : s) {
@@ -65,7 +67,7 @@ std::uint64_t rows_hash(const Plan& plan) {
     h ^= '\n';
     h *= 0x100000001b3ULL;
   };
-  feed(detail::csv_header(plan));
+  if (with_header) feed(detail::csv_header(plan));
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const campaign::Run r = plan.run(i);
     EXPECT_EQ(r.index, i);
@@ -85,12 +87,15 @@ TEST(CampaignPlan, EveryRunIsTheEagerExpansionsRun) {
     std::size_t runs;
     std::uint64_t hash;
   };
-  for (const Case& c : {Case{"grid", grid_spec(), 13376, 0xea36cdcc3407a3dfULL},
-                        Case{"oat", oat_spec(), 56, 0x478f2dbf9283f141ULL},
-                        Case{"sampled", sampled_spec(), 207, 0x810ed2f054c012eeULL}}) {
+  // The runs' columns alone: taken where the plan's header-and-rows hash still equalled the
+  // eager expansion's (0xea36cdcc3407a3df, 0x478f2dbf9283f141, 0x810ed2f054c012ee); the
+  // header has grown a metric column since, the runs have not changed.
+  for (const Case& c : {Case{"grid", grid_spec(), 13376, 0x59b5065e72e8a993ULL},
+                        Case{"oat", oat_spec(), 56, 0xedad580b5a36b2a5ULL},
+                        Case{"sampled", sampled_spec(), 207, 0xf2528eace7f32d5eULL}}) {
     const Plan plan = parse_campaign(c.spec, c.name, ".");
     EXPECT_EQ(plan.size(), c.runs) << c.name;
-    EXPECT_EQ(rows_hash(plan), c.hash) << c.name;
+    EXPECT_EQ(rows_hash(plan, false), c.hash) << c.name;
     for (std::size_t i = 0; i < plan.size(); i += 97) {  // the cheap pair is the run's own
       const campaign::Run r = plan.run(i);
       EXPECT_EQ(plan.baselines_of(i), std::make_pair(r.reference, r.passive)) << c.name << i;
