@@ -256,10 +256,17 @@ TEST(Supervisor, ForceSensorFaultIsCriticalAndNotCompensated) {
   EXPECT_EQ(describe(last), "critical:force_fr");
 }
 
+FtcConfig truth_config() {
+  FtcConfig c;
+  c.enabled = true;
+  c.source = FtcSource::kTruth;
+  return c;
+}
+
 // Ground truth as the source: two faults at once are two faults (the detector's isolation
 // across several units is the floor instead, tests/unit/test_safe_mode.cpp).
 TEST(Supervisor, HeaveFaultIsNotRebuiltWhenAnObserverInputIsFaultyToo) {
-  FtcSupervisor sup(FtcConfig{true, 0.0, FtcSource::kTruth});
+  FtcSupervisor sup(truth_config());
   FaultMask m{};
   m[static_cast<int>(SensorId::kHeave)] = 1;
   EXPECT_EQ(sup.update(0.0, m).action, FtcAction::kHeaveObserver);
@@ -272,14 +279,15 @@ TEST(Supervisor, HeaveFaultIsNotRebuiltWhenAnObserverInputIsFaultyToo) {
   m[static_cast<int>(SensorId::kPitch)] = 0;
   m[static_cast<int>(SensorId::kSpoolFr)] = 1;  // spools do not enter the observer
   EXPECT_TRUE(sup.update(0.2, m).heave_substituted);
-  FtcSupervisor off(FtcConfig{false, 0.0});
+  FtcConfig disabled;
+  FtcSupervisor off(disabled);
   EXPECT_EQ(off.update(0.0, m).action, FtcAction::kOff);
 }
 
 // Each rebuild and what it reads: pitch and roll from the body model (wheels, load cells), an
 // LVDT from the spool model (no sensor); wheels and load cells have none.
 TEST(Supervisor, EachSensorIsRebuiltOnlyWhileWhatItsRebuildReadsIsHealthy) {
-  FtcSupervisor sup(FtcConfig{true, 0.0, FtcSource::kTruth});  // several faults named at once
+  FtcSupervisor sup(truth_config());  // several faults named at once
   auto bit = [](SensorId s) { return static_cast<std::uint16_t>(1u << static_cast<int>(s)); };
   FaultMask m{};
   m[static_cast<int>(SensorId::kPitch)] = 1;
