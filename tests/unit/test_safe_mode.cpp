@@ -317,7 +317,9 @@ TEST(SafeMode, ASaturatedPitchReadingIsSubstitutedAndNothingIsCritical) {
     } else {
       EXPECT_FALSE(x.ftc.saturated_substituted & bit(SensorId::kPitch)) << "t = " << x.t_s;
     }
-    if (k < steps) ASSERT_TRUE(sim.finish_step().ok);
+    if (k < steps) {
+      ASSERT_TRUE(sim.finish_step().ok);
+    }
   }
   EXPECT_GT(saturated, 100);
   EXPECT_GT(rebuilt, 0);
@@ -453,7 +455,9 @@ TEST(SafeMode, TwoCornersMakeTheCarPassiveUntilTheFaultsEnd) {
     } else if (x.t_s > 2.0 && x.actuator_force_n.cwiseAbs().maxCoeff() > 100.0) {
       ++engaged_after;
     }
-    if (k < steps) ASSERT_TRUE(sim.finish_step().ok) << "t = " << x.t_s;
+    if (k < steps) {
+      ASSERT_TRUE(sim.finish_step().ok) << "t = " << x.t_s;
+    }
   }
   EXPECT_GT(passive_samples, 9000);
   EXPECT_GT(engaged_after, 1000) << "the cascade took over again";
