@@ -149,6 +149,12 @@ set_tests_properties(test_readme_session PROPERTIES LABELS integration TIMEOUT 1
 # cluster of Debian's slurm-wlm (scripts/slurm-local.sh, scripts/slurm-campaign.sh): the same
 # runs.csv, summary.md and criticality.csv as the local run; a killed task resumes. Skipped (77)
 # without sbatch or root. No DDS.
-add_test(NAME slurm_campaign
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign.sh $<TARGET_FILE:suspsim> ${PROJECT_SOURCE_DIR})
-set_tests_properties(slurm_campaign PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Release only: under the sanitizers the campaign's 212 runs, made twice (local and as the
+# array), pass the test's bound; the campaign code itself is checked under them by the unit
+# and CLI campaign tests, and what this adds (sbatch, the array, the merge job) is not code of
+# the project's that a sanitizer could check.
+if(NOT SUSPFTC_SANITIZE)
+  add_test(NAME slurm_campaign
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign.sh $<TARGET_FILE:suspsim> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(slurm_campaign PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
