@@ -542,15 +542,7 @@ class Expansion {
       }
     }
     for (const Value& m : modes.items) {
-      const ControllerMode mode = m.text == "smc"       ? ControllerMode::kSmc
-                                  : m.text == "passive" ? ControllerMode::kPassive
-                                                        : base_mode;
-      if (mode == ControllerMode::kExternal) {
-        throw ScenarioError(fmt::format(
-            "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
-            "without the DDS service; expected grid.modes: [smc] or [passive]",
-            grid_where));
-      }
+      const ControllerMode mode = run_mode(m.text);
       mode_smc_.push_back(mode == ControllerMode::kSmc);
       grid_active_ = grid_active_ || mode_smc_.back();
     }
@@ -562,6 +554,21 @@ class Expansion {
     for (const Value& m : modes.items) distinct_modes.insert(m.text);
     for (const Value& f : ftcs.items) distinct_ftcs.insert(f.text);
     scenarios = add(mul(mul(keys_, distinct_modes.size()), distinct_ftcs.size()), baselines);
+  }
+
+  // A run's controller mode from a grid.modes value ("base": the base scenario's); an
+  // external base is refused, a campaign runs in-process.
+  ControllerMode run_mode(const std::string& text) const {
+    const ControllerMode mode = text == "smc"       ? ControllerMode::kSmc
+                                : text == "passive" ? ControllerMode::kPassive
+                                                    : base_mode;
+    if (mode == ControllerMode::kExternal) {
+      throw ScenarioError(fmt::format(
+          "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
+          "without the DDS service; expected grid.modes: [smc] or [passive]",
+          grid_where));
+    }
+    return mode;
   }
 
   void prepare_sampling(const PlanLimits& limits) {
@@ -581,15 +588,7 @@ class Expansion {
         key_active_.push_back(false);
       }
       draw_key_.push_back(static_cast<std::uint32_t>(it->second));
-      const ControllerMode mode = x.point.mode == "smc"       ? ControllerMode::kSmc
-                                  : x.point.mode == "passive" ? ControllerMode::kPassive
-                                                              : base_mode;
-      if (mode == ControllerMode::kExternal) {
-        throw ScenarioError(fmt::format(
-            "{}: the base scenario's controller.mode is external: a campaign runs in-process, "
-            "without the DDS service; expected grid.modes: [smc] or [passive]",
-            grid_where));
-      }
+      const ControllerMode mode = run_mode(x.point.mode);
       draw_smc_.push_back(mode == ControllerMode::kSmc);
       if (mode == ControllerMode::kSmc) key_active_[it->second] = true;
       for (const Value& ftc : ftcs.items) {
