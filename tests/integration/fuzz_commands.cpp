@@ -6,8 +6,15 @@
 // a reason, unanswered by design (other vehicles; actuator commands outside external mode, of
 // which the server refuses the ones it reads);
 // daemon crashes; state-stream gaps; the daemon's resident memory before and after.
+// The oracle: every command to this vehicle is decided again in-process, by a World of the same
+// scenario advanced to the sample at which the daemon decided it, from the very bytes that
+// went on the wire; the acknowledgement must carry that decision, field by field (accepted or
+// not, the reason as the wire carries it, the effect's step and time). So a command the daemon
+// wrongly refused, or wrongly took, is a finding, as is one decided out of order or at the
+// wrong sample.
 // Exits 1 if the daemon died, the stream had a gap, a command to this vehicle went
-// unanswered, or memory grew by more than 8 MiB.
+// unanswered, a refusal gave no reason, a decision differed from the oracle's, or memory grew
+// by more than 8 MiB.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,9 +25,13 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <unordered_map>
 
 #include "process.hpp"
+#include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/dds/client.hpp"
+#include "suspftc/service/world.hpp"
+#include "suspftc/util/overloaded.hpp"
 #include "wire.hpp"
 
 using namespace suspftc;
@@ -89,6 +100,73 @@ class Fuzzer {
   std::mt19937_64 rng_;
 };
 
+// The daemon's decisions, made again: a World of the daemon's scenario and pace, the commands
+// decoded from the messages exactly as they were written, each applied at the sample boundary
+// the daemon's acknowledgement names.
+class Oracle {
+ public:
+  explicit Oracle(const Scenario& scenario) : world_(scenario, Pace::kRealtime, 1.0) {}
+
+  template <typename Msg>
+  void sent(Msg m, std::uint64_t id, std::string_view vehicle, std::string_view client) {
+    // The address RawCommands::post filled in, so that the decoding sees the wire's bytes.
+    dds::put_string(m.vehicle_id, vehicle);
+    dds::put_string(m.client_id, client);
+    m.command_id = id;
+    sent_.emplace(id, dds::from_msg(m));
+  }
+
+  // Empty when the acknowledgement carries the oracle's decision, otherwise what differed.
+  std::string check(const CommandAck& ack) {
+    const auto it = sent_.find(ack.header.command_id);
+    if (it == sent_.end())
+      return "an acknowledgement of command " + std::to_string(ack.header.command_id) +
+             " that was not sent, or was acknowledged twice";
+    const IncomingCommand in = std::move(it->second);
+    sent_.erase(it);
+    // The sample the daemon decided at: an answer says it (the step it was decided at), except
+    // an accepted fault with a start of its own, whose effect step is that start. Such a
+    // decision holds at any sample up to its start, so the previous decision's sample serves.
+    const bool own_start =
+        in.body && std::visit(Overloaded{[](const InjectFault& c) { return !c.start_now; },
+                                         [](const InjectActuatorFault& c) { return !c.start_now; },
+                                         [](const auto&) { return false; }},
+                              *in.body);
+    const std::uint64_t at =
+        ack.result.accepted && own_start ? decided_at_ : ack.result.effect_step;
+    if (at < world_.sim().step_index())
+      return "decided at step " + std::to_string(at) + ", before the previous decision's step " +
+             std::to_string(world_.sim().step_index());
+    while (world_.sim().step_index() < at) {
+      if (!world_.may_advance())
+        return "decided at step " + std::to_string(at) + ", but the oracle's world is paused at " +
+               std::to_string(world_.sim().step_index());
+      world_.begin_step();
+      (void)world_.finish_step();
+    }
+    decided_at_ = at;
+    CommandAck expected{in.header,
+                        in.body ? world_.apply(*in.body) : world_.refuse(in.body.error())};
+    // As the wire carries it (the reason is bounded there).
+    suspftc_msg_CommandAck wire{};
+    dds::to_msg(expected, wire);
+    expected = dds::from_msg(wire);
+    if (expected == ack) return {};
+    return "command " + std::to_string(ack.header.command_id) + " at step " + std::to_string(at) +
+           ": the daemon answered " + (ack.result.accepted ? "accepted" : "rejected") + " '" +
+           ack.result.reason + "' (effect step " + std::to_string(ack.result.effect_step) +
+           "), the oracle " + (expected.result.accepted ? "accepted" : "rejected") + " '" +
+           expected.result.reason + "' (effect step " +
+           std::to_string(expected.result.effect_step) + ")";
+  }
+  std::size_t outstanding() const { return sent_.size(); }
+
+ private:
+  World world_;
+  std::unordered_map<std::uint64_t, IncomingCommand> sent_;
+  std::uint64_t decided_at_ = 0;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -116,12 +194,13 @@ int main(int argc, char** argv) {
     return 4;
   }
   const std::string log_path = log_dir + "/server.log";
-  ChildProcess server(
-      server_path,
-      {"--scenario", std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml", "--until",
-       "inf", "--pace", "realtime", "--publish-rate", "1000", "--domain", std::to_string(domain),
-       "--quiet"},
-      log_path);
+  const std::string scenario_path =
+      std::string(SUSPFTC_SOURCE_DIR) + "/scenarios/paper/passive.yaml";
+  Oracle oracle(load_scenario(scenario_path));
+  ChildProcess server(server_path,
+                      {"--scenario", scenario_path, "--until", "inf", "--pace", "realtime",
+                       "--publish-rate", "1000", "--domain", std::to_string(domain), "--quiet"},
+                      log_path);
   dds::ClientOptions o;
   o.domain = domain;
   o.client_id = "fuzzer";
@@ -156,11 +235,9 @@ int main(int argc, char** argv) {
   const long rss_before = rss_kib(server.pid());
   Fuzzer f(seed);
   long sent = 0, accepted = 0, rejected = 0, rejected_without_reason = 0, unanswered_by_design = 0,
-       missing_acks = 0, gaps = 0, states = 0, actuator_refusals = 0;
+       missing_acks = 0, mismatches = 0, gaps = 0, states = 0, actuator_refusals = 0;
   std::uint64_t prev_step = 0;
   bool have_prev = false;
-  const char* sensors = "heave";
-  (void)sensors;
   auto drain_states = [&] {
     StateSample st;
     while (car.take_state(st)) {
@@ -198,6 +275,7 @@ int main(int argc, char** argv) {
           ++unanswered_by_design;
         } else {
           pending.push_back(raw.post(c));
+          oracle.sent(c, pending.back(), "car1", "fuzzer");
         }
       } else if (what < 8) {
         suspftc_msg_ControlCommand c{};
@@ -219,6 +297,7 @@ int main(int argc, char** argv) {
           ++unanswered_by_design;
         } else {
           pending.push_back(raw.post(c));
+          oracle.sent(c, pending.back(), "car1", "fuzzer");
         }
       } else {
         suspftc_msg_ActuatorCommand a{};
@@ -242,6 +321,10 @@ int main(int argc, char** argv) {
           continue;
         }
         ++got;
+        if (std::string differs = oracle.check(*ack); !differs.empty()) {
+          if (++mismatches <= 5)
+            std::printf("  decision differs from the oracle's: %s\n", differs.c_str());
+        }
         if (ack->result.accepted) {
           ++accepted;
         } else if (!ack->result.reason.empty()) {
@@ -292,8 +375,12 @@ int main(int argc, char** argv) {
 #else
   const bool memory_ok = rss_after - rss_before < 8 * 1024;
 #endif
+  std::printf("  decisions the oracle made otherwise: %ld\n", mismatches);
+  // A campaign that was all refusals (or all acceptances) would say nothing of the other kind.
+  const bool both_kinds = accepted > 0 && rejected > 0;
+  if (!both_kinds) std::printf("  the campaign lacked accepted or rejected commands\n");
   const bool ok = alive && rc == 0 && gaps == 0 && missing_acks == 0 &&
-                  rejected_without_reason == 0 && memory_ok;
+                  rejected_without_reason == 0 && mismatches == 0 && both_kinds && memory_ok;
   std::printf("  verdict: %s\n", ok ? "pass" : "FAIL");
   if (ok) {
     std::error_code ec;
