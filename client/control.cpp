@@ -13,6 +13,7 @@
 #include "stop_signal.hpp"
 #include "susp.hpp"
 #include "suspftc/config/scenario_loader.hpp"
+#include "suspftc/util/scheduler.hpp"
 
 namespace suspftc::cli {
 namespace {
@@ -24,7 +25,7 @@ Scenario default_scenario() {
 }  // namespace
 
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
-                const std::string& path, double skyhook_n_s_m, double lease_s) {
+                const std::string& path, double skyhook_n_s_m, double lease_s, int fifo_priority) {
   // A fleet file: the scenario of this vehicle's entry (its own gains, if it has any).
   Scenario scenario = path.empty() ? default_scenario() : load_scenario(path);
   if (!scenario.fleet_ids.empty()) scenario = load_fleet_vehicle(path, o.vehicle);
@@ -33,6 +34,17 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
   SmcCascade smc(plant, scenario.smc);
   const double area = plant.params().hydraulic.piston_area_m2;
   const double ps = plant.params().hydraulic.supply_pressure_pa;
+  // Before the client: the transport's threads, made with it, inherit the policy. A controller
+  // answers every publish period; under the default scheduler a CPU hog beside it delayed it
+  // past the default watchdog's 20 periods in 2 runs of 13 (docs/suspd.md).
+  if (fifo_priority > 0) {
+    if (const std::string why = set_scheduler(pthread_self(), fifo_priority); !why.empty()) {
+      std::cerr << fmt::format(
+          "susp control: --realtime-priority {}: SCHED_FIFO refused ({}); running at the "
+          "default priority (it needs root or CAP_SYS_NICE)\n",
+          fifo_priority, why);
+    }
+  }
   auto client = make_client(o, "control", true, false, lease_s);
   const bool server = client.wait_for_status(o.timeout()).has_value();
   if (!server || !client.wait_for_actuator_reader(o.timeout())) {

@@ -115,7 +115,8 @@ std::string status_table(std::vector<ServerStatus> all, bool json);
 
 int run_dash(const CommonOptions& o, double refresh_hz, bool fleet);
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
-                const std::string& scenario, double skyhook_n_s_m, double lease_s);
+                const std::string& scenario, double skyhook_n_s_m, double lease_s,
+                int fifo_priority = 0);
 // What susp record was asked for beside its file (docs/recording.md).
 struct RecordChoice {
   double for_s = std::numeric_limits<double>::infinity();  // --for; inf: until the run ends

@@ -372,6 +372,7 @@ int run_susp(int argc, char** argv) {
 
   std::string law = "smc", level = "valve", scenario;
   double skyhook = 2500, lease_s = 0.25;
+  int control_priority = 0;
   auto* control = app.add_subcommand("control", "an external controller closing the loop over DDS");
   control->add_option("--law", law, "smc (the server's cascade) | skyhook")
       ->check(CLI::IsMember({"smc", "skyhook"}));
@@ -388,6 +389,12 @@ int run_susp(int argc, char** argv) {
                    "liveliness lease [s]: the server sees this controller gone this long after "
                    "its process dies (a machine that stalls a process for longer needs more)")
       ->check(CLI::Range(0.01, 10.0));
+  control
+      ->add_option("--realtime-priority", control_priority,
+                   "SCHED_FIFO priority (1-99) of this controller's threads, so that a loaded "
+                   "machine cannot delay its answers past the server's watchdog; 0: the default "
+                   "scheduler (needs root or CAP_SYS_NICE; refused, it runs at the default)")
+      ->check(CLI::Range(0, 99));
 
   auto* list = app.add_subcommand(
       "list", "what is on the domain: each vehicle, its server (host, pid), pace, mode, readers");
@@ -532,7 +539,8 @@ int run_susp(int argc, char** argv) {
     }
     if (echo->parsed()) return run_echo(o, echo_topic, echo_rate_hz, echo_count);
     if (web->parsed()) return run_web(o, web_options);
-    if (control->parsed()) return run_control(o, law, level, scenario, skyhook, lease_s);
+    if (control->parsed())
+      return run_control(o, law, level, scenario, skyhook, lease_s, control_priority);
   } catch (const dds::NotPermitted& e) {
     // The identity's DDS permissions do not allow this subcommand (a viewer injecting).
     std::cerr << "susp: refused: " << e.what() << "\n";

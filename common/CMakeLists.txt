@@ -26,7 +26,7 @@ endfunction()
 
 suspftc_module(util
   SOURCES src/util/require.cpp src/util/names.cpp src/util/sample_time.cpp src/util/json.cpp
-          src/util/log_text.cpp
+          src/util/log_text.cpp src/util/scheduler.cpp
   PRIVATE fmt::fmt)
 suspftc_module(model
   SOURCES src/model/parameters.cpp src/model/plant.cpp src/model/road.cpp

@@ -1,24 +1,37 @@
 #include "realtime_priority.hpp"
 
-#include <pthread.h>
-#include <sched.h>
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cstring>
+#include <cstdlib>
 
 namespace suspftc {
 
-std::string set_scheduler(std::thread::native_handle_type thread, int fifo_priority) {
-  sched_param sp{};
-  sp.sched_priority = fifo_priority;
-  const int err = pthread_setschedparam(thread, fifo_priority > 0 ? SCHED_FIFO : SCHED_OTHER, &sp);
-  return err == 0 ? std::string() : std::string(std::strerror(err));
+std::string schedule_transport_threads(int fifo_priority) {
+  // Refused (no privilege), Cyclone could not start its threads and the daemon would not join:
+  // asked once of this thread first, and without the privilege the transport keeps the default.
+  if (const std::string why = set_scheduler(pthread_self(), fifo_priority); !why.empty())
+    return why;
+  set_scheduler(pthread_self(), 0);
+  // One receive thread for every socket (Cyclone 0.10 names only "recv" in its thread
+  // settings; the extra unicast thread it starts by default could not be given a priority).
+  std::string threads;
+  for (const char* name : {"recv", "tev", "dq.builtins", "dq.user"}) {
+    threads += fmt::format(
+        "<Thread Name=\"{}\"><Scheduling><Class>realtime</Class><Priority>{}</Priority>"
+        "</Scheduling></Thread>",
+        name, fifo_priority);
+  }
+  const std::string xml = fmt::format(
+      "<CycloneDDS><Domain><Internal><MultipleReceiveThreads>false</MultipleReceiveThreads>"
+      "</Internal><Threads>{}</Threads></Domain></CycloneDDS>",
+      threads);
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  const std::string merged = uri && *uri ? fmt::format("{},{}", uri, xml) : xml;
+  ::setenv("CYCLONEDDS_URI", merged.c_str(), 1);
+  return {};
 }
-
-}  // namespace suspftc
-
-namespace suspftc {
 
 void FifoScheduling::update(bool realtime, std::thread::native_handle_type loop,
                             std::thread::native_handle_type writer, std::string_view pace_name) {

@@ -7,15 +7,7 @@
 #include <string_view>
 #include <thread>
 
-namespace suspftc {
-
-// Puts `thread` under SCHED_FIFO at `fifo_priority` (1-99), or back under the default
-// scheduler (SCHED_OTHER) when it is 0. Returns an empty string on success, otherwise why not
-// (EPERM: FIFO needs root or CAP_SYS_NICE); the thread then keeps its scheduler, which is the
-// declared fallback.
-std::string set_scheduler(std::thread::native_handle_type thread, int fifo_priority);
-
-}  // namespace suspftc
+#include "suspftc/util/scheduler.hpp"
 
 namespace suspftc {
 
@@ -24,6 +16,16 @@ namespace suspftc {
 // default scheduler otherwise: flat out (fast, lockstep) at FIFO priority they would starve
 // Cyclone's receive threads and every other process on the core. Refused once (no
 // privilege), it says so and is not asked again.
+// The transport's own threads under SCHED_FIFO at `fifo_priority` too (the receive thread,
+// which alone takes every packet, and the timed-event and delivery threads), set through
+// Cyclone's configuration before the daemon joins a domain: an external controller's answers
+// arrive through them. With only the paced loop under FIFO, a CPU hog beside the daemon held
+// its receive thread back long enough for the default watchdog to trip on a controller that
+// had answered every sample (in about 1 run of 16). Event-driven, they cannot starve the loop.
+// Adds to CYCLONEDDS_URI (whatever it names stays in force). Returns an empty string, or why
+// SCHED_FIFO was refused (the transport then keeps the default scheduler: the fallback).
+std::string schedule_transport_threads(int fifo_priority);
+
 class FifoScheduling {
  public:
   explicit FifoScheduling(int priority) : priority_(priority) {}

@@ -31,6 +31,7 @@
 #include <thread>
 
 #include "offline.hpp"
+#include "realtime_priority.hpp"
 #include "suspftc/campaign/campaign.hpp"
 #include "suspftc/cli/command_line.hpp"
 #include "suspftc/config/scenario_loader.hpp"
@@ -612,8 +613,9 @@ int main(int argc, char** argv) {
                  "controller.watchdog_periods, and a lost controller writer trip sooner)")
       ->check(suspftc::finite_in(1e-3, 3600.0, "a timeout [s]"));
   app.add_option("--realtime-priority", opt.realtime_priority,
-                 "run the paced loop under SCHED_FIFO at this priority (1-99; needs root or "
-                 "CAP_SYS_NICE; default 0: the normal scheduler)")
+                 "run the paced loop (while realtime) and the transport's receive threads under "
+                 "SCHED_FIFO at this priority (1-99; needs root or CAP_SYS_NICE; default 0: the "
+                 "normal scheduler)")
       ->check(CLI::Range(0, 99));
   app.add_option("--claim-wait", opt.claim_wait_s,
                  "seconds to listen for another server of this vehicle id on the domain before "
@@ -719,6 +721,16 @@ int main(int argc, char** argv) {
     }
     if (!opt.campaign.empty()) return run_campaign(opt);
     if (!opt.merge.empty()) return suspftc::offline::run_merge(opt.merge, opt.out, opt.no_plot);
+    // Before any participant exists: Cyclone reads its configuration when it makes the domain.
+    if (opt.realtime_priority > 0) {
+      if (const std::string why = suspftc::schedule_transport_threads(opt.realtime_priority);
+          !why.empty()) {
+        spdlog::warn(
+            "--realtime-priority {}: SCHED_FIFO refused ({}); the transport's threads run at the "
+            "default priority (it needs root or CAP_SYS_NICE)",
+            opt.realtime_priority, why);
+      }
+    }
     return run(opt);
   } catch (const suspftc::ScenarioError& e) {
     spdlog::error("{}", e.what());

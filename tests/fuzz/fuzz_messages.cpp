@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <cstring>
 #include <optional>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 #include "suspftc/dds/messages.hpp"
 

@@ -82,6 +82,45 @@ inline bool wait_for_text(const std::filesystem::path& p, const std::string& tex
 }
 
 // How many times `text` occurs in `s`.
+// The scheduling policy of each of a process's threads, with the thread's name: the name is
+// /proc/PID/task/TID/comm, the policy field 41 of its stat (0 SCHED_OTHER, 1 SCHED_FIFO),
+// counted after the ')' that ends the name (which may hold spaces).
+struct ThreadPolicy {
+  std::string name;
+  int policy = -1;
+};
+inline std::vector<ThreadPolicy> thread_policies(pid_t pid) {
+  std::vector<ThreadPolicy> out;
+  const auto dir = std::filesystem::path("/proc") / std::to_string(pid) / "task";
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator(dir, ec)) {
+    ThreadPolicy t;
+    std::getline(std::ifstream(task.path() / "comm"), t.name);
+    const std::string stat = slurp(task.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 1));
+    std::string f;
+    for (int field = 3; field <= 41 && fields >> f; ++field) {
+      if (field == 41) t.policy = std::atoi(f.c_str());
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+// How many of a process's threads run under SCHED_FIFO (those named `name` only, if given).
+inline int fifo_threads(pid_t pid, const std::string& name = {}) {
+  int n = 0;
+  for (const ThreadPolicy& t : thread_policies(pid))
+    n += t.policy == 1 && (name.empty() || t.name == name);
+  return n;
+}
+
+inline bool may_use_fifo() {
+  return std::system("chrt -f 1 true >/dev/null 2>&1") == 0;
+}
+
 inline std::size_t count_of(const std::string& s, const std::string& text) {
   std::size_t n = 0;
   for (auto at = s.find(text); at != std::string::npos; at = s.find(text, at + text.size())) ++n;

@@ -23,12 +23,15 @@ namespace {
 using namespace std::chrono_literals;
 using suspftc::testing::ChildProcess;
 using suspftc::testing::count_of;
+using suspftc::testing::fifo_threads;
 using suspftc::testing::halting_vehicle;
 using suspftc::testing::kScenarios;
 using suspftc::testing::lines_of;
+using suspftc::testing::may_use_fifo;
 using suspftc::testing::slurp;
 using suspftc::testing::state_readers_at_least;
 using suspftc::testing::status_until;
+using suspftc::testing::thread_policies;
 using suspftc::testing::TmuxSession;
 std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_cl", name);
@@ -841,48 +844,42 @@ TEST(Susp, DashShowsAHaltedVehicleItsStepTimeAndReasonUntilAReset) {
   EXPECT_EQ(server.wait(10s), 0);
 }
 
-// How many of a process's threads run under SCHED_FIFO: the policy is field 41 of
-// /proc/PID/task/TID/stat (1 = SCHED_FIFO), counted after the ')' that ends the name.
-int fifo_threads(pid_t pid) {
-  int n = 0;
-  const auto dir = std::filesystem::path("/proc") / std::to_string(pid) / "task";
-  std::error_code ec;
-  for (const auto& task : std::filesystem::directory_iterator(dir, ec)) {
-    const std::string stat = slurp(task.path() / "stat");
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream fields(stat.substr(close + 1));
-    std::string f;
-    for (int field = 3; field <= 41 && fields >> f; ++field) {
-      if (field == 41 && f == "1") ++n;
-    }
-  }
-  return n;
-}
-
-// Waits up to 5 s for the count to become `want`; returns the last count seen.
+// Waits up to 5 s for the count of the daemon's own FIFO threads (named suspd; Cyclone names
+// its own) to become `want`; returns the last count seen.
 int fifo_threads_become(pid_t pid, int want) {
   int n = -1;
-  for (int i = 0; i < 500 && (n = fifo_threads(pid)) != want; ++i)
+  for (int i = 0; i < 500 && (n = fifo_threads(pid, "suspd")) != want; ++i)
     std::this_thread::sleep_for(10ms);
   return n;
 }
 
 TEST(Susp, RealtimePriorityHoldsWhileRealtimeAndIsDroppedForFastPacing) {
-  if (std::system("chrt -f 1 true >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "this process may not use SCHED_FIFO (no CAP_SYS_NICE)";
+  if (!may_use_fifo()) GTEST_SKIP() << "this process may not use SCHED_FIFO (no CAP_SYS_NICE)";
   const int domain = 136;
   const auto dir = temp_dir("rtprio");
   ChildProcess server(SUSPD_PATH,
                       {"--scenario", kScenarios + "passive.yaml", "--until", "inf", "--pace",
                        "realtime", "--realtime-priority", "20", "--domain", std::to_string(domain)},
                       (dir / "server.log").string());
-  // The paced loop and the state writer, and no other thread (Cyclone's keep the default).
+  // Of the daemon's own threads, the paced loop and the state writer.
   EXPECT_EQ(fifo_threads_become(server.pid(), 2), 2);
+  // Cyclone's, the receive thread (the only one: no second, unicast one at the default), the
+  // timed events and the two delivery queues, from the start and whatever the pace: they
+  // wait for packets and timers, so they cannot starve the core (gc keeps the default).
+  const auto transport_fifo = [&] {
+    return fifo_threads(server.pid(), "recv") + fifo_threads(server.pid(), "tev") +
+           fifo_threads(server.pid(), "dq.builtins") + fifo_threads(server.pid(), "dq.user");
+  };
+  EXPECT_EQ(transport_fifo(), 4);
+  EXPECT_EQ(fifo_threads(server.pid(), "gc"), 0);
+  int unicast_receivers = 0;
+  for (const auto& t : thread_policies(server.pid())) unicast_receivers += t.name == "recvUC";
+  EXPECT_EQ(unicast_receivers, 0) << "a second receive thread, left at the default scheduler";
   auto [rc, text] = susp(on(domain, {"pace", "fast"}), dir);
   ASSERT_EQ(rc, 0) << text;
   // Flat out at FIFO priority the loop would starve the core: both go back to the default.
   EXPECT_EQ(fifo_threads_become(server.pid(), 0), 0);
+  EXPECT_EQ(transport_fifo(), 4);
   std::tie(rc, text) = susp(on(domain, {"pace", "realtime"}), dir);
   ASSERT_EQ(rc, 0) << text;
   EXPECT_EQ(fifo_threads_become(server.pid(), 2), 2);

@@ -25,10 +25,13 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using suspftc::testing::ChildProcess;
+using suspftc::testing::fifo_threads;
 using suspftc::testing::kScenarios;
+using suspftc::testing::may_use_fifo;
 using suspftc::testing::slurp;
 using suspftc::testing::state_readers_at_least;
 using suspftc::testing::status_until;
+using suspftc::testing::thread_policies;
 
 std::filesystem::path temp_dir(const std::string& name) {
   return suspftc::testing::temp_dir("suspftc_wd", name);
@@ -191,14 +194,15 @@ TEST(Watchdog, RealtimeAStoppedControllerLosesTheVehicleAfterExactlyItsPeriodsTh
   EXPECT_EQ(server.wait(10s), 0);
 }
 
-// A `susp control` at force level, logging to dir/log.
+// A `susp control` at force level, logging to dir/log, with `extra` options of its own.
 std::unique_ptr<ChildProcess> start_controller(int domain, const std::filesystem::path& dir,
-                                               const char* log) {
-  return std::make_unique<ChildProcess>(
-      SUSP_PATH,
-      std::vector<std::string>{"--domain", std::to_string(domain), "control", "--level", "force",
-                               "--scenario", kScenarios + "active.yaml"},
-      (dir / log).string());
+                                               const char* log,
+                                               const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args{
+      "--domain",   std::to_string(domain),    "control", "--level", "force",
+      "--scenario", kScenarios + "active.yaml"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return std::make_unique<ChildProcess>(SUSP_PATH, args, (dir / log).string());
 }
 
 TEST(Watchdog, LockstepAKilledControllerIsCaughtByItsLivelinessAtTheNextExchangePoint) {
@@ -275,19 +279,31 @@ TEST(Watchdog, TheDefaultTwentyPeriodsEndToEndARealControllerThatGoesSilentLoses
   const std::uint64_t stride = 10;   // 10 kHz simulation, 1 kHz publishing
   const std::uint64_t periods = 20;  // the default, ControllerArbiter::Settings and the loader
   const auto dir = temp_dir("default_periods");
-  ChildProcess server(
-      SUSPD_PATH,
-      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace", "realtime",
-       "--publish-rate", "1000", "--set", "controller.mode=external", "--paused",
-       "--controller-timeout", "30", "--domain", std::to_string(domain)},
-      (dir / "server.log").string());
+  ChildProcess server(SUSPD_PATH,
+                      {"--scenario", kScenarios + "active.yaml", "--until", "inf", "--pace",
+                       "realtime", "--publish-rate", "1000", "--set", "controller.mode=external",
+                       "--paused", "--controller-timeout", "30", "--realtime-priority", "20",
+                       "--domain", std::to_string(domain)},
+                      (dir / "server.log").string());
   auto watcher = make_client(domain, "watcher");
   ASSERT_TRUE(watcher.wait_for_status(10s)) << slurp(dir / "server.log");
   ASSERT_TRUE(watcher.wait_for_event_writer(10s));
-  auto controller = start_controller(domain, dir, "control.log");
+  auto controller = start_controller(domain, dir, "control.log", {"--realtime-priority", "20"});
   const std::string id = "susp-control-" + std::to_string(controller->pid());
   // The watcher's and the controller's state readers matched before the run starts.
   ASSERT_TRUE(state_readers_at_least(watcher, 2, 20s)) << slurp(dir / "control.log");
+  // A realtime controller and daemon on a loaded machine: both under SCHED_FIFO, the daemon's
+  // one receive thread included (an answer reaches the loop through it). Under the default
+  // scheduler a CPU hog beside them made a live controller lose the vehicle in 2 runs of 13;
+  // with the controller alone under FIFO, 1 of 16 (its answers waited in the daemon's
+  // receive queue); with both, 0 of 16 (docs/suspd.md, "The watchdog on a loaded machine").
+  if (may_use_fifo()) {
+    EXPECT_EQ(fifo_threads(server.pid(), "recv"), 1)
+        << "the daemon's receive thread is not under SCHED_FIFO";
+    for (const auto& t : thread_policies(controller->pid()))
+      EXPECT_EQ(t.policy, 1) << "the controller's thread '" << t.name
+                             << "' is not under SCHED_FIFO";
+  }
   ASSERT_TRUE(watcher.send(Resume{}, 5s));
 
   // Driven for 0.2 s of simulation (every sample external, none refused), then silenced.
