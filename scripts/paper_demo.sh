@@ -3,10 +3,12 @@
 # clients (susp record, susp inject at t = 0.5 s, susp ftc), then figures, tables and a report
 # computed from the recorded CSVs (scripts/paper_report.py).
 #
-#   scripts/paper_demo.sh [--fast] [--secure] [--tyre linear|unilateral] [--out DIR] [--no-build]
+#   scripts/paper_demo.sh [--fast] [--secure] [--tyre both|linear|unilateral] [--out DIR] [--no-build]
 #     --fast      fast pacing (the test uses it); default: realtime, as a user would watch it
-#     --tyre T    every run with vehicle.tyre_contact T (default: the scenarios' own, linear:
-#                 the paper's tyre); unilateral reruns Figs. 4-9 on a tyre that leaves the road
+#     --tyre T    both (default): every run with the scenarios' own tyre (linear: the paper's)
+#                 into DIR/csv, then again with vehicle.tyre_contact=unilateral (a tyre that
+#                 leaves the road) into DIR/csv-unilateral; the report sets the two side by
+#                 side. linear or unilateral: that tyre only, into DIR/csv
 #     --secure    DDS Security on: a PKI in DIR/pki (scripts/make-pki.sh, kept across runs);
 #                 suspd joins as suspd, the recorder and status as viewer, the commands as
 #                 operator; the same commands, the same figures
@@ -18,15 +20,15 @@ pace=realtime
 out="$root/out/paper"
 build=1
 secure=0
-tyre_args=""
+tyres=(both)
 while (($#)); do
   case "$1" in
     --fast) pace=fast ;;
     --secure) secure=1 ;;
     --tyre)
       case "$2" in
-        linear | unilateral) tyre_args="--set vehicle.tyre_contact=$2" ;;
-        *) echo "paper_demo: --tyre $2: expected linear or unilateral" >&2; exit 2 ;;
+        both | linear | unilateral) tyres=("$2") ;;
+        *) echo "paper_demo: --tyre $2: expected both, linear or unilateral" >&2; exit 2 ;;
       esac
       shift ;;
     --out) out=$2; shift ;;
@@ -42,7 +44,7 @@ fi
 bin=${BUILD_DIR:-$root/build}
 suspd="$bin/server/suspd"
 susp="$bin/client/susp"
-mkdir -p "$out/csv"
+mkdir -p "$out"
 out=$(cd "$out" && pwd)
 export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$root/scripts/dds-loopback.xml}
 domain=${SUSPFTC_DEMO_DOMAIN:-$((40 + RANDOM % 150))}
@@ -60,16 +62,18 @@ if ((secure)); then
 fi
 
 # One experiment: a paused server, a recorder subscribed before the start, the commands, resume.
+# Its files go to $csv, the tyre's --set (if any) is $tyre_args. suspd logs its summary (the
+# body accelerations and road holding) into NAME.server.log: the report reads road holding there.
 #   run NAME SCENARIO SERVER_ARGS [susp arguments, ';'-separated commands ...]
 run() {
   local name=$1 scenario=$2 server_args=$3; shift 3
-  local log="$out/csv/$name.server.log"
+  local log="$csv/$name.server.log"
   local sargs=()  # split on blanks, never globbed ("[4,4,4]" is a bracket expression)
   [[ -n $server_args$tyre_args ]] && read -r -a sargs <<<"$server_args $tyre_args"
   "${as_server[@]}" "$suspd" --scenario "$scenario" --pace "$pace" --publish-rate 1000 --until 4 --paused \
-    --domain "$domain" --quiet "${sargs[@]}" >"$log" 2>&1 &
+    --domain "$domain" "${sargs[@]}" >"$log" 2>&1 &
   local server=$!
-  "${as_viewer[@]}" "$susp" --domain "$domain" --timeout 20 record --out "$out/csv/$name.csv" --for 4 2>"$out/csv/$name.record.log" &
+  "${as_viewer[@]}" "$susp" --domain "$domain" --timeout 20 record --out "$csv/$name.csv" --for 4 2>"$csv/$name.record.log" &
   local recorder=$!
   # Readiness: the server's state writer has matched the recorder's reader (its status counts
   # it; `susp status` subscribes no state of its own), so the recording starts at step 0. A
@@ -86,7 +90,7 @@ run() {
   local cmd
   for cmd in "$@"; do
     # shellcheck disable=SC2086
-    "${as_operator[@]}" "$susp" --domain "$domain" --timeout 10 $cmd >>"$out/csv/$name.commands.log"
+    "${as_operator[@]}" "$susp" --domain "$domain" --timeout 10 $cmd >>"$csv/$name.commands.log"
   done
   "${as_operator[@]}" "$susp" --domain "$domain" --timeout 10 resume >/dev/null
   wait "$recorder"
@@ -106,16 +110,31 @@ steps=(
 for k1 in 4 6 8 10; do
   steps+=("force-fault-k1-$k1|the same load cell breakdown at K1 = $k1 (Fig. 7's K1 sweep)|$scen/active.yaml|inject --sensor force_fr --kind breakdown --at 0.5|--set controller.smc.k1=[$k1,$k1,$k1]")
 done
-n=${#steps[@]}
-i=0
-for s in "${steps[@]}"; do
-  i=$((i + 1))
-  IFS='|' read -r name what scenario cmds server_args <<<"$s"
-  echo "[$i/$n] $what: suspd${server_args:+ $server_args} ($pace, domain $domain) + susp record${cmds:+ + susp ${cmds//;/ + susp }}"
-  IFS=';' read -r -a cmd_list <<<"$cmds"
-  run "$name" "$scenario" "$server_args" "${cmd_list[@]}"
-  echo "      $(tail -n 1 "$out/csv/$name.record.log" | sed 's/^susp record: //')"
-done
+# Every step with one tyre: TYRE (linear, unilateral; "" the scenarios' own) into DIR.
+run_all() {
+  local tyre=$1
+  csv=$2
+  tyre_args=${tyre:+--set vehicle.tyre_contact=$tyre}
+  mkdir -p "$csv"
+  local n=${#steps[@]} i=0 s
+  for s in "${steps[@]}"; do
+    i=$((i + 1))
+    IFS='|' read -r name what scenario cmds server_args <<<"$s"
+    echo "[${tyre:-linear} $i/$n] $what: suspd${server_args:+ $server_args}${tyre_args:+ $tyre_args} ($pace, domain $domain) + susp record${cmds:+ + susp ${cmds//;/ + susp }}"
+    IFS=';' read -r -a cmd_list <<<"$cmds"
+    run "$name" "$scenario" "$server_args" "${cmd_list[@]}"
+    echo "      $(tail -n 1 "$csv/$name.record.log" | sed 's/^susp record: //')"
+  done
+}
+report_args=()
+case ${tyres[0]} in
+  both)
+    run_all "" "$out/csv"
+    run_all unilateral "$out/csv-unilateral"
+    report_args=(--unilateral-csv "$out/csv-unilateral") ;;
+  *) run_all "${tyres[0]}" "$out/csv" ;;
+esac
 echo "[report] figures, tables and claims from the CSVs"
-/usr/bin/python3 "$root/scripts/paper_report.py" --csv "$out/csv" --out "$out" ${PAPER_REPORT_ARGS:-}
+# shellcheck disable=SC2086
+/usr/bin/python3 "$root/scripts/paper_report.py" --csv "$out/csv" --out "$out" "${report_args[@]}" ${PAPER_REPORT_ARGS:-}
 echo "report: $out/report.md"

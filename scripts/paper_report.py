@@ -1,10 +1,18 @@
 #!/usr/bin/python3
 """The paper's figures (Figs. 4-9), tables and claims, computed from the CSVs that
 `susp record` wrote during scripts/paper_demo.sh. Uses the system Python's matplotlib and
-numpy (Debian packages). Writes DIR/fig4.png .. fig9.png, DIR/report.md, DIR/claims.json.
+numpy (Debian packages). Writes DIR/fig4.png .. fig9.png, DIR/report.md, DIR/claims.json
+(the linear tyre's claims) and DIR/road-holding.json.
 
-  paper_report.py --csv CSV_DIR --out DIR [--require-claims]
-    --require-claims  exit 1 when a claim is not met (the test uses it)
+  paper_report.py --csv CSV_DIR --out DIR [--unilateral-csv CSV_DIR] [--require-claims]
+    --unilateral-csv  the same runs on the unilateral tyre (scripts/paper_demo.sh's
+                      DIR/csv-unilateral): their claims beside the linear tyre's, in
+                      DIR/claims-unilateral.json and the report's "Both tyres" table
+    --require-claims  exit 1 when a claim is not met with the linear tyre (the test uses it;
+                      on the unilateral tyre some claims do not hold, and the report says so)
+
+Road holding (a table per figure, DIR/road-holding.json) is suspd's own summary of each run,
+read from the NAME.server.log that scripts/paper_demo.sh keeps beside each CSV.
 
 Every bound sits at 2-3x the figure measured at the shipped settings (K1 = 7), so that a
 regression of that size fails; the bounds are tests/unit/paper_claims.hpp's (the in-process
@@ -17,6 +25,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -97,19 +106,63 @@ def time_plot(path, title, ylabel, traces, ylim, xlim=(0, 4), legend_loc="best")
     ax.legend(loc=legend_loc)
     ax.set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    if path:
+        fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--csv", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--require-claims", action="store_true")
-    a = ap.parse_args()
+# Road holding per figure: the runs each figure compares (Fig. 7 with its K1 sweep).
+ROAD_HOLDING = [
+    ("Fig. 4", "passive vs active", ["passive", "active"]),
+    ("Fig. 5", "force tracking", ["active"]),
+    ("Fig. 6", "heave sensor breakdown", ["passive", "active", "heave-fault"]),
+    ("Fig. 7", "front-right load cell breakdown, and over K1",
+     ["passive", "active", "force-fault"] + ["force-fault-k1-%d" % k for k in SWEEP_K1]),
+    ("Fig. 8", "observer", ["observer"]),
+    ("Fig. 9", "compensation (and its twin on the fault detector)",
+     ["active", "heave-fault", "heave-fault-ftc", "heave-fault-fdi"]),
+]
+CORNERS = ["fr", "fl", "rr", "rl"]
+HOLDING_CORNER = re.compile(r"(fr|fl|rr|rl) load RMS (\S+) N = (\S+) x static, travel peak (\S+) m = (\S+) x stroke, "
+                            r"(airborne|tyre pulling) (\S+) %")
+
+
+def road_holding(csv_dir, name):
+    """suspd's own road-holding figures of a run (its summary's `road holding` line, in the
+    server log that scripts/paper_demo.sh keeps beside the CSV): per corner the tyre load's RMS
+    deviation from its static load over that load, the peak suspension travel over the stroke
+    (vehicle.suspension_stroke_m), and the fraction of the run off the road in % (unilateral:
+    airborne; linear: the tyre pulling, where a real wheel would have left the road)."""
+    path = os.path.join(csv_dir, name + ".server.log")
+    try:
+        with open(path) as f:
+            line = next((l for l in f if "road holding (tyres " in l), None)
+    except OSError as e:
+        sys.exit(f"paper_report: {path}: {e.strerror}; run scripts/paper_demo.sh (it keeps suspd's log there)")
+    if line is None:
+        sys.exit(f"paper_report: {path}: no `road holding` line (suspd's summary); rerun scripts/paper_demo.sh, "
+                 "whose suspd logs its summary")
+    tyre = line.split("road holding (tyres ", 1)[1].split(")", 1)[0]
+    found = {m.group(1): m for m in HOLDING_CORNER.finditer(line)}
+    if sorted(found) != sorted(CORNERS):
+        sys.exit(f"paper_report: {path}: the `road holding` line names corners {sorted(found)}, expected {CORNERS}")
+    return {"tyre": tyre,
+            "load_over_static": [float(found[c].group(3)) for c in CORNERS],
+            "travel_over_stroke": [float(found[c].group(5)) for c in CORNERS],
+            "off_road_percent": [float(found[c].group(7)) for c in CORNERS],
+            "off_road_kind": found["fr"].group(6)}
+
+
+def quad(values, digits=2):
+    return " / ".join(f"{v:.{digits}f}" if v < 1000 else f"{v:.0f}" for v in values)
+
+
+def load_runs(csv_dir):
+    """The recordings of the paper's runs (and Fig. 7's K1 sweep), refused when one is missing
+    or has a gap."""
     runs, saturated = {}, {}
     for name in RUNS + ["force-fault-k1-%d" % k for k in SWEEP_K1]:
-        path = os.path.join(a.csv, name + ".csv")
+        path = os.path.join(csv_dir, name + ".csv")
         if not os.path.exists(path):
             sys.exit(f"paper_report: {path}: missing; run scripts/paper_demo.sh first")
         runs[name] = load(path)
@@ -118,12 +171,25 @@ def main():
             gap_lines = [l.strip() for l in f if l.startswith("# gap")]
         if gap_lines != ["# gaps: none"]:
             sys.exit(f"paper_report: {path}: the recording has gaps: {gap_lines}")
+    return runs, saturated
+
+
+def analyse(runs, saturated, csv_dir, out):
+    """The claims and tables of one set of runs (one tyre); the figures into out (None: none)."""
+
+    def fig_path(name):
+        return os.path.join(out, name) if out else None
+
+    def save(fig, name):
+        if out:
+            fig.savefig(os.path.join(out, name), dpi=110)
+        plt.close(fig)
+
     P, A, H, F, O, C, D = (runs[n] for n in RUNS)
     sweep = {k: runs["force-fault-k1-%d" % k] for k in SWEEP_K1}
     sweep[7] = F
     for k in SWEEP_K1:  # the sweep's rows are not sensor-range claims of the paper's runs
         saturated.pop("force-fault-k1-%d" % k)
-    os.makedirs(a.out, exist_ok=True)
     claims, tables = [], []
 
     def claim(fig, text, value, bound, met, margin, reproduced=True):
@@ -162,8 +228,7 @@ def main():
     ax[2].set_xlim(0, 4)
     fig.suptitle("Fig. 4: passive and active suspension")
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig4.png"), dpi=110)
-    plt.close(fig)
+    save(fig, "fig4.png")
 
     # Fig. 5: force tracking (all corners in the table, front right in the figure). The paper's
     # runs have no engagement ramp and neither have these (a run that starts in smc starts
@@ -222,8 +287,7 @@ def main():
     ax[1].set_title("the first transient", fontsize=9)
     ax[1].set_xlabel("Time (s)")
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig5.png"), dpi=110)
-    plt.close(fig)
+    save(fig, "fig5.png")
 
     def fault_table(title, col, fault_name, fault_run):
         """Peak and RMS of col before and after the 0.5 s fault, passive, fault-free and faulty."""
@@ -241,7 +305,7 @@ def main():
     r6 = rms(window(H, "zdd", 0.5, 4)) / rms(window(A, "zdd", 0.5, 4))
     claim("Fig. 6", "the heave fault at least doubles RMS heave acceleration (0.5-4 s) over fault-free (the paper: "
           "\"degraded\"; K1 = 4 gives 0.53)", r6, ">= 2", r6 >= 2, r6 / 2)
-    time_plot(os.path.join(a.out, "fig6.png"), "Fig. 6: heave position sensor breakdown at 0.5 s",
+    time_plot(fig_path("fig6.png"), "Fig. 6: heave position sensor breakdown at 0.5 s",
               "Acceleration in the heave direction z'' (m/s²)",
               [(P, "zdd", "--", "Passive suspension"), (A, "zdd", "-", "Active suspension"),
                (H, "zdd", ":", "Active suspension with sensor fault")], (-25, 25), legend_loc="upper right")
@@ -306,8 +370,7 @@ def main():
     ax[1].grid(alpha=0.3)
     ax[1].legend(loc="lower right", fontsize=7)
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig7.png"), dpi=110)
-    plt.close(fig)
+    save(fig, "fig7.png")
 
     # Fig. 8: observer convergence.
     ez, ezd = O["zhat"] - O["x17"], O["zdhat"] - O["x18"]
@@ -340,8 +403,7 @@ def main():
     ax[1, 1].set_xlabel("Time (s)")
     fig.suptitle("Fig. 8: estimation of the heave position z and velocity z'")
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig8.png"), dpi=110)
-    plt.close(fig)
+    save(fig, "fig8.png")
 
     # Fig. 9: compensation.
     rows = []
@@ -353,13 +415,13 @@ def main():
     # Measured 1.002: the bound +-0.005 is 2.5x the deviation.
     claim("Fig. 9", "with FTC, RMS heave acceleration (1-4 s) ÷ fault-free", r9, "1 ± 0.005", abs(r9 - 1) <= 0.005,
           0.005 / max(abs(r9 - 1), 1e-12))
-    time_plot(os.path.join(a.out, "fig9.png"), "Fig. 9: sensor fault compensation", "Heave acceleration (m/s²)",
+    time_plot(fig_path("fig9.png"), "Fig. 9: sensor fault compensation", "Heave acceleration (m/s²)",
               [(A, "zdd", "--", "Fault free active suspension"), (H, "zdd", ":", "Active suspension with fault without FTCS"),
                (C, "zdd", "-", "Active suspension with fault with FTCS", 0.8)], (-15, 15), legend_loc="upper right")
 
     # Fig. 9's twin: the same fault, fault tolerance acting on the fault detector alone (no
     # ground truth): when it isolated the heave sensor, what else it ever isolated, and RMS zdd.
-    fdi = text_column(os.path.join(a.csv, "heave-fault-fdi.csv"), "fdi")
+    fdi = text_column(os.path.join(csv_dir, "heave-fault-fdi.csv"), "fdi")
     isolated_at = next((t for t, v in fdi if t >= 0.5 - 1e-9 and "heave:isolated" in v), float("nan"))
     early = [t for t, v in fdi if t < 0.5 - 1e-9 and v != "none"]
     others = sorted({e.split(":")[0] for _, v in fdi if v != "none" for e in v.split(";")} - {"heave"})
@@ -394,8 +456,7 @@ def main():
     ax[1].grid(alpha=0.3)
     fig.suptitle("Fig. 9's twin: compensation acting on the fault detector")
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig9-detector.png"), dpi=110)
-    plt.close(fig)
+    save(fig, "fig9-detector.png")
 
     # Sensor ranges: no reading of the paper's runs reaches a limit, so the clipping to the
     # ranges changes none of the figures above.
@@ -404,6 +465,36 @@ def main():
     worst = max((n for n in saturated.values() if n is not None), default=0)
     claim("ranges", "no sensor reading reaches a limit of its range in any run (the clipping changes no figure)",
           worst, "0", all(n == 0 for n in saturated.values()), "-")
+    return claims, tables
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--csv", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--require-claims", action="store_true")
+    ap.add_argument("--unilateral-csv", help="the same runs with vehicle.tyre_contact=unilateral: the report "
+                    "sets their claims beside the linear tyre's and adds them to the road-holding tables")
+    a = ap.parse_args()
+    runs, saturated = load_runs(a.csv)
+    os.makedirs(a.out, exist_ok=True)
+    claims, tables = analyse(runs, saturated, a.csv, a.out)
+    tyres = [("linear", a.csv)]
+    uclaims = None
+    if a.unilateral_csv:
+        uruns, usaturated = load_runs(a.unilateral_csv)
+        uclaims, _ = analyse(uruns, usaturated, a.unilateral_csv, None)
+        # The same code measured both: the claims pair up one to one, in order.
+        if [c["figure"] for c in uclaims] != [c["figure"] for c in claims]:
+            sys.exit("paper_report: the unilateral runs' claims do not pair up with the linear runs'")
+        tyres.append(("unilateral", a.unilateral_csv))
+    holding = {}
+    for tyre, csv_dir in tyres:
+        for name in RUNS + ["force-fault-k1-%d" % k for k in SWEEP_K1]:
+            h = road_holding(csv_dir, name)
+            if h["tyre"] != tyre:
+                sys.exit(f"paper_report: {csv_dir}/{name}.server.log: suspd ran tyres {h['tyre']}, expected {tyre}")
+            holding[tyre, name] = h
 
     # The report.
     def fmt(v):
@@ -430,10 +521,59 @@ def main():
         status = "met" if c["met"] else ("not reproduced" if not c["reproduced"] else "**not met**")
         margin = c["margin"] if isinstance(c["margin"], str) else f"{c['margin']:.3g}x"
         lines.append(f"| {c['figure']} | {c['claim']} | {fmt(c['measured'])} | {c['bound']} | {margin} | {status} |")
+    if uclaims is not None:
+        holds = [u for u in uclaims if u["met"]]
+        lost = [(c, u) for c, u in zip(claims, uclaims) if c["met"] and not u["met"]]
+        lines += ["", "## Both tyres: the paper's claims on a tyre that leaves the road", "",
+                  "The same runs again with `--set vehicle.tyre_contact=unilateral` (`scripts/paper_demo.sh` runs both; "
+                  "`docs/tyre.md`): the tyre carries the static wheel load and pushes only, so a wheel leaves the road "
+                  "where the paper's linear tyre would pull it down. The same code measures the same claims against the "
+                  "same bounds. \"holds\": met on that tyre; \"does not hold\": the bound is missed on it; the "
+                  "margin is the factor by which the figure clears its bound (below 1: misses it by that factor); "
+                  "\"unilateral ÷ linear\" is how much the measured figure moved.", "",
+                  f"{len(holds)} of {len(uclaims)} claims hold on the unilateral tyre ({sum(c['met'] for c in claims)} "
+                  "on the linear tyre). "
+                  + ("Lost on it: " + "; ".join(f"{c['figure']}: {c['claim']}" for c, _ in lost) + "."
+                     if lost else "None is lost on it."), "",
+                  "| figure | claim (the linear tyre's wording) | bound | linear: measured | margin | | "
+                  "unilateral: measured | margin | | unilateral ÷ linear |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+
+        def margin_of(c):
+            return c["margin"] if isinstance(c["margin"], str) else f"{c['margin']:.3g}x"
+
+        def verdict(c):
+            return "holds" if c["met"] else ("not reproduced" if not c["reproduced"] else "**does not hold**")
+
+        for c, u in zip(claims, uclaims):
+            text = c["claim"] if u["claim"] == c["claim"] else f"{c['claim']} (unilateral: {u['claim']})"
+            bound = c["bound"] if u["bound"] == c["bound"] else f"{c['bound']} (unilateral: {u['bound']})"
+            moved = (fmt(u["measured"] / c["measured"])
+                     if isinstance(c["measured"], (int, float)) and c["measured"] not in (0, 0.0)
+                     and math.isfinite(c["measured"]) and math.isfinite(u["measured"]) else "-")
+            lines.append(f"| {c['figure']} | {text} | {bound} | {fmt(c['measured'])} | {margin_of(c)} | {verdict(c)} | "
+                         f"{fmt(u['measured'])} | {margin_of(u)} | {verdict(u)} | {moved} |")
     for title, header, rows in tables:
         lines += ["", f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         for r in rows:
             lines.append("| " + " | ".join(fmt(x) for x in r) + " |")
+    lines += ["", "## Road holding", "",
+              "Beside the body accelerations, per figure and per corner (fr / fl / rr / rl), suspd's own summary of "
+              "each run (its `road holding` line, `docs/tyre.md`): the tyre load's RMS deviation from its static "
+              "load over that load (1 or more: the grip comes and goes), the peak suspension travel |z_s - z_u| over "
+              "the stroke `vehicle.suspension_stroke_m` (reported against, not enforced: no bump stop is modelled), "
+              "and the time off the road, % of the run: airborne on the unilateral tyre; on the linear tyre the time "
+              "it pulled the wheel down, where a real wheel would have left the road. The paper's road is a sine "
+              "that never stands still, so no run has a wheel-hop decay to measure."]
+    for fig_name, what, names in ROAD_HOLDING:
+        lines += ["", f"### Road holding, {fig_name}: {what}", "",
+                  "| run | tyre | tyre load RMS ÷ static | peak travel ÷ stroke | off the road (%) |", "|---|---|---|---|---|"]
+        for name in names:
+            for tyre, _ in tyres:
+                h = holding[tyre, name]
+                kind = "airborne" if h["off_road_kind"] == "airborne" else "tyre pulling"
+                lines.append(f"| {name} | {tyre} | {quad(h['load_over_static'])} | {quad(h['travel_over_stroke'])} | "
+                             f"{kind} {quad(h['off_road_percent'], 1)} |")
     lines += ["", "## Figures", ""]
     for k in range(4, 10):
         lines += [f"![Fig. {k}](fig{k}.png)", ""]
@@ -442,10 +582,19 @@ def main():
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(a.out, "claims.json"), "w") as f:
         json.dump(claims, f, indent=1)
+    if uclaims is not None:
+        with open(os.path.join(a.out, "claims-unilateral.json"), "w") as f:
+            json.dump(uclaims, f, indent=1)
+    elif os.path.exists(os.path.join(a.out, "claims-unilateral.json")):
+        os.remove(os.path.join(a.out, "claims-unilateral.json"))  # an earlier report's: not this one's
+    with open(os.path.join(a.out, "road-holding.json"), "w") as f:
+        json.dump([dict(h, run=name) for (tyre, name), h in holding.items()], f, indent=1)
     met = sum(c["met"] for c in claims)
     checked = [c for c in claims if c["reproduced"]]
     print(f"paper_report: {met} of {len(checked)} claims met, {len(claims) - len(checked)} not reproduced; "
           "figures fig4.png .. fig9.png")
+    if uclaims is not None:
+        print(f"paper_report: on the unilateral tyre {sum(u['met'] for u in uclaims)} of {len(uclaims)} claims hold")
     if a.require_claims and met != len(checked):
         sys.exit(1)
 

@@ -50,17 +50,20 @@ suspftc_integration_test(test_loop_limits)
 suspftc_integration_test(test_state_publisher)
 target_link_libraries(test_state_publisher PRIVATE suspd_core)
 
-# The paper demo's --fast variant through the real service: every figure and table is
-# produced and every claim is met (paper_report.py --require-claims fails otherwise).
+# The paper demo's --fast variant through the real service, both tyres: every figure and table
+# is produced, every claim is met with the paper's linear tyre (paper_report.py
+# --require-claims fails otherwise), and the report sets each claim on the unilateral tyre
+# beside it, with a road-holding table per figure (check_paper_report.py).
 add_test(NAME paper_demo_fast
-  COMMAND bash -c "rm -rf paper_fast && ${PROJECT_SOURCE_DIR}/scripts/paper_demo.sh --fast --no-build --out paper_fast && for f in fig4 fig5 fig6 fig7 fig8 fig9 fig9-detector; do test -s paper_fast/$f.png || { echo missing $f.png; exit 1; }; done && for t in 'Fig. 4:' 'Fig. 5:' 'Fig. 6:' 'Fig. 7:' 'Fig. 8:' 'Fig. 9:'; do grep -q \"## $t\" paper_fast/report.md || { echo missing table $t; exit 1; }; done && ! grep -q 'not met' paper_fast/report.md"
+  COMMAND bash -c "rm -rf paper_fast && ${PROJECT_SOURCE_DIR}/scripts/paper_demo.sh --fast --no-build --out paper_fast && for f in fig4 fig5 fig6 fig7 fig8 fig9 fig9-detector; do test -s paper_fast/$f.png || { echo missing $f.png; exit 1; }; done && for t in 'Fig. 4:' 'Fig. 5:' 'Fig. 6:' 'Fig. 7:' 'Fig. 8:' 'Fig. 9:'; do grep -q \"## $t\" paper_fast/report.md || { echo missing table $t; exit 1; }; done && ! grep -q 'not met' paper_fast/report.md && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_paper_report.py paper_fast"
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(paper_demo_fast PROPERTIES LABELS integration TIMEOUT 300
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=200;PAPER_REPORT_ARGS=--require-claims")
 
-# The same demo with DDS Security on (suspd, viewer and operator identities): unchanged claims.
+# The same demo with DDS Security on (suspd, viewer and operator identities): unchanged claims
+# (the paper's linear tyre only: security changes nothing that the second tyre would show).
 add_test(NAME paper_demo_fast_secure
-  COMMAND bash -c "rm -rf paper_fast_secure && ${PROJECT_SOURCE_DIR}/scripts/paper_demo.sh --fast --secure --no-build --out paper_fast_secure && test -s paper_fast_secure/fig9.png && grep -q '## Fig. 9:' paper_fast_secure/report.md && ! grep -q 'not met' paper_fast_secure/report.md && grep -q 'by operator' paper_fast_secure/csv/heave-fault.commands.log"
+  COMMAND bash -c "rm -rf paper_fast_secure && ${PROJECT_SOURCE_DIR}/scripts/paper_demo.sh --fast --secure --tyre linear --no-build --out paper_fast_secure && test -s paper_fast_secure/fig9.png && grep -q '## Fig. 9:' paper_fast_secure/report.md && ! grep -q 'not met' paper_fast_secure/report.md && grep -q 'by operator' paper_fast_secure/csv/heave-fault.commands.log"
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties(paper_demo_fast_secure PROPERTIES LABELS integration TIMEOUT 300
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/scripts/dds-loopback.xml;BUILD_DIR=${CMAKE_BINARY_DIR};SUSPFTC_DEMO_DOMAIN=230;PAPER_REPORT_ARGS=--require-claims"
