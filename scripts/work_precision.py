@@ -8,6 +8,9 @@ One panel per scenario: the largest relative error of the twelve body-accelerati
 (RMS and peak of z'', theta'', phi'' over 0-4 s and 0.25-4 s) against CVODE at rtol 1e-10,
 against the wall time of the 4 s run; one line per method, its points the settings (rtol, or
 the RK4 step). Errors below 1e-7 are drawn at 1e-7: that is the reference's own accuracy.
+The passive-unilateral panel (the passive car on the unilateral tyre, its front wheels in the
+air for over a third of the run) also counts the error of the four airborne fractions
+(err_airborne): the target is that it and the twelve statistics stay within 1 % of CVODE.
 """
 import csv
 import sys
@@ -31,7 +34,9 @@ def main(src, dst):
         lines = defaultdict(list)
         for r in rows:
             if r["scenario"] == sc and r["ok"] == "1":
-                lines[r["method"]].append((float(r["wall_s"]), max(float(r["max_rel_error"]), FLOOR), r["setting"]))
+                # err_airborne: 0 with the linear tyre (a CSV from before the column has none).
+                err = max(float(r["max_rel_error"]), float(r.get("err_airborne") or 0.0))
+                lines[r["method"]].append((float(r["wall_s"]), max(err, FLOOR), r["setting"]))
         for method, pts in lines.items():
             marker, color = STYLE.get(method, (".-", None))
             xs, ys, labels = zip(*pts)
@@ -42,7 +47,7 @@ def main(src, dst):
         ax.set_title(sc)
         ax.set_xlabel("wall time of the 4 s run (s)")
         ax.grid(True, which="both", lw=0.3)
-    axes[0][0].set_ylabel("max relative error of RMS/peak z'', θ'', φ''")
+    axes[0][0].set_ylabel("max relative error of RMS/peak z'', θ'', φ'' (and airborne fractions)")
     axes[0][0].legend(fontsize=8)
     fig.suptitle("Work-precision: error against CVODE rtol 1e-10 (dotted: 1 %)")
     fig.tight_layout()

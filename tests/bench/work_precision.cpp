@@ -4,13 +4,17 @@
 //   python3 scripts/work_precision.py FILE.csv docs/work-precision.png
 //
 // For each scenario (the paper's active and heave-fault-ftc runs, active with the reference's
-// K1 = 4, and active with the demand allowed up to Ps, the stiff edge of the valve) and each method
+// K1 = 4, active with the demand allowed up to Ps, the stiff edge of the valve, and the passive car
+// on the unilateral tyre, whose front wheels leave the road: a kink in f at every contact change)
+// and each method
 // and setting, it runs the 4 s scenario in-process (no DDS: the simulation alone), keeps the
 // fastest of N runs' wall time, and measures the error of twelve well-conditioned statistics
 // against CVODE at rtol 1e-10: RMS and peak of z'', theta'' and phi'' over 0-4 s and over 0.25-4 s
 // (after the engagement ramp, where the initial condition no longer sets the peaks). The error of a
 // run is the largest relative error of the twelve. Comparing trajectories point by point would
-// measure the sensitivity of the saturated switching loop, not the integrator.
+// measure the sensitivity of the saturated switching loop, not the integrator. A thirteenth column,
+// err_airborne, is the largest error of the four wheels' airborne fractions (0-4 s): relative where
+// the reference's is above 0, absolute where it is 0 (always 0 with the linear tyre).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -31,6 +35,7 @@ constexpr double kWindowStart_s = 0.25;
 
 struct Statistics {
   std::array<double, 12> value{};  // {rms, peak} x {zdd, thetadd, phidd} x {whole, window}
+  std::array<double, kNumCorners> airborne{};  // each wheel's fraction of 0-4 s in the air
 };
 
 struct Run {
@@ -74,6 +79,7 @@ Run run_once(const Scenario& s) {
     r.stats.value[6 + i] = std::sqrt(sum_sq_win[i] / static_cast<double>(n_win));
     r.stats.value[9 + i] = peak_win[i];
   }
+  for (int c = 0; c < kNumCorners; ++c) r.stats.airborne[c] = sim.run_stats().airborne_fraction(c);
   r.rhs_evals = sim.integrator_stats().rhs_evals;
   return r;
 }
@@ -82,6 +88,15 @@ double max_relative_error(const Statistics& a, const Statistics& ref) {
   double e = 0.0;
   for (std::size_t i = 0; i < a.value.size(); ++i)
     e = std::max(e, std::abs(a.value[i] - ref.value[i]) / std::abs(ref.value[i]));
+  return e;
+}
+
+double airborne_error(const Statistics& a, const Statistics& ref) {
+  double e = 0.0;
+  for (int c = 0; c < kNumCorners; ++c) {
+    const double d = std::abs(a.airborne[c] - ref.airborne[c]);
+    e = std::max(e, ref.airborne[c] > 0.0 ? d / ref.airborne[c] : d);
+  }
   return e;
 }
 
@@ -122,10 +137,13 @@ int main(int argc, char** argv) {
     std::string name;
     Scenario scenario;
   };
-  std::vector<Case> cases = {{"active", load_scenario(dir + "active.yaml")},
-                             {"heave-fault-ftc", load_scenario(dir + "heave-fault-ftc.yaml")},
-                             {"active-k1-4", load_scenario(dir + "active.yaml")},
-                             {"active-at-ps", load_scenario(dir + "active.yaml")}};
+  std::vector<Case> cases = {
+      {"active", load_scenario(dir + "active.yaml")},
+      {"heave-fault-ftc", load_scenario(dir + "heave-fault-ftc.yaml")},
+      {"active-k1-4", load_scenario(dir + "active.yaml")},
+      {"active-at-ps", load_scenario(dir + "active.yaml")},
+      {"passive-unilateral",
+       load_scenario(dir + "passive.yaml", {{"vehicle.tyre_contact", "unilateral"}})}};
   cases[2].scenario.smc.k1 = Vector3(4, 4, 4);
   // The demand allowed up to Ps, the valve's singular edge: the stiff case, where the error
   // control has to work (and a fixed step does not converge).
@@ -145,7 +163,7 @@ int main(int argc, char** argv) {
   csv << "scenario,method,setting,wall_s,rtf,rhs_evals,max_rel_error,ok,"
          "err_rms_zdd,err_rms_thetadd,err_rms_phidd,err_peak_zdd,err_peak_thetadd,"
          "err_peak_phidd,err_rms_zdd_win,err_rms_thetadd_win,err_rms_phidd_win,"
-         "err_peak_zdd_win,err_peak_thetadd_win,err_peak_phidd_win\n";
+         "err_peak_zdd_win,err_peak_thetadd_win,err_peak_phidd_win,err_airborne\n";
   std::printf("%-16s %-7s %-9s %9s %8s %12s\n", "scenario", "method", "setting", "wall_s", "rtf",
               "max_rel_err");
   for (const Case& c : cases) {
@@ -186,7 +204,7 @@ int main(int argc, char** argv) {
         csv << fmt::format(",{:.6e}",
                            std::abs(best.stats.value[i] - ref.stats.value[i]) / ref.stats.value[i]);
       }
-      csv << "\n";
+      csv << fmt::format(",{:.6e}\n", best.ok ? airborne_error(best.stats, ref.stats) : NAN);
     }
   }
   std::printf("work_precision: wrote %s\n", out.c_str());

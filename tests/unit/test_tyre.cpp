@@ -208,31 +208,53 @@ RunFigures run_figures(const char* file, std::vector<Override> overrides) {
   return f;
 }
 
-// The default integrator (bs32 at rtol 1e-6: its error test shortens the step across each
-// contact change) against CVODE at rtol 1e-10 with a root event at each, on the paper's 4 s:
-// the RMS and peak body accelerations and each wheel's airborne fraction within 1 %.
+// The one-step pairs (bs32, the default, and dopri5, each at the default rtol 1e-6: their
+// error test shortens the step across each contact change, no event) against CVODE at rtol
+// 1e-10 with a root event at each, on the paper's 4 s: the RMS and peak body accelerations and
+// each wheel's airborne fraction within 1 % (the work-precision study's unilateral row).
+// Measured on the passive car, whose front wheels leave the road (CVODE: RMS 5.5261 / 6.6063 /
+// 5.5631, peak 10.230 / 14.462 / 13.800, airborne 0.3641 / 0.4143 / 0.0073 / 0): the worst
+// relative error of the six accelerations is 8.6e-8 for bs32 and 2.2e-8 for dopri5 (active:
+// 3.1e-7, 4.1e-7), and the airborne fractions agree to four digits.
 TEST(TyreContact, UnilateralAgreesWithTightCvodeWithinOnePercent) {
   for (const char* file : {"passive.yaml", "active.yaml"}) {
     const std::vector<Override> uni = {{"vehicle.tyre_contact", "unilateral"}};
     std::vector<Override> tight = uni;
     tight.push_back({"solver.kind", "cvode"});
     tight.push_back({"solver.relative_tolerance", "1e-10"});
-    const RunFigures a = run_figures(file, uni), ref = run_figures(file, tight);
+    const RunFigures ref = run_figures(file, tight);
     // The passive car leaves the road (CVODE stopped at each change); the active one does not.
     if (std::string(file) == "passive.yaml") {
       EXPECT_GT(ref.switch_events, 0);
+      EXPECT_GT(ref.airborne[0], 0.3);
     }
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(a.rms[i], ref.rms[i], 0.01 * ref.rms[i]) << file << " rms axis " << i;
-      EXPECT_NEAR(a.peak[i], ref.peak[i], 0.01 * ref.peak[i]) << file << " peak axis " << i;
+    std::printf(
+        "%s cvode 1e-10: rms %.4f %.4f %.4f, peak %.3f %.3f %.3f, airborne %.4f %.4f %.4f %.4f\n",
+        file, ref.rms[0], ref.rms[1], ref.rms[2], ref.peak[0], ref.peak[1], ref.peak[2],
+        ref.airborne[0], ref.airborne[1], ref.airborne[2], ref.airborne[3]);
+    for (const char* kind : {"bs32", "dopri5"}) {
+      std::vector<Override> explicit_pair = uni;
+      explicit_pair.push_back({"solver.kind", kind});
+      const RunFigures a = run_figures(file, explicit_pair);
+      double worst = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(a.rms[i], ref.rms[i], 0.01 * ref.rms[i])
+            << file << " " << kind << " rms axis " << i;
+        EXPECT_NEAR(a.peak[i], ref.peak[i], 0.01 * ref.peak[i])
+            << file << " " << kind << " peak axis " << i;
+        worst = std::max(
+            {worst, std::abs(a.rms[i] / ref.rms[i] - 1), std::abs(a.peak[i] / ref.peak[i] - 1)});
+      }
+      for (int c = 0; c < kNumCorners; ++c) {
+        EXPECT_NEAR(a.airborne[c], ref.airborne[c], 0.01 * ref.airborne[c])
+            << file << " " << kind << " airborne " << kCornerNames[c];
+      }
+      std::printf(
+          "%s %s: rms %.4f %.4f %.4f, airborne %.4f %.4f %.4f %.4f; worst relative error of the "
+          "accelerations %.2e\n",
+          file, kind, a.rms[0], a.rms[1], a.rms[2], a.airborne[0], a.airborne[1], a.airborne[2],
+          a.airborne[3], worst);
     }
-    for (int c = 0; c < kNumCorners; ++c) {
-      EXPECT_NEAR(a.airborne[c], ref.airborne[c], 0.01 * ref.airborne[c])
-          << file << " airborne " << kCornerNames[c];
-    }
-    std::printf("%s: rms %.4f %.4f %.4f (cvode %.4f %.4f %.4f), airborne %.4f %.4f %.4f %.4f\n",
-                file, a.rms[0], a.rms[1], a.rms[2], ref.rms[0], ref.rms[1], ref.rms[2],
-                a.airborne[0], a.airborne[1], a.airborne[2], a.airborne[3]);
   }
 }
 
