@@ -2,9 +2,11 @@
 // an interrupted and resumed campaign all write the same bytes), a solver failure is an error
 // row, the baselines and ratios are what the rows say, and the spec's own checks. Small specs,
 // short runs: the whole suite takes a few seconds.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -17,6 +19,7 @@
 
 #include "../../common/src/campaign/internal.hpp"
 #include "suspftc/campaign/campaign.hpp"
+#include "suspftc/model/parameters.hpp"
 
 namespace suspftc::campaign {
 namespace {
@@ -439,15 +442,17 @@ TEST_F(Campaign, AWheelOffTheRoadForLongerThanTheThresholdIsNotNegligible) {
     EXPECT_NE(at, std::string::npos) << summary;
     return summary.substr(at, summary.find('\n', at) - at);
   };
-  const auto airborne = [&](const std::string& out) {
+  // A column of the fault run (runs.csv's last row).
+  const auto last_row = [&](const std::string& out, const std::string& column) {
     const auto lines = lines_of(read_all(dir_ / out / "runs.csv"));
     std::vector<std::string> header, row;
     std::stringstream hs(lines.at(0)), rs(lines.at(lines.size() - 1));
     for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
     for (std::string f; std::getline(rs, f, ',');) row.push_back(f);
-    const auto c = std::find(header.begin(), header.end(), "airborne_fraction") - header.begin();
+    const auto c = std::find(header.begin(), header.end(), column) - header.begin();
     return std::stod(row.at(static_cast<std::size_t>(c)));
   };
+  const auto airborne = [&](const std::string& out) { return last_row(out, "airborne_fraction"); };
   ASSERT_TRUE(run(load_campaign(write("linear.yaml", spec("linear"))), "linear", 1).complete);
   ASSERT_TRUE(
       run(load_campaign(write("unilateral.yaml", spec("unilateral"))), "unilateral", 1).complete);
@@ -458,6 +463,31 @@ TEST_F(Campaign, AWheelOffTheRoadForLongerThanTheThresholdIsNotNegligible) {
       << verdict_row("unilateral");
   EXPECT_NE(read_all(dir_ / "unilateral" / "summary.md").find("in the air for more than 0.05"),
             std::string::npos);
+  // Road holding beside comfort: runs.csv's tyre_load_rms_over_static is the worst corner's
+  // RMS tyre load over its own static load (front 4.6 kN, rear 3.9 kN); the summary's cell and
+  // worst-run rows show it and the airborne fraction.
+  const CornerArray static_n =
+      static_wheel_load_n(load_scenario(paper("passive.yaml")).plant.vehicle);
+  const double static_min = *std::min_element(static_n.begin(), static_n.end());
+  const double static_max = *std::max_element(static_n.begin(), static_n.end());
+  for (const std::string out : {"linear", "unilateral"}) {
+    const double hold = last_row(out, "tyre_load_rms_over_static");
+    const double all_rms = last_row(out, "tyre_load_rms_n");  // over the four corners' samples
+    // The worst corner's RMS lies between the four corners' RMS and twice it (sqrt 4).
+    EXPECT_GE(hold, all_rms / static_max) << out;
+    EXPECT_LE(hold, 2.0 * all_rms / static_min) << out;
+    // The passive car's front wheels on the paper's road: a variation of the order of the load.
+    EXPECT_GT(hold, 0.5) << out;
+    const std::string cells = fmt::format("| {:.2f} | {:.3g} % |", hold, 100.0 * airborne(out));
+    const std::string summary = read_all(dir_ / out / "summary.md");
+    const auto cell_row = summary.find("| heave | offset | 1 | 0 |");
+    ASSERT_NE(cell_row, std::string::npos) << summary;
+    EXPECT_NE(summary.substr(cell_row, summary.find('\n', cell_row) - cell_row).find(cells),
+              std::string::npos)
+        << cells << "\n"
+        << summary;
+    EXPECT_NE(summary.find("| tyre load RMS / static | airborne |"), std::string::npos) << summary;
+  }
 }
 
 TEST_F(Campaign, TheDetectorsRecordIsInEveryRowAndSummarised) {

@@ -32,6 +32,11 @@ struct Outcome {
   double fdi_first_alarm_s = kNaN;
   double fdi_isolation_s = kNaN;
   std::string fdi_isolated;  // "heave;spool_rr", "" for none
+  // Road holding: the largest over the corners of the tyre load's RMS deviation (over the
+  // window) divided by that corner's static load (1 or more: the wheel's grip comes and goes).
+  // Not a metric: the static load differs per corner and with the vehicle's parameters, so
+  // only the run can divide by it.
+  double tyre_load_rms_over_static = kNaN;
 };
 
 // Runs one run's scenario to the end of the window (or of the run), measuring in the window.
@@ -64,6 +69,7 @@ struct Row {
   std::int64_t fdi_alarms = 0;
   double fdi_first_alarm_s = kNaN, fdi_isolation_s = kNaN;
   std::string fdi_isolated;
+  double tyre_load_rms_over_static = kNaN;  // NaN: a row from before the column
 };
 std::vector<Row> parse_rows(const std::vector<std::string>& header,
                             const std::vector<std::vector<std::string>>& rows);

@@ -112,6 +112,12 @@ Outcome simulate(const Plan& plan, const Run& run, const std::atomic<bool>* stop
   m[static_cast<int>(Metric::kTyreLoadPeak)] = tyre_peak.maxCoeff();
   m[static_cast<int>(Metric::kAirborneFraction)] =
       static_cast<double>(*std::max_element(airborne.begin(), airborne.end())) * inv;
+  const Vector4 static_n = plant.static_wheel_load_n();
+  out.tyre_load_rms_over_static = 0.0;
+  for (int i = 0; i < kNumCorners; ++i) {
+    out.tyre_load_rms_over_static =
+        std::max(out.tyre_load_rms_over_static, std::sqrt(tyre_sq[i] * inv) / static_n[i]);
+  }
   return out;
 }
 
@@ -191,7 +197,7 @@ std::string csv_header(const Plan& plan) {
   cols.emplace_back("degradation");
   cols.emplace_back("passive_fraction");
   for (const char* c : {"sim_s", "fdi_alarms", "fdi_alarm_samples", "fdi_first_alarm_s",
-                        "fdi_isolation_s", "fdi_isolated"})
+                        "fdi_isolation_s", "fdi_isolated", "tyre_load_rms_over_static"})
     cols.emplace_back(c);
   std::string line;
   for (std::size_t i = 0; i < cols.size(); ++i) {
@@ -273,6 +279,7 @@ std::string csv_row(const Plan& plan, const Run& run, const Outcome& out, const 
   field(ok ? num(out.fdi_first_alarm_s) : std::string());
   field(ok ? num(out.fdi_isolation_s) : std::string());
   field(ok ? csv_field(out.fdi_isolated) : std::string());
+  field(ok ? num(out.tyre_load_rms_over_static) : std::string());
   return line;
 }
 
@@ -295,6 +302,7 @@ Outcome outcome_of_row(const std::vector<std::string>& header,
   o.fdi_first_alarm_s = parse_num(by["fdi_first_alarm_s"]);
   o.fdi_isolation_s = parse_num(by["fdi_isolation_s"]);
   o.fdi_isolated = by["fdi_isolated"];
+  o.tyre_load_rms_over_static = parse_num(by["tyre_load_rms_over_static"]);
   return o;
 }
 
@@ -343,6 +351,7 @@ std::vector<Row> parse_rows(const std::vector<std::string>& header,
     r.fdi_first_alarm_s = parse_num(at(f, "fdi_first_alarm_s"));
     r.fdi_isolation_s = parse_num(at(f, "fdi_isolation_s"));
     r.fdi_isolated = at(f, "fdi_isolated");
+    r.tyre_load_rms_over_static = parse_num(at(f, "tyre_load_rms_over_static"));
     out.push_back(std::move(r));
   }
   return out;

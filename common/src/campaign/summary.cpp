@@ -69,6 +69,11 @@ std::string fmt_value(double v) {
   return std::isfinite(v) ? fmt::format("{:.4g}", v) : "-";
 }
 
+// A fraction of the window as a percentage ("-": a row from before the metric).
+std::string fmt_percent(double v) {
+  return std::isfinite(v) ? fmt::format("{:.3g} %", 100.0 * v) : "-";
+}
+
 double max_of(double a, double b) {
   if (!std::isfinite(a)) return b;
   if (!std::isfinite(b)) return a;
@@ -91,6 +96,7 @@ struct Cell {
   double worst_off = kNaN, worst_on = kNaN;
   double passive_off = kNaN, passive_on = kNaN;
   double airborne_off = kNaN, airborne_on = kNaN;  // the largest airborne fraction of a run
+  double holding_off = kNaN, holding_on = kNaN;    // the largest tyre load RMS / static load
   std::vector<double> deg_off, deg_on;
   std::size_t worst_row = 0;
   double worst_final = -1.0;
@@ -110,6 +116,8 @@ struct Cell {
     p = max_of(p, r.passive_fraction);
     double& air = on_row ? airborne_on : airborne_off;
     air = max_of(air, r.metric[static_cast<int>(Metric::kAirborneFraction)]);
+    double& hold = on_row ? holding_on : holding_off;
+    hold = max_of(hold, r.tyre_load_rms_over_static);
     if (std::isfinite(r.degradation) && r.degradation > worst_final) {
       worst_final = r.degradation;
       worst_row = r.index;
@@ -368,21 +376,24 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
   md += "Fault-free runs (RMS over the window; the passive run's ratio to itself is 1).\n\n";
   md +=
       "| row | parameters | road | speed | seed | mode | zdd RMS [m/s^2] | thetadd RMS [rad/s^2] "
-      "| phidd RMS [rad/s^2] | travel RMS [m] | tyre load RMS [N] | vs passive: zdd, thetadd, "
-      "phidd |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| phidd RMS [rad/s^2] | travel RMS [m] | tyre load RMS [N] | tyre load RMS / static | "
+      "airborne | vs passive: zdd, thetadd, phidd |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   const auto m = [](Metric x) { return static_cast<int>(x); };
   for (const Row* r : baselines) {
     if (!r->ok) {
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | failed: {} | | | | | |\n", r->index,
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | failed: {} | | | | | | | |\n", r->index,
                         param_label(*r), r->road, r->speed, r->seed, r->mode, r->error);
       continue;
     }
     md += fmt::format(
-        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |\n", r->index,
-        param_label(*r), r->road, r->speed, r->seed, r->mode,
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |\n",
+        r->index, param_label(*r), r->road, r->speed, r->seed, r->mode,
         fmt_value(r->metric[m(Metric::kZddRms)]), fmt_value(r->metric[m(Metric::kThetaddRms)]),
         fmt_value(r->metric[m(Metric::kPhiddRms)]), fmt_value(r->metric[m(Metric::kTravelRms)]),
-        fmt_value(r->metric[m(Metric::kTyreLoadRms)]), fmt_ratio(r->vs_passive[m(Metric::kZddRms)]),
+        fmt_value(r->metric[m(Metric::kTyreLoadRms)]), fmt_ratio(r->tyre_load_rms_over_static),
+        fmt_percent(r->metric[m(Metric::kAirborneFraction)]),
+        fmt_ratio(r->vs_passive[m(Metric::kZddRms)]),
         fmt_ratio(r->vs_passive[m(Metric::kThetaddRms)]),
         fmt_ratio(r->vs_passive[m(Metric::kPhiddRms)]));
   }
@@ -392,10 +403,13 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
   md += "## Cells\n\n";
   md +=
       "Degradation over each cell's runs (median and maximum); the worst passive fraction; the "
-      "metric and the row of the worst run.\n\n";
+      "metric and the row of the worst run; road holding beside it: the largest tyre load RMS "
+      "over its corner's static load (1 or more: the grip comes and goes) and the longest a "
+      "wheel was in the air, of the runs with FTC on where the campaign runs it.\n\n";
   md +=
       "| sensor | kind | runs | failed | FTC off: median, max | FTC on: median, max | passive "
-      "fraction | worst on | worst row | verdict |\n|---|---|---|---|---|---|---|---|---|---|\n";
+      "fraction | worst on | worst row | tyre load RMS / static | airborne | verdict |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : sensors) {
     for (const auto& k : kinds) {
       const auto it = cells.find({s, k});
@@ -405,11 +419,13 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
         if (n == 0) return std::string("-");
         return fmt::format("{}, {}", fmt_ratio(quantile(v, 0.5)), fmt_ratio(quantile(v, 1.0)));
       };
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", s, k, c.runs,
-                        c.failed_off + c.failed_on, spread(c.deg_off, c.off),
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", s, k,
+                        c.runs, c.failed_off + c.failed_on, spread(c.deg_off, c.off),
                         spread(c.deg_on, c.on), fmt_ratio(c.on > 0 ? c.passive_on : c.passive_off),
                         c.worst_metric >= 0 ? std::string(kMetricNames[c.worst_metric]) : "-",
-                        c.worst_final >= 0 ? fmt::format("{}", c.worst_row) : "-", c.verdict(t));
+                        c.worst_final >= 0 ? fmt::format("{}", c.worst_row) : "-",
+                        fmt_ratio(c.on > 0 ? c.holding_on : c.holding_off),
+                        fmt_percent(c.on > 0 ? c.airborne_on : c.airborne_off), c.verdict(t));
     }
   }
   md += "\n";
@@ -497,15 +513,17 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
   if (!worst.empty()) {
     md +=
         "## Worst runs\n\n| row | sensor | kind | magnitude | onset [s] | duration [s] | ftc | "
-        "degradation | passive fraction | zdd, thetadd, phidd RMS vs fault-free |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+        "degradation | passive fraction | zdd, thetadd, phidd RMS vs fault-free | tyre load RMS "
+        "/ static | airborne |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Row* r : worst) {
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |\n", r->index,
-                        r->sensor, r->kind, r->magnitude.empty() ? "-" : r->magnitude, r->onset,
-                        r->duration, r->ftc, fmt_ratio(r->degradation),
-                        fmt_ratio(r->passive_fraction), fmt_ratio(r->vs_ref[m(Metric::kZddRms)]),
-                        fmt_ratio(r->vs_ref[m(Metric::kThetaddRms)]),
-                        fmt_ratio(r->vs_ref[m(Metric::kPhiddRms)]));
+      md += fmt::format(
+          "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} | {} | {} |\n", r->index,
+          r->sensor, r->kind, r->magnitude.empty() ? "-" : r->magnitude, r->onset, r->duration,
+          r->ftc, fmt_ratio(r->degradation), fmt_ratio(r->passive_fraction),
+          fmt_ratio(r->vs_ref[m(Metric::kZddRms)]), fmt_ratio(r->vs_ref[m(Metric::kThetaddRms)]),
+          fmt_ratio(r->vs_ref[m(Metric::kPhiddRms)]), fmt_ratio(r->tyre_load_rms_over_static),
+          fmt_percent(r->metric[m(Metric::kAirborneFraction)]));
     }
     md += "\n";
   }
