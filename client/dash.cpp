@@ -145,6 +145,7 @@ std::string VehicleView::frame(int cols) {
         status->halted ? "halted" : (status->paused ? "paused" : "running"),
         to_string(status->mode), status->ftc_enabled ? "on" : "off", to_string(status->ftc_action),
         status->overruns, status->commands_rejected);
+    screen += tyres_text(*status) + "\n";
   }
   if (halt) {
     screen += fmt::format(
@@ -179,7 +180,7 @@ std::string VehicleView::frame(int cols) {
     }
     screen +=
         "\nCORNER   z_u [m] true/meas      dz_u [m/s] true/meas    P [MPa] true/meas    z_v [mm] "
-        "true/meas\n";
+        "true/meas    wheel\n";
     for (int c = 0; c < 4; ++c) {
       // Fixed decimals, or an exponent for a value that blew up (a halted vehicle's last
       // sample), which would otherwise print hundreds of digits.
@@ -190,9 +191,12 @@ std::string VehicleView::frame(int cols) {
       auto tm = [&](int j, double scale, int decimals) {
         return num(scale * s.x[j], decimals) + "/" + num(scale * s.y[j], decimals);
       };
-      screen += fmt::format(" {}     {}    {}    {}    {}\n", kCornerNames[c],
+      // The wheel in the air (a unilateral tyre's; never with the linear tyre) at this sample.
+      const bool in_air = (s.airborne >> c) & 1u;
+      screen += fmt::format(" {}     {}    {}    {}    {}    {}\n", kCornerNames[c],
                             tm(idx::unsprung_height(c), 1, 4), tm(idx::unsprung_velocity(c), 1, 3),
-                            tm(idx::load_pressure(c), 1e-6, 3), tm(idx::spool_position(c), 1e3, 3));
+                            tm(idx::load_pressure(c), 1e-6, 3), tm(idx::spool_position(c), 1e3, 3),
+                            in_air ? "\x1b[1;33min the air\x1b[0m" : "on the road");
     }
     screen += "\nACCELERATION (rolling)\n";
     const char* acc[] = {"zdd     [m/s2]", "thetadd [rad/s2]", "phidd   [rad/s2]"};

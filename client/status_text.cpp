@@ -35,7 +35,8 @@ std::string residuals_json(const FdiStatus& f) {
   }
   return out + "}";
 }
-// "tyres unilateral; airborne fr 36.4 %, fl 41.4 %, rr 0.7 %, rl 0 %" (linear: no wheel leaves).
+}  // namespace
+
 std::string tyres_text(const ServerStatus& s) {
   if (s.tyre_contact == TyreContact::kLinear) return "tyres linear (the paper's: no wheel leaves)";
   std::string out = "tyres unilateral; airborne ";
@@ -44,6 +45,9 @@ std::string tyres_text(const ServerStatus& s) {
                        100.0 * s.airborne_fraction[c]);
   return out;
 }
+
+namespace {
+
 std::string airborne_json(const ServerStatus& s) {
   std::string out = "{";
   for (int c = 0; c < kNumCorners; ++c)

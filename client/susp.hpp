@@ -97,6 +97,9 @@ dds::ServiceClient make_client(const CommonOptions& o, const std::string& role,
 
 // One vehicle's status as text (several lines), or as one JSON object.
 std::string status_text(const ServerStatus& s, bool json);
+// The tyres and the fraction of the run each wheel spent in the air, as the status has them:
+// "tyres unilateral; airborne fr 36.4 %, fl 41.4 %, rr 0.7 %, rl 0 %" (linear: no wheel leaves).
+std::string tyres_text(const ServerStatus& s);
 // susp list: the vehicles on the domain, their servers (host, pid), pace, mode, time, state
 // readers and scenario; a table, or a JSON array.
 std::string list_text(std::vector<ServerStatus> all, bool json);

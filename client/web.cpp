@@ -425,14 +425,15 @@ class Hub {
           R"(, "state": {{"step": {}, "t": {}, "ts": {}, "mode": {}, "accel": [{},{},{}], )"
           R"("force": {}, "demand": {}, "faults": {}, "ftc": {}, "heave_substituted": {}, )"
           R"("estimate": [{},{}], "fdi": {}, "fdi_alarms": {}, "residuals": {}, )"
-          R"("alarm_bits": {}, "isolated": {}}})",
+          R"("alarm_bits": {}, "isolated": {}, "airborne": [{},{},{},{}]}})",
           s.step, str(sample_instant(s.step, ts)), num(ts), str(to_string(s.mode)),
           num(s.accel.heave_m_s2), num(s.accel.pitch_rad_s2), num(s.accel.roll_rad_s2),
           nums(s.actuator_force_n, 4), nums(s.desired_force_n, 4),
           str(describe_faults(s.faults, s.actuator_faults)), str(describe(s.ftc)),
           s.ftc.heave_substituted, num(s.estimate.z_m), num(s.estimate.zd_m_s),
           str(describe(s.fdi)), s.fdi.alarms != 0, residuals(s.fdi), s.fdi.alarms,
-          str(describe_isolated(s.fdi.isolated)));
+          str(describe_isolated(s.fdi.isolated)), (s.airborne & 1u) != 0, (s.airborne & 2u) != 0,
+          (s.airborne & 4u) != 0, (s.airborne & 8u) != 0);
     } else {
       j += R"(, "state": null)";
     }
@@ -443,12 +444,13 @@ class Hub {
           R"("halted": {}, "step": {}, "mode": {}, "ftc_enabled": {}, "detection_delay_s": {}, )"
           R"("ftc": {}, "faults": {}, "overruns": {}, "late_samples": {}, )"
           R"("commands_accepted": {}, "commands_rejected": {}, "external_controller": {}, )"
-          R"("state_readers": {}}})",
+          R"("state_readers": {}, "tyre_contact": {}, "airborne_fraction": {}, "tyres": {}}})",
           str(to_string(s.pace)), num(s.rtf_target), num(s.rtf_measured), s.paused, s.halted,
           s.step, str(to_string(s.mode)), s.ftc_enabled, num(s.detection_delay_s),
           str(to_string(s.ftc_action)), str(describe_faults(s.faults, s.actuator_faults)),
           s.overruns, s.late_samples, s.commands_accepted, s.commands_rejected,
-          str(s.external_controller), s.state_readers);
+          str(s.external_controller), s.state_readers, str(to_string(s.tyre_contact)),
+          nums(s.airborne_fraction, kNumCorners), str(tyres_text(s)));
       if (s.halted) {
         const Halt h = f.last_halt && f.last_halt->step == s.step ? *f.last_halt : Halt{s.step, {}};
         j += fmt::format(R"(, "halt": {})", str(halt_text(h, s.sample_period_s)));

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <regex>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -673,6 +674,37 @@ TEST(Susp, DashShowsTheVehicleAndQuitsOnQInTmux) {
     gone = !dash.running();
   }
   EXPECT_TRUE(gone) << "susp dash did not quit on q";
+}
+
+// Road holding on the dashboard: the passive car on the unilateral tyre lifts its front wheels
+// off the paper's road (36 % and 41 % of the run); the status line gives each wheel's time in
+// the air so far, and the corner table the wheels in the air at the newest sample.
+TEST(Susp, DashShowsWheelsInTheAirAndTheirTimeOffTheRoadInTmux) {
+  const int domain = 138;
+  const auto dir = temp_dir("dash_tyres");
+  ChildProcess server(
+      SUSPD_PATH,
+      {"--scenario", kScenarios + "passive.yaml", "--set", "vehicle.tyre_contact=unilateral",
+       "--until", "inf", "--pace", "realtime", "--domain", std::to_string(domain)},
+      (dir / "server.log").string());
+  TmuxSession dash("suspdash_tyres",
+                   std::string(SUSP_PATH) + " dash --domain " + std::to_string(domain), dir);
+  ASSERT_TRUE(dash.started());
+  // A wheel in the air at a drawn sample, and the status's fraction of the front right wheel
+  // above 0. The front wheels spend over a third of each cycle of the road in the air, so a
+  // 10 Hz screen shows one soon; 20 s is the declared bound on a loaded machine.
+  const std::regex fraction(R"(tyres unilateral; airborne fr ([0-9.e+-]+) %)");
+  const auto lifted = [&](const std::string& screen) {
+    std::smatch m;
+    return screen.find("in the air") != std::string::npos &&
+           std::regex_search(screen, m, fraction) && std::stod(m[1].str()) > 0.0;
+  };
+  const std::string screen = dash.wait_for(lifted, 20s);
+  EXPECT_TRUE(lifted(screen)) << screen;
+  EXPECT_NE(screen.find("on the road"), std::string::npos) << screen;  // the rear wheels
+  dash.send_keys("q");
+  server.signal(SIGTERM);
+  server.wait(10s);
 }
 
 TEST(Susp, DashFleetListsEveryVehicleFocusesOneAndComesBackInTmux) {

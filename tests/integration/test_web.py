@@ -790,6 +790,13 @@ def main():
         # The page's data: full rate, no frame lost, plots that fill (docs/web.md).
         full_rate_checks(a, dt, stats, d)
 
+        # Road holding (docs/tyre.md): the tyres as the status has them, and the wheels in the air
+        # at the newest sample. The server runs the paper's linear tyre: no wheel ever leaves.
+        tyres = wait_for(lambda: (lambda v: v if "in the air now" in v else None)(json.loads(stats())["tyres"]),
+                         30, "the tyres on the page")
+        if tyres != "linear (the paper's: no wheel leaves); in the air now: none":
+            fail("the page's tyres: %r" % tyres)
+
         # A fault injected with susp inject shows on the page.
         r = subprocess.run([a.susp, "--domain", d, "inject", "--sensor", "heave", "--kind", "offset",
                             "--value", "0.05"], capture_output=True, text=True, timeout=30)
