@@ -423,6 +423,46 @@ TEST(SafeMode, ARollDriftOnAModelTenPercentOffIsNoWorseThanPassive) {
   EXPECT_LT(safe.maxCoeff(), 1.0);
 }
 
+// An LVDT breaking down (front right, from 0.5 s) on a car whose model's hydraulics are 10 %
+// off (alpha, leakage, gamma and tau alike; each sign), declared 10 % uncertain, the detector
+// as the source: the spool model stands in for the LVDT. Open loop (no pull by the pressure)
+// a 10 % error of tau is 10 % of the lag's feed-forward: with the model's hydraulics 10 % high
+// the corner runs away (measured 1.51x passive in roll; 0.13x with them 10 % low). Corrected
+// by its load cell through the orifice (fdi.spool_from_pressure_s), the car runs as the
+// fault-free one does (measured within 0.05 % on every axis, either sign; bounded at 3 %).
+TEST(SafeMode, AnLvdtLostOnAModelWithItsHydraulicsOffIsCorrectedByItsPressure) {
+  Scenario s = paper("active.yaml");
+  Scenario passive = s;
+  passive.initial_mode = ControllerMode::kPassive;
+  const Vector3 floor = rms(passive, 0.5, 4.0);
+  for (auto& f : s.model_uncertainty.fraction) f = 0.1;
+  s.ftc.enabled = true;
+  s.ftc.source = FtcSource::kDetector;
+  for (const double error : {0.1, -0.1}) {
+    SCOPED_TRACE(fmt::format("hydraulics {:+}", error));
+    Scenario healthy = s;
+    healthy.model_error[ParamGroup::kHydraulics] = error;
+    const Vector3 fault_free = rms(healthy, 0.5, 4.0);
+    Scenario lost = healthy;
+    add_fault(lost, SensorId::kSpoolFr, FaultKind::kBreakdown, 0.5);
+    Scenario open_loop = lost;
+    open_loop.fdi.spool_from_pressure_s = 0.0;
+    const Vector3 drifted = rms(open_loop, 0.5, 4.0).cwiseQuotient(floor);
+    RecordProperty(fmt::format("open_loop_vs_passive_{:+}", error),
+                   fmt::format("{:.3f} {:.3f} {:.3f}", drifted[0], drifted[1], drifted[2]));
+    if (error > 0.0) {
+      EXPECT_GT(drifted.maxCoeff(), 1.0) << "the case the correction is for";
+    }
+    const Vector3 corrected = rms(lost, 0.5, 4.0);
+    const Vector3 vs_fault_free = corrected.cwiseQuotient(fault_free);
+    RecordProperty(
+        fmt::format("corrected_vs_fault_free_{:+}", error),
+        fmt::format("{:.4f} {:.4f} {:.4f}", vs_fault_free[0], vs_fault_free[1], vs_fault_free[2]));
+    EXPECT_LT(corrected.cwiseQuotient(floor).maxCoeff(), 1.0);
+    EXPECT_LT((vs_fault_free - Vector3::Ones()).cwiseAbs().maxCoeff(), 0.03);
+  }
+}
+
 // The floor through the Simulation: two corners' wheel sensors break down for 1 s (ground
 // truth). The whole car is passive while they last (no actuator force at all), better than
 // passive over the run, and the cascade engages again once they end.

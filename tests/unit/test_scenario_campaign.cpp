@@ -136,6 +136,7 @@ fdi:
   pressure_correction_s: 0.05
   body_correction_s: 0.02
   spool_correction_s: 0.005
+  spool_from_pressure_s: 0.002
   noise_sigmas: 5.0
   saturation_recovery_s: 0.05
   hold_samples: 5

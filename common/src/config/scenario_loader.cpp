@@ -336,13 +336,27 @@ bool read_bool(Reader& r, const YAML::Node& n, const std::string& path) {
 }
 
 void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
-  r.expect_map(
-      d, "fdi",
-      {"arm_after_s", "heave_threshold_m", "heave_rate_threshold_m_s", "pitch_threshold_rad",
-       "pitch_rate_threshold_rad_s", "roll_threshold_rad", "roll_rate_threshold_rad_s",
-       "spool_threshold_m", "force_threshold_pa", "threshold_scale", "pressure_correction_s",
-       "body_correction_s", "spool_correction_s", "noise_sigmas", "saturation_recovery_s",
-       "hold_samples", "isolation_samples", "clear_samples", "clear_fraction"});
+  r.expect_map(d, "fdi",
+               {"arm_after_s",
+                "heave_threshold_m",
+                "heave_rate_threshold_m_s",
+                "pitch_threshold_rad",
+                "pitch_rate_threshold_rad_s",
+                "roll_threshold_rad",
+                "roll_rate_threshold_rad_s",
+                "spool_threshold_m",
+                "force_threshold_pa",
+                "threshold_scale",
+                "pressure_correction_s",
+                "body_correction_s",
+                "spool_correction_s",
+                "spool_from_pressure_s",
+                "noise_sigmas",
+                "saturation_recovery_s",
+                "hold_samples",
+                "isolation_samples",
+                "clear_samples",
+                "clear_fraction"});
   SUSP_NUM(d, "arm_after_s", "fdi", c.arm_after_s);
   SUSP_NUM(d, "heave_threshold_m", "fdi", c.heave_threshold_m);
   SUSP_NUM(d, "heave_rate_threshold_m_s", "fdi", c.heave_rate_threshold_m_s);
@@ -356,6 +370,7 @@ void read_fdi(Reader& r, const YAML::Node& d, FdiConfig& c) {
   SUSP_NUM(d, "pressure_correction_s", "fdi", c.pressure_correction_s);
   SUSP_NUM(d, "body_correction_s", "fdi", c.body_correction_s);
   SUSP_NUM(d, "spool_correction_s", "fdi", c.spool_correction_s);
+  SUSP_NUM(d, "spool_from_pressure_s", "fdi", c.spool_from_pressure_s);
   SUSP_NUM(d, "noise_sigmas", "fdi", c.noise_sigmas);
   SUSP_NUM(d, "saturation_recovery_s", "fdi", c.saturation_recovery_s);
   // Counts of samples: whole numbers up to 10^8 (10^4 s at 10 kHz), so that an int holds them.

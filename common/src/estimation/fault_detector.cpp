@@ -54,6 +54,7 @@ void validate(const FdiConfig& c) {
   require_positive("fdi.pressure_correction_s", c.pressure_correction_s);
   require_non_negative("fdi.body_correction_s", c.body_correction_s);
   require_non_negative("fdi.spool_correction_s", c.spool_correction_s);
+  require_non_negative("fdi.spool_from_pressure_s", c.spool_from_pressure_s);
   require_non_negative("fdi.noise_sigmas", c.noise_sigmas);
   require_non_negative("fdi.saturation_recovery_s", c.saturation_recovery_s);
   require_at_least("fdi.hold_samples", c.hold_samples, 1);
@@ -112,7 +113,10 @@ FaultDetector::FaultDetector(const Plant& model, const FdiConfig& config,
   // then reaches the pressure models through the body model before its own residual alarms; a drift
   // slower than the pull follows it): without one, the models stay open-loop.
   if (!uncertainty_.any() && !any_noise(noise_)) config_.body_correction_s = 0.0;
-  if (uncertainty_[ParamGroup::kHydraulics] == 0.0) config_.spool_correction_s = 0.0;
+  if (uncertainty_[ParamGroup::kHydraulics] == 0.0) {
+    config_.spool_correction_s = 0.0;
+    config_.spool_from_pressure_s = 0.0;
+  }
   for (int g = 0; g < kNumParamGroups; ++g) {
     const double f = uncertainty_.fraction[g];
     require(std::isfinite(f) && f >= 0.0 && f < 1.0,
@@ -443,7 +447,7 @@ const FdiStatus& FaultDetector::update(double t_s, const State& y, const PlantIn
   }
   evaluate(t_s, y, saturated);
   started_ = true;
-  correct(y, dt_s);
+  correct(y, held, dt_s);
   isolate(y);
   return status_;
 }
@@ -589,12 +593,49 @@ void FaultDetector::evaluate(double t_s, const State& y, SaturationMask clipped)
   }
 }
 
-void FaultDetector::correct(const State& y, double dt_s) {
+void FaultDetector::correct_spools_from_pressure(
+    const Vector4& innovation_pa, const std::array<bool, kNumCorners>& load_cell_read,
+    const PlantInput& held, double dt_s) {
+  // An LVDT that is not read leaves its spool model open loop. The orifice makes the spool
+  // observable through the pressure: over one sample the pressure model's innovation is about
+  // dt * dP'/dz_v times the spool model's error, dP'/dz_v = gamma sqrt(Ps -+ P) (the valve law
+  // of plant.hpp), taken here as the model's own central difference at its state. Where the
+  // orifice has almost no gain (|P| near Ps, or a valve that lost it) the pressure says nothing
+  // of the spool: no correction. Each correction is bounded to a tenth of the travel, so that
+  // one corrupt sample cannot throw the model across the stroke.
+  if (config_.spool_from_pressure_s <= 0.0) return;
+  const HydraulicParams& h = plant_.params().hydraulic;
+  const double gain = std::min(1.0, dt_s / config_.spool_from_pressure_s);
+  const double travel_m = h.spool_travel_limit_m;
+  const double probe_m = 1e-3 * travel_m;
+  // 5 % of the orifice's gain at rest (P = 0, full supply) is the least it must have.
+  const double least_slope = 0.05 * h.flow_gamma * std::sqrt(h.supply_pressure_pa);
+  for (int i = 0; i < kNumCorners; ++i) {
+    const ActuatorCondition& cond = held.actuators[i];
+    if (spool_pulled_[i] || !load_cell_read[i] || !held.actuators_engaged || cond.bypassed ||
+        cond.spool_stuck)
+      continue;
+    const double p = est_.pressure_pa[i];
+    const double z = est_.spool_m[i];
+    const double v = last_relative_velocity_m_s_[i];
+    const double slope = (plant_.pressure_rate_and_slope(p, z + probe_m, v, cond).rate_pa_s -
+                          plant_.pressure_rate_and_slope(p, z - probe_m, v, cond).rate_pa_s) /
+                         (2.0 * probe_m);
+    if (!(std::abs(slope) >= least_slope)) continue;
+    const double dz =
+        std::clamp(gain * innovation_pa[i] / (dt_s * slope), -0.1 * travel_m, 0.1 * travel_m);
+    est_.spool_m[i] = std::clamp(z + dz, -h.spool_stroke_m, h.spool_stroke_m);
+  }
+}
+
+void FaultDetector::correct(const State& y, const PlantInput& held, double dt_s) {
   FdiStatus& s = status_;
   // The models follow their quiet sensors (after the residuals: the pull must not hide the
   // step a fault makes). A residual that alarms, or whose sensor is isolated or saturated,
   // leaves its model free, so that an offset stays visible.
   const double pull = std::min(1.0, dt_s / config_.pressure_correction_s);
+  Vector4 innovation_pa = Vector4::Zero();  // a quiet load cell less its model, before the pull
+  std::array<bool, kNumCorners> load_cell_read{};
   for (int i = 0; i < kNumCorners; ++i) {
     const int r = kFirstForceResidual + i;
     if (s.alarms & (1u << r)) continue;
@@ -605,7 +646,9 @@ void FaultDetector::correct(const State& y, double dt_s) {
       bound_pressure_pa_[i] = 0.0;
       continue;
     }
-    est_.pressure_pa[i] += pull * (y[idx::load_pressure(i)] - est_.pressure_pa[i]);
+    innovation_pa[i] = y[idx::load_pressure(i)] - est_.pressure_pa[i];
+    load_cell_read[i] = true;
+    est_.pressure_pa[i] += pull * innovation_pa[i];
   }
   const double spool_gain =
       config_.spool_correction_s > 0.0 ? std::min(1.0, dt_s / config_.spool_correction_s) : 0.0;
@@ -616,6 +659,7 @@ void FaultDetector::correct(const State& y, double dt_s) {
     if (spool_pulled_[i])
       est_.spool_m[i] += spool_gain * (y[idx::spool_position(i)] - est_.spool_m[i]);
   }
+  correct_spools_from_pressure(innovation_pa, load_cell_read, held, dt_s);
   const double gain =
       config_.body_correction_s > 0.0 ? std::min(1.0, dt_s / config_.body_correction_s) : 0.0;
   std::array<double*, 3> pos = {&est_.z_m, &est_.theta_rad, &est_.phi_rad};

@@ -23,7 +23,9 @@
 //     the sample and held within the stroke (a stuck spool, ground truth of the actuator
 //     faults, stays or goes to its target as the plant's does). It reads no sensor, unless
 //     the hydraulics have a stated uncertainty: then pulled towards its quiet LVDT with
-//     spool_correction_s (a 10 % error of tau would otherwise be 10 % of the lag's error).
+//     spool_correction_s (a 10 % error of tau would otherwise be 10 % of the lag's error);
+//     while that LVDT is not read, pulled by its corner's pressure innovation instead
+//     (spool_from_pressure_s), through the orifice's dP'/dz_v.
 //   - pressure model: each corner's load pressure integrated from the spool model and the
 //     relative velocity, the body model's at that corner less the wheel sensor's, by the
 //     theta method linearised (theta = 1/2 while the step is short against the pressure's
@@ -139,6 +141,14 @@ struct FdiConfig {
   // bounds what an error in the spool's time constant does to the model (a stated 10 % gives
   // 10 % of the 33 ms lag's error without it) and, through the orifice, to the pressure model.
   double spool_correction_s = 0.005;
+  // The spool model's pull by the pressure while its LVDT is not read (its residual alarms, or
+  // it is saturated) and the load cell is [s] (0: none, the open-loop lag). Over one sample the
+  // pressure model's innovation is dt * dP'/dz_v times the spool model's error (the orifice
+  // makes the spool observable through the pressure), so the load cell corrects it. Why: open
+  // loop, a stated 10 % error of tau is 10 % of the feed-forward of the lag, and an LVDT-less
+  // corner of an uncertain model drifted to 13x its fault-free heave. Only with a stated
+  // hydraulic uncertainty, like spool_correction_s.
+  double spool_from_pressure_s = 0.002;
   // The noise part of each threshold: this many standard deviations of what the stated sensor
   // noise makes of the residual (5: none in hours of samples, as measured).
   double noise_sigmas = 5.0;
@@ -251,7 +261,10 @@ class FaultDetector {
   void set_rates(double dt_s);
   void bound_model_error(const State& y, const PlantInput& held, double dt_s);
   void evaluate(double t_s, const State& y, SaturationMask saturated);
-  void correct(const State& y, double dt_s);
+  void correct(const State& y, const PlantInput& held, double dt_s);
+  void correct_spools_from_pressure(const Vector4& innovation_pa,
+                                    const std::array<bool, kNumCorners>& load_cell_read,
+                                    const PlantInput& held, double dt_s);
   void isolate(const State& y);
   std::uint16_t decide(const State& y) const;  // the residuals the pattern points to
   int faulty_corner(const State& y, unsigned force_alarms, unsigned body_faulty) const;
