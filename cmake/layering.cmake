@@ -15,7 +15,12 @@
 #     catch it otherwise. Cyclone's and the wire types' headers belong to dds, SUNDIALS's to
 #     solvers' sources,
 #   - anything but the susp client reaches civetweb (susp web's HTTP server): no module and
-#     not suspd, and no header or source of common/ includes it.
+#     not suspd, and no header or source of common/ includes it,
+#   - a data header (SUSPFTC_DATA_HEADERS: the ground floor, plain types that name a sample, a
+#     fault, a status or a command) includes anything but util and other data headers, or a
+#     header that only names such types (SUSPFTC_DATA_USERS: the recorders, the wire, the
+#     state publisher) includes a behaviour header: a recorder names a sample without the loop
+#     that makes it, a command a fault without the fault model.
 
 set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io service campaign
                    cli)
@@ -24,6 +29,13 @@ set(SUSPFTC_DDS_PATTERN "cyclonedds|ddsc|suspftc_idl|suspftc_dds")
 set(SUSPFTC_SUNDIALS_PATTERN "sundials")
 set(SUSPFTC_MATIO_PATTERN "(^|::|/lib)matio|hdf5")  # not estimation
 set(SUSPFTC_CIVETWEB_PATTERN "civetweb")
+# The ground floor, as the include names them (suspftc/<name>), and the headers, relative to the
+# source tree, that include only it, util and headers of their own module in this list.
+set(SUSPFTC_DATA_HEADERS model/state.hpp model/parameters.hpp faults/sensors.hpp
+                         faults/fault_spec.hpp control/mode.hpp estimation/status.hpp
+                         sim/sample.hpp service/commands.hpp service/status.hpp)
+set(SUSPFTC_DATA_USERS common/include/suspftc/io/*.hpp common/include/suspftc/dds/*.hpp
+                       server/state_publisher.hpp)
 
 # The items a target links, as written, without CMake's directory markers (::@...). A headers
 # only (INTERFACE) library links nothing itself: its LINK_LIBRARIES are its interface's.
@@ -177,7 +189,47 @@ function(_suspftc_check_includes module kind files allowed)
   endforeach()
 endfunction()
 
+# Fails when a data header, or a header of SUSPFTC_DATA_USERS, includes a suspftc header that is
+# neither util's nor a data header (nor, for a data user, a data user of its own folder).
+function(_suspftc_check_data_floor)
+  set(files "")
+  foreach(h IN LISTS SUSPFTC_DATA_HEADERS)
+    list(APPEND files "${PROJECT_SOURCE_DIR}/common/include/suspftc/${h}")
+  endforeach()
+  foreach(pattern IN LISTS SUSPFTC_DATA_USERS)
+    file(GLOB users "${PROJECT_SOURCE_DIR}/${pattern}")
+    list(APPEND files ${users})
+  endforeach()
+  foreach(file IN LISTS files)
+    if(NOT EXISTS "${file}")
+      message(FATAL_ERROR "layering: the data header ${file} does not exist (SUSPFTC_DATA_HEADERS)")
+    endif()
+    get_filename_component(dir "${file}" DIRECTORY)
+    file(RELATIVE_PATH rel "${PROJECT_SOURCE_DIR}" "${file}")
+    file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[\"<]suspftc/")
+    foreach(line IN LISTS lines)
+      string(REGEX REPLACE ".*[\"<]suspftc/([^\">]+)[\">].*" "\\1" name "${line}")
+      if(name MATCHES "^util/" OR name IN_LIST SUSPFTC_DATA_HEADERS)
+        continue()
+      endif()
+      set(own FALSE)
+      if(NOT rel MATCHES "^common/include/suspftc/(model|faults|control|estimation|sim|service)/")
+        get_filename_component(included "${PROJECT_SOURCE_DIR}/common/include/suspftc/${name}" DIRECTORY)
+        if(included STREQUAL dir)
+          set(own TRUE)
+        endif()
+      endif()
+      if(NOT own)
+        message(FATAL_ERROR "layering: ${rel} names only data, and includes the behaviour header "
+                            "suspftc/${name}: include the data header that holds the type "
+                            "(SUSPFTC_DATA_HEADERS in cmake/layering.cmake): ${line}")
+      endif()
+    endforeach()
+  endforeach()
+endfunction()
+
 function(suspftc_check_layering)
+  _suspftc_check_data_floor()
   get_property(modules GLOBAL PROPERTY SUSPFTC_MODULES)
   set_property(GLOBAL PROPERTY _SUSPFTC_ACYCLIC "")
   foreach(m IN LISTS modules)

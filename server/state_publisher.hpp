@@ -33,7 +33,7 @@
 #include <thread>
 #include <vector>
 
-#include "suspftc/sim/simulation.hpp"
+#include "suspftc/sim/sample.hpp"
 
 namespace suspftc {
 

@@ -27,7 +27,7 @@
 
 #include "suspftc/config/scenario.hpp"
 #include "suspftc/config/scenario_loader.hpp"
-#include "suspftc/faults/fault_model.hpp"
+#include "suspftc/faults/fault_spec.hpp"
 
 namespace suspftc::campaign {
 

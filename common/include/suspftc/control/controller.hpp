@@ -6,14 +6,10 @@
 #include <cstdint>
 #include <string_view>
 
+#include "suspftc/control/mode.hpp"
 #include "suspftc/model/plant.hpp"
 
 namespace suspftc {
-
-enum class ControllerMode : std::uint8_t { kPassive = 0, kSmc = 1, kExternal = 2 };
-// The controller modes by name (ControllerMode's order), as commands and statuses spell them.
-inline constexpr std::array<std::string_view, 3> kModeNames = {"passive", "smc", "external"};
-std::string_view to_string(ControllerMode mode);
 
 struct ControlOutput {
   PlantInput input;                               // held on [t_k, t_k+1)

@@ -9,16 +9,10 @@
 // Non-finite commands never get here (Simulation::apply_external refuses them).
 #include <cstdint>
 
+#include "suspftc/control/mode.hpp"
 #include "suspftc/control/smc_cascade.hpp"
 
 namespace suspftc {
-
-enum class CommandLevel : std::uint8_t { kValve = 0, kForce = 1 };
-
-struct ExternalCommand {
-  CommandLevel level = CommandLevel::kValve;
-  Vector4 value = Vector4::Zero();  // u [m] or desired force [N], corners fr, fl, rr, rl
-};
 
 class ExternalController final : public Controller {
  public:

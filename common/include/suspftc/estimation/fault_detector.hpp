@@ -104,6 +104,7 @@
 #include <string>
 #include <string_view>
 
+#include "suspftc/estimation/status.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/faults/sensors.hpp"
 #include "suspftc/model/plant.hpp"
@@ -154,57 +155,6 @@ struct FdiConfig {
 };
 
 void validate(const FdiConfig& config);  // throws std::invalid_argument naming the field
-
-inline constexpr int kNumResiduals = 11;
-// The sensor each residual watches; a residual is named after its sensor and indexed by its
-// place here (body first, then the LVDTs, then the load cells).
-inline constexpr std::array<SensorId, kNumResiduals> kResidualSensor = {
-    SensorId::kHeave,   SensorId::kPitch,   SensorId::kRoll,    SensorId::kSpoolFr,
-    SensorId::kSpoolFl, SensorId::kSpoolRr, SensorId::kSpoolRl, SensorId::kForceFr,
-    SensorId::kForceFl, SensorId::kForceRr, SensorId::kForceRl};
-inline constexpr int kFirstSpoolResidual = 3;
-inline constexpr int kFirstForceResidual = 7;
-inline constexpr std::array<std::string_view, kNumResiduals> kResidualNames = [] {
-  std::array<std::string_view, kNumResiduals> names{};
-  for (int r = 0; r < kNumResiduals; ++r)
-    names[r] = kSensorNames[static_cast<int>(kResidualSensor[r])];
-  return names;
-}();
-// The residual that watches `sensor`, or -1 when none does (the wheel sensors).
-constexpr int residual_index(SensorId sensor) {
-  for (int r = 0; r < kNumResiduals; ++r)
-    if (kResidualSensor[r] == sensor) return r;
-  return -1;
-}
-
-// What the detector holds of each sensor (FdiStatus::isolated).
-inline constexpr std::uint8_t kIsolated = 1;   // this sensor is the faulty one
-inline constexpr std::uint8_t kCandidate = 2;  // this sensor or the other one of its corner
-
-struct FdiStatus {
-  std::array<double, kNumResiduals> residual{};  // |r| / (threshold * threshold_scale)
-  std::uint16_t alarms = 0;                      // bit r: residual r in alarm
-  // Per sensor: 0, kIsolated or kCandidate (non-zero: held faulty, for the supervisor).
-  FaultMask isolated{};
-  // Bit s = SensorId s reads at a limit of its range: "saturated, not valid", never a fault;
-  // the residuals that read it are not evaluated while it lasts.
-  std::uint16_t saturated = 0;
-  // The alarms form a pattern that no isolable fault (or pair of faults) explains: detected,
-  // not isolated; the supervisor acts safely on it.
-  bool ambiguous = false;
-  bool operator==(const FdiStatus&) const = default;
-};
-// "none", or the alarming residuals joined by ';' ("heave;spool_rr").
-std::string describe_alarms(std::uint16_t alarms);
-// The detector's view per sensor, the CSV's `fdi` column: "none", or entries
-// "sensor:isolated", "sensor:candidate" (one of a corner's pair) and "sensor:alarm" (its
-// residual alarms, not isolated) joined by ';'.
-std::string describe(const FdiStatus& status);
-// One residual against its threshold as susp and the web page show it: "heave 1.2e-05", with
-// a '*' when it alarms ("spool_rr 1.7e+02*").
-std::string describe_residual(const FdiStatus& status, int r);
-// The isolations alone: "none", "heave", "wheel_fr|force_fr" (a corner's candidates).
-std::string describe_isolated(const FaultMask& isolated);
 
 // The models' current values, for the supervisor's substitutions: a sensor that is isolated
 // is replaced by what the models say it should read.

@@ -52,23 +52,13 @@
 #include <string>
 #include <string_view>
 
+#include "suspftc/estimation/status.hpp"
 #include "suspftc/faults/actuator_faults.hpp"
 #include "suspftc/faults/fault_model.hpp"
 #include "suspftc/faults/sensors.hpp"
 #include "suspftc/model/parameters.hpp"
 
 namespace suspftc {
-
-// Where the supervisor learns which sensors are faulty: the fault model's ground truth
-// (the paper's assumed FDI, acting detection_delay_s after a fault begins), or the
-// FaultDetector's isolations from the measurements (estimation/fault_detector.hpp), acted on
-// at once: the detector's own hold time is its delay.
-enum class FtcSource : std::uint8_t { kTruth, kDetector };
-std::string_view to_string(FtcSource source);  // "truth", "detector"
-
-// What the supervisor does with an isolated fault that no rebuild covers (see above).
-enum class FtcCritical : std::uint8_t { kSafe, kContinue };
-std::string_view to_string(FtcCritical critical);  // "safe", "continue"
 
 // How far the model may be declared off (model.uncertainty.<group>) for each rebuild to stand:
 // a rebuild reads the model, and under a model error its estimate is biased (the heave
@@ -101,47 +91,6 @@ struct FtcConfig {
 };
 
 void validate(const FtcConfig& config);
-
-enum class FtcAction : std::uint8_t {
-  kOff = 0,        // supervisor disabled
-  kNominal,        // no isolated fault
-  kHeaveObserver,  // z, dz replaced by the estimate
-  kCritical,       // an isolated fault that no observer covers
-  kReallocated,    // no sensor action; an actuator fault is handled by the allocation
-  kCompensated,    // sensors other than (or besides) heave replaced by their estimates
-  kDegraded,       // a degraded law acts (ftc.critical: safe): a corner, an axis or the car
-};
-inline constexpr int kNumFtcActions = 7;
-inline constexpr std::array<std::string_view, kNumFtcActions> kFtcActionNames = {
-    "off", "nominal", "heave->observer", "critical", "reallocated", "compensated", "degraded"};
-std::string_view to_string(FtcAction action);
-
-struct FtcStatus {
-  FtcAction action = FtcAction::kOff;
-  bool heave_substituted = false;      // bit heave of `substituted`, kept for the wire
-  std::uint16_t substituted = 0;       // bit s = SensorId s replaced by its estimate
-  std::uint16_t critical_sensors = 0;  // bit s = SensorId s is isolated and uncompensated
-  // Bit c = corner c (fr, fl, rr, rl): its actuator is lost (stuck, bypassed) and its share
-  // reallocated over the others; its actuator is derated (kept, with its known fault).
-  std::uint8_t actuators_reallocated = 0;
-  std::uint8_t actuators_derated = 0;
-  // Of `substituted`, those replaced because their reading is saturated, not faulty.
-  std::uint16_t saturated_substituted = 0;
-  // ftc.critical: safe. The sensors isolated with no rebuild that a degraded law covers (what
-  // critical_sensors holds with `continue`), and the laws: bit c = corner c's actuator in
-  // bypass and reallocated; bit a = layer 1's axis a (heave, pitch, roll) dropped; the whole
-  // car passive (every actuator bypassed; the corner and axis bits are then 0).
-  std::uint16_t degraded_sensors = 0;
-  std::uint8_t corners_passive = 0;
-  std::uint8_t axes_dropped = 0;
-  bool car_passive = false;
-  bool operator==(const FtcStatus&) const = default;
-};
-// "off", "nominal", "heave->observer", "pitch->estimate", "spool_rr->model",
-// "pitch->estimate(saturated)", "critical:force_fr", "car->passive", "corner_rr->passive",
-// "heave->dropped", "actuator_rr->reallocated", "actuator_fl->derated", joined by ';' when
-// several act.
-std::string describe(const FtcStatus& status);
 
 class FtcSupervisor {
  public:

@@ -12,6 +12,7 @@
 // from pole placement on the sliding-mode reduced error dynamics, computed from the parameters.
 #include <array>
 
+#include "suspftc/estimation/status.hpp"
 #include "suspftc/model/plant.hpp"
 
 namespace suspftc {
@@ -35,11 +36,6 @@ struct ObserverGains {
 // the reduced error dynamics (A = sum K/M, B = sum C/M, k, c the pitch couplings) for the two
 // poles: a linear 2x2 system, since the p q terms cancel.
 ObserverGains place_observer_poles(const HeavePitchConstants& c, const ObserverConfig& config);
-
-struct HeaveEstimate {
-  double z_m = 0.0;
-  double zd_m_s = 0.0;
-};
 
 class HeaveObserver {
  public:

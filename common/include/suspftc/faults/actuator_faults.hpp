@@ -22,74 +22,11 @@
 #include <string_view>
 #include <vector>
 
-#include "suspftc/faults/fault_model.hpp"
+#include "suspftc/faults/fault_spec.hpp"
 #include "suspftc/model/parameters.hpp"
 #include "suspftc/model/plant.hpp"
 
 namespace suspftc {
-
-// One actuator per corner, in the corners' order (the index is the corner index).
-enum class ActuatorId : std::uint8_t { kFr = 0, kFl, kRr, kRl };
-inline constexpr int kNumActuators = kNumCorners;
-inline constexpr std::array<std::string_view, kNumActuators> kActuatorNames = {
-    "actuator_fr", "actuator_fl", "actuator_rr", "actuator_rl"};
-inline std::string_view to_string(ActuatorId a) {
-  return kActuatorNames[static_cast<int>(a)];
-}
-inline int corner_of(ActuatorId a) {
-  return static_cast<int>(a);
-}
-std::optional<ActuatorId> actuator_from_string(std::string_view name);  // "actuator_rr"
-// The corner alone (model/state.hpp's kCornerNames), as `susp inject --actuator rr` and a
-// scenario's `actuator: rr` name it.
-std::optional<ActuatorId> actuator_from_corner(std::string_view name);  // "rr"
-// "'actuator_rx' is not an actuator; expected one of: actuator_fr, ...".
-std::string not_an_actuator(std::string_view name);
-// The one wording of a bad corner: "'rx' is not an actuator corner; expected one of: fr, ...".
-std::string not_an_actuator_corner(std::string_view name);
-
-enum class ActuatorFaultKind : std::uint8_t {
-  kStuckSpool = 0,
-  kLeakage,
-  kSupplyLoss,
-  kGainLoss,
-  kBypass
-};
-inline constexpr int kNumActuatorFaultKinds = 5;
-inline constexpr std::array<std::string_view, kNumActuatorFaultKinds> kActuatorFaultKindNames = {
-    "stuck_spool", "leakage", "supply_loss", "gain_loss", "bypass"};
-inline std::string_view to_string(ActuatorFaultKind k) {
-  return kActuatorFaultKindNames[static_cast<int>(k)];
-}
-std::optional<ActuatorFaultKind> actuator_fault_kind_from_string(std::string_view name);
-// "'broken' is not an actuator fault kind; expected one of: stuck_spool, ...".
-std::string not_an_actuator_fault_kind(std::string_view name);
-
-// The kinds that take the actuator out of the allocation (its force is not the controller's
-// to set any more), against those that leave it working with less authority.
-inline constexpr bool loses_actuator(ActuatorFaultKind k) {
-  return k == ActuatorFaultKind::kStuckSpool || k == ActuatorFaultKind::kBypass;
-}
-
-struct ActuatorFaultSpec {
-  ActuatorId actuator = ActuatorId::kFr;
-  ActuatorFaultKind kind = ActuatorFaultKind::kBypass;
-  double start_s = 0.0;
-  std::optional<double> duration_s;  // none: until cleared
-  std::optional<double> value;       // per kind, see above (unit of the kind)
-  bool operator==(const ActuatorFaultSpec&) const = default;
-};
-
-// Throws std::invalid_argument naming the field ("fault.value = 2: expected a supply fraction
-// in [0, 1]"); the hydraulics bound a stuck spool's position to the stroke.
-void validate(const ActuatorFaultSpec& spec, const HydraulicParams& hydraulics);
-
-// Active actuator faults per corner, bit k = ActuatorFaultKind k. Fixed size: no allocation.
-using ActuatorFaultMask = std::array<std::uint8_t, kNumActuators>;
-std::string describe(const ActuatorFaultMask& mask);  // "actuator_rr:bypass" or "none"
-// Sensor and actuator faults in one text, as the CSV `faults` column shows them:
-// "heave:breakdown;actuator_rr:leakage", or "none".
-std::string describe_faults(const FaultMask& sensors, const ActuatorFaultMask& actuators);
 
 class ActuatorFaultModel {
  public:

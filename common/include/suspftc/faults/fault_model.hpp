@@ -23,49 +23,10 @@
 #include <string_view>
 #include <vector>
 
+#include "suspftc/faults/fault_spec.hpp"
 #include "suspftc/faults/sensors.hpp"
 
 namespace suspftc {
-
-enum class FaultKind : std::uint8_t {
-  kBreakdown = 0,
-  kStuck,
-  kOffset,
-  kGain,
-  kDrift,
-  kNoise,
-  kOutliers
-};
-inline constexpr int kNumFaultKinds = 7;
-inline constexpr std::array<std::string_view, kNumFaultKinds> kFaultKindNames = {
-    "breakdown", "stuck", "offset", "gain", "drift", "noise", "outliers"};
-inline std::string_view to_string(FaultKind k) {
-  return kFaultKindNames[static_cast<int>(k)];
-}
-std::optional<FaultKind> fault_kind_from_string(std::string_view name);
-// The one wording of a bad fault kind: "'broken' is not a fault kind; expected one of: ...".
-std::string not_a_fault_kind(std::string_view name);
-
-struct FaultSpec {
-  SensorId sensor = SensorId::kHeave;
-  FaultKind kind = FaultKind::kBreakdown;
-  double start_s = 0.0;
-  std::optional<double> duration_s;   // none: until cleared
-  std::optional<double> value;        // stuck (optional), offset, gain, drift (required)
-  double sigma = 0.0;                 // noise: standard deviation (> 0)
-  double amplitude = 0.0;             // outliers: spike size (> 0)
-  double rate_hz = 0.0;               // outliers: mean spikes per second (> 0)
-  std::optional<std::uint64_t> seed;  // random kinds: default derives from the fault's ordinal
-  bool operator==(const FaultSpec&) const = default;
-};
-
-// Throws std::invalid_argument naming the field ("fault.sigma = -1: expected ...").
-void validate(const FaultSpec& spec);
-
-// Active faults per sensor, as bit masks of FaultKind (bit k = kind k): what the recorder
-// and the supervisor read. Fixed size: no allocation.
-using FaultMask = std::array<std::uint8_t, kNumSensors>;
-std::string describe(const FaultMask& mask);  // "heave:breakdown;force_fr:offset" or "none"
 
 class FaultModel {
  public:

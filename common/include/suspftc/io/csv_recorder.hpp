@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "suspftc/io/recorder.hpp"
-#include "suspftc/sim/simulation.hpp"
+#include "suspftc/sim/sample.hpp"
 
 namespace suspftc {
 

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "suspftc/sim/simulation.hpp"
+#include "suspftc/sim/sample.hpp"
 
 namespace suspftc {
 

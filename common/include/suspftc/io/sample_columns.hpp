@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "suspftc/sim/simulation.hpp"
+#include "suspftc/sim/sample.hpp"
 
 namespace suspftc {
 

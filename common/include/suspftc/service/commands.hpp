@@ -11,11 +11,9 @@
 #include <variant>
 #include <vector>
 
-#include "suspftc/control/controller.hpp"
-#include "suspftc/control/external.hpp"
-#include "suspftc/estimation/ftc_supervisor.hpp"
-#include "suspftc/faults/actuator_faults.hpp"
-#include "suspftc/faults/fault_model.hpp"
+#include "suspftc/control/mode.hpp"
+#include "suspftc/estimation/status.hpp"
+#include "suspftc/faults/fault_spec.hpp"
 #include "suspftc/util/decoded.hpp"
 
 namespace suspftc {

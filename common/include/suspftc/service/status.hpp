@@ -6,10 +6,9 @@
 #include <cstdint>
 #include <string>
 
-#include "suspftc/estimation/fault_detector.hpp"
-#include "suspftc/estimation/ftc_supervisor.hpp"
+#include "suspftc/estimation/status.hpp"
 #include "suspftc/service/commands.hpp"
-#include "suspftc/sim/simulation.hpp"
+#include "suspftc/sim/sample.hpp"
 
 namespace suspftc {
 
