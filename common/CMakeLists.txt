@@ -69,7 +69,7 @@ suspftc_module(config
   PUBLIC suspftc_model suspftc_control suspftc_faults suspftc_estimation suspftc_integrate
   PRIVATE suspftc_util yaml-cpp fmt::fmt)
 suspftc_module(sim
-  SOURCES src/sim/simulation.cpp
+  SOURCES src/sim/simulation.cpp src/sim/fault_bank.cpp src/sim/run_stats.cpp
   PUBLIC suspftc_config suspftc_model suspftc_control suspftc_faults suspftc_estimation
          suspftc_integrate
   PRIVATE suspftc_solvers suspftc_util fmt::fmt)

@@ -48,6 +48,8 @@ suspftc_unit_test(test_messages)
 target_link_libraries(test_messages PRIVATE suspftc_dds suspftc_idl)
 # World control without DDS; the daemon's pacing and controller arbiter without DDS.
 suspftc_unit_test(test_world)
+# The one fault path: the clear rule, the events, the timeline and the commands alike.
+suspftc_unit_test(test_fault_bank)
 suspftc_unit_test(test_pacing)
 target_link_libraries(test_pacing PRIVATE suspd_core)
 suspftc_unit_test(test_arbiter)

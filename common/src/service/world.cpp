@@ -163,12 +163,10 @@ CommandResult World::apply(const Command& command) {
             return takes_effect_at(spec.start_s, std::move(r));
           },
           [&](const ClearFault& c) -> CommandResult {
-            if (c.actuator) {
-              sim_->clear_actuator_faults(c.actuator);
+            // FaultBank::clear's rule: neither given, every fault, the actuators' too.
+            sim_->clear_faults(c.sensor, c.actuator);
+            if (c.actuator)
               return accept(fmt::format("cleared faults on {}", to_string(*c.actuator)));
-            }
-            sim_->clear_faults(c.sensor);
-            if (!c.sensor) sim_->clear_actuator_faults(std::nullopt);
             return accept(c.sensor ? fmt::format("cleared faults on {}", to_string(*c.sensor))
                                    : "cleared all faults");
           },

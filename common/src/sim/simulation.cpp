@@ -90,26 +90,20 @@ Simulation::Simulation(const Scenario& scenario)
       road_(scenario_.road, scenario_.plant.vehicle.wheelbase_m()),
       smc_(model_, scenario_.smc),
       external_(model_, scenario_.smc),
-      faults_(scenario_.seed),
+      faults_(scenario_.seed, plant_.params().hydraulic),
       observer_(model_, scenario_.observer),
       supervisor_(scenario_.ftc, scenario_.model_uncertainty),
       detector_(model_, scenario_.fdi, scenario_.model_uncertainty, scenario_.sensor_noise),
       clip_(scenario_.sensor_ranges),
       noise_(scenario_.sensor_noise, scenario_.seed),
       pending_mode_(scenario_.initial_mode),
-      x_(scenario_.initial_state) {
+      x_(scenario_.initial_state),
+      stats_(plant_, scenario_.sample_period_s, scenario_.fdi.arm_after_s) {
   if (scenario_.wheels_on_road) {
     const Vector4 zr = road_.height_m(0.0);
     for (int i = 0; i < kNumCorners; ++i) x_[idx::unsprung_height(i)] = zr[i];
   }
   rhs_ = std::make_unique<Rhs>(plant_, road_, held_input_);
-  // Half of the hop's half period, pi / sqrt((k_s + k_u) / m_u) / 2 (HopDecay).
-  const VehicleParams& v = plant_.params().vehicle;
-  for (int c = 0; c < kNumCorners; ++c) {
-    const double w_hop = std::sqrt((v.suspension_stiffness_n_m[c] + v.tyre_stiffness_n_m[c]) /
-                                   v.unsprung_mass_kg[c]);
-    hop_crossing_gap_s_[c] = 0.5 * M_PI / w_hop;
-  }
   integrator_ = make_integrator(*rhs_, scenario_.solver);
   active_ = &controller_for(scenario_.initial_mode);
   active_->activate(x_, /*actuators_engaged=*/true);
@@ -143,24 +137,46 @@ void Simulation::set_mode(ControllerMode mode) {
   mode_change_pending_ = true;
 }
 
+// The sample of instant t_k, its steps in the order they happen (the header's 1-3).
 const Sample& Simulation::begin_step() {
   const double t = time_s();
-  const double ts = scenario_.sample_period_s;
   num_events_ = 0;
+  apply_timeline(t);
+  State y = x_;
+  const SaturationMask saturated = measure(t, y);
+  const FdiStatus& fdi = detect(t, y, saturated);
+  // The actuators' condition over [t_k, t_k+1), part of the plant's held input (written there
+  // by supervise, with the supervisor's bypasses).
+  note(faults_.apply_actuators(step_, t, scenario_.sample_period_s, actuator_conditions_));
+  const HeaveEstimate est = observer_.estimate();
+  bool reengage = false;
+  const FtcStatus ftc = supervise(t, fdi, saturated, reengage);
+  // The controller sees the substituted input.
+  State y_ctrl = y;
+  if (ftc.substituted) substitute(ftc.substituted, est, detector_.estimates(), y_ctrl);
+  // Out of the passive floor: the controller takes over as from passive (the cascade's
+  // bump-free engagement).
+  if (reengage) active_->activate(y_ctrl, held_input_.actuators_engaged);
+  switch_mode(t, y_ctrl);
+  const ControlOutput out = control(y_ctrl);
+  // The observer advances over [t_k, t_k+1) with the force that will act there.
+  observer_.step(y, held_input_.actuators_engaged, scenario_.sample_period_s);
+  Sample& s = fill_sample(t, y, y_ctrl, est, ftc, fdi, saturated);
+  const std::uint8_t off_road = plant_.off_road_mask(x_, s.road_height_m);
+  s.airborne = plant_.unilateral_tyres() ? off_road : std::uint8_t{0};
+  note_wheels(t, s.airborne);
+  stats_.count(s, off_road, out);
+  return s;
+}
 
+void Simulation::apply_timeline(double t) {
   // Timeline events due at this instant (quantised to the first sample at or after at_s).
   const auto& events = scenario_.events;
+  const double ts = scenario_.sample_period_s;
   while (next_event_ < events.size() && events[next_event_].at_s <= t + 1e-9 * ts) {
     const TimelineEvent& e = events[next_event_];
     if (e.mode) set_mode(*e.mode);
-    if (e.clear) {
-      if (e.clear->actuator) {
-        actuator_faults_.clear(e.clear->actuator, t);
-      } else {
-        faults_.clear(e.clear->sensor, t);
-        if (!e.clear->sensor) actuator_faults_.clear(std::nullopt, t);
-      }
-    }
+    if (e.clear) faults_.clear(e.clear->sensor, e.clear->actuator, t);
     if (e.fault) {
       FaultSpec f = *e.fault;
       f.start_s = e.at_s;
@@ -169,61 +185,42 @@ const Sample& Simulation::begin_step() {
     if (e.actuator_fault) {
       ActuatorFaultSpec f = *e.actuator_fault;
       f.start_s = e.at_s;
-      actuator_faults_.add(f, plant_.params().hydraulic);
+      faults_.add(f);
     }
     if (e.ftc) supervisor_.set_enabled(*e.ftc);
     ++next_event_;
   }
+}
 
+SaturationMask Simulation::measure(double t, State& y) {
   // Sensors: y = C x with C = I, plus their nominal noise, then the faults (a stuck sensor
   // holds a noisy reading; a broken one reads 0, noise and all), then what the sensors can
   // report: a corrupt reading, however large, reads at most the limit of its sensor's range.
-  State y = x_;
   if (noise_.any()) noise_.apply(y);
-  faults_.apply(t, ts, y);
+  note(faults_.apply_sensors(step_, t, scenario_.sample_period_s, y));
   const SaturationMask saturated = clip_(last_reading_, y);
   last_reading_ = y;
-  const FaultMask& active = faults_.active();
-  const bool faults_changed = !same_masks(active, last_faults_);
-  for (int i = 0; faults_changed && i < kNumSensors; ++i) {
-    const auto started = static_cast<std::uint8_t>(active[i] & ~last_faults_[i]);
-    const auto ended = static_cast<std::uint8_t>(last_faults_[i] & ~active[i]);
-    if (started)
-      note({SimEvent::Type::kFaultStarted, step_, t, {}, static_cast<SensorId>(i), started, {}});
-    if (ended)
-      note({SimEvent::Type::kFaultEnded, step_, t, {}, static_cast<SensorId>(i), ended, {}});
-  }
-  last_faults_ = active;
+  return saturated;
+}
 
+const FdiStatus& Simulation::detect(double t, const State& y, SaturationMask saturated) {
   // The detector reads what the controller reads, and the input that acted over
   // [t_k-1, t_k): before the actuators' condition for the next sample is written into it.
-  const FdiStatus& fdi = detector_.update(t, y, held_input_, ts, saturated);
+  const FdiStatus& fdi = detector_.update(t, y, held_input_, scenario_.sample_period_s, saturated);
   if (fdi.alarms != last_fdi_.alarms || !same_masks(fdi.isolated, last_fdi_.isolated)) {
     note({SimEvent::Type::kFdiChanged, step_, t, {}, {}, 0, {}, fdi.alarms, {}, fdi.isolated});
     last_fdi_ = fdi;
   }
+  return fdi;
+}
 
-  // Actuators: their condition over [t_k, t_k+1), part of the plant's held input (written
-  // there below, with the supervisor's bypasses).
-  actuator_faults_.apply(t, ts, actuator_conditions_);
-  const ActuatorFaultMask& actuator_active = actuator_faults_.active();
-  const bool actuators_changed = !same_masks(actuator_active, last_actuator_faults_);
-  for (int c = 0; actuators_changed && c < kNumActuators; ++c) {
-    const auto started = static_cast<std::uint8_t>(actuator_active[c] & ~last_actuator_faults_[c]);
-    const auto ended = static_cast<std::uint8_t>(last_actuator_faults_[c] & ~actuator_active[c]);
-    const auto id = static_cast<ActuatorId>(c);
-    if (started)
-      note({SimEvent::Type::kActuatorFaultStarted, step_, t, {}, {}, started, {}, 0, id});
-    if (ended) note({SimEvent::Type::kActuatorFaultEnded, step_, t, {}, {}, ended, {}, 0, id});
-  }
-  last_actuator_faults_ = actuator_active;
-
-  // Fault tolerance: the supervisor decides, the controller sees the substituted input.
-  const HeaveEstimate est = observer_.estimate();
+FtcStatus Simulation::supervise(double t, const FdiStatus& fdi, SaturationMask saturated,
+                                bool& reengage) {
+  // Fault tolerance: the supervisor decides on the faults it is told of.
   const bool from_detector = supervisor_.source() == FtcSource::kDetector;
   const FtcStatus ftc =
-      supervisor_.update(t, from_detector ? fdi.isolated : active, actuator_active, saturated,
-                         from_detector && fdi.ambiguous);
+      supervisor_.update(t, from_detector ? fdi.isolated : faults_.sensors_active(),
+                         faults_.actuators_active(), saturated, from_detector && fdi.ambiguous);
   if (!(ftc == last_ftc_)) note({SimEvent::Type::kFtcChanged, step_, t, {}, {}, 0, ftc});
   // The supervisor's degraded law (ftc.critical: safe). A passive corner's actuator is put in
   // bypass, part of the held input as a fault's condition is, so that the plant and the
@@ -237,43 +234,44 @@ const Sample& Simulation::begin_step() {
     held_input_.actuators = conditions;
     input_jumped_ = true;  // restarts the integrator as a jump of the controller's output does
   }
-  const bool reengage = last_ftc_.car_passive && !ftc.car_passive;
+  reengage = last_ftc_.car_passive && !ftc.car_passive;
   car_passive_ = ftc.car_passive;
   last_ftc_ = ftc;
   smc_.set_layer1_degradation(ftc.axes_dropped, ftc.corners_passive != 0);
+  plan_actuators(ftc, conditions);
+  return ftc;
+}
+
+void Simulation::plan_actuators(const FtcStatus& ftc, const ActuatorConditions& conditions) {
   // What the supervisor knows of the actuators, for the cascade's allocation and layer 2: the
   // faulty ones, and the corners it put in bypass (lost, their share reallocated). (An
   // inactive plan is the default one: it is set once, when the last handled fault ends.)
   const std::uint8_t handled =
       ftc.actuators_reallocated | ftc.actuators_derated | ftc.corners_passive;
-  if (handled || smc_.actuator_plan().active) {
-    ActuatorPlan plan;
-    if (handled) {
-      plan.active = true;
-      for (int c = 0; c < kNumActuators; ++c) {
-        if (!(handled & (1u << c))) continue;
-        plan.known[c] = conditions[c];
-        plan.lost[c] = ((ftc.actuators_reallocated | ftc.corners_passive) & (1u << c)) != 0;
-      }
-    }
-    smc_.set_actuator_plan(plan);
-  }
-  State y_ctrl = y;
-  if (ftc.substituted) substitute(ftc.substituted, est, detector_.estimates(), y_ctrl);
-  // Out of the passive floor: the controller takes over as from passive (the cascade's
-  // bump-free engagement).
-  if (reengage) active_->activate(y_ctrl, held_input_.actuators_engaged);
-
-  if (mode_change_pending_) {
-    mode_change_pending_ = false;
-    if (pending_mode_ != active_->mode()) {
-      active_ = &controller_for(pending_mode_);
-      external_clip_noted_ = false;
-      active_->activate(y_ctrl, held_input_.actuators_engaged);
-      note({SimEvent::Type::kModeChanged, step_, t, pending_mode_, {}, 0, {}});
+  if (!handled && !smc_.actuator_plan().active) return;
+  ActuatorPlan plan;
+  if (handled) {
+    plan.active = true;
+    for (int c = 0; c < kNumActuators; ++c) {
+      if (!(handled & (1u << c))) continue;
+      plan.known[c] = conditions[c];
+      plan.lost[c] = ((ftc.actuators_reallocated | ftc.corners_passive) & (1u << c)) != 0;
     }
   }
+  smc_.set_actuator_plan(plan);
+}
 
+void Simulation::switch_mode(double t, const State& y_ctrl) {
+  if (!mode_change_pending_) return;
+  mode_change_pending_ = false;
+  if (pending_mode_ == active_->mode()) return;
+  active_ = &controller_for(pending_mode_);
+  external_clip_noted_ = false;
+  active_->activate(y_ctrl, held_input_.actuators_engaged);
+  note({SimEvent::Type::kModeChanged, step_, t, pending_mode_, {}, 0, {}});
+}
+
+ControlOutput Simulation::control(const State& y_ctrl) {
   // An external controller answers this sample later (apply_external, or a fallback); until
   // then the previous input stays held.
   y_ctrl_ = y_ctrl;
@@ -281,12 +279,16 @@ const Sample& Simulation::begin_step() {
   ControlOutput out;
   if (!external_pending_) {
     // While the car is passive the controller rests (activated again when it ends).
+    const double ts = scenario_.sample_period_s;
     out = car_passive_ ? passive_.step(y_ctrl, ts) : active_->step(y_ctrl, ts);
     if (commit(out)) input_held_ = false;
   }
-  // The observer advances over [t_k, t_k+1) with the force that will act there.
-  observer_.step(y, held_input_.actuators_engaged, ts);
+  return out;
+}
 
+Sample& Simulation::fill_sample(double t, const State& y, const State& y_ctrl,
+                                const HeaveEstimate& est, const FtcStatus& ftc,
+                                const FdiStatus& fdi, SaturationMask saturated) {
   Sample& s = sample_;
   s.step = step_;
   s.t_s = t;
@@ -308,18 +310,20 @@ const Sample& Simulation::begin_step() {
   s.road_height_m = rhs_->road_m(t);
   s.mode = active_->mode();
   s.estimate = est;
-  s.faults = active;
-  s.actuator_faults = actuator_active;
+  s.faults = faults_.sensors_active();
+  s.actuator_faults = faults_.actuators_active();
   s.ftc = ftc;
   s.fdi = fdi;
   s.saturated_sensors = saturated;
   s.tyre_load_n = plant_.tyre_load_n(x_, s.road_height_m);
-  const std::uint8_t off_road = plant_.off_road_mask(x_, s.road_height_m);
-  s.airborne = plant_.unilateral_tyres() ? off_road : std::uint8_t{0};
-  for (int c = 0; s.airborne != last_airborne_ && c < kNumCorners; ++c) {
+  return s;
+}
+
+void Simulation::note_wheels(double t, std::uint8_t airborne) {
+  for (int c = 0; airborne != last_airborne_ && c < kNumCorners; ++c) {
     const unsigned bit = 1u << c;
-    if ((s.airborne & bit) == (last_airborne_ & bit)) continue;
-    SimEvent e{(s.airborne & bit) ? SimEvent::Type::kWheelLeftRoad : SimEvent::Type::kWheelLanded,
+    if ((airborne & bit) == (last_airborne_ & bit)) continue;
+    SimEvent e{(airborne & bit) ? SimEvent::Type::kWheelLeftRoad : SimEvent::Type::kWheelLanded,
                step_,
                t,
                {},
@@ -329,84 +333,7 @@ const Sample& Simulation::begin_step() {
     e.wheel = static_cast<std::uint8_t>(c);
     note(e);
   }
-  last_airborne_ = s.airborne;
-  const CornerKinematics kin = plant_.corner_kinematics(BodyPose::from_state(x_));
-  for (int c = 0; c < kNumCorners; ++c) {
-    auto& off_road_samples =
-        plant_.unilateral_tyres() ? stats_.airborne_samples : stats_.tyre_pulling_samples;
-    if (off_road & (1u << c)) ++off_road_samples[c];
-    stats_.travel_peak_m[c] = std::max(
-        stats_.travel_peak_m[c], std::abs(kin.body_height_m[c] - x_[idx::unsprung_height(c)]));
-  }
-  stats_.tyre_load_sum_sq += s.tyre_load_n.cwiseAbs2();
-  for (int c = 0; c < kNumCorners; ++c) {
-    stats_.hop[c].update(t, s.road_height_m[c], x_[idx::unsprung_velocity(c)], ts,
-                         hop_crossing_gap_s_[c]);
-  }
-
-  const double ps = plant_.params().hydraulic.supply_pressure_pa;
-  bool over_supply = false;
-  for (int i = 0; i < kNumCorners; ++i) {
-    const double p = std::abs(x_[idx::load_pressure(i)]);
-    stats_.max_abs_pressure_pa = std::max(stats_.max_abs_pressure_pa, p);
-    stats_.max_abs_spool_m = std::max(stats_.max_abs_spool_m, std::abs(x_[idx::spool_position(i)]));
-    stats_.max_abs_servo_input_m =
-        std::max(stats_.max_abs_servo_input_m, std::abs(held_input_.servo_input_m[i]));
-    over_supply = over_supply || p > ps;
-  }
-  stats_.pressure_clip_samples += out.pressure_demand_clipped ? 1 : 0;
-  stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
-  stats_.pressure_over_supply_samples += over_supply ? 1 : 0;
-  stats_.saturated_reading_samples += saturated ? 1 : 0;
-  if (t >= scenario_.fdi.arm_after_s - 1e-12) {
-    for (int r = 0; r < kNumResiduals; ++r) {
-      stats_.max_armed_residual[r] = std::max(stats_.max_armed_residual[r], fdi.residual[r]);
-    }
-  }
-  stats_.fdi_alarm_samples += fdi.alarms ? 1 : 0;
-  const Vector3 acc(s.accel.heave_m_s2, s.accel.pitch_rad_s2, s.accel.roll_rad_s2);
-  ++stats_.samples;
-  stats_.accel_sum_sq += acc.cwiseAbs2();
-  stats_.accel_peak = stats_.accel_peak.cwiseMax(acc.cwiseAbs());
-  return s;
-}
-
-void HopDecay::update(double t_s, double road_m, double velocity_m_s, double ts, double min_gap_s) {
-  const bool flat = road_m == last_road_m;
-  last_road_m = road_m;
-  const double last_velocity = last_velocity_m_s;
-  last_velocity_m_s = velocity_m_s;
-  if (!flat) {
-    half_cycles = -1;  // the road moves: no free decay (yet)
-    return;
-  }
-  if (half_cycles > kHalfSwings) return;  // measured
-  const double accel = (velocity_m_s - last_velocity) / ts;
-  if (half_cycles < 0) {  // the road has just stood still: the partial half cycle starts
-    half_cycles = 0;
-    start_s = last_crossing_s = t_s;
-    sign = accel >= 0.0 ? 1 : -1;
-    peak_m_s2 = 0.0;
-    return;
-  }
-  const int now = accel >= 0.0 ? 1 : -1;
-  if (now != sign && t_s - last_crossing_s >= min_gap_s) {
-    if (half_cycles > 0) amplitude[static_cast<std::size_t>(half_cycles - 1)] = peak_m_s2;
-    ++half_cycles;
-    sign = now;
-    last_crossing_s = t_s;
-    peak_m_s2 = 0.0;
-    if (half_cycles == kHalfSwings + 1) {
-      const double first = amplitude[0], last = amplitude[kHalfSwings - 1];
-      if (first > 0.0 && last > 0.0) {
-        const double delta = 2.0 * std::log(first / last) / (kHalfSwings - 1);
-        damping_ratio = delta / std::sqrt(4.0 * M_PI * M_PI + delta * delta);
-        flat_since_s = start_s;
-      }
-      return;
-    }
-  }
-  peak_m_s2 = std::max(peak_m_s2, std::abs(accel));
+  last_airborne_ = airborne;
 }
 
 bool Simulation::commit(const ControlOutput& asked) {
@@ -425,9 +352,9 @@ bool Simulation::commit(const ControlOutput& asked) {
   bool clipped = out.servo_input_clipped;
   const double limit = plant_.params().hydraulic.servo_input_limit_m;
   for (int i = 0; i < kNumCorners; ++i) servo_m[i] = clip_symmetric(servo_m[i], limit, clipped);
-  stats_.servo_input_clip_samples += clipped ? 1 : 0;
+  stats_.count_servo_clip(clipped);
   if (out.external_command_clipped) {
-    ++stats_.external_clip_samples;
+    stats_.count_external_clip();
     if (!external_clip_noted_) {
       external_clip_noted_ = true;
       note({SimEvent::Type::kExternalClipped, step_, time_s(), active_->mode(), {}, 0, {}});
@@ -444,15 +371,12 @@ bool Simulation::commit(const ControlOutput& asked) {
 void Simulation::commit_late(const ControlOutput& out) {
   // sample_ stays as begin_step made it: the published state and both recorders show it.
   commit(out);
-  stats_.pressure_clip_samples += out.pressure_demand_clipped ? 1 : 0;
-  stats_.spool_clip_samples += out.spool_demand_clipped ? 1 : 0;
-  stats_.max_abs_servo_input_m =
-      std::max(stats_.max_abs_servo_input_m, held_input_.servo_input_m.cwiseAbs().maxCoeff());
+  stats_.count_late(out, held_input_.servo_input_m);
   external_pending_ = false;
 }
 
 void Simulation::hold_input() {
-  ++stats_.held_input_samples;
+  stats_.count_held_input();
   // One event when the holding starts, not one per sample while it lasts.
   if (!input_held_) note({SimEvent::Type::kInputHeld, step_, time_s(), active_->mode(), {}, 0, {}});
   input_held_ = true;

@@ -28,6 +28,8 @@
 #include "suspftc/integrate/integrator.hpp"
 #include "suspftc/model/plant.hpp"
 #include "suspftc/model/road.hpp"
+#include "suspftc/sim/fault_bank.hpp"
+#include "suspftc/sim/run_stats.hpp"
 #include "suspftc/sim/sample.hpp"
 
 namespace suspftc {
@@ -58,32 +60,33 @@ class Simulation {
   const Plant& model() const { return model_; }
   ControllerMode mode() const { return active_->mode(); }
   const State& state() const { return x_; }
-  const RunStats& run_stats() const { return stats_; }
+  const RunStats& run_stats() const { return stats_.stats(); }
   const Sample& last_sample() const { return sample_; }  // of the last begin_step
   IntegratorStats integrator_stats() const { return integrator_->stats(); }
 
   void set_mode(ControllerMode mode);  // takes effect at the next begin_step
-  // Faults and fault tolerance, through the same mechanism as the scenario's timeline.
+  // Faults, through the bank the scenario's timeline goes through too (sim/fault_bank.hpp).
+  // Checked (an actuator's against the hydraulics); throws std::invalid_argument.
   void add_fault(const FaultSpec& spec) { faults_.add(spec); }
-  void clear_faults(std::optional<SensorId> sensor) { faults_.clear(sensor, time_s()); }
-  // Actuator faults (checked against the hydraulics; throws std::invalid_argument).
-  void add_actuator_fault(const ActuatorFaultSpec& spec) {
-    actuator_faults_.add(spec, plant_.params().hydraulic);
-  }
-  void clear_actuator_faults(std::optional<ActuatorId> actuator) {
-    actuator_faults_.clear(actuator, time_s());
+  void add_actuator_fault(const ActuatorFaultSpec& spec) { faults_.add(spec); }
+  // Ends faults now: an actuator's when given, else a sensor's when given, else every fault,
+  // on the sensors and the actuators (FaultBank::clear).
+  void clear_faults(std::optional<SensorId> sensor, std::optional<ActuatorId> actuator = {}) {
+    faults_.clear(sensor, actuator, time_s());
   }
   // The faults in force at the next sample (time_s()), every add and clear so far included,
   // and those still to start: what a status between two samples shows.
   FaultMask faults_in_force() const {
-    return faults_.in_force(time_s(), scenario_.sample_period_s);
+    return faults_.sensors_in_force(time_s(), scenario_.sample_period_s);
   }
   ActuatorFaultMask actuator_faults_in_force() const {
-    return actuator_faults_.in_force(time_s(), scenario_.sample_period_s);
+    return faults_.actuators_in_force(time_s(), scenario_.sample_period_s);
   }
-  FaultMask pending_faults() const { return faults_.pending(time_s(), scenario_.sample_period_s); }
+  FaultMask pending_faults() const {
+    return faults_.sensors_pending(time_s(), scenario_.sample_period_s);
+  }
   ActuatorFaultMask pending_actuator_faults() const {
-    return actuator_faults_.pending(time_s(), scenario_.sample_period_s);
+    return faults_.actuators_pending(time_s(), scenario_.sample_period_s);
   }
   void set_ftc(bool enabled) { supervisor_.set_enabled(enabled); }
   void set_detection_delay(double delay_s) { supervisor_.set_detection_delay(delay_s); }
@@ -129,25 +132,36 @@ class Simulation {
   PassiveController passive_;
   SmcCascade smc_;
   ExternalController external_;
-  FaultModel faults_;
-  ActuatorFaultModel actuator_faults_;
+  FaultBank faults_;  // sensors' and actuators'
   ActuatorConditions actuator_conditions_{};
-  ActuatorFaultMask last_actuator_faults_{};
   HeaveObserver observer_;
   FtcSupervisor supervisor_;
   FaultDetector detector_;
   RangeClip clip_;  // the sensors' ranges, per state
   SensorNoiseSource noise_;
-  FaultMask last_faults_{};
   FtcStatus last_ftc_;
   FdiStatus last_fdi_;              // its alarms and isolations, for the events
   std::uint8_t last_airborne_ = 0;  // the wheels in the air at the last sample, for the events
-  std::array<double, kNumCorners> hop_crossing_gap_s_{};  // HopDecay's, per corner
   std::array<SimEvent, 56> events_{};
   std::size_t num_events_ = 0;
   void note(const SimEvent& e) {
     if (num_events_ < events_.size()) events_[num_events_++] = e;
   }
+  void note(std::span<const SimEvent> events) {
+    for (const SimEvent& e : events) note(e);
+  }
+  // begin_step's steps, in order.
+  void apply_timeline(double t);
+  SaturationMask measure(double t, State& y);  // y: x on entry, the readings on return
+  const FdiStatus& detect(double t, const State& y, SaturationMask saturated);
+  // reengage: the car leaves the supervisor's passive floor at this sample.
+  FtcStatus supervise(double t, const FdiStatus& fdi, SaturationMask saturated, bool& reengage);
+  void plan_actuators(const FtcStatus& ftc, const ActuatorConditions& conditions);
+  void switch_mode(double t, const State& y_ctrl);
+  ControlOutput control(const State& y_ctrl);  // default (nothing clipped) when external
+  Sample& fill_sample(double t, const State& y, const State& y_ctrl, const HeaveEstimate& est,
+                      const FtcStatus& ftc, const FdiStatus& fdi, SaturationMask saturated);
+  void note_wheels(double t, std::uint8_t airborne);
   Controller* active_ = nullptr;
   ControllerMode pending_mode_;
   bool mode_change_pending_ = false;
@@ -170,7 +184,7 @@ class Simulation {
   bool car_passive_ = false;  // the supervisor's floor acts on [t_k, t_k+1): commit is passive
   void hold_input();
   Sample sample_;
-  RunStats stats_;
+  RunStatsCounter stats_;
 };
 
 }  // namespace suspftc
