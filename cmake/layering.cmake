@@ -16,6 +16,10 @@
 #     solvers' sources,
 #   - anything but the susp client reaches civetweb (susp web's HTTP server): no module and
 #     not suspd, and no header or source of common/ includes it,
+#   - a file includes yaml-cpp, or config's schema reader (the one header that includes it),
+#     and its module does not link yaml-cpp itself (config and campaign do, privately), or a
+#     header other than the schema reader includes either: yaml-cpp stays out of the headers
+#     that the library's users compile,
 #   - a data header (SUSPFTC_DATA_HEADERS: the ground floor, plain types that name a sample, a
 #     fault, a status or a command) includes anything but util and other data headers, or a
 #     header that only names such types (SUSPFTC_DATA_USERS: the recorders, the wire, the
@@ -160,11 +164,18 @@ endfunction()
 
 # Fails when one of `files` includes a module outside `allowed`, or a third-party header
 # that is not the module's to include.
-function(_suspftc_check_includes module kind files allowed)
+function(_suspftc_check_includes module kind files allowed links_yaml)
   foreach(file IN LISTS files)
     file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include")
     file(RELATIVE_PATH rel "${PROJECT_SOURCE_DIR}" "${file}")
     foreach(line IN LISTS lines)
+      if(line MATCHES "#[ \t]*include[ \t]*[\"<](yaml-cpp/|suspftc/config/schema_reader\\.hpp)"
+         AND (NOT links_yaml OR (kind STREQUAL "publicly"
+                                 AND NOT rel STREQUAL "common/include/suspftc/config/schema_reader.hpp")))
+        message(FATAL_ERROR "layering: ${rel} includes yaml-cpp or the schema reader, which only "
+                            "the sources of a module that links yaml-cpp (config, campaign) and "
+                            "config/schema_reader.hpp itself may: ${line}")
+      endif()
       if(line MATCHES "#[ \t]*include[ \t]*[\"<]suspftc/([a-z_]+)/")
         if(NOT CMAKE_MATCH_1 IN_LIST allowed)
           message(FATAL_ERROR "layering: ${rel} includes the module ${CMAKE_MATCH_1}, which "
@@ -274,7 +285,11 @@ function(suspftc_check_layering)
     _suspftc_modules_of("${u_items}" source_allowed)
     file(GLOB headers "${PROJECT_SOURCE_DIR}/common/include/suspftc/${m}/*.hpp")
     file(GLOB_RECURSE sources "${PROJECT_SOURCE_DIR}/common/src/${m}/*")
-    _suspftc_check_includes(${m} "publicly" "${headers}" "${m};${header_allowed}")
-    _suspftc_check_includes(${m} "at all" "${sources}" "${m};${source_allowed}")
+    set(links_yaml FALSE)
+    if("yaml-cpp" IN_LIST u_items)
+      set(links_yaml TRUE)
+    endif()
+    _suspftc_check_includes(${m} "publicly" "${headers}" "${m};${header_allowed}" ${links_yaml})
+    _suspftc_check_includes(${m} "at all" "${sources}" "${m};${source_allowed}" ${links_yaml})
   endforeach()
 endfunction()

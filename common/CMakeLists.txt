@@ -62,7 +62,8 @@ suspftc_module(solvers
   PRIVATE suspftc_util fmt::fmt SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunlinsoldense)
 # A scenario (config/scenario.hpp: plain data and its one check, validate) and the scenario
-# files that fill it. yaml-cpp stays private (src/config/schema_reader.hpp). No SUNDIALS: a
+# files that fill it. yaml-cpp stays private: config/schema_reader.hpp, the one header that
+# includes it, is for the modules that read YAML and link yaml-cpp themselves. No SUNDIALS: a
 # scenario holds solver options, not a solver.
 suspftc_module(config
   SOURCES src/config/scenario.cpp src/config/scenario_loader.cpp
@@ -95,8 +96,6 @@ suspftc_module(campaign
           src/campaign/summary.cpp
   PUBLIC suspftc_config suspftc_faults suspftc_sim
   PRIVATE suspftc_util yaml-cpp fmt::fmt Threads::Threads)
-# The campaign's specification reads YAML with config's schema reader (config/schema_reader.hpp).
-target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The code version a campaign records (campaign.json): git describe at build time.
 set(SUSPFTC_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/suspftc_version.hpp)
 add_custom_target(suspftc_version

@@ -16,7 +16,7 @@
 #include <sstream>
 #include <tuple>
 
-#include "config/schema_reader.hpp"
+#include "suspftc/config/schema_reader.hpp"
 #include "suspftc/sim/simulation.hpp"
 #include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"

@@ -14,8 +14,8 @@
 #include <sstream>
 #include <string_view>
 
-#include "schema_reader.hpp"
 #include "suspftc/config/scenario.hpp"
+#include "suspftc/config/schema_reader.hpp"
 #include "suspftc/faults/sensor_noise.hpp"
 
 namespace suspftc {

@@ -2,7 +2,10 @@
 // The schema reader behind every YAML file suspftc reads (scenarios, campaign specs): it
 // checks one document against the keys a section allows and remembers where each key stood,
 // so that every error names the file, the line, the dotted key, the value and what is allowed
-// (thrown as ScenarioError). Private to the domain library: yaml-cpp does not leak out of it.
+// (thrown as ScenarioError). Public for the readers of other files (campaign/spec.cpp reads a
+// campaign spec with it), and the one header of the library that includes yaml-cpp: config
+// links yaml-cpp privately, so only a module that links yaml-cpp itself (config, campaign)
+// may include this (cmake/layering.cmake refuses any other).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
