@@ -10,8 +10,8 @@
 #include <csignal>
 #include <iostream>
 
-#include "stop_signal.hpp"
 #include "susp.hpp"
+#include "suspftc/cli/stop_signal.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 
 namespace suspftc::cli {

@@ -18,8 +18,8 @@
 #include <thread>
 #include <vector>
 
-#include "stop_signal.hpp"
 #include "susp.hpp"
+#include "suspftc/cli/stop_signal.hpp"
 
 namespace suspftc::cli {
 namespace {

@@ -8,8 +8,8 @@
 #include <iostream>
 #include <thread>
 
-#include "stop_signal.hpp"
 #include "susp.hpp"
+#include "suspftc/cli/stop_signal.hpp"
 #include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"
 

@@ -16,8 +16,8 @@
 #include <thread>
 #include <vector>
 
-#include "stop_signal.hpp"
 #include "susp.hpp"
+#include "suspftc/cli/stop_signal.hpp"
 #include "suspftc/io/recorder.hpp"
 #include "suspftc/util/json.hpp"
 

@@ -49,8 +49,8 @@
 #include <thread>
 #include <vector>
 
-#include "stop_signal.hpp"
 #include "susp.hpp"
+#include "suspftc/cli/stop_signal.hpp"
 #include "suspftc/util/json.hpp"
 #include "suspftc/util/names.hpp"
 

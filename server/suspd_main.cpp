@@ -33,6 +33,7 @@
 #include "offline.hpp"
 #include "suspftc/campaign/campaign.hpp"
 #include "suspftc/cli/command_line.hpp"
+#include "suspftc/cli/stop_signal.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/dds/log_sink.hpp"
 #include "suspftc/io/recorder.hpp"
@@ -118,17 +119,10 @@ class SyslogPriority : public spdlog::custom_flag_formatter {
   }
 };
 
-std::atomic<bool> g_stop{false};
-// The signal handler's self-pipe: a byte per signal (write is async-signal-safe, notifying a
-// condition variable is not), read by StopWaker's thread, which wakes the vehicles' waits.
+std::atomic<bool>& g_stop = suspftc::cli::stop_flag();  // set by SIGINT, SIGTERM
+// The signal handler's self-pipe (cli::stop_wake_fd): a byte per signal, read by StopWaker's
+// thread, which wakes the vehicles' waits.
 int g_stop_pipe[2] = {-1, -1};
-extern "C" void on_signal(int) {
-  g_stop.store(true);
-  if (g_stop_pipe[1] >= 0) {
-    const char one = 1;
-    (void)!write(g_stop_pipe[1], &one, 1);
-  }
-}
 
 // While it lives, a signal wakes every wait of the vehicles' loops at once (their paced
 // waits last a sample's wall period, 0.1 s at 1e-3 real time; the waits for commands 50 ms),
@@ -704,8 +698,8 @@ int main(int argc, char** argv) {
   // The handler's end never blocks (a full pipe only drops a byte: the waker is awake).
   if (pipe2(g_stop_pipe, O_CLOEXEC) != 0 || fcntl(g_stop_pipe[1], F_SETFL, O_NONBLOCK) != 0)
     g_stop_pipe[0] = g_stop_pipe[1] = -1;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  suspftc::cli::stop_wake_fd().store(g_stop_pipe[1]);
+  suspftc::cli::stop_on_signals();
   // Nothing is re-read on SIGHUP (the command line is the whole configuration): ignored,
   // where its default action would end the daemon without its clean stop.
   std::signal(SIGHUP, SIG_IGN);

@@ -13,7 +13,6 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -21,6 +20,7 @@
 #include "offline.hpp"
 #include "suspftc/campaign/campaign.hpp"
 #include "suspftc/cli/command_line.hpp"
+#include "suspftc/cli/stop_signal.hpp"
 #include "suspftc/config/scenario_loader.hpp"
 #include "suspftc/io/recorder.hpp"
 #include "suspftc/io/recorder_decorators.hpp"
@@ -32,10 +32,7 @@ namespace {
 using namespace suspftc;
 namespace off = suspftc::offline;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) {
-  g_stop.store(true);
-}
+std::atomic<bool>& g_stop = suspftc::cli::stop_flag();  // set by SIGINT, SIGTERM
 
 struct RunArgs {
   std::string scenario;
@@ -210,8 +207,7 @@ int main(int argc, char** argv) {
 
   if (const auto code = parse_command_line(app, argc, argv, off::kExitBadInput)) return *code;
   ca.program = "suspsim";
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  suspftc::cli::stop_on_signals();
   try {
     if (*run) return run_one(ra);
     if (*camp) {
