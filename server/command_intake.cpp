@@ -7,7 +7,7 @@
 
 namespace suspftc {
 
-CommandIntake::CommandIntake(dds::ServerPort& port, World& world, RejectionLog& rejections)
+CommandIntake::CommandIntake(VehiclePort& port, World& world, RejectionLog& rejections)
     : port_(port), world_(world), rejections_(rejections) {
   acks_.reserve(kBatch);
 }

@@ -7,15 +7,15 @@
 #include <vector>
 
 #include "rejection_log.hpp"
-#include "suspftc/dds/server.hpp"
 #include "suspftc/service/world.hpp"
 #include "suspftc/util/log_text.hpp"
+#include "vehicle_port.hpp"
 
 namespace suspftc {
 
 class CommandIntake {
  public:
-  CommandIntake(dds::ServerPort& port, World& world, RejectionLog& rejections);
+  CommandIntake(VehiclePort& port, World& world, RejectionLog& rejections);
   // Decides the commands waiting (at most kBatch of them; the rest at the next call) and
   // returns how many were accepted. Their acks are held back until send_acks(): the caller
   // publishes the status in between, so that a status showing every command of the batch is
@@ -29,7 +29,7 @@ class CommandIntake {
   static constexpr std::size_t kBatch = 256;
   std::vector<CommandAck> acks_;  // decided, not yet sent (at most kBatch)
   LogLimiter accepted_log_{kAcceptedLogBurst, kAcceptedLogWindow};
-  dds::ServerPort& port_;
+  VehiclePort& port_;
   World& world_;
   RejectionLog& rejections_;
 };

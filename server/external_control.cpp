@@ -10,7 +10,7 @@ namespace suspftc {
 
 using Clock = std::chrono::steady_clock;
 
-ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, dds::ServerPort& port,
+ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, VehiclePort& port,
                                  World& world, RejectionLog& rejections)
     : arbiter_(settings), port_(port), world_(world), rejections_(rejections) {
   loop_ = ControllerArbiter::Loop{

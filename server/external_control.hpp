@@ -10,14 +10,14 @@
 
 #include "arbiter.hpp"
 #include "rejection_log.hpp"
-#include "suspftc/dds/server.hpp"
 #include "suspftc/service/world.hpp"
+#include "vehicle_port.hpp"
 
 namespace suspftc {
 
 class ExternalControl {
  public:
-  ExternalControl(const ControllerArbiter::Settings& settings, dds::ServerPort& port, World& world,
+  ExternalControl(const ControllerArbiter::Settings& settings, VehiclePort& port, World& world,
                   RejectionLog& rejections);
   // The current sample is an exchange point and awaits an external answer: waits for it until
   // `answer_by`. True when the vehicle fell back to the internal smc (the caller publishes the
@@ -57,7 +57,7 @@ class ExternalControl {
 
   ControllerArbiter arbiter_;
   ControllerArbiter::Loop loop_;  // the port and the World, as the arbiter sees them
-  dds::ServerPort& port_;
+  VehiclePort& port_;
   World& world_;
   RejectionLog& rejections_;
   std::uint64_t owner_writer_ = 0;  // the transport's id of the owner's writer (0: none)

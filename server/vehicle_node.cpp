@@ -36,7 +36,7 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
     : options_(options),
       world_(scenario, options.pace, options.rtf),
       publish_every_(publish_stride(options.publish_rate_hz, scenario.sample_period_s)),
-      port_(make_port(options, scenario.sample_period_s)),
+      port_([&] { return make_port(options, scenario.sample_period_s); }),
       // A paced wait ends early on a command or a stop (wake()): at a real-time factor of 1e-3
       // a sample lasts 0.1 s of wall time (longer at longer sample periods), and a sleep that
       // nothing woke had left `pause` unanswered and SIGTERM ignored for as long.
@@ -442,7 +442,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   const StatePublisher::Counters pc = state_publisher_->counters();
   summary.publish_failures = pc.failures;
   summary.publish_waits = pc.full_waits;
-  summary.write_failures = port_.write_failures().total();
+  summary.write_failures = port_.write_failures_total();
   summary.lateness = summarize(pacer_.lateness());
   summary.longest_silence_periods = external_.arbiter().longest_silence_periods();
   summary.longest_silence_wall_s =

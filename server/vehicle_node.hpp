@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "command_intake.hpp"
+#include "dds_vehicle_port.hpp"
 #include "external_control.hpp"
 #include "pacing.hpp"
 #include "realtime_priority.hpp"
@@ -148,7 +149,7 @@ class VehicleNode {
   World world_;
   std::uint64_t publish_every_ = 1;
   std::optional<std::uint64_t> last_step_;  // --until
-  dds::ServerPort port_;
+  DdsVehiclePort port_;
   std::optional<StatePublisher> state_publisher_;  // after the port: it stops first
   std::unique_ptr<Recorder> recorder_;
   bool said_full_ = false;  // --record-max-size reached: said once
