@@ -48,10 +48,15 @@ suspftc_unit_test(test_messages)
 target_link_libraries(test_messages PRIVATE suspftc_dds suspftc_idl)
 # World control without DDS; the daemon's pacing and controller arbiter without DDS.
 suspftc_unit_test(test_world)
+# The one fault path: the clear rule, the events, the timeline and the commands alike.
+suspftc_unit_test(test_fault_bank)
 suspftc_unit_test(test_pacing)
 target_link_libraries(test_pacing PRIVATE suspd_core)
 suspftc_unit_test(test_arbiter)
 target_link_libraries(test_arbiter PRIVATE suspd_core)
+# The vehicle's command intake through an in-memory port: acks, batches, roles, no DDS.
+suspftc_unit_test(test_vehicle_node)
+target_link_libraries(test_vehicle_node PRIVATE suspd_core)
 suspftc_unit_test(test_simulation)
 suspftc_unit_test(test_fault_detector)
 suspftc_unit_test(test_fault_detector_robust)
