@@ -38,20 +38,29 @@ std::string residuals_json(const FdiStatus& f) {
 }  // namespace
 
 std::string tyres_text(const ServerStatus& s) {
-  if (s.tyre_contact == TyreContact::kLinear) return "tyres linear (the paper's: no wheel leaves)";
-  std::string out = "tyres unilateral; airborne ";
-  for (int c = 0; c < kNumCorners; ++c)
+  std::string out = s.tyre_contact == TyreContact::kLinear
+                        ? "tyres linear (the paper's: no wheel leaves)"
+                        : "tyres unilateral; airborne ";
+  for (int c = 0; s.tyre_contact != TyreContact::kLinear && c < kNumCorners; ++c)
     out += fmt::format("{}{} {:.3g} %", c ? ", " : "", kCornerNames[c],
                        100.0 * s.airborne_fraction[c]);
+  // Road holding beside comfort: the figures suspd's summary ends with, so far.
+  out += "; load RMS / static";
+  for (int c = 0; c < kNumCorners; ++c)
+    out += fmt::format(" {} {:.2f}", kCornerNames[c], s.tyre_load_rms_over_static[c]);
+  out += "; travel peak / stroke";
+  for (int c = 0; c < kNumCorners; ++c)
+    out += fmt::format(" {} {:.2f}", kCornerNames[c], s.travel_peak_over_stroke[c]);
   return out;
 }
 
 namespace {
 
-std::string airborne_json(const ServerStatus& s) {
+// {"fr": x, "fl": x, "rr": x, "rl": x}
+std::string corners_json(const std::array<double, kNumCorners>& v) {
   std::string out = "{";
   for (int c = 0; c < kNumCorners; ++c)
-    out += fmt::format("{}\"{}\": {}", c ? ", " : "", kCornerNames[c], s.airborne_fraction[c]);
+    out += fmt::format("{}\"{}\": {}", c ? ", " : "", kCornerNames[c], v[c]);
   return out + "}";
 }
 // "; pending: heave:breakdown (starting later)", or "" when none is pending.
@@ -65,7 +74,7 @@ std::string status_text(const ServerStatus& s, bool json) {
   const std::string t = sample_instant(s.step, s.sample_period_s);
   if (json) {
     return fmt::format(
-        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "pending_faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}, "fdi": "{}", "fdi_alarms": "{}", "residuals": {}, "tyre_contact": "{}", "airborne_fraction": {}}})",
+        R"({{"vehicle": "{}", "pace": "{}", "rtf_target": {}, "rtf_measured": {}, "paused": {}, "halted": {}, "step": {}, "sim_time_s": {}, "sample_period_s": {}, "mode": "{}", "ftc_enabled": {}, "ftc_source": "{}", "detection_delay_s": {}, "ftc": "{}", "faults": "{}", "pending_faults": "{}", "overruns": {}, "late_samples": {}, "solver_steps": {}, "solver_failures": {}, "commands_accepted": {}, "commands_rejected": {}, "controller_fallbacks": {}, "watchdog_trips": {}, "external_controller": "{}", "state_readers": {}, "server_host": "{}", "server_pid": {}, "server_claimed_unix_ns": {}, "fdi": "{}", "fdi_alarms": "{}", "residuals": {}, "tyre_contact": "{}", "airborne_fraction": {}, "tyre_load_rms_over_static": {}, "travel_peak_over_stroke": {}}})",
         json_escape(s.vehicle_id), to_string(s.pace), s.rtf_target, s.rtf_measured,
         s.paused ? "true" : "false", s.halted ? "true" : "false", s.step, t, s.sample_period_s,
         to_string(s.mode), s.ftc_enabled ? "true" : "false", to_string(s.ftc_source),
@@ -75,7 +84,8 @@ std::string status_text(const ServerStatus& s, bool json) {
         s.controller_fallbacks, s.watchdog_trips, json_escape(s.external_controller),
         s.state_readers, json_escape(s.server.host), s.server.pid, s.server.claimed_unix_ns,
         describe(s.fdi), describe_alarms(s.fdi.alarms), residuals_json(s.fdi),
-        to_string(s.tyre_contact), airborne_json(s));
+        to_string(s.tyre_contact), corners_json(s.airborne_fraction),
+        corners_json(s.tyre_load_rms_over_static), corners_json(s.travel_peak_over_stroke));
   }
   return fmt::format(
       "vehicle {}: {} at t = {} s (step {}, Ts = {} s)\n"

@@ -444,13 +444,15 @@ class Hub {
           R"("halted": {}, "step": {}, "mode": {}, "ftc_enabled": {}, "detection_delay_s": {}, )"
           R"("ftc": {}, "faults": {}, "overruns": {}, "late_samples": {}, )"
           R"("commands_accepted": {}, "commands_rejected": {}, "external_controller": {}, )"
-          R"("state_readers": {}, "tyre_contact": {}, "airborne_fraction": {}, "tyres": {}}})",
+          R"("state_readers": {}, "tyre_contact": {}, "airborne_fraction": {}, )"
+          R"("tyre_load_rms_over_static": {}, "travel_peak_over_stroke": {}, "tyres": {}}})",
           str(to_string(s.pace)), num(s.rtf_target), num(s.rtf_measured), s.paused, s.halted,
           s.step, str(to_string(s.mode)), s.ftc_enabled, num(s.detection_delay_s),
           str(to_string(s.ftc_action)), str(describe_faults(s.faults, s.actuator_faults)),
           s.overruns, s.late_samples, s.commands_accepted, s.commands_rejected,
           str(s.external_controller), s.state_readers, str(to_string(s.tyre_contact)),
-          nums(s.airborne_fraction, kNumCorners), str(tyres_text(s)));
+          nums(s.airborne_fraction, kNumCorners), nums(s.tyre_load_rms_over_static, kNumCorners),
+          nums(s.travel_peak_over_stroke, kNumCorners), str(tyres_text(s)));
       if (s.halted) {
         const Halt h = f.last_halt && f.last_halt->step == s.step ? *f.last_halt : Halt{s.step, {}};
         j += fmt::format(R"(, "halt": {})", str(halt_text(h, s.sample_period_s)));

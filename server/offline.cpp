@@ -181,7 +181,7 @@ void log_run_summary(const Simulation& sim) {
   const VehicleParams& v = plant.params().vehicle;
   std::string holding;
   for (int c = 0; c < kNumCorners; ++c) {
-    const double load_rms = std::sqrt(st.tyre_load_sum_sq[c] / n);
+    const double load_rms = st.tyre_load_rms_n(c);
     const auto off = plant.unilateral_tyres() ? st.airborne_samples[c] : st.tyre_pulling_samples[c];
     holding += fmt::format(
         "{}{} load RMS {:.3g} N = {:.2f} x static, travel peak {:.3g} m = "

@@ -993,8 +993,31 @@ TEST(Susp, TheStatusGivesTheTyreContactAndEachWheelsTimeInTheAir) {
   std::tie(rc, text) = susp(on(domain, {"status"}), dir);
   ASSERT_EQ(rc, 0) << text;
   EXPECT_NE(text.find("tyres unilateral; airborne fr "), std::string::npos) << text;
+  EXPECT_NE(text.find("; load RMS / static fr "), std::string::npos) << text;
+  EXPECT_NE(text.find("; travel peak / stroke fr "), std::string::npos) << text;
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(10s), 0);
+  // Road holding in the status is the summary's, computed apart (the run paused at the step
+  // the status is of, so both read the same samples): the front right corner's load RMS over
+  // its static load and its peak travel over the stroke, to the summary's two decimals.
+  const std::string log = slurp(dir / "server.log");
+  std::smatch summary, json_load, json_travel;
+  ASSERT_TRUE(std::regex_search(
+      log, summary,
+      std::regex(
+          R"(fr load RMS [^=]+= ([0-9.]+) x static, travel peak [^=]+= ([0-9.]+) x stroke)")))
+      << log;
+  ASSERT_TRUE(std::regex_search(
+      status, json_load, std::regex(R"("tyre_load_rms_over_static": \{"fr": ([0-9.e+-]+),)")))
+      << status;
+  ASSERT_TRUE(std::regex_search(status, json_travel,
+                                std::regex(R"("travel_peak_over_stroke": \{"fr": ([0-9.e+-]+),)")))
+      << status;
+  const double load = std::stod(json_load[1].str()), travel = std::stod(json_travel[1].str());
+  EXPECT_GT(load, 0.0);
+  EXPECT_GT(travel, 0.0);
+  EXPECT_NEAR(load, std::stod(summary[1].str()), 0.0051) << status << log;
+  EXPECT_NEAR(travel, std::stod(summary[2].str()), 0.0051) << status << log;
 }
 
 // `susp pace realtime` means factor 1 (not the factor an earlier --rtf left); after a reset

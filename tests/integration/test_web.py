@@ -794,7 +794,12 @@ def main():
         # at the newest sample. The server runs the paper's linear tyre: no wheel ever leaves.
         tyres = wait_for(lambda: (lambda v: v if "in the air now" in v else None)(json.loads(stats())["tyres"]),
                          30, "the tyres on the page")
-        if tyres != "linear (the paper's: no wheel leaves); in the air now: none":
+        # With road holding beside it: each tyre's load RMS over its static load and the peak
+        # travel over the stroke so far, the active car's on the paper's road (above 0).
+        corners = r" fr ([0-9.]+) fl ([0-9.]+) rr ([0-9.]+) rl ([0-9.]+)"
+        m = re.fullmatch(r"linear \(the paper's: no wheel leaves\); load RMS / static" + corners +
+                         r"; travel peak / stroke" + corners + r"; in the air now: none", tyres)
+        if not m or not all(float(v) > 0 for v in m.groups()):
             fail("the page's tyres: %r" % tyres)
 
         # A fault injected with susp inject shows on the page.

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <set>
 
@@ -206,6 +207,8 @@ TEST(Messages, AckEventAndStatusRoundTrip) {
   st.server = {"host-b", 4321, 1'797'000'000'123'456'789};
   st.tyre_contact = TyreContact::kUnilateral;
   st.airborne_fraction = {0.364, 0.414, 0.0073, 0.0};
+  st.tyre_load_rms_over_static = {0.93, 1.14, 0.61, 0.58};
+  st.travel_peak_over_stroke = {2.2, 2.9, 1.21, 0.99};
   suspftc_msg_ServerStatus sm{};
   dds::to_msg(st, sm);
   const Decoded<ServerStatus> back = dds::from_msg(sm);
@@ -220,6 +223,17 @@ TEST(Messages, AckEventAndStatusRoundTrip) {
   bad.airborne_fraction[2] = 1.5;
   EXPECT_NE(dds::from_msg(bad).error().find("airborne_fraction[rr]: 1.5 is not a fraction"),
             std::string::npos);
+  bad = sm;
+  bad.tyre_load_rms_over_static[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(
+      dds::from_msg(bad).error().find("tyre_load_rms_over_static[fl]: nan is not a finite ratio"),
+      std::string::npos)
+      << dds::from_msg(bad).error();
+  bad = sm;
+  bad.travel_peak_over_stroke[3] = -1.0;
+  EXPECT_NE(
+      dds::from_msg(bad).error().find("travel_peak_over_stroke[rl]: -1 is not a finite ratio"),
+      std::string::npos);
 }
 
 TEST(Messages, UnknownEnumerationValuesAreErrorsNotDefaults) {

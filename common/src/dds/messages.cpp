@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <type_traits>
 
@@ -542,7 +543,11 @@ void to_msg(const ServerStatus& s, suspftc_msg_ServerStatus& out) {
   put_string(out.scenario_file, s.scenario_file);
   out.scenario_seed = s.scenario_seed;
   out.tyre_contact = static_cast<std::uint8_t>(s.tyre_contact);
-  for (int i = 0; i < kNumCorners; ++i) out.airborne_fraction[i] = s.airborne_fraction[i];
+  for (int i = 0; i < kNumCorners; ++i) {
+    out.airborne_fraction[i] = s.airborne_fraction[i];
+    out.tyre_load_rms_over_static[i] = s.tyre_load_rms_over_static[i];
+    out.travel_peak_over_stroke[i] = s.travel_peak_over_stroke[i];
+  }
   copy_plain_fields(s, out);
 }
 
@@ -577,6 +582,16 @@ Decoded<ServerStatus> from_msg(const suspftc_msg_ServerStatus& m) {
       return Malformed{
           fmt::format("airborne_fraction[{}]: {} is not a fraction in [0, 1]", kCornerNames[i], f)};
     s.airborne_fraction[i] = f;
+    // Ratios of magnitudes: finite and not negative.
+    for (const auto& [name, value] :
+         {std::pair{"tyre_load_rms_over_static", m.tyre_load_rms_over_static[i]},
+          std::pair{"travel_peak_over_stroke", m.travel_peak_over_stroke[i]}}) {
+      if (!(std::isfinite(value) && value >= 0.0))
+        return Malformed{
+            fmt::format("{}[{}]: {} is not a finite ratio >= 0", name, kCornerNames[i], value)};
+    }
+    s.tyre_load_rms_over_static[i] = m.tyre_load_rms_over_static[i];
+    s.travel_peak_over_stroke[i] = m.travel_peak_over_stroke[i];
   }
   s.vehicle_id = get_string(m.vehicle_id);
   s.pace = *p;

@@ -297,8 +297,14 @@ ServerStatus World::status() const {
   st.ftc_source = sim_->ftc_source();
   st.fdi = sim_->last_sample().fdi;
   st.tyre_contact = sim_->plant().params().vehicle.tyre_contact;
-  for (int c = 0; c < kNumCorners; ++c)
-    st.airborne_fraction[c] = sim_->run_stats().airborne_fraction(c);
+  const RunStats& run = sim_->run_stats();
+  const double stroke_m = sim_->plant().params().vehicle.suspension_stroke_m;
+  for (int c = 0; c < kNumCorners; ++c) {
+    st.airborne_fraction[c] = run.airborne_fraction(c);
+    st.tyre_load_rms_over_static[c] =
+        run.tyre_load_rms_n(c) / sim_->plant().static_wheel_load_n()[c];
+    st.travel_peak_over_stroke[c] = run.travel_peak_m[c] / stroke_m;
+  }
   st.solver_steps = static_cast<std::uint64_t>(sim_->integrator_stats().steps);
   st.solver_failures = counters_.solver_failures;
   st.commands_accepted = counters_.commands_accepted;

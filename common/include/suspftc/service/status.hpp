@@ -97,6 +97,11 @@ struct ServerStatus {
   // far in the air (fr, fl, rr, rl; 0 with the linear tyre).
   TyreContact tyre_contact = TyreContact::kLinear;
   std::array<double, kNumCorners> airborne_fraction{};
+  // Road holding so far (docs/tyre.md), per corner: the tyre load's RMS deviation from its
+  // static load over that static load (1 or more: the grip comes and goes), and the peak
+  // suspension travel over the stroke (more than 1: the stops were reached).
+  std::array<double, kNumCorners> tyre_load_rms_over_static{};
+  std::array<double, kNumCorners> travel_peak_over_stroke{};
   bool operator==(const ServerStatus&) const = default;
 };
 

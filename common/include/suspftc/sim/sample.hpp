@@ -3,6 +3,7 @@
 // the events that changed at it, and the run's statistics. Recorders, statuses and the state
 // publisher name these without the loop behind them.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -130,6 +131,10 @@ struct RunStats {
     return samples > 0
                ? static_cast<double>(airborne_samples[corner]) / static_cast<double>(samples)
                : 0.0;
+  }
+  // Each tyre's load RMS deviation from its static load [N] (the sum of squares over the samples).
+  double tyre_load_rms_n(int corner) const {
+    return samples > 0 ? std::sqrt(tyre_load_sum_sq[corner] / static_cast<double>(samples)) : 0.0;
   }
   Vector3 accel_rms() const {
     return samples > 0 ? Vector3((accel_sum_sq / static_cast<double>(samples)).cwiseSqrt())
