@@ -38,12 +38,15 @@ std::string residuals_json(const FdiStatus& f) {
 }  // namespace
 
 std::string tyres_text(const ServerStatus& s) {
-  std::string out = s.tyre_contact == TyreContact::kLinear
-                        ? "tyres linear (the paper's: no wheel leaves)"
-                        : "tyres unilateral; airborne ";
-  for (int c = 0; s.tyre_contact != TyreContact::kLinear && c < kNumCorners; ++c)
-    out += fmt::format("{}{} {:.3g} %", c ? ", " : "", kCornerNames[c],
-                       100.0 * s.airborne_fraction[c]);
+  std::string out;
+  if (s.tyre_contact == TyreContact::kLinear) {
+    out = "tyres linear (the paper's: no wheel leaves)";
+  } else {
+    out = "tyres unilateral; airborne ";
+    for (int c = 0; c < kNumCorners; ++c)
+      out += fmt::format("{}{} {:.3g} %", c ? ", " : "", kCornerNames[c],
+                         100.0 * s.airborne_fraction[c]);
+  }
   // Road holding beside comfort: the figures suspd's summary ends with, so far.
   out += "; load RMS / static";
   for (int c = 0; c < kNumCorners; ++c)

@@ -11,9 +11,13 @@ namespace suspftc {
 std::string schedule_transport_threads(int fifo_priority) {
   // Refused (no privilege), Cyclone could not start its threads and the daemon would not join:
   // asked once of this thread first, and without the privilege the transport keeps the default.
+  // The thread then gets back the policy it had (a daemon started under chrt keeps it).
+  int policy = SCHED_OTHER;
+  sched_param before{};
+  pthread_getschedparam(pthread_self(), &policy, &before);
   if (const std::string why = set_scheduler(pthread_self(), fifo_priority); !why.empty())
     return why;
-  set_scheduler(pthread_self(), 0);
+  pthread_setschedparam(pthread_self(), policy, &before);
   // One receive thread for every socket (Cyclone 0.10 names only "recv" in its thread
   // settings; the extra unicast thread it starts by default could not be given a priority).
   std::string threads;
