@@ -194,7 +194,8 @@ TEST(SafeMode, ASaturatedReadingIsRebuiltNotTreatedAsAFault) {
 
 // Body accelerations' RMS over [t0, t1] of a run.
 // `isolated`: every sensor the detector isolated at some sample (bit s); `force_rr_after`: the
-// largest rear-right load-cell residual from t1 - 2 s on.
+// largest gap between the rear-right load cell and its pressure model, over its threshold,
+// from t1 - 2 s on.
 Vector3 rms(const Scenario& s, double t0, double t1, bool* degraded = nullptr,
             bool* critical = nullptr, std::uint16_t* isolated = nullptr,
             double* force_rr_after = nullptr) {
@@ -211,8 +212,13 @@ Vector3 rms(const Scenario& s, double t0, double t1, bool* degraded = nullptr,
     if (degraded && x.ftc.action == FtcAction::kDegraded) *degraded = true;
     if (critical && x.ftc.action == FtcAction::kCritical) *critical = true;
     if (force_rr_after && x.t_s >= t1 - 2.0) {
+      // The load cell against the pressure model, over the residual's threshold (the
+      // residual itself also carries a frozen wheel sensor of the corner, at infinity).
       const int r = residual_index(SensorId::kForceRr);
-      *force_rr_after = std::max(*force_rr_after, x.fdi.residual[r]);
+      const int rr = static_cast<int>(Corner::kRearRight);
+      const double gap_pa =
+          std::abs(x.y[idx::load_pressure(rr)] - sim.detector().estimates().pressure_pa[rr]);
+      *force_rr_after = std::max(*force_rr_after, gap_pa / sim.detector().threshold()[r]);
     }
     for (int i = 0; isolated && i < kNumSensors; ++i) {
       if (x.fdi.isolated[i]) *isolated = static_cast<std::uint16_t>(*isolated | (1u << i));
@@ -537,6 +543,142 @@ TEST(SafeMode, ADroppedAxisGetsNoDemandAndTheOthersKeepTheirs) {
   EXPECT_EQ(full.desired_pressures_pa(y), reference.desired_pressures_pa(y));
   full.set_layer1_degradation(0, false);
   EXPECT_NE(full.desired_pressures_pa(y), reference.desired_pressures_pa(y));
+}
+
+// A closed-loop run with fault tolerance on, the detector's isolations, the model `error` off
+// in one group and 10 % declared: the body accelerations' RMS over [0.5 s, end] against the
+// passive car's, and every sensor isolated at some sample.
+std::string describe_isolated_bits(std::uint16_t bits) {
+  std::string out;
+  for (int i = 0; i < kNumSensors; ++i) {
+    if (bits & (1u << i)) out += (out.empty() ? "" : ";") + std::string(kSensorNames[i]);
+  }
+  return out.empty() ? "none" : out;
+}
+
+struct FaultRun {
+  Vector3 vs_passive;
+  std::uint16_t isolated = 0;
+};
+FaultRun run_fault(SensorId sensor, FaultKind kind, std::optional<double> value,
+                   std::optional<std::pair<ParamGroup, double>> error) {
+  Scenario s = paper("active.yaml");
+  Scenario passive = s;
+  passive.initial_mode = ControllerMode::kPassive;
+  const Vector3 floor = rms(passive, 0.5, 4.0);
+  for (auto& f : s.model_uncertainty.fraction) f = 0.1;
+  if (error) s.model_error[error->first] = error->second;
+  s.ftc.enabled = true;
+  s.ftc.source = FtcSource::kDetector;
+  add_fault(s, sensor, kind, 0.5, value);
+  FaultRun r;
+  r.vs_passive = rms(s, 0.5, 4.0, nullptr, nullptr, &r.isolated).cwiseQuotient(floor);
+  return r;
+}
+
+// A wheel sensor stuck at its last reading, on the model the closed-loop robustness campaign
+// uses (`closed-loop-10`): before the frozen-reading rule covered noise-free wheel sensors,
+// the stuck reading moved the body model first, roll was isolated and dropped, then heave,
+// and the car was 1.12x passive in roll (exact model) and 1.16x (springs +10 %). A repeated
+// reading while the body moves is now the wheel's own: its corner goes passive at once.
+// Measured 0.39x passive (exact) and 0.39x (springs +10 %); bound 0.8x, about twice that.
+TEST(SafeMode, AStuckWheelSensorIsIsolatedToItsCornerOnAnUncertainModel) {
+  for (const auto& error : {std::optional<std::pair<ParamGroup, double>>{},
+                            std::optional{std::pair{ParamGroup::kSprings, 0.1}}}) {
+    SCOPED_TRACE(error ? "springs +10 %" : "exact model");
+    const FaultRun r = run_fault(SensorId::kWheelFl, FaultKind::kStuck, std::nullopt, error);
+    RecordProperty(
+        error ? "vs_passive_springs" : "vs_passive_exact",
+        fmt::format("{:.3f} {:.3f} {:.3f}", r.vs_passive[0], r.vs_passive[1], r.vs_passive[2]));
+    EXPECT_EQ(r.isolated, bit(SensorId::kWheelFl) | bit(SensorId::kForceFl));
+    EXPECT_LT(r.vs_passive.maxCoeff(), 0.8);
+  }
+}
+
+// A load cell at half its gain, with the hydraulics 10 % off: its own residual's threshold
+// carries that uncertainty, so the body residuals alarm first (roll). They lie along the
+// front-left corner's direction, and the corner is isolated from them: 0.39x passive. Read as
+// a roll fault (the rule before the directional one), roll was dropped, then the car went
+// passive, 1.02x passive in roll. Bound 0.8x, about twice the measured figure.
+TEST(SafeMode, ALoadCellGainIsIsolatedToItsCornerByTheBodyResidualsDirection) {
+  const FaultRun r = run_fault(SensorId::kForceFl, FaultKind::kGain, 0.5,
+                               std::pair{ParamGroup::kHydraulics, -0.1});
+  RecordProperty("vs_passive", fmt::format("{:.3f} {:.3f} {:.3f}", r.vs_passive[0], r.vs_passive[1],
+                                           r.vs_passive[2]));
+  EXPECT_EQ(r.isolated, bit(SensorId::kWheelFl) | bit(SensorId::kForceFl));
+  EXPECT_LT(r.vs_passive.maxCoeff(), 0.8);
+}
+
+// The directional rule must not take a body sensor's own fault for a corner's: a roll offset
+// with the springs 10 % off (the model error that puts the most of the heave and pitch
+// residuals beside roll's) stays the roll sensor's, and roll is dropped (0.98x passive, roll
+// being then the passive car's). A slow roll drift on the same model is where the rule errs:
+// it alarms at 1.26 s with the model error's heave and pitch parts within 15 degrees of the
+// front-left corner's direction, and that corner is isolated instead. The corner's passive
+// damper and the reallocation then make it 0.34x passive (roll dropped: 0.85x), so the
+// mistake costs nothing here; docs/safe-mode.md lists it among the limits.
+TEST(SafeMode, ARollOffsetStaysTheRollSensorsBesideTheCornersDirections) {
+  const FaultRun offset =
+      run_fault(SensorId::kRoll, FaultKind::kOffset, 0.01, std::pair{ParamGroup::kSprings, 0.1});
+  EXPECT_EQ(offset.isolated, bit(SensorId::kRoll));
+  EXPECT_LT(offset.vs_passive.maxCoeff(), 1.0);
+  const FaultRun drift =
+      run_fault(SensorId::kRoll, FaultKind::kDrift, 0.01, std::pair{ParamGroup::kSprings, 0.1});
+  RecordProperty("drift_isolated", describe_isolated_bits(drift.isolated));
+  EXPECT_LT(drift.vs_passive.maxCoeff(), 0.7) << "measured 0.34x: twice that";
+}
+
+// The frozen-reading rule on noise-free sensors reads a repeat only while the motion goes on.
+// On a symmetric road the roll is exactly 0 at every sample, and so is its sensor's reading:
+// that is an axis at rest, not a stopped sensor. No alarm, with the model's uncertainty
+// declared (the pulled body model) and without.
+TEST(FrozenReading, ARollOfExactlyZeroOnASymmetricRoadIsNoFault) {
+  for (const double declared : {0.0, 0.1}) {
+    SCOPED_TRACE(fmt::format("uncertainty {}", declared));
+    Scenario s = paper("active.yaml");
+    s.duration_s = 2.0;
+    auto& road = std::get<SineRoad>(s.road);
+    road.amplitude_m = {0.1, 0.1, 0.1, 0.1};
+    for (auto& f : s.model_uncertainty.fraction) f = declared;
+    s.ftc.enabled = true;
+    s.ftc.source = FtcSource::kDetector;
+    Simulation sim(s);
+    int repeated = 0, alarms = 0;
+    double last_roll = std::nan("");
+    const std::uint64_t steps = sim.steps_for(s.duration_s);
+    for (std::uint64_t k = 0; k <= steps; ++k) {
+      const Sample& x = sim.begin_step();
+      if (x.y[idx::kRoll] == last_roll) ++repeated;
+      last_roll = x.y[idx::kRoll];
+      if (x.fdi.alarms) ++alarms;
+      ASSERT_TRUE(k == steps || sim.finish_step().ok);
+    }
+    EXPECT_EQ(repeated, static_cast<int>(steps)) << "the roll reading repeats at every sample";
+    EXPECT_EQ(alarms, 0);
+  }
+}
+
+// And a noise-free sensor that stops while the car moves is caught within a few samples: a
+// heave sensor stuck at 1 s on the paper's road with no uncertainty declared (the open-loop
+// models of the paper's own setting) is isolated before 1.001 s (kFrozenSamples 3 plus
+// hold_samples 5 and isolation_samples 5: 13 samples, 1.3 ms).
+TEST(FrozenReading, ANoiseFreeBodySensorThatStopsWhileTheCarMovesIsIsolatedAtOnce) {
+  Scenario s = paper("active.yaml");
+  s.duration_s = 1.1;
+  add_fault(s, SensorId::kHeave, FaultKind::kStuck, 1.0);
+  s.ftc.enabled = true;
+  s.ftc.source = FtcSource::kDetector;
+  Simulation sim(s);
+  double isolated_at_s = std::nan("");
+  const std::uint64_t steps = sim.steps_for(s.duration_s);
+  for (std::uint64_t k = 0; k <= steps; ++k) {
+    const Sample& x = sim.begin_step();
+    if (std::isnan(isolated_at_s) && x.fdi.isolated[static_cast<int>(SensorId::kHeave)])
+      isolated_at_s = x.t_s;
+    ASSERT_TRUE(k == steps || sim.finish_step().ok);
+  }
+  EXPECT_GE(isolated_at_s, 1.0);
+  EXPECT_LE(isolated_at_s, 1.0 + 14 * 1e-4);
 }
 
 }  // namespace

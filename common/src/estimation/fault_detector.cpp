@@ -153,6 +153,8 @@ void FaultDetector::reset(const State& y) {
   held_samples_.fill(0);
   frozen_samples_.fill(0);
   last_y_ = y;
+  last_body_model_ = {est_.z_m,          est_.dz_m_s,  est_.theta_rad,
+                      est_.dtheta_rad_s, est_.phi_rad, est_.dphi_rad_s};
   // The models start on the readings, so their errors start within the readings' noise: the
   // bounds start there (with noise 0, at 0) and carry the start's error until the pulls have
   // taken it out, the detector armed all along.
@@ -527,30 +529,59 @@ void FaultDetector::evaluate(double t_s, const State& y, SaturationMask clipped)
     s.residual[rf] = std::abs(y[idx::load_pressure(i)] - est_.pressure_pa[i]) / threshold_[rf];
   }
 
-  // A reading that has stopped living: a sensor with a stated noise never reads the same
-  // value twice, so one that reads bit for bit what it read before, in every state that has
-  // a noise, for kFrozenSamples samples in a row, has broken down or is stuck, whatever its
-  // model says (a plausibility test before the model-based one). Its residual (a wheel
-  // sensor's: its corner's load cell's) counts as infinitely far off. Without stated noise
-  // nothing here.
-  if (started_ && any_noise(noise_)) {
+  // A reading that has stopped living (a plausibility test before the model-based one, as a
+  // frozen-signal monitor): its residual (a wheel sensor's: its corner's load cell's) counts as
+  // infinitely far off, whatever its model says, after kFrozenSamples samples in a row.
+  //   - A sensor with a stated noise never reads the same value twice: one that reads bit for
+  //     bit what it read before, in every state that has a noise, has broken down or is stuck.
+  //   - A noise-free body or wheel sensor reads states the car integrates continuously (a
+  //     position and a velocity, the body's or the wheel's), which repeat bit for bit only
+  //     where the motion has stopped. One that repeats while the motion it reads goes on has
+  //     stopped: a body sensor while the body model's state of its axis moves (so that an
+  //     axis at rest, a roll of exactly 0 on a symmetric road, is not taken for one), a wheel
+  //     sensor while the body model moves (the wheels hang from it). Noise-free LVDTs and load
+  //     cells are left out: the hydraulics hold their true values exactly (a spool at its stop
+  //     or stuck, an actuator fault; a bypassed actuator's pressure).
+  // This catches a breakdown whose reading of 0 is close to the truth, which no model-based
+  // residual can (a car at rest on a smooth road), and a reading stuck where the pulls would
+  // follow it, or where the residuals would see it first as a fault elsewhere (a stuck wheel
+  // sensor moves the body model along its corner's direction before its load cell alarms).
+  if (started_) {
+    const std::array<double, 6> body = {est_.z_m,          est_.dz_m_s,  est_.theta_rad,
+                                        est_.dtheta_rad_s, est_.phi_rad, est_.dphi_rad_s};
+    std::array<bool, 3> axis_moves{};
+    for (int j = 0; j < 3; ++j) {
+      // A change the numbers tell from none: a millionth of the axis's fixed threshold.
+      axis_moves[j] = std::abs(body[2 * j] - last_body_model_[2 * j]) > 1e-6 * pos_base[j] ||
+                      std::abs(body[2 * j + 1] - last_body_model_[2 * j + 1]) > 1e-6 * rate_base[j];
+    }
+    const bool body_moves = axis_moves[0] || axis_moves[1] || axis_moves[2];
     for (int i = 0; i < kNumSensors; ++i) {
-      const SensorStates st = states_of(static_cast<SensorId>(i));
-      bool noisy = false, same = true;
+      const auto sensor = static_cast<SensorId>(i);
+      const SensorStates st = states_of(sensor);
+      bool noisy = false, same = true, all_same = true;
       for (int j = 0; j < st.count; ++j) {
+        const bool repeats = y[st.index[j]] == last_y_[st.index[j]];
+        all_same = all_same && repeats;
         if (noise_[i].sigma[j] <= 0.0) continue;
         noisy = true;
-        same = same && y[st.index[j]] == last_y_[st.index[j]];
+        same = same && repeats;
       }
+      const int body_axis = i <= static_cast<int>(SensorId::kRoll) ? i : -1;
+      const bool wheel =
+          i >= static_cast<int>(SensorId::kWheelFr) && i < static_cast<int>(SensorId::kSpoolFr);
+      bool stopped = noisy && same;
+      if (!noisy && body_axis >= 0) stopped = all_same && axis_moves[body_axis];
+      if (!noisy && wheel) stopped = all_same && body_moves;
       // A reading held at its range limit repeats too: saturated, not dead.
       const bool at_limit = (saturated & (1u << i)) != 0;
-      frozen_samples_[i] = noisy && same && !at_limit ? frozen_samples_[i] + 1 : 0;
+      frozen_samples_[i] = stopped && !at_limit ? frozen_samples_[i] + 1 : 0;
       if (frozen_samples_[i] < kFrozenSamples) continue;
-      const auto sensor = static_cast<SensorId>(i);
       int r = residual_index(sensor);
       if (r < 0) r = kFirstForceResidual + (i - static_cast<int>(SensorId::kWheelFr));
       s.residual[r] = std::numeric_limits<double>::infinity();
     }
+    last_body_model_ = body;
   }
   last_y_ = y;
 
@@ -742,6 +773,16 @@ std::uint16_t FaultDetector::decide(const State& y) const {
   if (!forces) {
     // No load-cell residual: a body sensor's fault moves its own residual only. One or two
     // of them: those sensors. All three and no corner: no single fault or pair explains it.
+    // Unless they lie along a corner's direction: then that corner's wheel sensor or load cell
+    // (one fault) explains them better than their own sensors (one to three), and before its
+    // load cell's residual, whose threshold carries the hydraulics' uncertainty, can alarm.
+    // A body residual frozen at infinity (a reading that stopped) is its own sensor's.
+    bool frozen = false;
+    for (int b = 0; b < 3; ++b) frozen = frozen || std::isinf(status_.residual[b]);
+    // (Only with the body model pulled: open loop, each axis's error rings at its own mode.)
+    const int along =
+        frozen || config_.body_correction_s <= 0.0 ? -1 : corner_along_body_residuals(y);
+    if (along >= 0) return static_cast<std::uint16_t>(1u << (kFirstForceResidual + along));
     if (std::popcount(bodies) == 3) return kAmbiguousBit;
     return static_cast<std::uint16_t>(bodies);
   }
@@ -768,6 +809,59 @@ std::uint16_t FaultDetector::decide(const State& y) const {
   }
   if (std::popcount(body_faulty) > 1) return kAmbiguousBit;  // a corner and two body sensors
   return static_cast<std::uint16_t>(body_faulty | (1u << (kFirstForceResidual + corner)));
+}
+
+int FaultDetector::corner_along_body_residuals(const State& y) const {
+  // Directional residuals (Gertler and Monajemy 1995): a fault at corner c (its wheel sensor
+  // or its load cell) drives the body model with a wrong force there, so the body residuals
+  // (model less sensor, each over its threshold) lie along d_c = (1/M, l_x,c/I_yy, l_y,c/I_xx)
+  // over the thresholds, in position and in rate alike (the pulls, 20 ms against the body's
+  // 1 s modes, hold each axis's error at its pull's time constant times its acceleration
+  // error). A body sensor's fault moves its own axis only. The residuals point to corner c
+  // when both vectors lie within half the angle between d_c and the body axis nearest to it
+  // (roll: about 30 degrees away, so within 15): nearer to the corner than to that axis, by
+  // a margin of the half-angle for the model error's own part of the residuals.
+  const VehicleParams& v = plant_.params().vehicle;
+  using Vec3 = std::array<double, 3>;
+  const Vec3 rate = {(est_.dz_m_s - y[idx::kHeaveVelocity]) / rate_threshold_[0],
+                     (est_.dtheta_rad_s - y[idx::kPitchRate]) / rate_threshold_[1],
+                     (est_.dphi_rad_s - y[idx::kRollRate]) / rate_threshold_[2]};
+  const Vec3 pos = {(est_.z_m - y[idx::kHeave]) / threshold_[0],
+                    (est_.theta_rad - y[idx::kPitch]) / threshold_[1],
+                    (est_.phi_rad - y[idx::kRoll]) / threshold_[2]};
+  auto cosine = [](const Vec3& a, const Vec3& b) {
+    const double ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    const double aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    const double bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+    return aa > 0.0 && bb > 0.0 ? std::abs(ab) / std::sqrt(aa * bb) : 0.0;
+  };
+  // The cosine of half the angle whose cosine is c (cos(a/2) = sqrt((1 + cos a) / 2)).
+  auto half_angle = [](double c) { return std::sqrt(0.5 * (1.0 + c)); };
+  int best = -1;
+  double best_cos = 0.0;
+  for (int c = 0; c < kNumCorners; ++c) {
+    const Vec3 d = {1.0 / v.sprung_mass_kg, plant_.lever_x_m()[c] / v.pitch_inertia_kg_m2,
+                    plant_.lever_y_m()[c] / v.roll_inertia_kg_m2};
+    const Vec3 d_rate = {d[0] / rate_threshold_[0], d[1] / rate_threshold_[1],
+                         d[2] / rate_threshold_[2]};
+    const Vec3 d_pos = {d[0] / threshold_[0], d[1] / threshold_[1], d[2] / threshold_[2]};
+    auto nearest_axis = [&](const Vec3& dc) {
+      double m = 0.0;
+      for (int b = 0; b < 3; ++b) {
+        Vec3 axis{};
+        axis[b] = 1.0;
+        m = std::max(m, cosine(dc, axis));
+      }
+      return m;
+    };
+    const double cr = cosine(rate, d_rate), cp = cosine(pos, d_pos);
+    if (cr >= half_angle(nearest_axis(d_rate)) && cp >= half_angle(nearest_axis(d_pos)) &&
+        cr > best_cos) {
+      best_cos = cr;
+      best = c;
+    }
+  }
+  return best;
 }
 
 int FaultDetector::faulty_corner(const State& y, unsigned forces, unsigned body_faulty) const {

@@ -78,11 +78,15 @@
 // the range but an impossible one (an LVDT at 15 mm with a 12 mm stroke, a load cell at 2 Ps
 // with relief valves at 1.5 Ps): it is evaluated as any reading, and a fault shows. Sensors
 // the detector has no model of (the wheels) are taken as saturated whenever they are at the
-// limit. A sensor with a stated noise that reads bit for bit the same value
-// kFrozenSamples samples in a row (not at a range limit) has stopped living (broken down,
-// stuck): its residual, a wheel sensor's corner's load cell's, counts as infinitely far off.
+// limit. A reading that repeats bit for bit kFrozenSamples samples in a row (not at a range
+// limit) has stopped living (broken down, stuck): its residual, a wheel sensor's corner's load
+// cell's, counts as infinitely far off. With a stated noise, any sensor (noise never repeats);
+// noise-free, a body sensor while the body model's state of its axis moves, a wheel sensor
+// while the body model moves (their true values are integrated motion, which repeats only at
+// rest; the hydraulics can hold an LVDT's or a load cell's exactly, so those are left out).
 // This catches a breakdown whose reading of 0 is close to the truth, which no model-based
-// residual can (a car at rest on a smooth road), and which the pulls would otherwise follow.
+// residual can (a car at rest on a smooth road), a reading the pulls would otherwise follow,
+// and a stuck wheel sensor before it moves the body model into the body residuals.
 // Evaluation: a residual alarms after hold_samples samples in a row above 1, and clears after
 // clear_samples in a row below clear_fraction (hysteresis). The detector arms one sample after
 // its start (armed_at_s(): its models start on the readings and their bounds carry the
@@ -91,15 +95,19 @@
 // pattern, the union of the residuals that alarmed since the episode's first alarm, once it
 // has lasted isolation_samples, and again each time it grows; the isolated set only grows
 // within the episode. No load-cell residual: one or two body residuals isolate their sensors,
-// all three are ambiguous. A load-cell residual points to a corner (its wheel sensor and load
-// cell, both kCandidate): its own when it is alone, else the corner where the body model has
-// left the body sensors furthest, or the load cell that alarmed first; a body residual in the
-// pattern then isolates its own sensor too (two faults at once) when it alarmed before any
-// load cell, or when a body residual at least 1.5 times as sensitive to that corner (|d_b| /
-// threshold_b) has not alarmed: the corner does not explain it. A pattern that needs more than
-// a corner and one body sensor is ambiguous (FdiStatus::ambiguous: detected, not isolated
-// further). The episode ends when every alarm of it has cleared. Knows nothing of DDS or
-// SUNDIALS; allocates nothing per sample.
+// all three are ambiguous; unless, with the body model pulled, the body residuals (position
+// and rate, each over its threshold) lie along a corner's direction d_c within half the angle
+// between d_c and its nearest body axis (directional residuals, Gertler and Monajemy 1995):
+// then they point to that corner (a wheel sensor or load cell, one fault) before its load
+// cell's residual, whose threshold carries the hydraulics' uncertainty, alarms. A load-cell
+// residual points to a corner (its wheel sensor and load cell, both kCandidate): its own when it is
+// alone, else the corner where the body model has left the body sensors furthest, or the load cell
+// that alarmed first; a body residual in the pattern then isolates its own sensor too (two faults
+// at once) when it alarmed before any load cell, or when a body residual at least 1.5 times as
+// sensitive to that corner (|d_b| / threshold_b) has not alarmed: the corner does not explain it. A
+// pattern that needs more than a corner and one body sensor is ambiguous (FdiStatus::ambiguous:
+// detected, not isolated further). The episode ends when every alarm of it has cleared. Knows
+// nothing of DDS or SUNDIALS; allocates nothing per sample.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -218,6 +226,7 @@ class FaultDetector {
   void isolate(const State& y);
   std::uint16_t decide(const State& y) const;  // the residuals the pattern points to
   int faulty_corner(const State& y, unsigned force_alarms, unsigned body_faulty) const;
+  int corner_along_body_residuals(const State& y) const;
 
   const Plant& plant_;
   FdiConfig config_;
@@ -249,6 +258,7 @@ class FaultDetector {
   int recovery_samples_ = 0;                       // saturation_recovery_s in samples
   State last_y_ = State::Zero();                   // the last sample's readings
   std::array<int, kNumSensors> frozen_samples_{};  // samples in a row read bit for bit again
+  std::array<double, 6> last_body_model_{};        // the body model at the last evaluation
   static constexpr int kFrozenSamples = 3;
   std::array<bool, 3> body_pulled_{};             // each body axis pulled at the last sample
   std::array<bool, kNumCorners> spool_pulled_{};  // each spool model, likewise

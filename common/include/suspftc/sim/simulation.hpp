@@ -98,6 +98,8 @@ class Simulation {
   // The supervisor's own setting, however it was last changed (a command or the timeline).
   bool ftc_enabled() const { return supervisor_.enabled(); }
   double detection_delay_s() const { return supervisor_.detection_delay_s(); }
+  // The fault detector, read-only: its models' estimates and thresholds, for a look inside.
+  const FaultDetector& detector() const { return detector_; }
 
   // External control. In external mode begin_step leaves the sample's input open, and one of
   // these closes it before finish_step:
