@@ -1,9 +1,11 @@
-# The daemon's units without DDS (pacing, arbiter, state writer thread) are a library of
-# their own, so that the unit tests link them without the daemon.
-# The command intake and the external control reach the transport through VehiclePort
-# (vehicle_port.hpp): they are tested with an in-memory port.
-add_library(suspd_core STATIC pacing.cpp arbiter.cpp state_publisher.cpp stall_watch.cpp
-                              command_intake.cpp external_control.cpp rejection_log.cpp)
+# The daemon's units without DDS (the vehicle node and its loop, pacing, arbiter, state writer
+# thread) are a library of its own, so that the unit tests link them without the daemon. The
+# node, the command intake and the external control reach the transport through VehiclePort
+# (vehicle_port.hpp): they are tested with an in-memory port; suspd's is DDS
+# (dds_vehicle_node.cpp).
+add_library(suspd_core STATIC vehicle_node.cpp pacing.cpp arbiter.cpp state_publisher.cpp
+                              stall_watch.cpp command_intake.cpp external_control.cpp
+                              rejection_log.cpp realtime_priority.cpp)
 target_include_directories(suspd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(suspd_core PUBLIC suspftc_common Threads::Threads
                                  PRIVATE spdlog::spdlog suspftc_warnings)
@@ -12,7 +14,7 @@ add_library(suspftc_offline STATIC offline.cpp)
 target_include_directories(suspftc_offline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(suspftc_offline PUBLIC suspftc_common spdlog::spdlog Threads::Threads
                                       PRIVATE suspftc_warnings)
-add_executable(suspd suspd_main.cpp vehicle_node.cpp realtime_priority.cpp)
+add_executable(suspd suspd_main.cpp dds_vehicle_node.cpp)
 target_link_libraries(suspd PRIVATE suspd_core suspftc_offline suspftc_dds suspftc_common suspftc_cli CLI11::CLI11 spdlog::spdlog Threads::Threads
                             suspftc_warnings)
 # The offline program: runs, campaigns, merges and reports without DDS (it links no DDS).

@@ -11,18 +11,21 @@ namespace suspftc {
 
 class DdsVehiclePort final : public VehiclePort {
  public:
-  // make() returns the dds::ServerPort (not movable: built in place).
+  // make() returns the dds::ServerPort (not movable: built in place) on `domain`.
   template <class Make>
-  explicit DdsVehiclePort(Make&& make) : port_(std::forward<Make>(make)()) {}
+  DdsVehiclePort(int domain, Make&& make) : domain_(domain), port_(std::forward<Make>(make)()) {}
 
   int write_state(const Sample& s) override { return port_.write_state(s); }
-  static std::string return_code_text(int rc) { return dds::ServerPort::return_code_text(rc); }
+  std::string return_code_text(int rc) const override {
+    return dds::ServerPort::return_code_text(rc);
+  }
   bool write_ack(const CommandAck& ack) override { return port_.write_ack(ack); }
   bool write_event(const EventReport& event) override { return port_.write_event(event); }
   bool write_status(const ServerStatus& status) override { return port_.write_status(status); }
   const ServerIdentity& identity() const override { return port_.identity(); }
   std::optional<ServerIdentity> rival() override { return port_.rival(); }
-  bool claim_checked() const override { return port_.claim_checked(); }
+  std::string scope() const override { return "domain " + std::to_string(domain_); }
+  bool claim_checked() const { return port_.claim_checked(); }
   std::uint64_t write_failures_total() const override { return port_.write_failures().total(); }
 
   std::optional<IncomingCommand> next_command() override { return port_.next_command(); }
@@ -47,6 +50,7 @@ class DdsVehiclePort final : public VehiclePort {
   std::uint32_t state_readers() const override { return port_.state_readers(); }
 
  private:
+  int domain_;
   dds::ServerPort port_;
 };
 

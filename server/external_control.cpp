@@ -11,8 +11,12 @@ namespace suspftc {
 using Clock = std::chrono::steady_clock;
 
 ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, VehiclePort& port,
-                                 World& world, RejectionLog& rejections)
-    : arbiter_(settings), port_(port), world_(world), rejections_(rejections) {
+                                 World& world, RejectionLog& rejections, Now clock)
+    : now_(std::move(clock)),
+      arbiter_(settings),
+      port_(port),
+      world_(world),
+      rejections_(rejections) {
   loop_ = ControllerArbiter::Loop{
       [this] { return next_answer(); },
       [this](Clock::duration d) { port_.wait_for_answers(d); },
@@ -31,11 +35,11 @@ ExternalControl::ExternalControl(const ControllerArbiter::Settings& settings, Ve
       },
       [this] { return port_.writer_gone(owner_writer_); },
       [this] { return stopping(); },
-      [] { return StallWatch::instance().recovering(); }};
+      [this] { return !now_ && StallWatch::instance().recovering(); }};
 }
 
 Clock::time_point ExternalControl::now() const {
-  return StallWatch::instance().attentive_now();
+  return now_ ? now_() : StallWatch::instance().attentive_now();
 }
 
 void ExternalControl::refuse(const AnswerHeader& h, const std::string& reason) {

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 
 #include "arbiter.hpp"
 #include "rejection_log.hpp"
@@ -17,8 +18,10 @@ namespace suspftc {
 
 class ExternalControl {
  public:
+  using Now = std::function<std::chrono::steady_clock::time_point()>;
+  // `clock`: the clock of every time below (empty: the daemon's, now()).
   ExternalControl(const ControllerArbiter::Settings& settings, VehiclePort& port, World& world,
-                  RejectionLog& rejections);
+                  RejectionLog& rejections, Now clock = {});
   // The current sample is an exchange point and awaits an external answer: waits for it until
   // `answer_by`. True when the vehicle fell back to the internal smc (the caller publishes the
   // status); otherwise the answer was applied or, not within the budget, the last command
@@ -26,7 +29,8 @@ class ExternalControl {
   bool await(std::chrono::steady_clock::time_point answer_by);
   // The clock of every time above and of the arbiter's silence: the steady clock less the
   // daemon's own stalls (stall_watch.hpp), so that a SIGSTOP of the server is not counted as
-  // the controller's silence.
+  // the controller's silence. Given a clock of its own (a test's), that one, and the daemon's
+  // stalls are not asked about: a loaded test machine's stall would hide the silence counted.
   std::chrono::steady_clock::time_point now() const;
   // The same wait in parts, for a loop that does not block in it (lockstep: whichever thread
   // holds the vehicle when an answer arrives completes the sample; ControllerArbiter's
@@ -55,6 +59,7 @@ class ExternalControl {
   // the internal controller.
   bool conclude(ControllerArbiter::Outcome outcome);
 
+  Now now_;
   ControllerArbiter arbiter_;
   ControllerArbiter::Loop loop_;  // the port and the World, as the arbiter sees them
   VehiclePort& port_;

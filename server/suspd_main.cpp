@@ -30,6 +30,7 @@
 #include <sstream>
 #include <thread>
 
+#include "dds_vehicle_node.hpp"
 #include "offline.hpp"
 #include "realtime_priority.hpp"
 #include "suspftc/campaign/campaign.hpp"
@@ -41,7 +42,6 @@
 #include "suspftc/util/limits.hpp"
 #include "suspftc/util/log_text.hpp"
 #include "suspftc/util/sample_time.hpp"
-#include "vehicle_node.hpp"
 
 namespace {
 
@@ -206,9 +206,9 @@ initial_state: {wheels_on_road: true}
 }
 
 // What every vehicle's node takes from the command line, whether one runs or several.
-suspftc::NodeOptions node_options(const Options& opt, const std::string& vehicle) {
+suspftc::DdsNodeOptions node_options(const Options& opt, const std::string& vehicle) {
   using namespace suspftc;
-  NodeOptions no;
+  DdsNodeOptions no;
   no.domain = opt.domain;
   no.vehicle_id = vehicle;
   no.pace = *pace_from_string(opt.pace);
@@ -362,9 +362,9 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   // the single vehicle's 5000: a reliable reader further behind loses the oldest samples of
   // that vehicle (its recorder marks the gap).
   const int state_writer_depth = static_cast<int>(std::clamp<std::size_t>(20000 / n, 100, 5000));
-  std::vector<NodeOptions> node_opts;  // before the domain: bad input joins nothing
+  std::vector<DdsNodeOptions> node_opts;  // before the domain: bad input joins nothing
   for (std::size_t i = 0; i < n; ++i) {
-    NodeOptions no = node_options(opt, ids[i]);
+    DdsNodeOptions no = node_options(opt, ids[i]);
     no.until_s = run_end(opt, scenarios[i]).until_s;
     if (!opt.record.empty()) no.record_path = fleet_record_path(opt.record, ids[i]);
     no.overrides = sets_of[i];
@@ -383,10 +383,10 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   dopt.claim_window = node_opts[0].claim_window;
   auto shared = std::make_shared<dds::ServerDomain>(dopt);
 
-  std::vector<std::unique_ptr<VehicleNode>> nodes;
+  std::vector<std::unique_ptr<DdsVehicleNode>> nodes;
   for (std::size_t i = 0; i < n; ++i) {
     node_opts[i].shared_domain = shared;
-    nodes.push_back(std::make_unique<VehicleNode>(scenarios[i], node_opts[i]));
+    nodes.push_back(std::make_unique<DdsVehicleNode>(scenarios[i], node_opts[i]));
   }
   std::string shown;
   for (std::size_t i = 0; i < n && i < 8; ++i) shown += (i ? ", " : "") + ids[i];
@@ -478,11 +478,11 @@ int run(const Options& opt) {
         "vehicle use --set");
   }
 
-  NodeOptions no = node_options(opt, opt.vehicle);
+  DdsNodeOptions no = node_options(opt, opt.vehicle);
   const RunEnd end = run_end(opt, scenario);
   no.until_s = end.until_s;
   no.record_path = opt.record;
-  VehicleNode node(scenario, no);
+  DdsVehicleNode node(scenario, no);
   if (opt.realtime_priority > 0 && no.pace != Pace::kRealtime) {
     spdlog::info("--realtime-priority {} takes effect while the pacing is realtime",
                  opt.realtime_priority);

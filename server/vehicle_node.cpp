@@ -9,15 +9,7 @@
 namespace suspftc {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
-
-// The vehicle's port: on the shared domain of a fleet, or on a domain of its own.
-dds::ServerPort make_port(const NodeOptions& o, double sample_period_s) {
-  const dds::ServerOptions so{o.domain, o.vehicle_id, sample_period_s, o.state_writer_depth,
-                              16,       o.security,   o.claim_window};
-  return o.shared_domain ? dds::ServerPort(o.shared_domain, so) : dds::ServerPort(so);
-}
 
 // The message of the exception being handled (any type).
 std::string current_exception_text() {
@@ -32,31 +24,21 @@ std::string current_exception_text() {
 
 }  // namespace
 
-VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
-    : options_(options),
+VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options, VehiclePort& port,
+                         Now clock)
+    : now_(std::move(clock)),
+      options_(options),
       world_(scenario, options.pace, options.rtf),
       publish_every_(publish_stride(options.publish_rate_hz, scenario.sample_period_s)),
-      port_([&] { return make_port(options, scenario.sample_period_s); }),
-      // A paced wait ends early on a command or a stop (wake()): at a real-time factor of 1e-3
-      // a sample lasts 0.1 s of wall time (longer at longer sample periods), and a sleep that
-      // nothing woke had left `pause` unanswered and SIGTERM ignored for as long.
-      // A wait longer than the status period also ends at the next status instant, as if
-      // woken, so that the status (and the claim check) keeps its period.
-      clock_([this](PaceClock::time_point t) {
-        const auto status_at =
-            last_status_ + std::chrono::duration_cast<Clock::duration>(
-                               std::chrono::duration<double>(options_.status_period_s));
-        if (status_at >= t) return port_.wait_for_commands_until(t);
-        port_.wait_for_commands_until(status_at);
-        return false;  // before the deadline either way: the caller publishes the status
-      }),
+      port_(port),
+      clock_(*this),
       pacer_(clock_, scenario.sample_period_s, publish_every_),
       clock_pace_(options.pace),
       external_(
           {std::chrono::duration_cast<Clock::duration>(
                std::chrono::duration<double>(options.controller_timeout_s)),
            scenario.watchdog_periods, publish_every_, scenario.sample_period_s, options.vehicle_id},
-          port_, world_, rejections_),
+          port_, world_, rejections_, now_),
       commands_(port_, world_, rejections_),
       fifo_(options.realtime_priority) {
   if (options.until_s) last_step_ = world_.sim().steps_for(*options.until_s);
@@ -84,13 +66,20 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options)
     }
   }
   if (options_.start_paused) world_.start_paused();
-  if (!port_.claim_checked()) {
-    spdlog::warn(
-        "identity '{}' may not read the status topic: this server cannot see another server of "
-        "vehicle '{}' (run scripts/make-pki.sh on its folder again: it signs the permissions "
-        "again)",
-        options_.security.identity, options_.vehicle_id);
-  }
+}
+
+bool VehicleNode::sleep_until(Clock::time_point t) {
+  // A paced wait ends early on a command or a stop (wake()): at a real-time factor of 1e-3 a
+  // sample lasts 0.1 s of wall time (longer at longer sample periods), and a sleep that
+  // nothing woke had left `pause` unanswered and SIGTERM ignored for as long.
+  // A wait longer than the status period also ends at the next status instant, as if woken,
+  // so that the status (and the claim check) keeps its period.
+  const auto status_at =
+      last_status_ + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(options_.status_period_s));
+  if (status_at >= t) return port_.wait_for_commands_until(t);
+  port_.wait_for_commands_until(status_at);
+  return false;  // before the deadline either way: the caller publishes the status
 }
 
 std::string VehicleNode::at(std::uint64_t step) const {
@@ -140,7 +129,7 @@ void VehicleNode::publish_events() {
 }
 
 void VehicleNode::publish_status(bool force) {
-  const auto now = Clock::now();
+  const auto now = this->now();
   if (!force && now - last_status_ < std::chrono::duration<double>(options_.status_period_s))
     return;
   if (!force) {
@@ -154,7 +143,7 @@ void VehicleNode::publish_status(bool force) {
     spdlog::warn(
         "state publish at step {} failed ({}): a reader is not keeping up; counting, not "
         "stopping",
-        pc.first_failure_step, dds::ServerPort::return_code_text(pc.first_failure));
+        pc.first_failure_step, port_.return_code_text(pc.first_failure));
   }
   ServerStatus st = world_.status();
   st.vehicle_id = options_.vehicle_id;
@@ -181,15 +170,15 @@ void VehicleNode::check_claim() {
   // serves on.
   const std::optional<ServerIdentity> other = port_.rival();
   if (!other) return;
-  const auto d = claim_log_.admit("rival", Clock::now());
+  const auto d = claim_log_.admit("rival", now());
   if (const std::string more = LogLimiter::summary(d); !more.empty())
     spdlog::warn("another server's status for vehicle '{}': {}", options_.vehicle_id, more);
   if (!d.log) return;
   spdlog::warn(
-      "vehicle '{}' is also claimed on domain {} by a status naming {}: this server ({}) holds "
+      "vehicle '{}' is also claimed on {} by a status naming {}: this server ({}) holds "
       "it and serves on (a server that starts while this one serves is refused; a forged "
       "status changes nothing here)",
-      options_.vehicle_id, options_.domain, log_safe(describe(*other)), describe(port_.identity()));
+      options_.vehicle_id, port_.scope(), log_safe(describe(*other)), describe(port_.identity()));
 }
 
 void VehicleNode::take_commands() {
@@ -205,7 +194,7 @@ void VehicleNode::restart_run_stats() {
   // the deadlines from step 0 (not from the step before the reset: every sample would be
   // "late" by the sim time at the reset).
   resets_seen_ = world_.resets();
-  const auto now = Clock::now();
+  const auto now = this->now();
   run_start_ = now;
   summary_.paused_wall_s = 0.0;
   summary_.published = 0;
@@ -219,11 +208,11 @@ bool VehicleNode::advance(Drive& drive) {
   if (!world_.may_advance()) {
     idle_ = true;
     publish_status(false);
-    const auto paused_from = Clock::now();
+    const auto paused_from = now();
     drive.unlock();
     port_.wait_for_commands(50ms);  // commands wake it
     drive.lock();
-    summary_.paused_wall_s += std::chrono::duration<double>(Clock::now() - paused_from).count();
+    summary_.paused_wall_s += std::chrono::duration<double>(now() - paused_from).count();
     return true;
   }
   // The deadlines start again from now after a pause (or a spent step budget) and at every
@@ -365,7 +354,7 @@ bool VehicleNode::halt() {
 NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   summary_ = NodeSummary{};
   NodeSummary& summary = summary_;
-  run_start_ = Clock::now();
+  run_start_ = now();
   resets_seen_ = world_.resets();
   {
     const Drive drive(drive_m_);
@@ -437,7 +426,7 @@ NodeSummary VehicleNode::run(const std::atomic<bool>& stop) {
   publish_status(true);
   summary.steps = world_.sim().step_index();
   summary.sim_time_s = world_.sim().time_s();
-  summary.wall_s = std::chrono::duration<double>(Clock::now() - run_start_).count();
+  summary.wall_s = std::chrono::duration<double>(now() - run_start_).count();
   summary.overruns = pacer_.overruns();
   const StatePublisher::Counters pc = state_publisher_->counters();
   summary.publish_failures = pc.failures;

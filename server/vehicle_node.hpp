@@ -1,13 +1,15 @@
 #pragma once
 // The daemon's face for one vehicle: the wiring of the World (simulation and world control),
-// the server's DDS port, the state writer thread, the pacing and external control, and the
-// paced loop that ties them together. Every decision about a command is the World's (the
-// intake in command_intake.hpp wires it to the port), every message conversion the port's,
-// every deadline the Pacer's and every question of who drives the arbiter's
-// (external_control.hpp wires it to the port).
+// the vehicle's port (vehicle_port.hpp: DDS in the daemon, dds_vehicle_node.hpp; in memory in
+// the tests), the state writer thread, the pacing and external control, and the paced loop
+// that ties them together. Every decision about a command is the World's (the intake in
+// command_intake.hpp wires it to the port), every message conversion the port's, every
+// deadline the Pacer's and every question of who drives the arbiter's (external_control.hpp
+// wires it to the port). No DDS here.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -15,21 +17,19 @@
 #include <vector>
 
 #include "command_intake.hpp"
-#include "dds_vehicle_port.hpp"
 #include "external_control.hpp"
 #include "pacing.hpp"
 #include "realtime_priority.hpp"
 #include "rejection_log.hpp"
 #include "state_publisher.hpp"
-#include "suspftc/dds/server.hpp"
 #include "suspftc/io/recorder_decorators.hpp"
 #include "suspftc/service/world.hpp"
 #include "suspftc/util/log_text.hpp"
+#include "vehicle_port.hpp"
 
 namespace suspftc {
 
 struct NodeOptions {
-  int domain = 0;
   std::string vehicle_id = "car1";
   Pace pace = Pace::kRealtime;
   double rtf = 1.0;
@@ -55,18 +55,8 @@ struct NodeOptions {
   // loop sleeps ~80 % of each sample and the writer only runs when there is a sample to send,
   // so neither starves the receive threads that the commands arrive on.
   int realtime_priority = 0;
-  // DDS Security (an identity with the suspd role); off when security.dir is empty. Secure,
-  // every command is checked against its sender's role too (Sender, refusal()).
-  dds::SecurityOptions security;
-  // Listen this long for another server of the vehicle id before claiming it (ServerPort).
-  std::chrono::milliseconds claim_window{250};
-  // Several vehicles in one process: the DDS side they share (it claimed their ids; domain,
-  // security and claim_window above are then its own). Null: this vehicle joins on its own.
-  std::shared_ptr<dds::ServerDomain> shared_domain;
-  // The state writer's keep-last depth and the loop's hand-off ring to the writer thread, in
-  // samples: 0.5 s at 10 kHz by default (a fleet takes less per vehicle: suspd --vehicles).
-  // A ring of 0: no writer thread, the loop writes each sample itself (StatePublisher).
-  int state_writer_depth = 5000;
+  // The loop's hand-off ring to the state writer thread, in samples. 0: no writer thread, the
+  // loop writes each sample itself (StatePublisher's inline mode).
   std::size_t state_queue_depth = 4096;
   // Realtime pacing: sleep until every sample's deadline (the subscriber's period is
   // steadiest: p99 1.5 ms against 2.4 ms at 1 kHz publishing), or only until the exchange
@@ -102,7 +92,15 @@ struct NodeSummary {
 
 class VehicleNode {
  public:
-  VehicleNode(const Scenario& scenario, const NodeOptions& options);
+  using Clock = std::chrono::steady_clock;
+  // The time the node runs on: its pacing, its status period and an external controller's
+  // timeouts. Empty: the daemon's (the steady clock; for a controller's silence the same less
+  // the daemon's own stalls, stall_watch.hpp). A test's port moves a fake one on as it waits,
+  // so that every deadline and timeout passes in no wall-clock time.
+  using Now = std::function<Clock::time_point()>;
+  // `port` outlives the node.
+  VehicleNode(const Scenario& scenario, const NodeOptions& options, VehiclePort& port,
+              Now clock = {});
   // No receive thread runs the vehicle once its members start to go (run() normally removed
   // the handler already; not when it ended by an exception).
   ~VehicleNode() { port_.on_answers(nullptr); }
@@ -144,16 +142,33 @@ class VehicleNode {
   LogLimiter claim_log_{1, std::chrono::seconds(60)};
   void rebase_clock();
   std::string at(std::uint64_t step) const;  // "t = 0.4992 s"
+  Clock::time_point now() const { return now_ ? now_() : Clock::now(); }
+  // The pacing's sleep: a wait on the port for commands (which end it early), which also ends
+  // at the next status instant, so that the status keeps its period.
+  bool sleep_until(Clock::time_point t);
+  // The pacing's clock: the node's time, and its sleep.
+  class LoopClock final : public PaceClock {
+   public:
+    explicit LoopClock(VehicleNode& node)
+        : node_(node), sleeper_([&node](time_point t) { return node.sleep_until(t); }) {}
+    time_point now() const override { return node_.now(); }
+    bool sleep_until(time_point t) override { return sleeper_.sleep_until(t); }
 
+   private:
+    VehicleNode& node_;
+    SteadyPaceClock sleeper_;  // its sleep (with the thread's timer slack at 1 ns) is the wait
+  };
+
+  Now now_;
   NodeOptions options_;
   World world_;
   std::uint64_t publish_every_ = 1;
   std::optional<std::uint64_t> last_step_;  // --until
-  DdsVehiclePort port_;
-  std::optional<StatePublisher> state_publisher_;  // after the port: it stops first
+  VehiclePort& port_;
+  std::optional<StatePublisher> state_publisher_;  // stops with the node, before the port
   std::unique_ptr<Recorder> recorder_;
   bool said_full_ = false;  // --record-max-size reached: said once
-  SteadyPaceClock clock_;
+  LoopClock clock_;
   Pacer pacer_;
   Pace clock_pace_;    // the pace the pacer was last based for
   bool idle_ = false;  // the loop did not advance at its last pass (paused, halted)

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 
 #include "suspftc/service/commands.hpp"
 #include "suspftc/service/status.hpp"
@@ -19,14 +20,15 @@ class VehiclePort {
  public:
   virtual ~VehiclePort() = default;
 
-  // 0 when written, else the transport's return code.
+  // 0 when written, else the transport's return code, which return_code_text says in words.
   virtual int write_state(const Sample& s) = 0;
+  virtual std::string return_code_text(int rc) const = 0;
   virtual bool write_ack(const CommandAck& ack) = 0;
   virtual bool write_event(const EventReport& event) = 0;
   virtual bool write_status(const ServerStatus& status) = 0;
   virtual const ServerIdentity& identity() const = 0;
   virtual std::optional<ServerIdentity> rival() = 0;
-  virtual bool claim_checked() const = 0;
+  virtual std::string scope() const = 0;  // where the vehicle is served, for the log: "domain 0"
   virtual std::uint64_t write_failures_total() const = 0;  // acks, events and statuses
 
   virtual std::optional<IncomingCommand> next_command() = 0;
