@@ -46,6 +46,7 @@ class FakeVehiclePort final : public VehiclePort {
   // An answer that arrives while the vehicle hands its answers over goes to the handler
   // (on_answers), as the transport's receive thread does; false: to the waiting loop.
   bool deliver_to_handler = true;
+  int handled = 0;  // deliveries the handler took
 
   int write_state(const Sample& s) override {
     states.push_back(s);
@@ -115,7 +116,7 @@ class FakeVehiclePort final : public VehiclePort {
     }
     // The receive thread calls the handler before it wakes the wait; the loop's thread then
     // waits on (the handler took them) or takes them itself.
-    if (deliver_to_handler && hand_over_ && handler_) handler_();
+    if (deliver_to_handler && hand_over_ && handler_ && handler_()) ++handled;
   }
   void wake() override { ++wakes; }
   void on_answers(std::function<bool()> handler) override { handler_ = std::move(handler); }
