@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <map>
 #include <random>
-#include <thread>
 
 #include "suspftc/dds/messages.hpp"
 
@@ -39,6 +38,7 @@ struct ServiceClient::Impl {
         control_writer(if_permitted<Writer<suspftc_msg_ControlCommand>>(
             topics.participant, topics.control, TopicKind::kCommand, partition)),
         state_ws(topics.participant),
+        ack_ws(topics.participant),
         // Command ids start at a random point so two runs of a client never confuse acks.
         next_command_id(std::random_device{}() * 1000003ull + 1) {
     if (o.subscribe_state) {
@@ -47,6 +47,7 @@ struct ServiceClient::Impl {
                            o.best_effort_state ? o.best_effort_depth : o.state_depth);
       state_ws.attach_reader(state_reader->get());
     }
+    if (ack_reader) ack_ws.attach_reader(ack_reader->get());
   }
 
   void count_malformed(const std::string& reason) {
@@ -109,9 +110,13 @@ struct ServiceClient::Impl {
   // domain with several servers, a command written when only another vehicle's server had
   // matched would never reach this vehicle's (a volatile topic: a reader that matches later
   // does not get it). Without a status reader (never, with the project's permissions), the
-  // count is all there is.
+  // count is all there is. It sleeps on a waitset until a status arrives or a match of one of
+  // `eps` changes, and looks again.
   bool wait_matched_to_server(std::initializer_list<std::pair<dds_entity_t, bool>> eps,
                               Clock::time_point deadline) {
+    WaitSet ws(topics.participant);
+    if (status_reader) ws.attach_reader(status_reader->get());
+    for (const auto& [entity, is_writer] : eps) ws.attach_matches(entity, is_writer);
     for (;;) {
       poll_status();
       const bool all = std::all_of(eps.begin(), eps.end(), [&](const auto& e) {
@@ -119,9 +124,16 @@ struct ServiceClient::Impl {
         return server && matches_participant(e.first, e.second, *server);
       });
       if (all) return true;
-      if (Clock::now() >= deadline) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      const auto now = Clock::now();
+      if (now >= deadline) return false;
+      ws.wait(deadline - now);
     }
+  }
+  // A waitset on the status topic alone (the status and fleet waits).
+  WaitSet status_waitset() {
+    WaitSet ws(topics.participant);
+    if (status_reader) ws.attach_reader(status_reader->get());
+    return ws;
   }
   CommandHeader header() { return {options.vehicle_id, next_command_id++, options.client_id}; }
   NotPermitted not_permitted(const Topic& t, bool publish) const {
@@ -184,6 +196,7 @@ struct ServiceClient::Impl {
     return *actuator_writer;
   }
   WaitSet state_ws;
+  WaitSet ack_ws;  // on the ack reader, when there is one
   std::uint64_t next_command_id;
   std::optional<ServerStatus> status;
   std::optional<dds_guid_t> server;  // the participant whose status writer speaks for the vehicle
@@ -214,10 +227,13 @@ void ServiceClient::poll_fleet(std::map<std::string, ServerStatus>& fleet) {
 
 std::vector<ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds wait) {
   std::map<std::string, ServerStatus> fleet;
+  WaitSet ws = impl_->status_waitset();
   const auto deadline = Clock::now() + wait;
-  while (Clock::now() < deadline) {
+  for (;;) {
     poll_fleet(fleet);
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const auto now = Clock::now();
+    if (now >= deadline) break;
+    ws.wait(deadline - now);  // every status that arrives within the window
   }
   std::vector<ServerStatus> out;
   for (auto& [id, st] : fleet) out.push_back(std::move(st));
@@ -225,12 +241,14 @@ std::vector<ServerStatus> ServiceClient::all_statuses(std::chrono::milliseconds 
 }
 
 std::optional<ServerStatus> ServiceClient::wait_for_status(std::chrono::milliseconds timeout) {
+  WaitSet ws = impl_->status_waitset();
   const auto deadline = Clock::now() + timeout;
   impl_->status.reset();
   for (;;) {
     if (auto st = poll_status()) return st;
-    if (Clock::now() >= deadline) return std::nullopt;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    const auto now = Clock::now();
+    if (now >= deadline) return std::nullopt;
+    ws.wait(deadline - now);
   }
 }
 
@@ -240,14 +258,17 @@ std::optional<CommandResult> ServiceClient::await_ack(std::uint64_t id,
   const auto deadline = Clock::now() + timeout;
   suspftc_msg_CommandAck m;
   for (;;) {
+    // Every waiting ack is taken (another command's, another client's: dropped), so the
+    // waitset sleeps until the next one arrives.
     while (im.acks().take(m)) {
       if (m.command_id == id && get_string(m.client_id) == im.options.client_id &&
           im.ours(get_string(m.vehicle_id))) {
         return from_msg(m).result;
       }
     }
-    if (Clock::now() >= deadline) return std::nullopt;
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    const auto now = Clock::now();
+    if (now >= deadline) return std::nullopt;
+    im.ack_ws.wait(deadline - now);
   }
 }
 

@@ -324,6 +324,14 @@ void WaitSet::attach_reader(dds_entity_t reader) {
   conditions_.push_back(std::move(cond));
 }
 
+void WaitSet::attach_matches(dds_entity_t endpoint, bool is_writer) {
+  const std::uint32_t bit =
+      is_writer ? DDS_PUBLICATION_MATCHED_STATUS : DDS_SUBSCRIPTION_MATCHED_STATUS;
+  check(dds_set_status_mask(endpoint, bit), "dds_set_status_mask");
+  check(dds_waitset_attach(ws_.get(), endpoint, endpoint), "dds_waitset_attach");
+  matches_.emplace_back(endpoint, bit);
+}
+
 void WaitSet::trigger() {
   dds_set_guardcondition(guard_.get(), true);
 }
@@ -335,6 +343,12 @@ bool WaitSet::wait(std::chrono::nanoseconds timeout) {
   bool guard = false;
   dds_read_guardcondition(guard_.get(), &guard);
   if (guard) dds_take_guardcondition(guard_.get(), &guard);
+  // A status condition stays triggered until its status is read: reset, or every later wait
+  // would return at once.
+  for (const auto& [endpoint, bit] : matches_) {
+    std::uint32_t status = 0;
+    dds_take_status(endpoint, &status, bit);
+  }
   return n > 0;
 }
 

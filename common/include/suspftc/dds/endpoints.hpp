@@ -299,12 +299,18 @@ class Reader {
   Entity entity_;
 };
 
-// A waitset that wakes on data for any attached reader, or on a guard condition (shutdown).
+// A waitset that wakes on data for any attached reader, on a change of an attached
+// endpoint's matches, or on a guard condition (shutdown).
 class WaitSet {
  public:
   explicit WaitSet(const Participant& p);
-  void attach_reader(dds_entity_t reader);  // wakes on any new sample
-  void trigger();                           // wakes a wait from another thread / signal handler
+  void attach_reader(dds_entity_t reader);  // wakes while a sample is waiting (take them all)
+  // Wakes when `endpoint` gains or loses a match (a writer's readers, a reader's writers): its
+  // status condition, enabled for that status alone (no endpoint of this project's uses it
+  // for another). Each wait resets the status, so the next one sleeps until the next change:
+  // a caller that checks the matches after every wait misses none.
+  void attach_matches(dds_entity_t endpoint, bool is_writer);
+  void trigger();  // wakes a wait from another thread / signal handler
   // Waits up to timeout; returns true when something triggered.
   bool wait(std::chrono::nanoseconds timeout);
 
@@ -312,6 +318,7 @@ class WaitSet {
   Entity ws_;
   Entity guard_;
   std::vector<Entity> conditions_;
+  std::vector<std::pair<dds_entity_t, std::uint32_t>> matches_;  // endpoint, its status bit
 };
 
 }  // namespace suspftc::dds
