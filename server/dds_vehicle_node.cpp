@@ -15,7 +15,7 @@ dds::ServerPort make_port(const DdsNodeOptions& o, double sample_period_s) {
 }  // namespace
 
 DdsVehicleNode::DdsVehicleNode(const Scenario& scenario, const DdsNodeOptions& options)
-    : port_(options.domain,
+    : port_(options.domain, options.vehicle_id,
             [&] {
               // Bad input joins nothing: the publish rate is checked before the domain is
               // joined (the node checks it again; the recorder's options come after the join,

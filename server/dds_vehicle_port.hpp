@@ -5,15 +5,18 @@
 #include <utility>
 
 #include "suspftc/dds/server.hpp"
+#include "suspftc/util/log_text.hpp"
 #include "vehicle_port.hpp"
 
 namespace suspftc {
 
 class DdsVehiclePort final : public VehiclePort {
  public:
-  // make() returns the dds::ServerPort (not movable: built in place) on `domain`.
+  // make() returns the dds::ServerPort (not movable: built in place) of `vehicle_id` on
+  // `domain`.
   template <class Make>
-  DdsVehiclePort(int domain, Make&& make) : domain_(domain), port_(std::forward<Make>(make)()) {}
+  DdsVehiclePort(int domain, std::string vehicle_id, Make&& make)
+      : domain_(domain), vehicle_id_(std::move(vehicle_id)), port_(std::forward<Make>(make)()) {}
 
   int write_state(const Sample& s) override { return port_.write_state(s); }
   std::string return_code_text(int rc) const override {
@@ -22,9 +25,8 @@ class DdsVehiclePort final : public VehiclePort {
   bool write_ack(const CommandAck& ack) override { return port_.write_ack(ack); }
   bool write_event(const EventReport& event) override { return port_.write_event(event); }
   bool write_status(const ServerStatus& status) override { return port_.write_status(status); }
-  const ServerIdentity& identity() const override { return port_.identity(); }
-  std::optional<ServerIdentity> rival() override { return port_.rival(); }
-  std::string scope() const override { return "domain " + std::to_string(domain_); }
+  // A status of the vehicle id by another server (ServerPort::rival), logged, rate-limited.
+  void check_claim() override;
   bool claim_checked() const { return port_.claim_checked(); }
   std::uint64_t write_failures_total() const override { return port_.write_failures().total(); }
 
@@ -51,6 +53,8 @@ class DdsVehiclePort final : public VehiclePort {
 
  private:
   int domain_;
+  std::string vehicle_id_;
+  LogLimiter claim_log_{1, std::chrono::seconds(60)};
   dds::ServerPort port_;
 };
 

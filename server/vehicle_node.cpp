@@ -134,7 +134,7 @@ void VehicleNode::publish_status(bool force) {
     return;
   if (!force) {
     rtf_.update(now, world_.sim().time_s());
-    check_claim();
+    port_.check_claim();
   }
   last_status_ = now;
   const StatePublisher::Counters pc = state_publisher_->counters();
@@ -158,27 +158,6 @@ void VehicleNode::publish_status(bool force) {
   st.external_controller = external_.arbiter().owner();
   st.state_readers = port_.state_readers();
   port_.write_status(st);
-}
-
-void VehicleNode::check_claim() {
-  // The incumbent keeps its vehicle: a server that holds one never gives it up to a status
-  // that claims it, whatever time that status says it claimed at. A status sample is no
-  // proof (without security anyone may write one; a forged server_claimed_unix_ns = 1 used to
-  // stop this server with exit 4), and a real rival that started at once is told apart by
-  // nothing a sample can carry that a forger could not. A newcomer is refused at its start
-  // (ServerDomain's claim); here the other server is only logged, rate-limited, and this one
-  // serves on.
-  const std::optional<ServerIdentity> other = port_.rival();
-  if (!other) return;
-  const auto d = claim_log_.admit("rival", now());
-  if (const std::string more = LogLimiter::summary(d); !more.empty())
-    spdlog::warn("another server's status for vehicle '{}': {}", options_.vehicle_id, more);
-  if (!d.log) return;
-  spdlog::warn(
-      "vehicle '{}' is also claimed on {} by a status naming {}: this server ({}) holds "
-      "it and serves on (a server that starts while this one serves is refused; a forged "
-      "status changes nothing here)",
-      options_.vehicle_id, port_.scope(), log_safe(describe(*other)), describe(port_.identity()));
 }
 
 void VehicleNode::take_commands() {

@@ -138,8 +138,6 @@ class VehicleNode {
   void restart_run_stats();  // after a reset: the summary and the pacing count from there
   std::uint64_t resets_seen_ = 0;
   std::chrono::steady_clock::time_point run_start_;  // run() or the last reset
-  void check_claim();  // at each status period: a status of the id by another server, logged
-  LogLimiter claim_log_{1, std::chrono::seconds(60)};
   void rebase_clock();
   std::string at(std::uint64_t step) const;  // "t = 0.4992 s"
   Clock::time_point now() const { return now_ ? now_() : Clock::now(); }

@@ -1,9 +1,9 @@
 #pragma once
 // What one vehicle's loop uses of its transport, as an interface: the next command and its
 // sender, the four writes (state, ack, event, status), the next answer and its writer, the
-// waits, the answer hand-over and the wake. The daemon's is DDS (dds_vehicle_port.hpp, over
-// dds::ServerPort, which documents each call); a test's is in memory, so that the command
-// handling is tested without a domain. Domain types only: no DDS here.
+// waits, the answer hand-over, the wake and the claim check. The daemon's is DDS
+// (dds_vehicle_port.hpp, over dds::ServerPort, which documents each call); a test's is in memory,
+// so that the command handling is tested without a domain. Domain types only: no DDS here.
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -26,9 +26,9 @@ class VehiclePort {
   virtual bool write_ack(const CommandAck& ack) = 0;
   virtual bool write_event(const EventReport& event) = 0;
   virtual bool write_status(const ServerStatus& status) = 0;
-  virtual const ServerIdentity& identity() const = 0;
-  virtual std::optional<ServerIdentity> rival() = 0;
-  virtual std::string scope() const = 0;  // where the vehicle is served, for the log: "domain 0"
+  // At each status period: another server that claims this vehicle too is the transport's to
+  // find and to log (the incumbent keeps the vehicle: nothing for the loop to decide).
+  virtual void check_claim() = 0;
   virtual std::uint64_t write_failures_total() const = 0;  // acks, events and statuses
 
   virtual std::optional<IncomingCommand> next_command() = 0;

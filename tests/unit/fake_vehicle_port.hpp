@@ -70,9 +70,7 @@ class FakeVehiclePort final : public VehiclePort {
     trace += 'S';
     return true;
   }
-  const ServerIdentity& identity() const override { return identity_; }
-  std::optional<ServerIdentity> rival() override { return std::nullopt; }
-  std::string scope() const override { return "memory"; }
+  void check_claim() override {}  // nobody else serves the vehicle in memory
   std::uint64_t write_failures_total() const override { return 0; }
 
   std::optional<IncomingCommand> next_command() override {
@@ -133,7 +131,6 @@ class FakeVehiclePort final : public VehiclePort {
   std::deque<QueuedAnswer> answers_;
   Sender command_sender_, answer_sender_;
   std::uint64_t answer_writer_ = 0;
-  ServerIdentity identity_;
   std::function<bool()> handler_;
   bool hand_over_ = false;
   // Not the clock's epoch: the arbiter takes that for "nobody answered yet".
