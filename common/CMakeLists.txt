@@ -45,6 +45,7 @@ suspftc_module(control
 suspftc_module(estimation
   SOURCES src/estimation/heave_observer.cpp src/estimation/ftc_supervisor.cpp
           src/estimation/fault_detector.cpp
+          src/estimation/fault_isolation.cpp
   PUBLIC suspftc_model suspftc_faults
   PRIVATE suspftc_control suspftc_util fmt::fmt)  # control: sat()
 # The integrator seam (integrate/integrator.hpp): the interface the loop advances the plant

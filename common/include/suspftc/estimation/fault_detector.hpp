@@ -219,6 +219,11 @@ class FaultDetector {
   void set_rates(double dt_s);
   void bound_model_error(const State& y, const PlantInput& held, double dt_s);
   void evaluate(double t_s, const State& y, SaturationMask saturated);
+  // The readings that have stopped living: their residuals set to infinity (the header's
+  // "Validity"), given the fixed parts of the body thresholds (what a change is measured by).
+  void mark_stopped_readings(const State& y, SaturationMask saturated,
+                             const std::array<double, 3>& pos_base,
+                             const std::array<double, 3>& rate_base);
   void correct(const State& y, const PlantInput& held, double dt_s);
   void correct_spools_from_pressure(const Vector4& innovation_pa,
                                     const std::array<bool, kNumCorners>& load_cell_read,
