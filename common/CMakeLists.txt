@@ -92,7 +92,9 @@ suspftc_module(service
   PUBLIC suspftc_sim suspftc_util
   PRIVATE fmt::fmt)
 suspftc_module(campaign
-  SOURCES src/campaign/spec.cpp src/campaign/rows.cpp src/campaign/runner.cpp
+  SOURCES src/campaign/spec.cpp src/campaign/spec_reader.cpp src/campaign/grid_reader.cpp
+          src/campaign/expansion.cpp
+          src/campaign/rows.cpp src/campaign/runner.cpp
           src/campaign/summary.cpp
   PUBLIC suspftc_config suspftc_faults suspftc_sim
   PRIVATE suspftc_util yaml-cpp fmt::fmt Threads::Threads)

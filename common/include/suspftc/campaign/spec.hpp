@@ -106,7 +106,7 @@ class Expansion;
 
 // A plan states its counts up front and makes each run from its index when it is asked for
 // (memory flat in the number of runs): the index order is the baselines first, then the fault
-// runs in the order of the axes (detail::Expansion in spec.cpp says it exactly).
+// runs in the order of the axes (detail::Expansion in expansion.hpp says it exactly).
 struct Plan {
   std::string spec_path;
   std::string name, description;
