@@ -12,7 +12,8 @@ add_library(suspftc_offline STATIC offline.cpp)
 target_include_directories(suspftc_offline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(suspftc_offline PUBLIC suspftc_common spdlog::spdlog Threads::Threads
                                       PRIVATE suspftc_warnings)
-add_executable(suspd suspd_main.cpp vehicle_node.cpp realtime_priority.cpp)
+add_executable(suspd suspd_main.cpp suspd_options.cpp suspd_fleet.cpp suspd_log.cpp vehicle_node.cpp
+                     realtime_priority.cpp)
 target_link_libraries(suspd PRIVATE suspd_core suspftc_offline suspftc_dds suspftc_common suspftc_cli CLI11::CLI11 spdlog::spdlog Threads::Threads
                             suspftc_warnings)
 # The offline program: runs, campaigns, merges and reports without DDS (it links no DDS).
