@@ -66,7 +66,8 @@ suspftc_module(solvers
 # includes it, is for the modules that read YAML and link yaml-cpp themselves. No SUNDIALS: a
 # scenario holds solver options, not a solver.
 suspftc_module(config
-  SOURCES src/config/scenario.cpp src/config/scenario_loader.cpp
+  SOURCES src/config/scenario.cpp src/config/scenario_loader.cpp src/config/sections.cpp
+          src/config/timeline.cpp
   PUBLIC suspftc_model suspftc_control suspftc_faults suspftc_estimation suspftc_integrate
   PRIVATE suspftc_util yaml-cpp fmt::fmt)
 suspftc_module(sim

@@ -384,13 +384,17 @@ void all_keys(const YAML::Node& n, std::set<std::string>& out) {
   }
 }
 
-// The loader's own key lists, read from its source: every quoted name in its
-// expect_map(..., {...}) calls and in kScenarioKeys. The loader has no one table of keys; these
-// lists are what it checks a file against, so they are what the fixtures must cover.
+// The loader's own key lists, read from its sources (the loader, the readers of the sections
+// and of the timeline): every quoted name in their expect_map(..., {...}) calls and in
+// kScenarioKeys. The loader has no one table of keys; these lists are what it checks a file
+// against, so they are what the fixtures must cover.
 std::set<std::string> loader_keys() {
-  std::ifstream in(std::string(SUSPFTC_SOURCE_DIR) + "/common/src/config/scenario_loader.cpp");
   std::stringstream ss;
-  ss << in.rdbuf();
+  for (const char* file : {"scenario_loader.cpp", "sections.cpp", "timeline.cpp"}) {
+    std::ifstream in(std::string(SUSPFTC_SOURCE_DIR) + "/common/src/config/" + file);
+    EXPECT_TRUE(in) << file << ": cannot open";
+    ss << in.rdbuf();
+  }
   const std::string src = ss.str();
   static const std::regex kList(R"((?:expect_map\([^{;]*\{|kScenarioKeys = \{)([^}]*)\})");
   static const std::regex kName(R"re("([A-Za-z_][A-Za-z0-9_]*)")re");
