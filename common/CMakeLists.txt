@@ -81,7 +81,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)  # GLOBAL: tests read the files back
 find_package(ZLIB REQUIRED)  # MAT 5: which variables compression pays for
 suspftc_module(io
-  SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp
+  SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp src/io/mat5_file.cpp
+          src/io/mat73_file.cpp
           src/io/recorder_decorators.cpp
   PUBLIC suspftc_sim
   PRIVATE suspftc_util fmt::fmt PkgConfig::MATIO ZLIB::ZLIB)
