@@ -23,7 +23,7 @@ find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
 add_library(suspftc_civetweb INTERFACE)
 target_include_directories(suspftc_civetweb SYSTEM INTERFACE ${CIVETWEB_INCLUDE_DIR})
 target_link_libraries(suspftc_civetweb INTERFACE ${CIVETWEB_LIBRARY})
-add_executable(susp susp_main.cpp status_text.cpp commands.cpp record.cpp control.cpp dash.cpp halt.cpp web.cpp discover.cpp
+add_executable(susp susp_main.cpp status_text.cpp commands.cpp record.cpp control.cpp dash.cpp halt.cpp web.cpp web_hub.cpp discover.cpp
                     ${CMAKE_CURRENT_BINARY_DIR}/web_page.cpp)
 target_link_libraries(susp PRIVATE suspftc_dds suspftc_common suspftc_cli CLI11::CLI11 fmt::fmt
                                    suspftc_civetweb Threads::Threads suspftc_warnings)
