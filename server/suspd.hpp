@@ -26,7 +26,7 @@ inline constexpr int kExitBadInput =
     2;  // command line, scenario, --set, --record path: nothing ran
 inline constexpr int kExitRuntimeFailure = 3;  // DDS or the file system failed, or an unexpected
                                                // error halted the vehicle of a batch run (--until)
-inline constexpr int kExitVehicleTaken = 4;  // another live server serves this vehicle id on the
+inline constexpr int kExitVehicleTaken = 4;    // another live server serves this vehicle id on the
                                              // domain at the start (a running server keeps its own)
 inline constexpr int kExitSolverFailure = 5;  // the integrator failed in a batch run (--until)
 
