@@ -9,6 +9,7 @@
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <optional>
 
 #include "susp.hpp"
 #include "suspftc/cli/stop_signal.hpp"
@@ -22,6 +23,36 @@ Scenario default_scenario() {
   // The paper's car and gains, as suspd runs them without a scenario file.
   return parse_scenario("controller: {mode: smc, smc: {k1: [7, 7, 7]}}\n", "built-in scenario");
 }
+
+// Take over: ask for external mode unless the vehicle is in it already (a controller that
+// restarts after a fallback gets the vehicle back this way). An exit code when it cannot.
+std::optional<int> take_over(dds::ServiceClient& client, const CommonOptions& o) {
+  // First the state: a sample written before this reader matched the server's writer would
+  // never reach it.
+  client.wait_for_state_writer(o.timeout());
+  if (const auto st = client.poll_status(); st && st->mode != ControllerMode::kExternal) {
+    if (!client.can_send(SetMode{ControllerMode::kExternal})) {
+      // Secure, a controller drives but does not command: an operator hands it the vehicle.
+      std::cerr << fmt::format(
+          "susp control: vehicle '{}' is in mode {} and identity '{}' may not switch modes (its "
+          "permissions publish actuator commands only); expected an operator's 'susp mode "
+          "external' first\n",
+          o.vehicle, to_string(st->mode), o.security.identity);
+      return kRejected;
+    }
+    const auto ack = client.send(SetMode{ControllerMode::kExternal}, o.timeout());
+    if (!ack) {
+      std::cerr << "susp control: no answer to 'mode external'\n";
+      return kNoServer;
+    }
+    if (!ack->accepted) {
+      std::cerr << "susp control: refused: " << ack->reason << "\n";
+      return kRejected;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 int run_control(const CommonOptions& o, const std::string& law, const std::string& level,
@@ -60,30 +91,7 @@ int run_control(const CommonOptions& o, const std::string& law, const std::strin
     std::cerr << no_server_message(o) << "\n";
     return kNoServer;
   }
-  // Take over: ask for external mode unless the vehicle is in it already (a controller that
-  // restarts after a fallback gets the vehicle back this way). First the state: a sample
-  // written before this reader matched the server's writer would never reach it.
-  client.wait_for_state_writer(o.timeout());
-  if (const auto st = client.poll_status(); st && st->mode != ControllerMode::kExternal) {
-    if (!client.can_send(SetMode{ControllerMode::kExternal})) {
-      // Secure, a controller drives but does not command: an operator hands it the vehicle.
-      std::cerr << fmt::format(
-          "susp control: vehicle '{}' is in mode {} and identity '{}' may not switch modes (its "
-          "permissions publish actuator commands only); expected an operator's 'susp mode "
-          "external' first\n",
-          o.vehicle, to_string(st->mode), o.security.identity);
-      return kRejected;
-    }
-    const auto ack = client.send(SetMode{ControllerMode::kExternal}, o.timeout());
-    if (!ack) {
-      std::cerr << "susp control: no answer to 'mode external'\n";
-      return kNoServer;
-    }
-    if (!ack->accepted) {
-      std::cerr << "susp control: refused: " << ack->reason << "\n";
-      return kRejected;
-    }
-  }
+  if (const auto code = take_over(client, o)) return *code;
   const std::atomic<bool>& g_stop = stop_on_signals();
   ExternalCommand answer;
   answer.level = level == "force" ? CommandLevel::kForce : CommandLevel::kValve;
