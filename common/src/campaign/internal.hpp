@@ -91,4 +91,15 @@ SummaryConfig summary_config(const std::string& campaign_json_text,
 void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
                    const std::string& out_dir);
 
+// summary.md's fault detection section (summary_detection.cpp), of the fault runs and the
+// fault-free runs, over the sensors and kinds the campaign has.
+std::string detection_section(const std::vector<const Row*>& faults,
+                              const std::vector<const Row*>& baselines,
+                              const std::vector<std::string>& sensors,
+                              const std::vector<std::string>& kinds);
+
+// The summaries' helpers (summary.cpp): the q-quantile of v, and v's items joined by sep.
+double quantile(std::vector<double> v, double q);
+std::string join(const std::vector<std::string>& v, const std::string& sep);
+
 }  // namespace suspftc::campaign::detail

@@ -18,6 +18,22 @@
 
 namespace suspftc::campaign::detail {
 
+double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
 SummaryConfig summary_config(const std::string& campaign_json_text,
                              const std::vector<std::string>& header) {
   SummaryConfig c;
@@ -78,16 +94,6 @@ double max_of(double a, double b) {
   if (!std::isfinite(a)) return b;
   if (!std::isfinite(b)) return a;
   return std::max(a, b);
-}
-
-double quantile(std::vector<double> v, double q) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 // The worst of a group of fault runs, with fault tolerance off and on.
@@ -151,156 +157,69 @@ struct Cell {
   }
 };
 
-std::string join(const std::vector<std::string>& v, const std::string& sep) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
-  return s;
-}
-
-std::string ms(double s) {
-  return std::isfinite(s) ? fmt::format("{:.1f}", 1e3 * s) : "-";
-}
-
-// Delays [s] as the table shows them [ms]: "median / p95" when they form one group; when they
-// fall into groups apart (a gap of more than 20 ms that is also more than 4x the delay below
-// it: a detector that either catches a fault in a sample or only once it has grown), each
-// group's median and its number of runs, "0.4 x3; 200.0 x3", since one median across the
-// groups (100.2) would be a delay no run had. More than three groups: the quantiles.
-std::string delays_ms(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return "- / -";
-  std::sort(v.begin(), v.end());
-  std::vector<std::size_t> starts{0};
-  for (std::size_t i = 1; i < v.size(); ++i) {
-    if (v[i] - v[i - 1] > 0.020 && v[i] > 4.0 * v[i - 1]) starts.push_back(i);
-  }
-  if (starts.size() == 1 || starts.size() > 3)
-    return fmt::format("{} / {}", ms(quantile(v, 0.5)), ms(quantile(v, 0.95)));
-  std::string out;
-  for (std::size_t g = 0; g < starts.size(); ++g) {
-    const std::size_t end = g + 1 < starts.size() ? starts[g + 1] : v.size();
-    const std::vector<double> group(v.begin() + static_cast<std::ptrdiff_t>(starts[g]),
-                                    v.begin() + static_cast<std::ptrdiff_t>(end));
-    out += fmt::format("{}{} x{}", g ? "; " : "", ms(quantile(group, 0.5)), group.size());
-  }
-  return out;
-}
-
-// The fault detector's record (runs.csv fdi_* columns): per sensor x kind, how many fault runs
-// raised an alarm after the onset, how many isolated the faulty sensor, what else they
-// isolated, and the delays; then the false alarms of the fault-free runs per hour of driving.
-std::string detection_section(const std::vector<const Row*>& faults,
-                              const std::vector<const Row*>& baselines,
-                              const std::vector<std::string>& sensors,
-                              const std::vector<std::string>& kinds) {
-  std::string md =
-      "## Fault detection\n\n"
-      "The fault detector (`fdi.*`) runs in every run, whichever source the supervisor acts on "
-      "(`ftc.source`). A fault run counts as detected when an alarm came at or after the onset "
-      "(an alarm before it is a false alarm), and as isolated when the detector isolated the "
-      "faulty sensor itself; delays are from the onset: their median / p95, or, where they fall "
-      "into groups far apart, each group's median x its runs.\n\n"
-      "| sensor | kind | runs | detected | alarm before onset | isolated | also isolated | "
-      "detection delay median / p95 [ms] | isolation delay median / p95 [ms] |\n"
-      "|---|---|---|---|---|---|---|---|---|\n";
-  bool any = false;
-  for (const auto& sensor : sensors) {
-    for (const auto& kind : kinds) {
-      std::size_t runs = 0, detected = 0, early = 0, isolated = 0;
-      std::vector<double> detection, isolation;
-      std::set<std::string> others;
-      for (const Row* r : faults) {
-        if (r->sensor != sensor || r->kind != kind || !r->ok) continue;
-        ++runs;
-        const double onset = std::strtod(r->onset.c_str(), nullptr);
-        const double eps = 1e-9;
-        if (std::isfinite(r->fdi_first_alarm_s)) {
-          if (r->fdi_first_alarm_s < onset - eps) {
-            ++early;
-          } else {
-            ++detected;
-            detection.push_back(r->fdi_first_alarm_s - onset);
-          }
-        }
-        if (std::isfinite(r->fdi_isolation_s)) {
-          ++isolated;
-          isolation.push_back(r->fdi_isolation_s - onset);
-        }
-        std::size_t from = 0;
-        while (from <= r->fdi_isolated.size() && !r->fdi_isolated.empty()) {
-          const std::size_t to = std::min(r->fdi_isolated.find(';', from), r->fdi_isolated.size());
-          const std::string name = r->fdi_isolated.substr(from, to - from);
-          if (name != sensor) others.insert(name);
-          from = to + 1;
-        }
-      }
-      if (runs == 0) continue;
-      any = true;
-      std::vector<std::string> other(others.begin(), others.end());
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", sensor, kind, runs,
-                        detected, early, isolated, other.empty() ? "-" : join(other, ", "),
-                        delays_ms(detection), delays_ms(isolation));
-    }
-  }
-  if (!any) return "";
-  double hours = 0.0;
-  std::int64_t alarms = 0;
-  std::size_t runs = 0;
-  for (const Row* r : baselines) {
-    if (r->role != "fault_free" || !r->ok || !std::isfinite(r->sim_s)) continue;
-    ++runs;
-    hours += r->sim_s / 3600.0;
-    alarms += r->fdi_alarms;
-  }
-  if (runs > 0) {
-    md += fmt::format(
-        "\nFault-free driving: {} alarms in {} runs, {:.3g} h simulated: {} per hour.\n", alarms,
-        runs, hours,
-        hours > 0.0 ? fmt::format("{:.3g}", static_cast<double>(alarms) / hours) : "-");
-  }
-  return md + "\n";
-}
-
-}  // namespace
-
-void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
-                   const std::string& out_dir) {
-  const VerdictThresholds& t = cfg.verdicts;
+// What every section of the summary reads: the rows split by role, the sensors and kinds the
+// campaign has (in the canonical order) and the sensor x kind cells.
+struct Facts {
+  const SummaryConfig& cfg;
+  const std::vector<Row>& rows;
+  VerdictThresholds t;
   std::vector<int> deg_metrics;
+  std::vector<const Row*> faults, baselines;
+  std::vector<std::string> sensors, kinds;
+  std::map<std::pair<std::string, std::string>, Cell> cells;
+  bool has_on = false, has_off = false;
+  std::size_t failed = 0;
+
+  Facts(const SummaryConfig& c, const std::vector<Row>& r) : cfg(c), rows(r), t(c.verdicts) {}
+
+  // A run's parameter point, "base" for the base's.
+  std::string param_label(const Row& r) const {
+    std::vector<std::string> p;
+    for (std::size_t a = 0; a < r.parameters.size() && a < cfg.parameter_keys.size(); ++a)
+      if (r.parameters[a] != "base") p.push_back(cfg.parameter_keys[a] + "=" + r.parameters[a]);
+    return p.empty() ? std::string("base") : join(p, ", ");
+  }
+};
+
+Facts facts_of(const SummaryConfig& cfg, const std::vector<Row>& rows) {
+  Facts f(cfg, rows);
   for (const auto& name : cfg.degradation) {
     for (int m = 0; m < kNumMetrics; ++m)
-      if (kMetricNames[m] == name) deg_metrics.push_back(m);
+      if (kMetricNames[m] == name) f.deg_metrics.push_back(m);
   }
-  std::vector<const Row*> faults, baselines;
-  for (const Row& r : rows) (r.role == "fault" ? faults : baselines).push_back(&r);
+  for (const Row& r : rows) (r.role == "fault" ? f.faults : f.baselines).push_back(&r);
 
   // Sensors and kinds in the canonical order, those that the campaign has.
-  std::vector<std::string> sensors, kinds;
   for (auto s : kSensorNames) {
-    if (std::any_of(faults.begin(), faults.end(), [&](const Row* r) { return r->sensor == s; }))
-      sensors.emplace_back(s);
+    if (std::any_of(f.faults.begin(), f.faults.end(), [&](const Row* r) { return r->sensor == s; }))
+      f.sensors.emplace_back(s);
   }
   for (auto k : kFaultKindNames) {
-    if (std::any_of(faults.begin(), faults.end(), [&](const Row* r) { return r->kind == k; }))
-      kinds.emplace_back(k);
+    if (std::any_of(f.faults.begin(), f.faults.end(), [&](const Row* r) { return r->kind == k; }))
+      f.kinds.emplace_back(k);
   }
-  std::map<std::pair<std::string, std::string>, Cell> cells;
-  for (const Row* r : faults) cells[{r->sensor, r->kind}].add(*r, deg_metrics);
-  const bool has_on =
-      std::any_of(faults.begin(), faults.end(), [](const Row* r) { return r->ftc == "on"; });
-  const bool has_off =
-      std::any_of(faults.begin(), faults.end(), [](const Row* r) { return r->ftc != "on"; });
+  for (const Row* r : f.faults) f.cells[{r->sensor, r->kind}].add(*r, f.deg_metrics);
+  f.has_on =
+      std::any_of(f.faults.begin(), f.faults.end(), [](const Row* r) { return r->ftc == "on"; });
+  f.has_off =
+      std::any_of(f.faults.begin(), f.faults.end(), [](const Row* r) { return r->ftc != "on"; });
 
-  std::size_t failed = 0;
-  for (const Row& r : rows) failed += r.ok ? 0 : 1;
+  for (const Row& r : rows) f.failed += r.ok ? 0 : 1;
+  return f;
+}
+
+// The campaign, its runs and how the verdicts are made.
+std::string header_section(const Facts& f) {
+  const SummaryConfig& cfg = f.cfg;
+  const VerdictThresholds& t = f.t;
   std::string md;
   md += fmt::format("# Campaign `{}`\n\n", cfg.name);
   if (!cfg.description.empty()) md += cfg.description + "\n\n";
   md += fmt::format("- spec: `{}`; base scenario `{}`{}\n", cfg.spec, cfg.base_scenario,
                     cfg.base_set.empty() ? "" : " with `" + join(cfg.base_set, "`, `") + "`");
-  md += fmt::format("- runs: {} ({} fault runs, {} baselines){}; {} failed\n", rows.size(),
-                    faults.size(), baselines.size(),
-                    cfg.sampling.empty() ? "" : "; " + cfg.sampling, failed);
+  md += fmt::format("- runs: {} ({} fault runs, {} baselines){}; {} failed\n", f.rows.size(),
+                    f.faults.size(), f.baselines.size(),
+                    cfg.sampling.empty() ? "" : "; " + cfg.sampling, f.failed);
   md += fmt::format("- metrics over t in [{}, {}] s\n", cfg.window_start_s,
                     cfg.window_end == "end" ? "end of run" : cfg.window_end);
   md += fmt::format(
@@ -316,27 +235,32 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
       "off and stayed <= {} with FTC on; **degraded** otherwise\n",
       t.critical_passive_fraction, t.negligible_ratio, t.airborne_fraction, t.compensated_ratio);
   md += fmt::format("- code: `{}`\n\n", cfg.code_version);
+  return md;
+}
 
+// The criticality matrix, and criticality.csv (`csv`) beside it.
+std::string matrix_section(const Facts& f, std::string& csv) {
+  const VerdictThresholds& t = f.t;
+  std::string md;
   // The matrix.
   std::map<std::string, int> verdict_count;
   md += "## Criticality matrix\n\n";
   md +=
       fmt::format("Worst degradation in each cell, {}, and its verdict (a blank cell: no run).\n\n",
-                  has_off && has_on ? "FTC off / FTC on"
-                  : has_on          ? "FTC on"
-                                    : "FTC off");
+                  f.has_off && f.has_on ? "FTC off / FTC on"
+                  : f.has_on            ? "FTC on"
+                                        : "FTC off");
   md += "| sensor |";
-  for (const auto& k : kinds) md += " " + k + " |";
+  for (const auto& k : f.kinds) md += " " + k + " |";
   md += "\n|---|";
-  for (std::size_t i = 0; i < kinds.size(); ++i) md += "---|";
+  for (std::size_t i = 0; i < f.kinds.size(); ++i) md += "---|";
   md += "\n";
-  std::string csv =
-      "sensor,kind,runs,failed,degradation_ftc_off,degradation_ftc_on,passive_fraction,verdict\n";
-  for (const auto& s : sensors) {
+  csv = "sensor,kind,runs,failed,degradation_ftc_off,degradation_ftc_on,passive_fraction,verdict\n";
+  for (const auto& s : f.sensors) {
     md += "| " + s + " |";
-    for (const auto& k : kinds) {
-      const auto it = cells.find({s, k});
-      if (it == cells.end()) {
+    for (const auto& k : f.kinds) {
+      const auto it = f.cells.find({s, k});
+      if (it == f.cells.end()) {
         md += " |";
         csv += fmt::format("{},{},0,0,,,,\n", s, k);
         continue;
@@ -349,8 +273,8 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
         return failed_n > 0 ? std::string("fail") : fmt_ratio(worst);
       };
       std::string nums;
-      if (has_off) nums = side(c.off, c.failed_off, c.worst_off);
-      if (has_on) nums += (has_off ? " / " : "") + side(c.on, c.failed_on, c.worst_on);
+      if (f.has_off) nums = side(c.off, c.failed_off, c.worst_off);
+      if (f.has_on) nums += (f.has_off ? " / " : "") + side(c.on, c.failed_on, c.worst_on);
       md += fmt::format(" {} {} |", nums, v == "critical" ? "**critical**" : v);
       const double pf = c.on > 0 ? c.passive_on : c.passive_off;
       const auto num = [](double x) { return std::isfinite(x) ? fmt::format("{}", x) : ""; };
@@ -364,14 +288,13 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
   for (const char* v : {"negligible", "compensated", "degraded", "critical"})
     counts.push_back(fmt::format("{} {}", v, verdict_count[v]));
   md += "Cells: " + join(counts, ", ") + ".\n\n";
+  return md;
+}
 
+std::string baselines_section(const Facts& f) {
+  std::string md;
   // Baselines.
-  const auto param_label = [&](const Row& r) {
-    std::vector<std::string> p;
-    for (std::size_t a = 0; a < r.parameters.size() && a < cfg.parameter_keys.size(); ++a)
-      if (r.parameters[a] != "base") p.push_back(cfg.parameter_keys[a] + "=" + r.parameters[a]);
-    return p.empty() ? std::string("base") : join(p, ", ");
-  };
+
   md += "## Baselines\n\n";
   md += "Fault-free runs (RMS over the window; the passive run's ratio to itself is 1).\n\n";
   md +=
@@ -380,15 +303,15 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
       "airborne | vs passive: zdd, thetadd, phidd |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   const auto m = [](Metric x) { return static_cast<int>(x); };
-  for (const Row* r : baselines) {
+  for (const Row* r : f.baselines) {
     if (!r->ok) {
       md += fmt::format("| {} | {} | {} | {} | {} | {} | failed: {} | | | | | | | |\n", r->index,
-                        param_label(*r), r->road, r->speed, r->seed, r->mode, r->error);
+                        f.param_label(*r), r->road, r->speed, r->seed, r->mode, r->error);
       continue;
     }
     md += fmt::format(
         "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |\n",
-        r->index, param_label(*r), r->road, r->speed, r->seed, r->mode,
+        r->index, f.param_label(*r), r->road, r->speed, r->seed, r->mode,
         fmt_value(r->metric[m(Metric::kZddRms)]), fmt_value(r->metric[m(Metric::kThetaddRms)]),
         fmt_value(r->metric[m(Metric::kPhiddRms)]), fmt_value(r->metric[m(Metric::kTravelRms)]),
         fmt_value(r->metric[m(Metric::kTyreLoadRms)]), fmt_ratio(r->tyre_load_rms_over_static),
@@ -398,7 +321,12 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
         fmt_ratio(r->vs_passive[m(Metric::kPhiddRms)]));
   }
   md += "\n";
+  return md;
+}
 
+std::string cells_section(const Facts& f) {
+  const VerdictThresholds& t = f.t;
+  std::string md;
   // Every cell's spread.
   md += "## Cells\n\n";
   md +=
@@ -410,10 +338,10 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
       "| sensor | kind | runs | failed | FTC off: median, max | FTC on: median, max | passive "
       "fraction | worst on | worst row | tyre load RMS / static | airborne | verdict |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& s : sensors) {
-    for (const auto& k : kinds) {
-      const auto it = cells.find({s, k});
-      if (it == cells.end()) continue;
+  for (const auto& s : f.sensors) {
+    for (const auto& k : f.kinds) {
+      const auto it = f.cells.find({s, k});
+      if (it == f.cells.end()) continue;
       const Cell& c = it->second;
       const auto spread = [](const std::vector<double>& v, std::size_t n) {
         if (n == 0) return std::string("-");
@@ -429,7 +357,13 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
     }
   }
   md += "\n";
+  return md;
+}
 
+std::string axes_section(const Facts& f) {
+  const SummaryConfig& cfg = f.cfg;
+  const VerdictThresholds& t = f.t;
+  std::string md;
   // Axes other than sensor and kind that take more than one value among the fault runs.
   struct Axis {
     std::string name;
@@ -445,12 +379,12 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
   // Parameters: the points themselves; and each key's marginal when points combine keys (one
   // at a time, a key's "base" would lump together the variations of every other key).
   bool combined = false;
-  for (const Row* r : faults) {
+  for (const Row* r : f.faults) {
     combined = combined || std::count_if(r->parameters.begin(), r->parameters.end(),
                                          [](const std::string& v) { return v != "base"; }) > 1;
   }
   if (!cfg.parameter_keys.empty())
-    axes.push_back({"parameter point", [&](const Row& r) { return param_label(r); }});
+    axes.push_back({"parameter point", [&](const Row& r) { return f.param_label(r); }});
   for (std::size_t a = 0; combined && a < cfg.parameter_keys.size(); ++a) {
     axes.push_back({cfg.parameter_keys[a], [a](const Row& r) {
                       return a < r.parameters.size() ? r.parameters[a] : std::string();
@@ -462,17 +396,17 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
     std::vector<std::string> order;
     std::map<std::string, Cell> by;
     std::map<std::string, std::set<std::string>> critical_cells;
-    for (const Row* r : faults) {
+    for (const Row* r : f.faults) {
       const std::string v = ax.value(*r);
       if (!by.count(v)) order.push_back(v);
-      by[v].add(*r, deg_metrics);
+      by[v].add(*r, f.deg_metrics);
     }
     if (by.size() < 2 || by.size() > kMaxAxisValues) continue;
     // The magnitude labels differ per sensor group: only a table when some cell has several.
     if (ax.name == "magnitude") {
       std::map<std::pair<std::string, std::string>, std::set<std::string>> mags;
       bool several = false;
-      for (const Row* r : faults) {
+      for (const Row* r : f.faults) {
         auto& s = mags[{r->sensor, r->kind}];
         s.insert(r->magnitude);
         several = several || s.size() > 1;
@@ -481,7 +415,7 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
     }
     // Verdicts per value: of the sensor x kind cells restricted to that value.
     std::map<std::string, std::map<std::pair<std::string, std::string>, Cell>> sub;
-    for (const Row* r : faults) sub[ax.value(*r)][{r->sensor, r->kind}].add(*r, deg_metrics);
+    for (const Row* r : f.faults) sub[ax.value(*r)][{r->sensor, r->kind}].add(*r, f.deg_metrics);
     by_axis += fmt::format("### {}\n\n", ax.name);
     by_axis +=
         "| value | runs | failed | worst degradation FTC off | FTC on | worst passive "
@@ -500,12 +434,15 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
     by_axis += "\n";
   }
   if (!by_axis.empty()) md += "## By axis\n\n" + by_axis;
+  return md;
+}
 
-  md += detection_section(faults, baselines, sensors, kinds);
-
+std::string worst_section(const Facts& f) {
+  const auto m = [](Metric x) { return static_cast<int>(x); };
+  std::string md;
   // The worst runs.
   std::vector<const Row*> worst;
-  for (const Row* r : faults)
+  for (const Row* r : f.faults)
     if (r->ok && std::isfinite(r->degradation)) worst.push_back(r);
   std::stable_sort(worst.begin(), worst.end(),
                    [](const Row* a, const Row* b) { return a->degradation > b->degradation; });
@@ -527,11 +464,16 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
     }
     md += "\n";
   }
-  if (failed > 0) {
+  return md;
+}
+
+std::string failed_section(const Facts& f) {
+  std::string md;
+  if (f.failed > 0) {
     md +=
         "## Failed runs\n\n| row | role | sensor | kind | magnitude | ftc | error |\n"
         "|---|---|---|---|---|---|---|\n";
-    for (const Row& r : rows) {
+    for (const Row& r : f.rows) {
       if (r.ok) continue;
       std::string error = r.error;  // a '|' would end the table's cell
       std::replace(error.begin(), error.end(), '|', '/');
@@ -540,7 +482,23 @@ void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
     }
     md += "\n";
   }
+  return md;
+}
 
+}  // namespace
+
+void write_summary(const SummaryConfig& cfg, const std::vector<Row>& rows,
+                   const std::string& out_dir) {
+  const Facts f = facts_of(cfg, rows);
+  std::string csv;
+  std::string md = header_section(f);
+  md += matrix_section(f, csv);
+  md += baselines_section(f);
+  md += cells_section(f);
+  md += axes_section(f);
+  md += detection_section(f.faults, f.baselines, f.sensors, f.kinds);
+  md += worst_section(f);
+  md += failed_section(f);
   namespace fs = std::filesystem;
   for (const auto& [name, text] :
        {std::pair{"summary.md", &md}, std::pair{"criticality.csv", &csv}}) {
