@@ -67,7 +67,8 @@ suspftc_module(solvers
 # includes it, is for the modules that read YAML and link yaml-cpp themselves. No SUNDIALS: a
 # scenario holds solver options, not a solver.
 suspftc_module(config
-  SOURCES src/config/scenario.cpp src/config/scenario_loader.cpp
+  SOURCES src/config/scenario.cpp src/config/scenario_loader.cpp src/config/sections.cpp
+          src/config/timeline.cpp
   PUBLIC suspftc_model suspftc_control suspftc_faults suspftc_estimation suspftc_integrate
   PRIVATE suspftc_util yaml-cpp fmt::fmt)
 suspftc_module(sim
@@ -81,7 +82,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)  # GLOBAL: tests read the files back
 find_package(ZLIB REQUIRED)  # MAT 5: which variables compression pays for
 suspftc_module(io
-  SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp
+  SOURCES src/io/recorder.cpp src/io/csv_recorder.cpp src/io/mat_recorder.cpp src/io/mat5_file.cpp
+          src/io/mat73_file.cpp
           src/io/recorder_decorators.cpp
   PUBLIC suspftc_sim
   PRIVATE suspftc_util fmt::fmt PkgConfig::MATIO ZLIB::ZLIB)
@@ -93,8 +95,10 @@ suspftc_module(service
   PUBLIC suspftc_sim suspftc_util
   PRIVATE fmt::fmt)
 suspftc_module(campaign
-  SOURCES src/campaign/spec.cpp src/campaign/rows.cpp src/campaign/runner.cpp
-          src/campaign/summary.cpp
+  SOURCES src/campaign/spec.cpp src/campaign/spec_reader.cpp src/campaign/grid_reader.cpp
+          src/campaign/expansion.cpp
+          src/campaign/rows.cpp src/campaign/runner.cpp
+          src/campaign/summary.cpp src/campaign/summary_detection.cpp
   PUBLIC suspftc_config suspftc_faults suspftc_sim
   PRIVATE suspftc_util yaml-cpp fmt::fmt Threads::Threads)
 # The code version a campaign records (campaign.json): git describe at build time.
