@@ -551,25 +551,72 @@ TEST(ActuatorRuns, LeakageAndGainLossAreCompensatedToTheFaultFreeCar) {
   }
 }
 
-TEST(ActuatorRuns, WhereReallocationTradesHeaveForRollTheTradeIsTheDocumentedOne) {
-  // Where the three corners left cannot hold the body within their limits, the allocation
-  // minimises the weighted body-acceleration error of each sample (force_allocation.hpp) and
-  // trades the axes: the stuck spool (a constant push the others complete) and the supply
-  // loss (the corner's limit halved) come out worse than no reallocation in heave (stuck
-  // spool: 3.91 against 2.07 m/s^2; supply loss: 1.86 against 0.66) and, for the stuck spool,
-  // in pitch (2.85 against 2.50 rad/s^2), for roll 2.6x and 11x better, and a worst axis
-  // halved or better (above). No plan found is better on every axis at once (the weights'
-  // table, docs/actuator: [3, 1, 1] beats no reallocation on every axis for the bypass but
-  // leaves roll at 1.21x passive). This pins the trade the documentation states: should the
-  // allocation improve, this test fails and the documentation must change with it.
-  const Comparison stuck = compare("stuck_spool");
-  EXPECT_GT(stuck.realloc[0], stuck.no_realloc[0]);
-  EXPECT_GT(stuck.realloc[1], stuck.no_realloc[1]);
-  EXPECT_LT(stuck.realloc[2], 0.5 * stuck.no_realloc[2]);  // measured 0.39x
-  const Comparison supply = compare("supply_loss");
-  EXPECT_GT(supply.realloc[0], supply.no_realloc[0]);
-  EXPECT_LT(supply.realloc[1], supply.no_realloc[1]);
-  EXPECT_LT(supply.realloc[2], 0.2 * supply.no_realloc[2]);  // measured 0.09x
+// The fraction of a run's samples in which layer 1 could not reproduce its body demand
+// (RunStats::pressure_clip_samples: some corner at its limit, or the wrench not met).
+double limited_fraction(const RunResult& r) {
+  return static_cast<double>(r.stats.pressure_clip_samples) / static_cast<double>(r.samples.size());
+}
+
+// Where the corners left cannot hold the body within their limits, the allocation minimises
+// the weighted body-acceleration error of each sample (force_allocation.hpp) and trades the
+// axes. Measured (docs/claims.md, "Actuator faults"): layer 1 is limited in 94 % of the
+// reallocated bypass run's samples (91 % stuck spool, 91 % supply loss; the runs without
+// reallocation 92-94 %), and in 83-93 % of the samples after the fault the chosen plan's heave
+// error is larger than the no-reallocation plan's at the same state. Neither weights nor a per-axis
+// guard removes the trade in the closed loop (docs/claims.md: [3, 1, 1] leaves the stuck spool's
+// pitch and roll worse than no reallocation; a guard that never lets any axis's error exceed the
+// no-reallocation plan's, sample by sample, still ends with heave 1.2x worse for the bypass
+// and roll at 0.55x passive). These three tests pin the trade, one per lost or derated kind:
+// the worse axes within 10 % of their measured ratio to no reallocation (a worse trade
+// fails), the better ones at about twice their measured ratio. Should the allocation improve,
+// they fail and the documentation must change with them.
+struct Trade {
+  Vector3 ratio;  // reallocation / no reallocation, per axis
+  double limited;
+};
+
+Trade trade(const char* kind) {
+  const Comparison c = compare(kind);
+  Trade t{c.realloc.cwiseQuotient(c.no_realloc), limited_fraction(c.faulty_realloc)};
+  std::printf(
+      "%-12s realloc / no realloc %.3f %.3f %.3f, limited in %.3f of the samples "
+      "(no realloc %.3f)\n",
+      kind, t.ratio[0], t.ratio[1], t.ratio[2], t.limited, limited_fraction(c.faulty));
+  return t;
+}
+
+TEST(ActuatorTrade, BypassTradesHeaveForPitchAndRoll) {
+  // Measured: heave 5.096 against 2.847 m/s^2 (1.79x), pitch 2.455 against 2.628 (0.93x),
+  // roll 0.319 against 3.854 (0.083x); limited in 0.939 of the samples.
+  const Trade t = trade("bypass");
+  EXPECT_GT(t.ratio[0], 1.0);
+  EXPECT_LE(t.ratio[0], 1.1 * 1.79);
+  EXPECT_LT(t.ratio[1], 1.0);
+  EXPECT_LE(t.ratio[2], 2.0 * 0.083);
+  EXPECT_GE(t.limited, 0.85);
+}
+
+TEST(ActuatorTrade, StuckSpoolTradesHeaveAndPitchForRoll) {
+  // Measured: heave 3.912 against 2.070 m/s^2 (1.89x), pitch 2.848 against 2.501 rad/s^2
+  // (1.14x), roll 1.084 against 2.807 (0.39x); limited in 0.914 of the samples.
+  const Trade t = trade("stuck_spool");
+  EXPECT_GT(t.ratio[0], 1.0);
+  EXPECT_LE(t.ratio[0], 1.1 * 1.89);
+  EXPECT_GT(t.ratio[1], 1.0);
+  EXPECT_LE(t.ratio[1], 1.1 * 1.14);
+  EXPECT_LE(t.ratio[2], 2.0 * 0.39);
+  EXPECT_GE(t.limited, 0.85);
+}
+
+TEST(ActuatorTrade, SupplyLossTradesHeaveForPitchAndRoll) {
+  // Measured: heave 1.857 against 0.663 m/s^2 (2.80x), pitch 1.165 against 2.286 (0.51x),
+  // roll 0.229 against 2.527 (0.091x); limited in 0.910 of the samples.
+  const Trade t = trade("supply_loss");
+  EXPECT_GT(t.ratio[0], 1.0);
+  EXPECT_LE(t.ratio[0], 1.1 * 2.80);
+  EXPECT_LE(t.ratio[1], 2.0 * 0.51);
+  EXPECT_LE(t.ratio[2], 2.0 * 0.091);
+  EXPECT_GE(t.limited, 0.85);
 }
 
 }  // namespace
