@@ -13,10 +13,10 @@
 #include <thread>
 #include <vector>
 
+#include "dds_vehicle_node.hpp"
 #include "suspftc/cli/command_line.hpp"
 #include "suspftc/cli/stop_signal.hpp"
 #include "suspftc/config/scenario_loader.hpp"
-#include "dds_vehicle_node.hpp"
 
 namespace suspd {
 

@@ -215,7 +215,8 @@ int run_fleet(const Options& opt, const std::vector<std::string>& listed) {
   }
 
   // A thread per vehicle: each paces itself (it sleeps between its samples), pauses and halts
-  // on its own; a solver failure or an error halts only its vehicle (the vehicle node's error edge).
+  // on its own; a solver failure or an error halts only its vehicle (the vehicle node's error
+  // edge).
   std::vector<NodeSummary> sums(n);
   std::vector<std::string> errors(n);
   {

@@ -30,6 +30,7 @@
 #include <sstream>
 #include <thread>
 
+#include "dds_vehicle_node.hpp"
 #include "offline.hpp"
 #include "realtime_priority.hpp"
 #include "suspd.hpp"
@@ -42,7 +43,6 @@
 #include "suspftc/util/limits.hpp"
 #include "suspftc/util/log_text.hpp"
 #include "suspftc/util/sample_time.hpp"
-#include "dds_vehicle_node.hpp"
 
 namespace suspd {
 namespace {
