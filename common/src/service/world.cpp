@@ -98,167 +98,176 @@ CommandResult World::accept(std::string what) {
 }
 
 CommandResult World::apply(const Command& command) {
-  const double now = sim_->time_s();
   const bool advancing = std::holds_alternative<Resume>(command) ||
                          std::holds_alternative<StepN>(command) ||
                          std::holds_alternative<RunUntil>(command);
   if (halted() && advancing) {
     return reject(fmt::format("vehicle halted: {}; expected a reset first", halt_reason_));
   }
-  const double ts = scenario_.sample_period_s;
+  return std::visit([this](const auto& c) { return apply_one(c); }, command);
+}
+
+std::optional<CommandResult> World::refuse_start(double& start_s, bool start_now) {
   // A fault's start: now, or a time not in the past (a refusal says why).
-  const auto start_at = [&](double& start_s, bool start_now) -> std::optional<CommandResult> {
-    if (start_now) {
-      start_s = now;
-    } else if (std::isfinite(start_s) && start_s > limits::kMaxSimTime_s) {
-      // Beyond the horizon a start has no sample to take effect in (1e300 s had wrapped the
-      // acknowledged step number).
-      return reject(fmt::format(
-          "fault.start_s = {}: expected a finite sim time in [0, {}] s (the horizon) or 'now'",
-          start_s, limits::kMaxSimTime_s));
-    } else if (start_s < now - 1e-9 * ts) {
-      const std::string t = sample_instant(sim_->step_index(), ts);
-      return reject(fmt::format(
-          "fault.start_s = {}: in the past (sim time is {} s); expected a time >= {} s or 'now'",
-          start_s, t, t));
-    }
-    return std::nullopt;
-  };
+  const double now = sim_->time_s();
+  const double ts = scenario_.sample_period_s;
+  if (start_now) {
+    start_s = now;
+  } else if (std::isfinite(start_s) && start_s > limits::kMaxSimTime_s) {
+    // Beyond the horizon a start has no sample to take effect in (1e300 s had wrapped the
+    // acknowledged step number).
+    return reject(fmt::format(
+        "fault.start_s = {}: expected a finite sim time in [0, {}] s (the horizon) or 'now'",
+        start_s, limits::kMaxSimTime_s));
+  } else if (start_s < now - 1e-9 * ts) {
+    const std::string t = sample_instant(sim_->step_index(), ts);
+    return reject(fmt::format(
+        "fault.start_s = {}: in the past (sim time is {} s); expected a time >= {} s or 'now'",
+        start_s, t, t));
+  }
+  return std::nullopt;
+}
+
+CommandResult World::taking_effect_at(double start_s, CommandResult r) const {
   // The sample a fault starting at start_s first acts in.
-  const auto takes_effect_at = [&](double start_s, CommandResult r) {
-    r.effect_step = sim_->steps_for(start_s);
-    if (static_cast<double>(r.effect_step) * ts < start_s - 1e-9 * ts) ++r.effect_step;
-    r.effect_time_s = static_cast<double>(r.effect_step) * ts;
-    return r;
-  };
-  return std::visit(
-      Overloaded{
-          [&](const InjectFault& c) -> CommandResult {
-            FaultSpec spec = c.spec;
-            if (auto refused = start_at(spec.start_s, c.start_now)) return *refused;
-            // The one check of the fault's values (the DDS conversion only reads names).
-            try {
-              sim_->add_fault(spec);
-            } catch (const std::exception& e) {
-              return reject(e.what());
-            }
-            CommandResult r =
-                accept(fmt::format("fault {} {} from t = {} s", to_string(spec.sensor),
-                                   to_string(spec.kind), sim_time_text(spec.start_s, ts)));
-            return takes_effect_at(spec.start_s, std::move(r));
-          },
-          [&](const InjectActuatorFault& c) -> CommandResult {
-            ActuatorFaultSpec spec = c.spec;
-            if (auto refused = start_at(spec.start_s, c.start_now)) return *refused;
-            // The one check of the fault's values, against the plant's hydraulics.
-            try {
-              sim_->add_actuator_fault(spec);
-            } catch (const std::exception& e) {
-              return reject(e.what());
-            }
-            CommandResult r = accept(fmt::format(
-                "fault {} {}{} from t = {} s", to_string(spec.actuator), to_string(spec.kind),
-                spec.value ? fmt::format(" {}", *spec.value) : std::string(),
-                sim_time_text(spec.start_s, ts)));
-            return takes_effect_at(spec.start_s, std::move(r));
-          },
-          [&](const ClearFault& c) -> CommandResult {
-            // FaultBank::clear's rule: neither given, every fault, the actuators' too.
-            sim_->clear_faults(c.sensor, c.actuator);
-            if (c.actuator)
-              return accept(fmt::format("cleared faults on {}", to_string(*c.actuator)));
-            return accept(c.sensor ? fmt::format("cleared faults on {}", to_string(*c.sensor))
-                                   : "cleared all faults");
-          },
-          [&](const Pause&) -> CommandResult {
-            paused_ = true;
-            step_budget_.reset();
-            run_until_step_.reset();
-            return accept("paused");
-          },
-          [&](const Resume&) -> CommandResult {
-            paused_ = false;
-            step_budget_.reset();
-            run_until_step_.reset();
-            return accept("resumed");
-          },
-          [&](const StepN& c) -> CommandResult {
-            if (c.steps < 1 || c.steps > 1'000'000'000ull) {
-              return reject(
-                  fmt::format("step {}: expected a number of steps in [1, 1e9]", c.steps));
-            }
-            step_budget_ = c.steps;
-            run_until_step_.reset();
-            paused_ = true;  // paused again once the budget is spent
-            return accept(fmt::format("stepping {} samples", c.steps));
-          },
-          [&](const RunUntil& c) -> CommandResult {
-            if (!std::isfinite(c.t_s) || c.t_s <= now) {
-              return reject(
-                  fmt::format("run_until {}: expected a finite sim time after the current {} s",
+  const double ts = scenario_.sample_period_s;
+  r.effect_step = sim_->steps_for(start_s);
+  if (static_cast<double>(r.effect_step) * ts < start_s - 1e-9 * ts) ++r.effect_step;
+  r.effect_time_s = static_cast<double>(r.effect_step) * ts;
+  return r;
+}
+
+CommandResult World::apply_one(const InjectFault& c) {
+  const double ts = scenario_.sample_period_s;
+  FaultSpec spec = c.spec;
+  if (auto refused = refuse_start(spec.start_s, c.start_now)) return *refused;
+  // The one check of the fault's values (the DDS conversion only reads names).
+  try {
+    sim_->add_fault(spec);
+  } catch (const std::exception& e) {
+    return reject(e.what());
+  }
+  CommandResult r = accept(fmt::format("fault {} {} from t = {} s", to_string(spec.sensor),
+                                       to_string(spec.kind), sim_time_text(spec.start_s, ts)));
+  return taking_effect_at(spec.start_s, std::move(r));
+}
+
+CommandResult World::apply_one(const InjectActuatorFault& c) {
+  const double ts = scenario_.sample_period_s;
+  ActuatorFaultSpec spec = c.spec;
+  if (auto refused = refuse_start(spec.start_s, c.start_now)) return *refused;
+  // The one check of the fault's values, against the plant's hydraulics.
+  try {
+    sim_->add_actuator_fault(spec);
+  } catch (const std::exception& e) {
+    return reject(e.what());
+  }
+  CommandResult r = accept(fmt::format("fault {} {}{} from t = {} s", to_string(spec.actuator),
+                                       to_string(spec.kind),
+                                       spec.value ? fmt::format(" {}", *spec.value) : std::string(),
+                                       sim_time_text(spec.start_s, ts)));
+  return taking_effect_at(spec.start_s, std::move(r));
+}
+
+CommandResult World::apply_one(const ClearFault& c) {
+  // FaultBank::clear's rule: neither given, every fault, the actuators' too.
+  sim_->clear_faults(c.sensor, c.actuator);
+  if (c.actuator) return accept(fmt::format("cleared faults on {}", to_string(*c.actuator)));
+  return accept(c.sensor ? fmt::format("cleared faults on {}", to_string(*c.sensor))
+                         : "cleared all faults");
+}
+
+CommandResult World::apply_one(const Pause&) {
+  paused_ = true;
+  step_budget_.reset();
+  run_until_step_.reset();
+  return accept("paused");
+}
+
+CommandResult World::apply_one(const Resume&) {
+  paused_ = false;
+  step_budget_.reset();
+  run_until_step_.reset();
+  return accept("resumed");
+}
+
+CommandResult World::apply_one(const StepN& c) {
+  if (c.steps < 1 || c.steps > 1'000'000'000ull) {
+    return reject(fmt::format("step {}: expected a number of steps in [1, 1e9]", c.steps));
+  }
+  step_budget_ = c.steps;
+  run_until_step_.reset();
+  paused_ = true;  // paused again once the budget is spent
+  return accept(fmt::format("stepping {} samples", c.steps));
+}
+
+CommandResult World::apply_one(const RunUntil& c) {
+  const double now = sim_->time_s();
+  const double ts = scenario_.sample_period_s;
+  if (!std::isfinite(c.t_s) || c.t_s <= now) {
+    return reject(fmt::format("run_until {}: expected a finite sim time after the current {} s",
                               c.t_s, sample_instant(sim_->step_index(), ts)));
-            }
-            if (!limits::sim_time_ok(c.t_s)) {
-              return reject(
-                  fmt::format("run_until {}: expected a sim time of at most {} s (the "
-                              "horizon)",
-                              c.t_s, limits::kMaxSimTime_s));
-            }
-            run_until_step_ = sim_->steps_for(c.t_s);
-            step_budget_.reset();
-            paused_ = true;
-            return accept(fmt::format("running until t = {} s", sim_time_text(c.t_s, ts)));
-          },
-          [&](const Reset& c) -> CommandResult {
-            // Live settings of the supervisor outlive the reset, as the pace does.
-            const bool ftc = sim_->ftc_enabled();
-            const double delay = sim_->detection_delay_s();
-            const FtcSource source = sim_->ftc_source();
-            try {
-              sim_ = std::make_unique<Simulation>(with_seed(scenario_, c.seed));
-            } catch (const std::exception& e) {
-              return reject(e.what());
-            }
-            sim_->set_ftc(ftc);
-            sim_->set_ftc_source(source);
-            sim_->set_detection_delay(delay);
-            halt_reason_.clear();
-            step_budget_.reset();
-            run_until_step_.reset();
-            ++resets_;
-            return accept(c.seed ? fmt::format("reset to the initial state, seed {}", *c.seed)
-                                 : "reset to the initial state");
-          },
-          [&](const SetMode& c) -> CommandResult {
-            sim_->set_mode(c.mode);
-            return accept(fmt::format("mode {}", to_string(c.mode)));
-          },
-          [&](const SetFtc& c) -> CommandResult {
-            if (c.detection_delay_s &&
-                (!std::isfinite(*c.detection_delay_s) || *c.detection_delay_s < 0.0)) {
-              return reject(fmt::format("ftc delay = {}: expected a finite delay >= 0 s",
-                                        *c.detection_delay_s));
-            }
-            sim_->set_ftc(c.enabled);
-            if (c.detection_delay_s) sim_->set_detection_delay(*c.detection_delay_s);
-            if (c.source) sim_->set_ftc_source(*c.source);
-            return accept(fmt::format("ftc {} (source {}, detection delay {} s)",
-                                      c.enabled ? "on" : "off", to_string(sim_->ftc_source()),
-                                      sim_->detection_delay_s()));
-          },
-          [&](const SetPace& c) -> CommandResult {
-            // A floor, not only > 0: at 1e-12 a sample's deadline lay ~3 years away, and at
-            // ~1e-14 its nanoseconds overflowed (limits.hpp).
-            if (c.rtf && !limits::rtf_ok(*c.rtf)) {
-              return reject(fmt::format("rtf = {}: expected a real-time factor in [{}, {}]", *c.rtf,
-                                        limits::kMinRtf, limits::kMaxRtf));
-            }
-            pace_ = c.pace;
-            if (c.rtf) rtf_ = *c.rtf;
-            return accept(fmt::format("pace {} (rtf {})", to_string(pace_), rtf_));
-          },
-      },
-      command);
+  }
+  if (!limits::sim_time_ok(c.t_s)) {
+    return reject(
+        fmt::format("run_until {}: expected a sim time of at most {} s (the "
+                    "horizon)",
+                    c.t_s, limits::kMaxSimTime_s));
+  }
+  run_until_step_ = sim_->steps_for(c.t_s);
+  step_budget_.reset();
+  paused_ = true;
+  return accept(fmt::format("running until t = {} s", sim_time_text(c.t_s, ts)));
+}
+
+CommandResult World::apply_one(const Reset& c) {
+  // Live settings of the supervisor outlive the reset, as the pace does.
+  const bool ftc = sim_->ftc_enabled();
+  const double delay = sim_->detection_delay_s();
+  const FtcSource source = sim_->ftc_source();
+  try {
+    sim_ = std::make_unique<Simulation>(with_seed(scenario_, c.seed));
+  } catch (const std::exception& e) {
+    return reject(e.what());
+  }
+  sim_->set_ftc(ftc);
+  sim_->set_ftc_source(source);
+  sim_->set_detection_delay(delay);
+  halt_reason_.clear();
+  step_budget_.reset();
+  run_until_step_.reset();
+  ++resets_;
+  return accept(c.seed ? fmt::format("reset to the initial state, seed {}", *c.seed)
+                       : "reset to the initial state");
+}
+
+CommandResult World::apply_one(const SetMode& c) {
+  sim_->set_mode(c.mode);
+  return accept(fmt::format("mode {}", to_string(c.mode)));
+}
+
+CommandResult World::apply_one(const SetFtc& c) {
+  if (c.detection_delay_s && (!std::isfinite(*c.detection_delay_s) || *c.detection_delay_s < 0.0)) {
+    return reject(
+        fmt::format("ftc delay = {}: expected a finite delay >= 0 s", *c.detection_delay_s));
+  }
+  sim_->set_ftc(c.enabled);
+  if (c.detection_delay_s) sim_->set_detection_delay(*c.detection_delay_s);
+  if (c.source) sim_->set_ftc_source(*c.source);
+  return accept(fmt::format("ftc {} (source {}, detection delay {} s)", c.enabled ? "on" : "off",
+                            to_string(sim_->ftc_source()), sim_->detection_delay_s()));
+}
+
+CommandResult World::apply_one(const SetPace& c) {
+  // A floor, not only > 0: at 1e-12 a sample's deadline lay ~3 years away, and at
+  // ~1e-14 its nanoseconds overflowed (limits.hpp).
+  if (c.rtf && !limits::rtf_ok(*c.rtf)) {
+    return reject(fmt::format("rtf = {}: expected a real-time factor in [{}, {}]", *c.rtf,
+                              limits::kMinRtf, limits::kMaxRtf));
+  }
+  pace_ = c.pace;
+  if (c.rtf) rtf_ = *c.rtf;
+  return accept(fmt::format("pace {} (rtf {})", to_string(pace_), rtf_));
 }
 
 bool World::may_advance() const {

@@ -59,6 +59,22 @@ class World {
   ServerStatus status() const;
 
  private:
+  // apply's arms, one per command.
+  CommandResult apply_one(const InjectFault& c);
+  CommandResult apply_one(const InjectActuatorFault& c);
+  CommandResult apply_one(const ClearFault& c);
+  CommandResult apply_one(const Pause& c);
+  CommandResult apply_one(const Resume& c);
+  CommandResult apply_one(const StepN& c);
+  CommandResult apply_one(const RunUntil& c);
+  CommandResult apply_one(const Reset& c);
+  CommandResult apply_one(const SetMode& c);
+  CommandResult apply_one(const SetFtc& c);
+  CommandResult apply_one(const SetPace& c);
+  // A fault's start (start_now: the current sim time) checked: a refusal, or none.
+  std::optional<CommandResult> refuse_start(double& start_s, bool start_now);
+  // r with the sample a fault starting at start_s first acts in.
+  CommandResult taking_effect_at(double start_s, CommandResult r) const;
   CommandResult reject(std::string reason);
   CommandResult accept(std::string what);
 
