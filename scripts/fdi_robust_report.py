@@ -290,6 +290,33 @@ def main():
                     f"({worst.sensor} {worst.kind}, {worst.point}); {len(over)} of {len(runs)} rows >= 1",
                     verdict(not over)))
 
+    # 4b. The random faults with every group of the model off at once (optional campaign).
+    data = rows_of(a.campaigns, "monte-carlo-10", required=False)
+    if data:
+        runs = [Outcome(r) for r in data if r["role"] == "fault" and r["ftc"] == "on"]
+        finite = [o for o in runs if math.isfinite(o.passive_fraction)]
+        worst = max(finite, key=lambda o: o.passive_fraction)
+        over = [o for o in runs if not (o.passive_fraction < 1.0)]
+        head["monte_carlo_10_worst_passive_fraction"] = worst.passive_fraction
+        head["monte_carlo_10_rows_not_below_passive"] = len(over)
+        md += ["## Random faults with the whole model off", "",
+               "`monte-carlo-10`: the shipped monte-carlo campaign's random sensor faults (sensor, kind, "
+               "magnitude, onset in [0.3, 2] s, permanent or 0.5 s or 1 s long), fault tolerance on, every "
+               "parameter group of the model off at once by an error drawn uniformly in ±10 % for each run, "
+               "the detector told of 10 %, no sensor noise. Passive fraction over [0.3 s, end].", ""]
+        by_sensor = []
+        for s_ in SENSORS:
+            c = [o for o in finite if o.sensor == s_]
+            if not c:
+                continue
+            w = max(c, key=lambda o: o.passive_fraction)
+            by_sensor.append((s_, len(c), f"{w.passive_fraction:.3f}", w.kind))
+        table(md, ["sensor", "runs (ftc on)", "worst passive fraction", "its kind"], by_sensor)
+        targets.append(("with fault tolerance on, no row of the monte-carlo faults worse than passive with "
+                        "every group of the model within 10 %", f"worst passive fraction "
+                        f"{worst.passive_fraction:.3f} ({worst.sensor} {worst.kind}); {len(over)} of "
+                        f"{len(runs)} rows >= 1", verdict(not over)))
+
     # 5. Extreme roads (optional campaign).
     data = rows_of(a.campaigns, "extreme-roads", required=False)
     if data:

@@ -628,6 +628,24 @@ TEST(SafeMode, ARollOffsetStaysTheRollSensorsBesideTheCornersDirections) {
   EXPECT_LT(drift.vs_passive.maxCoeff(), 0.7) << "measured 0.34x: twice that";
 }
 
+// A dropped axis reads nothing of its sensor. A roll sensor at 1.665 times its reading, with an
+// uncertainty declared (so the body model's rebuild does not stand and roll is dropped), drove
+// roll to 7.4x passive in the random-fault campaign with the whole model off
+// (`monte-carlo-10`), and to 9.0x here from 0.5 s: the roll demand was dropped, but the
+// corners' valve laws went on reading the live, wrong roll rate. Read as 0, as a broken roll
+// sensor is: 0.22x passive in roll, against the breakdown's 0.27x. Bound: below passive, and
+// at most 1.2x the breakdown's roll.
+TEST(SafeMode, ADroppedAxisReadsNothingOfItsSensor) {
+  const FaultRun gain = run_fault(SensorId::kRoll, FaultKind::kGain, 1.665, std::nullopt);
+  const FaultRun broken =
+      run_fault(SensorId::kRoll, FaultKind::kBreakdown, std::nullopt, std::nullopt);
+  RecordProperty("gain_vs_passive", fmt::format("{:.3f} {:.3f} {:.3f}", gain.vs_passive[0],
+                                                gain.vs_passive[1], gain.vs_passive[2]));
+  EXPECT_EQ(gain.isolated, bit(SensorId::kRoll));
+  EXPECT_LT(gain.vs_passive.maxCoeff(), 1.0);
+  EXPECT_LT(gain.vs_passive[2], 1.2 * broken.vs_passive[2]);
+}
+
 // The frozen-reading rule on noise-free sensors reads a repeat only while the motion goes on.
 // On a symmetric road the roll is exactly 0 at every sample, and so is its sensor's reading:
 // that is an axis at rest, not a stopped sensor. No alarm, with the model's uncertainty

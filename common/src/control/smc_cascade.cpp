@@ -167,7 +167,8 @@ Vector4 SmcCascade::spool_demand_m(const State& y, const Vector4& pd, const Vect
   return zvd;
 }
 
-void SmcCascade::activate(const State& y, bool actuators_engaged) {
+void SmcCascade::activate(const State& y_read, bool actuators_engaged) {
+  const State y = dropped_axes_ ? readable(y_read) : y_read;
   sequencing_ = !actuators_engaged;
   engage_elapsed_s_ = 0.0;
   // Start both dynamic-surface filters on the present demand, so their derivative
@@ -176,7 +177,22 @@ void SmcCascade::activate(const State& y, bool actuators_engaged) {
   spool_filter_m_ = spool_demand_m(y, pressure_filter_pa_, Vector4::Zero(), nullptr);
 }
 
-ControlOutput SmcCascade::step(const State& y, double dt_s) {
+State SmcCascade::readable(const State& y) const {
+  // A dropped axis's state is lost: read as 0 everywhere, as from a sensor that reads nothing.
+  State r = y;
+  constexpr std::array<std::array<int, 2>, 3> kAxisStates = {{{idx::kHeave, idx::kHeaveVelocity},
+                                                              {idx::kPitch, idx::kPitchRate},
+                                                              {idx::kRoll, idx::kRollRate}}};
+  for (int a = 0; a < 3; ++a) {
+    if (!(dropped_axes_ & (1u << a))) continue;
+    for (const int i : kAxisStates[a]) r[i] = 0.0;
+  }
+  return r;
+}
+
+ControlOutput SmcCascade::step(const State& y_read, double dt_s) {
+  // 0 dropped axes: the reading itself, to the bit.
+  const State y = dropped_axes_ ? readable(y_read) : y_read;
   // Layer 1, scaled by the engagement sequence (1 once engaged).
   double demand_scale = 1.0;
   bool engaged = true;

@@ -101,7 +101,12 @@ class SmcCascade final : public Controller {
 
   // The supervisor's degraded law for layer 1 (estimation/ftc_supervisor.hpp, ftc.critical:
   // safe), from this sample on: bit a of dropped_axes (heave, pitch, roll) makes no demand on
-  // axis a, whose state is lost; corner_readings_lost says a corner's wheel sensor or load
+  // axis a, whose state is lost, and the cascade reads that axis's two states as 0 wherever
+  // else it reads them (the full law's passive forces, each corner's body velocity in layer
+  // 2), as from a sensor that reads nothing. Why: a reading that is wrong but alive (a roll
+  // gain of 1.67) otherwise went on feeding the corners' valve laws, and with the roll demand
+  // dropped nothing held roll back: 7.4x passive, against 0.6x for a roll sensor reading 0.
+  // corner_readings_lost says a corner's wheel sensor or load
   // cell is, so the full law's equivalent control (which reads every wheel sensor) is left
   // out: the paper's law, which reads the body states alone. 0 and false: the healthy law, to
   // the bit.
@@ -119,6 +124,7 @@ class SmcCascade final : public Controller {
   ActuatorPlan plan_;
   std::uint8_t dropped_axes_ = 0;
   bool corner_readings_lost_ = false;
+  State readable(const State& y) const;  // y with the dropped axes' states read as 0
   // Dynamic-surface filter states: filtered P_d and z_v,d, whose difference to the raw
   // demand over the filter constant is the demand's derivative.
   Vector4 pressure_filter_pa_ = Vector4::Zero();
