@@ -213,7 +213,7 @@ Vector3 rms(const Scenario& s, double t0, double t1, bool* degraded = nullptr,
     if (critical && x.ftc.action == FtcAction::kCritical) *critical = true;
     if (force_rr_after && x.t_s >= t1 - 2.0) {
       // The load cell against the pressure model, over the residual's threshold (the
-      // residual itself also carries a frozen wheel sensor of the corner, at infinity).
+      // residual itself also carries a stopped wheel sensor of the corner, at kStoppedResidual).
       const int r = residual_index(SensorId::kForceRr);
       const int rr = static_cast<int>(Corner::kRearRight);
       const double gap_pa =

@@ -66,7 +66,8 @@ void FaultDetector::mark_stopped_readings(const State& y, SaturationMask saturat
   FdiStatus& s = status_;
   // A reading that has stopped living (a plausibility test before the model-based one, as a
   // frozen-signal monitor): its residual (a wheel sensor's: its corner's load cell's) counts as
-  // infinitely far off, whatever its model says, after kFrozenSamples samples in a row.
+  // kStoppedResidual thresholds off, whatever its model says, after kFrozenSamples samples in a
+  // row.
   //   - A sensor with a stated noise never reads the same value twice: one that reads bit for
   //     bit what it read before, in every state that has a noise, has broken down or is stuck.
   //   - A noise-free body or wheel sensor reads states the car integrates continuously (a
@@ -114,7 +115,7 @@ void FaultDetector::mark_stopped_readings(const State& y, SaturationMask saturat
       if (frozen_samples_[i] < kFrozenSamples) continue;
       int r = residual_index(sensor);
       if (r < 0) r = kFirstForceResidual + (i - static_cast<int>(SensorId::kWheelFr));
-      s.residual[r] = std::numeric_limits<double>::infinity();
+      s.residual[r] = std::max(s.residual[r], kStoppedResidual);
     }
     last_body_model_ = body;
   }
@@ -249,9 +250,9 @@ std::uint16_t FaultDetector::decide(const State& y) const {
     // Unless they lie along a corner's direction: then that corner's wheel sensor or load cell
     // (one fault) explains them better than their own sensors (one to three), and before its
     // load cell's residual, whose threshold carries the hydraulics' uncertainty, can alarm.
-    // A body residual frozen at infinity (a reading that stopped) is its own sensor's.
+    // A body residual at kStoppedResidual (a reading that stopped) is its own sensor's.
     bool frozen = false;
-    for (int b = 0; b < 3; ++b) frozen = frozen || std::isinf(status_.residual[b]);
+    for (int b = 0; b < 3; ++b) frozen = frozen || status_.residual[b] >= kStoppedResidual;
     // (Only with the body model pulled: open loop, each axis's error rings at its own mode.)
     const int along =
         frozen || config_.body_correction_s <= 0.0 ? -1 : corner_along_body_residuals(y);

@@ -80,10 +80,10 @@
 // the detector has no model of (the wheels) are taken as saturated whenever they are at the
 // limit. A reading that repeats bit for bit kFrozenSamples samples in a row (not at a range
 // limit) has stopped living (broken down, stuck): its residual, a wheel sensor's corner's load
-// cell's, counts as infinitely far off. With a stated noise, any sensor (noise never repeats);
-// noise-free, a body sensor while the body model's state of its axis moves, a wheel sensor
-// while the body model moves (their true values are integrated motion, which repeats only at
-// rest; the hydraulics can hold an LVDT's or a load cell's exactly, so those are left out).
+// cell's, counts as kStoppedResidual (a million thresholds) off. With a stated noise, any sensor
+// (noise never repeats); noise-free, a body sensor while the body model's state of its axis moves,
+// a wheel sensor while the body model moves (their true values are integrated motion, which repeats
+// only at rest; the hydraulics can hold an LVDT's or a load cell's exactly, so those are left out).
 // This catches a breakdown whose reading of 0 is close to the truth, which no model-based
 // residual can (a car at rest on a smooth road), a reading the pulls would otherwise follow,
 // and a stuck wheel sensor before it moves the body model into the body residuals.
@@ -219,7 +219,7 @@ class FaultDetector {
   void set_rates(double dt_s);
   void bound_model_error(const State& y, const PlantInput& held, double dt_s);
   void evaluate(double t_s, const State& y, SaturationMask saturated);
-  // The readings that have stopped living: their residuals set to infinity (the header's
+  // The readings that have stopped living: their residuals set to kStoppedResidual (the header's
   // "Validity"), given the fixed parts of the body thresholds (what a change is measured by).
   void mark_stopped_readings(const State& y, SaturationMask saturated,
                              const std::array<double, 3>& pos_base,

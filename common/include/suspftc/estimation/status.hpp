@@ -46,6 +46,11 @@ constexpr int residual_index(SensorId sensor) {
 inline constexpr std::uint8_t kIsolated = 1;   // this sensor is the faulty one
 inline constexpr std::uint8_t kCandidate = 2;  // this sensor or the other one of its corner
 
+// FdiStatus::residual of a reading that has stopped living (fault_detector.hpp, "Validity"):
+// a million thresholds, beyond any model-based residual, and finite, so that every recorded,
+// published and summarised value stays a number.
+inline constexpr double kStoppedResidual = 1e6;
+
 struct FdiStatus {
   std::array<double, kNumResiduals> residual{};  // |r| / (threshold * threshold_scale)
   std::uint16_t alarms = 0;                      // bit r: residual r in alarm
