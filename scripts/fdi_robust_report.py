@@ -91,6 +91,16 @@ class Outcome:
 
 
 
+def against_passive(runs, head, key):
+    """The run with the largest finite passive fraction and the runs not below passive, both
+    also recorded in head under key."""
+    worst = max(runs, key=lambda o: o.passive_fraction if math.isfinite(o.passive_fraction) else -1)
+    over = [o for o in runs if not (o.passive_fraction < 1.0)]
+    head[f"{key}_worst_passive_fraction"] = worst.passive_fraction
+    head[f"{key}_rows_not_below_passive"] = len(over)
+    return worst, over
+
+
 def pct(n, d):
     return f"{100.0 * n / d:.1f} %" if d else "-"
 
@@ -267,10 +277,7 @@ def main():
     # 4. Closed loop with the model 10 % off.
     data = rows_of(a.campaigns, "closed-loop-10")
     runs = [Outcome(r) for r in data if r["role"] == "fault"]
-    worst = max(runs, key=lambda o: o.passive_fraction if math.isfinite(o.passive_fraction) else -1)
-    over = [o for o in runs if not (o.passive_fraction < 1.0)]
-    head["closed_loop_10_worst_passive_fraction"] = worst.passive_fraction
-    head["closed_loop_10_rows_not_below_passive"] = len(over)
+    worst, over = against_passive(runs, head, "closed_loop_10")
     md += ["## The closed loop with the model 10 % off", "",
            "`closed-loop-10`: the shipped sensor-fault matrix (every sensor × every kind from 0.5 s, the "
            "paper's road, 4 s), fault tolerance on, the model 10 % off one group at a time (each sign), "
@@ -295,10 +302,7 @@ def main():
     if data:
         runs = [Outcome(r) for r in data if r["role"] == "fault" and r["ftc"] == "on"]
         finite = [o for o in runs if math.isfinite(o.passive_fraction)]
-        worst = max(finite, key=lambda o: o.passive_fraction)
-        over = [o for o in runs if not (o.passive_fraction < 1.0)]
-        head["monte_carlo_10_worst_passive_fraction"] = worst.passive_fraction
-        head["monte_carlo_10_rows_not_below_passive"] = len(over)
+        worst, over = against_passive(runs, head, "monte_carlo_10")
         md += ["## Random faults with the whole model off", "",
                "`monte-carlo-10`: the shipped monte-carlo campaign's random sensor faults (sensor, kind, "
                "magnitude, onset in [0.3, 2] s, permanent or 0.5 s or 1 s long), fault tolerance on, every "
