@@ -97,7 +97,7 @@ suspftc_module(service
 suspftc_module(campaign
   SOURCES src/campaign/spec.cpp src/campaign/spec_reader.cpp src/campaign/grid_reader.cpp
           src/campaign/expansion.cpp
-          src/campaign/rows.cpp src/campaign/runner.cpp
+          src/campaign/rows.cpp src/campaign/runner.cpp src/campaign/compare.cpp
           src/campaign/summary.cpp src/campaign/summary_detection.cpp
   PUBLIC suspftc_config suspftc_faults suspftc_sim
   PRIVATE suspftc_util yaml-cpp fmt::fmt Threads::Threads)

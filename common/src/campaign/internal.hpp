@@ -102,4 +102,11 @@ std::string detection_section(const std::vector<const Row*>& faults,
 double quantile(std::vector<double> v, double q);
 std::string join(const std::vector<std::string>& v, const std::string& sep);
 
+// The comparison of two campaign.json texts (compare.cpp), each difference as "what: this in
+// here_name, that in there_name"; empty when they are the same campaign. joined: the first 8
+// of them, for one error message.
+std::vector<std::string> differences(const std::string& here_text, const std::string& there_text,
+                                     const std::string& here_name, const std::string& there_name);
+std::string joined(const std::vector<std::string>& items);
+
 }  // namespace suspftc::campaign::detail

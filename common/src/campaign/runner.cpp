@@ -35,6 +35,8 @@ std::string code_version() {
 namespace {
 
 namespace fs = std::filesystem;
+using detail::differences;
+using detail::joined;
 using detail::Outcome;
 using Clock = std::chrono::steady_clock;
 
@@ -109,92 +111,6 @@ std::string json_head(const Plan& plan, bool complete, const std::string& versio
       plan.expanded_json, json_list(plan.resolved_base, "    "), kTimingsKey);
 }
 
-// What differs between two campaign.json texts (this campaign's and a folder's), each as
-// "what: this (here) against that (there)"; empty when they are the same campaign. Compared:
-// the code version, every resolved key of the base scenario, and every field of the expanded
-// spec (window, degradation, verdict settings, base.set, each axis).
-std::vector<std::string> differences(const std::string& here_text, const std::string& there_text,
-                                     const std::string& here_name, const std::string& there_name) {
-  std::vector<std::string> out;
-  YAML::Node here, there;
-  try {
-    here = YAML::Load(here_text);
-    there = YAML::Load(there_text);
-  } catch (const YAML::Exception& e) {
-    return {fmt::format("its campaign.json is not valid JSON ({})", e.msg)};
-  }
-  const auto flow = [](const YAML::Node& n) {
-    if (!n) return std::string("(none)");
-    YAML::Emitter e;
-    e.SetMapFormat(YAML::Flow);
-    e.SetSeqFormat(YAML::Flow);
-    e << n;
-    return std::string(e.c_str());
-  };
-  const auto differ = [&](const std::string& what, const YAML::Node& a, const YAML::Node& b) {
-    const std::string x = flow(a), y = flow(b);
-    if (x != y)
-      out.push_back(fmt::format("{}: {} in {}, {} in {}", what, x, here_name, y, there_name));
-  };
-  if (flow(here["format"]) != flow(there["format"])) {
-    differ("format", here["format"], there["format"]);
-    return out;
-  }
-  differ("code version", here["code_version"], there["code_version"]);
-  // The base scenario key by key: a changed file and a changed base.set both show here.
-  std::map<std::string, std::string> a, b;
-  std::vector<std::string> order;
-  const auto split = [](const YAML::Node& list, std::map<std::string, std::string>& m,
-                        std::vector<std::string>* keys) {
-    for (const auto& l : list) {
-      const std::string line = l.as<std::string>();
-      const auto colon = line.find(": ");
-      const std::string key = line.substr(0, colon);
-      m[key] = colon == std::string::npos ? "" : line.substr(colon + 2);
-      if (keys) keys->push_back(key);
-    }
-  };
-  split(here["base_resolved"], a, &order);
-  split(there["base_resolved"], b, nullptr);
-  for (const auto& [k, v] : b)
-    if (!a.count(k)) order.push_back(k);
-  for (const std::string& k : order) {
-    const auto x = a.find(k), y = b.find(k);
-    const std::string vx = x == a.end() ? "(unset)" : x->second;
-    const std::string vy = y == b.end() ? "(unset)" : y->second;
-    if (vx != vy)
-      out.push_back(fmt::format("base scenario key {}: {} in {}, {} in {}", k, vx, here_name, vy,
-                                there_name));
-  }
-  const YAML::Node ex = here["expanded"], ey = there["expanded"];
-  std::vector<std::string> keys;
-  for (const auto& kv : ex) keys.push_back(kv.first.Scalar());
-  for (const auto& kv : ey)
-    if (!ex[kv.first.Scalar()]) keys.push_back(kv.first.Scalar());
-  for (const std::string& k : keys) {
-    if ((k == "verdicts" || k == "grid" || k == "sampling") && ex[k] && ey[k] && ex[k].IsMap() &&
-        ey[k].IsMap()) {
-      std::vector<std::string> sub;
-      for (const auto& kv : ex[k]) sub.push_back(kv.first.Scalar());
-      for (const auto& kv : ey[k])
-        if (!ex[k][kv.first.Scalar()]) sub.push_back(kv.first.Scalar());
-      for (const std::string& s2 : sub) differ(k + "." + s2, ex[k][s2], ey[k][s2]);
-    } else {
-      differ(k == "base_set" ? "base.set" : k, ex[k], ey[k]);
-    }
-  }
-  if (out.empty() && flow(here["fingerprint"]) != flow(there["fingerprint"]))
-    differ("fingerprint", here["fingerprint"], there["fingerprint"]);
-  return out;
-}
-
-std::string joined(const std::vector<std::string>& items) {
-  std::string s;
-  for (std::size_t i = 0; i < items.size() && i < 8; ++i) s += (i ? "; " : "") + items[i];
-  if (items.size() > 8) s += fmt::format("; and {} more", items.size() - 8);
-  return s;
-}
-
 std::string json_timings(const std::vector<std::string>& shard_entries) {
   std::string s = "{\n    \"shards\": [\n";
   for (std::size_t i = 0; i < shard_entries.size(); ++i)
@@ -253,29 +169,26 @@ bool incomplete_campaign_in(const fs::path& dir) {
   return read_text(dir / kJson).find("\"complete\": false") != std::string::npos;
 }
 
-}  // namespace
-
-Report run_campaign(const Plan& plan, const Options& opt) {
+void check_options(const Options& opt) {
   if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
     throw CampaignError(
         fmt::format("shard {}/{}: expected I/N with 0 <= I < N", opt.shard_index, opt.shard_count));
   }
   if (opt.jobs < 0) throw CampaignError(fmt::format("jobs = {}: expected >= 1", opt.jobs));
   if (opt.out_dir.empty()) throw CampaignError("no output folder: expected --out DIR");
-  const auto t_start = Clock::now();
-  const fs::path dir(opt.out_dir);
-  fs::create_directories(dir);
-  const std::string header = detail::csv_header(plan);
-  const std::size_t num_cols = detail::csv_split(header).size();
-  const auto owned = [&](std::size_t i) {
-    return i % static_cast<std::size_t>(opt.shard_count) ==
-           static_cast<std::size_t>(opt.shard_index);
-  };
+}
 
-  Report rep;
-  std::map<std::size_t, std::string> done;  // finished rows of this shard, by index
-  const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
-  const std::string head_now = json_head(plan, false, version);
+// Whether row i belongs to this invocation's shard.
+bool owned(const Options& opt, std::size_t i) {
+  return i % static_cast<std::size_t>(opt.shard_count) == static_cast<std::size_t>(opt.shard_index);
+}
+
+// The rows of this shard that the folder already holds (with --resume), by index. Without
+// --resume the folder must hold no unfinished campaign, and a finished one's files go.
+std::map<std::size_t, std::string> prepare_folder(const Plan& plan, const Options& opt,
+                                                  const fs::path& dir, const std::string& header,
+                                                  const std::string& head_now) {
+  std::map<std::size_t, std::string> done;
   if (opt.resume && fs::exists(dir / kJson)) {
     // The folder's campaign.json is written before the first run, so that a resume after a
     // SIGKILL is checked too: another resolved campaign would mix two campaigns' rows.
@@ -288,40 +201,7 @@ Report run_campaign(const Plan& plan, const Options& opt) {
           dir.string(), joined(diff)));
     }
   }
-  if (opt.resume) {
-    for (const char* name : {kRunsCsv, kJournal}) {
-      const fs::path p = dir / name;
-      if (!fs::exists(p)) continue;
-      const auto lines = read_lines(p);
-      if (lines.empty()) continue;
-      if (lines[0] != header) {
-        throw CampaignError(fmt::format(
-            "{}: its columns are not this campaign's: it was made by another spec; expected a "
-            "folder of {} (or another --out)",
-            p.string(), plan.spec_path));
-      }
-      for (std::size_t l = 1; l < lines.size(); ++l) {
-        const auto fields = detail::csv_split(lines[l]);
-        // A last line cut short by a kill is not a row: that run is simply done again.
-        if (fields.size() != num_cols) continue;
-        std::size_t i = 0;
-        try {
-          i = std::stoull(fields[0]);
-        } catch (const std::exception&) {
-          continue;
-        }
-        if (i >= plan.size() || !owned(i) ||
-            lines[l].rfind(detail::csv_prefix(plan, plan.run(i)) + ",", 0) != 0) {
-          throw CampaignError(fmt::format(
-              "{} line {}: row {} is not this campaign's run {} (shard {}/{}): the folder was made "
-              "by another spec or shard",
-              p.string(), l + 1, fields[0], fields[0], opt.shard_index, opt.shard_count));
-        }
-        done.emplace(i, lines[l]);
-      }
-    }
-    rep.resumed = done.size();
-  } else {
+  if (!opt.resume) {
     if (incomplete_campaign_in(dir)) {
       throw CampaignError(fmt::format(
           "{} holds an unfinished campaign: add --resume to finish it, or choose another --out",
@@ -329,38 +209,68 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     }
     for (const char* name : {kRunsCsv, kJson, "summary.md", "criticality.csv", "criticality.png"})
       fs::remove(dir / name);
+    return done;
   }
-  // The campaign's identity, in the folder before any row: an unfinished campaign (even a
-  // killed one) says what it was, and a resume compares with it.
-  write_text(dir / kJson, head_now + json_timings({}));
+  const std::size_t num_cols = detail::csv_split(header).size();
+  for (const char* name : {kRunsCsv, kJournal}) {
+    const fs::path p = dir / name;
+    if (!fs::exists(p)) continue;
+    const auto lines = read_lines(p);
+    if (lines.empty()) continue;
+    if (lines[0] != header) {
+      throw CampaignError(fmt::format(
+          "{}: its columns are not this campaign's: it was made by another spec; expected a "
+          "folder of {} (or another --out)",
+          p.string(), plan.spec_path));
+    }
+    for (std::size_t l = 1; l < lines.size(); ++l) {
+      const auto fields = detail::csv_split(lines[l]);
+      // A last line cut short by a kill is not a row: that run is simply done again.
+      if (fields.size() != num_cols) continue;
+      std::size_t i = 0;
+      try {
+        i = std::stoull(fields[0]);
+      } catch (const std::exception&) {
+        continue;
+      }
+      if (i >= plan.size() || !owned(opt, i) ||
+          lines[l].rfind(detail::csv_prefix(plan, plan.run(i)) + ",", 0) != 0) {
+        throw CampaignError(fmt::format(
+            "{} line {}: row {} is not this campaign's run {} (shard {}/{}): the folder was made "
+            "by another spec or shard",
+            p.string(), l + 1, fields[0], fields[0], opt.shard_index, opt.shard_count));
+      }
+      done.emplace(i, lines[l]);
+    }
+  }
+  return done;
+}
 
-  // What this invocation computes: its unfinished rows, and the baselines they compare with.
-  // The fault runs are not listed: the workers take this shard's indices in order, skipping
-  // the rows resumed, and make each run from its index when it starts.
+// What this invocation computes: its unfinished rows, and the baselines they compare with.
+// The fault runs are not listed: the workers take this shard's indices in order, skipping
+// the rows resumed, and make each run from its index when it starts.
+struct WorkList {
+  std::set<std::size_t> resumed;            // the row indices the folder held
+  std::size_t first_fault = 0;              // this shard's first fault run
+  std::size_t phase2_runs = 0;              // its fault runs to compute
+  std::vector<std::size_t> phase1;          // the baselines to compute first
+  std::map<std::size_t, Outcome> baseline;  // the baselines known, by row index
+};
+
+WorkList work_list(const Plan& plan, const Options& opt, const std::string& header,
+                   const std::map<std::size_t, std::string>& done) {
+  WorkList w;
   const std::size_t n_runs = plan.size(), n_base = plan.baseline_runs();
   const auto shards = static_cast<std::size_t>(opt.shard_count);
   const auto shard = static_cast<std::size_t>(opt.shard_index);
-  const auto owned_in = [&](std::size_t from, std::size_t to) {  // owned indices in [from, to)
-    const auto upto = [&](std::size_t n) {
-      return n > shard ? (n - shard + shards - 1) / shards : 0;
-    };
-    return upto(to) - upto(from);
-  };
-  const std::set<std::size_t> resumed = [&] {
-    std::set<std::size_t> r;
-    for (const auto& [i, line] : done) r.insert(i);
-    return r;
-  }();
-  const std::size_t first_fault = n_base + (shard + shards - n_base % shards) % shards;
-  std::map<std::size_t, Outcome> baseline;  // by row index
-  std::vector<std::size_t> phase1;
+  for (const auto& [i, line] : done) w.resumed.insert(i);
+  w.first_fault = n_base + (shard + shards - n_base % shards) % shards;
   std::set<std::size_t> needed;
   for (std::size_t i = shard; i < n_base; i += shards)
-    if (!resumed.count(i)) needed.insert(i);
-  std::size_t phase2_runs = 0;
-  for (std::size_t i = first_fault; i < n_runs; i += shards) {
-    if (resumed.count(i)) continue;
-    ++phase2_runs;
+    if (!w.resumed.count(i)) needed.insert(i);
+  for (std::size_t i = w.first_fault; i < n_runs; i += shards) {
+    if (w.resumed.count(i)) continue;
+    ++w.phase2_runs;
     const auto [ref, pas] = plan.baselines_of(i);
     needed.insert(ref);
     needed.insert(pas);
@@ -368,72 +278,113 @@ Report run_campaign(const Plan& plan, const Options& opt) {
   const std::vector<std::string> head_fields = detail::csv_split(header);
   for (std::size_t i : needed) {
     if (const auto it = done.find(i); it != done.end()) {
-      baseline[i] = detail::outcome_of_row(head_fields, detail::csv_split(it->second));
+      w.baseline[i] = detail::outcome_of_row(head_fields, detail::csv_split(it->second));
     } else {
-      phase1.push_back(i);
+      w.phase1.push_back(i);
     }
+  }
+  return w;
+}
+
+// The runs of one invocation on the worker threads, and the rows they make, each written to
+// the journal at once, so a kill loses only the runs in progress.
+class Execution {
+ public:
+  Execution(const Plan& plan, const Options& opt, Clock::time_point t_start,
+            std::map<std::size_t, std::string>& done, WorkList& work)
+      : plan_(plan), opt_(opt), t_start_(t_start), done_(done), work_(work) {}
+
+  // Opens the journal (when there is anything to compute) and says how many runs there are.
+  void start(const fs::path& dir, const std::string& header) {
+    if (!work_.phase1.empty() || work_.phase2_runs > 0) {
+      const bool fresh = !fs::exists(dir / kJournal);
+      journal_.open(dir / kJournal, std::ios::app);
+      if (!journal_)
+        throw CampaignError(fmt::format("{}: cannot write", (dir / kJournal).string()));
+      if (fresh) journal_ << header << "\n" << std::flush;
+    }
+    prog_.total = work_.phase1.size() + work_.phase2_runs;
   }
 
-  // The journal: every finished row at once, so a kill loses only the runs in progress.
-  std::mutex mu;
-  std::ofstream journal;
-  if (!phase1.empty() || phase2_runs > 0) {
-    const bool fresh = !fs::exists(dir / kJournal);
-    journal.open(dir / kJournal, std::ios::app);
-    if (!journal) throw CampaignError(fmt::format("{}: cannot write", (dir / kJournal).string()));
-    if (fresh) journal << header << "\n" << std::flush;
+  // The baselines first, then this shard's fault runs in index order; a resumed row is skipped
+  // (its worker takes the next index), so a k past the last owned index ends the worker.
+  void run() {
+    const std::vector<std::size_t>& phase1 = work_.phase1;
+    run_all(phase1.size(), [&](std::size_t k) { return k < phase1.size() ? phase1[k] : kNone; });
+    if (!stopping()) {
+      for (const std::size_t i : phase1) {
+        if (owned(opt_, i) && work_.baseline.count(i))
+          write_row(plan_.run(i), work_.baseline.at(i));
+      }
+    }
+    const std::size_t n_runs = plan_.size();
+    const auto shards = static_cast<std::size_t>(opt_.shard_count);
+    std::mutex next_mu;
+    std::size_t cursor = work_.first_fault;
+    run_all(work_.phase2_runs, [&](std::size_t) {
+      std::lock_guard lock(next_mu);
+      while (cursor < n_runs && work_.resumed.count(cursor)) cursor += shards;
+      if (cursor >= n_runs) return kNone;
+      const std::size_t i = cursor;
+      cursor += shards;
+      return i;
+    });
+    report_progress();
+    if (journal_.is_open()) journal_.close();
+    if (failure_) std::rethrow_exception(failure_);
   }
-  Progress prog;
-  prog.total = phase1.size() + phase2_runs;
-  const int jobs =
-      opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  // A run whose point the base refuses (checked only as it is made, in a large plan) stops
-  // the campaign: its error is rethrown once the workers have ended.
-  std::atomic<bool> failed{false};
-  std::exception_ptr failure;
-  const auto stopping = [&] { return failed.load() || (opt.stop && opt.stop->load()); };
-  const auto report_progress = [&] {
-    if (!opt.on_progress) return;
+
+  const Progress& progress() const { return prog_; }
+  int jobs() const { return jobs_; }
+
+ private:
+  bool stopping() const { return failed_.load() || (opt_.stop && opt_.stop->load()); }
+
+  void report_progress() {
+    if (!opt_.on_progress) return;
     Progress p;
     {
-      std::lock_guard lock(mu);
-      p = prog;
+      std::lock_guard lock(mu_);
+      p = prog_;
     }
-    p.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
-    opt.on_progress(p);
-  };
+    p.wall_s = std::chrono::duration<double>(Clock::now() - t_start_).count();
+    opt_.on_progress(p);
+  }
 
   // A row compares with its baselines, so it is written once they are known: a fault run at
   // once (the baselines ran first), a baseline once all of them have run (the fault-free
   // row's own ratios need the passive run, which may finish after it).
-  const auto write_row = [&](const Run& run, const Outcome& out) {
+  void write_row(const Run& run, const Outcome& out) {
+    const auto& baseline = work_.baseline;
     const auto ref = baseline.find(run.reference);
     const auto pas = baseline.find(run.passive);
     const std::string line =
-        detail::csv_row(plan, run, out, ref == baseline.end() ? nullptr : &ref->second,
+        detail::csv_row(plan_, run, out, ref == baseline.end() ? nullptr : &ref->second,
                         pas == baseline.end() ? nullptr : &pas->second);
-    journal << line << "\n" << std::flush;
-    done.emplace(run.index, line);
-  };
-  const auto record = [&](const Run& run, const Outcome& out) {
-    std::lock_guard lock(mu);
-    ++prog.done;
-    prog.sim_s += out.sim_s;
-    if (out.status == Outcome::Status::kError) ++prog.failed;
+    journal_ << line << "\n" << std::flush;
+    done_.emplace(run.index, line);
+  }
+
+  void record(const Run& run, const Outcome& out) {
+    std::lock_guard lock(mu_);
+    ++prog_.done;
+    prog_.sim_s += out.sim_s;
+    if (out.status == Outcome::Status::kError) ++prog_.failed;
     if (run.role != Role::kFault) {
-      baseline[run.index] = out;
+      work_.baseline[run.index] = out;
       return;
     }
-    if (owned(run.index)) write_row(run, out);
-  };
+    if (owned(opt_, run.index)) write_row(run, out);
+  }
 
   // Runs the items next(0), next(1), ... (until next says none) on the workers; the calling
-  // thread reports progress meanwhile.
-  const auto run_all = [&](std::size_t count,
-                           const std::function<std::size_t(std::size_t)>& next_index) {
+  // thread reports progress meanwhile. A run whose point the base refuses (checked only as it
+  // is made, in a large plan) stops the campaign: its error is rethrown once the workers have
+  // ended.
+  void run_all(std::size_t count, const std::function<std::size_t(std::size_t)>& next_index) {
     std::atomic<std::size_t> next{0};
     std::atomic<int> running{0};
-    const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), count));
+    const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs_), count));
     std::vector<std::thread> workers;
     running = n;
     for (int w = 0; w < n; ++w) {
@@ -444,14 +395,14 @@ Report run_campaign(const Plan& plan, const Options& opt) {
           const std::size_t i = next_index(k);
           if (i == kNone) break;
           try {
-            const Run run = plan.run(i);
-            const Outcome out = detail::simulate(plan, run, opt.stop);
+            const Run run = plan_.run(i);
+            const Outcome out = detail::simulate(plan_, run, opt_.stop);
             if (out.status == Outcome::Status::kStopped) break;
             record(run, out);
           } catch (...) {
-            std::lock_guard lock(mu);
-            if (!failure) failure = std::current_exception();
-            failed = true;
+            std::lock_guard lock(mu_);
+            if (!failure_) failure_ = std::current_exception();
+            failed_ = true;
             break;
           }
         }
@@ -461,39 +412,60 @@ Report run_campaign(const Plan& plan, const Options& opt) {
     auto last = Clock::now();
     while (running.load() > 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      if (Clock::now() - last >= std::chrono::duration<double>(opt.progress_period_s)) {
+      if (Clock::now() - last >= std::chrono::duration<double>(opt_.progress_period_s)) {
         last = Clock::now();
         report_progress();
       }
     }
     for (auto& t : workers) t.join();
-  };
-  run_all(phase1.size(), [&](std::size_t k) { return k < phase1.size() ? phase1[k] : kNone; });
-  if (!stopping()) {
-    for (const std::size_t i : phase1) {
-      if (owned(i) && baseline.count(i)) write_row(plan.run(i), baseline.at(i));
-    }
   }
-  // This shard's fault runs in index order; a resumed row is skipped (its worker takes the
-  // next index), so a k past the last owned index ends the worker.
-  std::mutex next_mu;
-  std::size_t cursor = first_fault;
-  run_all(phase2_runs, [&](std::size_t) {
-    std::lock_guard lock(next_mu);
-    while (cursor < n_runs && resumed.count(cursor)) cursor += shards;
-    if (cursor >= n_runs) return kNone;
-    const std::size_t i = cursor;
-    cursor += shards;
-    return i;
-  });
-  report_progress();
-  if (journal.is_open()) journal.close();
-  if (failure) std::rethrow_exception(failure);
 
+  const Plan& plan_;
+  const Options& opt_;
+  const Clock::time_point t_start_;
+  const int jobs_ = opt_.jobs > 0
+                        ? opt_.jobs
+                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::map<std::size_t, std::string>& done_;  // finished rows of this shard, by index
+  WorkList& work_;
+  std::mutex mu_;
+  std::ofstream journal_;
+  Progress prog_;
+  std::atomic<bool> failed_{false};
+  std::exception_ptr failure_;
+};
+
+}  // namespace
+
+Report run_campaign(const Plan& plan, const Options& opt) {
+  check_options(opt);
+  const auto t_start = Clock::now();
+  const fs::path dir(opt.out_dir);
+  fs::create_directories(dir);
+  const std::string header = detail::csv_header(plan);
+  const std::string version = opt.code_version.empty() ? code_version() : opt.code_version;
+  const std::string head_now = json_head(plan, false, version);
+
+  Report rep;
+  std::map<std::size_t, std::string> done = prepare_folder(plan, opt, dir, header, head_now);
+  rep.resumed = done.size();
+  // The campaign's identity, in the folder before any row: an unfinished campaign (even a
+  // killed one) says what it was, and a resume compares with it.
+  write_text(dir / kJson, head_now + json_timings({}));
+
+  WorkList work = work_list(plan, opt, header, done);
+  Execution execution(plan, opt, t_start, done, work);
+  execution.start(dir, header);
+  execution.run();
+
+  const Progress& prog = execution.progress();
   rep.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   rep.sim_s = prog.sim_s;
   rep.computed = prog.done;
-  rep.complete = done.size() == owned_in(0, n_runs);
+  const auto shards = static_cast<std::size_t>(opt.shard_count);
+  const auto shard = static_cast<std::size_t>(opt.shard_index);
+  const std::size_t n_owned = plan.size() > shard ? (plan.size() - shard + shards - 1) / shards : 0;
+  rep.complete = done.size() == n_owned;
   rep.rows = done.size();
   rep.failed = failed_rows(header, done);
 
@@ -501,8 +473,8 @@ Report run_campaign(const Plan& plan, const Options& opt) {
       "{{\"shard\": \"{}/{}\", \"jobs\": {}, \"wall_s\": {:.3f}, \"runs_computed\": {}, "
       "\"rows_resumed\": {}, \"rows\": {}, \"failed\": {}, \"sim_s\": {:.3f}, "
       "\"sim_s_per_wall_s\": {:.1f}}}",
-      opt.shard_index, opt.shard_count, jobs, rep.wall_s, rep.computed, rep.resumed, rep.rows,
-      rep.failed, rep.sim_s, rep.wall_s > 0 ? rep.sim_s / rep.wall_s : 0.0);
+      opt.shard_index, opt.shard_count, execution.jobs(), rep.wall_s, rep.computed, rep.resumed,
+      rep.rows, rep.failed, rep.sim_s, rep.wall_s > 0 ? rep.sim_s / rep.wall_s : 0.0);
   const std::string json = json_head(plan, rep.complete, version) + json_timings({entry});
   rep.summary = rep.complete && opt.shard_count == 1;
   write_outputs(dir, header, done, json, rep.summary);
