@@ -119,7 +119,7 @@ target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/
 # OpenSSL (private): checking the DDS Security files before a participant joins, and the
 # identity behind an authenticated participant's GUID (src/dds/security.cpp).
 suspftc_module(dds
-  SOURCES src/dds/endpoints.cpp src/dds/messages.cpp
+  SOURCES src/dds/endpoints.cpp src/dds/messages.cpp src/dds/command_messages.cpp
           src/dds/client.cpp src/dds/server.cpp src/dds/server_port.cpp
           src/dds/security.cpp src/dds/log_sink.cpp
   PUBLIC suspftc_service CycloneDDS::ddsc
