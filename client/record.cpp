@@ -22,54 +22,31 @@
 #include "suspftc/util/json.hpp"
 
 namespace suspftc::cli {
-namespace {}  // namespace
+namespace {
 
-int run_record(const CommonOptions& o, const std::string& out, RecordFormat format,
-               const RecordChoice& choice) {
-  using namespace std::chrono_literals;
-  const double for_s = choice.for_s;
-  auto client = make_client(o, "record", true);
-  const auto status = client.wait_for_status(o.timeout());
-  if (!status) {
-    std::cerr << no_server_message(o) << "\n";
-    return kNoServer;
+using namespace std::chrono_literals;
+
+// One recording as it goes: what was written, the gaps seen, and how it ends (--for or
+// --max-size reached, --rate refused, the vehicle halted, the run's end, the server lost).
+struct Recording {
+  Recording(const CommonOptions& options, dds::ServiceClient& c, Recorder& r,
+            const RecordChoice& asked, const ServerStatus& status, std::uint64_t stride)
+      : o(options),
+        client(c),
+        rec(r),
+        choice(asked),
+        for_s(asked.for_s),
+        every_steps(stride),
+        ts(status.sample_period_s),
+        seen_step(status.step) {
+    // Halted before this recorder came: there is nothing to record, nor any event to wait for.
+    if (status.halted) halt = Halt{status.step, {}};
+    halted_before = halt.has_value();
   }
-  // --rate: a stride in steps, checked against the sample rate now and against the stream's
-  // own stride once two samples have told it (the status does not say the publish rate).
-  std::uint64_t every_steps = 1;
-  if (choice.rate_hz)
-    every_steps = decimation_steps(*choice.rate_hz, status->sample_period_s, 1, "--rate");
-  // Both topics are volatile: what the server writes before these readers match its writers
-  // never reaches them. A server that is up has both writers, so the waits are short.
-  client.wait_for_state_writer(o.timeout());
-  client.wait_for_event_writer(o.timeout());
-  const std::atomic<bool>& g_stop = stop_on_signals();
-  RecordingInfo info;
-  info.source = "susp record";
-  info.vehicle_id = o.vehicle;
-  info.sample_period_s = status->sample_period_s;
-  info.scenario = status->scenario;  // the server's, from its status
-  info.scenario_file = status->scenario_file;
-  info.seed = status->scenario_seed;
-  std::unique_ptr<Recorder> recorder;
-  try {
-    recorder = make_recorder(out, format, info, every_steps, choice.split);
-  } catch (const std::runtime_error& e) {
-    std::cerr << "susp record: " << e.what() << "\n";
-    return kWriteFailed;
-  }
-  Recorder& rec = *recorder;
-  std::cerr << fmt::format("susp record: recording vehicle '{}' to {}\n", o.vehicle, out);
-  double ts = status->sample_period_s;
-  std::uint64_t rows = 0, prev = 0, increment = 0;
-  std::uint64_t seen_step = status->step;  // the newest step a state or a status showed
-  double end_t = 0.0;
-  std::vector<std::string> gaps;
-  std::optional<std::string> refused;  // --rate not reachable from this stream
-  bool reached = false;                // --for or --max-size: the recording is complete
+
   // Writes one sample; false: the recording is complete (--for reached without it, or
   // --max-size reached with it) or refused.
-  auto add = [&](const StateSample& in) {
+  bool add(const StateSample& in) {
     const Sample& st = in.sample;
     if (rows == 0) end_t = st.t_s + for_s;
     if (std::isfinite(for_s) && st.t_s >= end_t - 1e-9 * in.sample_period_s) {
@@ -108,27 +85,23 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
     ++rows;
     reached = rec.full();
     return !reached;
-  };
+  }
+
   // The halt: its event (seen even when a reset followed at once), or the status. The run's
   // end event, when it comes, is kept in `ended`.
-  std::optional<RunEnd> ended;
-  auto halted = [&]() -> std::optional<Halt> {
+  std::optional<Halt> halted() {
     std::optional<Halt> h;
     take_halt_events(client, h, &ended);
     if (h) return h;
     if (const auto s = client.poll_status(); s && s->halted) return Halt{s->step, {}};
     return std::nullopt;
-  };
-  // Halted before this recorder came: there is nothing to record, nor any event to wait for.
-  std::optional<Halt> halt;
-  if (status->halted) halt = Halt{status->step, {}};
-  const bool halted_before = halt.has_value();
+  }
 
-  bool said_paused = false, lost = false;
-  StateSample st;
-  try {
+  // The stream, sample by sample, until the recording is complete, the vehicle halts, the run
+  // ends, the server is lost or a signal stops it.
+  void follow(const std::atomic<bool>& g_stop) {
     while (!halt && !ended && !g_stop.load()) {
-      if (!client.wait_state(st, 200ms)) {
+      if (!client.wait_state(arrived, 200ms)) {
         // Nothing for a while. A halted vehicle never advances again: the recording ends, as
         // it does at the run's end. A paused one may advance, and its status says it is
         // there: keep waiting. A server silent for the timeout is lost.
@@ -153,13 +126,15 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
       said_paused = false;
       // The steps start again: after a halt or the run's end, a reset's or a new server's
       // stream (the recording ended there); otherwise a new server, followed.
-      if (rows >= 1 && st.sample.step <= prev && ((halt = halted()) || ended)) break;
-      if (!add(st)) break;
+      if (rows >= 1 && arrived.sample.step <= prev && ((halt = halted()) || ended)) break;
+      if (!add(arrived)) break;
     }
+  }
 
-    // The status and the events are written by the server's loop, the states by its writer
-    // thread: they may overtake the last states. Every state up to the halt (or the run's end)
-    // comes first: the last published one is its sample or the stride's multiple before it.
+  // The status and the events are written by the server's loop, the states by its writer
+  // thread: they may overtake the last states. Every state up to the halt (or the run's end)
+  // comes first: the last published one is its sample or the stride's multiple before it.
+  void take_the_last_states(const std::atomic<bool>& g_stop) {
     std::optional<std::uint64_t> final_step;
     if (halt && !halted_before) final_step = halt->step;
     if (!halt && ended) final_step = ended->step;
@@ -167,9 +142,9 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
       const std::uint64_t last =
           increment > 0 ? *final_step - *final_step % increment : *final_step;
       while (!g_stop.load() && rows > 0 && prev < last) {
-        if (!client.wait_state(st, o.timeout())) break;
-        if (st.sample.step <= prev) break;  // a reset's new stream: the ended one is whole
-        if (!add(st)) break;
+        if (!client.wait_state(arrived, o.timeout())) break;
+        if (arrived.sample.step <= prev) break;  // a reset's new stream: the ended one is whole
+        if (!add(arrived)) break;
       }
       if (reached && halt) halt.reset();  // the recording was complete before the halt
       if (!reached && !refused && rows > 0 && prev < last) {
@@ -190,12 +165,15 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
         std::this_thread::sleep_for(10ms);
       }
     }
+  }
 
+  // Ends the file with what the recording saw; false: --rate was refused (said on stderr).
+  bool close_file() {
     if (refused) {
       rec.comment("refused: " + *refused);
       rec.close();
       std::cerr << "susp: " << *refused << "\n";
-      return kUsage;
+      return false;
     }
     // A sample that could not be read (an unknown enumeration value) is skipped, and its step
     // shows as a gap; the reason is said once.
@@ -218,30 +196,100 @@ int run_record(const CommonOptions& o, const std::string& out, RecordFormat form
           seen_step, sample_instant(seen_step, ts), o.timeout_s));
     }
     rec.close();
+    return true;
+  }
+
+  // What happened, on stderr (and stdout with --json), and the exit code that says it.
+  int report(const std::string& out, RecordFormat format) const {
+    if (halt)
+      std::cerr << fmt::format("susp record: vehicle '{}' {}\n", o.vehicle, halt_text(*halt, ts));
+    if (lost) {
+      std::cerr << fmt::format(
+          "susp record: the server of vehicle '{}' was lost at step {} (no state and no status "
+          "for {} s)\n",
+          o.vehicle, seen_step, o.timeout_s);
+    }
+    std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rec.rows(), out,
+                             gaps.size());
+    if (o.json) {
+      std::cout << fmt::format(
+          R"({{"vehicle": "{}", "out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}, "lost": {}}})"
+          "\n",
+          json_escape(o.vehicle), json_escape(out), to_string(format), rec.rows(), gaps.size(),
+          halt ? "true" : "false", lost ? "true" : "false");
+    }
+    if (lost) return kServerLost;
+    return halt ? kHalted : kOk;
+  }
+
+  const CommonOptions& o;
+  dds::ServiceClient& client;
+  Recorder& rec;
+  const RecordChoice& choice;
+  const double for_s;
+  const std::uint64_t every_steps;
+  double ts;
+  std::uint64_t rows = 0, prev = 0, increment = 0;
+  std::uint64_t seen_step;  // the newest step a state or a status showed
+  double end_t = 0.0;
+  std::vector<std::string> gaps;
+  std::optional<std::string> refused;  // --rate not reachable from this stream
+  bool reached = false;                // --for or --max-size: the recording is complete
+  std::optional<RunEnd> ended;
+  std::optional<Halt> halt;
+  bool halted_before = false;
+  bool said_paused = false, lost = false;
+  StateSample arrived;  // the last sample taken from the stream
+};
+
+}  // namespace
+
+int run_record(const CommonOptions& o, const std::string& out, RecordFormat format,
+               const RecordChoice& choice) {
+  auto client = make_client(o, "record", true);
+  const auto status = client.wait_for_status(o.timeout());
+  if (!status) {
+    std::cerr << no_server_message(o) << "\n";
+    return kNoServer;
+  }
+  // --rate: a stride in steps, checked against the sample rate now and against the stream's
+  // own stride once two samples have told it (the status does not say the publish rate).
+  std::uint64_t every_steps = 1;
+  if (choice.rate_hz)
+    every_steps = decimation_steps(*choice.rate_hz, status->sample_period_s, 1, "--rate");
+  // Both topics are volatile: what the server writes before these readers match its writers
+  // never reaches them. A server that is up has both writers, so the waits are short.
+  client.wait_for_state_writer(o.timeout());
+  client.wait_for_event_writer(o.timeout());
+  const std::atomic<bool>& g_stop = stop_on_signals();
+  RecordingInfo info;
+  info.source = "susp record";
+  info.vehicle_id = o.vehicle;
+  info.sample_period_s = status->sample_period_s;
+  info.scenario = status->scenario;  // the server's, from its status
+  info.scenario_file = status->scenario_file;
+  info.seed = status->scenario_seed;
+  std::unique_ptr<Recorder> recorder;
+  try {
+    recorder = make_recorder(out, format, info, every_steps, choice.split);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "susp record: " << e.what() << "\n";
+    return kWriteFailed;
+  }
+  Recorder& rec = *recorder;
+  std::cerr << fmt::format("susp record: recording vehicle '{}' to {}\n", o.vehicle, out);
+  Recording r(o, client, rec, choice, *status, every_steps);
+  try {
+    r.follow(g_stop);
+    r.take_the_last_states(g_stop);
+    if (!r.close_file()) return kUsage;
   } catch (const std::runtime_error& e) {
     // The file cannot be written (a full disk): no comment can be added to it either.
     std::cerr << fmt::format("susp record: {}; the recording stops after {} rows\n", e.what(),
                              rec.rows());
     return kWriteFailed;
   }
-  if (halt)
-    std::cerr << fmt::format("susp record: vehicle '{}' {}\n", o.vehicle, halt_text(*halt, ts));
-  if (lost) {
-    std::cerr << fmt::format(
-        "susp record: the server of vehicle '{}' was lost at step {} (no state and no status "
-        "for {} s)\n",
-        o.vehicle, seen_step, o.timeout_s);
-  }
-  std::cerr << fmt::format("susp record: {} rows to {}, {} gap(s)\n", rec.rows(), out, gaps.size());
-  if (o.json) {
-    std::cout << fmt::format(
-        R"({{"vehicle": "{}", "out": "{}", "format": "{}", "rows": {}, "gaps": {}, "halted": {}, "lost": {}}})"
-        "\n",
-        json_escape(o.vehicle), json_escape(out), to_string(format), rec.rows(), gaps.size(),
-        halt ? "true" : "false", lost ? "true" : "false");
-  }
-  if (lost) return kServerLost;
-  return halt ? kHalted : kOk;
+  return r.report(out, format);
 }
 
 int run_record_all(const CommonOptions& o, const std::string& dir,
