@@ -97,7 +97,7 @@ suspftc_module(service
 suspftc_module(campaign
   SOURCES src/campaign/spec.cpp src/campaign/spec_reader.cpp src/campaign/grid_reader.cpp
           src/campaign/expansion.cpp
-          src/campaign/rows.cpp src/campaign/runner.cpp
+          src/campaign/rows.cpp src/campaign/runner.cpp src/campaign/compare.cpp
           src/campaign/summary.cpp src/campaign/summary_detection.cpp
   PUBLIC suspftc_config suspftc_faults suspftc_sim
   PRIVATE suspftc_util yaml-cpp fmt::fmt Threads::Threads)
@@ -119,7 +119,8 @@ target_include_directories(suspftc_campaign PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/
 # OpenSSL (private): checking the DDS Security files before a participant joins, and the
 # identity behind an authenticated participant's GUID (src/dds/security.cpp).
 suspftc_module(dds
-  SOURCES src/dds/endpoints.cpp src/dds/messages.cpp src/dds/client.cpp src/dds/server.cpp
+  SOURCES src/dds/endpoints.cpp src/dds/messages.cpp src/dds/command_messages.cpp
+          src/dds/client.cpp src/dds/server.cpp src/dds/server_port.cpp
           src/dds/security.cpp src/dds/log_sink.cpp
   PUBLIC suspftc_service CycloneDDS::ddsc
   PRIVATE suspftc_idl suspftc_util fmt::fmt Threads::Threads OpenSSL::Crypto)
