@@ -81,16 +81,8 @@ int run_one(const RunArgs& a) {
   const std::uint64_t last = sim.steps_for(until_s);
   std::unique_ptr<Recorder> rec;
   if (!a.record.empty()) {
-    RecordingInfo info;
-    info.source = "suspsim";
-    info.sample_period_s = scenario.sample_period_s;
-    info.scenario = scenario.name;
-    info.scenario_file = a.scenario;
-    info.seed = scenario.seed;
-    info.overrides = a.sets;
-    const std::uint64_t every =
-        a.rate_hz ? decimation_steps(*a.rate_hz, scenario.sample_period_s, 1, "--rate")
-                  : static_cast<std::uint64_t>(scenario.record_every);
+    const RecordingInfo info = scenario_recording_info(scenario, "suspsim", a.scenario, a.sets);
+    const std::uint64_t every = scenario_record_stride(scenario, a.rate_hz, "--rate");
     try {
       rec = make_recorder(a.record, record_format_for(a.record, a.format), info, every, {});
     } catch (const std::runtime_error& e) {

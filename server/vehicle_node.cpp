@@ -46,19 +46,12 @@ VehicleNode::VehicleNode(const Scenario& scenario, const NodeOptions& options, V
                            options_.state_queue_depth);
   if (!options_.record_path.empty()) {
     try {
-      RecordingInfo info;
-      info.source = "suspd";
+      RecordingInfo info =
+          scenario_recording_info(scenario, "suspd", options_.scenario_file, options_.overrides);
       info.vehicle_id = options_.vehicle_id;
-      info.sample_period_s = scenario.sample_period_s;
-      info.scenario = scenario.name;
-      info.scenario_file = options_.scenario_file;
-      info.seed = scenario.seed;
-      info.overrides = options_.overrides;
       // The scenario's record_every, or the stride of --record-rate (which replaces it).
       const std::uint64_t every =
-          options_.record_rate_hz ? decimation_steps(*options_.record_rate_hz,
-                                                     scenario.sample_period_s, 1, "--record-rate")
-                                  : static_cast<std::uint64_t>(scenario.record_every);
+          scenario_record_stride(scenario, options_.record_rate_hz, "--record-rate");
       recorder_ = make_recorder(options_.record_path, options_.record_format, info, every,
                                 options_.record_split);
     } catch (const std::runtime_error& e) {

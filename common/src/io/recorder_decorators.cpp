@@ -10,6 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "suspftc/config/scenario.hpp"
 #include "suspftc/util/sample_time.hpp"
 
 namespace suspftc {
@@ -68,6 +69,26 @@ std::uint64_t decimation_steps(double rate_hz, double sample_period_s,
         option, rate_hz, source_hz, source_hz, 100 * kRateTolerance, nearest));
   }
   return static_cast<std::uint64_t>(k) * source_every_steps;
+}
+
+RecordingInfo scenario_recording_info(const Scenario& scenario, std::string source,
+                                      std::string scenario_file,
+                                      std::vector<std::string> overrides) {
+  RecordingInfo info;
+  info.source = std::move(source);
+  info.sample_period_s = scenario.sample_period_s;
+  info.scenario = scenario.name;
+  info.scenario_file = std::move(scenario_file);
+  info.seed = scenario.seed;
+  info.overrides = std::move(overrides);
+  return info;
+}
+
+std::uint64_t scenario_record_stride(const Scenario& scenario, std::optional<double> rate_hz,
+                                     std::string_view option) {
+  // A rate replaces record_every: it decimates the simulation's own samples, one per step.
+  return rate_hz ? decimation_steps(*rate_hz, scenario.sample_period_s, 1, option)
+                 : static_cast<std::uint64_t>(scenario.record_every);
 }
 
 DecimatingRecorder::DecimatingRecorder(std::unique_ptr<Recorder> inner, std::uint64_t every_steps)

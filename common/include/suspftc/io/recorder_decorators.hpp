@@ -28,6 +28,20 @@ inline constexpr double kRateTolerance = 0.01;
 std::uint64_t decimation_steps(double rate_hz, double sample_period_s,
                                std::uint64_t source_every_steps, std::string_view option);
 
+struct Scenario;  // config/scenario.hpp
+
+// A run of `scenario` as its recording's meta describes it, the same for suspd --record and
+// suspsim run --record: the scenario's name, seed and sample period, the file it came from ("" for
+// the built-in default) and the --set overrides in order. vehicle_id is left for the caller.
+RecordingInfo scenario_recording_info(const Scenario& scenario, std::string source,
+                                      std::string scenario_file,
+                                      std::vector<std::string> overrides);
+
+// The stride in steps of a scenario's recording: decimation_steps of `rate_hz` when the user gave
+// one (`option` names the flag in its error), else the scenario's record_every.
+std::uint64_t scenario_record_stride(const Scenario& scenario, std::optional<double> rate_hz,
+                                     std::string_view option);
+
 // Writes the samples whose step is a multiple of every_steps; everything else goes through.
 class DecimatingRecorder final : public Recorder {
  public:
