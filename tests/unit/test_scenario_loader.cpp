@@ -14,7 +14,6 @@
 
 #include "scenario_errors.hpp"
 #include "suspftc/config/scenario_loader.hpp"
-#include "suspftc/sim/simulation.hpp"
 
 namespace suspftc {
 namespace {
