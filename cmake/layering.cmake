@@ -24,7 +24,12 @@
 #     fault, a status or a command) includes anything but util and other data headers, or a
 #     header that only names such types (SUSPFTC_DATA_USERS: the recorders, the wire, the
 #     state publisher) includes a behaviour header: a recorder names a sample without the loop
-#     that makes it, a command a fault without the fault model.
+#     that makes it, a command a fault without the fault model,
+#   - a unit test (suspftc_unit_test, tests/unit/CMakeLists.txt) links suspftc_common, or its
+#     source, or a header of tests/ that the source includes by a quoted path, includes a module
+#     (suspftc/<m>/..., or a private header under common/src/<m>/) that its target does not
+#     reach through the modules it lists and their links, public or private: a test stands on
+#     its module alone, and the shared include path would hide a module it forgot to link.
 
 set(SUSPFTC_NO_DDS util model faults control estimation integrate sim config io service campaign
                    cli)
@@ -239,6 +244,64 @@ function(_suspftc_check_data_floor)
   endforeach()
 endfunction()
 
+# Fails when the unit test `test` links suspftc_common, or when one of its files includes a
+# module that its target does not reach (mode ALL: what it links, and what those link).
+function(_suspftc_check_unit_test test)
+  get_target_property(links ${test} LINK_LIBRARIES)
+  if("suspftc_common" IN_LIST links)
+    message(FATAL_ERROR "layering: the unit test ${test} links suspftc_common: a unit test links "
+                        "the modules it names in MODULES (tests/unit/CMakeLists.txt) and no others")
+  endif()
+  suspftc_reach(${test} ALL r)
+  _suspftc_modules_of("${r_items}" reached)
+  get_target_property(dir ${test} SOURCE_DIR)
+  get_target_property(sources ${test} SOURCES)
+  set(queue "")
+  set(queue_via "")
+  foreach(src IN LISTS sources)
+    get_filename_component(src "${src}" ABSOLUTE BASE_DIR "${dir}")
+    list(APPEND queue "${src}")
+    list(APPEND queue_via "")
+  endforeach()
+  set(seen "")
+  while(queue)
+    list(POP_FRONT queue file)
+    list(POP_FRONT queue_via via)
+    if(file IN_LIST seen OR NOT EXISTS "${file}")
+      continue()
+    endif()
+    list(APPEND seen "${file}")
+    file(RELATIVE_PATH rel "${PROJECT_SOURCE_DIR}" "${file}")
+    set(where "${rel}")
+    if(via)
+      set(where "${rel}, included by ${via}")
+    endif()
+    get_filename_component(file_dir "${file}" DIRECTORY)
+    file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include")
+    foreach(line IN LISTS lines)
+      set(module "")
+      if(line MATCHES "#[ \t]*include[ \t]*[\"<]suspftc/([a-z_]+)/")
+        set(module "${CMAKE_MATCH_1}")
+      elseif(line MATCHES "#[ \t]*include[ \t]*\"([^\"]+)\"")
+        get_filename_component(included "${CMAKE_MATCH_1}" ABSOLUTE BASE_DIR "${file_dir}")
+        file(RELATIVE_PATH included_rel "${PROJECT_SOURCE_DIR}" "${included}")
+        if(included_rel MATCHES "^common/src/([a-z_]+)/")
+          set(module "${CMAKE_MATCH_1}")
+        elseif(included_rel MATCHES "^tests/" AND EXISTS "${included}")
+          # A helper header of the tests: what it includes, the test compiles too.
+          list(APPEND queue "${included}")
+          list(APPEND queue_via "${where}")
+        endif()
+      endif()
+      if(module AND NOT module IN_LIST reached)
+        message(FATAL_ERROR "layering: the unit test ${test} (${where}) includes the module "
+                            "${module}, which ${test} does not reach: name it in the test's "
+                            "MODULES (tests/unit/CMakeLists.txt), or drop the include: ${line}")
+      endif()
+    endforeach()
+  endwhile()
+endfunction()
+
 function(suspftc_check_layering)
   _suspftc_check_data_floor()
   get_property(modules GLOBAL PROPERTY SUSPFTC_MODULES)
@@ -291,5 +354,10 @@ function(suspftc_check_layering)
     endif()
     _suspftc_check_includes(${m} "publicly" "${headers}" "${m};${header_allowed}" ${links_yaml})
     _suspftc_check_includes(${m} "at all" "${sources}" "${m};${source_allowed}" ${links_yaml})
+  endforeach()
+  # Each unit test stands on the modules it names.
+  get_property(unit_tests GLOBAL PROPERTY SUSPFTC_UNIT_TESTS)
+  foreach(t IN LISTS unit_tests)
+    _suspftc_check_unit_test(${t})
   endforeach()
 endfunction()
