@@ -7,7 +7,7 @@ add_library(suspd_core STATIC vehicle_node.cpp pacing.cpp arbiter.cpp state_publ
                               stall_watch.cpp command_intake.cpp external_control.cpp
                               rejection_log.cpp realtime_priority.cpp)
 target_include_directories(suspd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(suspd_core PUBLIC suspftc_common Threads::Threads
+target_link_libraries(suspd_core PUBLIC suspftc_service suspftc_io suspftc_util Threads::Threads
                                  PRIVATE spdlog::spdlog suspftc_warnings)
 # Campaigns, their merge and plot, and the run summary: what suspd and the offline program share.
 add_library(suspftc_offline STATIC offline.cpp)
