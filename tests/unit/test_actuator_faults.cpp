@@ -566,7 +566,9 @@ double limited_fraction(const RunResult& r) {
 // guard removes the trade in the closed loop (docs/claims.md: [3, 1, 1] leaves the stuck spool's
 // pitch and roll worse than no reallocation; a guard that never lets any axis's error exceed the
 // no-reallocation plan's, sample by sample, still ends with heave 1.2x worse for the bypass
-// and roll at 0.55x passive). These three tests pin the trade, one per lost or derated kind:
+// and roll at 0.55x passive); nor do a direction-preserving allocation, a layer-1 demand derated
+// or reshaped (K1, sigma1, the full law) or a heave-first allocation (docs/claims.md, the
+// measured table of each). These three tests pin the trade, one per lost or derated kind:
 // the worse axes within 10 % of their measured ratio to no reallocation (a worse trade
 // fails), the better ones at about twice their measured ratio. Should the allocation improve,
 // they fail and the documentation must change with them.
