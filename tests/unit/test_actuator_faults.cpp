@@ -317,6 +317,32 @@ TEST(ActuatorSupervisor, KnowsAnActuatorFaultAfterTheDelayAndSaysWhatItDoes) {
   EXPECT_EQ(sup.update(0.6, FaultMask{}, a), FtcStatus{});
 }
 
+TEST(ActuatorSupervisor, AKindLeftToTheOthersIsNeitherReallocatedNorDerated) {
+  // ftc.actuator_response.<kind> = leave: the supervisor commands that corner as a healthy one. A
+  // corner with a second fault whose plan is to reallocate is handled for that one alone.
+  FtcConfig cfg;
+  cfg.enabled = true;
+  cfg.actuator_response[static_cast<int>(ActuatorFaultKind::kBypass)] = ActuatorResponse::kLeave;
+  cfg.actuator_response[static_cast<int>(ActuatorFaultKind::kSupplyLoss)] =
+      ActuatorResponse::kLeave;
+  FtcSupervisor sup(cfg);
+  ActuatorFaultMask a{};
+  a[2] = bit(ActuatorFaultKind::kBypass);
+  a[1] = bit(ActuatorFaultKind::kSupplyLoss);
+  a[0] = bit(ActuatorFaultKind::kLeakage);
+  FtcStatus st = sup.update(0.5, FaultMask{}, a);
+  EXPECT_EQ(st.actuators_reallocated, 0);
+  EXPECT_EQ(st.actuators_derated, 0b0001) << "only the leakage, whose plan is the default";
+  EXPECT_EQ(describe(st), "actuator_fr->derated");
+  a[0] = 0;
+  EXPECT_EQ(sup.update(0.6, FaultMask{}, a).action, FtcAction::kNominal);
+  // A left bypass beside a stuck spool at the same corner: the stuck spool still loses it.
+  a[2] = bit(ActuatorFaultKind::kBypass) | bit(ActuatorFaultKind::kStuckSpool);
+  st = sup.update(0.7, FaultMask{}, a);
+  EXPECT_EQ(st.actuators_reallocated, 0b0100);
+  EXPECT_EQ(st.actuators_derated, 0);
+}
+
 TEST(ActuatorScenario, TheKeysLoadAndBadOnesNameFileLineKeyAndWhatIsAllowed) {
   const Scenario s = parse_scenario(
       "events:\n"
@@ -534,6 +560,39 @@ TEST(ActuatorRuns, WithReallocationEveryKindIsAtMost0p45OfPassiveOnEveryAxis) {
     RecordProperty(std::string(kind) + "_worst_axis_of_passive_no_realloc",
                    std::to_string(without));
     EXPECT_LE(with, 0.6 * without) << kind;
+  }
+}
+
+// The supervisor's response per kind (ftc.actuator_response, ftc_supervisor.hpp): the default is
+// the better of reallocating and leaving the corner to the others by the worst body axis against
+// passive. For each kind: the run with the kind left is the run of a car that does nothing
+// about the fault (FTC off; these scenarios have no sensor fault), bit for bit, so that
+// Comparison::no_realloc above is the `leave` plan, and the default's worst axis is below it
+// (at most 0.6x, WithReallocationEveryKindIsAtMost0p45OfPassiveOnEveryAxis).
+TEST(ActuatorResponse, EachKindLeftIsTheRunThatLeavesTheCornerToTheOthers) {
+  for (int k = 0; k < kNumActuatorFaultKinds; ++k) {
+    const std::string kind(kActuatorFaultKindNames[k]);
+    const Scenario fault = load_scenario(kFaults + "actuator-" + kind + ".yaml");
+    Scenario left = fault;
+    left.ftc.actuator_response[k] = ActuatorResponse::kLeave;
+    Scenario off = fault;
+    off.ftc.enabled = false;
+    const RunResult a = run(left, 4.0), b = run(off, 4.0), c = run(fault, 4.0);
+    ASSERT_TRUE(a.ok && b.ok && c.ok) << kind;
+    ASSERT_EQ(a.samples.size(), b.samples.size()) << kind;
+    int differing = 0;
+    for (std::size_t i = 0; i < a.samples.size(); ++i) {
+      differing += a.samples[i].actuator_force_n != b.samples[i].actuator_force_n ||
+                   a.samples[i].accel.heave_m_s2 != b.samples[i].accel.heave_m_s2;
+    }
+    EXPECT_EQ(differing, 0) << kind << ": the left plan is not the run that ignores the fault";
+    EXPECT_EQ(a.samples.back().ftc.actuators_reallocated | a.samples.back().ftc.actuators_derated,
+              0)
+        << kind;
+    // And the default plan does act on it (otherwise the comparison would be of one run).
+    EXPECT_NE(c.samples.back().ftc.actuators_reallocated | c.samples.back().ftc.actuators_derated,
+              0)
+        << kind;
   }
 }
 

@@ -122,6 +122,9 @@ ftc:
     observer: 0.02
     body_model: 0.02
     spool_model: 0.5
+  actuator_response:
+    bypass: reallocate
+    stuck_spool: leave
 fdi:
   arm_after_s: 0.5
   heave_threshold_m: 1e-3

@@ -400,10 +400,12 @@ void read_controller(Reader& r, const YAML::Node& c, Scenario& s) {
   if (c["smc"]) read_smc(r, c["smc"], s.smc);
 }
 
-// ftc: {enabled, detection_delay_s, source, critical, rebuild_tolerance: {..}}
+// ftc: {enabled, detection_delay_s, source, critical, rebuild_tolerance: {..},
+//       actuator_response: {<actuator fault kind>: reallocate | leave}}
 void read_ftc(Reader& r, const YAML::Node& f, FtcConfig& ftc) {
   r.expect_map(f, "ftc",
-               {"enabled", "detection_delay_s", "source", "critical", "rebuild_tolerance"});
+               {"enabled", "detection_delay_s", "source", "critical", "rebuild_tolerance",
+                "actuator_response"});
   if (f["enabled"]) ftc.enabled = read_bool(r, f["enabled"], "ftc.enabled");
   if (f["detection_delay_s"])
     ftc.detection_delay_s = r.number(f["detection_delay_s"], "ftc.detection_delay_s");
@@ -425,6 +427,17 @@ void read_ftc(Reader& r, const YAML::Node& f, FtcConfig& ftc) {
       tol.body_model = r.number(t["body_model"], "ftc.rebuild_tolerance.body_model");
     if (t["spool_model"])
       tol.spool_model = r.number(t["spool_model"], "ftc.rebuild_tolerance.spool_model");
+  }
+  if (const YAML::Node p = f["actuator_response"]) {
+    r.expect_keys(p, "ftc.actuator_response",
+                  std::span(kActuatorFaultKindNames.begin(), kActuatorFaultKindNames.size()));
+    for (int k = 0; k < kNumActuatorFaultKinds; ++k) {
+      const std::string kind(kActuatorFaultKindNames[k]);
+      if (!p[kind]) continue;
+      ftc.actuator_response[k] = r.choice<ActuatorResponse>(
+          p[kind], "ftc.actuator_response." + kind,
+          {{"reallocate", ActuatorResponse::kReallocate}, {"leave", ActuatorResponse::kLeave}});
+    }
   }
 }
 

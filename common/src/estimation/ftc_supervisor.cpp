@@ -170,11 +170,16 @@ FtcStatus FtcSupervisor::update(double t_s, const FaultMask& active,
     if (actuator_since_s_[c] < 0.0 ||
         t_s - actuator_since_s_[c] < config_.detection_delay_s - 1e-12)
       continue;
-    bool loses = false;
+    // Only the kinds whose plan is to reallocate (ftc.actuator_response): a corner whose every
+    // fault is left to the others is commanded as a healthy one.
+    bool loses = false, reallocates = false;
     for (int k = 0; k < kNumActuatorFaultKinds; ++k) {
-      if (actuators[c] & (1u << k))
-        loses = loses || loses_actuator(static_cast<ActuatorFaultKind>(k));
+      if (!(actuators[c] & (1u << k)) || config_.actuator_response[k] == ActuatorResponse::kLeave)
+        continue;
+      reallocates = true;
+      loses = loses || loses_actuator(static_cast<ActuatorFaultKind>(k));
     }
+    if (!reallocates) continue;
     if (loses) {
       lost = static_cast<std::uint8_t>(lost | (1u << c));
     } else {

@@ -82,12 +82,30 @@ struct RebuildTolerance {
   bool operator==(const RebuildTolerance&) const = default;
 };
 
+// What the supervisor does once an actuator fault of a kind is known
+// (ftc.actuator_response.<kind>):
+//   reallocate  the corner's share goes to the corners left (a stuck spool or a bypass: the
+//               corner is lost; a leakage, a supply loss or a gain loss: the corner derated,
+//               its valve law corrected and its limit lowered), the default for every kind;
+//   leave       the corner to the others: it is commanded as a healthy one and the corners left
+//               answer for what it does not deliver through the closed loop alone.
+// No plan is better on every axis for a lost corner or a supply loss: the corners left are at
+// their limits in 91-97 % of the samples, and reallocation buys roll with heave (docs/claims.md,
+// "Actuator faults"). The default is the better plan by the worst body axis against the
+// passive car, the figure a fault must not push above 1: reallocation's worst axis is 0.40x
+// passive against 1.25x left (bypass), 0.44 against 0.91 (stuck spool), 0.18 against 0.82
+// (supply loss), and it is better on every axis for a leakage and a gain loss. `leave` is the
+// choice of a study, or of a car whose heave comfort counts more than its roll.
+enum class ActuatorResponse : std::uint8_t { kReallocate, kLeave };
+
 struct FtcConfig {
   bool enabled = false;
   double detection_delay_s = 0.0;  // truth only [suggested]: the paper leaves it unspecified
   FtcSource source = FtcSource::kDetector;    // truth: the paper's assumption, the upper bound
   FtcCritical critical = FtcCritical::kSafe;  // continue: the paper's "critical", labelled only
   RebuildTolerance rebuild_tolerance;         // fractions in [0, 1]
+  // Indexed by ActuatorFaultKind.
+  std::array<ActuatorResponse, kNumActuatorFaultKinds> actuator_response{};  // all reallocate
 };
 
 void validate(const FtcConfig& config);
