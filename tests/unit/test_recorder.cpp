@@ -436,6 +436,48 @@ TEST(MatRecorder, ARecorderThatDiesKeepsEveryWholeChunk) {
   EXPECT_EQ(static_cast<const double*>(x->data)[1999], sample(1999).x[0]);
 }
 
+// HDF5's superblock (version 0, after matio's 512-byte user block): its end of allocation, an
+// absolute offset, at byte 40 of the superblock.
+std::uint64_t recorded_end_of_allocation(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(512 + 40);
+  unsigned char b[8] = {};
+  in.read(reinterpret_cast<char*>(b), 8);
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | b[i];
+  return v;
+}
+
+TEST(MatRecorder, EachChunksFlushLeavesAnEndOfAllocationPastWhatTheNextChunkAdds) {
+  // HDF5 flushes a chunk's index before the superblock that records the file's new end of
+  // allocation: a kill between the two left the newest chunk past the recorded end, and
+  // readers refused it ("addr overflow"; measured 2 of 35 kills beside two CPU hogs). After
+  // each chunk the recorder records an end that already covers the next chunk and the close
+  // (the file extended to it), and the close trims the file to HDF5's own end. Without it the
+  // end after the first chunk is that chunk's, short of the second.
+  const auto path = temp_path("ahead.mat");
+  std::uint64_t after_first = 0, size_after_first = 0;
+  {
+    MatRecorder rec(path.string(), {}, 100);
+    for (std::uint64_t k = 0; k < 100; ++k) rec.write(sample(k));
+    rec.flush();
+    after_first = recorded_end_of_allocation(path);
+    size_after_first = std::filesystem::file_size(path);
+    for (std::uint64_t k = 100; k < 200; ++k) rec.write(sample(k));
+    rec.close();
+  }
+  const std::uint64_t closed = std::filesystem::file_size(path);
+  EXPECT_GE(size_after_first, after_first) << "a reader refuses an end past the file's size";
+  EXPECT_GT(after_first, closed)
+      << "the end recorded after the first chunk does not cover the second";
+  EXPECT_EQ(recorded_end_of_allocation(path), closed) << "the close trims the file to HDF5's end";
+  MatFile f(path);
+  ASSERT_NE(f.mat, nullptr);
+  const auto x = f.read("x");
+  ASSERT_NE(x, nullptr);
+  EXPECT_EQ(x->dims[0], 200u);
+}
+
 TEST(MatRecorder, AFileThatHdf5CannotHoldIsRefusedAtOnce) {
   try {
     MatRecorder rec("/dev/full", {}, 4);

@@ -5,8 +5,12 @@
 #include <hdf5.h>
 #include <matio.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -140,6 +144,99 @@ void MatRecorder::Impl::append_pending(std::size_t n) {
   if (hdf5_file >= 0 && H5Fflush(hdf5_file, H5F_SCOPE_LOCAL) < 0)
     broke(fmt::format("flushing a chunk after row {}", written));
   written += n;
+  keep_allocation_ahead();
+}
+
+namespace {
+
+// The HDF5 superblock, version 0 (the HDF5 file format specification, "Superblock"): the
+// signature, eight version and size bytes, the two group K values, the consistency flags,
+// then four addresses: base, free-space info, end of allocation ("End of File Address") and
+// driver info. HDF5 writes its addresses little-endian.
+constexpr std::array<unsigned char, 8> kHdf5Signature = {0x89, 'H',  'D',  'F',
+                                                         '\r', '\n', 0x1a, '\n'};
+constexpr std::uint64_t kBaseAddressAt = 24, kEndOfAllocationAt = 40;
+
+std::uint64_t little_endian(const unsigned char* b) {
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | b[i];
+  return v;
+}
+
+int descriptor_of(hid_t hdf5_file) {
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(hdf5_file, H5P_DEFAULT, &handle) < 0 || !handle) return -1;
+  return *static_cast<int*>(handle);
+}
+
+}  // namespace
+
+void MatRecorder::Impl::find_superblock(int fd) {
+  // Where HDF5 looks for it: 0, then 512 and each power of two (matio writes a 512-byte
+  // user block, the MAT header, before it).
+  for (std::uint64_t at = 0; at <= (1u << 20); at = at == 0 ? 512 : 2 * at) {
+    std::array<unsigned char, 56> b{};
+    if (::pread(fd, b.data(), b.size(), static_cast<off_t>(at)) != static_cast<ssize_t>(b.size()))
+      return;
+    if (!std::equal(kHdf5Signature.begin(), kHdf5Signature.end(), b.begin())) continue;
+    // Version 0 with 8-byte addresses and lengths, its base the superblock itself: anything
+    // else is left as HDF5 writes it.
+    if (b[8] != 0 || b[13] != 8 || b[14] != 8 || little_endian(&b[kBaseAddressAt]) != at) return;
+    superblock_base = at;
+    eoa_field_offset = at + kEndOfAllocationAt;
+    return;
+  }
+}
+
+void MatRecorder::Impl::keep_allocation_ahead() {
+  if (hdf5_file < 0) return;
+  const int fd = descriptor_of(hdf5_file);
+  if (fd < 0) return;
+  if (!superblock_probed) {
+    superblock_probed = true;
+    find_superblock(fd);
+  }
+  // HDF5's end of allocation: an absolute offset in the file, the user block included, as
+  // the superblock holds it too.
+  haddr_t eoa = 0;
+  if (H5Fget_eoa(hdf5_file, &eoa) < 0) return;
+  hdf5_end = eoa;
+  if (eoa_field_offset == 0) return;
+  // What the next chunk set may add before its flush: its rows twice over (the chunks, and
+  // room for the index nodes, object header blocks and heaps they may need) and 1 MiB.
+  std::uint64_t end = hdf5_end + 2 * chunk_rows * row_bytes() + (1u << 20);
+  // Within the process's file size limit: beyond it the extension fails (EFBIG, SIGXFSZ).
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY)
+    end = std::min<std::uint64_t>(end, limit.rlim_cur);
+  if (end <= hdf5_end) return;
+  // The file first: a reader refuses an end of allocation past the file's size ("truncated
+  // file"). The extension is sparse; close() trims it.
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return;
+  if (static_cast<std::uint64_t>(st.st_size) < end && ::ftruncate(fd, static_cast<off_t>(end)) != 0)
+    return;
+  std::array<unsigned char, 8> field{};
+  for (int i = 0; i < 8; ++i) field[i] = static_cast<unsigned char>(end >> (8 * i));
+  // One 8-byte write inside a page: a kill leaves the old value or the new one.
+  (void)::pwrite(fd, field.data(), field.size(), static_cast<off_t>(eoa_field_offset));
+}
+
+void MatRecorder::Impl::trim_to_allocation(const std::string& path,
+                                           std::uint64_t eoa_field_offset) {
+  // HDF5 wrote its own end of allocation at close; what lies past it is the part kept ahead.
+  if (eoa_field_offset == 0) return;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return;
+  std::array<unsigned char, 8> field{};
+  struct stat st {};
+  if (::pread(fd, field.data(), field.size(), static_cast<off_t>(eoa_field_offset)) == 8 &&
+      ::fstat(fd, &st) == 0) {
+    const std::uint64_t end = little_endian(field.data());
+    if (end < static_cast<std::uint64_t>(st.st_size))
+      (void)::ftruncate(fd, static_cast<off_t>(end));
+  }
+  ::close(fd);
 }
 
 void MatRecorder::Impl::close_broken() {

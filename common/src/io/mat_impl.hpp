@@ -221,6 +221,23 @@ struct MatRecorder::Impl {
   // the failure (mat73_file.cpp).
   [[noreturn]] void close_broken();
 
+  // 7.3: the superblock's end of allocation kept ahead of the next chunk set (mat73_file.cpp).
+  // HDF5 flushes a chunk's index before the superblock that records where the file's
+  // allocations end, so a kill inside that flush left the newest chunk past the recorded end,
+  // and readers refused it ("addr overflow"). After each flush the recorder writes a later end
+  // into the superblock and extends the file to it (sparse), so that whatever HDF5 writes of
+  // the next chunk set lies inside it; close() trims the file to HDF5's own end.
+  // superblock_offset: where the superblock's end-of-allocation field is (0: not kept, the
+  // superblock is not the version 0 one this knows).
+  std::uint64_t superblock_base = 0, eoa_field_offset = 0;
+  bool superblock_probed = false;
+  // HDF5's end of allocation at the last flush: the file's size as HDF5 sees it (the
+  // file itself is longer by the part kept ahead), for the room check (0: not yet known).
+  std::uint64_t hdf5_end = 0;
+  void find_superblock(int fd);
+  void keep_allocation_ahead();
+  static void trim_to_allocation(const std::string& path, std::uint64_t eoa_field_offset);
+
   // matio keeps its HDF5 file to itself (mat_t is opaque); HDF5 lists the files open in the
   // process, and this recorder's is the one with its name.
   static hid_t open_hdf5_file(const std::string& name);

@@ -74,7 +74,8 @@ std::uint64_t MatRecorder::Impl::room_left() const {
   if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
       ::stat(path.c_str(), &st) == 0) {
     const std::uint64_t cap = static_cast<std::uint64_t>(limit.rlim_cur);
-    const auto size = static_cast<std::uint64_t>(st.st_size);
+    // A 7.3 file is longer than HDF5's allocations by the part kept ahead of them.
+    const auto size = hdf5_end > 0 ? hdf5_end : static_cast<std::uint64_t>(st.st_size);
     room = std::min<std::uint64_t>(room, cap > size ? cap - size : 0);
   }
   return room;
@@ -345,6 +346,8 @@ void MatRecorder::close() {
   m.hdf5_file = -1;
   mat_t* const mat = std::exchange(m.mat, nullptr);
   if (Mat_Close(mat) != 0) m.fail("closing the file");
+  if (m.version == Version::kMat73 && !m.broken)
+    Impl::trim_to_allocation(m.path, m.eoa_field_offset);
   if (m.failure) throw std::runtime_error(*m.failure);
 }
 
