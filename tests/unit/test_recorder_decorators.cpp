@@ -217,6 +217,27 @@ TEST_F(Decorators, SplitByDurationInMatFiles) {
     EXPECT_GT(std::filesystem::file_size(dir_ / SplittingRecorder::part_path("run.mat", i)), 0u);
 }
 
+TEST_F(Decorators, AMat73RecordingsSizeIsItsDataNotThePartKeptAheadOfIt) {
+  // An open MAT 7.3 file is longer than its data: after each chunk the recorder extends it
+  // past the next chunk set and 1 MiB (docs/formats.md), which --max-size and --split-size
+  // must not count. The limit is reached by HDF5's end of allocation, and the closed file
+  // (trimmed to it, with the legends and meta) holds at least the limit. Counted by the file's
+  // size instead, it stopped near 1 MiB of data with a 3 MiB limit.
+  const auto path = dir_ / "run.mat";
+  const std::uint64_t max = 3 * 1024 * 1024;
+  {
+    SplitOptions o;
+    o.max_bytes = max;
+    auto rec = make_recorder(path.string(), RecordFormat::kMat, info(), 1, o);
+    for (std::uint64_t k = 0; k < 100000 && !rec->full(); ++k) rec->write(sample(k));
+    EXPECT_TRUE(rec->full());
+    rec->close();
+  }
+  const std::uint64_t size = std::filesystem::file_size(path);
+  EXPECT_GE(size, max);
+  EXPECT_LT(size, max + 1024 * 1024) << "past the limit by more than a chunk and the meta";
+}
+
 TEST_F(Decorators, AnUnwritablePathIsRefusedAtOnce) {
   SplitOptions o;
   o.part_bytes = 1000;

@@ -200,16 +200,16 @@ void MatRecorder::Impl::keep_allocation_ahead() {
   // the superblock holds it too.
   haddr_t eoa = 0;
   if (H5Fget_eoa(hdf5_file, &eoa) < 0) return;
-  hdf5_end = eoa;
+  hdf5_end.store(eoa, std::memory_order_release);
   if (eoa_field_offset == 0) return;
   // What the next chunk set may add before its flush: its rows twice over (the chunks, and
   // room for the index nodes, object header blocks and heaps they may need) and 1 MiB.
-  std::uint64_t end = hdf5_end + 2 * chunk_rows * row_bytes() + (1u << 20);
+  std::uint64_t end = eoa + 2 * chunk_rows * row_bytes() + (1u << 20);
   // Within the process's file size limit: beyond it the extension fails (EFBIG, SIGXFSZ).
   rlimit limit{};
   if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY)
     end = std::min<std::uint64_t>(end, limit.rlim_cur);
-  if (end <= hdf5_end) return;
+  if (end <= eoa) return;
   // The file first: a reader refuses an end of allocation past the file's size ("truncated
   // file"). The extension is sparse; close() trims it.
   struct stat st {};

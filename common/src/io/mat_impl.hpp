@@ -6,6 +6,7 @@
 #include <matio.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -233,7 +234,7 @@ struct MatRecorder::Impl {
   bool superblock_probed = false;
   // HDF5's end of allocation at the last flush: the file's size as HDF5 sees it (the
   // file itself is longer by the part kept ahead), for the room check (0: not yet known).
-  std::uint64_t hdf5_end = 0;
+  std::atomic<std::uint64_t> hdf5_end{0};
   void find_superblock(int fd);
   void keep_allocation_ahead();
   static void trim_to_allocation(const std::string& path, std::uint64_t eoa_field_offset);

@@ -75,7 +75,8 @@ std::uint64_t MatRecorder::Impl::room_left() const {
       ::stat(path.c_str(), &st) == 0) {
     const std::uint64_t cap = static_cast<std::uint64_t>(limit.rlim_cur);
     // A 7.3 file is longer than HDF5's allocations by the part kept ahead of them.
-    const auto size = hdf5_end > 0 ? hdf5_end : static_cast<std::uint64_t>(st.st_size);
+    const std::uint64_t end = hdf5_end.load(std::memory_order_relaxed);
+    const auto size = end > 0 ? end : static_cast<std::uint64_t>(st.st_size);
     room = std::min<std::uint64_t>(room, cap > size ? cap - size : 0);
   }
   return room;
@@ -357,6 +358,12 @@ std::uint64_t MatRecorder::rows() const {
 
 const std::string& MatRecorder::path() const {
   return impl_->path;
+}
+
+std::uint64_t MatRecorder::bytes() const {
+  // Read on another thread than the writer's (a threaded recorder's owner): hdf5_end is atomic.
+  const std::uint64_t end = impl_->hdf5_end.load(std::memory_order_acquire);
+  return end > 0 && !impl_->closed ? end : Recorder::bytes();
 }
 
 std::optional<std::string> MatRecorder::failure() const {

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -76,6 +77,12 @@ const std::vector<RecordColumn>& record_columns() {
   return columns;
 }
 
+std::uint64_t Recorder::bytes() const {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path(), ec);
+  return ec ? 0 : static_cast<std::uint64_t>(size);
+}
+
 namespace {
 
 // The formatting and the file on a thread of their own. The loop thread only copies each
@@ -121,6 +128,7 @@ class ThreadedRecorder final : public Recorder {
     if (closed_) return;
     hand_over(std::string(text));
   }
+  std::uint64_t bytes() const override { return sink_->bytes(); }
   void flush() override {
     if (closed_) return;
     hand_over({}, true);

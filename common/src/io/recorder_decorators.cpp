@@ -140,9 +140,7 @@ void SplittingRecorder::close_part() {
       roll_ ? std::filesystem::path(part_path(path_, parts_.size())).filename().string() : "";
   if (!next.empty()) part_->comment("continued in " + next);
   part_->close();
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(part_->path(), ec);
-  closed_bytes_ += ec ? 0 : size;
+  closed_bytes_ += part_->bytes();
   part_.reset();
   if (o_.splits()) write_index();
 }
@@ -205,9 +203,8 @@ void SplittingRecorder::check_size(const Sample& s) {
   if (++since_check_ < check_every_) return;
   since_check_ = 0;
   part_->flush();
-  std::error_code ec;
-  const std::uint64_t size = std::filesystem::file_size(part_->path(), ec);
-  if (ec) return;  // nothing to measure (not created yet): measured at the next row
+  const std::uint64_t size = part_->bytes();
+  if (size == 0) return;  // nothing to measure (not created yet): measured at the next row
   const std::uint64_t total = closed_bytes_ + size;
   if (o_.max_bytes && total >= *o_.max_bytes) {
     full_ = true;

@@ -42,6 +42,7 @@ class MatRecorder final : public Recorder {
   std::uint64_t rows() const override;
   const std::string& path() const override;
   std::optional<std::string> failure() const override;
+  std::uint64_t bytes() const override;
 
  private:
   struct Impl;

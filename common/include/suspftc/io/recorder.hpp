@@ -67,6 +67,11 @@ class Recorder {
   virtual void close() = 0;
   virtual std::uint64_t rows() const = 0;
   virtual const std::string& path() const = 0;
+  // The bytes the recording has written to its file so far, as --split-size and --max-size
+  // count them (after a flush()): the file's size (0 before it exists), but for a MAT 7.3 file
+  // the end of HDF5's allocations, which an open file runs past by the part kept ahead of them
+  // (docs/formats.md).
+  virtual std::uint64_t bytes() const;
   // True once a size limit (--max-size, io/recorder_decorators.hpp) was reached: the file
   // says so in a comment, and rows are not written from there on; comments still are.
   virtual bool full() const { return false; }

@@ -53,6 +53,7 @@ class DecimatingRecorder final : public Recorder {
   std::uint64_t rows() const override { return inner_->rows(); }
   const std::string& path() const override { return inner_->path(); }
   bool full() const override { return inner_->full(); }
+  std::uint64_t bytes() const override { return inner_->bytes(); }
   std::optional<std::string> failure() const override { return inner_->failure(); }
 
  private:
@@ -96,6 +97,7 @@ class SplittingRecorder final : public Recorder {
   std::uint64_t rows() const override { return rows_; }
   const std::string& path() const override { return path_; }
   bool full() const override { return full_; }
+  std::uint64_t bytes() const override { return closed_bytes_ + (part_ ? part_->bytes() : 0); }
   // The open part's failure (a part that failed stops the recording: no part opens after it).
   std::optional<std::string> failure() const override {
     return part_ ? part_->failure() : std::nullopt;
