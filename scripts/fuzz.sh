@@ -29,7 +29,9 @@ libs=(-lyaml-cpp -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdens
 echo "fuzz: building the targets with $cxx"
 "$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_scenario.cpp" "${srcs[@]}" "${libs[@]}" -o "$out/fuzz_scenario" &
 first=$!
-"$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_messages.cpp" "$root/common/src/dds/messages.cpp" "${srcs[@]}" "${libs[@]}" \
+# The wire conversion: the state topics' messages and the command topics' (no Cyclone entity).
+wire=("$root/common/src/dds/messages.cpp" "$root/common/src/dds/command_messages.cpp")
+"$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_messages.cpp" "${wire[@]}" "${srcs[@]}" "${libs[@]}" \
   -o "$out/fuzz_messages"
 wait "$first"
 mkdir -p "$out/corpus_scenario" "$out/corpus_messages"
