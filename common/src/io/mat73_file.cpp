@@ -182,7 +182,6 @@ void MatRecorder::Impl::find_superblock(int fd) {
     // Version 0 with 8-byte addresses and lengths, its base the superblock itself: anything
     // else is left as HDF5 writes it.
     if (b[8] != 0 || b[13] != 8 || b[14] != 8 || little_endian(&b[kBaseAddressAt]) != at) return;
-    superblock_base = at;
     eoa_field_offset = at + kEndOfAllocationAt;
     return;
   }

@@ -228,9 +228,9 @@ struct MatRecorder::Impl {
   // and readers refused it ("addr overflow"). After each flush the recorder writes a later end
   // into the superblock and extends the file to it (sparse), so that whatever HDF5 writes of
   // the next chunk set lies inside it; close() trims the file to HDF5's own end.
-  // superblock_offset: where the superblock's end-of-allocation field is (0: not kept, the
+  // eoa_field_offset: where the superblock's end-of-allocation field is (0: not kept, the
   // superblock is not the version 0 one this knows).
-  std::uint64_t superblock_base = 0, eoa_field_offset = 0;
+  std::uint64_t eoa_field_offset = 0;
   bool superblock_probed = false;
   // HDF5's end of allocation at the last flush: the file's size as HDF5 sees it (the
   // file itself is longer by the part kept ahead), for the room check (0: not yet known).
